@@ -1,0 +1,77 @@
+"""Build ``reports/index.html``: every report product listed by thesis number with its caption.
+
+The catalog is a set of YAML files ``workflow/report/catalog/<stage>.yaml`` (one per stage, so that
+stages never edit each other's entries). Each holds a list of entries::
+
+    - id: fig_3_2                 # thesis numbering: fig_<chapter>_<n>, table_<chapter>_<n>
+      title: Three-stage compressor pressure rise characteristics
+      caption: Solid psi, dashed psi_i ...
+      files: [figures/fig_3_2.png, figures/fig_3_2.svg]   # relative to the reports folder
+"""
+
+from __future__ import annotations
+
+import html
+import re
+from pathlib import Path
+
+import yaml
+
+from analysis.report.io import atomic_path
+
+
+def load_catalog(catalog_dir: str | Path) -> list[dict]:
+    """Read every ``*.yaml`` catalog file; validate each entry; return entries sorted by thesis number."""
+    entries = []
+    for path in sorted(Path(catalog_dir).glob("*.yaml")):
+        data = yaml.safe_load(path.read_text()) or []
+        if not isinstance(data, list):
+            raise ValueError(f"{path}: expected a list of catalog entries, found {type(data).__name__}")
+        for i, entry in enumerate(data):
+            for key in ("id", "title", "files"):
+                if key not in entry:
+                    raise ValueError(f"{path}: entry {i} has no '{key}'")
+            entry.setdefault("caption", "")
+            entry["_source"] = path.name
+            entries.append(entry)
+    return sorted(entries, key=lambda e: _sort_key(e["id"]))
+
+
+def _sort_key(ident: str):
+    m = re.match(r"(fig|table)_([0-9A-Z]+)_([0-9]+)(.*)", ident)
+    if not m:
+        return (2, ident, 0, "")
+    kind, chap, num, rest = m.groups()
+    chap_key = (0, int(chap)) if chap.isdigit() else (1, ord(chap[0]))
+    return (0 if kind == "fig" else 1, chap_key, int(num), rest)
+
+
+def build_index(catalog_dir: str | Path, reports_dir: str | Path, output: str | Path) -> Path:
+    """Write the HTML index. Entries whose files are missing are listed as missing, never dropped."""
+    reports_dir = Path(reports_dir)
+    entries = load_catalog(catalog_dir)
+    rows = []
+    for e in entries:
+        links = []
+        for f in e["files"]:
+            exists = (reports_dir / f).exists()
+            label = html.escape(Path(f).name)
+            links.append(f'<a href="{html.escape(f)}">{label}</a>' if exists else f'<span class="missing">{label} (missing)</span>')
+        img = next((f for f in e["files"] if f.endswith(".png") and (reports_dir / f).exists()), None)
+        thumb = f'<img src="{html.escape(img)}" alt="{html.escape(e["id"])}">' if img else ""
+        rows.append(
+            f'<tr><td class="id">{html.escape(e["id"])}</td><td><b>{html.escape(e["title"])}</b><br>'
+            f'{html.escape(e["caption"])}<br>{" · ".join(links)}</td><td>{thumb}</td></tr>'
+        )
+    page = f"""<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8"><title>stallscope report</title>
+<style>body{{font-family:sans-serif;margin:2em}} td{{vertical-align:top;padding:6px;border-bottom:1px solid #ddd}}
+td.id{{font-family:monospace;white-space:nowrap}} img{{max-width:320px}} .missing{{color:#b00}}</style></head>
+<body><h1>stallscope report</h1>
+<p>Figures and tables numbered as in <i>Active Control of Rotating Stall with Inlet Distortion</i> (MIT, 1996).</p>
+<table>{''.join(rows)}</table></body></html>
+"""
+    output = Path(output)
+    with atomic_path(output) as tmp:
+        tmp.write_text(page)
+    return output

@@ -1,0 +1,18 @@
+# Numbers printed in the thesis, used ONLY for the thesis-vs-stallscope comparison tables and as test
+# expectations. Never read by a code path that computes a result.
+table_4_1_xhg_stall:       # Table 4.1, XHG model row
+  uniform: 0.460
+  d08: 0.462
+  d19: 0.469
+table_4_1_experiment_stall:
+  uniform: 0.460
+  d08: 0.462
+  d19: 0.480
+eigenvalues_4_2_1:         # section 4.2.1, neutral stability, 1.9 dynamic heads
+  lambda0: [-0.31, 0.46]
+  lambda1: [-0.00, 0.38]
+  lambda2: [-0.20, 0.85]
+  lambda3: [-0.39, 1.35]
+uniform_first_mode_measured: 0.28       # section 4.2.2, rotor frequencies
+nonminimum_phase_crossing: {uniform: 0.464, d08: 0.467}   # section 3.7
+dc60_at_stall: {d08: 0.53, d19: 1.31}   # section 2.2

@@ -1,0 +1,29 @@
+# Helpers shared by every rule file: config validation and the list of final outputs.
+# Keep this cheap: no HDF5 reads or model solves at parse time.
+from pathlib import Path
+
+from snakemake.utils import validate
+
+
+validate(config, schema="../schemas/config.schema.yaml")
+
+REPORTS = Path(config.get("reports_dir", "reports"))
+LOGS = Path(config.get("logs_dir", "logs"))
+ENV = "../envs/stallscope.yaml"
+
+# Every stage's rule file appends its final outputs (figures/tables for the report) here.
+FINAL_OUTPUTS = []
+
+
+def final_outputs():
+    """All final products, plus the report index that lists them."""
+    return FINAL_OUTPUTS + [str(REPORTS / "index.html")]
+
+
+def report_path(name):
+    """Path of a report product, e.g. report_path('figures/fig_3_2.png')."""
+    return str(REPORTS / name)
+
+
+def log_path(name):
+    return str(LOGS / name)

@@ -1,0 +1,18 @@
+# The report index: every final product listed by thesis number with its caption.
+
+
+rule report_index:
+    input:
+        products=FINAL_OUTPUTS,
+        catalog=sorted(str(p) for p in Path(workflow.basedir, "report", "catalog").glob("*.yaml")),
+    output:
+        report_path("index.html"),
+    params:
+        reports_dir=str(REPORTS),
+        catalog_dir=str(Path(workflow.basedir, "report", "catalog")),
+    log:
+        log_path("report_index.log"),
+    conda:
+        ENV
+    script:
+        "../scripts/report_index.py"
