@@ -1,0 +1,208 @@
+"""Compressor description: geometry, loss parameters and characteristics (thesis Table 3.2).
+
+A compressor is data, not code: another machine is a new YAML file under ``config/compressors/``.
+All quantities are nondimensional (lengths over the mean radius, pressures over ``rho u_w^2``,
+flow coefficient ``phi = c_x / u_w``) unless a unit is named.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+__all__ = ["Compressor"]
+
+_GEOMETRY = ("mu_r", "mu_s", "mu_i", "mu_a", "b_r", "b_s", "l1", "l4", "b_G", "x_m")
+
+
+@dataclass(frozen=True)
+class Compressor:
+    """Parameters of the extended Hynes–Greitzer model of one compressor (thesis Table 3.2).
+
+    Attributes
+    ----------
+    mu_r, mu_s, mu_i, mu_a : float
+        Rotor, stator, inlet-guide-vane and AGV fluid inertias (§3.3.1).
+    b_r, b_s : float
+        Mean rotor and stator axial lengths (Eqs. 3.61–3.62).
+    l1, l4 : float
+        Upstream and downstream duct lengths (Eqs. 3.23, 3.31).
+    b_G : float
+        Greitzer B parameter (Eq. 3.37).
+    x_m : float
+        Axial measurement station (x < 0 upstream of the compressor face).
+    tau_f : float
+        Loss time constant in flow-through times (Eqs. 3.61–3.62; Table 3.2's "tau_r", see errata).
+    reaction : float
+        Reaction ``r`` splitting losses between rotors and stators (Eqs. 3.56–3.57).
+    psi_coeffs, psi_i_coeffs, dpsi_dgamma_coeffs : tuple of float
+        Polynomials in phi, highest power first: total-to-static rise ``psi``, isentropic rise
+        ``psi_i`` and the AGV sensitivity ``d psi / d gamma`` (per radian).
+    measured_range : (float, float)
+        Flow range over which the characteristic was measured (extrapolated outside it).
+    wheel_speed_m_s, rotor_speed_rpm, mean_radius_m : float
+        Dimensional scales (u_w in m/s, rotor speed in rpm, mean radius in m).
+    """
+
+    mu_r: float
+    mu_s: float
+    mu_i: float
+    mu_a: float
+    b_r: float
+    b_s: float
+    l1: float
+    l4: float
+    b_G: float
+    x_m: float
+    tau_f: float
+    reaction: float
+    psi_coeffs: tuple
+    psi_i_coeffs: tuple
+    dpsi_dgamma_coeffs: tuple
+    measured_range: tuple = (0.0, np.inf)
+    wheel_speed_m_s: float = 72.0
+    rotor_speed_rpm: float = 2400.0
+    mean_radius_m: float = 0.286
+    name: str = "compressor"
+    extra: dict = field(default_factory=dict, compare=False)
+
+    def __post_init__(self):
+        for name in ("mu_r", "mu_s", "mu_a", "b_r", "b_s", "l1", "l4", "b_G", "tau_f"):
+            value = getattr(self, name)
+            if not np.isfinite(value) or value <= 0:
+                raise ValueError(f"compressor parameter {name} must be positive and finite; got {value!r}")
+        if self.mu_i < 0:
+            raise ValueError(f"compressor parameter mu_i must be >= 0; got {self.mu_i!r}")
+        if not 0.0 <= self.reaction <= 1.0:
+            raise ValueError(f"compressor parameter reaction must lie in [0, 1]; got {self.reaction!r}")
+        if self.x_m > 0:
+            raise ValueError(f"measurement station x_m must be <= 0 (upstream); got {self.x_m!r}")
+        for name in ("psi_coeffs", "psi_i_coeffs", "dpsi_dgamma_coeffs"):
+            c = tuple(float(v) for v in getattr(self, name))
+            if len(c) == 0:
+                raise ValueError(f"compressor characteristic {name} needs at least one coefficient")
+            object.__setattr__(self, name, c)
+
+    # ------------------------------------------------------------------ construction
+    @classmethod
+    def from_dict(cls, cfg: dict) -> "Compressor":
+        """Build from the YAML layout of ``config/compressors/*.yaml``."""
+        try:
+            geom = cfg["geometry"]
+            losses = cfg["losses"]
+            ch = cfg["characteristics"]
+            kwargs = {k: float(geom[k]) for k in _GEOMETRY}
+            kwargs.update(
+                tau_f=float(losses["tau_f"]),
+                reaction=float(losses["reaction"]),
+                psi_coeffs=tuple(ch["psi"]),
+                psi_i_coeffs=tuple(ch["psi_i"]),
+                dpsi_dgamma_coeffs=tuple(ch["dpsi_dgamma"]),
+            )
+        except KeyError as exc:
+            raise ValueError(f"compressor description is missing the field {exc.args[0]!r}") from None
+        if "measured_range" in ch:
+            kwargs["measured_range"] = tuple(float(v) for v in ch["measured_range"])
+        for key in ("wheel_speed_m_s", "rotor_speed_rpm", "mean_radius_m"):
+            if key in cfg:
+                kwargs[key] = float(cfg[key])
+        kwargs["name"] = str(cfg.get("name", "compressor"))
+        kwargs["extra"] = {k: v for k, v in cfg.items() if k not in ("geometry", "losses", "characteristics")}
+        return cls(**kwargs)
+
+    @classmethod
+    def from_yaml(cls, path: str | Path) -> "Compressor":
+        """Read a compressor description file (see ``config/compressors/mit_three_stage.yaml``)."""
+        path = Path(path)
+        try:
+            cfg = yaml.safe_load(path.read_text())
+        except FileNotFoundError:
+            raise ValueError(f"compressor file not found: {path}") from None
+        try:
+            return cls.from_dict(cfg)
+        except ValueError as exc:
+            raise ValueError(f"{path}: {exc}") from None
+
+    @classmethod
+    def mit_three_stage(cls) -> "Compressor":
+        """The MIT three-stage compressor of Table 3.2 (from the packaged config file)."""
+        here = Path(__file__).resolve().parents[2] / "config" / "compressors" / "mit_three_stage.yaml"
+        return cls.from_yaml(here)
+
+    def replace(self, **changes) -> "Compressor":
+        """A copy with some parameters changed (e.g. ``comp.replace(tau_f=1.0)``)."""
+        return dataclasses.replace(self, **changes)
+
+    # ------------------------------------------------------------------ derived quantities
+    @property
+    def mu_c(self) -> float:
+        """Compressor fluid inertia ``mu_r + mu_s + mu_i`` (§3.3.1)."""
+        return self.mu_r + self.mu_s + self.mu_i
+
+    @property
+    def l_t(self) -> float:
+        """Effective compressor length ``l1 + l4 + mu_a + mu_c`` (Eq. 3.36)."""
+        return self.l1 + self.l4 + self.mu_a + self.mu_c
+
+    @property
+    def rotor_frequency_hz(self) -> float:
+        """Rotor frequency in Hz (``rpm / 60``)."""
+        return self.rotor_speed_rpm / 60.0
+
+    @property
+    def time_scale_s(self) -> float:
+        """Seconds per unit of nondimensional time ``tau = t u_w / r``."""
+        return self.mean_radius_m / self.wheel_speed_m_s
+
+    # ------------------------------------------------------------------ characteristics
+    def psi(self, phi):
+        """Total-to-static pressure rise ``psi(phi)`` (Table 3.2)."""
+        return np.polyval(self.psi_coeffs, phi)
+
+    def psi_i(self, phi):
+        """Isentropic pressure rise ``psi_i(phi)`` (Table 3.2)."""
+        return np.polyval(self.psi_i_coeffs, phi)
+
+    def dpsi_dphi(self, phi):
+        """Slope ``d psi / d phi``."""
+        return np.polyval(np.polyder(self.psi_coeffs), phi)
+
+    def dpsi_i_dphi(self, phi):
+        """Slope ``d psi_i / d phi``."""
+        return np.polyval(np.polyder(self.psi_i_coeffs), phi)
+
+    def dpsi_dgamma(self, phi):
+        """AGV sensitivity ``d psi / d gamma`` per radian of deflection (Table 3.2)."""
+        return np.polyval(self.dpsi_dgamma_coeffs, phi)
+
+    def loss(self, phi):
+        """Total steady loss ``psi_i - psi`` (Eq. 3.54)."""
+        return self.psi_i(phi) - self.psi(phi)
+
+    def loss_slope(self, phi):
+        """``d (psi_i - psi) / d phi``."""
+        return self.dpsi_i_dphi(phi) - self.dpsi_dphi(phi)
+
+    def parameter_table(self) -> list[tuple[str, str, float]]:
+        """Rows ``(symbol, description, value)`` for Table 3.2."""
+        return [
+            ("mu_r", "rotor fluid inertia", self.mu_r),
+            ("mu_s", "stator fluid inertia", self.mu_s),
+            ("mu_a", "AGV fluid inertia", self.mu_a),
+            ("mu_i", "IGV fluid inertia", self.mu_i),
+            ("b_r", "mean rotor length", self.b_r),
+            ("b_s", "mean stator length", self.b_s),
+            ("l1", "upstream duct length", self.l1),
+            ("l4", "downstream duct length", self.l4),
+            ("b_G", "Greitzer B parameter", self.b_G),
+            ("x_m", "measurement station", self.x_m),
+            ("r_mm", "mean radius [mm]", self.mean_radius_m * 1000.0),
+            ("u_w", "wheel speed [m/s]", self.wheel_speed_m_s),
+            ("rpm", "rotor speed [rpm]", self.rotor_speed_rpm),
+            ("r", "reaction", self.reaction),
+            ("tau_f", "loss time constant", self.tau_f),
+        ]
