@@ -1,0 +1,233 @@
+"""Hot-wire calibration (thesis §2.3, §2.4.1, Fig. 2.5): screen-rotation alignment and King's law.
+
+Alignment. The distortion screen fixes a steady velocity pattern that rotates with it: with the screen at
+angle ``a`` the velocity at annulus angle ``theta`` is ``V(theta - a)``. A total-static Pitot probe at
+``theta_p`` (5 deg from a hot-wire) measured ``V(theta_p - a)``; a hot-wire at ``theta_w`` with the screen at
+``a'`` sees the same velocity when ``theta_w - a' = theta_p - a`` (mod 360). The thesis's procedure — Pitot
+scan, rotate 5 deg, hot-wire record, rotate 17.5 deg, Pitot scan, rotate 5 deg, hot-wire record; four times at
+90 deg intervals; three flow coefficients — is the set of screen angles for which this holds for every wire
+twice per four steps: 2 x 4 x 3 = 24 points per wire. :func:`align_screen_rotation` rebuilds the pairing
+from the logged angles rather than assuming the step sequence.
+
+King's law ``E^2 = A + B U^n`` is fitted per wire: first linear in (A, B) with n = 1/2, then all three
+parameters by nonlinear least squares on the relative velocity error, started from the linear fit.
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import asdict, dataclass
+
+import numpy as np
+from scipy.optimize import least_squares
+
+from analysis.processing import ProcessingError
+
+log = logging.getLogger(__name__)
+
+__all__ = [
+    "PitotReading",
+    "HotwireReading",
+    "align_screen_rotation",
+    "KingFit",
+    "fit_kings_law",
+    "kings_velocity",
+    "calibrate_wires",
+    "thesis_calibration_schedule",
+]
+
+
+@dataclass(frozen=True)
+class PitotReading:
+    """One Pitot-probe velocity: flow point, screen angle (deg), probe angle (deg), velocity (m/s)."""
+
+    flow_point: int
+    screen_deg: float
+    probe_deg: float
+    velocity: float
+
+
+@dataclass(frozen=True)
+class HotwireReading:
+    """One hot-wire mean voltage: flow point, screen angle (deg), wire index, wire angle (deg), voltage (V)."""
+
+    flow_point: int
+    screen_deg: float
+    wire: int
+    wire_deg: float
+    voltage: float
+
+
+def _angle_diff(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    return (np.asarray(a) - np.asarray(b) + 180.0) % 360.0 - 180.0
+
+
+def align_screen_rotation(
+    pitot: list[PitotReading], hotwire: list[HotwireReading], *, tol_deg: float = 0.25
+) -> list[tuple[HotwireReading, PitotReading]]:
+    """Pair hot-wire voltages with the Pitot velocity measured at the same point of the screen's pattern.
+
+    A pair matches when the flow points agree and ``(theta_w - a_w) - (theta_p - a_p)`` is within ``tol_deg``
+    (mod 360), i.e. both sensors sat at the same angle relative to the screen.
+
+    Returns
+    -------
+    pairs : list of (HotwireReading, PitotReading)
+        One pair per matched hot-wire reading; when several Pitot readings saw the same point of the
+        pattern their mean velocity is used.
+    """
+    if not pitot or not hotwire:
+        raise ProcessingError(f"calibration needs Pitot and hot-wire readings; got {len(pitot)} and {len(hotwire)}")
+    p_rel = np.array([p.probe_deg - p.screen_deg for p in pitot])
+    p_flow = np.array([p.flow_point for p in pitot])
+    p_vel = np.array([p.velocity for p in pitot])
+    pairs = []
+    for h in hotwire:
+        rel = h.wire_deg - h.screen_deg
+        ok = (p_flow == h.flow_point) & (np.abs(_angle_diff(p_rel, rel)) <= tol_deg)
+        idx = np.flatnonzero(ok)
+        if idx.size:
+            # the same point of the pattern may have been scanned by several probes/screen positions
+            j = idx[0]
+            pairs.append((h, PitotReading(h.flow_point, pitot[j].screen_deg, pitot[j].probe_deg, float(p_vel[idx].mean()))))
+    return pairs
+
+
+def thesis_calibration_schedule(
+    first_wire_deg: float = 0.0, probe_offset_deg: float = 5.0, start_screen_deg: float = 0.0
+) -> list[tuple[str, float]]:
+    """The §2.4.1 step sequence for one flow coefficient: list of (kind, screen angle deg).
+
+    kind is ``"pitot"`` or ``"hotwire"``. Rotations are in the direction that carries the pattern from a
+    probe to the next wire behind it (screen angle decreasing by 5 deg, then 17.5 deg, then 5 deg), repeated at
+    four screen positions 90 deg apart.
+    """
+    steps = []
+    for k in range(4):
+        a = start_screen_deg + 90.0 * k
+        steps += [
+            ("pitot", a),
+            ("hotwire", a - probe_offset_deg),
+            ("pitot", a - 22.5),
+            ("hotwire", a - 22.5 - probe_offset_deg),
+        ]
+    return steps
+
+
+@dataclass
+class KingFit:
+    """King's law ``E^2 = A + B U^n`` of one wire and its quality over the calibration points.
+
+    Attributes
+    ----------
+    A : V^2
+    B : V^2 (m/s)^-n
+    n : exponent (dimensionless)
+    u_min, u_max : calibrated velocity range, m/s
+    max_error, rms_error : relative velocity error over the points (fraction)
+    n_points : int
+    linear_start : (A, B) of the n = 1/2 linear fit
+    ok : bool
+        False if the fit failed, has too few points or exceeds the error limit.
+    reason : str
+    """
+
+    wire: int
+    A: float
+    B: float
+    n: float
+    u_min: float
+    u_max: float
+    max_error: float
+    rms_error: float
+    n_points: int
+    linear_A: float
+    linear_B: float
+    ok: bool = True
+    reason: str = ""
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+def kings_velocity(E: np.ndarray, A: float, B: float, n: float) -> np.ndarray:
+    """Invert King's law: ``U = ((E^2 - A) / B)^(1/n)``; NaN where ``E^2 <= A`` (below the law's zero)."""
+    e2 = np.square(np.asarray(E, float))
+    arg = (e2 - A) / B
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(arg > 0, np.power(np.where(arg > 0, arg, 1.0), 1.0 / n), np.nan)
+
+
+def fit_kings_law(
+    E: np.ndarray, U: np.ndarray, *, wire: int = -1, max_rel_error: float = 0.05, n_bounds: tuple[float, float] = (0.2, 1.0)
+) -> KingFit:
+    """Fit ``E^2 = A + B U^n``: linear n = 1/2 start, then nonlinear least squares in relative velocity error.
+
+    Parameters
+    ----------
+    E : array, shape (n_points,)
+        Mean bridge voltages, V.
+    U : array, shape (n_points,)
+        Reference (Pitot) velocities, m/s.
+    max_rel_error : float
+        A fit whose maximum relative velocity error exceeds this is marked ``ok = False``.
+
+    Returns
+    -------
+    KingFit
+    """
+    E = np.asarray(E, float)
+    U = np.asarray(U, float)
+    good = np.isfinite(E) & np.isfinite(U) & (U > 0)
+    E, U = E[good], U[good]
+    if E.size < 4:
+        return KingFit(wire, np.nan, np.nan, np.nan, np.nan, np.nan, np.inf, np.inf, int(E.size), np.nan, np.nan,
+                       False, f"{E.size} valid calibration points, need >= 4")
+    if np.ptp(E) < 1e-3 * max(np.abs(E).max(), 1e-12):
+        return KingFit(wire, np.nan, np.nan, np.nan, float(U.min()), float(U.max()), np.inf, np.inf, int(E.size),
+                       np.nan, np.nan, False, f"voltage does not vary with velocity (spread {np.ptp(E):.3g} V): dead wire")
+    M = np.column_stack([np.ones_like(U), np.sqrt(U)])
+    (A0, B0), *_ = np.linalg.lstsq(M, E**2, rcond=None)
+    if not B0 > 0:
+        return KingFit(wire, np.nan, np.nan, np.nan, float(U.min()), float(U.max()), np.inf, np.inf, int(E.size),
+                       float(A0), float(B0), False, f"linear King fit has non-positive slope B = {B0:.3g}: dead or reversed wire")
+
+    def resid(p):
+        A, B, n = p
+        return (kings_velocity(E, A, B, n) - U) / U
+
+    # start A slightly below min E^2 keeps the inversion defined
+    p0 = np.array([min(A0, 0.999 * np.min(E**2)), B0, 0.5])
+    try:
+        sol = least_squares(
+            lambda p: np.nan_to_num(resid(p), nan=10.0),
+            p0,
+            bounds=([-np.inf, 1e-12, n_bounds[0]], [np.min(E**2) * (1 - 1e-9), np.inf, n_bounds[1]]),
+            x_scale="jac",
+        )
+        A, B, n = sol.x
+    except ValueError as exc:  # pragma: no cover - defensive
+        return KingFit(wire, np.nan, np.nan, np.nan, float(U.min()), float(U.max()), np.inf, np.inf, int(E.size),
+                       float(A0), float(B0), False, f"nonlinear King fit failed: {exc}")
+    err = resid((A, B, n))
+    max_e = float(np.nanmax(np.abs(err)))
+    rms_e = float(np.sqrt(np.nanmean(err**2)))
+    ok = bool(np.isfinite(max_e) and max_e <= max_rel_error)
+    reason = "" if ok else f"max velocity error {100 * max_e:.2f} % exceeds {100 * max_rel_error:.1f} %"
+    return KingFit(wire, float(A), float(B), float(n), float(U.min()), float(U.max()), max_e, rms_e, int(E.size),
+                   float(A0), float(B0), ok, reason)
+
+
+def calibrate_wires(
+    pairs: list[tuple[HotwireReading, PitotReading]], n_wires: int, *, max_rel_error: float = 0.05
+) -> list[KingFit]:
+    """King's-law fit per wire from aligned (hot-wire, Pitot) pairs; wires without points are marked bad."""
+    fits = []
+    for w in range(n_wires):
+        E = np.array([h.voltage for h, p in pairs if h.wire == w])
+        U = np.array([p.velocity for h, p in pairs if h.wire == w])
+        fit = fit_kings_law(E, U, wire=w, max_rel_error=max_rel_error)
+        if not fit.ok:
+            log.warning("hot-wire %d excluded: %s", w, fit.reason)
+        fits.append(fit)
+    return fits

@@ -1,0 +1,258 @@
+"""Spatial harmonic decomposition of the hot-wire array (thesis §3.5, §4.2.1, Figs 4.10, 4.12-4.14).
+
+Convention (thesis Eq. 3.75, defined once here for the sensor array): a perturbation around the annulus
+
+    f(theta) = f_0 + sum_n c_n cos(n theta) + s_n sin(n theta),   theta positive with the rotor,
+
+has complex harmonics ``f_n = c_n + i s_n`` (``f_0`` real). A wave ``cos(n theta - w t)`` travelling WITH the
+rotor gives ``f_n = exp(+i w t)``: co-rotating waves sit at positive frequency. (numpy's FFT convention
+``sum_k v_k exp(-i n theta_k)`` is the complex conjugate; it is never used here.)
+
+The estimator is a least-squares fit of harmonics 0..n_max to the working sensors, so a dead or excluded
+wire is handled explicitly (the fit uses the remaining wires) and, for a complete equally spaced array,
+the result equals the DFT exactly.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from analysis.processing import ProcessingError
+
+__all__ = [
+    "harmonic_design_matrix",
+    "sensor_harmonics",
+    "synthesize",
+    "scale_to_compressor_face",
+    "unwrapped_phase",
+    "phase_speed",
+    "perturbation_std_by_sign",
+    "wave_envelope",
+    "stall_onset_index",
+]
+
+
+def harmonic_design_matrix(angles_rad: np.ndarray, n_max: int) -> np.ndarray:
+    """Real Fourier design matrix ``[1, cos t, sin t, cos 2t, sin 2t, ...]``.
+
+    Parameters
+    ----------
+    angles_rad : array, shape (n_sensors,)
+        Sensor angles in radians, positive with the rotor.
+    n_max : int
+        Highest harmonic.
+
+    Returns
+    -------
+    M : array, shape (n_sensors, 2 n_max + 1)
+        Columns in the thesis layout of Eq. 3.2 ``[f0, c1, s1, ..., c_nmax, s_nmax]``.
+    """
+    theta = np.asarray(angles_rad, dtype=float)
+    n = np.arange(1, n_max + 1)
+    cols = np.empty((theta.size, 2 * n_max + 1))
+    cols[:, 0] = 1.0
+    cols[:, 1::2] = np.cos(np.outer(theta, n))
+    cols[:, 2::2] = np.sin(np.outer(theta, n))
+    return cols
+
+
+def sensor_harmonics(
+    values: np.ndarray,
+    angles_deg: np.ndarray,
+    n_max: int = 3,
+    *,
+    axis: int = -1,
+    valid: np.ndarray | None = None,
+) -> np.ndarray:
+    """Complex spatial harmonics ``c_n + i s_n`` of a sensor array (thesis Eq. 3.75).
+
+    Parameters
+    ----------
+    values : array, shape (..., n_sensors, ...)
+        Sensor signals (e.g. flow coefficient perturbations); sensors along ``axis``.
+    angles_deg : array, shape (n_sensors,)
+        Sensor angles in degrees, positive with the rotor.
+    n_max : int
+        Highest harmonic returned. Needs ``2 n_max + 1 <= number of valid sensors``.
+    axis : int
+        Sensor axis of ``values`` (default last).
+    valid : bool array, shape (n_sensors,), optional
+        Sensors used in the fit; excluded sensors (dead wires) are ignored, never zero-filled.
+
+    Returns
+    -------
+    harmonics : complex array, shape (..., n_max + 1, ...)
+        Harmonic axis replaces the sensor axis; index 0 is the (real) mean ``f_0``, index n >= 1 is
+        ``c_n + i s_n``.
+    """
+    values = np.asarray(values, dtype=float)
+    angles = np.asarray(angles_deg, dtype=float)
+    x = np.moveaxis(values, axis, -1)
+    if x.shape[-1] != angles.size:
+        raise ProcessingError(
+            f"sensor axis has {x.shape[-1]} entries but {angles.size} sensor angles were given"
+        )
+    keep = np.ones(angles.size, bool) if valid is None else np.asarray(valid, bool)
+    if keep.shape != angles.shape:
+        raise ProcessingError(f"valid mask has shape {keep.shape}, expected {angles.shape}")
+    n_valid = int(keep.sum())
+    if 2 * n_max + 1 > n_valid:
+        raise ProcessingError(
+            f"harmonics 0..{n_max} need at least {2 * n_max + 1} working sensors, found {n_valid}"
+        )
+    M = harmonic_design_matrix(np.deg2rad(angles[keep]), n_max)
+    pinv = np.linalg.pinv(M)  # (2n+1, n_valid)
+    coeffs = x[..., keep] @ pinv.T  # (..., 2n+1)
+    out = np.empty(coeffs.shape[:-1] + (n_max + 1,), dtype=complex)
+    out[..., 0] = coeffs[..., 0]
+    out[..., 1:] = coeffs[..., 1::2] + 1j * coeffs[..., 2::2]
+    return np.moveaxis(out, -1, axis)
+
+
+def synthesize(harmonics: np.ndarray, angles_deg: np.ndarray, *, axis: int = -1) -> np.ndarray:
+    """Inverse of :func:`sensor_harmonics`: values at ``angles_deg`` from complex harmonics.
+
+    ``f(theta) = f_0 + sum_n Re[(c_n + i s_n) exp(-i n theta)]``.
+
+    Parameters
+    ----------
+    harmonics : complex array, shape (..., n_max + 1, ...), harmonic axis ``axis``.
+    angles_deg : array, shape (n_angles,)
+
+    Returns
+    -------
+    values : array, shape (..., n_angles, ...)
+    """
+    h = np.moveaxis(np.asarray(harmonics, dtype=complex), axis, -1)
+    n = np.arange(h.shape[-1])
+    basis = np.exp(-1j * np.outer(n, np.deg2rad(np.asarray(angles_deg, float))))  # (n_h, n_angles)
+    basis[0] = 1.0
+    vals = np.real(h @ basis)
+    return np.moveaxis(vals, -1, axis)
+
+
+def scale_to_compressor_face(harmonics: np.ndarray, x_m: float, *, axis: int = -1) -> np.ndarray:
+    """Scale harmonic n by ``exp(+n |x_m|)`` so that magnitudes are those seen by the compressor (§4.2.1).
+
+    The upstream potential field decays as ``exp(n x)`` (x < 0 upstream), so the hot-wires at ``x_m`` see
+    harmonic n attenuated by ``exp(-n |x_m|)``.
+
+    Parameters
+    ----------
+    harmonics : complex array, harmonic index along ``axis`` (0..n_max).
+    x_m : float
+        Nondimensional axial station of the sensors (mean radii; sign ignored).
+    """
+    h = np.moveaxis(np.asarray(harmonics), axis, -1)
+    gain = np.exp(np.arange(h.shape[-1]) * abs(float(x_m)))
+    return np.moveaxis(h * gain, -1, axis)
+
+
+def unwrapped_phase(harmonic: np.ndarray) -> np.ndarray:
+    """Unwrapped phase (rad) of a complex harmonic time series, shape (n_samples,)."""
+    return np.unwrap(np.angle(np.asarray(harmonic)))
+
+
+def phase_speed(harmonic: np.ndarray, tau: np.ndarray, n: int, window: tuple[float, float] | None = None) -> float:
+    """Phase speed of harmonic n by least squares on its unwrapped phase (Fig. 4.14).
+
+    Parameters
+    ----------
+    harmonic : complex array, shape (n_samples,)
+        ``c_n + i s_n`` over time.
+    tau : array, shape (n_samples,)
+        Nondimensional time ``tau = 2 pi f_rotor t`` (one rotor revolution = 2 pi).
+    n : int
+        Harmonic number (>= 1).
+    window : (tau_start, tau_end), optional
+        Fit range (the thesis uses -15 < tau < -5 before stall).
+
+    Returns
+    -------
+    speed : float
+        Wave speed in rotor frequencies (fraction of rotor speed); positive = with the rotor.
+        The phase of ``c_n + i s_n`` grows at ``n * speed`` rad per unit tau.
+    """
+    if n < 1:
+        raise ProcessingError(f"phase speed needs a harmonic n >= 1, got {n}")
+    tau = np.asarray(tau, float)
+    sel = np.ones(tau.shape, bool) if window is None else (tau >= window[0]) & (tau <= window[1])
+    sel &= np.isfinite(np.asarray(harmonic))
+    if sel.sum() < 3:
+        raise ProcessingError(f"phase-speed window {window} holds {int(sel.sum())} samples, need >= 3")
+    ph = unwrapped_phase(np.asarray(harmonic)[sel])
+    slope = np.polyfit(tau[sel], ph, 1)[0]
+    return float(slope / n)
+
+
+def perturbation_std_by_sign(dphi: np.ndarray, *, axis: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """Standard deviations of the positive and the negative perturbations per sensor (Fig. 4.13).
+
+    ``STD+ = sqrt(mean(dphi^2 | dphi > 0))`` and likewise for ``dphi < 0``; NaN samples are ignored.
+
+    Parameters
+    ----------
+    dphi : array, shape (n_samples, n_sensors) for ``axis=0``
+        Perturbations about each sensor's mean.
+
+    Returns
+    -------
+    std_pos, std_neg : arrays, shape (n_sensors,)
+    """
+    x = np.moveaxis(np.asarray(dphi, float), axis, 0)
+    finite = np.isfinite(x)
+    pos = finite & (x > 0)
+    neg = finite & (x < 0)
+    x0 = np.where(finite, x, 0.0)
+    std_pos = np.sqrt(np.sum(np.where(pos, x0**2, 0), axis=0) / np.maximum(pos.sum(axis=0), 1))
+    std_neg = np.sqrt(np.sum(np.where(neg, x0**2, 0), axis=0) / np.maximum(neg.sum(axis=0), 1))
+    return std_pos, std_neg
+
+
+def wave_envelope(mode_real_layout: np.ndarray, angles_deg: np.ndarray, n_times: int = 5) -> tuple[np.ndarray, np.ndarray]:
+    """Wave forms and envelope of a single-frequency mode around the annulus (Eqs. 4.6-4.8, Fig. 4.10).
+
+    Parameters
+    ----------
+    mode_real_layout : complex array, shape (2 n_max + 1,)
+        Flow-coefficient part of an eigenvector in the real layout ``[v0, vc1, vs1, ...]`` (Eq. 4.7):
+        ``delta phi(theta, t) = Re[(v0 + sum_n vcn cos n theta + vsn sin n theta) exp(i w t)]``.
+    angles_deg : array, shape (n_angles,)
+    n_times : int
+        Number of wave forms equally spaced over one period (the thesis shows five).
+
+    Returns
+    -------
+    waves : array, shape (n_times, n_angles)
+        ``delta phi(theta, t_j)``.
+    envelope : array, shape (n_angles,)
+        Amplitude ``|v(theta)|`` of the oscillation at each angle (maximum over a period).
+    """
+    v = np.asarray(mode_real_layout, complex)
+    if v.ndim != 1 or v.size % 2 != 1:
+        raise ProcessingError(f"mode must be 1-D of odd length 2 n_max + 1, got shape {v.shape}")
+    M = harmonic_design_matrix(np.deg2rad(np.asarray(angles_deg, float)), (v.size - 1) // 2)
+    shape = M @ v  # complex (n_angles,)
+    phases = np.linspace(0, 2 * np.pi, n_times, endpoint=False)
+    waves = np.real(np.exp(1j * phases)[:, None] * shape[None, :])
+    return waves, np.abs(shape)
+
+
+def stall_onset_index(values: np.ndarray, limit: float, *, axis: int = 0) -> int | None:
+    """First sample where any sensor's |perturbation| exceeds ``limit`` (time origin of Fig. 4.12).
+
+    Parameters
+    ----------
+    values : array, shape (n_samples, n_sensors) for ``axis=0``
+    limit : float
+        The "arbitrary large limit" of §4.2.1 (same units as ``values``).
+
+    Returns
+    -------
+    index : int or None
+        None if the limit is never exceeded (the run did not stall).
+    """
+    x = np.moveaxis(np.asarray(values, float), axis, 0)
+    over = np.any(np.abs(np.nan_to_num(x)) > limit, axis=tuple(range(1, x.ndim)))
+    idx = np.flatnonzero(over)
+    return int(idx[0]) if idx.size else None

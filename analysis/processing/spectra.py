@@ -1,0 +1,202 @@
+"""Two-sided spectra of complex harmonics (thesis §4.2.2, §4.3, §5.3; Figs 4.15-4.17, 5.3, 5.4).
+
+Welch's method with a Hann window on complex signals. Frequencies are returned in increasing order
+(``fftshift`` applied): positive frequency = wave co-rotating with the rotor (Eq. 3.75 convention),
+negative = counter-rotating. Frequencies are expressed in rotor frequencies using the measured shaft
+frequency, and the density is per rotor frequency so that ``sum(P) * df = mean(|x|^2)`` holds in those
+units (Parseval).
+
+Segments that contain a non-finite sample (a NaN burst flagged at ingest) are dropped from the average
+and counted, never zero-filled.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.ndimage import median_filter
+
+from analysis.processing import ProcessingError
+
+__all__ = ["Spectrum", "welch_two_sided", "value_at", "noise_floor", "snr", "model_psd", "psd_difference_db"]
+
+
+@dataclass
+class Spectrum:
+    """Two-sided power spectral density.
+
+    Attributes
+    ----------
+    frequency : array, shape (n_freq,)
+        Increasing; rotor frequencies if ``f_rotor_hz`` was given, else Hz.
+    psd : array, shape (..., n_freq)
+        Density in (signal unit)^2 per unit of ``frequency``.
+    n_segments : int
+        Segments averaged.
+    n_dropped : int
+        Segments dropped because they contained non-finite samples.
+    unit : str
+        Unit of ``frequency``.
+    """
+
+    frequency: np.ndarray
+    psd: np.ndarray
+    n_segments: int
+    n_dropped: int = 0
+    unit: str = "rotor frequencies"
+    meta: dict = field(default_factory=dict)
+
+    @property
+    def df(self) -> float:
+        return float(self.frequency[1] - self.frequency[0])
+
+
+def welch_two_sided(
+    x: np.ndarray,
+    fs: float,
+    *,
+    nperseg: int = 512,
+    noverlap: int | None = None,
+    f_rotor_hz: float | None = None,
+    axis: int = -1,
+    detrend: bool = True,
+) -> Spectrum:
+    """Two-sided Welch PSD (Hann window, constant detrend) of real or complex signals.
+
+    Equivalent to ``scipy.signal.welch(x, fs, 'hann', nperseg, noverlap, return_onesided=False,
+    scaling='density')`` followed by ``fftshift``, for finite data; segments containing NaN are dropped.
+
+    Parameters
+    ----------
+    x : array, shape (..., n_samples) with time along ``axis``
+        Signal(s), e.g. complex harmonics ``c_n + i s_n``.
+    fs : float
+        Sample rate, Hz.
+    nperseg : int
+        Segment length (samples).
+    noverlap : int, optional
+        Overlap (samples), default ``nperseg // 2``.
+    f_rotor_hz : float, optional
+        Measured rotor shaft frequency; if given, frequencies are in rotor frequencies and the density
+        is per rotor frequency.
+    axis : int
+        Time axis.
+    detrend : bool
+        Subtract each segment's mean (scipy's ``detrend='constant'``).
+
+    Returns
+    -------
+    Spectrum
+        ``psd`` has shape ``(..., n_freq)`` (time axis replaced by frequency, moved last).
+    """
+    x = np.moveaxis(np.asarray(x), axis, -1)
+    n = x.shape[-1]
+    if noverlap is None:
+        noverlap = nperseg // 2
+    if nperseg > n:
+        raise ProcessingError(f"nperseg = {nperseg} exceeds the signal length {n} samples")
+    if not 0 <= noverlap < nperseg:
+        raise ProcessingError(f"noverlap must be in [0, nperseg); got {noverlap} for nperseg {nperseg}")
+    step = nperseg - noverlap
+    n_seg = 1 + (n - nperseg) // step
+    starts = np.arange(n_seg) * step
+    idx = starts[:, None] + np.arange(nperseg)[None, :]  # (n_seg, nperseg)
+    segs = x[..., idx]  # (..., n_seg, nperseg)
+    finite = np.all(np.isfinite(segs), axis=tuple(range(segs.ndim - 2)) + (segs.ndim - 1,))  # (n_seg,)
+    n_good = int(finite.sum())
+    if n_good == 0:
+        raise ProcessingError(f"no finite segment of {nperseg} samples among {n_seg} (NaN everywhere?)")
+    segs = segs[..., finite, :]
+    if detrend:
+        segs = segs - segs.mean(axis=-1, keepdims=True)
+    win = np.hanning(nperseg + 1)[:-1]  # periodic Hann, as scipy.signal.get_window('hann')
+    spec = np.fft.fft(segs * win, axis=-1)
+    p = (np.abs(spec) ** 2).mean(axis=-2) / (fs * np.sum(win**2))
+    freq = np.fft.fftshift(np.fft.fftfreq(nperseg, 1.0 / fs))
+    p = np.fft.fftshift(p, axes=-1)
+    unit = "Hz"
+    if f_rotor_hz is not None:
+        if not f_rotor_hz > 0:
+            raise ProcessingError(f"rotor frequency must be positive, got {f_rotor_hz}")
+        freq = freq / f_rotor_hz
+        p = p * f_rotor_hz
+        unit = "rotor frequencies"
+    return Spectrum(freq, p, n_good, n_seg - n_good, unit)
+
+
+def value_at(spectrum: Spectrum, f: float | np.ndarray) -> np.ndarray:
+    """Linear interpolation of the density at frequency ``f`` (same unit as ``spectrum.frequency``)."""
+    f = np.atleast_1d(np.asarray(f, float))
+    p = np.asarray(spectrum.psd)
+    flat = p.reshape(-1, p.shape[-1])
+    out = np.stack([np.interp(f, spectrum.frequency, row) for row in flat])
+    return out.reshape(p.shape[:-1] + f.shape)
+
+
+def noise_floor(spectrum: Spectrum, width: float = 0.25) -> np.ndarray:
+    """Smooth noise floor: running median of the density over ``width`` (frequency units).
+
+    Narrow peaks (the modes, the 1 omega_r disturbance) are removed by the median; the result follows
+    broadband noise. Shape as ``spectrum.psd``.
+    """
+    nbin = max(3, int(round(width / spectrum.df)) | 1)
+    size = [1] * (spectrum.psd.ndim - 1) + [nbin]
+    return median_filter(spectrum.psd, size=size, mode="nearest")
+
+
+def snr(
+    spectrum: Spectrum,
+    *,
+    band: tuple[float, float] = (-1.5, 1.5),
+    exclude: tuple[float, ...] = (1.0, -1.0, 2.0, -2.0, 3.0, -3.0),
+    exclude_width: float = 0.04,
+    floor_width: float = 0.25,
+) -> np.ndarray:
+    """Signal-to-noise ratio of each signal (thesis §4.2.2, "the peak at 1 omega_r excluded").
+
+    Noise is the broadband floor (running median, :func:`noise_floor`); signal is the power above the
+    floor. Both are integrated over ``band``; bins within ``exclude_width`` of the rotor-harmonic
+    disturbance frequencies ``exclude`` are left out of both.
+
+    Parameters
+    ----------
+    spectrum : Spectrum
+        Two-sided, frequency in rotor frequencies.
+
+    Returns
+    -------
+    snr : array, shape ``spectrum.psd.shape[:-1]``
+        Linear power ratio (the thesis quotes e.g. 0.63 = -4 dB for the first harmonic).
+    """
+    f = spectrum.frequency
+    sel = (f >= band[0]) & (f <= band[1])
+    for fe in exclude:
+        sel &= np.abs(f - fe) > exclude_width
+    floor = noise_floor(spectrum, floor_width)
+    signal = np.clip(spectrum.psd - floor, 0, None)[..., sel].sum(axis=-1)
+    noise = floor[..., sel].sum(axis=-1)
+    return signal / np.where(noise > 0, noise, np.inf)
+
+
+def model_psd(transfer: np.ndarray, noise_intensity: float = 1.0) -> np.ndarray:
+    """Analytical output PSD for white process noise: ``S_y(w) = |H(i w)|^2 S_w`` (Fig. 4.17).
+
+    Parameters
+    ----------
+    transfer : complex array, shape (n_out, n_noise, n_freq)
+        Frequency response from the process-noise inputs to the outputs.
+    noise_intensity : float
+        Two-sided density of each (independent, white) noise input.
+
+    Returns
+    -------
+    psd : array, shape (n_out, n_freq)
+    """
+    h = np.asarray(transfer)
+    return noise_intensity * np.sum(np.abs(h) ** 2, axis=1)
+
+
+def psd_difference_db(a: np.ndarray, b: np.ndarray, tiny: float = 1e-300) -> np.ndarray:
+    """``10 log10(a) - 10 log10(b)``, the Delta|PSD| of Eq. 5.9 in dB (a = HF, b = DF)."""
+    return 10 * np.log10(np.maximum(a, tiny)) - 10 * np.log10(np.maximum(b, tiny))

@@ -1,0 +1,474 @@
+"""Transfer functions by sine correlation (thesis §4.4 and Appendix C.2).
+
+A run is excited at one frequency ``f0``. After the settling time the complex harmonics of the input
+(measured AGV deflections, or the logged reference r) and output (flow-coefficient harmonics) are correlated
+with ``exp(-i 2 pi f0 t)`` over a WHOLE number of excitation periods (Eqs. C.9-C.10; the thesis chose the
+frequencies so that full periods fit the 10 s integration time). The ratio gives magnitude and phase
+(Eqs. C.11-C.12). Each point's standard deviation follows Eq. C.13 from the noise PSD at ``f0``:
+``std = sqrt(PSD_n(f0) / T) / |U(f0)|`` — the complex (total) standard deviation of the estimate.
+
+Signed frequencies and complex harmonics (Eqs. C.2-C.8): for complex input ``u = u_c + i u_s`` and output
+``y``, ``y(iw) = g_yu(iw) u(iw) + g_yu*(iw) u*(iw)`` where ``u*(iw)`` is the transform of the conjugate
+signal, ``conj(u(-iw))``. A co-rotating excitation ``exp(+i w0 t)`` of harmonic q measures
+``g_pq(+i w0)``; a counter-rotating one measures ``g_pq(-i w0)``; a standing wave needs a pair of runs.
+All of these are handled by one least-squares solve over the runs that share ``|f0|`` in the "augmented"
+input layout ``[u_0, u_1..u_N, conj(u_1(-w))..conj(u_N(-w))]`` (seven real channels for harmonics 0..3).
+
+Closed loop (Eqs. C.14-C.27): correlating with the excitation frequency is correlating with the logged
+reference ``r``; ``G = G2 G1^-1`` with ``G1 = gamma/r`` and ``G2 = phi/r`` is exactly the same solve with the
+measured inputs, because ``r`` cancels. This is unbiased. The "direct" u -> y spectral estimate
+``S_uy / S_uu`` (:func:`frf_direct`) is biased under feedback; :func:`frf_indirect` uses ``r``.
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from analysis.processing import ProcessingError
+from analysis.processing.spectra import welch_two_sided
+
+log = logging.getLogger(__name__)
+
+__all__ = [
+    "CorrelationWindow",
+    "whole_period_window",
+    "correlate",
+    "RunCorrelation",
+    "correlate_run",
+    "augmented_inputs",
+    "FrequencyResponse",
+    "assemble_frequency_response",
+    "frf_direct",
+    "frf_indirect",
+    "fir_filter_response",
+]
+
+
+@dataclass(frozen=True)
+class CorrelationWindow:
+    """Samples ``[start, stop)`` used by the correlator and how they were chosen."""
+
+    start: int
+    stop: int
+    n_periods: int
+    periods_available: float  # periods in the segment after settling (may be non-integer)
+    trimmed_s: float  # time dropped at the end to make whole periods
+    note: str = ""
+
+    @property
+    def n_samples(self) -> int:
+        return self.stop - self.start
+
+
+def whole_period_window(
+    n_samples: int,
+    fs: float,
+    f0: float,
+    *,
+    settle_s: float = 0.0,
+    integration_s: float | None = None,
+    start_index: int = 0,
+    mode: str = "trim",
+    rtol: float = 1e-3,
+) -> CorrelationWindow:
+    """Choose the correlation window: whole periods of ``f0`` after the settling time.
+
+    Parameters
+    ----------
+    n_samples : int
+        Samples available from ``start_index`` (the excitation segment).
+    fs : float
+        Sample rate, Hz.
+    f0 : float
+        Excitation frequency, Hz (sign ignored).
+    settle_s : float
+        Settling time skipped at the start (the thesis excites 5 s before collecting).
+    integration_s : float, optional
+        Requested integration time (the thesis uses 10 s); default: all that is available.
+    mode : {"trim", "strict"}
+        ``"trim"`` drops the incomplete last period (reported in ``note``); ``"strict"`` raises if the
+        integration time does not hold a whole number of periods within ``rtol`` of a period.
+
+    Returns
+    -------
+    CorrelationWindow
+
+    Raises
+    ------
+    ProcessingError
+        Empty segment, fewer than one period, or (strict) a non-integer number of periods.
+    """
+    if mode not in ("trim", "strict"):
+        raise ProcessingError(f"Invalid value for 'mode'. Allowed values are 'trim', 'strict', but got {mode!r}")
+    f0 = abs(float(f0))
+    if not f0 > 0:
+        raise ProcessingError(f"excitation frequency must be non-zero, got {f0}")
+    settle = int(np.ceil(settle_s * fs - 1e-9))
+    avail = n_samples - settle
+    if avail <= 0:
+        raise ProcessingError(
+            f"empty excitation segment: {n_samples} samples ({n_samples / fs:.3g} s) but the settling time "
+            f"is {settle_s:g} s"
+        )
+    t_avail = avail / fs
+    if integration_s is not None:
+        if integration_s > t_avail + 0.5 / fs:
+            raise ProcessingError(
+                f"integration time {integration_s:g} s requested but only {t_avail:.4g} s follow the settling time"
+            )
+        t_avail = integration_s
+    periods = t_avail * f0
+    k = int(np.floor(periods + rtol))
+    if k < 1:
+        raise ProcessingError(f"excitation segment of {t_avail:.4g} s holds {periods:.3g} periods of {f0:g} Hz; need >= 1")
+    frac = periods - k
+    note = ""
+    if abs(frac) > rtol:
+        msg = (
+            f"integration time {t_avail:.6g} s holds {periods:.4f} periods of {f0:g} Hz, not a whole number"
+        )
+        if mode == "strict":
+            raise ProcessingError(msg + " (mode='strict'); expected an integer number of periods")
+        note = msg + f"; trimmed to {k} periods"
+    n_win = int(round(k * fs / f0))
+    start = start_index + settle
+    return CorrelationWindow(start, start + n_win, k, periods, (t_avail - n_win / fs), note)
+
+
+def correlate(x: np.ndarray, fs: float, f0: float, window: CorrelationWindow, *, axis: int = -1) -> np.ndarray:
+    """Complex correlation ``X(f0) = (1/N) sum_j x_j exp(-i 2 pi f0 t_j)`` over the window (Eqs. C.9-C.10).
+
+    ``t_j = j / fs`` from the start of the record, so phases of different signals are comparable. For a real
+    ``A cos(2 pi f0 t + p)`` the result is ``(A/2) e^{ip}`` (``p_r = Re X``, ``p_i = -Im X`` in the
+    thesis's notation); for a complex ``A exp(+i 2 pi f0 t)`` it is ``A``.
+
+    Parameters
+    ----------
+    x : array, time along ``axis``
+    f0 : float
+        Signed frequency, Hz.
+
+    Returns
+    -------
+    X : complex array, shape of ``x`` without ``axis``
+    """
+    x = np.moveaxis(np.asarray(x), axis, -1)[..., window.start : window.stop]
+    if not np.all(np.isfinite(x)):
+        raise ProcessingError(
+            f"non-finite samples inside the correlation window [{window.start}, {window.stop}); "
+            "a NaN burst in an excitation segment makes that transfer-function point wrong"
+        )
+    t = np.arange(window.start, window.stop) / fs
+    return x @ np.exp(-2j * np.pi * f0 * t) / window.n_samples
+
+
+@dataclass
+class RunCorrelation:
+    """Correlator output of one excitation run.
+
+    Attributes
+    ----------
+    f0_hz, f_rotor_hz : float
+        Excitation and measured rotor frequencies.
+    u_plus, u_minus : complex arrays, shape (n_in,)
+        Input harmonics correlated at +f0 and -f0 (complex harmonic layout, harmonic 0 real signal).
+    y_plus, y_minus : complex arrays, shape (n_out,)
+    noise_plus, noise_minus : arrays, shape (n_out,)
+        Two-sided noise PSD of each output at +f0 / -f0, per Hz (residual after removing the lines).
+    r_plus, r_minus : complex or None
+        Correlation of the logged reference, when present.
+    window : CorrelationWindow
+    """
+
+    run_id: str
+    f0_hz: float
+    f_rotor_hz: float
+    u_plus: np.ndarray
+    u_minus: np.ndarray
+    y_plus: np.ndarray
+    y_minus: np.ndarray
+    noise_plus: np.ndarray
+    noise_minus: np.ndarray
+    window: CorrelationWindow
+    fs: float
+    r_plus: complex | None = None
+    r_minus: complex | None = None
+    meta: dict = field(default_factory=dict)
+
+    @property
+    def integration_s(self) -> float:
+        return self.window.n_samples / self.fs
+
+    @property
+    def frequency(self) -> float:
+        """|f0| in rotor frequencies."""
+        return abs(self.f0_hz) / self.f_rotor_hz
+
+
+def correlate_run(
+    run_id: str,
+    u: np.ndarray,
+    y: np.ndarray,
+    fs: float,
+    f0_hz: float,
+    f_rotor_hz: float,
+    *,
+    settle_s: float = 0.0,
+    integration_s: float | None = None,
+    mode: str = "trim",
+    reference: np.ndarray | None = None,
+    noise_nperseg: int | None = None,
+) -> RunCorrelation:
+    """Sine-correlate one run's input and output harmonics at ``+-f0`` and estimate the output noise PSD.
+
+    Parameters
+    ----------
+    u : complex array, shape (n_in, n_samples)
+        Input complex harmonics (AGV deflection harmonics 0..3, radians or degrees — consistent units).
+    y : complex array, shape (n_out, n_samples)
+        Output complex harmonics (flow-coefficient harmonics 0..3, at the compressor face).
+    fs : float
+        Sample rate of ``u`` and ``y`` (common clock), Hz.
+    f0_hz : float
+        Excitation frequency, Hz (positive).
+    reference : array, shape (n_samples,), optional
+        Logged reference signal r (closed loop); correlated for the record.
+
+    Returns
+    -------
+    RunCorrelation
+    """
+    u = np.atleast_2d(np.asarray(u))
+    y = np.atleast_2d(np.asarray(y))
+    if u.shape[-1] != y.shape[-1]:
+        raise ProcessingError(f"input has {u.shape[-1]} samples but output has {y.shape[-1]}; expected equal")
+    win = whole_period_window(y.shape[-1], fs, f0_hz, settle_s=settle_s, integration_s=integration_s, mode=mode)
+    if win.note:
+        log.warning("%s: %s", run_id, win.note)
+    up, um = correlate(u, fs, +f0_hz, win), correlate(u, fs, -f0_hz, win)
+    yp, ym = correlate(y, fs, +f0_hz, win), correlate(y, fs, -f0_hz, win)
+    t = np.arange(win.start, win.stop) / fs
+    seg = y[:, win.start : win.stop]
+    resid = seg - yp[:, None] * np.exp(2j * np.pi * f0_hz * t) - ym[:, None] * np.exp(-2j * np.pi * f0_hz * t)
+    nps = noise_nperseg or int(min(win.n_samples, max(64, 2 ** int(np.log2(max(win.n_samples // 8, 64))))))
+    spec = welch_two_sided(resid, fs, nperseg=nps)
+    noise_p = np.array([np.interp(+f0_hz, spec.frequency, row) for row in spec.psd])
+    noise_m = np.array([np.interp(-f0_hz, spec.frequency, row) for row in spec.psd])
+    rp = rm = None
+    if reference is not None:
+        rp, rm = (complex(correlate(np.asarray(reference), fs, s * f0_hz, win)) for s in (1, -1))
+    return RunCorrelation(run_id, float(f0_hz), float(f_rotor_hz), up, um, yp, ym, noise_p, noise_m, win, fs, rp, rm)
+
+
+def augmented_inputs(u_at: np.ndarray, u_at_opposite: np.ndarray) -> np.ndarray:
+    """Augmented complex input ``[u_0, u_1..u_N, conj(u_1(-w))..conj(u_N(-w))]`` at one signed frequency.
+
+    Harmonic 0 is a real signal, so its conjugate channel is itself and appears once.
+
+    Parameters
+    ----------
+    u_at : complex array, shape (n_in,) — correlations at the frequency w
+    u_at_opposite : complex array, shape (n_in,) — correlations at -w
+
+    Returns
+    -------
+    z : complex array, shape (2 n_in - 1,)
+    """
+    return np.concatenate([u_at, np.conj(u_at_opposite[1:])])
+
+
+@dataclass
+class FrequencyResponse:
+    """Measured complex transfer functions of one operating point ("FRD").
+
+    Attributes
+    ----------
+    frequency : array, shape (n_freq,)
+        Signed, rotor frequencies, increasing.
+    response : complex array, shape (n_out, n_in, n_freq)
+        ``g_pq`` from input harmonic q to output harmonic p; NaN where not measured.
+    std : array, shape (n_out, n_in, n_freq)
+        Complex (total) standard deviation of each point (Eq. C.13); NaN where not measured.
+    conjugate : complex array, shape (n_out, n_in, n_freq)
+        The conjugate-input channel ``g_{y u*}`` (Eq. C.5), index 0 unused (NaN).
+    flags : list of str
+    metadata : dict
+    """
+
+    frequency: np.ndarray
+    response: np.ndarray
+    std: np.ndarray
+    conjugate: np.ndarray
+    flags: list = field(default_factory=list)
+    metadata: dict = field(default_factory=dict)
+
+    def save_npz(self, path) -> None:
+        """Write the "FRD format" NPZ (keys frequency, response, std, metadata JSON), atomically."""
+        import json
+
+        from analysis.report.io import atomic_path
+
+        meta = dict(self.metadata)
+        meta.setdefault("flags", list(self.flags))
+        with atomic_path(path) as tmp:
+            with open(tmp, "wb") as fh:
+                np.savez(
+                    fh,
+                    frequency=self.frequency,
+                    response=self.response,
+                    std=self.std,
+                    conjugate=self.conjugate,
+                    metadata=json.dumps(meta, default=str),
+                )
+
+    @classmethod
+    def load_npz(cls, path) -> "FrequencyResponse":
+        import json
+
+        with np.load(path, allow_pickle=False) as d:
+            meta = json.loads(str(d["metadata"]))
+            conj = d["conjugate"] if "conjugate" in d else np.full(d["response"].shape, np.nan + 0j)
+            return cls(d["frequency"], d["response"], d["std"], conj, meta.get("flags", []), meta)
+
+
+def assemble_frequency_response(
+    runs: list[RunCorrelation],
+    *,
+    n_in: int = 4,
+    freq_rtol: float = 2e-3,
+    min_ratio: float = 0.05,
+    max_cond: float = 1e3,
+    metadata: dict | None = None,
+) -> FrequencyResponse:
+    """Assemble ``G(i w)`` (harmonics 0..n_in-1) from excitation runs by least squares per signed frequency.
+
+    Runs whose ``|f0|`` agree within ``freq_rtol`` (relative, in rotor frequencies) form a group. At each sign
+    the outputs are ``Y = G_aug Z`` with ``Z`` the augmented inputs (:func:`augmented_inputs`) of the group's
+    runs, shape (2 n_in - 1, n_runs). Channels whose largest |z| is below ``min_ratio`` of the group's
+    largest are treated as not excited and left out (their contribution goes into the noise). The solve
+    uses the pseudo-inverse; if it is rank-deficient (condition number above ``max_cond``) the weakest channels
+    are dropped and the point is flagged. Standard deviations propagate each run's Eq. C.13 noise
+    ``PSD_n / T`` through the pseudo-inverse.
+
+    Returns
+    -------
+    FrequencyResponse
+        ``response[p, q, k]`` for input harmonic q; the conjugate channels in ``conjugate``.
+    """
+    if not runs:
+        raise ProcessingError("no excitation runs to assemble a frequency response from")
+    n_out = runs[0].y_plus.size
+    n_aug = 2 * n_in - 1
+    order = sorted(runs, key=lambda r: r.frequency)
+    groups: list[list[RunCorrelation]] = []
+    for r in order:
+        if groups and abs(r.frequency - groups[-1][0].frequency) <= freq_rtol * groups[-1][0].frequency:
+            groups[-1].append(r)
+        else:
+            groups.append([r])
+    freqs, resp, stds, conj, flags = [], [], [], [], []
+    for grp in groups:
+        fmag = float(np.mean([r.frequency for r in grp]))
+        for sign in (-1, +1):
+            Z = np.stack(
+                [augmented_inputs(*((r.u_plus, r.u_minus) if sign > 0 else (r.u_minus, r.u_plus)))[:n_aug] for r in grp],
+                axis=1,
+            )  # (n_aug, n_runs)
+            Y = np.stack([(r.y_plus if sign > 0 else r.y_minus) for r in grp], axis=1)  # (n_out, n_runs)
+            var = np.stack(
+                [(r.noise_plus if sign > 0 else r.noise_minus) / r.integration_s for r in grp], axis=1
+            )  # (n_out, n_runs)
+            strength = np.max(np.abs(Z), axis=1)
+            chans = list(np.flatnonzero(strength >= min_ratio * strength.max()))
+            chans.sort(key=lambda j: -strength[j])
+            chans = chans[: len(grp)]
+            while chans:
+                Zs = Z[chans]
+                sv = np.linalg.svd(Zs, compute_uv=False)
+                if sv[-1] > 0 and sv[0] / sv[-1] <= max_cond:
+                    break
+                flags.append(f"{fmag:+.4g}*{sign}: input channel {chans[-1]} dropped (rank-deficient excitation)")
+                chans = chans[:-1]
+            g = np.full((n_out, n_aug), np.nan + 0j)
+            s = np.full((n_out, n_aug), np.nan)
+            if chans:
+                W = np.linalg.pinv(Z[chans])  # (n_runs, n_ch)
+                g[:, chans] = Y @ W
+                s[:, chans] = np.sqrt(var @ (np.abs(W) ** 2))
+            freqs.append(sign * fmag)
+            resp.append(g[:, :n_in])
+            stds.append(s[:, :n_in])
+            cj = np.full((n_out, n_in), np.nan + 0j)
+            cj[:, 1:] = g[:, n_in:]
+            conj.append(cj)
+    order_f = np.argsort(freqs, kind="stable")
+    freq = np.asarray(freqs)[order_f]
+    response = np.stack(resp, axis=-1)[..., order_f]
+    std = np.stack(stds, axis=-1)[..., order_f]
+    conjugate = np.stack(conj, axis=-1)[..., order_f]
+    md = dict(metadata or {})
+    md.setdefault("run_ids", [r.run_id for r in runs])
+    md.setdefault("std_definition", "complex total standard deviation sqrt(E|G_hat - G|^2), thesis Eq. C.13")
+    md.setdefault("frequency_unit", "rotor frequencies (signed; + = co-rotating)")
+    return FrequencyResponse(freq, response, std, conjugate, flags, md)
+
+
+def _segments(x: np.ndarray, nperseg: int, noverlap: int) -> np.ndarray:
+    step = nperseg - noverlap
+    n_seg = 1 + (x.shape[-1] - nperseg) // step
+    idx = np.arange(n_seg)[:, None] * step + np.arange(nperseg)[None, :]
+    return x[..., idx]
+
+
+def _cross_spectra(a: np.ndarray, b: np.ndarray, nperseg: int) -> tuple[np.ndarray, np.ndarray]:
+    """Two-sided Welch (Hann) estimate of E[conj(A) B] for complex a, b of shape (n_samples,)."""
+    win = np.hanning(nperseg + 1)[:-1]
+    A = np.fft.fft((_segments(a, nperseg, nperseg // 2) - 0) * win, axis=-1)
+    B = np.fft.fft((_segments(b, nperseg, nperseg // 2) - 0) * win, axis=-1)
+    return np.fft.fftshift(np.fft.fftfreq(nperseg)), np.fft.fftshift(np.mean(np.conj(A) * B, axis=0))
+
+
+def frf_direct(u: np.ndarray, y: np.ndarray, fs: float, nperseg: int = 512) -> tuple[np.ndarray, np.ndarray]:
+    """Direct spectral estimate ``H1 = S_uy / S_uu`` (biased under feedback). Returns (frequency Hz, H)."""
+    f, suy = _cross_spectra(np.asarray(u, complex), np.asarray(y, complex), nperseg)
+    _, suu = _cross_spectra(np.asarray(u, complex), np.asarray(u, complex), nperseg)
+    return f * fs, suy / suu
+
+
+def frf_indirect(r: np.ndarray, u: np.ndarray, y: np.ndarray, fs: float, nperseg: int = 512) -> tuple[np.ndarray, np.ndarray]:
+    """Indirect (closed-loop) estimate ``G = G2 / G1 = S_ry / S_ru`` with the external reference r (Eq. C.26)."""
+    f, sry = _cross_spectra(np.asarray(r, complex), np.asarray(y, complex), nperseg)
+    _, sru = _cross_spectra(np.asarray(r, complex), np.asarray(u, complex), nperseg)
+    return f * fs, sry / sru
+
+
+def fir_filter_response(w_ratio: np.ndarray, k: int) -> tuple[np.ndarray, np.ndarray]:
+    """Transfer functions of the correlator viewed as FIR filters (App. C.2, Fig. C.4).
+
+    Impulse responses ``h_r = cos(w0 t)/(k t0)``, ``h_i = -sin(w0 t)/(k t0)`` on ``0 <= t <= k t0``.
+
+    Parameters
+    ----------
+    w_ratio : array
+        ``w / w0``.
+    k : int
+        Number of integration periods.
+
+    Returns
+    -------
+    h_r, h_i : complex arrays, shape of ``w_ratio``
+        Multiply the magnitudes by two to compensate for the 1/2 of Eq. C.11, as Fig. C.4 does. The first
+        side-lobe zeros are at ``w / w0 = 1 +- 1/k`` (bandwidth ``2/k``).
+    """
+    x = np.asarray(w_ratio, float)
+    a = np.pi * k * x
+    den = 1.0 - x**2
+    near = np.abs(den) < 1e-9
+    den_safe = np.where(near, 1.0, den)
+    phase = np.exp(-1j * a)
+    hr = np.where(near, 0.5 + 0j, (-1.0 / (np.pi * k)) * x * np.sin(a) / den_safe * phase)
+    hi = np.where(near, 0.5j * np.sign(x), (-1j / (np.pi * k)) * np.sin(a) / den_safe * phase)
+    return hr, hi
