@@ -231,3 +231,84 @@ def calibrate_wires(
             log.warning("hot-wire %d excluded: %s", w, fit.reason)
         fits.append(fit)
     return fits
+
+
+@dataclass
+class AppliedCalibration:
+    """Velocities of one record from the King's-law fits, with the range check.
+
+    Attributes
+    ----------
+    velocity : array, shape (n_samples, n_wires), m/s (NaN for excluded wires and bad samples)
+    valid : bool array, shape (n_wires,) — wires used downstream
+    out_of_range : array, shape (n_wires,) — fraction of finite samples outside the calibrated range
+    flags : list of str
+    """
+
+    velocity: np.ndarray
+    valid: np.ndarray
+    out_of_range: np.ndarray
+    flags: list
+
+
+def apply_calibration(
+    voltage: np.ndarray,
+    fits: list[KingFit],
+    *,
+    exclude: list[int] | tuple = (),
+    max_out_of_range: float = 0.2,
+    range_margin: float = 0.0,
+) -> AppliedCalibration:
+    """Convert bridge voltages to velocities with each wire's King's law and flag the calibrated range.
+
+    Parameters
+    ----------
+    voltage : array, shape (n_samples, n_wires), V
+    fits : list of KingFit, one per wire
+    exclude : wire indices excluded before calibration (dead wires found at ingest)
+    max_out_of_range : float
+        A wire with a larger fraction of samples outside ``[u_min, u_max]`` is excluded (its
+        velocities would be extrapolations); smaller fractions are flagged and kept.
+    range_margin : float
+        Relative tolerance on the calibrated range before a sample counts as outside.
+
+    Returns
+    -------
+    AppliedCalibration
+    """
+    v = np.asarray(voltage, float)
+    n_w = v.shape[1]
+    if len(fits) != n_w:
+        raise ProcessingError(f"{len(fits)} King's-law fits for {n_w} wires; expected one per wire")
+    U = np.full_like(v, np.nan)
+    valid = np.ones(n_w, bool)
+    oor = np.zeros(n_w)
+    flags = []
+    for w, fit in enumerate(fits):
+        if w in exclude:
+            valid[w] = False
+            continue
+        if not fit.ok:
+            valid[w] = False
+            flags.append(f"hot-wire {w}: calibration rejected ({fit.reason}); excluded")
+            continue
+        U[:, w] = kings_velocity(v[:, w], fit.A, fit.B, fit.n)
+        fin = np.isfinite(U[:, w])
+        if fin.sum() == 0:
+            valid[w] = False
+            flags.append(f"hot-wire {w}: no valid velocity after calibration; excluded")
+            continue
+        lo, hi = fit.u_min * (1 - range_margin), fit.u_max * (1 + range_margin)
+        out = fin & ((U[:, w] < lo) | (U[:, w] > hi))
+        oor[w] = out.sum() / fin.sum()
+        if oor[w] > 0:
+            umin, umax = np.nanmin(U[:, w]), np.nanmax(U[:, w])
+            msg = (f"hot-wire {w}: {100 * oor[w]:.2f} % of samples outside the calibrated range "
+                   f"{fit.u_min:.1f}-{fit.u_max:.1f} m/s (found {umin:.1f}-{umax:.1f} m/s)")
+            if oor[w] > max_out_of_range:
+                valid[w] = False
+                U[:, w] = np.nan
+                flags.append(msg + "; excluded (extrapolation)")
+            else:
+                flags.append(msg + "; kept, flagged")
+    return AppliedCalibration(U, valid, oor, flags)

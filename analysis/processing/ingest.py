@@ -1,0 +1,310 @@
+"""Ingest one run (thesis §2.3): validate the raw logs, align clocks, convert to physical units.
+
+Reads the run folder with the readers of :mod:`analysis.rig.formats` (never the ground truth), then
+
+* hot-wire ADC counts -> bridge volts (the reader applies ``conversion`` and ``offset``); samples at the ADC
+  rails (saturated or dropped-out acquisition) and non-finite samples are marked NaN and counted;
+* dead wires (no variation, or stuck at a rail) are detected and listed;
+* rotor speed from the 60-tooth pick-up (rev/s per sample, and the run's median);
+* AGV encoder counts -> degrees (4096 counts per revolution), put on the DAQ clock through the shared
+  trigger pulse (``t_daq = t_trig,daq + (t_agv - t_trig,agv)``, with the controller-clock rate error
+  removed when the logs carry both clocks' estimate), block-averaged from 2 kHz and interpolated onto the
+  500 Hz hot-wire samples;
+* Scanivalve scans -> gauge pressures in Pa (the reader converts the declared unit).
+
+The interim file ``data/interim/<campaign>/<run>.h5`` holds everything in physical units (time on axis 0,
+``unit`` attribute on every dataset) and a ``flags`` JSON attribute with what was found.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from analysis.processing import ProcessingError
+
+log = logging.getLogger(__name__)
+
+__all__ = ["RunData", "ingest_run", "write_interim", "read_interim", "detect_bad_samples", "detect_dead_wires",
+           "resample_to", "rotor_frequency"]
+
+INTERIM_FORMAT = "stallscope-interim-run"
+
+
+@dataclass
+class HotwireRecord:
+    """One hot-wire record of a run in physical units (DAQ clock)."""
+
+    name: str
+    time: np.ndarray  # (n,) s
+    voltage: np.ndarray  # (n, 16) V, NaN where a sample was bad
+    rotor_hz: np.ndarray  # (n,) rev/s
+    throttle: np.ndarray  # (n,)
+    screen_angle_deg: float
+    trigger_time: float
+    agv_deg: np.ndarray | None = None  # (n, 12) measured deflections on the DAQ clock
+    reference_deg: np.ndarray | None = None  # (n, 12)
+    commanded_deg: np.ndarray | None = None  # (n, 12)
+
+
+@dataclass
+class RunData:
+    """Everything ingested for one run."""
+
+    run_id: str
+    run: dict
+    sample_rate: float
+    sensor_angles_deg: np.ndarray
+    axial_station: float
+    vane_angles_deg: np.ndarray | None
+    records: list
+    scans: list  # list of dicts: name, screen_angle_deg, ambient_pressure_Pa, ambient_temperature_K, table
+    dead_wires: list = field(default_factory=list)
+    flags: list = field(default_factory=list)
+
+    @property
+    def rotor_hz(self) -> float:
+        vals = np.concatenate([r.rotor_hz for r in self.records]) if self.records else np.array([np.nan])
+        return float(np.nanmedian(vals))
+
+
+def rotor_frequency(pickup_hz: np.ndarray) -> float:
+    """Median rotor speed, rev/s, from the per-sample pick-up estimate (robust to spikes)."""
+    v = np.asarray(pickup_hz, float)
+    v = v[np.isfinite(v) & (v > 0)]
+    if v.size == 0:
+        raise ProcessingError("rotor pick-up gives no positive speed; expected about 40 rev/s (2400 rpm)")
+    return float(np.median(v))
+
+
+def detect_bad_samples(counts: np.ndarray, adc_bits: int = 16) -> np.ndarray:
+    """Mask of bad hot-wire samples: at an ADC rail (0 or 2^bits - 1). Shape as ``counts`` (n, 16)."""
+    c = np.asarray(counts)
+    return (c <= 0) | (c >= 2**adc_bits - 1)
+
+
+def detect_dead_wires(voltage: np.ndarray, *, min_std_V: float = 1e-3, min_mean_V: float = 0.05) -> list[int]:
+    """Wires whose signal is dead: no variation (std below ``min_std_V``), near-zero voltage, or all NaN.
+
+    Parameters
+    ----------
+    voltage : array, shape (n_samples, n_wires), V
+    """
+    v = np.asarray(voltage, float)
+    dead = []
+    for w in range(v.shape[1]):
+        col = v[:, w]
+        col = col[np.isfinite(col)]
+        if col.size < 10 or np.std(col) < min_std_V or abs(np.mean(col)) < min_mean_V:
+            dead.append(w)
+    return dead
+
+
+def resample_to(t_src: np.ndarray, x_src: np.ndarray, t_dst: np.ndarray, block: int = 1) -> np.ndarray:
+    """Block-average ``x_src`` (n_src, n_ch) by ``block`` samples, then interpolate onto ``t_dst``.
+
+    Samples of ``t_dst`` outside the source record are NaN.
+    """
+    x = np.asarray(x_src, float)
+    t = np.asarray(t_src, float)
+    if block > 1:
+        m = (x.shape[0] // block) * block
+        x = x[:m].reshape(-1, block, x.shape[1]).mean(axis=1)
+        t = t[:m].reshape(-1, block).mean(axis=1)
+    out = np.empty((t_dst.size, x.shape[1]))
+    for ch in range(x.shape[1]):  # loop over channels (12), not samples
+        out[:, ch] = np.interp(t_dst, t, x[:, ch], left=np.nan, right=np.nan)
+    return out
+
+
+def _record_files(run_dir: Path, manifest: dict, instrument: str) -> list[str]:
+    return [e["file"] for e in manifest["files"] if e["instrument"] == instrument]
+
+
+def _pair_agv(hw_name: str, agv_files: list[str]) -> str | None:
+    """AGV log of a hot-wire record: same suffix (``hotwire_3.h5`` <-> ``agv_3.h5``) or the single agv.h5."""
+    m = re.match(r"hotwire(_\d+)?\.h5$", hw_name)
+    suffix = m.group(1) if m and m.group(1) else ""
+    cand = f"agv{suffix}.h5"
+    if cand in agv_files:
+        return cand
+    return agv_files[0] if len(agv_files) == 1 else None
+
+
+def ingest_run(run_dir: str | Path) -> RunData:
+    """Read, validate and convert one run folder.
+
+    Parameters
+    ----------
+    run_dir : path
+        ``data/raw/<campaign>/<run_id>``.
+
+    Returns
+    -------
+    RunData
+
+    Raises
+    ------
+    analysis.rig.formats.RawFormatError
+        A file does not follow the raw format (the workflow fails: nothing downstream would be right).
+    ProcessingError
+        Trigger mismatch between the hot-wire and AGV logs, no rotor speed.
+    """
+    from analysis.rig import formats as rf
+
+    run_dir = Path(run_dir)
+    manifest = rf.read_manifest(run_dir)
+    run = dict(manifest.get("run", {}))
+    run_id = manifest["run_id"]
+    flags: list[str] = []
+    hw_files = sorted(_record_files(run_dir, manifest, "hotwire"), key=_natural)
+    agv_files = _record_files(run_dir, manifest, "agv")
+    scan_files = sorted(_record_files(run_dir, manifest, "scanivalve"), key=_natural)
+    records = []
+    angles = x_m = fs = vanes = None
+    for name in hw_files:
+        hw = rf.read_hotwire_log(run_dir / name)
+        fs = hw.sample_rate
+        angles = hw.sensor_angles_deg
+        x_m = hw.axial_station
+        bits = int(hw.attrs.get("adc_bits", 16)) if isinstance(hw.attrs, dict) else 16
+        bad = detect_bad_samples(hw.counts, bits)
+        volt = np.where(bad, np.nan, hw.voltages)
+        n_bad_rows = int(np.any(bad, axis=1).sum())
+        if n_bad_rows:
+            # a burst hits all channels (acquisition drop-out) or one channel (rail): report both
+            full = np.all(bad, axis=1)
+            flags.append(f"{name}: {n_bad_rows} samples with ADC-rail values set to NaN "
+                         f"({int(full.sum())} on all channels, first at t = {hw.time[np.argmax(np.any(bad, axis=1))]:.3f} s)")
+        rotor = hw.rotor_speed_hz
+        rec = HotwireRecord(name, hw.time, volt, rotor, hw.throttle, hw.screen_angle_deg, hw.trigger_time)
+        agv_name = _pair_agv(name, agv_files)
+        if agv_name is not None:
+            agv = rf.read_agv_log(run_dir / agv_name)
+            if agv.trigger_id != hw.trigger_id:
+                raise ProcessingError(
+                    f"{run_dir.name}: trigger id of {agv_name} is {agv.trigger_id}, expected {hw.trigger_id} "
+                    f"(the trigger of {name}); the logs belong to different acquisitions"
+                )
+            vanes = agv.vane_angles_deg
+            t_daq = hw.trigger_time + (agv.time - agv.trigger_time) * _clock_ratio(agv)
+            block = max(1, int(round(agv.sample_rate / fs)))
+            rec.agv_deg = resample_to(t_daq, agv.deflection_deg, hw.time, block)
+            rec.commanded_deg = resample_to(t_daq, agv.commanded_deg, hw.time, block)
+            if agv.reference_deg is not None:
+                rec.reference_deg = resample_to(t_daq, agv.reference_deg, hw.time, block)
+            n_out = int(np.isnan(rec.agv_deg[:, 0]).sum())
+            if n_out:
+                flags.append(f"{name}: {n_out} hot-wire samples fall outside the AGV record after clock alignment")
+        records.append(rec)
+    scans = []
+    for name in scan_files:
+        s = rf.read_scanivalve(run_dir / name)
+        scans.append({"name": name, "screen_angle_deg": s.screen_angle_deg, "ambient_pressure_Pa": s.ambient_pressure_Pa,
+                      "ambient_temperature_K": s.ambient_temperature_K, "table": s.table[["port", "channel", "pressure_Pa"]].copy()})
+    dead = []
+    if records:
+        allv = np.concatenate([r.voltage for r in records], axis=0)
+        dead = detect_dead_wires(allv)
+        for w in dead:
+            flags.append(f"hot-wire {w} ({angles[w]:.1f} deg) is dead (no signal variation); excluded")
+    data = RunData(run_id, run, float(fs) if fs else float("nan"), np.asarray(angles) if angles is not None else np.array([]),
+                   float(x_m) if x_m is not None else float("nan"), vanes, records, scans, dead, flags)
+    if records:
+        rotor_frequency(np.concatenate([r.rotor_hz for r in records]))
+    for f in flags:
+        log.warning("%s: %s", run_id, f)
+    return data
+
+
+def _clock_ratio(agv) -> float:
+    """DAQ seconds per controller second, from the log's clock-rate attribute when present (else 1)."""
+    attrs = getattr(agv, "attrs", {}) or {}
+    for key in ("clock_rate_ratio", "daq_seconds_per_controller_second"):
+        if key in attrs:
+            try:
+                return float(attrs[key])
+            except (TypeError, ValueError):
+                pass
+    return 1.0
+
+
+def _natural(name: str):
+    return [int(t) if t.isdigit() else t for t in re.split(r"(\d+)", name)]
+
+
+def write_interim(data: RunData, path: str | Path) -> Path:
+    """Write the interim per-run HDF5 (physical units) atomically via :func:`analysis.report.io.atomic_path`."""
+    import h5py
+
+    from analysis.report.io import atomic_path
+
+    path = Path(path)
+    with atomic_path(path) as tmp:
+        with h5py.File(tmp, "w", track_order=True) as f:
+            f.attrs["format"] = INTERIM_FORMAT
+            f.attrs["run_id"] = data.run_id
+            f.attrs["run"] = json.dumps(data.run, default=str)
+            f.attrs["flags"] = json.dumps(data.flags)
+            f.attrs["dead_wires"] = json.dumps([int(w) for w in data.dead_wires])
+            f.attrs["sample_rate_hz"] = data.sample_rate
+            f.attrs["axial_station"] = data.axial_station
+            f.create_dataset("sensor_angles", data=data.sensor_angles_deg).attrs["unit"] = "deg"
+            if data.vane_angles_deg is not None:
+                f.create_dataset("vane_angles", data=data.vane_angles_deg).attrs["unit"] = "deg"
+            for i, r in enumerate(data.records):
+                g = f.create_group(f"records/{i:03d}")
+                g.attrs["source"] = r.name
+                g.attrs["screen_angle_deg"] = r.screen_angle_deg
+                g.attrs["trigger_time_s"] = r.trigger_time
+                for key, arr, unit in (("time", r.time, "s"), ("voltage", r.voltage, "V"), ("rotor_speed", r.rotor_hz, "rev/s"),
+                                       ("throttle", r.throttle, "fraction open"), ("agv_deflection", r.agv_deg, "deg"),
+                                       ("agv_commanded", r.commanded_deg, "deg"), ("agv_reference", r.reference_deg, "deg")):
+                    if arr is not None:
+                        d = g.create_dataset(key, data=np.asarray(arr, np.float64 if key == "time" else np.float32),
+                                             compression="gzip", compression_opts=1, shuffle=True)
+                        d.attrs["unit"] = unit
+            for i, s in enumerate(data.scans):
+                g = f.create_group(f"scans/{i:03d}")
+                g.attrs["source"] = s["name"]
+                for k in ("screen_angle_deg", "ambient_pressure_Pa", "ambient_temperature_K"):
+                    g.attrs[k] = s[k]
+                t = s["table"]
+                g.create_dataset("port", data=t["port"].to_numpy(int))
+                g.create_dataset("channel", data=np.array([c.encode() for c in t["channel"].astype(str)]))
+                g.create_dataset("pressure", data=t["pressure_Pa"].to_numpy(float)).attrs["unit"] = "Pa"
+    return path
+
+
+def read_interim(path: str | Path) -> RunData:
+    """Read an interim file written by :func:`write_interim`."""
+    import h5py
+    import pandas as pd
+
+    path = Path(path)
+    with h5py.File(path, "r") as f:
+        if f.attrs.get("format") != INTERIM_FORMAT:
+            raise ProcessingError(f"{path}: expected an interim run file (format {INTERIM_FORMAT!r}), found {f.attrs.get('format')!r}")
+        records = []
+        for key in sorted(f.get("records", {})):
+            g = f["records"][key]
+            get = lambda k: np.asarray(g[k][()], float) if k in g else None  # noqa: E731
+            records.append(HotwireRecord(str(g.attrs["source"]), get("time"), get("voltage"), get("rotor_speed"), get("throttle"),
+                                         float(g.attrs["screen_angle_deg"]), float(g.attrs["trigger_time_s"]),
+                                         get("agv_deflection"), get("agv_reference"), get("agv_commanded")))
+        scans = []
+        for key in sorted(f.get("scans", {})):
+            g = f["scans"][key]
+            table = pd.DataFrame({"port": g["port"][()], "channel": [c.decode() for c in g["channel"][()]],
+                                  "pressure_Pa": g["pressure"][()]})
+            scans.append({"name": str(g.attrs["source"]), **{k: float(g.attrs[k]) for k in ("screen_angle_deg", "ambient_pressure_Pa",
+                                                                                              "ambient_temperature_K")}, "table": table})
+        return RunData(str(f.attrs["run_id"]), json.loads(f.attrs["run"]), float(f.attrs["sample_rate_hz"]),
+                       np.asarray(f["sensor_angles"][()]), float(f.attrs["axial_station"]),
+                       np.asarray(f["vane_angles"][()]) if "vane_angles" in f else None, records, scans,
+                       json.loads(f.attrs["dead_wires"]), json.loads(f.attrs["flags"]))
