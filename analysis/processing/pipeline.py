@@ -180,3 +180,131 @@ def read_processed(path) -> ProcessedRun:
                             g("phi"), g("harmonics"), g("harmonics_xm"), g("agv"), g("reference"), float(f.attrs["f_rotor_hz"]),
                             float(f.attrs["wheel_speed"]), g("valid").astype(bool), g("mean_phi"), g("sensor_angles_deg"),
                             float(f.attrs["axial_station"]), g("out_of_range"), json.loads(f.attrs["flags"]))
+
+
+# ============================================================================ spectra of a run
+def run_spectra(p: ProcessedRun, *, nperseg: int = 1024, window: tuple[float, float] | None = None):
+    """Two-sided Welch PSDs of the run's complex harmonics (compressor face), rotor-frequency units.
+
+    Parameters
+    ----------
+    window : (t_start, t_end) s from the record start, optional
+        Restrict to a time window (e.g. before stall).
+
+    Returns
+    -------
+    analysis.processing.spectra.Spectrum with ``psd`` shape (n_harmonics, n_freq)
+    """
+    from analysis.processing.spectra import welch_two_sided
+
+    h = p.harmonics
+    if window is not None:
+        t = p.time - p.time[0]
+        h = h[(t >= window[0]) & (t < window[1])]
+    nps = int(min(nperseg, h.shape[0]))
+    return welch_two_sided(h.T, p.fs, nperseg=nps, f_rotor_hz=p.f_rotor_hz)
+
+
+# ============================================================================ correlation of a forced run
+def _longest_finite_stretch(mask: np.ndarray) -> tuple[int, int]:
+    """[start, stop) of the longest run of True in ``mask``."""
+    m = np.concatenate([[False], np.asarray(mask, bool), [False]])
+    d = np.diff(m.astype(int))
+    starts, stops = np.flatnonzero(d == 1), np.flatnonzero(d == -1)
+    if starts.size == 0:
+        return 0, 0
+    k = int(np.argmax(stops - starts))
+    return int(starts[k]), int(stops[k])
+
+
+def refine_frequency(x: np.ndarray, fs: float, f_guess: float, *, rel_span: float = 3e-3, n_grid: int = 121) -> float:
+    """Frequency (Hz, signed) near ``f_guess`` maximizing |correlation| of complex ``x`` (n_samples,)."""
+    t = np.arange(x.size) / fs
+    grid = f_guess * (1 + np.linspace(-rel_span, rel_span, n_grid))
+    # chunked to bound memory: (n_grid, n_samples) complex
+    best, best_val = f_guess, -1.0
+    step = max(1, int(2e6 // max(x.size, 1)))
+    xs = x - np.mean(x)
+    for i in range(0, n_grid, step):
+        g = grid[i : i + step]
+        vals = np.abs(np.exp(-2j * np.pi * np.outer(g, t)) @ xs)
+        j = int(np.argmax(vals))
+        if vals[j] > best_val:
+            best, best_val = float(g[j]), float(vals[j])
+    return best
+
+
+def correlate_forced_run(
+    p: ProcessedRun,
+    *,
+    settle_s: float = 0.0,
+    integration_s: float | None = None,
+    mode: str = "trim",
+    refine: bool = True,
+    min_excitation_fraction: float = 0.2,
+    anti_alias: dict | None = None,
+):
+    """Sine-correlate a forced (or closed-loop, referenced) run; returns (RunCorrelation or None, flags).
+
+    The excitation frequency is taken from the run sheet (rotor frequencies) times the measured rotor
+    frequency, then refined on the excited input harmonic (the generator may run on the nominal speed).
+    Inputs are the measured AGV harmonics (rad); outputs are the flow harmonics at the compressor face with
+    the known anti-alias filter removed (Eq. C.19: ``G = A_phi^-1 G2 G1^-1``).
+
+    Bad input is reported, never silently used: an empty excitation segment (input amplitude below
+    ``min_excitation_fraction`` of the run sheet's), NaN samples (the longest finite stretch is used if it
+    holds at least one period, else the point is dropped), a frequency that does not fit whole periods
+    (trimmed, or rejected with ``mode='strict'``).
+    """
+    from analysis.processing import transfer as tf
+
+    run = p.run
+    flags: list[str] = []
+    q = int(run.get("excitation_harmonic", -1))
+    f_nom = float(run.get("excitation_frequency", np.nan))
+    if q < 0 or not np.isfinite(f_nom) or p.agv is None:
+        return None, [f"{p.run_id}: not a forced run (no excitation harmonic/frequency or no AGV log)"]
+    sign = -1.0 if str(run.get("excitation_direction", "co")) == "counter" else 1.0
+    u = p.agv.T  # (n_in, n)
+    y = p.harmonics.T  # (n_out, n)
+    src = p.reference.T if p.reference is not None else u
+    finite = np.all(np.isfinite(y), axis=0) & np.all(np.isfinite(u), axis=0)
+    a, b = 0, y.shape[1]
+    if not finite.all():
+        a, b = _longest_finite_stretch(finite)
+        flags.append(f"{p.run_id}: {int((~finite).sum())} non-finite samples in the excitation record; "
+                     f"correlating the longest finite stretch {a / p.fs:.2f}-{b / p.fs:.2f} s")
+    if b - a < 2:
+        flags.append(f"{p.run_id}: empty excitation segment (no finite samples); point dropped")
+        return None, flags
+    f0 = sign * f_nom * p.f_rotor_hz
+    if refine:
+        f0 = refine_frequency(src[q, a:b], p.fs, f0)
+    try:
+        rc = tf.correlate_run(p.run_id, u[:, a:b], y[:, a:b], p.fs, abs(f0), p.f_rotor_hz, settle_s=settle_s,
+                              integration_s=integration_s, mode=mode,
+                              reference=None if p.reference is None else p.reference[a:b, q])
+    except ProcessingError as exc:
+        flags.append(f"{p.run_id}: {exc}; point dropped")
+        return None, flags
+    if rc.window.note:
+        flags.append(f"{p.run_id}: {rc.window.note}")
+    amp_expected = np.deg2rad(float(run.get("excitation_amplitude_deg", np.nan)))
+    amp_found = abs(rc.u_plus[q] if sign > 0 else rc.u_minus[q])
+    if q == 0:
+        amp_found *= 2  # real cosine on the zeroth harmonic: half the amplitude at each sign
+    if np.isfinite(amp_expected) and amp_found < min_excitation_fraction * amp_expected:
+        flags.append(f"{p.run_id}: empty excitation segment: input harmonic {q} amplitude {np.rad2deg(amp_found):.3g} deg, "
+                     f"expected about {np.rad2deg(amp_expected):.3g} deg; point dropped")
+        return None, flags
+    if anti_alias:
+        from analysis.rig.instruments import bessel_response
+
+        for attr, s in (("y_plus", +1), ("y_minus", -1)):
+            A = bessel_response(s * abs(rc.f0_hz), anti_alias.get("order", 4), anti_alias.get("cutoff_hz", 200.0))
+            setattr(rc, attr, getattr(rc, attr) / A)
+            noise_attr = "noise_plus" if s > 0 else "noise_minus"
+            setattr(rc, noise_attr, getattr(rc, noise_attr) / np.abs(A) ** 2)
+    rc.meta.update({"harmonic": q, "direction": "counter" if sign < 0 else "co", "f0_refined_hz": rc.f0_hz,
+                    "f0_nominal_hz": f_nom * p.f_rotor_hz})
+    return rc, flags

@@ -1,0 +1,312 @@
+"""Figures of the measurement-processing stage (thesis Chapter 4, §5.3, App. C), model beside data.
+
+Plot functions take data objects and return a matplotlib Figure; saving is done by the caller with
+:func:`analysis.report.io.save_figure` (atomic). Frequencies in rotor frequencies, magnitudes in dB
+(``20 log10 |g|``), phases in degrees.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+__all__ = [
+    "fig_psds", "fig_psd_model", "fig_transfer_block", "fig_transfer_operating_points", "fig_fir_filters",
+    "fig_stall_inception", "fig_std_by_sign", "fig_harmonics_prestall", "fig_calibration", "fig_psd_difference",
+    "fig_transfer_magnitudes", "fig_envelope",
+]
+
+
+def _db(x, floor=1e-300):
+    return 10 * np.log10(np.maximum(np.asarray(x, float), floor))
+
+
+def fig_psds(spectra: dict, *, fmax: float = 1.6, title: str = "", overlay: dict | None = None, overlay_label: str = ""):
+    """PSDs of harmonics 0..3: positive frequencies solid, negative dashed (Figs 4.15, 4.16, 5.3).
+
+    Parameters
+    ----------
+    spectra : {label: Spectrum}, each psd shape (4, n_freq), frequency in rotor frequencies
+    overlay : {label: Spectrum}, optional, drawn dotted (e.g. open loop under closed loop)
+    """
+    fig, axes = plt.subplots(4, 1, figsize=(7, 9), sharex=True)
+    for n, ax in enumerate(axes):
+        for label, s in spectra.items():
+            f = s.frequency
+            pos, neg = f > 0, f < 0
+            line, = ax.plot(f[pos], _db(s.psd[n, pos]), "-", lw=1, label=f"{label} +f")
+            ax.plot(-f[neg], _db(s.psd[n, neg]), "--", lw=1, color=line.get_color(), label=f"{label} -f")
+        for label, s in (overlay or {}).items():
+            f = s.frequency
+            pos = f > 0
+            ax.plot(f[pos], _db(s.psd[n, pos]), ":", lw=1, color="0.4", label=f"{label} +f")
+        ax.set_xlim(0, fmax)
+        ax.set_ylabel(f"PSD δφ̃{n} [dB]")
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=7, ncol=2)
+    axes[-1].set_xlabel("|frequency| [rotor frequencies]")
+    axes[0].set_title(title)
+    return fig
+
+
+def fig_psd_difference(hf, df, *, fmax: float = 1.1):
+    """Delta|PSD_n| = |PSD_n^HF| - |PSD_n^DF| in dB at positive frequencies (Fig. 5.4, Eq. 5.9)."""
+    fig, axes = plt.subplots(4, 1, figsize=(7, 8), sharex=True)
+    f = hf.frequency
+    pos = (f > 0) & (f <= fmax)
+    dfi = np.interp(f, df.frequency, np.zeros_like(df.frequency))  # noqa: F841 (same grid expected)
+    for n, ax in enumerate(axes):
+        d = _db(hf.psd[n]) - _db(np.interp(f, df.frequency, df.psd[n]))
+        ax.plot(f[pos], d[pos], lw=1)
+        ax.axhline(0, color="k", lw=0.5)
+        ax.set_ylabel(f"Δ|PSD{n}| [dB]")
+        ax.grid(alpha=0.3)
+    axes[-1].set_xlabel("frequency [rotor frequencies]")
+    axes[0].set_title("HF − DF (positive: DF attenuates more)")
+    return fig
+
+
+def fig_psd_model(spectrum, model_freq, model_psd, *, harmonic: int = 1, scale_to: tuple[float, float] = (0.05, 0.3)):
+    """Measured vs analytical PSD of one harmonic on a logarithmic frequency axis (Fig. 4.17).
+
+    The analytical PSD (white process noise of unknown intensity) is scaled to the measurement by the median
+    ratio over ``scale_to`` (rotor frequencies); a 20 dB/decade reference line is drawn.
+    """
+    f = spectrum.frequency
+    pos = f > 0
+    meas = spectrum.psd[harmonic, pos]
+    fm = np.asarray(model_freq)
+    band = (f[pos] >= scale_to[0]) & (f[pos] <= scale_to[1])
+    mi = np.interp(f[pos][band], fm, model_psd)
+    k = np.median(meas[band] / np.maximum(mi, 1e-300)) if band.any() else 1.0
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    ax.semilogx(f[pos], _db(meas), lw=1, label="experiment")
+    ax.semilogx(fm, _db(k * np.asarray(model_psd)), lw=1.5, label="XHG model, white δp_t1 (scaled)")
+    ref = f[pos][(f[pos] > 0.02) & (f[pos] < 2)]
+    if ref.size:
+        y0 = _db(np.interp(0.1, f[pos], meas))
+        ax.semilogx(ref, y0 - 20 * np.log10(ref / 0.1), "k--", lw=0.8, label="−20 dB/decade")
+    ax.set_xlabel("frequency [rotor frequencies]")
+    ax.set_ylabel(f"PSD δφ̃{harmonic} [dB]")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=8)
+    return fig
+
+
+def _mag_phase(ax_m, ax_p, freq, g, std=None, *, style="o", label=None, color=None, ms=3):
+    g = np.asarray(g)
+    ok = np.isfinite(g)
+    mag = 20 * np.log10(np.maximum(np.abs(g[ok]), 1e-12))
+    if style == "o":
+        if std is not None:
+            s = np.asarray(std)[ok]
+            lo = 20 * np.log10(np.maximum(np.abs(g[ok]) - s, 1e-6))
+            hi = 20 * np.log10(np.abs(g[ok]) + s)
+            ax_m.errorbar(freq[ok], mag, yerr=[mag - lo, hi - mag], fmt="o", ms=ms, lw=0.6, label=label, color=color)
+        else:
+            ax_m.plot(freq[ok], mag, "o", ms=ms, label=label, color=color)
+        ax_p.plot(freq[ok], np.rad2deg(np.angle(g[ok])), "o", ms=ms, color=color)
+    else:
+        ax_m.plot(freq[ok], mag, style, lw=1.2, label=label, color=color)
+        ax_p.plot(freq[ok], np.rad2deg(np.angle(g[ok])), style, lw=1.0, color=color)
+
+
+def fig_transfer_block(frd, pairs, *, model=None, uniform=None, title: str = "", fmax: float = 3.0):
+    """Four transfer functions g_pq with magnitude above phase (Figs 4.18-4.21).
+
+    Parameters
+    ----------
+    frd : FrequencyResponse (measured, dots with one-STD bars)
+    pairs : list of 4 (p, q)
+    model : (omega, G) with G shape (4, 4, n_omega), optional — solid line
+    uniform : FrequencyResponse, optional — dashed, diagonal entries only
+    """
+    fig, axes = plt.subplots(4, 2, figsize=(10, 10), sharex=True)
+    for k, (p, q) in enumerate(pairs):
+        ax_m = axes[2 * (k // 2), k % 2]
+        ax_p = axes[2 * (k // 2) + 1, k % 2]
+        if model is not None:
+            w, G = model
+            _mag_phase(ax_m, ax_p, np.asarray(w), G[p, q], style="-", label="XHG model", color="C0")
+        _mag_phase(ax_m, ax_p, frd.frequency, frd.response[p, q], frd.std[p, q], label="experiment", color="C3")
+        if uniform is not None and p == q:
+            _mag_phase(ax_m, ax_p, uniform.frequency, uniform.response[p, q], style="--", label="uniform flow exp.", color="0.4")
+        ax_m.set_title(f"δγ̃{q} → δφ̃{p}", fontsize=9)
+        ax_m.set_ylabel("|g| [dB]")
+        ax_p.set_ylabel("phase [deg]")
+        ax_p.set_ylim(-190, 190)
+        for ax in (ax_m, ax_p):
+            ax.grid(alpha=0.3)
+            ax.set_xlim(-fmax, fmax)
+    axes[0, 0].legend(fontsize=7)
+    for ax in axes[-1]:
+        ax.set_xlabel("frequency [rotor frequencies]")
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
+def fig_transfer_operating_points(frds: list, labels: list, p: int, q: int, *, models=None, fmax: float = 3.0):
+    """g_pq at several operating points: rows = operating points, columns = magnitude, phase (Figs 4.23-4.26)."""
+    fig, axes = plt.subplots(len(frds), 2, figsize=(10, 2.8 * len(frds)), squeeze=False)
+    for i, (frd, lab) in enumerate(zip(frds, labels)):
+        ax_m, ax_p = axes[i]
+        if models is not None and models[i] is not None:
+            w, G = models[i]
+            _mag_phase(ax_m, ax_p, np.asarray(w), G[p, q], style="-", label="XHG model", color="C0")
+        if frd is not None:
+            _mag_phase(ax_m, ax_p, frd.frequency, frd.response[p, q], frd.std[p, q], label="experiment", color="C3")
+        ax_m.set_ylabel(f"{lab}\n|g{p}{q}| [dB]")
+        ax_p.set_ylabel("phase [deg]")
+        ax_p.set_ylim(-190, 190)
+        for ax in (ax_m, ax_p):
+            ax.grid(alpha=0.3)
+            ax.set_xlim(-fmax, fmax)
+    axes[0, 0].legend(fontsize=7)
+    axes[-1, 0].set_xlabel("frequency [rotor frequencies]")
+    axes[-1, 1].set_xlabel("frequency [rotor frequencies]")
+    fig.tight_layout()
+    return fig
+
+
+def fig_transfer_magnitudes(frd, *, title: str = "", fmax: float = 3.0):
+    """Magnitudes of the full 4x4 G (Fig. 5.6)."""
+    n_out, n_in = frd.response.shape[:2]
+    fig, axes = plt.subplots(n_out, n_in, figsize=(11, 9), sharex=True, sharey=True)
+    for p in range(n_out):
+        for q in range(n_in):
+            ax = axes[p, q]
+            g = frd.response[p, q]
+            ok = np.isfinite(g)
+            ax.plot(frd.frequency[ok], 20 * np.log10(np.maximum(np.abs(g[ok]), 1e-12)), "o", ms=2.5)
+            ax.set_title(f"δγ̃{q}→δφ̃{p}", fontsize=8)
+            ax.grid(alpha=0.3)
+            ax.set_xlim(-fmax, fmax)
+    for ax in axes[-1]:
+        ax.set_xlabel("freq [ω_r]")
+    for ax in axes[:, 0]:
+        ax.set_ylabel("|g| [dB]")
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
+def fig_fir_filters(ks=(10, 40), span: float = 0.1, n: int = 2001):
+    """Correlator as FIR filters: 2|h_r|, 2|h_i| vs w/w0 for two k (Fig. C.4)."""
+    from analysis.processing.transfer import fir_filter_response
+
+    x = np.linspace(1 - span, 1 + span, n)
+    fig, axes = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
+    for k in ks:
+        hr, hi = fir_filter_response(x, k)
+        axes[0].plot(x, 2 * np.abs(hr), lw=1, label=f"k = {k}")
+        axes[1].plot(x, 2 * np.abs(hi), lw=1, label=f"k = {k}")
+        env = 2 / (np.pi * k * np.abs(1 - x**2))
+        for ax in axes:
+            ax.plot(x, np.minimum(env, 1.2), ":", lw=0.8, color="0.5")
+    axes[0].set_ylabel("2|h_r|")
+    axes[1].set_ylabel("2|h_i|")
+    axes[1].set_xlabel("ω/ω0")
+    for ax in axes:
+        ax.set_ylim(0, 1.1)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    return fig
+
+
+def fig_stall_inception(tau, dphi, angles_deg, *, window=(-40, 5), scale: float | None = None, speed_lines=None):
+    """Velocity perturbation of each hot-wire vs tau, offset by its angle (Fig. 4.12)."""
+    sel = (tau >= window[0]) & (tau <= window[1])
+    x = np.asarray(dphi)[sel]
+    s = scale or (3 * np.nanstd(x[: max(1, x.shape[0] // 2)]) + 1e-12)
+    fig, ax = plt.subplots(figsize=(7, 9))
+    for w, a in enumerate(angles_deg):
+        ax.plot(tau[sel], a + 22.5 * 0.9 * x[:, w] / s, lw=0.7, color="k")
+    if speed_lines:
+        for tau0, speed in speed_lines:
+            tt = np.array([window[0], window[1]])
+            ax.plot(tt, np.rad2deg(speed * (tt - tau0)) % 360, "r--", lw=0.8)
+    ax.set_xlabel("τ (rotor revolutions × 2π), origin at stall")
+    ax.set_ylabel("sensor angle θ [deg]")
+    ax.set_yticks(angles_deg[::2])
+    return fig
+
+
+def fig_std_by_sign(angles_deg, std_pos, std_neg, *, envelope=None):
+    """STD of positive and negative perturbations per wire (Fig. 4.13), model envelope optional."""
+    fig, ax = plt.subplots(figsize=(7, 4))
+    ax.plot(angles_deg, std_pos, "o-", label="δφ > 0")
+    ax.plot(angles_deg, std_neg, "s-", label="δφ < 0")
+    if envelope is not None:
+        th, env = envelope
+        ax.plot(th, env, "k--", label="XHG envelope (scaled)")
+    ax.axvspan(120, 240, color="0.9", zorder=0)
+    ax.set_xlabel("θ [deg]")
+    ax.set_ylabel("STD of δφ")
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    return fig
+
+
+def fig_envelope(angles_deg, waves, envelope, *, measured=None):
+    """Model wave forms over one period and envelope around the annulus (Fig. 4.10); measured STD beside."""
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for w in waves:
+        ax.plot(angles_deg, w, lw=0.8, color="0.5")
+    ax.plot(angles_deg, envelope, "k-", lw=1.5, label="XHG envelope")
+    ax.plot(angles_deg, -envelope, "k-", lw=1.5)
+    if measured is not None:
+        th, m = measured
+        ax.plot(th, m, "o", color="C3", label="measured RMS (scaled)")
+        ax.plot(th, -m, "o", color="C3")
+    ax.axvspan(120, 240, color="0.92", zorder=0)
+    ax.set_xlabel("θ [deg]")
+    ax.set_ylabel("δφ (normalised)")
+    ax.legend(fontsize=8)
+    return fig
+
+
+def fig_harmonics_prestall(tau, harmonics, *, window=(-15, -5), speeds=None):
+    """Magnitudes (top) and unwrapped phases (bottom) of harmonics 0..3 before stall (Fig. 4.14)."""
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(7, 7), sharex=True)
+    for n in range(harmonics.shape[1]):
+        a1.plot(tau, np.abs(harmonics[:, n]), lw=0.8, label=f"|δφ̃{n}|")
+        if n >= 1:
+            ph = np.unwrap(np.angle(harmonics[:, n]))
+            lab = f"harmonic {n}" + (f": {speeds[n]:.3f} ω_r" if speeds and n in speeds else "")
+            a2.plot(tau, ph - ph[np.argmin(np.abs(tau - window[0]))], lw=0.8, label=lab)
+    for a in (a1, a2):
+        a.axvspan(*window, color="0.92", zorder=0)
+        a.grid(alpha=0.3)
+        a.legend(fontsize=7)
+    a1.set_ylabel("magnitude (compressor face)")
+    a2.set_ylabel("unwrapped phase [rad]")
+    a2.set_xlabel("τ")
+    return fig
+
+
+def fig_calibration(pairs, fits, *, max_wires: int = 16):
+    """Calibration points (Pitot velocity vs hot-wire voltage) and King's-law fits per wire (Fig. 2.5 data)."""
+    fig, axes = plt.subplots(4, 4, figsize=(11, 9), sharex=True)
+    for w, ax in enumerate(axes.flat[:max_wires]):
+        E = np.array([h.voltage for h, p in pairs if h.wire == w])
+        U = np.array([p.velocity for h, p in pairs if h.wire == w])
+        ax.plot(U, E, "o", ms=3)
+        f = fits[w]
+        if f.ok:
+            uu = np.linspace(max(0.5, f.u_min * 0.8), f.u_max * 1.1, 100)
+            ax.plot(uu, np.sqrt(f.A + f.B * uu**f.n), "-", lw=1)
+            ax.set_title(f"wire {w}: n={f.n:.3f}, max {100 * f.max_error:.2f} %", fontsize=7)
+        else:
+            ax.set_title(f"wire {w}: EXCLUDED", fontsize=7, color="r")
+        ax.grid(alpha=0.3)
+    for ax in axes[-1]:
+        ax.set_xlabel("U [m/s]")
+    for ax in axes[:, 0]:
+        ax.set_ylabel("E [V]")
+    fig.tight_layout()
+    return fig
