@@ -6,6 +6,12 @@ VENV   ?= .venv
 BIN     = $(VENV)/bin
 STAMP   = $(VENV)/.stallscope-installed
 
+# The model's matrices are small (~100 states): one BLAS thread per process is fastest, and it keeps
+# `snakemake -j2` and parallel tests from oversubscribing the cores.
+export OMP_NUM_THREADS ?= 1
+export OPENBLAS_NUM_THREADS ?= 1
+export MKL_NUM_THREADS ?= 1
+
 .PHONY: run test lint bench clean-reports
 
 $(STAMP): pyproject.toml

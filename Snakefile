@@ -1,5 +1,11 @@
 # stallscope: rotating-stall analysis pipeline (thin top level; logic lives in `analysis`).
+import os
+
 from snakemake.utils import min_version
+
+# Small dense linear algebra: one BLAS thread per job, so that -j N uses N cores without oversubscription.
+for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
 
 min_version("8.0")
 

@@ -42,18 +42,20 @@ class OperatingPointSolver:
 
     def __init__(self, compressor: Compressor, distortion: Distortion, *, model: str = "xhg", n_steady: int = 32,
                  n_perturbation: int = 16, dynamic_head_reference="operating", keep_tau_perturbation: bool = False,
-                 tol: float = 1e-11):
+                 tol: float = 1e-11, steady_losses: str = "lagged"):
         self.compressor, self.distortion, self.model = compressor, distortion, model
         self.n_steady, self.n_perturbation = int(n_steady), int(n_perturbation)
         self.dynamic_head_reference = dynamic_head_reference
         self.keep_tau_perturbation = keep_tau_perturbation
         self.tol = tol
+        self.steady_losses = steady_losses
         self._last: SteadyState | None = None
         self.evaluations = 0
 
     def steady(self, mean_flow: float) -> SteadyState:
         op = solve_steady_state(self.compressor, self.distortion, mean_flow, model=self.model, n_steady=self.n_steady,
-                                tol=self.tol, dynamic_head_reference=self.dynamic_head_reference, initial=self._last)
+                                tol=self.tol, dynamic_head_reference=self.dynamic_head_reference, initial=self._last,
+                                steady_losses=self.steady_losses)
         self._last = op
         self.evaluations += 1
         return op
@@ -80,6 +82,7 @@ def stall_point(
     max_harmonic: int = 3,
     dynamic_head_reference="operating",
     keep_tau_perturbation: bool = False,
+    steady_losses: str = "lagged",
 ) -> StallPoint:
     """Find the stall point: the highest mean flow at which a non-trivial mode is neutrally stable.
 
@@ -100,7 +103,7 @@ def stall_point(
                          f"harmonic {max_harmonic}")
     solver = OperatingPointSolver(compressor, distortion, model=model, n_steady=n_steady, n_perturbation=n_perturbation,
                                   dynamic_head_reference=dynamic_head_reference,
-                                  keep_tau_perturbation=keep_tau_perturbation)
+                                  keep_tau_perturbation=keep_tau_perturbation, steady_losses=steady_losses)
 
     def g(phi):
         return growth_rate(solver.linear(phi), max_harmonic)

@@ -154,6 +154,7 @@ def solve_steady_state(
     max_iter: int = 40,
     dynamic_head_reference: str | float = "operating",
     initial: SteadyState | None = None,
+    steady_losses: str = "lagged",
 ) -> SteadyState:
     """Solve the steady nonuniform flow at a mean flow coefficient or a throttle constant.
 
@@ -175,6 +176,10 @@ def solve_steady_state(
         Flow coefficient converting dynamic heads (Eq. 2.2): the operating mean flow, or a fixed value.
     initial : SteadyState, optional
         Warm start (e.g. the neighbouring point of a sweep).
+    steady_losses : {"lagged", "quasi-steady"}
+        XHG only. ``"lagged"`` (default, reproduces the thesis) solves Eq. 3.66 for the rotor loss
+        around the annulus; ``"quasi-steady"`` uses ``l_r = l_rs(phi_s)``, i.e. the steady flow of the
+        basic model (an open choice of the thesis, see errata notes).
 
     Returns
     -------
@@ -189,6 +194,8 @@ def solve_steady_state(
     """
     if model not in MODELS:
         raise ValueError(f"model must be one of {MODELS}; got {model!r}")
+    if steady_losses not in ("lagged", "quasi-steady"):
+        raise ValueError(f"steady_losses must be 'lagged' or 'quasi-steady'; got {steady_losses!r}")
     n_steady = int(n_steady)
     if n_steady < 1:
         raise ValueError(f"n_steady must be >= 1 harmonic; got {n_steady}")
@@ -202,7 +209,8 @@ def solve_steady_state(
         raise ValueError(f"mean_flow must be a positive flow coefficient (0 < phi_s0); got {mean_flow!r}")
     ref = _reference_flow(dynamic_head_reference, mean_flow)
     pt1 = distortion.coefficients(n_steady, ref)
-    problem = _Problem(compressor, model, n_steady, mean_flow, pt1)
+    solve_model = "basic" if (model == "xhg" and steady_losses == "quasi-steady") else model
+    problem = _Problem(compressor, solve_model, n_steady, mean_flow, pt1)
 
     u0 = problem.initial_guess(initial)
     try:
@@ -211,7 +219,7 @@ def solve_steady_state(
         # continuation in the distortion depth from the uniform solution
         u = problem.initial_guess(None)
         for frac in np.linspace(0.25, 1.0, 4):
-            sub = _Problem(compressor, model, n_steady, mean_flow, pt1 * frac)
+            sub = _Problem(compressor, solve_model, n_steady, mean_flow, pt1 * frac)
             u, res, it = sub.newton(u, tol, max_iter)
     phi, p5, lr = problem.unpack(u)
     th = fourier.grid(problem.M)
@@ -221,12 +229,18 @@ def solve_steady_state(
             f"steady flow reverses on the annulus (min phi_s = {phi_grid.min():.4f} at mean flow "
             f"{mean_flow:.4f}); the model needs phi_s > 0 everywhere"
         )
-    ls = problem.P @ ((1.0 - compressor.reaction) * compressor.loss(phi_grid)) if model == "xhg" else np.zeros_like(phi)
+    if model == "xhg":
+        ls = problem.P @ ((1.0 - compressor.reaction) * compressor.loss(phi_grid))
+        if lr is None:  # quasi-steady rotor loss
+            lr = problem.P @ (compressor.reaction * compressor.loss(phi_grid))
+    else:
+        ls = lr = np.zeros_like(phi)
     return SteadyState(
         compressor=compressor, distortion=distortion, model=model, mean_flow=mean_flow, phi=phi,
-        loss_rotor=lr if model == "xhg" else np.zeros_like(phi), loss_stator=ls, plenum_pressure=float(p5),
+        loss_rotor=lr, loss_stator=ls, plenum_pressure=float(p5),
         inlet_total_pressure=pt1, reference_flow=ref, residual_norm=float(res), iterations=int(it),
-        options={"tol": tol, "dynamic_head_reference": dynamic_head_reference, "grid": int(th.size)},
+        options={"tol": tol, "dynamic_head_reference": dynamic_head_reference, "grid": int(th.size),
+                 "steady_losses": steady_losses if model == "xhg" else None},
     )
 
 
@@ -277,13 +291,15 @@ class _Problem:
 
     def initial_guess(self, initial: SteadyState | None):
         comp, m = self.comp, self.m
-        if initial is not None and initial.model == self.model:
+        if initial is not None:
             phi = fourier.pad(initial.phi, self.n).copy()
             phi[0] = self.mean_flow
             p5 = initial.plenum_pressure + (comp.psi(self.mean_flow) - comp.psi(initial.mean_flow))
             parts = [phi[1:], [p5]]
             if self.model == "xhg":
                 lr = fourier.pad(initial.loss_rotor, self.n).copy()
+                if not np.any(lr):  # warm start from a basic-model point: quasi-steady loss
+                    lr[0] = self.l_rs(initial.mean_flow)
                 lr[0] += self.l_rs(self.mean_flow) - self.l_rs(initial.mean_flow)
                 parts.append(lr)
             return np.concatenate(parts)
