@@ -8,8 +8,8 @@ Reads the run folder with the readers of :mod:`analysis.rig.formats` (never the 
 * rotor speed from the 60-tooth pick-up (rev/s per sample, and the run's median);
 * AGV encoder counts -> degrees (4096 counts per revolution), put on the DAQ clock through the shared
   trigger pulse (``t_daq = t_trig,daq + (t_agv - t_trig,agv)``, with the controller-clock rate error
-  removed when the logs carry both clocks' estimate), block-averaged from 2 kHz and interpolated onto the
-  500 Hz hot-wire samples;
+  removed when the logs carry both clocks' estimate), linearly interpolated from 2 kHz onto the 500 Hz
+  hot-wire samples;
 * Scanivalve scans -> gauge pressures in Pa (the reader converts the declared unit).
 
 The interim file ``data/interim/<campaign>/<run>.h5`` holds everything in physical units (time on axis 0,
@@ -175,12 +175,13 @@ def ingest_run(run_dir: str | Path) -> RunData:
         bits = int(hw.attrs.get("adc_bits", 16)) if isinstance(hw.attrs, dict) else 16
         bad = detect_bad_samples(hw.counts, bits)
         volt = np.where(bad, np.nan, hw.voltages)
-        n_bad_rows = int(np.any(bad, axis=1).sum())
+        railed = bad.mean(axis=0) > 0.5  # a wire at a rail most of the time is dead, not a burst
+        rows = np.any(bad[:, ~railed], axis=1)
+        n_bad_rows = int(rows.sum())
         if n_bad_rows:
-            # a burst hits all channels (acquisition drop-out) or one channel (rail): report both
-            full = np.all(bad, axis=1)
-            flags.append(f"{name}: {n_bad_rows} samples with ADC-rail values set to NaN "
-                         f"({int(full.sum())} on all channels, first at t = {hw.time[np.argmax(np.any(bad, axis=1))]:.3f} s)")
+            full = np.all(bad[:, ~railed], axis=1)
+            flags.append(f"{name}: NaN burst: {n_bad_rows} samples with ADC-rail values set to NaN "
+                         f"({int(full.sum())} on all working channels, first at t = {hw.time[np.argmax(rows)]:.3f} s)")
         rotor = hw.rotor_speed_hz
         rec = HotwireRecord(name, hw.time, volt, rotor, hw.throttle, hw.screen_angle_deg, hw.trigger_time)
         agv_name = _pair_agv(name, agv_files)
@@ -193,7 +194,9 @@ def ingest_run(run_dir: str | Path) -> RunData:
                 )
             vanes = agv.vane_angles_deg
             t_daq = hw.trigger_time + (agv.time - agv.trigger_time) * _clock_ratio(agv)
-            block = max(1, int(round(agv.sample_rate / fs)))
+            # direct linear interpolation of the 2 kHz log (block averaging would attenuate ~0.5 % at 15 Hz;
+            # the servo-limited deflections carry no power near the 250 Hz Nyquist frequency)
+            block = 1
             rec.agv_deg = resample_to(t_daq, agv.deflection_deg, hw.time, block)
             rec.commanded_deg = resample_to(t_daq, agv.commanded_deg, hw.time, block)
             if agv.reference_deg is not None:

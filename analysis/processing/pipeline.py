@@ -124,7 +124,9 @@ def process_run(
         )
     if n_valid < phi.shape[1]:
         flags.append(f"harmonic decomposition uses {n_valid} of {phi.shape[1]} wires (excluded {list(map(int, np.flatnonzero(~valid)))})")
-    mean_phi = np.nanmean(phi, axis=0) if np.any(np.isfinite(phi)) else np.full(phi.shape[1], np.nan)
+    fin = np.isfinite(phi)
+    cnt = fin.sum(axis=0)
+    mean_phi = np.where(cnt > 0, np.where(fin, phi, 0.0).sum(axis=0) / np.maximum(cnt, 1), np.nan)
     dphi = phi - mean_phi
     # the mean flow is kept in harmonic 0's record via mean_phi; harmonics are of the perturbation
     h_xm = hm.sensor_harmonics(np.where(valid, dphi, 0.0), data.sensor_angles_deg, n_max, valid=valid)
