@@ -11,7 +11,7 @@ REPORTS = Path(config.get("reports_dir", "reports"))
 LOGS = Path(config.get("logs_dir", "logs"))
 ENV = "../envs/stallscope.yaml"
 
-# Every stage's rule file appends its final outputs (figures/tables for the report) here.
+# Every stage's .smk file appends its final outputs (figures/tables for the report) here.
 FINAL_OUTPUTS = []
 
 
@@ -27,3 +27,8 @@ def report_path(name):
 
 def log_path(name):
     return str(LOGS / name)
+
+
+def parent_of_output(wildcards, output):
+    """Folder of a rule's first output (for params that name an output folder)."""
+    return str(Path(output[0]).parent)

@@ -8,7 +8,7 @@ rule report_index:
     output:
         report_path("index.html"),
     params:
-        reports_dir=str(REPORTS),
+        reports_dir=parent_of_output,
         catalog_dir=str(Path(workflow.basedir, "report", "catalog")),
     log:
         log_path("report_index.log"),
