@@ -1,4 +1,4 @@
-# Helpers shared by every rule file: config validation and the list of final outputs.
+# Helpers shared by all stages (config validation, the list of final outputs, path helpers).
 # Keep this cheap: no HDF5 reads or model solves at parse time.
 from pathlib import Path
 
