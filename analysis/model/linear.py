@@ -182,13 +182,46 @@ class LinearModel:
                 taken.add(n)
 
     # ------------------------------------------------------------------ frequency responses
-    def frequency_response_real(self, omega, inputs=None, outputs=None, *, chunk: int = 64) -> np.ndarray:
+    def process_noise_response(self, omega, outputs=(0, 1, 2, 3)) -> np.ndarray:
+        """Response of the complex flow harmonics at ``x_m`` to the process-noise inputs (Eq. 3.67, ``G``).
+
+        Parameters
+        ----------
+        omega : array_like, shape (n_freq,), rotor frequencies (any sign)
+        outputs : sequence of int, harmonic numbers p
+
+        Returns
+        -------
+        ndarray, complex, shape (len(outputs), 2N+2, n_freq)
+            Column ``j < 2N+1`` is the real coefficient ``j`` of ``dp_t1`` (layout of Eq. 3.2), the last
+            column ``dp_s6``. For white noise of intensity ``S_j`` on input ``j`` the two-sided PSD of
+            harmonic p is ``sum_j |H[p, j]|^2 S_j`` (Fig. 4.17).
+        """
+        outputs = list(outputs)
+        if max(outputs) > self.n_harmonics:
+            raise ValueError(f"harmonic {max(outputs)} requested; the model keeps {self.n_harmonics}")
+        idx = _coefficient_indices(outputs)
+        H = self.frequency_response_real(omega, outputs=idx, input_matrix=self.G, feedthrough=0.0)
+        out = np.empty((len(outputs),) + H.shape[1:], dtype=complex)
+        row = 0
+        for a, p in enumerate(outputs):
+            if p == 0:
+                out[a] = H[row]
+                row += 1
+            else:
+                out[a] = H[row] + 1j * H[row + 1]
+                row += 2
+        return out
+
+    def frequency_response_real(self, omega, inputs=None, outputs=None, *, chunk: int = 64,
+                                input_matrix=None, feedthrough=None) -> np.ndarray:
         """Real-coefficient transfer matrix ``C (i w - A)^-1 Bz + Dz`` at frequencies ``omega``.
 
         Parameters
         ----------
         omega : array_like, shape (n_freq,), rotor frequencies (any sign)
         inputs, outputs : index arrays into the coefficient vectors (default all)
+        input_matrix, feedthrough : optional replacements of ``Bz`` and ``Dz`` (e.g. ``G`` and 0)
 
         Returns
         -------
@@ -197,9 +230,13 @@ class LinearModel:
         omega = np.atleast_1d(np.asarray(omega, dtype=float))
         inputs = slice(None) if inputs is None else np.asarray(inputs)
         outputs = slice(None) if outputs is None else np.asarray(outputs)
-        Bz = self.Bz[:, inputs]
+        Bfull = self.Bz if input_matrix is None else np.asarray(input_matrix)
+        Bz = Bfull[:, inputs]
         C = self.C[outputs]
-        Dz = self.Dz[outputs][:, inputs]
+        if feedthrough is None:
+            Dz = self.Dz[outputs][:, inputs]
+        else:
+            Dz = np.broadcast_to(np.asarray(feedthrough, dtype=float), (C.shape[0], Bz.shape[1]))
         # Hessenberg form keeps the per-frequency solves cheap and well conditioned
         H, Q = scipy.linalg.hessenberg(self.A, calc_q=True)
         QB = Q.T @ Bz

@@ -100,3 +100,22 @@ def test_uniform_steady_state_is_the_axisymmetric_characteristic():
         np.testing.assert_allclose(op.phi, [0.48] + [0] * 12, atol=1e-13)
         assert abs(op.plenum_pressure - COMP.psi(0.48)) < 1e-12
         assert abs(op.throttle_constant - 2 * COMP.psi(0.48) / 0.48**2) < 1e-10
+
+
+def test_process_noise_response_closed_form_uniform_basic():
+    # uniform basic model, harmonic n >= 1 driven by far-upstream total pressure p_t1 (coefficient c_n):
+    # (mu + 2/n) s phi_n = (psi' + i n mu_r) phi_n + p_t1,n  ->  y_n = e^{n x_m} phi_n  (complex c + i s)
+    phi0 = 0.5
+    op = solve_steady_state(COMP, Distortion.uniform(), phi0, model="basic", n_steady=6)
+    lin = linearize(op, 3)
+    omega = np.array([-0.7, 0.05, 0.3, 1.2])
+    H = lin.process_noise_response(omega, outputs=(1, 2))
+    mu = COMP.mu_r + COMP.mu_s + COMP.mu_i + COMP.mu_a
+    for a, n in enumerate((1, 2)):
+        den = (mu + 2.0 / n) * 1j * omega - COMP.dpsi_dphi(phi0) - 1j * n * COMP.mu_r
+        # a real cosine input c_n drives the complex harmonic c + i s with unit weight (u = c)
+        np.testing.assert_allclose(H[a, 2 * n - 1], np.exp(n * COMP.x_m) / den, rtol=1e-9)
+        # the sine coefficient s_n enters as u = i s
+        np.testing.assert_allclose(H[a, 2 * n], 1j * np.exp(n * COMP.x_m) / den, rtol=1e-9)
+    # throttle-exit noise does not reach harmonics n >= 1 in uniform flow
+    assert np.max(np.abs(H[:, -1])) < 1e-12
