@@ -124,3 +124,16 @@ def test_reversed_flow_is_rejected():
 def test_unknown_model():
     with pytest.raises(ValueError, match="model must be one of"):
         solve_steady_state(COMP, D19, 0.5, model="moore")
+
+
+def test_basic_model_stall_point_uniform_is_peak_and_distorted_converges():
+    # uniform basic model: neutral where d psi/d phi = 0, i.e. at the peak of the parabola
+    peak = -COMP.psi_coeffs[1] / (2 * COMP.psi_coeffs[0])
+    sp_u = stall_point(COMP, Distortion.uniform(), model="basic", n_steady=8, n_perturbation=4)
+    assert abs(sp_u.mean_flow - peak) < 1e-5
+    # distorted: with modes restricted to dominant harmonic <= 3 the stall point converges with harmonics,
+    # and lies above the extended model's (thesis §4.1.2: the basic model predicts a higher stalling flow)
+    v = [stall_point(COMP, D19, model="basic", n_steady=ns, n_perturbation=npt, flow_range=(0.36, 0.62)).mean_flow
+         for ns, npt in [(16, 8), (32, 16), (48, 24)]]
+    assert abs(v[1] - v[2]) < 5e-4 and abs(v[0] - v[2]) < 2e-3
+    assert v[2] > stall_point(COMP, D19).mean_flow + 0.02
