@@ -186,7 +186,9 @@ def read_processed(path) -> ProcessedRun:
 
 # ============================================================================ spectra of a run
 def run_spectra(p: ProcessedRun, *, nperseg: int = 1024, window: tuple[float, float] | None = None):
-    """Two-sided Welch PSDs of the run's complex harmonics (compressor face), rotor-frequency units.
+    """Two-sided Welch PSDs of the run's complex harmonics at the sensor station x_m, rotor-frequency units.
+
+    At x_m, as the model's outputs (Eq. 3.48), so the analytical PSD of Fig. 4.17 compares directly.
 
     Parameters
     ----------
@@ -199,7 +201,7 @@ def run_spectra(p: ProcessedRun, *, nperseg: int = 1024, window: tuple[float, fl
     """
     from analysis.processing.spectra import welch_two_sided
 
-    h = p.harmonics
+    h = p.harmonics_xm
     if window is not None:
         t = p.time - p.time[0]
         h = h[(t >= window[0]) & (t < window[1])]
@@ -250,8 +252,9 @@ def correlate_forced_run(
 
     The excitation frequency is taken from the run sheet (rotor frequencies) times the measured rotor
     frequency, then refined on the excited input harmonic (the generator may run on the nominal speed).
-    Inputs are the measured AGV harmonics (rad); outputs are the flow harmonics at the compressor face with
-    the known anti-alias filter removed (Eq. C.19: ``G = A_phi^-1 G2 G1^-1``).
+    Inputs are the measured AGV harmonics (rad); outputs are the flow harmonics at the sensor station x_m
+    (as the model's ``transfer_function``, Eq. 3.48) with the known anti-alias filter removed
+    (Eq. C.19: ``G = A_phi^-1 G2 G1^-1``).
 
     Bad input is reported, never silently used: an empty excitation segment (input amplitude below
     ``min_excitation_fraction`` of the run sheet's), NaN samples (the longest finite stretch is used if it
@@ -268,7 +271,7 @@ def correlate_forced_run(
         return None, [f"{p.run_id}: not a forced run (no excitation harmonic/frequency or no AGV log)"]
     sign = -1.0 if str(run.get("excitation_direction", "co")) == "counter" else 1.0
     u = p.agv.T  # (n_in, n)
-    y = p.harmonics.T  # (n_out, n)
+    y = p.harmonics_xm.T  # (n_out, n)
     src = p.reference.T if p.reference is not None else u
     finite = np.all(np.isfinite(y), axis=0) & np.all(np.isfinite(u), axis=0)
     a, b = 0, y.shape[1]

@@ -29,7 +29,7 @@ def king_fits(u_range=(6.0, 60.0)):
 def write_forced_run(root: Path, run_id: str = "f001", *, duration_s=20.0, f_exc=0.4, harmonic=1, amp_deg=3.0,
                      direction="co", gain=0.3 - 0.2j, noise=0.002, mean_flow=0.5, seed=0, dead_wire=None,
                      nan_burst=None, no_excitation=False, clock_offset=0.3):
-    """Write one forced run; returns (run_dir, true gain). ``gain`` maps gamma_q [rad] -> phi_q at the face."""
+    """Write one forced run; returns (run_dir, true gain). ``gain`` maps gamma_q [rad] -> phi_q at x_m."""
     rng = np.random.default_rng(seed)
     n = int(duration_s * FS)
     t = np.arange(n) / FS
@@ -37,8 +37,7 @@ def write_forced_run(root: Path, run_id: str = "f001", *, duration_s=20.0, f_exc
     w = 2 * np.pi * f_exc * F_ROT * sign
     a = np.deg2rad(amp_deg) * (0 if no_excitation else 1)
     gam_q = a * np.exp(1j * w * t)  # complex harmonic of the AGV deflection (rad)
-    phi_q_face = gain * gam_q
-    phi_q_xm = phi_q_face * np.exp(-harmonic * abs(X_M))
+    phi_q_xm = gain * gam_q
     th = np.deg2rad(ANGLES)
     phi = mean_flow + np.real(phi_q_xm[:, None] * np.exp(-1j * harmonic * th[None, :]))
     phi = phi + noise * rng.standard_normal(phi.shape)
