@@ -7,9 +7,9 @@ Reads the run folder with the readers of :mod:`analysis.rig.formats` (never the 
 * dead wires (no variation, or stuck at a rail) are detected and listed;
 * rotor speed from the 60-tooth pick-up (rev/s per sample, and the run's median);
 * AGV encoder counts -> degrees (4096 counts per revolution), put on the DAQ clock through the shared
-  trigger pulse (``t_daq = t_trig,daq + (t_agv - t_trig,agv)``, with the controller-clock rate error
-  removed when the logs carry both clocks' estimate), linearly interpolated from 2 kHz onto the 500 Hz
-  hot-wire samples;
+  trigger pulse and the steps of the commanded deflection (computed at the DAQ rate and held), which
+  measure the controllers' clock offset and rate error (:func:`align_agv_clock`); linearly interpolated
+  from 2 kHz onto the 500 Hz hot-wire samples;
 * Scanivalve scans -> gauge pressures in Pa (the reader converts the declared unit).
 
 The interim file ``data/interim/<campaign>/<run>.h5`` holds everything in physical units (time on axis 0,
@@ -30,7 +30,7 @@ from analysis.processing import ProcessingError
 
 log = logging.getLogger(__name__)
 
-__all__ = ["RunData", "ingest_run", "write_interim", "read_interim", "detect_bad_samples", "detect_dead_wires",
+__all__ = ["RunData", "ingest_run", "align_agv_clock", "ClockAlignment", "write_interim", "read_interim", "detect_bad_samples", "detect_dead_wires",
            "resample_to", "rotor_frequency"]
 
 INTERIM_FORMAT = "stallscope-interim-run"
@@ -50,6 +50,8 @@ class HotwireRecord:
     agv_deg: np.ndarray | None = None  # (n, 12) measured deflections on the DAQ clock
     reference_deg: np.ndarray | None = None  # (n, 12)
     commanded_deg: np.ndarray | None = None  # (n, 12)
+    clock: object | None = None  # ClockAlignment
+    temperature_K: float | None = None  # ambient (fluid) temperature logged with the record
 
 
 @dataclass
@@ -184,6 +186,10 @@ def ingest_run(run_dir: str | Path) -> RunData:
                          f"({int(full.sum())} on all working channels, first at t = {hw.time[np.argmax(rows)]:.3f} s)")
         rotor = hw.rotor_speed_hz
         rec = HotwireRecord(name, hw.time, volt, rotor, hw.throttle, hw.screen_angle_deg, hw.trigger_time)
+        try:
+            rec.temperature_K = float(hw.attrs.get("ambient_temperature_K"))
+        except (TypeError, ValueError):
+            rec.temperature_K = None
         agv_name = _pair_agv(name, agv_files)
         if agv_name is not None:
             agv = rf.read_agv_log(run_dir / agv_name)
@@ -193,7 +199,15 @@ def ingest_run(run_dir: str | Path) -> RunData:
                     f"(the trigger of {name}); the logs belong to different acquisitions"
                 )
             vanes = agv.vane_angles_deg
-            t_daq = hw.trigger_time + (agv.time - agv.trigger_time) * _clock_ratio(agv)
+            clock = align_agv_clock(agv.time, agv.commanded_deg, agv.trigger_time, hw.trigger_time, hw.time[0],
+                                    fs, agv.sample_rate)
+            t_daq = clock.to_daq(agv.time)
+            rec.clock = clock
+            note = (f"{agv_name}: AGV clock aligned by {clock.method} ({clock.n_steps} command steps): "
+                    f"offset {clock.offset:+.6f} s, drift {clock.drift_ppm:+.1f} ppm")
+            log.info("%s: %s", run_id, note)
+            if clock.method != "command steps":
+                flags.append(note + " (rate error not measurable: no command steps)")
             # direct linear interpolation of the 2 kHz log (block averaging would attenuate ~0.5 % at 15 Hz;
             # the servo-limited deflections carry no power near the 250 Hz Nyquist frequency)
             block = 1
@@ -225,16 +239,101 @@ def ingest_run(run_dir: str | Path) -> RunData:
     return data
 
 
-def _clock_ratio(agv) -> float:
-    """DAQ seconds per controller second, from the log's clock-rate attribute when present (else 1)."""
-    attrs = getattr(agv, "attrs", {}) or {}
-    for key in ("clock_rate_ratio", "daq_seconds_per_controller_second"):
-        if key in attrs:
-            try:
-                return float(attrs[key])
-            except (TypeError, ValueError):
-                pass
-    return 1.0
+@dataclass
+class ClockAlignment:
+    """Map from the AGV controllers' clock to the DAQ clock: ``t_daq = (t_ctrl - offset) / rate``."""
+
+    offset: float  # s
+    rate: float  # controller seconds per DAQ second (1 + drift)
+    method: str
+    n_steps: int = 0
+    residual_s: float = float("nan")
+
+    @property
+    def drift_ppm(self) -> float:
+        return (self.rate - 1.0) * 1e6
+
+    def to_daq(self, t_ctrl: np.ndarray) -> np.ndarray:
+        return (np.asarray(t_ctrl, float) - self.offset) / self.rate
+
+
+def _latching_fit(t_tick: np.ndarray, t_det: np.ndarray, period: float):
+    """Line ``t_ctrl = a + b t_daq`` consistent with every latch ``t_det - period < a + b t_tick <= t_det``.
+
+    The feasible (a, b) set is a convex polygon; return the centre of its extent in b and, at that b, of
+    its extent in a (linear programs, HiGHS). None if infeasible (then the regression stands).
+    """
+    from scipy.optimize import linprog
+
+    tm = float(np.mean(t_tick))
+    x = t_tick - tm
+    scale = float(np.max(np.abs(x))) or 1.0
+    xs = x / scale  # b' = b * scale (seconds over the record)
+    # variables (a', b'): a' + b' xs <= t_det ;  -(a' + b' xs) <= -(t_det - period)
+    A = np.vstack([np.column_stack([np.ones_like(xs), xs]), -np.column_stack([np.ones_like(xs), xs])])
+    ub = np.concatenate([t_det, -(t_det - period)])
+    bounds = [(None, None), (None, None)]
+    ext = []
+    for c in ([0, 1], [0, -1]):
+        r = linprog(c, A_ub=A, b_ub=ub, bounds=bounds, method="highs")
+        if not r.success:
+            return None
+        ext.append(r.x[1])
+    b_mid = 0.5 * (ext[0] + ext[1])
+    lo = np.max(t_det - period - b_mid * xs)
+    hi = np.min(t_det - b_mid * xs)
+    if lo > hi:
+        return None
+    a_mid = 0.5 * (lo + hi)
+    b = b_mid / scale
+    return float(a_mid - b * tm), float(b)
+
+
+def align_agv_clock(agv_time, commanded, agv_trigger, daq_trigger, daq_t0, daq_rate, ctrl_rate, *, min_steps: int = 20) -> ClockAlignment:
+    """Align the drifting AGV-controller clock to the DAQ clock (trigger + command steps).
+
+    The trigger alone gives the offset to within one controller tick (the pulse is latched at the next
+    2 kHz tick) and nothing about the rate error (tens of ppm: milliseconds over a run). The commands are
+    computed by the main loop at the DAQ rate and held, so every change of ``commanded`` marks a DAQ tick:
+    the controller time of the first sample after each step (minus half a controller period, the mean
+    latching delay) is regressed on the DAQ time of that tick. Tick numbers come from the trigger for the
+    step nearest to it and from the rounded step spacing for the others.
+
+    Parameters
+    ----------
+    agv_time : array, shape (n,), s, controller clock
+    commanded : array, shape (n, 12), deg
+    agv_trigger, daq_trigger : float, s — the shared trigger pulse on each clock
+    daq_t0 : float — DAQ time of the first hot-wire sample (the tick grid is ``daq_t0 + k / daq_rate``)
+    daq_rate, ctrl_rate : float, Hz
+
+    Returns
+    -------
+    ClockAlignment
+        ``method`` is ``"command steps"`` or ``"trigger only"`` (fewer than ``min_steps`` steps).
+    """
+    t = np.asarray(agv_time, float)
+    cmd = np.asarray(commanded, float)
+    changed = np.flatnonzero(np.any(cmd[1:] != cmd[:-1], axis=1)) + 1
+    trig_only = ClockAlignment(agv_trigger - daq_trigger, 1.0, "trigger only", int(changed.size))
+    if changed.size < min_steps:
+        return trig_only
+    tc = t[changed] - 0.5 / ctrl_rate
+    coarse = daq_trigger + (tc - agv_trigger)
+    gaps = np.round(np.diff(tc) * daq_rate).astype(np.int64)
+    if np.any(gaps < 1):
+        return trig_only
+    k = np.concatenate([[0], np.cumsum(gaps)])
+    ref = int(np.argmin(np.abs(coarse - daq_trigger)))
+    k = k - k[ref] + int(np.round((coarse[ref] - daq_t0) * daq_rate))
+    t_tick = daq_t0 + k / daq_rate
+    rate, offset = np.polyfit(t_tick - daq_t0, tc, 1)
+    offset = offset - rate * daq_t0
+    refined = _latching_fit(t_tick, tc + 0.5 / ctrl_rate, 1.0 / ctrl_rate)
+    if refined is not None:
+        offset, rate = refined
+    resid = tc - (offset + rate * t_tick)
+    return ClockAlignment(float(offset), float(rate), "command steps", int(changed.size), float(np.std(resid)))
 
 
 def _natural(name: str):
@@ -265,6 +364,11 @@ def write_interim(data: RunData, path: str | Path) -> Path:
                 g.attrs["source"] = r.name
                 g.attrs["screen_angle_deg"] = r.screen_angle_deg
                 g.attrs["trigger_time_s"] = r.trigger_time
+                if r.temperature_K is not None:
+                    g.attrs["temperature_K"] = r.temperature_K
+                if r.clock is not None:
+                    g.attrs["agv_clock"] = json.dumps({"offset_s": r.clock.offset, "rate": r.clock.rate, "method": r.clock.method,
+                                                       "drift_ppm": r.clock.drift_ppm, "n_steps": r.clock.n_steps})
                 for key, arr, unit in (("time", r.time, "s"), ("voltage", r.voltage, "V"), ("rotor_speed", r.rotor_hz, "rev/s"),
                                        ("throttle", r.throttle, "fraction open"), ("agv_deflection", r.agv_deg, "deg"),
                                        ("agv_commanded", r.commanded_deg, "deg"), ("agv_reference", r.reference_deg, "deg")):
@@ -299,7 +403,8 @@ def read_interim(path: str | Path) -> RunData:
             get = lambda k: np.asarray(g[k][()], float) if k in g else None  # noqa: E731
             records.append(HotwireRecord(str(g.attrs["source"]), get("time"), get("voltage"), get("rotor_speed"), get("throttle"),
                                          float(g.attrs["screen_angle_deg"]), float(g.attrs["trigger_time_s"]),
-                                         get("agv_deflection"), get("agv_reference"), get("agv_commanded")))
+                                         get("agv_deflection"), get("agv_reference"), get("agv_commanded"), None,
+                                         float(g.attrs["temperature_K"]) if "temperature_K" in g.attrs else None))
         scans = []
         for key in sorted(f.get("scans", {})):
             g = f["scans"][key]

@@ -28,7 +28,7 @@ def king_fits(u_range=(6.0, 60.0)):
 
 def write_forced_run(root: Path, run_id: str = "f001", *, duration_s=20.0, f_exc=0.4, harmonic=1, amp_deg=3.0,
                      direction="co", gain=0.3 - 0.2j, noise=0.002, mean_flow=0.5, seed=0, dead_wire=None,
-                     nan_burst=None, no_excitation=False, clock_offset=0.3):
+                     nan_burst=None, no_excitation=False, clock_offset=0.3001234, drift_ppm=60.0):
     """Write one forced run; returns (run_dir, true gain). ``gain`` maps gamma_q [rad] -> phi_q at x_m."""
     rng = np.random.default_rng(seed)
     n = int(duration_s * FS)
@@ -56,14 +56,20 @@ def write_forced_run(root: Path, run_id: str = "f001", *, duration_s=20.0, f_exc
                          session_start_time="2026-01-01T00:00:00", trigger_time=trig_daq, trigger_id=7,
                          rotor_pickup=np.full(n, F_ROT * 60 * 1e-3), rotor_pickup_volts_per_hz=1e-3, rotor_pickup_teeth=60,
                          throttle=np.full(n, 0.5), screen_angle_deg=0.0)
-    na = int(duration_s * 2000)
-    ta = np.arange(na) / 2000.0  # controller clock = DAQ clock + offset
-    tdaq = ta
+    # controller clock: t_c = t_daq (1 + drift) + offset, 2 kHz ticks; commands held at the 500 Hz DAQ ticks
+    d = drift_ppm * 1e-6
+    c0 = np.ceil(clock_offset * 2000) / 2000
+    na = int(duration_s * 2000) - 4
+    tc = c0 + np.arange(na) / 2000.0
+    tdaq = (tc - clock_offset) / (1 + d)
     gam_a = a * np.exp(1j * w * tdaq)
     defl = np.real(gam_a[:, None] * np.exp(-1j * harmonic * np.deg2rad(VANES)[None, :]))  # rad
     enc = np.round(np.rad2deg(defl) / (360 / 4096)).astype(np.int32)
-    rf.write_agv_log(run_dir / "agv.h5", encoder_counts=enc, commanded_deg=np.rad2deg(defl), vane_angles_deg=VANES,
-                     starting_time=0.0 + clock_offset, trigger_time=trig_daq + clock_offset, trigger_id=7,
+    tick = np.floor(tdaq * FS + 1e-9) / FS
+    cmd = np.real(a * np.exp(1j * w * tick)[:, None] * np.exp(-1j * harmonic * np.deg2rad(VANES)[None, :]))
+    trig_c = np.ceil((trig_daq * (1 + d) + clock_offset) * 2000) / 2000
+    rf.write_agv_log(run_dir / "agv.h5", encoder_counts=enc, commanded_deg=np.rad2deg(cmd), vane_angles_deg=VANES,
+                     starting_time=c0, trigger_time=trig_c, trigger_id=7,
                      session_start_time="2026-01-01T00:00:00")
     row = {"run_id": run_id, "kind": "forced", "distortion": "uniform", "distortion_magnitude": 0.0,
            "distortion_extent_deg": 120.0, "screen_angle_deg": 0.0, "mean_flow": mean_flow, "end_flow": float("nan"),

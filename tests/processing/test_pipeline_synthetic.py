@@ -79,3 +79,18 @@ def test_too_many_dead_wires_fail(tmp_path):
     data.dead_wires = list(range(10))
     with pytest.raises(ProcessingError, match="only 6 usable hot-wires"):
         pipeline.process_run(data, syn.king_fits(), mean_radius_m=syn.R_MEAN)
+
+
+@pytest.mark.parametrize("drift_ppm,offset", [(60.0, 0.3001234), (-71.0, -0.4123), (3.0, 0.0123)])
+def test_agv_clock_alignment_from_command_steps(tmp_path, drift_ppm, offset):
+    """Drift and offset of the controllers' clock recovered from the held commands (trigger alone cannot)."""
+    from analysis.rig import formats as rf
+
+    run_dir, _ = syn.write_forced_run(tmp_path / "raw", drift_ppm=drift_ppm, clock_offset=offset, duration_s=20)
+    hw, agv = rf.read_hotwire_log(run_dir / "hotwire.h5"), rf.read_agv_log(run_dir / "agv.h5")
+    c = ingest.align_agv_clock(agv.time, agv.commanded_deg, agv.trigger_time, hw.trigger_time, hw.time[0], 500.0, 2000.0)
+    assert c.method == "command steps"
+    t = np.linspace(0, 20, 5)
+    err = c.offset + c.rate * t - (t * (1 + drift_ppm * 1e-6) + offset)
+    assert np.max(np.abs(err)) < 2.6e-4  # within half a controller tick over the record
+    assert abs(c.drift_ppm - drift_ppm) < 15

@@ -1,0 +1,218 @@
+"""Stage drivers called by the workflow scripts (paths in, products out; all logic in the stage modules).
+
+Every writer is atomic (:mod:`analysis.report.io`). Flags found on the way are logged (``logging`` ->
+the rule's log file) and written into the products so that the run report can show them.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from analysis.processing import ProcessingError
+from analysis.processing import calibration as cal
+from analysis.processing import ingest, pipeline
+from analysis.processing import transfer as tf
+from analysis.processing.campaign import opset_info
+
+log = logging.getLogger(__name__)
+
+__all__ = ["run_ingest", "run_calibration", "run_process", "run_spectra_stage", "run_transfer_stage", "load_spectrum",
+           "save_spectrum", "calibration_readings"]
+
+
+# ------------------------------------------------------------------------------------------ ingest
+def run_ingest(run_dir, out_path) -> list[str]:
+    """Ingest one raw run folder into the interim HDF5; returns the flags."""
+    data = ingest.ingest_run(run_dir)
+    ingest.write_interim(data, out_path)
+    log.info("%s: %d hot-wire record(s), %d scan(s), rotor %.4f rev/s, dead wires %s", data.run_id, len(data.records),
+             len(data.scans), data.rotor_hz if data.records else float("nan"), data.dead_wires)
+    return data.flags
+
+
+# ------------------------------------------------------------------------------------------ calibration
+def _temperature_factor(T, hw_cfg) -> float:
+    """Voltage factor normalising E to the reference temperature: sqrt((T_w - T_ref)/(T_w - T))."""
+    if not hw_cfg or "wire_temperature_K" not in hw_cfg or T is None or not np.isfinite(T):
+        return 1.0
+    Tw, Tr = float(hw_cfg["wire_temperature_K"]), float(hw_cfg["reference_temperature_K"])
+    return float(np.sqrt((Tw - Tr) / (Tw - T)))
+
+
+def record_temperature(data: ingest.RunData, i: int) -> float | None:
+    """Fluid temperature of record i (K): logged with the record, else from a scan of the run, else None."""
+    if i < len(data.records) and data.records[i].temperature_K is not None:
+        return float(data.records[i].temperature_K)
+    if data.scans:
+        s = data.scans[i] if i < len(data.scans) else data.scans[0]
+        return float(s["ambient_temperature_K"])
+    return None
+
+
+def pitot_velocities(scan: dict, pitot_angles_deg: np.ndarray) -> list[tuple[float, float]]:
+    """(probe angle deg, velocity m/s) of the total-static Pitot probes of one scan.
+
+    ``U = sqrt(2 (p_t - p_s) / rho)`` with ``rho = (p_amb + p_s) / (R T_amb)``, R = 287.05 J/(kg K).
+    """
+    t = scan["table"]
+    out = []
+    for k, ang in enumerate(pitot_angles_deg, start=1):
+        pt = t.loc[t["channel"] == f"pitot_total_{k:02d}", "pressure_Pa"]
+        ps = t.loc[t["channel"] == f"pitot_static_{k:02d}", "pressure_Pa"]
+        if pt.empty or ps.empty:
+            continue
+        pt, ps = float(pt.iloc[0]), float(ps.iloc[0])
+        rho = (scan["ambient_pressure_Pa"] + ps) / (287.05 * scan["ambient_temperature_K"])
+        dq = max(pt - ps, 0.0)
+        out.append((float(ang), float(np.sqrt(2 * dq / rho))))
+    return out
+
+
+def calibration_readings(datas: list[ingest.RunData], pitot_angles_deg, hw_cfg=None):
+    """Pitot and hot-wire readings of the calibration runs (one flow point per run, or per manifest entry)."""
+    pitot, hot = [], []
+    for fp, data in enumerate(datas):
+        for s in data.scans:
+            for ang, u in pitot_velocities(s, pitot_angles_deg):
+                pitot.append(cal.PitotReading(fp, float(s["screen_angle_deg"]), ang, u))
+        for i, r in enumerate(data.records):
+            factor = _temperature_factor(record_temperature(data, i), hw_cfg)
+            fin = np.isfinite(r.voltage)
+            n = np.maximum(fin.sum(axis=0), 1)
+            mean_v = np.where(fin, r.voltage, 0).sum(axis=0) / n
+            for w, ang in enumerate(data.sensor_angles_deg):
+                if w in data.dead_wires or fin[:, w].sum() == 0:
+                    continue
+                hot.append(cal.HotwireReading(fp, float(r.screen_angle_deg), w, float(ang), float(mean_v[w] * factor)))
+    return pitot, hot
+
+
+def run_calibration(interim_paths, out_json, *, pitot_angles_deg, hw_cfg=None, max_rel_error=0.05,
+                    figure_path=None, table_path=None):
+    """§2.4.1 alignment and King's law per wire from the calibration runs; writes the calibration JSON."""
+    from analysis.report.io import save_figure, write_table
+
+    datas = [ingest.read_interim(p) for p in interim_paths]
+    if not datas:
+        raise ProcessingError("no calibration run in the run sheet; the hot-wires cannot be calibrated")
+    pitot, hot = calibration_readings(datas, np.asarray(pitot_angles_deg, float), hw_cfg)
+    pairs = cal.align_screen_rotation(pitot, hot)
+    n_w = len(datas[0].sensor_angles_deg)
+    fits = cal.calibrate_wires(pairs, n_w, max_rel_error=max_rel_error)
+    counts = np.bincount([h.wire for h, _ in pairs], minlength=n_w)
+    dead = sorted({w for d in datas for w in d.dead_wires})
+    for w in dead:
+        fits[w].ok = False
+        fits[w].reason = (fits[w].reason + "; " if fits[w].reason else "") + "dead signal in the calibration runs"
+    flags = [f"hot-wire {f.wire} excluded: {f.reason}" for f in fits if not f.ok]
+    for msg in flags:
+        log.warning(msg)
+    log.info("calibration: %d Pitot readings, %d hot-wire readings, %d aligned pairs (per wire %s)", len(pitot), len(hot),
+             len(pairs), counts.tolist())
+    pipeline.save_calibration(fits, out_json, {"points_per_wire": counts.tolist(), "flags": flags,
+                                               "runs": [d.run_id for d in datas], "temperature_correction": bool(hw_cfg)})
+    if table_path:
+        write_table(pd.DataFrame([{k: v for k, v in f.to_dict().items()} for f in fits]), table_path)
+    if figure_path:
+        from analysis.processing.figures import fig_calibration
+
+        save_figure(fig_calibration(pairs, fits), figure_path)
+    return fits
+
+
+# ------------------------------------------------------------------------------------------ per-run
+def run_process(interim_path, calibration_json, out_path, *, mean_radius_m, n_max=3, hw_cfg=None,
+                calibration_temperature=None, max_out_of_range=0.2) -> pipeline.ProcessedRun:
+    """Calibrate and decompose one run (temperature-normalised voltages as in the calibration)."""
+    data = ingest.read_interim(interim_path)
+    fits = pipeline.load_calibration(calibration_json)
+    for i, r in enumerate(data.records):
+        r.voltage = r.voltage * _temperature_factor(record_temperature(data, i), hw_cfg)
+    p = pipeline.process_run(data, fits, mean_radius_m=mean_radius_m, n_max=n_max, max_out_of_range=max_out_of_range)
+    pipeline.write_processed(p, out_path)
+    for f in p.flags:
+        log.warning("%s: %s", p.run_id, f)
+    return p
+
+
+def save_spectrum(spec, path, meta: dict | None = None) -> None:
+    from analysis.report.io import atomic_path
+
+    with atomic_path(path) as tmp:
+        with open(tmp, "wb") as fh:
+            np.savez(fh, frequency=spec.frequency, psd=spec.psd, n_segments=spec.n_segments, n_dropped=spec.n_dropped,
+                     meta=json.dumps(meta or {}, default=str))
+
+
+def load_spectrum(path):
+    from analysis.processing.spectra import Spectrum
+
+    with np.load(path, allow_pickle=False) as d:
+        return Spectrum(d["frequency"], d["psd"], int(d["n_segments"]), int(d["n_dropped"]), meta=json.loads(str(d["meta"])))
+
+
+def stall_index(p: pipeline.ProcessedRun, limit: float) -> int | None:
+    """Sample where a wire's |dphi| first exceeds ``limit`` (time origin of Figs 4.12-4.14), or None."""
+    from analysis.processing.harmonics import stall_onset_index
+
+    dphi = p.phi - p.mean_phi
+    # the mean over the whole record includes the stalled part; use the first half as the reference
+    half = max(1, dphi.shape[0] // 2)
+    ref = np.nanmedian(p.phi[:half], axis=0) if np.isfinite(p.phi[:half]).any() else p.mean_phi
+    return stall_onset_index(np.where(p.valid, p.phi - ref, 0.0), limit)
+
+
+def run_spectra_stage(processed_path, out_path, *, nperseg=1024, stall_limit=0.15, prestall_revs=2400):
+    """PSDs of one run's harmonics (before stall for stall runs) and SNR per harmonic."""
+    from analysis.processing.spectra import snr
+
+    p = pipeline.read_processed(processed_path)
+    window = None
+    meta = {"run_id": p.run_id, "f_rotor_hz": p.f_rotor_hz, "kind": p.run.get("kind"), "flags": p.flags}
+    if p.run.get("kind") == "stall":
+        k = stall_index(p, stall_limit)
+        if k is not None:
+            t_stall = k / p.fs
+            t0 = max(0.0, t_stall - prestall_revs / p.f_rotor_hz)
+            window = (t0, t_stall)
+            meta["window_s"] = window
+    spec = pipeline.run_spectra(p, nperseg=nperseg, window=window)
+    meta["snr"] = snr(spec).tolist()
+    meta["n_dropped_segments"] = spec.n_dropped
+    if spec.n_dropped:
+        log.warning("%s: %d Welch segments dropped (non-finite samples)", p.run_id, spec.n_dropped)
+    save_spectrum(spec, out_path, meta)
+    return spec
+
+
+# ------------------------------------------------------------------------------------------ transfer functions
+def run_transfer_stage(processed_paths, sheet: pd.DataFrame, opset: str, out_npz, *, settle_s=0.0, mode="trim",
+                       anti_alias=None, freq_rtol=2e-3):
+    """Correlate every forced run of an opset and assemble the FRD (NPZ "FRD format")."""
+    info = opset_info(sheet, opset)
+    runs, flags = [], []
+    for path in processed_paths:
+        p = pipeline.read_processed(path)
+        rc, fl = pipeline.correlate_forced_run(p, settle_s=settle_s, mode=mode, anti_alias=anti_alias)
+        flags += fl
+        if rc is not None:
+            runs.append(rc)
+    for f in flags:
+        log.warning(f)
+    if not runs:
+        raise ProcessingError(f"{opset}: none of the {len(processed_paths)} forced runs gave a transfer-function point")
+    frd = tf.assemble_frequency_response(runs, metadata={**info, "input_unit": "rad (AGV deflection harmonics)",
+                                                          "output": "flow-coefficient harmonics at x_m",
+                                                          "anti_alias_removed": bool(anti_alias)}, freq_rtol=freq_rtol)
+    frd.flags = flags + frd.flags
+    frd.metadata["flags"] = frd.flags
+    frd.metadata["run_points"] = [{"run_id": r.run_id, "frequency": r.frequency, "f0_hz": r.f0_hz, "periods": r.window.n_periods,
+                                    "integration_s": r.integration_s, **r.meta} for r in runs]
+    frd.save_npz(out_npz)
+    log.info("%s: %d runs -> %d signed frequencies", opset, len(runs), frd.frequency.size)
+    return frd
