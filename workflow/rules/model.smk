@@ -1,1 +1,281 @@
 # Model stage (thesis Chapter 3): figures and tables computed from the extended Hynes-Greitzer model alone.
+# Parse step: config only (no model solves). Each figure is its own job so that -j N runs them in parallel;
+# the stall points are computed once (model_stall_points) and read by the neutral-stability figures.
+
+validate(config["model"], schema="../schemas/model.schema.yaml")
+
+MODEL = config["model"]
+MODEL_FIGS = MODEL["figures"]
+# numerical settings only (the figure settings go to each rule separately, so that changing one figure's
+# settings does not re-run the others)
+MODEL_NUMERICS = {k: v for k, v in MODEL.items() if k not in ("figures", "thesis_reference")}
+MODEL_DATA = "data/model"
+MODEL_BENCH = "benchmarks/results/model"
+
+
+def model_png_svg(name):
+    """PNG and SVG of a report figure, e.g. model_png_svg('fig_3_2')."""
+    return [report_path(f"figures/{name}.png"), report_path(f"figures/{name}.svg")]
+
+
+def model_csv_md(name):
+    """CSV and Markdown of a report table."""
+    return [report_path(f"tables/{name}.csv"), report_path(f"tables/{name}.md")]
+
+
+def mode_shape_distortion(wildcards):
+    """Distortion (config name) of a mode-shape figure, from model.figures.mode_shapes."""
+    return MODEL_FIGS["mode_shapes"][wildcards.fig]
+
+
+STALL_POINTS = report_path(f"{MODEL_DATA}/stall_points.json")
+
+
+rule model_stall_points:
+    input:
+        compressor=MODEL["compressor"],
+    output:
+        STALL_POINTS,
+    params:
+        model=MODEL_NUMERICS,
+    log:
+        log_path("model/stall_points.log"),
+    benchmark:
+        f"{MODEL_BENCH}/stall_points.tsv"
+    conda:
+        ENV
+    script:
+        "../scripts/model_stall_points.py"
+
+
+rule model_characteristics:
+    input:
+        compressor=MODEL["compressor"],
+    output:
+        png=report_path("figures/fig_3_2.png"),
+        svg=report_path("figures/fig_3_2.svg"),
+    params:
+        figure=MODEL_FIGS["characteristics"],
+    log:
+        log_path("model/fig_3_2.log"),
+    conda:
+        ENV
+    script:
+        "../scripts/model_characteristics.py"
+
+
+rule model_table_3_2:
+    input:
+        compressor=MODEL["compressor"],
+    output:
+        csv=report_path("tables/table_3_2.csv"),
+        md=report_path("tables/table_3_2.md"),
+    log:
+        log_path("model/table_3_2.log"),
+    conda:
+        ENV
+    script:
+        "../scripts/model_table_3_2.py"
+
+
+rule model_table_4_1:
+    input:
+        stall_points=STALL_POINTS,
+        thesis_reference=MODEL["thesis_reference"],
+    output:
+        csv=report_path("tables/table_4_1.csv"),
+        md=report_path("tables/table_4_1.md"),
+    params:
+        reference=MODEL_FIGS["speed_lines"]["reference"],
+    log:
+        log_path("model/table_4_1.log"),
+    conda:
+        ENV
+    script:
+        "../scripts/model_table_4_1.py"
+
+
+rule model_eigenvalue_map:
+    input:
+        compressor=MODEL["compressor"],
+        stall_points=STALL_POINTS,
+    output:
+        fig_3_3=report_path("figures/fig_3_3.png"),
+        fig_3_3_svg=report_path("figures/fig_3_3.svg"),
+        fig_4_9=report_path("figures/fig_4_9.png"),
+        fig_4_9_svg=report_path("figures/fig_4_9.svg"),
+    params:
+        model=MODEL_NUMERICS,
+        figure=MODEL_FIGS["eigenvalue_map"],
+    log:
+        log_path("model/fig_3_3.log"),
+    conda:
+        ENV
+    script:
+        "../scripts/model_eigenvalue_map.py"
+
+
+rule model_mode_shapes:
+    input:
+        compressor=MODEL["compressor"],
+        stall_points=STALL_POINTS,
+    output:
+        png=report_path("figures/{fig}.png"),
+        svg=report_path("figures/{fig}.svg"),
+        content=report_path(MODEL_DATA + "/{fig}_harmonic_content.csv"),
+    wildcard_constraints:
+        fig="|".join(MODEL_FIGS["mode_shapes"]),
+    params:
+        model=MODEL_NUMERICS,
+        distortion=mode_shape_distortion,
+        modes=MODEL_FIGS["mode_shape_modes"],
+        harmonics=MODEL_FIGS["mode_shape_harmonics"],
+    log:
+        log_path("model/{fig}.log"),
+    conda:
+        ENV
+    script:
+        "../scripts/model_mode_shapes.py"
+
+
+rule model_extent_sweep:
+    input:
+        compressor=MODEL["compressor"],
+    output:
+        png=report_path("figures/fig_3_7.png"),
+        svg=report_path("figures/fig_3_7.svg"),
+        data=report_path(f"{MODEL_DATA}/fig_3_7_extent_sweep.csv"),
+    params:
+        model=MODEL_NUMERICS,
+        figure=MODEL_FIGS["extent_sweep"],
+    log:
+        log_path("model/fig_3_7.log"),
+    benchmark:
+        f"{MODEL_BENCH}/extent_sweep.tsv"
+    conda:
+        ENV
+    script:
+        "../scripts/model_extent_sweep.py"
+
+
+rule model_zero_sweep:
+    input:
+        compressor=MODEL["compressor"],
+        stall_points=STALL_POINTS,
+    output:
+        png=report_path("figures/fig_3_8.png"),
+        svg=report_path("figures/fig_3_8.svg"),
+        data=report_path(f"{MODEL_DATA}/fig_3_8_zero_sweep.csv"),
+    params:
+        model=MODEL_NUMERICS,
+        figure=MODEL_FIGS["zero_sweep"],
+        distortions=MODEL_FIGS["zero_sweep_distortions"],
+    log:
+        log_path("model/fig_3_8.log"),
+    benchmark:
+        f"{MODEL_BENCH}/zero_sweep.tsv"
+    conda:
+        ENV
+    script:
+        "../scripts/model_zero_sweep.py"
+
+
+rule model_travelling_wave:
+    input:
+        compressor=MODEL["compressor"],
+        stall_points=STALL_POINTS,
+    output:
+        fig_4_10=report_path("figures/fig_4_10.png"),
+        fig_4_10_svg=report_path("figures/fig_4_10.svg"),
+        fig_4_11=report_path("figures/fig_4_11.png"),
+        fig_4_11_svg=report_path("figures/fig_4_11.svg"),
+    params:
+        model=MODEL_NUMERICS,
+        figure=MODEL_FIGS["travelling_wave"],
+    log:
+        log_path("model/fig_4_10.log"),
+    conda:
+        ENV
+    script:
+        "../scripts/model_travelling_wave.py"
+
+
+rule model_pole_zero:
+    input:
+        compressor=MODEL["compressor"],
+        stall_points=STALL_POINTS,
+    output:
+        png=report_path("figures/fig_5_1.png"),
+        svg=report_path("figures/fig_5_1.svg"),
+        data=report_path(f"{MODEL_DATA}/fig_5_1_poles_zeros.csv"),
+    params:
+        model=MODEL_NUMERICS,
+        figure=MODEL_FIGS["pole_zero"],
+        offset=MODEL_FIGS["pole_zero_offset"],
+    log:
+        log_path("model/fig_5_1.log"),
+    conda:
+        ENV
+    script:
+        "../scripts/model_pole_zero.py"
+
+
+rule model_speed_lines:
+    input:
+        compressor=MODEL["compressor"],
+    output:
+        **{fig: report_path(f"figures/{fig}.png") for fig in MODEL_FIGS["speed_lines"]["figures"]},
+        **{f"{fig}_svg": report_path(f"figures/{fig}.svg") for fig in MODEL_FIGS["speed_lines"]["figures"]},
+        loss=report_path("tables/peak_pressure_loss.csv"),
+        loss_md=report_path("tables/peak_pressure_loss.md"),
+        data=report_path(f"{MODEL_DATA}/speed_lines.csv"),
+    params:
+        model=MODEL_NUMERICS,
+        figure=MODEL_FIGS["speed_lines"],
+    log:
+        log_path("model/speed_lines.log"),
+    benchmark:
+        f"{MODEL_BENCH}/speed_lines.tsv"
+    conda:
+        ENV
+    script:
+        "../scripts/model_speed_lines.py"
+
+
+rule model_thesis_comparison:
+    input:
+        thesis_reference=MODEL["thesis_reference"],
+        stall_points=STALL_POINTS,
+        zero_sweep=report_path(f"{MODEL_DATA}/fig_3_8_zero_sweep.csv"),
+        extent_sweep=report_path(f"{MODEL_DATA}/fig_3_7_extent_sweep.csv"),
+        peak_loss=report_path("tables/peak_pressure_loss.csv"),
+        pole_zero=report_path(f"{MODEL_DATA}/fig_5_1_poles_zeros.csv"),
+    output:
+        csv=report_path("tables/thesis_comparison.csv"),
+        md=report_path("tables/thesis_comparison.md"),
+    params:
+        neutral=MODEL_FIGS["eigenvalue_map"]["distortion"],
+    log:
+        log_path("model/thesis_comparison.log"),
+    conda:
+        ENV
+    script:
+        "../scripts/model_thesis_comparison.py"
+
+
+FINAL_OUTPUTS.extend(
+    model_png_svg("fig_3_2")
+    + model_png_svg("fig_3_3")
+    + model_png_svg("fig_4_9")
+    + [f for fig in MODEL_FIGS["mode_shapes"] for f in model_png_svg(fig)]
+    + model_png_svg("fig_3_7")
+    + model_png_svg("fig_3_8")
+    + model_png_svg("fig_4_10")
+    + model_png_svg("fig_4_11")
+    + model_png_svg("fig_5_1")
+    + [f for fig in MODEL_FIGS["speed_lines"]["figures"] for f in model_png_svg(fig)]
+    + model_csv_md("table_3_2")
+    + model_csv_md("table_4_1")
+    + model_csv_md("peak_pressure_loss")
+    + model_csv_md("thesis_comparison")
+)
