@@ -1,0 +1,809 @@
+"""Raw instrument-log formats of the MIT three-stage rig (thesis §2.3) — readers and writers.
+
+The layout of a campaign (documented in ``docs/raw-formats.md``)::
+
+    data/raw/<campaign>/runs.tsv                     run sheet (one row per run)
+    data/raw/<campaign>/<run_id>/manifest.yaml       run description and list of files
+    data/raw/<campaign>/<run_id>/hotwire.h5          16 hot-wires + rotor pick-up + throttle (DAQ clock)
+    data/raw/<campaign>/<run_id>/agv.h5              12 AGV encoders (servo controllers' own clock)
+    data/raw/<campaign>/<run_id>/scanivalve.txt      one Scanivalve scan (steady runs)
+    data/raw/<campaign>/<run_id>/scanivalve_<k>.txt  several scans; hotwire_<k>.h5 several records
+    data/truth/<campaign>/<run_id>/truth.h5          ground truth — never read by the analysis
+
+The readers validate every file and raise :class:`RawFormatError` (a ``ValueError``) whose message
+names the file, the group/dataset/column and what was expected vs found. HDF5 files are opened
+read-only. The writers (used by the simulator only) produce byte-identical files for identical input:
+no object timestamps, fixed attribute order, a fixed HDF5 file-format version.
+
+HDF5 conventions (NWB ``TimeSeries``-like): time on axis 0; every dataset has a ``unit`` attribute;
+raw ADC counts carry ``conversion`` and ``offset`` (``volts = counts * conversion + offset``);
+sampling is ``starting_time`` (dataset, s) with attribute ``rate`` (Hz).
+"""
+
+from __future__ import annotations
+
+import io
+import math
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+import yaml
+
+__all__ = [
+    "RawFormatError",
+    "HotwireLog",
+    "AgvLog",
+    "ScanivalveScan",
+    "read_hotwire_log",
+    "read_agv_log",
+    "read_scanivalve",
+    "read_run_sheet",
+    "read_manifest",
+    "check_trigger",
+    "validate_run",
+    "write_hotwire_log",
+    "write_agv_log",
+    "write_scanivalve",
+    "write_run_sheet",
+    "write_manifest",
+    "PRESSURE_UNITS_PA",
+    "RUN_KINDS",
+    "RUN_SHEET_COLUMNS",
+    "HOTWIRE_FORMAT",
+    "AGV_FORMAT",
+    "FORMAT_VERSION",
+]
+
+FORMAT_VERSION = "1.0"
+HOTWIRE_FORMAT = "stallscope-hotwire"
+AGV_FORMAT = "stallscope-agv-encoder"
+SCANIVALVE_MAGIC = "# Scanivalve DSA scan"
+
+N_HOTWIRES = 16
+N_VANES = 12
+HOTWIRE_RATE_HZ = 500.0
+AGV_RATE_HZ = 2000.0
+ENCODER_COUNTS_PER_REV = 4096
+
+#: Engineering units the scanner software can be configured for, and their value in pascal.
+PRESSURE_UNITS_PA = {
+    "Pa": 1.0,
+    "kPa": 1000.0,
+    "mbar": 100.0,
+    "psi": 6894.757293168361,
+    "inH2O": 249.08891,  # at 4 degC (conventional)
+    "mmH2O": 9.80665,
+    "Torr": 133.32236842105263,
+}
+
+RUN_KINDS = ("calibration", "steady", "noise", "forced", "stall")
+DIRECTIONS = ("none", "co", "counter")
+CONTROLLERS = ("none", "HF", "HFC", "DF")
+
+#: Run-sheet columns (order as written) and their dtype kind.
+RUN_SHEET_COLUMNS = {
+    "run_id": "str",
+    "kind": "str",
+    "distortion": "str",                 # label: uniform, d08, d19
+    "distortion_magnitude": "float",     # inlet dynamic heads (Eq. 2.1)
+    "distortion_extent_deg": "float",
+    "screen_angle_deg": "float",         # screen rotation of the (first) record
+    "mean_flow": "float",                # operating point phi (start of the ramp for stall runs)
+    "end_flow": "float",                 # stall runs: flow at the end of the throttle ramp; else NaN
+    "flow_label": "str",                 # e.g. 'stall+17%'
+    "controller": "str",                 # none, HF, HFC, DF
+    "excitation_harmonic": "int",        # -1 when unforced
+    "excitation_frequency": "float",     # rotor frequencies; NaN when unforced
+    "excitation_amplitude_deg": "float",
+    "excitation_direction": "str",       # none, co, counter
+    "duration_s": "float",               # recorded length (after settling)
+    "settle_s": "float",                 # excitation/settling time before recording starts
+    "seed": "int",
+}
+
+
+class RawFormatError(ValueError):
+    """A raw log does not follow the documented format.
+
+    The message names the file, the group/dataset/column and the expected vs found value.
+    """
+
+
+def _fail(path, where: str, expected: str, found) -> RawFormatError:
+    return RawFormatError(f"{path}: {where}: expected {expected}, found {found}")
+
+
+# =============================================================================================== data
+@dataclass
+class HotwireLog:
+    """One hot-wire acquisition (16 bridge voltages at 500 Hz on the DAQ clock).
+
+    Attributes
+    ----------
+    time : ndarray, shape (n_samples,)
+        Sample times, s, DAQ clock (``starting_time + k / sample_rate``).
+    voltages : ndarray, shape (n_samples, 16)
+        Bridge voltages, V (``counts * conversion + offset``).
+    counts : ndarray, shape (n_samples, 16)
+        Raw 16-bit ADC counts.
+    sample_rate : float
+        Hz (500).
+    sensor_angles_deg : ndarray, shape (16,)
+        Circumferential position of each hot-wire, degrees, positive with the rotor.
+    axial_station : float
+        Nondimensional axial station ``x_m`` (mean radii, negative upstream).
+    probe_ids : list of str, length 16
+    start_time : str
+        ISO-8601 start of the acquisition.
+    trigger_time : float
+        Time of the shared trigger pulse, s, DAQ clock.
+    trigger_id : int
+        Sequence number of the trigger pulse (the same in the AGV log of the run).
+    rotor_pickup : ndarray, shape (n_samples,)
+        Frequency-to-voltage output of the 60-tooth magnetic pick-up, V (``rotor_pickup_volts_per_hz``).
+    rotor_pickup_volts_per_hz : float
+        V per Hz of tooth-passing frequency; rotor speed [rev/s] = V / (volts_per_hz * teeth).
+    rotor_pickup_teeth : int
+        60.
+    throttle : ndarray, shape (n_samples,)
+        Throttle position, fraction of fully open.
+    screen_angle_deg : float
+        Distortion-screen rotation during the record.
+    conversion, offset : float
+        ADC scaling, V per count and V.
+    path : pathlib.Path
+    attrs : dict
+        Remaining root attributes (run id, campaign, ...).
+    """
+
+    time: np.ndarray
+    voltages: np.ndarray
+    counts: np.ndarray
+    sample_rate: float
+    sensor_angles_deg: np.ndarray
+    axial_station: float
+    probe_ids: list
+    start_time: str
+    trigger_time: float
+    rotor_pickup: np.ndarray
+    throttle: np.ndarray
+    path: Path
+    trigger_id: int = 0
+    rotor_pickup_volts_per_hz: float = 1e-3
+    rotor_pickup_teeth: int = 60
+    screen_angle_deg: float = 0.0
+    conversion: float = 1.0
+    offset: float = 0.0
+    attrs: dict = field(default_factory=dict)
+
+    @property
+    def n_samples(self) -> int:
+        return int(self.voltages.shape[0])
+
+    @property
+    def rotor_speed_hz(self) -> np.ndarray:
+        """Rotor speed from the pick-up, rev/s, shape (n_samples,)."""
+        return self.rotor_pickup / (self.rotor_pickup_volts_per_hz * self.rotor_pickup_teeth)
+
+
+@dataclass
+class AgvLog:
+    """The 12 AGV servo controllers' log (2 kHz on the controllers' own, drifting clock).
+
+    Attributes
+    ----------
+    time : ndarray, shape (n_samples,)
+        s, controller clock.
+    encoder_counts : ndarray, int, shape (n_samples, 12)
+        Incremental shaft-encoder counts relative to the zero (undeflected) vane position.
+    commanded_deg : ndarray, shape (n_samples, 12)
+        Deflection commanded to each servo (after the ±15° limit), degrees.
+    vane_angles_deg : ndarray, shape (12,)
+        Circumferential position of each AGV, degrees.
+    sample_rate : float
+        Hz (2000, nominal, controller clock).
+    counts_per_rev : int
+        4096.
+    trigger_time : float
+        Shared trigger pulse, s, controller clock.
+    trigger_id : int
+    reference_deg : ndarray or None, shape (n_samples, 12)
+        External reference (excitation) signal added to the controller output in closed-loop runs.
+    path : pathlib.Path
+    """
+
+    time: np.ndarray
+    encoder_counts: np.ndarray
+    commanded_deg: np.ndarray
+    vane_angles_deg: np.ndarray
+    sample_rate: float
+    counts_per_rev: int
+    trigger_time: float
+    path: Path
+    trigger_id: int = 0
+    reference_deg: np.ndarray | None = None
+    attrs: dict = field(default_factory=dict)
+
+    @property
+    def deflection_deg(self) -> np.ndarray:
+        """Measured vane deflections from the encoders, degrees, shape (n_samples, 12)."""
+        return self.encoder_counts * (360.0 / self.counts_per_rev)
+
+
+@dataclass
+class ScanivalveScan:
+    """One Scanivalve scan (per-port time-averaged pressures).
+
+    Attributes
+    ----------
+    table : pandas.DataFrame
+        Columns ``port`` (int), ``channel`` (str), ``pressure`` (as logged, in ``unit``) and
+        ``pressure_Pa`` (gauge pressure relative to ambient, Pa, converted explicitly).
+    screen_angle_deg, ambient_pressure_Pa, ambient_temperature_K : float
+    unit : str
+        Engineering unit named in the header.
+    header : dict
+        All header fields (strings).
+    path : pathlib.Path
+    """
+
+    table: pd.DataFrame
+    screen_angle_deg: float
+    ambient_pressure_Pa: float
+    ambient_temperature_K: float
+    unit: str
+    path: Path
+    header: dict = field(default_factory=dict)
+
+    def pressure(self, channel: str) -> float:
+        """Gauge pressure of one channel, Pa."""
+        rows = self.table.loc[self.table["channel"] == channel, "pressure_Pa"]
+        if rows.empty:
+            raise _fail(self.path, "column 'channel'", f"a row for channel {channel!r}", "none")
+        return float(rows.iloc[0])
+
+    @property
+    def air_density(self) -> float:
+        """Ambient density, kg/m^3, ideal gas (R = 287.05 J/(kg K))."""
+        return self.ambient_pressure_Pa / (287.05 * self.ambient_temperature_K)
+
+
+# =============================================================================================== HDF5 helpers
+def _open_h5(path):
+    import h5py
+
+    path = Path(path)
+    if not path.exists():
+        raise _fail(path, "file", "an existing HDF5 file", "no such file")
+    try:
+        return h5py.File(path, "r")
+    except OSError as exc:  # truncated / not HDF5
+        raise RawFormatError(f"{path}: file: expected a readable HDF5 file, found an unreadable or truncated file ({exc})") from None
+
+
+def _dataset(f, path, name, *, ndim=None, unit=None):
+    import h5py
+
+    if name not in f:
+        raise _fail(path, f"dataset '{name}'", "present", "missing")
+    obj = f[name]
+    if not isinstance(obj, h5py.Dataset):
+        raise _fail(path, f"'{name}'", "a dataset", type(obj).__name__)
+    if ndim is not None and obj.ndim != ndim:
+        raise _fail(path, f"dataset '{name}'", f"{ndim} dimension(s)", f"shape {obj.shape}")
+    found_unit = obj.attrs.get("unit")
+    if isinstance(found_unit, bytes):
+        found_unit = found_unit.decode()
+    if found_unit is None:
+        raise _fail(path, f"dataset '{name}' attribute 'unit'", "present", "missing")
+    if unit is not None and found_unit != unit:
+        raise _fail(path, f"dataset '{name}' attribute 'unit'", repr(unit), repr(found_unit))
+    try:
+        data = obj[()]
+    except OSError as exc:
+        raise RawFormatError(f"{path}: dataset '{name}': expected readable data, found a truncated or corrupt dataset ({exc})") from None
+    return data, dict(obj.attrs)
+
+
+def _attr(attrs, path, where, key):
+    if key not in attrs:
+        raise _fail(path, f"{where} attribute '{key}'", "present", "missing")
+    value = attrs[key]
+    if isinstance(value, bytes):
+        value = value.decode()
+    if isinstance(value, np.generic):
+        value = value.item()
+    return value
+
+
+def _str(value):
+    if isinstance(value, bytes):
+        return value.decode()
+    if isinstance(value, np.generic):
+        return value.item()
+    return value
+
+
+def _check_rate(path, where, found, expected):
+    if not np.isfinite(found) or abs(float(found) - expected) > 1e-9 * expected:
+        raise _fail(path, f"{where} attribute 'rate'", f"{expected:g} Hz", f"{found} Hz")
+
+
+def _check_finite(path, where, data):
+    bad = ~np.isfinite(np.asarray(data, dtype=float))
+    if bad.any():
+        idx = np.argwhere(bad)
+        first = tuple(int(i) for i in idx[0])
+        raise _fail(path, f"dataset '{where}'", "finite values", f"{int(bad.sum())} NaN/inf values (first at index {first})")
+
+
+def _check_attr_format(f, path, expected):
+    fmt = _str(f.attrs.get("format"))
+    if fmt != expected:
+        raise _fail(path, "root attribute 'format'", repr(expected), repr(fmt))
+    version = _str(f.attrs.get("format_version"))
+    if version != FORMAT_VERSION:
+        raise _fail(path, "root attribute 'format_version'", repr(FORMAT_VERSION), repr(version))
+
+
+# =============================================================================================== readers
+def read_hotwire_log(path) -> HotwireLog:
+    """Read and validate a hot-wire log (HDF5).
+
+    Parameters
+    ----------
+    path : str or Path
+        ``hotwire.h5`` (or ``hotwire_<k>.h5``) of a run.
+
+    Returns
+    -------
+    HotwireLog
+
+    Raises
+    ------
+    RawFormatError
+        Unreadable/truncated file, missing dataset or attribute, wrong shape (not 16 channels),
+        wrong sample rate, NaN samples, counts outside the 16-bit range, inconsistent lengths.
+    """
+    path = Path(path)
+    with _open_h5(path) as f:
+        _check_attr_format(f, path, HOTWIRE_FORMAT)
+        g = "acquisition/hotwire"
+        counts, a = _dataset(f, path, f"{g}/data", ndim=2, unit="V")
+        if counts.shape[1] != N_HOTWIRES:
+            raise _fail(path, f"dataset '{g}/data'", f"{N_HOTWIRES} channels (shape (n_samples, {N_HOTWIRES}))", f"{counts.shape[1]} channels, shape {counts.shape}")
+        if counts.shape[0] < 2:
+            raise _fail(path, f"dataset '{g}/data'", "at least 2 samples", counts.shape[0])
+        if counts.dtype.kind == "f":
+            _check_finite(path, f"{g}/data", counts)
+            raise _fail(path, f"dataset '{g}/data' dtype", "16-bit integer ADC counts", counts.dtype)
+        bits = int(_attr(a, path, f"dataset '{g}/data'", "adc_bits"))
+        if counts.min() < 0 or counts.max() >= 2**bits:
+            raise _fail(path, f"dataset '{g}/data'", f"counts in [0, {2**bits - 1}]", f"range [{counts.min()}, {counts.max()}]")
+        conversion = float(_attr(a, path, f"dataset '{g}/data'", "conversion"))
+        offset = float(_attr(a, path, f"dataset '{g}/data'", "offset"))
+        t0, ta = _dataset(f, path, f"{g}/starting_time", ndim=0, unit="s")
+        rate = float(_attr(ta, path, f"dataset '{g}/starting_time'", "rate"))
+        _check_rate(path, f"dataset '{g}/starting_time'", rate, HOTWIRE_RATE_HZ)
+        angles, _ = _dataset(f, path, f"{g}/sensor_angles", ndim=1, unit="deg")
+        if angles.shape != (N_HOTWIRES,):
+            raise _fail(path, f"dataset '{g}/sensor_angles'", f"shape ({N_HOTWIRES},)", angles.shape)
+        probe_ids, _ = _dataset(f, path, f"{g}/probe_ids", ndim=1)
+        if probe_ids.shape != (N_HOTWIRES,):
+            raise _fail(path, f"dataset '{g}/probe_ids'", f"shape ({N_HOTWIRES},)", probe_ids.shape)
+        x_m, _ = _dataset(f, path, f"{g}/axial_station", ndim=0)
+        n = counts.shape[0]
+        pickup, pa = _dataset(f, path, "acquisition/rotor_pickup/data", ndim=1, unit="V")
+        throttle, _ = _dataset(f, path, "acquisition/throttle/data", ndim=1)
+        for name, arr in (("acquisition/rotor_pickup/data", pickup), ("acquisition/throttle/data", throttle)):
+            if arr.shape[0] != n:
+                raise _fail(path, f"dataset '{name}'", f"{n} samples (as acquisition/hotwire/data)", arr.shape[0])
+            _check_finite(path, name, arr)
+        trig, tra = _dataset(f, path, "acquisition/trigger/time", ndim=0, unit="s")
+        trigger_id = int(_attr(tra, path, "dataset 'acquisition/trigger/time'", "trigger_id"))
+        start_time = _str(_attr(dict(f.attrs), path, "root", "session_start_time"))
+        screen, _ = _dataset(f, path, "general/screen_angle", ndim=0, unit="deg")
+        attrs = {k: _str(v) for k, v in f.attrs.items()}
+        volts_per_hz = float(_attr(pa, path, "dataset 'acquisition/rotor_pickup/data'", "volts_per_hz"))
+        teeth = int(_attr(pa, path, "dataset 'acquisition/rotor_pickup/data'", "teeth"))
+    voltages = counts.astype(float) * conversion + offset
+    time = float(t0) + np.arange(n) / rate
+    if not (time[0] - 1e-9 <= float(trig) <= time[-1] + 1e-9):
+        raise _fail(path, "dataset 'acquisition/trigger/time'", f"a time within the record [{time[0]:.6f}, {time[-1]:.6f}] s", f"{float(trig):.6f} s")
+    return HotwireLog(
+        time=time, voltages=voltages, counts=counts, sample_rate=rate, sensor_angles_deg=np.asarray(angles, float),
+        axial_station=float(x_m), probe_ids=[_str(p) for p in probe_ids], start_time=str(start_time),
+        trigger_time=float(trig), rotor_pickup=np.asarray(pickup, float), throttle=np.asarray(throttle, float),
+        path=path, trigger_id=trigger_id, rotor_pickup_volts_per_hz=volts_per_hz, rotor_pickup_teeth=teeth,
+        screen_angle_deg=float(screen), conversion=conversion, offset=offset, attrs=attrs,
+    )
+
+
+def read_agv_log(path) -> AgvLog:
+    """Read and validate an AGV-encoder log (HDF5).
+
+    Raises
+    ------
+    RawFormatError
+        Unreadable file, missing dataset, not 12 vanes, wrong rate or counts per revolution, NaN
+        commanded values, a trigger time outside the record.
+    """
+    path = Path(path)
+    with _open_h5(path) as f:
+        _check_attr_format(f, path, AGV_FORMAT)
+        g = "acquisition/encoder"
+        counts, ea = _dataset(f, path, f"{g}/data", ndim=2, unit="count")
+        if counts.shape[1] != N_VANES:
+            raise _fail(path, f"dataset '{g}/data'", f"{N_VANES} vanes (shape (n_samples, {N_VANES}))", f"shape {counts.shape}")
+        if counts.dtype.kind not in "iu":
+            raise _fail(path, f"dataset '{g}/data' dtype", "integer encoder counts", counts.dtype)
+        cpr = int(_attr(ea, path, f"dataset '{g}/data'", "counts_per_rev"))
+        if cpr != ENCODER_COUNTS_PER_REV:
+            raise _fail(path, f"dataset '{g}/data' attribute 'counts_per_rev'", ENCODER_COUNTS_PER_REV, cpr)
+        t0, ta = _dataset(f, path, f"{g}/starting_time", ndim=0, unit="s")
+        rate = float(_attr(ta, path, f"dataset '{g}/starting_time'", "rate"))
+        _check_rate(path, f"dataset '{g}/starting_time'", rate, AGV_RATE_HZ)
+        n = counts.shape[0]
+        cmd, _ = _dataset(f, path, "acquisition/commanded/data", ndim=2, unit="deg")
+        if cmd.shape != counts.shape:
+            raise _fail(path, "dataset 'acquisition/commanded/data'", f"shape {counts.shape} (as the encoder data)", cmd.shape)
+        _check_finite(path, "acquisition/commanded/data", cmd)
+        ref = None
+        if "acquisition/reference/data" in f:
+            ref, _ = _dataset(f, path, "acquisition/reference/data", ndim=2, unit="deg")
+            if ref.shape != counts.shape:
+                raise _fail(path, "dataset 'acquisition/reference/data'", f"shape {counts.shape}", ref.shape)
+            _check_finite(path, "acquisition/reference/data", ref)
+        vanes, _ = _dataset(f, path, "acquisition/vane_angles", ndim=1, unit="deg")
+        if vanes.shape != (N_VANES,):
+            raise _fail(path, "dataset 'acquisition/vane_angles'", f"shape ({N_VANES},)", vanes.shape)
+        trig, tra = _dataset(f, path, "acquisition/trigger/time", ndim=0, unit="s")
+        trigger_id = int(_attr(tra, path, "dataset 'acquisition/trigger/time'", "trigger_id"))
+        attrs = {k: _str(v) for k, v in f.attrs.items()}
+    time = float(t0) + np.arange(n) / rate
+    if not (time[0] - 1e-9 <= float(trig) <= time[-1] + 1e-9):
+        raise _fail(path, "dataset 'acquisition/trigger/time'", f"a time within the record [{time[0]:.6f}, {time[-1]:.6f}] s", f"{float(trig):.6f} s")
+    return AgvLog(
+        time=time, encoder_counts=np.asarray(counts, dtype=np.int64), commanded_deg=np.asarray(cmd, float),
+        vane_angles_deg=np.asarray(vanes, float), sample_rate=rate, counts_per_rev=cpr, trigger_time=float(trig),
+        path=path, trigger_id=trigger_id, reference_deg=None if ref is None else np.asarray(ref, float), attrs=attrs,
+    )
+
+
+def check_trigger(hotwire: HotwireLog, agv: AgvLog) -> None:
+    """Check that the hot-wire and AGV logs of a run share the same trigger pulse.
+
+    Raises
+    ------
+    RawFormatError
+        If the trigger sequence numbers differ (the logs belong to different acquisitions).
+    """
+    if hotwire.trigger_id != agv.trigger_id:
+        raise _fail(agv.path, "dataset 'acquisition/trigger/time' attribute 'trigger_id'",
+                    f"{hotwire.trigger_id} (the trigger of {hotwire.path.name})", agv.trigger_id)
+
+
+_UNIT_RE = re.compile(r"^#\s*([A-Za-z_][A-Za-z0-9_ ]*?)\s*:\s*(.*?)\s*$")
+
+
+def read_scanivalve(path) -> ScanivalveScan:
+    """Read and validate a Scanivalve scan (text, as the scanner software writes it).
+
+    The header names the engineering unit; pressures are converted explicitly to pascal.
+    Ambient pressure and temperature carry their own unit in the header (``101325.0 Pa``, ``295.2 K``).
+
+    Raises
+    ------
+    RawFormatError
+        Missing header line, undeclared/unknown unit, missing column, non-numeric or NaN pressure,
+        duplicate port.
+    """
+    path = Path(path)
+    if not path.exists():
+        raise _fail(path, "file", "an existing Scanivalve text file", "no such file")
+    text = path.read_text(encoding="utf-8", errors="replace")
+    lines = text.splitlines()
+    if not lines or lines[0].strip() != SCANIVALVE_MAGIC:
+        raise _fail(path, "line 1", repr(SCANIVALVE_MAGIC), repr(lines[0] if lines else ""))
+    header = {}
+    body_start = None
+    for i, line in enumerate(lines[1:], start=1):
+        if line.startswith("#"):
+            m = _UNIT_RE.match(line)
+            if m:
+                header[m.group(1).strip()] = m.group(2)
+            continue
+        body_start = i
+        break
+    if body_start is None:
+        raise _fail(path, "table", "a header row 'port<TAB>channel<TAB>pressure' and data rows", "no table")
+    for key in ("unit", "screen_angle", "ambient_pressure", "ambient_temperature"):
+        if key not in header:
+            raise _fail(path, f"header field '{key}'", "present", "missing")
+    unit = header["unit"].strip()
+    if unit not in PRESSURE_UNITS_PA:
+        raise _fail(path, "header field 'unit'", f"one of {sorted(PRESSURE_UNITS_PA)}", repr(unit))
+    screen = _header_quantity(path, header, "screen_angle", {"deg": 1.0})
+    p_amb = _header_quantity(path, header, "ambient_pressure", PRESSURE_UNITS_PA)
+    t_amb = _header_quantity(path, header, "ambient_temperature", {"K": 1.0})
+    try:
+        table = pd.read_csv(io.StringIO("\n".join(lines[body_start:])), sep="\t", dtype={"channel": str})
+    except Exception as exc:  # pandas parser errors
+        raise RawFormatError(f"{path}: table: expected tab-separated columns port, channel, pressure; found unparsable text ({exc})") from None
+    for col in ("port", "channel", "pressure"):
+        if col not in table.columns:
+            raise _fail(path, f"column '{col}'", "present", f"columns {list(table.columns)}")
+    pressure = pd.to_numeric(table["pressure"], errors="coerce")
+    bad = pressure.isna() | ~np.isfinite(pressure.to_numpy(dtype=float, na_value=np.nan))
+    if bad.any():
+        row = int(np.flatnonzero(bad.to_numpy())[0])
+        raise _fail(path, f"column 'pressure' (port {table['port'].iloc[row]})", "a finite number", repr(table["pressure"].iloc[row]))
+    if table["port"].duplicated().any():
+        dup = table.loc[table["port"].duplicated(), "port"].iloc[0]
+        raise _fail(path, "column 'port'", "unique port numbers", f"port {dup} more than once")
+    table = table.assign(pressure=pressure.astype(float), pressure_Pa=pressure.astype(float) * PRESSURE_UNITS_PA[unit])
+    table["port"] = table["port"].astype(int)
+    return ScanivalveScan(table=table, screen_angle_deg=screen, ambient_pressure_Pa=p_amb, ambient_temperature_K=t_amb,
+                          unit=unit, path=path, header=header)
+
+
+def _header_quantity(path, header, key, units):
+    parts = header[key].split()
+    if len(parts) != 2:
+        raise _fail(path, f"header field '{key}'", "'<value> <unit>'", repr(header[key]))
+    value, unit = parts
+    if unit not in units:
+        raise _fail(path, f"header field '{key}' unit", f"one of {sorted(units)}", repr(unit))
+    try:
+        v = float(value)
+    except ValueError:
+        raise _fail(path, f"header field '{key}'", "a number", repr(value)) from None
+    if not math.isfinite(v):
+        raise _fail(path, f"header field '{key}'", "a finite number", value)
+    return v * units[unit]
+
+
+def read_run_sheet(path) -> pd.DataFrame:
+    """Read and validate a campaign run sheet (tab-separated, one row per run).
+
+    Raises
+    ------
+    RawFormatError
+        Missing column, duplicate run id, unknown kind/direction/controller, bad numbers.
+    """
+    path = Path(path)
+    if not path.exists():
+        raise _fail(path, "file", "an existing run sheet", "no such file")
+    try:
+        df = pd.read_csv(path, sep="\t", comment="#", dtype={"run_id": str, "kind": str, "distortion": str,
+                                                               "flow_label": str, "controller": str, "excitation_direction": str},
+                         keep_default_na=False, na_values=["NaN", "nan", ""])
+    except Exception as exc:
+        raise RawFormatError(f"{path}: table: expected a tab-separated run sheet; found unparsable text ({exc})") from None
+    missing = [c for c in RUN_SHEET_COLUMNS if c not in df.columns]
+    if missing:
+        raise _fail(path, f"column(s) {missing}", "present", f"columns {list(df.columns)}")
+    dup = df["run_id"][df["run_id"].duplicated()]
+    if len(dup):
+        raise _fail(path, "column 'run_id'", "unique run ids", f"duplicate run id {dup.iloc[0]!r}")
+    for col, allowed in (("kind", RUN_KINDS), ("excitation_direction", DIRECTIONS), ("controller", CONTROLLERS)):
+        bad = ~df[col].isin(allowed)
+        if bad.any():
+            raise _fail(path, f"column '{col}' (run {df['run_id'][bad].iloc[0]})", f"one of {list(allowed)}", repr(df[col][bad].iloc[0]))
+    if not df["run_id"].str.fullmatch(r"[A-Za-z0-9_.\-]+").all():
+        bad = df["run_id"][~df["run_id"].str.fullmatch(r"[A-Za-z0-9_.\-]+")].iloc[0]
+        raise _fail(path, "column 'run_id'", "letters, digits, '_', '-', '.'", repr(bad))
+    for col, kind in RUN_SHEET_COLUMNS.items():
+        if kind in ("float", "int"):
+            vals = pd.to_numeric(df[col], errors="coerce")
+            if kind == "int" and vals.isna().any():
+                raise _fail(path, f"column '{col}' (run {df['run_id'][vals.isna()].iloc[0]})", "an integer", "a missing/non-numeric value")
+            df[col] = vals.astype(int) if kind == "int" else vals.astype(float)
+    for col in ("mean_flow", "duration_s"):
+        bad = ~(df[col] > 0)
+        if bad.any():
+            raise _fail(path, f"column '{col}' (run {df['run_id'][bad].iloc[0]})", "a positive number", df[col][bad].iloc[0])
+    forced = df["kind"] == "forced"
+    bad = forced & ~((df["excitation_harmonic"] >= 0) & (df["excitation_frequency"] > 0) & (df["excitation_amplitude_deg"] > 0))
+    if bad.any():
+        raise _fail(path, f"columns 'excitation_*' (run {df['run_id'][bad].iloc[0]})", "harmonic >= 0, frequency > 0, amplitude > 0 for a forced run", "missing excitation")
+    return df.reset_index(drop=True)
+
+
+def read_manifest(run_dir) -> dict:
+    """Read ``manifest.yaml`` of a run folder; checks the required keys.
+
+    Returns
+    -------
+    dict with at least ``run_id``, ``kind``, ``files`` (list of {file, instrument, ...}) and ``run``
+    (the run-sheet row).
+    """
+    run_dir = Path(run_dir)
+    path = run_dir / "manifest.yaml"
+    if not path.exists():
+        raise _fail(path, "file", "an existing manifest.yaml", "no such file")
+    try:
+        data = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as exc:
+        raise RawFormatError(f"{path}: file: expected YAML, found unparsable text ({exc})") from None
+    if not isinstance(data, dict):
+        raise _fail(path, "document", "a mapping", type(data).__name__)
+    for key in ("format", "run_id", "kind", "files", "run"):
+        if key not in data:
+            raise _fail(path, f"key '{key}'", "present", "missing")
+    if data["run_id"] != run_dir.name:
+        raise _fail(path, "key 'run_id'", repr(run_dir.name) + " (the folder name)", repr(data["run_id"]))
+    for i, entry in enumerate(data["files"]):
+        if "file" not in entry or "instrument" not in entry:
+            raise _fail(path, f"files[{i}]", "keys 'file' and 'instrument'", sorted(entry))
+        if not (run_dir / entry["file"]).exists():
+            raise _fail(path, f"files[{i}] ({entry['file']})", "an existing file in the run folder", "missing")
+    return data
+
+
+_READERS = {"hotwire": read_hotwire_log, "agv": read_agv_log, "scanivalve": read_scanivalve}
+
+
+def validate_run(run_dir) -> dict:
+    """Read every file listed in a run's manifest with its reader and check cross-file consistency.
+
+    Returns
+    -------
+    dict
+        ``{"manifest": ..., "files": {name: parsed object}}``.
+
+    Raises
+    ------
+    RawFormatError
+        From any reader, or a trigger mismatch between ``hotwire.h5`` and ``agv.h5``.
+    """
+    run_dir = Path(run_dir)
+    manifest = read_manifest(run_dir)
+    parsed = {}
+    for entry in manifest["files"]:
+        reader = _READERS.get(entry["instrument"])
+        if reader is None:
+            raise _fail(run_dir / "manifest.yaml", f"files ({entry['file']}) key 'instrument'", f"one of {sorted(_READERS)}", repr(entry["instrument"]))
+        parsed[entry["file"]] = reader(run_dir / entry["file"])
+    if "hotwire.h5" in parsed and "agv.h5" in parsed:
+        check_trigger(parsed["hotwire.h5"], parsed["agv.h5"])
+    return {"manifest": manifest, "files": parsed}
+
+
+# =============================================================================================== writers
+def _h5_create(path):
+    import h5py
+
+    # Fixed format version and no timestamps -> byte-identical files for identical content.
+    return h5py.File(path, "w", libver=("v108", "v108"), track_order=True)
+
+
+def _ds(parent, name, data, unit, **attrs):
+    d = parent.create_dataset(name, data=data, track_times=False, track_order=True)
+    d.attrs["unit"] = unit
+    for k, v in attrs.items():
+        d.attrs[k] = v
+    return d
+
+
+def _group(parent, name):
+    return parent.create_group(name, track_order=True)
+
+
+def write_hotwire_log(path, *, counts, conversion, offset, adc_bits, starting_time, sensor_angles_deg, probe_ids,
+                      axial_station, session_start_time, trigger_time, trigger_id, rotor_pickup, rotor_pickup_volts_per_hz,
+                      rotor_pickup_teeth, throttle, screen_angle_deg, attrs: dict | None = None,
+                      sample_rate=HOTWIRE_RATE_HZ, filter_description="4th-order Bessel low-pass, 200 Hz cut-off") -> Path:
+    """Write a hot-wire log (simulator only). Arrays: counts (n_samples, 16) uint16; rotor_pickup, throttle (n_samples,)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with _h5_create(path) as f:
+        f.attrs["format"] = HOTWIRE_FORMAT
+        f.attrs["format_version"] = FORMAT_VERSION
+        f.attrs["session_start_time"] = session_start_time
+        for k, v in (attrs or {}).items():
+            f.attrs[k] = v
+        acq = _group(f, "acquisition")
+        hw = _group(acq, "hotwire")
+        _ds(hw, "data", np.asarray(counts, dtype=np.uint16), "V", conversion=float(conversion), offset=float(offset),
+            adc_bits=int(adc_bits), description="bridge voltages of the 16 hot-wires as ADC counts (volts = counts*conversion + offset)",
+            filter=filter_description)
+        _ds(hw, "starting_time", float(starting_time), "s", rate=float(sample_rate), clock="daq")
+        _ds(hw, "sensor_angles", np.asarray(sensor_angles_deg, float), "deg", description="circumferential position, positive with the rotor")
+        _ds(hw, "probe_ids", np.array([s.encode() for s in probe_ids]), "none")
+        _ds(hw, "axial_station", float(axial_station), "mean radii", description="x_m, nondimensional, negative upstream of the compressor face")
+        rp = _group(acq, "rotor_pickup")
+        _ds(rp, "data", np.asarray(rotor_pickup, np.float32), "V", teeth=int(rotor_pickup_teeth),
+            volts_per_hz=float(rotor_pickup_volts_per_hz), description="frequency-to-voltage output of the 60-tooth magnetic pick-up")
+        th = _group(acq, "throttle")
+        _ds(th, "data", np.asarray(throttle, np.float32), "fraction open", description="throttle position")
+        tr = _group(acq, "trigger")
+        _ds(tr, "time", float(trigger_time), "s", trigger_id=int(trigger_id), clock="daq")
+        gen = _group(f, "general")
+        _ds(gen, "screen_angle", float(screen_angle_deg), "deg", description="distortion-screen rotation")
+    return path
+
+
+def write_agv_log(path, *, encoder_counts, commanded_deg, vane_angles_deg, starting_time, trigger_time, trigger_id,
+                  session_start_time, reference_deg=None, attrs: dict | None = None, sample_rate=AGV_RATE_HZ,
+                  counts_per_rev=ENCODER_COUNTS_PER_REV) -> Path:
+    """Write an AGV-encoder log (simulator only). Arrays (n_samples, 12)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with _h5_create(path) as f:
+        f.attrs["format"] = AGV_FORMAT
+        f.attrs["format_version"] = FORMAT_VERSION
+        f.attrs["session_start_time"] = session_start_time
+        for k, v in (attrs or {}).items():
+            f.attrs[k] = v
+        acq = _group(f, "acquisition")
+        enc = _group(acq, "encoder")
+        _ds(enc, "data", np.asarray(encoder_counts, dtype=np.int32), "count", counts_per_rev=int(counts_per_rev),
+            conversion=360.0 / counts_per_rev, description="incremental encoder counts from the undeflected position")
+        _ds(enc, "starting_time", float(starting_time), "s", rate=float(sample_rate), clock="servo controller")
+        cmd = _group(acq, "commanded")
+        _ds(cmd, "data", np.asarray(commanded_deg, np.float32), "deg", description="commanded deflection after the +-15 deg limit")
+        if reference_deg is not None:
+            ref = _group(acq, "reference")
+            _ds(ref, "data", np.asarray(reference_deg, np.float32), "deg", description="external reference (excitation) added to the controller output")
+        _ds(acq, "vane_angles", np.asarray(vane_angles_deg, float), "deg")
+        tr = _group(acq, "trigger")
+        _ds(tr, "time", float(trigger_time), "s", trigger_id=int(trigger_id), clock="servo controller")
+    return path
+
+
+def write_scanivalve(path, *, ports, channels, pressures_Pa, unit, screen_angle_deg, ambient_pressure_Pa,
+                     ambient_temperature_K, run_id, timestamp, samples_averaged=64) -> Path:
+    """Write a Scanivalve scan as the scanner software does (pressures in the configured unit)."""
+    if unit not in PRESSURE_UNITS_PA:
+        raise ValueError(f"unit must be one of {sorted(PRESSURE_UNITS_PA)}; got {unit!r}")
+    scale = PRESSURE_UNITS_PA[unit]
+    lines = [SCANIVALVE_MAGIC, "# scanner: Scanivalve 48-channel, reference port vented to ambient",
+             f"# run_id: {run_id}", f"# date: {timestamp}", f"# unit: {unit}",
+             f"# screen_angle: {screen_angle_deg:.3f} deg", f"# ambient_pressure: {ambient_pressure_Pa:.1f} Pa",
+             f"# ambient_temperature: {ambient_temperature_K:.2f} K", f"# samples_averaged: {samples_averaged}",
+             "port\tchannel\tpressure"]
+    for p, c, v in zip(ports, channels, pressures_Pa):
+        lines.append(f"{int(p)}\t{c}\t{v / scale:.6g}")
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def write_run_sheet(df: pd.DataFrame, path) -> Path:
+    """Write a run sheet (tab-separated, columns in :data:`RUN_SHEET_COLUMNS` order, NaN as 'NaN')."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    out = df[list(RUN_SHEET_COLUMNS)].copy()
+    out.to_csv(path, sep="\t", index=False, na_rep="NaN", float_format="%.6g", lineterminator="\n")
+    return path
+
+
+def write_manifest(run_dir, manifest: dict) -> Path:
+    """Write ``manifest.yaml`` (keys in insertion order, deterministic)."""
+    path = Path(run_dir) / "manifest.yaml"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(yaml.safe_dump(_plain(manifest), sort_keys=False, default_flow_style=None, width=120))
+    return path
+
+
+def _plain(obj: Any):
+    """Convert numpy scalars/arrays inside nested containers to plain Python for YAML."""
+    if isinstance(obj, dict):
+        return {str(k): _plain(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_plain(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return [_plain(v) for v in obj.tolist()]
+    if isinstance(obj, np.generic):
+        obj = obj.item()
+    if isinstance(obj, float):
+        if math.isnan(obj):
+            return None
+        return float(f"{obj:.10g}")
+    return obj

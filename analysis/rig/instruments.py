@@ -1,0 +1,302 @@
+"""Instrument models of the MIT three-stage rig (thesis §2.3): what each sensor does to the flow.
+
+* :class:`RigConfig` — the rig description (``config/rigs/mit_three_stage.yaml``): angles, stations.
+* :class:`KingsLaw` — per-wire King's law ``E^2 = (A + B U^n) (T_w - T)/(T_w - T_ref)``.
+* :func:`bessel_sos`, :func:`bessel_analog` — the 4th-order Bessel anti-alias filters (200 Hz).
+* :func:`adc_counts` — the 16-bit A/D converter.
+* :class:`Servo` — AGV servo loops (2nd order, bandwidth ~2 rotor frequencies), ±15° limit, encoders.
+* :func:`vane_coefficient_matrix` — 12 discrete vanes (piecewise-constant deflection) → Fourier coefficients.
+* :func:`scanivalve_ports` — the port map of the 48-channel Scanivalve.
+
+Units: SI unless stated; angles in degrees in files and configs, radians inside computations.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import scipy.signal
+import yaml
+
+from analysis import fourier
+
+__all__ = [
+    "RigConfig",
+    "KingsLaw",
+    "bessel_sos",
+    "bessel_analog",
+    "bessel_response",
+    "adc_counts",
+    "Servo",
+    "vane_coefficient_matrix",
+    "scanivalve_ports",
+    "one_over_f_noise",
+]
+
+
+@dataclass
+class RigConfig:
+    """The rig description read from ``config/rigs/<rig>.yaml`` (see that file for every field)."""
+
+    data: dict
+    path: Path | None = None
+
+    @classmethod
+    def from_yaml(cls, path) -> "RigConfig":
+        path = Path(path)
+        data = yaml.safe_load(path.read_text())
+        for key in ("hotwires", "agvs", "pitot_probes", "static_taps", "scanivalve", "nominal", "control"):
+            if key not in data:
+                raise ValueError(f"{path}: rig configuration has no section '{key}'")
+        return cls(data=data, path=path)
+
+    def __getitem__(self, key):
+        return self.data[key]
+
+    @staticmethod
+    def _ring(count, first, spacing):
+        return (first + spacing * np.arange(count)) % 360.0
+
+    @property
+    def hotwire_angles_deg(self) -> np.ndarray:
+        """Shape (16,), degrees."""
+        h = self.data["hotwires"]
+        return self._ring(h["count"], h["first_angle_deg"], h["spacing_deg"])
+
+    @property
+    def vane_angles_deg(self) -> np.ndarray:
+        """AGV centre angles, shape (12,), degrees."""
+        a = self.data["agvs"]
+        return self._ring(a["count"], a["first_angle_deg"], a["spacing_deg"])
+
+    @property
+    def pitot_angles_deg(self) -> np.ndarray:
+        """Total-static Pitot probes, 5° from every other hot-wire, shape (8,), degrees."""
+        p = self.data["pitot_probes"]
+        return (self.hotwire_angles_deg[:: p["hotwire_stride"]][: p["count"]] + p["offset_from_hotwire_deg"]) % 360.0
+
+    @property
+    def upstream_tap_angles_deg(self) -> np.ndarray:
+        t = self.data["static_taps"]["upstream"]
+        return self._ring(t["count"], t["first_angle_deg"], t["spacing_deg"])
+
+    @property
+    def downstream_tap_angles_deg(self) -> np.ndarray:
+        t = self.data["static_taps"]["downstream"]
+        return self._ring(t["count"], t["first_angle_deg"], t["spacing_deg"])
+
+    @property
+    def axial_station(self) -> float:
+        return float(self.data["hotwires"]["axial_station"])
+
+    @property
+    def rotor_frequency_hz(self) -> float:
+        return self.data["nominal"]["rotor_speed_rpm"] / 60.0
+
+    @property
+    def time_scale_s(self) -> float:
+        """Seconds per unit of nondimensional time ``tau = t u_w / r``."""
+        n = self.data["nominal"]
+        return n["mean_radius_m"] / n["wheel_speed_m_s"]
+
+
+# =============================================================================================== hot-wires
+@dataclass
+class KingsLaw:
+    """Per-wire King's law with temperature dependence.
+
+    ``E^2 = (A + B U^n) (T_w - T) / (T_w - T_ref)``; ``E`` bridge voltage (V), ``U`` velocity (m/s),
+    ``T`` fluid temperature (K).
+
+    Attributes
+    ----------
+    A : ndarray, shape (n_wires,), V^2
+    B : ndarray, shape (n_wires,), V^2 (m/s)^-n
+    n : ndarray, shape (n_wires,)
+    wire_temperature_K, reference_temperature_K : float
+    """
+
+    A: np.ndarray
+    B: np.ndarray
+    n: np.ndarray
+    wire_temperature_K: float
+    reference_temperature_K: float
+
+    @classmethod
+    def draw(cls, rng: np.random.Generator, rig: RigConfig) -> "KingsLaw":
+        h = rig["hotwires"]
+        k = h["kings_law"]
+        m = h["count"]
+        return cls(A=rng.normal(k["A_V2"]["mean"], k["A_V2"]["std"], m), B=rng.normal(k["B"]["mean"], k["B"]["std"], m),
+                   n=rng.uniform(k["n"]["low"], k["n"]["high"], m), wire_temperature_K=float(h["wire_temperature_K"]),
+                   reference_temperature_K=float(h["reference_temperature_K"]))
+
+    def _temperature_factor(self, temperature_K):
+        return (self.wire_temperature_K - np.asarray(temperature_K)) / (self.wire_temperature_K - self.reference_temperature_K)
+
+    def voltage(self, velocity, temperature_K):
+        """Bridge voltage, V, from velocity (m/s) shaped (..., n_wires) at fluid temperature (K, broadcastable)."""
+        u = np.maximum(np.asarray(velocity, float), 0.0)
+        e2 = (self.A + self.B * u**self.n) * self._temperature_factor(temperature_K)
+        return np.sqrt(e2)
+
+    def velocity(self, voltage, temperature_K):
+        """Inverse of :meth:`voltage`: velocity, m/s, shape of ``voltage`` (..., n_wires)."""
+        e2 = np.asarray(voltage, float) ** 2 / self._temperature_factor(temperature_K)
+        return np.maximum((e2 - self.A) / self.B, 0.0) ** (1.0 / self.n)
+
+
+def bessel_analog(order: int = 4, cutoff_hz: float = 200.0):
+    """Analog Bessel low-pass (``b``, ``a``) in s [rad/s], -3 dB at ``cutoff_hz`` (``norm='mag'``)."""
+    return scipy.signal.bessel(order, 2 * np.pi * cutoff_hz, btype="low", analog=True, norm="mag")
+
+
+def bessel_response(frequency_hz, order: int = 4, cutoff_hz: float = 200.0) -> np.ndarray:
+    """Complex frequency response of the analog anti-alias filter at ``frequency_hz`` (any sign)."""
+    b, a = bessel_analog(order, cutoff_hz)
+    return scipy.signal.freqs(b, a, worN=2 * np.pi * np.asarray(frequency_hz, float))[1]
+
+
+def bessel_sos(fs_hz: float, order: int = 4, cutoff_hz: float = 200.0) -> np.ndarray:
+    """Discrete second-order sections of the analog Bessel filter at simulation rate ``fs_hz``.
+
+    Bilinear transform with the cut-off pre-warped; used on the simulator's oversampled signals before
+    the 500 Hz sampler (the simulated analog filter).
+    """
+    return scipy.signal.bessel(order, cutoff_hz, btype="low", analog=False, norm="mag", output="sos", fs=fs_hz)
+
+
+def adc_counts(volts, bits: int = 16, v_range=(0.0, 5.0)):
+    """Quantize volts to unsigned ADC counts; returns (counts uint16, conversion V/count, offset V)."""
+    lo, hi = v_range
+    conversion = (hi - lo) / 2**bits
+    counts = np.clip(np.round((np.asarray(volts) - lo) / conversion), 0, 2**bits - 1).astype(np.uint16)
+    return counts, conversion, lo
+
+
+# =============================================================================================== AGVs
+@dataclass
+class Servo:
+    """The 12 AGV servo loops: second order, natural frequency ``omega_n`` (rad/s) per vane, limit.
+
+    Discretized exactly (zero-order hold) at the controller rate; :meth:`run` is vectorised over vanes
+    (scipy.signal.lfilter).
+    """
+
+    omega_n: np.ndarray   # (12,), rad/s
+    damping: float
+    limit_deg: float
+    fs_hz: float
+
+    @classmethod
+    def from_rig(cls, rig: RigConfig, rng: np.random.Generator, fs_hz: float) -> "Servo":
+        a = rig["agvs"]
+        bw = 2 * np.pi * rig.rotor_frequency_hz * a["servo_bandwidth_rotor_freq"]
+        # 2nd-order bandwidth (-3 dB) -> natural frequency for the given damping
+        z = a["servo_damping"]
+        bw_ratio = np.sqrt(1 - 2 * z**2 + np.sqrt((1 - 2 * z**2) ** 2 + 1))
+        wn = bw / bw_ratio * (1 + rng.uniform(-a["bandwidth_mismatch"], a["bandwidth_mismatch"], a["count"]))
+        return cls(omega_n=wn, damping=z, limit_deg=float(a["deflection_limit_deg"]), fs_hz=fs_hz)
+
+    def discrete(self, k: int):
+        """(b, a) of vane ``k``'s servo at ``fs_hz`` (ZOH)."""
+        w = self.omega_n[k]
+        num, den = [w**2], [1.0, 2 * self.damping * w, w**2]
+        bd, ad, _ = scipy.signal.cont2discrete((num, den), 1.0 / self.fs_hz, method="zoh")
+        return np.ravel(bd), np.ravel(ad)
+
+    def state_space(self, k: int):
+        """Discrete (A, B, C) of vane ``k`` (2 states) for step-by-step closed-loop simulation."""
+        w = self.omega_n[k]
+        A = np.array([[0.0, 1.0], [-w**2, -2 * self.damping * w]])
+        B = np.array([[0.0], [w**2]])
+        C = np.array([[1.0, 0.0]])
+        Ad, Bd, Cd, _, _ = scipy.signal.cont2discrete((A, B, C, np.zeros((1, 1))), 1.0 / self.fs_hz, method="zoh")
+        return Ad, Bd, Cd
+
+    def saturate(self, commanded_deg):
+        return np.clip(commanded_deg, -self.limit_deg, self.limit_deg)
+
+    def run(self, commanded_deg: np.ndarray) -> np.ndarray:
+        """Vane deflections, degrees, shape (n, 12), from saturated commands (n, 12) starting at rest."""
+        out = np.empty_like(commanded_deg, dtype=float)
+        for k in range(commanded_deg.shape[1]):
+            b, a = self.discrete(k)
+            out[:, k] = scipy.signal.lfilter(b, a, commanded_deg[:, k])
+        return out
+
+    def response(self, frequency_hz) -> np.ndarray:
+        """Continuous servo frequency responses, shape (12, n_freq)."""
+        s = 2j * np.pi * np.asarray(frequency_hz, float)[None, :]
+        w = self.omega_n[:, None]
+        return w**2 / (s**2 + 2 * self.damping * w * s + w**2)
+
+
+def vane_coefficient_matrix(vane_angles_deg, n: int, spacing_deg: float | None = None) -> np.ndarray:
+    """Fourier coefficients of the piecewise-constant deflection of discrete vanes.
+
+    Vane ``k`` turns the flow in the sector ``theta_k ± spacing/2``. ``gamma(theta) = sum_k gamma_k
+    1_sector_k(theta)`` has coefficients ``M @ gamma_vanes``: ``f0 = mean``, ``c_n = (2/pi n) sum_k
+    gamma_k sin(n h) cos(n theta_k)`` (``h`` half-sector), ``s_n`` with ``sin(n theta_k)``.
+
+    Returns
+    -------
+    ndarray, shape (2n+1, n_vanes)
+    """
+    th = np.deg2rad(np.asarray(vane_angles_deg, float))
+    K = th.size
+    h = np.deg2rad(spacing_deg if spacing_deg is not None else 360.0 / K) / 2
+    M = np.empty((fourier.n_coefficients(n), K))
+    M[0] = 2 * h / (2 * np.pi)
+    k = np.arange(1, n + 1)[:, None]
+    # c_n = (1/pi) int gamma cos(n theta) = (1/pi) sum_k gamma_k (2/n) sin(n h) cos(n theta_k)
+    w = (2.0 / (np.pi * k)) * np.sin(k * h)
+    M[1::2] = w * np.cos(k * th[None, :])
+    M[2::2] = w * np.sin(k * th[None, :])
+    return M
+
+
+# =============================================================================================== Scanivalve
+def scanivalve_ports(rig: RigConfig) -> list[tuple[int, str, str, float]]:
+    """Port map: list of (port, channel name, quantity, angle_deg).
+
+    quantity is one of ``upstream_static``, ``downstream_static``, ``pitot_total``, ``pitot_static``,
+    ``screen_total``, ``screen_static``, ``orifice_dp``.
+    """
+    ports = []
+    p = 1
+    for i, a in enumerate(rig.upstream_tap_angles_deg):
+        ports.append((p, f"upstream_static_{i + 1:02d}", "upstream_static", float(a))); p += 1
+    for i, a in enumerate(rig.downstream_tap_angles_deg):
+        ports.append((p, f"downstream_static_{i + 1:02d}", "downstream_static", float(a))); p += 1
+    for i, a in enumerate(rig.pitot_angles_deg):
+        ports.append((p, f"pitot_total_{i + 1:02d}", "pitot_total", float(a))); p += 1
+        ports.append((p, f"pitot_static_{i + 1:02d}", "pitot_static", float(a))); p += 1
+    for i, a in enumerate(rig["screen_pitot_probes"]["angles_deg"]):
+        ports.append((p, f"screen_total_{i + 1:02d}", "screen_total", float(a))); p += 1
+        ports.append((p, f"screen_static_{i + 1:02d}", "screen_static", float(a))); p += 1
+    ports.append((p, "orifice_dp", "orifice_dp", float("nan")))
+    if p > rig["scanivalve"]["channels"]:
+        raise ValueError(f"{rig.path}: {p} Scanivalve ports needed; the scanner has {rig['scanivalve']['channels']}")
+    return ports
+
+
+# =============================================================================================== noise
+def one_over_f_noise(rng: np.random.Generator, n_samples: int, n_channels: int, fs: float, f_min: float) -> np.ndarray:
+    """Noise with power spectral density proportional to ``1/f`` (above ``f_min``, flat below).
+
+    Unit variance overall; shape (n_samples, n_channels); deterministic for a given generator state.
+    """
+    import scipy.fft
+
+    white = rng.standard_normal((n_samples, n_channels))
+    n_fft = scipy.fft.next_fast_len(n_samples, real=True)
+    X = scipy.fft.rfft(white, n=n_fft, axis=0, workers=-1)
+    f = scipy.fft.rfftfreq(n_fft, 1.0 / fs)
+    shape = 1.0 / np.sqrt(np.maximum(f, f_min))
+    shape[0] = 0.0
+    X *= shape[:, None]
+    x = scipy.fft.irfft(X, n=n_fft, axis=0, workers=-1)[:n_samples]
+    return x / np.maximum(x.std(axis=0, keepdims=True), 1e-300)

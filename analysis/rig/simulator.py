@@ -1,0 +1,702 @@
+"""The rig simulator: one run of the campaign → the raw logs the rig's instruments would write + truth.
+
+Signal chain (see ``docs/raw-formats.md`` for the files and ``docs/ARCHITECTURE.md`` for the summary):
+
+1. **Dynamics** — the extended Hynes–Greitzer model (:mod:`analysis.model`) linearized at the run's
+   operating point, z-form (Eqs. 3.50–3.51), discretized exactly at ``sim_rate_hz`` (ZOH, modal
+   recursion, :class:`analysis.rig.dynamics.ModalPlant`). Inputs: AGV deflection coefficients of the 12
+   discrete vanes (:func:`analysis.rig.instruments.vane_coefficient_matrix`) and the process noise
+   ``[dp_t1 (2N+1), dp_s6]`` with a ``1/f`` spectrum (§4.3).
+2. **Disturbances at the measurement plane** — a once-per-revolution pattern (``+1 omega_r`` in
+   harmonics 0..3, stronger with distortion, §4.2.2) and a rotor-locked modulation
+   ``dphi (1 + eps cos(theta - tau))`` of the flow perturbation, which puts sidebands at ``omega_r ± omega_1``.
+3. **Sensors** — 16 hot-wires at the sensor angles (upstream decay ``e^{n x_m}`` is in the model's C),
+   measurement noise (white + ``1/f``), King's law per wire with the ambient temperature and its drift,
+   4th-order Bessel anti-alias filters (200 Hz), 500 Hz sampling, 16-bit ADC; the 60-tooth pick-up; the
+   throttle position.
+4. **Actuators** — commands at the 500 Hz control rate (excitation and/or constant-gain controller
+   ``K' = F_na^-1 K F_ns`` of Eq. 5.6 with one sample of computational delay), ±15° limit, 2nd-order
+   servos (~2 omega_r), 4096-count encoders logged at 2 kHz on the controllers' drifting clock.
+5. **Stall inception** — a nonlinear harmonic model (the linear XHG model scheduled along a slowly
+   closing throttle plus the full nonlinearity of a stalled characteristic, whose second-order term is
+   Eq. 5.10) integrated with an exponential integrator (exact for the linear part).
+
+Everything random comes from ``numpy.random.default_rng`` seeded by the run sheet's ``seed`` (and the
+campaign seed for the hot-wire coefficients): the same seed gives byte-identical files.
+"""
+
+from __future__ import annotations
+
+import zlib
+from dataclasses import dataclass
+from datetime import datetime, timedelta
+from pathlib import Path
+
+import numpy as np
+import scipy.signal
+
+from analysis import fourier
+from analysis.rig import formats
+from analysis.rig.dynamics import ModalPlant, StalledCharacteristic, lifted
+from analysis.rig.instruments import (KingsLaw, RigConfig, Servo, adc_counts, bessel_analog, bessel_sos,
+                                      one_over_f_noise, scanivalve_ports, vane_coefficient_matrix)
+from analysis.rig.truth import write_truth
+
+__all__ = ["Simulator", "controller_matrices", "DEFAULT_SETTINGS"]
+
+#: Defaults of the ``simulation:`` config section that shape the signals (see config/config.yaml).
+DEFAULT_SETTINGS = {
+    "sim_rate_hz": 1000.0,
+    "preroll_s": 2.0,
+    "campaign_seed": 1996,
+    "campaign_start": "1996-03-04T09:00:00",
+    "n_steady": 32,
+    "n_perturbation": 16,
+    "process_noise": {"p_t1_rms": 0.004, "harmonic_decay": 0.5, "p_s6_rms": 0.004, "f_min_rotor": 0.01},
+    "measurement_noise": {"white_rms": 0.003, "one_over_f_rms": 0.003, "f_min_rotor": 0.01, "electronic_V": 0.0003},
+    "once_per_rev": {"uniform": [0.0003, 0.0015, 0.0001, 0.0001], "per_dynamic_head": [0.001, 0.001, 0.002, 0.0008]},
+    "modulation": {"epsilon": 0.5},
+    "temperature": {"mean_K": 295.15, "spread_K": 2.0, "drift_K_per_hour": 0.5},
+    "calibration": {"speeds_rpm": [600.0, 1500.0, 2400.0], "flows": [0.50, 0.60, 0.78], "record_s": 2.0,
+                    "turbulence_rms": 0.004},
+    "stall_model": {"phi_branch": 0.30, "phi_valley": 0.10, "psi_valley": 0.35, "reverse_curvature": 5.0,
+                    "grid_step": 0.0005, "detect_drop": 0.08, "post_stall_s": 2.0},
+}
+
+
+def _merge(base: dict, over: dict | None) -> dict:
+    out = dict(base)
+    for k, v in (over or {}).items():
+        out[k] = _merge(base[k], v) if isinstance(v, dict) and isinstance(base.get(k), dict) else v
+    return out
+
+
+def run_seed(run_id: str, seed: int) -> np.random.Generator:
+    """Generator for one run: the run sheet's seed and a hash of the run id."""
+    return np.random.default_rng([int(seed), zlib.crc32(run_id.encode())])
+
+
+# ================================================================================================ controllers
+def controller_matrices(name: str, rig: RigConfig):
+    """Constant-gain controller of Table 5.1: complex ``K`` (4x4, harmonics 0..3) and ``K'`` (Eq. 5.6).
+
+    ``gamma_p = sum_q |k_pq| e^{+i beta_pq} phi_q`` (radians of AGV deflection per unit flow coefficient
+    measured at x_m, times ``control.gain_scale``). The sign of the spatial phase follows the physical
+    definition Eq. 5.1, ``dgamma(theta) = k dphi(theta - beta)``, which in the Eq. 3.75 convention
+    (``f = Re sum f_n e^{-i n theta}``) is ``gamma_n = k e^{+i n beta} phi_n``; Eq. 5.2 is printed in the
+    opposite convention. With this sign the Table 5.1 controllers give phase lead and stabilize the
+    model below the open-loop stall point (checked in the truth: ``closed_loop_max_abs_z < 1``). ``K'`` maps the 16 sensor perturbations
+    to the 12 vane deflections (radians): sensor DFT (Eq. 5.4), ``K``, inverse DFT at the vanes.
+
+    Returns
+    -------
+    K : ndarray complex (4, 4); Kprime : ndarray (12, 16)
+    """
+    spec = rig["control"]["controllers"][name]
+    scale = float(rig["control"].get("gain_scale", 1.0))
+    K = np.zeros((4, 4), complex)
+    for key, val in spec.items():
+        if key.startswith("k"):
+            p, q = int(key[1]), int(key[2])
+            beta = np.deg2rad(spec.get(f"b{p}{q}", 0.0))
+            K[p, q] = scale * val * np.exp(1j * beta)
+    th_s = np.deg2rad(rig.hotwire_angles_deg)
+    th_a = np.deg2rad(rig.vane_angles_deg)
+    Kp = np.empty((th_a.size, th_s.size))
+    for j in range(th_s.size):
+        e = np.zeros(th_s.size)
+        e[j] = 1.0
+        h = fourier.harmonics_from_sensors(e, th_s, 3)
+        g = K @ h
+        g[0] = g[0].real
+        n = np.arange(1, 4)
+        Kp[:, j] = g[0].real + (g[1:][None, :] * np.exp(-1j * np.outer(th_a, n))).real.sum(axis=1)
+    return K, Kp
+
+
+# ================================================================================================ simulator
+@dataclass
+class RunContext:
+    row: dict
+    rng: np.random.Generator
+    start_time: datetime
+    ambient_pressure_Pa: float
+    ambient_temperature_K: float
+
+
+class Simulator:
+    """Simulate runs of a campaign.
+
+    Parameters
+    ----------
+    rig : RigConfig
+    settings : dict
+        The ``simulation:`` config section (missing keys take :data:`DEFAULT_SETTINGS`).
+    compressor : analysis.model.Compressor
+    campaign : str
+    """
+
+    def __init__(self, rig: RigConfig, settings: dict, compressor, campaign: str):
+        self.rig = rig
+        self.s = _merge(DEFAULT_SETTINGS, {k: v for k, v in (settings or {}).items() if k in DEFAULT_SETTINGS})
+        self.comp = compressor
+        self.campaign = campaign
+        self.fs = float(self.s["sim_rate_hz"])
+        self.daq_rate = float(rig["hotwires"]["sample_rate_hz"])
+        self.decim = int(round(self.fs / self.daq_rate))
+        if abs(self.decim * self.daq_rate - self.fs) > 1e-9:
+            raise ValueError(f"sim_rate_hz = {self.fs} must be an integer multiple of the DAQ rate {self.daq_rate} Hz")
+        self.ts = rig.time_scale_s                       # s per unit tau
+        self.h = 1.0 / self.fs / self.ts                 # tau per simulation step
+        self.theta_s = np.deg2rad(rig.hotwire_angles_deg)
+        self.theta_a = np.deg2rad(rig.vane_angles_deg)
+        self.N = int(self.s["n_perturbation"])
+        self.kings = KingsLaw.draw(np.random.default_rng([int(self.s["campaign_seed"]), 1]), rig)
+        self.sos = bessel_sos(self.fs, rig["hotwires"]["anti_alias"]["order"], rig["hotwires"]["anti_alias"]["cutoff_hz"])
+
+    # ------------------------------------------------------------------ model helpers
+    def distortion(self, row, screen_angle_deg=0.0):
+        from analysis.model import Distortion
+
+        mag = float(row["distortion_magnitude"])
+        if mag == 0:
+            return Distortion.uniform()
+        return Distortion.square(magnitude=mag, extent_deg=float(row["distortion_extent_deg"]), center_deg=180.0 + screen_angle_deg)
+
+    def operating_point(self, row, mean_flow=None):
+        from analysis.model import linearize, solve_steady_state
+
+        op = solve_steady_state(self.comp, self.distortion(row, float(row["screen_angle_deg"])),
+                                mean_flow=float(row["mean_flow"] if mean_flow is None else mean_flow), model="xhg",
+                                n_steady=int(self.s["n_steady"]))
+        return op, linearize(op, self.N)
+
+    # ------------------------------------------------------------------ entry point
+    def run(self, row: dict, raw_dir, truth_dir, run_index: int = 0) -> dict:
+        """Simulate one run-sheet row; write ``raw_dir/<run_id>/`` and ``truth_dir/<run_id>/``.
+
+        Returns the manifest dict.
+        """
+        row = dict(row)
+        rng = run_seed(row["run_id"], row["seed"])
+        t0 = datetime.fromisoformat(self.s["campaign_start"]) + timedelta(minutes=20 * run_index)
+        tcfg = self.s["temperature"]
+        ctx = RunContext(row=row, rng=rng, start_time=t0,
+                         ambient_pressure_Pa=float(self.rig["nominal"]["ambient_pressure_Pa"] + rng.normal(0, 150.0)),
+                         ambient_temperature_K=float(tcfg["mean_K"] + tcfg["spread_K"] * np.sin(0.37 * run_index) + rng.normal(0, 0.2)))
+        run_dir = Path(raw_dir) / row["run_id"]
+        truth_run = Path(truth_dir) / row["run_id"]
+        run_dir.mkdir(parents=True, exist_ok=True)
+        kind = row["kind"]
+        if kind == "calibration":
+            files, truth, extra = self._calibration(ctx, run_dir)
+        elif kind == "steady":
+            files, truth, extra = self._steady(ctx, run_dir)
+        elif kind in ("noise", "forced"):
+            files, truth, extra = self._dynamic(ctx, run_dir)
+        elif kind == "stall":
+            files, truth, extra = self._stall(ctx, run_dir)
+        else:
+            raise ValueError(f"run {row['run_id']}: unknown kind {kind!r}; expected one of {formats.RUN_KINDS}")
+        truth["kings_law"] = {"A": (self.kings.A, "V^2"), "B": (self.kings.B, "V^2 (m/s)^-n"), "n": (self.kings.n, "1"),
+                              "wire_temperature": (self.kings.wire_temperature_K, "K"),
+                              "reference_temperature": (self.kings.reference_temperature_K, "K")}
+        truth["conditions"] = {"ambient_pressure": (ctx.ambient_pressure_Pa, "Pa"), "ambient_temperature": (ctx.ambient_temperature_K, "K")}
+        summary = {"run_id": row["run_id"], "kind": kind, **extra}
+        write_truth(truth_run / "truth.h5", truth, summary)
+        manifest = {
+            "format": "stallscope-run-manifest", "format_version": formats.FORMAT_VERSION, "run_id": row["run_id"],
+            "kind": kind, "campaign": self.campaign, "rig": str(self.rig.path) if self.rig.path else None,
+            "run": {k: row[k] for k in formats.RUN_SHEET_COLUMNS},
+            "conditions": {"start_time": t0.isoformat(), "ambient_pressure_Pa": round(ctx.ambient_pressure_Pa, 1),
+                           "ambient_temperature_K": round(ctx.ambient_temperature_K, 2)},
+            "files": files,
+        }
+        formats.write_manifest(run_dir, manifest)
+        return manifest
+
+    # ------------------------------------------------------------------ steady flow fields
+    def _steady_fields(self, op, screen_angle_deg, base_screen_deg=0.0):
+        """Steady flow at x_m at the sensors and pressure fields for a screen rotated from the solved one."""
+        rot = np.deg2rad(screen_angle_deg - base_screen_deg)
+        x_m = self.rig.axial_station
+        return {
+            "flow": lambda th: op.flow_at(np.asarray(th) - rot, x_m),
+            "pt1": lambda th: op.inlet_total_pressure_at(np.asarray(th) - rot),
+            "ps": lambda th: op.static_pressure_at(np.asarray(th) - rot, x_m),
+            "plenum": op.plenum_pressure,
+            "mean_flow": op.mean_flow,
+            "ps_far": float(op.inlet_total_pressure[0] - 0.5 * op.mean_flow**2),
+        }
+
+    def _scan(self, ctx, fields, screen_angle_deg, wheel_speed, path):
+        """Write one Scanivalve scan of the steady fields (gauge pressures, configured unit)."""
+        rho = ctx.ambient_pressure_Pa / (self.rig["nominal"]["gas_constant_J_kgK"] * ctx.ambient_temperature_K)
+        q = rho * wheel_speed**2
+        noise = self.rig["scanivalve"]["transducer_noise_Pa"]
+        rows = []
+        for port, name, quantity, ang in scanivalve_ports(self.rig):
+            th = np.deg2rad(ang) if np.isfinite(ang) else 0.0
+            if quantity == "upstream_static":
+                p = fields["ps"](th)
+            elif quantity == "downstream_static":
+                p = fields["plenum"]
+            elif quantity == "pitot_total":
+                p = fields["pt1"](th)
+            elif quantity == "pitot_static":
+                p = fields["pt1"](th) - 0.5 * fields["flow"](th) ** 2
+            elif quantity == "screen_total":
+                p = fields["pt1"](th)
+            elif quantity == "screen_static":
+                p = fields["ps_far"]
+            else:  # orifice: dp = 1/2 rho (u_w phi_0 / C_o)^2, C_o = orifice discharge constant
+                c_o = float(self.rig["orifice"]["discharge_constant"])
+                p = 0.5 * (fields["mean_flow"] / c_o) ** 2 * (1 + ctx.rng.normal(0, self.rig["orifice"]["baratron_noise_fraction"]))
+            rows.append((port, name, float(p) * q + ctx.rng.normal(0, noise)))
+        formats.write_scanivalve(path, ports=[r[0] for r in rows], channels=[r[1] for r in rows], pressures_Pa=[r[2] for r in rows],
+                                 unit=self.rig["scanivalve"]["unit"], screen_angle_deg=screen_angle_deg,
+                                 ambient_pressure_Pa=ctx.ambient_pressure_Pa, ambient_temperature_K=ctx.ambient_temperature_K,
+                                 run_id=ctx.row["run_id"], timestamp=ctx.start_time.isoformat(),
+                                 samples_averaged=self.rig["scanivalve"]["samples_averaged"])
+
+    # ------------------------------------------------------------------ hot-wire chain
+    def _hotwire_record(self, ctx, path, phi_sensors, wheel_speed, record_start, n_record, *, throttle, screen_angle_deg,
+                        daq_t0, trigger_id, temperature_offset_s=0.0):
+        """Sensor chain from flow coefficients at the sensors (n_sim, 16) to a written hot-wire log.
+
+        ``record_start`` and ``n_record`` are in DAQ samples; the simulation arrays are at ``fs``.
+        """
+        rng = ctx.rng
+        n_sim = phi_sensors.shape[0]
+        mcfg = self.s["measurement_noise"]
+        f_r = self.rig.rotor_frequency_hz
+        noise = mcfg["white_rms"] * rng.standard_normal(phi_sensors.shape)
+        noise += mcfg["one_over_f_rms"] * one_over_f_noise(rng, n_sim, phi_sensors.shape[1], self.fs, mcfg["f_min_rotor"] * f_r)
+        u = np.asarray(wheel_speed)[:, None] * (phi_sensors + noise)
+        t = np.arange(n_sim) / self.fs
+        T = ctx.ambient_temperature_K + self.s["temperature"]["drift_K_per_hour"] * (t + temperature_offset_s) / 3600.0
+        volts = self.kings.voltage(u, T[:, None]) + mcfg["electronic_V"] * rng.standard_normal(u.shape)
+        zi = scipy.signal.sosfilt_zi(self.sos)[:, :, None] * volts[0][None, None, :]   # (n_sections, 2, n_channels)
+        filtered, _ = scipy.signal.sosfilt(self.sos, volts, axis=0, zi=zi)
+        idx = (record_start + np.arange(n_record)) * self.decim
+        adc = self.rig["hotwires"]["adc"]
+        counts, conv, off = adc_counts(filtered[idx], adc["bits"], tuple(adc["range_V"]))
+        pick = self.rig["rotor_pickup"]
+        teeth = int(pick["teeth"])
+        pickup = np.asarray(wheel_speed)[idx] / (2 * np.pi * self.rig["nominal"]["mean_radius_m"]) * teeth * pick["volts_per_hz"]
+        starting_time = daq_t0 + record_start / self.daq_rate
+        trig = starting_time + 0.0
+        formats.write_hotwire_log(
+            path, counts=counts, conversion=conv, offset=off, adc_bits=adc["bits"], starting_time=starting_time,
+            sensor_angles_deg=self.rig.hotwire_angles_deg, probe_ids=[f"HW{k + 1:02d}" for k in range(16)],
+            axial_station=self.rig.axial_station, session_start_time=ctx.start_time.isoformat(), trigger_time=trig,
+            trigger_id=trigger_id, rotor_pickup=pickup, rotor_pickup_volts_per_hz=pick["volts_per_hz"], rotor_pickup_teeth=teeth,
+            throttle=np.broadcast_to(np.asarray(throttle, float), (n_sim,))[idx] if np.ndim(throttle) else np.full(n_record, float(throttle)),
+            screen_angle_deg=screen_angle_deg,
+            attrs={"run_id": ctx.row["run_id"], "campaign": self.campaign, "ambient_temperature_K": round(ctx.ambient_temperature_K, 2),
+                   "instrument": "16 Dantec 55-P11 hot-wires, 56C17 bridges; 4th-order Bessel 200 Hz; DAS-16 16-bit"})
+        return {"file": path.name, "instrument": "hotwire", "screen_angle_deg": float(screen_angle_deg)}
+
+    def _throttle_position(self, k_t):
+        return float(np.clip(np.sqrt(2.0 / k_t), 0.0, 1.0))
+
+    # ------------------------------------------------------------------ calibration (§2.4.1)
+    def _calibration(self, ctx, run_dir):
+        """One calibration flow: steps 1(a)-(d) at 4 screen positions 90° apart (thesis §2.4.1).
+
+        Acquisitions in order: (a) Pitot scan at s, (b) hot-wires at s-5°, (c) Pitot at s-22.5°,
+        (d) hot-wires at s-27.5°, for s = 0, 90, 180, 270 (+ the run's screen angle).
+        """
+        from analysis.model import solve_steady_state
+
+        row = ctx.row
+        ccfg = self.s["calibration"]
+        k = int(round(row["excitation_harmonic"])) if row["excitation_harmonic"] >= 0 else 0
+        speed_rpm = float(ccfg["speeds_rpm"][k])
+        u_w = speed_rpm / 60.0 * 2 * np.pi * self.rig["nominal"]["mean_radius_m"]
+        base = float(row["screen_angle_deg"])
+        op = solve_steady_state(self.comp, self.distortion(row, base), mean_flow=float(row["mean_flow"]), model="xhg",
+                                n_steady=int(self.s["n_steady"]))
+        n_rec = int(round(ccfg["record_s"] * self.daq_rate))
+        files, sequence = [], []
+        scan_k = hw_k = 0
+        clock = 30.0
+        for pos in range(4):
+            s = base + 90.0 * pos
+            for step, angle, instrument in (("a", s, "scanivalve"), ("b", s - 5.0, "hotwire"), ("c", s - 22.5, "scanivalve"), ("d", s - 27.5, "hotwire")):
+                fields = self._steady_fields(op, angle, base)
+                if instrument == "scanivalve":
+                    name = f"scanivalve_{scan_k}.txt"
+                    self._scan(ctx, fields, angle, u_w, run_dir / name)
+                    files.append({"file": name, "instrument": "scanivalve", "screen_angle_deg": angle})
+                    scan_k += 1
+                else:
+                    name = f"hotwire_{hw_k}.h5"
+                    n_sim = n_rec * self.decim + 200 * self.decim
+                    phi = np.broadcast_to(fields["flow"](self.theta_s), (n_sim, 16)).copy()
+                    phi += ccfg["turbulence_rms"] * ctx.rng.standard_normal(phi.shape) * phi
+                    speed = np.full(n_sim, u_w)
+                    files.append(self._hotwire_record(ctx, run_dir / name, phi, speed, 200, n_rec, throttle=self._throttle_position(op.throttle_constant),
+                                                      screen_angle_deg=angle, daq_t0=clock, trigger_id=hw_k + 1))
+                    hw_k += 1
+                    clock += n_sim / self.fs + 20.0
+                sequence.append({"step": f"{pos + 1}{step}", "file": name, "screen_angle_deg": angle})
+        truth = {"pitot_velocity": {"description": "true velocity at each hot-wire during each hot-wire record, m/s"}}
+        for entry in files:
+            if entry["instrument"] == "hotwire":
+                fields = self._steady_fields(op, entry["screen_angle_deg"], base)
+                truth["pitot_velocity"][entry["file"].replace(".h5", "")] = (u_w * fields["flow"](self.theta_s), "m/s")
+        extra = {"rotor_speed_rpm": speed_rpm, "mean_flow": float(row["mean_flow"]), "sequence": sequence}
+        return files, truth, extra
+
+    # ------------------------------------------------------------------ steady scans
+    def _steady(self, ctx, run_dir):
+        """Speed-line point (one scan + a short hot-wire record) or a profile map (scans at screen angles)."""
+        from analysis.model import solve_steady_state
+
+        row = ctx.row
+        base = float(row["screen_angle_deg"])
+        op = solve_steady_state(self.comp, self.distortion(row, base), mean_flow=float(row["mean_flow"]), model="xhg",
+                                n_steady=int(self.s["n_steady"]))
+        u_w = float(self.rig["nominal"]["wheel_speed_m_s"])
+        step = float(row["excitation_frequency"]) if np.isfinite(row["excitation_frequency"]) else 0.0  # profile step (deg)
+        files = []
+        if step > 0:
+            angles = base + step * np.arange(int(round(360.0 / step)))
+            for k, a in enumerate(angles):
+                self._scan(ctx, self._steady_fields(op, a, base), float(a), u_w, run_dir / f"scanivalve_{k}.txt")
+                files.append({"file": f"scanivalve_{k}.txt", "instrument": "scanivalve", "screen_angle_deg": float(a)})
+        else:
+            self._scan(ctx, self._steady_fields(op, base, base), base, u_w, run_dir / "scanivalve.txt")
+            files.append({"file": "scanivalve.txt", "instrument": "scanivalve", "screen_angle_deg": base})
+            n_rec = int(round(float(row["duration_s"]) * self.daq_rate))
+            n_sim = (n_rec + 200) * self.decim
+            phi = np.broadcast_to(self._steady_fields(op, base, base)["flow"](self.theta_s), (n_sim, 16)).copy()
+            phi += self.s["calibration"]["turbulence_rms"] * ctx.rng.standard_normal(phi.shape) * phi
+            files.append(self._hotwire_record(ctx, run_dir / "hotwire.h5", phi, np.full(n_sim, u_w), 200, n_rec,
+                                              throttle=self._throttle_position(op.throttle_constant), screen_angle_deg=base,
+                                              daq_t0=30.0, trigger_id=1))
+        truth = {"steady": {"mean_flow": (op.mean_flow, "1"), "phi_coefficients": (op.phi, "1"),
+                            "plenum_pressure": (op.plenum_pressure, "rho u_w^2"), "throttle_constant": (op.throttle_constant, "1"),
+                            "pressure_rise_area": (op.pressure_rise("area"), "rho u_w^2"),
+                            "pressure_rise_mass": (op.pressure_rise("mass"), "rho u_w^2"),
+                            "flow_at_hotwires": (self._steady_fields(op, base, base)["flow"](self.theta_s), "1")}}
+        return files, truth, {"mean_flow": op.mean_flow, "pressure_rise_area": op.pressure_rise("area")}
+
+    # ------------------------------------------------------------------ noise / forced / closed loop
+    def _process_noise(self, rng, n_sim, m):
+        pc = self.s["process_noise"]
+        f_min = pc["f_min_rotor"] * self.rig.rotor_frequency_hz
+        W = one_over_f_noise(rng, n_sim, m + 1, self.fs, f_min)
+        hidx = fourier.harmonic_index(self.N)
+        W[:, :m] *= pc["p_t1_rms"] * np.exp(-pc["harmonic_decay"] * hidx)[None, :]
+        W[:, m] *= pc["p_s6_rms"]
+        return W
+
+    def _excitation(self, row, t):
+        """Commanded excitation at the vanes (n, 12), degrees, at times ``t`` (s)."""
+        if row["kind"] != "forced":
+            return np.zeros((t.size, 12))
+        q = int(row["excitation_harmonic"])
+        f = float(row["excitation_frequency"]) * self.rig.rotor_frequency_hz
+        amp = float(row["excitation_amplitude_deg"])
+        sign = {"counter": 1.0, "co": -1.0, "none": -1.0}[row["excitation_direction"]]
+        # counter-rotating: cos(q theta + w t) (complex harmonic ~ e^{-i w t}); co-rotating: cos(q theta - w t)
+        return amp * np.cos(q * self.theta_a[None, :] + sign * 2 * np.pi * f * t[:, None])
+
+    def _dynamic(self, ctx, run_dir):
+        row, rng = ctx.row, ctx.rng
+        op, lin = self.operating_point(row)
+        N, m = self.N, fourier.n_coefficients(self.N)
+        settle = float(row["settle_s"]) if np.isfinite(row["settle_s"]) else 0.0
+        n_pre = int(round(self.s["preroll_s"] * self.daq_rate))
+        n_rec = int(round(float(row["duration_s"]) * self.daq_rate))
+        n_settle = int(round(settle * self.daq_rate))
+        n_ctrl = n_pre + n_settle + n_rec + int(0.1 * self.daq_rate)
+        n_sim = n_ctrl * self.decim
+        t = np.arange(n_sim) / self.fs
+        tau = t / self.ts
+        servo = Servo.from_rig(self.rig, rng, self.fs)
+        Mv = vane_coefficient_matrix(self.rig.vane_angles_deg, N, self.rig["agvs"]["spacing_deg"])
+        W = self._process_noise(rng, n_sim, m)
+        S = fourier.synthesis_matrix(N, self.theta_s)
+        plant = ModalPlant(lin.A, np.hstack([lin.Bz, lin.G]), lin.C, np.hstack([lin.Dz, np.zeros((m, m + 1))]), self.h)
+        # excitation / reference at the control rate (held between control samples)
+        t_ctrl = np.arange(n_ctrl) / self.daq_rate
+        t_exc = t_ctrl - (n_pre / self.daq_rate)
+        reference = self._excitation(row, t_exc) * (t_exc >= 0)[:, None]
+        controller = row["controller"]
+        dist_1rev, modulation = self._disturbance_terms(row, rng, tau)
+        meas_extra = None
+        truth_ctrl = {}
+        if controller == "none":
+            commands = servo.saturate(reference)
+        else:
+            commands, truth_ctrl = self._closed_loop_commands(lin, servo, Mv, S, W, plant, reference, dist_1rev, modulation, controller)
+        cmd_sim = np.repeat(commands, self.decim, axis=0)
+        vanes = servo.run(cmd_sim)                       # degrees, (n_sim, 12)
+        gamma = np.deg2rad(vanes) @ Mv.T                 # (n_sim, m)
+        Y = plant.simulate([gamma, W])                   # flow coefficients at x_m, (n_sim, m)
+        dphi = Y @ S.T
+        dphi = dphi * modulation + dist_1rev
+        phi_s = self._steady_fields(op, float(row["screen_angle_deg"]), float(row["screen_angle_deg"]))["flow"](self.theta_s)
+        f_r = self.rig.rotor_frequency_hz
+        u_w0 = float(self.rig["nominal"]["wheel_speed_m_s"])
+        jitter = self.rig["rotor_pickup"]["speed_jitter_fraction"] * one_over_f_noise(rng, n_sim, 1, self.fs, 0.01 * f_r)[:, 0]
+        speed = u_w0 * (1 + jitter)
+        daq_t0 = float(np.round(rng.uniform(10.0, 100.0) * self.daq_rate) / self.daq_rate)
+        rec0 = n_pre + n_settle
+        trigger_id = int(rng.integers(1, 10**6))
+        files = [self._hotwire_record(ctx, run_dir / "hotwire.h5", phi_s[None, :] + dphi, speed, rec0, n_rec,
+                                      throttle=self._throttle_position(op.throttle_constant), screen_angle_deg=float(row["screen_angle_deg"]),
+                                      daq_t0=daq_t0, trigger_id=trigger_id)]
+        clock = self._agv_log(ctx, run_dir / "agv.h5", vanes, commands, reference if controller != "none" else None,
+                              rec0, n_rec, daq_t0, trigger_id)
+        files.append({"file": "agv.h5", "instrument": "agv"})
+        # ---- truth
+        modes = lin.modes()
+        first = next((md for md in modes if md.number == 1), lin.least_stable())
+        omega_grid = np.linspace(-3.0, 3.0, 601)
+        G = self._complex_tf(plant, omega_grid, m)
+        truth = {
+            "operating_point": {"mean_flow": (op.mean_flow, "1"), "throttle_constant": (op.throttle_constant, "1"),
+                                "phi_coefficients": (op.phi, "1"), "flow_at_hotwires": (phi_s, "1")},
+            "model": {"A": (lin.A, "1/tau"), "Bz": (lin.Bz, "1/(tau rad)"), "C": (lin.C, "1"), "Dz": (lin.Dz, "1/rad"),
+                      "G": (lin.G, "1"), "eigenvalues": (lin.eigenvalues(), "omega_r"),
+                      "first_mode_eigenvalue": (complex(first.eigenvalue), "omega_r"),
+                      "first_mode_frequency": (float(first.frequency), "omega_r"),
+                      "least_stable_eigenvalue": (complex(lin.least_stable().eigenvalue), "omega_r"),
+                      "tf_frequencies": (omega_grid, "omega_r"), "tf_g_pq": (G, "1/rad"),
+                      "mode_frequencies": (np.array([md.frequency for md in modes if 0 <= md.number <= 3]), "omega_r")},
+            "instruments": {"servo_omega_n": (servo.omega_n, "rad/s"), "servo_damping": (servo.damping, "1"),
+                            "bessel_analog_b": (bessel_analog()[0], "s-domain, rad/s"), "bessel_analog_a": (bessel_analog()[1], "s-domain, rad/s"),
+                            "vane_coefficient_matrix": (Mv, "1"), "agv_clock_offset": (clock["offset"], "s"),
+                            "agv_clock_drift": (clock["drift"], "1"),
+                            "modulation_epsilon": (float(self.s["modulation"]["epsilon"]), "1"),
+                            "once_per_rev_amplitudes": (self._once_per_rev_amplitudes(row), "1")},
+            "record": {"daq_start": (daq_t0 + rec0 / self.daq_rate, "s"), "n_samples": (n_rec, "1")},
+        }
+        if truth_ctrl:
+            truth["controller"] = truth_ctrl
+        if row["kind"] == "forced":
+            w = float(row["excitation_frequency"]) * (1.0 if row["excitation_direction"] == "co" else -1.0)
+            truth["excitation"] = {"signed_frequency": (w, "omega_r"), "g_pq": (lin.transfer_function([w])[:, :, 0], "1/rad")}
+        extra = {"mean_flow": op.mean_flow, "first_mode_frequency": float(first.frequency),
+                 "least_stable_eigenvalue": [float(lin.least_stable().eigenvalue.real), float(lin.least_stable().eigenvalue.imag)],
+                 "controller": controller}
+        return files, truth, extra
+
+    @staticmethod
+    def _complex_tf(plant, omega, m, harmonics=(0, 1, 2, 3)):
+        """Model complex-harmonic TFs g_pq (4, 4, n_freq) from the modal form (inputs = AGV coefficients)."""
+        top = max(harmonics)
+        idx = np.arange(fourier.n_coefficients(top))
+        Greal = plant.transfer_function(omega, outputs=idx, inputs=idx)
+        return fourier.complex_transfer_matrix(Greal, harmonics, harmonics)
+
+    def _once_per_rev_amplitudes(self, row):
+        c = self.s["once_per_rev"]
+        return np.asarray(c["uniform"]) + float(row["distortion_magnitude"]) * np.asarray(c["per_dynamic_head"])
+
+    def _disturbance_terms(self, row, rng, tau):
+        """Once-per-revolution additive pattern and the rotor-locked modulation factor, each (n, 16)."""
+        amp = self._once_per_rev_amplitudes(row)
+        phase = rng.uniform(0, 2 * np.pi, 4)
+        d = np.zeros((tau.size, 16))
+        for n in range(4):
+            # complex harmonic a e^{i(tau + phase)} -> f(theta) = Re(a e^{i(tau + phase)} e^{-i n theta})
+            d += amp[n] * np.cos(tau[:, None] + phase[n] - n * self.theta_s[None, :])
+        eps = float(self.s["modulation"]["epsilon"])
+        phase_m = rng.uniform(0, 2 * np.pi)
+        modulation = 1.0 + eps * np.cos(self.theta_s[None, :] - tau[:, None] - phase_m)
+        return d, modulation
+
+    def _closed_loop_commands(self, lin, servo, Mv, S, W, plant, reference, dist_1rev, modulation, controller):
+        """Vane commands (n_ctrl, 12) deg of the constant-gain controller with one sample of delay.
+
+        The loop is exact sampled-data: the free response (process noise, disturbances, measurement
+        noise, anti-alias filter) is computed first; the controlled response follows the lifted map of
+        the augmented continuous system servo -> AGV harmonics -> model -> sensors -> Bessel filters over
+        one control period. The command saturates at ±15°.
+        """
+        K, Kp = controller_matrices(controller, self.rig)
+        m = Mv.shape[0]
+        n_ctrl = reference.shape[0]
+        # free response seen by the control computer (flow units, filtered, sampled)
+        Yf = plant.simulate([np.zeros((W.shape[0], m)), W])
+        rng = np.random.default_rng(zlib.crc32(controller.encode()))
+        free = (Yf @ S.T) * modulation + dist_1rev + self.s["measurement_noise"]["white_rms"] * rng.standard_normal(dist_1rev.shape)
+        free = scipy.signal.sosfilt(self.sos, free, axis=0)[:: self.decim][:n_ctrl]
+        # augmented continuous system (time unit tau)
+        nv = Mv.shape[1]
+        As = np.zeros((2 * nv, 2 * nv))
+        Bs = np.zeros((2 * nv, nv))
+        Cs = np.zeros((nv, 2 * nv))
+        for k in range(nv):
+            w = servo.omega_n[k] * self.ts
+            As[2 * k : 2 * k + 2, 2 * k : 2 * k + 2] = [[0, 1], [-w * w, -2 * servo.damping * w]]
+            Bs[2 * k + 1, k] = w * w
+            Cs[k, 2 * k] = np.pi / 180.0                 # vane deflection in radians
+        b, a = bessel_analog()
+        Af, Bf, Cf, _ = scipy.signal.tf2ss(b, a)
+        Af, Bf = Af * self.ts, Bf * self.ts
+        nf = Af.shape[0]
+        ns, n = 16, lin.A.shape[0]
+        Ain = Mv @ Cs                                    # servo states -> AGV coefficients (rad)
+        Aaug = np.zeros((2 * nv + n + nf * ns,) * 2)
+        i_s, i_p, i_f = slice(0, 2 * nv), slice(2 * nv, 2 * nv + n), slice(2 * nv + n, None)
+        Aaug[i_s, i_s] = As
+        Aaug[i_p, i_s] = lin.Bz @ Ain
+        Aaug[i_p, i_p] = lin.A
+        Aaug[i_f, i_s] = np.kron(S @ lin.Dz @ Ain, Bf)
+        Aaug[i_f, i_p] = np.kron(S @ lin.C, Bf)
+        Aaug[i_f, i_f] = np.kron(np.eye(ns), Af)
+        Baug = np.zeros((Aaug.shape[0], nv))
+        Baug[i_s] = Bs
+        Cy = np.zeros((ns, Aaug.shape[0]))
+        Cy[:, i_f] = np.kron(np.eye(ns), Cf)
+        Phi, Gam = lifted(Aaug, Baug, self.decim * self.h)
+        KpCy = np.rad2deg(Kp) @ Cy
+        Kp_deg = np.rad2deg(Kp)
+        commands = np.zeros((n_ctrl, nv))
+        x = np.zeros(Aaug.shape[0])
+        nxt = servo.saturate(reference[0])
+        lim = servo.limit_deg
+        for k in range(n_ctrl):
+            c = nxt
+            commands[k] = c
+            u = Kp_deg @ free[k] + KpCy @ x              # controller output from sample k, applied at k + 1
+            x = Phi @ x + Gam @ c
+            nxt = np.clip(u + reference[min(k + 1, n_ctrl - 1)], -lim, lim)
+        # closed-loop stability of the lifted loop (delay state included)
+        Acl = np.block([[Phi, Gam], [KpCy, np.zeros((nv, nv))]])
+        zcl = np.linalg.eigvals(Acl)
+        T = self.decim * self.h
+        lam = np.log(zcl.astype(complex)) / T
+        truth = {"name": controller, "K": (K, "rad per flow coefficient"), "K_prime": (Kp, "rad per flow coefficient"),
+                 "computational_delay_samples": (1, "1"), "control_rate": (self.daq_rate, "Hz"),
+                 "closed_loop_max_abs_z": (float(np.abs(zcl).max()), "1"),
+                 "closed_loop_eigenvalues": (lam[np.argsort(-lam.real)][:20], "omega_r"),
+                 "saturated_fraction": (float(np.mean(np.abs(commands) >= lim - 1e-9)), "1")}
+        return commands, truth
+
+    def _agv_log(self, ctx, path, vanes, commands, reference, rec0, n_rec, daq_t0, trigger_id):
+        """Write the AGV log: encoders sampled at 2 kHz on the controllers' clock, covering the record."""
+        rng = ctx.rng
+        a = self.rig["agvs"]
+        offset = float(rng.uniform(a["clock_offset_s"]["low"], a["clock_offset_s"]["high"]))
+        drift = float(rng.uniform(a["clock_drift_ppm"]["low"], a["clock_drift_ppm"]["high"]) * 1e-6)
+        rate = float(a["controller_rate_hz"])
+        # DAQ time of the record start; the controllers log from 50 ms before to 50 ms after
+        t_rec = daq_t0 + rec0 / self.daq_rate
+        t_end = t_rec + n_rec / self.daq_rate
+        c_start = np.ceil(((t_rec - 0.05) * (1 + drift) + offset) * rate) / rate
+        n = int(np.floor((((t_end + 0.05) * (1 + drift) + offset) - c_start) * rate))
+        t_c = c_start + np.arange(n) / rate
+        t_daq = (t_c - offset) / (1 + drift)
+        t_sim = t_daq - daq_t0                           # seconds since simulation start
+        ts = np.arange(vanes.shape[0]) / self.fs
+        defl = np.stack([np.interp(t_sim, ts, vanes[:, k]) for k in range(vanes.shape[1])], axis=1)
+        counts = np.round(defl * a["encoder_counts_per_rev"] / 360.0).astype(np.int32)
+        tc = np.arange(commands.shape[0]) / self.daq_rate
+        idx = np.clip(np.floor(t_sim * self.daq_rate + 1e-9).astype(int), 0, commands.shape[0] - 1)
+        cmd = commands[idx]
+        ref = None if reference is None else reference[idx]
+        trig_c = np.ceil((t_rec * (1 + drift) + offset) * rate) / rate   # latched at the next controller tick
+        formats.write_agv_log(path, encoder_counts=counts, commanded_deg=cmd, vane_angles_deg=self.rig.vane_angles_deg,
+                              starting_time=float(c_start), trigger_time=float(trig_c), trigger_id=trigger_id,
+                              session_start_time=ctx.start_time.isoformat(), reference_deg=ref,
+                              attrs={"run_id": ctx.row["run_id"], "campaign": self.campaign,
+                                     "instrument": "12 DMC 430 servo controllers, 4096-count encoders"})
+        del tc
+        return {"offset": offset, "drift": drift}
+
+    # ------------------------------------------------------------------ stall inception
+    def _stall(self, ctx, run_dir):
+        """Throttle closing slowly through the stall point; nonlinear harmonic model (see module doc)."""
+        from analysis.model import OperatingPointSolver, stall_point
+
+        row, rng = ctx.row, ctx.rng
+        sc = self.s["stall_model"]
+        N, m = self.N, fourier.n_coefficients(self.N)
+        dist = self.distortion(row, float(row["screen_angle_deg"]))
+        sp = stall_point(self.comp, dist, n_steady=int(self.s["n_steady"]), n_perturbation=N)
+        phi0, phi1 = float(row["mean_flow"]), float(row["end_flow"])
+        settle = float(row["settle_s"]) if np.isfinite(row["settle_s"]) else 0.0
+        ramp = float(row["duration_s"])
+        grid = np.arange(phi0 + sc["grid_step"], phi1 - sc["grid_step"], -sc["grid_step"])
+        solver = OperatingPointSolver(self.comp, dist, n_steady=int(self.s["n_steady"]), n_perturbation=N)
+        M = 64
+        th = fourier.grid(M)
+        Sg = fourier.synthesis_matrix(N, th)
+        Pg = fourier.analysis_matrix(N, M)
+        models = []
+        for phi in grid:
+            lin = solver.linear(float(phi))
+            op = lin.steady
+            Phi, Gam = lifted(lin.A, lin.G, self.h)
+            phis = op.flow_at(th)
+            models.append((Phi, Gam, lin.C, phis, self.comp.psi(phis), self.comp.dpsi_dphi(phis), op))
+        char = StalledCharacteristic(tuple(self.comp.psi_coeffs), sc["phi_branch"], sc["phi_valley"], sc["psi_valley"], sc["reverse_curvature"])
+        n_pre = int(round(self.s["preroll_s"] * self.fs))
+        n_max = n_pre + int(round((settle + ramp) * self.fs))
+        W = self._process_noise(rng, n_max, m)
+        x = np.zeros(lin.A.shape[0])
+        Y = np.empty((n_max, m))
+        target = np.empty(n_max)
+        j_of = np.empty(n_max, dtype=int)
+        stall_k = None
+        n_post = int(round(sc["post_stall_s"] * self.fs))
+        n_end = n_max
+        for k in range(n_max):
+            t = (k - n_pre) / self.fs
+            frac = 0.0 if t < settle else min((t - settle) / ramp, 1.0)
+            phi_t = phi0 + frac * (phi1 - phi0)
+            j = int(np.clip(np.rint((grid[0] - phi_t) / sc["grid_step"]), 0, len(grid) - 1))
+            Phi, Gam, C, phis, psis, dpsis, _ = models[j]
+            target[k], j_of[k] = phi_t, j
+            Y[k] = C @ x
+            d = Sg @ x[:m]
+            r = char(phis + d) - psis - dpsis * d
+            u = W[k].copy()
+            u[:m] += Pg @ r
+            x = Phi @ x + Gam @ u
+            if not np.all(np.isfinite(x)):
+                raise FloatingPointError(f"run {row['run_id']}: nonlinear stall model diverged at t = {t:.3f} s")
+            if stall_k is None and k > n_pre and x[0] < -sc["detect_drop"]:
+                stall_k = k
+                n_end = min(n_max, k + n_post)
+            if k + 1 >= n_end:
+                break
+        n_sim = (n_end // self.decim) * self.decim
+        Y, target, j_of = Y[:n_sim], target[:n_sim], j_of[:n_sim]
+        t = np.arange(n_sim) / self.fs
+        tau = t / self.ts
+        S = fourier.synthesis_matrix(N, self.theta_s)
+        phis_sensors = np.stack([mdl[6].flow_at(self.theta_s, self.rig.axial_station) for mdl in models])  # (n_grid, 16)
+        dist_1rev, modulation = self._disturbance_terms(row, rng, tau)
+        phi_sensors = phis_sensors[j_of] + (Y @ S.T) * modulation + dist_1rev
+        u_w0 = float(self.rig["nominal"]["wheel_speed_m_s"])
+        speed = np.full(n_sim, u_w0)
+        rec0 = n_pre // self.decim
+        n_rec = n_sim // self.decim - rec0
+        k_t = np.array([mdl[6].throttle_constant for mdl in models])[j_of]
+        throttle = np.clip(np.sqrt(2.0 / k_t), 0, 1)
+        files = [self._hotwire_record(ctx, run_dir / "hotwire.h5", phi_sensors, speed, rec0, n_rec, throttle=throttle,
+                                      screen_angle_deg=float(row["screen_angle_deg"]), daq_t0=30.0, trigger_id=1)]
+        stalled = stall_k is not None
+        t_stall = (stall_k - n_pre) / self.fs if stalled else float("nan")
+        phi_at_stall = float(target[stall_k]) if stalled else float("nan")
+        # the onset: last time the first-harmonic amplitude was below 3x its pre-ramp level
+        truth = {"stall": {"model_stall_point": (sp.mean_flow, "1"), "model_stall_eigenvalue": (complex(sp.eigenvalue), "omega_r"),
+                           "stalled": (int(stalled), "1"), "stall_time": (t_stall, "s since record start"),
+                           "mean_flow_setpoint_at_stall": (phi_at_stall, "1"),
+                           "setpoint": (target[:: self.decim][rec0:], "1"),
+                           "face_mean_flow": (target[:: self.decim][rec0:] + Y[:: self.decim, 0][rec0:], "1"),
+                           "ramp": ([phi0, phi1, settle, ramp], "phi, phi, s, s"),
+                           "grid_mean_flow": (grid, "1"), "grid_flow_at_hotwires": (phis_sensors, "1")},
+                 "characteristic": {"phi_branch": (sc["phi_branch"], "1"), "phi_valley": (sc["phi_valley"], "1"),
+                                    "psi_valley": (sc["psi_valley"], "1"), "reverse_curvature": (sc["reverse_curvature"], "1")}}
+        extra = {"model_stall_point": sp.mean_flow, "stalled": stalled, "mean_flow_setpoint_at_stall": phi_at_stall,
+                 "stall_time_s": t_stall}
+        return files, truth, extra
