@@ -13,6 +13,7 @@ import sys
 # Subcommand modules, imported lazily so that `stallscope --help` stays fast.
 SUBCOMMAND_MODULES = [
     "analysis.model.cli",
+    "analysis.rig.cli",
 ]
 
 

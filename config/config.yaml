@@ -38,3 +38,55 @@ model:
       mean_flow_range: [0.40, 0.62]
       n_points: 45
   thesis_reference: config/thesis_reference.yaml
+
+# ---------------------------------------------------------------- rig simulator (thesis Chapter 2; analysis.rig)
+simulation:
+  campaign: thesis                 # default campaign of `snakemake -j2`; `--config simulation='{campaign: ci}'` for CI size
+  campaigns_dir: config/campaigns  # committed run sheets <campaign>.tsv (`stallscope simulate plan`)
+  raw_dir: data/raw
+  truth_dir: data/truth
+  rig: config/rigs/mit_three_stage.yaml
+  sim_rate_hz: 1000.0              # simulation rate (integer multiple of the 500 Hz DAQ rate)
+  preroll_s: 2.0                   # simulated before the record (noise stationary, filters settled)
+  campaign_seed: 1996              # hot-wire King's-law coefficients of the campaign
+  campaign_start: "1996-03-04T09:00:00"
+  n_steady: 32
+  n_perturbation: 16
+  process_noise: {p_t1_rms: 0.004, harmonic_decay: 0.5, p_s6_rms: 0.004, f_min_rotor: 0.01}   # 1/f spectra (§4.3)
+  measurement_noise: {white_rms: 0.003, one_over_f_rms: 0.003, f_min_rotor: 0.01, electronic_V: 0.0003}
+  once_per_rev: {uniform: [0.0003, 0.0015, 0.0001, 0.0001], per_dynamic_head: [0.001, 0.001, 0.002, 0.0008]}
+  modulation: {epsilon: 0.5}       # rotor-locked modulation -> sidebands at omega_r +- omega_1 (§4.2.2)
+  temperature: {mean_K: 295.15, spread_K: 2.0, drift_K_per_hour: 0.5}
+  calibration: {speeds_rpm: [600.0, 1500.0, 2400.0], flows: [0.50, 0.60, 0.78], record_s: 2.0, turbulence_rms: 0.004}
+  stall_model: {phi_branch: 0.30, phi_valley: 0.10, psi_valley: 0.35, reverse_curvature: 5.0, grid_step: 0.0005,
+                detect_drop: 0.08, post_stall_s: 2.0}
+  programmes:                      # the thesis programme at two sizes (analysis.rig.campaign.plan_campaign)
+    thesis:
+      calibration: {distortions: [uniform, d08, d19]}
+      steady: {distortions: [uniform, d08, d19], speed_line_flows: [0.47, 0.49, 0.51, 0.54, 0.57, 0.60, 0.63, 0.66],
+               record_s: 2.0, profiles: {distortions: [d08, d19], mean_flow: 0.50, screen_step_deg: 15.0}}
+      noise: {distortions: [uniform, d08, d19], offsets_pct: [1.0, 3.0, 7.0, 17.0], duration_s: 60.0}
+      forced:
+        settle_s: 5.0
+        duration_s: 10.0
+        frequencies: [0.1, 0.2, 0.3, 0.35, 0.4, 0.45, 0.6, 0.8, 1.2, 1.5, 2.5, 3.0]
+        sets:
+          - {distortions: [d19], offsets_pct: [17.0, 7.0], controller: none, harmonics: [0, 1, 2, 3]}
+          - {distortions: [d19], offsets_pct: [-0.4], controller: DF, harmonics: [0, 1, 2, 3]}
+          - {distortions: [uniform, d08], offsets_pct: [17.0], controller: none, harmonics: [1]}
+      closed_loop: {distortions: [d08, d19], controllers: [HF, HFC, DF], offset_pct: -0.4, duration_s: 60.0}
+      stall: {distortions: [uniform, d08, d19], start_offset_pct: 2.0, end_offset_pct: -1.5, settle_s: 5.0, ramp_s: 60.0}
+    ci:
+      calibration: {distortions: [d19]}
+      steady: {distortions: [d19], speed_line_flows: [0.50, 0.60], record_s: 1.0,
+               profiles: {distortions: [d19], mean_flow: 0.50, screen_step_deg: 90.0}}
+      noise: {distortions: [uniform, d19], offsets_pct: [1.0], duration_s: 40.0}
+      forced:
+        settle_s: 2.0
+        duration_s: 10.0
+        frequencies: [0.4, 1.2]
+        sets:
+          - {distortions: [d19], offsets_pct: [17.0], controller: none, harmonics: [1]}
+          - {distortions: [d19], offsets_pct: [-0.4], controller: DF, harmonics: [1], frequencies: [0.4]}
+      closed_loop: {distortions: [d19], controllers: [DF], offset_pct: -0.4, duration_s: 10.0}
+      stall: {distortions: [d19], start_offset_pct: 2.0, end_offset_pct: -1.5, settle_s: 2.0, ramp_s: 20.0}

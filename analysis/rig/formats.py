@@ -100,7 +100,9 @@ RUN_SHEET_COLUMNS = {
     "excitation_frequency": "float",     # rotor frequencies; NaN when unforced
     "excitation_amplitude_deg": "float",
     "excitation_direction": "str",       # none, co, counter
-    "duration_s": "float",               # recorded length (after settling)
+    "rotor_speed_rpm": "float",          # nominal rotor speed (calibration flows use reduced speeds)
+    "screen_step_deg": "float",          # steady profile maps: screen rotation between scans; else NaN
+    "duration_s": "float",               # recorded length (after settling); stall runs: throttle-ramp time
     "settle_s": "float",                 # excitation/settling time before recording starts
     "seed": "int",
 }
@@ -603,7 +605,7 @@ def read_run_sheet(path) -> pd.DataFrame:
             if kind == "int" and vals.isna().any():
                 raise _fail(path, f"column '{col}' (run {df['run_id'][vals.isna()].iloc[0]})", "an integer", "a missing/non-numeric value")
             df[col] = vals.astype(int) if kind == "int" else vals.astype(float)
-    for col in ("mean_flow", "duration_s"):
+    for col in ("mean_flow", "duration_s", "rotor_speed_rpm"):
         bad = ~(df[col] > 0)
         if bad.any():
             raise _fail(path, f"column '{col}' (run {df['run_id'][bad].iloc[0]})", "a positive number", df[col][bad].iloc[0])

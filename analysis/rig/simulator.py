@@ -297,8 +297,13 @@ class Simulator:
                    "instrument": "16 Dantec 55-P11 hot-wires, 56C17 bridges; 4th-order Bessel 200 Hz; DAS-16 16-bit"})
         return {"file": path.name, "instrument": "hotwire", "screen_angle_deg": float(screen_angle_deg)}
 
-    def _throttle_position(self, k_t):
-        return float(np.clip(np.sqrt(2.0 / k_t), 0.0, 1.0))
+    @staticmethod
+    def _throttle_position(k_t):
+        """Throttle position, fraction open: ``sqrt(2 / k_t)`` (k_t of Eq. 3.34), fully open if ``k_t <= 2``
+        (including k_t <= 0: plenum below atmosphere, exhaust fan assisting)."""
+        k_t = np.asarray(k_t, float)
+        out = np.where(k_t > 2.0, np.sqrt(2.0 / np.where(k_t > 2.0, k_t, 1.0)), 1.0)
+        return float(out) if out.ndim == 0 else out
 
     # ------------------------------------------------------------------ calibration (§2.4.1)
     def _calibration(self, ctx, run_dir):
@@ -311,8 +316,7 @@ class Simulator:
 
         row = ctx.row
         ccfg = self.s["calibration"]
-        k = int(round(row["excitation_harmonic"])) if row["excitation_harmonic"] >= 0 else 0
-        speed_rpm = float(ccfg["speeds_rpm"][k])
+        speed_rpm = float(row["rotor_speed_rpm"])
         u_w = speed_rpm / 60.0 * 2 * np.pi * self.rig["nominal"]["mean_radius_m"]
         base = float(row["screen_angle_deg"])
         op = solve_steady_state(self.comp, self.distortion(row, base), mean_flow=float(row["mean_flow"]), model="xhg",
@@ -359,7 +363,7 @@ class Simulator:
         op = solve_steady_state(self.comp, self.distortion(row, base), mean_flow=float(row["mean_flow"]), model="xhg",
                                 n_steady=int(self.s["n_steady"]))
         u_w = float(self.rig["nominal"]["wheel_speed_m_s"])
-        step = float(row["excitation_frequency"]) if np.isfinite(row["excitation_frequency"]) else 0.0  # profile step (deg)
+        step = float(row["screen_step_deg"]) if np.isfinite(row["screen_step_deg"]) else 0.0
         files = []
         if step > 0:
             angles = base + step * np.arange(int(round(360.0 / step)))
@@ -680,8 +684,7 @@ class Simulator:
         speed = np.full(n_sim, u_w0)
         rec0 = n_pre // self.decim
         n_rec = n_sim // self.decim - rec0
-        k_t = np.array([mdl[6].throttle_constant for mdl in models])[j_of]
-        throttle = np.clip(np.sqrt(2.0 / k_t), 0, 1)
+        throttle = self._throttle_position(np.array([mdl[6].throttle_constant for mdl in models])[j_of])
         files = [self._hotwire_record(ctx, run_dir / "hotwire.h5", phi_sensors, speed, rec0, n_rec, throttle=throttle,
                                       screen_angle_deg=float(row["screen_angle_deg"]), daq_t0=30.0, trigger_id=1)]
         stalled = stall_k is not None

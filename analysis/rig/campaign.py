@@ -1,0 +1,235 @@
+"""The thesis's experimental programme as a run sheet (``config/campaigns/<campaign>.tsv``).
+
+:func:`plan_campaign` turns a programme (``simulation.programmes.<campaign>`` in config/config.yaml) into
+one row per run: hot-wire calibrations exactly as §2.4.1 (3 flows per distortion), steady Scanivalve
+scans along speed lines and with the screen rotated (§4.1), unforced noise runs (~2400 revolutions,
+§4.2.2), forced-response runs (one harmonic 0..3 and one frequency at a time, counter-rotating, 2° near
+the first two modes and 5° elsewhere, whole periods in the integration time, avoiding 0.5, 1 and 2
+omega_r, App. C.2) at phi_stall + 17 %, + 7 % and - 0.4 % (the last in closed loop), closed-loop noise
+runs with the Table 5.1 controllers, and stall-inception runs with a slowly closing throttle (§2.4.2).
+
+Operating points are written as absolute flow coefficients computed from the model's stall point, so
+the sheet is a plain committed text file that the workflow reads at parse time.
+"""
+
+from __future__ import annotations
+
+import zlib
+
+import numpy as np
+import pandas as pd
+
+from analysis.rig.formats import RUN_SHEET_COLUMNS
+
+__all__ = ["plan_campaign", "forced_frequencies", "excitation_amplitude"]
+
+AVOID = (0.5, 1.0, 2.0)
+
+
+def forced_frequencies(nominal, rotor_hz: float, duration_s: float, avoid_width: float = 0.02) -> list[float]:
+    """Excitation frequencies (rotor frequencies) with a whole number of periods in ``duration_s``.
+
+    Each nominal frequency is rounded to ``k / duration_s`` Hz; those within ``avoid_width`` of 0.5, 1
+    or 2 omega_r are moved one period count away (App. C.2).
+    """
+    out = []
+    for w in nominal:
+        k = max(1, int(round(w * rotor_hz * duration_s)))
+        for _ in range(100):
+            f = k / duration_s / rotor_hz
+            if all(abs(f - a) > avoid_width for a in AVOID):
+                break
+            k += 1 if f >= w else -1
+        out.append(round(k / duration_s / rotor_hz, 6))
+    return sorted(set(out))
+
+
+def excitation_amplitude(frequency: float, mode_frequencies, near: float = 0.12) -> float:
+    """2° within ``near`` omega_r of the first two modes, 5° elsewhere (App. C.2)."""
+    return 2.0 if any(abs(frequency - m) < near for m in mode_frequencies) else 5.0
+
+
+def _seed(run_id: str) -> int:
+    return zlib.crc32(run_id.encode()) & 0x7FFFFFFF
+
+
+def _pct(x: float) -> str:
+    """Offset from the stall point in run ids: ``p17.0`` (+17 %), ``m0.4`` (-0.4 %)."""
+    return f"{'p' if x >= 0 else 'm'}{abs(x):.1f}"
+
+
+def plan_campaign(name: str, simulation: dict, model_cfg: dict, compressor, rig, *, log=print) -> pd.DataFrame:
+    """Run sheet of campaign ``name``.
+
+    Parameters
+    ----------
+    name : str
+        Key of ``simulation['programmes']``.
+    simulation, model_cfg : dict
+        The ``simulation:`` and ``model:`` config sections (distortions are the model's labels).
+    compressor : analysis.model.Compressor
+    rig : analysis.rig.instruments.RigConfig
+
+    Returns
+    -------
+    pandas.DataFrame with the columns of :data:`analysis.rig.formats.RUN_SHEET_COLUMNS`.
+    """
+    from analysis.model import Distortion, linearize, solve_steady_state, stall_point
+
+    progs = simulation.get("programmes", {})
+    if name not in progs:
+        raise ValueError(f"campaign {name!r} is not defined; expected one of {sorted(progs)} under simulation.programmes")
+    prog = progs[name]
+    dists = model_cfg["distortions"]
+    rpm = float(rig["nominal"]["rotor_speed_rpm"])
+    rotor_hz = rpm / 60.0
+    n_steady = int(simulation.get("n_steady", 32))
+    n_pert = int(simulation.get("n_perturbation", 16))
+    cache = {}
+
+    def distortion(label):
+        d = dists[label]
+        return Distortion.uniform() if d["magnitude"] == 0 else Distortion.square(d["magnitude"], d["extent_deg"], d["center_deg"])
+
+    def stall(label):
+        if label not in cache:
+            cache[label] = stall_point(compressor, distortion(label), n_steady=n_steady, n_perturbation=n_pert).mean_flow
+            log(f"plan {name}: stall point {label} = {cache[label]:.5f}")
+        return cache[label]
+
+    def modes(label, phi):
+        lin = linearize(solve_steady_state(compressor, distortion(label), mean_flow=phi, n_steady=n_steady), n_pert)
+        return [m.frequency for m in lin.modes() if m.number in (1, 2)]
+
+    rows = []
+
+    def add(run_id, kind, label, mean_flow, **kw):
+        d = dists[label]
+        row = {"run_id": run_id, "kind": kind, "distortion": label, "distortion_magnitude": float(d["magnitude"]),
+               "distortion_extent_deg": float(d["extent_deg"]), "screen_angle_deg": 0.0, "mean_flow": round(float(mean_flow), 6),
+               "end_flow": np.nan, "flow_label": "", "controller": "none", "excitation_harmonic": -1,
+               "excitation_frequency": np.nan, "excitation_amplitude_deg": np.nan, "excitation_direction": "none",
+               "rotor_speed_rpm": rpm, "screen_step_deg": np.nan, "duration_s": 1.0, "settle_s": 0.0, "seed": _seed(run_id)}
+        row.update(kw)
+        rows.append(row)
+
+    cal = simulation.get("calibration", {})
+    for label in prog.get("calibration", {}).get("distortions", []):
+        for k, (speed, flow) in enumerate(zip(cal.get("speeds_rpm", [600.0, 1500.0, 2400.0]), cal.get("flows", [0.5, 0.6, 0.78]))):
+            add(f"cal_{label}_{k + 1}", "calibration", label, flow, rotor_speed_rpm=float(speed), flow_label=f"calibration flow {k + 1} of 3",
+                duration_s=float(cal.get("record_s", 2.0)))
+    st = prog.get("steady", {})
+    for label in st.get("distortions", []):
+        for phi in st.get("speed_line_flows", []):
+            add(f"steady_{label}_{phi:.3f}", "steady", label, phi, flow_label="speed line",
+                duration_s=float(st.get("record_s", 2.0)))
+    prof = st.get("profiles", {})
+    for label in prof.get("distortions", []):
+        phi = prof["mean_flow"]
+        add(f"profile_{label}_{phi:.3f}", "steady", label, phi, flow_label="profile map",
+            screen_step_deg=float(prof["screen_step_deg"]), duration_s=1.0)
+    nz = prog.get("noise", {})
+    for label in nz.get("distortions", []):
+        for off in nz.get("offsets_pct", []):
+            add(f"noise_{label}_{_pct(off)}", "noise", label, stall(label) * (1 + off / 100), flow_label=f"stall{off:+.1f}%",
+                duration_s=float(nz["duration_s"]))
+    fo = prog.get("forced", {})
+    for fset in fo.get("sets", []):
+        T = float(fset.get("duration_s", fo.get("duration_s", 10.0)))
+        freqs = forced_frequencies(fset.get("frequencies", fo.get("frequencies", [])), rotor_hz, T)
+        for label in fset["distortions"]:
+            for off in fset["offsets_pct"]:
+                phi = stall(label) * (1 + off / 100)
+                mf = modes(label, phi)
+                for q in fset["harmonics"]:
+                    for w in freqs:
+                        ctrl = fset.get("controller", "none")
+                        rid = f"forced_{label}_{_pct(off)}_h{q}_w{w:.4f}"
+                        if ctrl != "none":
+                            rid = f"{rid}_{ctrl}"
+                        add(rid, "forced", label, phi, flow_label=f"stall{off:+.1f}%", controller=ctrl, excitation_harmonic=int(q),
+                            excitation_frequency=float(w), excitation_amplitude_deg=excitation_amplitude(w, mf),
+                            excitation_direction="counter", duration_s=T, settle_s=float(fo.get("settle_s", 5.0)))
+    cl = prog.get("closed_loop", {})
+    for label in cl.get("distortions", []):
+        for ctrl in cl.get("controllers", []):
+            off = float(cl["offset_pct"])
+            add(f"closedloop_{label}_{ctrl}_{_pct(off)}", "noise", label, stall(label) * (1 + off / 100), flow_label=f"stall{off:+.1f}%",
+                controller=ctrl, duration_s=float(cl["duration_s"]))
+    sl = prog.get("stall", {})
+    for label in sl.get("distortions", []):
+        s = stall(label)
+        add(f"stall_{label}", "stall", label, s * (1 + sl["start_offset_pct"] / 100), end_flow=round(s * (1 + sl["end_offset_pct"] / 100), 6),
+            flow_label=f"ramp stall{sl['start_offset_pct']:+.1f}% to {sl['end_offset_pct']:+.1f}%", duration_s=float(sl["ramp_s"]),
+            settle_s=float(sl["settle_s"]))
+    df = pd.DataFrame(rows, columns=list(RUN_SHEET_COLUMNS))
+    if df["run_id"].duplicated().any():
+        raise ValueError(f"campaign {name}: duplicate run ids {sorted(df['run_id'][df['run_id'].duplicated()])}")
+    return df
+
+
+# ================================================================================================ running
+def load_config(path="config/config.yaml") -> dict:
+    """The stallscope config (only the ``model`` and ``simulation`` sections are used here)."""
+    import yaml
+    from pathlib import Path
+
+    cfg = yaml.safe_load(Path(path).read_text())
+    if "simulation" not in cfg:
+        raise ValueError(f"{path}: no 'simulation' section")
+    return cfg
+
+
+def make_simulator(cfg: dict, campaign: str, root="."):
+    """A :class:`analysis.rig.simulator.Simulator` from the config (paths relative to ``root``)."""
+    from pathlib import Path
+
+    from analysis.model import Compressor
+    from analysis.rig.instruments import RigConfig
+    from analysis.rig.simulator import Simulator
+
+    root = Path(root)
+    sim_cfg = cfg["simulation"]
+    rig = RigConfig.from_yaml(root / sim_cfg["rig"])
+    comp = Compressor.from_yaml(root / cfg["model"]["compressor"])
+    return Simulator(rig, sim_cfg, comp, campaign)
+
+
+def _worker(args):
+    import os
+
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
+    cfg, campaign, root, rows, raw, truth = args
+    sim = make_simulator(cfg, campaign, root)
+    for index, row in rows:
+        sim.run(row, raw, truth, run_index=index)
+    return len(rows)
+
+
+def simulate_campaign(cfg: dict, campaign: str, sheet: pd.DataFrame, raw_root, truth_root, *, jobs: int = 1, root=".",
+                      run_ids=None, write_sheet: bool = True) -> None:
+    """Simulate every run of ``sheet`` (or ``run_ids``) into ``raw_root`` / ``truth_root``.
+
+    ``jobs > 1`` uses a process pool (one simulator per process). Also writes ``raw_root/runs.tsv``
+    unless ``write_sheet`` is false (single Snakemake jobs: the sheet has its own rule).
+    """
+    from pathlib import Path
+
+    from analysis.rig.formats import write_run_sheet
+
+    raw_root, truth_root = Path(raw_root), Path(truth_root)
+    raw_root.mkdir(parents=True, exist_ok=True)
+    if write_sheet:
+        write_run_sheet(sheet, raw_root / "runs.tsv")
+    items = [(i, r) for i, r in enumerate(sheet.to_dict("records")) if run_ids is None or r["run_id"] in run_ids]
+    # heavy runs first, round-robin over workers
+    cost = {"stall": 0, "noise": 1, "forced": 2, "calibration": 3, "steady": 4}
+    items.sort(key=lambda ir: (cost[ir[1]["kind"]], -ir[1]["duration_s"]))
+    if jobs <= 1:
+        _worker((cfg, campaign, root, items, raw_root, truth_root))
+        return
+    import multiprocessing as mp
+
+    chunks = [items[k::jobs] for k in range(jobs)]
+    with mp.get_context("spawn").Pool(jobs) as pool:
+        pool.map(_worker, [(cfg, campaign, root, c, raw_root, truth_root) for c in chunks])

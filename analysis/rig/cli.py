@@ -1,0 +1,117 @@
+"""``stallscope simulate``: plan the campaign run sheet, simulate runs, validate generated files.
+
+Subcommands::
+
+    stallscope simulate plan --campaign thesis            # write config/campaigns/thesis.tsv (commit it)
+    stallscope simulate run --campaign ci --run RUN_ID    # one run (what a Snakemake job does)
+    stallscope simulate campaign --campaign ci --jobs 2   # every run of the sheet
+    stallscope simulate validate --campaign ci            # read every file with the readers
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+
+def add_parser(subparsers) -> None:
+    p = subparsers.add_parser("simulate", help="rig simulator: raw instrument logs for the thesis programme")
+    sub = p.add_subparsers(dest="simulate_command", required=True)
+
+    def common(sp):
+        sp.add_argument("--config", default="config/config.yaml", help="stallscope config (default: %(default)s)")
+        sp.add_argument("--campaign", default=None, help="campaign name (default: simulation.campaign of the config)")
+
+    sp = sub.add_parser("plan", help="write the run sheet config/campaigns/<campaign>.tsv from the programme")
+    common(sp)
+    sp.add_argument("--out", default=None, help="output path (default: <campaigns_dir>/<campaign>.tsv)")
+    sp.set_defaults(func=_plan)
+
+    for name, func, hlp in (("run", _run, "simulate one or more runs"), ("campaign", _campaign, "simulate every run of the sheet")):
+        sp = sub.add_parser(name, help=hlp)
+        common(sp)
+        if name == "run":
+            sp.add_argument("--run", dest="runs", action="append", required=True, help="run id (repeatable)")
+        sp.add_argument("--raw-dir", default=None, help="default: <simulation.raw_dir>/<campaign>")
+        sp.add_argument("--truth-dir", default=None, help="default: <simulation.truth_dir>/<campaign>")
+        sp.add_argument("--jobs", type=int, default=1)
+        sp.set_defaults(func=func)
+
+    sp = sub.add_parser("validate", help="read every generated file with the readers (analysis.rig.formats)")
+    common(sp)
+    sp.add_argument("--raw-dir", default=None)
+    sp.set_defaults(func=_validate)
+
+
+def _setup(args):
+    from analysis.rig.campaign import load_config
+
+    cfg = load_config(args.config)
+    campaign = args.campaign or cfg["simulation"]["campaign"]
+    return cfg, campaign
+
+
+def _sheet_path(cfg, campaign):
+    return Path(cfg["simulation"].get("campaigns_dir", "config/campaigns")) / f"{campaign}.tsv"
+
+
+def _plan(args) -> int:
+    from analysis.model import Compressor
+    from analysis.rig.campaign import plan_campaign
+    from analysis.rig.formats import write_run_sheet
+    from analysis.rig.instruments import RigConfig
+
+    cfg, campaign = _setup(args)
+    rig = RigConfig.from_yaml(cfg["simulation"]["rig"])
+    comp = Compressor.from_yaml(cfg["model"]["compressor"])
+    df = plan_campaign(campaign, cfg["simulation"], cfg["model"], comp, rig)
+    out = Path(args.out) if args.out else _sheet_path(cfg, campaign)
+    write_run_sheet(df, out)
+    counts = df["kind"].value_counts().to_dict()
+    print(f"{out}: {len(df)} runs {counts}")
+    return 0
+
+
+def _dirs(args, cfg, campaign):
+    raw = Path(args.raw_dir) if args.raw_dir else Path(cfg["simulation"]["raw_dir"]) / campaign
+    truth = Path(getattr(args, "truth_dir", None) or Path(cfg["simulation"]["truth_dir"]) / campaign)
+    return raw, truth
+
+
+def _run(args) -> int:
+    from analysis.rig.campaign import simulate_campaign
+    from analysis.rig.formats import read_run_sheet
+
+    cfg, campaign = _setup(args)
+    sheet = read_run_sheet(_sheet_path(cfg, campaign))
+    unknown = sorted(set(args.runs) - set(sheet["run_id"]))
+    if unknown:
+        raise ValueError(f"{_sheet_path(cfg, campaign)}: column 'run_id': expected the run(s) {unknown}, found no such rows")
+    raw, truth = _dirs(args, cfg, campaign)
+    simulate_campaign(cfg, campaign, sheet, raw, truth, jobs=args.jobs, run_ids=set(args.runs), write_sheet=False)
+    return 0
+
+
+def _campaign(args) -> int:
+    from analysis.rig.campaign import simulate_campaign
+    from analysis.rig.formats import read_run_sheet
+
+    cfg, campaign = _setup(args)
+    sheet = read_run_sheet(_sheet_path(cfg, campaign))
+    raw, truth = _dirs(args, cfg, campaign)
+    simulate_campaign(cfg, campaign, sheet, raw, truth, jobs=args.jobs)
+    print(f"{raw}: {len(sheet)} runs simulated")
+    return 0
+
+
+def _validate(args) -> int:
+    from analysis.rig.formats import read_run_sheet, validate_run
+
+    cfg, campaign = _setup(args)
+    raw, _ = _dirs(args, cfg, campaign)
+    sheet = read_run_sheet(raw / "runs.tsv")
+    n = 0
+    for run_id in sheet["run_id"]:
+        n += len(validate_run(raw / run_id)["files"])
+    print(f"{raw}: {len(sheet)} runs, {n} files valid")
+    return 0
