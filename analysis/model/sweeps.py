@@ -225,7 +225,7 @@ def sign_changes(x, y) -> np.ndarray:
     Parameters
     ----------
     x, y : array_like, shape (n,)
-        Samples (``x`` monotonic); NaNs break the curve.
+        Samples (``x`` monotonic); NaNs break the curve; a sample exactly on zero is one crossing.
 
     Returns
     -------
@@ -235,8 +235,8 @@ def sign_changes(x, y) -> np.ndarray:
     x = np.asarray(x, dtype=float)
     y = np.asarray(y, dtype=float)
     y0, y1 = y[:-1], y[1:]
-    with np.errstate(invalid="ignore"):
-        idx = np.flatnonzero(np.isfinite(y0) & np.isfinite(y1) & (np.sign(y0) != np.sign(y1)) & (y0 != y1))
+    # a sample exactly on zero counts once: with the interval that arrives at it
+    idx = np.flatnonzero(((y0 < 0) & (y1 >= 0)) | ((y0 > 0) & (y1 <= 0)))
     return x[idx] - y0[idx] * (x[idx + 1] - x[idx]) / (y1[idx] - y0[idx])
 
 
