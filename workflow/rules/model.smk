@@ -13,21 +13,6 @@ MODEL_DATA = "data/model"
 MODEL_BENCH = "benchmarks/results/model"
 
 
-def model_png_svg(name):
-    """PNG and SVG of a report figure, e.g. model_png_svg('fig_3_2')."""
-    return [report_path(f"figures/{name}.png"), report_path(f"figures/{name}.svg")]
-
-
-def model_csv_md(name):
-    """CSV and Markdown of a report table."""
-    return [report_path(f"tables/{name}.csv"), report_path(f"tables/{name}.md")]
-
-
-def mode_shape_distortion(wildcards):
-    """Distortion (config name) of a mode-shape figure, from model.figures.mode_shapes."""
-    return MODEL_FIGS["mode_shapes"][wildcards.fig]
-
-
 STALL_POINTS = report_path(f"{MODEL_DATA}/stall_points.json")
 
 
@@ -122,12 +107,12 @@ rule model_mode_shapes:
     output:
         png=report_path("figures/{fig}.png"),
         svg=report_path("figures/{fig}.svg"),
-        content=report_path(MODEL_DATA + "/{fig}_harmonic_content.csv"),
+        content=report_path("data/model/{fig}_harmonic_content.csv"),
     wildcard_constraints:
         fig="|".join(MODEL_FIGS["mode_shapes"]),
     params:
         model=MODEL_NUMERICS,
-        distortion=mode_shape_distortion,
+        distortions=MODEL_FIGS["mode_shapes"],
         modes=MODEL_FIGS["mode_shape_modes"],
         harmonics=MODEL_FIGS["mode_shape_harmonics"],
     log:
@@ -145,6 +130,7 @@ rule model_extent_sweep:
         png=report_path("figures/fig_3_7.png"),
         svg=report_path("figures/fig_3_7.svg"),
         data=report_path(f"{MODEL_DATA}/fig_3_7_extent_sweep.csv"),
+        summary=report_path(f"{MODEL_DATA}/fig_3_7_summary.json"),
     params:
         model=MODEL_NUMERICS,
         figure=MODEL_FIGS["extent_sweep"],
@@ -247,7 +233,7 @@ rule model_thesis_comparison:
         thesis_reference=MODEL["thesis_reference"],
         stall_points=STALL_POINTS,
         zero_sweep=report_path(f"{MODEL_DATA}/fig_3_8_zero_sweep.csv"),
-        extent_sweep=report_path(f"{MODEL_DATA}/fig_3_7_extent_sweep.csv"),
+        extent_sweep=report_path(f"{MODEL_DATA}/fig_3_7_summary.json"),
         peak_loss=report_path("tables/peak_pressure_loss.csv"),
         pole_zero=report_path(f"{MODEL_DATA}/fig_5_1_poles_zeros.csv"),
     output:
@@ -263,19 +249,11 @@ rule model_thesis_comparison:
         "../scripts/model_thesis_comparison.py"
 
 
-FINAL_OUTPUTS.extend(
-    model_png_svg("fig_3_2")
-    + model_png_svg("fig_3_3")
-    + model_png_svg("fig_4_9")
-    + [f for fig in MODEL_FIGS["mode_shapes"] for f in model_png_svg(fig)]
-    + model_png_svg("fig_3_7")
-    + model_png_svg("fig_3_8")
-    + model_png_svg("fig_4_10")
-    + model_png_svg("fig_4_11")
-    + model_png_svg("fig_5_1")
-    + [f for fig in MODEL_FIGS["speed_lines"]["figures"] for f in model_png_svg(fig)]
-    + model_csv_md("table_3_2")
-    + model_csv_md("table_4_1")
-    + model_csv_md("peak_pressure_loss")
-    + model_csv_md("thesis_comparison")
+# final products: figures as PNG + SVG, tables as CSV + Markdown
+MODEL_FIGURE_IDS = (
+    ["fig_3_2", "fig_3_3", "fig_4_9", *MODEL_FIGS["mode_shapes"], "fig_3_7", "fig_3_8", "fig_4_10", "fig_4_11"]
+    + ["fig_5_1", *MODEL_FIGS["speed_lines"]["figures"]]
 )
+MODEL_TABLE_IDS = ["table_3_2", "table_4_1", "peak_pressure_loss", "thesis_comparison"]
+FINAL_OUTPUTS.extend(report_path(f"figures/{f}.{ext}") for f in MODEL_FIGURE_IDS for ext in ("png", "svg"))
+FINAL_OUTPUTS.extend(report_path(f"tables/{t}.{ext}") for t in MODEL_TABLE_IDS for ext in ("csv", "md"))

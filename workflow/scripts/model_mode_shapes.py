@@ -8,7 +8,8 @@ from analysis.model.figures import mode_shapes_data, mode_shapes_plot, read_stal
 from analysis.model.sweeps import ModelSettings  # noqa: E402
 from analysis.report.io import save_figure, write_table  # noqa: E402
 
-cfg, name = snakemake.params.model, snakemake.params.distortion  # noqa: F821
+cfg = snakemake.params.model  # noqa: F821
+name = snakemake.params.distortions[snakemake.wildcards.fig]  # noqa: F821
 number = snakemake.wildcards.fig.removeprefix("fig_").replace("_", ".")  # noqa: F821
 point = read_stall_points(snakemake.input.stall_points)[name]  # noqa: F821
 distortion = Distortion.from_config(cfg["distortions"][name])

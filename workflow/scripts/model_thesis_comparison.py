@@ -6,6 +6,8 @@ import sys
 
 sys.stderr = open(snakemake.log[0], "w")  # noqa: F821
 
+import json  # noqa: E402
+
 import pandas as pd  # noqa: E402
 import yaml  # noqa: E402
 
@@ -34,14 +36,13 @@ for name, value in ref.get("nonminimum_phase_crossing", {}).items():
     cross = sign_changes(z["mean_flow"], z["zero_real"])
     rows.append((f"§3.7 dominant zero non-minimum phase below phi, {points[name]['label']}", value,
                  cross[-1] if cross.size else float("nan")))
-ext = pd.read_csv(snakemake.input.extent_sweep).sort_values("extent_deg")  # noqa: F821
-cross = sign_changes(ext["extent_deg"], ext["pole_real"])
+ext = json.loads(open(snakemake.input.extent_sweep).read())  # noqa: F821
+cross = ext["pole_crossings_deg"]
 fig37 = ref.get("fig_3_7_extent_deg", {})
-if cross.size >= 2 and fig37:
-    k = ext["pole_real"].idxmax()
+if len(cross) >= 2 and fig37:
     rows += [("§3.7 Fig 3.7 pole unstable from extent [deg]", fig37["unstable_from"], cross[0]),
              ("§3.7 Fig 3.7 pole unstable up to extent [deg]", fig37["unstable_to"], cross[-1]),
-             ("§3.7 Fig 3.7 most unstable extent [deg] (sample)", fig37["most_unstable"], ext.loc[k, "extent_deg"])]
+             ("§3.7 Fig 3.7 most unstable extent [deg]", fig37["most_unstable"], ext["pole_max_deg"])]
 loss = pd.read_csv(snakemake.input.peak_loss).set_index("distortion")  # noqa: F821
 for name, value in ref.get("peak_pressure_loss_xhg_pct", {}).items():
     for avg in ("area", "mass"):
