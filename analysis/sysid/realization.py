@@ -5,7 +5,9 @@ SVD -> minimal balanced realization (Ho-Kalman / Kung). Continuous-time Markov p
 whose poles span decades grow like ``p^k`` and are useless numerically, so the model is first mapped by
 the bilinear transform ``z = (w0 + s)/(w0 - s)`` to discrete time, where the Markov parameters of the
 stable part decay; the balanced discrete realization is mapped back exactly (the bilinear transform
-preserves the Gramians, hence balancing and Hankel singular values).
+preserves the Gramians, hence balancing and Hankel singular values). The Hankel matrix has at most
+~400 rows; if the slowest discrete mode has not decayed within that horizon the realization is still
+exact and minimal but balanced only with respect to the finite-horizon Gramians.
 
 Unstable models (the compressor is open-loop unstable below stall): the Markov parameters of the
 antistable part diverge - the numerical problem the thesis mentions. Here the model is split in
@@ -118,14 +120,11 @@ def _ho_kalman(model: RationalModel, w0: float, tol: float):
     rmax = float(np.max(np.abs(zp)))
     decay = int(np.ceil(np.log(1e-17) / np.log(rmax))) if rmax < 1 else 4 * n_mc
     r_min = int(np.ceil(n_mc / min(n_out, n_in))) + 2
-    r = int(max(r_min, min(decay // 2 + 1, 1500 // max(n_out, n_in))))
+    r = int(max(r_min, min(decay // 2 + 1, 400 // max(n_out, n_in))))
     h0, h = markov_parameters_discrete(model, w0, 2 * r)
-    H = np.empty((r * n_out, r * n_in), complex)
-    Hs = np.empty_like(H)
-    for i in range(r):
-        for j in range(r):
-            H[i * n_out:(i + 1) * n_out, j * n_in:(j + 1) * n_in] = h[i + j]
-            Hs[i * n_out:(i + 1) * n_out, j * n_in:(j + 1) * n_in] = h[i + j + 1]
+    idx = np.arange(r)[:, None] + np.arange(r)[None, :]  # block (i, j) holds h_{i+j+1}
+    H = h[idx].transpose(0, 2, 1, 3).reshape(r * n_out, r * n_in)
+    Hs = h[idx + 1].transpose(0, 2, 1, 3).reshape(r * n_out, r * n_in)
     if model.is_conjugate_symmetric():
         H, Hs, h0 = H.real, Hs.real, h0.real
     U, S, Vh = np.linalg.svd(H)
