@@ -4,12 +4,12 @@
 rule report_index:
     input:
         products=FINAL_OUTPUTS,
-        catalog=sorted(str(p) for p in Path(workflow.basedir, "report", "catalog").glob("*.yaml")),
+        catalog=sorted(str(p) for p in Path(workflow.basedir, "workflow", "report", "catalog").glob("*.yaml")),
     output:
         report_path("index.html"),
     params:
         reports_dir=parent_of_output,
-        catalog_dir=str(Path(workflow.basedir, "report", "catalog")),
+        catalog_dir=str(Path(workflow.basedir, "workflow", "report", "catalog")),
     log:
         log_path("report_index.log"),
     conda:
