@@ -345,6 +345,8 @@ class Simulator:
                     hw_k += 1
                     clock += n_sim / self.fs + 20.0
                 sequence.append({"step": f"{pos + 1}{step}", "file": name, "screen_angle_deg": angle})
+        for entry, seq in zip(files, sequence):
+            entry["step"] = seq["step"]
         truth = {"pitot_velocity": {"description": "true velocity at each hot-wire during each hot-wire record, m/s"}}
         for entry in files:
             if entry["instrument"] == "hotwire":
@@ -435,12 +437,12 @@ class Simulator:
         truth_ctrl = {}
         if controller == "none":
             commands = servo.saturate(reference)
+            cmd_sim = np.repeat(commands, self.decim, axis=0)
+            vanes = servo.run(cmd_sim)                   # degrees, (n_sim, 12)
+            gamma = np.deg2rad(vanes) @ Mv.T             # (n_sim, m)
+            Y = plant.simulate([gamma, W])               # flow coefficients at x_m, (n_sim, m)
         else:
-            commands, truth_ctrl = self._closed_loop_commands(lin, servo, Mv, S, W, plant, reference, dist_1rev, modulation, controller)
-        cmd_sim = np.repeat(commands, self.decim, axis=0)
-        vanes = servo.run(cmd_sim)                       # degrees, (n_sim, 12)
-        gamma = np.deg2rad(vanes) @ Mv.T                 # (n_sim, m)
-        Y = plant.simulate([gamma, W])                   # flow coefficients at x_m, (n_sim, m)
+            commands, Y, vanes, truth_ctrl = self._closed_loop(lin, servo, Mv, S, W, reference, dist_1rev, controller, rng)
         dphi = Y @ S.T
         dphi = dphi * modulation + dist_1rev
         phi_s = self._steady_fields(op, float(row["screen_angle_deg"]), float(row["screen_angle_deg"]))["flow"](self.theta_s)
@@ -515,74 +517,92 @@ class Simulator:
         modulation = 1.0 + eps * np.cos(self.theta_s[None, :] - tau[:, None] - phase_m)
         return d, modulation
 
-    def _closed_loop_commands(self, lin, servo, Mv, S, W, plant, reference, dist_1rev, modulation, controller):
-        """Vane commands (n_ctrl, 12) deg of the constant-gain controller with one sample of delay.
+    def _closed_loop(self, lin, servo, Mv, S, W, reference, dist_1rev, controller, rng):
+        """Closed loop with a constant-gain controller (Eq. 5.6), one control sample of delay, ±15° limit.
 
-        The loop is exact sampled-data: the free response (process noise, disturbances, measurement
-        noise, anti-alias filter) is computed first; the controlled response follows the lifted map of
-        the augmented continuous system servo -> AGV harmonics -> model -> sensors -> Bessel filters over
-        one control period. The command saturates at ±15°.
+        The augmented continuous system servo -> 12 vanes -> AGV coefficients -> model -> 16 sensors ->
+        Bessel filters is discretized exactly at the simulation step and stepped sample by sample (the
+        open-loop plant may be unstable, so the loop cannot be superposed on a free response); the control
+        computer samples the filtered sensors (plus the filtered measurement noise and the once-per-rev
+        disturbance) at 500 Hz and updates the vane commands one sample later.
+
+        Returns
+        -------
+        commands (n_ctrl, 12) deg, Y (n_sim, 2N+1) flow coefficients at x_m, vanes (n_sim, 12) deg, truth dict
         """
         K, Kp = controller_matrices(controller, self.rig)
-        m = Mv.shape[0]
         n_ctrl = reference.shape[0]
-        # free response seen by the control computer (flow units, filtered, sampled)
-        Yf = plant.simulate([np.zeros((W.shape[0], m)), W])
-        rng = np.random.default_rng(zlib.crc32(controller.encode()))
-        free = (Yf @ S.T) * modulation + dist_1rev + self.s["measurement_noise"]["white_rms"] * rng.standard_normal(dist_1rev.shape)
-        free = scipy.signal.sosfilt(self.sos, free, axis=0)[:: self.decim][:n_ctrl]
-        # augmented continuous system (time unit tau)
+        n_sim = W.shape[0]
         nv = Mv.shape[1]
         As = np.zeros((2 * nv, 2 * nv))
         Bs = np.zeros((2 * nv, nv))
         Cs = np.zeros((nv, 2 * nv))
         for k in range(nv):
-            w = servo.omega_n[k] * self.ts
+            w = servo.omega_n[k] * self.ts               # rad per unit tau
             As[2 * k : 2 * k + 2, 2 * k : 2 * k + 2] = [[0, 1], [-w * w, -2 * servo.damping * w]]
             Bs[2 * k + 1, k] = w * w
-            Cs[k, 2 * k] = np.pi / 180.0                 # vane deflection in radians
+            Cs[k, 2 * k] = 1.0                           # vane deflection, degrees
         b, a = bessel_analog()
         Af, Bf, Cf, _ = scipy.signal.tf2ss(b, a)
         Af, Bf = Af * self.ts, Bf * self.ts
-        nf = Af.shape[0]
-        ns, n = 16, lin.A.shape[0]
-        Ain = Mv @ Cs                                    # servo states -> AGV coefficients (rad)
-        Aaug = np.zeros((2 * nv + n + nf * ns,) * 2)
+        nf, ns, n = Af.shape[0], S.shape[0], lin.A.shape[0]
+        Ain = Mv @ Cs * (np.pi / 180.0)                 # servo states -> AGV coefficients (rad)
+        N_aug = 2 * nv + n + nf * ns
         i_s, i_p, i_f = slice(0, 2 * nv), slice(2 * nv, 2 * nv + n), slice(2 * nv + n, None)
+        Aaug = np.zeros((N_aug, N_aug))
         Aaug[i_s, i_s] = As
         Aaug[i_p, i_s] = lin.Bz @ Ain
         Aaug[i_p, i_p] = lin.A
         Aaug[i_f, i_s] = np.kron(S @ lin.Dz @ Ain, Bf)
         Aaug[i_f, i_p] = np.kron(S @ lin.C, Bf)
         Aaug[i_f, i_f] = np.kron(np.eye(ns), Af)
-        Baug = np.zeros((Aaug.shape[0], nv))
-        Baug[i_s] = Bs
-        Cy = np.zeros((ns, Aaug.shape[0]))
+        m_w = W.shape[1]
+        Baug = np.zeros((N_aug, nv + m_w))
+        Baug[i_s, :nv] = Bs
+        Baug[i_p, nv:] = lin.G
+        Phi, Gam = lifted(Aaug, Baug, self.h)
+        Gc, Gw = Gam[:, :nv], Gam[:, nv:]
+        Cy = np.zeros((ns, N_aug))
         Cy[:, i_f] = np.kron(np.eye(ns), Cf)
-        Phi, Gam = lifted(Aaug, Baug, self.decim * self.h)
-        KpCy = np.rad2deg(Kp) @ Cy
+        Cout = np.zeros((lin.C.shape[0], N_aug))
+        Cout[:, i_s] = lin.Dz @ Ain
+        Cout[:, i_p] = lin.C
+        # additive terms the control computer also sees (measurement noise, once-per-rev), filtered
+        extra = dist_1rev + self.s["measurement_noise"]["white_rms"] * rng.standard_normal(dist_1rev.shape)
+        extra = scipy.signal.sosfilt(self.sos, extra, axis=0)[:: self.decim][:n_ctrl]
         Kp_deg = np.rad2deg(Kp)
+        KpCy = Kp_deg @ Cy
+        GW = W @ Gw.T                                    # (n_sim, N_aug) process-noise forcing per step
+        X = np.empty((n_sim, N_aug))
         commands = np.zeros((n_ctrl, nv))
-        x = np.zeros(Aaug.shape[0])
-        nxt = servo.saturate(reference[0])
         lim = servo.limit_deg
-        for k in range(n_ctrl):
-            c = nxt
-            commands[k] = c
-            u = Kp_deg @ free[k] + KpCy @ x              # controller output from sample k, applied at k + 1
-            x = Phi @ x + Gam @ c
-            nxt = np.clip(u + reference[min(k + 1, n_ctrl - 1)], -lim, lim)
-        # closed-loop stability of the lifted loop (delay state included)
-        Acl = np.block([[Phi, Gam], [KpCy, np.zeros((nv, nv))]])
+        x = np.zeros(N_aug)
+        c = np.clip(reference[0], -lim, lim)
+        nxt = c
+        for j in range(n_sim):
+            X[j] = x
+            if j % self.decim == 0:
+                k = j // self.decim
+                c = nxt
+                commands[k] = c
+                u = KpCy @ x + Kp_deg @ extra[k]         # computed from sample k, applied at k + 1
+                nxt = np.clip(u + reference[min(k + 1, n_ctrl - 1)], -lim, lim)
+            x = Phi @ x + Gc @ c + GW[j]
+            if not np.isfinite(x[0]):
+                raise FloatingPointError(f"closed loop diverged at step {j}")
+        Y = X @ Cout.T
+        vanes = X[:, i_s] @ Cs.T
+        # closed-loop stability of the sampled loop (control period = decim steps, one sample of delay)
+        PhiT, GamT = lifted(Aaug, Baug[:, :nv], self.decim * self.h)
+        Acl = np.block([[PhiT, GamT], [KpCy, np.zeros((nv, nv))]])
         zcl = np.linalg.eigvals(Acl)
-        T = self.decim * self.h
-        lam = np.log(zcl.astype(complex)) / T
+        lam = np.log(zcl.astype(complex)) / (self.decim * self.h)
         truth = {"name": controller, "K": (K, "rad per flow coefficient"), "K_prime": (Kp, "rad per flow coefficient"),
                  "computational_delay_samples": (1, "1"), "control_rate": (self.daq_rate, "Hz"),
                  "closed_loop_max_abs_z": (float(np.abs(zcl).max()), "1"),
                  "closed_loop_eigenvalues": (lam[np.argsort(-lam.real)][:20], "omega_r"),
                  "saturated_fraction": (float(np.mean(np.abs(commands) >= lim - 1e-9)), "1")}
-        return commands, truth
+        return commands, Y, vanes, truth
 
     def _agv_log(self, ctx, path, vanes, commands, reference, rec0, n_rec, daq_t0, trigger_id):
         """Write the AGV log: encoders sampled at 2 kHz on the controllers' clock, covering the record."""

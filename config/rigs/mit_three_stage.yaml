@@ -41,7 +41,7 @@ scanivalve:
   channels: 48
   unit: inH2O                     # engineering unit configured in the scanner software (choice)
   samples_averaged: 64
-  transducer_noise_Pa: 2.0
+  transducer_noise_Pa: 0.5
 orifice:
   baratron_noise_fraction: 0.0008 # standard deviation of the flow measurement < 0.08 % (thesis)
   discharge_constant: 1.0         # flow = discharge_constant * sqrt(dp / dp_ref) * ... (see analysis.rig.instruments)
