@@ -301,8 +301,8 @@ def extent_sweep_plot(sweep: Sweep, title: str = "") -> Figure:
     pc, zc = sweep.crossings("pole"), sweep.crossings("zero")
     if pc.size >= 2:
         ax.axvspan(pc[0], pc[-1], color="tab:red", alpha=0.08, label=f"unstable: {pc[0]:.0f}°–{pc[-1]:.0f}°")
-    k = int(np.argmax(pole))
-    ax.plot(x[k], pole[k], "o", color="tab:red", ms=5, label=f"max at {x[k]:.0f}°")
+    x_max, re_max = sweep.maximum("pole")
+    ax.plot(x_max, re_max, "o", color="tab:red", ms=5, label=f"max {re_max:.4f} {_OMEGA} at {x_max:.0f}°")
     if zc.size:
         ax.plot(zc, np.zeros_like(zc), "s", color="tab:blue", ms=5, mfc="none",
                 label="zero crosses at " + ", ".join(f"{v:.0f}°" for v in zc))
