@@ -12,7 +12,7 @@ from analysis.model import figures as F
 from analysis.model.sweeps import extent_sweep, flow_sweep, speed_line
 from analysis.report.io import save_figure, write_json
 
-from closed_form import DPSI_DGAMMA, PSI, PSI_I, uniform_eigenvalues
+from model_figures_closed_form import DPSI_DGAMMA, PSI, PSI_I, uniform_eigenvalues
 
 
 @pytest.fixture(scope="module")

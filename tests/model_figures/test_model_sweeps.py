@@ -7,7 +7,7 @@ from analysis.model.sweeps import (
     Sweep, dominant_zero, extent_sweep, flow_sweep, peak_pressure_loss, sign_changes, speed_line, track_zeros,
 )
 
-from closed_form import PSI, uniform_eigenvalues, uniform_g_nn_zeros
+from model_figures_closed_form import PSI, uniform_eigenvalues, uniform_g_nn_zeros
 
 PHI = 0.465  # Fig. 3.7
 
