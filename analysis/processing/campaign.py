@@ -61,3 +61,50 @@ def opset_info(sheet: pd.DataFrame, name: str) -> dict:
         "controller": str(r0["controller"]),
         "run_ids": [str(x) for x in rows["run_id"]],
     }
+
+
+def _pick(rows: pd.DataFrame, by: str = "mean_flow", ascending: bool = True):
+    if rows.empty:
+        return None
+    return str(rows.sort_values(by, ascending=ascending).iloc[0]["run_id"])
+
+
+def figure_selection(sheet: pd.DataFrame, main_distortion: str = "d19") -> dict:
+    """Which runs / opsets feed which thesis figure (None where the campaign lacks the runs).
+
+    * Fig 4.15 / 4.17: open-loop noise run with the main distortion at the lowest flow (closest to stall);
+      Fig 4.16 the same for uniform flow; Figs 5.3 / 5.4: closed-loop (DF, HF) noise runs with the main
+      distortion.
+    * Figs 4.18-4.21: open-loop opset with the main distortion nearest phi = 0.5; Figs 4.23-4.26: all its
+      open-loop opsets (decreasing flow); Fig 5.6: the uniform-flow opset at the lowest flow.
+    * Figs 4.12-4.14, 4.10: the first stall run with the main distortion.
+    """
+    noise = sheet[sheet["kind"] == "noise"]
+    ol = noise[noise["controller"] == "none"]
+    sel: dict = {
+        "psd_distorted": _pick(ol[ol["distortion"] == main_distortion]),
+        "psd_uniform": _pick(ol[ol["distortion"] == "uniform"]),
+        "psd_df": _pick(noise[(noise["distortion"] == main_distortion) & (noise["controller"] == "DF")]),
+        "psd_hf": _pick(noise[(noise["distortion"] == main_distortion) & (noise["controller"] == "HF")]),
+    }
+    forced = sheet[sheet["kind"] == "forced"]
+    sets = {}
+    for _, r in forced.iterrows():
+        sets.setdefault(opset_name(r), r)
+    ol_main = [(n, r) for n, r in sets.items() if r["distortion"] == main_distortion and r["controller"] == "none"]
+    ol_main.sort(key=lambda nr: -float(nr[1]["mean_flow"]))
+    sel["tf_main"] = min(ol_main, key=lambda nr: abs(float(nr[1]["mean_flow"]) - 0.5))[0] if ol_main else None
+    sel["tf_operating_points"] = [n for n, _ in ol_main]
+    uni = [(n, r) for n, r in sets.items() if r["distortion"] == "uniform" and r["controller"] == "none"]
+    sel["tf_uniform"] = min(uni, key=lambda nr: float(nr[1]["mean_flow"]))[0] if uni else None
+    uni_main = [(n, r) for n, r in uni]
+    sel["tf_uniform_overlay"] = (min(uni_main, key=lambda nr: abs(float(nr[1]["mean_flow"]) - 0.5))[0] if uni_main else None)
+    cl = [(n, r) for n, r in sets.items() if r["controller"] != "none"]
+    sel["tf_closed_loop"] = [n for n, _ in cl]
+    stall = sheet[sheet["kind"] == "stall"]
+    sel["stall_main"] = _pick(stall[(stall["distortion"] == main_distortion) & (stall["controller"] == "none")], "run_id")
+    sel["stall_runs"] = [str(x) for x in stall["run_id"]]
+    steady = sheet[sheet["kind"] == "steady"]
+    sel["steady_runs"] = [str(x) for x in steady["run_id"]]
+    sel["calibration_runs"] = [str(x) for x in sheet[sheet["kind"] == "calibration"]["run_id"]]
+    return sel

@@ -182,7 +182,7 @@ def ingest_run(run_dir: str | Path) -> RunData:
         n_bad_rows = int(rows.sum())
         if n_bad_rows:
             full = np.all(bad[:, ~railed], axis=1)
-            flags.append(f"{name}: NaN burst: {n_bad_rows} samples with ADC-rail values set to NaN "
+            flags.append(f"{name}: {n_bad_rows} samples at an ADC rail (saturation or drop-out) set to NaN "
                          f"({int(full.sum())} on all working channels, first at t = {hw.time[np.argmax(rows)]:.3f} s)")
         rotor = hw.rotor_speed_hz
         rec = HotwireRecord(name, hw.time, volt, rotor, hw.throttle, hw.screen_angle_deg, hw.trigger_time)

@@ -63,6 +63,15 @@ class ProcessedRun:
     axial_station: float
     out_of_range: np.ndarray
     flags: list = field(default_factory=list)
+    unusable: str = ""  # non-empty: why no harmonics could be computed (downstream stages skip the run)
+
+
+def unusable_run(data: RunData, reason: str, flags: list | None = None) -> ProcessedRun:
+    """Placeholder for a run whose harmonics would be wrong (kept so that reports can say why)."""
+    e = np.zeros((0,))
+    return ProcessedRun(data.run_id, data.run, data.sample_rate, e, e, np.zeros((0, 16)), np.zeros((0, 4), complex),
+                        np.zeros((0, 4), complex), None, None, float("nan"), float("nan"), np.zeros(16, bool), np.full(16, np.nan),
+                        data.sensor_angles_deg, data.axial_station, np.full(16, np.nan), list(flags or data.flags) + [reason], reason)
 
 
 def save_calibration(fits: list[cal.KingFit], path, extra: dict | None = None) -> None:
@@ -86,6 +95,7 @@ def process_run(
     n_max: int = 3,
     record: int = 0,
     max_out_of_range: float = 0.2,
+    vane_sector_deg: float | None = None,
 ) -> ProcessedRun:
     """Calibrate one record of an ingested run and decompose it into complex harmonics.
 
@@ -100,6 +110,10 @@ def process_run(
         Highest harmonic (the thesis uses 0..3).
     record : int
         Which hot-wire record (runs normally have one).
+    vane_sector_deg : float, optional
+        Width of the sector each AGV turns (30 deg for 12 vanes). If given, the AGV harmonics are those of
+        the piecewise-constant deflection: the point harmonics times ``sin(n h)/(n h)`` with ``h`` half the
+        sector (the vanes are not a continuum, §4.4). None: harmonics of the vane values themselves.
 
     Raises
     ------
@@ -132,10 +146,14 @@ def process_run(
     h_xm = hm.sensor_harmonics(np.where(valid, dphi, 0.0), data.sensor_angles_deg, n_max, valid=valid)
     h = hm.scale_to_compressor_face(h_xm, data.axial_station)
     agv = ref = None
+    sector = np.ones(n_max + 1)
+    if vane_sector_deg:
+        x = np.arange(1, n_max + 1) * np.deg2rad(vane_sector_deg) / 2
+        sector[1:] = np.sin(x) / x
     if r.agv_deg is not None and data.vane_angles_deg is not None:
-        agv = hm.sensor_harmonics(np.deg2rad(r.agv_deg), data.vane_angles_deg, n_max)
+        agv = hm.sensor_harmonics(np.deg2rad(r.agv_deg), data.vane_angles_deg, n_max) * sector
     if r.reference_deg is not None and data.vane_angles_deg is not None:
-        ref = hm.sensor_harmonics(np.deg2rad(r.reference_deg), data.vane_angles_deg, n_max)
+        ref = hm.sensor_harmonics(np.deg2rad(r.reference_deg), data.vane_angles_deg, n_max) * sector
     n_nan = int(np.isnan(h[:, 0]).sum())
     if n_nan:
         flags.append(f"{n_nan} samples ({100 * n_nan / h.shape[0]:.2f} %) are NaN (bad samples); spectra drop those segments")
@@ -157,6 +175,7 @@ def write_processed(p: ProcessedRun, path) -> Path:
             f.attrs["run_id"] = p.run_id
             f.attrs["run"] = json.dumps(p.run, default=str)
             f.attrs["flags"] = json.dumps(p.flags)
+            f.attrs["unusable"] = p.unusable
             for k in ("fs", "f_rotor_hz", "wheel_speed", "axial_station"):
                 f.attrs[k] = getattr(p, k)
             for k, unit in (("time", "s"), ("tau", "1"), ("phi", "1"), ("harmonics", "1"), ("harmonics_xm", "1"),
@@ -181,7 +200,8 @@ def read_processed(path) -> ProcessedRun:
         return ProcessedRun(str(f.attrs["run_id"]), json.loads(f.attrs["run"]), float(f.attrs["fs"]), g("time"), g("tau"),
                             g("phi"), g("harmonics"), g("harmonics_xm"), g("agv"), g("reference"), float(f.attrs["f_rotor_hz"]),
                             float(f.attrs["wheel_speed"]), g("valid").astype(bool), g("mean_phi"), g("sensor_angles_deg"),
-                            float(f.attrs["axial_station"]), g("out_of_range"), json.loads(f.attrs["flags"]))
+                            float(f.attrs["axial_station"]), g("out_of_range"), json.loads(f.attrs["flags"]),
+                            str(f.attrs.get("unusable", "")))
 
 
 # ============================================================================ spectra of a run
@@ -265,6 +285,8 @@ def correlate_forced_run(
 
     run = p.run
     flags: list[str] = []
+    if p.unusable:
+        return None, [f"{p.run_id}: unusable run ({p.unusable}); no transfer-function point"]
     q = int(run.get("excitation_harmonic", -1))
     f_nom = float(run.get("excitation_frequency", np.nan))
     if q < 0 or not np.isfinite(f_nom) or p.agv is None:

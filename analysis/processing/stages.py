@@ -57,7 +57,8 @@ def record_temperature(data: ingest.RunData, i: int) -> float | None:
 def pitot_velocities(scan: dict, pitot_angles_deg: np.ndarray) -> list[tuple[float, float]]:
     """(probe angle deg, velocity m/s) of the total-static Pitot probes of one scan.
 
-    ``U = sqrt(2 (p_t - p_s) / rho)`` with ``rho = (p_amb + p_s) / (R T_amb)``, R = 287.05 J/(kg K).
+    ``U = sqrt(2 (p_t - p_s) / rho)`` with the ambient density ``rho = p_amb / (R T_amb)``, R = 287.05 J/(kg K)
+    (incompressible flow, as the model: the local static depression of ~1 kPa would change rho by ~1 %).
     """
     t = scan["table"]
     out = []
@@ -67,7 +68,7 @@ def pitot_velocities(scan: dict, pitot_angles_deg: np.ndarray) -> list[tuple[flo
         if pt.empty or ps.empty:
             continue
         pt, ps = float(pt.iloc[0]), float(ps.iloc[0])
-        rho = (scan["ambient_pressure_Pa"] + ps) / (287.05 * scan["ambient_temperature_K"])
+        rho = scan["ambient_pressure_Pa"] / (287.05 * scan["ambient_temperature_K"])
         dq = max(pt - ps, 0.0)
         out.append((float(ang), float(np.sqrt(2 * dq / rho))))
     return out
@@ -127,13 +128,27 @@ def run_calibration(interim_paths, out_json, *, pitot_angles_deg, hw_cfg=None, m
 
 # ------------------------------------------------------------------------------------------ per-run
 def run_process(interim_path, calibration_json, out_path, *, mean_radius_m, n_max=3, hw_cfg=None,
-                calibration_temperature=None, max_out_of_range=0.2) -> pipeline.ProcessedRun:
-    """Calibrate and decompose one run (temperature-normalised voltages as in the calibration)."""
+                calibration_temperature=None, max_out_of_range=0.2, vane_sector_deg=None,
+                on_unusable: str = "flag") -> pipeline.ProcessedRun:
+    """Calibrate and decompose one run (temperature-normalised voltages as in the calibration).
+
+    If the harmonics would be wrong (too few usable wires, e.g. velocities far outside the calibrated
+    range), ``on_unusable="fail"`` raises; ``"flag"`` (default) logs an error and writes a processed file
+    marked unusable, which every downstream product reports instead of using it.
+    """
     data = ingest.read_interim(interim_path)
     fits = pipeline.load_calibration(calibration_json)
     for i, r in enumerate(data.records):
         r.voltage = r.voltage * _temperature_factor(record_temperature(data, i), hw_cfg)
-    p = pipeline.process_run(data, fits, mean_radius_m=mean_radius_m, n_max=n_max, max_out_of_range=max_out_of_range)
+    try:
+        p = pipeline.process_run(data, fits, mean_radius_m=mean_radius_m, n_max=n_max, max_out_of_range=max_out_of_range,
+                                 vane_sector_deg=vane_sector_deg)
+    except ProcessingError as exc:
+        if on_unusable == "fail":
+            raise
+        log.error("%s: UNUSABLE RUN: %s", data.run_id, exc)
+        applied = cal.apply_calibration(data.records[0].voltage, fits, exclude=data.dead_wires, max_out_of_range=max_out_of_range)
+        p = pipeline.unusable_run(data, str(exc), data.flags + applied.flags)
     pipeline.write_processed(p, out_path)
     for f in p.flags:
         log.warning("%s: %s", p.run_id, f)
@@ -173,7 +188,14 @@ def run_spectra_stage(processed_path, out_path, *, nperseg=1024, stall_limit=0.1
 
     p = pipeline.read_processed(processed_path)
     window = None
-    meta = {"run_id": p.run_id, "f_rotor_hz": p.f_rotor_hz, "kind": p.run.get("kind"), "flags": p.flags}
+    meta = {"run_id": p.run_id, "f_rotor_hz": p.f_rotor_hz, "kind": p.run.get("kind"), "flags": p.flags, "unusable": p.unusable}
+    if p.unusable:
+        from analysis.processing.spectra import Spectrum
+
+        log.error("%s: unusable run, no spectrum (%s)", p.run_id, p.unusable)
+        spec = Spectrum(np.zeros(0), np.zeros((4, 0)), 0)
+        save_spectrum(spec, out_path, meta)
+        return spec
     if p.run.get("kind") == "stall":
         k = stall_index(p, stall_limit)
         if k is not None:
@@ -205,7 +227,12 @@ def run_transfer_stage(processed_paths, sheet: pd.DataFrame, opset: str, out_npz
     for f in flags:
         log.warning(f)
     if not runs:
-        raise ProcessingError(f"{opset}: none of the {len(processed_paths)} forced runs gave a transfer-function point")
+        msg = f"{opset}: none of the {len(processed_paths)} forced runs gave a transfer-function point"
+        log.error(msg)
+        frd = tf.FrequencyResponse(np.zeros(0), np.zeros((4, 4, 0), complex), np.zeros((4, 4, 0)), np.zeros((4, 4, 0), complex),
+                                   flags + [msg], {**info, "empty": msg})
+        frd.save_npz(out_npz)
+        return frd
     frd = tf.assemble_frequency_response(runs, metadata={**info, "input_unit": "rad (AGV deflection harmonics)",
                                                           "output": "flow-coefficient harmonics at x_m",
                                                           "anti_alias_removed": bool(anti_alias)}, freq_rtol=freq_rtol)
@@ -216,3 +243,36 @@ def run_transfer_stage(processed_paths, sheet: pd.DataFrame, opset: str, out_npz
     frd.save_npz(out_npz)
     log.info("%s: %d runs -> %d signed frequencies", opset, len(runs), frd.frequency.size)
     return frd
+
+
+# ------------------------------------------------------------------------------------------ config helpers
+def read_sheet(path) -> pd.DataFrame:
+    """The campaign run sheet, validated by :func:`analysis.rig.formats.read_run_sheet`."""
+    from analysis.rig.formats import read_run_sheet
+
+    return read_run_sheet(path)
+
+
+def rig_settings(proc: dict) -> dict:
+    """Instrument facts the analysis needs, from the rig and compressor configs (never the ground truth).
+
+    Pitot-probe angles, the hot-wires' overheat (wire and reference temperatures, for the temperature
+    correction), mean radius, AGV sector width.
+    """
+    import yaml
+
+    from analysis.rig.instruments import RigConfig
+
+    rig = RigConfig.from_yaml(proc.get("rig", "config/rigs/mit_three_stage.yaml"))
+    comp = yaml.safe_load(Path(proc.get("compressor", "config/compressors/mit_three_stage.yaml")).read_text())
+    hw = rig["hotwires"]
+    return {
+        "pitot_angles_deg": np.asarray(rig.pitot_angles_deg, float),
+        "hotwire": {"wire_temperature_K": float(hw["wire_temperature_K"]), "reference_temperature_K": float(hw["reference_temperature_K"])},
+        "mean_radius_m": float(comp.get("mean_radius_m", rig["nominal"]["mean_radius_m"])),
+        "vane_sector_deg": float(rig["agvs"]["spacing_deg"]),
+        "calibration_range_m_s": list(hw.get("calibration_range_m_s", [6.0, 60.0])),
+        "upstream_tap_angles_deg": np.asarray(rig.upstream_tap_angles_deg, float),
+        "downstream_tap_angles_deg": np.asarray(rig.downstream_tap_angles_deg, float),
+        "x_m": float(rig.axial_station),
+    }

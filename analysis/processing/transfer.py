@@ -72,7 +72,7 @@ def whole_period_window(
     integration_s: float | None = None,
     start_index: int = 0,
     mode: str = "trim",
-    rtol: float = 1e-3,
+    rtol: float = 1e-2,
 ) -> CorrelationWindow:
     """Choose the correlation window: whole periods of ``f0`` after the settling time.
 
@@ -91,6 +91,9 @@ def whole_period_window(
     mode : {"trim", "strict"}
         ``"trim"`` drops the incomplete last period (reported in ``note``); ``"strict"`` raises if the
         integration time does not hold a whole number of periods within ``rtol`` of a period.
+    rtol : float
+        Fraction of a period within which the segment counts as whole periods (1 % of a period changes the
+        amplitude by < 0.1 %); the window never exceeds the samples available.
 
     Returns
     -------
@@ -133,7 +136,9 @@ def whole_period_window(
         if mode == "strict":
             raise ProcessingError(msg + " (mode='strict'); expected an integer number of periods")
         note = msg + f"; trimmed to {k} periods"
-    n_win = int(round(k * fs / f0))
+    if abs(frac) <= rtol:
+        k = int(round(periods))
+    n_win = min(int(round(k * fs / f0)), int(round(t_avail * fs)))
     start = start_index + settle
     return CorrelationWindow(start, start + n_win, k, periods, (t_avail - n_win / fs), note)
 

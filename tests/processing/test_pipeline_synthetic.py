@@ -42,7 +42,7 @@ def test_dead_wire_and_nan_burst_reported(tmp_path):
     assert data.dead_wires == [5]
     assert not p.valid[5] and p.valid.sum() == 15
     assert any("dead" in f for f in p.flags)
-    assert any("ADC-rail" in f for f in p.flags)
+    assert any("ADC rail" in f for f in p.flags)
     rc, flags = pipeline.correlate_forced_run(p)
     assert any("non-finite" in f for f in flags)
     frd = tf.assemble_frequency_response([rc])

@@ -1,0 +1,207 @@
+"""Ground-truth recovery of the processing stage (simulated campaigns only).
+
+This module, the tests and nothing else read ``data/truth``: the analysis never does. It compares
+* King's-law velocities with the simulator's true law over the calibrated range (1 % RMS target);
+* the first-mode frequency from the harmonic-1 PSD with the model's first mode (0.02 omega_r target);
+* the phase speed of harmonic 1 before stall with the model's first-mode frequency (0.03 omega_r target);
+* every transfer-function point with |G| above -40 dB with the truth (95 % within 2.5 reported STDs);
+* for a closed-loop run, the direct spectral u -> y estimate and the indirect (reference) estimate.
+
+Transfer-function truth: the model driven by the actual 12-vane pattern, i.e. ``G_real(i w) M_v`` applied to
+the vane wave, divided by the input harmonic of the piecewise-constant pattern — what an ideal analysis of
+this rig measures. The continuum ``g_pq`` of the truth tree is also reported; they differ by the coupling of
+the vane pattern's aliased harmonics (11, 13, ...) through the distortion (a few per cent, §4.4).
+"""
+
+from __future__ import annotations
+
+import html
+import json
+import logging
+from pathlib import Path
+
+import numpy as np
+
+log = logging.getLogger(__name__)
+
+__all__ = ["effective_truth_tf", "kings_recovery", "tf_recovery", "write_recovery_report"]
+
+
+def _truth(truth_dir, run_id):
+    from analysis.rig.truth import read_truth
+
+    return read_truth(Path(truth_dir) / run_id / "truth.h5")
+
+
+def effective_truth_tf(tr: dict, signed_omega: float, q: int, direction: str, vane_angles_deg, n_out: int = 4) -> np.ndarray:
+    """Truth g_pq (p = 0..n_out-1) for a travelling vane wave of harmonic q at one signed frequency.
+
+    ``signed_omega`` in rotor frequencies (negative = counter-rotating).
+    """
+    from analysis import fourier
+
+    A, Bz = np.asarray(tr["model"]["A"]), np.asarray(tr["model"]["Bz"])
+    C, Dz = np.asarray(tr["model"]["C"]), np.asarray(tr["model"]["Dz"])
+    Mv = np.asarray(tr["instruments"]["vane_coefficient_matrix"])
+    th = np.deg2rad(np.asarray(vane_angles_deg, float))
+    # vane wave cos(q theta -+ w t): its e^{i w t} component (w signed) per vane
+    v = 0.5 * np.exp(-1j * q * th) if signed_omega < 0 else 0.5 * np.exp(1j * q * th)
+    if q == 0:
+        v = 0.5 * np.ones_like(th)
+    c = Mv @ v  # real-layout complex amplitudes of the input coefficients
+    x = np.linalg.solve(1j * signed_omega * np.eye(A.shape[0]) - A, Bz @ c)
+    y = C @ x + Dz @ c
+    yh = fourier.to_complex_harmonics(y[: fourier.n_coefficients(n_out - 1)])
+    uh = fourier.to_complex_harmonics(c[: fourier.n_coefficients(n_out - 1)])
+    return yh / uh[q]
+
+
+def kings_recovery(calibration_json, truth_dir, run_id: str, n_points: int = 200) -> dict:
+    """Velocity error of each wire's fitted King's law vs the true law over the calibrated range.
+
+    Both laws are evaluated at the reference temperature (the fitted law acts on temperature-normalised
+    voltages): for true velocities on a grid spanning ``[u_min, u_max]`` the true voltage is inverted with
+    the fit.
+    """
+    from analysis.processing.calibration import kings_velocity
+    from analysis.processing.pipeline import load_calibration
+
+    tr = _truth(truth_dir, run_id)
+    k = tr["kings_law"]
+    out = []
+    for f in load_calibration(calibration_json):
+        if not f.ok:
+            out.append({"wire": f.wire, "ok": False, "reason": f.reason})
+            continue
+        U = np.linspace(f.u_min, f.u_max, n_points)
+        E = np.sqrt(k["A"][f.wire] + k["B"][f.wire] * U ** k["n"][f.wire])
+        err = kings_velocity(E, f.A, f.B, f.n) / U - 1
+        out.append({"wire": f.wire, "ok": True, "rms_pct": float(100 * np.sqrt(np.mean(err**2))),
+                    "max_pct": float(100 * np.max(np.abs(err))), "n_fit": f.n, "n_true": float(k["n"][f.wire])})
+    return {"wires": out, "rms_pct_max": max((w["rms_pct"] for w in out if w["ok"]), default=float("nan"))}
+
+
+def tf_recovery(frd_paths, truth_dir, interim_dir, *, threshold_db: float = -40.0, k_std: float = 2.5) -> dict:
+    """Compare every measured point of every FRD with its truth (the run's own truth tree)."""
+    from analysis.processing.ingest import read_interim
+    from analysis.processing.transfer import FrequencyResponse
+
+    points = []
+    for path in frd_paths:
+        frd = FrequencyResponse.load_npz(path)
+        if frd.frequency.size == 0:
+            continue
+        for rp in frd.metadata.get("run_points", []):
+            rid = rp["run_id"]
+            tr = _truth(truth_dir, rid)
+            vanes = read_interim(Path(interim_dir) / f"{rid}.h5").vane_angles_deg
+            q = int(rp["harmonic"])
+            sign = -1.0 if rp["direction"] == "counter" else 1.0
+            w = sign * rp["frequency"]
+            kf = int(np.argmin(np.abs(frd.frequency - w)))
+            g_eff = effective_truth_tf(tr, w, q, rp["direction"], vanes)
+            g_cont = np.asarray(tr["excitation"]["g_pq"])[:, q] if "excitation" in tr else np.full(4, np.nan)
+            for p in range(frd.response.shape[0]):
+                m, s = frd.response[p, q, kf], frd.std[p, q, kf]
+                points.append({"opset": Path(path).stem, "run_id": rid, "p": p, "q": q, "frequency": float(frd.frequency[kf]),
+                               "measured": [m.real, m.imag], "std": float(s), "truth": [g_eff[p].real, g_eff[p].imag],
+                               "truth_continuum": [g_cont[p].real, g_cont[p].imag],
+                               "truth_db": float(20 * np.log10(abs(g_eff[p]))), "z": float(abs(m - g_eff[p]) / s) if s > 0 else float("inf"),
+                               "closed_loop": frd.metadata.get("controller", "none") != "none"})
+    strong = [pt for pt in points if pt["truth_db"] > threshold_db]
+    within = [pt for pt in strong if pt["z"] <= k_std]
+    return {"points": points, "n_strong": len(strong), "n_within": len(within),
+            "fraction_within": (len(within) / len(strong)) if strong else float("nan"), "threshold_db": threshold_db, "k_std": k_std}
+
+
+def closed_loop_direct_vs_indirect(processed_path, truth_dir, interim_dir, *, nperseg: int = 512) -> dict | None:
+    """Direct H1 = S_uy/S_uu vs indirect S_ry/S_ru (reference) for harmonic 1 of one closed-loop run."""
+    from analysis.processing.pipeline import read_processed
+    from analysis.processing.transfer import frf_direct, frf_indirect
+
+    p = read_processed(processed_path)
+    if p.unusable or p.reference is None or p.agv is None:
+        return None
+    tr = _truth(truth_dir, p.run_id)
+    vanes = __import__("analysis.processing.ingest", fromlist=["read_interim"]).read_interim(Path(interim_dir) / f"{p.run_id}.h5").vane_angles_deg
+    ok = np.all(np.isfinite(p.harmonics_xm), axis=1) & np.all(np.isfinite(p.agv), axis=1)
+    a, b = 0, p.harmonics_xm.shape[0]
+    from analysis.processing.pipeline import _longest_finite_stretch
+
+    a, b = _longest_finite_stretch(ok)
+    u, y, r = p.agv[a:b, 1], p.harmonics_xm[a:b, 1], p.reference[a:b, 1]
+    f, Gd = frf_direct(u, y, p.fs, nperseg)
+    _, Gi = frf_indirect(r, u, y, p.fs, nperseg)
+    w = f / p.f_rotor_hz
+    sel = (np.abs(w) > 0.1) & (np.abs(w) < 2.0)
+    truth = np.array([effective_truth_tf(tr, wi, 1, "counter" if wi < 0 else "co", vanes)[1] for wi in w[sel]])
+    from analysis.rig.instruments import bessel_response
+
+    A = bessel_response(f[sel])
+    ed = np.abs(Gd[sel] / A - truth) / np.abs(truth)
+    ei = np.abs(Gi[sel] / A - truth) / np.abs(truth)
+    return {"run_id": p.run_id, "median_rel_error_direct": float(np.median(ed)), "median_rel_error_indirect": float(np.median(ei)),
+            "frequency": w[sel].tolist(), "direct": [[z.real, z.imag] for z in Gd[sel] / A],
+            "indirect": [[z.real, z.imag] for z in Gi[sel] / A], "truth": [[z.real, z.imag] for z in truth]}
+
+
+def write_recovery_report(inputs, truth_dir, interim_dir, out_html, out_json, proc: dict) -> dict:
+    """Ground-truth section of the campaign report (HTML + JSON)."""
+    from analysis.processing.pipeline import read_processed
+    from analysis.processing.products import first_mode_from_psd
+    from analysis.processing.stages import load_spectrum
+    from analysis.report.io import atomic_path, write_json
+
+    res: dict = {}
+    cal_runs = json.loads(Path(inputs.calibration).read_text()).get("runs", [])
+    dyn = [Path(p).stem for p in inputs.processed]
+    ref_run = dyn[0] if dyn else (cal_runs[0] if cal_runs else None)
+    if ref_run:
+        res["kings_law"] = kings_recovery(inputs.calibration, truth_dir, ref_run)
+    modes = []
+    for sp in inputs.spectra:
+        s = load_spectrum(sp)
+        if s.meta.get("unusable") or s.frequency.size == 0:
+            continue
+        tr = _truth(truth_dir, s.meta["run_id"])
+        if "model" not in tr:
+            continue
+        fm = first_mode_from_psd(s)
+        modes.append({"run_id": s.meta["run_id"], "psd_first_mode": fm, "model_first_mode": float(tr["model"]["first_mode_frequency"]),
+                      "error": fm - float(tr["model"]["first_mode_frequency"])})
+    res["first_mode"] = modes
+    res["transfer_functions"] = tf_recovery(inputs.frds, truth_dir, interim_dir)
+    cl = []
+    for pp in inputs.processed:
+        p = read_processed(pp)
+        if p.run.get("controller", "none") != "none" and p.reference is not None and not p.unusable:
+            r = closed_loop_direct_vs_indirect(pp, truth_dir, interim_dir)
+            if r:
+                cl.append(r)
+        elif p.run.get("controller", "none") != "none" and p.unusable:
+            cl.append({"run_id": p.run_id, "unusable": p.unusable})
+    res["closed_loop"] = cl
+    write_json(res, out_json)
+    rows = []
+    if "kings_law" in res:
+        k = res["kings_law"]
+        rows.append(f"<h2>King's law</h2><p>largest per-wire RMS velocity error vs truth over the calibrated range: "
+                    f"<b>{k['rms_pct_max']:.3f} %</b> (target 1 %)</p>")
+    rows.append("<h2>First mode from the PSD</h2><ul>" + "".join(
+        f"<li>{html.escape(m['run_id'])}: PSD {m['psd_first_mode']:.4f}, model {m['model_first_mode']:.4f}, error {m['error']:+.4f} ω_r (target 0.02)</li>"
+        for m in modes) + "</ul>")
+    t = res["transfer_functions"]
+    rows.append(f"<h2>Transfer functions</h2><p>{t['n_within']} of {t['n_strong']} points with |G| &gt; {t['threshold_db']} dB lie "
+                f"within {t['k_std']} reported STDs of the truth ({100 * t['fraction_within']:.0f} %, target 95 %).</p>")
+    rows.append("<table border=1 cellpadding=3><tr><th>run</th><th>p</th><th>q</th><th>ω</th><th>|G| truth dB</th><th>|error|/STD</th></tr>" + "".join(
+        f"<tr><td>{html.escape(pt['run_id'])}</td><td>{pt['p']}</td><td>{pt['q']}</td><td>{pt['frequency']:+.3f}</td>"
+        f"<td>{pt['truth_db']:.1f}</td><td>{pt['z']:.2f}</td></tr>" for pt in t["points"]) + "</table>")
+    rows.append("<h2>Closed loop: direct vs indirect</h2><ul>" + "".join(
+        (f"<li>{html.escape(c['run_id'])}: UNUSABLE ({html.escape(c['unusable'])})</li>" if "unusable" in c else
+         f"<li>{html.escape(c['run_id'])}: median relative error direct {c['median_rel_error_direct']:.2f}, indirect {c['median_rel_error_indirect']:.2f}</li>")
+        for c in cl) + "</ul>")
+    page = ("<!DOCTYPE html><html><head><meta charset='utf-8'><title>processing: ground-truth recovery</title></head><body>"
+            "<h1>Measurement processing: ground-truth recovery</h1>" + "".join(rows) + "</body></html>")
+    with atomic_path(out_html) as tmp:
+        tmp.write_text(page)
+    return res
