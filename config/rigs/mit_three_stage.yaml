@@ -83,7 +83,7 @@ tables:
       - [Stalling Flow Coefficient, 0.460]
   table_2_2:
     title: MIT Three-Stage Axial Compressor Parameters
-    columns: [Row, No. of Blades, Chord (mm), Camber (deg), Stagger (deg), Clearance (mm), Leading Edge Blade Angle (deg), Trailing Edge Blade Angle (deg)]
+    columns: [Row, No. of Blades, Chord or axial gap (mm), Camber (deg), Stagger (deg), Tip Clearance (mm), Leading Edge Blade Angle (deg), Trailing Edge Blade Angle (deg)]
     rows:
       - [IGV, 125, 20.1, 11.0, 8.1, null, 0.0, 10.0]
       - [IGV-AGV Gap, null, 6.0, null, null, null, null, null]

@@ -1,0 +1,114 @@
+# Rig simulator (thesis Chapter 2; analysis.rig): the synthetic campaign of raw instrument logs and its
+# ground truth, one Snakemake job per run of the committed run sheet config/campaigns/<campaign>.tsv
+# (known at parse time: no checkpoints), a rule that validates every generated file with the readers, and
+# the rig-description products (Figs. 2.3, 2.4, Tables 2.1, 2.2). Parse step: the run sheet only (pandas).
+import pandas as pd
+
+
+validate(config["simulation"], "../schemas/simulation.schema.yaml")
+
+SIM = config["simulation"]
+SIM_CAMPAIGN = SIM["campaign"]
+SIM_SHEET = str(Path(SIM["campaigns_dir"]) / f"{SIM_CAMPAIGN}.tsv")
+SIM_RAW = Path(SIM["raw_dir"]) / SIM_CAMPAIGN
+SIM_TRUTH = Path(SIM["truth_dir"]) / SIM_CAMPAIGN
+SIM_BENCH = "benchmarks/results/simulate"
+SIM_RUNS = pd.read_csv(SIM_SHEET, sep="\t", usecols=["run_id"], dtype=str)["run_id"].tolist()
+SIM_VALIDATED = str(SIM_RAW / "validated.json")
+
+
+wildcard_constraints:
+    sim_run=r"[A-Za-z0-9_.\-]+",
+
+
+def sim_manifests(wildcards=None):
+    """Manifest of every run of the campaign (the per-run output sentinel)."""
+    return [str(SIM_RAW / run / "manifest.yaml") for run in SIM_RUNS]
+
+
+rule simulate_run_sheet:
+    input:
+        sheet=SIM_SHEET,
+    output:
+        SIM_RAW / "runs.tsv",
+    log:
+        log_path(f"simulate/{SIM_CAMPAIGN}/run_sheet.log"),
+    conda:
+        ENV
+    script:
+        "../scripts/simulate_run_sheet.py"
+
+
+rule simulate_run:
+    input:
+        sheet=SIM_RAW / "runs.tsv",
+        rig=SIM["rig"],
+        compressor=config["model"]["compressor"],
+    output:
+        manifest=SIM_RAW / "{sim_run}" / "manifest.yaml",
+        truth=SIM_TRUTH / "{sim_run}" / "truth.h5",
+    params:
+        campaign=SIM_CAMPAIGN,
+        simulation=SIM,
+        model=config["model"],
+        raw=str(SIM_RAW),
+        truth=str(SIM_TRUTH),
+    log:
+        log_path(f"simulate/{SIM_CAMPAIGN}/{{sim_run}}.log"),
+    benchmark:
+        f"{SIM_BENCH}/{SIM_CAMPAIGN}/{{sim_run}}.tsv"
+    conda:
+        ENV
+    script:
+        "../scripts/simulate_run.py"
+
+
+rule simulate_validate:
+    input:
+        sheet=SIM_RAW / "runs.tsv",
+        manifests=sim_manifests,
+    output:
+        SIM_VALIDATED,
+    params:
+        raw=str(SIM_RAW),
+    log:
+        log_path(f"simulate/{SIM_CAMPAIGN}/validate.log"),
+    benchmark:
+        f"{SIM_BENCH}/{SIM_CAMPAIGN}/validate.tsv"
+    conda:
+        ENV
+    script:
+        "../scripts/simulate_validate.py"
+
+
+rule simulate_rig_figures:
+    input:
+        rig=SIM["rig"],
+    output:
+        fig_2_3=report_path("figures/fig_2_3.png"),
+        fig_2_3_svg=report_path("figures/fig_2_3.svg"),
+        fig_2_4=report_path("figures/fig_2_4.png"),
+        fig_2_4_svg=report_path("figures/fig_2_4.svg"),
+        table_2_1=report_path("tables/table_2_1.csv"),
+        table_2_1_md=report_path("tables/table_2_1.md"),
+        table_2_2=report_path("tables/table_2_2.csv"),
+        table_2_2_md=report_path("tables/table_2_2.md"),
+    params:
+        distortions=config["model"]["distortions"],
+    log:
+        log_path("simulate/rig_figures.log"),
+    conda:
+        ENV
+    script:
+        "../scripts/simulate_rig_figures.py"
+
+
+FINAL_OUTPUTS.extend(
+    [
+        SIM_VALIDATED,
+        report_path("figures/fig_2_3.png"),
+        report_path("figures/fig_2_4.png"),
+        report_path("tables/table_2_1.csv"),
+        report_path("tables/table_2_2.csv"),
+    ]
+)

@@ -1,0 +1,103 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+description: Section `simulation` of the stallscope config (rig simulator, analysis.rig; thesis Chapter 2).
+type: object
+definitions:
+  pct_list: {type: array, items: {type: number}}
+  labels: {type: array, items: {type: string}}
+properties:
+  campaign: {type: string, description: "campaign simulated by the workflow (a key of programmes)"}
+  campaigns_dir: {type: string}
+  raw_dir: {type: string}
+  truth_dir: {type: string}
+  rig: {type: string}
+  sim_rate_hz: {type: number, exclusiveMinimum: 0, description: "integer multiple of the 500 Hz DAQ rate"}
+  preroll_s: {type: number, minimum: 0}
+  campaign_seed: {type: integer}
+  campaign_start: {type: string}
+  n_steady: {type: integer, minimum: 2}
+  n_perturbation: {type: integer, minimum: 3}
+  process_noise:
+    type: object
+    properties:
+      p_t1_rms: {type: number, minimum: 0}
+      harmonic_decay: {type: number, minimum: 0}
+      p_s6_rms: {type: number, minimum: 0}
+      f_min_rotor: {type: number, exclusiveMinimum: 0}
+    additionalProperties: false
+  measurement_noise:
+    type: object
+    properties:
+      white_rms: {type: number, minimum: 0}
+      one_over_f_rms: {type: number, minimum: 0}
+      f_min_rotor: {type: number, exclusiveMinimum: 0}
+      electronic_V: {type: number, minimum: 0}
+    additionalProperties: false
+  once_per_rev:
+    type: object
+    properties:
+      uniform: {type: array, items: {type: number, minimum: 0}, minItems: 4, maxItems: 4}
+      per_dynamic_head: {type: array, items: {type: number, minimum: 0}, minItems: 4, maxItems: 4}
+    additionalProperties: false
+  modulation: {type: object, properties: {epsilon: {type: number, minimum: 0}}, additionalProperties: false}
+  temperature:
+    type: object
+    properties:
+      mean_K: {type: number, exclusiveMinimum: 0}
+      spread_K: {type: number, minimum: 0}
+      drift_K_per_hour: {type: number}
+    additionalProperties: false
+  calibration:
+    type: object
+    properties:
+      speeds_rpm: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 3, maxItems: 3}
+      flows: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 3, maxItems: 3}
+      record_s: {type: number, exclusiveMinimum: 0}
+      turbulence_rms: {type: number, minimum: 0}
+    additionalProperties: false
+  stall_model:
+    type: object
+    properties:
+      phi_branch: {type: number}
+      phi_valley: {type: number}
+      psi_valley: {type: number}
+      reverse_curvature: {type: number, minimum: 0}
+      grid_step: {type: number, exclusiveMinimum: 0}
+      detect_drop: {type: number, exclusiveMinimum: 0}
+      post_stall_s: {type: number, minimum: 0}
+    additionalProperties: false
+  programmes:
+    type: object
+    additionalProperties:
+      type: object
+      properties:
+        calibration: {type: object, properties: {distortions: {$ref: "#/definitions/labels"}}}
+        steady: {type: object}
+        noise:
+          type: object
+          properties:
+            distortions: {$ref: "#/definitions/labels"}
+            offsets_pct: {$ref: "#/definitions/pct_list"}
+            duration_s: {type: number, exclusiveMinimum: 0}
+          required: [distortions, offsets_pct, duration_s]
+        forced:
+          type: object
+          properties:
+            settle_s: {type: number, minimum: 0}
+            duration_s: {type: number, exclusiveMinimum: 0}
+            frequencies: {type: array, items: {type: number, minimum: 0.1, maximum: 3.0}}
+            sets:
+              type: array
+              items:
+                type: object
+                properties:
+                  distortions: {$ref: "#/definitions/labels"}
+                  offsets_pct: {$ref: "#/definitions/pct_list"}
+                  controller: {type: string, enum: [none, HF, HFC, DF]}
+                  harmonics: {type: array, items: {type: integer, minimum: 0, maximum: 3}}
+                  frequencies: {type: array, items: {type: number, minimum: 0.1, maximum: 3.0}}
+                required: [distortions, offsets_pct, harmonics]
+        closed_loop: {type: object}
+        stall: {type: object}
+      additionalProperties: false
+required: [campaign, campaigns_dir, raw_dir, truth_dir, rig, programmes]
+additionalProperties: false
