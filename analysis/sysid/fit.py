@@ -40,6 +40,7 @@ from dataclasses import dataclass, field
 from typing import Callable
 
 import numpy as np
+import scipy.linalg
 import scipy.optimize
 from numpy.polynomial import chebyshev as npcheb
 
@@ -164,17 +165,22 @@ def arnoldi(z: np.ndarray, d: np.ndarray, degree: int) -> tuple[np.ndarray, np.n
         Hessenberg recurrence ``z q_j = sum_i H[i, j] q_i``.
     """
     N = z.size
-    Q = np.zeros((N, degree + 1), complex)
+    Qr = np.empty((degree + 1, N), complex)  # rows = basis vectors (contiguous)
+    Qc = np.empty((degree + 1, N), complex)  # their conjugates
     H = np.zeros((degree + 1, degree), complex)
-    Q[:, 0] = d / np.linalg.norm(d)
+    Qr[0] = d / np.linalg.norm(d)
+    Qc[0] = Qr[0].conj()
     for j in range(degree):
-        v = z * Q[:, j]
+        v = z * Qr[j]
         for _ in range(2):  # classical Gram-Schmidt twice is enough
-            h = Q[:, : j + 1].conj().T @ v
-            v = v - Q[:, : j + 1] @ h
+            h = Qc[: j + 1] @ v
+            v -= h @ Qr[: j + 1]
             H[: j + 1, j] += h
-        H[j + 1, j] = np.linalg.norm(v)
-        Q[:, j + 1] = v / H[j + 1, j]
+        nv = np.sqrt(np.real(np.vdot(v, v)))
+        H[j + 1, j] = nv
+        Qr[j + 1] = v / nv
+        Qc[j + 1] = Qr[j + 1].conj()
+    Q = Qr.T
     return Q, H
 
 
@@ -218,7 +224,7 @@ def _residues_ls(z, G, W, poles, proper):
         A = W[:, c, None] * C
         sc = np.linalg.norm(A, axis=0)
         sc[sc == 0] = 1.0
-        x = np.linalg.lstsq(A / sc, W[:, c] * G[:, c], rcond=None)[0] / sc
+        x = scipy.linalg.lstsq(A / sc, W[:, c] * G[:, c], lapack_driver="gelsy", check_finite=False)[0] / sc
         R[:, c] = x[: poles.size]
         if proper:
             D[c] = x[-1]
@@ -229,8 +235,11 @@ def _model_values(z, poles, R, D):
     return (1.0 / (z[:, None] - poles[None, :])) @ R + D[None, :]
 
 
-def _sk(z, G, W, order, n_num, basis, max_iter, tol, proper, criterion_cost, initial_poles=None):
-    """SK iteration; returns best poles, history, converged flag, iterations."""
+def _sk(z, G, W, order, n_num, basis, max_iter, tol, proper, criterion_cost, initial_poles=None, roundoff=0.0):
+    """SK iteration; returns best poles, history, converged flag, iterations.
+
+    Stops when the relative pole change is below ``tol`` or the true cost is below ``roundoff``.
+    """
     N, m = G.shape
     a_vals = np.ones(N, complex)
     if initial_poles is not None:
@@ -285,6 +294,9 @@ def _sk(z, G, W, order, n_num, basis, max_iter, tol, proper, criterion_cost, ini
             best = (cost, poles)
         prev_poles = poles
         if it > 0 and np.isfinite(change) and change < tol:
+            converged = True
+            break
+        if cost <= roundoff:  # residual at round-off: SK has nothing left to improve
             converged = True
             break
     return best[1], history, converged, it
@@ -428,6 +440,77 @@ def _residual_and_jac(z, G, W, par: _Param, theta, criterion, want_jac=True):
     return r, J
 
 
+def _starting_poles(x, order, real):
+    """Lightly damped poles log-spaced over the band of the scaled frequencies ``x`` (|x| <= 1)."""
+    ax = np.abs(x[x != 0])
+    lo, hi = ax.min(), ax.max()
+    if real:
+        k = order // 2
+        wk = np.geomspace(lo, hi, max(k, 1))[:k]
+        q = np.concatenate([-wk / 100 + 1j * wk, -wk / 100 - 1j * wk])
+        if order % 2:
+            q = np.append(q, -np.sqrt(lo * hi))
+        return q
+    wk = np.geomspace(lo, hi, order)
+    sign = np.where(np.arange(order) % 2 == 0, 1.0, -1.0)
+    if not np.any(x < 0):
+        sign[:] = 1.0
+    elif not np.any(x > 0):
+        sign[:] = -1.0
+    return -wk / 100 + 1j * sign * wk
+
+
+def levenberg_marquardt(fun_jac, theta0, *, max_iter: int = 200, rtol: float = 1e-14):
+    """Levenberg-Marquardt minimisation of ``|r(theta)|^2`` with Jacobian scaling (Marquardt's D = column norms).
+
+    Parameters
+    ----------
+    fun_jac : callable
+        ``fun_jac(theta, want_jac=True) -> (r, J)`` with ``r`` shape (n_res,), ``J`` shape (n_res, n_par).
+    theta0 : ndarray, shape (n_par,)
+
+    Returns
+    -------
+    theta, cost, ok, message
+        ``ok`` is False only if the iteration limit was reached or no step could lower the cost at all.
+    """
+    theta = np.asarray(theta0, float).copy()
+    r, J = fun_jac(theta)
+    cost = float(r @ r)
+    lam = 1e-6
+    msg = "iteration limit reached"
+    improved_once = False
+    for _ in range(max_iter):
+        Dn = np.linalg.norm(J, axis=0)
+        Dn[Dn == 0] = 1.0
+        Js = J / Dn
+        accepted = False
+        while lam < 1e12:
+            A = np.vstack([Js, np.sqrt(lam) * np.eye(theta.size)])
+            b = np.concatenate([-r, np.zeros(theta.size)])
+            step = scipy.linalg.lstsq(A, b, lapack_driver="gelsy", check_finite=False)[0] / Dn
+            t_new = theta + step
+            r_new = fun_jac(t_new, want_jac=False)[0]
+            c_new = float(r_new @ r_new)
+            if np.isfinite(c_new) and c_new < cost:
+                accepted = True
+                break
+            lam *= 10.0
+        if not accepted:
+            msg = "converged: no step lowers the cost further" if improved_once else "no step lowers the cost"
+            return theta, cost, improved_once or cost == 0, msg
+        rel_dec = (cost - c_new) / max(cost, 1e-300)
+        small_step = np.linalg.norm(step * Dn) <= rtol * max(np.linalg.norm(theta * Dn), 1e-300)
+        theta, r, cost = t_new, r_new, c_new
+        improved_once = True
+        lam = max(lam / 10.0, 1e-12)
+        if rel_dec < rtol or small_step or cost == 0:
+            msg = "converged: relative cost decrease or step below tolerance"
+            return theta, cost, True, msg
+        J = fun_jac(theta)[1]
+    return theta, cost, False, msg
+
+
 # ====================================================================== public API
 def prepare_data(frequency, response, *, weights=None, std=None, real=False):
     """Validate frequency-response data; return ``(omega, g, W, siso, has_std)``.
@@ -470,8 +553,10 @@ def fit_frd(
     refine: bool = True,
     enforce_stability: bool = False,
     max_iter: int = 40,
-    sk_tol: float = 1e-10,
+    sk_tol: float = 1e-8,
     initial_poles=None,
+    start: str = "poles",
+    nls_method: str = "lm",
 ) -> FitResult:
     """Fit ``G(s) = g_k(s) B(s)/a(s)`` (common denominator, Eq. D.9) to frequency-response data.
 
@@ -515,8 +600,18 @@ def fit_frd(
         ``stability_changes`` and a :class:`FitWarning` says what was changed.
     max_iter, sk_tol : int, float
         SK iteration limit and relative pole-change tolerance.
+    start : {"poles", "levy"}
+        First denominator of the SK iteration. ``"levy"``: ``a_0 = 1``, i.e. Levy's linearised problem
+        (Eq. D.2), as in the thesis. ``"poles"`` (default): ``a_0 = prod (s - q_j)`` with lightly damped
+        starting poles ``q_j`` log-spaced over the measured band (conjugate pairs for ``real=True``,
+        alternating signs of frequency otherwise) - the same iteration (Eq. D.4) from a better first
+        weight; on wide-band data it needs 2-3 instead of 5-6 iterations.
     initial_poles : array_like, optional
-        Start SK from these poles instead of Levy's ``a_0 = 1``.
+        Start SK from these poles (overrides ``start``).
+    nls_method : {"lm", "trf", "dogbox"}
+        ``"lm"``: the Levenberg-Marquardt loop :func:`levenberg_marquardt` (LAPACK least squares per step,
+        several times faster than MINPACK on these dense Jacobians); ``"trf"``/``"dogbox"``:
+        ``scipy.optimize.least_squares`` with that method.
 
     Returns
     -------
@@ -586,6 +681,15 @@ def fit_frd(
         raise ValueError("frequency: expected at least one non-zero frequency, got all zeros")
     z = 1j * wz / scale
     W_crit = Wc if criterion == "linear" else Wc * np.abs(Gc)
+    # NLS data: for a real (conjugate-symmetric) parametrisation the mirrored half of the residual is the
+    # exact conjugate of the other half, so the refinement uses the non-negative frequencies only, with
+    # the weight of each point restored (half the work, identical criterion)
+    if real:
+        keep = wz >= 0
+        zn, Gn = z[keep], Gc[keep]
+        Wn = W_crit[keep] * np.where(wz[keep] > 0, np.sqrt(2.0), 1.0)[:, None]
+    else:
+        zn, Gn, Wn = z, Gc, W_crit
     half = 1.0
 
     def cost_of(poles, R, D):
@@ -593,9 +697,21 @@ def fit_frd(
         r, _ = _residual_and_jac(z, Gc, W_crit, par, par.theta_from(poles, R, D), criterion, want_jac=False)
         return half * float(r @ r)
 
-    ip = None if initial_poles is None else np.asarray(initial_poles, complex) / scale
+    V.choice(start, "start", ("poles", "levy"))
+    V.choice(nls_method, "nls_method", ("lm", "trf", "dogbox"))
+    if initial_poles is not None:
+        ip = np.asarray(initial_poles, complex).reshape(-1) / scale
+        if ip.size != order:
+            raise ValueError(f"initial_poles: expected {order} poles (the order), got {ip.size}")
+    elif start == "poles":
+        ip = _starting_poles(wz / scale, order, real)
+    else:
+        ip = None
     n_num = order if proper else order - 1
-    poles, history, converged, its = _sk(z, Gc, Wc, order, n_num, basis, max_iter, sk_tol, proper, cost_of, ip)
+    # cost of a model that is exact up to round-off in every data value (relative 1e-13)
+    roundoff = float(np.sum(np.abs(W_crit * (Gc if criterion == "linear" else 1.0)) ** 2)) * 1e-26
+    poles, history, converged, its = _sk(z, Gc, Wc, order, n_num, basis, max_iter, sk_tol, proper, cost_of, ip,
+                                         roundoff)
     if poles is None:
         raise ValueError(f"order: SK iteration produced no finite set of {order} poles; try a lower order")
     if not converged:
@@ -611,30 +727,33 @@ def fit_frd(
     if not proper:
         D = np.zeros(m, complex)
     theta0 = par.theta_from(poles, R, D)
-    r0, _ = _residual_and_jac(z, Gc, W_crit, par, theta0, criterion, want_jac=False)
+    r0, _ = _residual_and_jac(zn, Gn, Wn, par, theta0, criterion, want_jac=False)
     cost0 = half * float(r0 @ r0)
     theta, cost, refined, nls_msg = theta0, cost0, False, "not run"
     J = None
-    if refine:
-        fun = lambda t: _residual_and_jac(z, Gc, W_crit, par, t, criterion, want_jac=False)[0]  # noqa: E731
-        jac = lambda t: _residual_and_jac(z, Gc, W_crit, par, t, criterion)[1]  # noqa: E731
+    if refine and cost0 <= 1e-4 * roundoff:
+        nls_msg = "skipped: the SK residual is already at round-off (relative RMS < 1e-15)"
+    elif refine:
+        fj = lambda t, want_jac=True: _residual_and_jac(zn, Gn, Wn, par, t, criterion, want_jac=want_jac)  # noqa: E731
         try:
-            sol = scipy.optimize.least_squares(
-                fun, theta0, jac=jac, method="lm", x_scale="jac", xtol=1e-15, ftol=1e-15, gtol=1e-15,
-                max_nfev=100 * (par.nt + 1),
-            )
-            c1 = half * float(sol.fun @ sol.fun)
-            nls_msg = str(sol.message)
-            if sol.status <= 0:
-                warn(f"nonlinear refinement failed: {sol.message}")
+            if nls_method == "lm":
+                x1, c1, ok, nls_msg = levenberg_marquardt(fj, theta0)
+                c1 *= half
+            else:
+                sol = scipy.optimize.least_squares(
+                    lambda t: fj(t, False)[0], theta0, jac=lambda t: fj(t)[1], method=nls_method, x_scale="jac",
+                    xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=100 * (par.nt + 1))
+                x1, c1, ok, nls_msg = sol.x, half * float(sol.fun @ sol.fun), sol.status > 0, str(sol.message)
+            if not ok:
+                warn(f"nonlinear refinement failed: {nls_msg}")
             if np.isfinite(c1) and c1 <= cost0:
-                theta, cost, refined = sol.x, c1, True
+                theta, cost, refined = x1, c1, True
             else:
                 warn(f"nonlinear refinement did not lower the cost ({c1:.3e} vs SK {cost0:.3e}); SK result kept")
         except (np.linalg.LinAlgError, ValueError) as exc:  # pragma: no cover - defensive
             warn(f"nonlinear refinement failed: {exc}")
     poles, R, D = par.unpack(theta)
-    _, J = _residual_and_jac(z, Gc, W_crit, par, theta, criterion)
+    _, J = _residual_and_jac(zn, Gn, Wn, par, theta, criterion)
 
     if criterion == "log":
         Hm = _model_values(z, poles, R, D)
