@@ -72,26 +72,26 @@ class ModalPlant:
         """
         blocks = [np.asarray(b, float) for b in (U if isinstance(U, (list, tuple)) else [U])]
         widths = np.cumsum([0] + [b.shape[1] for b in blocks])
-        Br = [(self.Bm.real[:, a:b].T.copy(), self.Bm.imag[:, a:b].T.copy(), self.D[:, a:b].T.copy())
-              for a, b in zip(widths[:-1], widths[1:])]
+        Bs = [(self.Bm.real[:, a:b], self.Bm.imag[:, a:b], self.D[:, a:b]) for a, b in zip(widths[:-1], widths[1:])]
         nonzero = [bool(np.any(b)) for b in blocks]             # skip all-zero input blocks (e.g. no AGV input)
         blocks = [b for b, nz in zip(blocks, nonzero) if nz] or blocks[:1]
-        Br = [x for x, nz in zip(Br, nonzero) if nz] or Br[:1]
-        Cr, Ci = self.Cm.real.T.copy(), self.Cm.imag.T.copy()
+        Bs = [x for x, nz in zip(Bs, nonzero) if nz] or Bs[:1]
+        Cr, Ci = self.Cm.real, self.Cm.imag
         n = blocks[0].shape[0]
         Y = np.empty((n, self.Cm.shape[0]))
         w = np.zeros(self.lam.size, complex) if z0 is None else self.Vinv_keep @ z0
         for start in range(0, n, chunk):
             sl = slice(start, start + chunk)
-            Qr = sum(b[sl] @ br for b, (br, _, _) in zip(blocks, Br))
-            Qi = sum(b[sl] @ bi for b, (_, bi, _) in zip(blocks, Br))
-            Q = Qr + 1j * Qi                        # (nc, k) complex modal forcing
+            # modal forcing, modes on rows (contiguous along time for lfilter)
+            Q = np.empty((self.lam.size, min(chunk, n - start)), complex)
+            Q.real = sum(br @ b[sl].T for b, (br, _, _) in zip(blocks, Bs))
+            Q.imag = sum(bi @ b[sl].T for b, (_, bi, _) in zip(blocks, Bs))
             Wc = np.empty_like(Q)
             for k in range(self.lam.size):
                 # w[j] = pole w[j-1] + gain q[j-1]  (b = [0, gain], a = [1, -pole]); zi = w[0], zf = next state
-                Wc[:, k], zf = scipy.signal.lfilter([0.0, self.gain[k]], [1.0, -self.pole[k]], Q[:, k], zi=[w[k]])
+                Wc[k], zf = scipy.signal.lfilter([0.0, self.gain[k]], [1.0, -self.pole[k]], Q[k], zi=[w[k]])
                 w[k] = zf[0]
-            Y[sl] = Wc.real @ Cr - Wc.imag @ Ci + sum(b[sl] @ d for b, (_, _, d) in zip(blocks, Br))
+            Y[sl] = (Cr @ Wc.real - Ci @ Wc.imag).T + sum(b[sl] @ d.T for b, (_, _, d) in zip(blocks, Bs))
         return Y
 
     def transfer_function(self, omega, outputs=None, inputs=None) -> np.ndarray:

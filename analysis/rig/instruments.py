@@ -291,12 +291,13 @@ def one_over_f_noise(rng: np.random.Generator, n_samples: int, n_channels: int, 
     """
     import scipy.fft
 
-    white = rng.standard_normal((n_samples, n_channels))
+    white = rng.standard_normal((n_channels, n_samples))   # channels on rows: FFTs along contiguous memory
     n_fft = scipy.fft.next_fast_len(n_samples, real=True)
-    X = scipy.fft.rfft(white, n=n_fft, axis=0, workers=-1)
+    X = scipy.fft.rfft(white, n=n_fft, axis=-1)
     f = scipy.fft.rfftfreq(n_fft, 1.0 / fs)
     shape = 1.0 / np.sqrt(np.maximum(f, f_min))
     shape[0] = 0.0
-    X *= shape[:, None]
-    x = scipy.fft.irfft(X, n=n_fft, axis=0, workers=-1)[:n_samples]
-    return x / np.maximum(x.std(axis=0, keepdims=True), 1e-300)
+    X *= shape[None, :]
+    x = scipy.fft.irfft(X, n=n_fft, axis=-1)[:, :n_samples]
+    x /= np.maximum(x.std(axis=1, keepdims=True), 1e-300)
+    return x.T

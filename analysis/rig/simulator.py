@@ -508,13 +508,17 @@ class Simulator:
         """Once-per-revolution additive pattern and the rotor-locked modulation factor, each (n, 16)."""
         amp = self._once_per_rev_amplitudes(row)
         phase = rng.uniform(0, 2 * np.pi, 4)
+        c, s = np.cos(tau), np.sin(tau)
         d = np.zeros((tau.size, 16))
         for n in range(4):
             # complex harmonic a e^{i(tau + phase)} -> f(theta) = Re(a e^{i(tau + phase)} e^{-i n theta})
-            d += amp[n] * np.cos(tau[:, None] + phase[n] - n * self.theta_s[None, :])
+            #   = a [cos(tau + phase) cos(n theta) + sin(tau + phase) sin(n theta)]
+            cn, sn = np.cos(n * self.theta_s - phase[n]), np.sin(n * self.theta_s - phase[n])
+            d += amp[n] * (np.outer(c, cn) + np.outer(s, sn))
         eps = float(self.s["modulation"]["epsilon"])
         phase_m = rng.uniform(0, 2 * np.pi)
-        modulation = 1.0 + eps * np.cos(self.theta_s[None, :] - tau[:, None] - phase_m)
+        # 1 + eps cos(theta - tau - phase_m)
+        modulation = 1.0 + eps * (np.outer(c, np.cos(self.theta_s - phase_m)) + np.outer(s, np.sin(self.theta_s - phase_m)))
         return d, modulation
 
     def _closed_loop(self, lin, servo, Mv, S, W, reference, dist_1rev, controller, rng):
