@@ -90,3 +90,20 @@ simulation:
           - {distortions: [d19], offsets_pct: [-0.4], controller: DF, harmonics: [1], frequencies: [0.4]}
       closed_loop: {distortions: [d19], controllers: [DF], offset_pct: -0.4, duration_s: 10.0}
       stall: {distortions: [d19], start_offset_pct: 2.0, end_offset_pct: -1.5, settle_s: 2.0, ramp_s: 20.0}
+
+# ---------------------------------------------------------------- measurement processing (thesis Ch. 4, §5.3, App. C)
+processing:
+  # campaign: ci                  # default: simulation.campaign; raw logs from simulation.raw_dir/<campaign>
+  interim_dir: data/interim       # <campaign>/<run>.h5: physical units, clocks aligned
+  processed_dir: data/processed   # <campaign>/{calibration.json, runs/, spectra/, frd/<opset>.npz}
+  compressor: config/compressors/mit_three_stage.yaml
+  rig: config/rigs/mit_three_stage.yaml   # instrument positions, hot-wire overheat, AGV sectors (not truth)
+  main_distortion: d19
+  n_harmonics: 3
+  agv_sectors: true               # AGV harmonics of the piecewise-constant 30 deg sectors (not a continuum)
+  calibration: {max_rel_error: 0.05, max_out_of_range: 0.2, temperature_correction: true}
+  on_unusable_run: flag           # flag (write a marked-unusable product, report it) or fail
+  spectra: {nperseg: 1024, stall_limit: 0.15, prestall_revs: 2400}
+  transfer: {settle_s: 0.0, mode: trim, freq_rtol: 0.002, anti_alias: {order: 4, cutoff_hz: 200.0}}
+  stall: {limit: 0.15, hold_revs: 20, phase_window_tau: [-15.0, -5.0]}
+  figures: {model_points: 161}

@@ -204,7 +204,7 @@ def ingest_run(run_dir: str | Path) -> RunData:
             t_daq = clock.to_daq(agv.time)
             rec.clock = clock
             note = (f"{agv_name}: AGV clock aligned by {clock.method} ({clock.n_steps} command steps): "
-                    f"offset {clock.offset:+.6f} s, drift {clock.drift_ppm:+.1f} ppm")
+                    f"offset {clock.offset:+.6f} s, drift {clock.drift_ppm:+.1f} ppm, timing uncertainty {1e6 * clock.timing_std_s:.0f} us")
             log.info("%s: %s", run_id, note)
             if clock.method != "command steps":
                 flags.append(note + " (rate error not measurable: no command steps)")
@@ -248,6 +248,7 @@ class ClockAlignment:
     method: str
     n_steps: int = 0
     residual_s: float = float("nan")
+    timing_std_s: float = float("nan")  # 1-sigma timing uncertainty of the mapping over the record
 
     @property
     def drift_ppm(self) -> float:
@@ -261,7 +262,12 @@ def _latching_fit(t_tick: np.ndarray, t_det: np.ndarray, period: float):
     """Line ``t_ctrl = a + b t_daq`` consistent with every latch ``t_det - period < a + b t_tick <= t_det``.
 
     The feasible (a, b) set is a convex polygon; return the centre of its extent in b and, at that b, of
-    its extent in a (linear programs, HiGHS). None if infeasible (then the regression stands).
+    its extent in a (linear programs, HiGHS), and the 1-sigma timing uncertainty over the record (uniform
+    distributions over the feasible extents). None if infeasible (then the regression stands).
+
+    When the latching phase does not slip through a whole controller tick during the record (small drift),
+    the data cannot place the clocks closer than that tick: this uncertainty (up to ~0.15 ms) is real and
+    is propagated into the transfer-function STDs.
     """
     from scipy.optimize import linprog
 
@@ -286,7 +292,8 @@ def _latching_fit(t_tick: np.ndarray, t_det: np.ndarray, period: float):
         return None
     a_mid = 0.5 * (lo + hi)
     b = b_mid / scale
-    return float(a_mid - b * tm), float(b)
+    timing_std = float(np.sqrt((hi - lo) ** 2 / 12.0 + (0.5 * (ext[1] - ext[0])) ** 2 / 9.0))
+    return float(a_mid - b * tm), float(b), timing_std
 
 
 def align_agv_clock(agv_time, commanded, agv_trigger, daq_trigger, daq_t0, daq_rate, ctrl_rate, *, min_steps: int = 20) -> ClockAlignment:
@@ -315,7 +322,9 @@ def align_agv_clock(agv_time, commanded, agv_trigger, daq_trigger, daq_t0, daq_r
     t = np.asarray(agv_time, float)
     cmd = np.asarray(commanded, float)
     changed = np.flatnonzero(np.any(cmd[1:] != cmd[:-1], axis=1)) + 1
-    trig_only = ClockAlignment(agv_trigger - daq_trigger, 1.0, "trigger only", int(changed.size))
+    # trigger only: latched at the next tick (mean delay half a tick) and an unknown rate error (< 100 ppm)
+    trig_only = ClockAlignment(agv_trigger - 0.5 / ctrl_rate - daq_trigger, 1.0, "trigger only", int(changed.size),
+                               timing_std_s=float(np.hypot(0.5 / ctrl_rate / np.sqrt(3.0), 5e-5 * (t[-1] - t[0]) / np.sqrt(3.0))))
     if changed.size < min_steps:
         return trig_only
     tc = t[changed] - 0.5 / ctrl_rate
@@ -330,10 +339,11 @@ def align_agv_clock(agv_time, commanded, agv_trigger, daq_trigger, daq_t0, daq_r
     rate, offset = np.polyfit(t_tick - daq_t0, tc, 1)
     offset = offset - rate * daq_t0
     refined = _latching_fit(t_tick, tc + 0.5 / ctrl_rate, 1.0 / ctrl_rate)
+    timing_std = 0.5 / ctrl_rate / np.sqrt(3.0)
     if refined is not None:
-        offset, rate = refined
+        offset, rate, timing_std = refined
     resid = tc - (offset + rate * t_tick)
-    return ClockAlignment(float(offset), float(rate), "command steps", int(changed.size), float(np.std(resid)))
+    return ClockAlignment(float(offset), float(rate), "command steps", int(changed.size), float(np.std(resid)), float(timing_std))
 
 
 def _natural(name: str):
@@ -367,8 +377,9 @@ def write_interim(data: RunData, path: str | Path) -> Path:
                 if r.temperature_K is not None:
                     g.attrs["temperature_K"] = r.temperature_K
                 if r.clock is not None:
-                    g.attrs["agv_clock"] = json.dumps({"offset_s": r.clock.offset, "rate": r.clock.rate, "method": r.clock.method,
-                                                       "drift_ppm": r.clock.drift_ppm, "n_steps": r.clock.n_steps})
+                    g.attrs["agv_clock"] = json.dumps({"offset": r.clock.offset, "rate": r.clock.rate, "method": r.clock.method,
+                                                       "n_steps": r.clock.n_steps, "residual_s": r.clock.residual_s,
+                                                       "timing_std_s": r.clock.timing_std_s})
                 for key, arr, unit in (("time", r.time, "s"), ("voltage", r.voltage, "V"), ("rotor_speed", r.rotor_hz, "rev/s"),
                                        ("throttle", r.throttle, "fraction open"), ("agv_deflection", r.agv_deg, "deg"),
                                        ("agv_commanded", r.commanded_deg, "deg"), ("agv_reference", r.reference_deg, "deg")):
@@ -403,7 +414,8 @@ def read_interim(path: str | Path) -> RunData:
             get = lambda k: np.asarray(g[k][()], float) if k in g else None  # noqa: E731
             records.append(HotwireRecord(str(g.attrs["source"]), get("time"), get("voltage"), get("rotor_speed"), get("throttle"),
                                          float(g.attrs["screen_angle_deg"]), float(g.attrs["trigger_time_s"]),
-                                         get("agv_deflection"), get("agv_reference"), get("agv_commanded"), None,
+                                         get("agv_deflection"), get("agv_reference"), get("agv_commanded"),
+                                         ClockAlignment(**json.loads(g.attrs["agv_clock"])) if "agv_clock" in g.attrs else None,
                                          float(g.attrs["temperature_K"]) if "temperature_K" in g.attrs else None))
         scans = []
         for key in sorted(f.get("scans", {})):

@@ -64,6 +64,7 @@ class ProcessedRun:
     out_of_range: np.ndarray
     flags: list = field(default_factory=list)
     unusable: str = ""  # non-empty: why no harmonics could be computed (downstream stages skip the run)
+    timing_std_s: float = 0.0  # AGV-to-DAQ clock uncertainty (1 sigma), s
 
 
 def unusable_run(data: RunData, reason: str, flags: list | None = None) -> ProcessedRun:
@@ -158,8 +159,9 @@ def process_run(
     if n_nan:
         flags.append(f"{n_nan} samples ({100 * n_nan / h.shape[0]:.2f} %) are NaN (bad samples); spectra drop those segments")
     tau = 2 * np.pi * f_rot * (r.time - r.time[0])
+    t_std = float(r.clock.timing_std_s) if (r.clock is not None and np.isfinite(r.clock.timing_std_s)) else 0.0
     return ProcessedRun(data.run_id, data.run, data.sample_rate, r.time, tau, phi, h, h_xm, agv, ref, f_rot, u_w, valid,
-                        mean_phi, data.sensor_angles_deg, data.axial_station, applied.out_of_range, flags)
+                        mean_phi, data.sensor_angles_deg, data.axial_station, applied.out_of_range, flags, "", t_std)
 
 
 def write_processed(p: ProcessedRun, path) -> Path:
@@ -176,7 +178,7 @@ def write_processed(p: ProcessedRun, path) -> Path:
             f.attrs["run"] = json.dumps(p.run, default=str)
             f.attrs["flags"] = json.dumps(p.flags)
             f.attrs["unusable"] = p.unusable
-            for k in ("fs", "f_rotor_hz", "wheel_speed", "axial_station"):
+            for k in ("fs", "f_rotor_hz", "wheel_speed", "axial_station", "timing_std_s"):
                 f.attrs[k] = getattr(p, k)
             for k, unit in (("time", "s"), ("tau", "1"), ("phi", "1"), ("harmonics", "1"), ("harmonics_xm", "1"),
                             ("agv", "rad"), ("reference", "rad"), ("valid", "bool"), ("mean_phi", "1"),
@@ -201,7 +203,7 @@ def read_processed(path) -> ProcessedRun:
                             g("phi"), g("harmonics"), g("harmonics_xm"), g("agv"), g("reference"), float(f.attrs["f_rotor_hz"]),
                             float(f.attrs["wheel_speed"]), g("valid").astype(bool), g("mean_phi"), g("sensor_angles_deg"),
                             float(f.attrs["axial_station"]), g("out_of_range"), json.loads(f.attrs["flags"]),
-                            str(f.attrs.get("unusable", "")))
+                            str(f.attrs.get("unusable", "")), float(f.attrs.get("timing_std_s", 0.0)))
 
 
 # ============================================================================ spectra of a run
@@ -332,6 +334,7 @@ def correlate_forced_run(
             setattr(rc, attr, getattr(rc, attr) / A)
             noise_attr = "noise_plus" if s > 0 else "noise_minus"
             setattr(rc, noise_attr, getattr(rc, noise_attr) / np.abs(A) ** 2)
-    rc.meta.update({"harmonic": q, "direction": "counter" if sign < 0 else "co", "f0_refined_hz": rc.f0_hz,
+    rc.timing_std_s = p.timing_std_s
+    rc.meta.update({"timing_std_s": p.timing_std_s, "harmonic": q, "direction": "counter" if sign < 0 else "co", "f0_refined_hz": rc.f0_hz,
                     "f0_nominal_hz": f_nom * p.f_rotor_hz})
     return rc, flags

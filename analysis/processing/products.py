@@ -276,8 +276,71 @@ def make_steady_figures(interim_paths: list, sheet: pd.DataFrame, outputs: list,
 
 
 # ---------------------------------------------------------------------------------------------- stall runs
-def make_stall_figures(processed_paths: list, sheet: pd.DataFrame, selection: dict, outputs: dict, proc: dict) -> dict:
-    """Figs 4.10, 4.12, 4.13, 4.14 (main stall run) and Table 4.1 (all stall runs, model column beside)."""
+def prestall_analysis(p, k: int, cfg: dict):
+    """Time origin at stall onset, ramp-detrended perturbations and harmonics, phase speeds (Figs 4.12-4.14).
+
+    Returns (tau (n,), dphi (n, 16), harmonics at the compressor face (n, 4), {n: phase speed in omega_r}).
+    The slow throttle ramp is removed with a running mean over 5 rotor revolutions; phase speeds are least
+    squares over ``phase_window_tau`` (thesis: -15 < tau < -5).
+    """
+    from scipy.ndimage import uniform_filter1d
+
+    from analysis.processing import harmonics as hm
+
+    tau = p.tau - p.tau[k]
+    half = max(1, k // 2)
+    dphi = p.phi - np.nanmedian(p.phi[:half], axis=0)
+    nwin = max(3, int(5 / p.f_rotor_hz * p.fs))
+    dphi = dphi - uniform_filter1d(np.nan_to_num(dphi), nwin, axis=0)
+    w = cfg.get("phase_window_tau", [-15.0, -5.0])
+    h_face = p.harmonics - uniform_filter1d(np.nan_to_num(p.harmonics.real), nwin, axis=0) - 1j * uniform_filter1d(
+        np.nan_to_num(p.harmonics.imag), nwin, axis=0)
+    speeds = {}
+    for n in (1, 2, 3):
+        try:
+            speeds[n] = hm.phase_speed(h_face[:, n], tau, n, window=tuple(w))
+        except Exception as exc:  # noqa: BLE001
+            log.warning("phase speed of harmonic %d: %s", n, exc)
+    return tau, dphi, h_face, speeds
+
+
+def hotwire_to_orifice_ratio(steady_interim_paths: list, calibration_json, proc: dict) -> dict:
+    """Ratio of the orifice-plate mean flow to the hot-wires' annulus mean, per distortion (steady runs).
+
+    In distorted flow the 16 midspan hot-wires' mean at x_m is not the mass-flow coefficient (a few per cent
+    high for the 1.9 dynamic head screen); the steady speed-line runs record both, so stall-run flows measured
+    with the hot-wires are referred to the orifice plate (the thesis's mass-flow measurement) by this ratio.
+    """
+    from analysis.processing import steady as st
+    from analysis.processing.calibration import apply_calibration
+    from analysis.processing.ingest import read_interim
+    from analysis.processing.pipeline import load_calibration
+    from analysis.processing.stages import _temperature_factor, record_temperature, rig_settings
+
+    rig = rig_settings(proc)
+    fits = load_calibration(calibration_json)
+    ratios: dict = {}
+    for path in steady_interim_paths:
+        d = read_interim(path)
+        if len(d.scans) != 1 or not d.records:
+            continue
+        r = d.records[0]
+        v = r.voltage * _temperature_factor(record_temperature(d, 0), rig["hotwire"])
+        a = apply_calibration(v, fits, exclude=d.dead_wires)
+        u_w = 2 * np.pi * rig["mean_radius_m"] * d.rotor_hz
+        phi_hw = np.nanmean(np.nanmean(a.velocity[:, a.valid], axis=0)) / u_w
+        phi_or = st.speed_line_point(d.scans[0], u_w)["mean_flow"]
+        ratios.setdefault(d.run.get("distortion"), []).append(phi_or / phi_hw)
+    return {k: float(np.mean(v)) for k, v in ratios.items()}
+
+
+def make_stall_figures(processed_paths: list, sheet: pd.DataFrame, selection: dict, outputs: dict, proc: dict,
+                       flow_reference: dict | None = None) -> dict:
+    """Figs 4.10, 4.12, 4.13, 4.14 (main stall run) and Table 4.1 (all stall runs, model column beside).
+
+    ``flow_reference``: {distortion: orifice/hot-wire mean-flow ratio} from :func:`hotwire_to_orifice_ratio`;
+    distortions without steady runs keep the hot-wire mean (reported in the table).
+    """
     from analysis.processing import harmonics as hm
     from analysis.processing import steady as st
     from analysis.processing.pipeline import read_processed
@@ -295,6 +358,9 @@ def make_stall_figures(processed_paths: list, sheet: pd.DataFrame, selection: di
         k = stall_index(p, limit)
         phi_mean = p.mean_phi.mean() + np.real(p.harmonics_xm[:, 0])
         res = st.stall_flow_from_run(phi_mean, p.fs, p.f_rotor_hz, k, hold_revs=float(cfg.get("hold_revs", 20)))
+        ratio = (flow_reference or {}).get(p.run["distortion"], 1.0 if p.run["distortion"] == "uniform" else np.nan)
+        res["phi_stall_hotwire_mean"] = res["phi_stall"]
+        res["phi_stall"] = res["phi_stall"] * ratio if np.isfinite(ratio) else res["phi_stall"]
         key = (p.run["distortion_magnitude"], p.run["distortion_extent_deg"])
         if key not in model_cache:
             try:
@@ -304,6 +370,7 @@ def make_stall_figures(processed_paths: list, sheet: pd.DataFrame, selection: di
                 model_cache[key] = np.nan
         rows.append({"run_id": rid, "distortion": p.run["distortion"], "controller": p.run["controller"],
                      "phi_stall_experiment": res["phi_stall"], "phi_stall_XHG": model_cache[key], "stalled": res["stalled"],
+                     "hotwire_mean_at_stall": res["phi_stall_hotwire_mean"], "orifice_over_hotwire": ratio,
                      "t_stall_s": res["t_stall_s"]})
     table = pd.DataFrame(rows)
     if len(table):
@@ -332,23 +399,8 @@ def make_stall_figures(processed_paths: list, sheet: pd.DataFrame, selection: di
         for kk in figs:
             placeholder(figs[kk], f"stall run {main} did not stall (|δφ| never exceeded {limit})")
         return summary
-    tau = p.tau - p.tau[k]
-    half = max(1, k // 2)
-    dphi = p.phi - np.nanmedian(p.phi[:half], axis=0)
-    # detrend the slow throttle ramp: remove a running mean over 5 revolutions
-    from scipy.ndimage import uniform_filter1d
-
-    nwin = max(3, int(5 / p.f_rotor_hz * p.fs))
-    dphi = dphi - uniform_filter1d(np.nan_to_num(dphi), nwin, axis=0)
+    tau, dphi, h_face, speeds = prestall_analysis(p, k, cfg)
     w = cfg.get("phase_window_tau", [-15.0, -5.0])
-    h_face = p.harmonics - uniform_filter1d(np.nan_to_num(p.harmonics.real), nwin, axis=0) - 1j * uniform_filter1d(
-        np.nan_to_num(p.harmonics.imag), nwin, axis=0)
-    speeds = {}
-    for n in (1, 2, 3):
-        try:
-            speeds[n] = hm.phase_speed(h_face[:, n], tau, n, window=tuple(w))
-        except Exception as exc:  # noqa: BLE001
-            log.warning("phase speed of harmonic %d: %s", n, exc)
     summary["phase_speeds"] = speeds
     summary["stall_main"] = main
     save_figure(F.fig_stall_inception(tau, np.where(p.valid, dphi, np.nan), p.sensor_angles_deg,

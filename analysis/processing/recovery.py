@@ -44,8 +44,8 @@ def effective_truth_tf(tr: dict, signed_omega: float, q: int, direction: str, va
     C, Dz = np.asarray(tr["model"]["C"]), np.asarray(tr["model"]["Dz"])
     Mv = np.asarray(tr["instruments"]["vane_coefficient_matrix"])
     th = np.deg2rad(np.asarray(vane_angles_deg, float))
-    # vane wave cos(q theta -+ w t): its e^{i w t} component (w signed) per vane
-    v = 0.5 * np.exp(-1j * q * th) if signed_omega < 0 else 0.5 * np.exp(1j * q * th)
+    # vane wave cos(q theta - w t) (w signed; w < 0 counter-rotating): its e^{i w t} component per vane
+    v = 0.5 * np.exp(-1j * q * th)
     if q == 0:
         v = 0.5 * np.ones_like(th)
     c = Mv @ v  # real-layout complex amplitudes of the input coefficients
@@ -107,42 +107,64 @@ def tf_recovery(frd_paths, truth_dir, interim_dir, *, threshold_db: float = -40.
                                "measured": [m.real, m.imag], "std": float(s), "truth": [g_eff[p].real, g_eff[p].imag],
                                "truth_continuum": [g_cont[p].real, g_cont[p].imag],
                                "truth_db": float(20 * np.log10(abs(g_eff[p]))), "z": float(abs(m - g_eff[p]) / s) if s > 0 else float("inf"),
-                               "closed_loop": frd.metadata.get("controller", "none") != "none"})
-    strong = [pt for pt in points if pt["truth_db"] > threshold_db]
+                               "closed_loop": frd.metadata.get("controller", "none") != "none",
+                               "separable": bool(frd.separable[p, q, kf]) if frd.separable is not None else True})
+    strong = [pt for pt in points if pt["truth_db"] > threshold_db and pt["separable"]]
     within = [pt for pt in strong if pt["z"] <= k_std]
+    flagged = [pt for pt in points if pt["truth_db"] > threshold_db and not pt["separable"]]
     return {"points": points, "n_strong": len(strong), "n_within": len(within),
-            "fraction_within": (len(within) / len(strong)) if strong else float("nan"), "threshold_db": threshold_db, "k_std": k_std}
+            "fraction_within": (len(within) / len(strong)) if strong else float("nan"), "threshold_db": threshold_db, "k_std": k_std,
+            "n_flagged_not_separable": len(flagged), "n_flagged_within": sum(pt["z"] <= k_std for pt in flagged)}
 
 
-def closed_loop_direct_vs_indirect(processed_path, truth_dir, interim_dir, *, nperseg: int = 512) -> dict | None:
-    """Direct H1 = S_uy/S_uu vs indirect S_ry/S_ru (reference) for harmonic 1 of one closed-loop run."""
-    from analysis.processing.pipeline import read_processed
-    from analysis.processing.transfer import frf_direct, frf_indirect
+def closed_loop_direct_vs_indirect(processed_path, truth_dir, interim_dir, *, nperseg: int = 512, exclude: float = 0.05) -> dict | None:
+    """Direct and indirect estimates of g11 on one closed-loop run with a logged reference, against truth.
+
+    * direct: ``H1 = S_uy / S_uu`` (Welch, u = AGV harmonic 1, y = flow harmonic 1) over 0.1-2 omega_r away
+      from the reference frequency, where the loop's own noise drives u: biased towards the controller's
+      inverse (App. C.2);
+    * indirect: correlation with the reference at its frequency, ``G2 / G1`` (Eqs. C.21-C.26); with a single
+      reference only harmonic 1 is solved, so loop-driven power in the other input channels stays in the
+      estimate (reported as the measured unsolved-input fractions).
+    """
+    from analysis.processing.ingest import read_interim
+    from analysis.processing.pipeline import _longest_finite_stretch, correlate_forced_run, read_processed
+    from analysis.processing.transfer import frf_direct
+    from analysis.rig.instruments import bessel_response
 
     p = read_processed(processed_path)
     if p.unusable or p.reference is None or p.agv is None:
         return None
     tr = _truth(truth_dir, p.run_id)
-    vanes = __import__("analysis.processing.ingest", fromlist=["read_interim"]).read_interim(Path(interim_dir) / f"{p.run_id}.h5").vane_angles_deg
+    vanes = read_interim(Path(interim_dir) / f"{p.run_id}.h5").vane_angles_deg
     ok = np.all(np.isfinite(p.harmonics_xm), axis=1) & np.all(np.isfinite(p.agv), axis=1)
-    a, b = 0, p.harmonics_xm.shape[0]
-    from analysis.processing.pipeline import _longest_finite_stretch
-
     a, b = _longest_finite_stretch(ok)
-    u, y, r = p.agv[a:b, 1], p.harmonics_xm[a:b, 1], p.reference[a:b, 1]
+    u, y = p.agv[a:b, 1], p.harmonics_xm[a:b, 1]
     f, Gd = frf_direct(u, y, p.fs, nperseg)
-    _, Gi = frf_indirect(r, u, y, p.fs, nperseg)
     w = f / p.f_rotor_hz
-    sel = (np.abs(w) > 0.1) & (np.abs(w) < 2.0)
+    w_ref = -float(p.run["excitation_frequency"]) if p.run.get("excitation_direction") == "counter" else float(p.run["excitation_frequency"])
+    sel = (np.abs(w) > 0.1) & (np.abs(w) < 2.0) & (np.abs(w - w_ref) > exclude)
     truth = np.array([effective_truth_tf(tr, wi, 1, "counter" if wi < 0 else "co", vanes)[1] for wi in w[sel]])
-    from analysis.rig.instruments import bessel_response
-
-    A = bessel_response(f[sel])
-    ed = np.abs(Gd[sel] / A - truth) / np.abs(truth)
-    ei = np.abs(Gi[sel] / A - truth) / np.abs(truth)
-    return {"run_id": p.run_id, "median_rel_error_direct": float(np.median(ed)), "median_rel_error_indirect": float(np.median(ei)),
-            "frequency": w[sel].tolist(), "direct": [[z.real, z.imag] for z in Gd[sel] / A],
-            "indirect": [[z.real, z.imag] for z in Gi[sel] / A], "truth": [[z.real, z.imag] for z in truth]}
+    Gd_c = Gd[sel] / bessel_response(f[sel])
+    ed = np.abs(Gd_c - truth) / np.abs(truth)
+    rc, _ = correlate_forced_run(p, anti_alias={"order": 4, "cutoff_hz": 200.0})
+    out = {"run_id": p.run_id, "reference_frequency": w_ref, "median_rel_error_direct": float(np.median(ed)),
+           "frequency": w[sel].tolist(), "direct": [[z.real, z.imag] for z in Gd_c], "truth": [[z.real, z.imag] for z in truth]}
+    if rc is not None:
+        U = rc.u_minus if w_ref < 0 else rc.u_plus
+        V = rc.u_plus if w_ref < 0 else rc.u_minus
+        Y = rc.y_minus if w_ref < 0 else rc.y_plus
+        g_ind = Y[1] / U[1]
+        g_true = effective_truth_tf(tr, w_ref, 1, p.run.get("excitation_direction", "counter"), vanes)[1]
+        k = int(np.argmin(np.abs(w - w_ref)))
+        g_dir_ref = complex(Gd[k] / np.atleast_1d(bessel_response(f[k]))[0])
+        out.update({"indirect_at_reference": [g_ind.real, g_ind.imag], "direct_at_reference": [g_dir_ref.real, g_dir_ref.imag],
+                    "truth_at_reference": [g_true.real, g_true.imag],
+                    "rel_error_indirect": float(abs(g_ind - g_true) / abs(g_true)),
+                    "rel_error_direct_at_reference": float(abs(g_dir_ref - g_true) / abs(g_true)),
+                    "unsolved_input_fractions": {"u0": float(abs(U[0]) / abs(U[1])), "u2": float(abs(U[2]) / abs(U[1])),
+                                                 "u3": float(abs(U[3]) / abs(U[1])), "conj_u1": float(abs(V[1]) / abs(U[1]))}})
+    return out
 
 
 def write_recovery_report(inputs, truth_dir, interim_dir, out_html, out_json, proc: dict) -> dict:
@@ -164,7 +186,7 @@ def write_recovery_report(inputs, truth_dir, interim_dir, out_html, out_json, pr
         if s.meta.get("unusable") or s.frequency.size == 0:
             continue
         tr = _truth(truth_dir, s.meta["run_id"])
-        if "model" not in tr:
+        if "model" not in tr or "controller" in tr:  # closed loop moves the mode: the open-loop truth does not apply
             continue
         fm = first_mode_from_psd(s)
         modes.append({"run_id": s.meta["run_id"], "psd_first_mode": fm, "model_first_mode": float(tr["model"]["first_mode_frequency"]),
@@ -174,13 +196,34 @@ def write_recovery_report(inputs, truth_dir, interim_dir, out_html, out_json, pr
     cl = []
     for pp in inputs.processed:
         p = read_processed(pp)
-        if p.run.get("controller", "none") != "none" and p.reference is not None and not p.unusable:
+        if p.run.get("controller", "none") != "none" and p.reference is not None and not p.unusable and p.run.get("kind") == "forced":
             r = closed_loop_direct_vs_indirect(pp, truth_dir, interim_dir)
             if r:
                 cl.append(r)
         elif p.run.get("controller", "none") != "none" and p.unusable:
             cl.append({"run_id": p.run_id, "unusable": p.unusable})
     res["closed_loop"] = cl
+    # stall runs: phase speed of harmonic 1 before stall vs the model's first mode, stalling flow vs truth
+    from analysis.processing.products import prestall_analysis
+    from analysis.processing.stages import stall_index
+
+    stalls = []
+    for pp in inputs.processed:
+        p = read_processed(pp)
+        if p.run.get("kind") != "stall" or p.unusable:
+            continue
+        tr = _truth(truth_dir, p.run_id)
+        k = stall_index(p, float(proc.get("stall", {}).get("limit", 0.15)))
+        entry = {"run_id": p.run_id, "truth_stall_time_s": float(tr["stall"]["stall_time"]),
+                 "truth_setpoint_at_stall": float(tr["stall"]["mean_flow_setpoint_at_stall"]),
+                 "model_stall_point": float(tr["stall"]["model_stall_point"])}
+        if k is not None:
+            _, _, _, speeds = prestall_analysis(p, k, proc.get("stall", {}))
+            e = np.asarray(tr["stall"]["model_stall_eigenvalue"]).item() if np.ndim(tr["stall"]["model_stall_eigenvalue"]) == 0 else tr["stall"]["model_stall_eigenvalue"]
+            entry.update({"stall_time_s": k / p.fs, "phase_speed_h1": speeds.get(1), "model_first_mode_at_stall": float(np.imag(e)),
+                          "phase_speed_error": (speeds.get(1) - float(np.imag(e))) if 1 in speeds else None})
+        stalls.append(entry)
+    res["stall"] = stalls
     write_json(res, out_json)
     rows = []
     if "kings_law" in res:
@@ -191,15 +234,25 @@ def write_recovery_report(inputs, truth_dir, interim_dir, out_html, out_json, pr
         f"<li>{html.escape(m['run_id'])}: PSD {m['psd_first_mode']:.4f}, model {m['model_first_mode']:.4f}, error {m['error']:+.4f} ω_r (target 0.02)</li>"
         for m in modes) + "</ul>")
     t = res["transfer_functions"]
-    rows.append(f"<h2>Transfer functions</h2><p>{t['n_within']} of {t['n_strong']} points with |G| &gt; {t['threshold_db']} dB lie "
-                f"within {t['k_std']} reported STDs of the truth ({100 * t['fraction_within']:.0f} %, target 95 %).</p>")
-    rows.append("<table border=1 cellpadding=3><tr><th>run</th><th>p</th><th>q</th><th>ω</th><th>|G| truth dB</th><th>|error|/STD</th></tr>" + "".join(
+    rows.append(f"<h2>Transfer functions</h2><p>{t['n_within']} of {t['n_strong']} separable points with |G| &gt; {t['threshold_db']} dB lie "
+                f"within {t['k_std']} reported STDs of the truth ({100 * t['fraction_within']:.0f} %, target 95 %). "
+                f"Flagged not separable (closed loop, one reference, loop-driven inputs unsolved): {t['n_flagged_not_separable']} "
+                f"points, {t['n_flagged_within']} of them within {t['k_std']} STDs.</p>")
+    rows.append("<table border=1 cellpadding=3><tr><th>run</th><th>p</th><th>q</th><th>ω</th><th>|G| truth dB</th><th>|error|/STD</th><th>separable</th></tr>" + "".join(
         f"<tr><td>{html.escape(pt['run_id'])}</td><td>{pt['p']}</td><td>{pt['q']}</td><td>{pt['frequency']:+.3f}</td>"
-        f"<td>{pt['truth_db']:.1f}</td><td>{pt['z']:.2f}</td></tr>" for pt in t["points"]) + "</table>")
+        f"<td>{pt['truth_db']:.1f}</td><td>{pt['z']:.2f}</td><td>{pt['separable']}</td></tr>" for pt in t["points"]) + "</table>")
     rows.append("<h2>Closed loop: direct vs indirect</h2><ul>" + "".join(
         (f"<li>{html.escape(c['run_id'])}: UNUSABLE ({html.escape(c['unusable'])})</li>" if "unusable" in c else
-         f"<li>{html.escape(c['run_id'])}: median relative error direct {c['median_rel_error_direct']:.2f}, indirect {c['median_rel_error_indirect']:.2f}</li>")
+         f"<li>{html.escape(c['run_id'])}: direct S_uy/S_uu away from the reference: median relative error "
+         f"{c['median_rel_error_direct']:.2f}; at the reference frequency {c['reference_frequency']:+.3f}: indirect (reference "
+         f"correlation) error {c.get('rel_error_indirect', float('nan')):.3f}, direct {c.get('rel_error_direct_at_reference', float('nan')):.3f}; "
+         f"unsolved loop-driven inputs relative to u1: {html.escape(json.dumps({k: round(v, 3) for k, v in c.get('unsolved_input_fractions', {}).items()}))}</li>")
         for c in cl) + "</ul>")
+    rows.append("<h2>Stall runs</h2><ul>" + "".join(
+        f"<li>{html.escape(st['run_id'])}: onset {st.get('stall_time_s', float('nan')):.3f} s (truth {st['truth_stall_time_s']:.3f} s); "
+        f"phase speed of harmonic 1 {st.get('phase_speed_h1') or float('nan'):.4f} vs model first mode {st.get('model_first_mode_at_stall', float('nan')):.4f} "
+        f"(error {st.get('phase_speed_error') or float('nan'):+.4f}, target 0.03); truth set-point at stall {st['truth_setpoint_at_stall']:.4f} "
+        f"(Table 4.1 experiment column: tables/table_4_1_experiment.csv)</li>" for st in stalls) + "</ul>")
     page = ("<!DOCTYPE html><html><head><meta charset='utf-8'><title>processing: ground-truth recovery</title></head><body>"
             "<h1>Measurement processing: ground-truth recovery</h1>" + "".join(rows) + "</body></html>")
     with atomic_path(out_html) as tmp:

@@ -202,6 +202,7 @@ class RunCorrelation:
     r_plus: complex | None = None
     r_minus: complex | None = None
     meta: dict = field(default_factory=dict)
+    timing_std_s: float = 0.0  # input/output clock uncertainty (1 sigma), s: a phase error 2 pi f0 sigma
 
     @property
     def integration_s(self) -> float:
@@ -299,6 +300,10 @@ class FrequencyResponse:
         Complex (total) standard deviation of each point (Eq. C.13); NaN where not measured.
     conjugate : complex array, shape (n_out, n_in, n_freq)
         The conjugate-input channel ``g_{y u*}`` (Eq. C.5), index 0 unused (NaN).
+    separable : bool array, shape (n_out, n_in, n_freq)
+        False where other input channels carried significant power at that frequency but could not be
+        solved for (fewer independent excitations than excited channels, e.g. one reference in closed loop):
+        the point then contains their contribution (biased, flagged).
     flags : list of str
     metadata : dict
     """
@@ -309,6 +314,7 @@ class FrequencyResponse:
     conjugate: np.ndarray
     flags: list = field(default_factory=list)
     metadata: dict = field(default_factory=dict)
+    separable: np.ndarray | None = None
 
     def save_npz(self, path) -> None:
         """Write the "FRD format" NPZ (keys frequency, response, std, metadata JSON), atomically."""
@@ -326,6 +332,7 @@ class FrequencyResponse:
                     response=self.response,
                     std=self.std,
                     conjugate=self.conjugate,
+                    separable=self.separable if self.separable is not None else np.isfinite(self.response),
                     metadata=json.dumps(meta, default=str),
                 )
 
@@ -336,7 +343,8 @@ class FrequencyResponse:
         with np.load(path, allow_pickle=False) as d:
             meta = json.loads(str(d["metadata"]))
             conj = d["conjugate"] if "conjugate" in d else np.full(d["response"].shape, np.nan + 0j)
-            return cls(d["frequency"], d["response"], d["std"], conj, meta.get("flags", []), meta)
+            sep = d["separable"] if "separable" in d else np.isfinite(d["response"])
+            return cls(d["frequency"], d["response"], d["std"], conj, meta.get("flags", []), meta, sep)
 
 
 def assemble_frequency_response(
@@ -374,7 +382,7 @@ def assemble_frequency_response(
             groups[-1].append(r)
         else:
             groups.append([r])
-    freqs, resp, stds, conj, flags = [], [], [], [], []
+    freqs, resp, stds, conj, flags, seps = [], [], [], [], [], []
     for grp in groups:
         fmag = float(np.mean([r.frequency for r in grp]))
         for sign in (-1, +1):
@@ -386,10 +394,18 @@ def assemble_frequency_response(
             var = np.stack(
                 [(r.noise_plus if sign > 0 else r.noise_minus) / r.integration_s for r in grp], axis=1
             )  # (n_out, n_runs)
+            # clock (timing) uncertainty: a phase error 2 pi f0 sigma_t on the whole output correlation
+            var = var + np.stack([np.abs(r.y_plus if sign > 0 else r.y_minus) ** 2 * (2 * np.pi * r.f0_hz * r.timing_std_s) ** 2
+                                  for r in grp], axis=1)
             strength = np.max(np.abs(Z), axis=1)
             chans = list(np.flatnonzero(strength >= min_ratio * strength.max()))
             chans.sort(key=lambda j: -strength[j])
+            unsolved = chans[len(grp):]
             chans = chans[: len(grp)]
+            if unsolved:
+                flags.append(f"{sign * fmag:+.4g} omega_r: input channels {unsolved} carry "
+                             f"{', '.join(f'{100 * strength[j] / strength.max():.0f} %' for j in unsolved)} of the excited input "
+                             f"but only {len(grp)} independent excitation(s): coupling not separable, points biased")
             while chans:
                 Zs = Z[chans]
                 sv = np.linalg.svd(Zs, compute_uv=False)
@@ -404,6 +420,7 @@ def assemble_frequency_response(
                 g[:, chans] = Y @ W
                 s[:, chans] = np.sqrt(var @ (np.abs(W) ** 2))
             freqs.append(sign * fmag)
+            seps.append(np.full((n_out, n_in), not unsolved) & np.isfinite(g[:, :n_in]))
             resp.append(g[:, :n_in])
             stds.append(s[:, :n_in])
             cj = np.full((n_out, n_in), np.nan + 0j)
@@ -414,11 +431,12 @@ def assemble_frequency_response(
     response = np.stack(resp, axis=-1)[..., order_f]
     std = np.stack(stds, axis=-1)[..., order_f]
     conjugate = np.stack(conj, axis=-1)[..., order_f]
+    separable = np.stack(seps, axis=-1)[..., order_f]
     md = dict(metadata or {})
     md.setdefault("run_ids", [r.run_id for r in runs])
     md.setdefault("std_definition", "complex total standard deviation sqrt(E|G_hat - G|^2), thesis Eq. C.13")
     md.setdefault("frequency_unit", "rotor frequencies (signed; + = co-rotating)")
-    return FrequencyResponse(freq, response, std, conjugate, flags, md)
+    return FrequencyResponse(freq, response, std, conjugate, flags, md, separable)
 
 
 def _segments(x: np.ndarray, nperseg: int, noverlap: int) -> np.ndarray:

@@ -240,7 +240,9 @@ rule processing_figures_transfer:
 
 rule processing_figures_stall:
     input:
-        proc_stall_inputs,
+        stall=proc_stall_inputs,
+        steady=proc_steady_inputs,
+        calibration=str(PROC_OUT / "calibration.json"),
     output:
         figures=PROC_FIGS_STALL,
         table=report_path("tables/table_4_1_experiment.csv"),

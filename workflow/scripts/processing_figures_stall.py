@@ -5,10 +5,13 @@ import sys
 sys.stderr = open(snakemake.log[0], "w")  # noqa: F821
 logging.basicConfig(stream=sys.stderr, level=logging.INFO, format="%(levelname)s %(name)s: %(message)s")
 
-from analysis.processing.products import make_stall_figures  # noqa: E402
+from analysis.processing.products import hotwire_to_orifice_ratio, make_stall_figures  # noqa: E402
 from analysis.processing.stages import read_sheet  # noqa: E402
 
-summary = make_stall_figures(list(snakemake.input), read_sheet(snakemake.params.sheet), snakemake.params.selection,  # noqa: F821
+proc = snakemake.params.proc  # noqa: F821
+ratio = hotwire_to_orifice_ratio(list(snakemake.input.steady), snakemake.input.calibration, proc)  # noqa: F821
+logging.getLogger("processing").info("orifice / hot-wire mean-flow ratio per distortion: %s", ratio)
+summary = make_stall_figures(list(snakemake.input.stall), read_sheet(snakemake.params.sheet), snakemake.params.selection,  # noqa: F821
                              {"figures": list(snakemake.output.figures), "table": snakemake.output.table},  # noqa: F821
-                             snakemake.params.proc)  # noqa: F821
+                             proc, flow_reference=ratio)
 logging.getLogger("processing").info("summary: %s", summary)
