@@ -23,3 +23,4 @@ fig_3_7_extent_deg:        # section 3.7, Fig. 3.7: phi = 0.465, 1.9 dynamic hea
 peak_pressure_loss_xhg_pct: {d08: 1.6, d19: 4.4}   # section 4.1.2, XHG model (experiment: 1.6 and 7.6)
 stall_increase_pct_4_1_2: {d08: 0.4, d19: 2.0}     # section 4.1.2, XHG model (experiment: 0.4 and 4.3)
 modes_within_2_omega_r_5_1: 5                      # section 5.2.1, Fig. 5.1 (phi_stall - 1 %, 1.9 dynamic heads)
+nonminimum_phase_crossing_table_6_1: {d19: 0.486}  # Table 6.1 only; section 3.7 says "always NMP" over Fig 3.8's range, section 4.4 that the zero at phi = 0.5 is just left of the axis

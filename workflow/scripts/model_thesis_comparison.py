@@ -31,10 +31,12 @@ for key, (re, im) in ref["eigenvalues_4_2_1"].items():
     rows.append((f"§4.2.1 lambda_{n} real part [omega_r]", re, modes[n].real))
     rows.append((f"§4.2.1 lambda_{n} imaginary part [omega_r]", im, modes[n].imag))
 zeros = pd.read_csv(snakemake.input.zero_sweep)  # noqa: F821
-for name, value in ref.get("nonminimum_phase_crossing", {}).items():
+crossings = [(n, v, "§3.7") for n, v in ref.get("nonminimum_phase_crossing", {}).items()]
+crossings += [(n, v, "Table 6.1") for n, v in ref.get("nonminimum_phase_crossing_table_6_1", {}).items()]
+for name, value, source in crossings:
     z = zeros[zeros["distortion"] == name].sort_values("mean_flow")
     cross = sign_changes(z["mean_flow"], z["zero_real"])
-    rows.append((f"§3.7 dominant zero non-minimum phase below phi, {points[name]['label']}", value,
+    rows.append((f"{source} dominant zero non-minimum phase below phi, {points[name]['label']}", value,
                  cross[-1] if cross.size else float("nan")))
 ext = json.loads(open(snakemake.input.extent_sweep).read())  # noqa: F821
 cross = ext["pole_crossings_deg"]
