@@ -159,7 +159,9 @@ class LinearModel:
         cnorm = content / content.max(axis=0, keepdims=True)
         dominant = np.argmax(content[1:], axis=0)  # over harmonics h0..hN
         dominant = np.where(content[0] >= content[1:].max(axis=0), 0, dominant)
-        modes = [Mode(-1, complex(rep[i]), cnorm[:, i], V[:, i], int(dominant[i])) for i in order]
+        conj = rep != w
+        modes = [Mode(-1, complex(rep[i]), cnorm[:, i], np.conj(V[:, i]) if conj[i] else V[:, i], int(dominant[i]))
+                 for i in order]
         self._number_modes(modes)
         return modes
 
@@ -304,6 +306,11 @@ class LinearModel:
         q = p if q is None else q
         A, b, c, d = self.complex_siso(p, q)
         n = A.shape[0]
+        scale = max(np.linalg.norm(b) * np.linalg.norm(c), 1e-300)
+        if abs(d) > 1e-8 * scale:
+            # non-zero feedthrough: the zeros are the eigenvalues of A - b c / d (cheaper than the pencil)
+            z = scipy.linalg.eigvals(A - np.outer(b, c) / d, check_finite=False)
+            return z[np.argsort(np.abs(z))]
         M = np.block([[A, b[:, None]], [c[None, :], np.array([[d]])]])
         N = np.zeros((n + 1, n + 1))
         N[:n, :n] = np.eye(n)

@@ -119,3 +119,22 @@ def test_process_noise_response_closed_form_uniform_basic():
         np.testing.assert_allclose(H[a, 2 * n], 1j * np.exp(n * COMP.x_m) / den, rtol=1e-9)
     # throttle-exit noise does not reach harmonics n >= 1 in uniform flow
     assert np.max(np.abs(H[:, -1])) < 1e-12
+
+
+def test_zeros_of_g11_are_where_the_transfer_function_vanishes():
+    op = solve_steady_state(COMP, Distortion.square(1.9, 120, 180), 0.5, n_steady=16)
+    lin = linearize(op, 8)
+    z = lin.zeros(1)
+    A, b, c, d = lin.complex_siso(1, 1)
+    near = z[np.argsort(np.abs(z - 1j))][:3]   # zeros near 1 omega_r
+    for zk in near:
+        g = c @ np.linalg.solve(zk * np.eye(A.shape[0]) - A, b) + d
+        assert abs(g) < 1e-6 * (abs(d) + 1)
+
+
+def test_mode_eigenvector_matches_its_eigenvalue():
+    op = solve_steady_state(COMP, Distortion.square(3.0, 240, 180), 0.6, n_steady=16)
+    lin = linearize(op, 8)
+    for m in lin.modes():
+        v = m.eigenvector
+        assert np.linalg.norm(lin.A @ v - m.eigenvalue * v) < 1e-8 * max(1.0, abs(m.eigenvalue))
