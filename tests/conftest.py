@@ -6,7 +6,8 @@ and profile map, open-loop noise, forced response, closed-loop forced and noise,
 10 s on 2 cores). It returns a :class:`CiCampaign` with
 
 * ``raw`` — ``<tmp>/raw/ci``: ``runs.tsv`` and one folder per run (the raw logs; what the analysis reads),
-* ``truth`` — ``<tmp>/truth/ci``: ``<run_id>/truth.h5`` and ``truth.yaml`` (only tests may read these),
+* ``truth`` — ``<tmp>/truth/ci``: ``<run_id>/truth.h5`` and ``truth.yaml``, ``campaign.json`` (model stall
+  points per distortion) — only tests and the ground-truth report may read these,
 * ``run_sheet`` — ``raw / "runs.tsv"`` (identical to the committed ``config/campaigns/ci.tsv``),
 * ``sheet`` — the run sheet as a DataFrame (:func:`analysis.rig.formats.read_run_sheet`),
 * ``config`` — the parsed ``config/config.yaml`` used to generate it,

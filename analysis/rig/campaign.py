@@ -210,8 +210,9 @@ def simulate_campaign(cfg: dict, campaign: str, sheet: pd.DataFrame, raw_root, t
                       run_ids=None, write_sheet: bool = True) -> None:
     """Simulate every run of ``sheet`` (or ``run_ids``) into ``raw_root`` / ``truth_root``.
 
-    ``jobs > 1`` uses a process pool (one simulator per process). Also writes ``raw_root/runs.tsv``
-    unless ``write_sheet`` is false (single Snakemake jobs: the sheet has its own rule).
+    ``jobs > 1`` uses a process pool (one simulator per process). Also writes ``raw_root/runs.tsv`` and
+    ``truth_root/campaign.json`` (:func:`campaign_truth`) unless ``write_sheet`` is false (single Snakemake
+    jobs: those have their own rules).
     """
     from pathlib import Path
 
@@ -220,7 +221,10 @@ def simulate_campaign(cfg: dict, campaign: str, sheet: pd.DataFrame, raw_root, t
     raw_root, truth_root = Path(raw_root), Path(truth_root)
     raw_root.mkdir(parents=True, exist_ok=True)
     if write_sheet:
+        from analysis.report.io import write_json
+
         write_run_sheet(sheet, raw_root / "runs.tsv")
+        write_json(campaign_truth(sheet, Path(root) / cfg["model"]["compressor"], cfg["simulation"]), truth_root / "campaign.json")
     items = [(i, r) for i, r in enumerate(sheet.to_dict("records")) if run_ids is None or r["run_id"] in run_ids]
     # heavy runs first, round-robin over workers
     cost = {"stall": 0, "noise": 1, "forced": 2, "calibration": 3, "steady": 4}
@@ -233,3 +237,22 @@ def simulate_campaign(cfg: dict, campaign: str, sheet: pd.DataFrame, raw_root, t
     chunks = [items[k::jobs] for k in range(jobs)]
     with mp.get_context("spawn").Pool(jobs) as pool:
         pool.map(_worker, [(cfg, campaign, root, c, raw_root, truth_root) for c in chunks])
+
+
+def campaign_truth(sheet: pd.DataFrame, compressor_path, simulation: dict) -> dict:
+    """Ground truth of a campaign: the model (XHG) stall point and its eigenvalue for every distortion.
+
+    Returns a JSON-ready dict ``{"stall_points": {label: {"mean_flow", "eigenvalue": [re, im], ...}}}``.
+    """
+    from analysis.model import Compressor, Distortion, stall_point
+
+    comp = Compressor.from_yaml(compressor_path)
+    out = {}
+    for label, grp in sheet.groupby("distortion"):
+        row = grp.iloc[0]
+        mag = float(row["distortion_magnitude"])
+        dist = Distortion.uniform() if mag == 0 else Distortion.square(mag, float(row["distortion_extent_deg"]), 180.0)
+        sp = stall_point(comp, dist, n_steady=int(simulation.get("n_steady", 32)), n_perturbation=int(simulation.get("n_perturbation", 16)))
+        out[str(label)] = {"mean_flow": sp.mean_flow, "eigenvalue": [sp.eigenvalue.real, sp.eigenvalue.imag],
+                           "first_mode_frequency": float(sp.eigenvalue.imag), "distortion_magnitude": mag}
+    return {"note": "simulator ground truth; never read by the analysis", "stall_points": out}

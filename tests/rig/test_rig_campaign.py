@@ -68,3 +68,12 @@ def test_cli_plan_and_validate(tmp_path, ci_campaign):
     assert read_run_sheet(out)["run_id"].tolist() == ci_campaign.sheet["run_id"].tolist()
     assert main(["simulate", "validate", "--config", str(REPO / "config" / "config.yaml"), "--campaign", "ci",
                  "--raw-dir", str(ci_campaign.raw)]) == 0
+
+
+def test_campaign_truth_has_model_stall_points(ci_campaign):
+    import json
+
+    truth = json.loads((ci_campaign.truth / "campaign.json").read_text())["stall_points"]
+    assert set(truth) == set(ci_campaign.sheet["distortion"])
+    phi = ci_campaign.sheet.set_index("run_id").loc["noise_d19_p1.0", "mean_flow"]
+    assert phi == pytest.approx(truth["d19"]["mean_flow"] * 1.01, rel=1e-5)

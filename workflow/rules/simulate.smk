@@ -15,15 +15,11 @@ SIM_TRUTH = Path(SIM["truth_dir"]) / SIM_CAMPAIGN
 SIM_BENCH = "benchmarks/results/simulate"
 SIM_RUNS = pd.read_csv(SIM_SHEET, sep="\t", usecols=["run_id"], dtype=str)["run_id"].tolist()
 SIM_VALIDATED = str(SIM_RAW / "validated.json")
+SIM_MANIFESTS = [str(SIM_RAW / run / "manifest.yaml") for run in SIM_RUNS]
 
 
 wildcard_constraints:
     sim_run=r"[A-Za-z0-9_.\-]+",
-
-
-def sim_manifests(wildcards=None):
-    """Manifest of every run of the campaign (the per-run output sentinel)."""
-    return [str(SIM_RAW / run / "manifest.yaml") for run in SIM_RUNS]
 
 
 rule simulate_run_sheet:
@@ -51,8 +47,6 @@ rule simulate_run:
         campaign=SIM_CAMPAIGN,
         simulation=SIM,
         model=config["model"],
-        raw=str(SIM_RAW),
-        truth=str(SIM_TRUTH),
     log:
         log_path(f"simulate/{SIM_CAMPAIGN}/{{sim_run}}.log"),
     benchmark:
@@ -66,11 +60,9 @@ rule simulate_run:
 rule simulate_validate:
     input:
         sheet=SIM_RAW / "runs.tsv",
-        manifests=sim_manifests,
+        manifests=SIM_MANIFESTS,
     output:
         SIM_VALIDATED,
-    params:
-        raw=str(SIM_RAW),
     log:
         log_path(f"simulate/{SIM_CAMPAIGN}/validate.log"),
     benchmark:
@@ -79,6 +71,22 @@ rule simulate_validate:
         ENV
     script:
         "../scripts/simulate_validate.py"
+
+
+rule simulate_truth_campaign:
+    input:
+        sheet=SIM_SHEET,
+        compressor=config["model"]["compressor"],
+    output:
+        SIM_TRUTH / "campaign.json",
+    params:
+        simulation=SIM,
+    log:
+        log_path(f"simulate/{SIM_CAMPAIGN}/truth_campaign.log"),
+    conda:
+        ENV
+    script:
+        "../scripts/simulate_truth_campaign.py"
 
 
 rule simulate_rig_figures:
@@ -106,6 +114,7 @@ rule simulate_rig_figures:
 FINAL_OUTPUTS.extend(
     [
         SIM_VALIDATED,
+        str(SIM_TRUTH / "campaign.json"),
         report_path("figures/fig_2_3.png"),
         report_path("figures/fig_2_4.png"),
         report_path("tables/table_2_1.csv"),
