@@ -228,8 +228,11 @@ def fig_stall_inception(tau, dphi, angles_deg, *, window=(-40, 5), scale: float 
         ax.plot(tau[sel], a + 22.5 * 0.9 * x[:, w] / s, lw=0.7, color="k")
     if speed_lines:
         for tau0, speed in speed_lines:
-            tt = np.array([window[0], window[1]])
-            ax.plot(tt, np.rad2deg(speed * (tt - tau0)) % 360, "r--", lw=0.8)
+            tt = np.linspace(window[0], window[1], 2000)
+            th = np.rad2deg(speed * (tt - tau0)) % 360
+            th[1:][np.abs(np.diff(th)) > 180] = np.nan  # break the line where it wraps around the annulus
+            ax.plot(tt, th, "r--", lw=0.8, label=f"phase speed {speed:.3f} ω_r")
+        ax.legend(fontsize=8, loc="upper left")
     ax.set_xlabel("τ (rotor revolutions × 2π), origin at stall")
     ax.set_ylabel("sensor angle θ [deg]")
     ax.set_yticks(angles_deg[::2])
