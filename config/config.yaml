@@ -19,6 +19,7 @@ model:
     d08:     {magnitude: 0.8, extent_deg: 120.0, center_deg: 180.0, label: "0.8 dynamic head, 120 deg"}
     d19:     {magnitude: 1.9, extent_deg: 120.0, center_deg: 180.0, label: "1.9 dynamic head, 120 deg"}
   figures:
+    convergence: {distortion: d19, mean_flow: 0.47, ladder: [[8, 4], [12, 6], [16, 8], [24, 12], [32, 16], [48, 24]]}   # section 3.3.3
     extent_sweep: {distortion: d19, mean_flow: 0.465, extents_deg: [0, 360], n_points: 73}   # Fig 3.7
     zero_sweep: {mean_flow_range: [0.455, 0.52], n_points: 27}                               # Fig 3.8
     transfer_function: {distortion: d19, mean_flow: 0.500, frequency_range: [0.05, 3.0], n_points: 300}

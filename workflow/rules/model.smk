@@ -249,11 +249,49 @@ rule model_thesis_comparison:
         "../scripts/model_thesis_comparison.py"
 
 
+rule model_interpretation_choices:
+    input:
+        compressor=MODEL["compressor"],
+    output:
+        csv=report_path("tables/model_interpretation_choices.csv"),
+        md=report_path("tables/model_interpretation_choices.md"),
+    params:
+        model=MODEL_NUMERICS,
+    log:
+        log_path("model/interpretation_choices.log"),
+    benchmark:
+        f"{MODEL_BENCH}/interpretation_choices.tsv"
+    conda:
+        ENV
+    script:
+        "../scripts/model_choices.py"
+
+
+rule model_harmonic_convergence:
+    input:
+        compressor=MODEL["compressor"],
+    output:
+        csv=report_path("tables/model_harmonic_convergence.csv"),
+        md=report_path("tables/model_harmonic_convergence.md"),
+    params:
+        model=MODEL_NUMERICS,
+        convergence=MODEL_FIGS["convergence"],
+    log:
+        log_path("model/harmonic_convergence.log"),
+    benchmark:
+        f"{MODEL_BENCH}/harmonic_convergence.tsv"
+    conda:
+        ENV
+    script:
+        "../scripts/model_convergence.py"
+
+
 # final products: figures as PNG + SVG, tables as CSV + Markdown
 MODEL_FIGURE_IDS = (
     ["fig_3_2", "fig_3_3", "fig_4_9", *MODEL_FIGS["mode_shapes"], "fig_3_7", "fig_3_8", "fig_4_10", "fig_4_11"]
     + ["fig_5_1", *MODEL_FIGS["speed_lines"]["figures"]]
 )
-MODEL_TABLE_IDS = ["table_3_2", "table_4_1", "peak_pressure_loss", "thesis_comparison"]
+MODEL_TABLE_IDS = ["table_3_2", "table_4_1", "peak_pressure_loss", "thesis_comparison",
+                   "model_interpretation_choices", "model_harmonic_convergence"]
 FINAL_OUTPUTS.extend(report_path(f"figures/{f}.{ext}") for f in MODEL_FIGURE_IDS for ext in ("png", "svg"))
 FINAL_OUTPUTS.extend(report_path(f"tables/{t}.{ext}") for t in MODEL_TABLE_IDS for ext in ("csv", "md"))

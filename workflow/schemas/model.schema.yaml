@@ -87,6 +87,16 @@ properties:
           mean_flow_range: {type: array, items: {type: number}, minItems: 2, maxItems: 2}
           n_points: {type: integer, minimum: 2}
         required: [figures, reference, mean_flow_range, n_points]
+      convergence:
+        type: object
+        properties:
+          distortion: {type: string}
+          mean_flow: {type: number, exclusiveMinimum: 0}
+          ladder:
+            type: array
+            minItems: 2
+            items: {type: array, items: {type: integer, minimum: 1}, minItems: 2, maxItems: 2}
+        required: [distortion, mean_flow, ladder]
   thesis_reference: {type: string}
 required: [compressor, n_steady, n_perturbation, distortions]
 additionalProperties: false

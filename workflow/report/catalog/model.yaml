@@ -104,3 +104,16 @@
     quoted in the thesis text, next to the stallscope values; difference = stallscope - thesis. Thesis numbers
     from config/thesis_reference.yaml (reference data only).
   files: [tables/thesis_comparison.csv, tables/thesis_comparison.md]
+- id: table_model_interpretation_choices
+  title: Interpretation choices and their effect on Table 4.1 and the section 4.2.1 eigenvalues
+  caption: >-
+    Stall points (uniform, 0.8, 1.9 dynamic heads) and the dominant eigenvalues at neutral stability (1.9 dynamic
+    heads) for each open choice of the thesis model: dynamic-head reference flow (Eq. 2.2), the dropped tau_r
+    perturbation (Eq. 3.63), lagged vs quasi-steady steady losses, harmonic counts, and the basic model.
+  files: [tables/model_interpretation_choices.csv, tables/model_interpretation_choices.md]
+- id: table_model_harmonic_convergence
+  title: Convergence with the number of harmonics (section 3.3.3)
+  caption: >-
+    Dominant eigenvalues at phi = 0.47 and the stall point, 1.9 dynamic heads, for increasing steady /
+    perturbation harmonic counts; errors relative to the finest count.
+  files: [tables/model_harmonic_convergence.csv, tables/model_harmonic_convergence.md]
