@@ -32,3 +32,8 @@ def log_path(name):
 def parent_of_output(wildcards, output):
     """Folder of a rule's first output (for params that name an output folder)."""
     return str(Path(output[0]).parent)
+
+
+def parent_of_catalog(wildcards, input):
+    """Folder of the report catalog files (the rule's `catalog` input)."""
+    return str(Path(input.catalog[0]).parent)

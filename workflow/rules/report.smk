@@ -9,7 +9,7 @@ rule report_index:
         report_path("index.html"),
     params:
         reports_dir=parent_of_output,
-        catalog_dir=str(Path(workflow.basedir, "workflow", "report", "catalog")),
+        catalog_dir=parent_of_catalog,
     log:
         log_path("report_index.log"),
     conda:
