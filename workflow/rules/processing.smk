@@ -18,7 +18,7 @@ PROC_INTERIM = Path(PROC.get("interim_dir", "data/interim")) / PROC_CAMPAIGN
 PROC_OUT = Path(PROC.get("processed_dir", "data/processed")) / PROC_CAMPAIGN
 PROC_TRUTH = Path(PROC.get("truth_dir") or PROC_SIM.get("truth_dir", "data/truth")) / PROC_CAMPAIGN
 # the committed run sheet of the campaign (identical to the simulated data/raw/<campaign>/runs.tsv)
-PROC_SHEET_TEMPLATE = PROC.get("run_sheet") or PROC_SIM.get("campaigns_dir", "config/campaigns") + "/{campaign}.tsv"
+PROC_SHEET_TEMPLATE = PROC.get("run_sheet") or str(Path(PROC_SIM.get("campaigns_dir", "config/campaigns"), "{campaign}.tsv"))
 PROC_SHEET_PATH = Path(PROC_SHEET_TEMPLATE.format(campaign=PROC_CAMPAIGN))
 
 
@@ -298,13 +298,12 @@ rule processing_recovery:
         spectra=[proc_spectrum(r) for r in PROC_SPECTRAL],
         processed=[proc_processed(r) for r in PROC_DYNAMIC],
         truth=[str(PROC_TRUTH / r / "truth.h5") for r in PROC_RUNS],
+        interim=[proc_interim(r) for r in PROC_DYNAMIC],
     output:
         html=report_path("processing/recovery.html"),
         json=report_path("processing/recovery.json"),
     params:
         proc=PROC,
-        truth_dir=str(PROC_TRUTH),
-        interim_dir=str(PROC_INTERIM),
     log:
         log_path("processing/recovery.log"),
     conda:
