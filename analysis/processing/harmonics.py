@@ -23,6 +23,7 @@ __all__ = [
     "harmonic_design_matrix",
     "sensor_harmonics",
     "synthesize",
+    "fit_condition",
     "scale_to_compressor_face",
     "unwrapped_phase",
     "phase_speed",
@@ -63,6 +64,8 @@ def sensor_harmonics(
     *,
     axis: int = -1,
     valid: np.ndarray | None = None,
+    n_fit: int | str | None = None,
+    max_cond: float = 10.0,
 ) -> np.ndarray:
     """Complex spatial harmonics ``c_n + i s_n`` of a sensor array (thesis Eq. 3.75).
 
@@ -78,6 +81,14 @@ def sensor_harmonics(
         Sensor axis of ``values`` (default last).
     valid : bool array, shape (n_sensors,), optional
         Sensors used in the fit; excluded sensors (dead wires) are ignored, never zero-filled.
+    n_fit : int, "auto" or None
+        Harmonics fitted (>= n_max; only 0..n_max are returned). With a gap in the ring the lower harmonics
+        are no longer orthogonal to the higher ones, so fitting only 0..n_max lets harmonics n_max+1.. leak
+        into them; ``"auto"`` fits the most harmonics (up to ``(n_valid - 1) // 2`` and 7) whose design
+        matrix has a condition number (relative to a full ring) below ``max_cond``. For a complete equally
+        spaced ring the result is the DFT whatever ``n_fit``. None (default): fit exactly 0..n_max — with a
+        large gap higher harmonics leak in, but fitting more of them amplifies the noise by the condition
+        number (see :func:`fit_condition`); the pipeline flags the run instead.
 
     Returns
     -------
@@ -100,13 +111,32 @@ def sensor_harmonics(
         raise ProcessingError(
             f"harmonics 0..{n_max} need at least {2 * n_max + 1} working sensors, found {n_valid}"
         )
-    M = harmonic_design_matrix(np.deg2rad(angles[keep]), n_max)
-    pinv = np.linalg.pinv(M)  # (2n+1, n_valid)
+    th = np.deg2rad(angles[keep])
+    n_use = n_max
+    if n_fit == "auto":
+        for n_try in range(min(7, (n_valid - 1) // 2), n_max, -1):
+            sv = np.linalg.svd(harmonic_design_matrix(th, n_try), compute_uv=False)
+            # a full ring has singular values sqrt(K) (mean) and sqrt(K/2): normalise by that ratio
+            if sv[-1] > 0 and sv[0] / sv[-1] <= max_cond * np.sqrt(2.0):
+                n_use = n_try
+                break
+    elif n_fit is not None:
+        n_use = max(n_max, int(n_fit))
+    M = harmonic_design_matrix(th, n_use)
+    pinv = np.linalg.pinv(M)[: 2 * n_max + 1]  # (2n+1, n_valid)
     coeffs = x[..., keep] @ pinv.T  # (..., 2n+1)
     out = np.empty(coeffs.shape[:-1] + (n_max + 1,), dtype=complex)
     out[..., 0] = coeffs[..., 0]
     out[..., 1:] = coeffs[..., 1::2] + 1j * coeffs[..., 2::2]
     return np.moveaxis(out, -1, axis)
+
+
+def fit_condition(angles_deg: np.ndarray, n_max: int, valid: np.ndarray | None = None) -> float:
+    """Condition number of the harmonic fit relative to a complete ring (1.0 for equally spaced sensors)."""
+    a = np.asarray(angles_deg, float)
+    keep = np.ones(a.size, bool) if valid is None else np.asarray(valid, bool)
+    sv = np.linalg.svd(harmonic_design_matrix(np.deg2rad(a[keep]), n_max), compute_uv=False)
+    return float(sv[0] / sv[-1] / np.sqrt(2.0)) if sv[-1] > 0 else float("inf")
 
 
 def synthesize(harmonics: np.ndarray, angles_deg: np.ndarray, *, axis: int = -1) -> np.ndarray:

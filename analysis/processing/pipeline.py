@@ -138,7 +138,10 @@ def process_run(
             f"harmonics 0..{n_max} need at least {2 * n_max + 1}"
         )
     if n_valid < phi.shape[1]:
-        flags.append(f"harmonic decomposition uses {n_valid} of {phi.shape[1]} wires (excluded {list(map(int, np.flatnonzero(~valid)))})")
+        cond = hm.fit_condition(data.sensor_angles_deg, n_max, valid)
+        flags.append(f"harmonic decomposition uses {n_valid} of {phi.shape[1]} wires (excluded {list(map(int, np.flatnonzero(~valid)))}); "
+                     f"fit condition {cond:.1f} (1 = full ring)"
+                     + ("; DEGRADED: higher harmonics leak into 0..3 and noise is amplified" if cond > 3 else ""))
     fin = np.isfinite(phi)
     cnt = fin.sum(axis=0)
     mean_phi = np.where(cnt > 0, np.where(fin, phi, 0.0).sum(axis=0) / np.maximum(cnt, 1), np.nan)
@@ -335,6 +338,9 @@ def correlate_forced_run(
             noise_attr = "noise_plus" if s > 0 else "noise_minus"
             setattr(rc, noise_attr, getattr(rc, noise_attr) / np.abs(A) ** 2)
     rc.timing_std_s = p.timing_std_s
-    rc.meta.update({"timing_std_s": p.timing_std_s, "harmonic": q, "direction": "counter" if sign < 0 else "co", "f0_refined_hz": rc.f0_hz,
+    degraded = any("DEGRADED" in f for f in p.flags)
+    if degraded:
+        flags.append(f"{p.run_id}: harmonic fit degraded by excluded wires; its transfer-function points are flagged")
+    rc.meta.update({"degraded": degraded, "timing_std_s": p.timing_std_s, "harmonic": q, "direction": "counter" if sign < 0 else "co", "f0_refined_hz": rc.f0_hz,
                     "f0_nominal_hz": f_nom * p.f_rotor_hz})
     return rc, flags

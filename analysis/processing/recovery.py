@@ -108,10 +108,11 @@ def tf_recovery(frd_paths, truth_dir, interim_dir, *, threshold_db: float = -40.
                                "truth_continuum": [g_cont[p].real, g_cont[p].imag],
                                "truth_db": float(20 * np.log10(abs(g_eff[p]))), "z": float(abs(m - g_eff[p]) / s) if s > 0 else float("inf"),
                                "closed_loop": frd.metadata.get("controller", "none") != "none",
-                               "separable": bool(frd.separable[p, q, kf]) if frd.separable is not None else True})
-    strong = [pt for pt in points if pt["truth_db"] > threshold_db and pt["separable"]]
+                               "separable": bool(frd.separable[p, q, kf]) if frd.separable is not None else True,
+                               "degraded": bool(rp.get("degraded", False))})
+    strong = [pt for pt in points if pt["truth_db"] > threshold_db and pt["separable"] and not pt["degraded"]]
     within = [pt for pt in strong if pt["z"] <= k_std]
-    flagged = [pt for pt in points if pt["truth_db"] > threshold_db and not pt["separable"]]
+    flagged = [pt for pt in points if pt["truth_db"] > threshold_db and not (pt["separable"] and not pt["degraded"])]
     return {"points": points, "n_strong": len(strong), "n_within": len(within),
             "fraction_within": (len(within) / len(strong)) if strong else float("nan"), "threshold_db": threshold_db, "k_std": k_std,
             "n_flagged_not_separable": len(flagged), "n_flagged_within": sum(pt["z"] <= k_std for pt in flagged)}
@@ -236,7 +237,7 @@ def write_recovery_report(inputs, truth_dir, interim_dir, out_html, out_json, pr
     t = res["transfer_functions"]
     rows.append(f"<h2>Transfer functions</h2><p>{t['n_within']} of {t['n_strong']} separable points with |G| &gt; {t['threshold_db']} dB lie "
                 f"within {t['k_std']} reported STDs of the truth ({100 * t['fraction_within']:.0f} %, target 95 %). "
-                f"Flagged not separable (closed loop, one reference, loop-driven inputs unsolved): {t['n_flagged_not_separable']} "
+                f"Flagged (not separable: closed loop with one reference, loop-driven inputs unsolved; or degraded harmonic fit): {t['n_flagged_not_separable']} "
                 f"points, {t['n_flagged_within']} of them within {t['k_std']} STDs.</p>")
     rows.append("<table border=1 cellpadding=3><tr><th>run</th><th>p</th><th>q</th><th>ω</th><th>|G| truth dB</th><th>|error|/STD</th><th>separable</th></tr>" + "".join(
         f"<tr><td>{html.escape(pt['run_id'])}</td><td>{pt['p']}</td><td>{pt['q']}</td><td>{pt['frequency']:+.3f}</td>"

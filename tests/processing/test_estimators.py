@@ -282,3 +282,19 @@ def test_screen_rotation_alignment_synthetic_profile():
     fits = cal.calibrate_wires(pairs, 16)
     for w, f in enumerate(fits):
         assert f.ok and f.n == pytest.approx(kings[w][2], rel=1e-4)
+
+
+def test_gap_in_ring_does_not_leak_higher_harmonics():
+    """Five wires excluded: harmonics 4..5 present in the flow must not leak into 0..3."""
+    rng = np.random.default_rng(5)
+    coef = rng.normal(size=11)  # harmonics 0..5
+    v = hm.harmonic_design_matrix(np.deg2rad(ANGLES), 5) @ coef
+    valid = np.ones(16, bool)
+    valid[6:11] = False
+    full = hm.sensor_harmonics(v, ANGLES, 3)
+    gap = hm.sensor_harmonics(v, ANGLES, 3, valid=valid, n_fit=5)
+    naive = hm.sensor_harmonics(v, ANGLES, 3, valid=valid)
+    np.testing.assert_allclose(gap, full, atol=1e-9)
+    assert np.max(np.abs(naive - full)) > 1e-2
+    assert hm.fit_condition(ANGLES, 3) == pytest.approx(1.0)
+    assert hm.fit_condition(ANGLES, 3, valid) > 10
