@@ -120,8 +120,10 @@ def write_run_report(inputs: dict, out_html, proc: dict) -> Path:
                      "phase [deg]": float(np.rad2deg(np.angle(frd.response[pp, q, k]))), "STD": float(frd.std[pp, q, k])}
                     for pp in range(frd.response.shape[0])]
             parts.append(_table(rows))
-            parts.append(f"<p>{rc.window.n_periods} whole periods ({rc.integration_s:.3f} s) at {rc.f0_hz:.5f} Hz. "
-                         + html.escape(rc.window.note) + "</p>")
+            parts.append(f"<p>{rc.window.n_periods} whole periods ({rc.integration_s:.3f} s) at {rc.f0_hz:.5f} Hz; "
+                         f"clock timing uncertainty {1e6 * rc.timing_std_s:.0f} µs (in the STD).</p>")
+            if fl:
+                parts.append("<ul>" + "".join(f"<li>{html.escape(f)}</li>" for f in fl) + "</ul>")
     page = ("<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'><title>run " + html.escape(data.run_id) + "</title>"
             "<style>body{font-family:sans-serif;margin:2em} td,th{border:1px solid #ccc;padding:3px 6px;font-size:12px}"
             " table{border-collapse:collapse} img{max-width:900px}</style></head><body>" + "".join(parts) + "</body></html>")

@@ -107,3 +107,33 @@ def test_closed_loop_points_flagged_not_separable(ci_processed):
     frd = next(f for n, f in ci_processed.frds.items() if n.endswith("_DF"))
     assert frd.separable is not None and not frd.separable[np.isfinite(frd.response)].any()
     assert any("not separable" in f for f in frd.flags)
+
+
+def test_bad_input_reported_in_run_report(ci_processed, tmp_path):
+    """A dead wire and an ADC drop-out burst injected into a copy of a ci forced run: logged and in the report."""
+    import shutil
+
+    import h5py
+
+    from analysis.processing.run_report import write_run_report
+
+    rid = ci_processed.ci.runs("forced", controller="none")[0]
+    run_dir = tmp_path / "raw" / rid
+    shutil.copytree(ci_processed.ci.raw / rid, run_dir)
+    with h5py.File(run_dir / "hotwire.h5", "r+") as f:
+        d = f["acquisition/hotwire/data"]
+        counts = d[()]
+        counts[:, 4] = counts[0, 4]  # dead wire: no signal variation
+        counts[1000:1050, :] = 0  # drop-out burst on every channel
+        d[...] = counts
+    rig = stages.rig_settings(PROC)
+    flags = stages.run_ingest(run_dir, tmp_path / "interim" / f"{rid}.h5")
+    assert any("dead" in f for f in flags) and any("ADC rail" in f for f in flags)
+    p = stages.run_process(tmp_path / "interim" / f"{rid}.h5", ci_processed.out / "calibration.json", tmp_path / "runs" / f"{rid}.h5",
+                           mean_radius_m=rig["mean_radius_m"], hw_cfg=rig["hotwire"], vane_sector_deg=rig["vane_sector_deg"])
+    assert not p.valid[4]
+    html_path = write_run_report({"interim": tmp_path / "interim" / f"{rid}.h5", "calibration": ci_processed.out / "calibration.json",
+                                  "processed": tmp_path / "runs" / f"{rid}.h5"}, tmp_path / "report.html", {})
+    text = html_path.read_text()
+    assert "is dead" in text and "ADC rail" in text and "uses 15 of 16 wires" in text
+    assert "Transfer-function point" in text and "non-finite" in text
