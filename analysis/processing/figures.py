@@ -292,10 +292,32 @@ def fig_harmonics_prestall(tau, harmonics, *, window=(-15, -5), speeds=None):
     return fig
 
 
-def fig_calibration(pairs, fits, *, max_wires: int = 16):
-    """Calibration points (Pitot velocity vs hot-wire voltage) and King's-law fits per wire (Fig. 2.5 data)."""
-    fig, axes = plt.subplots(4, 4, figsize=(11, 9), sharex=True)
-    for w, ax in enumerate(axes.flat[:max_wires]):
+def fig_calibration(pairs, fits, *, max_wires: int = 16, pitot=None, wire_angles_deg=None):
+    """Fig. 2.5: the screen-rotation alignment (top) and King's-law fits per wire (grid below).
+
+    Top: Pitot velocities of the first flow point against the annulus angle relative to the screen
+    (circles: scans at the base screen positions, stars: after the 22.5 deg rotation), hot-wire angles as grid
+    lines. Below: calibration points (aligned Pitot velocity vs temperature-normalised voltage) and fits.
+    """
+    fig = plt.figure(figsize=(11, 12))
+    gs = fig.add_gridspec(5, 4, height_ratios=[1.2, 1, 1, 1, 1])
+    top = fig.add_subplot(gs[0, :])
+    if pitot:
+        fp0 = [p for p in pitot if p.flow_point == 0]
+        base = {round(p.screen_deg % 90.0, 3) for p in fp0}
+        b0 = min(base) if base else 0.0
+        for p in fp0:
+            rel = (p.probe_deg - p.screen_deg) % 360
+            star = abs(((p.screen_deg - b0) % 90.0)) > 1e-6
+            top.plot(rel, p.velocity, "*" if star else "o", color="C1" if star else "C0", ms=6 if star else 4, mfc="none")
+        if wire_angles_deg is not None:
+            for a in wire_angles_deg:
+                top.axvline(a, color="0.8", lw=0.6, zorder=0)
+        top.set_xlabel("angle relative to the screen, θ − a [deg]  (grid: hot-wire angles)")
+        top.set_ylabel("Pitot velocity [m/s]")
+        top.set_title("§2.4.1 alignment, first calibration flow: o = scans (a), * = scans (c) after 22.5° rotation", fontsize=9)
+    for w in range(max_wires):
+        ax = fig.add_subplot(gs[1 + w // 4, w % 4])
         E = np.array([h.voltage for h, p in pairs if h.wire == w])
         U = np.array([p.velocity for h, p in pairs if h.wire == w])
         ax.plot(U, E, "o", ms=3)
@@ -307,9 +329,9 @@ def fig_calibration(pairs, fits, *, max_wires: int = 16):
         else:
             ax.set_title(f"wire {w}: EXCLUDED", fontsize=7, color="r")
         ax.grid(alpha=0.3)
-    for ax in axes[-1]:
-        ax.set_xlabel("U [m/s]")
-    for ax in axes[:, 0]:
-        ax.set_ylabel("E [V]")
+        if w >= 12:
+            ax.set_xlabel("U [m/s]")
+        if w % 4 == 0:
+            ax.set_ylabel("E [V]")
     fig.tight_layout()
     return fig

@@ -122,7 +122,7 @@ def run_calibration(interim_paths, out_json, *, pitot_angles_deg, hw_cfg=None, m
     if figure_path:
         from analysis.processing.figures import fig_calibration
 
-        save_figure(fig_calibration(pairs, fits), figure_path)
+        save_figure(fig_calibration(pairs, fits, pitot=pitot, wire_angles_deg=datas[0].sensor_angles_deg), figure_path)
     return fits
 
 
