@@ -298,3 +298,13 @@ def test_gap_in_ring_does_not_leak_higher_harmonics():
     assert np.max(np.abs(naive - full)) > 1e-2
     assert hm.fit_condition(ANGLES, 3) == pytest.approx(1.0)
     assert hm.fit_condition(ANGLES, 3, valid) > 10
+
+
+def test_tangential_velocity_of_potential_harmonic():
+    """u = cos(2 theta) (irrotational part) -> v = -sin(2 theta); duplicated angles do not alias."""
+    from analysis.processing.steady import tangential_velocity
+
+    th = np.tile(5.0 + 45.0 * np.arange(8), 4)
+    u = np.cos(2 * np.deg2rad(th)) + 0.3 * np.sin(np.deg2rad(th))
+    v = tangential_velocity(th, u, np.zeros_like(u))
+    np.testing.assert_allclose(v, -np.sin(2 * np.deg2rad(th)) + 0.3 * np.cos(np.deg2rad(th)), atol=1e-9)
