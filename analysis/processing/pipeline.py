@@ -311,7 +311,16 @@ def correlate_forced_run(
         return None, flags
     f0 = sign * f_nom * p.f_rotor_hz
     if refine:
-        f0 = refine_frequency(src[q, a:b], p.fs, f0)
+        seg = src[q, a:b]
+        f0 = refine_frequency(seg, p.fs, f0)
+        # the excitation frequencies were chosen to fit whole periods in the record (App. C.2): prefer the
+        # whole-period frequency next to the refined one when it explains the signal as well (flat peak)
+        T = seg.size / p.fs
+        f_snap = np.round(f0 * T) / T
+        tt = np.arange(seg.size) / p.fs
+        mag = lambda f: abs(np.sum((seg - seg.mean()) * np.exp(-2j * np.pi * f * tt)))  # noqa: E731
+        if abs(f_snap - f0) < 0.5 / T and mag(f_snap) >= (1 - 1e-3) * mag(f0):
+            f0 = f_snap
     try:
         rc = tf.correlate_run(p.run_id, u[:, a:b], y[:, a:b], p.fs, abs(f0), p.f_rotor_hz, settle_s=settle_s,
                               integration_s=integration_s, mode=mode,

@@ -114,6 +114,7 @@ def write_run_report(inputs: dict, out_html, proc: dict) -> Path:
             from analysis.processing.transfer import assemble_frequency_response
 
             frd = assemble_frequency_response([rc])
+            fl = list(fl) + list(frd.flags)
             q = int(p.run["excitation_harmonic"])
             k = int(np.argmin(np.abs(frd.frequency - (rc.frequency if rc.meta["direction"] == "co" else -rc.frequency))))
             rows = [{"p": pp, "q": q, "ω [ω_r]": float(frd.frequency[k]), "|g| [dB]": float(20 * np.log10(abs(frd.response[pp, q, k]))),
