@@ -34,17 +34,21 @@ class ModalPlant:
     C : ndarray, shape (p, n)
     D : ndarray, shape (p, m)
     h : float
-        Step (nondimensional time) over which inputs are held.
+        Sample interval (nondimensional time).
+    hold : {"foh", "zoh"}
+        Inputs are piecewise linear between samples (first-order hold, default: the right model for sampled
+        continuous signals such as the servo outputs) or piecewise constant (zero-order hold).
 
     Notes
     -----
-    ``A = V diag(lam) V^-1``; the modal state ``w = V^-1 z`` obeys ``w_k[j+1] = e^{lam_k h} w_k[j] +
-    (e^{lam_k h} - 1)/lam_k (V^-1 B u[j])_k`` exactly. Of each complex-conjugate pair only the member
-    with positive imaginary part is propagated (its output contribution is doubled, real part taken).
-    The eigenvector matrix's condition number is checked (``cond(V) < 1e8``).
+    ``A = V diag(lam) V^-1``; the modal state ``w = V^-1 z`` obeys, exactly for the assumed hold,
+    ``w_k[j+1] = p_k w_k[j] + g0_k q_k[j] + g1_k (q_k[j+1] - q_k[j])`` with ``p = e^{lam h}``,
+    ``g0 = (p - 1)/lam``, ``g1 = (p - 1 - lam h)/(lam^2 h)`` (``g1 = 0`` for ZOH) and ``q = V^-1 B u``.
+    Of each complex-conjugate pair only the member with positive imaginary part is propagated (its output
+    contribution is doubled, real part taken). The eigenvector matrix's condition number is checked.
     """
 
-    def __init__(self, A, B, C, D, h: float):
+    def __init__(self, A, B, C, D, h: float, hold: str = "foh"):
         lam, V = np.linalg.eig(A)
         Vinv = np.linalg.inv(V)
         cond = np.linalg.norm(V, 1) * np.linalg.norm(Vinv, 1)
@@ -55,8 +59,15 @@ class ModalPlant:
         self.lam = lam[keep]
         self.h = float(h)
         self.pole = np.exp(self.lam * h)
-        small = np.abs(self.lam * h) < 1e-12
-        self.gain = np.where(small, h, (self.pole - 1.0) / np.where(small, 1.0, self.lam))
+        if hold not in ("foh", "zoh"):
+            raise ValueError(f"hold must be 'foh' or 'zoh'; got {hold!r}")
+        lh = self.lam * h
+        small = np.abs(lh) < 1e-6
+        safe = np.where(small, 1.0, self.lam)
+        self.gain = np.where(small, h * (1 + lh / 2), (self.pole - 1.0) / safe)                    # g0
+        g1 = np.where(small, h * (0.5 + lh / 6), (self.pole - 1.0 - lh) / (safe**2 * h))
+        self.gain1 = g1 if hold == "foh" else np.zeros_like(g1)                                     # g1
+        self.hold = hold
         self.Bm = Vinv[keep] @ B                   # (k, m)
         self.Cm = (C @ V[:, keep]) * weight        # (p, k)
         self.D = np.asarray(D, float)
@@ -80,6 +91,8 @@ class ModalPlant:
         n = blocks[0].shape[0]
         Y = np.empty((n, self.Cm.shape[0]))
         w = np.zeros(self.lam.size, complex) if z0 is None else self.Vinv_keep @ z0
+        b0, b1 = self.gain1, self.gain - self.gain1
+        state = None                                  # lfilter (transposed direct form II) state per mode
         for start in range(0, n, chunk):
             sl = slice(start, start + chunk)
             # modal forcing, modes on rows (contiguous along time for lfilter)
@@ -87,10 +100,12 @@ class ModalPlant:
             Q.real = sum(br @ b[sl].T for b, (br, _, _) in zip(blocks, Bs))
             Q.imag = sum(bi @ b[sl].T for b, (_, bi, _) in zip(blocks, Bs))
             Wc = np.empty_like(Q)
+            if state is None:                         # w[0] = w0: y[0] = b0 q[0] + zi
+                state = w - b0 * Q[:, 0]
             for k in range(self.lam.size):
-                # w[j] = pole w[j-1] + gain q[j-1]  (b = [0, gain], a = [1, -pole]); zi = w[0], zf = next state
-                Wc[k], zf = scipy.signal.lfilter([0.0, self.gain[k]], [1.0, -self.pole[k]], Q[k], zi=[w[k]])
-                w[k] = zf[0]
+                # w[j] = p w[j-1] + g1 q[j] + (g0 - g1) q[j-1]:  b = [g1, g0 - g1], a = [1, -p]
+                Wc[k], zf = scipy.signal.lfilter([b0[k], b1[k]], [1.0, -self.pole[k]], Q[k], zi=[state[k]])
+                state[k] = zf[0]
             Y[sl] = (Cr @ Wc.real - Ci @ Wc.imag).T + sum(b[sl] @ d.T for b, (_, _, d) in zip(blocks, Bs))
         return Y
 

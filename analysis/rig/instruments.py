@@ -162,10 +162,13 @@ def bessel_response(frequency_hz, order: int = 4, cutoff_hz: float = 200.0) -> n
 def bessel_sos(fs_hz: float, order: int = 4, cutoff_hz: float = 200.0) -> np.ndarray:
     """Discrete second-order sections of the analog Bessel filter at simulation rate ``fs_hz``.
 
-    Bilinear transform with the cut-off pre-warped; used on the simulator's oversampled signals before
-    the 500 Hz sampler (the simulated analog filter).
+    Exact discretization of the analog filter for inputs that are linear between samples (first-order
+    hold), so the simulated filter has the analog filter's phase (the bilinear transform would lead it by
+    ~7° at 120 Hz at a 1 kHz simulation rate). Used before the 500 Hz sampler.
     """
-    return scipy.signal.bessel(order, cutoff_hz, btype="low", analog=False, norm="mag", output="sos", fs=fs_hz)
+    b, a = bessel_analog(order, cutoff_hz)
+    bd, ad, _ = scipy.signal.cont2discrete((b, a), 1.0 / fs_hz, method="foh")
+    return scipy.signal.tf2sos(np.ravel(bd), np.ravel(ad))
 
 
 def adc_counts(volts, bits: int = 16, v_range=(0.0, 5.0)):
