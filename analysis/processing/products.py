@@ -38,13 +38,17 @@ def _row(sheet: pd.DataFrame, run_id: str) -> dict:
     return sheet[sheet["run_id"] == run_id].iloc[0].to_dict()
 
 
-def first_mode_from_psd(spectrum, harmonic: int = 1, band=(0.15, 0.9)) -> float:
-    """First-mode frequency (rotor frequencies) from the PSD peak of a harmonic.
+def first_mode_from_psd(spectrum, harmonic: int = 1, band=(0.15, 0.9), min_peak_ratio: float = 1.5) -> float:
+    """First-mode frequency (rotor frequencies) from the PSD peak of a harmonic; NaN if no peak stands out.
 
     The peak of ``f * PSD`` (which flattens the 1/f background) in ``band`` at positive frequency is refined by
-    a least-squares Lorentzian plus a ``b / f`` background over ``+-0.12`` around it.
+    a least-squares Lorentzian plus a ``b / f`` background over ``+-0.12`` around it. Far from stall the mode is
+    well damped and buried in the noise (thesis §4.2.2: SNR < 1); if the peak is less than ``min_peak_ratio``
+    times the running-median noise floor there, NaN is returned rather than a noise maximum.
     """
     from scipy.optimize import least_squares
+
+    from analysis.processing.spectra import noise_floor
 
     f = spectrum.frequency
     p = spectrum.psd[harmonic]
@@ -58,6 +62,11 @@ def first_mode_from_psd(spectrum, harmonic: int = 1, band=(0.15, 0.9)) -> float:
         return a / ((fw - fc) ** 2 + g**2) + b / fw
 
     x0 = [np.max(pw) * 0.02**2, f0, 0.03, np.min(pw) * fw.min()]
+    floor = noise_floor(spectrum, 0.5)[harmonic]
+    k0 = int(np.argmin(np.abs(f - f0)))
+    if p[k0] < min_peak_ratio * floor[k0]:
+        log.info("harmonic %d: no first-mode peak above %.1f x the noise floor in %s", harmonic, min_peak_ratio, band)
+        return float("nan")
     try:
         r = least_squares(lambda x: np.log(np.maximum(model(x), 1e-300)) - np.log(pw), x0,
                           bounds=([0, f0 - 0.1, 1e-3, 0], [np.inf, f0 + 0.1, 0.3, np.inf]))

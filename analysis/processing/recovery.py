@@ -190,6 +190,10 @@ def write_recovery_report(inputs, truth_dir, interim_dir, out_html, out_json, pr
         if "model" not in tr or "controller" in tr:  # closed loop moves the mode: the open-loop truth does not apply
             continue
         fm = first_mode_from_psd(s)
+        if not np.isfinite(fm):  # no resolvable peak (far from stall): reported, not compared
+            modes.append({"run_id": s.meta["run_id"], "psd_first_mode": None, "model_first_mode": float(tr["model"]["first_mode_frequency"]),
+                          "error": None, "note": "no first-mode peak above 1.5 x the noise floor"})
+            continue
         modes.append({"run_id": s.meta["run_id"], "psd_first_mode": fm, "model_first_mode": float(tr["model"]["first_mode_frequency"]),
                       "error": fm - float(tr["model"]["first_mode_frequency"])})
     res["first_mode"] = modes
@@ -232,7 +236,8 @@ def write_recovery_report(inputs, truth_dir, interim_dir, out_html, out_json, pr
         rows.append(f"<h2>King's law</h2><p>largest per-wire RMS velocity error vs truth over the calibrated range: "
                     f"<b>{k['rms_pct_max']:.3f} %</b> (target 1 %)</p>")
     rows.append("<h2>First mode from the PSD</h2><ul>" + "".join(
-        f"<li>{html.escape(m['run_id'])}: PSD {m['psd_first_mode']:.4f}, model {m['model_first_mode']:.4f}, error {m['error']:+.4f} ω_r (target 0.02)</li>"
+        (f"<li>{html.escape(m['run_id'])}: {m['note']} (model {m['model_first_mode']:.4f})</li>" if m["error"] is None else
+         f"<li>{html.escape(m['run_id'])}: PSD {m['psd_first_mode']:.4f}, model {m['model_first_mode']:.4f}, error {m['error']:+.4f} ω_r (target 0.02)</li>")
         for m in modes) + "</ul>")
     t = res["transfer_functions"]
     rows.append(f"<h2>Transfer functions</h2><p>{t['n_within']} of {t['n_strong']} separable points with |G| &gt; {t['threshold_db']} dB lie "
