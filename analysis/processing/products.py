@@ -75,8 +75,11 @@ def first_mode_from_psd(spectrum, harmonic: int = 1, band=(0.15, 0.9), min_peak_
         return float(f0)
 
 
-def make_spectra_figures(inputs: dict, outputs: list, sheet: pd.DataFrame, proc: dict) -> dict:
-    """Figs 4.15, 4.16, 4.17, 5.3, 5.4 from the selected runs' spectra. Returns a summary (SNR, first mode)."""
+def make_spectra_figures(inputs: dict, outputs: list, sheet: pd.DataFrame, proc: dict, snr_table=None) -> dict:
+    """Figs 4.15, 4.16, 4.17, 5.3, 5.4 from the selected runs' spectra. Returns a summary (SNR, first mode).
+
+    ``snr_table``: CSV path for the §4.2.2 SNR per harmonic (1, 2, 3 omega_r excluded) of the selected runs.
+    """
     from analysis.processing.spectra import snr
     from analysis.processing.stages import load_spectrum
 
@@ -111,6 +114,16 @@ def make_spectra_figures(inputs: dict, outputs: list, sheet: pd.DataFrame, proc:
         save_figure(F.fig_psd_model(d, w, s_model, harmonic=1), out["fig_4_17"])
     else:
         placeholder(out["fig_4_17"], "no open-loop noise run with the main distortion in this campaign")
+    if snr_table:
+        from analysis.processing.spectra import snr as _snr
+
+        rows = []
+        for key, sp in spec.items():
+            vals = _snr(sp)
+            rows.append({"selection": key, "run_id": sp.meta.get("run_id"), **{f"snr_{n}": float(v) for n, v in enumerate(vals)},
+                         **{f"snr_{n}_dB": float(10 * np.log10(max(v, 1e-12))) for n, v in enumerate(vals)},
+                         "first_mode_psd": first_mode_from_psd(sp)})
+        write_table(pd.DataFrame(rows), snr_table)
     df, hf = spec.get("psd_df"), spec.get("psd_hf")
     if df is not None:
         save_figure(F.fig_psds({"DF closed loop": df}, overlay={"open loop": d} if d is not None else None, fmax=1.1,

@@ -111,6 +111,7 @@ PROC_FIGS_STEADY = [report_path(f"figures/fig_{n}.png") for n in ("4_1", "4_2", 
 if PROC_RUNS:
     FINAL_OUTPUTS.extend(PROC_FIGS_SPECTRA + PROC_FIGS_TRANSFER + PROC_FIGS_STALL + PROC_FIGS_STEADY)
     FINAL_OUTPUTS.extend([report_path("figures/fig_2_5.png"), report_path("tables/table_4_1_experiment.csv"),
+                          report_path("tables/snr_harmonics.csv"),
                           report_path("processing/recovery.html")])
     FINAL_OUTPUTS.extend(report_path(f"runs/{r}/report.html") for r in PROC_RUNS)
 
@@ -206,7 +207,8 @@ rule processing_figures_spectra:
     input:
         unpack(proc_spectra_inputs),
     output:
-        PROC_FIGS_SPECTRA,
+        figures=PROC_FIGS_SPECTRA,
+        snr=report_path("tables/snr_harmonics.csv"),
     params:
         proc=PROC,
         selection=PROC_SEL,

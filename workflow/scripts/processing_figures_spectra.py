@@ -9,5 +9,6 @@ from analysis.processing.products import make_spectra_figures  # noqa: E402
 from analysis.processing.stages import read_sheet  # noqa: E402
 
 inputs = {k: v for k, v in snakemake.input.items()}  # noqa: F821
-summary = make_spectra_figures(inputs, list(snakemake.output), read_sheet(snakemake.params.sheet), snakemake.params.proc)  # noqa: F821
+summary = make_spectra_figures(inputs, list(snakemake.output.figures), read_sheet(snakemake.params.sheet),  # noqa: F821
+                               snakemake.params.proc, snr_table=snakemake.output.snr)  # noqa: F821
 logging.getLogger("processing").info("summary: %s", summary)

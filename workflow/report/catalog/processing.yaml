@@ -146,3 +146,10 @@
     King's-law velocity error, first-mode frequency from the PSD, transfer-function points within their
     reported STDs of the truth, closed-loop direct vs indirect estimates. The only product that reads data/truth.
   files: [processing/recovery.html, processing/recovery.json]
+- id: table_4_2_snr
+  title: Signal-to-noise ratios of the harmonics (§4.2.2)
+  caption: >-
+    SNR per complex harmonic (linear and dB) of the runs shown in Figs 4.15, 4.16, 5.3, 5.4: power above the
+    running-median noise floor over the floor, within +-1.5 omega_r, bins near 1, 2, 3 omega_r excluded; and the
+    first-mode frequency from the harmonic-1 PSD (empty where no peak stands 1.5x above the floor).
+  files: [tables/snr_harmonics.csv, tables/snr_harmonics.md]
