@@ -63,7 +63,8 @@
   files: [figures/fig_4_12.png, figures/fig_4_12.svg]
 - id: fig_4_13
   title: Standard deviation of the perturbations for dphi > 0 and dphi < 0
-  caption: STD of positive and negative perturbations per hot-wire before stall; dashed: XHG first-mode envelope (scaled).
+  caption: >-
+    STD of positive and negative perturbations per hot-wire before stall; dashed: XHG first-mode envelope (scaled).
   files: [figures/fig_4_13.png, figures/fig_4_13.svg]
 - id: fig_4_14
   title: Magnitudes and phases of the harmonics before stall
@@ -124,7 +125,8 @@
   files: [figures/fig_4_26.png, figures/fig_4_26.svg]
 - id: fig_5_3
   title: Closed-loop PSDs, DF controller
-  caption: PSDs of delta phi_0..3 under DF control (solid/dashed: +/- frequency); dotted: open loop (Fig. 4.15).
+  caption: >-
+    PSDs of delta phi_0..3 under DF control (solid/dashed: +/- frequency); dotted: open loop (Fig. 4.15).
   files: [figures/fig_5_3.png, figures/fig_5_3.svg]
 - id: fig_5_4
   title: Difference between PSD magnitudes for HF and DF controllers
