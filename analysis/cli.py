@@ -14,6 +14,7 @@ import sys
 SUBCOMMAND_MODULES = [
     "analysis.model.cli",
     "analysis.rig.cli",
+    "analysis.sysid.cli",
 ]
 
 

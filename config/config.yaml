@@ -108,3 +108,37 @@ processing:
   transfer: {settle_s: 0.0, mode: trim, freq_rtol: 0.002, anti_alias: {order: 4, cutoff_hz: 200.0}}
   stall: {limit: 0.15, hold_revs: 20, phase_window_tau: [-15.0, -5.0]}
   figures: {model_points: 161}
+
+# ---------------------------------------------------------------- system identification (thesis App. D, E)
+sysid:
+  # Until a full measured campaign exists the stage identifies model-generated transfer functions with
+  # synthetic complex Gaussian noise, std = noise_rel |g| + noise_floor max|g| (stated in every product).
+  synthetic:
+    harmonics: [0, 1, 2, 3]
+    frequency_range: [0.05, 3.0]     # |omega| in rotor frequencies, log-spaced, both signs
+    n_frequencies: 60                # per sign
+    noise_rel: 0.01
+    noise_floor: 1.0e-4
+    seed: 1996
+    points:                          # operating points (model section distortions)
+      d19_0.480: {distortion: d19, mean_flow: 0.480}
+      d19_0.500: {distortion: d19, mean_flow: 0.500}
+      d19_0.520: {distortion: d19, mean_flow: 0.520}
+      d19_0.550: {distortion: d19, mean_flow: 0.550}
+  fit:
+    orders: [1, 12]                  # candidate orders (inclusive range) for order selection
+    pole_tolerance: 0.02             # |identified - model| of the dominant g_11 pole, rotor frequencies
+  figure_4_22: {point: d19_0.500, radius: 3.0}
+  bases: {max_degree: 8, orders: [2, 4, 6, 8, 10, 12, 14, 16], decades: 3.0, seed: 7}
+  paramid:
+    mean_flow: 0.47
+    harmonics: [0, 1, 2, 3]
+    frequency_range: [0.05, 3.0]
+    n_frequencies: 30                # per sign
+    noise_rel: 0.03
+    seed: 1996
+    confidence: 0.95
+    # "true" geometry of the synthetic rig: the thesis's identified values (App. E table); the slopes and
+    # k_t follow from the compressor characteristic at mean_flow
+    truth: {mu_r: 0.58, mu_s: 0.68, mu_a: 0.15, x_m: -0.47, reaction: 0.76, tau_f: 1.53}
+  measured: {}                       # name: FRD file (docs/frd-format.md) to fit, e.g. processing outputs

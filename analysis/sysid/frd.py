@@ -7,6 +7,9 @@ NPZ (``numpy.savez``), documented in ``docs/frd-format.md``:
 ``std``        float, same shape as ``response`` (optional)  STD of the complex estimate, ``E|g_meas - g|^2 = std^2``
 ``metadata``   str (optional)  a JSON object (operating point, distortion, harmonics, units, provenance)
 
+``NaN`` in ``response`` (and ``std``) marks a channel/frequency that was not measured (e.g. only one AGV
+harmonic was excited at that frequency); :meth:`FRD.channel` returns the measured points of a channel.
+
 CSV: columns ``frequency, re, im[, std]`` for a SISO response, or ``frequency`` followed by
 ``re_<o>_<i>, im_<o>_<i>[, std_<o>_<i>]`` per channel. Lines starting with ``#`` are comments.
 """
@@ -44,10 +47,38 @@ class FRD:
 
     def __post_init__(self):
         self.frequency = V.frequency_vector(self.frequency, "frequency")
-        self.response, _ = V.response_array(self.response, self.frequency.size, "response")
-        self.std = V.positive_like(self.std, self.response.shape, "std")
+        g = np.asarray(self.response)
+        missing = ~np.isfinite(g)
+        g = np.where(missing, 0, g)
+        self.response, _ = V.response_array(g, self.frequency.size, "response")
+        missing = np.broadcast_to(missing.reshape(missing.shape if missing.ndim == 3 else self.response.shape),
+                                  self.response.shape)
+        self.response = np.where(missing, np.nan + 0j, self.response)
+        if self.std is not None:
+            sd = np.asarray(self.std, float)
+            sd = np.broadcast_to(sd, self.response.shape) if sd.ndim != 3 else sd
+            if sd.shape != self.response.shape:
+                raise ValueError(f"std: expected shape {self.response.shape} like response, got {sd.shape}")
+            bad = ~missing & ~(np.isfinite(sd) & (sd > 0))
+            if np.any(bad):
+                raise ValueError(f"std: expected positive finite values where response is measured, got {int(bad.sum())} others")
+            self.std = np.where(missing, np.nan, sd)
         if not isinstance(self.metadata, dict):
             raise ValueError(f"metadata: expected a dict, got {type(self.metadata).__name__}")
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return tuple(self.response.shape[:2])
+
+    def channel(self, output: int, input: int):
+        """Measured points of channel ``(output, input)``: ``(frequency, response, std or None)``, 1-D arrays."""
+        n_out, n_in = self.shape
+        if not (0 <= output < n_out and 0 <= input < n_in):
+            raise ValueError(f"output/input: expected a channel within {self.shape}, got ({output}, {input})")
+        g = self.response[output, input]
+        ok = np.isfinite(g)
+        sd = None if self.std is None else self.std[output, input][ok]
+        return self.frequency[ok], g[ok], sd
 
 
 def read_frd(path: str | os.PathLike) -> FRD:

@@ -1,0 +1,146 @@
+# System identification (thesis App. D, E): rational fits of frequency responses, pole-zero maps (Fig. 4.22),
+# the basis figures D.1/D.2 and parameter identification (table E.1, Fig. E.1). Until a full measured
+# campaign exists the fits run on model-generated responses with stated synthetic noise; FRD files listed
+# under sysid.measured (e.g. processing outputs, docs/frd-format.md) are fitted as well. Parse step: config only.
+
+validate(config["sysid"], "../schemas/sysid.schema.yaml")
+
+SYSID = config["sysid"]
+SYSID_DATA = "data/sysid"
+SYSID_BENCH = "benchmarks/results/sysid"
+SYSID_POINTS = sorted(SYSID["synthetic"]["points"])
+SYSID_MEASURED = SYSID.get("measured", {}) or {}
+# numerical model settings of the model stage (read-only use of config["model"])
+SYSID_MODEL = {k: v for k, v in config["model"].items() if k not in ("figures", "thesis_reference")}
+
+
+def sysid_fit_json(point):
+    return report_path(f"{SYSID_DATA}/fits/{point}.json")
+
+
+def sysid_measured_frd(wildcards):
+    return SYSID_MEASURED[wildcards.name]
+
+
+rule sysid_bases:
+    output:
+        d1=report_path("figures/fig_D_1.png"),
+        d1svg=report_path("figures/fig_D_1.svg"),
+        d2=report_path("figures/fig_D_2.png"),
+        d2svg=report_path("figures/fig_D_2.svg"),
+        data=report_path(f"{SYSID_DATA}/basis_conditioning.csv"),
+    params:
+        bases=SYSID.get("bases", {}),
+    log:
+        log_path("sysid/bases.log"),
+    benchmark:
+        f"{SYSID_BENCH}/bases.tsv"
+    conda:
+        ENV
+    script:
+        "../scripts/sysid_bases.py"
+
+
+rule sysid_model_frd:
+    input:
+        compressor=config["model"]["compressor"],
+    output:
+        report_path(f"{SYSID_DATA}/synthetic/{{point}}.npz"),
+    params:
+        model=SYSID_MODEL,
+        synthetic=SYSID["synthetic"],
+    log:
+        log_path("sysid/model_frd_{point}.log"),
+    benchmark:
+        f"{SYSID_BENCH}/model_frd_{{point}}.tsv"
+    conda:
+        ENV
+    script:
+        "../scripts/sysid_model_frd.py"
+
+
+rule sysid_fit:
+    input:
+        report_path(f"{SYSID_DATA}/synthetic/{{point}}.npz"),
+    output:
+        report_path(f"{SYSID_DATA}/fits/{{point}}.json"),
+    params:
+        fit=SYSID["fit"],
+    log:
+        log_path("sysid/fit_{point}.log"),
+    benchmark:
+        f"{SYSID_BENCH}/fit_{{point}}.tsv"
+    conda:
+        ENV
+    script:
+        "../scripts/sysid_fit.py"
+
+
+rule sysid_fit_measured:
+    input:
+        sysid_measured_frd,
+    output:
+        report_path(f"{SYSID_DATA}/measured/{{name}}.json"),
+    params:
+        fit=SYSID["fit"],
+    log:
+        log_path("sysid/fit_measured_{name}.log"),
+    benchmark:
+        f"{SYSID_BENCH}/fit_measured_{{name}}.tsv"
+    conda:
+        ENV
+    script:
+        "../scripts/sysid_fit.py"
+
+
+rule sysid_pole_zero:
+    input:
+        frds=[report_path(f"{SYSID_DATA}/synthetic/{p}.npz") for p in SYSID_POINTS],
+        fits=[sysid_fit_json(p) for p in SYSID_POINTS],
+    output:
+        png=report_path("figures/fig_4_22.png"),
+        svg=report_path("figures/fig_4_22.svg"),
+        csv=report_path("tables/table_sysid_g11_poles.csv"),
+        md=report_path("tables/table_sysid_g11_poles.md"),
+    params:
+        points=SYSID_POINTS,
+        figure=SYSID["figure_4_22"],
+        fit=SYSID["fit"],
+    log:
+        log_path("sysid/pole_zero.log"),
+    conda:
+        ENV
+    script:
+        "../scripts/sysid_pole_zero.py"
+
+
+rule sysid_paramid:
+    input:
+        compressor=config["model"]["compressor"],
+    output:
+        csv=report_path("tables/table_E_1.csv"),
+        md=report_path("tables/table_E_1.md"),
+        png=report_path("figures/fig_E_1.png"),
+        svg=report_path("figures/fig_E_1.svg"),
+        data=report_path(f"{SYSID_DATA}/paramid.json"),
+    params:
+        model=SYSID_MODEL,
+        paramid=SYSID["paramid"],
+    log:
+        log_path("sysid/paramid.log"),
+    benchmark:
+        f"{SYSID_BENCH}/paramid.tsv"
+    conda:
+        ENV
+    script:
+        "../scripts/sysid_paramid.py"
+
+
+FINAL_OUTPUTS += [
+    report_path("figures/fig_D_1.png"),
+    report_path("figures/fig_D_2.png"),
+    report_path("figures/fig_4_22.png"),
+    report_path("tables/table_sysid_g11_poles.csv"),
+    report_path("tables/table_E_1.csv"),
+    report_path("figures/fig_E_1.png"),
+] + [report_path(f"{SYSID_DATA}/measured/{n}.json") for n in sorted(SYSID_MEASURED)]
