@@ -83,6 +83,8 @@ rule simulate_truth_campaign:
         simulation=SIM,
     log:
         log_path(f"simulate/{SIM_CAMPAIGN}/truth_campaign.log"),
+    benchmark:
+        f"{SIM_BENCH}/{SIM_CAMPAIGN}/truth_campaign.tsv"
     conda:
         ENV
     script:
