@@ -110,8 +110,9 @@ def run(args) -> int:
     return 0
 
 
-def _print(res, names, selection, n_points, file=sys.stdout):
+def _print(res, names, selection, n_points, file=None):
     m = res.model
+    file = file or sys.stdout
     pr = lambda *a: print(*a, file=file)  # noqa: E731
     pr(f"order {res.order}, {n_points} frequencies, channels {names}")
     if selection:
