@@ -206,7 +206,7 @@ class Simulator:
         write_truth(truth_run / "truth.h5", truth, summary)
         manifest = {
             "format": "stallscope-run-manifest", "format_version": formats.FORMAT_VERSION, "run_id": row["run_id"],
-            "kind": kind, "campaign": self.campaign, "rig": str(self.rig.path) if self.rig.path else None,
+            "kind": kind, "campaign": self.campaign, "rig": f"config/rigs/{self.rig.path.name}" if self.rig.path else None,
             "run": {k: row[k] for k in formats.RUN_SHEET_COLUMNS},
             "conditions": {"start_time": t0.isoformat(), "ambient_pressure_Pa": round(ctx.ambient_pressure_Pa, 1),
                            "ambient_temperature_K": round(ctx.ambient_temperature_K, 2)},
