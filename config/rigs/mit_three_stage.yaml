@@ -65,7 +65,9 @@ agvs:
 control:
   rate_hz: 500.0                  # main control loop = DAQ rate
   computational_delay_samples: 1
-  controllers:                    # Table 5.1 (gains k, spatial phases beta in deg); k00 for the zeroth harmonic
+  # Table 5.1 (gains k, spatial phases beta in deg); k00 for the zeroth harmonic. HFC's k21 uses the table's
+  # 45 deg (the text of §5.3.2 quotes 2 e^{i 135 deg} as the best value). DF's third harmonic: table 120 deg.
+  controllers:
     HF:  {k00: 0.0, k11: 5.0, b11: 36.0, k22: 4.1, b22: 91.0, k33: 2.1, b33: 110.0}
     HFC: {k00: 0.0, k11: 5.0, b11: 36.0, k21: 2.0, b21: 45.0, k22: 4.1, b22: 91.0, k33: 2.1, b33: 110.0}
     DF:  {k00: 3.0, k11: 3.0, b11: 30.0, k22: 3.0, b22: 60.0, k33: 3.0, b33: 120.0}
