@@ -460,7 +460,7 @@ def _starting_poles(x, order, real):
     return -wk / 100 + 1j * sign * wk
 
 
-def levenberg_marquardt(fun_jac, theta0, *, max_iter: int = 200, rtol: float = 1e-14):
+def levenberg_marquardt(fun_jac, theta0, *, max_iter: int = 200, rtol: float = 1e-14, cost_floor: float = 0.0):
     """Levenberg-Marquardt minimisation of ``|r(theta)|^2`` with Jacobian scaling (Marquardt's D = column norms).
 
     Parameters
@@ -468,6 +468,10 @@ def levenberg_marquardt(fun_jac, theta0, *, max_iter: int = 200, rtol: float = 1
     fun_jac : callable
         ``fun_jac(theta, want_jac=True) -> (r, J)`` with ``r`` shape (n_res,), ``J`` shape (n_res, n_par).
     theta0 : ndarray, shape (n_par,)
+    max_iter, rtol : int, float
+        Iteration limit; stop when the relative cost decrease or the scaled step is below ``rtol``.
+    cost_floor : float
+        Stop once the cost is at or below this value (round-off level of the data).
 
     Returns
     -------
@@ -484,10 +488,13 @@ def levenberg_marquardt(fun_jac, theta0, *, max_iter: int = 200, rtol: float = 1
         Dn = np.linalg.norm(J, axis=0)
         Dn[Dn == 0] = 1.0
         Js = J / Dn
+        # one QR of the scaled Jacobian per iteration; each damping value then costs a small solve
+        Qj, Rj = scipy.linalg.qr(Js, mode="economic", check_finite=False)
+        qtr = Qj.T @ r
         accepted = False
         while lam < 1e12:
-            A = np.vstack([Js, np.sqrt(lam) * np.eye(theta.size)])
-            b = np.concatenate([-r, np.zeros(theta.size)])
+            A = np.vstack([Rj, np.sqrt(lam) * np.eye(theta.size)])
+            b = np.concatenate([-qtr, np.zeros(theta.size)])
             step = scipy.linalg.lstsq(A, b, lapack_driver="gelsy", check_finite=False)[0] / Dn
             t_new = theta + step
             r_new = fun_jac(t_new, want_jac=False)[0]
@@ -504,7 +511,9 @@ def levenberg_marquardt(fun_jac, theta0, *, max_iter: int = 200, rtol: float = 1
         theta, r, cost = t_new, r_new, c_new
         improved_once = True
         lam = max(lam / 10.0, 1e-12)
-        if rel_dec < rtol or small_step or cost == 0:
+        n_it = _ + 1
+        if rel_dec < rtol or small_step or cost <= cost_floor:
+            log.debug("LM: %d iterations, cost %.3e", n_it, cost)
             msg = "converged: relative cost decrease or step below tolerance"
             return theta, cost, True, msg
         J = fun_jac(theta)[1]
@@ -737,7 +746,7 @@ def fit_frd(
         fj = lambda t, want_jac=True: _residual_and_jac(zn, Gn, Wn, par, t, criterion, want_jac=want_jac)  # noqa: E731
         try:
             if nls_method == "lm":
-                x1, c1, ok, nls_msg = levenberg_marquardt(fj, theta0)
+                x1, c1, ok, nls_msg = levenberg_marquardt(fj, theta0, cost_floor=1e-4 * roundoff)
                 c1 *= half
             else:
                 sol = scipy.optimize.least_squares(
