@@ -186,3 +186,15 @@ def test_stall_inception_within_one_percent_of_model_stall_point(ci_campaign):
     assert abs((measured - bias) / phi_stall - 1) < 0.01, f"stalled at {measured - bias:.4f}, model {phi_stall:.4f}"
     # after stall the flow at some sensors collapses (a stall cell, not a small perturbation)
     assert flow[t > t[k] + 0.5].min() < 0.2
+
+
+def test_closed_loop_attenuates_the_first_mode(ci_campaign):
+    """DF control at phi_stall - 0.4 % (open-loop unstable): the first-mode peak of the first harmonic is
+    lower than the open-loop peak at phi_stall + 1 % (thesis Fig. 5.3)."""
+    _, open_loop = _psd_harmonics(ci_campaign, "noise_d19_p1.0", nperseg=1000)
+    tr, closed = _psd_harmonics(ci_campaign, "closedloop_d19_DF_m0.4", nperseg=1000)
+    band = lambda w: (w > 0.2) & (w < 0.7)  # noqa: E731
+    w, P = open_loop[1]
+    wc, Pc = closed[1]
+    assert P[band(w)].max() > 3 * Pc[band(wc)].max()
+    assert tr["model"]["least_stable_eigenvalue"].real > 0 and tr["controller"]["closed_loop_max_abs_z"] < 1
