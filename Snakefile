@@ -20,8 +20,9 @@ include: "workflow/rules/common.smk"
 include: "workflow/rules/model.smk"
 include: "workflow/rules/sysid.smk"
 include: "workflow/rules/simulate.smk"
-include: "workflow/rules/report.smk"
 include: "workflow/rules/processing.smk"
+# last: the report index depends on every product the stages above appended to FINAL_OUTPUTS
+include: "workflow/rules/report.smk"
 
 
 rule all:

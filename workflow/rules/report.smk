@@ -1,4 +1,5 @@
 # The report index: every final product listed by thesis number with its caption.
+# Include this file LAST in the Snakefile: its input is FINAL_OUTPUTS as filled by the stages before it.
 
 
 rule report_index:
