@@ -142,3 +142,4 @@ sysid:
     # k_t follow from the compressor characteristic at mean_flow
     truth: {mu_r: 0.58, mu_s: 0.68, mu_a: 0.15, x_m: -0.47, reaction: 0.76, tau_f: 1.53}
   measured: {}                       # name: FRD file (docs/frd-format.md) to fit, e.g. processing outputs
+  fit_processing_frds: true          # fit every FRD of the processing stage (table_sysid_campaign_g11)

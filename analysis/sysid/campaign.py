@@ -141,3 +141,40 @@ def basis_conditioning(orders, bases=("monomial", "chebyshev", "orthonormal"), s
             conv.append(f.sk_iterations if f.sk_converged else -1)
         res[b] = (list(orders), levy, worst, conv)
     return res
+
+
+def fit_campaign_frd(path, orders, model_cfg: dict, compressor_path: str, tolerance: float = 0.02):
+    """Fit one measured FRD (processing output) and compare the g_11 dominant pole with the model's.
+
+    The model operating point is taken from the file's metadata (``distortion`` name of the model config,
+    ``mean_flow``); open-loop files only (a closed-loop FRD has the controller's poles too).
+
+    Returns
+    -------
+    (dict, dict)
+        The per-channel fit summary and one table row.
+    """
+    from analysis.sysid.frd import read_frd
+
+    frd = read_frd(path)
+    meta = frd.metadata
+    fits = fit_diagonal(frd, orders)
+    harm = meta.get("harmonics", list(range(frd.shape[0])))
+    row = {"opset": meta.get("opset", str(path)), "distortion": meta.get("distortion"),
+           "mean_flow": meta.get("mean_flow"), "controller": meta.get("controller", "none")}
+    g11 = fits.get(f"g_{harm[1]}{harm[1]}" if len(harm) > 1 else "g_11", {})
+    row.update({"status": g11.get("status", "no g_11 channel"), "n_points": g11.get("n_points"),
+                "order": g11.get("order"), "chi2_per_dof": g11.get("chi2_per_dof")})
+    if g11.get("status") == "ok" and row["controller"] in ("none", None) and meta.get("distortion") in model_cfg.get("distortions", {}):
+        from analysis.model import Compressor, Distortion
+        from analysis.model.sweeps import ModelSettings
+
+        lin = ModelSettings.from_config(model_cfg).linear(
+            Compressor.from_yaml(compressor_path), Distortion.from_config(model_cfg["distortions"][meta["distortion"]]),
+            float(meta["mean_flow"]))
+        m1 = dominant_pole(lin, 1, 1)
+        p = np.array([complex(*x) for x in g11["poles"]])
+        j = int(np.argmin(np.abs(p - m1)))
+        row.update({"model_re": m1.real, "model_im": m1.imag, "identified_re": p[j].real, "identified_im": p[j].imag,
+                    "distance": float(abs(p[j] - m1)), "within_tolerance": bool(abs(p[j] - m1) <= tolerance)})
+    return {"metadata": {k: v for k, v in meta.items() if k != "run_points"}, "fits": fits}, row

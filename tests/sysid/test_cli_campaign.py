@@ -65,3 +65,28 @@ def test_model_frd_and_diagonal_fit_find_first_mode():
     p = np.array([complex(*x) for x in f["poles"]])
     assert np.min(np.abs(p - m1)) < 0.02
     assert abs(f["chi2_per_dof"] - 1) < 0.3
+
+
+def test_fit_campaign_frd_with_unmeasured_channels(tmp_path):
+    """A processing-style FRD (NaN = not measured) is fitted channel by channel; g_11 checked against the model."""
+    yaml = pytest.importorskip("yaml")
+    model = pytest.importorskip("analysis.model")
+    from analysis.sysid.campaign import fit_campaign_frd, model_frd
+    from analysis.sysid.frd import FRD, write_frd
+
+    cfg = yaml.safe_load(open("config/config.yaml"))["model"]
+    cfg = dict(cfg, n_steady=8, n_perturbation=4)
+    comp = model.Compressor.from_yaml(cfg["compressor"])
+    lin = model.linearize(model.solve_steady_state(comp, model.Distortion.uniform(), mean_flow=0.5, model="xhg",
+                                                   n_steady=8), n_perturbation=4)
+    w = np.geomspace(0.05, 3, 40)
+    f = model_frd(lin, np.concatenate([-w[::-1], w]), (0, 1), noise_rel=0.01, seed=5)
+    g, sd = f.response.copy(), f.std.copy()
+    g[0, 1] = g[1, 0] = np.nan
+    g[0, 0, :70] = np.nan  # g_00 measured at 10 frequencies only
+    sd[np.isnan(g)] = np.nan
+    meta = {"opset": "test", "distortion": "uniform", "mean_flow": 0.5, "controller": "none", "harmonics": [0, 1]}
+    path = write_frd(tmp_path / "t.npz", FRD(f.frequency, g, sd, meta))
+    res, row = fit_campaign_frd(path, range(1, 7), cfg, cfg["compressor"])
+    assert res["fits"]["g_00"]["n_points"] == 10
+    assert row["status"] == "ok" and row["within_tolerance"]

@@ -22,6 +22,13 @@ def sysid_measured_frd(wildcards):
     return SYSID_MEASURED[wildcards.name]
 
 
+def sysid_processing_frds(wildcards):
+    """FRD files of the processing stage (processing.smk, included later; resolved at DAG time)."""
+    opsets = globals().get("PROC_OPSETS", {})
+    frd = globals().get("proc_frd")
+    return sorted(frd(o) for o in opsets) if frd else []
+
+
 rule sysid_bases:
     output:
         d1=report_path("figures/fig_D_1.png"),
@@ -93,6 +100,27 @@ rule sysid_fit_measured:
         "../scripts/sysid_fit.py"
 
 
+rule sysid_fit_campaign:
+    input:
+        frds=sysid_processing_frds,
+        compressor=config["model"]["compressor"],
+    output:
+        json=report_path(f"{SYSID_DATA}/campaign_fits.json"),
+        csv=report_path("tables/table_sysid_campaign_g11.csv"),
+        md=report_path("tables/table_sysid_campaign_g11.md"),
+    params:
+        fit=SYSID["fit"],
+        model=SYSID_MODEL,
+    log:
+        log_path("sysid/fit_campaign.log"),
+    benchmark:
+        f"{SYSID_BENCH}/fit_campaign.tsv"
+    conda:
+        ENV
+    script:
+        "../scripts/sysid_fit_campaign.py"
+
+
 rule sysid_pole_zero:
     input:
         frds=[report_path(f"{SYSID_DATA}/synthetic/{p}.npz") for p in SYSID_POINTS],
@@ -144,3 +172,5 @@ FINAL_OUTPUTS += [
     report_path("tables/table_E_1.csv"),
     report_path("figures/fig_E_1.png"),
 ] + [report_path(f"{SYSID_DATA}/measured/{n}.json") for n in sorted(SYSID_MEASURED)]
+if SYSID.get("fit_processing_frds", True):
+    FINAL_OUTPUTS += [report_path("tables/table_sysid_campaign_g11.csv")]

@@ -71,5 +71,6 @@ properties:
   measured:
     type: object
     additionalProperties: {type: string}
+  fit_processing_frds: {type: boolean}
 required: [synthetic, fit, figure_4_22, paramid]
 additionalProperties: false

@@ -49,3 +49,11 @@
     model, true geometry, 3 % noise, one-STD bars); dashed: closed-form uniform-flow model at the nominal xi_0;
     solid: at the identified xi.
   files: [figures/fig_E_1.png, figures/fig_E_1.svg]
+- id: table_sysid_campaign_g11
+  title: Identified g_11 of every measured transfer-function set of the campaign
+  caption: >-
+    Order-selected fits of each FRD file written by the processing stage (data/processed/<campaign>/frd), the
+    identified pole of g_11 nearest the model's first mode (largest g_11 resonance) and their distance
+    (tolerance 0.02 omega_r) for open-loop sets. Channels with fewer than 6 measured frequencies are listed as
+    insufficient data (e.g. the 2-frequency CI campaign). Full fits in data/sysid/campaign_fits.json.
+  files: [tables/table_sysid_campaign_g11.csv, tables/table_sysid_campaign_g11.md, data/sysid/campaign_fits.json]
