@@ -1,0 +1,90 @@
+"""The whole workflow on the `ci` campaign, end to end, in a scratch copy of the repository.
+
+`snakemake -j2 --config 'simulation={campaign: ci}'` generates the synthetic campaign, processes it, fits it
+and writes the report. The test then checks the report against the simulator's ground truth (the bars of the
+issues) and that the index lists no missing product.
+"""
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+SNAKEMAKE = Path(sys.executable).with_name("snakemake")
+
+
+def _copy_tree(dest: Path) -> None:
+    """Copy the tracked files (a clean checkout) into ``dest``."""
+    try:
+        files = subprocess.run(["git", "ls-files", "-z"], cwd=ROOT, capture_output=True, check=True).stdout.split(b"\0")
+        files = [f.decode() for f in files if f]
+    except (subprocess.CalledProcessError, FileNotFoundError):
+        files = None
+    if not files:
+        shutil.copytree(ROOT, dest, dirs_exist_ok=True,
+                        ignore=shutil.ignore_patterns(".venv", ".git", "data", "reports", "logs", ".snakemake"))
+        return
+    for f in files:
+        src = ROOT / f
+        if src.is_file():
+            (dest / f).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(src, dest / f)
+
+
+@pytest.fixture(scope="module")
+def ci_run(tmp_path_factory):
+    work = tmp_path_factory.mktemp("ci_workflow")
+    _copy_tree(work)
+    env = dict(os.environ, OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1", MKL_NUM_THREADS="1")
+    env["PATH"] = f"{SNAKEMAKE.parent}{os.pathsep}{env.get('PATH', '')}"
+    proc = subprocess.run([str(SNAKEMAKE), "-j2", "--config", "simulation={campaign: ci}"], cwd=work, env=env,
+                          capture_output=True, text=True, timeout=1500)
+    return work, proc
+
+
+def test_workflow_completes(ci_run):
+    work, proc = ci_run
+    assert proc.returncode == 0, proc.stderr[-4000:]
+    assert (work / "reports" / "index.html").is_file()
+
+
+def test_report_index_lists_every_product(ci_run):
+    work, proc = ci_run
+    page = (work / "reports" / "index.html").read_text()
+    assert "(missing)" not in page
+    for ident in ("fig_3_3", "fig_3_7", "fig_4_15", "fig_4_18", "fig_5_1", "table_4_1", "thesis_comparison"):
+        assert f">{ident}<" in page
+
+
+def test_report_recovers_ground_truth(ci_run):
+    work, proc = ci_run
+    rec = json.loads((work / "reports" / "processing" / "recovery.json").read_text())
+    # King's law within 1 % RMS of truth over the calibrated range (issue 4)
+    assert rec["kings_law"]["rms_pct_max"] < 1.0
+    # first-mode frequency from the PSD within 0.02 omega_r of the model
+    assert rec["first_mode"], "no first-mode estimate in the report"
+    for row in rec["first_mode"]:
+        assert abs(row["error"]) < 0.02, row
+    # phase speed of harmonic 1 before stall within 0.03 omega_r
+    for row in rec["stall"]:
+        assert abs(row["phase_speed_error"]) < 0.03, row
+    # transfer-function points above -40 dB: at least 95 % within 2.5 reported STDs of truth
+    tf = rec["transfer_functions"]
+    if tf["n_strong"]:
+        assert tf["fraction_within"] >= 0.95, tf
+
+
+def test_stall_points_of_the_report_match_the_thesis_within_tolerance(ci_run):
+    work, proc = ci_run
+    import yaml
+
+    ref = yaml.safe_load((ROOT / "config" / "thesis_reference.yaml").read_text())["table_4_1_xhg_stall"]
+    sp = json.loads((work / "reports" / "data" / "model" / "stall_points.json").read_text())
+    flows = {k: v["mean_flow"] for k, v in sp["stall_points"].items() if k in ref}
+    assert set(flows) == set(ref)
+    for k, v in flows.items():
+        assert abs(v - ref[k]) < 0.0025, (k, v)
