@@ -75,6 +75,9 @@ simulation:
           - {distortions: [d19], offsets_pct: [17.0, 7.0], controller: none, harmonics: [0, 1, 2, 3]}
           - {distortions: [d19], offsets_pct: [-0.4], controller: DF, harmonics: [0, 1, 2, 3]}
           - {distortions: [uniform, d08], offsets_pct: [17.0], controller: none, harmonics: [1]}
+        # closed-loop reference sets: 7 runs per frequency (h0; h1..h3 counter and co), MIMO G = G2 G1^-1 (App. C.2)
+        reference_sets:
+          - {distortions: [d19], offsets_pct: [-0.4], controller: DF, frequencies: [0.35, 0.4, 0.45, 0.6]}
       closed_loop: {distortions: [d08, d19], controllers: [HF, HFC, DF], offset_pct: -0.4, duration_s: 60.0}
       stall: {distortions: [uniform, d08, d19], start_offset_pct: 2.0, end_offset_pct: -1.5, settle_s: 5.0, ramp_s: 60.0}
     ci:
@@ -89,6 +92,8 @@ simulation:
         sets:
           - {distortions: [d19], offsets_pct: [17.0], controller: none, harmonics: [1]}
           - {distortions: [d19], offsets_pct: [-0.4], controller: DF, harmonics: [1], frequencies: [0.4]}
+        reference_sets:
+          - {distortions: [d19], offsets_pct: [-0.4], controller: DF, frequencies: [0.4]}
       closed_loop: {distortions: [d19], controllers: [DF], offset_pct: -0.4, duration_s: 10.0}
       stall: {distortions: [d19], start_offset_pct: 2.0, end_offset_pct: -1.5, settle_s: 2.0, ramp_s: 20.0}
 
@@ -138,8 +143,9 @@ sysid:
     noise_rel: 0.03
     seed: 1996
     confidence: 0.95
-    # "true" geometry of the synthetic rig: the thesis's identified values (App. E table); the slopes and
-    # k_t follow from the compressor characteristic at mean_flow
-    truth: {mu_r: 0.58, mu_s: 0.68, mu_a: 0.15, x_m: -0.47, reaction: 0.76, tau_f: 1.53}
+    # "true" parameters of the synthetic rig, near the thesis's identified values (App. E table): geometry
+    # directly; the characteristic shifted so that d psi/d phi = -0.115, d psi/d gamma x 0.63, k_t = 2 psi/phi^2
+    truth: {mu_r: 0.58, mu_s: 0.68, mu_a: 0.15, x_m: -0.47, reaction: 0.76, tau_f: 1.53,
+            psi_slope_change: -0.08, dpsi_dgamma_scale: 0.63, psi_offset: -0.3}
   measured: {}                       # name: FRD file (docs/frd-format.md) to fit, e.g. processing outputs
   fit_processing_frds: true          # fit every FRD of the processing stage (table_sysid_campaign_g11)

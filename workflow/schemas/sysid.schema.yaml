@@ -65,6 +65,9 @@ properties:
           x_m: {type: number}
           reaction: {type: number}
           tau_f: {type: number}
+          psi_offset: {type: number, description: "added to psi (changes k_t = 2 psi / phi^2)"}
+          psi_slope_change: {type: number, description: "added to d psi / d phi at mean_flow (psi(mean_flow) kept)"}
+          dpsi_dgamma_scale: {type: number, description: "factor on d psi / d gamma"}
         additionalProperties: false
     required: [mean_flow, harmonics, frequency_range, n_frequencies, noise_rel, seed, truth]
     additionalProperties: false

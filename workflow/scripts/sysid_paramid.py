@@ -15,6 +15,14 @@ cfg, pc = snakemake.params.model, snakemake.params.paramid  # noqa: F821
 comp0 = Compressor.from_yaml(snakemake.input.compressor)  # noqa: F821
 phi = pc["mean_flow"]
 truth_geo = dict(pc["truth"])
+# characteristic of the synthetic rig: psi + offset + slope_change (phi - phi_0); d psi/d gamma scaled
+offset = truth_geo.pop("psi_offset", 0.0)
+slope = truth_geo.pop("psi_slope_change", 0.0)
+gscale = truth_geo.pop("dpsi_dgamma_scale", 1.0)
+psi = list(comp0.psi_coeffs)
+psi[-2] += slope
+psi[-1] += offset - slope * phi
+truth_geo.update(psi_coeffs=tuple(psi), dpsi_dgamma_coeffs=tuple(gscale * c for c in comp0.dpsi_dgamma_coeffs))
 comp_true = comp0.replace(**truth_geo)
 # the synthetic rig: the full XHG model (analysis.model) with the "true" geometry, uniform flow
 settings = ModelSettings.from_config(cfg)
@@ -32,7 +40,7 @@ g = g0 + sd * (rng.standard_normal(g0.shape) + 1j * rng.standard_normal(g0.shape
 xi0, fixed = nominal_parameters(comp0, phi)
 truth, _ = nominal_parameters(comp_true, phi)
 est = identify_parameters(omega, H, g, xi0, fixed, std=sd, confidence=pc.get("confidence", 0.95))
-df = est.table(truth)
+df = est.table(truth).astype(object)
 inside = [bool((truth[k] >= lo_) and (truth[k] <= hi_)) for k, (lo_, hi_) in zip(est.names, est.ci)]
 df.loc[len(df)] = ["truth inside CI"] + [str(b) for b in inside]
 print(df.to_string(), file=sys.stderr)
