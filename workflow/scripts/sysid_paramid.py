@@ -56,6 +56,6 @@ write_json({"truth": truth, "xi0": xi0, "xi": est.as_dict(), "std": est.as_dict(
 fig = fig_E_1(omega, H, g, sd,
               lambda ww: uniform_flow_transfer_function(ww, H, xi0, fixed),
               lambda ww: uniform_flow_transfer_function(ww, H, est.as_dict(), fixed),
-              title=f"Fig. E.1 — uniform flow, φ = {phi:.3f}: synthetic measurements (full XHG model with the "
-                    f"'true' geometry, {100 * pc['noise_rel']:g} % noise), nominal ξ0 (dashed), identified ξ (solid)")
+              title=f"Fig. E.1 — uniform flow, φ = {phi:.3f}: synthetic measurements (full XHG model of the "
+                    f"'true' compressor, {100 * pc['noise_rel']:g} % noise), nominal ξ0 (dashed), identified ξ (solid)")
 save_figure(fig, snakemake.output.png)  # noqa: F821
