@@ -182,6 +182,17 @@ class LinearModel:
             if n >= 1 and n not in taken:
                 m.number = n
                 taken.add(n)
+        # Where two low-frequency modes share the plenum-pressure/first-harmonic content (e.g. the 1.9
+        # dynamic-head point well above stall), the mode with the strongest first harmonic among the
+        # remaining dominant modes is the first mode, even if its plenum content is slightly larger.
+        for n in range(1, n_dominant):
+            if n in taken:
+                continue
+            rest = [m for m in dominant_pool if m.number < 0 and m.content[n + 1] >= 0.5]
+            if rest:
+                pick = max(rest, key=lambda m: m.content[n + 1])
+                pick.number = n
+                taken.add(n)
 
     # ------------------------------------------------------------------ frequency responses
     def process_noise_response(self, omega, outputs=(0, 1, 2, 3)) -> np.ndarray:
