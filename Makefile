@@ -30,7 +30,7 @@ lint: $(STAMP)
 	PATH="$(CURDIR)/$(BIN):$$PATH" $(BIN)/snakemake --lint
 
 bench: $(STAMP)
-	PATH="$(CURDIR)/$(BIN):$$PATH" $(BIN)/python -m pytest benchmarks --benchmark-enable -q
+	for f in benchmarks/bench_*.py; do echo "== $$f"; PATH="$(CURDIR)/$(BIN):$$PATH" $(BIN)/python $$f || exit 1; done
 
 clean-reports:
 	rm -rf reports/* .snakemake

@@ -7,7 +7,7 @@
 Run either way::
 
     .venv/bin/python benchmarks/bench_model.py            # plain script, prints a table
-    make bench                                            # pytest-benchmark
+    .venv/bin/python -m pytest benchmarks/bench_model.py --benchmark-enable   # pytest-benchmark
 """
 import os
 
