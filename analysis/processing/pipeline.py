@@ -324,7 +324,8 @@ def correlate_forced_run(
     try:
         rc = tf.correlate_run(p.run_id, u[:, a:b], y[:, a:b], p.fs, abs(f0), p.f_rotor_hz, settle_s=settle_s,
                               integration_s=integration_s, mode=mode,
-                              reference=None if p.reference is None else p.reference[a:b, q])
+                              reference=None if p.reference is None else p.reference[a:b, q],
+                              reference_all=None if p.reference is None else p.reference[a:b].T)
     except ProcessingError as exc:
         flags.append(f"{p.run_id}: {exc}; point dropped")
         return None, flags
@@ -346,6 +347,12 @@ def correlate_forced_run(
             setattr(rc, attr, getattr(rc, attr) / A)
             noise_attr = "noise_plus" if s > 0 else "noise_minus"
             setattr(rc, noise_attr, getattr(rc, noise_attr) / np.abs(A) ** 2)
+            csd_attr = "csd_plus" if s > 0 else "csd_minus"
+            if getattr(rc, csd_attr) is not None:  # outputs first in [y, z_aug]: undo the filter on the y rows
+                S = getattr(rc, csd_attr)
+                d = np.ones(S.shape[0], complex)
+                d[: rc.y_plus.size] = 1 / A
+                setattr(rc, csd_attr, d[:, None] * S * np.conj(d)[None, :])
     rc.timing_std_s = p.timing_std_s
     degraded = any("DEGRADED" in f for f in p.flags)
     if degraded:

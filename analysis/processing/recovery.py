@@ -24,7 +24,8 @@ import numpy as np
 
 log = logging.getLogger(__name__)
 
-__all__ = ["effective_truth_tf", "kings_recovery", "tf_recovery", "write_recovery_report"]
+__all__ = ["effective_truth_tf", "effective_truth_mimo", "closed_loop_mimo_recovery", "kings_recovery", "tf_recovery",
+           "write_recovery_report"]
 
 
 def _truth(truth_dir, run_id):
@@ -54,6 +55,83 @@ def effective_truth_tf(tr: dict, signed_omega: float, q: int, direction: str, va
     yh = fourier.to_complex_harmonics(y[: fourier.n_coefficients(n_out - 1)])
     uh = fourier.to_complex_harmonics(c[: fourier.n_coefficients(n_out - 1)])
     return yh / uh[q]
+
+
+def effective_truth_mimo(tr: dict, signed_omega: float, vane_angles_deg, n_out: int = 4) -> np.ndarray:
+    """Truth of the augmented matrix ``G_aug(i w)`` (n_out, 2 n_out - 1), inputs ``[u0, u1..u3, conj u1..u3]``.
+
+    As :func:`effective_truth_tf`, driven by the 12-vane pattern of every input channel: harmonic 0, each
+    harmonic's wave with ``u_q ~ e^{i w t}`` (the ``g_pq`` column) and the opposite wave (``u_q ~ e^{-i w t}``,
+    whose conjugate ``conj u_q`` is at ``+w``: the ``g_pq*`` column, Eq. C.5).
+    """
+    from analysis import fourier
+
+    A, Bz = np.asarray(tr["model"]["A"]), np.asarray(tr["model"]["Bz"])
+    C, Dz = np.asarray(tr["model"]["C"]), np.asarray(tr["model"]["Dz"])
+    Mv = np.asarray(tr["instruments"]["vane_coefficient_matrix"])
+    th = np.deg2rad(np.asarray(vane_angles_deg, float))
+    pats = [0.5 * np.ones_like(th)] + [0.5 * np.exp(-1j * q * th) for q in range(1, n_out)] + \
+           [0.5 * np.exp(+1j * q * th) for q in range(1, n_out)]
+    nc = fourier.n_coefficients(n_out - 1)
+    Ys, Zs = [], []
+    for v in pats:
+        c = Mv @ v
+        x = np.linalg.solve(1j * signed_omega * np.eye(A.shape[0]) - A, Bz @ c)
+        y = C @ x + Dz @ c
+        Ys.append(fourier.to_complex_harmonics(y[:nc]))
+        uh = fourier.to_complex_harmonics(c[:nc])
+        uc = np.conj(fourier.to_complex_harmonics(np.conj(c[:nc])))
+        Zs.append(np.concatenate([uh, uc[1:]]))
+    return np.stack(Ys, axis=1) @ np.linalg.inv(np.stack(Zs, axis=1))
+
+
+def closed_loop_mimo_recovery(frd_paths, truth_dir, interim_dir, *, threshold_db: float = -40.0, k_std: float = 2.5) -> list[dict]:
+    """Closed-loop reference sets: MIMO indirect ``G2 G1^-1`` and direct H1 vs truth, side by side.
+
+    For every reference set (FRD metadata ``reference_sets``, one entry per signed frequency) and every entry
+    of the augmented matrix with |truth| above ``threshold_db``: relative error and |error| / reported STD of
+    both estimates; ``g_11`` separately.
+    """
+    from analysis.processing.ingest import read_interim
+    from analysis.processing.transfer import FrequencyResponse
+
+    out = []
+    for path in frd_paths:
+        frd = FrequencyResponse.load_npz(path)
+        for rs in frd.metadata.get("reference_sets", []):
+            rid = rs["run_ids"][0]
+            tr = _truth(truth_dir, rid)
+            vanes = read_interim(Path(interim_dir) / f"{rid}.h5").vane_angles_deg
+            w = float(rs["frequency"])
+            T = effective_truth_mimo(tr, w, vanes)
+            G = np.array([[complex(*z) for z in row] for row in rs["G_augmented"]])
+            S = np.asarray(rs["G_augmented_std"], float)
+            Gd = np.array([[complex(*z) for z in row] for row in rs["G_direct_augmented"]])
+            Sd = np.asarray(rs["G_direct_augmented_std"], float)
+            strong = 20 * np.log10(np.abs(T)) > threshold_db
+            ei, ed = np.abs(G - T), np.abs(Gd - T)
+            zi, zd = ei / S, ed / Sd
+            ri, rd = ei / np.abs(T), ed / np.abs(T)
+            entries = [{"p": int(p), "j": int(j), "truth": [T[p, j].real, T[p, j].imag], "truth_db": float(20 * np.log10(abs(T[p, j]))),
+                        "indirect": [G[p, j].real, G[p, j].imag], "indirect_std": float(S[p, j]), "z_indirect": float(zi[p, j]),
+                        "rel_error_indirect": float(ri[p, j]), "direct": [Gd[p, j].real, Gd[p, j].imag],
+                        "direct_std": float(Sd[p, j]), "z_direct": float(zd[p, j]), "rel_error_direct": float(rd[p, j])}
+                       for p, j in zip(*np.nonzero(strong))]
+            n = int(strong.sum())
+            out.append({"opset": Path(path).stem, "frequency": w, "run_ids": rs["run_ids"], "cond_G1": rs["cond_G1"],
+                        "n_strong": n, "threshold_db": threshold_db, "k_std": k_std,
+                        "indirect_fraction_within": float(np.mean(zi[strong] <= k_std)) if n else float("nan"),
+                        "direct_fraction_within": float(np.mean(zd[strong] <= k_std)) if n else float("nan"),
+                        "indirect_median_rel_error": float(np.median(ri[strong])) if n else float("nan"),
+                        "direct_median_rel_error": float(np.median(rd[strong])) if n else float("nan"),
+                        "indirect_max_z": float(np.max(zi[strong])) if n else float("nan"),
+                        "direct_median_z": float(np.median(zd[strong])) if n else float("nan"),
+                        "g11": {"truth": [T[1, 1].real, T[1, 1].imag], "indirect": [G[1, 1].real, G[1, 1].imag],
+                                "indirect_std": float(S[1, 1]), "rel_error_indirect": float(ri[1, 1]), "z_indirect": float(zi[1, 1]),
+                                "direct": [Gd[1, 1].real, Gd[1, 1].imag], "direct_std": float(Sd[1, 1]),
+                                "rel_error_direct": float(rd[1, 1]), "z_direct": float(zd[1, 1])},
+                        "entries": entries})
+    return out
 
 
 def kings_recovery(calibration_json, truth_dir, run_id: str, n_points: int = 200) -> dict:
@@ -208,6 +286,7 @@ def write_recovery_report(inputs, truth_dir, interim_dir, out_html, out_json, pr
         elif p.run.get("controller", "none") != "none" and p.unusable:
             cl.append({"run_id": p.run_id, "unusable": p.unusable})
     res["closed_loop"] = cl
+    res["closed_loop_mimo"] = closed_loop_mimo_recovery(inputs.frds, truth_dir, interim_dir)
     # stall runs: phase speed of harmonic 1 before stall vs the model's first mode, stalling flow vs truth
     from analysis.processing.products import prestall_analysis
     from analysis.processing.stages import stall_index
@@ -254,6 +333,19 @@ def write_recovery_report(inputs, truth_dir, interim_dir, out_html, out_json, pr
          f"correlation) error {c.get('rel_error_indirect', float('nan')):.3f}, direct {c.get('rel_error_direct_at_reference', float('nan')):.3f}; "
          f"unsolved loop-driven inputs relative to u1: {html.escape(json.dumps({k: round(v, 3) for k, v in c.get('unsolved_input_fractions', {}).items()}))}</li>")
         for c in cl) + "</ul>")
+    mimo = res["closed_loop_mimo"]
+    rows.append("<h2>Closed-loop reference sets: indirect (MIMO G2 G1<sup>-1</sup>) vs truth and direct vs truth</h2>"
+                "<p>Same runs, same frequency. Indirect: Eqs. C.14-C.27 with one reference run per input channel; direct: "
+                "H1 = S<sub>yz</sub> S<sub>zz</sub><sup>-1</sup> from the loop-driven part of the same runs (biased under feedback). "
+                "Entries of the augmented matrix [u0, u1..u3, conj u1..u3] with |G| above the threshold.</p>"
+                "<table border=1 cellpadding=3><tr><th>opset</th><th>ω</th><th>cond G1</th><th>entries</th>"
+                "<th>indirect: within 2.5 STD</th><th>indirect: median rel. error</th><th>direct: within 2.5 STD</th>"
+                "<th>direct: median rel. error</th><th>g11 indirect rel. error (|err|/STD)</th><th>g11 direct rel. error (|err|/STD)</th></tr>" + "".join(
+                    f"<tr><td>{html.escape(m['opset'])}</td><td>{m['frequency']:+.3f}</td><td>{m['cond_G1']:.1f}</td><td>{m['n_strong']}</td>"
+                    f"<td>{100 * m['indirect_fraction_within']:.0f} %</td><td>{m['indirect_median_rel_error']:.3f}</td>"
+                    f"<td>{100 * m['direct_fraction_within']:.0f} %</td><td>{m['direct_median_rel_error']:.3f}</td>"
+                    f"<td>{m['g11']['rel_error_indirect']:.3f} ({m['g11']['z_indirect']:.2f})</td>"
+                    f"<td>{m['g11']['rel_error_direct']:.3f} ({m['g11']['z_direct']:.2f})</td></tr>" for m in mimo) + "</table>")
     rows.append("<h2>Stall runs</h2><ul>" + "".join(
         f"<li>{html.escape(st['run_id'])}: onset {st.get('stall_time_s', float('nan')):.3f} s (truth {st['truth_stall_time_s']:.3f} s); "
         f"phase speed of harmonic 1 {st.get('phase_speed_h1') or float('nan'):.4f} vs model first mode {st.get('model_first_mode_at_stall', float('nan')):.4f} "

@@ -233,9 +233,13 @@ def run_transfer_stage(processed_paths, sheet: pd.DataFrame, opset: str, out_npz
                                    flags + [msg], {**info, "empty": msg})
         frd.save_npz(out_npz)
         return frd
-    frd = tf.assemble_frequency_response(runs, metadata={**info, "input_unit": "rad (AGV deflection harmonics)",
-                                                          "output": "flow-coefficient harmonics at x_m",
-                                                          "anti_alias_removed": bool(anti_alias)}, freq_rtol=freq_rtol)
+    md = {**info, "input_unit": "rad (AGV deflection harmonics)", "output": "flow-coefficient harmonics at x_m",
+          "anti_alias_removed": bool(anti_alias)}
+    if all(r.r_aug_plus is not None for r in runs):
+        # closed loop with logged references: full MIMO G2 G1^-1 where a complete reference set exists
+        frd = tf.assemble_closed_loop(runs, metadata=md, freq_rtol=freq_rtol)
+    else:
+        frd = tf.assemble_frequency_response(runs, metadata=md, freq_rtol=freq_rtol)
     frd.flags = flags + frd.flags
     frd.metadata["flags"] = frd.flags
     frd.metadata["run_points"] = [{"run_id": r.run_id, "frequency": r.frequency, "f0_hz": r.f0_hz, "periods": r.window.n_periods,

@@ -44,6 +44,11 @@ __all__ = [
     "frf_direct",
     "frf_indirect",
     "fir_filter_response",
+    "cross_spectral_matrix",
+    "mimo_indirect",
+    "closed_loop_mimo",
+    "ClosedLoopMimo",
+    "assemble_closed_loop",
 ]
 
 
@@ -203,6 +208,13 @@ class RunCorrelation:
     r_minus: complex | None = None
     meta: dict = field(default_factory=dict)
     timing_std_s: float = 0.0  # input/output clock uncertainty (1 sigma), s: a phase error 2 pi f0 sigma
+    # closed-loop (MIMO) extras: augmented reference correlations at +-f0 (all harmonics of the logged
+    # reference) and the cross-spectral matrices (per Hz) of the line-removed residuals of [y, z_aug] at +-f0
+    r_aug_plus: np.ndarray | None = None
+    r_aug_minus: np.ndarray | None = None
+    csd_plus: np.ndarray | None = None
+    csd_minus: np.ndarray | None = None
+    csd_n_segments: int = 0
 
     @property
     def integration_s(self) -> float:
@@ -227,6 +239,7 @@ def correlate_run(
     mode: str = "trim",
     reference: np.ndarray | None = None,
     noise_nperseg: int | None = None,
+    reference_all: np.ndarray | None = None,
 ) -> RunCorrelation:
     """Sine-correlate one run's input and output harmonics at ``+-f0`` and estimate the output noise PSD.
 
@@ -242,6 +255,10 @@ def correlate_run(
         Excitation frequency, Hz (positive).
     reference : array, shape (n_samples,), optional
         Logged reference signal r (closed loop); correlated for the record.
+    reference_all : complex array, shape (n_in, n_samples), optional
+        All complex harmonics of the logged reference (closed loop): stored as augmented correlations
+        ``r_aug_plus/minus`` for the MIMO estimate (:func:`closed_loop_mimo`), together with the residual
+        cross-spectral matrices ``csd_plus/minus`` of ``[y, z_aug]`` at ``+-f0``.
 
     Returns
     -------
@@ -266,7 +283,41 @@ def correlate_run(
     rp = rm = None
     if reference is not None:
         rp, rm = (complex(correlate(np.asarray(reference), fs, s * f0_hz, win)) for s in (1, -1))
-    return RunCorrelation(run_id, float(f0_hz), float(f_rotor_hz), up, um, yp, ym, noise_p, noise_m, win, fs, rp, rm)
+    rc = RunCorrelation(run_id, float(f0_hz), float(f_rotor_hz), up, um, yp, ym, noise_p, noise_m, win, fs, rp, rm)
+    if reference_all is not None and u.shape[0] >= 2:
+        ra = np.atleast_2d(np.asarray(reference_all))
+        rap, ram = correlate(ra, fs, +f0_hz, win), correlate(ra, fs, -f0_hz, win)
+        rc.r_aug_plus, rc.r_aug_minus = augmented_inputs(rap, ram), augmented_inputs(ram, rap)
+        z = np.concatenate([u, np.conj(u[1:])])[:, win.start : win.stop]
+        zp, zm = augmented_inputs(up, um), augmented_inputs(um, up)
+        zres = z - zp[:, None] * np.exp(2j * np.pi * f0_hz * t) - zm[:, None] * np.exp(-2j * np.pi * f0_hz * t)
+        s_all = np.concatenate([resid, zres])
+        rc.csd_plus, rc.csd_minus, rc.csd_n_segments = (*(cross_spectral_matrix(s_all, fs, sg * f0_hz, nps) for sg in (1, -1)),
+                                                         1 + (s_all.shape[-1] - nps) // (nps // 2))
+    return rc
+
+
+def cross_spectral_matrix(x: np.ndarray, fs: float, f0: float, nperseg: int) -> np.ndarray:
+    """Two-sided Welch cross-spectral matrix ``S_ij = E[X_i X_j^*]`` per Hz at exactly the signed ``f0``.
+
+    Hann window, half overlap, segment means removed (the normalisation of
+    :func:`analysis.processing.spectra.welch_two_sided`, whose PSD is the diagonal).
+
+    Parameters
+    ----------
+    x : complex array, shape (n_ch, n_samples)
+
+    Returns
+    -------
+    S : complex array, shape (n_ch, n_ch), Hermitian
+    """
+    x = np.atleast_2d(np.asarray(x))
+    segs = _segments(x, nperseg, nperseg // 2)  # (n_ch, n_seg, nperseg)
+    segs = segs - segs.mean(axis=-1, keepdims=True)
+    win = np.hanning(nperseg + 1)[:-1]
+    e = win * np.exp(-2j * np.pi * f0 * np.arange(nperseg) / fs)
+    X = segs @ e  # (n_ch, n_seg)
+    return (X @ X.conj().T) / X.shape[1] / (fs * np.sum(win**2))
 
 
 def augmented_inputs(u_at: np.ndarray, u_at_opposite: np.ndarray) -> np.ndarray:
@@ -315,6 +366,8 @@ class FrequencyResponse:
     flags: list = field(default_factory=list)
     metadata: dict = field(default_factory=dict)
     separable: np.ndarray | None = None
+    direct: np.ndarray | None = None  # closed loop: direct (biased) H1 estimate, NaN where not computed
+    direct_std: np.ndarray | None = None
 
     def save_npz(self, path) -> None:
         """Write the "FRD format" NPZ (keys frequency, response, std, metadata JSON), atomically."""
@@ -334,6 +387,7 @@ class FrequencyResponse:
                     conjugate=self.conjugate,
                     separable=self.separable if self.separable is not None else np.isfinite(self.response),
                     metadata=json.dumps(meta, default=str),
+                    **({"direct": self.direct, "direct_std": self.direct_std} if self.direct is not None else {}),
                 )
 
     @classmethod
@@ -344,7 +398,10 @@ class FrequencyResponse:
             meta = json.loads(str(d["metadata"]))
             conj = d["conjugate"] if "conjugate" in d else np.full(d["response"].shape, np.nan + 0j)
             sep = d["separable"] if "separable" in d else np.isfinite(d["response"])
-            return cls(d["frequency"], d["response"], d["std"], conj, meta.get("flags", []), meta, sep)
+            frd = cls(d["frequency"], d["response"], d["std"], conj, meta.get("flags", []), meta, sep)
+            if "direct" in d:
+                frd.direct, frd.direct_std = d["direct"], d["direct_std"]
+            return frd
 
 
 def assemble_frequency_response(
@@ -495,3 +552,192 @@ def fir_filter_response(w_ratio: np.ndarray, k: int) -> tuple[np.ndarray, np.nda
     hr = np.where(near, 0.5 + 0j, (-1.0 / (np.pi * k)) * x * np.sin(a) / den_safe * phase)
     hi = np.where(near, 0.5j * np.sign(x), (-1j / (np.pi * k)) * np.sin(a) / den_safe * phase)
     return hr, hi
+
+
+# ------------------------------------------------------------------------------------------ closed loop, MIMO
+def mimo_indirect(G1: np.ndarray, G2: np.ndarray, *, max_cond: float = 1e6) -> np.ndarray:
+    """Indirect closed-loop estimate ``G = G2 G1^-1`` (thesis Eqs. C.21-C.27), least squares if over-determined.
+
+    Parameters
+    ----------
+    G1 : complex array, shape (n_in, n_ref)
+        Inputs per reference, ``u / r`` (one column per independent reference channel or experiment).
+    G2 : complex array, shape (n_out, n_ref)
+        Outputs per reference, ``y / r``.
+    max_cond : float
+        Largest condition number of ``G1`` accepted.
+
+    Returns
+    -------
+    G : complex array, shape (n_out, n_in)
+        The solution of ``G G1 = G2`` (exact for ``n_ref = n_in``, least squares for ``n_ref > n_in``).
+
+    Raises
+    ------
+    ValueError
+        Fewer references than inputs, or a rank-deficient / ill-conditioned ``G1`` (the references do not
+        excite every input channel independently: the plant is not identifiable from this set).
+    """
+    G1, G2 = np.atleast_2d(np.asarray(G1, complex)), np.atleast_2d(np.asarray(G2, complex))
+    n_in, n_ref = G1.shape
+    if G2.shape[1] != n_ref:
+        raise ValueError(f"G1 has {n_ref} reference columns but G2 has {G2.shape[1]}; expected equal")
+    if n_ref < n_in:
+        raise ValueError(f"rank-deficient reference set: {n_ref} independent reference(s) for {n_in} input channels; "
+                         f"need at least {n_in} (one experiment per input channel, Eq. C.24)")
+    sv = np.linalg.svd(G1, compute_uv=False)
+    if not (sv[-1] > 0 and sv[0] / sv[-1] <= max_cond):
+        cond = sv[0] / sv[-1] if sv[-1] > 0 else np.inf
+        raise ValueError(f"rank-deficient reference set: G1 = u/r ({n_in}x{n_ref}) has condition number {cond:.3g} "
+                         f"(limit {max_cond:g}); the references do not excite all {n_in} input channels independently")
+    # G G1 = G2  <=>  G1^H G^H = G2^H  (least squares over the references)
+    return np.linalg.lstsq(G1.conj().T, G2.conj().T, rcond=None)[0].conj().T
+
+
+@dataclass
+class ClosedLoopMimo:
+    """MIMO indirect and direct estimates of one reference set at one signed frequency.
+
+    ``G`` / ``G_std``: indirect ``G2 G1^-1`` in the augmented layout (n_out, 2 n_in - 1) and its first-order
+    standard deviation; ``G_direct`` / ``G_direct_std``: direct H1 ``S_yz S_zz^-1`` from the loop-driven
+    (line-removed) residuals of the same runs; ``G1``/``G2`` the matrices over the reference channels.
+    """
+
+    frequency: float
+    G: np.ndarray
+    G_std: np.ndarray
+    G_direct: np.ndarray
+    G_direct_std: np.ndarray
+    G1: np.ndarray
+    G2: np.ndarray
+    run_ids: list
+    cond_G1: float
+
+
+def closed_loop_mimo(runs: list[RunCorrelation], sign: int, *, max_cond: float = 1e6) -> ClosedLoopMimo:
+    """Full-matrix closed-loop estimate at ``sign * |f0|`` from a reference set (runs sharing ``|f0|``).
+
+    Every run carries its logged reference correlations (``r_aug``: the reference is known exactly) and the
+    measured inputs ``z`` (augmented layout) and outputs ``y``. Over the runs (columns), ``Z = G1 R`` and
+    ``Y = G2 R`` give ``G1 = Z R^+`` and ``G2 = Y R^+`` over the reference channels, and
+    ``G = G2 G1^-1`` (:func:`mimo_indirect`; with as many runs as channels, ``G = Y Z^-1``).
+
+    STD (first order, Eq. C.13 per run): the error is ``E R^+ G1^-1`` with ``E = Y - G Z`` the correlation of
+    the residual ``e = y - G z`` — the part of the output the plant does not explain (the loop feeds noise back
+    into ``z``, so the output-noise PSD alone would be wrong). Each run's ``PSD_e(f0) = [I, -G] S [I, -G]^H``
+    from its residual cross-spectral matrix ``S`` at ``f0``, divided by the integration time, plus the clock
+    term ``|y|^2 (2 pi f0 sigma_t)^2``; runs are independent.
+
+    Direct estimate (biased under feedback, App. C.2): ``H1 = S_yz S_zz^-1`` with the residual cross-spectra
+    averaged over the runs, std ``sqrt(S_ee,pp [S_zz^-1]_qq / n_seg)``.
+
+    Raises
+    ------
+    ValueError
+        A run without reference/cross-spectra, or a rank-deficient reference set.
+    """
+    if not runs:
+        raise ValueError("empty reference set")
+    for r in runs:
+        if r.r_aug_plus is None or r.csd_plus is None:
+            raise ValueError(f"{r.run_id}: no logged reference (closed-loop reference set expected)")
+    pick = (lambda r, a, b: getattr(r, a if sign > 0 else b))
+    Z = np.stack([augmented_inputs(pick(r, "u_plus", "u_minus"), pick(r, "u_minus", "u_plus")) for r in runs], axis=1)
+    Y = np.stack([pick(r, "y_plus", "y_minus") for r in runs], axis=1)
+    R = np.stack([pick(r, "r_aug_plus", "r_aug_minus") for r in runs], axis=1)
+    n_out, n_aug = Y.shape[0], Z.shape[0]
+    # reference channels actually used (a run's reference excites one channel; the rest is round-off)
+    strength = np.max(np.abs(R), axis=1)
+    ref_ch = np.flatnonzero(strength > 1e-3 * strength.max())
+    Rs = R[ref_ch]
+    if ref_ch.size < n_aug or np.linalg.matrix_rank(Rs, tol=1e-6 * np.abs(Rs).max()) < ref_ch.size:
+        raise ValueError(f"rank-deficient reference set at {sign:+d}|f0|: {ref_ch.size} independent reference channel(s) "
+                         f"over {len(runs)} run(s) for {n_aug} input channels (runs {[r.run_id for r in runs]})")
+    Rp = np.linalg.pinv(Rs)  # (n_runs, n_ref)
+    G1, G2 = Z @ Rp, Y @ Rp
+    G = mimo_indirect(G1, G2, max_cond=max_cond)
+    M = Rp @ np.linalg.pinv(G1)  # (n_runs, n_aug): G_hat - G = E M
+    var_e = np.zeros((n_out, len(runs)))
+    Sm = np.zeros_like(runs[0].csd_plus)
+    P = np.hstack([np.eye(n_out), -G])
+    for j, r in enumerate(runs):
+        S = pick(r, "csd_plus", "csd_minus")
+        Sm = Sm + S / len(runs)
+        var_e[:, j] = np.real(np.diag(P @ S @ P.conj().T)) / r.integration_s
+        var_e[:, j] += np.abs(Y[:, j]) ** 2 * (2 * np.pi * r.f0_hz * r.timing_std_s) ** 2
+    G_std = np.sqrt(var_e @ (np.abs(M) ** 2))
+    Syz, Szz = Sm[:n_out, n_out:], Sm[n_out:, n_out:]
+    Szz_inv = np.linalg.pinv(Szz, rcond=1e-10, hermitian=True)
+    Gd = Syz @ Szz_inv
+    Pd = np.hstack([np.eye(n_out), -Gd])
+    See = np.real(np.diag(Pd @ Sm @ Pd.conj().T))
+    n_seg = sum(r.csd_n_segments for r in runs)
+    Gd_std = np.sqrt(np.maximum(See, 0)[:, None] * np.real(np.diag(Szz_inv))[None, :] / max(n_seg, 1))
+    sv = np.linalg.svd(G1, compute_uv=False)
+    fmag = float(np.mean([r.frequency for r in runs]))
+    return ClosedLoopMimo(sign * fmag, G, G_std, Gd, Gd_std, G1, G2, [r.run_id for r in runs], float(sv[0] / sv[-1]))
+
+
+def assemble_closed_loop(
+    runs: list[RunCorrelation],
+    *,
+    n_in: int = 4,
+    freq_rtol: float = 2e-3,
+    metadata: dict | None = None,
+    max_cond: float = 1e6,
+) -> FrequencyResponse:
+    """FRD of a closed-loop operating point: full MIMO ``G2 G1^-1`` where a frequency has a complete
+    reference set, the single-reference solve of :func:`assemble_frequency_response` (flagged not
+    separable) elsewhere.
+
+    The FRD gains ``direct`` / ``direct_std`` (the biased direct H1 estimate, NaN where not computed) and
+    ``metadata['reference_sets']``: per signed frequency the runs, ``cond(G1)`` and the estimator.
+    """
+    groups: list[list[RunCorrelation]] = []
+    for r in sorted(runs, key=lambda r: r.frequency):
+        if groups and abs(r.frequency - groups[-1][0].frequency) <= freq_rtol * groups[-1][0].frequency:
+            groups[-1].append(r)
+        else:
+            groups.append([r])
+    n_aug = 2 * n_in - 1
+    full, partial, flags = [], [], []
+    for grp in groups:
+        try:
+            full.append([closed_loop_mimo(grp, sg, max_cond=max_cond) for sg in (-1, +1)])
+        except ValueError as exc:
+            if len(grp) >= n_aug:
+                flags.append(f"{grp[0].frequency:.4g} omega_r: {exc}; single-reference solve instead")
+            partial += grp
+    md = dict(metadata or {})
+    md.setdefault("run_ids", [r.run_id for r in runs])
+    base = assemble_frequency_response(partial, n_in=n_in, freq_rtol=freq_rtol, metadata=md) if partial else None
+    freqs = [e.frequency for pair in full for e in pair]
+    resp = [e.G[:, :n_in] for pair in full for e in pair]
+    std = [e.G_std[:, :n_in] for pair in full for e in pair]
+    conj = [np.hstack([np.full((e.G.shape[0], 1), np.nan + 0j), e.G[:, n_in:]]) for pair in full for e in pair]
+    dres = [e.G_direct[:, :n_in] for pair in full for e in pair]
+    dstd = [e.G_direct_std[:, :n_in] for pair in full for e in pair]
+    sep = [np.ones((e.G.shape[0], n_in), bool) for pair in full for e in pair]
+    if base is not None:
+        n_out = base.response.shape[0]
+        for k in range(base.frequency.size):
+            freqs.append(float(base.frequency[k]))
+            resp.append(base.response[..., k]); std.append(base.std[..., k]); conj.append(base.conjugate[..., k])
+            dres.append(np.full((n_out, n_in), np.nan + 0j)); dstd.append(np.full((n_out, n_in), np.nan))
+            sep.append(base.separable[..., k])
+        flags = base.flags + flags
+    order = np.argsort(freqs, kind="stable")
+    st = lambda a: np.stack(a, axis=-1)[..., order]  # noqa: E731
+    md.setdefault("std_definition", "complex total standard deviation sqrt(E|G_hat - G|^2), thesis Eq. C.13")
+    md.setdefault("frequency_unit", "rotor frequencies (signed; + = co-rotating)")
+    md["reference_sets"] = [{"frequency": e.frequency, "run_ids": e.run_ids, "cond_G1": e.cond_G1,
+                             "estimator": "closed-loop indirect MIMO G = G2 G1^-1 (Eqs. C.14-C.27), augmented inputs "
+                                          "[u0, u1..u3, conj u1..u3]; std first order from each run's residual y - G z",
+                             "direct": "H1 = S_yz S_zz^-1 from the loop-driven residuals of the same runs (biased)",
+                             "G_augmented": [[[z.real, z.imag] for z in row] for row in e.G],
+                             "G_augmented_std": e.G_std.tolist(),
+                             "G_direct_augmented": [[[z.real, z.imag] for z in row] for row in e.G_direct],
+                             "G_direct_augmented_std": e.G_direct_std.tolist()} for pair in full for e in pair]
+    frd = FrequencyResponse(np.asarray(freqs)[order], st(resp), st(std), st(conj), flags, md, st(sep))
+    frd.direct, frd.direct_std = st(dres), st(dstd)
+    return frd

@@ -5,7 +5,10 @@ one row per run: hot-wire calibrations exactly as §2.4.1 (3 flows per distortio
 scans along speed lines and with the screen rotated (§4.1), unforced noise runs (~2400 revolutions,
 §4.2.2), forced-response runs (one harmonic 0..3 and one frequency at a time, counter-rotating, 2° near
 the first two modes and 5° elsewhere, whole periods in the integration time, avoiding 0.5, 1 and 2
-omega_r, App. C.2) at phi_stall + 17 %, + 7 % and - 0.4 % (the last in closed loop), closed-loop noise
+omega_r, App. C.2) at phi_stall + 17 %, + 7 % and - 0.4 % (the last in closed loop), closed-loop
+*reference sets* (``forced.reference_sets``: at each chosen frequency seven closed-loop runs, the reference
+on harmonic 0 and on harmonics 1..3 counter- and co-rotating, run ids ``refset_<dist>_<offset>_<ctrl>_w<freq>_h<q><dir>``,
+so that the MIMO indirect estimate G = G2 G1^-1 of Eqs. C.14-C.27 is solvable), closed-loop noise
 runs with the Table 5.1 controllers, and stall-inception runs with a slowly closing throttle (§2.4.2).
 
 Operating points are written as absolute flow coefficients computed from the model's stall point, so
@@ -150,6 +153,23 @@ def plan_campaign(name: str, simulation: dict, model_cfg: dict, compressor, rig,
                         add(rid, "forced", label, phi, flow_label=f"stall{off:+.1f}%", controller=ctrl, excitation_harmonic=int(q),
                             excitation_frequency=float(w), excitation_amplitude_deg=excitation_amplitude(w, mf),
                             excitation_direction="counter", duration_s=T, settle_s=float(fo.get("settle_s", 5.0)))
+    # closed-loop reference sets (App. C.2, Eqs. C.14-C.27): at each frequency one run per real input channel
+    # (harmonic 0, and harmonics 1..3 in each direction) so that G = G2 G1^-1 can be solved as a full matrix
+    for rset in fo.get("reference_sets", []):
+        T = float(rset.get("duration_s", fo.get("duration_s", 10.0)))
+        freqs = forced_frequencies(rset["frequencies"], rotor_hz, T)
+        ctrl = rset["controller"]
+        channels = [(0, "counter", "h0")] + [(q, d, f"h{q}{d}") for q in (1, 2, 3) for d in ("counter", "co")]
+        for label in rset["distortions"]:
+            for off in rset["offsets_pct"]:
+                phi = stall(label) * (1 + off / 100)
+                mf = modes(label, phi)
+                for w in freqs:
+                    for q, direction, tag in channels:
+                        add(f"refset_{label}_{_pct(off)}_{ctrl}_w{w:.4f}_{tag}", "forced", label, phi, flow_label=f"stall{off:+.1f}%",
+                            controller=ctrl, excitation_harmonic=q, excitation_frequency=float(w),
+                            excitation_amplitude_deg=excitation_amplitude(w, mf), excitation_direction=direction, duration_s=T,
+                            settle_s=float(fo.get("settle_s", 5.0)))
     cl = prog.get("closed_loop", {})
     for label in cl.get("distortions", []):
         for ctrl in cl.get("controllers", []):

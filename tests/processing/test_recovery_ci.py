@@ -103,10 +103,39 @@ def test_closed_loop_direct_biased_indirect_at_reference(ci_processed):
     assert r["rel_error_indirect"] < 0.2 * r["median_rel_error_direct"]
 
 
-def test_closed_loop_points_flagged_not_separable(ci_processed):
+def test_closed_loop_reference_set_separable(ci_processed):
+    """With the 7-run reference set the DF opset is solved as a full matrix (no longer flagged not separable)."""
     frd = next(f for n, f in ci_processed.frds.items() if n.endswith("_DF"))
-    assert frd.separable is not None and not frd.separable[np.isfinite(frd.response)].any()
-    assert any("not separable" in f for f in frd.flags)
+    assert frd.separable is not None and frd.separable[np.isfinite(frd.response)].all()
+    assert not any("not separable" in f for f in frd.flags)
+    assert len(frd.metadata["reference_sets"]) == 2  # +-0.4 omega_r
+    assert frd.direct is not None and np.isfinite(frd.direct).any()
+    # the FRD format reader of the sysid stage still reads it
+    from analysis.sysid.frd import read_frd
+
+    d = read_frd(ci_processed.out / "frd" / f"{frd.metadata['opset']}.npz")
+    assert np.asarray(d.response).shape == frd.response.shape
+
+
+def test_closed_loop_mimo_indirect_unbiased_direct_biased(ci_processed):
+    """Issue 4 bar: on the ci reference set (7 closed-loop runs at 0.4 omega_r, DF controller) the MIMO indirect
+    estimate G2 G1^-1 matches the truth within 2.5 reported STDs for every entry with |G| > -40 dB, while the
+    direct H1 u -> y estimate of the same runs is off by far more (> 20 % and > 5 STD on g_11)."""
+    name = next(n for n in ci_processed.frds if n.endswith("_DF"))
+    res = rec.closed_loop_mimo_recovery([ci_processed.out / "frd" / f"{name}.npz"], ci_processed.ci.truth, ci_processed.out / "interim")
+    assert {round(m["frequency"], 2) for m in res} == {-0.4, 0.4}
+    for m in res:
+        assert m["n_strong"] >= 10
+        bad = [(e["p"], e["j"], round(e["z_indirect"], 2)) for e in m["entries"] if e["z_indirect"] > 2.5]
+        assert not bad, (m["frequency"], bad)
+        assert m["indirect_median_rel_error"] < 0.1
+        assert m["direct_median_rel_error"] > 0.5
+        assert m["direct_median_rel_error"] > 5 * m["indirect_median_rel_error"]
+        g = m["g11"]
+        assert g["z_indirect"] <= 2.5 and g["rel_error_indirect"] < 0.1
+        assert g["rel_error_direct"] > 0.2
+    strong = next(m for m in res if m["frequency"] > 0)["g11"]  # co-rotating g_11 (+4.7 dB): the first mode
+    assert strong["z_direct"] > 5
 
 
 def test_bad_input_reported_in_run_report(ci_processed, tmp_path):

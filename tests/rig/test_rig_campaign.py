@@ -31,7 +31,14 @@ def test_thesis_programme(thesis):
     kinds = thesis["kind"].value_counts()
     assert kinds["calibration"] == 9                      # 3 distortions x 3 flows (24 points per wire each)
     forced = thesis[thesis["kind"] == "forced"]
-    assert set(forced["excitation_direction"]) == {"counter"}
+    refset = forced["run_id"].str.startswith("refset_")
+    assert set(forced.loc[~refset, "excitation_direction"]) == {"counter"}   # the thesis's open-loop practice
+    # closed-loop reference sets (Eqs. C.14-C.27): per frequency h0 and h1..h3 in both directions, 7 runs
+    rs = forced[refset]
+    assert 0 < len(rs) <= 30 and (rs["controller"] != "none").all() and (rs["flow_label"] == "stall-0.4%").all()
+    for _, grp in rs.groupby("excitation_frequency"):
+        assert sorted(zip(grp["excitation_harmonic"], grp["excitation_direction"])) == \
+            [(0, "counter"), (1, "co"), (1, "counter"), (2, "co"), (2, "counter"), (3, "co"), (3, "counter")]
     assert set(forced["excitation_harmonic"]) == {0, 1, 2, 3}
     assert forced["excitation_frequency"].between(0.1, 3.0).all()
     assert set(forced["excitation_amplitude_deg"]) == {2.0, 5.0}

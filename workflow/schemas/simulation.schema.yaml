@@ -96,6 +96,19 @@ properties:
                   harmonics: {type: array, items: {type: integer, minimum: 0, maximum: 3}}
                   frequencies: {type: array, items: {type: number, minimum: 0.1, maximum: 3.0}}
                 required: [distortions, offsets_pct, harmonics]
+            reference_sets:
+              description: "closed-loop reference sets: per frequency 7 runs (h0; h1..h3 counter and co) for G = G2 G1^-1"
+              type: array
+              items:
+                type: object
+                properties:
+                  distortions: {$ref: "#/definitions/labels"}
+                  offsets_pct: {$ref: "#/definitions/pct_list"}
+                  controller: {type: string, enum: [HF, HFC, DF]}
+                  frequencies: {type: array, minItems: 1, items: {type: number, minimum: 0.1, maximum: 3.0}}
+                  duration_s: {type: number, exclusiveMinimum: 0}
+                required: [distortions, offsets_pct, controller, frequencies]
+                additionalProperties: false
         closed_loop: {type: object}
         stall: {type: object}
       additionalProperties: false
