@@ -279,7 +279,9 @@ def write_recovery_report(inputs, truth_dir, interim_dir, out_html, out_json, pr
     cl = []
     for pp in inputs.processed:
         p = read_processed(pp)
-        if p.run.get("controller", "none") != "none" and p.reference is not None and not p.unusable and p.run.get("kind") == "forced":
+        # single-run SISO check of g_11: runs referenced on harmonic 1 (the reference sets' MIMO view is below)
+        if (p.run.get("controller", "none") != "none" and p.reference is not None and not p.unusable and p.run.get("kind") == "forced"
+                and int(p.run.get("excitation_harmonic", -1)) == 1):
             r = closed_loop_direct_vs_indirect(pp, truth_dir, interim_dir)
             if r:
                 cl.append(r)
@@ -326,7 +328,7 @@ def write_recovery_report(inputs, truth_dir, interim_dir, out_html, out_json, pr
     rows.append("<table border=1 cellpadding=3><tr><th>run</th><th>p</th><th>q</th><th>ω</th><th>|G| truth dB</th><th>|error|/STD</th><th>separable</th></tr>" + "".join(
         f"<tr><td>{html.escape(pt['run_id'])}</td><td>{pt['p']}</td><td>{pt['q']}</td><td>{pt['frequency']:+.3f}</td>"
         f"<td>{pt['truth_db']:.1f}</td><td>{pt['z']:.2f}</td><td>{pt['separable']}</td></tr>" for pt in t["points"]) + "</table>")
-    rows.append("<h2>Closed loop: direct vs indirect</h2><ul>" + "".join(
+    rows.append("<h2>Closed loop, one run at a time (SISO g<sub>11</sub>): direct vs indirect</h2><ul>" + "".join(
         (f"<li>{html.escape(c['run_id'])}: UNUSABLE ({html.escape(c['unusable'])})</li>" if "unusable" in c else
          f"<li>{html.escape(c['run_id'])}: direct S_uy/S_uu away from the reference: median relative error "
          f"{c['median_rel_error_direct']:.2f}; at the reference frequency {c['reference_frequency']:+.3f}: indirect (reference "
