@@ -77,8 +77,6 @@ def _tf(ci_processed):
     return rec.tf_recovery(sorted((ci_processed.out / "frd").glob("*.npz")), ci_processed.ci.truth, ci_processed.out / "interim")
 
 
-@pytest.mark.xfail(reason="the simulator's forced responses carry a 1-2 % gain offset against its own truth (its ideal-analysis "
-                          "test tolerates 4 %); with STDs of 0.4-2 % a g11 point lands at 2.6 STD", strict=False)
 def test_transfer_function_points_within_their_std(ci_processed):
     t = _tf(ci_processed)
     assert t["n_strong"] >= 2
