@@ -13,12 +13,15 @@ The fit proceeds as the thesis describes (App. D.1-D.3):
    The numerator blocks are eliminated by orthogonal projection and the common denominator (Eq. D.9)
    is the smallest right singular vector of the stacked MIMO system, so no normalisation of ``a`` is
    imposed. Poles are the eigenvalues of the comrade (confederate) matrix of the basis, never the roots of
-   an expanded polynomial.
+   an expanded polynomial. For real systems (orthonormal basis) the same iteration runs in real arithmetic
+   on the non-negative half of the data (:func:`arnoldi_real`: real recurrence, exactly conjugate poles).
+   When the refinement follows, SK hands over as soon as it has settled (relative cost and pole changes
+   below 1 %, or cost change below 1e-4) or its residual is already within ~1e-10 relative RMS of the data.
 3. The residues for the current poles follow from linear least squares in the partial-fraction basis.
 4. **Nonlinear least-squares refinement** of the true criterion (Eq. D.1/D.5, or the log criterion of
    Eq. D.6) over poles, residues and feedthrough, started from the best SK iterate
-   (``scipy.optimize.least_squares``, analytic Jacobian), because SK does not converge to the least-squares
-   optimum (Whitfield 1987).
+   (:func:`levenberg_marquardt`, analytic Jacobian; its QR exploits the per-channel block structure of the
+   residues), because SK does not converge to the least-squares optimum (Whitfield 1987).
 5. Optional stability enforcement (poles reflected into the left half plane, residues refitted); every
    change is reported.
 
@@ -231,58 +234,199 @@ def _residues_ls(z, G, W, poles, proper):
     return R, D
 
 
+def arnoldi_real(x: np.ndarray, d: np.ndarray, degree: int) -> tuple[np.ndarray, np.ndarray]:
+    """Weighted Arnoldi for a conjugate-symmetric node set ``z = +-i x``, in real arithmetic on ``x >= 0``.
+
+    For real-coefficient polynomials the inner product over the mirrored nodes is
+    ``sum_k d_k^2 Re(p(z_k) conj(q(z_k)))`` over the non-negative half, i.e. the real dot product of the
+    stacked ``[Re; Im]`` values, so the recurrence ``H`` is real and the work is a quarter of the complex
+    process on the mirrored nodes. Several weight vectors are processed at once (one Python loop).
+
+    Parameters
+    ----------
+    x : ndarray, shape (N,)
+        Non-negative scaled frequencies (``z = i x``).
+    d : ndarray, shape (k, N)
+        ``k`` positive weight vectors.
+    degree : int
+
+    Returns
+    -------
+    Q : ndarray, shape (k, degree + 1, 2 N), real
+        Stacked weighted values ``[Re(d q_j(z)), Im(d q_j(z))]``, orthonormal rows for each weight vector.
+    H : ndarray, shape (k, degree + 1, degree), real
+        Hessenberg recurrences ``z q_j = sum_i H[i, j] q_i``.
+    """
+    k, N = d.shape
+    Q = np.zeros((k, degree + 1, 2 * N))
+    H = np.zeros((k, degree + 1, degree))
+    Q[:, 0, :N] = d / np.sqrt(np.einsum("ij,ij->i", d, d))[:, None]
+    v = np.empty((k, 2 * N))
+    for j in range(degree):
+        q = Q[:, j]
+        np.multiply(q[:, N:], -x, out=v[:, :N])  # z (a + i b) = -x b + i x a
+        np.multiply(q[:, :N], x, out=v[:, N:])
+        Qj = Q[:, : j + 1]
+        for _ in range(2):  # classical Gram-Schmidt twice is enough
+            h = np.matmul(Qj, v[:, :, None])  # (k, j+1, 1)
+            v -= np.matmul(Qj.transpose(0, 2, 1), h)[:, :, 0]
+            H[:, : j + 1, j] += h[:, :, 0]
+        nv = np.sqrt(np.einsum("ij,ij->i", v, v))
+        H[:, j + 1, j] = nv
+        Q[:, j + 1] = v / nv[:, None]
+    return Q, H
+
+
+def _pairs_exact(poles):
+    """Conjugate structure of an exactly conjugate-symmetric pole set (eigenvalues of a real matrix):
+    indices of real poles, of poles with positive imaginary part and of their partners."""
+    ir = np.flatnonzero(poles.imag == 0)
+    ip = np.flatnonzero(poles.imag > 0)
+    # LAPACK returns the eigenvalues of a real matrix as adjacent pairs (positive imaginary part first)
+    if ip.size and ip[-1] + 1 < poles.size and np.all(poles[ip + 1] == np.conj(poles[ip])):
+        return ir, ip, ip + 1
+    ineg = np.flatnonzero(poles.imag < 0)
+    if ip.size != ineg.size:
+        return None
+    partner = ineg[np.argmin(np.abs(poles[ineg][None, :] - np.conj(poles[ip])[:, None]), axis=1)] if ip.size else ip
+    if np.unique(partner).size != partner.size or (
+            partner.size and np.max(np.abs(poles[partner] - np.conj(poles[ip]))) > 1e-12 * np.max(np.abs(poles))):
+        return None
+    return ir, ip, partner
+
+
+def _residues_real(z, G, W, poles, proper, pairs):
+    """Residues (n, m) and feedthrough (m,) of a real model for conjugate-symmetric ``poles``.
+
+    Weighted linear LS on the non-negative half of the data with real coefficients (stacked real and
+    imaginary parts): the same solution as the complex LS on the mirrored data, at a quarter of the work.
+    """
+    ir, ip, partner = pairs
+    N, m = G.shape
+    n = poles.size
+    Cp = 1.0 / (z[:, None] - poles[None, ip])
+    Cn = 1.0 / (z[:, None] - poles[None, partner])
+    cols = [1.0 / (z[:, None] - poles[None, ir]), Cp + Cn, 1j * (Cp - Cn)]
+    if proper:
+        cols.append(np.ones((N, 1)))
+    B = np.hstack(cols)
+    nr, npair = ir.size, ip.size
+    R = np.zeros((n, m), complex)
+    D = np.zeros(m, complex)
+    same_w = m == 1 or np.all(W == W[:, :1])
+    groups = [list(range(m))] if same_w else [[c] for c in range(m)]
+    for cs in groups:
+        wc = W[:, cs[0]]
+        A = wc[:, None] * B
+        A = np.vstack([A.real, A.imag])
+        sc = np.linalg.norm(A, axis=0)
+        sc[sc == 0] = 1.0
+        rhs = wc[:, None] * G[:, cs]
+        rhs = np.vstack([rhs.real, rhs.imag])
+        x = scipy.linalg.lstsq(A / sc, rhs, lapack_driver="gelsy", check_finite=False)[0] / sc[:, None]
+        al, be = x[nr : nr + npair], x[nr + npair : nr + 2 * npair]
+        R[ir[:, None], cs] = x[:nr]
+        R[ip[:, None], cs] = al + 1j * be
+        R[partner[:, None], cs] = al - 1j * be
+        if proper:
+            D[cs] = x[-1]
+    return R, D
+
+
 def _model_values(z, poles, R, D):
     return (1.0 / (z[:, None] - poles[None, :])) @ R + D[None, :]
 
 
-def _sk(z, G, W, order, n_num, basis, max_iter, tol, proper, criterion_cost, initial_poles=None, roundoff=0.0):
-    """SK iteration; returns best poles, history, converged flag, iterations.
+def _sk(z, G, W, order, n_num, basis, max_iter, tol, proper, criterion_cost, initial_poles=None, roundoff=0.0,
+        half=None, stagnation=0.0, small_cost=0.0):
+    """SK iteration; returns best poles, history, converged flag, iterations and the best (R, D).
 
-    Stops when the relative pole change is below ``tol`` or the true cost is below ``roundoff``.
+    Stops when the relative pole change is below ``tol`` or the true cost is below ``roundoff``; with
+    ``stagnation > 0`` (a refinement follows) also when the true cost changed by less than that fraction
+    since the previous iteration, or is below ``small_cost`` (the residual is then small enough for the
+    Gauss-Newton refinement to converge in a step or two).
+
+    ``half = (x, G_half, W_half)``: real system (orthonormal basis only); the iteration runs in real
+    arithmetic on the non-negative half of the data (:func:`arnoldi_real`) instead of complex arithmetic on
+    the mirrored data - the same iterates, with exactly conjugate-symmetric poles. ``criterion_cost`` and
+    the returned residues then refer to the half data.
     """
+    if half is not None:
+        x, G, W = half
+        z = 1j * x
     N, m = G.shape
     a_vals = np.ones(N, complex)
     if initial_poles is not None:
         a_vals = np.prod(z[:, None] - np.asarray(initial_poles)[None, :], axis=1)
         a_vals /= np.sqrt(np.mean(np.abs(a_vals) ** 2))
     history = []
-    best = (np.inf, None)
+    best = (np.inf, None, None, None)
     prev_poles = None
+    prev_cost = np.nan
     converged = False
     it = 0
     rho_full = np.sqrt(np.sum(np.abs(W * G) ** 2, axis=1))
     rho_full = np.maximum(rho_full, 1e-300 + 1e-14 * rho_full.max())
+    if half is not None:
+        same_w = m == 1 or bool(np.all(W == W[:, :1]))
+        wcols = W[:, :1].T if same_w else W.T  # distinct numerator weights
+        GWr = (W * G / rho_full[:, None]).T  # (m, N)
     for it in range(max_iter + 1):  # it = 0 is Levy's step (a_0 = 1), Eq. D.2
         d = 1.0 / np.maximum(np.abs(a_vals), 1e-300)
-        blocks = []
-        if basis == "orthonormal":
-            Qa, Ha = arnoldi(z, d * rho_full, order)
-        else:
-            Pa = basis_values(z, order, basis)
-            Qa = (d * rho_full)[:, None] * Pa
-        for c in range(m):
-            wc = d * W[:, c]
-            if basis == "orthonormal":
-                Qb = arnoldi(z, wc, n_num)[0]
-            else:
-                Qb = np.linalg.qr(wc[:, None] * basis_values(z, n_num, basis))[0]
-            Ac = (W[:, c] * G[:, c] / rho_full)[:, None] * Qa
-            blocks.append(Ac - Qb @ (Qb.conj().T @ Ac))
-        M = np.vstack(blocks)
-        _, S, Vh = np.linalg.svd(M, full_matrices=False)
-        cvec = Vh[-1].conj()
-        cond = float(S[0] / max(S[-2], 1e-300))  # excluding the (near-)null direction that is the solution
-        if basis == "orthonormal":
+        if half is not None:
+            Qs, Hs = arnoldi_real(x, np.vstack([d * rho_full, d * wcols]), order)
+            Ha = Hs[0]
+            Qa = Qs[0, :, :N] + 1j * Qs[0, :, N:]  # (order+1, N), weighted values
+            blocks = []
+            for c in range(m):
+                Qb = Qs[1 if same_w else 1 + c, : n_num + 1]  # (n_num+1, 2N)
+                Ac = (GWr[c][None, :] * Qa).T
+                Ac = np.vstack([Ac.real, Ac.imag])
+                blocks.append(Ac - Qb.T @ (Qb @ Ac))
+            M = np.vstack(blocks) if m > 1 else blocks[0]
+            Rm = scipy.linalg.qr(M, mode="r", check_finite=False)[0][: order + 1]
+            _, S, Vh = np.linalg.svd(Rm)
+            cvec = Vh[-1]
+            cond = float(S[0] / max(S[-2], 1e-300))
             poles = comrade_roots(Ha, cvec)
-            a_vals = (Qa @ cvec) / (d * rho_full)
+            a_vals = (cvec @ Qa) / (d * rho_full)
         else:
-            poles = _fixed_roots(cvec, basis)
-            a_vals = Pa @ cvec
+            blocks = []
+            if basis == "orthonormal":
+                Qa, Ha = arnoldi(z, d * rho_full, order)
+            else:
+                Pa = basis_values(z, order, basis)
+                Qa = (d * rho_full)[:, None] * Pa
+            for c in range(m):
+                wc = d * W[:, c]
+                if basis == "orthonormal":
+                    Qb = arnoldi(z, wc, n_num)[0]
+                else:
+                    Qb = np.linalg.qr(wc[:, None] * basis_values(z, n_num, basis))[0]
+                Ac = (W[:, c] * G[:, c] / rho_full)[:, None] * Qa
+                blocks.append(Ac - Qb @ (Qb.conj().T @ Ac))
+            M = np.vstack(blocks)
+            _, S, Vh = np.linalg.svd(M, full_matrices=False)
+            cvec = Vh[-1].conj()
+            cond = float(S[0] / max(S[-2], 1e-300))  # excluding the (near-)null direction that is the solution
+            if basis == "orthonormal":
+                poles = comrade_roots(Ha, cvec)
+                a_vals = (Qa @ cvec) / (d * rho_full)
+            else:
+                poles = _fixed_roots(cvec, basis)
+                a_vals = Pa @ cvec
         a_vals = a_vals / np.sqrt(np.mean(np.abs(a_vals) ** 2))
         if poles.size != order or not np.all(np.isfinite(poles)):
             history.append({"cost": np.inf, "pole_change": np.nan, "condition": cond})
             continue
-        R, D = _residues_ls(z, G, W, poles, proper)
+        if half is not None:
+            pairs = _pairs_exact(poles)
+            if pairs is None:  # pragma: no cover - eigenvalues of a real matrix come in exact pairs
+                history.append({"cost": np.inf, "pole_change": np.nan, "condition": cond})
+                continue
+            R, D = _residues_real(z, G, W, poles, proper, pairs)
+        else:
+            R, D = _residues_ls(z, G, W, poles, proper)
         cost = criterion_cost(poles, R, D)
         change = np.nan
         if prev_poles is not None:
@@ -291,7 +435,7 @@ def _sk(z, G, W, order, n_num, basis, max_iter, tol, proper, criterion_cost, ini
         history.append({"cost": float(cost), "pole_change": change, "condition": cond})
         log.debug("SK iteration %d: cost %.3e, pole change %.2e, cond %.2e", it, cost, change, cond)
         if cost < best[0]:
-            best = (cost, poles)
+            best = (cost, poles, R, D)
         prev_poles = poles
         if it > 0 and np.isfinite(change) and change < tol:
             converged = True
@@ -299,7 +443,14 @@ def _sk(z, G, W, order, n_num, basis, max_iter, tol, proper, criterion_cost, ini
         if cost <= roundoff:  # residual at round-off: SK has nothing left to improve
             converged = True
             break
-    return best[1], history, converged, it
+        if stagnation > 0 and it > 0 and (
+                cost <= small_cost
+                or (np.isfinite(prev_cost) and (abs(cost - prev_cost) <= 1e-2 * stagnation * prev_cost
+                                                or (abs(cost - prev_cost) <= stagnation * prev_cost and change <= stagnation)))):
+            converged = True  # SK has settled; the refinement minimises the true criterion from here
+            break
+        prev_cost = cost
+    return best[1], history, converged, it, (best[2], best[3])
 
 
 # ====================================================================== NLS refinement
@@ -350,6 +501,57 @@ class _Param:
         self.M = np.array(cols).T
         self.nt = self.M.shape[1]
         self.groups = groups
+
+    def jac_structure(self):
+        """Theta columns as combinations of the complex base derivatives (built once, lazily).
+
+        Every column of ``M`` has at most two entries (+-1) in ``v``; a ``v`` entry is the real or the
+        imaginary part of a pole, residue or feedthrough, whose complex derivative is the base column times
+        1 or i. Returns index/coefficient arrays for the pole, residue and feedthrough columns.
+        """
+        if getattr(self, "_js", None) is not None:
+            return self._js
+        n, m = self.n, self.m
+        M = self.M if self.M is not None else np.eye(self.nv)
+        nt = M.shape[1]
+        t_all, v_all = np.nonzero(M.T)  # sorted by theta column
+        s_all = M[v_all, t_all]
+        first = np.searchsorted(t_all, np.arange(nt))
+        cnt = np.diff(np.append(first, t_all.size))
+        second = np.where(cnt > 1, first + 1, first)
+        kind = np.where(v_all < 2 * n, 0, np.where(v_all < 2 * n + 2 * n * m, 1, 2))
+        idx = np.where(kind == 0, v_all % n, 0)
+        k_r = (v_all - 2 * n) % (n * m)
+        k_d = v_all - 2 * n - 2 * n * m
+        idx = np.where(kind == 1, k_r // m, idx)
+        chan = np.where(kind == 1, k_r % m, np.where(kind == 2, k_d % m, 0))
+        imag = np.where(kind == 0, v_all >= n, np.where(kind == 1, v_all >= 2 * n + n * m, k_d >= m))
+        coef = s_all * np.where(imag, 1j, 1.0)
+        g2 = np.where(cnt > 1, coef[second], 0.0)
+        out = []
+        for kd in range(3):
+            t = np.flatnonzero(kind[first] == kd)
+            f, s2 = first[t], second[t]
+            out.append((t, idx[f], chan[f], coef[f], idx[s2], g2[t]))
+        self._js = (out[0], out[1], out[2], nt)
+        return self._js
+
+    def channel_blocks(self, n_freq):
+        """Block structure of the Jacobian for :func:`levenberg_marquardt` (None for one channel).
+
+        Residual rows ``(k, c)`` (real parts, then imaginary parts) of channel ``c`` depend on the poles and
+        on that channel's residues and feedthrough only.
+        """
+        m = self.m
+        if m == 1:
+            return None
+        (tp, *_), (tr, _, rc, *_), (td, _, dc, *_), nt = self.jac_structure()
+        k = np.arange(n_freq) * m
+        parts = []
+        for c in range(m):
+            rows = np.concatenate([k + c, n_freq * m + k + c])
+            parts.append((rows, np.sort(np.concatenate([tr[rc == c], td[dc == c]]))))
+        return tp, parts
 
     def v_from(self, poles, R, D):
         return np.concatenate([poles.real, poles.imag, R.real.ravel(), R.imag.ravel(), D.real, D.imag])
@@ -425,18 +627,21 @@ def _residual_and_jac(z, G, W, par: _Param, theta, criterion, want_jac=True):
     r = np.concatenate([e.real.ravel(), e.imag.ravel()])
     if not want_jac:
         return r, None
-    # complex derivatives, rows ordered (k, c)
-    Jp = (Cz**2)[:, None, :] * R.T[None, :, :] * scale[:, :, None]  # (N, m, n)
-    JR = np.zeros((N, m, n, m), complex)
-    for c in range(m):
-        JR[:, c, :, c] = Cz * scale[:, c, None]
-    JR = JR.reshape(N, m, n * m)
-    JD = np.zeros((N, m, m), complex)
-    for c in range(m):
-        JD[:, c, c] = scale[:, c]
-    Jc = np.concatenate([Jp, 1j * Jp, JR, 1j * JR, JD, 1j * JD], axis=2).reshape(N * m, -1)
-    Jv = np.vstack([Jc.real, Jc.imag])
-    J = Jv if par.M is None else Jv @ par.M
+    # complex derivatives in theta coordinates, rows ordered (k, c); built column-group-wise (no dense M)
+    (tp, pj1, _, pg1, pj2, pg2), (tr, rj1, rc, rg1, rj2, rg2), (td, _, dc, dg, _, _), nt = par.jac_structure()
+    Jc = np.zeros((N, m, nt), complex)
+    if tp.size:
+        Cz2 = Cz**2
+        Jp = (Cz2[:, None, :] * R.T[None, :, :]) * scale[:, :, None]  # (N, m, n)
+        Jc[:, :, tp] = Jp[:, :, pj1] * pg1 + Jp[:, :, pj2] * pg2
+    if tr.size:
+        Jc[:, rc, tr] = scale[:, rc] * (Cz[:, rj1] * rg1 + Cz[:, rj2] * rg2)
+    if td.size:
+        Jc[:, dc, td] = scale[:, dc] * dg
+    Jc = Jc.reshape(N * m, nt)
+    J = np.empty((2 * N * m, nt))
+    J[: N * m] = Jc.real
+    J[N * m :] = Jc.imag
     return r, J
 
 
@@ -460,7 +665,56 @@ def _starting_poles(x, order, real):
     return -wk / 100 + 1j * sign * wk
 
 
-def levenberg_marquardt(fun_jac, theta0, *, max_iter: int = 200, rtol: float = 1e-14, cost_floor: float = 0.0):
+_LAM0 = 1e-12
+_SK_HANDOFF = 1e-2
+
+
+def _unpermute(x, perm):
+    y = np.empty_like(x)
+    y[perm] = x
+    return y
+
+
+def _qr_blocks(Js, r, blocks):
+    """Triangular factor ``R`` and ``Q^T r`` of ``Js`` (columns permuted to ``perm``), using block structure.
+
+    ``blocks = (shared, [(rows_c, cols_c), ...])``: the row sets ``rows_c`` partition the rows and
+    ``Js[rows_c, cols_d] = 0`` for ``d != c`` (per-channel residues), ``shared`` are the remaining (pole)
+    columns. Each channel block is factorised on its own and projected out of the shared columns, whose
+    reduced stack is factorised last: an exact QR of the permuted ``Js`` at a fraction of the work.
+    """
+    if blocks is None:
+        Qj, Rj = scipy.linalg.qr(Js, mode="economic", check_finite=False)
+        return Rj, Qj.T @ r, None
+    shared, parts = blocks
+    nt = Js.shape[1]
+    ns = shared.size
+    Rf = np.zeros((nt, nt))
+    u = np.zeros(nt)
+    S_red, r_red = [], []
+    o = 0
+    for rows, cols in parts:
+        Jr = Js[rows]
+        A, S, rr = Jr[:, cols], Jr[:, shared], r[rows]
+        Q, Rc = scipy.linalg.qr(A, mode="economic", check_finite=False)
+        k = cols.size
+        T = Q.T @ S
+        uc = Q.T @ rr
+        Rf[o : o + k, o : o + k] = Rc
+        Rf[o : o + k, nt - ns :] = T
+        u[o : o + k] = uc
+        S_red.append(S - Q @ T)
+        r_red.append(rr - Q @ uc)
+        o += k
+    Q, Rs = scipy.linalg.qr(np.vstack(S_red), mode="economic", check_finite=False)
+    Rf[o:, o:] = Rs
+    u[o:] = Q.T @ np.concatenate(r_red)
+    perm = np.concatenate([c for _, c in parts] + [shared])
+    return Rf, u, perm
+
+
+def levenberg_marquardt(fun_jac, theta0, *, max_iter: int = 200, rtol: float = 1e-14, cost_floor: float = 0.0,
+                        blocks=None):
     """Levenberg-Marquardt minimisation of ``|r(theta)|^2`` with Jacobian scaling (Marquardt's D = column norms).
 
     Parameters
@@ -472,6 +726,9 @@ def levenberg_marquardt(fun_jac, theta0, *, max_iter: int = 200, rtol: float = 1
         Iteration limit; stop when the relative cost decrease or the scaled step is below ``rtol``.
     cost_floor : float
         Stop once the cost is at or below this value (round-off level of the data).
+    blocks : tuple, optional
+        ``(shared_columns, [(rows_c, columns_c), ...])``: block structure of ``J`` (columns ``columns_c``
+        nonzero only in rows ``rows_c``), exploited in the QR factorisation (same steps, less work).
 
     Returns
     -------
@@ -481,7 +738,7 @@ def levenberg_marquardt(fun_jac, theta0, *, max_iter: int = 200, rtol: float = 1
     theta = np.asarray(theta0, float).copy()
     r, J = fun_jac(theta)
     cost = float(r @ r)
-    lam = 1e-6
+    lam = _LAM0
     msg = "iteration limit reached"
     improved_once = False
     for _ in range(max_iter):
@@ -489,13 +746,19 @@ def levenberg_marquardt(fun_jac, theta0, *, max_iter: int = 200, rtol: float = 1
         Dn[Dn == 0] = 1.0
         Js = J / Dn
         # one QR of the scaled Jacobian per iteration; each damping value then costs a small solve
-        Qj, Rj = scipy.linalg.qr(Js, mode="economic", check_finite=False)
-        qtr = Qj.T @ r
+        Rj, qtr, perm = _qr_blocks(Js, r, blocks)
         accepted = False
         while lam < 1e12:
             A = np.vstack([Rj, np.sqrt(lam) * np.eye(theta.size)])
             b = np.concatenate([-qtr, np.zeros(theta.size)])
-            step = scipy.linalg.lstsq(A, b, lapack_driver="gelsy", check_finite=False)[0] / Dn
+            step = scipy.linalg.lstsq(A, b, lapack_driver="gelsy", check_finite=False)[0]
+            pred = float(qtr @ qtr - np.sum((qtr + Rj @ step) ** 2))  # decrease predicted by the linear model
+            if improved_once and pred <= rtol * cost:
+                # no relative decrease above rtol is possible to first order: the cost is at its floor
+                return theta, cost, True, "converged: predicted relative cost decrease below tolerance"
+            if perm is not None:
+                step = _unpermute(step, perm)
+            step = step / Dn
             t_new = theta + step
             r_new = fun_jac(t_new, want_jac=False)[0]
             c_new = float(r_new @ r_new)
@@ -608,7 +871,9 @@ def fit_frd(
         Reflect right-half-plane poles ``p -> -conj(p)`` and refit the residues; the changes are listed in
         ``stability_changes`` and a :class:`FitWarning` says what was changed.
     max_iter, sk_tol : int, float
-        SK iteration limit and relative pole-change tolerance.
+        SK iteration limit and relative pole-change tolerance. With ``refine`` SK also stops (converged) once
+        it has settled enough for the refinement: relative changes of the true cost and of the poles below
+        1 % (or of the cost below 1e-4), or a cost within ~1e-10 relative RMS of the data.
     start : {"poles", "levy"}
         First denominator of the SK iteration. ``"levy"``: ``a_0 = 1``, i.e. Levy's linearised problem
         (Eq. D.2), as in the thesis. ``"poles"`` (default): ``a_0 = prod (s - q_j)`` with lightly damped
@@ -719,8 +984,27 @@ def fit_frd(
     n_num = order if proper else order - 1
     # cost of a model that is exact up to round-off in every data value (relative 1e-13)
     roundoff = float(np.sum(np.abs(W_crit * (Gc if criterion == "linear" else 1.0)) ** 2)) * 1e-26
-    poles, history, converged, its = _sk(z, Gc, Wc, order, n_num, basis, max_iter, sk_tol, proper, cost_of, ip,
-                                         roundoff)
+    sk_cost, half_data = cost_of, None
+    if real and basis == "orthonormal":
+        # real-arithmetic SK on the non-negative half (same iterates; each point with its full weight)
+        half_data = (wz[keep] / scale, Gn, Wc[keep] * np.where(wz[keep] > 0, np.sqrt(2.0), 1.0)[:, None])
+
+        def sk_cost(poles, R, D):
+            Hm = _model_values(zn, poles, R, D)
+            if criterion == "linear":
+                e = Wn * (Hm - Gn)
+            else:
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    e = Wn * np.log(Hm / Gn)
+                e = np.where(np.isfinite(e), e, 1e150)
+            return half * float(np.sum(e.real**2 + e.imag**2))
+    # with a refinement to follow, SK hands over once it has settled (relative cost and pole changes below
+    # 1 %, or cost change below 1e-4) or its residual is already within ~1e-10 relative RMS of the data
+    # (Gauss-Newton then converges in a step or two)
+    small_cost = 1e6 * roundoff
+    poles, history, converged, its, sk_res = _sk(z, Gc, Wc, order, n_num, basis, max_iter, sk_tol, proper, sk_cost, ip,
+                                         roundoff, half=half_data, stagnation=_SK_HANDOFF if refine else 0.0,
+                                         small_cost=small_cost)
     if poles is None:
         raise ValueError(f"order: SK iteration produced no finite set of {order} poles; try a lower order")
     if not converged:
@@ -730,9 +1014,19 @@ def fit_frd(
     if history and max(h["condition"] for h in history) > 1e13 and basis != "orthonormal":
         warn(f"SK matrix ill-conditioned with the {basis} basis (condition {max(h['condition'] for h in history):.1e})")
     par = _Param(poles, m, proper, real)
+    pairs = None
     if real:
-        poles = _symmetrize(poles, par.groups)
-    R, D = _residues_ls(z, Gc, Wc, poles, proper)
+        sym = _symmetrize(poles, par.groups)
+        unchanged = half_data is not None and np.array_equal(sym, poles)
+        poles = sym
+        pairs = _pairs_exact(poles)
+    if real and unchanged:  # the residues of the best SK iterate (same poles, same half-data LS)
+        R, D = sk_res
+    elif pairs is not None:
+        R, D = _residues_real(zn, Gn, Wc[keep] * np.where(wz[keep] > 0, np.sqrt(2.0), 1.0)[:, None], poles, proper,
+                              pairs)
+    else:
+        R, D = _residues_ls(z, Gc, Wc, poles, proper)
     if not proper:
         D = np.zeros(m, complex)
     theta0 = par.theta_from(poles, R, D)
@@ -740,13 +1034,21 @@ def fit_frd(
     cost0 = half * float(r0 @ r0)
     theta, cost, refined, nls_msg = theta0, cost0, False, "not run"
     J = None
+    last_jac = [None, None]
     if refine and cost0 <= 1e-4 * roundoff:
         nls_msg = "skipped: the SK residual is already at round-off (relative RMS < 1e-15)"
     elif refine:
-        fj = lambda t, want_jac=True: _residual_and_jac(zn, Gn, Wn, par, t, criterion, want_jac=want_jac)  # noqa: E731
+        last_jac = [None, None]  # (theta, J) of the last Jacobian evaluation, reused if LM ends there
+
+        def fj(t, want_jac=True):
+            out = _residual_and_jac(zn, Gn, Wn, par, t, criterion, want_jac=want_jac)
+            if want_jac:
+                last_jac[:] = [np.array(t, copy=True), out[1]]
+            return out
         try:
             if nls_method == "lm":
-                x1, c1, ok, nls_msg = levenberg_marquardt(fj, theta0, cost_floor=1e-4 * roundoff)
+                x1, c1, ok, nls_msg = levenberg_marquardt(fj, theta0, cost_floor=1e-4 * roundoff,
+                                                          blocks=par.channel_blocks(zn.size))
                 c1 *= half
             else:
                 sol = scipy.optimize.least_squares(
@@ -762,7 +1064,10 @@ def fit_frd(
         except (np.linalg.LinAlgError, ValueError) as exc:  # pragma: no cover - defensive
             warn(f"nonlinear refinement failed: {exc}")
     poles, R, D = par.unpack(theta)
-    _, J = _residual_and_jac(zn, Gn, Wn, par, theta, criterion)
+    if refine and last_jac[0] is not None and np.array_equal(last_jac[0], theta):
+        J = last_jac[1]
+    else:
+        _, J = _residual_and_jac(zn, Gn, Wn, par, theta, criterion)
 
     if criterion == "log":
         Hm = _model_values(z, poles, R, D)
