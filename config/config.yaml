@@ -111,7 +111,10 @@ processing:
   on_unusable_run: flag           # flag (write a marked-unusable product, report it) or fail
   spectra: {nperseg: 1024, stall_limit: 0.15, prestall_revs: 2400}
   transfer: {settle_s: 0.0, mode: trim, freq_rtol: 0.002, anti_alias: {order: 4, cutoff_hz: 200.0}}
-  stall: {limit: 0.15, hold_revs: 20, phase_window_tau: [-15.0, -5.0]}
+  # phase speeds before stall (Fig. 4.14) by least squares over phase_window_tau. The thesis fitted
+  # -15 < tau < -5 (1.6 rev); on simulated stall runs that window scatters by +-0.05 omega_r against the
+  # model's first mode, -100 < tau < -5 (15 rev) by <= 0.013 (uniform, 0.8, 1.9 dyn. heads and ci).
+  stall: {limit: 0.15, hold_revs: 20, phase_window_tau: [-100.0, -5.0]}
   figures: {model_points: 161}
 
 # ---------------------------------------------------------------- system identification (thesis App. D, E)

@@ -450,6 +450,6 @@ def make_stall_figures(processed_paths: list, sheet: pd.DataFrame, selection: di
         placeholder(figs["fig_4_10"], f"model envelope unavailable: {exc}")
         envelope = None
     save_figure(F.fig_std_by_sign(p.sensor_angles_deg, std_pos, std_neg, envelope=envelope), figs["fig_4_13"])
-    sel = (tau > -40) & (tau < 5)
+    sel = (tau > min(-40.0, w[0] - 5.0)) & (tau < 5)  # show the whole phase-fit window
     save_figure(F.fig_harmonics_prestall(tau[sel], h_face[sel][:, :4], window=tuple(w), speeds=speeds), figs["fig_4_14"])
     return summary
