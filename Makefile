@@ -30,7 +30,8 @@ lint: $(STAMP)
 	PATH="$(CURDIR)/$(BIN):$$PATH" $(BIN)/snakemake --lint
 
 bench: $(STAMP)
-	for f in benchmarks/bench_*.py; do echo "== $$f"; PATH="$(CURDIR)/$(BIN):$$PATH" $(BIN)/python $$f || exit 1; done
+	PATH="$(CURDIR)/$(BIN):$$PATH" $(BIN)/python -m pytest benchmarks/bench_model.py benchmarks/bench_simulator.py benchmarks/bench_processing.py --benchmark-enable -q -s
+	PATH="$(CURDIR)/$(BIN):$$PATH" $(BIN)/python benchmarks/bench_sysid.py
 
 clean-reports:
 	rm -rf reports/* .snakemake
