@@ -137,17 +137,22 @@ def fig_transfer_block(frd, pairs, *, model=None, uniform=None, title: str = "",
             _mag_phase(ax_m, ax_p, uniform.frequency, uniform.response[p, q], style="--", label="uniform flow exp.", color="0.4")
         ax_m.set_title(f"δγ̃{q} → δφ̃{p}", fontsize=9)
         ax_m.set_ylabel("|g| [dB]")
-        ax_p.set_ylabel("phase [deg]")
-        ax_p.set_ylim(-190, 190)
-        for ax in (ax_m, ax_p):
-            ax.grid(alpha=0.3)
-            ax.set_xlim(-fmax, fmax)
+        _style_transfer_axes(ax_m, ax_p, fmax)
     axes[0, 0].legend(fontsize=7)
     for ax in axes[-1]:
         ax.set_xlabel("frequency [rotor frequencies]")
     fig.suptitle(title, fontsize=10)
     fig.tight_layout()
     return fig
+
+
+def _style_transfer_axes(ax_m, ax_p, fmax: float) -> None:
+    """Common styling of a magnitude/phase pair of transfer-function axes over -fmax..fmax."""
+    ax_p.set_ylabel("phase [deg]")
+    ax_p.set_ylim(-190, 190)
+    for ax in (ax_m, ax_p):
+        ax.grid(alpha=0.3)
+        ax.set_xlim(-fmax, fmax)
 
 
 def fig_transfer_operating_points(frds: list, labels: list, p: int, q: int, *, models=None, fmax: float = 3.0):
@@ -161,11 +166,7 @@ def fig_transfer_operating_points(frds: list, labels: list, p: int, q: int, *, m
         if frd is not None:
             _mag_phase(ax_m, ax_p, frd.frequency, frd.response[p, q], frd.std[p, q], label="experiment", color="C3")
         ax_m.set_ylabel(f"{lab}\n|g{p}{q}| [dB]")
-        ax_p.set_ylabel("phase [deg]")
-        ax_p.set_ylim(-190, 190)
-        for ax in (ax_m, ax_p):
-            ax.grid(alpha=0.3)
-            ax.set_xlim(-fmax, fmax)
+        _style_transfer_axes(ax_m, ax_p, fmax)
     axes[0, 0].legend(fontsize=7)
     axes[-1, 0].set_xlabel("frequency [rotor frequencies]")
     axes[-1, 1].set_xlabel("frequency [rotor frequencies]")

@@ -696,6 +696,15 @@ def _group(parent, name):
     return parent.create_group(name, track_order=True)
 
 
+def _write_header(f, fmt: str, session_start_time, attrs: dict | None) -> None:
+    """File-level attributes shared by the HDF5 logs: format, version, ISO start time, extra attributes."""
+    f.attrs["format"] = fmt
+    f.attrs["format_version"] = FORMAT_VERSION
+    f.attrs["session_start_time"] = session_start_time
+    for k, v in (attrs or {}).items():
+        f.attrs[k] = v
+
+
 def write_hotwire_log(path, *, counts, conversion, offset, adc_bits, starting_time, sensor_angles_deg, probe_ids,
                       axial_station, session_start_time, trigger_time, trigger_id, rotor_pickup, rotor_pickup_volts_per_hz,
                       rotor_pickup_teeth, throttle, screen_angle_deg, attrs: dict | None = None,
@@ -704,11 +713,7 @@ def write_hotwire_log(path, *, counts, conversion, offset, adc_bits, starting_ti
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     with _h5_create(path) as f:
-        f.attrs["format"] = HOTWIRE_FORMAT
-        f.attrs["format_version"] = FORMAT_VERSION
-        f.attrs["session_start_time"] = session_start_time
-        for k, v in (attrs or {}).items():
-            f.attrs[k] = v
+        _write_header(f, HOTWIRE_FORMAT, session_start_time, attrs)
         acq = _group(f, "acquisition")
         hw = _group(acq, "hotwire")
         _ds(hw, "data", np.asarray(counts, dtype=np.uint16), "V", conversion=float(conversion), offset=float(offset),
@@ -737,11 +742,7 @@ def write_agv_log(path, *, encoder_counts, commanded_deg, vane_angles_deg, start
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     with _h5_create(path) as f:
-        f.attrs["format"] = AGV_FORMAT
-        f.attrs["format_version"] = FORMAT_VERSION
-        f.attrs["session_start_time"] = session_start_time
-        for k, v in (attrs or {}).items():
-            f.attrs[k] = v
+        _write_header(f, AGV_FORMAT, session_start_time, attrs)
         acq = _group(f, "acquisition")
         enc = _group(acq, "encoder")
         _ds(enc, "data", np.asarray(encoder_counts, dtype=np.int32), "count", counts_per_rev=int(counts_per_rev),
