@@ -18,9 +18,10 @@ report: "workflow/report/workflow.rst"
 
 include: "workflow/rules/common.smk"
 include: "workflow/rules/model.smk"
-include: "workflow/rules/sysid.smk"
 include: "workflow/rules/simulate.smk"
 include: "workflow/rules/processing.smk"
+# after processing: system identification fits the processing stage's FRD files
+include: "workflow/rules/sysid.smk"
 # last: the report index depends on every product the stages above appended to FINAL_OUTPUTS
 include: "workflow/rules/report.smk"
 

@@ -3,7 +3,9 @@
 Run: ``.venv/bin/python benchmarks/bench_sysid.py`` (a plain script; about a minute on 2 cores).
 Writes a Markdown table to stdout and to ``benchmarks/results/bench_sysid.md`` (git-ignored).
 
-Every method sees the same data set in one run; time is the best of ``REPEAT`` runs (wall clock).
+Every method sees the same data set in one run; time is the best of ``REPEAT`` runs (wall clock). The
+repeats are interleaved (each round runs every method once), so a burst of background load on the shared
+machine affects all methods of a data set alike instead of one method's block of repeats.
 Accuracy measures:
 * ``pole err``: max relative error of the poles after optimal matching to the true ones (blank if the
   method returned a different number of poles);
@@ -42,7 +44,7 @@ from scipy.optimize import linear_sum_assignment
 from analysis.sysid import fit_frd
 from analysis.sysid.synthetic import log_frequencies, random_system
 
-REPEAT = 3
+REPEAT = 7
 OUT = Path(__file__).resolve().parent / "results" / "bench_sysid.md"
 
 try:
@@ -64,13 +66,16 @@ def rel_rms(ghat, g):
     return float(np.sqrt(np.sum(np.abs(ghat - g) ** 2) / np.sum(np.abs(g) ** 2)))
 
 
-def timed(fn):
-    best, out = np.inf, None
+def timed_interleaved(fns):
+    """Best-of-``REPEAT`` wall-clock time and last output of each callable in ``fns`` (dict), round-robin."""
+    best = {k: np.inf for k in fns}
+    out = {}
     for _ in range(REPEAT):
-        t = time.perf_counter()
-        out = fn()
-        best = min(best, time.perf_counter() - t)
-    return best, out
+        for k, fn in fns.items():
+            t = time.perf_counter()
+            out[k] = fn()
+            best[k] = min(best[k], time.perf_counter() - t)
+    return {k: (best[k], out[k]) for k in fns}
 
 
 def datasets():
@@ -176,16 +181,13 @@ def main():
         wv = validation_grid(w)
         gv = m.frequency_response(wv)
         g0 = m.frequency_response(w)
-        results = {}
-        t, (p, ev) = timed(lambda: run_ours(w, g, sd, real, order))
-        results["stallscope fit_frd"] = (t, p, ev)
-        t, (p, ev) = timed(lambda: run_aaa(w, g, sd, real, order))
-        results["scipy AAA"] = (t, p, ev)
+        fns = {"stallscope fit_frd": lambda: run_ours(w, g, sd, real, order),
+               "scipy AAA": lambda: run_aaa(w, g, sd, real, order)}
+        if skrf is not None and real:
+            fns["scikit-rf VectorFitting"] = lambda: run_vf(w, g, sd, real, order, n_real)
+        results = {k: (t, *out) for k, (t, out) in timed_interleaved(fns).items()}
         if skrf is None:
             results["scikit-rf VectorFitting"] = None
-        elif real:
-            t, out = timed(lambda: run_vf(w, g, sd, real, order, n_real))
-            results["scikit-rf VectorFitting"] = (t, *out)
         ours = None
         for meth, r in results.items():
             if r is None:

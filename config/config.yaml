@@ -61,6 +61,12 @@ simulation:
   calibration: {speeds_rpm: [600.0, 1500.0, 2400.0], flows: [0.50, 0.60, 0.78], record_s: 2.0, turbulence_rms: 0.004}
   stall_model: {phi_branch: 0.30, phi_valley: 0.10, psi_valley: 0.35, reverse_curvature: 5.0, grid_step: 0.0005,
                 detect_drop: 0.08, post_stall_s: 2.0}
+  # "true" compressors for parameter identification (analysis.rig.variants): appE is near the thesis's
+  # identified values (App. E table): geometry directly; the characteristic turned about phi = 0.47 so that
+  # d psi/d phi = -0.115 there, d psi/d gamma x 0.63, psi lowered by 0.3 (k_t = 2 psi/phi^2 = 6.4)
+  rig_variants:
+    appE: {mu_r: 0.58, mu_s: 0.68, mu_a: 0.15, x_m: -0.47, reaction: 0.76, tau_f: 1.53,
+           psi_slope_change: -0.08, pivot_flow: 0.47, dpsi_dgamma_scale: 0.63, psi_offset: -0.3}
   programmes:                      # the thesis programme at two sizes (analysis.rig.campaign.plan_campaign)
     thesis:
       calibration: {distortions: [uniform, d08, d19]}
@@ -71,10 +77,15 @@ simulation:
         settle_s: 5.0
         duration_s: 10.0
         frequencies: [0.1, 0.2, 0.3, 0.35, 0.4, 0.45, 0.6, 0.8, 1.2, 1.5, 2.5, 3.0]
+        # directions: the thesis excited counter-rotating waves only (App. C.2, rig linearity); the simulator is
+        # linear, and the co-rotating runs give g_pq at positive frequencies, where the first mode is (sysid)
         sets:
-          - {distortions: [d19], offsets_pct: [17.0, 7.0], controller: none, harmonics: [0, 1, 2, 3]}
+          - {distortions: [d19], offsets_pct: [17.0, 7.0], controller: none, harmonics: [0, 1, 2, 3], directions: [counter, co]}
           - {distortions: [d19], offsets_pct: [-0.4], controller: DF, harmonics: [0, 1, 2, 3]}
-          - {distortions: [uniform, d08], offsets_pct: [17.0], controller: none, harmonics: [1]}
+          - {distortions: [uniform, d08], offsets_pct: [17.0], controller: none, harmonics: [1], directions: [counter, co]}
+          # App. E: uniform flow at phi = 0.470, all harmonics both ways, on the "true" compressor appE
+          - {distortions: [uniform], mean_flows: [0.470], controller: none, harmonics: [0, 1, 2, 3], directions: [counter, co],
+             rig_variant: appE}
         # closed-loop reference sets: 7 runs per frequency (h0; h1..h3 counter and co), MIMO G = G2 G1^-1 (App. C.2)
         reference_sets:
           - {distortions: [d19], offsets_pct: [-0.4], controller: DF, frequencies: [0.35, 0.4, 0.45, 0.6]}
@@ -90,8 +101,10 @@ simulation:
         duration_s: 10.0
         frequencies: [0.4, 1.2]
         sets:
-          - {distortions: [d19], offsets_pct: [17.0], controller: none, harmonics: [1]}
+          - {distortions: [d19], offsets_pct: [17.0], controller: none, harmonics: [1], directions: [counter, co]}
           - {distortions: [d19], offsets_pct: [-0.4], controller: DF, harmonics: [1], frequencies: [0.4]}
+          - {distortions: [uniform], mean_flows: [0.470], controller: none, harmonics: [0, 1, 2, 3], directions: [counter, co],
+             rig_variant: appE, frequencies: [0.2, 0.4, 0.8, 1.5]}
         reference_sets:
           - {distortions: [d19], offsets_pct: [-0.4], controller: DF, frequencies: [0.4]}
       closed_loop: {distortions: [d19], controllers: [DF], offset_pct: -0.4, duration_s: 10.0}
@@ -146,9 +159,10 @@ sysid:
     noise_rel: 0.03
     seed: 1996
     confidence: 0.95
-    # "true" parameters of the synthetic rig, near the thesis's identified values (App. E table): geometry
-    # directly; the characteristic shifted so that d psi/d phi = -0.115, d psi/d gamma x 0.63, k_t = 2 psi/phi^2
-    truth: {mu_r: 0.58, mu_s: 0.68, mu_a: 0.15, x_m: -0.47, reaction: 0.76, tau_f: 1.53,
-            psi_slope_change: -0.08, dpsi_dgamma_scale: 0.63, psi_offset: -0.3}
+    # the campaign's uniform-flow set at phi = 0.470 simulated on the "true" compressor appE
+    # (simulation.rig_variants) -> table_E_1 / fig_E_1; the same compressor generates the model data of
+    # table_E_1_model / fig_E_1_model (n_frequencies, noise_rel, seed above)
+    rig_variant: appE
+    opset: uniform_phi0.470_none_appE
   measured: {}                       # name: FRD file (docs/frd-format.md) to fit, e.g. processing outputs
   fit_processing_frds: true          # fit every FRD of the processing stage (table_sysid_campaign_g11)

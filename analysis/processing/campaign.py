@@ -1,8 +1,9 @@
 """Run-sheet logic of the processing stage: which runs feed which product (cheap, pandas only).
 
 An *operating-point set* ("opset") groups the forced runs that together give one transfer-function
-matrix: same distortion, operating point (flow label, or mean flow) and controller. Its name is used in
-file names, e.g. ``d19_stall+17pct_none``.
+matrix: same distortion, operating point (flow label, or mean flow), controller and rig variant (runs
+simulated on a "true" compressor, :mod:`analysis.rig.variants`). Its name is used in file names, e.g.
+``d19_stall+17pct_none`` or ``uniform_phi0.470_none_appE``.
 """
 
 from __future__ import annotations
@@ -24,9 +25,11 @@ def flow_tag(row) -> str:
 
 
 def opset_name(row) -> str:
-    """File-name-safe name of a run's operating-point set: ``<distortion>_<flow tag>_<controller>``."""
+    """File-name-safe name of a run's operating-point set: ``<distortion>_<flow tag>_<controller>[_<rig variant>]``."""
     ctrl = str(row.get("controller", "none") or "none")
-    return f"{row['distortion']}_{flow_tag(row)}_{ctrl}"
+    name = f"{row['distortion']}_{flow_tag(row)}_{ctrl}"
+    variant = str(row.get("rig_variant", "nominal") or "nominal")
+    return name if variant == "nominal" else f"{name}_{variant}"
 
 
 def runs_of_kind(sheet: pd.DataFrame, *kinds: str) -> pd.DataFrame:
@@ -59,6 +62,7 @@ def opset_info(sheet: pd.DataFrame, name: str) -> dict:
         "mean_flow": float(np.mean(rows["mean_flow"])),
         "flow_label": str(r0.get("flow_label", "")),
         "controller": str(r0["controller"]),
+        "rig_variant": str(r0.get("rig_variant", "nominal") or "nominal"),
         "run_ids": [str(x) for x in rows["run_id"]],
     }
 
@@ -89,8 +93,13 @@ def figure_selection(sheet: pd.DataFrame, main_distortion: str = "d19") -> dict:
     }
     forced = sheet[sheet["kind"] == "forced"]
     sets = {}
+    variant_sets = {}
     for _, r in forced.iterrows():
-        sets.setdefault(opset_name(r), r)
+        # the thesis figures show the design rig; runs on a rig variant feed parameter identification only
+        if str(r.get("rig_variant", "nominal") or "nominal") == "nominal":
+            sets.setdefault(opset_name(r), r)
+        else:
+            variant_sets.setdefault(opset_name(r), r)
     ol_main = [(n, r) for n, r in sets.items() if r["distortion"] == main_distortion and r["controller"] == "none"]
     ol_main.sort(key=lambda nr: -float(nr[1]["mean_flow"]))
     sel["tf_main"] = min(ol_main, key=lambda nr: abs(float(nr[1]["mean_flow"]) - 0.5))[0] if ol_main else None
@@ -99,6 +108,7 @@ def figure_selection(sheet: pd.DataFrame, main_distortion: str = "d19") -> dict:
     sel["tf_uniform"] = min(uni, key=lambda nr: float(nr[1]["mean_flow"]))[0] if uni else None
     uni_main = [(n, r) for n, r in uni]
     sel["tf_uniform_overlay"] = (min(uni_main, key=lambda nr: abs(float(nr[1]["mean_flow"]) - 0.5))[0] if uni_main else None)
+    sel["tf_rig_variants"] = sorted(variant_sets)
     cl = [(n, r) for n, r in sets.items() if r["controller"] != "none"]
     sel["tf_closed_loop"] = [n for n, _ in cl]
     stall = sheet[sheet["kind"] == "stall"]

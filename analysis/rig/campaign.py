@@ -23,6 +23,7 @@ import numpy as np
 import pandas as pd
 
 from analysis.rig.formats import RUN_SHEET_COLUMNS
+from analysis.rig.variants import NOMINAL, variant_compressor
 
 __all__ = ["plan_campaign", "forced_frequencies", "excitation_amplitude"]
 
@@ -100,8 +101,9 @@ def plan_campaign(name: str, simulation: dict, model_cfg: dict, compressor, rig,
             log(f"plan {name}: stall point {label} = {cache[label]:.5f}")
         return cache[label]
 
-    def modes(label, phi):
-        lin = linearize(solve_steady_state(compressor, distortion(label), mean_flow=phi, n_steady=n_steady), n_pert)
+    def modes(label, phi, variant=NOMINAL):
+        comp = compressor if variant == NOMINAL else variant_compressor(compressor, simulation["rig_variants"][variant], variant)
+        lin = linearize(solve_steady_state(comp, distortion(label), mean_flow=phi, n_steady=n_steady), n_pert)
         return [m.frequency for m in lin.modes() if m.number in (1, 2)]
 
     rows = []
@@ -112,7 +114,8 @@ def plan_campaign(name: str, simulation: dict, model_cfg: dict, compressor, rig,
                "distortion_extent_deg": float(d["extent_deg"]), "screen_angle_deg": 0.0, "mean_flow": round(float(mean_flow), 6),
                "end_flow": np.nan, "flow_label": "", "controller": "none", "excitation_harmonic": -1,
                "excitation_frequency": np.nan, "excitation_amplitude_deg": np.nan, "excitation_direction": "none",
-               "rotor_speed_rpm": rpm, "screen_step_deg": np.nan, "duration_s": 1.0, "settle_s": 0.0, "seed": _seed(run_id)}
+               "rotor_speed_rpm": rpm, "screen_step_deg": np.nan, "duration_s": 1.0, "settle_s": 0.0, "seed": _seed(run_id),
+               "rig_variant": NOMINAL}
         row.update(kw)
         rows.append(row)
 
@@ -137,22 +140,40 @@ def plan_campaign(name: str, simulation: dict, model_cfg: dict, compressor, rig,
             add(f"noise_{label}_{_pct(off)}", "noise", label, stall(label) * (1 + off / 100), flow_label=f"stall{off:+.1f}%",
                 duration_s=float(nz["duration_s"]))
     fo = prog.get("forced", {})
+    variants = simulation.get("rig_variants", {}) or {}
     for fset in fo.get("sets", []):
         T = float(fset.get("duration_s", fo.get("duration_s", 10.0)))
         freqs = forced_frequencies(fset.get("frequencies", fo.get("frequencies", [])), rotor_hz, T)
+        ctrl = fset.get("controller", "none")
+        variant = str(fset.get("rig_variant", NOMINAL))
+        if variant != NOMINAL and variant not in variants:
+            raise ValueError(f"campaign {name}: forced set rig_variant {variant!r} is not defined under "
+                             f"simulation.rig_variants (known: {sorted(variants)})")
+        directions = list(fset.get("directions", ["counter"]))
+        if "offsets_pct" in fset and "mean_flows" in fset:
+            raise ValueError(f"campaign {name}: a forced set gives either offsets_pct or mean_flows, not both")
         for label in fset["distortions"]:
-            for off in fset["offsets_pct"]:
-                phi = stall(label) * (1 + off / 100)
-                mf = modes(label, phi)
+            if "mean_flows" in fset:
+                points = [(float(p), f"phi{float(p):.3f}", f"phi{float(p):.3f}") for p in fset["mean_flows"]]
+            else:
+                points = [(stall(label) * (1 + off / 100), _pct(off), f"stall{off:+.1f}%") for off in fset["offsets_pct"]]
+            for phi, tag, flow_label in points:
+                mf = modes(label, phi, variant)
                 for q in fset["harmonics"]:
-                    for w in freqs:
-                        ctrl = fset.get("controller", "none")
-                        rid = f"forced_{label}_{_pct(off)}_h{q}_w{w:.4f}"
-                        if ctrl != "none":
-                            rid = f"{rid}_{ctrl}"
-                        add(rid, "forced", label, phi, flow_label=f"stall{off:+.1f}%", controller=ctrl, excitation_harmonic=int(q),
-                            excitation_frequency=float(w), excitation_amplitude_deg=excitation_amplitude(w, mf),
-                            excitation_direction="counter", duration_s=T, settle_s=float(fo.get("settle_s", 5.0)))
+                    # harmonic 0 is a real input: one run gives both signs of frequency (no direction)
+                    for direction in (["counter"] if q == 0 else directions):
+                        for w in freqs:
+                            rid = f"forced_{label}_{tag}_h{q}_w{w:.4f}"
+                            if direction == "co":
+                                rid = f"{rid}_co"
+                            if ctrl != "none":
+                                rid = f"{rid}_{ctrl}"
+                            if variant != NOMINAL:
+                                rid = f"{rid}_{variant}"
+                            add(rid, "forced", label, phi, flow_label=flow_label, controller=ctrl, excitation_harmonic=int(q),
+                                excitation_frequency=float(w), excitation_amplitude_deg=excitation_amplitude(w, mf),
+                                excitation_direction=direction, duration_s=T, settle_s=float(fo.get("settle_s", 5.0)),
+                                rig_variant=variant)
     # closed-loop reference sets (App. C.2, Eqs. C.14-C.27): at each frequency one run per real input channel
     # (harmonic 0, and harmonics 1..3 in each direction) so that G = G2 G1^-1 can be solved as a full matrix
     for rset in fo.get("reference_sets", []):

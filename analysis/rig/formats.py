@@ -105,6 +105,7 @@ RUN_SHEET_COLUMNS = {
     "duration_s": "float",               # recorded length (after settling); stall runs: throttle-ramp time
     "settle_s": "float",                 # excitation/settling time before recording starts
     "seed": "int",
+    "rig_variant": "str",                # 'nominal' (design compressor) or a key of simulation.rig_variants
 }
 
 
@@ -582,7 +583,8 @@ def read_run_sheet(path) -> pd.DataFrame:
         raise _fail(path, "file", "an existing run sheet", "no such file")
     try:
         df = pd.read_csv(path, sep="\t", comment="#", dtype={"run_id": str, "kind": str, "distortion": str,
-                                                               "flow_label": str, "controller": str, "excitation_direction": str},
+                                                               "flow_label": str, "controller": str, "excitation_direction": str,
+                                                               "rig_variant": str},
                          keep_default_na=False, na_values=["NaN", "nan", ""])
     except Exception as exc:
         raise RawFormatError(f"{path}: table: expected a tab-separated run sheet; found unparsable text ({exc})") from None
@@ -596,6 +598,10 @@ def read_run_sheet(path) -> pd.DataFrame:
         bad = ~df[col].isin(allowed)
         if bad.any():
             raise _fail(path, f"column '{col}' (run {df['run_id'][bad].iloc[0]})", f"one of {list(allowed)}", repr(df[col][bad].iloc[0]))
+    bad = ~df["rig_variant"].astype(str).str.fullmatch(r"[A-Za-z][A-Za-z0-9_]*")
+    if bad.any():
+        raise _fail(path, f"column 'rig_variant' (run {df['run_id'][bad].iloc[0]})", "'nominal' or a variant name (letters, digits, '_')",
+                    repr(df["rig_variant"][bad].iloc[0]))
     if not df["run_id"].str.fullmatch(r"[A-Za-z0-9_.\-]+").all():
         bad = df["run_id"][~df["run_id"].str.fullmatch(r"[A-Za-z0-9_.\-]+")].iloc[0]
         raise _fail(path, "column 'run_id'", "letters, digits, '_', '-', '.'", repr(bad))

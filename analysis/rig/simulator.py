@@ -61,6 +61,7 @@ DEFAULT_SETTINGS = {
                     "turbulence_rms": 0.004},
     "stall_model": {"phi_branch": 0.30, "phi_valley": 0.10, "psi_valley": 0.35, "reverse_curvature": 5.0,
                     "grid_step": 0.0005, "detect_drop": 0.08, "post_stall_s": 2.0},
+    "rig_variants": {},
 }
 
 
@@ -163,10 +164,25 @@ class Simulator:
             return Distortion.uniform()
         return Distortion.square(magnitude=mag, extent_deg=float(row["distortion_extent_deg"]), center_deg=180.0 + screen_angle_deg)
 
+    def compressor_for(self, row):
+        """The compressor a run is simulated on: the design one, or the run's rig variant (analysis.rig.variants)."""
+        from analysis.rig.variants import NOMINAL, variant_compressor
+
+        name = str(row.get("rig_variant", NOMINAL) or NOMINAL)
+        if name == NOMINAL:
+            return self.comp
+        variants = self.s.get("rig_variants", {}) or {}
+        if name not in variants:
+            raise ValueError(f"run {row['run_id']}: rig_variant {name!r} is not defined under simulation.rig_variants "
+                             f"(known: {sorted(variants)})")
+        if row["kind"] not in ("forced", "noise"):
+            raise ValueError(f"run {row['run_id']}: rig variants are simulated for forced and noise runs only, not {row['kind']!r}")
+        return variant_compressor(self.comp, variants[name], name)
+
     def operating_point(self, row, mean_flow=None):
         from analysis.model import linearize, solve_steady_state
 
-        op = solve_steady_state(self.comp, self.distortion(row, float(row["screen_angle_deg"])),
+        op = solve_steady_state(self.compressor_for(row), self.distortion(row, float(row["screen_angle_deg"])),
                                 mean_flow=float(row["mean_flow"] if mean_flow is None else mean_flow), model="xhg",
                                 n_steady=int(self.s["n_steady"]))
         return op, linearize(op, self.N)
@@ -484,12 +500,20 @@ class Simulator:
         }
         if truth_ctrl:
             truth["controller"] = truth_ctrl
+        if float(row["distortion_magnitude"]) == 0:
+            # the uniform-flow parameters of thesis Eq. E.1 of the compressor actually simulated (App. E truth)
+            from analysis.sysid.paramid import nominal_parameters
+
+            xi, _ = nominal_parameters(self.compressor_for(row), op.mean_flow)
+            truth["uniform_flow_parameters"] = {k: (float(v), "1") for k, v in xi.items()}
         if row["kind"] == "forced":
             w = float(row["excitation_frequency"]) * (1.0 if row["excitation_direction"] == "co" else -1.0)
             truth["excitation"] = {"signed_frequency": (w, "omega_r"), "g_pq": (lin.transfer_function([w])[:, :, 0], "1/rad")}
         extra = {"mean_flow": op.mean_flow, "first_mode_frequency": float(first.frequency),
                  "least_stable_eigenvalue": [float(lin.least_stable().eigenvalue.real), float(lin.least_stable().eigenvalue.imag)],
-                 "controller": controller}
+                 "controller": controller, "rig_variant": str(row.get("rig_variant", "nominal"))}
+        if "uniform_flow_parameters" in truth:
+            extra["uniform_flow_parameters"] = {k: v[0] for k, v in truth["uniform_flow_parameters"].items()}
         return files, truth, extra
 
     @staticmethod

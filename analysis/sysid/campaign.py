@@ -143,29 +143,99 @@ def basis_conditioning(orders, bases=("monomial", "chebyshev", "orthonormal"), s
     return res
 
 
-def fit_campaign_frd(path, orders, model_cfg: dict, compressor_path: str, tolerance: float = 0.02):
-    """Fit one measured FRD (processing output) and compare the g_11 dominant pole with the model's.
+def plant_points(frd: FRD) -> np.ndarray:
+    """Boolean mask (n_freq,) of the frequencies at which an FRD estimates the open-loop plant.
 
-    The model operating point is taken from the file's metadata (``distortion`` name of the model config,
-    ``mean_flow``); open-loop files only (a closed-loop FRD has the controller's poles too).
+    Open-loop files: every frequency. Closed-loop files: only the frequencies of complete reference sets
+    (the indirect estimate G = G2 G1^-1 of Eqs. C.14-C.27, metadata ``reference_sets``); single-reference
+    points of a closed-loop set are biased by the loop's other inputs and are not used.
+    """
+    meta = frd.metadata
+    if str(meta.get("controller", "none") or "none") == "none":
+        return np.ones(frd.frequency.size, bool)
+    ref = np.array([float(r["frequency"]) for r in meta.get("reference_sets", [])], float)
+    if ref.size == 0:
+        return np.zeros(frd.frequency.size, bool)
+    return np.any(np.abs(frd.frequency[:, None] - ref[None, :]) <= 1e-9 * np.maximum(1.0, np.abs(ref))[None, :], axis=1)
+
+
+def fit_common_denominator(frd: FRD, orders, *, input_index: int = 1, mask=None):
+    """Order-selected common-denominator fit (Eq. D.9) of every input column measured with ``input_index``.
+
+    The columns used are those whose outputs are all measured at every frequency where column
+    ``input_index`` is (within ``mask``); all their channels share the poles, so each mode is identified
+    from every transfer function in which it appears, not from g_11 alone.
+
+    Returns
+    -------
+    dict
+        ``status``, ``inputs`` (column indices), ``n_frequencies``, ``order``, ``chi2_per_dof``, ``poles``,
+        ``pole_std``, ``selection_table`` - or ``status`` with the reason nothing was fitted.
+    """
+    G, S = frd.response, frd.std
+    n_out, n_in, n_f = G.shape
+    mask = np.ones(n_f, bool) if mask is None else np.asarray(mask, bool)
+    base = mask & np.isfinite(G[:, input_index, :]).all(axis=0)
+    if S is not None:
+        base &= (np.isfinite(S[:, input_index, :]) & (S[:, input_index, :] > 0)).all(axis=0)
+    cols = [j for j in range(n_in)
+            if (np.isfinite(G[:, j, base]).all() and (S is None or (np.isfinite(S[:, j, base]).all() and (S[:, j, base] > 0).all())))]
+    if input_index not in cols or base.sum() < 4:
+        return {"status": "insufficient data", "n_frequencies": int(base.sum()), "inputs": cols}
+    g = G[:, cols][..., base]
+    sd = None if S is None else S[:, cols][..., base]
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", FitWarning)
+        try:
+            sel = select_order(frd.frequency[base], g, orders, std=sd)
+        except ValueError as exc:
+            return {"status": f"not fitted: {exc}", "n_frequencies": int(base.sum()), "inputs": cols}
+    f = sel.fit
+    return {"status": "ok", "inputs": cols, "n_frequencies": int(base.sum()), "order": sel.order, "rule": sel.rule,
+            "chi2_per_dof": f.chi2_per_dof, "poles": [[p.real, p.imag] for p in f.model.poles],
+            "pole_std": None if f.pole_std is None else [[p.real, p.imag] for p in f.pole_std],
+            "selection_table": sel.table, "warnings": [str(c.message) for c in caught]}
+
+
+def fit_campaign_frd(path, orders, model_cfg: dict, compressor_path: str, tolerance: float = 0.02):
+    """Fit one measured FRD (processing output) and compare the identified first mode with the model's.
+
+    Two fits: order-selected SISO fits of every diagonal ``g_jj`` (:func:`fit_diagonal`, open-loop
+    points), and a common-denominator fit (:func:`fit_common_denominator`) of all input columns measured
+    with harmonic 1 (at the plant frequencies of :func:`plant_points`; for closed-loop sets the indirect
+    reference-set estimates of the open-loop plant, which is unstable below stall). The identified pole
+    nearest the model's first mode (the largest resonance of g_11) is compared for each. The model operating
+    point is taken from the file's metadata (``distortion`` name of the model config, ``mean_flow``); a set
+    simulated on a rig variant is fitted and listed, not compared (its compressor is not the design one).
 
     Returns
     -------
     (dict, dict)
-        The per-channel fit summary and one table row.
+        The fit summaries and one table row.
     """
     from analysis.sysid.frd import read_frd
 
     frd = read_frd(path)
     meta = frd.metadata
-    fits = fit_diagonal(frd, orders)
     harm = meta.get("harmonics", list(range(frd.shape[0])))
+    if 1 not in harm:
+        raise ValueError(f"{path}: expected harmonic 1 among the FRD channels {harm}")
+    k1 = harm.index(1)
+    mask = plant_points(frd)
+    sub = FRD(frd.frequency[mask], frd.response[..., mask], None if frd.std is None else frd.std[..., mask], meta)
+    fits = fit_diagonal(sub, orders) if mask.any() else {}
+    mimo = fit_common_denominator(frd, orders, input_index=k1, mask=mask)
     row = {"opset": meta.get("opset", str(path)), "distortion": meta.get("distortion"),
-           "mean_flow": meta.get("mean_flow"), "controller": meta.get("controller", "none")}
-    g11 = fits.get(f"g_{harm[1]}{harm[1]}" if len(harm) > 1 else "g_11", {})
+           "mean_flow": meta.get("mean_flow"), "controller": meta.get("controller", "none"),
+           "rig_variant": meta.get("rig_variant", "nominal"), "plant_frequencies": int(mask.sum())}
+    g11 = fits.get(f"g_{harm[k1]}{harm[k1]}", {"status": "no open-loop plant points"})
     row.update({"status": g11.get("status", "no g_11 channel"), "n_points": g11.get("n_points"),
-                "order": g11.get("order"), "chi2_per_dof": g11.get("chi2_per_dof")})
-    if g11.get("status") == "ok" and row["controller"] in ("none", None) and meta.get("distortion") in model_cfg.get("distortions", {}):
+                "order": g11.get("order"), "chi2_per_dof": g11.get("chi2_per_dof"),
+                "cd_status": mimo["status"], "cd_inputs": ",".join(f"h{harm[j]}" for j in mimo.get("inputs", [])),
+                "cd_order": mimo.get("order"), "cd_chi2_per_dof": mimo.get("chi2_per_dof")})
+    if row["rig_variant"] != "nominal":
+        row["status"] = f"{row['status']}; rig variant {row['rig_variant']}: not compared with the design model (table E.1)"
+    elif meta.get("distortion") in model_cfg.get("distortions", {}):
         from analysis.model import Compressor, Distortion
         from analysis.model.sweeps import ModelSettings
 
@@ -173,8 +243,86 @@ def fit_campaign_frd(path, orders, model_cfg: dict, compressor_path: str, tolera
             Compressor.from_yaml(compressor_path), Distortion.from_config(model_cfg["distortions"][meta["distortion"]]),
             float(meta["mean_flow"]))
         m1 = dominant_pole(lin, 1, 1)
-        p = np.array([complex(*x) for x in g11["poles"]])
-        j = int(np.argmin(np.abs(p - m1)))
-        row.update({"model_re": m1.real, "model_im": m1.imag, "identified_re": p[j].real, "identified_im": p[j].imag,
-                    "distance": float(abs(p[j] - m1)), "within_tolerance": bool(abs(p[j] - m1) <= tolerance)})
-    return {"metadata": {k: v for k, v in meta.items() if k != "run_points"}, "fits": fits}, row
+        row.update({"model_re": m1.real, "model_im": m1.imag})
+        for tag, res in (("", g11), ("cd_", mimo)):
+            if res.get("status") != "ok":
+                continue
+            p = np.array([complex(*x) for x in res["poles"]])
+            j = int(np.argmin(np.abs(p - m1)))
+            row.update({f"{tag}identified_re": p[j].real, f"{tag}identified_im": p[j].imag, f"{tag}distance": float(abs(p[j] - m1))})
+            if res.get("pole_std"):
+                row[f"{tag}pole_std"] = float(abs(complex(*res["pole_std"][j])))
+        best = row.get("cd_distance", row.get("distance"))
+        if best is not None:
+            row["within_tolerance"] = bool(best <= tolerance)
+    return {"metadata": {k: v for k, v in meta.items() if k not in ("run_points", "reference_sets")},
+            "fits": fits, "common_denominator": mimo}, row
+
+
+def paramid_from_frd(frd: FRD, compressor, harmonics=(0, 1, 2, 3), *, confidence: float = 0.95):
+    """Parameter identification (App. E) from a measured uniform-flow FRD (processing output).
+
+    The diagonal ``g_nn`` of the listed harmonics are fitted together (Eq. E.2) from the nominal
+    parameters of ``compressor`` (the design values) at the file's mean flow; frequencies at which a
+    harmonic was not measured are omitted, not filled.
+
+    Parameters
+    ----------
+    frd : FRD
+        Measured transfer functions; metadata ``distortion_magnitude`` must be 0 (uniform flow) and
+        ``mean_flow`` gives the operating point.
+    compressor : analysis.model.Compressor
+        Design compressor (nominal xi_0 and the fixed quantities of the operating point).
+    harmonics : sequence of int
+    confidence : float
+
+    Returns
+    -------
+    (ParameterEstimate, dict, ndarray, ndarray, ndarray)
+        The estimate, xi_0, and the data used: ``omega`` (n_freq,), ``g`` and ``std`` (n_h, n_freq) with NaN
+        where a harmonic was not measured.
+    """
+    from analysis.sysid.paramid import identify_parameters, nominal_parameters
+
+    meta = frd.metadata
+    if float(meta.get("distortion_magnitude", np.nan)) != 0.0:
+        raise ValueError(f"frd: parameter identification uses uniform-flow transfer functions (App. E); this file has "
+                         f"distortion {meta.get('distortion')!r} of {meta.get('distortion_magnitude')} dynamic heads")
+    if "mean_flow" not in meta:
+        raise ValueError("frd: metadata 'mean_flow' (the operating point) is missing")
+    harm = [int(h) for h in meta.get("harmonics", range(min(frd.shape)))]
+    absent = [n for n in harmonics if n not in harm]
+    if absent:
+        raise ValueError(f"harmonics: {absent} are not channels of the FRD (it has {harm})")
+    idx = [harm.index(int(n)) for n in harmonics]
+    g = np.stack([frd.response[k, k] for k in idx])
+    if frd.std is None:
+        raise ValueError("frd: parameter identification needs the STD of every point (Eq. E.2 weights)")
+    sd = np.stack([frd.std[k, k] for k in idx])
+    g = np.where(np.isfinite(g) & np.isfinite(sd) & (sd > 0), g, np.nan)
+    keep = np.isfinite(g).any(axis=0)
+    w, g, sd = frd.frequency[keep], g[:, keep], sd[:, keep]
+    phi = float(meta["mean_flow"])
+    xi0, fixed = nominal_parameters(compressor, phi)
+    est = identify_parameters(w, list(harmonics), g, xi0, fixed, std=np.where(np.isfinite(g), sd, 1.0),
+                              confidence=confidence, missing="omit")
+    return est, xi0, w, g, sd
+
+
+def paramid_report(est, truth: dict | None, data: dict):
+    """Table (rows truth, xi_0, xi, std, CI, z, inside) and JSON summary of a parameter identification.
+
+    ``z`` is ``(xi - truth) / std``; ``truth inside CI`` says whether the truth lies in the reported interval.
+    """
+    df = est.table(truth).astype(object)
+    out = {"xi0": dict(zip(est.names, est.xi0.tolist())), "xi": est.as_dict(), "std": est.as_dict("std"),
+           "ci": dict(zip(est.names, est.ci.tolist())), "confidence": est.confidence, "chi2": est.chi2, "dof": est.dof,
+           "chi2_per_dof": est.chi2 / max(est.dof, 1), "success": est.success, "message": est.message, "data": data}
+    if truth is not None:
+        z = [(est.xi[i] - truth[k]) / est.std[i] for i, k in enumerate(est.names)]
+        inside = [bool(lo <= truth[k] <= hi) for k, (lo, hi) in zip(est.names, est.ci)]
+        df.loc[len(df)] = ["z = (xi - truth)/std"] + [f"{v:+.2f}" for v in z]
+        df.loc[len(df)] = ["truth inside CI"] + [str(b) for b in inside]
+        out.update({"truth": {k: float(truth[k]) for k in est.names}, "z": dict(zip(est.names, z)),
+                    "truth_inside_ci": dict(zip(est.names, inside))})
+    return df, out

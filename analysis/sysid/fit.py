@@ -37,6 +37,7 @@ Noise convention: ``std`` is the standard deviation of the complex estimate, ``E
 
 from __future__ import annotations
 
+import functools
 import logging
 import warnings
 from dataclasses import dataclass, field
@@ -170,21 +171,40 @@ def arnoldi(z: np.ndarray, d: np.ndarray, degree: int) -> tuple[np.ndarray, np.n
     N = z.size
     Qr = np.empty((degree + 1, N), complex)  # rows = basis vectors (contiguous)
     Qc = np.empty((degree + 1, N), complex)  # their conjugates
-    H = np.zeros((degree + 1, degree), complex)
+    Ht = np.zeros((degree, degree + 1), complex)  # H transposed (contiguous coefficients of each step)
     Qr[0] = d / np.linalg.norm(d)
     Qc[0] = Qr[0].conj()
+    v = np.empty(N, complex)
     for j in range(degree):
-        v = z * Qr[j]
-        for _ in range(2):  # classical Gram-Schmidt twice is enough
-            h = Qc[: j + 1] @ v
-            v -= h @ Qr[: j + 1]
-            H[: j + 1, j] += h
-        nv = np.sqrt(np.real(np.vdot(v, v)))
-        H[j + 1, j] = nv
-        Qr[j + 1] = v / nv
-        Qc[j + 1] = Qr[j + 1].conj()
-    Q = Qr.T
-    return Q, H
+        np.multiply(z, Qr[j], out=v)
+        nv = _orthogonalize(Qr[: j + 1], Qc[: j + 1], v, Ht[j, : j + 1])
+        Ht[j, j + 1] = nv
+        np.multiply(v, 1.0 / nv, out=Qr[j + 1])
+        np.conjugate(Qr[j + 1], out=Qc[j + 1])
+    return Qr.T, Ht.T
+
+
+_DGKS = 0.5  # squared Daniel-Gragg-Kaufman-Stewart threshold (eta = 1/sqrt(2)) for a second Gram-Schmidt pass
+
+
+def _orthogonalize(Qj, Qh, v, h):
+    """Orthogonalise ``v`` in place against the orthonormal rows of ``Qj`` (``Qh``: their conjugates, or
+    ``Qj`` itself if real); the coefficients go into ``h``.
+
+    Classical Gram-Schmidt with a conditional second pass (DGKS criterion): the pass is repeated only
+    if it removed more than half of ``|v|^2``, i.e. when cancellation may have left ``v`` with a
+    component along ``Qj`` above round-off ("twice is enough"). Returns the norm of the result.
+    """
+    np.matmul(Qh, v, out=h)
+    v -= h @ Qj
+    n1 = np.vdot(v, v).real
+    if n1 * (1.0 - _DGKS) < _DGKS * np.vdot(h, h).real:
+        # |v|^2 fell below _DGKS times its value before the pass (|v_before|^2 = |h|^2 + |v_after|^2)
+        c = Qh @ v
+        v -= c @ Qj
+        h += c
+        n1 = np.vdot(v, v).real
+    return np.sqrt(n1)
 
 
 def comrade_roots(H: np.ndarray, c: np.ndarray) -> np.ndarray:
@@ -194,9 +214,14 @@ def comrade_roots(H: np.ndarray, c: np.ndarray) -> np.ndarray:
     root, so the roots are the eigenvalues of ``H_n - (h_{n,n-1}/c_n) c_{0:n} e_n^T``.
     """
     n = H.shape[1]
-    M = H[:n, :n].copy()
+    M = np.array(H[:n, :n], order="F")
     M[:, n - 1] -= (H[n, n - 1] / c[n]) * c[:n]
-    return np.linalg.eigvals(M)
+    if np.iscomplexobj(M):
+        return np.linalg.eigvals(M)
+    wr, wi, _, _, info = scipy.linalg.lapack.dgeev(M, compute_vl=0, compute_vr=0, overwrite_a=1)
+    if info != 0:
+        raise np.linalg.LinAlgError(f"eigenvalues did not converge (geev info {info})")
+    return wr + 1j * wi
 
 
 def basis_values(z: np.ndarray, degree: int, basis: str) -> np.ndarray:
@@ -227,7 +252,7 @@ def _residues_ls(z, G, W, poles, proper):
         A = W[:, c, None] * C
         sc = np.linalg.norm(A, axis=0)
         sc[sc == 0] = 1.0
-        x = scipy.linalg.lstsq(A / sc, W[:, c] * G[:, c], lapack_driver="gelsy", check_finite=False)[0] / sc
+        x = _lstsq(A / sc, W[:, c] * G[:, c]) / sc
         R[:, c] = x[: poles.size]
         if proper:
             D[c] = x[-1]
@@ -240,7 +265,8 @@ def arnoldi_real(x: np.ndarray, d: np.ndarray, degree: int) -> tuple[np.ndarray,
     For real-coefficient polynomials the inner product over the mirrored nodes is
     ``sum_k d_k^2 Re(p(z_k) conj(q(z_k)))`` over the non-negative half, i.e. the real dot product of the
     stacked ``[Re; Im]`` values, so the recurrence ``H`` is real and the work is a quarter of the complex
-    process on the mirrored nodes. Several weight vectors are processed at once (one Python loop).
+    process on the mirrored nodes. Several weight vectors are processed in one call (Gram-Schmidt with
+    the conditional second pass of :func:`_orthogonalize`).
 
     Parameters
     ----------
@@ -259,22 +285,18 @@ def arnoldi_real(x: np.ndarray, d: np.ndarray, degree: int) -> tuple[np.ndarray,
     """
     k, N = d.shape
     Q = np.zeros((k, degree + 1, 2 * N))
-    H = np.zeros((k, degree + 1, degree))
+    Ht = np.zeros((k, degree, degree + 1))  # H transposed: the coefficients of one step are contiguous
     Q[:, 0, :N] = d / np.sqrt(np.einsum("ij,ij->i", d, d))[:, None]
-    v = np.empty((k, 2 * N))
-    for j in range(degree):
-        q = Q[:, j]
-        np.multiply(q[:, N:], -x, out=v[:, :N])  # z (a + i b) = -x b + i x a
-        np.multiply(q[:, :N], x, out=v[:, N:])
-        Qj = Q[:, : j + 1]
-        for _ in range(2):  # classical Gram-Schmidt twice is enough
-            h = np.matmul(Qj, v[:, :, None])  # (k, j+1, 1)
-            v -= np.matmul(Qj.transpose(0, 2, 1), h)[:, :, 0]
-            H[:, : j + 1, j] += h[:, :, 0]
-        nv = np.sqrt(np.einsum("ij,ij->i", v, v))
-        H[:, j + 1, j] = nv
-        Q[:, j + 1] = v / nv[:, None]
-    return Q, H
+    v = np.empty(2 * N)
+    v2 = v.reshape(2, N)
+    xs = np.stack([-x, x])  # z (a + i b) = -x b + i x a: rows [Re, Im] swapped, times [-x, x]
+    for Qi, Hi in zip(Q, Ht):  # one weight vector at a time: 2-D BLAS calls, least overhead
+        for j in range(degree):
+            np.multiply(Qi[j].reshape(2, N)[::-1], xs, out=v2)
+            nv = _orthogonalize(Qi[: j + 1], Qi[: j + 1], v, Hi[j, : j + 1])
+            Hi[j, j + 1] = nv
+            np.multiply(v, 1.0 / nv, out=Qi[j + 1])
+    return Q, Ht.transpose(0, 2, 1)
 
 
 def _pairs_exact(poles):
@@ -295,6 +317,61 @@ def _pairs_exact(poles):
     return ir, ip, partner
 
 
+def _lstsq(A, B):
+    """Least-squares solution of ``A X = B`` (``A`` tall with full column rank, real or complex).
+
+    Householder QR (LAPACK ``geqrf``/``ormqr``/``trtrs``); if the triangular factor is ill-conditioned
+    (estimated reciprocal condition below ``_RCOND_QR``) the rank-revealing ``gelsy`` with rank tolerance
+    machine epsilon is used instead - the solver of ``scipy.linalg.lstsq(..., lapack_driver="gelsy")``.
+    Both are called directly (these systems are small, so wrapper overhead matters). ``A`` and ``B`` may be
+    overwritten.
+    """
+    m, n = A.shape
+    vec = B.ndim == 1
+    if vec:
+        B = B[:, None]
+    cplx = np.iscomplexobj(A) or np.iscomplexobj(B)
+    dt = complex if cplx else float
+    lp = scipy.linalg.lapack
+    pre = "z" if cplx else "d"
+    A0 = np.array(A, dtype=dt, order="F")
+    qr, tau, _, info = getattr(lp, pre + "geqrf")(A0, lwork=max(64 * n, 1), overwrite_a=True)
+    x = None
+    if info == 0 and m >= n and getattr(lp, pre + "trcon")(qr[:n, :n], norm="1")[0] > _RCOND_QR:
+        mult = lp.zunmqr if cplx else lp.dormqr
+        qtb, _, info = mult("L", "C" if cplx else "T", qr, tau, np.array(B, dtype=dt, order="F"),
+                            max(64 * B.shape[1], 1), overwrite_c=True)
+        if info == 0:
+            x, info = getattr(lp, pre + "trtrs")(qr[:n, :n], qtb[:n], overwrite_b=True)
+            if info != 0:
+                x = None
+    if x is None:  # (near) rank-deficient: column-pivoted QR with rank determination
+        x = _lstsq_gelsy(np.array(A, dtype=dt, order="F"), np.array(B, dtype=dt, order="F"))
+    return x[:, 0] if vec else x
+
+
+def _lstsq_gelsy(A, B):
+    """``gelsy`` least squares with rank tolerance machine epsilon (``A``, ``B`` overwritten, 2-D)."""
+    m, n = A.shape
+    nrhs = B.shape[1]
+    cplx = np.iscomplexobj(A)
+    key = (m, n, nrhs, cplx)
+    lwork = _GELSY_LWORK.get(key)
+    lp = scipy.linalg.lapack
+    if lwork is None:
+        fn = lp.zgelsy_lwork if cplx else lp.dgelsy_lwork
+        lwork = _GELSY_LWORK[key] = int(np.real(fn(m, n, nrhs, _EPS)[0]))
+    out = (lp.zgelsy if cplx else lp.dgelsy)(A, B, np.zeros(n, np.int32), _EPS, lwork, True, True)
+    if out[-1] != 0:  # pragma: no cover - LAPACK argument errors only
+        raise np.linalg.LinAlgError(f"gelsy failed (info {out[-1]})")
+    return out[1][:n]
+
+
+_RCOND_QR = 1e-12  # below this estimated reciprocal condition the pivoted (rank-revealing) solver is used
+_GELSY_LWORK: dict = {}
+_EPS = float(np.finfo(float).eps)
+
+
 def _residues_real(z, G, W, poles, proper, pairs):
     """Residues (n, m) and feedthrough (m,) of a real model for conjugate-symmetric ``poles``.
 
@@ -304,30 +381,39 @@ def _residues_real(z, G, W, poles, proper, pairs):
     ir, ip, partner = pairs
     N, m = G.shape
     n = poles.size
-    Cp = 1.0 / (z[:, None] - poles[None, ip])
-    Cn = 1.0 / (z[:, None] - poles[None, partner])
-    cols = [1.0 / (z[:, None] - poles[None, ir]), Cp + Cn, 1j * (Cp - Cn)]
-    if proper:
-        cols.append(np.ones((N, 1)))
-    B = np.hstack(cols)
     nr, npair = ir.size, ip.size
+    ncol = nr + 2 * npair + (1 if proper else 0)
+    # partial fractions of the real poles, then for each pair Cp + Cn and i (Cp - Cn) (real coefficients)
+    C = 1.0 / (z[:, None] - poles[None, np.concatenate([ir, ip, partner])])
+    Cp, Cn = C[:, nr : nr + npair], C[:, nr + npair :]
+    B = np.empty((N, ncol), complex)
+    B[:, :nr] = C[:, :nr]
+    np.add(Cp, Cn, out=B[:, nr : nr + npair])
+    np.subtract(Cn, Cp, out=Cn)
+    B[:, nr + npair : nr + 2 * npair].real = Cn.imag  # i (Cp - Cn) = i * (-(Cn - Cp))
+    B[:, nr + npair : nr + 2 * npair].imag = -Cn.real
+    if proper:
+        B[:, -1] = 1.0
     R = np.zeros((n, m), complex)
     D = np.zeros(m, complex)
     same_w = m == 1 or np.all(W == W[:, :1])
-    groups = [list(range(m))] if same_w else [[c] for c in range(m)]
+    groups = [slice(None)] if same_w else [slice(c, c + 1) for c in range(m)]
+    A = np.empty((2 * N, ncol), order="F")
+    rhs = np.empty((2 * N, m if same_w else 1), order="F")
     for cs in groups:
-        wc = W[:, cs[0]]
-        A = wc[:, None] * B
-        A = np.vstack([A.real, A.imag])
-        sc = np.linalg.norm(A, axis=0)
+        wc = W[:, cs][:, :1]
+        np.multiply(B.real, wc, out=A[:N])
+        np.multiply(B.imag, wc, out=A[N:])
+        sc = np.sqrt(np.einsum("ij,ij->j", A, A))
         sc[sc == 0] = 1.0
-        rhs = wc[:, None] * G[:, cs]
-        rhs = np.vstack([rhs.real, rhs.imag])
-        x = scipy.linalg.lstsq(A / sc, rhs, lapack_driver="gelsy", check_finite=False)[0] / sc[:, None]
+        A /= sc
+        wg = wc * G[:, cs]
+        rhs[:N], rhs[N:] = wg.real, wg.imag
+        x = _lstsq(A, rhs) / sc[:, None]
         al, be = x[nr : nr + npair], x[nr + npair : nr + 2 * npair]
-        R[ir[:, None], cs] = x[:nr]
-        R[ip[:, None], cs] = al + 1j * be
-        R[partner[:, None], cs] = al - 1j * be
+        R[ir, cs] = x[:nr]
+        R[ip, cs] = al + 1j * be
+        R[partner, cs] = al - 1j * be
         if proper:
             D[cs] = x[-1]
     return R, D
@@ -356,9 +442,9 @@ def _sk(z, G, W, order, n_num, basis, max_iter, tol, proper, criterion_cost, ini
         z = 1j * x
     N, m = G.shape
     a_vals = np.ones(N, complex)
-    if initial_poles is not None:
-        a_vals = np.prod(z[:, None] - np.asarray(initial_poles)[None, :], axis=1)
-        a_vals /= np.sqrt(np.mean(np.abs(a_vals) ** 2))
+    if initial_poles is not None:  # only |a_0| enters (the first weight): a real product suffices
+        a_vals = np.prod(np.abs(z[:, None] - np.asarray(initial_poles)[None, :]), axis=1)
+        a_vals /= np.sqrt(np.mean(a_vals**2))
     history = []
     best = (np.inf, None, None, None)
     prev_poles = None
@@ -384,8 +470,7 @@ def _sk(z, G, W, order, n_num, basis, max_iter, tol, proper, criterion_cost, ini
                 Ac = np.vstack([Ac.real, Ac.imag])
                 blocks.append(Ac - Qb.T @ (Qb @ Ac))
             M = np.vstack(blocks) if m > 1 else blocks[0]
-            Rm = scipy.linalg.qr(M, mode="r", check_finite=False)[0][: order + 1]
-            _, S, Vh = np.linalg.svd(Rm)
+            _, S, Vh = _svd(_r_factor(M))
             cvec = Vh[-1]
             cond = float(S[0] / max(S[-2], 1e-300))
             poles = comrade_roots(Ha, cvec)
@@ -470,6 +555,7 @@ class _Param:
             self.nt = self.nv if proper else self.nv - 2 * m
             if not proper:
                 self.M = np.eye(self.nv)[:, : 2 * n + 2 * n * m]
+            self._set_mtm()
             return
         # pair poles: (j, k) conjugates, or singletons (real poles)
         groups = _pair_conjugates(poles)
@@ -501,6 +587,16 @@ class _Param:
         self.M = np.array(cols).T
         self.nt = self.M.shape[1]
         self.groups = groups
+        self._set_mtm()
+
+    def _set_mtm(self):
+        """Diagonal of ``M^T M`` if the columns of ``M`` are orthogonal (disjoint supports), else None."""
+        self._mtm = None
+        if self.M is not None:
+            G = self.M.T @ self.M
+            d = np.diag(G).copy()
+            if np.array_equal(G, np.diag(d)) and np.all(d > 0):
+                self._mtm = d
 
     def jac_structure(self):
         """Theta columns as combinations of the complex base derivatives (built once, lazily).
@@ -560,6 +656,8 @@ class _Param:
         v = self.v_from(poles, R, D)
         if self.M is None:
             return v
+        if self._mtm is not None:  # orthogonal columns: the least-squares solution is a scaled projection
+            return (self.M.T @ v) / self._mtm
         return np.linalg.lstsq(self.M, v, rcond=None)[0]
 
     def unpack(self, theta):
@@ -574,23 +672,34 @@ class _Param:
 
 
 def _pair_conjugates(poles, rtol=1e-3):
-    """Group poles into conjugate pairs (j, k) and real singletons (j,)."""
+    """Group poles into conjugate pairs (j, k) and real singletons (j,).
+
+    Poles are visited in order of decreasing ``|Im p| / |p|``; each one is paired with the nearest
+    unvisited pole to its conjugate (relative distance below ``rtol``, opposite sign of imaginary part).
+    """
     n = poles.size
-    used = np.zeros(n, bool)
-    groups = []
     scale = np.maximum(np.abs(poles), 1e-300)
-    order = np.argsort(-np.abs(poles.imag) / scale)
+    order = np.argsort(-np.abs(poles.imag) / scale).tolist()
+    # relative distances of every pole to every conjugate, as Python lists (the loop below is scalar)
+    dist = (np.abs(poles[None, :] - np.conj(poles)[:, None]) / scale[:, None]).tolist()
+    real_like = (np.abs(poles.imag) <= 1e-9 * scale).tolist()
+    im_pos = (poles.imag > 0).tolist()
+    im_neg = (poles.imag < 0).tolist()
+    used = [False] * n
+    groups = []
     for j in order:
         if used[j]:
             continue
         used[j] = True
-        if abs(poles[j].imag) <= 1e-9 * scale[j]:
+        if real_like[j]:
             groups.append((j,))
             continue
-        cand = np.abs(poles - np.conj(poles[j])) / scale[j]
-        cand[used] = np.inf
-        k = int(np.argmin(cand)) if n > 1 else j
-        if n > 1 and cand[k] < rtol and poles[k].imag * poles[j].imag < 0:
+        dj = dist[j]
+        k, best = -1, np.inf
+        for i in range(n):  # first index of the smallest distance among the unused poles
+            if not used[i] and dj[i] < best:
+                k, best = i, dj[i]
+        if k >= 0 and best < rtol and ((im_pos[j] and im_neg[k]) or (im_neg[j] and im_pos[k])):
             used[k] = True
             groups.append((j, k))
         else:
@@ -675,17 +784,66 @@ def _unpermute(x, perm):
     return y
 
 
+def _householder(A, C):
+    """Householder QR of the real ``A`` (overwritten); returns ``R`` (upper, ``min(m, n)`` rows) and ``Q_full^T C``.
+
+    ``Q`` is never formed: LAPACK ``geqrf`` factorises and ``ormqr`` applies the reflectors to ``C``
+    (shape (m, k), also overwritten), whose rows beyond ``n = A.shape[1]`` are the part of ``C`` orthogonal
+    to the range of ``A``, in an orthonormal basis.
+    """
+    n = A.shape[1]
+    qr, tau, _, info = scipy.linalg.lapack.dgeqrf(A, lwork=max(64 * n, 1), overwrite_a=True)
+    if info != 0:  # pragma: no cover - LAPACK argument errors only
+        raise np.linalg.LinAlgError(f"geqrf failed (info {info})")
+    qtc, _, info = scipy.linalg.lapack.dormqr("L", "T", qr, tau, C, max(64 * C.shape[1], 1), overwrite_c=True)
+    if info != 0:  # pragma: no cover
+        raise np.linalg.LinAlgError(f"ormqr failed (info {info})")
+    k = min(n, A.shape[0])
+    return qr[:k] * _upper(n)[:k], qtc
+
+
+@functools.lru_cache(maxsize=64)
+def _upper(n):
+    """Mask (n, n) of the upper triangle including the diagonal (cached; cheaper than ``np.triu``)."""
+    m = np.triu(np.ones((n, n)))
+    m.flags.writeable = False
+    return m
+
+
+def _r_factor(A):
+    """Upper-triangular factor ``R`` (``min(m, n)`` rows) of the Householder QR of the real ``A`` (``geqrf``)."""
+    n = A.shape[1]
+    qr, _, _, info = scipy.linalg.lapack.dgeqrf(A, lwork=max(64 * n, 1))
+    if info != 0:  # pragma: no cover - LAPACK argument errors only
+        raise np.linalg.LinAlgError(f"geqrf failed (info {info})")
+    k = min(n, A.shape[0])
+    return qr[:k] * _upper(n)[:k]
+
+
+def _svd(A):
+    """Thin SVD ``U, S, Vh`` of a small real matrix by LAPACK ``gesdd`` (as numpy.linalg.svd, less overhead)."""
+    u, s, vt, info = scipy.linalg.lapack.dgesdd(A, compute_uv=1, full_matrices=0, overwrite_a=1)
+    if info != 0:
+        raise np.linalg.LinAlgError(f"SVD did not converge (gesdd info {info})")
+    return u, s, vt
+
+
 def _qr_blocks(Js, r, blocks):
     """Triangular factor ``R`` and ``Q^T r`` of ``Js`` (columns permuted to ``perm``), using block structure.
 
+    ``Js`` may be overwritten.
+
     ``blocks = (shared, [(rows_c, cols_c), ...])``: the row sets ``rows_c`` partition the rows and
     ``Js[rows_c, cols_d] = 0`` for ``d != c`` (per-channel residues), ``shared`` are the remaining (pole)
-    columns. Each channel block is factorised on its own and projected out of the shared columns, whose
-    reduced stack is factorised last: an exact QR of the permuted ``Js`` at a fraction of the work.
+    columns. Each channel block is factorised on its own; applying its reflectors to the shared columns
+    and the residual gives their coupling rows and, below them, the shared columns reduced to the
+    orthogonal complement of the block (in an orthonormal basis). The stack of the reduced parts is
+    factorised last: an exact QR of the permuted ``Js`` at a fraction of the work.
     """
-    if blocks is None:
-        Qj, Rj = scipy.linalg.qr(Js, mode="economic", check_finite=False)
-        return Rj, Qj.T @ r, None
+    if blocks is None:  # (Js is overwritten)
+        nt = Js.shape[1]
+        Rj, qtr = _householder(np.asfortranarray(Js), np.array(r[:, None], order="F"))
+        return Rj, qtr[:nt, 0], None
     shared, parts = blocks
     nt = Js.shape[1]
     ns = shared.size
@@ -695,20 +853,20 @@ def _qr_blocks(Js, r, blocks):
     o = 0
     for rows, cols in parts:
         Jr = Js[rows]
-        A, S, rr = Jr[:, cols], Jr[:, shared], r[rows]
-        Q, Rc = scipy.linalg.qr(A, mode="economic", check_finite=False)
         k = cols.size
-        T = Q.T @ S
-        uc = Q.T @ rr
+        C = np.empty((rows.size, ns + 1), order="F")
+        C[:, :ns] = Jr[:, shared]
+        C[:, ns] = r[rows]
+        Rc, QtC = _householder(np.asfortranarray(Jr[:, cols]), C)
         Rf[o : o + k, o : o + k] = Rc
-        Rf[o : o + k, nt - ns :] = T
-        u[o : o + k] = uc
-        S_red.append(S - Q @ T)
-        r_red.append(rr - Q @ uc)
+        Rf[o : o + k, nt - ns :] = QtC[:k, :ns]
+        u[o : o + k] = QtC[:k, ns]
+        S_red.append(QtC[k:])
         o += k
-    Q, Rs = scipy.linalg.qr(np.vstack(S_red), mode="economic", check_finite=False)
+    red = np.vstack(S_red)
+    Rs, qtr = _householder(np.asfortranarray(red[:, :ns]), np.asfortranarray(red[:, ns:]))
     Rf[o:, o:] = Rs
-    u[o:] = Q.T @ np.concatenate(r_red)
+    u[o:] = qtr[:ns, 0]
     perm = np.concatenate([c for _, c in parts] + [shared])
     return Rf, u, perm
 
@@ -741,17 +899,23 @@ def levenberg_marquardt(fun_jac, theta0, *, max_iter: int = 200, rtol: float = 1
     lam = _LAM0
     msg = "iteration limit reached"
     improved_once = False
+    nt = theta.size
+    diag = np.arange(nt)
     for _ in range(max_iter):
-        Dn = np.linalg.norm(J, axis=0)
+        Dn = np.sqrt(np.einsum("ij,ij->j", J, J))
         Dn[Dn == 0] = 1.0
-        Js = J / Dn
+        Js = np.empty(J.shape, order="F")  # Fortran order: LAPACK factorises it in place
+        np.divide(J, Dn, out=Js)
         # one QR of the scaled Jacobian per iteration; each damping value then costs a small solve
         Rj, qtr, perm = _qr_blocks(Js, r, blocks)
         accepted = False
         while lam < 1e12:
-            A = np.vstack([Rj, np.sqrt(lam) * np.eye(theta.size)])
-            b = np.concatenate([-qtr, np.zeros(theta.size)])
-            step = scipy.linalg.lstsq(A, b, lapack_driver="gelsy", check_finite=False)[0]
+            A = np.zeros((2 * nt, nt), order="F")
+            A[:nt] = Rj
+            A[nt + diag, diag] = np.sqrt(lam)
+            b = np.zeros(2 * nt)
+            np.negative(qtr, out=b[:nt])
+            step = _lstsq(A, b)
             pred = float(qtr @ qtr - np.sum((qtr + Rj @ step) ** 2))  # decrease predicted by the linear model
             if improved_once and pred <= rtol * cost:
                 # no relative decrease above rtol is possible to first order: the cost is at its floor
@@ -907,6 +1071,7 @@ def fit_frd(
     V.choice(basis, "basis", BASES)
     V.choice(criterion, "criterion", CRITERIA)
     w, g, W, siso, has_std = prepare_data(frequency, response, weights=weights, std=std, real=real)
+    W_std = W  # sqrt(2)/std when std is given (chi^2 weights, before known dynamics and weighting)
     n_out, n_in, N = g.shape
     m = n_out * n_in
     n_par = n_parameters(order, n_out, n_in, proper=proper, real=real)
@@ -1110,7 +1275,7 @@ def fit_frd(
     dof = n_data - n_par
     chi2 = chi2_nu = None
     if has_std:
-        Wlin = prepare_data(w, g, std=std)[2]
+        Wlin = W_std
         if weighting is not None:
             Wlin = Wlin * np.sqrt(np.broadcast_to(np.asarray(weighting(s), float), g.shape))
         chi2 = float(np.sum(np.abs(Wlin * e) ** 2))
@@ -1121,11 +1286,18 @@ def fit_frd(
     pole_std = None
     if J is not None:
         try:
-            JtJ = J.T @ J
-            cov = np.linalg.pinv(JtJ, rcond=1e-13, hermitian=True)
+            # covariance (J^T J)^+ (pseudo-inverse, relative cutoff 1e-13 on the eigenvalues); only the
+            # diagonal of M cov M^T is needed: sum_k (M U)_ik^2 / lambda_k
+            lam, U = np.linalg.eigh(J.T @ J)
+            alam = np.abs(lam)
+            keep = alam > 1e-13 * alam.max()
+            inv = np.zeros_like(lam)
+            inv[keep] = 1.0 / lam[keep]
+            MU = par.M @ U if par.M is not None else U
+            var = (MU * MU) @ inv
             if not has_std:
-                cov = cov * (2 * cost / max(dof, 1))
-            v_std = np.sqrt(np.abs(np.diag(par.M @ cov @ par.M.T))) if par.M is not None else np.sqrt(np.abs(np.diag(cov)))
+                var = var * (2 * cost / max(dof, 1))
+            v_std = np.sqrt(np.abs(var))
             pole_std = (v_std[:order] + 1j * v_std[order : 2 * order]) * scale
         except np.linalg.LinAlgError:  # pragma: no cover
             pole_std = None

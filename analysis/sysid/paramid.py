@@ -194,6 +194,7 @@ def identify_parameters(
     std=None,
     free=PARAMETERS,
     confidence: float = 0.95,
+    missing: str = "raise",
 ) -> ParameterEstimate:
     """Fit ``xi`` to uniform-flow diagonal transfer functions with the cost of Eq. E.2 (all harmonics at once).
 
@@ -214,6 +215,10 @@ def identify_parameters(
         Parameters to estimate; the others stay at ``xi0``.
     confidence : float
         Level of the reported intervals (normal quantile).
+    missing : {"raise", "omit"}
+        What a non-finite ``response`` entry means: an error (default), or a frequency at which that
+        harmonic was not measured (measured FRDs on a common frequency grid); omitted points do not count
+        in the degrees of freedom. Every harmonic needs at least one measured point.
 
     Returns
     -------
@@ -225,8 +230,14 @@ def identify_parameters(
     if g.shape != (len(harmonics), w.size):
         raise ValueError(f"response: expected shape (n_harmonics, n_freq) = {(len(harmonics), w.size)}, got {g.shape}")
     g = g.astype(complex)
-    if not np.all(np.isfinite(g)):
-        raise ValueError("response: expected finite values, got NaN/inf")
+    if missing not in ("raise", "omit"):
+        raise ValueError(f"missing: expected 'raise' or 'omit', got {missing!r}")
+    measured = np.isfinite(g)
+    if missing == "raise" and not measured.all():
+        raise ValueError("response: expected finite values, got NaN/inf (missing='omit' treats them as unmeasured)")
+    empty = [n for n, row in zip(harmonics, measured) if not row.any()]
+    if empty:
+        raise ValueError(f"response: harmonic(s) {empty} have no measured point")
     missing = [k for k in PARAMETERS if k not in xi0]
     if missing:
         raise ValueError(f"xi0: expected values for all of {PARAMETERS}, missing {missing}")
@@ -234,8 +245,12 @@ def identify_parameters(
     bad = [k for k in free if k not in PARAMETERS]
     if bad:
         raise ValueError(f"free: expected names from {PARAMETERS}, got {bad}")
+    if std is not None and missing == "omit":
+        std = np.where(measured, np.broadcast_to(np.asarray(std, float), g.shape), 1.0)
     sd = V.positive_like(std, g.shape, "std")
     W = np.sqrt(2.0) / sd if sd is not None else np.ones(g.shape)
+    W = W[measured]
+    g_meas = g[measured]
     base = {k: float(v) for k, v in xi0.items()}
     x0 = np.array([base[k] for k in free])
     typical = np.maximum(np.abs(x0), 1e-2)
@@ -246,8 +261,8 @@ def identify_parameters(
         return d
 
     def resid(x):
-        e = W * (uniform_flow_transfer_function(w, harmonics, unpack(x), fixed) - g)
-        return np.concatenate([e.real.ravel(), e.imag.ravel()])
+        e = W * (uniform_flow_transfer_function(w, harmonics, unpack(x), fixed)[measured] - g_meas)
+        return np.concatenate([e.real, e.imag])
 
     sol = scipy.optimize.least_squares(resid, x0 / typical, method="trf", x_scale="jac",
                                        xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=2000)

@@ -75,7 +75,7 @@ def write_forced_run(root: Path, run_id: str = "f001", *, duration_s=20.0, f_exc
            "distortion_extent_deg": 120.0, "screen_angle_deg": 0.0, "mean_flow": mean_flow, "end_flow": float("nan"),
            "flow_label": "phi0.5", "controller": "none", "excitation_harmonic": harmonic, "excitation_frequency": f_exc,
            "excitation_amplitude_deg": amp_deg, "excitation_direction": direction, "duration_s": duration_s,
-           "settle_s": 0.0, "seed": seed}
+           "settle_s": 0.0, "seed": seed, "rig_variant": "nominal"}
     rf.write_manifest(run_dir, {"format": "stallscope-run-manifest", "run_id": run_id, "kind": "forced",
                                 "files": [{"file": "hotwire.h5", "instrument": "hotwire"}, {"file": "agv.h5", "instrument": "agv"}],
                                 "run": row})

@@ -32,7 +32,16 @@ def test_thesis_programme(thesis):
     assert kinds["calibration"] == 9                      # 3 distortions x 3 flows (24 points per wire each)
     forced = thesis[thesis["kind"] == "forced"]
     refset = forced["run_id"].str.startswith("refset_")
-    assert set(forced.loc[~refset, "excitation_direction"]) == {"counter"}   # the thesis's open-loop practice
+    # direct closed-loop forced runs keep the thesis's counter-rotating practice (App. C.2); open-loop sets
+    # add the co-rotating runs (positive frequencies, where the first mode is): one per counter run of h >= 1
+    direct_cl = forced[~refset & (forced["controller"] != "none")]
+    assert set(direct_cl["excitation_direction"]) == {"counter"}
+    ol = forced[forced["controller"] == "none"]
+    assert (ol["excitation_direction"][ol["excitation_harmonic"] == 0] == "counter").all()
+    h = ol[ol["excitation_harmonic"] > 0]
+    co = h[h["excitation_direction"] == "co"]
+    assert len(co) == (h["excitation_direction"] == "counter").sum()
+    assert (co["run_id"].str.replace("_co", "", regex=False).isin(h["run_id"])).all()
     # closed-loop reference sets (Eqs. C.14-C.27): per frequency h0 and h1..h3 in both directions, 7 runs
     rs = forced[refset]
     assert 0 < len(rs) <= 30 and (rs["controller"] != "none").all() and (rs["flow_label"] == "stall-0.4%").all()
@@ -44,6 +53,11 @@ def test_thesis_programme(thesis):
     assert set(forced["excitation_amplitude_deg"]) == {2.0, 5.0}
     assert (forced["duration_s"] == 10.0).all() and (forced["settle_s"] == 5.0).all()
     assert set(forced["flow_label"]) >= {"stall+17.0%", "stall+7.0%", "stall-0.4%"}
+    # App. E: uniform flow at phi = 0.470, harmonics 0..3 both ways, on the "true" compressor appE
+    appe = thesis[thesis["rig_variant"] == "appE"]
+    assert len(appe) == 7 * 12 and (appe["kind"] == "forced").all() and (appe["mean_flow"] == 0.47).all()
+    assert (appe["distortion_magnitude"] == 0).all() and appe["run_id"].str.endswith("_appE").all()
+    assert set(thesis.loc[thesis["rig_variant"] != "appE", "rig_variant"]) == {"nominal"}
     assert (forced.loc[forced["flow_label"] == "stall-0.4%", "controller"] != "none").all()
     noise = thesis[(thesis["kind"] == "noise") & (thesis["controller"] == "none")]
     assert (noise["duration_s"] * 40.0 >= 2400).all()      # ~2400 rotor revolutions (§4.2.2)
@@ -84,3 +98,54 @@ def test_campaign_truth_has_model_stall_points(ci_campaign):
     assert set(truth) == set(ci_campaign.sheet["distortion"])
     phi = ci_campaign.sheet.set_index("run_id").loc["noise_d19_p1.0", "mean_flow"]
     assert phi == pytest.approx(truth["d19"]["mean_flow"] * 1.01, rel=1e-5)
+
+
+def test_rig_variant_compressor_changes_what_it_says():
+    """variant_compressor: geometry replaced, characteristic turned about the pivot, AGV effectiveness scaled."""
+    from analysis.model import Compressor
+    from analysis.rig.variants import variant_compressor
+
+    c0 = Compressor.mit_three_stage()
+    spec = {"mu_r": 0.58, "x_m": -0.47, "psi_slope_change": -0.08, "pivot_flow": 0.47, "psi_offset": -0.3,
+            "dpsi_dgamma_scale": 0.63}
+    c = variant_compressor(c0, spec, "t")
+    assert c.mu_r == 0.58 and c.x_m == -0.47 and c.mu_s == c0.mu_s
+    phi = np.array([0.40, 0.47, 0.55])
+    # psi + offset + slope (phi - pivot): exact for a polynomial, independent of its degree
+    assert np.allclose(c.psi(phi), c0.psi(phi) - 0.3 - 0.08 * (phi - 0.47), atol=1e-14)
+    assert np.allclose(c.dpsi_dphi(phi), c0.dpsi_dphi(phi) - 0.08, atol=1e-13)
+    assert np.allclose(c.dpsi_dgamma(phi), 0.63 * c0.dpsi_dgamma(phi), atol=1e-14)
+    assert np.allclose(c.psi_i(phi), c0.psi_i(phi))
+    assert variant_compressor(c0, {}, "none") is c0
+    with pytest.raises(ValueError, match="unknown key"):
+        variant_compressor(c0, {"mu_rotor": 0.5}, "bad")
+    with pytest.raises(ValueError, match="pivot_flow"):
+        variant_compressor(c0, {"psi_slope_change": -0.1}, "bad")
+
+
+def test_run_sheet_rejects_bad_rig_variant(tmp_path):
+    from analysis.rig.formats import RawFormatError
+
+    sheet = (REPO / "config" / "campaigns" / "ci.tsv").read_text().splitlines()
+    header = sheet[0].split("\t")
+    k = header.index("rig_variant")
+    row = sheet[1].split("\t")
+    row[k] = "no such/variant"
+    (tmp_path / "s.tsv").write_text("\n".join([sheet[0], "\t".join(row)]) + "\n")
+    with pytest.raises(RawFormatError, match="rig_variant"):
+        read_run_sheet(tmp_path / "s.tsv")
+    header.pop(k)
+    (tmp_path / "t.tsv").write_text("\n".join(["\t".join(header)] + ["\t".join(r.split("\t")[:k] + r.split("\t")[k + 1:])
+                                                                      for r in sheet[1:3]]) + "\n")
+    with pytest.raises(RawFormatError, match="rig_variant"):
+        read_run_sheet(tmp_path / "t.tsv")
+
+
+def test_simulator_rejects_unknown_variant(ci_campaign):
+    from analysis.rig.campaign import make_simulator
+
+    sim = make_simulator(ci_campaign.config, "ci", REPO)
+    row = dict(ci_campaign.sheet[ci_campaign.sheet["kind"] == "forced"].iloc[0])
+    row["rig_variant"] = "nosuch"
+    with pytest.raises(ValueError, match="nosuch"):
+        sim.compressor_for(row)

@@ -56,7 +56,8 @@ def test_report_index_lists_every_product(ci_run):
     work, proc = ci_run
     page = (work / "reports" / "index.html").read_text()
     assert "(missing)" not in page
-    for ident in ("fig_3_3", "fig_3_7", "fig_4_15", "fig_4_18", "fig_5_1", "table_4_1", "thesis_comparison"):
+    for ident in ("fig_3_3", "fig_3_7", "fig_4_15", "fig_4_18", "fig_5_1", "table_4_1", "thesis_comparison", "table_E_1",
+                  "fig_E_1", "table_sysid_campaign_g11"):
         assert f">{ident}<" in page
 
 
@@ -88,3 +89,20 @@ def test_stall_points_of_the_report_match_the_thesis_within_tolerance(ci_run):
     assert set(flows) == set(ref)
     for k, v in flows.items():
         assert abs(v - ref[k]) < 0.0025, (k, v)
+
+
+def test_parameter_identification_recovers_the_simulated_compressor(ci_run):
+    """App. E on the campaign: the uniform-flow set at phi = 0.470 was simulated on the rig variant appE (a
+    compressor other than the design one the fit starts from); processed from the raw logs and identified,
+    every parameter lies within 3 reported standard errors of the simulator's truth and the residual is
+    consistent with the measured STDs."""
+    work, proc = ci_run
+    res = json.loads((work / "reports" / "data" / "sysid" / "paramid.json").read_text())
+    assert res["success"]
+    assert set(res["z"]) == {"mu_r", "mu_s", "mu_a", "x_m", "r", "tau_f", "dpsi_dphi", "dpsi_dgamma", "k_t"}
+    for k, z in res["z"].items():
+        assert abs(z) < 3.0, (k, z, res["xi"][k], res["truth"][k])
+    # the start was far: the design values are many standard errors from the truth
+    far = [abs(res["xi0"][k] - res["truth"][k]) / res["std"][k] for k in res["z"]]
+    assert max(far) > 20
+    assert res["chi2_per_dof"] < 1 + 5 * (2 / res["dof"]) ** 0.5

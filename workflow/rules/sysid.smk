@@ -1,7 +1,8 @@
 # System identification (thesis App. D, E): rational fits of frequency responses, pole-zero maps (Fig. 4.22),
-# the basis figures D.1/D.2 and parameter identification (table E.1, Fig. E.1). Until a full measured
-# campaign exists the fits run on model-generated responses with stated synthetic noise; FRD files listed
-# under sysid.measured (e.g. processing outputs, docs/frd-format.md) are fitted as well. Parse step: config only.
+# the basis figures D.1/D.2 and parameter identification (table E.1, Fig. E.1). Fits run on model-generated
+# responses with stated synthetic noise (the _model products, Fig. 4.22) and on every FRD of the processing
+# stage (table_sysid_campaign_g11; table_E_1 / fig_E_1 from the campaign's uniform-flow set); FRD files listed
+# under sysid.measured (docs/frd-format.md) are fitted as well. Included after processing.smk.
 
 
 include: "sysid_common.smk"
@@ -104,8 +105,8 @@ rule sysid_pole_zero:
         frds=[report_path(f"{SYSID_DATA}/synthetic/{p}.npz") for p in SYSID_POINTS],
         fits=[sysid_fit_json(p) for p in SYSID_POINTS],
     output:
-        png=report_path("figures/fig_4_22.png"),
-        svg=report_path("figures/fig_4_22.svg"),
+        png=report_path("figures/fig_4_22_model.png"),
+        svg=report_path("figures/fig_4_22_model.svg"),
         csv=report_path("tables/table_sysid_g11_poles.csv"),
         md=report_path("tables/table_sysid_g11_poles.md"),
     params:
@@ -120,35 +121,86 @@ rule sysid_pole_zero:
         "../scripts/sysid_pole_zero.py"
 
 
-rule sysid_paramid:
+if SYSID_FIG_4_22_OPSET:
+
+    rule sysid_pole_zero_campaign:
+        input:
+            fits=report_path(f"{SYSID_DATA}/campaign_fits.json"),
+            compressor=config["model"]["compressor"],
+        output:
+            png=report_path("figures/fig_4_22.png"),
+            svg=report_path("figures/fig_4_22.svg"),
+        params:
+            opset=SYSID_FIG_4_22_OPSET,
+            figure=SYSID["figure_4_22"],
+            model=SYSID_MODEL,
+        log:
+            log_path("sysid/pole_zero_campaign.log"),
+        conda:
+            ENV
+        script:
+            "../scripts/sysid_pole_zero_campaign.py"
+
+
+rule sysid_paramid_model:
     input:
         compressor=config["model"]["compressor"],
     output:
-        csv=report_path("tables/table_E_1.csv"),
-        md=report_path("tables/table_E_1.md"),
-        png=report_path("figures/fig_E_1.png"),
-        svg=report_path("figures/fig_E_1.svg"),
-        data=report_path(f"{SYSID_DATA}/paramid.json"),
+        csv=report_path("tables/table_E_1_model.csv"),
+        md=report_path("tables/table_E_1_model.md"),
+        png=report_path("figures/fig_E_1_model.png"),
+        svg=report_path("figures/fig_E_1_model.svg"),
+        data=report_path(f"{SYSID_DATA}/paramid_model.json"),
     params:
         model=SYSID_MODEL,
         paramid=SYSID["paramid"],
+        variant=SYSID_VARIANTS[SYSID["paramid"]["rig_variant"]],
     log:
-        log_path("sysid/paramid.log"),
+        log_path("sysid/paramid_model.log"),
     benchmark:
-        f"{SYSID_BENCH}/paramid.tsv"
+        f"{SYSID_BENCH}/paramid_model.tsv"
     conda:
         ENV
     script:
-        "../scripts/sysid_paramid.py"
+        "../scripts/sysid_paramid_model.py"
+
+
+if SYSID_PARAMID_OPSET:
+
+    rule sysid_paramid:
+        input:
+            frd=proc_frd(SYSID_PARAMID_OPSET),
+            truth=sysid_paramid_truth,
+            compressor=config["model"]["compressor"],
+        output:
+            csv=report_path("tables/table_E_1.csv"),
+            md=report_path("tables/table_E_1.md"),
+            png=report_path("figures/fig_E_1.png"),
+            svg=report_path("figures/fig_E_1.svg"),
+            data=report_path(f"{SYSID_DATA}/paramid.json"),
+        params:
+            paramid=SYSID["paramid"],
+        log:
+            log_path("sysid/paramid.log"),
+        benchmark:
+            f"{SYSID_BENCH}/paramid.tsv"
+        conda:
+            ENV
+        script:
+            "../scripts/sysid_paramid.py"
 
 
 FINAL_OUTPUTS += [
     report_path("figures/fig_D_1.png"),
     report_path("figures/fig_D_2.png"),
-    report_path("figures/fig_4_22.png"),
+    report_path("figures/fig_4_22_model.png"),
     report_path("tables/table_sysid_g11_poles.csv"),
-    report_path("tables/table_E_1.csv"),
-    report_path("figures/fig_E_1.png"),
+    report_path("tables/table_E_1_model.csv"),
+    report_path("figures/fig_E_1_model.png"),
 ] + [report_path(f"{SYSID_DATA}/measured/{n}.json") for n in sorted(SYSID_MEASURED)]
+if SYSID_PARAMID_OPSET:
+    FINAL_OUTPUTS += [report_path("tables/table_E_1.csv"), report_path("figures/fig_E_1.png")]
 if SYSID.get("fit_processing_frds", True):
     FINAL_OUTPUTS += [report_path("tables/table_sysid_campaign_g11.csv")]
+if SYSID_FIG_4_22_OPSET:
+    FINAL_OUTPUTS += [report_path("figures/fig_4_22.png")]

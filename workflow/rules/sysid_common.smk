@@ -7,6 +7,14 @@ SYSID_DATA = "data/sysid"
 SYSID_BENCH = "benchmarks/results/sysid"
 SYSID_POINTS = sorted(SYSID["synthetic"]["points"])
 SYSID_MEASURED = SYSID.get("measured", {}) or {}
+SYSID_VARIANTS = config.get("simulation", {}).get("rig_variants", {}) or {}
+if SYSID["paramid"]["rig_variant"] not in SYSID_VARIANTS:
+    raise ValueError(f"sysid.paramid.rig_variant: {SYSID['paramid']['rig_variant']!r} is not a key of "
+                     f"simulation.rig_variants (known: {sorted(SYSID_VARIANTS)})")
+# App. E on the campaign: the uniform-flow opset of the processing stage (processing.smk is included first)
+SYSID_PARAMID_OPSET = SYSID["paramid"]["opset"] if SYSID["paramid"]["opset"] in PROC_OPSETS else None
+# Fig. 4.22 from the campaign: the main open-loop set nearest phi = 0.5 (as Figs 4.18-4.21)
+SYSID_FIG_4_22_OPSET = PROC_SEL.get("tf_main") if SYSID.get("fit_processing_frds", True) else None
 # numerical model settings of the model stage (read-only use of config["model"])
 SYSID_MODEL = {k: v for k, v in config["model"].items() if k not in ("figures", "thesis_reference")}
 
@@ -20,7 +28,10 @@ def sysid_measured_frd(wildcards):
 
 
 def sysid_processing_frds(wildcards):
-    """FRD files of the processing stage (processing.smk, included later; resolved at DAG time)."""
-    opsets = globals().get("PROC_OPSETS", {})
-    frd = globals().get("proc_frd")
-    return sorted(frd(o) for o in opsets) if frd else []
+    """FRD files of the processing stage (processing.smk)."""
+    return sorted(proc_frd(o) for o in PROC_OPSETS)
+
+
+def sysid_paramid_truth(wildcards):
+    """Ground-truth files of the App. E opset's runs (compared with in table_E_1, never fitted)."""
+    return [str(PROC_TRUTH / r / "truth.h5") for r in PROC_OPSETS[SYSID_PARAMID_OPSET]]

@@ -65,6 +65,13 @@ properties:
       detect_drop: {type: number, exclusiveMinimum: 0}
       post_stall_s: {type: number, minimum: 0}
     additionalProperties: false
+  rig_variants:
+    description: "simulated compressors whose true parameters differ from the design (analysis.rig.variants)"
+    type: object
+    propertyNames: {pattern: "^[A-Za-z][A-Za-z0-9_]*$", not: {const: nominal}}
+    additionalProperties:
+      type: object
+      additionalProperties: {type: number}
   programmes:
     type: object
     additionalProperties:
@@ -92,10 +99,27 @@ properties:
                 properties:
                   distortions: {$ref: "#/definitions/labels"}
                   offsets_pct: {$ref: "#/definitions/pct_list"}
+                  mean_flows:
+                    description: "absolute operating points instead of offsets_pct (e.g. App. E at phi = 0.470)"
+                    type: array
+                    minItems: 1
+                    items: {type: number, exclusiveMinimum: 0, maximum: 1.5}
                   controller: {type: string, enum: [none, HF, HFC, DF]}
                   harmonics: {type: array, items: {type: integer, minimum: 0, maximum: 3}}
                   frequencies: {type: array, items: {type: number, minimum: 0.1, maximum: 3.0}}
-                required: [distortions, offsets_pct, harmonics]
+                  duration_s: {type: number, exclusiveMinimum: 0}
+                  directions:
+                    description: "travelling-wave directions of harmonics >= 1 (the thesis used counter only; co gives positive frequencies)"
+                    type: array
+                    minItems: 1
+                    uniqueItems: true
+                    items: {type: string, enum: [counter, co]}
+                  rig_variant: {type: string, pattern: "^[A-Za-z][A-Za-z0-9_]*$", description: "a key of rig_variants (default nominal)"}
+                required: [distortions, harmonics]
+                oneOf:
+                  - {required: [offsets_pct]}
+                  - {required: [mean_flows]}
+                additionalProperties: false
             reference_sets:
               description: "closed-loop reference sets: per frequency 7 runs (h0; h1..h3 counter and co) for G = G2 G1^-1"
               type: array

@@ -56,20 +56,13 @@ properties:
       noise_rel: {type: number, exclusiveMinimum: 0}
       seed: {type: integer}
       confidence: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
-      truth:
-        type: object
-        properties:
-          mu_r: {type: number}
-          mu_s: {type: number}
-          mu_a: {type: number}
-          x_m: {type: number}
-          reaction: {type: number}
-          tau_f: {type: number}
-          psi_offset: {type: number, description: "added to psi (changes k_t = 2 psi / phi^2)"}
-          psi_slope_change: {type: number, description: "added to d psi / d phi at mean_flow (psi(mean_flow) kept)"}
-          dpsi_dgamma_scale: {type: number, description: "factor on d psi / d gamma"}
-        additionalProperties: false
-    required: [mean_flow, harmonics, frequency_range, n_frequencies, noise_rel, seed, truth]
+      rig_variant:
+        type: string
+        description: "the 'true' compressor of the model-generated data: a key of simulation.rig_variants"
+      opset:
+        type: string
+        description: "operating-point set of the campaign whose uniform-flow FRD is identified (table_E_1, fig_E_1)"
+    required: [mean_flow, harmonics, frequency_range, n_frequencies, noise_rel, seed, rig_variant, opset]
     additionalProperties: false
   measured:
     type: object

@@ -1,61 +1,49 @@
-"""Snakemake script: parameter identification (App. E) - table E.1 and Fig. E.1 on synthetic uniform-flow data."""
+"""Snakemake script: parameter identification (App. E) from the campaign's uniform-flow FRD - table E.1, Fig. E.1.
+
+The truth column is the simulator's ground truth (data/truth/<campaign>/<run>/truth.h5, group
+uniform_flow_parameters: the parameters of the compressor actually simulated); it is only compared with, never used by the fit.
+"""
 import sys
 
 sys.stderr = open(snakemake.log[0], "w")  # noqa: F821
 
-import numpy as np  # noqa: E402
+import h5py  # noqa: E402
 
-from analysis.model import Compressor, Distortion  # noqa: E402
-from analysis.model.sweeps import ModelSettings  # noqa: E402
+from analysis.model import Compressor  # noqa: E402
 from analysis.report.io import save_figure, write_json, write_table  # noqa: E402
+from analysis.sysid.campaign import paramid_from_frd, paramid_report  # noqa: E402
 from analysis.sysid.figures import fig_E_1  # noqa: E402
-from analysis.sysid.paramid import identify_parameters, nominal_parameters, uniform_flow_transfer_function  # noqa: E402
+from analysis.sysid.frd import read_frd  # noqa: E402
+from analysis.sysid.paramid import uniform_flow_transfer_function  # noqa: E402
 
-cfg, pc = snakemake.params.model, snakemake.params.paramid  # noqa: F821
-comp0 = Compressor.from_yaml(snakemake.input.compressor)  # noqa: F821
-phi = pc["mean_flow"]
-truth_geo = dict(pc["truth"])
-# characteristic of the synthetic rig: psi + offset + slope_change (phi - phi_0); d psi/d gamma scaled
-offset = truth_geo.pop("psi_offset", 0.0)
-slope = truth_geo.pop("psi_slope_change", 0.0)
-gscale = truth_geo.pop("dpsi_dgamma_scale", 1.0)
-psi = list(comp0.psi_coeffs)
-psi[-2] += slope
-psi[-1] += offset - slope * phi
-truth_geo.update(psi_coeffs=tuple(psi), dpsi_dgamma_coeffs=tuple(gscale * c for c in comp0.dpsi_dgamma_coeffs))
-comp_true = comp0.replace(**truth_geo)
-# the synthetic rig: the full XHG model (analysis.model) with the "true" geometry, uniform flow
-settings = ModelSettings.from_config(cfg)
-lin = settings.linear(comp_true, Distortion.uniform(), phi)
+pc = snakemake.params.paramid  # noqa: F821
+frd = read_frd(snakemake.input.frd)  # noqa: F821
+comp = Compressor.from_yaml(snakemake.input.compressor)  # noqa: F821
 H = list(pc["harmonics"])
-lo, hi = pc["frequency_range"]
-w = np.geomspace(lo, hi, pc["n_frequencies"])
-omega = np.concatenate([-w[::-1], w])
-G = lin.transfer_function(omega, outputs=tuple(H), inputs=tuple(H))
-g0 = np.array([G[k, k] for k in range(len(H))])
-rng = np.random.default_rng(pc["seed"])
-sd = pc["noise_rel"] * np.abs(g0)
-g = g0 + sd * (rng.standard_normal(g0.shape) + 1j * rng.standard_normal(g0.shape)) / np.sqrt(2)
+est, xi0, omega, g, sd = paramid_from_frd(frd, comp, H, confidence=pc.get("confidence", 0.95))
+def read_truth(path):
+    with h5py.File(path, "r") as f:
+        if "uniform_flow_parameters" not in f:
+            return None
+        return {k: float(v[()]) for k, v in f["uniform_flow_parameters"].items()}
 
-xi0, fixed = nominal_parameters(comp0, phi)
-truth, _ = nominal_parameters(comp_true, phi)
-est = identify_parameters(omega, H, g, xi0, fixed, std=sd, confidence=pc.get("confidence", 0.95))
-df = est.table(truth).astype(object)
-inside = [bool((truth[k] >= lo_) and (truth[k] <= hi_)) for k, (lo_, hi_) in zip(est.names, est.ci)]
-df.loc[len(df)] = ["truth inside CI"] + [str(b) for b in inside]
+
+truths = [read_truth(p) for p in snakemake.input.truth]  # noqa: F821
+truth = truths[0] if truths and all(t == truths[0] for t in truths) else None
+if truth is None:
+    print("truth: runs disagree or carry no uniform_flow_parameters; no truth column", file=sys.stderr)
+meta = frd.metadata
+df, summary = paramid_report(est, truth, {"source": f"campaign FRD {snakemake.input.frd}", "opset": meta.get("opset"),  # noqa: F821
+                                          "rig_variant": meta.get("rig_variant"), "mean_flow": meta.get("mean_flow"),
+                                          "n_points": {f"g_{n}{n}": int((g[k] == g[k]).sum()) for k, n in enumerate(H)}})
 print(df.to_string(), file=sys.stderr)
-print(f"chi2/dof = {est.chi2 / est.dof:.3f}, {sum(inside)}/{len(inside)} truths inside the "
-      f"{100 * est.confidence:g} % intervals", file=sys.stderr)
+print(f"chi2/dof = {summary['chi2_per_dof']:.3f}", file=sys.stderr)
 write_table(df, snakemake.output.csv)  # noqa: F821
-write_json({"truth": truth, "xi0": xi0, "xi": est.as_dict(), "std": est.as_dict("std"),
-            "ci": dict(zip(est.names, est.ci.tolist())), "confidence": est.confidence,
-            "chi2": est.chi2, "dof": est.dof, "success": est.success, "message": est.message,
-            "truth_inside_ci": dict(zip(est.names, inside)),
-            "data": {"source": "analysis.model XHG, uniform flow, true geometry", "noise_rel": pc["noise_rel"],
-                     "seed": pc["seed"], "mean_flow": phi}}, snakemake.output.data)  # noqa: F821
+write_json(summary, snakemake.output.data)  # noqa: F821
+phi = float(meta["mean_flow"])
 fig = fig_E_1(omega, H, g, sd,
-              lambda ww: uniform_flow_transfer_function(ww, H, xi0, fixed),
-              lambda ww: uniform_flow_transfer_function(ww, H, est.as_dict(), fixed),
-              title=f"Fig. E.1 — uniform flow, φ = {phi:.3f}: synthetic measurements (full XHG model of the "
-                    f"'true' compressor, {100 * pc['noise_rel']:g} % noise), nominal ξ0 (dashed), identified ξ (solid)")
+              lambda ww: uniform_flow_transfer_function(ww, H, xi0, est.fixed),
+              lambda ww: uniform_flow_transfer_function(ww, H, est.as_dict(), est.fixed),
+              title=f"Fig. E.1 — uniform flow, φ = {phi:.3f}: measured (campaign {meta.get('opset')}), "
+                    "nominal ξ0 (dashed), identified ξ (solid)")
 save_figure(fig, snakemake.output.png)  # noqa: F821

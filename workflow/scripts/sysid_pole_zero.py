@@ -49,6 +49,6 @@ for j in frd.metadata["harmonics"]:
                    "model_poles": c(truth["poles"]), "model_zeros": c(truth["zeros"]),
                    "fit_poles": c(f["poles"]) if ok else [], "fit_zeros": c(f["zeros"]) if ok else []})
 noise = frd.metadata["noise"]
-title = (f"Fig. 4.22 — pole-zero maps of g_jj, φ = {frd.metadata['mean_flow']:.3f}, {frd.metadata['distortion']}; "
+title = (f"Fig. 4.22 (model-generated data) — pole-zero maps of g_jj, φ = {frd.metadata['mean_flow']:.3f}, {frd.metadata['distortion']}; "
          f"grey: XHG model, red: identified from model-generated data with {100 * noise['rel']:g} % noise")
 save_figure(fig_pole_zero(panels, radius=P.figure.get("radius", 3.0), title=title), snakemake.output.png)  # noqa: F821
