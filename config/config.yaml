@@ -101,7 +101,8 @@ simulation:
         duration_s: 10.0
         frequencies: [0.4, 1.2]
         sets:
-          - {distortions: [d19], offsets_pct: [17.0], controller: none, harmonics: [1], directions: [counter, co]}
+          - {distortions: [d19], offsets_pct: [7.0], controller: none, harmonics: [1], directions: [counter, co],
+             frequencies: [0.2, 0.3, 0.4, 0.6, 1.2]}
           - {distortions: [d19], offsets_pct: [-0.4], controller: DF, harmonics: [1], frequencies: [0.4]}
           - {distortions: [uniform], mean_flows: [0.470], controller: none, harmonics: [0, 1, 2, 3], directions: [counter, co],
              rig_variant: appE, frequencies: [0.2, 0.4, 0.8, 1.5]}

@@ -13,7 +13,7 @@ import pytest
 from analysis.rig import formats as F
 from analysis.rig.formats import RawFormatError
 
-FORCED = "forced_d19_p17.0_h1_w0.4000"
+FORCED = "forced_d19_p7.0_h1_w0.4000"
 
 
 def test_every_generated_file_validates(ci_campaign):

@@ -103,7 +103,7 @@ def _forced_check(ci, run_id):
     return row, tr, Y, Y_model, sigma, U
 
 
-@pytest.mark.parametrize("run_id", ["forced_d19_p17.0_h1_w0.4000", "forced_d19_p17.0_h1_w1.2000", "forced_d19_m0.4_h1_w0.4000_DF"])
+@pytest.mark.parametrize("run_id", ["forced_d19_p7.0_h1_w0.4000", "forced_d19_p7.0_h1_w1.2000", "forced_d19_m0.4_h1_w0.4000_DF"])
 def test_forced_response_matches_model(ci_campaign, run_id):
     row, tr, Y, Y_model, sigma, _ = _forced_check(ci_campaign, run_id)
     err = np.abs(Y - Y_model)
@@ -115,7 +115,7 @@ def test_forced_response_matches_model(ci_campaign, run_id):
 
 def test_forced_correlated_response_over_amplitude_is_model_gain(ci_campaign):
     """Open loop: correlated response / excitation amplitude = |g_pq(i omega)| (App. C.2, Eq. C.11)."""
-    row, tr, Y, _, sigma, U = _forced_check(ci_campaign, "forced_d19_p17.0_h1_w0.4000")
+    row, tr, Y, _, sigma, U = _forced_check(ci_campaign, "forced_d19_p7.0_h1_w0.4000")
     q = int(row["excitation_harmonic"])
     # measured complex input harmonic q of the piecewise-constant vane pattern (12 vanes -> continuous)
     u = np.asarray(tr["instruments"]["vane_coefficient_matrix"]) @ U

@@ -106,3 +106,17 @@ def test_parameter_identification_recovers_the_simulated_compressor(ci_run):
     far = [abs(res["xi0"][k] - res["truth"][k]) / res["std"][k] for k in res["z"]]
     assert max(far) > 20
     assert res["chi2_per_dof"] < 1 + 5 * (2 / res["dof"]) ** 0.5
+
+
+def test_first_mode_identified_from_the_campaign(ci_run):
+    """Issue 5 bar on the simulated campaign: the pole identified from the measured transfer functions of
+    the open-loop set (d19, 7 % above stall; harmonic 1 excited both ways) lies within 0.02 omega_r of the
+    XHG model's first mode (its largest g_11 resonance)."""
+    work, proc = ci_run
+    import pandas as pd
+
+    df = pd.read_csv(work / "reports" / "tables" / "table_sysid_campaign_g11.csv")
+    row = df[df["opset"] == "d19_stall+7.0pct_none"].iloc[0]
+    assert row["cd_status"] == "ok" and row["plant_frequencies"] == 10
+    assert row["cd_distance"] <= 0.02, row.to_dict()
+    assert bool(row["within_tolerance"])
