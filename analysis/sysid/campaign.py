@@ -88,13 +88,19 @@ def fit_diagonal(frd: FRD, orders=range(1, 11), *, channels=None) -> dict:
     for k in channels:
         w, g, sd = frd.channel(k, k)
         name = f"g_{harm[k]}{harm[k]}"
+        # g_00 maps the real harmonic 0 to itself: g(-i w) = conj g(i w), so the negative-frequency points
+        # repeat the positive ones; fit it as a real system on w > 0 (no double counting in chi^2)
+        real = int(harm[k]) == 0 and w.size > 0 and _conjugate_symmetric(w, g)
+        if real:
+            keep = w > 0
+            w, g, sd = w[keep], g[keep], None if sd is None else sd[keep]
         if w.size < 6:
             out[name] = {"status": "insufficient data", "n_points": int(w.size)}
             continue
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always", FitWarning)
             try:
-                sel = select_order(w, g, orders, std=sd)
+                sel = select_order(w, g, orders, std=sd, real=real)
             except ValueError as exc:
                 out[name] = {"status": f"not fitted: {exc}", "n_points": int(w.size)}
                 continue
@@ -103,6 +109,7 @@ def fit_diagonal(frd: FRD, orders=range(1, 11), *, channels=None) -> dict:
             "status": "ok",
             "harmonic": int(harm[k]),
             "n_points": int(w.size),
+            "real": bool(real),
             "order": sel.order,
             "rule": sel.rule,
             "chi2_per_dof": res.chi2_per_dof,
@@ -114,6 +121,15 @@ def fit_diagonal(frd: FRD, orders=range(1, 11), *, channels=None) -> dict:
             "warnings": [str(c.message) for c in caught],
         }
     return out
+
+
+def _conjugate_symmetric(w, g, rtol: float = 1e-6) -> bool:
+    """Whether the points at -w are the conjugates of those at +w (a real channel measured at both signs)."""
+    pos, neg = w[w > 0], -w[w < 0][::-1]
+    if pos.size == 0 or pos.size != neg.size or not np.allclose(pos, neg, rtol=1e-9):
+        return False
+    gp, gn = g[w > 0], g[w < 0][::-1]
+    return bool(np.all(np.abs(gn - np.conj(gp)) <= rtol * np.maximum(np.abs(gp), 1e-300)))
 
 
 def basis_conditioning(orders, bases=("monomial", "chebyshev", "orthonormal"), seed: int = 7, decades: float = 3.0):
@@ -204,7 +220,9 @@ def fit_campaign_frd(path, orders, model_cfg: dict, compressor_path: str, tolera
     points), and a common-denominator fit (:func:`fit_common_denominator`) of all input columns measured
     with harmonic 1 (at the plant frequencies of :func:`plant_points`; for closed-loop sets the indirect
     reference-set estimates of the open-loop plant, which is unstable below stall). The identified pole
-    nearest the model's first mode (the largest resonance of g_11) is compared for each. The model operating
+    nearest the model's first mode (the largest resonance of g_11) is compared for each; the row also says
+    whether the fit's own pole uncertainty (two standard errors) is within the tolerance, i.e. whether the
+    data resolve the pole that finely at all (heavily damped modes close to another pole may not be). The model operating
     point is taken from the file's metadata (``distortion`` name of the model config, ``mean_flow``); a set
     simulated on a rig variant is fitted and listed, not compared (its compressor is not the design one).
 
@@ -252,9 +270,13 @@ def fit_campaign_frd(path, orders, model_cfg: dict, compressor_path: str, tolera
             row.update({f"{tag}identified_re": p[j].real, f"{tag}identified_im": p[j].imag, f"{tag}distance": float(abs(p[j] - m1))})
             if res.get("pole_std"):
                 row[f"{tag}pole_std"] = float(abs(complex(*res["pole_std"][j])))
-        best = row.get("cd_distance", row.get("distance"))
+        tag = "cd_" if "cd_distance" in row else ""
+        best = row.get(f"{tag}distance")
         if best is not None:
             row["within_tolerance"] = bool(best <= tolerance)
+            # whether the data determine the pole to the tolerance at all (two of its own standard errors)
+            sd = row.get(f"{tag}pole_std")
+            row["resolved_to_tolerance"] = None if sd is None else bool(2 * sd <= tolerance)
     return {"metadata": {k: v for k, v in meta.items() if k not in ("run_points", "reference_sets")},
             "fits": fits, "common_denominator": mimo}, row
 

@@ -23,7 +23,7 @@ df = pd.DataFrame(rows, columns=["opset", "distortion", "mean_flow", "controller
                                  "status", "n_points", "order", "chi2_per_dof", "identified_re", "identified_im", "pole_std",
                                  "distance",
                                  "cd_status", "cd_inputs", "cd_order", "cd_chi2_per_dof", "cd_identified_re", "cd_identified_im",
-                                 "cd_pole_std", "cd_distance", "within_tolerance"])
+                                 "cd_pole_std", "cd_distance", "within_tolerance", "resolved_to_tolerance"])
 if df.empty:
     df.loc[0] = ["(no measured FRD files)"] + [np.nan] * (len(df.columns) - 1)
 write_table(df, snakemake.output.csv)  # noqa: F821

@@ -82,6 +82,6 @@
     harmonic 1 (cd_inputs), whose channels share the poles. For each, the identified pole nearest the model's
     first mode (the largest resonance of g_11 of the XHG model at the set's operating point), its one-sigma
     uncertainty and the distance; within_tolerance: distance of the common-denominator fit (or the SISO fit if
-    none) <= sysid.fit.pole_tolerance (0.02 omega_r). Sets simulated on a rig variant are fitted, not compared.
+    none) <= sysid.fit.pole_tolerance (0.02 omega_r); resolved_to_tolerance: whether two of the fit's own standard errors of that pole are within the tolerance (if not, the data do not determine the pole that finely). Sets simulated on a rig variant are fitted, not compared.
     Sets with too few frequencies are listed as insufficient data. Full fits in data/sysid/campaign_fits.json.
   files: [tables/table_sysid_campaign_g11.csv, tables/table_sysid_campaign_g11.md, data/sysid/campaign_fits.json]
