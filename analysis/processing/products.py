@@ -15,6 +15,7 @@ import pandas as pd
 
 from analysis.processing import figures as F
 from analysis.processing import model_overlay as mo
+from analysis.processing import transfer as tf
 from analysis.processing.transfer import FrequencyResponse
 from analysis.report.io import save_figure, write_table
 
@@ -143,6 +144,17 @@ def _model_for(meta: dict, proc: dict, omega: np.ndarray):
     return omega, mo.model_transfer(lin, omega)
 
 
+def _plant_points_only(frd):
+    """The frequencies of a closed-loop FRD at which it estimates the open-loop plant (None if there are none)."""
+    mask = tf.plant_frequency_mask(frd.frequency, frd.metadata)
+    if not mask.any():
+        log.warning("%s: no complete reference set; not shown as an open-loop plant estimate", frd.metadata.get("opset"))
+        return None
+    sub = lambda a: None if a is None else a[..., mask]  # noqa: E731
+    return FrequencyResponse(frd.frequency[mask], frd.response[..., mask], frd.std[..., mask], sub(frd.conjugate),
+                             list(frd.flags), dict(frd.metadata), sub(frd.separable))
+
+
 def make_transfer_figures(frd_dir, selection: dict, outputs: list, proc: dict) -> None:
     """Figs 4.18-4.21 (full G at the main opset), 4.23-4.26 (g_qq at the operating points), 5.6, C.4."""
     names = ["fig_4_18", "fig_4_19", "fig_4_20", "fig_4_21", "fig_4_23", "fig_4_24", "fig_4_25", "fig_4_26", "fig_5_6", "fig_C_4"]
@@ -172,8 +184,19 @@ def make_transfer_figures(frd_dir, selection: dict, outputs: list, proc: dict) -
             placeholder(out[k], "no open-loop forced runs with the main distortion in this campaign")
     ops = selection.get("tf_operating_points", [])
     frds = [f for f in (load(n) for n in ops) if f is not None]
-    models = [_model_for(f.metadata, proc, omega) for f in frds]
     labels = [f"{f.metadata['flow_label']} (φ={f.metadata['mean_flow']:.3f})" for f in frds]
+    # the thesis's bottom row (phi_stall - 0.4 %): closed-loop sets of the main distortion, plant points only
+    main_dist = proc.get("main_distortion", "d19")
+    for n in selection.get("tf_closed_loop", []):
+        f = load(n)
+        if f is None or f.metadata.get("distortion") != main_dist:
+            continue
+        plant = _plant_points_only(f)
+        if plant is not None:
+            frds.append(plant)
+            labels.append(f"{f.metadata['flow_label']} {f.metadata.get('controller')} (φ={f.metadata['mean_flow']:.3f})\n"
+                          "open-loop G = G2 G1⁻¹")
+    models = [_model_for(f.metadata, proc, omega) for f in frds]
     for q, k in zip(range(4), ("fig_4_23", "fig_4_24", "fig_4_25", "fig_4_26")):
         if frds:
             save_figure(F.fig_transfer_operating_points(frds, labels, q, q, models=models), out[k])

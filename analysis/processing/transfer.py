@@ -41,6 +41,7 @@ __all__ = [
     "augmented_inputs",
     "FrequencyResponse",
     "assemble_frequency_response",
+    "plant_frequency_mask",
     "frf_direct",
     "frf_indirect",
     "fir_filter_response",
@@ -676,6 +677,23 @@ def closed_loop_mimo(runs: list[RunCorrelation], sign: int, *, max_cond: float =
     sv = np.linalg.svd(G1, compute_uv=False)
     fmag = float(np.mean([r.frequency for r in runs]))
     return ClosedLoopMimo(sign * fmag, G, G_std, Gd, Gd_std, G1, G2, [r.run_id for r in runs], float(sv[0] / sv[-1]))
+
+
+def plant_frequency_mask(frequency, metadata: dict) -> np.ndarray:
+    """Boolean mask (n_freq,) of the frequencies at which an FRD estimates the open-loop plant G.
+
+    Open-loop sets (``metadata['controller'] == 'none'``): every frequency. Closed-loop sets: only the
+    frequencies of complete reference sets (the indirect MIMO estimate G = G2 G1^-1 of Eqs. C.14-C.27,
+    ``metadata['reference_sets']``); single-reference points of a closed-loop set contain the loop's other
+    inputs (flagged not separable) and are excluded.
+    """
+    frequency = np.asarray(frequency, float)
+    if str(metadata.get("controller", "none") or "none") == "none":
+        return np.ones(frequency.size, bool)
+    ref = np.array([float(r["frequency"]) for r in metadata.get("reference_sets", [])], float)
+    if ref.size == 0:
+        return np.zeros(frequency.size, bool)
+    return np.any(np.abs(frequency[:, None] - ref[None, :]) <= 1e-9 * np.maximum(1.0, np.abs(ref))[None, :], axis=1)
 
 
 def assemble_closed_loop(

@@ -163,16 +163,11 @@ def plant_points(frd: FRD) -> np.ndarray:
     """Boolean mask (n_freq,) of the frequencies at which an FRD estimates the open-loop plant.
 
     Open-loop files: every frequency. Closed-loop files: only the frequencies of complete reference sets
-    (the indirect estimate G = G2 G1^-1 of Eqs. C.14-C.27, metadata ``reference_sets``); single-reference
-    points of a closed-loop set are biased by the loop's other inputs and are not used.
+    (:func:`analysis.processing.transfer.plant_frequency_mask`).
     """
-    meta = frd.metadata
-    if str(meta.get("controller", "none") or "none") == "none":
-        return np.ones(frd.frequency.size, bool)
-    ref = np.array([float(r["frequency"]) for r in meta.get("reference_sets", [])], float)
-    if ref.size == 0:
-        return np.zeros(frd.frequency.size, bool)
-    return np.any(np.abs(frd.frequency[:, None] - ref[None, :]) <= 1e-9 * np.maximum(1.0, np.abs(ref))[None, :], axis=1)
+    from analysis.processing.transfer import plant_frequency_mask
+
+    return plant_frequency_mask(frd.frequency, frd.metadata)
 
 
 def fit_common_denominator(frd: FRD, orders, *, input_index: int = 1, mask=None):

@@ -109,7 +109,11 @@
   files: [figures/fig_4_21.png, figures/fig_4_21.svg]
 - id: fig_4_23
   title: g00 at the measured operating points
-  caption: Magnitude and phase at each open-loop operating point of the main distortion (rows), XHG solid.
+  caption: >-
+    Magnitude and phase at each operating point of the main distortion (rows, decreasing flow: stall + 17 %,
+    + 7 %), and as the bottom row the closed-loop point (stall - 0.4 %, open-loop unstable) where the plant is
+    estimated by the indirect method G = G2 G1^-1 from complete reference sets (Eqs. C.14-C.27; only those
+    frequencies are shown). Dots: experiment with one-STD bars; solid: XHG model of the open-loop plant.
   files: [figures/fig_4_23.png, figures/fig_4_23.svg]
 - id: fig_4_24
   title: g11 at the measured operating points
