@@ -4,8 +4,11 @@ For each candidate order the model is fitted on a training subset (every point n
 judged on the held-out validation points. With ``std`` the rule is statistical: the validation
 chi^2 per point, ``sum 2|e|^2/std^2 / (2 n_val)``, and the training chi^2 per degree of freedom must be
 consistent with 1 (below ``1 + z sqrt(2/dof)``); the smallest such order is chosen, so extra poles that
-only fit noise are rejected. Without ``std`` the smallest order whose validation RMS error is within
-``rel_tol`` of the best one is chosen. The chosen order is then refitted on all data.
+only fit noise are rejected. If the held-out points reject every order (too few or too sparse
+frequencies to be predicted by interpolation), the smallest order whose training chi^2 is consistent
+with 1 is chosen, and if none is, the order of minimum validation chi^2 - both with a ``FitWarning``
+that says so. Without ``std`` the smallest order whose validation RMS error is within ``rel_tol`` of
+the best one is chosen. The chosen order is then refitted on all data.
 """
 
 from __future__ import annotations
@@ -116,7 +119,8 @@ def select_order(
             row["val_chi2_per_point"] = float(np.sum(2 * np.abs(e) ** 2 / sd[..., val] ** 2) / (2 * n_val))
             bound_v = 1 + z * np.sqrt(2.0 / (2 * n_val))
             bound_t = 1 + z * np.sqrt(2.0 / max(f.dof, 1))
-            row["accepted"] = bool(row["val_chi2_per_point"] <= bound_v and f.chi2_per_dof <= bound_t)
+            row["train_consistent"] = bool(f.chi2_per_dof <= bound_t)
+            row["accepted"] = bool(row["val_chi2_per_point"] <= bound_v and row["train_consistent"])
         table.append(row)
     ok_rows = [r for r in table if "val_rms" in r]
     if not ok_rows:
@@ -126,6 +130,14 @@ def select_order(
         if acc:
             chosen = acc[0]["order"]
             rule = f"smallest order with validation and training chi^2 consistent with 1 (z = {z})"
+        elif any(r["train_consistent"] for r in ok_rows):
+            # the held-out points reject every order: with few, sparse frequencies they cannot be predicted
+            # by interpolation; fall back on the smallest order that fits the training points to their std
+            chosen = next(r["order"] for r in ok_rows if r["train_consistent"])
+            rule = "no order passes validation; smallest order with training chi^2 consistent with 1"
+            warnings.warn(f"select_order: no candidate order in {orders} predicts the held-out points within their "
+                          f"std (too few or too sparse frequencies to validate); chose {chosen}, the smallest order "
+                          "whose training residual is consistent with the std", FitWarning, stacklevel=2)
         else:
             chosen = min(ok_rows, key=lambda r: r["val_chi2_per_point"])["order"]
             rule = "no order consistent with the std; order of minimum validation chi^2"

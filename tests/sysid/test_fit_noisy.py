@@ -64,3 +64,31 @@ def test_real_noisy_pole_uncertainty():
     res = fit_frd(w, g, 6, std=sd, real=True)
     assert res.model.is_conjugate_symmetric(rtol=1e-9)
     assert abs(res.chi2_per_dof - 1) < 4 * np.sqrt(2 / res.dof)
+
+
+def test_order_selection_falls_back_on_the_training_chi2_when_validation_rejects_every_order():
+    """If the held-out points reject every candidate (here: their reported std is 100x too small, as when
+    sparse points cannot be predicted), the selection takes the smallest order whose training residual is
+    consistent with the std - the true order 4 - and says so in a FitWarning, instead of the order that
+    happens to come closest to the held-out points."""
+    import warnings
+
+    from analysis.sysid import FitWarning
+    from analysis.sysid.model import RationalModel
+    from analysis.sysid.select import select_order
+
+    poles = np.array([-0.05 + 0.4j, -0.05 - 0.4j, -0.3 + 1.2j, -0.3 - 1.2j])
+    model = RationalModel(poles, np.array([0.02 - 0.03j, 0.02 + 0.03j, 0.1 + 0.2j, 0.1 - 0.2j]), np.zeros((1, 1)))
+    w = np.geomspace(0.1, 3.0, 24)
+    g0 = model.frequency_response(w)[0, 0]
+    rng = np.random.default_rng(11)
+    sd = 0.01 * np.abs(g0)
+    g = g0 + sd * (rng.standard_normal(w.size) + 1j * rng.standard_normal(w.size)) / np.sqrt(2)
+    reported = sd.copy()
+    reported[2::4] /= 100.0                     # select_order's held-out points (holdout = 4)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", FitWarning)
+        sel = select_order(w, g, range(1, 8), std=reported, real=True)
+    assert not any(r["accepted"] for r in sel.table)
+    assert sel.order == 4 and "training" in sel.rule
+    assert any("held-out" in str(c.message) for c in caught)
