@@ -23,7 +23,7 @@ import numpy as np
 import pandas as pd
 
 from analysis.rig.formats import RUN_SHEET_COLUMNS
-from analysis.rig.variants import NOMINAL, variant_compressor
+from analysis.rig.variants import NOMINAL, rig_compressor
 
 __all__ = ["plan_campaign", "forced_frequencies", "excitation_amplitude"]
 
@@ -101,8 +101,7 @@ def plan_campaign(name: str, simulation: dict, model_cfg: dict, compressor, rig,
             log(f"plan {name}: stall point {label} = {cache[label]:.5f}")
         return cache[label]
 
-    def modes(label, phi, variant=NOMINAL):
-        comp = compressor if variant == NOMINAL else variant_compressor(compressor, simulation["rig_variants"][variant], variant)
+    def modes(label, phi, comp=compressor):
         lin = linearize(solve_steady_state(comp, distortion(label), mean_flow=phi, n_steady=n_steady), n_pert)
         return [m.frequency for m in lin.modes() if m.number in (1, 2)]
 
@@ -146,9 +145,10 @@ def plan_campaign(name: str, simulation: dict, model_cfg: dict, compressor, rig,
         freqs = forced_frequencies(fset.get("frequencies", fo.get("frequencies", [])), rotor_hz, T)
         ctrl = fset.get("controller", "none")
         variant = str(fset.get("rig_variant", NOMINAL))
-        if variant != NOMINAL and variant not in variants:
-            raise ValueError(f"campaign {name}: forced set rig_variant {variant!r} is not defined under "
-                             f"simulation.rig_variants (known: {sorted(variants)})")
+        try:
+            comp = rig_compressor(compressor, variants, variant)
+        except ValueError as exc:
+            raise ValueError(f"campaign {name}: forced set: {exc}") from None
         directions = list(fset.get("directions", ["counter"]))
         if "offsets_pct" in fset and "mean_flows" in fset:
             raise ValueError(f"campaign {name}: a forced set gives either offsets_pct or mean_flows, not both")
@@ -158,7 +158,7 @@ def plan_campaign(name: str, simulation: dict, model_cfg: dict, compressor, rig,
             else:
                 points = [(stall(label) * (1 + off / 100), _pct(off), f"stall{off:+.1f}%") for off in fset["offsets_pct"]]
             for phi, tag, flow_label in points:
-                mf = modes(label, phi, variant)
+                mf = modes(label, phi, comp)
                 for q in fset["harmonics"]:
                     # harmonic 0 is a real input: one run gives both signs of frequency (no direction)
                     for direction in (["counter"] if q == 0 else directions):

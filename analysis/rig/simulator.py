@@ -166,18 +166,15 @@ class Simulator:
 
     def compressor_for(self, row):
         """The compressor a run is simulated on: the design one, or the run's rig variant (analysis.rig.variants)."""
-        from analysis.rig.variants import NOMINAL, variant_compressor
+        from analysis.rig.variants import NOMINAL, rig_compressor
 
         name = str(row.get("rig_variant", NOMINAL) or NOMINAL)
-        if name == NOMINAL:
-            return self.comp
-        variants = self.s.get("rig_variants", {}) or {}
-        if name not in variants:
-            raise ValueError(f"run {row['run_id']}: rig_variant {name!r} is not defined under simulation.rig_variants "
-                             f"(known: {sorted(variants)})")
-        if row["kind"] not in ("forced", "noise"):
+        if name != NOMINAL and row["kind"] not in ("forced", "noise"):
             raise ValueError(f"run {row['run_id']}: rig variants are simulated for forced and noise runs only, not {row['kind']!r}")
-        return variant_compressor(self.comp, variants[name], name)
+        try:
+            return rig_compressor(self.comp, self.s.get("rig_variants"), name)
+        except ValueError as exc:
+            raise ValueError(f"run {row['run_id']}: {exc}") from None
 
     def operating_point(self, row, mean_flow=None):
         from analysis.model import linearize, solve_steady_state
@@ -504,7 +501,7 @@ class Simulator:
             # the uniform-flow parameters of thesis Eq. E.1 of the compressor actually simulated (App. E truth)
             from analysis.sysid.paramid import nominal_parameters
 
-            xi, _ = nominal_parameters(self.compressor_for(row), op.mean_flow)
+            xi, _ = nominal_parameters(op.compressor, op.mean_flow)
             truth["uniform_flow_parameters"] = {k: (float(v), "1") for k, v in xi.items()}
         if row["kind"] == "forced":
             w = float(row["excitation_frequency"]) * (1.0 if row["excitation_direction"] == "co" else -1.0)

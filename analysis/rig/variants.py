@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import dataclasses
 
-__all__ = ["NOMINAL", "variant_compressor", "SHAPE_KEYS"]
+__all__ = ["NOMINAL", "variant_compressor", "rig_compressor", "SHAPE_KEYS"]
 
 #: Run-sheet value of ``rig_variant`` for the design compressor.
 NOMINAL = "nominal"
@@ -79,3 +79,21 @@ def variant_compressor(compressor, spec: dict | None, name: str = "variant"):
     changes = {k: float(v) for k, v in spec.items()}
     return compressor.replace(psi_coeffs=tuple(psi), dpsi_dgamma_coeffs=tuple(gscale * c for c in compressor.dpsi_dgamma_coeffs),
                               name=f"{compressor.name} ({name})", **changes)
+
+
+def rig_compressor(compressor, variants: dict | None, name: str = NOMINAL):
+    """The compressor of rig variant ``name`` of ``variants`` (``simulation.rig_variants``).
+
+    ``name == "nominal"`` returns the design ``compressor`` itself.
+
+    Raises
+    ------
+    ValueError
+        ``name`` is not a key of ``variants`` (the message lists the known ones).
+    """
+    if name == NOMINAL:
+        return compressor
+    variants = variants or {}
+    if name not in variants:
+        raise ValueError(f"rig_variant {name!r} is not defined under simulation.rig_variants (known: {sorted(variants)})")
+    return variant_compressor(compressor, variants[name], name)

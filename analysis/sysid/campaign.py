@@ -217,9 +217,10 @@ def fit_campaign_frd(path, orders, model_cfg: dict, compressor_path: str, tolera
     reference-set estimates of the open-loop plant, which is unstable below stall). The identified pole
     nearest the model's first mode (the largest resonance of g_11) is compared for each; the row also says
     whether the fit's own pole uncertainty (two standard errors) is within the tolerance, i.e. whether the
-    data resolve the pole that finely at all (heavily damped modes close to another pole may not be). The model operating
-    point is taken from the file's metadata (``distortion`` name of the model config, ``mean_flow``); a set
-    simulated on a rig variant is fitted and listed, not compared (its compressor is not the design one).
+    data resolve the pole that finely at all (heavily damped modes close to another pole may not be).
+    The model operating point is taken from the file's metadata (``distortion`` name of the model config,
+    ``mean_flow``); a set simulated on a rig variant is fitted and listed, not compared (its compressor is
+    not the design one).
 
     Returns
     -------
@@ -321,8 +322,7 @@ def paramid_from_frd(frd: FRD, compressor, harmonics=(0, 1, 2, 3), *, confidence
     w, g, sd = frd.frequency[keep], g[:, keep], sd[:, keep]
     phi = float(meta["mean_flow"])
     xi0, fixed = nominal_parameters(compressor, phi)
-    est = identify_parameters(w, list(harmonics), g, xi0, fixed, std=np.where(np.isfinite(g), sd, 1.0),
-                              confidence=confidence, missing="omit")
+    est = identify_parameters(w, list(harmonics), g, xi0, fixed, std=sd, confidence=confidence, missing="omit")
     return est, xi0, w, g, sd
 
 

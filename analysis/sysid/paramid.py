@@ -238,9 +238,9 @@ def identify_parameters(
     empty = [n for n, row in zip(harmonics, measured) if not row.any()]
     if empty:
         raise ValueError(f"response: harmonic(s) {empty} have no measured point")
-    missing = [k for k in PARAMETERS if k not in xi0]
-    if missing:
-        raise ValueError(f"xi0: expected values for all of {PARAMETERS}, missing {missing}")
+    absent = [k for k in PARAMETERS if k not in xi0]
+    if absent:
+        raise ValueError(f"xi0: expected values for all of {PARAMETERS}, missing {absent}")
     free = tuple(free)
     bad = [k for k in free if k not in PARAMETERS]
     if bad:
