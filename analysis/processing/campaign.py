@@ -13,7 +13,9 @@ import re
 import numpy as np
 import pandas as pd
 
-__all__ = ["opset_name", "opsets", "runs_of_kind", "flow_tag"]
+from analysis.rig.variants import NOMINAL
+
+__all__ = ["opset_name", "opsets", "runs_of_kind", "flow_tag", "rig_variant"]
 
 
 def flow_tag(row) -> str:
@@ -24,12 +26,17 @@ def flow_tag(row) -> str:
     return f"phi{float(row['mean_flow']):.3f}"
 
 
+def rig_variant(row) -> str:
+    """The rig variant a run was simulated on (``nominal`` = the design compressor; older sheets lack the column)."""
+    return str(row.get("rig_variant", NOMINAL) or NOMINAL)
+
+
 def opset_name(row) -> str:
     """File-name-safe name of a run's operating-point set: ``<distortion>_<flow tag>_<controller>[_<rig variant>]``."""
     ctrl = str(row.get("controller", "none") or "none")
     name = f"{row['distortion']}_{flow_tag(row)}_{ctrl}"
-    variant = str(row.get("rig_variant", "nominal") or "nominal")
-    return name if variant == "nominal" else f"{name}_{variant}"
+    variant = rig_variant(row)
+    return name if variant == NOMINAL else f"{name}_{variant}"
 
 
 def runs_of_kind(sheet: pd.DataFrame, *kinds: str) -> pd.DataFrame:
@@ -62,7 +69,7 @@ def opset_info(sheet: pd.DataFrame, name: str) -> dict:
         "mean_flow": float(np.mean(rows["mean_flow"])),
         "flow_label": str(r0.get("flow_label", "")),
         "controller": str(r0["controller"]),
-        "rig_variant": str(r0.get("rig_variant", "nominal") or "nominal"),
+        "rig_variant": rig_variant(r0),
         "run_ids": [str(x) for x in rows["run_id"]],
     }
 
@@ -93,13 +100,10 @@ def figure_selection(sheet: pd.DataFrame, main_distortion: str = "d19") -> dict:
     }
     forced = sheet[sheet["kind"] == "forced"]
     sets = {}
-    variant_sets = {}
     for _, r in forced.iterrows():
         # the thesis figures show the design rig; runs on a rig variant feed parameter identification only
-        if str(r.get("rig_variant", "nominal") or "nominal") == "nominal":
+        if rig_variant(r) == NOMINAL:
             sets.setdefault(opset_name(r), r)
-        else:
-            variant_sets.setdefault(opset_name(r), r)
     ol_main = [(n, r) for n, r in sets.items() if r["distortion"] == main_distortion and r["controller"] == "none"]
     ol_main.sort(key=lambda nr: -float(nr[1]["mean_flow"]))
     sel["tf_main"] = min(ol_main, key=lambda nr: abs(float(nr[1]["mean_flow"]) - 0.5))[0] if ol_main else None
@@ -108,7 +112,6 @@ def figure_selection(sheet: pd.DataFrame, main_distortion: str = "d19") -> dict:
     sel["tf_uniform"] = min(uni, key=lambda nr: float(nr[1]["mean_flow"]))[0] if uni else None
     uni_main = [(n, r) for n, r in uni]
     sel["tf_uniform_overlay"] = (min(uni_main, key=lambda nr: abs(float(nr[1]["mean_flow"]) - 0.5))[0] if uni_main else None)
-    sel["tf_rig_variants"] = sorted(variant_sets)
     cl = [(n, r) for n, r in sets.items() if r["controller"] != "none"]
     sel["tf_closed_loop"] = [n for n, _ in cl]
     stall = sheet[sheet["kind"] == "stall"]
