@@ -29,3 +29,7 @@ include: "workflow/rules/report.smk"
 rule all:
     input:
         final_outputs(),
+
+
+# A recorded campaign is never written: refuse, before any job runs, every rule output that could land in it.
+refuse_outputs_in_recorded_campaign(workflow.rules)

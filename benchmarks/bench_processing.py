@@ -31,7 +31,7 @@ def raw(tmp_path_factory):
     """Calibration (3 flows), a 60 s noise run and a 10 s forced run, simulated; plus the calibration JSON."""
     from analysis.processing import stages
     from analysis.rig.campaign import load_config, make_simulator
-    from analysis.rig.formats import read_run_sheet
+    from analysis.rigdata.formats import read_run_sheet
 
     root = tmp_path_factory.mktemp("bench_processing")
     cfg = load_config(REPO / "config" / "config.yaml")

@@ -2,6 +2,15 @@
 reports_dir: reports
 logs_dir: logs
 
+# ---------------------------------------------------------------- the campaign to process (one line to switch)
+# simulated: written by the rig simulator (workflow rule simulate_run) into <simulated_dir>/<name>/{raw,truth}
+#            from the committed run sheet <simulation.campaigns_dir>/<name>.tsv (programmes: thesis, ci)
+# recorded:  a lab's own logs — <path>/runs.tsv and one folder per run (docs/raw-formats.md); read, never
+#            written: the workflow refuses to start if any output could land inside <path>
+campaign: {kind: simulated, name: thesis}
+# campaign: {kind: recorded, path: data/raw/sample}     # the worked example (README, "Process your own rig's logs")
+simulated_dir: data/simulated
+
 # ---------------------------------------------------------------- model (thesis Chapter 3)
 model:
   compressor: config/compressors/mit_three_stage.yaml
@@ -42,10 +51,7 @@ model:
 
 # ---------------------------------------------------------------- rig simulator (thesis Chapter 2; analysis.rig)
 simulation:
-  campaign: thesis                 # default campaign of `snakemake -j2`; `--config simulation='{campaign: ci}'` for CI size
   campaigns_dir: config/campaigns  # committed run sheets <campaign>.tsv (`stallscope simulate plan`)
-  raw_dir: data/raw
-  truth_dir: data/truth
   rig: config/rigs/mit_three_stage.yaml
   sim_rate_hz: 1000.0              # simulation rate (integer multiple of the 500 Hz DAQ rate)
   preroll_s: 2.0                   # simulated before the record (noise stationary, filters settled)
@@ -113,7 +119,6 @@ simulation:
 
 # ---------------------------------------------------------------- measurement processing (thesis Ch. 4, §5.3, App. C)
 processing:
-  # campaign: ci                  # default: simulation.campaign; raw logs from simulation.raw_dir/<campaign>
   interim_dir: data/interim       # <campaign>/<run>.h5: physical units, clocks aligned
   processed_dir: data/processed   # <campaign>/{calibration.json, runs/, spectra/, frd/<opset>.npz}
   compressor: config/compressors/mit_three_stage.yaml

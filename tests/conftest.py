@@ -9,7 +9,7 @@ and profile map, open-loop noise, forced response, closed-loop forced and noise,
 * ``truth`` — ``<tmp>/truth/ci``: ``<run_id>/truth.h5`` and ``truth.yaml``, ``campaign.json`` (model stall
   points per distortion) — only tests and the ground-truth report may read these,
 * ``run_sheet`` — ``raw / "runs.tsv"`` (identical to the committed ``config/campaigns/ci.tsv``),
-* ``sheet`` — the run sheet as a DataFrame (:func:`analysis.rig.formats.read_run_sheet`),
+* ``sheet`` — the run sheet as a DataFrame (:func:`analysis.rigdata.formats.read_run_sheet`),
 * ``config`` — the parsed ``config/config.yaml`` used to generate it,
 * ``run(kind=None, **match)`` — run ids of the sheet filtered by column values.
 
@@ -49,7 +49,7 @@ class CiCampaign:
 def ci_campaign(tmp_path_factory) -> CiCampaign:
     """The ``ci`` campaign, generated once per session (see the module docstring)."""
     from analysis.rig.campaign import load_config, simulate_campaign
-    from analysis.rig.formats import read_run_sheet
+    from analysis.rigdata.formats import read_run_sheet
 
     cfg = load_config(REPO / "config" / "config.yaml")
     root = tmp_path_factory.mktemp("ci_campaign")

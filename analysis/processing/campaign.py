@@ -13,7 +13,7 @@ import re
 import numpy as np
 import pandas as pd
 
-from analysis.rig.variants import NOMINAL
+from analysis.rigdata.formats import NOMINAL
 
 __all__ = ["opset_name", "opsets", "runs_of_kind", "flow_tag", "rig_variant"]
 

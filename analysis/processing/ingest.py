@@ -1,6 +1,6 @@
 """Ingest one run (thesis §2.3): validate the raw logs, align clocks, convert to physical units.
 
-Reads the run folder with the readers of :mod:`analysis.rig.formats` (never the ground truth), then
+Reads the run folder with the readers of :mod:`analysis.rigdata.formats` (never the ground truth), then
 
 * hot-wire ADC counts -> bridge volts (the reader applies ``conversion`` and ``offset``); samples at the ADC
   rails (saturated or dropped-out acquisition) and non-finite samples are marked NaN and counted;
@@ -152,12 +152,12 @@ def ingest_run(run_dir: str | Path) -> RunData:
 
     Raises
     ------
-    analysis.rig.formats.RawFormatError
+    analysis.rigdata.formats.RawFormatError
         A file does not follow the raw format (the workflow fails: nothing downstream would be right).
     ProcessingError
         Trigger mismatch between the hot-wire and AGV logs, no rotor speed.
     """
-    from analysis.rig import formats as rf
+    from analysis.rigdata import formats as rf
 
     run_dir = Path(run_dir)
     manifest = rf.read_manifest(run_dir)

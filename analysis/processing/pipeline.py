@@ -340,7 +340,7 @@ def correlate_forced_run(
                      f"expected about {np.rad2deg(amp_expected):.3g} deg; point dropped")
         return None, flags
     if anti_alias:
-        from analysis.rig.instruments import bessel_response
+        from analysis.rigdata.description import bessel_response
 
         for attr, s in (("y_plus", +1), ("y_minus", -1)):
             A = bessel_response(s * abs(rc.f0_hz), anti_alias.get("order", 4), anti_alias.get("cutoff_hz", 200.0))

@@ -29,7 +29,7 @@ __all__ = ["effective_truth_tf", "effective_truth_mimo", "closed_loop_mimo_recov
 
 
 def _truth(truth_dir, run_id):
-    from analysis.rig.truth import read_truth
+    from analysis.rigdata.truth import read_truth
 
     return read_truth(Path(truth_dir) / run_id / "truth.h5")
 
@@ -209,7 +209,7 @@ def closed_loop_direct_vs_indirect(processed_path, truth_dir, interim_dir, *, np
     from analysis.processing.ingest import read_interim
     from analysis.processing.pipeline import _longest_finite_stretch, correlate_forced_run, read_processed
     from analysis.processing.transfer import frf_direct
-    from analysis.rig.instruments import bessel_response
+    from analysis.rigdata.description import bessel_response
 
     p = read_processed(processed_path)
     if p.unusable or p.reference is None or p.agv is None:

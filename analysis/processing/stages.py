@@ -251,8 +251,8 @@ def run_transfer_stage(processed_paths, sheet: pd.DataFrame, opset: str, out_npz
 
 # ------------------------------------------------------------------------------------------ config helpers
 def read_sheet(path) -> pd.DataFrame:
-    """The campaign run sheet, validated by :func:`analysis.rig.formats.read_run_sheet`."""
-    from analysis.rig.formats import read_run_sheet
+    """The campaign run sheet, validated by :func:`analysis.rigdata.formats.read_run_sheet`."""
+    from analysis.rigdata.formats import read_run_sheet
 
     return read_run_sheet(path)
 
@@ -265,7 +265,7 @@ def rig_settings(proc: dict) -> dict:
     """
     import yaml
 
-    from analysis.rig.instruments import RigConfig
+    from analysis.rigdata.description import RigConfig
 
     rig = RigConfig.from_yaml(proc.get("rig", "config/rigs/mit_three_stage.yaml"))
     comp = yaml.safe_load(Path(proc.get("compressor", "config/compressors/mit_three_stage.yaml")).read_text())

@@ -22,7 +22,7 @@ import zlib
 import numpy as np
 import pandas as pd
 
-from analysis.rig.formats import RUN_SHEET_COLUMNS
+from analysis.rigdata.formats import RUN_SHEET_COLUMNS
 from analysis.rig.variants import NOMINAL, rig_compressor
 
 __all__ = ["plan_campaign", "forced_frequencies", "excitation_amplitude"]
@@ -72,11 +72,11 @@ def plan_campaign(name: str, simulation: dict, model_cfg: dict, compressor, rig,
     simulation, model_cfg : dict
         The ``simulation:`` and ``model:`` config sections (distortions are the model's labels).
     compressor : analysis.model.Compressor
-    rig : analysis.rig.instruments.RigConfig
+    rig : analysis.rigdata.description.RigConfig
 
     Returns
     -------
-    pandas.DataFrame with the columns of :data:`analysis.rig.formats.RUN_SHEET_COLUMNS`.
+    pandas.DataFrame with the columns of :data:`analysis.rigdata.formats.RUN_SHEET_COLUMNS`.
     """
     from analysis.model import Distortion, linearize, solve_steady_state, stall_point
 
@@ -226,7 +226,7 @@ def make_simulator(cfg: dict, campaign: str, root="."):
     from pathlib import Path
 
     from analysis.model import Compressor
-    from analysis.rig.instruments import RigConfig
+    from analysis.rigdata.description import RigConfig
     from analysis.rig.simulator import Simulator
 
     root = Path(root)
@@ -257,7 +257,7 @@ def simulate_campaign(cfg: dict, campaign: str, sheet: pd.DataFrame, raw_root, t
     """
     from pathlib import Path
 
-    from analysis.rig.formats import write_run_sheet
+    from analysis.rigdata.formats import write_run_sheet
 
     raw_root, truth_root = Path(raw_root), Path(truth_root)
     raw_root.mkdir(parents=True, exist_ok=True)

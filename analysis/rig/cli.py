@@ -20,7 +20,7 @@ def add_parser(subparsers) -> None:
 
     def common(sp):
         sp.add_argument("--config", default="config/config.yaml", help="stallscope config (default: %(default)s)")
-        sp.add_argument("--campaign", default=None, help="campaign name (default: simulation.campaign of the config)")
+        sp.add_argument("--campaign", default=None, help="simulated campaign name (default: campaign.name of the config)")
 
     sp = sub.add_parser("plan", help="write the run sheet config/campaigns/<campaign>.tsv from the programme")
     common(sp)
@@ -32,12 +32,12 @@ def add_parser(subparsers) -> None:
         common(sp)
         if name == "run":
             sp.add_argument("--run", dest="runs", action="append", required=True, help="run id (repeatable)")
-        sp.add_argument("--raw-dir", default=None, help="default: <simulation.raw_dir>/<campaign>")
-        sp.add_argument("--truth-dir", default=None, help="default: <simulation.truth_dir>/<campaign>")
+        sp.add_argument("--raw-dir", default=None, help="default: <simulated_dir>/<campaign>/raw")
+        sp.add_argument("--truth-dir", default=None, help="default: <simulated_dir>/<campaign>/truth")
         sp.add_argument("--jobs", type=int, default=1)
         sp.set_defaults(func=func)
 
-    sp = sub.add_parser("validate", help="read every generated file with the readers (analysis.rig.formats)")
+    sp = sub.add_parser("validate", help="read every generated file with the readers (analysis.rigdata.formats)")
     common(sp)
     sp.add_argument("--raw-dir", default=None)
     sp.set_defaults(func=_validate)
@@ -47,7 +47,11 @@ def _setup(args):
     from analysis.rig.campaign import load_config
 
     cfg = load_config(args.config)
-    campaign = args.campaign or cfg["simulation"]["campaign"]
+    spec = cfg.get("campaign") or {}
+    campaign = args.campaign or (spec.get("name") if spec.get("kind", "simulated") == "simulated" else None)
+    if not campaign:
+        raise ValueError(f"{args.config}: key 'campaign': expected a simulated campaign (or --campaign NAME), "
+                         f"found {spec!r}")
     return cfg, campaign
 
 
@@ -58,8 +62,8 @@ def _sheet_path(cfg, campaign):
 def _plan(args) -> int:
     from analysis.model import Compressor
     from analysis.rig.campaign import plan_campaign
-    from analysis.rig.formats import write_run_sheet
-    from analysis.rig.instruments import RigConfig
+    from analysis.rigdata.formats import write_run_sheet
+    from analysis.rigdata.description import RigConfig
 
     cfg, campaign = _setup(args)
     rig = RigConfig.from_yaml(cfg["simulation"]["rig"])
@@ -73,14 +77,17 @@ def _plan(args) -> int:
 
 
 def _dirs(args, cfg, campaign):
-    raw = Path(args.raw_dir) if args.raw_dir else Path(cfg["simulation"]["raw_dir"]) / campaign
-    truth = Path(getattr(args, "truth_dir", None) or Path(cfg["simulation"]["truth_dir"]) / campaign)
+    from analysis.rigdata.campaign import resolve_campaign
+
+    layout = resolve_campaign({**cfg, "campaign": {"kind": "simulated", "name": campaign}})
+    raw = Path(args.raw_dir) if args.raw_dir else layout.raw
+    truth = Path(getattr(args, "truth_dir", None) or layout.truth)
     return raw, truth
 
 
 def _run(args) -> int:
     from analysis.rig.campaign import simulate_campaign
-    from analysis.rig.formats import read_run_sheet
+    from analysis.rigdata.formats import read_run_sheet
 
     cfg, campaign = _setup(args)
     sheet = read_run_sheet(_sheet_path(cfg, campaign))
@@ -94,7 +101,7 @@ def _run(args) -> int:
 
 def _campaign(args) -> int:
     from analysis.rig.campaign import simulate_campaign
-    from analysis.rig.formats import read_run_sheet
+    from analysis.rigdata.formats import read_run_sheet
 
     cfg, campaign = _setup(args)
     sheet = read_run_sheet(_sheet_path(cfg, campaign))
@@ -105,7 +112,7 @@ def _campaign(args) -> int:
 
 
 def _validate(args) -> int:
-    from analysis.rig.formats import read_run_sheet, validate_run
+    from analysis.rigdata.formats import read_run_sheet, validate_run
 
     cfg, campaign = _setup(args)
     raw, _ = _dirs(args, cfg, campaign)

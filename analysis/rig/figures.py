@@ -8,7 +8,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from analysis.rig.instruments import RigConfig
+from analysis.rigdata.description import RigConfig
 
 __all__ = ["distortion_profiles", "fig_2_3", "fig_2_4", "table_2_1", "table_2_2"]
 

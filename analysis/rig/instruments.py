@@ -1,12 +1,14 @@
-"""Instrument models of the MIT three-stage rig (thesis §2.3): what each sensor does to the flow.
+"""Instrument models of the rig simulator (thesis §2.3): what each sensor does to the flow.
 
-* :class:`RigConfig` — the rig description (``config/rigs/mit_three_stage.yaml``): angles, stations.
+The rig description itself (:class:`~analysis.rigdata.description.RigConfig`, the anti-alias filter's
+response, the vane coefficient matrix, the Scanivalve port map) lives in :mod:`analysis.rigdata`, shared with
+the measurement side. Here only what the simulator needs to *produce* the signals:
+
 * :class:`KingsLaw` — per-wire King's law ``E^2 = (A + B U^n) (T_w - T)/(T_w - T_ref)``.
-* :func:`bessel_sos`, :func:`bessel_analog` — the 4th-order Bessel anti-alias filters (200 Hz).
+* :func:`bessel_sos` — the 4th-order Bessel anti-alias filters (200 Hz) discretized at the simulation rate.
 * :func:`adc_counts` — the 16-bit A/D converter.
 * :class:`Servo` — AGV servo loops (2nd order, bandwidth ~2 rotor frequencies), ±15° limit, encoders.
-* :func:`vane_coefficient_matrix` — 12 discrete vanes (piecewise-constant deflection) → Fourier coefficients.
-* :func:`scanivalve_ports` — the port map of the 48-channel Scanivalve.
+* :func:`one_over_f_noise` — 1/f noise.
 
 Units: SI unless stated; angles in degrees in files and configs, radians inside computations.
 """
@@ -14,92 +16,14 @@ Units: SI unless stated; angles in degrees in files and configs, radians inside 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 import scipy.signal
-import yaml
 
-from analysis import fourier
-
-__all__ = [
-    "RigConfig",
-    "KingsLaw",
-    "bessel_sos",
-    "bessel_analog",
-    "bessel_response",
-    "adc_counts",
-    "Servo",
-    "vane_coefficient_matrix",
-    "scanivalve_ports",
-    "one_over_f_noise",
-]
+from analysis.rigdata.description import RigConfig, bessel_analog
 
 
-@dataclass
-class RigConfig:
-    """The rig description read from ``config/rigs/<rig>.yaml`` (see that file for every field)."""
-
-    data: dict
-    path: Path | None = None
-
-    @classmethod
-    def from_yaml(cls, path) -> "RigConfig":
-        path = Path(path)
-        data = yaml.safe_load(path.read_text())
-        for key in ("hotwires", "agvs", "pitot_probes", "static_taps", "scanivalve", "nominal", "control"):
-            if key not in data:
-                raise ValueError(f"{path}: rig configuration has no section '{key}'")
-        return cls(data=data, path=path)
-
-    def __getitem__(self, key):
-        return self.data[key]
-
-    @staticmethod
-    def _ring(count, first, spacing):
-        return (first + spacing * np.arange(count)) % 360.0
-
-    @property
-    def hotwire_angles_deg(self) -> np.ndarray:
-        """Shape (16,), degrees."""
-        h = self.data["hotwires"]
-        return self._ring(h["count"], h["first_angle_deg"], h["spacing_deg"])
-
-    @property
-    def vane_angles_deg(self) -> np.ndarray:
-        """AGV centre angles, shape (12,), degrees."""
-        a = self.data["agvs"]
-        return self._ring(a["count"], a["first_angle_deg"], a["spacing_deg"])
-
-    @property
-    def pitot_angles_deg(self) -> np.ndarray:
-        """Total-static Pitot probes, 5° from every other hot-wire, shape (8,), degrees."""
-        p = self.data["pitot_probes"]
-        return (self.hotwire_angles_deg[:: p["hotwire_stride"]][: p["count"]] + p["offset_from_hotwire_deg"]) % 360.0
-
-    @property
-    def upstream_tap_angles_deg(self) -> np.ndarray:
-        t = self.data["static_taps"]["upstream"]
-        return self._ring(t["count"], t["first_angle_deg"], t["spacing_deg"])
-
-    @property
-    def downstream_tap_angles_deg(self) -> np.ndarray:
-        t = self.data["static_taps"]["downstream"]
-        return self._ring(t["count"], t["first_angle_deg"], t["spacing_deg"])
-
-    @property
-    def axial_station(self) -> float:
-        return float(self.data["hotwires"]["axial_station"])
-
-    @property
-    def rotor_frequency_hz(self) -> float:
-        return self.data["nominal"]["rotor_speed_rpm"] / 60.0
-
-    @property
-    def time_scale_s(self) -> float:
-        """Seconds per unit of nondimensional time ``tau = t u_w / r``."""
-        n = self.data["nominal"]
-        return n["mean_radius_m"] / n["wheel_speed_m_s"]
+__all__ = ["KingsLaw", "bessel_sos", "adc_counts", "Servo", "one_over_f_noise"]
 
 
 # =============================================================================================== hot-wires
@@ -148,27 +72,7 @@ class KingsLaw:
         return np.maximum((e2 - self.A) / self.B, 0.0) ** (1.0 / self.n)
 
 
-def bessel_analog(order: int = 4, cutoff_hz: float = 200.0):
-    """Analog Bessel low-pass (``b``, ``a``) in s [rad/s], -3 dB at ``cutoff_hz`` (``norm='mag'``)."""
-    return scipy.signal.bessel(order, 2 * np.pi * cutoff_hz, btype="low", analog=True, norm="mag")
 
-
-def bessel_response(frequency_hz, order: int = 4, cutoff_hz: float = 200.0) -> np.ndarray:
-    """Complex frequency response of the analog anti-alias filter at ``frequency_hz`` (any sign)."""
-    b, a = bessel_analog(order, cutoff_hz)
-    return scipy.signal.freqs(b, a, worN=2 * np.pi * np.asarray(frequency_hz, float))[1]
-
-
-def bessel_sos(fs_hz: float, order: int = 4, cutoff_hz: float = 200.0) -> np.ndarray:
-    """Discrete second-order sections of the analog Bessel filter at simulation rate ``fs_hz``.
-
-    Exact discretization of the analog filter for inputs that are linear between samples (first-order
-    hold), so the simulated filter has the analog filter's phase (the bilinear transform would lead it by
-    ~7° at 120 Hz at a 1 kHz simulation rate). Used before the 500 Hz sampler.
-    """
-    b, a = bessel_analog(order, cutoff_hz)
-    bd, ad, _ = scipy.signal.cont2discrete((b, a), 1.0 / fs_hz, method="foh")
-    return scipy.signal.tf2sos(np.ravel(bd), np.ravel(ad))
 
 
 def adc_counts(volts, bits: int = 16, v_range=(0.0, 5.0)):
@@ -237,53 +141,18 @@ class Servo:
         return w**2 / (s**2 + 2 * self.damping * w * s + w**2)
 
 
-def vane_coefficient_matrix(vane_angles_deg, n: int, spacing_deg: float | None = None) -> np.ndarray:
-    """Fourier coefficients of the piecewise-constant deflection of discrete vanes.
 
-    Vane ``k`` turns the flow in the sector ``theta_k ± spacing/2``. ``gamma(theta) = sum_k gamma_k
-    1_sector_k(theta)`` has coefficients ``M @ gamma_vanes``: ``f0 = mean``, ``c_n = (2/pi n) sum_k
-    gamma_k sin(n h) cos(n theta_k)`` (``h`` half-sector), ``s_n`` with ``sin(n theta_k)``.
 
-    Returns
-    -------
-    ndarray, shape (2n+1, n_vanes)
+def bessel_sos(fs_hz: float, order: int = 4, cutoff_hz: float = 200.0) -> np.ndarray:
+    """Discrete second-order sections of the analog Bessel filter at simulation rate ``fs_hz``.
+
+    Exact discretization of the analog filter for inputs that are linear between samples (first-order
+    hold), so the simulated filter has the analog filter's phase (the bilinear transform would lead it by
+    ~7° at 120 Hz at a 1 kHz simulation rate). Used before the 500 Hz sampler.
     """
-    th = np.deg2rad(np.asarray(vane_angles_deg, float))
-    K = th.size
-    h = np.deg2rad(spacing_deg if spacing_deg is not None else 360.0 / K) / 2
-    M = np.empty((fourier.n_coefficients(n), K))
-    M[0] = 2 * h / (2 * np.pi)
-    k = np.arange(1, n + 1)[:, None]
-    # c_n = (1/pi) int gamma cos(n theta) = (1/pi) sum_k gamma_k (2/n) sin(n h) cos(n theta_k)
-    w = (2.0 / (np.pi * k)) * np.sin(k * h)
-    M[1::2] = w * np.cos(k * th[None, :])
-    M[2::2] = w * np.sin(k * th[None, :])
-    return M
-
-
-# =============================================================================================== Scanivalve
-def scanivalve_ports(rig: RigConfig) -> list[tuple[int, str, str, float]]:
-    """Port map: list of (port, channel name, quantity, angle_deg).
-
-    quantity is one of ``upstream_static``, ``downstream_static``, ``pitot_total``, ``pitot_static``,
-    ``screen_total``, ``screen_static``, ``orifice_dp``.
-    """
-    ports = []
-    p = 1
-    for i, a in enumerate(rig.upstream_tap_angles_deg):
-        ports.append((p, f"upstream_static_{i + 1:02d}", "upstream_static", float(a))); p += 1
-    for i, a in enumerate(rig.downstream_tap_angles_deg):
-        ports.append((p, f"downstream_static_{i + 1:02d}", "downstream_static", float(a))); p += 1
-    for i, a in enumerate(rig.pitot_angles_deg):
-        ports.append((p, f"pitot_total_{i + 1:02d}", "pitot_total", float(a))); p += 1
-        ports.append((p, f"pitot_static_{i + 1:02d}", "pitot_static", float(a))); p += 1
-    for i, a in enumerate(rig["screen_pitot_probes"]["angles_deg"]):
-        ports.append((p, f"screen_total_{i + 1:02d}", "screen_total", float(a))); p += 1
-        ports.append((p, f"screen_static_{i + 1:02d}", "screen_static", float(a))); p += 1
-    ports.append((p, "orifice_dp", "orifice_dp", float("nan")))
-    if p > rig["scanivalve"]["channels"]:
-        raise ValueError(f"{rig.path}: {p} Scanivalve ports needed; the scanner has {rig['scanivalve']['channels']}")
-    return ports
+    b, a = bessel_analog(order, cutoff_hz)
+    bd, ad, _ = scipy.signal.cont2discrete((b, a), 1.0 / fs_hz, method="foh")
+    return scipy.signal.tf2sos(np.ravel(bd), np.ravel(ad))
 
 
 # =============================================================================================== noise

@@ -5,7 +5,7 @@ Signal chain (see ``docs/raw-formats.md`` for the files and ``docs/ARCHITECTURE.
 1. **Dynamics** — the extended Hynes–Greitzer model (:mod:`analysis.model`) linearized at the run's
    operating point, z-form (Eqs. 3.50–3.51), discretized exactly at ``sim_rate_hz`` (ZOH, modal
    recursion, :class:`analysis.rig.dynamics.ModalPlant`). Inputs: AGV deflection coefficients of the 12
-   discrete vanes (:func:`analysis.rig.instruments.vane_coefficient_matrix`) and the process noise
+   discrete vanes (:func:`analysis.rigdata.description.vane_coefficient_matrix`) and the process noise
    ``[dp_t1 (2N+1), dp_s6]`` with a ``1/f`` spectrum (§4.3).
 2. **Disturbances at the measurement plane** — a once-per-revolution pattern (``+1 omega_r`` in
    harmonics 0..3, stronger with distortion, §4.2.2) and a rotor-locked modulation
@@ -36,11 +36,11 @@ import numpy as np
 import scipy.signal
 
 from analysis import fourier
-from analysis.rig import formats
+from analysis.rigdata import formats
 from analysis.rig.dynamics import ModalPlant, StalledCharacteristic, lifted
-from analysis.rig.instruments import (KingsLaw, RigConfig, Servo, adc_counts, bessel_analog, bessel_sos,
-                                      one_over_f_noise, scanivalve_ports, vane_coefficient_matrix)
-from analysis.rig.truth import write_truth
+from analysis.rigdata.description import RigConfig, bessel_analog, scanivalve_ports, vane_coefficient_matrix
+from analysis.rig.instruments import KingsLaw, Servo, adc_counts, bessel_sos, one_over_f_noise
+from analysis.rigdata.truth import write_truth
 
 __all__ = ["Simulator", "controller_matrices", "DEFAULT_SETTINGS"]
 
@@ -499,7 +499,7 @@ class Simulator:
             truth["controller"] = truth_ctrl
         if float(row["distortion_magnitude"]) == 0:
             # the uniform-flow parameters of thesis Eq. E.1 of the compressor actually simulated (App. E truth)
-            from analysis.sysid.paramid import nominal_parameters
+            from analysis.model.parameters import nominal_parameters
 
             xi, _ = nominal_parameters(op.compressor, op.mean_flow)
             truth["uniform_flow_parameters"] = {k: (float(v), "1") for k, v in xi.items()}

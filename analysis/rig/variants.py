@@ -22,10 +22,9 @@ from __future__ import annotations
 
 import dataclasses
 
-__all__ = ["NOMINAL", "variant_compressor", "rig_compressor", "SHAPE_KEYS"]
+from analysis.rigdata.formats import NOMINAL  # the run-sheet value of rig_variant for the design compressor
 
-#: Run-sheet value of ``rig_variant`` for the design compressor.
-NOMINAL = "nominal"
+__all__ = ["NOMINAL", "variant_compressor", "rig_compressor", "SHAPE_KEYS"]
 
 #: Keys of a variant that reshape the characteristics (all others are scalar Compressor fields).
 SHAPE_KEYS = ("psi_offset", "psi_slope_change", "pivot_flow", "dpsi_dgamma_scale")

@@ -1,4 +1,4 @@
-"""A tiny hand-made raw run written with analysis.rig.formats writers (known answers, controlled defects).
+"""A tiny hand-made raw run written with analysis.rigdata.formats writers (known answers, controlled defects).
 
 Independent of the simulator: a forced run whose flow harmonic 1 responds to a co-rotating AGV wave
 through a known complex gain, 16 King's-law hot-wires, a 60-tooth pick-up, an AGV log on an offset clock.
@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from analysis.processing.calibration import KingFit
-from analysis.rig import formats as rf
+from analysis.rigdata import formats as rf
 
 FS = 500.0
 F_ROT = 40.0

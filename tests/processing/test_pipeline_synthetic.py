@@ -84,7 +84,7 @@ def test_too_many_dead_wires_fail(tmp_path):
 @pytest.mark.parametrize("drift_ppm,offset", [(60.0, 0.3001234), (-71.0, -0.4123), (3.0, 0.0123)])
 def test_agv_clock_alignment_from_command_steps(tmp_path, drift_ppm, offset):
     """Drift and offset of the controllers' clock recovered from the held commands (trigger alone cannot)."""
-    from analysis.rig import formats as rf
+    from analysis.rigdata import formats as rf
 
     run_dir, _ = syn.write_forced_run(tmp_path / "raw", drift_ppm=drift_ppm, clock_offset=offset, duration_s=20)
     hw, agv = rf.read_hotwire_log(run_dir / "hotwire.h5"), rf.read_agv_log(run_dir / "agv.h5")

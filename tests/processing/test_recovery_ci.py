@@ -48,7 +48,7 @@ def test_kings_law_within_1pct_rms(ci_processed):
 
 
 def test_first_mode_frequency_from_psd(ci_processed):
-    from analysis.rig.truth import read_truth
+    from analysis.rigdata.truth import read_truth
 
     checked = 0
     for rid in ci_processed.ci.runs("noise", controller="none"):
@@ -61,7 +61,7 @@ def test_first_mode_frequency_from_psd(ci_processed):
 
 def test_phase_speed_of_harmonic_1_before_stall(ci_processed):
     from analysis.processing.pipeline import read_processed
-    from analysis.rig.truth import read_truth
+    from analysis.rigdata.truth import read_truth
 
     for rid in ci_processed.ci.runs("stall"):
         p = read_processed(ci_processed.out / "runs" / f"{rid}.h5")

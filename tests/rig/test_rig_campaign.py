@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from analysis.rig.campaign import excitation_amplitude, forced_frequencies
-from analysis.rig.formats import read_run_sheet
+from analysis.rigdata.formats import read_run_sheet
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -71,7 +71,7 @@ def test_committed_ci_sheet_is_current(ci_campaign):
     """`stallscope simulate plan --campaign ci` reproduces the committed sheet (stall points from the model)."""
     from analysis.model import Compressor
     from analysis.rig.campaign import plan_campaign
-    from analysis.rig.instruments import RigConfig
+    from analysis.rigdata.description import RigConfig
 
     cfg = ci_campaign.config
     df = plan_campaign("ci", cfg["simulation"], cfg["model"], Compressor.from_yaml(REPO / cfg["model"]["compressor"]),
@@ -124,7 +124,7 @@ def test_rig_variant_compressor_changes_what_it_says():
 
 
 def test_run_sheet_rejects_bad_rig_variant(tmp_path):
-    from analysis.rig.formats import RawFormatError
+    from analysis.rigdata.formats import RawFormatError
 
     sheet = (REPO / "config" / "campaigns" / "ci.tsv").read_text().splitlines()
     header = sheet[0].split("\t")
@@ -137,8 +137,14 @@ def test_run_sheet_rejects_bad_rig_variant(tmp_path):
     header.pop(k)
     (tmp_path / "t.tsv").write_text("\n".join(["\t".join(header)] + ["\t".join(r.split("\t")[:k] + r.split("\t")[k + 1:])
                                                                       for r in sheet[1:3]]) + "\n")
-    with pytest.raises(RawFormatError, match="rig_variant"):
-        read_run_sheet(tmp_path / "t.tsv")
+    # a recorded campaign's sheet may leave the simulator-only column out: its runs are on the design rig
+    df = read_run_sheet(tmp_path / "t.tsv")
+    assert list(df["rig_variant"]) == ["nominal", "nominal"]
+    # a misspelt column is an error naming it (not silently ignored)
+    header.insert(k, "rig_varient")
+    (tmp_path / "u.tsv").write_text("\n".join(["\t".join(header)] + sheet[1:3]) + "\n")
+    with pytest.raises(RawFormatError, match="'rig_varient' \\(did you mean 'rig_variant'\\?\\)"):
+        read_run_sheet(tmp_path / "u.tsv")
 
 
 def test_simulator_rejects_unknown_variant(ci_campaign):

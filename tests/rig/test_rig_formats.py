@@ -10,8 +10,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from analysis.rig import formats as F
-from analysis.rig.formats import RawFormatError
+from analysis.rigdata import formats as F
+from analysis.rigdata.formats import RawFormatError
 
 FORCED = "forced_d19_p7.0_h1_w0.4000"
 
@@ -180,8 +180,8 @@ def test_duplicate_run_id(ci_campaign, tmp_path):
 
 def test_run_sheet_missing_column_and_bad_kind(ci_campaign, tmp_path):
     df = F.read_run_sheet(ci_campaign.run_sheet)
-    df.drop(columns=["seed"]).to_csv(tmp_path / "a.tsv", sep="\t", index=False)
-    with pytest.raises(RawFormatError, match=r"column\(s\) \['seed'\]: expected present"):
+    df.drop(columns=["mean_flow"]).to_csv(tmp_path / "a.tsv", sep="\t", index=False)
+    with pytest.raises(RawFormatError, match=r"column\(s\) \['mean_flow'\]: expected present"):
         F.read_run_sheet(tmp_path / "a.tsv")
     df.loc[0, "kind"] = "surge"
     F.write_run_sheet(df, tmp_path / "b.tsv")

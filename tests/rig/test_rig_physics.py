@@ -11,8 +11,8 @@ import pytest
 
 from analysis import fourier
 from analysis.rig.dynamics import ModalPlant
-from analysis.rig.formats import read_scanivalve
-from analysis.rig.instruments import bessel_response
+from analysis.rigdata.formats import read_scanivalve
+from analysis.rigdata.description import bessel_response
 
 from truthtools import flow_from_hotwire, harmonics, kings_from_truth, load_run, two_sided_psd
 
@@ -141,7 +141,7 @@ def test_kings_law_truth_reproduces_pitot_velocities(ci_campaign):
     errors = []
     for run_id in ci_campaign.runs("calibration"):
         man, tr, _, _ = load_run(ci_campaign.raw, ci_campaign.truth, run_id)
-        from analysis.rig.formats import read_hotwire_log
+        from analysis.rigdata.formats import read_hotwire_log
 
         kings = kings_from_truth(tr)
         pitot = []

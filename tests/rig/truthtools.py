@@ -10,9 +10,9 @@ import numpy as np
 import scipy.signal
 
 from analysis import fourier
-from analysis.rig.formats import read_hotwire_log, read_agv_log, read_manifest
+from analysis.rigdata.formats import read_hotwire_log, read_agv_log, read_manifest
 from analysis.rig.instruments import KingsLaw
-from analysis.rig.truth import read_truth
+from analysis.rigdata.truth import read_truth
 
 
 def kings_from_truth(truth) -> KingsLaw:

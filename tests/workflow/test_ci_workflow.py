@@ -1,6 +1,6 @@
 """The whole workflow on the `ci` campaign, end to end, in a scratch copy of the repository.
 
-`snakemake -j2 --config 'simulation={campaign: ci}'` generates the synthetic campaign, processes it, fits it
+`snakemake -j2 --config 'campaign={kind: simulated, name: ci}'` generates the synthetic campaign, processes it, fits it
 and writes the report. The test then checks the report against the simulator's ground truth (the bars of the
 issues) and that the index lists no missing product.
 """
@@ -41,7 +41,7 @@ def ci_run(tmp_path_factory):
     _copy_tree(work)
     env = dict(os.environ, OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1", MKL_NUM_THREADS="1")
     env["PATH"] = f"{SNAKEMAKE.parent}{os.pathsep}{env.get('PATH', '')}"
-    proc = subprocess.run([str(SNAKEMAKE), "-j2", "--config", "simulation={campaign: ci}"], cwd=work, env=env,
+    proc = subprocess.run([str(SNAKEMAKE), "-j2", "--config", "campaign={kind: simulated, name: ci}"], cwd=work, env=env,
                           capture_output=True, text=True, timeout=1500)
     return work, proc
 

@@ -4,8 +4,13 @@ from pathlib import Path
 
 from snakemake.utils import validate
 
+from analysis.rigdata.campaign import check_outputs_outside, resolve_campaign
+
 
 validate(config, schema="../schemas/config.schema.yaml")
+
+# The campaign processed: recorded (a lab's folder, never written) or simulated (the simulator's own tree).
+CAMPAIGN = resolve_campaign(config)
 
 REPORTS = Path(config.get("reports_dir", "reports"))
 LOGS = Path(config.get("logs_dir", "logs"))
@@ -37,3 +42,9 @@ def parent_of_output(wildcards, output):
 def parent_of_catalog(wildcards, input):
     """Folder of the report catalog files (the rule's `catalog` input)."""
     return str(Path(input.catalog[0]).parent)
+
+
+def refuse_outputs_in_recorded_campaign(rules):
+    """Fail at parse time, before any job runs, if any rule's output could land inside a recorded campaign."""
+    outputs = [str(o) for r in rules for o in list(r.output) + list(r.log) + list(r.benchmark or [])]
+    check_outputs_outside(CAMPAIGN, outputs)

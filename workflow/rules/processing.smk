@@ -18,8 +18,9 @@ PROC_FIGS_STEADY = [report_path(f"figures/fig_{n}.png") for n in ("4_1", "4_2", 
 if PROC_RUNS:
     FINAL_OUTPUTS.extend(PROC_FIGS_SPECTRA + PROC_FIGS_TRANSFER + PROC_FIGS_STALL + PROC_FIGS_STEADY)
     FINAL_OUTPUTS.extend([report_path("figures/fig_2_5.png"), report_path("tables/table_4_1_experiment.csv"),
-                          report_path("tables/snr_harmonics.csv"),
-                          report_path("processing/recovery.html")])
+                          report_path("tables/snr_harmonics.csv")])
+    if PROC_TRUTH is not None:  # ground-truth recovery: simulated campaigns only
+        FINAL_OUTPUTS.append(report_path("processing/recovery.html"))
     FINAL_OUTPUTS.extend(report_path(f"runs/{r}/report.html") for r in PROC_RUNS)
 
 
@@ -200,22 +201,24 @@ rule processing_run_report:
         "../scripts/processing_run_report.py"
 
 
-rule processing_recovery:
-    input:
-        calibration=str(PROC_OUT / "calibration.json"),
-        frds=[proc_frd(n) for n in sorted(PROC_OPSETS)],
-        spectra=[proc_spectrum(r) for r in PROC_SPECTRAL],
-        processed=[proc_processed(r) for r in PROC_DYNAMIC],
-        truth=[str(PROC_TRUTH / r / "truth.h5") for r in PROC_RUNS],
-        interim=[proc_interim(r) for r in PROC_DYNAMIC],
-    output:
-        html=report_path("processing/recovery.html"),
-        json=report_path("processing/recovery.json"),
-    params:
-        proc=PROC,
-    log:
-        log_path("processing/recovery.log"),
-    conda:
-        ENV
-    script:
-        "../scripts/processing_recovery.py"
+if PROC_TRUTH is not None:
+
+    rule processing_recovery:
+        input:
+            calibration=str(PROC_OUT / "calibration.json"),
+            frds=[proc_frd(n) for n in sorted(PROC_OPSETS)],
+            spectra=[proc_spectrum(r) for r in PROC_SPECTRAL],
+            processed=[proc_processed(r) for r in PROC_DYNAMIC],
+            truth=[str(PROC_TRUTH / r / "truth.h5") for r in PROC_RUNS],
+            interim=[proc_interim(r) for r in PROC_DYNAMIC],
+        output:
+            html=report_path("processing/recovery.html"),
+            json=report_path("processing/recovery.json"),
+        params:
+            proc=PROC,
+        log:
+            log_path("processing/recovery.log"),
+        conda:
+            ENV
+        script:
+            "../scripts/processing_recovery.py"

@@ -1,33 +1,21 @@
 # Processing stage: run-sheet reading, paths and input functions (kept apart from the rules; lint).
-import pandas as pd
-
 from analysis.processing.campaign import figure_selection, opsets
+from analysis.rigdata.formats import read_run_sheet
 
 
 validate(config["processing"], "../schemas/processing.schema.yaml")
 
 PROC = config["processing"]
-PROC_SIM = config.get("simulation", {})
-# the campaign processed is the simulation's (``--config simulation='{campaign: ci}'``) unless set here
-PROC_CAMPAIGN = PROC.get("campaign") or PROC_SIM.get("campaign", "ci")
-PROC_RAW = Path(PROC.get("raw_dir") or PROC_SIM.get("raw_dir", "data/raw")) / PROC_CAMPAIGN
+# the campaign processed (common.smk): a recorded campaign's folder, or the simulator's tree of a simulated one
+PROC_CAMPAIGN = CAMPAIGN.name
+PROC_RAW = CAMPAIGN.raw
 PROC_INTERIM = Path(PROC.get("interim_dir", "data/interim")) / PROC_CAMPAIGN
 PROC_OUT = Path(PROC.get("processed_dir", "data/processed")) / PROC_CAMPAIGN
-PROC_TRUTH = Path(PROC.get("truth_dir") or PROC_SIM.get("truth_dir", "data/truth")) / PROC_CAMPAIGN
-# the committed run sheet of the campaign (identical to the simulated data/raw/<campaign>/runs.tsv)
-PROC_SHEET_TEMPLATE = PROC.get("run_sheet") or str(Path(PROC_SIM.get("campaigns_dir", "config/campaigns"), "{campaign}.tsv"))
-PROC_SHEET_PATH = Path(PROC_SHEET_TEMPLATE.format(campaign=PROC_CAMPAIGN))
-
-
-def _proc_sheet():
-    """The run sheet (empty if the campaign has not been simulated/recorded yet)."""
-    if not PROC_SHEET_PATH.exists():
-        return pd.DataFrame(columns=["run_id", "kind", "distortion", "controller", "mean_flow", "flow_label"])
-    return pd.read_csv(PROC_SHEET_PATH, sep="\t", comment="#", dtype={"run_id": str}, keep_default_na=False,
-                       na_values=["NaN", "nan", ""])
-
-
-PROC_SHEET = _proc_sheet()
+PROC_TRUTH = CAMPAIGN.truth  # None for a recorded campaign: no ground truth, no recovery report
+# the run sheet, read and validated by the project's reader (errors name the file, column and run);
+# simulated: the committed sheet (identical to <raw>/runs.tsv), recorded: <campaign>/runs.tsv
+PROC_SHEET_PATH = CAMPAIGN.run_sheet
+PROC_SHEET = read_run_sheet(PROC_SHEET_PATH)
 PROC_RUNS = [str(r) for r in PROC_SHEET["run_id"]]
 PROC_KIND = dict(zip(PROC_RUNS, PROC_SHEET["kind"]))
 PROC_OPSETS = opsets(PROC_SHEET) if len(PROC_SHEET) else {}

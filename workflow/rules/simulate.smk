@@ -1,19 +1,22 @@
-# Rig simulator (thesis Chapter 2; analysis.rig): the synthetic campaign of raw instrument logs and its
-# ground truth, one Snakemake job per run of the committed run sheet config/campaigns/<campaign>.tsv
-# (known at parse time: no checkpoints), a rule that validates every generated file with the readers, and
-# the rig-description products (Figs. 2.3, 2.4, Tables 2.1, 2.2). Parse step: the run sheet only (pandas).
-import pandas as pd
+# Rig simulator (thesis Chapter 2; analysis.rig): a *simulated* campaign of raw instrument logs and its
+# ground truth in the simulator's own tree <simulated_dir>/<campaign>/{raw,truth}, one Snakemake job per run of
+# the committed run sheet config/campaigns/<campaign>.tsv (known at parse time: no checkpoints), a rule that
+# validates every generated file with the readers, and the rig-description products (Figs. 2.3, 2.4,
+# Tables 2.1, 2.2; for every campaign kind). A *recorded* campaign is never simulated: these rules then only
+# make the rig-description products.
+from analysis.rigdata.formats import read_run_sheet
 
 
 validate(config["simulation"], "../schemas/simulation.schema.yaml")
 
 SIM = config["simulation"]
-SIM_CAMPAIGN = SIM["campaign"]
-SIM_SHEET = str(Path(SIM["campaigns_dir"]) / f"{SIM_CAMPAIGN}.tsv")
-SIM_RAW = Path(SIM["raw_dir"]) / SIM_CAMPAIGN
-SIM_TRUTH = Path(SIM["truth_dir"]) / SIM_CAMPAIGN
+SIM_ACTIVE = not CAMPAIGN.recorded
+SIM_CAMPAIGN = CAMPAIGN.name
+SIM_SHEET = str(CAMPAIGN.run_sheet)
+SIM_RAW = CAMPAIGN.raw
+SIM_TRUTH = CAMPAIGN.truth
 SIM_BENCH = "benchmarks/results/simulate"
-SIM_RUNS = pd.read_csv(SIM_SHEET, sep="\t", usecols=["run_id"], dtype=str)["run_id"].tolist()
+SIM_RUNS = list(read_run_sheet(SIM_SHEET)["run_id"]) if SIM_ACTIVE else []
 SIM_VALIDATED = str(SIM_RAW / "validated.json")
 SIM_MANIFESTS = [str(SIM_RAW / run / "manifest.yaml") for run in SIM_RUNS]
 
@@ -22,73 +25,75 @@ wildcard_constraints:
     sim_run=r"[A-Za-z0-9_.\-]+",
 
 
-rule simulate_run_sheet:
-    input:
-        sheet=SIM_SHEET,
-    output:
-        SIM_RAW / "runs.tsv",
-    log:
-        log_path(f"simulate/{SIM_CAMPAIGN}/run_sheet.log"),
-    conda:
-        ENV
-    script:
-        "../scripts/simulate_run_sheet.py"
+if SIM_ACTIVE:
+
+    rule simulate_run_sheet:
+        input:
+            sheet=SIM_SHEET,
+        output:
+            SIM_RAW / "runs.tsv",
+        log:
+            log_path(f"simulate/{SIM_CAMPAIGN}/run_sheet.log"),
+        conda:
+            ENV
+        script:
+            "../scripts/simulate_run_sheet.py"
 
 
-rule simulate_run:
-    input:
-        sheet=SIM_RAW / "runs.tsv",
-        rig=SIM["rig"],
-        compressor=config["model"]["compressor"],
-    output:
-        manifest=SIM_RAW / "{sim_run}" / "manifest.yaml",
-        truth=SIM_TRUTH / "{sim_run}" / "truth.h5",
-    params:
-        campaign=SIM_CAMPAIGN,
-        simulation=SIM,
-        model=config["model"],
-    log:
-        log_path(f"simulate/{SIM_CAMPAIGN}/{{sim_run}}.log"),
-    benchmark:
-        f"{SIM_BENCH}/{SIM_CAMPAIGN}/{{sim_run}}.tsv"
-    conda:
-        ENV
-    script:
-        "../scripts/simulate_run.py"
+    rule simulate_run:
+        input:
+            sheet=SIM_RAW / "runs.tsv",
+            rig=SIM["rig"],
+            compressor=config["model"]["compressor"],
+        output:
+            manifest=SIM_RAW / "{sim_run}" / "manifest.yaml",
+            truth=SIM_TRUTH / "{sim_run}" / "truth.h5",
+        params:
+            campaign=SIM_CAMPAIGN,
+            simulation=SIM,
+            model=config["model"],
+        log:
+            log_path(f"simulate/{SIM_CAMPAIGN}/{{sim_run}}.log"),
+        benchmark:
+            f"{SIM_BENCH}/{SIM_CAMPAIGN}/{{sim_run}}.tsv"
+        conda:
+            ENV
+        script:
+            "../scripts/simulate_run.py"
 
 
-rule simulate_validate:
-    input:
-        sheet=SIM_RAW / "runs.tsv",
-        manifests=SIM_MANIFESTS,
-    output:
-        SIM_VALIDATED,
-    log:
-        log_path(f"simulate/{SIM_CAMPAIGN}/validate.log"),
-    benchmark:
-        f"{SIM_BENCH}/{SIM_CAMPAIGN}/validate.tsv"
-    conda:
-        ENV
-    script:
-        "../scripts/simulate_validate.py"
+    rule simulate_validate:
+        input:
+            sheet=SIM_RAW / "runs.tsv",
+            manifests=SIM_MANIFESTS,
+        output:
+            SIM_VALIDATED,
+        log:
+            log_path(f"simulate/{SIM_CAMPAIGN}/validate.log"),
+        benchmark:
+            f"{SIM_BENCH}/{SIM_CAMPAIGN}/validate.tsv"
+        conda:
+            ENV
+        script:
+            "../scripts/simulate_validate.py"
 
 
-rule simulate_truth_campaign:
-    input:
-        sheet=SIM_SHEET,
-        compressor=config["model"]["compressor"],
-    output:
-        SIM_TRUTH / "campaign.json",
-    params:
-        simulation=SIM,
-    log:
-        log_path(f"simulate/{SIM_CAMPAIGN}/truth_campaign.log"),
-    benchmark:
-        f"{SIM_BENCH}/{SIM_CAMPAIGN}/truth_campaign.tsv"
-    conda:
-        ENV
-    script:
-        "../scripts/simulate_truth_campaign.py"
+    rule simulate_truth_campaign:
+        input:
+            sheet=SIM_SHEET,
+            compressor=config["model"]["compressor"],
+        output:
+            SIM_TRUTH / "campaign.json",
+        params:
+            simulation=SIM,
+        log:
+            log_path(f"simulate/{SIM_CAMPAIGN}/truth_campaign.log"),
+        benchmark:
+            f"{SIM_BENCH}/{SIM_CAMPAIGN}/truth_campaign.tsv"
+        conda:
+            ENV
+        script:
+            "../scripts/simulate_truth_campaign.py"
 
 
 rule simulate_rig_figures:
@@ -113,10 +118,10 @@ rule simulate_rig_figures:
         "../scripts/simulate_rig_figures.py"
 
 
+if SIM_ACTIVE:
+    FINAL_OUTPUTS.extend([SIM_VALIDATED, str(SIM_TRUTH / "campaign.json")])
 FINAL_OUTPUTS.extend(
     [
-        SIM_VALIDATED,
-        str(SIM_TRUTH / "campaign.json"),
         report_path("figures/fig_2_3.png"),
         report_path("figures/fig_2_4.png"),
         report_path("tables/table_2_1.csv"),

@@ -33,5 +33,8 @@ def sysid_processing_frds(wildcards):
 
 
 def sysid_paramid_truth(wildcards):
-    """Ground-truth files of the App. E opset's runs (compared with in table_E_1, never fitted)."""
+    """Ground-truth files of the App. E opset's runs (compared with in table_E_1, never fitted); none for a
+    recorded campaign (table E.1 then has no truth column)."""
+    if PROC_TRUTH is None:
+        return []
     return [str(PROC_TRUTH / r / "truth.h5") for r in PROC_OPSETS[SYSID_PARAMID_OPSET]]

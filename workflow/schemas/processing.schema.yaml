@@ -2,10 +2,6 @@ $schema: "https://json-schema.org/draft/2020-12/schema"
 description: Section `processing` of the stallscope config (measurement processing, thesis Chapter 4, §5.3, App. C).
 type: object
 properties:
-  campaign: {type: string, description: "campaign to process; default simulation.campaign"}
-  raw_dir: {type: string}
-  truth_dir: {type: string}
-  run_sheet: {type: string, description: "path with {campaign}; default <simulation.campaigns_dir>/{campaign}.tsv"}
   interim_dir: {type: string}
   processed_dir: {type: string}
   compressor: {type: string}

@@ -5,10 +5,7 @@ definitions:
   pct_list: {type: array, items: {type: number}}
   labels: {type: array, items: {type: string}}
 properties:
-  campaign: {type: string, description: "campaign simulated by the workflow (a key of programmes)"}
   campaigns_dir: {type: string}
-  raw_dir: {type: string}
-  truth_dir: {type: string}
   rig: {type: string}
   sim_rate_hz: {type: number, exclusiveMinimum: 0, description: "integer multiple of the 500 Hz DAQ rate"}
   preroll_s: {type: number, minimum: 0}
@@ -136,5 +133,5 @@ properties:
         closed_loop: {type: object}
         stall: {type: object}
       additionalProperties: false
-required: [campaign, campaigns_dir, raw_dir, truth_dir, rig, programmes]
+required: [campaigns_dir, rig, programmes]
 additionalProperties: false

@@ -9,7 +9,7 @@ matplotlib.use("Agg")
 
 from analysis.report.io import save_figure, write_table  # noqa: E402
 from analysis.rig import figures  # noqa: E402
-from analysis.rig.instruments import RigConfig  # noqa: E402
+from analysis.rigdata.description import RigConfig  # noqa: E402
 
 smk = snakemake  # noqa: F821
 rig = RigConfig.from_yaml(smk.input.rig)

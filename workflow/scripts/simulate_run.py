@@ -6,7 +6,7 @@ sys.stderr = open(snakemake.log[0], "w")  # noqa: F821
 from pathlib import Path  # noqa: E402
 
 from analysis.rig.campaign import simulate_campaign  # noqa: E402
-from analysis.rig.formats import read_run_sheet  # noqa: E402
+from analysis.rigdata.formats import read_run_sheet  # noqa: E402
 
 smk = snakemake  # noqa: F821
 cfg = {"simulation": dict(smk.params.simulation), "model": dict(smk.params.model)}

@@ -1,4 +1,4 @@
-"""Snakemake script: read every generated raw file with the readers of analysis.rig.formats."""
+"""Snakemake script: read every generated raw file with the readers of analysis.rigdata.formats."""
 import sys
 
 sys.stderr = open(snakemake.log[0], "w")  # noqa: F821
@@ -6,7 +6,7 @@ sys.stderr = open(snakemake.log[0], "w")  # noqa: F821
 from pathlib import Path  # noqa: E402
 
 from analysis.report.io import write_json  # noqa: E402
-from analysis.rig.formats import read_run_sheet, validate_run  # noqa: E402
+from analysis.rigdata.formats import read_run_sheet, validate_run  # noqa: E402
 
 smk = snakemake  # noqa: F821
 raw = Path(smk.input.sheet).parent                 # data/raw/<campaign>

@@ -1,14 +1,18 @@
 """Raw instrument-log formats of the MIT three-stage rig (thesis §2.3) — readers and writers.
 
-The layout of a campaign (documented in ``docs/raw-formats.md``)::
+The layout of a campaign (documented in ``docs/raw-formats.md``; where it lives:
+:mod:`analysis.rigdata.campaign`)::
 
-    data/raw/<campaign>/runs.tsv                     run sheet (one row per run)
-    data/raw/<campaign>/<run_id>/manifest.yaml       run description and list of files
-    data/raw/<campaign>/<run_id>/hotwire.h5          16 hot-wires + rotor pick-up + throttle (DAQ clock)
-    data/raw/<campaign>/<run_id>/agv.h5              12 AGV encoders (servo controllers' own clock)
-    data/raw/<campaign>/<run_id>/scanivalve.txt      one Scanivalve scan (steady runs)
-    data/raw/<campaign>/<run_id>/scanivalve_<k>.txt  several scans; hotwire_<k>.h5 several records
-    data/truth/<campaign>/<run_id>/truth.h5          ground truth — never read by the analysis
+    <campaign>/runs.tsv                     run sheet (one row per run)
+    <campaign>/<run_id>/manifest.yaml       run description and list of files
+    <campaign>/<run_id>/hotwire.h5          16 hot-wires + rotor pick-up + throttle (DAQ clock)
+    <campaign>/<run_id>/agv.h5              12 AGV encoders (servo controllers' own clock)
+    <campaign>/<run_id>/scanivalve.txt      one Scanivalve scan (steady runs)
+    <campaign>/<run_id>/scanivalve_<k>.txt  several scans; hotwire_<k>.h5 several records
+
+``<campaign>`` is a recorded campaign's folder (anywhere, never written) or ``data/simulated/<name>/raw``
+(the simulator's tree, with the ground truth beside it in ``data/simulated/<name>/truth`` — never read by the
+analysis).
 
 The readers validate every file and raise :class:`RawFormatError` (a ``ValueError``) whose message
 names the file, the group/dataset/column and what was expected vs found. HDF5 files are opened
@@ -52,6 +56,7 @@ __all__ = [
     "write_manifest",
     "PRESSURE_UNITS_PA",
     "RUN_KINDS",
+    "NOMINAL",
     "RUN_SHEET_COLUMNS",
     "HOTWIRE_FORMAT",
     "AGV_FORMAT",
@@ -83,6 +88,8 @@ PRESSURE_UNITS_PA = {
 RUN_KINDS = ("calibration", "steady", "noise", "forced", "stall")
 DIRECTIONS = ("none", "co", "counter")
 CONTROLLERS = ("none", "HF", "HFC", "DF")
+#: ``rig_variant`` of a run on the design compressor (``model.compressor``); other names are simulator variants.
+NOMINAL = "nominal"
 
 #: Run-sheet columns (order as written) and their dtype kind.
 RUN_SHEET_COLUMNS = {
@@ -107,6 +114,9 @@ RUN_SHEET_COLUMNS = {
     "seed": "int",
     "rig_variant": "str",                # 'nominal' (design compressor) or a key of simulation.rig_variants
 }
+
+#: Simulator-only columns: optional in a recorded campaign's sheet (filled with these values when absent).
+OPTIONAL_RUN_SHEET_COLUMNS = {"seed": -1, "rig_variant": NOMINAL}
 
 
 class RawFormatError(ValueError):
@@ -573,10 +583,13 @@ def _header_quantity(path, header, key, units):
 def read_run_sheet(path) -> pd.DataFrame:
     """Read and validate a campaign run sheet (tab-separated, one row per run).
 
+    The simulator-only columns (:data:`OPTIONAL_RUN_SHEET_COLUMNS`: ``seed``, ``rig_variant``) may be left out of
+    a recorded campaign's sheet. Errors name the file, the column and the run (its ``run_id``).
+
     Raises
     ------
     RawFormatError
-        Missing column, duplicate run id, unknown kind/direction/controller, bad numbers.
+        Unknown (e.g. misspelt) or missing column, duplicate run id, unknown kind/direction/controller, bad numbers.
     """
     path = Path(path)
     if not path.exists():
@@ -588,9 +601,20 @@ def read_run_sheet(path) -> pd.DataFrame:
                          keep_default_na=False, na_values=["NaN", "nan", ""])
     except Exception as exc:
         raise RawFormatError(f"{path}: table: expected a tab-separated run sheet; found unparsable text ({exc})") from None
+    unknown = [c for c in df.columns if c not in RUN_SHEET_COLUMNS]
+    if unknown:
+        import difflib
+
+        hints = {c: difflib.get_close_matches(c, list(RUN_SHEET_COLUMNS), n=1) for c in unknown}
+        said = ", ".join(f"{c!r}" + (f" (did you mean {h[0]!r}?)" if h else "") for c, h in hints.items())
+        raise _fail(path, f"column(s) {said}", f"only the documented columns {list(RUN_SHEET_COLUMNS)}", "unknown column(s)")
+    for col, default in OPTIONAL_RUN_SHEET_COLUMNS.items():
+        if col not in df.columns:
+            df[col] = default
     missing = [c for c in RUN_SHEET_COLUMNS if c not in df.columns]
     if missing:
         raise _fail(path, f"column(s) {missing}", "present", f"columns {list(df.columns)}")
+    df = df[list(RUN_SHEET_COLUMNS)]
     dup = df["run_id"][df["run_id"].duplicated()]
     if len(dup):
         raise _fail(path, "column 'run_id'", "unique run ids", f"duplicate run id {dup.iloc[0]!r}")

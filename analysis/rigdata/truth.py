@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from analysis.rig.formats import _h5_create, _plain
+from analysis.rigdata.formats import _h5_create, _plain
 
 __all__ = ["write_truth", "read_truth"]
 
