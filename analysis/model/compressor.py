@@ -12,7 +12,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-import yaml
 
 __all__ = ["Compressor"]
 
@@ -116,22 +115,31 @@ class Compressor:
 
     @classmethod
     def from_yaml(cls, path: str | Path) -> "Compressor":
-        """Read a compressor description file (see ``config/compressors/mit_three_stage.yaml``)."""
-        path = Path(path)
+        """Read a compressor description file (see ``config/compressors/mit_three_stage.yaml``).
+
+        ``path`` is a file path or an :mod:`importlib.resources` file; read by :func:`analysis.config.load_yaml`
+        (duplicate keys, non-YAML files: a ``ValueError`` naming the file and line).
+        """
+        from analysis.config import load_yaml
+
         try:
-            cfg = yaml.safe_load(path.read_text())
+            cfg = load_yaml(path, what="compressor file")
         except FileNotFoundError:
             raise ValueError(f"compressor file not found: {path}") from None
         try:
             return cls.from_dict(cfg)
         except ValueError as exc:
             raise ValueError(f"{path}: {exc}") from None
+        except (TypeError, AttributeError) as exc:  # e.g. `geometry: 3` where a mapping belongs
+            raise ValueError(f"{path}: expected the layout of config/compressors/mit_three_stage.yaml (mappings "
+                             f"geometry, losses, characteristics), found a malformed entry ({exc})") from None
 
     @classmethod
     def mit_three_stage(cls) -> "Compressor":
-        """The MIT three-stage compressor of Table 3.2 (from the packaged config file)."""
-        here = Path(__file__).resolve().parents[2] / "config" / "compressors" / "mit_three_stage.yaml"
-        return cls.from_yaml(here)
+        """The MIT three-stage compressor of Table 3.2 (package data, :func:`analysis.resources.default_compressor`)."""
+        from analysis.resources import default_compressor
+
+        return cls.from_yaml(default_compressor())
 
     def replace(self, **changes) -> "Compressor":
         """A copy with some parameters changed (e.g. ``comp.replace(tau_f=1.0)``)."""

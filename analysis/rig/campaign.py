@@ -211,13 +211,17 @@ def plan_campaign(name: str, simulation: dict, model_cfg: dict, compressor, rig,
 
 # ================================================================================================ running
 def load_config(path="config/config.yaml") -> dict:
-    """The stallscope config (only the ``model`` and ``simulation`` sections are used here)."""
-    import yaml
-    from pathlib import Path
+    """The stallscope config, read and validated with the workflow's schemas (:func:`analysis.config.load_config`).
 
-    cfg = yaml.safe_load(Path(path).read_text())
+    Only the ``model`` and ``simulation`` sections are used here. Raises ``FileNotFoundError`` (no such file) or
+    ``ValueError`` naming the file and the key (invalid YAML, duplicate key, unknown section, schema violation,
+    no ``simulation`` section).
+    """
+    from analysis.config import load_config as _load
+
+    cfg = _load(path)
     if "simulation" not in cfg:
-        raise ValueError(f"{path}: no 'simulation' section")
+        raise ValueError(f"{path}: key 'simulation': expected the simulator's section, found none")
     return cfg
 
 

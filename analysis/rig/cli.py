@@ -19,7 +19,8 @@ def add_parser(subparsers) -> None:
     sub = p.add_subparsers(dest="simulate_command", required=True)
 
     def common(sp):
-        sp.add_argument("--config", default="config/config.yaml", help="stallscope config (default: %(default)s)")
+        sp.add_argument("--config", default=DEFAULT_CONFIG,
+                        help="stallscope config, validated with the workflow's schemas (default: %(default)s)")
         sp.add_argument("--campaign", default=None, help="simulated campaign name (default: campaign.name of the config)")
 
     sp = sub.add_parser("plan", help="write the run sheet config/campaigns/<campaign>.tsv from the programme")
@@ -43,9 +44,18 @@ def add_parser(subparsers) -> None:
     sp.set_defaults(func=_validate)
 
 
+DEFAULT_CONFIG = "config/config.yaml"
+
+
 def _setup(args):
+    """The config, read and validated with the workflow's schemas (analysis.config), and the campaign name."""
+    import errno
+
     from analysis.rig.campaign import load_config
 
+    if args.config == DEFAULT_CONFIG and not Path(args.config).exists():
+        raise FileNotFoundError(errno.ENOENT, "no such config file (the default --config is relative to the working "
+                                "directory: run in a stallscope checkout or pass --config FILE)", args.config)
     cfg = load_config(args.config)
     spec = cfg.get("campaign") or {}
     campaign = args.campaign or (spec.get("name") if spec.get("kind", "simulated") == "simulated" else None)

@@ -17,7 +17,6 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import yaml
 
 from analysis import fourier
 
@@ -33,12 +32,22 @@ class RigConfig:
 
     @classmethod
     def from_yaml(cls, path) -> "RigConfig":
-        path = Path(path)
-        data = yaml.safe_load(path.read_text())
+        """Read a rig description (a path or an :mod:`importlib.resources` file; :func:`analysis.config.load_yaml`)."""
+        from analysis.config import load_yaml
+
+        path = path if hasattr(path, "read_text") else Path(path)
+        data = load_yaml(path, what="rig description")
         for key in ("hotwires", "agvs", "pitot_probes", "static_taps", "scanivalve", "nominal", "control"):
             if key not in data:
                 raise ValueError(f"{path}: rig configuration has no section '{key}'")
         return cls(data=data, path=path)
+
+    @classmethod
+    def mit_three_stage(cls) -> "RigConfig":
+        """The MIT three-stage rig (package data, :func:`analysis.resources.default_rig`)."""
+        from analysis.resources import default_rig
+
+        return cls.from_yaml(default_rig())
 
     def __getitem__(self, key):
         return self.data[key]

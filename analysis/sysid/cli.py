@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from pathlib import Path
 
 import numpy as np
 
@@ -80,6 +81,8 @@ def run(args) -> int:
     from analysis.sysid import fit_frd, select_order
     from analysis.sysid.frd import read_frd
 
+    if args.json and args.json != "-" and Path(args.json).is_dir():  # before the fit, not after it
+        raise ValueError(f"--json {args.json}: expected a file to write the JSON to, found a directory")
     frd = read_frd(args.path)
     w, g, sd, names = _select(frd, args.channel)
     if args.no_std:

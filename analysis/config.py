@@ -1,0 +1,158 @@
+"""Reading the project's YAML files: one loader for the config, compressor and rig descriptions.
+
+* :func:`load_yaml` — safe YAML with **duplicate keys an error** (PyYAML silently keeps the last one); every
+  error is a ``ValueError`` (or ``FileNotFoundError``) whose message names the file, and the line and key.
+* :func:`validate_config` — the workflow's JSON schemas (``workflow/schemas/*.schema.yaml``, shipped as package
+  data, :mod:`analysis.resources`) applied to a config: the top level (a misspelt section is an error naming
+  it) and every section that has a schema.
+* :func:`load_config` — both.
+"""
+
+from __future__ import annotations
+
+import difflib
+import errno
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+__all__ = ["load_yaml", "validate_config", "load_config", "SECTION_SCHEMAS"]
+
+#: config sections validated by their own schema (as the workflow does, workflow/rules/*.smk)
+SECTION_SCHEMAS = ("model", "simulation", "processing", "sysid")
+
+
+class _UniqueKeyLoader(yaml.SafeLoader):
+    """SafeLoader that refuses a mapping with the same key twice (merge keys ``<<`` still work)."""
+
+    def construct_mapping(self, node, deep=False):
+        if isinstance(node, yaml.MappingNode):
+            seen: dict = {}
+            for key_node, _ in node.value:
+                if key_node.tag == "tag:yaml.org,2002:merge":
+                    continue
+                key = self.construct_object(key_node, deep=True)
+                try:
+                    first = seen.get(key)
+                except TypeError:  # unhashable key: the base class reports it
+                    continue
+                if first is not None:
+                    raise _DuplicateKey(key, first, key_node.start_mark)
+                seen[key] = key_node.start_mark
+        return super().construct_mapping(node, deep=deep)
+
+
+class _DuplicateKey(Exception):
+    def __init__(self, key, first, mark):
+        super().__init__(key)
+        self.key, self.first, self.mark = key, first, mark
+
+
+def _name(path) -> str:
+    return str(path)
+
+
+def load_yaml(path, *, what: str = "YAML file", mapping: bool = True) -> Any:
+    """Parse a YAML file safely, refusing duplicate keys.
+
+    Parameters
+    ----------
+    path : str, Path or importlib.resources Traversable
+        The file.
+    what : str
+        What the file is, for the messages (``"compressor file"``, ``"config file"``, ...).
+    mapping : bool
+        Require a mapping (``key: value`` lines) at the top level.
+
+    Raises
+    ------
+    FileNotFoundError
+        The file does not exist (``filename`` is the path; ``strerror`` says what was looked for).
+    ValueError
+        A directory, not UTF-8 text, not valid YAML, a duplicate key, or not a mapping; the message starts
+        with the file name and gives the line (1-based) where YAML locates the problem.
+    """
+    name = _name(path)
+    if not hasattr(path, "read_text"):
+        path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise FileNotFoundError(errno.ENOENT, f"no such {what}", name) from None
+    except IsADirectoryError:
+        raise ValueError(f"{name}: expected a {what} (YAML), found a directory") from None
+    except UnicodeDecodeError as exc:
+        raise ValueError(f"{name}: expected a {what} (YAML, UTF-8 text), found a binary or non-UTF-8 file "
+                         f"(byte {exc.start}: {exc.reason})") from None
+    try:
+        data = yaml.load(text, Loader=_UniqueKeyLoader)  # noqa: S506 (a SafeLoader subclass)
+    except _DuplicateKey as exc:
+        raise ValueError(f"{name}: line {exc.mark.line + 1}: duplicate key {exc.key!r} "
+                         f"(first at line {exc.first.line + 1}); each key may appear once") from None
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark is not None else ""
+        problem = getattr(exc, "problem", None) or str(exc)
+        raise ValueError(f"{name}: {where}expected a {what} (YAML), found invalid YAML ({problem})") from None
+    if mapping and not isinstance(data, dict):
+        found = "an empty file" if data is None else f"a {type(data).__name__} ({str(data)[:40]!r})"
+        raise ValueError(f"{name}: expected a {what} (YAML mapping of key: value lines), found {found}")
+    return data
+
+
+def _load_schema(section: str) -> dict:
+    from analysis import resources
+
+    return load_yaml(resources.schema(section), what="JSON schema")
+
+
+def _key_path(error) -> str:
+    return ".".join(str(p) for p in error.absolute_path) or "<top level>"
+
+
+def _describe(error, section_name: str | None) -> str:
+    path = _key_path(error)
+    if section_name and path != "<top level>":
+        path = f"{section_name}.{path}"
+    elif section_name:
+        path = section_name
+    if error.validator == "additionalProperties" and isinstance(error.instance, dict):
+        allowed = sorted(error.schema.get("properties", {}))
+        extra = [k for k in error.instance if k not in allowed]
+        hints = []
+        for k in extra:
+            close = difflib.get_close_matches(str(k), allowed, n=1)
+            hints.append(f"{k!r}" + (f" (did you mean {close[0]!r}?)" if close else ""))
+        plural = "s" if len(extra) > 1 else ""
+        where = f"unknown top-level section{plural}" if path == "<top level>" else f"key '{path}': unknown key{plural}"
+        return f"{where} {', '.join(hints)}; expected one of {', '.join(allowed)}"
+    return f"key '{path}': {error.message}"
+
+
+def validate_config(cfg: dict, source="config") -> dict:
+    """Validate a stallscope config with the workflow's schemas; return it unchanged.
+
+    The top level is checked against ``config.schema.yaml`` (unknown sections are an error), then each section
+    of :data:`SECTION_SCHEMAS` present in ``cfg`` against its own schema. ``source`` (the file) starts the
+    message of the ``ValueError`` raised for the first problem found (key path, what was expected and found).
+    """
+    import jsonschema
+
+    if not isinstance(cfg, dict):
+        raise ValueError(f"{source}: expected a mapping of config sections, found {type(cfg).__name__}")
+    checks = [(None, cfg, _load_schema("config"))]
+    checks += [(s, cfg[s], _load_schema(s)) for s in SECTION_SCHEMAS if s in cfg]
+    for section, instance, schema in checks:
+        validator = jsonschema.validators.validator_for(schema)(schema)
+        errors = sorted(validator.iter_errors(instance), key=lambda e: (len(e.absolute_path), list(map(str, e.absolute_path))))
+        if errors:
+            more = f" (and {len(errors) - 1} more problem{'s' if len(errors) > 2 else ''})" if len(errors) > 1 else ""
+            schema_name = f"{section or 'config'}.schema.yaml"
+            raise ValueError(f"{source}: {_describe(errors[0], section)}{more} [schema {schema_name}]")
+    return cfg
+
+
+def load_config(path) -> dict:
+    """Read (:func:`load_yaml`) and validate (:func:`validate_config`) a stallscope config file."""
+    return validate_config(load_yaml(path, what="config file"), source=path)

@@ -1,0 +1,23 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+description: stallscope top-level configuration. Each stage section has its own schema file.
+type: object
+properties:
+  reports_dir: {type: string}
+  logs_dir: {type: string}
+  campaign:
+    description: the campaign to process (analysis.rigdata.campaign)
+    type: object
+    properties:
+      kind: {type: string, enum: [simulated, recorded]}
+      name: {type: string, pattern: "^[A-Za-z0-9_.\\-]+$", description: "simulated: a programme with a committed run sheet; recorded: default the folder name"}
+      path: {type: string, description: "recorded: the campaign folder (runs.tsv + run folders), never written"}
+    required: [kind]
+    additionalProperties: false
+  simulated_dir: {type: string, description: "simulated campaigns: <simulated_dir>/<name>/{raw,truth}"}
+  model: {type: object}
+  simulation: {type: object}
+  processing: {type: object}
+  sysid: {type: object}
+  control: {type: object}
+required: [model, campaign]
+additionalProperties: false
