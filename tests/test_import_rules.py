@@ -23,6 +23,7 @@ RULES = [
     ("analysis.rig", ("analysis.processing", "analysis.sysid")),
     ("analysis.rigdata", ("analysis.rig", "analysis.processing", "analysis.sysid", "analysis.model")),
     ("analysis.model", ("analysis.rig", "analysis.rigdata", "analysis.processing", "analysis.sysid")),
+    ("analysis.control", ("analysis.rig", "analysis.processing", "analysis.sysid")),
 ]
 # the simulator's ground truth: written by the simulator, read only by the ground-truth report
 TRUTH = "analysis.rigdata.truth"

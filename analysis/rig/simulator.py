@@ -36,6 +36,7 @@ import numpy as np
 import scipy.signal
 
 from analysis import fourier
+from analysis.control.controllers import controller_matrices
 from analysis.rigdata import formats
 from analysis.rig.dynamics import ModalPlant, StalledCharacteristic, lifted
 from analysis.rigdata.description import RigConfig, bessel_analog, scanivalve_ports, vane_coefficient_matrix
@@ -78,41 +79,8 @@ def run_seed(run_id: str, seed: int) -> np.random.Generator:
 
 
 # ================================================================================================ controllers
-def controller_matrices(name: str, rig: RigConfig):
-    """Constant-gain controller of Table 5.1: complex ``K`` (4x4, harmonics 0..3) and ``K'`` (Eq. 5.6).
-
-    ``gamma_p = sum_q |k_pq| e^{+i beta_pq} phi_q`` (radians of AGV deflection per unit flow coefficient
-    measured at x_m, times ``control.gain_scale``). The sign of the spatial phase follows the physical
-    definition Eq. 5.1, ``dgamma(theta) = k dphi(theta - beta)``, which in the Eq. 3.75 convention
-    (``f = Re sum f_n e^{-i n theta}``) is ``gamma_n = k e^{+i n beta} phi_n``; Eq. 5.2 is printed in the
-    opposite convention. With this sign the Table 5.1 controllers give phase lead and stabilize the
-    model below the open-loop stall point (checked in the truth: ``closed_loop_max_abs_z < 1``). ``K'`` maps the 16 sensor perturbations
-    to the 12 vane deflections (radians): sensor DFT (Eq. 5.4), ``K``, inverse DFT at the vanes.
-
-    Returns
-    -------
-    K : ndarray complex (4, 4); Kprime : ndarray (12, 16)
-    """
-    spec = rig["control"]["controllers"][name]
-    scale = float(rig["control"].get("gain_scale", 1.0))
-    K = np.zeros((4, 4), complex)
-    for key, val in spec.items():
-        if key.startswith("k"):
-            p, q = int(key[1]), int(key[2])
-            beta = np.deg2rad(spec.get(f"b{p}{q}", 0.0))
-            K[p, q] = scale * val * np.exp(1j * beta)
-    th_s = np.deg2rad(rig.hotwire_angles_deg)
-    th_a = np.deg2rad(rig.vane_angles_deg)
-    Kp = np.empty((th_a.size, th_s.size))
-    for j in range(th_s.size):
-        e = np.zeros(th_s.size)
-        e[j] = 1.0
-        h = fourier.harmonics_from_sensors(e, th_s, 3)
-        g = K @ h
-        g[0] = g[0].real
-        n = np.arange(1, 4)
-        Kp[:, j] = g[0].real + (g[1:][None, :] * np.exp(-1j * np.outer(th_a, n))).real.sum(axis=1)
-    return K, Kp
+# The Table 5.1 controllers (K and K' = F_na^-1 K F_ns, Eq. 5.6, and the sign convention) live in
+# analysis.control.controllers; controller_matrices is re-exported here for the simulator's callers.
 
 
 # ================================================================================================ simulator

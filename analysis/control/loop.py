@@ -1,0 +1,334 @@
+"""The closed loop of the model (issue 10, item 2): XHG plant + AGV servos + anti-alias filters + DAQ + delay.
+
+Loop, as the rig has it (thesis §2.3, §5.2.5)::
+
+    command c (harmonics 0..H, held over one DAQ period T) -> F_na^-1 (n_a vanes) -> servos (2nd order, ~2 omega_r)
+    -> piecewise-constant vane pattern (M_v) -> plant (z-form, Eqs. 3.50-3.51) -> flow at the sensor station
+    -> n_s sensors -> sensor DFT F_ns -> anti-alias filters (4th-order Bessel) -> sampled every T
+    -> controller (constant K, or a discrete dynamic controller) -> c, applied ``delay`` samples later.
+
+The servos and filters are identical on every channel and linear, so they commute with the static DFT and
+synthesis matrices: they are placed on the 2H+1 harmonic channels (exactly the same loop as per-sensor filters
+and per-vane servos, with fewer states). Nominal servos (no amplifier mismatch, the simulator draws one).
+
+Two representations:
+
+* :func:`discrete_loop` — exact sampled-data loop: the continuous part discretized with a zero-order hold
+  over ``T`` (augmented matrix exponential), the controller in discrete time, ``delay`` samples of
+  computation delay (the rig: 1). Continuous-time eigenvalues ``lambda = log(z) / T`` (rotor frequencies;
+  the growth rate ``log|z| / T`` is exact, frequencies above ``pi / T`` alias).
+* :func:`pade_loop` — continuous time, with the hold and the delay replaced by a delay of ``(delay + 1/2) T``
+  in a Padé approximant of stated order (constant-gain controllers only).
+
+Time is nondimensional (``tau = t u_w / r``), so one DAQ period is ``T = (u_w / r) / f_DAQ``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+import scipy.signal
+
+from analysis import fourier
+from analysis.control.controllers import Controller, Layout, actuator_synthesis, sensor_dft
+from analysis.model.linear import LinearModel
+from analysis.rigdata.description import vane_coefficient_matrix
+
+__all__ = ["LoopSettings", "DiscreteController", "LoopStructure", "ClosedLoop", "discrete_loop", "pade_loop",
+           "rotate_plant", "loop_growth_rate"]
+
+
+@dataclass(frozen=True)
+class LoopSettings:
+    """The real loop's dynamics (from the rig file: ``control``, ``agvs``, ``hotwires.anti_alias``, ``nominal``).
+
+    Attributes
+    ----------
+    sample_period : float
+        DAQ/control period ``T`` in nondimensional time.
+    delay_samples : int
+        Computation delay, samples (thesis: one).
+    servo_omega_n : float
+        Servo natural frequency, rad per unit ``tau`` (from the -3 dB bandwidth and damping).
+    servo_damping : float
+    filter_order : int
+        Bessel anti-alias filter order (0 = no filter).
+    filter_cutoff : float
+        -3 dB cut-off, rad per unit ``tau``.
+    limit_rad : float
+        Vane deflection limit (used by the saturation study only).
+    """
+
+    sample_period: float
+    delay_samples: int = 1
+    servo_omega_n: float = 2.0
+    servo_damping: float = 0.7
+    filter_order: int = 4
+    filter_cutoff: float = 31.4
+    limit_rad: float = np.deg2rad(15.0)
+
+    @classmethod
+    def from_rig(cls, rig, **overrides) -> "LoopSettings":
+        """From a :class:`analysis.rigdata.description.RigConfig`; keyword overrides (e.g. ``delay_samples=0``)."""
+        ts = rig.time_scale_s
+        rate = float(rig["control"]["rate_hz"])
+        a = rig["agvs"]
+        z = float(a["servo_damping"])
+        bw = 2 * np.pi * rig.rotor_frequency_hz * float(a["servo_bandwidth_rotor_freq"])
+        ratio = np.sqrt(1 - 2 * z**2 + np.sqrt((1 - 2 * z**2) ** 2 + 1))   # -3 dB bandwidth / omega_n
+        aa = rig["hotwires"]["anti_alias"]
+        vals = dict(sample_period=(1.0 / rate) / ts, delay_samples=int(rig["control"]["computational_delay_samples"]),
+                    servo_omega_n=bw / ratio * ts, servo_damping=z, filter_order=int(aa["order"]),
+                    filter_cutoff=2 * np.pi * float(aa["cutoff_hz"]) * ts,
+                    limit_rad=np.deg2rad(float(a["deflection_limit_deg"])))
+        vals.update(overrides)
+        return cls(**vals)
+
+
+@dataclass(frozen=True)
+class DiscreteController:
+    """A discrete-time controller on the sampled harmonic coefficients (period ``T``)::
+
+        xk[k+1] = Ak xk[k] + Bk y[k],   v[k] = Ck xk[k] + Dk y[k]
+
+    ``y`` = the 2H+1 filtered measured coefficients, ``v`` = the 2H+1 commanded AGV coefficients (rad).
+    """
+
+    Ak: np.ndarray
+    Bk: np.ndarray
+    Ck: np.ndarray
+    Dk: np.ndarray
+    name: str = ""
+
+    @classmethod
+    def static(cls, controller: Controller, gain: float = 1.0) -> "DiscreteController":
+        D = gain * controller.real()
+        m = D.shape[0]
+        return cls(np.zeros((0, 0)), np.zeros((0, m)), np.zeros((m, 0)), D, controller.name)
+
+    @property
+    def n_states(self) -> int:
+        return self.Ak.shape[0]
+
+
+class LoopStructure:
+    """The parts of the loop that do not depend on the operating point (layout, servos, filters), built once.
+
+    Parameters
+    ----------
+    layout : Layout
+    settings : LoopSettings
+    n_perturbation : int
+        Harmonics ``N`` of the plant.
+    max_harmonic : int
+        Highest harmonic the controller senses and commands (``H``).
+    """
+
+    def __init__(self, layout: Layout, settings: LoopSettings, n_perturbation: int, max_harmonic: int = 3):
+        layout.check(max_harmonic)
+        self.layout, self.settings = layout, settings
+        self.N, self.H = int(n_perturbation), int(max_harmonic)
+        m, mc = fourier.n_coefficients(self.N), fourier.n_coefficients(self.H)
+        self.m, self.mc = m, mc
+        th_s = np.deg2rad(layout.sensor_angles_deg)
+        # plant-output coefficients -> measured harmonics (with the aliasing of the discrete sensors)
+        self.measure = sensor_dft(layout.sensor_angles_deg, self.H, name=layout.name) @ fourier.synthesis_matrix(self.N, th_s)
+        # commanded harmonics -> vane deflections -> AGV coefficients of the piecewise-constant pattern
+        Mv = vane_coefficient_matrix(layout.actuator_angles_deg, self.N, layout.actuator_sector_deg)
+        self.actuate = Mv @ actuator_synthesis(layout.actuator_angles_deg, self.H)
+        w, z = settings.servo_omega_n, settings.servo_damping
+        self.As = np.kron(np.eye(mc), np.array([[0.0, 1.0], [-w * w, -2 * z * w]]))
+        self.Bs = np.kron(np.eye(mc), np.array([[0.0], [w * w]]))
+        self.Cs = np.kron(np.eye(mc), np.array([[1.0, 0.0]]))        # servo position, rad
+        if settings.filter_order > 0:
+            b, a = scipy.signal.bessel(settings.filter_order, settings.filter_cutoff, btype="low", analog=True,
+                                       norm="mag")
+            Af, Bf, Cf, Df = scipy.signal.tf2ss(b, a)
+            self.Af, self.Bf, self.Cf = Af, Bf, Cf
+        else:
+            self.Af, self.Bf, self.Cf = np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0))
+        self.nf = self.Af.shape[0]
+
+    def plant_io(self, lin: LinearModel):
+        """``(Cy, Dy)``: flow coefficients at the layout's station from the z-form state and AGV input."""
+        if lin.n_harmonics != self.N:
+            raise ValueError(f"the plant keeps {lin.n_harmonics} harmonics; the loop was built for {self.N}")
+        if self.layout.station == "measurement":
+            return lin.C, lin.Dz
+        # behind rotor 1: dphi^(3) = z[:m] + E[:m] g (z = x - E g)
+        Cy = np.zeros((self.m, lin.n_states))
+        Cy[:, : self.m] = np.eye(self.m)
+        return Cy, lin.E[: self.m]
+
+    def continuous(self, lin: LinearModel):
+        """Continuous part ``x' = Ac x + Bc c``, measured ``y = Cm x`` (filtered harmonics).
+
+        State ``[plant z (n), servos (2 mc), filters (nf mc)]``; input the commanded coefficients ``c`` (mc).
+        """
+        n, mc, nf = lin.n_states, self.mc, self.nf
+        Cy, Dy = self.plant_io(lin)
+        ip, is_, if_ = slice(0, n), slice(n, n + 2 * mc), slice(n + 2 * mc, n + 2 * mc + nf * mc)
+        N = n + 2 * mc + nf * mc
+        Ac = np.zeros((N, N))
+        Bc = np.zeros((N, mc))
+        Cm = np.zeros((mc, N))
+        act = self.actuate @ self.Cs                     # servo states -> AGV coefficients
+        Ac[ip, ip] = lin.A
+        Ac[ip, is_] = lin.Bz @ act
+        Ac[is_, is_] = self.As
+        Bc[is_] = self.Bs
+        if nf:
+            Ac[if_, ip] = np.kron(self.measure @ Cy, self.Bf)
+            Ac[if_, is_] = np.kron(self.measure @ Dy @ act, self.Bf)
+            Ac[if_, if_] = np.kron(np.eye(mc), self.Af)
+            Cm[:, if_] = np.kron(np.eye(mc), self.Cf)
+        else:
+            Cm[:, ip] = self.measure @ Cy
+            Cm[:, is_] = self.measure @ Dy @ act
+        return Ac, Bc, Cm
+
+
+@dataclass
+class ClosedLoop:
+    """A closed loop: its matrix and eigenvalues.
+
+    Attributes
+    ----------
+    matrix : ndarray
+        Discrete: ``x[k+1] = matrix x[k]``; continuous (Padé): ``x' = matrix x``.
+    kind : {"discrete", "pade"}
+    sample_period : float
+    eigenvalues : ndarray complex
+        Continuous-time equivalents, rotor frequencies, sorted by decreasing real part.
+    """
+
+    matrix: np.ndarray
+    kind: str
+    sample_period: float
+    eigenvalues: np.ndarray
+
+    @property
+    def growth_rate(self) -> float:
+        """Largest real part of the closed-loop eigenvalues (rotor frequencies)."""
+        return float(self.eigenvalues.real.max())
+
+
+def _eig_ct(Z: np.ndarray, T: float) -> np.ndarray:
+    z = scipy.linalg.eigvals(Z, check_finite=False, overwrite_a=True)
+    mag = np.maximum(np.abs(z), 1e-300)
+    lam = (np.log(mag) + 1j * np.angle(z)) / T
+    return lam[np.argsort(-lam.real)]
+
+
+def discrete_loop(lin: LinearModel, structure: LoopStructure, controller: DiscreteController | Controller | None,
+                  *, gain: float = 1.0, eigenvalues: bool = True) -> ClosedLoop:
+    """The exact sampled-data closed loop.
+
+    Parameters
+    ----------
+    lin : LinearModel, the plant (XHG or basic) at one operating point
+    structure : LoopStructure
+    controller : DiscreteController, Controller (constant gain) or None (open loop)
+    gain : float, multiplies a constant-gain controller (root loci)
+
+    Returns
+    -------
+    ClosedLoop (kind "discrete")
+    """
+    if controller is None:
+        controller = DiscreteController(np.zeros((0, 0)), np.zeros((0, structure.mc)), np.zeros((structure.mc, 0)),
+                                        np.zeros((structure.mc, structure.mc)), "none")
+    elif isinstance(controller, Controller):
+        if controller.max_harmonic != structure.H:
+            raise ValueError(f"controller '{controller.name}' acts on harmonics 0..{controller.max_harmonic}; the loop "
+                             f"senses 0..{structure.H}")
+        controller = DiscreteController.static(controller, gain)
+    mc = structure.mc
+    if controller.Dk.shape != (mc, mc):
+        raise ValueError(f"controller '{controller.name}': feedthrough Dk must be ({mc}, {mc}); found {controller.Dk.shape}")
+    T, d = structure.settings.sample_period, int(structure.settings.delay_samples)
+    Ac, Bc, Cm = structure.continuous(lin)
+    nc = Ac.shape[0]
+    M = np.zeros((nc + mc, nc + mc))
+    M[:nc, :nc] = Ac * T
+    M[:nc, nc:] = Bc * T
+    E = scipy.linalg.expm(M)
+    Phi, Gam = E[:nc, :nc], E[:nc, nc:]
+    nk = controller.n_states
+    Ak, Bk, Ck, Dk = controller.Ak, controller.Bk, controller.Ck, controller.Dk
+    # state [xc (nc), xk (nk), c_1 .. c_d (d mc: c_1 = the command applied now, c_d the newest)]
+    ntot = nc + nk + d * mc
+    Z = np.zeros((ntot, ntot))
+    ic, ik = slice(0, nc), slice(nc, nc + nk)
+    Z[ik, ic] = Bk @ Cm
+    Z[ik, ik] = Ak
+    if d == 0:
+        Z[ic, ic] = Phi + Gam @ Dk @ Cm
+        Z[ic, ik] = Gam @ Ck
+    else:
+        c = [slice(nc + nk + j * mc, nc + nk + (j + 1) * mc) for j in range(d)]
+        Z[ic, ic] = Phi
+        Z[ic, c[0]] = Gam
+        for j in range(d - 1):
+            Z[c[j], c[j + 1]] = np.eye(mc)
+        Z[c[-1], ic] = Dk @ Cm
+        Z[c[-1], ik] = Ck
+    lam = _eig_ct(Z.copy(), T) if eigenvalues else np.empty(0, complex)
+    return ClosedLoop(Z, "discrete", T, lam)
+
+
+def pade_loop(lin: LinearModel, structure: LoopStructure, controller: Controller, *, gain: float = 1.0,
+              order: int = 3) -> ClosedLoop:
+    """Continuous closed loop with the hold and the computation delay as a Padé delay of ``(d + 1/2) T``.
+
+    The zero-order hold is ``(1 - e^{-sT})/(sT) ~ e^{-sT/2}``; with ``d`` samples of delay the loop delay is
+    ``(d + 1/2) T``, approximated by ``control.pade`` of the given order on every harmonic channel. The
+    sampler's aliasing is not represented (it is in :func:`discrete_loop`).
+    """
+    import control
+
+    mc = structure.mc
+    Kr = gain * controller.real()
+    tau_d = (structure.settings.delay_samples + 0.5) * structure.settings.sample_period
+    num, den = control.pade(tau_d, order)
+    Ap, Bp, Cp, Dp = scipy.signal.tf2ss(num, den)
+    Ac, Bc, Cm = structure.continuous(lin)
+    nc, npd = Ac.shape[0], Ap.shape[0]
+    # delay states per channel: xd' = Ap xd + Bp v, c = Cp xd + Dp v, v = Kr Cm x
+    Apd, Bpd, Cpd = np.kron(np.eye(mc), Ap), np.kron(np.eye(mc), Bp), np.kron(np.eye(mc), Cp)
+    Dpd = float(Dp.ravel()[0]) * np.eye(mc)
+    A = np.zeros((nc + npd * mc, nc + npd * mc))
+    A[:nc, :nc] = Ac + Bc @ Dpd @ Kr @ Cm
+    A[:nc, nc:] = Bc @ Cpd
+    A[nc:, :nc] = Bpd @ Kr @ Cm
+    A[nc:, nc:] = Apd
+    lam = scipy.linalg.eigvals(A, check_finite=False)
+    return ClosedLoop(A, "pade", structure.settings.sample_period, lam[np.argsort(-lam.real)])
+
+
+def loop_growth_rate(lin: LinearModel, structure: LoopStructure, controller, *, gain: float = 1.0) -> float:
+    """Largest growth rate of the exact discrete closed loop (rotor frequencies)."""
+    return discrete_loop(lin, structure, controller, gain=gain).growth_rate
+
+
+def rotate_plant(lin: LinearModel, theta_o_deg: float) -> LinearModel:
+    """The plant with sensors and actuators turned by ``theta_o`` = the screen turned by ``-theta_o`` (Eq. 5.7).
+
+    Every coefficient vector (flow, loss states, inputs, outputs, inlet total pressure) is rotated by
+    :func:`analysis.control.controllers.rotation_matrix`; in the complex harmonics 0..3 this is
+    ``G^theta_o = P G P^-1`` with ``P = diag(e^{-i n theta_o})`` (the thesis's Eq. 5.7 with its opposite sign
+    convention). ``theta_o = 0`` and ``360`` give the identity.
+    """
+    from dataclasses import replace
+
+    from analysis.control.controllers import rotation_matrix
+
+    N, m = lin.n_harmonics, fourier.n_coefficients(lin.n_harmonics)
+    P = rotation_matrix(N, theta_o_deg)
+    n_blocks = (lin.n_states - 1) // m
+    T = scipy.linalg.block_diag(*([P] * n_blocks), np.eye(lin.n_states - n_blocks * m))
+    Pw = scipy.linalg.block_diag(P, np.eye(lin.G.shape[1] - m))
+    return replace(lin, A=T @ lin.A @ T.T, B=T @ lin.B @ P.T, E=T @ lin.E @ P.T, C=P @ lin.C @ T.T,
+                   D=P @ lin.D @ P.T, G=T @ lin.G @ Pw.T, _eig=None)
