@@ -258,12 +258,13 @@ class ClockAlignment:
         return (np.asarray(t_ctrl, float) - self.offset) / self.rate
 
 
-def _latching_fit(t_tick: np.ndarray, t_det: np.ndarray, period: float):
+def _latching_fit(t_tick: np.ndarray, t_det: np.ndarray, period: float, max_drift: float = 80e-6):
     """Line ``t_ctrl = a + b t_daq`` consistent with every latch ``t_det - period < a + b t_tick <= t_det``.
 
-    The feasible (a, b) set is a convex polygon; return the centre of its extent in b and, at that b, of
-    its extent in a (linear programs, HiGHS), and the 1-sigma timing uncertainty over the record (uniform
-    distributions over the feasible extents). None if infeasible (then the regression stands).
+    The feasible (a, b) set is a convex polygon (its drift extent by linear programs, HiGHS); with the
+    offset uniform a priori and the drift uniform within ``+-max_drift`` (documented: 80 ppm) the posterior
+    is uniform over it: return its mean and the posterior std of the clock error at the centre of the
+    steps (what the correlator's phase sees). None if infeasible (then the regression stands).
 
     When the latching phase does not slip through a whole controller tick during the record (small drift),
     the data cannot place the clocks closer than that tick: this uncertainty (up to ~0.15 ms) is real and
@@ -274,26 +275,43 @@ def _latching_fit(t_tick: np.ndarray, t_det: np.ndarray, period: float):
     tm = float(np.mean(t_tick))
     x = t_tick - tm
     scale = float(np.max(np.abs(x))) or 1.0
-    xs = x / scale  # b' = b * scale (seconds over the record)
-    # variables (a', b'): a' + b' xs <= t_det ;  -(a' + b' xs) <= -(t_det - period)
+    xs = x / scale  # d' = (b - 1) * scale (seconds of drift over the half record)
+    # the unit rate is taken out (t_ctrl - t_daq = a + (b - 1) t_daq): the LP then works on offsets ~ the
+    # tick and drifts ~ 1e-4 s, not on b' ~ the record length (HiGHS' tolerances swallowed a 28 ppm drift)
+    y = t_det - tm - x
+    # variables (a', d'): a' + d' xs <= y ;  -(a' + d' xs) <= -(y - period); a' = t_ctrl - t_daq at tm
     A = np.vstack([np.column_stack([np.ones_like(xs), xs]), -np.column_stack([np.ones_like(xs), xs])])
-    ub = np.concatenate([t_det, -(t_det - period)])
+    ub = np.concatenate([y, -(y - period)])
     bounds = [(None, None), (None, None)]
     ext = []
-    for c in ([0, 1], [0, -1]):
+    for c in ([0, 1], [0, -1], [1, 0], [-1, 0]):
         r = linprog(c, A_ub=A, b_ub=ub, bounds=bounds, method="highs")
         if not r.success:
             return None
-        ext.append(r.x[1])
-    b_mid = 0.5 * (ext[0] + ext[1])
-    lo = np.max(t_det - period - b_mid * xs)
-    hi = np.min(t_det - b_mid * xs)
-    if lo > hi:
+        ext.append(r.x)
+    # posterior of (a', d') uniform over the feasible polygon (the offset is uniform a priori, the drift
+    # uniform within the documented +-max_drift): its mean is the estimate and the std of a' — the clock
+    # error at the record's centre, which is what the correlator's phase sees — the timing uncertainty.
+    # Exact on a grid in d' (the a' interval at each d' from the bands). A midpoint estimate with a
+    # uniform-interval std understated the error when the true drift sat at an edge (104 us vs 48 us).
+    d_lim = max_drift * scale
+    d_lo, d_hi = max(ext[0][1], -d_lim), min(ext[1][1], d_lim)
+    if d_hi < d_lo:  # the data demand a drift outside the documented range: keep the data's interval
+        d_lo, d_hi = ext[0][1], ext[1][1]
+    d = np.linspace(d_lo, d_hi, 401)
+    lo = np.max(y[None, :] - period - d[:, None] * xs[None, :], axis=1)
+    hi = np.min(y[None, :] - d[:, None] * xs[None, :], axis=1)
+    L = np.clip(hi - lo, 0.0, None)
+    if not L.sum() > 0:
         return None
-    a_mid = 0.5 * (lo + hi)
-    b = b_mid / scale
-    timing_std = float(np.sqrt((hi - lo) ** 2 / 12.0 + (0.5 * (ext[1] - ext[0])) ** 2 / 9.0))
-    return float(a_mid - b * tm), float(b), timing_std
+    wts = L / L.sum()
+    am = 0.5 * (lo + hi)
+    a_mid = float(np.sum(wts * am))
+    d_mid = float(np.sum(wts * d))
+    var_a = float(np.sum(wts * (L**2 / 12.0 + am**2)) - a_mid**2)
+    b = 1.0 + d_mid / scale
+    timing_std = float(np.sqrt(max(var_a, 0.0)))
+    return float(tm + a_mid - b * tm), float(b), timing_std
 
 
 def align_agv_clock(agv_time, commanded, agv_trigger, daq_trigger, daq_t0, daq_rate, ctrl_rate, *, min_steps: int = 20) -> ClockAlignment:
@@ -338,7 +356,8 @@ def align_agv_clock(agv_time, commanded, agv_trigger, daq_trigger, daq_t0, daq_r
     t_tick = daq_t0 + k / daq_rate
     rate, offset = np.polyfit(t_tick - daq_t0, tc, 1)
     offset = offset - rate * daq_t0
-    refined = _latching_fit(t_tick, tc + 0.5 / ctrl_rate, 1.0 / ctrl_rate)
+    # the trigger is latched the same way (next controller tick): one more constraint
+    refined = _latching_fit(np.append(t_tick, daq_trigger), np.append(tc + 0.5 / ctrl_rate, agv_trigger), 1.0 / ctrl_rate)
     timing_std = 0.5 / ctrl_rate / np.sqrt(3.0)
     if refined is not None:
         offset, rate, timing_std = refined
