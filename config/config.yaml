@@ -116,6 +116,20 @@ simulation:
           - {distortions: [d19], offsets_pct: [-0.4], controller: DF, frequencies: [0.4]}
       closed_loop: {distortions: [d19], controllers: [DF], offset_pct: -0.4, duration_s: 10.0}
       stall: {distortions: [d19], start_offset_pct: 2.0, end_offset_pct: -1.5, settle_s: 2.0, ramp_s: 20.0}
+    # the worked example of a *recorded* campaign, written once into data/raw/sample/ (committed; only read since):
+    #   stallscope simulate plan --campaign sample --out data/raw/sample/runs.tsv
+    #   stallscope simulate campaign --campaign sample --raw-dir data/raw/sample --truth-dir <scratch>
+    sample:
+      calibration: {distortions: [d19]}
+      steady: {distortions: [d19], speed_line_flows: [0.50, 0.60], record_s: 1.0}
+      noise: {distortions: [d19], offsets_pct: [7.0], duration_s: 20.0}
+      forced:
+        settle_s: 1.0
+        duration_s: 6.0
+        frequencies: [0.4, 1.2]
+        sets:
+          - {distortions: [d19], offsets_pct: [7.0], controller: none, harmonics: [1], directions: [counter, co]}
+      stall: {distortions: [d19], start_offset_pct: 2.0, end_offset_pct: -1.5, settle_s: 1.0, ramp_s: 10.0}
 
 # ---------------------------------------------------------------- measurement processing (thesis Ch. 4, §5.3, App. C)
 processing:
@@ -128,6 +142,15 @@ processing:
   agv_sectors: true               # AGV harmonics of the piecewise-constant 30 deg sectors (not a continuum)
   calibration: {max_rel_error: 0.05, max_out_of_range: 0.2, temperature_correction: true}
   on_unusable_run: flag           # flag (write a marked-unusable product, report it) or fail
+  consistency:                    # validate_run (analysis.rigdata.consistency; docs/raw-formats.md): error outside, flag if noted
+    flow_coefficient_range: [0.2, 1.0]         # Pitot-mean and orifice flow coefficient U/u_w, u_w = 2 pi r N (-)
+    pitot_orifice_max_rel_diff: 0.3            # |phi_Pitot / phi_orifice - 1| (-; 0.07 in the d19 simulated scans)
+    sheet_flow_max_rel_diff: 0.1               # flag: |phi_orifice / run-sheet mean_flow - 1| (-)
+    ambient_pressure_Pa: [50000.0, 110000.0]   # Scanivalve header and manifest conditions (Pa)
+    ambient_temperature_K: [200.0, 350.0]      # (K)
+    max_abs_screen_angle_deg: 720.0            # screen angle in Scanivalve headers and manifest entries (deg)
+    screen_angle_tolerance_deg: 0.01           # manifest entry vs the file's own screen angle (deg)
+    sheet_rtol: 1.0e-5                         # manifest run: numbers vs the run sheet, relative (-)
   spectra: {nperseg: 1024, stall_limit: 0.15, prestall_revs: 2400}
   transfer: {settle_s: 0.0, mode: trim, freq_rtol: 0.002, anti_alias: {order: 4, cutoff_hz: 200.0}}
   # phase speeds before stall (Fig. 4.14) by least squares over phase_window_tau. The thesis fitted

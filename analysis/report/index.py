@@ -7,6 +7,7 @@ stages never edit each other's entries). Each holds a list of entries::
       title: Three-stage compressor pressure rise characteristics
       caption: Solid psi, dashed psi_i ...
       files: [figures/fig_3_2.png, figures/fig_3_2.svg]   # relative to the reports folder
+      campaign_kinds: [simulated]   # optional: only for these campaign kinds (e.g. products that need the truth)
 """
 
 from __future__ import annotations
@@ -46,12 +47,42 @@ def _sort_key(ident: str):
     return (0 if kind == "fig" else 1, chap_key, int(num), rest)
 
 
-def build_index(catalog_dir: str | Path, reports_dir: str | Path, output: str | Path) -> Path:
-    """Write the HTML index. Entries whose files are missing are listed as missing, never dropped."""
+def _campaign_line(campaign: dict | None) -> str:
+    if not campaign:
+        return ""
+    return (f'<p>Campaign <b>{html.escape(str(campaign.get("name")))}</b> ({html.escape(str(campaign.get("kind")))}, '
+            f'raw logs in <code>{html.escape(str(campaign.get("raw")))}</code>); data quality of every run: '
+            '<a href="tables/data_quality.md">tables/data_quality</a>.</p>')
+
+
+def build_index(catalog_dir: str | Path, reports_dir: str | Path, output: str | Path, *,
+                campaign: dict | None = None, expected: list[str] | None = None) -> Path:
+    """Write the HTML index. Entries whose files are missing are listed as missing, never dropped.
+
+    Parameters
+    ----------
+    campaign : dict, optional
+        ``{"name", "kind", "raw"}`` of the campaign processed: shown at the top; entries whose
+        ``campaign_kinds`` exclude its kind are listed as not applicable (e.g. the ground-truth recovery of a
+        recorded campaign), not as missing.
+    expected : list of str, optional
+        Product paths (relative to ``reports_dir``) that the workflow makes for this campaign; an entry none of
+        whose files is expected is listed as not made for this campaign (e.g. table E.1 for a campaign without
+        the App. E uniform-flow set), not as missing.
+    """
     reports_dir = Path(reports_dir)
     entries = load_catalog(catalog_dir)
+    kind = (campaign or {}).get("kind")
     rows = []
     for e in entries:
+        if kind and e.get("campaign_kinds") and kind not in e["campaign_kinds"]:
+            rows.append(f'<tr><td class="id">{html.escape(e["id"])}</td><td><b>{html.escape(e["title"])}</b><br>'
+                        f'<i>not applicable to a {html.escape(kind)} campaign</i></td><td></td></tr>')
+            continue
+        if expected is not None and not any(f in expected for f in e["files"]):
+            rows.append(f'<tr><td class="id">{html.escape(e["id"])}</td><td><b>{html.escape(e["title"])}</b><br>'
+                        '<i>not made for this campaign (its runs do not include what this product needs)</i></td><td></td></tr>')
+            continue
         links = []
         for f in e["files"]:
             exists = (reports_dir / f).exists()
@@ -69,6 +100,7 @@ def build_index(catalog_dir: str | Path, reports_dir: str | Path, output: str | 
 td.id{{font-family:monospace;white-space:nowrap}} img{{max-width:320px}} .missing{{color:#b00}}</style></head>
 <body><h1>stallscope report</h1>
 <p>Figures and tables numbered as in <i>Active Control of Rotating Stall with Inlet Distortion</i> (MIT, 1996).</p>
+{_campaign_line(campaign)}
 <table>{''.join(rows)}</table></body></html>
 """
     output = Path(output)

@@ -5,45 +5,18 @@ and writes the report. The test then checks the report against the simulator's g
 issues) and that the index lists no missing product.
 """
 import json
-import os
-import shutil
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
+from scratch import run_snakemake
 
 ROOT = Path(__file__).resolve().parents[2]
-SNAKEMAKE = Path(sys.executable).with_name("snakemake")
-
-
-def _copy_tree(dest: Path) -> None:
-    """Copy the tracked files (a clean checkout) into ``dest``."""
-    try:
-        files = subprocess.run(["git", "ls-files", "-z"], cwd=ROOT, capture_output=True, check=True).stdout.split(b"\0")
-        files = [f.decode() for f in files if f]
-    except (subprocess.CalledProcessError, FileNotFoundError):
-        files = None
-    if not files:
-        shutil.copytree(ROOT, dest, dirs_exist_ok=True,
-                        ignore=shutil.ignore_patterns(".venv", ".git", "data", "reports", "logs", ".snakemake"))
-        return
-    for f in files:
-        src = ROOT / f
-        if src.is_file():
-            (dest / f).parent.mkdir(parents=True, exist_ok=True)
-            shutil.copy2(src, dest / f)
 
 
 @pytest.fixture(scope="module")
-def ci_run(tmp_path_factory):
-    work = tmp_path_factory.mktemp("ci_workflow")
-    _copy_tree(work)
-    env = dict(os.environ, OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1", MKL_NUM_THREADS="1")
-    env["PATH"] = f"{SNAKEMAKE.parent}{os.pathsep}{env.get('PATH', '')}"
-    proc = subprocess.run([str(SNAKEMAKE), "-j2", "--config", "campaign={kind: simulated, name: ci}"], cwd=work, env=env,
-                          capture_output=True, text=True, timeout=1500)
-    return work, proc
+def ci_run(scratch_checkout):
+    proc = run_snakemake(scratch_checkout, "-j2", "--config", "campaign={kind: simulated, name: ci}")
+    return scratch_checkout, proc
 
 
 def test_workflow_completes(ci_run):
@@ -56,6 +29,8 @@ def test_report_index_lists_every_product(ci_run):
     work, proc = ci_run
     page = (work / "reports" / "index.html").read_text()
     assert "(missing)" not in page
+    # a simulated campaign with every run kind makes every catalogued product
+    assert "not made for this campaign" not in page and "not applicable" not in page
     for ident in ("fig_3_3", "fig_3_7", "fig_4_15", "fig_4_18", "fig_5_1", "table_4_1", "thesis_comparison", "table_E_1",
                   "fig_E_1", "table_sysid_campaign_g11"):
         assert f">{ident}<" in page

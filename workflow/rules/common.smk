@@ -46,5 +46,5 @@ def parent_of_catalog(wildcards, input):
 
 def refuse_outputs_in_recorded_campaign(rules):
     """Fail at parse time, before any job runs, if any rule's output could land inside a recorded campaign."""
-    outputs = [str(o) for r in rules for o in list(r.output) + list(r.log) + list(r.benchmark or [])]
+    outputs = [str(o) for r in rules for o in list(r.output) + list(r.log) + ([r.benchmark] if r.benchmark else [])]
     check_outputs_outside(CAMPAIGN, outputs)

@@ -18,7 +18,7 @@ PROC_FIGS_STEADY = [report_path(f"figures/fig_{n}.png") for n in ("4_1", "4_2", 
 if PROC_RUNS:
     FINAL_OUTPUTS.extend(PROC_FIGS_SPECTRA + PROC_FIGS_TRANSFER + PROC_FIGS_STALL + PROC_FIGS_STEADY)
     FINAL_OUTPUTS.extend([report_path("figures/fig_2_5.png"), report_path("tables/table_4_1_experiment.csv"),
-                          report_path("tables/snr_harmonics.csv")])
+                          report_path("tables/snr_harmonics.csv"), report_path("tables/data_quality.csv")])
     if PROC_TRUTH is not None:  # ground-truth recovery: simulated campaigns only
         FINAL_OUTPUTS.append(report_path("processing/recovery.html"))
     FINAL_OUTPUTS.extend(report_path(f"runs/{r}/report.html") for r in PROC_RUNS)
@@ -39,6 +39,25 @@ rule processing_ingest:
         ENV
     script:
         "../scripts/processing_ingest.py"
+
+
+rule processing_data_quality:
+    input:
+        interim=[proc_interim(r) for r in PROC_RUNS],
+        processed=[proc_processed(r) for r in PROC_DYNAMIC],
+    output:
+        csv=report_path("tables/data_quality.csv"),
+        md=report_path("tables/data_quality.md"),
+    params:
+        sheet=str(PROC_SHEET_PATH),
+        interim_runs=PROC_RUNS,
+        processed_runs=PROC_DYNAMIC,
+    log:
+        log_path("processing/data_quality.log"),
+    conda:
+        ENV
+    script:
+        "../scripts/processing_data_quality.py"
 
 
 rule processing_calibration:

@@ -11,6 +11,8 @@ rule report_index:
     params:
         reports_dir=parent_of_output,
         catalog_dir=parent_of_catalog,
+        campaign={"name": CAMPAIGN.name, "kind": CAMPAIGN.kind, "raw": str(CAMPAIGN.raw)},
+        expected=[str(Path(p).relative_to(REPORTS)) for p in FINAL_OUTPUTS if Path(p).is_relative_to(REPORTS)],
     log:
         log_path("report_index.log"),
     conda:

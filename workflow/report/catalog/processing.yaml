@@ -146,12 +146,20 @@
     2|h_r| (top) and 2|h_i| (bottom) of the sine correlator seen as FIR filters for k = 10 and 40 integration
     periods, +-10 % around omega_0; dotted: side-lobe envelopes 2/(pi k |1 - (w/w0)^2|); bandwidth 2/k.
   files: [figures/fig_C_4.png, figures/fig_C_4.svg]
+- id: data_quality
+  title: Data quality of every run of the campaign
+  caption: >-
+    One row per run of the run sheet (none dropped): status ok / flagged / UNUSABLE, dead wires, and every flag
+    raised by ingest (plausibility checks against the rig description and physics, ADC saturation, clock
+    alignment) and processing (velocities outside the calibrated range). Unusable runs are listed first.
+  files: [tables/data_quality.md, tables/data_quality.csv]
 - id: processing_recovery
   title: Measurement processing — ground-truth recovery (simulated campaigns)
   caption: >-
     King's-law velocity error, first-mode frequency from the PSD, transfer-function points within their
     reported STDs of the truth, closed-loop direct vs indirect estimates. The only product that reads data/truth.
   files: [processing/recovery.html, processing/recovery.json]
+  campaign_kinds: [simulated]
 - id: table_4_2_snr
   title: Signal-to-noise ratios of the harmonics (§4.2.2)
   caption: >-
