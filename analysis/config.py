@@ -145,7 +145,9 @@ def validate_config(cfg: dict, source="config") -> dict:
     checks += [(s, cfg[s], _load_schema(s)) for s in SECTION_SCHEMAS if s in cfg]
     for section, instance, schema in checks:
         validator = jsonschema.validators.validator_for(schema)(schema)
-        errors = sorted(validator.iter_errors(instance), key=lambda e: (len(e.absolute_path), list(map(str, e.absolute_path))))
+        # shallowest first; at one level an unknown key first (a misspelt key also makes a required one missing)
+        errors = sorted(validator.iter_errors(instance), key=lambda e: (
+            len(e.absolute_path), e.validator != "additionalProperties", list(map(str, e.absolute_path))))
         if errors:
             more = f" (and {len(errors) - 1} more problem{'s' if len(errors) > 2 else ''})" if len(errors) > 1 else ""
             schema_name = f"{section or 'config'}.schema.yaml"

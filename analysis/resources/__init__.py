@@ -1,17 +1,20 @@
 """Files the library needs at run time, shipped inside the package (found through :mod:`importlib.resources`).
 
-The files here are *copies* of the repository's files, which stay where the workflow and the users expect them:
+One copy of each file, where the workflow and the users expect it; the folders here are **symbolic links** to
+the repository's folders, and setuptools copies the linked files into the wheel at build time
+(``[tool.setuptools.package-data]`` in pyproject.toml):
 
-==========================================  ==============================================
-package resource                            repository file (what people edit)
-==========================================  ==============================================
-``compressors/mit_three_stage.yaml``        ``config/compressors/mit_three_stage.yaml``
-``rigs/mit_three_stage.yaml``               ``config/rigs/mit_three_stage.yaml``
-``schemas/<section>.schema.yaml``           ``workflow/schemas/<section>.schema.yaml``
-==========================================  ==============================================
+==========================  ========================  ==========================================
+package folder              links to                  holds
+==========================  ========================  ==========================================
+``compressors/``            ``config/compressors/``   compressor descriptions (default: Table 3.2)
+``rigs/``                   ``config/rigs/``          rig descriptions (default: MIT three-stage)
+``schemas/``                ``workflow/schemas/``     the config's JSON schemas (YAML)
+==========================  ========================  ==========================================
 
-They must stay byte-identical (``tests/cli/test_resources.py`` checks it and prints the ``cp`` commands that
-re-sync them). An installed wheel has only these; a path given by the user (``--compressor FILE``, a config's
+So an edit of ``config/rigs/mit_three_stage.yaml`` or of a schema is the package's too: nothing to keep in
+sync (``tests/cli/test_config_loader.py`` checks the links, ``tests/cli/test_wheel_install.py`` the wheel's
+files). An installed wheel has only these; a path given by the user (``--compressor FILE``, a config's
 ``model.compressor``) always wins over the packaged default.
 """
 
@@ -22,13 +25,8 @@ from importlib.resources.abc import Traversable
 
 __all__ = ["MIRRORS", "resource", "default_compressor", "default_rig", "schema"]
 
-#: package resource -> the repository file it mirrors (paths relative to the repository root)
-MIRRORS: dict[str, str] = {
-    "compressors/mit_three_stage.yaml": "config/compressors/mit_three_stage.yaml",
-    "rigs/mit_three_stage.yaml": "config/rigs/mit_three_stage.yaml",
-    **{f"schemas/{s}.schema.yaml": f"workflow/schemas/{s}.schema.yaml"
-       for s in ("config", "model", "simulation", "processing", "sysid")},
-}
+#: package folder -> the repository folder it links to (relative to the repository root)
+MIRRORS: dict[str, str] = {"compressors": "config/compressors", "rigs": "config/rigs", "schemas": "workflow/schemas"}
 
 
 def resource(relpath: str) -> Traversable:

@@ -1,0 +1,168 @@
+"""`stallscope` on bad input (issue 9, issue 13): one line ``stallscope: error: ...`` naming the file and key,
+exit status 2, no traceback; a broken stdout pipe is quiet; ``--version``.
+
+Every command runs as a subprocess (``python -m analysis.cli``), most of them from a folder outside the checkout.
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+REPO = Path(__file__).resolve().parents[2]
+CONFIG = REPO / "config" / "config.yaml"
+
+
+def run(*args, cwd):
+    return subprocess.run([sys.executable, "-m", "analysis.cli", *map(str, args)], capture_output=True, text=True,
+                          timeout=120, cwd=cwd)
+
+
+def assert_user_error(r, *fragments):
+    """Exit 2, one ``stallscope: error:`` line on stderr holding every fragment, nothing on stdout."""
+    assert r.returncode == 2, (r.returncode, r.stderr)
+    assert "Traceback" not in r.stderr, r.stderr
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("stallscope: error: "), r.stderr
+    for f in fragments:
+        assert str(f) in lines[0], (f, lines[0])
+    assert r.stdout == ""
+    return lines[0]
+
+
+def write_frd(path: Path, pole: complex = -0.05 + 0.33j) -> Path:
+    """A one-pole complex-harmonic FRD (docs/frd-format.md): g(i w) = 1 / (i w - pole), w in [-3, 3]."""
+    w = np.linspace(-3.0, 3.0, 61)
+    g = 1.0 / (1j * w - pole)
+    np.savez(path, frequency=w, response=g[None, None, :], std=np.full((1, 1, w.size), 1e-3))
+    return path
+
+
+# ---------------------------------------------------------------------------- stallscope model --compressor
+@pytest.mark.parametrize("content,expected", [
+    (b"frequency,re,im\n0.1,1.0,0.0\n", "expected a compressor file (YAML mapping"),   # text, but a YAML scalar
+    (b"\x89HDF\r\n\x1a\n\x00\xff\xfe binary", "non-UTF-8 file"),                      # a binary file
+    (b"geometry: {a: 1\n", "found invalid YAML"),                                      # broken YAML
+    (b"", "found an empty file"),
+])
+def test_model_compressor_not_yaml(tmp_path, content, expected):
+    bad = tmp_path / "not_a_compressor.csv"
+    bad.write_bytes(content)
+    assert_user_error(run("model", "stall-point", "--compressor", bad, cwd=tmp_path), bad, expected)
+
+
+def test_model_compressor_duplicate_key_names_line_and_key(tmp_path):
+    text = (REPO / "config/compressors/mit_three_stage.yaml").read_text().splitlines()
+    k = next(i for i, line in enumerate(text) if line.strip().startswith("tau_f:"))
+    text.insert(k + 1, text[k])  # the same key twice in the `losses` mapping
+    bad = tmp_path / "dup.yaml"
+    bad.write_text("\n".join(text) + "\n")
+    assert_user_error(run("model", "stall-point", "--compressor", bad, cwd=tmp_path),
+                      bad, f"line {k + 2}: duplicate key 'tau_f' (first at line {k + 1})")
+
+
+def test_model_compressor_missing(tmp_path):
+    assert_user_error(run("model", "modes", "--phi", "0.5", "--compressor", tmp_path / "nope.yaml", cwd=tmp_path),
+                      tmp_path / "nope.yaml", "not found")
+
+
+# ---------------------------------------------------------------------------- stallscope fit
+def test_fit_json_to_a_directory(tmp_path):
+    frd = write_frd(tmp_path / "g.npz")
+    out_dir = tmp_path / "results"
+    out_dir.mkdir()
+    msg = assert_user_error(run("fit", frd, "--order", "1", "--json", out_dir, cwd=tmp_path), out_dir, "directory")
+    assert "--json" in msg
+    assert list(out_dir.iterdir()) == []  # nothing half-written inside it
+
+
+def test_fit_missing_file(tmp_path):
+    assert_user_error(run("fit", tmp_path / "nope.npz", cwd=tmp_path), tmp_path / "nope.npz")
+
+
+def test_fit_broken_pipe_is_quiet(tmp_path):
+    """`stallscope fit ... --json - | head`: the reader closes early; no BrokenPipeError traceback."""
+    frd = write_frd(tmp_path / "g.npz")
+    p = subprocess.Popen([sys.executable, "-m", "analysis.cli", "fit", str(frd), "--orders", "1-3", "--json", "-"],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=tmp_path)
+    p.stdout.close()  # the reader is gone before the command writes (it is still importing numpy)
+    err = p.stderr.read().decode()
+    code = p.wait(timeout=120)
+    assert err == "", err
+    assert code == 141  # 128 + SIGPIPE, as a C tool killed by the signal
+
+
+def test_fit_json_stdout_recovers_the_pole(tmp_path):
+    """The same command with a reader: the JSON on stdout holds the pole of the analytic FRD."""
+    import json
+
+    pole = -0.05 + 0.33j
+    r = run("fit", write_frd(tmp_path / "g.npz", pole), "--order", "1", "--json", "-", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    (re, im), = json.loads(r.stdout)["poles"]
+    assert abs(complex(re, im) - pole) < 1e-8
+
+
+# ---------------------------------------------------------------------------- stallscope simulate
+def test_simulate_plan_outside_the_checkout(tmp_path):
+    """The default --config is relative to the working directory: outside the checkout it does not exist."""
+    msg = assert_user_error(run("simulate", "plan", cwd=tmp_path), "config/config.yaml", "no such config file")
+    assert "--config" in msg
+
+
+def test_simulate_plan_missing_config(tmp_path):
+    missing = tmp_path / "no" / "config.yaml"
+    assert_user_error(run("simulate", "plan", "--config", missing, cwd=tmp_path), missing, "no such config file")
+
+
+def test_simulate_plan_config_is_a_directory(tmp_path):
+    assert_user_error(run("simulate", "plan", "--config", tmp_path, cwd=tmp_path), tmp_path, "directory")
+
+
+def _edited_config(tmp_path, old, new):
+    text = CONFIG.read_text()
+    assert old in text, f"the test's anchor {old!r} is not in {CONFIG}"
+    path = tmp_path / "config.yaml"
+    path.write_text(text.replace(old, new, 1))
+    return path
+
+
+def test_simulate_misspelt_top_level_section(tmp_path):
+    cfg = _edited_config(tmp_path, "\nsimulation:\n", "\nsimulaton:\n")
+    assert_user_error(run("simulate", "plan", "--config", cfg, "--out", tmp_path / "x.tsv", cwd=REPO),
+                      cfg, "unknown top-level section 'simulaton'", "did you mean 'simulation'")
+    assert not (tmp_path / "x.tsv").exists()
+
+
+def test_simulate_duplicate_key_in_config(tmp_path):
+    cfg = _edited_config(tmp_path, "\n  n_steady: 32", "\n  n_steady: 32\n  n_steady: 24")
+    lines = cfg.read_text().splitlines()
+    first = next(i for i, line in enumerate(lines) if line.startswith("  n_steady:")) + 1
+    assert_user_error(run("simulate", "plan", "--config", cfg, "--out", tmp_path / "x.tsv", cwd=REPO),
+                      cfg, f"line {first + 1}: duplicate key 'n_steady' (first at line {first})")
+
+
+def test_simulate_applies_the_section_schemas(tmp_path):
+    """A value of the wrong type inside `simulation` (simulation.schema.yaml) is refused, naming the key."""
+    cfg = _edited_config(tmp_path, "  sim_rate_hz: 1000.0", "  sim_rate_hz: fast")
+    assert_user_error(run("simulate", "plan", "--config", cfg, "--out", tmp_path / "x.tsv", cwd=REPO),
+                      cfg, "key 'simulation.sim_rate_hz'", "'fast'", "simulation.schema.yaml")
+
+
+def test_simulate_unknown_key_inside_a_section(tmp_path):
+    cfg = _edited_config(tmp_path, "\n  n_perturbation:", "\n  n_perturbaton:")
+    assert_user_error(run("simulate", "plan", "--config", cfg, "--out", tmp_path / "x.tsv", cwd=REPO),
+                      cfg, "key 'model': unknown key 'n_perturbaton'", "did you mean 'n_perturbation'")
+
+
+# ---------------------------------------------------------------------------- --version
+def test_version_is_the_project_version(tmp_path):
+    expected = tomllib.loads((REPO / "pyproject.toml").read_text())["project"]["version"]
+    r = run("--version", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.strip() == f"stallscope {expected}"
