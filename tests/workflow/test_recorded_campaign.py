@@ -107,3 +107,40 @@ def _docwriter():
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     return mod
+
+
+@pytest.fixture(scope="module")
+def h5py_campaign(scratch_checkout, sample_runs):
+    """A recorded campaign written with h5py from the format document, processed by the workflow."""
+    dw = _docwriter()
+    work = scratch_checkout
+    camp = work / "data" / "raw" / "lab_h5py"
+    truth = dw.write_campaign(camp, dw.standard_spec(11))
+    before = _digest(camp)
+    proc = run_snakemake(work, "-j2", "--config", _recorded("data/raw/lab_h5py"))
+    return dict(work=work, camp=camp, truth=truth, before=before, proc=proc, after=_digest(camp))
+
+
+def test_h5py_written_campaign_processes_end_to_end(h5py_campaign):
+    r = h5py_campaign
+    assert r["proc"].returncode == 0, r["proc"].stderr[-4000:]
+    assert r["after"] == r["before"], "a rule wrote into the recorded campaign"
+    page = (r["work"] / "reports" / "index.html").read_text()
+    assert "Campaign <b>lab_h5py</b> (recorded" in page and "(missing)" not in page
+
+
+def test_h5py_written_campaign_recovers_its_transfer_function(h5py_campaign):
+    """g11 of every forced run against the writer's known K/(i w - lam): within 3 reported STDs."""
+    r = h5py_campaign
+    frds = sorted((r["work"] / "data" / "processed" / "lab_h5py" / "frd").glob("*.npz"))
+    assert len(frds) == 1, frds
+    with np.load(frds[0], allow_pickle=False) as d:
+        freq, g, sd = d["frequency"], d["response"][1, 1], d["std"][1, 1]
+    runs = {k: v for k, v in r["truth"]["runs"].items() if v.get("g11") is not None}
+    z = []
+    for run in runs.values():
+        k = int(np.argmin(np.abs(freq - run["frequency"])))
+        assert abs(freq[k] - run["frequency"]) < 1e-3 * abs(run["frequency"]), (freq, run["frequency"])
+        z.append(abs(g[k] - run["g11"]) / sd[k])
+    print("z =", np.round(z, 2), json.dumps({"points": len(z)}))
+    assert len(z) == len(runs) >= 3 and max(z) < 3.0, z
