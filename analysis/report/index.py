@@ -47,11 +47,22 @@ def _sort_key(ident: str):
     return (0 if kind == "fig" else 1, chap_key, int(num), rest)
 
 
-def _campaign_line(campaign: dict | None) -> str:
+def _campaign_line(campaign: dict | None, reports_dir: Path) -> str:
     if not campaign:
         return ""
+    quality = ""
+    dq = reports_dir / "tables" / "data_quality.csv"
+    if dq.exists():
+        import csv
+
+        with dq.open(newline="") as fh:
+            status = [row["status"] for row in csv.DictReader(fh)]
+        n_bad, n_flag = status.count("UNUSABLE"), status.count("flagged")
+        style = ' class="missing"' if n_bad else ""
+        quality = (f' — <span{style}><b>{len(status)} runs: {len(status) - n_bad - n_flag} ok, {n_flag} flagged, '
+                   f'{n_bad} UNUSABLE</b></span>')
     return (f'<p>Campaign <b>{html.escape(str(campaign.get("name")))}</b> ({html.escape(str(campaign.get("kind")))}, '
-            f'raw logs in <code>{html.escape(str(campaign.get("raw")))}</code>); data quality of every run: '
+            f'raw logs in <code>{html.escape(str(campaign.get("raw")))}</code>){quality}; data quality of every run: '
             '<a href="tables/data_quality.md">tables/data_quality</a>.</p>')
 
 
@@ -100,7 +111,7 @@ def build_index(catalog_dir: str | Path, reports_dir: str | Path, output: str | 
 td.id{{font-family:monospace;white-space:nowrap}} img{{max-width:320px}} .missing{{color:#b00}}</style></head>
 <body><h1>stallscope report</h1>
 <p>Figures and tables numbered as in <i>Active Control of Rotating Stall with Inlet Distortion</i> (MIT, 1996).</p>
-{_campaign_line(campaign)}
+{_campaign_line(campaign, reports_dir)}
 <table>{''.join(rows)}</table></body></html>
 """
     output = Path(output)
