@@ -172,8 +172,12 @@ def eigenvalue_map_data(lin: LinearModel, radius: float = 1.5) -> pd.DataFrame:
 
 
 def eigenvalue_map_plot(data: pd.DataFrame, radius: float = 1.5, title: str = "", max_number: int = 3) -> Figure:
-    """Draw the eigenvalue map with the mode numbers ``0..max_number`` to the left of their eigenvalues."""
-    fig = Figure(figsize=(5.6, 6.0))
+    """Draw the eigenvalue map with the mode numbers ``0..max_number`` to the left of their eigenvalues.
+
+    The legend and the box of eigenvalues sit in a column to the right of the axes, so no eigenvalue inside
+    ``|lambda| < radius`` is hidden (the thesis's Fig. 3.3 has the bare map with the numbers).
+    """
+    fig = Figure(figsize=(6.4, 6.0))
     ax = fig.subplots()
     t = np.linspace(0.5 * np.pi, 1.5 * np.pi, 200)
     ax.plot(radius * np.cos(t), radius * np.sin(t), color="0.75", lw=0.8, ls=":", label=rf"$|\lambda| = {radius:g}$ {_OMEGA}")
@@ -186,10 +190,12 @@ def eigenvalue_map_plot(data: pd.DataFrame, radius: float = 1.5, title: str = ""
                         ha="right", va="center", fontsize=12, fontweight="bold")
     listing = "\n".join(rf"$\lambda_{row.mode}$ = {_fmt_complex(complex(row.real, row.imag))}"
                         for row in data[(data["mode"] >= 0) & (data["mode"] <= max_number)].sort_values("mode").itertuples())
-    if listing:
-        ax.text(0.97, 0.03, listing, transform=ax.transAxes, ha="right", va="bottom", fontsize=8,
-                bbox={"boxstyle": "round", "fc": "white", "ec": "0.7"})
     _complex_plane(ax, radius, 0.25, title or "Eigenvalues of the marginally stable system")
+    # outside the data: legend top right of the axes, the numbered eigenvalues below it
+    ax.legend(loc="upper left", bbox_to_anchor=(1.04, 1.0), borderaxespad=0.0, fontsize=8)
+    if listing:
+        ax.text(1.04, 0.0, "numbered modes\n(conjugates below the axis)\n" + listing, transform=ax.transAxes,
+                ha="left", va="bottom", fontsize=8, bbox={"boxstyle": "round", "fc": "white", "ec": "0.7"})
     return fig
 
 
