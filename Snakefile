@@ -18,6 +18,7 @@ report: "workflow/report/workflow.rst"
 
 include: "workflow/rules/common.smk"
 include: "workflow/rules/model.smk"
+include: "workflow/rules/control.smk"
 include: "workflow/rules/simulate.smk"
 include: "workflow/rules/processing.smk"
 # after processing: system identification fits the processing stage's FRD files

@@ -195,3 +195,48 @@ sysid:
     opset: uniform_phi0.470_none_appE
   measured: {}                       # name: FRD file (docs/frd-format.md) to fit, e.g. processing outputs
   fit_processing_frds: true          # fit every FRD of the processing stage (table_sysid_campaign_g11)
+
+# ---------------------------------------------------------------- active control (thesis Chapter 5; analysis.control)
+control:
+  # Table 5.1 lives in the rig file (control.controllers, shared with the simulator), with the loop's facts:
+  # DAQ/control rate, computation delay, AGV servos, anti-alias filters, hot-wire and vane angles.
+  rig: config/rigs/mit_three_stage.yaml
+  max_harmonic: 3                    # harmonics 0..3 sensed and commanded
+  extra_controllers:                 # the errata's variants of Table 5.1 (thesis-errata.md, Chapter 5)
+    HFC_k21_135: {base: HFC, b21: 135.0, description: "HFC with k21 = 2 e^{i135 deg} (section 5.3.2 text)"}
+    DF_b33_90: {base: DF, b33: 90.0, description: "DF with beta33 = 3 beta = 90 deg (Eq. 5.1, section 5.3.4)"}
+  layouts:
+    upstream_16: {sensors: rig, actuators: rig, station: measurement, label: "16 hot-wires at x_m, 12 AGVs"}
+    upstream_8: {sensors: {count: 8, first_angle_deg: 0.0, spacing_deg: 45.0}, actuators: rig, station: measurement,
+                 label: "8 hot-wires at x_m (every other wire), 12 AGVs"}
+    rotor1_8: {sensors: {count: 8, first_angle_deg: 0.0, spacing_deg: 45.0}, actuators: rig, station: rotor1,
+               label: "8 hot-wires behind rotor 1 (same angles), 12 AGVs"}
+  search: {flow_range: [0.40, 0.52], step: 0.01, xtol: 1.0e-5}   # closed-loop stall search (as the open-loop one)
+  table_5_2:
+    reference: uniform               # percentages relative to the uniform-flow open-loop stall point (thesis)
+    distortions: [d19, d08]
+    rows:
+      - {label: No control, controller: none}
+      - {label: LQG, controller: LQG}
+      - {label: HF, controller: HF}
+      - {label: HFC, controller: HFC, distortions: [d08]}
+      - {label: DF, controller: DF}
+      - {label: HF-8, controller: HF, layout: upstream_8, distortions: [d08]}
+      - {label: DF-8, controller: DF, layout: upstream_8, distortions: [d08]}
+      - {label: DF-8 behind rotor 1, controller: DF, layout: rotor1_8, distortions: [d08], thesis_key: DF-8}
+      - {label: "HFC, k21 at 135 deg", controller: HFC_k21_135, distortions: [d08], thesis_key: HFC}
+      - {label: "DF, beta33 = 90 deg", controller: DF_b33_90, thesis_key: DF}
+  # Fig. 5.5: at the operating point of the closed-loop runs (simulation.programmes.*.closed_loop: 0.4 % below
+  # the open-loop stall point), main distortion (1.9 dynamic heads). The thesis does not say; our choice.
+  root_locus: {distortion: d19, offset_pct: -0.4, controllers: [HF, DF], layout: upstream_16, n_gains: 51,
+               window: [[-1.2, 0.1], [0.0, 1.6]]}
+  # Fig. 5.2: stall point vs the sensor/actuator offset (Eqs. 5.7-5.8). LQG and HFC use the coupling; HF, DF do not.
+  offset_sweep: {distortion: d08, controllers: [LQG, HFC, HF, DF], layout: upstream_16, offsets_deg: [-90.0, 90.0],
+                 n_points: 19}
+  # LQG (section 5.2.1): basic model with the slope left of the peak reduced until its stall point is the target
+  # (the thesis: the measured open-loop stall point), designed at target - 1 %; modes inside 3 omega_r; LQR weights
+  # Q = output_weight C^T C + state_weight I, R = input_weight I; Kalman: process noise I, measurement c I with c
+  # giving kalman_bandwidth (omega_r); controller reduced to <= controller_states states.
+  lqg: {targets: {d19: 0.480, d08: 0.462}, design_offset_pct: -1.0, radius: 3.0, match_to: 2.0, output_weight: 1.0,
+        state_weight: 1.0e-3, input_weight: 1.0, kalman_bandwidth: 1.5, controller_states: 10, pade_order: 1}
+  thesis_reference: config/thesis_reference_ch5.yaml

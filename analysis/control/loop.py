@@ -37,7 +37,7 @@ from analysis.model.linear import LinearModel
 from analysis.rigdata.description import vane_coefficient_matrix
 
 __all__ = ["LoopSettings", "DiscreteController", "LoopStructure", "ClosedLoop", "discrete_loop", "pade_loop",
-           "rotate_plant", "loop_growth_rate"]
+           "rotate_plant", "loop_growth_rate", "root_locus", "sample", "close_sampled"]
 
 
 @dataclass(frozen=True)
@@ -245,17 +245,31 @@ def discrete_loop(lin: LinearModel, structure: LoopStructure, controller: Discre
             raise ValueError(f"controller '{controller.name}' acts on harmonics 0..{controller.max_harmonic}; the loop "
                              f"senses 0..{structure.H}")
         controller = DiscreteController.static(controller, gain)
-    mc = structure.mc
-    if controller.Dk.shape != (mc, mc):
-        raise ValueError(f"controller '{controller.name}': feedthrough Dk must be ({mc}, {mc}); found {controller.Dk.shape}")
-    T, d = structure.settings.sample_period, int(structure.settings.delay_samples)
+    return close_sampled(sample(lin, structure), structure, controller, eigenvalues=eigenvalues)
+
+
+def sample(lin: LinearModel, structure: LoopStructure):
+    """Zero-order-hold discretization of the continuous part over one period: ``(Phi, Gamma, Cm)``."""
+    T = structure.settings.sample_period
     Ac, Bc, Cm = structure.continuous(lin)
-    nc = Ac.shape[0]
+    nc, mc = Ac.shape[0], structure.mc
     M = np.zeros((nc + mc, nc + mc))
     M[:nc, :nc] = Ac * T
     M[:nc, nc:] = Bc * T
     E = scipy.linalg.expm(M)
-    Phi, Gam = E[:nc, :nc], E[:nc, nc:]
+    return E[:nc, :nc], E[:nc, nc:], Cm
+
+
+def close_sampled(sampled, structure: LoopStructure, controller: DiscreteController, *,
+                  eigenvalues: bool = True) -> ClosedLoop:
+    """Close the sampled continuous part ``(Phi, Gamma, Cm)`` (:func:`sample`) with a discrete controller
+    and ``structure.settings.delay_samples`` samples of computation delay."""
+    Phi, Gam, Cm = sampled
+    mc = structure.mc
+    if controller.Dk.shape != (mc, mc):
+        raise ValueError(f"controller '{controller.name}': feedthrough Dk must be ({mc}, {mc}); found {controller.Dk.shape}")
+    T, d = structure.settings.sample_period, int(structure.settings.delay_samples)
+    nc = Phi.shape[0]
     nk = controller.n_states
     Ak, Bk, Ck, Dk = controller.Ak, controller.Bk, controller.Ck, controller.Dk
     # state [xc (nc), xk (nk), c_1 .. c_d (d mc: c_1 = the command applied now, c_d the newest)]
@@ -306,6 +320,26 @@ def pade_loop(lin: LinearModel, structure: LoopStructure, controller: Controller
     A[nc:, nc:] = Apd
     lam = scipy.linalg.eigvals(A, check_finite=False)
     return ClosedLoop(A, "pade", structure.settings.sample_period, lam[np.argsort(-lam.real)])
+
+
+def root_locus(lin: LinearModel, structure: LoopStructure, controller: Controller, gains) -> np.ndarray:
+    """Closed-loop eigenvalues for every gain factor (Fig. 5.5: 0 = open loop -> 1 = the experimental gains).
+
+    The plant, servos and filters are discretized once; each gain costs one eigenvalue problem.
+
+    Parameters
+    ----------
+    gains : array_like, shape (n_gain,), factors multiplying every entry of ``K``
+
+    Returns
+    -------
+    ndarray, complex, shape (n_gain, n_eig): continuous-time eigenvalues (rotor frequencies), each row sorted by
+    decreasing real part.
+    """
+    sampled = sample(lin, structure)
+    rows = [close_sampled(sampled, structure, DiscreteController.static(controller, g)).eigenvalues
+            for g in np.atleast_1d(np.asarray(gains, float))]
+    return np.vstack(rows)
 
 
 def loop_growth_rate(lin: LinearModel, structure: LoopStructure, controller, *, gain: float = 1.0) -> float:

@@ -1,0 +1,333 @@
+"""LQG controller as the thesis designed it (§5.2.1), for evaluation on the XHG closed loop.
+
+Steps (:func:`design_lqg`):
+
+1. **Design model.** The *basic* Hynes–Greitzer model with the slope of ``psi`` left of its peak reduced by a
+   factor (:class:`ReducedSlopeCompressor`) until its predicted stall point equals the configured target (the
+   thesis: the measured one), at ``phi_design = target (1 + design_offset)`` (Fig. 5.1: ``phi_stall - 1 %``).
+   Inputs: the commanded AGV harmonics 0..H through the servos (the actuator dynamics are in the design model,
+   as in the thesis) and the vane layout; outputs: the measured harmonics 0..H (sensor DFT of the layout). The
+   loop delay (hold + computation, ``(d + 1/2) T``) enters as a first-order Padé term (our choice: the thesis
+   does not say how its design handled the delay).
+2. **Modal reduction** (:func:`modal_reduce`): keep the plant modes inside the ``radius`` circle (3 omega_r;
+   Fig. 5.1), residualize the others (their DC gain goes into the feedthrough: the thesis's "approximated by
+   constants at low frequencies"). :func:`gpq_match` measures how well the reduced ``g_pq`` match the full
+   model's up to 2 omega_r.
+3. **LQR** (``control.lqr``) with ``Q = q_y C^T C + q_x I``, ``R = r I`` (config), and a steady-state
+   **Kalman filter** (``control.lqe``) with process noise of intensity ``I`` on every state and measurement
+   noise ``c I``; ``c`` is bisected so that the filter bandwidth (:func:`kalman_bandwidth`) is the configured
+   value (thesis: 1–2 omega_r).
+4. **Controller reduction** to at most ``controller_states`` states by the same modal truncation with
+   residualization (the thesis: "the modes of the LQG controller again separated into slow and fast modes").
+5. **Discretization** at the DAQ period (Tustin) for the exact sampled-data loop of :mod:`analysis.control.loop`.
+
+What is ours: the modal truncation (real Schur form reordered by ``scipy.linalg.schur`` and decoupled with a
+Sylvester equation) because python-control's ``balred``/``modred`` need slycot (absent) and the thesis reduces
+by modes, not by Hankel singular values; the bandwidth definition; the bisection on ``c``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+import scipy.optimize
+import scipy.signal
+
+from analysis import fourier
+from analysis.control.loop import DiscreteController, LoopStructure
+from analysis.model.compressor import Compressor
+from analysis.model.distortion import Distortion
+from analysis.model.linear import LinearModel
+from analysis.model.sweeps import ModelSettings
+
+__all__ = ["ReducedSlopeCompressor", "LQGSettings", "LQGDesign", "design_lqg", "modal_reduce", "gpq_match",
+           "kalman_bandwidth", "tune_slope", "design_plant"]
+
+
+@dataclass(frozen=True)
+class ReducedSlopeCompressor(Compressor):
+    """A compressor whose total-to-static characteristic left of its peak is flattened by ``slope_factor``:
+    ``psi(phi) = psi_pk + f (psi_0(phi) - psi_pk)`` for ``phi < phi_peak`` (value and slope continuous)."""
+
+    slope_factor: float = 1.0
+    phi_peak: float = 0.5
+
+    @classmethod
+    def of(cls, comp: Compressor, slope_factor: float, search=(0.3, 0.7)) -> "ReducedSlopeCompressor":
+        res = scipy.optimize.minimize_scalar(lambda p: -np.polyval(comp.psi_coeffs, p), bounds=search, method="bounded",
+                                             options={"xatol": 1e-10})
+        base = {f.name: getattr(comp, f.name) for f in dataclasses.fields(Compressor)}
+        return cls(**base, slope_factor=float(slope_factor), phi_peak=float(res.x))
+
+    def psi(self, phi):
+        p = np.polyval(self.psi_coeffs, phi)
+        pk = np.polyval(self.psi_coeffs, self.phi_peak)
+        return np.where(np.asarray(phi) < self.phi_peak, pk + self.slope_factor * (p - pk), p)
+
+    def dpsi_dphi(self, phi):
+        d = np.polyval(np.polyder(self.psi_coeffs), phi)
+        return np.where(np.asarray(phi) < self.phi_peak, self.slope_factor * d, d)
+
+
+@dataclass(frozen=True)
+class LQGSettings:
+    """``control.lqg`` config: see the module docstring."""
+
+    targets: dict                       # {distortion: target open-loop stall point of the design model}
+    design_offset_pct: float = -1.0
+    radius: float = 3.0
+    match_to: float = 2.0
+    output_weight: float = 1.0
+    state_weight: float = 1e-3
+    input_weight: float = 1.0
+    kalman_bandwidth: float = 1.5
+    controller_states: int = 10
+    pade_order: int = 1
+    slope_bounds: tuple = (0.05, 1.0)
+
+    @classmethod
+    def from_config(cls, cfg: dict) -> "LQGSettings":
+        known = {f.name for f in dataclasses.fields(cls)}
+        bad = sorted(set(cfg) - known)
+        if bad:
+            raise ValueError(f"control.lqg: unknown field(s) {bad}; expected some of {sorted(known)}")
+        if "targets" not in cfg:
+            raise ValueError("control.lqg.targets: missing (the design model's stall point per distortion)")
+        vals = dict(cfg)
+        vals["slope_bounds"] = tuple(vals.get("slope_bounds", cls.slope_bounds))
+        return cls(**vals)
+
+
+@dataclass
+class LQGDesign:
+    """Result of :func:`design_lqg` (numbers for the report in :meth:`summary`)."""
+
+    controller: DiscreteController
+    continuous: tuple                   # (Ac, Bc, Cc, Dc) reduced controller, continuous
+    design_closed_loop: np.ndarray      # eigenvalues of the design model with the full LQG
+    slope_factor: float
+    design_stall: float
+    design_flow: float
+    n_plant_modes: int
+    reduced_plant_states: int
+    full_controller_states: int
+    noise_ratio: float
+    bandwidth: float
+    gpq_error: float
+    reduced_controller_closed_loop: np.ndarray
+
+    def summary(self) -> dict:
+        return {"slope_factor": self.slope_factor, "design_stall": self.design_stall, "design_flow": self.design_flow,
+                "plant_modes_inside_radius": self.n_plant_modes, "reduced_plant_states": self.reduced_plant_states,
+                "full_controller_states": self.full_controller_states,
+                "controller_states": self.controller.n_states, "measurement_noise_ratio_c": self.noise_ratio,
+                "kalman_bandwidth_omega_r": self.bandwidth, "gpq_max_relative_error_to_match": self.gpq_error,
+                "design_loop_max_growth": float(self.design_closed_loop.real.max()),
+                "design_loop_reduced_controller_max_growth": float(self.reduced_controller_closed_loop.real.max())}
+
+
+# ---------------------------------------------------------------------------- modal reduction
+def modal_reduce(A, B, C, D, keep, *, residualize: bool = True):
+    """Modal truncation: keep the eigenvalues selected by ``keep(lambda) -> bool``; the rest are residualized.
+
+    Real Schur form with the kept eigenvalues first, decoupled by a Sylvester equation
+    (``T11 X - X T22 = -T12``), so the kept part is exactly the modal subsystem.
+
+    Returns
+    -------
+    (Ar, Br, Cr, Dr), n_kept
+    """
+    A, B, C, D = (np.asarray(M, float) for M in (A, B, C, D))
+
+    def sel(re, im):
+        return bool(keep(complex(re, im)))
+
+    T, Z, k = scipy.linalg.schur(A, output="real", sort=sel)
+    if k == 0:
+        raise ValueError("modal_reduce: no eigenvalue selected")
+    Bt, Ct = Z.T @ B, C @ Z
+    if k == A.shape[0]:
+        return (T, Bt, Ct, D.copy()), k
+    T11, T12, T22 = T[:k, :k], T[:k, k:], T[k:, k:]
+    X = scipy.linalg.solve_sylvester(T11, -T22, -T12)
+    B1, B2 = Bt[:k] - X @ Bt[k:], Bt[k:]
+    C1, C2 = Ct[:, :k], Ct[:, :k] @ X + Ct[:, k:]
+    Dr = D - C2 @ np.linalg.solve(T22, B2) if residualize else D.copy()
+    return (T11, B1, C1, Dr), k
+
+
+def _freq(A, B, C, D, w):
+    n = A.shape[0]
+    return np.stack([C @ np.linalg.solve(1j * wi * np.eye(n) - A, B) + D for wi in w], axis=-1)
+
+
+def gpq_match(full, reduced, H: int, w_max: float = 2.0, n: int = 80) -> float:
+    """Largest error of the reduced complex ``g_pq`` (p, q = 0..H, both signs of omega, |omega| <= w_max)
+    relative to the largest |g_pq| of the full model. ``full``, ``reduced``: (A, B, C, D) on coefficients."""
+    w = np.concatenate([-np.linspace(w_max, 0.01, n), np.linspace(0.01, w_max, n)])
+    h = list(range(H + 1))
+    Gf = fourier.complex_transfer_matrix(_freq(*full, w), h, h)
+    Gr = fourier.complex_transfer_matrix(_freq(*reduced, w), h, h)
+    return float(np.abs(Gf - Gr).max() / np.abs(Gf).max())
+
+
+def kalman_bandwidth(A, C, L, w=None) -> float:
+    """Bandwidth of the Kalman filter: the highest frequency at which the largest singular value of its
+    measurement-to-estimate map ``C (i w I - A + L C)^-1 L`` is at least ``1/sqrt(2)`` (rotor frequencies)."""
+    w = np.linspace(0.01, 6.0, 240) if w is None else np.asarray(w)
+    Af = A - L @ C
+    s = np.array([np.linalg.svd(C @ np.linalg.solve(1j * wi * np.eye(A.shape[0]) - Af, L), compute_uv=False)[0]
+                  for wi in w])
+    above = np.flatnonzero(s >= 1 / np.sqrt(2))
+    return float(w[above[-1]]) if above.size else 0.0
+
+
+# ---------------------------------------------------------------------------- design model
+def tune_slope(settings: ModelSettings, compressor: Compressor, distortion: Distortion, target: float,
+               bounds=(0.05, 1.0)) -> tuple[float, float]:
+    """Slope factor left of the peak for which the basic model's stall point is ``target``.
+
+    Returns
+    -------
+    (factor, stall point)
+    """
+    basic = dataclasses.replace(settings, model="basic")
+
+    def stall(f):
+        return basic.stall_point(ReducedSlopeCompressor.of(compressor, f), distortion).mean_flow
+
+    lo, hi = bounds
+    s_lo, s_hi = stall(lo), stall(hi)
+    if not (min(s_lo, s_hi) <= target <= max(s_lo, s_hi)):
+        raise ValueError(f"control.lqg.targets: stall point {target} is outside what slope factors {bounds} give "
+                         f"({s_lo:.4f} .. {s_hi:.4f}) with the basic model")
+    f = scipy.optimize.brentq(lambda x: stall(x) - target, lo, hi, xtol=1e-4)
+    return float(f), float(stall(f))
+
+
+def design_plant(lin: LinearModel, structure: LoopStructure, pade_order: int = 1):
+    """Continuous design plant: commanded harmonics -> servos -> vanes -> plant -> measured harmonics, with the
+    loop delay ``(d + 1/2) T`` as a Padé term on each input channel. Returns (A, B, C, D) and the number of
+    plant states (first in the state vector)."""
+    import control
+
+    mc, n = structure.mc, lin.n_states
+    Cy, Dy = structure.plant_io(lin)
+    act = structure.actuate @ structure.Cs
+    # plant + servo
+    A = np.zeros((n + 2 * mc, n + 2 * mc))
+    A[:n, :n] = lin.A
+    A[:n, n:] = lin.Bz @ act
+    A[n:, n:] = structure.As
+    B = np.zeros((n + 2 * mc, mc))
+    B[n:] = structure.Bs
+    C = np.hstack([structure.measure @ Cy, structure.measure @ Dy @ act])
+    D = np.zeros((mc, mc))
+    if pade_order > 0:
+        tau = (structure.settings.delay_samples + 0.5) * structure.settings.sample_period
+        num, den = control.pade(tau, pade_order)
+        Ap, Bp, Cp, Dp = scipy.signal.tf2ss(num, den)
+        k = Ap.shape[0]
+        Apd, Bpd, Cpd = (np.kron(np.eye(mc), M) for M in (Ap, Bp, Cp))
+        dp = float(np.ravel(Dp)[0])
+        N0 = A.shape[0]
+        A2 = np.zeros((N0 + k * mc, N0 + k * mc))
+        A2[:N0, :N0] = A
+        A2[:N0, N0:] = B @ Cpd
+        A2[N0:, N0:] = Apd
+        B2 = np.vstack([B * dp, Bpd])
+        C2 = np.hstack([C, D @ Cpd])
+        A, B, C = A2, B2, C2
+    return (A, B, C, D), n
+
+
+def design_lqg(settings: ModelSettings, compressor: Compressor, distortion: Distortion, structure: LoopStructure,
+               lqg: LQGSettings, target: float, name: str = "LQG") -> LQGDesign:
+    """Design the thesis's LQG controller for one distortion (see the module docstring)."""
+    import control
+
+    factor, design_stall = tune_slope(settings, compressor, distortion, target, lqg.slope_bounds)
+    phi_d = target * (1.0 + lqg.design_offset_pct / 100.0)
+    basic = dataclasses.replace(settings, model="basic")
+    lin = basic.linear(ReducedSlopeCompressor.of(compressor, factor), distortion, phi_d)
+    (A, B, C, D), n = design_plant(lin, structure, lqg.pade_order)
+    nt = A.shape[0]
+    # modal reduction of the plant part only (servo and delay states are slow/needed: kept)
+    plant_poles = np.linalg.eigvals(lin.A)
+    r = lqg.radius
+
+    def keep(lam):
+        # a plant mode inside the radius, or any actuator/delay mode (not a plant eigenvalue)
+        near_plant = np.min(np.abs(plant_poles - lam)) < 1e-6 * max(1.0, abs(lam))
+        return (abs(lam) < r) or not near_plant
+
+    (Ar, Br, Cr, Dr), k = modal_reduce(A, B, C, D, keep)
+    n_modes = int(np.sum((np.abs(plant_poles) < r) & (plant_poles.imag >= 0)))
+    err = gpq_match((A, B, C, D), (Ar, Br, Cr, Dr), structure.H, lqg.match_to)
+    # LQR
+    Q = lqg.output_weight * Cr.T @ Cr + lqg.state_weight * np.eye(k)
+    R = lqg.input_weight * np.eye(structure.mc)
+    Klqr, _, _ = control.lqr(Ar, Br, Q, R)
+    Klqr = np.asarray(Klqr)
+
+    def filt(c):
+        L, _, _ = control.lqe(Ar, np.eye(k), Cr, np.eye(k), c * np.eye(structure.mc))
+        return np.asarray(L)
+
+    def bw(logc):
+        return kalman_bandwidth(Ar, Cr, filt(10.0**logc))
+
+    target_bw = lqg.kalman_bandwidth
+    lo, hi = -8.0, 8.0
+    for _ in range(30):                     # bandwidth falls as c grows
+        mid = 0.5 * (lo + hi)
+        if bw(mid) > target_bw:
+            lo = mid
+        else:
+            hi = mid
+    c = 10.0 ** (0.5 * (lo + hi))
+    L = filt(c)
+    bandwidth = kalman_bandwidth(Ar, Cr, L)
+    Ac = Ar - Br @ Klqr - L @ Cr + L @ Dr @ Klqr
+    Bc, Cc, Dc = L, -Klqr, np.zeros((structure.mc, structure.mc))
+    # the full-order LQG on the (unreduced) design model
+    # (the basic model's unstable high-harmonic modes, dominant harmonic > H, are untouched by a 0..H loop and
+    # left out: the errata's "no meaningful stall point" artefact of the basic model, outside the 3 omega_r circle)
+    trivial = np.array([lam for m in lin.modes() if m.dominant_harmonic > structure.H
+                        for lam in (m.eigenvalue, np.conj(m.eigenvalue))])
+    cl_full = _nontrivial(_close_continuous((A, B, C, D), (Ac, Bc, Cc, Dc)), trivial)
+    # controller reduction: keep the slowest modes, at most controller_states states, pairs intact
+    lam_c = np.linalg.eigvals(Ac)
+    order = np.sort(np.abs(lam_c))
+    kmax = min(lqg.controller_states, Ac.shape[0])
+    radius_c = order[kmax - 1] * (1 + 1e-9)
+    if kmax < order.size and abs(order[kmax] - order[kmax - 1]) < 1e-9 * max(1.0, order[kmax]):
+        radius_c = order[kmax - 2] * (1 + 1e-9)     # do not split a conjugate pair
+    (Akr, Bkr, Ckr, Dkr), kc = modal_reduce(Ac, Bc, Cc, Dc, lambda lam: abs(lam) <= radius_c)
+    cl_red = _nontrivial(_close_continuous((A, B, C, D), (Akr, Bkr, Ckr, Dkr)), trivial)
+    T = structure.settings.sample_period
+    Ad, Bd, Cd, Dd, _ = scipy.signal.cont2discrete((Akr, Bkr, Ckr, Dkr), T, method="bilinear")
+    ctrl = DiscreteController(Ad, Bd, Cd, Dd, name)
+    return LQGDesign(ctrl, (Akr, Bkr, Ckr, Dkr), cl_full, factor, design_stall, phi_d, n_modes, k, Ac.shape[0], c,
+                     bandwidth, err, cl_red)
+
+
+def _nontrivial(lam: np.ndarray, trivial: np.ndarray) -> np.ndarray:
+    if trivial.size == 0:
+        return lam
+    d = np.min(np.abs(lam[:, None] - trivial[None, :]), axis=1)
+    return lam[d > 1e-6 * np.maximum(1.0, np.abs(lam))]
+
+
+def _close_continuous(plant, ctrl) -> np.ndarray:
+    """Eigenvalues of the continuous loop ``u = K(s) y`` (positive feedback of the controller's output)."""
+    A, B, C, D = plant
+    Ak, Bk, Ck, Dk = ctrl
+    M = np.linalg.inv(np.eye(D.shape[0]) - Dk @ D)
+    # u = Ck xk + Dk y, y = C x + D u  ->  u = M (Ck xk + Dk C x)
+    Acl = np.block([[A + B @ M @ Dk @ C, B @ M @ Ck],
+                    [Bk @ (C + D @ M @ Dk @ C), Ak + Bk @ D @ M @ Ck]])
+    return np.linalg.eigvals(Acl)

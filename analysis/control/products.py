@@ -1,0 +1,321 @@
+"""Chapter 5 products from the model's closed loop: Tables 5.1, 5.2, Fig. 5.5 (root loci), Fig. 5.2 (offsets).
+
+Everything is computed from the ``control:`` and ``model:`` config sections; thesis numbers enter only the
+comparison columns, read from the reference YAML (``control.thesis_reference``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from analysis.control.controllers import Controller, Layout, controllers_from_config, layouts_from_config
+from analysis.control.loop import DiscreteController, LoopSettings, LoopStructure, discrete_loop, root_locus
+from analysis.control.stall import closed_loop_stall_point
+from analysis.model.compressor import Compressor
+from analysis.model.distortion import Distortion
+from analysis.model.sweeps import ModelSettings
+
+__all__ = ["ControlSetup", "table_5_1", "table_5_2", "root_locus_data", "fig_5_5", "offset_sweep", "fig_5_2", "lqg_controllers",
+           "percent_increase"]
+
+
+@dataclass
+class ControlSetup:
+    """Everything a Chapter 5 product needs, from the config (built once per script).
+
+    Attributes
+    ----------
+    settings : ModelSettings (the ``model:`` section)
+    compressor : Compressor
+    distortions : {name: Distortion} (``model.distortions``)
+    rig : RigConfig (``control.rig``)
+    controllers : {name: Controller} (Table 5.1 from the rig file + ``control.extra_controllers``)
+    layouts : {name: Layout}
+    loop : LoopSettings
+    cfg : dict, the ``control:`` section
+    """
+
+    settings: ModelSettings
+    compressor: Compressor
+    distortions: dict
+    rig: object
+    controllers: dict
+    layouts: dict
+    loop: LoopSettings
+    cfg: dict
+    _structures: dict = field(default_factory=dict)
+
+    @classmethod
+    def from_config(cls, control_cfg: dict, model_cfg: dict, root: str | Path = ".") -> "ControlSetup":
+        from analysis.model.sweeps import distortions_from_config
+        from analysis.rigdata.description import RigConfig
+
+        root = Path(root)
+        rig = RigConfig.from_yaml(root / control_cfg["rig"])
+        H = int(control_cfg.get("max_harmonic", 3))
+        ctrls = controllers_from_config(rig["control"], control_cfg.get("extra_controllers"), max_harmonic=H,
+                                        rig_source=f"{control_cfg['rig']}: control.controllers")
+        layouts = layouts_from_config(control_cfg["layouts"], rig)
+        for lay in layouts.values():
+            lay.check(H)
+        return cls(ModelSettings.from_config(model_cfg), Compressor.from_yaml(root / model_cfg["compressor"]),
+                   distortions_from_config(model_cfg["distortions"]), rig, ctrls, layouts,
+                   LoopSettings.from_rig(rig, **control_cfg.get("loop_overrides", {})), control_cfg)
+
+    @property
+    def max_harmonic(self) -> int:
+        return int(self.cfg.get("max_harmonic", 3))
+
+    def controller(self, name: str):
+        """A controller by name (``none`` = open loop)."""
+        if name == "none":
+            return None
+        if name not in self.controllers:
+            raise ValueError(f"control: unknown controller '{name}'; known: none, {', '.join(sorted(self.controllers))}")
+        return self.controllers[name]
+
+    def structure(self, layout: str) -> LoopStructure:
+        if layout not in self.layouts:
+            raise ValueError(f"control: unknown layout '{layout}'; known: {sorted(self.layouts)}")
+        if layout not in self._structures:
+            self._structures[layout] = LoopStructure(self.layouts[layout], self.loop, self.settings.n_perturbation,
+                                                     self.max_harmonic)
+        return self._structures[layout]
+
+    def distortion(self, name: str) -> Distortion:
+        if name not in self.distortions:
+            raise ValueError(f"control: unknown distortion '{name}'; known (model.distortions): {sorted(self.distortions)}")
+        return self.distortions[name]
+
+    def stall(self, distortion: str, controller, layout: str = "upstream_16", **kwargs):
+        s = self.cfg.get("search", {})
+        kw = dict(flow_range=tuple(s.get("flow_range", (0.40, 0.52))), step=float(s.get("step", 0.01)),
+                  xtol=float(s.get("xtol", 1e-5)))
+        kw.update(kwargs)
+        ctrl = self.controller(controller) if isinstance(controller, str) else controller
+        return closed_loop_stall_point(self.settings, self.compressor, self.distortion(distortion),
+                                       self.structure(layout), ctrl, **kw)
+
+
+# ---------------------------------------------------------------------------- Table 5.1
+def table_5_1(controllers: dict[str, Controller], names=None) -> pd.DataFrame:
+    """Gains |k_pq| and spatial phases beta_pq (deg) of the constant-gain controllers (Table 5.1 layout)."""
+    names = list(controllers) if names is None else list(names)
+    cols = [(0, 0), (1, 1), (2, 1), (1, 2), (2, 2), (3, 3), (0, 1), (1, 0)]
+    rows = []
+    for n in names:
+        c = controllers[n]
+        row = {"controller": n}
+        for p, q in cols:
+            k = c.K[p, q] if max(p, q) <= c.max_harmonic else 0
+            if (p, q) in ((0, 1), (1, 0), (1, 2)) and k == 0:
+                continue
+            row[f"k{p}{q}"] = float(abs(k))
+            if p or q:
+                row[f"beta{p}{q}_deg"] = float(np.rad2deg(np.angle(k))) if k != 0 else np.nan
+        row["description"] = c.description
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+# ---------------------------------------------------------------------------- Table 5.2
+def percent_increase(phi_open: float, phi: float, phi_uniform: float) -> float:
+    """Increase in stable range as Table 5.2 computes it: ``100 (phi_open - phi) / phi_uniform`` (all rows
+    relative to the uniform-flow open-loop stall point; the no-control row uses ``phi_open = phi_uniform`` and
+    ``phi`` = its stall point, i.e. the *loss* with distortion, printed positive)."""
+    return 100.0 * (phi_open - phi) / phi_uniform
+
+
+def table_5_2(setup: ControlSetup, open_loop: dict[str, float], reference: dict | None = None,
+              extra_controllers: dict | None = None, log=None) -> pd.DataFrame:
+    """Closed-loop stall point of every ``control.table_5_2.rows`` entry at every distortion.
+
+    Parameters
+    ----------
+    setup : ControlSetup
+    open_loop : {distortion name: open-loop stall point} (the model stage's stall points)
+    reference : the thesis reference mapping (``table_5_2`` key) for the measured column, optional
+    extra_controllers : {name: DiscreteController or callable} for rows not in ``setup.controllers`` (LQG)
+
+    Returns
+    -------
+    DataFrame with one row per (row, distortion): model stall point, % increase, thesis value and %.
+    """
+    cfg = setup.cfg["table_5_2"]
+    ref_name = cfg.get("reference", "uniform")
+    phi_u = float(open_loop[ref_name])
+    thesis = (reference or {}).get("table_5_2", {})
+    thesis_u = (reference or {}).get("table_5_2_uniform_open_loop")
+    out = []
+    for row in cfg["rows"]:
+        for dname in row.get("distortions", cfg["distortions"]):
+            cname, lay = row["controller"], row.get("layout", "upstream_16")
+            rec = {"controller": row["label"], "controller_key": cname, "layout": lay, "distortion": dname}
+            phi_o = float(open_loop[dname])
+            try:
+                if cname == "none":
+                    phi, lam = phi_o, np.nan
+                else:
+                    ctrl = (extra_controllers or {}).get(cname) or setup.controller(cname)
+                    if isinstance(ctrl, dict):          # per-distortion designs (LQG)
+                        ctrl = ctrl[dname]
+                    sp = setup.stall(dname, ctrl, lay)
+                    phi, lam = sp.mean_flow, sp.eigenvalue
+                rec.update(model_stall=phi, model_pct=(percent_increase(phi_u, phi_o, phi_u) if cname == "none"
+                                                       else percent_increase(phi_o, phi, phi_u)),
+                           model_frequency=float(np.imag(lam)) if np.isfinite(lam) else np.nan, note="")
+            except ValueError as exc:
+                rec.update(model_stall=np.nan, model_pct=np.nan, model_frequency=np.nan, note=str(exc))
+            t = thesis.get(row.get("thesis_key", row["label"]), {}).get(f"{dname}_{lay}" if lay == "rotor1_8" else dname)
+            rec["thesis_stall"] = float(t) if t is not None else np.nan
+            if t is not None and thesis_u is not None:
+                t_open = thesis.get("No control", {}).get(dname)
+                rec["thesis_pct"] = (percent_increase(thesis_u, t, thesis_u) if cname == "none"
+                                     else percent_increase(t_open, t, thesis_u))
+            else:
+                rec["thesis_pct"] = np.nan
+            if log:
+                print(f"{row['label']:>26s} {dname}: model {rec['model_stall']:.4f} ({rec['model_pct']:+.2f} %), "
+                      f"thesis {rec['thesis_stall']:.3f}", file=log)
+            out.append(rec)
+    return pd.DataFrame(out)
+
+
+# ---------------------------------------------------------------------------- Fig. 5.5
+def root_locus_data(setup: ControlSetup, mean_flow: float, distortion: str, controllers, layout: str = "upstream_16",
+                    n_gains: int = 51, window=((-1.2, 0.1), (0.0, 1.6))) -> pd.DataFrame:
+    """Closed-loop eigenvalues of each controller for gains 0 -> 100 % (Fig. 5.5), inside ``window``.
+
+    Returns
+    -------
+    DataFrame: controller, gain (0..1), real, imag, mode (open-loop mode number at gain 0, -1 otherwise).
+    """
+    lin = setup.settings.linear(setup.compressor, setup.distortion(distortion), mean_flow)
+    st = setup.structure(layout)
+    gains = np.linspace(0.0, 1.0, int(n_gains))
+    (r0, r1), (i0, i1) = window
+    modes = {m.number: m.eigenvalue for m in lin.modes(radius=2.0) if m.number >= 0}
+    frames = []
+    for name in controllers:
+        lam = root_locus(lin, st, setup.controller(name), gains)
+        g = np.repeat(gains, lam.shape[1])
+        z = lam.ravel()
+        keep = (z.real >= r0) & (z.real <= r1) & (z.imag >= i0) & (z.imag <= i1)
+        mode = np.full(z.size, -1)
+        at0 = np.flatnonzero(keep & (g == 0))
+        for num, ev in modes.items():
+            if at0.size:
+                j = at0[np.argmin(np.abs(z[at0] - ev))]
+                if abs(z[j] - ev) < 1e-6:
+                    mode[j] = num
+        frames.append(pd.DataFrame({"controller": name, "gain": g[keep], "real": z.real[keep], "imag": z.imag[keep],
+                                    "mode": mode[keep]}))
+    return pd.DataFrame(pd.concat(frames, ignore_index=True)).assign(mean_flow=mean_flow, distortion=distortion)
+
+
+def fig_5_5(data: pd.DataFrame, title: str = ""):
+    """Root loci: dots for every gain step, x = HF, * = DF at 100 %, open-loop poles (gain 0) circled and numbered."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7.5, 6.0))
+    styles = {"HF": ("tab:blue", "x"), "DF": ("tab:red", "*")}
+    for name, d in data.groupby("controller", sort=False):
+        color, marker = styles.get(name, ("tab:green", "+"))
+        ax.plot(d["real"], d["imag"], ".", ms=2.5, color=color, alpha=0.6)
+        end = d[d["gain"] == d["gain"].max()]
+        ax.plot(end["real"], end["imag"], marker, ms=9, color=color, ls="none", label=f"{name} (100 %)")
+    g0 = data[data["gain"] == 0].drop_duplicates(["real", "imag"])
+    ax.plot(g0["real"], g0["imag"], "o", mfc="none", mec="k", ms=8, ls="none", label="open loop (0 %)")
+    for _, r in g0[g0["mode"] >= 0].iterrows():
+        ax.annotate(str(int(r["mode"])), (r["real"], r["imag"]), xytext=(-12, 4), textcoords="offset points")
+    ax.axvline(0, color="k", lw=0.8)
+    ax.set_xlabel("Re $\\lambda$ (rotor frequencies)")
+    ax.set_ylabel("Im $\\lambda$ (rotor frequencies)")
+    ax.grid(alpha=0.3)
+    ax.legend(loc="lower left", fontsize=8)
+    ax.set_title(title, fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
+# ---------------------------------------------------------------------------- Fig. 5.2
+def offset_sweep(setup: ControlSetup, distortion: str, controllers: dict, offsets_deg, layout: str = "upstream_16",
+                 log=None) -> pd.DataFrame:
+    """Closed-loop stall point against the sensor/actuator offset theta_o (Eqs. 5.7–5.8, the rotated plant).
+
+    Parameters
+    ----------
+    controllers : {label: Controller | DiscreteController}
+    offsets_deg : array_like, theta_o in degrees (sensors and actuators turned by theta_o = screen by -theta_o)
+
+    Returns
+    -------
+    DataFrame: controller, theta_o_deg, stall (NaN where the loop is unstable over the whole search range, note).
+    """
+    rows = []
+    for label, ctrl in controllers.items():
+        for th in np.asarray(offsets_deg, float):
+            try:
+                sp = setup.stall(distortion, ctrl, layout, theta_o_deg=float(th))
+                rows.append({"controller": label, "theta_o_deg": float(th), "stall": sp.mean_flow, "note": ""})
+            except ValueError as exc:
+                rows.append({"controller": label, "theta_o_deg": float(th), "stall": np.nan, "note": str(exc)})
+            if log:
+                print(f"{label} theta_o = {th:+.0f} deg: {rows[-1]['stall']:.4f} {rows[-1]['note']}", file=log)
+    return pd.DataFrame(rows)
+
+
+def fig_5_2(data: pd.DataFrame, open_loop: float, title: str = ""):
+    """Stall point vs theta_o per controller, the open-loop stall point dashed."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7.5, 4.8))
+    marks = {"LQG": "o-", "HFC": "s-", "HF": "x--", "DF": "*--"}
+    for name, d in data.groupby("controller", sort=False):
+        ax.plot(d["theta_o_deg"], d["stall"], marks.get(name, ".-"), label=name, ms=5)
+    ax.axhline(open_loop, color="k", ls="--", lw=1.0, label="no control")
+    ax.set_xlabel("offset $\\theta_o$ of sensors and actuators (deg) = screen turned by $-\\theta_o$")
+    ax.set_ylabel("stalling flow coefficient $\\phi$")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title(title, fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
+# ---------------------------------------------------------------------------- LQG
+def lqg_controllers(setup: ControlSetup, open_loop: dict | None = None, distortions=None, log=None):
+    """Design the LQG controller (§5.2.1) for each distortion of ``control.lqg.targets``.
+
+    Returns
+    -------
+    ({"LQG": {distortion: DiscreteController}}, {distortion: design summary}) — empty if ``control.lqg`` is absent.
+    """
+    from analysis.control.lqg import LQGSettings, design_lqg
+
+    cfg = setup.cfg.get("lqg")
+    if not cfg:
+        return {}, {}
+    lq = LQGSettings.from_config(cfg)
+    layout = "upstream_16"
+    ctrls, summaries = {}, {}
+    for dname, target in lq.targets.items():
+        if distortions is not None and dname not in distortions:
+            continue
+        des = design_lqg(setup.settings, setup.compressor, setup.distortion(dname), setup.structure(layout), lq,
+                         float(target), name="LQG")
+        ctrls[dname] = des.controller
+        summaries[dname] = des.summary()
+        if log:
+            print(f"LQG {dname}: {summaries[dname]}", file=log)
+    return {"LQG": ctrls}, summaries

@@ -1,0 +1,36 @@
+# Report catalog of the control stage (workflow/rules/control.smk). Files are relative to reports/.
+# Everything is the model's closed loop (analysis.control): XHG plant + AGV servos + anti-alias filters + one
+# sample of computation delay at the DAQ rate, exact sampled-data loop.
+- id: table_5_1
+  title: Gains and spatial phases of the HF, HFC and DF controllers
+  caption: >-
+    Table 5.1 from the rig file (control.controllers, the same gains the simulator uses), gains in AGV radians per
+    unit flow coefficient at the sensor station, phases in degrees (Eq. 5.1 convention, gamma_n = k e^{+i n beta}
+    phi_n). Extra rows: the errata's variants (HFC with k21 at 135 deg as section 5.3.2 quotes; DF with
+    beta33 = 90 deg as Eq. 5.1 defines).
+  files: [tables/table_5_1.csv, tables/table_5_1.md]
+- id: table_5_2
+  title: Stalling flow coefficients with control, model closed loop and thesis measurements
+  caption: >-
+    For every controller row and distortion: the model's closed-loop stall point (highest mean flow at which
+    the least-stable closed-loop eigenvalue is neutral) and the percentage increase in stable range,
+    100 (phi_open - phi) / phi_uniform, relative to the uniform-flow open-loop stall point as the thesis computes
+    it (no-control row: the loss with distortion); beside them the thesis's measured values (Table 5.2,
+    config/thesis_reference_ch5.yaml). LQG: designed on the basic model with a reduced slope (section 5.2.1),
+    evaluated on the XHG loop; design numbers in data/control/table_5_2.json.
+  files: [tables/table_5_2.csv, tables/table_5_2.md, data/control/table_5_2.json]
+- id: fig_5_2
+  title: Closed-loop stall point against the offset of the distortion (LQG sensitivity)
+  caption: >-
+    Model closed-loop stall point versus the angle theta_o through which sensors and actuators are turned
+    (= the screen turned by -theta_o; the rotated plant of Eqs. 5.7-5.8), 0.8 dynamic heads, controllers
+    designed at theta_o = 0. LQG and HFC use the coupling between harmonics; HF and DF do not and must be flat
+    (up to the aliasing of the discrete sensors and vanes). Dashed: the open-loop stall point.
+  files: [figures/fig_5_2.png, figures/fig_5_2.svg, data/control/fig_5_2_offsets.csv]
+- id: fig_5_5
+  title: Root loci for the HF and DF controllers
+  caption: >-
+    Closed-loop eigenvalues of the model as the HF and DF gains go from 0 % (open loop, circles, numbered by
+    mode) to 100 % (Table 5.1; x = HF, * = DF), 51 steps, at the operating point of the closed-loop runs
+    (0.4 % below the 1.9 dynamic head open-loop stall point). Data in data/control/fig_5_5_root_locus.csv.
+  files: [figures/fig_5_5.png, figures/fig_5_5.svg, data/control/fig_5_5_root_locus.csv]

@@ -1,0 +1,94 @@
+# Control stage (thesis Chapter 5): the model's closed loop (analysis.control). Depends on the model stage's
+# stall points only (not on the campaign). Products: Tables 5.1, 5.2, Figs. 5.2, 5.5; intermediates in
+# reports/data/control/.
+
+validate(config["control"], schema="../schemas/control.schema.yaml")
+
+CONTROL = config["control"]
+CONTROL_DATA = "data/control"
+CONTROL_BENCH = "benchmarks/results/control"
+
+
+rule control_table_5_1:
+    input:
+        rig=CONTROL["rig"],
+    output:
+        csv=report_path("tables/table_5_1.csv"),
+        md=report_path("tables/table_5_1.md"),
+    params:
+        control=CONTROL,
+        model=MODEL_NUMERICS,
+    log:
+        log_path("control/table_5_1.log"),
+    conda:
+        ENV
+    script:
+        "../scripts/control_table_5_1.py"
+
+
+rule control_table_5_2:
+    input:
+        rig=CONTROL["rig"],
+        stall_points=STALL_POINTS,
+        thesis_reference=CONTROL["thesis_reference"],
+    output:
+        csv=report_path("tables/table_5_2.csv"),
+        md=report_path("tables/table_5_2.md"),
+        data=report_path(f"{CONTROL_DATA}/table_5_2.json"),
+    params:
+        control=CONTROL,
+        model=MODEL_NUMERICS,
+    log:
+        log_path("control/table_5_2.log"),
+    benchmark:
+        f"{CONTROL_BENCH}/table_5_2.tsv"
+    conda:
+        ENV
+    script:
+        "../scripts/control_table_5_2.py"
+
+
+rule control_root_locus:
+    input:
+        rig=CONTROL["rig"],
+        stall_points=STALL_POINTS,
+    output:
+        png=report_path("figures/fig_5_5.png"),
+        svg=report_path("figures/fig_5_5.svg"),
+        data=report_path(f"{CONTROL_DATA}/fig_5_5_root_locus.csv"),
+    params:
+        control=CONTROL,
+        model=MODEL_NUMERICS,
+    log:
+        log_path("control/fig_5_5.log"),
+    conda:
+        ENV
+    script:
+        "../scripts/control_root_locus.py"
+
+
+rule control_offset_sweep:
+    input:
+        rig=CONTROL["rig"],
+        stall_points=STALL_POINTS,
+    output:
+        png=report_path("figures/fig_5_2.png"),
+        svg=report_path("figures/fig_5_2.svg"),
+        data=report_path(f"{CONTROL_DATA}/fig_5_2_offsets.csv"),
+    params:
+        control=CONTROL,
+        model=MODEL_NUMERICS,
+    log:
+        log_path("control/fig_5_2.log"),
+    benchmark:
+        f"{CONTROL_BENCH}/fig_5_2.tsv"
+    conda:
+        ENV
+    script:
+        "../scripts/control_offset_sweep.py"
+
+
+CONTROL_FIGURE_IDS = ["fig_5_2", "fig_5_5"]
+CONTROL_TABLE_IDS = ["table_5_1", "table_5_2"]
+FINAL_OUTPUTS.extend(report_path(f"figures/{f}.{ext}") for f in CONTROL_FIGURE_IDS for ext in ("png", "svg"))
+FINAL_OUTPUTS.extend(report_path(f"tables/{t}.{ext}") for t in CONTROL_TABLE_IDS for ext in ("csv", "md"))

@@ -1,0 +1,102 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+description: Section `control` of the stallscope config (active control, thesis Chapter 5; analysis.control).
+type: object
+definitions:
+  ring:
+    type: object
+    properties:
+      count: {type: integer, minimum: 1}
+      first_angle_deg: {type: number}
+      spacing_deg: {type: number, exclusiveMinimum: 0}
+    required: [count]
+    additionalProperties: false
+  place:
+    oneOf:
+      - {type: string, enum: [rig]}
+      - {$ref: "#/definitions/ring"}
+  gains:
+    type: object
+    description: "kPQ = gain |k_pq| (AGV rad per flow coefficient x gain_scale), bPQ = spatial phase (deg)"
+    patternProperties:
+      "^[kb][0-9][0-9]$": {type: number}
+    properties:
+      base: {type: string}
+      description: {type: string}
+    additionalProperties: false
+  distortion_list: {type: array, items: {type: string}, minItems: 1}
+properties:
+  rig: {type: string, description: "rig file: Table 5.1 (control.controllers) and the loop's dynamics"}
+  max_harmonic: {type: integer, minimum: 0, maximum: 7}
+  extra_controllers: {type: object, additionalProperties: {$ref: "#/definitions/gains"}}
+  loop_overrides:
+    type: object
+    properties:
+      delay_samples: {type: integer, minimum: 0}
+      filter_order: {type: integer, minimum: 0}
+    additionalProperties: false
+  layouts:
+    type: object
+    minProperties: 1
+    additionalProperties:
+      type: object
+      properties:
+        sensors: {$ref: "#/definitions/place"}
+        actuators: {$ref: "#/definitions/place"}
+        station: {type: string, enum: [measurement, rotor1]}
+        label: {type: string}
+      required: [station]
+      additionalProperties: false
+  search:
+    type: object
+    properties:
+      flow_range: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 2, maxItems: 2}
+      step: {type: number, exclusiveMinimum: 0}
+      xtol: {type: number, exclusiveMinimum: 0}
+    additionalProperties: false
+  table_5_2:
+    type: object
+    properties:
+      reference: {type: string}
+      distortions: {$ref: "#/definitions/distortion_list"}
+      rows:
+        type: array
+        minItems: 1
+        items:
+          type: object
+          properties:
+            label: {type: string}
+            controller: {type: string}
+            layout: {type: string}
+            distortions: {$ref: "#/definitions/distortion_list"}
+            thesis_key: {type: string}
+          required: [label, controller]
+          additionalProperties: false
+    required: [reference, distortions, rows]
+    additionalProperties: false
+  root_locus:
+    type: object
+    properties:
+      distortion: {type: string}
+      offset_pct: {type: number}
+      controllers: {type: array, items: {type: string}, minItems: 1}
+      layout: {type: string}
+      n_gains: {type: integer, minimum: 2}
+      window: {type: array, minItems: 2, maxItems: 2, items: {type: array, items: {type: number}, minItems: 2, maxItems: 2}}
+    required: [distortion, offset_pct, controllers, n_gains]
+    additionalProperties: false
+  offset_sweep:
+    type: object
+    properties:
+      distortion: {type: string}
+      controllers: {type: array, items: {type: string}, minItems: 1}
+      layout: {type: string}
+      offsets_deg: {type: array, items: {type: number}, minItems: 2, maxItems: 2}
+      n_points: {type: integer, minimum: 2}
+    required: [distortion, controllers, offsets_deg, n_points]
+    additionalProperties: false
+  lqg: {type: object}
+  critical_amplitude: {type: object}
+  vane_limit: {type: object}
+  thesis_reference: {type: string}
+required: [rig, layouts, search, table_5_2, root_locus, offset_sweep, thesis_reference]
+additionalProperties: false
