@@ -125,8 +125,8 @@ def table_5_1(controllers: dict[str, Controller], names=None) -> pd.DataFrame:
 # ---------------------------------------------------------------------------- Table 5.2
 def percent_increase(phi_open: float, phi: float, phi_uniform: float) -> float:
     """Increase in stable range as Table 5.2 computes it: ``100 (phi_open - phi) / phi_uniform`` (all rows
-    relative to the uniform-flow open-loop stall point; the no-control row uses ``phi_open = phi_uniform`` and
-    ``phi`` = its stall point, i.e. the *loss* with distortion, printed positive)."""
+    relative to the uniform-flow open-loop stall point; the no-control row is called with
+    ``(phi_open_distorted, phi_uniform, phi_uniform)``: the range *lost* to the distortion, printed positive)."""
     return 100.0 * (phi_open - phi) / phi_uniform
 
 
@@ -165,7 +165,7 @@ def table_5_2(setup: ControlSetup, open_loop: dict[str, float], reference: dict 
                         ctrl = ctrl[dname]
                     sp = setup.stall(dname, ctrl, lay)
                     phi, lam = sp.mean_flow, sp.eigenvalue
-                rec.update(model_stall=phi, model_pct=(percent_increase(phi_u, phi_o, phi_u) if cname == "none"
+                rec.update(model_stall=phi, model_pct=(percent_increase(phi_o, phi_u, phi_u) if cname == "none"
                                                        else percent_increase(phi_o, phi, phi_u)),
                            model_frequency=float(np.imag(lam)) if np.isfinite(lam) else np.nan, note="")
             except ValueError as exc:
@@ -174,7 +174,7 @@ def table_5_2(setup: ControlSetup, open_loop: dict[str, float], reference: dict 
             rec["thesis_stall"] = float(t) if t is not None else np.nan
             if t is not None and thesis_u is not None:
                 t_open = thesis.get("No control", {}).get(dname)
-                rec["thesis_pct"] = (percent_increase(thesis_u, t, thesis_u) if cname == "none"
+                rec["thesis_pct"] = (percent_increase(t, thesis_u, thesis_u) if cname == "none"
                                      else percent_increase(t_open, t, thesis_u))
             else:
                 rec["thesis_pct"] = np.nan
