@@ -18,6 +18,152 @@ properties:
       temperature_correction: {type: boolean}
     additionalProperties: false
   on_unusable_run: {type: string, enum: [flag, fail]}
+  plausibility:
+    description: >-
+      Thresholds of the sense checks of the hot-wire and AGV logs (analysis.rigdata.plausibility; the rules with
+      their numbers in docs/raw-formats.md, "Plausibility checks"). Errors stop the ingest; flags (with the number)
+      go into the run's flags and the run report.
+    type: object
+    properties:
+      angle_tolerance_deg:
+        description: "Largest circular difference (deg) of a logged sensor/vane angle from the rig description; above: error."
+        default: 0.5
+        type: number
+        exclusiveMinimum: 0
+      hotwire_trigger_tolerance_s:
+        description: "Largest |hot-wire trigger time - first sample time| (s); the trigger is the first sample. Above: error."
+        default: 0.001
+        type: number
+        minimum: 0
+      agv_trigger_tolerance_ticks:
+        description: "Allowed distance (controller ticks of 1/rate, 0.5 ms at 2 kHz) of the AGV trigger latch outside [0, 1] tick after the DAQ trigger on the clock mapping from the command steps (plus 3 timing STDs). Above: error."
+        default: 1.0
+        type: number
+        minimum: 0
+      agv_trigger_grid_tolerance_ticks:
+        description: "Largest distance (controller ticks) of the latched AGV trigger from the log's sample grid; above: error."
+        default: 0.01
+        type: number
+        minimum: 0
+      clock_step_tolerance_ticks:
+        description: "Largest distance (controller ticks) of a command step from a DAQ tick on the aligned clock; above: error (the controller clock jumped, e.g. a reset mid-log)."
+        default: 1.0
+        type: number
+        exclusiveMinimum: 0
+      clock_drift_margin_ppm:
+        description: "Margin (ppm) beyond the rig's documented agvs.clock_drift_ppm range (plus one controller tick over the log) before the fitted drift is flagged."
+        default: 10.0
+        type: number
+        minimum: 0
+      clock_offset_margin_s:
+        description: "Margin (s) beyond the rig's documented agvs.clock_offset_s range before the fitted offset is flagged."
+        default: 0.01
+        type: number
+        minimum: 0
+      agv_log_margin_s:
+        description: "Documented lead and trail (s) of the AGV log around the hot-wire record; null disables the check."
+        default: 0.05
+        type: [number, "null"]
+        minimum: 0
+      agv_margin_tolerance_s:
+        description: "Tolerance (s, plus one controller tick) of the lead/trail on the aligned clock; outside: flag (AGV trigger or mapping off by whole DAQ ticks)."
+        default: 0.003
+        type: number
+        exclusiveMinimum: 0
+      encoder_slew_factor:
+        description: "Encoder step limit per sample as a multiple (dimensionless) of 2 x deflection limit x omega_n / rate (servo bandwidth from the rig description); above: error."
+        default: 1.0
+        type: number
+        exclusiveMinimum: 0
+      deflection_margin_deg:
+        description: "Allowed |deflection| (deg) beyond the rig's deflection limit (servo overshoot); above: error."
+        default: 2.0
+        type: number
+        minimum: 0
+      rail_flag_fraction:
+        description: "Fraction (dimensionless) of a channel's samples at an ADC rail (0 or 2^adc_bits - 1) above which it is flagged as saturated."
+        default: 0.001
+        type: number
+        minimum: 0
+      rail_unusable_fraction:
+        description: "Fraction (dimensionless) of samples at a rail above which the channel is excluded (saturated, not dead)."
+        default: 0.5
+        type: number
+        exclusiveMinimum: 0
+      dead_min_std_counts:
+        description: "A wire whose standard deviation is below this (ADC counts) is dead (nothing the ADC resolves)."
+        default: 0.5
+        type: number
+        minimum: 0
+      dead_max_distinct_counts:
+        description: "A wire with at most this many distinct ADC values (count) is stuck (dead)."
+        default: 2
+        type: integer
+        minimum: 0
+      dead_relative_std:
+        description: "A wire whose standard deviation is below this fraction (dimensionless) of the median of the other wires of the record is dead."
+        default: 0.05
+        type: number
+        minimum: 0
+      dead_min_mean_V:
+        description: "A wire whose mean bridge voltage (V) is below this is dead."
+        default: 0.05
+        type: number
+        minimum: 0
+      duration_flag_rtol:
+        description: "|record length / run-sheet duration_s - 1| (dimensionless) above which a forced/noise record is flagged."
+        default: 0.01
+        type: number
+        minimum: 0
+      duration_error_rtol:
+        description: "... above which it is an error."
+        default: 0.5
+        type: number
+        minimum: 0
+    additionalProperties: false
+  consistency:
+    description: Thresholds of the run validation (analysis.rigdata.consistency, docs/raw-formats.md).
+    type: object
+    properties:
+      flow_coefficient_range:
+        description: Plausible Pitot-mean and orifice flow coefficient U/u_w (dimensionless), [low, high].
+        type: array
+        items: {type: number, exclusiveMinimum: 0}
+        minItems: 2
+        maxItems: 2
+      pitot_orifice_max_rel_diff:
+        description: Largest |phi_Pitot / phi_orifice - 1| (dimensionless) before the scan is an error.
+        type: number
+        exclusiveMinimum: 0
+      sheet_flow_max_rel_diff:
+        description: Largest |phi_orifice / mean_flow of the run sheet - 1| (dimensionless) before a flag.
+        type: number
+        exclusiveMinimum: 0
+      ambient_pressure_Pa:
+        description: Physical range of the ambient pressure (Pa), [low, high].
+        type: array
+        items: {type: number, exclusiveMinimum: 0}
+        minItems: 2
+        maxItems: 2
+      ambient_temperature_K:
+        description: Physical range of the ambient temperature (K), [low, high].
+        type: array
+        items: {type: number, exclusiveMinimum: 0}
+        minItems: 2
+        maxItems: 2
+      max_abs_screen_angle_deg:
+        description: Largest |screen angle| (deg) in Scanivalve headers and manifest entries.
+        type: number
+        exclusiveMinimum: 0
+      screen_angle_tolerance_deg:
+        description: Largest difference (deg) between a manifest entry's screen_angle_deg and the file's own.
+        type: number
+        minimum: 0
+      sheet_rtol:
+        description: Relative tolerance (dimensionless) of numbers of the manifest's run mapping vs the run sheet.
+        type: number
+        minimum: 0
+    additionalProperties: false
   spectra:
     type: object
     properties:
