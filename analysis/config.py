@@ -19,8 +19,9 @@ import yaml
 
 __all__ = ["load_yaml", "validate_config", "load_config", "SECTION_SCHEMAS"]
 
-#: config sections validated by their own schema (as the workflow does, workflow/rules/*.smk)
-SECTION_SCHEMAS = ("model", "simulation", "processing", "sysid")
+#: config sections validated by their own schema (as the workflow does, workflow/rules/*.smk); a section of
+#: the config with a packaged ``<section>.schema.yaml`` not listed here is validated too
+SECTION_SCHEMAS = ("model", "simulation", "processing", "sysid", "control")
 
 
 class _UniqueKeyLoader(yaml.SafeLoader):
@@ -107,6 +108,15 @@ def _load_schema(section: str) -> dict:
     return load_yaml(resources.schema(section), what="JSON schema")
 
 
+def _has_schema(section) -> bool:
+    from analysis import resources
+
+    try:
+        return isinstance(section, str) and section != "config" and resources.schema(section).is_file()
+    except FileNotFoundError:
+        return False
+
+
 def _key_path(error) -> str:
     return ".".join(str(p) for p in error.absolute_path) or "<top level>"
 
@@ -134,7 +144,8 @@ def validate_config(cfg: dict, source="config") -> dict:
     """Validate a stallscope config with the workflow's schemas; return it unchanged.
 
     The top level is checked against ``config.schema.yaml`` (unknown sections are an error), then each section
-    of :data:`SECTION_SCHEMAS` present in ``cfg`` against its own schema. ``source`` (the file) starts the
+    present in ``cfg`` that has a schema (:data:`SECTION_SCHEMAS`, or any packaged ``<section>.schema.yaml``)
+    against it. ``source`` (the file) starts the
     message of the ``ValueError`` raised for the first problem found (key path, what was expected and found).
     """
     import jsonschema
@@ -142,7 +153,7 @@ def validate_config(cfg: dict, source="config") -> dict:
     if not isinstance(cfg, dict):
         raise ValueError(f"{source}: expected a mapping of config sections, found {type(cfg).__name__}")
     checks = [(None, cfg, _load_schema("config"))]
-    checks += [(s, cfg[s], _load_schema(s)) for s in SECTION_SCHEMAS if s in cfg]
+    checks += [(s, cfg[s], _load_schema(s)) for s in cfg if _has_schema(s)]
     for section, instance, schema in checks:
         validator = jsonschema.validators.validator_for(schema)(schema)
         # shallowest first; at one level an unknown key first (a misspelt key also makes a required one missing)

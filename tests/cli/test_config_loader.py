@@ -91,6 +91,25 @@ def test_section_schema_violation_names_the_key_path():
         validate_config(cfg, source="my.yaml")
 
 
+def _strict_sections():
+    cfg = load_yaml(REPO / "config" / "config.yaml")
+    out = []
+    for schema in sorted((REPO / "workflow" / "schemas").glob("*.schema.yaml")):
+        section = schema.name.removesuffix(".schema.yaml")
+        if section in cfg and load_yaml(schema).get("additionalProperties") is False:
+            out.append(section)
+    return out
+
+
+@pytest.mark.parametrize("section", _strict_sections())
+def test_every_section_schema_of_the_workflow_is_applied(section):
+    """As the workflow's validate() calls: an unknown key in any section with a strict schema is refused."""
+    cfg = load_yaml(REPO / "config" / "config.yaml")
+    cfg[section]["no_such_key"] = 1
+    with pytest.raises(ValueError, match=rf"key '{section}': unknown key 'no_such_key'.*\[schema {section}.schema.yaml\]"):
+        validate_config(cfg, source="my.yaml")
+
+
 # ---------------------------------------------------------------------------- packaged resources
 @pytest.mark.parametrize("folder,repo_folder", sorted(resources.MIRRORS.items()))
 def test_package_folders_link_to_the_repository_folders(folder, repo_folder):
