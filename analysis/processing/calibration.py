@@ -33,6 +33,7 @@ __all__ = [
     "fit_kings_law",
     "kings_velocity",
     "calibrate_wires",
+    "slope_relative_variance",
     "thesis_calibration_schedule",
 ]
 
@@ -130,6 +131,11 @@ class KingFit:
     ok : bool
         False if the fit failed, has too few points or exceeds the error limit.
     reason : str
+    cov : list of lists (3, 3) or None
+        Covariance of (A, B, n) from the nonlinear fit, ``s^2 (J^T J)^-1`` with ``s^2`` the residual
+        variance of the relative velocity errors over ``n_points - 3`` degrees of freedom (None: not
+        computed, e.g. a calibration written before it existed). Propagated into the transfer-function
+        STDs as the King's-law slope error (:func:`slope_relative_variance`).
     """
 
     wire: int
@@ -145,6 +151,7 @@ class KingFit:
     linear_B: float
     ok: bool = True
     reason: str = ""
+    cov: list | None = None
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -214,8 +221,41 @@ def fit_kings_law(
     rms_e = float(np.sqrt(np.nanmean(err**2)))
     ok = bool(np.isfinite(max_e) and max_e <= max_rel_error)
     reason = "" if ok else f"max velocity error {100 * max_e:.2f} % exceeds {100 * max_rel_error:.1f} %"
+    cov = None
+    dof = E.size - 3
+    if dof > 0 and np.all(np.isfinite(sol.jac)):
+        s2 = float(np.sum(err**2)) / dof
+        try:
+            cov = (s2 * np.linalg.inv(sol.jac.T @ sol.jac)).tolist()
+        except np.linalg.LinAlgError:
+            cov = None
     return KingFit(wire, float(A), float(B), float(n), float(U.min()), float(U.max()), max_e, rms_e, int(E.size),
-                   float(A0), float(B0), ok, reason)
+                   float(A0), float(B0), ok, reason, cov)
+
+
+def slope_relative_variance(fit: KingFit, E: float) -> float:
+    """Relative variance of the King's-law sensitivity ``dU/dE`` at voltage ``E`` from the fit covariance.
+
+    ``U = ((E^2 - A) / B)^(1/n)``, ``dU/dE = (2 E / (n B)) X^(1/n - 1)`` with ``X = (E^2 - A) / B``; the
+    gradient of ``ln(dU/dE)`` over (A, B, n) is ``[-(1/n - 1)/(E^2 - A), -1/(n B), -1/n - ln(X)/n^2]``.
+    A velocity perturbation measured through the wire is off by this relative error (the mean velocity's
+    error does not enter a transfer function). 0 without a covariance, NaN outside the law's domain.
+
+    Parameters
+    ----------
+    fit : KingFit
+    E : float
+        Operating (temperature-normalised) bridge voltage, V.
+    """
+    if fit.cov is None or not fit.ok:
+        return 0.0
+    A, B, n = fit.A, fit.B, fit.n
+    X = (E * E - A) / B
+    if not (X > 0):
+        return float("nan")
+    grad = np.array([-(1.0 / n - 1.0) / (E * E - A), -1.0 / (n * B), -1.0 / n - np.log(X) / n**2])
+    C = np.asarray(fit.cov, float)
+    return float(max(grad @ C @ grad, 0.0))
 
 
 def calibrate_wires(

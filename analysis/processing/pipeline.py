@@ -65,6 +65,11 @@ class ProcessedRun:
     flags: list = field(default_factory=list)
     unusable: str = ""  # non-empty: why no harmonics could be computed (downstream stages skip the run)
     timing_std_s: float = 0.0  # AGV-to-DAQ clock uncertainty (1 sigma), s
+    # relative variance of a transfer-function point from gain errors common to the record: King's-law
+    # slope of the calibration (propagated from the fit covariance) + the residual of the encoder
+    # quantizer's describing-function correction (see process_run)
+    gain_var_rel: float = 0.0
+    quantizer_gain: np.ndarray | None = None  # (12,) describing-function gain divided out of each vane (forced runs)
 
 
 def unusable_run(data: RunData, reason: str, flags: list | None = None) -> ProcessedRun:
@@ -154,8 +159,32 @@ def process_run(
     if vane_sector_deg:
         x = np.arange(1, n_max + 1) * np.deg2rad(vane_sector_deg) / 2
         sector[1:] = np.sin(x) / x
-    if r.agv_deg is not None and data.vane_angles_deg is not None:
-        agv = hm.sensor_harmonics(np.deg2rad(r.agv_deg), data.vane_angles_deg, n_max) * sector
+    agv_deg = r.agv_deg
+    q_gain, q_var = None, 0.0
+    if agv_deg is not None and str(data.run.get("kind")) == "forced" and str(data.run.get("controller", "none") or "none") == "none":
+        # the encoder rounds to 360/4096 deg: for a sine of amplitude A its fundamental is N(A) A (describing
+        # function, +0.15 % at 2 deg). Divide each vane's deflection by N(A_v) (A_v from its RMS); the
+        # correction's residual (25 % of it: dither, finite sampling of the phases) goes into the STD.
+        from analysis.processing.transfer import encoder_describing_function
+        from analysis.rigdata.formats import ENCODER_COUNTS_PER_REV
+
+        step = 360.0 / ENCODER_COUNTS_PER_REV
+        mean_v = np.nanmean(agv_deg, axis=0)
+        amp = np.sqrt(2.0 * np.maximum(np.nanvar(agv_deg, axis=0) - step**2 / 12.0, 0.0))
+        q_gain = encoder_describing_function(amp, step)
+        ok = q_gain > 0.5
+        q_gain = np.where(ok, q_gain, 1.0)
+        agv_deg = mean_v + (agv_deg - mean_v) / q_gain
+        q_var = float((0.25 * np.sqrt(np.mean((q_gain - 1.0) ** 2))) ** 2)
+    # King's-law slope error of each used wire at its operating voltage -> relative variance of a harmonic:
+    # y_p = (2/N) sum_w phi_w e^{i p theta_w} with independent per-wire gain errors eps_w gives
+    # E|dy|^2 = |y|^2 (2/N^2) sum_w var(eps_w)
+    e_mean = np.nanmean(np.where(np.isfinite(r.voltage), r.voltage, np.nan), axis=0)
+    var_w = np.array([cal.slope_relative_variance(fits[w], float(e_mean[w])) if valid[w] else 0.0 for w in range(len(fits))])
+    var_w = np.where(np.isfinite(var_w), var_w, 0.0)
+    cal_var = float(2.0 * np.sum(var_w[valid]) / max(n_valid, 1) ** 2)
+    if agv_deg is not None and data.vane_angles_deg is not None:
+        agv = hm.sensor_harmonics(np.deg2rad(agv_deg), data.vane_angles_deg, n_max) * sector
     if r.reference_deg is not None and data.vane_angles_deg is not None:
         ref = hm.sensor_harmonics(np.deg2rad(r.reference_deg), data.vane_angles_deg, n_max) * sector
     n_nan = int(np.isnan(h[:, 0]).sum())
@@ -164,7 +193,8 @@ def process_run(
     tau = 2 * np.pi * f_rot * (r.time - r.time[0])
     t_std = float(r.clock.timing_std_s) if (r.clock is not None and np.isfinite(r.clock.timing_std_s)) else 0.0
     return ProcessedRun(data.run_id, data.run, data.sample_rate, r.time, tau, phi, h, h_xm, agv, ref, f_rot, u_w, valid,
-                        mean_phi, data.sensor_angles_deg, data.axial_station, applied.out_of_range, flags, "", t_std)
+                        mean_phi, data.sensor_angles_deg, data.axial_station, applied.out_of_range, flags, "", t_std,
+                        cal_var + q_var, q_gain)
 
 
 def write_processed(p: ProcessedRun, path) -> Path:
@@ -181,8 +211,10 @@ def write_processed(p: ProcessedRun, path) -> Path:
             f.attrs["run"] = json.dumps(p.run, default=str)
             f.attrs["flags"] = json.dumps(p.flags)
             f.attrs["unusable"] = p.unusable
-            for k in ("fs", "f_rotor_hz", "wheel_speed", "axial_station", "timing_std_s"):
+            for k in ("fs", "f_rotor_hz", "wheel_speed", "axial_station", "timing_std_s", "gain_var_rel"):
                 f.attrs[k] = getattr(p, k)
+            if p.quantizer_gain is not None:
+                f.attrs["quantizer_gain"] = np.asarray(p.quantizer_gain, float)
             for k, unit in (("time", "s"), ("tau", "1"), ("phi", "1"), ("harmonics", "1"), ("harmonics_xm", "1"),
                             ("agv", "rad"), ("reference", "rad"), ("valid", "bool"), ("mean_phi", "1"),
                             ("sensor_angles_deg", "deg"), ("out_of_range", "fraction")):
@@ -206,7 +238,9 @@ def read_processed(path) -> ProcessedRun:
                             g("phi"), g("harmonics"), g("harmonics_xm"), g("agv"), g("reference"), float(f.attrs["f_rotor_hz"]),
                             float(f.attrs["wheel_speed"]), g("valid").astype(bool), g("mean_phi"), g("sensor_angles_deg"),
                             float(f.attrs["axial_station"]), g("out_of_range"), json.loads(f.attrs["flags"]),
-                            str(f.attrs.get("unusable", "")), float(f.attrs.get("timing_std_s", 0.0)))
+                            str(f.attrs.get("unusable", "")), float(f.attrs.get("timing_std_s", 0.0)),
+                            float(f.attrs.get("gain_var_rel", 0.0)),
+                            np.asarray(f.attrs["quantizer_gain"], float) if "quantizer_gain" in f.attrs else None)
 
 
 # ============================================================================ spectra of a run
@@ -354,9 +388,11 @@ def correlate_forced_run(
                 d[: rc.y_plus.size] = 1 / A
                 setattr(rc, csd_attr, d[:, None] * S * np.conj(d)[None, :])
     rc.timing_std_s = p.timing_std_s
+    rc.gain_var_rel = p.gain_var_rel
     degraded = any("DEGRADED" in f for f in p.flags)
     if degraded:
         flags.append(f"{p.run_id}: harmonic fit degraded by excluded wires; its transfer-function points are flagged")
-    rc.meta.update({"degraded": degraded, "timing_std_s": p.timing_std_s, "harmonic": q, "direction": "counter" if sign < 0 else "co", "f0_refined_hz": rc.f0_hz,
+    rc.meta.update({"degraded": degraded, "timing_std_s": p.timing_std_s, "gain_std_rel": float(np.sqrt(p.gain_var_rel)),
+                    "quantizer_gain_mean": None if p.quantizer_gain is None else float(np.mean(p.quantizer_gain)), "harmonic": q, "direction": "counter" if sign < 0 else "co", "f0_refined_hz": rc.f0_hz,
                     "f0_nominal_hz": f_nom * p.f_rotor_hz})
     return rc, flags

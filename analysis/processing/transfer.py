@@ -34,6 +34,7 @@ log = logging.getLogger(__name__)
 
 __all__ = [
     "CorrelationWindow",
+    "encoder_describing_function",
     "whole_period_window",
     "correlate",
     "RunCorrelation",
@@ -149,6 +150,34 @@ def whole_period_window(
     return CorrelationWindow(start, start + n_win, k, periods, (t_avail - n_win / fs), note)
 
 
+def encoder_describing_function(amplitude, step):
+    """Fundamental gain of a rounding quantizer ``step * round(x / step)`` for ``x = A cos(w t)``.
+
+    ``N(A) = (4 q / (pi A)) sum_{k=1}^{M} sqrt(1 - ((k - 1/2) q / A)^2)``, ``M = floor(A / q + 1/2)``
+    (the describing function of a mid-tread quantizer; it oscillates about 1 with the position of A between
+    steps: +0.151 % at A = 2 deg, -0.145 % at 2.05 deg for q = 360/4096 deg).
+
+    Parameters
+    ----------
+    amplitude : array, shape (n,), same unit as ``step`` (deg)
+    step : float — quantization step (deg)
+
+    Returns
+    -------
+    array, shape (n,) — 0 where the amplitude is below half a step (the output does not move).
+    """
+    A = np.atleast_1d(np.asarray(amplitude, float))
+    q = float(step)
+    M = np.floor(A / q + 0.5).astype(int)
+    kmax = int(M.max()) if M.size and np.isfinite(A).all() else 0
+    if kmax < 1:
+        return np.zeros_like(A)
+    k = np.arange(1, kmax + 1)[None, :]
+    arg = 1.0 - ((k - 0.5) * q / np.where(A > 0, A, 1.0)[:, None]) ** 2
+    terms = np.where(k <= M[:, None], np.sqrt(np.clip(arg, 0.0, None)), 0.0)
+    return np.where(M >= 1, 4 * q / (np.pi * np.where(A > 0, A, 1.0)) * terms.sum(axis=1), 0.0)
+
+
 def correlate(x: np.ndarray, fs: float, f0: float, window: CorrelationWindow, *, axis: int = -1) -> np.ndarray:
     """Complex correlation ``X(f0) = (1/N) sum_j x_j exp(-i 2 pi f0 t_j)`` over the window (Eqs. C.9-C.10).
 
@@ -209,6 +238,10 @@ class RunCorrelation:
     r_minus: complex | None = None
     meta: dict = field(default_factory=dict)
     timing_std_s: float = 0.0  # input/output clock uncertainty (1 sigma), s: a phase error 2 pi f0 sigma
+    # relative variance of the point from gain errors common to the whole record: the King's-law slope of
+    # the calibration (output side) and the residual of the encoder quantizer's describing-function
+    # correction (input side); adds |y|^2 gain_var_rel to the Eq. C.13 variance
+    gain_var_rel: float = 0.0
     # closed-loop (MIMO) extras: augmented reference correlations at +-f0 (all harmonics of the logged
     # reference) and the cross-spectral matrices (per Hz) of the line-removed residuals of [y, z_aug] at +-f0
     r_aug_plus: np.ndarray | None = None
@@ -369,15 +402,20 @@ class FrequencyResponse:
     separable: np.ndarray | None = None
     direct: np.ndarray | None = None  # closed loop: direct (biased) H1 estimate, NaN where not computed
     direct_std: np.ndarray | None = None
+    conjugate_std: np.ndarray | None = None  # complex total STD of ``conjugate`` (same definition as ``std``)
 
     def save_npz(self, path) -> None:
-        """Write the "FRD format" NPZ (keys frequency, response, std, metadata JSON), atomically."""
+        """Write the "FRD format" NPZ (keys frequency, response, std, conjugate, conjugate_std, separable,
+        metadata JSON with ``harmonics``), atomically."""
         import json
 
         from analysis.report.io import atomic_path
 
         meta = dict(self.metadata)
         meta.setdefault("flags", list(self.flags))
+        # docs/frd-format.md: the harmonic number of each row (output) and column (input)
+        meta.setdefault("harmonics", list(range(int(self.response.shape[0]))) if self.response.ndim == 3 else [])
+        cstd = self.conjugate_std if self.conjugate_std is not None else np.full(np.shape(self.conjugate), np.nan)
         with atomic_path(path) as tmp:
             with open(tmp, "wb") as fh:
                 np.savez(
@@ -386,6 +424,7 @@ class FrequencyResponse:
                     response=self.response,
                     std=self.std,
                     conjugate=self.conjugate,
+                    conjugate_std=cstd,
                     separable=self.separable if self.separable is not None else np.isfinite(self.response),
                     metadata=json.dumps(meta, default=str),
                     **({"direct": self.direct, "direct_std": self.direct_std} if self.direct is not None else {}),
@@ -400,6 +439,8 @@ class FrequencyResponse:
             conj = d["conjugate"] if "conjugate" in d else np.full(d["response"].shape, np.nan + 0j)
             sep = d["separable"] if "separable" in d else np.isfinite(d["response"])
             frd = cls(d["frequency"], d["response"], d["std"], conj, meta.get("flags", []), meta, sep)
+            if "conjugate_std" in d:
+                frd.conjugate_std = d["conjugate_std"]
             if "direct" in d:
                 frd.direct, frd.direct_std = d["direct"], d["direct_std"]
             return frd
@@ -440,7 +481,7 @@ def assemble_frequency_response(
             groups[-1].append(r)
         else:
             groups.append([r])
-    freqs, resp, stds, conj, flags, seps = [], [], [], [], [], []
+    freqs, resp, stds, conj, flags, seps, conj_stds = [], [], [], [], [], [], []
     for grp in groups:
         fmag = float(np.mean([r.frequency for r in grp]))
         for sign in (-1, +1):
@@ -455,6 +496,8 @@ def assemble_frequency_response(
             # clock (timing) uncertainty: a phase error 2 pi f0 sigma_t on the whole output correlation
             var = var + np.stack([np.abs(r.y_plus if sign > 0 else r.y_minus) ** 2 * (2 * np.pi * r.f0_hz * r.timing_std_s) ** 2
                                   for r in grp], axis=1)
+            # gain errors common to the record (calibration slope, quantizer-correction residual)
+            var = var + np.stack([np.abs(r.y_plus if sign > 0 else r.y_minus) ** 2 * r.gain_var_rel for r in grp], axis=1)
             strength = np.max(np.abs(Z), axis=1)
             chans = list(np.flatnonzero(strength >= min_ratio * strength.max()))
             chans.sort(key=lambda j: -strength[j])
@@ -484,17 +527,22 @@ def assemble_frequency_response(
             cj = np.full((n_out, n_in), np.nan + 0j)
             cj[:, 1:] = g[:, n_in:]
             conj.append(cj)
+            cs = np.full((n_out, n_in), np.nan)
+            cs[:, 1:] = s[:, n_in:]
+            conj_stds.append(cs)
     order_f = np.argsort(freqs, kind="stable")
     freq = np.asarray(freqs)[order_f]
     response = np.stack(resp, axis=-1)[..., order_f]
     std = np.stack(stds, axis=-1)[..., order_f]
     conjugate = np.stack(conj, axis=-1)[..., order_f]
+    conjugate_std = np.stack(conj_stds, axis=-1)[..., order_f]
     separable = np.stack(seps, axis=-1)[..., order_f]
     md = dict(metadata or {})
     md.setdefault("run_ids", [r.run_id for r in runs])
     md.setdefault("std_definition", "complex total standard deviation sqrt(E|G_hat - G|^2), thesis Eq. C.13")
     md.setdefault("frequency_unit", "rotor frequencies (signed; + = co-rotating)")
-    return FrequencyResponse(freq, response, std, conjugate, flags, md, separable)
+    md.setdefault("harmonics", list(range(n_out)))
+    return FrequencyResponse(freq, response, std, conjugate, flags, md, separable, conjugate_std=conjugate_std)
 
 
 def _segments(x: np.ndarray, nperseg: int, noverlap: int) -> np.ndarray:
@@ -665,7 +713,7 @@ def closed_loop_mimo(runs: list[RunCorrelation], sign: int, *, max_cond: float =
         S = pick(r, "csd_plus", "csd_minus")
         Sm = Sm + S / len(runs)
         var_e[:, j] = np.real(np.diag(P @ S @ P.conj().T)) / r.integration_s
-        var_e[:, j] += np.abs(Y[:, j]) ** 2 * (2 * np.pi * r.f0_hz * r.timing_std_s) ** 2
+        var_e[:, j] += np.abs(Y[:, j]) ** 2 * ((2 * np.pi * r.f0_hz * r.timing_std_s) ** 2 + r.gain_var_rel)
     G_std = np.sqrt(var_e @ (np.abs(M) ** 2))
     Syz, Szz = Sm[:n_out, n_out:], Sm[n_out:, n_out:]
     Szz_inv = np.linalg.pinv(Szz, rcond=1e-10, hermitian=True)
@@ -733,6 +781,7 @@ def assemble_closed_loop(
     resp = [e.G[:, :n_in] for pair in full for e in pair]
     std = [e.G_std[:, :n_in] for pair in full for e in pair]
     conj = [np.hstack([np.full((e.G.shape[0], 1), np.nan + 0j), e.G[:, n_in:]]) for pair in full for e in pair]
+    cstd = [np.hstack([np.full((e.G.shape[0], 1), np.nan), e.G_std[:, n_in:]]) for pair in full for e in pair]
     dres = [e.G_direct[:, :n_in] for pair in full for e in pair]
     dstd = [e.G_direct_std[:, :n_in] for pair in full for e in pair]
     sep = [np.ones((e.G.shape[0], n_in), bool) for pair in full for e in pair]
@@ -741,6 +790,7 @@ def assemble_closed_loop(
         for k in range(base.frequency.size):
             freqs.append(float(base.frequency[k]))
             resp.append(base.response[..., k]); std.append(base.std[..., k]); conj.append(base.conjugate[..., k])
+            cstd.append(base.conjugate_std[..., k] if base.conjugate_std is not None else np.full((n_out, n_in), np.nan))
             dres.append(np.full((n_out, n_in), np.nan + 0j)); dstd.append(np.full((n_out, n_in), np.nan))
             sep.append(base.separable[..., k])
         flags = base.flags + flags
@@ -748,6 +798,7 @@ def assemble_closed_loop(
     st = lambda a: np.stack(a, axis=-1)[..., order]  # noqa: E731
     md.setdefault("std_definition", "complex total standard deviation sqrt(E|G_hat - G|^2), thesis Eq. C.13")
     md.setdefault("frequency_unit", "rotor frequencies (signed; + = co-rotating)")
+    md.setdefault("harmonics", list(range(len(resp[0]) if resp else n_in)))
     md["reference_sets"] = [{"frequency": e.frequency, "run_ids": e.run_ids, "cond_G1": e.cond_G1,
                              "estimator": "closed-loop indirect MIMO G = G2 G1^-1 (Eqs. C.14-C.27), augmented inputs "
                                           "[u0, u1..u3, conj u1..u3]; std first order from each run's residual y - G z",
@@ -756,6 +807,6 @@ def assemble_closed_loop(
                              "G_augmented_std": e.G_std.tolist(),
                              "G_direct_augmented": [[[z.real, z.imag] for z in row] for row in e.G_direct],
                              "G_direct_augmented_std": e.G_direct_std.tolist()} for pair in full for e in pair]
-    frd = FrequencyResponse(np.asarray(freqs)[order], st(resp), st(std), st(conj), flags, md, st(sep))
+    frd = FrequencyResponse(np.asarray(freqs)[order], st(resp), st(std), st(conj), flags, md, st(sep), conjugate_std=st(cstd))
     frd.direct, frd.direct_std = st(dres), st(dstd)
     return frd
