@@ -14,6 +14,7 @@ import sys
 # Subcommand modules, imported lazily so that `stallscope --help` stays fast.
 SUBCOMMAND_MODULES = [
     "analysis.model.cli",
+    "analysis.control.cli",
     "analysis.rig.cli",
     "analysis.sysid.cli",
 ]

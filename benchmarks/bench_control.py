@@ -1,0 +1,67 @@
+"""Benchmarks of the control package (issue 10 targets, one core).
+
+* one closed-loop stall-point search: DF, 16 wires / 12 vanes, 1.9 dynamic heads, XHG 32/16 harmonics, exact
+  sampled-data loop (servos, anti-alias filters, one-sample delay) (target <= 0.5 s);
+* one root locus of 51 gains at one operating point (target <= 1 s).
+
+Run either way::
+
+    .venv/bin/python benchmarks/bench_control.py            # plain script, prints a table
+    .venv/bin/python -m pytest benchmarks/bench_control.py --benchmark-enable   # pytest-benchmark
+"""
+import os
+
+for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")  # one core, as the targets are stated
+
+import time  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import numpy as np  # noqa: E402
+import yaml  # noqa: E402
+
+from analysis.control import root_locus  # noqa: E402
+from analysis.control.products import ControlSetup  # noqa: E402
+
+REPO = Path(__file__).resolve().parents[1]
+_CFG = yaml.safe_load((REPO / "config/config.yaml").read_text())
+SETUP = ControlSetup.from_config(_CFG["control"], _CFG["model"], root=REPO)
+LIN = SETUP.settings.linear(SETUP.compressor, SETUP.distortion("d19"), 0.468)
+GAINS = np.linspace(0.0, 1.0, 51)
+
+
+def stall_search():
+    return SETUP.stall("d19", "DF").mean_flow
+
+
+def locus():
+    return root_locus(LIN, SETUP.structure("upstream_16"), SETUP.controllers["DF"], GAINS)
+
+
+def test_closed_loop_stall_point(benchmark):
+    phi = benchmark(stall_search)
+    assert 0.43 < phi < 0.47
+
+
+def test_root_locus(benchmark):
+    lam = benchmark(locus)
+    assert lam.shape[0] == 51
+
+
+def _time(fn, repeat):
+    fn()
+    t = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        t.append(time.perf_counter() - t0)
+    return np.median(t), np.min(t)
+
+
+if __name__ == "__main__":
+    med_sp, min_sp = _time(stall_search, 5)
+    med_rl, min_rl = _time(locus, 5)
+    print("| benchmark | median | best | target |")
+    print("|---|---|---|---|")
+    print(f"| closed-loop stall-point search (DF, 1.9 dyn. heads, 32/16) | {med_sp:.3f} s | {min_sp:.3f} s | <= 0.5 s |")
+    print(f"| root locus, 51 gains (DF, 149-state sampled loop) | {med_rl:.3f} s | {min_rl:.3f} s | <= 1 s |")
