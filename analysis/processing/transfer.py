@@ -5,7 +5,11 @@ A run is excited at one frequency ``f0``. After the settling time the complex ha
 with ``exp(-i 2 pi f0 t)`` over a WHOLE number of excitation periods (Eqs. C.9-C.10; the thesis chose the
 frequencies so that full periods fit the 10 s integration time). The ratio gives magnitude and phase
 (Eqs. C.11-C.12). Each point's standard deviation follows Eq. C.13 from the noise PSD at ``f0``:
-``std = sqrt(PSD_n(f0) / T) / |U(f0)|`` — the complex (total) standard deviation of the estimate.
+``std = sqrt(PSD_n(f0) / T) / |U(f0)|`` — the complex (total) standard deviation of the estimate. Added to
+the variance, each as ``|y|^2`` times a relative variance common to the record: the AGV-to-DAQ clock's phase
+``(2 pi f0 sigma_t)^2`` (``sigma_t`` the posterior std of the clock offset at the record's centre, from
+the ingest), the King's-law slope error (``RunCorrelation.gain_var_rel``, propagated from the calibration's
+fit covariance) and the residual of the encoder describing-function correction made in the pipeline.
 
 Signed frequencies and complex harmonics (Eqs. C.2-C.8): for complex input ``u = u_c + i u_s`` and output
 ``y``, ``y(iw) = g_yu(iw) u(iw) + g_yu*(iw) u*(iw)`` where ``u*(iw)`` is the transform of the conjugate
