@@ -88,7 +88,27 @@ rule control_offset_sweep:
         "../scripts/control_offset_sweep.py"
 
 
+rule control_critical_amplitude:
+    input:
+        stall_points=STALL_POINTS,
+        thesis_reference=CONTROL["thesis_reference"],
+    output:
+        csv=report_path("tables/control_critical_amplitude.csv"),
+        md=report_path("tables/control_critical_amplitude.md"),
+    params:
+        control=CONTROL,
+        model=MODEL_NUMERICS,
+    log:
+        log_path("control/critical_amplitude.log"),
+    benchmark:
+        f"{CONTROL_BENCH}/critical_amplitude.tsv"
+    conda:
+        ENV
+    script:
+        "../scripts/control_critical_amplitude.py"
+
+
 CONTROL_FIGURE_IDS = ["fig_5_2", "fig_5_5"]
-CONTROL_TABLE_IDS = ["table_5_1", "table_5_2"]
+CONTROL_TABLE_IDS = ["table_5_1", "table_5_2", "control_critical_amplitude"]
 FINAL_OUTPUTS.extend(report_path(f"figures/{f}.{ext}") for f in CONTROL_FIGURE_IDS for ext in ("png", "svg"))
 FINAL_OUTPUTS.extend(report_path(f"tables/{t}.{ext}") for t in CONTROL_TABLE_IDS for ext in ("csv", "md"))

@@ -95,7 +95,16 @@ properties:
     required: [distortion, controllers, offsets_deg, n_points]
     additionalProperties: false
   lqg: {type: object}
-  critical_amplitude: {type: object}
+  critical_amplitude:
+    type: object
+    properties:
+      distortion: {type: string}
+      offset_pct: {type: number}
+      characteristics: {type: array, items: {type: string, enum: [psi, psi_i]}, minItems: 1}
+      rtol: {type: number, exclusiveMinimum: 0}
+      t_end: {type: number, exclusiveMinimum: 0}
+    required: [distortion, offset_pct, characteristics]
+    additionalProperties: false
   vane_limit: {type: object}
   thesis_reference: {type: string}
 required: [rig, layouts, search, table_5_2, root_locus, offset_sweep, thesis_reference]

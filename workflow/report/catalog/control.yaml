@@ -34,3 +34,11 @@
     mode) to 100 % (Table 5.1; x = HF, * = DF), 51 steps, at the operating point of the closed-loop runs
     (0.4 % below the 1.9 dynamic head open-loop stall point). Data in data/control/fig_5_5_root_locus.csv.
   files: [figures/fig_5_5.png, figures/fig_5_5.svg, data/control/fig_5_5_root_locus.csv]
+- id: control_critical_amplitude
+  title: Critical initial amplitude with the second-order term of psi (section 5.4.1)
+  caption: >-
+    Smallest initial perturbation (least-stable mode shape) from which the homogeneous model with
+    1/2 psi''(phi_s) dphi^2 added to the compressor pressure rise (Eq. 5.10) does not return, 0.8 dynamic heads at
+    phi_stall + 1 %; as the peak |dphi(theta)| at the compressor face and as the first harmonic's magnitude, with
+    the curvature of psi (as Eq. 5.10) and, for comparison, of psi_i. Thesis: 0.029.
+  files: [tables/control_critical_amplitude.csv, tables/control_critical_amplitude.md]

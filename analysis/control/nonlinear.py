@@ -1,0 +1,131 @@
+"""§5.4.1 (a): the critical initial amplitude of the homogeneous model with the second-order term of psi (Eq. 5.10).
+
+The XHG model at an operating point, homogeneous (no AGV forcing, no noise), with the pressure rise across the
+compressor expanded to second order::
+
+    delta(p_s4 - p_t3) = [d psi_i/d phi - mu_r d/dtheta] dphi + 1/2 d^2 psi_i/d phi^2 (phi_s(theta)) dphi^2 - mu_c dphi'
+
+i.e. ``x' = A x + e_phi A_phidot^-1 q(dphi)`` with ``q`` the Fourier coefficients of ``1/2 psi_i''(phi_s) dphi^2``
+(pseudo-spectral, alias-free grid). As Eq. 5.10 writes it, the curvature is that of the total-to-static ``psi``
+(default ``characteristic="psi"``); the loss states stay linear. The alternative ``"psi_i"`` (the
+characteristic of the XHG momentum row, Table 3.1 with errata 4) has a curvature of the opposite sign and gives
+a much larger critical amplitude (about 0.17 peak at 0.8 dynamic heads, phi_stall + 1 %).
+
+The initial state is the least-stable mode's eigenvector (real part at the phase that makes the largest flow
+perturbation real), scaled so that ``max_theta |dphi(theta, 0)|`` at the compressor face is the amplitude; the
+critical amplitude is the smallest one from which the state does not return (bisection).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from analysis import fourier
+from analysis.model.linear import LinearModel
+
+__all__ = ["QuadraticModel", "critical_amplitude", "CriticalAmplitude"]
+
+
+class QuadraticModel:
+    """``x' = A x + B_q q(dphi)`` for the XHG (or basic) linear model of ``lin`` plus the quadratic term."""
+
+    def __init__(self, lin: LinearModel, characteristic: str = "psi"):
+        if characteristic not in ("psi_i", "psi"):
+            raise ValueError(f"characteristic must be 'psi_i' or 'psi'; got {characteristic!r}")
+        self.lin = lin
+        N = lin.n_harmonics
+        self.m = fourier.n_coefficients(N)
+        M = fourier._fft_size(3 * N + 2)
+        th = fourier.grid(M)
+        self.S = fourier.synthesis_matrix(N, th)           # (M, m)
+        self.P = fourier.analysis_matrix(N, M)             # (m, M)
+        comp, steady = lin.steady.compressor, lin.steady
+        phi_s = steady.flow_at(th)
+        coeffs = comp.psi_i_coeffs if (lin.model == "xhg" and characteristic == "psi_i") else comp.psi_coeffs
+        curv = np.polyval(np.polyder(coeffs, 2), phi_s)
+        self.half_curv = 0.5 * curv
+        # A[:m, :m] = Ainv (F(dpsi) - mu_r D): recover Ainv from the plenum column (A[:m, p] = -Ainv e0) is not
+        # enough; use G[:m, :m] = Ainv (process-noise input on dp_t1)
+        self.Ainv = lin.G[: self.m, : self.m]
+        self.A = lin.A
+
+    def rhs(self, t, x):
+        dphi = self.S @ x[: self.m]
+        q = self.P @ (self.half_curv * dphi * dphi)
+        out = self.A @ x
+        out[: self.m] += self.Ainv @ q
+        return out
+
+    def initial_state(self, amplitude: float, mode=None) -> np.ndarray:
+        """The least-stable mode's shape, largest compressor-face flow perturbation = ``amplitude``."""
+        mode = self.lin.least_stable() if mode is None else mode
+        v = mode.eigenvector
+        f = self.S @ v[: self.m]
+        j = int(np.argmax(np.abs(f)))
+        v = v * np.conj(f[j]) / abs(f[j])
+        x = v.real
+        return amplitude * x / np.abs(self.S @ x[: self.m]).max()
+
+    def returns(self, amplitude: float, t_end: float = 300.0, blowup: float = 0.5) -> bool:
+        """True if the state from ``amplitude`` decays (peak flow perturbation below 5 % of the start by
+        ``t_end``) without the flow perturbation ever exceeding ``blowup``."""
+        x0 = self.initial_state(amplitude)
+
+        def big(t, x):
+            return blowup - np.abs(self.S @ x[: self.m]).max()
+
+        big.terminal = True
+        sol = solve_ivp(self.rhs, (0.0, t_end), x0, method="LSODA", events=big, rtol=1e-6, atol=1e-9)
+        if sol.status == 1 or not sol.success:
+            return False
+        return np.abs(self.S @ sol.y[: self.m, -1]).max() < 0.05 * amplitude
+
+
+@dataclass
+class CriticalAmplitude:
+    """Result of :func:`critical_amplitude`: amplitude (peak |dphi(theta)| at the face), the first harmonic's
+    magnitude ``|c1 + i s1|`` of that initial state, the bisection bracket, the operating point."""
+
+    amplitude: float
+    first_harmonic: float
+    bracket: tuple
+    mean_flow: float
+    eigenvalue: complex
+    method: str
+
+
+def critical_amplitude(lin: LinearModel, lo: float = 1e-3, hi: float = 0.3, rtol: float = 0.02,
+                       t_end: float = 300.0, characteristic: str = "psi") -> CriticalAmplitude:
+    """Smallest initial amplitude (least-stable mode shape) from which the quadratic model does not return.
+
+    Raises
+    ------
+    ValueError
+        If the linear model is unstable (no return at any amplitude) or the state returns from ``hi``.
+    """
+    qm = QuadraticModel(lin, characteristic)
+    mode = lin.least_stable()
+    if mode.growth_rate >= 0:
+        raise ValueError(f"the operating point phi = {lin.steady.mean_flow:.4f} is linearly unstable "
+                         f"(growth {mode.growth_rate:.3g}); choose a flow above the stall point")
+    if not qm.returns(lo, t_end):
+        raise ValueError(f"no return even from amplitude {lo}: lower the search's low end")
+    if qm.returns(hi, t_end):
+        raise ValueError(f"the state returns from amplitude {hi}: raise the search's high end")
+    a, b = lo, hi
+    while b / a - 1 > rtol:
+        mid = np.sqrt(a * b)
+        if qm.returns(mid, t_end):
+            a = mid
+        else:
+            b = mid
+    method = (f"homogeneous {lin.model} model + 1/2 {characteristic}''(phi_s) dphi^2 (Eq. 5.10), initial state = least-stable mode, "
+              f"amplitude = max |dphi(theta, 0)| at the face, LSODA to tau = {t_end:g}, bisection to {rtol:.0%}")
+    amp = float(np.sqrt(a * b))
+    x = qm.initial_state(amp)
+    h1 = float(np.hypot(x[1], x[2]))                    # |c1 + i s1| of the initial face flow
+    return CriticalAmplitude(amp, h1, (float(a), float(b)), float(lin.steady.mean_flow),
+                             complex(mode.eigenvalue), method)
