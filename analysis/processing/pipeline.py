@@ -169,8 +169,11 @@ def process_run(
         from analysis.rigdata.formats import ENCODER_COUNTS_PER_REV
 
         step = 360.0 / ENCODER_COUNTS_PER_REV
-        mean_v = np.nanmean(agv_deg, axis=0)
-        amp = np.sqrt(2.0 * np.maximum(np.nanvar(agv_deg, axis=0) - step**2 / 12.0, 0.0))
+        fin_a = np.isfinite(agv_deg)
+        n_a = np.maximum(fin_a.sum(axis=0), 1)
+        mean_v = np.where(fin_a, agv_deg, 0.0).sum(axis=0) / n_a
+        var_v = np.where(fin_a, (agv_deg - mean_v) ** 2, 0.0).sum(axis=0) / n_a
+        amp = np.sqrt(2.0 * np.maximum(var_v - step**2 / 12.0, 0.0))
         q_gain = encoder_describing_function(amp, step)
         ok = q_gain > 0.5
         q_gain = np.where(ok, q_gain, 1.0)
@@ -179,7 +182,8 @@ def process_run(
     # King's-law slope error of each used wire at its operating voltage -> relative variance of a harmonic:
     # y_p = (2/N) sum_w phi_w e^{i p theta_w} with independent per-wire gain errors eps_w gives
     # E|dy|^2 = |y|^2 (2/N^2) sum_w var(eps_w)
-    e_mean = np.nanmean(np.where(np.isfinite(r.voltage), r.voltage, np.nan), axis=0)
+    fin_v = np.isfinite(r.voltage)
+    e_mean = np.where(fin_v.any(axis=0), np.where(fin_v, r.voltage, 0.0).sum(axis=0) / np.maximum(fin_v.sum(axis=0), 1), np.nan)
     var_w = np.array([cal.slope_relative_variance(fits[w], float(e_mean[w])) if valid[w] else 0.0 for w in range(len(fits))])
     var_w = np.where(np.isfinite(var_w), var_w, 0.0)
     cal_var = float(2.0 * np.sum(var_w[valid]) / max(n_valid, 1) ** 2)
