@@ -4,9 +4,14 @@ from pathlib import Path
 
 from snakemake.utils import validate
 
+from analysis.config import load_yaml
 from analysis.rigdata.campaign import check_outputs_outside, resolve_campaign
 
 
+# Snakemake's own YAML reader keeps the last of two equal keys: read every config file once with the project's
+# loader, which refuses duplicate keys (naming the file, line and key).
+for _configfile in workflow.configfiles:
+    load_yaml(_configfile, what="config file")
 validate(config, schema="../schemas/config.schema.yaml")
 
 # The campaign processed: recorded (a lab's folder, never written) or simulated (the simulator's own tree).
