@@ -241,4 +241,7 @@ control:
         state_weight: 1.0e-3, input_weight: 1.0, kalman_bandwidth: 1.5, controller_states: 10, pade_order: 1}
   # section 5.4.1 (a): critical initial amplitude with the second-order term of psi (Eq. 5.10), phi_stall + 1 %
   critical_amplitude: {distortion: d08, offset_pct: 1.0, characteristics: [psi, psi_i], rtol: 0.02, t_end: 300.0}
+  # section 5.4.1 (b): saturated loop (each vane clipped), from the least-stable mode at a given peak |dphi|
+  vane_limit: {distortions: [d08], controllers: [DF, HF], limits_deg: [15.0, 12.0, 6.0, 3.0], initial_amplitudes: [0.03, 0.1],
+               n_samples: 600}
   thesis_reference: config/thesis_reference_ch5.yaml

@@ -55,3 +55,24 @@ def test_small_perturbation_follows_the_linear_model(qm):
     sol = solve_ivp(qm.rhs, (0.0, 20.0), x0, method="LSODA", rtol=1e-9, atol=1e-14)
     lin = scipy.linalg.expm(qm.lin.A * 20.0) @ x0
     assert np.abs(sol.y[:, -1] - lin).max() < 2e-3 * np.abs(lin).max()
+
+
+def test_saturated_loop_with_a_wide_limit_is_the_linear_loop():
+    """With a limit never reached, the clipped simulation returns exactly where the linear loop is stable."""
+    from analysis.control.loop import discrete_loop
+    from analysis.control.saturation import saturated_returns
+
+    cfg = yaml.safe_load((REPO / "config/config.yaml").read_text())
+    setup = ControlSetup.from_config(cfg["control"], cfg["model"], root=REPO)
+    setup.settings = setup.settings.with_harmonics(16, 8)
+    st = setup.structure("upstream_16")
+    c = setup.controllers["DF"]
+    solver = setup.settings.solver(setup.compressor, setup.distortion("d08"))
+    for phi in (0.430, 0.455):
+        lin = solver.linear(phi)
+        stable = discrete_loop(lin, st, c).growth_rate < -0.01
+        assert saturated_returns(lin, st, c, 10.0, 1e-3, 600) == stable
+    # a tight limit with a large start does not return where the linear loop does
+    lin = solver.linear(0.445)
+    assert discrete_loop(lin, st, c).growth_rate < 0
+    assert not saturated_returns(lin, st, c, np.deg2rad(1.0), 0.1, 600)

@@ -108,7 +108,26 @@ rule control_critical_amplitude:
         "../scripts/control_critical_amplitude.py"
 
 
+rule control_vane_limit:
+    input:
+        stall_points=STALL_POINTS,
+    output:
+        csv=report_path("tables/control_vane_limit.csv"),
+        md=report_path("tables/control_vane_limit.md"),
+    params:
+        control=CONTROL,
+        model=MODEL_NUMERICS,
+    log:
+        log_path("control/vane_limit.log"),
+    benchmark:
+        f"{CONTROL_BENCH}/vane_limit.tsv"
+    conda:
+        ENV
+    script:
+        "../scripts/control_vane_limit.py"
+
+
 CONTROL_FIGURE_IDS = ["fig_5_2", "fig_5_5"]
-CONTROL_TABLE_IDS = ["table_5_1", "table_5_2", "control_critical_amplitude"]
+CONTROL_TABLE_IDS = ["table_5_1", "table_5_2", "control_critical_amplitude", "control_vane_limit"]
 FINAL_OUTPUTS.extend(report_path(f"figures/{f}.{ext}") for f in CONTROL_FIGURE_IDS for ext in ("png", "svg"))
 FINAL_OUTPUTS.extend(report_path(f"tables/{t}.{ext}") for t in CONTROL_TABLE_IDS for ext in ("csv", "md"))

@@ -105,7 +105,17 @@ properties:
       t_end: {type: number, exclusiveMinimum: 0}
     required: [distortion, offset_pct, characteristics]
     additionalProperties: false
-  vane_limit: {type: object}
+  vane_limit:
+    type: object
+    properties:
+      distortions: {$ref: "#/definitions/distortion_list"}
+      controllers: {type: array, items: {type: string}, minItems: 1}
+      layout: {type: string}
+      limits_deg: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 1}
+      initial_amplitudes: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 1}
+      n_samples: {type: integer, minimum: 10}
+    required: [distortions, controllers, limits_deg, initial_amplitudes]
+    additionalProperties: false
   thesis_reference: {type: string}
 required: [rig, layouts, search, table_5_2, root_locus, offset_sweep, thesis_reference]
 additionalProperties: false

@@ -42,3 +42,11 @@
     phi_stall + 1 %; as the peak |dphi(theta)| at the compressor face and as the first harmonic's magnitude, with
     the curvature of psi (as Eq. 5.10) and, for comparison, of psi_i. Thesis: 0.029.
   files: [tables/control_critical_amplitude.csv, tables/control_critical_amplitude.md]
+- id: control_vane_limit
+  title: Closed-loop stall point with the vane deflections limited (section 5.4.1)
+  caption: >-
+    Highest mean flow at which the sampled-data loop with each vane's command clipped to the limit does not
+    return from the least-stable mode with the given peak flow perturbation at the compressor face (0.03, about
+    the critical amplitude of Eq. 5.10, and 0.1), against the limit (15 deg = the rig, 12 deg = 20 % less, and
+    smaller), beside the linear closed-loop and open-loop stall points. Thesis: the limit is not the factor.
+  files: [tables/control_vane_limit.csv, tables/control_vane_limit.md]

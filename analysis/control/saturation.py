@@ -1,0 +1,109 @@
+"""§5.4.1 (b): the closed loop with the vane deflections limited (±15°, and 20 % less).
+
+A linear loop with saturating actuators is stable for small perturbations whatever the limit (the limit is not
+reached), so the limit moves the stall point only for perturbations of finite size. Here: the exact sampled-data
+loop with the servos and the saturation on each of the n_a vanes (vane space, not harmonics: a clipped pattern
+has content outside harmonics 0..H), the plant started in its least-stable mode with a given peak flow
+perturbation ``A0`` at the compressor face; the *saturated stall point* is the highest mean flow at which the
+loop does not return from ``A0`` within the simulated time (bisection between the linear closed-loop stall point
+and the open-loop one). Constant-gain controllers.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.linalg
+
+from analysis import fourier
+from analysis.control.controllers import Controller, actuator_synthesis
+from analysis.control.loop import LoopStructure
+from analysis.model.linear import LinearModel
+from analysis.rigdata.description import vane_coefficient_matrix
+
+__all__ = ["saturated_returns", "saturated_stall_point"]
+
+
+def _vane_space(lin: LinearModel, st: LoopStructure):
+    """Continuous part with one servo per vane: state [z, servo (2 n_a), filters], input the vane commands."""
+    na = len(st.layout.actuator_angles_deg)
+    Mv = vane_coefficient_matrix(st.layout.actuator_angles_deg, st.N, st.layout.actuator_sector_deg)
+    w, zeta = st.settings.servo_omega_n, st.settings.servo_damping
+    As = np.kron(np.eye(na), np.array([[0.0, 1.0], [-w * w, -2 * zeta * w]]))
+    Bs = np.kron(np.eye(na), np.array([[0.0], [w * w]]))
+    Cs = np.kron(np.eye(na), np.array([[1.0, 0.0]]))
+    Cy, Dy = st.plant_io(lin)
+    n, mc, nf = lin.n_states, st.mc, st.nf
+    N = n + 2 * na + nf * mc
+    ip, is_, if_ = slice(0, n), slice(n, n + 2 * na), slice(n + 2 * na, N)
+    Ac, Bc, Cm = np.zeros((N, N)), np.zeros((N, na)), np.zeros((mc, N))
+    act = Mv @ Cs
+    Ac[ip, ip] = lin.A
+    Ac[ip, is_] = lin.Bz @ act
+    Ac[is_, is_] = As
+    Bc[is_] = Bs
+    Ac[if_, ip] = np.kron(st.measure @ Cy, st.Bf)
+    Ac[if_, is_] = np.kron(st.measure @ Dy @ act, st.Bf)
+    Ac[if_, if_] = np.kron(np.eye(mc), st.Af)
+    Cm[:, if_] = np.kron(np.eye(mc), st.Cf)
+    T = st.settings.sample_period
+    M = np.zeros((N + na, N + na))
+    M[:N, :N], M[:N, N:] = Ac * T, Bc * T
+    E = scipy.linalg.expm(M)
+    return E[:N, :N], E[:N, N:], Cm, n
+
+
+def saturated_returns(lin: LinearModel, st: LoopStructure, controller: Controller, limit_rad: float,
+                      amplitude: float, n_samples: int = 600) -> bool:
+    """True if the saturated loop returns from the plant's least-stable mode with peak face perturbation
+    ``amplitude``: at the end its peak face flow perturbation is below half the start or below twice that of the
+    same loop without the limit while that one decays (a slowly decaying linear loop near its own stall point
+    counts as returning),
+    and it never exceeds 1."""
+    Phi, Gam, Cm, n = _vane_space(lin, st)
+    K = actuator_synthesis(st.layout.actuator_angles_deg, st.H) @ controller.real() @ Cm   # vane commands
+    m = fourier.n_coefficients(lin.n_harmonics)
+    S = fourier.synthesis_matrix(lin.n_harmonics, fourier.grid(4 * lin.n_harmonics + 4))
+    v = lin.least_stable().eigenvector
+    f = S @ v[:m]
+    v = (v * np.conj(f[np.argmax(np.abs(f))])).real
+    x = np.zeros(Phi.shape[0])
+    x[:n] = amplitude * v / np.abs(S @ v[:m]).max()
+    c = np.zeros(Gam.shape[1])
+    xl, cl = x.copy(), c.copy()                            # the same loop without the limit
+    for _ in range(int(n_samples)):
+        nxt = np.clip(K @ x, -limit_rad, limit_rad)        # computed from this sample, applied at the next
+        x = Phi @ x + Gam @ c
+        c = nxt
+        nxl = K @ xl
+        xl = Phi @ xl + Gam @ cl
+        cl = nxl
+        peak = np.abs(S @ x[:m]).max()
+        if not np.isfinite(peak) or peak > 1.0:
+            return False
+    end, lin_end = np.abs(S @ x[:m]).max(), np.abs(S @ xl[:m]).max()
+    return bool(end < 0.5 * amplitude or (end < 2.0 * lin_end and lin_end < amplitude))
+
+
+def saturated_stall_point(solver, st: LoopStructure, controller: Controller, limit_rad: float, amplitude: float,
+                          low: float, high: float, *, n_samples: int = 600, xtol: float = 2e-4) -> float:
+    """Highest mean flow in ``[low, high]`` at which the saturated loop does not return from ``amplitude``.
+
+    ``solver``: a warm-starting :class:`analysis.model.stall.OperatingPointSolver`. ``low`` should be the linear
+    closed-loop stall point (unstable below), ``high`` the open-loop one (stable above without control).
+    Returns ``low`` if the loop returns everywhere in the range.
+    """
+    def ok(phi):
+        return saturated_returns(solver.linear(phi), st, controller, limit_rad, amplitude, n_samples)
+
+    a, b = float(low) + 1e-4, float(high)
+    if ok(a):
+        return float(low)
+    if not ok(b - 1e-4):
+        return float(high)
+    while b - a > xtol:                 # a: does not return, b: returns
+        mid = 0.5 * (a + b)
+        if ok(mid):
+            b = mid
+        else:
+            a = mid
+    return 0.5 * (a + b)
