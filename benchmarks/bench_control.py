@@ -49,19 +49,22 @@ def test_root_locus(benchmark):
 
 
 def _time(fn, repeat):
+    """(median wall, best wall, best CPU) seconds; CPU time is the fairer number on a shared machine."""
     fn()
-    t = []
+    t, c = [], []
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         fn()
         t.append(time.perf_counter() - t0)
-    return np.median(t), np.min(t)
+        c.append(time.process_time() - c0)
+    return np.median(t), np.min(t), np.min(c)
 
 
 if __name__ == "__main__":
-    med_sp, min_sp = _time(stall_search, 5)
-    med_rl, min_rl = _time(locus, 5)
-    print("| benchmark | median | best | target |")
-    print("|---|---|---|---|")
-    print(f"| closed-loop stall-point search (DF, 1.9 dyn. heads, 32/16) | {med_sp:.3f} s | {min_sp:.3f} s | <= 0.5 s |")
-    print(f"| root locus, 51 gains (DF, 149-state sampled loop) | {med_rl:.3f} s | {min_rl:.3f} s | <= 1 s |")
+    sp = _time(stall_search, 5)
+    rl = _time(locus, 5)
+    print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
+    print("| benchmark | median wall | best wall | best CPU | target |")
+    print("|---|---|---|---|---|")
+    print(f"| closed-loop stall-point search (DF, 1.9 dyn. heads, 32/16) | {sp[0]:.3f} s | {sp[1]:.3f} s | {sp[2]:.3f} s | <= 0.5 s |")
+    print(f"| root locus, 51 gains (DF, 149-state sampled loop) | {rl[0]:.3f} s | {rl[1]:.3f} s | {rl[2]:.3f} s | <= 1 s |")
