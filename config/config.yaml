@@ -142,6 +142,29 @@ processing:
   agv_sectors: true               # AGV harmonics of the piecewise-constant 30 deg sectors (not a continuum)
   calibration: {max_rel_error: 0.05, max_out_of_range: 0.2, temperature_correction: true}
   on_unusable_run: flag           # flag (write a marked-unusable product, report it) or fail
+  # sense checks of the hot-wire and AGV logs (analysis.rigdata.plausibility; docs/raw-formats.md "Plausibility
+  # checks"): an error where a file cannot be right, a flag with the number where it is suspicious. Defaults and
+  # units: workflow/schemas/processing.schema.yaml. Ambient-temperature / screen-angle ranges: processing.consistency.
+  plausibility:
+    angle_tolerance_deg: 0.5            # sensor / vane angles vs the rig description
+    hotwire_trigger_tolerance_s: 1.0e-3 # hot-wire trigger vs the first sample of the record
+    agv_trigger_tolerance_ticks: 1.0    # AGV trigger latch vs the clock mapping from the command steps
+    agv_trigger_grid_tolerance_ticks: 0.01
+    clock_step_tolerance_ticks: 1.0     # command steps off the DAQ grid -> a controller reset (error)
+    clock_drift_margin_ppm: 10.0        # beyond the rig's documented drift range -> flag
+    clock_offset_margin_s: 0.01
+    agv_log_margin_s: 0.05              # AGV log from 50 ms before to 50 ms after the hot-wire record
+    agv_margin_tolerance_s: 3.0e-3
+    encoder_slew_factor: 1.0            # encoder step limit: factor x 2 limit omega_n / rate
+    deflection_margin_deg: 2.0
+    rail_flag_fraction: 1.0e-3          # per channel, fraction of samples at an ADC rail -> flag
+    rail_unusable_fraction: 0.5         # ... -> the channel is excluded (saturated)
+    dead_min_std_counts: 0.5            # dead-wire rule (issue 15): ADC counts, not volts
+    dead_max_distinct_counts: 2
+    dead_relative_std: 0.05             # vs the median std of the other wires of the record
+    dead_min_mean_V: 0.05
+    duration_flag_rtol: 0.01            # record length vs the run sheet's duration_s
+    duration_error_rtol: 0.5
   consistency:                    # validate_run (analysis.rigdata.consistency; docs/raw-formats.md): error outside, flag if noted
     flow_coefficient_range: [0.2, 1.0]         # Pitot-mean and orifice flow coefficient U/u_w, u_w = 2 pi r N (-)
     pitot_orifice_max_rel_diff: 0.3            # |phi_Pitot / phi_orifice - 1| (-; 0.07 in the d19 simulated scans)

@@ -31,6 +31,8 @@ rule processing_ingest:
         str(PROC_INTERIM / "{run}.h5"),
     params:
         run_dir=proc_run_dir,
+        rig=PROC["rig"],
+        plausibility=PROC.get("plausibility"),
     log:
         log_path("processing/ingest_{run}.log"),
     benchmark:
