@@ -192,6 +192,7 @@ class HotwireLog:
     conversion: float = 1.0
     offset: float = 0.0
     attrs: dict = field(default_factory=dict)
+    adc_bits: int = 16
 
     @property
     def n_samples(self) -> int:
@@ -333,6 +334,24 @@ def _attr(attrs, path, where, key):
     return value
 
 
+def _num_attr(attrs, path, where, key, *, integer=False, positive=False):
+    """A scalar numeric attribute (an integer if ``integer``; finite; > 0 if ``positive``), else a RawFormatError
+    naming the file, the dataset and the attribute (arrays, strings and booleans are refused)."""
+    value = _attr(attrs, path, where, key)
+    kind = "an integer" if integer else "a number"
+    if isinstance(value, np.ndarray):
+        raise _fail(path, f"{where} attribute '{key}'", f"a scalar ({kind})", f"an array of shape {value.shape}: {np.array2string(value.ravel()[:4], separator=', ')}")
+    if isinstance(value, (str, bytes, bool)) or not isinstance(value, (int, float)):
+        raise _fail(path, f"{where} attribute '{key}'", kind, f"{type(value).__name__} {value!r}")
+    if integer and not isinstance(value, int):
+        raise _fail(path, f"{where} attribute '{key}'", kind, f"{type(value).__name__} {value!r}")
+    if not math.isfinite(value):
+        raise _fail(path, f"{where} attribute '{key}'", f"a finite {kind[2:] if integer else 'number'}", repr(value))
+    if positive and not value > 0:
+        raise _fail(path, f"{where} attribute '{key}'", f"{kind} > 0", repr(value))
+    return int(value) if integer else float(value)
+
+
 def _str(value):
     if isinstance(value, bytes):
         return value.decode()
@@ -394,13 +413,20 @@ def read_hotwire_log(path) -> HotwireLog:
         if counts.dtype.kind == "f":
             _check_finite(path, f"{g}/data", counts)
             raise _fail(path, f"dataset '{g}/data' dtype", "16-bit integer ADC counts", counts.dtype)
-        bits = int(_attr(a, path, f"dataset '{g}/data'", "adc_bits"))
+        if counts.dtype.kind not in "iu":
+            raise _fail(path, f"dataset '{g}/data' dtype", "16-bit integer ADC counts", counts.dtype)
+        if "adc_bits" not in a and "adc_bits" in f.attrs:
+            raise _fail(path, f"dataset '{g}/data' attribute 'adc_bits'", "present on the dataset (the ADC resolution of these counts)",
+                        "missing (found as a root attribute instead)")
+        bits = _num_attr(a, path, f"dataset '{g}/data'", "adc_bits", integer=True, positive=True)
+        if not 8 <= bits <= 16:
+            raise _fail(path, f"dataset '{g}/data' attribute 'adc_bits'", "8 to 16 (bits of the A/D converter; uint16 counts)", bits)
         if counts.min() < 0 or counts.max() >= 2**bits:
-            raise _fail(path, f"dataset '{g}/data'", f"counts in [0, {2**bits - 1}]", f"range [{counts.min()}, {counts.max()}]")
-        conversion = float(_attr(a, path, f"dataset '{g}/data'", "conversion"))
-        offset = float(_attr(a, path, f"dataset '{g}/data'", "offset"))
+            raise _fail(path, f"dataset '{g}/data'", f"counts in [0, {2**bits - 1}] ({bits}-bit)", f"range [{int(counts.min())}, {int(counts.max())}]")
+        conversion = _num_attr(a, path, f"dataset '{g}/data'", "conversion", positive=True)
+        offset = _num_attr(a, path, f"dataset '{g}/data'", "offset")
         t0, ta = _dataset(f, path, f"{g}/starting_time", ndim=0, unit="s")
-        rate = float(_attr(ta, path, f"dataset '{g}/starting_time'", "rate"))
+        rate = _num_attr(ta, path, f"dataset '{g}/starting_time'", "rate", positive=True)
         _check_rate(path, f"dataset '{g}/starting_time'", rate, HOTWIRE_RATE_HZ)
         angles, _ = _dataset(f, path, f"{g}/sensor_angles", ndim=1, unit="deg")
         if angles.shape != (N_HOTWIRES,):
@@ -417,12 +443,16 @@ def read_hotwire_log(path) -> HotwireLog:
                 raise _fail(path, f"dataset '{name}'", f"{n} samples (as acquisition/hotwire/data)", arr.shape[0])
             _check_finite(path, name, arr)
         trig, tra = _dataset(f, path, "acquisition/trigger/time", ndim=0, unit="s")
-        trigger_id = int(_attr(tra, path, "dataset 'acquisition/trigger/time'", "trigger_id"))
+        trigger_id = _num_attr(tra, path, "dataset 'acquisition/trigger/time'", "trigger_id", integer=True)
         start_time = _str(_attr(dict(f.attrs), path, "root", "session_start_time"))
         screen, _ = _dataset(f, path, "general/screen_angle", ndim=0, unit="deg")
         attrs = {k: _str(v) for k, v in f.attrs.items()}
-        volts_per_hz = float(_attr(pa, path, "dataset 'acquisition/rotor_pickup/data'", "volts_per_hz"))
-        teeth = int(_attr(pa, path, "dataset 'acquisition/rotor_pickup/data'", "teeth"))
+        volts_per_hz = _num_attr(pa, path, "dataset 'acquisition/rotor_pickup/data'", "volts_per_hz", positive=True)
+        teeth = _num_attr(pa, path, "dataset 'acquisition/rotor_pickup/data'", "teeth", integer=True, positive=True)
+        for name, val in (("acquisition/hotwire/starting_time", t0), ("acquisition/hotwire/axial_station", x_m),
+                          ("acquisition/trigger/time", trig), ("general/screen_angle", screen)):
+            if np.ndim(val) or not np.issubdtype(np.asarray(val).dtype, np.number) or not np.isfinite(val):
+                raise _fail(path, f"dataset '{name}'", "a finite number", repr(val))
     voltages = counts.astype(float) * conversion + offset
     time = float(t0) + np.arange(n) / rate
     if not (time[0] - 1e-9 <= float(trig) <= time[-1] + 1e-9):
@@ -432,7 +462,7 @@ def read_hotwire_log(path) -> HotwireLog:
         axial_station=float(x_m), probe_ids=[_str(p) for p in probe_ids], start_time=str(start_time),
         trigger_time=float(trig), rotor_pickup=np.asarray(pickup, float), throttle=np.asarray(throttle, float),
         path=path, trigger_id=trigger_id, rotor_pickup_volts_per_hz=volts_per_hz, rotor_pickup_teeth=teeth,
-        screen_angle_deg=float(screen), conversion=conversion, offset=offset, attrs=attrs,
+        screen_angle_deg=float(screen), conversion=conversion, offset=offset, attrs=attrs, adc_bits=bits,
     )
 
 
@@ -454,11 +484,11 @@ def read_agv_log(path) -> AgvLog:
             raise _fail(path, f"dataset '{g}/data'", f"{N_VANES} vanes (shape (n_samples, {N_VANES}))", f"shape {counts.shape}")
         if counts.dtype.kind not in "iu":
             raise _fail(path, f"dataset '{g}/data' dtype", "integer encoder counts", counts.dtype)
-        cpr = int(_attr(ea, path, f"dataset '{g}/data'", "counts_per_rev"))
+        cpr = _num_attr(ea, path, f"dataset '{g}/data'", "counts_per_rev", integer=True, positive=True)
         if cpr != ENCODER_COUNTS_PER_REV:
             raise _fail(path, f"dataset '{g}/data' attribute 'counts_per_rev'", ENCODER_COUNTS_PER_REV, cpr)
         t0, ta = _dataset(f, path, f"{g}/starting_time", ndim=0, unit="s")
-        rate = float(_attr(ta, path, f"dataset '{g}/starting_time'", "rate"))
+        rate = _num_attr(ta, path, f"dataset '{g}/starting_time'", "rate", positive=True)
         _check_rate(path, f"dataset '{g}/starting_time'", rate, AGV_RATE_HZ)
         n = counts.shape[0]
         cmd, _ = _dataset(f, path, "acquisition/commanded/data", ndim=2, unit="deg")
@@ -475,7 +505,10 @@ def read_agv_log(path) -> AgvLog:
         if vanes.shape != (N_VANES,):
             raise _fail(path, "dataset 'acquisition/vane_angles'", f"shape ({N_VANES},)", vanes.shape)
         trig, tra = _dataset(f, path, "acquisition/trigger/time", ndim=0, unit="s")
-        trigger_id = int(_attr(tra, path, "dataset 'acquisition/trigger/time'", "trigger_id"))
+        trigger_id = _num_attr(tra, path, "dataset 'acquisition/trigger/time'", "trigger_id", integer=True)
+        for name, val in ((f"{g}/starting_time", t0), ("acquisition/trigger/time", trig)):
+            if np.ndim(val) or not np.issubdtype(np.asarray(val).dtype, np.number) or not np.isfinite(val):
+                raise _fail(path, f"dataset '{name}'", "a finite number", repr(val))
         attrs = {k: _str(v) for k, v in f.attrs.items()}
     time = float(t0) + np.arange(n) / rate
     if not (time[0] - 1e-9 <= float(trig) <= time[-1] + 1e-9):
