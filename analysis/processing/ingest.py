@@ -138,13 +138,15 @@ def _pair_agv(hw_name: str, agv_files: list[str]) -> str | None:
     return agv_files[0] if len(agv_files) == 1 else None
 
 
-def ingest_run(run_dir: str | Path) -> RunData:
+def ingest_run(run_dir: str | Path, *, checks: dict | None = None) -> RunData:
     """Read, validate and convert one run folder.
 
     Parameters
     ----------
     run_dir : path
         ``data/raw/<campaign>/<run_id>``.
+    checks : dict, optional
+        Thresholds of the validation (config ``processing.consistency``).
 
     Returns
     -------
@@ -158,19 +160,23 @@ def ingest_run(run_dir: str | Path) -> RunData:
         Trigger mismatch between the hot-wire and AGV logs, no rotor speed.
     """
     from analysis.rigdata import formats as rf
+    from analysis.rigdata.consistency import sheet_row_of
 
     run_dir = Path(run_dir)
-    manifest = rf.read_manifest(run_dir)
+    # the one gate: every file read and checked (manifest vs run sheet, port map, physics) before anything is used
+    sheet_row, sheet_path = sheet_row_of(run_dir)
+    checked = rf.validate_run(run_dir, sheet_row, sheet_path=sheet_path, checks=checks)
+    manifest, parsed = checked["manifest"], checked["files"]
     run = dict(manifest.get("run", {}))
     run_id = manifest["run_id"]
-    flags: list[str] = []
+    flags: list[str] = list(checked["flags"])
     hw_files = sorted(_record_files(run_dir, manifest, "hotwire"), key=_natural)
     agv_files = _record_files(run_dir, manifest, "agv")
     scan_files = sorted(_record_files(run_dir, manifest, "scanivalve"), key=_natural)
     records = []
     angles = x_m = fs = vanes = None
     for name in hw_files:
-        hw = rf.read_hotwire_log(run_dir / name)
+        hw = parsed[name]
         fs = hw.sample_rate
         angles = hw.sensor_angles_deg
         x_m = hw.axial_station
@@ -192,7 +198,7 @@ def ingest_run(run_dir: str | Path) -> RunData:
             rec.temperature_K = None
         agv_name = _pair_agv(name, agv_files)
         if agv_name is not None:
-            agv = rf.read_agv_log(run_dir / agv_name)
+            agv = parsed[agv_name]
             if agv.trigger_id != hw.trigger_id:
                 raise ProcessingError(
                     f"{run_dir.name}: trigger id of {agv_name} is {agv.trigger_id}, expected {hw.trigger_id} "
@@ -221,7 +227,7 @@ def ingest_run(run_dir: str | Path) -> RunData:
         records.append(rec)
     scans = []
     for name in scan_files:
-        s = rf.read_scanivalve(run_dir / name)
+        s = parsed[name]
         scans.append({"name": name, "screen_angle_deg": s.screen_angle_deg, "ambient_pressure_Pa": s.ambient_pressure_Pa,
                       "ambient_temperature_K": s.ambient_temperature_K, "table": s.table[["port", "channel", "pressure_Pa"]].copy()})
     dead = []

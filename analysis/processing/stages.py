@@ -26,9 +26,9 @@ __all__ = ["run_ingest", "run_calibration", "run_process", "run_spectra_stage", 
 
 
 # ------------------------------------------------------------------------------------------ ingest
-def run_ingest(run_dir, out_path) -> list[str]:
-    """Ingest one raw run folder into the interim HDF5; returns the flags."""
-    data = ingest.ingest_run(run_dir)
+def run_ingest(run_dir, out_path, checks: dict | None = None) -> list[str]:
+    """Ingest one raw run folder into the interim HDF5 (``checks``: config ``processing.consistency``); returns the flags."""
+    data = ingest.ingest_run(run_dir, checks=checks)
     ingest.write_interim(data, out_path)
     log.info("%s: %d hot-wire record(s), %d scan(s), rotor %.4f rev/s, dead wires %s", data.run_id, len(data.records),
              len(data.scans), data.rotor_hz if data.records else float("nan"), data.dead_wires)

@@ -2,6 +2,19 @@
 
 Every output is written to a temporary file in the destination folder and renamed into place, so an
 interrupted rule never leaves a half-written product that looks complete.
+
+What :func:`atomic_path` guarantees:
+
+* the final name appears only complete (``os.replace`` of a temporary file in the same folder);
+* the product gets the usual permissions, ``0o666 & ~umask`` (the temporary file is created with
+  ``os.open(..., 0o666)``, so the kernel applies the umask; ``mkstemp`` would leave ``0o600``);
+* an exception or a normal exit removes the temporary file; a writer *killed* mid-write (SIGKILL, SIGTERM,
+  power loss) cannot clean up, and leaves ``.<name>.<host>.<pid>.<token><suffix>``: the next atomic write of
+  the same target removes every such file of this host whose writer process no longer exists (and any such
+  file older than :data:`STALE_AFTER_S`, whatever its host). A temporary file never has the product's name.
+
+:func:`save_figure` writes reproducible SVG: a fixed ``svg.hashsalt`` (element ids) and no date metadata, so
+the same figure rebuilt gives the same bytes (PNG from Agg carries no timestamp).
 """
 
 from __future__ import annotations
@@ -9,11 +22,56 @@ from __future__ import annotations
 import contextlib
 import json
 import os
-import tempfile
+import re
+import secrets
+import socket
+import time
 from pathlib import Path
 from typing import Iterator
 
 import numpy as np
+
+#: a temporary file of a dead writer older than this (s) is removed whatever host wrote it
+STALE_AFTER_S = 24 * 3600.0
+#: element ids of the SVG figures (matplotlib ``svg.hashsalt``): fixed, so a rebuild changes no byte
+SVG_HASHSALT = "stallscope"
+
+
+def _host() -> str:
+    return re.sub(r"[^A-Za-z0-9-]", "-", socket.gethostname())[:40] or "host"
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except (PermissionError, OSError):
+        return True  # exists (another user's) or cannot tell: keep its file
+    return True
+
+
+def _remove_stale(path: Path) -> list[Path]:
+    """Remove leftovers of killed writers of ``path`` (``.<name>.<host>.<pid>.<token><suffix>``); returns them."""
+    pat = re.compile(r"^\." + re.escape(path.name) + r"\.(?P<host>[A-Za-z0-9-]+)\.(?P<pid>\d+)\.[0-9a-f]+"
+                     + re.escape(path.suffix) + "$")
+    removed, host, now = [], _host(), time.time()
+    with contextlib.suppress(OSError):
+        for cand in path.parent.iterdir():
+            m = pat.match(cand.name)
+            if not m:
+                continue
+            pid = int(m["pid"])
+            try:
+                old = now - cand.lstat().st_mtime > STALE_AFTER_S
+            except OSError:
+                continue
+            mine = m["host"] == host
+            if (mine and pid != os.getpid() and not _alive(pid)) or old:
+                with contextlib.suppress(OSError):
+                    cand.unlink()
+                    removed.append(cand)
+    return removed
 
 
 @contextlib.contextmanager
@@ -21,13 +79,21 @@ def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
     """Yield a temporary path next to ``path``; rename it onto ``path`` if the block succeeds.
 
     The temporary name keeps the final suffix so that writers that dispatch on the extension
-    (matplotlib, pandas, h5py) behave as for the real file.
+    (matplotlib, pandas, h5py) behave as for the real file. The file exists (empty) when the block starts,
+    with mode ``0o666 & ~umask``; leftovers of killed writers of the same target are removed first (module
+    docstring).
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=path.suffix, dir=path.parent)
-    os.close(fd)
-    tmp_path = Path(tmp)
+    _remove_stale(path)
+    while True:
+        tmp_path = path.parent / f".{path.name}.{_host()}.{os.getpid()}.{secrets.token_hex(4)}{path.suffix}"
+        try:
+            fd = os.open(tmp_path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)  # the umask applies
+        except FileExistsError:
+            continue
+        os.close(fd)
+        break
     try:
         yield tmp_path
         os.replace(tmp_path, path)
@@ -37,7 +103,11 @@ def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
 
 
 def save_figure(fig, path: str | os.PathLike, *, also_svg: bool = True, dpi: int = 120) -> list[Path]:
-    """Save a matplotlib figure atomically as PNG (and SVG beside it). Returns the written paths."""
+    """Save a matplotlib figure atomically as PNG (and SVG beside it). Returns the written paths.
+
+    The SVG is reproducible (fixed ``svg.hashsalt``, no ``Date`` metadata): the same figure gives the same bytes.
+    """
+    import matplotlib
     import matplotlib.pyplot as plt
 
     path = Path(path)
@@ -46,8 +116,10 @@ def save_figure(fig, path: str | os.PathLike, *, also_svg: bool = True, dpi: int
     if also_svg and path.suffix.lower() == ".png":
         targets.append(path.with_suffix(".svg"))
     for target in targets:
-        with atomic_path(target) as tmp:
-            fig.savefig(tmp, dpi=dpi, bbox_inches="tight", format=target.suffix.lstrip("."))
+        fmt = target.suffix.lstrip(".").lower()
+        meta = {"svg": {"Date": None}, "pdf": {"CreationDate": None}}.get(fmt)  # no wall-clock date in the file
+        with atomic_path(target) as tmp, matplotlib.rc_context({"svg.hashsalt": SVG_HASHSALT}):
+            fig.savefig(tmp, dpi=dpi, bbox_inches="tight", format=fmt, metadata=meta)
         written.append(target)
     plt.close(fig)
     return written

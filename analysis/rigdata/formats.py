@@ -30,7 +30,7 @@ import io
 import math
 import re
 from dataclasses import dataclass, field
-from pathlib import Path
+from pathlib import Path, PurePosixPath, PureWindowsPath
 from typing import Any
 
 import numpy as np
@@ -49,6 +49,9 @@ __all__ = [
     "read_manifest",
     "check_trigger",
     "validate_run",
+    "INSTRUMENTS",
+    "REQUIRED_INSTRUMENTS",
+    "PLAUSIBLE_LIMITS",
     "write_hotwire_log",
     "write_agv_log",
     "write_scanivalve",
@@ -536,22 +539,39 @@ def check_trigger(hotwire: HotwireLog, agv: AgvLog) -> None:
 _UNIT_RE = re.compile(r"^#\s*([A-Za-z_][A-Za-z0-9_ ]*?)\s*:\s*(.*?)\s*$")
 
 
-def read_scanivalve(path) -> ScanivalveScan:
+def _digits(text: str) -> tuple[int, int]:
+    """(significant digits, decimals) of a number as written: '-4.15949' -> (6, 5), '0.0031' -> (2, 4)."""
+    mant = text.strip().lower().split("e")[0].lstrip("+-")
+    decimals = len(mant.split(".", 1)[1]) if "." in mant else 0
+    return len(mant.replace(".", "").lstrip("0")), decimals
+
+
+def read_scanivalve(path, *, limits: dict | None = None) -> ScanivalveScan:
     """Read and validate a Scanivalve scan (text, as the scanner software writes it).
 
     The header names the engineering unit; pressures are converted explicitly to pascal.
     Ambient pressure and temperature carry their own unit in the header (``101325.0 Pa``, ``295.2 K``).
 
+    A truncated write is refused: a row with missing or empty fields, or a file ending without a newline in a
+    last value with fewer significant digits than the other rows (the scanner writes every row in full).
+    Ambient pressure, temperature and screen angle must lie in physical ranges (``limits``, default
+    :data:`PLAUSIBLE_LIMITS`: 50-110 kPa, 200-350 K, |angle| <= 720 deg). Port map and physics:
+    :func:`validate_run`.
+
     Raises
     ------
     RawFormatError
         Missing header line, undeclared/unknown unit, missing column, non-numeric or NaN pressure,
-        duplicate port.
+        duplicate port, truncated last row, implausible ambient conditions or screen angle.
     """
+    lim = {**PLAUSIBLE_LIMITS, **(limits or {})}
     path = Path(path)
-    if not path.exists():
-        raise _fail(path, "file", "an existing Scanivalve text file", "no such file")
-    text = path.read_text(encoding="utf-8", errors="replace")
+    if not path.is_file():
+        raise _fail(path, "file", "an existing Scanivalve text file", "no such file" if not path.exists() else "not a regular file")
+    try:
+        text = path.read_bytes().decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise _fail(path, "file", "UTF-8 text", f"a byte that is not UTF-8 at offset {exc.start} ({exc.reason})") from None
     lines = text.splitlines()
     if not lines or lines[0].strip() != SCANIVALVE_MAGIC:
         raise _fail(path, "line 1", repr(SCANIVALVE_MAGIC), repr(lines[0] if lines else ""))
@@ -573,9 +593,11 @@ def read_scanivalve(path) -> ScanivalveScan:
     unit = header["unit"].strip()
     if unit not in PRESSURE_UNITS_PA:
         raise _fail(path, "header field 'unit'", f"one of {sorted(PRESSURE_UNITS_PA)}", repr(unit))
-    screen = _header_quantity(path, header, "screen_angle", {"deg": 1.0})
-    p_amb = _header_quantity(path, header, "ambient_pressure", PRESSURE_UNITS_PA)
-    t_amb = _header_quantity(path, header, "ambient_temperature", {"K": 1.0})
+    amax = float(lim["max_abs_screen_angle_deg"])
+    screen = _header_quantity(path, header, "screen_angle", {"deg": 1.0}, valid=(-amax, amax))
+    p_amb = _header_quantity(path, header, "ambient_pressure", PRESSURE_UNITS_PA, valid=lim["ambient_pressure_Pa"])
+    t_amb = _header_quantity(path, header, "ambient_temperature", {"K": 1.0}, valid=lim["ambient_temperature_K"])
+    _check_scan_rows(path, text, lines, body_start)
     try:
         table = pd.read_csv(io.StringIO("\n".join(lines[body_start:])), sep="\t", dtype={"channel": str})
     except Exception as exc:  # pandas parser errors
@@ -597,7 +619,29 @@ def read_scanivalve(path) -> ScanivalveScan:
                           unit=unit, path=path, header=header)
 
 
-def _header_quantity(path, header, key, units):
+def _check_scan_rows(path, text: str, lines: list, body_start: int) -> None:
+    """Every table row complete (as many non-empty fields as the column header); a truncated last row refused."""
+    head = lines[body_start].split("\t")
+    rows = [(k + 1, line) for k, line in enumerate(lines[body_start + 1:], start=body_start + 1) if line.strip()]
+    cut = "" if text.endswith(("\n", "\r")) else " (the file ends there without a newline: a truncated write?)"
+    for n, (lineno, line) in enumerate(rows):
+        fields = line.split("\t")
+        if len(fields) != len(head) or not all(f.strip() for f in fields):
+            raise _fail(path, f"line {lineno}", f"{len(head)} tab-separated fields ({', '.join(head)})",
+                        f"{line!r}" + (cut if n == len(rows) - 1 else ""))
+    if cut and len(rows) > 1 and "pressure" in head:
+        col = head.index("pressure")
+        digits = np.array([_digits(line.split("\t")[col]) for _, line in rows], float)  # (n_rows, 2)
+        typical = np.median(digits[:-1], axis=0)
+        if np.all(digits[-1] < typical):  # shorter than the other rows both in significant digits and in decimals
+            lineno, line = rows[-1]
+            raise _fail(path, f"line {lineno} column 'pressure'",
+                        f"a complete last row (about {typical[0]:.0f} significant digits, {typical[1]:.0f} decimals as the other "
+                        f"rows) and a final newline", f"{line!r} with {digits[-1][0]:.0f} digit(s), {digits[-1][1]:.0f} decimal(s){cut}")
+
+
+def _header_quantity(path, header, key, units, valid=None):
+    """Value of a ``# key: <value> <unit>`` header field in SI (``units``: unit -> factor); in ``valid`` (SI) if given."""
     parts = header[key].split()
     if len(parts) != 2:
         raise _fail(path, f"header field '{key}'", "'<value> <unit>'", repr(header[key]))
@@ -610,7 +654,12 @@ def _header_quantity(path, header, key, units):
         raise _fail(path, f"header field '{key}'", "a number", repr(value)) from None
     if not math.isfinite(v):
         raise _fail(path, f"header field '{key}'", "a finite number", value)
-    return v * units[unit]
+    si = v * units[unit]
+    if valid is not None and not (valid[0] <= si <= valid[1]):
+        si_unit = next(u for u, f in units.items() if f == 1.0)
+        raise _fail(path, f"header field '{key}'", f"a value in [{valid[0]:g}, {valid[1]:g}] {si_unit} (physical range)",
+                    f"{value} {unit}")
+    return si
 
 
 def read_run_sheet(path) -> pd.DataFrame:
@@ -679,64 +728,250 @@ def read_run_sheet(path) -> pd.DataFrame:
     return df.reset_index(drop=True)
 
 
-def read_manifest(run_dir) -> dict:
-    """Read ``manifest.yaml`` of a run folder; checks the required keys.
+MANIFEST_FORMAT = "stallscope-run-manifest"
+
+#: Instruments a manifest entry may name, and their readers (:func:`validate_run`).
+INSTRUMENTS = ("hotwire", "agv", "scanivalve")
+
+#: Instruments each kind of run must list (docs/raw-formats.md, "Which files a run has"); a steady speed-line
+#: point (``screen_step_deg`` not set) also has its short hot-wire record.
+REQUIRED_INSTRUMENTS = {"calibration": ("scanivalve", "hotwire"), "steady": ("scanivalve",), "noise": ("hotwire", "agv"),
+                        "forced": ("hotwire", "agv"), "stall": ("hotwire",)}
+
+#: Physical ranges of logged conditions (defaults of the config block ``processing.consistency``).
+PLAUSIBLE_LIMITS = {"ambient_pressure_Pa": (50.0e3, 110.0e3), "ambient_temperature_K": (200.0, 350.0),
+                    "max_abs_screen_angle_deg": 720.0}
+
+
+def _confined_file(run_dir: Path, path: Path, i: int, name) -> Path:
+    """The file of manifest entry ``i`` inside ``run_dir``; refused (before anything is opened) if it could escape.
+
+    A plain relative path without ``..``; after resolving symlinks it must still lie inside the run folder.
+    """
+    where = f"files[{i}] key 'file'"
+    if not isinstance(name, str) or not name.strip():
+        raise _fail(path, where, "a file name (text) in the run folder", repr(name))
+    if "\x00" in name or "\\" in name:
+        raise _fail(path, where, "a plain file name in the run folder (no NUL, no backslash)", repr(name))
+    pure = PurePosixPath(name)
+    if pure.is_absolute() or PureWindowsPath(name).drive:
+        raise _fail(path, where, "a path relative to the run folder", f"the absolute path {name!r} (not opened)")
+    if ".." in pure.parts:
+        raise _fail(path, where, "a path inside the run folder (no '..')", f"{name!r} (not opened)")
+    root = run_dir.resolve()
+    target = (run_dir / pure).resolve()
+    if target != root and root not in target.parents:
+        raise _fail(path, where, "a file inside the run folder", f"{name!r}, a symbolic link to a file outside it (not opened)")
+    return target
+
+
+def read_manifest(run_dir, *, limits: dict | None = None) -> dict:
+    """Read and validate ``manifest.yaml`` of a run folder.
+
+    Checks: UTF-8 YAML without duplicate keys; the keys ``format`` (= ``stallscope-run-manifest``), ``run_id``
+    (= the folder name), ``kind`` (one of :data:`RUN_KINDS`), ``run`` (a mapping: the run-sheet row) and ``files``
+    (a non-empty list of ``{file, instrument, ...}``). Each file must lie inside the run folder (a relative path,
+    no ``..``, no symbolic link out of it — refused before anything is opened), be listed once, exist, and name a
+    known instrument (:data:`INSTRUMENTS`); the run lists the instruments its kind needs
+    (:data:`REQUIRED_INSTRUMENTS`); ``screen_angle_deg`` of an entry and the ambient ``conditions`` are finite
+    and in physical ranges (``limits``, default :data:`PLAUSIBLE_LIMITS`).
+
+    Parameters
+    ----------
+    run_dir : str or Path
+        The run folder.
+    limits : dict, optional
+        ``ambient_pressure_Pa`` and ``ambient_temperature_K`` (low, high) and ``max_abs_screen_angle_deg``.
 
     Returns
     -------
     dict with at least ``run_id``, ``kind``, ``files`` (list of {file, instrument, ...}) and ``run``
     (the run-sheet row).
+
+    Raises
+    ------
+    RawFormatError
+        Naming the file, the key (``files[3] key 'instrument'``) and what was expected vs found.
     """
+    from analysis.config import load_yaml
+
+    lim = {**PLAUSIBLE_LIMITS, **(limits or {})}
     run_dir = Path(run_dir)
     path = run_dir / "manifest.yaml"
-    if not path.exists():
-        raise _fail(path, "file", "an existing manifest.yaml", "no such file")
+    if not path.is_file():
+        raise _fail(path, "file", "an existing manifest.yaml", "no such file" if not path.exists() else "not a regular file")
     try:
-        data = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as exc:
-        raise RawFormatError(f"{path}: file: expected YAML, found unparsable text ({exc})") from None
-    if not isinstance(data, dict):
-        raise _fail(path, "document", "a mapping", type(data).__name__)
+        data = load_yaml(path, what="run manifest")
+    except ValueError as exc:  # not UTF-8, invalid YAML, a duplicate key, not a mapping (the message names the file and line)
+        raise RawFormatError(str(exc)) from None
     for key in ("format", "run_id", "kind", "files", "run"):
         if key not in data:
             raise _fail(path, f"key '{key}'", "present", "missing")
+    if data["format"] != MANIFEST_FORMAT:
+        raise _fail(path, "key 'format'", repr(MANIFEST_FORMAT), repr(data["format"]))
+    if "format_version" in data and str(data["format_version"]) != FORMAT_VERSION:
+        raise _fail(path, "key 'format_version'", repr(FORMAT_VERSION), repr(data["format_version"]))
     if data["run_id"] != run_dir.name:
         raise _fail(path, "key 'run_id'", repr(run_dir.name) + " (the folder name)", repr(data["run_id"]))
-    for i, entry in enumerate(data["files"]):
-        if "file" not in entry or "instrument" not in entry:
-            raise _fail(path, f"files[{i}]", "keys 'file' and 'instrument'", sorted(entry))
-        if not (run_dir / entry["file"]).exists():
-            raise _fail(path, f"files[{i}] ({entry['file']})", "an existing file in the run folder", "missing")
+    if data["kind"] not in RUN_KINDS:
+        raise _fail(path, "key 'kind'", f"one of {list(RUN_KINDS)}", repr(data["kind"]))
+    run = data["run"]
+    if not isinstance(run, dict):
+        raise _fail(path, "key 'run'", "a mapping (the run-sheet row: run_id, kind, mean_flow, ...)",
+                    f"{type(run).__name__} {str(run)[:40]!r}" if run is not None else "null")
+    for key in ("run_id", "kind"):
+        if key in run and run[key] != data[key]:
+            raise _fail(path, f"key 'run.{key}'", f"{data[key]!r} (as key '{key}')", repr(run[key]))
+    files = data["files"]
+    if not isinstance(files, list):
+        raise _fail(path, "key 'files'", "a list of {file, instrument} entries (acquisition order)",
+                    f"{type(files).__name__} {str(files)[:40]!r}" if files is not None else "null")
+    if not files:
+        need = " and ".join(REQUIRED_INSTRUMENTS[data["kind"]])
+        raise _fail(path, "key 'files'", f"the run's files (a {data['kind']} run has {need} files)", "an empty list")
+    seen: dict = {}
+    for i, entry in enumerate(files):
+        if not isinstance(entry, dict) or "file" not in entry or "instrument" not in entry:
+            found = sorted(entry) if isinstance(entry, dict) else f"{type(entry).__name__} {str(entry)[:40]!r}"
+            raise _fail(path, f"files[{i}]", "a mapping with keys 'file' and 'instrument'", found)
+        target = _confined_file(run_dir, path, i, entry["file"])
+        if target in seen:
+            raise _fail(path, f"files[{i}] ({entry['file']})", "each file listed once",
+                        f"a second entry for the file of files[{seen[target]}]")
+        seen[target] = i
+        if entry["instrument"] not in INSTRUMENTS:
+            raise _fail(path, f"files[{i}] ({entry['file']}) key 'instrument'", f"one of {list(INSTRUMENTS)}", repr(entry["instrument"]))
+        if not target.is_file():
+            raise _fail(path, f"files[{i}] ({entry['file']})", "an existing file in the run folder",
+                        "missing" if not target.exists() else "not a regular file")
+        if "screen_angle_deg" in entry:
+            _check_range(path, f"files[{i}] ({entry['file']}) key 'screen_angle_deg'", entry["screen_angle_deg"],
+                         -lim["max_abs_screen_angle_deg"], lim["max_abs_screen_angle_deg"], "deg")
+    listed = {e["instrument"] for e in files}
+    need = list(REQUIRED_INSTRUMENTS[data["kind"]])
+    step = run.get("screen_step_deg")
+    if data["kind"] == "steady" and not (isinstance(step, (int, float)) and math.isfinite(step)):
+        need.append("hotwire")  # a speed-line point: scan + short hot-wire record
+    missing = [k for k in need if k not in listed]
+    if missing:
+        raise _fail(path, "key 'files'", f"{' and '.join(need)} files for a {data['kind']} run (docs/raw-formats.md)",
+                    f"no {' or '.join(missing)} file (instruments listed: {sorted(listed)})")
+    cond = data.get("conditions")
+    if cond is not None:
+        if not isinstance(cond, dict):
+            raise _fail(path, "key 'conditions'", "a mapping", f"{type(cond).__name__} {str(cond)[:40]!r}")
+        for key, unit in (("ambient_pressure_Pa", "Pa"), ("ambient_temperature_K", "K")):
+            if key in cond:
+                _check_range(path, f"key 'conditions.{key}'", cond[key], *lim[key], unit)
     return data
+
+
+def _check_range(path, where, value, low, high, unit) -> float:
+    """``value`` as a finite float in [low, high] (physical range), else a RawFormatError naming ``where``."""
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise _fail(path, where, f"a number ({unit})", repr(value)) from None
+    if isinstance(value, bool) or not math.isfinite(v) or not (low <= v <= high):
+        raise _fail(path, where, f"a value in [{low:g}, {high:g}] {unit} (physical range)", f"{value!r} {unit}")
+    return v
 
 
 _READERS = {"hotwire": read_hotwire_log, "agv": read_agv_log, "scanivalve": read_scanivalve}
 
 
-def validate_run(run_dir) -> dict:
-    """Read every file listed in a run's manifest with its reader and check cross-file consistency.
+def _agv_for(hw_name: str, agv_files: list) -> str | None:
+    """AGV log of a hot-wire record: same suffix (``hotwire_3.h5`` <-> ``agv_3.h5``) or the single AGV log."""
+    m = re.match(r"hotwire(_\d+)?\.h5$", Path(hw_name).name)
+    cand = f"agv{m.group(1) or ''}.h5" if m else None
+    if cand in agv_files:
+        return cand
+    return agv_files[0] if len(agv_files) == 1 else None
+
+
+def validate_run(run_dir, sheet_row=None, *, sheet_path=None, rig=None, checks: dict | None = None) -> dict:
+    """The one gate before ingest: read every file of a run's manifest with its reader and check the run as a whole.
+
+    Checks, in order: the manifest (:func:`read_manifest`: confined, unique, existing files of known instruments,
+    the instruments the kind needs); with ``sheet_row``, the manifest's ``run:`` against the run sheet field by
+    field (:func:`analysis.rigdata.consistency.check_manifest_against_sheet`); every file with its reader; the
+    trigger of each hot-wire record against its AGV log (:func:`check_trigger`); each entry's ``screen_angle_deg``
+    against the file's own; each Scanivalve scan against the rig's port map and against physics (the flow
+    coefficients implied by the Pitot dynamic heads and the orifice at the run's rotor speed,
+    :func:`analysis.rigdata.consistency.check_scan_sense`).
+
+    Parameters
+    ----------
+    run_dir : str or Path
+        The run folder.
+    sheet_row : dict or pandas.Series, optional
+        The run's row of the campaign's run sheet (:func:`read_run_sheet`); also the source of the rotor speed and
+        operating point of the physics checks (else the manifest's ``run:``).
+    sheet_path : path, optional
+        The run sheet, for the messages (default ``<run_dir>/../runs.tsv``).
+    rig : RigConfig or path, optional
+        Rig description (default: the manifest's ``rig``; :func:`analysis.rigdata.consistency.resolve_rig`).
+    checks : dict, optional
+        Thresholds (config ``processing.consistency``; :data:`analysis.rigdata.consistency.DEFAULT_CHECKS`).
 
     Returns
     -------
     dict
-        ``{"manifest": ..., "files": {name: parsed object}}``.
+        ``{"manifest": ..., "files": {name: parsed object}, "flags": [str, ...]}`` (flags: suspicious, not wrong).
 
     Raises
     ------
     RawFormatError
-        From any reader, or a trigger mismatch between ``hotwire.h5`` and ``agv.h5``.
+        From any reader or check: the message names the file, the key/field and expected vs found.
     """
+    from analysis.rigdata import consistency as cons
+    from analysis.rigdata.description import scanivalve_ports
+
     run_dir = Path(run_dir)
-    manifest = read_manifest(run_dir)
-    parsed = {}
-    for entry in manifest["files"]:
-        reader = _READERS.get(entry["instrument"])
-        if reader is None:
-            raise _fail(run_dir / "manifest.yaml", f"files ({entry['file']}) key 'instrument'", f"one of {sorted(_READERS)}", repr(entry["instrument"]))
-        parsed[entry["file"]] = reader(run_dir / entry["file"])
-    if "hotwire.h5" in parsed and "agv.h5" in parsed:
-        check_trigger(parsed["hotwire.h5"], parsed["agv.h5"])
-    return {"manifest": manifest, "files": parsed}
+    chk = cons.resolve_checks(checks)
+    manifest = read_manifest(run_dir, limits=chk)
+    mpath = run_dir / "manifest.yaml"
+    if sheet_row is not None:
+        cons.check_manifest_against_sheet(manifest, sheet_row, manifest_path=mpath,
+                                          sheet_path=sheet_path or run_dir.parent / "runs.tsv", rtol=chk["sheet_rtol"])
+    parsed, flags = {}, []
+    for i, entry in enumerate(manifest["files"]):
+        name, instrument = entry["file"], entry["instrument"]
+        if instrument == "scanivalve":
+            obj = read_scanivalve(run_dir / name, limits=chk)
+        else:
+            obj = _READERS[instrument](run_dir / name)
+        parsed[name] = obj
+        own = getattr(obj, "screen_angle_deg", None)
+        amax = float(chk["max_abs_screen_angle_deg"])
+        if own is not None and not abs(own) <= amax:
+            where = "dataset 'general/screen_angle'" if instrument == "hotwire" else "header field 'screen_angle'"
+            raise _fail(obj.path, where, f"a value in [{-amax:g}, {amax:g}] deg (physical range)", f"{own!r} deg")
+        if "screen_angle_deg" in entry and own is not None and abs(float(entry["screen_angle_deg"]) - own) > chk["screen_angle_tolerance_deg"]:
+            raise _fail(mpath, f"files[{i}] ({name}) key 'screen_angle_deg'", f"the screen angle logged in {name}, {own:g} deg",
+                        f"{entry['screen_angle_deg']!r} deg")
+    names = {k: [e["file"] for e in manifest["files"] if e["instrument"] == k] for k in INSTRUMENTS}
+    for hw in names["hotwire"]:
+        agv = _agv_for(hw, names["agv"])
+        if agv is not None:
+            check_trigger(parsed[hw], parsed[agv])
+    if names["scanivalve"]:
+        rigcfg = cons.resolve_rig(rig, manifest, run_dir)
+        ports = scanivalve_ports(rigcfg)
+        row = dict(sheet_row) if sheet_row is not None else manifest["run"]
+        rpm, mean_flow = row.get("rotor_speed_rpm"), row.get("mean_flow")
+        for name in names["scanivalve"]:
+            flags += cons.check_scan_ports(parsed[name], ports, cons.REQUIRED_QUANTITIES.get(manifest["kind"]))
+            if isinstance(rpm, (int, float, np.number)) and np.isfinite(rpm) and rpm > 0:
+                flags += cons.check_scan_sense(parsed[name], rotor_speed_rpm=float(rpm),
+                                               mean_radius_m=float(rigcfg["nominal"]["mean_radius_m"]),
+                                               discharge_constant=float(rigcfg["orifice"].get("discharge_constant", 1.0)),
+                                               mean_flow=mean_flow if isinstance(mean_flow, (int, float, np.number)) else None,
+                                               checks=chk)
+            else:
+                flags.append(f"{name}: pressures not checked against the rotor speed (no rotor_speed_rpm in the run sheet "
+                             f"or the manifest's run:, found {rpm!r})")
+    return {"manifest": manifest, "files": parsed, "flags": flags}
 
 
 # =============================================================================================== writers

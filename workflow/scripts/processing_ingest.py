@@ -7,4 +7,5 @@ logging.basicConfig(stream=sys.stderr, level=logging.INFO, format="%(levelname)s
 
 from analysis.processing.stages import run_ingest  # noqa: E402
 
-run_ingest(snakemake.params.run_dir, snakemake.output[0])  # noqa: F821
+run_ingest(snakemake.params.run_dir, snakemake.output[0],  # noqa: F821
+           checks=snakemake.config["processing"].get("consistency"))  # noqa: F821
