@@ -4,7 +4,11 @@ Reads the run folder with the readers of :mod:`analysis.rigdata.formats` (never 
 
 * hot-wire ADC counts -> bridge volts (the reader applies ``conversion`` and ``offset``); samples at the ADC
   rails (saturated or dropped-out acquisition) and non-finite samples are marked NaN and counted;
-* dead wires (no variation, or stuck at a rail) are detected and listed;
+* plausibility checks (:mod:`analysis.rigdata.plausibility`, thresholds ``processing.plausibility``): angles
+  against the rig description, the triggers, ambient temperature and screen angle, record length against the
+  run sheet, rail fraction per channel (saturation), dead wires judged against the ADC resolution and the other
+  wires, encoder slew and range, the AGV clock (trigger latch, command steps, drift, offset, log margins) —
+  errors raise, flags with the number go into the run's flags;
 * rotor speed from the 60-tooth pick-up (rev/s per sample, and the run's median);
 * AGV encoder counts -> degrees (4096 counts per revolution), put on the DAQ clock through the shared
   trigger pulse and the steps of the commanded deflection (computed at the DAQ rate and held), which
@@ -30,7 +34,7 @@ from analysis.processing import ProcessingError
 
 log = logging.getLogger(__name__)
 
-__all__ = ["RunData", "ingest_run", "align_agv_clock", "ClockAlignment", "write_interim", "read_interim", "detect_bad_samples", "detect_dead_wires",
+__all__ = ["RunData", "ingest_run", "align_agv_clock", "ClockAlignment", "write_interim", "read_interim", "detect_bad_samples",
            "resample_to", "rotor_frequency"]
 
 INTERIM_FORMAT = "stallscope-interim-run"
@@ -66,8 +70,9 @@ class RunData:
     vane_angles_deg: np.ndarray | None
     records: list
     scans: list  # list of dicts: name, screen_angle_deg, ambient_pressure_Pa, ambient_temperature_K, table
-    dead_wires: list = field(default_factory=list)
+    dead_wires: list = field(default_factory=list)  # excluded wires: dead or saturated (reasons in flags)
     flags: list = field(default_factory=list)
+    plausibility: list = field(default_factory=list)  # plausibility findings (dicts: severity, file, field, expected, found)
 
     @property
     def rotor_hz(self) -> float:
@@ -88,23 +93,6 @@ def detect_bad_samples(counts: np.ndarray, adc_bits: int = 16) -> np.ndarray:
     """Mask of bad hot-wire samples: at an ADC rail (0 or 2^bits - 1). Shape as ``counts`` (n, 16)."""
     c = np.asarray(counts)
     return (c <= 0) | (c >= 2**adc_bits - 1)
-
-
-def detect_dead_wires(voltage: np.ndarray, *, min_std_V: float = 1e-3, min_mean_V: float = 0.05) -> list[int]:
-    """Wires whose signal is dead: no variation (std below ``min_std_V``), near-zero voltage, or all NaN.
-
-    Parameters
-    ----------
-    voltage : array, shape (n_samples, n_wires), V
-    """
-    v = np.asarray(voltage, float)
-    dead = []
-    for w in range(v.shape[1]):
-        col = v[:, w]
-        col = col[np.isfinite(col)]
-        if col.size < 10 or np.std(col) < min_std_V or abs(np.mean(col)) < min_mean_V:
-            dead.append(w)
-    return dead
 
 
 def resample_to(t_src: np.ndarray, x_src: np.ndarray, t_dst: np.ndarray, block: int = 1) -> np.ndarray:
@@ -138,7 +126,7 @@ def _pair_agv(hw_name: str, agv_files: list[str]) -> str | None:
     return agv_files[0] if len(agv_files) == 1 else None
 
 
-def ingest_run(run_dir: str | Path, *, checks: dict | None = None) -> RunData:
+def ingest_run(run_dir: str | Path, *, checks: dict | None = None, rig=None, thresholds: dict | None = None) -> RunData:
     """Read, validate and convert one run folder.
 
     Parameters
@@ -146,7 +134,14 @@ def ingest_run(run_dir: str | Path, *, checks: dict | None = None) -> RunData:
     run_dir : path
         ``data/raw/<campaign>/<run_id>``.
     checks : dict, optional
-        Thresholds of the validation (config ``processing.consistency``).
+        Thresholds of the validation (config ``processing.consistency``; its ambient-temperature and screen-angle
+        ranges also apply to the hot-wire logs).
+    rig : RigConfig or path, optional
+        Rig description (config ``processing.rig``) for the plausibility checks against it (angles, servo slew,
+        AGV clock ranges); default the manifest's ``rig`` (:func:`analysis.rigdata.consistency.resolve_rig`).
+    thresholds : dict, optional
+        Plausibility thresholds (config ``processing.plausibility``; :data:`analysis.rigdata.plausibility.DEFAULTS`).
+        Errors raise; flags (with the number) go into ``RunData.flags`` and ``RunData.plausibility``.
 
     Returns
     -------
@@ -157,33 +152,62 @@ def ingest_run(run_dir: str | Path, *, checks: dict | None = None) -> RunData:
     analysis.rigdata.formats.RawFormatError
         A file does not follow the raw format (the workflow fails: nothing downstream would be right).
     ProcessingError
-        Trigger mismatch between the hot-wire and AGV logs, no rotor speed.
+        Trigger mismatch between the hot-wire and AGV logs, no rotor speed, an implausible AGV clock (a trigger or
+        command steps that disagree with the clock mapping), a record length far from the run sheet's.
     """
+    from analysis.rigdata import consistency as cons
     from analysis.rigdata import formats as rf
+    from analysis.rigdata import plausibility as pl
     from analysis.rigdata.consistency import sheet_row_of
 
     run_dir = Path(run_dir)
     # the one gate: every file read and checked (manifest vs run sheet, port map, physics) before anything is used
     sheet_row, sheet_path = sheet_row_of(run_dir)
-    checked = rf.validate_run(run_dir, sheet_row, sheet_path=sheet_path, checks=checks)
+    checked = rf.validate_run(run_dir, sheet_row, sheet_path=sheet_path, rig=rig, checks=checks)
     manifest, parsed = checked["manifest"], checked["files"]
     run = dict(manifest.get("run", {}))
     run_id = manifest["run_id"]
     flags: list[str] = list(checked["flags"])
+    thr = pl.resolve_thresholds(thresholds)
+    limits = cons.resolve_checks(checks)
+    rigcfg = cons.resolve_rig(rig, manifest, run_dir)
+    sheet = dict(sheet_row) if sheet_row is not None else run
+    findings: list = []
+
+    def judge(found: list) -> None:
+        """Raise for errors; keep flags (plain strings, file named) for the run report."""
+        pl.raise_errors(found, ProcessingError)
+        findings.extend(found)
+        flags.extend(f.message(short=True) for f in found)
+
     hw_files = sorted(_record_files(run_dir, manifest, "hotwire"), key=_natural)
     agv_files = _record_files(run_dir, manifest, "agv")
     scan_files = sorted(_record_files(run_dir, manifest, "scanivalve"), key=_natural)
     records = []
+    excluded: set[int] = set()
     angles = x_m = fs = vanes = None
     for name in hw_files:
         hw = parsed[name]
         fs = hw.sample_rate
         angles = hw.sensor_angles_deg
         x_m = hw.axial_station
-        bits = int(hw.attrs.get("adc_bits", 16)) if isinstance(hw.attrs, dict) else 16
+        labels = [f"{p} at {a:g} deg" for p, a in zip(hw.probe_ids, hw.sensor_angles_deg)]
+        judge(pl.check_angles(hw.sensor_angles_deg, rigcfg.hotwire_angles_deg, path=hw.path, dataset="acquisition/hotwire/sensor_angles",
+                              labels=list(hw.probe_ids), rig_path=rigcfg.path, thresholds=thr)
+              + pl.check_hotwire_trigger(hw.trigger_time, hw.time, path=hw.path, thresholds=thr)
+              + pl.check_hotwire_conditions(hw.attrs, hw.screen_angle_deg, path=hw.path, limits=limits)
+              + pl.check_duration(hw.n_samples, hw.sample_rate, sheet, path=hw.path, thresholds=thr))
+        bits = int(hw.adc_bits)  # the dataset's attribute (the reader checks it is there)
         bad = detect_bad_samples(hw.counts, bits)
         volt = np.where(bad, np.nan, hw.voltages)
-        railed = bad.mean(axis=0) > 0.5  # a wire at a rail most of the time is dead, not a burst
+        rail_found, saturated = pl.check_rails(hw.counts, bits, path=hw.path, labels=labels, thresholds=thr)
+        judge(rail_found)
+        wire_found, dead_here = pl.check_wire_signals(hw.counts, volt, conversion=hw.conversion, adc_bits=bits, path=hw.path,
+                                                      labels=labels, thresholds=thr, skip=saturated)
+        judge(wire_found)
+        excluded.update(saturated + dead_here)
+        railed = np.zeros(hw.counts.shape[1], bool)
+        railed[saturated + dead_here] = True  # excluded wires: their rail samples are not a burst
         rows = np.any(bad[:, ~railed], axis=1)
         n_bad_rows = int(rows.sum())
         if n_bad_rows:
@@ -205,8 +229,13 @@ def ingest_run(run_dir: str | Path, *, checks: dict | None = None) -> RunData:
                     f"(the trigger of {name}); the logs belong to different acquisitions"
                 )
             vanes = agv.vane_angles_deg
+            judge(pl.check_angles(agv.vane_angles_deg, rigcfg.vane_angles_deg, path=agv.path, dataset="acquisition/vane_angles",
+                                  labels=[f"vane {k}" for k in range(len(vanes))], rig_path=rigcfg.path, thresholds=thr)
+                  + pl.check_encoder(agv.encoder_counts, agv.counts_per_rev, agv.sample_rate, path=agv.path,
+                                     vane_angles_deg=agv.vane_angles_deg, rig=rigcfg, thresholds=thr))
             clock = align_agv_clock(agv.time, agv.commanded_deg, agv.trigger_time, hw.trigger_time, hw.time[0],
                                     fs, agv.sample_rate)
+            judge(pl.check_agv_clock(agv, hw, clock, rig=rigcfg, thresholds=thr))
             t_daq = clock.to_daq(agv.time)
             rec.clock = clock
             note = (f"{agv_name}: AGV clock aligned by {clock.method} ({clock.n_steps} command steps): "
@@ -230,14 +259,11 @@ def ingest_run(run_dir: str | Path, *, checks: dict | None = None) -> RunData:
         s = parsed[name]
         scans.append({"name": name, "screen_angle_deg": s.screen_angle_deg, "ambient_pressure_Pa": s.ambient_pressure_Pa,
                       "ambient_temperature_K": s.ambient_temperature_K, "table": s.table[["port", "channel", "pressure_Pa"]].copy()})
-    dead = []
-    if records:
-        allv = np.concatenate([r.voltage for r in records], axis=0)
-        dead = detect_dead_wires(allv)
-        for w in dead:
-            flags.append(f"hot-wire {w} ({angles[w]:.1f} deg) is dead (no signal variation); excluded")
+    # dead / saturated wires: judged per record against the ADC resolution and the other wires (check_wire_signals)
+    dead = sorted(int(w) for w in excluded)
     data = RunData(run_id, run, float(fs) if fs else float("nan"), np.asarray(angles) if angles is not None else np.array([]),
-                   float(x_m) if x_m is not None else float("nan"), vanes, records, scans, dead, flags)
+                   float(x_m) if x_m is not None else float("nan"), vanes, records, scans, dead, flags,
+                   [f.to_dict() for f in findings])
     if records:
         rotor_frequency(np.concatenate([r.rotor_hz for r in records]))
     for f in flags:
@@ -388,6 +414,7 @@ def write_interim(data: RunData, path: str | Path) -> Path:
             f.attrs["run_id"] = data.run_id
             f.attrs["run"] = json.dumps(data.run, default=str)
             f.attrs["flags"] = json.dumps(data.flags)
+            f.attrs["plausibility"] = json.dumps(data.plausibility)
             f.attrs["dead_wires"] = json.dumps([int(w) for w in data.dead_wires])
             f.attrs["sample_rate_hz"] = data.sample_rate
             f.attrs["axial_station"] = data.axial_station
@@ -452,4 +479,5 @@ def read_interim(path: str | Path) -> RunData:
         return RunData(str(f.attrs["run_id"]), json.loads(f.attrs["run"]), float(f.attrs["sample_rate_hz"]),
                        np.asarray(f["sensor_angles"][()]), float(f.attrs["axial_station"]),
                        np.asarray(f["vane_angles"][()]) if "vane_angles" in f else None, records, scans,
-                       json.loads(f.attrs["dead_wires"]), json.loads(f.attrs["flags"]))
+                       json.loads(f.attrs["dead_wires"]), json.loads(f.attrs["flags"]),
+                       json.loads(f.attrs["plausibility"]) if "plausibility" in f.attrs else [])

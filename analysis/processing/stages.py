@@ -26,9 +26,13 @@ __all__ = ["run_ingest", "run_calibration", "run_process", "run_spectra_stage", 
 
 
 # ------------------------------------------------------------------------------------------ ingest
-def run_ingest(run_dir, out_path, checks: dict | None = None) -> list[str]:
-    """Ingest one raw run folder into the interim HDF5 (``checks``: config ``processing.consistency``); returns the flags."""
-    data = ingest.ingest_run(run_dir, checks=checks)
+def run_ingest(run_dir, out_path, checks: dict | None = None, *, rig=None, plausibility: dict | None = None) -> list[str]:
+    """Ingest one raw run folder into the interim HDF5; returns the flags.
+
+    ``checks``: config ``processing.consistency``; ``rig``: the rig description (config ``processing.rig``);
+    ``plausibility``: config ``processing.plausibility`` (:mod:`analysis.rigdata.plausibility`).
+    """
+    data = ingest.ingest_run(run_dir, checks=checks, rig=rig, thresholds=plausibility)
     ingest.write_interim(data, out_path)
     log.info("%s: %d hot-wire record(s), %d scan(s), rotor %.4f rev/s, dead wires %s", data.run_id, len(data.records),
              len(data.scans), data.rotor_hz if data.records else float("nan"), data.dead_wires)

@@ -8,4 +8,5 @@ logging.basicConfig(stream=sys.stderr, level=logging.INFO, format="%(levelname)s
 from analysis.processing.stages import run_ingest  # noqa: E402
 
 run_ingest(snakemake.params.run_dir, snakemake.output[0],  # noqa: F821
-           checks=snakemake.config["processing"].get("consistency"))  # noqa: F821
+           checks=snakemake.config["processing"].get("consistency"),  # noqa: F821
+           rig=snakemake.params.rig, plausibility=snakemake.params.plausibility)  # noqa: F821
