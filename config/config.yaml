@@ -150,7 +150,7 @@ processing:
     hotwire_trigger_tolerance_s: 1.0e-3 # hot-wire trigger vs the first sample of the record
     agv_trigger_tolerance_ticks: 1.0    # AGV trigger latch vs the clock mapping from the command steps
     agv_trigger_grid_tolerance_ticks: 0.01
-    clock_step_tolerance_ticks: 1.0     # command steps off the DAQ grid -> a controller reset (error)
+    clock_step_tolerance_ticks: 0.75    # command steps off the DAQ grid -> a controller reset (error)
     clock_drift_margin_ppm: 10.0        # beyond the rig's documented drift range -> flag
     clock_offset_margin_s: 0.01
     agv_log_margin_s: 0.05              # AGV log from 50 ms before to 50 ms after the hot-wire record

@@ -41,7 +41,7 @@ DEFAULTS = {
     "hotwire_trigger_tolerance_s": 1.0e-3,  # |trigger - first sample| (half a 500 Hz sample)
     "agv_trigger_tolerance_ticks": 1.0,    # AGV trigger latch vs the step-derived mapping, controller ticks beyond [0, 1]
     "agv_trigger_grid_tolerance_ticks": 0.01,  # latched trigger off the controller's sample grid
-    "clock_step_tolerance_ticks": 1.0,     # command step off the DAQ grid on the aligned clock, controller ticks
+    "clock_step_tolerance_ticks": 0.75,    # command step off the DAQ grid on the aligned clock, controller ticks (clean: <= 0.5)
     "clock_drift_margin_ppm": 10.0,        # beyond the documented drift range (plus one tick over the record)
     "clock_offset_margin_s": 0.01,         # beyond the documented offset range
     "agv_log_margin_s": 0.05,              # the AGV log starts/ends this long before/after the hot-wire record

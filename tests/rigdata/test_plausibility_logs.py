@@ -204,6 +204,22 @@ def test_controller_reset_mid_log(copy_run):
             r"9000 and 9001) .*controller reset")
 
 
+def test_controller_clock_jumping_forward(copy_run):
+    """The controllers' clock restarts 1 ms late (2 samples repeated): the steps after it sit 1 ms off the DAQ grid
+    (one line through both parts needs a drift of about -147 ppm, outside the documented +-80 ppm)."""
+    run = copy_run()
+
+    def repeat(f):
+        for name in ("acquisition/encoder/data", "acquisition/commanded/data"):
+            x = f[name][()]
+            _replace(f, name, np.concatenate([x[:9000], np.repeat(x[9000:9001], 2, axis=0), x[9000:]])[: x.shape[0]])
+    _edit(run / "agv.h5", repeat)
+    _raises(lambda: _ingest(run), ProcessingError,
+            r"agv\.h5: dataset 'acquisition/commanded/data': expected every command step within 0\.375 ms of a DAQ tick on the "
+            r"aligned clock \(one line t_ctrl = offset \+ \(1 \+ drift\) t_daq through \d+ steps\), found steps up to 0\.\d+ ms off; "
+            r"the step pattern shifts by [+-]0\.\d+ ms \(mod 2 ms\) at sample 90\d\d .*controller reset")
+
+
 def test_controller_reset_by_whole_daq_ticks_is_flagged(copy_run):
     """40 ms lost (20 DAQ ticks): the steps stay on the grid, the AGV log ends 40 ms early on the aligned clock."""
     run = copy_run()

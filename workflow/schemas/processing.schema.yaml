@@ -46,8 +46,8 @@ properties:
         type: number
         minimum: 0
       clock_step_tolerance_ticks:
-        description: "Largest distance (controller ticks) of a command step from a DAQ tick on the aligned clock; above: error (the controller clock jumped, e.g. a reset mid-log)."
-        default: 1.0
+        description: "Largest distance (controller ticks) of a command step from a DAQ tick on the aligned clock (the step time minus half a tick; a consistent clock keeps it within 0.5 tick); above: error (the controller clock jumped, e.g. a reset mid-log)."
+        default: 0.75
         type: number
         exclusiveMinimum: 0
       clock_drift_margin_ppm:
