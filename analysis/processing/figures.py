@@ -120,10 +120,10 @@ def fig_transfer_block(frd, pairs, *, model=None, uniform=None, title: str = "",
 
     Parameters
     ----------
-    frd : FrequencyResponse (measured, dots with one-STD bars)
+    frd : analysis.rigdata.frd.FRD (measured, dots with one-STD bars)
     pairs : list of 4 (p, q)
     model : (omega, G) with G shape (4, 4, n_omega), optional — solid line
-    uniform : FrequencyResponse, optional — dashed, diagonal entries only
+    uniform : analysis.rigdata.frd.FRD, optional — dashed, diagonal entries only
     """
     fig, axes = plt.subplots(4, 2, figsize=(10, 10), sharex=True)
     for k, (p, q) in enumerate(pairs):

@@ -16,7 +16,7 @@ import pandas as pd
 from analysis.processing import figures as F
 from analysis.processing import model_overlay as mo
 from analysis.processing import transfer as tf
-from analysis.processing.transfer import FrequencyResponse
+from analysis.rigdata.frd import FRD, read_frd
 from analysis.report.io import save_figure, write_table
 
 log = logging.getLogger(__name__)
@@ -151,8 +151,9 @@ def _plant_points_only(frd):
         log.warning("%s: no complete reference set; not shown as an open-loop plant estimate", frd.metadata.get("opset"))
         return None
     sub = lambda a: None if a is None else a[..., mask]  # noqa: E731
-    return FrequencyResponse(frd.frequency[mask], frd.response[..., mask], frd.std[..., mask], sub(frd.conjugate),
-                             list(frd.flags), dict(frd.metadata), sub(frd.separable))
+    return FRD(frd.frequency[mask], frd.response[..., mask], frd.std[..., mask], dict(frd.metadata),
+               conjugate=sub(frd.conjugate), conjugate_std=sub(frd.conjugate_std), separable=sub(frd.separable),
+               flags=list(frd.flags))
 
 
 def make_transfer_figures(frd_dir, selection: dict, outputs: list, proc: dict) -> None:
@@ -163,7 +164,7 @@ def make_transfer_figures(frd_dir, selection: dict, outputs: list, proc: dict) -
     def load(n):
         if not n:
             return None
-        f = FrequencyResponse.load_npz(frd_dir / f"{n}.npz")
+        f = read_frd(frd_dir / f"{n}.npz")
         if f.frequency.size == 0:
             log.error("FRD %s is empty: %s", n, f.metadata.get("empty"))
             return None

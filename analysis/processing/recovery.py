@@ -93,11 +93,11 @@ def closed_loop_mimo_recovery(frd_paths, truth_dir, interim_dir, *, threshold_db
     both estimates; ``g_11`` separately.
     """
     from analysis.processing.ingest import read_interim
-    from analysis.processing.transfer import FrequencyResponse
+    from analysis.rigdata.frd import read_frd
 
     out = []
     for path in frd_paths:
-        frd = FrequencyResponse.load_npz(path)
+        frd = read_frd(path)
         for rs in frd.metadata.get("reference_sets", []):
             rid = rs["run_ids"][0]
             tr = _truth(truth_dir, rid)
@@ -162,11 +162,11 @@ def kings_recovery(calibration_json, truth_dir, run_id: str, n_points: int = 200
 def tf_recovery(frd_paths, truth_dir, interim_dir, *, threshold_db: float = -40.0, k_std: float = 2.5) -> dict:
     """Compare every measured point of every FRD with its truth (the run's own truth tree)."""
     from analysis.processing.ingest import read_interim
-    from analysis.processing.transfer import FrequencyResponse
+    from analysis.rigdata.frd import read_frd
 
     points = []
     for path in frd_paths:
-        frd = FrequencyResponse.load_npz(path)
+        frd = read_frd(path)
         if frd.frequency.size == 0:
             continue
         for rp in frd.metadata.get("run_points", []):

@@ -18,6 +18,7 @@ from analysis.processing import calibration as cal
 from analysis.processing import ingest, pipeline
 from analysis.processing import transfer as tf
 from analysis.processing.campaign import opset_info
+from analysis.rigdata.frd import FRD, write_frd
 
 log = logging.getLogger(__name__)
 
@@ -233,9 +234,9 @@ def run_transfer_stage(processed_paths, sheet: pd.DataFrame, opset: str, out_npz
     if not runs:
         msg = f"{opset}: none of the {len(processed_paths)} forced runs gave a transfer-function point"
         log.error(msg)
-        frd = tf.FrequencyResponse(np.zeros(0), np.zeros((4, 4, 0), complex), np.zeros((4, 4, 0)), np.zeros((4, 4, 0), complex),
-                                   flags + [msg], {**info, "empty": msg})
-        frd.save_npz(out_npz)
+        frd = FRD(np.zeros(0), np.zeros((4, 4, 0), complex), np.zeros((4, 4, 0)), {**info, "empty": msg},
+                  conjugate=np.zeros((4, 4, 0), complex), flags=flags + [msg])
+        write_frd(out_npz, frd)
         return frd
     md = {**info, "input_unit": "rad (AGV deflection harmonics)", "output": "flow-coefficient harmonics at x_m",
           "anti_alias_removed": bool(anti_alias)}
@@ -248,7 +249,7 @@ def run_transfer_stage(processed_paths, sheet: pd.DataFrame, opset: str, out_npz
     frd.metadata["flags"] = frd.flags
     frd.metadata["run_points"] = [{"run_id": r.run_id, "frequency": r.frequency, "f0_hz": r.f0_hz, "periods": r.window.n_periods,
                                     "integration_s": r.integration_s, **r.meta} for r in runs]
-    frd.save_npz(out_npz)
+    write_frd(out_npz, frd)
     log.info("%s: %d runs -> %d signed frequencies", opset, len(runs), frd.frequency.size)
     return frd
 

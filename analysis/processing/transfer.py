@@ -33,6 +33,7 @@ import numpy as np
 
 from analysis.processing import ProcessingError
 from analysis.processing.spectra import welch_two_sided
+from analysis.rigdata.frd import FRD
 
 log = logging.getLogger(__name__)
 
@@ -44,7 +45,6 @@ __all__ = [
     "RunCorrelation",
     "correlate_run",
     "augmented_inputs",
-    "FrequencyResponse",
     "assemble_frequency_response",
     "plant_frequency_mask",
     "frf_direct",
@@ -375,81 +375,6 @@ def augmented_inputs(u_at: np.ndarray, u_at_opposite: np.ndarray) -> np.ndarray:
     return np.concatenate([u_at, np.conj(u_at_opposite[1:])])
 
 
-@dataclass
-class FrequencyResponse:
-    """Measured complex transfer functions of one operating point ("FRD").
-
-    Attributes
-    ----------
-    frequency : array, shape (n_freq,)
-        Signed, rotor frequencies, increasing.
-    response : complex array, shape (n_out, n_in, n_freq)
-        ``g_pq`` from input harmonic q to output harmonic p; NaN where not measured.
-    std : array, shape (n_out, n_in, n_freq)
-        Complex (total) standard deviation of each point (Eq. C.13); NaN where not measured.
-    conjugate : complex array, shape (n_out, n_in, n_freq)
-        The conjugate-input channel ``g_{y u*}`` (Eq. C.5), index 0 unused (NaN).
-    separable : bool array, shape (n_out, n_in, n_freq)
-        False where other input channels carried significant power at that frequency but could not be
-        solved for (fewer independent excitations than excited channels, e.g. one reference in closed loop):
-        the point then contains their contribution (biased, flagged).
-    flags : list of str
-    metadata : dict
-    """
-
-    frequency: np.ndarray
-    response: np.ndarray
-    std: np.ndarray
-    conjugate: np.ndarray
-    flags: list = field(default_factory=list)
-    metadata: dict = field(default_factory=dict)
-    separable: np.ndarray | None = None
-    direct: np.ndarray | None = None  # closed loop: direct (biased) H1 estimate, NaN where not computed
-    direct_std: np.ndarray | None = None
-    conjugate_std: np.ndarray | None = None  # complex total STD of ``conjugate`` (same definition as ``std``)
-
-    def save_npz(self, path) -> None:
-        """Write the "FRD format" NPZ (keys frequency, response, std, conjugate, conjugate_std, separable,
-        metadata JSON with ``harmonics``), atomically."""
-        import json
-
-        from analysis.report.io import atomic_path
-
-        meta = dict(self.metadata)
-        meta.setdefault("flags", list(self.flags))
-        # docs/frd-format.md: the harmonic number of each row (output) and column (input)
-        meta.setdefault("harmonics", list(range(int(self.response.shape[0]))) if self.response.ndim == 3 else [])
-        cstd = self.conjugate_std if self.conjugate_std is not None else np.full(np.shape(self.conjugate), np.nan)
-        with atomic_path(path) as tmp:
-            with open(tmp, "wb") as fh:
-                np.savez(
-                    fh,
-                    frequency=self.frequency,
-                    response=self.response,
-                    std=self.std,
-                    conjugate=self.conjugate,
-                    conjugate_std=cstd,
-                    separable=self.separable if self.separable is not None else np.isfinite(self.response),
-                    metadata=json.dumps(meta, default=str),
-                    **({"direct": self.direct, "direct_std": self.direct_std} if self.direct is not None else {}),
-                )
-
-    @classmethod
-    def load_npz(cls, path) -> "FrequencyResponse":
-        import json
-
-        with np.load(path, allow_pickle=False) as d:
-            meta = json.loads(str(d["metadata"]))
-            conj = d["conjugate"] if "conjugate" in d else np.full(d["response"].shape, np.nan + 0j)
-            sep = d["separable"] if "separable" in d else np.isfinite(d["response"])
-            frd = cls(d["frequency"], d["response"], d["std"], conj, meta.get("flags", []), meta, sep)
-            if "conjugate_std" in d:
-                frd.conjugate_std = d["conjugate_std"]
-            if "direct" in d:
-                frd.direct, frd.direct_std = d["direct"], d["direct_std"]
-            return frd
-
-
 def assemble_frequency_response(
     runs: list[RunCorrelation],
     *,
@@ -458,7 +383,7 @@ def assemble_frequency_response(
     min_ratio: float = 0.05,
     max_cond: float = 1e3,
     metadata: dict | None = None,
-) -> FrequencyResponse:
+) -> FRD:
     """Assemble ``G(i w)`` (harmonics 0..n_in-1) from excitation runs by least squares per signed frequency.
 
     Runs whose ``|f0|`` agree within ``freq_rtol`` (relative, in rotor frequencies) form a group. At each sign
@@ -471,7 +396,7 @@ def assemble_frequency_response(
 
     Returns
     -------
-    FrequencyResponse
+    analysis.rigdata.frd.FRD
         ``response[p, q, k]`` for input harmonic q; the conjugate channels in ``conjugate``.
     """
     if not runs:
@@ -546,7 +471,7 @@ def assemble_frequency_response(
     md.setdefault("std_definition", "complex total standard deviation sqrt(E|G_hat - G|^2), thesis Eq. C.13")
     md.setdefault("frequency_unit", "rotor frequencies (signed; + = co-rotating)")
     md.setdefault("harmonics", list(range(n_out)))
-    return FrequencyResponse(freq, response, std, conjugate, flags, md, separable, conjugate_std=conjugate_std)
+    return FRD(freq, response, std, md, conjugate=conjugate, conjugate_std=conjugate_std, separable=separable, flags=flags)
 
 
 def _segments(x: np.ndarray, nperseg: int, noverlap: int) -> np.ndarray:
@@ -755,7 +680,7 @@ def assemble_closed_loop(
     freq_rtol: float = 2e-3,
     metadata: dict | None = None,
     max_cond: float = 1e6,
-) -> FrequencyResponse:
+) -> FRD:
     """FRD of a closed-loop operating point: full MIMO ``G2 G1^-1`` where a frequency has a complete
     reference set, the single-reference solve of :func:`assemble_frequency_response` (flagged not
     separable) elsewhere.
@@ -811,6 +736,5 @@ def assemble_closed_loop(
                              "G_augmented_std": e.G_std.tolist(),
                              "G_direct_augmented": [[[z.real, z.imag] for z in row] for row in e.G_direct],
                              "G_direct_augmented_std": e.G_direct_std.tolist()} for pair in full for e in pair]
-    frd = FrequencyResponse(np.asarray(freqs)[order], st(resp), st(std), st(conj), flags, md, st(sep), conjugate_std=st(cstd))
-    frd.direct, frd.direct_std = st(dres), st(dstd)
-    return frd
+    return FRD(np.asarray(freqs)[order], st(resp), st(std), md, conjugate=st(conj), conjugate_std=st(cstd), separable=st(sep),
+               flags=flags, direct=st(dres), direct_std=st(dstd))

@@ -5,7 +5,7 @@
 * :func:`select_order` - order selection against the data's STD.
 * :func:`realize` - balanced (Hankel-SVD) or modal state-space realization, also for unstable models.
 * :mod:`analysis.sysid.paramid` - parameter identification of the extended Hynes-Greitzer model (App. E).
-* :mod:`analysis.sysid.frd` - the FRD data format (NPZ/CSV) shared with measurement processing.
+* :mod:`analysis.rigdata.frd` - the FRD data format (NPZ/CSV) shared with measurement processing.
 """
 
 from analysis.sysid.fit import FitResult, FitWarning, fit_frd

@@ -13,7 +13,7 @@ import warnings
 import numpy as np
 
 from analysis.sysid.fit import FitWarning, fit_frd
-from analysis.sysid.frd import FRD
+from analysis.rigdata.frd import FRD
 from analysis.sysid.select import select_order
 
 
@@ -227,7 +227,7 @@ def fit_campaign_frd(path, orders, model_cfg: dict, compressor_path: str, tolera
     (dict, dict)
         The fit summaries and one table row.
     """
-    from analysis.sysid.frd import read_frd
+    from analysis.rigdata.frd import read_frd
 
     frd = read_frd(path)
     meta = frd.metadata

@@ -79,7 +79,7 @@ def _select(frd, channels):
 
 def run(args) -> int:
     from analysis.sysid import fit_frd, select_order
-    from analysis.sysid.frd import read_frd
+    from analysis.rigdata.frd import read_frd
 
     if args.json and args.json != "-" and Path(args.json).is_dir():  # before the fit, not after it
         raise ValueError(f"--json {args.json}: expected a file to write the JSON to, found a directory")

@@ -30,8 +30,10 @@ def test_forced_run_gain_recovered(tmp_path, direction):
     g = frd.response[1, 1, k]
     assert abs(g - gain) < 4 * frd.std[1, 1, k] + 1e-3 * abs(gain)
     assert frd.std[1, 1, k] < 0.05 * abs(gain)
-    frd.save_npz(tmp_path / "frd.npz")
-    back = tf.FrequencyResponse.load_npz(tmp_path / "frd.npz")
+    from analysis.rigdata.frd import read_frd, write_frd
+
+    write_frd(tmp_path / "frd.npz", frd)
+    back = read_frd(tmp_path / "frd.npz")
     np.testing.assert_array_equal(back.response, frd.response)
     assert "run_ids" in back.metadata
 

@@ -109,7 +109,7 @@ def test_closed_loop_reference_set_separable(ci_processed):
     assert len(frd.metadata["reference_sets"]) == 2  # +-0.4 omega_r
     assert frd.direct is not None and np.isfinite(frd.direct).any()
     # the FRD format reader of the sysid stage still reads it
-    from analysis.sysid.frd import read_frd
+    from analysis.rigdata.frd import read_frd
 
     d = read_frd(ci_processed.out / "frd" / f"{frd.metadata['opset']}.npz")
     assert np.asarray(d.response).shape == frd.response.shape

@@ -12,10 +12,10 @@ import numpy as np
 
 
 def process_campaign(root, work, *, truth=None):
-    """Return the FRD (:class:`FrequencyResponse`) of the campaign's forced runs and the opset name."""
+    """Return the FRD (:class:`analysis.rigdata.frd.FRD`) of the campaign's forced runs and the opset name."""
     from analysis.processing import stages
     from analysis.processing.campaign import opsets
-    from analysis.processing.transfer import FrequencyResponse
+    from analysis.rigdata.frd import read_frd
 
     root, work = Path(root), Path(work)
     work.mkdir(parents=True, exist_ok=True)
@@ -37,7 +37,7 @@ def process_campaign(root, work, *, truth=None):
     for name, rids in opsets(sheet).items():
         npz = work / f"{name}.npz"
         stages.run_transfer_stage([processed[r] for r in rids], sheet, name, npz, anti_alias={"order": 4, "cutoff_hz": 200.0})
-        out[name] = FrequencyResponse.load_npz(npz)
+        out[name] = read_frd(npz)
     return out
 
 

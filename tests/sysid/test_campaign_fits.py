@@ -15,7 +15,7 @@ from analysis.model.sweeps import ModelSettings
 from analysis.rig.variants import variant_compressor
 from analysis.sysid.campaign import (dominant_pole, fit_common_denominator, model_frd, paramid_from_frd,
                                      paramid_report, plant_points)
-from analysis.sysid.frd import FRD
+from analysis.rigdata.frd import FRD
 from analysis.sysid.paramid import PARAMETERS, nominal_parameters, uniform_flow_transfer_function
 
 COMP = Compressor.mit_three_stage()

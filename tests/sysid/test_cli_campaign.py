@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from analysis.cli import main
-from analysis.sysid.frd import FRD, write_frd
+from analysis.rigdata.frd import FRD, write_frd
 from analysis.sysid.synthetic import log_frequencies, random_system
 
 
@@ -72,7 +72,7 @@ def test_fit_campaign_frd_with_unmeasured_channels(tmp_path):
     yaml = pytest.importorskip("yaml")
     model = pytest.importorskip("analysis.model")
     from analysis.sysid.campaign import fit_campaign_frd, model_frd
-    from analysis.sysid.frd import FRD, write_frd
+    from analysis.rigdata.frd import FRD, write_frd
 
     cfg = yaml.safe_load(open("config/config.yaml"))["model"]
     cfg = dict(cfg, n_steady=8, n_perturbation=4)

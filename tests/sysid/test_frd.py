@@ -3,7 +3,7 @@ import json
 import numpy as np
 import pytest
 
-from analysis.sysid.frd import FRD, read_frd, write_frd
+from analysis.rigdata.frd import FRD, read_frd, write_frd
 
 
 def test_npz_roundtrip(tmp_path):
@@ -42,3 +42,25 @@ def test_bad_files(tmp_path):
         read_frd(p)
     with pytest.raises(ValueError, match="path"):
         read_frd(tmp_path / "missing.npz")
+
+
+def test_measurement_keys_roundtrip_and_one_class(tmp_path):
+    """Processing and identification share one FRD class: a measurement FRD (conjugate channels, separability,
+    closed-loop direct estimate, flags) written by processing is read back whole by the one reader."""
+    import analysis.processing.transfer as tf
+    from analysis.rigdata import frd as rf
+
+    assert tf.FRD is rf.FRD and FRD is rf.FRD
+    w = np.array([-0.4, 0.4])
+    g = np.full((4, 4, 2), np.nan + 0j)
+    g[1, 1] = [0.1 + 0.2j, 0.3 - 0.1j]
+    sd = np.where(np.isfinite(g), 0.01, np.nan)
+    sep = np.isfinite(g)
+    f = FRD(w, g, sd, {"harmonics": [0, 1, 2, 3]}, conjugate=g * 0.5, conjugate_std=sd, separable=sep,
+            flags=["point at -0.4 not separable"], direct=g * 1.1, direct_std=sd)
+    back = read_frd(write_frd(tmp_path / "m.npz", f))
+    for k in ("response", "std", "conjugate", "conjugate_std", "separable", "direct", "direct_std"):
+        np.testing.assert_array_equal(getattr(back, k), getattr(f, k))
+    assert back.flags == ["point at -0.4 not separable"] and back.metadata["harmonics"] == [0, 1, 2, 3]
+    with pytest.raises(ValueError, match=r"std: expected non-negative finite values"):
+        FRD(w, g, -sd)

@@ -5,7 +5,7 @@ sys.stderr = open(snakemake.log[0], "w")  # noqa: F821
 
 from analysis.report.io import write_json  # noqa: E402
 from analysis.sysid.campaign import fit_diagonal  # noqa: E402
-from analysis.sysid.frd import read_frd  # noqa: E402
+from analysis.rigdata.frd import read_frd  # noqa: E402
 
 lo, hi = snakemake.params.fit["orders"]  # noqa: F821
 frd = read_frd(snakemake.input[0])  # noqa: F821

@@ -8,7 +8,7 @@ import numpy as np  # noqa: E402
 from analysis.model import Compressor, Distortion  # noqa: E402
 from analysis.model.sweeps import ModelSettings  # noqa: E402
 from analysis.sysid.campaign import model_frd  # noqa: E402
-from analysis.sysid.frd import write_frd  # noqa: E402
+from analysis.rigdata.frd import write_frd  # noqa: E402
 
 cfg, syn = snakemake.params.model, snakemake.params.synthetic  # noqa: F821
 point = snakemake.wildcards.point  # noqa: F821

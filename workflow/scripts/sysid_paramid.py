@@ -13,7 +13,7 @@ from analysis.model import Compressor  # noqa: E402
 from analysis.report.io import save_figure, write_json, write_table  # noqa: E402
 from analysis.sysid.campaign import paramid_from_frd, paramid_report  # noqa: E402
 from analysis.sysid.figures import fig_E_1  # noqa: E402
-from analysis.sysid.frd import read_frd  # noqa: E402
+from analysis.rigdata.frd import read_frd  # noqa: E402
 from analysis.sysid.paramid import uniform_flow_transfer_function  # noqa: E402
 
 pc = snakemake.params.paramid  # noqa: F821

@@ -10,7 +10,7 @@ import pandas as pd  # noqa: E402
 
 from analysis.report.io import save_figure, write_table  # noqa: E402
 from analysis.sysid.figures import fig_pole_zero  # noqa: E402
-from analysis.sysid.frd import read_frd  # noqa: E402
+from analysis.rigdata.frd import read_frd  # noqa: E402
 
 P = snakemake.params  # noqa: F821
 tol = P.fit["pole_tolerance"]

@@ -1,0 +1,234 @@
+"""FRD: frequency-response data — the one class and file format shared by measurement and identification.
+
+Written by the measurement processing (``data/processed/<campaign>/frd/<opset>.npz``), the identification's
+model-generated data and any user; read by the identification (:mod:`analysis.sysid`), the figures and the
+ground-truth report. Documented in ``docs/frd-format.md``.
+
+NPZ (``numpy.savez``) keys:
+
+``frequency``      float, shape (n_freq,)  rotor frequencies, strictly increasing, may be negative
+``response``       complex, shape (n_out, n_in, n_freq)  complex-harmonic transfer functions ``[output, input, freq]``
+``std``            float, like ``response`` (optional)  STD of the complex estimate, ``E|g_meas - g|^2 = std^2``
+``conjugate``      complex, like ``response`` (optional)  the conjugate-input channels ``g_{y u*}`` (Eq. C.5)
+``conjugate_std``  float, like ``response`` (optional)
+``separable``      bool, like ``response`` (optional)  False where the point contains other inputs' contribution
+``direct``, ``direct_std``  (optional) closed loop: the direct (biased) H1 estimate beside the indirect one
+``metadata``       str (optional)  a JSON object (operating point, distortion, ``harmonics``, ``flags``, provenance)
+
+``NaN`` in ``response`` (and ``std``) marks a channel/frequency that was not measured (e.g. only one AGV harmonic
+was excited at that frequency); :meth:`FRD.channel` returns the measured points of a channel. Extra keys are
+ignored by the reader.
+
+CSV: columns ``frequency, re, im[, std]`` for a SISO response, or ``frequency`` followed by
+``re_<o>_<i>, im_<o>_<i>[, std_<o>_<i>]`` per channel. Lines starting with ``#`` are comments.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["FRD", "read_frd", "write_frd"]
+
+
+def _frequency(frequency) -> np.ndarray:
+    w = np.asarray(frequency)
+    if w.ndim != 1:
+        raise ValueError(f"frequency: expected a 1-D array of frequencies, got shape {w.shape}")
+    if np.iscomplexobj(w):
+        raise ValueError("frequency: expected real frequencies (rotor frequencies, s = i*omega), got complex values")
+    w = w.astype(float)
+    if not np.all(np.isfinite(w)):
+        raise ValueError(f"frequency: expected finite values, got {int(np.sum(~np.isfinite(w)))} NaN/inf entries")
+    dw = np.diff(w)
+    if np.any(dw <= 0):
+        k = int(np.flatnonzero(dw <= 0)[0])
+        what = "distinct" if dw[k] == 0 else "strictly increasing"
+        raise ValueError(f"frequency: expected {what} frequencies, got {w[k + 1]!r} after {w[k]!r} at index {k + 1}")
+    return w
+
+
+def _array3(values, n_freq: int, name: str, dtype) -> np.ndarray:
+    a = np.asarray(values)
+    if a.ndim == 1:
+        a = a[None, None, :]
+    elif a.ndim == 2:
+        a = a[:, None, :]
+    if a.ndim != 3 or a.shape[-1] != n_freq:
+        raise ValueError(f"{name}: expected shape (n_freq,), (n_out, n_freq) or (n_out, n_in, n_freq) with "
+                         f"n_freq = {n_freq} (frequency on the last axis), got {np.shape(values)}")
+    if not np.issubdtype(a.dtype, np.number) and a.dtype != bool:
+        raise ValueError(f"{name}: expected numeric values, got dtype {a.dtype}")
+    return a.astype(dtype)
+
+
+@dataclass
+class FRD:
+    """Frequency-response data set.
+
+    Attributes
+    ----------
+    frequency : ndarray, shape (n_freq,)
+        Rotor frequencies (signed; positive = co-rotating wave), strictly increasing.
+    response : complex ndarray, shape (n_out, n_in, n_freq)
+        ``g_pq``; NaN where not measured (a 1-D or 2-D array is taken as SISO / one input).
+    std : ndarray or None, shape like ``response``
+        Complex (total) standard deviation; non-negative where ``response`` is measured (NaN: not estimated;
+        the fitters require positive values and say so).
+    metadata : dict
+        JSON-serialisable (operating point, ``harmonics`` of rows/columns, provenance).
+    conjugate, conjugate_std : ndarray or None, shape like ``response``
+        Measurement FRDs: the conjugate-input channels ``g_{y u*}`` (Eq. C.5) and their STD.
+    separable : bool ndarray or None, shape like ``response``
+    flags : list of str
+        What the estimator flagged (stored in ``metadata["flags"]`` in the file).
+    direct, direct_std : ndarray or None
+        Closed loop: the direct (biased) H1 estimate.
+    """
+
+    frequency: np.ndarray
+    response: np.ndarray
+    std: np.ndarray | None = None
+    metadata: dict = field(default_factory=dict)
+    conjugate: np.ndarray | None = None
+    conjugate_std: np.ndarray | None = None
+    separable: np.ndarray | None = None
+    flags: list = field(default_factory=list)
+    direct: np.ndarray | None = None
+    direct_std: np.ndarray | None = None
+
+    def __post_init__(self):
+        self.frequency = _frequency(self.frequency)
+        n = self.frequency.size
+        g = _array3(self.response, n, "response", complex)
+        self.response = g
+        missing = ~np.isfinite(g)
+        self.response = np.where(missing, np.nan + 0j, g)
+        if self.std is not None:
+            sd = np.asarray(self.std, float)
+            sd = sd if sd.ndim == 3 else np.broadcast_to(sd, g.shape)
+            if sd.shape != g.shape:
+                raise ValueError(f"std: expected shape {g.shape} like response, got {sd.shape}")
+            bad = ~missing & ((sd < 0) | np.isinf(sd))
+            if np.any(bad):
+                raise ValueError(f"std: expected non-negative finite values (or NaN: not estimated) where response is "
+                                 f"measured, got {int(bad.sum())} negative or infinite")
+            self.std = np.where(missing, np.nan, sd)
+        for name in ("conjugate", "conjugate_std", "direct", "direct_std", "separable"):
+            v = getattr(self, name)
+            if v is not None:
+                dtype = complex if name in ("conjugate", "direct") else (bool if name == "separable" else float)
+                a = _array3(v, n, name, dtype)
+                if a.shape != g.shape:
+                    raise ValueError(f"{name}: expected shape {g.shape} like response, got {a.shape}")
+                setattr(self, name, a)
+        if not isinstance(self.metadata, dict):
+            raise ValueError(f"metadata: expected a dict, got {type(self.metadata).__name__}")
+        self.flags = [str(f) for f in (self.flags or self.metadata.get("flags", []))]
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        """``(n_out, n_in)``."""
+        return tuple(self.response.shape[:2])
+
+    def channel(self, output: int, input: int):
+        """Measured points of channel ``(output, input)``: ``(frequency, response, std or None)``, 1-D arrays."""
+        n_out, n_in = self.shape
+        if not (0 <= output < n_out and 0 <= input < n_in):
+            raise ValueError(f"output/input: expected a channel within (0..{n_out - 1}, 0..{n_in - 1}), got ({output}, {input})")
+        g = self.response[output, input]
+        ok = np.isfinite(g)
+        sd = None if self.std is None else self.std[output, input][ok]
+        return self.frequency[ok], g[ok], sd
+
+
+_OPTIONAL = ("std", "conjugate", "conjugate_std", "separable", "direct", "direct_std")
+
+
+def read_frd(path: str | os.PathLike) -> FRD:
+    """Read an FRD file (``.npz`` or ``.csv``); validation errors name the file and the offending key/column."""
+    path = Path(path)
+    if not path.exists():
+        raise ValueError(f"path: expected an existing FRD file, got {str(path)!r}")
+    if path.is_dir():
+        raise ValueError(f"path: expected an FRD file, got the directory {str(path)!r}")
+    if path.suffix.lower() == ".npz":
+        try:
+            z = np.load(path, allow_pickle=False)
+        except (OSError, ValueError) as exc:
+            raise ValueError(f"{path.name}: expected an NPZ archive (numpy.savez), got an unreadable file ({exc})") from None
+        with z:
+            keys = set(z.files)
+            for k in ("frequency", "response"):
+                if k not in keys:
+                    raise ValueError(f"{path.name}: expected key {k!r} in the FRD file, got keys {sorted(keys)}")
+            meta = {}
+            if "metadata" in keys:
+                try:
+                    meta = json.loads(str(z["metadata"]))
+                except json.JSONDecodeError as exc:
+                    raise ValueError(f"{path.name}: metadata: expected a JSON string, got unparsable text ({exc})") from None
+            extra = {k: z[k] for k in _OPTIONAL if k in keys}
+            try:
+                return FRD(z["frequency"], z["response"], metadata=meta, **extra)
+            except ValueError as exc:
+                raise ValueError(f"{path.name}: {exc}") from None
+    if path.suffix.lower() == ".csv":
+        return _read_csv(path)
+    raise ValueError(f"path: expected a .npz or .csv FRD file, got suffix {path.suffix!r}")
+
+
+def _read_csv(path: Path) -> FRD:
+    import pandas as pd
+
+    df = pd.read_csv(path, comment="#")
+    cols = [c.strip() for c in df.columns]
+    df.columns = cols
+    if "frequency" not in cols:
+        raise ValueError(f"{path.name}: expected a 'frequency' column, got columns {cols}")
+    f = df["frequency"].to_numpy(float)
+    if "re" in cols and "im" in cols:
+        g = (df["re"].to_numpy(float) + 1j * df["im"].to_numpy(float))[None, None, :]
+        sd = df["std"].to_numpy(float)[None, None, :] if "std" in cols else None
+        return FRD(f, g, sd, {"source": path.name})
+    chans = sorted({tuple(map(int, m.groups())) for c in cols if (m := re.fullmatch(r"re_(\d+)_(\d+)", c))})
+    if not chans:
+        raise ValueError(f"{path.name}: expected columns re, im (SISO) or re_<o>_<i>, im_<o>_<i>, got {cols}")
+    n_out = max(o for o, _ in chans) + 1
+    n_in = max(i for _, i in chans) + 1
+    g = np.zeros((n_out, n_in, f.size), complex)
+    has_std = all(f"std_{o}_{i}" in cols for o, i in chans)
+    sd = np.ones(g.shape) if has_std else None
+    for o, i in chans:
+        if f"im_{o}_{i}" not in cols:
+            raise ValueError(f"{path.name}: expected column im_{o}_{i} next to re_{o}_{i}, got columns {cols}")
+        g[o, i] = df[f"re_{o}_{i}"].to_numpy(float) + 1j * df[f"im_{o}_{i}"].to_numpy(float)
+        if has_std:
+            sd[o, i] = df[f"std_{o}_{i}"].to_numpy(float)
+    if len(chans) != n_out * n_in:
+        raise ValueError(f"{path.name}: expected all {n_out}x{n_in} channels re_<o>_<i>/im_<o>_<i>, got {len(chans)}")
+    return FRD(f, g, sd, {"source": path.name})
+
+
+def write_frd(path: str | os.PathLike, frd: FRD) -> Path:
+    """Write an FRD as NPZ atomically (keys in the module docstring; ``flags`` go into the metadata)."""
+    from analysis.report.io import atomic_path
+
+    path = Path(path)
+    meta = dict(frd.metadata)
+    if frd.flags:
+        meta["flags"] = list(frd.flags)
+    arrays = {"frequency": frd.frequency, "response": frd.response, "metadata": json.dumps(meta, default=str)}
+    for k in _OPTIONAL:
+        v = getattr(frd, k)
+        if v is not None:
+            arrays[k] = v
+    with atomic_path(path) as tmp:
+        with open(tmp, "wb") as fh:
+            np.savez(fh, **arrays)
+    return path
