@@ -83,8 +83,10 @@ def test_rotated_plant_obeys_eq_5_8(lin_d19):
 
 
 def _least_stable(cl, k=4):
-    lam = cl.eigenvalues
-    return lam[:k]
+    """The k least-stable closed-loop eigenvalues, in an order that does not depend on how a solver orders the
+    two members of a conjugate pair (by growth rate rounded to 1e-8, then frequency)."""
+    lam = cl.eigenvalues[:k]
+    return lam[np.lexsort((lam.imag, -np.round(lam.real, 8)))]
 
 
 def test_turned_screen_equals_rotated_plant(setup, lin_d19):

@@ -162,5 +162,5 @@ def test_bad_input_reported_in_run_report(ci_processed, tmp_path):
     html_path = write_run_report({"interim": tmp_path / "interim" / f"{rid}.h5", "calibration": ci_processed.out / "calibration.json",
                                   "processed": tmp_path / "runs" / f"{rid}.h5"}, tmp_path / "report.html", {})
     text = html_path.read_text()
-    assert "is dead" in text and "ADC rail" in text and "uses 15 of 16 wires" in text
+    assert "found dead" in text and "ADC rail" in text and "uses 15 of 16 wires" in text
     assert "Transfer-function point" in text and "non-finite" in text
