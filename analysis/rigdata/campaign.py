@@ -4,7 +4,7 @@
 The config names the campaign to process in one line (``docs/raw-formats.md``, "Campaign layout")::
 
     campaign: {kind: simulated, name: thesis}            # <simulated_dir>/thesis/{raw,truth}, sheet config/campaigns/thesis.tsv
-    campaign: {kind: recorded, path: data/raw/sample}     # <path>/runs.tsv + <path>/<run_id>/...; name = folder name
+    campaign: {kind: recorded, path: data/raw/sample}     # <path>/runs.tsv + <path>/<run_id>/...; named by its folder
 
 :func:`resolve_campaign` turns that into a :class:`CampaignLayout`; :func:`check_outputs_outside` refuses any
 output path that could land inside a recorded campaign (the workflow calls it on every rule's outputs before a
@@ -85,8 +85,9 @@ def resolve_campaign(config: dict, root: str | os.PathLike = ".") -> CampaignLay
         if not sheet.is_file():
             raise CampaignError(f"{sheet}: file: expected the run sheet of the recorded campaign {raw} "
                                 "(docs/raw-formats.md, 'Run sheet'), found no such file")
-        name = str(spec.get("name") or raw.resolve().name)
-        return CampaignLayout(name, kind, raw, sheet, None)
+        # a recorded campaign is named by its folder (a `name` merged in from the default simulated campaign by
+        # `--config 'campaign={kind: recorded, path: ...}'` must not rename it)
+        return CampaignLayout(raw.resolve().name, kind, raw, sheet, None)
     name = spec.get("name")
     if not name:
         raise CampaignError("config key 'campaign.name': expected the name of a simulated campaign "

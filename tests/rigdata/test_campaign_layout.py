@@ -21,6 +21,8 @@ def test_recorded_campaign_is_read_where_it_is(tmp_path):
     camp = _recorded(tmp_path)
     lay = resolve_campaign({"campaign": {"kind": "recorded", "path": str(camp)}})
     assert lay.recorded and lay.name == "spring_1996" and lay.raw == camp
+    # the default simulated campaign's name, merged in by --config, does not rename a recorded campaign
+    assert resolve_campaign({"campaign": {"kind": "recorded", "name": "thesis", "path": str(camp)}}).name == "spring_1996"
     assert lay.run_sheet == camp / "runs.tsv" and lay.truth is None
 
 

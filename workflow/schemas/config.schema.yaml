@@ -9,7 +9,7 @@ properties:
     type: object
     properties:
       kind: {type: string, enum: [simulated, recorded]}
-      name: {type: string, pattern: "^[A-Za-z0-9_.\\-]+$", description: "simulated: a programme with a committed run sheet; recorded: default the folder name"}
+      name: {type: string, pattern: "^[A-Za-z0-9_.\\-]+$", description: "simulated: a programme with a committed run sheet (a recorded campaign is named by its folder)"}
       path: {type: string, description: "recorded: the campaign folder (runs.tsv + run folders), never written"}
     required: [kind]
     additionalProperties: false
