@@ -48,7 +48,10 @@ def sample_runs(scratch_checkout):
     withdrawn = "forced_d19_p7.0_h1_w1.2000_co"
     sheet.write_text("\n".join(l for l in lines if not l.startswith(withdrawn + "\t")) + "\n")
     edited = _digest(camp)
-    second = run_snakemake(work, "-j2", "--config", _recorded(SAMPLE), "sysid={fit: {pole_tolerance: 0.03}}")
+    # a setting changes too (a config file beside the default one, outside the campaign; --config would pass
+    # nested numbers as strings)
+    (work / "extra_config.yaml").write_text("sysid:\n  fit:\n    pole_tolerance: 0.03\n")
+    second = run_snakemake(work, "-j2", "--configfile", "config/config.yaml", "extra_config.yaml", "--config", _recorded(SAMPLE))
     after_second = _digest(camp)
     return dict(work=work, before=before, first=first, after_first=after_first, index_first=index_first,
                 edited=edited, second=second, after_second=after_second, withdrawn=withdrawn)
