@@ -7,11 +7,11 @@ the config's model (``model:`` section) with a square distortion given on the co
 from __future__ import annotations
 
 import argparse
-import json
-import sys
 from pathlib import Path
 
 import numpy as np
+
+from analysis.model.cli import _cplx, _emit  # one JSON/text output convention for the model and control CLIs
 
 __all__ = ["add_parser"]
 
@@ -73,19 +73,6 @@ def _setup(args):
         if ctrl is not None and args.gain != 1.0:
             ctrl = ctrl.scaled(args.gain)
     return setup, dist, ctrl
-
-
-def _cplx(z):
-    return [float(np.real(z)), float(np.imag(z))]
-
-
-def _emit(args, obj, text):
-    if args.json:
-        json.dump(obj, sys.stdout, indent=2)
-        sys.stdout.write("\n")
-    else:
-        sys.stdout.write(text + "\n")
-    return 0
 
 
 def _describe(args, setup):
