@@ -116,16 +116,6 @@ def _record_files(run_dir: Path, manifest: dict, instrument: str) -> list[str]:
     return [e["file"] for e in manifest["files"] if e["instrument"] == instrument]
 
 
-def _pair_agv(hw_name: str, agv_files: list[str]) -> str | None:
-    """AGV log of a hot-wire record: same suffix (``hotwire_3.h5`` <-> ``agv_3.h5``) or the single agv.h5."""
-    m = re.match(r"hotwire(_\d+)?\.h5$", hw_name)
-    suffix = m.group(1) if m and m.group(1) else ""
-    cand = f"agv{suffix}.h5"
-    if cand in agv_files:
-        return cand
-    return agv_files[0] if len(agv_files) == 1 else None
-
-
 def ingest_run(run_dir: str | Path, *, checks: dict | None = None, rig=None, thresholds: dict | None = None) -> RunData:
     """Read, validate and convert one run folder.
 
@@ -220,14 +210,10 @@ def ingest_run(run_dir: str | Path, *, checks: dict | None = None, rig=None, thr
             rec.temperature_K = float(hw.attrs.get("ambient_temperature_K"))
         except (TypeError, ValueError):
             rec.temperature_K = None
-        agv_name = _pair_agv(name, agv_files)
+        agv_name = rf.agv_log_of(name, agv_files)
         if agv_name is not None:
             agv = parsed[agv_name]
-            if agv.trigger_id != hw.trigger_id:
-                raise ProcessingError(
-                    f"{run_dir.name}: trigger id of {agv_name} is {agv.trigger_id}, expected {hw.trigger_id} "
-                    f"(the trigger of {name}); the logs belong to different acquisitions"
-                )
+            # same acquisition: validate_run checked the trigger ids of this pair (check_trigger)
             vanes = agv.vane_angles_deg
             judge(pl.check_angles(agv.vane_angles_deg, rigcfg.vane_angles_deg, path=agv.path, dataset="acquisition/vane_angles",
                                   labels=[f"vane {k}" for k in range(len(vanes))], rig_path=rigcfg.path, thresholds=thr)

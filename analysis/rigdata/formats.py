@@ -48,6 +48,7 @@ __all__ = [
     "read_run_sheet",
     "read_manifest",
     "check_trigger",
+    "agv_log_of",
     "validate_run",
     "INSTRUMENTS",
     "REQUIRED_INSTRUMENTS",
@@ -880,7 +881,7 @@ def _check_range(path, where, value, low, high, unit) -> float:
 _READERS = {"hotwire": read_hotwire_log, "agv": read_agv_log, "scanivalve": read_scanivalve}
 
 
-def _agv_for(hw_name: str, agv_files: list) -> str | None:
+def agv_log_of(hw_name: str, agv_files: list) -> str | None:
     """AGV log of a hot-wire record: same suffix (``hotwire_3.h5`` <-> ``agv_3.h5``) or the single AGV log."""
     m = re.match(r"hotwire(_\d+)?\.h5$", Path(hw_name).name)
     cand = f"agv{m.group(1) or ''}.h5" if m else None
@@ -952,7 +953,7 @@ def validate_run(run_dir, sheet_row=None, *, sheet_path=None, rig=None, checks: 
                         f"{entry['screen_angle_deg']!r} deg")
     names = {k: [e["file"] for e in manifest["files"] if e["instrument"] == k] for k in INSTRUMENTS}
     for hw in names["hotwire"]:
-        agv = _agv_for(hw, names["agv"])
+        agv = agv_log_of(hw, names["agv"])
         if agv is not None:
             check_trigger(parsed[hw], parsed[agv])
     if names["scanivalve"]:
