@@ -1,0 +1,171 @@
+"""Small dense LAPACK kernels of the fitter (least squares, Householder QR, SVD).
+
+The systems of the SK iteration and of the Levenberg-Marquardt refinement are small (tens to a few
+hundred columns), so the LAPACK routines are called directly through :mod:`scipy.linalg.lapack` rather
+than through the ``numpy.linalg`` / ``scipy.linalg`` wrappers, whose argument checking costs more than
+the factorisation itself at these sizes.
+
+* :func:`lstsq` - Householder QR least squares, falling back to the rank-revealing ``gelsy``;
+* :func:`householder`, :func:`r_factor` - QR without forming ``Q``;
+* :func:`svd` - thin SVD by ``gesdd``;
+* :func:`qr_blocks` - QR of a Jacobian with per-channel block structure (used by the refinement).
+"""
+
+from __future__ import annotations
+
+import functools
+
+import numpy as np
+import scipy.linalg
+
+__all__ = ["lstsq", "householder", "r_factor", "svd", "qr_blocks", "unpermute"]
+
+
+def lstsq(A, B):
+    """Least-squares solution of ``A X = B`` (``A`` tall with full column rank, real or complex).
+
+    Householder QR (LAPACK ``geqrf``/``ormqr``/``trtrs``); if the triangular factor is ill-conditioned
+    (estimated reciprocal condition below ``_RCOND_QR``) the rank-revealing ``gelsy`` with rank tolerance
+    machine epsilon is used instead - the solver of ``scipy.linalg.lstsq(..., lapack_driver="gelsy")``.
+    Both are called directly (these systems are small, so wrapper overhead matters). ``A`` and ``B`` may be
+    overwritten.
+    """
+    m, n = A.shape
+    vec = B.ndim == 1
+    if vec:
+        B = B[:, None]
+    cplx = np.iscomplexobj(A) or np.iscomplexobj(B)
+    dt = complex if cplx else float
+    lp = scipy.linalg.lapack
+    pre = "z" if cplx else "d"
+    A0 = np.array(A, dtype=dt, order="F")
+    qr, tau, _, info = getattr(lp, pre + "geqrf")(A0, lwork=max(64 * n, 1), overwrite_a=True)
+    x = None
+    if info == 0 and m >= n and getattr(lp, pre + "trcon")(qr[:n, :n], norm="1")[0] > _RCOND_QR:
+        mult = lp.zunmqr if cplx else lp.dormqr
+        qtb, _, info = mult("L", "C" if cplx else "T", qr, tau, np.array(B, dtype=dt, order="F"),
+                            max(64 * B.shape[1], 1), overwrite_c=True)
+        if info == 0:
+            x, info = getattr(lp, pre + "trtrs")(qr[:n, :n], qtb[:n], overwrite_b=True)
+            if info != 0:
+                x = None
+    if x is None:  # (near) rank-deficient: column-pivoted QR with rank determination
+        x = lstsq_gelsy(np.array(A, dtype=dt, order="F"), np.array(B, dtype=dt, order="F"))
+    return x[:, 0] if vec else x
+
+
+def lstsq_gelsy(A, B):
+    """``gelsy`` least squares with rank tolerance machine epsilon (``A``, ``B`` overwritten, 2-D)."""
+    m, n = A.shape
+    nrhs = B.shape[1]
+    cplx = np.iscomplexobj(A)
+    key = (m, n, nrhs, cplx)
+    lwork = _GELSY_LWORK.get(key)
+    lp = scipy.linalg.lapack
+    if lwork is None:
+        fn = lp.zgelsy_lwork if cplx else lp.dgelsy_lwork
+        lwork = _GELSY_LWORK[key] = int(np.real(fn(m, n, nrhs, _EPS)[0]))
+    out = (lp.zgelsy if cplx else lp.dgelsy)(A, B, np.zeros(n, np.int32), _EPS, lwork, True, True)
+    if out[-1] != 0:  # pragma: no cover - LAPACK argument errors only
+        raise np.linalg.LinAlgError(f"gelsy failed (info {out[-1]})")
+    return out[1][:n]
+
+
+_RCOND_QR = 1e-12  # below this estimated reciprocal condition the pivoted (rank-revealing) solver is used
+_GELSY_LWORK: dict = {}
+_EPS = float(np.finfo(float).eps)
+
+
+def unpermute(x, perm):
+    """Inverse of the column permutation ``perm``: ``y[perm] = x`` (``x`` shape (n,))."""
+    y = np.empty_like(x)
+    y[perm] = x
+    return y
+
+
+def householder(A, C):
+    """Householder QR of the real ``A`` (overwritten); returns ``R`` (upper, ``min(m, n)`` rows) and ``Q_full^T C``.
+
+    ``Q`` is never formed: LAPACK ``geqrf`` factorises and ``ormqr`` applies the reflectors to ``C``
+    (shape (m, k), also overwritten), whose rows beyond ``n = A.shape[1]`` are the part of ``C`` orthogonal
+    to the range of ``A``, in an orthonormal basis.
+    """
+    n = A.shape[1]
+    qr, tau, _, info = scipy.linalg.lapack.dgeqrf(A, lwork=max(64 * n, 1), overwrite_a=True)
+    if info != 0:  # pragma: no cover - LAPACK argument errors only
+        raise np.linalg.LinAlgError(f"geqrf failed (info {info})")
+    qtc, _, info = scipy.linalg.lapack.dormqr("L", "T", qr, tau, C, max(64 * C.shape[1], 1), overwrite_c=True)
+    if info != 0:  # pragma: no cover
+        raise np.linalg.LinAlgError(f"ormqr failed (info {info})")
+    k = min(n, A.shape[0])
+    return qr[:k] * _upper(n)[:k], qtc
+
+
+@functools.lru_cache(maxsize=64)
+def _upper(n):
+    """Mask (n, n) of the upper triangle including the diagonal (cached; cheaper than ``np.triu``)."""
+    m = np.triu(np.ones((n, n)))
+    m.flags.writeable = False
+    return m
+
+
+def r_factor(A):
+    """Upper-triangular factor ``R`` (``min(m, n)`` rows) of the Householder QR of the real ``A`` (``geqrf``)."""
+    n = A.shape[1]
+    qr, _, _, info = scipy.linalg.lapack.dgeqrf(A, lwork=max(64 * n, 1))
+    if info != 0:  # pragma: no cover - LAPACK argument errors only
+        raise np.linalg.LinAlgError(f"geqrf failed (info {info})")
+    k = min(n, A.shape[0])
+    return qr[:k] * _upper(n)[:k]
+
+
+def svd(A):
+    """Thin SVD ``U, S, Vh`` of a small real matrix by LAPACK ``gesdd`` (as numpy.linalg.svd, less overhead)."""
+    u, s, vt, info = scipy.linalg.lapack.dgesdd(A, compute_uv=1, full_matrices=0, overwrite_a=1)
+    if info != 0:
+        raise np.linalg.LinAlgError(f"SVD did not converge (gesdd info {info})")
+    return u, s, vt
+
+
+def qr_blocks(Js, r, blocks):
+    """Triangular factor ``R`` and ``Q^T r`` of ``Js`` (columns permuted to ``perm``), using block structure.
+
+    ``Js`` may be overwritten.
+
+    ``blocks = (shared, [(rows_c, cols_c), ...])``: the row sets ``rows_c`` partition the rows and
+    ``Js[rows_c, cols_d] = 0`` for ``d != c`` (per-channel residues), ``shared`` are the remaining (pole)
+    columns. Each channel block is factorised on its own; applying its reflectors to the shared columns
+    and the residual gives their coupling rows and, below them, the shared columns reduced to the
+    orthogonal complement of the block (in an orthonormal basis). The stack of the reduced parts is
+    factorised last: an exact QR of the permuted ``Js`` at a fraction of the work.
+    """
+    if blocks is None:  # (Js is overwritten)
+        nt = Js.shape[1]
+        Rj, qtr = householder(np.asfortranarray(Js), np.array(r[:, None], order="F"))
+        return Rj, qtr[:nt, 0], None
+    shared, parts = blocks
+    nt = Js.shape[1]
+    ns = shared.size
+    Rf = np.zeros((nt, nt))
+    u = np.zeros(nt)
+    S_red, r_red = [], []
+    o = 0
+    for rows, cols in parts:
+        Jr = Js[rows]
+        k = cols.size
+        C = np.empty((rows.size, ns + 1), order="F")
+        C[:, :ns] = Jr[:, shared]
+        C[:, ns] = r[rows]
+        Rc, QtC = householder(np.asfortranarray(Jr[:, cols]), C)
+        Rf[o : o + k, o : o + k] = Rc
+        Rf[o : o + k, nt - ns :] = QtC[:k, :ns]
+        u[o : o + k] = QtC[:k, ns]
+        S_red.append(QtC[k:])
+        o += k
+    red = np.vstack(S_red)
+    Rs, qtr = householder(np.asfortranarray(red[:, :ns]), np.asfortranarray(red[:, ns:]))
+    Rf[o:, o:] = Rs
+    u[o:] = qtr[:ns, 0]
+    perm = np.concatenate([c for _, c in parts] + [shared])
+    return Rf, u, perm
+

@@ -1,0 +1,337 @@
+"""Nonlinear least-squares refinement of a pole-residue model (thesis App. D.1, D.3, step 4).
+
+SK does not converge to the least-squares optimum of the true criterion (Whitfield 1987), so the fit
+is refined over poles, residues and feedthrough: the residual of Eq. D.1/D.5 (``criterion="linear"``,
+``r = W (G_hat - G)``) or of the log criterion Eq. D.6 (``r = W log(G_hat / G)``), minimised by
+:func:`levenberg_marquardt` with the analytic Jacobian of :func:`residual_and_jacobian`.
+
+:class:`PoleResidueParameters` maps the real parameter vector ``theta`` to (poles, residues,
+feedthrough); for real systems it imposes the conjugate-pair structure found by :func:`pair_conjugates`.
+"""
+
+from __future__ import annotations
+
+import logging
+
+import numpy as np
+
+from analysis.sysid.kernels import lstsq, qr_blocks, unpermute
+
+__all__ = ["PoleResidueParameters", "pair_conjugates", "symmetrize", "residual_and_jacobian", "levenberg_marquardt"]
+
+log = logging.getLogger(__name__)
+
+_LAM0 = 1e-12
+
+
+class PoleResidueParameters:
+    """Map between real parameter vector theta and (poles, residues, feedthrough).
+
+    The full real vector is ``v = [Re p, Im p, Re R, Im R, Re D, Im D]``; ``v = M theta`` with ``M`` the
+    identity for complex models and the conjugate-pair structure for real ones.
+    """
+
+    def __init__(self, poles, m, proper, real):
+        n = poles.size
+        self.n, self.m, self.proper, self.real = n, m, proper, real
+        self.nv = 2 * n + 2 * n * m + 2 * m
+        if not real:
+            self.M = None
+            self.nt = self.nv if proper else self.nv - 2 * m
+            if not proper:
+                self.M = np.eye(self.nv)[:, : 2 * n + 2 * n * m]
+            self._set_mtm()
+            return
+        # pair poles: (j, k) conjugates, or singletons (real poles)
+        groups = pair_conjugates(poles)
+        cols = []
+        nv = self.nv
+
+        def ip(j):  # indices in v
+            return j, n + j
+
+        def ir(j, c):
+            return 2 * n + j * m + c, 2 * n + n * m + j * m + c
+
+        for g in groups:
+            if len(g) == 1:
+                j = g[0]
+                col = np.zeros(nv); col[ip(j)[0]] = 1; cols.append(col)
+                for c in range(m):
+                    col = np.zeros(nv); col[ir(j, c)[0]] = 1; cols.append(col)
+            else:
+                j, k = g
+                col = np.zeros(nv); col[ip(j)[0]] = 1; col[ip(k)[0]] = 1; cols.append(col)
+                col = np.zeros(nv); col[ip(j)[1]] = 1; col[ip(k)[1]] = -1; cols.append(col)
+                for c in range(m):
+                    col = np.zeros(nv); col[ir(j, c)[0]] = 1; col[ir(k, c)[0]] = 1; cols.append(col)
+                    col = np.zeros(nv); col[ir(j, c)[1]] = 1; col[ir(k, c)[1]] = -1; cols.append(col)
+        if proper:
+            for c in range(m):
+                col = np.zeros(nv); col[2 * n + 2 * n * m + c] = 1; cols.append(col)
+        self.M = np.array(cols).T
+        self.nt = self.M.shape[1]
+        self.groups = groups
+        self._set_mtm()
+
+    def _set_mtm(self):
+        """Diagonal of ``M^T M`` if the columns of ``M`` are orthogonal (disjoint supports), else None."""
+        self._mtm = None
+        if self.M is not None:
+            G = self.M.T @ self.M
+            d = np.diag(G).copy()
+            if np.array_equal(G, np.diag(d)) and np.all(d > 0):
+                self._mtm = d
+
+    def jac_structure(self):
+        """Theta columns as combinations of the complex base derivatives (built once, lazily).
+
+        Every column of ``M`` has at most two entries (+-1) in ``v``; a ``v`` entry is the real or the
+        imaginary part of a pole, residue or feedthrough, whose complex derivative is the base column times
+        1 or i. Returns index/coefficient arrays for the pole, residue and feedthrough columns.
+        """
+        if getattr(self, "_js", None) is not None:
+            return self._js
+        n, m = self.n, self.m
+        M = self.M if self.M is not None else np.eye(self.nv)
+        nt = M.shape[1]
+        t_all, v_all = np.nonzero(M.T)  # sorted by theta column
+        s_all = M[v_all, t_all]
+        first = np.searchsorted(t_all, np.arange(nt))
+        cnt = np.diff(np.append(first, t_all.size))
+        second = np.where(cnt > 1, first + 1, first)
+        kind = np.where(v_all < 2 * n, 0, np.where(v_all < 2 * n + 2 * n * m, 1, 2))
+        idx = np.where(kind == 0, v_all % n, 0)
+        k_r = (v_all - 2 * n) % (n * m)
+        k_d = v_all - 2 * n - 2 * n * m
+        idx = np.where(kind == 1, k_r // m, idx)
+        chan = np.where(kind == 1, k_r % m, np.where(kind == 2, k_d % m, 0))
+        imag = np.where(kind == 0, v_all >= n, np.where(kind == 1, v_all >= 2 * n + n * m, k_d >= m))
+        coef = s_all * np.where(imag, 1j, 1.0)
+        g2 = np.where(cnt > 1, coef[second], 0.0)
+        out = []
+        for kd in range(3):
+            t = np.flatnonzero(kind[first] == kd)
+            f, s2 = first[t], second[t]
+            out.append((t, idx[f], chan[f], coef[f], idx[s2], g2[t]))
+        self._js = (out[0], out[1], out[2], nt)
+        return self._js
+
+    def channel_blocks(self, n_freq):
+        """Block structure of the Jacobian for :func:`levenberg_marquardt` (None for one channel).
+
+        Residual rows ``(k, c)`` (real parts, then imaginary parts) of channel ``c`` depend on the poles and
+        on that channel's residues and feedthrough only.
+        """
+        m = self.m
+        if m == 1:
+            return None
+        (tp, *_), (tr, _, rc, *_), (td, _, dc, *_), nt = self.jac_structure()
+        k = np.arange(n_freq) * m
+        parts = []
+        for c in range(m):
+            rows = np.concatenate([k + c, n_freq * m + k + c])
+            parts.append((rows, np.sort(np.concatenate([tr[rc == c], td[dc == c]]))))
+        return tp, parts
+
+    def v_from(self, poles, R, D):
+        return np.concatenate([poles.real, poles.imag, R.real.ravel(), R.imag.ravel(), D.real, D.imag])
+
+    def theta_from(self, poles, R, D):
+        v = self.v_from(poles, R, D)
+        if self.M is None:
+            return v
+        if self._mtm is not None:  # orthogonal columns: the least-squares solution is a scaled projection
+            return (self.M.T @ v) / self._mtm
+        return np.linalg.lstsq(self.M, v, rcond=None)[0]
+
+    def unpack(self, theta):
+        v = theta if self.M is None else self.M @ theta
+        n, m = self.n, self.m
+        p = v[:n] + 1j * v[n : 2 * n]
+        o = 2 * n
+        R = (v[o : o + n * m] + 1j * v[o + n * m : o + 2 * n * m]).reshape(n, m)
+        o += 2 * n * m
+        D = v[o : o + m] + 1j * v[o + m : o + 2 * m]
+        return p, R, D
+
+
+def pair_conjugates(poles, rtol=1e-3):
+    """Group poles into conjugate pairs (j, k) and real singletons (j,).
+
+    Poles are visited in order of decreasing ``|Im p| / |p|``; each one is paired with the nearest
+    unvisited pole to its conjugate (relative distance below ``rtol``, opposite sign of imaginary part).
+    """
+    n = poles.size
+    scale = np.maximum(np.abs(poles), 1e-300)
+    order = np.argsort(-np.abs(poles.imag) / scale).tolist()
+    # relative distances of every pole to every conjugate, as Python lists (the loop below is scalar)
+    dist = (np.abs(poles[None, :] - np.conj(poles)[:, None]) / scale[:, None]).tolist()
+    real_like = (np.abs(poles.imag) <= 1e-9 * scale).tolist()
+    im_pos = (poles.imag > 0).tolist()
+    im_neg = (poles.imag < 0).tolist()
+    used = [False] * n
+    groups = []
+    for j in order:
+        if used[j]:
+            continue
+        used[j] = True
+        if real_like[j]:
+            groups.append((j,))
+            continue
+        dj = dist[j]
+        k, best = -1, np.inf
+        for i in range(n):  # first index of the smallest distance among the unused poles
+            if not used[i] and dj[i] < best:
+                k, best = i, dj[i]
+        if k >= 0 and best < rtol and ((im_pos[j] and im_neg[k]) or (im_neg[j] and im_pos[k])):
+            used[k] = True
+            groups.append((j, k))
+        else:
+            groups.append((j,))
+    return groups
+
+
+def symmetrize(poles, groups):
+    """Poles made exactly conjugate-symmetric: pairs ``(j, k)`` of :func:`pair_conjugates` replaced by
+    the mean of ``p_j`` and ``conj(p_k)`` and its conjugate, singletons by their real part (shape kept)."""
+    p = poles.copy()
+    for g in groups:
+        if len(g) == 1:
+            p[g[0]] = p[g[0]].real
+        else:
+            j, k = g
+            mid = 0.5 * (p[j] + np.conj(p[k]))
+            p[j], p[k] = mid, np.conj(mid)
+    return p
+
+
+def residual_and_jacobian(z, G, W, par: PoleResidueParameters, theta, criterion, want_jac=True):
+    """Real residual of the true criterion and its analytic Jacobian in ``theta``.
+
+    Parameters
+    ----------
+    z : ndarray, shape (N,), complex
+        Scaled Laplace variable of the data points.
+    G, W : ndarray, shape (N, m)
+        Data (complex) and residual weights (real, positive), channels as columns.
+    par : PoleResidueParameters
+    theta : ndarray, shape (par.nt,)
+    criterion : {"linear", "log"}
+        ``e = W (H - G)`` (Eq. D.1/D.5) or ``e = W log(H / G)`` (Eq. D.6); non-finite entries -> 1e150.
+    want_jac : bool
+
+    Returns
+    -------
+    r : ndarray, shape (2 N m,)
+        ``[Re e, Im e]`` with rows ordered (point, channel).
+    J : ndarray, shape (2 N m, par.nt) or None
+    """
+    p, R, D = par.unpack(theta)
+    N, m = G.shape
+    n = p.size
+    Cz = 1.0 / (z[:, None] - p[None, :])  # (N, n)
+    H = Cz @ R + D[None, :]  # (N, m)
+    if criterion == "linear":
+        e = W * (H - G)
+        scale = W
+    else:
+        with np.errstate(divide="ignore", invalid="ignore"):
+            e = W * np.log(H / G)
+            scale = W / H
+    e = np.where(np.isfinite(e), e, 1e150)
+    r = np.concatenate([e.real.ravel(), e.imag.ravel()])
+    if not want_jac:
+        return r, None
+    # complex derivatives in theta coordinates, rows ordered (k, c); built column-group-wise (no dense M)
+    (tp, pj1, _, pg1, pj2, pg2), (tr, rj1, rc, rg1, rj2, rg2), (td, _, dc, dg, _, _), nt = par.jac_structure()
+    Jc = np.zeros((N, m, nt), complex)
+    if tp.size:
+        Cz2 = Cz**2
+        Jp = (Cz2[:, None, :] * R.T[None, :, :]) * scale[:, :, None]  # (N, m, n)
+        Jc[:, :, tp] = Jp[:, :, pj1] * pg1 + Jp[:, :, pj2] * pg2
+    if tr.size:
+        Jc[:, rc, tr] = scale[:, rc] * (Cz[:, rj1] * rg1 + Cz[:, rj2] * rg2)
+    if td.size:
+        Jc[:, dc, td] = scale[:, dc] * dg
+    Jc = Jc.reshape(N * m, nt)
+    J = np.empty((2 * N * m, nt))
+    J[: N * m] = Jc.real
+    J[N * m :] = Jc.imag
+    return r, J
+
+
+def levenberg_marquardt(fun_jac, theta0, *, max_iter: int = 200, rtol: float = 1e-14, cost_floor: float = 0.0,
+                        blocks=None):
+    """Levenberg-Marquardt minimisation of ``|r(theta)|^2`` with Jacobian scaling (Marquardt's D = column norms).
+
+    Parameters
+    ----------
+    fun_jac : callable
+        ``fun_jac(theta, want_jac=True) -> (r, J)`` with ``r`` shape (n_res,), ``J`` shape (n_res, n_par).
+    theta0 : ndarray, shape (n_par,)
+    max_iter, rtol : int, float
+        Iteration limit; stop when the relative cost decrease or the scaled step is below ``rtol``.
+    cost_floor : float
+        Stop once the cost is at or below this value (round-off level of the data).
+    blocks : tuple, optional
+        ``(shared_columns, [(rows_c, columns_c), ...])``: block structure of ``J`` (columns ``columns_c``
+        nonzero only in rows ``rows_c``), exploited in the QR factorisation (same steps, less work).
+
+    Returns
+    -------
+    theta, cost, ok, message
+        ``ok`` is False only if the iteration limit was reached or no step could lower the cost at all.
+    """
+    theta = np.asarray(theta0, float).copy()
+    r, J = fun_jac(theta)
+    cost = float(r @ r)
+    lam = _LAM0
+    msg = "iteration limit reached"
+    improved_once = False
+    nt = theta.size
+    diag = np.arange(nt)
+    for _ in range(max_iter):
+        Dn = np.sqrt(np.einsum("ij,ij->j", J, J))
+        Dn[Dn == 0] = 1.0
+        Js = np.empty(J.shape, order="F")  # Fortran order: LAPACK factorises it in place
+        np.divide(J, Dn, out=Js)
+        # one QR of the scaled Jacobian per iteration; each damping value then costs a small solve
+        Rj, qtr, perm = qr_blocks(Js, r, blocks)
+        accepted = False
+        while lam < 1e12:
+            A = np.zeros((2 * nt, nt), order="F")
+            A[:nt] = Rj
+            A[nt + diag, diag] = np.sqrt(lam)
+            b = np.zeros(2 * nt)
+            np.negative(qtr, out=b[:nt])
+            step = lstsq(A, b)
+            pred = float(qtr @ qtr - np.sum((qtr + Rj @ step) ** 2))  # decrease predicted by the linear model
+            if improved_once and pred <= rtol * cost:
+                # no relative decrease above rtol is possible to first order: the cost is at its floor
+                return theta, cost, True, "converged: predicted relative cost decrease below tolerance"
+            if perm is not None:
+                step = unpermute(step, perm)
+            step = step / Dn
+            t_new = theta + step
+            r_new = fun_jac(t_new, want_jac=False)[0]
+            c_new = float(r_new @ r_new)
+            if np.isfinite(c_new) and c_new < cost:
+                accepted = True
+                break
+            lam *= 10.0
+        if not accepted:
+            msg = "converged: no step lowers the cost further" if improved_once else "no step lowers the cost"
+            return theta, cost, improved_once or cost == 0, msg
+        rel_dec = (cost - c_new) / max(cost, 1e-300)
+        small_step = np.linalg.norm(step * Dn) <= rtol * max(np.linalg.norm(theta * Dn), 1e-300)
+        theta, r, cost = t_new, r_new, c_new
+        improved_once = True
+        lam = max(lam / 10.0, 1e-12)
+        n_it = _ + 1
+        if rel_dec < rtol or small_step or cost <= cost_floor:
+            log.debug("LM: %d iterations, cost %.3e", n_it, cost)
+            msg = "converged: relative cost decrease or step below tolerance"
+            return theta, cost, True, msg
+        J = fun_jac(theta)[1]
+    return theta, cost, False, msg
