@@ -79,6 +79,53 @@ class Distortion:
         """From a ``model.distortions`` config entry (magnitude, extent_deg, center_deg, label)."""
         return cls.square(cfg["magnitude"], cfg.get("extent_deg", 120.0), cfg.get("center_deg", 180.0), cfg.get("label", ""))
 
+    @classmethod
+    def from_run_row(cls, row, *, screen_angle_deg: float | None = None, base_center_deg: float = 180.0) -> "Distortion":
+        """The distortion a rig run sees, from a run-sheet row or an FRD's metadata (the one centre rule).
+
+        The screen at angle 0 blocks the sector centred on ``base_center_deg`` (the thesis rig: 180°,
+        120° < theta < 240°); rotating the screen by ``s`` moves the centre to ``base_center_deg + s``.
+
+        Parameters
+        ----------
+        row : mapping (dict, pandas Series)
+            ``distortion_magnitude`` (inlet dynamic heads, Eq. 2.1; 0 = uniform flow),
+            ``distortion_extent_deg`` (degrees) and optionally ``screen_angle_deg`` (degrees, default 0;
+            older FRD metadata do not carry it).
+        screen_angle_deg : float, optional
+            Screen angle to use instead of the row's (e.g. the base angle of a calibration sequence).
+        base_center_deg : float
+            Centre of the blocked sector at screen angle 0, degrees.
+
+        Returns
+        -------
+        Distortion
+
+        Raises
+        ------
+        ValueError
+            A missing or non-numeric field (named, with the row's ``run_id`` if it has one).
+        """
+        where = f"run {row['run_id']}" if "run_id" in row else "run row"
+
+        def number(key, default=None):
+            if key not in row or row[key] is None:
+                if default is None:
+                    raise ValueError(f"{where}: missing {key!r}; expected a number")
+                return default
+            try:
+                return float(row[key])
+            except (TypeError, ValueError):
+                raise ValueError(f"{where}: {key} = {row[key]!r}; expected a number") from None
+
+        magnitude = number("distortion_magnitude")
+        if magnitude == 0:
+            return cls.uniform()
+        angle = number("screen_angle_deg", 0.0) if screen_angle_deg is None else float(screen_angle_deg)
+        if not np.isfinite(angle):
+            raise ValueError(f"{where}: screen_angle_deg = {angle!r}; expected a finite angle in degrees")
+        return cls.square(magnitude, number("distortion_extent_deg"), base_center_deg + angle)
+
     @property
     def is_uniform(self) -> bool:
         return self.shape == "uniform"

@@ -1,5 +1,9 @@
 """Model predictions drawn beside the measurements (XHG model of :mod:`analysis.model`).
 
+The model at an operating point is the one of Chapter 3: built by :meth:`analysis.model.ModelSettings.operating_point`
+with the numerics of the ``model:`` config section (:func:`model_overlay_settings`), the distortion of a run
+from its run-sheet row or FRD metadata by :meth:`analysis.model.Distortion.from_run_row`.
+
 Frequencies are nondimensional ``omega`` (rotor frequencies, since the rotor turns at 1 rad per unit tau).
 """
 
@@ -9,25 +13,82 @@ import functools
 
 import numpy as np
 
-__all__ = ["linear_model", "model_transfer", "model_process_noise_psd", "first_mode", "model_stall_flow",
-           "mode_shape_real_layout"]
+from analysis.model import Compressor, Distortion, ModelSettings, OperatingPoint
+
+__all__ = ["model_overlay_settings", "linear_model", "row_operating_point", "model_transfer", "model_process_noise_psd",
+           "first_mode", "model_stall_flow", "mode_shape_real_layout"]
+
+
+def model_overlay_settings(model_cfg: dict) -> ModelSettings:
+    """The numerics of the model overlays: those of Chapter 3, from the ``model:`` config section.
+
+    Parameters
+    ----------
+    model_cfg : dict
+        ``config["model"]`` (keys of :meth:`analysis.model.ModelSettings.from_config`).
+
+    Returns
+    -------
+    ModelSettings
+    """
+    return ModelSettings.from_config(model_cfg)
 
 
 @functools.lru_cache(maxsize=16)
-def _cached(compressor_yaml: str, magnitude: float, extent_deg: float, center_deg: float, mean_flow: float,
-            n_steady: int, n_perturbation: int):
-    from analysis.model import Compressor, Distortion, linearize, solve_steady_state
-
-    comp = Compressor.from_yaml(compressor_yaml)
-    dist = Distortion.square(magnitude=magnitude, extent_deg=extent_deg, center_deg=center_deg)
-    op = solve_steady_state(comp, dist, mean_flow=mean_flow, model="xhg", n_steady=n_steady)
-    return op, linearize(op, n_perturbation=n_perturbation)
+def _compressor(compressor_yaml: str) -> Compressor:
+    return Compressor.from_yaml(compressor_yaml)
 
 
-def linear_model(compressor_yaml, magnitude, extent_deg, mean_flow, *, center_deg=180.0, n_steady=32, n_perturbation=16):
-    """(steady state, linear model) of the XHG model at one operating point (cached)."""
-    return _cached(str(compressor_yaml), float(magnitude), float(extent_deg), float(center_deg), float(mean_flow),
-                   int(n_steady), int(n_perturbation))
+@functools.lru_cache(maxsize=16)
+def _cached(compressor_yaml: str, distortion: Distortion, mean_flow: float, settings: ModelSettings) -> OperatingPoint:
+    return settings.operating_point(_compressor(compressor_yaml), distortion, mean_flow)
+
+
+def linear_model(compressor_yaml, magnitude, extent_deg, mean_flow, *, center_deg=180.0,
+                 settings: ModelSettings | None = None) -> OperatingPoint:
+    """(steady state, linear model) of the model at one operating point (cached).
+
+    Parameters
+    ----------
+    compressor_yaml : str or path
+        Compressor file (``config/compressors/*.yaml``).
+    magnitude, extent_deg, center_deg : float
+        Square distortion: inlet dynamic heads (0 = uniform), extent and centre in degrees.
+    mean_flow : float
+        Mean flow coefficient.
+    settings : ModelSettings, optional
+        Numerics; pass :func:`model_overlay_settings` of the config (None: the documented defaults).
+
+    Returns
+    -------
+    OperatingPoint
+        ``(steady, linear)``.
+    """
+    dist = Distortion.square(magnitude=float(magnitude), extent_deg=float(extent_deg), center_deg=float(center_deg))
+    return _cached(str(compressor_yaml), dist, float(mean_flow), settings or ModelSettings())
+
+
+def row_operating_point(compressor_yaml, row, *, settings: ModelSettings | None = None,
+                        mean_flow: float | None = None) -> OperatingPoint:
+    """The model at the operating point of a run-sheet row or an FRD's metadata (cached).
+
+    Parameters
+    ----------
+    compressor_yaml : str or path
+    row : mapping
+        ``distortion_magnitude``, ``distortion_extent_deg``, ``screen_angle_deg`` (optional), ``mean_flow``
+        (:meth:`analysis.model.Distortion.from_run_row`).
+    settings : ModelSettings, optional
+        As in :func:`linear_model`.
+    mean_flow : float, optional
+        Another mean flow than the row's.
+
+    Returns
+    -------
+    OperatingPoint
+    """
+    phi = float(row["mean_flow"] if mean_flow is None else mean_flow)
+    return _cached(str(compressor_yaml), Distortion.from_run_row(row), phi, settings or ModelSettings())
 
 
 def model_transfer(lin, omega: np.ndarray) -> np.ndarray:
@@ -59,10 +120,8 @@ def mode_shape_real_layout(lin, mode, n_max: int = 3) -> np.ndarray:
     return y[: 2 * n_max + 1]
 
 
-def model_stall_flow(compressor_yaml, magnitude, extent_deg, *, center_deg=180.0) -> float:
-    """XHG stalling flow coefficient (Table 4.1 model column)."""
-    from analysis.model import Compressor, Distortion, stall_point
-
-    comp = Compressor.from_yaml(str(compressor_yaml))
-    dist = Distortion.square(magnitude=magnitude, extent_deg=extent_deg, center_deg=center_deg)
-    return float(stall_point(comp, dist, model="xhg").mean_flow)
+def model_stall_flow(compressor_yaml, magnitude, extent_deg, *, center_deg=180.0,
+                     settings: ModelSettings | None = None) -> float:
+    """Stalling flow coefficient of the model (Table 4.1 model column) with ``settings`` (as :func:`linear_model`)."""
+    dist = Distortion.square(magnitude=float(magnitude), extent_deg=float(extent_deg), center_deg=float(center_deg))
+    return float((settings or ModelSettings()).stall_point(_compressor(str(compressor_yaml)), dist).mean_flow)

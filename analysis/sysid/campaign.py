@@ -208,6 +208,19 @@ def fit_common_denominator(frd: FRD, orders, *, input_index: int = 1, mask=None)
             "selection_table": sel.table, "warnings": [str(c.message) for c in caught]}
 
 
+def _frd_distortion(meta: dict, model_cfg: dict):
+    """The distortion of an FRD's operating point: from the metadata's measured distortion
+    (:meth:`analysis.model.Distortion.from_run_row`, as processing writes it), else from the ``model.distortions``
+    entry it names (hand-made files); None if neither is there."""
+    from analysis.model import Distortion
+
+    if "distortion_magnitude" in meta:
+        return Distortion.from_run_row(meta)
+    if meta.get("distortion") in model_cfg.get("distortions", {}):
+        return Distortion.from_config(model_cfg["distortions"][meta["distortion"]])
+    return None
+
+
 def fit_campaign_frd(path, orders, model_cfg: dict, compressor_path: str, tolerance: float = 0.02):
     """Fit one measured FRD (processing output) and compare the identified first mode with the model's.
 
@@ -218,8 +231,8 @@ def fit_campaign_frd(path, orders, model_cfg: dict, compressor_path: str, tolera
     nearest the model's first mode (the largest resonance of g_11) is compared for each; the row also says
     whether the fit's own pole uncertainty (two standard errors) is within the tolerance, i.e. whether the
     data resolve the pole that finely at all (heavily damped modes close to another pole may not be).
-    The model operating point is taken from the file's metadata (``distortion`` name of the model config,
-    ``mean_flow``); a set simulated on a rig variant is fitted and listed, not compared (its compressor is
+    The model operating point is taken from the file's metadata (measured distortion, else the ``distortion``
+    name of the model config: :func:`_frd_distortion`; ``mean_flow``); a set simulated on a rig variant is fitted and listed, not compared (its compressor is
     not the design one).
 
     Returns
@@ -249,13 +262,11 @@ def fit_campaign_frd(path, orders, model_cfg: dict, compressor_path: str, tolera
                 "cd_order": mimo.get("order"), "cd_chi2_per_dof": mimo.get("chi2_per_dof")})
     if row["rig_variant"] != "nominal":
         row["status"] = f"{row['status']}; rig variant {row['rig_variant']}: not compared with the design model (table E.1)"
-    elif meta.get("distortion") in model_cfg.get("distortions", {}):
-        from analysis.model import Compressor, Distortion
-        from analysis.model.sweeps import ModelSettings
+    elif (distortion := _frd_distortion(meta, model_cfg)) is not None:
+        from analysis.model import Compressor, ModelSettings
 
-        lin = ModelSettings.from_config(model_cfg).linear(
-            Compressor.from_yaml(compressor_path), Distortion.from_config(model_cfg["distortions"][meta["distortion"]]),
-            float(meta["mean_flow"]))
+        lin = ModelSettings.from_config(model_cfg).linear(Compressor.from_yaml(compressor_path), distortion,
+                                                          float(meta["mean_flow"]))
         m1 = dominant_pole(lin, 1, 1)
         row.update({"model_re": m1.real, "model_im": m1.imag})
         for tag, res in (("", g11), ("cd_", mimo)):

@@ -1,0 +1,158 @@
+"""The model at an operating point, built once (thesis Chapter 3): :class:`ModelSettings` and :func:`operating_point`.
+
+Every consumer of "the XHG model at (compressor, distortion, mean flow)" - the Chapter 3 figures and
+sweeps, the model drawn beside the measurements (:mod:`analysis.processing.model_overlay`), the sysid
+comparisons, the rig simulator and the campaign planner - builds it here, with the numerics of the
+``model:`` config section (harmonic counts, steady tolerance, dynamic-head reference, loss options), so
+the model beside the data is the model of Chapter 3.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from typing import NamedTuple
+
+from analysis.model.compressor import Compressor
+from analysis.model.distortion import Distortion
+from analysis.model.linear import LinearModel, linearize
+from analysis.model.stall import OperatingPointSolver, StallPoint, stall_point
+from analysis.model.steady import SteadyState, solve_steady_state
+
+__all__ = ["ModelSettings", "OperatingPoint", "operating_point"]
+
+
+class OperatingPoint(NamedTuple):
+    """Steady state and state space at one operating point (unpacks as ``steady, linear``)."""
+
+    steady: SteadyState
+    linear: LinearModel
+
+
+@dataclass(frozen=True)
+class ModelSettings:
+    """Numerical settings shared by every sweep (the ``model:`` section of ``config/config.yaml``).
+
+    Attributes
+    ----------
+    model : {"xhg", "basic"}
+        Extended (Table 3.1) or basic Hynes–Greitzer model.
+    n_steady, n_perturbation : int
+        Harmonics of the steady flow and of the perturbation states (§3.3.3).
+    tol : float
+        Steady-state residual tolerance (max-norm, nondimensional pressure).
+    dynamic_head_reference : "operating" or float
+        Flow coefficient converting dynamic heads to ``rho u_w^2`` units (Eq. 2.2).
+    keep_tau_perturbation : bool
+        Keep the perturbation of ``tau_r(phi)`` that Eq. 3.63 drops.
+    max_harmonic : int
+        A mode is non-trivial (counts for stability) if its dominant harmonic is ``<= max_harmonic``.
+    zero_band : (float, float)
+        Frequency band, rotor frequencies, in which the dominant zero of ``g_11`` is seeded.
+    steady_losses : {"lagged", "quasi-steady"}
+        How the steady rotor loss is solved (:func:`solve_steady_state`).
+    """
+
+    model: str = "xhg"
+    n_steady: int = 32
+    n_perturbation: int = 16
+    tol: float = 1e-11
+    dynamic_head_reference: str | float = "operating"
+    keep_tau_perturbation: bool = False
+    max_harmonic: int = 3
+    zero_band: tuple = (0.5, 1.5)
+    steady_losses: str = "lagged"
+
+    @classmethod
+    def from_config(cls, cfg: dict) -> "ModelSettings":
+        """From the ``model:`` config section (keys ``n_steady``, ``n_perturbation``, ``steady_tolerance``,
+        ``dynamic_head_reference``, ``keep_tau_perturbation``, ``stall_mode_max_harmonic``,
+        ``dominant_zero_band``, ``steady_losses``; missing keys keep their defaults)."""
+        d = cls()
+        band = tuple(float(v) for v in cfg.get("dominant_zero_band", d.zero_band))
+        if len(band) != 2 or not 0 <= band[0] < band[1]:
+            raise ValueError(f"dominant_zero_band must be [low, high] with 0 <= low < high rotor frequencies; got {band}")
+        return cls(
+            model=str(cfg.get("model", d.model)),
+            n_steady=int(cfg.get("n_steady", d.n_steady)),
+            n_perturbation=int(cfg.get("n_perturbation", d.n_perturbation)),
+            tol=float(cfg.get("steady_tolerance", d.tol)),
+            dynamic_head_reference=cfg.get("dynamic_head_reference", d.dynamic_head_reference),
+            keep_tau_perturbation=bool(cfg.get("keep_tau_perturbation", d.keep_tau_perturbation)),
+            max_harmonic=int(cfg.get("stall_mode_max_harmonic", d.max_harmonic)),
+            zero_band=band,
+            steady_losses=str(cfg.get("steady_losses", d.steady_losses)),
+        )
+
+    def with_harmonics(self, n_steady: int, n_perturbation: int) -> "ModelSettings":
+        """A copy with other harmonic counts."""
+        return replace(self, n_steady=int(n_steady), n_perturbation=int(n_perturbation))
+
+    def solver(self, compressor: Compressor, distortion: Distortion) -> OperatingPointSolver:
+        """A warm-starting :class:`OperatingPointSolver` with these settings."""
+        return OperatingPointSolver(compressor, distortion, model=self.model, n_steady=self.n_steady,
+                                    n_perturbation=self.n_perturbation,
+                                    dynamic_head_reference=self.dynamic_head_reference,
+                                    keep_tau_perturbation=self.keep_tau_perturbation, tol=self.tol,
+                                    steady_losses=self.steady_losses)
+
+    def steady(self, compressor: Compressor, distortion: Distortion, mean_flow: float,
+               initial: SteadyState | None = None) -> SteadyState:
+        """One steady operating point (:func:`solve_steady_state`) with these settings."""
+        return solve_steady_state(compressor, distortion, mean_flow, model=self.model, n_steady=self.n_steady,
+                                  tol=self.tol, dynamic_head_reference=self.dynamic_head_reference, initial=initial,
+                                  steady_losses=self.steady_losses)
+
+    def linearize(self, steady: SteadyState) -> LinearModel:
+        """The state space about ``steady`` (:func:`linearize`) with these settings."""
+        return linearize(steady, self.n_perturbation, keep_tau_perturbation=self.keep_tau_perturbation)
+
+    def linear(self, compressor: Compressor, distortion: Distortion, mean_flow: float) -> LinearModel:
+        """State space at one mean flow (cold start); :meth:`operating_point` without the steady state."""
+        return self.operating_point(compressor, distortion, mean_flow).linear
+
+    def operating_point(self, compressor: Compressor, distortion: Distortion, mean_flow: float) -> OperatingPoint:
+        """Steady state and state space at one mean flow (cold start) with these settings.
+
+        Parameters
+        ----------
+        compressor : Compressor
+        distortion : Distortion
+        mean_flow : float
+            Mean flow coefficient ``Phi`` (nondimensional).
+
+        Returns
+        -------
+        OperatingPoint
+            ``(steady, linear)``.
+        """
+        steady = self.steady(compressor, distortion, mean_flow)
+        return OperatingPoint(steady, self.linearize(steady))
+
+    def stall_point(self, compressor: Compressor, distortion: Distortion, **kwargs) -> StallPoint:
+        """The stall point (:func:`stall_point`) with these settings; ``kwargs`` go to ``stall_point``."""
+        return stall_point(compressor, distortion, model=self.model, n_steady=self.n_steady,
+                           n_perturbation=self.n_perturbation, max_harmonic=self.max_harmonic,
+                           dynamic_head_reference=self.dynamic_head_reference,
+                           keep_tau_perturbation=self.keep_tau_perturbation, steady_losses=self.steady_losses,
+                           **kwargs)
+
+
+
+def operating_point(compressor: Compressor, distortion: Distortion, mean_flow: float,
+                    settings: ModelSettings | None = None) -> OperatingPoint:
+    """The model at one operating point: :meth:`ModelSettings.operating_point` (default settings if None).
+
+    Parameters
+    ----------
+    compressor : Compressor
+    distortion : Distortion
+    mean_flow : float
+        Mean flow coefficient ``Phi``.
+    settings : ModelSettings, optional
+        Numerics, normally ``ModelSettings.from_config(config["model"])``.
+
+    Returns
+    -------
+    OperatingPoint
+    """
+    return (settings or ModelSettings()).operating_point(compressor, distortion, float(mean_flow))
