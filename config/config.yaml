@@ -97,6 +97,16 @@ simulation:
           - {distortions: [d19], offsets_pct: [-0.4], controller: DF, frequencies: [0.35, 0.4, 0.45, 0.6]}
       closed_loop: {distortions: [d08, d19], controllers: [HF, HFC, DF], offset_pct: -0.4, duration_s: 60.0}
       stall: {distortions: [uniform, d08, d19], start_offset_pct: 2.0, end_offset_pct: -1.5, settle_s: 5.0, ramp_s: 60.0}
+      # closed-loop stall inception (Table 5.2, "simulated rig"; §2.4.2): throttle closed slowly with each controller,
+      # from +1 % to -10 % of the open-loop model stall point in 120 s (HF's model stall point is 7 % below it)
+      closed_loop_stall:
+        start_offset_pct: 1.0
+        end_offset_pct: -10.0
+        settle_s: 5.0
+        ramp_s: 120.0
+        sets:
+          - {distortions: [d19, d08], controllers: [LQG, HF, DF]}
+          - {distortions: [d08], controllers: [HFC, HF-8, DF-8]}
     ci:
       calibration: {distortions: [d19]}
       steady: {distortions: [d19], speed_line_flows: [0.50, 0.60], record_s: 1.0,
@@ -116,6 +126,8 @@ simulation:
           - {distortions: [d19], offsets_pct: [-0.4], controller: DF, frequencies: [0.4]}
       closed_loop: {distortions: [d19], controllers: [DF], offset_pct: -0.4, duration_s: 10.0}
       stall: {distortions: [d19], start_offset_pct: 2.0, end_offset_pct: -1.5, settle_s: 2.0, ramp_s: 20.0}
+      closed_loop_stall: {start_offset_pct: 1.0, end_offset_pct: -6.0, settle_s: 2.0, ramp_s: 30.0,
+                          sets: [{distortions: [d19], controllers: [DF]}]}     # one closed-loop stall run
     # the worked example of a *recorded* campaign, written once into data/raw/sample/ (committed; only read since):
     #   stallscope simulate plan --campaign sample --out data/raw/sample/runs.tsv
     #   stallscope simulate campaign --campaign sample --raw-dir data/raw/sample --truth-dir <scratch>
@@ -256,12 +268,7 @@ control:
   # Fig. 5.2: stall point vs the sensor/actuator offset (Eqs. 5.7-5.8). LQG and HFC use the coupling; HF, DF do not.
   offset_sweep: {distortion: d08, controllers: [LQG, HFC, HF, DF], layout: upstream_16, offsets_deg: [-90.0, 90.0],
                  n_points: 19}
-  # LQG (section 5.2.1): basic model with the slope left of the peak reduced until its stall point is the target
-  # (the thesis: the measured open-loop stall point), designed at target - 1 %; modes inside 3 omega_r; LQR weights
-  # Q = output_weight C^T C + state_weight I, R = input_weight I; Kalman: process noise I, measurement c I with c
-  # giving kalman_bandwidth (omega_r); controller reduced to <= controller_states states.
-  lqg: {targets: {d19: 0.480, d08: 0.462}, design_offset_pct: -1.0, radius: 3.0, match_to: 2.0, output_weight: 1.0,
-        state_weight: 1.0e-3, input_weight: 1.0, kalman_bandwidth: 1.5, controller_states: 10, pade_order: 1}
+  # LQG (section 5.2.1): its design lives in the rig file (control.lqg), shared with the rig simulator like Table 5.1
   # section 5.4.1 (a): critical initial amplitude with the second-order term of psi (Eq. 5.10), phi_stall + 1 %
   critical_amplitude: {distortion: d08, offset_pct: 1.0, characteristics: [psi, psi_i], rtol: 0.02, t_end: 300.0}
   # section 5.4.1 (b): saturated loop (each vane clipped), from the least-stable mode at a given peak |dphi|

@@ -62,9 +62,9 @@ def _setup(args):
                                      if path.resolve().parent.name == "config" else Path.cwd())
     dist = Distortion.square(args.distortion, args.extent, args.center)
     if args.controller == "LQG":
-        from analysis.control.lqg import LQGSettings, design_lqg
+        from analysis.control.lqg import design_lqg, rig_lqg_settings
 
-        lq = LQGSettings.from_config(setup.cfg.get("lqg") or {})
+        lq = rig_lqg_settings(setup.rig)
         key = min(lq.targets, key=lambda k: abs(setup.distortions[k].magnitude - args.distortion))
         ctrl = design_lqg(setup.settings, setup.compressor, dist, setup.structure(args.layout), lq,
                           float(lq.targets[key])).controller

@@ -112,6 +112,22 @@ class DiscreteController:
     def n_states(self) -> int:
         return self.Ak.shape[0]
 
+    def on_sensors(self, sensor_angles_deg, actuator_angles_deg, *, name: str = "sensors") -> "DiscreteController":
+        """The same controller between the individual sensors and vanes (Eqs. 5.4-5.6 applied to ``Bk, Ck, Dk``).
+
+        ``y = F_ns s`` (sensor DFT of the ``n_s`` readings ``s``) and the vane deflections ``F_na^-1 v``, so
+        ``Bk F_ns``, ``F_na^-1 Ck``, ``F_na^-1 Dk F_ns``; for a constant-gain controller ``F_na^-1 Dk F_ns = K'``
+        (:func:`analysis.control.controllers.k_prime`).
+
+        Returns
+        -------
+        DiscreteController with ``Bk`` (nk, n_s), ``Ck`` (n_a, nk), ``Dk`` (n_a, n_s), radians per flow coefficient.
+        """
+        H = (self.Dk.shape[0] - 1) // 2
+        F = sensor_dft(sensor_angles_deg, H, name=name)
+        S = actuator_synthesis(actuator_angles_deg, H)
+        return DiscreteController(self.Ak, self.Bk @ F, S @ self.Ck, S @ self.Dk @ F, self.name)
+
 
 class LoopStructure:
     """The parts of the loop that do not depend on the operating point (layout, servos, filters), built once.

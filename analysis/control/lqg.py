@@ -44,7 +44,7 @@ from analysis.model.linear import LinearModel
 from analysis.model.sweeps import ModelSettings
 
 __all__ = ["ReducedSlopeCompressor", "LQGSettings", "LQGDesign", "design_lqg", "modal_reduce", "gpq_match",
-           "kalman_bandwidth", "tune_slope", "design_plant"]
+           "kalman_bandwidth", "tune_slope", "design_plant", "rig_lqg_settings", "design_rig_lqg"]
 
 
 @dataclass(frozen=True)
@@ -313,6 +313,56 @@ def design_lqg(settings: ModelSettings, compressor: Compressor, distortion: Dist
     ctrl = DiscreteController(Ad, Bd, Cd, Dd, name)
     return LQGDesign(ctrl, (Akr, Bkr, Ckr, Dkr), cl_full, factor, design_stall, phi_d, n_modes, k, Ac.shape[0], c,
                      bandwidth, err, cl_red)
+
+
+def rig_lqg_settings(rig) -> LQGSettings:
+    """The LQG design of the rig file's ``control.lqg`` (shared by the control stage and the rig simulator, like
+    Table 5.1's ``control.controllers``).
+
+    Raises
+    ------
+    ValueError
+        The rig file has no ``control.lqg``, or a field of it is unknown (named with the file).
+    """
+    where = getattr(rig, "path", None) or "rig"
+    cfg = rig["control"].get("lqg")
+    if not cfg:
+        raise ValueError(f"{where}: control.lqg: missing; the LQG controller is designed from it (section 5.2.1)")
+    try:
+        return LQGSettings.from_config(dict(cfg))
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{where}: {exc}") from None
+
+
+def design_rig_lqg(rig, settings: ModelSettings, compressor: Compressor, distortion: Distortion, label: str,
+                   *, max_harmonic: int = 3) -> LQGDesign:
+    """The rig's LQG controller for the distortion ``label`` (a key of ``control.lqg.targets``): designed on the
+    rig's 16 hot-wires at x_m and 12 AGVs with the rig's loop (servos, filters, rate, delay).
+
+    Parameters
+    ----------
+    rig : RigConfig
+    settings : ModelSettings (harmonics of the plant the controller will be closed around)
+    compressor, distortion : the compressor and the distortion at its nominal screen position
+    label : str
+    max_harmonic : int, harmonics 0..H sensed and commanded
+
+    Raises
+    ------
+    ValueError
+        No target for ``label`` (naming the file and the known labels), or see :func:`rig_lqg_settings`.
+    """
+    from analysis.control.controllers import Layout
+    from analysis.control.loop import LoopSettings
+
+    lq = rig_lqg_settings(rig)
+    if label not in lq.targets:
+        raise ValueError(f"{getattr(rig, 'path', None) or 'rig'}: control.lqg.targets has no distortion '{label}'; "
+                         f"known: {sorted(lq.targets)}")
+    layout = Layout("rig", np.asarray(rig.hotwire_angles_deg, float), np.asarray(rig.vane_angles_deg, float),
+                    "measurement", float(rig["agvs"]["spacing_deg"]))
+    structure = LoopStructure(layout, LoopSettings.from_rig(rig), settings.n_perturbation, max_harmonic)
+    return design_lqg(settings, compressor, distortion, structure, lq, float(lq.targets[label]))
 
 
 def _nontrivial(lam: np.ndarray, trivial: np.ndarray) -> np.ndarray:

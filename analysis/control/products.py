@@ -295,18 +295,19 @@ def fig_5_2(data: pd.DataFrame, open_loop: float, title: str = ""):
 
 # ---------------------------------------------------------------------------- LQG
 def lqg_controllers(setup: ControlSetup, open_loop: dict | None = None, distortions=None, log=None):
-    """Design the LQG controller (§5.2.1) for each distortion of ``control.lqg.targets``.
+    """Design the LQG controller (§5.2.1) for each distortion of the rig file's ``control.lqg.targets`` (the design
+    the simulator's controller ``LQG`` also uses).
 
     Returns
     -------
-    ({"LQG": {distortion: DiscreteController}}, {distortion: design summary}) — empty if ``control.lqg`` is absent.
+    ({"LQG": {distortion: DiscreteController}}, {distortion: design summary}) — empty if the rig file has no
+    ``control.lqg``.
     """
-    from analysis.control.lqg import LQGSettings, design_lqg
+    from analysis.control.lqg import design_lqg, rig_lqg_settings
 
-    cfg = setup.cfg.get("lqg")
-    if not cfg:
+    if not setup.rig["control"].get("lqg"):
         return {}, {}
-    lq = LQGSettings.from_config(cfg)
+    lq = rig_lqg_settings(setup.rig)
     layout = "upstream_16"
     ctrls, summaries = {}, {}
     for dname, target in lq.targets.items():

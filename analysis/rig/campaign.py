@@ -9,7 +9,8 @@ omega_r, App. C.2) at phi_stall + 17 %, + 7 % and - 0.4 % (the last in closed lo
 *reference sets* (``forced.reference_sets``: at each chosen frequency seven closed-loop runs, the reference
 on harmonic 0 and on harmonics 1..3 counter- and co-rotating, run ids ``refset_<dist>_<offset>_<ctrl>_w<freq>_h<q><dir>``,
 so that the MIMO indirect estimate G = G2 G1^-1 of Eqs. C.14-C.27 is solvable), closed-loop noise
-runs with the Table 5.1 controllers, and stall-inception runs with a slowly closing throttle (§2.4.2).
+runs with the Table 5.1 controllers, and stall-inception runs with a slowly closing throttle (§2.4.2), open
+loop and (``closed_loop_stall``, run ids ``stall_<dist>_<controller>``) with each controller of Table 5.2.
 
 Operating points are written as absolute flow coefficients computed from the model's stall point, so
 the sheet is a plain committed text file that the workflow reads at parse time.
@@ -203,6 +204,17 @@ def plan_campaign(name: str, simulation: dict, model_cfg: dict, compressor, rig,
         add(f"stall_{label}", "stall", label, s * (1 + sl["start_offset_pct"] / 100), end_flow=round(s * (1 + sl["end_offset_pct"] / 100), 6),
             flow_label=f"ramp stall{sl['start_offset_pct']:+.1f}% to {sl['end_offset_pct']:+.1f}%", duration_s=float(sl["ramp_s"]),
             settle_s=float(sl["settle_s"]))
+    # closed-loop stall inception (Table 5.2, "simulated rig"): the throttle closed slowly with each controller from
+    # start_offset_pct to end_offset_pct of the open-loop model stall point (§2.4.2), one run per controller
+    cs = prog.get("closed_loop_stall", {})
+    for cset in cs.get("sets", []):
+        for label in cset["distortions"]:
+            s = stall(label)
+            for ctrl in cset["controllers"]:
+                add(f"stall_{label}_{ctrl}", "stall", label, s * (1 + cs["start_offset_pct"] / 100),
+                    end_flow=round(s * (1 + cs["end_offset_pct"] / 100), 6), controller=ctrl,
+                    flow_label=f"ramp stall{cs['start_offset_pct']:+.1f}% to {cs['end_offset_pct']:+.1f}%",
+                    duration_s=float(cs["ramp_s"]), settle_s=float(cs["settle_s"]))
     df = pd.DataFrame(rows, columns=list(RUN_SHEET_COLUMNS))
     if df["run_id"].duplicated().any():
         raise ValueError(f"campaign {name}: duplicate run ids {sorted(df['run_id'][df['run_id'].duplicated()])}")

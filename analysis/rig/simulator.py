@@ -14,12 +14,14 @@ Signal chain (see ``docs/raw-formats.md`` for the files and ``docs/ARCHITECTURE.
    measurement noise (white + ``1/f``), King's law per wire with the ambient temperature and its drift,
    4th-order Bessel anti-alias filters (200 Hz), 500 Hz sampling, 16-bit ADC; the 60-tooth pick-up; the
    throttle position.
-4. **Actuators** — commands at the 500 Hz control rate (excitation and/or constant-gain controller
-   ``K' = F_na^-1 K F_ns`` of Eq. 5.6 with one sample of computational delay), ±15° limit, 2nd-order
-   servos (~2 omega_r), 4096-count encoders logged at 2 kHz on the controllers' drifting clock.
+4. **Actuators** — commands at the 500 Hz control rate (excitation and/or a controller with one sample of
+   computational delay: the constant-gain ``K' = F_na^-1 K F_ns`` of Eq. 5.6, or the dynamic LQG controller
+   of §5.2.1 as a discrete state space at the control rate, both from :mod:`analysis.control`), ±15° limit,
+   2nd-order servos (~2 omega_r), 4096-count encoders logged at 2 kHz on the controllers' drifting clock.
 5. **Stall inception** — a nonlinear harmonic model (the linear XHG model scheduled along a slowly
    closing throttle plus the full nonlinearity of a stalled characteristic, whose second-order term is
-   Eq. 5.10) integrated with an exponential integrator (exact for the linear part).
+   Eq. 5.10) integrated with an exponential integrator (exact for the linear part); in closed loop the
+   same with the servos, filters and controller of item 4 (:meth:`Simulator._stall_closed_loop`).
 
 Everything random comes from ``numpy.random.default_rng`` seeded by the run sheet's ``seed`` (and the
 campaign seed for the hot-wire coefficients): the same seed gives byte-identical files.
@@ -122,6 +124,7 @@ class Simulator:
         self.N = int(self.s["n_perturbation"])
         self.kings = KingsLaw.draw(np.random.default_rng([int(self.s["campaign_seed"]), 1]), rig)
         self.sos = bessel_sos(self.fs, rig["hotwires"]["anti_alias"]["order"], rig["hotwires"]["anti_alias"]["cutoff_hz"])
+        self._lqg: dict = {}                             # LQG designs per distortion (controller "LQG")
 
     # ------------------------------------------------------------------ model helpers
     def distortion(self, row, screen_angle_deg=0.0):
@@ -423,7 +426,7 @@ class Simulator:
             gamma = np.deg2rad(vanes) @ Mv.T             # (n_sim, m)
             Y = plant.simulate([gamma, W])               # flow coefficients at x_m, (n_sim, m)
         else:
-            commands, Y, vanes, truth_ctrl = self._closed_loop(lin, servo, Mv, S, W, reference, dist_1rev, controller, rng)
+            commands, Y, vanes, truth_ctrl = self._closed_loop(lin, servo, Mv, S, W, reference, dist_1rev, controller, rng, row)
         dphi = Y @ S.T
         dphi = dphi * modulation + dist_1rev
         phi_s = self._steady_fields(op, float(row["screen_angle_deg"]), float(row["screen_angle_deg"]))["flow"](self.theta_s)
@@ -510,22 +513,69 @@ class Simulator:
         modulation = 1.0 + eps * (np.outer(c, np.cos(self.theta_s - phase_m)) + np.outer(s, np.sin(self.theta_s - phase_m)))
         return d, modulation
 
-    def _closed_loop(self, lin, servo, Mv, S, W, reference, dist_1rev, controller, rng):
-        """Closed loop with a constant-gain controller (Eq. 5.6), one control sample of delay, ±15° limit.
+    def controller(self, name: str, row: dict | None = None):
+        """The controller ``name`` between the 16 hot-wires and the 12 vanes, from :mod:`analysis.control`.
 
-        The augmented continuous system servo -> 12 vanes -> AGV coefficients -> model -> 16 sensors ->
-        Bessel filters is discretized exactly at the simulation step and stepped sample by sample (the
-        open-loop plant may be unstable, so the loop cannot be superposed on a free response); the control
-        computer samples the filtered sensors (plus the filtered measurement noise and the once-per-rev
-        disturbance) at 500 Hz and updates the vane commands one sample later.
+        Table 5.1 names (the rig file's ``control.controllers``) give the constant gain ``K'`` (Eq. 5.6) as a
+        controller without states (``HF-8``, ``DF-8``: the same on every other hot-wire, Table 5.2); ``LQG`` gives the rig's LQG design (§5.2.1, the rig file's ``control.lqg``)
+        for the run's distortion at its nominal screen position (a turned screen is the offset of Fig. 5.2),
+        discretized at the control rate, designed once per distortion and simulator.
 
         Returns
         -------
-        commands (n_ctrl, 12) deg, Y (n_sim, 2N+1) flow coefficients at x_m, vanes (n_sim, 12) deg, truth dict
+        ctrl : analysis.control.loop.DiscreteController on sensors: ``Ak`` (nk, nk), ``Bk`` (nk, 16),
+            ``Ck`` (12, nk), ``Dk`` (12, 16); radians per flow coefficient, one step = one control period
+        truth : dict, the controller's truth group (matrices, design summary)
         """
-        K, Kp = controller_matrices(controller, self.rig)
-        n_ctrl = reference.shape[0]
-        n_sim = W.shape[0]
+        from analysis.control.loop import DiscreteController
+
+        if name == "LQG":
+            if row is None:
+                raise ValueError("controller 'LQG' is designed for a run's distortion: pass the run-sheet row")
+            key = (str(row["distortion"]), float(row["distortion_magnitude"]), float(row["distortion_extent_deg"]))
+            if key not in self._lqg:
+                from analysis.control.lqg import design_rig_lqg
+                from analysis.model.sweeps import ModelSettings
+
+                settings = ModelSettings(n_steady=int(self.s["n_steady"]), n_perturbation=self.N)
+                try:
+                    self._lqg[key] = design_rig_lqg(self.rig, settings, self.comp, self.distortion(row, 0.0), key[0])
+                except ValueError as exc:
+                    raise ValueError(f"run {row['run_id']}: controller 'LQG': {exc}") from None
+            des = self._lqg[key]
+            ctrl = des.controller.on_sensors(self.rig.hotwire_angles_deg, self.rig.vane_angles_deg)
+            summary = des.summary()
+            truth = {"name": name, "Ak": (ctrl.Ak, "1"), "Bk": (ctrl.Bk, "rad per flow coefficient"),
+                     "Ck": (ctrl.Ck, "1"), "Dk": (ctrl.Dk, "rad per flow coefficient"),
+                     "controller_states": (ctrl.n_states, "1"),
+                     "design_slope_factor": (summary["slope_factor"], "1"),
+                     "design_flow": (summary["design_flow"], "1"),
+                     "kalman_bandwidth": (summary["kalman_bandwidth_omega_r"], "omega_r")}
+            return ctrl, truth
+        base, wires = (name[:-2], 8) if name.endswith("-8") else (name, 16)
+        K, Kp = controller_matrices(base, self.rig)
+        if wires == 8:
+            # HF-8 / DF-8 (Table 5.2): every other hot-wire at x_m (0, 45, ... deg), the others unused
+            from analysis.control.controllers import k_prime
+
+            used = np.arange(0, self.theta_s.size, 2)
+            Kp = np.zeros_like(Kp)
+            Kp[:, used] = k_prime(K, np.asarray(self.rig.hotwire_angles_deg)[used], self.rig.vane_angles_deg,
+                                  name=f"{name} (every other hot-wire)")
+        ns, nv = Kp.shape[1], Kp.shape[0]
+        ctrl = DiscreteController(np.zeros((0, 0)), np.zeros((0, ns)), np.zeros((nv, 0)), Kp, name)
+        return ctrl, {"name": name, "K": (K, "rad per flow coefficient"), "K_prime": (Kp, "rad per flow coefficient"),
+                      "hotwires_used": (wires, "1")}
+
+    def _loop_system(self, lin, servo, Mv, S):
+        """The continuous augmented system servo -> 12 vanes -> AGV coefficients -> model -> 16 sensors -> Bessel
+        filters, in nondimensional time.
+
+        State ``[servos (2 n_v), plant z (n), filters (n_f n_s)]``; inputs ``[commands (n_v, deg), w (m + 1)]``
+        (``w`` = the model's ``G`` inputs: inlet total pressure coefficients and plenum). Outputs: ``Cy`` the
+        filtered sensors (n_s), ``Cout`` the flow coefficients at x_m (m), ``Cface`` the compressor-face flow
+        ``dphi^(3) = z[:m] + E[:m] g`` (m), ``Cvane`` the vane deflections (n_v, deg).
+        """
         nv = Mv.shape[1]
         As = np.zeros((2 * nv, 2 * nv))
         Bs = np.zeros((2 * nv, nv))
@@ -538,38 +588,88 @@ class Simulator:
         b, a = bessel_analog()
         Af, Bf, Cf, _ = scipy.signal.tf2ss(b, a)
         Af, Bf = Af * self.ts, Bf * self.ts
-        nf, ns, n = Af.shape[0], S.shape[0], lin.A.shape[0]
+        nf, ns, n, m = Af.shape[0], S.shape[0], lin.A.shape[0], lin.C.shape[0]
         Ain = Mv @ Cs * (np.pi / 180.0)                 # servo states -> AGV coefficients (rad)
         N_aug = 2 * nv + n + nf * ns
         i_s, i_p, i_f = slice(0, 2 * nv), slice(2 * nv, 2 * nv + n), slice(2 * nv + n, None)
-        Aaug = np.zeros((N_aug, N_aug))
-        Aaug[i_s, i_s] = As
-        Aaug[i_p, i_s] = lin.Bz @ Ain
-        Aaug[i_p, i_p] = lin.A
-        Aaug[i_f, i_s] = np.kron(S @ lin.Dz @ Ain, Bf)
-        Aaug[i_f, i_p] = np.kron(S @ lin.C, Bf)
-        Aaug[i_f, i_f] = np.kron(np.eye(ns), Af)
-        m_w = W.shape[1]
-        Baug = np.zeros((N_aug, nv + m_w))
-        Baug[i_s, :nv] = Bs
-        Baug[i_p, nv:] = lin.G
-        Phi, Gam = lifted(Aaug, Baug, self.h)
-        Gc, Gw = Gam[:, :nv], Gam[:, nv:]
+        A = np.zeros((N_aug, N_aug))
+        A[i_s, i_s] = As
+        A[i_p, i_s] = lin.Bz @ Ain
+        A[i_p, i_p] = lin.A
+        A[i_f, i_s] = np.kron(S @ lin.Dz @ Ain, Bf)
+        A[i_f, i_p] = np.kron(S @ lin.C, Bf)
+        A[i_f, i_f] = np.kron(np.eye(ns), Af)
+        B = np.zeros((N_aug, nv + lin.G.shape[1]))
+        B[i_s, :nv] = Bs
+        B[i_p, nv:] = lin.G
         Cy = np.zeros((ns, N_aug))
         Cy[:, i_f] = np.kron(np.eye(ns), Cf)
-        Cout = np.zeros((lin.C.shape[0], N_aug))
+        Cout = np.zeros((m, N_aug))
         Cout[:, i_s] = lin.Dz @ Ain
         Cout[:, i_p] = lin.C
-        # additive terms the control computer also sees (measurement noise, once-per-rev), filtered
+        Cface = np.zeros((m, N_aug))
+        Cface[:, i_s] = lin.E[:m] @ Ain
+        Cface[:, 2 * nv : 2 * nv + m] = np.eye(m)
+        Cvane = np.zeros((nv, N_aug))
+        Cvane[:, i_s] = Cs
+        return {"A": A, "B": B, "Cy": Cy, "Cout": Cout, "Cface": Cface, "Cvane": Cvane, "nv": nv}
+
+    def _sampled_loop_eigenvalues(self, Phi, Gc, ctrl, Cy):
+        """Continuous-time equivalent eigenvalues (omega_r) of the sampled loop: hold over one control period
+        (``decim`` simulation steps), one sample of computation delay, the controller's own states."""
+        PhiT, GamT = Phi.copy(), Gc.copy()
+        for _ in range(self.decim - 1):
+            GamT = Phi @ GamT + Gc
+            PhiT = Phi @ PhiT
+        N, nv, nk = Phi.shape[0], Gc.shape[1], ctrl.n_states
+        Z = np.zeros((N + nv + nk, N + nv + nk))
+        Z[:N, :N] = PhiT
+        Z[:N, N : N + nv] = GamT
+        Z[N : N + nv, :N] = np.rad2deg(ctrl.Dk) @ Cy
+        Z[N : N + nv, N + nv :] = np.rad2deg(ctrl.Ck)
+        Z[N + nv :, :N] = ctrl.Bk @ Cy
+        Z[N + nv :, N + nv :] = ctrl.Ak
+        z = np.linalg.eigvals(Z)
+        lam = np.log(z.astype(complex)) / (self.decim * self.h)
+        return z, lam[np.argsort(-lam.real)]
+
+    def _controller_view(self, dist_1rev, rng, n_ctrl):
+        """Additive terms the control computer also sees (white measurement noise, once-per-rev), filtered by
+        the anti-alias filters and sampled at the control rate; (n_ctrl, 16)."""
         extra = dist_1rev + self.s["measurement_noise"]["white_rms"] * rng.standard_normal(dist_1rev.shape)
-        extra = scipy.signal.sosfilt(self.sos, extra, axis=0)[:: self.decim][:n_ctrl]
-        Kp_deg = np.rad2deg(Kp)
+        return scipy.signal.sosfilt(self.sos, extra, axis=0)[:: self.decim][:n_ctrl]
+
+    def _closed_loop(self, lin, servo, Mv, S, W, reference, dist_1rev, controller, rng, row=None):
+        """Closed loop with a controller of :meth:`controller`, one control sample of delay, ±15° limit.
+
+        The augmented continuous system (:meth:`_loop_system`) is discretized exactly at the simulation step
+        and stepped sample by sample (the open-loop plant may be unstable, so the loop cannot be superposed on
+        a free response); the control computer samples the filtered sensors (plus the filtered measurement
+        noise and the once-per-rev disturbance) at 500 Hz, steps its own states (LQG) and updates the vane
+        commands one sample later.
+
+        Returns
+        -------
+        commands (n_ctrl, 12) deg, Y (n_sim, 2N+1) flow coefficients at x_m, vanes (n_sim, 12) deg, truth dict
+        """
+        ctrl, truth = self.controller(controller, row)
+        n_ctrl = reference.shape[0]
+        n_sim = W.shape[0]
+        L = self._loop_system(lin, servo, Mv, S)
+        nv, Cy = L["nv"], L["Cy"]
+        Phi, Gam = lifted(L["A"], L["B"], self.h)
+        Gc, Gw = Gam[:, :nv], Gam[:, nv:]
+        extra = self._controller_view(dist_1rev, rng, n_ctrl)
+        Kp_deg = np.rad2deg(ctrl.Dk)
         KpCy = Kp_deg @ Cy
+        Ak, Bk, Ck_deg = ctrl.Ak, ctrl.Bk, np.rad2deg(ctrl.Ck)
+        dynamic = ctrl.n_states > 0
+        xk = np.zeros(ctrl.n_states)
         GW = W @ Gw.T                                    # (n_sim, N_aug) process-noise forcing per step
-        X = np.empty((n_sim, N_aug))
+        X = np.empty((n_sim, Phi.shape[0]))
         commands = np.zeros((n_ctrl, nv))
         lim = servo.limit_deg
-        x = np.zeros(N_aug)
+        x = np.zeros(Phi.shape[0])
         c = np.clip(reference[0], -lim, lim)
         nxt = c
         for j in range(n_sim):
@@ -579,22 +679,21 @@ class Simulator:
                 c = nxt
                 commands[k] = c
                 u = KpCy @ x + Kp_deg @ extra[k]         # computed from sample k, applied at k + 1
+                if dynamic:
+                    y = Cy @ x + extra[k]
+                    u = u + Ck_deg @ xk
+                    xk = Ak @ xk + Bk @ y
                 nxt = np.clip(u + reference[min(k + 1, n_ctrl - 1)], -lim, lim)
             x = Phi @ x + Gc @ c + GW[j]
             if not np.isfinite(x[0]):
                 raise FloatingPointError(f"closed loop diverged at step {j}")
-        Y = X @ Cout.T
-        vanes = X[:, i_s] @ Cs.T
-        # closed-loop stability of the sampled loop (control period = decim steps, one sample of delay)
-        PhiT, GamT = lifted(Aaug, Baug[:, :nv], self.decim * self.h)
-        Acl = np.block([[PhiT, GamT], [KpCy, np.zeros((nv, nv))]])
-        zcl = np.linalg.eigvals(Acl)
-        lam = np.log(zcl.astype(complex)) / (self.decim * self.h)
-        truth = {"name": controller, "K": (K, "rad per flow coefficient"), "K_prime": (Kp, "rad per flow coefficient"),
-                 "computational_delay_samples": (1, "1"), "control_rate": (self.daq_rate, "Hz"),
-                 "closed_loop_max_abs_z": (float(np.abs(zcl).max()), "1"),
-                 "closed_loop_eigenvalues": (lam[np.argsort(-lam.real)][:20], "omega_r"),
-                 "saturated_fraction": (float(np.mean(np.abs(commands) >= lim - 1e-9)), "1")}
+        Y = X @ L["Cout"].T
+        vanes = X @ L["Cvane"].T
+        zcl, lam = self._sampled_loop_eigenvalues(Phi, Gc, ctrl, Cy)
+        truth.update({"computational_delay_samples": (1, "1"), "control_rate": (self.daq_rate, "Hz"),
+                      "closed_loop_max_abs_z": (float(np.abs(zcl).max()), "1"),
+                      "closed_loop_eigenvalues": (lam[:20], "omega_r"),
+                      "saturated_fraction": (float(np.mean(np.abs(commands) >= lim - 1e-9)), "1")})
         return commands, Y, vanes, truth
 
     def _agv_log(self, ctx, path, vanes, commands, reference, rec0, n_rec, daq_t0, trigger_id):
@@ -647,6 +746,47 @@ class Simulator:
         th = fourier.grid(M)
         Sg = fourier.synthesis_matrix(N, th)
         Pg = fourier.analysis_matrix(N, M)
+        char = StalledCharacteristic(tuple(self.comp.psi_coeffs), sc["phi_branch"], sc["phi_valley"], sc["psi_valley"], sc["reverse_curvature"])
+        n_pre = int(round(self.s["preroll_s"] * self.fs))
+        n_max = n_pre + int(round((settle + ramp) * self.fs))
+        n_post = int(round(sc["post_stall_s"] * self.fs))
+        if row["controller"] != "none":
+            W = self._process_noise(rng, n_max, m)
+            cl = self._stall_closed_loop(row, rng, solver, grid, W, char, (Sg, Pg, th), (phi0, phi1, settle, ramp, n_pre, n_post))
+            Y, target, j_of, stall_k, n_end, ops, (dist_1rev, modulation), truth_ctrl = cl
+        else:
+            Y, target, j_of, stall_k, n_end, ops, truth_ctrl = self._stall_open_loop(
+                row, rng, solver, grid, char, (Sg, Pg, th), (phi0, phi1, settle, ramp, n_pre, n_post), n_max, m)
+            dist_1rev = None
+        n_sim = (n_end // self.decim) * self.decim
+        Y, target, j_of = Y[:n_sim], target[:n_sim], j_of[:n_sim]
+        t = np.arange(n_sim) / self.fs
+        tau = t / self.ts
+        S = fourier.synthesis_matrix(N, self.theta_s)
+        phis_sensors = np.stack([op.flow_at(self.theta_s, self.rig.axial_station) for op in ops])  # (n_grid, 16)
+        if dist_1rev is None:
+            dist_1rev, modulation = self._disturbance_terms(row, rng, tau)
+        else:
+            dist_1rev, modulation = dist_1rev[:n_sim], modulation[:n_sim]
+        phi_sensors = phis_sensors[j_of] + (Y @ S.T) * modulation + dist_1rev
+        return self._stall_record(ctx, run_dir, sp, grid, Y, target, j_of, stall_k, n_pre, n_sim, ops, phis_sensors,
+                                  phi_sensors, truth_ctrl, (phi0, phi1, settle, ramp))
+
+    def _ramp(self, n_max, grid, ramp_spec):
+        """Throttle ramp per simulation step: the flow set point (n_max,) and its grid index (n_max,): held at
+        ``phi0`` over the preroll and ``settle``, then linear to ``phi1`` over ``ramp`` seconds."""
+        phi0, phi1, settle, ramp, n_pre = ramp_spec[:5]
+        t = (np.arange(n_max) - n_pre) / self.fs
+        frac = np.where(t < settle, 0.0, np.minimum((t - settle) / ramp, 1.0))
+        target = phi0 + frac * (phi1 - phi0)
+        j_of = np.clip(np.rint((grid[0] - target) / self.s["stall_model"]["grid_step"]), 0, len(grid) - 1).astype(int)
+        return target, j_of
+
+    def _stall_open_loop(self, row, rng, solver, grid, char, spectral, ramp_spec, n_max, m):
+        """The open-loop nonlinear harmonic model along the throttle ramp (no vane input)."""
+        Sg, Pg, th = spectral
+        n_pre, n_post = ramp_spec[4], ramp_spec[5]
+        sc = self.s["stall_model"]
         models = []
         for phi in grid:
             lin = solver.linear(float(phi))
@@ -654,24 +794,15 @@ class Simulator:
             Phi, Gam = lifted(lin.A, lin.G, self.h)
             phis = op.flow_at(th)
             models.append((Phi, Gam, lin.C, phis, self.comp.psi(phis), self.comp.dpsi_dphi(phis), op))
-        char = StalledCharacteristic(tuple(self.comp.psi_coeffs), sc["phi_branch"], sc["phi_valley"], sc["psi_valley"], sc["reverse_curvature"])
-        n_pre = int(round(self.s["preroll_s"] * self.fs))
-        n_max = n_pre + int(round((settle + ramp) * self.fs))
         W = self._process_noise(rng, n_max, m)
         x = np.zeros(lin.A.shape[0])
         Y = np.empty((n_max, m))
-        target = np.empty(n_max)
-        j_of = np.empty(n_max, dtype=int)
+        target, j_of = self._ramp(n_max, grid, ramp_spec)
         stall_k = None
-        n_post = int(round(sc["post_stall_s"] * self.fs))
         n_end = n_max
         for k in range(n_max):
             t = (k - n_pre) / self.fs
-            frac = 0.0 if t < settle else min((t - settle) / ramp, 1.0)
-            phi_t = phi0 + frac * (phi1 - phi0)
-            j = int(np.clip(np.rint((grid[0] - phi_t) / sc["grid_step"]), 0, len(grid) - 1))
-            Phi, Gam, C, phis, psis, dpsis, _ = models[j]
-            target[k], j_of[k] = phi_t, j
+            Phi, Gam, C, phis, psis, dpsis, _ = models[j_of[k]]
             Y[k] = C @ x
             d = Sg @ x[:m]
             r = char(phis + d) - psis - dpsis * d
@@ -685,19 +816,127 @@ class Simulator:
                 n_end = min(n_max, k + n_post)
             if k + 1 >= n_end:
                 break
-        n_sim = (n_end // self.decim) * self.decim
-        Y, target, j_of = Y[:n_sim], target[:n_sim], j_of[:n_sim]
-        t = np.arange(n_sim) / self.fs
-        tau = t / self.ts
+        return Y, target, j_of, stall_k, n_end, [mdl[6] for mdl in models], {}
+
+    def _stall_closed_loop(self, row, rng, solver, grid, W, char, spectral, ramp_spec):
+        """The nonlinear harmonic model along the throttle ramp in closed loop with the run's controller.
+
+        Per grid flow the augmented loop of :meth:`_loop_system` (servos, plant, anti-alias filters) is
+        discretized exactly at the simulation step; the control computer runs at the control rate with one
+        sample of delay and the ±15° limit, as in :meth:`_closed_loop`; the stalled characteristic's residual
+        (beyond its tangent, Eq. 5.10 and the stalled branch) enters at the compressor face flow ``dphi^(3)``.
+
+        Truth: the sampled linear loop's growth rate on the grid (with this run's servos) and the flow where
+        it crosses zero (``linear_loop_stall_point``), the saturated fraction of the commands.
+        """
+        Sg, Pg, th = spectral
+        n_pre, n_post = ramp_spec[4], ramp_spec[5]
+        sc = self.s["stall_model"]
+        N, m = self.N, fourier.n_coefficients(self.N)
+        n_max = W.shape[0]
+        servo = Servo.from_rig(self.rig, rng, self.fs)
+        Mv = vane_coefficient_matrix(self.rig.vane_angles_deg, N, self.rig["agvs"]["spacing_deg"])
         S = fourier.synthesis_matrix(N, self.theta_s)
-        phis_sensors = np.stack([mdl[6].flow_at(self.theta_s, self.rig.axial_station) for mdl in models])  # (n_grid, 16)
-        dist_1rev, modulation = self._disturbance_terms(row, rng, tau)
-        phi_sensors = phis_sensors[j_of] + (Y @ S.T) * modulation + dist_1rev
+        ctrl, truth = self.controller(str(row["controller"]), row)
+        t = np.arange(n_max) / self.fs
+        dist_1rev, modulation = self._disturbance_terms(row, rng, t / self.ts)
+        n_ctrl = -(-n_max // self.decim)
+        extra = self._controller_view(dist_1rev, rng, n_ctrl)
+        models, ops = {}, {}
+
+        def model(j):
+            """The loop at grid flow ``j``, built when the ramp first reaches it (flows below the stall: never)."""
+            if j not in models:
+                lin = solver.linear(float(grid[j]))
+                ops[j] = lin.steady
+                L = self._loop_system(lin, servo, Mv, S)
+                Phi, Gam = lifted(L["A"], L["B"], self.h)
+                phis = lin.steady.flow_at(th)
+                models[j] = (Phi, Gam[:, :nv], Gam[:, nv:], np.vstack([L["Cout"], L["Cface"]]), L["Cy"], phis,
+                             self.comp.psi(phis), self.comp.dpsi_dphi(phis))
+            return models[j]
+
+        nv = self.rig["agvs"]["count"]
+        Kd, Ckd, Ak, Bk = np.rad2deg(ctrl.Dk), np.rad2deg(ctrl.Ck), ctrl.Ak, ctrl.Bk
+        dynamic = ctrl.n_states > 0
+        lim = servo.limit_deg
+        x = np.zeros(model(0)[0].shape[0])
+        xk = np.zeros(ctrl.n_states)
+        c = np.zeros(nv)
+        nxt = c
+        commands = np.zeros((n_ctrl, nv))
+        Y = np.empty((n_max, m))
+        target, j_of = self._ramp(n_max, grid, ramp_spec)
+        stall_k = None
+        n_end = n_max
+        for k in range(n_max):
+            t_k = (k - n_pre) / self.fs
+            Phi, Gc, Gw, Cof, Cy, phis, psis, dpsis = model(j_of[k])
+            if k % self.decim == 0:
+                kc = k // self.decim
+                c = nxt
+                commands[kc] = c
+                y = Cy @ x + extra[kc]
+                u = Kd @ y
+                if dynamic:
+                    u = u + Ckd @ xk
+                    xk = Ak @ xk + Bk @ y
+                nxt = np.clip(u, -lim, lim)
+            yo = Cof @ x
+            Y[k] = yo[:m]
+            d = Sg @ yo[m:]
+            r = char(phis + d) - psis - dpsis * d
+            w = W[k].copy()
+            w[:m] += Pg @ r
+            x = Phi @ x + Gc @ c + Gw @ w
+            if not np.all(np.isfinite(x)):
+                raise FloatingPointError(f"run {row['run_id']}: nonlinear closed-loop stall model diverged at t = {t_k:.3f} s")
+            if stall_k is None and k > n_pre and yo[m] < -sc["detect_drop"]:
+                stall_k = k
+                n_end = min(n_max, k + n_post)
+            if k + 1 >= n_end:
+                break
+        # the sampled linear loop's neutral flow: bisection on the grid flows the ramp reached, linear in between
+        growth = {}
+
+        def rate(j):
+            if j not in growth:
+                Phi, Gc, _, _, Cy = model(j)[:5]
+                growth[j] = float(self._sampled_loop_eigenvalues(Phi, Gc, ctrl, Cy)[1][0].real)
+            return growth[j]
+
+        lo, hi = 0, max(models)
+        phi_lin = float("nan")
+        if rate(lo) < 0 < rate(hi):
+            while hi - lo > 1:
+                mid = (lo + hi) // 2
+                lo, hi = (mid, hi) if rate(mid) < 0 else (lo, mid)
+            g0, g1 = growth[lo], growth[hi]
+            phi_lin = float(grid[lo] + (grid[hi] - grid[lo]) * g0 / (g0 - g1))
+        ops = [ops[j] for j in range(max(ops) + 1)]     # the ramp visits every grid flow down to the last built
+        n_used = -(-n_end // self.decim)
+        sat = np.abs(commands[:n_used]) >= lim - 1e-9
+        k_pre = n_used if stall_k is None else stall_k // self.decim     # the pre-stall part of the record
+        k_2s = max(0, k_pre - int(round(2.0 * self.daq_rate)))
+        truth.update({"computational_delay_samples": (1, "1"), "control_rate": (self.daq_rate, "Hz"),
+                      "grid_growth_rate": (np.array([[grid[j], growth[j]] for j in sorted(growth)]), "phi, omega_r"),
+                      "linear_loop_stall_point": (phi_lin, "1"),
+                      "saturated_fraction": (float(np.mean(sat)), "1"),
+                      "saturated_fraction_2s_before_stall": (float(np.mean(sat[k_2s:k_pre])) if k_pre > k_2s else 0.0, "1"),
+                      "max_abs_command_before_stall": (float(np.abs(commands[:k_pre]).max()) if k_pre else 0.0, "deg")})
+        return Y, target, j_of, stall_k, n_end, ops, (dist_1rev, modulation), truth
+
+    def _stall_record(self, ctx, run_dir, sp, grid, Y, target, j_of, stall_k, n_pre, n_sim, ops, phis_sensors,
+                      phi_sensors, truth_ctrl, ramp_spec):
+        """Write the stall run's hot-wire log; its truth and summary."""
+        row = ctx.row
+        sc = self.s["stall_model"]
+        phi0, phi1, settle, ramp = ramp_spec
         u_w0 = float(self.rig["nominal"]["wheel_speed_m_s"])
         speed = np.full(n_sim, u_w0)
         rec0 = n_pre // self.decim
         n_rec = n_sim // self.decim - rec0
-        throttle = self._throttle_position(np.array([mdl[6].throttle_constant for mdl in models])[j_of])
+        throttle = self._throttle_position(np.array([op.throttle_constant for op in ops])[j_of])
         files = [self._hotwire_record(ctx, run_dir / "hotwire.h5", phi_sensors, speed, rec0, n_rec, throttle=throttle,
                                       screen_angle_deg=float(row["screen_angle_deg"]), daq_t0=30.0, trigger_id=1)]
         stalled = stall_k is not None
@@ -710,9 +949,12 @@ class Simulator:
                            "setpoint": (target[:: self.decim][rec0:], "1"),
                            "face_mean_flow": (target[:: self.decim][rec0:] + Y[:: self.decim, 0][rec0:], "1"),
                            "ramp": ([phi0, phi1, settle, ramp], "phi, phi, s, s"),
-                           "grid_mean_flow": (grid, "1"), "grid_flow_at_hotwires": (phis_sensors, "1")},
+                           "grid_mean_flow": (grid[: len(ops)], "1"), "grid_flow_at_hotwires": (phis_sensors, "1")},
                  "characteristic": {"phi_branch": (sc["phi_branch"], "1"), "phi_valley": (sc["phi_valley"], "1"),
                                     "psi_valley": (sc["psi_valley"], "1"), "reverse_curvature": (sc["reverse_curvature"], "1")}}
         extra = {"model_stall_point": sp.mean_flow, "stalled": stalled, "mean_flow_setpoint_at_stall": phi_at_stall,
-                 "stall_time_s": t_stall}
+                 "stall_time_s": t_stall, "controller": str(row["controller"])}
+        if truth_ctrl:
+            truth["controller"] = truth_ctrl
+            extra["linear_loop_stall_point"] = truth_ctrl["linear_loop_stall_point"][0]
         return files, truth, extra

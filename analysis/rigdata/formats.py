@@ -91,7 +91,7 @@ PRESSURE_UNITS_PA = {
 
 RUN_KINDS = ("calibration", "steady", "noise", "forced", "stall")
 DIRECTIONS = ("none", "co", "counter")
-CONTROLLERS = ("none", "HF", "HFC", "DF")
+CONTROLLERS = ("none", "HF", "HFC", "DF", "HF-8", "DF-8", "LQG")   # -8: every other hot-wire; LQG: §5.2.1
 #: ``rig_variant`` of a run on the design compressor (``model.compressor``); other names are simulator variants.
 NOMINAL = "nominal"
 
@@ -106,7 +106,7 @@ RUN_SHEET_COLUMNS = {
     "mean_flow": "float",                # operating point phi (start of the ramp for stall runs)
     "end_flow": "float",                 # stall runs: flow at the end of the throttle ramp; else NaN
     "flow_label": "str",                 # e.g. 'stall+17%'
-    "controller": "str",                 # none, HF, HFC, DF
+    "controller": "str",                 # none, HF, HFC, DF, HF-8, DF-8, LQG
     "excitation_harmonic": "int",        # -1 when unforced
     "excitation_frequency": "float",     # rotor frequencies; NaN when unforced
     "excitation_amplitude_deg": "float",

@@ -72,6 +72,14 @@ control:
     HFC: {k00: 0.0, k11: 5.0, b11: 36.0, k21: 2.0, b21: 45.0, k22: 4.1, b22: 91.0, k33: 2.1, b33: 110.0}
     DF:  {k00: 3.0, k11: 3.0, b11: 30.0, k22: 3.0, b22: 60.0, k33: 3.0, b33: 120.0}
   gain_scale: 1.0                 # K in (AGV radians)/(flow coefficient measured at x_m) = Table 5.1 value x gain_scale
+  # LQG (section 5.2.1; analysis.control.lqg), designed on the 16 hot-wires and 12 AGVs for each distortion label
+  # (config model.distortions) of `targets`: basic model with the slope left of the peak reduced until its stall
+  # point is the target (the thesis: the measured open-loop stall point), designed at target + design_offset_pct;
+  # modes inside `radius` omega_r; LQR weights Q = output_weight C^T C + state_weight I, R = input_weight I;
+  # Kalman: process noise I, measurement c I with c giving kalman_bandwidth (omega_r); controller reduced to
+  # <= controller_states states. Used by the control stage (Table 5.2, Fig. 5.2) and the simulator (controller LQG).
+  lqg: {targets: {d19: 0.480, d08: 0.462}, design_offset_pct: -1.0, radius: 3.0, match_to: 2.0, output_weight: 1.0,
+        state_weight: 1.0e-3, input_weight: 1.0, kalman_bandwidth: 1.5, controller_states: 10, pade_order: 1}
 tables:
   table_2_1:
     title: MIT Three-Stage Axial Compressor Design Parameters

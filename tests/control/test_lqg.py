@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 import yaml
 
-from analysis.control.lqg import LQGSettings, ReducedSlopeCompressor, design_lqg, modal_reduce
+from analysis.control.lqg import ReducedSlopeCompressor, design_lqg, modal_reduce, rig_lqg_settings
 from analysis.control.products import ControlSetup
 
 REPO = Path(__file__).resolve().parents[2]
@@ -20,7 +20,7 @@ REPO = Path(__file__).resolve().parents[2]
 def design():
     cfg = yaml.safe_load((REPO / "config/config.yaml").read_text())
     setup = ControlSetup.from_config(cfg["control"], cfg["model"], root=REPO)
-    lq = LQGSettings.from_config(cfg["control"]["lqg"])
+    lq = rig_lqg_settings(setup.rig)
     des = design_lqg(setup.settings, setup.compressor, setup.distortion("d08"), setup.structure("upstream_16"), lq,
                      lq.targets["d08"])
     return setup, lq, des

@@ -61,9 +61,13 @@ def test_thesis_programme(thesis):
     assert (forced.loc[forced["flow_label"] == "stall-0.4%", "controller"] != "none").all()
     noise = thesis[(thesis["kind"] == "noise") & (thesis["controller"] == "none")]
     assert (noise["duration_s"] * 40.0 >= 2400).all()      # ~2400 rotor revolutions (§4.2.2)
-    assert set(thesis["controller"]) == {"none", "HF", "HFC", "DF"}
+    assert set(thesis["controller"]) == {"none", "HF", "HFC", "DF", "LQG", "HF-8", "DF-8"}
     stall = thesis[thesis["kind"] == "stall"]
     assert (stall["end_flow"] < stall["mean_flow"]).all()
+    # closed-loop stall inception, the Table 5.2 rows the simulator runs (no sensors behind rotor 1)
+    cl = stall[stall["controller"] != "none"]
+    assert sorted(zip(cl["distortion"], cl["controller"])) == sorted(
+        [(d, c) for d in ("d19", "d08") for c in ("LQG", "HF", "DF")] + [("d08", c) for c in ("HFC", "HF-8", "DF-8")])
     assert thesis["run_id"].is_unique
 
 

@@ -94,7 +94,6 @@ properties:
       n_points: {type: integer, minimum: 2}
     required: [distortion, controllers, offsets_deg, n_points]
     additionalProperties: false
-  lqg: {type: object}
   critical_amplitude:
     type: object
     properties:

@@ -132,6 +132,26 @@ properties:
                 additionalProperties: false
         closed_loop: {type: object}
         stall: {type: object}
+        closed_loop_stall:
+          description: "stall runs with a controller (Table 5.2, simulated rig): throttle ramp relative to the open-loop model stall point"
+          type: object
+          properties:
+            start_offset_pct: {type: number}
+            end_offset_pct: {type: number}
+            settle_s: {type: number, minimum: 0}
+            ramp_s: {type: number, exclusiveMinimum: 0}
+            sets:
+              type: array
+              items:
+                type: object
+                properties:
+                  distortions: {$ref: "#/definitions/labels"}
+                  controllers: {type: array, minItems: 1, uniqueItems: true,
+                                items: {type: string, enum: [HF, HFC, DF, HF-8, DF-8, LQG]}}
+                required: [distortions, controllers]
+                additionalProperties: false
+          required: [start_offset_pct, end_offset_pct, settle_s, ramp_s, sets]
+          additionalProperties: false
       additionalProperties: false
 required: [campaigns_dir, rig, programmes]
 additionalProperties: false
