@@ -2,14 +2,25 @@
 
 A subcommand module defines ``add_parser(subparsers)`` which registers its parser and sets
 ``func`` (a callable taking the parsed ``argparse.Namespace`` and returning an exit code).
+
+Shared conventions (``docs/cli.md``), defined here once:
+
+* exit status: 0 success, :data:`EXIT_ERROR` (1) a user error or a runtime failure, :data:`EXIT_USAGE` (2) a usage
+  error found by argparse, :data:`EXIT_BROKEN_PIPE` (141) stdout closed by its reader;
+* ``--json [FILE]`` (:func:`add_json_option`, :func:`emit`): no value or ``-`` prints JSON on stdout instead of
+  the text; ``FILE`` writes the JSON there (atomically) and prints the text;
+* config files (:func:`read_config`): relative paths inside a config resolve against the config's folder
+  (:func:`config_base`), never against the working directory.
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import json
 import os
 import sys
+from pathlib import Path
 
 # Subcommand modules, imported lazily so that `stallscope --help` stays fast.
 SUBCOMMAND_MODULES = [
@@ -17,13 +28,26 @@ SUBCOMMAND_MODULES = [
     "analysis.control.cli",
     "analysis.rig.cli",
     "analysis.sysid.cli",
+    "analysis.processing.cli",
 ]
 
 
-#: exit status of a user error (bad file, bad value) -- the same as argparse's usage errors
-EXIT_ERROR = 2
+#: exit status of a user error (bad file, bad value) or a failure at run time
+EXIT_ERROR = 1
+#: exit status of a usage error (unknown option, missing argument): argparse's own
+EXIT_USAGE = 2
 #: exit status when the reader of stdout went away (``stallscope ... | head``): 128 + SIGPIPE, as a C tool
 EXIT_BROKEN_PIPE = 141
+
+#: keys of a config (dotted paths; ``*`` = every value of a mapping) holding a file or folder path
+CONFIG_PATH_KEYS = (
+    "reports_dir", "logs_dir", "simulated_dir", "campaign.path",
+    "model.compressor", "model.thesis_reference",
+    "simulation.campaigns_dir", "simulation.rig",
+    "processing.interim_dir", "processing.processed_dir", "processing.compressor", "processing.rig",
+    "control.rig", "control.thesis_reference",
+    "sysid.measured.*",
+)
 
 
 def version() -> str:
@@ -39,25 +63,127 @@ def version() -> str:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The ``stallscope`` parser with every subcommand module's parser registered."""
     parser = argparse.ArgumentParser(
         prog="stallscope",
         description="Rotating-stall analysis: extended Hynes-Greitzer model, rig simulator, "
         "measurement processing and system identification.",
+        epilog="Exit status: 0 success, 1 error (one line on stderr), 2 usage error, 141 stdout closed by its reader.",
     )
-    parser.add_argument("--version", action="version", version=f"%(prog)s {version()}")
-    sub = parser.add_subparsers(dest="command", required=True)
+    parser.add_argument("--version", action="version", version=f"%(prog)s {version()}",
+                        help="print the installed version and exit")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for name in SUBCOMMAND_MODULES:
         module = importlib.import_module(name)
         module.add_parser(sub)
     return parser
 
 
+# ---------------------------------------------------------------------------- --json [FILE]
+def add_json_option(parser, what: str = "the results") -> None:
+    """Add ``--json [FILE]``: no value or ``-`` = JSON on stdout instead of the text; FILE = JSON written there."""
+    parser.add_argument("--json", nargs="?", const="-", default=None, metavar="FILE",
+                        help=f"write {what} as JSON to FILE (atomically; the text still goes to stdout), "
+                             "or to stdout instead of the text when FILE is '-' or left out")
+
+
+def check_json_target(args) -> None:
+    """Refuse a ``--json FILE`` that cannot be written, before any work is done (a directory, a missing folder)."""
+    target = getattr(args, "json", None)
+    if target in (None, "-"):
+        return
+    path = Path(target)
+    if path.is_dir():
+        raise ValueError(f"--json {target}: expected a file to write the JSON to, found a directory")
+    if not path.parent.is_dir():
+        raise ValueError(f"--json {target}: expected a file in an existing folder, found no folder {str(path.parent)!r}")
+
+
+def to_json(obj) -> str:
+    """``obj`` as indented JSON text; numpy scalars/arrays become numbers/lists, complex numbers ``[re, im]``."""
+    import numpy as np
+
+    def default(o):
+        if isinstance(o, np.ndarray):
+            return o.tolist()
+        if isinstance(o, (np.floating, np.integer, np.bool_)):
+            return o.item()
+        if isinstance(o, complex):
+            return [o.real, o.imag]
+        if isinstance(o, Path):
+            return str(o)
+        raise TypeError(f"not JSON serialisable: {type(o).__name__}")
+
+    return json.dumps(obj, indent=2, default=default)
+
+
+def emit(args, obj, text: str) -> int:
+    """Print the result: JSON on stdout (``--json`` / ``--json -``), or the text (and the JSON into ``--json FILE``)."""
+    target = getattr(args, "json", None)
+    if target == "-":
+        sys.stdout.write(to_json(obj) + "\n")
+        return 0
+    if target is not None:
+        from analysis.report.io import atomic_path
+
+        with atomic_path(Path(target)) as tmp:
+            tmp.write_text(to_json(obj) + "\n")
+    sys.stdout.write(text + "\n")
+    return 0
+
+
+# ---------------------------------------------------------------------------- config files
+def config_base(config_path) -> Path:
+    """The folder relative paths in a config file resolve against (absolute).
+
+    The config file's own folder; for a workflow's ``config/`` folder (a ``Snakefile`` beside it, as
+    ``config/config.yaml`` of this repository), the workflow's folder, which is where Snakemake resolves the same
+    paths -- so the committed config means the same files on the command line and in the workflow, from any
+    working directory.
+    """
+    folder = Path(config_path).resolve().parent
+    if (folder.parent / "Snakefile").is_file():
+        return folder.parent
+    return folder
+
+
+def resolve_config_paths(cfg: dict, base) -> dict:
+    """A copy of ``cfg`` with the relative paths of :data:`CONFIG_PATH_KEYS` made absolute against ``base``."""
+    import copy
+
+    out = copy.deepcopy(cfg)
+    base = Path(base)
+    for dotted in CONFIG_PATH_KEYS:
+        *parents, leaf = dotted.split(".")
+        node = out
+        for key in parents:
+            node = node.get(key) if isinstance(node, dict) else None
+            if node is None:
+                break
+        if not isinstance(node, dict):
+            continue
+        for key in (list(node) if leaf == "*" else [leaf]):
+            value = node.get(key)
+            if isinstance(value, str) and value and not Path(value).is_absolute():
+                node[key] = str(base / value)
+    return out
+
+
+def read_config(path) -> dict:
+    """Read and validate a config file (:func:`analysis.config.load_config`), paths resolved (:func:`config_base`)."""
+    from analysis.config import load_config
+
+    return resolve_config_paths(load_config(path), config_base(path))
+
+
+# ---------------------------------------------------------------------------- errors
 def error_message(exc: BaseException) -> str:
     """One line for an expected error: ``OSError`` as ``<file>: <reason>``, others as their message."""
     if isinstance(exc, OSError) and exc.filename is not None:
         names = f"{exc.filename} -> {exc.filename2}" if exc.filename2 is not None else f"{exc.filename}"
         return f"{names}: {exc.strerror or exc}"
-    return str(exc) or type(exc).__name__
+    text = str(exc) or type(exc).__name__
+    return " ".join(text.split())  # one line, even for a message with newlines (pandas, h5py)
 
 
 def _quiet_stdout() -> None:
@@ -71,12 +197,17 @@ def _quiet_stdout() -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Run one command; user errors print ``stallscope: error: <message>`` on stderr and return 2."""
+    """Run one command and return its exit status.
+
+    User errors print ``stallscope: error: <message>`` (one line) on stderr and return :data:`EXIT_ERROR`;
+    argparse's usage errors exit with :data:`EXIT_USAGE`; a closed stdout returns :data:`EXIT_BROKEN_PIPE` quietly.
+    """
     import yaml
 
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
+        check_json_target(args)
         code = int(args.func(args) or 0)
         sys.stdout.flush()  # a broken pipe shows here, not at interpreter exit
         return code

@@ -11,7 +11,8 @@ from pathlib import Path
 
 import numpy as np
 
-from analysis.model.cli import _cplx, _emit  # one JSON/text output convention for the model and control CLIs
+from analysis.cli import add_json_option, emit
+from analysis.model.cli import _cplx  # complex numbers as [re, im], as the model CLI
 
 __all__ = ["add_parser"]
 
@@ -22,7 +23,9 @@ def add_parser(subparsers) -> None:
     sub = p.add_subparsers(dest="control_command", required=True)
     common = argparse.ArgumentParser(add_help=False)
     g = common.add_argument_group("plant and loop")
-    g.add_argument("--config", default="config/config.yaml", help="config with model: and control: sections")
+    g.add_argument("--config", default="config/config.yaml",
+                   help="config with model: and control: sections; its paths resolve against its folder "
+                        "(default: %(default)s, relative to the working directory)")
     g.add_argument("--controller", default="DF",
                    help="Table 5.1 controller (HF, HFC, DF), an extra controller of the config, LQG, or none")
     g.add_argument("--layout", default="upstream_16", help="sensor/actuator layout of control.layouts")
@@ -31,11 +34,12 @@ def add_parser(subparsers) -> None:
     g.add_argument("--distortion", type=float, default=0.0, help="square distortion, inlet dynamic heads (0 = uniform)")
     g.add_argument("--extent", type=float, default=120.0, help="distortion extent, degrees (default 120)")
     g.add_argument("--center", type=float, default=180.0, help="centre of the distorted sector, degrees (default 180)")
-    g.add_argument("--json", action="store_true", help="print machine-readable JSON")
+    add_json_option(g, "the result")
 
     sp = sub.add_parser("stall-point", parents=[common], help="closed-loop stall point",
                         description="Highest mean flow at which the least-stable closed-loop eigenvalue is neutral.")
-    sp.add_argument("--flow-range", type=float, nargs=2, default=None, metavar=("LOW", "HIGH"))
+    sp.add_argument("--flow-range", type=float, nargs=2, default=None, metavar=("LOW", "HIGH"),
+                    help="mean-flow bracket of the search (default: control.search.flow_range of the config)")
     sp.set_defaults(func=_cmd_stall)
     ev = sub.add_parser("eigenvalues", parents=[common], help="closed-loop eigenvalues at a mean flow")
     ev.add_argument("--phi", type=float, required=True, help="mean flow coefficient")
@@ -49,6 +53,7 @@ def add_parser(subparsers) -> None:
 
 
 def _setup(args):
+    from analysis.cli import config_base, resolve_config_paths
     from analysis.config import load_yaml
     from analysis.control.products import ControlSetup
     from analysis.model import Distortion
@@ -57,9 +62,9 @@ def _setup(args):
     cfg = load_yaml(path, what="config file")
     for key in ("model", "control"):
         if key not in cfg:
-            raise ValueError(f"{path}: no '{key}' section")
-    setup = ControlSetup.from_config(cfg["control"], cfg["model"], root=path.resolve().parent.parent
-                                     if path.resolve().parent.name == "config" else Path.cwd())
+            raise ValueError(f"{path}: key '{key}': expected the {key} section, found none")
+    cfg = resolve_config_paths(cfg, config_base(path))  # paths of the config against its folder, not the cwd
+    setup = ControlSetup.from_config(cfg["control"], cfg["model"])
     dist = Distortion.square(args.distortion, args.extent, args.center)
     if args.controller == "LQG":
         from analysis.control.lqg import design_lqg, rig_lqg_settings
@@ -101,7 +106,7 @@ def _cmd_stall(args):
            "evaluations": sp.evaluations}
     text = (f"closed-loop stall point ({args.controller}, {args.layout}): phi_stall = {sp.mean_flow:.5f}\n"
             f"neutral eigenvalue {sp.eigenvalue.real:+.4f} {sp.eigenvalue.imag:+.4f}i ({sp.evaluations} loops)")
-    return _emit(args, obj, text)
+    return emit(args, obj, text)
 
 
 def _cmd_eig(args):
@@ -114,7 +119,7 @@ def _cmd_eig(args):
            "eigenvalues": [_cplx(z) for z in lam]}
     lines = [f"growth rate {cl.growth_rate:+.5f} (rotor frequencies)", "   real      imag"]
     lines += [f"{z.real:+8.4f} {z.imag:+8.4f}" for z in lam]
-    return _emit(args, obj, "\n".join(lines))
+    return emit(args, obj, "\n".join(lines))
 
 
 def _cmd_locus(args):
@@ -132,4 +137,4 @@ def _cmd_locus(args):
            "layout_note": "eigenvalues[k] = [[re, im], ...] at gain_factors[k] x the controller's gains",
            "eigenvalues": rows}
     lines = [f"gain {g:5.2f}: growth {row.real.max():+.4f}" for g, row in zip(gains, lam)]
-    return _emit(args, obj, "\n".join(lines))
+    return emit(args, obj, "\n".join(lines))

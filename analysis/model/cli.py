@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 import argparse
-import json
-import sys
 
 import numpy as np
+
+from analysis.cli import add_json_option, emit
 
 __all__ = ["add_parser"]
 
@@ -26,12 +26,13 @@ def add_parser(subparsers) -> None:
     g.add_argument("--model", choices=("xhg", "basic"), default="xhg", help="extended (default) or basic model")
     g.add_argument("--n-steady", type=int, default=32, help="harmonics of the steady flow (default 32)")
     g.add_argument("--n-perturbation", type=int, default=16, help="harmonics of the perturbations (default 16)")
-    g.add_argument("--json", action="store_true", help="print machine-readable JSON instead of text")
+    add_json_option(g, "the result (keys in docs/cli.md)")
 
     sp = sub.add_parser("stall-point", parents=[common], help="mean flow at neutral stability",
                         description="Find the stall point: the highest mean flow coefficient at which the "
                                     "least-stable non-trivial mode is neutrally stable.")
-    sp.add_argument("--flow-range", type=float, nargs=2, default=(0.36, 0.60), metavar=("LOW", "HIGH"))
+    sp.add_argument("--flow-range", type=float, nargs=2, default=(0.36, 0.60), metavar=("LOW", "HIGH"),
+                    help="mean-flow bracket searched for the neutral point (default 0.36 0.60)")
     sp.set_defaults(func=_cmd_stall_point)
 
     md = sub.add_parser("modes", parents=[common], help="eigenvalues and mode table at an operating point",
@@ -82,15 +83,6 @@ def _cplx(z):
     return [float(np.real(z)), float(np.imag(z))]
 
 
-def _emit(args, obj, text):
-    if args.json:
-        json.dump(obj, sys.stdout, indent=2)
-        sys.stdout.write("\n")
-    else:
-        sys.stdout.write(text + "\n")
-    return 0
-
-
 def _mode_rows(modes):
     return [{"number": m.number, "eigenvalue": _cplx(m.eigenvalue), "growth_rate": m.growth_rate,
              "frequency": m.frequency, "dominant_harmonic": m.dominant_harmonic,
@@ -118,7 +110,7 @@ def _cmd_stall_point(args):
     lines = [f"stall point ({args.model}, {dist.label}): phi_stall = {sp.mean_flow:.5f}",
              f"neutral mode {sp.mode.number}: lambda = {sp.eigenvalue.real:+.4f} {sp.eigenvalue.imag:+.4f}i",
              f"throttle constant k_t = {sp.steady.throttle_constant:.4f}"]
-    return _emit(args, obj, "\n".join(lines))
+    return emit(args, obj, "\n".join(lines))
 
 
 def _cmd_modes(args):
@@ -131,7 +123,7 @@ def _cmd_modes(args):
     for m in modes:
         c = ",".join(f"{v:.2f}" for v in m.content[:5])
         lines.append(f"{m.number:>4} {m.growth_rate:>9.4f} {m.frequency:>8.4f} {m.dominant_harmonic:>8}  {c}")
-    return _emit(args, obj, "\n".join(lines))
+    return emit(args, obj, "\n".join(lines))
 
 
 def _parse_freq(spec: str) -> np.ndarray:
@@ -162,10 +154,14 @@ def _cmd_tf(args):
     obj = {**_describe(args, comp, dist), "mean_flow": args.phi, "harmonics": harmonics,
            "frequency": freq.tolist(), "layout": "response[p][q][k] = [re, im] of g_pq at frequency[k]",
            "response": [[[_cplx(z) for z in G[a, b]] for b in range(len(harmonics))] for a in range(len(harmonics))]}
-    lines = ["freq  " + "  ".join(f"|g{p}{p}|dB" for p in harmonics)]
-    for k, w in enumerate(freq):
-        lines.append(f"{w:6.3f} " + " ".join(f"{20 * np.log10(abs(G[i, i, k]) + 1e-300):8.2f}" for i in range(len(harmonics))))
-    return _emit(args, obj, "\n".join(lines))
+    # magnitude and phase of the diagonal g_pp (the JSON has every g_pq); an exact zero shows as -inf dB
+    lines = ["  freq " + "".join(f" {f'|g{p}{p}| dB':>9} {f'arg g{p}{p}':>9}" for p in harmonics)]
+    with np.errstate(divide="ignore"):
+        for k, w in enumerate(freq):
+            lines.append(f"{w:6.3f} " + "".join(f" {20 * np.log10(abs(G[i, i, k])):9.2f} {np.degrees(np.angle(G[i, i, k])):9.2f}"
+                                               for i in range(len(harmonics))))
+    lines.append("(frequency in rotor frequencies; phase in degrees)")
+    return emit(args, obj, "\n".join(lines))
 
 
 def _cmd_steady(args):
@@ -182,4 +178,4 @@ def _cmd_steady(args):
     lines = [f"k_t = {op.throttle_constant:.4f}, p_s5 = {op.plenum_pressure:.4f}, pressure rise {op.pressure_rise():.4f}",
              "theta_deg  phi(x=0)  phi(x_m)"]
     lines += [f"{np.rad2deg(a):8.2f} {b:9.5f} {c:9.5f}" for a, b, c in zip(th, face, meas)]
-    return _emit(args, obj, "\n".join(lines))
+    return emit(args, obj, "\n".join(lines))

@@ -116,7 +116,8 @@ def _record_files(run_dir: Path, manifest: dict, instrument: str) -> list[str]:
     return [e["file"] for e in manifest["files"] if e["instrument"] == instrument]
 
 
-def ingest_run(run_dir: str | Path, *, checks: dict | None = None, rig=None, thresholds: dict | None = None) -> RunData:
+def ingest_run(run_dir: str | Path, *, checks: dict | None = None, rig=None, thresholds: dict | None = None,
+               run_sheet=None) -> RunData:
     """Read, validate and convert one run folder.
 
     Parameters
@@ -132,6 +133,8 @@ def ingest_run(run_dir: str | Path, *, checks: dict | None = None, rig=None, thr
     thresholds : dict, optional
         Plausibility thresholds (config ``processing.plausibility``; :data:`analysis.rigdata.plausibility.DEFAULTS`).
         Errors raise; flags (with the number) go into ``RunData.flags`` and ``RunData.plausibility``.
+    run_sheet : path, optional
+        The campaign's run sheet (default ``<run_dir>/../runs.tsv``, if present).
 
     Returns
     -------
@@ -152,7 +155,7 @@ def ingest_run(run_dir: str | Path, *, checks: dict | None = None, rig=None, thr
 
     run_dir = Path(run_dir)
     # the one gate: every file read and checked (manifest vs run sheet, port map, physics) before anything is used
-    sheet_row, sheet_path = sheet_row_of(run_dir)
+    sheet_row, sheet_path = sheet_row_of(run_dir, run_sheet)
     checked = rf.validate_run(run_dir, sheet_row, sheet_path=sheet_path, rig=rig, checks=checks)
     manifest, parsed = checked["manifest"], checked["files"]
     run = dict(manifest.get("run", {}))

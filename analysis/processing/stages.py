@@ -27,13 +27,15 @@ __all__ = ["run_ingest", "run_calibration", "run_process", "run_spectra_stage", 
 
 
 # ------------------------------------------------------------------------------------------ ingest
-def run_ingest(run_dir, out_path, checks: dict | None = None, *, rig=None, plausibility: dict | None = None) -> list[str]:
+def run_ingest(run_dir, out_path, checks: dict | None = None, *, rig=None, plausibility: dict | None = None,
+               run_sheet=None) -> list[str]:
     """Ingest one raw run folder into the interim HDF5; returns the flags.
 
     ``checks``: config ``processing.consistency``; ``rig``: the rig description (config ``processing.rig``);
-    ``plausibility``: config ``processing.plausibility`` (:mod:`analysis.rigdata.plausibility`).
+    ``plausibility``: config ``processing.plausibility`` (:mod:`analysis.rigdata.plausibility`); ``run_sheet``:
+    the campaign's run sheet (default ``<run_dir>/../runs.tsv``).
     """
-    data = ingest.ingest_run(run_dir, checks=checks, rig=rig, thresholds=plausibility)
+    data = ingest.ingest_run(run_dir, checks=checks, rig=rig, thresholds=plausibility, run_sheet=run_sheet)
     ingest.write_interim(data, out_path)
     log.info("%s: %d hot-wire record(s), %d scan(s), rotor %.4f rev/s, dead wires %s", data.run_id, len(data.records),
              len(data.scans), data.rotor_hz if data.records else float("nan"), data.dead_wires)

@@ -60,8 +60,10 @@ def resolve_checks(checks: dict | None) -> dict:
 
 
 # ------------------------------------------------------------------------------------------ run sheet
-def sheet_row_of(run_dir) -> tuple[dict | None, Path | None]:
+def sheet_row_of(run_dir, sheet_path=None) -> tuple[dict | None, Path | None]:
     """The run-sheet row of a run folder: ``(row, sheet_path)`` from ``<run_dir>/../runs.tsv``, or ``(None, None)``.
+
+    ``sheet_path`` names another run sheet (``stallscope process --run-sheet``); it must exist.
 
     Raises
     ------
@@ -71,9 +73,11 @@ def sheet_row_of(run_dir) -> tuple[dict | None, Path | None]:
     from analysis.rigdata.formats import read_run_sheet
 
     run_dir = Path(run_dir)
-    sheet_path = run_dir.parent / "runs.tsv"
-    if not sheet_path.is_file():
-        return None, None
+    if sheet_path is None:
+        sheet_path = run_dir.parent / "runs.tsv"
+        if not sheet_path.is_file():
+            return None, None
+    sheet_path = Path(sheet_path)
     sheet = read_run_sheet(sheet_path)
     rows = sheet[sheet["run_id"] == run_dir.name]
     if rows.empty:

@@ -4,16 +4,17 @@ Examples::
 
     stallscope fit data/processed/thesis/frd/d19_stall+17.0pct_none.npz --channel 1 1 --order 6
     stallscope fit g.csv --orders 1-12 --json model.json
+    stallscope fit g.npz --json | jq .poles
 """
 
 from __future__ import annotations
 
-import argparse
-import json
 import sys
 from pathlib import Path
 
 import numpy as np
+
+from analysis.cli import add_json_option, emit
 
 
 def _orders(text: str) -> list[int]:
@@ -33,58 +34,113 @@ def add_parser(subparsers) -> None:
         help="fit a common-denominator rational model to frequency-response data (thesis App. D)",
         description="Fit G(s) = B(s)/a(s) (Eq. D.9) to an FRD file (.npz, docs/frd-format.md) or a CSV "
         "(frequency, re, im[, std] or re_<o>_<i>, im_<o>_<i>[, std_<o>_<i>]). Prints poles, zeros, residues "
-        "and fit diagnostics; --json writes them to a file ('-' for stdout).",
+        "and fit diagnostics; --json writes them to a file ('-' or no value: stdout). By default every measured "
+        "channel of the file is fitted (a channel with at least one finite point).",
     )
     p.add_argument("path", help="FRD .npz or .csv file")
     g = p.add_mutually_exclusive_group()
     g.add_argument("--order", type=int, help="model order (number of poles)")
     g.add_argument("--orders", type=_orders, help="candidate orders for selection, e.g. 1-12 (default 1-12)")
-    p.add_argument("--channel", type=int, nargs=2, metavar=("OUT", "IN"), action="append",
-                   help="fit only this channel (repeatable: channels fitted jointly with a common denominator); "
-                        "default: all channels, points where any channel is unmeasured (NaN) are dropped")
+    p.add_argument("--channel", type=int, nargs=2, metavar=("P", "Q"), action="append",
+                   help="fit only g_PQ, from input harmonic Q to output harmonic P (the file's metadata.harmonics; "
+                        "the o, i of re_<o>_<i> columns; a SISO file's one channel answers to any P Q). Repeatable: "
+                        "channels fitted jointly with a common denominator. Default: every measured channel; "
+                        "frequencies where one of them is not measured (NaN) are dropped")
     p.add_argument("--real", action="store_true", help="ordinary real system (conjugate symmetric), omega >= 0")
     p.add_argument("--strictly-proper", action="store_true", help="no feedthrough D")
-    p.add_argument("--criterion", choices=("linear", "log"), default="linear")
-    p.add_argument("--basis", choices=("orthonormal", "chebyshev", "monomial"), default="orthonormal")
+    p.add_argument("--criterion", choices=("linear", "log"), default="linear",
+                   help="criterion of the refinement: linear (Eq. D.1) or log (Eq. D.6) (default linear)")
+    p.add_argument("--basis", choices=("orthonormal", "chebyshev", "monomial"), default="orthonormal",
+                   help="polynomial basis of the Sanathanan-Koerner iteration (default orthonormal)")
     p.add_argument("--no-refine", action="store_true", help="skip the nonlinear least-squares refinement")
     p.add_argument("--stable", action="store_true", help="enforce stability (reflect right-half-plane poles)")
     p.add_argument("--no-std", action="store_true", help="ignore the file's std (unit weights)")
-    p.add_argument("--json", metavar="FILE", help="write the model and diagnostics as JSON ('-' = stdout)")
+    add_json_option(p, "the model and diagnostics")
     p.set_defaults(func=run)
 
 
-def _select(frd, channels):
+def _labels(frd) -> tuple[list[int], list[int]]:
+    """Harmonic labels of the rows and columns: ``metadata.harmonics`` when it fits the shape, else the indices."""
+    n_out, n_in = frd.shape
+    harm = frd.metadata.get("harmonics") if isinstance(frd.metadata, dict) else None
+    try:
+        harm = [int(h) for h in harm] if harm is not None else None
+    except (TypeError, ValueError):
+        harm = None
+    rows = harm if harm is not None and len(harm) == n_out else list(range(n_out))
+    cols = harm if harm is not None and len(harm) == n_in else list(range(n_in))
+    return rows, cols
+
+
+def _select(frd, channels, path=""):
+    """Frequencies, response ``(n_sel, 1, n)``, std and channel labels of the fitted channels.
+
+    ``channels``: ``[(P, Q), ...]`` harmonic labels, or None for every measured channel. A SISO file's one channel
+    takes the label given.
+    """
+    rows, cols = _labels(frd)
+    n_out, n_in = frd.shape
+    measured = np.isfinite(frd.response).any(axis=2)
     if channels:
-        outs = sorted({o for o, _ in channels})
-        ins = sorted({i for _, i in channels})
-        if len(channels) == 1:
-            o, i = channels[0]
-            f, g, sd = frd.channel(o, i)
-            return f, g[None, None], None if sd is None else sd[None, None], [(o, i)]
-        for o, i in channels:
-            frd.channel(o, i)  # validates the index
-        resp = np.stack([frd.response[o, i] for o, i in channels])[:, None, :]
-        std = None if frd.std is None else np.stack([frd.std[o, i] for o, i in channels])[:, None, :]
-        names = list(channels)
+        if n_out == n_in == 1 and frd.metadata.get("harmonics") is None:
+            if len(channels) > 1:
+                raise ValueError(f"{path}: --channel: expected one channel for a SISO file, got {len(channels)}")
+            index, names = [(0, 0)], [tuple(channels[0])]
+        else:
+            index = []
+            for o, i in channels:
+                if o not in rows or i not in cols:
+                    raise ValueError(f"{path}: --channel {o} {i}: expected P in {_range(rows)} and Q in {_range(cols)} "
+                                     f"(the file's harmonics), got ({o}, {i})")
+                index.append((rows.index(o), cols.index(i)))
+            names = [tuple(c) for c in channels]
+        unmeasured = [n for n, (a, b) in zip(names, index) if not measured[a, b]]
+        if unmeasured:
+            raise ValueError(f"{path}: --channel: expected measured channels, got {unmeasured} with no finite point; "
+                             f"measured: {_measured_names(measured, rows, cols)}")
     else:
+        index = [(a, b) for a in range(n_out) for b in range(n_in) if measured[a, b]]
+        names = [(rows[a], cols[b]) for a, b in index]
+        if not index:
+            raise ValueError(f"{path}: response: expected at least one measured channel, got only NaN")
+    if len(index) == n_out * n_in and not channels:  # every channel: the MIMO matrix, shape (n_out, n_in, n)
         resp, std = frd.response, frd.std
-        names = [(o, i) for o in range(resp.shape[0]) for i in range(resp.shape[1])]
-        outs = ins = None
+    else:  # the selected channels stacked as outputs of one input, shape (n_sel, 1, n)
+        resp = np.stack([frd.response[a, b] for a, b in index])[:, None, :]
+        std = None if frd.std is None else np.stack([frd.std[a, b] for a, b in index])[:, None, :]
     ok = np.all(np.isfinite(resp), axis=(0, 1))
     if not np.any(ok):
-        raise ValueError("channel: expected at least one frequency where every selected channel is measured, got none; "
-                         "select channels with --channel")
+        raise ValueError(f"{path}: channels {names}: expected at least one frequency where every selected channel is "
+                         "measured, got none; select channels measured together with --channel P Q")
     return frd.frequency[ok], resp[..., ok], None if std is None else std[..., ok], names
 
 
+def _range(labels) -> str:
+    return f"{labels[0]}..{labels[-1]}" if labels == list(range(labels[0], labels[-1] + 1)) else str(labels)
+
+
+def _measured_names(measured, rows, cols):
+    return [(rows[a], cols[b]) for a, b in zip(*np.nonzero(measured))]
+
+
 def run(args) -> int:
+    import io
+
     from analysis.sysid import fit_frd, select_order
     from analysis.rigdata.frd import read_frd
 
-    if args.json and args.json != "-" and Path(args.json).is_dir():  # before the fit, not after it
-        raise ValueError(f"--json {args.json}: expected a file to write the JSON to, found a directory")
-    frd = read_frd(args.path)
-    w, g, sd, names = _select(frd, args.channel)
+    try:
+        frd = read_frd(args.path)
+    except ValueError as exc:  # e.g. a CSV cell that is not a number: pandas' message does not say which file
+        if Path(args.path).name in str(exc):
+            raise
+        raise ValueError(f"{args.path}: {exc}") from None
+    w, g, sd, names = _select(frd, args.channel, args.path)
+    notes = []
+    if sd is not None and not args.no_std and not np.all(np.isfinite(sd) & (sd > 0)):
+        bad = int(np.sum(~(np.isfinite(sd) & (sd > 0))))
+        notes.append(f"std not estimated (NaN or 0) at {bad} of {sd.size} points: unit weights")
+        sd = None
     if args.no_std:
         sd = None
     kw = dict(real=args.real, proper=not args.strictly_proper, criterion=args.criterion, basis=args.basis,
@@ -99,25 +155,21 @@ def run(args) -> int:
     out["channels"] = [list(c) for c in names]
     out["source"] = str(args.path)
     out["n_points"] = int(w.size)
+    out["notes"] = notes
     if selection:
         out["order_selection"] = selection
-    if args.json:
-        text = json.dumps(out, indent=2, default=float)
-        if args.json == "-":
-            print(text)
-            return 0
-        from analysis.report.io import write_json
-
-        write_json(out, args.json)
-    _print(res, names, selection, w.size)
-    return 0
+    text = io.StringIO()
+    _print(res, names, selection, w.size, notes, file=text)
+    return emit(args, out, text.getvalue().rstrip("\n"))
 
 
-def _print(res, names, selection, n_points, file=None):
+def _print(res, names, selection, n_points, notes=(), file=None):
     m = res.model
     file = file or sys.stdout
     pr = lambda *a: print(*a, file=file)  # noqa: E731
-    pr(f"order {res.order}, {n_points} frequencies, channels {names}")
+    pr(f"order {res.order}, {n_points} frequencies, channels (P, Q) {names}")
+    for note in notes:
+        pr(f"note: {note}")
     if selection:
         pr(f"order selection: {selection['rule']}")
     chi = "" if res.chi2_per_dof is None else f", chi2/dof = {res.chi2_per_dof:.3f} (dof {res.dof})"

@@ -1,5 +1,6 @@
 """`stallscope` on bad input (issue 9, issue 13): one line ``stallscope: error: ...`` naming the file and key,
-exit status 2, no traceback; a broken stdout pipe is quiet; ``--version``.
+exit status 1 (2 only for argparse's usage errors), no traceback for any OSError; a broken stdout pipe is quiet
+(exit 141); ``--version``.
 
 Every command runs as a subprocess (``python -m analysis.cli``), most of them from a folder outside the checkout.
 """
@@ -24,8 +25,8 @@ def run(*args, cwd):
 
 
 def assert_user_error(r, *fragments):
-    """Exit 2, one ``stallscope: error:`` line on stderr holding every fragment, nothing on stdout."""
-    assert r.returncode == 2, (r.returncode, r.stderr)
+    """Exit 1, one ``stallscope: error:`` line on stderr holding every fragment, nothing on stdout."""
+    assert r.returncode == 1, (r.returncode, r.stderr)
     assert "Traceback" not in r.stderr, r.stderr
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("stallscope: error: "), r.stderr
@@ -166,3 +167,43 @@ def test_version_is_the_project_version(tmp_path):
     r = run("--version", cwd=tmp_path)
     assert r.returncode == 0, r.stderr
     assert r.stdout.strip() == f"stallscope {expected}"
+
+
+# ---------------------------------------------------------------------------- exit status: usage vs user errors
+def test_usage_error_is_exit_2_user_error_exit_1(tmp_path):
+    """argparse's usage errors keep exit 2 (its usage line + message); a bad value the program finds is exit 1."""
+    r = run("model", "modes", cwd=tmp_path)  # --phi missing: a usage error
+    assert r.returncode == 2 and "the following arguments are required: --phi" in r.stderr
+    assert "Traceback" not in r.stderr
+    assert_user_error(run("model", "modes", "--phi", "0.5", "--extent", "400", cwd=tmp_path), "extent")
+
+
+def test_permission_error_is_one_line(tmp_path, monkeypatch, capsys):
+    """Any OSError (here PermissionError: root can read a chmod-0 file, so the reader is made to refuse) is one line."""
+    import errno
+
+    from analysis.cli import main
+    from analysis.rigdata import frd as frd_module
+
+    frd = write_frd(tmp_path / "g.npz")
+
+    def refuse(path):
+        raise PermissionError(errno.EACCES, "Permission denied", str(path))
+
+    monkeypatch.setattr(frd_module, "read_frd", refuse)
+    assert main(["fit", str(frd), "--order", "1"]) == 1
+    err = capsys.readouterr().err
+    assert err == f"stallscope: error: {frd}: Permission denied\n"
+
+
+def test_is_a_directory_is_one_line(tmp_path):
+    d = tmp_path / "comp.yaml"
+    d.mkdir()
+    assert_user_error(run("model", "stall-point", "--compressor", d, cwd=tmp_path), d, "directory")
+    assert_user_error(run("fit", d, cwd=tmp_path), d, "directory")
+
+
+def test_json_into_a_missing_folder_is_refused_before_the_work(tmp_path):
+    target = tmp_path / "no" / "fit.json"
+    assert_user_error(run("fit", write_frd(tmp_path / "g.npz"), "--order", "1", "--json", target, cwd=tmp_path),
+                      "--json", target, "existing folder")

@@ -38,5 +38,5 @@ def test_tf_json_layout_and_negative_frequencies():
 ])
 def test_bad_input_gives_one_line_error(args, msg):
     r = run(*args)
-    assert r.returncode == 2
+    assert r.returncode == 1  # a user error (2 = argparse usage errors)
     assert msg in r.stderr

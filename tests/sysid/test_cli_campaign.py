@@ -44,7 +44,7 @@ def test_fit_order_selection_csv(tmp_path, capsys):
 def test_fit_bad_input_exit_code(tmp_path, capsys):
     p = tmp_path / "bad.npz"
     np.savez(p, frequency=np.array([0.2, 0.1]), response=np.ones(2))
-    assert main(["fit", str(p), "--order", "1"]) == 2
+    assert main(["fit", str(p), "--order", "1"]) == 1  # a user error (issue 13: exit 1; 2 = usage)
     assert "frequency: expected strictly increasing" in capsys.readouterr().err
 
 

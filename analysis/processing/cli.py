@@ -1,0 +1,161 @@
+"""``stallscope process RUN_DIR --calibration CAL.json``: one run folder through the workflow's processing chain.
+
+ingest (:func:`analysis.processing.stages.run_ingest`) -> calibrate with the given calibration and decompose into
+complex harmonics (:func:`~analysis.processing.stages.run_process`; noise, stall and forced runs) -> spectra
+(:func:`~analysis.processing.stages.run_spectra_stage`; noise and stall runs) -> the run report
+(:func:`analysis.processing.run_report.write_run_report`) -- the same functions, with the same settings from the
+config's ``processing:`` section, as the workflow's rules ``processing_ingest``, ``processing_run``,
+``processing_spectra`` and ``processing_run_report`` (``workflow/scripts/processing_*.py``), without a Snakefile
+target. Outputs (atomic) in ``--out DIR``::
+
+    DIR/interim.h5      physical units, clocks aligned (data/interim/<campaign>/<run>.h5 of the workflow)
+    DIR/processed.h5    calibrated flow coefficients and harmonics (data/processed/<campaign>/runs/<run>.h5)
+    DIR/spectrum.npz    PSDs of the harmonics (data/processed/<campaign>/spectra/<run>.npz)
+    DIR/report.html     the run report (reports/runs/<run>/report.html)
+
+The run's row of the run sheet comes from ``<RUN_DIR>/../runs.tsv`` (the campaign's sheet), or ``--run-sheet``.
+"""
+
+from __future__ import annotations
+
+import logging
+from pathlib import Path
+
+from analysis.cli import add_json_option, emit
+
+__all__ = ["add_parser", "process_run_folder", "processing_settings"]
+
+#: run kinds calibrated and decomposed into harmonics, and those with spectra (as workflow/rules/processing_common.smk)
+DYNAMIC_KINDS = ("noise", "stall", "forced")
+SPECTRAL_KINDS = ("noise", "stall")
+
+
+def add_parser(subparsers) -> None:
+    p = subparsers.add_parser(
+        "process", help="process one run folder: ingest, calibrate, harmonics, spectra, run report",
+        description="Process one raw run folder (docs/raw-formats.md) with a given hot-wire calibration, exactly as "
+                    "the workflow does for every run of a campaign: ingest -> calibrate -> complex harmonics -> "
+                    "spectra (noise and stall runs) -> the run report. Nothing is written inside the campaign folder.")
+    p.add_argument("run_dir", metavar="RUN_DIR", help="the run folder (manifest.yaml and the instrument logs)")
+    p.add_argument("--calibration", required=True, metavar="CAL.json",
+                   help="hot-wire calibration JSON (the workflow's data/processed/<campaign>/calibration.json)")
+    p.add_argument("--out", default=None, metavar="DIR",
+                   help="output folder (default: ./<run_id> in the working directory)")
+    p.add_argument("--config", default=None, metavar="FILE",
+                   help="config whose processing: section gives the settings (its paths resolve against its folder); "
+                        "default: every setting at its default, the packaged MIT rig and compressor")
+    p.add_argument("--run-sheet", default=None, metavar="TSV",
+                   help="the campaign's run sheet (default: runs.tsv next to RUN_DIR, if there is one)")
+    p.add_argument("--verbose", action="store_true", help="log every stage's progress and flags on stderr (default: errors only)")
+    add_json_option(p, "a summary (outputs, kind, flags)")
+    p.set_defaults(func=_cmd_process)
+
+
+def processing_settings(config_path=None) -> dict:
+    """The ``processing:`` section of a config (paths resolved against the config's folder), or the defaults.
+
+    Without a config, or for keys the section leaves out: the packaged rig and compressor descriptions
+    (:mod:`analysis.resources`); every other setting at the default of the stage functions.
+    """
+    from analysis import resources
+
+    defaults = {"rig": str(resources.default_rig()), "compressor": str(resources.default_compressor())}
+    if config_path is None:
+        return defaults
+    from analysis.cli import read_config
+
+    cfg = read_config(config_path)
+    if "processing" not in cfg:
+        raise ValueError(f"{config_path}: key 'processing': expected the processing section, found none")
+    return {**defaults, **cfg["processing"]}
+
+
+def _check_out(out: Path, run_dir: Path) -> None:
+    """Refuse an output folder inside the campaign folder (recorded campaigns are never written)."""
+    campaign = run_dir.resolve().parent
+    o = out.resolve()
+    if o == campaign or campaign in o.parents:
+        raise ValueError(f"--out {out}: expected a folder outside the campaign folder {campaign} "
+                         "(a recorded campaign is only read), found one inside it")
+    if o.exists() and not o.is_dir():
+        raise ValueError(f"--out {out}: expected a folder, found a file")
+
+
+def process_run_folder(run_dir, calibration, out_dir, proc: dict, *, run_sheet=None) -> dict:
+    """Run one run folder through ingest -> calibration -> harmonics -> spectra -> run report.
+
+    Parameters
+    ----------
+    run_dir : path
+        The raw run folder.
+    calibration : path
+        Calibration JSON (:func:`analysis.processing.stages.run_calibration`).
+    out_dir : path
+        Output folder (created); files ``interim.h5``, ``processed.h5``, ``spectrum.npz``, ``report.html``.
+    proc : dict
+        The config's ``processing:`` section (paths absolute or relative to the working directory).
+    run_sheet : path, optional
+        The campaign's run sheet (default ``<run_dir>/../runs.tsv``).
+
+    Returns
+    -------
+    dict
+        ``run_id``, ``kind``, ``outputs`` (name -> path), ``flags``, ``unusable`` (reason or None).
+    """
+    from analysis.processing.ingest import read_interim
+    from analysis.processing.run_report import write_run_report
+    from analysis.processing.stages import rig_settings, run_ingest, run_process, run_spectra_stage
+
+    run_dir, out_dir = Path(run_dir), Path(out_dir)
+    calibration = Path(calibration)
+    if not calibration.is_file():
+        raise FileNotFoundError(2, "no such calibration file" if not calibration.exists() else
+                                "expected a calibration JSON file, found a directory", str(calibration))
+    out_dir.mkdir(parents=True, exist_ok=True)
+    outputs = {"interim": out_dir / "interim.h5"}
+    # processing_ingest
+    run_ingest(run_dir, outputs["interim"], checks=proc.get("consistency"), rig=proc.get("rig"),
+               plausibility=proc.get("plausibility"), run_sheet=run_sheet)
+    data = read_interim(outputs["interim"])
+    kind = str(data.run.get("kind", ""))
+    flags, unusable = list(data.flags), None
+    if kind in DYNAMIC_KINDS:  # processing_run
+        rig = rig_settings(proc)
+        cal_cfg = proc.get("calibration", {})
+        outputs["processed"] = out_dir / "processed.h5"
+        p = run_process(outputs["interim"], calibration, outputs["processed"], mean_radius_m=rig["mean_radius_m"],
+                        n_max=proc.get("n_harmonics", 3),
+                        hw_cfg=rig["hotwire"] if cal_cfg.get("temperature_correction", True) else None,
+                        max_out_of_range=cal_cfg.get("max_out_of_range", 0.2),
+                        vane_sector_deg=rig["vane_sector_deg"] if proc.get("agv_sectors", True) else None,
+                        on_unusable=proc.get("on_unusable_run", "flag"))
+        flags, unusable = list(p.flags), p.unusable or None
+    if kind in SPECTRAL_KINDS:  # processing_spectra
+        spec = proc.get("spectra", {})
+        outputs["spectrum"] = out_dir / "spectrum.npz"
+        run_spectra_stage(outputs["processed"], outputs["spectrum"], nperseg=spec.get("nperseg", 1024),
+                          stall_limit=spec.get("stall_limit", 0.15), prestall_revs=spec.get("prestall_revs", 2400))
+    # processing_run_report
+    inputs = {"calibration": str(calibration), **{k: str(v) for k, v in outputs.items()}}
+    outputs["report"] = write_run_report(inputs, out_dir / "report.html", proc)
+    return {"run_id": data.run_id, "kind": kind, "outputs": {k: str(v) for k, v in outputs.items()},
+            "flags": flags, "unusable": unusable}
+
+
+def _cmd_process(args) -> int:
+    # the flags are in the output (text, --json, the report); stderr gets errors only, or every stage's log
+    logging.basicConfig(level=logging.INFO if args.verbose else logging.ERROR,
+                        format="stallscope: %(levelname)s: %(name)s: %(message)s")
+    run_dir = Path(args.run_dir)
+    if not run_dir.is_dir():
+        raise FileNotFoundError(2, "no such run folder" if not run_dir.exists() else
+                                "expected a run folder, found a file", str(run_dir))
+    out = Path(args.out) if args.out else Path.cwd() / run_dir.resolve().name
+    _check_out(out, run_dir)
+    proc = processing_settings(args.config)
+    res = process_run_folder(run_dir, args.calibration, out, proc, run_sheet=args.run_sheet)
+    lines = [f"{res['run_id']} ({res['kind']}): {len(res['flags'])} flag(s)"
+             + (f"; UNUSABLE: {res['unusable']}" if res["unusable"] else "")]
+    lines += [f"  flag: {f}" for f in res["flags"]]
+    lines += [f"  {name}: {path}" for name, path in res["outputs"].items()]
+    return emit(args, res, "\n".join(lines))
