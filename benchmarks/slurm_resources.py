@@ -270,8 +270,8 @@ def render_block(rows: list[Measured]) -> str:
             lines += [f"  {name}: *{m.rule}" for name in rest]
         else:
             lines.append(f"  {first}: {{{r}}}")
-    if not rows:
-        lines[-1] = "set-resources: {}"
+    if not rows:  # an empty mapping would be an empty --set-resources, which Snakemake refuses
+        lines[-1] = "# set-resources: none measured yet (every rule gets default-resources)"
     lines.append(END)
     return "\n".join(lines) + "\n"
 

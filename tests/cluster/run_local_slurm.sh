@@ -49,7 +49,7 @@ if ! command -v slurmctld >/dev/null || ! command -v slurmd >/dev/null || ! comm
   DEBIAN_FRONTEND=noninteractive apt-get install -y -q slurm-wlm munge >>"$WORK/apt.log" 2>&1 \
     || { tail -20 "$WORK/apt.log" >&2; die "apt-get install slurm-wlm munge failed (log: $WORK/apt.log)"; }
 fi
-say "$(sbatch --version), munge $(munged --version 2>&1 | awk '{print $2; exit}')"
+say "$(sbatch --version), $(munged --version 2>&1 | awk '{print $1; exit}')"
 
 # --- 2. munge ---
 if ! munge -n 2>/dev/null | unmunge >/dev/null 2>&1; then
@@ -159,7 +159,8 @@ rc=0
 t_slurm=$(( $(date +%s) - t0 ))
 n_sub=$(grep -c 'has been submitted with SLURM jobid' "$WORK/slurm.log" || true)
 say "SLURM run: exit $rc, ${t_slurm} s, $n_sub SLURM jobs submitted"
-[ "$rc" = 0 ] || { grep -B2 -A12 'Error in rule' "$WORK/slurm.log" | head -60 >&2; die "the workflow failed through SLURM"; }
+[ "$rc" = 0 ] || { grep -B2 -A12 'Error in rule' "$WORK/slurm.log" | head -60 >&2 || tail -5 "$WORK/slurm.log" >&2
+                   die "the workflow failed through SLURM (log: $WORK/slurm.log)"; }
 
 say "workflow '$CAMPAIGN' locally, snakemake -j2 (log: $WORK/local.log)"
 t0=$(date +%s)

@@ -165,6 +165,6 @@ def test_profile_parses_and_names_existing_rules():
     families = [m.rule for m in sr.read_measured(sr.MEASURED)]
     stale = sorted(set(families) - defined)
     assert not stale, f"measured.tsv names rules the workflow no longer has: {stale} (re-derive the profile)"
-    for rule, res in (raw["set-resources"] or {}).items():
+    for rule, res in (raw.get("set-resources") or {}).items():
         assert set(res) == {"mem_mb", "runtime", "cpus_per_task"}, rule
         assert res["mem_mb"] >= sr.MEM_FLOOR_MB and res["runtime"] >= sr.RUNTIME_FLOOR_MIN, rule
