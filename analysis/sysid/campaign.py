@@ -208,7 +208,7 @@ def fit_common_denominator(frd: FRD, orders, *, input_index: int = 1, mask=None)
             "selection_table": sel.table, "warnings": [str(c.message) for c in caught]}
 
 
-def _frd_distortion(meta: dict, model_cfg: dict):
+def frd_distortion(meta: dict, model_cfg: dict):
     """The distortion of an FRD's operating point: from the metadata's measured distortion
     (:meth:`analysis.model.Distortion.from_run_row`, as processing writes it), else from the ``model.distortions``
     entry it names (hand-made files); None if neither is there."""
@@ -232,7 +232,7 @@ def fit_campaign_frd(path, orders, model_cfg: dict, compressor_path: str, tolera
     whether the fit's own pole uncertainty (two standard errors) is within the tolerance, i.e. whether the
     data resolve the pole that finely at all (heavily damped modes close to another pole may not be).
     The model operating point is taken from the file's metadata (measured distortion, else the ``distortion``
-    name of the model config: :func:`_frd_distortion`; ``mean_flow``); a set simulated on a rig variant is fitted and listed, not compared (its compressor is
+    name of the model config: :func:`frd_distortion`; ``mean_flow``); a set simulated on a rig variant is fitted and listed, not compared (its compressor is
     not the design one).
 
     Returns
@@ -262,7 +262,7 @@ def fit_campaign_frd(path, orders, model_cfg: dict, compressor_path: str, tolera
                 "cd_order": mimo.get("order"), "cd_chi2_per_dof": mimo.get("chi2_per_dof")})
     if row["rig_variant"] != "nominal":
         row["status"] = f"{row['status']}; rig variant {row['rig_variant']}: not compared with the design model (table E.1)"
-    elif (distortion := _frd_distortion(meta, model_cfg)) is not None:
+    elif (distortion := frd_distortion(meta, model_cfg)) is not None:
         from analysis.model import Compressor, ModelSettings
 
         lin = ModelSettings.from_config(model_cfg).linear(Compressor.from_yaml(compressor_path), distortion,

@@ -1,11 +1,5 @@
-"""Snakemake script: Table 3.2, the compressor model parameters (from the Compressor object)."""
-import sys
+"""Snakemake script: Table 3.2, the compressor model parameters (from the Compressor object) (analysis.model.steps.model_table_3_2)."""
+from analysis.model.steps import model_table_3_2
+from analysis.stepscript import run
 
-sys.stderr = open(snakemake.log[0], "w")  # noqa: F821
-
-from analysis.model import Compressor  # noqa: E402
-from analysis.model.figures import table_3_2  # noqa: E402
-from analysis.report.io import write_table  # noqa: E402
-
-compressor = Compressor.from_yaml(snakemake.input.compressor)  # noqa: F821
-write_table(table_3_2(compressor), snakemake.output.csv, floatfmt=".6g")  # noqa: F821
+run(snakemake, model_table_3_2)  # noqa: F821
