@@ -7,7 +7,9 @@ Compared: every file under ``data/`` and ``reports/`` of either run (``logs/``, 
 
 * **data products** — everything under ``data/`` (simulated raw logs and truth, interim HDF5, processed
   FRDs/JSON, sysid results), every ``reports/tables/*.csv`` and everything under ``reports/data/``: the same
-  SHA-256, byte for byte;
+  SHA-256, byte for byte; the one exception, JSON files that record the wall time of their own computation
+  (key ``seconds``: ``reports/data/model/stall_points.json``, ``reports/data/control/table_5_2.json``), are
+  compared as parsed JSON without the keys in ``TIMING_KEYS`` (every other value exact);
 * **other report files** — the same bytes, or else equal under a stated normalisation: PNG by their decoded
   pixels (identical arrays; a PNG's bytes can differ in metadata chunks only), text files (HTML, SVG, JSON,
   Markdown, CSV, YAML, TXT) after replacing each run's own absolute folder with ``<RUN>`` and ISO-8601 date-times
@@ -27,6 +29,7 @@ from pathlib import Path
 
 PRODUCT_ROOTS = ("data", "reports")
 TEXT_SUFFIXES = {".html", ".svg", ".json", ".md", ".csv", ".yaml", ".yml", ".txt", ".tsv"}
+TIMING_KEYS = frozenset({"seconds"})  # wall-clock seconds a product records about its own computation
 DATETIME = re.compile(rb"\d{4}-\d{2}-\d{2}[T ]\d{2}:\d{2}(:\d{2}(\.\d+)?)?(Z|[+-]\d{2}:?\d{2})?")
 
 
@@ -62,6 +65,22 @@ def _normalised_text(path: Path, run: Path) -> bytes:
     return DATETIME.sub(b"<DATETIME>", data)
 
 
+def _without_timing(obj):
+    if isinstance(obj, dict):
+        return {k: _without_timing(v) for k, v in obj.items() if k not in TIMING_KEYS}
+    if isinstance(obj, list):
+        return [_without_timing(v) for v in obj]
+    return obj
+
+
+def _same_json_but_timing(a: Path, b: Path) -> bool:
+    try:
+        ja, jb = json.loads(a.read_text()), json.loads(b.read_text())
+    except (ValueError, UnicodeDecodeError):
+        return False
+    return ja != jb and _without_timing(ja) == _without_timing(jb)
+
+
 def _same_pixels(a: Path, b: Path) -> bool:
     import numpy as np
     from matplotlib import image
@@ -83,13 +102,17 @@ def compare(run_a: Path, run_b: Path) -> dict:
     pa, pb = products(run_a), products(run_b)
     res = {"run_a": str(run_a), "run_b": str(run_b), "only_in_a": sorted(set(pa) - set(pb)),
            "only_in_b": sorted(set(pb) - set(pa)), "different": {}, "normalised": {},
-           "data": {"identical": 0, "different": 0}, "other": {"identical": 0, "equal_normalised": 0, "different": 0}}
+           "data": {"identical": 0, "equal_normalised": 0, "different": 0}, "other": {"identical": 0, "equal_normalised": 0, "different": 0}}
     for rel in sorted(set(pa) & set(pb)):
         a, b = pa[rel], pb[rel]
         same = a.stat().st_size == b.stat().st_size and sha256(a) == sha256(b)
         cls = "data" if is_data_product(rel) else "other"
         if same:
             res[cls]["identical"] += 1
+            continue
+        if cls == "data" and a.suffix.lower() == ".json" and _same_json_but_timing(a, b):
+            res["data"]["equal_normalised"] += 1
+            res["normalised"][rel] = f"JSON: equal without the wall-time keys {sorted(TIMING_KEYS)}"
             continue
         if cls == "data":
             res["data"]["different"] += 1
@@ -125,7 +148,8 @@ def main(argv: list[str] | None = None) -> int:
         tmp.write_text(json.dumps(res, indent=1) + "\n")
         tmp.replace(args.json)
     d, o = res["data"], res["other"]
-    print(f"data products (byte-identical required): {d['identical']} identical, {d['different']} different")
+    print(f"data products (byte-identical required): {d['identical']} identical, "
+          f"{d['equal_normalised']} equal without wall-time keys, {d['different']} different")
     print(f"other report files: {o['identical']} identical, {o['equal_normalised']} equal after normalisation, "
           f"{o['different']} different")
     for rel, why in res["normalised"].items():
