@@ -10,6 +10,9 @@ logs_dir: logs
 campaign: {kind: simulated, name: thesis}
 # campaign: {kind: recorded, path: data/raw/sample}     # the worked example (README, "Process your own rig's logs")
 simulated_dir: data/simulated
+# runs simulated and processed together in one job (a job's fixed cost ~1 s is paid per batch, not per run);
+# a batch = consecutive runs of one operating-point set (forced) or one kind, up to this much record / runs
+workflow: {batch_record_s: 600.0, batch_max_runs: 64}
 
 # ---------------------------------------------------------------- model (thesis Chapter 3)
 model:

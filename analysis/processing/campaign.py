@@ -15,7 +15,7 @@ import pandas as pd
 
 from analysis.rigdata.formats import NOMINAL
 
-__all__ = ["opset_name", "opsets", "runs_of_kind", "flow_tag", "rig_variant"]
+__all__ = ["opset_name", "opsets", "runs_of_kind", "flow_tag", "rig_variant", "plan_batches"]
 
 
 def flow_tag(row) -> str:
@@ -51,6 +51,49 @@ def opsets(sheet: pd.DataFrame) -> dict[str, list[str]]:
     for _, row in forced.iterrows():
         out.setdefault(opset_name(row), []).append(str(row["run_id"]))
     return out
+
+
+def plan_batches(sheet: pd.DataFrame, record_s: float = 600.0, max_runs: int = 64) -> dict[str, list[str]]:
+    """Runs processed together in one workflow job: ``{batch id: [run ids]}``, in run-sheet order.
+
+    A job's fixed cost (a Python process and its imports, ~1 s) is paid once per batch instead of once per run.
+    Runs are grouped by what they feed — the forced runs of one operating-point set (:func:`opset_name`), or one
+    kind for the other runs — and each group is cut into consecutive batches of at most ``record_s`` seconds of
+    record (``duration_s``) and ``max_runs`` runs, so that a batch job takes roughly the same time whatever the
+    kind. The plan depends only on the sheet's rows and their order: editing or touching one run re-runs its
+    batch, and a run appended to the sheet changes only the last batch of its group.
+
+    Parameters
+    ----------
+    sheet : DataFrame
+        The run sheet (:func:`analysis.rigdata.formats.read_run_sheet`).
+    record_s : float
+        Record seconds per batch (s, > 0). A run longer than that is a batch of its own.
+    max_runs : int
+        Runs per batch (>= 1).
+
+    Returns
+    -------
+    dict
+        Batch ids ``<group>__<k>`` (``k`` = 00, 01, ... within the group; file-name safe) to run ids.
+    """
+    if not record_s > 0 or int(max_runs) < 1:
+        raise ValueError(f"batches need record_s > 0 and max_runs >= 1, got record_s={record_s}, max_runs={max_runs}")
+    groups: dict[str, list[tuple[str, float]]] = {}
+    for _, row in sheet.iterrows():
+        group = opset_name(row) if row["kind"] == "forced" else str(row["kind"])
+        groups.setdefault(group, []).append((str(row["run_id"]), float(row["duration_s"])))
+    batches: dict[str, list[str]] = {}
+    for group, runs in groups.items():
+        k, current, seconds = 0, [], 0.0
+        for run_id, duration in runs:
+            if current and (seconds + duration > record_s or len(current) >= int(max_runs)):
+                batches[f"{group}__{k:02d}"] = current
+                k, current, seconds = k + 1, [], 0.0
+            current.append(run_id)
+            seconds += duration
+        batches[f"{group}__{k:02d}"] = current
+    return batches
 
 
 def opset_info(sheet: pd.DataFrame, name: str) -> dict:

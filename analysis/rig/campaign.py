@@ -252,24 +252,26 @@ def make_simulator(cfg: dict, campaign: str, root="."):
     return Simulator(rig, sim_cfg, comp, campaign)
 
 
-def _worker(args):
+def _worker(args, progress=None):
     import os
 
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     cfg, campaign, root, rows, raw, truth = args
     sim = make_simulator(cfg, campaign, root)
-    for index, row in rows:
+    for k, (index, row) in enumerate(rows, start=1):
         sim.run(row, raw, truth, run_index=index)
+        if progress is not None:
+            progress(k, len(rows), f"simulated {row['run_id']}")
     return len(rows)
 
 
 def simulate_campaign(cfg: dict, campaign: str, sheet: pd.DataFrame, raw_root, truth_root, *, jobs: int = 1, root=".",
-                      run_ids=None, write_sheet: bool = True) -> None:
+                      run_ids=None, write_sheet: bool = True, progress=None) -> None:
     """Simulate every run of ``sheet`` (or ``run_ids``) into ``raw_root`` / ``truth_root``.
 
     ``jobs > 1`` uses a process pool (one simulator per process). Also writes ``raw_root/runs.tsv`` and
     ``truth_root/campaign.json`` (:func:`campaign_truth`) unless ``write_sheet`` is false (single Snakemake
-    jobs: those have their own rules).
+    jobs: those have their own rules). ``progress(i, n, text)``, if given, is called after each run (``jobs == 1``).
     """
     from pathlib import Path
 
@@ -287,7 +289,7 @@ def simulate_campaign(cfg: dict, campaign: str, sheet: pd.DataFrame, raw_root, t
     cost = {"stall": 0, "noise": 1, "forced": 2, "calibration": 3, "steady": 4}
     items.sort(key=lambda ir: (cost[ir[1]["kind"]], -ir[1]["duration_s"]))
     if jobs <= 1:
-        _worker((cfg, campaign, root, items, raw_root, truth_root))
+        _worker((cfg, campaign, root, items, raw_root, truth_root), progress)
         return
     import multiprocessing as mp
 

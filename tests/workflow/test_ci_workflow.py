@@ -95,3 +95,33 @@ def test_first_mode_identified_from_the_campaign(ci_run):
     assert row["cd_status"] == "ok" and row["plant_frequencies"] == 10
     assert row["cd_distance"] <= 0.02, row.to_dict()
     assert bool(row["within_tolerance"])
+
+
+def test_touching_one_forced_run_reruns_only_its_batch_and_what_depends_on_it(ci_run):
+    """Issue 11: touching one forced run's raw file re-runs <= 10 jobs — its batch, not the campaign.
+
+    The dry run after the touch must list exactly one per-run batch job (the touched run's, from
+    analysis.processing.campaign.plan_batches), no simulation, and nothing of the model stage.
+    """
+    import os
+    import re
+
+    from analysis.processing.campaign import plan_batches
+    from analysis.rigdata.formats import read_run_sheet
+
+    work, proc = ci_run
+    assert proc.returncode == 0
+    sheet = read_run_sheet(work / "config" / "campaigns" / "ci.tsv")
+    run = str(sheet[sheet["kind"] == "forced"].iloc[0]["run_id"])
+    (batch,) = [b for b, runs in plan_batches(sheet).items() if run in runs]
+    raw = work / "data" / "simulated" / "ci" / "raw" / run / "hotwire.h5"
+    st = raw.stat()
+    os.utime(raw, (st.st_atime, st.st_mtime + 5))
+    dry = run_snakemake(work, "-n", "-j2", "--quiet", "rules", "--config", "campaign={kind: simulated, name: ci}")
+    assert dry.returncode == 0, dry.stderr[-3000:]
+    jobs = dict(re.findall(r"^(\w+)\s+(\d+)$", dry.stdout + dry.stderr, flags=re.M))
+    total = int(jobs.pop("total"))
+    assert total <= 10, jobs
+    batch_rule = "processing_batch_" + re.sub(r"[^A-Za-z0-9_]", "_", batch)
+    assert [r for r in jobs if r.startswith(("processing_batch_", "processing_ingest_"))] == [batch_rule], jobs
+    assert not [r for r in jobs if r.startswith(("simulate_", "model_"))], jobs

@@ -1,11 +1,15 @@
 # Helpers shared by all stages (config validation, the list of final outputs, path helpers).
 # Keep this cheap: no HDF5 reads or model solves at parse time.
+import re
 from pathlib import Path
 
 from snakemake.utils import validate
 
 from analysis.config import load_yaml
+from analysis.jobs import job_spec
+from analysis.processing.campaign import plan_batches
 from analysis.rigdata.campaign import check_outputs_outside, resolve_campaign
+from analysis.rigdata.formats import read_run_sheet
 
 
 # Snakemake's own YAML reader keeps the last of two equal keys: read every config file once with the project's
@@ -16,6 +20,14 @@ validate(config, schema="../schemas/config.schema.yaml")
 
 # The campaign processed: recorded (a lab's folder, never written) or simulated (the simulator's own tree).
 CAMPAIGN = resolve_campaign(config)
+# its run sheet, read and validated once by the project's reader (errors name the file, column and run);
+# simulated: the committed sheet, recorded: <campaign>/runs.tsv
+CAMPAIGN_SHEET = read_run_sheet(CAMPAIGN.run_sheet)
+# Runs simulated and processed together, one job per batch (analysis.processing.campaign.plan_batches): a job's
+# fixed cost (process start, imports) is paid per batch, not per run. Config: workflow.batch_record_s, batch_max_runs.
+WORKFLOW = config.get("workflow", {})
+BATCHES = plan_batches(CAMPAIGN_SHEET, record_s=WORKFLOW.get("batch_record_s", 600.0),
+                       max_runs=WORKFLOW.get("batch_max_runs", 64)) if len(CAMPAIGN_SHEET) else {}
 
 REPORTS = Path(config.get("reports_dir", "reports"))
 LOGS = Path(config.get("logs_dir", "logs"))
@@ -37,6 +49,16 @@ def report_path(name):
 
 def log_path(name):
     return str(LOGS / name)
+
+
+def rule_name(*parts):
+    """A rule name from a batch id (letters, digits and underscores only)."""
+    return re.sub(r"[^A-Za-z0-9_]", "_", "_".join(parts))
+
+
+def batch_job(target):
+    """The shell command of a batch job: the light runner analysis.jobs (no Snakemake import in the job)."""
+    return f"python -m analysis.jobs {target} {{params.spec:q}}"
 
 
 def parent_of_output(wildcards, output):

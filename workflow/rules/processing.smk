@@ -24,23 +24,59 @@ if PROC_RUNS:
     FINAL_OUTPUTS.extend(report_path(f"runs/{r}/report.html") for r in PROC_RUNS)
 
 
-rule processing_ingest:
-    input:
-        manifest=proc_raw_inputs,
-    output:
-        str(PROC_INTERIM / "{run}.h5"),
-    params:
-        run_dir=proc_run_dir,
-        rig=PROC["rig"],
-        plausibility=PROC.get("plausibility"),
-    log:
-        log_path("processing/ingest_{run}.log"),
-    benchmark:
-        log_path("processing/benchmarks/ingest_{run}.tsv")
-    conda:
-        ENV
-    script:
-        "../scripts/processing_ingest.py"
+# The per-run chain, one job per batch of runs (BATCHES, common.smk): ingest (raw logs -> interim HDF5) ->
+# calibrate -> complex harmonics -> spectra (noise, stall) -> the run report, each run's products its own files.
+# The calibration runs' batch is ingested by a job of its own, since every other run needs the calibration they
+# give; the other batches ingest and process in one job. Touching or editing one run re-runs only its batch.
+for _batch, _runs in BATCHES.items():
+    _separate = bool(PROC_CALIBRATION_RUNS & set(_runs))
+
+    if _separate:
+
+        rule:
+            name:
+                rule_name("processing_ingest", _batch)
+            input:
+                raw=[f for r in _runs for f in proc_raw_files(r)],
+                rig=PROC["rig"],
+            output:
+                interim=[proc_interim(r) for r in _runs],
+            params:
+                spec=proc_ingest_spec(rule_name("processing_ingest", _batch), proc_batch_plan(_runs, True),
+                                      log_path(f"processing/ingest_{_batch}.log")),
+            log:
+                log_path(f"processing/ingest_{_batch}.log"),
+            benchmark:
+                log_path(f"processing/benchmarks/ingest_{_batch}.tsv")
+            conda:
+                ENV
+            shell:
+                batch_job("analysis.processing.steps:ingest_batch")
+
+    _plan = proc_batch_plan(_runs, not _separate)
+
+    rule:
+        name:
+            rule_name("processing_batch", _batch)
+        input:
+            raw=[] if _separate else [f for r in _runs for f in proc_raw_files(r)],
+            interim=[proc_interim(r) for r in _runs] if _separate else [],
+            calibration=str(PROC_OUT / "calibration.json"),
+            rig=PROC["rig"],
+            compressor=PROC["compressor"],
+        output:
+            **proc_batch_outputs(_plan, not _separate),
+        params:
+            spec=proc_batch_spec(rule_name("processing_batch", _batch), _plan, not _separate,
+                                 log_path(f"processing/batch_{_batch}.log")),
+        log:
+            log_path(f"processing/batch_{_batch}.log"),
+        benchmark:
+            log_path(f"processing/benchmarks/batch_{_batch}.tsv")
+        conda:
+            ENV
+        shell:
+            batch_job("analysis.processing.steps:process_batch")
 
 
 rule processing_data_quality:
@@ -79,39 +115,6 @@ rule processing_calibration:
         ENV
     script:
         "../scripts/processing_calibration.py"
-
-
-rule processing_run:
-    input:
-        interim=str(PROC_INTERIM / "{run}.h5"),
-        calibration=str(PROC_OUT / "calibration.json"),
-    output:
-        str(PROC_OUT / "runs" / "{run}.h5"),
-    params:
-        proc=PROC,
-    log:
-        log_path("processing/run_{run}.log"),
-    benchmark:
-        log_path("processing/benchmarks/run_{run}.tsv")
-    conda:
-        ENV
-    script:
-        "../scripts/processing_run.py"
-
-
-rule processing_spectra:
-    input:
-        str(PROC_OUT / "runs" / "{run}.h5"),
-    output:
-        str(PROC_OUT / "spectra" / "{run}.npz"),
-    params:
-        proc=PROC,
-    log:
-        log_path("processing/spectra_{run}.log"),
-    conda:
-        ENV
-    script:
-        "../scripts/processing_spectra.py"
 
 
 rule processing_transfer:
@@ -205,21 +208,6 @@ rule processing_figures_steady:
         ENV
     script:
         "../scripts/processing_figures_steady.py"
-
-
-rule processing_run_report:
-    input:
-        unpack(proc_run_report_inputs),
-    output:
-        report_path("runs/{run_id}/report.html"),
-    params:
-        proc=PROC,
-    log:
-        log_path("processing/report_{run_id}.log"),
-    conda:
-        ENV
-    script:
-        "../scripts/processing_run_report.py"
 
 
 if PROC_TRUTH is not None:

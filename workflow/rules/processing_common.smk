@@ -1,6 +1,5 @@
 # Processing stage: run-sheet reading, paths and input functions (kept apart from the rules; lint).
 from analysis.processing.campaign import figure_selection, opsets
-from analysis.rigdata.formats import read_run_sheet
 
 
 validate(config["processing"], "../schemas/processing.schema.yaml")
@@ -15,7 +14,7 @@ PROC_TRUTH = CAMPAIGN.truth  # None for a recorded campaign: no ground truth, no
 # the run sheet, read and validated by the project's reader (errors name the file, column and run);
 # simulated: the committed sheet (identical to <raw>/runs.tsv), recorded: <campaign>/runs.tsv
 PROC_SHEET_PATH = CAMPAIGN.run_sheet
-PROC_SHEET = read_run_sheet(PROC_SHEET_PATH)
+PROC_SHEET = CAMPAIGN_SHEET
 PROC_RUNS = [str(r) for r in PROC_SHEET["run_id"]]
 PROC_KIND = dict(zip(PROC_RUNS, PROC_SHEET["kind"]))
 PROC_OPSETS = opsets(PROC_SHEET) if len(PROC_SHEET) else {}
@@ -54,9 +53,12 @@ def proc_spectra_inputs(wildcards):
 
 
 def proc_transfer_inputs(wildcards):
-    names = set(PROC_SEL.get("tf_operating_points", []) + PROC_SEL.get("tf_closed_loop", []))
-    names |= {PROC_SEL[k] for k in ("tf_main", "tf_uniform", "tf_uniform_overlay") if PROC_SEL.get(k)}
-    return sorted(proc_frd(n) for n in names)
+    """Every FRD a transfer figure uses: the opsets named by any selection key ``tf_*`` (a name or a list)."""
+    names = set()
+    for key, value in PROC_SEL.items():
+        if key.startswith("tf_") and value:
+            names |= {value} if isinstance(value, str) else set(value)
+    return sorted(proc_frd(n) for n in names if n in PROC_OPSETS)
 
 
 def proc_stall_inputs(wildcards):
@@ -67,19 +69,61 @@ def proc_steady_inputs(wildcards):
     return [proc_interim(r) for r in PROC_SEL.get("steady_runs", [])]
 
 
-def proc_run_report_inputs(wildcards):
-    run = wildcards.run_id
-    inputs = {"interim": proc_interim(run), "calibration": str(PROC_OUT / "calibration.json")}
-    if PROC_KIND.get(run) in ("noise", "stall", "forced"):
-        inputs["processed"] = proc_processed(run)
-    if PROC_KIND.get(run) in ("noise", "stall"):
-        inputs["spectrum"] = proc_spectrum(run)
-    return inputs
+def proc_report(run):
+    return report_path(f"runs/{run}/report.html")
 
 
-def proc_raw_inputs(wildcards):
-    return str(PROC_RAW / wildcards.run / "manifest.yaml")
+def proc_raw_files(run):
+    """A run's raw files: its manifest and every file already in its folder (touching any re-runs its batch)."""
+    folder = PROC_RAW / run
+    files = {str(folder / "manifest.yaml")}
+    if folder.is_dir():
+        files |= {str(f) for f in folder.iterdir() if f.is_file() and not f.name.startswith(".")}
+    return sorted(files)
 
 
-def proc_run_dir(wildcards):
-    return str(PROC_RAW / wildcards.run)
+# Settings each processing job uses (so that editing one section re-runs only the jobs that use it).
+PROC_INGEST_SETTINGS = {"rig": PROC["rig"], "plausibility": PROC.get("plausibility"), "consistency": PROC.get("consistency")}
+PROC_RUN_SETTINGS = {k: PROC[k] for k in ("rig", "compressor", "n_harmonics", "calibration", "agv_sectors", "on_unusable_run",
+                                          "spectra", "transfer") if k in PROC}
+PROC_CALIBRATION_RUNS = set(PROC_SEL.get("calibration_runs", []))
+
+
+def proc_batch_plan(runs, ingest):
+    """Per run of a batch: what the batch job reads and writes (``ingest``: the batch also ingests its runs)."""
+    plan = []
+    for run in runs:
+        kind = PROC_KIND[run]
+        entry = {"run_id": run, "kind": kind, "interim": proc_interim(run), "report": proc_report(run)}
+        if ingest:
+            entry["run_dir"] = str(PROC_RAW / run)
+        if kind in ("noise", "stall", "forced"):
+            entry["processed"] = proc_processed(run)
+        if kind in ("noise", "stall"):
+            entry["spectrum"] = proc_spectrum(run)
+        plan.append(entry)
+    return plan
+
+
+def proc_batch_outputs(plan, ingest):
+    out = {"interim": [e["interim"] for e in plan]} if ingest else {}
+    for key in ("processed", "spectrum", "report"):
+        files = [e[key] for e in plan if key in e]
+        if files:
+            out[key] = files
+    return out
+
+
+def proc_batch_spec(name, plan, ingest, log):
+    params = {"runs": plan, "calibration": str(PROC_OUT / "calibration.json"), "settings": PROC_RUN_SETTINGS,
+              "ingest_settings": PROC_INGEST_SETTINGS if ingest else None,
+              "rows": [PROC_SHEET_ROWS[e["run_id"]] for e in plan]}
+    return job_spec(name, {}, {}, params, log)
+
+
+def proc_ingest_spec(name, plan, log):
+    params = {"runs": plan, "ingest_settings": PROC_INGEST_SETTINGS, "rows": [PROC_SHEET_ROWS[e["run_id"]] for e in plan]}
+    return job_spec(name, {}, {}, params, log)
+
+
+PROC_SHEET_ROWS = {str(r["run_id"]): r for r in PROC_SHEET.to_dict("records")}

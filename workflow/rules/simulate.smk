@@ -1,28 +1,12 @@
 # Rig simulator (thesis Chapter 2; analysis.rig): a *simulated* campaign of raw instrument logs and its
-# ground truth in the simulator's own tree <simulated_dir>/<campaign>/{raw,truth}, one Snakemake job per run of
-# the committed run sheet config/campaigns/<campaign>.tsv (known at parse time: no checkpoints), a rule that
-# validates every generated file with the readers, and the rig-description products (Figs. 2.3, 2.4,
-# Tables 2.1, 2.2; for every campaign kind). A *recorded* campaign is never simulated: these rules then only
-# make the rig-description products.
-from analysis.rigdata.formats import read_run_sheet
+# ground truth in the simulator's own tree <simulated_dir>/<campaign>/{raw,truth}, one Snakemake job per batch of
+# runs of the committed run sheet config/campaigns/<campaign>.tsv (BATCHES, common.smk; known at parse time: no
+# checkpoints), a rule that validates every generated file with the readers, and the rig-description products
+# (Figs. 2.3, 2.4, Tables 2.1, 2.2; for every campaign kind). A *recorded* campaign is never simulated: these rules
+# then only make the rig-description products.
 
 
-validate(config["simulation"], "../schemas/simulation.schema.yaml")
-
-SIM = config["simulation"]
-SIM_ACTIVE = not CAMPAIGN.recorded
-SIM_CAMPAIGN = CAMPAIGN.name
-SIM_SHEET = str(CAMPAIGN.run_sheet)
-SIM_RAW = CAMPAIGN.raw
-SIM_TRUTH = CAMPAIGN.truth
-SIM_BENCH = "benchmarks/results/simulate"
-SIM_RUNS = list(read_run_sheet(SIM_SHEET)["run_id"]) if SIM_ACTIVE else []
-SIM_VALIDATED = str(SIM_RAW / "validated.json")
-SIM_MANIFESTS = [str(SIM_RAW / run / "manifest.yaml") for run in SIM_RUNS]
-
-
-wildcard_constraints:
-    sim_run=r"[A-Za-z0-9_.\-]+",
+include: "simulate_common.smk"
 
 
 if SIM_ACTIVE:
@@ -40,26 +24,31 @@ if SIM_ACTIVE:
             "../scripts/simulate_run_sheet.py"
 
 
-    rule simulate_run:
-        input:
-            sheet=SIM_RAW / "runs.tsv",
-            rig=SIM["rig"],
-            compressor=config["model"]["compressor"],
-        output:
-            manifest=SIM_RAW / "{sim_run}" / "manifest.yaml",
-            truth=SIM_TRUTH / "{sim_run}" / "truth.h5",
-        params:
-            campaign=SIM_CAMPAIGN,
-            simulation=SIM,
-            model=config["model"],
-        log:
-            log_path(f"simulate/{SIM_CAMPAIGN}/{{sim_run}}.log"),
-        benchmark:
-            f"{SIM_BENCH}/{SIM_CAMPAIGN}/{{sim_run}}.tsv"
-        conda:
-            ENV
-        script:
-            "../scripts/simulate_run.py"
+    # one job per batch: the runs of a batch simulated in one process, each run's logs and truth its own files
+    for _batch, _runs in (BATCHES if SIM_ACTIVE else {}).items():
+
+        rule:
+            name:
+                rule_name("simulate_batch", _batch)
+            input:
+                # order only: the sheet copy must exist; its time stamp does not re-run the campaign (the batch's
+                # own rows are in the job description, params.spec)
+                sheet=ancient(SIM_RAW / "runs.tsv"),
+                rig=SIM["rig"],
+                compressor=config["model"]["compressor"],
+            output:
+                manifests=[str(SIM_RAW / r / "manifest.yaml") for r in _runs],
+                truth=[str(SIM_TRUTH / r / "truth.h5") for r in _runs],
+            params:
+                spec=simulate_batch_spec(_batch, _runs),
+            log:
+                log_path(f"simulate/{SIM_CAMPAIGN}/batch_{_batch}.log"),
+            benchmark:
+                f"{SIM_BENCH}/{SIM_CAMPAIGN}/batch_{_batch}.tsv"
+            conda:
+                ENV
+            shell:
+                batch_job("analysis.rig.steps:simulate_batch")
 
 
     rule simulate_validate:

@@ -14,6 +14,13 @@ properties:
     required: [kind]
     additionalProperties: false
   simulated_dir: {type: string, description: "simulated campaigns: <simulated_dir>/<name>/{raw,truth}"}
+  workflow:
+    description: how runs are grouped into workflow jobs (analysis.processing.campaign.plan_batches)
+    type: object
+    properties:
+      batch_record_s: {type: number, exclusiveMinimum: 0, default: 600.0, description: "record seconds (duration_s) per batch job (s)"}
+      batch_max_runs: {type: integer, minimum: 1, default: 64, description: "runs per batch job"}
+    additionalProperties: false
   model: {type: object}
   simulation: {type: object}
   processing: {type: object}

@@ -1,0 +1,104 @@
+"""The light entry point of the workflow's batch jobs: ``python -m analysis.jobs <module>:<function> <spec>``.
+
+A Snakemake ``script:`` job imports Snakemake itself (about 1 s on the 2-core reference machine) before any
+science, to unpickle its ``snakemake`` object. The batch rules (``workflow/rules/simulate.smk``,
+``processing.smk``) instead run a ``shell:`` command that starts this module with the job's description as one
+JSON argument: paths in (``input``), paths out (``output``), the settings the step uses (``params``), the log file
+(``log``). Only the standard library is imported here; the step function imports what it needs.
+
+The step is called as ``function(job)``, where ``job`` has the attributes ``input``, ``output``, ``params``
+(:class:`Section`: attribute and item access, like Snakemake's objects), ``log`` (path) and ``name`` (the rule).
+Logging goes to the log file; progress lines (``INFO``) are also echoed to stderr, which Snakemake shows, so a
+batch job says which run it is on.
+"""
+from __future__ import annotations
+
+import importlib
+import json
+import logging
+import sys
+import time
+from pathlib import Path
+
+__all__ = ["Section", "Job", "job_spec", "run", "progress"]
+
+
+class Section(dict):
+    """A dict with attribute access (``job.input.manifests`` == ``job.input["manifests"]``)."""
+
+    def __getattr__(self, name):
+        try:
+            return self[name]
+        except KeyError:
+            raise AttributeError(f"job has no entry {name!r} (known: {sorted(self)})") from None
+
+
+class Job:
+    """The description of one workflow job, as passed on the command line (see :func:`job_spec`)."""
+
+    def __init__(self, spec: dict):
+        self.name = str(spec.get("name", "job"))
+        self.input = Section(spec.get("input", {}))
+        self.output = Section(spec.get("output", {}))
+        self.params = Section(spec.get("params", {}))
+        self.log = spec.get("log")
+
+
+def job_spec(name: str, input: dict, output: dict, params: dict | None = None, log: str | None = None) -> str:
+    """The JSON argument of one job (the Snakemake rule builds it from its named inputs and outputs)."""
+    return json.dumps({"name": name, "input": input, "output": output, "params": params or {}, "log": log},
+                      sort_keys=True, default=str)
+
+
+_START = time.perf_counter()
+log = logging.getLogger("stallscope.job")
+
+
+def progress(i: int, n: int, what: str) -> None:
+    """Log ``[i/n] what (t s)`` — one line per run of a batch, in the log file and on the terminal."""
+    log.info("[%d/%d] %s (%.1f s)", i, n, what, time.perf_counter() - _START)
+
+
+def _setup_logging(log_path: str | None) -> None:
+    fmt = logging.Formatter("%(levelname)s %(name)s: %(message)s")
+    root = logging.getLogger()
+    root.setLevel(logging.INFO)
+    if log_path:
+        Path(log_path).parent.mkdir(parents=True, exist_ok=True)
+        fh = logging.FileHandler(log_path, mode="w")
+        fh.setFormatter(fmt)
+        root.addHandler(fh)
+    echo = logging.StreamHandler(sys.stderr)
+    echo.setFormatter(logging.Formatter("%(message)s"))
+    echo.addFilter(lambda record: record.name == "stallscope.job")  # only the progress lines on the terminal
+    root.addHandler(echo)
+
+
+def run(target: str, spec: dict) -> None:
+    """Import ``module:function`` and call it with the :class:`Job` of ``spec``."""
+    module, _, func = target.partition(":")
+    if not module.startswith("analysis.") or not func:
+        raise ValueError(f"job target must be 'analysis.<module>:<function>', got {target!r}")
+    job = Job(spec)
+    _setup_logging(job.log)
+    log.info("%s: start", job.name)
+    getattr(importlib.import_module(module), func)(job)
+    log.info("%s: done in %.1f s", job.name, time.perf_counter() - _START)
+
+
+def main(argv=None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    if len(argv) != 2:
+        print("usage: python -m analysis.jobs analysis.<module>:<function> '<job spec JSON>'", file=sys.stderr)
+        return 2
+    spec = json.loads(Path(argv[1][1:]).read_text()) if argv[1].startswith("@") else json.loads(argv[1])
+    try:
+        run(argv[0], spec)
+    except Exception:
+        logging.getLogger("stallscope.job").exception("%s failed", spec.get("name", "job"))
+        raise
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,180 @@
+"""Workflow throughput: wall time, jobs, CPU per stage and the fixed cost of one job (issue 11).
+
+Runs a campaign's workflow in a scratch copy of the checkout (the tracked files only) and reports
+
+* the wall time of ``snakemake -j N`` and of ``snakemake -n`` (parse + DAG),
+* the number of jobs per rule (from Snakemake's own job table),
+* the sum of per-job CPU time (``cpu_time`` column) and wall time (``s``) from every ``benchmark:`` file, by stage,
+* the fixed cost of one job: a Python process importing what a job imports before any science
+  (``python -c 'import …'``, timed over repeats) — compared with the science per job,
+* optionally, the incremental case: touch one forced run's raw file, dry-run list and wall time of the rerun.
+
+Usage (from the checkout, after ``make`` has installed the venv)::
+
+    .venv/bin/python benchmarks/bench_workflow.py --campaign ci --jobs 2 [--touch-forced] [--keep DIR]
+    .venv/bin/python benchmarks/bench_workflow.py --campaign thesis --jobs 2      # the default full rebuild
+
+The result is printed and written as JSON to ``benchmarks/results/workflow/<campaign>.json``.
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from collections import Counter, defaultdict
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+BIN = Path(sys.executable).parent
+SNAKEMAKE = BIN / "snakemake"
+
+# what a job process imports before its science, from the lightest to the heaviest entry point
+IMPORT_PROBES = {
+    "python": "pass",
+    "numpy+h5py": "import numpy, h5py",
+    "scipy.signal": "import numpy, h5py, scipy.signal",
+    "analysis.processing.stages": "import analysis.processing.stages",
+    "snakemake.script": "import snakemake.script",
+    "matplotlib": "import matplotlib; matplotlib.use('Agg'); import matplotlib.pyplot",
+}
+
+
+def copy_checkout(dest: Path) -> None:
+    """Copy the tracked files of the checkout (a clean clone's content) into ``dest``."""
+    out = subprocess.run(["git", "ls-files", "-z"], cwd=ROOT, capture_output=True, check=True).stdout
+    for name in (f.decode() for f in out.split(b"\0") if f):
+        src = ROOT / name
+        if src.is_file():
+            (dest / name).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(src, dest / name)
+
+
+def _env() -> dict:
+    env = dict(os.environ, OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1", MKL_NUM_THREADS="1")
+    env["PATH"] = f"{BIN}{os.pathsep}{env.get('PATH', '')}"
+    return env
+
+
+def snakemake(work: Path, *args: str) -> tuple[float, subprocess.CompletedProcess]:
+    t0 = time.perf_counter()
+    proc = subprocess.run([str(SNAKEMAKE), *args], cwd=work, env=_env(), capture_output=True, text=True)
+    return time.perf_counter() - t0, proc
+
+
+def job_counts(log_text: str) -> dict[str, int]:
+    """Jobs per rule from Snakemake's ``Job stats`` table (a dry run or a real one)."""
+    counts: dict[str, int] = {}
+    in_table = False
+    for line in log_text.splitlines():
+        if line.startswith("job") and "count" in line:
+            in_table = True
+            continue
+        if in_table:
+            m = re.match(r"^(\S+)\s+(\d+)$", line.strip())
+            if m and m.group(1) != "total":
+                counts[m.group(1)] = int(m.group(2))
+            elif m and m.group(1) == "total":
+                break
+    return counts
+
+
+def benchmark_table(work: Path) -> dict[str, dict]:
+    """Sum of ``cpu_time`` and ``s`` per stage over every benchmark TSV written in the scratch copy."""
+    stages: dict[str, dict] = defaultdict(lambda: {"files": 0, "cpu_s": 0.0, "wall_s": 0.0, "max_rss_MB": 0.0})
+    for tsv in list(work.glob("benchmarks/results/**/*.tsv")) + list(work.glob("logs/**/*.tsv")):
+        rel = tsv.relative_to(work).parts
+        stage = "/".join(p for p in rel[:-1] if p not in ("benchmarks", "results", "logs"))
+        stage = stage.split("/")[0] + ("/" + rel[-1].split("_")[0].removesuffix(".tsv") if "processing" in rel else "")
+        with open(tsv, newline="") as fh:
+            for row in csv.DictReader(fh, delimiter="\t"):
+                s = stages[stage]
+                s["files"] += 1
+                s["cpu_s"] += float(row.get("cpu_time") or 0.0)
+                s["wall_s"] += float(row.get("s") or 0.0)
+                s["max_rss_MB"] = max(s["max_rss_MB"], float(row.get("max_rss") or 0.0))
+    return dict(stages)
+
+
+def import_cost(repeats: int = 5) -> dict[str, float]:
+    """Median wall time (s) of a fresh Python process importing each probe."""
+    costs = {}
+    for name, code in IMPORT_PROBES.items():
+        times = []
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            subprocess.run([sys.executable, "-c", code], env=_env(), check=True, cwd=ROOT)
+            times.append(time.perf_counter() - t0)
+        costs[name] = sorted(times)[len(times) // 2]
+    return costs
+
+
+def forced_raw_file(work: Path, campaign: str) -> Path:
+    sheet = work / "data" / "simulated" / campaign / "raw" / "runs.tsv"
+    with open(sheet, newline="") as fh:
+        rows = [r for r in csv.DictReader(fh, delimiter="\t") if r["kind"] == "forced"]
+    run = rows[len(rows) // 2]["run_id"]
+    return work / "data" / "simulated" / campaign / "raw" / run / "hotwire.h5"
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--campaign", default="ci")
+    ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--touch-forced", action="store_true", help="also measure the rerun after touching one raw file")
+    ap.add_argument("--keep", type=Path, help="scratch folder to use and keep (default: a temporary one)")
+    ap.add_argument("--out", type=Path, help="JSON result (default benchmarks/results/workflow/<campaign>.json)")
+    args = ap.parse_args(argv)
+
+    work = args.keep or Path(tempfile.mkdtemp(prefix="stallscope-bench-"))
+    work.mkdir(parents=True, exist_ok=True)
+    if not (work / "Snakefile").exists():
+        copy_checkout(work)
+    cfg = ["--config", f"campaign={{kind: simulated, name: {args.campaign}}}"]
+    result: dict = {"campaign": args.campaign, "jobs_option": args.jobs, "cores": os.cpu_count(),
+                    "commit": subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True,
+                                             text=True).stdout.strip()}
+
+    t_dry, dry = snakemake(work, "-n", "-j", str(args.jobs), "--quiet", "rules", *cfg)
+    if dry.returncode:
+        print(dry.stderr[-3000:], file=sys.stderr)
+        return 1
+    result["dry_run_s"] = round(t_dry, 2)
+    result["jobs"] = job_counts(dry.stdout + dry.stderr)
+    result["n_jobs"] = sum(result["jobs"].values())
+
+    t_run, run = snakemake(work, "-j", str(args.jobs), *cfg)
+    if run.returncode:
+        print(run.stderr[-5000:], file=sys.stderr)
+        return 1
+    result["wall_s"] = round(t_run, 1)
+    result["stages"] = benchmark_table(work)
+    result["benchmark_cpu_s"] = round(sum(s["cpu_s"] for s in result["stages"].values()), 1)
+    result["import_cost_s"] = {k: round(v, 3) for k, v in import_cost().items()}
+
+    if args.touch_forced:
+        raw = forced_raw_file(work, args.campaign)
+        os.utime(raw)
+        t_dry2, dry2 = snakemake(work, "-n", "-j", str(args.jobs), "--quiet", "rules", *cfg)
+        touched = job_counts(dry2.stdout + dry2.stderr)
+        t_re, re_run = snakemake(work, "-j", str(args.jobs), *cfg)
+        result["touch"] = {"file": str(raw.relative_to(work)), "jobs": touched, "n_jobs": sum(touched.values()),
+                           "rerun_wall_s": round(t_re, 1), "ok": re_run.returncode == 0}
+
+    out = args.out or ROOT / "benchmarks" / "results" / "workflow" / f"{args.campaign}.json"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(result, indent=2) + "\n")
+    print(json.dumps(result, indent=2))
+    if not args.keep:
+        print(f"scratch: {work}", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
