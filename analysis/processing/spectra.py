@@ -8,6 +8,17 @@ units (Parseval).
 
 Segments that contain a non-finite sample (a NaN burst flagged at ingest) are dropped from the average
 and counted, never zero-filled.
+
+One Welch estimator (:func:`segment_spectra`, the pattern of scipy's ``_spectral_helper``) is behind every
+spectral estimate of the processing stage: the PSD (:func:`welch_two_sided`), the cross-spectral matrices of
+the correlation residuals and the H1 / indirect estimators (:mod:`analysis.processing.transfer`). Its one
+normalisation: segments of ``nperseg`` samples, periodic Hann window ``w``, the segment mean removed if
+``detrend``, ``X_k(f) = sum_n w_n x_k[n] exp(-2 pi i f n / fs)``, and
+
+    S_xy(f) = mean_k conj(X_k(f)) Y_k(f) / (fs sum_n w_n^2)        (two-sided, per Hz)
+
+so that ``S_xx`` integrates to the mean square (Parseval) and a white signal of variance ``s^2`` has
+``S_xx = s^2 / fs``.
 """
 
 from __future__ import annotations
@@ -19,7 +30,7 @@ from scipy.ndimage import median_filter
 
 from analysis.processing import ProcessingError
 
-__all__ = ["Spectrum", "welch_two_sided", "value_at", "noise_floor", "snr", "model_psd", "psd_difference_db"]
+__all__ = ["Spectrum", "SegmentSpectra", "segment_spectra", "segment_count", "welch_two_sided", "value_at", "noise_floor", "snr", "model_psd", "psd_difference_db"]
 
 
 @dataclass
@@ -50,6 +61,122 @@ class Spectrum:
     @property
     def df(self) -> float:
         return float(self.frequency[1] - self.frequency[0])
+
+
+def segment_count(n_samples: int, nperseg: int, noverlap: int | None = None) -> int:
+    """Number of Welch segments of ``nperseg`` samples (overlap ``noverlap``, default half) in ``n_samples``."""
+    step = nperseg - (nperseg // 2 if noverlap is None else noverlap)
+    return 1 + (int(n_samples) - nperseg) // step
+
+
+@dataclass
+class SegmentSpectra:
+    """Windowed DFTs of the Welch segments of one or several signals (:func:`segment_spectra`).
+
+    Attributes
+    ----------
+    frequency : ndarray, shape (n_freq,)
+        Hz; the FFT grid in increasing order, or the frequencies asked for.
+    X : ndarray, shape (..., n_seg, n_freq), complex
+        ``sum_n w_n x_k[n] exp(-2 pi i f n / fs)`` of each kept segment ``k`` (leading axes = the signals).
+    norm : float
+        ``fs * sum_n w_n^2``: the density normalisation (module docstring).
+    n_segments, n_dropped : int
+        Segments averaged, and dropped for non-finite samples.
+    """
+
+    frequency: np.ndarray
+    X: np.ndarray
+    norm: float
+    n_segments: int
+    n_dropped: int = 0
+
+    def cross(self, other: "SegmentSpectra | None" = None) -> np.ndarray:
+        """``S_xy = mean_k conj(X_k) Y_k / norm`` elementwise over the signals, shape (..., n_freq), per Hz.
+
+        ``other`` must come from the same segmentation (same signal length, ``nperseg``, overlap); None: ``S_xx``.
+        """
+        if other is None:
+            return (np.abs(self.X) ** 2).mean(axis=-2) / self.norm
+        if other.X.shape[-2:] != self.X.shape[-2:]:
+            raise ProcessingError(f"cross spectrum of differently segmented signals: {self.X.shape} vs {other.X.shape}")
+        return np.mean(np.conj(self.X) * other.X, axis=-2) / self.norm
+
+    def matrix(self) -> np.ndarray:
+        """Cross-spectral matrix ``S_ij = mean_k X_ik conj(X_jk) / norm`` (= ``S_{x_j x_i}``) per Hz.
+
+        Returns
+        -------
+        ndarray, shape (n_ch, n_ch, n_freq), complex, Hermitian in (i, j)
+            For ``X`` of shape (n_ch, n_seg, n_freq).
+        """
+        X = np.moveaxis(self.X, -1, 0)  # (n_freq, n_ch, n_seg)
+        S = X @ np.conj(np.swapaxes(X, -1, -2)) / X.shape[-1] / self.norm
+        return np.moveaxis(S, 0, -1)
+
+
+def segment_spectra(x: np.ndarray, fs: float, nperseg: int, noverlap: int | None = None, *, detrend: bool = True,
+                    frequencies=None, drop_nonfinite: bool = False, axis: int = -1) -> SegmentSpectra:
+    """The one Welch segmentation and windowed DFT of the stage (normalisation in the module docstring).
+
+    Parameters
+    ----------
+    x : array, shape (..., n_samples) with time along ``axis``
+        Real or complex signal(s).
+    fs : float
+        Sample rate, Hz.
+    nperseg : int
+        Segment length, samples.
+    noverlap : int, optional
+        Overlap, samples (default ``nperseg // 2``).
+    detrend : bool
+        Remove each segment's mean (scipy's ``detrend='constant'``).
+    frequencies : array_like, optional
+        Signed frequencies, Hz, at which to evaluate the DFT exactly; default: the ``nperseg``-point FFT grid,
+        returned in increasing order (``fftshift``).
+    drop_nonfinite : bool
+        Drop the segments with a non-finite sample in any signal (counted in ``n_dropped``).
+    axis : int
+        Time axis.
+
+    Returns
+    -------
+    SegmentSpectra
+
+    Raises
+    ------
+    ProcessingError
+        ``nperseg`` longer than the signal, an overlap outside [0, nperseg), or no finite segment left.
+    """
+    x = np.moveaxis(np.asarray(x), axis, -1)
+    n = x.shape[-1]
+    if noverlap is None:
+        noverlap = nperseg // 2
+    if nperseg > n:
+        raise ProcessingError(f"nperseg = {nperseg} exceeds the signal length {n} samples")
+    if not 0 <= noverlap < nperseg:
+        raise ProcessingError(f"noverlap must be in [0, nperseg); got {noverlap} for nperseg {nperseg}")
+    n_seg = segment_count(n, nperseg, noverlap)
+    idx = (np.arange(n_seg) * (nperseg - noverlap))[:, None] + np.arange(nperseg)[None, :]
+    segs = x[..., idx]  # (..., n_seg, nperseg)
+    n_good = n_seg
+    if drop_nonfinite:
+        finite = np.all(np.isfinite(segs), axis=tuple(range(segs.ndim - 2)) + (segs.ndim - 1,))  # (n_seg,)
+        n_good = int(finite.sum())
+        if n_good == 0:
+            raise ProcessingError(f"no finite segment of {nperseg} samples among {n_seg} (NaN everywhere?)")
+        segs = segs[..., finite, :]
+    if detrend:
+        segs = segs - segs.mean(axis=-1, keepdims=True)
+    win = np.hanning(nperseg + 1)[:-1]  # periodic Hann, as scipy.signal.get_window('hann')
+    if frequencies is None:
+        freq = np.fft.fftshift(np.fft.fftfreq(nperseg, 1.0 / fs))
+        X = np.fft.fftshift(np.fft.fft(segs * win, axis=-1), axes=-1)
+    else:
+        freq = np.atleast_1d(np.asarray(frequencies, float))
+        E = win[:, None] * np.exp(-2j * np.pi * freq[None, :] * np.arange(nperseg)[:, None] / fs)
+        X = segs @ E
+    return SegmentSpectra(freq, X, float(fs * np.sum(win**2)), n_good, n_seg - n_good)
 
 
 def welch_two_sided(
@@ -90,31 +217,8 @@ def welch_two_sided(
     Spectrum
         ``psd`` has shape ``(..., n_freq)`` (time axis replaced by frequency, moved last).
     """
-    x = np.moveaxis(np.asarray(x), axis, -1)
-    n = x.shape[-1]
-    if noverlap is None:
-        noverlap = nperseg // 2
-    if nperseg > n:
-        raise ProcessingError(f"nperseg = {nperseg} exceeds the signal length {n} samples")
-    if not 0 <= noverlap < nperseg:
-        raise ProcessingError(f"noverlap must be in [0, nperseg); got {noverlap} for nperseg {nperseg}")
-    step = nperseg - noverlap
-    n_seg = 1 + (n - nperseg) // step
-    starts = np.arange(n_seg) * step
-    idx = starts[:, None] + np.arange(nperseg)[None, :]  # (n_seg, nperseg)
-    segs = x[..., idx]  # (..., n_seg, nperseg)
-    finite = np.all(np.isfinite(segs), axis=tuple(range(segs.ndim - 2)) + (segs.ndim - 1,))  # (n_seg,)
-    n_good = int(finite.sum())
-    if n_good == 0:
-        raise ProcessingError(f"no finite segment of {nperseg} samples among {n_seg} (NaN everywhere?)")
-    segs = segs[..., finite, :]
-    if detrend:
-        segs = segs - segs.mean(axis=-1, keepdims=True)
-    win = np.hanning(nperseg + 1)[:-1]  # periodic Hann, as scipy.signal.get_window('hann')
-    spec = np.fft.fft(segs * win, axis=-1)
-    p = (np.abs(spec) ** 2).mean(axis=-2) / (fs * np.sum(win**2))
-    freq = np.fft.fftshift(np.fft.fftfreq(nperseg, 1.0 / fs))
-    p = np.fft.fftshift(p, axes=-1)
+    seg = segment_spectra(x, fs, nperseg, noverlap, detrend=detrend, drop_nonfinite=True, axis=axis)
+    freq, p = seg.frequency, seg.cross()
     unit = "Hz"
     if f_rotor_hz is not None:
         if not f_rotor_hz > 0:
@@ -122,7 +226,7 @@ def welch_two_sided(
         freq = freq / f_rotor_hz
         p = p * f_rotor_hz
         unit = "rotor frequencies"
-    return Spectrum(freq, p, n_good, n_seg - n_good, unit)
+    return Spectrum(freq, p, seg.n_segments, seg.n_dropped, unit)
 
 
 def value_at(spectrum: Spectrum, f: float | np.ndarray) -> np.ndarray:

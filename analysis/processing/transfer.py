@@ -32,7 +32,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from analysis.processing import ProcessingError
-from analysis.processing.spectra import welch_two_sided
+from analysis.processing.spectra import segment_count, segment_spectra, welch_two_sided
 from analysis.rigdata.frd import FRD
 
 log = logging.getLogger(__name__)
@@ -331,31 +331,30 @@ def correlate_run(
         zres = z - zp[:, None] * np.exp(2j * np.pi * f0_hz * t) - zm[:, None] * np.exp(-2j * np.pi * f0_hz * t)
         s_all = np.concatenate([resid, zres])
         rc.csd_plus, rc.csd_minus, rc.csd_n_segments = (*(cross_spectral_matrix(s_all, fs, sg * f0_hz, nps) for sg in (1, -1)),
-                                                         1 + (s_all.shape[-1] - nps) // (nps // 2))
+                                                         segment_count(s_all.shape[-1], nps))
     return rc
 
 
 def cross_spectral_matrix(x: np.ndarray, fs: float, f0: float, nperseg: int) -> np.ndarray:
     """Two-sided Welch cross-spectral matrix ``S_ij = E[X_i X_j^*]`` per Hz at exactly the signed ``f0``.
 
-    Hann window, half overlap, segment means removed (the normalisation of
-    :func:`analysis.processing.spectra.welch_two_sided`, whose PSD is the diagonal).
+    :func:`analysis.processing.spectra.segment_spectra` (Hann window, half overlap, segment means removed;
+    the normalisation of :func:`~analysis.processing.spectra.welch_two_sided`, whose PSD is the diagonal).
 
     Parameters
     ----------
     x : complex array, shape (n_ch, n_samples)
+    fs : float
+        Sample rate, Hz.
+    f0 : float
+        Signed frequency, Hz.
+    nperseg : int
 
     Returns
     -------
     S : complex array, shape (n_ch, n_ch), Hermitian
     """
-    x = np.atleast_2d(np.asarray(x))
-    segs = _segments(x, nperseg, nperseg // 2)  # (n_ch, n_seg, nperseg)
-    segs = segs - segs.mean(axis=-1, keepdims=True)
-    win = np.hanning(nperseg + 1)[:-1]
-    e = win * np.exp(-2j * np.pi * f0 * np.arange(nperseg) / fs)
-    X = segs @ e  # (n_ch, n_seg)
-    return (X @ X.conj().T) / X.shape[1] / (fs * np.sum(win**2))
+    return segment_spectra(np.atleast_2d(np.asarray(x)), fs, nperseg, frequencies=[f0]).matrix()[..., 0]
 
 
 def augmented_inputs(u_at: np.ndarray, u_at_opposite: np.ndarray) -> np.ndarray:
@@ -474,33 +473,40 @@ def assemble_frequency_response(
     return FRD(freq, response, std, md, conjugate=conjugate, conjugate_std=conjugate_std, separable=separable, flags=flags)
 
 
-def _segments(x: np.ndarray, nperseg: int, noverlap: int) -> np.ndarray:
-    step = nperseg - noverlap
-    n_seg = 1 + (x.shape[-1] - nperseg) // step
-    idx = np.arange(n_seg)[:, None] * step + np.arange(nperseg)[None, :]
-    return x[..., idx]
-
-
-def _cross_spectra(a: np.ndarray, b: np.ndarray, nperseg: int) -> tuple[np.ndarray, np.ndarray]:
-    """Two-sided Welch (Hann) estimate of E[conj(A) B] for complex a, b of shape (n_samples,)."""
-    win = np.hanning(nperseg + 1)[:-1]
-    A = np.fft.fft((_segments(a, nperseg, nperseg // 2) - 0) * win, axis=-1)
-    B = np.fft.fft((_segments(b, nperseg, nperseg // 2) - 0) * win, axis=-1)
-    return np.fft.fftshift(np.fft.fftfreq(nperseg)), np.fft.fftshift(np.mean(np.conj(A) * B, axis=0))
+def _spectra(x: np.ndarray, fs: float, nperseg: int):
+    """Segment spectra of a complex record (no detrending: a constant offset is part of the signal here)."""
+    return segment_spectra(np.asarray(x, complex), fs, nperseg, detrend=False)
 
 
 def frf_direct(u: np.ndarray, y: np.ndarray, fs: float, nperseg: int = 512) -> tuple[np.ndarray, np.ndarray]:
-    """Direct spectral estimate ``H1 = S_uy / S_uu`` (biased under feedback). Returns (frequency Hz, H)."""
-    f, suy = _cross_spectra(np.asarray(u, complex), np.asarray(y, complex), nperseg)
-    _, suu = _cross_spectra(np.asarray(u, complex), np.asarray(u, complex), nperseg)
-    return f * fs, suy / suu
+    """Direct spectral estimate ``H1 = S_uy / S_uu`` (biased under feedback).
+
+    Parameters
+    ----------
+    u, y : array, shape (n_samples,)
+        Input and output records (complex harmonics).
+    fs : float
+        Sample rate, Hz.
+    nperseg : int
+        Welch segment length (:func:`analysis.processing.spectra.segment_spectra`, half overlap).
+
+    Returns
+    -------
+    frequency : ndarray, shape (nperseg,)
+        Hz, increasing.
+    H : ndarray, shape (nperseg,), complex
+    """
+    U, Y = _spectra(u, fs, nperseg), _spectra(y, fs, nperseg)
+    return U.frequency, U.cross(Y) / U.cross()
 
 
 def frf_indirect(r: np.ndarray, u: np.ndarray, y: np.ndarray, fs: float, nperseg: int = 512) -> tuple[np.ndarray, np.ndarray]:
-    """Indirect (closed-loop) estimate ``G = G2 / G1 = S_ry / S_ru`` with the external reference r (Eq. C.26)."""
-    f, sry = _cross_spectra(np.asarray(r, complex), np.asarray(y, complex), nperseg)
-    _, sru = _cross_spectra(np.asarray(r, complex), np.asarray(u, complex), nperseg)
-    return f * fs, sry / sru
+    """Indirect (closed-loop) estimate ``G = G2 / G1 = S_ry / S_ru`` with the external reference r (Eq. C.26).
+
+    Parameters and returns as :func:`frf_direct` (``r``: the logged reference, shape (n_samples,)).
+    """
+    R, U, Y = _spectra(r, fs, nperseg), _spectra(u, fs, nperseg), _spectra(y, fs, nperseg)
+    return R.frequency, R.cross(Y) / R.cross(U)
 
 
 def fir_filter_response(w_ratio: np.ndarray, k: int) -> tuple[np.ndarray, np.ndarray]:
