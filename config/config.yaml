@@ -259,8 +259,8 @@ control:
       - {label: HF, controller: HF}
       - {label: HFC, controller: HFC, distortions: [d08]}
       - {label: DF, controller: DF}
-      - {label: HF-8, controller: HF, layout: upstream_8, distortions: [d08]}
-      - {label: DF-8, controller: DF, layout: upstream_8, distortions: [d08]}
+      - {label: HF-8, controller: HF, layout: upstream_8, distortions: [d08], rig_controller: HF-8}
+      - {label: DF-8, controller: DF, layout: upstream_8, distortions: [d08], rig_controller: DF-8}
       - {label: DF-8 behind rotor 1, controller: DF, layout: rotor1_8, distortions: [d08], thesis_key: DF-8}
       - {label: "HFC, k21 at 135 deg", controller: HFC_k21_135, distortions: [d08], thesis_key: HFC}
       - {label: "DF, beta33 = 90 deg", controller: DF_b33_90, thesis_key: DF}

@@ -341,7 +341,9 @@ def pade_loop(lin: LinearModel, structure: LoopStructure, controller: Controller
 def root_locus(lin: LinearModel, structure: LoopStructure, controller: Controller, gains) -> np.ndarray:
     """Closed-loop eigenvalues for every gain factor (Fig. 5.5: 0 = open loop -> 1 = the experimental gains).
 
-    The plant, servos and filters are discretized once; each gain costs one eigenvalue problem.
+    The plant, servos and filters are discretized once and the closed-loop matrix is built once: the gain scales
+    only the rows of the newest command (``Dk Cm``), so the loops of all gains are one stacked array and one
+    batched eigenvalue call (numpy loops over the gains in C).
 
     Parameters
     ----------
@@ -353,9 +355,20 @@ def root_locus(lin: LinearModel, structure: LoopStructure, controller: Controlle
     decreasing real part.
     """
     sampled = sample(lin, structure)
-    rows = [close_sampled(sampled, structure, DiscreteController.static(controller, g)).eigenvalues
-            for g in np.atleast_1d(np.asarray(gains, float))]
-    return np.vstack(rows)
+    gains = np.atleast_1d(np.asarray(gains, float))
+    d = int(structure.settings.delay_samples)
+    if d == 0:                                  # the gain is inside Phi + Gam Dk Cm: one loop per gain
+        return np.vstack([close_sampled(sampled, structure, DiscreteController.static(controller, g)).eigenvalues
+                          for g in gains])
+    Z = close_sampled(sampled, structure, DiscreteController.static(controller, 1.0), eigenvalues=False).matrix
+    nc, mc = sampled[0].shape[0], structure.mc
+    newest = slice(nc + (d - 1) * mc, nc + d * mc)          # rows c_d = Dk Cm x (no controller states)
+    Zs = np.repeat(Z[None], gains.size, axis=0)
+    Zs[:, newest, :nc] *= gains[:, None, None]
+    z = np.linalg.eigvals(Zs)
+    T = structure.settings.sample_period
+    lam = (np.log(np.maximum(np.abs(z), 1e-300)) + 1j * np.angle(z)) / T
+    return np.take_along_axis(lam, np.argsort(-lam.real, axis=1, kind="stable"), axis=1)
 
 
 def loop_growth_rate(lin: LinearModel, structure: LoopStructure, controller, *, gain: float = 1.0) -> float:

@@ -19,7 +19,8 @@ from analysis.model.compressor import Compressor
 from analysis.model.distortion import Distortion
 from analysis.model.sweeps import ModelSettings
 
-__all__ = ["ControlSetup", "table_5_1", "table_5_2", "root_locus_data", "fig_5_5", "offset_sweep", "fig_5_2", "lqg_controllers",
+__all__ = ["ControlSetup", "table_5_1", "table_5_2", "rig_stall_points", "rig_controller_of", "read_rig_runs",
+           "root_locus_data", "fig_5_5", "offset_sweep", "fig_5_2", "lqg_controllers",
            "percent_increase"]
 
 
@@ -130,8 +131,53 @@ def percent_increase(phi_open: float, phi: float, phi_uniform: float) -> float:
     return 100.0 * (phi_open - phi) / phi_uniform
 
 
+def rig_controller_of(row: dict) -> str | None:
+    """The run-sheet controller whose stall runs give a Table 5.2 row's "simulated rig" value: the row's
+    ``rig_controller`` if given, else its controller on the 16 upstream wires (``upstream_16``), else none."""
+    if "rig_controller" in row:
+        return row["rig_controller"]
+    return row["controller"] if row.get("layout", "upstream_16") == "upstream_16" else None
+
+
+def read_rig_runs(path) -> pd.DataFrame | None:
+    """The processing stage's per-stall-run table (``stall_points_experiment.csv``); None if it has no rows.
+
+    Raises
+    ------
+    ValueError
+        A column Table 5.2 needs is missing (naming the file and the column).
+    """
+    try:
+        runs = pd.read_csv(path)
+    except pd.errors.EmptyDataError:
+        return None
+    for col in ("distortion", "controller", "phi_stall_experiment", "stalled"):
+        if col not in runs.columns:
+            raise ValueError(f"{path}: column '{col}' missing; expected the processing stage's stall points per run")
+    return runs if len(runs) else None
+
+
+def rig_stall_points(runs: pd.DataFrame | None, distortion: str, controller: str | None) -> tuple[float, int, str]:
+    """Mean detected stalling flow of the stall runs of one distortion and controller (the processing stage's
+    ``stall_points_experiment.csv``).
+
+    Returns
+    -------
+    (flow or NaN, number of runs, note: "" | "not run" | "did not stall")
+    """
+    if runs is None or controller is None or not len(runs):
+        return np.nan, 0, "not run"
+    sel = runs[(runs["distortion"] == distortion) & (runs["controller"].astype(str) == controller)]
+    if not len(sel):
+        return np.nan, 0, "not run"
+    stalled = sel[sel["stalled"].astype(bool) & np.isfinite(sel["phi_stall_experiment"].astype(float))]
+    if not len(stalled):
+        return np.nan, len(sel), "did not stall"
+    return float(stalled["phi_stall_experiment"].mean()), len(stalled), ""
+
+
 def table_5_2(setup: ControlSetup, open_loop: dict[str, float], reference: dict | None = None,
-              extra_controllers: dict | None = None, log=None) -> pd.DataFrame:
+              extra_controllers: dict | None = None, log=None, rig_runs: pd.DataFrame | None = None) -> pd.DataFrame:
     """Closed-loop stall point of every ``control.table_5_2.rows`` entry at every distortion.
 
     Parameters
@@ -140,10 +186,13 @@ def table_5_2(setup: ControlSetup, open_loop: dict[str, float], reference: dict 
     open_loop : {distortion name: open-loop stall point} (the model stage's stall points)
     reference : the thesis reference mapping (``table_5_2`` key) for the measured column, optional
     extra_controllers : {name: DiscreteController or callable} for rows not in ``setup.controllers`` (LQG)
+    rig_runs : the processing stage's detected stalling flow per stall run (``stall_points_experiment.csv``), for
+        the "simulated rig" column (:func:`rig_stall_points`; "not run" where the campaign has no such run)
 
     Returns
     -------
-    DataFrame with one row per (row, distortion): model stall point, % increase, thesis value and %.
+    DataFrame with one row per (row, distortion): model stall point, % increase, thesis value and %, the
+    simulated (or recorded) rig's detected stall point and its difference from the model's (% of the model's).
     """
     cfg = setup.cfg["table_5_2"]
     ref_name = cfg.get("reference", "uniform")
@@ -178,9 +227,12 @@ def table_5_2(setup: ControlSetup, open_loop: dict[str, float], reference: dict 
                                      else percent_increase(t_open, t, thesis_u))
             else:
                 rec["thesis_pct"] = np.nan
+            rig, n_runs, rig_note = rig_stall_points(rig_runs, dname, rig_controller_of(row))
+            rec.update(rig_stall=rig, rig_runs=n_runs, rig_note=rig_note,
+                       rig_vs_model_pct=100.0 * (rig / rec["model_stall"] - 1.0) if np.isfinite(rig) else np.nan)
             if log:
                 print(f"{row['label']:>26s} {dname}: model {rec['model_stall']:.4f} ({rec['model_pct']:+.2f} %), "
-                      f"thesis {rec['thesis_stall']:.3f}", file=log)
+                      f"thesis {rec['thesis_stall']:.3f}, rig {rec['rig_stall']:.4f} {rig_note}", file=log)
             out.append(rec)
     return pd.DataFrame(out)
 

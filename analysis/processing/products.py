@@ -21,7 +21,7 @@ from analysis.report.io import save_figure, write_table
 
 log = logging.getLogger(__name__)
 
-__all__ = ["placeholder", "make_spectra_figures", "make_transfer_figures", "first_mode_from_psd"]
+__all__ = ["placeholder", "make_spectra_figures", "make_transfer_figures", "first_mode_from_psd", "coupling_summary"]
 
 
 def placeholder(path, text: str) -> None:
@@ -203,12 +203,71 @@ def make_transfer_figures(frd_dir, selection: dict, outputs: list, proc: dict) -
             save_figure(F.fig_transfer_operating_points(frds, labels, q, q, models=models), out[k])
         else:
             placeholder(out[k], "no open-loop forced runs with the main distortion in this campaign")
-    uni = load(selection.get("tf_uniform"))
-    if uni is not None:
-        save_figure(F.fig_transfer_magnitudes(uni, title=f"uniform flow, φ = {uni.metadata['mean_flow']:.3f}"), out["fig_5_6"])
-    else:
-        placeholder(out["fig_5_6"], "no uniform-flow forced runs in this campaign")
+    _fig_5_6(load, selection, proc, omega, out["fig_5_6"])
     save_figure(F.fig_fir_filters(), out["fig_C_4"])
+
+
+def coupling_summary(frd) -> dict:
+    """Off-diagonal against diagonal magnitudes of a measured G (Fig. 5.6, §5.4).
+
+    Returns
+    -------
+    dict
+        ``diagonal_max_db`` / ``off_diagonal_max_db``: largest ``20 log10 |g_pq|`` with ``p == q`` / ``p != q``;
+        ``off_diagonal_over_diagonal_max_db``: largest ``|g_pq(w)| / |g_qq(w)|`` (same input and frequency, dB);
+        ``off_diagonal_median_over_std``: median ``|g_pq| / STD(g_pq)`` (``p != q``; a zero response measured with
+        complex Gaussian errors gives ``sqrt(ln 2) = 0.83``); ``off_diagonal_beyond_3std`` / ``off_diagonal_points``:
+        how many off-diagonal points exceed three STDs, of how many; ``per_entry_max_db``: (4, 4) list, NaN where
+        nothing was measured.
+    """
+    g = np.asarray(frd.response)
+    n = min(g.shape[0], g.shape[1])
+    eye = np.eye(g.shape[0], g.shape[1], dtype=bool)[:, :, None] & np.ones(g.shape, bool)
+    ok = np.isfinite(g)
+    mag = np.where(ok, np.abs(np.where(ok, g, 0)), np.nan)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        db = 20 * np.log10(mag)
+        diag = np.stack([mag[q, q] for q in range(n)])                         # (n, n_freq), |g_qq|
+        ratio = mag[:, :n] / diag[None, :, :]
+        std = np.asarray(frd.std) if frd.std is not None else np.full(g.shape, np.nan)
+        over_std = mag / std
+    off = ok & ~eye
+    off_ratio = ratio[off[:, :n] & np.isfinite(ratio)]
+    off_std = over_std[off & np.isfinite(over_std)]
+    per_entry = np.where(ok.any(axis=2), np.nanmax(np.where(ok, db, -np.inf), axis=2), np.nan)
+    return {"diagonal_max_db": float(np.nanmax(np.where(ok & eye, db, np.nan))) if (ok & eye).any() else float("nan"),
+            "off_diagonal_max_db": float(np.nanmax(np.where(off, db, np.nan))) if off.any() else float("nan"),
+            "off_diagonal_over_diagonal_max_db": float(20 * np.log10(off_ratio.max())) if off_ratio.size else float("nan"),
+            "off_diagonal_median_over_std": float(np.median(off_std)) if off_std.size else float("nan"),
+            "off_diagonal_beyond_3std": int(np.sum(off_std > 3)), "off_diagonal_points": int(off_std.size),
+            "per_entry_max_db": per_entry.tolist()}
+
+
+def _coupling_note(frd) -> str:
+    c = coupling_summary(frd)
+    m = frd.metadata
+    return (f"{m.get('flow_label', '')} (φ={m['mean_flow']:.3f}): diag max {c['diagonal_max_db']:+.1f} dB; off-diag max "
+            f"{c['off_diagonal_max_db']:+.1f} dB, ≤ {c['off_diagonal_over_diagonal_max_db']:+.1f} dB re g_qq; median |g|/STD "
+            f"{c['off_diagonal_median_over_std']:.2f} (noise: 0.83); > 3 STD: {c['off_diagonal_beyond_3std']} of "
+            f"{c['off_diagonal_points']}")
+
+
+def _fig_5_6(load, selection: dict, proc: dict, omega, path) -> None:
+    """Fig. 5.6: the full uniform-flow G near the stall point and at the next flow, model and STDs, the off-diagonal
+    numbers of every set at those flows (amplitude variants included) under the panels."""
+    frds = [f for f in (load(n) for n in selection.get("tf_fig_5_6", [])) if f is not None]
+    if not frds:
+        placeholder(path, "no uniform-flow open-loop forced runs on the design rig in this campaign")
+        return
+    variants = [f for f in (load(n) for n in selection.get("tf_fig_5_6_variants", [])) if f is not None]
+    labels = [f"{f.metadata.get('flow_label', '')} (φ = {f.metadata['mean_flow']:.3f})" for f in frds]
+    models = [_model_for(f.metadata, proc, omega) for f in frds]
+    notes = [_coupling_note(f) for f in frds + variants]
+    for line in notes:
+        log.info("fig_5_6: %s", line)
+    notes.append("linear XHG model in uniform flow: no coupling (off-diagonal g_pq = 0)")
+    save_figure(F.fig_transfer_magnitudes(frds, labels, models=models, notes=notes,
+                                          title="Uniform flow: |g_pq|, measured (one-STD bars) and XHG model"), path)
 
 
 # ---------------------------------------------------------------------------------------------- steady state
@@ -384,6 +443,11 @@ def make_stall_figures(processed_paths: list, sheet: pd.DataFrame, selection: di
                        flow_reference: dict | None = None) -> dict:
     """Figs 4.10, 4.12, 4.13, 4.14 (main stall run) and Table 4.1 (all stall runs, model column beside).
 
+    ``outputs``: ``figures`` (4 paths), ``table`` (Table 4.1, per distortion and controller) and, optional,
+    ``runs_table``: the detected stalling flow of every stall run (open and closed loop; columns ``run_id,
+    distortion, controller, phi_stall_experiment, stalled, t_stall_s, hotwire_mean_at_stall, orifice_over_hotwire``),
+    which Table 5.2's "simulated rig" column reads.
+
     ``flow_reference``: {distortion: orifice/hot-wire mean-flow ratio} from :func:`hotwire_to_orifice_ratio`;
     distortions without steady runs keep the hot-wire mean (reported in the table).
     """
@@ -434,6 +498,10 @@ def make_stall_figures(processed_paths: list, sheet: pd.DataFrame, selection: di
         agg = pd.DataFrame(columns=["distortion", "controller", "phi_stall_experiment", "phi_stall_XHG"])
     write_table(agg, outputs["table"])
     summary["table_4_1"] = agg.to_dict(orient="records")
+    if outputs.get("runs_table"):
+        cols = ["run_id", "distortion", "controller", "phi_stall_experiment", "stalled", "t_stall_s",
+                "hotwire_mean_at_stall", "orifice_over_hotwire"]
+        write_table(table.reindex(columns=cols), outputs["runs_table"], markdown=False)
     main = selection.get("stall_main")
     if not main or main not in runs:
         for k in figs:

@@ -905,7 +905,10 @@ class Simulator:
                 growth[j] = float(self._sampled_loop_eigenvalues(Phi, Gc, ctrl, Cy)[1][0].real)
             return growth[j]
 
-        lo, hi = 0, max(models)
+        n_visited = max(models) + 1                      # grid flows the ramp reached
+        lo, hi = 0, n_visited - 1
+        while rate(hi) < 0 and hi < len(grid) - 1:        # stalled before the linear loop: look further down
+            hi = min(len(grid) - 1, hi + 8)
         phi_lin = float("nan")
         if rate(lo) < 0 < rate(hi):
             while hi - lo > 1:
@@ -913,7 +916,7 @@ class Simulator:
                 lo, hi = (mid, hi) if rate(mid) < 0 else (lo, mid)
             g0, g1 = growth[lo], growth[hi]
             phi_lin = float(grid[lo] + (grid[hi] - grid[lo]) * g0 / (g0 - g1))
-        ops = [ops[j] for j in range(max(ops) + 1)]     # the ramp visits every grid flow down to the last built
+        ops = [ops[j] for j in range(n_visited)]        # the ramp visits every grid flow down to the last it reached
         n_used = -(-n_end // self.decim)
         sat = np.abs(commands[:n_used]) >= lim - 1e-9
         k_pre = n_used if stall_k is None else stall_k // self.decim     # the pre-stall part of the record

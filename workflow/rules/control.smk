@@ -31,6 +31,8 @@ rule control_table_5_2:
         rig=CONTROL["rig"],
         stall_points=STALL_POINTS,
         thesis_reference=CONTROL["thesis_reference"],
+        # the processing stage's detected stall point per stall run: the "simulated rig" column
+        rig_stall=report_path("tables/stall_points_experiment.csv"),
     output:
         csv=report_path("tables/table_5_2.csv"),
         md=report_path("tables/table_5_2.md"),

@@ -180,6 +180,7 @@ rule processing_figures_stall:
     output:
         figures=PROC_FIGS_STALL,
         table=report_path("tables/table_4_1_experiment.csv"),
+        runs_table=report_path("tables/stall_points_experiment.csv"),   # per stall run (Table 5.2 simulated rig)
     params:
         proc=PROC,
         selection=PROC_SEL,

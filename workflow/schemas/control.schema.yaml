@@ -69,6 +69,9 @@ properties:
             layout: {type: string}
             distortions: {$ref: "#/definitions/distortion_list"}
             thesis_key: {type: string}
+            rig_controller:
+              description: "run-sheet controller of the row's stall runs (simulated rig column); default: the controller on upstream_16, else none"
+              type: [string, "null"]
           required: [label, controller]
           additionalProperties: false
     required: [reference, distortions, rows]

@@ -12,6 +12,7 @@ proc = snakemake.params.proc  # noqa: F821
 ratio = hotwire_to_orifice_ratio(list(snakemake.input.steady), snakemake.input.calibration, proc)  # noqa: F821
 logging.getLogger("processing").info("orifice / hot-wire mean-flow ratio per distortion: %s", ratio)
 summary = make_stall_figures(list(snakemake.input.stall), read_sheet(snakemake.params.sheet), snakemake.params.selection,  # noqa: F821
-                             {"figures": list(snakemake.output.figures), "table": snakemake.output.table},  # noqa: F821
+                             {"figures": list(snakemake.output.figures), "table": snakemake.output.table,  # noqa: F821
+                              "runs_table": snakemake.output.runs_table},  # noqa: F821
                              proc, flow_reference=ratio)
 logging.getLogger("processing").info("summary: %s", summary)
