@@ -120,7 +120,8 @@ def forced_raw_file(work: Path, campaign: str) -> Path:
     with open(sheet, newline="") as fh:
         rows = [r for r in csv.DictReader(fh, delimiter="\t") if r["kind"] == "forced"]
     run = rows[len(rows) // 2]["run_id"]
-    return work / "data" / "simulated" / campaign / "raw" / run / "hotwire.h5"
+    # a simulated run's batch depends on its manifest, which the simulator writes last (processing_common.smk)
+    return work / "data" / "simulated" / campaign / "raw" / run / "manifest.yaml"
 
 
 def main(argv=None) -> int:

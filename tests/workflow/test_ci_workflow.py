@@ -100,6 +100,8 @@ def test_first_mode_identified_from_the_campaign(ci_run):
 def test_touching_one_forced_run_reruns_only_its_batch_and_what_depends_on_it(ci_run):
     """Issue 11: touching one forced run's raw file re-runs <= 10 jobs — its batch, not the campaign.
 
+    Also: a second run of an unchanged, finished workflow has nothing to do (the input sets are stable).
+
     The dry run after the touch must list exactly one per-run batch job (the touched run's, from
     analysis.processing.campaign.plan_batches), no simulation, and nothing of the model stage.
     """
@@ -111,10 +113,13 @@ def test_touching_one_forced_run_reruns_only_its_batch_and_what_depends_on_it(ci
 
     work, proc = ci_run
     assert proc.returncode == 0
+    again = run_snakemake(work, "-n", "-j2", "--config", "campaign={kind: simulated, name: ci}")
+    assert again.returncode == 0 and "Nothing to be done" in again.stdout + again.stderr, (again.stdout + again.stderr)[-3000:]
     sheet = read_run_sheet(work / "config" / "campaigns" / "ci.tsv")
     run = str(sheet[sheet["kind"] == "forced"].iloc[0]["run_id"])
     (batch,) = [b for b, runs in plan_batches(sheet).items() if run in runs]
-    raw = work / "data" / "simulated" / "ci" / "raw" / run / "hotwire.h5"
+    # a simulated run's batch depends on its manifest (written last by the simulator; processing_common.smk)
+    raw = work / "data" / "simulated" / "ci" / "raw" / run / "manifest.yaml"
     st = raw.stat()
     os.utime(raw, (st.st_atime, st.st_mtime + 5))
     dry = run_snakemake(work, "-n", "-j2", "--quiet", "rules", "--config", "campaign={kind: simulated, name: ci}")

@@ -89,6 +89,34 @@ def test_changed_sheet_is_followed(sample_runs):
     assert r["withdrawn"] not in str(frd["metadata"])
 
 
+def test_touching_one_raw_file_reruns_only_its_batch(sample_runs):
+    """Issue 11 on a recorded campaign: every file of a run folder is an input of its batch; touching one forced
+    run's hot-wire log (in the scratch copy) re-runs that batch and what depends on it (<= 10 jobs), nothing else."""
+    import os
+    import re
+
+    from analysis.processing.campaign import plan_batches
+    from analysis.rigdata.formats import read_run_sheet
+
+    r = sample_runs
+    work = r["work"]
+    assert r["second"].returncode == 0
+    args = ("--configfile", "config/config.yaml", "extra_config.yaml", "--config", _recorded(SAMPLE))
+    run = "forced_d19_p7.0_h1_w0.4000"
+    (batch,) = [b for b, runs in plan_batches(read_run_sheet(work / SAMPLE / "runs.tsv")).items() if run in runs]
+    log = work / SAMPLE / run / "hotwire.h5"
+    st = log.stat()
+    os.utime(log, (st.st_atime, st.st_mtime + 5))
+    dry = run_snakemake(work, "-n", "-j2", "--quiet", "rules", *args)
+    assert dry.returncode == 0, dry.stderr[-3000:]
+    jobs = dict(re.findall(r"^(\w+)\s+(\d+)$", dry.stdout + dry.stderr, flags=re.M))
+    total = int(jobs.pop("total"))
+    assert total <= 10, jobs
+    batch_rule = "processing_batch_" + re.sub(r"[^A-Za-z0-9_]", "_", batch)
+    assert [j for j in jobs if j.startswith(("processing_batch_", "processing_ingest_"))] == [batch_rule], jobs
+    assert not [j for j in jobs if j.startswith("model_")], jobs
+
+
 @pytest.mark.parametrize("override", [
     "processing={interim_dir: data/raw/sample/interim}",
     "reports_dir=data/raw/sample",

@@ -74,10 +74,16 @@ def proc_report(run):
 
 
 def proc_raw_files(run):
-    """A run's raw files: its manifest and every file already in its folder (touching any re-runs its batch)."""
+    """A run's raw files, the inputs of its batch (touching any of them re-runs the batch, and only it).
+
+    Recorded campaign: every file of the run folder (they exist when the workflow is parsed, and a file added or
+    removed is a change of the run). Simulated campaign: the manifest, which the simulator writes last for a run and
+    rewrites with every re-simulation (the other files do not exist yet when a fresh campaign is parsed, and
+    listing them later would change the input set and re-run every batch).
+    """
     folder = PROC_RAW / run
     files = {str(folder / "manifest.yaml")}
-    if folder.is_dir():
+    if CAMPAIGN.recorded and folder.is_dir():
         files |= {str(f) for f in folder.iterdir() if f.is_file() and not f.name.startswith(".")}
     return sorted(files)
 
