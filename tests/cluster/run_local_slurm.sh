@@ -19,8 +19,11 @@
 # /etc/slurm/slurm.conf (not SLURM_CONF=...): the plugin's job step drops every SLURM_* variable except the
 # job's identity before its nested `srun`, so a config at another path is not found inside the job.
 #
-# Environment: STALLSCOPE_SLURM_WORK=DIR (scratch, default a new /tmp dir), STALLSCOPE_SLURM_FROM=HEAD (copy the
-# committed tree with `git archive` instead of the tracked files of the working tree), STALLSCOPE_SLURM_KEEP=1
+# Environment: STALLSCOPE_SLURM_WORK=DIR (scratch, default a new /tmp dir), STALLSCOPE_SLURM_FROM=REV (copy the
+# committed tree of REV, e.g. HEAD, with `git archive` instead of the tracked files of the working tree),
+# STALLSCOPE_SLURM_LOCAL=DIR (compare with a finished local run in DIR instead of running one: only if DIR/COMMIT
+# names a commit whose tree differs from the tested one in tests, docs, benchmarks and workflow/profiles only, i.e.
+# nothing that makes a product; else the local run is made), STALLSCOPE_SLURM_KEEP=1
 # (leave the daemons running), STALLSCOPE_SLURM_CAMPAIGN (default ci), STALLSCOPE_SLURM_TARGETS (snakemake targets,
 # default: the whole workflow; e.g. one product, to debug the cluster set-up quickly).
 set -euo pipefail
@@ -134,21 +137,29 @@ say "plugin: $("$PY" -m pip show snakemake-executor-plugin-slurm 2>/dev/null | s
 # --- 5. two scratch copies, the same workflow through SLURM and locally ---
 copy_checkout() {  # $1 = destination: the tracked files (a clean checkout), as tests/workflow/scratch.py does
   mkdir -p "$1"
-  if [ "${STALLSCOPE_SLURM_FROM:-}" = HEAD ]; then
-    git -C "$ROOT" archive HEAD | tar -x -C "$1"
+  if [ -n "${STALLSCOPE_SLURM_FROM:-}" ]; then
+    git -C "$ROOT" archive "$STALLSCOPE_SLURM_FROM" | tar -x -C "$1"
+    git -C "$ROOT" rev-parse --short "$STALLSCOPE_SLURM_FROM" >"$1/COMMIT"
   else
     (cd "$ROOT" && git ls-files -z | while IFS= read -r -d '' f; do
        if [ -f "$f" ] && [ ! -L "$f" ]; then mkdir -p "$1/$(dirname "$f")"; cp -p "$f" "$1/$f"; fi
      done)
+    git -C "$ROOT" rev-parse --short HEAD >"$1/COMMIT"
   fi
-  git -C "$ROOT" rev-parse --short HEAD >"$1/COMMIT"
+}
+# a finished local run that made the same products as the tested tree would (see STALLSCOPE_SLURM_LOCAL above)
+reusable_local() {
+  local dir="$1" old new
+  [ -s "$dir/COMMIT" ] && [ -f "$dir/reports/index.html" ] && [ -n "${STALLSCOPE_SLURM_FROM:-}" ] || return 1
+  old="$(cat "$dir/COMMIT")"; new="$(git -C "$ROOT" rev-parse "$STALLSCOPE_SLURM_FROM")"
+  git -C "$ROOT" diff --quiet "$old" "$new" -- . ':(exclude)tests' ':(exclude)docs' ':(exclude)benchmarks' \
+    ':(exclude)workflow/profiles' ':(exclude)*.md'
 }
 export PATH="$BIN:$PATH" OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 MKL_NUM_THREADS=1
 CFG="campaign={kind: simulated, name: $CAMPAIGN}"
 read -r -a TARGETS <<<"${STALLSCOPE_SLURM_TARGETS:-}"
-rm -rf "$WORK/slurm" "$WORK/local"
+rm -rf "$WORK/slurm"
 copy_checkout "$WORK/slurm"
-copy_checkout "$WORK/local"
 
 say "workflow '$CAMPAIGN' through SLURM (log: $WORK/slurm.log)"
 t0=$(date +%s)
@@ -162,14 +173,28 @@ say "SLURM run: exit $rc, ${t_slurm} s, $n_sub SLURM jobs submitted"
 [ "$rc" = 0 ] || { grep -B2 -A12 'Error in rule' "$WORK/slurm.log" | head -60 >&2 || tail -5 "$WORK/slurm.log" >&2
                    die "the workflow failed through SLURM (log: $WORK/slurm.log)"; }
 
-say "workflow '$CAMPAIGN' locally, snakemake -j2 (log: $WORK/local.log)"
-t0=$(date +%s)
-(cd "$WORK/local" && snakemake "${TARGETS[@]}" -j2 --config "$CFG") >"$WORK/local.log" 2>&1 || { tail -30 "$WORK/local.log" >&2; die "the local run failed"; }
-t_local=$(( $(date +%s) - t0 ))
-say "local run: ${t_local} s"
+LOCAL="$WORK/local"
+if [ -n "${STALLSCOPE_SLURM_LOCAL:-}" ] && reusable_local "$STALLSCOPE_SLURM_LOCAL"; then
+  LOCAL="$STALLSCOPE_SLURM_LOCAL"
+  say "reusing the local run in $LOCAL (commit $(cat "$LOCAL/COMMIT"): same product-making tree as $(cat "$WORK/slurm/COMMIT"))"
+else
+  [ -z "${STALLSCOPE_SLURM_LOCAL:-}" ] || say "not reusing $STALLSCOPE_SLURM_LOCAL (not a finished run of an equivalent tree)"
+  rm -rf "$LOCAL"
+  copy_checkout "$LOCAL"
+fi
+if [ "$LOCAL" = "$WORK/local" ]; then
+  say "workflow '$CAMPAIGN' locally, snakemake -j2 (log: $WORK/local.log)"
+  t0=$(date +%s)
+  (cd "$LOCAL" && snakemake "${TARGETS[@]}" -j2 --config "$CFG") >"$WORK/local.log" 2>&1 \
+    || { tail -30 "$WORK/local.log" >&2; die "the local run failed"; }
+  t_local="$(( $(date +%s) - t0 )) s"
+  say "local run: ${t_local}"
+else
+  t_local="(reused)"
+fi
 
 # --- 6. same products? ---
 rc=0
-"$PY" "$ROOT/tests/cluster/compare_products.py" "$WORK/slurm" "$WORK/local" --json "$WORK/compare.json" || rc=$?
-say "SLURM ${t_slurm} s ($n_sub jobs) vs local ${t_local} s; comparison exit $rc (details: $WORK/compare.json)"
+"$PY" "$ROOT/tests/cluster/compare_products.py" "$WORK/slurm" "$LOCAL" --json "$WORK/compare.json" || rc=$?
+say "SLURM ${t_slurm} s ($n_sub jobs) vs local ${t_local}; comparison exit $rc (details: $WORK/compare.json)"
 exit $rc
