@@ -117,18 +117,29 @@ def to_json(obj) -> str:
     return json.dumps(obj, indent=2, default=default)
 
 
+def write_stdout(text: str, chunk: int = 1 << 16) -> None:
+    """Write to stdout in pieces of ``chunk`` characters, flushed one by one.
+
+    A reader that goes away early (``| head``) then shows as a ``BrokenPipeError`` on the next piece: one huge write
+    into a pipe can report success for the part the pipe took (seen on Linux sandboxes), so ``main`` would not know.
+    """
+    for start in range(0, len(text), chunk):
+        sys.stdout.write(text[start:start + chunk])
+        sys.stdout.flush()
+
+
 def emit(args, obj, text: str) -> int:
     """Print the result: JSON on stdout (``--json`` / ``--json -``), or the text (and the JSON into ``--json FILE``)."""
     target = getattr(args, "json", None)
     if target == "-":
-        sys.stdout.write(to_json(obj) + "\n")
+        write_stdout(to_json(obj) + "\n")
         return 0
     if target is not None:
         from analysis.report.io import atomic_path
 
         with atomic_path(Path(target)) as tmp:
             tmp.write_text(to_json(obj) + "\n")
-    sys.stdout.write(text + "\n")
+    write_stdout(text + "\n")
     return 0
 
 

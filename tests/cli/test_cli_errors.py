@@ -98,6 +98,21 @@ def test_fit_broken_pipe_is_quiet(tmp_path):
     assert code == 141  # 128 + SIGPIPE, as a C tool killed by the signal
 
 
+def test_json_into_head_exits_141_quietly(tmp_path):
+    """`stallscope model tf ... --json | head -2` with ~6 MB of JSON: the reader leaves long before the end; exit
+    141 (128 + SIGPIPE), nothing on stderr, and head got the start of the JSON."""
+    import shutil
+
+    if shutil.which("head") is None:
+        pytest.skip("no head(1)")
+    cmd = (f"'{sys.executable}' -m analysis.cli model tf --phi 0.5 --freq 0.05:3:4000 --n-steady 8 "
+           "--n-perturbation 4 --json 2>err.txt | head -2; echo ${PIPESTATUS[0]} > status.txt")
+    r = subprocess.run(["bash", "-c", cmd], capture_output=True, text=True, timeout=300, cwd=tmp_path)
+    assert r.stdout.splitlines() == ["{", '  "compressor": "MIT three-stage compressor",']
+    assert (tmp_path / "status.txt").read_text().strip() == "141"
+    assert (tmp_path / "err.txt").read_text() == ""
+
+
 def test_fit_json_stdout_recovers_the_pole(tmp_path):
     """The same command with a reader: the JSON on stdout holds the pole of the analytic FRD."""
     import json
