@@ -1,11 +1,9 @@
 """``stallscope process RUN_DIR --calibration CAL.json``: one run folder through the workflow's processing chain.
 
-ingest (:func:`analysis.processing.stages.run_ingest`) -> calibrate with the given calibration and decompose into
-complex harmonics (:func:`~analysis.processing.stages.run_process`; noise, stall and forced runs) -> spectra
-(:func:`~analysis.processing.stages.run_spectra_stage`; noise and stall runs) -> the run report
-(:func:`analysis.processing.run_report.write_run_report`) -- the same functions, with the same settings from the
-config's ``processing:`` section, as the workflow's rules ``processing_ingest``, ``processing_run``,
-``processing_spectra`` and ``processing_run_report`` (``workflow/scripts/processing_*.py``), without a Snakefile
+ingest (:func:`analysis.processing.stages.run_ingest`) -> calibrate with the given calibration, decompose into
+complex harmonics, spectra and the run report (:func:`analysis.processing.steps.process_run`) -- the same functions,
+with the same settings from the config's ``processing:`` section, as the workflow's batch jobs
+(``processing_batch_<batch>``, :func:`analysis.processing.steps.process_batch`), for one run folder without a Snakefile
 target. Outputs (atomic) in ``--out DIR``::
 
     DIR/interim.h5      physical units, clocks aligned (data/interim/<campaign>/<run>.h5 of the workflow)
@@ -103,8 +101,8 @@ def process_run_folder(run_dir, calibration, out_dir, proc: dict, *, run_sheet=N
         ``run_id``, ``kind``, ``outputs`` (name -> path), ``flags``, ``unusable`` (reason or None).
     """
     from analysis.processing.ingest import read_interim
-    from analysis.processing.run_report import write_run_report
-    from analysis.processing.stages import rig_settings, run_ingest, run_process, run_spectra_stage
+    from analysis.processing.stages import run_ingest
+    from analysis.processing.steps import process_run
 
     run_dir, out_dir = Path(run_dir), Path(out_dir)
     calibration = Path(calibration)
@@ -113,31 +111,20 @@ def process_run_folder(run_dir, calibration, out_dir, proc: dict, *, run_sheet=N
                                 "expected a calibration JSON file, found a directory", str(calibration))
     out_dir.mkdir(parents=True, exist_ok=True)
     outputs = {"interim": out_dir / "interim.h5"}
-    # processing_ingest
+    # ingest (the workflow: processing_ingest_<batch> / processing_batch_<batch>)
     run_ingest(run_dir, outputs["interim"], checks=proc.get("consistency"), rig=proc.get("rig"),
                plausibility=proc.get("plausibility"), run_sheet=run_sheet)
     data = read_interim(outputs["interim"])
     kind = str(data.run.get("kind", ""))
-    flags, unusable = list(data.flags), None
-    if kind in DYNAMIC_KINDS:  # processing_run
-        rig = rig_settings(proc)
-        cal_cfg = proc.get("calibration", {})
+    # the workflow's chain after ingest (analysis.processing.steps.process_run, as its batch jobs run it)
+    if kind in DYNAMIC_KINDS:
         outputs["processed"] = out_dir / "processed.h5"
-        p = run_process(outputs["interim"], calibration, outputs["processed"], mean_radius_m=rig["mean_radius_m"],
-                        n_max=proc.get("n_harmonics", 3),
-                        hw_cfg=rig["hotwire"] if cal_cfg.get("temperature_correction", True) else None,
-                        max_out_of_range=cal_cfg.get("max_out_of_range", 0.2),
-                        vane_sector_deg=rig["vane_sector_deg"] if proc.get("agv_sectors", True) else None,
-                        on_unusable=proc.get("on_unusable_run", "flag"))
-        flags, unusable = list(p.flags), p.unusable or None
-    if kind in SPECTRAL_KINDS:  # processing_spectra
-        spec = proc.get("spectra", {})
+    if kind in SPECTRAL_KINDS:
         outputs["spectrum"] = out_dir / "spectrum.npz"
-        run_spectra_stage(outputs["processed"], outputs["spectrum"], nperseg=spec.get("nperseg", 1024),
-                          stall_limit=spec.get("stall_limit", 0.15), prestall_revs=spec.get("prestall_revs", 2400))
-    # processing_run_report
-    inputs = {"calibration": str(calibration), **{k: str(v) for k, v in outputs.items()}}
-    outputs["report"] = write_run_report(inputs, out_dir / "report.html", proc)
+    outputs["report"] = out_dir / "report.html"
+    res = process_run(outputs, proc, calibration)
+    flags = res["flags"] if res["flags"] is not None else list(data.flags)
+    unusable = res["unusable"]
     return {"run_id": data.run_id, "kind": kind, "outputs": {k: str(v) for k, v in outputs.items()},
             "flags": flags, "unusable": unusable}
 
