@@ -15,7 +15,6 @@ the vane pattern's aliased harmonics (11, 13, ...) through the distortion (a few
 
 from __future__ import annotations
 
-import html
 import json
 import logging
 from pathlib import Path
@@ -25,7 +24,7 @@ import numpy as np
 log = logging.getLogger(__name__)
 
 __all__ = ["effective_truth_tf", "effective_truth_mimo", "closed_loop_mimo_recovery", "kings_recovery", "tf_recovery",
-           "write_recovery_report"]
+           "write_recovery_report", "render_recovery_page"]
 
 
 def _truth(truth_dir, run_id):
@@ -251,7 +250,7 @@ def write_recovery_report(inputs, truth_dir, interim_dir, out_html, out_json, pr
     from analysis.processing.pipeline import read_processed
     from analysis.processing.products import first_mode_from_psd
     from analysis.processing.stages import load_spectrum
-    from analysis.report.io import atomic_path, write_json
+    from analysis.report.io import write_json
 
     res: dict = {}
     cal_runs = json.loads(Path(inputs.calibration).read_text()).get("runs", [])
@@ -311,50 +310,134 @@ def write_recovery_report(inputs, truth_dir, interim_dir, out_html, out_json, pr
         stalls.append(entry)
     res["stall"] = stalls
     write_json(res, out_json)
-    rows = []
-    if "kings_law" in res:
-        k = res["kings_law"]
-        rows.append(f"<h2>King's law</h2><p>largest per-wire RMS velocity error vs truth over the calibrated range: "
-                    f"<b>{k['rms_pct_max']:.3f} %</b> (target 1 %)</p>")
-    rows.append("<h2>First mode from the PSD</h2><ul>" + "".join(
-        (f"<li>{html.escape(m['run_id'])}: {m['note']} (model {m['model_first_mode']:.4f})</li>" if m["error"] is None else
-         f"<li>{html.escape(m['run_id'])}: PSD {m['psd_first_mode']:.4f}, model {m['model_first_mode']:.4f}, error {m['error']:+.4f} ω_r (target 0.02)</li>")
-        for m in modes) + "</ul>")
-    t = res["transfer_functions"]
-    rows.append(f"<h2>Transfer functions</h2><p>{t['n_within']} of {t['n_strong']} separable points with |G| &gt; {t['threshold_db']} dB lie "
-                f"within {t['k_std']} reported STDs of the truth ({100 * t['fraction_within']:.0f} %, target 95 %). "
-                f"Flagged (not separable: closed loop with one reference, loop-driven inputs unsolved; or degraded harmonic fit): {t['n_flagged_not_separable']} "
-                f"points, {t['n_flagged_within']} of them within {t['k_std']} STDs.</p>")
-    rows.append("<table border=1 cellpadding=3><tr><th>run</th><th>p</th><th>q</th><th>ω</th><th>|G| truth dB</th><th>|error|/STD</th><th>separable</th></tr>" + "".join(
-        f"<tr><td>{html.escape(pt['run_id'])}</td><td>{pt['p']}</td><td>{pt['q']}</td><td>{pt['frequency']:+.3f}</td>"
-        f"<td>{pt['truth_db']:.1f}</td><td>{pt['z']:.2f}</td><td>{pt['separable']}</td></tr>" for pt in t["points"]) + "</table>")
-    rows.append("<h2>Closed loop, one run at a time (SISO g<sub>11</sub>): direct vs indirect</h2><ul>" + "".join(
-        (f"<li>{html.escape(c['run_id'])}: UNUSABLE ({html.escape(c['unusable'])})</li>" if "unusable" in c else
-         f"<li>{html.escape(c['run_id'])}: direct S_uy/S_uu away from the reference: median relative error "
-         f"{c['median_rel_error_direct']:.2f}; at the reference frequency {c['reference_frequency']:+.3f}: indirect (reference "
-         f"correlation) error {c.get('rel_error_indirect', float('nan')):.3f}, direct {c.get('rel_error_direct_at_reference', float('nan')):.3f}; "
-         f"unsolved loop-driven inputs relative to u1: {html.escape(json.dumps({k: round(v, 3) for k, v in c.get('unsolved_input_fractions', {}).items()}))}</li>")
-        for c in cl) + "</ul>")
-    mimo = res["closed_loop_mimo"]
-    rows.append("<h2>Closed-loop reference sets: indirect (MIMO G2 G1<sup>-1</sup>) vs truth and direct vs truth</h2>"
-                "<p>Same runs, same frequency. Indirect: Eqs. C.14-C.27 with one reference run per input channel; direct: "
-                "H1 = S<sub>yz</sub> S<sub>zz</sub><sup>-1</sup> from the loop-driven part of the same runs (biased under feedback). "
-                "Entries of the augmented matrix [u0, u1..u3, conj u1..u3] with |G| above the threshold.</p>"
-                "<table border=1 cellpadding=3><tr><th>opset</th><th>ω</th><th>cond G1</th><th>entries</th>"
-                "<th>indirect: within 2.5 STD</th><th>indirect: median rel. error</th><th>direct: within 2.5 STD</th>"
-                "<th>direct: median rel. error</th><th>g11 indirect rel. error (|err|/STD)</th><th>g11 direct rel. error (|err|/STD)</th></tr>" + "".join(
-                    f"<tr><td>{html.escape(m['opset'])}</td><td>{m['frequency']:+.3f}</td><td>{m['cond_G1']:.1f}</td><td>{m['n_strong']}</td>"
-                    f"<td>{100 * m['indirect_fraction_within']:.0f} %</td><td>{m['indirect_median_rel_error']:.3f}</td>"
-                    f"<td>{100 * m['direct_fraction_within']:.0f} %</td><td>{m['direct_median_rel_error']:.3f}</td>"
-                    f"<td>{m['g11']['rel_error_indirect']:.3f} ({m['g11']['z_indirect']:.2f})</td>"
-                    f"<td>{m['g11']['rel_error_direct']:.3f} ({m['g11']['z_direct']:.2f})</td></tr>" for m in mimo) + "</table>")
-    rows.append("<h2>Stall runs</h2><ul>" + "".join(
-        f"<li>{html.escape(st['run_id'])}: onset {st.get('stall_time_s', float('nan')):.3f} s (truth {st['truth_stall_time_s']:.3f} s); "
-        f"phase speed of harmonic 1 {st.get('phase_speed_h1') or float('nan'):.4f} vs model first mode {st.get('model_first_mode_at_stall', float('nan')):.4f} "
-        f"(error {st.get('phase_speed_error') or float('nan'):+.4f}, target 0.03); truth set-point at stall {st['truth_setpoint_at_stall']:.4f} "
-        f"(Table 4.1 experiment column: tables/table_4_1_experiment.csv)</li>" for st in stalls) + "</ul>")
-    page = ("<!DOCTYPE html><html><head><meta charset='utf-8'><title>processing: ground-truth recovery</title></head><body>"
-            "<h1>Measurement processing: ground-truth recovery</h1>" + "".join(rows) + "</body></html>")
-    with atomic_path(out_html) as tmp:
-        tmp.write_text(page)
+    render_recovery_page(res, out_html)
     return res
+
+
+def _c(pair) -> complex:
+    return complex(*pair) if pair is not None else complex("nan")
+
+
+def _recovery_figures(res: dict) -> dict:
+    """Truth-vs-estimate figures of the recovery page (PNG data URIs): King's law, TF points, closed loop."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import matplotlib.ticker
+
+    from analysis.report.render import figure_data_uri
+
+    figs = {}
+    k = res.get("kings_law")
+    if k and k.get("wires"):
+        ok = [w for w in k["wires"] if w["ok"]]
+        fig, ax = plt.subplots(figsize=(7, 2.6))
+        ax.bar([w["wire"] for w in ok], [w["rms_pct"] for w in ok], color="tab:blue", label="RMS")
+        ax.plot([w["wire"] for w in ok], [w["max_pct"] for w in ok], "k_", ms=12, label="max")
+        ax.axhline(1.0, color="tab:red", ls="--", lw=1, label="1 % target (RMS)")
+        ax.set_xlabel("hot-wire (0-15, as in the flags)")
+        ax.set_ylabel("velocity error vs truth [%]")
+        ax.set_xticks(range(16))
+        ax.legend(fontsize=7)
+        ax.grid(alpha=0.3)
+        figs["kings"] = figure_data_uri(fig)
+    t = res.get("transfer_functions", {})
+    pts = [pt for pt in t.get("points", []) if pt["truth_db"] > t.get("threshold_db", -40.0)]
+    if pts:
+        fig, (a1, a2, a3) = plt.subplots(1, 3, figsize=(11, 3.4))
+        for sel, color, label in ((lambda pt: pt["separable"] and not pt["degraded"], "tab:blue", "separable"),
+                                  (lambda pt: not (pt["separable"] and not pt["degraded"]), "tab:orange", "flagged")):
+            sub = [pt for pt in pts if sel(pt)]
+            if not sub:
+                continue
+            tr = np.array([_c(pt["truth"]) for pt in sub])
+            me = np.array([_c(pt["measured"]) for pt in sub])
+            sd = np.array([pt["std"] for pt in sub])
+            a1.errorbar(np.abs(tr), np.abs(me), yerr=2.5 * sd, fmt="o", ms=3, color=color, label=label, elinewidth=0.6)
+            a2.plot(np.rad2deg(np.angle(tr)), np.rad2deg(np.angle(me)), "o", ms=3, color=color, label=label)
+            a3.hist(np.clip([pt["z"] for pt in sub], 0, 10), bins=np.linspace(0, 10, 41), color=color, alpha=0.6, label=label)
+        lim = [min(a1.get_xlim()[0], a1.get_ylim()[0]), max(a1.get_xlim()[1], a1.get_ylim()[1])]
+        a1.plot(lim, lim, "k-", lw=0.6)
+        a1.set_xscale("log")
+        a1.set_yscale("log")
+        a1.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+        a1.yaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+        a1.set_xlabel("|g| truth")
+        a1.set_ylabel("|g| measured (±2.5 STD)")
+        a2.plot([-180, 180], [-180, 180], "k-", lw=0.6)
+        a2.set_xlabel("phase truth [deg]")
+        a2.set_ylabel("phase measured [deg]")
+        a3.axvline(t.get("k_std", 2.5), color="tab:red", ls="--", lw=1)
+        a3.set_xlabel("|error| / reported STD (clipped at 10)")
+        a3.set_ylabel("points")
+        for ax in (a1, a2, a3):
+            ax.grid(alpha=0.3)
+            ax.legend(fontsize=7)
+        fig.suptitle(f"transfer-function points with |g| truth > {t.get('threshold_db', -40):g} dB", fontsize=9)
+        fig.tight_layout()
+        figs["tf"] = figure_data_uri(fig)
+    cl = [c for c in res.get("closed_loop", []) if "frequency" in c]
+    if cl:
+        fig, axes = plt.subplots(1, len(cl), figsize=(min(4.2 * len(cl), 12), 3.2), squeeze=False)
+        for ax, c in zip(axes[0], cl):
+            w = np.asarray(c["frequency"])
+            order = np.argsort(w)
+            ax.plot(w[order], 20 * np.log10(np.abs([_c(z) for z in np.asarray(c["truth"])[order]])), "k-", lw=1.2, label="truth g11")
+            ax.plot(w[order], 20 * np.log10(np.abs([_c(z) for z in np.asarray(c["direct"])[order]])), "-", color="tab:orange",
+                    lw=0.8, label="direct S_uy/S_uu")
+            if "indirect_at_reference" in c:
+                ax.plot([c["reference_frequency"]], [20 * np.log10(abs(_c(c["indirect_at_reference"])))], "o", color="tab:blue",
+                        label="indirect (reference)")
+            ax.set_title(c["run_id"], fontsize=8)
+            ax.set_xlabel("ω [ω_r]")
+            ax.set_ylabel("|g11| [dB]")
+            ax.grid(alpha=0.3)
+            ax.legend(fontsize=6)
+        fig.tight_layout()
+        figs["closed_loop"] = figure_data_uri(fig)
+    mimo = res.get("closed_loop_mimo", [])
+    if mimo and any(m["entries"] for m in mimo):
+        fig, axes = plt.subplots(1, len(mimo), figsize=(min(4.2 * len(mimo), 12), 3.4), squeeze=False)
+        for ax, m in zip(axes[0], mimo):
+            tr = np.abs([_c(e["truth"]) for e in m["entries"]])
+            ax.errorbar(tr, np.abs([_c(e["indirect"]) for e in m["entries"]]), yerr=[2.5 * e["indirect_std"] for e in m["entries"]],
+                        fmt="o", ms=3, color="tab:blue", label="indirect G2 G1⁻¹", elinewidth=0.6)
+            ax.plot(tr, np.abs([_c(e["direct"]) for e in m["entries"]]), "x", ms=4, color="tab:orange", label="direct H1")
+            lim = [tr.min() / 2, tr.max() * 2]
+            ax.plot(lim, lim, "k-", lw=0.6)
+            ax.set_xscale("log")
+            ax.set_yscale("log")
+            ax.set_xlabel("|G| truth")
+            ax.set_ylabel("|G| estimate")
+            ax.set_title(f"{m['opset']} at {m['frequency']:+.3f} ω_r", fontsize=8)
+            ax.grid(alpha=0.3)
+            ax.legend(fontsize=6)
+        fig.tight_layout()
+        figs["mimo"] = figure_data_uri(fig)
+    return figs
+
+
+def render_recovery_page(res: dict, out_html) -> Path:
+    """Write the recovery page from the results of :func:`write_recovery_report` (the ``recovery.json`` content).
+
+    Exactly-zero truths (a transfer-function entry that is zero to rounding, |g| below 1e-12 of the largest entry
+    of the same run and input) are shown as ``0 (exact)`` instead of a dB value.
+    """
+    from analysis.report.render import fmt, fmt_db, render_page
+
+    out_html = Path(out_html)
+    t = res.get("transfer_functions", {"points": [], "n_strong": 0, "n_within": 0, "fraction_within": float("nan"),
+                                       "threshold_db": -40.0, "k_std": 2.5, "n_flagged_not_separable": 0, "n_flagged_within": 0})
+    largest: dict = {}
+    for pt in t["points"]:
+        key = (pt["run_id"], pt["q"])
+        largest[key] = max(largest.get(key, 0.0), abs(_c(pt["truth"])))
+    points = [{"run": pt["run_id"], "p": pt["p"], "q": pt["q"], "ω [ω_r]": fmt(pt["frequency"], 4, signed=True),
+               "|g| truth [dB]": fmt_db(abs(_c(pt["truth"])), largest[(pt["run_id"], pt["q"])]),
+               "|g| measured [dB]": fmt_db(abs(_c(pt["measured"]))), "|error| / STD": fmt(pt["z"], 3),
+               "separable": "yes" if pt["separable"] else "no", "degraded fit": "yes" if pt.get("degraded") else "no"}
+              for pt in t["points"]]
+    index = "../index.html" if out_html.parent.name == "processing" else None
+    return render_page("recovery.html", out_html, res=res, tf=t, points=points, figures=_recovery_figures(res),
+                       index=index, fmt=fmt)

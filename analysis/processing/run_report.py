@@ -1,16 +1,17 @@
 """One HTML page per run: ``reports/runs/<run_id>/report.html`` (thesis-style quick look).
 
-Sections: metadata (run sheet), calibration used (King's-law fits, excluded wires), flags (dead wires,
-ADC-rail samples, out-of-range velocities, clock alignment, unusable run), time traces of the flow
-coefficients and harmonics, the PSD (noise and stall runs), the transfer-function point(s) of a forced run
-with their standard deviations. Only the run's own products are read, so the page is cheap to rebuild.
+Sections: the run's status and operating point; metadata (the run-sheet row as a key/value list); flags (dead
+wires, ADC-rail samples, out-of-range velocities, clock alignment, unusable run) as written by ingest and
+processing; calibration used (King's-law fits, excluded wires); time traces of the *whole* record (flow
+coefficient per wire, harmonics at x_m, AGV harmonics) drawn as min/max envelopes of bins so that a 60 s record
+stays a small figure without losing its peaks; the PSD (noise and stall runs); the transfer-function point(s)
+of a forced run with their standard deviations. Only the run's own products are read, so the page is cheap
+to rebuild. The page uses the report's templates (``analysis/report/templates/run_report.html``) and links
+back to the campaign report when it sits in ``reports/runs/<run_id>/``.
 """
 
 from __future__ import annotations
 
-import base64
-import html
-import io
 import json
 import logging
 from pathlib import Path
@@ -19,116 +20,163 @@ import numpy as np
 
 log = logging.getLogger(__name__)
 
-__all__ = ["write_run_report"]
+__all__ = ["write_run_report", "envelope"]
+
+#: points per trace in the time-trace figure (min and max of half as many bins)
+TRACE_POINTS = 3000
 
 
-def _png(fig) -> str:
+def envelope(t: np.ndarray, y: np.ndarray, max_points: int = TRACE_POINTS) -> tuple[np.ndarray, np.ndarray, int]:
+    """Min/max envelope of ``y`` over bins of consecutive samples, for plotting a long record.
+
+    Parameters
+    ----------
+    t : (n,) array
+        Sample times, s.
+    y : (n,) or (n, m) real array
+        Samples (NaN allowed: ignored within a bin; a bin of NaN stays NaN).
+    max_points : int
+        At most this many points per trace are returned.
+
+    Returns
+    -------
+    t_env : (2 n_bins,) array
+        Each bin's first and middle sample time.
+    y_env : (2 n_bins,) or (2 n_bins, m) array
+        Each bin's minimum and maximum, interleaved (every excursion of the record is kept).
+    k : int
+        Samples per bin (1: the record is returned unchanged).
+    """
+    t, y = np.asarray(t, float), np.asarray(y, float)
+    n = t.size
+    if n <= max_points:
+        return t, y, 1
+    k = int(np.ceil(n / (max_points // 2)))
+    starts = np.arange(0, n, k)
+    lo, hi = np.fmin.reduceat(y, starts, axis=0), np.fmax.reduceat(y, starts, axis=0)
+    mids = np.minimum(starts + k // 2, n - 1)
+    t_env = np.stack([t[starts], t[mids]], axis=1).reshape(-1)
+    y_env = np.stack([lo, hi], axis=1).reshape((-1,) + y.shape[1:])
+    return t_env, y_env, k
+
+
+def _links_back(out_html: Path) -> dict:
+    """Links to the campaign report when the page is ``<reports>/runs/<run_id>/report.html``."""
+    if out_html.parent.parent.name == "runs":
+        return {"index": "../../index.html", "run_list": f"../../index.html#run-{out_html.parent.name}"}
+    return {"index": None, "run_list": None}
+
+
+def _traces_figure(p):
     import matplotlib.pyplot as plt
 
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=90, bbox_inches="tight")
-    plt.close(fig)
-    return f'<img src="data:image/png;base64,{base64.b64encode(buf.getvalue()).decode()}">'
-
-
-def _table(rows: list[dict]) -> str:
-    if not rows:
-        return "<p>(none)</p>"
-    cols = list(rows[0])
-    head = "".join(f"<th>{html.escape(str(c))}</th>" for c in cols)
-    body = "".join("<tr>" + "".join(f"<td>{html.escape(_fmt(r.get(c)))}</td>" for c in cols) + "</tr>" for r in rows)
-    return f"<table><tr>{head}</tr>{body}</table>"
-
-
-def _fmt(v) -> str:
-    if isinstance(v, float):
-        return f"{v:.4g}"
-    return str(v)
+    t = p.time - p.time[0]
+    have_agv = p.agv is not None and np.any(np.isfinite(p.agv)) and np.nanmax(np.abs(p.agv)) > 0
+    n_ax = 3 if have_agv else 2
+    fig, axes = plt.subplots(n_ax, 1, figsize=(9, 2.3 * n_ax + 0.6), sharex=True)
+    te, phi, k = envelope(t, p.phi[:, p.valid] if p.valid.any() else p.phi)
+    axes[0].plot(te, phi, lw=0.4)
+    axes[0].set_ylabel("φ per wire")
+    axes[0].set_title(f"whole record, {t.size / p.fs:.1f} s" + (f" (min/max of {k}-sample bins)" if k > 1 else ""), fontsize=9)
+    mags = np.abs(p.harmonics_xm)
+    te, mags_e, _ = envelope(t, mags)
+    for n in range(mags.shape[1]):
+        axes[1].plot(te, mags_e[:, n], lw=0.5, label=f"n = {n}")
+    axes[1].set_ylabel("|δφ̃ₙ| at x_m")
+    axes[1].legend(fontsize=7, ncol=mags.shape[1], loc="upper left")
+    if have_agv:
+        g = np.rad2deg(np.abs(p.agv))
+        te, g_e, _ = envelope(t, g)
+        for n in range(g.shape[1]):
+            axes[2].plot(te, g_e[:, n], lw=0.5, label=f"n = {n}")
+        axes[2].set_ylabel("|γₙ| AGV [deg]")
+        axes[2].legend(fontsize=7, ncol=g.shape[1], loc="upper left")
+    axes[-1].set_xlabel("t from the record start [s]")
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    fig.tight_layout()
+    return fig, k, t.size / p.fs
 
 
 def write_run_report(inputs: dict, out_html, proc: dict) -> Path:
-    """Write the run report from the run's interim file, calibration, processed file and spectrum."""
+    """Write the run report from the run's interim file, calibration, processed file and spectrum.
+
+    Parameters
+    ----------
+    inputs : dict
+        ``interim`` (interim HDF5), ``calibration`` (calibration JSON); optional ``processed`` (processed HDF5 of a
+        dynamic run) and ``spectrum`` (NPZ of a noise/stall run).
+    out_html : path
+        The page; written atomically. In ``reports/runs/<run_id>/`` it links back to ``reports/index.html``.
+    proc : dict
+        The ``processing`` config (``transfer`` settings for the sine correlation of a forced run).
+
+    Returns
+    -------
+    Path
+        ``out_html``.
+    """
     import matplotlib
 
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
 
     from analysis.processing.ingest import read_interim
     from analysis.processing.pipeline import correlate_forced_run, load_calibration, read_processed
-    from analysis.report.io import atomic_path
+    from analysis.report.index import operating_point
+    from analysis.report.render import figure_data_uri, fmt, fmt_db, render_page
 
+    out_html = Path(out_html)
     data = read_interim(inputs["interim"])
     fits = load_calibration(inputs["calibration"])
     cal_meta = json.loads(Path(inputs["calibration"]).read_text())
-    parts = [f"<h1>Run {html.escape(data.run_id)}</h1>", "<h2>Metadata</h2>",
-             _table([{k: v for k, v in data.run.items()}])]
-    parts.append("<h2>Calibration used</h2>")
-    parts.append(f"<p>King's law E² = A + B Uⁿ per wire, from calibration runs {html.escape(', '.join(cal_meta.get('runs', [])))}.</p>")
-    parts.append(_table([{"wire": f.wire, "ok": f.ok, "A [V²]": f.A, "B": f.B, "n": f.n, "U range [m/s]": f"{f.u_min:.1f}-{f.u_max:.1f}",
-                          "max err %": 100 * f.max_error, "RMS err %": 100 * f.rms_error, "reason": f.reason} for f in fits]))
-    flags = list(data.flags)
+    ctx = {"run_id": data.run_id, "kind": data.run.get("kind", ""), "op": operating_point(data.run), "links": _links_back(out_html),
+           "metadata": [(k, fmt(v)) for k, v in data.run.items()], "unusable": "", "flags": list(data.flags),
+           "record": [], "calibration_runs": ", ".join(cal_meta.get("runs", [])), "calibration": [], "traces": None,
+           "psd": None, "tf": None}
+    ctx["calibration"] = [{"wire": f.wire, "ok": "yes" if f.ok else "no", "A [V²]": fmt(f.A), "B": fmt(f.B), "n": fmt(f.n),
+                           "U range [m/s]": f"{f.u_min:.1f}–{f.u_max:.1f}", "max error [%]": fmt(100 * f.max_error, 3),
+                           "RMS error [%]": fmt(100 * f.rms_error, 3), "note": f.reason or ""} for f in fits]
     p = None
     if "processed" in inputs:
         p = read_processed(inputs["processed"])
-        flags = p.flags
-    parts.append("<h2>Flags</h2>")
-    if p is not None and p.unusable:
-        parts.append(f"<p style='color:#b00'><b>UNUSABLE RUN:</b> {html.escape(p.unusable)}</p>")
-    parts.append("<ul>" + "".join(f"<li>{html.escape(f)}</li>" for f in flags) + "</ul>" if flags else "<p>none</p>")
+        ctx["flags"] = list(p.flags)
+        ctx["unusable"] = p.unusable
     if data.records:
         r = data.records[0]
-        clock = None
-        if r.clock is not None:
-            clock = r.clock
-        parts.append(f"<p>Rotor speed (pick-up): {np.nanmedian(r.rotor_hz):.4f} rev/s; records: {len(data.records)}; "
-                     f"scans: {len(data.scans)}; dead wires: {data.dead_wires}.</p>")
-        del clock
+        ctx["record"] = [("rotor speed (pick-up)", f"{np.nanmedian(r.rotor_hz):.4f} rev/s"), ("records", str(len(data.records))),
+                         ("scans", str(len(data.scans))), ("sample rate", f"{data.sample_rate:g} Hz"),
+                         ("dead or saturated wires (0–15)", ", ".join(str(w) for w in data.dead_wires) or "none")]
     if p is not None and not p.unusable and p.phi.size:
-        t = p.time - p.time[0]
-        fig, axes = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
-        n_show = min(t.size, int(20 * p.fs / max(p.f_rotor_hz, 1e-9)) * 5)
-        axes[0].plot(t[:n_show], p.phi[:n_show], lw=0.5)
-        axes[0].set_ylabel("φ per wire")
-        for n in range(p.harmonics_xm.shape[1]):
-            axes[1].plot(t[:n_show], np.abs(p.harmonics_xm[:n_show, n]), lw=0.6, label=f"|δφ̃{n}| at x_m")
-        axes[1].legend(fontsize=7)
-        axes[1].set_xlabel("t [s]")
-        parts.append("<h2>Time traces</h2>" + _png(fig))
+        fig, k, duration = _traces_figure(p)
+        ctx["traces"] = {"uri": figure_data_uri(fig), "duration_s": duration, "bin": k, "n": int(p.time.size), "fs": p.fs,
+                         "revolutions": duration * p.f_rotor_hz}
     if "spectrum" in inputs:
         from analysis.processing.figures import fig_psds
         from analysis.processing.stages import load_spectrum
 
         s = load_spectrum(inputs["spectrum"])
         if s.frequency.size:
-            parts.append("<h2>PSD of the complex harmonics</h2>" + _png(fig_psds({data.run_id: s})))
-            parts.append(f"<p>SNR per harmonic (1 ω_r excluded): {', '.join(f'{x:.3g}' for x in s.meta.get('snr', []))}; "
-                         f"segments averaged {s.n_segments}, dropped (non-finite) {s.n_dropped}.</p>")
+            ctx["psd"] = {"uri": figure_data_uri(fig_psds({data.run_id: s})),
+                          "snr": ", ".join(f"n = {n}: {x:.3g}" for n, x in enumerate(s.meta.get("snr", []))),
+                          "n_segments": s.n_segments, "n_dropped": s.n_dropped}
     if p is not None and p.run.get("kind") == "forced":
         cfg = proc.get("transfer", {})
         rc, fl = correlate_forced_run(p, settle_s=cfg.get("settle_s", 0.0), mode=cfg.get("mode", "trim"),
                                       anti_alias=cfg.get("anti_alias", {"order": 4, "cutoff_hz": 200.0}) or None)
-        parts.append("<h2>Transfer-function point (sine correlation)</h2>")
-        if rc is None:
-            parts.append("<p style='color:#b00'>no point: " + html.escape("; ".join(fl)) + "</p>")
-        else:
+        tf = {"rows": [], "note": "", "flags": list(fl), "failed": rc is None}
+        if rc is not None:
             from analysis.processing.transfer import assemble_frequency_response
 
             frd = assemble_frequency_response([rc])
-            fl = list(fl) + list(frd.flags)
+            tf["flags"] += list(frd.flags)
             q = int(p.run["excitation_harmonic"])
             k = int(np.argmin(np.abs(frd.frequency - (rc.frequency if rc.meta["direction"] == "co" else -rc.frequency))))
-            rows = [{"p": pp, "q": q, "ω [ω_r]": float(frd.frequency[k]), "|g| [dB]": float(20 * np.log10(abs(frd.response[pp, q, k]))),
-                     "phase [deg]": float(np.rad2deg(np.angle(frd.response[pp, q, k]))), "STD": float(frd.std[pp, q, k])}
-                    for pp in range(frd.response.shape[0])]
-            parts.append(_table(rows))
-            parts.append(f"<p>{rc.window.n_periods} whole periods ({rc.integration_s:.3f} s) at {rc.f0_hz:.5f} Hz; "
-                         f"clock timing uncertainty {1e6 * rc.timing_std_s:.0f} µs (in the STD).</p>")
-            if fl:
-                parts.append("<ul>" + "".join(f"<li>{html.escape(f)}</li>" for f in fl) + "</ul>")
-    page = ("<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'><title>run " + html.escape(data.run_id) + "</title>"
-            "<style>body{font-family:sans-serif;margin:2em} td,th{border:1px solid #ccc;padding:3px 6px;font-size:12px}"
-            " table{border-collapse:collapse} img{max-width:900px}</style></head><body>" + "".join(parts) + "</body></html>")
-    out_html = Path(out_html)
-    with atomic_path(out_html) as tmp:
-        tmp.write_text(page)
-    return out_html
+            col = frd.response[:, q, k]
+            ref = float(np.nanmax(np.abs(col))) if np.any(np.isfinite(col)) else None
+            tf["rows"] = [{"output": f"flow harmonic {pp}", "input": f"AGV harmonic {q}", "ω [ω_r]": fmt(float(frd.frequency[k]), 5, signed=True),
+                           "|g| [dB]": fmt_db(col[pp], ref), "phase [deg]": fmt(float(np.rad2deg(np.angle(col[pp]))), 4),
+                           "STD": fmt(float(frd.std[pp, q, k]), 3)} for pp in range(frd.response.shape[0])]
+            tf["note"] = (f"{rc.window.n_periods} whole periods ({rc.integration_s:.3f} s) at {rc.f0_hz:.5f} Hz; "
+                          f"clock timing uncertainty {1e6 * rc.timing_std_s:.0f} µs (in the STD).")
+        ctx["tf"] = tf
+    return render_page("run_report.html", out_html, **ctx)

@@ -374,6 +374,19 @@ def augmented_inputs(u_at: np.ndarray, u_at_opposite: np.ndarray) -> np.ndarray:
     return np.concatenate([u_at, np.conj(u_at_opposite[1:])])
 
 
+def augmented_channel_name(j: int, sign: int, n_in: int = 4) -> str:
+    """Readable name of channel ``j`` of :func:`augmented_inputs` at a frequency of sign ``sign`` (+1 or -1).
+
+    Channel 0 is AGV harmonic 0; channel ``q`` (1..n_in-1) is harmonic q at the signed frequency, a co-rotating
+    wave for a positive frequency (Eq. 3.75); channel ``n_in - 1 + q`` is its conjugate, the opposite wave.
+    """
+    if j == 0:
+        return "AGV harmonic 0"
+    q, opposite = (j, False) if j < n_in else (j - n_in + 1, True)
+    co = (sign > 0) != opposite
+    return f"AGV harmonic {q} {'co' if co else 'counter'}-rotating"
+
+
 def assemble_frequency_response(
     runs: list[RunCorrelation],
     *,
@@ -432,15 +445,17 @@ def assemble_frequency_response(
             unsolved = chans[len(grp):]
             chans = chans[: len(grp)]
             if unsolved:
-                flags.append(f"{sign * fmag:+.4g} omega_r: input channels {unsolved} carry "
-                             f"{', '.join(f'{100 * strength[j] / strength.max():.0f} %' for j in unsolved)} of the excited input "
-                             f"but only {len(grp)} independent excitation(s): coupling not separable, points biased")
+                said = ", ".join(f"{augmented_channel_name(j, sign, n_in)} ({100 * strength[j] / strength.max():.0f} %)"
+                                 for j in unsolved)
+                flags.append(f"{sign * fmag:+.4g} omega_r: inputs not excited independently: {said} of the excited input; "
+                             f"only {len(grp)} independent excitation(s): coupling not separable, points biased")
             while chans:
                 Zs = Z[chans]
                 sv = np.linalg.svd(Zs, compute_uv=False)
                 if sv[-1] > 0 and sv[0] / sv[-1] <= max_cond:
                     break
-                flags.append(f"{fmag:+.4g}*{sign}: input channel {chans[-1]} dropped (rank-deficient excitation)")
+                flags.append(f"{sign * fmag:+.4g} omega_r: input {augmented_channel_name(chans[-1], sign, n_in)} dropped "
+                             "(rank-deficient excitation)")
                 chans = chans[:-1]
             g = np.full((n_out, n_aug), np.nan + 0j)
             s = np.full((n_out, n_aug), np.nan)

@@ -37,4 +37,4 @@ def test_every_run_listed_with_its_fate(tmp_path):
     out = build_index(tmp_path / "no_catalog", tmp_path, tmp_path / "index.html",
                       campaign={"name": "lab", "kind": "recorded", "raw": "/data/lab"})
     page = out.read_text()
-    assert '<span class="missing"><b>4 runs: 2 ok, 1 flagged, 1 UNUSABLE</b></span>' in page
+    assert "<b>4 runs: 2 ok, 1 flagged,\n<span class=\"bad\">1 UNUSABLE</span></b>" in page

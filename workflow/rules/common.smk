@@ -75,3 +75,25 @@ def refuse_outputs_in_recorded_campaign(rules):
     """Fail at parse time, before any job runs, if any rule's output could land inside a recorded campaign."""
     outputs = [str(o) for r in rules for o in list(r.output) + list(r.log) + ([r.benchmark] if r.benchmark else [])]
     check_outputs_outside(CAMPAIGN, outputs)
+
+
+# Snakemake's report (`snakemake --report report.zip`): every catalogued product marked with report(), caption and
+# chapter from workflow/report/catalog/*.yaml (analysis.report.catalog). Caption files are derived, written under
+# .snakemake/ at parse time (Snakemake reads a caption from a file).
+from analysis.report.catalog import SnakemakeCatalog
+
+REPORT_CATALOG = SnakemakeCatalog(Path(workflow.basedir, "workflow", "report", "catalog"),
+                                  Path(workflow.basedir, "workflow", "report", "chapters.yaml"),
+                                  Path(".snakemake", "stallscope", "report_captions"))
+
+
+def report_product(path):
+    """`path` marked for the Snakemake report with its catalog caption and chapter; unchanged if not catalogued."""
+    try:
+        rel = Path(path).relative_to(REPORTS).as_posix()
+    except ValueError:
+        return path
+    mark = REPORT_CATALOG.mark(rel)
+    if mark is None:
+        return path
+    return report(path, caption=mark.caption, category=mark.category, subcategory=mark.subcategory, labels=mark.labels)

@@ -13,8 +13,8 @@ rule control_table_5_1:
     input:
         rig=CONTROL["rig"],
     output:
-        csv=report_path("tables/table_5_1.csv"),
-        md=report_path("tables/table_5_1.md"),
+        csv=report_product(report_path("tables/table_5_1.csv")),
+        md=report_product(report_path("tables/table_5_1.md")),
     params:
         control=CONTROL,
         model=MODEL_NUMERICS,
@@ -34,9 +34,9 @@ rule control_table_5_2:
         # the processing stage's detected stall point per stall run: the "simulated rig" column
         rig_stall=report_path("tables/stall_points_experiment.csv"),
     output:
-        csv=report_path("tables/table_5_2.csv"),
-        md=report_path("tables/table_5_2.md"),
-        data=report_path(f"{CONTROL_DATA}/table_5_2.json"),
+        csv=report_product(report_path("tables/table_5_2.csv")),
+        md=report_product(report_path("tables/table_5_2.md")),
+        data=report_product(report_path(f"{CONTROL_DATA}/table_5_2.json")),
     params:
         control=CONTROL,
         model=MODEL_NUMERICS,
@@ -55,9 +55,9 @@ rule control_root_locus:
         rig=CONTROL["rig"],
         stall_points=STALL_POINTS,
     output:
-        png=report_path("figures/fig_5_5.png"),
-        svg=report_path("figures/fig_5_5.svg"),
-        data=report_path(f"{CONTROL_DATA}/fig_5_5_root_locus.csv"),
+        png=report_product(report_path("figures/fig_5_5.png")),
+        svg=report_product(report_path("figures/fig_5_5.svg")),
+        data=report_product(report_path(f"{CONTROL_DATA}/fig_5_5_root_locus.csv")),
     params:
         control=CONTROL,
         model=MODEL_NUMERICS,
@@ -74,9 +74,9 @@ rule control_offset_sweep:
         rig=CONTROL["rig"],
         stall_points=STALL_POINTS,
     output:
-        png=report_path("figures/fig_5_2.png"),
-        svg=report_path("figures/fig_5_2.svg"),
-        data=report_path(f"{CONTROL_DATA}/fig_5_2_offsets.csv"),
+        png=report_product(report_path("figures/fig_5_2.png")),
+        svg=report_product(report_path("figures/fig_5_2.svg")),
+        data=report_product(report_path(f"{CONTROL_DATA}/fig_5_2_offsets.csv")),
     params:
         control=CONTROL,
         model=MODEL_NUMERICS,
@@ -95,8 +95,8 @@ rule control_critical_amplitude:
         stall_points=STALL_POINTS,
         thesis_reference=CONTROL["thesis_reference"],
     output:
-        csv=report_path("tables/control_critical_amplitude.csv"),
-        md=report_path("tables/control_critical_amplitude.md"),
+        csv=report_product(report_path("tables/control_critical_amplitude.csv")),
+        md=report_product(report_path("tables/control_critical_amplitude.md")),
     params:
         control=CONTROL,
         model=MODEL_NUMERICS,
@@ -114,8 +114,8 @@ rule control_vane_limit:
     input:
         stall_points=STALL_POINTS,
     output:
-        csv=report_path("tables/control_vane_limit.csv"),
-        md=report_path("tables/control_vane_limit.md"),
+        csv=report_product(report_path("tables/control_vane_limit.csv")),
+        md=report_product(report_path("tables/control_vane_limit.md")),
     params:
         control=CONTROL,
         model=MODEL_NUMERICS,

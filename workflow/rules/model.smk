@@ -20,7 +20,7 @@ rule model_stall_points:
     input:
         compressor=MODEL["compressor"],
     output:
-        STALL_POINTS,
+        report_product(STALL_POINTS),
     params:
         model=MODEL_NUMERICS,
     log:
@@ -37,8 +37,8 @@ rule model_characteristics:
     input:
         compressor=MODEL["compressor"],
     output:
-        png=report_path("figures/fig_3_2.png"),
-        svg=report_path("figures/fig_3_2.svg"),
+        png=report_product(report_path("figures/fig_3_2.png")),
+        svg=report_product(report_path("figures/fig_3_2.svg")),
     params:
         figure=MODEL_FIGS["characteristics"],
     log:
@@ -53,8 +53,8 @@ rule model_table_3_2:
     input:
         compressor=MODEL["compressor"],
     output:
-        csv=report_path("tables/table_3_2.csv"),
-        md=report_path("tables/table_3_2.md"),
+        csv=report_product(report_path("tables/table_3_2.csv")),
+        md=report_product(report_path("tables/table_3_2.md")),
     log:
         log_path("model/table_3_2.log"),
     conda:
@@ -68,8 +68,8 @@ rule model_table_4_1:
         stall_points=STALL_POINTS,
         thesis_reference=MODEL["thesis_reference"],
     output:
-        csv=report_path("tables/table_4_1.csv"),
-        md=report_path("tables/table_4_1.md"),
+        csv=report_product(report_path("tables/table_4_1.csv")),
+        md=report_product(report_path("tables/table_4_1.md")),
     params:
         reference=MODEL_FIGS["speed_lines"]["reference"],
     log:
@@ -85,10 +85,10 @@ rule model_eigenvalue_map:
         compressor=MODEL["compressor"],
         stall_points=STALL_POINTS,
     output:
-        fig_3_3=report_path("figures/fig_3_3.png"),
-        fig_3_3_svg=report_path("figures/fig_3_3.svg"),
-        fig_4_9=report_path("figures/fig_4_9.png"),
-        fig_4_9_svg=report_path("figures/fig_4_9.svg"),
+        fig_3_3=report_product(report_path("figures/fig_3_3.png")),
+        fig_3_3_svg=report_product(report_path("figures/fig_3_3.svg")),
+        fig_4_9=report_product(report_path("figures/fig_4_9.png")),
+        fig_4_9_svg=report_product(report_path("figures/fig_4_9.svg")),
     params:
         model=MODEL_NUMERICS,
         figure=MODEL_FIGS["eigenvalue_map"],
@@ -105,9 +105,9 @@ rule model_mode_shapes:
         compressor=MODEL["compressor"],
         stall_points=STALL_POINTS,
     output:
-        png=report_path("figures/{fig}.png"),
-        svg=report_path("figures/{fig}.svg"),
-        content=report_path("data/model/{fig}_harmonic_content.csv"),
+        png=report_product(report_path("figures/{fig}.png")),
+        svg=report_product(report_path("figures/{fig}.svg")),
+        content=report_product(report_path("data/model/{fig}_harmonic_content.csv")),
     wildcard_constraints:
         fig="|".join(MODEL_FIGS["mode_shapes"]),
     params:
@@ -127,10 +127,10 @@ rule model_extent_sweep:
     input:
         compressor=MODEL["compressor"],
     output:
-        png=report_path("figures/fig_3_7.png"),
-        svg=report_path("figures/fig_3_7.svg"),
-        data=report_path(f"{MODEL_DATA}/fig_3_7_extent_sweep.csv"),
-        summary=report_path(f"{MODEL_DATA}/fig_3_7_summary.json"),
+        png=report_product(report_path("figures/fig_3_7.png")),
+        svg=report_product(report_path("figures/fig_3_7.svg")),
+        data=report_product(report_path(f"{MODEL_DATA}/fig_3_7_extent_sweep.csv")),
+        summary=report_product(report_path(f"{MODEL_DATA}/fig_3_7_summary.json")),
     params:
         model=MODEL_NUMERICS,
         figure=MODEL_FIGS["extent_sweep"],
@@ -149,9 +149,9 @@ rule model_zero_sweep:
         compressor=MODEL["compressor"],
         stall_points=STALL_POINTS,
     output:
-        png=report_path("figures/fig_3_8.png"),
-        svg=report_path("figures/fig_3_8.svg"),
-        data=report_path(f"{MODEL_DATA}/fig_3_8_zero_sweep.csv"),
+        png=report_product(report_path("figures/fig_3_8.png")),
+        svg=report_product(report_path("figures/fig_3_8.svg")),
+        data=report_product(report_path(f"{MODEL_DATA}/fig_3_8_zero_sweep.csv")),
     params:
         model=MODEL_NUMERICS,
         figure=MODEL_FIGS["zero_sweep"],
@@ -171,10 +171,10 @@ rule model_travelling_wave:
         compressor=MODEL["compressor"],
         stall_points=STALL_POINTS,
     output:
-        fig_4_10=report_path("figures/fig_4_10.png"),
-        fig_4_10_svg=report_path("figures/fig_4_10.svg"),
-        fig_4_11=report_path("figures/fig_4_11.png"),
-        fig_4_11_svg=report_path("figures/fig_4_11.svg"),
+        fig_4_10=report_product(report_path("figures/fig_4_10.png")),
+        fig_4_10_svg=report_product(report_path("figures/fig_4_10.svg")),
+        fig_4_11=report_product(report_path("figures/fig_4_11.png")),
+        fig_4_11_svg=report_product(report_path("figures/fig_4_11.svg")),
     params:
         model=MODEL_NUMERICS,
         figure=MODEL_FIGS["travelling_wave"],
@@ -191,9 +191,9 @@ rule model_pole_zero:
         compressor=MODEL["compressor"],
         stall_points=STALL_POINTS,
     output:
-        png=report_path("figures/fig_5_1.png"),
-        svg=report_path("figures/fig_5_1.svg"),
-        data=report_path(f"{MODEL_DATA}/fig_5_1_poles_zeros.csv"),
+        png=report_product(report_path("figures/fig_5_1.png")),
+        svg=report_product(report_path("figures/fig_5_1.svg")),
+        data=report_product(report_path(f"{MODEL_DATA}/fig_5_1_poles_zeros.csv")),
     params:
         model=MODEL_NUMERICS,
         figure=MODEL_FIGS["pole_zero"],
@@ -210,11 +210,11 @@ rule model_speed_lines:
     input:
         compressor=MODEL["compressor"],
     output:
-        **{fig: report_path(f"figures/{fig}.png") for fig in MODEL_FIGS["speed_lines"]["figures"]},
-        **{f"{fig}_svg": report_path(f"figures/{fig}.svg") for fig in MODEL_FIGS["speed_lines"]["figures"]},
-        loss=report_path("tables/peak_pressure_loss.csv"),
-        loss_md=report_path("tables/peak_pressure_loss.md"),
-        data=report_path(f"{MODEL_DATA}/speed_lines.csv"),
+        **{fig: report_product(report_path(f"figures/{fig}.png")) for fig in MODEL_FIGS["speed_lines"]["figures"]},
+        **{f"{fig}_svg": report_product(report_path(f"figures/{fig}.svg")) for fig in MODEL_FIGS["speed_lines"]["figures"]},
+        loss=report_product(report_path("tables/peak_pressure_loss.csv")),
+        loss_md=report_product(report_path("tables/peak_pressure_loss.md")),
+        data=report_product(report_path(f"{MODEL_DATA}/speed_lines.csv")),
     params:
         model=MODEL_NUMERICS,
         figure=MODEL_FIGS["speed_lines"],
@@ -237,8 +237,8 @@ rule model_thesis_comparison:
         peak_loss=report_path("tables/peak_pressure_loss.csv"),
         pole_zero=report_path(f"{MODEL_DATA}/fig_5_1_poles_zeros.csv"),
     output:
-        csv=report_path("tables/thesis_comparison.csv"),
-        md=report_path("tables/thesis_comparison.md"),
+        csv=report_product(report_path("tables/thesis_comparison.csv")),
+        md=report_product(report_path("tables/thesis_comparison.md")),
     params:
         neutral=MODEL_FIGS["eigenvalue_map"]["distortion"],
     log:
@@ -253,8 +253,8 @@ rule model_interpretation_choices:
     input:
         compressor=MODEL["compressor"],
     output:
-        csv=report_path("tables/model_interpretation_choices.csv"),
-        md=report_path("tables/model_interpretation_choices.md"),
+        csv=report_product(report_path("tables/model_interpretation_choices.csv")),
+        md=report_product(report_path("tables/model_interpretation_choices.md")),
     params:
         model=MODEL_NUMERICS,
     log:
@@ -271,8 +271,8 @@ rule model_harmonic_convergence:
     input:
         compressor=MODEL["compressor"],
     output:
-        csv=report_path("tables/model_harmonic_convergence.csv"),
-        md=report_path("tables/model_harmonic_convergence.md"),
+        csv=report_product(report_path("tables/model_harmonic_convergence.csv")),
+        md=report_product(report_path("tables/model_harmonic_convergence.md")),
     params:
         model=MODEL_NUMERICS,
         convergence=MODEL_FIGS["convergence"],

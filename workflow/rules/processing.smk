@@ -84,8 +84,8 @@ rule processing_data_quality:
         interim=[proc_interim(r) for r in PROC_RUNS],
         processed=[proc_processed(r) for r in PROC_DYNAMIC],
     output:
-        csv=report_path("tables/data_quality.csv"),
-        md=report_path("tables/data_quality.md"),
+        csv=report_product(report_path("tables/data_quality.csv")),
+        md=report_product(report_path("tables/data_quality.md")),
     params:
         sheet=str(PROC_SHEET_PATH),
         interim_runs=PROC_RUNS,
@@ -103,8 +103,8 @@ rule processing_calibration:
         proc_calibration_inputs,
     output:
         calibration=str(PROC_OUT / "calibration.json"),
-        figure=report_path("figures/fig_2_5.png"),
-        table=report_path("tables/hotwire_calibration.csv"),
+        figure=report_product(report_path("figures/fig_2_5.png")),
+        table=report_product(report_path("tables/hotwire_calibration.csv")),
     params:
         proc=PROC,
     log:
@@ -139,8 +139,8 @@ rule processing_figures_spectra:
     input:
         unpack(proc_spectra_inputs),
     output:
-        figures=PROC_FIGS_SPECTRA,
-        snr=report_path("tables/snr_harmonics.csv"),
+        figures=[report_product(f) for f in PROC_FIGS_SPECTRA],
+        snr=report_product(report_path("tables/snr_harmonics.csv")),
     params:
         proc=PROC,
         selection=PROC_SEL,
@@ -157,7 +157,7 @@ rule processing_figures_transfer:
     input:
         proc_transfer_inputs,
     output:
-        PROC_FIGS_TRANSFER,
+        [report_product(f) for f in PROC_FIGS_TRANSFER],
     params:
         proc=PROC,
         selection=PROC_SEL,
@@ -178,8 +178,8 @@ rule processing_figures_stall:
         steady=proc_steady_inputs,
         calibration=str(PROC_OUT / "calibration.json"),
     output:
-        figures=PROC_FIGS_STALL,
-        table=report_path("tables/table_4_1_experiment.csv"),
+        figures=[report_product(f) for f in PROC_FIGS_STALL],
+        table=report_product(report_path("tables/table_4_1_experiment.csv")),
         runs_table=report_path("tables/stall_points_experiment.csv"),   # per stall run (Table 5.2 simulated rig)
     params:
         proc=PROC,
@@ -199,7 +199,7 @@ rule processing_figures_steady:
     input:
         proc_steady_inputs,
     output:
-        PROC_FIGS_STEADY,
+        [report_product(f) for f in PROC_FIGS_STEADY],
     params:
         proc=PROC,
         sheet=str(PROC_SHEET_PATH),
@@ -222,8 +222,8 @@ if PROC_TRUTH is not None:
             truth=[str(PROC_TRUTH / r / "truth.h5") for r in PROC_RUNS],
             interim=[proc_interim(r) for r in PROC_DYNAMIC],
         output:
-            html=report_path("processing/recovery.html"),
-            json=report_path("processing/recovery.json"),
+            html=report_product(report_path("processing/recovery.html")),
+            json=report_product(report_path("processing/recovery.json")),
         params:
             proc=PROC,
         log:

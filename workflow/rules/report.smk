@@ -1,11 +1,14 @@
-# The report index: every final product listed by thesis number with its caption.
-# Include this file LAST in the Snakefile: its input is FINAL_OUTPUTS as filled by the stages before it.
+# The campaign report reports/index.html: chapters, provenance, data quality, every product with its caption and the
+# run list (analysis.report.index). Include this file LAST in the Snakefile: its input is FINAL_OUTPUTS as filled by
+# the stages before it. `snakemake --report report.zip` lists the same products (report_product in common.smk).
 
 
 rule report_index:
     input:
         products=FINAL_OUTPUTS,
         catalog=sorted(str(p) for p in Path(workflow.basedir, "workflow", "report", "catalog").glob("*.yaml")),
+        chapters=str(Path(workflow.basedir, "workflow", "report", "chapters.yaml")),
+        run_sheet=str(CAMPAIGN.run_sheet),
     output:
         report_path("index.html"),
     params:
@@ -13,6 +16,9 @@ rule report_index:
         catalog_dir=parent_of_catalog,
         campaign={"name": CAMPAIGN.name, "kind": CAMPAIGN.kind, "raw": str(CAMPAIGN.raw)},
         expected=[str(Path(p).relative_to(REPORTS)) for p in FINAL_OUTPUTS if Path(p).is_relative_to(REPORTS)],
+        logs_dir=str(LOGS),
+        config=config,
+        repo=workflow.basedir,
     log:
         log_path("report_index.log"),
     conda:

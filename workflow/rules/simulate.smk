@@ -89,14 +89,14 @@ rule simulate_rig_figures:
     input:
         rig=SIM["rig"],
     output:
-        fig_2_3=report_path("figures/fig_2_3.png"),
-        fig_2_3_svg=report_path("figures/fig_2_3.svg"),
-        fig_2_4=report_path("figures/fig_2_4.png"),
-        fig_2_4_svg=report_path("figures/fig_2_4.svg"),
-        table_2_1=report_path("tables/table_2_1.csv"),
-        table_2_1_md=report_path("tables/table_2_1.md"),
-        table_2_2=report_path("tables/table_2_2.csv"),
-        table_2_2_md=report_path("tables/table_2_2.md"),
+        fig_2_3=report_product(report_path("figures/fig_2_3.png")),
+        fig_2_3_svg=report_product(report_path("figures/fig_2_3.svg")),
+        fig_2_4=report_product(report_path("figures/fig_2_4.png")),
+        fig_2_4_svg=report_product(report_path("figures/fig_2_4.svg")),
+        table_2_1=report_product(report_path("tables/table_2_1.csv")),
+        table_2_1_md=report_product(report_path("tables/table_2_1.md")),
+        table_2_2=report_product(report_path("tables/table_2_2.csv")),
+        table_2_2_md=report_product(report_path("tables/table_2_2.md")),
     params:
         distortions=config["model"]["distortions"],
     log:

@@ -10,11 +10,11 @@ include: "sysid_common.smk"
 
 rule sysid_bases:
     output:
-        d1=report_path("figures/fig_D_1.png"),
-        d1svg=report_path("figures/fig_D_1.svg"),
-        d2=report_path("figures/fig_D_2.png"),
-        d2svg=report_path("figures/fig_D_2.svg"),
-        data=report_path(f"{SYSID_DATA}/basis_conditioning.csv"),
+        d1=report_product(report_path("figures/fig_D_1.png")),
+        d1svg=report_product(report_path("figures/fig_D_1.svg")),
+        d2=report_product(report_path("figures/fig_D_2.png")),
+        d2svg=report_product(report_path("figures/fig_D_2.svg")),
+        data=report_product(report_path(f"{SYSID_DATA}/basis_conditioning.csv")),
     params:
         bases=SYSID.get("bases", {}),
     log:
@@ -31,7 +31,7 @@ rule sysid_model_frd:
     input:
         compressor=config["model"]["compressor"],
     output:
-        report_path(f"{SYSID_DATA}/synthetic/{{point}}.npz"),
+        report_product(report_path(f"{SYSID_DATA}/synthetic/{{point}}.npz")),
     params:
         model=SYSID_MODEL,
         synthetic=SYSID["synthetic"],
@@ -49,7 +49,7 @@ rule sysid_fit:
     input:
         report_path(f"{SYSID_DATA}/synthetic/{{point}}.npz"),
     output:
-        report_path(f"{SYSID_DATA}/fits/{{point}}.json"),
+        report_product(report_path(f"{SYSID_DATA}/fits/{{point}}.json")),
     params:
         fit=SYSID["fit"],
     log:
@@ -66,7 +66,7 @@ rule sysid_fit_measured:
     input:
         sysid_measured_frd,
     output:
-        report_path(f"{SYSID_DATA}/measured/{{name}}.json"),
+        report_product(report_path(f"{SYSID_DATA}/measured/{{name}}.json")),
     params:
         fit=SYSID["fit"],
     log:
@@ -84,9 +84,9 @@ rule sysid_fit_campaign:
         frds=sysid_processing_frds,
         compressor=config["model"]["compressor"],
     output:
-        json=report_path(f"{SYSID_DATA}/campaign_fits.json"),
-        csv=report_path("tables/table_sysid_campaign_g11.csv"),
-        md=report_path("tables/table_sysid_campaign_g11.md"),
+        json=report_product(report_path(f"{SYSID_DATA}/campaign_fits.json")),
+        csv=report_product(report_path("tables/table_sysid_campaign_g11.csv")),
+        md=report_product(report_path("tables/table_sysid_campaign_g11.md")),
     params:
         fit=SYSID["fit"],
         model=SYSID_MODEL,
@@ -105,10 +105,10 @@ rule sysid_pole_zero:
         frds=[report_path(f"{SYSID_DATA}/synthetic/{p}.npz") for p in SYSID_POINTS],
         fits=[sysid_fit_json(p) for p in SYSID_POINTS],
     output:
-        png=report_path("figures/fig_4_22_model.png"),
-        svg=report_path("figures/fig_4_22_model.svg"),
-        csv=report_path("tables/table_sysid_g11_poles.csv"),
-        md=report_path("tables/table_sysid_g11_poles.md"),
+        png=report_product(report_path("figures/fig_4_22_model.png")),
+        svg=report_product(report_path("figures/fig_4_22_model.svg")),
+        csv=report_product(report_path("tables/table_sysid_g11_poles.csv")),
+        md=report_product(report_path("tables/table_sysid_g11_poles.md")),
     params:
         points=SYSID_POINTS,
         figure=SYSID["figure_4_22"],
@@ -128,8 +128,8 @@ if SYSID_FIG_4_22_OPSET:
             fits=report_path(f"{SYSID_DATA}/campaign_fits.json"),
             compressor=config["model"]["compressor"],
         output:
-            png=report_path("figures/fig_4_22.png"),
-            svg=report_path("figures/fig_4_22.svg"),
+            png=report_product(report_path("figures/fig_4_22.png")),
+            svg=report_product(report_path("figures/fig_4_22.svg")),
         params:
             opset=SYSID_FIG_4_22_OPSET,
             figure=SYSID["figure_4_22"],
@@ -146,11 +146,11 @@ rule sysid_paramid_model:
     input:
         compressor=config["model"]["compressor"],
     output:
-        csv=report_path("tables/table_E_1_model.csv"),
-        md=report_path("tables/table_E_1_model.md"),
-        png=report_path("figures/fig_E_1_model.png"),
-        svg=report_path("figures/fig_E_1_model.svg"),
-        data=report_path(f"{SYSID_DATA}/paramid_model.json"),
+        csv=report_product(report_path("tables/table_E_1_model.csv")),
+        md=report_product(report_path("tables/table_E_1_model.md")),
+        png=report_product(report_path("figures/fig_E_1_model.png")),
+        svg=report_product(report_path("figures/fig_E_1_model.svg")),
+        data=report_product(report_path(f"{SYSID_DATA}/paramid_model.json")),
     params:
         model=SYSID_MODEL,
         paramid=SYSID["paramid"],
@@ -173,11 +173,11 @@ if SYSID_PARAMID_OPSET:
             truth=sysid_paramid_truth,
             compressor=config["model"]["compressor"],
         output:
-            csv=report_path("tables/table_E_1.csv"),
-            md=report_path("tables/table_E_1.md"),
-            png=report_path("figures/fig_E_1.png"),
-            svg=report_path("figures/fig_E_1.svg"),
-            data=report_path(f"{SYSID_DATA}/paramid.json"),
+            csv=report_product(report_path("tables/table_E_1.csv")),
+            md=report_product(report_path("tables/table_E_1.md")),
+            png=report_product(report_path("figures/fig_E_1.png")),
+            svg=report_product(report_path("figures/fig_E_1.svg")),
+            data=report_product(report_path(f"{SYSID_DATA}/paramid.json")),
         params:
             paramid=SYSID["paramid"],
         log:

@@ -35,6 +35,7 @@
     (0.4 % below the 1.9 dynamic head open-loop stall point). Data in data/control/fig_5_5_root_locus.csv.
   files: [figures/fig_5_5.png, figures/fig_5_5.svg, data/control/fig_5_5_root_locus.csv]
 - id: control_critical_amplitude
+  chapter: "5"
   title: Critical initial amplitude with the second-order term of psi (section 5.4.1)
   caption: >-
     Smallest initial perturbation (least-stable mode shape) from which the homogeneous model with
@@ -43,6 +44,7 @@
     the curvature of psi (as Eq. 5.10) and, for comparison, of psi_i. Thesis: 0.029.
   files: [tables/control_critical_amplitude.csv, tables/control_critical_amplitude.md]
 - id: control_vane_limit
+  chapter: "5"
   title: Closed-loop stall point with the vane deflections limited (section 5.4.1)
   caption: >-
     Highest mean flow at which the sampled-data loop with each vane's command clipped to the limit does not

@@ -92,12 +92,14 @@
     computed; percentages relative to 0.460).
   files: [tables/table_4_1.csv, tables/table_4_1.md, data/model/stall_points.json]
 - id: table_peak_pressure_loss
+  chapter: "4"
   title: Loss of peak pressure rise and increase of stalling flow with distortion (section 4.1.2)
   caption: >-
     Peak pressure rise on the stable branch of the model speed lines with the inlet total pressure area- and
     mass-averaged, and its loss relative to uniform flow (thesis XHG: 1.6 % and 4.4 %).
   files: [tables/peak_pressure_loss.csv, tables/peak_pressure_loss.md]
 - id: thesis_comparison
+  chapter: "6"
   title: Thesis versus stallscope
   caption: >-
     Table 4.1 XHG stall points, the eigenvalues lambda_0..lambda_3 of section 4.2.1 and other model numbers
@@ -105,6 +107,7 @@
     from config/thesis_reference.yaml (reference data only).
   files: [tables/thesis_comparison.csv, tables/thesis_comparison.md]
 - id: table_model_interpretation_choices
+  chapter: "3"
   title: Interpretation choices and their effect on Table 4.1 and the section 4.2.1 eigenvalues
   caption: >-
     Stall points (uniform, 0.8, 1.9 dynamic heads) and the dominant eigenvalues at neutral stability (1.9 dynamic
@@ -112,6 +115,7 @@
     perturbation (Eq. 3.63), lagged vs quasi-steady steady losses, harmonic counts, and the basic model.
   files: [tables/model_interpretation_choices.csv, tables/model_interpretation_choices.md]
 - id: table_model_harmonic_convergence
+  chapter: "3"
   title: Convergence with the number of harmonics (section 3.3.3)
   caption: >-
     Dominant eigenvalues at phi = 0.47 and the stall point, 1.9 dynamic heads, for increasing steady /

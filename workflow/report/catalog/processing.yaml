@@ -147,6 +147,7 @@
     periods, +-10 % around omega_0; dotted: side-lobe envelopes 2/(pi k |1 - (w/w0)^2|); bandwidth 2/k.
   files: [figures/fig_C_4.png, figures/fig_C_4.svg]
 - id: data_quality
+  chapter: "campaign"
   title: Data quality of every run of the campaign
   caption: >-
     One row per run of the run sheet (none dropped): status ok / flagged / UNUSABLE, dead wires, and every flag
@@ -154,6 +155,7 @@
     alignment) and processing (velocities outside the calibrated range). Unusable runs are listed first.
   files: [tables/data_quality.md, tables/data_quality.csv]
 - id: processing_recovery
+  chapter: "campaign"
   title: Measurement processing — ground-truth recovery (simulated campaigns)
   caption: >-
     King's-law velocity error, first-mode frequency from the PSD, transfer-function points within their

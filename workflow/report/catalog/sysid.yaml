@@ -34,6 +34,7 @@
     fits of model-generated g_jj with 1 % synthetic noise at 120 frequencies (|omega| 0.05-3, both signs).
   files: [figures/fig_4_22_model.png, figures/fig_4_22_model.svg]
 - id: table_sysid_g11_poles
+  chapter: "D"
   title: Identified dominant pole of g_11 versus the model's first mode, per operating point
   caption: >-
     The model's first mode seen in g_11 (its pole with the largest resonance peak |r|/|Re p|) and the nearest
@@ -73,6 +74,7 @@
     closed-form transfer functions.
   files: [figures/fig_E_1_model.png, figures/fig_E_1_model.svg]
 - id: table_sysid_campaign_g11
+  chapter: "D"
   title: Identified first mode of every measured transfer-function set of the campaign
   caption: >-
     Fits of each FRD file written by the processing stage (data/processed/<campaign>/frd), at the frequencies

@@ -1,0 +1,146 @@
+"""HTML pages of the report from the Jinja2 templates in ``analysis/report/templates/``.
+
+Every page (campaign index, run reports, recovery page) extends ``base.html`` and carries the one stylesheet
+``style.css`` inline, and its figures as ``data:`` URIs: a page opens on its own (e-mailed, copied) with every
+figure; only links to *other* files (run reports, CSV/SVG files, logs) need the reports folder beside it.
+"""
+
+from __future__ import annotations
+
+import base64
+import csv
+import io
+import math
+import os
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["environment", "render_page", "png_data_uri", "figure_data_uri", "read_table", "fmt", "relative_link"]
+
+TEMPLATES = Path(__file__).parent / "templates"
+
+
+@lru_cache(maxsize=1)
+def environment():
+    """The Jinja2 environment (autoescaping on; filters ``fmt`` and ``fmt_db``)."""
+    import jinja2
+
+    env = jinja2.Environment(loader=jinja2.FileSystemLoader(str(TEMPLATES)), autoescape=jinja2.select_autoescape(["html"]),
+                             undefined=jinja2.StrictUndefined, trim_blocks=True, lstrip_blocks=True)
+    env.filters["fmt"] = fmt
+    env.filters["fmt_db"] = fmt_db
+    env.filters["fmt_signed"] = lambda v, digits=4: fmt(v, digits, signed=True)
+    return env
+
+
+def stylesheet() -> str:
+    """The one stylesheet of every page (``templates/style.css``)."""
+    return (TEMPLATES / "style.css").read_text()
+
+
+def render_page(template: str, out_path: str | os.PathLike, **context) -> Path:
+    """Render ``template`` with ``context`` (plus ``css``) and write it atomically to ``out_path``."""
+    from analysis.report.io import atomic_path
+
+    page = environment().get_template(template).render(css=stylesheet(), **context)
+    out_path = Path(out_path)
+    with atomic_path(out_path) as tmp:
+        tmp.write_text(page)
+    return out_path
+
+
+def png_data_uri(source: str | os.PathLike | bytes) -> str:
+    """A PNG file (path) or PNG bytes as a ``data:image/png;base64,...`` URI."""
+    data = source if isinstance(source, (bytes, bytearray)) else Path(source).read_bytes()
+    return "data:image/png;base64," + base64.b64encode(data).decode("ascii")
+
+
+def figure_data_uri(fig, dpi: int = 96) -> str:
+    """A matplotlib figure as a PNG data URI (the figure is closed)."""
+    import matplotlib.pyplot as plt
+
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=dpi, bbox_inches="tight")
+    plt.close(fig)
+    return png_data_uri(buf.getvalue())
+
+
+def fmt(value, digits: int = 4, signed: bool = False) -> str:
+    """A value for a table cell: floats to ``digits`` significant digits, NaN/None as an em dash, numpy scalars plain."""
+    if value is None:
+        return "—"
+    if isinstance(value, (bool, np.bool_)):
+        return "yes" if value else "no"
+    if isinstance(value, (int, np.integer)):
+        return f"{int(value):+d}" if signed else str(int(value))
+    if isinstance(value, (float, np.floating)):
+        v = float(value)
+        if math.isnan(v):
+            return "—"
+        if math.isinf(v):
+            return "∞" if v > 0 else "−∞"
+        return format(v, f"+.{digits}g" if signed else f".{digits}g")
+    if isinstance(value, str) and value.strip().lower() in ("nan", ""):
+        return "—" if value.strip() else ""
+    return str(value)
+
+
+def fmt_db(magnitude: float, reference: float | None = None, rel_zero: float = 1e-12) -> str:
+    """Magnitude in dB; exact zero (or below ``rel_zero`` × ``reference``, i.e. zero to rounding) as ``0 (exact)``."""
+    m = abs(complex(magnitude)) if not isinstance(magnitude, (float, int, np.floating, np.integer)) else abs(float(magnitude))
+    ref = abs(float(reference)) if reference is not None else 0.0
+    if m == 0.0 or (ref > 0 and m < rel_zero * ref):
+        return "0 (exact)"
+    return f"{20 * math.log10(m):.1f}"
+
+
+def read_table(path: str | os.PathLike, max_rows: int | None = None) -> dict:
+    """A CSV or Markdown (pipe) table as ``{"columns", "rows", "n_rows", "truncated"}`` with cells formatted.
+
+    CSV is read with the standard library (cells that parse as numbers are formatted with :func:`fmt`); a
+    Markdown table is read from its first ``|``-delimited block. ``max_rows`` keeps the first rows only.
+
+    Raises
+    ------
+    ValueError
+        The file holds no table (naming the file).
+    """
+    path = Path(path)
+    text = path.read_text()
+    if path.suffix.lower() == ".csv":
+        rows = list(csv.reader(io.StringIO(text)))
+        if not rows:
+            raise ValueError(f"{path}: empty table")
+        columns, body = rows[0], rows[1:]
+    else:
+        lines = [ln.strip() for ln in text.splitlines() if ln.strip().startswith("|")]
+        if len(lines) < 2:
+            raise ValueError(f"{path}: no Markdown table (no '|' lines)")
+
+        def cells(ln):
+            return [c.strip() for c in ln.strip().strip("|").split("|")]
+
+        columns = cells(lines[0])
+        body = [cells(ln) for ln in lines[1:] if not set(ln.replace("|", "").strip()) <= set("-: ")]
+    n = len(body)
+    if max_rows is not None:
+        body = body[:max_rows]
+    return {"columns": columns, "rows": [[_cell(c) for c in r] for r in body], "n_rows": n, "truncated": n > len(body)}
+
+
+def _cell(text: str) -> str:
+    t = text.strip()
+    try:
+        v = float(t)
+    except ValueError:
+        return t.replace("**", "")
+    if t.lstrip("+-").isdigit():
+        return t
+    return fmt(v)
+
+
+def relative_link(target: str | os.PathLike, page: str | os.PathLike) -> str:
+    """Link from the page ``page`` to the file ``target`` (both paths), POSIX separators."""
+    return Path(os.path.relpath(Path(target).resolve(), Path(page).resolve().parent)).as_posix()
