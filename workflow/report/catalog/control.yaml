@@ -17,7 +17,10 @@
     100 (phi_open - phi) / phi_uniform, relative to the uniform-flow open-loop stall point as the thesis computes
     it (no-control row: the loss with distortion); beside them the thesis's measured values (Table 5.2,
     config/thesis_reference_ch5.yaml). LQG: designed on the basic model with a reduced slope (section 5.2.1),
-    evaluated on the XHG loop; design numbers in data/control/table_5_2.json.
+    evaluated on the XHG loop; design numbers in data/control/table_5_2.json. Simulated rig (rig_stall): the
+    processing stage's stall detection on the campaign's stall runs with that controller (throttle closed slowly,
+    tables/stall_points_experiment.csv), rig_vs_model_pct its difference from the model; "not run" where the
+    campaign has no such run (the gaps and their causes: docs/control.md).
   files: [tables/table_5_2.csv, tables/table_5_2.md, data/control/table_5_2.json]
 - id: fig_5_2
   title: Closed-loop stall point against the offset of the distortion (LQG sensitivity)
