@@ -24,8 +24,9 @@ __all__ = ["load_yaml", "validate_config", "load_config", "SECTION_SCHEMAS"]
 SECTION_SCHEMAS = ("model", "simulation", "processing", "sysid", "control")
 
 
-class _UniqueKeyLoader(yaml.SafeLoader):
-    """SafeLoader that refuses a mapping with the same key twice (merge keys ``<<`` still work)."""
+class _UniqueKeyLoader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):
+    """SafeLoader (libyaml's parser where available: the workflow reads every config file when it is parsed) that
+    refuses a mapping with the same key twice (merge keys ``<<`` still work)."""
 
     def construct_mapping(self, node, deep=False):
         if isinstance(node, yaml.MappingNode):

@@ -48,7 +48,7 @@ def opsets(sheet: pd.DataFrame) -> dict[str, list[str]]:
     """{opset name: [run ids]} for the forced runs of a run sheet."""
     forced = runs_of_kind(sheet, "forced")
     out: dict[str, list[str]] = {}
-    for _, row in forced.iterrows():
+    for row in forced.to_dict("records"):
         out.setdefault(opset_name(row), []).append(str(row["run_id"]))
     return out
 
@@ -80,7 +80,7 @@ def plan_batches(sheet: pd.DataFrame, record_s: float = 600.0, max_runs: int = 6
     if not record_s > 0 or int(max_runs) < 1:
         raise ValueError(f"batches need record_s > 0 and max_runs >= 1, got record_s={record_s}, max_runs={max_runs}")
     groups: dict[str, list[tuple[str, float]]] = {}
-    for _, row in sheet.iterrows():
+    for row in sheet.to_dict("records"):
         group = opset_name(row) if row["kind"] == "forced" else str(row["kind"])
         groups.setdefault(group, []).append((str(row["run_id"]), float(row["duration_s"])))
     batches: dict[str, list[str]] = {}
