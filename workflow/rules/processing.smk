@@ -106,7 +106,7 @@ rule processing_calibration:
         figure=report_product(report_path("figures/fig_2_5.png")),
         table=report_product(report_path("tables/hotwire_calibration.csv")),
     params:
-        proc=PROC,
+        proc=PROC_CALIBRATION_SETTINGS,
     log:
         log_path("processing/calibration.log"),
     benchmark:
@@ -123,7 +123,7 @@ rule processing_transfer:
     output:
         str(PROC_OUT / "frd" / "{opset}.npz"),
     params:
-        proc=PROC,
+        proc={"transfer": PROC.get("transfer", {})},
         sheet=str(PROC_SHEET_PATH),
     log:
         log_path("processing/transfer_{opset}.log"),
