@@ -161,7 +161,7 @@ def build_index(catalog_dir: str | Path, reports_dir: str | Path, output: str | 
         page = reports_dir / runs_dir / str(r["run_id"]) / "report.html"
         run_href[str(r["run_id"])] = relative_link(page, output) if page.exists() else None
     quality = quality_summary(reports_dir / "tables" / "data_quality.csv", run_href, output)
-    warnings = scan_logs(logs_dir, output) if logs_dir is not None else None
+    warnings = scan_logs(logs_dir, output, run_ids=set(run_href)) if logs_dir is not None else None
     status = {q["run_id"]: q for q in quality["runs"]} if quality else {}
     run_list = []
     for r in rows:

@@ -11,6 +11,7 @@ from __future__ import annotations
 import csv
 import re
 from collections import OrderedDict
+from collections.abc import Collection
 from pathlib import Path
 
 from analysis.report.render import relative_link
@@ -24,11 +25,13 @@ _LEVEL = re.compile(r"^(WARNING|ERROR|CRITICAL)\b:?\s*(?:[\w.]+:\s)?(.*)$")
 _PYWARN = re.compile(r"^.*?:\d+: (\w*Warning): (.*)$")
 
 
-def message_type(text: str, run_id: str | None = None) -> str:
-    """A message with its run-id prefix removed and every number replaced by ``#`` (the grouping key)."""
+def message_type(text: str, run_id: str | Collection[str] | None = None) -> str:
+    """A message with its run-id prefix (``run_id``, or any of several) removed and every number replaced by ``#``."""
     t = text.strip()
-    if run_id and t.startswith(run_id + ":"):
-        t = t[len(run_id) + 1:].strip()
+    ids = {run_id} if isinstance(run_id, str) else set(run_id or ())
+    head, sep, rest = t.partition(": ")
+    if sep and head in ids:
+        t = rest.strip()
     return _NUMBER.sub("#", t)
 
 
@@ -77,11 +80,12 @@ def quality_summary(csv_path: str | Path, run_href: dict, page: str | Path) -> d
             "href": relative_link(csv_path, page)}
 
 
-def scan_logs(logs_dir: str | Path, page: str | Path) -> dict:
+def scan_logs(logs_dir: str | Path, page: str | Path, run_ids: Collection[str] = ()) -> dict:
     """Warnings and errors of every ``*.log`` under ``logs_dir``, grouped by message type.
 
     A line counts when it starts with ``WARNING``/``ERROR``/``CRITICAL`` (the workflow's logging format
-    ``LEVEL logger: message``) or is a Python warning (``file:line: SomethingWarning: message``).
+    ``LEVEL logger: message``) or is a Python warning (``file:line: SomethingWarning: message``). A leading
+    ``<run_id>: `` of one of ``run_ids`` is not part of the type (the same message of two runs is one type).
 
     Returns
     -------
@@ -108,7 +112,7 @@ def scan_logs(logs_dir: str | Path, page: str | Path) -> dict:
                 level, msg = w.group(1), w.group(2)
             n += 1
             with_any.add(log)
-            key = (level, message_type(msg))
+            key = (level, message_type(msg, run_ids))
             g = groups.setdefault(key, {"level": level, "text": key[1], "example": msg.strip(), "n": 0, "logs": [], "_seen": set()})
             g["n"] += 1
             if log not in g["_seen"]:

@@ -127,10 +127,11 @@ def test_log_warnings_grouped_by_type(tmp_path):
     (tmp_path / "logs" / "a" / "x.log").write_text("WARNING m: r1: hot-wire 3: 1.5 % out\nINFO m: fine\n"
                                                    "WARNING m: r2: hot-wire 9: 0.25 % out\n")
     (tmp_path / "logs" / "y.log").write_text("/p/f.py:3: RuntimeWarning: divide by zero\nERROR m: broken\n")
-    res = scan_logs(tmp_path / "logs", tmp_path / "reports" / "index.html")
+    res = scan_logs(tmp_path / "logs", tmp_path / "reports" / "index.html", run_ids={"r1", "r2"})
     assert (res["n"], res["n_logs"], res["n_scanned"]) == (4, 2, 2)
-    # errors first, then by count: the two hot-wire lines (run ids r1, r2 numbered alike) are one type
+    # errors first, then by count: the two hot-wire lines of runs r1 and r2 are one type
     assert [(g["level"], g["n"]) for g in res["groups"]] == [("ERROR", 1), ("WARNING", 2), ("RuntimeWarning", 1)]
+    assert res["groups"][1]["text"] == "hot-wire #: # % out"
     assert message_type("r1: hot-wire 3: 1.5 % out", "r1") == message_type("r1: hot-wire 9: 0.25 % out", "r1") == "hot-wire #: # % out"
     assert res["groups"][-1]["logs"][0]["href"].startswith("../logs/")
 
