@@ -123,6 +123,19 @@ def _pick(rows: pd.DataFrame, by: str = "mean_flow", ascending: bool = True):
     return str(rows.sort_values(by, ascending=ascending).iloc[0]["run_id"])
 
 
+def _fig_5_6_sets(forced: pd.DataFrame, uni: list) -> dict:
+    """Fig. 5.6: the uniform-flow open-loop sets (design rig) at the two lowest mean flows (the thesis: its stall
+    point and phi = 0.470). At each flow the set with the most runs is the figure's (``tf_fig_5_6``, lowest flow
+    first); the others at those flows — amplitude variants — are ``tf_fig_5_6_variants`` (for the numbers)."""
+    count = {n: int(sum(opset_name(r) == n for _, r in forced.iterrows())) for n, _ in uni}
+    by_flow: dict = {}
+    for n, r in uni:
+        by_flow.setdefault(round(float(r["mean_flow"]), 6), []).append(n)
+    flows = sorted(by_flow)[:2]
+    main = [max(sorted(by_flow[f]), key=lambda n: count[n]) for f in flows]
+    return {"tf_fig_5_6": main, "tf_fig_5_6_variants": sorted(n for f in flows for n in by_flow[f] if n not in main)}
+
+
 def figure_selection(sheet: pd.DataFrame, main_distortion: str = "d19") -> dict:
     """Which runs / opsets feed which thesis figure (None where the campaign lacks the runs).
 
@@ -130,7 +143,8 @@ def figure_selection(sheet: pd.DataFrame, main_distortion: str = "d19") -> dict:
       Fig 4.16 the same for uniform flow; Figs 5.3 / 5.4: closed-loop (DF, HF) noise runs with the main
       distortion.
     * Figs 4.18-4.21: open-loop opset with the main distortion nearest phi = 0.5; Figs 4.23-4.26: all its
-      open-loop opsets (decreasing flow); Fig 5.6: the uniform-flow opset at the lowest flow.
+      open-loop opsets (decreasing flow); ``tf_uniform``: the uniform-flow opset at the lowest flow; Fig 5.6:
+      ``tf_fig_5_6`` / ``tf_fig_5_6_variants`` (:func:`_fig_5_6_sets`).
     * Figs 4.12-4.14, 4.10: the first stall run with the main distortion.
     """
     noise = sheet[sheet["kind"] == "noise"]
@@ -153,6 +167,7 @@ def figure_selection(sheet: pd.DataFrame, main_distortion: str = "d19") -> dict:
     sel["tf_operating_points"] = [n for n, _ in ol_main]
     uni = [(n, r) for n, r in sets.items() if r["distortion"] == "uniform" and r["controller"] == "none"]
     sel["tf_uniform"] = min(uni, key=lambda nr: float(nr[1]["mean_flow"]))[0] if uni else None
+    sel.update(_fig_5_6_sets(forced, uni))
     uni_main = [(n, r) for n, r in uni]
     sel["tf_uniform_overlay"] = (min(uni_main, key=lambda nr: abs(float(nr[1]["mean_flow"]) - 0.5))[0] if uni_main else None)
     cl = [(n, r) for n, r in sets.items() if r["controller"] != "none"]

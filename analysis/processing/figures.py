@@ -174,25 +174,78 @@ def fig_transfer_operating_points(frds: list, labels: list, p: int, q: int, *, m
     return fig
 
 
-def fig_transfer_magnitudes(frd, *, title: str = "", fmax: float = 3.0):
-    """Magnitudes of the full 4x4 G (Fig. 5.6)."""
-    n_out, n_in = frd.response.shape[:2]
-    fig, axes = plt.subplots(n_out, n_in, figsize=(11, 9), sharex=True, sharey=True)
+def fig_transfer_magnitudes(frds: list, labels: list, *, models=None, notes: list | None = None, title: str = "",
+                            fmax: float = 3.0, floor_db: float | None = None):
+    """Magnitudes of the full 4x4 G at one or more operating points, model beside the points (Fig. 5.6).
+
+    Parameters
+    ----------
+    frds : list of analysis.rigdata.frd.FRD
+        Measured sets (response/std shape (4, 4, n_freq), signed rotor frequencies): dots with one-STD bars
+        (the lower bar clipped at the axis floor where ``|g| <= STD``).
+    labels : list of str
+        One legend entry per set.
+    models : list of (omega, G) or None, optional
+        Per set the model's ``G`` (4, 4, n_omega) on ``omega`` (rotor frequencies): solid line where it is
+        non-zero; an entry the model predicts identically zero (uniform flow: every off-diagonal one) is
+        written "model: 0" in the panel instead.
+    notes : list of str, optional
+        Lines written under the panels (e.g. the off-diagonal numbers of :func:`coupling_summary`).
+    floor_db : float, optional
+        Bottom of the magnitude axes (dB); default 10 dB below the smallest measured magnitude.
+    """
+    n_out, n_in = frds[0].response.shape[:2]
+    fig, axes = plt.subplots(n_out, n_in, figsize=(12, 10 + 0.18 * len(notes or [])), sharex=True, sharey=True,
+                             squeeze=False)
+    colors = ["C3", "C0", "C2", "C1"]
+    mags = [np.abs(f.response[np.isfinite(f.response)]) for f in frds]
+    lo_all = min((m[m > 0].min() for m in mags if (m > 0).any()), default=1e-3)
+    floor = 20 * np.log10(lo_all) - 10 if floor_db is None else floor_db
     for p in range(n_out):
         for q in range(n_in):
             ax = axes[p, q]
-            g = frd.response[p, q]
-            ok = np.isfinite(g)
-            ax.plot(frd.frequency[ok], 20 * np.log10(np.maximum(np.abs(g[ok]), 1e-12)), "o", ms=2.5)
-            ax.set_title(f"δγ̃{q}→δφ̃{p}", fontsize=8)
+            zero_model = False
+            for k, frd in enumerate(frds):
+                color = colors[k % len(colors)]
+                if models is not None and models[k] is not None:
+                    w, G = models[k]
+                    g_m = np.asarray(G[p, q])
+                    if np.all(np.abs(g_m) < 1e-9):
+                        zero_model = True
+                    else:
+                        ax.plot(w, 20 * np.log10(np.maximum(np.abs(g_m), 1e-12)), "-", lw=1.0, color=color,
+                                label=f"model, {labels[k]}" if (p, q) == (0, 0) else None)
+                g = frd.response[p, q]
+                ok = np.isfinite(g)
+                if not ok.any():
+                    continue
+                mag = np.abs(g[ok])
+                db = 20 * np.log10(np.maximum(mag, 1e-12))
+                if frd.std is not None:
+                    s_ = np.asarray(frd.std[p, q])[ok]
+                    lo = np.where(mag > s_, 20 * np.log10(np.maximum(mag - s_, 1e-12)), floor)
+                    hi = 20 * np.log10(mag + s_)
+                    ax.errorbar(frd.frequency[ok], db, yerr=[db - lo, hi - db], fmt="o", ms=2.5, lw=0.6, color=color,
+                                label=labels[k] if (p, q) == (0, 0) else None)
+                else:
+                    ax.plot(frd.frequency[ok], db, "o", ms=2.5, color=color, label=labels[k] if (p, q) == (0, 0) else None)
+            if zero_model:
+                ax.text(0.03, 0.05, "model: 0", transform=ax.transAxes, fontsize=7, color="0.3")
+            ax.set_title(f"δγ̃{q} → δφ̃{p}", fontsize=8)
             ax.grid(alpha=0.3)
             ax.set_xlim(-fmax, fmax)
+            ax.set_ylim(bottom=floor)
     for ax in axes[-1]:
-        ax.set_xlabel("freq [ω_r]")
+        ax.set_xlabel("frequency [ω_r]")
     for ax in axes[:, 0]:
         ax.set_ylabel("|g| [dB]")
-    fig.suptitle(title, fontsize=10)
-    fig.tight_layout()
+    fig.legend(*axes[0, 0].get_legend_handles_labels(), loc="upper right", fontsize=7, ncol=2)
+    fig.suptitle(title, fontsize=10, x=0.02, ha="left")
+    bottom = 0.02
+    if notes:
+        fig.text(0.01, 0.005, "\n".join(notes), fontsize=7, family="monospace", va="bottom")
+        bottom = 0.03 + 0.014 * len(notes)
+    fig.tight_layout(rect=(0, bottom, 1, 0.95))
     return fig
 
 

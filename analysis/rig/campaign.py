@@ -26,7 +26,7 @@ import pandas as pd
 from analysis.rigdata.formats import RUN_SHEET_COLUMNS
 from analysis.rig.variants import NOMINAL, rig_compressor
 
-__all__ = ["plan_campaign", "forced_frequencies", "excitation_amplitude"]
+__all__ = ["plan_campaign", "forced_frequencies", "excitation_amplitude", "capped_amplitude"]
 
 AVOID = (0.5, 1.0, 2.0)
 
@@ -52,6 +52,25 @@ def forced_frequencies(nominal, rotor_hz: float, duration_s: float, avoid_width:
 def excitation_amplitude(frequency: float, mode_frequencies, near: float = 0.12) -> float:
     """2° within ``near`` omega_r of the first two modes, 5° elsewhere (App. C.2)."""
     return 2.0 if any(abs(frequency - m) < near for m in mode_frequencies) else 5.0
+
+
+def capped_amplitude(amplitude_deg: float, gain: float, max_response: float | None) -> float:
+    """The excitation amplitude (deg) reduced, if needed, so that ``gain * amplitude <= max_response``.
+
+    Parameters
+    ----------
+    amplitude_deg : float
+        The App. C.2 choice (:func:`excitation_amplitude`), degrees.
+    gain : float
+        Largest ``|g_pq|`` of the linear model over the outputs for the run's input harmonic and signed
+        frequency(ies), flow coefficient per radian (at the sensors, x_m).
+    max_response : float or None
+        Largest predicted flow-coefficient response at the sensors (None: no cap). Near stall, with the
+        second-order term of psi, a larger perturbation leaves the operating point's basin (the run stalls).
+    """
+    if max_response is None or not gain > 0:
+        return float(amplitude_deg)
+    return float(min(amplitude_deg, round(np.rad2deg(max_response / gain), 3)))
 
 
 def _seed(run_id: str) -> int:
@@ -158,12 +177,24 @@ def plan_campaign(name: str, simulation: dict, model_cfg: dict, compressor, rig,
                 points = [(float(p), f"phi{float(p):.3f}", f"phi{float(p):.3f}") for p in fset["mean_flows"]]
             else:
                 points = [(stall(label) * (1 + off / 100), _pct(off), f"stall{off:+.1f}%") for off in fset["offsets_pct"]]
-            for phi, tag, flow_label in points:
+            cap = fset.get("max_response")
+            scales = [float(x) for x in fset.get("amplitude_scales", [1.0])]
+            for (phi, tag0, label0), scale in [(pt, x) for pt in points for x in scales]:
+                # amplitude variants (scale != 1) are operating-point sets of their own: "<tag>_x<scale>"
+                tag, flow_label = (tag0, label0) if scale == 1.0 else (f"{tag0}_x{scale:g}", f"{label0} x{scale:g}")
                 mf = modes(label, phi, comp)
+                lin = None if cap is None else linearize(solve_steady_state(comp, distortion(label), mean_flow=phi,
+                                                                           n_steady=n_steady), n_pert)
                 for q in fset["harmonics"]:
                     # harmonic 0 is a real input: one run gives both signs of frequency (no direction)
                     for direction in (["counter"] if q == 0 else directions):
                         for w in freqs:
+                            amp = excitation_amplitude(w, mf)
+                            if cap is not None:
+                                signed = [-w, w] if q == 0 else [w if direction == "co" else -w]
+                                gain = np.abs(lin.transfer_function(signed, inputs=(q,))).max()
+                                amp = capped_amplitude(amp, gain, float(cap))
+                            amp = round(amp * scale, 3)
                             rid = f"forced_{label}_{tag}_h{q}_w{w:.4f}"
                             if direction == "co":
                                 rid = f"{rid}_co"
@@ -172,7 +203,7 @@ def plan_campaign(name: str, simulation: dict, model_cfg: dict, compressor, rig,
                             if variant != NOMINAL:
                                 rid = f"{rid}_{variant}"
                             add(rid, "forced", label, phi, flow_label=flow_label, controller=ctrl, excitation_harmonic=int(q),
-                                excitation_frequency=float(w), excitation_amplitude_deg=excitation_amplitude(w, mf),
+                                excitation_frequency=float(w), excitation_amplitude_deg=amp,
                                 excitation_direction=direction, duration_s=T, settle_s=float(fo.get("settle_s", 5.0)),
                                 rig_variant=variant)
     # closed-loop reference sets (App. C.2, Eqs. C.14-C.27): at each frequency one run per real input channel

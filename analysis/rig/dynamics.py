@@ -9,6 +9,10 @@
 * :class:`StalledCharacteristic` — the quasi-steady total-to-static characteristic extended below the
   measured range by a stalled branch (a valley and a reverse-flow rise), used by the nonlinear
   stall-inception model in :mod:`analysis.rig.simulator`.
+* :class:`PsiResidual`, :func:`residual_correction` — the pressure rise beyond its linearization,
+  ``psi(phi_s + dphi) - psi(phi_s) - psi'(phi_s) dphi`` (for the measured quadratic ``psi`` exactly the
+  second-order term ``1/2 psi'' dphi^2`` of thesis Eq. 5.10), pseudo-spectral, and the state it drives in a
+  linear plant on top of a linear solution (the open-loop forced runs).
 
 Time is nondimensional (``tau = t u_w / r``) inside this module; the step ``h`` is in tau.
 """
@@ -21,7 +25,9 @@ import numpy as np
 import scipy.linalg
 import scipy.signal
 
-__all__ = ["ModalPlant", "lifted", "StalledCharacteristic"]
+from analysis import fourier
+
+__all__ = ["ModalPlant", "lifted", "StalledCharacteristic", "PsiResidual", "residual_correction"]
 
 
 class ModalPlant:
@@ -184,3 +190,119 @@ def _hermite(x0, x1, y0, y1, m0, m1):
     """Cubic polynomial (numpy.polyval order) with given end values and slopes."""
     A = np.array([[x0**3, x0**2, x0, 1.0], [x1**3, x1**2, x1, 1.0], [3 * x0**2, 2 * x0, 1.0, 0.0], [3 * x1**2, 2 * x1, 1.0, 0.0]])
     return np.linalg.solve(A, np.array([y0, y1, m0, m1]))
+
+
+class PsiResidual:
+    """Fourier coefficients of the pressure rise beyond its linearization about a steady flow.
+
+    ``r(theta) = psi_c(phi_s + dphi) - psi(phi_s) - psi'(phi_s) dphi`` with ``psi_c`` a characteristic
+    (:class:`StalledCharacteristic`: the compressor's total-to-static ``psi`` above ``phi_branch``) and
+    ``psi``, ``psi'`` the compressor's polynomial; for the quadratic ``psi`` of Table 3.2 this is exactly
+    Eq. 5.10's ``1/2 psi'' dphi^2`` while the flow stays above the branch. Evaluated on ``n_grid`` equally
+    spaced angles (``n_grid >= 3 N + 1``: products of two N-harmonic signals are alias-free). The result is
+    a forcing on the far-upstream total pressure ``dp_t1`` (the model's ``G[:, :2N+1]`` inputs), which
+    enters the momentum row exactly as a change of the compressor's pressure rise does.
+
+    Parameters
+    ----------
+    compressor : analysis.model.Compressor
+        Its ``psi`` and ``dpsi_dphi`` are the linearized part.
+    characteristic : callable
+        ``psi_c(phi)``, vectorised (e.g. :class:`StalledCharacteristic` of the same compressor).
+    n_harmonics : int
+        ``N`` of the perturbation states (coefficients ``2N+1``).
+    n_grid : int
+        Angles of the pseudo-spectral products.
+    """
+
+    def __init__(self, compressor, characteristic, n_harmonics: int, n_grid: int = 64):
+        N = int(n_harmonics)
+        if n_grid < 3 * N + 1:
+            raise ValueError(f"n_grid = {n_grid} aliases the products of {N} harmonics; need >= {3 * N + 1}")
+        self.compressor = compressor
+        self.characteristic = characteristic
+        same = tuple(getattr(characteristic, "psi_coeffs", ())) == tuple(compressor.psi_coeffs)
+        self._branch = getattr(characteristic, "phi_branch", None) if same else None   # polynomial above this flow
+        self.theta = fourier.grid(n_grid)                       # rad, (n_grid,)
+        self.S = fourier.synthesis_matrix(N, self.theta)        # (n_grid, 2N+1)
+        self.P = fourier.analysis_matrix(N, n_grid)             # (2N+1, n_grid)
+
+    def about(self, flow_at):
+        """The steady flow ``phi_s`` (a callable of angle in rad, e.g. ``SteadyState.flow_at``) on the grid:
+        ``(phi_s, psi(phi_s), psi'(phi_s), taylor)``, each (n_grid,) but ``taylor`` (k, n_grid): the Taylor
+        coefficients ``psi^(j)(phi_s) / j!``, ``j = 2..deg``, of the polynomial (the residual above the branch)."""
+        phis = np.asarray(flow_at(self.theta), float)
+        coeffs = np.asarray(self.compressor.psi_coeffs, float)
+        taylor, fact = [], 1.0
+        for j in range(2, coeffs.size):
+            fact *= j
+            taylor.append(np.polyval(np.polyder(coeffs, j), phis) / fact)
+        return phis, self.compressor.psi(phis), self.compressor.dpsi_dphi(phis), np.array(taylor).reshape(-1, phis.size)
+
+    def on_grid(self, d, base) -> np.ndarray:
+        """Residual ``r(theta)`` (n_grid,) for the face-flow perturbation ``d`` on the grid (n_grid,).
+
+        Where the flow stays above the characteristic's ``phi_branch`` (a :class:`StalledCharacteristic` of the
+        compressor's own polynomial) the Taylor polynomial of ``base`` is used (exact there, and cheap); else
+        the characteristic itself."""
+        phis, psis, dpsis, taylor = base
+        if self._branch is not None and (phis + d).min() >= self._branch:
+            acc = np.zeros_like(d)
+            for t in taylor[::-1]:                              # Horner in d: d^2 (t2 + d (t3 + ...))
+                acc = (acc + t) * d
+            return acc * d
+        return self.characteristic(phis + d) - psis - dpsis * d
+
+    def __call__(self, coeffs, base) -> np.ndarray:
+        """Residual coefficients (2N+1,) for face-flow coefficients ``coeffs`` (2N+1,) about ``base`` (:meth:`about`)."""
+        return self.P @ self.on_grid(self.S @ coeffs, base)
+
+
+def residual_correction(A, G, face, residual: PsiResidual, base, h: float, *, blowup: float = 0.5) -> np.ndarray:
+    """The state driven by the residual pressure rise on top of a linear solution, step by step.
+
+    The full state is ``z_lin + z_nl``; ``z_lin`` (from :class:`ModalPlant`, exact for the linear inputs)
+    gives the face flow ``face`` and ``z_nl' = A z_nl + G r(face + z_nl[:2N+1])`` is stepped with the exact
+    exponential map over each step (:func:`lifted`), the residual held at its Adams–Bashforth estimate of
+    the step's midpoint, ``(3 r_k - r_{k-1}) / 2`` (second order in ``h``; explicit, as the stall model).
+
+    Parameters
+    ----------
+    A : ndarray, shape (n, n)
+        State matrix (1/tau).
+    G : ndarray, shape (n, 2N+1)
+        Input matrix of ``dp_t1`` (the residual's entry point).
+    face : ndarray, shape (n_samples, 2N+1)
+        Compressor-face flow coefficients of the linear solution at each sample.
+    residual : PsiResidual
+    base : tuple
+        ``residual.about(...)`` of the operating point.
+    h : float
+        Step (tau).
+    blowup : float
+        Raise ``FloatingPointError`` when a face-flow coefficient of the correction exceeds this (the run has
+        left the neighbourhood of its operating point, e.g. stalled).
+
+    Returns
+    -------
+    ndarray, shape (n_samples, n)
+        ``z_nl`` at each sample (``z_nl[0] = 0``).
+    """
+    Phi, Gam = lifted(np.asarray(A, float), np.asarray(G, float), h)
+    m = face.shape[1]
+    GP = Gam @ residual.P                                       # grid residual -> state increment, (n, n_grid)
+    Sz = residual.S @ np.eye(m, Phi.shape[0])                   # state -> face-flow perturbation on the grid
+    Sf = face @ residual.S.T                                    # the linear solution on the grid, (n_samples, n_grid)
+    Z = np.empty((face.shape[0], Phi.shape[0]))
+    z = np.zeros(Phi.shape[0])
+    r_prev = None
+    for k in range(face.shape[0]):
+        Z[k] = z
+        r = residual.on_grid(Sf[k] + Sz @ z, base)
+        u = r if r_prev is None else 1.5 * r - 0.5 * r_prev
+        r_prev = r
+        z = Phi @ z + GP @ u
+        if k % 50 == 0 and not np.abs(z[:m]).max() < blowup:
+            raise FloatingPointError(f"the residual pressure rise drove the face flow {np.abs(z[:m]).max():.3g} away "
+                                     f"from the linear solution at step {k} of {face.shape[0]}")
+    return Z

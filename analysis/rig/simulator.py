@@ -40,7 +40,7 @@ import scipy.signal
 from analysis import fourier
 from analysis.control.controllers import controller_matrices
 from analysis.rigdata import formats
-from analysis.rig.dynamics import ModalPlant, StalledCharacteristic, lifted
+from analysis.rig.dynamics import ModalPlant, PsiResidual, StalledCharacteristic, lifted, residual_correction
 from analysis.rigdata.description import RigConfig, bessel_analog, scanivalve_ports, vane_coefficient_matrix
 from analysis.rig.instruments import KingsLaw, Servo, adc_counts, bessel_sos, one_over_f_noise
 from analysis.rigdata.truth import write_truth
@@ -65,6 +65,8 @@ DEFAULT_SETTINGS = {
     "stall_model": {"phi_branch": 0.30, "phi_valley": 0.10, "psi_valley": 0.35, "reverse_curvature": 5.0,
                     "grid_step": 0.0005, "detect_drop": 0.08, "post_stall_s": 2.0},
     "rig_variants": {},
+    # campaigns whose open-loop forced runs carry Eq. 5.10's second-order term of psi (Simulator._forced_open_loop)
+    "forced_second_order": [],
 }
 
 
@@ -419,12 +421,16 @@ class Simulator:
         dist_1rev, modulation = self._disturbance_terms(row, rng, tau)
         meas_extra = None
         truth_ctrl = {}
+        truth_nl = {}
         if controller == "none":
             commands = servo.saturate(reference)
             cmd_sim = np.repeat(commands, self.decim, axis=0)
             vanes = servo.run(cmd_sim)                   # degrees, (n_sim, 12)
             gamma = np.deg2rad(vanes) @ Mv.T             # (n_sim, m)
-            Y = plant.simulate([gamma, W])               # flow coefficients at x_m, (n_sim, m)
+            if self.second_order(row):
+                Y, truth_nl = self._forced_open_loop(row, op, lin, gamma, W, n_pre + n_settle)
+            else:
+                Y = plant.simulate([gamma, W])           # flow coefficients at x_m, (n_sim, m)
         else:
             commands, Y, vanes, truth_ctrl = self._closed_loop(lin, servo, Mv, S, W, reference, dist_1rev, controller, rng, row)
         dphi = Y @ S.T
@@ -468,6 +474,8 @@ class Simulator:
         }
         if truth_ctrl:
             truth["controller"] = truth_ctrl
+        if truth_nl:
+            truth["nonlinearity"] = truth_nl
         if float(row["distortion_magnitude"]) == 0:
             # the uniform-flow parameters of thesis Eq. E.1 of the compressor actually simulated (App. E truth)
             from analysis.model.parameters import nominal_parameters
@@ -483,6 +491,78 @@ class Simulator:
         if "uniform_flow_parameters" in truth:
             extra["uniform_flow_parameters"] = {k: v[0] for k, v in truth["uniform_flow_parameters"].items()}
         return files, truth, extra
+
+    def second_order(self, row) -> bool:
+        """True if the run's dynamics carry Eq. 5.10's second-order term of psi: an open-loop forced run of a
+        campaign listed in ``simulation.forced_second_order``."""
+        return (row["kind"] == "forced" and row["controller"] == "none"
+                and self.campaign in (self.s.get("forced_second_order") or []))
+
+    def _forced_open_loop(self, row, op, lin, gamma, W, rec0):
+        """An open-loop forced run with the second-order term of psi (thesis Eq. 5.10, §5.4).
+
+        The linear z-form (exact for the held vane and noise inputs, :class:`ModalPlant`) gives the flow at x_m
+        and the compressor-face flow ``dphi^(3) = z[:m] + E[:m] gamma``; the pressure rise beyond its
+        linearization, ``1/2 psi'' dphi^2`` for the quadratic ``psi`` (the stall model's stalled characteristic,
+        :class:`analysis.rig.dynamics.PsiResidual`, with the run's compressor), drives the correction state
+        stepped on top (:func:`analysis.rig.dynamics.residual_correction`); the two add.
+
+        A run whose face flow enters the stalled branch (``phi < stall_model.phi_branch`` anywhere on the
+        annulus: the perturbation has left the basin of the operating point, the compressor stalls) is an
+        error: a forced run is a transfer-function measurement about a stable point; lower its amplitude
+        (the forced set's ``max_response``).
+
+        Parameters
+        ----------
+        row : dict
+            The run-sheet row (for messages).
+        op, lin : the run's steady state and linear model
+        gamma : ndarray, shape (n_sim, 2N+1)
+            AGV deflection coefficients (rad) at the simulation rate.
+        W : ndarray, shape (n_sim, 2N+2)
+            Process noise (``dp_t1`` coefficients, ``dp_s6``).
+        rec0 : int
+            First DAQ sample of the record (for the truth's record statistics).
+
+        Returns
+        -------
+        Y : ndarray, shape (n_sim, 2N+1)
+            Flow coefficients at x_m.
+        truth : dict
+            Truth group ``nonlinearity``: the term's curvature ``psi''``, the record's peak face-flow
+            perturbation ``max |dphi^(3)(theta, t)|`` and the mean-flow shift the term causes.
+        """
+        m = lin.C.shape[0]
+        n = lin.A.shape[0]
+        face_C = np.eye(m, n)
+        face_D = np.hstack([lin.E[:m], np.zeros((m, m + 1))])
+        plant = ModalPlant(lin.A, np.hstack([lin.Bz, lin.G]), np.vstack([lin.C, face_C]),
+                           np.vstack([np.hstack([lin.Dz, np.zeros((m, m + 1))]), face_D]), self.h)
+        out = plant.simulate([gamma, W])
+        sc = self.s["stall_model"]
+        comp = op.compressor
+        char = StalledCharacteristic(tuple(comp.psi_coeffs), sc["phi_branch"], sc["phi_valley"], sc["psi_valley"], sc["reverse_curvature"])
+        residual = PsiResidual(comp, char, self.N)
+        base = residual.about(op.flow_at)
+        hint = f"run {row['run_id']}: forced at phi = {op.mean_flow:.4f} with the second-order term of psi"
+        try:
+            Z = residual_correction(lin.A, lin.G[:, :m], out[:, m:], residual, base, self.h)
+        except FloatingPointError as exc:
+            raise FloatingPointError(f"{hint}: {exc} (stalled); lower its excitation amplitude (forced set max_response)") from None
+        Y = out[:, :m] + Z @ lin.C.T
+        face = out[:, m:] + Z[:, :m]
+        flow = base[0][:, None] + residual.S @ face.T                  # face flow on the grid, (n_grid, n_sim)
+        if flow.min() < sc["phi_branch"]:
+            j = int(np.argmax(flow.min(axis=0) < sc["phi_branch"]))
+            raise FloatingPointError(f"{hint}: the face flow fell to {flow.min():.3f} < phi_branch = {sc['phi_branch']} "
+                                     f"(stalled) {(j - rec0 * self.decim) / self.fs:+.2f} s from the record start; "
+                                     f"excitation {row['excitation_amplitude_deg']} deg: lower it (forced set max_response)")
+        k0 = rec0 * self.decim
+        peak = float(np.abs(flow[:, k0:] - base[0][:, None]).max())
+        return Y, {"second_order_psi": (1, "1"),
+                   "psi_curvature": (float(np.polyval(np.polyder(comp.psi_coeffs, 2), op.mean_flow)), "1"),
+                   "face_peak_perturbation": (peak, "1"),
+                   "mean_flow_shift": (float(Z[k0:, 0].mean()), "1")}
 
     @staticmethod
     def _complex_tf(plant, omega, m, harmonics=(0, 1, 2, 3)):

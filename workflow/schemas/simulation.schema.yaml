@@ -62,6 +62,11 @@ properties:
       detect_drop: {type: number, exclusiveMinimum: 0}
       post_stall_s: {type: number, minimum: 0}
     additionalProperties: false
+  forced_second_order:
+    description: "campaigns whose open-loop forced runs carry Eq. 5.10's second-order term of psi (analysis.rig.simulator)"
+    type: array
+    uniqueItems: true
+    items: {type: string, pattern: "^[A-Za-z0-9_]+$"}
   rig_variants:
     description: "simulated compressors whose true parameters differ from the design (analysis.rig.variants)"
     type: object
@@ -112,6 +117,16 @@ properties:
                     uniqueItems: true
                     items: {type: string, enum: [counter, co]}
                   rig_variant: {type: string, pattern: "^[A-Za-z][A-Za-z0-9_]*$", description: "a key of rig_variants (default nominal)"}
+                  max_response:
+                    description: "cap on the linear model's predicted response max_p |g_pq| x amplitude (flow coefficient at the sensors)"
+                    type: number
+                    exclusiveMinimum: 0
+                  amplitude_scales:
+                    description: "amplitude variants: each scale x the (capped) amplitude is an operating-point set '<tag>_x<scale>' of its own"
+                    type: array
+                    minItems: 1
+                    uniqueItems: true
+                    items: {type: number, exclusiveMinimum: 0, maximum: 5}
                 required: [distortions, harmonics]
                 oneOf:
                   - {required: [offsets_pct]}

@@ -138,7 +138,17 @@
   files: [figures/fig_5_4.png, figures/fig_5_4.svg]
 - id: fig_5_6
   title: Magnitudes of transfer functions, uniform flow
-  caption: Measured |g_pq| of the 4x4 G at the lowest uniform-flow operating point with forced runs.
+  caption: >-
+    Thesis Fig. 5.6 / §5.4: the full 4x4 uniform-flow G (every input harmonic 0..3, counter- and co-rotating: negative
+    and positive frequencies) near the model's uniform stall point (phi_stall + 1 %; the thesis's 0.460 is its measured
+    stall point) and at phi = 0.470, dots with one-STD bars, the XHG model as lines. The model predicts no coupling in
+    uniform flow (off-diagonal g_pq = 0, "model: 0"). The simulated runs carry the second-order term of psi (Eq. 5.10,
+    simulation.forced_second_order), with responses capped (max_response) because larger ones stall the model; the
+    lines under the panels give, for these sets and their amplitude variants (x0.5, x2), the largest diagonal and
+    off-diagonal |g| in dB and the off-diagonal |g|/STD (0.83 = a zero response measured with noise). In uniform flow
+    the term is rotationally symmetric and cannot couple harmonics at the excitation frequency: the off-diagonal
+    points are noise at both flows and amplitudes, unlike the thesis, where coupling peaked at the first mode at
+    0.460 and was gone at 0.470.
   files: [figures/fig_5_6.png, figures/fig_5_6.svg]
 - id: fig_C_4
   title: FIR filter transfer functions of the correlator
