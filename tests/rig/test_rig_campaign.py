@@ -50,7 +50,11 @@ def test_thesis_programme(thesis):
             [(0, "counter"), (1, "co"), (1, "counter"), (2, "co"), (2, "counter"), (3, "co"), (3, "counter")]
     assert set(forced["excitation_harmonic"]) == {0, 1, 2, 3}
     assert forced["excitation_frequency"].between(0.1, 3.0).all()
-    assert set(forced["excitation_amplitude_deg"]) == {2.0, 5.0}
+    # 2 deg near the first two modes, 5 deg elsewhere (App. C.2); the Fig. 5.6 / App. E sets cap the predicted
+    # response (max_response: the second-order term of psi stalls larger ones) and have x0.5 / x2 variants
+    capped = forced["flow_label"].isin(["stall+1.0%", "phi0.470"]) | forced["flow_label"].str.contains(" x")
+    assert set(forced.loc[~capped, "excitation_amplitude_deg"]) == {2.0, 5.0}
+    assert forced.loc[capped, "excitation_amplitude_deg"].between(0.0, 10.0, inclusive="right").all()
     assert (forced["duration_s"] == 10.0).all() and (forced["settle_s"] == 5.0).all()
     assert set(forced["flow_label"]) >= {"stall+17.0%", "stall+7.0%", "stall-0.4%"}
     # App. E: uniform flow at phi = 0.470, harmonics 0..3 both ways, on the "true" compressor appE
