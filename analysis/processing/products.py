@@ -35,6 +35,11 @@ def placeholder(path, text: str) -> None:
     save_figure(fig, path)
 
 
+def _model_settings(proc: dict):
+    """The model's numerics for the overlays: Chapter 3's (config ``model``, passed in ``proc["model"]``), else defaults."""
+    return mo.model_overlay_settings(proc["model"]) if proc.get("model") else None
+
+
 def _row(sheet: pd.DataFrame, run_id: str) -> dict:
     return sheet[sheet["run_id"] == run_id].iloc[0].to_dict()
 
@@ -109,7 +114,8 @@ def make_spectra_figures(inputs: dict, outputs: list, sheet: pd.DataFrame, proc:
         meta = d.meta
         row = _row(sheet, meta["run_id"])
         _, lin = mo.linear_model(proc.get("compressor", "config/compressors/mit_three_stage.yaml"), row["distortion_magnitude"],
-                                 row["distortion_extent_deg"], row["mean_flow"], center_deg=180.0 + float(row.get("screen_angle_deg", 0.0)))
+                                 row["distortion_extent_deg"], row["mean_flow"], center_deg=180.0 + float(row.get("screen_angle_deg", 0.0)),
+                                 settings=_model_settings(proc))
         w = np.logspace(-2, np.log10(2.0), 200)
         s_model = mo.model_process_noise_psd(lin, w, 1)
         save_figure(F.fig_psd_model(d, w, s_model, harmonic=1), out["fig_4_17"])
@@ -140,7 +146,8 @@ def make_spectra_figures(inputs: dict, outputs: list, sheet: pd.DataFrame, proc:
 
 def _model_for(meta: dict, proc: dict, omega: np.ndarray):
     _, lin = mo.linear_model(proc.get("compressor", "config/compressors/mit_three_stage.yaml"), meta["distortion_magnitude"],
-                             meta["distortion_extent_deg"], meta["mean_flow"], center_deg=180.0 + float(meta.get("screen_angle_deg", 0.0)))
+                             meta["distortion_extent_deg"], meta["mean_flow"], center_deg=180.0 + float(meta.get("screen_angle_deg", 0.0)),
+                             settings=_model_settings(proc))
     return omega, mo.model_transfer(lin, omega)
 
 
@@ -273,7 +280,7 @@ def _fig_5_6(load, selection: dict, proc: dict, omega, path) -> None:
 # ---------------------------------------------------------------------------------------------- steady state
 def _op(proc, magnitude, extent, mean_flow, screen=0.0):
     return mo.linear_model(proc.get("compressor", "config/compressors/mit_three_stage.yaml"), magnitude, extent, mean_flow,
-                           center_deg=180.0 + screen)[0]
+                           center_deg=180.0 + screen, settings=_model_settings(proc))[0]
 
 
 def make_steady_figures(interim_paths: list, sheet: pd.DataFrame, outputs: list, proc: dict) -> dict:
@@ -474,7 +481,8 @@ def make_stall_figures(processed_paths: list, sheet: pd.DataFrame, selection: di
         key = (p.run["distortion_magnitude"], p.run["distortion_extent_deg"])
         if key not in model_cache:
             try:
-                model_cache[key] = mo.model_stall_flow(comp_yaml, *key) if key[0] > 0 else mo.model_stall_flow(comp_yaml, 0.0, 120.0)
+                model_cache[key] = mo.model_stall_flow(comp_yaml, *key if key[0] > 0 else (0.0, 120.0),
+                                                       settings=_model_settings(proc))
             except Exception as exc:  # noqa: BLE001
                 log.warning("model stall point for %s: %s", key, exc)
                 model_cache[key] = np.nan
@@ -525,9 +533,10 @@ def make_stall_figures(processed_paths: list, sheet: pd.DataFrame, selection: di
     try:
         row = p.run
         phi_model = float(table.loc[table["run_id"] == main, "phi_stall_XHG"].iloc[0])
+        settings = _model_settings(proc)
         op, lin = mo.linear_model(comp_yaml, row["distortion_magnitude"], row["distortion_extent_deg"], phi_model + 0.002,
-                                  center_deg=180.0 + float(row.get("screen_angle_deg", 0.0)))
-        mode = mo.first_mode(lin)
+                                  center_deg=180.0 + float(row.get("screen_angle_deg", 0.0)), settings=settings)
+        mode = mo.first_mode(lin, settings.max_harmonic if settings is not None else 3)
         v = mo.mode_shape_real_layout(lin, mode, n_max=7)
         thg = np.linspace(0, 360, 181)
         waves, env = hm.wave_envelope(v, thg, 5)

@@ -142,7 +142,7 @@ rule processing_figures_spectra:
         figures=[report_product(f) for f in PROC_FIGS_SPECTRA],
         snr=report_product(report_path("tables/snr_harmonics.csv")),
     params:
-        proc=PROC,
+        proc=PROC_FIGURE_SETTINGS,
         selection=PROC_SEL,
         sheet=str(PROC_SHEET_PATH),
     log:
@@ -159,7 +159,7 @@ rule processing_figures_transfer:
     output:
         [report_product(f) for f in PROC_FIGS_TRANSFER],
     params:
-        proc=PROC,
+        proc=PROC_FIGURE_SETTINGS,
         selection=PROC_SEL,
         frd_dir=str(PROC_OUT / "frd"),
     log:
@@ -182,7 +182,7 @@ rule processing_figures_stall:
         table=report_product(report_path("tables/table_4_1_experiment.csv")),
         runs_table=report_path("tables/stall_points_experiment.csv"),   # per stall run (Table 5.2 simulated rig)
     params:
-        proc=PROC,
+        proc=PROC_FIGURE_SETTINGS,
         selection=PROC_SEL,
         sheet=str(PROC_SHEET_PATH),
     log:
@@ -201,7 +201,7 @@ rule processing_figures_steady:
     output:
         [report_product(f) for f in PROC_FIGS_STEADY],
     params:
-        proc=PROC,
+        proc=PROC_FIGURE_SETTINGS,
         sheet=str(PROC_SHEET_PATH),
     log:
         log_path("processing/figures_steady.log"),

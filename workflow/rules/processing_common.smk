@@ -92,6 +92,8 @@ def proc_raw_files(run):
 PROC_INGEST_SETTINGS = {"rig": PROC["rig"], "plausibility": PROC.get("plausibility"), "consistency": PROC.get("consistency")}
 PROC_RUN_SETTINGS = {k: PROC[k] for k in ("rig", "compressor", "n_harmonics", "calibration", "agv_sectors", "on_unusable_run",
                                           "spectra", "transfer") if k in PROC}
+# the figures draw the XHG model beside the data with Chapter 3's numerics (config model)
+PROC_FIGURE_SETTINGS = {**PROC, "model": config["model"]}
 PROC_CALIBRATION_SETTINGS = {k: PROC[k] for k in ("rig", "compressor", "calibration") if k in PROC}
 PROC_CALIBRATION_RUNS = set(PROC_SEL.get("calibration_runs", []))
 
