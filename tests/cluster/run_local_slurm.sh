@@ -23,7 +23,8 @@
 # committed tree of REV, e.g. HEAD, with `git archive` instead of the tracked files of the working tree),
 # STALLSCOPE_SLURM_LOCAL=DIR (compare with a finished local run in DIR instead of running one: only if DIR/COMMIT
 # names a commit whose tree differs from the tested one in tests, docs, benchmarks and workflow/profiles only, i.e.
-# nothing that makes a product; else the local run is made), STALLSCOPE_SLURM_KEEP=1
+# nothing that makes a product, and finished (reports/index.html) when the SLURM run ends; else the local run is
+# made), STALLSCOPE_SLURM_KEEP=1
 # (leave the daemons running), STALLSCOPE_SLURM_CAMPAIGN (default ci), STALLSCOPE_SLURM_TARGETS (snakemake targets,
 # default: the whole workflow; e.g. one product, to debug the cluster set-up quickly).
 set -euo pipefail
