@@ -97,21 +97,21 @@ simulation:
           - {distortions: [d19], offsets_pct: [-0.4], controller: DF, harmonics: [0, 1, 2, 3]}
           - {distortions: [uniform, d08], offsets_pct: [17.0], controller: none, harmonics: [1], directions: [counter, co]}
           # App. E: uniform flow at phi = 0.470, all harmonics both ways, on the "true" compressor appE; 2 deg co-rotating
-          # at the first mode would stall it with the second-order term: responses capped (max_response, flow coefficient)
+          # at the first mode would stall it with the second-order term: responses capped (max_response: face flow coefficient)
           - {distortions: [uniform], mean_flows: [0.470], controller: none, harmonics: [0, 1, 2, 3], directions: [counter, co],
-             rig_variant: appE, max_response: 0.005}
+             rig_variant: appE, max_response: 0.008}
           # Fig. 5.6 (§5.4): the full uniform-flow G near the model's uniform stall point (+1 %; the thesis's 0.460 is its
-          # measured stall point) and at phi = 0.470, all harmonics both ways, responses capped as above (0.003 near stall)
+          # measured stall point) and at phi = 0.470, all harmonics both ways, responses capped as above (0.005 near stall)
           - {distortions: [uniform], offsets_pct: [1.0], controller: none, harmonics: [0, 1, 2, 3], directions: [counter, co],
-             max_response: 0.003}
-          - {distortions: [uniform], mean_flows: [0.470], controller: none, harmonics: [0, 1, 2, 3], directions: [counter, co],
              max_response: 0.005}
+          - {distortions: [uniform], mean_flows: [0.470], controller: none, harmonics: [0, 1, 2, 3], directions: [counter, co],
+             max_response: 0.008}
           # ... and amplitude variants x0.5 and x2 (opsets "<flow label> x0.5", "... x2") of harmonics 0 and 1: does the coupling
           # grow with the perturbation? (caps halved before scaling: x2 reaches the main sets' cap)
           - {distortions: [uniform], offsets_pct: [1.0], controller: none, harmonics: [0, 1], directions: [counter, co],
-             frequencies: [0.2, 0.35, 0.8, 1.5], max_response: 0.0015, amplitude_scales: [0.5, 2.0]}
-          - {distortions: [uniform], mean_flows: [0.470], controller: none, harmonics: [0, 1], directions: [counter, co],
              frequencies: [0.2, 0.35, 0.8, 1.5], max_response: 0.0025, amplitude_scales: [0.5, 2.0]}
+          - {distortions: [uniform], mean_flows: [0.470], controller: none, harmonics: [0, 1], directions: [counter, co],
+             frequencies: [0.2, 0.35, 0.8, 1.5], max_response: 0.004, amplitude_scales: [0.5, 2.0]}
         # closed-loop reference sets: 7 runs per frequency (h0; h1..h3 counter and co), MIMO G = G2 G1^-1 (App. C.2)
         reference_sets:
           - {distortions: [d19], offsets_pct: [-0.4], controller: DF, frequencies: [0.35, 0.4, 0.45, 0.6]}
@@ -144,9 +144,9 @@ simulation:
              rig_variant: appE, frequencies: [0.2, 0.4, 0.8, 1.5]}
           # Fig. 5.6 in miniature (6 runs): uniform flow at phi_stall + 1 % and 0.470, harmonics 0 and 1, one frequency
           - {distortions: [uniform], offsets_pct: [1.0], controller: none, harmonics: [0, 1], directions: [counter, co],
-             frequencies: [0.35], max_response: 0.003}
-          - {distortions: [uniform], mean_flows: [0.470], controller: none, harmonics: [0, 1], directions: [counter, co],
              frequencies: [0.35], max_response: 0.005}
+          - {distortions: [uniform], mean_flows: [0.470], controller: none, harmonics: [0, 1], directions: [counter, co],
+             frequencies: [0.35], max_response: 0.008}
         reference_sets:
           - {distortions: [d19], offsets_pct: [-0.4], controller: DF, frequencies: [0.4]}
       closed_loop: {distortions: [d19], controllers: [DF], offset_pct: -0.4, duration_s: 10.0}

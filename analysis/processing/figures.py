@@ -201,6 +201,11 @@ def fig_transfer_magnitudes(frds: list, labels: list, *, models=None, notes: lis
     mags = [np.abs(f.response[np.isfinite(f.response)]) for f in frds]
     lo_all = min((m[m > 0].min() for m in mags if (m > 0).any()), default=1e-3)
     floor = 20 * np.log10(lo_all) - 10 if floor_db is None else floor_db
+    hi_all = max((m.max() for m in mags if m.size), default=1.0)
+    for w_g in models or []:
+        if w_g is not None:
+            hi_all = max(hi_all, float(np.abs(np.asarray(w_g[1])).max()))
+    top = 20 * np.log10(hi_all) + 5
     for p in range(n_out):
         for q in range(n_in):
             ax = axes[p, q]
@@ -234,7 +239,7 @@ def fig_transfer_magnitudes(frds: list, labels: list, *, models=None, notes: lis
             ax.set_title(f"δγ̃{q} → δφ̃{p}", fontsize=8)
             ax.grid(alpha=0.3)
             ax.set_xlim(-fmax, fmax)
-            ax.set_ylim(bottom=floor)
+            ax.set_ylim(floor, top)
     for ax in axes[-1]:
         ax.set_xlabel("frequency [ω_r]")
     for ax in axes[:, 0]:

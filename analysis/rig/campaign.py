@@ -63,10 +63,11 @@ def capped_amplitude(amplitude_deg: float, gain: float, max_response: float | No
         The App. C.2 choice (:func:`excitation_amplitude`), degrees.
     gain : float
         Largest ``|g_pq|`` of the linear model over the outputs for the run's input harmonic and signed
-        frequency(ies), flow coefficient per radian (at the sensors, x_m).
+        frequency(ies), flow coefficient per radian, at the compressor face (the sensors' ``g_pq`` times
+        ``e^{-p x_m}``: the face perturbation is what the second-order term of psi sees).
     max_response : float or None
-        Largest predicted flow-coefficient response at the sensors (None: no cap). Near stall, with the
-        second-order term of psi, a larger perturbation leaves the operating point's basin (the run stalls).
+        Largest predicted face-flow response (None: no cap). Near stall, with the second-order term of psi, a
+        larger perturbation leaves the operating point's basin (the run stalls).
     """
     if max_response is None or not gain > 0:
         return float(amplitude_deg)
@@ -192,7 +193,8 @@ def plan_campaign(name: str, simulation: dict, model_cfg: dict, compressor, rig,
                             amp = excitation_amplitude(w, mf)
                             if cap is not None:
                                 signed = [-w, w] if q == 0 else [w if direction == "co" else -w]
-                                gain = np.abs(lin.transfer_function(signed, inputs=(q,))).max()
+                                face = np.exp(-np.arange(4) * comp.x_m)[:, None]           # x_m -> compressor face
+                                gain = (np.abs(lin.transfer_function(signed, inputs=(q,)))[:, 0] * face).max()
                                 amp = capped_amplitude(amp, gain, float(cap))
                             amp = round(amp * scale, 3)
                             rid = f"forced_{label}_{tag}_h{q}_w{w:.4f}"

@@ -34,7 +34,7 @@ def _programme(flows, scales):
     return {"calibration": {"distortions": ["uniform"]},
             "forced": {"settle_s": 2.0, "duration_s": 6.0, "frequencies": [1 / 3], "sets": [
                 {"distortions": ["uniform"], "mean_flows": list(flows), "harmonics": [0, 1], "directions": ["co"],
-                 "max_response": 0.0015, "amplitude_scales": list(scales)}]}}
+                 "max_response": 0.0025, "amplitude_scales": list(scales)}]}}
 
 
 @pytest.fixture(scope="module")

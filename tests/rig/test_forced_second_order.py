@@ -150,7 +150,8 @@ def test_planner_caps_the_predicted_response_and_scales_variants():
     for _, r in base.iterrows():
         q, w = int(r["excitation_harmonic"]), float(r["excitation_frequency"])
         signed = [-w, w] if q == 0 else [w if r["excitation_direction"] == "co" else -w]
-        gain = np.abs(lin.transfer_function(signed, outputs=(0, 1, 2, 3), inputs=(q,))).max()
+        face = np.exp(-np.arange(4) * comp.x_m)[:, None]          # sensors (x_m) -> compressor face, e^{-p x_m}
+        gain = (np.abs(lin.transfer_function(signed, outputs=(0, 1, 2, 3), inputs=(q,)))[:, 0] * face).max()
         response = gain * np.deg2rad(r["excitation_amplitude_deg"])
         assert response <= cap * 1.001, (r["run_id"], response)
         assert r["excitation_amplitude_deg"] <= (2.0 if abs(w - 0.35) < 0.05 else 5.0)

@@ -118,7 +118,7 @@ properties:
                     items: {type: string, enum: [counter, co]}
                   rig_variant: {type: string, pattern: "^[A-Za-z][A-Za-z0-9_]*$", description: "a key of rig_variants (default nominal)"}
                   max_response:
-                    description: "cap on the linear model's predicted response max_p |g_pq| x amplitude (flow coefficient at the sensors)"
+                    description: "cap on the linear model's predicted response at the compressor face, max_p |g_pq| e^{-p x_m} x amplitude (flow coefficient)"
                     type: number
                     exclusiveMinimum: 0
                   amplitude_scales:
