@@ -32,7 +32,7 @@ FLOWS = (0.4658, 0.470)                     # the model's uniform stall point (0
 
 def _programme(flows, scales):
     return {"calibration": {"distortions": ["uniform"]},
-            "forced": {"settle_s": 2.0, "duration_s": 6.0, "frequencies": [1 / 3], "sets": [
+            "forced": {"settle_s": 2.0, "duration_s": 6.0, "frequencies": [0.2], "sets": [
                 {"distortions": ["uniform"], "mean_flows": list(flows), "harmonics": [0, 1], "directions": ["co"],
                  "max_response": 0.0025, "amplitude_scales": list(scales)}]}}
 
