@@ -20,7 +20,7 @@ import sys
 import time
 from pathlib import Path
 
-__all__ = ["Section", "Job", "job_spec", "run", "progress"]
+__all__ = ["Section", "Job", "job_spec", "rule_name", "run", "progress"]
 
 
 class Section(dict):
@@ -42,6 +42,17 @@ class Job:
         self.output = Section(spec.get("output", {}))
         self.params = Section(spec.get("params", {}))
         self.log = spec.get("log")
+
+
+def rule_name(*parts: str) -> str:
+    """The workflow's rule name of a batch job, e.g. ``rule_name("processing_batch", "d19_stall+7.0pct_none__00")``.
+
+    Letters, digits and ``_`` only: ``+`` -> ``p`` and ``-`` -> ``m`` (so that ``stall+7.0pct`` and ``stall-7.0pct``
+    stay apart), every other character -> ``_``.
+    """
+    import re
+
+    return re.sub(r"[^A-Za-z0-9_]", "_", "_".join(parts).replace("+", "p").replace("-", "m"))
 
 
 def job_spec(name: str, input: dict, output: dict, params: dict | None = None, log: str | None = None) -> str:

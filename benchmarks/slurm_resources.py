@@ -305,10 +305,12 @@ def family_of(rule: str, batch_ids) -> str:
     """The family of a per-batch rule (``processing_batch_noise__00`` -> ``processing_batch``), else the rule.
 
     A rule belongs to a family when its name ends with ``_`` + a batch id made a rule name (characters other
-    than letters, digits and ``_`` replaced by ``_``, as the workflow's ``rule_name`` does); the longest such
+    as :func:`analysis.jobs.rule_name` makes it); the longest such
     suffix wins.
     """
-    suffixes = sorted(("_" + re.sub(r"[^A-Za-z0-9_]", "_", str(b)) for b in batch_ids), key=len, reverse=True)
+    from analysis.jobs import rule_name
+
+    suffixes = sorted(("_" + rule_name(str(b)) for b in batch_ids), key=len, reverse=True)
     for suf in suffixes:
         if rule.endswith(suf) and len(rule) > len(suf):
             return rule[: -len(suf)]

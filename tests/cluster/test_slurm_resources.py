@@ -85,7 +85,7 @@ def test_most_specific_pattern_wins():
 def test_family_of_per_batch_rules():
     batches = ["noise__00", "d19_stall-0.4pct_DF__00", "stall__00"]
     assert sr.family_of("processing_batch_noise__00", batches) == "processing_batch"
-    assert sr.family_of("simulate_batch_d19_stall_0_4pct_DF__00", batches) == "simulate_batch"
+    assert sr.family_of("simulate_batch_d19_stallm0_4pct_DF__00", batches) == "simulate_batch"
     assert sr.family_of("processing_calibration", batches) == "processing_calibration"
     assert sr.family_of("stall__00", batches) == "stall__00"  # nothing left of the name: not a family member
 
@@ -100,7 +100,7 @@ def test_collect_from_a_run_dir(tmp_path):
             input: "out/all.txt"
         for _b in BATCHES:
             rule:
-                name: "batch_" + _b.replace("+", "_")
+                name: "batch_" + _b.replace("+", "p")
                 output: f"out/batch_{_b}.txt"
                 benchmark: f"logs/batch_{_b}.tsv"
                 shell: "touch {output}"
@@ -127,7 +127,7 @@ def test_collect_from_a_run_dir(tmp_path):
     got = {m.rule: m for m in sr.collect(tmp_path, campaign="ci", campaigns=["ci", "thesis"])}
     assert sorted(got) == ["batch", "fit", "fit_campaign"]
     assert (got["fit"].jobs, got["fit"].threads, got["fit"].max_rss_mb, got["fit"].max_s) == (2, 2, 500.0, 30.0)
-    assert got["batch"].members == ("batch_a__00", "batch_b_1__00", "batch_c__00")
+    assert got["batch"].members == ("batch_a__00", "batch_bp1__00", "batch_c__00")
     assert (got["batch"].jobs, got["batch"].max_rss_mb, got["batch"].max_s) == (2, 900.0, 700.0)
     # 900 MB x 1.5 = 1350 -> 1536 (6 x 256); 700 s x 3 = 35 min
     assert sr.resources(got["batch"]) == {"mem_mb": 1536, "runtime": 35, "cpus_per_task": 1}
@@ -140,7 +140,7 @@ def test_collect_from_a_run_dir(tmp_path):
     prof.write_text("executor: slurm\n" + sr.render_block(list(got.values())))
     with open(prof) as fh:
         args = ProfileConfigFileParser().parse(fh)["set-resources"]
-    assert "batch_c__00:mem_mb=1536" in args and "batch_b_1__00:runtime=35" in args and "fit:cpus_per_task=2" in args
+    assert "batch_c__00:mem_mb=1536" in args and "batch_bp1__00:runtime=35" in args and "fit:cpus_per_task=2" in args
 
 
 def test_committed_profile_is_the_rendering_of_measured_tsv():

@@ -60,10 +60,15 @@ def test_first_mode_frequency_from_psd(ci_processed):
 
 
 def test_phase_speed_of_harmonic_1_before_stall(ci_processed):
+    """Open-loop stall runs (Fig. 4.14): the pre-stall phase speed of harmonic 1 is the model's first-mode
+    frequency at the stall point. A closed-loop stall run's wave is the closed loop's mode, not the open-loop
+    model's (its stall flow is checked against the model's closed loop in tests/rig/test_rig_control.py)."""
     from analysis.processing.pipeline import read_processed
     from analysis.rigdata.truth import read_truth
 
-    for rid in ci_processed.ci.runs("stall"):
+    open_loop = ci_processed.ci.runs("stall", controller="none")
+    assert open_loop
+    for rid in open_loop:
         p = read_processed(ci_processed.out / "runs" / f"{rid}.h5")
         k = stages.stall_index(p, 0.15)
         tr = read_truth(ci_processed.ci.truth / rid / "truth.h5")

@@ -108,6 +108,7 @@ def test_touching_one_forced_run_reruns_only_its_batch_and_what_depends_on_it(ci
     import os
     import re
 
+    from analysis.jobs import rule_name
     from analysis.processing.campaign import plan_batches
     from analysis.rigdata.formats import read_run_sheet
 
@@ -127,6 +128,6 @@ def test_touching_one_forced_run_reruns_only_its_batch_and_what_depends_on_it(ci
     jobs = dict(re.findall(r"^(\w+)\s+(\d+)$", dry.stdout + dry.stderr, flags=re.M))
     total = int(jobs.pop("total"))
     assert total <= 10, jobs
-    batch_rule = "processing_batch_" + re.sub(r"[^A-Za-z0-9_]", "_", batch)
+    batch_rule = rule_name("processing_batch", batch)
     assert [r for r in jobs if r.startswith(("processing_batch_", "processing_ingest_"))] == [batch_rule], jobs
     assert not [r for r in jobs if r.startswith(("simulate_", "model_"))], jobs

@@ -95,6 +95,7 @@ def test_touching_one_raw_file_reruns_only_its_batch(sample_runs):
     import os
     import re
 
+    from analysis.jobs import rule_name
     from analysis.processing.campaign import plan_batches
     from analysis.rigdata.formats import read_run_sheet
 
@@ -112,7 +113,7 @@ def test_touching_one_raw_file_reruns_only_its_batch(sample_runs):
     jobs = dict(re.findall(r"^(\w+)\s+(\d+)$", dry.stdout + dry.stderr, flags=re.M))
     total = int(jobs.pop("total"))
     assert total <= 10, jobs
-    batch_rule = "processing_batch_" + re.sub(r"[^A-Za-z0-9_]", "_", batch)
+    batch_rule = rule_name("processing_batch", batch)
     assert [j for j in jobs if j.startswith(("processing_batch_", "processing_ingest_"))] == [batch_rule], jobs
     assert not [j for j in jobs if j.startswith("model_")], jobs
 

@@ -1,12 +1,11 @@
 # Helpers shared by all stages (config validation, the list of final outputs, path helpers).
 # Keep this cheap: no HDF5 reads or model solves at parse time.
-import re
 from pathlib import Path
 
 from snakemake.utils import validate
 
 from analysis.config import load_yaml
-from analysis.jobs import job_spec
+from analysis.jobs import job_spec, rule_name
 from analysis.processing.campaign import plan_batches
 from analysis.rigdata.campaign import check_outputs_outside, resolve_campaign
 from analysis.rigdata.formats import read_run_sheet
@@ -49,11 +48,6 @@ def report_path(name):
 
 def log_path(name):
     return str(LOGS / name)
-
-
-def rule_name(*parts):
-    """A rule name from a batch id (letters, digits and underscores only)."""
-    return re.sub(r"[^A-Za-z0-9_]", "_", "_".join(parts))
 
 
 def batch_job(target):

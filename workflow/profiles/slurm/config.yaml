@@ -50,13 +50,13 @@ set-resources:
   model_zero_sweep: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
   # processing_batch: 14 job(s), max_rss 261.02 MB, s 416.59, cpu_time 49.10 s (ci@cc71761)
   processing_batch_calibration__00: &processing_batch {mem_mb: 1024, runtime: 21, cpus_per_task: 1}
-  processing_batch_d08_stall_17_0pct_none__00: *processing_batch
-  processing_batch_d19_stall_0_4pct_DF__00: *processing_batch
-  processing_batch_d19_stall_0_4pct_DF__01: *processing_batch
-  processing_batch_d19_stall_17_0pct_none__00: *processing_batch
-  processing_batch_d19_stall_17_0pct_none__01: *processing_batch
-  processing_batch_d19_stall_7_0pct_none__00: *processing_batch
-  processing_batch_d19_stall_7_0pct_none__01: *processing_batch
+  processing_batch_d08_stallp17_0pct_none__00: *processing_batch
+  processing_batch_d19_stallm0_4pct_DF__00: *processing_batch
+  processing_batch_d19_stallm0_4pct_DF__01: *processing_batch
+  processing_batch_d19_stallp17_0pct_none__00: *processing_batch
+  processing_batch_d19_stallp17_0pct_none__01: *processing_batch
+  processing_batch_d19_stallp7_0pct_none__00: *processing_batch
+  processing_batch_d19_stallp7_0pct_none__01: *processing_batch
   processing_batch_noise__00: *processing_batch
   processing_batch_noise__01: *processing_batch
   processing_batch_stall__00: *processing_batch
@@ -65,7 +65,7 @@ set-resources:
   processing_batch_steady__00: *processing_batch
   processing_batch_uniform_phi0_470_none_appE__00: *processing_batch
   processing_batch_uniform_phi0_470_none_appE__01: *processing_batch
-  processing_batch_uniform_stall_17_0pct_none__00: *processing_batch
+  processing_batch_uniform_stallp17_0pct_none__00: *processing_batch
   # processing_calibration: 2 job(s), max_rss 189.76 MB, s 67.59, cpu_time 8.81 s (ci@cc71761)
   processing_calibration: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
   # processing_figures_stall: 2 job(s), max_rss 180.30 MB, s 52.45, cpu_time 6.65 s (ci@cc71761)
@@ -78,13 +78,13 @@ set-resources:
   processing_transfer: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
   # simulate_batch: 14 job(s), max_rss 251.21 MB, s 122.30, cpu_time 17.09 s (ci@cc71761)
   simulate_batch_calibration__00: &simulate_batch {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
-  simulate_batch_d08_stall_17_0pct_none__00: *simulate_batch
-  simulate_batch_d19_stall_0_4pct_DF__00: *simulate_batch
-  simulate_batch_d19_stall_0_4pct_DF__01: *simulate_batch
-  simulate_batch_d19_stall_17_0pct_none__00: *simulate_batch
-  simulate_batch_d19_stall_17_0pct_none__01: *simulate_batch
-  simulate_batch_d19_stall_7_0pct_none__00: *simulate_batch
-  simulate_batch_d19_stall_7_0pct_none__01: *simulate_batch
+  simulate_batch_d08_stallp17_0pct_none__00: *simulate_batch
+  simulate_batch_d19_stallm0_4pct_DF__00: *simulate_batch
+  simulate_batch_d19_stallm0_4pct_DF__01: *simulate_batch
+  simulate_batch_d19_stallp17_0pct_none__00: *simulate_batch
+  simulate_batch_d19_stallp17_0pct_none__01: *simulate_batch
+  simulate_batch_d19_stallp7_0pct_none__00: *simulate_batch
+  simulate_batch_d19_stallp7_0pct_none__01: *simulate_batch
   simulate_batch_noise__00: *simulate_batch
   simulate_batch_noise__01: *simulate_batch
   simulate_batch_stall__00: *simulate_batch
@@ -93,7 +93,7 @@ set-resources:
   simulate_batch_steady__00: *simulate_batch
   simulate_batch_uniform_phi0_470_none_appE__00: *simulate_batch
   simulate_batch_uniform_phi0_470_none_appE__01: *simulate_batch
-  simulate_batch_uniform_stall_17_0pct_none__00: *simulate_batch
+  simulate_batch_uniform_stallp17_0pct_none__00: *simulate_batch
   # simulate_truth_campaign: 2 job(s), max_rss 119.09 MB, s 23.81, cpu_time 3.06 s (ci@cc71761)
   simulate_truth_campaign: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
   # simulate_validate: 2 job(s), max_rss 99.04 MB, s 23.99, cpu_time 4.15 s (ci@cc71761)
