@@ -72,8 +72,11 @@ simulation:
                 detect_drop: 0.08, post_stall_s: 2.0}
   # Eq. 5.10's second-order term of psi (1/2 psi'' dphi^2; the stall runs' characteristic) in the dynamics of the
   # open-loop forced runs of these campaigns (§5.4). Near stall it bounds what a forced run may excite: a face-flow
-  # perturbation beyond the critical amplitude (~0.03 at phi_stall + 1 %) stalls the run, hence max_response below
-  forced_second_order: [thesis]
+  # perturbation beyond the critical amplitude (~0.03 at phi_stall + 1 %) stalls the run, hence max_response below.
+  # Off by default: with it on, the thesis programme's open-loop run forced_d19_p7.0_h1_w0.6000_co (1.9 dyn. heads,
+  # +7 %, 5 deg co-rotating at 0.6 omega_r) stalls (face flow -0.30 during the settle), so the d19 sets need
+  # max_response caps before the default campaign can use it. Fig. 5.6's finding does not depend on it (issue 14).
+  forced_second_order: []
   # "true" compressors for parameter identification (analysis.rig.variants): appE is near the thesis's
   # identified values (App. E table): geometry directly; the characteristic turned about phi = 0.47 so that
   # d psi/d phi = -0.115 there, d psi/d gamma x 0.63, psi lowered by 0.3 (k_t = 2 psi/phi^2 = 6.4)
