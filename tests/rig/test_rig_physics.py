@@ -130,7 +130,11 @@ def test_forced_correlated_response_over_amplitude_is_model_gain(ci_campaign):
 
 
 def test_closed_loop_truth_is_stable(ci_campaign):
-    for run_id in ci_campaign.runs(controller="DF"):
+    """The DF runs at the -0.4 % point (open-loop unstable) are closed-loop stable. The closed-loop stall run's
+    operating point moves along its ramp; its stall flow is checked in tests/rig/test_rig_control.py."""
+    runs = [r for r in ci_campaign.runs(controller="DF") if r not in ci_campaign.runs("stall")]
+    assert runs
+    for run_id in runs:
         tr = load_run(ci_campaign.raw, ci_campaign.truth, run_id)[1]
         assert tr["controller"]["closed_loop_max_abs_z"] < 1.0
         assert tr["model"]["least_stable_eigenvalue"].real > 0, "the -0.4 % point is open-loop unstable"
