@@ -45,8 +45,15 @@ def test_report_recovers_ground_truth(ci_run):
     assert rec["first_mode"], "no first-mode estimate in the report"
     for row in rec["first_mode"]:
         assert abs(row["error"]) < 0.02, row
-    # phase speed of harmonic 1 before stall within 0.03 omega_r
-    for row in rec["stall"]:
+    # phase speed of harmonic 1 before stall within 0.03 omega_r of the open-loop model's first mode (Fig. 4.14):
+    # open-loop stall runs only — a closed-loop stall run's wave is the closed loop's mode
+    from analysis.rigdata.formats import read_run_sheet
+
+    sheet = read_run_sheet(work / "config" / "campaigns" / "ci.tsv")
+    open_loop = set(sheet[(sheet["kind"] == "stall") & (sheet["controller"] == "none")]["run_id"].astype(str))
+    rows = [row for row in rec["stall"] if row.get("run_id") in open_loop]
+    assert rows, rec["stall"]
+    for row in rows:
         assert abs(row["phase_speed_error"]) < 0.03, row
     # transfer-function points above -40 dB: at least 95 % within 2.5 reported STDs of truth
     tf = rec["transfer_functions"]
@@ -131,3 +138,4 @@ def test_touching_one_forced_run_reruns_only_its_batch_and_what_depends_on_it(ci
     batch_rule = rule_name("processing_batch", batch)
     assert [r for r in jobs if r.startswith(("processing_batch_", "processing_ingest_"))] == [batch_rule], jobs
     assert not [r for r in jobs if r.startswith(("simulate_", "model_"))], jobs
+

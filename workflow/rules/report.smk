@@ -18,7 +18,7 @@ rule report_index:
         expected=[str(Path(p).relative_to(REPORTS)) for p in FINAL_OUTPUTS if Path(p).is_relative_to(REPORTS)],
         logs_dir=str(LOGS),
         config=config,
-        repo=workflow.basedir,
+        repo=lambda wildcards: workflow.basedir,  # the checkout, for the git commit of the provenance block
     log:
         log_path("report_index.log"),
     conda:
