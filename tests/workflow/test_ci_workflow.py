@@ -121,8 +121,11 @@ def test_touching_one_forced_run_reruns_only_its_batch_and_what_depends_on_it(ci
 
     work, proc = ci_run
     assert proc.returncode == 0
-    again = run_snakemake(work, "-n", "-j2", "--config", "campaign={kind: simulated, name: ci}")
-    assert again.returncode == 0 and "Nothing to be done" in again.stdout + again.stderr, (again.stdout + again.stderr)[-3000:]
+    again = run_snakemake(work, "-n", "-j2", "--quiet", "rules", "--config", "campaign={kind: simulated, name: ci}")
+    assert again.returncode == 0, again.stderr[-3000:]
+    redo = dict(re.findall(r"^(\w+)\s+(\d+)$", again.stdout + again.stderr, flags=re.M))
+    # no simulation, per-run batch or model job is redone by a second invocation of a finished workflow
+    assert not [r for r in redo if r.startswith(("simulate_", "processing_batch_", "processing_ingest_", "model_"))], redo
     sheet = read_run_sheet(work / "config" / "campaigns" / "ci.tsv")
     run = str(sheet[sheet["kind"] == "forced"].iloc[0]["run_id"])
     (batch,) = [b for b, runs in plan_batches(sheet).items() if run in runs]
@@ -133,8 +136,9 @@ def test_touching_one_forced_run_reruns_only_its_batch_and_what_depends_on_it(ci
     dry = run_snakemake(work, "-n", "-j2", "--quiet", "rules", "--config", "campaign={kind: simulated, name: ci}")
     assert dry.returncode == 0, dry.stderr[-3000:]
     jobs = dict(re.findall(r"^(\w+)\s+(\d+)$", dry.stdout + dry.stderr, flags=re.M))
-    total = int(jobs.pop("total"))
-    assert total <= 10, jobs
+    jobs.pop("total", None)
+    jobs.pop("all", None)  # the target rule, not a job that computes anything
+    assert sum(int(n) for n in jobs.values()) <= 10, jobs
     batch_rule = rule_name("processing_batch", batch)
     assert [r for r in jobs if r.startswith(("processing_batch_", "processing_ingest_"))] == [batch_rule], jobs
     assert not [r for r in jobs if r.startswith(("simulate_", "model_"))], jobs

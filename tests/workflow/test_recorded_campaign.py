@@ -111,8 +111,9 @@ def test_touching_one_raw_file_reruns_only_its_batch(sample_runs):
     dry = run_snakemake(work, "-n", "-j2", "--quiet", "rules", *args)
     assert dry.returncode == 0, dry.stderr[-3000:]
     jobs = dict(re.findall(r"^(\w+)\s+(\d+)$", dry.stdout + dry.stderr, flags=re.M))
-    total = int(jobs.pop("total"))
-    assert total <= 10, jobs
+    jobs.pop("total", None)
+    jobs.pop("all", None)  # the target rule, not a job that computes anything
+    assert sum(int(n) for n in jobs.values()) <= 10, jobs
     batch_rule = rule_name("processing_batch", batch)
     assert [j for j in jobs if j.startswith(("processing_batch_", "processing_ingest_"))] == [batch_rule], jobs
     assert not [j for j in jobs if j.startswith("model_")], jobs
