@@ -131,8 +131,7 @@ def test_touching_one_forced_run_reruns_only_its_batch_and_what_depends_on_it(ci
     (batch,) = [b for b, runs in plan_batches(sheet).items() if run in runs]
     # a simulated run's batch depends on its manifest (written last by the simulator; processing_common.smk)
     raw = work / "data" / "simulated" / "ci" / "raw" / run / "manifest.yaml"
-    st = raw.stat()
-    os.utime(raw, (st.st_atime, st.st_mtime + 5))
+    os.utime(raw)  # now: newer than every output (the copy kept the files' old times)
     dry = run_snakemake(work, "-n", "-j2", "--quiet", "rules", "--config", "campaign={kind: simulated, name: ci}")
     assert dry.returncode == 0, dry.stderr[-3000:]
     jobs = dict(re.findall(r"^(\w+)\s+(\d+)$", dry.stdout + dry.stderr, flags=re.M))

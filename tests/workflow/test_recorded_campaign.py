@@ -106,8 +106,7 @@ def test_touching_one_raw_file_reruns_only_its_batch(sample_runs):
     run = "forced_d19_p7.0_h1_w0.4000"
     (batch,) = [b for b, runs in plan_batches(read_run_sheet(work / SAMPLE / "runs.tsv")).items() if run in runs]
     log = work / SAMPLE / run / "hotwire.h5"
-    st = log.stat()
-    os.utime(log, (st.st_atime, st.st_mtime + 5))
+    os.utime(log)  # now: newer than every output (the copy kept the files' old times)
     dry = run_snakemake(work, "-n", "-j2", "--quiet", "rules", *args)
     assert dry.returncode == 0, dry.stderr[-3000:]
     jobs = dict(re.findall(r"^(\w+)\s+(\d+)$", dry.stdout + dry.stderr, flags=re.M))
