@@ -8,7 +8,7 @@ import json
 from pathlib import Path
 
 import pytest
-from scratch import run_snakemake
+from scratch import dry_run_jobs, run_snakemake
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -113,7 +113,6 @@ def test_touching_one_forced_run_reruns_only_its_batch_and_what_depends_on_it(ci
     analysis.processing.campaign.plan_batches), no simulation, and nothing of the model stage.
     """
     import os
-    import re
 
     from analysis.jobs import rule_name
     from analysis.processing.campaign import plan_batches
@@ -121,9 +120,7 @@ def test_touching_one_forced_run_reruns_only_its_batch_and_what_depends_on_it(ci
 
     work, proc = ci_run
     assert proc.returncode == 0
-    again = run_snakemake(work, "-n", "-j2", "--quiet", "rules", "--config", "campaign={kind: simulated, name: ci}")
-    assert again.returncode == 0, again.stderr[-3000:]
-    redo = dict(re.findall(r"^(\w+)\s+(\d+)$", again.stdout + again.stderr, flags=re.M))
+    redo = dry_run_jobs(work, "--config", "campaign={kind: simulated, name: ci}")
     # no simulation, per-run batch or model job is redone by a second invocation of a finished workflow
     assert not [r for r in redo if r.startswith(("simulate_", "processing_batch_", "processing_ingest_", "model_"))], redo
     sheet = read_run_sheet(work / "config" / "campaigns" / "ci.tsv")
@@ -132,12 +129,8 @@ def test_touching_one_forced_run_reruns_only_its_batch_and_what_depends_on_it(ci
     # a simulated run's batch depends on its manifest (written last by the simulator; processing_common.smk)
     raw = work / "data" / "simulated" / "ci" / "raw" / run / "manifest.yaml"
     os.utime(raw)  # now: newer than every output (the copy kept the files' old times)
-    dry = run_snakemake(work, "-n", "-j2", "--quiet", "rules", "--config", "campaign={kind: simulated, name: ci}")
-    assert dry.returncode == 0, dry.stderr[-3000:]
-    jobs = dict(re.findall(r"^(\w+)\s+(\d+)$", dry.stdout + dry.stderr, flags=re.M))
-    jobs.pop("total", None)
-    jobs.pop("all", None)  # the target rule, not a job that computes anything
-    assert sum(int(n) for n in jobs.values()) <= 10, jobs
+    jobs = dry_run_jobs(work, "--config", "campaign={kind: simulated, name: ci}")
+    assert sum(jobs.values()) <= 10, jobs
     batch_rule = rule_name("processing_batch", batch)
     assert [r for r in jobs if r.startswith(("processing_batch_", "processing_ingest_"))] == [batch_rule], jobs
     # no simulation and no model job (simulate_validate re-reads the touched manifest: that is right)

@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from scratch import ROOT, run_snakemake
+from scratch import ROOT, dry_run_jobs, run_snakemake
 
 SAMPLE = "data/raw/sample"
 
@@ -93,7 +93,6 @@ def test_touching_one_raw_file_reruns_only_its_batch(sample_runs):
     """Issue 11 on a recorded campaign: every file of a run folder is an input of its batch; touching one forced
     run's hot-wire log (in the scratch copy) re-runs that batch and what depends on it (<= 10 jobs), nothing else."""
     import os
-    import re
 
     from analysis.jobs import rule_name
     from analysis.processing.campaign import plan_batches
@@ -107,12 +106,8 @@ def test_touching_one_raw_file_reruns_only_its_batch(sample_runs):
     (batch,) = [b for b, runs in plan_batches(read_run_sheet(work / SAMPLE / "runs.tsv")).items() if run in runs]
     log = work / SAMPLE / run / "hotwire.h5"
     os.utime(log)  # now: newer than every output (the copy kept the files' old times)
-    dry = run_snakemake(work, "-n", "-j2", "--quiet", "rules", *args)
-    assert dry.returncode == 0, dry.stderr[-3000:]
-    jobs = dict(re.findall(r"^(\w+)\s+(\d+)$", dry.stdout + dry.stderr, flags=re.M))
-    jobs.pop("total", None)
-    jobs.pop("all", None)  # the target rule, not a job that computes anything
-    assert sum(int(n) for n in jobs.values()) <= 10, jobs
+    jobs = dry_run_jobs(work, *args)
+    assert sum(jobs.values()) <= 10, jobs
     batch_rule = rule_name("processing_batch", batch)
     assert [j for j in jobs if j.startswith(("processing_batch_", "processing_ingest_"))] == [batch_rule], jobs
     assert not [j for j in jobs if j.startswith("model_")], jobs
