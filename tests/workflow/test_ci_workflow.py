@@ -105,15 +105,13 @@ def test_first_mode_identified_from_the_campaign(ci_run):
 
 
 def test_touching_one_forced_run_reruns_only_its_batch_and_what_depends_on_it(ci_run):
-    """Issue 11: touching one forced run's raw file re-runs <= 10 jobs — its batch, not the campaign.
+    """Issue 11: changing one forced run's raw file re-runs <= 10 jobs — its batch, not the campaign.
 
     Also: a second run of an unchanged, finished workflow has nothing to do (the input sets are stable).
 
     The dry run after the touch must list exactly one per-run batch job (the touched run's, from
     analysis.processing.campaign.plan_batches), no simulation, and nothing of the model stage.
     """
-    import os
-
     from analysis.jobs import rule_name
     from analysis.processing.campaign import plan_batches
     from analysis.rigdata.formats import read_run_sheet
@@ -128,8 +126,14 @@ def test_touching_one_forced_run_reruns_only_its_batch_and_what_depends_on_it(ci
     (batch,) = [b for b, runs in plan_batches(sheet).items() if run in runs]
     # a simulated run's batch depends on its manifest (written last by the simulator; processing_common.smk)
     raw = work / "data" / "simulated" / "ci" / "raw" / run / "manifest.yaml"
-    os.utime(raw)  # now: newer than every output (the copy kept the files' old times)
-    jobs = dry_run_jobs(work, "--config", "campaign={kind: simulated, name: ci}")
+    # a change of content: Snakemake 9 keeps inputs' checksums (files up to 1 MB) and does not re-run a job whose
+    # input was only touched (newer, same bytes)
+    original = raw.read_bytes()
+    raw.write_bytes(original + b"# changed by the touch test\n")
+    try:
+        jobs = dry_run_jobs(work, "--config", "campaign={kind: simulated, name: ci}")
+    finally:
+        raw.write_bytes(original)
     assert sum(jobs.values()) <= 10, jobs
     batch_rule = rule_name("processing_batch", batch)
     assert [r for r in jobs if r.startswith(("processing_batch_", "processing_ingest_"))] == [batch_rule], jobs

@@ -90,10 +90,8 @@ def test_changed_sheet_is_followed(sample_runs):
 
 
 def test_touching_one_raw_file_reruns_only_its_batch(sample_runs):
-    """Issue 11 on a recorded campaign: every file of a run folder is an input of its batch; touching one forced
+    """Issue 11 on a recorded campaign: every file of a run folder is an input of its batch; changing one forced
     run's hot-wire log (in the scratch copy) re-runs that batch and what depends on it (<= 10 jobs), nothing else."""
-    import os
-
     from analysis.jobs import rule_name
     from analysis.processing.campaign import plan_batches
     from analysis.rigdata.formats import read_run_sheet
@@ -105,8 +103,14 @@ def test_touching_one_raw_file_reruns_only_its_batch(sample_runs):
     run = "forced_d19_p7.0_h1_w0.4000"
     (batch,) = [b for b, runs in plan_batches(read_run_sheet(work / SAMPLE / "runs.tsv")).items() if run in runs]
     log = work / SAMPLE / run / "hotwire.h5"
-    os.utime(log)  # now: newer than every output (the copy kept the files' old times)
-    jobs = dry_run_jobs(work, *args)
+    # a change of content (a lab re-exports the log): Snakemake 9 keeps inputs' checksums (files up to 1 MB) and
+    # does not re-run a job whose input was only touched; the bytes are put back after the dry run
+    original = log.read_bytes()
+    log.write_bytes(original + b"\0")
+    try:
+        jobs = dry_run_jobs(work, *args)
+    finally:
+        log.write_bytes(original)
     assert sum(jobs.values()) <= 10, jobs
     batch_rule = rule_name("processing_batch", batch)
     assert [j for j in jobs if j.startswith(("processing_batch_", "processing_ingest_"))] == [batch_rule], jobs
