@@ -8,15 +8,13 @@ import json
 from pathlib import Path
 
 import pytest
-from scratch import dry_run_jobs, run_snakemake
+from scratch import dry_run_jobs
 
 ROOT = Path(__file__).resolve().parents[2]
 
 
-@pytest.fixture(scope="module")
-def ci_run(scratch_checkout):
-    proc = run_snakemake(scratch_checkout, "-j2", "--config", "campaign={kind: simulated, name: ci}")
-    return scratch_checkout, proc
+# the workflow tests share one scratch checkout (conftest.py): one pytest-xdist worker runs them all
+pytestmark = pytest.mark.xdist_group("workflow")
 
 
 def test_workflow_completes(ci_run):

@@ -20,6 +20,9 @@ import numpy as np
 import pytest
 from scratch import ROOT, dry_run_jobs, run_snakemake
 
+# the workflow tests share one scratch checkout (conftest.py): one pytest-xdist worker runs them all
+pytestmark = pytest.mark.xdist_group("workflow")
+
 SAMPLE = "data/raw/sample"
 
 
@@ -33,9 +36,12 @@ def _recorded(path: str) -> str:
 
 
 @pytest.fixture(scope="module")
-def sample_runs(scratch_checkout):
-    """Two workflow runs on the sample with a run-sheet and config change in between; digests around each."""
-    work = scratch_checkout
+def sample_runs(ci_run, ci_report_zip):
+    """Two workflow runs on the sample with a run-sheet and config change in between; digests around each.
+
+    After the ``ci`` workflow and its report archive (conftest.py): the model-stage products are reused.
+    """
+    work, _ = ci_run
     camp = work / SAMPLE
     assert (camp / "runs.tsv").is_file(), "the sample campaign is not in the checkout"
     before = _digest(camp)
