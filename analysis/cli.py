@@ -22,14 +22,16 @@ import os
 import sys
 from pathlib import Path
 
-# Subcommand modules, imported lazily so that `stallscope --help` stays fast.
-SUBCOMMAND_MODULES = [
-    "analysis.model.cli",
-    "analysis.control.cli",
-    "analysis.rig.cli",
-    "analysis.sysid.cli",
-    "analysis.processing.cli",
-]
+#: the subcommands: name -> (the module whose ``add_parser(subparsers)`` registers it, the one-line help of
+#: ``stallscope --help``). Only the named command's module is imported (the others cost seconds of imports: scipy,
+#: python-control, the model); ``stallscope --help`` lists them from this table.
+SUBCOMMANDS = {
+    "model": ("analysis.model.cli", "extended Hynes-Greitzer model: stall point, modes, transfer functions"),
+    "control": ("analysis.control.cli", "model closed loop: stall point with a controller, eigenvalues, root locus"),
+    "simulate": ("analysis.rig.cli", "rig simulator: raw instrument logs for the thesis programme"),
+    "fit": ("analysis.sysid.cli", "fit a common-denominator rational model to frequency-response data (thesis App. D)"),
+    "process": ("analysis.processing.cli", "process one run folder: ingest, calibrate, harmonics, spectra, run report"),
+}
 
 
 #: exit status of a user error (bad file, bad value) or a failure at run time
@@ -62,8 +64,15 @@ def version() -> str:
         return __version__
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The ``stallscope`` parser with every subcommand module's parser registered."""
+def build_parser(commands=None) -> argparse.ArgumentParser:
+    """The ``stallscope`` parser.
+
+    Parameters
+    ----------
+    commands : iterable of str, optional
+        The subcommands registered in full (their modules imported); the others are listed with their help only.
+        Default: all of them (the whole command tree, for documentation and tests).
+    """
     parser = argparse.ArgumentParser(
         prog="stallscope",
         description="Rotating-stall analysis: extended Hynes-Greitzer model, rig simulator, "
@@ -73,10 +82,21 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"%(prog)s {version()}",
                         help="print the installed version and exit")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    for name in SUBCOMMAND_MODULES:
-        module = importlib.import_module(name)
-        module.add_parser(sub)
+    full = set(SUBCOMMANDS) if commands is None else set(commands)
+    for name, (module, help_text) in SUBCOMMANDS.items():
+        if name in full:
+            importlib.import_module(module).add_parser(sub)
+        else:  # listed by --help; a command line naming it builds it in full
+            sub.add_parser(name, help=help_text, add_help=False)
     return parser
+
+
+def requested_command(argv: list[str]) -> set[str]:
+    """The subcommand a command line names (``{"fit"}`` for ``stallscope fit g.csv``), or none (``--help``)."""
+    for token in argv:
+        if not token.startswith("-"):
+            return {token} if token in SUBCOMMANDS else set()
+    return set()
 
 
 # ---------------------------------------------------------------------------- --json [FILE]
@@ -215,7 +235,8 @@ def main(argv: list[str] | None = None) -> int:
     """
     import yaml
 
-    parser = build_parser()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    parser = build_parser(requested_command(argv))
     args = parser.parse_args(argv)
     try:
         check_json_target(args)

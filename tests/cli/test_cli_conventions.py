@@ -133,3 +133,25 @@ def test_tracked_files_are_not_gitignored():
         pytest.skip("not a git checkout")
     r = subprocess.run(["git", "ls-files", "-ci", "--exclude-standard"], capture_output=True, text=True, cwd=REPO)
     assert r.returncode == 0 and r.stdout == "", r.stdout
+
+
+def test_help_lists_every_command_without_importing_its_module():
+    """``stallscope --help`` lists each subcommand with the same help its module registers, from the table
+    (``analysis.cli.SUBCOMMANDS``) and without importing the heavy modules (scipy, python-control, the model)."""
+    import subprocess
+    import sys
+
+    from analysis.cli import SUBCOMMANDS
+
+    top = COMMANDS["stallscope"]
+    (subs,) = [a for a in top._actions if isinstance(a, argparse._SubParsersAction)]
+    registered = {a.dest: a.help for a in subs._choices_actions}
+    assert registered == {name: help_text for name, (_, help_text) in SUBCOMMANDS.items()}
+    code = ("import sys; from analysis.cli import main\n"
+            "try:\n    main(['--help'])\nexcept SystemExit:\n    pass\n"
+            "heavy = [m for m in ('scipy', 'control', 'pandas', 'matplotlib', 'analysis.model') if m in sys.modules]\n"
+            "print('HEAVY', heavy, file=sys.stderr)")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=REPO, timeout=60)
+    assert "HEAVY []" in r.stderr, r.stderr[-2000:]
+    for name in SUBCOMMANDS:
+        assert name in r.stdout
