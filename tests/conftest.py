@@ -57,3 +57,18 @@ def ci_campaign(tmp_path_factory) -> CiCampaign:
     sheet = read_run_sheet(REPO / cfg["simulation"]["campaigns_dir"] / "ci.tsv")
     simulate_campaign(cfg, "ci", sheet, raw, truth, jobs=2, root=REPO)
     return CiCampaign(raw=raw, truth=truth, run_sheet=raw / "runs.tsv", sheet=read_run_sheet(raw / "runs.tsv"), config=cfg)
+
+
+# Tests that share an expensive session fixture run on one pytest-xdist worker (``make test`` runs
+# ``pytest -n 2 --dist loadgroup``), which builds the fixture once: fixture -> xdist group.
+XDIST_GROUPS = {
+    "scratch_checkout": "workflow",  # tests/workflow: the ci workflow, its report, then the recorded campaigns
+    "ci_processed": "ci_processed",  # tests/processing/test_recovery_ci.py: the processing chain on the ci campaign
+}
+
+
+def pytest_collection_modifyitems(config, items):
+    for item in items:
+        groups = {XDIST_GROUPS[f] for f in getattr(item, "fixturenames", ()) if f in XDIST_GROUPS}
+        for group in sorted(groups):
+            item.add_marker(pytest.mark.xdist_group(group))

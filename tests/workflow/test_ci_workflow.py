@@ -13,9 +13,6 @@ from scratch import dry_run_jobs
 ROOT = Path(__file__).resolve().parents[2]
 
 
-# the workflow tests share one scratch checkout (conftest.py): one pytest-xdist worker runs them all
-pytestmark = pytest.mark.xdist_group("workflow")
-
 
 def test_workflow_completes(ci_run):
     work, proc = ci_run

@@ -20,9 +20,6 @@ import numpy as np
 import pytest
 from scratch import ROOT, dry_run_jobs, run_snakemake
 
-# the workflow tests share one scratch checkout (conftest.py): one pytest-xdist worker runs them all
-pytestmark = pytest.mark.xdist_group("workflow")
-
 SAMPLE = "data/raw/sample"
 
 
