@@ -1,5 +1,6 @@
 # stallscope configuration. Validated against workflow/schemas/*.schema.yaml.
 reports_dir: reports
+data_dir: data    # intermediates <data_dir>/<stage>/ (files a later rule reads); reports_dir is a sink, read by no rule
 logs_dir: logs
 
 # ---------------------------------------------------------------- the campaign to process (one line to switch)

@@ -29,6 +29,8 @@ BATCHES = plan_batches(CAMPAIGN_SHEET, record_s=WORKFLOW.get("batch_record_s", 6
                        max_runs=WORKFLOW.get("batch_max_runs", 64)) if len(CAMPAIGN_SHEET) else {}
 
 REPORTS = Path(config.get("reports_dir", "reports"))
+# the stages' intermediates (every file that a later job reads); REPORTS is a sink, read by report_index only
+DATA = Path(config["data_dir"])
 LOGS = Path(config.get("logs_dir", "logs"))
 ENV = "../envs/stallscope.yaml"
 
@@ -44,6 +46,11 @@ def final_outputs():
 def report_path(name):
     """Path of a report product, e.g. report_path('figures/fig_3_2.png')."""
     return str(REPORTS / name)
+
+
+def data_path(name):
+    """Path of an intermediate (a file a later rule reads), e.g. data_path('model/stall_points.json')."""
+    return str(DATA / name)
 
 
 def log_path(name):

@@ -1,11 +1,11 @@
 # Control stage (thesis Chapter 5): the model's closed loop (analysis.control). Depends on the model stage's
-# stall points only (not on the campaign). Products: Tables 5.1, 5.2, Figs. 5.2, 5.5; intermediates in
-# reports/data/control/.
+# stall points only (not on the campaign). Products: Tables 5.1, 5.2, Figs. 5.2, 5.5; the data behind them in
+# reports/data/control/ (read by people only: the stage has no intermediate; reports/ is a sink, docs/ARCHITECTURE.md).
 
 validate(config["control"], schema="../schemas/control.schema.yaml")
 
 CONTROL = config["control"]
-CONTROL_DATA = "data/control"
+CONTROL_REPORT_DATA = report_path("data/control")
 CONTROL_BENCH = "benchmarks/results/control"
 
 
@@ -31,12 +31,14 @@ rule control_table_5_2:
         rig=CONTROL["rig"],
         stall_points=STALL_POINTS,
         thesis_reference=CONTROL["thesis_reference"],
-        # the processing stage's detected stall point per stall run: the "simulated rig" column
+        # the processing stage's detected stall point per stall run: the "simulated rig" column (an intermediate
+        # still under reports/tables/ until processing.smk moves it under data/: the one known exception of
+        # tests/workflow/test_reports_sink.py)
         rig_stall=report_path("tables/stall_points_experiment.csv"),
     output:
         csv=report_product(report_path("tables/table_5_2.csv")),
         md=report_product(report_path("tables/table_5_2.md")),
-        data=report_product(report_path(f"{CONTROL_DATA}/table_5_2.json")),
+        data=report_product(f"{CONTROL_REPORT_DATA}/table_5_2.json"),
     params:
         control=CONTROL,
         model=MODEL_NUMERICS,
@@ -57,7 +59,7 @@ rule control_root_locus:
     output:
         png=report_product(report_path("figures/fig_5_5.png")),
         svg=report_product(report_path("figures/fig_5_5.svg")),
-        data=report_product(report_path(f"{CONTROL_DATA}/fig_5_5_root_locus.csv")),
+        data=report_product(f"{CONTROL_REPORT_DATA}/fig_5_5_root_locus.csv"),
     params:
         control=CONTROL,
         model=MODEL_NUMERICS,
@@ -76,7 +78,7 @@ rule control_offset_sweep:
     output:
         png=report_product(report_path("figures/fig_5_2.png")),
         svg=report_product(report_path("figures/fig_5_2.svg")),
-        data=report_product(report_path(f"{CONTROL_DATA}/fig_5_2_offsets.csv")),
+        data=report_product(f"{CONTROL_REPORT_DATA}/fig_5_2_offsets.csv"),
     params:
         control=CONTROL,
         model=MODEL_NUMERICS,

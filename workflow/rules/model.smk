@@ -1,6 +1,10 @@
 # Model stage (thesis Chapter 3): figures and tables computed from the extended Hynes-Greitzer model alone.
 # Parse step: config only (no model solves). Each figure is its own job so that -j N runs them in parallel;
 # the stall points are computed once (model_stall_points) and read by the neutral-stability figures.
+# Paths: reports/ is a sink (docs/ARCHITECTURE.md). A file that a later rule reads is an intermediate under
+# data/model/ (data_path); figures, tables and the CSVs behind figures go to reports/ (report_path); an intermediate
+# that the report shows too is copied into reports/ by its own model_report_copy_* rule (MODEL_REPORT_COPIES), so
+# that the reports folder stays self-contained and no rule reads it.
 
 validate(config["model"], schema="../schemas/model.schema.yaml")
 
@@ -9,18 +13,19 @@ MODEL_FIGS = MODEL["figures"]
 # numerical settings only (the figure settings go to each rule separately, so that changing one figure's
 # settings does not re-run the others)
 MODEL_NUMERICS = {k: v for k, v in MODEL.items() if k not in ("figures", "thesis_reference")}
-MODEL_DATA = "data/model"
+MODEL_DATA = data_path("model")           # intermediates (read by later rules)
+MODEL_REPORT_DATA = report_path("data/model")   # the data behind figures, for people only
 MODEL_BENCH = "benchmarks/results/model"
 
 
-STALL_POINTS = report_path(f"{MODEL_DATA}/stall_points.json")
+STALL_POINTS = f"{MODEL_DATA}/stall_points.json"
 
 
 rule model_stall_points:
     input:
         compressor=MODEL["compressor"],
     output:
-        report_product(STALL_POINTS),
+        STALL_POINTS,
     params:
         model=MODEL_NUMERICS,
     log:
@@ -107,7 +112,7 @@ rule model_mode_shapes:
     output:
         png=report_product(report_path("figures/{fig}.png")),
         svg=report_product(report_path("figures/{fig}.svg")),
-        content=report_product(report_path("data/model/{fig}_harmonic_content.csv")),
+        content=report_product(f"{MODEL_REPORT_DATA}/{{fig}}_harmonic_content.csv"),
     wildcard_constraints:
         fig="|".join(MODEL_FIGS["mode_shapes"]),
     params:
@@ -129,8 +134,8 @@ rule model_extent_sweep:
     output:
         png=report_product(report_path("figures/fig_3_7.png")),
         svg=report_product(report_path("figures/fig_3_7.svg")),
-        data=report_product(report_path(f"{MODEL_DATA}/fig_3_7_extent_sweep.csv")),
-        summary=report_product(report_path(f"{MODEL_DATA}/fig_3_7_summary.json")),
+        data=report_product(f"{MODEL_REPORT_DATA}/fig_3_7_extent_sweep.csv"),
+        summary=f"{MODEL_DATA}/fig_3_7_summary.json",
     params:
         model=MODEL_NUMERICS,
         figure=MODEL_FIGS["extent_sweep"],
@@ -151,7 +156,7 @@ rule model_zero_sweep:
     output:
         png=report_product(report_path("figures/fig_3_8.png")),
         svg=report_product(report_path("figures/fig_3_8.svg")),
-        data=report_product(report_path(f"{MODEL_DATA}/fig_3_8_zero_sweep.csv")),
+        data=f"{MODEL_DATA}/fig_3_8_zero_sweep.csv",
     params:
         model=MODEL_NUMERICS,
         figure=MODEL_FIGS["zero_sweep"],
@@ -193,7 +198,7 @@ rule model_pole_zero:
     output:
         png=report_product(report_path("figures/fig_5_1.png")),
         svg=report_product(report_path("figures/fig_5_1.svg")),
-        data=report_product(report_path(f"{MODEL_DATA}/fig_5_1_poles_zeros.csv")),
+        data=f"{MODEL_DATA}/fig_5_1_poles_zeros.csv",
     params:
         model=MODEL_NUMERICS,
         figure=MODEL_FIGS["pole_zero"],
@@ -212,9 +217,9 @@ rule model_speed_lines:
     output:
         **{fig: report_product(report_path(f"figures/{fig}.png")) for fig in MODEL_FIGS["speed_lines"]["figures"]},
         **{f"{fig}_svg": report_product(report_path(f"figures/{fig}.svg")) for fig in MODEL_FIGS["speed_lines"]["figures"]},
-        loss=report_product(report_path("tables/peak_pressure_loss.csv")),
-        loss_md=report_product(report_path("tables/peak_pressure_loss.md")),
-        data=report_product(report_path(f"{MODEL_DATA}/speed_lines.csv")),
+        loss=f"{MODEL_DATA}/peak_pressure_loss.csv",
+        loss_md=f"{MODEL_DATA}/peak_pressure_loss.md",
+        data=report_product(f"{MODEL_REPORT_DATA}/speed_lines.csv"),
     params:
         model=MODEL_NUMERICS,
         figure=MODEL_FIGS["speed_lines"],
@@ -232,10 +237,10 @@ rule model_thesis_comparison:
     input:
         thesis_reference=MODEL["thesis_reference"],
         stall_points=STALL_POINTS,
-        zero_sweep=report_path(f"{MODEL_DATA}/fig_3_8_zero_sweep.csv"),
-        extent_sweep=report_path(f"{MODEL_DATA}/fig_3_7_summary.json"),
-        peak_loss=report_path("tables/peak_pressure_loss.csv"),
-        pole_zero=report_path(f"{MODEL_DATA}/fig_5_1_poles_zeros.csv"),
+        zero_sweep=f"{MODEL_DATA}/fig_3_8_zero_sweep.csv",
+        extent_sweep=f"{MODEL_DATA}/fig_3_7_summary.json",
+        peak_loss=f"{MODEL_DATA}/peak_pressure_loss.csv",
+        pole_zero=f"{MODEL_DATA}/fig_5_1_poles_zeros.csv",
     output:
         csv=report_product(report_path("tables/thesis_comparison.csv")),
         md=report_product(report_path("tables/thesis_comparison.md")),
@@ -286,6 +291,34 @@ rule model_harmonic_convergence:
         "../scripts/model_convergence.py"
 
 
+# intermediates the report shows too: copied from data/model/ into reports/ (report path: intermediate)
+MODEL_REPORT_COPIES = {
+    f"{MODEL_REPORT_DATA}/stall_points.json": STALL_POINTS,  # beside Table 4.1
+    f"{MODEL_REPORT_DATA}/fig_3_8_zero_sweep.csv": f"{MODEL_DATA}/fig_3_8_zero_sweep.csv",
+    f"{MODEL_REPORT_DATA}/fig_5_1_poles_zeros.csv": f"{MODEL_DATA}/fig_5_1_poles_zeros.csv",
+    report_path("tables/peak_pressure_loss.csv"): f"{MODEL_DATA}/peak_pressure_loss.csv",
+    report_path("tables/peak_pressure_loss.md"): f"{MODEL_DATA}/peak_pressure_loss.md",
+}
+
+for _copy, _source in MODEL_REPORT_COPIES.items():
+
+    rule:
+        name:
+            f"model_report_copy_{Path(_copy).name.replace('.', '_')}"
+        input:
+            _source,
+        output:
+            report_product(_copy),
+        log:
+            log_path(f"model/report_copy_{Path(_copy).name}.log"),
+        localrule:
+            True
+        conda:
+            ENV
+        shell:
+            "cp {input:q} {output:q} 2> {log:q}"
+
+
 # final products: figures as PNG + SVG, tables as CSV + Markdown
 MODEL_FIGURE_IDS = (
     ["fig_3_2", "fig_3_3", "fig_4_9", *MODEL_FIGS["mode_shapes"], "fig_3_7", "fig_3_8", "fig_4_10", "fig_4_11"]
@@ -295,3 +328,4 @@ MODEL_TABLE_IDS = ["table_3_2", "table_4_1", "peak_pressure_loss", "thesis_compa
                    "model_interpretation_choices", "model_harmonic_convergence"]
 FINAL_OUTPUTS.extend(report_path(f"figures/{f}.{ext}") for f in MODEL_FIGURE_IDS for ext in ("png", "svg"))
 FINAL_OUTPUTS.extend(report_path(f"tables/{t}.{ext}") for t in MODEL_TABLE_IDS for ext in ("csv", "md"))
+FINAL_OUTPUTS.extend(c for c in MODEL_REPORT_COPIES if c not in FINAL_OUTPUTS)

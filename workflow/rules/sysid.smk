@@ -14,7 +14,7 @@ rule sysid_bases:
         d1svg=report_product(report_path("figures/fig_D_1.svg")),
         d2=report_product(report_path("figures/fig_D_2.png")),
         d2svg=report_product(report_path("figures/fig_D_2.svg")),
-        data=report_product(report_path(f"{SYSID_DATA}/basis_conditioning.csv")),
+        data=report_product(f"{SYSID_REPORT_DATA}/basis_conditioning.csv"),
     params:
         bases=SYSID.get("bases", {}),
     log:
@@ -31,7 +31,7 @@ rule sysid_model_frd:
     input:
         compressor=config["model"]["compressor"],
     output:
-        report_product(report_path(f"{SYSID_DATA}/synthetic/{{point}}.npz")),
+        f"{SYSID_DATA}/synthetic/{{point}}.npz",
     params:
         model=SYSID_MODEL,
         synthetic=SYSID["synthetic"],
@@ -47,9 +47,9 @@ rule sysid_model_frd:
 
 rule sysid_fit:
     input:
-        report_path(f"{SYSID_DATA}/synthetic/{{point}}.npz"),
+        f"{SYSID_DATA}/synthetic/{{point}}.npz",
     output:
-        report_product(report_path(f"{SYSID_DATA}/fits/{{point}}.json")),
+        sysid_fit_json("{point}"),
     params:
         fit=SYSID["fit"],
     log:
@@ -66,7 +66,7 @@ rule sysid_fit_measured:
     input:
         sysid_measured_frd,
     output:
-        report_product(report_path(f"{SYSID_DATA}/measured/{{name}}.json")),
+        report_product(f"{SYSID_REPORT_DATA}/measured/{{name}}.json"),
     params:
         fit=SYSID["fit"],
     log:
@@ -84,7 +84,7 @@ rule sysid_fit_campaign:
         frds=sysid_processing_frds,
         compressor=config["model"]["compressor"],
     output:
-        json=report_product(report_path(f"{SYSID_DATA}/campaign_fits.json")),
+        json=SYSID_CAMPAIGN_FITS,
         csv=report_product(report_path("tables/table_sysid_campaign_g11.csv")),
         md=report_product(report_path("tables/table_sysid_campaign_g11.md")),
     params:
@@ -102,7 +102,7 @@ rule sysid_fit_campaign:
 
 rule sysid_pole_zero:
     input:
-        frds=[report_path(f"{SYSID_DATA}/synthetic/{p}.npz") for p in SYSID_POINTS],
+        frds=[f"{SYSID_DATA}/synthetic/{p}.npz" for p in SYSID_POINTS],
         fits=[sysid_fit_json(p) for p in SYSID_POINTS],
     output:
         png=report_product(report_path("figures/fig_4_22_model.png")),
@@ -125,7 +125,7 @@ if SYSID_FIG_4_22_OPSET:
 
     rule sysid_pole_zero_campaign:
         input:
-            fits=report_path(f"{SYSID_DATA}/campaign_fits.json"),
+            fits=SYSID_CAMPAIGN_FITS,
             compressor=config["model"]["compressor"],
         output:
             png=report_product(report_path("figures/fig_4_22.png")),
@@ -150,7 +150,7 @@ rule sysid_paramid_model:
         md=report_product(report_path("tables/table_E_1_model.md")),
         png=report_product(report_path("figures/fig_E_1_model.png")),
         svg=report_product(report_path("figures/fig_E_1_model.svg")),
-        data=report_product(report_path(f"{SYSID_DATA}/paramid_model.json")),
+        data=report_product(f"{SYSID_REPORT_DATA}/paramid_model.json"),
     params:
         model=SYSID_MODEL,
         paramid=SYSID["paramid"],
@@ -177,7 +177,7 @@ if SYSID_PARAMID_OPSET:
             md=report_product(report_path("tables/table_E_1.md")),
             png=report_product(report_path("figures/fig_E_1.png")),
             svg=report_product(report_path("figures/fig_E_1.svg")),
-            data=report_product(report_path(f"{SYSID_DATA}/paramid.json")),
+            data=report_product(f"{SYSID_REPORT_DATA}/paramid.json"),
         params:
             paramid=SYSID["paramid"],
         log:
@@ -190,6 +190,28 @@ if SYSID_PARAMID_OPSET:
             "../scripts/sysid_paramid.py"
 
 
+# intermediates the report shows too: copied from data/sysid/ into reports/ (report path: intermediate)
+SYSID_REPORT_COPIES = {f"{SYSID_REPORT_DATA}/campaign_fits.json": SYSID_CAMPAIGN_FITS}
+
+for _copy, _source in SYSID_REPORT_COPIES.items():
+
+    rule:
+        name:
+            f"sysid_report_copy_{Path(_copy).name.replace('.', '_')}"
+        input:
+            _source,
+        output:
+            report_product(_copy),
+        log:
+            log_path(f"sysid/report_copy_{Path(_copy).name}.log"),
+        localrule:
+            True
+        conda:
+            ENV
+        shell:
+            "cp {input:q} {output:q} 2> {log:q}"
+
+
 FINAL_OUTPUTS += [
     report_path("figures/fig_D_1.png"),
     report_path("figures/fig_D_2.png"),
@@ -197,10 +219,10 @@ FINAL_OUTPUTS += [
     report_path("tables/table_sysid_g11_poles.csv"),
     report_path("tables/table_E_1_model.csv"),
     report_path("figures/fig_E_1_model.png"),
-] + [report_path(f"{SYSID_DATA}/measured/{n}.json") for n in sorted(SYSID_MEASURED)]
+] + [f"{SYSID_REPORT_DATA}/measured/{n}.json" for n in sorted(SYSID_MEASURED)]
 if SYSID_PARAMID_OPSET:
     FINAL_OUTPUTS += [report_path("tables/table_E_1.csv"), report_path("figures/fig_E_1.png")]
 if SYSID.get("fit_processing_frds", True):
-    FINAL_OUTPUTS += [report_path("tables/table_sysid_campaign_g11.csv")]
+    FINAL_OUTPUTS += [report_path("tables/table_sysid_campaign_g11.csv"), *SYSID_REPORT_COPIES]
 if SYSID_FIG_4_22_OPSET:
     FINAL_OUTPUTS += [report_path("figures/fig_4_22.png")]

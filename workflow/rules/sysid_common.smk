@@ -3,7 +3,12 @@
 validate(config["sysid"], "../schemas/sysid.schema.yaml")
 
 SYSID = config["sysid"]
-SYSID_DATA = "data/sysid"
+# reports/ is a sink (docs/ARCHITECTURE.md): the files a later rule reads (synthetic FRDs, their fits, the campaign
+# fits) live under data/sysid/; the report's data (basis conditioning, App. E results, fits of sysid.measured) under
+# reports/data/sysid/; an intermediate the report shows too is copied there (SYSID_REPORT_COPIES, sysid.smk)
+SYSID_DATA = data_path("sysid")
+SYSID_REPORT_DATA = report_path("data/sysid")
+SYSID_CAMPAIGN_FITS = f"{SYSID_DATA}/campaign_fits.json"   # read by sysid_pole_zero_campaign
 SYSID_BENCH = "benchmarks/results/sysid"
 SYSID_POINTS = sorted(SYSID["synthetic"]["points"])
 SYSID_MEASURED = SYSID.get("measured", {}) or {}
@@ -20,7 +25,7 @@ SYSID_MODEL = {k: v for k, v in config["model"].items() if k not in ("figures", 
 
 
 def sysid_fit_json(point):
-    return report_path(f"{SYSID_DATA}/fits/{point}.json")
+    return f"{SYSID_DATA}/fits/{point}.json"
 
 
 def sysid_measured_frd(wildcards):
