@@ -8,8 +8,8 @@ Compared: every file under ``data/`` and ``reports/`` of either run (``logs/``, 
 * **data products** — everything under ``data/`` (simulated raw logs and truth, interim HDF5, processed
   FRDs/JSON, sysid results), every ``reports/tables/*.csv`` and everything under ``reports/data/``: the same
   SHA-256, byte for byte; the one exception, JSON files that record the wall time of their own computation
-  (key ``seconds``: ``reports/data/model/stall_points.json``, ``reports/data/control/table_5_2.json``), are
-  compared as parsed JSON without the keys in ``TIMING_KEYS`` (every other value exact);
+  (key ``seconds``: ``data/model/stall_points.json`` and its report copy, ``reports/data/control/table_5_2.json``),
+  are compared as parsed JSON without the keys in ``TIMING_KEYS`` (every other value exact);
 * **other report files** — the same bytes, or else equal under a stated normalisation: PNG by their decoded
   pixels (identical arrays; a PNG's bytes can differ in metadata chunks only), text files (HTML, SVG, JSON,
   Markdown, CSV, YAML, TXT) after replacing each run's own absolute folder with ``<RUN>`` and ISO-8601 date-times

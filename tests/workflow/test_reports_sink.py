@@ -45,7 +45,7 @@ def test_no_rule_reads_the_reports_folder():
             "control_table_5_2", "report_index"} <= rules, sorted(rules)
     read = {(rule, Path(f).relative_to(reports).as_posix()) for rule, inputs, _ in jobs if rule not in SINK_READERS
             for f in inputs if Path(f).is_relative_to(reports)}
-    assert read <= set(KNOWN), f"rules reading the reports folder (write the file under {data}/): {sorted(read - set(KNOWN))}"
+    assert read <= set(KNOWN), f"rules reading the reports folder (write it under {data}/): {sorted(read - set(KNOWN))}"
     assert set(KNOWN) <= read, f"no longer read from reports/ (remove from KNOWN): {sorted(set(KNOWN) - read)}"
     # the intermediates of the model and sysid stages are under data_dir, and what a copy rule publishes is one
     outputs = {rule: outs for rule, _, outs in jobs}
