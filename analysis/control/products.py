@@ -18,6 +18,7 @@ from analysis.control.stall import closed_loop_stall_point
 from analysis.model.compressor import Compressor
 from analysis.model.distortion import Distortion
 from analysis.model.sweeps import ModelSettings
+from analysis.report.plots import finish_axes, new_figure
 
 __all__ = ["ControlSetup", "table_5_1", "table_5_2", "rig_stall_points", "rig_controller_of", "read_rig_runs",
            "root_locus_data", "fig_5_5", "offset_sweep", "fig_5_2", "lqg_controllers",
@@ -270,13 +271,11 @@ def root_locus_data(setup: ControlSetup, mean_flow: float, distortion: str, cont
 
 
 def fig_5_5(data: pd.DataFrame, title: str = ""):
-    """Root loci: dots for every gain step, x = HF, * = DF at 100 %, open-loop poles (gain 0) circled and numbered."""
-    import matplotlib
+    """Root loci: dots for every gain step, x = HF, * = DF at 100 %, open-loop poles (gain 0) circled and numbered.
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(7.5, 6.0))
+    Returns a :class:`matplotlib.figure.Figure` (:mod:`analysis.report.plots`).
+    """
+    fig, ax = new_figure(figsize=(7.5, 6.0))
     styles = {"HF": ("tab:blue", "x"), "DF": ("tab:red", "*")}
     for name, d in data.groupby("controller", sort=False):
         color, marker = styles.get(name, ("tab:green", "+"))
@@ -288,11 +287,8 @@ def fig_5_5(data: pd.DataFrame, title: str = ""):
     for _, r in g0[g0["mode"] >= 0].iterrows():
         ax.annotate(str(int(r["mode"])), (r["real"], r["imag"]), xytext=(-12, 4), textcoords="offset points")
     ax.axvline(0, color="k", lw=0.8)
-    ax.set_xlabel("Re $\\lambda$ (rotor frequencies)")
-    ax.set_ylabel("Im $\\lambda$ (rotor frequencies)")
-    ax.grid(alpha=0.3)
-    ax.legend(loc="lower left", fontsize=8)
-    ax.set_title(title, fontsize=9)
+    finish_axes(ax, "Re $\\lambda$ (rotor frequencies)", "Im $\\lambda$ (rotor frequencies)", title, legend="lower left",
+                title_size=9)
     fig.tight_layout()
     return fig
 
@@ -325,22 +321,14 @@ def offset_sweep(setup: ControlSetup, distortion: str, controllers: dict, offset
 
 
 def fig_5_2(data: pd.DataFrame, open_loop: float, title: str = ""):
-    """Stall point vs theta_o per controller, the open-loop stall point dashed."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(7.5, 4.8))
+    """Stall point vs theta_o per controller, the open-loop stall point dashed (a :class:`matplotlib.figure.Figure`)."""
+    fig, ax = new_figure(figsize=(7.5, 4.8))
     marks = {"LQG": "o-", "HFC": "s-", "HF": "x--", "DF": "*--"}
     for name, d in data.groupby("controller", sort=False):
         ax.plot(d["theta_o_deg"], d["stall"], marks.get(name, ".-"), label=name, ms=5)
     ax.axhline(open_loop, color="k", ls="--", lw=1.0, label="no control")
-    ax.set_xlabel("offset $\\theta_o$ of sensors and actuators (deg) = screen turned by $-\\theta_o$")
-    ax.set_ylabel("stalling flow coefficient $\\phi$")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
-    ax.set_title(title, fontsize=9)
+    finish_axes(ax, "offset $\\theta_o$ of sensors and actuators (deg) = screen turned by $-\\theta_o$",
+                "stalling flow coefficient $\\phi$", title, title_size=9)
     fig.tight_layout()
     return fig
 

@@ -3,8 +3,8 @@
 Data and drawing are split: every ``*_data()`` function returns arrays or DataFrames computed from the
 model objects (:class:`~analysis.model.Compressor`, :class:`~analysis.model.LinearModel`,
 :class:`~analysis.model.SteadyState`, :class:`~analysis.model.sweeps.Sweep`, ...), and the matching
-``*_plot()`` draws them on a new :class:`matplotlib.figure.Figure` (no pyplot state, no GUI backend)
-which it returns. Units: flow coefficients and pressures nondimensional (``phi = c_x / u_w``, pressures
+``*_plot()`` draws them on a new :class:`matplotlib.figure.Figure` (:mod:`analysis.report.plots`: no pyplot
+state, no GUI backend) which it returns. Units: flow coefficients and pressures nondimensional (``phi = c_x / u_w``, pressures
 over ``rho u_w^2``), eigenvalues and zeros in rotor frequencies ``omega_r`` (nondimensional time
 ``tau = t u_w / r``), angles around the annulus in degrees, positive in the direction of rotor rotation.
 """
@@ -24,6 +24,7 @@ from analysis.model.linear import LinearModel, Mode
 from analysis.model.stall import StallPoint
 from analysis.model.steady import SteadyState
 from analysis.model.sweeps import SpeedLine, Sweep
+from analysis.report.plots import axes_note, degrees_axis, finish_axes, new_figure, shade_sector
 
 __all__ = [
     "characteristics_data", "characteristics_plot", "eigenvalue_map_data", "eigenvalue_map_plot",
@@ -42,17 +43,7 @@ def _shade_distortion(ax, distortion: Distortion | None, label: str | None = "di
     """Shade the blocked sector of a square distortion on an axis in degrees (wraps around 360°)."""
     if distortion is None or distortion.is_uniform or distortion.shape != "square":
         return
-    lo = (distortion.center_deg - distortion.extent_deg / 2.0) % 360.0
-    hi = lo + distortion.extent_deg
-    spans = [(lo, min(hi, 360.0))] + ([(0.0, hi - 360.0)] if hi > 360.0 else [])
-    for k, (a, b) in enumerate(spans):
-        ax.axvspan(a, b, color="0.9", zorder=0, label=label if k == 0 else None)
-
-
-def _degrees_axis(ax) -> None:
-    ax.set_xlim(0, 360)
-    ax.set_xticks(np.arange(0, 361, 60))
-    ax.set_xlabel(r"$\theta$ [deg]")
+    shade_sector(ax, distortion.center_deg - distortion.extent_deg / 2.0, distortion.extent_deg, color="0.9", label=label)
 
 
 def _eigenpair_vector(lin: LinearModel, mode: Mode) -> np.ndarray:
@@ -75,25 +66,12 @@ def _numbered(lin: LinearModel, numbers: Sequence[int], radius: float | None = N
     return [modes[n] for n in numbers]
 
 
-def _finish(ax, xlabel: str, ylabel: str, title: str, legend: str = "best", legend_size: float = 8) -> None:
-    """Axis labels, grid, legend and title of a line plot."""
-    ax.set_xlabel(xlabel)
-    ax.set_ylabel(ylabel)
-    ax.grid(alpha=0.3)
-    ax.legend(loc=legend, fontsize=legend_size)
-    ax.set_title(title, fontsize=10)
-
-
 def _complex_plane(ax, extent: float, right: float, title: str) -> None:
     """Square-aspect complex plane ``[-extent, right*extent] x [-extent, extent]`` in rotor frequencies."""
     ax.set_xlim(-extent, right * extent)
     ax.set_ylim(-extent, extent)
     ax.set_aspect("equal")
-    ax.set_xlabel(f"real part [{_OMEGA}]")
-    ax.set_ylabel(f"imaginary part [{_OMEGA}]  (> 0: co-rotating)")
-    ax.grid(alpha=0.3)
-    ax.legend(loc="lower left", fontsize=8)
-    ax.set_title(title, fontsize=10)
+    finish_axes(ax, f"real part [{_OMEGA}]", f"imaginary part [{_OMEGA}]  (> 0: co-rotating)", title, legend="lower left")
 
 
 def _fmt_complex(z: complex, digits: int = 3) -> str:
@@ -131,8 +109,7 @@ def characteristics_data(compressor: Compressor, flow_range: Sequence[float] = (
 def characteristics_plot(data: pd.DataFrame, measured_range: Sequence[float], title: str = "") -> Figure:
     """Draw ``psi``, ``psi_i`` (top) and ``d psi / d gamma`` (bottom) versus ``phi``; solid inside the measured
     range, dashed where extrapolated; the measured range shaded."""
-    fig = Figure(figsize=(6.4, 6.4))
-    top, bottom = fig.subplots(2, 1, sharex=True, gridspec_kw={"height_ratios": [2, 1]})
+    fig, (top, bottom) = new_figure(2, 1, figsize=(6.4, 6.4), sharex=True, gridspec_kw={"height_ratios": [2, 1]})
     inside = data["measured"].to_numpy()
     for ax, cols in ((top, (("psi", r"$\psi$ (total-to-static)", "k"), ("psi_i", r"$\psi_i$ (isentropic)", "tab:blue"))),
                      (bottom, (("dpsi_dgamma", r"$\partial\psi/\partial\gamma$ [1/rad]", "tab:green"),))):
@@ -141,8 +118,7 @@ def characteristics_plot(data: pd.DataFrame, measured_range: Sequence[float], ti
             y = data[col].to_numpy()
             ax.plot(data["phi"], np.where(inside, y, np.nan), color=color, lw=1.8, label=label)
             ax.plot(data["phi"], np.where(inside, np.nan, y), color=color, lw=1.2, ls="--")
-        ax.grid(alpha=0.3)
-        ax.legend(loc="best", fontsize=8)
+        finish_axes(ax)
     top.set_ylabel(r"pressure rise $/\rho u_w^2$")
     bottom.set_ylabel(r"$\partial\psi/\partial\gamma$ [1/rad]")
     bottom.set_xlabel(r"flow coefficient $\phi = c_x/u_w$")
@@ -177,8 +153,7 @@ def eigenvalue_map_plot(data: pd.DataFrame, radius: float = 1.5, title: str = ""
     The legend and the box of eigenvalues sit in a column to the right of the axes, so no eigenvalue inside
     ``|lambda| < radius`` is hidden (the thesis's Fig. 3.3 has the bare map with the numbers).
     """
-    fig = Figure(figsize=(6.4, 6.0))
-    ax = fig.subplots()
+    fig, ax = new_figure(figsize=(6.4, 6.0))
     t = np.linspace(0.5 * np.pi, 1.5 * np.pi, 200)
     ax.plot(radius * np.cos(t), radius * np.sin(t), color="0.75", lw=0.8, ls=":", label=rf"$|\lambda| = {radius:g}$ {_OMEGA}")
     ax.axvline(0, color="k", lw=0.8)
@@ -265,8 +240,8 @@ def mode_shapes_plot(shapes: pd.DataFrame, content: pd.DataFrame, distortion: Di
                      title: str = "") -> Figure:
     """Mode shapes (left; solid real, dashed imaginary part) and harmonic contribution bars (right)."""
     numbers = list(dict.fromkeys(shapes["mode"]))
-    fig = Figure(figsize=(8.8, 2.1 * len(numbers) + 0.8))
-    axes = fig.subplots(len(numbers), 2, gridspec_kw={"width_ratios": [2.2, 1]}, squeeze=False)
+    fig, axes = new_figure(len(numbers), 2, figsize=(8.8, 2.1 * len(numbers) + 0.8), gridspec_kw={"width_ratios": [2.2, 1]},
+                           squeeze=False)
     for row, n in zip(axes, numbers):
         s = shapes[shapes["mode"] == n]
         c = content[content["mode"] == n]
@@ -276,8 +251,7 @@ def mode_shapes_plot(shapes: pd.DataFrame, content: pd.DataFrame, distortion: Di
         left.plot(s["theta_deg"], s["real"], "k-", lw=1.5, label="real part")
         left.plot(s["theta_deg"], s["imag"], "k--", lw=1.2, label="imaginary part")
         left.axhline(0, color="0.6", lw=0.5)
-        left.set_xlim(0, 360)
-        left.set_xticks(np.arange(0, 361, 60))
+        degrees_axis(left, label=None)
         left.set_ylabel(r"$\delta\phi$ (normalised)")
         left.set_title(rf"mode {n}: $\lambda$ = {_fmt_complex(lam)} {_OMEGA}", fontsize=9)
         right.bar(c["component"], c["contribution"], color="0.4")
@@ -296,8 +270,7 @@ def mode_shapes_plot(shapes: pd.DataFrame, content: pd.DataFrame, distortion: Di
 # ---------------------------------------------------------------------------- Figs. 3.7, 3.8
 def extent_sweep_plot(sweep: Sweep, title: str = "") -> Figure:
     """Real parts of the most unstable pole and of the dominant zero of ``g_11`` versus extent (Fig. 3.7)."""
-    fig = Figure(figsize=(6.6, 4.4))
-    ax = fig.subplots()
+    fig, ax = new_figure(figsize=(6.6, 4.4))
     order = np.argsort(sweep.values)
     x = sweep.values[order]
     pole, zero = sweep.pole.real[order], sweep.zero.real[order]
@@ -314,15 +287,14 @@ def extent_sweep_plot(sweep: Sweep, title: str = "") -> Figure:
                 label="zero crosses at " + ", ".join(f"{v:.0f}°" for v in zc))
     ax.set_xlim(0, 360)
     ax.set_xticks(np.arange(0, 361, 45))
-    _finish(ax, "distortion extent [deg]", f"real part [{_OMEGA}]", title)
+    finish_axes(ax, "distortion extent [deg]", f"real part [{_OMEGA}]", title)
     return fig
 
 
 def zero_sweep_plot(sweeps: Mapping[str, Sweep], stall_flows: Mapping[str, float] | None = None,
                     title: str = "") -> Figure:
     """Real part of the dominant zero of ``g_11`` versus mean flow for several distortions (Fig. 3.8)."""
-    fig = Figure(figsize=(6.6, 4.4))
-    ax = fig.subplots()
+    fig, ax = new_figure(figsize=(6.6, 4.4))
     ax.axhline(0, color="k", lw=0.8)
     for name, sw in sweeps.items():
         order = np.argsort(sw.values)
@@ -333,7 +305,7 @@ def zero_sweep_plot(sweeps: Mapping[str, Sweep], stall_flows: Mapping[str, float
         ax.plot(sw.values[order], sw.zero.real[order], "-", color=color, lw=1.8, label=f"{sw.label}{extra}")
         if stall_flows and name in stall_flows:
             ax.axvline(stall_flows[name], color=color, lw=0.8, ls=":")
-    _finish(ax, r"mean flow coefficient $\tilde\phi_{s0}$ (dotted: model stall points)",
+    finish_axes(ax, r"mean flow coefficient $\tilde\phi_{s0}$ (dotted: model stall points)",
             f"real part of dominant zero [{_OMEGA}]", title)
     return fig
 
@@ -393,8 +365,7 @@ def travelling_wave_data(lin: LinearModel, number: int = 1, n_snapshots: int = 5
 
 def travelling_wave_plot(data: pd.DataFrame, distortion: Distortion | None = None, title: str = "") -> Figure:
     """Draw the snapshots (thin lines) and the envelope (thick, ±) around the annulus (Fig. 4.10)."""
-    fig = Figure(figsize=(6.8, 4.4))
-    ax = fig.subplots()
+    fig, ax = new_figure(figsize=(6.8, 4.4))
     _shade_distortion(ax, distortion)
     snaps = [c for c in data.columns if c.startswith("snapshot_")]
     omega = data.attrs.get("eigenvalue", complex(np.nan, np.nan)).imag
@@ -403,15 +374,14 @@ def travelling_wave_plot(data: pd.DataFrame, distortion: Distortion | None = Non
     for sgn in (1, -1):
         ax.plot(data["theta_deg"], sgn * data["envelope"], "k-", lw=2.0, label="envelope" if sgn == 1 else None)
     ax.axhline(0, color="0.6", lw=0.5)
-    _degrees_axis(ax)
+    degrees_axis(ax)
     ax.set_ylabel(r"$\delta\phi$ (normalised)")
     ax.grid(alpha=0.3)
     ax.legend(loc="upper center", fontsize=7, ncol=4)
     ax.set_ylim(-1.15, 1.45)
     station = data.attrs.get("station", "measurement")
     where = (f"at $x_m$ = {data.attrs.get('x', np.nan):g}" if station == "measurement" else "at the compressor face")
-    ax.text(0.01, 0.02, rf"flow {where}; $\omega_1$ = {omega:.3f} {_OMEGA}, period T = {2 * np.pi / omega:.1f} rotor radians",
-            transform=ax.transAxes, fontsize=7, color="0.3")
+    axes_note(ax, rf"flow {where}; $\omega_1$ = {omega:.3f} {_OMEGA}, period T = {2 * np.pi / omega:.1f} rotor radians")
     ax.set_title(title, fontsize=10)
     return fig
 
@@ -432,12 +402,11 @@ def slope_data(steady: SteadyState, n_theta: int = 361) -> pd.DataFrame:
 def slope_plot(data: pd.DataFrame, distortion: Distortion | None = None, envelope: pd.DataFrame | None = None,
                title: str = "") -> Figure:
     """Draw the slope around the annulus; optionally the Fig. 4.10 envelope on a second axis."""
-    fig = Figure(figsize=(6.8, 4.4))
-    ax = fig.subplots()
+    fig, ax = new_figure(figsize=(6.8, 4.4))
     _shade_distortion(ax, distortion)
     ax.plot(data["theta_deg"], data["slope"], "k-", lw=1.8, label=r"$\partial\psi/\partial\phi$ at $\phi_s(\theta)$")
     ax.axhline(0, color="k", lw=0.8)
-    _degrees_axis(ax)
+    degrees_axis(ax)
     ax.set_ylabel(r"slope $\partial\psi/\partial\phi$")
     ax.grid(alpha=0.3)
     handles, labels = ax.get_legend_handles_labels()
@@ -473,8 +442,7 @@ def pole_zero_data(lin: LinearModel, harmonics: Sequence[int] = (0, 1, 2, 3), ra
 
 def pole_zero_plot(data: pd.DataFrame, radii: Sequence[float] = (2.0, 3.0), title: str = "") -> Figure:
     """Draw poles (x) and zeros (o) with left-half-plane semicircles of the given radii."""
-    fig = Figure(figsize=(6.0, 6.6))
-    ax = fig.subplots()
+    fig, ax = new_figure(figsize=(6.0, 6.6))
     t = np.linspace(0.5 * np.pi, 1.5 * np.pi, 300)
     for r in radii:
         ax.plot(r * np.cos(t), r * np.sin(t), color="0.5", lw=0.9, ls="--")
@@ -501,8 +469,7 @@ def speed_line_plot(lines: Mapping[str, SpeedLine], measured: pd.DataFrame | Non
     measured : DataFrame, optional
         Measured points with columns ``mean_flow`` and ``pressure_rise`` (and optional ``label``).
     """
-    fig = Figure(figsize=(6.6, 4.6))
-    ax = fig.subplots()
+    fig, ax = new_figure(figsize=(6.6, 4.6))
     for name, line in lines.items():
         color = _COLORS.get(name, None)
         st = line.stable
@@ -520,8 +487,8 @@ def speed_line_plot(lines: Mapping[str, SpeedLine], measured: pd.DataFrame | Non
     ax.plot([], [], "k:", lw=1.0, label="below stall (unstable)")
     if measured is not None and len(measured):
         ax.plot(measured["mean_flow"], measured["pressure_rise"], "ks", ms=4, mfc="none", label="measured")
-    _finish(ax, r"mean flow coefficient $\tilde\phi_{s0}$",
-            r"pressure rise $(p_s^{(5)} - \langle p_t^{(1)}\rangle)/\rho u_w^2$", title, "lower left", 7)
+    finish_axes(ax, r"mean flow coefficient $\tilde\phi_{s0}$",
+                r"pressure rise $(p_s^{(5)} - \langle p_t^{(1)}\rangle)/\rho u_w^2$", title, legend="lower left", legend_size=7)
     return fig
 
 

@@ -25,6 +25,7 @@ import os
 import re
 import secrets
 import socket
+import sys
 import time
 from pathlib import Path
 from typing import Iterator
@@ -106,9 +107,11 @@ def save_figure(fig, path: str | os.PathLike, *, also_svg: bool = True, dpi: int
     """Save a matplotlib figure atomically as PNG (and SVG beside it). Returns the written paths.
 
     The SVG is reproducible (fixed ``svg.hashsalt``, no ``Date`` metadata): the same figure gives the same bytes.
+    ``fig`` is a :class:`matplotlib.figure.Figure` (:mod:`analysis.report.plots`); it renders through the Agg
+    canvas whatever backend is configured, and pyplot is never imported here (a figure that a caller made with
+    pyplot is released from pyplot's registry after saving).
     """
     import matplotlib
-    import matplotlib.pyplot as plt
 
     path = Path(path)
     written = []
@@ -121,7 +124,9 @@ def save_figure(fig, path: str | os.PathLike, *, also_svg: bool = True, dpi: int
         with atomic_path(target) as tmp, matplotlib.rc_context({"svg.hashsalt": SVG_HASHSALT}):
             fig.savefig(tmp, dpi=dpi, bbox_inches="tight", format=fmt, metadata=meta)
         written.append(target)
-    plt.close(fig)
+    pyplot = sys.modules.get("matplotlib.pyplot")
+    if pyplot is not None:  # only if someone imported it: a pyplot figure must be closed, an OO one is a no-op
+        pyplot.close(fig)
     return written
 
 

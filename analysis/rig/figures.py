@@ -1,6 +1,7 @@
 """Report products of the rig description (thesis Chapter 2): Figs. 2.3, 2.4 and Tables 2.1, 2.2.
 
-Data and drawing are split: ``*_data`` functions return plain arrays/DataFrames, ``fig_*`` draw them.
+Data and drawing are split: ``*_data`` functions return plain arrays/DataFrames, ``fig_*`` draw them on a new
+:class:`matplotlib.figure.Figure` (:mod:`analysis.report.plots`, no pyplot) which they return.
 """
 
 from __future__ import annotations
@@ -8,6 +9,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from analysis.report.plots import degrees_axis, figure, new_figure
 from analysis.rigdata.description import RigConfig
 
 __all__ = ["distortion_profiles", "fig_2_3", "fig_2_4", "table_2_1", "table_2_2"]
@@ -32,10 +34,8 @@ def distortion_profiles(distortions: dict, labels=("d08", "d19"), n: int = 721):
 
 def fig_2_3(distortions: dict, labels=("d08", "d19")):
     """Fig. 2.3: distortion magnitude (inlet dynamic heads, Eq. 2.1) and extent of the square screens."""
-    import matplotlib.pyplot as plt
-
     th, prof = distortion_profiles(distortions, labels)
-    fig, ax = plt.subplots(figsize=(6.4, 3.6))
+    fig, ax = new_figure(figsize=(6.4, 3.6))
     styles = ["-", "--", ":"]
     for k, lab in enumerate(labels):
         d = distortions[lab]
@@ -47,11 +47,9 @@ def fig_2_3(distortions: dict, labels=("d08", "d19")):
         ax.annotate("", xy=(c + e / 2 + 12 + 14 * k, 0), xytext=(c + e / 2 + 12 + 14 * k, d["magnitude"]),
                     arrowprops=dict(arrowstyle="<->", lw=0.8))
         ax.text(c + e / 2 + 15 + 14 * k, d["magnitude"] / 2, f"{d['magnitude']:g}", fontsize=8, va="center")
-    ax.set_xlim(0, 360)
-    ax.set_xticks(np.arange(0, 361, 60))
+    degrees_axis(ax, r"$\theta$ (deg, positive with the rotor)")
     ax.set_ylim(-0.5, 2.3)
     ax.invert_yaxis()
-    ax.set_xlabel(r"$\theta$ (deg, positive with the rotor)")
     ax.set_ylabel(r"$-\Delta p_t / \frac{1}{2}\rho \bar c_x^2$  (inlet dynamic heads)")
     ax.set_title("Distortion magnitude and extent (square screens)")
     ax.legend(loc="lower left", fontsize=8, frameon=False)
@@ -73,10 +71,8 @@ def sensor_layout(rig: RigConfig) -> dict:
 
 def fig_2_4(rig: RigConfig, distortion: dict | None = None):
     """Fig. 2.4: sensor locations around the annulus (left) and along the axis (right)."""
-    import matplotlib.pyplot as plt
-
     lay = sensor_layout(rig)
-    fig = plt.figure(figsize=(10, 4.6))
+    fig = figure((10, 4.6))
     ax = fig.add_subplot(1, 2, 1, projection="polar")
     ax.set_theta_zero_location("N")
     ax.set_theta_direction(-1)  # theta positive with the rotor (clockwise looking downstream)

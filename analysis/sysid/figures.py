@@ -1,7 +1,7 @@
 """Figures of the system-identification stage: D.1, D.2 (bases), 4.22 (pole-zero maps), E.1 (parameter ID).
 
-Functions return matplotlib figures; the workflow scripts save them with
-:func:`analysis.report.io.save_figure`.
+Functions return a :class:`matplotlib.figure.Figure` (:mod:`analysis.report.plots`, no pyplot); the workflow steps
+save them with :func:`analysis.report.plots.save_figure`.
 """
 
 from __future__ import annotations
@@ -9,14 +9,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.polynomial import chebyshev as npcheb
 
-
-def _plt():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
+from analysis.report.plots import new_figure, phase_axis
 
 
 def basis_similarity(kind: str, degrees, n_grid: int = 400) -> np.ndarray:
@@ -63,8 +56,7 @@ def _plot_basis(ax, kind: str, max_degree: int) -> None:
 
 def _basis_figure(kind: str, max_degree: int):
     """Two-panel figure with the basis functions on the left; returns the figure and the right axes."""
-    plt = _plt()
-    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(10, 4))
+    fig, (ax, ax2) = new_figure(1, 2, figsize=(10, 4))
     _plot_basis(ax, kind, max_degree)
     return fig, ax2
 
@@ -122,11 +114,10 @@ def fig_pole_zero(panels, *, radius: float = 3.0, title: str = ""):
     radius : float
         Half-width of the plotted region.
     """
-    plt = _plt()
     n = len(panels)
     cols = min(n, 2)
     rows = int(np.ceil(n / cols))
-    fig, axes = plt.subplots(rows, cols, figsize=(5 * cols, 4.2 * rows), squeeze=False)
+    fig, axes = new_figure(rows, cols, figsize=(5 * cols, 4.2 * rows), squeeze=False)
     for ax, p in zip(axes.ravel(), panels):
         def show(z, **kw):
             z = np.asarray(z)
@@ -163,9 +154,8 @@ def fig_E_1(omega, harmonics, measured, std, nominal, identified, *, title: str 
     nominal, identified : callable
         ``f(omega_dense) -> (n_h, n_dense)`` model transfer functions at xi_0 and xi.
     """
-    plt = _plt()
     n_h = len(harmonics)
-    fig, axes = plt.subplots(n_h, 2, figsize=(10, 2.3 * n_h), squeeze=False, sharex=True)
+    fig, axes = new_figure(n_h, 2, figsize=(10, 2.3 * n_h), squeeze=False, sharex=True)
     wd = np.linspace(min(omega.min(), -0.05), omega.max(), 800)
     gn, gi = nominal(wd), identified(wd)
     for k, n in enumerate(harmonics):
@@ -178,8 +168,7 @@ def fig_E_1(omega, harmonics, measured, std, nominal, identified, *, title: str 
         ap.plot(omega, np.degrees(np.angle(measured[k])), "o", ms=3, color="C3")
         ap.plot(wd, np.degrees(np.angle(gn[k])), "k--", lw=1)
         ap.plot(wd, np.degrees(np.angle(gi[k])), "C0-", lw=1.3)
-        ap.set_ylabel(f"∠g_{n}{n} [deg]")
-        ap.set_ylim(-185, 185)
+        phase_axis(ap, 185.0, f"∠g_{n}{n} [deg]")
     axes[0, 0].legend(fontsize=7)
     for ax in axes[-1]:
         ax.set_xlabel("frequency [ω_r]")

@@ -3,10 +3,6 @@ import sys
 
 sys.stderr = open(snakemake.log[0], "w")  # noqa: F821
 
-import matplotlib  # noqa: E402
-
-matplotlib.use("Agg")
-
 from analysis.report.io import save_figure, write_table  # noqa: E402
 from analysis.rig import figures  # noqa: E402
 from analysis.rigdata.description import RigConfig  # noqa: E402

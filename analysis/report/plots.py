@@ -1,0 +1,232 @@
+"""Shared plot helpers of every figure module (object-oriented matplotlib only).
+
+A figure is a :class:`matplotlib.figure.Figure` created here (:func:`new_figure`, :func:`figure`), drawn on by the
+stage's ``figures.py`` and saved once by :func:`save_figure` (:func:`analysis.report.io.save_figure`: atomic PNG +
+reproducible SVG). No module imports :mod:`matplotlib.pyplot` or switches the backend: a ``Figure`` has no GUI
+manager, and saving renders through the Agg canvas whatever backend is configured (``tests/test_import_rules.py``
+checks the rule). Pixels are those of ``pyplot.subplots`` with the same arguments.
+
+Thesis conventions of the axes: magnitudes in dB (``20 log10 |g|`` of a transfer function, ``10 log10`` of a power
+density), phases in degrees on a fixed ``-190..190`` range, angles around the annulus in degrees from 0 to 360,
+positive with the rotor.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from analysis.report.io import save_figure
+
+__all__ = ["figure", "new_figure", "db_power", "db_magnitude", "finish_axes", "phase_axis", "degrees_axis",
+           "shade_sector", "axes_note", "placeholder_figure", "save_figure"]
+
+#: grid of every line plot (alpha of the grid lines)
+GRID_ALPHA = 0.3
+
+
+def figure(figsize: tuple[float, float]) -> Figure:
+    """An empty figure (for layouts built by hand: grid specs, polar axes, ``add_axes``).
+
+    Parameters
+    ----------
+    figsize : (float, float)
+        Width and height in inches.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    return Figure(figsize=figsize)
+
+
+def new_figure(nrows: int = 1, ncols: int = 1, *, figsize: tuple[float, float], **subplots_kw):
+    """A figure and its grid of axes, as ``pyplot.subplots`` but without pyplot's global state.
+
+    Parameters
+    ----------
+    nrows, ncols : int
+        Rows and columns of axes (>= 1).
+    figsize : (float, float)
+        Width and height in inches.
+    **subplots_kw
+        Passed to :meth:`matplotlib.figure.Figure.subplots` (``sharex``, ``sharey``, ``squeeze``,
+        ``gridspec_kw``, ``subplot_kw``).
+
+    Returns
+    -------
+    fig : matplotlib.figure.Figure
+    axes : Axes or ndarray of Axes
+        One Axes for a 1 x 1 grid, else an array of shape (nrows,), (ncols,) or (nrows, ncols) as ``squeeze``
+        says.
+    """
+    if int(nrows) < 1 or int(ncols) < 1:
+        raise ValueError(f"a figure needs at least one row and one column of axes; got {nrows} x {ncols}")
+    fig = Figure(figsize=figsize)
+    return fig, fig.subplots(int(nrows), int(ncols), **subplots_kw)
+
+
+def db_power(x, floor: float = 1e-300) -> np.ndarray:
+    """``10 log10 x`` of a power quantity (a PSD, a power ratio), ``x`` clipped below at ``floor``.
+
+    Parameters
+    ----------
+    x : array_like, real, any shape
+        Power (e.g. a density per rotor frequency).
+    floor : float
+        Smallest value taken (keeps zeros finite).
+
+    Returns
+    -------
+    ndarray, same shape, dB
+    """
+    return 10 * np.log10(np.maximum(np.asarray(x, float), floor))
+
+
+def db_magnitude(g, floor: float = 1e-12) -> np.ndarray:
+    """``20 log10 |g|`` of an amplitude quantity (a transfer function), ``|g|`` clipped below at ``floor``.
+
+    Parameters
+    ----------
+    g : array_like, complex or real, any shape
+    floor : float
+        Smallest magnitude taken.
+
+    Returns
+    -------
+    ndarray, same shape, dB
+    """
+    return 20 * np.log10(np.maximum(np.abs(g), floor))
+
+
+def finish_axes(ax, xlabel: str | None = None, ylabel: str | None = None, title: str | None = None, *,
+                legend: str | None = "best", legend_size: float | None = 8, title_size: float | None = 10,
+                grid: bool = True) -> None:
+    """Labels, grid, legend and title of a line plot (call after the last artist with a label).
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+    xlabel, ylabel, title : str, optional
+        Left unchanged when None.
+    legend : str or None
+        Legend location (``"best"``, ``"lower left"``, ...); None draws no legend.
+    legend_size, title_size : float
+        Font sizes (points); None keeps the rcParams default.
+    grid : bool
+        Light grid (alpha :data:`GRID_ALPHA`).
+    """
+    if xlabel is not None:
+        ax.set_xlabel(xlabel)
+    if ylabel is not None:
+        ax.set_ylabel(ylabel)
+    if grid:
+        ax.grid(alpha=GRID_ALPHA)
+    if legend is not None:
+        ax.legend(loc=legend, fontsize=legend_size)
+    if title is not None:
+        ax.set_title(title, **({} if title_size is None else {"fontsize": title_size}))
+
+
+def phase_axis(ax, limit: float = 190.0, label: str | None = "phase [deg]") -> None:
+    """Phase axis in degrees over ``-limit..limit`` (the principal branch with a margin).
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+    limit : float
+        Half-range of the y axis, degrees (> 0).
+    label : str or None
+        y label; None leaves it unchanged.
+    """
+    if not limit > 0:
+        raise ValueError(f"phase axis limit must be positive degrees; got {limit!r}")
+    if label is not None:
+        ax.set_ylabel(label)
+    ax.set_ylim(-limit, limit)
+
+
+def degrees_axis(ax, label: str | None = r"$\theta$ [deg]", step: float = 60) -> None:
+    """x axis around the annulus: 0..360 degrees, ticks every ``step`` degrees.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+    label : str or None
+        x label; None leaves it unchanged.
+    step : float
+        Tick spacing, degrees.
+    """
+    ax.set_xlim(0, 360)
+    ax.set_xticks(np.arange(0, 361, step))
+    if label is not None:
+        ax.set_xlabel(label)
+
+
+def shade_sector(ax, start_deg: float, extent_deg: float, *, color: str = "0.9", label: str | None = None) -> None:
+    """Shade a sector of the annulus, ``extent_deg`` from ``start_deg`` (degrees, wrapping past 360), behind the data.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        x axis in degrees around the annulus (0..360).
+    start_deg : float
+        Start of the sector (taken modulo 360).
+    extent_deg : float
+        Width of the sector (> 0); a sector past 360 is drawn as two spans.
+    color : str
+        Fill colour.
+    label : str, optional
+        Legend entry (on the first span only).
+    """
+    if not extent_deg > 0:
+        raise ValueError(f"sector extent must be positive degrees; got {extent_deg!r}")
+    lo = start_deg % 360.0
+    hi = lo + extent_deg
+    spans = [(lo, min(hi, 360.0))] + ([(0.0, hi - 360.0)] if hi > 360.0 else [])
+    for k, (a, b) in enumerate(spans):
+        ax.axvspan(a, b, color=color, zorder=0, label=label if k == 0 else None)
+
+
+def axes_note(ax, text: str, x: float = 0.01, y: float = 0.02, *, fontsize: float = 7, color: str = "0.3",
+              **text_kw):
+    """A small grey note inside the axes at ``(x, y)`` in axes coordinates (0..1).
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+    text : str
+    x, y : float
+        Position of the text's anchor, axes fraction.
+    fontsize : float
+        Points.
+    color : str
+    **text_kw
+        Passed to :meth:`matplotlib.axes.Axes.text` (``ha``, ``va``, ``bbox``, ...).
+
+    Returns
+    -------
+    matplotlib.text.Text
+    """
+    return ax.text(x, y, text, transform=ax.transAxes, fontsize=fontsize, color=color, **text_kw)
+
+
+def placeholder_figure(text: str, figsize: tuple[float, float] = (6, 2)) -> Figure:
+    """A figure that states why a product is missing (no axes, the text centred and wrapped).
+
+    Parameters
+    ----------
+    text : str
+        The reason (e.g. "no closed-loop DF noise run in this campaign").
+    figsize : (float, float)
+        Inches.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    fig, ax = new_figure(figsize=figsize)
+    ax.axis("off")
+    ax.text(0.5, 0.5, text, ha="center", va="center", wrap=True, fontsize=10)
+    return fig
+
