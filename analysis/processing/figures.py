@@ -1,28 +1,27 @@
 """Figures of the measurement-processing stage (thesis Chapter 4, §5.3, App. C), model beside data.
 
-Plot functions take data objects and return a matplotlib Figure; saving is done by the caller with
-:func:`analysis.report.io.save_figure` (atomic). Frequencies in rotor frequencies, magnitudes in dB
-(``20 log10 |g|``), phases in degrees.
+Plot functions take data objects and return a :class:`matplotlib.figure.Figure` built with
+:mod:`analysis.report.plots` (no pyplot); saving is done by the caller (:mod:`analysis.processing.steps`) with
+:func:`analysis.report.plots.save_figure` (atomic). Frequencies in rotor frequencies, magnitudes in dB
+(``20 log10 |g|``, PSDs ``10 log10``), phases in degrees, angles around the annulus in degrees.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+from analysis.report.plots import (axes_note, db_magnitude, db_power, figure, finish_axes, new_figure, phase_axis,
+                                   shade_sector)
 
 __all__ = [
     "fig_psds", "fig_psd_model", "fig_transfer_block", "fig_transfer_operating_points", "fig_fir_filters",
     "fig_stall_inception", "fig_std_by_sign", "fig_harmonics_prestall", "fig_calibration", "fig_psd_difference",
-    "fig_transfer_magnitudes", "fig_envelope",
+    "fig_transfer_magnitudes", "fig_envelope", "coupling_note", "fig_static_pressure_profile", "fig_flow_profile",
+    "fig_pressure_profiles", "fig_tangential_velocity", "fig_speed_line",
 ]
 
-
-def _db(x, floor=1e-300):
-    return 10 * np.log10(np.maximum(np.asarray(x, float), floor))
+#: edges of the 120-degree distorted sector of the main screen (centre 180 deg), drawn on the profile figures
+SECTOR_EDGES_DEG = (120.0, 240.0)
 
 
 def fig_psds(spectra: dict, *, fmax: float = 1.6, title: str = "", overlay: dict | None = None, overlay_label: str = ""):
@@ -33,17 +32,17 @@ def fig_psds(spectra: dict, *, fmax: float = 1.6, title: str = "", overlay: dict
     spectra : {label: Spectrum}, each psd shape (4, n_freq), frequency in rotor frequencies
     overlay : {label: Spectrum}, optional, drawn dotted (e.g. open loop under closed loop)
     """
-    fig, axes = plt.subplots(4, 1, figsize=(7, 9), sharex=True)
+    fig, axes = new_figure(4, 1, figsize=(7, 9), sharex=True)
     for n, ax in enumerate(axes):
         for label, s in spectra.items():
             f = s.frequency
             pos, neg = f > 0, f < 0
-            line, = ax.plot(f[pos], _db(s.psd[n, pos]), "-", lw=1, label=f"{label} +f")
-            ax.plot(-f[neg], _db(s.psd[n, neg]), "--", lw=1, color=line.get_color(), label=f"{label} -f")
+            line, = ax.plot(f[pos], db_power(s.psd[n, pos]), "-", lw=1, label=f"{label} +f")
+            ax.plot(-f[neg], db_power(s.psd[n, neg]), "--", lw=1, color=line.get_color(), label=f"{label} -f")
         for label, s in (overlay or {}).items():
             f = s.frequency
             pos = f > 0
-            ax.plot(f[pos], _db(s.psd[n, pos]), ":", lw=1, color="0.4", label=f"{label} +f")
+            ax.plot(f[pos], db_power(s.psd[n, pos]), ":", lw=1, color="0.4", label=f"{label} +f")
         ax.set_xlim(0, fmax)
         ax.set_ylabel(f"PSD δφ̃{n} [dB]")
         ax.grid(alpha=0.3)
@@ -55,12 +54,12 @@ def fig_psds(spectra: dict, *, fmax: float = 1.6, title: str = "", overlay: dict
 
 def fig_psd_difference(hf, df, *, fmax: float = 1.1):
     """Delta|PSD_n| = |PSD_n^HF| - |PSD_n^DF| in dB at positive frequencies (Fig. 5.4, Eq. 5.9)."""
-    fig, axes = plt.subplots(4, 1, figsize=(7, 8), sharex=True)
+    fig, axes = new_figure(4, 1, figsize=(7, 8), sharex=True)
     f = hf.frequency
     pos = (f > 0) & (f <= fmax)
     dfi = np.interp(f, df.frequency, np.zeros_like(df.frequency))  # noqa: F841 (same grid expected)
     for n, ax in enumerate(axes):
-        d = _db(hf.psd[n]) - _db(np.interp(f, df.frequency, df.psd[n]))
+        d = db_power(hf.psd[n]) - db_power(np.interp(f, df.frequency, df.psd[n]))
         ax.plot(f[pos], d[pos], lw=1)
         ax.axhline(0, color="k", lw=0.5)
         ax.set_ylabel(f"Δ|PSD{n}| [dB]")
@@ -83,12 +82,12 @@ def fig_psd_model(spectrum, model_freq, model_psd, *, harmonic: int = 1, scale_t
     band = (f[pos] >= scale_to[0]) & (f[pos] <= scale_to[1])
     mi = np.interp(f[pos][band], fm, model_psd)
     k = np.median(meas[band] / np.maximum(mi, 1e-300)) if band.any() else 1.0
-    fig, ax = plt.subplots(figsize=(7, 4.5))
-    ax.semilogx(f[pos], _db(meas), lw=1, label="experiment")
-    ax.semilogx(fm, _db(k * np.asarray(model_psd)), lw=1.5, label="XHG model, white δp_t1 (scaled)")
+    fig, ax = new_figure(figsize=(7, 4.5))
+    ax.semilogx(f[pos], db_power(meas), lw=1, label="experiment")
+    ax.semilogx(fm, db_power(k * np.asarray(model_psd)), lw=1.5, label="XHG model, white δp_t1 (scaled)")
     ref = f[pos][(f[pos] > 0.02) & (f[pos] < 2)]
     if ref.size:
-        y0 = _db(np.interp(0.1, f[pos], meas))
+        y0 = db_power(np.interp(0.1, f[pos], meas))
         ax.semilogx(ref, y0 - 20 * np.log10(ref / 0.1), "k--", lw=0.8, label="−20 dB/decade")
     ax.set_xlabel("frequency [rotor frequencies]")
     ax.set_ylabel(f"PSD δφ̃{harmonic} [dB]")
@@ -100,7 +99,7 @@ def fig_psd_model(spectrum, model_freq, model_psd, *, harmonic: int = 1, scale_t
 def _mag_phase(ax_m, ax_p, freq, g, std=None, *, style="o", label=None, color=None, ms=3):
     g = np.asarray(g)
     ok = np.isfinite(g)
-    mag = 20 * np.log10(np.maximum(np.abs(g[ok]), 1e-12))
+    mag = db_magnitude(g[ok])
     if style == "o":
         if std is not None:
             s = np.asarray(std)[ok]
@@ -125,7 +124,7 @@ def fig_transfer_block(frd, pairs, *, model=None, uniform=None, title: str = "",
     model : (omega, G) with G shape (4, 4, n_omega), optional — solid line
     uniform : analysis.rigdata.frd.FRD, optional — dashed, diagonal entries only
     """
-    fig, axes = plt.subplots(4, 2, figsize=(10, 10), sharex=True)
+    fig, axes = new_figure(4, 2, figsize=(10, 10), sharex=True)
     for k, (p, q) in enumerate(pairs):
         ax_m = axes[2 * (k // 2), k % 2]
         ax_p = axes[2 * (k // 2) + 1, k % 2]
@@ -148,8 +147,7 @@ def fig_transfer_block(frd, pairs, *, model=None, uniform=None, title: str = "",
 
 def _style_transfer_axes(ax_m, ax_p, fmax: float) -> None:
     """Common styling of a magnitude/phase pair of transfer-function axes over -fmax..fmax."""
-    ax_p.set_ylabel("phase [deg]")
-    ax_p.set_ylim(-190, 190)
+    phase_axis(ax_p)
     for ax in (ax_m, ax_p):
         ax.grid(alpha=0.3)
         ax.set_xlim(-fmax, fmax)
@@ -157,7 +155,7 @@ def _style_transfer_axes(ax_m, ax_p, fmax: float) -> None:
 
 def fig_transfer_operating_points(frds: list, labels: list, p: int, q: int, *, models=None, fmax: float = 3.0):
     """g_pq at several operating points: rows = operating points, columns = magnitude, phase (Figs 4.23-4.26)."""
-    fig, axes = plt.subplots(len(frds), 2, figsize=(10, 2.8 * len(frds)), squeeze=False)
+    fig, axes = new_figure(len(frds), 2, figsize=(10, 2.8 * len(frds)), squeeze=False)
     for i, (frd, lab) in enumerate(zip(frds, labels)):
         ax_m, ax_p = axes[i]
         if models is not None and models[i] is not None:
@@ -195,7 +193,7 @@ def fig_transfer_magnitudes(frds: list, labels: list, *, models=None, notes: lis
         Bottom of the magnitude axes (dB); default 10 dB below the smallest measured magnitude.
     """
     n_out, n_in = frds[0].response.shape[:2]
-    fig, axes = plt.subplots(n_out, n_in, figsize=(12, 10 + 0.18 * len(notes or [])), sharex=True, sharey=True,
+    fig, axes = new_figure(n_out, n_in, figsize=(12, 10 + 0.18 * len(notes or [])), sharex=True, sharey=True,
                              squeeze=False)
     colors = ["C3", "C0", "C2", "C1"]
     mags = [np.abs(f.response[np.isfinite(f.response)]) for f in frds]
@@ -218,14 +216,14 @@ def fig_transfer_magnitudes(frds: list, labels: list, *, models=None, notes: lis
                     if np.all(np.abs(g_m) < 1e-9):
                         zero_model = True
                     else:
-                        ax.plot(w, 20 * np.log10(np.maximum(np.abs(g_m), 1e-12)), "-", lw=1.0, color=color,
+                        ax.plot(w, db_magnitude(g_m), "-", lw=1.0, color=color,
                                 label=f"model, {labels[k]}" if (p, q) == (0, 0) else None)
                 g = frd.response[p, q]
                 ok = np.isfinite(g)
                 if not ok.any():
                     continue
                 mag = np.abs(g[ok])
-                db = 20 * np.log10(np.maximum(mag, 1e-12))
+                db = db_magnitude(mag)
                 if frd.std is not None:
                     s_ = np.asarray(frd.std[p, q])[ok]
                     lo = np.where(mag > s_, 20 * np.log10(np.maximum(mag - s_, 1e-12)), floor)
@@ -235,7 +233,7 @@ def fig_transfer_magnitudes(frds: list, labels: list, *, models=None, notes: lis
                 else:
                     ax.plot(frd.frequency[ok], db, "o", ms=2.5, color=color, label=labels[k] if (p, q) == (0, 0) else None)
             if zero_model:
-                ax.text(0.03, 0.05, "model: 0", transform=ax.transAxes, fontsize=7, color="0.3")
+                axes_note(ax, "model: 0", 0.03, 0.05)
             ax.set_title(f"δγ̃{q} → δφ̃{p}", fontsize=8)
             ax.grid(alpha=0.3)
             ax.set_xlim(-fmax, fmax)
@@ -259,7 +257,7 @@ def fig_fir_filters(ks=(10, 40), span: float = 0.1, n: int = 2001):
     from analysis.processing.transfer import fir_filter_response
 
     x = np.linspace(1 - span, 1 + span, n)
-    fig, axes = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
+    fig, axes = new_figure(2, 1, figsize=(7, 6), sharex=True)
     for k in ks:
         hr, hi = fir_filter_response(x, k)
         axes[0].plot(x, 2 * np.abs(hr), lw=1, label=f"k = {k}")
@@ -282,7 +280,7 @@ def fig_stall_inception(tau, dphi, angles_deg, *, window=(-40, 5), scale: float 
     sel = (tau >= window[0]) & (tau <= window[1])
     x = np.asarray(dphi)[sel]
     s = scale or (3 * np.nanstd(x[: max(1, x.shape[0] // 2)]) + 1e-12)
-    fig, ax = plt.subplots(figsize=(7, 9))
+    fig, ax = new_figure(figsize=(7, 9))
     for w, a in enumerate(angles_deg):
         ax.plot(tau[sel], a + 22.5 * 0.9 * x[:, w] / s, lw=0.7, color="k")
     if speed_lines:
@@ -300,13 +298,13 @@ def fig_stall_inception(tau, dphi, angles_deg, *, window=(-40, 5), scale: float 
 
 def fig_std_by_sign(angles_deg, std_pos, std_neg, *, envelope=None):
     """STD of positive and negative perturbations per wire (Fig. 4.13), model envelope optional."""
-    fig, ax = plt.subplots(figsize=(7, 4))
+    fig, ax = new_figure(figsize=(7, 4))
     ax.plot(angles_deg, std_pos, "o-", label="δφ > 0")
     ax.plot(angles_deg, std_neg, "s-", label="δφ < 0")
     if envelope is not None:
         th, env = envelope
         ax.plot(th, env, "k--", label="XHG envelope (scaled)")
-    ax.axvspan(120, 240, color="0.9", zorder=0)
+    shade_sector(ax, SECTOR_EDGES_DEG[0], SECTOR_EDGES_DEG[1] - SECTOR_EDGES_DEG[0], color="0.9")
     ax.set_xlabel("θ [deg]")
     ax.set_ylabel("STD of δφ")
     ax.legend(fontsize=8)
@@ -316,7 +314,7 @@ def fig_std_by_sign(angles_deg, std_pos, std_neg, *, envelope=None):
 
 def fig_envelope(angles_deg, waves, envelope, *, measured=None):
     """Model wave forms over one period and envelope around the annulus (Fig. 4.10); measured STD beside."""
-    fig, ax = plt.subplots(figsize=(7, 4))
+    fig, ax = new_figure(figsize=(7, 4))
     for w in waves:
         ax.plot(angles_deg, w, lw=0.8, color="0.5")
     ax.plot(angles_deg, envelope, "k-", lw=1.5, label="XHG envelope")
@@ -325,7 +323,7 @@ def fig_envelope(angles_deg, waves, envelope, *, measured=None):
         th, m = measured
         ax.plot(th, m, "o", color="C3", label="measured RMS (scaled)")
         ax.plot(th, -m, "o", color="C3")
-    ax.axvspan(120, 240, color="0.92", zorder=0)
+    shade_sector(ax, SECTOR_EDGES_DEG[0], SECTOR_EDGES_DEG[1] - SECTOR_EDGES_DEG[0], color="0.92")
     ax.set_xlabel("θ [deg]")
     ax.set_ylabel("δφ (normalised)")
     ax.legend(fontsize=8)
@@ -334,7 +332,7 @@ def fig_envelope(angles_deg, waves, envelope, *, measured=None):
 
 def fig_harmonics_prestall(tau, harmonics, *, window=(-15, -5), speeds=None):
     """Magnitudes (top) and unwrapped phases (bottom) of harmonics 0..3 before stall (Fig. 4.14)."""
-    fig, (a1, a2) = plt.subplots(2, 1, figsize=(7, 7), sharex=True)
+    fig, (a1, a2) = new_figure(2, 1, figsize=(7, 7), sharex=True)
     for n in range(harmonics.shape[1]):
         a1.plot(tau, np.abs(harmonics[:, n]), lw=0.8, label=f"|δφ̃{n}|")
         if n >= 1:
@@ -358,7 +356,7 @@ def fig_calibration(pairs, fits, *, max_wires: int = 16, pitot=None, wire_angles
     (circles: scans at the base screen positions, stars: after the 22.5 deg rotation), hot-wire angles as grid
     lines. Below: calibration points (aligned Pitot velocity vs temperature-normalised voltage) and fits.
     """
-    fig = plt.figure(figsize=(11, 12))
+    fig = figure((11, 12))
     gs = fig.add_gridspec(5, 4, height_ratios=[1.2, 1, 1, 1, 1])
     top = fig.add_subplot(gs[0, :])
     if pitot:
@@ -384,13 +382,140 @@ def fig_calibration(pairs, fits, *, max_wires: int = 16, pitot=None, wire_angles
         if f.ok:
             uu = np.linspace(max(0.5, f.u_min * 0.8), f.u_max * 1.1, 100)
             ax.plot(uu, np.sqrt(f.A + f.B * uu**f.n), "-", lw=1)
-            ax.set_title(f"wire {w}: n={f.n:.3f}, max {100 * f.max_error:.2f} %", fontsize=7)
+            ax.set_title(f"hot-wire {w + 1}: n={f.n:.3f}, max {100 * f.max_error:.2f} %", fontsize=7)
         else:
-            ax.set_title(f"wire {w}: EXCLUDED", fontsize=7, color="r")
+            ax.set_title(f"hot-wire {w + 1}: EXCLUDED", fontsize=7, color="r")
         ax.grid(alpha=0.3)
         if w >= 12:
             ax.set_xlabel("U [m/s]")
         if w % 4 == 0:
             ax.set_ylabel("E [V]")
     fig.tight_layout()
+    return fig
+
+
+def coupling_note(summary: dict, metadata: dict) -> str:
+    """One line of the off-diagonal numbers of a measured G under Fig. 5.6.
+
+    Parameters
+    ----------
+    summary : dict
+        :func:`analysis.processing.transfer.coupling_summary` of the set.
+    metadata : dict
+        The set's FRD metadata (``flow_label``, ``mean_flow``).
+    """
+    c, m = summary, metadata
+    return (f"{m.get('flow_label', '')} (φ={m['mean_flow']:.3f}): diag max {c['diagonal_max_db']:+.1f} dB; off-diag max "
+            f"{c['off_diagonal_max_db']:+.1f} dB, ≤ {c['off_diagonal_over_diagonal_max_db']:+.1f} dB re g_qq; median |g|/STD "
+            f"{c['off_diagonal_median_over_std']:.2f} (noise: 0.83); > 3 STD: {c['off_diagonal_beyond_3std']} of "
+            f"{c['off_diagonal_points']}")
+
+
+# ---------------------------------------------------------------------------------------------- steady state
+def fig_static_pressure_profile(profiles, theta_deg, static_model, *, title: str = "",
+                                sector_deg=SECTOR_EDGES_DEG):
+    """Static pressure at x_m around the annulus, experiment and model, each about its mean (Fig. 4.1).
+
+    Parameters
+    ----------
+    profiles : analysis.processing.steady.Profiles
+        ``theta_static`` (deg) and ``static`` (rho u_w^2) of the scans with the screen rotated.
+    theta_deg : ndarray, shape (n,)
+        Angles of the model curve (deg, in the screen's frame as the profiles).
+    static_model : ndarray, shape (n,)
+        Model static pressure at x_m (rho u_w^2).
+    sector_deg : (float, float)
+        Edges of the distorted sector, drawn dotted.
+    """
+    fig, ax = new_figure(figsize=(7, 4))
+    ax.plot(profiles.theta_static, profiles.static - profiles.static.mean(), "o", ms=3, label="experiment")
+    ax.plot(theta_deg, static_model - static_model.mean(), "-", label="XHG")
+    ax.axvline(sector_deg[0], ls=":", color="k")
+    ax.axvline(sector_deg[1], ls=":", color="k")
+    finish_axes(ax, "θ [deg]", "δp_s at x_m [ρu_w²]", title, legend_size=None, title_size=None)
+    return fig
+
+
+def fig_flow_profile(profiles, theta_deg, flow_model):
+    """Flow coefficient at x_m around the annulus from the Pitot probes, model beside (Fig. 4.2).
+
+    Parameters
+    ----------
+    profiles : analysis.processing.steady.Profiles
+        ``theta_pitot`` (deg) and ``flow`` (phi).
+    theta_deg, flow_model : ndarray, shape (n,)
+        Model curve: angles (deg) and phi at x_m.
+    """
+    fig, ax = new_figure(figsize=(7, 4))
+    ax.plot(profiles.theta_pitot, profiles.flow, "o", ms=3, label="experiment (Pitot)")
+    ax.plot(theta_deg, flow_model, "-", label="XHG")
+    finish_axes(ax, "θ [deg]", "φ at x_m", legend_size=None)
+    return fig
+
+
+def fig_pressure_profiles(profiles, theta_deg, total_model, static_model):
+    """Inlet total and static pressures at x_m and the exit static pressure, model beside (Fig. 4.3).
+
+    Parameters
+    ----------
+    profiles : analysis.processing.steady.Profiles
+        ``theta_pitot``/``total``, ``theta_static``/``static``, ``theta_exit``/``exit_static`` (deg, rho u_w^2).
+    theta_deg, total_model, static_model : ndarray, shape (n,)
+        Model curves: angles (deg), inlet total pressure and static pressure at x_m (rho u_w^2).
+    """
+    fig, ax = new_figure(figsize=(7, 4))
+    ax.plot(profiles.theta_pitot, profiles.total, "o", ms=3, label="total (Pitot)")
+    ax.plot(profiles.theta_static, profiles.static, "s", ms=3, label="static at x_m")
+    ax.plot(profiles.theta_exit, profiles.exit_static - profiles.exit_static.mean(), "^", ms=3, label="p_s4 − mean")
+    ax.plot(theta_deg, total_model, "-", label="XHG total")
+    ax.plot(theta_deg, static_model, "--", label="XHG static")
+    finish_axes(ax, "θ [deg]", "pressure [ρu_w²]")
+    return fig
+
+
+def fig_tangential_velocity(theta_exp, irrotational_exp, v_exp, theta_deg, irrotational_model, v_model):
+    """Irrotational part of the axial flow (top) and the tangential velocity derived from it (bottom) (Fig. 4.6).
+
+    Parameters
+    ----------
+    theta_exp : ndarray, shape (m,)
+        Pitot angles (deg).
+    irrotational_exp, v_exp : ndarray, shape (m,)
+        Measured ``phi(x_m) - phi_far`` and tangential velocity (u_w).
+    theta_deg, irrotational_model, v_model : ndarray, shape (n,)
+        The model's, by the same procedure.
+    """
+    fig, (a1, a2) = new_figure(2, 1, figsize=(7, 7), sharex=True)
+    a1.plot(theta_exp, irrotational_exp, "o", ms=3, label="φ(x_m) − φ_far (experiment)")
+    a1.plot(theta_deg, irrotational_model, "-", label="XHG")
+    a2.plot(theta_exp, v_exp, "o", ms=3, label="experiment (from irrotational part)")
+    a2.plot(theta_deg, v_model, "-", label="XHG (same procedure)")
+    finish_axes(a1, ylabel="irrotational axial part")
+    finish_axes(a2, "θ [deg]", "tangential velocity [u_w]")
+    return fig
+
+
+def fig_speed_line(measured, distortion: str, uniform, phis, psi_model, psi_axisymmetric):
+    """Speed line: measured total-to-static pressure rise against the orifice flow, model beside (Figs 4.7, 4.8).
+
+    Parameters
+    ----------
+    measured, uniform : DataFrame
+        Speed-line points (``mean_flow``, ``psi``) with the distortion and in uniform flow (may be empty).
+    distortion : str
+        Label of ``measured``.
+    phis : ndarray, shape (n,)
+        Flow coefficients of the model curves.
+    psi_model : sequence of float, length n
+        The XHG model's pressure rise with the area-averaged inlet total pressure (NaN where it did not solve).
+    psi_axisymmetric : ndarray, shape (n,)
+        The compressor's axisymmetric characteristic psi(phi).
+    """
+    fig, ax = new_figure(figsize=(7, 4.5))
+    ax.plot(measured["mean_flow"], measured["psi"], "o", label=f"experiment, {distortion}")
+    if len(uniform):
+        ax.plot(uniform["mean_flow"], uniform["psi"], "s", mfc="none", label="experiment, uniform")
+    ax.plot(phis, psi_model, "-", label="XHG (area-averaged inlet p_t)")
+    ax.plot(phis, psi_axisymmetric, "k--", lw=0.8, label="axisymmetric ψ(φ)")
+    finish_axes(ax, "φ", "ψ (total-to-static)")
     return fig

@@ -23,14 +23,18 @@ so that ``S_xx`` integrates to the mean square (Parseval) and a white signal of 
 
 from __future__ import annotations
 
+import logging
 from dataclasses import dataclass, field
 
 import numpy as np
 from scipy.ndimage import median_filter
+from scipy.optimize import least_squares
 
 from analysis.processing import ProcessingError
 
-__all__ = ["Spectrum", "SegmentSpectra", "segment_spectra", "segment_count", "welch_two_sided", "value_at", "noise_floor", "snr", "model_psd", "psd_difference_db"]
+__all__ = ["Spectrum", "SegmentSpectra", "segment_spectra", "segment_count", "welch_two_sided", "value_at", "noise_floor", "snr", "model_psd", "psd_difference_db", "first_mode_from_psd"]
+
+log = logging.getLogger(__name__)
 
 
 @dataclass
@@ -304,3 +308,55 @@ def model_psd(transfer: np.ndarray, noise_intensity: float = 1.0) -> np.ndarray:
 def psd_difference_db(a: np.ndarray, b: np.ndarray, tiny: float = 1e-300) -> np.ndarray:
     """``10 log10(a) - 10 log10(b)``, the Delta|PSD| of Eq. 5.9 in dB (a = HF, b = DF)."""
     return 10 * np.log10(np.maximum(a, tiny)) - 10 * np.log10(np.maximum(b, tiny))
+
+
+def first_mode_from_psd(spectrum: Spectrum, harmonic: int = 1, band: tuple[float, float] = (0.15, 0.9),
+                        min_peak_ratio: float = 1.5) -> float:
+    """First-mode frequency from the PSD peak of a harmonic (thesis §4.2.2); NaN if no peak stands out.
+
+    The peak of ``f * PSD`` (which flattens the 1/f background) in ``band`` at positive frequency is refined by
+    a least-squares Lorentzian plus a ``b / f`` background over ``+-0.12`` around it. Far from stall the mode is
+    well damped and buried in the noise (§4.2.2: SNR < 1); if the peak is less than ``min_peak_ratio``
+    times the running-median noise floor (:func:`noise_floor`, width 0.5) there, NaN is returned rather than a
+    noise maximum.
+
+    Parameters
+    ----------
+    spectrum : Spectrum
+        Two-sided PSD of the harmonics, ``psd`` shape (n_h, n_freq), frequency in rotor frequencies.
+    harmonic : int
+        Row of ``spectrum.psd``.
+    band : (float, float)
+        Positive-frequency search range, rotor frequencies.
+    min_peak_ratio : float
+        Least peak-to-floor ratio (linear power) for a peak to count.
+
+    Returns
+    -------
+    float
+        Frequency of the peak, rotor frequencies (the unrefined maximum if the Lorentzian fit is ill-posed);
+        NaN if no peak stands out.
+    """
+    f = spectrum.frequency
+    p = spectrum.psd[harmonic]
+    sel = (f >= band[0]) & (f <= band[1])
+    f0 = f[sel][np.argmax((p * np.abs(f))[sel])]
+    win = (f > f0 - 0.12) & (f < f0 + 0.12) & (f > 0.05)
+    fw, pw = f[win], p[win]
+
+    def model(x):
+        a, fc, g, b = x
+        return a / ((fw - fc) ** 2 + g**2) + b / fw
+
+    x0 = [np.max(pw) * 0.02**2, f0, 0.03, np.min(pw) * fw.min()]
+    floor = noise_floor(spectrum, 0.5)[harmonic]
+    k0 = int(np.argmin(np.abs(f - f0)))
+    if p[k0] < min_peak_ratio * floor[k0]:
+        log.info("harmonic %d: no first-mode peak above %.1f x the noise floor in %s", harmonic, min_peak_ratio, band)
+        return float("nan")
+    try:
+        r = least_squares(lambda x: np.log(np.maximum(model(x), 1e-300)) - np.log(pw), x0,
+                          bounds=([0, f0 - 0.1, 1e-3, 0], [np.inf, f0 + 0.1, 0.3, np.inf]))
+        return float(r.x[1])
+    except ValueError:
+        return float(f0)

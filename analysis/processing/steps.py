@@ -8,16 +8,39 @@ job would write them. Progress is logged per run.
 A run that cannot be processed does not stop the others: every run of the batch is tried, and the job then fails
 with one error that names each failed run and why (Snakemake removes the batch's outputs; nothing is "fixed").
 Runs that *can* be processed but give an unusable product are flagged, not failed (``on_unusable_run``).
+
+The campaign figure steps (``make_*_figures``) write a fixed list of figures (the workflow's outputs), the model
+beside the data (:mod:`analysis.processing.model_overlay`). When the campaign lacks the runs a figure needs, a
+placeholder saying so is written (the index then shows what is missing and why) rather than failing or silently
+omitting it; a model that does not solve at a point leaves a gap (NaN) or a placeholder naming the reason.
 """
 from __future__ import annotations
 
 import logging
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
 
 from analysis.processing import ProcessingError
+from analysis.processing import stall as stl
+from analysis.processing import transfer as tf
+from analysis.processing.spectra import first_mode_from_psd, snr
+from analysis.report.io import save_figure, write_table
+from analysis.rigdata.frd import read_frd
+
+# The figure modules (matplotlib) and the model (analysis.model) are imported inside the campaign-figure steps
+# below: the batch jobs (ingest_batch, process_batch) import this module too, and an ingest job needs neither.
 
 log = logging.getLogger(__name__)
 
-__all__ = ["ingest_batch", "process_batch", "process_run", "BatchError"]
+__all__ = ["ingest_batch", "process_batch", "process_run", "BatchError", "placeholder", "make_spectra_figures",
+           "make_transfer_figures", "make_steady_figures", "make_stall_figures"]
+
+#: the compressor file when config ``processing.compressor`` is not given
+DEFAULT_COMPRESSOR = "config/compressors/mit_three_stage.yaml"
+#: model failures that leave a gap in a model curve or a placeholder (SteadyStateError is a ValueError)
+MODEL_ERRORS = (ValueError, np.linalg.LinAlgError)
 
 
 class BatchError(ProcessingError):
@@ -135,3 +158,408 @@ def process_batch(job) -> None:
         process_run(entry, proc, calibration, rig=rig)
 
     _each_run(job, "process", one)
+
+
+# ---------------------------------------------------------------------------------------------- campaign figures
+def placeholder(path, text: str) -> None:
+    """Write a figure that states why the product is missing (and log it as a warning).
+
+    Parameters
+    ----------
+    path : path
+        The figure's PNG (an SVG is written beside it).
+    text : str
+        The reason.
+    """
+    from analysis.report.plots import placeholder_figure
+
+    log.warning("%s: %s", Path(path).name, text)
+    save_figure(placeholder_figure(text), path)
+
+
+def _model_settings(proc: dict):
+    """The model's numerics for the overlays: Chapter 3's (config ``model``, passed in ``proc["model"]``), else defaults."""
+    from analysis.processing import model_overlay as mo
+
+    return mo.model_overlay_settings(proc["model"]) if proc.get("model") else None
+
+
+def _compressor(proc: dict) -> str:
+    return proc.get("compressor", DEFAULT_COMPRESSOR)
+
+
+def _row(sheet: pd.DataFrame, run_id: str) -> dict:
+    return sheet[sheet["run_id"] == run_id].iloc[0].to_dict()
+
+
+def _op(proc: dict, magnitude, extent, mean_flow, screen: float = 0.0):
+    """(steady state, linear model) of the overlay model at a square distortion's operating point."""
+    from analysis.processing import model_overlay as mo
+
+    return mo.linear_model(_compressor(proc), magnitude, extent, mean_flow, center_deg=180.0 + screen,
+                           settings=_model_settings(proc))
+
+
+def _model_for(meta: dict, proc: dict, omega: np.ndarray):
+    """(omega, G (4, 4, n_omega)) of the model at the operating point of an FRD's metadata or a run row."""
+    from analysis.processing import model_overlay as mo
+
+    _, lin = _op(proc, meta["distortion_magnitude"], meta["distortion_extent_deg"], meta["mean_flow"],
+                 float(meta.get("screen_angle_deg", 0.0)))
+    return omega, mo.model_transfer(lin, omega)
+
+
+def make_spectra_figures(inputs: dict, outputs: list, sheet: pd.DataFrame, proc: dict, snr_table=None) -> dict:
+    """Figs 4.15, 4.16, 4.17, 5.3, 5.4 from the selected runs' spectra. Returns a summary (SNR, first mode).
+
+    Parameters
+    ----------
+    inputs : dict
+        ``{selection key: spectrum NPZ}``; keys ``psd_distorted``, ``psd_uniform``, ``psd_df``, ``psd_hf`` are drawn.
+    outputs : list of path
+        The five figures' PNGs in the order above.
+    sheet : DataFrame
+        The run sheet (operating point of the distorted run for the Fig. 4.17 model PSD).
+    proc : dict
+        Config ``processing`` (``compressor``, ``model``).
+    snr_table : path, optional
+        CSV for the §4.2.2 SNR per harmonic (1, 2, 3 omega_r excluded) and the PSD first mode of the selected runs.
+    """
+    from analysis.processing import figures as F
+    from analysis.processing import model_overlay as mo
+    from analysis.processing.stages import load_spectrum
+
+    out = dict(zip(["fig_4_15", "fig_4_16", "fig_4_17", "fig_5_3", "fig_5_4"], outputs))
+    spec = {k: load_spectrum(v) for k, v in inputs.items()}
+    for k in [k for k, v in spec.items() if v.meta.get("unusable")]:
+        log.error("spectrum %s (%s) skipped: unusable run (%s)", k, spec[k].meta.get("run_id"), spec[k].meta["unusable"])
+        del spec[k]
+    summary = {}
+    d = spec.get("psd_distorted")
+    u = spec.get("psd_uniform")
+    if d is not None:
+        save_figure(F.fig_psds({"distorted": d}, title="PSDs of δφ̃0..δφ̃3, 1.9 dynamic head distortion (+f solid, −f dashed)"),
+                    out["fig_4_15"])
+        summary["snr_distorted"] = snr(d).tolist()
+        summary["first_mode_distorted"] = first_mode_from_psd(d)
+    else:
+        placeholder(out["fig_4_15"], "no open-loop noise run with the main distortion in this campaign")
+    if u is not None:
+        save_figure(F.fig_psds({"uniform": u}, title="Uniform flow PSDs of δφ̃0..δφ̃3"), out["fig_4_16"])
+        summary["snr_uniform"] = snr(u).tolist()
+        summary["first_mode_uniform"] = first_mode_from_psd(u)
+    else:
+        placeholder(out["fig_4_16"], "no open-loop uniform-flow noise run in this campaign")
+    if d is not None:
+        row = _row(sheet, d.meta["run_id"])
+        _, lin = _op(proc, row["distortion_magnitude"], row["distortion_extent_deg"], row["mean_flow"],
+                     float(row.get("screen_angle_deg", 0.0)))
+        w = np.logspace(-2, np.log10(2.0), 200)
+        s_model = mo.model_process_noise_psd(lin, w, 1)
+        save_figure(F.fig_psd_model(d, w, s_model, harmonic=1), out["fig_4_17"])
+    else:
+        placeholder(out["fig_4_17"], "no open-loop noise run with the main distortion in this campaign")
+    if snr_table:
+        rows = []
+        for key, sp in spec.items():
+            vals = snr(sp)
+            rows.append({"selection": key, "run_id": sp.meta.get("run_id"), **{f"snr_{n}": float(v) for n, v in enumerate(vals)},
+                         **{f"snr_{n}_dB": float(10 * np.log10(max(v, 1e-12))) for n, v in enumerate(vals)},
+                         "first_mode_psd": first_mode_from_psd(sp)})
+        write_table(pd.DataFrame(rows), snr_table)
+    df, hf = spec.get("psd_df"), spec.get("psd_hf")
+    if df is not None:
+        save_figure(F.fig_psds({"DF closed loop": df}, overlay={"open loop": d} if d is not None else None, fmax=1.1,
+                               title="Closed-loop PSDs, DF controller (dotted: open loop)"), out["fig_5_3"])
+    else:
+        placeholder(out["fig_5_3"], "no closed-loop DF noise run in this campaign")
+    if df is not None and hf is not None:
+        save_figure(F.fig_psd_difference(hf, df), out["fig_5_4"])
+    else:
+        placeholder(out["fig_5_4"], "the campaign lacks an HF or a DF closed-loop noise run")
+    return summary
+
+
+def _frd_loader(frd_dir):
+    """``load(name)``: the FRD ``<frd_dir>/<name>.npz``, or None for no name or an empty set (logged)."""
+    frd_dir = Path(frd_dir)
+
+    def load(name):
+        if not name:
+            return None
+        f = read_frd(frd_dir / f"{name}.npz")
+        if f.frequency.size == 0:
+            log.error("FRD %s is empty: %s", name, f.metadata.get("empty"))
+            return None
+        return f
+
+    return load
+
+
+def make_transfer_figures(frd_dir, selection: dict, outputs: list, proc: dict) -> None:
+    """Figs 4.18-4.21 (full G at the main opset), 4.23-4.26 (g_qq at the operating points), 5.6, C.4.
+
+    Parameters
+    ----------
+    frd_dir : path
+        Folder of the campaign's FRD NPZ files (one per operating-point set).
+    selection : dict
+        Figure selection (``tf_main``, ``tf_uniform_overlay``, ``tf_operating_points``, ``tf_closed_loop``,
+        ``tf_fig_5_6``, ``tf_fig_5_6_variants``: set names).
+    outputs : list of path
+        The ten figures' PNGs in the order above.
+    proc : dict
+        Config ``processing`` (``compressor``, ``model``, ``main_distortion``, ``figures.model_points``).
+    """
+    from analysis.processing import figures as F
+
+    names = ["fig_4_18", "fig_4_19", "fig_4_20", "fig_4_21", "fig_4_23", "fig_4_24", "fig_4_25", "fig_4_26", "fig_5_6", "fig_C_4"]
+    out = dict(zip(names, outputs))
+    load = _frd_loader(frd_dir)
+    omega = np.linspace(-3.0, 3.0, int(proc.get("figures", {}).get("model_points", 161)))
+    main = load(selection.get("tf_main"))
+    uni_overlay = load(selection.get("tf_uniform_overlay"))
+    blocks = {"fig_4_18": [(0, 0), (0, 1), (1, 0), (1, 1)], "fig_4_19": [(0, 2), (0, 3), (1, 2), (1, 3)],
+              "fig_4_20": [(2, 0), (2, 1), (3, 0), (3, 1)], "fig_4_21": [(2, 2), (2, 3), (3, 2), (3, 3)]}
+    if main is not None:
+        model = _model_for(main.metadata, proc, omega)
+        t = f"φ = {main.metadata['mean_flow']:.3f}, {main.metadata['distortion']} ({main.metadata['flow_label']})"
+        for k, pairs in blocks.items():
+            save_figure(F.fig_transfer_block(main, pairs, model=model, uniform=uni_overlay, title=t), out[k])
+    else:
+        for k in blocks:
+            placeholder(out[k], "no open-loop forced runs with the main distortion in this campaign")
+    frds = [f for f in (load(n) for n in selection.get("tf_operating_points", [])) if f is not None]
+    labels = [f"{f.metadata['flow_label']} (φ={f.metadata['mean_flow']:.3f})" for f in frds]
+    # the thesis's bottom row (phi_stall - 0.4 %): closed-loop sets of the main distortion, plant points only
+    main_dist = proc.get("main_distortion", "d19")
+    for n in selection.get("tf_closed_loop", []):
+        f = load(n)
+        if f is None or f.metadata.get("distortion") != main_dist:
+            continue
+        plant = tf.plant_points_only(f)
+        if plant is not None:
+            frds.append(plant)
+            labels.append(f"{f.metadata['flow_label']} {f.metadata.get('controller')} (φ={f.metadata['mean_flow']:.3f})\n"
+                          "open-loop G = G2 G1⁻¹")
+    models = [_model_for(f.metadata, proc, omega) for f in frds]
+    for q, k in zip(range(4), ("fig_4_23", "fig_4_24", "fig_4_25", "fig_4_26")):
+        if frds:
+            save_figure(F.fig_transfer_operating_points(frds, labels, q, q, models=models), out[k])
+        else:
+            placeholder(out[k], "no open-loop forced runs with the main distortion in this campaign")
+    _fig_5_6(load, selection, proc, omega, out["fig_5_6"])
+    save_figure(F.fig_fir_filters(), out["fig_C_4"])
+
+
+def _fig_5_6(load, selection: dict, proc: dict, omega, path) -> None:
+    """Fig. 5.6: the full uniform-flow G near the stall point and at the next flow, model and STDs, the off-diagonal
+    numbers of every set at those flows (amplitude variants included) under the panels."""
+    from analysis.processing import figures as F
+
+    frds = [f for f in (load(n) for n in selection.get("tf_fig_5_6", [])) if f is not None]
+    if not frds:
+        placeholder(path, "no uniform-flow open-loop forced runs on the design rig in this campaign")
+        return
+    variants = [f for f in (load(n) for n in selection.get("tf_fig_5_6_variants", [])) if f is not None]
+    labels = [f"{f.metadata.get('flow_label', '')} (φ = {f.metadata['mean_flow']:.3f})" for f in frds]
+    models = [_model_for(f.metadata, proc, omega) for f in frds]
+    notes = [F.coupling_note(tf.coupling_summary(f), f.metadata) for f in frds + variants]
+    for line in notes:
+        log.info("fig_5_6: %s", line)
+    notes.append("linear XHG model in uniform flow: no coupling (off-diagonal g_pq = 0)")
+    save_figure(F.fig_transfer_magnitudes(frds, labels, models=models, notes=notes,
+                                          title="Uniform flow: |g_pq|, measured (one-STD bars) and XHG model"), path)
+
+
+def make_steady_figures(interim_paths: list, sheet: pd.DataFrame, outputs: list, proc: dict) -> dict:
+    """Figs 4.1, 4.2, 4.3, 4.6 (profiles from scans with the screen rotated) and 4.7, 4.8 (speed lines).
+
+    Parameters
+    ----------
+    interim_paths : list of path
+        Interim HDF5 files of the steady runs.
+    sheet : DataFrame
+        The run sheet (the distortion of each speed line).
+    outputs : list of path
+        The six figures' PNGs in the order above (4.7/4.8: the ``*_experiment`` files).
+    proc : dict
+        Config ``processing`` (``rig``, ``compressor``, ``model``, ``main_distortion``, ``nominal_wheel_speed_m_s``).
+
+    Returns
+    -------
+    dict
+        ``profile_run`` (the run of Figs 4.1-4.6, if any) and ``speed_line_points``.
+    """
+    from analysis.config import load_yaml
+    from analysis.processing import figures as F
+    from analysis.processing import steady as st
+    from analysis.processing.ingest import read_interim
+    from analysis.processing.stages import rig_settings
+
+    out = dict(zip(["fig_4_1", "fig_4_2", "fig_4_3", "fig_4_6", "fig_4_7", "fig_4_8"], outputs))
+    rig = rig_settings(proc)
+    datas = [read_interim(p) for p in interim_paths]
+    u_w_nom = float(proc.get("nominal_wheel_speed_m_s", 72.0))
+    main = proc.get("main_distortion", "d19")
+    prof_runs = [d for d in datas if len(d.scans) > 1 and d.run.get("distortion") == main]
+    summary = {}
+    th = np.linspace(0, 360, 361)
+    if prof_runs:
+        d = prof_runs[0]
+        row = d.run
+        base = float(row.get("screen_angle_deg", 0.0))
+        P = st.profiles_from_scans(d.scans, rig, u_w_nom, base)
+        op = _op(proc, row["distortion_magnitude"], row["distortion_extent_deg"], row["mean_flow"], base)[0]
+        x_m = rig["x_m"]
+        thr = np.deg2rad(th + base)
+        ps_model = op.static_pressure_at(thr, x_m)
+        save_figure(F.fig_static_pressure_profile(P, th, ps_model,
+                                                  title=f"Static pressure at x = x_m, φ = {row['mean_flow']:.3f}, {main}"),
+                    out["fig_4_1"])
+        flow_model = op.flow_at(thr, x_m)
+        save_figure(F.fig_flow_profile(P, th, flow_model), out["fig_4_2"])
+        pt_model = op.inlet_total_pressure_at(thr)
+        save_figure(F.fig_pressure_profiles(P, th, pt_model, ps_model), out["fig_4_3"])
+        far = np.sqrt(2 * np.clip(P.total - P.far_static, 0, None))
+        v_exp = st.tangential_velocity(P.theta_pitot, P.flow, far)
+        far_m = np.sqrt(2 * np.clip(pt_model - (op.inlet_total_pressure[0] - 0.5 * op.mean_flow**2), 0, None))
+        v_mod = st.tangential_velocity(th, flow_model, far_m)
+        save_figure(F.fig_tangential_velocity(P.theta_pitot, P.flow - far, v_exp, th, flow_model - far_m, v_mod),
+                    out["fig_4_6"])
+        summary["profile_run"] = d.run_id
+    else:
+        for k in ("fig_4_1", "fig_4_2", "fig_4_3", "fig_4_6"):
+            placeholder(out[k], f"no steady profile run (scans with the screen rotated) with distortion {main}")
+    # speed lines
+    points = []
+    for d in datas:
+        if len(d.scans) != 1:
+            continue
+        u_w = 2 * np.pi * rig["mean_radius_m"] * d.rotor_hz if d.records else u_w_nom
+        pt = st.speed_line_point(d.scans[0], u_w)
+        points.append({"run_id": d.run_id, "distortion": d.run.get("distortion"), **pt})
+    pts = pd.DataFrame(points)
+    comp_yaml = _compressor(proc)
+    for key, dist in (("fig_4_7", "d08"), ("fig_4_8", "d19")):
+        sub = pts[pts["distortion"] == dist] if len(pts) else pts
+        uni = pts[pts["distortion"] == "uniform"] if len(pts) else pts
+        if len(sub) == 0:
+            placeholder(out[key], f"no speed-line (steady) runs with distortion {dist}")
+            continue
+        r0 = sheet[sheet["distortion"] == dist].iloc[0]
+        phis = np.linspace(max(0.40, sub["mean_flow"].min() - 0.01), sub["mean_flow"].max() + 0.01, 12)
+        psi_m = []
+        for ph in phis:
+            try:
+                psi_m.append(_op(proc, r0["distortion_magnitude"], r0["distortion_extent_deg"], float(ph))[0]
+                             .pressure_rise("area"))
+            except MODEL_ERRORS as exc:  # the model may not converge far left of the peak: a gap in the curve
+                log.warning("model speed line at phi=%.3f: %s", ph, exc)
+                psi_m.append(np.nan)
+        cc = load_yaml(comp_yaml, what="compressor file")["characteristics"]["psi"]
+        save_figure(F.fig_speed_line(sub, dist, uni, phis, psi_m, np.polyval(cc, phis)), out[key])
+    summary["speed_line_points"] = points
+    return summary
+
+
+def make_stall_figures(processed_paths: list, sheet: pd.DataFrame, selection: dict, outputs: dict, proc: dict,
+                       flow_reference: dict | None = None) -> dict:
+    """Figs 4.10, 4.12, 4.13, 4.14 (main stall run) and Table 4.1 (all stall runs, model column beside).
+
+    Parameters
+    ----------
+    processed_paths : list of path
+        Processed HDF5 files of every stall run (open and closed loop).
+    sheet : DataFrame
+        The run sheet (unused; the runs' own metadata give their operating points).
+    selection : dict
+        Figure selection (``stall_main``: the run of the figures).
+    outputs : dict
+        ``figures`` (4 paths), ``table`` (Table 4.1, per distortion and controller) and, optional, ``runs_table``:
+        the detected stalling flow of every stall run (:data:`analysis.processing.stall.RUNS_TABLE_COLUMNS`), which
+        Table 5.2's "simulated rig" column reads.
+    proc : dict
+        Config ``processing`` (``stall``: ``limit``, ``hold_revs``, ``phase_window_tau``; ``compressor``, ``model``).
+    flow_reference : dict, optional
+        ``{distortion: orifice/hot-wire mean-flow ratio}`` from
+        :func:`analysis.processing.stall.hotwire_to_orifice_ratio`; distortions without steady runs keep the
+        hot-wire mean (reported in the table).
+
+    Returns
+    -------
+    dict
+        ``table_4_1`` (records), ``phase_speeds``, ``stall_main``, ``model_first_mode_at_stall``.
+    """
+    from analysis.processing import figures as F
+    from analysis.processing import model_overlay as mo
+    from analysis.processing import harmonics as hm
+    from analysis.processing.pipeline import read_processed
+    from analysis.processing.stages import stall_index
+
+    cfg = proc.get("stall", {})
+    limit = float(cfg.get("limit", proc.get("spectra", {}).get("stall_limit", 0.15)))
+    figs = dict(zip(["fig_4_10", "fig_4_12", "fig_4_13", "fig_4_14"], outputs["figures"]))
+    runs = {Path(p).stem: p for p in processed_paths}
+    summary = {"phase_speeds": {}}
+    comp_yaml = _compressor(proc)
+    settings = _model_settings(proc)
+
+    def model_stall_flow(magnitude, extent_deg):
+        try:
+            return mo.model_stall_flow(comp_yaml, magnitude, extent_deg, settings=settings)
+        except MODEL_ERRORS as exc:  # no stall point in the search range: the model column stays empty
+            log.warning("model stall point for %s: %s", (magnitude, extent_deg), exc)
+            return np.nan
+
+    table = stl.stall_runs_table(list(runs.values()), limit=limit, hold_revs=float(cfg.get("hold_revs", 20)),
+                                 flow_reference=flow_reference, model_stall_flow=model_stall_flow)
+    agg = stl.table_4_1(table)
+    write_table(agg, outputs["table"])
+    summary["table_4_1"] = agg.to_dict(orient="records")
+    if outputs.get("runs_table"):
+        write_table(table.reindex(columns=stl.RUNS_TABLE_COLUMNS), outputs["runs_table"], markdown=False)
+    main = selection.get("stall_main")
+    if not main or main not in runs:
+        for k in figs:
+            placeholder(figs[k], "no open-loop stall run with the main distortion in this campaign")
+        return summary
+    p = read_processed(runs[main])
+    k = stall_index(p, limit)
+    if k is None:
+        for kk in figs:
+            placeholder(figs[kk], f"stall run {main} did not stall (|δφ| never exceeded {limit})")
+        return summary
+    tau, dphi, h_face, speeds = stl.prestall_analysis(p, k, cfg)
+    w = cfg.get("phase_window_tau", [-15.0, -5.0])
+    summary["phase_speeds"] = speeds
+    summary["stall_main"] = main
+    save_figure(F.fig_stall_inception(tau, np.where(p.valid, dphi, np.nan), p.sensor_angles_deg,
+                                      speed_lines=[(0.0, speeds.get(1, 0.4))] if 1 in speeds else None), figs["fig_4_12"])
+    pre = (tau > -200) & (tau < w[1])
+    std_pos, std_neg = hm.perturbation_std_by_sign(dphi[pre])
+    # model envelope of the first mode at the stall point's operating point
+    envelope = None
+    row = p.run
+    phi_model = float(table.loc[table["run_id"] == main, "phi_stall_XHG"].iloc[0])
+    try:
+        op, lin = mo.linear_model(comp_yaml, row["distortion_magnitude"], row["distortion_extent_deg"], phi_model + 0.002,
+                                  center_deg=180.0 + float(row.get("screen_angle_deg", 0.0)), settings=settings)
+        mode = mo.first_mode(lin, settings.max_harmonic if settings is not None else 3)
+    except MODEL_ERRORS as exc:  # no model stall point (NaN flow) or no first mode there
+        log.warning("model envelope of %s at phi = %.4f: %s", main, phi_model + 0.002, exc)
+        placeholder(figs["fig_4_10"], f"model envelope unavailable: {exc}")
+    else:
+        v = mo.mode_shape_real_layout(lin, mode, n_max=7)
+        thg = np.linspace(0, 360, 181)
+        waves, env = hm.wave_envelope(v, thg, 5)
+        scale = np.nanmax(std_neg) / env.max()
+        save_figure(F.fig_envelope(thg, waves / env.max(), env / env.max(),
+                                   measured=(p.sensor_angles_deg, np.sqrt(0.5 * (std_pos**2 + std_neg**2)) / np.nanmax(std_neg))),
+                    figs["fig_4_10"])
+        envelope = (thg, env * scale)
+        summary["model_first_mode_at_stall"] = float(mode.frequency)
+    save_figure(F.fig_std_by_sign(p.sensor_angles_deg, std_pos, std_neg, envelope=envelope), figs["fig_4_13"])
+    sel = (tau > min(-40.0, w[0] - 5.0)) & (tau < 5)  # show the whole phase-fit window
+    save_figure(F.fig_harmonics_prestall(tau[sel], h_face[sel][:, :4], window=tuple(w), speeds=speeds), figs["fig_4_14"])
+    return summary

@@ -47,6 +47,8 @@ __all__ = [
     "augmented_inputs",
     "assemble_frequency_response",
     "plant_frequency_mask",
+    "plant_points_only",
+    "coupling_summary",
     "frf_direct",
     "frf_indirect",
     "fir_filter_response",
@@ -759,3 +761,71 @@ def assemble_closed_loop(
                              "G_direct_augmented_std": e.G_direct_std.tolist()} for pair in full for e in pair]
     return FRD(np.asarray(freqs)[order], st(resp), st(std), md, conjugate=st(conj), conjugate_std=st(cstd), separable=st(sep),
                flags=flags, direct=st(dres), direct_std=st(dstd))
+
+
+def plant_points_only(frd: FRD) -> FRD | None:
+    """The frequencies of an FRD at which it estimates the open-loop plant (:func:`plant_frequency_mask`).
+
+    Parameters
+    ----------
+    frd : FRD
+        Open- or closed-loop set (response/std shape (n_out, n_in, n_freq)).
+
+    Returns
+    -------
+    FRD or None
+        The same set restricted to those frequencies (metadata and flags copied); None, with a warning, when a
+        closed-loop set has no complete reference set.
+    """
+    mask = plant_frequency_mask(frd.frequency, frd.metadata)
+    if not mask.any():
+        log.warning("%s: no complete reference set; not shown as an open-loop plant estimate", frd.metadata.get("opset"))
+        return None
+
+    def sub(a):
+        return None if a is None else a[..., mask]
+
+    return FRD(frd.frequency[mask], frd.response[..., mask], frd.std[..., mask], dict(frd.metadata),
+               conjugate=sub(frd.conjugate), conjugate_std=sub(frd.conjugate_std), separable=sub(frd.separable),
+               flags=list(frd.flags))
+
+
+def coupling_summary(frd: FRD) -> dict:
+    """Off-diagonal against diagonal magnitudes of a measured G (Fig. 5.6, §5.4).
+
+    Parameters
+    ----------
+    frd : FRD
+        Measured G, response and std shape (n_out, n_in, n_freq); NaN where nothing was measured.
+
+    Returns
+    -------
+    dict
+        ``diagonal_max_db`` / ``off_diagonal_max_db``: largest ``20 log10 |g_pq|`` with ``p == q`` / ``p != q``;
+        ``off_diagonal_over_diagonal_max_db``: largest ``|g_pq(w)| / |g_qq(w)|`` (same input and frequency, dB);
+        ``off_diagonal_median_over_std``: median ``|g_pq| / STD(g_pq)`` (``p != q``; a zero response measured with
+        complex Gaussian errors gives ``sqrt(ln 2) = 0.83``); ``off_diagonal_beyond_3std`` / ``off_diagonal_points``:
+        how many off-diagonal points exceed three STDs, of how many; ``per_entry_max_db``: (n_out, n_in) list, NaN
+        where nothing was measured.
+    """
+    g = np.asarray(frd.response)
+    n = min(g.shape[0], g.shape[1])
+    eye = np.eye(g.shape[0], g.shape[1], dtype=bool)[:, :, None] & np.ones(g.shape, bool)
+    ok = np.isfinite(g)
+    mag = np.where(ok, np.abs(np.where(ok, g, 0)), np.nan)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        db = 20 * np.log10(mag)
+        diag = np.stack([mag[q, q] for q in range(n)])                         # (n, n_freq), |g_qq|
+        ratio = mag[:, :n] / diag[None, :, :]
+        std = np.asarray(frd.std) if frd.std is not None else np.full(g.shape, np.nan)
+        over_std = mag / std
+    off = ok & ~eye
+    off_ratio = ratio[off[:, :n] & np.isfinite(ratio)]
+    off_std = over_std[off & np.isfinite(over_std)]
+    per_entry = np.where(ok.any(axis=2), np.nanmax(np.where(ok, db, -np.inf), axis=2), np.nan)
+    return {"diagonal_max_db": float(np.nanmax(np.where(ok & eye, db, np.nan))) if (ok & eye).any() else float("nan"),
+            "off_diagonal_max_db": float(np.nanmax(np.where(off, db, np.nan))) if off.any() else float("nan"),
+            "off_diagonal_over_diagonal_max_db": float(20 * np.log10(off_ratio.max())) if off_ratio.size else float("nan"),
+            "off_diagonal_median_over_std": float(np.median(off_std)) if off_std.size else float("nan"),
+            "off_diagonal_beyond_3std": int(np.sum(off_std > 3)), "off_diagonal_points": int(off_std.size),
+            "per_entry_max_db": per_entry.tolist()}

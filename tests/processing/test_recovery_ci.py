@@ -9,7 +9,8 @@ import pytest
 
 from analysis.processing import stages
 from analysis.processing.campaign import opsets
-from analysis.processing.products import first_mode_from_psd, prestall_analysis
+from analysis.processing.spectra import first_mode_from_psd
+from analysis.processing.stall import prestall_analysis
 from analysis.processing import recovery as rec
 
 pytestmark = pytest.mark.slow

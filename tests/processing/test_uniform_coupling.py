@@ -19,7 +19,7 @@ import pytest
 from analysis.model import Compressor, Distortion, linearize, solve_steady_state
 from analysis.processing import stages
 from analysis.processing.campaign import opsets
-from analysis.processing.products import coupling_summary
+from analysis.processing.transfer import coupling_summary
 from analysis.rig.campaign import load_config, plan_campaign, simulate_campaign
 from analysis.rigdata.description import RigConfig
 

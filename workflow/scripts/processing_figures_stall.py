@@ -5,7 +5,8 @@ import sys
 sys.stderr = open(snakemake.log[0], "w")  # noqa: F821
 logging.basicConfig(stream=sys.stderr, level=logging.INFO, format="%(levelname)s %(name)s: %(message)s")
 
-from analysis.processing.products import hotwire_to_orifice_ratio, make_stall_figures  # noqa: E402
+from analysis.processing.stall import hotwire_to_orifice_ratio  # noqa: E402
+from analysis.processing.steps import make_stall_figures  # noqa: E402
 from analysis.processing.stages import read_sheet  # noqa: E402
 
 proc = snakemake.params.proc  # noqa: F821

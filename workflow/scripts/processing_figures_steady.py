@@ -5,7 +5,7 @@ import sys
 sys.stderr = open(snakemake.log[0], "w")  # noqa: F821
 logging.basicConfig(stream=sys.stderr, level=logging.INFO, format="%(levelname)s %(name)s: %(message)s")
 
-from analysis.processing.products import make_steady_figures  # noqa: E402
+from analysis.processing.steps import make_steady_figures  # noqa: E402
 from analysis.processing.stages import read_sheet  # noqa: E402
 
 summary = make_steady_figures(list(snakemake.input), read_sheet(snakemake.params.sheet), list(snakemake.output),  # noqa: F821

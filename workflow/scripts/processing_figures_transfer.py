@@ -5,7 +5,7 @@ import sys
 sys.stderr = open(snakemake.log[0], "w")  # noqa: F821
 logging.basicConfig(stream=sys.stderr, level=logging.INFO, format="%(levelname)s %(name)s: %(message)s")
 
-from analysis.processing.products import make_transfer_figures  # noqa: E402
+from analysis.processing.steps import make_transfer_figures  # noqa: E402
 
 make_transfer_figures(snakemake.params.frd_dir, snakemake.params.selection, list(snakemake.output),  # noqa: F821
                       snakemake.params.proc)  # noqa: F821
