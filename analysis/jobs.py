@@ -10,6 +10,13 @@ The step is called as ``function(job)``, where ``job`` has the attributes ``inpu
 (:class:`Section`: attribute and item access, like Snakemake's objects), ``log`` (path) and ``name`` (the rule).
 Logging goes to the log file; progress lines (``INFO``) are also echoed to stderr, which Snakemake shows, so a
 batch job says which run it is on.
+
+**Batch summaries.** A job whose spec names ``output.summary`` ends by writing it (:func:`write_summary`): the SHA-256
+of every file it lists (``output.files``) and of every file under its folders (``output.folders``). The rules that
+read a whole campaign (data quality, recovery, validation, transfer functions, the target list) depend on the few
+batch summaries instead of thousands of per-run files — Snakemake's output lookup per input file dominated the
+parse of the default campaign — and, since a summary's bytes change exactly when a file of its batch does, they
+re-run exactly when they did before (Snakemake compares the checksums of small inputs).
 """
 from __future__ import annotations
 
@@ -20,7 +27,7 @@ import sys
 import time
 from pathlib import Path
 
-__all__ = ["Section", "Job", "job_spec", "rule_name", "run", "progress"]
+__all__ = ["Section", "Job", "job_spec", "rule_name", "run", "progress", "write_summary"]
 
 
 class Section(dict):
@@ -85,8 +92,37 @@ def _setup_logging(log_path: str | None) -> None:
     root.addHandler(echo)
 
 
+def write_summary(job: Job) -> dict:
+    """Write the batch summary ``job.output.summary`` (JSON, atomically): ``{"job": name, "files": {path: sha256}}``.
+
+    The files are ``job.output.files`` (each must exist) and every file under each of ``job.output.folders``,
+    sorted by path. Returns the summary.
+    """
+    import hashlib
+
+    from analysis.report.io import write_json
+
+    paths = [Path(p) for p in job.output.get("files", [])]
+    missing = [str(p) for p in paths if not p.is_file()]
+    if missing:
+        raise FileNotFoundError(f"{job.name}: the batch did not write {len(missing)} of its files, e.g. {missing[0]}")
+    for folder in job.output.get("folders", []):
+        paths += [p for p in Path(folder).rglob("*") if p.is_file()]
+    digests = {}
+    for p in sorted(set(paths)):
+        h = hashlib.sha256()
+        with open(p, "rb") as fh:
+            for block in iter(lambda: fh.read(1 << 20), b""):
+                h.update(block)
+        digests[str(p)] = h.hexdigest()
+    summary = {"job": job.name, "files": digests}
+    write_json(summary, job.output.summary)
+    return summary
+
+
 def run(target: str, spec: dict) -> None:
-    """Import ``module:function`` and call it with the :class:`Job` of ``spec``."""
+    """Import ``module:function``, call it with the :class:`Job` of ``spec``, then write the batch summary if the
+    spec names one (``output.summary``, :func:`write_summary`)."""
     module, _, func = target.partition(":")
     if not module.startswith("analysis.") or not func:
         raise ValueError(f"job target must be 'analysis.<module>:<function>', got {target!r}")
@@ -94,6 +130,9 @@ def run(target: str, spec: dict) -> None:
     _setup_logging(job.log)
     log.info("%s: start", job.name)
     getattr(importlib.import_module(module), func)(job)
+    if "summary" in job.output:
+        n = len(write_summary(job)["files"])
+        log.info("%s: summary of %d files -> %s", job.name, n, job.output.summary)
     log.info("%s: done in %.1f s", job.name, time.perf_counter() - _START)
 
 

@@ -8,6 +8,8 @@ simulated on a "true" compressor, :mod:`analysis.rig.variants`). Its name is use
 
 from __future__ import annotations
 
+from collections import Counter
+
 import re
 
 import numpy as np
@@ -127,7 +129,8 @@ def _fig_5_6_sets(forced: pd.DataFrame, uni: list) -> dict:
     """Fig. 5.6: the uniform-flow open-loop sets (design rig) at the two lowest mean flows (the thesis: its stall
     point and phi = 0.470). At each flow the set with the most runs is the figure's (``tf_fig_5_6``, lowest flow
     first); the others at those flows — amplitude variants — are ``tf_fig_5_6_variants`` (for the numbers)."""
-    count = {n: int(sum(opset_name(r) == n for _, r in forced.iterrows())) for n, _ in uni}
+    names = Counter(opset_name(r) for _, r in forced.iterrows())  # runs per set (one pass over the sheet)
+    count = {n: names[n] for n, _ in uni}
     by_flow: dict = {}
     for n, r in uni:
         by_flow.setdefault(round(float(r["mean_flow"]), 6), []).append(n)

@@ -21,7 +21,9 @@ if PROC_RUNS:
                           report_path("tables/snr_harmonics.csv"), report_path("tables/data_quality.csv")])
     if PROC_TRUTH is not None:  # ground-truth recovery: simulated campaigns only
         FINAL_OUTPUTS.append(report_path("processing/recovery.html"))
-    FINAL_OUTPUTS.extend(report_path(f"runs/{r}/report.html") for r in PROC_RUNS)
+    # every run report, through its batch's summary (one target per batch: the DAG's output lookup per file was
+    # the bulk of a dry run)
+    FINAL_OUTPUTS.extend(proc_batch_summary(b) for b in BATCHES)
 
 
 # The per-run chain, one job per batch of runs (BATCHES, common.smk): ingest (raw logs -> interim HDF5) ->
@@ -41,8 +43,9 @@ for _batch, _runs in BATCHES.items():
                 rig=PROC["rig"],
             output:
                 interim=[proc_interim(r) for r in _runs],
+                summary=proc_batch_summary(_batch, "ingest"),
             params:
-                spec=proc_ingest_spec(rule_name("processing_ingest", _batch), proc_batch_plan(_runs, True),
+                spec=proc_ingest_spec(rule_name("processing_ingest", _batch), _batch, proc_batch_plan(_runs, True),
                                       log_path(f"processing/ingest_{_batch}.log")),
             log:
                 log_path(f"processing/ingest_{_batch}.log"),
@@ -60,14 +63,15 @@ for _batch, _runs in BATCHES.items():
             rule_name("processing_batch", _batch)
         input:
             raw=[] if _separate else [f for r in _runs for f in proc_raw_files(r)],
-            interim=[proc_interim(r) for r in _runs] if _separate else [],
+            ingest=proc_batch_summary(_batch, "ingest") if _separate else [],
             calibration=str(PROC_OUT / "calibration.json"),
             rig=PROC["rig"],
             compressor=PROC["compressor"],
         output:
             **proc_batch_outputs(_plan, not _separate),
+            summary=proc_batch_summary(_batch),
         params:
-            spec=proc_batch_spec(rule_name("processing_batch", _batch), _plan, not _separate,
+            spec=proc_batch_spec(rule_name("processing_batch", _batch), _batch, _plan, not _separate,
                                  log_path(f"processing/batch_{_batch}.log")),
         log:
             log_path(f"processing/batch_{_batch}.log"),
@@ -81,15 +85,14 @@ for _batch, _runs in BATCHES.items():
 
 rule processing_data_quality:
     input:
-        interim=[proc_interim(r) for r in PROC_RUNS],
-        processed=[proc_processed(r) for r in PROC_DYNAMIC],
+        batches=proc_summaries(PROC_RUNS),
     output:
         csv=report_product(report_path("tables/data_quality.csv")),
         md=report_product(report_path("tables/data_quality.md")),
     params:
         sheet=str(PROC_SHEET_PATH),
-        interim_runs=PROC_RUNS,
-        processed_runs=PROC_DYNAMIC,
+        interim={r: proc_interim(r) for r in PROC_RUNS},
+        processed={r: proc_processed(r) for r in PROC_DYNAMIC},
     log:
         log_path("processing/data_quality.log"),
     conda:
@@ -119,10 +122,11 @@ rule processing_calibration:
 
 rule processing_transfer:
     input:
-        proc_opset_runs,
+        proc_opset_batches,
     output:
         str(PROC_OUT / "frd" / "{opset}.npz"),
     params:
+        processed=proc_opset_runs,
         proc={"transfer": PROC.get("transfer", {})},
         sheet=str(PROC_SHEET_PATH),
     log:
@@ -217,14 +221,16 @@ if PROC_TRUTH is not None:
         input:
             calibration=str(PROC_OUT / "calibration.json"),
             frds=[proc_frd(n) for n in sorted(PROC_OPSETS)],
-            spectra=[proc_spectrum(r) for r in PROC_SPECTRAL],
-            processed=[proc_processed(r) for r in PROC_DYNAMIC],
-            truth=[str(PROC_TRUTH / r / "truth.h5") for r in PROC_RUNS],
-            interim=[proc_interim(r) for r in PROC_DYNAMIC],
+            batches=proc_summaries(PROC_RUNS),  # spectra, processed and interim files of every run
+            truth=SIM_SUMMARIES,  # the runs' truth files, through the simulate batch summaries
         output:
             html=report_product(report_path("processing/recovery.html")),
             json=report_product(report_path("processing/recovery.json")),
         params:
+            spectra=[proc_spectrum(r) for r in PROC_SPECTRAL],
+            processed=[proc_processed(r) for r in PROC_DYNAMIC],
+            truth_dir=str(PROC_TRUTH),
+            interim_dir=str(PROC_INTERIM),
             proc=PROC,
         log:
             log_path("processing/recovery.log"),

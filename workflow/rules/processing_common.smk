@@ -47,6 +47,10 @@ def proc_opset_runs(wildcards):
     return [proc_processed(r) for r in PROC_OPSETS[wildcards.opset]]
 
 
+def proc_opset_batches(wildcards):
+    return proc_summaries(PROC_OPSETS[wildcards.opset])
+
+
 def proc_spectra_inputs(wildcards):
     keys = ("psd_distorted", "psd_uniform", "psd_df", "psd_hf")
     return {k: proc_spectrum(PROC_SEL[k]) for k in keys if PROC_SEL.get(k)}
@@ -123,16 +127,40 @@ def proc_batch_outputs(plan, ingest):
     return out
 
 
-def proc_batch_spec(name, plan, ingest, log):
+def proc_batch_summary(batch, stage="batch"):
+    """The summary a processing batch job writes last (analysis.jobs.write_summary: SHA-256 of every file of its
+    runs: interim, processed, spectrum, report); ``stage="ingest"`` for the calibration batch's ingest job."""
+    return str(PROC_OUT / "batches" / f"{batch}.{stage}.json")
+
+
+def proc_summary_output(summary, plan):
+    """The ``output`` of a batch job's description: its summary and the files the summary covers."""
+    files = [e[k] for e in plan for k in ("interim", "processed", "spectrum", "report") if k in e]
+    return {"summary": summary, "files": files}
+
+
+def proc_batch_spec(name, batch, plan, ingest, log):
     params = {"runs": plan, "calibration": str(PROC_OUT / "calibration.json"), "settings": PROC_RUN_SETTINGS,
               "ingest_settings": PROC_INGEST_SETTINGS if ingest else None,
               "rows": [PROC_SHEET_ROWS[e["run_id"]] for e in plan]}
-    return job_spec(name, {}, {}, params, log)
+    return job_spec(name, {}, proc_summary_output(proc_batch_summary(batch), plan), params, log)
 
 
-def proc_ingest_spec(name, plan, log):
+def proc_ingest_spec(name, batch, plan, log):
     params = {"runs": plan, "ingest_settings": PROC_INGEST_SETTINGS, "rows": [PROC_SHEET_ROWS[e["run_id"]] for e in plan]}
-    return job_spec(name, {}, {}, params, log)
+    files = [{"interim": e["interim"]} for e in plan]
+    return job_spec(name, {}, proc_summary_output(proc_batch_summary(batch, "ingest"), files), params, log)
+
+
+# Campaign-wide rules depend on the batch summaries, not on every run's files (see analysis.jobs): the batch of
+# each run, and the summaries that cover a list of runs. The files themselves are passed as params.
+PROC_BATCH_OF = {run: batch for batch, runs in BATCHES.items() for run in runs}
+
+
+def proc_summaries(runs):
+    """The processing batch summaries covering ``runs`` (each batch's ``batch`` summary covers its runs' interim
+    files too: the calibration batch's job reads the interims its ingest job wrote)."""
+    return sorted({proc_batch_summary(PROC_BATCH_OF[r]) for r in runs})
 
 
 PROC_SHEET_ROWS = {str(r["run_id"]): r for r in PROC_SHEET.to_dict("records")}

@@ -39,6 +39,7 @@ if SIM_ACTIVE:
             output:
                 manifests=[str(SIM_RAW / r / "manifest.yaml") for r in _runs],
                 truth=[str(SIM_TRUTH / r / "truth.h5") for r in _runs],
+                summary=sim_batch_summary(_batch),
             params:
                 spec=simulate_batch_spec(_batch, _runs),
             log:
@@ -54,7 +55,7 @@ if SIM_ACTIVE:
     rule simulate_validate:
         input:
             sheet=SIM_RAW / "runs.tsv",
-            manifests=SIM_MANIFESTS,
+            batches=SIM_SUMMARIES,  # every run's files, through its batch's summary
         output:
             SIM_VALIDATED,
         log:

@@ -12,11 +12,19 @@ SIM_TRUTH = CAMPAIGN.truth
 SIM_BENCH = "benchmarks/results/simulate"
 SIM_RUNS = [str(r) for r in CAMPAIGN_SHEET["run_id"]] if SIM_ACTIVE else []
 SIM_VALIDATED = str(SIM_RAW / "validated.json")
-SIM_MANIFESTS = [str(SIM_RAW / run / "manifest.yaml") for run in SIM_RUNS]
 # what a simulated run depends on besides its own row: the simulator's settings (not the programmes, which only
 # make run sheets) and the compressor; the controllers' settings for closed-loop runs
 SIM_SETTINGS = {k: v for k, v in SIM.items() if k not in ("programmes", "campaigns_dir")}
 SIM_ROWS = {str(r["run_id"]): r for r in CAMPAIGN_SHEET.to_dict("records")} if SIM_ACTIVE else {}
+
+
+def sim_batch_summary(batch):
+    """The summary a simulate batch writes last (analysis.jobs.write_summary: SHA-256 of every file of its runs'
+    raw and truth folders); what the campaign-wide rules depend on instead of every run's files."""
+    return str(SIM_RAW.parent / "batches" / f"{batch}.json")
+
+
+SIM_SUMMARIES = [sim_batch_summary(b) for b in BATCHES] if SIM_ACTIVE else []
 
 
 def simulate_batch_spec(batch, runs):
@@ -26,5 +34,7 @@ def simulate_batch_spec(batch, runs):
               "raw_dir": str(SIM_RAW), "truth_dir": str(SIM_TRUTH),
               "config": {"simulation": SIM_SETTINGS, "model": {"compressor": config["model"]["compressor"]},
                          **({"control": config.get("control", {})} if closed_loop else {})}}
-    return job_spec(rule_name("simulate_batch", batch), {"sheet": str(SIM_RAW / "runs.tsv")}, {}, params,
+    output = {"summary": sim_batch_summary(batch),
+              "folders": [str(d / r) for r in runs for d in (SIM_RAW, SIM_TRUTH)]}
+    return job_spec(rule_name("simulate_batch", batch), {"sheet": str(SIM_RAW / "runs.tsv")}, output, params,
                     log_path(f"simulate/{SIM_CAMPAIGN}/batch_{batch}.log"))

@@ -9,8 +9,7 @@ from analysis.rigdata.formats import read_run_sheet  # noqa: E402
 
 smk = snakemake  # noqa: F821
 sheet = read_run_sheet(smk.params.sheet)
-df = data_quality_table(sheet, dict(zip(smk.params.interim_runs, smk.input.interim)),
-                        dict(zip(smk.params.processed_runs, smk.input.processed)))
+df = data_quality_table(sheet, dict(smk.params.interim), dict(smk.params.processed))
 write_table(df, smk.output.csv, markdown=False)
 with atomic_path(smk.output.md) as tmp:
     tmp.write_text(data_quality_markdown(df))

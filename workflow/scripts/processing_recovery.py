@@ -6,10 +6,13 @@ sys.stderr = open(snakemake.log[0], "w")  # noqa: F821
 logging.basicConfig(stream=sys.stderr, level=logging.INFO, format="%(levelname)s %(name)s: %(message)s")
 
 from pathlib import Path  # noqa: E402
+from types import SimpleNamespace  # noqa: E402
 
 from analysis.processing.recovery import write_recovery_report  # noqa: E402
 
-truth_dir = Path(snakemake.input.truth[0]).parent.parent  # noqa: F821  data/truth/<campaign>
-interim_dir = Path(snakemake.input.interim[0]).parent  # noqa: F821  data/interim/<campaign>
-write_recovery_report(snakemake.input, truth_dir, interim_dir, snakemake.output.html, snakemake.output.json,  # noqa: F821
-                      snakemake.params.proc)  # noqa: F821
+smk = snakemake  # noqa: F821
+# the per-run files are params (the rule depends on the batch summaries that cover them)
+inputs = SimpleNamespace(calibration=smk.input.calibration, frds=list(smk.input.frds), spectra=list(smk.params.spectra),
+                         processed=list(smk.params.processed))
+write_recovery_report(inputs, Path(smk.params.truth_dir), Path(smk.params.interim_dir), smk.output.html, smk.output.json,
+                      smk.params.proc)
