@@ -99,7 +99,8 @@ def plan_campaign(name: str, simulation: dict, model_cfg: dict, compressor, rig,
     -------
     pandas.DataFrame with the columns of :data:`analysis.rigdata.formats.RUN_SHEET_COLUMNS`.
     """
-    from analysis.model import Distortion, linearize, solve_steady_state, stall_point
+    from analysis.model import Distortion, operating_point
+    from analysis.rig.simulator import rig_model_settings
 
     progs = simulation.get("programmes", {})
     if name not in progs:
@@ -108,22 +109,25 @@ def plan_campaign(name: str, simulation: dict, model_cfg: dict, compressor, rig,
     dists = model_cfg["distortions"]
     rpm = float(rig["nominal"]["rotor_speed_rpm"])
     rotor_hz = rpm / 60.0
-    n_steady = int(simulation.get("n_steady", 32))
-    n_pert = int(simulation.get("n_perturbation", 16))
+    settings = rig_model_settings(simulation)            # the simulator's model numerics
     cache = {}
 
     def distortion(label):
+        """The distortion the simulator gives a run of ``label`` (its run-sheet fields, screen angle 0)."""
         d = dists[label]
-        return Distortion.uniform() if d["magnitude"] == 0 else Distortion.square(d["magnitude"], d["extent_deg"], d["center_deg"])
+        return Distortion.from_run_row({"distortion_magnitude": float(d["magnitude"]),
+                                        "distortion_extent_deg": float(d["extent_deg"]), "screen_angle_deg": 0.0})
 
     def stall(label):
         if label not in cache:
-            cache[label] = stall_point(compressor, distortion(label), n_steady=n_steady, n_perturbation=n_pert).mean_flow
+            cache[label] = settings.stall_point(compressor, distortion(label)).mean_flow
             log(f"plan {name}: stall point {label} = {cache[label]:.5f}")
         return cache[label]
 
-    def modes(label, phi, comp=compressor):
-        lin = linearize(solve_steady_state(comp, distortion(label), mean_flow=phi, n_steady=n_steady), n_pert)
+    def linear(label, phi, comp=compressor):
+        return operating_point(comp, distortion(label), phi, settings).linear
+
+    def modes(lin):
         return [m.frequency for m in lin.modes() if m.number in (1, 2)]
 
     rows = []
@@ -183,9 +187,8 @@ def plan_campaign(name: str, simulation: dict, model_cfg: dict, compressor, rig,
             for (phi, tag0, label0), scale in [(pt, x) for pt in points for x in scales]:
                 # amplitude variants (scale != 1) are operating-point sets of their own: "<tag>_x<scale>"
                 tag, flow_label = (tag0, label0) if scale == 1.0 else (f"{tag0}_x{scale:g}", f"{label0} x{scale:g}")
-                mf = modes(label, phi, comp)
-                lin = None if cap is None else linearize(solve_steady_state(comp, distortion(label), mean_flow=phi,
-                                                                           n_steady=n_steady), n_pert)
+                lin = linear(label, phi, comp)
+                mf = modes(lin)
                 for q in fset["harmonics"]:
                     # harmonic 0 is a real input: one run gives both signs of frequency (no direction)
                     for direction in (["counter"] if q == 0 else directions):
@@ -218,7 +221,7 @@ def plan_campaign(name: str, simulation: dict, model_cfg: dict, compressor, rig,
         for label in rset["distortions"]:
             for off in rset["offsets_pct"]:
                 phi = stall(label) * (1 + off / 100)
-                mf = modes(label, phi)
+                mf = modes(linear(label, phi))
                 for w in freqs:
                     for q, direction, tag in channels:
                         add(f"refset_{label}_{_pct(off)}_{ctrl}_w{w:.4f}_{tag}", "forced", label, phi, flow_label=f"stall{off:+.1f}%",
@@ -334,17 +337,21 @@ def simulate_campaign(cfg: dict, campaign: str, sheet: pd.DataFrame, raw_root, t
 def campaign_truth(sheet: pd.DataFrame, compressor_path, simulation: dict) -> dict:
     """Ground truth of a campaign: the model (XHG) stall point and its eigenvalue for every distortion.
 
+    The stall point of each distortion label at its nominal screen position (the first row of the label, screen
+    angle 0), with the simulator's model numerics (:func:`analysis.rig.simulator.rig_model_settings`).
+
     Returns a JSON-ready dict ``{"stall_points": {label: {"mean_flow", "eigenvalue": [re, im], ...}}}``.
     """
-    from analysis.model import Compressor, Distortion, stall_point
+    from analysis.model import Compressor, Distortion
+    from analysis.rig.simulator import rig_model_settings
 
     comp = Compressor.from_yaml(compressor_path)
+    settings = rig_model_settings(simulation)
     out = {}
     for label, grp in sheet.groupby("distortion"):
         row = grp.iloc[0]
         mag = float(row["distortion_magnitude"])
-        dist = Distortion.uniform() if mag == 0 else Distortion.square(mag, float(row["distortion_extent_deg"]), 180.0)
-        sp = stall_point(comp, dist, n_steady=int(simulation.get("n_steady", 32)), n_perturbation=int(simulation.get("n_perturbation", 16)))
+        sp = settings.stall_point(comp, Distortion.from_run_row(row, screen_angle_deg=0.0))
         out[str(label)] = {"mean_flow": sp.mean_flow, "eigenvalue": [sp.eigenvalue.real, sp.eigenvalue.imag],
                            "first_mode_frequency": float(sp.eigenvalue.imag), "distortion_magnitude": mag}
     return {"note": "simulator ground truth; never read by the analysis", "stall_points": out}

@@ -39,6 +39,8 @@ import scipy.signal
 
 from analysis import fourier
 from analysis.control.controllers import controller_matrices
+from analysis.model.distortion import Distortion
+from analysis.model.settings import ModelSettings, OperatingPoint, operating_point
 from analysis.rigdata import formats
 from analysis.rig.dynamics import ModalPlant, PsiResidual, StalledCharacteristic, lifted, residual_correction
 from analysis.rigdata.description import RigConfig, bessel_analog, scanivalve_ports, vane_coefficient_matrix
@@ -75,6 +77,30 @@ def _merge(base: dict, over: dict | None) -> dict:
     for k, v in (over or {}).items():
         out[k] = _merge(base[k], v) if isinstance(v, dict) and isinstance(base.get(k), dict) else v
     return out
+
+
+def rig_model_settings(simulation: dict) -> ModelSettings:
+    """The numerics of the simulated rig's model: the harmonic counts of the ``simulation:`` section, the rest
+    :class:`analysis.model.settings.ModelSettings`' defaults (extended model, steady tolerance 1e-11, dynamic heads
+    at the operating flow, lagged steady losses, Eq. 3.63's tau_r perturbation dropped).
+
+    Not the ``model:`` section: the rig's physics (and so its raw files and truth) must not move when the
+    analysis's numerics are edited, and the workflow hands the simulator only the ``simulation:`` section and the
+    compressor file. The simulator, the campaign planner and the campaign truth all use these settings.
+
+    Parameters
+    ----------
+    simulation : dict
+        The ``simulation:`` config section (``n_steady``, ``n_perturbation``; missing keys take
+        :data:`DEFAULT_SETTINGS`).
+
+    Returns
+    -------
+    ModelSettings
+    """
+    n_steady = simulation.get("n_steady", DEFAULT_SETTINGS["n_steady"])
+    n_perturbation = simulation.get("n_perturbation", DEFAULT_SETTINGS["n_perturbation"])
+    return ModelSettings().with_harmonics(int(n_steady), int(n_perturbation))
 
 
 def run_seed(run_id: str, seed: int) -> np.random.Generator:
@@ -123,19 +149,23 @@ class Simulator:
         self.h = 1.0 / self.fs / self.ts                 # tau per simulation step
         self.theta_s = np.deg2rad(rig.hotwire_angles_deg)
         self.theta_a = np.deg2rad(rig.vane_angles_deg)
-        self.N = int(self.s["n_perturbation"])
+        self.model = rig_model_settings(self.s)          # the model's numerics (rig_model_settings)
+        self.N = self.model.n_perturbation
         self.kings = KingsLaw.draw(np.random.default_rng([int(self.s["campaign_seed"]), 1]), rig)
         self.sos = bessel_sos(self.fs, rig["hotwires"]["anti_alias"]["order"], rig["hotwires"]["anti_alias"]["cutoff_hz"])
         self._lqg: dict = {}                             # LQG designs per distortion (controller "LQG")
 
     # ------------------------------------------------------------------ model helpers
-    def distortion(self, row, screen_angle_deg=0.0):
-        from analysis.model import Distortion
+    def distortion(self, row, screen_angle_deg: float | None = None) -> Distortion:
+        """The distortion of a run: :meth:`analysis.model.Distortion.from_run_row` (the one centre rule).
 
-        mag = float(row["distortion_magnitude"])
-        if mag == 0:
-            return Distortion.uniform()
-        return Distortion.square(magnitude=mag, extent_deg=float(row["distortion_extent_deg"]), center_deg=180.0 + screen_angle_deg)
+        The screen at angle ``s`` blocks the sector centred on ``180 + s`` degrees. The run sheet's
+        ``screen_angle_deg`` is used unless ``screen_angle_deg`` is given: calibration and profile-map runs solve
+        the steady flow once at the row's (base) angle and rotate the solved fields to each acquisition's angle
+        (:meth:`_steady_fields`; exact, the model is rotationally symmetric); the LQG controller is designed at
+        screen angle 0 (a turned screen is the offset of Fig. 5.2).
+        """
+        return Distortion.from_run_row(row, screen_angle_deg=screen_angle_deg)
 
     def compressor_for(self, row):
         """The compressor a run is simulated on: the design one, or the run's rig variant (analysis.rig.variants)."""
@@ -149,13 +179,23 @@ class Simulator:
         except ValueError as exc:
             raise ValueError(f"run {row['run_id']}: {exc}") from None
 
-    def operating_point(self, row, mean_flow=None):
-        from analysis.model import linearize, solve_steady_state
+    def operating_point(self, row, mean_flow: float | None = None) -> OperatingPoint:
+        """The model at a run's operating point: :func:`analysis.model.settings.operating_point` with the run's
+        compressor (:meth:`compressor_for`), distortion (:meth:`distortion`) and the rig's model numerics
+        (:func:`rig_model_settings`); ``mean_flow`` overrides the row's (flow coefficient).
 
-        op = solve_steady_state(self.compressor_for(row), self.distortion(row, float(row["screen_angle_deg"])),
-                                mean_flow=float(row["mean_flow"] if mean_flow is None else mean_flow), model="xhg",
-                                n_steady=int(self.s["n_steady"]))
-        return op, linearize(op, self.N)
+        Returns
+        -------
+        OperatingPoint
+            ``(steady, linear)``.
+        """
+        phi = float(row["mean_flow"] if mean_flow is None else mean_flow)
+        return operating_point(self.compressor_for(row), self.distortion(row), phi, self.model)
+
+    def steady_state(self, row):
+        """The steady flow of a run at its own mean flow and screen angle (:meth:`operating_point` without the
+        state space), :class:`analysis.model.SteadyState`."""
+        return self.model.steady(self.compressor_for(row), self.distortion(row), float(row["mean_flow"]))
 
     # ------------------------------------------------------------------ entry point
     def run(self, row: dict, raw_dir, truth_dir, run_index: int = 0) -> dict:
@@ -298,15 +338,12 @@ class Simulator:
         Acquisitions in order: (a) Pitot scan at s, (b) hot-wires at s-5°, (c) Pitot at s-22.5°,
         (d) hot-wires at s-27.5°, for s = 0, 90, 180, 270 (+ the run's screen angle).
         """
-        from analysis.model import solve_steady_state
-
         row = ctx.row
         ccfg = self.s["calibration"]
         speed_rpm = float(row["rotor_speed_rpm"])
         u_w = speed_rpm / 60.0 * 2 * np.pi * self.rig["nominal"]["mean_radius_m"]
         base = float(row["screen_angle_deg"])
-        op = solve_steady_state(self.comp, self.distortion(row, base), mean_flow=float(row["mean_flow"]), model="xhg",
-                                n_steady=int(self.s["n_steady"]))
+        op = self.steady_state(row)                       # solved at the base angle, fields rotated from it
         n_rec = int(round(ccfg["record_s"] * self.daq_rate))
         files, sequence = [], []
         scan_k = hw_k = 0
@@ -344,12 +381,9 @@ class Simulator:
     # ------------------------------------------------------------------ steady scans
     def _steady(self, ctx, run_dir):
         """Speed-line point (one scan + a short hot-wire record) or a profile map (scans at screen angles)."""
-        from analysis.model import solve_steady_state
-
         row = ctx.row
         base = float(row["screen_angle_deg"])
-        op = solve_steady_state(self.comp, self.distortion(row, base), mean_flow=float(row["mean_flow"]), model="xhg",
-                                n_steady=int(self.s["n_steady"]))
+        op = self.steady_state(row)
         u_w = float(self.rig["nominal"]["wheel_speed_m_s"])
         step = float(row["screen_step_deg"]) if np.isfinite(row["screen_step_deg"]) else 0.0
         files = []
@@ -615,11 +649,9 @@ class Simulator:
             key = (str(row["distortion"]), float(row["distortion_magnitude"]), float(row["distortion_extent_deg"]))
             if key not in self._lqg:
                 from analysis.control.lqg import design_rig_lqg
-                from analysis.model.sweeps import ModelSettings
 
-                settings = ModelSettings(n_steady=int(self.s["n_steady"]), n_perturbation=self.N)
                 try:
-                    self._lqg[key] = design_rig_lqg(self.rig, settings, self.comp, self.distortion(row, 0.0), key[0])
+                    self._lqg[key] = design_rig_lqg(self.rig, self.model, self.comp, self.distortion(row, 0.0), key[0])
                 except ValueError as exc:
                     raise ValueError(f"run {row['run_id']}: controller 'LQG': {exc}") from None
             des = self._lqg[key]
@@ -810,18 +842,16 @@ class Simulator:
     # ------------------------------------------------------------------ stall inception
     def _stall(self, ctx, run_dir):
         """Throttle closing slowly through the stall point; nonlinear harmonic model (see module doc)."""
-        from analysis.model import OperatingPointSolver, stall_point
-
         row, rng = ctx.row, ctx.rng
         sc = self.s["stall_model"]
         N, m = self.N, fourier.n_coefficients(self.N)
-        dist = self.distortion(row, float(row["screen_angle_deg"]))
-        sp = stall_point(self.comp, dist, n_steady=int(self.s["n_steady"]), n_perturbation=N)
+        comp, dist = self.compressor_for(row), self.distortion(row)
+        sp = self.model.stall_point(comp, dist)
         phi0, phi1 = float(row["mean_flow"]), float(row["end_flow"])
         settle = float(row["settle_s"]) if np.isfinite(row["settle_s"]) else 0.0
         ramp = float(row["duration_s"])
         grid = np.arange(phi0 + sc["grid_step"], phi1 - sc["grid_step"], -sc["grid_step"])
-        solver = OperatingPointSolver(self.comp, dist, n_steady=int(self.s["n_steady"]), n_perturbation=N)
+        solver = self.model.solver(comp, dist)
         M = 64
         th = fourier.grid(M)
         Sg = fourier.synthesis_matrix(N, th)

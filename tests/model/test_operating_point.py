@@ -2,7 +2,9 @@
 
 Independent expectations: the thesis's §4.2.1 eigenvalues at the d19 stall point (config/thesis_reference.yaml,
 tolerance 0.015 as in test_thesis_reproduction), the square-wave geometry of a rotated screen (exact angles), and
-the configured harmonic counts (the overlay follows a changed config instead of hard-coded 32/16).
+the configured harmonic counts (the overlay follows a changed config instead of hard-coded 32/16), and the
+rotational symmetry of the model (a run with the screen turned by s has the eigenvalues of the unturned run and its
+steady flow turned by s: the simulator's screen angle maps onto the centre rule 180 + s).
 """
 from pathlib import Path
 
@@ -13,6 +15,8 @@ import yaml
 from analysis.config import load_config
 from analysis.model import Compressor, Distortion, ModelSettings, operating_point
 from analysis.processing import model_overlay as mo
+from analysis.rig.campaign import make_simulator
+from analysis.rigdata.formats import read_run_sheet
 
 ROOT = Path(__file__).resolve().parents[2]
 REF = yaml.safe_load((ROOT / "config" / "thesis_reference.yaml").read_text())
@@ -89,3 +93,52 @@ def test_distortion_from_run_row_uniform_override_and_errors():
         Distortion.from_run_row(_row(screen_angle_deg=float("nan")))
     with pytest.raises(ValueError, match="distortion_magnitude = 'deep'"):
         Distortion.from_run_row(_row(distortion_magnitude="deep"))
+
+
+def _same_spectrum(a, b, tol):
+    """Every eigenvalue of ``a`` has a partner in ``b`` within ``tol`` and vice versa (same count)."""
+    assert a.shape == b.shape
+    d = np.abs(a[:, None] - b[None, :])
+    return max(d.min(axis=1).max(), d.min(axis=0).max()) < tol
+
+
+@pytest.fixture(scope="module")
+def simulator():
+    return make_simulator(load_config(ROOT / "config" / "config.yaml"), "test", ROOT)
+
+
+@pytest.fixture(scope="module")
+def ci_rows():
+    sheet = read_run_sheet(ROOT / "config" / "campaigns" / "ci.tsv")
+    return {kind: sheet[(sheet["kind"] == kind) & (sheet["distortion_magnitude"] > 0)
+                        & (sheet["rig_variant"] == "nominal")].iloc[0].to_dict() for kind in ("noise", "forced")}
+
+
+@pytest.mark.parametrize("kind", ["noise", "forced"])
+def test_simulator_model_at_a_runs_point_is_the_chapter_3_model_and_the_overlays(simulator, ci_rows, kind):
+    """A ci run's point: the simulator's (truth) model, Chapter 3's (config distortion entry) and the overlay's
+    (run row) are one model: the same state dimension and the same eigenvalues to 1e-12."""
+    row = ci_rows[kind]
+    steady, lin = simulator.operating_point(row)
+    ch3 = ModelSettings.from_config(MODEL_CFG).linear(Compressor.from_yaml(COMP_YAML),
+                                                      Distortion.from_config(MODEL_CFG["distortions"][row["distortion"]]),
+                                                      float(row["mean_flow"]))
+    _, overlay = mo.row_operating_point(COMP_YAML, row, settings=mo.model_overlay_settings(MODEL_CFG))
+    assert steady.mean_flow == pytest.approx(float(row["mean_flow"]), abs=1e-12)
+    assert lin.A.shape == ch3.A.shape == overlay.A.shape == (1 + 3 * (2 * MODEL_CFG["n_perturbation"] + 1),) * 2
+    assert _same_spectrum(lin.eigenvalues(), ch3.eigenvalues(), 1e-12)
+    assert _same_spectrum(overlay.eigenvalues(), ch3.eigenvalues(), 1e-12)
+
+
+@pytest.mark.parametrize("screen", [30.0, -90.0])
+def test_simulator_turned_screen_is_the_chapter_3_point_turned(simulator, ci_rows, screen):
+    """Screen turned by s: the sector is centred on 180 + s (Distortion.from_run_row), so the steady flow is the
+    unturned one rotated by s and the eigenvalues are unchanged (the model is rotationally symmetric)."""
+    row = dict(ci_rows["noise"], screen_angle_deg=screen)
+    steady, lin = simulator.operating_point(row)
+    comp = Compressor.from_yaml(COMP_YAML)
+    ch3 = operating_point(comp, Distortion.from_config(MODEL_CFG["distortions"][row["distortion"]]),
+                          float(row["mean_flow"]), ModelSettings.from_config(MODEL_CFG))
+    theta = np.linspace(0.0, 2 * np.pi, 73)
+    assert np.allclose(steady.flow_at(theta + np.deg2rad(screen)), ch3.steady.flow_at(theta), atol=1e-10, rtol=0)
+    assert _same_spectrum(lin.eigenvalues(), ch3.linear.eigenvalues(), 1e-10)
