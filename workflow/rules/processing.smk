@@ -42,8 +42,8 @@ for _batch, _runs in BATCHES.items():
                 raw=[f for r in _runs for f in proc_raw_files(r)],
                 rig=PROC["rig"],
             output:
-                interim=[proc_interim(r) for r in _runs],
                 summary=proc_batch_summary(_batch, "ingest"),
+                interim=[proc_interim(r) for r in _runs],
             params:
                 spec=proc_ingest_spec(rule_name("processing_ingest", _batch), _batch, proc_batch_plan(_runs, True),
                                       log_path(f"processing/ingest_{_batch}.log")),
@@ -68,8 +68,9 @@ for _batch, _runs in BATCHES.items():
             rig=PROC["rig"],
             compressor=PROC["compressor"],
         output:
-            **proc_batch_outputs(_plan, not _separate),
+            # the summary first: the campaign-wide rules look it up, and Snakemake matches a rule's outputs in order
             summary=proc_batch_summary(_batch),
+            **proc_batch_outputs(_plan, not _separate),
         params:
             spec=proc_batch_spec(rule_name("processing_batch", _batch), _batch, _plan, not _separate,
                                  log_path(f"processing/batch_{_batch}.log")),

@@ -37,9 +37,9 @@ if SIM_ACTIVE:
                 rig=SIM["rig"],
                 compressor=config["model"]["compressor"],
             output:
+                summary=sim_batch_summary(_batch),  # first: looked up by the campaign-wide rules (outputs match in order)
                 manifests=[str(SIM_RAW / r / "manifest.yaml") for r in _runs],
                 truth=[str(SIM_TRUTH / r / "truth.h5") for r in _runs],
-                summary=sim_batch_summary(_batch),
             params:
                 spec=simulate_batch_spec(_batch, _runs),
             log:
