@@ -213,16 +213,26 @@ class PsiResidual:
         ``N`` of the perturbation states (coefficients ``2N+1``).
     n_grid : int
         Angles of the pseudo-spectral products.
+    taylor : bool
+        Where the flow stays above the branch, evaluate the residual as the Taylor polynomial of the steady flow
+        (exact there and cheaper; the forced runs) instead of the characteristic itself (the stall runs, whose
+        numbers were made that way: the two differ in the last bits).
+
+    Notes
+    -----
+    The one implementation of Eq. 5.10's residual in the simulator: the open-loop forced runs
+    (:func:`residual_correction`) and the stall-inception loops (open and closed loop) call it.
     """
 
-    def __init__(self, compressor, characteristic, n_harmonics: int, n_grid: int = 64):
+    def __init__(self, compressor, characteristic, n_harmonics: int, n_grid: int = 64, *, taylor: bool = True):
         N = int(n_harmonics)
         if n_grid < 3 * N + 1:
             raise ValueError(f"n_grid = {n_grid} aliases the products of {N} harmonics; need >= {3 * N + 1}")
         self.compressor = compressor
         self.characteristic = characteristic
         same = tuple(getattr(characteristic, "psi_coeffs", ())) == tuple(compressor.psi_coeffs)
-        self._branch = getattr(characteristic, "phi_branch", None) if same else None   # polynomial above this flow
+        # the Taylor polynomial above this flow (None: always the characteristic)
+        self._branch = getattr(characteristic, "phi_branch", None) if same and taylor else None
         self.theta = fourier.grid(n_grid)                       # rad, (n_grid,)
         self.S = fourier.synthesis_matrix(N, self.theta)        # (n_grid, 2N+1)
         self.P = fourier.analysis_matrix(N, n_grid)             # (2N+1, n_grid)

@@ -575,8 +575,7 @@ class Simulator:
         out = plant.simulate([gamma, W])
         sc = self.s["stall_model"]
         comp = op.compressor
-        char = StalledCharacteristic(tuple(comp.psi_coeffs), sc["phi_branch"], sc["phi_valley"], sc["psi_valley"], sc["reverse_curvature"])
-        residual = PsiResidual(comp, char, self.N)
+        residual = self.psi_residual(comp)
         base = residual.about(op.flow_at)
         hint = f"run {row['run_id']}: forced at phi = {op.mean_flow:.4f} with the second-order term of psi"
         try:
@@ -597,6 +596,14 @@ class Simulator:
                    "psi_curvature": (float(np.polyval(np.polyder(comp.psi_coeffs, 2), op.mean_flow)), "1"),
                    "face_peak_perturbation": (peak, "1"),
                    "mean_flow_shift": (float(Z[k0:, 0].mean()), "1")}
+
+    def psi_residual(self, compressor, *, taylor: bool = True) -> PsiResidual:
+        """Eq. 5.10's residual pressure rise (:class:`analysis.rig.dynamics.PsiResidual`) of ``compressor`` with the
+        stalled characteristic of ``simulation.stall_model``, on 64 angles; ``taylor`` as in ``PsiResidual``."""
+        sc = self.s["stall_model"]
+        char = StalledCharacteristic(tuple(compressor.psi_coeffs), sc["phi_branch"], sc["phi_valley"], sc["psi_valley"],
+                                     sc["reverse_curvature"])
+        return PsiResidual(compressor, char, self.N, taylor=taylor)
 
     @staticmethod
     def _complex_tf(plant, omega, m, harmonics=(0, 1, 2, 3)):
@@ -852,21 +859,17 @@ class Simulator:
         ramp = float(row["duration_s"])
         grid = np.arange(phi0 + sc["grid_step"], phi1 - sc["grid_step"], -sc["grid_step"])
         solver = self.model.solver(comp, dist)
-        M = 64
-        th = fourier.grid(M)
-        Sg = fourier.synthesis_matrix(N, th)
-        Pg = fourier.analysis_matrix(N, M)
-        char = StalledCharacteristic(tuple(self.comp.psi_coeffs), sc["phi_branch"], sc["phi_valley"], sc["psi_valley"], sc["reverse_curvature"])
+        residual = self.psi_residual(comp, taylor=False)
         n_pre = int(round(self.s["preroll_s"] * self.fs))
         n_max = n_pre + int(round((settle + ramp) * self.fs))
         n_post = int(round(sc["post_stall_s"] * self.fs))
         if row["controller"] != "none":
             W = self._process_noise(rng, n_max, m)
-            cl = self._stall_closed_loop(row, rng, solver, grid, W, char, (Sg, Pg, th), (phi0, phi1, settle, ramp, n_pre, n_post))
+            cl = self._stall_closed_loop(row, rng, solver, grid, W, residual, (phi0, phi1, settle, ramp, n_pre, n_post))
             Y, target, j_of, stall_k, n_end, ops, (dist_1rev, modulation), truth_ctrl = cl
         else:
             Y, target, j_of, stall_k, n_end, ops, truth_ctrl = self._stall_open_loop(
-                row, rng, solver, grid, char, (Sg, Pg, th), (phi0, phi1, settle, ramp, n_pre, n_post), n_max, m)
+                row, rng, solver, grid, residual, (phi0, phi1, settle, ramp, n_pre, n_post), n_max, m)
             dist_1rev = None
         n_sim = (n_end // self.decim) * self.decim
         Y, target, j_of = Y[:n_sim], target[:n_sim], j_of[:n_sim]
@@ -892,9 +895,9 @@ class Simulator:
         j_of = np.clip(np.rint((grid[0] - target) / self.s["stall_model"]["grid_step"]), 0, len(grid) - 1).astype(int)
         return target, j_of
 
-    def _stall_open_loop(self, row, rng, solver, grid, char, spectral, ramp_spec, n_max, m):
-        """The open-loop nonlinear harmonic model along the throttle ramp (no vane input)."""
-        Sg, Pg, th = spectral
+    def _stall_open_loop(self, row, rng, solver, grid, residual, ramp_spec, n_max, m):
+        """The open-loop nonlinear harmonic model along the throttle ramp (no vane input); the residual pressure
+        rise (:class:`analysis.rig.dynamics.PsiResidual`) of the face flow forces the inlet total pressure."""
         n_pre, n_post = ramp_spec[4], ramp_spec[5]
         sc = self.s["stall_model"]
         models = []
@@ -902,8 +905,7 @@ class Simulator:
             lin = solver.linear(float(phi))
             op = lin.steady
             Phi, Gam = lifted(lin.A, lin.G, self.h)
-            phis = op.flow_at(th)
-            models.append((Phi, Gam, lin.C, phis, self.comp.psi(phis), self.comp.dpsi_dphi(phis), op))
+            models.append((Phi, Gam, lin.C, residual.about(op.flow_at), op))
         W = self._process_noise(rng, n_max, m)
         x = np.zeros(lin.A.shape[0])
         Y = np.empty((n_max, m))
@@ -912,12 +914,10 @@ class Simulator:
         n_end = n_max
         for k in range(n_max):
             t = (k - n_pre) / self.fs
-            Phi, Gam, C, phis, psis, dpsis, _ = models[j_of[k]]
+            Phi, Gam, C, base, _ = models[j_of[k]]
             Y[k] = C @ x
-            d = Sg @ x[:m]
-            r = char(phis + d) - psis - dpsis * d
             u = W[k].copy()
-            u[:m] += Pg @ r
+            u[:m] += residual(x[:m], base)
             x = Phi @ x + Gam @ u
             if not np.all(np.isfinite(x)):
                 raise FloatingPointError(f"run {row['run_id']}: nonlinear stall model diverged at t = {t:.3f} s")
@@ -926,9 +926,9 @@ class Simulator:
                 n_end = min(n_max, k + n_post)
             if k + 1 >= n_end:
                 break
-        return Y, target, j_of, stall_k, n_end, [mdl[6] for mdl in models], {}
+        return Y, target, j_of, stall_k, n_end, [mdl[4] for mdl in models], {}
 
-    def _stall_closed_loop(self, row, rng, solver, grid, W, char, spectral, ramp_spec):
+    def _stall_closed_loop(self, row, rng, solver, grid, W, residual, ramp_spec):
         """The nonlinear harmonic model along the throttle ramp in closed loop with the run's controller.
 
         Per grid flow the augmented loop of :meth:`_loop_system` (servos, plant, anti-alias filters) is
@@ -939,7 +939,6 @@ class Simulator:
         Truth: the sampled linear loop's growth rate on the grid (with this run's servos) and the flow where
         it crosses zero (``linear_loop_stall_point``), the saturated fraction of the commands.
         """
-        Sg, Pg, th = spectral
         n_pre, n_post = ramp_spec[4], ramp_spec[5]
         sc = self.s["stall_model"]
         N, m = self.N, fourier.n_coefficients(self.N)
@@ -961,9 +960,8 @@ class Simulator:
                 ops[j] = lin.steady
                 L = self._loop_system(lin, servo, Mv, S)
                 Phi, Gam = lifted(L["A"], L["B"], self.h)
-                phis = lin.steady.flow_at(th)
-                models[j] = (Phi, Gam[:, :nv], Gam[:, nv:], np.vstack([L["Cout"], L["Cface"]]), L["Cy"], phis,
-                             self.comp.psi(phis), self.comp.dpsi_dphi(phis))
+                models[j] = (Phi, Gam[:, :nv], Gam[:, nv:], np.vstack([L["Cout"], L["Cface"]]), L["Cy"],
+                             residual.about(lin.steady.flow_at))
             return models[j]
 
         nv = self.rig["agvs"]["count"]
@@ -981,7 +979,7 @@ class Simulator:
         n_end = n_max
         for k in range(n_max):
             t_k = (k - n_pre) / self.fs
-            Phi, Gc, Gw, Cof, Cy, phis, psis, dpsis = model(j_of[k])
+            Phi, Gc, Gw, Cof, Cy, base = model(j_of[k])
             if k % self.decim == 0:
                 kc = k // self.decim
                 c = nxt
@@ -994,10 +992,8 @@ class Simulator:
                 nxt = np.clip(u, -lim, lim)
             yo = Cof @ x
             Y[k] = yo[:m]
-            d = Sg @ yo[m:]
-            r = char(phis + d) - psis - dpsis * d
             w = W[k].copy()
-            w[:m] += Pg @ r
+            w[:m] += residual(yo[m:], base)
             x = Phi @ x + Gc @ c + Gw @ w
             if not np.all(np.isfinite(x)):
                 raise FloatingPointError(f"run {row['run_id']}: nonlinear closed-loop stall model diverged at t = {t_k:.3f} s")
