@@ -268,7 +268,7 @@ def calibrate_wires(
         U = np.array([p.velocity for h, p in pairs if h.wire == w])
         fit = fit_kings_law(E, U, wire=w, max_rel_error=max_rel_error)
         if not fit.ok:
-            log.warning("hot-wire %d excluded: %s", w, fit.reason)
+            log.warning("hot-wire %d excluded: %s", w + 1, fit.reason)
         fits.append(fit)
     return fits
 
@@ -330,20 +330,20 @@ def apply_calibration(
             continue
         if not fit.ok:
             valid[w] = False
-            flags.append(f"hot-wire {w}: calibration rejected ({fit.reason}); excluded")
+            flags.append(f"hot-wire {w + 1}: calibration rejected ({fit.reason}); excluded")
             continue
         U[:, w] = kings_velocity(v[:, w], fit.A, fit.B, fit.n)
         fin = np.isfinite(U[:, w])
         if fin.sum() == 0:
             valid[w] = False
-            flags.append(f"hot-wire {w}: no valid velocity after calibration; excluded")
+            flags.append(f"hot-wire {w + 1}: no valid velocity after calibration; excluded")
             continue
         lo, hi = fit.u_min * (1 - range_margin), fit.u_max * (1 + range_margin)
         out = fin & ((U[:, w] < lo) | (U[:, w] > hi))
         oor[w] = out.sum() / fin.sum()
         if oor[w] > 0:
             umin, umax = np.nanmin(U[:, w]), np.nanmax(U[:, w])
-            msg = (f"hot-wire {w}: {100 * oor[w]:.2f} % of samples outside the calibrated range "
+            msg = (f"hot-wire {w + 1}: {100 * oor[w]:.2f} % of samples outside the calibrated range "
                    f"{fit.u_min:.1f}-{fit.u_max:.1f} m/s (found {umin:.1f}-{umax:.1f} m/s)")
             if oor[w] > max_out_of_range:
                 valid[w] = False

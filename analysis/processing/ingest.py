@@ -219,7 +219,7 @@ def ingest_run(run_dir: str | Path, *, checks: dict | None = None, rig=None, thr
             # same acquisition: validate_run checked the trigger ids of this pair (check_trigger)
             vanes = agv.vane_angles_deg
             judge(pl.check_angles(agv.vane_angles_deg, rigcfg.vane_angles_deg, path=agv.path, dataset="acquisition/vane_angles",
-                                  labels=[f"vane {k}" for k in range(len(vanes))], rig_path=rigcfg.path, thresholds=thr)
+                                  labels=[f"vane {k + 1}" for k in range(len(vanes))], rig_path=rigcfg.path, thresholds=thr)
                   + pl.check_encoder(agv.encoder_counts, agv.counts_per_rev, agv.sample_rate, path=agv.path,
                                      vane_angles_deg=agv.vane_angles_deg, rig=rigcfg, thresholds=thr))
             clock = align_agv_clock(agv.time, agv.commanded_deg, agv.trigger_time, hw.trigger_time, hw.time[0],

@@ -139,12 +139,12 @@ def process_run(
     n_valid = int(valid.sum())
     if 2 * n_max + 1 > n_valid:
         raise ProcessingError(
-            f"{data.run_id}: only {n_valid} usable hot-wires (excluded: {list(np.flatnonzero(~valid))}); "
+            f"{data.run_id}: only {n_valid} usable hot-wires (excluded: {[int(w) + 1 for w in np.flatnonzero(~valid)]}); "
             f"harmonics 0..{n_max} need at least {2 * n_max + 1}"
         )
     if n_valid < phi.shape[1]:
         cond = hm.fit_condition(data.sensor_angles_deg, n_max, valid)
-        flags.append(f"harmonic decomposition uses {n_valid} of {phi.shape[1]} wires (excluded {list(map(int, np.flatnonzero(~valid)))}); "
+        flags.append(f"harmonic decomposition uses {n_valid} of {phi.shape[1]} wires (excluded {[int(w) + 1 for w in np.flatnonzero(~valid)]}); "
                      f"fit condition {cond:.1f} (1 = full ring)"
                      + ("; DEGRADED: higher harmonics leak into 0..3 and noise is amplified" if cond > 3 else ""))
     fin = np.isfinite(phi)

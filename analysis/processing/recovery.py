@@ -138,7 +138,7 @@ def kings_recovery(calibration_json, truth_dir, run_id: str, n_points: int = 200
 
     Both laws are evaluated at the reference temperature (the fitted law acts on temperature-normalised
     voltages): for true velocities on a grid spanning ``[u_min, u_max]`` the true voltage is inverted with
-    the fit.
+    the fit. ``wire`` in the result is the wire's index (0..15); the page shows it numbered from 1, as the flags.
     """
     from analysis.processing.calibration import kings_velocity
     from analysis.processing.pipeline import load_calibration
@@ -207,7 +207,7 @@ def closed_loop_direct_vs_indirect(processed_path, truth_dir, interim_dir, *, np
     """
     from analysis.processing.ingest import read_interim
     from analysis.processing.pipeline import _longest_finite_stretch, correlate_forced_run, read_processed
-    from analysis.processing.transfer import frf_direct
+    from analysis.processing.transfer import augmented_channel_name, frf_direct
     from analysis.rigdata.description import bessel_response
 
     p = read_processed(processed_path)
@@ -229,6 +229,7 @@ def closed_loop_direct_vs_indirect(processed_path, truth_dir, interim_dir, *, np
     out = {"run_id": p.run_id, "reference_frequency": w_ref, "median_rel_error_direct": float(np.median(ed)),
            "frequency": w[sel].tolist(), "direct": [[z.real, z.imag] for z in Gd_c], "truth": [[z.real, z.imag] for z in truth]}
     if rc is not None:
+        sign = -1 if w_ref < 0 else 1
         U = rc.u_minus if w_ref < 0 else rc.u_plus
         V = rc.u_plus if w_ref < 0 else rc.u_minus
         Y = rc.y_minus if w_ref < 0 else rc.y_plus
@@ -240,8 +241,9 @@ def closed_loop_direct_vs_indirect(processed_path, truth_dir, interim_dir, *, np
                     "truth_at_reference": [g_true.real, g_true.imag],
                     "rel_error_indirect": float(abs(g_ind - g_true) / abs(g_true)),
                     "rel_error_direct_at_reference": float(abs(g_dir_ref - g_true) / abs(g_true)),
-                    "unsolved_input_fractions": {"u0": float(abs(U[0]) / abs(U[1])), "u2": float(abs(U[2]) / abs(U[1])),
-                                                 "u3": float(abs(U[3]) / abs(U[1])), "conj_u1": float(abs(V[1]) / abs(U[1]))}})
+                    # named as in the transfer flags (augmented channels 0, 2, 3 and the conjugate of 1, Eq. C.5)
+                    "unsolved_input_fractions": {augmented_channel_name(j, sign): float(abs(z) / abs(U[1]))
+                                                 for j, z in ((0, U[0]), (2, U[2]), (3, U[3]), (4, V[1]))}})
     return out
 
 
@@ -333,12 +335,12 @@ def _recovery_figures(res: dict) -> dict:
     if k and k.get("wires"):
         ok = [w for w in k["wires"] if w["ok"]]
         fig, ax = plt.subplots(figsize=(7, 2.6))
-        ax.bar([w["wire"] for w in ok], [w["rms_pct"] for w in ok], color="tab:blue", label="RMS")
-        ax.plot([w["wire"] for w in ok], [w["max_pct"] for w in ok], "k_", ms=12, label="max")
+        ax.bar([w["wire"] + 1 for w in ok], [w["rms_pct"] for w in ok], color="tab:blue", label="RMS")
+        ax.plot([w["wire"] + 1 for w in ok], [w["max_pct"] for w in ok], "k_", ms=12, label="max")
         ax.axhline(1.0, color="tab:red", ls="--", lw=1, label="1 % target (RMS)")
-        ax.set_xlabel("hot-wire (0-15, as in the flags)")
+        ax.set_xlabel("hot-wire (numbered from 1, as in the flags)")
         ax.set_ylabel("velocity error vs truth [%]")
-        ax.set_xticks(range(16))
+        ax.set_xticks(range(1, len(k["wires"]) + 1))
         ax.legend(fontsize=7)
         ax.grid(alpha=0.3)
         figs["kings"] = figure_data_uri(fig)

@@ -133,7 +133,7 @@ def write_run_report(inputs: dict, out_html, proc: dict) -> Path:
            "metadata": [(k, fmt(v)) for k, v in data.run.items()], "unusable": "", "flags": list(data.flags),
            "record": [], "calibration_runs": ", ".join(cal_meta.get("runs", [])), "calibration": [], "traces": None,
            "psd": None, "tf": None}
-    ctx["calibration"] = [{"wire": f.wire, "ok": "yes" if f.ok else "no", "A [V²]": fmt(f.A), "B": fmt(f.B), "n": fmt(f.n),
+    ctx["calibration"] = [{"wire": f.wire + 1, "ok": "yes" if f.ok else "no", "A [V²]": fmt(f.A), "B": fmt(f.B), "n": fmt(f.n),
                            "U range [m/s]": f"{f.u_min:.1f}–{f.u_max:.1f}", "max error [%]": fmt(100 * f.max_error, 3),
                            "RMS error [%]": fmt(100 * f.rms_error, 3), "note": f.reason or ""} for f in fits]
     p = None
@@ -145,7 +145,7 @@ def write_run_report(inputs: dict, out_html, proc: dict) -> Path:
         r = data.records[0]
         ctx["record"] = [("rotor speed (pick-up)", f"{np.nanmedian(r.rotor_hz):.4f} rev/s"), ("records", str(len(data.records))),
                          ("scans", str(len(data.scans))), ("sample rate", f"{data.sample_rate:g} Hz"),
-                         ("dead or saturated wires (0–15)", ", ".join(str(w) for w in data.dead_wires) or "none")]
+                         ("dead or saturated hot-wires", ", ".join(str(w + 1) for w in data.dead_wires) or "none")]
     if p is not None and not p.unusable and p.phi.size:
         fig, k, duration = _traces_figure(p)
         ctx["traces"] = {"uri": figure_data_uri(fig), "duration_s": duration, "bin": k, "n": int(p.time.size), "fs": p.fs,

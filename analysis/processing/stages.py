@@ -117,7 +117,7 @@ def run_calibration(interim_paths, out_json, *, pitot_angles_deg, hw_cfg=None, m
     for w in dead:
         fits[w].ok = False
         fits[w].reason = (fits[w].reason + "; " if fits[w].reason else "") + "dead signal in the calibration runs"
-    flags = [f"hot-wire {f.wire} excluded: {f.reason}" for f in fits if not f.ok]
+    flags = [f"hot-wire {f.wire + 1} excluded: {f.reason}" for f in fits if not f.ok]
     for msg in flags:
         log.warning(msg)
     log.info("calibration: %d Pitot readings, %d hot-wire readings, %d aligned pairs (per wire %s)", len(pitot), len(hot),

@@ -21,6 +21,12 @@ __all__ = ["environment", "render_page", "png_data_uri", "figure_data_uri", "rea
 
 TEMPLATES = Path(__file__).parent / "templates"
 
+#: the numbering every page, flag and figure uses (the thesis counts from "the first hot-wire ... at 0°", §2.4.1);
+#: stated once, in the legend of the run reports (and docs/raw-formats.md)
+NUMBERING = ("Numbering: hot-wires from 1 (probe ids HW01–HW16) and AGV vanes from 1, in the order of the rig description "
+             "(hot-wire 1 at 0°, as in the thesis, §2.4.1), in every flag, table and figure; harmonics n and mode numbers "
+             "from 0 (n = 0 the mean flow).")
+
 
 @lru_cache(maxsize=1)
 def environment():
@@ -32,6 +38,7 @@ def environment():
     env.filters["fmt"] = fmt
     env.filters["fmt_db"] = fmt_db
     env.filters["fmt_signed"] = lambda v, digits=4: fmt(v, digits, signed=True)
+    env.globals["numbering"] = NUMBERING
     return env
 
 
@@ -68,7 +75,8 @@ def figure_data_uri(fig, dpi: int = 96) -> str:
 
 
 def fmt(value, digits: int = 4, signed: bool = False) -> str:
-    """A value for a table cell: floats to ``digits`` significant digits, NaN/None as an em dash, numpy scalars plain."""
+    """A value for a table cell: floats to ``digits`` significant digits, NaN/None as an em dash, numpy scalars plain
+    (also inside a list, tuple or array, shown as ``[a, b, ...]``)."""
     if value is None:
         return "—"
     if isinstance(value, (bool, np.bool_)):
@@ -84,6 +92,8 @@ def fmt(value, digits: int = 4, signed: bool = False) -> str:
         return format(v, f"+.{digits}g" if signed else f".{digits}g")
     if isinstance(value, str) and value.strip().lower() in ("nan", ""):
         return "—" if value.strip() else ""
+    if isinstance(value, (list, tuple, np.ndarray)):  # str() of a list shows its numpy scalars as np.int64(4)
+        return "[" + ", ".join(fmt(v, digits, signed) for v in np.asarray(value, dtype=object).ravel()) + "]"
     return str(value)
 
 

@@ -227,11 +227,11 @@ def check_rails(counts, adc_bits: int, *, path, labels, thresholds: dict) -> tup
     where = "dataset 'acquisition/hotwire/data'"
     out = []
     if excluded:
-        out.append(Finding("flag", str(path), where + f" channel(s) {excluded}",
+        out.append(Finding("flag", str(path), where + f" channel(s) {[w + 1 for w in excluded]}",
                            f"at most {100 * bad_at:g} % of samples at an ADC rail ({adc_bits}-bit, adc_bits of the dataset)",
                            listing(excluded), "saturated: excluded from the products, not a dead wire"))
     if suspicious:
-        out.append(Finding("flag", str(path), where + f" channel(s) {suspicious}",
+        out.append(Finding("flag", str(path), where + f" channel(s) {[w + 1 for w in suspicious]}",
                            f"at most {100 * flag_at:g} % of samples at an ADC rail ({adc_bits}-bit, adc_bits of the dataset)",
                            listing(suspicious), "saturation or drop-out; those samples set to NaN"))
     return out, excluded
@@ -294,7 +294,7 @@ def check_wire_signals(counts, voltage, *, conversion: float, adc_bits: int, pat
                       f"{med:.3g} counts of the other wires")
         if reason is not None:
             dead.append(w)
-            out.append(Finding("flag", str(path), f"dataset 'acquisition/hotwire/data' channel {w} ({labels[w]})",
+            out.append(Finding("flag", str(path), f"dataset 'acquisition/hotwire/data' channel {w + 1} ({labels[w]})",
                                "a live wire (docs/raw-formats.md, Plausibility checks)", f"dead: {reason}", "excluded"))
     return out, dead
 
@@ -328,7 +328,7 @@ def check_encoder(encoder_counts, counts_per_rev: int, sample_rate: float, *, pa
         n_bad = int((steps > max_step).sum())
         i, k = np.unravel_index(int(np.argmax(steps)), steps.shape)
         step = int(c[i + 1, k] - c[i, k])
-        out.append(Finding("error", str(path), f"dataset 'acquisition/encoder/data' vane {k} ({vane_angles_deg[k]:g} deg)",
+        out.append(Finding("error", str(path), f"dataset 'acquisition/encoder/data' vane {k + 1} ({vane_angles_deg[k]:g} deg)",
                            f"steps of at most {max_step} counts ({max_step_deg:.2f} deg) per sample (servo: "
                            f"omega_n = {s['omega_n']:.0f} rad/s, +-{s['limit_deg']:g} deg, {sample_rate:g} Hz)",
                            f"a step of {step:+d} counts ({step * deg_per_count:+.4g} deg) between samples {i} and {i + 1}"
@@ -336,7 +336,7 @@ def check_encoder(encoder_counts, counts_per_rev: int, sample_rate: float, *, pa
     defl = np.abs(c) * deg_per_count
     if defl.size and defl.max() > lim_deg:
         i, k = np.unravel_index(int(np.argmax(defl)), defl.shape)
-        out.append(Finding("error", str(path), f"dataset 'acquisition/encoder/data' vane {k} ({vane_angles_deg[k]:g} deg)",
+        out.append(Finding("error", str(path), f"dataset 'acquisition/encoder/data' vane {k + 1} ({vane_angles_deg[k]:g} deg)",
                            f"|deflection| <= {lim_deg:g} deg (limit +-{s['limit_deg']:g} deg + {thresholds['deflection_margin_deg']:g})",
                            f"{int(c[i, k])} counts = {c[i, k] * deg_per_count:.6g} deg at sample {i}"))
     return out

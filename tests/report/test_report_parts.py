@@ -155,3 +155,12 @@ def test_operating_point_line():
                                     "excitation: harmonic 1 at 0.4 ω_r counter-rotating, 2°")
     assert operating_point({"distortion_magnitude": 0, "mean_flow": 0.48, "end_flow": 0.463, "excitation_harmonic": -1}) == \
         "uniform flow; φ 0.480 → 0.463"
+
+
+def test_fmt_shows_numpy_scalars_inside_lists_plainly():
+    """str() of a list of numpy scalars reads [np.int64(4), np.float64(0.5)] (numpy >= 2); a table cell must not."""
+    from analysis.report.render import fmt
+
+    assert fmt([np.int64(4), np.float64(0.5), np.float64("nan")]) == "[4, 0.5, —]"
+    assert fmt(np.array([1, 16])) == "[1, 16]"
+    assert fmt((np.bool_(True),)) == "[yes]"

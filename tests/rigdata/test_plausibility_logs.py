@@ -180,7 +180,7 @@ def test_encoder_glitch(copy_run):
         _replace(f, "acquisition/encoder/data", c)
     _edit(run / "agv.h5", glitch)
     _raises(lambda: _ingest(run), RawFormatError,
-            r"agv\.h5: dataset 'acquisition/encoder/data' vane 4 \(135 deg\): expected steps of at most \d+ counts \(\d+\.\d+ deg\) "
+            r"agv\.h5: dataset 'acquisition/encoder/data' vane 5 \(135 deg\): expected steps of at most \d+ counts \(\d+\.\d+ deg\) "
             r"per sample \(servo: omega_n = 518 rad/s, \+-15 deg, 2000 Hz\), found a step of [+-]10737\d+ counts .* between samples "
             r"(6999 and 7000|7000 and 7001) \(2 such steps\)")
 
@@ -296,7 +296,7 @@ def test_saturation_on_every_channel_is_saturation_not_dead(copy_run):
     data = ingest.ingest_run(run, rig=RIG, thresholds=_config_thresholds())
     sat = [f for f in data.flags if "saturated" in f]
     assert len(sat) == 1, data.flags
-    assert re.search(r"hotwire\.h5: dataset 'acquisition/hotwire/data' channel\(s\) \[0, 1, 2, .*, 15\]: expected at most 50 % of "
+    assert re.search(r"hotwire\.h5: dataset 'acquisition/hotwire/data' channel\(s\) \[1, 2, 3, .*, 16\]: expected at most 50 % of "
                      r"samples at an ADC rail \(16-bit, adc_bits of the dataset\), found HW01 at 0 deg 60\.0 % at the upper rail \(65535 counts\), "
                      r"HW02 at 22\.5 deg 60\.0 % .* \(saturated: excluded from the products, not a dead wire\)", sat[0]), sat[0]
     assert not any("found dead" in f for f in data.flags)
@@ -317,7 +317,7 @@ def test_saturated_12_bit_log(copy_run):
         f["acquisition/hotwire/data"].attrs["conversion"] = conv
     _edit(run / "hotwire.h5", twelve)
     data = _ingest(run)
-    sat = [f for f in data.flags if "rail" in f and "channel(s) [3]" in f]
+    sat = [f for f in data.flags if "rail" in f and "channel(s) [4]" in f]
     assert sat and "found HW04 at 67.5 deg 20.0 % at the upper rail (4095 counts)" in sat[0] and "(12-bit, adc_bits of the dataset)" in sat[0], data.flags
     assert 3 not in data.dead_wires and data.plausibility[0]["severity"] == "flag"
 
@@ -360,8 +360,8 @@ def test_quiet_valid_wires_are_not_dead_and_dead_ones_are(copy_run):
     data = _ingest(run)
     assert data.dead_wires == [2, 9, 11], data.flags
     dead = [f for f in data.flags if "dead" in f]
-    assert re.search(r"channel 2 \(HW03 at 45 deg\): expected a live wire .*found dead: stuck: 1 distinct ADC value\(s\) in 5000 samples", dead[0])
-    assert any(re.search(r"channel (9|11) .*dead: .*(std 0\.\d+ ADC counts|distinct ADC value)", f) for f in dead[1:]), dead
+    assert re.search(r"channel 3 \(HW03 at 45 deg\): expected a live wire .*found dead: stuck: 1 distinct ADC value\(s\) in 5000 samples", dead[0])
+    assert any(re.search(r"channel (10|12) .*dead: .*(std 0\.\d+ ADC counts|distinct ADC value)", f) for f in dead[1:]), dead
 
 
 def test_wire_far_below_its_neighbours_is_dead():
