@@ -7,7 +7,7 @@ Runs a campaign's workflow in a scratch copy of the checkout (the tracked files 
 * the sum of per-job CPU time (``cpu_time`` column) and wall time (``s``) from every ``benchmark:`` file, by stage,
 * the fixed cost of one job: a Python process importing what a job imports before any science
   (``python -c 'import …'``, timed over repeats) — compared with the science per job,
-* optionally, the incremental case: touch one forced run's raw file, dry-run list and wall time of the rerun.
+* optionally, the incremental case: change one forced run's raw file (its bytes; a touch alone re-runs nothing), dry-run list and wall time of the rerun.
 
 Usage (from the checkout, after ``make`` has installed the venv)::
 
@@ -128,7 +128,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--campaign", default="ci")
     ap.add_argument("--jobs", type=int, default=2)
-    ap.add_argument("--touch-forced", action="store_true", help="also measure the rerun after touching one raw file")
+    ap.add_argument("--touch-forced", action="store_true", help="also measure the rerun after changing one raw file")
     ap.add_argument("--keep", type=Path, help="scratch folder to use and keep (default: a temporary one)")
     ap.add_argument("--out", type=Path, help="JSON result (default benchmarks/results/workflow/<campaign>.json)")
     args = ap.parse_args(argv)
@@ -161,7 +161,9 @@ def main(argv=None) -> int:
 
     if args.touch_forced:
         raw = forced_raw_file(work, args.campaign)
-        os.utime(raw)
+        # a change of content (Snakemake 9 does not re-run a job whose input was only touched: it compares the
+        # checksums of inputs up to 1 MB); a comment line changes no setting of the run
+        raw.write_bytes(raw.read_bytes() + b"# changed by bench_workflow --touch-forced\n")
         t_dry2, dry2 = snakemake(work, "-n", "-j", str(args.jobs), "--quiet", "rules", *cfg)
         touched = job_counts(dry2.stdout + dry2.stderr)
         t_re, re_run = snakemake(work, "-j", str(args.jobs), *cfg)
