@@ -250,7 +250,7 @@ def closed_loop_direct_vs_indirect(processed_path, truth_dir, interim_dir, *, np
 def write_recovery_report(inputs, truth_dir, interim_dir, out_html, out_json, proc: dict) -> dict:
     """Ground-truth section of the campaign report (HTML + JSON)."""
     from analysis.processing.pipeline import read_processed
-    from analysis.processing.products import first_mode_from_psd
+    from analysis.processing.spectra import first_mode_from_psd
     from analysis.processing.stages import load_spectrum
     from analysis.report.io import write_json
 
@@ -291,7 +291,7 @@ def write_recovery_report(inputs, truth_dir, interim_dir, out_html, out_json, pr
     res["closed_loop"] = cl
     res["closed_loop_mimo"] = closed_loop_mimo_recovery(inputs.frds, truth_dir, interim_dir)
     # stall runs: phase speed of harmonic 1 before stall vs the model's first mode, stalling flow vs truth
-    from analysis.processing.products import prestall_analysis
+    from analysis.processing.stall import prestall_analysis
     from analysis.processing.stages import stall_index
 
     stalls = []
@@ -322,19 +322,16 @@ def _c(pair) -> complex:
 
 def _recovery_figures(res: dict) -> dict:
     """Truth-vs-estimate figures of the recovery page (PNG data URIs): King's law, TF points, closed loop."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
     import matplotlib.ticker
 
+    from analysis.report.plots import new_figure
     from analysis.report.render import figure_data_uri
 
     figs = {}
     k = res.get("kings_law")
     if k and k.get("wires"):
         ok = [w for w in k["wires"] if w["ok"]]
-        fig, ax = plt.subplots(figsize=(7, 2.6))
+        fig, ax = new_figure(figsize=(7, 2.6))
         ax.bar([w["wire"] + 1 for w in ok], [w["rms_pct"] for w in ok], color="tab:blue", label="RMS")
         ax.plot([w["wire"] + 1 for w in ok], [w["max_pct"] for w in ok], "k_", ms=12, label="max")
         ax.axhline(1.0, color="tab:red", ls="--", lw=1, label="1 % target (RMS)")
@@ -347,7 +344,7 @@ def _recovery_figures(res: dict) -> dict:
     t = res.get("transfer_functions", {})
     pts = [pt for pt in t.get("points", []) if pt["truth_db"] > t.get("threshold_db", -40.0)]
     if pts:
-        fig, (a1, a2, a3) = plt.subplots(1, 3, figsize=(11, 3.4))
+        fig, (a1, a2, a3) = new_figure(1, 3, figsize=(11, 3.4))
         for sel, color, label in ((lambda pt: pt["separable"] and not pt["degraded"], "tab:blue", "separable"),
                                   (lambda pt: not (pt["separable"] and not pt["degraded"]), "tab:orange", "flagged")):
             sub = [pt for pt in pts if sel(pt)]
@@ -381,7 +378,7 @@ def _recovery_figures(res: dict) -> dict:
         figs["tf"] = figure_data_uri(fig)
     cl = [c for c in res.get("closed_loop", []) if "frequency" in c]
     if cl:
-        fig, axes = plt.subplots(1, len(cl), figsize=(min(4.2 * len(cl), 12), 3.2), squeeze=False)
+        fig, axes = new_figure(1, len(cl), figsize=(min(4.2 * len(cl), 12), 3.2), squeeze=False)
         for ax, c in zip(axes[0], cl):
             w = np.asarray(c["frequency"])
             order = np.argsort(w)
@@ -400,7 +397,7 @@ def _recovery_figures(res: dict) -> dict:
         figs["closed_loop"] = figure_data_uri(fig)
     mimo = res.get("closed_loop_mimo", [])
     if mimo and any(m["entries"] for m in mimo):
-        fig, axes = plt.subplots(1, len(mimo), figsize=(min(4.2 * len(mimo), 12), 3.4), squeeze=False)
+        fig, axes = new_figure(1, len(mimo), figsize=(min(4.2 * len(mimo), 12), 3.4), squeeze=False)
         for ax, m in zip(axes[0], mimo):
             tr = np.abs([_c(e["truth"]) for e in m["entries"]])
             ax.errorbar(tr, np.abs([_c(e["indirect"]) for e in m["entries"]]), yerr=[2.5 * e["indirect_std"] for e in m["entries"]],

@@ -68,12 +68,12 @@ def _links_back(out_html: Path) -> dict:
 
 
 def _traces_figure(p):
-    import matplotlib.pyplot as plt
+    from analysis.report.plots import new_figure
 
     t = p.time - p.time[0]
     have_agv = p.agv is not None and np.any(np.isfinite(p.agv)) and np.nanmax(np.abs(p.agv)) > 0
     n_ax = 3 if have_agv else 2
-    fig, axes = plt.subplots(n_ax, 1, figsize=(9, 2.3 * n_ax + 0.6), sharex=True)
+    fig, axes = new_figure(n_ax, 1, figsize=(9, 2.3 * n_ax + 0.6), sharex=True)
     te, phi, k = envelope(t, p.phi[:, p.valid] if p.valid.any() else p.phi)
     axes[0].plot(te, phi, lw=0.4)
     axes[0].set_ylabel("φ per wire")
@@ -116,10 +116,6 @@ def write_run_report(inputs: dict, out_html, proc: dict) -> Path:
     Path
         ``out_html``.
     """
-    import matplotlib
-
-    matplotlib.use("Agg")
-
     from analysis.processing.ingest import read_interim
     from analysis.processing.pipeline import correlate_forced_run, load_calibration, read_processed
     from analysis.report.index import operating_point

@@ -65,12 +65,9 @@ def png_data_uri(source: str | os.PathLike | bytes) -> str:
 
 
 def figure_data_uri(fig, dpi: int = 96) -> str:
-    """A matplotlib figure as a PNG data URI (the figure is closed)."""
-    import matplotlib.pyplot as plt
-
+    """A matplotlib figure (:mod:`analysis.report.plots`, no pyplot) as a PNG data URI."""
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=dpi, bbox_inches="tight")
-    plt.close(fig)
     return png_data_uri(buf.getvalue())
 
 
