@@ -28,12 +28,13 @@ from __future__ import annotations
 import json
 import os
 import re
+import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-__all__ = ["FRD", "read_frd", "write_frd"]
+__all__ = ["FRD", "plain", "read_frd", "write_frd"]
 
 
 def _frequency(frequency) -> np.ndarray:
@@ -129,7 +130,7 @@ class FRD:
                 setattr(self, name, a)
         if not isinstance(self.metadata, dict):
             raise ValueError(f"metadata: expected a dict, got {type(self.metadata).__name__}")
-        self.flags = [str(f) for f in (self.flags or self.metadata.get("flags", []))]
+        self.flags = [_flag(f) for f in (self.flags or self.metadata.get("flags", []))]
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -147,6 +148,31 @@ class FRD:
         return self.frequency[ok], g[ok], sd
 
 
+_NUMPY_REPR = re.compile(r"\bnp\.(?:float|int|uint|complex|bool|str)\w*\(([^()]*)\)|\bnp\.(True|False)_")
+
+
+def plain(value):
+    """``value`` with numpy scalars and arrays as Python numbers and lists (recursively), tuples as lists, and
+    numpy reprs inside strings (``np.float64(0.5)``, ``np.True_``) as their plain text (``0.5``, ``True``): what
+    the FRD metadata and flags hold when written or read back."""
+    if isinstance(value, str):
+        return _NUMPY_REPR.sub(lambda m: m.group(1) if m.group(1) is not None else m.group(2), value)
+    if isinstance(value, np.generic):
+        return plain(value.item())
+    if isinstance(value, np.ndarray):
+        return plain(value.tolist())
+    if isinstance(value, dict):
+        return {str(plain(k)) if not isinstance(k, str) else plain(k): plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [plain(v) for v in value]
+    return value
+
+
+def _flag(f) -> str:
+    """One flag as text without numpy reprs (a non-string flag through :func:`plain`)."""
+    return plain(f) if isinstance(f, str) else plain(str(plain(f)))
+
+
 _OPTIONAL = ("std", "conjugate", "conjugate_std", "separable", "direct", "direct_std")
 
 
@@ -158,10 +184,25 @@ def read_frd(path: str | os.PathLike) -> FRD:
     if path.is_dir():
         raise ValueError(f"path: expected an FRD file, got the directory {str(path)!r}")
     if path.suffix.lower() == ".npz":
-        try:
-            z = np.load(path, allow_pickle=False)
-        except (OSError, ValueError) as exc:
-            raise ValueError(f"{path.name}: expected an NPZ archive (numpy.savez), got an unreadable file ({exc})") from None
+        return _read_npz(path)
+    if path.suffix.lower() == ".csv":
+        return _read_csv(path)
+    raise ValueError(f"path: expected a .npz or .csv FRD file, got suffix {path.suffix!r}")
+
+
+def _read_npz(path: Path) -> FRD:
+    """An NPZ FRD; never unpickles (object arrays are refused, numpy's advice to load them is not repeated)."""
+    if not zipfile.is_zipfile(path):
+        with open(path, "rb") as fh:
+            head = fh.read(64)
+        what = ("a single .npy array (numpy.save)" if head.startswith(b"\x93NUMPY") else
+                "text (a CSV FRD needs the suffix .csv)" if head and _is_text(head) else "not a zip archive")
+        raise ValueError(f"{path.name}: not an NPZ archive (numpy.savez, a zip of .npy arrays): the file is {what}")
+    try:
+        z = np.load(path, allow_pickle=False)
+    except (OSError, ValueError, zipfile.BadZipFile) as exc:
+        raise ValueError(f"{path.name}: not a readable NPZ archive (numpy.savez): {exc}") from None
+    try:
         with z:
             keys = set(z.files)
             for k in ("frequency", "response"):
@@ -171,16 +212,36 @@ def read_frd(path: str | os.PathLike) -> FRD:
             if "metadata" in keys:
                 try:
                     meta = json.loads(str(z["metadata"]))
-                except json.JSONDecodeError as exc:
-                    raise ValueError(f"{path.name}: metadata: expected a JSON string, got unparsable text ({exc})") from None
-            extra = {k: z[k] for k in _OPTIONAL if k in keys}
-            try:
-                return FRD(z["frequency"], z["response"], metadata=meta, **extra)
-            except ValueError as exc:
-                raise ValueError(f"{path.name}: {exc}") from None
-    if path.suffix.lower() == ".csv":
-        return _read_csv(path)
-    raise ValueError(f"path: expected a .npz or .csv FRD file, got suffix {path.suffix!r}")
+                except ValueError as exc:  # JSONDecodeError, or an object (pickled) array
+                    got = _no_pickle(exc) if "pickle" in str(exc).lower() else f"unparsable text ({exc})"
+                    raise ValueError(f"{path.name}: metadata: expected a JSON string, got {got}") from None
+            arrays = {}
+            for k in ("frequency", "response", *_OPTIONAL):
+                if k in keys:
+                    try:
+                        arrays[k] = z[k]
+                    except ValueError as exc:  # an object (pickled) array, a broken .npy member
+                        raise ValueError(f"{path.name}: {k}: expected a numeric array, got {_no_pickle(exc)}") from None
+    except (OSError, zipfile.BadZipFile) as exc:
+        raise ValueError(f"{path.name}: not a readable NPZ archive (numpy.savez): {exc}") from None
+    try:
+        return FRD(arrays.pop("frequency"), arrays.pop("response"), metadata=plain(meta), **arrays)
+    except ValueError as exc:
+        raise ValueError(f"{path.name}: {exc}") from None
+
+
+def _is_text(head: bytes) -> bool:
+    try:
+        head.decode("utf-8")
+    except UnicodeDecodeError:
+        return False
+    return all(32 <= b < 127 or b in b"\t\r\n" for b in head)
+
+
+def _no_pickle(exc) -> str:
+    """numpy's message without its advice to load pickles (never followed here)."""
+    text = str(exc)
+    return "an object array (pickled data, never loaded)" if "pickle" in text.lower() else f"an unreadable array ({text})"
 
 
 def _read_csv(path: Path) -> FRD:
@@ -220,10 +281,11 @@ def write_frd(path: str | os.PathLike, frd: FRD) -> Path:
     from analysis.report.io import atomic_path
 
     path = Path(path)
-    meta = dict(frd.metadata)
+    meta = plain(dict(frd.metadata))
     if frd.flags:
-        meta["flags"] = list(frd.flags)
-    arrays = {"frequency": frd.frequency, "response": frd.response, "metadata": json.dumps(meta, default=str)}
+        meta["flags"] = [_flag(f) for f in frd.flags]
+    arrays = {"frequency": frd.frequency, "response": frd.response,
+              "metadata": json.dumps(meta, default=lambda o: plain(str(o)))}
     for k in _OPTIONAL:
         v = getattr(frd, k)
         if v is not None:

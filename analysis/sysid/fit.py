@@ -362,7 +362,8 @@ def _refine(problem: FitProblem, par: PoleResidueParameters, theta0: np.ndarray,
         try:
             if cfg.nls_method == "lm":
                 x1, c1, ok, out.message = levenberg_marquardt(fj, theta0, cost_floor=1e-4 * roundoff,
-                                                              blocks=par.channel_blocks(zn.size))
+                                                              blocks=par.channel_blocks(zn.size),
+                                                              admissible=par.bounded)
             else:
                 sol = scipy.optimize.least_squares(
                     lambda t: fj(t, False)[0], theta0, jac=lambda t: fj(t)[1], method=cfg.nls_method, x_scale="jac",

@@ -23,6 +23,12 @@ log = logging.getLogger(__name__)
 
 _LAM0 = 1e-12
 
+#: largest pole magnitude (scaled Laplace variable: the data lie in ``|z| <= 1``) a refinement step may reach. A
+#: superfluous pole can lower the cost all the way to infinity (its term tends to a constant, a second
+#: feedthrough), the scaled steps then grow geometrically and the parameters overflow; beyond this bound the
+#: pole's term is constant to 1e-8 over the band, so nothing is lost by stopping it there.
+POLE_BOUND = 1e8
+
 
 class PoleResidueParameters:
     """Map between real parameter vector theta and (poles, residues, feedthrough).
@@ -145,6 +151,10 @@ class PoleResidueParameters:
             return (self.M.T @ v) / self._mtm
         return np.linalg.lstsq(self.M, v, rcond=None)[0]
 
+    def bounded(self, theta) -> bool:
+        """True if every pole of ``theta`` is within :data:`POLE_BOUND` (the admissible set of the refinement)."""
+        return bool(np.all(np.abs(self.unpack(theta)[0]) <= POLE_BOUND))
+
     def unpack(self, theta):
         v = theta if self.M is None else self.M @ theta
         n, m = self.n, self.m
@@ -262,7 +272,7 @@ def residual_and_jacobian(z, G, W, par: PoleResidueParameters, theta, criterion,
 
 
 def levenberg_marquardt(fun_jac, theta0, *, max_iter: int = 200, rtol: float = 1e-14, cost_floor: float = 0.0,
-                        blocks=None):
+                        blocks=None, admissible=None):
     """Levenberg-Marquardt minimisation of ``|r(theta)|^2`` with Jacobian scaling (Marquardt's D = column norms).
 
     Parameters
@@ -277,6 +287,9 @@ def levenberg_marquardt(fun_jac, theta0, *, max_iter: int = 200, rtol: float = 1
     blocks : tuple, optional
         ``(shared_columns, [(rows_c, columns_c), ...])``: block structure of ``J`` (columns ``columns_c``
         nonzero only in rows ``rows_c``), exploited in the QR factorisation (same steps, less work).
+    admissible : callable, optional
+        ``admissible(theta) -> bool``; a trial step outside is rejected like one that raises the cost (the
+        damping grows), e.g. :meth:`PoleResidueParameters.bounded`: no pole runs off to infinity.
 
     Returns
     -------
@@ -316,7 +329,7 @@ def levenberg_marquardt(fun_jac, theta0, *, max_iter: int = 200, rtol: float = 1
             t_new = theta + step
             r_new = fun_jac(t_new, want_jac=False)[0]
             c_new = float(r_new @ r_new)
-            if np.isfinite(c_new) and c_new < cost:
+            if np.isfinite(c_new) and c_new < cost and (admissible is None or admissible(t_new)):
                 accepted = True
                 break
             lam *= 10.0
