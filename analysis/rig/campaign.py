@@ -100,7 +100,7 @@ def plan_campaign(name: str, simulation: dict, model_cfg: dict, compressor, rig,
     pandas.DataFrame with the columns of :data:`analysis.rigdata.formats.RUN_SHEET_COLUMNS`.
     """
     from analysis.model import Distortion, operating_point
-    from analysis.rig.simulator import rig_model_settings
+    from analysis.rig.runs.context import rig_model_settings
 
     progs = simulation.get("programmes", {})
     if name not in progs:
@@ -338,12 +338,12 @@ def campaign_truth(sheet: pd.DataFrame, compressor_path, simulation: dict) -> di
     """Ground truth of a campaign: the model (XHG) stall point and its eigenvalue for every distortion.
 
     The stall point of each distortion label at its nominal screen position (the first row of the label, screen
-    angle 0), with the simulator's model numerics (:func:`analysis.rig.simulator.rig_model_settings`).
+    angle 0), with the simulator's model numerics (:func:`analysis.rig.runs.context.rig_model_settings`).
 
     Returns a JSON-ready dict ``{"stall_points": {label: {"mean_flow", "eigenvalue": [re, im], ...}}}``.
     """
     from analysis.model import Compressor, Distortion
-    from analysis.rig.simulator import rig_model_settings
+    from analysis.rig.runs.context import rig_model_settings
 
     comp = Compressor.from_yaml(compressor_path)
     settings = rig_model_settings(simulation)

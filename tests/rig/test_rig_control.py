@@ -20,6 +20,7 @@ from analysis import fourier
 from analysis.config import load_config
 from analysis.rig.campaign import make_simulator
 from analysis.rig.instruments import Servo
+from analysis.rig.runs.loop import loop_system, sampled_loop_eigenvalues
 from analysis.rigdata.description import vane_coefficient_matrix
 from analysis.rigdata.formats import read_run_sheet
 
@@ -78,9 +79,9 @@ def _sim_loop_eigs(sim, lin, ctrl):
 
     Mv = vane_coefficient_matrix(sim.rig.vane_angles_deg, sim.N, sim.rig["agvs"]["spacing_deg"])
     S = fourier.synthesis_matrix(sim.N, sim.theta_s)
-    L = sim._loop_system(lin, servo, Mv, S)
+    L = loop_system(sim, lin, servo, Mv, S)
     Phi, Gam = lifted(L["A"], L["B"], sim.h)
-    return sim._sampled_loop_eigenvalues(Phi, Gam[:, :12], ctrl, L["Cy"])[1]
+    return sampled_loop_eigenvalues(sim, Phi, Gam[:, :12], ctrl, L["Cy"])[1]
 
 
 def _match(lam_a, lam_b, k=6):
@@ -97,7 +98,7 @@ def test_simulated_loop_equals_the_control_packages_loop(sim, setup, name):
     ctrl, _ = sim.controller(name, row)
     lin = sim.operating_point(row)[1]
     if name == "LQG":
-        harm = sim._lqg[("d19", 1.9, 120.0)].controller        # the design on harmonics
+        harm = sim.lqg_designs[("d19", 1.9, 120.0)].controller        # the design on harmonics
     else:
         harm = setup.controller("DF")
     ref = discrete_loop(lin, setup.structure("upstream_16"), harm).eigenvalues

@@ -1,0 +1,202 @@
+"""What the runs of one simulator share (:class:`RigSetup`) and what one run carries (:class:`RunContext`)."""
+
+from __future__ import annotations
+
+import zlib
+from dataclasses import dataclass
+from datetime import datetime
+
+import numpy as np
+
+from analysis.model.distortion import Distortion
+from analysis.model.settings import ModelSettings, OperatingPoint, operating_point
+from analysis.model.steady import SteadyState
+from analysis.rig.dynamics import PsiResidual, StalledCharacteristic
+from analysis.rig.instruments import KingsLaw, bessel_sos
+from analysis.rig.variants import NOMINAL, rig_compressor
+from analysis.rigdata.description import RigConfig
+
+__all__ = ["DEFAULT_SETTINGS", "RigSetup", "RunContext", "merge_settings", "rig_model_settings", "run_seed"]
+
+#: Defaults of the ``simulation:`` config section that shape the signals (see config/config.yaml).
+DEFAULT_SETTINGS = {
+    "sim_rate_hz": 1000.0,
+    "preroll_s": 2.0,
+    "campaign_seed": 1996,
+    "campaign_start": "1996-03-04T09:00:00",
+    "n_steady": 32,
+    "n_perturbation": 16,
+    "process_noise": {"p_t1_rms": 0.004, "harmonic_decay": 0.5, "p_s6_rms": 0.004, "f_min_rotor": 0.01},
+    "measurement_noise": {"white_rms": 0.003, "one_over_f_rms": 0.003, "f_min_rotor": 0.01, "electronic_V": 0.0003},
+    "once_per_rev": {"uniform": [0.0003, 0.0015, 0.0001, 0.0001], "per_dynamic_head": [0.001, 0.001, 0.002, 0.0008]},
+    "modulation": {"epsilon": 0.5},
+    "temperature": {"mean_K": 295.15, "spread_K": 2.0, "drift_K_per_hour": 0.5},
+    "calibration": {"speeds_rpm": [600.0, 1500.0, 2400.0], "flows": [0.50, 0.60, 0.78], "record_s": 2.0,
+                    "turbulence_rms": 0.004},
+    "stall_model": {"phi_branch": 0.30, "phi_valley": 0.10, "psi_valley": 0.35, "reverse_curvature": 5.0,
+                    "grid_step": 0.0005, "detect_drop": 0.08, "post_stall_s": 2.0},
+    "rig_variants": {},
+    # campaigns whose open-loop forced runs carry Eq. 5.10's second-order term of psi (dynamic.forced_open_loop)
+    "forced_second_order": [],
+}
+
+
+def merge_settings(base: dict, over: dict | None) -> dict:
+    """``base`` updated by ``over``, nested dicts merged key by key (a new dict; neither argument changes)."""
+    out = dict(base)
+    for k, v in (over or {}).items():
+        out[k] = merge_settings(base[k], v) if isinstance(v, dict) and isinstance(base.get(k), dict) else v
+    return out
+
+
+def rig_model_settings(simulation: dict) -> ModelSettings:
+    """The numerics of the simulated rig's model: the harmonic counts of the ``simulation:`` section, the rest
+    :class:`analysis.model.settings.ModelSettings`' defaults (extended model, steady tolerance 1e-11, dynamic heads
+    at the operating flow, lagged steady losses, Eq. 3.63's tau_r perturbation dropped).
+
+    Not the ``model:`` section: the rig's physics (and so its raw files and truth) must not move when the
+    analysis's numerics are edited, and the workflow hands the simulator only the ``simulation:`` section and the
+    compressor file. The simulator, the campaign planner and the campaign truth all use these settings.
+
+    Parameters
+    ----------
+    simulation : dict
+        The ``simulation:`` config section (``n_steady``, ``n_perturbation``; missing keys take
+        :data:`DEFAULT_SETTINGS`).
+
+    Returns
+    -------
+    ModelSettings
+    """
+    n_steady = simulation.get("n_steady", DEFAULT_SETTINGS["n_steady"])
+    n_perturbation = simulation.get("n_perturbation", DEFAULT_SETTINGS["n_perturbation"])
+    return ModelSettings().with_harmonics(int(n_steady), int(n_perturbation))
+
+
+def run_seed(run_id: str, seed: int) -> np.random.Generator:
+    """Generator for one run: the run sheet's seed and a hash of the run id."""
+    return np.random.default_rng([int(seed), zlib.crc32(run_id.encode())])
+
+
+@dataclass
+class RunContext:
+    """One run being simulated.
+
+    Attributes
+    ----------
+    row : dict
+        The run-sheet row.
+    rng : numpy.random.Generator
+        The run's generator (:func:`run_seed`); every random draw of the run, in a fixed order.
+    start_time : datetime
+        Session start of the run (campaign start + 20 min per run index).
+    ambient_pressure_Pa, ambient_temperature_K : float
+        The run's ambient conditions, Pa and K.
+    """
+
+    row: dict
+    rng: np.random.Generator
+    start_time: datetime
+    ambient_pressure_Pa: float
+    ambient_temperature_K: float
+
+
+class RigSetup:
+    """What every run of one simulator shares: the rig, its settings, the compressor and the model's numerics.
+
+    Parameters
+    ----------
+    rig : RigConfig
+    settings : dict
+        The ``simulation:`` config section (missing keys take :data:`DEFAULT_SETTINGS`; unknown keys ignored).
+    compressor : analysis.model.Compressor
+        The design compressor (a run's rig variant is derived from it, :meth:`compressor_for`).
+    campaign : str
+
+    Attributes
+    ----------
+    s : dict
+        The merged settings.
+    model : ModelSettings
+        The model's numerics (:func:`rig_model_settings`); ``N`` its perturbation harmonics.
+    fs, daq_rate : float
+        Simulation and DAQ (= control) rates, Hz; ``decim = fs / daq_rate`` (an integer).
+    ts, h : float
+        Seconds per unit of nondimensional time ``tau``; the simulation step in ``tau``.
+    theta_s, theta_a : ndarray, shape (16,), (12,)
+        Hot-wire and vane angles, rad.
+    kings : KingsLaw
+        The campaign's hot-wire coefficients (seeded by ``campaign_seed``).
+    sos : ndarray
+        The anti-alias Bessel filter at ``fs`` (second-order sections).
+    lqg_designs : dict
+        LQG designs per distortion (controller ``LQG``, :func:`analysis.rig.runs.loop.controller`).
+    """
+
+    def __init__(self, rig: RigConfig, settings: dict, compressor, campaign: str):
+        self.rig = rig
+        self.s = merge_settings(DEFAULT_SETTINGS, {k: v for k, v in (settings or {}).items() if k in DEFAULT_SETTINGS})
+        self.comp = compressor
+        self.campaign = campaign
+        self.fs = float(self.s["sim_rate_hz"])
+        self.daq_rate = float(rig["hotwires"]["sample_rate_hz"])
+        self.decim = int(round(self.fs / self.daq_rate))
+        if abs(self.decim * self.daq_rate - self.fs) > 1e-9:
+            raise ValueError(f"sim_rate_hz = {self.fs} must be an integer multiple of the DAQ rate {self.daq_rate} Hz")
+        self.ts = rig.time_scale_s                       # s per unit tau
+        self.h = 1.0 / self.fs / self.ts                 # tau per simulation step
+        self.theta_s = np.deg2rad(rig.hotwire_angles_deg)
+        self.theta_a = np.deg2rad(rig.vane_angles_deg)
+        self.model = rig_model_settings(self.s)          # the model's numerics (rig_model_settings)
+        self.N = self.model.n_perturbation
+        self.kings = KingsLaw.draw(np.random.default_rng([int(self.s["campaign_seed"]), 1]), rig)
+        self.sos = bessel_sos(self.fs, rig["hotwires"]["anti_alias"]["order"], rig["hotwires"]["anti_alias"]["cutoff_hz"])
+        self.lqg_designs: dict = {}
+
+    # ------------------------------------------------------------------ the model at a run's point
+    def distortion(self, row, screen_angle_deg: float | None = None) -> Distortion:
+        """The distortion of a run: :meth:`analysis.model.Distortion.from_run_row` (the one centre rule).
+
+        The screen at angle ``s`` blocks the sector centred on ``180 + s`` degrees. The run sheet's
+        ``screen_angle_deg`` is used unless ``screen_angle_deg`` is given: calibration and profile-map runs solve
+        the steady flow once at the row's (base) angle and rotate the solved fields to each acquisition's angle
+        (:func:`analysis.rig.runs.records.steady_fields`; exact, the model is rotationally symmetric); the LQG
+        controller is designed at screen angle 0 (a turned screen is the offset of Fig. 5.2).
+        """
+        return Distortion.from_run_row(row, screen_angle_deg=screen_angle_deg)
+
+    def compressor_for(self, row):
+        """The compressor a run is simulated on: the design one, or the run's rig variant (analysis.rig.variants)."""
+        name = str(row.get("rig_variant", NOMINAL) or NOMINAL)
+        if name != NOMINAL and row["kind"] not in ("forced", "noise"):
+            raise ValueError(f"run {row['run_id']}: rig variants are simulated for forced and noise runs only, not {row['kind']!r}")
+        try:
+            return rig_compressor(self.comp, self.s.get("rig_variants"), name)
+        except ValueError as exc:
+            raise ValueError(f"run {row['run_id']}: {exc}") from None
+
+    def operating_point(self, row, mean_flow: float | None = None) -> OperatingPoint:
+        """The model at a run's operating point: :func:`analysis.model.settings.operating_point` with the run's
+        compressor (:meth:`compressor_for`), distortion (:meth:`distortion`) and the rig's model numerics
+        (:func:`rig_model_settings`); ``mean_flow`` overrides the row's (flow coefficient).
+
+        Returns
+        -------
+        OperatingPoint
+            ``(steady, linear)``.
+        """
+        phi = float(row["mean_flow"] if mean_flow is None else mean_flow)
+        return operating_point(self.compressor_for(row), self.distortion(row), phi, self.model)
+
+    def steady_state(self, row) -> SteadyState:
+        """The steady flow of a run at its own mean flow and screen angle (:meth:`operating_point` without the
+        state space)."""
+        return self.model.steady(self.compressor_for(row), self.distortion(row), float(row["mean_flow"]))
+
+    def psi_residual(self, compressor, *, taylor: bool = True) -> PsiResidual:
+        """Eq. 5.10's residual pressure rise (:class:`analysis.rig.dynamics.PsiResidual`) of ``compressor`` with the
+        stalled characteristic of ``simulation.stall_model``, on 64 angles; ``taylor`` as in ``PsiResidual``."""
+        sc = self.s["stall_model"]
+        char = StalledCharacteristic(tuple(compressor.psi_coeffs), sc["phi_branch"], sc["phi_valley"], sc["psi_valley"],
+                                     sc["reverse_curvature"])
+        return PsiResidual(compressor, char, self.N, taylor=taylor)

@@ -1,0 +1,225 @@
+"""The controllers and the sampled closed loop of the simulated rig (thesis Chapter 5).
+
+The control computer samples the 16 filtered hot-wires at the 500 Hz control rate, computes the vane commands
+(the constant gain ``K' = F_na^-1 K F_ns`` of Eq. 5.6, or the dynamic LQG of §5.2.1 as a discrete state space) and
+applies them one sample later, limited to ±15°; 2nd-order servos move the vanes. The servos, the model's z-form
+and the anti-alias filters form one continuous augmented system (:func:`loop_system`), discretized exactly at the
+simulation step and stepped sample by sample (:func:`closed_loop`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.signal
+
+from analysis.control.controllers import controller_matrices, k_prime
+from analysis.control.loop import DiscreteController
+from analysis.control.lqg import design_rig_lqg
+from analysis.rig.dynamics import lifted
+from analysis.rigdata.description import bessel_analog
+
+__all__ = ["controller", "loop_system", "sampled_loop_eigenvalues", "controller_view", "closed_loop"]
+
+
+def controller(sim, name: str, row: dict | None = None):
+    """The controller ``name`` between the 16 hot-wires and the 12 vanes, from :mod:`analysis.control`.
+
+    Table 5.1 names (the rig file's ``control.controllers``) give the constant gain ``K'`` (Eq. 5.6) as a
+    controller without states (``HF-8``, ``DF-8``: the same on every other hot-wire, Table 5.2); ``LQG`` gives the
+    rig's LQG design (§5.2.1, the rig file's ``control.lqg``) for the run's distortion at its nominal screen
+    position (a turned screen is the offset of Fig. 5.2), discretized at the control rate, designed once per
+    distortion and simulator (``sim.lqg_designs``).
+
+    Returns
+    -------
+    ctrl : analysis.control.loop.DiscreteController on sensors: ``Ak`` (nk, nk), ``Bk`` (nk, 16),
+        ``Ck`` (12, nk), ``Dk`` (12, 16); radians per flow coefficient, one step = one control period
+    truth : dict, the controller's truth group (matrices, design summary)
+    """
+    if name == "LQG":
+        if row is None:
+            raise ValueError("controller 'LQG' is designed for a run's distortion: pass the run-sheet row")
+        key = (str(row["distortion"]), float(row["distortion_magnitude"]), float(row["distortion_extent_deg"]))
+        if key not in sim.lqg_designs:
+            try:
+                sim.lqg_designs[key] = design_rig_lqg(sim.rig, sim.model, sim.comp, sim.distortion(row, 0.0), key[0])
+            except ValueError as exc:
+                raise ValueError(f"run {row['run_id']}: controller 'LQG': {exc}") from None
+        des = sim.lqg_designs[key]
+        ctrl = des.controller.on_sensors(sim.rig.hotwire_angles_deg, sim.rig.vane_angles_deg)
+        summary = des.summary()
+        truth = {"name": name, "Ak": (ctrl.Ak, "1"), "Bk": (ctrl.Bk, "rad per flow coefficient"),
+                 "Ck": (ctrl.Ck, "1"), "Dk": (ctrl.Dk, "rad per flow coefficient"),
+                 "controller_states": (ctrl.n_states, "1"),
+                 "design_slope_factor": (summary["slope_factor"], "1"),
+                 "design_flow": (summary["design_flow"], "1"),
+                 "kalman_bandwidth": (summary["kalman_bandwidth_omega_r"], "omega_r")}
+        return ctrl, truth
+    base, wires = (name[:-2], 8) if name.endswith("-8") else (name, 16)
+    K, Kp = controller_matrices(base, sim.rig)
+    if wires == 8:
+        # HF-8 / DF-8 (Table 5.2): every other hot-wire at x_m (0, 45, ... deg), the others unused
+        used = np.arange(0, sim.theta_s.size, 2)
+        Kp = np.zeros_like(Kp)
+        Kp[:, used] = k_prime(K, np.asarray(sim.rig.hotwire_angles_deg)[used], sim.rig.vane_angles_deg,
+                              name=f"{name} (every other hot-wire)")
+    ns, nv = Kp.shape[1], Kp.shape[0]
+    ctrl = DiscreteController(np.zeros((0, 0)), np.zeros((0, ns)), np.zeros((nv, 0)), Kp, name)
+    return ctrl, {"name": name, "K": (K, "rad per flow coefficient"), "K_prime": (Kp, "rad per flow coefficient"),
+                  "hotwires_used": (wires, "1")}
+
+
+def loop_system(sim, lin, servo, Mv, S) -> dict:
+    """The continuous augmented system servo -> 12 vanes -> AGV coefficients -> model -> 16 sensors -> Bessel
+    filters, in nondimensional time.
+
+    State ``[servos (2 n_v), plant z (n), filters (n_f n_s)]``; inputs ``[commands (n_v, deg), w (m + 1)]``
+    (``w`` = the model's ``G`` inputs: inlet total pressure coefficients and plenum). Outputs: ``Cy`` the
+    filtered sensors (n_s), ``Cout`` the flow coefficients at x_m (m), ``Cface`` the compressor-face flow
+    ``dphi^(3) = z[:m] + E[:m] g`` (m), ``Cvane`` the vane deflections (n_v, deg).
+
+    Parameters
+    ----------
+    sim : RigSetup
+    lin : analysis.model.LinearModel
+    servo : analysis.rig.instruments.Servo
+    Mv : ndarray, shape (2N+1, n_v)
+        Vane deflections (rad) -> AGV deflection coefficients.
+    S : ndarray, shape (n_s, 2N+1)
+        Synthesis at the sensors.
+
+    Returns
+    -------
+    dict
+        ``A``, ``B``, ``Cy``, ``Cout``, ``Cface``, ``Cvane`` and ``nv``.
+    """
+    nv = Mv.shape[1]
+    As = np.zeros((2 * nv, 2 * nv))
+    Bs = np.zeros((2 * nv, nv))
+    Cs = np.zeros((nv, 2 * nv))
+    for k in range(nv):
+        w = servo.omega_n[k] * sim.ts               # rad per unit tau
+        As[2 * k : 2 * k + 2, 2 * k : 2 * k + 2] = [[0, 1], [-w * w, -2 * servo.damping * w]]
+        Bs[2 * k + 1, k] = w * w
+        Cs[k, 2 * k] = 1.0                           # vane deflection, degrees
+    b, a = bessel_analog()
+    Af, Bf, Cf, _ = scipy.signal.tf2ss(b, a)
+    Af, Bf = Af * sim.ts, Bf * sim.ts
+    nf, ns, n, m = Af.shape[0], S.shape[0], lin.A.shape[0], lin.C.shape[0]
+    Ain = Mv @ Cs * (np.pi / 180.0)                 # servo states -> AGV coefficients (rad)
+    N_aug = 2 * nv + n + nf * ns
+    i_s, i_p, i_f = slice(0, 2 * nv), slice(2 * nv, 2 * nv + n), slice(2 * nv + n, None)
+    A = np.zeros((N_aug, N_aug))
+    A[i_s, i_s] = As
+    A[i_p, i_s] = lin.Bz @ Ain
+    A[i_p, i_p] = lin.A
+    A[i_f, i_s] = np.kron(S @ lin.Dz @ Ain, Bf)
+    A[i_f, i_p] = np.kron(S @ lin.C, Bf)
+    A[i_f, i_f] = np.kron(np.eye(ns), Af)
+    B = np.zeros((N_aug, nv + lin.G.shape[1]))
+    B[i_s, :nv] = Bs
+    B[i_p, nv:] = lin.G
+    Cy = np.zeros((ns, N_aug))
+    Cy[:, i_f] = np.kron(np.eye(ns), Cf)
+    Cout = np.zeros((m, N_aug))
+    Cout[:, i_s] = lin.Dz @ Ain
+    Cout[:, i_p] = lin.C
+    Cface = np.zeros((m, N_aug))
+    Cface[:, i_s] = lin.E[:m] @ Ain
+    Cface[:, 2 * nv : 2 * nv + m] = np.eye(m)
+    Cvane = np.zeros((nv, N_aug))
+    Cvane[:, i_s] = Cs
+    return {"A": A, "B": B, "Cy": Cy, "Cout": Cout, "Cface": Cface, "Cvane": Cvane, "nv": nv}
+
+
+def sampled_loop_eigenvalues(sim, Phi, Gc, ctrl, Cy):
+    """Continuous-time equivalent eigenvalues (omega_r) of the sampled loop: hold over one control period
+    (``decim`` simulation steps), one sample of computation delay, the controller's own states.
+
+    Returns
+    -------
+    z : ndarray
+        Eigenvalues of the loop over one control period.
+    lam : ndarray
+        ``log z / T`` in rotor frequencies, least stable first.
+    """
+    PhiT, GamT = Phi.copy(), Gc.copy()
+    for _ in range(sim.decim - 1):
+        GamT = Phi @ GamT + Gc
+        PhiT = Phi @ PhiT
+    N, nv, nk = Phi.shape[0], Gc.shape[1], ctrl.n_states
+    Z = np.zeros((N + nv + nk, N + nv + nk))
+    Z[:N, :N] = PhiT
+    Z[:N, N : N + nv] = GamT
+    Z[N : N + nv, :N] = np.rad2deg(ctrl.Dk) @ Cy
+    Z[N : N + nv, N + nv :] = np.rad2deg(ctrl.Ck)
+    Z[N + nv :, :N] = ctrl.Bk @ Cy
+    Z[N + nv :, N + nv :] = ctrl.Ak
+    z = np.linalg.eigvals(Z)
+    lam = np.log(z.astype(complex)) / (sim.decim * sim.h)
+    return z, lam[np.argsort(-lam.real)]
+
+
+def controller_view(sim, dist_1rev, rng, n_ctrl) -> np.ndarray:
+    """Additive terms the control computer also sees (white measurement noise, once-per-rev), filtered by
+    the anti-alias filters and sampled at the control rate; (n_ctrl, 16)."""
+    extra = dist_1rev + sim.s["measurement_noise"]["white_rms"] * rng.standard_normal(dist_1rev.shape)
+    return scipy.signal.sosfilt(sim.sos, extra, axis=0)[:: sim.decim][:n_ctrl]
+
+
+def closed_loop(sim, lin, servo, Mv, S, W, reference, dist_1rev, name, rng, row=None):
+    """Closed loop with a controller of :func:`controller`, one control sample of delay, ±15° limit.
+
+    The augmented continuous system (:func:`loop_system`) is discretized exactly at the simulation step
+    and stepped sample by sample (the open-loop plant may be unstable, so the loop cannot be superposed on
+    a free response); the control computer samples the filtered sensors (plus the filtered measurement
+    noise and the once-per-rev disturbance) at 500 Hz, steps its own states (LQG) and updates the vane
+    commands one sample later.
+
+    Returns
+    -------
+    commands (n_ctrl, 12) deg, Y (n_sim, 2N+1) flow coefficients at x_m, vanes (n_sim, 12) deg, truth dict
+    """
+    ctrl, truth = controller(sim, name, row)
+    n_ctrl = reference.shape[0]
+    n_sim = W.shape[0]
+    L = loop_system(sim, lin, servo, Mv, S)
+    nv, Cy = L["nv"], L["Cy"]
+    Phi, Gam = lifted(L["A"], L["B"], sim.h)
+    Gc, Gw = Gam[:, :nv], Gam[:, nv:]
+    extra = controller_view(sim, dist_1rev, rng, n_ctrl)
+    Kp_deg = np.rad2deg(ctrl.Dk)
+    KpCy = Kp_deg @ Cy
+    Ak, Bk, Ck_deg = ctrl.Ak, ctrl.Bk, np.rad2deg(ctrl.Ck)
+    dynamic = ctrl.n_states > 0
+    xk = np.zeros(ctrl.n_states)
+    GW = W @ Gw.T                                    # (n_sim, N_aug) process-noise forcing per step
+    X = np.empty((n_sim, Phi.shape[0]))
+    commands = np.zeros((n_ctrl, nv))
+    lim = servo.limit_deg
+    x = np.zeros(Phi.shape[0])
+    c = np.clip(reference[0], -lim, lim)
+    nxt = c
+    for j in range(n_sim):
+        X[j] = x
+        if j % sim.decim == 0:
+            k = j // sim.decim
+            c = nxt
+            commands[k] = c
+            u = KpCy @ x + Kp_deg @ extra[k]         # computed from sample k, applied at k + 1
+            if dynamic:
+                y = Cy @ x + extra[k]
+                u = u + Ck_deg @ xk
+                xk = Ak @ xk + Bk @ y
+            nxt = np.clip(u + reference[min(k + 1, n_ctrl - 1)], -lim, lim)
+        x = Phi @ x + Gc @ c + GW[j]
+        if not np.isfinite(x[0]):
+            raise FloatingPointError(f"closed loop diverged at step {j}")
+    Y = X @ L["Cout"].T
+    vanes = X @ L["Cvane"].T
+    zcl, lam = sampled_loop_eigenvalues(sim, Phi, Gc, ctrl, Cy)
+    truth.update({"computational_delay_samples": (1, "1"), "control_rate": (sim.daq_rate, "Hz"),
+                  "closed_loop_max_abs_z": (float(np.abs(zcl).max()), "1"),
+                  "closed_loop_eigenvalues": (lam[:20], "omega_r"),
+                  "saturated_fraction": (float(np.mean(np.abs(commands) >= lim - 1e-9)), "1")})
+    return commands, Y, vanes, truth

@@ -1,0 +1,302 @@
+"""Stall-inception runs (thesis §2.4.2): the throttle closing slowly through the stall point.
+
+A nonlinear harmonic model: the linear XHG model scheduled along the ramp (one state space per grid flow, a
+warm-started :class:`analysis.model.OperatingPointSolver`) plus the full nonlinearity of a stalled characteristic,
+whose second-order term is Eq. 5.10 (:class:`analysis.rig.dynamics.PsiResidual`, evaluated on the characteristic
+itself), integrated with an exponential integrator (exact for the linear part, :func:`analysis.rig.dynamics.lifted`);
+open loop (:func:`ramp_open_loop`) or in closed loop with the servos, filters and controller of
+:mod:`analysis.rig.runs.loop` (:func:`ramp_closed_loop`). The stall is detected when the face mean-flow
+perturbation falls below ``-stall_model.detect_drop``; the run goes on for ``post_stall_s``.
+
+``simulate(sim, ctx, run_dir) -> (files, truth, extra)`` (see :meth:`analysis.rig.simulator.Simulator.run`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from analysis import fourier
+from analysis.rig.dynamics import lifted
+from analysis.rig.instruments import Servo
+from analysis.rig.runs.loop import controller, controller_view, loop_system, sampled_loop_eigenvalues
+from analysis.rig.runs.records import hotwire_record, throttle_position
+from analysis.rig.runs.signals import disturbance_terms, process_noise
+from analysis.rigdata.description import vane_coefficient_matrix
+
+__all__ = ["simulate", "Ramp", "ramp_setpoint", "ramp_open_loop", "ramp_closed_loop", "write_record"]
+
+
+def simulate(sim, ctx, run_dir):
+    """Throttle closing slowly through the stall point; nonlinear harmonic model (see the module doc)."""
+    row, rng = ctx.row, ctx.rng
+    sc = sim.s["stall_model"]
+    N, m = sim.N, fourier.n_coefficients(sim.N)
+    comp, dist = sim.compressor_for(row), sim.distortion(row)
+    sp = sim.model.stall_point(comp, dist)
+    phi0, phi1 = float(row["mean_flow"]), float(row["end_flow"])
+    settle = float(row["settle_s"]) if np.isfinite(row["settle_s"]) else 0.0
+    ramp = float(row["duration_s"])
+    grid = np.arange(phi0 + sc["grid_step"], phi1 - sc["grid_step"], -sc["grid_step"])
+    solver = sim.model.solver(comp, dist)
+    residual = sim.psi_residual(comp, taylor=False)
+    n_pre = int(round(sim.s["preroll_s"] * sim.fs))
+    n_max = n_pre + int(round((settle + ramp) * sim.fs))
+    n_post = int(round(sc["post_stall_s"] * sim.fs))
+    ramp_spec = (phi0, phi1, settle, ramp, n_pre, n_post)
+    if row["controller"] != "none":
+        W = process_noise(sim, rng, n_max, m)
+        steps, ops, (dist_1rev, modulation), truth_ctrl = ramp_closed_loop(sim, row, rng, solver, grid, W, residual, ramp_spec)
+    else:
+        steps, ops, truth_ctrl = ramp_open_loop(sim, row, rng, solver, grid, residual, ramp_spec, n_max, m)
+        dist_1rev = None
+    n_sim = (steps.n_end // sim.decim) * sim.decim
+    Y, target, j_of = steps.Y[:n_sim], steps.target[:n_sim], steps.j_of[:n_sim]
+    t = np.arange(n_sim) / sim.fs
+    tau = t / sim.ts
+    S = fourier.synthesis_matrix(N, sim.theta_s)
+    phis_sensors = np.stack([op.flow_at(sim.theta_s, sim.rig.axial_station) for op in ops])  # (n_grid, 16)
+    if dist_1rev is None:
+        dist_1rev, modulation = disturbance_terms(sim, row, rng, tau)
+    else:
+        dist_1rev, modulation = dist_1rev[:n_sim], modulation[:n_sim]
+    phi_sensors = phis_sensors[j_of] + (Y @ S.T) * modulation + dist_1rev
+    return write_record(sim, ctx, run_dir, sp, grid, Y, target, j_of, steps.stall_k, n_pre, n_sim, ops, phis_sensors,
+                        phi_sensors, truth_ctrl, (phi0, phi1, settle, ramp))
+
+
+def ramp_setpoint(sim, n_max, grid, ramp_spec):
+    """Throttle ramp per simulation step: the flow set point (n_max,) and its grid index (n_max,): held at
+    ``phi0`` over the preroll and ``settle``, then linear to ``phi1`` over ``ramp`` seconds."""
+    phi0, phi1, settle, ramp, n_pre = ramp_spec[:5]
+    t = (np.arange(n_max) - n_pre) / sim.fs
+    frac = np.where(t < settle, 0.0, np.minimum((t - settle) / ramp, 1.0))
+    target = phi0 + frac * (phi1 - phi0)
+    j_of = np.clip(np.rint((grid[0] - target) / sim.s["stall_model"]["grid_step"]), 0, len(grid) - 1).astype(int)
+    return target, j_of
+
+
+class Ramp:
+    """The steps of a stall run as both loops take them: the set point, the flow at x_m and the stall detection.
+
+    Parameters
+    ----------
+    sim : RigSetup
+    grid : ndarray, shape (n_grid,)
+        Grid mean flows (decreasing).
+    ramp_spec : tuple
+        ``(phi0, phi1, settle, ramp, n_pre, n_post)`` (flows, seconds, simulation steps).
+    n_max : int
+        Steps at the most.
+    m : int
+        Flow coefficients at x_m per step (``2N+1``).
+
+    Attributes
+    ----------
+    Y : ndarray, shape (n_max, m)
+        Flow coefficients at x_m, filled by the loop (valid up to ``n_end``).
+    target, j_of : ndarray, shape (n_max,)
+        Set point and its grid index (:func:`ramp_setpoint`).
+    stall_k : int or None
+        Step at which the face mean-flow perturbation first fell below ``-detect_drop`` after the preroll.
+    n_end : int
+        Steps taken: ``n_max``, or ``post_stall_s`` after the stall.
+    """
+
+    def __init__(self, sim, grid, ramp_spec, n_max, m):
+        self.n_pre, self.n_post = ramp_spec[4], ramp_spec[5]
+        self.fs = sim.fs
+        self.detect_drop = sim.s["stall_model"]["detect_drop"]
+        self.Y = np.empty((n_max, m))
+        self.target, self.j_of = ramp_setpoint(sim, n_max, grid, ramp_spec)
+        self.stall_k = None
+        self.n_max = self.n_end = n_max
+
+    def time(self, k) -> float:
+        """Seconds of step ``k`` since the end of the preroll."""
+        return (k - self.n_pre) / self.fs
+
+    def done(self, k, face_mean_flow) -> bool:
+        """After step ``k`` with the face mean-flow perturbation ``face_mean_flow``: True when the run ends."""
+        if self.stall_k is None and k > self.n_pre and face_mean_flow < -self.detect_drop:
+            self.stall_k = k
+            self.n_end = min(self.n_max, k + self.n_post)
+        return k + 1 >= self.n_end
+
+
+def ramp_open_loop(sim, row, rng, solver, grid, residual, ramp_spec, n_max, m):
+    """The open-loop nonlinear harmonic model along the throttle ramp (no vane input); the residual pressure
+    rise (:class:`analysis.rig.dynamics.PsiResidual`) of the face flow forces the inlet total pressure.
+
+    Returns
+    -------
+    steps : Ramp
+    ops : list of SteadyState
+        The grid's operating points.
+    truth : dict
+        Empty (no controller).
+    """
+    models = []
+    for phi in grid:
+        lin = solver.linear(float(phi))
+        op = lin.steady
+        Phi, Gam = lifted(lin.A, lin.G, sim.h)
+        models.append((Phi, Gam, lin.C, residual.about(op.flow_at), op))
+    W = process_noise(sim, rng, n_max, m)
+    x = np.zeros(lin.A.shape[0])
+    steps = Ramp(sim, grid, ramp_spec, n_max, m)
+    for k in range(n_max):
+        Phi, Gam, C, base, _ = models[steps.j_of[k]]
+        steps.Y[k] = C @ x
+        u = W[k].copy()
+        u[:m] += residual(x[:m], base)
+        x = Phi @ x + Gam @ u
+        if not np.all(np.isfinite(x)):
+            raise FloatingPointError(f"run {row['run_id']}: nonlinear stall model diverged at t = {steps.time(k):.3f} s")
+        if steps.done(k, x[0]):
+            break
+    return steps, [mdl[4] for mdl in models], {}
+
+
+def ramp_closed_loop(sim, row, rng, solver, grid, W, residual, ramp_spec):
+    """The nonlinear harmonic model along the throttle ramp in closed loop with the run's controller.
+
+    Per grid flow the augmented loop of :func:`analysis.rig.runs.loop.loop_system` (servos, plant, anti-alias
+    filters) is discretized exactly at the simulation step; the control computer runs at the control rate with one
+    sample of delay and the ±15° limit, as in :func:`analysis.rig.runs.loop.closed_loop`; the stalled
+    characteristic's residual (beyond its tangent, Eq. 5.10 and the stalled branch) enters at the compressor face
+    flow ``dphi^(3)``.
+
+    Truth: the sampled linear loop's growth rate on the grid (with this run's servos) and the flow where
+    it crosses zero (``linear_loop_stall_point``), the saturated fraction of the commands.
+
+    Returns
+    -------
+    steps : Ramp
+    ops : list of SteadyState
+        The operating points of the grid flows the ramp reached.
+    disturbances : tuple
+        ``(dist_1rev, modulation)``, each (n_max, 16) (:func:`analysis.rig.runs.signals.disturbance_terms`).
+    truth : dict
+        The controller's truth group.
+    """
+    N, m = sim.N, fourier.n_coefficients(sim.N)
+    n_max = W.shape[0]
+    servo = Servo.from_rig(sim.rig, rng, sim.fs)
+    Mv = vane_coefficient_matrix(sim.rig.vane_angles_deg, N, sim.rig["agvs"]["spacing_deg"])
+    S = fourier.synthesis_matrix(N, sim.theta_s)
+    ctrl, truth = controller(sim, str(row["controller"]), row)
+    t = np.arange(n_max) / sim.fs
+    dist_1rev, modulation = disturbance_terms(sim, row, rng, t / sim.ts)
+    n_ctrl = -(-n_max // sim.decim)
+    extra = controller_view(sim, dist_1rev, rng, n_ctrl)
+    models, ops = {}, {}
+
+    def model(j):
+        """The loop at grid flow ``j``, built when the ramp first reaches it (flows below the stall: never)."""
+        if j not in models:
+            lin = solver.linear(float(grid[j]))
+            ops[j] = lin.steady
+            L = loop_system(sim, lin, servo, Mv, S)
+            Phi, Gam = lifted(L["A"], L["B"], sim.h)
+            models[j] = (Phi, Gam[:, :nv], Gam[:, nv:], np.vstack([L["Cout"], L["Cface"]]), L["Cy"],
+                         residual.about(lin.steady.flow_at))
+        return models[j]
+
+    nv = sim.rig["agvs"]["count"]
+    Kd, Ckd, Ak, Bk = np.rad2deg(ctrl.Dk), np.rad2deg(ctrl.Ck), ctrl.Ak, ctrl.Bk
+    dynamic = ctrl.n_states > 0
+    lim = servo.limit_deg
+    x = np.zeros(model(0)[0].shape[0])
+    xk = np.zeros(ctrl.n_states)
+    c = np.zeros(nv)
+    nxt = c
+    commands = np.zeros((n_ctrl, nv))
+    steps = Ramp(sim, grid, ramp_spec, n_max, m)
+    for k in range(n_max):
+        Phi, Gc, Gw, Cof, Cy, base = model(steps.j_of[k])
+        if k % sim.decim == 0:
+            kc = k // sim.decim
+            c = nxt
+            commands[kc] = c
+            y = Cy @ x + extra[kc]
+            u = Kd @ y
+            if dynamic:
+                u = u + Ckd @ xk
+                xk = Ak @ xk + Bk @ y
+            nxt = np.clip(u, -lim, lim)
+        yo = Cof @ x
+        steps.Y[k] = yo[:m]
+        w = W[k].copy()
+        w[:m] += residual(yo[m:], base)
+        x = Phi @ x + Gc @ c + Gw @ w
+        if not np.all(np.isfinite(x)):
+            raise FloatingPointError(f"run {row['run_id']}: nonlinear closed-loop stall model diverged at "
+                                     f"t = {steps.time(k):.3f} s")
+        if steps.done(k, yo[m]):
+            break
+    # the sampled linear loop's neutral flow: bisection on the grid flows the ramp reached, linear in between
+    growth = {}
+
+    def rate(j):
+        if j not in growth:
+            Phi, Gc, _, _, Cy = model(j)[:5]
+            growth[j] = float(sampled_loop_eigenvalues(sim, Phi, Gc, ctrl, Cy)[1][0].real)
+        return growth[j]
+
+    n_visited = max(models) + 1                      # grid flows the ramp reached
+    lo, hi = 0, n_visited - 1
+    while rate(hi) < 0 and hi < len(grid) - 1:        # stalled before the linear loop: look further down
+        hi = min(len(grid) - 1, hi + 8)
+    phi_lin = float("nan")
+    if rate(lo) < 0 < rate(hi):
+        while hi - lo > 1:
+            mid = (lo + hi) // 2
+            lo, hi = (mid, hi) if rate(mid) < 0 else (lo, mid)
+        g0, g1 = growth[lo], growth[hi]
+        phi_lin = float(grid[lo] + (grid[hi] - grid[lo]) * g0 / (g0 - g1))
+    ops = [ops[j] for j in range(n_visited)]        # the ramp visits every grid flow down to the last it reached
+    n_used = -(-steps.n_end // sim.decim)
+    sat = np.abs(commands[:n_used]) >= lim - 1e-9
+    k_pre = n_used if steps.stall_k is None else steps.stall_k // sim.decim     # the pre-stall part of the record
+    k_2s = max(0, k_pre - int(round(2.0 * sim.daq_rate)))
+    truth.update({"computational_delay_samples": (1, "1"), "control_rate": (sim.daq_rate, "Hz"),
+                  "grid_growth_rate": (np.array([[grid[j], growth[j]] for j in sorted(growth)]), "phi, omega_r"),
+                  "linear_loop_stall_point": (phi_lin, "1"),
+                  "saturated_fraction": (float(np.mean(sat)), "1"),
+                  "saturated_fraction_2s_before_stall": (float(np.mean(sat[k_2s:k_pre])) if k_pre > k_2s else 0.0, "1"),
+                  "max_abs_command_before_stall": (float(np.abs(commands[:k_pre]).max()) if k_pre else 0.0, "deg")})
+    return steps, ops, (dist_1rev, modulation), truth
+
+
+def write_record(sim, ctx, run_dir, sp, grid, Y, target, j_of, stall_k, n_pre, n_sim, ops, phis_sensors,
+                  phi_sensors, truth_ctrl, ramp_spec):
+    """Write the stall run's hot-wire log; its truth and summary (``(files, truth, extra)``)."""
+    row = ctx.row
+    sc = sim.s["stall_model"]
+    phi0, phi1, settle, ramp = ramp_spec
+    u_w0 = float(sim.rig["nominal"]["wheel_speed_m_s"])
+    speed = np.full(n_sim, u_w0)
+    rec0 = n_pre // sim.decim
+    n_rec = n_sim // sim.decim - rec0
+    throttle = throttle_position(np.array([op.throttle_constant for op in ops])[j_of])
+    files = [hotwire_record(sim, ctx, run_dir / "hotwire.h5", phi_sensors, speed, rec0, n_rec, throttle=throttle,
+                            screen_angle_deg=float(row["screen_angle_deg"]), daq_t0=30.0, trigger_id=1)]
+    stalled = stall_k is not None
+    t_stall = (stall_k - n_pre) / sim.fs if stalled else float("nan")
+    phi_at_stall = float(target[stall_k]) if stalled else float("nan")
+    # the onset: last time the first-harmonic amplitude was below 3x its pre-ramp level
+    truth = {"stall": {"model_stall_point": (sp.mean_flow, "1"), "model_stall_eigenvalue": (complex(sp.eigenvalue), "omega_r"),
+                       "stalled": (int(stalled), "1"), "stall_time": (t_stall, "s since record start"),
+                       "mean_flow_setpoint_at_stall": (phi_at_stall, "1"),
+                       "setpoint": (target[:: sim.decim][rec0:], "1"),
+                       "face_mean_flow": (target[:: sim.decim][rec0:] + Y[:: sim.decim, 0][rec0:], "1"),
+                       "ramp": ([phi0, phi1, settle, ramp], "phi, phi, s, s"),
+                       "grid_mean_flow": (grid[: len(ops)], "1"), "grid_flow_at_hotwires": (phis_sensors, "1")},
+             "characteristic": {"phi_branch": (sc["phi_branch"], "1"), "phi_valley": (sc["phi_valley"], "1"),
+                                "psi_valley": (sc["psi_valley"], "1"), "reverse_curvature": (sc["reverse_curvature"], "1")}}
+    extra = {"model_stall_point": sp.mean_flow, "stalled": stalled, "mean_flow_setpoint_at_stall": phi_at_stall,
+             "stall_time_s": t_stall, "controller": str(row["controller"])}
+    if truth_ctrl:
+        truth["controller"] = truth_ctrl
+        extra["linear_loop_stall_point"] = truth_ctrl["linear_loop_stall_point"][0]
+    return files, truth, extra
