@@ -753,7 +753,8 @@ def assemble_closed_loop(
     md.setdefault("harmonics", list(range(len(resp[0]) if resp else n_in)))
     md["reference_sets"] = [{"frequency": e.frequency, "run_ids": e.run_ids, "cond_G1": e.cond_G1,
                              "estimator": "closed-loop indirect MIMO G = G2 G1^-1 (Eqs. C.14-C.27), augmented inputs "
-                                          "[u0, u1..u3, conj u1..u3]; std first order from each run's residual y - G z",
+                                          "[AGV harmonic 0, AGV harmonics 1..3 at the signed frequency, their conjugates (the opposite "
+                                          "waves)]; std first order from each run's residual y - G z",
                              "direct": "H1 = S_yz S_zz^-1 from the loop-driven residuals of the same runs (biased)",
                              "G_augmented": [[[z.real, z.imag] for z in row] for row in e.G],
                              "G_augmented_std": e.G_std.tolist(),

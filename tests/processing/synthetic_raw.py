@@ -52,7 +52,7 @@ def write_forced_run(root: Path, run_id: str = "f001", *, duration_s=20.0, f_exc
     run_dir = Path(root) / run_id
     trig_daq = 0.0  # the trigger is the first sample of the record (docs/raw-formats.md)
     rf.write_hotwire_log(run_dir / "hotwire.h5", counts=counts, conversion=conv, offset=off, adc_bits=16, starting_time=0.0,
-                         sensor_angles_deg=ANGLES, probe_ids=[f"HW{i:02d}" for i in range(16)], axial_station=X_M,
+                         sensor_angles_deg=ANGLES, probe_ids=[f"HW{i + 1:02d}" for i in range(16)], axial_station=X_M,
                          session_start_time="2026-01-01T00:00:00", trigger_time=trig_daq, trigger_id=7,
                          rotor_pickup=np.full(n, F_ROT * 60 * 1e-3), rotor_pickup_volts_per_hz=1e-3, rotor_pickup_teeth=60,
                          throttle=np.full(n, 0.5), screen_angle_deg=0.0)
