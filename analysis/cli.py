@@ -43,7 +43,7 @@ EXIT_BROKEN_PIPE = 141
 
 #: keys of a config (dotted paths; ``*`` = every value of a mapping) holding a file or folder path
 CONFIG_PATH_KEYS = (
-    "reports_dir", "logs_dir", "simulated_dir", "campaign.path",
+    "reports_dir", "logs_dir", "data_dir", "simulated_dir", "campaign.path",
     "model.compressor", "model.thesis_reference",
     "simulation.campaigns_dir", "simulation.rig",
     "processing.interim_dir", "processing.processed_dir", "processing.compressor", "processing.rig",

@@ -144,4 +144,4 @@ def check_outputs_outside(layout: CampaignLayout, outputs: Iterable[str | os.Pat
             raise CampaignError(
                 f"output {text!r} would be written inside the recorded campaign {layout.raw} "
                 f"(resolved {p}); a recorded campaign is never written — move the output folders "
-                "(reports_dir, logs_dir, processing.interim_dir/processed_dir, simulated_dir) or the campaign")
+                "(reports_dir, logs_dir, data_dir, processing.interim_dir/processed_dir, simulated_dir) or the campaign")
