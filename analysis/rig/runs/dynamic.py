@@ -61,7 +61,7 @@ def simulate(sim, ctx, run_dir):
         else:
             Y = plant.simulate([gamma, W])           # flow coefficients at x_m, (n_sim, m)
     else:
-        commands, Y, vanes, truth_ctrl = closed_loop(sim, lin, servo, Mv, S, W, reference, dist_1rev, controller, rng, row)
+        commands, Y, vanes, truth_ctrl = closed_loop(sim, lin, servo, Mv, S, W, reference, dist_1rev, rng, row)
     dphi = Y @ S.T
     dphi = dphi * modulation + dist_1rev
     phi_s = steady_fields(sim, op, float(row["screen_angle_deg"]), float(row["screen_angle_deg"]))["flow"](sim.theta_s)

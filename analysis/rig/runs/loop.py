@@ -167,8 +167,9 @@ def controller_view(sim, dist_1rev, rng, n_ctrl) -> np.ndarray:
     return scipy.signal.sosfilt(sim.sos, extra, axis=0)[:: sim.decim][:n_ctrl]
 
 
-def closed_loop(sim, lin, servo, Mv, S, W, reference, dist_1rev, name, rng, row=None):
-    """Closed loop with a controller of :func:`controller`, one control sample of delay, ±15° limit.
+def closed_loop(sim, lin, servo, Mv, S, W, reference, dist_1rev, rng, row):
+    """Closed loop with the run's controller (``row["controller"]``, :func:`controller`), one control sample of
+    delay, ±15° limit.
 
     The augmented continuous system (:func:`loop_system`) is discretized exactly at the simulation step
     and stepped sample by sample (the open-loop plant may be unstable, so the loop cannot be superposed on
@@ -180,7 +181,7 @@ def closed_loop(sim, lin, servo, Mv, S, W, reference, dist_1rev, name, rng, row=
     -------
     commands (n_ctrl, 12) deg, Y (n_sim, 2N+1) flow coefficients at x_m, vanes (n_sim, 12) deg, truth dict
     """
-    ctrl, truth = controller(sim, name, row)
+    ctrl, truth = controller(sim, str(row["controller"]), row)
     n_ctrl = reference.shape[0]
     n_sim = W.shape[0]
     L = loop_system(sim, lin, servo, Mv, S)

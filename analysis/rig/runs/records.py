@@ -81,7 +81,7 @@ def scan(sim, ctx, fields, screen_angle_deg, wheel_speed, path) -> None:
 
 
 def hotwire_record(sim, ctx, path, phi_sensors, wheel_speed, record_start, n_record, *, throttle, screen_angle_deg,
-                   daq_t0, trigger_id, temperature_offset_s=0.0) -> dict:
+                   daq_t0, trigger_id) -> dict:
     """Sensor chain from flow coefficients at the sensors to a written hot-wire log.
 
     Measurement noise (white + ``1/f``), King's law at the ambient temperature and its drift, electronic noise,
@@ -103,8 +103,11 @@ def hotwire_record(sim, ctx, path, phi_sensors, wheel_speed, record_start, n_rec
     screen_angle_deg, daq_t0 : float
         Screen angle (degrees) and DAQ time (s) of the first simulated sample.
     trigger_id : int
-    temperature_offset_s : float
-        Seconds of temperature drift before the first simulated sample.
+
+    Notes
+    -----
+    Eleven parameters: the signals of one record and its DAQ bookkeeping (keyword-only after ``n_record``), the
+    same for every run kind; a record object would only rename them.
 
     Returns
     -------
@@ -119,7 +122,7 @@ def hotwire_record(sim, ctx, path, phi_sensors, wheel_speed, record_start, n_rec
     noise += mcfg["one_over_f_rms"] * one_over_f_noise(rng, n_sim, phi_sensors.shape[1], sim.fs, mcfg["f_min_rotor"] * f_r)
     u = np.asarray(wheel_speed)[:, None] * (phi_sensors + noise)
     t = np.arange(n_sim) / sim.fs
-    T = ctx.ambient_temperature_K + sim.s["temperature"]["drift_K_per_hour"] * (t + temperature_offset_s) / 3600.0
+    T = ctx.ambient_temperature_K + sim.s["temperature"]["drift_K_per_hour"] * t / 3600.0
     volts = sim.kings.voltage(u, T[:, None]) + mcfg["electronic_V"] * rng.standard_normal(u.shape)
     zi = scipy.signal.sosfilt_zi(sim.sos)[:, :, None] * volts[0][None, None, :]   # (n_sections, 2, n_channels)
     filtered, _ = scipy.signal.sosfilt(sim.sos, volts, axis=0, zi=zi)

@@ -23,7 +23,8 @@ from analysis.rig.runs.records import hotwire_record, throttle_position
 from analysis.rig.runs.signals import disturbance_terms, process_noise
 from analysis.rigdata.description import vane_coefficient_matrix
 
-__all__ = ["simulate", "Ramp", "ramp_setpoint", "ramp_open_loop", "ramp_closed_loop", "write_record"]
+__all__ = ["simulate", "Ramp", "ramp_setpoint", "ramp_open_loop", "ramp_closed_loop", "linear_loop_stall_point",
+           "write_record"]
 
 
 def simulate(sim, ctx, run_dir):
@@ -49,8 +50,8 @@ def simulate(sim, ctx, run_dir):
     else:
         steps, ops, truth_ctrl = ramp_open_loop(sim, row, rng, solver, grid, residual, ramp_spec, n_max, m)
         dist_1rev = None
-    n_sim = (steps.n_end // sim.decim) * sim.decim
-    Y, target, j_of = steps.Y[:n_sim], steps.target[:n_sim], steps.j_of[:n_sim]
+    n_sim = steps.n_recorded(sim.decim)
+    Y, j_of = steps.Y[:n_sim], steps.j_of[:n_sim]
     t = np.arange(n_sim) / sim.fs
     tau = t / sim.ts
     S = fourier.synthesis_matrix(N, sim.theta_s)
@@ -60,8 +61,7 @@ def simulate(sim, ctx, run_dir):
     else:
         dist_1rev, modulation = dist_1rev[:n_sim], modulation[:n_sim]
     phi_sensors = phis_sensors[j_of] + (Y @ S.T) * modulation + dist_1rev
-    return write_record(sim, ctx, run_dir, sp, grid, Y, target, j_of, steps.stall_k, n_pre, n_sim, ops, phis_sensors,
-                        phi_sensors, truth_ctrl, (phi0, phi1, settle, ramp))
+    return write_record(sim, ctx, run_dir, sp, grid, steps, ops, phis_sensors, phi_sensors, truth_ctrl)
 
 
 def ramp_setpoint(sim, n_max, grid, ramp_spec):
@@ -100,9 +100,12 @@ class Ramp:
         Step at which the face mean-flow perturbation first fell below ``-detect_drop`` after the preroll.
     n_end : int
         Steps taken: ``n_max``, or ``post_stall_s`` after the stall.
+    spec : tuple
+        ``(phi0, phi1, settle, ramp)`` of ``ramp_spec``.
     """
 
     def __init__(self, sim, grid, ramp_spec, n_max, m):
+        self.spec = tuple(ramp_spec[:4])
         self.n_pre, self.n_post = ramp_spec[4], ramp_spec[5]
         self.fs = sim.fs
         self.detect_drop = sim.s["stall_model"]["detect_drop"]
@@ -110,6 +113,10 @@ class Ramp:
         self.target, self.j_of = ramp_setpoint(sim, n_max, grid, ramp_spec)
         self.stall_k = None
         self.n_max = self.n_end = n_max
+
+    def n_recorded(self, decim) -> int:
+        """Steps recorded: :attr:`n_end` rounded down to whole DAQ samples of ``decim`` steps."""
+        return (self.n_end // decim) * decim
 
     def time(self, k) -> float:
         """Seconds of step ``k`` since the end of the preroll."""
@@ -234,26 +241,8 @@ def ramp_closed_loop(sim, row, rng, solver, grid, W, residual, ramp_spec):
                                      f"t = {steps.time(k):.3f} s")
         if steps.done(k, yo[m]):
             break
-    # the sampled linear loop's neutral flow: bisection on the grid flows the ramp reached, linear in between
-    growth = {}
-
-    def rate(j):
-        if j not in growth:
-            Phi, Gc, _, _, Cy = model(j)[:5]
-            growth[j] = float(sampled_loop_eigenvalues(sim, Phi, Gc, ctrl, Cy)[1][0].real)
-        return growth[j]
-
     n_visited = max(models) + 1                      # grid flows the ramp reached
-    lo, hi = 0, n_visited - 1
-    while rate(hi) < 0 and hi < len(grid) - 1:        # stalled before the linear loop: look further down
-        hi = min(len(grid) - 1, hi + 8)
-    phi_lin = float("nan")
-    if rate(lo) < 0 < rate(hi):
-        while hi - lo > 1:
-            mid = (lo + hi) // 2
-            lo, hi = (mid, hi) if rate(mid) < 0 else (lo, mid)
-        g0, g1 = growth[lo], growth[hi]
-        phi_lin = float(grid[lo] + (grid[hi] - grid[lo]) * g0 / (g0 - g1))
+    phi_lin, growth = linear_loop_stall_point(sim, model, ctrl, grid, n_visited)
     ops = [ops[j] for j in range(n_visited)]        # the ramp visits every grid flow down to the last it reached
     n_used = -(-steps.n_end // sim.decim)
     sat = np.abs(commands[:n_used]) >= lim - 1e-9
@@ -268,12 +257,73 @@ def ramp_closed_loop(sim, row, rng, solver, grid, W, residual, ramp_spec):
     return steps, ops, (dist_1rev, modulation), truth
 
 
-def write_record(sim, ctx, run_dir, sp, grid, Y, target, j_of, stall_k, n_pre, n_sim, ops, phis_sensors,
-                  phi_sensors, truth_ctrl, ramp_spec):
-    """Write the stall run's hot-wire log; its truth and summary (``(files, truth, extra)``)."""
+def linear_loop_stall_point(sim, model, ctrl, grid, n_visited):
+    """The sampled linear loop's neutral flow: bisection on the grid flows, linear in between.
+
+    Parameters
+    ----------
+    model : callable
+        ``model(j)`` the loop at grid flow ``j`` (``(Phi, Gc, Gw, Cof, Cy, base)``, :func:`ramp_closed_loop`).
+    ctrl : analysis.control.loop.DiscreteController
+    grid : ndarray, shape (n_grid,)
+        Grid mean flows (decreasing).
+    n_visited : int
+        Grid flows the ramp reached; the search goes further down (8 at a time) if the loop is still stable there.
+
+    Returns
+    -------
+    phi_lin : float
+        Flow coefficient where the least-stable eigenvalue of the sampled loop (:func:`sampled_loop_eigenvalues`)
+        crosses zero (NaN if it does not on the grid).
+    growth : dict
+        Growth rate (omega_r) per grid index evaluated.
+    """
+    growth = {}
+
+    def rate(j):
+        if j not in growth:
+            Phi, Gc, _, _, Cy = model(j)[:5]
+            growth[j] = float(sampled_loop_eigenvalues(sim, Phi, Gc, ctrl, Cy)[1][0].real)
+        return growth[j]
+
+    lo, hi = 0, n_visited - 1
+    while rate(hi) < 0 and hi < len(grid) - 1:        # stalled before the linear loop: look further down
+        hi = min(len(grid) - 1, hi + 8)
+    phi_lin = float("nan")
+    if rate(lo) < 0 < rate(hi):
+        while hi - lo > 1:
+            mid = (lo + hi) // 2
+            lo, hi = (mid, hi) if rate(mid) < 0 else (lo, mid)
+        g0, g1 = growth[lo], growth[hi]
+        phi_lin = float(grid[lo] + (grid[hi] - grid[lo]) * g0 / (g0 - g1))
+    return phi_lin, growth
+
+
+def write_record(sim, ctx, run_dir, sp, grid, steps, ops, phis_sensors, phi_sensors, truth_ctrl):
+    """Write the stall run's hot-wire log; its truth and summary (``(files, truth, extra)``).
+
+    Parameters
+    ----------
+    sp : analysis.model.StallPoint
+        The model's stall point (truth).
+    grid : ndarray, shape (n_grid,)
+    steps : Ramp
+        The ramp as the loop took it (:meth:`Ramp.n_recorded` steps of it recorded).
+    ops : list of SteadyState
+        The grid's operating points (throttle constants, steady flow).
+    phis_sensors : ndarray, shape (n_grid, 16)
+        Steady flow at the hot-wires per grid flow.
+    phi_sensors : ndarray, shape (n_sim, 16)
+        Flow coefficient at the hot-wires.
+    truth_ctrl : dict
+        The controller's truth group (empty in open loop).
+    """
+    n_sim = steps.n_recorded(sim.decim)
+    Y, target, j_of, stall_k = steps.Y[:n_sim], steps.target[:n_sim], steps.j_of[:n_sim], steps.stall_k
+    n_pre = steps.n_pre
     row = ctx.row
     sc = sim.s["stall_model"]
-    phi0, phi1, settle, ramp = ramp_spec
+    phi0, phi1, settle, ramp = steps.spec
     u_w0 = float(sim.rig["nominal"]["wheel_speed_m_s"])
     speed = np.full(n_sim, u_w0)
     rec0 = n_pre // sim.decim
