@@ -15,6 +15,17 @@ PROC_FIGS_TRANSFER = [report_path(f"figures/fig_{n}.png") for n in ("4_18", "4_1
 PROC_FIGS_STALL = [report_path(f"figures/fig_{n}.png") for n in ("4_10_experiment", "4_12", "4_13", "4_14")]
 PROC_FIGS_STEADY = [report_path(f"figures/fig_{n}.png") for n in ("4_1", "4_2", "4_3", "4_6", "4_7_experiment", "4_8_experiment")]
 
+
+def proc_svg(figures):
+    """The SVG beside each PNG (analysis.report.io.save_figure writes both): outputs too, so that they are in
+    Snakemake's report (``snakemake --report``) and a missing one is an error."""
+    return [report_product(str(Path(f).with_suffix(".svg"))) for f in figures]
+
+
+def proc_md(table):
+    """The Markdown beside a CSV table (analysis.report.io.write_table writes both)."""
+    return report_product(str(Path(table).with_suffix(".md")))
+
 if PROC_RUNS:
     FINAL_OUTPUTS.extend(PROC_FIGS_SPECTRA + PROC_FIGS_TRANSFER + PROC_FIGS_STALL + PROC_FIGS_STEADY)
     FINAL_OUTPUTS.extend([report_path("figures/fig_2_5.png"), report_path("tables/table_4_1_experiment.csv"),
@@ -108,6 +119,7 @@ rule processing_calibration:
     output:
         calibration=str(PROC_OUT / "calibration.json"),
         figure=report_product(report_path("figures/fig_2_5.png")),
+        figure_svg=proc_svg([report_path("figures/fig_2_5.png")]),
         table=report_product(report_path("tables/hotwire_calibration.csv")),
     params:
         proc=PROC_CALIBRATION_SETTINGS,
@@ -145,7 +157,9 @@ rule processing_figures_spectra:
         unpack(proc_spectra_inputs),
     output:
         figures=[report_product(f) for f in PROC_FIGS_SPECTRA],
+        svg=proc_svg(PROC_FIGS_SPECTRA),
         snr=report_product(report_path("tables/snr_harmonics.csv")),
+        snr_md=proc_md(report_path("tables/snr_harmonics.csv")),
     params:
         proc=PROC_FIGURE_SETTINGS,
         selection=PROC_SEL,
@@ -162,7 +176,8 @@ rule processing_figures_transfer:
     input:
         proc_transfer_inputs,
     output:
-        [report_product(f) for f in PROC_FIGS_TRANSFER],
+        figures=[report_product(f) for f in PROC_FIGS_TRANSFER],
+        svg=proc_svg(PROC_FIGS_TRANSFER),
     params:
         proc=PROC_FIGURE_SETTINGS,
         selection=PROC_SEL,
@@ -184,7 +199,9 @@ rule processing_figures_stall:
         calibration=str(PROC_OUT / "calibration.json"),
     output:
         figures=[report_product(f) for f in PROC_FIGS_STALL],
+        svg=proc_svg(PROC_FIGS_STALL),
         table=report_product(report_path("tables/table_4_1_experiment.csv")),
+        table_md=proc_md(report_path("tables/table_4_1_experiment.csv")),
         runs_table=report_path("tables/stall_points_experiment.csv"),   # per stall run (Table 5.2 simulated rig)
     params:
         proc=PROC_FIGURE_SETTINGS,
@@ -204,7 +221,8 @@ rule processing_figures_steady:
     input:
         proc_steady_inputs,
     output:
-        [report_product(f) for f in PROC_FIGS_STEADY],
+        figures=[report_product(f) for f in PROC_FIGS_STEADY],
+        svg=proc_svg(PROC_FIGS_STEADY),
     params:
         proc=PROC_FIGURE_SETTINGS,
         sheet=str(PROC_SHEET_PATH),

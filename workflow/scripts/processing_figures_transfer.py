@@ -7,5 +7,5 @@ logging.basicConfig(stream=sys.stderr, level=logging.INFO, format="%(levelname)s
 
 from analysis.processing.steps import make_transfer_figures  # noqa: E402
 
-make_transfer_figures(snakemake.params.frd_dir, snakemake.params.selection, list(snakemake.output),  # noqa: F821
+make_transfer_figures(snakemake.params.frd_dir, snakemake.params.selection, list(snakemake.output.figures),  # noqa: F821
                       snakemake.params.proc)  # noqa: F821
