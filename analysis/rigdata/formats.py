@@ -1004,6 +1004,8 @@ def _write_header(f, fmt: str, session_start_time, attrs: dict | None) -> None:
         f.attrs[k] = v
 
 
+# shape: one keyword per dataset or attribute of the hot-wire log (docs/raw-formats.md, Hot-wire log);
+# a record object would only rename the file's fields.
 def write_hotwire_log(path, *, counts, conversion, offset, adc_bits, starting_time, sensor_angles_deg, probe_ids,
                       axial_station, session_start_time, trigger_time, trigger_id, rotor_pickup, rotor_pickup_volts_per_hz,
                       rotor_pickup_teeth, throttle, screen_angle_deg, attrs: dict | None = None,
@@ -1034,6 +1036,8 @@ def write_hotwire_log(path, *, counts, conversion, offset, adc_bits, starting_ti
     return path
 
 
+# shape: one keyword per dataset or attribute of the AGV-encoder log (docs/raw-formats.md, AGV-encoder log);
+# a record object would only rename the file's fields.
 def write_agv_log(path, *, encoder_counts, commanded_deg, vane_angles_deg, starting_time, trigger_time, trigger_id,
                   session_start_time, reference_deg=None, attrs: dict | None = None, sample_rate=AGV_RATE_HZ,
                   counts_per_rev=ENCODER_COUNTS_PER_REV) -> Path:
@@ -1058,6 +1062,8 @@ def write_agv_log(path, *, encoder_counts, commanded_deg, vane_angles_deg, start
     return path
 
 
+# shape: one keyword per header line and column of the Scanivalve log (docs/raw-formats.md); a record object
+# would only rename the file's fields.
 def write_scanivalve(path, *, ports, channels, pressures_Pa, unit, screen_angle_deg, ambient_pressure_Pa,
                      ambient_temperature_K, run_id, timestamp, samples_averaged=64) -> Path:
     """Write a Scanivalve scan as the scanner software does (pressures in the configured unit)."""
