@@ -69,6 +69,8 @@ def growth_rate(lin: LinearModel, max_harmonic: int = 3) -> float:
     return lin.least_stable(max_harmonic).growth_rate
 
 
+# shape: twelve parameters - the compressor and distortion, then the keyword-only numerics of one search (the
+# fields of ModelSettings plus the flow range, step and tolerance); ModelSettings.stall_point passes them from the config.
 def stall_point(
     compressor: Compressor,
     distortion: Distortion,

@@ -142,6 +142,8 @@ class SteadyState:
 
 
 # ---------------------------------------------------------------------------- solver
+# shape: eleven parameters - the physical inputs (compressor, distortion, mean flow or throttle constant), then the
+# keyword-only numerics of ModelSettings and the Newton controls; ModelSettings.steady passes them from the config.
 def solve_steady_state(
     compressor: Compressor,
     distortion: Distortion,

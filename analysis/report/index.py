@@ -106,6 +106,8 @@ def _entry_context(e: dict, reports_dir: Path, output: Path, kind: str | None, e
     return ctx
 
 
+# shape: eleven parameters - the page's sources (catalog, reports folder, run sheet, logs, config, repository,
+# chapters), each optional one a section of the page; the one caller (workflow/scripts/report_index.py) names them all.
 def build_index(catalog_dir: str | Path, reports_dir: str | Path, output: str | Path, *,
                 campaign: dict | None = None, expected: list[str] | None = None, run_sheet: str | Path | None = None,
                 logs_dir: str | Path | None = None, config: dict | None = None, repo: str | Path | None = None,

@@ -7,6 +7,8 @@ import numpy as np
 from analysis.sysid.model import RationalModel
 
 
+# shape: eleven parameters - the size of the test system (order, outputs, inputs) and the keyword-only knobs of
+# its pole/residue distribution, each with a default; tests set one or two, a settings object would only rename them.
 def random_system(
     rng: np.random.Generator,
     order: int,
