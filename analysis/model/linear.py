@@ -383,80 +383,26 @@ def linearize(steady: SteadyState, n_perturbation: int = 16, *, keep_tau_perturb
     LinearModel
     """
     N = int(n_perturbation)
-    if N < 1:
-        raise ValueError(f"n_perturbation must be >= 1; got {N}")
-    if N > steady.n_steady:
-        raise ValueError(
-            f"n_perturbation = {N} exceeds the steady-flow harmonics n_steady = {steady.n_steady}; "
-            f"solve the steady state with n_steady >= {N} (the thesis uses about 2 n_perturbation)"
-        )
+    _check_perturbation_harmonics(N, steady.n_steady)
     comp = steady.compressor
-    m = fourier.n_coefficients(N)
-    hidx = fourier.harmonic_index(N)
-    D = fourier.d_theta(N)
-    I = np.eye(m)
+    space = _PerturbationSpace(steady, N)
+    m, hidx, D, F = space.m, space.hidx, space.D, space.F
+    F_phi = space.I                                                 # gamma_s = 0
+    F_gamma = F(comp.mu_a * space.phi_g) @ D                        # Eq. 3.20
+    P_gammadot = -0.5 * comp.mu_a**2 * F(space.phi_g) @ D           # Eq. 3.22
+    A21 = _duct_inertia(hidx, comp.l1)                              # errata 1
+    Ainv = _inverse_inertia(comp, A21, _duct_inertia(hidx, comp.l4), space.I)
+    plenum, throttle_pole = _plenum_and_throttle(steady)
 
-    # steady fields: coefficients up to 2N of functions of phi_s (exact, on a fine grid)
-    M = fourier._fft_size(8 * max(steady.n_steady, N) + 8)
-    th = fourier.grid(M)
-    phi_g = steady.flow_at(th)
-
-    def F(values):
-        return fourier.convolution_matrix(fourier.analyze(values, 2 * N), n_out=N, n_in=N)
-
-    inv_n = np.where(hidx == 0, 0.0, 1.0 / np.maximum(hidx, 1))
-    A21 = -np.diag(np.where(hidx == 0, comp.l1, inv_n))          # errata 1
-    A54 = -np.diag(np.where(hidx == 0, comp.l4, inv_n))
-    F_phi = I                                                       # gamma_s = 0
-    F_gamma = F(comp.mu_a * phi_g) @ D                              # Eq. 3.20
-    P_phidot = -comp.mu_a * I                                       # Eq. 3.21, gamma_s = 0
-    P_gammadot = -0.5 * comp.mu_a**2 * F(phi_g) @ D                 # Eq. 3.22
-    A_phidot = comp.mu_c * I - A21 @ F_phi - P_phidot - A54        # Eq. 3.43 / 3.69
-    Ainv = np.linalg.inv(A_phidot)
-    e0 = np.zeros(m)
-    e0[0] = 1.0
-    k_t = steady.throttle_constant
-    if not k_t > 0:
-        raise ValueError(f"operating point has non-positive throttle constant k_t = {k_t:.4g} (plenum below atmosphere)")
-    plenum = 1.0 / (4.0 * comp.b_G**2 * comp.l_t)
-    throttle_pole = plenum / (k_t * steady.mean_flow)
-
-    B_phi = Ainv @ F(comp.dpsi_dgamma(phi_g))
+    B_phi = Ainv @ F(comp.dpsi_dgamma(space.phi_g))
     E_phi = Ainv @ (A21 @ F_gamma + P_gammadot)
     E_xm = np.diag(np.exp(hidx * comp.x_m))
 
     if steady.model == "basic":
-        n = m + 1
-        A = np.zeros((n, n))
-        A[:m, :m] = Ainv @ (F(comp.dpsi_dphi(phi_g)) - comp.mu_r * D)
-        A[:m, m] = -Ainv @ e0                                       # errata 2
-        A[m, 0] = plenum
-        A[m, m] = -throttle_pole
-        labels = _labels(N, ("phi",)) + ["p5"]
+        A, labels = _basic_dynamics(comp, space, Ainv, plenum, throttle_pole)
     else:
-        n = 3 * m + 1
-        A = np.zeros((n, n))
-        r_, s_, p_ = slice(m, 2 * m), slice(2 * m, 3 * m), 3 * m
-        tb_r = comp.tau_f * comp.b_r
-        tb_s = comp.tau_f * comp.b_s
-        r = comp.reaction
-        lrs_slope = r * comp.loss_slope(phi_g)
-        lss_slope = (1.0 - r) * comp.loss_slope(phi_g)
-        A[:m, :m] = Ainv @ (F(comp.dpsi_i_dphi(phi_g)) - comp.mu_r * D)   # errata 4
-        A[:m, r_] = -Ainv
-        A[:m, s_] = -Ainv
-        A[:m, p_] = -Ainv @ e0
-        coupling_r = phi_g * lrs_slope
-        if keep_tau_perturbation:
-            lr_g = fourier.synthesize(steady.loss_rotor, th)
-            coupling_r = coupling_r - (lr_g - r * comp.loss(phi_g))
-        A[r_, :m] = F(coupling_r) / tb_r                                    # errata 5
-        A[r_, r_] = -(F(phi_g) / tb_r + D)
-        A[s_, :m] = F(phi_g * lss_slope) / tb_s
-        A[s_, s_] = -F(phi_g) / tb_s
-        A[p_, 0] = plenum
-        A[p_, p_] = -throttle_pole
-        labels = _labels(N, ("phi", "l_r", "l_s")) + ["p5"]
+        A, labels = _xhg_dynamics(steady, space, Ainv, plenum, throttle_pole, keep_tau_perturbation)
+    n = A.shape[0]
 
     B = np.zeros((n, m))
     B[:m] = B_phi
@@ -470,6 +416,107 @@ def linearize(steady: SteadyState, n_perturbation: int = 16, *, keep_tau_perturb
     Dm = E_xm @ F_gamma
     return LinearModel(steady=steady, n_harmonics=N, A=A, B=B, E=E, C=C, D=Dm, G=G, state_labels=labels)
 
+
+def _check_perturbation_harmonics(N: int, n_steady: int) -> None:
+    """The perturbation harmonics ``N`` must satisfy ``1 <= N <= n_steady`` (the products of §3.3.3)."""
+    if N < 1:
+        raise ValueError(f"n_perturbation must be >= 1; got {N}")
+    if N > n_steady:
+        raise ValueError(
+            f"n_perturbation = {N} exceeds the steady-flow harmonics n_steady = {n_steady}; "
+            f"solve the steady state with n_steady >= {N} (the thesis uses about 2 n_perturbation)"
+        )
+
+
+class _PerturbationSpace:
+    """The Fourier space of the perturbation states (``N`` harmonics, ``m = 2N + 1`` coefficients) about a steady flow.
+
+    ``D`` is ``D_theta`` (Eq. 3.7), ``e0`` the mean-coefficient unit vector, ``phi_g`` the steady flow on a
+    fine grid ``th``, and :meth:`F` the convolution matrix F(g) (Eq. 3.3) of a function of the steady flow:
+    its coefficients up to ``2N`` are exact on that grid.
+    """
+
+    def __init__(self, steady: SteadyState, N: int):
+        self.N = N
+        self.m = fourier.n_coefficients(N)
+        self.hidx = fourier.harmonic_index(N)
+        self.D = fourier.d_theta(N)
+        self.I = np.eye(self.m)
+        self.e0 = np.zeros(self.m)
+        self.e0[0] = 1.0
+        M = fourier._fft_size(8 * max(steady.n_steady, N) + 8)
+        self.th = fourier.grid(M)
+        self.phi_g = steady.flow_at(self.th)
+
+    def F(self, values) -> np.ndarray:
+        """Convolution matrix (``N`` harmonics out and in) of ``values`` sampled on the grid ``th``."""
+        return fourier.convolution_matrix(fourier.analyze(values, 2 * self.N), n_out=self.N, n_in=self.N)
+
+
+def _duct_inertia(hidx: np.ndarray, mean_length: float) -> np.ndarray:
+    """Inertia of a duct's potential flow per harmonic: ``-mean_length`` for the mean, ``-1/n`` for harmonic ``n``
+    (``A21`` with the inlet length ``l1``, errata 1; ``A54`` with the exit length ``l4``)."""
+    inv_n = np.where(hidx == 0, 0.0, 1.0 / np.maximum(hidx, 1))
+    return -np.diag(np.where(hidx == 0, mean_length, inv_n))
+
+
+def _inverse_inertia(comp, A21: np.ndarray, A54: np.ndarray, I: np.ndarray) -> np.ndarray:
+    """Inverse of the inertia matrix multiplying ``d phi / d tau`` (Eq. 3.43 / 3.69), gamma_s = 0 (``F_phi = I``)."""
+    F_phi = I
+    P_phidot = -comp.mu_a * I                                       # Eq. 3.21, gamma_s = 0
+    A_phidot = comp.mu_c * I - A21 @ F_phi - P_phidot - A54        # Eq. 3.43 / 3.69
+    return np.linalg.inv(A_phidot)
+
+
+def _plenum_and_throttle(steady: SteadyState) -> tuple[float, float]:
+    """Plenum coefficient ``1/(4 B^2 l_t)`` and the throttle pole ``plenum / (k_t Phi)`` (Eq. 3.34)."""
+    comp = steady.compressor
+    k_t = steady.throttle_constant
+    if not k_t > 0:
+        raise ValueError(f"operating point has non-positive throttle constant k_t = {k_t:.4g} (plenum below atmosphere)")
+    plenum = 1.0 / (4.0 * comp.b_G**2 * comp.l_t)
+    return plenum, plenum / (k_t * steady.mean_flow)
+
+
+def _basic_dynamics(comp, space: _PerturbationSpace, Ainv, plenum, throttle_pole):
+    """System matrix of the basic model (Eq. 3.52 linearized): flow harmonics and plenum pressure."""
+    m, D, F = space.m, space.D, space.F
+    n = m + 1
+    A = np.zeros((n, n))
+    A[:m, :m] = Ainv @ (F(comp.dpsi_dphi(space.phi_g)) - comp.mu_r * D)
+    A[:m, m] = -Ainv @ space.e0                                     # errata 2
+    A[m, 0] = plenum
+    A[m, m] = -throttle_pole
+    return A, _labels(space.N, ("phi",)) + ["p5"]
+
+
+def _xhg_dynamics(steady: SteadyState, space: _PerturbationSpace, Ainv, plenum, throttle_pole, keep_tau_perturbation):
+    """System matrix of the extended model (Table 3.1): flow, rotor-loss and stator-loss harmonics, plenum pressure."""
+    comp = steady.compressor
+    m, D, F, phi_g = space.m, space.D, space.F, space.phi_g
+    n = 3 * m + 1
+    A = np.zeros((n, n))
+    r_, s_, p_ = slice(m, 2 * m), slice(2 * m, 3 * m), 3 * m
+    tb_r = comp.tau_f * comp.b_r
+    tb_s = comp.tau_f * comp.b_s
+    r = comp.reaction
+    lrs_slope = r * comp.loss_slope(phi_g)
+    lss_slope = (1.0 - r) * comp.loss_slope(phi_g)
+    A[:m, :m] = Ainv @ (F(comp.dpsi_i_dphi(phi_g)) - comp.mu_r * D)   # errata 4
+    A[:m, r_] = -Ainv
+    A[:m, s_] = -Ainv
+    A[:m, p_] = -Ainv @ space.e0
+    coupling_r = phi_g * lrs_slope
+    if keep_tau_perturbation:
+        lr_g = fourier.synthesize(steady.loss_rotor, space.th)
+        coupling_r = coupling_r - (lr_g - r * comp.loss(phi_g))
+    A[r_, :m] = F(coupling_r) / tb_r                                    # errata 5
+    A[r_, r_] = -(F(phi_g) / tb_r + D)
+    A[s_, :m] = F(phi_g * lss_slope) / tb_s
+    A[s_, s_] = -F(phi_g) / tb_s
+    A[p_, 0] = plenum
+    A[p_, p_] = -throttle_pole
+    return A, _labels(space.N, ("phi", "l_r", "l_s")) + ["p5"]
 
 def _labels(N, groups):
     names = []
