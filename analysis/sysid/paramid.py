@@ -185,30 +185,9 @@ def identify_parameters(
     """
     w = V.frequency_vector(omega, "omega")
     harmonics = [int(n) for n in harmonics]
-    g = np.asarray(response)
-    if g.shape != (len(harmonics), w.size):
-        raise ValueError(f"response: expected shape (n_harmonics, n_freq) = {(len(harmonics), w.size)}, got {g.shape}")
-    g = g.astype(complex)
-    if missing not in ("raise", "omit"):
-        raise ValueError(f"missing: expected 'raise' or 'omit', got {missing!r}")
-    measured = np.isfinite(g)
-    if missing == "raise" and not measured.all():
-        raise ValueError("response: expected finite values, got NaN/inf (missing='omit' treats them as unmeasured)")
-    empty = [n for n, row in zip(harmonics, measured) if not row.any()]
-    if empty:
-        raise ValueError(f"response: harmonic(s) {empty} have no measured point")
-    absent = [k for k in PARAMETERS if k not in xi0]
-    if absent:
-        raise ValueError(f"xi0: expected values for all of {PARAMETERS}, missing {absent}")
-    free = tuple(free)
-    bad = [k for k in free if k not in PARAMETERS]
-    if bad:
-        raise ValueError(f"free: expected names from {PARAMETERS}, got {bad}")
-    if std is not None and missing == "omit":
-        std = np.where(measured, np.broadcast_to(np.asarray(std, float), g.shape), 1.0)
-    sd = V.positive_like(std, g.shape, "std")
-    W = np.sqrt(2.0) / sd if sd is not None else np.ones(g.shape)
-    W = W[measured]
+    g, measured = _measured_response(response, harmonics, w.size, missing)
+    free = _check_parameter_names(xi0, free)
+    sd, W = _residual_weights(std, measured, g.shape, missing)
     g_meas = g[measured]
     base = {k: float(v) for k, v in xi0.items()}
     x0 = np.array([base[k] for k in free])
@@ -228,14 +207,7 @@ def identify_parameters(
     x = sol.x * typical
     chi2 = float(sol.fun @ sol.fun)
     dof = int(sol.fun.size - x.size)
-    J = sol.jac / typical[None, :]
-    cov = np.linalg.pinv(J.T @ J)
-    if sd is None:
-        cov = cov * chi2 / max(dof, 1)
-    std_x = np.sqrt(np.abs(np.diag(cov)))
-    zq = float(scipy.stats.norm.ppf(0.5 + confidence / 2))
-    ci = np.stack([x - zq * std_x, x + zq * std_x], axis=1)
-    corr = cov / np.outer(std_x, std_x)
+    std_x, ci, corr = _confidence_intervals(sol.jac / typical[None, :], x, chi2, dof, sd is None, confidence)
     if not sol.success:
         warnings.warn(f"parameter identification did not converge: {sol.message}", FitWarning, stacklevel=2)
     if sd is not None and chi2 / max(dof, 1) > 1 + 5 * np.sqrt(2.0 / max(dof, 1)):
@@ -244,3 +216,55 @@ def identify_parameters(
     return ParameterEstimate(names=free, xi0=x0, xi=x, std=std_x, confidence=confidence, ci=ci, chi2=chi2, dof=dof,
                              correlation=corr, success=bool(sol.success), message=str(sol.message), fixed=fixed,
                              free=free)
+
+
+def _measured_response(response, harmonics: list, n_freq: int, missing: str):
+    """The measured ``g_nn`` as complex ``(n_h, n_freq)`` and the mask of its measured points (``missing`` rule)."""
+    g = np.asarray(response)
+    if g.shape != (len(harmonics), n_freq):
+        raise ValueError(f"response: expected shape (n_harmonics, n_freq) = {(len(harmonics), n_freq)}, got {g.shape}")
+    g = g.astype(complex)
+    if missing not in ("raise", "omit"):
+        raise ValueError(f"missing: expected 'raise' or 'omit', got {missing!r}")
+    measured = np.isfinite(g)
+    if missing == "raise" and not measured.all():
+        raise ValueError("response: expected finite values, got NaN/inf (missing='omit' treats them as unmeasured)")
+    empty = [n for n, row in zip(harmonics, measured) if not row.any()]
+    if empty:
+        raise ValueError(f"response: harmonic(s) {empty} have no measured point")
+    return g, measured
+
+
+def _check_parameter_names(xi0: dict, free) -> tuple:
+    """``xi0`` names every parameter of Eq. E.1 and ``free`` only those; returns ``free`` as a tuple."""
+    absent = [k for k in PARAMETERS if k not in xi0]
+    if absent:
+        raise ValueError(f"xi0: expected values for all of {PARAMETERS}, missing {absent}")
+    free = tuple(free)
+    bad = [k for k in free if k not in PARAMETERS]
+    if bad:
+        raise ValueError(f"free: expected names from {PARAMETERS}, got {bad}")
+    return free
+
+
+def _residual_weights(std, measured: np.ndarray, shape: tuple, missing: str):
+    """The data's STD (None if not given) and the weights ``sqrt(2)/std`` of Eq. E.2 at the measured points."""
+    if std is not None and missing == "omit":
+        std = np.where(measured, np.broadcast_to(np.asarray(std, float), shape), 1.0)
+    sd = V.positive_like(std, shape, "std")
+    W = np.sqrt(2.0) / sd if sd is not None else np.ones(shape)
+    return sd, W[measured]
+
+
+def _confidence_intervals(J: np.ndarray, x: np.ndarray, chi2: float, dof: int, scale_by_chi2: bool,
+                          confidence: float):
+    """Standard errors from ``(J^T J)^-1`` (scaled by chi^2/dof without a given STD), intervals ``x -/+ z std``
+    at the normal quantile of ``confidence``, and the correlation matrix."""
+    cov = np.linalg.pinv(J.T @ J)
+    if scale_by_chi2:
+        cov = cov * chi2 / max(dof, 1)
+    std_x = np.sqrt(np.abs(np.diag(cov)))
+    zq = float(scipy.stats.norm.ppf(0.5 + confidence / 2))
+    ci = np.stack([x - zq * std_x, x + zq * std_x], axis=1)
+    corr = cov / np.outer(std_x, std_x)
+    return std_x, ci, corr
