@@ -15,9 +15,7 @@ CI = "campaign={kind: simulated, name: ci}"
 # rules allowed to read reports/: the index page (its inputs are the products it lists) and the target rule
 SINK_READERS = {"report_index", "all"}
 # (rule, path relative to the reports folder) still read from reports/, each with the stage file that moves it
-KNOWN = {
-    ("control_table_5_2", "tables/stall_points_experiment.csv"): "processing.smk (processing_figures_stall output)",
-}
+KNOWN: dict[tuple[str, str], str] = {}
 
 
 def _jobs(text: str) -> list[tuple[str, list[str], list[str]]]:

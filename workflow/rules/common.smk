@@ -36,6 +36,10 @@ ENV = "../envs/stallscope.yaml"
 
 # Every stage's .smk file appends its final outputs (figures/tables for the report) here.
 FINAL_OUTPUTS = []
+# Intermediates the report shows too, copied into reports/ so that the reports folder is self-contained and no rule
+# reads it: report path -> (stage, intermediate under data/). Each stage adds its own; report.smk makes one rule
+# per entry, <stage>_report_copy_<file name>.
+REPORT_COPIES = {}
 
 
 def final_outputs():
@@ -51,6 +55,11 @@ def report_path(name):
 def data_path(name):
     """Path of an intermediate (a file a later rule reads), e.g. data_path('model/stall_points.json')."""
     return str(DATA / name)
+
+
+# the processing stage's detected stall point per stall run (processing_figures_stall), read by control_table_5_2
+# (the control stage is included before processing)
+STALL_POINTS_EXPERIMENT = data_path("processing/stall_points_experiment.csv")
 
 
 def log_path(name):

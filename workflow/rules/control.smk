@@ -32,9 +32,8 @@ rule control_table_5_2:
         stall_points=STALL_POINTS,
         thesis_reference=CONTROL["thesis_reference"],
         # the processing stage's detected stall point per stall run: the "simulated rig" column (an intermediate
-        # still under reports/tables/ until processing.smk moves it under data/: the one known exception of
-        # tests/workflow/test_reports_sink.py)
-        rig_stall=report_path("tables/stall_points_experiment.csv"),
+        # under data/processing/: processing_figures_stall, processing.smk)
+        rig_stall=STALL_POINTS_EXPERIMENT,
     output:
         csv=report_product(report_path("tables/table_5_2.csv")),
         md=report_product(report_path("tables/table_5_2.md")),

@@ -3,7 +3,7 @@
 # the stall points are computed once (model_stall_points) and read by the neutral-stability figures.
 # Paths: reports/ is a sink (docs/ARCHITECTURE.md). A file that a later rule reads is an intermediate under
 # data/model/ (data_path); figures, tables and the CSVs behind figures go to reports/ (report_path); an intermediate
-# that the report shows too is copied into reports/ by its own model_report_copy_* rule (MODEL_REPORT_COPIES), so
+# that the report shows too is copied into reports/ by its own model_report_copy_* rule (MODEL_REPORT_COPIES, report.smk), so
 # that the reports folder stays self-contained and no rule reads it.
 
 validate(config["model"], schema="../schemas/model.schema.yaml")
@@ -299,24 +299,7 @@ MODEL_REPORT_COPIES = {
     report_path("tables/peak_pressure_loss.csv"): f"{MODEL_DATA}/peak_pressure_loss.csv",
     report_path("tables/peak_pressure_loss.md"): f"{MODEL_DATA}/peak_pressure_loss.md",
 }
-
-for _copy, _source in MODEL_REPORT_COPIES.items():
-
-    rule:
-        name:
-            f"model_report_copy_{Path(_copy).name.replace('.', '_')}"
-        input:
-            _source,
-        output:
-            report_product(_copy),
-        log:
-            log_path(f"model/report_copy_{Path(_copy).name}.log"),
-        localrule:
-            True
-        conda:
-            ENV
-        shell:
-            "cp {input:q} {output:q} 2> {log:q}"
+REPORT_COPIES.update({copy: ("model", source) for copy, source in MODEL_REPORT_COPIES.items()})  # rules: report.smk
 
 
 # final products: figures as PNG + SVG, tables as CSV + Markdown

@@ -29,7 +29,8 @@ def proc_md(table):
 if PROC_RUNS:
     FINAL_OUTPUTS.extend(PROC_FIGS_SPECTRA + PROC_FIGS_TRANSFER + PROC_FIGS_STALL + PROC_FIGS_STEADY)
     FINAL_OUTPUTS.extend([report_path("figures/fig_2_5.png"), report_path("tables/table_4_1_experiment.csv"),
-                          report_path("tables/snr_harmonics.csv"), report_path("tables/data_quality.csv")])
+                          report_path("tables/snr_harmonics.csv"), report_path("tables/data_quality.csv"),
+                          report_path("tables/stall_points_experiment.csv")])
     if PROC_TRUTH is not None:  # ground-truth recovery: simulated campaigns only
         FINAL_OUTPUTS.append(report_path("processing/recovery.html"))
     # every run report, through its batch's summary (one target per batch: the DAG's output lookup per file was
@@ -202,7 +203,7 @@ rule processing_figures_stall:
         svg=proc_svg(PROC_FIGS_STALL),
         table=report_product(report_path("tables/table_4_1_experiment.csv")),
         table_md=proc_md(report_path("tables/table_4_1_experiment.csv")),
-        runs_table=report_path("tables/stall_points_experiment.csv"),   # per stall run (Table 5.2 simulated rig)
+        runs_table=STALL_POINTS_EXPERIMENT,   # per stall run (Table 5.2 simulated rig; copied to reports/tables/)
     params:
         proc=PROC_FIGURE_SETTINGS,
         selection=PROC_SEL,
@@ -232,6 +233,10 @@ rule processing_figures_steady:
         ENV
     script:
         "../scripts/processing_figures_steady.py"
+
+
+# the per-stall-run table, shown by the report (Table 5.2's caption names it); the copy rule: report.smk
+REPORT_COPIES[report_path("tables/stall_points_experiment.csv")] = ("processing", STALL_POINTS_EXPERIMENT)
 
 
 if PROC_TRUTH is not None:

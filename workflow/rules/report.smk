@@ -3,6 +3,26 @@
 # the stages before it. `snakemake --report report.zip` lists the same products (report_product in common.smk).
 
 
+# One copy rule per intermediate the report shows (REPORT_COPIES, common.smk; filled by the stages): data/ -> reports/.
+for _copy, (_stage, _source) in REPORT_COPIES.items():
+
+    rule:
+        name:
+            f"{_stage}_report_copy_{Path(_copy).name.replace('.', '_')}"
+        input:
+            _source,
+        output:
+            report_product(_copy),
+        log:
+            log_path(f"{_stage}/report_copy_{Path(_copy).name}.log"),
+        localrule:
+            True
+        conda:
+            ENV
+        shell:
+            "cp {input:q} {output:q} 2> {log:q}"
+
+
 rule report_index:
     input:
         products=FINAL_OUTPUTS,

@@ -192,24 +192,7 @@ if SYSID_PARAMID_OPSET:
 
 # intermediates the report shows too: copied from data/sysid/ into reports/ (report path: intermediate)
 SYSID_REPORT_COPIES = {f"{SYSID_REPORT_DATA}/campaign_fits.json": SYSID_CAMPAIGN_FITS}
-
-for _copy, _source in SYSID_REPORT_COPIES.items():
-
-    rule:
-        name:
-            f"sysid_report_copy_{Path(_copy).name.replace('.', '_')}"
-        input:
-            _source,
-        output:
-            report_product(_copy),
-        log:
-            log_path(f"sysid/report_copy_{Path(_copy).name}.log"),
-        localrule:
-            True
-        conda:
-            ENV
-        shell:
-            "cp {input:q} {output:q} 2> {log:q}"
+REPORT_COPIES.update({copy: ("sysid", source) for copy, source in SYSID_REPORT_COPIES.items()})  # rules: report.smk
 
 
 FINAL_OUTPUTS += [
