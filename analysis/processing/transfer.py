@@ -266,6 +266,8 @@ class RunCorrelation:
         return abs(self.f0_hz) / self.f_rotor_hz
 
 
+# shape: twelve parameters - one run's signals (u, y and the logged references), its clocks (sample rate, excitation
+# and rotor frequency) and the App. C.2 integration window; one production caller (pipeline), a record would only rename them.
 def correlate_run(
     run_id: str,
     u: np.ndarray,
