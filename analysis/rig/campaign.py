@@ -86,6 +86,10 @@ def _pct(x: float) -> str:
 def plan_campaign(name: str, simulation: dict, model_cfg: dict, compressor, rig, *, log=print) -> pd.DataFrame:
     """Run sheet of campaign ``name``.
 
+    The programme's sections in sheet order: calibrations (§2.4.1), steady scans (§4.1), noise runs (§4.2.2),
+    forced sets and closed-loop reference sets (App. C.2), closed-loop noise runs (Table 5.1), open-loop stall
+    ramps (§2.4.2) and closed-loop stall ramps (Table 5.2).
+
     Parameters
     ----------
     name : str
@@ -99,79 +103,126 @@ def plan_campaign(name: str, simulation: dict, model_cfg: dict, compressor, rig,
     -------
     pandas.DataFrame with the columns of :data:`analysis.rigdata.formats.RUN_SHEET_COLUMNS`.
     """
-    from analysis.model import Distortion, operating_point
-    from analysis.rig.runs.context import rig_model_settings
-
     progs = simulation.get("programmes", {})
     if name not in progs:
         raise ValueError(f"campaign {name!r} is not defined; expected one of {sorted(progs)} under simulation.programmes")
+    plan = _CampaignPlan(name, simulation, model_cfg, compressor, rig, log)
     prog = progs[name]
-    dists = model_cfg["distortions"]
-    rpm = float(rig["nominal"]["rotor_speed_rpm"])
-    rotor_hz = rpm / 60.0
-    settings = rig_model_settings(simulation)            # the simulator's model numerics
-    cache = {}
+    plan.calibrations(prog.get("calibration", {}))
+    plan.steady_scans(prog.get("steady", {}))
+    plan.noise_runs(prog.get("noise", {}))
+    fo = prog.get("forced", {})
+    for fset in fo.get("sets", []):
+        plan.forced_set(fset, fo)
+    for rset in fo.get("reference_sets", []):
+        plan.reference_set(rset, fo)
+    plan.closed_loop_noise(prog.get("closed_loop", {}))
+    plan.stall_ramps(prog.get("stall", {}))
+    plan.closed_loop_stall_ramps(prog.get("closed_loop_stall", {}))
+    df = pd.DataFrame(plan.rows, columns=list(RUN_SHEET_COLUMNS))
+    if df["run_id"].duplicated().any():
+        raise ValueError(f"campaign {name}: duplicate run ids {sorted(df['run_id'][df['run_id'].duplicated()])}")
+    return df
 
-    def distortion(label):
+
+class _CampaignPlan:
+    """The rows of one campaign's run sheet, added section by section (:func:`plan_campaign`).
+
+    Holds the model the simulator uses (its numerics, the distortions by label) and the open-loop model stall
+    point of each distortion, computed once when a section first needs it.
+    """
+
+    def __init__(self, name: str, simulation: dict, model_cfg: dict, compressor, rig, log):
+        from analysis.rig.runs.context import rig_model_settings
+
+        self.name = name
+        self.simulation = simulation
+        self.dists = model_cfg["distortions"]
+        self.compressor = compressor
+        self.rpm = float(rig["nominal"]["rotor_speed_rpm"])
+        self.rotor_hz = self.rpm / 60.0
+        self.settings = rig_model_settings(simulation)            # the simulator's model numerics
+        self.log = log
+        self.cache = {}
+        self.rows = []
+
+    # ------------------------------------------------------------------ the model behind the sheet
+    def distortion(self, label):
         """The distortion the simulator gives a run of ``label`` (its run-sheet fields, screen angle 0)."""
-        d = dists[label]
+        from analysis.model import Distortion
+
+        d = self.dists[label]
         return Distortion.from_run_row({"distortion_magnitude": float(d["magnitude"]),
                                         "distortion_extent_deg": float(d["extent_deg"]), "screen_angle_deg": 0.0})
 
-    def stall(label):
-        if label not in cache:
-            cache[label] = settings.stall_point(compressor, distortion(label)).mean_flow
-            log(f"plan {name}: stall point {label} = {cache[label]:.5f}")
-        return cache[label]
+    def stall(self, label):
+        """The open-loop model stall point (mean flow) of distortion ``label``."""
+        if label not in self.cache:
+            self.cache[label] = self.settings.stall_point(self.compressor, self.distortion(label)).mean_flow
+            self.log(f"plan {self.name}: stall point {label} = {self.cache[label]:.5f}")
+        return self.cache[label]
 
-    def linear(label, phi, comp=compressor):
-        return operating_point(comp, distortion(label), phi, settings).linear
+    def linear(self, label, phi, comp=None):
+        """The linear model at mean flow ``phi`` with distortion ``label``."""
+        from analysis.model import operating_point
 
+        return operating_point(self.compressor if comp is None else comp, self.distortion(label), phi, self.settings).linear
+
+    @staticmethod
     def modes(lin):
+        """Frequencies of the first two modes (where App. C.2 excites with 2°)."""
         return [m.frequency for m in lin.modes() if m.number in (1, 2)]
 
-    rows = []
-
-    def add(run_id, kind, label, mean_flow, **kw):
-        d = dists[label]
+    def add(self, run_id, kind, label, mean_flow, **kw):
+        """One row: the defaults of every column, then ``kw``."""
+        d = self.dists[label]
         row = {"run_id": run_id, "kind": kind, "distortion": label, "distortion_magnitude": float(d["magnitude"]),
                "distortion_extent_deg": float(d["extent_deg"]), "screen_angle_deg": 0.0, "mean_flow": round(float(mean_flow), 6),
                "end_flow": np.nan, "flow_label": "", "controller": "none", "excitation_harmonic": -1,
                "excitation_frequency": np.nan, "excitation_amplitude_deg": np.nan, "excitation_direction": "none",
-               "rotor_speed_rpm": rpm, "screen_step_deg": np.nan, "duration_s": 1.0, "settle_s": 0.0, "seed": _seed(run_id),
-               "rig_variant": NOMINAL}
+               "rotor_speed_rpm": self.rpm, "screen_step_deg": np.nan, "duration_s": 1.0, "settle_s": 0.0,
+               "seed": _seed(run_id), "rig_variant": NOMINAL}
         row.update(kw)
-        rows.append(row)
+        self.rows.append(row)
 
-    cal = simulation.get("calibration", {})
-    for label in prog.get("calibration", {}).get("distortions", []):
-        for k, (speed, flow) in enumerate(zip(cal.get("speeds_rpm", [600.0, 1500.0, 2400.0]), cal.get("flows", [0.5, 0.6, 0.78]))):
-            add(f"cal_{label}_{k + 1}", "calibration", label, flow, rotor_speed_rpm=float(speed), flow_label=f"calibration flow {k + 1} of 3",
-                duration_s=float(cal.get("record_s", 2.0)))
-    st = prog.get("steady", {})
-    for label in st.get("distortions", []):
-        for phi in st.get("speed_line_flows", []):
-            add(f"steady_{label}_{phi:.3f}", "steady", label, phi, flow_label="speed line",
-                duration_s=float(st.get("record_s", 2.0)))
-    prof = st.get("profiles", {})
-    for label in prof.get("distortions", []):
-        phi = prof["mean_flow"]
-        add(f"profile_{label}_{phi:.3f}", "steady", label, phi, flow_label="profile map",
-            screen_step_deg=float(prof["screen_step_deg"]), duration_s=1.0)
-    nz = prog.get("noise", {})
-    for label in nz.get("distortions", []):
-        for off in nz.get("offsets_pct", []):
-            add(f"noise_{label}_{_pct(off)}", "noise", label, stall(label) * (1 + off / 100), flow_label=f"stall{off:+.1f}%",
-                duration_s=float(nz["duration_s"]))
-    fo = prog.get("forced", {})
-    variants = simulation.get("rig_variants", {}) or {}
-    for fset in fo.get("sets", []):
+    # ------------------------------------------------------------------ the programme's sections
+    def calibrations(self, section):
+        """Hot-wire calibrations, three speeds and flows per distortion (§2.4.1)."""
+        cal = self.simulation.get("calibration", {})
+        for label in section.get("distortions", []):
+            for k, (speed, flow) in enumerate(zip(cal.get("speeds_rpm", [600.0, 1500.0, 2400.0]), cal.get("flows", [0.5, 0.6, 0.78]))):
+                self.add(f"cal_{label}_{k + 1}", "calibration", label, flow, rotor_speed_rpm=float(speed),
+                         flow_label=f"calibration flow {k + 1} of 3", duration_s=float(cal.get("record_s", 2.0)))
+
+    def steady_scans(self, st):
+        """Scanivalve scans along the speed lines, then the profile maps with the screen rotated (§4.1)."""
+        for label in st.get("distortions", []):
+            for phi in st.get("speed_line_flows", []):
+                self.add(f"steady_{label}_{phi:.3f}", "steady", label, phi, flow_label="speed line",
+                         duration_s=float(st.get("record_s", 2.0)))
+        prof = st.get("profiles", {})
+        for label in prof.get("distortions", []):
+            phi = prof["mean_flow"]
+            self.add(f"profile_{label}_{phi:.3f}", "steady", label, phi, flow_label="profile map",
+                     screen_step_deg=float(prof["screen_step_deg"]), duration_s=1.0)
+
+    def noise_runs(self, nz):
+        """Unforced open-loop noise runs at offsets from the stall point (§4.2.2)."""
+        for label in nz.get("distortions", []):
+            for off in nz.get("offsets_pct", []):
+                self.add(f"noise_{label}_{_pct(off)}", "noise", label, self.stall(label) * (1 + off / 100),
+                         flow_label=f"stall{off:+.1f}%", duration_s=float(nz["duration_s"]))
+
+    def forced_set(self, fset, fo):
+        """One forced set (App. C.2): every operating point x amplitude scale x harmonic x direction x frequency."""
+        name = self.name
         T = float(fset.get("duration_s", fo.get("duration_s", 10.0)))
-        freqs = forced_frequencies(fset.get("frequencies", fo.get("frequencies", [])), rotor_hz, T)
+        freqs = forced_frequencies(fset.get("frequencies", fo.get("frequencies", [])), self.rotor_hz, T)
         ctrl = fset.get("controller", "none")
         variant = str(fset.get("rig_variant", NOMINAL))
+        variants = self.simulation.get("rig_variants", {}) or {}
         try:
-            comp = rig_compressor(compressor, variants, variant)
+            comp = rig_compressor(self.compressor, variants, variant)
         except ValueError as exc:
             raise ValueError(f"campaign {name}: forced set: {exc}") from None
         directions = list(fset.get("directions", ["counter"]))
@@ -181,80 +232,95 @@ def plan_campaign(name: str, simulation: dict, model_cfg: dict, compressor, rig,
             if "mean_flows" in fset:
                 points = [(float(p), f"phi{float(p):.3f}", f"phi{float(p):.3f}") for p in fset["mean_flows"]]
             else:
-                points = [(stall(label) * (1 + off / 100), _pct(off), f"stall{off:+.1f}%") for off in fset["offsets_pct"]]
+                points = [(self.stall(label) * (1 + off / 100), _pct(off), f"stall{off:+.1f}%") for off in fset["offsets_pct"]]
             cap = fset.get("max_response")
             scales = [float(x) for x in fset.get("amplitude_scales", [1.0])]
             for (phi, tag0, label0), scale in [(pt, x) for pt in points for x in scales]:
                 # amplitude variants (scale != 1) are operating-point sets of their own: "<tag>_x<scale>"
                 tag, flow_label = (tag0, label0) if scale == 1.0 else (f"{tag0}_x{scale:g}", f"{label0} x{scale:g}")
-                lin = linear(label, phi, comp)
-                mf = modes(lin)
+                lin = self.linear(label, phi, comp)
+                mf = self.modes(lin)
                 for q in fset["harmonics"]:
                     # harmonic 0 is a real input: one run gives both signs of frequency (no direction)
                     for direction in (["counter"] if q == 0 else directions):
                         for w in freqs:
                             amp = excitation_amplitude(w, mf)
                             if cap is not None:
-                                signed = [-w, w] if q == 0 else [w if direction == "co" else -w]
-                                face = np.exp(-np.arange(4) * comp.x_m)[:, None]           # x_m -> compressor face
-                                gain = (np.abs(lin.transfer_function(signed, inputs=(q,)))[:, 0] * face).max()
-                                amp = capped_amplitude(amp, gain, float(cap))
+                                amp = _face_capped_amplitude(amp, lin, comp, q, direction, w, float(cap))
                             amp = round(amp * scale, 3)
-                            rid = f"forced_{label}_{tag}_h{q}_w{w:.4f}"
-                            if direction == "co":
-                                rid = f"{rid}_co"
-                            if ctrl != "none":
-                                rid = f"{rid}_{ctrl}"
-                            if variant != NOMINAL:
-                                rid = f"{rid}_{variant}"
-                            add(rid, "forced", label, phi, flow_label=flow_label, controller=ctrl, excitation_harmonic=int(q),
-                                excitation_frequency=float(w), excitation_amplitude_deg=amp,
-                                excitation_direction=direction, duration_s=T, settle_s=float(fo.get("settle_s", 5.0)),
-                                rig_variant=variant)
-    # closed-loop reference sets (App. C.2, Eqs. C.14-C.27): at each frequency one run per real input channel
-    # (harmonic 0, and harmonics 1..3 in each direction) so that G = G2 G1^-1 can be solved as a full matrix
-    for rset in fo.get("reference_sets", []):
+                            rid = _forced_run_id(label, tag, q, w, direction, ctrl, variant)
+                            self.add(rid, "forced", label, phi, flow_label=flow_label, controller=ctrl, excitation_harmonic=int(q),
+                                     excitation_frequency=float(w), excitation_amplitude_deg=amp,
+                                     excitation_direction=direction, duration_s=T, settle_s=float(fo.get("settle_s", 5.0)),
+                                     rig_variant=variant)
+
+    def reference_set(self, rset, fo):
+        """Closed-loop reference set (App. C.2, Eqs. C.14-C.27): at each frequency one run per real input channel
+        (harmonic 0, and harmonics 1..3 in each direction) so that G = G2 G1^-1 can be solved as a full matrix."""
         T = float(rset.get("duration_s", fo.get("duration_s", 10.0)))
-        freqs = forced_frequencies(rset["frequencies"], rotor_hz, T)
+        freqs = forced_frequencies(rset["frequencies"], self.rotor_hz, T)
         ctrl = rset["controller"]
         channels = [(0, "counter", "h0")] + [(q, d, f"h{q}{d}") for q in (1, 2, 3) for d in ("counter", "co")]
         for label in rset["distortions"]:
             for off in rset["offsets_pct"]:
-                phi = stall(label) * (1 + off / 100)
-                mf = modes(linear(label, phi))
+                phi = self.stall(label) * (1 + off / 100)
+                mf = self.modes(self.linear(label, phi))
                 for w in freqs:
                     for q, direction, tag in channels:
-                        add(f"refset_{label}_{_pct(off)}_{ctrl}_w{w:.4f}_{tag}", "forced", label, phi, flow_label=f"stall{off:+.1f}%",
-                            controller=ctrl, excitation_harmonic=q, excitation_frequency=float(w),
-                            excitation_amplitude_deg=excitation_amplitude(w, mf), excitation_direction=direction, duration_s=T,
-                            settle_s=float(fo.get("settle_s", 5.0)))
-    cl = prog.get("closed_loop", {})
-    for label in cl.get("distortions", []):
-        for ctrl in cl.get("controllers", []):
-            off = float(cl["offset_pct"])
-            add(f"closedloop_{label}_{ctrl}_{_pct(off)}", "noise", label, stall(label) * (1 + off / 100), flow_label=f"stall{off:+.1f}%",
-                controller=ctrl, duration_s=float(cl["duration_s"]))
-    sl = prog.get("stall", {})
-    for label in sl.get("distortions", []):
-        s = stall(label)
-        add(f"stall_{label}", "stall", label, s * (1 + sl["start_offset_pct"] / 100), end_flow=round(s * (1 + sl["end_offset_pct"] / 100), 6),
-            flow_label=f"ramp stall{sl['start_offset_pct']:+.1f}% to {sl['end_offset_pct']:+.1f}%", duration_s=float(sl["ramp_s"]),
-            settle_s=float(sl["settle_s"]))
-    # closed-loop stall inception (Table 5.2, "simulated rig"): the throttle closed slowly with each controller from
-    # start_offset_pct to end_offset_pct of the open-loop model stall point (§2.4.2), one run per controller
-    cs = prog.get("closed_loop_stall", {})
-    for cset in cs.get("sets", []):
-        for label in cset["distortions"]:
-            s = stall(label)
-            for ctrl in cset["controllers"]:
-                add(f"stall_{label}_{ctrl}", "stall", label, s * (1 + cs["start_offset_pct"] / 100),
-                    end_flow=round(s * (1 + cs["end_offset_pct"] / 100), 6), controller=ctrl,
-                    flow_label=f"ramp stall{cs['start_offset_pct']:+.1f}% to {cs['end_offset_pct']:+.1f}%",
-                    duration_s=float(cs["ramp_s"]), settle_s=float(cs["settle_s"]))
-    df = pd.DataFrame(rows, columns=list(RUN_SHEET_COLUMNS))
-    if df["run_id"].duplicated().any():
-        raise ValueError(f"campaign {name}: duplicate run ids {sorted(df['run_id'][df['run_id'].duplicated()])}")
-    return df
+                        self.add(f"refset_{label}_{_pct(off)}_{ctrl}_w{w:.4f}_{tag}", "forced", label, phi,
+                                 flow_label=f"stall{off:+.1f}%", controller=ctrl, excitation_harmonic=q,
+                                 excitation_frequency=float(w), excitation_amplitude_deg=excitation_amplitude(w, mf),
+                                 excitation_direction=direction, duration_s=T, settle_s=float(fo.get("settle_s", 5.0)))
+
+    def closed_loop_noise(self, cl):
+        """Closed-loop noise runs with the Table 5.1 controllers at one offset from the open-loop stall point."""
+        for label in cl.get("distortions", []):
+            for ctrl in cl.get("controllers", []):
+                off = float(cl["offset_pct"])
+                self.add(f"closedloop_{label}_{ctrl}_{_pct(off)}", "noise", label, self.stall(label) * (1 + off / 100),
+                         flow_label=f"stall{off:+.1f}%", controller=ctrl, duration_s=float(cl["duration_s"]))
+
+    def stall_ramps(self, sl):
+        """Open-loop stall inception: the throttle closed slowly through the stall point (§2.4.2)."""
+        for label in sl.get("distortions", []):
+            s = self.stall(label)
+            self.add(f"stall_{label}", "stall", label, s * (1 + sl["start_offset_pct"] / 100),
+                     end_flow=round(s * (1 + sl["end_offset_pct"] / 100), 6),
+                     flow_label=f"ramp stall{sl['start_offset_pct']:+.1f}% to {sl['end_offset_pct']:+.1f}%",
+                     duration_s=float(sl["ramp_s"]), settle_s=float(sl["settle_s"]))
+
+    def closed_loop_stall_ramps(self, cs):
+        """Closed-loop stall inception (Table 5.2, "simulated rig"): the throttle closed slowly with each controller
+        from start_offset_pct to end_offset_pct of the open-loop model stall point (§2.4.2), one run per controller."""
+        for cset in cs.get("sets", []):
+            for label in cset["distortions"]:
+                s = self.stall(label)
+                for ctrl in cset["controllers"]:
+                    self.add(f"stall_{label}_{ctrl}", "stall", label, s * (1 + cs["start_offset_pct"] / 100),
+                             end_flow=round(s * (1 + cs["end_offset_pct"] / 100), 6), controller=ctrl,
+                             flow_label=f"ramp stall{cs['start_offset_pct']:+.1f}% to {cs['end_offset_pct']:+.1f}%",
+                             duration_s=float(cs["ramp_s"]), settle_s=float(cs["settle_s"]))
+
+
+def _face_capped_amplitude(amp, lin, comp, q, direction, w, cap):
+    """:func:`capped_amplitude` with the largest compressor-face gain of harmonic ``q`` at the run's signed frequency
+    (both signs for harmonic 0)."""
+    signed = [-w, w] if q == 0 else [w if direction == "co" else -w]
+    face = np.exp(-np.arange(4) * comp.x_m)[:, None]           # x_m -> compressor face
+    gain = (np.abs(lin.transfer_function(signed, inputs=(q,)))[:, 0] * face).max()
+    return capped_amplitude(amp, gain, cap)
+
+
+def _forced_run_id(label, tag, q, w, direction, ctrl, variant) -> str:
+    """``forced_<dist>_<point>_h<q>_w<freq>[_co][_<controller>][_<variant>]``."""
+    rid = f"forced_{label}_{tag}_h{q}_w{w:.4f}"
+    if direction == "co":
+        rid = f"{rid}_co"
+    if ctrl != "none":
+        rid = f"{rid}_{ctrl}"
+    if variant != NOMINAL:
+        rid = f"{rid}_{variant}"
+    return rid
 
 
 # ================================================================================================ running
