@@ -148,9 +148,7 @@ def ingest_run(run_dir: str | Path, *, checks: dict | None = None, rig=None, thr
         Trigger mismatch between the hot-wire and AGV logs, no rotor speed, an implausible AGV clock (a trigger or
         command steps that disagree with the clock mapping), a record length far from the run sheet's.
     """
-    from analysis.rigdata import consistency as cons
     from analysis.rigdata import formats as rf
-    from analysis.rigdata import plausibility as pl
     from analysis.rigdata.consistency import sheet_row_of
 
     run_dir = Path(run_dir)
@@ -160,18 +158,8 @@ def ingest_run(run_dir: str | Path, *, checks: dict | None = None, rig=None, thr
     manifest, parsed = checked["manifest"], checked["files"]
     run = dict(manifest.get("run", {}))
     run_id = manifest["run_id"]
-    flags: list[str] = list(checked["flags"])
-    thr = pl.resolve_thresholds(thresholds)
-    limits = cons.resolve_checks(checks)
-    rigcfg = cons.resolve_rig(rig, manifest, run_dir)
-    sheet = dict(sheet_row) if sheet_row is not None else run
-    findings: list = []
-
-    def judge(found: list) -> None:
-        """Raise for errors; keep flags (plain strings, file named) for the run report."""
-        pl.raise_errors(found, ProcessingError)
-        findings.extend(found)
-        flags.extend(f.message(short=True) for f in found)
+    judge = _RunChecks(run_dir, manifest, checked["flags"], rig=rig, checks=checks, thresholds=thresholds,
+                       sheet=dict(sheet_row) if sheet_row is not None else run)
 
     hw_files = sorted(_record_files(run_dir, manifest, "hotwire"), key=_natural)
     agv_files = _record_files(run_dir, manifest, "agv")
@@ -184,64 +172,13 @@ def ingest_run(run_dir: str | Path, *, checks: dict | None = None, rig=None, thr
         fs = hw.sample_rate
         angles = hw.sensor_angles_deg
         x_m = hw.axial_station
-        labels = [f"{p} at {a:g} deg" for p, a in zip(hw.probe_ids, hw.sensor_angles_deg)]
-        judge(pl.check_angles(hw.sensor_angles_deg, rigcfg.hotwire_angles_deg, path=hw.path, dataset="acquisition/hotwire/sensor_angles",
-                              labels=list(hw.probe_ids), rig_path=rigcfg.path, thresholds=thr)
-              + pl.check_hotwire_trigger(hw.trigger_time, hw.time, path=hw.path, thresholds=thr)
-              + pl.check_hotwire_conditions(hw.attrs, hw.screen_angle_deg, path=hw.path, limits=limits)
-              + pl.check_duration(hw.n_samples, hw.sample_rate, sheet, path=hw.path, thresholds=thr))
-        bits = int(hw.adc_bits)  # the dataset's attribute (the reader checks it is there)
-        bad = detect_bad_samples(hw.counts, bits)
-        volt = np.where(bad, np.nan, hw.voltages)
-        rail_found, saturated = pl.check_rails(hw.counts, bits, path=hw.path, labels=labels, thresholds=thr)
-        judge(rail_found)
-        wire_found, dead_here = pl.check_wire_signals(hw.counts, volt, conversion=hw.conversion, adc_bits=bits, path=hw.path,
-                                                      labels=labels, thresholds=thr, skip=saturated)
-        judge(wire_found)
-        excluded.update(saturated + dead_here)
-        railed = np.zeros(hw.counts.shape[1], bool)
-        railed[saturated + dead_here] = True  # excluded wires: their rail samples are not a burst
-        rows = np.any(bad[:, ~railed], axis=1)
-        n_bad_rows = int(rows.sum())
-        if n_bad_rows:
-            full = np.all(bad[:, ~railed], axis=1)
-            flags.append(f"{name}: {n_bad_rows} samples at an ADC rail (saturation or drop-out) set to NaN "
-                         f"({int(full.sum())} on all working channels, first at t = {hw.time[np.argmax(rows)]:.3f} s)")
-        rotor = hw.rotor_speed_hz
-        rec = HotwireRecord(name, hw.time, volt, rotor, hw.throttle, hw.screen_angle_deg, hw.trigger_time)
-        try:
-            rec.temperature_K = float(hw.attrs.get("ambient_temperature_K"))
-        except (TypeError, ValueError):
-            rec.temperature_K = None
+        rec, excluded_here = _hotwire_record(name, hw, judge)
+        excluded.update(excluded_here)
         agv_name = rf.agv_log_of(name, agv_files)
         if agv_name is not None:
             agv = parsed[agv_name]
-            # same acquisition: validate_run checked the trigger ids of this pair (check_trigger)
             vanes = agv.vane_angles_deg
-            judge(pl.check_angles(agv.vane_angles_deg, rigcfg.vane_angles_deg, path=agv.path, dataset="acquisition/vane_angles",
-                                  labels=[f"vane {k + 1}" for k in range(len(vanes))], rig_path=rigcfg.path, thresholds=thr)
-                  + pl.check_encoder(agv.encoder_counts, agv.counts_per_rev, agv.sample_rate, path=agv.path,
-                                     vane_angles_deg=agv.vane_angles_deg, rig=rigcfg, thresholds=thr))
-            clock = align_agv_clock(agv.time, agv.commanded_deg, agv.trigger_time, hw.trigger_time, hw.time[0],
-                                    fs, agv.sample_rate)
-            judge(pl.check_agv_clock(agv, hw, clock, rig=rigcfg, thresholds=thr))
-            t_daq = clock.to_daq(agv.time)
-            rec.clock = clock
-            note = (f"{agv_name}: AGV clock aligned by {clock.method} ({clock.n_steps} command steps): "
-                    f"offset {clock.offset:+.6f} s, drift {clock.drift_ppm:+.1f} ppm, timing uncertainty {1e6 * clock.timing_std_s:.0f} us")
-            log.info("%s: %s", run_id, note)
-            if clock.method != "command steps":
-                flags.append(note + " (rate error not measurable: no command steps)")
-            # direct linear interpolation of the 2 kHz log (block averaging would attenuate ~0.5 % at 15 Hz;
-            # the servo-limited deflections carry no power near the 250 Hz Nyquist frequency)
-            block = 1
-            rec.agv_deg = resample_to(t_daq, agv.deflection_deg, hw.time, block)
-            rec.commanded_deg = resample_to(t_daq, agv.commanded_deg, hw.time, block)
-            if agv.reference_deg is not None:
-                rec.reference_deg = resample_to(t_daq, agv.reference_deg, hw.time, block)
-            n_out = int(np.isnan(rec.agv_deg[:, 0]).sum())
-            if n_out:
-                flags.append(f"{name}: {n_out} hot-wire samples fall outside the AGV record after clock alignment")
+            _align_agv_record(rec, name, hw, agv_name, agv, judge, run_id)
         records.append(rec)
     scans = []
     for name in scan_files:
@@ -250,14 +187,114 @@ def ingest_run(run_dir: str | Path, *, checks: dict | None = None, rig=None, thr
                       "ambient_temperature_K": s.ambient_temperature_K, "table": s.table[["port", "channel", "pressure_Pa"]].copy()})
     # dead / saturated wires: judged per record against the ADC resolution and the other wires (check_wire_signals)
     dead = sorted(int(w) for w in excluded)
+    flags = judge.flags
     data = RunData(run_id, run, float(fs) if fs else float("nan"), np.asarray(angles) if angles is not None else np.array([]),
                    float(x_m) if x_m is not None else float("nan"), vanes, records, scans, dead, flags,
-                   [f.to_dict() for f in findings])
+                   [f.to_dict() for f in judge.findings])
     if records:
         rotor_frequency(np.concatenate([r.rotor_hz for r in records]))
     for f in flags:
         log.warning("%s: %s", run_id, f)
     return data
+
+
+class _RunChecks:
+    """The plausibility checks of one run (rig description, thresholds, consistency limits, its run-sheet row) and
+    what they found: flags (plain strings, file named, in the order found) and the findings for the run report.
+
+    Calling it with a list of findings raises for errors and keeps the flags (:func:`analysis.rigdata.plausibility.raise_errors`).
+    """
+
+    def __init__(self, run_dir: Path, manifest: dict, flags, *, rig, checks, thresholds, sheet: dict):
+        from analysis.rigdata import consistency as cons
+        from analysis.rigdata import plausibility as pl
+
+        self.flags: list[str] = list(flags)
+        self.thr = pl.resolve_thresholds(thresholds)
+        self.limits = cons.resolve_checks(checks)
+        self.rig = cons.resolve_rig(rig, manifest, run_dir)
+        self.sheet = sheet
+        self.findings: list = []
+
+    def __call__(self, found: list) -> None:
+        """Raise for errors; keep flags (plain strings, file named) for the run report."""
+        from analysis.rigdata import plausibility as pl
+
+        pl.raise_errors(found, ProcessingError)
+        self.findings.extend(found)
+        self.flags.extend(f.message(short=True) for f in found)
+
+
+def _hotwire_record(name: str, hw, judge: _RunChecks):
+    """One hot-wire log checked (sensor angles, trigger, conditions, duration, ADC rails, dead wires) and converted:
+    samples at an ADC rail set to NaN. Returns the record and the wires excluded in it (saturated or dead)."""
+    from analysis.rigdata import plausibility as pl
+
+    thr, rigcfg = judge.thr, judge.rig
+    labels = [f"{p} at {a:g} deg" for p, a in zip(hw.probe_ids, hw.sensor_angles_deg)]
+    judge(pl.check_angles(hw.sensor_angles_deg, rigcfg.hotwire_angles_deg, path=hw.path, dataset="acquisition/hotwire/sensor_angles",
+                          labels=list(hw.probe_ids), rig_path=rigcfg.path, thresholds=thr)
+          + pl.check_hotwire_trigger(hw.trigger_time, hw.time, path=hw.path, thresholds=thr)
+          + pl.check_hotwire_conditions(hw.attrs, hw.screen_angle_deg, path=hw.path, limits=judge.limits)
+          + pl.check_duration(hw.n_samples, hw.sample_rate, judge.sheet, path=hw.path, thresholds=thr))
+    bits = int(hw.adc_bits)  # the dataset's attribute (the reader checks it is there)
+    bad = detect_bad_samples(hw.counts, bits)
+    volt = np.where(bad, np.nan, hw.voltages)
+    rail_found, saturated = pl.check_rails(hw.counts, bits, path=hw.path, labels=labels, thresholds=thr)
+    judge(rail_found)
+    wire_found, dead_here = pl.check_wire_signals(hw.counts, volt, conversion=hw.conversion, adc_bits=bits, path=hw.path,
+                                                  labels=labels, thresholds=thr, skip=saturated)
+    judge(wire_found)
+    railed = np.zeros(hw.counts.shape[1], bool)
+    railed[saturated + dead_here] = True  # excluded wires: their rail samples are not a burst
+    rows = np.any(bad[:, ~railed], axis=1)
+    n_bad_rows = int(rows.sum())
+    if n_bad_rows:
+        full = np.all(bad[:, ~railed], axis=1)
+        judge.flags.append(f"{name}: {n_bad_rows} samples at an ADC rail (saturation or drop-out) set to NaN "
+                           f"({int(full.sum())} on all working channels, first at t = {hw.time[np.argmax(rows)]:.3f} s)")
+    rotor = hw.rotor_speed_hz
+    rec = HotwireRecord(name, hw.time, volt, rotor, hw.throttle, hw.screen_angle_deg, hw.trigger_time)
+    try:
+        rec.temperature_K = float(hw.attrs.get("ambient_temperature_K"))
+    except (TypeError, ValueError):
+        rec.temperature_K = None
+    return rec, saturated + dead_here
+
+
+def _align_agv_record(rec: HotwireRecord, name: str, hw, agv_name: str, agv, judge: _RunChecks, run_id: str) -> None:
+    """The AGV log of the same acquisition checked (vane angles, encoder, clock), its clock aligned to the DAQ's
+    (:func:`align_agv_clock`) and its deflections, commands and reference resampled onto the hot-wire samples."""
+    from analysis.rigdata import plausibility as pl
+
+    thr, rigcfg = judge.thr, judge.rig
+    fs = hw.sample_rate
+    # same acquisition: validate_run checked the trigger ids of this pair (check_trigger)
+    vanes = agv.vane_angles_deg
+    judge(pl.check_angles(agv.vane_angles_deg, rigcfg.vane_angles_deg, path=agv.path, dataset="acquisition/vane_angles",
+                          labels=[f"vane {k + 1}" for k in range(len(vanes))], rig_path=rigcfg.path, thresholds=thr)
+          + pl.check_encoder(agv.encoder_counts, agv.counts_per_rev, agv.sample_rate, path=agv.path,
+                             vane_angles_deg=agv.vane_angles_deg, rig=rigcfg, thresholds=thr))
+    clock = align_agv_clock(agv.time, agv.commanded_deg, agv.trigger_time, hw.trigger_time, hw.time[0],
+                            fs, agv.sample_rate)
+    judge(pl.check_agv_clock(agv, hw, clock, rig=rigcfg, thresholds=thr))
+    t_daq = clock.to_daq(agv.time)
+    rec.clock = clock
+    note = (f"{agv_name}: AGV clock aligned by {clock.method} ({clock.n_steps} command steps): "
+            f"offset {clock.offset:+.6f} s, drift {clock.drift_ppm:+.1f} ppm, timing uncertainty {1e6 * clock.timing_std_s:.0f} us")
+    log.info("%s: %s", run_id, note)
+    if clock.method != "command steps":
+        judge.flags.append(note + " (rate error not measurable: no command steps)")
+    # direct linear interpolation of the 2 kHz log (block averaging would attenuate ~0.5 % at 15 Hz;
+    # the servo-limited deflections carry no power near the 250 Hz Nyquist frequency)
+    block = 1
+    rec.agv_deg = resample_to(t_daq, agv.deflection_deg, hw.time, block)
+    rec.commanded_deg = resample_to(t_daq, agv.commanded_deg, hw.time, block)
+    if agv.reference_deg is not None:
+        rec.reference_deg = resample_to(t_daq, agv.reference_deg, hw.time, block)
+    n_out = int(np.isnan(rec.agv_deg[:, 0]).sum())
+    if n_out:
+        judge.flags.append(f"{name}: {n_out} hot-wire samples fall outside the AGV record after clock alignment")
 
 
 @dataclass
