@@ -137,56 +137,19 @@ def process_run(
     phi = applied.velocity / u_w
     valid = applied.valid.copy()
     n_valid = int(valid.sum())
-    if 2 * n_max + 1 > n_valid:
-        raise ProcessingError(
-            f"{data.run_id}: only {n_valid} usable hot-wires (excluded: {[int(w) + 1 for w in np.flatnonzero(~valid)]}); "
-            f"harmonics 0..{n_max} need at least {2 * n_max + 1}"
-        )
-    if n_valid < phi.shape[1]:
-        cond = hm.fit_condition(data.sensor_angles_deg, n_max, valid)
-        flags.append(f"harmonic decomposition uses {n_valid} of {phi.shape[1]} wires (excluded {[int(w) + 1 for w in np.flatnonzero(~valid)]}); "
-                     f"fit condition {cond:.1f} (1 = full ring)"
-                     + ("; DEGRADED: higher harmonics leak into 0..3 and noise is amplified" if cond > 3 else ""))
-    fin = np.isfinite(phi)
-    cnt = fin.sum(axis=0)
-    mean_phi = np.where(cnt > 0, np.where(fin, phi, 0.0).sum(axis=0) / np.maximum(cnt, 1), np.nan)
+    flags += _check_usable_wires(data, valid, n_max, n_wires=phi.shape[1])
+    mean_phi = _time_mean(phi)
     dphi = phi - mean_phi
     # the mean flow is kept in harmonic 0's record via mean_phi; harmonics are of the perturbation
     h_xm = hm.sensor_harmonics(np.where(valid, dphi, 0.0), data.sensor_angles_deg, n_max, valid=valid)
     h = hm.scale_to_compressor_face(h_xm, data.axial_station)
     agv = ref = None
-    sector = np.ones(n_max + 1)
-    if vane_sector_deg:
-        x = np.arange(1, n_max + 1) * np.deg2rad(vane_sector_deg) / 2
-        sector[1:] = np.sin(x) / x
+    sector = _vane_sector_factor(n_max, vane_sector_deg)
     agv_deg = r.agv_deg
     q_gain, q_var = None, 0.0
     if agv_deg is not None and str(data.run.get("kind")) == "forced" and str(data.run.get("controller", "none") or "none") == "none":
-        # the encoder rounds to 360/4096 deg: for a sine of amplitude A its fundamental is N(A) A (describing
-        # function, +0.15 % at 2 deg). Divide each vane's deflection by N(A_v) (A_v from its RMS); the
-        # correction's residual (25 % of it: dither, finite sampling of the phases) goes into the STD.
-        from analysis.processing.transfer import encoder_describing_function
-        from analysis.rigdata.formats import ENCODER_COUNTS_PER_REV
-
-        step = 360.0 / ENCODER_COUNTS_PER_REV
-        fin_a = np.isfinite(agv_deg)
-        n_a = np.maximum(fin_a.sum(axis=0), 1)
-        mean_v = np.where(fin_a, agv_deg, 0.0).sum(axis=0) / n_a
-        var_v = np.where(fin_a, (agv_deg - mean_v) ** 2, 0.0).sum(axis=0) / n_a
-        amp = np.sqrt(2.0 * np.maximum(var_v - step**2 / 12.0, 0.0))
-        q_gain = encoder_describing_function(amp, step)
-        ok = q_gain > 0.5
-        q_gain = np.where(ok, q_gain, 1.0)
-        agv_deg = mean_v + (agv_deg - mean_v) / q_gain
-        q_var = float((0.25 * np.sqrt(np.mean((q_gain - 1.0) ** 2))) ** 2)
-    # King's-law slope error of each used wire at its operating voltage -> relative variance of a harmonic:
-    # y_p = (2/N) sum_w phi_w e^{i p theta_w} with independent per-wire gain errors eps_w gives
-    # E|dy|^2 = |y|^2 (2/N^2) sum_w var(eps_w)
-    fin_v = np.isfinite(r.voltage)
-    e_mean = np.where(fin_v.any(axis=0), np.where(fin_v, r.voltage, 0.0).sum(axis=0) / np.maximum(fin_v.sum(axis=0), 1), np.nan)
-    var_w = np.array([cal.slope_relative_variance(fits[w], float(e_mean[w])) if valid[w] else 0.0 for w in range(len(fits))])
-    var_w = np.where(np.isfinite(var_w), var_w, 0.0)
-    cal_var = float(2.0 * np.sum(var_w[valid]) / max(n_valid, 1) ** 2)
+        agv_deg, q_gain, q_var = _encoder_quantization_corrected(agv_deg)
+    cal_var = _calibration_variance(r.voltage, fits, valid, n_valid)
     if agv_deg is not None and data.vane_angles_deg is not None:
         agv = hm.sensor_harmonics(np.deg2rad(agv_deg), data.vane_angles_deg, n_max) * sector
     if r.reference_deg is not None and data.vane_angles_deg is not None:
@@ -200,6 +163,75 @@ def process_run(
                         mean_phi, data.sensor_angles_deg, data.axial_station, applied.out_of_range, flags, "", t_std,
                         cal_var + q_var, q_gain)
 
+
+def _check_usable_wires(data: RunData, valid: np.ndarray, n_max: int, n_wires: int) -> list[str]:
+    """Raise if fewer than ``2 n_max + 1`` wires are usable; flag a decomposition on fewer than all wires with the
+    condition of its least-squares fit (1 = full ring)."""
+    n_valid = int(valid.sum())
+    if 2 * n_max + 1 > n_valid:
+        raise ProcessingError(
+            f"{data.run_id}: only {n_valid} usable hot-wires (excluded: {[int(w) + 1 for w in np.flatnonzero(~valid)]}); "
+            f"harmonics 0..{n_max} need at least {2 * n_max + 1}"
+        )
+    if n_valid < n_wires:
+        cond = hm.fit_condition(data.sensor_angles_deg, n_max, valid)
+        return [f"harmonic decomposition uses {n_valid} of {n_wires} wires (excluded {[int(w) + 1 for w in np.flatnonzero(~valid)]}); "
+                f"fit condition {cond:.1f} (1 = full ring)"
+                + ("; DEGRADED: higher harmonics leak into 0..3 and noise is amplified" if cond > 3 else "")]
+    return []
+
+
+def _time_mean(phi: np.ndarray) -> np.ndarray:
+    """Time mean of each wire's flow coefficient over its finite samples (NaN for a wire without any)."""
+    fin = np.isfinite(phi)
+    cnt = fin.sum(axis=0)
+    return np.where(cnt > 0, np.where(fin, phi, 0.0).sum(axis=0) / np.maximum(cnt, 1), np.nan)
+
+
+def _vane_sector_factor(n_max: int, vane_sector_deg: float | None) -> np.ndarray:
+    """``sin(n h)/(n h)`` per harmonic, ``h`` half the sector each AGV turns (§4.4); ones without a sector."""
+    sector = np.ones(n_max + 1)
+    if vane_sector_deg:
+        x = np.arange(1, n_max + 1) * np.deg2rad(vane_sector_deg) / 2
+        sector[1:] = np.sin(x) / x
+    return sector
+
+
+def _encoder_quantization_corrected(agv_deg: np.ndarray):
+    """The vane deflections corrected for the encoder's rounding; returns them, the gain per vane and the variance.
+
+    The encoder rounds to 360/4096 deg: for a sine of amplitude A its fundamental is N(A) A (describing
+    function, +0.15 % at 2 deg). Divide each vane's deflection by N(A_v) (A_v from its RMS); the
+    correction's residual (25 % of it: dither, finite sampling of the phases) goes into the STD.
+    """
+    from analysis.processing.transfer import encoder_describing_function
+    from analysis.rigdata.formats import ENCODER_COUNTS_PER_REV
+
+    step = 360.0 / ENCODER_COUNTS_PER_REV
+    fin_a = np.isfinite(agv_deg)
+    n_a = np.maximum(fin_a.sum(axis=0), 1)
+    mean_v = np.where(fin_a, agv_deg, 0.0).sum(axis=0) / n_a
+    var_v = np.where(fin_a, (agv_deg - mean_v) ** 2, 0.0).sum(axis=0) / n_a
+    amp = np.sqrt(2.0 * np.maximum(var_v - step**2 / 12.0, 0.0))
+    q_gain = encoder_describing_function(amp, step)
+    ok = q_gain > 0.5
+    q_gain = np.where(ok, q_gain, 1.0)
+    agv_deg = mean_v + (agv_deg - mean_v) / q_gain
+    q_var = float((0.25 * np.sqrt(np.mean((q_gain - 1.0) ** 2))) ** 2)
+    return agv_deg, q_gain, q_var
+
+
+def _calibration_variance(voltage: np.ndarray, fits: list, valid: np.ndarray, n_valid: int) -> float:
+    """Relative variance of a harmonic from the King's-law slope error of each used wire at its operating voltage.
+
+    ``y_p = (2/N) sum_w phi_w e^{i p theta_w}`` with independent per-wire gain errors ``eps_w`` gives
+    ``E|dy|^2 = |y|^2 (2/N^2) sum_w var(eps_w)``.
+    """
+    fin_v = np.isfinite(voltage)
+    e_mean = np.where(fin_v.any(axis=0), np.where(fin_v, voltage, 0.0).sum(axis=0) / np.maximum(fin_v.sum(axis=0), 1), np.nan)
+    var_w = np.array([cal.slope_relative_variance(fits[w], float(e_mean[w])) if valid[w] else 0.0 for w in range(len(fits))])
+    var_w = np.where(np.isfinite(var_w), var_w, 0.0)
+    return float(2.0 * np.sum(var_w[valid]) / max(n_valid, 1) ** 2)
 
 def write_processed(p: ProcessedRun, path) -> Path:
     """Write a processed run (HDF5, atomic)."""
