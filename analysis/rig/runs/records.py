@@ -80,6 +80,7 @@ def scan(sim, ctx, fields, screen_angle_deg, wheel_speed, path) -> None:
                              samples_averaged=rig["scanivalve"]["samples_averaged"])
 
 
+# shape: eleven parameters - the signals of one record and its DAQ bookkeeping (see Notes).
 def hotwire_record(sim, ctx, path, phi_sensors, wheel_speed, record_start, n_record, *, throttle, screen_angle_deg,
                    daq_t0, trigger_id) -> dict:
     """Sensor chain from flow coefficients at the sensors to a written hot-wire log.
