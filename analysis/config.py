@@ -4,7 +4,9 @@
   error is a ``ValueError`` (or ``FileNotFoundError``) whose message names the file, and the line and key.
 * :func:`validate_config` — the workflow's JSON schemas (``workflow/schemas/*.schema.yaml``, shipped as package
   data, :mod:`analysis.resources`) applied to a config: the top level (a misspelt section is an error naming
-  it) and every section that has a schema.
+  it) and every section that has a schema; an optional key missing from the config gets the schema's
+  ``default:``, as Snakemake's ``snakemake.utils.validate`` sets it in the workflow (the defaults live in the
+  schemas only: code reads ``cfg[key]``, never ``cfg.get(key, default)`` for a defaulted key).
 * :func:`load_config` — both.
 """
 
@@ -141,29 +143,65 @@ def _describe(error, section_name: str | None) -> str:
     return f"key '{path}': {error.message}"
 
 
+def _validator_setting_defaults(schema: dict):
+    """A jsonschema validator for ``schema`` whose ``properties`` keyword first sets each missing property that has
+    a ``default`` (a copy of it), then validates; the defaults of the properties of a defaulted object are set in
+    turn. The pattern of Snakemake's ``snakemake.utils.validate(..., set_default=True)`` (jsonschema FAQ), on the
+    schema's own draft (2020-12 for ours, as Snakemake uses)."""
+    import copy
+
+    import jsonschema
+
+    base = jsonschema.validators.validator_for(schema)
+    validate_properties = base.VALIDATORS["properties"]
+
+    def set_defaults(validator, properties, instance, schema):
+        if isinstance(instance, dict):
+            for name, subschema in properties.items():
+                if isinstance(subschema, dict) and "default" in subschema:
+                    instance.setdefault(name, copy.deepcopy(subschema["default"]))
+        yield from validate_properties(validator, properties, instance, schema)
+
+    return jsonschema.validators.extend(base, {"properties": set_defaults})(schema)
+
+
+def _check(instance, section: str | None, schema: dict, source) -> None:
+    """Validate ``instance`` (setting defaults); raise the first problem (shallowest; an unknown key first)."""
+    errors = sorted(_validator_setting_defaults(schema).iter_errors(instance), key=lambda e: (
+        len(e.absolute_path), e.validator != "additionalProperties", list(map(str, e.absolute_path))))
+    if errors:
+        more = f" (and {len(errors) - 1} more problem{'s' if len(errors) > 2 else ''})" if len(errors) > 1 else ""
+        raise ValueError(f"{source}: {_describe(errors[0], section)}{more} [schema {section or 'config'}.schema.yaml]")
+
+
 def validate_config(cfg: dict, source="config") -> dict:
-    """Validate a stallscope config with the workflow's schemas; return it unchanged.
+    """Validate a stallscope config with the workflow's schemas, filling in the schemas' defaults; return it.
 
     The top level is checked against ``config.schema.yaml`` (unknown sections are an error), then each section
     present in ``cfg`` that has a schema (:data:`SECTION_SCHEMAS`, or any packaged ``<section>.schema.yaml``)
-    against it. ``source`` (the file) starts the
-    message of the ``ValueError`` raised for the first problem found (key path, what was expected and found).
-    """
-    import jsonschema
+    against it. Every optional key missing from ``cfg`` that its schema gives a ``default:`` is set to (a copy of)
+    that default, in place, as the workflow's ``snakemake.utils.validate`` does: the CLI and the workflow see the
+    same settings. ``source`` (the file) starts the message of the ``ValueError`` raised for the first problem
+    found (key path, what was expected and found).
 
+    Parameters
+    ----------
+    cfg : dict
+        The config (sections as in config/config.yaml); completed in place.
+    source : str or Path
+        Where the config came from, for the messages.
+
+    Returns
+    -------
+    dict
+        ``cfg`` itself, with the defaults set.
+    """
     if not isinstance(cfg, dict):
         raise ValueError(f"{source}: expected a mapping of config sections, found {type(cfg).__name__}")
-    checks = [(None, cfg, _load_schema("config"))]
-    checks += [(s, cfg[s], _load_schema(s)) for s in cfg if _has_schema(s)]
-    for section, instance, schema in checks:
-        validator = jsonschema.validators.validator_for(schema)(schema)
-        # shallowest first; at one level an unknown key first (a misspelt key also makes a required one missing)
-        errors = sorted(validator.iter_errors(instance), key=lambda e: (
-            len(e.absolute_path), e.validator != "additionalProperties", list(map(str, e.absolute_path))))
-        if errors:
-            more = f" (and {len(errors) - 1} more problem{'s' if len(errors) > 2 else ''})" if len(errors) > 1 else ""
-            schema_name = f"{section or 'config'}.schema.yaml"
-            raise ValueError(f"{source}: {_describe(errors[0], section)}{more} [schema {schema_name}]")
+    _check(cfg, None, _load_schema("config"), source)
+    for section in list(cfg):  # after the top level, whose defaults may add a section
+        if _has_schema(section):
+            _check(cfg[section], section, _load_schema(section), source)
     return cfg
 
 

@@ -24,14 +24,15 @@ CAMPAIGN = resolve_campaign(config)
 CAMPAIGN_SHEET = read_run_sheet(CAMPAIGN.run_sheet)
 # Runs simulated and processed together, one job per batch (analysis.processing.campaign.plan_batches): a job's
 # fixed cost (process start, imports) is paid per batch, not per run. Config: workflow.batch_record_s, batch_max_runs.
-WORKFLOW = config.get("workflow", {})
-BATCHES = plan_batches(CAMPAIGN_SHEET, record_s=WORKFLOW.get("batch_record_s", 600.0),
-                       max_runs=WORKFLOW.get("batch_max_runs", 64)) if len(CAMPAIGN_SHEET) else {}
+# (validate above filled in the schemas' defaults: config["workflow"] and the folders are always there)
+WORKFLOW = config["workflow"]
+BATCHES = plan_batches(CAMPAIGN_SHEET, record_s=WORKFLOW["batch_record_s"],
+                       max_runs=WORKFLOW["batch_max_runs"]) if len(CAMPAIGN_SHEET) else {}
 
-REPORTS = Path(config.get("reports_dir", "reports"))
+REPORTS = Path(config["reports_dir"])
 # the stages' intermediates (every file that a later job reads); REPORTS is a sink, read by report_index only
 DATA = Path(config["data_dir"])
-LOGS = Path(config.get("logs_dir", "logs"))
+LOGS = Path(config["logs_dir"])
 ENV = "../envs/stallscope.yaml"
 
 # Every stage's .smk file appends its final outputs (figures/tables for the report) here.

@@ -5,6 +5,13 @@
 validate(config["control"], schema="../schemas/control.schema.yaml")
 
 CONTROL = config["control"]
+
+# The settings each rule reads: those of analysis.control.products.ControlSetup (CONTROL_SETUP_KEYS) and the rule's
+# own section (so that editing one product's section re-runs only its rule).
+CONTROL_SETUP_KEYS = ("rig", "max_harmonic", "extra_controllers", "loop_overrides", "layouts", "search")
+CONTROL_SETTINGS = {s: {k: CONTROL[k] for k in (*CONTROL_SETUP_KEYS, *([s] if s else [])) if k in CONTROL}
+                    for s in ("", "table_5_2", "root_locus", "offset_sweep", "critical_amplitude", "vane_limit")}
+
 CONTROL_REPORT_DATA = report_path("data/control")
 CONTROL_BENCH = "benchmarks/results/control"
 
@@ -16,7 +23,7 @@ rule control_table_5_1:
         csv=report_product(report_path("tables/table_5_1.csv")),
         md=report_product(report_path("tables/table_5_1.md")),
     params:
-        control=CONTROL,
+        control=CONTROL_SETTINGS[""],
         model=MODEL_NUMERICS,
     log:
         log_path("control/table_5_1.log"),
@@ -39,7 +46,7 @@ rule control_table_5_2:
         md=report_product(report_path("tables/table_5_2.md")),
         data=report_product(f"{CONTROL_REPORT_DATA}/table_5_2.json"),
     params:
-        control=CONTROL,
+        control=CONTROL_SETTINGS["table_5_2"],
         model=MODEL_NUMERICS,
     log:
         log_path("control/table_5_2.log"),
@@ -60,7 +67,7 @@ rule control_root_locus:
         svg=report_product(report_path("figures/fig_5_5.svg")),
         data=report_product(f"{CONTROL_REPORT_DATA}/fig_5_5_root_locus.csv"),
     params:
-        control=CONTROL,
+        control=CONTROL_SETTINGS["root_locus"],
         model=MODEL_NUMERICS,
     log:
         log_path("control/fig_5_5.log"),
@@ -79,7 +86,7 @@ rule control_offset_sweep:
         svg=report_product(report_path("figures/fig_5_2.svg")),
         data=report_product(f"{CONTROL_REPORT_DATA}/fig_5_2_offsets.csv"),
     params:
-        control=CONTROL,
+        control=CONTROL_SETTINGS["offset_sweep"],
         model=MODEL_NUMERICS,
     log:
         log_path("control/fig_5_2.log"),
@@ -99,7 +106,7 @@ rule control_critical_amplitude:
         csv=report_product(report_path("tables/control_critical_amplitude.csv")),
         md=report_product(report_path("tables/control_critical_amplitude.md")),
     params:
-        control=CONTROL,
+        control=CONTROL_SETTINGS["critical_amplitude"],
         model=MODEL_NUMERICS,
     log:
         log_path("control/critical_amplitude.log"),
@@ -118,7 +125,7 @@ rule control_vane_limit:
         csv=report_product(report_path("tables/control_vane_limit.csv")),
         md=report_product(report_path("tables/control_vane_limit.md")),
     params:
-        control=CONTROL,
+        control=CONTROL_SETTINGS["vane_limit"],
         model=MODEL_NUMERICS,
     log:
         log_path("control/vane_limit.log"),

@@ -16,16 +16,6 @@ PROC_FIGS_STALL = [report_path(f"figures/fig_{n}.png") for n in ("4_10_experimen
 PROC_FIGS_STEADY = [report_path(f"figures/fig_{n}.png") for n in ("4_1", "4_2", "4_3", "4_6", "4_7_experiment", "4_8_experiment")]
 
 
-def proc_svg(figures):
-    """The SVG beside each PNG (analysis.report.io.save_figure writes both): outputs too, so that they are in
-    Snakemake's report (``snakemake --report``) and a missing one is an error."""
-    return [report_product(str(Path(f).with_suffix(".svg"))) for f in figures]
-
-
-def proc_md(table):
-    """The Markdown beside a CSV table (analysis.report.io.write_table writes both)."""
-    return report_product(str(Path(table).with_suffix(".md")))
-
 if PROC_RUNS:
     FINAL_OUTPUTS.extend(PROC_FIGS_SPECTRA + PROC_FIGS_TRANSFER + PROC_FIGS_STALL + PROC_FIGS_STEADY)
     FINAL_OUTPUTS.extend([report_path("figures/fig_2_5.png"), report_path("tables/table_4_1_experiment.csv"),
@@ -141,7 +131,7 @@ rule processing_transfer:
         str(PROC_OUT / "frd" / "{opset}.npz"),
     params:
         processed=proc_opset_runs,
-        proc={"transfer": PROC.get("transfer", {})},
+        transfer=PROC["transfer"],
         sheet=str(PROC_SHEET_PATH),
     log:
         log_path("processing/transfer_{opset}.log"),
@@ -162,7 +152,7 @@ rule processing_figures_spectra:
         snr=report_product(report_path("tables/snr_harmonics.csv")),
         snr_md=proc_md(report_path("tables/snr_harmonics.csv")),
     params:
-        proc=PROC_FIGURE_SETTINGS,
+        proc=PROC_FIGURE_SETTINGS["spectra"],
         selection=PROC_SEL,
         sheet=str(PROC_SHEET_PATH),
     log:
@@ -180,7 +170,7 @@ rule processing_figures_transfer:
         figures=[report_product(f) for f in PROC_FIGS_TRANSFER],
         svg=proc_svg(PROC_FIGS_TRANSFER),
     params:
-        proc=PROC_FIGURE_SETTINGS,
+        proc=PROC_FIGURE_SETTINGS["transfer"],
         selection=PROC_SEL,
         frd_dir=str(PROC_OUT / "frd"),
     log:
@@ -205,7 +195,7 @@ rule processing_figures_stall:
         table_md=proc_md(report_path("tables/table_4_1_experiment.csv")),
         runs_table=STALL_POINTS_EXPERIMENT,   # per stall run (Table 5.2 simulated rig; copied to reports/tables/)
     params:
-        proc=PROC_FIGURE_SETTINGS,
+        proc=PROC_FIGURE_SETTINGS["stall"],
         selection=PROC_SEL,
         sheet=str(PROC_SHEET_PATH),
     log:
@@ -225,7 +215,7 @@ rule processing_figures_steady:
         figures=[report_product(f) for f in PROC_FIGS_STEADY],
         svg=proc_svg(PROC_FIGS_STEADY),
     params:
-        proc=PROC_FIGURE_SETTINGS,
+        proc=PROC_FIGURE_SETTINGS["steady"],
         sheet=str(PROC_SHEET_PATH),
     log:
         log_path("processing/figures_steady.log"),
@@ -255,7 +245,7 @@ if PROC_TRUTH is not None:
             processed=[proc_processed(r) for r in PROC_DYNAMIC],
             truth_dir=str(PROC_TRUTH),
             interim_dir=str(PROC_INTERIM),
-            proc=PROC,
+            proc=PROC_RECOVERY_SETTINGS,
         log:
             log_path("processing/recovery.log"),
         conda:

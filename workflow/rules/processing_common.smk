@@ -8,8 +8,8 @@ PROC = config["processing"]
 # the campaign processed (common.smk): a recorded campaign's folder, or the simulator's tree of a simulated one
 PROC_CAMPAIGN = CAMPAIGN.name
 PROC_RAW = CAMPAIGN.raw
-PROC_INTERIM = Path(PROC.get("interim_dir", "data/interim")) / PROC_CAMPAIGN
-PROC_OUT = Path(PROC.get("processed_dir", "data/processed")) / PROC_CAMPAIGN
+PROC_INTERIM = Path(PROC["interim_dir"]) / PROC_CAMPAIGN
+PROC_OUT = Path(PROC["processed_dir"]) / PROC_CAMPAIGN
 PROC_TRUTH = CAMPAIGN.truth  # None for a recorded campaign: no ground truth, no recovery report
 # the run sheet, read and validated by the project's reader (errors name the file, column and run);
 # simulated: the committed sheet (identical to <raw>/runs.tsv), recorded: <campaign>/runs.tsv
@@ -18,7 +18,7 @@ PROC_SHEET = CAMPAIGN_SHEET
 PROC_RUNS = [str(r) for r in PROC_SHEET["run_id"]]
 PROC_KIND = dict(zip(PROC_RUNS, PROC_SHEET["kind"]))
 PROC_OPSETS = opsets(PROC_SHEET) if len(PROC_SHEET) else {}
-PROC_SEL = figure_selection(PROC_SHEET, PROC.get("main_distortion", "d19")) if len(PROC_SHEET) else {}
+PROC_SEL = figure_selection(PROC_SHEET, PROC["main_distortion"]) if len(PROC_SHEET) else {}
 PROC_DYNAMIC = [r for r in PROC_RUNS if PROC_KIND[r] in ("noise", "stall", "forced")]
 PROC_SPECTRAL = [r for r in PROC_RUNS if PROC_KIND[r] in ("noise", "stall")]
 
@@ -73,6 +73,17 @@ def proc_steady_inputs(wildcards):
     return [proc_interim(r) for r in PROC_SEL.get("steady_runs", [])]
 
 
+def proc_svg(figures):
+    """The SVG beside each PNG (analysis.report.io.save_figure writes both): outputs too, so that they are in
+    Snakemake's report (``snakemake --report``) and a missing one is an error."""
+    return [report_product(str(Path(f).with_suffix(".svg"))) for f in figures]
+
+
+def proc_md(table):
+    """The Markdown beside a CSV table (analysis.report.io.write_table writes both)."""
+    return report_product(str(Path(table).with_suffix(".md")))
+
+
 def proc_report(run):
     return report_path(f"runs/{run}/report.html")
 
@@ -93,11 +104,24 @@ def proc_raw_files(run):
 
 
 # Settings each processing job uses (so that editing one section re-runs only the jobs that use it).
+# (plausibility, consistency: optional blocks; absent = the thresholds of analysis.rigdata.plausibility/consistency)
 PROC_INGEST_SETTINGS = {"rig": PROC["rig"], "plausibility": PROC.get("plausibility"), "consistency": PROC.get("consistency")}
 PROC_RUN_SETTINGS = {k: PROC[k] for k in ("rig", "compressor", "n_harmonics", "calibration", "agv_sectors", "on_unusable_run",
                                           "spectra", "transfer") if k in PROC}
-# the figures draw the XHG model beside the data with Chapter 3's numerics (config model)
-PROC_FIGURE_SETTINGS = {**PROC, "model": config["model"]}
+
+# The figure rules: the keys of config processing that analysis.processing.steps.make_*_figures read (directly and
+# through _op / rig_settings; those present), and "model": Chapter 3's numerics (MODEL_NUMERICS, model.smk), with
+# which the figures draw the XHG model beside the data.
+PROC_FIGURE_KEYS = {
+    "spectra": ("compressor",),
+    "transfer": ("compressor", "main_distortion", "figures"),
+    "steady": ("rig", "compressor", "main_distortion", "nominal_wheel_speed_m_s"),
+    "stall": ("rig", "compressor", "stall", "spectra"),  # + hotwire_to_orifice_ratio (rig_settings: rig, compressor)
+}
+PROC_FIGURE_SETTINGS = {rule: {**{k: PROC[k] for k in keys if k in PROC}, "model": MODEL_NUMERICS}
+                        for rule, keys in PROC_FIGURE_KEYS.items()}
+# write_recovery_report reads the stall detection settings only
+PROC_RECOVERY_SETTINGS = {k: PROC[k] for k in ("stall",) if k in PROC}
 PROC_CALIBRATION_SETTINGS = {k: PROC[k] for k in ("rig", "compressor", "calibration") if k in PROC}
 PROC_CALIBRATION_RUNS = set(PROC_SEL.get("calibration_runs", []))
 

@@ -33,7 +33,7 @@ def simulate_batch_spec(batch, runs):
     params = {"campaign": SIM_CAMPAIGN, "runs": runs, "rows": [SIM_ROWS[r] for r in runs],
               "raw_dir": str(SIM_RAW), "truth_dir": str(SIM_TRUTH),
               "config": {"simulation": SIM_SETTINGS, "model": {"compressor": config["model"]["compressor"]},
-                         **({"control": config.get("control", {})} if closed_loop else {})}}
+                         **({"control": config["control"]} if closed_loop else {})}}
     output = {"summary": sim_batch_summary(batch),
               "folders": [str(d / r) for r in runs for d in (SIM_RAW, SIM_TRUTH)]}
     return job_spec(rule_name("simulate_batch", batch), {"sheet": str(SIM_RAW / "runs.tsv")}, output, params,

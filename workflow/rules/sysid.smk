@@ -16,7 +16,7 @@ rule sysid_bases:
         d2svg=report_product(report_path("figures/fig_D_2.svg")),
         data=report_product(f"{SYSID_REPORT_DATA}/basis_conditioning.csv"),
     params:
-        bases=SYSID.get("bases", {}),
+        bases=SYSID["bases"],
     log:
         log_path("sysid/bases.log"),
     benchmark:
@@ -205,7 +205,7 @@ FINAL_OUTPUTS += [
 ] + [f"{SYSID_REPORT_DATA}/measured/{n}.json" for n in sorted(SYSID_MEASURED)]
 if SYSID_PARAMID_OPSET:
     FINAL_OUTPUTS += [report_path("tables/table_E_1.csv"), report_path("figures/fig_E_1.png")]
-if SYSID.get("fit_processing_frds", True):
+if SYSID["fit_processing_frds"]:
     FINAL_OUTPUTS += [report_path("tables/table_sysid_campaign_g11.csv"), *SYSID_REPORT_COPIES]
 if SYSID_FIG_4_22_OPSET:
     FINAL_OUTPUTS += [report_path("figures/fig_4_22.png")]

@@ -11,15 +11,15 @@ SYSID_REPORT_DATA = report_path("data/sysid")
 SYSID_CAMPAIGN_FITS = f"{SYSID_DATA}/campaign_fits.json"   # read by sysid_pole_zero_campaign
 SYSID_BENCH = "benchmarks/results/sysid"
 SYSID_POINTS = sorted(SYSID["synthetic"]["points"])
-SYSID_MEASURED = SYSID.get("measured", {}) or {}
-SYSID_VARIANTS = config.get("simulation", {}).get("rig_variants", {}) or {}
+SYSID_MEASURED = SYSID["measured"]
+SYSID_VARIANTS = config["simulation"]["rig_variants"]  # validated (and defaulted) by simulate_common.smk
 if SYSID["paramid"]["rig_variant"] not in SYSID_VARIANTS:
     raise ValueError(f"sysid.paramid.rig_variant: {SYSID['paramid']['rig_variant']!r} is not a key of "
                      f"simulation.rig_variants (known: {sorted(SYSID_VARIANTS)})")
 # App. E on the campaign: the uniform-flow opset of the processing stage (processing.smk is included first)
 SYSID_PARAMID_OPSET = SYSID["paramid"]["opset"] if SYSID["paramid"]["opset"] in PROC_OPSETS else None
 # Fig. 4.22 from the campaign: the main open-loop set nearest phi = 0.5 (as Figs 4.18-4.21)
-SYSID_FIG_4_22_OPSET = PROC_SEL.get("tf_main") if SYSID.get("fit_processing_frds", True) else None
+SYSID_FIG_4_22_OPSET = PROC_SEL.get("tf_main") if SYSID["fit_processing_frds"] else None
 # numerical model settings of the model stage (read-only use of config["model"])
 SYSID_MODEL = {k: v for k, v in config["model"].items() if k not in ("figures", "thesis_reference")}
 

@@ -2,8 +2,8 @@ $schema: "https://json-schema.org/draft/2020-12/schema"
 description: stallscope top-level configuration. Each stage section has its own schema file.
 type: object
 properties:
-  reports_dir: {type: string}
-  logs_dir: {type: string}
+  reports_dir: {type: string, default: reports, description: "the report's products (a sink: read by no rule but the report index)"}
+  logs_dir: {type: string, default: logs, description: "job logs <logs_dir>/<stage>/"}
   campaign:
     description: the campaign to process (analysis.rigdata.campaign)
     type: object
@@ -18,6 +18,7 @@ properties:
   workflow:
     description: how runs are grouped into workflow jobs (analysis.processing.campaign.plan_batches)
     type: object
+    default: {}
     properties:
       batch_record_s: {type: number, exclusiveMinimum: 0, default: 600.0, description: "record seconds (duration_s) per batch job (s)"}
       batch_max_runs: {type: integer, minimum: 1, default: 64, description: "runs per batch job"}

@@ -26,10 +26,12 @@ definitions:
   distortion_list: {type: array, items: {type: string}, minItems: 1}
 properties:
   rig: {type: string, description: "rig file: Table 5.1 (control.controllers) and the loop's dynamics"}
-  max_harmonic: {type: integer, minimum: 0, maximum: 7}
+  max_harmonic: {type: integer, minimum: 0, maximum: 7, default: 3, description: "harmonics 0..max_harmonic sensed and commanded"}
   extra_controllers: {type: object, additionalProperties: {$ref: "#/definitions/gains"}}
   loop_overrides:
+    description: "loop settings replacing the rig file's (analysis.control.loop.LoopSettings.from_rig)"
     type: object
+    default: {}
     properties:
       delay_samples: {type: integer, minimum: 0}
       filter_order: {type: integer, minimum: 0}
@@ -56,7 +58,7 @@ properties:
   table_5_2:
     type: object
     properties:
-      reference: {type: string}
+      reference: {type: string, default: uniform, description: "percentages relative to this distortion's open-loop stall point"}
       distortions: {$ref: "#/definitions/distortion_list"}
       rows:
         type: array
@@ -74,7 +76,7 @@ properties:
               type: [string, "null"]
           required: [label, controller]
           additionalProperties: false
-    required: [reference, distortions, rows]
+    required: [distortions, rows]
     additionalProperties: false
   root_locus:
     type: object
@@ -82,9 +84,15 @@ properties:
       distortion: {type: string}
       offset_pct: {type: number}
       controllers: {type: array, items: {type: string}, minItems: 1}
-      layout: {type: string}
+      layout: {type: string, default: upstream_16, description: "a key of layouts"}
       n_gains: {type: integer, minimum: 2}
-      window: {type: array, minItems: 2, maxItems: 2, items: {type: array, items: {type: number}, minItems: 2, maxItems: 2}}
+      window:
+        description: "plot window [[Re min, Re max], [Im min, Im max]] (rotor frequencies)"
+        default: [[-1.2, 0.1], [0.0, 1.6]]
+        type: array
+        minItems: 2
+        maxItems: 2
+        items: {type: array, items: {type: number}, minItems: 2, maxItems: 2}
     required: [distortion, offset_pct, controllers, n_gains]
     additionalProperties: false
   offset_sweep:
@@ -92,7 +100,7 @@ properties:
     properties:
       distortion: {type: string}
       controllers: {type: array, items: {type: string}, minItems: 1}
-      layout: {type: string}
+      layout: {type: string, default: upstream_16, description: "a key of layouts"}
       offsets_deg: {type: array, items: {type: number}, minItems: 2, maxItems: 2}
       n_points: {type: integer, minimum: 2}
     required: [distortion, controllers, offsets_deg, n_points]
@@ -103,8 +111,8 @@ properties:
       distortion: {type: string}
       offset_pct: {type: number}
       characteristics: {type: array, items: {type: string, enum: [psi, psi_i]}, minItems: 1}
-      rtol: {type: number, exclusiveMinimum: 0}
-      t_end: {type: number, exclusiveMinimum: 0}
+      rtol: {type: number, exclusiveMinimum: 0, default: 0.02, description: "relative tolerance (dimensionless) of the bisection on the amplitude"}
+      t_end: {type: number, exclusiveMinimum: 0, default: 300.0, description: "simulated time (rotor time units)"}
     required: [distortion, offset_pct, characteristics]
     additionalProperties: false
   vane_limit:
@@ -112,10 +120,10 @@ properties:
     properties:
       distortions: {$ref: "#/definitions/distortion_list"}
       controllers: {type: array, items: {type: string}, minItems: 1}
-      layout: {type: string}
+      layout: {type: string, default: upstream_16, description: "a key of layouts"}
       limits_deg: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 1}
       initial_amplitudes: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 1}
-      n_samples: {type: integer, minimum: 10}
+      n_samples: {type: integer, minimum: 10, default: 600}
     required: [distortions, controllers, limits_deg, initial_amplitudes]
     additionalProperties: false
   thesis_reference: {type: string}

@@ -2,20 +2,21 @@ $schema: "https://json-schema.org/draft/2020-12/schema"
 description: Section `processing` of the stallscope config (measurement processing, thesis Chapter 4, §5.3, App. C).
 type: object
 properties:
-  interim_dir: {type: string}
-  processed_dir: {type: string}
+  interim_dir: {type: string, default: data/interim, description: "<interim_dir>/<campaign>/<run>.h5"}
+  processed_dir: {type: string, default: data/processed, description: "<processed_dir>/<campaign>/{calibration.json, runs/, spectra/, frd/}"}
   compressor: {type: string}
   rig: {type: string}
-  main_distortion: {type: string}
+  main_distortion: {type: string, default: d19, description: "the distortion of the figures' main runs (analysis.processing.campaign.figure_selection)"}
   n_harmonics: {type: integer, minimum: 1, maximum: 7}
   agv_sectors: {type: boolean}
   nominal_wheel_speed_m_s: {type: number, exclusiveMinimum: 0}
   calibration:
     type: object
+    default: {}
     properties:
-      max_rel_error: {type: number, exclusiveMinimum: 0}
+      max_rel_error: {type: number, exclusiveMinimum: 0, default: 0.05, description: "largest relative error (dimensionless) of the King's-law fit"}
       max_out_of_range: {type: number, minimum: 0, maximum: 1}
-      temperature_correction: {type: boolean}
+      temperature_correction: {type: boolean, default: true, description: "correct the hot-wire voltages for the ambient temperature (rig hotwire block)"}
     additionalProperties: false
   on_unusable_run: {type: string, enum: [flag, fail]}
   plausibility:
@@ -173,11 +174,14 @@ properties:
     additionalProperties: false
   transfer:
     type: object
+    default: {}
     properties:
-      settle_s: {type: number, minimum: 0}
-      mode: {type: string, enum: [trim, strict]}
-      freq_rtol: {type: number, exclusiveMinimum: 0}
+      settle_s: {type: number, minimum: 0, default: 0.0, description: "record seconds (s) dropped after the forcing starts"}
+      mode: {type: string, enum: [trim, strict], default: trim}
+      freq_rtol: {type: number, exclusiveMinimum: 0, default: 0.002, description: "relative tolerance (dimensionless) of a run's forcing frequency vs its opset's"}
       anti_alias:
+        description: "the DAQ's anti-alias filter divided out of the FRD (Butterworth order, cutoff Hz); null: none"
+        default: {order: 4, cutoff_hz: 200.0}
         oneOf:
           - {type: "null"}
           - type: object

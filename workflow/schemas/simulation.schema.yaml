@@ -70,6 +70,7 @@ properties:
   rig_variants:
     description: "simulated compressors whose true parameters differ from the design (analysis.rig.variants)"
     type: object
+    default: {}
     propertyNames: {pattern: "^[A-Za-z][A-Za-z0-9_]*$", not: {const: nominal}}
     additionalProperties:
       type: object

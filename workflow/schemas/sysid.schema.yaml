@@ -40,6 +40,7 @@ properties:
     additionalProperties: false
   bases:
     type: object
+    default: {}
     properties:
       max_degree: {type: integer, minimum: 1}
       orders: {type: array, items: {type: integer, minimum: 1}, minItems: 1}
@@ -65,8 +66,10 @@ properties:
     required: [mean_flow, harmonics, frequency_range, n_frequencies, noise_rel, seed, rig_variant, opset]
     additionalProperties: false
   measured:
+    description: "name: FRD file (docs/frd-format.md) to fit"
     type: object
+    default: {}
     additionalProperties: {type: string}
-  fit_processing_frds: {type: boolean}
+  fit_processing_frds: {type: boolean, default: true, description: "fit every FRD of the processing stage (table_sysid_campaign_g11)"}
 required: [synthetic, fit, figure_4_22, paramid]
 additionalProperties: false

@@ -19,7 +19,7 @@ phi = point["mean_flow"] * (1.0 + fc["offset_pct"] / 100.0)
 lin = setup.settings.linear(setup.compressor, setup.distortion(fc["distortion"]), phi)
 rows = []
 for ch in fc["characteristics"]:
-    r = critical_amplitude(lin, characteristic=ch, rtol=float(fc.get("rtol", 0.02)), t_end=float(fc.get("t_end", 300.0)))
+    r = critical_amplitude(lin, characteristic=ch, rtol=float(fc["rtol"]), t_end=float(fc["t_end"]))
     print(r, file=sys.stderr)
     rows.append({"distortion": point["label"], "mean_flow": r.mean_flow, "phi_stall": point["mean_flow"],
                  "curvature_of": ch, "critical_peak_dphi": r.amplitude, "critical_first_harmonic": r.first_harmonic,

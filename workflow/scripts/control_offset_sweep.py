@@ -24,7 +24,7 @@ for c in fc["controllers"]:
     else:
         print(f"controller {c}: not available, left out", file=sys.stderr)
 offsets = np.linspace(fc["offsets_deg"][0], fc["offsets_deg"][1], fc["n_points"])
-data = offset_sweep(setup, name, ctrls, offsets, fc.get("layout", "upstream_16"), log=sys.stderr)
+data = offset_sweep(setup, name, ctrls, offsets, fc["layout"], log=sys.stderr)
 title = (f"Fig. 5.2 — Closed-loop stall point vs sensor/actuator offset, {points[name]['label']} "
          f"(model, rotated plant Eq. 5.7)\ncontrollers designed/tuned at $\\theta_o$ = 0; dashed: open-loop stall point")
 save_figure(fig_5_2(data, open_loop[name], title), snakemake.output.png)  # noqa: F821

@@ -11,8 +11,8 @@ setup = ControlSetup.from_config(snakemake.params.control, snakemake.params.mode
 fc = setup.cfg["root_locus"]
 point = read_stall_points(snakemake.input.stall_points)[fc["distortion"]]  # noqa: F821
 phi = point["mean_flow"] * (1.0 + fc["offset_pct"] / 100.0)
-data = root_locus_data(setup, phi, fc["distortion"], fc["controllers"], fc.get("layout", "upstream_16"),
-                       fc["n_gains"], fc.get("window", ((-1.2, 0.1), (0.0, 1.6))))
+data = root_locus_data(setup, phi, fc["distortion"], fc["controllers"], fc["layout"],
+                       fc["n_gains"], fc["window"])
 title = (f"Fig. 5.5 — Root loci, gains 0 → 100 % ({fc['n_gains']} steps), {point['label']}, "
          f"$\\phi$ = {phi:.4f} ($\\phi_{{stall}}$ {fc['offset_pct']:+g} %)\n"
          f"XHG closed loop: servos, anti-alias filters, {setup.loop.delay_samples} sample delay at "

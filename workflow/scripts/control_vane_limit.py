@@ -19,13 +19,13 @@ for dname in fc["distortions"]:
     open_loop = points[dname]["mean_flow"]
     for cname in fc["controllers"]:
         ctrl = setup.controller(cname)
-        st = setup.structure(fc.get("layout", "upstream_16"))
+        st = setup.structure(fc["layout"])
         linear = setup.stall(dname, ctrl).mean_flow
         solver = setup.settings.solver(setup.compressor, setup.distortion(dname))
         for lim in fc["limits_deg"]:
             for amp in fc["initial_amplitudes"]:
                 phi = saturated_stall_point(solver, st, ctrl, np.deg2rad(lim), amp, linear, open_loop,
-                                            n_samples=int(fc.get("n_samples", 600)))
+                                            n_samples=int(fc["n_samples"]))
                 rows.append({"distortion": dname, "controller": cname, "limit_deg": lim, "initial_peak_dphi": amp,
                              "saturated_stall": phi, "linear_closed_loop_stall": linear, "open_loop_stall": open_loop,
                              "shift_from_linear": phi - linear})

@@ -7,8 +7,8 @@ logging.basicConfig(stream=sys.stderr, level=logging.INFO, format="%(levelname)s
 
 from analysis.processing.stages import read_sheet, run_transfer_stage  # noqa: E402
 
-cfg = snakemake.params.proc.get("transfer", {})  # noqa: F821
+cfg = snakemake.params.transfer  # noqa: F821  (processing.transfer, defaults from the schema)
 run_transfer_stage(list(snakemake.params.processed), read_sheet(snakemake.params.sheet), snakemake.wildcards.opset,  # noqa: F821
-                   snakemake.output[0], settle_s=cfg.get("settle_s", 0.0), mode=cfg.get("mode", "trim"),  # noqa: F821
-                   anti_alias=cfg.get("anti_alias", {"order": 4, "cutoff_hz": 200.0}) or None,
-                   freq_rtol=cfg.get("freq_rtol", 2e-3))
+                   snakemake.output[0], settle_s=cfg["settle_s"], mode=cfg["mode"],  # noqa: F821
+                   anti_alias=cfg["anti_alias"] or None,
+                   freq_rtol=cfg["freq_rtol"])
