@@ -58,7 +58,7 @@ class ControlSetup:
 
         root = Path(root)
         rig = RigConfig.from_yaml(root / control_cfg["rig"])
-        H = int(control_cfg.get("max_harmonic", 3))
+        H = int(control_cfg["max_harmonic"])  # default: control.schema.yaml
         ctrls = controllers_from_config(rig["control"], control_cfg.get("extra_controllers"), max_harmonic=H,
                                         rig_source=f"{control_cfg['rig']}: control.controllers")
         layouts = layouts_from_config(control_cfg["layouts"], rig)
@@ -70,7 +70,7 @@ class ControlSetup:
 
     @property
     def max_harmonic(self) -> int:
-        return int(self.cfg.get("max_harmonic", 3))
+        return int(self.cfg["max_harmonic"])
 
     def controller(self, name: str):
         """A controller by name (``none`` = open loop)."""
@@ -196,7 +196,7 @@ def table_5_2(setup: ControlSetup, open_loop: dict[str, float], reference: dict 
     simulated (or recorded) rig's detected stall point and its difference from the model's (% of the model's).
     """
     cfg = setup.cfg["table_5_2"]
-    ref_name = cfg.get("reference", "uniform")
+    ref_name = cfg["reference"]  # default: control.schema.yaml
     phi_u = float(open_loop[ref_name])
     thesis = (reference or {}).get("table_5_2", {})
     thesis_u = (reference or {}).get("table_5_2_uniform_open_loop")
