@@ -254,7 +254,6 @@ def design_lqg(settings: ModelSettings, compressor: Compressor, distortion: Dist
     basic = dataclasses.replace(settings, model="basic")
     lin = basic.linear(ReducedSlopeCompressor.of(compressor, factor), distortion, phi_d)
     (A, B, C, D), n = design_plant(lin, structure, lqg.pade_order)
-    nt = A.shape[0]
     # modal reduction of the plant part only (servo and delay states are slow/needed: kept)
     plant_poles = np.linalg.eigvals(lin.A)
     r = lqg.radius

@@ -12,8 +12,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from analysis.control.controllers import Controller, Layout, controllers_from_config, layouts_from_config
-from analysis.control.loop import DiscreteController, LoopSettings, LoopStructure, discrete_loop, root_locus
+from analysis.control.controllers import Controller, controllers_from_config, layouts_from_config
+from analysis.control.loop import LoopSettings, LoopStructure, root_locus
 from analysis.control.stall import closed_loop_stall_point
 from analysis.model.compressor import Compressor
 from analysis.model.distortion import Distortion

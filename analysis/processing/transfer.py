@@ -644,7 +644,9 @@ def closed_loop_mimo(runs: list[RunCorrelation], sign: int, *, max_cond: float =
     for r in runs:
         if r.r_aug_plus is None or r.csd_plus is None:
             raise ValueError(f"{r.run_id}: no logged reference (closed-loop reference set expected)")
-    pick = (lambda r, a, b: getattr(r, a if sign > 0 else b))
+    def pick(r, a, b):  # the run's a for a positive, b for a negative reference set
+        return getattr(r, a if sign > 0 else b)
+
     Z = np.stack([augmented_inputs(pick(r, "u_plus", "u_minus"), pick(r, "u_minus", "u_plus")) for r in runs], axis=1)
     Y = np.stack([pick(r, "y_plus", "y_minus") for r in runs], axis=1)
     R = np.stack([pick(r, "r_aug_plus", "r_aug_minus") for r in runs], axis=1)
@@ -743,9 +745,12 @@ def assemble_closed_loop(
         n_out = base.response.shape[0]
         for k in range(base.frequency.size):
             freqs.append(float(base.frequency[k]))
-            resp.append(base.response[..., k]); std.append(base.std[..., k]); conj.append(base.conjugate[..., k])
+            resp.append(base.response[..., k])
+            std.append(base.std[..., k])
+            conj.append(base.conjugate[..., k])
             cstd.append(base.conjugate_std[..., k] if base.conjugate_std is not None else np.full((n_out, n_in), np.nan))
-            dres.append(np.full((n_out, n_in), np.nan + 0j)); dstd.append(np.full((n_out, n_in), np.nan))
+            dres.append(np.full((n_out, n_in), np.nan + 0j))
+            dstd.append(np.full((n_out, n_in), np.nan))
             sep.append(base.separable[..., k])
         flags = base.flags + flags
     order = np.argsort(freqs, kind="stable")

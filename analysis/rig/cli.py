@@ -10,7 +10,6 @@ Subcommands::
 
 from __future__ import annotations
 
-import argparse
 import sys
 from pathlib import Path
 

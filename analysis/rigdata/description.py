@@ -147,15 +147,21 @@ def scanivalve_ports(rig: RigConfig) -> list[tuple[int, str, str, float]]:
     ports = []
     p = 1
     for i, a in enumerate(rig.upstream_tap_angles_deg):
-        ports.append((p, f"upstream_static_{i + 1:02d}", "upstream_static", float(a))); p += 1
+        ports.append((p, f"upstream_static_{i + 1:02d}", "upstream_static", float(a)))
+        p += 1
     for i, a in enumerate(rig.downstream_tap_angles_deg):
-        ports.append((p, f"downstream_static_{i + 1:02d}", "downstream_static", float(a))); p += 1
+        ports.append((p, f"downstream_static_{i + 1:02d}", "downstream_static", float(a)))
+        p += 1
     for i, a in enumerate(rig.pitot_angles_deg):
-        ports.append((p, f"pitot_total_{i + 1:02d}", "pitot_total", float(a))); p += 1
-        ports.append((p, f"pitot_static_{i + 1:02d}", "pitot_static", float(a))); p += 1
+        ports.append((p, f"pitot_total_{i + 1:02d}", "pitot_total", float(a)))
+        p += 1
+        ports.append((p, f"pitot_static_{i + 1:02d}", "pitot_static", float(a)))
+        p += 1
     for i, a in enumerate(rig["screen_pitot_probes"]["angles_deg"]):
-        ports.append((p, f"screen_total_{i + 1:02d}", "screen_total", float(a))); p += 1
-        ports.append((p, f"screen_static_{i + 1:02d}", "screen_static", float(a))); p += 1
+        ports.append((p, f"screen_total_{i + 1:02d}", "screen_total", float(a)))
+        p += 1
+        ports.append((p, f"screen_static_{i + 1:02d}", "screen_static", float(a)))
+        p += 1
     ports.append((p, "orifice_dp", "orifice_dp", float("nan")))
     if p > rig["scanivalve"]["channels"]:
         raise ValueError(f"{rig.path}: {p} Scanivalve ports needed; the scanner has {rig['scanivalve']['channels']}")

@@ -148,7 +148,7 @@ def qr_blocks(Js, r, blocks):
     ns = shared.size
     Rf = np.zeros((nt, nt))
     u = np.zeros(nt)
-    S_red, r_red = [], []
+    S_red = []
     o = 0
     for rows, cols in parts:
         Jr = Js[rows]

@@ -154,7 +154,6 @@ class RationalModel:
                 raise ValueError(f"output/input: expected indices within {self.shape}, got ({output}, {input})")
             B, C, D = B[:, [input]], C[[output], :], D[[output]][:, [input]]
         n = A.shape[0]
-        m = B.shape[1]
         M = np.block([[A, B], [C, D]])
         N = np.zeros_like(M)
         N[:n, :n] = np.eye(n)

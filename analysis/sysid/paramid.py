@@ -37,7 +37,7 @@ import scipy.optimize
 import scipy.stats
 
 from analysis.sysid import _validate as V
-from analysis.model.parameters import UniformFlowPoint, nominal_parameters
+from analysis.model.parameters import UniformFlowPoint, nominal_parameters  # noqa: F401  (re-exported: App. E's API)
 from analysis.sysid.fit import FitWarning
 
 PARAMETERS = ("mu_r", "mu_s", "mu_a", "x_m", "r", "tau_f", "dpsi_dphi", "dpsi_dgamma", "k_t")

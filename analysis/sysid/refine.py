@@ -62,19 +62,37 @@ class PoleResidueParameters:
         for g in groups:
             if len(g) == 1:
                 j = g[0]
-                col = np.zeros(nv); col[ip(j)[0]] = 1; cols.append(col)
+                col = np.zeros(nv)
+                col[ip(j)[0]] = 1
+                cols.append(col)
                 for c in range(m):
-                    col = np.zeros(nv); col[ir(j, c)[0]] = 1; cols.append(col)
+                    col = np.zeros(nv)
+                    col[ir(j, c)[0]] = 1
+                    cols.append(col)
             else:
                 j, k = g
-                col = np.zeros(nv); col[ip(j)[0]] = 1; col[ip(k)[0]] = 1; cols.append(col)
-                col = np.zeros(nv); col[ip(j)[1]] = 1; col[ip(k)[1]] = -1; cols.append(col)
+                col = np.zeros(nv)
+                col[ip(j)[0]] = 1
+                col[ip(k)[0]] = 1
+                cols.append(col)
+                col = np.zeros(nv)
+                col[ip(j)[1]] = 1
+                col[ip(k)[1]] = -1
+                cols.append(col)
                 for c in range(m):
-                    col = np.zeros(nv); col[ir(j, c)[0]] = 1; col[ir(k, c)[0]] = 1; cols.append(col)
-                    col = np.zeros(nv); col[ir(j, c)[1]] = 1; col[ir(k, c)[1]] = -1; cols.append(col)
+                    col = np.zeros(nv)
+                    col[ir(j, c)[0]] = 1
+                    col[ir(k, c)[0]] = 1
+                    cols.append(col)
+                    col = np.zeros(nv)
+                    col[ir(j, c)[1]] = 1
+                    col[ir(k, c)[1]] = -1
+                    cols.append(col)
         if proper:
             for c in range(m):
-                col = np.zeros(nv); col[2 * n + 2 * n * m + c] = 1; cols.append(col)
+                col = np.zeros(nv)
+                col[2 * n + 2 * n * m + c] = 1
+                cols.append(col)
         self.M = np.array(cols).T
         self.nt = self.M.shape[1]
         self.groups = groups
@@ -239,7 +257,6 @@ def residual_and_jacobian(z, G, W, par: PoleResidueParameters, theta, criterion,
     """
     p, R, D = par.unpack(theta)
     N, m = G.shape
-    n = p.size
     Cz = 1.0 / (z[:, None] - p[None, :])  # (N, n)
     H = Cz @ R + D[None, :]  # (N, m)
     if criterion == "linear":
