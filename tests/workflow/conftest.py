@@ -29,11 +29,16 @@ def ci_run(scratch_checkout):
 
 @pytest.fixture(scope="session")
 def ci_report_zip(ci_run):
-    """``snakemake --report report.zip`` of the finished ``ci`` workflow: ``(zip path, CompletedProcess)``.
+    """``snakemake --report report.zip`` of the finished ``ci`` workflow: ``(zip path, CompletedProcess, reports)``.
 
     Made before the recorded campaigns run in the same folder (``sample_runs`` depends on it), while ``reports/``
-    still holds the ``ci`` campaign's products.
+    still holds the ``ci`` campaign's products; ``reports`` is their SHA-256 at that moment (path relative to the
+    folder -> digest), what the archive must hold (the recorded campaigns overwrite the files later).
     """
+    import hashlib
+
     work, _ = ci_run
     proc = run_snakemake(work, "--report", "report.zip", "--config", "campaign={kind: simulated, name: ci}")
-    return work / "report.zip", proc
+    reports = {str(p.relative_to(work)): hashlib.sha256(p.read_bytes()).hexdigest()
+               for p in sorted((work / "reports").rglob("*")) if p.is_file()}
+    return work / "report.zip", proc, reports

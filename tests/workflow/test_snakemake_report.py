@@ -11,6 +11,7 @@ entry's chapter, in a subcategory naming its entry.
 """
 from __future__ import annotations
 
+import hashlib
 import json
 import re
 import zipfile
@@ -32,7 +33,7 @@ def _script_json(html: str, name: str):
 
 @pytest.fixture(scope="module")
 def archive(ci_report_zip):
-    zip_path, proc = ci_report_zip
+    zip_path, proc, reports = ci_report_zip
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert zip_path.is_file(), f"snakemake --report wrote no {zip_path}"
     with zipfile.ZipFile(zip_path) as z:
@@ -41,34 +42,38 @@ def archive(ci_report_zip):
         page = z.read(f"{stem}/report.html").decode()
         categories, results = _script_json(page, "categories"), _script_json(page, "results")
         data = {path: z.read(f"{stem}/{r['data_uri']}") for path, r in results.items() if f"{stem}/{r['data_uri']}" in names}
-    return {"work": zip_path.parent, "stem": stem, "names": names, "categories": categories, "results": results, "data": data}
+    return {"work": zip_path.parent, "stem": stem, "names": names, "categories": categories, "results": results,
+            "data": data, "reports": reports}
 
 
-def _expected(work: Path) -> dict[str, set[str]]:
-    """Catalogued product files the run wrote (path relative to the working folder) -> their possible chapter titles."""
+def _expected(archive: dict) -> dict[str, set[str]]:
+    """Catalogued product files the run wrote (path relative to the working folder) -> their possible chapter titles.
+
+    From the fixture's snapshot of ``reports/`` taken when the archive was made (later tests reuse the folder)."""
+    work = archive["work"]
     titles = {c["key"]: c["title"] for c in load_chapters(work / "workflow" / "report" / "chapters.yaml")}
     expected: dict[str, set[str]] = {}
     for e in load_catalog(work / "workflow" / "report" / "catalog"):
         for f in e["files"]:
             rel = f"reports/{f}"
-            if (work / rel).is_file():
+            if rel in archive["reports"]:
                 expected.setdefault(rel, set()).add(titles[e["chapter"]])
     return expected
 
 
 def test_every_catalogued_product_is_in_the_archive(archive):
-    expected = _expected(archive["work"])
+    expected = _expected(archive)
     assert len(expected) >= 40, f"only {len(expected)} catalogued product files after the ci run"
     missing = sorted(set(expected) - set(archive["results"]))
     assert not missing, f"{len(missing)} catalogued products not in the report: {missing}"
     absent = sorted(p for p in expected if p not in archive["data"])
     assert not absent, f"listed in report.html but their file is not in the archive: {absent}"
-    differ = sorted(p for p in expected if archive["data"][p] != (archive["work"] / p).read_bytes())
+    differ = sorted(p for p in expected if hashlib.sha256(archive["data"][p]).hexdigest() != archive["reports"][p])
     assert not differ, f"archived copy differs from the product file: {differ}"
 
 
 def test_every_product_is_filed_under_its_chapter(archive):
-    expected = _expected(archive["work"])
+    expected = _expected(archive)
     chapter_titles = {c["title"] for c in load_chapters(archive["work"] / "workflow" / "report" / "chapters.yaml")}
     unknown = sorted(set(archive["categories"]) - chapter_titles)
     assert not unknown, f"report categories that are not chapter titles of chapters.yaml: {unknown}"
