@@ -15,7 +15,6 @@ import hashlib
 import json
 import re
 import zipfile
-from pathlib import Path
 
 import pytest
 
