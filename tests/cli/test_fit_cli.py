@@ -150,14 +150,19 @@ def test_top_of_the_candidate_range_is_warned(tmp_path, capsys):
     assert f"stallscope: warning: {msg}" in cap.err
 
 
+def _fit_eighteen_poles(tmp_path, capsys, n_freq):
+    """``stallscope fit --json`` with the default orders on the 18-pole system at ``n_freq`` frequencies:
+    (the JSON, its order selection, the captured output)."""
+    assert main(["fit", str(eighteen_pole_frd(tmp_path / "p18.npz", n_freq)), "--json"]) == 0
+    cap = capsys.readouterr()
+    d = json.loads(cap.out)
+    return d, d["order_selection"], cap
+
+
 def test_default_orders_follow_the_data_and_recover_18_poles(tmp_path, capsys):
     """Default orders: 1-12, then up to the largest order 120 frequencies determine (90 training points x 1 channel:
     2 (2 n + 1) <= 90, n <= 22); order 18 is chosen and its poles are the true ones (noise-free: 1e-8)."""
-    frd = eighteen_pole_frd(tmp_path / "p18.npz", 120)
-    assert main(["fit", str(frd), "--json"]) == 0
-    cap = capsys.readouterr()
-    d = json.loads(cap.out)
-    sel = d["order_selection"]
+    d, sel, cap = _fit_eighteen_poles(tmp_path, capsys, 120)
     assert sel["max_supported_order"] == 22 and sel["orders"] == list(range(1, 23))
     assert d["order"] == 18 and sel["at_top"] is False and sel["warnings"] == []
     assert "warning" not in cap.err
@@ -168,11 +173,7 @@ def test_default_orders_follow_the_data_and_recover_18_poles(tmp_path, capsys):
 def test_default_orders_stop_at_what_the_data_determine_and_warn(tmp_path, capsys):
     """80 frequencies (60 training points: 2 (2 n + 1) <= 60, n <= 14) cannot determine 18 poles: the range grows from
     1-12 to 1-14 and stops there, and the warning says it is the data's limit."""
-    frd = eighteen_pole_frd(tmp_path / "p18.npz", 80)
-    assert main(["fit", str(frd), "--json"]) == 0
-    cap = capsys.readouterr()
-    d = json.loads(cap.out)
-    sel = d["order_selection"]
+    d, sel, cap = _fit_eighteen_poles(tmp_path, capsys, 80)
     assert sel["max_supported_order"] == 14 and sel["orders"] == list(range(1, 15))
     assert d["order"] == 14 and sel["at_top"] is True
     assert ("stallscope: warning: select_order: chose 14, the largest candidate order of 1-14; the data may call for "
