@@ -36,6 +36,7 @@ test: $(STAMP)
 
 lint: $(STAMP)
 	PATH="$(CURDIR)/$(BIN):$$PATH" $(BIN)/ruff check analysis
+	PATH="$(CURDIR)/$(BIN):$$PATH" $(BIN)/ruff format --check analysis tests benchmarks workflow tools
 	PATH="$(CURDIR)/$(BIN):$$PATH" $(BIN)/snakemake --lint
 
 bench: $(STAMP)

@@ -43,11 +43,21 @@ EXIT_BROKEN_PIPE = 141
 
 #: keys of a config (dotted paths; ``*`` = every value of a mapping) holding a file or folder path
 CONFIG_PATH_KEYS = (
-    "reports_dir", "logs_dir", "data_dir", "simulated_dir", "campaign.path",
-    "model.compressor", "model.thesis_reference",
-    "simulation.campaigns_dir", "simulation.rig",
-    "processing.interim_dir", "processing.processed_dir", "processing.compressor", "processing.rig",
-    "control.rig", "control.thesis_reference",
+    "reports_dir",
+    "logs_dir",
+    "data_dir",
+    "simulated_dir",
+    "campaign.path",
+    "model.compressor",
+    "model.thesis_reference",
+    "simulation.campaigns_dir",
+    "simulation.rig",
+    "processing.interim_dir",
+    "processing.processed_dir",
+    "processing.compressor",
+    "processing.rig",
+    "control.rig",
+    "control.thesis_reference",
     "sysid.measured.*",
 )
 
@@ -79,8 +89,9 @@ def build_parser(commands=None) -> argparse.ArgumentParser:
         "measurement processing and system identification.",
         epilog="Exit status: 0 success, 1 error (one line on stderr), 2 usage error, 141 stdout closed by its reader.",
     )
-    parser.add_argument("--version", action="version", version=f"%(prog)s {version()}",
-                        help="print the installed version and exit")
+    parser.add_argument(
+        "--version", action="version", version=f"%(prog)s {version()}", help="print the installed version and exit"
+    )
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     full = set(SUBCOMMANDS) if commands is None else set(commands)
     for name, (module, help_text) in SUBCOMMANDS.items():
@@ -102,9 +113,15 @@ def requested_command(argv: list[str]) -> set[str]:
 # ---------------------------------------------------------------------------- --json [FILE]
 def add_json_option(parser, what: str = "the results") -> None:
     """Add ``--json [FILE]``: no value or ``-`` = JSON on stdout instead of the text; FILE = JSON written there."""
-    parser.add_argument("--json", nargs="?", const="-", default=None, metavar="FILE",
-                        help=f"write {what} as JSON to FILE (atomically; the text still goes to stdout), "
-                             "or to stdout instead of the text when FILE is '-' or left out")
+    parser.add_argument(
+        "--json",
+        nargs="?",
+        const="-",
+        default=None,
+        metavar="FILE",
+        help=f"write {what} as JSON to FILE (atomically; the text still goes to stdout), "
+        "or to stdout instead of the text when FILE is '-' or left out",
+    )
 
 
 def check_json_target(args) -> None:
@@ -116,7 +133,9 @@ def check_json_target(args) -> None:
     if path.is_dir():
         raise ValueError(f"--json {target}: expected a file to write the JSON to, found a directory")
     if not path.parent.is_dir():
-        raise ValueError(f"--json {target}: expected a file in an existing folder, found no folder {str(path.parent)!r}")
+        raise ValueError(
+            f"--json {target}: expected a file in an existing folder, found no folder {str(path.parent)!r}"
+        )
 
 
 def to_json(obj) -> str:
@@ -144,7 +163,7 @@ def write_stdout(text: str, chunk: int = 1 << 16) -> None:
     into a pipe can report success for the part the pipe took (seen on Linux sandboxes), so ``main`` would not know.
     """
     for start in range(0, len(text), chunk):
-        sys.stdout.write(text[start:start + chunk])
+        sys.stdout.write(text[start : start + chunk])
         sys.stdout.flush()
 
 
@@ -193,7 +212,7 @@ def resolve_config_paths(cfg: dict, base) -> dict:
                 break
         if not isinstance(node, dict):
             continue
-        for key in (list(node) if leaf == "*" else [leaf]):
+        for key in list(node) if leaf == "*" else [leaf]:
             value = node.get(key)
             if isinstance(value, str) and value and not Path(value).is_absolute():
                 node[key] = str(base / value)

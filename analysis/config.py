@@ -87,13 +87,17 @@ def load_yaml(path, *, what: str = "YAML file", mapping: bool = True) -> Any:
     except IsADirectoryError:
         raise ValueError(f"{name}: expected a {what} (YAML), found a directory") from None
     except UnicodeDecodeError as exc:
-        raise ValueError(f"{name}: expected a {what} (YAML, UTF-8 text), found a binary or non-UTF-8 file "
-                         f"(byte {exc.start}: {exc.reason})") from None
+        raise ValueError(
+            f"{name}: expected a {what} (YAML, UTF-8 text), found a binary or non-UTF-8 file "
+            f"(byte {exc.start}: {exc.reason})"
+        ) from None
     try:
         data = yaml.load(text, Loader=_UniqueKeyLoader)  # noqa: S506 (a SafeLoader subclass)
     except _DuplicateKey as exc:
-        raise ValueError(f"{name}: line {exc.mark.line + 1}: duplicate key {exc.key!r} "
-                         f"(first at line {exc.first.line + 1}); each key may appear once") from None
+        raise ValueError(
+            f"{name}: line {exc.mark.line + 1}: duplicate key {exc.key!r} "
+            f"(first at line {exc.first.line + 1}); each key may appear once"
+        ) from None
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark is not None else ""
@@ -167,8 +171,10 @@ def _validator_setting_defaults(schema: dict):
 
 def _check(instance, section: str | None, schema: dict, source) -> None:
     """Validate ``instance`` (setting defaults); raise the first problem (shallowest; an unknown key first)."""
-    errors = sorted(_validator_setting_defaults(schema).iter_errors(instance), key=lambda e: (
-        len(e.absolute_path), e.validator != "additionalProperties", list(map(str, e.absolute_path))))
+    errors = sorted(
+        _validator_setting_defaults(schema).iter_errors(instance),
+        key=lambda e: (len(e.absolute_path), e.validator != "additionalProperties", list(map(str, e.absolute_path))),
+    )
     if errors:
         more = f" (and {len(errors) - 1} more problem{'s' if len(errors) > 2 else ''})" if len(errors) > 1 else ""
         raise ValueError(f"{source}: {_describe(errors[0], section)}{more} [schema {section or 'config'}.schema.yaml]")

@@ -183,8 +183,8 @@ def _complex_to_real(n: int) -> np.ndarray:
     Q[0, n] = 1.0
     for k in range(1, n + 1):
         c, s = 2 * k - 1, 2 * k
-        Q[c, n + k], Q[c, n - k] = 1.0, 1.0          # c_k = F_k + F_-k
-        Q[s, n + k], Q[s, n - k] = 1j, -1j           # s_k = i (F_k - F_-k)
+        Q[c, n + k], Q[c, n - k] = 1.0, 1.0  # c_k = F_k + F_-k
+        Q[s, n + k], Q[s, n - k] = 1j, -1j  # s_k = i (F_k - F_-k)
     return Q
 
 

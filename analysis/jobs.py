@@ -18,6 +18,7 @@ batch summaries instead of thousands of per-run files — Snakemake's output loo
 parse of the default campaign — and, since a summary's bytes change exactly when a file of its batch does, they
 re-run exactly when they did before (Snakemake compares the checksums of small inputs).
 """
+
 from __future__ import annotations
 
 import importlib
@@ -64,8 +65,11 @@ def rule_name(*parts: str) -> str:
 
 def job_spec(name: str, input: dict, output: dict, params: dict | None = None, log: str | None = None) -> str:
     """The JSON argument of one job (the Snakemake rule builds it from its named inputs and outputs)."""
-    return json.dumps({"name": name, "input": input, "output": output, "params": params or {}, "log": log},
-                      sort_keys=True, default=str)
+    return json.dumps(
+        {"name": name, "input": input, "output": output, "params": params or {}, "log": log},
+        sort_keys=True,
+        default=str,
+    )
 
 
 _START = time.perf_counter()

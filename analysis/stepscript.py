@@ -28,8 +28,7 @@ def run(smk, step, **kwargs) -> None:
         rig variants for a sysid step).
     """
     sys.stderr = open(smk.log[0], "w")  # noqa: SIM115 - stays open for the rest of the job
-    logging.basicConfig(stream=sys.stderr, level=logging.INFO, format="%(levelname)s %(name)s: %(message)s",
-                        force=True)
+    logging.basicConfig(stream=sys.stderr, level=logging.INFO, format="%(levelname)s %(name)s: %(message)s", force=True)
     step(smk, **kwargs)
 
 

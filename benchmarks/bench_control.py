@@ -9,6 +9,7 @@ Run either way::
     .venv/bin/python benchmarks/bench_control.py            # plain script, prints a table
     .venv/bin/python -m pytest benchmarks/bench_control.py --benchmark-enable   # pytest-benchmark
 """
+
 import os
 
 for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
@@ -66,5 +67,9 @@ if __name__ == "__main__":
     print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
     print("| benchmark | median wall | best wall | best CPU | target |")
     print("|---|---|---|---|---|")
-    print(f"| closed-loop stall-point search (DF, 1.9 dyn. heads, 32/16) | {sp[0]:.3f} s | {sp[1]:.3f} s | {sp[2]:.3f} s | <= 0.5 s |")
-    print(f"| root locus, 51 gains (DF, 149-state sampled loop) | {rl[0]:.3f} s | {rl[1]:.3f} s | {rl[2]:.3f} s | <= 1 s |")
+    print(
+        f"| closed-loop stall-point search (DF, 1.9 dyn. heads, 32/16) | {sp[0]:.3f} s | {sp[1]:.3f} s | {sp[2]:.3f} s | <= 0.5 s |"
+    )
+    print(
+        f"| root locus, 51 gains (DF, 149-state sampled loop) | {rl[0]:.3f} s | {rl[1]:.3f} s | {rl[2]:.3f} s | <= 1 s |"
+    )

@@ -9,6 +9,7 @@ Run either way::
     .venv/bin/python benchmarks/bench_model.py            # plain script, prints a table
     .venv/bin/python -m pytest benchmarks/bench_model.py --benchmark-enable   # pytest-benchmark
 """
+
 import os
 
 for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
@@ -59,5 +60,7 @@ if __name__ == "__main__":
     med_sp, min_sp = _time(stall_search, 7)
     print("| benchmark | median | best | target |")
     print("|---|---|---|---|")
-    print(f"| XHG operating point (32/16 harmonics, cold start) | {med_op * 1e3:.1f} ms | {min_op * 1e3:.1f} ms | <= 20 ms |")
+    print(
+        f"| XHG operating point (32/16 harmonics, cold start) | {med_op * 1e3:.1f} ms | {min_op * 1e3:.1f} ms | <= 20 ms |"
+    )
     print(f"| XHG stall-point search (1.9 dyn. heads) | {med_sp:.3f} s | {min_sp:.3f} s | <= 0.3 s |")

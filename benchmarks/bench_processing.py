@@ -14,14 +14,34 @@ import numpy as np
 import pytest
 
 REPO = Path(__file__).resolve().parents[1]
-PROC = {"compressor": str(REPO / "config/compressors/mit_three_stage.yaml"), "rig": str(REPO / "config/rigs/mit_three_stage.yaml")}
+PROC = {
+    "compressor": str(REPO / "config/compressors/mit_three_stage.yaml"),
+    "rig": str(REPO / "config/rigs/mit_three_stage.yaml"),
+}
 
 
 def _row(run_id, kind, duration, **kw):
-    row = dict(run_id=run_id, kind=kind, distortion="d19", distortion_magnitude=1.9, distortion_extent_deg=120.0,
-               screen_angle_deg=0.0, mean_flow=0.48, end_flow=np.nan, flow_label="", controller="none",
-               excitation_harmonic=-1, excitation_frequency=np.nan, excitation_amplitude_deg=np.nan, excitation_direction="none",
-               rotor_speed_rpm=2400.0, screen_step_deg=np.nan, duration_s=duration, settle_s=0.0, seed=7)
+    row = dict(
+        run_id=run_id,
+        kind=kind,
+        distortion="d19",
+        distortion_magnitude=1.9,
+        distortion_extent_deg=120.0,
+        screen_angle_deg=0.0,
+        mean_flow=0.48,
+        end_flow=np.nan,
+        flow_label="",
+        controller="none",
+        excitation_harmonic=-1,
+        excitation_frequency=np.nan,
+        excitation_amplitude_deg=np.nan,
+        excitation_direction="none",
+        rotor_speed_rpm=2400.0,
+        screen_step_deg=np.nan,
+        duration_s=duration,
+        settle_s=0.0,
+        seed=7,
+    )
     row.update(kw)
     return row
 
@@ -41,14 +61,29 @@ def raw(tmp_path_factory):
     for i, row in enumerate(cal_rows):
         sim.run(row, root / "raw", root / "truth", i)
     sim.run(_row("bench_noise", "noise", 60.0), root / "raw", root / "truth", 5)
-    sim.run(_row("bench_forced", "forced", 10.0, excitation_harmonic=1, excitation_frequency=0.4, excitation_amplitude_deg=2.0,
-                 excitation_direction="counter", mean_flow=0.55), root / "raw", root / "truth", 6)
+    sim.run(
+        _row(
+            "bench_forced",
+            "forced",
+            10.0,
+            excitation_harmonic=1,
+            excitation_frequency=0.4,
+            excitation_amplitude_deg=2.0,
+            excitation_direction="counter",
+            mean_flow=0.55,
+        ),
+        root / "raw",
+        root / "truth",
+        6,
+    )
     rig = stages.rig_settings(PROC)
     cal = []
     for row in cal_rows:
         stages.run_ingest(root / "raw" / row["run_id"], root / "interim" / f"{row['run_id']}.h5")
         cal.append(root / "interim" / f"{row['run_id']}.h5")
-    stages.run_calibration(cal, root / "calibration.json", pitot_angles_deg=rig["pitot_angles_deg"], hw_cfg=rig["hotwire"])
+    stages.run_calibration(
+        cal, root / "calibration.json", pitot_angles_deg=rig["pitot_angles_deg"], hw_cfg=rig["hotwire"]
+    )
     return root, rig
 
 
@@ -56,8 +91,14 @@ def _chain(root, rig, run_id):
     from analysis.processing import stages
 
     stages.run_ingest(root / "raw" / run_id, root / "interim" / f"{run_id}.h5")
-    p = stages.run_process(root / "interim" / f"{run_id}.h5", root / "calibration.json", root / "runs" / f"{run_id}.h5",
-                           mean_radius_m=rig["mean_radius_m"], hw_cfg=rig["hotwire"], vane_sector_deg=rig["vane_sector_deg"])
+    p = stages.run_process(
+        root / "interim" / f"{run_id}.h5",
+        root / "calibration.json",
+        root / "runs" / f"{run_id}.h5",
+        mean_radius_m=rig["mean_radius_m"],
+        hw_cfg=rig["hotwire"],
+        vane_sector_deg=rig["vane_sector_deg"],
+    )
     return p
 
 

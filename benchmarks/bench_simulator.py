@@ -26,10 +26,27 @@ def simulator():
 
 
 def _row(kind="forced"):
-    return dict(run_id="bench", kind=kind, distortion="d19", distortion_magnitude=1.9, distortion_extent_deg=120.0,
-                screen_angle_deg=0.0, mean_flow=0.48, end_flow=np.nan, flow_label="", controller="none",
-                excitation_harmonic=1, excitation_frequency=0.4, excitation_amplitude_deg=2.0, excitation_direction="counter",
-                rotor_speed_rpm=2400.0, screen_step_deg=np.nan, duration_s=RECORD_S, settle_s=0.0, seed=1)
+    return dict(
+        run_id="bench",
+        kind=kind,
+        distortion="d19",
+        distortion_magnitude=1.9,
+        distortion_extent_deg=120.0,
+        screen_angle_deg=0.0,
+        mean_flow=0.48,
+        end_flow=np.nan,
+        flow_label="",
+        controller="none",
+        excitation_harmonic=1,
+        excitation_frequency=0.4,
+        excitation_amplitude_deg=2.0,
+        excitation_direction="counter",
+        rotor_speed_rpm=2400.0,
+        screen_step_deg=np.nan,
+        duration_s=RECORD_S,
+        settle_s=0.0,
+        seed=1,
+    )
 
 
 @pytest.mark.parametrize("kind", ["forced", "noise"])

@@ -159,8 +159,15 @@ def run_vf(w, g, sd, real, order, n_real):
         import logging
 
         logging.getLogger("skrf").setLevel(logging.ERROR)
-        vf.vector_fit(n_poles_real=n_real, n_poles_cmplx=(order - n_real) // 2, init_pole_spacing="log",
-                      parameter_type="s", fit_constant=True, fit_proportional=False, enforce_dc=False)
+        vf.vector_fit(
+            n_poles_real=n_real,
+            n_poles_cmplx=(order - n_real) // 2,
+            init_pole_spacing="log",
+            parameter_type="s",
+            fit_constant=True,
+            fit_proportional=False,
+            enforce_dc=False,
+        )
     p = vf.poles
     poles = np.concatenate([p[p.imag == 0].real.astype(complex), p[p.imag != 0], np.conj(p[p.imag != 0])])
 
@@ -181,8 +188,10 @@ def main():
         wv = validation_grid(w)
         gv = m.frequency_response(wv)
         g0 = m.frequency_response(w)
-        fns = {"stallscope fit_frd": lambda: run_ours(w, g, sd, real, order),
-               "scipy AAA": lambda: run_aaa(w, g, sd, real, order)}
+        fns = {
+            "stallscope fit_frd": lambda: run_ours(w, g, sd, real, order),
+            "scipy AAA": lambda: run_aaa(w, g, sd, real, order),
+        }
         if skrf is not None and real:
             fns["scikit-rf VectorFitting"] = lambda: run_vf(w, g, sd, real, order, n_real)
         results = {k: (t, *out) for k, (t, out) in timed_interleaved(fns).items()}
@@ -199,15 +208,34 @@ def main():
             ve = rel_rms(ev(wv), gv)
             if ours is None:
                 ours = (t, pe, ve)
-            rows.append([name, meth, f"{pe:.1e}" if np.isfinite(pe) else "n/a", f"{fe:.1e}", f"{ve:.1e}",
-                         f"{t * 1e3:.1f}",
-                         f"{(ve / ours[2]):.2g}" if ours[2] > 0 else "", f"{(t / ours[0]):.2g}",
-                         "" if meth != "stallscope fit_frd" else f"truth-level: {rel_rms(g0, g):.1e}"])
+            rows.append(
+                [
+                    name,
+                    meth,
+                    f"{pe:.1e}" if np.isfinite(pe) else "n/a",
+                    f"{fe:.1e}",
+                    f"{ve:.1e}",
+                    f"{t * 1e3:.1f}",
+                    f"{(ve / ours[2]):.2g}" if ours[2] > 0 else "",
+                    f"{(t / ours[0]):.2g}",
+                    "" if meth != "stallscope fit_frd" else f"truth-level: {rel_rms(g0, g):.1e}",
+                ]
+            )
         if not real:
-            rows.append([name, "scikit-rf VectorFitting", "n/a: complex (non-conjugate-symmetric) data", "", "", "",
-                         "", "", ""])
-    head = ["data set", "method", "pole err", "fit err", "val err (vs truth)", "time [ms]",
-            "val err / ours", "time / ours", "note"]
+            rows.append(
+                [name, "scikit-rf VectorFitting", "n/a: complex (non-conjugate-symmetric) data", "", "", "", "", "", ""]
+            )
+    head = [
+        "data set",
+        "method",
+        "pole err",
+        "fit err",
+        "val err (vs truth)",
+        "time [ms]",
+        "val err / ours",
+        "time / ours",
+        "note",
+    ]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     lines += ["| " + " | ".join(r) + " |" for r in rows]
     import platform
@@ -215,9 +243,12 @@ def main():
     import scipy
 
     ver = f"numpy {np.__version__}, scipy {scipy.__version__}" + (f", scikit-rf {skrf.__version__}" if skrf else "")
-    text = (f"# stallscope sysid benchmark\n\n{platform.processor() or platform.machine()}, {ver}; best of {REPEAT} runs, one BLAS thread.\n"
-            "'truth-level' = RMS of the noise itself relative to |g| (the fit err a perfect model gets).\n\n"
-            + "\n".join(lines) + "\n")
+    text = (
+        f"# stallscope sysid benchmark\n\n{platform.processor() or platform.machine()}, {ver}; best of {REPEAT} runs, one BLAS thread.\n"
+        "'truth-level' = RMS of the noise itself relative to |g| (the fit err a perfect model gets).\n\n"
+        + "\n".join(lines)
+        + "\n"
+    )
     print(text)
     OUT.parent.mkdir(parents=True, exist_ok=True)
     OUT.write_text(text)

@@ -16,6 +16,7 @@ Usage (from the checkout, after ``make`` has installed the venv)::
 
 The result is printed and written as JSON to ``benchmarks/results/workflow/<campaign>.json``.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -138,9 +139,14 @@ def main(argv=None) -> int:
     if not (work / "Snakefile").exists():
         copy_checkout(work)
     cfg = ["--config", f"campaign={{kind: simulated, name: {args.campaign}}}"]
-    result: dict = {"campaign": args.campaign, "jobs_option": args.jobs, "cores": os.cpu_count(),
-                    "commit": subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True,
-                                             text=True).stdout.strip()}
+    result: dict = {
+        "campaign": args.campaign,
+        "jobs_option": args.jobs,
+        "cores": os.cpu_count(),
+        "commit": subprocess.run(
+            ["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True
+        ).stdout.strip(),
+    }
 
     t_dry, dry = snakemake(work, "-n", "-j", str(args.jobs), "--quiet", "rules", *cfg)
     if dry.returncode:
@@ -167,8 +173,13 @@ def main(argv=None) -> int:
         t_dry2, dry2 = snakemake(work, "-n", "-j", str(args.jobs), "--quiet", "rules", *cfg)
         touched = job_counts(dry2.stdout + dry2.stderr)
         t_re, re_run = snakemake(work, "-j", str(args.jobs), *cfg)
-        result["touch"] = {"file": str(raw.relative_to(work)), "jobs": touched, "n_jobs": sum(touched.values()),
-                           "rerun_wall_s": round(t_re, 1), "ok": re_run.returncode == 0}
+        result["touch"] = {
+            "file": str(raw.relative_to(work)),
+            "jobs": touched,
+            "n_jobs": sum(touched.values()),
+            "rerun_wall_s": round(t_re, 1),
+            "ok": re_run.returncode == 0,
+        }
 
     out = args.out or ROOT / "benchmarks" / "results" / "workflow" / f"{args.campaign}.json"
     out.parent.mkdir(parents=True, exist_ok=True)

@@ -56,7 +56,9 @@ def ci_campaign(tmp_path_factory) -> CiCampaign:
     raw, truth = root / "raw" / "ci", root / "truth" / "ci"
     sheet = read_run_sheet(REPO / cfg["simulation"]["campaigns_dir"] / "ci.tsv")
     simulate_campaign(cfg, "ci", sheet, raw, truth, jobs=2, root=REPO)
-    return CiCampaign(raw=raw, truth=truth, run_sheet=raw / "runs.tsv", sheet=read_run_sheet(raw / "runs.tsv"), config=cfg)
+    return CiCampaign(
+        raw=raw, truth=truth, run_sheet=raw / "runs.tsv", sheet=read_run_sheet(raw / "runs.tsv"), config=cfg
+    )
 
 
 # Tests that share an expensive session fixture run on one pytest-xdist worker (``make test`` runs

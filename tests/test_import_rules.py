@@ -99,9 +99,15 @@ def test_the_checker_catches_a_function_local_import(tmp_path):
 # figures (issue 12): object-oriented matplotlib only, through the shared helpers
 PLOTS = "analysis.report.plots"
 #: modules that draw figures; each builds them with analysis.report.plots
-FIGURE_MODULES = {"analysis.rig.figures", "analysis.processing.figures", "analysis.processing.recovery",
-                  "analysis.processing.run_report", "analysis.sysid.figures", "analysis.control.products",
-                  "analysis.model.figures"}
+FIGURE_MODULES = {
+    "analysis.rig.figures",
+    "analysis.processing.figures",
+    "analysis.processing.recovery",
+    "analysis.processing.run_report",
+    "analysis.sysid.figures",
+    "analysis.control.products",
+    "analysis.model.figures",
+}
 
 
 def _backend_switches(path: Path) -> list[int]:
@@ -118,8 +124,12 @@ def _backend_switches(path: Path) -> list[int]:
     for node in ast.walk(tree):
         if isinstance(node, ast.Call):
             f = node.func
-            if (isinstance(f, ast.Attribute) and f.attr == "use" and isinstance(f.value, ast.Name) and f.value.id in aliases) \
-                    or (isinstance(f, ast.Name) and f.id in bare):
+            if (
+                isinstance(f, ast.Attribute)
+                and f.attr == "use"
+                and isinstance(f.value, ast.Name)
+                and f.value.id in aliases
+            ) or (isinstance(f, ast.Name) and f.id in bare):
                 lines.append(node.lineno)
     return lines
 
@@ -143,7 +153,9 @@ def test_figures_are_object_oriented_matplotlib():
 def test_the_figure_checker_catches_pyplot_and_a_backend_switch(tmp_path):
     """The checker itself, on known cases: a function-local pyplot import and three spellings of ``use``."""
     src = tmp_path / "m.py"
-    src.write_text("import matplotlib as mpl\nfrom matplotlib import use\n\ndef f():\n    import matplotlib.pyplot as plt\n"
-                   "    import matplotlib\n    matplotlib.use('Agg')\n    mpl.use('Agg')\n    use('Agg')\n    return plt\n")
+    src.write_text(
+        "import matplotlib as mpl\nfrom matplotlib import use\n\ndef f():\n    import matplotlib.pyplot as plt\n"
+        "    import matplotlib\n    matplotlib.use('Agg')\n    mpl.use('Agg')\n    use('Agg')\n    return plt\n"
+    )
     assert (5, "matplotlib.pyplot") in _imports(src)
     assert _backend_switches(src) == [7, 8, 9]

@@ -77,8 +77,9 @@ def closure(extras=EXTRAS) -> set[str]:
 
 def frozen() -> dict[str, str]:
     """``pip freeze --all`` of this interpreter: canonical name -> the ``name==version`` line."""
-    out = subprocess.run([sys.executable, "-m", "pip", "freeze", "--all"], check=True, capture_output=True,
-                         text=True).stdout
+    out = subprocess.run(
+        [sys.executable, "-m", "pip", "freeze", "--all"], check=True, capture_output=True, text=True
+    ).stdout
     lines = {}
     for line in out.splitlines():
         if "==" in line and not line.startswith(("#", "-")):

@@ -12,15 +12,47 @@ Usable without the workflow; imports :mod:`analysis.model` and :mod:`analysis.ri
 simulator, processing or sysid).
 """
 
-from analysis.control.controllers import (Controller, Layout, controller_from_spec, controller_matrices,
-                                          controllers_from_config, k_prime, layouts_from_config, real_gain,
-                                          rotation_matrix)
-from analysis.control.loop import (ClosedLoop, DiscreteController, LoopSettings, LoopStructure, discrete_loop,
-                                   pade_loop, root_locus, rotate_plant)
+from analysis.control.controllers import (
+    Controller,
+    Layout,
+    controller_from_spec,
+    controller_matrices,
+    controllers_from_config,
+    k_prime,
+    layouts_from_config,
+    real_gain,
+    rotation_matrix,
+)
+from analysis.control.loop import (
+    ClosedLoop,
+    DiscreteController,
+    LoopSettings,
+    LoopStructure,
+    discrete_loop,
+    pade_loop,
+    root_locus,
+    rotate_plant,
+)
 from analysis.control.stall import ClosedLoopStall, closed_loop_stall_point
 
 __all__ = [
-    "Controller", "Layout", "controller_from_spec", "controller_matrices", "controllers_from_config", "k_prime",
-    "layouts_from_config", "real_gain", "rotation_matrix", "ClosedLoop", "DiscreteController", "LoopSettings",
-    "LoopStructure", "discrete_loop", "pade_loop", "root_locus", "rotate_plant", "ClosedLoopStall", "closed_loop_stall_point",
+    "Controller",
+    "Layout",
+    "controller_from_spec",
+    "controller_matrices",
+    "controllers_from_config",
+    "k_prime",
+    "layouts_from_config",
+    "real_gain",
+    "rotation_matrix",
+    "ClosedLoop",
+    "DiscreteController",
+    "LoopSettings",
+    "LoopStructure",
+    "discrete_loop",
+    "pade_loop",
+    "root_locus",
+    "rotate_plant",
+    "ClosedLoopStall",
+    "closed_loop_stall_point",
 ]

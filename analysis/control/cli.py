@@ -18,16 +18,25 @@ __all__ = ["add_parser"]
 
 
 def add_parser(subparsers) -> None:
-    p = subparsers.add_parser("control", help="model closed loop: stall point with a controller, eigenvalues, root locus",
-                              description="Active control with the extended Hynes-Greitzer model (thesis Chapter 5).")
+    p = subparsers.add_parser(
+        "control",
+        help="model closed loop: stall point with a controller, eigenvalues, root locus",
+        description="Active control with the extended Hynes-Greitzer model (thesis Chapter 5).",
+    )
     sub = p.add_subparsers(dest="control_command", required=True)
     common = argparse.ArgumentParser(add_help=False)
     g = common.add_argument_group("plant and loop")
-    g.add_argument("--config", default="config/config.yaml",
-                   help="config with model: and control: sections; its paths resolve against its folder "
-                        "(default: %(default)s, relative to the working directory)")
-    g.add_argument("--controller", default="DF",
-                   help="Table 5.1 controller (HF, HFC, DF), an extra controller of the config, LQG, or none")
+    g.add_argument(
+        "--config",
+        default="config/config.yaml",
+        help="config with model: and control: sections; its paths resolve against its folder "
+        "(default: %(default)s, relative to the working directory)",
+    )
+    g.add_argument(
+        "--controller",
+        default="DF",
+        help="Table 5.1 controller (HF, HFC, DF), an extra controller of the config, LQG, or none",
+    )
     g.add_argument("--layout", default="upstream_16", help="sensor/actuator layout of control.layouts")
     g.add_argument("--gain", type=float, default=1.0, help="gain factor on a constant-gain controller (default 1)")
     g.add_argument("--offset", type=float, default=0.0, help="sensor/actuator offset theta_o, deg (Eq. 5.7)")
@@ -36,10 +45,20 @@ def add_parser(subparsers) -> None:
     g.add_argument("--center", type=float, default=180.0, help="centre of the distorted sector, degrees (default 180)")
     add_json_option(g, "the result")
 
-    sp = sub.add_parser("stall-point", parents=[common], help="closed-loop stall point",
-                        description="Highest mean flow at which the least-stable closed-loop eigenvalue is neutral.")
-    sp.add_argument("--flow-range", type=float, nargs=2, default=None, metavar=("LOW", "HIGH"),
-                    help="mean-flow bracket of the search (default: control.search.flow_range of the config)")
+    sp = sub.add_parser(
+        "stall-point",
+        parents=[common],
+        help="closed-loop stall point",
+        description="Highest mean flow at which the least-stable closed-loop eigenvalue is neutral.",
+    )
+    sp.add_argument(
+        "--flow-range",
+        type=float,
+        nargs=2,
+        default=None,
+        metavar=("LOW", "HIGH"),
+        help="mean-flow bracket of the search (default: control.search.flow_range of the config)",
+    )
     sp.set_defaults(func=_cmd_stall)
     ev = sub.add_parser("eigenvalues", parents=[common], help="closed-loop eigenvalues at a mean flow")
     ev.add_argument("--phi", type=float, required=True, help="mean flow coefficient")
@@ -71,8 +90,9 @@ def _setup(args):
 
         lq = rig_lqg_settings(setup.rig)
         key = min(lq.targets, key=lambda k: abs(setup.distortions[k].magnitude - args.distortion))
-        ctrl = design_lqg(setup.settings, setup.compressor, dist, setup.structure(args.layout), lq,
-                          float(lq.targets[key])).controller
+        ctrl = design_lqg(
+            setup.settings, setup.compressor, dist, setup.structure(args.layout), lq, float(lq.targets[key])
+        ).controller
     else:
         ctrl = setup.controller(args.controller)
         if ctrl is not None and args.gain != 1.0:
@@ -81,9 +101,15 @@ def _setup(args):
 
 
 def _describe(args, setup):
-    return {"controller": args.controller, "layout": args.layout, "gain": args.gain, "offset_deg": args.offset,
-            "distortion": {"magnitude": args.distortion, "extent_deg": args.extent, "center_deg": args.center},
-            "sample_period": setup.loop.sample_period, "delay_samples": setup.loop.delay_samples}
+    return {
+        "controller": args.controller,
+        "layout": args.layout,
+        "gain": args.gain,
+        "offset_deg": args.offset,
+        "distortion": {"magnitude": args.distortion, "extent_deg": args.extent, "center_deg": args.center},
+        "sample_period": setup.loop.sample_period,
+        "delay_samples": setup.loop.delay_samples,
+    }
 
 
 def _plant(setup, dist, args, phi):
@@ -99,13 +125,27 @@ def _cmd_stall(args):
     setup, dist, ctrl = _setup(args)
     s = setup.cfg.get("search", {})
     rng = tuple(args.flow_range) if args.flow_range else tuple(s.get("flow_range", (0.40, 0.52)))
-    sp = closed_loop_stall_point(setup.settings, setup.compressor, dist, setup.structure(args.layout), ctrl,
-                                 theta_o_deg=args.offset, flow_range=rng, step=float(s.get("step", 0.01)),
-                                 xtol=float(s.get("xtol", 1e-5)))
-    obj = {**_describe(args, setup), "stall_flow_coefficient": sp.mean_flow, "neutral_eigenvalue": _cplx(sp.eigenvalue),
-           "evaluations": sp.evaluations}
-    text = (f"closed-loop stall point ({args.controller}, {args.layout}): phi_stall = {sp.mean_flow:.5f}\n"
-            f"neutral eigenvalue {sp.eigenvalue.real:+.4f} {sp.eigenvalue.imag:+.4f}i ({sp.evaluations} loops)")
+    sp = closed_loop_stall_point(
+        setup.settings,
+        setup.compressor,
+        dist,
+        setup.structure(args.layout),
+        ctrl,
+        theta_o_deg=args.offset,
+        flow_range=rng,
+        step=float(s.get("step", 0.01)),
+        xtol=float(s.get("xtol", 1e-5)),
+    )
+    obj = {
+        **_describe(args, setup),
+        "stall_flow_coefficient": sp.mean_flow,
+        "neutral_eigenvalue": _cplx(sp.eigenvalue),
+        "evaluations": sp.evaluations,
+    }
+    text = (
+        f"closed-loop stall point ({args.controller}, {args.layout}): phi_stall = {sp.mean_flow:.5f}\n"
+        f"neutral eigenvalue {sp.eigenvalue.real:+.4f} {sp.eigenvalue.imag:+.4f}i ({sp.evaluations} loops)"
+    )
     return emit(args, obj, text)
 
 
@@ -115,8 +155,12 @@ def _cmd_eig(args):
     setup, dist, ctrl = _setup(args)
     cl = discrete_loop(_plant(setup, dist, args, args.phi), setup.structure(args.layout), ctrl)
     lam = cl.eigenvalues[np.abs(cl.eigenvalues) <= args.radius]
-    obj = {**_describe(args, setup), "mean_flow": args.phi, "growth_rate": cl.growth_rate,
-           "eigenvalues": [_cplx(z) for z in lam]}
+    obj = {
+        **_describe(args, setup),
+        "mean_flow": args.phi,
+        "growth_rate": cl.growth_rate,
+        "eigenvalues": [_cplx(z) for z in lam],
+    }
     lines = [f"growth rate {cl.growth_rate:+.5f} (rotor frequencies)", "   real      imag"]
     lines += [f"{z.real:+8.4f} {z.imag:+8.4f}" for z in lam]
     return emit(args, obj, "\n".join(lines))
@@ -133,8 +177,12 @@ def _cmd_locus(args):
     gains = np.linspace(0.0, 1.0, args.steps)
     lam = root_locus(_plant(setup, dist, args, args.phi), setup.structure(args.layout), ctrl, gains)
     rows = [[_cplx(z) for z in row[np.abs(row) <= args.radius]] for row in lam]
-    obj = {**_describe(args, setup), "mean_flow": args.phi, "gain_factors": gains.tolist(),
-           "layout_note": "eigenvalues[k] = [[re, im], ...] at gain_factors[k] x the controller's gains",
-           "eigenvalues": rows}
+    obj = {
+        **_describe(args, setup),
+        "mean_flow": args.phi,
+        "gain_factors": gains.tolist(),
+        "layout_note": "eigenvalues[k] = [[re, im], ...] at gain_factors[k] x the controller's gains",
+        "eigenvalues": rows,
+    }
     lines = [f"gain {g:5.2f}: growth {row.real.max():+.4f}" for g, row in zip(gains, lam)]
     return emit(args, obj, "\n".join(lines))

@@ -26,9 +26,20 @@ import numpy as np
 
 from analysis import fourier
 
-__all__ = ["Controller", "Layout", "controller_from_spec", "controllers_from_config", "layouts_from_config",
-           "real_gain", "sensor_dft", "actuator_synthesis", "k_prime", "controller_matrices", "rotation_matrix",
-           "STATIONS"]
+__all__ = [
+    "Controller",
+    "Layout",
+    "controller_from_spec",
+    "controllers_from_config",
+    "layouts_from_config",
+    "real_gain",
+    "sensor_dft",
+    "actuator_synthesis",
+    "k_prime",
+    "controller_matrices",
+    "rotation_matrix",
+    "STATIONS",
+]
 
 #: Sensor stations: ``measurement`` = the model output at x_m (upstream hot-wires, Eq. 3.48);
 #: ``rotor1`` = behind rotor 1, the compressor-face flow dphi^(3) (axial velocity is continuous through the
@@ -80,8 +91,9 @@ class Controller:
         return real_gain(self.K)
 
 
-def controller_from_spec(name: str, spec: dict, *, gain_scale: float = 1.0, max_harmonic: int = 3,
-                         source: str = "controllers") -> Controller:
+def controller_from_spec(
+    name: str, spec: dict, *, gain_scale: float = 1.0, max_harmonic: int = 3, source: str = "controllers"
+) -> Controller:
     """A :class:`Controller` from a Table 5.1 style mapping ``{k11: 5.0, b11: 36.0, ...}``.
 
     Parameters
@@ -110,8 +122,10 @@ def controller_from_spec(name: str, spec: dict, *, gain_scale: float = 1.0, max_
         if arr.ndim == 3 and arr.shape[-1] == 2:
             arr = arr[..., 0] * np.exp(1j * np.deg2rad(arr[..., 1]))
         if arr.shape != (H + 1, H + 1):
-            raise ValueError(f"{source}.{name}.K: gain matrix must have shape ({H + 1}, {H + 1}) for harmonics 0..{H}; "
-                             f"found shape {tuple(np.shape(spec['K']))}")
+            raise ValueError(
+                f"{source}.{name}.K: gain matrix must have shape ({H + 1}, {H + 1}) for harmonics 0..{H}; "
+                f"found shape {tuple(np.shape(spec['K']))}"
+            )
         return Controller(name, gain_scale * arr.astype(complex), str(spec.get("description", "")))
     K = np.zeros((H + 1, H + 1), complex)
     phases = {}
@@ -121,12 +135,14 @@ def controller_from_spec(name: str, spec: dict, *, gain_scale: float = 1.0, max_
             continue
         m = _KEY.match(str(key))
         if not m:
-            raise ValueError(f"{source}.{name}: unknown field '{key}'; expected kPQ (gain) or bPQ (phase, deg) "
-                             f"with P, Q in 0..{H}")
+            raise ValueError(
+                f"{source}.{name}: unknown field '{key}'; expected kPQ (gain) or bPQ (phase, deg) with P, Q in 0..{H}"
+            )
         kind, p, q = m.group(1), int(m.group(2)), int(m.group(3))
         if p > H or q > H:
-            raise ValueError(f"{source}.{name}.{key}: harmonic {max(p, q)} exceeds the controller's highest "
-                             f"harmonic {H}")
+            raise ValueError(
+                f"{source}.{name}.{key}: harmonic {max(p, q)} exceeds the controller's highest harmonic {H}"
+            )
         (gains if kind == "k" else phases)[(p, q)] = float(val)
     for pq in phases:
         if pq not in gains:
@@ -136,9 +152,14 @@ def controller_from_spec(name: str, spec: dict, *, gain_scale: float = 1.0, max_
     return Controller(name, K, str(spec.get("description", "")))
 
 
-def controllers_from_config(rig_control: dict, extra: dict | None = None, *, max_harmonic: int = 3,
-                            rig_source: str = "rig control.controllers",
-                            extra_source: str = "control.extra_controllers") -> dict[str, Controller]:
+def controllers_from_config(
+    rig_control: dict,
+    extra: dict | None = None,
+    *,
+    max_harmonic: int = 3,
+    rig_source: str = "rig control.controllers",
+    extra_source: str = "control.extra_controllers",
+) -> dict[str, Controller]:
     """Table 5.1 (the rig file's ``control.controllers``, shared with the simulator) plus extra controllers.
 
     ``extra`` entries may name a ``base`` controller and override some of its fields (the errata variants:
@@ -146,8 +167,10 @@ def controllers_from_config(rig_control: dict, extra: dict | None = None, *, max
     """
     scale = float(rig_control.get("gain_scale", 1.0))
     specs = dict(rig_control["controllers"])
-    out = {name: controller_from_spec(name, spec, gain_scale=scale, max_harmonic=max_harmonic, source=rig_source)
-           for name, spec in specs.items()}
+    out = {
+        name: controller_from_spec(name, spec, gain_scale=scale, max_harmonic=max_harmonic, source=rig_source)
+        for name, spec in specs.items()
+    }
     for name, spec in (extra or {}).items():
         spec = dict(spec)
         base = spec.pop("base", None)
@@ -202,13 +225,16 @@ def sensor_dft(sensor_angles_deg, max_harmonic: int, *, name: str = "sensors") -
     th = np.deg2rad(np.asarray(sensor_angles_deg, float))
     H = int(max_harmonic)
     if th.size < 2 * H + 1:
-        raise ValueError(f"layout '{name}': {th.size} sensors cannot resolve harmonics 0..{H}; "
-                         f"need at least 2*{H}+1 = {2 * H + 1}")
+        raise ValueError(
+            f"layout '{name}': {th.size} sensors cannot resolve harmonics 0..{H}; need at least 2*{H}+1 = {2 * H + 1}"
+        )
     gaps = np.diff(np.sort(th % (2 * np.pi)))
     if th.size > 1 and not np.allclose(gaps, 2 * np.pi / th.size, atol=1e-9):
-        raise ValueError(f"layout '{name}': the sensor DFT (Eq. 5.4) needs equally spaced sensors; "
-                         f"found gaps {np.rad2deg(gaps).round(3).tolist()} deg")
-    W = fourier.harmonics_from_sensors(np.eye(th.size), th, H)     # (n_s, H+1): row j = unit reading at j
+        raise ValueError(
+            f"layout '{name}': the sensor DFT (Eq. 5.4) needs equally spaced sensors; "
+            f"found gaps {np.rad2deg(gaps).round(3).tolist()} deg"
+        )
+    W = fourier.harmonics_from_sensors(np.eye(th.size), th, H)  # (n_s, H+1): row j = unit reading at j
     F = np.empty((2 * H + 1, th.size))
     F[0] = W[:, 0].real
     F[1::2] = W[:, 1:].real.T
@@ -243,10 +269,15 @@ def controller_matrices(name: str, rig):
     """
     known = rig["control"]["controllers"]
     if name not in known:
-        raise ValueError(f"{getattr(rig, 'path', 'rig')}: control.controllers has no controller '{name}'; "
-                         f"known: {sorted(known)}")
-    c = controller_from_spec(name, known[name], gain_scale=float(rig["control"].get("gain_scale", 1.0)),
-                             source=f"{getattr(rig, 'path', 'rig')}: control.controllers")
+        raise ValueError(
+            f"{getattr(rig, 'path', 'rig')}: control.controllers has no controller '{name}'; known: {sorted(known)}"
+        )
+    c = controller_from_spec(
+        name,
+        known[name],
+        gain_scale=float(rig["control"].get("gain_scale", 1.0)),
+        source=f"{getattr(rig, 'path', 'rig')}: control.controllers",
+    )
     return c.K, k_prime(c.K, rig.hotwire_angles_deg, rig.vane_angles_deg)
 
 
@@ -293,14 +324,18 @@ class Layout:
 
     def __post_init__(self):
         if self.station not in STATIONS:
-            raise ValueError(f"layout '{self.name}'.station: unknown station '{self.station}'; expected one of {STATIONS}")
+            raise ValueError(
+                f"layout '{self.name}'.station: unknown station '{self.station}'; expected one of {STATIONS}"
+            )
 
     def check(self, max_harmonic: int) -> None:
         """Raise ValueError if the sensors or actuators cannot resolve harmonics 0..max_harmonic."""
         sensor_dft(self.sensor_angles_deg, max_harmonic, name=self.name)
         if len(self.actuator_angles_deg) < 2 * max_harmonic + 1:
-            raise ValueError(f"layout '{self.name}': {len(self.actuator_angles_deg)} actuators cannot synthesize "
-                             f"harmonics 0..{max_harmonic}; need at least {2 * max_harmonic + 1}")
+            raise ValueError(
+                f"layout '{self.name}': {len(self.actuator_angles_deg)} actuators cannot synthesize "
+                f"harmonics 0..{max_harmonic}; need at least {2 * max_harmonic + 1}"
+            )
 
 
 def _ring(spec: dict, where: str) -> np.ndarray:
@@ -325,6 +360,7 @@ def layouts_from_config(cfg: dict, rig, *, source: str = "control.layouts") -> d
         sens = np.asarray(rig.hotwire_angles_deg) if s == "rig" else _ring(s, f"{source}.{name}.sensors")
         act = np.asarray(rig.vane_angles_deg) if a == "rig" else _ring(a, f"{source}.{name}.actuators")
         sector = float(rig["agvs"]["spacing_deg"]) if a == "rig" else 360.0 / act.size
-        out[name] = Layout(name, sens, act, str(spec.get("station", "measurement")), sector,
-                           {"label": spec.get("label", name)})
+        out[name] = Layout(
+            name, sens, act, str(spec.get("station", "measurement")), sector, {"label": spec.get("label", name)}
+        )
     return out

@@ -36,8 +36,19 @@ from analysis.control.controllers import Controller, Layout, actuator_synthesis,
 from analysis.model.linear import LinearModel
 from analysis.rigdata.description import vane_coefficient_matrix
 
-__all__ = ["LoopSettings", "DiscreteController", "LoopStructure", "ClosedLoop", "discrete_loop", "pade_loop",
-           "rotate_plant", "loop_growth_rate", "root_locus", "sample", "close_sampled"]
+__all__ = [
+    "LoopSettings",
+    "DiscreteController",
+    "LoopStructure",
+    "ClosedLoop",
+    "discrete_loop",
+    "pade_loop",
+    "rotate_plant",
+    "loop_growth_rate",
+    "root_locus",
+    "sample",
+    "close_sampled",
+]
 
 
 @dataclass(frozen=True)
@@ -77,12 +88,17 @@ class LoopSettings:
         a = rig["agvs"]
         z = float(a["servo_damping"])
         bw = 2 * np.pi * rig.rotor_frequency_hz * float(a["servo_bandwidth_rotor_freq"])
-        ratio = np.sqrt(1 - 2 * z**2 + np.sqrt((1 - 2 * z**2) ** 2 + 1))   # -3 dB bandwidth / omega_n
+        ratio = np.sqrt(1 - 2 * z**2 + np.sqrt((1 - 2 * z**2) ** 2 + 1))  # -3 dB bandwidth / omega_n
         aa = rig["hotwires"]["anti_alias"]
-        vals = dict(sample_period=(1.0 / rate) / ts, delay_samples=int(rig["control"]["computational_delay_samples"]),
-                    servo_omega_n=bw / ratio * ts, servo_damping=z, filter_order=int(aa["order"]),
-                    filter_cutoff=2 * np.pi * float(aa["cutoff_hz"]) * ts,
-                    limit_rad=np.deg2rad(float(a["deflection_limit_deg"])))
+        vals = dict(
+            sample_period=(1.0 / rate) / ts,
+            delay_samples=int(rig["control"]["computational_delay_samples"]),
+            servo_omega_n=bw / ratio * ts,
+            servo_damping=z,
+            filter_order=int(aa["order"]),
+            filter_cutoff=2 * np.pi * float(aa["cutoff_hz"]) * ts,
+            limit_rad=np.deg2rad(float(a["deflection_limit_deg"])),
+        )
         vals.update(overrides)
         return cls(**vals)
 
@@ -150,17 +166,20 @@ class LoopStructure:
         self.m, self.mc = m, mc
         th_s = np.deg2rad(layout.sensor_angles_deg)
         # plant-output coefficients -> measured harmonics (with the aliasing of the discrete sensors)
-        self.measure = sensor_dft(layout.sensor_angles_deg, self.H, name=layout.name) @ fourier.synthesis_matrix(self.N, th_s)
+        self.measure = sensor_dft(layout.sensor_angles_deg, self.H, name=layout.name) @ fourier.synthesis_matrix(
+            self.N, th_s
+        )
         # commanded harmonics -> vane deflections -> AGV coefficients of the piecewise-constant pattern
         Mv = vane_coefficient_matrix(layout.actuator_angles_deg, self.N, layout.actuator_sector_deg)
         self.actuate = Mv @ actuator_synthesis(layout.actuator_angles_deg, self.H)
         w, z = settings.servo_omega_n, settings.servo_damping
         self.As = np.kron(np.eye(mc), np.array([[0.0, 1.0], [-w * w, -2 * z * w]]))
         self.Bs = np.kron(np.eye(mc), np.array([[0.0], [w * w]]))
-        self.Cs = np.kron(np.eye(mc), np.array([[1.0, 0.0]]))        # servo position, rad
+        self.Cs = np.kron(np.eye(mc), np.array([[1.0, 0.0]]))  # servo position, rad
         if settings.filter_order > 0:
-            b, a = scipy.signal.bessel(settings.filter_order, settings.filter_cutoff, btype="low", analog=True,
-                                       norm="mag")
+            b, a = scipy.signal.bessel(
+                settings.filter_order, settings.filter_cutoff, btype="low", analog=True, norm="mag"
+            )
             Af, Bf, Cf, Df = scipy.signal.tf2ss(b, a)
             self.Af, self.Bf, self.Cf = Af, Bf, Cf
         else:
@@ -190,7 +209,7 @@ class LoopStructure:
         Ac = np.zeros((N, N))
         Bc = np.zeros((N, mc))
         Cm = np.zeros((mc, N))
-        act = self.actuate @ self.Cs                     # servo states -> AGV coefficients
+        act = self.actuate @ self.Cs  # servo states -> AGV coefficients
         Ac[ip, ip] = lin.A
         Ac[ip, is_] = lin.Bz @ act
         Ac[is_, is_] = self.As
@@ -238,8 +257,14 @@ def _eig_ct(Z: np.ndarray, T: float) -> np.ndarray:
     return lam[np.argsort(-lam.real)]
 
 
-def discrete_loop(lin: LinearModel, structure: LoopStructure, controller: DiscreteController | Controller | None,
-                  *, gain: float = 1.0, eigenvalues: bool = True) -> ClosedLoop:
+def discrete_loop(
+    lin: LinearModel,
+    structure: LoopStructure,
+    controller: DiscreteController | Controller | None,
+    *,
+    gain: float = 1.0,
+    eigenvalues: bool = True,
+) -> ClosedLoop:
     """The exact sampled-data closed loop.
 
     Parameters
@@ -254,12 +279,19 @@ def discrete_loop(lin: LinearModel, structure: LoopStructure, controller: Discre
     ClosedLoop (kind "discrete")
     """
     if controller is None:
-        controller = DiscreteController(np.zeros((0, 0)), np.zeros((0, structure.mc)), np.zeros((structure.mc, 0)),
-                                        np.zeros((structure.mc, structure.mc)), "none")
+        controller = DiscreteController(
+            np.zeros((0, 0)),
+            np.zeros((0, structure.mc)),
+            np.zeros((structure.mc, 0)),
+            np.zeros((structure.mc, structure.mc)),
+            "none",
+        )
     elif isinstance(controller, Controller):
         if controller.max_harmonic != structure.H:
-            raise ValueError(f"controller '{controller.name}' acts on harmonics 0..{controller.max_harmonic}; the loop "
-                             f"senses 0..{structure.H}")
+            raise ValueError(
+                f"controller '{controller.name}' acts on harmonics 0..{controller.max_harmonic}; the loop "
+                f"senses 0..{structure.H}"
+            )
         controller = DiscreteController.static(controller, gain)
     return close_sampled(sample(lin, structure), structure, controller, eigenvalues=eigenvalues)
 
@@ -276,14 +308,17 @@ def sample(lin: LinearModel, structure: LoopStructure):
     return E[:nc, :nc], E[:nc, nc:], Cm
 
 
-def close_sampled(sampled, structure: LoopStructure, controller: DiscreteController, *,
-                  eigenvalues: bool = True) -> ClosedLoop:
+def close_sampled(
+    sampled, structure: LoopStructure, controller: DiscreteController, *, eigenvalues: bool = True
+) -> ClosedLoop:
     """Close the sampled continuous part ``(Phi, Gamma, Cm)`` (:func:`sample`) with a discrete controller
     and ``structure.settings.delay_samples`` samples of computation delay."""
     Phi, Gam, Cm = sampled
     mc = structure.mc
     if controller.Dk.shape != (mc, mc):
-        raise ValueError(f"controller '{controller.name}': feedthrough Dk must be ({mc}, {mc}); found {controller.Dk.shape}")
+        raise ValueError(
+            f"controller '{controller.name}': feedthrough Dk must be ({mc}, {mc}); found {controller.Dk.shape}"
+        )
     T, d = structure.settings.sample_period, int(structure.settings.delay_samples)
     nc = Phi.shape[0]
     nk = controller.n_states
@@ -309,8 +344,9 @@ def close_sampled(sampled, structure: LoopStructure, controller: DiscreteControl
     return ClosedLoop(Z, "discrete", T, lam)
 
 
-def pade_loop(lin: LinearModel, structure: LoopStructure, controller: Controller, *, gain: float = 1.0,
-              order: int = 3) -> ClosedLoop:
+def pade_loop(
+    lin: LinearModel, structure: LoopStructure, controller: Controller, *, gain: float = 1.0, order: int = 3
+) -> ClosedLoop:
     """Continuous closed loop with the hold and the computation delay as a Padé delay of ``(d + 1/2) T``.
 
     The zero-order hold is ``(1 - e^{-sT})/(sT) ~ e^{-sT/2}``; with ``d`` samples of delay the loop delay is
@@ -357,12 +393,13 @@ def root_locus(lin: LinearModel, structure: LoopStructure, controller: Controlle
     sampled = sample(lin, structure)
     gains = np.atleast_1d(np.asarray(gains, float))
     d = int(structure.settings.delay_samples)
-    if d == 0:                                  # the gain is inside Phi + Gam Dk Cm: one loop per gain
-        return np.vstack([close_sampled(sampled, structure, DiscreteController.static(controller, g)).eigenvalues
-                          for g in gains])
+    if d == 0:  # the gain is inside Phi + Gam Dk Cm: one loop per gain
+        return np.vstack(
+            [close_sampled(sampled, structure, DiscreteController.static(controller, g)).eigenvalues for g in gains]
+        )
     Z = close_sampled(sampled, structure, DiscreteController.static(controller, 1.0), eigenvalues=False).matrix
     nc, mc = sampled[0].shape[0], structure.mc
-    newest = slice(nc + (d - 1) * mc, nc + d * mc)          # rows c_d = Dk Cm x (no controller states)
+    newest = slice(nc + (d - 1) * mc, nc + d * mc)  # rows c_d = Dk Cm x (no controller states)
     Zs = np.repeat(Z[None], gains.size, axis=0)
     Zs[:, newest, :nc] *= gains[:, None, None]
     z = np.linalg.eigvals(Zs)
@@ -393,5 +430,13 @@ def rotate_plant(lin: LinearModel, theta_o_deg: float) -> LinearModel:
     n_blocks = (lin.n_states - 1) // m
     T = scipy.linalg.block_diag(*([P] * n_blocks), np.eye(lin.n_states - n_blocks * m))
     Pw = scipy.linalg.block_diag(P, np.eye(lin.G.shape[1] - m))
-    return replace(lin, A=T @ lin.A @ T.T, B=T @ lin.B @ P.T, E=T @ lin.E @ P.T, C=P @ lin.C @ T.T,
-                   D=P @ lin.D @ P.T, G=T @ lin.G @ Pw.T, _eig=None)
+    return replace(
+        lin,
+        A=T @ lin.A @ T.T,
+        B=T @ lin.B @ P.T,
+        E=T @ lin.E @ P.T,
+        C=P @ lin.C @ T.T,
+        D=P @ lin.D @ P.T,
+        G=T @ lin.G @ Pw.T,
+        _eig=None,
+    )

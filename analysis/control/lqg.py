@@ -43,8 +43,19 @@ from analysis.model.distortion import Distortion
 from analysis.model.linear import LinearModel
 from analysis.model.sweeps import ModelSettings
 
-__all__ = ["ReducedSlopeCompressor", "LQGSettings", "LQGDesign", "design_lqg", "modal_reduce", "gpq_match",
-           "kalman_bandwidth", "tune_slope", "design_plant", "rig_lqg_settings", "design_rig_lqg"]
+__all__ = [
+    "ReducedSlopeCompressor",
+    "LQGSettings",
+    "LQGDesign",
+    "design_lqg",
+    "modal_reduce",
+    "gpq_match",
+    "kalman_bandwidth",
+    "tune_slope",
+    "design_plant",
+    "rig_lqg_settings",
+    "design_rig_lqg",
+]
 
 
 @dataclass(frozen=True)
@@ -57,8 +68,9 @@ class ReducedSlopeCompressor(Compressor):
 
     @classmethod
     def of(cls, comp: Compressor, slope_factor: float, search=(0.3, 0.7)) -> "ReducedSlopeCompressor":
-        res = scipy.optimize.minimize_scalar(lambda p: -np.polyval(comp.psi_coeffs, p), bounds=search, method="bounded",
-                                             options={"xatol": 1e-10})
+        res = scipy.optimize.minimize_scalar(
+            lambda p: -np.polyval(comp.psi_coeffs, p), bounds=search, method="bounded", options={"xatol": 1e-10}
+        )
         base = {f.name: getattr(comp, f.name) for f in dataclasses.fields(Compressor)}
         return cls(**base, slope_factor=float(slope_factor), phi_peak=float(res.x))
 
@@ -76,7 +88,7 @@ class ReducedSlopeCompressor(Compressor):
 class LQGSettings:
     """``control.lqg`` config: see the module docstring."""
 
-    targets: dict                       # {distortion: target open-loop stall point of the design model}
+    targets: dict  # {distortion: target open-loop stall point of the design model}
     design_offset_pct: float = -1.0
     radius: float = 3.0
     match_to: float = 2.0
@@ -106,8 +118,8 @@ class LQGDesign:
     """Result of :func:`design_lqg` (numbers for the report in :meth:`summary`)."""
 
     controller: DiscreteController
-    continuous: tuple                   # (Ac, Bc, Cc, Dc) reduced controller, continuous
-    design_closed_loop: np.ndarray      # eigenvalues of the design model with the full LQG
+    continuous: tuple  # (Ac, Bc, Cc, Dc) reduced controller, continuous
+    design_closed_loop: np.ndarray  # eigenvalues of the design model with the full LQG
     slope_factor: float
     design_stall: float
     design_flow: float
@@ -120,13 +132,20 @@ class LQGDesign:
     reduced_controller_closed_loop: np.ndarray
 
     def summary(self) -> dict:
-        return {"slope_factor": self.slope_factor, "design_stall": self.design_stall, "design_flow": self.design_flow,
-                "plant_modes_inside_radius": self.n_plant_modes, "reduced_plant_states": self.reduced_plant_states,
-                "full_controller_states": self.full_controller_states,
-                "controller_states": self.controller.n_states, "measurement_noise_ratio_c": self.noise_ratio,
-                "kalman_bandwidth_omega_r": self.bandwidth, "gpq_max_relative_error_to_match": self.gpq_error,
-                "design_loop_max_growth": float(self.design_closed_loop.real.max()),
-                "design_loop_reduced_controller_max_growth": float(self.reduced_controller_closed_loop.real.max())}
+        return {
+            "slope_factor": self.slope_factor,
+            "design_stall": self.design_stall,
+            "design_flow": self.design_flow,
+            "plant_modes_inside_radius": self.n_plant_modes,
+            "reduced_plant_states": self.reduced_plant_states,
+            "full_controller_states": self.full_controller_states,
+            "controller_states": self.controller.n_states,
+            "measurement_noise_ratio_c": self.noise_ratio,
+            "kalman_bandwidth_omega_r": self.bandwidth,
+            "gpq_max_relative_error_to_match": self.gpq_error,
+            "design_loop_max_growth": float(self.design_closed_loop.real.max()),
+            "design_loop_reduced_controller_max_growth": float(self.reduced_controller_closed_loop.real.max()),
+        }
 
 
 # ---------------------------------------------------------------------------- modal reduction
@@ -179,15 +198,17 @@ def kalman_bandwidth(A, C, L, w=None) -> float:
     measurement-to-estimate map ``C (i w I - A + L C)^-1 L`` is at least ``1/sqrt(2)`` (rotor frequencies)."""
     w = np.linspace(0.01, 6.0, 240) if w is None else np.asarray(w)
     Af = A - L @ C
-    s = np.array([np.linalg.svd(C @ np.linalg.solve(1j * wi * np.eye(A.shape[0]) - Af, L), compute_uv=False)[0]
-                  for wi in w])
+    s = np.array(
+        [np.linalg.svd(C @ np.linalg.solve(1j * wi * np.eye(A.shape[0]) - Af, L), compute_uv=False)[0] for wi in w]
+    )
     above = np.flatnonzero(s >= 1 / np.sqrt(2))
     return float(w[above[-1]]) if above.size else 0.0
 
 
 # ---------------------------------------------------------------------------- design model
-def tune_slope(settings: ModelSettings, compressor: Compressor, distortion: Distortion, target: float,
-               bounds=(0.05, 1.0)) -> tuple[float, float]:
+def tune_slope(
+    settings: ModelSettings, compressor: Compressor, distortion: Distortion, target: float, bounds=(0.05, 1.0)
+) -> tuple[float, float]:
     """Slope factor left of the peak for which the basic model's stall point is ``target``.
 
     Returns
@@ -202,8 +223,10 @@ def tune_slope(settings: ModelSettings, compressor: Compressor, distortion: Dist
     lo, hi = bounds
     s_lo, s_hi = stall(lo), stall(hi)
     if not (min(s_lo, s_hi) <= target <= max(s_lo, s_hi)):
-        raise ValueError(f"control.lqg.targets: stall point {target} is outside what slope factors {bounds} give "
-                         f"({s_lo:.4f} .. {s_hi:.4f}) with the basic model")
+        raise ValueError(
+            f"control.lqg.targets: stall point {target} is outside what slope factors {bounds} give "
+            f"({s_lo:.4f} .. {s_hi:.4f}) with the basic model"
+        )
     f = scipy.optimize.brentq(lambda x: stall(x) - target, lo, hi, xtol=1e-4)
     return float(f), float(stall(f))
 
@@ -244,8 +267,15 @@ def design_plant(lin: LinearModel, structure: LoopStructure, pade_order: int = 1
     return (A, B, C, D), n
 
 
-def design_lqg(settings: ModelSettings, compressor: Compressor, distortion: Distortion, structure: LoopStructure,
-               lqg: LQGSettings, target: float, name: str = "LQG") -> LQGDesign:
+def design_lqg(
+    settings: ModelSettings,
+    compressor: Compressor,
+    distortion: Distortion,
+    structure: LoopStructure,
+    lqg: LQGSettings,
+    target: float,
+    name: str = "LQG",
+) -> LQGDesign:
     """Design the thesis's LQG controller for one distortion (see the module docstring)."""
     import control
 
@@ -281,7 +311,7 @@ def design_lqg(settings: ModelSettings, compressor: Compressor, distortion: Dist
 
     target_bw = lqg.kalman_bandwidth
     lo, hi = -8.0, 8.0
-    for _ in range(30):                     # bandwidth falls as c grows
+    for _ in range(30):  # bandwidth falls as c grows
         mid = 0.5 * (lo + hi)
         if bw(mid) > target_bw:
             lo = mid
@@ -295,8 +325,9 @@ def design_lqg(settings: ModelSettings, compressor: Compressor, distortion: Dist
     # the full-order LQG on the (unreduced) design model
     # (the basic model's unstable high-harmonic modes, dominant harmonic > H, are untouched by a 0..H loop and
     # left out: the errata's "no meaningful stall point" artefact of the basic model, outside the 3 omega_r circle)
-    trivial = np.array([lam for m in lin.modes() if m.dominant_harmonic > structure.H
-                        for lam in (m.eigenvalue, np.conj(m.eigenvalue))])
+    trivial = np.array(
+        [lam for m in lin.modes() if m.dominant_harmonic > structure.H for lam in (m.eigenvalue, np.conj(m.eigenvalue))]
+    )
     cl_full = _nontrivial(_close_continuous((A, B, C, D), (Ac, Bc, Cc, Dc)), trivial)
     # controller reduction: keep the slowest modes, at most controller_states states, pairs intact
     lam_c = np.linalg.eigvals(Ac)
@@ -304,14 +335,27 @@ def design_lqg(settings: ModelSettings, compressor: Compressor, distortion: Dist
     kmax = min(lqg.controller_states, Ac.shape[0])
     radius_c = order[kmax - 1] * (1 + 1e-9)
     if kmax < order.size and abs(order[kmax] - order[kmax - 1]) < 1e-9 * max(1.0, order[kmax]):
-        radius_c = order[kmax - 2] * (1 + 1e-9)     # do not split a conjugate pair
+        radius_c = order[kmax - 2] * (1 + 1e-9)  # do not split a conjugate pair
     (Akr, Bkr, Ckr, Dkr), kc = modal_reduce(Ac, Bc, Cc, Dc, lambda lam: abs(lam) <= radius_c)
     cl_red = _nontrivial(_close_continuous((A, B, C, D), (Akr, Bkr, Ckr, Dkr)), trivial)
     T = structure.settings.sample_period
     Ad, Bd, Cd, Dd, _ = scipy.signal.cont2discrete((Akr, Bkr, Ckr, Dkr), T, method="bilinear")
     ctrl = DiscreteController(Ad, Bd, Cd, Dd, name)
-    return LQGDesign(ctrl, (Akr, Bkr, Ckr, Dkr), cl_full, factor, design_stall, phi_d, n_modes, k, Ac.shape[0], c,
-                     bandwidth, err, cl_red)
+    return LQGDesign(
+        ctrl,
+        (Akr, Bkr, Ckr, Dkr),
+        cl_full,
+        factor,
+        design_stall,
+        phi_d,
+        n_modes,
+        k,
+        Ac.shape[0],
+        c,
+        bandwidth,
+        err,
+        cl_red,
+    )
 
 
 def rig_lqg_settings(rig) -> LQGSettings:
@@ -333,8 +377,9 @@ def rig_lqg_settings(rig) -> LQGSettings:
         raise ValueError(f"{where}: {exc}") from None
 
 
-def design_rig_lqg(rig, settings: ModelSettings, compressor: Compressor, distortion: Distortion, label: str,
-                   *, max_harmonic: int = 3) -> LQGDesign:
+def design_rig_lqg(
+    rig, settings: ModelSettings, compressor: Compressor, distortion: Distortion, label: str, *, max_harmonic: int = 3
+) -> LQGDesign:
     """The rig's LQG controller for the distortion ``label`` (a key of ``control.lqg.targets``): designed on the
     rig's 16 hot-wires at x_m and 12 AGVs with the rig's loop (servos, filters, rate, delay).
 
@@ -356,10 +401,17 @@ def design_rig_lqg(rig, settings: ModelSettings, compressor: Compressor, distort
 
     lq = rig_lqg_settings(rig)
     if label not in lq.targets:
-        raise ValueError(f"{getattr(rig, 'path', None) or 'rig'}: control.lqg.targets has no distortion '{label}'; "
-                         f"known: {sorted(lq.targets)}")
-    layout = Layout("rig", np.asarray(rig.hotwire_angles_deg, float), np.asarray(rig.vane_angles_deg, float),
-                    "measurement", float(rig["agvs"]["spacing_deg"]))
+        raise ValueError(
+            f"{getattr(rig, 'path', None) or 'rig'}: control.lqg.targets has no distortion '{label}'; "
+            f"known: {sorted(lq.targets)}"
+        )
+    layout = Layout(
+        "rig",
+        np.asarray(rig.hotwire_angles_deg, float),
+        np.asarray(rig.vane_angles_deg, float),
+        "measurement",
+        float(rig["agvs"]["spacing_deg"]),
+    )
     structure = LoopStructure(layout, LoopSettings.from_rig(rig), settings.n_perturbation, max_harmonic)
     return design_lqg(settings, compressor, distortion, structure, lq, float(lq.targets[label]))
 
@@ -377,6 +429,5 @@ def _close_continuous(plant, ctrl) -> np.ndarray:
     Ak, Bk, Ck, Dk = ctrl
     M = np.linalg.inv(np.eye(D.shape[0]) - Dk @ D)
     # u = Ck xk + Dk y, y = C x + D u  ->  u = M (Ck xk + Dk C x)
-    Acl = np.block([[A + B @ M @ Dk @ C, B @ M @ Ck],
-                    [Bk @ (C + D @ M @ Dk @ C), Ak + Bk @ D @ M @ Ck]])
+    Acl = np.block([[A + B @ M @ Dk @ C, B @ M @ Ck], [Bk @ (C + D @ M @ Dk @ C), Ak + Bk @ D @ M @ Ck]])
     return np.linalg.eigvals(Acl)

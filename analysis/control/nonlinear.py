@@ -40,8 +40,8 @@ class QuadraticModel:
         self.m = fourier.n_coefficients(N)
         M = fourier._fft_size(3 * N + 2)
         th = fourier.grid(M)
-        self.S = fourier.synthesis_matrix(N, th)           # (M, m)
-        self.P = fourier.analysis_matrix(N, M)             # (m, M)
+        self.S = fourier.synthesis_matrix(N, th)  # (M, m)
+        self.P = fourier.analysis_matrix(N, M)  # (m, M)
         comp, steady = lin.steady.compressor, lin.steady
         phi_s = steady.flow_at(th)
         coeffs = comp.psi_i_coeffs if (lin.model == "xhg" and characteristic == "psi_i") else comp.psi_coeffs
@@ -97,8 +97,14 @@ class CriticalAmplitude:
     method: str
 
 
-def critical_amplitude(lin: LinearModel, lo: float = 1e-3, hi: float = 0.3, rtol: float = 0.02,
-                       t_end: float = 300.0, characteristic: str = "psi") -> CriticalAmplitude:
+def critical_amplitude(
+    lin: LinearModel,
+    lo: float = 1e-3,
+    hi: float = 0.3,
+    rtol: float = 0.02,
+    t_end: float = 300.0,
+    characteristic: str = "psi",
+) -> CriticalAmplitude:
     """Smallest initial amplitude (least-stable mode shape) from which the quadratic model does not return.
 
     Raises
@@ -109,8 +115,10 @@ def critical_amplitude(lin: LinearModel, lo: float = 1e-3, hi: float = 0.3, rtol
     qm = QuadraticModel(lin, characteristic)
     mode = lin.least_stable()
     if mode.growth_rate >= 0:
-        raise ValueError(f"the operating point phi = {lin.steady.mean_flow:.4f} is linearly unstable "
-                         f"(growth {mode.growth_rate:.3g}); choose a flow above the stall point")
+        raise ValueError(
+            f"the operating point phi = {lin.steady.mean_flow:.4f} is linearly unstable "
+            f"(growth {mode.growth_rate:.3g}); choose a flow above the stall point"
+        )
     if not qm.returns(lo, t_end):
         raise ValueError(f"no return even from amplitude {lo}: lower the search's low end")
     if qm.returns(hi, t_end):
@@ -122,10 +130,13 @@ def critical_amplitude(lin: LinearModel, lo: float = 1e-3, hi: float = 0.3, rtol
             a = mid
         else:
             b = mid
-    method = (f"homogeneous {lin.model} model + 1/2 {characteristic}''(phi_s) dphi^2 (Eq. 5.10), initial state = least-stable mode, "
-              f"amplitude = max |dphi(theta, 0)| at the face, LSODA to tau = {t_end:g}, bisection to {rtol:.0%}")
+    method = (
+        f"homogeneous {lin.model} model + 1/2 {characteristic}''(phi_s) dphi^2 (Eq. 5.10), initial state = least-stable mode, "
+        f"amplitude = max |dphi(theta, 0)| at the face, LSODA to tau = {t_end:g}, bisection to {rtol:.0%}"
+    )
     amp = float(np.sqrt(a * b))
     x = qm.initial_state(amp)
-    h1 = float(np.hypot(x[1], x[2]))                    # |c1 + i s1| of the initial face flow
-    return CriticalAmplitude(amp, h1, (float(a), float(b)), float(lin.steady.mean_flow),
-                             complex(mode.eigenvalue), method)
+    h1 = float(np.hypot(x[1], x[2]))  # |c1 + i s1| of the initial face flow
+    return CriticalAmplitude(
+        amp, h1, (float(a), float(b)), float(lin.steady.mean_flow), complex(mode.eigenvalue), method
+    )

@@ -20,9 +20,20 @@ from analysis.model.distortion import Distortion
 from analysis.model.sweeps import ModelSettings
 from analysis.report.plots import finish_axes, new_figure
 
-__all__ = ["ControlSetup", "table_5_1", "table_5_2", "rig_stall_points", "rig_controller_of", "read_rig_runs",
-           "root_locus_data", "fig_5_5", "offset_sweep", "fig_5_2", "lqg_controllers",
-           "percent_increase"]
+__all__ = [
+    "ControlSetup",
+    "table_5_1",
+    "table_5_2",
+    "rig_stall_points",
+    "rig_controller_of",
+    "read_rig_runs",
+    "root_locus_data",
+    "fig_5_5",
+    "offset_sweep",
+    "fig_5_2",
+    "lqg_controllers",
+    "percent_increase",
+]
 
 
 @dataclass
@@ -59,14 +70,25 @@ class ControlSetup:
         root = Path(root)
         rig = RigConfig.from_yaml(root / control_cfg["rig"])
         H = int(control_cfg["max_harmonic"])  # default: control.schema.yaml
-        ctrls = controllers_from_config(rig["control"], control_cfg.get("extra_controllers"), max_harmonic=H,
-                                        rig_source=f"{control_cfg['rig']}: control.controllers")
+        ctrls = controllers_from_config(
+            rig["control"],
+            control_cfg.get("extra_controllers"),
+            max_harmonic=H,
+            rig_source=f"{control_cfg['rig']}: control.controllers",
+        )
         layouts = layouts_from_config(control_cfg["layouts"], rig)
         for lay in layouts.values():
             lay.check(H)
-        return cls(ModelSettings.from_config(model_cfg), Compressor.from_yaml(root / model_cfg["compressor"]),
-                   distortions_from_config(model_cfg["distortions"]), rig, ctrls, layouts,
-                   LoopSettings.from_rig(rig, **control_cfg.get("loop_overrides", {})), control_cfg)
+        return cls(
+            ModelSettings.from_config(model_cfg),
+            Compressor.from_yaml(root / model_cfg["compressor"]),
+            distortions_from_config(model_cfg["distortions"]),
+            rig,
+            ctrls,
+            layouts,
+            LoopSettings.from_rig(rig, **control_cfg.get("loop_overrides", {})),
+            control_cfg,
+        )
 
     @property
     def max_harmonic(self) -> int:
@@ -77,30 +99,39 @@ class ControlSetup:
         if name == "none":
             return None
         if name not in self.controllers:
-            raise ValueError(f"control: unknown controller '{name}'; known: none, {', '.join(sorted(self.controllers))}")
+            raise ValueError(
+                f"control: unknown controller '{name}'; known: none, {', '.join(sorted(self.controllers))}"
+            )
         return self.controllers[name]
 
     def structure(self, layout: str) -> LoopStructure:
         if layout not in self.layouts:
             raise ValueError(f"control: unknown layout '{layout}'; known: {sorted(self.layouts)}")
         if layout not in self._structures:
-            self._structures[layout] = LoopStructure(self.layouts[layout], self.loop, self.settings.n_perturbation,
-                                                     self.max_harmonic)
+            self._structures[layout] = LoopStructure(
+                self.layouts[layout], self.loop, self.settings.n_perturbation, self.max_harmonic
+            )
         return self._structures[layout]
 
     def distortion(self, name: str) -> Distortion:
         if name not in self.distortions:
-            raise ValueError(f"control: unknown distortion '{name}'; known (model.distortions): {sorted(self.distortions)}")
+            raise ValueError(
+                f"control: unknown distortion '{name}'; known (model.distortions): {sorted(self.distortions)}"
+            )
         return self.distortions[name]
 
     def stall(self, distortion: str, controller, layout: str = "upstream_16", **kwargs):
         s = self.cfg.get("search", {})
-        kw = dict(flow_range=tuple(s.get("flow_range", (0.40, 0.52))), step=float(s.get("step", 0.01)),
-                  xtol=float(s.get("xtol", 1e-5)))
+        kw = dict(
+            flow_range=tuple(s.get("flow_range", (0.40, 0.52))),
+            step=float(s.get("step", 0.01)),
+            xtol=float(s.get("xtol", 1e-5)),
+        )
         kw.update(kwargs)
         ctrl = self.controller(controller) if isinstance(controller, str) else controller
-        return closed_loop_stall_point(self.settings, self.compressor, self.distortion(distortion),
-                                       self.structure(layout), ctrl, **kw)
+        return closed_loop_stall_point(
+            self.settings, self.compressor, self.distortion(distortion), self.structure(layout), ctrl, **kw
+        )
 
 
 # ---------------------------------------------------------------------------- Table 5.1
@@ -177,8 +208,14 @@ def rig_stall_points(runs: pd.DataFrame | None, distortion: str, controller: str
     return float(stalled["phi_stall_experiment"].mean()), len(stalled), ""
 
 
-def table_5_2(setup: ControlSetup, open_loop: dict[str, float], reference: dict | None = None,
-              extra_controllers: dict | None = None, log=None, rig_runs: pd.DataFrame | None = None) -> pd.DataFrame:
+def table_5_2(
+    setup: ControlSetup,
+    open_loop: dict[str, float],
+    reference: dict | None = None,
+    extra_controllers: dict | None = None,
+    log=None,
+    rig_runs: pd.DataFrame | None = None,
+) -> pd.DataFrame:
     """Closed-loop stall point of every ``control.table_5_2.rows`` entry at every distortion.
 
     Parameters
@@ -211,36 +248,62 @@ def table_5_2(setup: ControlSetup, open_loop: dict[str, float], reference: dict 
                     phi, lam = phi_o, np.nan
                 else:
                     ctrl = (extra_controllers or {}).get(cname) or setup.controller(cname)
-                    if isinstance(ctrl, dict):          # per-distortion designs (LQG)
+                    if isinstance(ctrl, dict):  # per-distortion designs (LQG)
                         ctrl = ctrl[dname]
                     sp = setup.stall(dname, ctrl, lay)
                     phi, lam = sp.mean_flow, sp.eigenvalue
-                rec.update(model_stall=phi, model_pct=(percent_increase(phi_o, phi_u, phi_u) if cname == "none"
-                                                       else percent_increase(phi_o, phi, phi_u)),
-                           model_frequency=float(np.imag(lam)) if np.isfinite(lam) else np.nan, note="")
+                rec.update(
+                    model_stall=phi,
+                    model_pct=(
+                        percent_increase(phi_o, phi_u, phi_u)
+                        if cname == "none"
+                        else percent_increase(phi_o, phi, phi_u)
+                    ),
+                    model_frequency=float(np.imag(lam)) if np.isfinite(lam) else np.nan,
+                    note="",
+                )
             except ValueError as exc:
                 rec.update(model_stall=np.nan, model_pct=np.nan, model_frequency=np.nan, note=str(exc))
-            t = thesis.get(row.get("thesis_key", row["label"]), {}).get(f"{dname}_{lay}" if lay == "rotor1_8" else dname)
+            t = thesis.get(row.get("thesis_key", row["label"]), {}).get(
+                f"{dname}_{lay}" if lay == "rotor1_8" else dname
+            )
             rec["thesis_stall"] = float(t) if t is not None else np.nan
             if t is not None and thesis_u is not None:
                 t_open = thesis.get("No control", {}).get(dname)
-                rec["thesis_pct"] = (percent_increase(t, thesis_u, thesis_u) if cname == "none"
-                                     else percent_increase(t_open, t, thesis_u))
+                rec["thesis_pct"] = (
+                    percent_increase(t, thesis_u, thesis_u)
+                    if cname == "none"
+                    else percent_increase(t_open, t, thesis_u)
+                )
             else:
                 rec["thesis_pct"] = np.nan
             rig, n_runs, rig_note = rig_stall_points(rig_runs, dname, rig_controller_of(row))
-            rec.update(rig_stall=rig, rig_runs=n_runs, rig_note=rig_note,
-                       rig_vs_model_pct=100.0 * (rig / rec["model_stall"] - 1.0) if np.isfinite(rig) else np.nan)
+            rec.update(
+                rig_stall=rig,
+                rig_runs=n_runs,
+                rig_note=rig_note,
+                rig_vs_model_pct=100.0 * (rig / rec["model_stall"] - 1.0) if np.isfinite(rig) else np.nan,
+            )
             if log:
-                print(f"{row['label']:>26s} {dname}: model {rec['model_stall']:.4f} ({rec['model_pct']:+.2f} %), "
-                      f"thesis {rec['thesis_stall']:.3f}, rig {rec['rig_stall']:.4f} {rig_note}", file=log)
+                print(
+                    f"{row['label']:>26s} {dname}: model {rec['model_stall']:.4f} ({rec['model_pct']:+.2f} %), "
+                    f"thesis {rec['thesis_stall']:.3f}, rig {rec['rig_stall']:.4f} {rig_note}",
+                    file=log,
+                )
             out.append(rec)
     return pd.DataFrame(out)
 
 
 # ---------------------------------------------------------------------------- Fig. 5.5
-def root_locus_data(setup: ControlSetup, mean_flow: float, distortion: str, controllers, layout: str = "upstream_16",
-                    n_gains: int = 51, window=((-1.2, 0.1), (0.0, 1.6))) -> pd.DataFrame:
+def root_locus_data(
+    setup: ControlSetup,
+    mean_flow: float,
+    distortion: str,
+    controllers,
+    layout: str = "upstream_16",
+    n_gains: int = 51,
+    window=((-1.2, 0.1), (0.0, 1.6)),
+) -> pd.DataFrame:
     """Closed-loop eigenvalues of each controller for gains 0 -> 100 % (Fig. 5.5), inside ``window``.
 
     Returns
@@ -265,8 +328,11 @@ def root_locus_data(setup: ControlSetup, mean_flow: float, distortion: str, cont
                 j = at0[np.argmin(np.abs(z[at0] - ev))]
                 if abs(z[j] - ev) < 1e-6:
                     mode[j] = num
-        frames.append(pd.DataFrame({"controller": name, "gain": g[keep], "real": z.real[keep], "imag": z.imag[keep],
-                                    "mode": mode[keep]}))
+        frames.append(
+            pd.DataFrame(
+                {"controller": name, "gain": g[keep], "real": z.real[keep], "imag": z.imag[keep], "mode": mode[keep]}
+            )
+        )
     return pd.DataFrame(pd.concat(frames, ignore_index=True)).assign(mean_flow=mean_flow, distortion=distortion)
 
 
@@ -287,15 +353,22 @@ def fig_5_5(data: pd.DataFrame, title: str = ""):
     for _, r in g0[g0["mode"] >= 0].iterrows():
         ax.annotate(str(int(r["mode"])), (r["real"], r["imag"]), xytext=(-12, 4), textcoords="offset points")
     ax.axvline(0, color="k", lw=0.8)
-    finish_axes(ax, "Re $\\lambda$ (rotor frequencies)", "Im $\\lambda$ (rotor frequencies)", title, legend="lower left",
-                title_size=9)
+    finish_axes(
+        ax,
+        "Re $\\lambda$ (rotor frequencies)",
+        "Im $\\lambda$ (rotor frequencies)",
+        title,
+        legend="lower left",
+        title_size=9,
+    )
     fig.tight_layout()
     return fig
 
 
 # ---------------------------------------------------------------------------- Fig. 5.2
-def offset_sweep(setup: ControlSetup, distortion: str, controllers: dict, offsets_deg, layout: str = "upstream_16",
-                 log=None) -> pd.DataFrame:
+def offset_sweep(
+    setup: ControlSetup, distortion: str, controllers: dict, offsets_deg, layout: str = "upstream_16", log=None
+) -> pd.DataFrame:
     """Closed-loop stall point against the sensor/actuator offset theta_o (Eqs. 5.7–5.8, the rotated plant).
 
     Parameters
@@ -327,8 +400,13 @@ def fig_5_2(data: pd.DataFrame, open_loop: float, title: str = ""):
     for name, d in data.groupby("controller", sort=False):
         ax.plot(d["theta_o_deg"], d["stall"], marks.get(name, ".-"), label=name, ms=5)
     ax.axhline(open_loop, color="k", ls="--", lw=1.0, label="no control")
-    finish_axes(ax, "offset $\\theta_o$ of sensors and actuators (deg) = screen turned by $-\\theta_o$",
-                "stalling flow coefficient $\\phi$", title, title_size=9)
+    finish_axes(
+        ax,
+        "offset $\\theta_o$ of sensors and actuators (deg) = screen turned by $-\\theta_o$",
+        "stalling flow coefficient $\\phi$",
+        title,
+        title_size=9,
+    )
     fig.tight_layout()
     return fig
 
@@ -353,8 +431,15 @@ def lqg_controllers(setup: ControlSetup, open_loop: dict | None = None, distorti
     for dname, target in lq.targets.items():
         if distortions is not None and dname not in distortions:
             continue
-        des = design_lqg(setup.settings, setup.compressor, setup.distortion(dname), setup.structure(layout), lq,
-                         float(target), name="LQG")
+        des = design_lqg(
+            setup.settings,
+            setup.compressor,
+            setup.distortion(dname),
+            setup.structure(layout),
+            lq,
+            float(target),
+            name="LQG",
+        )
         ctrls[dname] = des.controller
         summaries[dname] = des.summary()
         if log:

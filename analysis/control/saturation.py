@@ -52,15 +52,21 @@ def _vane_space(lin: LinearModel, st: LoopStructure):
     return E[:N, :N], E[:N, N:], Cm, n
 
 
-def saturated_returns(lin: LinearModel, st: LoopStructure, controller: Controller, limit_rad: float,
-                      amplitude: float, n_samples: int = 600) -> bool:
+def saturated_returns(
+    lin: LinearModel,
+    st: LoopStructure,
+    controller: Controller,
+    limit_rad: float,
+    amplitude: float,
+    n_samples: int = 600,
+) -> bool:
     """True if the saturated loop returns from the plant's least-stable mode with peak face perturbation
     ``amplitude``: at the end its peak face flow perturbation is below half the start or below twice that of the
     same loop without the limit while that one decays (a slowly decaying linear loop near its own stall point
     counts as returning),
     and it never exceeds 1."""
     Phi, Gam, Cm, n = _vane_space(lin, st)
-    K = actuator_synthesis(st.layout.actuator_angles_deg, st.H) @ controller.real() @ Cm   # vane commands
+    K = actuator_synthesis(st.layout.actuator_angles_deg, st.H) @ controller.real() @ Cm  # vane commands
     m = fourier.n_coefficients(lin.n_harmonics)
     S = fourier.synthesis_matrix(lin.n_harmonics, fourier.grid(4 * lin.n_harmonics + 4))
     v = lin.least_stable().eigenvector
@@ -69,9 +75,9 @@ def saturated_returns(lin: LinearModel, st: LoopStructure, controller: Controlle
     x = np.zeros(Phi.shape[0])
     x[:n] = amplitude * v / np.abs(S @ v[:m]).max()
     c = np.zeros(Gam.shape[1])
-    xl, cl = x.copy(), c.copy()                            # the same loop without the limit
+    xl, cl = x.copy(), c.copy()  # the same loop without the limit
     for _ in range(int(n_samples)):
-        nxt = np.clip(K @ x, -limit_rad, limit_rad)        # computed from this sample, applied at the next
+        nxt = np.clip(K @ x, -limit_rad, limit_rad)  # computed from this sample, applied at the next
         x = Phi @ x + Gam @ c
         c = nxt
         nxl = K @ xl
@@ -84,14 +90,25 @@ def saturated_returns(lin: LinearModel, st: LoopStructure, controller: Controlle
     return bool(end < 0.5 * amplitude or (end < 2.0 * lin_end and lin_end < amplitude))
 
 
-def saturated_stall_point(solver, st: LoopStructure, controller: Controller, limit_rad: float, amplitude: float,
-                          low: float, high: float, *, n_samples: int = 600, xtol: float = 2e-4) -> float:
+def saturated_stall_point(
+    solver,
+    st: LoopStructure,
+    controller: Controller,
+    limit_rad: float,
+    amplitude: float,
+    low: float,
+    high: float,
+    *,
+    n_samples: int = 600,
+    xtol: float = 2e-4,
+) -> float:
     """Highest mean flow in ``[low, high]`` at which the saturated loop does not return from ``amplitude``.
 
     ``solver``: a warm-starting :class:`analysis.model.stall.OperatingPointSolver`. ``low`` should be the linear
     closed-loop stall point (unstable below), ``high`` the open-loop one (stable above without control).
     Returns ``low`` if the loop returns everywhere in the range.
     """
+
     def ok(phi):
         return saturated_returns(solver.linear(phi), st, controller, limit_rad, amplitude, n_samples)
 
@@ -100,7 +117,7 @@ def saturated_stall_point(solver, st: LoopStructure, controller: Controller, lim
         return float(low)
     if not ok(b - 1e-4):
         return float(high)
-    while b - a > xtol:                 # a: does not return, b: returns
+    while b - a > xtol:  # a: does not return, b: returns
         mid = 0.5 * (a + b)
         if ok(mid):
             b = mid

@@ -57,8 +57,17 @@ class ClosedLoopSolver:
     theta_o_deg : float, sensors and actuators turned by this angle (Eq. 5.7), default 0
     """
 
-    def __init__(self, settings: ModelSettings, compressor: Compressor, distortion: Distortion,
-                 structure: LoopStructure, controller, *, gain: float = 1.0, theta_o_deg: float = 0.0):
+    def __init__(
+        self,
+        settings: ModelSettings,
+        compressor: Compressor,
+        distortion: Distortion,
+        structure: LoopStructure,
+        controller,
+        *,
+        gain: float = 1.0,
+        theta_o_deg: float = 0.0,
+    ):
         self.solver = settings.solver(compressor, distortion)
         self.structure, self.controller, self.gain, self.theta_o = structure, controller, gain, float(theta_o_deg)
         self.evaluations = 0
@@ -82,10 +91,19 @@ class ClosedLoopSolver:
         return self.loop(phi)[0].growth_rate
 
 
-def closed_loop_stall_point(settings: ModelSettings, compressor: Compressor, distortion: Distortion,
-                            structure: LoopStructure, controller, *, gain: float = 1.0, theta_o_deg: float = 0.0,
-                            flow_range: tuple[float, float] = (0.40, 0.52), step: float = 0.01,
-                            xtol: float = 1e-5) -> ClosedLoopStall:
+def closed_loop_stall_point(
+    settings: ModelSettings,
+    compressor: Compressor,
+    distortion: Distortion,
+    structure: LoopStructure,
+    controller,
+    *,
+    gain: float = 1.0,
+    theta_o_deg: float = 0.0,
+    flow_range: tuple[float, float] = (0.40, 0.52),
+    step: float = 0.01,
+    xtol: float = 1e-5,
+) -> ClosedLoopStall:
     """Closed-loop stall point (same search as :func:`analysis.model.stall.stall_point`).
 
     Parameters
@@ -110,8 +128,10 @@ def closed_loop_stall_point(settings: ModelSettings, compressor: Compressor, dis
     g_hi = cls.growth_rate(hi)
     name = getattr(controller, "name", "none")
     if g_hi > 0:
-        raise ValueError(f"controller '{name}': the closed loop is unstable at the top of flow_range (phi = {hi}, "
-                         f"growth rate {g_hi:.4g}); raise flow_range[1]")
+        raise ValueError(
+            f"controller '{name}': the closed loop is unstable at the top of flow_range (phi = {hi}, "
+            f"growth rate {g_hi:.4g}); raise flow_range[1]"
+        )
     # step down, each step predicted by the secant through the last two growth rates (overshooting the
     # predicted crossing by `overshoot`, never more than 2 steps), until the growth rate is positive
     overshoot = max(20 * xtol, 1e-3)

@@ -18,19 +18,37 @@ __all__ = ["VARIANTS", "interpretation_choices"]
 
 #: name -> (description, keyword overrides of :func:`analysis.model.stall_point`)
 VARIANTS = {
-    "baseline": ("lagged rotor loss in the steady state, dynamic heads at the operating flow, Eq. 3.63 as printed, "
-                 "32/16 harmonics", {}),
-    "dynamic_head_ref_0.46": ("dynamic heads converted at a fixed phi = 0.46 (Eq. 2.2)", {"dynamic_head_reference": 0.46}),
-    "keep_tau_perturbation": ("keep the perturbation of tau_r(phi) that Eq. 3.63 drops", {"keep_tau_perturbation": True}),
-    "quasi_steady_losses": ("quasi-steady losses in the steady state (l_r = l_rs(phi_s))", {"steady_losses": "quasi-steady"}),
+    "baseline": (
+        "lagged rotor loss in the steady state, dynamic heads at the operating flow, Eq. 3.63 as printed, "
+        "32/16 harmonics",
+        {},
+    ),
+    "dynamic_head_ref_0.46": (
+        "dynamic heads converted at a fixed phi = 0.46 (Eq. 2.2)",
+        {"dynamic_head_reference": 0.46},
+    ),
+    "keep_tau_perturbation": (
+        "keep the perturbation of tau_r(phi) that Eq. 3.63 drops",
+        {"keep_tau_perturbation": True},
+    ),
+    "quasi_steady_losses": (
+        "quasi-steady losses in the steady state (l_r = l_rs(phi_s))",
+        {"steady_losses": "quasi-steady"},
+    ),
     "harmonics_12_6": ("12 steady / 6 perturbation harmonics", {"n_steady": 12, "n_perturbation": 6}),
     "harmonics_48_24": ("48 steady / 24 perturbation harmonics", {"n_steady": 48, "n_perturbation": 24}),
     "basic_model": ("basic Hynes-Greitzer model (no loss lags), modes up to harmonic 3", {"model": "basic"}),
 }
 
 
-def interpretation_choices(compressor: Compressor, distortions: dict[str, Distortion], *, base: dict | None = None,
-                           variants: dict | None = None, eigen_key: str = "d19") -> pd.DataFrame:
+def interpretation_choices(
+    compressor: Compressor,
+    distortions: dict[str, Distortion],
+    *,
+    base: dict | None = None,
+    variants: dict | None = None,
+    eigen_key: str = "d19",
+) -> pd.DataFrame:
     """Stall points (one column per distortion) and the four dominant eigenvalues at neutral stability.
 
     Parameters
@@ -67,7 +85,9 @@ def interpretation_choices(compressor: Compressor, distortions: dict[str, Distor
                 row[f"stall_{key}"] = np.nan
                 row["note"] = (row["note"] + f" {key}: {exc}").strip()
         rows.append(row)
-    cols = ["variant"] + [f"stall_{k}" for k in distortions] + [f"lambda{k}" for k in range(4)] + ["description", "note"]
+    cols = (
+        ["variant"] + [f"stall_{k}" for k in distortions] + [f"lambda{k}" for k in range(4)] + ["description", "note"]
+    )
     df = pd.DataFrame(rows)
     for c in cols:
         if c not in df:

@@ -131,8 +131,10 @@ class Compressor:
         except ValueError as exc:
             raise ValueError(f"{path}: {exc}") from None
         except (TypeError, AttributeError) as exc:  # e.g. `geometry: 3` where a mapping belongs
-            raise ValueError(f"{path}: expected the layout of config/compressors/mit_three_stage.yaml (mappings "
-                             f"geometry, losses, characteristics), found a malformed entry ({exc})") from None
+            raise ValueError(
+                f"{path}: expected the layout of config/compressors/mit_three_stage.yaml (mappings "
+                f"geometry, losses, characteristics), found a malformed entry ({exc})"
+            ) from None
 
     @classmethod
     def mit_three_stage(cls) -> "Compressor":

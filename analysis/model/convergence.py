@@ -21,9 +21,16 @@ __all__ = ["DEFAULT_LADDER", "harmonic_convergence"]
 DEFAULT_LADDER = ((8, 4), (12, 6), (16, 8), (24, 12), (32, 16), (48, 24))
 
 
-def harmonic_convergence(compressor: Compressor, distortion: Distortion, mean_flow: float, *,
-                         ladder=DEFAULT_LADDER, model: str = "xhg", n_modes: int = 4,
-                         with_stall_point: bool = True) -> pd.DataFrame:
+def harmonic_convergence(
+    compressor: Compressor,
+    distortion: Distortion,
+    mean_flow: float,
+    *,
+    ladder=DEFAULT_LADDER,
+    model: str = "xhg",
+    n_modes: int = 4,
+    with_stall_point: bool = True,
+) -> pd.DataFrame:
     """Dominant eigenvalues (modes 0..n_modes-1) at ``mean_flow`` and the stall point per harmonic count.
 
     Parameters
@@ -47,7 +54,9 @@ def harmonic_convergence(compressor: Compressor, distortion: Distortion, mean_fl
             z = modes.get(k, complex(np.nan, np.nan))
             row[f"lambda{k}_re"], row[f"lambda{k}_im"] = z.real, z.imag
         if with_stall_point:
-            row["stall_flow"] = stall_point(compressor, distortion, model=model, n_steady=ns, n_perturbation=npert).mean_flow
+            row["stall_flow"] = stall_point(
+                compressor, distortion, model=model, n_steady=ns, n_perturbation=npert
+            ).mean_flow
         rows.append(row)
     df = pd.DataFrame(rows)
     ref = df.iloc[-1]

@@ -50,7 +50,9 @@ class Distortion:
         return cls(magnitude=0.0, shape="uniform", label="uniform flow")
 
     @classmethod
-    def square(cls, magnitude: float, extent_deg: float = 120.0, center_deg: float = 180.0, label: str = "") -> "Distortion":
+    def square(
+        cls, magnitude: float, extent_deg: float = 120.0, center_deg: float = 180.0, label: str = ""
+    ) -> "Distortion":
         """Square distortion of ``magnitude`` inlet dynamic heads over ``extent_deg`` (Fig. 2.3).
 
         Raises
@@ -65,9 +67,21 @@ class Distortion:
         if not (0.0 < extent_deg <= 360.0):
             raise ValueError(f"distortion extent_deg must lie in (0, 360] degrees; got {extent_deg!r}")
         if magnitude == 0.0:
-            return cls(magnitude=0.0, extent_deg=extent_deg, center_deg=float(center_deg), shape="uniform", label=label or "uniform flow")
-        return cls(magnitude, extent_deg, float(center_deg), "square", None,
-                   label or f"{magnitude:g} dynamic head, {extent_deg:g} deg")
+            return cls(
+                magnitude=0.0,
+                extent_deg=extent_deg,
+                center_deg=float(center_deg),
+                shape="uniform",
+                label=label or "uniform flow",
+            )
+        return cls(
+            magnitude,
+            extent_deg,
+            float(center_deg),
+            "square",
+            None,
+            label or f"{magnitude:g} dynamic head, {extent_deg:g} deg",
+        )
 
     @classmethod
     def from_profile(cls, profile: Callable, label: str = "profile") -> "Distortion":
@@ -77,10 +91,14 @@ class Distortion:
     @classmethod
     def from_config(cls, cfg: dict) -> "Distortion":
         """From a ``model.distortions`` config entry (magnitude, extent_deg, center_deg, label)."""
-        return cls.square(cfg["magnitude"], cfg.get("extent_deg", 120.0), cfg.get("center_deg", 180.0), cfg.get("label", ""))
+        return cls.square(
+            cfg["magnitude"], cfg.get("extent_deg", 120.0), cfg.get("center_deg", 180.0), cfg.get("label", "")
+        )
 
     @classmethod
-    def from_run_row(cls, row, *, screen_angle_deg: float | None = None, base_center_deg: float = 180.0) -> "Distortion":
+    def from_run_row(
+        cls, row, *, screen_angle_deg: float | None = None, base_center_deg: float = 180.0
+    ) -> "Distortion":
         """The distortion a rig run sees, from a run-sheet row or an FRD's metadata (the one centre rule).
 
         The screen at angle 0 blocks the sector centred on ``base_center_deg`` (the thesis rig: 180°,

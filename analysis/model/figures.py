@@ -27,10 +27,26 @@ from analysis.model.sweeps import SpeedLine, Sweep
 from analysis.report.plots import axes_note, degrees_axis, finish_axes, new_figure, shade_sector
 
 __all__ = [
-    "characteristics_data", "characteristics_plot", "eigenvalue_map_data", "eigenvalue_map_plot",
-    "normalised_mode", "mode_shapes_data", "mode_shapes_plot", "extent_sweep_plot", "zero_sweep_plot",
-    "travelling_wave_data", "travelling_wave_plot", "slope_data", "slope_plot", "pole_zero_data",
-    "pole_zero_plot", "speed_line_plot", "table_3_2", "table_4_1", "thesis_comparison", "stall_point_record",
+    "characteristics_data",
+    "characteristics_plot",
+    "eigenvalue_map_data",
+    "eigenvalue_map_plot",
+    "normalised_mode",
+    "mode_shapes_data",
+    "mode_shapes_plot",
+    "extent_sweep_plot",
+    "zero_sweep_plot",
+    "travelling_wave_data",
+    "travelling_wave_plot",
+    "slope_data",
+    "slope_plot",
+    "pole_zero_data",
+    "pole_zero_plot",
+    "speed_line_plot",
+    "table_3_2",
+    "table_4_1",
+    "thesis_comparison",
+    "stall_point_record",
     "read_stall_points",
 ]
 
@@ -43,7 +59,9 @@ def _shade_distortion(ax, distortion: Distortion | None, label: str | None = "di
     """Shade the blocked sector of a square distortion on an axis in degrees (wraps around 360°)."""
     if distortion is None or distortion.is_uniform or distortion.shape != "square":
         return
-    shade_sector(ax, distortion.center_deg - distortion.extent_deg / 2.0, distortion.extent_deg, color="0.9", label=label)
+    shade_sector(
+        ax, distortion.center_deg - distortion.extent_deg / 2.0, distortion.extent_deg, color="0.9", label=label
+    )
 
 
 def _eigenpair_vector(lin: LinearModel, mode: Mode) -> np.ndarray:
@@ -71,7 +89,9 @@ def _complex_plane(ax, extent: float, right: float, title: str) -> None:
     ax.set_xlim(-extent, right * extent)
     ax.set_ylim(-extent, extent)
     ax.set_aspect("equal")
-    finish_axes(ax, f"real part [{_OMEGA}]", f"imaginary part [{_OMEGA}]  (> 0: co-rotating)", title, legend="lower left")
+    finish_axes(
+        ax, f"real part [{_OMEGA}]", f"imaginary part [{_OMEGA}]  (> 0: co-rotating)", title, legend="lower left"
+    )
 
 
 def _fmt_complex(z: complex, digits: int = 3) -> str:
@@ -80,8 +100,9 @@ def _fmt_complex(z: complex, digits: int = 3) -> str:
 
 
 # ---------------------------------------------------------------------------- Fig. 3.2
-def characteristics_data(compressor: Compressor, flow_range: Sequence[float] = (0.30, 0.75),
-                         n_points: int = 226) -> pd.DataFrame:
+def characteristics_data(
+    compressor: Compressor, flow_range: Sequence[float] = (0.30, 0.75), n_points: int = 226
+) -> pd.DataFrame:
     """Pressure rise characteristics of Table 3.2 on a flow grid (Fig. 3.2).
 
     Parameters
@@ -99,11 +120,16 @@ def characteristics_data(compressor: Compressor, flow_range: Sequence[float] = (
     """
     phi = np.linspace(float(flow_range[0]), float(flow_range[1]), int(n_points))
     lo, hi = compressor.measured_range
-    return pd.DataFrame({
-        "phi": phi, "psi": compressor.psi(phi), "psi_i": compressor.psi_i(phi),
-        "dpsi_dphi": compressor.dpsi_dphi(phi), "dpsi_dgamma": compressor.dpsi_dgamma(phi),
-        "measured": (phi >= lo) & (phi <= hi),
-    })
+    return pd.DataFrame(
+        {
+            "phi": phi,
+            "psi": compressor.psi(phi),
+            "psi_i": compressor.psi_i(phi),
+            "dpsi_dphi": compressor.dpsi_dphi(phi),
+            "dpsi_dgamma": compressor.dpsi_dgamma(phi),
+            "measured": (phi >= lo) & (phi <= hi),
+        }
+    )
 
 
 def characteristics_plot(data: pd.DataFrame, measured_range: Sequence[float], title: str = "") -> Figure:
@@ -111,8 +137,10 @@ def characteristics_plot(data: pd.DataFrame, measured_range: Sequence[float], ti
     range, dashed where extrapolated; the measured range shaded."""
     fig, (top, bottom) = new_figure(2, 1, figsize=(6.4, 6.4), sharex=True, gridspec_kw={"height_ratios": [2, 1]})
     inside = data["measured"].to_numpy()
-    for ax, cols in ((top, (("psi", r"$\psi$ (total-to-static)", "k"), ("psi_i", r"$\psi_i$ (isentropic)", "tab:blue"))),
-                     (bottom, (("dpsi_dgamma", r"$\partial\psi/\partial\gamma$ [1/rad]", "tab:green"),))):
+    for ax, cols in (
+        (top, (("psi", r"$\psi$ (total-to-static)", "k"), ("psi_i", r"$\psi_i$ (isentropic)", "tab:blue"))),
+        (bottom, (("dpsi_dgamma", r"$\partial\psi/\partial\gamma$ [1/rad]", "tab:green"),)),
+    ):
         ax.axvspan(*measured_range, color="0.92", zorder=0, label="measured range (Haynes)")
         for col, label, color in cols:
             y = data[col].to_numpy()
@@ -122,8 +150,12 @@ def characteristics_plot(data: pd.DataFrame, measured_range: Sequence[float], ti
     top.set_ylabel(r"pressure rise $/\rho u_w^2$")
     bottom.set_ylabel(r"$\partial\psi/\partial\gamma$ [1/rad]")
     bottom.set_xlabel(r"flow coefficient $\phi = c_x/u_w$")
-    top.set_title(title or "Fig. 3.2 — Three-stage compressor pressure rise characteristics\n"
-                           "(dashed: extrapolated outside the measured range)", fontsize=10)
+    top.set_title(
+        title
+        or "Fig. 3.2 — Three-stage compressor pressure rise characteristics\n"
+        "(dashed: extrapolated outside the measured range)",
+        fontsize=10,
+    )
     return fig
 
 
@@ -155,22 +187,47 @@ def eigenvalue_map_plot(data: pd.DataFrame, radius: float = 1.5, title: str = ""
     """
     fig, ax = new_figure(figsize=(6.4, 6.0))
     t = np.linspace(0.5 * np.pi, 1.5 * np.pi, 200)
-    ax.plot(radius * np.cos(t), radius * np.sin(t), color="0.75", lw=0.8, ls=":", label=rf"$|\lambda| = {radius:g}$ {_OMEGA}")
+    ax.plot(
+        radius * np.cos(t),
+        radius * np.sin(t),
+        color="0.75",
+        lw=0.8,
+        ls=":",
+        label=rf"$|\lambda| = {radius:g}$ {_OMEGA}",
+    )
     ax.axvline(0, color="k", lw=0.8)
     ax.axhline(0, color="0.6", lw=0.5)
     ax.plot(data["real"], data["imag"], "x", color="tab:red", ms=8, mew=1.6, label="eigenvalues")
     for row in data.itertuples():
         if 0 <= row.mode <= max_number:
-            ax.annotate(str(row.mode), (row.real, row.imag), xytext=(-14, 0), textcoords="offset points",
-                        ha="right", va="center", fontsize=12, fontweight="bold")
-    listing = "\n".join(rf"$\lambda_{row.mode}$ = {_fmt_complex(complex(row.real, row.imag))}"
-                        for row in data[(data["mode"] >= 0) & (data["mode"] <= max_number)].sort_values("mode").itertuples())
+            ax.annotate(
+                str(row.mode),
+                (row.real, row.imag),
+                xytext=(-14, 0),
+                textcoords="offset points",
+                ha="right",
+                va="center",
+                fontsize=12,
+                fontweight="bold",
+            )
+    listing = "\n".join(
+        rf"$\lambda_{row.mode}$ = {_fmt_complex(complex(row.real, row.imag))}"
+        for row in data[(data["mode"] >= 0) & (data["mode"] <= max_number)].sort_values("mode").itertuples()
+    )
     _complex_plane(ax, radius, 0.25, title or "Eigenvalues of the marginally stable system")
     # outside the data: legend top right of the axes, the numbered eigenvalues below it
     ax.legend(loc="upper left", bbox_to_anchor=(1.04, 1.0), borderaxespad=0.0, fontsize=8)
     if listing:
-        ax.text(1.04, 0.0, "numbered modes\n(conjugates below the axis)\n" + listing, transform=ax.transAxes,
-                ha="left", va="bottom", fontsize=8, bbox={"boxstyle": "round", "fc": "white", "ec": "0.7"})
+        ax.text(
+            1.04,
+            0.0,
+            "numbered modes\n(conjugates below the axis)\n" + listing,
+            transform=ax.transAxes,
+            ha="left",
+            va="bottom",
+            fontsize=8,
+            bbox={"boxstyle": "round", "fc": "white", "ec": "0.7"},
+        )
     return fig
 
 
@@ -193,8 +250,9 @@ def normalised_mode(lin: LinearModel, mode: Mode) -> np.ndarray:
     return v * (np.conj(phi[k]) / abs(phi[k])) / content.max()
 
 
-def mode_shapes_data(lin: LinearModel, numbers: Sequence[int] = (0, 1, 2, 3), n_theta: int = 361,
-                     n_harmonics_shown: int = 6) -> tuple[pd.DataFrame, pd.DataFrame]:
+def mode_shapes_data(
+    lin: LinearModel, numbers: Sequence[int] = (0, 1, 2, 3), n_theta: int = 361, n_harmonics_shown: int = 6
+) -> tuple[pd.DataFrame, pd.DataFrame]:
     """Mode shapes ``delta phi(theta)`` at the compressor face and harmonic contributions (Figs. 3.4–3.6).
 
     Parameters
@@ -222,26 +280,40 @@ def mode_shapes_data(lin: LinearModel, numbers: Sequence[int] = (0, 1, 2, 3), n_
     for mode in _numbered(lin, numbers):
         v = normalised_mode(lin, mode)
         phi = v[: fourier.n_coefficients(N)]
-        shapes.append(pd.DataFrame({
-            "mode": mode.number, "eigenvalue_real": mode.eigenvalue.real, "eigenvalue_imag": mode.eigenvalue.imag,
-            "theta_deg": theta_deg, "real": fourier.synthesize(phi.real, theta),
-            "imag": fourier.synthesize(phi.imag, theta),
-        }))
+        shapes.append(
+            pd.DataFrame(
+                {
+                    "mode": mode.number,
+                    "eigenvalue_real": mode.eigenvalue.real,
+                    "eigenvalue_imag": mode.eigenvalue.imag,
+                    "theta_deg": theta_deg,
+                    "real": fourier.synthesize(phi.real, theta),
+                    "imag": fourier.synthesize(phi.imag, theta),
+                }
+            )
+        )
         c = lin.harmonic_content(v)[:, 0]
         shown = min(int(n_harmonics_shown), N)
-        content.append(pd.DataFrame({
-            "mode": mode.number, "component": ["p"] + [str(n) for n in range(shown + 1)],
-            "contribution": c[: shown + 2] / c.max(),
-        }))
+        content.append(
+            pd.DataFrame(
+                {
+                    "mode": mode.number,
+                    "component": ["p"] + [str(n) for n in range(shown + 1)],
+                    "contribution": c[: shown + 2] / c.max(),
+                }
+            )
+        )
     return pd.concat(shapes, ignore_index=True), pd.concat(content, ignore_index=True)
 
 
-def mode_shapes_plot(shapes: pd.DataFrame, content: pd.DataFrame, distortion: Distortion | None = None,
-                     title: str = "") -> Figure:
+def mode_shapes_plot(
+    shapes: pd.DataFrame, content: pd.DataFrame, distortion: Distortion | None = None, title: str = ""
+) -> Figure:
     """Mode shapes (left; solid real, dashed imaginary part) and harmonic contribution bars (right)."""
     numbers = list(dict.fromkeys(shapes["mode"]))
-    fig, axes = new_figure(len(numbers), 2, figsize=(8.8, 2.1 * len(numbers) + 0.8), gridspec_kw={"width_ratios": [2.2, 1]},
-                           squeeze=False)
+    fig, axes = new_figure(
+        len(numbers), 2, figsize=(8.8, 2.1 * len(numbers) + 0.8), gridspec_kw={"width_ratios": [2.2, 1]}, squeeze=False
+    )
     for row, n in zip(axes, numbers):
         s = shapes[shapes["mode"] == n]
         c = content[content["mode"] == n]
@@ -259,8 +331,11 @@ def mode_shapes_plot(shapes: pd.DataFrame, content: pd.DataFrame, distortion: Di
         right.set_ylabel("relative strength")
         right.set_title(f"harmonic contribution, mode {n}", fontsize=9)
     axes[0, 0].legend(loc="upper right", fontsize=7)
-    axes[-1, 0].set_xlabel(r"$\theta$ [deg] (shaded: distorted sector)" if distortion is not None and not distortion.is_uniform
-                           else r"$\theta$ [deg]")
+    axes[-1, 0].set_xlabel(
+        r"$\theta$ [deg] (shaded: distorted sector)"
+        if distortion is not None and not distortion.is_uniform
+        else r"$\theta$ [deg]"
+    )
     axes[-1, 1].set_xlabel("harmonic (p = plenum pressure $\\delta p_s^{(5)}$)")
     fig.suptitle(title, fontsize=10)
     fig.tight_layout()
@@ -283,16 +358,24 @@ def extent_sweep_plot(sweep: Sweep, title: str = "") -> Figure:
     x_max, re_max = sweep.maximum("pole")
     ax.plot(x_max, re_max, "o", color="tab:red", ms=5, label=f"max {re_max:.4f} {_OMEGA} at {x_max:.0f}°")
     if zc.size:
-        ax.plot(zc, np.zeros_like(zc), "s", color="tab:blue", ms=5, mfc="none",
-                label="zero crosses at " + ", ".join(f"{v:.0f}°" for v in zc))
+        ax.plot(
+            zc,
+            np.zeros_like(zc),
+            "s",
+            color="tab:blue",
+            ms=5,
+            mfc="none",
+            label="zero crosses at " + ", ".join(f"{v:.0f}°" for v in zc),
+        )
     ax.set_xlim(0, 360)
     ax.set_xticks(np.arange(0, 361, 45))
     finish_axes(ax, "distortion extent [deg]", f"real part [{_OMEGA}]", title)
     return fig
 
 
-def zero_sweep_plot(sweeps: Mapping[str, Sweep], stall_flows: Mapping[str, float] | None = None,
-                    title: str = "") -> Figure:
+def zero_sweep_plot(
+    sweeps: Mapping[str, Sweep], stall_flows: Mapping[str, float] | None = None, title: str = ""
+) -> Figure:
     """Real part of the dominant zero of ``g_11`` versus mean flow for several distortions (Fig. 3.8)."""
     fig, ax = new_figure(figsize=(6.6, 4.4))
     ax.axhline(0, color="k", lw=0.8)
@@ -300,19 +383,29 @@ def zero_sweep_plot(sweeps: Mapping[str, Sweep], stall_flows: Mapping[str, float
         order = np.argsort(sw.values)
         color = _COLORS.get(name)
         cross = sw.crossings("zero")
-        extra = f" (NMP for $\\phi$ < {cross[-1]:.3f})" if cross.size else " (NMP over the whole range)" \
-            if np.all(sw.zero.real > 0) else ""
+        extra = (
+            f" (NMP for $\\phi$ < {cross[-1]:.3f})"
+            if cross.size
+            else " (NMP over the whole range)"
+            if np.all(sw.zero.real > 0)
+            else ""
+        )
         ax.plot(sw.values[order], sw.zero.real[order], "-", color=color, lw=1.8, label=f"{sw.label}{extra}")
         if stall_flows and name in stall_flows:
             ax.axvline(stall_flows[name], color=color, lw=0.8, ls=":")
-    finish_axes(ax, r"mean flow coefficient $\tilde\phi_{s0}$ (dotted: model stall points)",
-            f"real part of dominant zero [{_OMEGA}]", title)
+    finish_axes(
+        ax,
+        r"mean flow coefficient $\tilde\phi_{s0}$ (dotted: model stall points)",
+        f"real part of dominant zero [{_OMEGA}]",
+        title,
+    )
     return fig
 
 
 # ---------------------------------------------------------------------------- Figs. 4.10, 4.11
-def travelling_wave_data(lin: LinearModel, number: int = 1, n_snapshots: int = 5, n_theta: int = 361,
-                         station: str = "measurement") -> pd.DataFrame:
+def travelling_wave_data(
+    lin: LinearModel, number: int = 1, n_snapshots: int = 5, n_theta: int = 361, station: str = "measurement"
+) -> pd.DataFrame:
     """Velocity perturbation of one mode at equally spaced times over a period, and its envelope (Fig. 4.10).
 
     Thesis Eq. 4.7: with only mode ``number`` excited (eigenvector ``v``, eigenvalue ``lambda``),
@@ -359,7 +452,9 @@ def travelling_wave_data(lin: LinearModel, number: int = 1, n_snapshots: int = 5
     out["envelope"] = np.abs(w)
     out["envelope_face"] = np.abs(w_face)
     df = pd.DataFrame(out)
-    df.attrs.update(eigenvalue=mode.eigenvalue, station=station, x=lin.steady.compressor.x_m if station == "measurement" else 0.0)
+    df.attrs.update(
+        eigenvalue=mode.eigenvalue, station=station, x=lin.steady.compressor.x_m if station == "measurement" else 0.0
+    )
     return df
 
 
@@ -380,7 +475,7 @@ def travelling_wave_plot(data: pd.DataFrame, distortion: Distortion | None = Non
     ax.legend(loc="upper center", fontsize=7, ncol=4)
     ax.set_ylim(-1.15, 1.45)
     station = data.attrs.get("station", "measurement")
-    where = (f"at $x_m$ = {data.attrs.get('x', np.nan):g}" if station == "measurement" else "at the compressor face")
+    where = f"at $x_m$ = {data.attrs.get('x', np.nan):g}" if station == "measurement" else "at the compressor face"
     axes_note(ax, rf"flow {where}; $\omega_1$ = {omega:.3f} {_OMEGA}, period T = {2 * np.pi / omega:.1f} rotor radians")
     ax.set_title(title, fontsize=10)
     return fig
@@ -399,8 +494,9 @@ def slope_data(steady: SteadyState, n_theta: int = 361) -> pd.DataFrame:
     return pd.DataFrame({"theta_deg": theta_deg, "phi": steady.flow_at(theta), "slope": steady.slope_at(theta)})
 
 
-def slope_plot(data: pd.DataFrame, distortion: Distortion | None = None, envelope: pd.DataFrame | None = None,
-               title: str = "") -> Figure:
+def slope_plot(
+    data: pd.DataFrame, distortion: Distortion | None = None, envelope: pd.DataFrame | None = None, title: str = ""
+) -> Figure:
     """Draw the slope around the annulus; optionally the Fig. 4.10 envelope on a second axis."""
     fig, ax = new_figure(figsize=(6.8, 4.4))
     _shade_distortion(ax, distortion)
@@ -412,8 +508,14 @@ def slope_plot(data: pd.DataFrame, distortion: Distortion | None = None, envelop
     handles, labels = ax.get_legend_handles_labels()
     if envelope is not None:
         ax2 = ax.twinx()
-        line, = ax2.plot(envelope["theta_deg"], envelope["envelope"], "--", color="tab:red", lw=1.2,
-                         label="first-mode envelope (Fig. 4.10)")
+        (line,) = ax2.plot(
+            envelope["theta_deg"],
+            envelope["envelope"],
+            "--",
+            color="tab:red",
+            lw=1.2,
+            label="first-mode envelope (Fig. 4.10)",
+        )
         ax2.set_ylabel("envelope (normalised)", color="tab:red")
         ax2.set_ylim(0, 1.6)
         handles.append(line)
@@ -435,9 +537,13 @@ def pole_zero_data(lin: LinearModel, harmonics: Sequence[int] = (0, 1, 2, 3), ra
     poles = lin.eigenvalues()
     zeros = lin.transmission_zeros(tuple(harmonics))
     poles, zeros = poles[np.abs(poles) <= radius], zeros[np.abs(zeros) <= radius]
-    return pd.DataFrame({"kind": ["pole"] * poles.size + ["zero"] * zeros.size,
-                         "real": np.concatenate([poles.real, zeros.real]),
-                         "imag": np.concatenate([poles.imag, zeros.imag])})
+    return pd.DataFrame(
+        {
+            "kind": ["pole"] * poles.size + ["zero"] * zeros.size,
+            "real": np.concatenate([poles.real, zeros.real]),
+            "imag": np.concatenate([poles.imag, zeros.imag]),
+        }
+    )
 
 
 def pole_zero_plot(data: pd.DataFrame, radii: Sequence[float] = (2.0, 3.0), title: str = "") -> Figure:
@@ -446,13 +552,22 @@ def pole_zero_plot(data: pd.DataFrame, radii: Sequence[float] = (2.0, 3.0), titl
     t = np.linspace(0.5 * np.pi, 1.5 * np.pi, 300)
     for r in radii:
         ax.plot(r * np.cos(t), r * np.sin(t), color="0.5", lw=0.9, ls="--")
-        ax.annotate(rf"{r:g} {_OMEGA}", (-r * np.cos(np.pi / 4), r * np.sin(np.pi / 4)), fontsize=8, color="0.4",
-                    xytext=(-4, 4), textcoords="offset points", ha="right")
+        ax.annotate(
+            rf"{r:g} {_OMEGA}",
+            (-r * np.cos(np.pi / 4), r * np.sin(np.pi / 4)),
+            fontsize=8,
+            color="0.4",
+            xytext=(-4, 4),
+            textcoords="offset points",
+            ha="right",
+        )
     ax.axvline(0, color="k", lw=0.8)
     ax.axhline(0, color="0.6", lw=0.5)
     p, z = data[data["kind"] == "pole"], data[data["kind"] == "zero"]
     ax.plot(p["real"], p["imag"], "x", color="tab:red", ms=7, mew=1.5, label=f"poles ({len(p)})")
-    ax.plot(z["real"], z["imag"], "o", color="tab:blue", ms=6, mfc="none", mew=1.2, label=f"transmission zeros ({len(z)})")
+    ax.plot(
+        z["real"], z["imag"], "o", color="tab:blue", ms=6, mfc="none", mew=1.2, label=f"transmission zeros ({len(z)})"
+    )
     rmax = max(max(radii) * 1.1, float(np.hypot(data["real"], data["imag"]).max()) if len(data) else 0.0)
     _complex_plane(ax, rmax, 0.35, title)
     return fig
@@ -480,15 +595,27 @@ def speed_line_plot(lines: Mapping[str, SpeedLine], measured: pd.DataFrame | Non
             ax.plot(line.mean_flow[st], values[st], ls, color=color, lw=1.6, label=lab)
             ax.plot(line.mean_flow[~st], values[~st], ":", color=color, lw=1.0)
         ax.plot(*line.peak_area, "o", color=color, ms=5)
-        ax.plot(line.stall_flow, np.interp(line.stall_flow, line.mean_flow, line.pressure_rise_area), "v",
-                color=color, ms=7, mfc="none")
+        ax.plot(
+            line.stall_flow,
+            np.interp(line.stall_flow, line.mean_flow, line.pressure_rise_area),
+            "v",
+            color=color,
+            ms=7,
+            mfc="none",
+        )
     ax.plot([], [], "kv", mfc="none", label="stall point (model)")
     ax.plot([], [], "ko", ms=5, label="peak pressure rise, stable branch")
     ax.plot([], [], "k:", lw=1.0, label="below stall (unstable)")
     if measured is not None and len(measured):
         ax.plot(measured["mean_flow"], measured["pressure_rise"], "ks", ms=4, mfc="none", label="measured")
-    finish_axes(ax, r"mean flow coefficient $\tilde\phi_{s0}$",
-                r"pressure rise $(p_s^{(5)} - \langle p_t^{(1)}\rangle)/\rho u_w^2$", title, legend="lower left", legend_size=7)
+    finish_axes(
+        ax,
+        r"mean flow coefficient $\tilde\phi_{s0}$",
+        r"pressure rise $(p_s^{(5)} - \langle p_t^{(1)}\rangle)/\rho u_w^2$",
+        title,
+        legend="lower left",
+        legend_size=7,
+    )
     return fig
 
 
@@ -501,8 +628,10 @@ def table_3_2(compressor: Compressor) -> pd.DataFrame:
     DataFrame
         Columns ``group``, ``symbol``, ``description``, ``value`` (characteristics as polynomial strings).
     """
-    rows = [("geometry" if sym not in ("r", "tau_f") else "losses", sym, desc, value)
-            for sym, desc, value in compressor.parameter_table()]
+    rows = [
+        ("geometry" if sym not in ("r", "tau_f") else "losses", sym, desc, value)
+        for sym, desc, value in compressor.parameter_table()
+    ]
 
     def poly(coeffs):
         deg = len(coeffs) - 1
@@ -517,14 +646,22 @@ def table_3_2(compressor: Compressor) -> pd.DataFrame:
         ("characteristics", "psi", "total-to-static pressure rise", poly(compressor.psi_coeffs)),
         ("characteristics", "psi_i", "isentropic pressure rise", poly(compressor.psi_i_coeffs)),
         ("characteristics", "dpsi/dgamma", "AGV sensitivity [1/rad]", poly(compressor.dpsi_dgamma_coeffs)),
-        ("characteristics", "measured range", "phi range of the measured characteristic",
-         "{:g} < phi < {:g}".format(*compressor.measured_range)),
+        (
+            "characteristics",
+            "measured range",
+            "phi range of the measured characteristic",
+            "{:g} < phi < {:g}".format(*compressor.measured_range),
+        ),
     ]
     return pd.DataFrame(rows, columns=["group", "symbol", "description", "value"])
 
 
-def table_4_1(stall_flows: Mapping[str, float], labels: Mapping[str, str], experiment: Mapping[str, float],
-              reference: str = "uniform") -> pd.DataFrame:
+def table_4_1(
+    stall_flows: Mapping[str, float],
+    labels: Mapping[str, str],
+    experiment: Mapping[str, float],
+    reference: str = "uniform",
+) -> pd.DataFrame:
     """Table 4.1: open-loop stalling flow coefficients, model (stallscope) and experiment (thesis values).
 
     Parameters
@@ -545,14 +682,17 @@ def table_4_1(stall_flows: Mapping[str, float], labels: Mapping[str, str], exper
     rows = []
     for name, phi in stall_flows.items():
         exp = experiment.get(name, np.nan)
-        rows.append({
-            "distortion": labels.get(name, name),
-            "phi_stall_xhg_stallscope": phi,
-            "increase_pct_stallscope": 100.0 * (phi / stall_flows[reference] - 1.0),
-            "phi_stall_experiment_thesis": exp,
-            "increase_pct_experiment_thesis": 100.0 * (exp / experiment[reference] - 1.0)
-            if reference in experiment else np.nan,
-        })
+        rows.append(
+            {
+                "distortion": labels.get(name, name),
+                "phi_stall_xhg_stallscope": phi,
+                "increase_pct_stallscope": 100.0 * (phi / stall_flows[reference] - 1.0),
+                "phi_stall_experiment_thesis": exp,
+                "increase_pct_experiment_thesis": 100.0 * (exp / experiment[reference] - 1.0)
+                if reference in experiment
+                else np.nan,
+            }
+        )
     return pd.DataFrame(rows)
 
 
@@ -570,23 +710,33 @@ def thesis_comparison(rows: Sequence[tuple[str, float, float]]) -> pd.DataFrame:
 
 
 # ---------------------------------------------------------------------------- stall-point records
-def stall_point_record(sp: StallPoint, distortion: Distortion, *, seconds: float = float("nan"),
-                       radius: float = 1.5) -> dict:
+def stall_point_record(
+    sp: StallPoint, distortion: Distortion, *, seconds: float = float("nan"), radius: float = 1.5
+) -> dict:
     """JSON-ready summary of a stall point: mean flow, neutral eigenvalue and the numbered modes.
 
     Keys: ``label``, ``magnitude_dynamic_heads``, ``extent_deg``, ``center_deg``, ``mean_flow``,
     ``eigenvalue`` ``[re, im]`` (rotor frequencies), ``evaluations``, ``seconds`` and ``modes`` (list of
     ``{number, eigenvalue: [re, im], dominant_harmonic}`` with ``|lambda| <= radius``).
     """
-    modes = [{"number": m.number, "eigenvalue": [m.eigenvalue.real, m.eigenvalue.imag],
-              "dominant_harmonic": m.dominant_harmonic} for m in sp.linear_model.modes(radius=radius)]
+    modes = [
+        {
+            "number": m.number,
+            "eigenvalue": [m.eigenvalue.real, m.eigenvalue.imag],
+            "dominant_harmonic": m.dominant_harmonic,
+        }
+        for m in sp.linear_model.modes(radius=radius)
+    ]
     return {
         "label": distortion.label,
         "magnitude_dynamic_heads": 0.0 if distortion.is_uniform else distortion.magnitude,
         "extent_deg": 0.0 if distortion.is_uniform else distortion.extent_deg,
         "center_deg": distortion.center_deg,
-        "mean_flow": sp.mean_flow, "eigenvalue": [sp.eigenvalue.real, sp.eigenvalue.imag],
-        "evaluations": sp.evaluations, "seconds": seconds, "modes": modes,
+        "mean_flow": sp.mean_flow,
+        "eigenvalue": [sp.eigenvalue.real, sp.eigenvalue.imag],
+        "evaluations": sp.evaluations,
+        "seconds": seconds,
+        "modes": modes,
     }
 
 

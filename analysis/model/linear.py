@@ -146,7 +146,7 @@ class LinearModel:
         w, V = w[keep], V[:, keep]
         content = self.harmonic_content(V)
         phi = V[: 2 * N + 1]
-        forward = np.abs(phi[1::2] + 1j * phi[2::2])   # amplitude at +Im(lambda)
+        forward = np.abs(phi[1::2] + 1j * phi[2::2])  # amplitude at +Im(lambda)
         backward = np.abs(phi[1::2] - 1j * phi[2::2])  # amplitude at -Im(lambda)
         fw = np.sum(forward**2, axis=0)
         bw = np.sum(backward**2, axis=0)
@@ -160,8 +160,10 @@ class LinearModel:
         dominant = np.argmax(content[1:], axis=0)  # over harmonics h0..hN
         dominant = np.where(content[0] >= content[1:].max(axis=0), 0, dominant)
         conj = rep != w
-        modes = [Mode(-1, complex(rep[i]), cnorm[:, i], np.conj(V[:, i]) if conj[i] else V[:, i], int(dominant[i]))
-                 for i in order]
+        modes = [
+            Mode(-1, complex(rep[i]), cnorm[:, i], np.conj(V[:, i]) if conj[i] else V[:, i], int(dominant[i]))
+            for i in order
+        ]
         self._number_modes(modes)
         return modes
 
@@ -226,8 +228,9 @@ class LinearModel:
                 row += 2
         return out
 
-    def frequency_response_real(self, omega, inputs=None, outputs=None, *, chunk: int = 64,
-                                input_matrix=None, feedthrough=None) -> np.ndarray:
+    def frequency_response_real(
+        self, omega, inputs=None, outputs=None, *, chunk: int = 64, input_matrix=None, feedthrough=None
+    ) -> np.ndarray:
         """Real-coefficient transfer matrix ``C (i w - A)^-1 Bz + Dz`` at frequencies ``omega``.
 
         Parameters
@@ -387,10 +390,10 @@ def linearize(steady: SteadyState, n_perturbation: int = 16, *, keep_tau_perturb
     comp = steady.compressor
     space = _PerturbationSpace(steady, N)
     m, hidx, D, F = space.m, space.hidx, space.D, space.F
-    F_phi = space.I                                                 # gamma_s = 0
-    F_gamma = F(comp.mu_a * space.phi_g) @ D                        # Eq. 3.20
-    P_gammadot = -0.5 * comp.mu_a**2 * F(space.phi_g) @ D           # Eq. 3.22
-    A21 = _duct_inertia(hidx, comp.l1)                              # errata 1
+    F_phi = space.I  # gamma_s = 0
+    F_gamma = F(comp.mu_a * space.phi_g) @ D  # Eq. 3.20
+    P_gammadot = -0.5 * comp.mu_a**2 * F(space.phi_g) @ D  # Eq. 3.22
+    A21 = _duct_inertia(hidx, comp.l1)  # errata 1
     Ainv = _inverse_inertia(comp, A21, _duct_inertia(hidx, comp.l4), space.I)
     plenum, throttle_pole = _plenum_and_throttle(steady)
 
@@ -463,8 +466,8 @@ def _duct_inertia(hidx: np.ndarray, mean_length: float) -> np.ndarray:
 def _inverse_inertia(comp, A21: np.ndarray, A54: np.ndarray, I: np.ndarray) -> np.ndarray:
     """Inverse of the inertia matrix multiplying ``d phi / d tau`` (Eq. 3.43 / 3.69), gamma_s = 0 (``F_phi = I``)."""
     F_phi = I
-    P_phidot = -comp.mu_a * I                                       # Eq. 3.21, gamma_s = 0
-    A_phidot = comp.mu_c * I - A21 @ F_phi - P_phidot - A54        # Eq. 3.43 / 3.69
+    P_phidot = -comp.mu_a * I  # Eq. 3.21, gamma_s = 0
+    A_phidot = comp.mu_c * I - A21 @ F_phi - P_phidot - A54  # Eq. 3.43 / 3.69
     return np.linalg.inv(A_phidot)
 
 
@@ -473,7 +476,9 @@ def _plenum_and_throttle(steady: SteadyState) -> tuple[float, float]:
     comp = steady.compressor
     k_t = steady.throttle_constant
     if not k_t > 0:
-        raise ValueError(f"operating point has non-positive throttle constant k_t = {k_t:.4g} (plenum below atmosphere)")
+        raise ValueError(
+            f"operating point has non-positive throttle constant k_t = {k_t:.4g} (plenum below atmosphere)"
+        )
     plenum = 1.0 / (4.0 * comp.b_G**2 * comp.l_t)
     return plenum, plenum / (k_t * steady.mean_flow)
 
@@ -484,7 +489,7 @@ def _basic_dynamics(comp, space: _PerturbationSpace, Ainv, plenum, throttle_pole
     n = m + 1
     A = np.zeros((n, n))
     A[:m, :m] = Ainv @ (F(comp.dpsi_dphi(space.phi_g)) - comp.mu_r * D)
-    A[:m, m] = -Ainv @ space.e0                                     # errata 2
+    A[:m, m] = -Ainv @ space.e0  # errata 2
     A[m, 0] = plenum
     A[m, m] = -throttle_pole
     return A, _labels(space.N, ("phi",)) + ["p5"]
@@ -502,7 +507,7 @@ def _xhg_dynamics(steady: SteadyState, space: _PerturbationSpace, Ainv, plenum, 
     r = comp.reaction
     lrs_slope = r * comp.loss_slope(phi_g)
     lss_slope = (1.0 - r) * comp.loss_slope(phi_g)
-    A[:m, :m] = Ainv @ (F(comp.dpsi_i_dphi(phi_g)) - comp.mu_r * D)   # errata 4
+    A[:m, :m] = Ainv @ (F(comp.dpsi_i_dphi(phi_g)) - comp.mu_r * D)  # errata 4
     A[:m, r_] = -Ainv
     A[:m, s_] = -Ainv
     A[:m, p_] = -Ainv @ space.e0
@@ -510,13 +515,14 @@ def _xhg_dynamics(steady: SteadyState, space: _PerturbationSpace, Ainv, plenum, 
     if keep_tau_perturbation:
         lr_g = fourier.synthesize(steady.loss_rotor, space.th)
         coupling_r = coupling_r - (lr_g - r * comp.loss(phi_g))
-    A[r_, :m] = F(coupling_r) / tb_r                                    # errata 5
+    A[r_, :m] = F(coupling_r) / tb_r  # errata 5
     A[r_, r_] = -(F(phi_g) / tb_r + D)
     A[s_, :m] = F(phi_g * lss_slope) / tb_s
     A[s_, s_] = -F(phi_g) / tb_s
     A[p_, 0] = plenum
     A[p_, p_] = -throttle_pole
     return A, _labels(space.N, ("phi", "l_r", "l_s")) + ["p5"]
+
 
 def _labels(N, groups):
     names = []

@@ -43,12 +43,24 @@ def nominal_parameters(compressor, phi: float) -> tuple[dict, UniformFlowPoint]:
     (Eqs. 3.34, 3.65 with ``p_t1 = p_s6 = 0``).
     """
     xi0 = {
-        "mu_r": compressor.mu_r, "mu_s": compressor.mu_s, "mu_a": compressor.mu_a, "x_m": compressor.x_m,
-        "r": compressor.reaction, "tau_f": compressor.tau_f,
-        "dpsi_dphi": float(compressor.dpsi_dphi(phi)), "dpsi_dgamma": float(compressor.dpsi_dgamma(phi)),
+        "mu_r": compressor.mu_r,
+        "mu_s": compressor.mu_s,
+        "mu_a": compressor.mu_a,
+        "x_m": compressor.x_m,
+        "r": compressor.reaction,
+        "tau_f": compressor.tau_f,
+        "dpsi_dphi": float(compressor.dpsi_dphi(phi)),
+        "dpsi_dgamma": float(compressor.dpsi_dgamma(phi)),
         "k_t": float(2 * compressor.psi(phi) / phi**2),
     }
-    fixed = UniformFlowPoint(phi=float(phi), dpsi_i_dphi=float(compressor.dpsi_i_dphi(phi)), mu_i=compressor.mu_i,
-                             b_r=compressor.b_r, b_s=compressor.b_s, l1=compressor.l1, l4=compressor.l4,
-                             b_G=compressor.b_G)
+    fixed = UniformFlowPoint(
+        phi=float(phi),
+        dpsi_i_dphi=float(compressor.dpsi_i_dphi(phi)),
+        mu_i=compressor.mu_i,
+        b_r=compressor.b_r,
+        b_s=compressor.b_s,
+        l1=compressor.l1,
+        l4=compressor.l4,
+        b_G=compressor.b_G,
+    )
     return xi0, fixed

@@ -70,7 +70,9 @@ class ModelSettings:
         d = cls()
         band = tuple(float(v) for v in cfg.get("dominant_zero_band", d.zero_band))
         if len(band) != 2 or not 0 <= band[0] < band[1]:
-            raise ValueError(f"dominant_zero_band must be [low, high] with 0 <= low < high rotor frequencies; got {band}")
+            raise ValueError(
+                f"dominant_zero_band must be [low, high] with 0 <= low < high rotor frequencies; got {band}"
+            )
         return cls(
             model=str(cfg.get("model", d.model)),
             n_steady=int(cfg.get("n_steady", d.n_steady)),
@@ -89,18 +91,33 @@ class ModelSettings:
 
     def solver(self, compressor: Compressor, distortion: Distortion) -> OperatingPointSolver:
         """A warm-starting :class:`OperatingPointSolver` with these settings."""
-        return OperatingPointSolver(compressor, distortion, model=self.model, n_steady=self.n_steady,
-                                    n_perturbation=self.n_perturbation,
-                                    dynamic_head_reference=self.dynamic_head_reference,
-                                    keep_tau_perturbation=self.keep_tau_perturbation, tol=self.tol,
-                                    steady_losses=self.steady_losses)
+        return OperatingPointSolver(
+            compressor,
+            distortion,
+            model=self.model,
+            n_steady=self.n_steady,
+            n_perturbation=self.n_perturbation,
+            dynamic_head_reference=self.dynamic_head_reference,
+            keep_tau_perturbation=self.keep_tau_perturbation,
+            tol=self.tol,
+            steady_losses=self.steady_losses,
+        )
 
-    def steady(self, compressor: Compressor, distortion: Distortion, mean_flow: float,
-               initial: SteadyState | None = None) -> SteadyState:
+    def steady(
+        self, compressor: Compressor, distortion: Distortion, mean_flow: float, initial: SteadyState | None = None
+    ) -> SteadyState:
         """One steady operating point (:func:`solve_steady_state`) with these settings."""
-        return solve_steady_state(compressor, distortion, mean_flow, model=self.model, n_steady=self.n_steady,
-                                  tol=self.tol, dynamic_head_reference=self.dynamic_head_reference, initial=initial,
-                                  steady_losses=self.steady_losses)
+        return solve_steady_state(
+            compressor,
+            distortion,
+            mean_flow,
+            model=self.model,
+            n_steady=self.n_steady,
+            tol=self.tol,
+            dynamic_head_reference=self.dynamic_head_reference,
+            initial=initial,
+            steady_losses=self.steady_losses,
+        )
 
     def linearize(self, steady: SteadyState) -> LinearModel:
         """The state space about ``steady`` (:func:`linearize`) with these settings."""
@@ -130,16 +147,23 @@ class ModelSettings:
 
     def stall_point(self, compressor: Compressor, distortion: Distortion, **kwargs) -> StallPoint:
         """The stall point (:func:`stall_point`) with these settings; ``kwargs`` go to ``stall_point``."""
-        return stall_point(compressor, distortion, model=self.model, n_steady=self.n_steady,
-                           n_perturbation=self.n_perturbation, max_harmonic=self.max_harmonic,
-                           dynamic_head_reference=self.dynamic_head_reference,
-                           keep_tau_perturbation=self.keep_tau_perturbation, steady_losses=self.steady_losses,
-                           **kwargs)
+        return stall_point(
+            compressor,
+            distortion,
+            model=self.model,
+            n_steady=self.n_steady,
+            n_perturbation=self.n_perturbation,
+            max_harmonic=self.max_harmonic,
+            dynamic_head_reference=self.dynamic_head_reference,
+            keep_tau_perturbation=self.keep_tau_perturbation,
+            steady_losses=self.steady_losses,
+            **kwargs,
+        )
 
 
-
-def operating_point(compressor: Compressor, distortion: Distortion, mean_flow: float,
-                    settings: ModelSettings | None = None) -> OperatingPoint:
+def operating_point(
+    compressor: Compressor, distortion: Distortion, mean_flow: float, settings: ModelSettings | None = None
+) -> OperatingPoint:
     """The model at one operating point: :meth:`ModelSettings.operating_point` (default settings if None).
 
     Parameters

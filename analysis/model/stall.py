@@ -39,9 +39,19 @@ class StallPoint:
 class OperatingPointSolver:
     """Solve steady state + linearization along a sweep, warm-starting each point from the last."""
 
-    def __init__(self, compressor: Compressor, distortion: Distortion, *, model: str = "xhg", n_steady: int = 32,
-                 n_perturbation: int = 16, dynamic_head_reference="operating", keep_tau_perturbation: bool = False,
-                 tol: float = 1e-11, steady_losses: str = "lagged"):
+    def __init__(
+        self,
+        compressor: Compressor,
+        distortion: Distortion,
+        *,
+        model: str = "xhg",
+        n_steady: int = 32,
+        n_perturbation: int = 16,
+        dynamic_head_reference="operating",
+        keep_tau_perturbation: bool = False,
+        tol: float = 1e-11,
+        steady_losses: str = "lagged",
+    ):
         self.compressor, self.distortion, self.model = compressor, distortion, model
         self.n_steady, self.n_perturbation = int(n_steady), int(n_perturbation)
         self.dynamic_head_reference = dynamic_head_reference
@@ -52,9 +62,17 @@ class OperatingPointSolver:
         self.evaluations = 0
 
     def steady(self, mean_flow: float) -> SteadyState:
-        op = solve_steady_state(self.compressor, self.distortion, mean_flow, model=self.model, n_steady=self.n_steady,
-                                tol=self.tol, dynamic_head_reference=self.dynamic_head_reference, initial=self._last,
-                                steady_losses=self.steady_losses)
+        op = solve_steady_state(
+            self.compressor,
+            self.distortion,
+            mean_flow,
+            model=self.model,
+            n_steady=self.n_steady,
+            tol=self.tol,
+            dynamic_head_reference=self.dynamic_head_reference,
+            initial=self._last,
+            steady_losses=self.steady_losses,
+        )
         self._last = op
         self.evaluations += 1
         return op
@@ -100,11 +118,19 @@ def stall_point(
     if not (0 < lo < hi):
         raise ValueError(f"flow_range must satisfy 0 < low < high; got {flow_range}")
     if n_perturbation < max_harmonic:
-        raise ValueError(f"n_perturbation = {n_perturbation} is too few harmonics to resolve modes up to "
-                         f"harmonic {max_harmonic}")
-    solver = OperatingPointSolver(compressor, distortion, model=model, n_steady=n_steady, n_perturbation=n_perturbation,
-                                  dynamic_head_reference=dynamic_head_reference,
-                                  keep_tau_perturbation=keep_tau_perturbation, steady_losses=steady_losses)
+        raise ValueError(
+            f"n_perturbation = {n_perturbation} is too few harmonics to resolve modes up to harmonic {max_harmonic}"
+        )
+    solver = OperatingPointSolver(
+        compressor,
+        distortion,
+        model=model,
+        n_steady=n_steady,
+        n_perturbation=n_perturbation,
+        dynamic_head_reference=dynamic_head_reference,
+        keep_tau_perturbation=keep_tau_perturbation,
+        steady_losses=steady_losses,
+    )
 
     def g(phi):
         return growth_rate(solver.linear(phi), max_harmonic)
@@ -130,5 +156,11 @@ def stall_point(
     root = brentq(g, bracket[0], bracket[1], xtol=xtol)
     lin = solver.linear(root)
     mode = lin.least_stable(max_harmonic)
-    return StallPoint(mean_flow=float(root), eigenvalue=mode.eigenvalue, mode=mode, steady=lin.steady,
-                      linear_model=lin, evaluations=solver.evaluations)
+    return StallPoint(
+        mean_flow=float(root),
+        eigenvalue=mode.eigenvalue,
+        mode=mode,
+        steady=lin.steady,
+        linear_model=lin,
+        evaluations=solver.evaluations,
+    )

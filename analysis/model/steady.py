@@ -204,8 +204,16 @@ def solve_steady_state(
     if (mean_flow is None) == (throttle is None):
         raise ValueError("give exactly one of mean_flow (phi_s0 > 0) and throttle (k_t > 0)")
     if throttle is not None:
-        return _solve_at_throttle(compressor, distortion, float(throttle), model=model, n_steady=n_steady,
-                                  tol=tol, max_iter=max_iter, dynamic_head_reference=dynamic_head_reference)
+        return _solve_at_throttle(
+            compressor,
+            distortion,
+            float(throttle),
+            model=model,
+            n_steady=n_steady,
+            tol=tol,
+            max_iter=max_iter,
+            dynamic_head_reference=dynamic_head_reference,
+        )
     mean_flow = float(mean_flow)
     if not np.isfinite(mean_flow) or mean_flow <= 0:
         raise ValueError(f"mean_flow must be a positive flow coefficient (0 < phi_s0); got {mean_flow!r}")
@@ -238,11 +246,24 @@ def solve_steady_state(
     else:
         ls = lr = np.zeros_like(phi)
     return SteadyState(
-        compressor=compressor, distortion=distortion, model=model, mean_flow=mean_flow, phi=phi,
-        loss_rotor=lr, loss_stator=ls, plenum_pressure=float(p5),
-        inlet_total_pressure=pt1, reference_flow=ref, residual_norm=float(res), iterations=int(it),
-        options={"tol": tol, "dynamic_head_reference": dynamic_head_reference, "grid": int(th.size),
-                 "steady_losses": steady_losses if model == "xhg" else None},
+        compressor=compressor,
+        distortion=distortion,
+        model=model,
+        mean_flow=mean_flow,
+        phi=phi,
+        loss_rotor=lr,
+        loss_stator=ls,
+        plenum_pressure=float(p5),
+        inlet_total_pressure=pt1,
+        reference_flow=ref,
+        residual_norm=float(res),
+        iterations=int(it),
+        options={
+            "tol": tol,
+            "dynamic_head_reference": dynamic_head_reference,
+            "grid": int(th.size),
+            "steady_losses": steady_losses if model == "xhg" else None,
+        },
     )
 
 
@@ -332,10 +353,12 @@ class _Problem:
         Jm_phi = P @ ((-self.rise_slope(pg) + self.l_ss_slope(pg))[:, None] * S) + comp.mu_r * D
         Jl_phi = -P @ ((self.l_rs(pg) + pg * self.l_rs_slope(pg) - lrg)[:, None] * S)
         Jl_lr = self.tb * D + P @ (pg[:, None] * S)
-        J = np.block([
-            [Jm_phi[:, 1:], e0[:, None], np.eye(m)],
-            [Jl_phi[:, 1:], np.zeros((m, 1)), Jl_lr],
-        ])
+        J = np.block(
+            [
+                [Jm_phi[:, 1:], e0[:, None], np.eye(m)],
+                [Jl_phi[:, 1:], np.zeros((m, 1)), Jl_lr],
+            ]
+        )
         return np.concatenate([Rm, Rl]), J
 
     def newton(self, u, tol, max_iter):
@@ -347,7 +370,9 @@ class _Problem:
             try:
                 step = scipy.linalg.solve(J, -R, check_finite=True)
             except (np.linalg.LinAlgError, ValueError) as exc:
-                raise SteadyStateError(f"steady-state Jacobian is singular at mean flow {self.mean_flow:.4f}: {exc}") from None
+                raise SteadyStateError(
+                    f"steady-state Jacobian is singular at mean flow {self.mean_flow:.4f}: {exc}"
+                ) from None
             lam = 1.0
             while True:
                 u_new = u + lam * step
@@ -376,8 +401,17 @@ def _solve_at_throttle(comp, dist, k_t, *, model, n_steady, tol, max_iter, dynam
     cache = {}
 
     def mismatch(phi0):
-        op = solve_steady_state(comp, dist, phi0, model=model, n_steady=n_steady, tol=tol, max_iter=max_iter,
-                                dynamic_head_reference=dynamic_head_reference, initial=cache.get("last"))
+        op = solve_steady_state(
+            comp,
+            dist,
+            phi0,
+            model=model,
+            n_steady=n_steady,
+            tol=tol,
+            max_iter=max_iter,
+            dynamic_head_reference=dynamic_head_reference,
+            initial=cache.get("last"),
+        )
         cache["last"] = op
         cache[phi0] = op
         return op.plenum_pressure - 0.5 * k_t * phi0**2
@@ -391,7 +425,16 @@ def _solve_at_throttle(comp, dist, k_t, *, model, n_steady, tol, max_iter, dynam
             continue
         if prev is not None and np.sign(val) != np.sign(prev[1]):
             root = brentq(mismatch, phi0, prev[0], xtol=1e-12)
-            return solve_steady_state(comp, dist, root, model=model, n_steady=n_steady, tol=tol, max_iter=max_iter,
-                                      dynamic_head_reference=dynamic_head_reference, initial=cache.get("last"))
+            return solve_steady_state(
+                comp,
+                dist,
+                root,
+                model=model,
+                n_steady=n_steady,
+                tol=tol,
+                max_iter=max_iter,
+                dynamic_head_reference=dynamic_head_reference,
+                initial=cache.get("last"),
+            )
         prev = (phi0, val)
     raise SteadyStateError(f"no operating point found for throttle constant k_t = {k_t:g} in 0.2 <= phi_0 <= 0.9")

@@ -24,22 +24,56 @@ from analysis.model.choices import interpretation_choices
 from analysis.model.compressor import Compressor
 from analysis.model.convergence import harmonic_convergence
 from analysis.model.distortion import Distortion
-from analysis.model.figures import (characteristics_data, characteristics_plot, eigenvalue_map_data,
-                                    eigenvalue_map_plot, extent_sweep_plot, mode_shapes_data, mode_shapes_plot,
-                                    pole_zero_data, pole_zero_plot, read_stall_points, slope_data, slope_plot,
-                                    speed_line_plot, stall_point_record, table_3_2, table_4_1, thesis_comparison,
-                                    travelling_wave_data, travelling_wave_plot, zero_sweep_plot)
+from analysis.model.figures import (
+    characteristics_data,
+    characteristics_plot,
+    eigenvalue_map_data,
+    eigenvalue_map_plot,
+    extent_sweep_plot,
+    mode_shapes_data,
+    mode_shapes_plot,
+    pole_zero_data,
+    pole_zero_plot,
+    read_stall_points,
+    slope_data,
+    slope_plot,
+    speed_line_plot,
+    stall_point_record,
+    table_3_2,
+    table_4_1,
+    thesis_comparison,
+    travelling_wave_data,
+    travelling_wave_plot,
+    zero_sweep_plot,
+)
 from analysis.model.settings import ModelSettings
-from analysis.model.sweeps import (distortions_from_config, extent_sweep, flow_sweep, peak_pressure_loss,
-                                   sign_changes, speed_line)
+from analysis.model.sweeps import (
+    distortions_from_config,
+    extent_sweep,
+    flow_sweep,
+    peak_pressure_loss,
+    sign_changes,
+    speed_line,
+)
 from analysis.report.io import save_figure, write_json, write_table
 
 log = logging.getLogger(__name__)
 
 __all__ = [
-    "model_characteristics", "model_choices", "model_convergence", "model_eigenvalue_map", "model_extent_sweep",
-    "model_mode_shapes", "model_pole_zero", "model_speed_lines", "model_stall_points", "model_table_3_2",
-    "model_table_4_1", "model_thesis_comparison", "model_travelling_wave", "model_zero_sweep",
+    "model_characteristics",
+    "model_choices",
+    "model_convergence",
+    "model_eigenvalue_map",
+    "model_extent_sweep",
+    "model_mode_shapes",
+    "model_pole_zero",
+    "model_speed_lines",
+    "model_stall_points",
+    "model_table_3_2",
+    "model_table_4_1",
+    "model_thesis_comparison",
+    "model_travelling_wave",
+    "model_zero_sweep",
 ]
 
 
@@ -67,8 +101,14 @@ def model_choices(job) -> None:
     """
     cfg = job.params.model
     settings = ModelSettings.from_config(cfg)
-    base = {"n_steady": settings.n_steady, "n_perturbation": settings.n_perturbation, "max_harmonic": settings.max_harmonic}
-    table = interpretation_choices(Compressor.from_yaml(job.input.compressor), distortions_from_config(cfg["distortions"]), base=base)
+    base = {
+        "n_steady": settings.n_steady,
+        "n_perturbation": settings.n_perturbation,
+        "max_harmonic": settings.max_harmonic,
+    }
+    table = interpretation_choices(
+        Compressor.from_yaml(job.input.compressor), distortions_from_config(cfg["distortions"]), base=base
+    )
     write_table(table, job.output.csv, floatfmt=".4f")
 
 
@@ -83,8 +123,9 @@ def model_convergence(job) -> None:
     cfg = job.params.model
     conv = job.params.convergence
     dist = distortions_from_config(cfg["distortions"])[conv["distortion"]]
-    table = harmonic_convergence(Compressor.from_yaml(job.input.compressor), dist, conv["mean_flow"],
-                                 ladder=[tuple(x) for x in conv["ladder"]])
+    table = harmonic_convergence(
+        Compressor.from_yaml(job.input.compressor), dist, conv["mean_flow"], ladder=[tuple(x) for x in conv["ladder"]]
+    )
     write_table(table, job.output.csv, floatfmt=".6g")
 
 
@@ -100,13 +141,19 @@ def model_eigenvalue_map(job) -> None:
     name = fc["distortion"]
     point = read_stall_points(job.input.stall_points)[name]
     compressor = Compressor.from_yaml(job.input.compressor)
-    lin = ModelSettings.from_config(cfg).linear(compressor, Distortion.from_config(cfg["distortions"][name]), point["mean_flow"])
+    lin = ModelSettings.from_config(cfg).linear(
+        compressor, Distortion.from_config(cfg["distortions"][name]), point["mean_flow"]
+    )
     data = eigenvalue_map_data(lin, fc["radius"])
     for fig_id, number in (("fig_3_3", "3.3"), ("fig_4_9", "4.9")):
-        title = (f"Fig. {number} — Eigenvalues of the marginally stable system, {point['label']}\n"
-                 f"($\\tilde\\phi_{{s0}}$ = {point['mean_flow']:.4f}; only $|\\lambda|$ < {fc['radius']:g} $\\omega_r$ shown)")
-        save_figure(eigenvalue_map_plot(data, fc["radius"], title=title, max_number=fc.get("max_mode_number", 3)),
-                    getattr(job.output, fig_id))
+        title = (
+            f"Fig. {number} — Eigenvalues of the marginally stable system, {point['label']}\n"
+            f"($\\tilde\\phi_{{s0}}$ = {point['mean_flow']:.4f}; only $|\\lambda|$ < {fc['radius']:g} $\\omega_r$ shown)"
+        )
+        save_figure(
+            eigenvalue_map_plot(data, fc["radius"], title=title, max_number=fc.get("max_mode_number", 3)),
+            getattr(job.output, fig_id),
+        )
 
 
 def model_extent_sweep(job) -> None:
@@ -120,18 +167,36 @@ def model_extent_sweep(job) -> None:
     cfg, fc = job.params.model, job.params.figure
     dist = cfg["distortions"][fc["distortion"]]
     compressor = Compressor.from_yaml(job.input.compressor)
-    sweep = extent_sweep(compressor, dist["magnitude"], fc["mean_flow"], np.linspace(*fc["extents_deg"], fc["n_points"]),
-                         center_deg=dist["center_deg"], settings=ModelSettings.from_config(cfg))
+    sweep = extent_sweep(
+        compressor,
+        dist["magnitude"],
+        fc["mean_flow"],
+        np.linspace(*fc["extents_deg"], fc["n_points"]),
+        center_deg=dist["center_deg"],
+        settings=ModelSettings.from_config(cfg),
+    )
     x_max, re_max = sweep.maximum("pole")
-    log.info(f"pole crosses at {sweep.crossings('pole')} deg, max Re = {re_max:.4f} at {x_max:.1f} deg; "
-          f"zero crosses at {sweep.crossings('zero')} deg")
-    title = (f"Fig. 3.7 — Effect of distortion extent on the most unstable pole and dominant zero\n"
-             f"$\\tilde\\phi_{{s0}}$ = {fc['mean_flow']:g}, {dist['magnitude']:g} dynamic head distortion")
+    log.info(
+        f"pole crosses at {sweep.crossings('pole')} deg, max Re = {re_max:.4f} at {x_max:.1f} deg; "
+        f"zero crosses at {sweep.crossings('zero')} deg"
+    )
+    title = (
+        f"Fig. 3.7 — Effect of distortion extent on the most unstable pole and dominant zero\n"
+        f"$\\tilde\\phi_{{s0}}$ = {fc['mean_flow']:g}, {dist['magnitude']:g} dynamic head distortion"
+    )
     save_figure(extent_sweep_plot(sweep, title=title), job.output.png)
     write_table(sweep.to_frame(), job.output.data, markdown=False)
-    write_json({"mean_flow": fc["mean_flow"], "magnitude_dynamic_heads": dist["magnitude"],
-                "pole_crossings_deg": sweep.crossings("pole"), "zero_crossings_deg": sweep.crossings("zero"),
-                "pole_max_deg": x_max, "pole_max_real": re_max}, job.output.summary)
+    write_json(
+        {
+            "mean_flow": fc["mean_flow"],
+            "magnitude_dynamic_heads": dist["magnitude"],
+            "pole_crossings_deg": sweep.crossings("pole"),
+            "zero_crossings_deg": sweep.crossings("zero"),
+            "pole_max_deg": x_max,
+            "pole_max_real": re_max,
+        },
+        job.output.summary,
+    )
 
 
 def model_mode_shapes(job) -> None:
@@ -150,8 +215,10 @@ def model_mode_shapes(job) -> None:
     compressor = Compressor.from_yaml(job.input.compressor)
     lin = ModelSettings.from_config(cfg).linear(compressor, distortion, point["mean_flow"])
     shapes, content = mode_shapes_data(lin, job.params.modes, n_harmonics_shown=job.params.harmonics)
-    title = (f"Fig. {number} — Mode shapes at the compressor face (left; solid real, dashed imaginary part) and "
-             f"harmonic contribution (right)\n{point['label']}, neutral stability $\\tilde\\phi_{{s0}}$ = {point['mean_flow']:.4f}")
+    title = (
+        f"Fig. {number} — Mode shapes at the compressor face (left; solid real, dashed imaginary part) and "
+        f"harmonic contribution (right)\n{point['label']}, neutral stability $\\tilde\\phi_{{s0}}$ = {point['mean_flow']:.4f}"
+    )
     save_figure(mode_shapes_plot(shapes, content, distortion, title=title), job.output.png)
     write_table(content, job.output.content, markdown=False)
 
@@ -169,17 +236,20 @@ def model_pole_zero(job) -> None:
     point = read_stall_points(job.input.stall_points)[name]
     mean_flow = point["mean_flow"] * (1.0 + offset)
     settings = ModelSettings.from_config(cfg)
-    lin = settings.linear(Compressor.from_yaml(job.input.compressor),
-                          Distortion.from_config(cfg["distortions"][name]), mean_flow)
+    lin = settings.linear(
+        Compressor.from_yaml(job.input.compressor), Distortion.from_config(cfg["distortions"][name]), mean_flow
+    )
     data = pole_zero_data(lin, fc["harmonics"], fc["plot_radius"])
     poles = data[data["kind"] == "pole"]
     inside = int(np.sum((np.hypot(poles["real"], poles["imag"]) < min(fc["radii"])) & (poles["imag"] >= 0)))
     log.info(f"phi = {mean_flow:.5f}: {inside} modes (Im >= 0) inside {min(fc['radii']):g} omega_r")
     harm = ", ".join(str(h) for h in fc["harmonics"])
-    title = (f"Fig. 5.1 — Poles and transmission zeros at $\\phi_{{stall}}$ {100 * offset:+g} % "
-             f"($\\tilde\\phi_{{s0}}$ = {mean_flow:.4f}), {point['label']}\n"
-             f"AGV harmonics {harm} → measured harmonics {harm}; {settings.n_steady}/{settings.n_perturbation} harmonics; "
-             f"{inside} modes inside {min(fc['radii']):g} $\\omega_r$")
+    title = (
+        f"Fig. 5.1 — Poles and transmission zeros at $\\phi_{{stall}}$ {100 * offset:+g} % "
+        f"($\\tilde\\phi_{{s0}}$ = {mean_flow:.4f}), {point['label']}\n"
+        f"AGV harmonics {harm} → measured harmonics {harm}; {settings.n_steady}/{settings.n_perturbation} harmonics; "
+        f"{inside} modes inside {min(fc['radii']):g} $\\omega_r$"
+    )
     save_figure(pole_zero_plot(data, fc["radii"], title=title), job.output.png)
     write_table(data.assign(mean_flow=mean_flow), job.output.data, markdown=False)
 
@@ -198,17 +268,23 @@ def model_speed_lines(job) -> None:
     flows = np.linspace(*fc["mean_flow_range"], fc["n_points"])
     reference = fc["reference"]
     names = [reference] + [n for n in fc["figures"].values() if n != reference]
-    lines = {n: speed_line(compressor, Distortion.from_config(cfg["distortions"][n]), flows, settings=settings) for n in names}
+    lines = {
+        n: speed_line(compressor, Distortion.from_config(cfg["distortions"][n]), flows, settings=settings)
+        for n in names
+    }
     loss = peak_pressure_loss(lines, reference)
     log.info(loss.to_string())
     for fig_id, name in fc["figures"].items():
         row = loss[loss["distortion"] == name].iloc[0]
         number = fig_id.removeprefix("fig_").replace("_", ".")
-        title = (f"Fig. {number} — Compressor performance line, {lines[name].label} (XHG model)\n"
-                 f"peak pressure rise loss {row['loss_area_pct']:.1f} % (area-avg.) / {row['loss_mass_pct']:.1f} % "
-                 f"(mass-avg.), stalling flow +{row['stall_increase_pct']:.1f} %")
-        save_figure(speed_line_plot({reference: lines[reference], name: lines[name]}, title=title),
-                    getattr(job.output, fig_id))
+        title = (
+            f"Fig. {number} — Compressor performance line, {lines[name].label} (XHG model)\n"
+            f"peak pressure rise loss {row['loss_area_pct']:.1f} % (area-avg.) / {row['loss_mass_pct']:.1f} % "
+            f"(mass-avg.), stalling flow +{row['stall_increase_pct']:.1f} %"
+        )
+        save_figure(
+            speed_line_plot({reference: lines[reference], name: lines[name]}, title=title), getattr(job.output, fig_id)
+        )
     write_table(loss, job.output.loss)
     frame = pd.concat([ln.to_frame().assign(distortion=n) for n, ln in lines.items()], ignore_index=True)
     write_table(frame, job.output.data, markdown=False)
@@ -230,10 +306,14 @@ def model_stall_points(job) -> None:
         t0 = time.perf_counter()
         sp = settings.stall_point(compressor, distortion)
         records[name] = stall_point_record(sp, distortion, seconds=time.perf_counter() - t0, radius=3.0)
-        log.info(f"{name}: phi_stall = {sp.mean_flow:.5f}, lambda = {sp.eigenvalue:.4f}, "
-              f"{sp.evaluations} operating points, {records[name]['seconds']:.3f} s")
-    write_json({"compressor": compressor.name, "settings": dataclasses.asdict(settings), "stall_points": records},
-               job.output[0])
+        log.info(
+            f"{name}: phi_stall = {sp.mean_flow:.5f}, lambda = {sp.eigenvalue:.4f}, "
+            f"{sp.evaluations} operating points, {records[name]['seconds']:.3f} s"
+        )
+    write_json(
+        {"compressor": compressor.name, "settings": dataclasses.asdict(settings), "stall_points": records},
+        job.output[0],
+    )
 
 
 def model_table_3_2(job) -> None:
@@ -258,8 +338,12 @@ def model_table_4_1(job) -> None:
     """
     points = read_stall_points(job.input.stall_points)
     reference = yaml.safe_load(Path(job.input.thesis_reference).read_text())
-    df = table_4_1({k: p["mean_flow"] for k, p in points.items()}, {k: p["label"] for k, p in points.items()},
-                   reference["table_4_1_experiment_stall"], reference=job.params.reference)
+    df = table_4_1(
+        {k: p["mean_flow"] for k, p in points.items()},
+        {k: p["label"] for k, p in points.items()},
+        reference["table_4_1_experiment_stall"],
+        reference=job.params.reference,
+    )
     write_table(df, job.output.csv)
 
 
@@ -281,8 +365,13 @@ def model_thesis_comparison(job) -> None:
     for name, value in xhg.items():
         rows.append((f"Table 4.1 XHG phi_stall, {points[name]['label']}", value, points[name]["mean_flow"]))
     for name, value in ref.get("stall_increase_pct_4_1_2", {}).items():
-        rows.append((f"Table 4.1 XHG stall increase vs uniform [%], {points[name]['label']}", value,
-                     100 * (points[name]["mean_flow"] / points["uniform"]["mean_flow"] - 1)))
+        rows.append(
+            (
+                f"Table 4.1 XHG stall increase vs uniform [%], {points[name]['label']}",
+                value,
+                100 * (points[name]["mean_flow"] / points["uniform"]["mean_flow"] - 1),
+            )
+        )
     modes = {m["number"]: m["eigenvalue"] for m in points[neutral]["modes"] if m["number"] >= 0}
     for key, (re, im) in ref["eigenvalues_4_2_1"].items():
         n = int(key.removeprefix("lambda"))
@@ -294,25 +383,42 @@ def model_thesis_comparison(job) -> None:
     for name, value, source in crossings:
         z = zeros[zeros["distortion"] == name].sort_values("mean_flow")
         cross = sign_changes(z["mean_flow"], z["zero_real"])
-        rows.append((f"{source} dominant zero non-minimum phase below phi, {points[name]['label']}", value,
-                     cross[-1] if cross.size else float("nan")))
+        rows.append(
+            (
+                f"{source} dominant zero non-minimum phase below phi, {points[name]['label']}",
+                value,
+                cross[-1] if cross.size else float("nan"),
+            )
+        )
     ext = json.loads(Path(job.input.extent_sweep).read_text())
     cross = ext["pole_crossings_deg"]
     fig37 = ref.get("fig_3_7_extent_deg", {})
     if len(cross) >= 2 and fig37:
-        rows += [("§3.7 Fig 3.7 pole unstable from extent [deg]", fig37["unstable_from"], cross[0]),
-                 ("§3.7 Fig 3.7 pole unstable up to extent [deg]", fig37["unstable_to"], cross[-1]),
-                 ("§3.7 Fig 3.7 most unstable extent [deg]", fig37["most_unstable"], ext["pole_max_deg"])]
+        rows += [
+            ("§3.7 Fig 3.7 pole unstable from extent [deg]", fig37["unstable_from"], cross[0]),
+            ("§3.7 Fig 3.7 pole unstable up to extent [deg]", fig37["unstable_to"], cross[-1]),
+            ("§3.7 Fig 3.7 most unstable extent [deg]", fig37["most_unstable"], ext["pole_max_deg"]),
+        ]
     loss = pd.read_csv(job.input.peak_loss).set_index("distortion")
     for name, value in ref.get("peak_pressure_loss_xhg_pct", {}).items():
         for avg in ("area", "mass"):
-            rows.append((f"§4.1.2 XHG peak pressure rise loss [%], {avg}-averaged p_t1, {points[name]['label']}",
-                         value, loss.loc[name, f"loss_{avg}_pct"]))
+            rows.append(
+                (
+                    f"§4.1.2 XHG peak pressure rise loss [%], {avg}-averaged p_t1, {points[name]['label']}",
+                    value,
+                    loss.loc[name, f"loss_{avg}_pct"],
+                )
+            )
     if "modes_within_2_omega_r_5_1" in ref:
         pz = pd.read_csv(job.input.pole_zero)
         poles = pz[(pz["kind"] == "pole") & (pz["imag"] >= 0)]
-        rows.append(("§5.2.1 Fig 5.1 modes inside the 2 omega_r circle", ref["modes_within_2_omega_r_5_1"],
-                     int(((poles["real"] ** 2 + poles["imag"] ** 2) < 4.0).sum())))
+        rows.append(
+            (
+                "§5.2.1 Fig 5.1 modes inside the 2 omega_r circle",
+                ref["modes_within_2_omega_r_5_1"],
+                int(((poles["real"] ** 2 + poles["imag"] ** 2) < 4.0).sum()),
+            )
+        )
     df = thesis_comparison(rows)
     log.info(df.to_string())
     write_table(df, job.output.csv)
@@ -334,11 +440,15 @@ def model_travelling_wave(job) -> None:
     lin = ModelSettings.from_config(cfg).linear(compressor, distortion, point["mean_flow"])
     wave = travelling_wave_data(lin, fc["mode"], fc["n_snapshots"], station=fc["station"])
     where = "hot-wire station $x_m$" if fc["station"] == "measurement" else "compressor face"
-    title = (f"Fig. 4.10 — Velocity perturbations and envelope around the annulus, mode {fc['mode']}, {point['label']}\n"
-             f"(neutral stability $\\tilde\\phi_{{s0}}$ = {point['mean_flow']:.4f}, flow at the {where}, Eq. 4.7)")
+    title = (
+        f"Fig. 4.10 — Velocity perturbations and envelope around the annulus, mode {fc['mode']}, {point['label']}\n"
+        f"(neutral stability $\\tilde\\phi_{{s0}}$ = {point['mean_flow']:.4f}, flow at the {where}, Eq. 4.7)"
+    )
     save_figure(travelling_wave_plot(wave, distortion, title=title), job.output.fig_4_10)
-    title = (f"Fig. 4.11 — Slope $\\partial\\psi/\\partial\\phi$ around the annulus at $\\phi_s(\\theta)$ "
-             f"(compressor face), {point['label']}\n(neutral stability $\\tilde\\phi_{{s0}}$ = {point['mean_flow']:.4f})")
+    title = (
+        f"Fig. 4.11 — Slope $\\partial\\psi/\\partial\\phi$ around the annulus at $\\phi_s(\\theta)$ "
+        f"(compressor face), {point['label']}\n(neutral stability $\\tilde\\phi_{{s0}}$ = {point['mean_flow']:.4f})"
+    )
     save_figure(slope_plot(slope_data(lin.steady), distortion, envelope=wave, title=title), job.output.fig_4_11)
 
 
@@ -355,15 +465,19 @@ def model_zero_sweep(job) -> None:
     compressor = Compressor.from_yaml(job.input.compressor)
     points = read_stall_points(job.input.stall_points)
     flows = np.linspace(*fc["mean_flow_range"], fc["n_points"])
-    sweeps = {name: flow_sweep(compressor, Distortion.from_config(cfg["distortions"][name]), flows, settings=settings)
-              for name in job.params.distortions}
+    sweeps = {
+        name: flow_sweep(compressor, Distortion.from_config(cfg["distortions"][name]), flows, settings=settings)
+        for name in job.params.distortions
+    }
     for name, sw in sweeps.items():
         log.info(f"{name}: dominant zero crosses the imaginary axis at phi = {sw.crossings('zero')}")
-    title = ("Fig. 3.8 — Real part of the dominant zero of $g_{11}$ versus $\\tilde\\phi_{s0}$\n"
-             "(120° distortions; zero seeded in the band "
-             f"{settings.zero_band[0]:g}–{settings.zero_band[1]:g} $\\omega_r$ and tracked)")
-    save_figure(zero_sweep_plot(sweeps, {k: points[k]["mean_flow"] for k in sweeps if k in points}, title=title),
-                job.output.png)
+    title = (
+        "Fig. 3.8 — Real part of the dominant zero of $g_{11}$ versus $\\tilde\\phi_{s0}$\n"
+        "(120° distortions; zero seeded in the band "
+        f"{settings.zero_band[0]:g}–{settings.zero_band[1]:g} $\\omega_r$ and tracked)"
+    )
+    save_figure(
+        zero_sweep_plot(sweeps, {k: points[k]["mean_flow"] for k in sweeps if k in points}, title=title), job.output.png
+    )
     frame = pd.concat([sw.to_frame().assign(distortion=name) for name, sw in sweeps.items()], ignore_index=True)
     write_table(frame, job.output.data, markdown=False)
-

@@ -36,8 +36,18 @@ from analysis.model.settings import ModelSettings
 from analysis.model.stall import StallPoint
 
 __all__ = [
-    "ModelSettings", "Sweep", "SpeedLine", "candidate_zeros", "dominant_zero", "track_zeros", "sign_changes",
-    "extent_sweep", "flow_sweep", "speed_line", "peak_pressure_loss", "distortions_from_config",
+    "ModelSettings",
+    "Sweep",
+    "SpeedLine",
+    "candidate_zeros",
+    "dominant_zero",
+    "track_zeros",
+    "sign_changes",
+    "extent_sweep",
+    "flow_sweep",
+    "speed_line",
+    "peak_pressure_loss",
+    "distortions_from_config",
 ]
 
 
@@ -47,8 +57,9 @@ def distortions_from_config(cfg: dict) -> dict[str, Distortion]:
 
 
 # ---------------------------------------------------------------------------- zeros
-def candidate_zeros(lin: LinearModel, band: Sequence[float] | None = None, *, harmonic: int = 1,
-                    cancel_tol: float = 1e-6) -> np.ndarray:
+def candidate_zeros(
+    lin: LinearModel, band: Sequence[float] | None = None, *, harmonic: int = 1, cancel_tol: float = 1e-6
+) -> np.ndarray:
     """Transmission zeros of ``g_nn`` that are not cancelled by a pole, optionally inside a band.
 
     Parameters
@@ -77,8 +88,9 @@ def candidate_zeros(lin: LinearModel, band: Sequence[float] | None = None, *, ha
     return z[np.argsort(np.abs(z.real))]
 
 
-def dominant_zero(lin: LinearModel, band: Sequence[float] = (0.5, 1.5), *, harmonic: int = 1,
-                  cancel_tol: float = 1e-6) -> complex:
+def dominant_zero(
+    lin: LinearModel, band: Sequence[float] = (0.5, 1.5), *, harmonic: int = 1, cancel_tol: float = 1e-6
+) -> complex:
     """The dominant zero of ``g_nn``: the uncancelled zero in ``band`` closest to the imaginary axis.
 
     Returns ``nan + nan j`` when the band holds no uncancelled zero.
@@ -87,7 +99,9 @@ def dominant_zero(lin: LinearModel, band: Sequence[float] = (0.5, 1.5), *, harmo
     return complex(z[0]) if z.size else complex(np.nan, np.nan)
 
 
-def track_zeros(candidates: Sequence[np.ndarray], seed: complex, parameter: Sequence[float] | None = None) -> np.ndarray:
+def track_zeros(
+    candidates: Sequence[np.ndarray], seed: complex, parameter: Sequence[float] | None = None
+) -> np.ndarray:
     """Follow one zero through a sequence of zero sets by nearest-neighbour continuation.
 
     At point ``k`` the zero is predicted by linear extrapolation from points ``k-1`` and ``k-2``
@@ -185,12 +199,18 @@ class Sweep:
 
     def to_frame(self) -> pd.DataFrame:
         """One row per point: parameter values, pole and zero real/imaginary parts (rotor frequencies)."""
-        return pd.DataFrame({
-            "mean_flow": self.mean_flow, "extent_deg": self.extent_deg,
-            "magnitude_dynamic_heads": np.full(self.values.size, self.magnitude),
-            "pole_real": self.pole.real, "pole_imag": self.pole.imag, "pole_harmonic": self.pole_harmonic,
-            "zero_real": self.zero.real, "zero_imag": self.zero.imag,
-        })
+        return pd.DataFrame(
+            {
+                "mean_flow": self.mean_flow,
+                "extent_deg": self.extent_deg,
+                "magnitude_dynamic_heads": np.full(self.values.size, self.magnitude),
+                "pole_real": self.pole.real,
+                "pole_imag": self.pole.imag,
+                "pole_harmonic": self.pole_harmonic,
+                "zero_real": self.zero.real,
+                "zero_imag": self.zero.imag,
+            }
+        )
 
     def crossings(self, which: str = "pole") -> np.ndarray:
         """Values of the swept parameter where the real part of the pole (or zero) changes sign."""
@@ -234,20 +254,40 @@ def _assemble(parameter, values, order, mean_flow, extent, magnitude, results, s
     seeds = [c[(c.imag >= band[0]) & (c.imag <= band[1])] for c in cands]
     first = next((k for k, s in enumerate(seeds) if s.size), None)
     if first is None:
-        raise ValueError(f"no uncancelled zero of g_11 in the band {band} rotor frequencies anywhere on the sweep; "
-                         f"widen model.dominant_zero_band")
+        raise ValueError(
+            f"no uncancelled zero of g_11 in the band {band} rotor frequencies anywhere on the sweep; "
+            f"widen model.dominant_zero_band"
+        )
     tracked = np.full(len(cands), np.nan + 1j * np.nan)
     tracked[first:] = track_zeros(cands[first:], seeds[first][0], np.asarray(values)[order][first:])
     if first > 0:  # track backwards to the points before the first seedable one
-        tracked[: first + 1] = track_zeros(cands[first::-1], seeds[first][0], np.asarray(values)[order][first::-1])[::-1]
+        tracked[: first + 1] = track_zeros(cands[first::-1], seeds[first][0], np.asarray(values)[order][first::-1])[
+            ::-1
+        ]
     inv = np.argsort(order)
-    return Sweep(parameter=parameter, values=np.asarray(values, dtype=float), mean_flow=np.asarray(mean_flow)[order][inv],
-                 extent_deg=np.asarray(extent)[order][inv], magnitude=float(magnitude), pole=poles[inv],
-                 pole_harmonic=harm[inv], zero=tracked[inv], label=label, settings=settings)
+    return Sweep(
+        parameter=parameter,
+        values=np.asarray(values, dtype=float),
+        mean_flow=np.asarray(mean_flow)[order][inv],
+        extent_deg=np.asarray(extent)[order][inv],
+        magnitude=float(magnitude),
+        pole=poles[inv],
+        pole_harmonic=harm[inv],
+        zero=tracked[inv],
+        label=label,
+        settings=settings,
+    )
 
 
-def extent_sweep(compressor: Compressor, magnitude: float, mean_flow: float, extents_deg: Iterable[float], *,
-                 center_deg: float = 180.0, settings: ModelSettings | None = None) -> Sweep:
+def extent_sweep(
+    compressor: Compressor,
+    magnitude: float,
+    mean_flow: float,
+    extents_deg: Iterable[float],
+    *,
+    center_deg: float = 180.0,
+    settings: ModelSettings | None = None,
+) -> Sweep:
     """Most unstable pole and dominant zero versus distortion extent at fixed mean flow (Fig. 3.7).
 
     Parameters
@@ -279,12 +319,26 @@ def extent_sweep(compressor: Compressor, magnitude: float, mean_flow: float, ext
         op = settings.steady(compressor, dist, mean_flow, initial=previous)
         previous = op
         results.append(_pole_and_zeros(settings.linearize(op), settings))
-    return _assemble("extent_deg", extents, order, np.full(extents.size, float(mean_flow)), extents, magnitude,
-                     results, settings, f"{magnitude:g} dynamic heads, phi = {mean_flow:g}")
+    return _assemble(
+        "extent_deg",
+        extents,
+        order,
+        np.full(extents.size, float(mean_flow)),
+        extents,
+        magnitude,
+        results,
+        settings,
+        f"{magnitude:g} dynamic heads, phi = {mean_flow:g}",
+    )
 
 
-def flow_sweep(compressor: Compressor, distortion: Distortion, mean_flows: Iterable[float], *,
-               settings: ModelSettings | None = None) -> Sweep:
+def flow_sweep(
+    compressor: Compressor,
+    distortion: Distortion,
+    mean_flows: Iterable[float],
+    *,
+    settings: ModelSettings | None = None,
+) -> Sweep:
     """Most unstable pole and dominant zero versus mean flow coefficient (Fig. 3.8).
 
     Parameters
@@ -309,8 +363,9 @@ def flow_sweep(compressor: Compressor, distortion: Distortion, mean_flows: Itera
     results = [_pole_and_zeros(solver.linear(phi), settings) for phi in flows[order]]
     extent = 0.0 if distortion.is_uniform else distortion.extent_deg
     magnitude = 0.0 if distortion.is_uniform else distortion.magnitude
-    return _assemble("mean_flow", flows, order, flows, np.full(flows.size, extent), magnitude, results, settings,
-                     distortion.label)
+    return _assemble(
+        "mean_flow", flows, order, flows, np.full(flows.size, extent), magnitude, results, settings, distortion.label
+    )
 
 
 # ---------------------------------------------------------------------------- speed lines
@@ -345,12 +400,24 @@ class SpeedLine:
         return self.mean_flow >= self.stall_flow
 
     def to_frame(self) -> pd.DataFrame:
-        return pd.DataFrame({"mean_flow": self.mean_flow, "pressure_rise_area": self.pressure_rise_area,
-                             "pressure_rise_mass": self.pressure_rise_mass, "stable": self.stable})
+        return pd.DataFrame(
+            {
+                "mean_flow": self.mean_flow,
+                "pressure_rise_area": self.pressure_rise_area,
+                "pressure_rise_mass": self.pressure_rise_mass,
+                "stable": self.stable,
+            }
+        )
 
 
-def speed_line(compressor: Compressor, distortion: Distortion, mean_flows: Iterable[float], *,
-               settings: ModelSettings | None = None, stall: StallPoint | None = None) -> SpeedLine:
+def speed_line(
+    compressor: Compressor,
+    distortion: Distortion,
+    mean_flows: Iterable[float],
+    *,
+    settings: ModelSettings | None = None,
+    stall: StallPoint | None = None,
+) -> SpeedLine:
     """Model speed line: pressure rise versus mean flow, stall point and peak pressure rise (Figs. 4.7–4.8).
 
     The pressure rise is ``p_s5 - <p_t1>`` (:meth:`SteadyState.pressure_rise`), with the inlet total pressure
@@ -393,15 +460,26 @@ def speed_line(compressor: Compressor, distortion: Distortion, mean_flows: Itera
             lo_b = max(stall.mean_flow, flows[k - 1] if k > 0 else stall.mean_flow)
             hi_b = min(hi, flows[k + 1] if k + 1 < flows.size else hi)
             if hi_b > lo_b:
-                res = minimize_scalar(lambda p: -solver.steady(p).pressure_rise(average), bounds=(lo_b, hi_b),
-                                      method="bounded", options={"xatol": 1e-7})
+                res = minimize_scalar(
+                    lambda p: -solver.steady(p).pressure_rise(average),
+                    bounds=(lo_b, hi_b),
+                    method="bounded",
+                    options={"xatol": 1e-7},
+                )
                 candidates = [best, (float(res.x), float(-res.fun)), (float(flows[k]), float(values[k]))]
             else:
                 candidates = [best, (float(flows[k]), float(values[k]))]
             best = max(candidates, key=lambda c: c[1])
         peaks.append(best)
-    return SpeedLine(label=distortion.label, mean_flow=flows, pressure_rise_area=area, pressure_rise_mass=mass,
-                     stall_flow=float(stall.mean_flow), peak_area=peaks[0], peak_mass=peaks[1])
+    return SpeedLine(
+        label=distortion.label,
+        mean_flow=flows,
+        pressure_rise_area=area,
+        pressure_rise_mass=mass,
+        stall_flow=float(stall.mean_flow),
+        peak_area=peaks[0],
+        peak_mass=peaks[1],
+    )
 
 
 def peak_pressure_loss(lines: dict[str, SpeedLine], reference: str = "uniform") -> pd.DataFrame:
@@ -426,13 +504,18 @@ def peak_pressure_loss(lines: dict[str, SpeedLine], reference: str = "uniform") 
     ref = lines[reference]
     rows = []
     for name, line in lines.items():
-        rows.append({
-            "distortion": name, "label": line.label, "phi_stall": line.stall_flow,
-            "stall_increase_pct": 100.0 * (line.stall_flow / ref.stall_flow - 1.0),
-            "phi_peak_area": line.peak_area[0], "peak_area": line.peak_area[1],
-            "loss_area_pct": 100.0 * (1.0 - line.peak_area[1] / ref.peak_area[1]),
-            "phi_peak_mass": line.peak_mass[0], "peak_mass": line.peak_mass[1],
-            "loss_mass_pct": 100.0 * (1.0 - line.peak_mass[1] / ref.peak_mass[1]),
-        })
+        rows.append(
+            {
+                "distortion": name,
+                "label": line.label,
+                "phi_stall": line.stall_flow,
+                "stall_increase_pct": 100.0 * (line.stall_flow / ref.stall_flow - 1.0),
+                "phi_peak_area": line.peak_area[0],
+                "peak_area": line.peak_area[1],
+                "loss_area_pct": 100.0 * (1.0 - line.peak_area[1] / ref.peak_area[1]),
+                "phi_peak_mass": line.peak_mass[0],
+                "peak_mass": line.peak_mass[1],
+                "loss_mass_pct": 100.0 * (1.0 - line.peak_mass[1] / ref.peak_mass[1]),
+            }
+        )
     return pd.DataFrame(rows)
-

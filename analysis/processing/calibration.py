@@ -90,7 +90,9 @@ def align_screen_rotation(
         if idx.size:
             # the same point of the pattern may have been scanned by several probes/screen positions
             j = idx[0]
-            pairs.append((h, PitotReading(h.flow_point, pitot[j].screen_deg, pitot[j].probe_deg, float(p_vel[idx].mean()))))
+            pairs.append(
+                (h, PitotReading(h.flow_point, pitot[j].screen_deg, pitot[j].probe_deg, float(p_vel[idx].mean())))
+            )
     return pairs
 
 
@@ -166,7 +168,12 @@ def kings_velocity(E: np.ndarray, A: float, B: float, n: float) -> np.ndarray:
 
 
 def fit_kings_law(
-    E: np.ndarray, U: np.ndarray, *, wire: int = -1, max_rel_error: float = 0.05, n_bounds: tuple[float, float] = (0.2, 1.0)
+    E: np.ndarray,
+    U: np.ndarray,
+    *,
+    wire: int = -1,
+    max_rel_error: float = 0.05,
+    n_bounds: tuple[float, float] = (0.2, 1.0),
 ) -> KingFit:
     """Fit ``E^2 = A + B U^n``: linear n = 1/2 start, then nonlinear least squares in relative velocity error.
 
@@ -188,16 +195,55 @@ def fit_kings_law(
     good = np.isfinite(E) & np.isfinite(U) & (U > 0)
     E, U = E[good], U[good]
     if E.size < 4:
-        return KingFit(wire, np.nan, np.nan, np.nan, np.nan, np.nan, np.inf, np.inf, int(E.size), np.nan, np.nan,
-                       False, f"{E.size} valid calibration points, need >= 4")
+        return KingFit(
+            wire,
+            np.nan,
+            np.nan,
+            np.nan,
+            np.nan,
+            np.nan,
+            np.inf,
+            np.inf,
+            int(E.size),
+            np.nan,
+            np.nan,
+            False,
+            f"{E.size} valid calibration points, need >= 4",
+        )
     if np.ptp(E) < 1e-3 * max(np.abs(E).max(), 1e-12):
-        return KingFit(wire, np.nan, np.nan, np.nan, float(U.min()), float(U.max()), np.inf, np.inf, int(E.size),
-                       np.nan, np.nan, False, f"voltage does not vary with velocity (spread {np.ptp(E):.3g} V): dead wire")
+        return KingFit(
+            wire,
+            np.nan,
+            np.nan,
+            np.nan,
+            float(U.min()),
+            float(U.max()),
+            np.inf,
+            np.inf,
+            int(E.size),
+            np.nan,
+            np.nan,
+            False,
+            f"voltage does not vary with velocity (spread {np.ptp(E):.3g} V): dead wire",
+        )
     M = np.column_stack([np.ones_like(U), np.sqrt(U)])
     (A0, B0), *_ = np.linalg.lstsq(M, E**2, rcond=None)
     if not B0 > 0:
-        return KingFit(wire, np.nan, np.nan, np.nan, float(U.min()), float(U.max()), np.inf, np.inf, int(E.size),
-                       float(A0), float(B0), False, f"linear King fit has non-positive slope B = {B0:.3g}: dead or reversed wire")
+        return KingFit(
+            wire,
+            np.nan,
+            np.nan,
+            np.nan,
+            float(U.min()),
+            float(U.max()),
+            np.inf,
+            np.inf,
+            int(E.size),
+            float(A0),
+            float(B0),
+            False,
+            f"linear King fit has non-positive slope B = {B0:.3g}: dead or reversed wire",
+        )
 
     def resid(p):
         A, B, n = p
@@ -214,8 +260,21 @@ def fit_kings_law(
         )
         A, B, n = sol.x
     except ValueError as exc:  # pragma: no cover - defensive
-        return KingFit(wire, np.nan, np.nan, np.nan, float(U.min()), float(U.max()), np.inf, np.inf, int(E.size),
-                       float(A0), float(B0), False, f"nonlinear King fit failed: {exc}")
+        return KingFit(
+            wire,
+            np.nan,
+            np.nan,
+            np.nan,
+            float(U.min()),
+            float(U.max()),
+            np.inf,
+            np.inf,
+            int(E.size),
+            float(A0),
+            float(B0),
+            False,
+            f"nonlinear King fit failed: {exc}",
+        )
     err = resid((A, B, n))
     max_e = float(np.nanmax(np.abs(err)))
     rms_e = float(np.sqrt(np.nanmean(err**2)))
@@ -229,8 +288,22 @@ def fit_kings_law(
             cov = (s2 * np.linalg.inv(sol.jac.T @ sol.jac)).tolist()
         except np.linalg.LinAlgError:
             cov = None
-    return KingFit(wire, float(A), float(B), float(n), float(U.min()), float(U.max()), max_e, rms_e, int(E.size),
-                   float(A0), float(B0), ok, reason, cov)
+    return KingFit(
+        wire,
+        float(A),
+        float(B),
+        float(n),
+        float(U.min()),
+        float(U.max()),
+        max_e,
+        rms_e,
+        int(E.size),
+        float(A0),
+        float(B0),
+        ok,
+        reason,
+        cov,
+    )
 
 
 def slope_relative_variance(fit: KingFit, E: float) -> float:
@@ -343,8 +416,10 @@ def apply_calibration(
         oor[w] = out.sum() / fin.sum()
         if oor[w] > 0:
             umin, umax = np.nanmin(U[:, w]), np.nanmax(U[:, w])
-            msg = (f"hot-wire {w + 1}: {100 * oor[w]:.2f} % of samples outside the calibrated range "
-                   f"{fit.u_min:.1f}-{fit.u_max:.1f} m/s (found {umin:.1f}-{umax:.1f} m/s)")
+            msg = (
+                f"hot-wire {w + 1}: {100 * oor[w]:.2f} % of samples outside the calibrated range "
+                f"{fit.u_min:.1f}-{fit.u_max:.1f} m/s (found {umin:.1f}-{umax:.1f} m/s)"
+            )
             if oor[w] > max_out_of_range:
                 valid[w] = False
                 U[:, w] = np.nan

@@ -172,11 +172,15 @@ def figure_selection(sheet: pd.DataFrame, main_distortion: str = "d19") -> dict:
     sel["tf_uniform"] = min(uni, key=lambda nr: float(nr[1]["mean_flow"]))[0] if uni else None
     sel.update(_fig_5_6_sets(forced, uni))
     uni_main = [(n, r) for n, r in uni]
-    sel["tf_uniform_overlay"] = (min(uni_main, key=lambda nr: abs(float(nr[1]["mean_flow"]) - 0.5))[0] if uni_main else None)
+    sel["tf_uniform_overlay"] = (
+        min(uni_main, key=lambda nr: abs(float(nr[1]["mean_flow"]) - 0.5))[0] if uni_main else None
+    )
     cl = [(n, r) for n, r in sets.items() if r["controller"] != "none"]
     sel["tf_closed_loop"] = [n for n, _ in cl]
     stall = sheet[sheet["kind"] == "stall"]
-    sel["stall_main"] = _pick(stall[(stall["distortion"] == main_distortion) & (stall["controller"] == "none")], "run_id")
+    sel["stall_main"] = _pick(
+        stall[(stall["distortion"] == main_distortion) & (stall["controller"] == "none")], "run_id"
+    )
     sel["stall_runs"] = [str(x) for x in stall["run_id"]]
     steady = sheet[sheet["kind"] == "steady"]
     sel["steady_runs"] = [str(x) for x in steady["run_id"]]

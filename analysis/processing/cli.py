@@ -30,21 +30,38 @@ SPECTRAL_KINDS = ("noise", "stall")
 
 def add_parser(subparsers) -> None:
     p = subparsers.add_parser(
-        "process", help="process one run folder: ingest, calibrate, harmonics, spectra, run report",
+        "process",
+        help="process one run folder: ingest, calibrate, harmonics, spectra, run report",
         description="Process one raw run folder (docs/raw-formats.md) with a given hot-wire calibration, exactly as "
-                    "the workflow does for every run of a campaign: ingest -> calibrate -> complex harmonics -> "
-                    "spectra (noise and stall runs) -> the run report. Nothing is written inside the campaign folder.")
+        "the workflow does for every run of a campaign: ingest -> calibrate -> complex harmonics -> "
+        "spectra (noise and stall runs) -> the run report. Nothing is written inside the campaign folder.",
+    )
     p.add_argument("run_dir", metavar="RUN_DIR", help="the run folder (manifest.yaml and the instrument logs)")
-    p.add_argument("--calibration", required=True, metavar="CAL.json",
-                   help="hot-wire calibration JSON (the workflow's data/processed/<campaign>/calibration.json)")
-    p.add_argument("--out", default=None, metavar="DIR",
-                   help="output folder (default: ./<run_id> in the working directory)")
-    p.add_argument("--config", default=None, metavar="FILE",
-                   help="config whose processing: section gives the settings (its paths resolve against its folder); "
-                        "default: every setting at its default, the packaged MIT rig and compressor")
-    p.add_argument("--run-sheet", default=None, metavar="TSV",
-                   help="the campaign's run sheet (default: runs.tsv next to RUN_DIR, if there is one)")
-    p.add_argument("--verbose", action="store_true", help="log every stage's progress and flags on stderr (default: errors only)")
+    p.add_argument(
+        "--calibration",
+        required=True,
+        metavar="CAL.json",
+        help="hot-wire calibration JSON (the workflow's data/processed/<campaign>/calibration.json)",
+    )
+    p.add_argument(
+        "--out", default=None, metavar="DIR", help="output folder (default: ./<run_id> in the working directory)"
+    )
+    p.add_argument(
+        "--config",
+        default=None,
+        metavar="FILE",
+        help="config whose processing: section gives the settings (its paths resolve against its folder); "
+        "default: every setting at its default, the packaged MIT rig and compressor",
+    )
+    p.add_argument(
+        "--run-sheet",
+        default=None,
+        metavar="TSV",
+        help="the campaign's run sheet (default: runs.tsv next to RUN_DIR, if there is one)",
+    )
+    p.add_argument(
+        "--verbose", action="store_true", help="log every stage's progress and flags on stderr (default: errors only)"
+    )
     add_json_option(p, "a summary (outputs, kind, flags)")
     p.set_defaults(func=_cmd_process)
 
@@ -73,8 +90,10 @@ def _check_out(out: Path, run_dir: Path) -> None:
     campaign = run_dir.resolve().parent
     o = out.resolve()
     if o == campaign or campaign in o.parents:
-        raise ValueError(f"--out {out}: expected a folder outside the campaign folder {campaign} "
-                         "(a recorded campaign is only read), found one inside it")
+        raise ValueError(
+            f"--out {out}: expected a folder outside the campaign folder {campaign} "
+            "(a recorded campaign is only read), found one inside it"
+        )
     if o.exists() and not o.is_dir():
         raise ValueError(f"--out {out}: expected a folder, found a file")
 
@@ -107,13 +126,24 @@ def process_run_folder(run_dir, calibration, out_dir, proc: dict, *, run_sheet=N
     run_dir, out_dir = Path(run_dir), Path(out_dir)
     calibration = Path(calibration)
     if not calibration.is_file():
-        raise FileNotFoundError(2, "no such calibration file" if not calibration.exists() else
-                                "expected a calibration JSON file, found a directory", str(calibration))
+        raise FileNotFoundError(
+            2,
+            "no such calibration file"
+            if not calibration.exists()
+            else "expected a calibration JSON file, found a directory",
+            str(calibration),
+        )
     out_dir.mkdir(parents=True, exist_ok=True)
     outputs = {"interim": out_dir / "interim.h5"}
     # ingest (the workflow: processing_ingest_<batch> / processing_batch_<batch>)
-    run_ingest(run_dir, outputs["interim"], checks=proc.get("consistency"), rig=proc.get("rig"),
-               plausibility=proc.get("plausibility"), run_sheet=run_sheet)
+    run_ingest(
+        run_dir,
+        outputs["interim"],
+        checks=proc.get("consistency"),
+        rig=proc.get("rig"),
+        plausibility=proc.get("plausibility"),
+        run_sheet=run_sheet,
+    )
     data = read_interim(outputs["interim"])
     kind = str(data.run.get("kind", ""))
     # the workflow's chain after ingest (analysis.processing.steps.process_run, as its batch jobs run it)
@@ -125,24 +155,33 @@ def process_run_folder(run_dir, calibration, out_dir, proc: dict, *, run_sheet=N
     res = process_run(outputs, proc, calibration)
     flags = res["flags"] if res["flags"] is not None else list(data.flags)
     unusable = res["unusable"]
-    return {"run_id": data.run_id, "kind": kind, "outputs": {k: str(v) for k, v in outputs.items()},
-            "flags": flags, "unusable": unusable}
+    return {
+        "run_id": data.run_id,
+        "kind": kind,
+        "outputs": {k: str(v) for k, v in outputs.items()},
+        "flags": flags,
+        "unusable": unusable,
+    }
 
 
 def _cmd_process(args) -> int:
     # the flags are in the output (text, --json, the report); stderr gets errors only, or every stage's log
-    logging.basicConfig(level=logging.INFO if args.verbose else logging.ERROR,
-                        format="stallscope: %(levelname)s: %(name)s: %(message)s")
+    logging.basicConfig(
+        level=logging.INFO if args.verbose else logging.ERROR, format="stallscope: %(levelname)s: %(name)s: %(message)s"
+    )
     run_dir = Path(args.run_dir)
     if not run_dir.is_dir():
-        raise FileNotFoundError(2, "no such run folder" if not run_dir.exists() else
-                                "expected a run folder, found a file", str(run_dir))
+        raise FileNotFoundError(
+            2, "no such run folder" if not run_dir.exists() else "expected a run folder, found a file", str(run_dir)
+        )
     out = Path(args.out) if args.out else Path.cwd() / run_dir.resolve().name
     _check_out(out, run_dir)
     proc = processing_settings(args.config)
     res = process_run_folder(run_dir, args.calibration, out, proc, run_sheet=args.run_sheet)
-    lines = [f"{res['run_id']} ({res['kind']}): {len(res['flags'])} flag(s)"
-             + (f"; UNUSABLE: {res['unusable']}" if res["unusable"] else "")]
+    lines = [
+        f"{res['run_id']} ({res['kind']}): {len(res['flags'])} flag(s)"
+        + (f"; UNUSABLE: {res['unusable']}" if res["unusable"] else "")
+    ]
     lines += [f"  flag: {f}" for f in res["flags"]]
     lines += [f"  {name}: {path}" for name, path in res["outputs"].items()]
     return emit(args, res, "\n".join(lines))

@@ -10,21 +10,45 @@ from __future__ import annotations
 
 import numpy as np
 
-from analysis.report.plots import (axes_note, db_magnitude, db_power, figure, finish_axes, new_figure, phase_axis,
-                                   shade_sector)
+from analysis.report.plots import (
+    axes_note,
+    db_magnitude,
+    db_power,
+    figure,
+    finish_axes,
+    new_figure,
+    phase_axis,
+    shade_sector,
+)
 
 __all__ = [
-    "fig_psds", "fig_psd_model", "fig_transfer_block", "fig_transfer_operating_points", "fig_fir_filters",
-    "fig_stall_inception", "fig_std_by_sign", "fig_harmonics_prestall", "fig_calibration", "fig_psd_difference",
-    "fig_transfer_magnitudes", "fig_envelope", "coupling_note", "fig_static_pressure_profile", "fig_flow_profile",
-    "fig_pressure_profiles", "fig_tangential_velocity", "fig_speed_line",
+    "fig_psds",
+    "fig_psd_model",
+    "fig_transfer_block",
+    "fig_transfer_operating_points",
+    "fig_fir_filters",
+    "fig_stall_inception",
+    "fig_std_by_sign",
+    "fig_harmonics_prestall",
+    "fig_calibration",
+    "fig_psd_difference",
+    "fig_transfer_magnitudes",
+    "fig_envelope",
+    "coupling_note",
+    "fig_static_pressure_profile",
+    "fig_flow_profile",
+    "fig_pressure_profiles",
+    "fig_tangential_velocity",
+    "fig_speed_line",
 ]
 
 #: edges of the 120-degree distorted sector of the main screen (centre 180 deg), drawn on the profile figures
 SECTOR_EDGES_DEG = (120.0, 240.0)
 
 
-def fig_psds(spectra: dict, *, fmax: float = 1.6, title: str = "", overlay: dict | None = None, overlay_label: str = ""):
+def fig_psds(
+    spectra: dict, *, fmax: float = 1.6, title: str = "", overlay: dict | None = None, overlay_label: str = ""
+):
     """PSDs of harmonics 0..3: positive frequencies solid, negative dashed (Figs 4.15, 4.16, 5.3).
 
     Parameters
@@ -37,7 +61,7 @@ def fig_psds(spectra: dict, *, fmax: float = 1.6, title: str = "", overlay: dict
         for label, s in spectra.items():
             f = s.frequency
             pos, neg = f > 0, f < 0
-            line, = ax.plot(f[pos], db_power(s.psd[n, pos]), "-", lw=1, label=f"{label} +f")
+            (line,) = ax.plot(f[pos], db_power(s.psd[n, pos]), "-", lw=1, label=f"{label} +f")
             ax.plot(-f[neg], db_power(s.psd[n, neg]), "--", lw=1, color=line.get_color(), label=f"{label} -f")
         for label, s in (overlay or {}).items():
             f = s.frequency
@@ -133,7 +157,15 @@ def fig_transfer_block(frd, pairs, *, model=None, uniform=None, title: str = "",
             _mag_phase(ax_m, ax_p, np.asarray(w), G[p, q], style="-", label="XHG model", color="C0")
         _mag_phase(ax_m, ax_p, frd.frequency, frd.response[p, q], frd.std[p, q], label="experiment", color="C3")
         if uniform is not None and p == q:
-            _mag_phase(ax_m, ax_p, uniform.frequency, uniform.response[p, q], style="--", label="uniform flow exp.", color="0.4")
+            _mag_phase(
+                ax_m,
+                ax_p,
+                uniform.frequency,
+                uniform.response[p, q],
+                style="--",
+                label="uniform flow exp.",
+                color="0.4",
+            )
         ax_m.set_title(f"δγ̃{q} → δφ̃{p}", fontsize=9)
         ax_m.set_ylabel("|g| [dB]")
         _style_transfer_axes(ax_m, ax_p, fmax)
@@ -172,8 +204,16 @@ def fig_transfer_operating_points(frds: list, labels: list, p: int, q: int, *, m
     return fig
 
 
-def fig_transfer_magnitudes(frds: list, labels: list, *, models=None, notes: list | None = None, title: str = "",
-                            fmax: float = 3.0, floor_db: float | None = None):
+def fig_transfer_magnitudes(
+    frds: list,
+    labels: list,
+    *,
+    models=None,
+    notes: list | None = None,
+    title: str = "",
+    fmax: float = 3.0,
+    floor_db: float | None = None,
+):
     """Magnitudes of the full 4x4 G at one or more operating points, model beside the points (Fig. 5.6).
 
     Parameters
@@ -193,8 +233,9 @@ def fig_transfer_magnitudes(frds: list, labels: list, *, models=None, notes: lis
         Bottom of the magnitude axes (dB); default 10 dB below the smallest measured magnitude.
     """
     n_out, n_in = frds[0].response.shape[:2]
-    fig, axes = new_figure(n_out, n_in, figsize=(12, 10 + 0.18 * len(notes or [])), sharex=True, sharey=True,
-                             squeeze=False)
+    fig, axes = new_figure(
+        n_out, n_in, figsize=(12, 10 + 0.18 * len(notes or [])), sharex=True, sharey=True, squeeze=False
+    )
     colors = ["C3", "C0", "C2", "C1"]
     mags = [np.abs(f.response[np.isfinite(f.response)]) for f in frds]
     lo_all = min((m[m > 0].min() for m in mags if (m > 0).any()), default=1e-3)
@@ -216,8 +257,14 @@ def fig_transfer_magnitudes(frds: list, labels: list, *, models=None, notes: lis
                     if np.all(np.abs(g_m) < 1e-9):
                         zero_model = True
                     else:
-                        ax.plot(w, db_magnitude(g_m), "-", lw=1.0, color=color,
-                                label=f"model, {labels[k]}" if (p, q) == (0, 0) else None)
+                        ax.plot(
+                            w,
+                            db_magnitude(g_m),
+                            "-",
+                            lw=1.0,
+                            color=color,
+                            label=f"model, {labels[k]}" if (p, q) == (0, 0) else None,
+                        )
                 g = frd.response[p, q]
                 ok = np.isfinite(g)
                 if not ok.any():
@@ -228,10 +275,20 @@ def fig_transfer_magnitudes(frds: list, labels: list, *, models=None, notes: lis
                     s_ = np.asarray(frd.std[p, q])[ok]
                     lo = np.where(mag > s_, 20 * np.log10(np.maximum(mag - s_, 1e-12)), floor)
                     hi = 20 * np.log10(mag + s_)
-                    ax.errorbar(frd.frequency[ok], db, yerr=[db - lo, hi - db], fmt="o", ms=2.5, lw=0.6, color=color,
-                                label=labels[k] if (p, q) == (0, 0) else None)
+                    ax.errorbar(
+                        frd.frequency[ok],
+                        db,
+                        yerr=[db - lo, hi - db],
+                        fmt="o",
+                        ms=2.5,
+                        lw=0.6,
+                        color=color,
+                        label=labels[k] if (p, q) == (0, 0) else None,
+                    )
                 else:
-                    ax.plot(frd.frequency[ok], db, "o", ms=2.5, color=color, label=labels[k] if (p, q) == (0, 0) else None)
+                    ax.plot(
+                        frd.frequency[ok], db, "o", ms=2.5, color=color, label=labels[k] if (p, q) == (0, 0) else None
+                    )
             if zero_model:
                 axes_note(ax, "model: 0", 0.03, 0.05)
             ax.set_title(f"δγ̃{q} → δφ̃{p}", fontsize=8)
@@ -366,13 +423,17 @@ def fig_calibration(pairs, fits, *, max_wires: int = 16, pitot=None, wire_angles
         for p in fp0:
             rel = (p.probe_deg - p.screen_deg) % 360
             star = abs(((p.screen_deg - b0) % 90.0)) > 1e-6
-            top.plot(rel, p.velocity, "*" if star else "o", color="C1" if star else "C0", ms=6 if star else 4, mfc="none")
+            top.plot(
+                rel, p.velocity, "*" if star else "o", color="C1" if star else "C0", ms=6 if star else 4, mfc="none"
+            )
         if wire_angles_deg is not None:
             for a in wire_angles_deg:
                 top.axvline(a, color="0.8", lw=0.6, zorder=0)
         top.set_xlabel("angle relative to the screen, θ − a [deg]  (grid: hot-wire angles)")
         top.set_ylabel("Pitot velocity [m/s]")
-        top.set_title("§2.4.1 alignment, first calibration flow: o = scans (a), * = scans (c) after 22.5° rotation", fontsize=9)
+        top.set_title(
+            "§2.4.1 alignment, first calibration flow: o = scans (a), * = scans (c) after 22.5° rotation", fontsize=9
+        )
     for w in range(max_wires):
         ax = fig.add_subplot(gs[1 + w // 4, w % 4])
         E = np.array([h.voltage for h, p in pairs if h.wire == w])
@@ -405,15 +466,16 @@ def coupling_note(summary: dict, metadata: dict) -> str:
         The set's FRD metadata (``flow_label``, ``mean_flow``).
     """
     c, m = summary, metadata
-    return (f"{m.get('flow_label', '')} (φ={m['mean_flow']:.3f}): diag max {c['diagonal_max_db']:+.1f} dB; off-diag max "
-            f"{c['off_diagonal_max_db']:+.1f} dB, ≤ {c['off_diagonal_over_diagonal_max_db']:+.1f} dB re g_qq; median |g|/STD "
-            f"{c['off_diagonal_median_over_std']:.2f} (noise: 0.83); > 3 STD: {c['off_diagonal_beyond_3std']} of "
-            f"{c['off_diagonal_points']}")
+    return (
+        f"{m.get('flow_label', '')} (φ={m['mean_flow']:.3f}): diag max {c['diagonal_max_db']:+.1f} dB; off-diag max "
+        f"{c['off_diagonal_max_db']:+.1f} dB, ≤ {c['off_diagonal_over_diagonal_max_db']:+.1f} dB re g_qq; median |g|/STD "
+        f"{c['off_diagonal_median_over_std']:.2f} (noise: 0.83); > 3 STD: {c['off_diagonal_beyond_3std']} of "
+        f"{c['off_diagonal_points']}"
+    )
 
 
 # ---------------------------------------------------------------------------------------------- steady state
-def fig_static_pressure_profile(profiles, theta_deg, static_model, *, title: str = "",
-                                sector_deg=SECTOR_EDGES_DEG):
+def fig_static_pressure_profile(profiles, theta_deg, static_model, *, title: str = "", sector_deg=SECTOR_EDGES_DEG):
     """Static pressure at x_m around the annulus, experiment and model, each about its mean (Fig. 4.1).
 
     Parameters

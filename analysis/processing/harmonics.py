@@ -100,17 +100,13 @@ def sensor_harmonics(
     angles = np.asarray(angles_deg, dtype=float)
     x = np.moveaxis(values, axis, -1)
     if x.shape[-1] != angles.size:
-        raise ProcessingError(
-            f"sensor axis has {x.shape[-1]} entries but {angles.size} sensor angles were given"
-        )
+        raise ProcessingError(f"sensor axis has {x.shape[-1]} entries but {angles.size} sensor angles were given")
     keep = np.ones(angles.size, bool) if valid is None else np.asarray(valid, bool)
     if keep.shape != angles.shape:
         raise ProcessingError(f"valid mask has shape {keep.shape}, expected {angles.shape}")
     n_valid = int(keep.sum())
     if 2 * n_max + 1 > n_valid:
-        raise ProcessingError(
-            f"harmonics 0..{n_max} need at least {2 * n_max + 1} working sensors, found {n_valid}"
-        )
+        raise ProcessingError(f"harmonics 0..{n_max} need at least {2 * n_max + 1} working sensors, found {n_valid}")
     th = np.deg2rad(angles[keep])
     n_use = n_max
     if n_fit == "auto":
@@ -239,7 +235,9 @@ def perturbation_std_by_sign(dphi: np.ndarray, *, axis: int = 0) -> tuple[np.nda
     return std_pos, std_neg
 
 
-def wave_envelope(mode_real_layout: np.ndarray, angles_deg: np.ndarray, n_times: int = 5) -> tuple[np.ndarray, np.ndarray]:
+def wave_envelope(
+    mode_real_layout: np.ndarray, angles_deg: np.ndarray, n_times: int = 5
+) -> tuple[np.ndarray, np.ndarray]:
     """Wave forms and envelope of a single-frequency mode around the annulus (Eqs. 4.6-4.8, Fig. 4.10).
 
     Parameters

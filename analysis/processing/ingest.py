@@ -34,8 +34,17 @@ from analysis.processing import ProcessingError
 
 log = logging.getLogger(__name__)
 
-__all__ = ["RunData", "ingest_run", "align_agv_clock", "ClockAlignment", "write_interim", "read_interim", "detect_bad_samples",
-           "resample_to", "rotor_frequency"]
+__all__ = [
+    "RunData",
+    "ingest_run",
+    "align_agv_clock",
+    "ClockAlignment",
+    "write_interim",
+    "read_interim",
+    "detect_bad_samples",
+    "resample_to",
+    "rotor_frequency",
+]
 
 INTERIM_FORMAT = "stallscope-interim-run"
 
@@ -72,7 +81,9 @@ class RunData:
     scans: list  # list of dicts: name, screen_angle_deg, ambient_pressure_Pa, ambient_temperature_K, table
     dead_wires: list = field(default_factory=list)  # excluded wires: dead or saturated (reasons in flags)
     flags: list = field(default_factory=list)
-    plausibility: list = field(default_factory=list)  # plausibility findings (dicts: severity, file, field, expected, found)
+    plausibility: list = field(
+        default_factory=list
+    )  # plausibility findings (dicts: severity, file, field, expected, found)
 
     @property
     def rotor_hz(self) -> float:
@@ -116,8 +127,9 @@ def _record_files(run_dir: Path, manifest: dict, instrument: str) -> list[str]:
     return [e["file"] for e in manifest["files"] if e["instrument"] == instrument]
 
 
-def ingest_run(run_dir: str | Path, *, checks: dict | None = None, rig=None, thresholds: dict | None = None,
-               run_sheet=None) -> RunData:
+def ingest_run(
+    run_dir: str | Path, *, checks: dict | None = None, rig=None, thresholds: dict | None = None, run_sheet=None
+) -> RunData:
     """Read, validate and convert one run folder.
 
     Parameters
@@ -158,8 +170,15 @@ def ingest_run(run_dir: str | Path, *, checks: dict | None = None, rig=None, thr
     manifest, parsed = checked["manifest"], checked["files"]
     run = dict(manifest.get("run", {}))
     run_id = manifest["run_id"]
-    judge = _RunChecks(run_dir, manifest, checked["flags"], rig=rig, checks=checks, thresholds=thresholds,
-                       sheet=dict(sheet_row) if sheet_row is not None else run)
+    judge = _RunChecks(
+        run_dir,
+        manifest,
+        checked["flags"],
+        rig=rig,
+        checks=checks,
+        thresholds=thresholds,
+        sheet=dict(sheet_row) if sheet_row is not None else run,
+    )
 
     hw_files = sorted(_record_files(run_dir, manifest, "hotwire"), key=_natural)
     agv_files = _record_files(run_dir, manifest, "agv")
@@ -183,14 +202,31 @@ def ingest_run(run_dir: str | Path, *, checks: dict | None = None, rig=None, thr
     scans = []
     for name in scan_files:
         s = parsed[name]
-        scans.append({"name": name, "screen_angle_deg": s.screen_angle_deg, "ambient_pressure_Pa": s.ambient_pressure_Pa,
-                      "ambient_temperature_K": s.ambient_temperature_K, "table": s.table[["port", "channel", "pressure_Pa"]].copy()})
+        scans.append(
+            {
+                "name": name,
+                "screen_angle_deg": s.screen_angle_deg,
+                "ambient_pressure_Pa": s.ambient_pressure_Pa,
+                "ambient_temperature_K": s.ambient_temperature_K,
+                "table": s.table[["port", "channel", "pressure_Pa"]].copy(),
+            }
+        )
     # dead / saturated wires: judged per record against the ADC resolution and the other wires (check_wire_signals)
     dead = sorted(int(w) for w in excluded)
     flags = judge.flags
-    data = RunData(run_id, run, float(fs) if fs else float("nan"), np.asarray(angles) if angles is not None else np.array([]),
-                   float(x_m) if x_m is not None else float("nan"), vanes, records, scans, dead, flags,
-                   [f.to_dict() for f in judge.findings])
+    data = RunData(
+        run_id,
+        run,
+        float(fs) if fs else float("nan"),
+        np.asarray(angles) if angles is not None else np.array([]),
+        float(x_m) if x_m is not None else float("nan"),
+        vanes,
+        records,
+        scans,
+        dead,
+        flags,
+        [f.to_dict() for f in judge.findings],
+    )
     if records:
         rotor_frequency(np.concatenate([r.rotor_hz for r in records]))
     for f in flags:
@@ -232,18 +268,35 @@ def _hotwire_record(name: str, hw, judge: _RunChecks):
 
     thr, rigcfg = judge.thr, judge.rig
     labels = [f"{p} at {a:g} deg" for p, a in zip(hw.probe_ids, hw.sensor_angles_deg)]
-    judge(pl.check_angles(hw.sensor_angles_deg, rigcfg.hotwire_angles_deg, path=hw.path, dataset="acquisition/hotwire/sensor_angles",
-                          labels=list(hw.probe_ids), rig_path=rigcfg.path, thresholds=thr)
-          + pl.check_hotwire_trigger(hw.trigger_time, hw.time, path=hw.path, thresholds=thr)
-          + pl.check_hotwire_conditions(hw.attrs, hw.screen_angle_deg, path=hw.path, limits=judge.limits)
-          + pl.check_duration(hw.n_samples, hw.sample_rate, judge.sheet, path=hw.path, thresholds=thr))
+    judge(
+        pl.check_angles(
+            hw.sensor_angles_deg,
+            rigcfg.hotwire_angles_deg,
+            path=hw.path,
+            dataset="acquisition/hotwire/sensor_angles",
+            labels=list(hw.probe_ids),
+            rig_path=rigcfg.path,
+            thresholds=thr,
+        )
+        + pl.check_hotwire_trigger(hw.trigger_time, hw.time, path=hw.path, thresholds=thr)
+        + pl.check_hotwire_conditions(hw.attrs, hw.screen_angle_deg, path=hw.path, limits=judge.limits)
+        + pl.check_duration(hw.n_samples, hw.sample_rate, judge.sheet, path=hw.path, thresholds=thr)
+    )
     bits = int(hw.adc_bits)  # the dataset's attribute (the reader checks it is there)
     bad = detect_bad_samples(hw.counts, bits)
     volt = np.where(bad, np.nan, hw.voltages)
     rail_found, saturated = pl.check_rails(hw.counts, bits, path=hw.path, labels=labels, thresholds=thr)
     judge(rail_found)
-    wire_found, dead_here = pl.check_wire_signals(hw.counts, volt, conversion=hw.conversion, adc_bits=bits, path=hw.path,
-                                                  labels=labels, thresholds=thr, skip=saturated)
+    wire_found, dead_here = pl.check_wire_signals(
+        hw.counts,
+        volt,
+        conversion=hw.conversion,
+        adc_bits=bits,
+        path=hw.path,
+        labels=labels,
+        thresholds=thr,
+        skip=saturated,
+    )
     judge(wire_found)
     railed = np.zeros(hw.counts.shape[1], bool)
     railed[saturated + dead_here] = True  # excluded wires: their rail samples are not a burst
@@ -251,8 +304,10 @@ def _hotwire_record(name: str, hw, judge: _RunChecks):
     n_bad_rows = int(rows.sum())
     if n_bad_rows:
         full = np.all(bad[:, ~railed], axis=1)
-        judge.flags.append(f"{name}: {n_bad_rows} samples at an ADC rail (saturation or drop-out) set to NaN "
-                           f"({int(full.sum())} on all working channels, first at t = {hw.time[np.argmax(rows)]:.3f} s)")
+        judge.flags.append(
+            f"{name}: {n_bad_rows} samples at an ADC rail (saturation or drop-out) set to NaN "
+            f"({int(full.sum())} on all working channels, first at t = {hw.time[np.argmax(rows)]:.3f} s)"
+        )
     rotor = hw.rotor_speed_hz
     rec = HotwireRecord(name, hw.time, volt, rotor, hw.throttle, hw.screen_angle_deg, hw.trigger_time)
     try:
@@ -271,17 +326,36 @@ def _align_agv_record(rec: HotwireRecord, name: str, hw, agv_name: str, agv, jud
     fs = hw.sample_rate
     # same acquisition: validate_run checked the trigger ids of this pair (check_trigger)
     vanes = agv.vane_angles_deg
-    judge(pl.check_angles(agv.vane_angles_deg, rigcfg.vane_angles_deg, path=agv.path, dataset="acquisition/vane_angles",
-                          labels=[f"vane {k + 1}" for k in range(len(vanes))], rig_path=rigcfg.path, thresholds=thr)
-          + pl.check_encoder(agv.encoder_counts, agv.counts_per_rev, agv.sample_rate, path=agv.path,
-                             vane_angles_deg=agv.vane_angles_deg, rig=rigcfg, thresholds=thr))
-    clock = align_agv_clock(agv.time, agv.commanded_deg, agv.trigger_time, hw.trigger_time, hw.time[0],
-                            fs, agv.sample_rate)
+    judge(
+        pl.check_angles(
+            agv.vane_angles_deg,
+            rigcfg.vane_angles_deg,
+            path=agv.path,
+            dataset="acquisition/vane_angles",
+            labels=[f"vane {k + 1}" for k in range(len(vanes))],
+            rig_path=rigcfg.path,
+            thresholds=thr,
+        )
+        + pl.check_encoder(
+            agv.encoder_counts,
+            agv.counts_per_rev,
+            agv.sample_rate,
+            path=agv.path,
+            vane_angles_deg=agv.vane_angles_deg,
+            rig=rigcfg,
+            thresholds=thr,
+        )
+    )
+    clock = align_agv_clock(
+        agv.time, agv.commanded_deg, agv.trigger_time, hw.trigger_time, hw.time[0], fs, agv.sample_rate
+    )
     judge(pl.check_agv_clock(agv, hw, clock, rig=rigcfg, thresholds=thr))
     t_daq = clock.to_daq(agv.time)
     rec.clock = clock
-    note = (f"{agv_name}: AGV clock aligned by {clock.method} ({clock.n_steps} command steps): "
-            f"offset {clock.offset:+.6f} s, drift {clock.drift_ppm:+.1f} ppm, timing uncertainty {1e6 * clock.timing_std_s:.0f} us")
+    note = (
+        f"{agv_name}: AGV clock aligned by {clock.method} ({clock.n_steps} command steps): "
+        f"offset {clock.offset:+.6f} s, drift {clock.drift_ppm:+.1f} ppm, timing uncertainty {1e6 * clock.timing_std_s:.0f} us"
+    )
     log.info("%s: %s", run_id, note)
     if clock.method != "command steps":
         judge.flags.append(note + " (rate error not measurable: no command steps)")
@@ -372,7 +446,9 @@ def _latching_fit(t_tick: np.ndarray, t_det: np.ndarray, period: float, max_drif
     return float(tm + a_mid - b * tm), float(b), timing_std
 
 
-def align_agv_clock(agv_time, commanded, agv_trigger, daq_trigger, daq_t0, daq_rate, ctrl_rate, *, min_steps: int = 20) -> ClockAlignment:
+def align_agv_clock(
+    agv_time, commanded, agv_trigger, daq_trigger, daq_t0, daq_rate, ctrl_rate, *, min_steps: int = 20
+) -> ClockAlignment:
     """Align the drifting AGV-controller clock to the DAQ clock (trigger + command steps).
 
     The trigger alone gives the offset to within one controller tick (the pulse is latched at the next
@@ -399,8 +475,13 @@ def align_agv_clock(agv_time, commanded, agv_trigger, daq_trigger, daq_t0, daq_r
     cmd = np.asarray(commanded, float)
     changed = np.flatnonzero(np.any(cmd[1:] != cmd[:-1], axis=1)) + 1
     # trigger only: latched at the next tick (mean delay half a tick) and an unknown rate error (< 100 ppm)
-    trig_only = ClockAlignment(agv_trigger - 0.5 / ctrl_rate - daq_trigger, 1.0, "trigger only", int(changed.size),
-                               timing_std_s=float(np.hypot(0.5 / ctrl_rate / np.sqrt(3.0), 5e-5 * (t[-1] - t[0]) / np.sqrt(3.0))))
+    trig_only = ClockAlignment(
+        agv_trigger - 0.5 / ctrl_rate - daq_trigger,
+        1.0,
+        "trigger only",
+        int(changed.size),
+        timing_std_s=float(np.hypot(0.5 / ctrl_rate / np.sqrt(3.0), 5e-5 * (t[-1] - t[0]) / np.sqrt(3.0))),
+    )
     if changed.size < min_steps:
         return trig_only
     tc = t[changed] - 0.5 / ctrl_rate
@@ -415,12 +496,16 @@ def align_agv_clock(agv_time, commanded, agv_trigger, daq_trigger, daq_t0, daq_r
     rate, offset = np.polyfit(t_tick - daq_t0, tc, 1)
     offset = offset - rate * daq_t0
     # the trigger is latched the same way (next controller tick): one more constraint
-    refined = _latching_fit(np.append(t_tick, daq_trigger), np.append(tc + 0.5 / ctrl_rate, agv_trigger), 1.0 / ctrl_rate)
+    refined = _latching_fit(
+        np.append(t_tick, daq_trigger), np.append(tc + 0.5 / ctrl_rate, agv_trigger), 1.0 / ctrl_rate
+    )
     timing_std = 0.5 / ctrl_rate / np.sqrt(3.0)
     if refined is not None:
         offset, rate, timing_std = refined
     resid = tc - (offset + rate * t_tick)
-    return ClockAlignment(float(offset), float(rate), "command steps", int(changed.size), float(np.std(resid)), float(timing_std))
+    return ClockAlignment(
+        float(offset), float(rate), "command steps", int(changed.size), float(np.std(resid)), float(timing_std)
+    )
 
 
 def _natural(name: str):
@@ -455,15 +540,33 @@ def write_interim(data: RunData, path: str | Path) -> Path:
                 if r.temperature_K is not None:
                     g.attrs["temperature_K"] = r.temperature_K
                 if r.clock is not None:
-                    g.attrs["agv_clock"] = json.dumps({"offset": r.clock.offset, "rate": r.clock.rate, "method": r.clock.method,
-                                                       "n_steps": r.clock.n_steps, "residual_s": r.clock.residual_s,
-                                                       "timing_std_s": r.clock.timing_std_s})
-                for key, arr, unit in (("time", r.time, "s"), ("voltage", r.voltage, "V"), ("rotor_speed", r.rotor_hz, "rev/s"),
-                                       ("throttle", r.throttle, "fraction open"), ("agv_deflection", r.agv_deg, "deg"),
-                                       ("agv_commanded", r.commanded_deg, "deg"), ("agv_reference", r.reference_deg, "deg")):
+                    g.attrs["agv_clock"] = json.dumps(
+                        {
+                            "offset": r.clock.offset,
+                            "rate": r.clock.rate,
+                            "method": r.clock.method,
+                            "n_steps": r.clock.n_steps,
+                            "residual_s": r.clock.residual_s,
+                            "timing_std_s": r.clock.timing_std_s,
+                        }
+                    )
+                for key, arr, unit in (
+                    ("time", r.time, "s"),
+                    ("voltage", r.voltage, "V"),
+                    ("rotor_speed", r.rotor_hz, "rev/s"),
+                    ("throttle", r.throttle, "fraction open"),
+                    ("agv_deflection", r.agv_deg, "deg"),
+                    ("agv_commanded", r.commanded_deg, "deg"),
+                    ("agv_reference", r.reference_deg, "deg"),
+                ):
                     if arr is not None:
-                        d = g.create_dataset(key, data=np.asarray(arr, np.float64 if key == "time" else np.float32),
-                                             compression="gzip", compression_opts=1, shuffle=True)
+                        d = g.create_dataset(
+                            key,
+                            data=np.asarray(arr, np.float64 if key == "time" else np.float32),
+                            compression="gzip",
+                            compression_opts=1,
+                            shuffle=True,
+                        )
                         d.attrs["unit"] = unit
             for i, s in enumerate(data.scans):
                 g = f.create_group(f"scans/{i:03d}")
@@ -485,25 +588,59 @@ def read_interim(path: str | Path) -> RunData:
     path = Path(path)
     with h5py.File(path, "r") as f:
         if f.attrs.get("format") != INTERIM_FORMAT:
-            raise ProcessingError(f"{path}: expected an interim run file (format {INTERIM_FORMAT!r}), found {f.attrs.get('format')!r}")
+            raise ProcessingError(
+                f"{path}: expected an interim run file (format {INTERIM_FORMAT!r}), found {f.attrs.get('format')!r}"
+            )
         records = []
         for key in sorted(f.get("records", {})):
             g = f["records"][key]
             get = lambda k: np.asarray(g[k][()], float) if k in g else None  # noqa: E731
-            records.append(HotwireRecord(str(g.attrs["source"]), get("time"), get("voltage"), get("rotor_speed"), get("throttle"),
-                                         float(g.attrs["screen_angle_deg"]), float(g.attrs["trigger_time_s"]),
-                                         get("agv_deflection"), get("agv_reference"), get("agv_commanded"),
-                                         ClockAlignment(**json.loads(g.attrs["agv_clock"])) if "agv_clock" in g.attrs else None,
-                                         float(g.attrs["temperature_K"]) if "temperature_K" in g.attrs else None))
+            records.append(
+                HotwireRecord(
+                    str(g.attrs["source"]),
+                    get("time"),
+                    get("voltage"),
+                    get("rotor_speed"),
+                    get("throttle"),
+                    float(g.attrs["screen_angle_deg"]),
+                    float(g.attrs["trigger_time_s"]),
+                    get("agv_deflection"),
+                    get("agv_reference"),
+                    get("agv_commanded"),
+                    ClockAlignment(**json.loads(g.attrs["agv_clock"])) if "agv_clock" in g.attrs else None,
+                    float(g.attrs["temperature_K"]) if "temperature_K" in g.attrs else None,
+                )
+            )
         scans = []
         for key in sorted(f.get("scans", {})):
             g = f["scans"][key]
-            table = pd.DataFrame({"port": g["port"][()], "channel": [c.decode() for c in g["channel"][()]],
-                                  "pressure_Pa": g["pressure"][()]})
-            scans.append({"name": str(g.attrs["source"]), **{k: float(g.attrs[k]) for k in ("screen_angle_deg", "ambient_pressure_Pa",
-                                                                                              "ambient_temperature_K")}, "table": table})
-        return RunData(str(f.attrs["run_id"]), json.loads(f.attrs["run"]), float(f.attrs["sample_rate_hz"]),
-                       np.asarray(f["sensor_angles"][()]), float(f.attrs["axial_station"]),
-                       np.asarray(f["vane_angles"][()]) if "vane_angles" in f else None, records, scans,
-                       json.loads(f.attrs["dead_wires"]), json.loads(f.attrs["flags"]),
-                       json.loads(f.attrs["plausibility"]) if "plausibility" in f.attrs else [])
+            table = pd.DataFrame(
+                {
+                    "port": g["port"][()],
+                    "channel": [c.decode() for c in g["channel"][()]],
+                    "pressure_Pa": g["pressure"][()],
+                }
+            )
+            scans.append(
+                {
+                    "name": str(g.attrs["source"]),
+                    **{
+                        k: float(g.attrs[k])
+                        for k in ("screen_angle_deg", "ambient_pressure_Pa", "ambient_temperature_K")
+                    },
+                    "table": table,
+                }
+            )
+        return RunData(
+            str(f.attrs["run_id"]),
+            json.loads(f.attrs["run"]),
+            float(f.attrs["sample_rate_hz"]),
+            np.asarray(f["sensor_angles"][()]),
+            float(f.attrs["axial_station"]),
+            np.asarray(f["vane_angles"][()]) if "vane_angles" in f else None,
+            records,
+            scans,
+            json.loads(f.attrs["dead_wires"]),
+            json.loads(f.attrs["flags"]),
+            json.loads(f.attrs["plausibility"]) if "plausibility" in f.attrs else [],
+        )

@@ -15,8 +15,16 @@ import numpy as np
 
 from analysis.model import Compressor, Distortion, ModelSettings, OperatingPoint
 
-__all__ = ["model_overlay_settings", "linear_model", "row_operating_point", "model_transfer", "model_process_noise_psd",
-           "first_mode", "model_stall_flow", "mode_shape_real_layout"]
+__all__ = [
+    "model_overlay_settings",
+    "linear_model",
+    "row_operating_point",
+    "model_transfer",
+    "model_process_noise_psd",
+    "first_mode",
+    "model_stall_flow",
+    "mode_shape_real_layout",
+]
 
 
 def model_overlay_settings(model_cfg: dict) -> ModelSettings:
@@ -44,8 +52,9 @@ def _cached(compressor_yaml: str, distortion: Distortion, mean_flow: float, sett
     return settings.operating_point(_compressor(compressor_yaml), distortion, mean_flow)
 
 
-def linear_model(compressor_yaml, magnitude, extent_deg, mean_flow, *, center_deg=180.0,
-                 settings: ModelSettings | None = None) -> OperatingPoint:
+def linear_model(
+    compressor_yaml, magnitude, extent_deg, mean_flow, *, center_deg=180.0, settings: ModelSettings | None = None
+) -> OperatingPoint:
     """(steady state, linear model) of the model at one operating point (cached).
 
     Parameters
@@ -68,8 +77,9 @@ def linear_model(compressor_yaml, magnitude, extent_deg, mean_flow, *, center_de
     return _cached(str(compressor_yaml), dist, float(mean_flow), settings or ModelSettings())
 
 
-def row_operating_point(compressor_yaml, row, *, settings: ModelSettings | None = None,
-                        mean_flow: float | None = None) -> OperatingPoint:
+def row_operating_point(
+    compressor_yaml, row, *, settings: ModelSettings | None = None, mean_flow: float | None = None
+) -> OperatingPoint:
     """The model at the operating point of a run-sheet row or an FRD's metadata (cached).
 
     Parameters
@@ -120,8 +130,9 @@ def mode_shape_real_layout(lin, mode, n_max: int = 3) -> np.ndarray:
     return y[: 2 * n_max + 1]
 
 
-def model_stall_flow(compressor_yaml, magnitude, extent_deg, *, center_deg=180.0,
-                     settings: ModelSettings | None = None) -> float:
+def model_stall_flow(
+    compressor_yaml, magnitude, extent_deg, *, center_deg=180.0, settings: ModelSettings | None = None
+) -> float:
     """Stalling flow coefficient of the model (Table 4.1 model column) with ``settings`` (as :func:`linear_model`)."""
     dist = Distortion.square(magnitude=float(magnitude), extent_deg=float(extent_deg), center_deg=float(center_deg))
     return float((settings or ModelSettings()).stall_point(_compressor(str(compressor_yaml)), dist).mean_flow)

@@ -75,9 +75,27 @@ class ProcessedRun:
 def unusable_run(data: RunData, reason: str, flags: list | None = None) -> ProcessedRun:
     """Placeholder for a run whose harmonics would be wrong (kept so that reports can say why)."""
     e = np.zeros((0,))
-    return ProcessedRun(data.run_id, data.run, data.sample_rate, e, e, np.zeros((0, 16)), np.zeros((0, 4), complex),
-                        np.zeros((0, 4), complex), None, None, float("nan"), float("nan"), np.zeros(16, bool), np.full(16, np.nan),
-                        data.sensor_angles_deg, data.axial_station, np.full(16, np.nan), list(flags or data.flags) + [reason], reason)
+    return ProcessedRun(
+        data.run_id,
+        data.run,
+        data.sample_rate,
+        e,
+        e,
+        np.zeros((0, 16)),
+        np.zeros((0, 4), complex),
+        np.zeros((0, 4), complex),
+        None,
+        None,
+        float("nan"),
+        float("nan"),
+        np.zeros(16, bool),
+        np.full(16, np.nan),
+        data.sensor_angles_deg,
+        data.axial_station,
+        np.full(16, np.nan),
+        list(flags or data.flags) + [reason],
+        reason,
+    )
 
 
 def save_calibration(fits: list[cal.KingFit], path, extra: dict | None = None) -> None:
@@ -90,7 +108,10 @@ def save_calibration(fits: list[cal.KingFit], path, extra: dict | None = None) -
 def load_calibration(path) -> list[cal.KingFit]:
     """Read the calibration JSON written by :func:`save_calibration`."""
     data = json.loads(Path(path).read_text())
-    return [cal.KingFit(**{k: (np.inf if v is None and k.endswith("error") else v) for k, v in f.items()}) for f in data["fits"]]
+    return [
+        cal.KingFit(**{k: (np.inf if v is None and k.endswith("error") else v) for k, v in f.items()})
+        for f in data["fits"]
+    ]
 
 
 def process_run(
@@ -147,7 +168,11 @@ def process_run(
     sector = _vane_sector_factor(n_max, vane_sector_deg)
     agv_deg = r.agv_deg
     q_gain, q_var = None, 0.0
-    if agv_deg is not None and str(data.run.get("kind")) == "forced" and str(data.run.get("controller", "none") or "none") == "none":
+    if (
+        agv_deg is not None
+        and str(data.run.get("kind")) == "forced"
+        and str(data.run.get("controller", "none") or "none") == "none"
+    ):
         agv_deg, q_gain, q_var = _encoder_quantization_corrected(agv_deg)
     cal_var = _calibration_variance(r.voltage, fits, valid, n_valid)
     if agv_deg is not None and data.vane_angles_deg is not None:
@@ -156,12 +181,35 @@ def process_run(
         ref = hm.sensor_harmonics(np.deg2rad(r.reference_deg), data.vane_angles_deg, n_max) * sector
     n_nan = int(np.isnan(h[:, 0]).sum())
     if n_nan:
-        flags.append(f"{n_nan} samples ({100 * n_nan / h.shape[0]:.2f} %) are NaN (bad samples); spectra drop those segments")
+        flags.append(
+            f"{n_nan} samples ({100 * n_nan / h.shape[0]:.2f} %) are NaN (bad samples); spectra drop those segments"
+        )
     tau = 2 * np.pi * f_rot * (r.time - r.time[0])
     t_std = float(r.clock.timing_std_s) if (r.clock is not None and np.isfinite(r.clock.timing_std_s)) else 0.0
-    return ProcessedRun(data.run_id, data.run, data.sample_rate, r.time, tau, phi, h, h_xm, agv, ref, f_rot, u_w, valid,
-                        mean_phi, data.sensor_angles_deg, data.axial_station, applied.out_of_range, flags, "", t_std,
-                        cal_var + q_var, q_gain)
+    return ProcessedRun(
+        data.run_id,
+        data.run,
+        data.sample_rate,
+        r.time,
+        tau,
+        phi,
+        h,
+        h_xm,
+        agv,
+        ref,
+        f_rot,
+        u_w,
+        valid,
+        mean_phi,
+        data.sensor_angles_deg,
+        data.axial_station,
+        applied.out_of_range,
+        flags,
+        "",
+        t_std,
+        cal_var + q_var,
+        q_gain,
+    )
 
 
 def _check_usable_wires(data: RunData, valid: np.ndarray, n_max: int, n_wires: int) -> list[str]:
@@ -175,9 +223,11 @@ def _check_usable_wires(data: RunData, valid: np.ndarray, n_max: int, n_wires: i
         )
     if n_valid < n_wires:
         cond = hm.fit_condition(data.sensor_angles_deg, n_max, valid)
-        return [f"harmonic decomposition uses {n_valid} of {n_wires} wires (excluded {[int(w) + 1 for w in np.flatnonzero(~valid)]}); "
-                f"fit condition {cond:.1f} (1 = full ring)"
-                + ("; DEGRADED: higher harmonics leak into 0..3 and noise is amplified" if cond > 3 else "")]
+        return [
+            f"harmonic decomposition uses {n_valid} of {n_wires} wires (excluded {[int(w) + 1 for w in np.flatnonzero(~valid)]}); "
+            f"fit condition {cond:.1f} (1 = full ring)"
+            + ("; DEGRADED: higher harmonics leak into 0..3 and noise is amplified" if cond > 3 else "")
+        ]
     return []
 
 
@@ -228,10 +278,15 @@ def _calibration_variance(voltage: np.ndarray, fits: list, valid: np.ndarray, n_
     ``E|dy|^2 = |y|^2 (2/N^2) sum_w var(eps_w)``.
     """
     fin_v = np.isfinite(voltage)
-    e_mean = np.where(fin_v.any(axis=0), np.where(fin_v, voltage, 0.0).sum(axis=0) / np.maximum(fin_v.sum(axis=0), 1), np.nan)
-    var_w = np.array([cal.slope_relative_variance(fits[w], float(e_mean[w])) if valid[w] else 0.0 for w in range(len(fits))])
+    e_mean = np.where(
+        fin_v.any(axis=0), np.where(fin_v, voltage, 0.0).sum(axis=0) / np.maximum(fin_v.sum(axis=0), 1), np.nan
+    )
+    var_w = np.array(
+        [cal.slope_relative_variance(fits[w], float(e_mean[w])) if valid[w] else 0.0 for w in range(len(fits))]
+    )
     var_w = np.where(np.isfinite(var_w), var_w, 0.0)
     return float(2.0 * np.sum(var_w[valid]) / max(n_valid, 1) ** 2)
+
 
 def write_processed(p: ProcessedRun, path) -> Path:
     """Write a processed run (HDF5, atomic)."""
@@ -251,9 +306,19 @@ def write_processed(p: ProcessedRun, path) -> Path:
                 f.attrs[k] = getattr(p, k)
             if p.quantizer_gain is not None:
                 f.attrs["quantizer_gain"] = np.asarray(p.quantizer_gain, float)
-            for k, unit in (("time", "s"), ("tau", "1"), ("phi", "1"), ("harmonics", "1"), ("harmonics_xm", "1"),
-                            ("agv", "rad"), ("reference", "rad"), ("valid", "bool"), ("mean_phi", "1"),
-                            ("sensor_angles_deg", "deg"), ("out_of_range", "fraction")):
+            for k, unit in (
+                ("time", "s"),
+                ("tau", "1"),
+                ("phi", "1"),
+                ("harmonics", "1"),
+                ("harmonics_xm", "1"),
+                ("agv", "rad"),
+                ("reference", "rad"),
+                ("valid", "bool"),
+                ("mean_phi", "1"),
+                ("sensor_angles_deg", "deg"),
+                ("out_of_range", "fraction"),
+            ):
                 v = getattr(p, k)
                 if v is not None:
                     arr = np.asarray(v)
@@ -270,13 +335,30 @@ def read_processed(path) -> ProcessedRun:
         if f.attrs.get("format") != PROCESSED_FORMAT:
             raise ProcessingError(f"{path}: expected format {PROCESSED_FORMAT!r}, found {f.attrs.get('format')!r}")
         g = lambda k: f[k][()] if k in f else None  # noqa: E731
-        return ProcessedRun(str(f.attrs["run_id"]), json.loads(f.attrs["run"]), float(f.attrs["fs"]), g("time"), g("tau"),
-                            g("phi"), g("harmonics"), g("harmonics_xm"), g("agv"), g("reference"), float(f.attrs["f_rotor_hz"]),
-                            float(f.attrs["wheel_speed"]), g("valid").astype(bool), g("mean_phi"), g("sensor_angles_deg"),
-                            float(f.attrs["axial_station"]), g("out_of_range"), json.loads(f.attrs["flags"]),
-                            str(f.attrs.get("unusable", "")), float(f.attrs.get("timing_std_s", 0.0)),
-                            float(f.attrs.get("gain_var_rel", 0.0)),
-                            np.asarray(f.attrs["quantizer_gain"], float) if "quantizer_gain" in f.attrs else None)
+        return ProcessedRun(
+            str(f.attrs["run_id"]),
+            json.loads(f.attrs["run"]),
+            float(f.attrs["fs"]),
+            g("time"),
+            g("tau"),
+            g("phi"),
+            g("harmonics"),
+            g("harmonics_xm"),
+            g("agv"),
+            g("reference"),
+            float(f.attrs["f_rotor_hz"]),
+            float(f.attrs["wheel_speed"]),
+            g("valid").astype(bool),
+            g("mean_phi"),
+            g("sensor_angles_deg"),
+            float(f.attrs["axial_station"]),
+            g("out_of_range"),
+            json.loads(f.attrs["flags"]),
+            str(f.attrs.get("unusable", "")),
+            float(f.attrs.get("timing_std_s", 0.0)),
+            float(f.attrs.get("gain_var_rel", 0.0)),
+            np.asarray(f.attrs["quantizer_gain"], float) if "quantizer_gain" in f.attrs else None,
+        )
 
 
 # ============================================================================ spectra of a run
@@ -374,8 +456,10 @@ def correlate_forced_run(
     a, b = 0, y.shape[1]
     if not finite.all():
         a, b = _longest_finite_stretch(finite)
-        flags.append(f"{p.run_id}: {int((~finite).sum())} non-finite samples in the excitation record; "
-                     f"correlating the longest finite stretch {a / p.fs:.2f}-{b / p.fs:.2f} s")
+        flags.append(
+            f"{p.run_id}: {int((~finite).sum())} non-finite samples in the excitation record; "
+            f"correlating the longest finite stretch {a / p.fs:.2f}-{b / p.fs:.2f} s"
+        )
     if b - a < 2:
         flags.append(f"{p.run_id}: empty excitation segment (no finite samples); point dropped")
         return None, flags
@@ -392,10 +476,19 @@ def correlate_forced_run(
         if abs(f_snap - f0) < 0.5 / T and mag(f_snap) >= (1 - 1e-3) * mag(f0):
             f0 = f_snap
     try:
-        rc = tf.correlate_run(p.run_id, u[:, a:b], y[:, a:b], p.fs, abs(f0), p.f_rotor_hz, settle_s=settle_s,
-                              integration_s=integration_s, mode=mode,
-                              reference=None if p.reference is None else p.reference[a:b, q],
-                              reference_all=None if p.reference is None else p.reference[a:b].T)
+        rc = tf.correlate_run(
+            p.run_id,
+            u[:, a:b],
+            y[:, a:b],
+            p.fs,
+            abs(f0),
+            p.f_rotor_hz,
+            settle_s=settle_s,
+            integration_s=integration_s,
+            mode=mode,
+            reference=None if p.reference is None else p.reference[a:b, q],
+            reference_all=None if p.reference is None else p.reference[a:b].T,
+        )
     except ProcessingError as exc:
         flags.append(f"{p.run_id}: {exc}; point dropped")
         return None, flags
@@ -406,8 +499,10 @@ def correlate_forced_run(
     if q == 0:
         amp_found *= 2  # real cosine on the zeroth harmonic: half the amplitude at each sign
     if np.isfinite(amp_expected) and amp_found < min_excitation_fraction * amp_expected:
-        flags.append(f"{p.run_id}: empty excitation segment: input harmonic {q} amplitude {np.rad2deg(amp_found):.3g} deg, "
-                     f"expected about {np.rad2deg(amp_expected):.3g} deg; point dropped")
+        flags.append(
+            f"{p.run_id}: empty excitation segment: input harmonic {q} amplitude {np.rad2deg(amp_found):.3g} deg, "
+            f"expected about {np.rad2deg(amp_expected):.3g} deg; point dropped"
+        )
         return None, flags
     if anti_alias:
         from analysis.rigdata.description import bessel_response
@@ -428,7 +523,16 @@ def correlate_forced_run(
     degraded = any("DEGRADED" in f for f in p.flags)
     if degraded:
         flags.append(f"{p.run_id}: harmonic fit degraded by excluded wires; its transfer-function points are flagged")
-    rc.meta.update({"degraded": degraded, "timing_std_s": p.timing_std_s, "gain_std_rel": float(np.sqrt(p.gain_var_rel)),
-                    "quantizer_gain_mean": None if p.quantizer_gain is None else float(np.mean(p.quantizer_gain)), "harmonic": q, "direction": "counter" if sign < 0 else "co", "f0_refined_hz": rc.f0_hz,
-                    "f0_nominal_hz": f_nom * p.f_rotor_hz})
+    rc.meta.update(
+        {
+            "degraded": degraded,
+            "timing_std_s": p.timing_std_s,
+            "gain_std_rel": float(np.sqrt(p.gain_var_rel)),
+            "quantizer_gain_mean": None if p.quantizer_gain is None else float(np.mean(p.quantizer_gain)),
+            "harmonic": q,
+            "direction": "counter" if sign < 0 else "co",
+            "f0_refined_hz": rc.f0_hz,
+            "f0_nominal_hz": f_nom * p.f_rotor_hz,
+        }
+    )
     return rc, flags

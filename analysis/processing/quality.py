@@ -53,16 +53,28 @@ def data_quality_table(sheet, interim: dict, processed: dict):
             flags += [f for f in json.loads(a.get("flags", "[]")) if f not in flags]
             unusable = str(a.get("unusable", ""))
         status = "UNUSABLE" if unusable else ("flagged" if flags else "ok")
-        rows.append({"run_id": run_id, "kind": kind, "status": status, "n_flags": len(flags),
-                     "dead_wires": " ".join(str(w + 1) for w in dead), "unusable": unusable, "flags": " | ".join(flags)})
+        rows.append(
+            {
+                "run_id": run_id,
+                "kind": kind,
+                "status": status,
+                "n_flags": len(flags),
+                "dead_wires": " ".join(str(w + 1) for w in dead),
+                "unusable": unusable,
+                "flags": " | ".join(flags),
+            }
+        )
     return pd.DataFrame(rows, columns=COLUMNS)
 
 
 def data_quality_markdown(df) -> str:
     """Markdown summary: counts per status, then every run that is not ``ok`` (unusable first)."""
     n = df["status"].value_counts().to_dict()
-    lines = [f"# Data quality: {len(df)} runs — {n.get('ok', 0)} ok, {n.get('flagged', 0)} flagged, "
-             f"{n.get('UNUSABLE', 0)} UNUSABLE", ""]
+    lines = [
+        f"# Data quality: {len(df)} runs — {n.get('ok', 0)} ok, {n.get('flagged', 0)} flagged, "
+        f"{n.get('UNUSABLE', 0)} UNUSABLE",
+        "",
+    ]
     bad = df[df["status"] != "ok"].sort_values("status", key=lambda s: s.map({"UNUSABLE": 0, "flagged": 1}))
     if bad.empty:
         lines.append("Every run passed every check with no flag.")

@@ -23,8 +23,15 @@ import numpy as np
 
 log = logging.getLogger(__name__)
 
-__all__ = ["effective_truth_tf", "effective_truth_mimo", "closed_loop_mimo_recovery", "kings_recovery", "tf_recovery",
-           "write_recovery_report", "render_recovery_page"]
+__all__ = [
+    "effective_truth_tf",
+    "effective_truth_mimo",
+    "closed_loop_mimo_recovery",
+    "kings_recovery",
+    "tf_recovery",
+    "write_recovery_report",
+    "render_recovery_page",
+]
 
 
 def _truth(truth_dir, run_id):
@@ -33,7 +40,9 @@ def _truth(truth_dir, run_id):
     return read_truth(Path(truth_dir) / run_id / "truth.h5")
 
 
-def effective_truth_tf(tr: dict, signed_omega: float, q: int, direction: str, vane_angles_deg, n_out: int = 4) -> np.ndarray:
+def effective_truth_tf(
+    tr: dict, signed_omega: float, q: int, direction: str, vane_angles_deg, n_out: int = 4
+) -> np.ndarray:
     """Truth g_pq (p = 0..n_out-1) for a travelling vane wave of harmonic q at one signed frequency.
 
     ``signed_omega`` in rotor frequencies (negative = counter-rotating).
@@ -69,8 +78,11 @@ def effective_truth_mimo(tr: dict, signed_omega: float, vane_angles_deg, n_out: 
     C, Dz = np.asarray(tr["model"]["C"]), np.asarray(tr["model"]["Dz"])
     Mv = np.asarray(tr["instruments"]["vane_coefficient_matrix"])
     th = np.deg2rad(np.asarray(vane_angles_deg, float))
-    pats = [0.5 * np.ones_like(th)] + [0.5 * np.exp(-1j * q * th) for q in range(1, n_out)] + \
-           [0.5 * np.exp(+1j * q * th) for q in range(1, n_out)]
+    pats = (
+        [0.5 * np.ones_like(th)]
+        + [0.5 * np.exp(-1j * q * th) for q in range(1, n_out)]
+        + [0.5 * np.exp(+1j * q * th) for q in range(1, n_out)]
+    )
     nc = fourier.n_coefficients(n_out - 1)
     Ys, Zs = [], []
     for v in pats:
@@ -84,7 +96,9 @@ def effective_truth_mimo(tr: dict, signed_omega: float, vane_angles_deg, n_out: 
     return np.stack(Ys, axis=1) @ np.linalg.inv(np.stack(Zs, axis=1))
 
 
-def closed_loop_mimo_recovery(frd_paths, truth_dir, interim_dir, *, threshold_db: float = -40.0, k_std: float = 2.5) -> list[dict]:
+def closed_loop_mimo_recovery(
+    frd_paths, truth_dir, interim_dir, *, threshold_db: float = -40.0, k_std: float = 2.5
+) -> list[dict]:
     """Closed-loop reference sets: MIMO indirect ``G2 G1^-1`` and direct H1 vs truth, side by side.
 
     For every reference set (FRD metadata ``reference_sets``, one entry per signed frequency) and every entry
@@ -111,25 +125,53 @@ def closed_loop_mimo_recovery(frd_paths, truth_dir, interim_dir, *, threshold_db
             ei, ed = np.abs(G - T), np.abs(Gd - T)
             zi, zd = ei / S, ed / Sd
             ri, rd = ei / np.abs(T), ed / np.abs(T)
-            entries = [{"p": int(p), "j": int(j), "truth": [T[p, j].real, T[p, j].imag], "truth_db": float(20 * np.log10(abs(T[p, j]))),
-                        "indirect": [G[p, j].real, G[p, j].imag], "indirect_std": float(S[p, j]), "z_indirect": float(zi[p, j]),
-                        "rel_error_indirect": float(ri[p, j]), "direct": [Gd[p, j].real, Gd[p, j].imag],
-                        "direct_std": float(Sd[p, j]), "z_direct": float(zd[p, j]), "rel_error_direct": float(rd[p, j])}
-                       for p, j in zip(*np.nonzero(strong))]
+            entries = [
+                {
+                    "p": int(p),
+                    "j": int(j),
+                    "truth": [T[p, j].real, T[p, j].imag],
+                    "truth_db": float(20 * np.log10(abs(T[p, j]))),
+                    "indirect": [G[p, j].real, G[p, j].imag],
+                    "indirect_std": float(S[p, j]),
+                    "z_indirect": float(zi[p, j]),
+                    "rel_error_indirect": float(ri[p, j]),
+                    "direct": [Gd[p, j].real, Gd[p, j].imag],
+                    "direct_std": float(Sd[p, j]),
+                    "z_direct": float(zd[p, j]),
+                    "rel_error_direct": float(rd[p, j]),
+                }
+                for p, j in zip(*np.nonzero(strong))
+            ]
             n = int(strong.sum())
-            out.append({"opset": Path(path).stem, "frequency": w, "run_ids": rs["run_ids"], "cond_G1": rs["cond_G1"],
-                        "n_strong": n, "threshold_db": threshold_db, "k_std": k_std,
-                        "indirect_fraction_within": float(np.mean(zi[strong] <= k_std)) if n else float("nan"),
-                        "direct_fraction_within": float(np.mean(zd[strong] <= k_std)) if n else float("nan"),
-                        "indirect_median_rel_error": float(np.median(ri[strong])) if n else float("nan"),
-                        "direct_median_rel_error": float(np.median(rd[strong])) if n else float("nan"),
-                        "indirect_max_z": float(np.max(zi[strong])) if n else float("nan"),
-                        "direct_median_z": float(np.median(zd[strong])) if n else float("nan"),
-                        "g11": {"truth": [T[1, 1].real, T[1, 1].imag], "indirect": [G[1, 1].real, G[1, 1].imag],
-                                "indirect_std": float(S[1, 1]), "rel_error_indirect": float(ri[1, 1]), "z_indirect": float(zi[1, 1]),
-                                "direct": [Gd[1, 1].real, Gd[1, 1].imag], "direct_std": float(Sd[1, 1]),
-                                "rel_error_direct": float(rd[1, 1]), "z_direct": float(zd[1, 1])},
-                        "entries": entries})
+            out.append(
+                {
+                    "opset": Path(path).stem,
+                    "frequency": w,
+                    "run_ids": rs["run_ids"],
+                    "cond_G1": rs["cond_G1"],
+                    "n_strong": n,
+                    "threshold_db": threshold_db,
+                    "k_std": k_std,
+                    "indirect_fraction_within": float(np.mean(zi[strong] <= k_std)) if n else float("nan"),
+                    "direct_fraction_within": float(np.mean(zd[strong] <= k_std)) if n else float("nan"),
+                    "indirect_median_rel_error": float(np.median(ri[strong])) if n else float("nan"),
+                    "direct_median_rel_error": float(np.median(rd[strong])) if n else float("nan"),
+                    "indirect_max_z": float(np.max(zi[strong])) if n else float("nan"),
+                    "direct_median_z": float(np.median(zd[strong])) if n else float("nan"),
+                    "g11": {
+                        "truth": [T[1, 1].real, T[1, 1].imag],
+                        "indirect": [G[1, 1].real, G[1, 1].imag],
+                        "indirect_std": float(S[1, 1]),
+                        "rel_error_indirect": float(ri[1, 1]),
+                        "z_indirect": float(zi[1, 1]),
+                        "direct": [Gd[1, 1].real, Gd[1, 1].imag],
+                        "direct_std": float(Sd[1, 1]),
+                        "rel_error_direct": float(rd[1, 1]),
+                        "z_direct": float(zd[1, 1]),
+                    },
+                    "entries": entries,
+                }
+            )
     return out
 
 
@@ -153,8 +195,16 @@ def kings_recovery(calibration_json, truth_dir, run_id: str, n_points: int = 200
         U = np.linspace(f.u_min, f.u_max, n_points)
         E = np.sqrt(k["A"][f.wire] + k["B"][f.wire] * U ** k["n"][f.wire])
         err = kings_velocity(E, f.A, f.B, f.n) / U - 1
-        out.append({"wire": f.wire, "ok": True, "rms_pct": float(100 * np.sqrt(np.mean(err**2))),
-                    "max_pct": float(100 * np.max(np.abs(err))), "n_fit": f.n, "n_true": float(k["n"][f.wire])})
+        out.append(
+            {
+                "wire": f.wire,
+                "ok": True,
+                "rms_pct": float(100 * np.sqrt(np.mean(err**2))),
+                "max_pct": float(100 * np.max(np.abs(err))),
+                "n_fit": f.n,
+                "n_true": float(k["n"][f.wire]),
+            }
+        )
     return {"wires": out, "rms_pct_max": max((w["rms_pct"] for w in out if w["ok"]), default=float("nan"))}
 
 
@@ -180,22 +230,42 @@ def tf_recovery(frd_paths, truth_dir, interim_dir, *, threshold_db: float = -40.
             g_cont = np.asarray(tr["excitation"]["g_pq"])[:, q] if "excitation" in tr else np.full(4, np.nan)
             for p in range(frd.response.shape[0]):
                 m, s = frd.response[p, q, kf], frd.std[p, q, kf]
-                points.append({"opset": Path(path).stem, "run_id": rid, "p": p, "q": q, "frequency": float(frd.frequency[kf]),
-                               "measured": [m.real, m.imag], "std": float(s), "truth": [g_eff[p].real, g_eff[p].imag],
-                               "truth_continuum": [g_cont[p].real, g_cont[p].imag],
-                               "truth_db": float(20 * np.log10(abs(g_eff[p]))), "z": float(abs(m - g_eff[p]) / s) if s > 0 else float("inf"),
-                               "closed_loop": frd.metadata.get("controller", "none") != "none",
-                               "separable": bool(frd.separable[p, q, kf]) if frd.separable is not None else True,
-                               "degraded": bool(rp.get("degraded", False))})
+                points.append(
+                    {
+                        "opset": Path(path).stem,
+                        "run_id": rid,
+                        "p": p,
+                        "q": q,
+                        "frequency": float(frd.frequency[kf]),
+                        "measured": [m.real, m.imag],
+                        "std": float(s),
+                        "truth": [g_eff[p].real, g_eff[p].imag],
+                        "truth_continuum": [g_cont[p].real, g_cont[p].imag],
+                        "truth_db": float(20 * np.log10(abs(g_eff[p]))),
+                        "z": float(abs(m - g_eff[p]) / s) if s > 0 else float("inf"),
+                        "closed_loop": frd.metadata.get("controller", "none") != "none",
+                        "separable": bool(frd.separable[p, q, kf]) if frd.separable is not None else True,
+                        "degraded": bool(rp.get("degraded", False)),
+                    }
+                )
     strong = [pt for pt in points if pt["truth_db"] > threshold_db and pt["separable"] and not pt["degraded"]]
     within = [pt for pt in strong if pt["z"] <= k_std]
     flagged = [pt for pt in points if pt["truth_db"] > threshold_db and not (pt["separable"] and not pt["degraded"])]
-    return {"points": points, "n_strong": len(strong), "n_within": len(within),
-            "fraction_within": (len(within) / len(strong)) if strong else float("nan"), "threshold_db": threshold_db, "k_std": k_std,
-            "n_flagged_not_separable": len(flagged), "n_flagged_within": sum(pt["z"] <= k_std for pt in flagged)}
+    return {
+        "points": points,
+        "n_strong": len(strong),
+        "n_within": len(within),
+        "fraction_within": (len(within) / len(strong)) if strong else float("nan"),
+        "threshold_db": threshold_db,
+        "k_std": k_std,
+        "n_flagged_not_separable": len(flagged),
+        "n_flagged_within": sum(pt["z"] <= k_std for pt in flagged),
+    }
 
 
-def closed_loop_direct_vs_indirect(processed_path, truth_dir, interim_dir, *, nperseg: int = 512, exclude: float = 0.05) -> dict | None:
+def closed_loop_direct_vs_indirect(
+    processed_path, truth_dir, interim_dir, *, nperseg: int = 512, exclude: float = 0.05
+) -> dict | None:
     """Direct and indirect estimates of g11 on one closed-loop run with a logged reference, against truth.
 
     * direct: ``H1 = S_uy / S_uu`` (Welch, u = AGV harmonic 1, y = flow harmonic 1) over 0.1-2 omega_r away
@@ -220,14 +290,24 @@ def closed_loop_direct_vs_indirect(processed_path, truth_dir, interim_dir, *, np
     u, y = p.agv[a:b, 1], p.harmonics_xm[a:b, 1]
     f, Gd = frf_direct(u, y, p.fs, nperseg)
     w = f / p.f_rotor_hz
-    w_ref = -float(p.run["excitation_frequency"]) if p.run.get("excitation_direction") == "counter" else float(p.run["excitation_frequency"])
+    w_ref = (
+        -float(p.run["excitation_frequency"])
+        if p.run.get("excitation_direction") == "counter"
+        else float(p.run["excitation_frequency"])
+    )
     sel = (np.abs(w) > 0.1) & (np.abs(w) < 2.0) & (np.abs(w - w_ref) > exclude)
     truth = np.array([effective_truth_tf(tr, wi, 1, "counter" if wi < 0 else "co", vanes)[1] for wi in w[sel]])
     Gd_c = Gd[sel] / bessel_response(f[sel])
     ed = np.abs(Gd_c - truth) / np.abs(truth)
     rc, _ = correlate_forced_run(p, anti_alias={"order": 4, "cutoff_hz": 200.0})
-    out = {"run_id": p.run_id, "reference_frequency": w_ref, "median_rel_error_direct": float(np.median(ed)),
-           "frequency": w[sel].tolist(), "direct": [[z.real, z.imag] for z in Gd_c], "truth": [[z.real, z.imag] for z in truth]}
+    out = {
+        "run_id": p.run_id,
+        "reference_frequency": w_ref,
+        "median_rel_error_direct": float(np.median(ed)),
+        "frequency": w[sel].tolist(),
+        "direct": [[z.real, z.imag] for z in Gd_c],
+        "truth": [[z.real, z.imag] for z in truth],
+    }
     if rc is not None:
         sign = -1 if w_ref < 0 else 1
         U = rc.u_minus if w_ref < 0 else rc.u_plus
@@ -237,13 +317,20 @@ def closed_loop_direct_vs_indirect(processed_path, truth_dir, interim_dir, *, np
         g_true = effective_truth_tf(tr, w_ref, 1, p.run.get("excitation_direction", "counter"), vanes)[1]
         k = int(np.argmin(np.abs(w - w_ref)))
         g_dir_ref = complex(Gd[k] / np.atleast_1d(bessel_response(f[k]))[0])
-        out.update({"indirect_at_reference": [g_ind.real, g_ind.imag], "direct_at_reference": [g_dir_ref.real, g_dir_ref.imag],
-                    "truth_at_reference": [g_true.real, g_true.imag],
-                    "rel_error_indirect": float(abs(g_ind - g_true) / abs(g_true)),
-                    "rel_error_direct_at_reference": float(abs(g_dir_ref - g_true) / abs(g_true)),
-                    # named as in the transfer flags (augmented channels 0, 2, 3 and the conjugate of 1, Eq. C.5)
-                    "unsolved_input_fractions": {augmented_channel_name(j, sign): float(abs(z) / abs(U[1]))
-                                                 for j, z in ((0, U[0]), (2, U[2]), (3, U[3]), (4, V[1]))}})
+        out.update(
+            {
+                "indirect_at_reference": [g_ind.real, g_ind.imag],
+                "direct_at_reference": [g_dir_ref.real, g_dir_ref.imag],
+                "truth_at_reference": [g_true.real, g_true.imag],
+                "rel_error_indirect": float(abs(g_ind - g_true) / abs(g_true)),
+                "rel_error_direct_at_reference": float(abs(g_dir_ref - g_true) / abs(g_true)),
+                # named as in the transfer flags (augmented channels 0, 2, 3 and the conjugate of 1, Eq. C.5)
+                "unsolved_input_fractions": {
+                    augmented_channel_name(j, sign): float(abs(z) / abs(U[1]))
+                    for j, z in ((0, U[0]), (2, U[2]), (3, U[3]), (4, V[1]))
+                },
+            }
+        )
     return out
 
 
@@ -270,19 +357,37 @@ def write_recovery_report(inputs, truth_dir, interim_dir, out_html, out_json, pr
             continue
         fm = first_mode_from_psd(s)
         if not np.isfinite(fm):  # no resolvable peak (far from stall): reported, not compared
-            modes.append({"run_id": s.meta["run_id"], "psd_first_mode": None, "model_first_mode": float(tr["model"]["first_mode_frequency"]),
-                          "error": None, "note": "no first-mode peak above 1.5 x the noise floor"})
+            modes.append(
+                {
+                    "run_id": s.meta["run_id"],
+                    "psd_first_mode": None,
+                    "model_first_mode": float(tr["model"]["first_mode_frequency"]),
+                    "error": None,
+                    "note": "no first-mode peak above 1.5 x the noise floor",
+                }
+            )
             continue
-        modes.append({"run_id": s.meta["run_id"], "psd_first_mode": fm, "model_first_mode": float(tr["model"]["first_mode_frequency"]),
-                      "error": fm - float(tr["model"]["first_mode_frequency"])})
+        modes.append(
+            {
+                "run_id": s.meta["run_id"],
+                "psd_first_mode": fm,
+                "model_first_mode": float(tr["model"]["first_mode_frequency"]),
+                "error": fm - float(tr["model"]["first_mode_frequency"]),
+            }
+        )
     res["first_mode"] = modes
     res["transfer_functions"] = tf_recovery(inputs.frds, truth_dir, interim_dir)
     cl = []
     for pp in inputs.processed:
         p = read_processed(pp)
         # single-run SISO check of g_11: runs referenced on harmonic 1 (the reference sets' MIMO view is below)
-        if (p.run.get("controller", "none") != "none" and p.reference is not None and not p.unusable and p.run.get("kind") == "forced"
-                and int(p.run.get("excitation_harmonic", -1)) == 1):
+        if (
+            p.run.get("controller", "none") != "none"
+            and p.reference is not None
+            and not p.unusable
+            and p.run.get("kind") == "forced"
+            and int(p.run.get("excitation_harmonic", -1)) == 1
+        ):
             r = closed_loop_direct_vs_indirect(pp, truth_dir, interim_dir)
             if r:
                 cl.append(r)
@@ -301,14 +406,27 @@ def write_recovery_report(inputs, truth_dir, interim_dir, out_html, out_json, pr
             continue
         tr = _truth(truth_dir, p.run_id)
         k = stall_index(p, float(proc.get("stall", {}).get("limit", 0.15)))
-        entry = {"run_id": p.run_id, "truth_stall_time_s": float(tr["stall"]["stall_time"]),
-                 "truth_setpoint_at_stall": float(tr["stall"]["mean_flow_setpoint_at_stall"]),
-                 "model_stall_point": float(tr["stall"]["model_stall_point"])}
+        entry = {
+            "run_id": p.run_id,
+            "truth_stall_time_s": float(tr["stall"]["stall_time"]),
+            "truth_setpoint_at_stall": float(tr["stall"]["mean_flow_setpoint_at_stall"]),
+            "model_stall_point": float(tr["stall"]["model_stall_point"]),
+        }
         if k is not None:
             _, _, _, speeds = prestall_analysis(p, k, proc.get("stall", {}))
-            e = np.asarray(tr["stall"]["model_stall_eigenvalue"]).item() if np.ndim(tr["stall"]["model_stall_eigenvalue"]) == 0 else tr["stall"]["model_stall_eigenvalue"]
-            entry.update({"stall_time_s": k / p.fs, "phase_speed_h1": speeds.get(1), "model_first_mode_at_stall": float(np.imag(e)),
-                          "phase_speed_error": (speeds.get(1) - float(np.imag(e))) if 1 in speeds else None})
+            e = (
+                np.asarray(tr["stall"]["model_stall_eigenvalue"]).item()
+                if np.ndim(tr["stall"]["model_stall_eigenvalue"]) == 0
+                else tr["stall"]["model_stall_eigenvalue"]
+            )
+            entry.update(
+                {
+                    "stall_time_s": k / p.fs,
+                    "phase_speed_h1": speeds.get(1),
+                    "model_first_mode_at_stall": float(np.imag(e)),
+                    "phase_speed_error": (speeds.get(1) - float(np.imag(e))) if 1 in speeds else None,
+                }
+            )
         stalls.append(entry)
     res["stall"] = stalls
     write_json(res, out_json)
@@ -345,8 +463,10 @@ def _recovery_figures(res: dict) -> dict:
     pts = [pt for pt in t.get("points", []) if pt["truth_db"] > t.get("threshold_db", -40.0)]
     if pts:
         fig, (a1, a2, a3) = new_figure(1, 3, figsize=(11, 3.4))
-        for sel, color, label in ((lambda pt: pt["separable"] and not pt["degraded"], "tab:blue", "separable"),
-                                  (lambda pt: not (pt["separable"] and not pt["degraded"]), "tab:orange", "flagged")):
+        for sel, color, label in (
+            (lambda pt: pt["separable"] and not pt["degraded"], "tab:blue", "separable"),
+            (lambda pt: not (pt["separable"] and not pt["degraded"]), "tab:orange", "flagged"),
+        ):
             sub = [pt for pt in pts if sel(pt)]
             if not sub:
                 continue
@@ -355,7 +475,13 @@ def _recovery_figures(res: dict) -> dict:
             sd = np.array([pt["std"] for pt in sub])
             a1.errorbar(np.abs(tr), np.abs(me), yerr=2.5 * sd, fmt="o", ms=3, color=color, label=label, elinewidth=0.6)
             a2.plot(np.rad2deg(np.angle(tr)), np.rad2deg(np.angle(me)), "o", ms=3, color=color, label=label)
-            a3.hist(np.clip([pt["z"] for pt in sub], 0, 10), bins=np.linspace(0, 10, 41), color=color, alpha=0.6, label=label)
+            a3.hist(
+                np.clip([pt["z"] for pt in sub], 0, 10),
+                bins=np.linspace(0, 10, 41),
+                color=color,
+                alpha=0.6,
+                label=label,
+            )
         lim = [min(a1.get_xlim()[0], a1.get_ylim()[0]), max(a1.get_xlim()[1], a1.get_ylim()[1])]
         a1.plot(lim, lim, "k-", lw=0.6)
         a1.set_xscale("log")
@@ -382,12 +508,29 @@ def _recovery_figures(res: dict) -> dict:
         for ax, c in zip(axes[0], cl):
             w = np.asarray(c["frequency"])
             order = np.argsort(w)
-            ax.plot(w[order], 20 * np.log10(np.abs([_c(z) for z in np.asarray(c["truth"])[order]])), "k-", lw=1.2, label="truth g11")
-            ax.plot(w[order], 20 * np.log10(np.abs([_c(z) for z in np.asarray(c["direct"])[order]])), "-", color="tab:orange",
-                    lw=0.8, label="direct S_uy/S_uu")
+            ax.plot(
+                w[order],
+                20 * np.log10(np.abs([_c(z) for z in np.asarray(c["truth"])[order]])),
+                "k-",
+                lw=1.2,
+                label="truth g11",
+            )
+            ax.plot(
+                w[order],
+                20 * np.log10(np.abs([_c(z) for z in np.asarray(c["direct"])[order]])),
+                "-",
+                color="tab:orange",
+                lw=0.8,
+                label="direct S_uy/S_uu",
+            )
             if "indirect_at_reference" in c:
-                ax.plot([c["reference_frequency"]], [20 * np.log10(abs(_c(c["indirect_at_reference"])))], "o", color="tab:blue",
-                        label="indirect (reference)")
+                ax.plot(
+                    [c["reference_frequency"]],
+                    [20 * np.log10(abs(_c(c["indirect_at_reference"])))],
+                    "o",
+                    color="tab:blue",
+                    label="indirect (reference)",
+                )
             ax.set_title(c["run_id"], fontsize=8)
             ax.set_xlabel("ω [ω_r]")
             ax.set_ylabel("|g11| [dB]")
@@ -400,9 +543,19 @@ def _recovery_figures(res: dict) -> dict:
         fig, axes = new_figure(1, len(mimo), figsize=(min(4.2 * len(mimo), 12), 3.4), squeeze=False)
         for ax, m in zip(axes[0], mimo):
             tr = np.abs([_c(e["truth"]) for e in m["entries"]])
-            ax.errorbar(tr, np.abs([_c(e["indirect"]) for e in m["entries"]]), yerr=[2.5 * e["indirect_std"] for e in m["entries"]],
-                        fmt="o", ms=3, color="tab:blue", label="indirect G2 G1⁻¹", elinewidth=0.6)
-            ax.plot(tr, np.abs([_c(e["direct"]) for e in m["entries"]]), "x", ms=4, color="tab:orange", label="direct H1")
+            ax.errorbar(
+                tr,
+                np.abs([_c(e["indirect"]) for e in m["entries"]]),
+                yerr=[2.5 * e["indirect_std"] for e in m["entries"]],
+                fmt="o",
+                ms=3,
+                color="tab:blue",
+                label="indirect G2 G1⁻¹",
+                elinewidth=0.6,
+            )
+            ax.plot(
+                tr, np.abs([_c(e["direct"]) for e in m["entries"]]), "x", ms=4, color="tab:orange", label="direct H1"
+            )
             lim = [tr.min() / 2, tr.max() * 2]
             ax.plot(lim, lim, "k-", lw=0.6)
             ax.set_xscale("log")
@@ -426,17 +579,38 @@ def render_recovery_page(res: dict, out_html) -> Path:
     from analysis.report.render import fmt, fmt_db, render_page
 
     out_html = Path(out_html)
-    t = res.get("transfer_functions", {"points": [], "n_strong": 0, "n_within": 0, "fraction_within": float("nan"),
-                                       "threshold_db": -40.0, "k_std": 2.5, "n_flagged_not_separable": 0, "n_flagged_within": 0})
+    t = res.get(
+        "transfer_functions",
+        {
+            "points": [],
+            "n_strong": 0,
+            "n_within": 0,
+            "fraction_within": float("nan"),
+            "threshold_db": -40.0,
+            "k_std": 2.5,
+            "n_flagged_not_separable": 0,
+            "n_flagged_within": 0,
+        },
+    )
     largest: dict = {}
     for pt in t["points"]:
         key = (pt["run_id"], pt["q"])
         largest[key] = max(largest.get(key, 0.0), abs(_c(pt["truth"])))
-    points = [{"run": pt["run_id"], "p": pt["p"], "q": pt["q"], "ω [ω_r]": fmt(pt["frequency"], 4, signed=True),
-               "|g| truth [dB]": fmt_db(abs(_c(pt["truth"])), largest[(pt["run_id"], pt["q"])]),
-               "|g| measured [dB]": fmt_db(abs(_c(pt["measured"]))), "|error| / STD": fmt(pt["z"], 3),
-               "separable": "yes" if pt["separable"] else "no", "degraded fit": "yes" if pt.get("degraded") else "no"}
-              for pt in t["points"]]
+    points = [
+        {
+            "run": pt["run_id"],
+            "p": pt["p"],
+            "q": pt["q"],
+            "ω [ω_r]": fmt(pt["frequency"], 4, signed=True),
+            "|g| truth [dB]": fmt_db(abs(_c(pt["truth"])), largest[(pt["run_id"], pt["q"])]),
+            "|g| measured [dB]": fmt_db(abs(_c(pt["measured"]))),
+            "|error| / STD": fmt(pt["z"], 3),
+            "separable": "yes" if pt["separable"] else "no",
+            "degraded fit": "yes" if pt.get("degraded") else "no",
+        }
+        for pt in t["points"]
+    ]
     index = "../index.html" if out_html.parent.name == "processing" else None
-    return render_page("recovery.html", out_html, res=res, tf=t, points=points, figures=_recovery_figures(res),
-                       index=index, fmt=fmt)
+    return render_page(
+        "recovery.html", out_html, res=res, tf=t, points=points, figures=_recovery_figures(res), index=index, fmt=fmt
+    )

@@ -77,7 +77,9 @@ def _traces_figure(p):
     te, phi, k = envelope(t, p.phi[:, p.valid] if p.valid.any() else p.phi)
     axes[0].plot(te, phi, lw=0.4)
     axes[0].set_ylabel("φ per wire")
-    axes[0].set_title(f"whole record, {t.size / p.fs:.1f} s" + (f" (min/max of {k}-sample bins)" if k > 1 else ""), fontsize=9)
+    axes[0].set_title(
+        f"whole record, {t.size / p.fs:.1f} s" + (f" (min/max of {k}-sample bins)" if k > 1 else ""), fontsize=9
+    )
     mags = np.abs(p.harmonics_xm)
     te, mags_e, _ = envelope(t, mags)
     for n in range(mags.shape[1]):
@@ -125,13 +127,35 @@ def write_run_report(inputs: dict, out_html, proc: dict) -> Path:
     data = read_interim(inputs["interim"])
     fits = load_calibration(inputs["calibration"])
     cal_meta = json.loads(Path(inputs["calibration"]).read_text())
-    ctx = {"run_id": data.run_id, "kind": data.run.get("kind", ""), "op": operating_point(data.run), "links": _links_back(out_html),
-           "metadata": [(k, fmt(v)) for k, v in data.run.items()], "unusable": "", "flags": list(data.flags),
-           "record": [], "calibration_runs": ", ".join(cal_meta.get("runs", [])), "calibration": [], "traces": None,
-           "psd": None, "tf": None}
-    ctx["calibration"] = [{"wire": f.wire + 1, "ok": "yes" if f.ok else "no", "A [V²]": fmt(f.A), "B": fmt(f.B), "n": fmt(f.n),
-                           "U range [m/s]": f"{f.u_min:.1f}–{f.u_max:.1f}", "max error [%]": fmt(100 * f.max_error, 3),
-                           "RMS error [%]": fmt(100 * f.rms_error, 3), "note": f.reason or ""} for f in fits]
+    ctx = {
+        "run_id": data.run_id,
+        "kind": data.run.get("kind", ""),
+        "op": operating_point(data.run),
+        "links": _links_back(out_html),
+        "metadata": [(k, fmt(v)) for k, v in data.run.items()],
+        "unusable": "",
+        "flags": list(data.flags),
+        "record": [],
+        "calibration_runs": ", ".join(cal_meta.get("runs", [])),
+        "calibration": [],
+        "traces": None,
+        "psd": None,
+        "tf": None,
+    }
+    ctx["calibration"] = [
+        {
+            "wire": f.wire + 1,
+            "ok": "yes" if f.ok else "no",
+            "A [V²]": fmt(f.A),
+            "B": fmt(f.B),
+            "n": fmt(f.n),
+            "U range [m/s]": f"{f.u_min:.1f}–{f.u_max:.1f}",
+            "max error [%]": fmt(100 * f.max_error, 3),
+            "RMS error [%]": fmt(100 * f.rms_error, 3),
+            "note": f.reason or "",
+        }
+        for f in fits
+    ]
     p = None
     if "processed" in inputs:
         p = read_processed(inputs["processed"])
@@ -139,26 +163,43 @@ def write_run_report(inputs: dict, out_html, proc: dict) -> Path:
         ctx["unusable"] = p.unusable
     if data.records:
         r = data.records[0]
-        ctx["record"] = [("rotor speed (pick-up)", f"{np.nanmedian(r.rotor_hz):.4f} rev/s"), ("records", str(len(data.records))),
-                         ("scans", str(len(data.scans))), ("sample rate", f"{data.sample_rate:g} Hz"),
-                         ("dead or saturated hot-wires", ", ".join(str(w + 1) for w in data.dead_wires) or "none")]
+        ctx["record"] = [
+            ("rotor speed (pick-up)", f"{np.nanmedian(r.rotor_hz):.4f} rev/s"),
+            ("records", str(len(data.records))),
+            ("scans", str(len(data.scans))),
+            ("sample rate", f"{data.sample_rate:g} Hz"),
+            ("dead or saturated hot-wires", ", ".join(str(w + 1) for w in data.dead_wires) or "none"),
+        ]
     if p is not None and not p.unusable and p.phi.size:
         fig, k, duration = _traces_figure(p)
-        ctx["traces"] = {"uri": figure_data_uri(fig), "duration_s": duration, "bin": k, "n": int(p.time.size), "fs": p.fs,
-                         "revolutions": duration * p.f_rotor_hz}
+        ctx["traces"] = {
+            "uri": figure_data_uri(fig),
+            "duration_s": duration,
+            "bin": k,
+            "n": int(p.time.size),
+            "fs": p.fs,
+            "revolutions": duration * p.f_rotor_hz,
+        }
     if "spectrum" in inputs:
         from analysis.processing.figures import fig_psds
         from analysis.processing.stages import load_spectrum
 
         s = load_spectrum(inputs["spectrum"])
         if s.frequency.size:
-            ctx["psd"] = {"uri": figure_data_uri(fig_psds({data.run_id: s})),
-                          "snr": ", ".join(f"n = {n}: {x:.3g}" for n, x in enumerate(s.meta.get("snr", []))),
-                          "n_segments": s.n_segments, "n_dropped": s.n_dropped}
+            ctx["psd"] = {
+                "uri": figure_data_uri(fig_psds({data.run_id: s})),
+                "snr": ", ".join(f"n = {n}: {x:.3g}" for n, x in enumerate(s.meta.get("snr", []))),
+                "n_segments": s.n_segments,
+                "n_dropped": s.n_dropped,
+            }
     if p is not None and p.run.get("kind") == "forced":
         cfg = proc.get("transfer", {})
-        rc, fl = correlate_forced_run(p, settle_s=cfg.get("settle_s", 0.0), mode=cfg.get("mode", "trim"),
-                                      anti_alias=cfg.get("anti_alias", {"order": 4, "cutoff_hz": 200.0}) or None)
+        rc, fl = correlate_forced_run(
+            p,
+            settle_s=cfg.get("settle_s", 0.0),
+            mode=cfg.get("mode", "trim"),
+            anti_alias=cfg.get("anti_alias", {"order": 4, "cutoff_hz": 200.0}) or None,
+        )
         tf = {"rows": [], "note": "", "flags": list(fl), "failed": rc is None}
         if rc is not None:
             from analysis.processing.transfer import assemble_frequency_response
@@ -166,13 +207,25 @@ def write_run_report(inputs: dict, out_html, proc: dict) -> Path:
             frd = assemble_frequency_response([rc])
             tf["flags"] += list(frd.flags)
             q = int(p.run["excitation_harmonic"])
-            k = int(np.argmin(np.abs(frd.frequency - (rc.frequency if rc.meta["direction"] == "co" else -rc.frequency))))
+            k = int(
+                np.argmin(np.abs(frd.frequency - (rc.frequency if rc.meta["direction"] == "co" else -rc.frequency)))
+            )
             col = frd.response[:, q, k]
             ref = float(np.nanmax(np.abs(col))) if np.any(np.isfinite(col)) else None
-            tf["rows"] = [{"output": f"flow harmonic {pp}", "input": f"AGV harmonic {q}", "ω [ω_r]": fmt(float(frd.frequency[k]), 5, signed=True),
-                           "|g| [dB]": fmt_db(col[pp], ref), "phase [deg]": fmt(float(np.rad2deg(np.angle(col[pp]))), 4),
-                           "STD": fmt(float(frd.std[pp, q, k]), 3)} for pp in range(frd.response.shape[0])]
-            tf["note"] = (f"{rc.window.n_periods} whole periods ({rc.integration_s:.3f} s) at {rc.f0_hz:.5f} Hz; "
-                          f"clock timing uncertainty {1e6 * rc.timing_std_s:.0f} µs (in the STD).")
+            tf["rows"] = [
+                {
+                    "output": f"flow harmonic {pp}",
+                    "input": f"AGV harmonic {q}",
+                    "ω [ω_r]": fmt(float(frd.frequency[k]), 5, signed=True),
+                    "|g| [dB]": fmt_db(col[pp], ref),
+                    "phase [deg]": fmt(float(np.rad2deg(np.angle(col[pp]))), 4),
+                    "STD": fmt(float(frd.std[pp, q, k]), 3),
+                }
+                for pp in range(frd.response.shape[0])
+            ]
+            tf["note"] = (
+                f"{rc.window.n_periods} whole periods ({rc.integration_s:.3f} s) at {rc.f0_hz:.5f} Hz; "
+                f"clock timing uncertainty {1e6 * rc.timing_std_s:.0f} µs (in the STD)."
+            )
         ctx["tf"] = tf
     return render_page("run_report.html", out_html, **ctx)

@@ -32,7 +32,19 @@ from scipy.optimize import least_squares
 
 from analysis.processing import ProcessingError
 
-__all__ = ["Spectrum", "SegmentSpectra", "segment_spectra", "segment_count", "welch_two_sided", "value_at", "noise_floor", "snr", "model_psd", "psd_difference_db", "first_mode_from_psd"]
+__all__ = [
+    "Spectrum",
+    "SegmentSpectra",
+    "segment_spectra",
+    "segment_count",
+    "welch_two_sided",
+    "value_at",
+    "noise_floor",
+    "snr",
+    "model_psd",
+    "psd_difference_db",
+    "first_mode_from_psd",
+]
 
 log = logging.getLogger(__name__)
 
@@ -119,8 +131,17 @@ class SegmentSpectra:
         return np.moveaxis(S, 0, -1)
 
 
-def segment_spectra(x: np.ndarray, fs: float, nperseg: int, noverlap: int | None = None, *, detrend: bool = True,
-                    frequencies=None, drop_nonfinite: bool = False, axis: int = -1) -> SegmentSpectra:
+def segment_spectra(
+    x: np.ndarray,
+    fs: float,
+    nperseg: int,
+    noverlap: int | None = None,
+    *,
+    detrend: bool = True,
+    frequencies=None,
+    drop_nonfinite: bool = False,
+    axis: int = -1,
+) -> SegmentSpectra:
     """The one Welch segmentation and windowed DFT of the stage (normalisation in the module docstring).
 
     Parameters
@@ -310,8 +331,9 @@ def psd_difference_db(a: np.ndarray, b: np.ndarray, tiny: float = 1e-300) -> np.
     return 10 * np.log10(np.maximum(a, tiny)) - 10 * np.log10(np.maximum(b, tiny))
 
 
-def first_mode_from_psd(spectrum: Spectrum, harmonic: int = 1, band: tuple[float, float] = (0.15, 0.9),
-                        min_peak_ratio: float = 1.5) -> float:
+def first_mode_from_psd(
+    spectrum: Spectrum, harmonic: int = 1, band: tuple[float, float] = (0.15, 0.9), min_peak_ratio: float = 1.5
+) -> float:
     """First-mode frequency from the PSD peak of a harmonic (thesis §4.2.2); NaN if no peak stands out.
 
     The peak of ``f * PSD`` (which flattens the 1/f background) in ``band`` at positive frequency is refined by
@@ -355,8 +377,11 @@ def first_mode_from_psd(spectrum: Spectrum, harmonic: int = 1, band: tuple[float
         log.info("harmonic %d: no first-mode peak above %.1f x the noise floor in %s", harmonic, min_peak_ratio, band)
         return float("nan")
     try:
-        r = least_squares(lambda x: np.log(np.maximum(model(x), 1e-300)) - np.log(pw), x0,
-                          bounds=([0, f0 - 0.1, 1e-3, 0], [np.inf, f0 + 0.1, 0.3, np.inf]))
+        r = least_squares(
+            lambda x: np.log(np.maximum(model(x), 1e-300)) - np.log(pw),
+            x0,
+            bounds=([0, f0 - 0.1, 1e-3, 0], [np.inf, f0 + 0.1, 0.3, np.inf]),
+        )
         return float(r.x[1])
     except ValueError:
         return float(f0)

@@ -22,13 +22,22 @@ from analysis.rigdata.frd import FRD, write_frd
 
 log = logging.getLogger(__name__)
 
-__all__ = ["run_ingest", "run_calibration", "run_process", "run_spectra_stage", "run_transfer_stage", "load_spectrum",
-           "save_spectrum", "calibration_readings"]
+__all__ = [
+    "run_ingest",
+    "run_calibration",
+    "run_process",
+    "run_spectra_stage",
+    "run_transfer_stage",
+    "load_spectrum",
+    "save_spectrum",
+    "calibration_readings",
+]
 
 
 # ------------------------------------------------------------------------------------------ ingest
-def run_ingest(run_dir, out_path, checks: dict | None = None, *, rig=None, plausibility: dict | None = None,
-               run_sheet=None) -> list[str]:
+def run_ingest(
+    run_dir, out_path, checks: dict | None = None, *, rig=None, plausibility: dict | None = None, run_sheet=None
+) -> list[str]:
     """Ingest one raw run folder into the interim HDF5; returns the flags.
 
     ``checks``: config ``processing.consistency``; ``rig``: the rig description (config ``processing.rig``);
@@ -37,8 +46,14 @@ def run_ingest(run_dir, out_path, checks: dict | None = None, *, rig=None, plaus
     """
     data = ingest.ingest_run(run_dir, checks=checks, rig=rig, thresholds=plausibility, run_sheet=run_sheet)
     ingest.write_interim(data, out_path)
-    log.info("%s: %d hot-wire record(s), %d scan(s), rotor %.4f rev/s, dead wires %s", data.run_id, len(data.records),
-             len(data.scans), data.rotor_hz if data.records else float("nan"), data.dead_wires)
+    log.info(
+        "%s: %d hot-wire record(s), %d scan(s), rotor %.4f rev/s, dead wires %s",
+        data.run_id,
+        len(data.records),
+        len(data.scans),
+        data.rotor_hz if data.records else float("nan"),
+        data.dead_wires,
+    )
     return data.flags
 
 
@@ -100,8 +115,9 @@ def calibration_readings(datas: list[ingest.RunData], pitot_angles_deg, hw_cfg=N
     return pitot, hot
 
 
-def run_calibration(interim_paths, out_json, *, pitot_angles_deg, hw_cfg=None, max_rel_error=0.05,
-                    figure_path=None, table_path=None):
+def run_calibration(
+    interim_paths, out_json, *, pitot_angles_deg, hw_cfg=None, max_rel_error=0.05, figure_path=None, table_path=None
+):
     """§2.4.1 alignment and King's law per wire from the calibration runs; writes the calibration JSON."""
     from analysis.report.io import save_figure, write_table
 
@@ -120,10 +136,23 @@ def run_calibration(interim_paths, out_json, *, pitot_angles_deg, hw_cfg=None, m
     flags = [f"hot-wire {f.wire + 1} excluded: {f.reason}" for f in fits if not f.ok]
     for msg in flags:
         log.warning(msg)
-    log.info("calibration: %d Pitot readings, %d hot-wire readings, %d aligned pairs (per wire %s)", len(pitot), len(hot),
-             len(pairs), counts.tolist())
-    pipeline.save_calibration(fits, out_json, {"points_per_wire": counts.tolist(), "flags": flags,
-                                               "runs": [d.run_id for d in datas], "temperature_correction": bool(hw_cfg)})
+    log.info(
+        "calibration: %d Pitot readings, %d hot-wire readings, %d aligned pairs (per wire %s)",
+        len(pitot),
+        len(hot),
+        len(pairs),
+        counts.tolist(),
+    )
+    pipeline.save_calibration(
+        fits,
+        out_json,
+        {
+            "points_per_wire": counts.tolist(),
+            "flags": flags,
+            "runs": [d.run_id for d in datas],
+            "temperature_correction": bool(hw_cfg),
+        },
+    )
     if table_path:
         write_table(pd.DataFrame([{k: v for k, v in f.to_dict().items()} for f in fits]), table_path)
     if figure_path:
@@ -134,9 +163,19 @@ def run_calibration(interim_paths, out_json, *, pitot_angles_deg, hw_cfg=None, m
 
 
 # ------------------------------------------------------------------------------------------ per-run
-def run_process(interim_path, calibration_json, out_path, *, mean_radius_m, n_max=3, hw_cfg=None,
-                calibration_temperature=None, max_out_of_range=0.2, vane_sector_deg=None,
-                on_unusable: str = "flag") -> pipeline.ProcessedRun:
+def run_process(
+    interim_path,
+    calibration_json,
+    out_path,
+    *,
+    mean_radius_m,
+    n_max=3,
+    hw_cfg=None,
+    calibration_temperature=None,
+    max_out_of_range=0.2,
+    vane_sector_deg=None,
+    on_unusable: str = "flag",
+) -> pipeline.ProcessedRun:
     """Calibrate and decompose one run (temperature-normalised voltages as in the calibration).
 
     If the harmonics would be wrong (too few usable wires, e.g. velocities far outside the calibrated
@@ -148,13 +187,21 @@ def run_process(interim_path, calibration_json, out_path, *, mean_radius_m, n_ma
     for i, r in enumerate(data.records):
         r.voltage = r.voltage * _temperature_factor(record_temperature(data, i), hw_cfg)
     try:
-        p = pipeline.process_run(data, fits, mean_radius_m=mean_radius_m, n_max=n_max, max_out_of_range=max_out_of_range,
-                                 vane_sector_deg=vane_sector_deg)
+        p = pipeline.process_run(
+            data,
+            fits,
+            mean_radius_m=mean_radius_m,
+            n_max=n_max,
+            max_out_of_range=max_out_of_range,
+            vane_sector_deg=vane_sector_deg,
+        )
     except ProcessingError as exc:
         if on_unusable == "fail":
             raise
         log.error("%s: UNUSABLE RUN: %s", data.run_id, exc)
-        applied = cal.apply_calibration(data.records[0].voltage, fits, exclude=data.dead_wires, max_out_of_range=max_out_of_range)
+        applied = cal.apply_calibration(
+            data.records[0].voltage, fits, exclude=data.dead_wires, max_out_of_range=max_out_of_range
+        )
         p = pipeline.unusable_run(data, str(exc), data.flags + applied.flags)
     pipeline.write_processed(p, out_path)
     for f in p.flags:
@@ -167,15 +214,23 @@ def save_spectrum(spec, path, meta: dict | None = None) -> None:
 
     with atomic_path(path) as tmp:
         with open(tmp, "wb") as fh:
-            np.savez(fh, frequency=spec.frequency, psd=spec.psd, n_segments=spec.n_segments, n_dropped=spec.n_dropped,
-                     meta=json.dumps(meta or {}, default=str))
+            np.savez(
+                fh,
+                frequency=spec.frequency,
+                psd=spec.psd,
+                n_segments=spec.n_segments,
+                n_dropped=spec.n_dropped,
+                meta=json.dumps(meta or {}, default=str),
+            )
 
 
 def load_spectrum(path):
     from analysis.processing.spectra import Spectrum
 
     with np.load(path, allow_pickle=False) as d:
-        return Spectrum(d["frequency"], d["psd"], int(d["n_segments"]), int(d["n_dropped"]), meta=json.loads(str(d["meta"])))
+        return Spectrum(
+            d["frequency"], d["psd"], int(d["n_segments"]), int(d["n_dropped"]), meta=json.loads(str(d["meta"]))
+        )
 
 
 def stall_index(p: pipeline.ProcessedRun, limit: float) -> int | None:
@@ -195,7 +250,13 @@ def run_spectra_stage(processed_path, out_path, *, nperseg=1024, stall_limit=0.1
 
     p = pipeline.read_processed(processed_path)
     window = None
-    meta = {"run_id": p.run_id, "f_rotor_hz": p.f_rotor_hz, "kind": p.run.get("kind"), "flags": p.flags, "unusable": p.unusable}
+    meta = {
+        "run_id": p.run_id,
+        "f_rotor_hz": p.f_rotor_hz,
+        "kind": p.run.get("kind"),
+        "flags": p.flags,
+        "unusable": p.unusable,
+    }
     if p.unusable:
         from analysis.processing.spectra import Spectrum
 
@@ -220,8 +281,17 @@ def run_spectra_stage(processed_path, out_path, *, nperseg=1024, stall_limit=0.1
 
 
 # ------------------------------------------------------------------------------------------ transfer functions
-def run_transfer_stage(processed_paths, sheet: pd.DataFrame, opset: str, out_npz, *, settle_s=0.0, mode="trim",
-                       anti_alias=None, freq_rtol=2e-3):
+def run_transfer_stage(
+    processed_paths,
+    sheet: pd.DataFrame,
+    opset: str,
+    out_npz,
+    *,
+    settle_s=0.0,
+    mode="trim",
+    anti_alias=None,
+    freq_rtol=2e-3,
+):
     """Correlate every forced run of an opset and assemble the FRD (NPZ "FRD format")."""
     info = opset_info(sheet, opset)
     runs, flags = [], []
@@ -236,12 +306,22 @@ def run_transfer_stage(processed_paths, sheet: pd.DataFrame, opset: str, out_npz
     if not runs:
         msg = f"{opset}: none of the {len(processed_paths)} forced runs gave a transfer-function point"
         log.error(msg)
-        frd = FRD(np.zeros(0), np.zeros((4, 4, 0), complex), np.zeros((4, 4, 0)), {**info, "empty": msg},
-                  conjugate=np.zeros((4, 4, 0), complex), flags=flags + [msg])
+        frd = FRD(
+            np.zeros(0),
+            np.zeros((4, 4, 0), complex),
+            np.zeros((4, 4, 0)),
+            {**info, "empty": msg},
+            conjugate=np.zeros((4, 4, 0), complex),
+            flags=flags + [msg],
+        )
         write_frd(out_npz, frd)
         return frd
-    md = {**info, "input_unit": "rad (AGV deflection harmonics)", "output": "flow-coefficient harmonics at x_m",
-          "anti_alias_removed": bool(anti_alias)}
+    md = {
+        **info,
+        "input_unit": "rad (AGV deflection harmonics)",
+        "output": "flow-coefficient harmonics at x_m",
+        "anti_alias_removed": bool(anti_alias),
+    }
     if all(r.r_aug_plus is not None for r in runs):
         # closed loop with logged references: full MIMO G2 G1^-1 where a complete reference set exists
         frd = tf.assemble_closed_loop(runs, metadata=md, freq_rtol=freq_rtol)
@@ -249,8 +329,17 @@ def run_transfer_stage(processed_paths, sheet: pd.DataFrame, opset: str, out_npz
         frd = tf.assemble_frequency_response(runs, metadata=md, freq_rtol=freq_rtol)
     frd.flags = flags + frd.flags
     frd.metadata["flags"] = frd.flags
-    frd.metadata["run_points"] = [{"run_id": r.run_id, "frequency": r.frequency, "f0_hz": r.f0_hz, "periods": r.window.n_periods,
-                                    "integration_s": r.integration_s, **r.meta} for r in runs]
+    frd.metadata["run_points"] = [
+        {
+            "run_id": r.run_id,
+            "frequency": r.frequency,
+            "f0_hz": r.f0_hz,
+            "periods": r.window.n_periods,
+            "integration_s": r.integration_s,
+            **r.meta,
+        }
+        for r in runs
+    ]
     write_frd(out_npz, frd)
     log.info("%s: %d runs -> %d signed frequencies", opset, len(runs), frd.frequency.size)
     return frd
@@ -279,7 +368,10 @@ def rig_settings(proc: dict) -> dict:
     hw = rig["hotwires"]
     return {
         "pitot_angles_deg": np.asarray(rig.pitot_angles_deg, float),
-        "hotwire": {"wire_temperature_K": float(hw["wire_temperature_K"]), "reference_temperature_K": float(hw["reference_temperature_K"])},
+        "hotwire": {
+            "wire_temperature_K": float(hw["wire_temperature_K"]),
+            "reference_temperature_K": float(hw["reference_temperature_K"]),
+        },
         "mean_radius_m": float(comp.get("mean_radius_m", rig["nominal"]["mean_radius_m"])),
         "vane_sector_deg": float(rig["agvs"]["spacing_deg"]),
         "calibration_range_m_s": list(hw.get("calibration_range_m_s", [6.0, 60.0])),

@@ -30,8 +30,16 @@ log = logging.getLogger(__name__)
 __all__ = ["prestall_analysis", "hotwire_to_orifice_ratio", "stall_runs_table", "table_4_1", "RUNS_TABLE_COLUMNS"]
 
 #: columns of the per-run stall table (Table 5.2's "simulated rig" column reads it)
-RUNS_TABLE_COLUMNS = ["run_id", "distortion", "controller", "phi_stall_experiment", "stalled", "t_stall_s",
-                      "hotwire_mean_at_stall", "orifice_over_hotwire"]
+RUNS_TABLE_COLUMNS = [
+    "run_id",
+    "distortion",
+    "controller",
+    "phi_stall_experiment",
+    "stalled",
+    "t_stall_s",
+    "hotwire_mean_at_stall",
+    "orifice_over_hotwire",
+]
 
 
 def prestall_analysis(p, k: int, cfg: dict):
@@ -68,8 +76,11 @@ def prestall_analysis(p, k: int, cfg: dict):
     nwin = max(3, int(5 / p.f_rotor_hz * p.fs))
     dphi = dphi - uniform_filter1d(np.nan_to_num(dphi), nwin, axis=0)
     w = cfg.get("phase_window_tau", [-15.0, -5.0])
-    h_face = p.harmonics - uniform_filter1d(np.nan_to_num(p.harmonics.real), nwin, axis=0) - 1j * uniform_filter1d(
-        np.nan_to_num(p.harmonics.imag), nwin, axis=0)
+    h_face = (
+        p.harmonics
+        - uniform_filter1d(np.nan_to_num(p.harmonics.real), nwin, axis=0)
+        - 1j * uniform_filter1d(np.nan_to_num(p.harmonics.imag), nwin, axis=0)
+    )
     speeds = {}
     for n in (1, 2, 3):
         try:
@@ -122,8 +133,14 @@ def hotwire_to_orifice_ratio(steady_interim_paths: list, calibration_json, proc:
     return {k: float(np.mean(v)) for k, v in ratios.items()}
 
 
-def stall_runs_table(processed_paths: list, *, limit: float, hold_revs: float, flow_reference: dict | None,
-                     model_stall_flow: Callable[[float, float], float]) -> pd.DataFrame:
+def stall_runs_table(
+    processed_paths: list,
+    *,
+    limit: float,
+    hold_revs: float,
+    flow_reference: dict | None,
+    model_stall_flow: Callable[[float, float], float],
+) -> pd.DataFrame:
     """The detected stalling flow of every stall run, the model's beside it (Table 4.1's rows).
 
     Parameters
@@ -163,10 +180,19 @@ def stall_runs_table(processed_paths: list, *, limit: float, hold_revs: float, f
         key = (p.run["distortion_magnitude"], p.run["distortion_extent_deg"])
         if key not in model_cache:
             model_cache[key] = model_stall_flow(*key if key[0] > 0 else (0.0, 120.0))
-        rows.append({"run_id": rid, "distortion": p.run["distortion"], "controller": p.run["controller"],
-                     "phi_stall_experiment": res["phi_stall"], "phi_stall_XHG": model_cache[key], "stalled": res["stalled"],
-                     "hotwire_mean_at_stall": res["phi_stall_hotwire_mean"], "orifice_over_hotwire": ratio,
-                     "t_stall_s": res["t_stall_s"]})
+        rows.append(
+            {
+                "run_id": rid,
+                "distortion": p.run["distortion"],
+                "controller": p.run["controller"],
+                "phi_stall_experiment": res["phi_stall"],
+                "phi_stall_XHG": model_cache[key],
+                "stalled": res["stalled"],
+                "hotwire_mean_at_stall": res["phi_stall_hotwire_mean"],
+                "orifice_over_hotwire": ratio,
+                "t_stall_s": res["t_stall_s"],
+            }
+        )
     table = pd.DataFrame(rows)
     if len(table):
         ref = table.loc[(table["distortion"] == "uniform") & (table["controller"] == "none"), "phi_stall_experiment"]
@@ -195,6 +221,9 @@ def table_4_1(runs: pd.DataFrame) -> pd.DataFrame:
     if not len(runs):
         return pd.DataFrame(columns=["distortion", "controller", "phi_stall_experiment", "phi_stall_XHG"])
     return runs.groupby(["distortion", "controller"], as_index=False).agg(
-        phi_stall_experiment=("phi_stall_experiment", "mean"), experiment_runs=("run_id", "count"),
-        phi_stall_XHG=("phi_stall_XHG", "first"), experiment_change_pct=("experiment_change_pct", "mean"),
-        XHG_change_pct=("XHG_change_pct", "first"))
+        phi_stall_experiment=("phi_stall_experiment", "mean"),
+        experiment_runs=("run_id", "count"),
+        phi_stall_XHG=("phi_stall_XHG", "first"),
+        experiment_change_pct=("experiment_change_pct", "mean"),
+        XHG_change_pct=("XHG_change_pct", "first"),
+    )

@@ -138,8 +138,15 @@ def speed_line_point(scan: dict, wheel_speed: float, discharge_constant: float =
     return {"mean_flow": float(phi), "psi": float(psi)}
 
 
-def stall_flow_from_run(phi_mean: np.ndarray, fs: float, f_rotor: float, stall_index: int | None, *,
-                        hold_revs: float = 20.0, guard_revs: float = 2.0) -> dict:
+def stall_flow_from_run(
+    phi_mean: np.ndarray,
+    fs: float,
+    f_rotor: float,
+    stall_index: int | None,
+    *,
+    hold_revs: float = 20.0,
+    guard_revs: float = 2.0,
+) -> dict:
     """Stalling flow coefficient of a stall run in the spirit of §2.4.2: the lowest flow held stable.
 
     The annulus-mean flow coefficient is averaged over windows of ``hold_revs`` rotor revolutions; the last

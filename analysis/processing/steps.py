@@ -14,6 +14,7 @@ beside the data (:mod:`analysis.processing.model_overlay`). When the campaign la
 placeholder saying so is written (the index then shows what is missing and why) rather than failing or silently
 omitting it; a model that does not solve at a point leaves a gap (NaN) or a placeholder naming the reason.
 """
+
 from __future__ import annotations
 
 import logging
@@ -34,8 +35,17 @@ from analysis.rigdata.frd import read_frd
 
 log = logging.getLogger(__name__)
 
-__all__ = ["ingest_batch", "process_batch", "process_run", "BatchError", "placeholder", "make_spectra_figures",
-           "make_transfer_figures", "make_steady_figures", "make_stall_figures"]
+__all__ = [
+    "ingest_batch",
+    "process_batch",
+    "process_run",
+    "BatchError",
+    "placeholder",
+    "make_spectra_figures",
+    "make_transfer_figures",
+    "make_steady_figures",
+    "make_stall_figures",
+]
 
 #: the compressor file when config ``processing.compressor`` is not given
 DEFAULT_COMPRESSOR = "config/compressors/mit_three_stage.yaml"
@@ -76,8 +86,13 @@ def _ingest_settings(settings: dict) -> dict:
 def _ingest(entry: dict, settings: dict) -> None:
     from analysis.processing.stages import run_ingest
 
-    run_ingest(entry["run_dir"], entry["interim"], checks=settings.get("consistency"), rig=settings["rig"],
-               plausibility=settings.get("plausibility"))
+    run_ingest(
+        entry["run_dir"],
+        entry["interim"],
+        checks=settings.get("consistency"),
+        rig=settings["rig"],
+        plausibility=settings.get("plausibility"),
+    )
 
 
 def ingest_batch(job) -> None:
@@ -121,17 +136,27 @@ def process_run(entry: dict, proc: dict, calibration, *, rig: dict | None = None
     inputs = {"interim": str(entry["interim"]), "calibration": str(calibration)}
     result = {"flags": None, "unusable": None}
     if entry.get("processed"):
-        p = run_process(entry["interim"], calibration, entry["processed"], mean_radius_m=rig["mean_radius_m"],
-                        n_max=proc.get("n_harmonics", 3),
-                        hw_cfg=rig["hotwire"] if cal_cfg.get("temperature_correction", True) else None,
-                        max_out_of_range=cal_cfg.get("max_out_of_range", 0.2),
-                        vane_sector_deg=rig["vane_sector_deg"] if proc.get("agv_sectors", True) else None,
-                        on_unusable=proc.get("on_unusable_run", "flag"))
+        p = run_process(
+            entry["interim"],
+            calibration,
+            entry["processed"],
+            mean_radius_m=rig["mean_radius_m"],
+            n_max=proc.get("n_harmonics", 3),
+            hw_cfg=rig["hotwire"] if cal_cfg.get("temperature_correction", True) else None,
+            max_out_of_range=cal_cfg.get("max_out_of_range", 0.2),
+            vane_sector_deg=rig["vane_sector_deg"] if proc.get("agv_sectors", True) else None,
+            on_unusable=proc.get("on_unusable_run", "flag"),
+        )
         inputs["processed"] = str(entry["processed"])
         result = {"flags": list(p.flags), "unusable": p.unusable or None}
     if entry.get("spectrum"):
-        run_spectra_stage(entry["processed"], entry["spectrum"], nperseg=spec_cfg.get("nperseg", 1024),
-                          stall_limit=spec_cfg.get("stall_limit", 0.15), prestall_revs=spec_cfg.get("prestall_revs", 2400))
+        run_spectra_stage(
+            entry["processed"],
+            entry["spectrum"],
+            nperseg=spec_cfg.get("nperseg", 1024),
+            stall_limit=spec_cfg.get("stall_limit", 0.15),
+            prestall_revs=spec_cfg.get("prestall_revs", 2400),
+        )
         inputs["spectrum"] = str(entry["spectrum"])
     write_run_report(inputs, entry["report"], proc)
     return result
@@ -196,16 +221,22 @@ def _op(proc: dict, magnitude, extent, mean_flow, screen: float = 0.0):
     """(steady state, linear model) of the overlay model at a square distortion's operating point."""
     from analysis.processing import model_overlay as mo
 
-    return mo.linear_model(_compressor(proc), magnitude, extent, mean_flow, center_deg=180.0 + screen,
-                           settings=_model_settings(proc))
+    return mo.linear_model(
+        _compressor(proc), magnitude, extent, mean_flow, center_deg=180.0 + screen, settings=_model_settings(proc)
+    )
 
 
 def _model_for(meta: dict, proc: dict, omega: np.ndarray):
     """(omega, G (4, 4, n_omega)) of the model at the operating point of an FRD's metadata or a run row."""
     from analysis.processing import model_overlay as mo
 
-    _, lin = _op(proc, meta["distortion_magnitude"], meta["distortion_extent_deg"], meta["mean_flow"],
-                 float(meta.get("screen_angle_deg", 0.0)))
+    _, lin = _op(
+        proc,
+        meta["distortion_magnitude"],
+        meta["distortion_extent_deg"],
+        meta["mean_flow"],
+        float(meta.get("screen_angle_deg", 0.0)),
+    )
     return omega, mo.model_transfer(lin, omega)
 
 
@@ -232,14 +263,18 @@ def make_spectra_figures(inputs: dict, outputs: list, sheet: pd.DataFrame, proc:
     out = dict(zip(["fig_4_15", "fig_4_16", "fig_4_17", "fig_5_3", "fig_5_4"], outputs))
     spec = {k: load_spectrum(v) for k, v in inputs.items()}
     for k in [k for k, v in spec.items() if v.meta.get("unusable")]:
-        log.error("spectrum %s (%s) skipped: unusable run (%s)", k, spec[k].meta.get("run_id"), spec[k].meta["unusable"])
+        log.error(
+            "spectrum %s (%s) skipped: unusable run (%s)", k, spec[k].meta.get("run_id"), spec[k].meta["unusable"]
+        )
         del spec[k]
     summary = {}
     d = spec.get("psd_distorted")
     u = spec.get("psd_uniform")
     if d is not None:
-        save_figure(F.fig_psds({"distorted": d}, title="PSDs of δφ̃0..δφ̃3, 1.9 dynamic head distortion (+f solid, −f dashed)"),
-                    out["fig_4_15"])
+        save_figure(
+            F.fig_psds({"distorted": d}, title="PSDs of δφ̃0..δφ̃3, 1.9 dynamic head distortion (+f solid, −f dashed)"),
+            out["fig_4_15"],
+        )
         summary["snr_distorted"] = snr(d).tolist()
         summary["first_mode_distorted"] = first_mode_from_psd(d)
     else:
@@ -252,8 +287,13 @@ def make_spectra_figures(inputs: dict, outputs: list, sheet: pd.DataFrame, proc:
         placeholder(out["fig_4_16"], "no open-loop uniform-flow noise run in this campaign")
     if d is not None:
         row = _row(sheet, d.meta["run_id"])
-        _, lin = _op(proc, row["distortion_magnitude"], row["distortion_extent_deg"], row["mean_flow"],
-                     float(row.get("screen_angle_deg", 0.0)))
+        _, lin = _op(
+            proc,
+            row["distortion_magnitude"],
+            row["distortion_extent_deg"],
+            row["mean_flow"],
+            float(row.get("screen_angle_deg", 0.0)),
+        )
         w = np.logspace(-2, np.log10(2.0), 200)
         s_model = mo.model_process_noise_psd(lin, w, 1)
         save_figure(F.fig_psd_model(d, w, s_model, harmonic=1), out["fig_4_17"])
@@ -263,14 +303,27 @@ def make_spectra_figures(inputs: dict, outputs: list, sheet: pd.DataFrame, proc:
         rows = []
         for key, sp in spec.items():
             vals = snr(sp)
-            rows.append({"selection": key, "run_id": sp.meta.get("run_id"), **{f"snr_{n}": float(v) for n, v in enumerate(vals)},
-                         **{f"snr_{n}_dB": float(10 * np.log10(max(v, 1e-12))) for n, v in enumerate(vals)},
-                         "first_mode_psd": first_mode_from_psd(sp)})
+            rows.append(
+                {
+                    "selection": key,
+                    "run_id": sp.meta.get("run_id"),
+                    **{f"snr_{n}": float(v) for n, v in enumerate(vals)},
+                    **{f"snr_{n}_dB": float(10 * np.log10(max(v, 1e-12))) for n, v in enumerate(vals)},
+                    "first_mode_psd": first_mode_from_psd(sp),
+                }
+            )
         write_table(pd.DataFrame(rows), snr_table)
     df, hf = spec.get("psd_df"), spec.get("psd_hf")
     if df is not None:
-        save_figure(F.fig_psds({"DF closed loop": df}, overlay={"open loop": d} if d is not None else None, fmax=1.1,
-                               title="Closed-loop PSDs, DF controller (dotted: open loop)"), out["fig_5_3"])
+        save_figure(
+            F.fig_psds(
+                {"DF closed loop": df},
+                overlay={"open loop": d} if d is not None else None,
+                fmax=1.1,
+                title="Closed-loop PSDs, DF controller (dotted: open loop)",
+            ),
+            out["fig_5_3"],
+        )
     else:
         placeholder(out["fig_5_3"], "no closed-loop DF noise run in this campaign")
     if df is not None and hf is not None:
@@ -313,14 +366,29 @@ def make_transfer_figures(frd_dir, selection: dict, outputs: list, proc: dict) -
     """
     from analysis.processing import figures as F
 
-    names = ["fig_4_18", "fig_4_19", "fig_4_20", "fig_4_21", "fig_4_23", "fig_4_24", "fig_4_25", "fig_4_26", "fig_5_6", "fig_C_4"]
+    names = [
+        "fig_4_18",
+        "fig_4_19",
+        "fig_4_20",
+        "fig_4_21",
+        "fig_4_23",
+        "fig_4_24",
+        "fig_4_25",
+        "fig_4_26",
+        "fig_5_6",
+        "fig_C_4",
+    ]
     out = dict(zip(names, outputs))
     load = _frd_loader(frd_dir)
     omega = np.linspace(-3.0, 3.0, int(proc.get("figures", {}).get("model_points", 161)))
     main = load(selection.get("tf_main"))
     uni_overlay = load(selection.get("tf_uniform_overlay"))
-    blocks = {"fig_4_18": [(0, 0), (0, 1), (1, 0), (1, 1)], "fig_4_19": [(0, 2), (0, 3), (1, 2), (1, 3)],
-              "fig_4_20": [(2, 0), (2, 1), (3, 0), (3, 1)], "fig_4_21": [(2, 2), (2, 3), (3, 2), (3, 3)]}
+    blocks = {
+        "fig_4_18": [(0, 0), (0, 1), (1, 0), (1, 1)],
+        "fig_4_19": [(0, 2), (0, 3), (1, 2), (1, 3)],
+        "fig_4_20": [(2, 0), (2, 1), (3, 0), (3, 1)],
+        "fig_4_21": [(2, 2), (2, 3), (3, 2), (3, 3)],
+    }
     if main is not None:
         model = _model_for(main.metadata, proc, omega)
         t = f"φ = {main.metadata['mean_flow']:.3f}, {main.metadata['distortion']} ({main.metadata['flow_label']})"
@@ -340,8 +408,10 @@ def make_transfer_figures(frd_dir, selection: dict, outputs: list, proc: dict) -
         plant = tf.plant_points_only(f)
         if plant is not None:
             frds.append(plant)
-            labels.append(f"{f.metadata['flow_label']} {f.metadata.get('controller')} (φ={f.metadata['mean_flow']:.3f})\n"
-                          "open-loop G = G2 G1⁻¹")
+            labels.append(
+                f"{f.metadata['flow_label']} {f.metadata.get('controller')} (φ={f.metadata['mean_flow']:.3f})\n"
+                "open-loop G = G2 G1⁻¹"
+            )
     models = [_model_for(f.metadata, proc, omega) for f in frds]
     for q, k in zip(range(4), ("fig_4_23", "fig_4_24", "fig_4_25", "fig_4_26")):
         if frds:
@@ -368,8 +438,16 @@ def _fig_5_6(load, selection: dict, proc: dict, omega, path) -> None:
     for line in notes:
         log.info("fig_5_6: %s", line)
     notes.append("linear XHG model in uniform flow: no coupling (off-diagonal g_pq = 0)")
-    save_figure(F.fig_transfer_magnitudes(frds, labels, models=models, notes=notes,
-                                          title="Uniform flow: |g_pq|, measured (one-STD bars) and XHG model"), path)
+    save_figure(
+        F.fig_transfer_magnitudes(
+            frds,
+            labels,
+            models=models,
+            notes=notes,
+            title="Uniform flow: |g_pq|, measured (one-STD bars) and XHG model",
+        ),
+        path,
+    )
 
 
 def make_steady_figures(interim_paths: list, sheet: pd.DataFrame, outputs: list, proc: dict) -> dict:
@@ -414,9 +492,12 @@ def make_steady_figures(interim_paths: list, sheet: pd.DataFrame, outputs: list,
         x_m = rig["x_m"]
         thr = np.deg2rad(th + base)
         ps_model = op.static_pressure_at(thr, x_m)
-        save_figure(F.fig_static_pressure_profile(P, th, ps_model,
-                                                  title=f"Static pressure at x = x_m, φ = {row['mean_flow']:.3f}, {main}"),
-                    out["fig_4_1"])
+        save_figure(
+            F.fig_static_pressure_profile(
+                P, th, ps_model, title=f"Static pressure at x = x_m, φ = {row['mean_flow']:.3f}, {main}"
+            ),
+            out["fig_4_1"],
+        )
         flow_model = op.flow_at(thr, x_m)
         save_figure(F.fig_flow_profile(P, th, flow_model), out["fig_4_2"])
         pt_model = op.inlet_total_pressure_at(thr)
@@ -425,8 +506,9 @@ def make_steady_figures(interim_paths: list, sheet: pd.DataFrame, outputs: list,
         v_exp = st.tangential_velocity(P.theta_pitot, P.flow, far)
         far_m = np.sqrt(2 * np.clip(pt_model - (op.inlet_total_pressure[0] - 0.5 * op.mean_flow**2), 0, None))
         v_mod = st.tangential_velocity(th, flow_model, far_m)
-        save_figure(F.fig_tangential_velocity(P.theta_pitot, P.flow - far, v_exp, th, flow_model - far_m, v_mod),
-                    out["fig_4_6"])
+        save_figure(
+            F.fig_tangential_velocity(P.theta_pitot, P.flow - far, v_exp, th, flow_model - far_m, v_mod), out["fig_4_6"]
+        )
         summary["profile_run"] = d.run_id
     else:
         for k in ("fig_4_1", "fig_4_2", "fig_4_3", "fig_4_6"):
@@ -452,8 +534,11 @@ def make_steady_figures(interim_paths: list, sheet: pd.DataFrame, outputs: list,
         psi_m = []
         for ph in phis:
             try:
-                psi_m.append(_op(proc, r0["distortion_magnitude"], r0["distortion_extent_deg"], float(ph))[0]
-                             .pressure_rise("area"))
+                psi_m.append(
+                    _op(proc, r0["distortion_magnitude"], r0["distortion_extent_deg"], float(ph))[0].pressure_rise(
+                        "area"
+                    )
+                )
             except MODEL_ERRORS as exc:  # the model may not converge far left of the peak: a gap in the curve
                 log.warning("model speed line at phi=%.3f: %s", ph, exc)
                 psi_m.append(np.nan)
@@ -463,8 +548,14 @@ def make_steady_figures(interim_paths: list, sheet: pd.DataFrame, outputs: list,
     return summary
 
 
-def make_stall_figures(processed_paths: list, sheet: pd.DataFrame, selection: dict, outputs: dict, proc: dict,
-                       flow_reference: dict | None = None) -> dict:
+def make_stall_figures(
+    processed_paths: list,
+    sheet: pd.DataFrame,
+    selection: dict,
+    outputs: dict,
+    proc: dict,
+    flow_reference: dict | None = None,
+) -> dict:
     """Figs 4.10, 4.12, 4.13, 4.14 (main stall run) and Table 4.1 (all stall runs, model column beside).
 
     Parameters
@@ -512,8 +603,13 @@ def make_stall_figures(processed_paths: list, sheet: pd.DataFrame, selection: di
             log.warning("model stall point for %s: %s", (magnitude, extent_deg), exc)
             return np.nan
 
-    table = stl.stall_runs_table(list(runs.values()), limit=limit, hold_revs=float(cfg.get("hold_revs", 20)),
-                                 flow_reference=flow_reference, model_stall_flow=model_stall_flow)
+    table = stl.stall_runs_table(
+        list(runs.values()),
+        limit=limit,
+        hold_revs=float(cfg.get("hold_revs", 20)),
+        flow_reference=flow_reference,
+        model_stall_flow=model_stall_flow,
+    )
     agg = stl.table_4_1(table)
     write_table(agg, outputs["table"])
     summary["table_4_1"] = agg.to_dict(orient="records")
@@ -534,8 +630,15 @@ def make_stall_figures(processed_paths: list, sheet: pd.DataFrame, selection: di
     w = cfg.get("phase_window_tau", [-15.0, -5.0])
     summary["phase_speeds"] = speeds
     summary["stall_main"] = main
-    save_figure(F.fig_stall_inception(tau, np.where(p.valid, dphi, np.nan), p.sensor_angles_deg,
-                                      speed_lines=[(0.0, speeds.get(1, 0.4))] if 1 in speeds else None), figs["fig_4_12"])
+    save_figure(
+        F.fig_stall_inception(
+            tau,
+            np.where(p.valid, dphi, np.nan),
+            p.sensor_angles_deg,
+            speed_lines=[(0.0, speeds.get(1, 0.4))] if 1 in speeds else None,
+        ),
+        figs["fig_4_12"],
+    )
     pre = (tau > -200) & (tau < w[1])
     std_pos, std_neg = hm.perturbation_std_by_sign(dphi[pre])
     # model envelope of the first mode at the stall point's operating point
@@ -543,8 +646,14 @@ def make_stall_figures(processed_paths: list, sheet: pd.DataFrame, selection: di
     row = p.run
     phi_model = float(table.loc[table["run_id"] == main, "phi_stall_XHG"].iloc[0])
     try:
-        op, lin = mo.linear_model(comp_yaml, row["distortion_magnitude"], row["distortion_extent_deg"], phi_model + 0.002,
-                                  center_deg=180.0 + float(row.get("screen_angle_deg", 0.0)), settings=settings)
+        op, lin = mo.linear_model(
+            comp_yaml,
+            row["distortion_magnitude"],
+            row["distortion_extent_deg"],
+            phi_model + 0.002,
+            center_deg=180.0 + float(row.get("screen_angle_deg", 0.0)),
+            settings=settings,
+        )
         mode = mo.first_mode(lin, settings.max_harmonic if settings is not None else 3)
     except MODEL_ERRORS as exc:  # no model stall point (NaN flow) or no first mode there
         log.warning("model envelope of %s at phi = %.4f: %s", main, phi_model + 0.002, exc)
@@ -554,12 +663,20 @@ def make_stall_figures(processed_paths: list, sheet: pd.DataFrame, selection: di
         thg = np.linspace(0, 360, 181)
         waves, env = hm.wave_envelope(v, thg, 5)
         scale = np.nanmax(std_neg) / env.max()
-        save_figure(F.fig_envelope(thg, waves / env.max(), env / env.max(),
-                                   measured=(p.sensor_angles_deg, np.sqrt(0.5 * (std_pos**2 + std_neg**2)) / np.nanmax(std_neg))),
-                    figs["fig_4_10"])
+        save_figure(
+            F.fig_envelope(
+                thg,
+                waves / env.max(),
+                env / env.max(),
+                measured=(p.sensor_angles_deg, np.sqrt(0.5 * (std_pos**2 + std_neg**2)) / np.nanmax(std_neg)),
+            ),
+            figs["fig_4_10"],
+        )
         envelope = (thg, env * scale)
         summary["model_first_mode_at_stall"] = float(mode.frequency)
     save_figure(F.fig_std_by_sign(p.sensor_angles_deg, std_pos, std_neg, envelope=envelope), figs["fig_4_13"])
     sel = (tau > min(-40.0, w[0] - 5.0)) & (tau < 5)  # show the whole phase-fit window
-    save_figure(F.fig_harmonics_prestall(tau[sel], h_face[sel][:, :4], window=tuple(w), speeds=speeds), figs["fig_4_14"])
+    save_figure(
+        F.fig_harmonics_prestall(tau[sel], h_face[sel][:, :4], window=tuple(w), speeds=speeds), figs["fig_4_14"]
+    )
     return summary

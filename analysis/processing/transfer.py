@@ -139,13 +139,13 @@ def whole_period_window(
     periods = t_avail * f0
     k = int(np.floor(periods + rtol))
     if k < 1:
-        raise ProcessingError(f"excitation segment of {t_avail:.4g} s holds {periods:.3g} periods of {f0:g} Hz; need >= 1")
+        raise ProcessingError(
+            f"excitation segment of {t_avail:.4g} s holds {periods:.3g} periods of {f0:g} Hz; need >= 1"
+        )
     frac = periods - k
     note = ""
     if abs(frac) > rtol:
-        msg = (
-            f"integration time {t_avail:.6g} s holds {periods:.4f} periods of {f0:g} Hz, not a whole number"
-        )
+        msg = f"integration time {t_avail:.6g} s holds {periods:.4f} periods of {f0:g} Hz, not a whole number"
         if mode == "strict":
             raise ProcessingError(msg + " (mode='strict'); expected an integer number of periods")
         note = msg + f"; trimmed to {k} periods"
@@ -334,8 +334,10 @@ def correlate_run(
         zp, zm = augmented_inputs(up, um), augmented_inputs(um, up)
         zres = z - zp[:, None] * np.exp(2j * np.pi * f0_hz * t) - zm[:, None] * np.exp(-2j * np.pi * f0_hz * t)
         s_all = np.concatenate([resid, zres])
-        rc.csd_plus, rc.csd_minus, rc.csd_n_segments = (*(cross_spectral_matrix(s_all, fs, sg * f0_hz, nps) for sg in (1, -1)),
-                                                         segment_count(s_all.shape[-1], nps))
+        rc.csd_plus, rc.csd_minus, rc.csd_n_segments = (
+            *(cross_spectral_matrix(s_all, fs, sg * f0_hz, nps) for sg in (1, -1)),
+            segment_count(s_all.shape[-1], nps),
+        )
     return rc
 
 
@@ -431,7 +433,10 @@ def assemble_frequency_response(
         fmag = float(np.mean([r.frequency for r in grp]))
         for sign in (-1, +1):
             Z = np.stack(
-                [augmented_inputs(*((r.u_plus, r.u_minus) if sign > 0 else (r.u_minus, r.u_plus)))[:n_aug] for r in grp],
+                [
+                    augmented_inputs(*((r.u_plus, r.u_minus) if sign > 0 else (r.u_minus, r.u_plus)))[:n_aug]
+                    for r in grp
+                ],
                 axis=1,
             )  # (n_aug, n_runs)
             Y = np.stack([(r.y_plus if sign > 0 else r.y_minus) for r in grp], axis=1)  # (n_out, n_runs)
@@ -439,27 +444,40 @@ def assemble_frequency_response(
                 [(r.noise_plus if sign > 0 else r.noise_minus) / r.integration_s for r in grp], axis=1
             )  # (n_out, n_runs)
             # clock (timing) uncertainty: a phase error 2 pi f0 sigma_t on the whole output correlation
-            var = var + np.stack([np.abs(r.y_plus if sign > 0 else r.y_minus) ** 2 * (2 * np.pi * r.f0_hz * r.timing_std_s) ** 2
-                                  for r in grp], axis=1)
+            var = var + np.stack(
+                [
+                    np.abs(r.y_plus if sign > 0 else r.y_minus) ** 2 * (2 * np.pi * r.f0_hz * r.timing_std_s) ** 2
+                    for r in grp
+                ],
+                axis=1,
+            )
             # gain errors common to the record (calibration slope, quantizer-correction residual)
-            var = var + np.stack([np.abs(r.y_plus if sign > 0 else r.y_minus) ** 2 * r.gain_var_rel for r in grp], axis=1)
+            var = var + np.stack(
+                [np.abs(r.y_plus if sign > 0 else r.y_minus) ** 2 * r.gain_var_rel for r in grp], axis=1
+            )
             strength = np.max(np.abs(Z), axis=1)
             chans = list(np.flatnonzero(strength >= min_ratio * strength.max()))
             chans.sort(key=lambda j: -strength[j])
-            unsolved = chans[len(grp):]
+            unsolved = chans[len(grp) :]
             chans = chans[: len(grp)]
             if unsolved:
-                said = ", ".join(f"{augmented_channel_name(j, sign, n_in)} ({100 * strength[j] / strength.max():.0f} %)"
-                                 for j in unsolved)
-                flags.append(f"{sign * fmag:+.4g} omega_r: inputs not excited independently: {said} of the excited input; "
-                             f"only {len(grp)} independent excitation(s): coupling not separable, points biased")
+                said = ", ".join(
+                    f"{augmented_channel_name(j, sign, n_in)} ({100 * strength[j] / strength.max():.0f} %)"
+                    for j in unsolved
+                )
+                flags.append(
+                    f"{sign * fmag:+.4g} omega_r: inputs not excited independently: {said} of the excited input; "
+                    f"only {len(grp)} independent excitation(s): coupling not separable, points biased"
+                )
             while chans:
                 Zs = Z[chans]
                 sv = np.linalg.svd(Zs, compute_uv=False)
                 if sv[-1] > 0 and sv[0] / sv[-1] <= max_cond:
                     break
-                flags.append(f"{sign * fmag:+.4g} omega_r: input {augmented_channel_name(chans[-1], sign, n_in)} dropped "
-                             "(rank-deficient excitation)")
+                flags.append(
+                    f"{sign * fmag:+.4g} omega_r: input {augmented_channel_name(chans[-1], sign, n_in)} dropped "
+                    "(rank-deficient excitation)"
+                )
                 chans = chans[:-1]
             g = np.full((n_out, n_aug), np.nan + 0j)
             s = np.full((n_out, n_aug), np.nan)
@@ -489,7 +507,9 @@ def assemble_frequency_response(
     md.setdefault("std_definition", "complex total standard deviation sqrt(E|G_hat - G|^2), thesis Eq. C.13")
     md.setdefault("frequency_unit", "rotor frequencies (signed; + = co-rotating)")
     md.setdefault("harmonics", list(range(n_out)))
-    return FRD(freq, response, std, md, conjugate=conjugate, conjugate_std=conjugate_std, separable=separable, flags=flags)
+    return FRD(
+        freq, response, std, md, conjugate=conjugate, conjugate_std=conjugate_std, separable=separable, flags=flags
+    )
 
 
 def _spectra(x: np.ndarray, fs: float, nperseg: int):
@@ -519,7 +539,9 @@ def frf_direct(u: np.ndarray, y: np.ndarray, fs: float, nperseg: int = 512) -> t
     return U.frequency, U.cross(Y) / U.cross()
 
 
-def frf_indirect(r: np.ndarray, u: np.ndarray, y: np.ndarray, fs: float, nperseg: int = 512) -> tuple[np.ndarray, np.ndarray]:
+def frf_indirect(
+    r: np.ndarray, u: np.ndarray, y: np.ndarray, fs: float, nperseg: int = 512
+) -> tuple[np.ndarray, np.ndarray]:
     """Indirect (closed-loop) estimate ``G = G2 / G1 = S_ry / S_ru`` with the external reference r (Eq. C.26).
 
     Parameters and returns as :func:`frf_direct` (``r``: the logged reference, shape (n_samples,)).
@@ -586,13 +608,17 @@ def mimo_indirect(G1: np.ndarray, G2: np.ndarray, *, max_cond: float = 1e6) -> n
     if G2.shape[1] != n_ref:
         raise ValueError(f"G1 has {n_ref} reference columns but G2 has {G2.shape[1]}; expected equal")
     if n_ref < n_in:
-        raise ValueError(f"rank-deficient reference set: {n_ref} independent reference(s) for {n_in} input channels; "
-                         f"need at least {n_in} (one experiment per input channel, Eq. C.24)")
+        raise ValueError(
+            f"rank-deficient reference set: {n_ref} independent reference(s) for {n_in} input channels; "
+            f"need at least {n_in} (one experiment per input channel, Eq. C.24)"
+        )
     sv = np.linalg.svd(G1, compute_uv=False)
     if not (sv[-1] > 0 and sv[0] / sv[-1] <= max_cond):
         cond = sv[0] / sv[-1] if sv[-1] > 0 else np.inf
-        raise ValueError(f"rank-deficient reference set: G1 = u/r ({n_in}x{n_ref}) has condition number {cond:.3g} "
-                         f"(limit {max_cond:g}); the references do not excite all {n_in} input channels independently")
+        raise ValueError(
+            f"rank-deficient reference set: G1 = u/r ({n_in}x{n_ref}) has condition number {cond:.3g} "
+            f"(limit {max_cond:g}); the references do not excite all {n_in} input channels independently"
+        )
     # G G1 = G2  <=>  G1^H G^H = G2^H  (least squares over the references)
     return np.linalg.lstsq(G1.conj().T, G2.conj().T, rcond=None)[0].conj().T
 
@@ -644,6 +670,7 @@ def closed_loop_mimo(runs: list[RunCorrelation], sign: int, *, max_cond: float =
     for r in runs:
         if r.r_aug_plus is None or r.csd_plus is None:
             raise ValueError(f"{r.run_id}: no logged reference (closed-loop reference set expected)")
+
     def pick(r, a, b):  # the run's a for a positive, b for a negative reference set
         return getattr(r, a if sign > 0 else b)
 
@@ -656,8 +683,10 @@ def closed_loop_mimo(runs: list[RunCorrelation], sign: int, *, max_cond: float =
     ref_ch = np.flatnonzero(strength > 1e-3 * strength.max())
     Rs = R[ref_ch]
     if ref_ch.size < n_aug or np.linalg.matrix_rank(Rs, tol=1e-6 * np.abs(Rs).max()) < ref_ch.size:
-        raise ValueError(f"rank-deficient reference set at {sign:+d}|f0|: {ref_ch.size} independent reference channel(s) "
-                         f"over {len(runs)} run(s) for {n_aug} input channels (runs {[r.run_id for r in runs]})")
+        raise ValueError(
+            f"rank-deficient reference set at {sign:+d}|f0|: {ref_ch.size} independent reference channel(s) "
+            f"over {len(runs)} run(s) for {n_aug} input channels (runs {[r.run_id for r in runs]})"
+        )
     Rp = np.linalg.pinv(Rs)  # (n_runs, n_ref)
     G1, G2 = Z @ Rp, Y @ Rp
     G = mimo_indirect(G1, G2, max_cond=max_cond)
@@ -748,7 +777,9 @@ def assemble_closed_loop(
             resp.append(base.response[..., k])
             std.append(base.std[..., k])
             conj.append(base.conjugate[..., k])
-            cstd.append(base.conjugate_std[..., k] if base.conjugate_std is not None else np.full((n_out, n_in), np.nan))
+            cstd.append(
+                base.conjugate_std[..., k] if base.conjugate_std is not None else np.full((n_out, n_in), np.nan)
+            )
             dres.append(np.full((n_out, n_in), np.nan + 0j))
             dstd.append(np.full((n_out, n_in), np.nan))
             sep.append(base.separable[..., k])
@@ -758,17 +789,35 @@ def assemble_closed_loop(
     md.setdefault("std_definition", "complex total standard deviation sqrt(E|G_hat - G|^2), thesis Eq. C.13")
     md.setdefault("frequency_unit", "rotor frequencies (signed; + = co-rotating)")
     md.setdefault("harmonics", list(range(len(resp[0]) if resp else n_in)))
-    md["reference_sets"] = [{"frequency": e.frequency, "run_ids": e.run_ids, "cond_G1": e.cond_G1,
-                             "estimator": "closed-loop indirect MIMO G = G2 G1^-1 (Eqs. C.14-C.27), augmented inputs "
-                                          "[AGV harmonic 0, AGV harmonics 1..3 at the signed frequency, their conjugates (the opposite "
-                                          "waves)]; std first order from each run's residual y - G z",
-                             "direct": "H1 = S_yz S_zz^-1 from the loop-driven residuals of the same runs (biased)",
-                             "G_augmented": [[[z.real, z.imag] for z in row] for row in e.G],
-                             "G_augmented_std": e.G_std.tolist(),
-                             "G_direct_augmented": [[[z.real, z.imag] for z in row] for row in e.G_direct],
-                             "G_direct_augmented_std": e.G_direct_std.tolist()} for pair in full for e in pair]
-    return FRD(np.asarray(freqs)[order], st(resp), st(std), md, conjugate=st(conj), conjugate_std=st(cstd), separable=st(sep),
-               flags=flags, direct=st(dres), direct_std=st(dstd))
+    md["reference_sets"] = [
+        {
+            "frequency": e.frequency,
+            "run_ids": e.run_ids,
+            "cond_G1": e.cond_G1,
+            "estimator": "closed-loop indirect MIMO G = G2 G1^-1 (Eqs. C.14-C.27), augmented inputs "
+            "[AGV harmonic 0, AGV harmonics 1..3 at the signed frequency, their conjugates (the opposite "
+            "waves)]; std first order from each run's residual y - G z",
+            "direct": "H1 = S_yz S_zz^-1 from the loop-driven residuals of the same runs (biased)",
+            "G_augmented": [[[z.real, z.imag] for z in row] for row in e.G],
+            "G_augmented_std": e.G_std.tolist(),
+            "G_direct_augmented": [[[z.real, z.imag] for z in row] for row in e.G_direct],
+            "G_direct_augmented_std": e.G_direct_std.tolist(),
+        }
+        for pair in full
+        for e in pair
+    ]
+    return FRD(
+        np.asarray(freqs)[order],
+        st(resp),
+        st(std),
+        md,
+        conjugate=st(conj),
+        conjugate_std=st(cstd),
+        separable=st(sep),
+        flags=flags,
+        direct=st(dres),
+        direct_std=st(dstd),
+    )
 
 
 def plant_points_only(frd: FRD) -> FRD | None:
@@ -787,15 +836,24 @@ def plant_points_only(frd: FRD) -> FRD | None:
     """
     mask = plant_frequency_mask(frd.frequency, frd.metadata)
     if not mask.any():
-        log.warning("%s: no complete reference set; not shown as an open-loop plant estimate", frd.metadata.get("opset"))
+        log.warning(
+            "%s: no complete reference set; not shown as an open-loop plant estimate", frd.metadata.get("opset")
+        )
         return None
 
     def sub(a):
         return None if a is None else a[..., mask]
 
-    return FRD(frd.frequency[mask], frd.response[..., mask], frd.std[..., mask], dict(frd.metadata),
-               conjugate=sub(frd.conjugate), conjugate_std=sub(frd.conjugate_std), separable=sub(frd.separable),
-               flags=list(frd.flags))
+    return FRD(
+        frd.frequency[mask],
+        frd.response[..., mask],
+        frd.std[..., mask],
+        dict(frd.metadata),
+        conjugate=sub(frd.conjugate),
+        conjugate_std=sub(frd.conjugate_std),
+        separable=sub(frd.separable),
+        flags=list(frd.flags),
+    )
 
 
 def coupling_summary(frd: FRD) -> dict:
@@ -823,7 +881,7 @@ def coupling_summary(frd: FRD) -> dict:
     mag = np.where(ok, np.abs(np.where(ok, g, 0)), np.nan)
     with np.errstate(divide="ignore", invalid="ignore"):
         db = 20 * np.log10(mag)
-        diag = np.stack([mag[q, q] for q in range(n)])                         # (n, n_freq), |g_qq|
+        diag = np.stack([mag[q, q] for q in range(n)])  # (n, n_freq), |g_qq|
         ratio = mag[:, :n] / diag[None, :, :]
         std = np.asarray(frd.std) if frd.std is not None else np.full(g.shape, np.nan)
         over_std = mag / std
@@ -831,9 +889,12 @@ def coupling_summary(frd: FRD) -> dict:
     off_ratio = ratio[off[:, :n] & np.isfinite(ratio)]
     off_std = over_std[off & np.isfinite(over_std)]
     per_entry = np.where(ok.any(axis=2), np.nanmax(np.where(ok, db, -np.inf), axis=2), np.nan)
-    return {"diagonal_max_db": float(np.nanmax(np.where(ok & eye, db, np.nan))) if (ok & eye).any() else float("nan"),
-            "off_diagonal_max_db": float(np.nanmax(np.where(off, db, np.nan))) if off.any() else float("nan"),
-            "off_diagonal_over_diagonal_max_db": float(20 * np.log10(off_ratio.max())) if off_ratio.size else float("nan"),
-            "off_diagonal_median_over_std": float(np.median(off_std)) if off_std.size else float("nan"),
-            "off_diagonal_beyond_3std": int(np.sum(off_std > 3)), "off_diagonal_points": int(off_std.size),
-            "per_entry_max_db": per_entry.tolist()}
+    return {
+        "diagonal_max_db": float(np.nanmax(np.where(ok & eye, db, np.nan))) if (ok & eye).any() else float("nan"),
+        "off_diagonal_max_db": float(np.nanmax(np.where(off, db, np.nan))) if off.any() else float("nan"),
+        "off_diagonal_over_diagonal_max_db": float(20 * np.log10(off_ratio.max())) if off_ratio.size else float("nan"),
+        "off_diagonal_median_over_std": float(np.median(off_std)) if off_std.size else float("nan"),
+        "off_diagonal_beyond_3std": int(np.sum(off_std > 3)),
+        "off_diagonal_points": int(off_std.size),
+        "per_entry_max_db": per_entry.tolist(),
+    }

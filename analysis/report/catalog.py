@@ -71,7 +71,9 @@ def chapter_of(entry: dict, source: str | Path = "catalog") -> str:
         return str(entry["chapter"])
     m = _NUMBERED.match(str(entry["id"]))
     if not m:
-        raise ValueError(f"{source}: entry {entry['id']} has no thesis number (fig_<chapter>_<n>) and no 'chapter' field")
+        raise ValueError(
+            f"{source}: entry {entry['id']} has no thesis number (fig_<chapter>_<n>) and no 'chapter' field"
+        )
     return m.group(2)
 
 
@@ -119,8 +121,11 @@ def _rst_escape(text: str) -> str:
 
 def caption_rst(entry: dict) -> str:
     """The Snakemake-report caption of an entry: bold label and title, then the caption (Jinja-raw: never templated)."""
-    head = f"**{_rst_escape(entry['label'])}** — {_rst_escape(entry['title'])}" if entry["label"] != entry["id"] \
+    head = (
+        f"**{_rst_escape(entry['label'])}** — {_rst_escape(entry['title'])}"
+        if entry["label"] != entry["id"]
         else f"**{_rst_escape(entry['title'])}**"
+    )
     body = _rst_escape(entry.get("caption", ""))
     return "{% raw %}" + head + "\n\n" + body + "\n{% endraw %}\n"
 
@@ -181,10 +186,16 @@ class SnakemakeCatalog:
             e = self.by_file.get(rel_path)
             if e is None:
                 return None
-            return ReportMark(caption=str(self.captions_dir / f"{e['id']}.rst"), category=self.titles[e["chapter"]],
-                              subcategory=f"{e['label']}: {e['title']}", labels=self._labels(e, rel_path))
+            return ReportMark(
+                caption=str(self.captions_dir / f"{e['id']}.rst"),
+                category=self.titles[e["chapter"]],
+                subcategory=f"{e['label']}: {e['title']}",
+                labels=self._labels(e, rel_path),
+            )
         names = re.findall(r"\{(\w+)(?:,[^}]*)?\}", rel_path)
-        regex = re.compile(re.sub(r"\\\{(\w+)(?:,[^}]*)?\\\}", lambda m: f"(?P<{m.group(1)}>[^/]+)", re.escape(rel_path)) + "$")
+        regex = re.compile(
+            re.sub(r"\\\{(\w+)(?:,[^}]*)?\\\}", lambda m: f"(?P<{m.group(1)}>[^/]+)", re.escape(rel_path)) + "$"
+        )
         matched = {}
         for f, e in self.by_file.items():
             m = regex.match(f)
@@ -209,9 +220,12 @@ class SnakemakeCatalog:
         def pick(wildcards):
             return matched[tuple(str(wildcards[n]) for n in names)]
 
-        return ReportMark(caption=str(target), category=lambda wildcards: self.titles[pick(wildcards)["chapter"]],
-                          subcategory=lambda wildcards: f"{pick(wildcards)['label']}: {pick(wildcards)['title']}",
-                          labels=lambda wildcards: self._labels(pick(wildcards), rel_path))
+        return ReportMark(
+            caption=str(target),
+            category=lambda wildcards: self.titles[pick(wildcards)["chapter"]],
+            subcategory=lambda wildcards: f"{pick(wildcards)['label']}: {pick(wildcards)['title']}",
+            labels=lambda wildcards: self._labels(pick(wildcards), rel_path),
+        )
 
     def _labels(self, entry: dict, rel_path: str) -> dict:
         return {"product": entry["id"], "file": self._kind(rel_path)}
@@ -219,5 +233,12 @@ class SnakemakeCatalog:
     @staticmethod
     def _kind(rel_path: str) -> str:
         suffix = Path(rel_path).suffix.lower()
-        return {".png": "figure (PNG)", ".svg": "figure (SVG)", ".csv": "table (CSV)", ".md": "table (Markdown)",
-                ".json": "data (JSON)", ".html": "page (HTML)", ".npz": "data (NPZ)"}.get(suffix, suffix.lstrip(".") or "file")
+        return {
+            ".png": "figure (PNG)",
+            ".svg": "figure (SVG)",
+            ".csv": "table (CSV)",
+            ".md": "table (Markdown)",
+            ".json": "data (JSON)",
+            ".html": "page (HTML)",
+            ".npz": "data (NPZ)",
+        }.get(suffix, suffix.lstrip(".") or "file")

@@ -36,6 +36,7 @@ def png_width(path: str | Path) -> int:
 
 def operating_point(row: dict) -> str:
     """One line for a run's operating point from its run-sheet row (distortion, flow, controller, excitation)."""
+
     def num(key):
         try:
             v = float(row.get(key))
@@ -59,7 +60,11 @@ def operating_point(row: dict) -> str:
         parts.append(f"controller {ctrl}")
     h = num("excitation_harmonic")
     if h is not None and h >= 0:
-        f, amp, direction = num("excitation_frequency"), num("excitation_amplitude_deg"), row.get("excitation_direction", "")
+        f, amp, direction = (
+            num("excitation_frequency"),
+            num("excitation_amplitude_deg"),
+            row.get("excitation_direction", ""),
+        )
         exc = f"excitation: harmonic {int(h)}"
         if f is not None:
             exc += f" at {f:g} ω_r"
@@ -72,8 +77,19 @@ def operating_point(row: dict) -> str:
 
 
 def _entry_context(e: dict, reports_dir: Path, output: Path, kind: str | None, expected: list[str] | None) -> dict:
-    ctx = {"id": e["id"], "label": e["label"] if e["label"] != e["id"] else "", "title": e["title"], "caption": e["caption"],
-           "state": "ok", "note": "", "files": [], "figure": None, "wide": False, "tables": [], "pages": []}
+    ctx = {
+        "id": e["id"],
+        "label": e["label"] if e["label"] != e["id"] else "",
+        "title": e["title"],
+        "caption": e["caption"],
+        "state": "ok",
+        "note": "",
+        "files": [],
+        "figure": None,
+        "wide": False,
+        "tables": [],
+        "pages": [],
+    }
     if kind and e.get("campaign_kinds") and kind not in e["campaign_kinds"]:
         ctx.update(state="na", note=f"not applicable to a {kind} campaign")
         return ctx
@@ -98,7 +114,9 @@ def _entry_context(e: dict, reports_dir: Path, output: Path, kind: str | None, e
             continue
         if f.endswith((".csv", ".md")):
             try:
-                ctx["tables"].append({"table": read_table(path, INLINE_TABLE_ROWS), "href": relative_link(path, output), "error": ""})
+                ctx["tables"].append(
+                    {"table": read_table(path, INLINE_TABLE_ROWS), "href": relative_link(path, output), "error": ""}
+                )
             except (ValueError, OSError) as exc:
                 ctx["tables"].append({"table": None, "href": None, "error": f"{f}: not readable as a table ({exc})"})
             shown.add(stem)
@@ -108,10 +126,20 @@ def _entry_context(e: dict, reports_dir: Path, output: Path, kind: str | None, e
 
 # shape: eleven parameters - the page's sources (catalog, reports folder, run sheet, logs, config, repository,
 # chapters), each optional one a section of the page; the one caller (workflow/scripts/report_index.py) names them all.
-def build_index(catalog_dir: str | Path, reports_dir: str | Path, output: str | Path, *,
-                campaign: dict | None = None, expected: list[str] | None = None, run_sheet: str | Path | None = None,
-                logs_dir: str | Path | None = None, config: dict | None = None, repo: str | Path | None = None,
-                chapters: str | Path | None = None, runs_dir: str = "runs") -> Path:
+def build_index(
+    catalog_dir: str | Path,
+    reports_dir: str | Path,
+    output: str | Path,
+    *,
+    campaign: dict | None = None,
+    expected: list[str] | None = None,
+    run_sheet: str | Path | None = None,
+    logs_dir: str | Path | None = None,
+    config: dict | None = None,
+    repo: str | Path | None = None,
+    chapters: str | Path | None = None,
+    runs_dir: str = "runs",
+) -> Path:
     """Write the campaign report. Entries whose files are missing are listed as missing, never dropped.
 
     Parameters
@@ -169,19 +197,39 @@ def build_index(catalog_dir: str | Path, reports_dir: str | Path, output: str | 
     for r in rows:
         rid = str(r["run_id"])
         q = status.get(rid, {})
-        run_list.append({"run_id": rid, "href": run_href[rid], "kind": r.get("kind", ""), "op": operating_point(r),
-                         "label": r.get("flow_label", "") if isinstance(r.get("flow_label"), str) else "",
-                         "status": q.get("status", "—"), "flags": q.get("flags", []), "unusable": q.get("unusable", "")})
+        run_list.append(
+            {
+                "run_id": rid,
+                "href": run_href[rid],
+                "kind": r.get("kind", ""),
+                "op": operating_point(r),
+                "label": r.get("flow_label", "") if isinstance(r.get("flow_label"), str) else "",
+                "status": q.get("status", "—"),
+                "flags": q.get("flags", []),
+                "unusable": q.get("unusable", ""),
+            }
+        )
 
     sections = []
     for ch in chapter_list:
         items = [_entry_context(e, reports_dir, output, kind, expected) for e in entries if e["chapter"] == ch["key"]]
         if items:
-            sections.append({"key": ch["key"], "anchor": f"chapter-{ch['key']}", "title": ch["title"], "entries": items})
+            sections.append(
+                {"key": ch["key"], "anchor": f"chapter-{ch['key']}", "title": ch["title"], "entries": items}
+            )
     prov = provenance(campaign=campaign, config=config, repo=repo)
-    return render_page("index.html", output, campaign=campaign, sections=sections, provenance=prov, quality=quality,
-                       warnings=warnings, runs=run_list, n_products=sum(len(s["entries"]) for s in sections),
-                       data_quality_href=_href_if(reports_dir / "tables" / "data_quality.md", output))
+    return render_page(
+        "index.html",
+        output,
+        campaign=campaign,
+        sections=sections,
+        provenance=prov,
+        quality=quality,
+        warnings=warnings,
+        runs=run_list,
+        n_products=sum(len(s["entries"]) for s in sections),
+        data_quality_href=_href_if(reports_dir / "tables" / "data_quality.md", output),
+    )
 
 
 def _href_if(path: Path, page: Path) -> str | None:

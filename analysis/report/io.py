@@ -54,8 +54,13 @@ def _alive(pid: int) -> bool:
 
 def _remove_stale(path: Path) -> list[Path]:
     """Remove leftovers of killed writers of ``path`` (``.<name>.<host>.<pid>.<token><suffix>``); returns them."""
-    pat = re.compile(r"^\." + re.escape(path.name) + r"\.(?P<host>[A-Za-z0-9-]+)\.(?P<pid>\d+)\.[0-9a-f]+"
-                     + re.escape(path.suffix) + "$")
+    pat = re.compile(
+        r"^\."
+        + re.escape(path.name)
+        + r"\.(?P<host>[A-Za-z0-9-]+)\.(?P<pid>\d+)\.[0-9a-f]+"
+        + re.escape(path.suffix)
+        + "$"
+    )
     removed, host, now = [], _host(), time.time()
     with contextlib.suppress(OSError):
         for cand in path.parent.iterdir():

@@ -18,8 +18,19 @@ from matplotlib.figure import Figure
 
 from analysis.report.io import save_figure
 
-__all__ = ["figure", "new_figure", "db_power", "db_magnitude", "finish_axes", "phase_axis", "degrees_axis",
-           "shade_sector", "axes_note", "placeholder_figure", "save_figure"]
+__all__ = [
+    "figure",
+    "new_figure",
+    "db_power",
+    "db_magnitude",
+    "finish_axes",
+    "phase_axis",
+    "degrees_axis",
+    "shade_sector",
+    "axes_note",
+    "placeholder_figure",
+    "save_figure",
+]
 
 #: grid of every line plot (alpha of the grid lines)
 GRID_ALPHA = 0.3
@@ -99,9 +110,17 @@ def db_magnitude(g, floor: float = 1e-12) -> np.ndarray:
     return 20 * np.log10(np.maximum(np.abs(g), floor))
 
 
-def finish_axes(ax, xlabel: str | None = None, ylabel: str | None = None, title: str | None = None, *,
-                legend: str | None = "best", legend_size: float | None = 8, title_size: float | None = 10,
-                grid: bool = True) -> None:
+def finish_axes(
+    ax,
+    xlabel: str | None = None,
+    ylabel: str | None = None,
+    title: str | None = None,
+    *,
+    legend: str | None = "best",
+    legend_size: float | None = 8,
+    title_size: float | None = 10,
+    grid: bool = True,
+) -> None:
     """Labels, grid, legend and title of a line plot (call after the last artist with a label).
 
     Parameters
@@ -188,8 +207,7 @@ def shade_sector(ax, start_deg: float, extent_deg: float, *, color: str = "0.9",
         ax.axvspan(a, b, color=color, zorder=0, label=label if k == 0 else None)
 
 
-def axes_note(ax, text: str, x: float = 0.01, y: float = 0.02, *, fontsize: float = 7, color: str = "0.3",
-              **text_kw):
+def axes_note(ax, text: str, x: float = 0.01, y: float = 0.02, *, fontsize: float = 7, color: str = "0.3", **text_kw):
     """A small grey note inside the axes at ``(x, y)`` in axes coordinates (0..1).
 
     Parameters
@@ -229,4 +247,3 @@ def placeholder_figure(text: str, figsize: tuple[float, float] = (6, 2)) -> Figu
     ax.axis("off")
     ax.text(0.5, 0.5, text, ha="center", va="center", wrap=True, fontsize=10)
     return fig
-

@@ -16,8 +16,19 @@ from pathlib import Path
 __all__ = ["config_hash", "git_commit", "package_versions", "provenance"]
 
 #: distributions whose versions produced the numbers (the package itself first)
-PACKAGES = ("stallscope", "numpy", "scipy", "pandas", "h5py", "matplotlib", "control", "snakemake", "jinja2", "PyYAML",
-            "jsonschema")
+PACKAGES = (
+    "stallscope",
+    "numpy",
+    "scipy",
+    "pandas",
+    "h5py",
+    "matplotlib",
+    "control",
+    "snakemake",
+    "jinja2",
+    "PyYAML",
+    "jsonschema",
+)
 
 
 def config_hash(config: dict) -> str:
@@ -28,6 +39,7 @@ def config_hash(config: dict) -> str:
 
 def git_commit(repo: str | Path) -> str:
     """``<commit> (branch)`` of the checkout at ``repo``, ``+ uncommitted changes`` when dirty; why not, otherwise."""
+
     def git(*args):
         return subprocess.run(["git", "-C", str(repo), *args], capture_output=True, text=True, timeout=20)
 
@@ -40,7 +52,11 @@ def git_commit(repo: str | Path) -> str:
     commit = head.stdout.strip()
     branch = git("rev-parse", "--abbrev-ref", "HEAD").stdout.strip()
     dirty = git("status", "--porcelain", "--untracked-files=no").stdout.strip()
-    return commit[:12] + (f" ({branch})" if branch and branch != "HEAD" else "") + (" + uncommitted changes" if dirty else "")
+    return (
+        commit[:12]
+        + (f" ({branch})" if branch and branch != "HEAD" else "")
+        + (" + uncommitted changes" if dirty else "")
+    )
 
 
 def package_versions(names=PACKAGES) -> list[tuple[str, str]]:
@@ -54,16 +70,24 @@ def package_versions(names=PACKAGES) -> list[tuple[str, str]]:
     return out
 
 
-def provenance(campaign: dict | None = None, config: dict | None = None, repo: str | Path | None = None,
-               now: _dt.datetime | None = None) -> dict:
+def provenance(
+    campaign: dict | None = None,
+    config: dict | None = None,
+    repo: str | Path | None = None,
+    now: _dt.datetime | None = None,
+) -> dict:
     """The provenance block: ``{"items": [(key, value)], "packages": [(name, version)]}``."""
     now = now or _dt.datetime.now(_dt.timezone.utc)
     items = []
     if campaign:
         items.append(("campaign", f"{campaign.get('name')} ({campaign.get('kind')})"))
         items.append(("raw logs", str(campaign.get("raw"))))
-    items.append(("configuration hash", config_hash(config) + " (SHA-256 of the merged config)" if config is not None
-                  else "not given"))
+    items.append(
+        (
+            "configuration hash",
+            config_hash(config) + " (SHA-256 of the merged config)" if config is not None else "not given",
+        )
+    )
     items.append(("git commit", git_commit(repo) if repo is not None else "not given"))
     items.append(("built", now.strftime("%Y-%m-%d %H:%M UTC")))
     return {"items": items, "packages": package_versions()}

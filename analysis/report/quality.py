@@ -65,8 +65,16 @@ def quality_summary(csv_path: str | Path, run_href: dict, page: str | Path) -> d
     runs, types = [], OrderedDict()
     for r in rows:
         flags = [f.strip() for f in r["flags"].split(" | ") if f.strip()]
-        runs.append({"run_id": r["run_id"], "kind": r["kind"], "status": r["status"], "flags": flags,
-                     "unusable": r["unusable"], "href": run_href.get(r["run_id"])})
+        runs.append(
+            {
+                "run_id": r["run_id"],
+                "kind": r["kind"],
+                "status": r["status"],
+                "flags": flags,
+                "unusable": r["unusable"],
+                "href": run_href.get(r["run_id"]),
+            }
+        )
         for f in flags:
             key = message_type(f, r["run_id"])
             t = types.setdefault(key, {"text": key, "example": f, "n": 0, "runs": []})
@@ -74,10 +82,14 @@ def quality_summary(csv_path: str | Path, run_href: dict, page: str | Path) -> d
             if r["run_id"] not in [x["run_id"] for x in t["runs"]]:
                 t["runs"].append({"run_id": r["run_id"], "href": run_href.get(r["run_id"])})
     counts = {s: sum(r["status"] == s for r in runs) for s in ("ok", "flagged", "UNUSABLE")}
-    return {"n_runs": len(runs), "counts": counts, "runs": runs,
-            "unusable": [r for r in runs if r["status"] == "UNUSABLE"],
-            "flag_types": sorted(types.values(), key=lambda t: (-len(t["runs"]), t["text"])),
-            "href": relative_link(csv_path, page)}
+    return {
+        "n_runs": len(runs),
+        "counts": counts,
+        "runs": runs,
+        "unusable": [r for r in runs if r["status"] == "UNUSABLE"],
+        "flag_types": sorted(types.values(), key=lambda t: (-len(t["runs"]), t["text"])),
+        "href": relative_link(csv_path, page),
+    }
 
 
 def scan_logs(logs_dir: str | Path, page: str | Path, run_ids: Collection[str] = ()) -> dict:
@@ -113,7 +125,9 @@ def scan_logs(logs_dir: str | Path, page: str | Path, run_ids: Collection[str] =
             n += 1
             with_any.add(log)
             key = (level, message_type(msg, run_ids))
-            g = groups.setdefault(key, {"level": level, "text": key[1], "example": msg.strip(), "n": 0, "logs": [], "_seen": set()})
+            g = groups.setdefault(
+                key, {"level": level, "text": key[1], "example": msg.strip(), "n": 0, "logs": [], "_seen": set()}
+            )
             g["n"] += 1
             if log not in g["_seen"]:
                 g["_seen"].add(log)

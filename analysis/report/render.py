@@ -23,9 +23,11 @@ TEMPLATES = Path(__file__).parent / "templates"
 
 #: the numbering every page, flag and figure uses (the thesis counts from "the first hot-wire ... at 0°", §2.4.1);
 #: stated once, in the legend of the run reports (and docs/raw-formats.md)
-NUMBERING = ("Numbering: hot-wires from 1 (probe ids HW01–HW16) and AGV vanes from 1, in the order of the rig description "
-             "(hot-wire 1 at 0°, as in the thesis, §2.4.1), in every flag, table and figure; harmonics n and mode numbers "
-             "from 0 (n = 0 the mean flow).")
+NUMBERING = (
+    "Numbering: hot-wires from 1 (probe ids HW01–HW16) and AGV vanes from 1, in the order of the rig description "
+    "(hot-wire 1 at 0°, as in the thesis, §2.4.1), in every flag, table and figure; harmonics n and mode numbers "
+    "from 0 (n = 0 the mean flow)."
+)
 
 
 @lru_cache(maxsize=1)
@@ -33,8 +35,13 @@ def environment():
     """The Jinja2 environment (autoescaping on; filters ``fmt`` and ``fmt_db``)."""
     import jinja2
 
-    env = jinja2.Environment(loader=jinja2.FileSystemLoader(str(TEMPLATES)), autoescape=jinja2.select_autoescape(["html"]),
-                             undefined=jinja2.StrictUndefined, trim_blocks=True, lstrip_blocks=True)
+    env = jinja2.Environment(
+        loader=jinja2.FileSystemLoader(str(TEMPLATES)),
+        autoescape=jinja2.select_autoescape(["html"]),
+        undefined=jinja2.StrictUndefined,
+        trim_blocks=True,
+        lstrip_blocks=True,
+    )
     env.filters["fmt"] = fmt
     env.filters["fmt_db"] = fmt_db
     env.filters["fmt_signed"] = lambda v, digits=4: fmt(v, digits, signed=True)
@@ -96,7 +103,11 @@ def fmt(value, digits: int = 4, signed: bool = False) -> str:
 
 def fmt_db(magnitude: float, reference: float | None = None, rel_zero: float = 1e-12) -> str:
     """Magnitude in dB; exact zero (or below ``rel_zero`` × ``reference``, i.e. zero to rounding) as ``0 (exact)``."""
-    m = abs(complex(magnitude)) if not isinstance(magnitude, (float, int, np.floating, np.integer)) else abs(float(magnitude))
+    m = (
+        abs(complex(magnitude))
+        if not isinstance(magnitude, (float, int, np.floating, np.integer))
+        else abs(float(magnitude))
+    )
     ref = abs(float(reference)) if reference is not None else 0.0
     if m == 0.0 or (ref > 0 and m < rel_zero * ref):
         return "0 (exact)"

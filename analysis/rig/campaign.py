@@ -105,7 +105,9 @@ def plan_campaign(name: str, simulation: dict, model_cfg: dict, compressor, rig,
     """
     progs = simulation.get("programmes", {})
     if name not in progs:
-        raise ValueError(f"campaign {name!r} is not defined; expected one of {sorted(progs)} under simulation.programmes")
+        raise ValueError(
+            f"campaign {name!r} is not defined; expected one of {sorted(progs)} under simulation.programmes"
+        )
     plan = _CampaignPlan(name, simulation, model_cfg, compressor, rig, log)
     prog = progs[name]
     plan.calibrations(prog.get("calibration", {}))
@@ -141,7 +143,7 @@ class _CampaignPlan:
         self.compressor = compressor
         self.rpm = float(rig["nominal"]["rotor_speed_rpm"])
         self.rotor_hz = self.rpm / 60.0
-        self.settings = rig_model_settings(simulation)            # the simulator's model numerics
+        self.settings = rig_model_settings(simulation)  # the simulator's model numerics
         self.log = log
         self.cache = {}
         self.rows = []
@@ -152,8 +154,13 @@ class _CampaignPlan:
         from analysis.model import Distortion
 
         d = self.dists[label]
-        return Distortion.from_run_row({"distortion_magnitude": float(d["magnitude"]),
-                                        "distortion_extent_deg": float(d["extent_deg"]), "screen_angle_deg": 0.0})
+        return Distortion.from_run_row(
+            {
+                "distortion_magnitude": float(d["magnitude"]),
+                "distortion_extent_deg": float(d["extent_deg"]),
+                "screen_angle_deg": 0.0,
+            }
+        )
 
     def stall(self, label):
         """The open-loop model stall point (mean flow) of distortion ``label``."""
@@ -166,7 +173,9 @@ class _CampaignPlan:
         """The linear model at mean flow ``phi`` with distortion ``label``."""
         from analysis.model import operating_point
 
-        return operating_point(self.compressor if comp is None else comp, self.distortion(label), phi, self.settings).linear
+        return operating_point(
+            self.compressor if comp is None else comp, self.distortion(label), phi, self.settings
+        ).linear
 
     @staticmethod
     def modes(lin):
@@ -176,12 +185,28 @@ class _CampaignPlan:
     def add(self, run_id, kind, label, mean_flow, **kw):
         """One row: the defaults of every column, then ``kw``."""
         d = self.dists[label]
-        row = {"run_id": run_id, "kind": kind, "distortion": label, "distortion_magnitude": float(d["magnitude"]),
-               "distortion_extent_deg": float(d["extent_deg"]), "screen_angle_deg": 0.0, "mean_flow": round(float(mean_flow), 6),
-               "end_flow": np.nan, "flow_label": "", "controller": "none", "excitation_harmonic": -1,
-               "excitation_frequency": np.nan, "excitation_amplitude_deg": np.nan, "excitation_direction": "none",
-               "rotor_speed_rpm": self.rpm, "screen_step_deg": np.nan, "duration_s": 1.0, "settle_s": 0.0,
-               "seed": _seed(run_id), "rig_variant": NOMINAL}
+        row = {
+            "run_id": run_id,
+            "kind": kind,
+            "distortion": label,
+            "distortion_magnitude": float(d["magnitude"]),
+            "distortion_extent_deg": float(d["extent_deg"]),
+            "screen_angle_deg": 0.0,
+            "mean_flow": round(float(mean_flow), 6),
+            "end_flow": np.nan,
+            "flow_label": "",
+            "controller": "none",
+            "excitation_harmonic": -1,
+            "excitation_frequency": np.nan,
+            "excitation_amplitude_deg": np.nan,
+            "excitation_direction": "none",
+            "rotor_speed_rpm": self.rpm,
+            "screen_step_deg": np.nan,
+            "duration_s": 1.0,
+            "settle_s": 0.0,
+            "seed": _seed(run_id),
+            "rig_variant": NOMINAL,
+        }
         row.update(kw)
         self.rows.append(row)
 
@@ -190,28 +215,56 @@ class _CampaignPlan:
         """Hot-wire calibrations, three speeds and flows per distortion (§2.4.1)."""
         cal = self.simulation.get("calibration", {})
         for label in section.get("distortions", []):
-            for k, (speed, flow) in enumerate(zip(cal.get("speeds_rpm", [600.0, 1500.0, 2400.0]), cal.get("flows", [0.5, 0.6, 0.78]))):
-                self.add(f"cal_{label}_{k + 1}", "calibration", label, flow, rotor_speed_rpm=float(speed),
-                         flow_label=f"calibration flow {k + 1} of 3", duration_s=float(cal.get("record_s", 2.0)))
+            for k, (speed, flow) in enumerate(
+                zip(cal.get("speeds_rpm", [600.0, 1500.0, 2400.0]), cal.get("flows", [0.5, 0.6, 0.78]))
+            ):
+                self.add(
+                    f"cal_{label}_{k + 1}",
+                    "calibration",
+                    label,
+                    flow,
+                    rotor_speed_rpm=float(speed),
+                    flow_label=f"calibration flow {k + 1} of 3",
+                    duration_s=float(cal.get("record_s", 2.0)),
+                )
 
     def steady_scans(self, st):
         """Scanivalve scans along the speed lines, then the profile maps with the screen rotated (§4.1)."""
         for label in st.get("distortions", []):
             for phi in st.get("speed_line_flows", []):
-                self.add(f"steady_{label}_{phi:.3f}", "steady", label, phi, flow_label="speed line",
-                         duration_s=float(st.get("record_s", 2.0)))
+                self.add(
+                    f"steady_{label}_{phi:.3f}",
+                    "steady",
+                    label,
+                    phi,
+                    flow_label="speed line",
+                    duration_s=float(st.get("record_s", 2.0)),
+                )
         prof = st.get("profiles", {})
         for label in prof.get("distortions", []):
             phi = prof["mean_flow"]
-            self.add(f"profile_{label}_{phi:.3f}", "steady", label, phi, flow_label="profile map",
-                     screen_step_deg=float(prof["screen_step_deg"]), duration_s=1.0)
+            self.add(
+                f"profile_{label}_{phi:.3f}",
+                "steady",
+                label,
+                phi,
+                flow_label="profile map",
+                screen_step_deg=float(prof["screen_step_deg"]),
+                duration_s=1.0,
+            )
 
     def noise_runs(self, nz):
         """Unforced open-loop noise runs at offsets from the stall point (§4.2.2)."""
         for label in nz.get("distortions", []):
             for off in nz.get("offsets_pct", []):
-                self.add(f"noise_{label}_{_pct(off)}", "noise", label, self.stall(label) * (1 + off / 100),
-                         flow_label=f"stall{off:+.1f}%", duration_s=float(nz["duration_s"]))
+                self.add(
+                    f"noise_{label}_{_pct(off)}",
+                    "noise",
+                    label,
+                    self.stall(label) * (1 + off / 100),
+                    flow_label=f"stall{off:+.1f}%",
+                    duration_s=float(nz["duration_s"]),
+                )
 
     def forced_set(self, fset, fo):
         """One forced set (App. C.2): every operating point x amplitude scale x harmonic x direction x frequency."""
@@ -232,7 +285,9 @@ class _CampaignPlan:
             if "mean_flows" in fset:
                 points = [(float(p), f"phi{float(p):.3f}", f"phi{float(p):.3f}") for p in fset["mean_flows"]]
             else:
-                points = [(self.stall(label) * (1 + off / 100), _pct(off), f"stall{off:+.1f}%") for off in fset["offsets_pct"]]
+                points = [
+                    (self.stall(label) * (1 + off / 100), _pct(off), f"stall{off:+.1f}%") for off in fset["offsets_pct"]
+                ]
             cap = fset.get("max_response")
             scales = [float(x) for x in fset.get("amplitude_scales", [1.0])]
             for (phi, tag0, label0), scale in [(pt, x) for pt in points for x in scales]:
@@ -242,17 +297,28 @@ class _CampaignPlan:
                 mf = self.modes(lin)
                 for q in fset["harmonics"]:
                     # harmonic 0 is a real input: one run gives both signs of frequency (no direction)
-                    for direction in (["counter"] if q == 0 else directions):
+                    for direction in ["counter"] if q == 0 else directions:
                         for w in freqs:
                             amp = excitation_amplitude(w, mf)
                             if cap is not None:
                                 amp = _face_capped_amplitude(amp, lin, comp, q, direction, w, float(cap))
                             amp = round(amp * scale, 3)
                             rid = _forced_run_id(label, tag, q, w, direction, ctrl, variant)
-                            self.add(rid, "forced", label, phi, flow_label=flow_label, controller=ctrl, excitation_harmonic=int(q),
-                                     excitation_frequency=float(w), excitation_amplitude_deg=amp,
-                                     excitation_direction=direction, duration_s=T, settle_s=float(fo.get("settle_s", 5.0)),
-                                     rig_variant=variant)
+                            self.add(
+                                rid,
+                                "forced",
+                                label,
+                                phi,
+                                flow_label=flow_label,
+                                controller=ctrl,
+                                excitation_harmonic=int(q),
+                                excitation_frequency=float(w),
+                                excitation_amplitude_deg=amp,
+                                excitation_direction=direction,
+                                duration_s=T,
+                                settle_s=float(fo.get("settle_s", 5.0)),
+                                rig_variant=variant,
+                            )
 
     def reference_set(self, rset, fo):
         """Closed-loop reference set (App. C.2, Eqs. C.14-C.27): at each frequency one run per real input channel
@@ -267,27 +333,50 @@ class _CampaignPlan:
                 mf = self.modes(self.linear(label, phi))
                 for w in freqs:
                     for q, direction, tag in channels:
-                        self.add(f"refset_{label}_{_pct(off)}_{ctrl}_w{w:.4f}_{tag}", "forced", label, phi,
-                                 flow_label=f"stall{off:+.1f}%", controller=ctrl, excitation_harmonic=q,
-                                 excitation_frequency=float(w), excitation_amplitude_deg=excitation_amplitude(w, mf),
-                                 excitation_direction=direction, duration_s=T, settle_s=float(fo.get("settle_s", 5.0)))
+                        self.add(
+                            f"refset_{label}_{_pct(off)}_{ctrl}_w{w:.4f}_{tag}",
+                            "forced",
+                            label,
+                            phi,
+                            flow_label=f"stall{off:+.1f}%",
+                            controller=ctrl,
+                            excitation_harmonic=q,
+                            excitation_frequency=float(w),
+                            excitation_amplitude_deg=excitation_amplitude(w, mf),
+                            excitation_direction=direction,
+                            duration_s=T,
+                            settle_s=float(fo.get("settle_s", 5.0)),
+                        )
 
     def closed_loop_noise(self, cl):
         """Closed-loop noise runs with the Table 5.1 controllers at one offset from the open-loop stall point."""
         for label in cl.get("distortions", []):
             for ctrl in cl.get("controllers", []):
                 off = float(cl["offset_pct"])
-                self.add(f"closedloop_{label}_{ctrl}_{_pct(off)}", "noise", label, self.stall(label) * (1 + off / 100),
-                         flow_label=f"stall{off:+.1f}%", controller=ctrl, duration_s=float(cl["duration_s"]))
+                self.add(
+                    f"closedloop_{label}_{ctrl}_{_pct(off)}",
+                    "noise",
+                    label,
+                    self.stall(label) * (1 + off / 100),
+                    flow_label=f"stall{off:+.1f}%",
+                    controller=ctrl,
+                    duration_s=float(cl["duration_s"]),
+                )
 
     def stall_ramps(self, sl):
         """Open-loop stall inception: the throttle closed slowly through the stall point (§2.4.2)."""
         for label in sl.get("distortions", []):
             s = self.stall(label)
-            self.add(f"stall_{label}", "stall", label, s * (1 + sl["start_offset_pct"] / 100),
-                     end_flow=round(s * (1 + sl["end_offset_pct"] / 100), 6),
-                     flow_label=f"ramp stall{sl['start_offset_pct']:+.1f}% to {sl['end_offset_pct']:+.1f}%",
-                     duration_s=float(sl["ramp_s"]), settle_s=float(sl["settle_s"]))
+            self.add(
+                f"stall_{label}",
+                "stall",
+                label,
+                s * (1 + sl["start_offset_pct"] / 100),
+                end_flow=round(s * (1 + sl["end_offset_pct"] / 100), 6),
+                flow_label=f"ramp stall{sl['start_offset_pct']:+.1f}% to {sl['end_offset_pct']:+.1f}%",
+                duration_s=float(sl["ramp_s"]),
+                settle_s=float(sl["settle_s"]),
+            )
 
     def closed_loop_stall_ramps(self, cs):
         """Closed-loop stall inception (Table 5.2, "simulated rig"): the throttle closed slowly with each controller
@@ -296,17 +385,24 @@ class _CampaignPlan:
             for label in cset["distortions"]:
                 s = self.stall(label)
                 for ctrl in cset["controllers"]:
-                    self.add(f"stall_{label}_{ctrl}", "stall", label, s * (1 + cs["start_offset_pct"] / 100),
-                             end_flow=round(s * (1 + cs["end_offset_pct"] / 100), 6), controller=ctrl,
-                             flow_label=f"ramp stall{cs['start_offset_pct']:+.1f}% to {cs['end_offset_pct']:+.1f}%",
-                             duration_s=float(cs["ramp_s"]), settle_s=float(cs["settle_s"]))
+                    self.add(
+                        f"stall_{label}_{ctrl}",
+                        "stall",
+                        label,
+                        s * (1 + cs["start_offset_pct"] / 100),
+                        end_flow=round(s * (1 + cs["end_offset_pct"] / 100), 6),
+                        controller=ctrl,
+                        flow_label=f"ramp stall{cs['start_offset_pct']:+.1f}% to {cs['end_offset_pct']:+.1f}%",
+                        duration_s=float(cs["ramp_s"]),
+                        settle_s=float(cs["settle_s"]),
+                    )
 
 
 def _face_capped_amplitude(amp, lin, comp, q, direction, w, cap):
     """:func:`capped_amplitude` with the largest compressor-face gain of harmonic ``q`` at the run's signed frequency
     (both signs for harmonic 0)."""
     signed = [-w, w] if q == 0 else [w if direction == "co" else -w]
-    face = np.exp(-np.arange(4) * comp.x_m)[:, None]           # x_m -> compressor face
+    face = np.exp(-np.arange(4) * comp.x_m)[:, None]  # x_m -> compressor face
     gain = (np.abs(lin.transfer_function(signed, inputs=(q,)))[:, 0] * face).max()
     return capped_amplitude(amp, gain, cap)
 
@@ -367,8 +463,19 @@ def _worker(args, progress=None):
     return len(rows)
 
 
-def simulate_campaign(cfg: dict, campaign: str, sheet: pd.DataFrame, raw_root, truth_root, *, jobs: int = 1, root=".",
-                      run_ids=None, write_sheet: bool = True, progress=None) -> None:
+def simulate_campaign(
+    cfg: dict,
+    campaign: str,
+    sheet: pd.DataFrame,
+    raw_root,
+    truth_root,
+    *,
+    jobs: int = 1,
+    root=".",
+    run_ids=None,
+    write_sheet: bool = True,
+    progress=None,
+) -> None:
     """Simulate every run of ``sheet`` (or ``run_ids``) into ``raw_root`` / ``truth_root``.
 
     ``jobs > 1`` uses a process pool (one simulator per process). Also writes ``raw_root/runs.tsv`` and
@@ -385,7 +492,10 @@ def simulate_campaign(cfg: dict, campaign: str, sheet: pd.DataFrame, raw_root, t
         from analysis.report.io import write_json
 
         write_run_sheet(sheet, raw_root / "runs.tsv")
-        write_json(campaign_truth(sheet, Path(root) / cfg["model"]["compressor"], cfg["simulation"]), truth_root / "campaign.json")
+        write_json(
+            campaign_truth(sheet, Path(root) / cfg["model"]["compressor"], cfg["simulation"]),
+            truth_root / "campaign.json",
+        )
     items = [(i, r) for i, r in enumerate(sheet.to_dict("records")) if run_ids is None or r["run_id"] in run_ids]
     # heavy runs first, round-robin over workers
     cost = {"stall": 0, "noise": 1, "forced": 2, "calibration": 3, "steady": 4}
@@ -418,6 +528,10 @@ def campaign_truth(sheet: pd.DataFrame, compressor_path, simulation: dict) -> di
         row = grp.iloc[0]
         mag = float(row["distortion_magnitude"])
         sp = settings.stall_point(comp, Distortion.from_run_row(row, screen_angle_deg=0.0))
-        out[str(label)] = {"mean_flow": sp.mean_flow, "eigenvalue": [sp.eigenvalue.real, sp.eigenvalue.imag],
-                           "first_mode_frequency": float(sp.eigenvalue.imag), "distortion_magnitude": mag}
+        out[str(label)] = {
+            "mean_flow": sp.mean_flow,
+            "eigenvalue": [sp.eigenvalue.real, sp.eigenvalue.imag],
+            "first_mode_frequency": float(sp.eigenvalue.imag),
+            "distortion_magnitude": mag,
+        }
     return {"note": "simulator ground truth; never read by the analysis", "stall_points": out}

@@ -59,7 +59,9 @@ class ModalPlant:
         Vinv = np.linalg.inv(V)
         cond = np.linalg.norm(V, 1) * np.linalg.norm(Vinv, 1)
         if not cond < 1e8:
-            raise ValueError(f"modal discretization needs a well-conditioned eigenvector matrix; cond_1(V) = {cond:.3g}")
+            raise ValueError(
+                f"modal discretization needs a well-conditioned eigenvector matrix; cond_1(V) = {cond:.3g}"
+            )
         keep = lam.imag >= 0
         weight = np.where(lam[keep].imag > 0, 2.0, 1.0)
         self.lam = lam[keep]
@@ -70,12 +72,12 @@ class ModalPlant:
         lh = self.lam * h
         small = np.abs(lh) < 1e-6
         safe = np.where(small, 1.0, self.lam)
-        self.gain = np.where(small, h * (1 + lh / 2), (self.pole - 1.0) / safe)                    # g0
+        self.gain = np.where(small, h * (1 + lh / 2), (self.pole - 1.0) / safe)  # g0
         g1 = np.where(small, h * (0.5 + lh / 6), (self.pole - 1.0 - lh) / (safe**2 * h))
-        self.gain1 = g1 if hold == "foh" else np.zeros_like(g1)                                     # g1
+        self.gain1 = g1 if hold == "foh" else np.zeros_like(g1)  # g1
         self.hold = hold
-        self.Bm = Vinv[keep] @ B                   # (k, m)
-        self.Cm = (C @ V[:, keep]) * weight        # (p, k)
+        self.Bm = Vinv[keep] @ B  # (k, m)
+        self.Cm = (C @ V[:, keep]) * weight  # (p, k)
         self.D = np.asarray(D, float)
         self.Vinv_keep = Vinv[keep]
         self.n_inputs = B.shape[1]
@@ -90,7 +92,7 @@ class ModalPlant:
         blocks = [np.asarray(b, float) for b in (U if isinstance(U, (list, tuple)) else [U])]
         widths = np.cumsum([0] + [b.shape[1] for b in blocks])
         Bs = [(self.Bm.real[:, a:b], self.Bm.imag[:, a:b], self.D[:, a:b]) for a, b in zip(widths[:-1], widths[1:])]
-        nonzero = [bool(np.any(b)) for b in blocks]             # skip all-zero input blocks (e.g. no AGV input)
+        nonzero = [bool(np.any(b)) for b in blocks]  # skip all-zero input blocks (e.g. no AGV input)
         blocks = [b for b, nz in zip(blocks, nonzero) if nz] or blocks[:1]
         Bs = [x for x, nz in zip(Bs, nonzero) if nz] or Bs[:1]
         Cr, Ci = self.Cm.real, self.Cm.imag
@@ -98,7 +100,7 @@ class ModalPlant:
         Y = np.empty((n, self.Cm.shape[0]))
         w = np.zeros(self.lam.size, complex) if z0 is None else self.Vinv_keep @ z0
         b0, b1 = self.gain1, self.gain - self.gain1
-        state = None                                  # lfilter (transposed direct form II) state per mode
+        state = None  # lfilter (transposed direct form II) state per mode
         for start in range(0, n, chunk):
             sl = slice(start, start + chunk)
             # modal forcing, modes on rows (contiguous along time for lfilter)
@@ -106,7 +108,7 @@ class ModalPlant:
             Q.real = sum(br @ b[sl].T for b, (br, _, _) in zip(blocks, Bs))
             Q.imag = sum(bi @ b[sl].T for b, (_, bi, _) in zip(blocks, Bs))
             Wc = np.empty_like(Q)
-            if state is None:                         # w[0] = w0: y[0] = b0 q[0] + zi
+            if state is None:  # w[0] = w0: y[0] = b0 q[0] + zi
                 state = w - b0 * Q[:, 0]
             for k in range(self.lam.size):
                 # w[j] = p w[j-1] + g1 q[j] + (g0 - g1) q[j-1]:  b = [g1, g0 - g1], a = [1, -p]
@@ -126,13 +128,13 @@ class ModalPlant:
         inputs = slice(None) if inputs is None else np.asarray(inputs)
         lam = self.lam
         weight = np.where(lam.imag > 0, 2.0, 1.0)
-        Cm = (self.Cm / weight)[outputs]            # undo the doubling
+        Cm = (self.Cm / weight)[outputs]  # undo the doubling
         Bm = self.Bm[:, inputs]
         cplx = lam.imag > 0
         lam_all = np.concatenate([lam, np.conj(lam[cplx])])
         C_all = np.hstack([Cm, np.conj(Cm[:, cplx])])
         B_all = np.vstack([Bm, np.conj(Bm[cplx])])
-        R = 1.0 / (1j * omega[None, :] - lam_all[:, None])       # (k, f)
+        R = 1.0 / (1j * omega[None, :] - lam_all[:, None])  # (k, f)
         return np.einsum("pk,kf,km->pmf", C_all, R, B_all, optimize=True) + self.D[outputs][:, inputs][:, :, None]
 
 
@@ -188,7 +190,9 @@ class StalledCharacteristic:
 
 def _hermite(x0, x1, y0, y1, m0, m1):
     """Cubic polynomial (numpy.polyval order) with given end values and slopes."""
-    A = np.array([[x0**3, x0**2, x0, 1.0], [x1**3, x1**2, x1, 1.0], [3 * x0**2, 2 * x0, 1.0, 0.0], [3 * x1**2, 2 * x1, 1.0, 0.0]])
+    A = np.array(
+        [[x0**3, x0**2, x0, 1.0], [x1**3, x1**2, x1, 1.0], [3 * x0**2, 2 * x0, 1.0, 0.0], [3 * x1**2, 2 * x1, 1.0, 0.0]]
+    )
     return np.linalg.solve(A, np.array([y0, y1, m0, m1]))
 
 
@@ -233,9 +237,9 @@ class PsiResidual:
         same = tuple(getattr(characteristic, "psi_coeffs", ())) == tuple(compressor.psi_coeffs)
         # the Taylor polynomial above this flow (None: always the characteristic)
         self._branch = getattr(characteristic, "phi_branch", None) if same and taylor else None
-        self.theta = fourier.grid(n_grid)                       # rad, (n_grid,)
-        self.S = fourier.synthesis_matrix(N, self.theta)        # (n_grid, 2N+1)
-        self.P = fourier.analysis_matrix(N, n_grid)             # (2N+1, n_grid)
+        self.theta = fourier.grid(n_grid)  # rad, (n_grid,)
+        self.S = fourier.synthesis_matrix(N, self.theta)  # (n_grid, 2N+1)
+        self.P = fourier.analysis_matrix(N, n_grid)  # (2N+1, n_grid)
 
     def about(self, flow_at):
         """The steady flow ``phi_s`` (a callable of angle in rad, e.g. ``SteadyState.flow_at``) on the grid:
@@ -258,7 +262,7 @@ class PsiResidual:
         phis, psis, dpsis, taylor = base
         if self._branch is not None and (phis + d).min() >= self._branch:
             acc = np.zeros_like(d)
-            for t in taylor[::-1]:                              # Horner in d: d^2 (t2 + d (t3 + ...))
+            for t in taylor[::-1]:  # Horner in d: d^2 (t2 + d (t3 + ...))
                 acc = (acc + t) * d
             return acc * d
         return self.characteristic(phis + d) - psis - dpsis * d
@@ -300,9 +304,9 @@ def residual_correction(A, G, face, residual: PsiResidual, base, h: float, *, bl
     """
     Phi, Gam = lifted(np.asarray(A, float), np.asarray(G, float), h)
     m = face.shape[1]
-    GP = Gam @ residual.P                                       # grid residual -> state increment, (n, n_grid)
-    Sz = residual.S @ np.eye(m, Phi.shape[0])                   # state -> face-flow perturbation on the grid
-    Sf = face @ residual.S.T                                    # the linear solution on the grid, (n_samples, n_grid)
+    GP = Gam @ residual.P  # grid residual -> state increment, (n, n_grid)
+    Sz = residual.S @ np.eye(m, Phi.shape[0])  # state -> face-flow perturbation on the grid
+    Sf = face @ residual.S.T  # the linear solution on the grid, (n_samples, n_grid)
     Z = np.empty((face.shape[0], Phi.shape[0]))
     z = np.zeros(Phi.shape[0])
     r_prev = None
@@ -313,6 +317,8 @@ def residual_correction(A, G, face, residual: PsiResidual, base, h: float, *, bl
         r_prev = r
         z = Phi @ z + GP @ u
         if k % 50 == 0 and not np.abs(z[:m]).max() < blowup:
-            raise FloatingPointError(f"the residual pressure rise drove the face flow {np.abs(z[:m]).max():.3g} away "
-                                     f"from the linear solution at step {k} of {face.shape[0]}")
+            raise FloatingPointError(
+                f"the residual pressure rise drove the face flow {np.abs(z[:m]).max():.3g} away "
+                f"from the linear solution at step {k} of {face.shape[0]}"
+            )
     return Z

@@ -44,8 +44,12 @@ def fig_2_3(distortions: dict, labels=("d08", "d19")):
         y = -0.08 - 0.17 * k
         ax.annotate("", xy=(c - e / 2, y), xytext=(c + e / 2, y), arrowprops=dict(arrowstyle="<->", lw=0.8))
         ax.text(c, y - 0.015, f"extent {e:.0f}° ({lab})", ha="center", va="bottom", fontsize=7)
-        ax.annotate("", xy=(c + e / 2 + 12 + 14 * k, 0), xytext=(c + e / 2 + 12 + 14 * k, d["magnitude"]),
-                    arrowprops=dict(arrowstyle="<->", lw=0.8))
+        ax.annotate(
+            "",
+            xy=(c + e / 2 + 12 + 14 * k, 0),
+            xytext=(c + e / 2 + 12 + 14 * k, d["magnitude"]),
+            arrowprops=dict(arrowstyle="<->", lw=0.8),
+        )
         ax.text(c + e / 2 + 15 + 14 * k, d["magnitude"] / 2, f"{d['magnitude']:g}", fontsize=8, va="center")
     degrees_axis(ax, r"$\theta$ (deg, positive with the rotor)")
     ax.set_ylim(-0.5, 2.3)
@@ -76,14 +80,27 @@ def fig_2_4(rig: RigConfig, distortion: dict | None = None):
     ax = fig.add_subplot(1, 2, 1, projection="polar")
     ax.set_theta_zero_location("N")
     ax.set_theta_direction(-1)  # theta positive with the rotor (clockwise looking downstream)
-    spec = {"hot-wires (16)": (1.0, "o", "k"), "total-static Pitot probes (8)": (1.0, "^", "tab:red"),
-            "upstream static taps (8)": (1.12, "s", "tab:blue"), "downstream static taps (8)": (1.24, "s", "tab:cyan"),
-            "AGVs (12)": (0.82, "|", "tab:green"), "screen Pitot probes (2)": (0.62, "D", "tab:purple")}
+    spec = {
+        "hot-wires (16)": (1.0, "o", "k"),
+        "total-static Pitot probes (8)": (1.0, "^", "tab:red"),
+        "upstream static taps (8)": (1.12, "s", "tab:blue"),
+        "downstream static taps (8)": (1.24, "s", "tab:cyan"),
+        "AGVs (12)": (0.82, "|", "tab:green"),
+        "screen Pitot probes (2)": (0.62, "D", "tab:purple"),
+    }
     for name, ang in lay.items():
         r, mk, col = spec[name]
         rr = r + (0.05 if "Pitot probes (8)" in name else 0.0)
-        ax.plot(np.deg2rad(ang), np.full(ang.size, rr), mk, color=col, ms=7 if mk != "|" else 14, mew=2 if mk == "|" else 1,
-                ls="none", label=name)
+        ax.plot(
+            np.deg2rad(ang),
+            np.full(ang.size, rr),
+            mk,
+            color=col,
+            ms=7 if mk != "|" else 14,
+            mew=2 if mk == "|" else 1,
+            ls="none",
+            label=name,
+        )
     if distortion is not None and distortion.get("magnitude", 0) > 0:
         c, e = distortion["center_deg"], distortion["extent_deg"]
         t = np.deg2rad(np.linspace(c - e / 2, c + e / 2, 60))
@@ -98,8 +115,12 @@ def fig_2_4(rig: RigConfig, distortion: dict | None = None):
     # axial stations (mean radii from the compressor face, x < 0 upstream)
     ax2 = fig.add_axes([0.64, 0.14, 0.34, 0.3])
     x_m = rig.axial_station
-    stations = [(-2.5, "screen", 0.85), (x_m, f"hot-wires, Pitot,\nstatic taps (x_m = {x_m:g})", 0.6), (-0.15, "IGV + AGVs", 0.35),
-                (0.0, "compressor face", 0.1)]
+    stations = [
+        (-2.5, "screen", 0.85),
+        (x_m, f"hot-wires, Pitot,\nstatic taps (x_m = {x_m:g})", 0.6),
+        (-0.15, "IGV + AGVs", 0.35),
+        (0.0, "compressor face", 0.1),
+    ]
     for x, lab, yy in stations:
         ax2.axvline(x, color="k", lw=0.8)
         ax2.text(x - 0.04, yy, lab, fontsize=7, ha="right", va="center", transform=ax2.get_xaxis_transform())

@@ -53,12 +53,18 @@ class KingsLaw:
         h = rig["hotwires"]
         k = h["kings_law"]
         m = h["count"]
-        return cls(A=rng.normal(k["A_V2"]["mean"], k["A_V2"]["std"], m), B=rng.normal(k["B"]["mean"], k["B"]["std"], m),
-                   n=rng.uniform(k["n"]["low"], k["n"]["high"], m), wire_temperature_K=float(h["wire_temperature_K"]),
-                   reference_temperature_K=float(h["reference_temperature_K"]))
+        return cls(
+            A=rng.normal(k["A_V2"]["mean"], k["A_V2"]["std"], m),
+            B=rng.normal(k["B"]["mean"], k["B"]["std"], m),
+            n=rng.uniform(k["n"]["low"], k["n"]["high"], m),
+            wire_temperature_K=float(h["wire_temperature_K"]),
+            reference_temperature_K=float(h["reference_temperature_K"]),
+        )
 
     def _temperature_factor(self, temperature_K):
-        return (self.wire_temperature_K - np.asarray(temperature_K)) / (self.wire_temperature_K - self.reference_temperature_K)
+        return (self.wire_temperature_K - np.asarray(temperature_K)) / (
+            self.wire_temperature_K - self.reference_temperature_K
+        )
 
     def voltage(self, velocity, temperature_K):
         """Bridge voltage, V, from velocity (m/s) shaped (..., n_wires) at fluid temperature (K, broadcastable)."""
@@ -70,9 +76,6 @@ class KingsLaw:
         """Inverse of :meth:`voltage`: velocity, m/s, shape of ``voltage`` (..., n_wires)."""
         e2 = np.asarray(voltage, float) ** 2 / self._temperature_factor(temperature_K)
         return np.maximum((e2 - self.A) / self.B, 0.0) ** (1.0 / self.n)
-
-
-
 
 
 def adc_counts(volts, bits: int = 16, v_range=(0.0, 5.0)):
@@ -92,7 +95,7 @@ class Servo:
     (scipy.signal.lfilter).
     """
 
-    omega_n: np.ndarray   # (12,), rad/s
+    omega_n: np.ndarray  # (12,), rad/s
     damping: float
     limit_deg: float
     fs_hz: float
@@ -117,7 +120,7 @@ class Servo:
     def state_space(self, k: int):
         """Discrete (A, B, C) of vane ``k`` (2 states) for step-by-step closed-loop simulation."""
         w = self.omega_n[k]
-        A = np.array([[0.0, 1.0], [-w**2, -2 * self.damping * w]])
+        A = np.array([[0.0, 1.0], [-(w**2), -2 * self.damping * w]])
         B = np.array([[0.0], [w**2]])
         C = np.array([[1.0, 0.0]])
         Ad, Bd, Cd, _, _ = scipy.signal.cont2discrete((A, B, C, np.zeros((1, 1))), 1.0 / self.fs_hz, method="zoh")
@@ -141,8 +144,6 @@ class Servo:
         return w**2 / (s**2 + 2 * self.damping * w * s + w**2)
 
 
-
-
 def bessel_sos(fs_hz: float, order: int = 4, cutoff_hz: float = 200.0) -> np.ndarray:
     """Discrete second-order sections of the analog Bessel filter at simulation rate ``fs_hz``.
 
@@ -163,7 +164,7 @@ def one_over_f_noise(rng: np.random.Generator, n_samples: int, n_channels: int, 
     """
     import scipy.fft
 
-    white = rng.standard_normal((n_channels, n_samples))   # channels on rows: FFTs along contiguous memory
+    white = rng.standard_normal((n_channels, n_samples))  # channels on rows: FFTs along contiguous memory
     n_fft = scipy.fft.next_fast_len(n_samples, real=True)
     X = scipy.fft.rfft(white, n=n_fft, axis=-1)
     f = scipy.fft.rfftfreq(n_fft, 1.0 / fs)

@@ -50,8 +50,13 @@ from analysis.rigdata.truth import write_truth
 __all__ = ["Simulator", "controller_matrices", "DEFAULT_SETTINGS", "RunContext", "rig_model_settings", "run_seed"]
 
 #: The simulation of each run kind: ``simulate(sim, ctx, run_dir) -> (files, truth, extra)``.
-RUN_KINDS = {"calibration": calibration.simulate, "steady": steady.simulate, "noise": dynamic.simulate,
-             "forced": dynamic.simulate, "stall": stall.simulate}
+RUN_KINDS = {
+    "calibration": calibration.simulate,
+    "steady": steady.simulate,
+    "noise": dynamic.simulate,
+    "forced": dynamic.simulate,
+    "stall": stall.simulate,
+}
 
 
 class Simulator(RigSetup):
@@ -95,25 +100,45 @@ class Simulator(RigSetup):
         rng = run_seed(row["run_id"], row["seed"])
         t0 = datetime.fromisoformat(self.s["campaign_start"]) + timedelta(minutes=20 * run_index)
         tcfg = self.s["temperature"]
-        ctx = RunContext(row=row, rng=rng, start_time=t0,
-                         ambient_pressure_Pa=float(self.rig["nominal"]["ambient_pressure_Pa"] + rng.normal(0, 150.0)),
-                         ambient_temperature_K=float(tcfg["mean_K"] + tcfg["spread_K"] * np.sin(0.37 * run_index) + rng.normal(0, 0.2)))
+        ctx = RunContext(
+            row=row,
+            rng=rng,
+            start_time=t0,
+            ambient_pressure_Pa=float(self.rig["nominal"]["ambient_pressure_Pa"] + rng.normal(0, 150.0)),
+            ambient_temperature_K=float(
+                tcfg["mean_K"] + tcfg["spread_K"] * np.sin(0.37 * run_index) + rng.normal(0, 0.2)
+            ),
+        )
         run_dir = Path(raw_dir) / row["run_id"]
         truth_run = Path(truth_dir) / row["run_id"]
         run_dir.mkdir(parents=True, exist_ok=True)
         files, truth, extra = RUN_KINDS[kind](self, ctx, run_dir)
-        truth["kings_law"] = {"A": (self.kings.A, "V^2"), "B": (self.kings.B, "V^2 (m/s)^-n"), "n": (self.kings.n, "1"),
-                              "wire_temperature": (self.kings.wire_temperature_K, "K"),
-                              "reference_temperature": (self.kings.reference_temperature_K, "K")}
-        truth["conditions"] = {"ambient_pressure": (ctx.ambient_pressure_Pa, "Pa"), "ambient_temperature": (ctx.ambient_temperature_K, "K")}
+        truth["kings_law"] = {
+            "A": (self.kings.A, "V^2"),
+            "B": (self.kings.B, "V^2 (m/s)^-n"),
+            "n": (self.kings.n, "1"),
+            "wire_temperature": (self.kings.wire_temperature_K, "K"),
+            "reference_temperature": (self.kings.reference_temperature_K, "K"),
+        }
+        truth["conditions"] = {
+            "ambient_pressure": (ctx.ambient_pressure_Pa, "Pa"),
+            "ambient_temperature": (ctx.ambient_temperature_K, "K"),
+        }
         summary = {"run_id": row["run_id"], "kind": kind, **extra}
         write_truth(truth_run / "truth.h5", truth, summary)
         manifest = {
-            "format": "stallscope-run-manifest", "format_version": formats.FORMAT_VERSION, "run_id": row["run_id"],
-            "kind": kind, "campaign": self.campaign, "rig": f"config/rigs/{self.rig.path.name}" if self.rig.path else None,
+            "format": "stallscope-run-manifest",
+            "format_version": formats.FORMAT_VERSION,
+            "run_id": row["run_id"],
+            "kind": kind,
+            "campaign": self.campaign,
+            "rig": f"config/rigs/{self.rig.path.name}" if self.rig.path else None,
             "run": {k: row[k] for k in formats.RUN_SHEET_COLUMNS},
-            "conditions": {"start_time": t0.isoformat(), "ambient_pressure_Pa": round(ctx.ambient_pressure_Pa, 1),
-                           "ambient_temperature_K": round(ctx.ambient_temperature_K, 2)},
+            "conditions": {
+                "start_time": t0.isoformat(),
+                "ambient_pressure_Pa": round(ctx.ambient_pressure_Pa, 1),
+                "ambient_temperature_K": round(ctx.ambient_temperature_K, 2),
+            },
             "files": files,
         }
         formats.write_manifest(run_dir, manifest)

@@ -5,6 +5,7 @@ process: one :class:`analysis.rig.simulator.Simulator`, each run's raw logs and 
 files exactly as a one-run job would write them (the run's index in the sheet seeds its noise, so a run's files do
 not depend on the batch it is in).
 """
+
 from __future__ import annotations
 
 __all__ = ["simulate_batch"]
@@ -25,5 +26,13 @@ def simulate_batch(job) -> None:
     missing = sorted(set(p.runs) - set(sheet["run_id"].astype(str)))
     if missing:
         raise ValueError(f"{job.input.sheet}: run(s) {missing} of batch {job.name} are not in the run sheet")
-    simulate_campaign(dict(p.config), p.campaign, sheet, p.raw_dir, p.truth_dir, run_ids=set(p.runs),
-                      write_sheet=False, progress=progress)
+    simulate_campaign(
+        dict(p.config),
+        p.campaign,
+        sheet,
+        p.raw_dir,
+        p.truth_dir,
+        run_ids=set(p.runs),
+        write_sheet=False,
+        progress=progress,
+    )

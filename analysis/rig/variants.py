@@ -53,14 +53,19 @@ def variant_compressor(compressor, spec: dict | None, name: str = "variant"):
     """
     if not spec:
         return compressor
-    scalar = {f.name for f in dataclasses.fields(compressor)
-              if isinstance(getattr(compressor, f.name), float) and f.name not in ("wheel_speed_m_s", "rotor_speed_rpm",
-                                                                                   "mean_radius_m")}
+    scalar = {
+        f.name
+        for f in dataclasses.fields(compressor)
+        if isinstance(getattr(compressor, f.name), float)
+        and f.name not in ("wheel_speed_m_s", "rotor_speed_rpm", "mean_radius_m")
+    }
     spec = dict(spec)
     unknown = sorted(k for k in spec if k not in scalar and k not in SHAPE_KEYS)
     if unknown:
-        raise ValueError(f"rig variant {name!r}: unknown key(s) {unknown}; expected Compressor fields "
-                         f"{sorted(scalar)} or {list(SHAPE_KEYS)}")
+        raise ValueError(
+            f"rig variant {name!r}: unknown key(s) {unknown}; expected Compressor fields "
+            f"{sorted(scalar)} or {list(SHAPE_KEYS)}"
+        )
     for k, v in spec.items():
         if not isinstance(v, (int, float)) or isinstance(v, bool):
             raise ValueError(f"rig variant {name!r}: {k} must be a number, got {v!r}")
@@ -68,16 +73,24 @@ def variant_compressor(compressor, spec: dict | None, name: str = "variant"):
     slope = float(spec.pop("psi_slope_change", 0.0))
     gscale = float(spec.pop("dpsi_dgamma_scale", 1.0))
     if slope != 0.0 and "pivot_flow" not in spec:
-        raise ValueError(f"rig variant {name!r}: psi_slope_change needs pivot_flow (the flow about which the slope turns)")
+        raise ValueError(
+            f"rig variant {name!r}: psi_slope_change needs pivot_flow (the flow about which the slope turns)"
+        )
     pivot = float(spec.pop("pivot_flow", 0.0))
     psi = list(compressor.psi_coeffs)
     if len(psi) < 2:
-        raise ValueError(f"rig variant {name!r}: the characteristic needs a linear term (psi polynomial of degree >= 1)")
+        raise ValueError(
+            f"rig variant {name!r}: the characteristic needs a linear term (psi polynomial of degree >= 1)"
+        )
     psi[-2] += slope
     psi[-1] += offset - slope * pivot
     changes = {k: float(v) for k, v in spec.items()}
-    return compressor.replace(psi_coeffs=tuple(psi), dpsi_dgamma_coeffs=tuple(gscale * c for c in compressor.dpsi_dgamma_coeffs),
-                              name=f"{compressor.name} ({name})", **changes)
+    return compressor.replace(
+        psi_coeffs=tuple(psi),
+        dpsi_dgamma_coeffs=tuple(gscale * c for c in compressor.dpsi_dgamma_coeffs),
+        name=f"{compressor.name} ({name})",
+        **changes,
+    )
 
 
 def rig_compressor(compressor, variants: dict | None, name: str = NOMINAL):
@@ -94,5 +107,7 @@ def rig_compressor(compressor, variants: dict | None, name: str = NOMINAL):
         return compressor
     variants = variants or {}
     if name not in variants:
-        raise ValueError(f"rig_variant {name!r} is not defined under simulation.rig_variants (known: {sorted(variants)})")
+        raise ValueError(
+            f"rig_variant {name!r} is not defined under simulation.rig_variants (known: {sorted(variants)})"
+        )
     return variant_compressor(compressor, variants[name], name)

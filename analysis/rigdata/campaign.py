@@ -69,29 +69,39 @@ def resolve_campaign(config: dict, root: str | os.PathLike = ".") -> CampaignLay
     root = Path(root)
     spec = config.get("campaign")
     if not isinstance(spec, dict):
-        raise CampaignError(f"config key 'campaign': expected a mapping {{kind: simulated|recorded, ...}}, found {spec!r}")
+        raise CampaignError(
+            f"config key 'campaign': expected a mapping {{kind: simulated|recorded, ...}}, found {spec!r}"
+        )
     kind = spec.get("kind", "simulated")
     if kind not in KINDS:
         raise CampaignError(f"config key 'campaign.kind': expected one of {list(KINDS)}, found {kind!r}")
     if kind == "recorded":
         if not spec.get("path"):
-            raise CampaignError("config key 'campaign.path': expected the folder of a recorded campaign "
-                                "(runs.tsv and one folder per run), found none")
+            raise CampaignError(
+                "config key 'campaign.path': expected the folder of a recorded campaign "
+                "(runs.tsv and one folder per run), found none"
+            )
         raw = Path(spec["path"])
         raw = raw if raw.is_absolute() else root / raw
         if not raw.is_dir():
-            raise CampaignError(f"config key 'campaign.path': expected an existing campaign folder, found no folder {raw}")
+            raise CampaignError(
+                f"config key 'campaign.path': expected an existing campaign folder, found no folder {raw}"
+            )
         sheet = raw / "runs.tsv"
         if not sheet.is_file():
-            raise CampaignError(f"{sheet}: file: expected the run sheet of the recorded campaign {raw} "
-                                "(docs/raw-formats.md, 'Run sheet'), found no such file")
+            raise CampaignError(
+                f"{sheet}: file: expected the run sheet of the recorded campaign {raw} "
+                "(docs/raw-formats.md, 'Run sheet'), found no such file"
+            )
         # a recorded campaign is named by its folder (a `name` merged in from the default simulated campaign by
         # `--config 'campaign={kind: recorded, path: ...}'` must not rename it)
         return CampaignLayout(raw.resolve().name, kind, raw, sheet, None)
     name = spec.get("name")
     if not name:
-        raise CampaignError("config key 'campaign.name': expected the name of a simulated campaign "
-                            "(a programme of simulation.programmes), found none")
+        raise CampaignError(
+            "config key 'campaign.name': expected the name of a simulated campaign "
+            "(a programme of simulation.programmes), found none"
+        )
     sim = config.get("simulation") or {}
     sheet = root / sim.get("campaigns_dir", "config/campaigns") / f"{name}.tsv"
     base = root / config.get("simulated_dir", DEFAULT_SIMULATED_DIR) / str(name)
@@ -112,7 +122,9 @@ def _static_prefix(pattern: str) -> str:
     return pattern if i < 0 else pattern[:i]
 
 
-def check_outputs_outside(layout: CampaignLayout, outputs: Iterable[str | os.PathLike], root: str | os.PathLike = ".") -> None:
+def check_outputs_outside(
+    layout: CampaignLayout, outputs: Iterable[str | os.PathLike], root: str | os.PathLike = "."
+) -> None:
     """Refuse outputs that could be written inside a recorded campaign.
 
     Parameters
@@ -144,4 +156,5 @@ def check_outputs_outside(layout: CampaignLayout, outputs: Iterable[str | os.Pat
             raise CampaignError(
                 f"output {text!r} would be written inside the recorded campaign {layout.raw} "
                 f"(resolved {p}); a recorded campaign is never written — move the output folders "
-                "(reports_dir, logs_dir, data_dir, processing.interim_dir/processed_dir, simulated_dir) or the campaign")
+                "(reports_dir, logs_dir, data_dir, processing.interim_dir/processed_dir, simulated_dir) or the campaign"
+            )

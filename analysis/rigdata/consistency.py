@@ -27,11 +27,27 @@ from pathlib import Path
 
 import numpy as np
 
-from analysis.rigdata.formats import (OPTIONAL_RUN_SHEET_COLUMNS, PLAUSIBLE_LIMITS, PRESSURE_UNITS_PA, RUN_SHEET_COLUMNS,
-                                      RawFormatError, ScanivalveScan, _fail)
+from analysis.rigdata.formats import (
+    OPTIONAL_RUN_SHEET_COLUMNS,
+    PLAUSIBLE_LIMITS,
+    PRESSURE_UNITS_PA,
+    RUN_SHEET_COLUMNS,
+    RawFormatError,
+    ScanivalveScan,
+    _fail,
+)
 
-__all__ = ["DEFAULT_CHECKS", "REQUIRED_QUANTITIES", "resolve_checks", "check_manifest_against_sheet", "check_scan_ports", "check_scan_sense",
-           "sheet_row_of", "resolve_rig", "R_AIR"]
+__all__ = [
+    "DEFAULT_CHECKS",
+    "REQUIRED_QUANTITIES",
+    "resolve_checks",
+    "check_manifest_against_sheet",
+    "check_scan_ports",
+    "check_scan_sense",
+    "sheet_row_of",
+    "resolve_rig",
+    "R_AIR",
+]
 
 R_AIR = 287.05  # J/(kg K)
 REPO = Path(__file__).resolve().parents[2]
@@ -39,14 +55,14 @@ DEFAULT_RIG = "config/rigs/mit_three_stage.yaml"
 
 #: Thresholds (config ``processing.consistency``; units in the key names / docs/raw-formats.md).
 DEFAULT_CHECKS = {
-    "flow_coefficient_range": (0.2, 1.0),      # Pitot-mean and orifice flow coefficient, -
-    "pitot_orifice_max_rel_diff": 0.3,         # |phi_pitot / phi_orifice - 1| (0.07 in the d19 simulated scans)
-    "sheet_flow_max_rel_diff": 0.1,            # |phi_orifice / run sheet mean_flow - 1| above this: a flag
+    "flow_coefficient_range": (0.2, 1.0),  # Pitot-mean and orifice flow coefficient, -
+    "pitot_orifice_max_rel_diff": 0.3,  # |phi_pitot / phi_orifice - 1| (0.07 in the d19 simulated scans)
+    "sheet_flow_max_rel_diff": 0.1,  # |phi_orifice / run sheet mean_flow - 1| above this: a flag
     "ambient_pressure_Pa": PLAUSIBLE_LIMITS["ambient_pressure_Pa"],
     "ambient_temperature_K": PLAUSIBLE_LIMITS["ambient_temperature_K"],
     "max_abs_screen_angle_deg": PLAUSIBLE_LIMITS["max_abs_screen_angle_deg"],
-    "screen_angle_tolerance_deg": 0.01,        # manifest entry vs the file's own screen angle
-    "sheet_rtol": 1.0e-5,                      # manifest run: numbers vs the run sheet (sheet written with 6 digits)
+    "screen_angle_tolerance_deg": 0.01,  # manifest entry vs the file's own screen angle
+    "sheet_rtol": 1.0e-5,  # manifest run: numbers vs the run sheet (sheet written with 6 digits)
 }
 
 
@@ -99,7 +115,9 @@ def _same(kind: str, m, s, rtol: float) -> bool:
     return isinstance(m, str) and m == s
 
 
-def check_manifest_against_sheet(manifest: dict, sheet_row, *, manifest_path, sheet_path=None, rtol: float = 1e-5) -> None:
+def check_manifest_against_sheet(
+    manifest: dict, sheet_row, *, manifest_path, sheet_path=None, rtol: float = 1e-5
+) -> None:
     """Compare the manifest's ``run:`` mapping with the run-sheet row, field by field.
 
     Numbers agree to ``rtol`` (relative; the sheet holds 6 significant digits), NaN/``null`` only with NaN/``null``;
@@ -144,8 +162,10 @@ def check_manifest_against_sheet(manifest: dict, sheet_row, *, manifest_path, sh
             bad.append(f"{where}: expected {sv!r} (the run sheet {sheet_name}, row {rid!r}), found {m!r}")
     if bad:
         more = "; ".join(bad[1:])
-        raise RawFormatError(f"{manifest_path}: {bad[0]} — the manifest and the run sheet disagree "
-                             f"(numbers compared to a relative tolerance of {rtol:g})" + (f"; also {more}" if more else ""))
+        raise RawFormatError(
+            f"{manifest_path}: {bad[0]} — the manifest and the run sheet disagree "
+            f"(numbers compared to a relative tolerance of {rtol:g})" + (f"; also {more}" if more else "")
+        )
 
 
 # ------------------------------------------------------------------------------------------ rig description
@@ -164,14 +184,23 @@ def resolve_rig(rig, manifest: dict, run_dir):
     run_dir = Path(run_dir)
     name = manifest.get("rig", DEFAULT_RIG)
     if not isinstance(name, str) or not name:
-        raise _fail(run_dir / "manifest.yaml", "key 'rig'", "the path of the rig description (config/rigs/<rig>.yaml)", repr(name))
+        raise _fail(
+            run_dir / "manifest.yaml",
+            "key 'rig'",
+            "the path of the rig description (config/rigs/<rig>.yaml)",
+            repr(name),
+        )
     p = Path(name)
     cands = [p] if p.is_absolute() else [run_dir.parent / p, Path.cwd() / p, REPO / p]
     for c in cands:
         if c.is_file():
             return RigConfig.from_yaml(c)
-    raise _fail(run_dir / "manifest.yaml", "key 'rig'", "an existing rig description (looked in "
-                + ", ".join(str(c.parent) for c in cands) + ")", repr(name))
+    raise _fail(
+        run_dir / "manifest.yaml",
+        "key 'rig'",
+        "an existing rig description (looked in " + ", ".join(str(c.parent) for c in cands) + ")",
+        repr(name),
+    )
 
 
 # ------------------------------------------------------------------------------------------ Scanivalve
@@ -202,17 +231,25 @@ def check_scan_ports(scan: ScanivalveScan, ports, required=None) -> list[str]:
     missing = [(p, c) for p, c, q in absent if required is None or q in required]
     flags = []
     if absent and not missing:
-        flags.append(f"{scan.path.name}: {len(absent)} channel(s) of the port map not logged (not needed for this run): "
-                     + ", ".join(c for _, c, _ in absent[:5]) + (" ..." if len(absent) > 5 else ""))
+        flags.append(
+            f"{scan.path.name}: {len(absent)} channel(s) of the port map not logged (not needed for this run): "
+            + ", ".join(c for _, c, _ in absent[:5])
+            + (" ..." if len(absent) > 5 else "")
+        )
     if missing:
         p, c = missing[0]
         last = t.iloc[-1]
         tail = p > int(t["port"].max())  # the map's last channels missing: the file stops early
-        raise _fail(scan.path, f"column 'channel' (port {p})",
-                    f"every channel of the rig's port map ({len(ports)} channels, ports 1-{len(ports)})" if required is None
-                    else f"the {'/'.join(required)} channels of the rig's port map",
-                    f"no row for channel {c!r}" + (f" and {len(missing) - 1} more" if len(missing) > 1 else "")
-                    + (f" (last row: port {last['port']} {last['channel']!r}; a truncated file?)" if tail else ""))
+        raise _fail(
+            scan.path,
+            f"column 'channel' (port {p})",
+            f"every channel of the rig's port map ({len(ports)} channels, ports 1-{len(ports)})"
+            if required is None
+            else f"the {'/'.join(required)} channels of the rig's port map",
+            f"no row for channel {c!r}"
+            + (f" and {len(missing) - 1} more" if len(missing) > 1 else "")
+            + (f" (last row: port {last['port']} {last['channel']!r}; a truncated file?)" if tail else ""),
+        )
     moved = [(p, c, logged[c]) for p, c, _, _ in ports if c in logged and logged[c] != p]
     if moved:
         p, c, q = moved[0]
@@ -220,8 +257,10 @@ def check_scan_ports(scan: ScanivalveScan, ports, required=None) -> list[str]:
     known = {c for _, c, _, _ in ports}
     extra = sorted(c for c in logged if c not in known)
     if extra:
-        flags.append(f"{scan.path.name}: {len(extra)} channel(s) not in the rig's port map ignored: "
-                     + ", ".join(f"{c!r} (port {logged[c]})" for c in extra[:5]))
+        flags.append(
+            f"{scan.path.name}: {len(extra)} channel(s) not in the rig's port map ignored: "
+            + ", ".join(f"{c!r} (port {logged[c]})" for c in extra[:5])
+        )
     return flags
 
 
@@ -230,14 +269,18 @@ def _phi_values(scan: ScanivalveScan, wheel_speed: float, discharge_constant: fl
     t = scan.table
     ch = t["channel"].astype(str).to_numpy()
     p = t["pressure_Pa"].to_numpy(float)
-    tot = {c[len("pitot_total_"):]: v for c, v in zip(ch, p) if c.startswith("pitot_total_")}
-    sta = {c[len("pitot_static_"):]: v for c, v in zip(ch, p) if c.startswith("pitot_static_")}
+    tot = {c[len("pitot_total_") :]: v for c, v in zip(ch, p) if c.startswith("pitot_total_")}
+    sta = {c[len("pitot_static_") :]: v for c, v in zip(ch, p) if c.startswith("pitot_static_")}
     keys = sorted(set(tot) & set(sta))
     dq = np.array([tot[k] - sta[k] for k in keys], float)
     rho = scan.air_density
     phi_p = float(np.mean(np.sqrt(2.0 * np.clip(dq, 0.0, None) / rho)) / wheel_speed) if dq.size else float("nan")
     dp = p[ch == "orifice_dp"]
-    phi_o = float(discharge_constant * np.sqrt(2.0 * max(float(dp[0]), 0.0) / (rho * wheel_speed**2))) if dp.size else float("nan")
+    phi_o = (
+        float(discharge_constant * np.sqrt(2.0 * max(float(dp[0]), 0.0) / (rho * wheel_speed**2)))
+        if dp.size
+        else float("nan")
+    )
     return phi_p, phi_o, float(np.mean(dq)) if dq.size else float("nan")
 
 
@@ -250,8 +293,15 @@ def _looks_like(phi: float, declared: str, target: float) -> tuple[str, float]:
     return best, phi * scale[best]
 
 
-def check_scan_sense(scan: ScanivalveScan, *, rotor_speed_rpm: float, mean_radius_m: float, discharge_constant: float = 1.0,
-                     mean_flow: float | None = None, checks: dict | None = None) -> list[str]:
+def check_scan_sense(
+    scan: ScanivalveScan,
+    *,
+    rotor_speed_rpm: float,
+    mean_radius_m: float,
+    discharge_constant: float = 1.0,
+    mean_flow: float | None = None,
+    checks: dict | None = None,
+) -> list[str]:
     """Scanivalve pressures against the declared unit through the physics of the rig.
 
     With the wheel speed ``u_w = 2 pi r N`` (``N`` the run's rotor speed), the mean over the Pitot probes of
@@ -294,23 +344,35 @@ def check_scan_sense(scan: ScanivalveScan, *, rotor_speed_rpm: float, mean_radiu
     if out:
         name, v = out[0]
         unit, v_as = _looks_like(v, declared, target)
-        looks = (f"values that look like {unit}: implied phi = {v:.3g} ({name}) {at}; read as {unit} phi = {v_as:.3g}"
-                 if unit != declared else f"an implied phi = {v:.3g} ({name}) {at}, in no unit of the list plausible")
-        raise _fail(scan.path, f"column 'pressure' (header unit {declared!r})",
-                    f"a flow coefficient in {lo:g}-{hi:g} (Pitot {phi_p:.3g}, orifice {phi_o:.3g}; mean Pitot dynamic "
-                    f"head {dq:.4g} Pa)", looks)
+        looks = (
+            f"values that look like {unit}: implied phi = {v:.3g} ({name}) {at}; read as {unit} phi = {v_as:.3g}"
+            if unit != declared
+            else f"an implied phi = {v:.3g} ({name}) {at}, in no unit of the list plausible"
+        )
+        raise _fail(
+            scan.path,
+            f"column 'pressure' (header unit {declared!r})",
+            f"a flow coefficient in {lo:g}-{hi:g} (Pitot {phi_p:.3g}, orifice {phi_o:.3g}; mean Pitot dynamic "
+            f"head {dq:.4g} Pa)",
+            looks,
+        )
     flags = []
     if np.isfinite(phi_p) and np.isfinite(phi_o):
         rel = phi_p / phi_o - 1.0
         if abs(rel) > c["pitot_orifice_max_rel_diff"]:
-            raise _fail(scan.path, "channels 'pitot_total_*'/'pitot_static_*' vs 'orifice_dp'",
-                        f"Pitot and orifice flow coefficients within {100 * c['pitot_orifice_max_rel_diff']:.0f} %",
-                        f"Pitot phi = {phi_p:.3g}, orifice phi = {phi_o:.3g} ({100 * rel:+.0f} %) {at}")
+            raise _fail(
+                scan.path,
+                "channels 'pitot_total_*'/'pitot_static_*' vs 'orifice_dp'",
+                f"Pitot and orifice flow coefficients within {100 * c['pitot_orifice_max_rel_diff']:.0f} %",
+                f"Pitot phi = {phi_p:.3g}, orifice phi = {phi_o:.3g} ({100 * rel:+.0f} %) {at}",
+            )
     if ok_mf and np.isfinite(phi_o):
         rel = phi_o / float(mean_flow) - 1.0
         if abs(rel) > c["sheet_flow_max_rel_diff"]:
             unit, v_as = _looks_like(phi_o, declared, float(mean_flow))
             hint = f"; the values read as {unit} would give {v_as:.3g}" if unit != declared else ""
-            flags.append(f"{scan.path.name}: orifice flow coefficient {phi_o:.3g} vs run sheet mean_flow {float(mean_flow):.3g} "
-                         f"({100 * rel:+.1f} %, more than {100 * c['sheet_flow_max_rel_diff']:.0f} %) with unit {declared!r}{hint}")
+            flags.append(
+                f"{scan.path.name}: orifice flow coefficient {phi_o:.3g} vs run sheet mean_flow {float(mean_flow):.3g} "
+                f"({100 * rel:+.1f} %, more than {100 * c['sheet_flow_max_rel_diff']:.0f} %) with unit {declared!r}{hint}"
+            )
     return flags

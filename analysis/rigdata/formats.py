@@ -91,7 +91,7 @@ PRESSURE_UNITS_PA = {
 
 RUN_KINDS = ("calibration", "steady", "noise", "forced", "stall")
 DIRECTIONS = ("none", "co", "counter")
-CONTROLLERS = ("none", "HF", "HFC", "DF", "HF-8", "DF-8", "LQG")   # -8: every other hot-wire; LQG: §5.2.1
+CONTROLLERS = ("none", "HF", "HFC", "DF", "HF-8", "DF-8", "LQG")  # -8: every other hot-wire; LQG: §5.2.1
 #: ``rig_variant`` of a run on the design compressor (``model.compressor``); other names are simulator variants.
 NOMINAL = "nominal"
 
@@ -99,24 +99,24 @@ NOMINAL = "nominal"
 RUN_SHEET_COLUMNS = {
     "run_id": "str",
     "kind": "str",
-    "distortion": "str",                 # label: uniform, d08, d19
-    "distortion_magnitude": "float",     # inlet dynamic heads (Eq. 2.1)
+    "distortion": "str",  # label: uniform, d08, d19
+    "distortion_magnitude": "float",  # inlet dynamic heads (Eq. 2.1)
     "distortion_extent_deg": "float",
-    "screen_angle_deg": "float",         # screen rotation of the (first) record
-    "mean_flow": "float",                # operating point phi (start of the ramp for stall runs)
-    "end_flow": "float",                 # stall runs: flow at the end of the throttle ramp; else NaN
-    "flow_label": "str",                 # e.g. 'stall+17%'
-    "controller": "str",                 # none, HF, HFC, DF, HF-8, DF-8, LQG
-    "excitation_harmonic": "int",        # -1 when unforced
-    "excitation_frequency": "float",     # rotor frequencies; NaN when unforced
+    "screen_angle_deg": "float",  # screen rotation of the (first) record
+    "mean_flow": "float",  # operating point phi (start of the ramp for stall runs)
+    "end_flow": "float",  # stall runs: flow at the end of the throttle ramp; else NaN
+    "flow_label": "str",  # e.g. 'stall+17%'
+    "controller": "str",  # none, HF, HFC, DF, HF-8, DF-8, LQG
+    "excitation_harmonic": "int",  # -1 when unforced
+    "excitation_frequency": "float",  # rotor frequencies; NaN when unforced
     "excitation_amplitude_deg": "float",
-    "excitation_direction": "str",       # none, co, counter
-    "rotor_speed_rpm": "float",          # nominal rotor speed (calibration flows use reduced speeds)
-    "screen_step_deg": "float",          # steady profile maps: screen rotation between scans; else NaN
-    "duration_s": "float",               # recorded length (after settling); stall runs: throttle-ramp time
-    "settle_s": "float",                 # excitation/settling time before recording starts
+    "excitation_direction": "str",  # none, co, counter
+    "rotor_speed_rpm": "float",  # nominal rotor speed (calibration flows use reduced speeds)
+    "screen_step_deg": "float",  # steady profile maps: screen rotation between scans; else NaN
+    "duration_s": "float",  # recorded length (after settling); stall runs: throttle-ramp time
+    "settle_s": "float",  # excitation/settling time before recording starts
     "seed": "int",
-    "rig_variant": "str",                # 'nominal' (design compressor) or a key of simulation.rig_variants
+    "rig_variant": "str",  # 'nominal' (design compressor) or a key of simulation.rig_variants
 }
 
 #: Simulator-only columns: optional in a recorded campaign's sheet (filled with these values when absent).
@@ -300,7 +300,9 @@ def _open_h5(path):
     try:
         return h5py.File(path, "r")
     except OSError as exc:  # truncated / not HDF5
-        raise RawFormatError(f"{path}: file: expected a readable HDF5 file, found an unreadable or truncated file ({exc})") from None
+        raise RawFormatError(
+            f"{path}: file: expected a readable HDF5 file, found an unreadable or truncated file ({exc})"
+        ) from None
 
 
 def _dataset(f, path, name, *, ndim=None, unit=None):
@@ -323,7 +325,9 @@ def _dataset(f, path, name, *, ndim=None, unit=None):
     try:
         data = obj[()]
     except OSError as exc:
-        raise RawFormatError(f"{path}: dataset '{name}': expected readable data, found a truncated or corrupt dataset ({exc})") from None
+        raise RawFormatError(
+            f"{path}: dataset '{name}': expected readable data, found a truncated or corrupt dataset ({exc})"
+        ) from None
     return data, dict(obj.attrs)
 
 
@@ -344,7 +348,12 @@ def _num_attr(attrs, path, where, key, *, integer=False, positive=False):
     value = _attr(attrs, path, where, key)
     kind = "an integer" if integer else "a number"
     if isinstance(value, np.ndarray):
-        raise _fail(path, f"{where} attribute '{key}'", f"a scalar ({kind})", f"an array of shape {value.shape}: {np.array2string(value.ravel()[:4], separator=', ')}")
+        raise _fail(
+            path,
+            f"{where} attribute '{key}'",
+            f"a scalar ({kind})",
+            f"an array of shape {value.shape}: {np.array2string(value.ravel()[:4], separator=', ')}",
+        )
     if isinstance(value, (str, bytes, bool)) or not isinstance(value, (int, float)):
         raise _fail(path, f"{where} attribute '{key}'", kind, f"{type(value).__name__} {value!r}")
     if integer and not isinstance(value, int):
@@ -374,7 +383,9 @@ def _check_finite(path, where, data):
     if bad.any():
         idx = np.argwhere(bad)
         first = tuple(int(i) for i in idx[0])
-        raise _fail(path, f"dataset '{where}'", "finite values", f"{int(bad.sum())} NaN/inf values (first at index {first})")
+        raise _fail(
+            path, f"dataset '{where}'", "finite values", f"{int(bad.sum())} NaN/inf values (first at index {first})"
+        )
 
 
 def _check_attr_format(f, path, expected):
@@ -411,7 +422,12 @@ def read_hotwire_log(path) -> HotwireLog:
         g = "acquisition/hotwire"
         counts, a = _dataset(f, path, f"{g}/data", ndim=2, unit="V")
         if counts.shape[1] != N_HOTWIRES:
-            raise _fail(path, f"dataset '{g}/data'", f"{N_HOTWIRES} channels (shape (n_samples, {N_HOTWIRES}))", f"{counts.shape[1]} channels, shape {counts.shape}")
+            raise _fail(
+                path,
+                f"dataset '{g}/data'",
+                f"{N_HOTWIRES} channels (shape (n_samples, {N_HOTWIRES}))",
+                f"{counts.shape[1]} channels, shape {counts.shape}",
+            )
         if counts.shape[0] < 2:
             raise _fail(path, f"dataset '{g}/data'", "at least 2 samples", counts.shape[0])
         if counts.dtype.kind == "f":
@@ -420,13 +436,27 @@ def read_hotwire_log(path) -> HotwireLog:
         if counts.dtype.kind not in "iu":
             raise _fail(path, f"dataset '{g}/data' dtype", "16-bit integer ADC counts", counts.dtype)
         if "adc_bits" not in a and "adc_bits" in f.attrs:
-            raise _fail(path, f"dataset '{g}/data' attribute 'adc_bits'", "present on the dataset (the ADC resolution of these counts)",
-                        "missing (found as a root attribute instead)")
+            raise _fail(
+                path,
+                f"dataset '{g}/data' attribute 'adc_bits'",
+                "present on the dataset (the ADC resolution of these counts)",
+                "missing (found as a root attribute instead)",
+            )
         bits = _num_attr(a, path, f"dataset '{g}/data'", "adc_bits", integer=True, positive=True)
         if not 8 <= bits <= 16:
-            raise _fail(path, f"dataset '{g}/data' attribute 'adc_bits'", "8 to 16 (bits of the A/D converter; uint16 counts)", bits)
+            raise _fail(
+                path,
+                f"dataset '{g}/data' attribute 'adc_bits'",
+                "8 to 16 (bits of the A/D converter; uint16 counts)",
+                bits,
+            )
         if counts.min() < 0 or counts.max() >= 2**bits:
-            raise _fail(path, f"dataset '{g}/data'", f"counts in [0, {2**bits - 1}] ({bits}-bit)", f"range [{int(counts.min())}, {int(counts.max())}]")
+            raise _fail(
+                path,
+                f"dataset '{g}/data'",
+                f"counts in [0, {2**bits - 1}] ({bits}-bit)",
+                f"range [{int(counts.min())}, {int(counts.max())}]",
+            )
         conversion = _num_attr(a, path, f"dataset '{g}/data'", "conversion", positive=True)
         offset = _num_attr(a, path, f"dataset '{g}/data'", "offset")
         t0, ta = _dataset(f, path, f"{g}/starting_time", ndim=0, unit="s")
@@ -453,20 +483,44 @@ def read_hotwire_log(path) -> HotwireLog:
         attrs = {k: _str(v) for k, v in f.attrs.items()}
         volts_per_hz = _num_attr(pa, path, "dataset 'acquisition/rotor_pickup/data'", "volts_per_hz", positive=True)
         teeth = _num_attr(pa, path, "dataset 'acquisition/rotor_pickup/data'", "teeth", integer=True, positive=True)
-        for name, val in (("acquisition/hotwire/starting_time", t0), ("acquisition/hotwire/axial_station", x_m),
-                          ("acquisition/trigger/time", trig), ("general/screen_angle", screen)):
+        for name, val in (
+            ("acquisition/hotwire/starting_time", t0),
+            ("acquisition/hotwire/axial_station", x_m),
+            ("acquisition/trigger/time", trig),
+            ("general/screen_angle", screen),
+        ):
             if np.ndim(val) or not np.issubdtype(np.asarray(val).dtype, np.number) or not np.isfinite(val):
                 raise _fail(path, f"dataset '{name}'", "a finite number", repr(val))
     voltages = counts.astype(float) * conversion + offset
     time = float(t0) + np.arange(n) / rate
     if not (time[0] - 1e-9 <= float(trig) <= time[-1] + 1e-9):
-        raise _fail(path, "dataset 'acquisition/trigger/time'", f"a time within the record [{time[0]:.6f}, {time[-1]:.6f}] s", f"{float(trig):.6f} s")
+        raise _fail(
+            path,
+            "dataset 'acquisition/trigger/time'",
+            f"a time within the record [{time[0]:.6f}, {time[-1]:.6f}] s",
+            f"{float(trig):.6f} s",
+        )
     return HotwireLog(
-        time=time, voltages=voltages, counts=counts, sample_rate=rate, sensor_angles_deg=np.asarray(angles, float),
-        axial_station=float(x_m), probe_ids=[_str(p) for p in probe_ids], start_time=str(start_time),
-        trigger_time=float(trig), rotor_pickup=np.asarray(pickup, float), throttle=np.asarray(throttle, float),
-        path=path, trigger_id=trigger_id, rotor_pickup_volts_per_hz=volts_per_hz, rotor_pickup_teeth=teeth,
-        screen_angle_deg=float(screen), conversion=conversion, offset=offset, attrs=attrs, adc_bits=bits,
+        time=time,
+        voltages=voltages,
+        counts=counts,
+        sample_rate=rate,
+        sensor_angles_deg=np.asarray(angles, float),
+        axial_station=float(x_m),
+        probe_ids=[_str(p) for p in probe_ids],
+        start_time=str(start_time),
+        trigger_time=float(trig),
+        rotor_pickup=np.asarray(pickup, float),
+        throttle=np.asarray(throttle, float),
+        path=path,
+        trigger_id=trigger_id,
+        rotor_pickup_volts_per_hz=volts_per_hz,
+        rotor_pickup_teeth=teeth,
+        screen_angle_deg=float(screen),
+        conversion=conversion,
+        offset=offset,
+        attrs=attrs,
+        adc_bits=bits,
     )
 
 
@@ -485,7 +539,9 @@ def read_agv_log(path) -> AgvLog:
         g = "acquisition/encoder"
         counts, ea = _dataset(f, path, f"{g}/data", ndim=2, unit="count")
         if counts.shape[1] != N_VANES:
-            raise _fail(path, f"dataset '{g}/data'", f"{N_VANES} vanes (shape (n_samples, {N_VANES}))", f"shape {counts.shape}")
+            raise _fail(
+                path, f"dataset '{g}/data'", f"{N_VANES} vanes (shape (n_samples, {N_VANES}))", f"shape {counts.shape}"
+            )
         if counts.dtype.kind not in "iu":
             raise _fail(path, f"dataset '{g}/data' dtype", "integer encoder counts", counts.dtype)
         cpr = _num_attr(ea, path, f"dataset '{g}/data'", "counts_per_rev", integer=True, positive=True)
@@ -497,7 +553,9 @@ def read_agv_log(path) -> AgvLog:
         n = counts.shape[0]
         cmd, _ = _dataset(f, path, "acquisition/commanded/data", ndim=2, unit="deg")
         if cmd.shape != counts.shape:
-            raise _fail(path, "dataset 'acquisition/commanded/data'", f"shape {counts.shape} (as the encoder data)", cmd.shape)
+            raise _fail(
+                path, "dataset 'acquisition/commanded/data'", f"shape {counts.shape} (as the encoder data)", cmd.shape
+            )
         _check_finite(path, "acquisition/commanded/data", cmd)
         ref = None
         if "acquisition/reference/data" in f:
@@ -516,11 +574,24 @@ def read_agv_log(path) -> AgvLog:
         attrs = {k: _str(v) for k, v in f.attrs.items()}
     time = float(t0) + np.arange(n) / rate
     if not (time[0] - 1e-9 <= float(trig) <= time[-1] + 1e-9):
-        raise _fail(path, "dataset 'acquisition/trigger/time'", f"a time within the record [{time[0]:.6f}, {time[-1]:.6f}] s", f"{float(trig):.6f} s")
+        raise _fail(
+            path,
+            "dataset 'acquisition/trigger/time'",
+            f"a time within the record [{time[0]:.6f}, {time[-1]:.6f}] s",
+            f"{float(trig):.6f} s",
+        )
     return AgvLog(
-        time=time, encoder_counts=np.asarray(counts, dtype=np.int64), commanded_deg=np.asarray(cmd, float),
-        vane_angles_deg=np.asarray(vanes, float), sample_rate=rate, counts_per_rev=cpr, trigger_time=float(trig),
-        path=path, trigger_id=trigger_id, reference_deg=None if ref is None else np.asarray(ref, float), attrs=attrs,
+        time=time,
+        encoder_counts=np.asarray(counts, dtype=np.int64),
+        commanded_deg=np.asarray(cmd, float),
+        vane_angles_deg=np.asarray(vanes, float),
+        sample_rate=rate,
+        counts_per_rev=cpr,
+        trigger_time=float(trig),
+        path=path,
+        trigger_id=trigger_id,
+        reference_deg=None if ref is None else np.asarray(ref, float),
+        attrs=attrs,
     )
 
 
@@ -533,8 +604,12 @@ def check_trigger(hotwire: HotwireLog, agv: AgvLog) -> None:
         If the trigger sequence numbers differ (the logs belong to different acquisitions).
     """
     if hotwire.trigger_id != agv.trigger_id:
-        raise _fail(agv.path, "dataset 'acquisition/trigger/time' attribute 'trigger_id'",
-                    f"{hotwire.trigger_id} (the trigger of {hotwire.path.name})", agv.trigger_id)
+        raise _fail(
+            agv.path,
+            "dataset 'acquisition/trigger/time' attribute 'trigger_id'",
+            f"{hotwire.trigger_id} (the trigger of {hotwire.path.name})",
+            agv.trigger_id,
+        )
 
 
 _UNIT_RE = re.compile(r"^#\s*([A-Za-z_][A-Za-z0-9_ ]*?)\s*:\s*(.*?)\s*$")
@@ -568,11 +643,18 @@ def read_scanivalve(path, *, limits: dict | None = None) -> ScanivalveScan:
     lim = {**PLAUSIBLE_LIMITS, **(limits or {})}
     path = Path(path)
     if not path.is_file():
-        raise _fail(path, "file", "an existing Scanivalve text file", "no such file" if not path.exists() else "not a regular file")
+        raise _fail(
+            path,
+            "file",
+            "an existing Scanivalve text file",
+            "no such file" if not path.exists() else "not a regular file",
+        )
     try:
         text = path.read_bytes().decode("utf-8")
     except UnicodeDecodeError as exc:
-        raise _fail(path, "file", "UTF-8 text", f"a byte that is not UTF-8 at offset {exc.start} ({exc.reason})") from None
+        raise _fail(
+            path, "file", "UTF-8 text", f"a byte that is not UTF-8 at offset {exc.start} ({exc.reason})"
+        ) from None
     lines = text.splitlines()
     if not lines or lines[0].strip() != SCANIVALVE_MAGIC:
         raise _fail(path, "line 1", repr(SCANIVALVE_MAGIC), repr(lines[0] if lines else ""))
@@ -602,7 +684,9 @@ def read_scanivalve(path, *, limits: dict | None = None) -> ScanivalveScan:
     try:
         table = pd.read_csv(io.StringIO("\n".join(lines[body_start:])), sep="\t", dtype={"channel": str})
     except Exception as exc:  # pandas parser errors
-        raise RawFormatError(f"{path}: table: expected tab-separated columns port, channel, pressure; found unparsable text ({exc})") from None
+        raise RawFormatError(
+            f"{path}: table: expected tab-separated columns port, channel, pressure; found unparsable text ({exc})"
+        ) from None
     for col in ("port", "channel", "pressure"):
         if col not in table.columns:
             raise _fail(path, f"column '{col}'", "present", f"columns {list(table.columns)}")
@@ -610,35 +694,55 @@ def read_scanivalve(path, *, limits: dict | None = None) -> ScanivalveScan:
     bad = pressure.isna() | ~np.isfinite(pressure.to_numpy(dtype=float, na_value=np.nan))
     if bad.any():
         row = int(np.flatnonzero(bad.to_numpy())[0])
-        raise _fail(path, f"column 'pressure' (port {table['port'].iloc[row]})", "a finite number", repr(table["pressure"].iloc[row]))
+        raise _fail(
+            path,
+            f"column 'pressure' (port {table['port'].iloc[row]})",
+            "a finite number",
+            repr(table["pressure"].iloc[row]),
+        )
     if table["port"].duplicated().any():
         dup = table.loc[table["port"].duplicated(), "port"].iloc[0]
         raise _fail(path, "column 'port'", "unique port numbers", f"port {dup} more than once")
     table = table.assign(pressure=pressure.astype(float), pressure_Pa=pressure.astype(float) * PRESSURE_UNITS_PA[unit])
     table["port"] = table["port"].astype(int)
-    return ScanivalveScan(table=table, screen_angle_deg=screen, ambient_pressure_Pa=p_amb, ambient_temperature_K=t_amb,
-                          unit=unit, path=path, header=header)
+    return ScanivalveScan(
+        table=table,
+        screen_angle_deg=screen,
+        ambient_pressure_Pa=p_amb,
+        ambient_temperature_K=t_amb,
+        unit=unit,
+        path=path,
+        header=header,
+    )
 
 
 def _check_scan_rows(path, text: str, lines: list, body_start: int) -> None:
     """Every table row complete (as many non-empty fields as the column header); a truncated last row refused."""
     head = lines[body_start].split("\t")
-    rows = [(k + 1, line) for k, line in enumerate(lines[body_start + 1:], start=body_start + 1) if line.strip()]
+    rows = [(k + 1, line) for k, line in enumerate(lines[body_start + 1 :], start=body_start + 1) if line.strip()]
     cut = "" if text.endswith(("\n", "\r")) else " (the file ends there without a newline: a truncated write?)"
     for n, (lineno, line) in enumerate(rows):
         fields = line.split("\t")
         if len(fields) != len(head) or not all(f.strip() for f in fields):
-            raise _fail(path, f"line {lineno}", f"{len(head)} tab-separated fields ({', '.join(head)})",
-                        f"{line!r}" + (cut if n == len(rows) - 1 else ""))
+            raise _fail(
+                path,
+                f"line {lineno}",
+                f"{len(head)} tab-separated fields ({', '.join(head)})",
+                f"{line!r}" + (cut if n == len(rows) - 1 else ""),
+            )
     if cut and len(rows) > 1 and "pressure" in head:
         col = head.index("pressure")
         digits = np.array([_digits(line.split("\t")[col]) for _, line in rows], float)  # (n_rows, 2)
         typical = np.median(digits[:-1], axis=0)
         if np.all(digits[-1] < typical):  # shorter than the other rows both in significant digits and in decimals
             lineno, line = rows[-1]
-            raise _fail(path, f"line {lineno} column 'pressure'",
-                        f"a complete last row (about {typical[0]:.0f} significant digits, {typical[1]:.0f} decimals as the other "
-                        f"rows) and a final newline", f"{line!r} with {digits[-1][0]:.0f} digit(s), {digits[-1][1]:.0f} decimal(s){cut}")
+            raise _fail(
+                path,
+                f"line {lineno} column 'pressure'",
+                f"a complete last row (about {typical[0]:.0f} significant digits, {typical[1]:.0f} decimals as the other "
+                f"rows) and a final newline",
+                f"{line!r} with {digits[-1][0]:.0f} digit(s), {digits[-1][1]:.0f} decimal(s){cut}",
+            )
 
 
 def _header_quantity(path, header, key, units, valid=None):
@@ -658,8 +762,12 @@ def _header_quantity(path, header, key, units, valid=None):
     si = v * units[unit]
     if valid is not None and not (valid[0] <= si <= valid[1]):
         si_unit = next(u for u, f in units.items() if f == 1.0)
-        raise _fail(path, f"header field '{key}'", f"a value in [{valid[0]:g}, {valid[1]:g}] {si_unit} (physical range)",
-                    f"{value} {unit}")
+        raise _fail(
+            path,
+            f"header field '{key}'",
+            f"a value in [{valid[0]:g}, {valid[1]:g}] {si_unit} (physical range)",
+            f"{value} {unit}",
+        )
     return si
 
 
@@ -678,19 +786,35 @@ def read_run_sheet(path) -> pd.DataFrame:
     if not path.exists():
         raise _fail(path, "file", "an existing run sheet", "no such file")
     try:
-        df = pd.read_csv(path, sep="\t", comment="#", dtype={"run_id": str, "kind": str, "distortion": str,
-                                                               "flow_label": str, "controller": str, "excitation_direction": str,
-                                                               "rig_variant": str},
-                         keep_default_na=False, na_values=["NaN", "nan", ""])
+        df = pd.read_csv(
+            path,
+            sep="\t",
+            comment="#",
+            dtype={
+                "run_id": str,
+                "kind": str,
+                "distortion": str,
+                "flow_label": str,
+                "controller": str,
+                "excitation_direction": str,
+                "rig_variant": str,
+            },
+            keep_default_na=False,
+            na_values=["NaN", "nan", ""],
+        )
     except Exception as exc:
-        raise RawFormatError(f"{path}: table: expected a tab-separated run sheet; found unparsable text ({exc})") from None
+        raise RawFormatError(
+            f"{path}: table: expected a tab-separated run sheet; found unparsable text ({exc})"
+        ) from None
     unknown = [c for c in df.columns if c not in RUN_SHEET_COLUMNS]
     if unknown:
         import difflib
 
         hints = {c: difflib.get_close_matches(c, list(RUN_SHEET_COLUMNS), n=1) for c in unknown}
         said = ", ".join(f"{c!r}" + (f" (did you mean {h[0]!r}?)" if h else "") for c, h in hints.items())
-        raise _fail(path, f"column(s) {said}", f"only the documented columns {list(RUN_SHEET_COLUMNS)}", "unknown column(s)")
+        raise _fail(
+            path, f"column(s) {said}", f"only the documented columns {list(RUN_SHEET_COLUMNS)}", "unknown column(s)"
+        )
     for col, default in OPTIONAL_RUN_SHEET_COLUMNS.items():
         if col not in df.columns:
             df[col] = default
@@ -704,11 +828,20 @@ def read_run_sheet(path) -> pd.DataFrame:
     for col, allowed in (("kind", RUN_KINDS), ("excitation_direction", DIRECTIONS), ("controller", CONTROLLERS)):
         bad = ~df[col].isin(allowed)
         if bad.any():
-            raise _fail(path, f"column '{col}' (run {df['run_id'][bad].iloc[0]})", f"one of {list(allowed)}", repr(df[col][bad].iloc[0]))
+            raise _fail(
+                path,
+                f"column '{col}' (run {df['run_id'][bad].iloc[0]})",
+                f"one of {list(allowed)}",
+                repr(df[col][bad].iloc[0]),
+            )
     bad = ~df["rig_variant"].astype(str).str.fullmatch(r"[A-Za-z][A-Za-z0-9_]*")
     if bad.any():
-        raise _fail(path, f"column 'rig_variant' (run {df['run_id'][bad].iloc[0]})", "'nominal' or a variant name (letters, digits, '_')",
-                    repr(df["rig_variant"][bad].iloc[0]))
+        raise _fail(
+            path,
+            f"column 'rig_variant' (run {df['run_id'][bad].iloc[0]})",
+            "'nominal' or a variant name (letters, digits, '_')",
+            repr(df["rig_variant"][bad].iloc[0]),
+        )
     if not df["run_id"].str.fullmatch(r"[A-Za-z0-9_.\-]+").all():
         bad = df["run_id"][~df["run_id"].str.fullmatch(r"[A-Za-z0-9_.\-]+")].iloc[0]
         raise _fail(path, "column 'run_id'", "letters, digits, '_', '-', '.'", repr(bad))
@@ -716,16 +849,30 @@ def read_run_sheet(path) -> pd.DataFrame:
         if kind in ("float", "int"):
             vals = pd.to_numeric(df[col], errors="coerce")
             if kind == "int" and vals.isna().any():
-                raise _fail(path, f"column '{col}' (run {df['run_id'][vals.isna()].iloc[0]})", "an integer", "a missing/non-numeric value")
+                raise _fail(
+                    path,
+                    f"column '{col}' (run {df['run_id'][vals.isna()].iloc[0]})",
+                    "an integer",
+                    "a missing/non-numeric value",
+                )
             df[col] = vals.astype(int) if kind == "int" else vals.astype(float)
     for col in ("mean_flow", "duration_s", "rotor_speed_rpm"):
         bad = ~(df[col] > 0)
         if bad.any():
-            raise _fail(path, f"column '{col}' (run {df['run_id'][bad].iloc[0]})", "a positive number", df[col][bad].iloc[0])
+            raise _fail(
+                path, f"column '{col}' (run {df['run_id'][bad].iloc[0]})", "a positive number", df[col][bad].iloc[0]
+            )
     forced = df["kind"] == "forced"
-    bad = forced & ~((df["excitation_harmonic"] >= 0) & (df["excitation_frequency"] > 0) & (df["excitation_amplitude_deg"] > 0))
+    bad = forced & ~(
+        (df["excitation_harmonic"] >= 0) & (df["excitation_frequency"] > 0) & (df["excitation_amplitude_deg"] > 0)
+    )
     if bad.any():
-        raise _fail(path, f"columns 'excitation_*' (run {df['run_id'][bad].iloc[0]})", "harmonic >= 0, frequency > 0, amplitude > 0 for a forced run", "missing excitation")
+        raise _fail(
+            path,
+            f"columns 'excitation_*' (run {df['run_id'][bad].iloc[0]})",
+            "harmonic >= 0, frequency > 0, amplitude > 0 for a forced run",
+            "missing excitation",
+        )
     return df.reset_index(drop=True)
 
 
@@ -736,12 +883,20 @@ INSTRUMENTS = ("hotwire", "agv", "scanivalve")
 
 #: Instruments each kind of run must list (docs/raw-formats.md, "Which files a run has"); a steady speed-line
 #: point (``screen_step_deg`` not set) also has its short hot-wire record.
-REQUIRED_INSTRUMENTS = {"calibration": ("scanivalve", "hotwire"), "steady": ("scanivalve",), "noise": ("hotwire", "agv"),
-                        "forced": ("hotwire", "agv"), "stall": ("hotwire",)}
+REQUIRED_INSTRUMENTS = {
+    "calibration": ("scanivalve", "hotwire"),
+    "steady": ("scanivalve",),
+    "noise": ("hotwire", "agv"),
+    "forced": ("hotwire", "agv"),
+    "stall": ("hotwire",),
+}
 
 #: Physical ranges of logged conditions (defaults of the config block ``processing.consistency``).
-PLAUSIBLE_LIMITS = {"ambient_pressure_Pa": (50.0e3, 110.0e3), "ambient_temperature_K": (200.0, 350.0),
-                    "max_abs_screen_angle_deg": 720.0}
+PLAUSIBLE_LIMITS = {
+    "ambient_pressure_Pa": (50.0e3, 110.0e3),
+    "ambient_temperature_K": (200.0, 350.0),
+    "max_abs_screen_angle_deg": 720.0,
+}
 
 
 def _confined_file(run_dir: Path, path: Path, i: int, name) -> Path:
@@ -762,7 +917,9 @@ def _confined_file(run_dir: Path, path: Path, i: int, name) -> Path:
     root = run_dir.resolve()
     target = (run_dir / pure).resolve()
     if target != root and root not in target.parents:
-        raise _fail(path, where, "a file inside the run folder", f"{name!r}, a symbolic link to a file outside it (not opened)")
+        raise _fail(
+            path, where, "a file inside the run folder", f"{name!r}, a symbolic link to a file outside it (not opened)"
+        )
     return target
 
 
@@ -800,10 +957,14 @@ def read_manifest(run_dir, *, limits: dict | None = None) -> dict:
     run_dir = Path(run_dir)
     path = run_dir / "manifest.yaml"
     if not path.is_file():
-        raise _fail(path, "file", "an existing manifest.yaml", "no such file" if not path.exists() else "not a regular file")
+        raise _fail(
+            path, "file", "an existing manifest.yaml", "no such file" if not path.exists() else "not a regular file"
+        )
     try:
         data = load_yaml(path, what="run manifest")
-    except ValueError as exc:  # not UTF-8, invalid YAML, a duplicate key, not a mapping (the message names the file and line)
+    except (
+        ValueError
+    ) as exc:  # not UTF-8, invalid YAML, a duplicate key, not a mapping (the message names the file and line)
         raise RawFormatError(str(exc)) from None
     for key in ("format", "run_id", "kind", "files", "run"):
         if key not in data:
@@ -818,15 +979,23 @@ def read_manifest(run_dir, *, limits: dict | None = None) -> dict:
         raise _fail(path, "key 'kind'", f"one of {list(RUN_KINDS)}", repr(data["kind"]))
     run = data["run"]
     if not isinstance(run, dict):
-        raise _fail(path, "key 'run'", "a mapping (the run-sheet row: run_id, kind, mean_flow, ...)",
-                    f"{type(run).__name__} {str(run)[:40]!r}" if run is not None else "null")
+        raise _fail(
+            path,
+            "key 'run'",
+            "a mapping (the run-sheet row: run_id, kind, mean_flow, ...)",
+            f"{type(run).__name__} {str(run)[:40]!r}" if run is not None else "null",
+        )
     for key in ("run_id", "kind"):
         if key in run and run[key] != data[key]:
             raise _fail(path, f"key 'run.{key}'", f"{data[key]!r} (as key '{key}')", repr(run[key]))
     files = data["files"]
     if not isinstance(files, list):
-        raise _fail(path, "key 'files'", "a list of {file, instrument} entries (acquisition order)",
-                    f"{type(files).__name__} {str(files)[:40]!r}" if files is not None else "null")
+        raise _fail(
+            path,
+            "key 'files'",
+            "a list of {file, instrument} entries (acquisition order)",
+            f"{type(files).__name__} {str(files)[:40]!r}" if files is not None else "null",
+        )
     if not files:
         need = " and ".join(REQUIRED_INSTRUMENTS[data["kind"]])
         raise _fail(path, "key 'files'", f"the run's files (a {data['kind']} run has {need} files)", "an empty list")
@@ -837,17 +1006,36 @@ def read_manifest(run_dir, *, limits: dict | None = None) -> dict:
             raise _fail(path, f"files[{i}]", "a mapping with keys 'file' and 'instrument'", found)
         target = _confined_file(run_dir, path, i, entry["file"])
         if target in seen:
-            raise _fail(path, f"files[{i}] ({entry['file']})", "each file listed once",
-                        f"a second entry for the file of files[{seen[target]}]")
+            raise _fail(
+                path,
+                f"files[{i}] ({entry['file']})",
+                "each file listed once",
+                f"a second entry for the file of files[{seen[target]}]",
+            )
         seen[target] = i
         if entry["instrument"] not in INSTRUMENTS:
-            raise _fail(path, f"files[{i}] ({entry['file']}) key 'instrument'", f"one of {list(INSTRUMENTS)}", repr(entry["instrument"]))
+            raise _fail(
+                path,
+                f"files[{i}] ({entry['file']}) key 'instrument'",
+                f"one of {list(INSTRUMENTS)}",
+                repr(entry["instrument"]),
+            )
         if not target.is_file():
-            raise _fail(path, f"files[{i}] ({entry['file']})", "an existing file in the run folder",
-                        "missing" if not target.exists() else "not a regular file")
+            raise _fail(
+                path,
+                f"files[{i}] ({entry['file']})",
+                "an existing file in the run folder",
+                "missing" if not target.exists() else "not a regular file",
+            )
         if "screen_angle_deg" in entry:
-            _check_range(path, f"files[{i}] ({entry['file']}) key 'screen_angle_deg'", entry["screen_angle_deg"],
-                         -lim["max_abs_screen_angle_deg"], lim["max_abs_screen_angle_deg"], "deg")
+            _check_range(
+                path,
+                f"files[{i}] ({entry['file']}) key 'screen_angle_deg'",
+                entry["screen_angle_deg"],
+                -lim["max_abs_screen_angle_deg"],
+                lim["max_abs_screen_angle_deg"],
+                "deg",
+            )
     listed = {e["instrument"] for e in files}
     need = list(REQUIRED_INSTRUMENTS[data["kind"]])
     step = run.get("screen_step_deg")
@@ -855,8 +1043,12 @@ def read_manifest(run_dir, *, limits: dict | None = None) -> dict:
         need.append("hotwire")  # a speed-line point: scan + short hot-wire record
     missing = [k for k in need if k not in listed]
     if missing:
-        raise _fail(path, "key 'files'", f"{' and '.join(need)} files for a {data['kind']} run (docs/raw-formats.md)",
-                    f"no {' or '.join(missing)} file (instruments listed: {sorted(listed)})")
+        raise _fail(
+            path,
+            "key 'files'",
+            f"{' and '.join(need)} files for a {data['kind']} run (docs/raw-formats.md)",
+            f"no {' or '.join(missing)} file (instruments listed: {sorted(listed)})",
+        )
     cond = data.get("conditions")
     if cond is not None:
         if not isinstance(cond, dict):
@@ -933,8 +1125,13 @@ def validate_run(run_dir, sheet_row=None, *, sheet_path=None, rig=None, checks: 
     manifest = read_manifest(run_dir, limits=chk)
     mpath = run_dir / "manifest.yaml"
     if sheet_row is not None:
-        cons.check_manifest_against_sheet(manifest, sheet_row, manifest_path=mpath,
-                                          sheet_path=sheet_path or run_dir.parent / "runs.tsv", rtol=chk["sheet_rtol"])
+        cons.check_manifest_against_sheet(
+            manifest,
+            sheet_row,
+            manifest_path=mpath,
+            sheet_path=sheet_path or run_dir.parent / "runs.tsv",
+            rtol=chk["sheet_rtol"],
+        )
     parsed, flags = {}, []
     for i, entry in enumerate(manifest["files"]):
         name, instrument = entry["file"], entry["instrument"]
@@ -948,9 +1145,17 @@ def validate_run(run_dir, sheet_row=None, *, sheet_path=None, rig=None, checks: 
         if own is not None and not abs(own) <= amax:
             where = "dataset 'general/screen_angle'" if instrument == "hotwire" else "header field 'screen_angle'"
             raise _fail(obj.path, where, f"a value in [{-amax:g}, {amax:g}] deg (physical range)", f"{own!r} deg")
-        if "screen_angle_deg" in entry and own is not None and abs(float(entry["screen_angle_deg"]) - own) > chk["screen_angle_tolerance_deg"]:
-            raise _fail(mpath, f"files[{i}] ({name}) key 'screen_angle_deg'", f"the screen angle logged in {name}, {own:g} deg",
-                        f"{entry['screen_angle_deg']!r} deg")
+        if (
+            "screen_angle_deg" in entry
+            and own is not None
+            and abs(float(entry["screen_angle_deg"]) - own) > chk["screen_angle_tolerance_deg"]
+        ):
+            raise _fail(
+                mpath,
+                f"files[{i}] ({name}) key 'screen_angle_deg'",
+                f"the screen angle logged in {name}, {own:g} deg",
+                f"{entry['screen_angle_deg']!r} deg",
+            )
     names = {k: [e["file"] for e in manifest["files"] if e["instrument"] == k] for k in INSTRUMENTS}
     for hw in names["hotwire"]:
         agv = agv_log_of(hw, names["agv"])
@@ -964,14 +1169,19 @@ def validate_run(run_dir, sheet_row=None, *, sheet_path=None, rig=None, checks: 
         for name in names["scanivalve"]:
             flags += cons.check_scan_ports(parsed[name], ports, cons.REQUIRED_QUANTITIES.get(manifest["kind"]))
             if isinstance(rpm, (int, float, np.number)) and np.isfinite(rpm) and rpm > 0:
-                flags += cons.check_scan_sense(parsed[name], rotor_speed_rpm=float(rpm),
-                                               mean_radius_m=float(rigcfg["nominal"]["mean_radius_m"]),
-                                               discharge_constant=float(rigcfg["orifice"].get("discharge_constant", 1.0)),
-                                               mean_flow=mean_flow if isinstance(mean_flow, (int, float, np.number)) else None,
-                                               checks=chk)
+                flags += cons.check_scan_sense(
+                    parsed[name],
+                    rotor_speed_rpm=float(rpm),
+                    mean_radius_m=float(rigcfg["nominal"]["mean_radius_m"]),
+                    discharge_constant=float(rigcfg["orifice"].get("discharge_constant", 1.0)),
+                    mean_flow=mean_flow if isinstance(mean_flow, (int, float, np.number)) else None,
+                    checks=chk,
+                )
             else:
-                flags.append(f"{name}: pressures not checked against the rotor speed (no rotor_speed_rpm in the run sheet "
-                             f"or the manifest's run:, found {rpm!r})")
+                flags.append(
+                    f"{name}: pressures not checked against the rotor speed (no rotor_speed_rpm in the run sheet "
+                    f"or the manifest's run:, found {rpm!r})"
+                )
     return {"manifest": manifest, "files": parsed, "flags": flags}
 
 
@@ -1006,10 +1216,29 @@ def _write_header(f, fmt: str, session_start_time, attrs: dict | None) -> None:
 
 # shape: one keyword per dataset or attribute of the hot-wire log (docs/raw-formats.md, Hot-wire log);
 # a record object would only rename the file's fields.
-def write_hotwire_log(path, *, counts, conversion, offset, adc_bits, starting_time, sensor_angles_deg, probe_ids,
-                      axial_station, session_start_time, trigger_time, trigger_id, rotor_pickup, rotor_pickup_volts_per_hz,
-                      rotor_pickup_teeth, throttle, screen_angle_deg, attrs: dict | None = None,
-                      sample_rate=HOTWIRE_RATE_HZ, filter_description="4th-order Bessel low-pass, 200 Hz cut-off") -> Path:
+def write_hotwire_log(
+    path,
+    *,
+    counts,
+    conversion,
+    offset,
+    adc_bits,
+    starting_time,
+    sensor_angles_deg,
+    probe_ids,
+    axial_station,
+    session_start_time,
+    trigger_time,
+    trigger_id,
+    rotor_pickup,
+    rotor_pickup_volts_per_hz,
+    rotor_pickup_teeth,
+    throttle,
+    screen_angle_deg,
+    attrs: dict | None = None,
+    sample_rate=HOTWIRE_RATE_HZ,
+    filter_description="4th-order Bessel low-pass, 200 Hz cut-off",
+) -> Path:
     """Write a hot-wire log (simulator only). Arrays: counts (n_samples, 16) uint16; rotor_pickup, throttle (n_samples,)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -1017,16 +1246,43 @@ def write_hotwire_log(path, *, counts, conversion, offset, adc_bits, starting_ti
         _write_header(f, HOTWIRE_FORMAT, session_start_time, attrs)
         acq = _group(f, "acquisition")
         hw = _group(acq, "hotwire")
-        _ds(hw, "data", np.asarray(counts, dtype=np.uint16), "V", conversion=float(conversion), offset=float(offset),
-            adc_bits=int(adc_bits), description="bridge voltages of the 16 hot-wires as ADC counts (volts = counts*conversion + offset)",
-            filter=filter_description)
+        _ds(
+            hw,
+            "data",
+            np.asarray(counts, dtype=np.uint16),
+            "V",
+            conversion=float(conversion),
+            offset=float(offset),
+            adc_bits=int(adc_bits),
+            description="bridge voltages of the 16 hot-wires as ADC counts (volts = counts*conversion + offset)",
+            filter=filter_description,
+        )
         _ds(hw, "starting_time", float(starting_time), "s", rate=float(sample_rate), clock="daq")
-        _ds(hw, "sensor_angles", np.asarray(sensor_angles_deg, float), "deg", description="circumferential position, positive with the rotor")
+        _ds(
+            hw,
+            "sensor_angles",
+            np.asarray(sensor_angles_deg, float),
+            "deg",
+            description="circumferential position, positive with the rotor",
+        )
         _ds(hw, "probe_ids", np.array([s.encode() for s in probe_ids]), "none")
-        _ds(hw, "axial_station", float(axial_station), "mean radii", description="x_m, nondimensional, negative upstream of the compressor face")
+        _ds(
+            hw,
+            "axial_station",
+            float(axial_station),
+            "mean radii",
+            description="x_m, nondimensional, negative upstream of the compressor face",
+        )
         rp = _group(acq, "rotor_pickup")
-        _ds(rp, "data", np.asarray(rotor_pickup, np.float32), "V", teeth=int(rotor_pickup_teeth),
-            volts_per_hz=float(rotor_pickup_volts_per_hz), description="frequency-to-voltage output of the 60-tooth magnetic pick-up")
+        _ds(
+            rp,
+            "data",
+            np.asarray(rotor_pickup, np.float32),
+            "V",
+            teeth=int(rotor_pickup_teeth),
+            volts_per_hz=float(rotor_pickup_volts_per_hz),
+            description="frequency-to-voltage output of the 60-tooth magnetic pick-up",
+        )
         th = _group(acq, "throttle")
         _ds(th, "data", np.asarray(throttle, np.float32), "fraction open", description="throttle position")
         tr = _group(acq, "trigger")
@@ -1038,9 +1294,21 @@ def write_hotwire_log(path, *, counts, conversion, offset, adc_bits, starting_ti
 
 # shape: one keyword per dataset or attribute of the AGV-encoder log (docs/raw-formats.md, AGV-encoder log);
 # a record object would only rename the file's fields.
-def write_agv_log(path, *, encoder_counts, commanded_deg, vane_angles_deg, starting_time, trigger_time, trigger_id,
-                  session_start_time, reference_deg=None, attrs: dict | None = None, sample_rate=AGV_RATE_HZ,
-                  counts_per_rev=ENCODER_COUNTS_PER_REV) -> Path:
+def write_agv_log(
+    path,
+    *,
+    encoder_counts,
+    commanded_deg,
+    vane_angles_deg,
+    starting_time,
+    trigger_time,
+    trigger_id,
+    session_start_time,
+    reference_deg=None,
+    attrs: dict | None = None,
+    sample_rate=AGV_RATE_HZ,
+    counts_per_rev=ENCODER_COUNTS_PER_REV,
+) -> Path:
     """Write an AGV-encoder log (simulator only). Arrays (n_samples, 12)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -1048,14 +1316,33 @@ def write_agv_log(path, *, encoder_counts, commanded_deg, vane_angles_deg, start
         _write_header(f, AGV_FORMAT, session_start_time, attrs)
         acq = _group(f, "acquisition")
         enc = _group(acq, "encoder")
-        _ds(enc, "data", np.asarray(encoder_counts, dtype=np.int32), "count", counts_per_rev=int(counts_per_rev),
-            conversion=360.0 / counts_per_rev, description="incremental encoder counts from the undeflected position")
+        _ds(
+            enc,
+            "data",
+            np.asarray(encoder_counts, dtype=np.int32),
+            "count",
+            counts_per_rev=int(counts_per_rev),
+            conversion=360.0 / counts_per_rev,
+            description="incremental encoder counts from the undeflected position",
+        )
         _ds(enc, "starting_time", float(starting_time), "s", rate=float(sample_rate), clock="servo controller")
         cmd = _group(acq, "commanded")
-        _ds(cmd, "data", np.asarray(commanded_deg, np.float32), "deg", description="commanded deflection after the +-15 deg limit")
+        _ds(
+            cmd,
+            "data",
+            np.asarray(commanded_deg, np.float32),
+            "deg",
+            description="commanded deflection after the +-15 deg limit",
+        )
         if reference_deg is not None:
             ref = _group(acq, "reference")
-            _ds(ref, "data", np.asarray(reference_deg, np.float32), "deg", description="external reference (excitation) added to the controller output")
+            _ds(
+                ref,
+                "data",
+                np.asarray(reference_deg, np.float32),
+                "deg",
+                description="external reference (excitation) added to the controller output",
+            )
         _ds(acq, "vane_angles", np.asarray(vane_angles_deg, float), "deg")
         tr = _group(acq, "trigger")
         _ds(tr, "time", float(trigger_time), "s", trigger_id=int(trigger_id), clock="servo controller")
@@ -1064,17 +1351,36 @@ def write_agv_log(path, *, encoder_counts, commanded_deg, vane_angles_deg, start
 
 # shape: one keyword per header line and column of the Scanivalve log (docs/raw-formats.md); a record object
 # would only rename the file's fields.
-def write_scanivalve(path, *, ports, channels, pressures_Pa, unit, screen_angle_deg, ambient_pressure_Pa,
-                     ambient_temperature_K, run_id, timestamp, samples_averaged=64) -> Path:
+def write_scanivalve(
+    path,
+    *,
+    ports,
+    channels,
+    pressures_Pa,
+    unit,
+    screen_angle_deg,
+    ambient_pressure_Pa,
+    ambient_temperature_K,
+    run_id,
+    timestamp,
+    samples_averaged=64,
+) -> Path:
     """Write a Scanivalve scan as the scanner software does (pressures in the configured unit)."""
     if unit not in PRESSURE_UNITS_PA:
         raise ValueError(f"unit must be one of {sorted(PRESSURE_UNITS_PA)}; got {unit!r}")
     scale = PRESSURE_UNITS_PA[unit]
-    lines = [SCANIVALVE_MAGIC, "# scanner: Scanivalve 48-channel, reference port vented to ambient",
-             f"# run_id: {run_id}", f"# date: {timestamp}", f"# unit: {unit}",
-             f"# screen_angle: {screen_angle_deg:.3f} deg", f"# ambient_pressure: {ambient_pressure_Pa:.1f} Pa",
-             f"# ambient_temperature: {ambient_temperature_K:.2f} K", f"# samples_averaged: {samples_averaged}",
-             "port\tchannel\tpressure"]
+    lines = [
+        SCANIVALVE_MAGIC,
+        "# scanner: Scanivalve 48-channel, reference port vented to ambient",
+        f"# run_id: {run_id}",
+        f"# date: {timestamp}",
+        f"# unit: {unit}",
+        f"# screen_angle: {screen_angle_deg:.3f} deg",
+        f"# ambient_pressure: {ambient_pressure_Pa:.1f} Pa",
+        f"# ambient_temperature: {ambient_temperature_K:.2f} K",
+        f"# samples_averaged: {samples_averaged}",
+        "port\tchannel\tpressure",
+    ]
     for p, c, v in zip(ports, channels, pressures_Pa):
         lines.append(f"{int(p)}\t{c}\t{v / scale:.6g}")
     path = Path(path)

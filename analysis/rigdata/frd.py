@@ -61,8 +61,10 @@ def _array3(values, n_freq: int, name: str, dtype) -> np.ndarray:
     elif a.ndim == 2:
         a = a[:, None, :]
     if a.ndim != 3 or a.shape[-1] != n_freq:
-        raise ValueError(f"{name}: expected shape (n_freq,), (n_out, n_freq) or (n_out, n_in, n_freq) with "
-                         f"n_freq = {n_freq} (frequency on the last axis), got {np.shape(values)}")
+        raise ValueError(
+            f"{name}: expected shape (n_freq,), (n_out, n_freq) or (n_out, n_in, n_freq) with "
+            f"n_freq = {n_freq} (frequency on the last axis), got {np.shape(values)}"
+        )
     if not np.issubdtype(a.dtype, np.number) and a.dtype != bool:
         raise ValueError(f"{name}: expected numeric values, got dtype {a.dtype}")
     return a.astype(dtype)
@@ -117,8 +119,10 @@ class FRD:
                 raise ValueError(f"std: expected shape {g.shape} like response, got {sd.shape}")
             bad = ~missing & ((sd < 0) | np.isinf(sd))
             if np.any(bad):
-                raise ValueError(f"std: expected non-negative finite values (or NaN: not estimated) where response is "
-                                 f"measured, got {int(bad.sum())} negative or infinite")
+                raise ValueError(
+                    f"std: expected non-negative finite values (or NaN: not estimated) where response is "
+                    f"measured, got {int(bad.sum())} negative or infinite"
+                )
             self.std = np.where(missing, np.nan, sd)
         for name in ("conjugate", "conjugate_std", "direct", "direct_std", "separable"):
             v = getattr(self, name)
@@ -141,7 +145,9 @@ class FRD:
         """Measured points of channel ``(output, input)``: ``(frequency, response, std or None)``, 1-D arrays."""
         n_out, n_in = self.shape
         if not (0 <= output < n_out and 0 <= input < n_in):
-            raise ValueError(f"output/input: expected a channel within (0..{n_out - 1}, 0..{n_in - 1}), got ({output}, {input})")
+            raise ValueError(
+                f"output/input: expected a channel within (0..{n_out - 1}, 0..{n_in - 1}), got ({output}, {input})"
+            )
         g = self.response[output, input]
         ok = np.isfinite(g)
         sd = None if self.std is None else self.std[output, input][ok]
@@ -195,8 +201,13 @@ def _read_npz(path: Path) -> FRD:
     if not zipfile.is_zipfile(path):
         with open(path, "rb") as fh:
             head = fh.read(64)
-        what = ("a single .npy array (numpy.save)" if head.startswith(b"\x93NUMPY") else
-                "text (a CSV FRD needs the suffix .csv)" if head and _is_text(head) else "not a zip archive")
+        what = (
+            "a single .npy array (numpy.save)"
+            if head.startswith(b"\x93NUMPY")
+            else "text (a CSV FRD needs the suffix .csv)"
+            if head and _is_text(head)
+            else "not a zip archive"
+        )
         raise ValueError(f"{path.name}: not an NPZ archive (numpy.savez, a zip of .npy arrays): the file is {what}")
     try:
         z = np.load(path, allow_pickle=False)
@@ -241,7 +252,9 @@ def _is_text(head: bytes) -> bool:
 def _no_pickle(exc) -> str:
     """numpy's message without its advice to load pickles (never followed here)."""
     text = str(exc)
-    return "an object array (pickled data, never loaded)" if "pickle" in text.lower() else f"an unreadable array ({text})"
+    return (
+        "an object array (pickled data, never loaded)" if "pickle" in text.lower() else f"an unreadable array ({text})"
+    )
 
 
 def _read_csv(path: Path) -> FRD:
@@ -284,8 +297,11 @@ def write_frd(path: str | os.PathLike, frd: FRD) -> Path:
     meta = plain(dict(frd.metadata))
     if frd.flags:
         meta["flags"] = [_flag(f) for f in frd.flags]
-    arrays = {"frequency": frd.frequency, "response": frd.response,
-              "metadata": json.dumps(meta, default=lambda o: plain(str(o)))}
+    arrays = {
+        "frequency": frd.frequency,
+        "response": frd.response,
+        "metadata": json.dumps(meta, default=lambda o: plain(str(o))),
+    }
     for k in _OPTIONAL:
         v = getattr(frd, k)
         if v is not None:

@@ -31,31 +31,44 @@ import numpy as np
 
 from analysis.rigdata.formats import RawFormatError
 
-__all__ = ["Finding", "DEFAULTS", "resolve_thresholds", "errors_of", "raise_errors", "check_angles", "check_hotwire_trigger",
-           "check_hotwire_conditions", "check_rails", "check_wire_signals", "check_encoder", "check_agv_clock",
-           "check_duration", "command_step_residuals"]
+__all__ = [
+    "Finding",
+    "DEFAULTS",
+    "resolve_thresholds",
+    "errors_of",
+    "raise_errors",
+    "check_angles",
+    "check_hotwire_trigger",
+    "check_hotwire_conditions",
+    "check_rails",
+    "check_wire_signals",
+    "check_encoder",
+    "check_agv_clock",
+    "check_duration",
+    "command_step_residuals",
+]
 
 #: Thresholds (config ``processing.plausibility``; the schema states the same defaults, with units).
 DEFAULTS = {
-    "angle_tolerance_deg": 0.5,            # sensor / vane angles vs the rig description
+    "angle_tolerance_deg": 0.5,  # sensor / vane angles vs the rig description
     "hotwire_trigger_tolerance_s": 1.0e-3,  # |trigger - first sample| (half a 500 Hz sample)
-    "agv_trigger_tolerance_ticks": 1.0,    # AGV trigger latch vs the step-derived mapping, controller ticks beyond [0, 1]
+    "agv_trigger_tolerance_ticks": 1.0,  # AGV trigger latch vs the step-derived mapping, controller ticks beyond [0, 1]
     "agv_trigger_grid_tolerance_ticks": 0.01,  # latched trigger off the controller's sample grid
-    "clock_step_tolerance_ticks": 0.75,    # command step off the DAQ grid on the aligned clock, controller ticks (clean: <= 0.5)
-    "clock_drift_margin_ppm": 10.0,        # beyond the documented drift range (plus one tick over the record)
-    "clock_offset_margin_s": 0.01,         # beyond the documented offset range
-    "agv_log_margin_s": 0.05,              # the AGV log starts/ends this long before/after the hot-wire record
+    "clock_step_tolerance_ticks": 0.75,  # command step off the DAQ grid on the aligned clock, controller ticks (clean: <= 0.5)
+    "clock_drift_margin_ppm": 10.0,  # beyond the documented drift range (plus one tick over the record)
+    "clock_offset_margin_s": 0.01,  # beyond the documented offset range
+    "agv_log_margin_s": 0.05,  # the AGV log starts/ends this long before/after the hot-wire record
     "agv_margin_tolerance_s": 3.0e-3,
-    "encoder_slew_factor": 1.0,            # step limit = factor * 2 * limit * omega_n * (1 + mismatch) / rate
-    "deflection_margin_deg": 2.0,          # |deflection| allowed beyond the +-limit (servo overshoot)
-    "rail_flag_fraction": 1.0e-3,          # flag a channel with more samples than this at an ADC rail
-    "rail_unusable_fraction": 0.5,         # exclude it (saturated) above this
-    "dead_min_std_counts": 0.5,            # std below half an ADC count: nothing the ADC resolves
-    "dead_max_distinct_counts": 2,         # stuck: at most this many distinct ADC values
-    "dead_relative_std": 0.05,             # std below this fraction of the median std of the other wires
-    "dead_min_mean_V": 0.05,               # a live CTA bridge sits at ~1-3 V
-    "duration_flag_rtol": 0.01,            # |record length / duration_s - 1| above this: a flag
-    "duration_error_rtol": 0.5,            # ... above this: an error
+    "encoder_slew_factor": 1.0,  # step limit = factor * 2 * limit * omega_n * (1 + mismatch) / rate
+    "deflection_margin_deg": 2.0,  # |deflection| allowed beyond the +-limit (servo overshoot)
+    "rail_flag_fraction": 1.0e-3,  # flag a channel with more samples than this at an ADC rail
+    "rail_unusable_fraction": 0.5,  # exclude it (saturated) above this
+    "dead_min_std_counts": 0.5,  # std below half an ADC count: nothing the ADC resolves
+    "dead_max_distinct_counts": 2,  # stuck: at most this many distinct ADC values
+    "dead_relative_std": 0.05,  # std below this fraction of the median std of the other wires
+    "dead_min_mean_V": 0.05,  # a live CTA bridge sits at ~1-3 V
+    "duration_flag_rtol": 0.01,  # |record length / duration_s - 1| above this: a flag
+    "duration_error_rtol": 0.5,  # ... above this: an error
 }
 
 
@@ -90,7 +103,9 @@ class Finding:
 
     def message(self, short: bool = False) -> str:
         name = Path(self.file).name if short else self.file
-        return f"{name}: {self.field}: expected {self.expected}, found {self.found}" + (f" ({self.note})" if self.note else "")
+        return f"{name}: {self.field}: expected {self.expected}, found {self.found}" + (
+            f" ({self.note})" if self.note else ""
+        )
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -142,7 +157,11 @@ def check_angles(found_deg, expected_deg, *, path, dataset: str, labels, rig_pat
     tol = float(thresholds["angle_tolerance_deg"])
     f, e = np.asarray(found_deg, float), np.asarray(expected_deg, float)
     if f.shape != e.shape:
-        return [Finding("error", str(path), f"dataset '{dataset}'", f"{e.size} angles (rig description {rig_path})", f"{f.size}")]
+        return [
+            Finding(
+                "error", str(path), f"dataset '{dataset}'", f"{e.size} angles (rig description {rig_path})", f"{f.size}"
+            )
+        ]
     if not np.all(np.isfinite(f)):
         i = int(np.flatnonzero(~np.isfinite(f))[0])
         return [Finding("error", str(path), f"dataset '{dataset}'", "finite angles (deg)", f"{f[i]} at {labels[i]}")]
@@ -153,8 +172,16 @@ def check_angles(found_deg, expected_deg, *, path, dataset: str, labels, rig_pat
     note = ""
     if np.max(np.abs(_wrap_deg(np.rad2deg(f) - e))) <= tol:
         note = "these are the expected angles in radians, labelled 'deg'"
-    return [Finding("error", str(path), f"dataset '{dataset}'", f"the rig description's angles +-{tol:g} deg ({rig_path}: {_fmt_list(e)})",
-                    f"{_fmt_list(f)}, {d.max():.4g} deg off at {labels[i]} ({f[i]:.4g} instead of {e[i]:.4g} deg)", note)]
+    return [
+        Finding(
+            "error",
+            str(path),
+            f"dataset '{dataset}'",
+            f"the rig description's angles +-{tol:g} deg ({rig_path}: {_fmt_list(e)})",
+            f"{_fmt_list(f)}, {d.max():.4g} deg off at {labels[i]} ({f[i]:.4g} instead of {e[i]:.4g} deg)",
+            note,
+        )
+    ]
 
 
 # ============================================================================================ hot-wire
@@ -166,10 +193,16 @@ def check_hotwire_trigger(trigger_time: float, time, *, path, thresholds: dict) 
     if abs(dt) <= tol:
         return []
     rate = 1.0 / float(t[1] - t[0]) if t.size > 1 else float("nan")
-    return [Finding("error", str(path), "dataset 'acquisition/trigger/time'",
-                    f"the first sample of the record, {t[0]:.6f} s (+-{1e3 * tol:g} ms)",
-                    f"{float(trigger_time):.6f} s, {1e3 * dt:+.3f} ms = sample {dt * rate:.1f} of {t.size}",
-                    "the trigger marks the start of the record; the AGV log is aligned to it")]
+    return [
+        Finding(
+            "error",
+            str(path),
+            "dataset 'acquisition/trigger/time'",
+            f"the first sample of the record, {t[0]:.6f} s (+-{1e3 * tol:g} ms)",
+            f"{float(trigger_time):.6f} s, {1e3 * dt:+.3f} ms = sample {dt * rate:.1f} of {t.size}",
+            "the trigger marks the start of the record; the AGV log is aligned to it",
+        )
+    ]
 
 
 def check_hotwire_conditions(attrs: dict, screen_angle_deg: float, *, path, limits: dict) -> list[Finding]:
@@ -181,8 +214,16 @@ def check_hotwire_conditions(attrs: dict, screen_angle_deg: float, *, path, limi
     out = []
     lo, hi = (float(x) for x in limits["ambient_temperature_K"])
     if "ambient_temperature_K" not in attrs:
-        out.append(Finding("flag", str(path), "root attribute 'ambient_temperature_K'", "present (K)", "missing",
-                           "no temperature correction from this record"))
+        out.append(
+            Finding(
+                "flag",
+                str(path),
+                "root attribute 'ambient_temperature_K'",
+                "present (K)",
+                "missing",
+                "no temperature correction from this record",
+            )
+        )
     else:
         v = attrs["ambient_temperature_K"]
         try:
@@ -190,13 +231,27 @@ def check_hotwire_conditions(attrs: dict, screen_angle_deg: float, *, path, limi
         except (TypeError, ValueError):
             T = None
         if T is None or isinstance(v, (bool, str)) or not np.isfinite(T) or not (lo <= T <= hi):
-            out.append(Finding("error", str(path), "root attribute 'ambient_temperature_K'",
-                               f"a temperature in [{lo:g}, {hi:g}] K (physical range)", f"{v!r} K"))
+            out.append(
+                Finding(
+                    "error",
+                    str(path),
+                    "root attribute 'ambient_temperature_K'",
+                    f"a temperature in [{lo:g}, {hi:g}] K (physical range)",
+                    f"{v!r} K",
+                )
+            )
     amax = float(limits["max_abs_screen_angle_deg"])
     s = float(screen_angle_deg)
     if not np.isfinite(s) or abs(s) > amax:
-        out.append(Finding("error", str(path), "dataset 'general/screen_angle'", f"an angle in [{-amax:g}, {amax:g}] deg",
-                           f"{s!r} deg"))
+        out.append(
+            Finding(
+                "error",
+                str(path),
+                "dataset 'general/screen_angle'",
+                f"an angle in [{-amax:g}, {amax:g}] deg",
+                f"{s!r} deg",
+            )
+        )
     return out
 
 
@@ -216,29 +271,48 @@ def check_rails(counts, adc_bits: int, *, path, labels, thresholds: dict) -> tup
     low_frac, high_frac = (c <= 0).mean(axis=0), (c >= top).mean(axis=0)
     frac = low_frac + high_frac
     flag_at, bad_at = float(thresholds["rail_flag_fraction"]), float(thresholds["rail_unusable_fraction"])
-    stuck = ((low_frac >= 1.0) | (high_frac >= 1.0))  # one value throughout: stuck (dead), check_wire_signals
+    stuck = (low_frac >= 1.0) | (high_frac >= 1.0)  # one value throughout: stuck (dead), check_wire_signals
     hit = np.flatnonzero((frac > flag_at) & ~stuck)
     excluded = [int(w) for w in hit if frac[w] > bad_at]
     suspicious = [int(w) for w in hit if frac[w] <= bad_at]
 
     def listing(ws):
-        return ", ".join(f"{labels[w]} {100 * frac[w]:.1f} % at the "
-                         + (f"upper rail ({top} counts)" if high_frac[w] >= low_frac[w] else "lower rail (0 counts)") for w in ws)
+        return ", ".join(
+            f"{labels[w]} {100 * frac[w]:.1f} % at the "
+            + (f"upper rail ({top} counts)" if high_frac[w] >= low_frac[w] else "lower rail (0 counts)")
+            for w in ws
+        )
+
     where = "dataset 'acquisition/hotwire/data'"
     out = []
     if excluded:
-        out.append(Finding("flag", str(path), where + f" channel(s) {[w + 1 for w in excluded]}",
-                           f"at most {100 * bad_at:g} % of samples at an ADC rail ({adc_bits}-bit, adc_bits of the dataset)",
-                           listing(excluded), "saturated: excluded from the products, not a dead wire"))
+        out.append(
+            Finding(
+                "flag",
+                str(path),
+                where + f" channel(s) {[w + 1 for w in excluded]}",
+                f"at most {100 * bad_at:g} % of samples at an ADC rail ({adc_bits}-bit, adc_bits of the dataset)",
+                listing(excluded),
+                "saturated: excluded from the products, not a dead wire",
+            )
+        )
     if suspicious:
-        out.append(Finding("flag", str(path), where + f" channel(s) {[w + 1 for w in suspicious]}",
-                           f"at most {100 * flag_at:g} % of samples at an ADC rail ({adc_bits}-bit, adc_bits of the dataset)",
-                           listing(suspicious), "saturation or drop-out; those samples set to NaN"))
+        out.append(
+            Finding(
+                "flag",
+                str(path),
+                where + f" channel(s) {[w + 1 for w in suspicious]}",
+                f"at most {100 * flag_at:g} % of samples at an ADC rail ({adc_bits}-bit, adc_bits of the dataset)",
+                listing(suspicious),
+                "saturation or drop-out; those samples set to NaN",
+            )
+        )
     return out, excluded
 
 
-def check_wire_signals(counts, voltage, *, conversion: float, adc_bits: int, path, labels, thresholds: dict,
-                       skip=()) -> tuple[list[Finding], list[int]]:
+def check_wire_signals(
+    counts, voltage, *, conversion: float, adc_bits: int, path, labels, thresholds: dict, skip=()
+) -> tuple[list[Finding], list[int]]:
     """Dead wires, judged against what a wire could show (docs/raw-formats.md, "Plausibility checks").
 
     A wire is dead if (with its rail samples removed) it has fewer than 10 samples, at most
@@ -280,22 +354,37 @@ def check_wire_signals(counts, voltage, *, conversion: float, adc_bits: int, pat
         reason = None
         if n_ok[w] < 10:
             stuck = np.unique(c[:, w])
-            reason = (f"stuck at {int(stuck[0])} counts (an ADC rail) in every sample" if stuck.size == 1
-                      else f"{int(n_ok[w])} valid samples of {c.shape[0]}")
+            reason = (
+                f"stuck at {int(stuck[0])} counts (an ADC rail) in every sample"
+                if stuck.size == 1
+                else f"{int(n_ok[w])} valid samples of {c.shape[0]}"
+            )
         elif distinct[w] <= int(thresholds["dead_max_distinct_counts"]):
             reason = f"stuck: {int(distinct[w])} distinct ADC value(s) in {int(n_ok[w])} samples"
         elif std_counts[w] < float(thresholds["dead_min_std_counts"]):
-            reason = (f"std {std_counts[w]:.3g} ADC counts ({1e3 * std_counts[w] * conversion:.3g} mV), below "
-                      f"{thresholds['dead_min_std_counts']:g} count (the ADC resolution)")
+            reason = (
+                f"std {std_counts[w]:.3g} ADC counts ({1e3 * std_counts[w] * conversion:.3g} mV), below "
+                f"{thresholds['dead_min_std_counts']:g} count (the ADC resolution)"
+            )
         elif abs(mean_v[w]) < float(thresholds["dead_min_mean_V"]):
             reason = f"mean {mean_v[w]:.4g} V, below {thresholds['dead_min_mean_V']:g} V (no bridge voltage)"
         elif np.isfinite(med) and std_counts[w] < float(thresholds["dead_relative_std"]) * med:
-            reason = (f"std {std_counts[w]:.3g} ADC counts, below {thresholds['dead_relative_std']:g} x the median "
-                      f"{med:.3g} counts of the other wires")
+            reason = (
+                f"std {std_counts[w]:.3g} ADC counts, below {thresholds['dead_relative_std']:g} x the median "
+                f"{med:.3g} counts of the other wires"
+            )
         if reason is not None:
             dead.append(w)
-            out.append(Finding("flag", str(path), f"dataset 'acquisition/hotwire/data' channel {w + 1} ({labels[w]})",
-                               "a live wire (docs/raw-formats.md, Plausibility checks)", f"dead: {reason}", "excluded"))
+            out.append(
+                Finding(
+                    "flag",
+                    str(path),
+                    f"dataset 'acquisition/hotwire/data' channel {w + 1} ({labels[w]})",
+                    "a live wire (docs/raw-formats.md, Plausibility checks)",
+                    f"dead: {reason}",
+                    "excluded",
+                )
+            )
     return out, dead
 
 
@@ -303,12 +392,19 @@ def check_wire_signals(counts, voltage, *, conversion: float, adc_bits: int, pat
 def _servo(rig) -> dict:
     a = rig["agvs"]
     f_r = float(rig["nominal"]["rotor_speed_rpm"]) / 60.0
-    wn = 2 * np.pi * f_r * float(a.get("servo_bandwidth_rotor_freq", 2.0)) * (1 + float(a.get("bandwidth_mismatch", 0.0)))
+    wn = (
+        2
+        * np.pi
+        * f_r
+        * float(a.get("servo_bandwidth_rotor_freq", 2.0))
+        * (1 + float(a.get("bandwidth_mismatch", 0.0)))
+    )
     return {"omega_n": wn, "limit_deg": float(a.get("deflection_limit_deg", 15.0))}
 
 
-def check_encoder(encoder_counts, counts_per_rev: int, sample_rate: float, *, path, vane_angles_deg, rig,
-                  thresholds: dict) -> list[Finding]:
+def check_encoder(
+    encoder_counts, counts_per_rev: int, sample_rate: float, *, path, vane_angles_deg, rig, thresholds: dict
+) -> list[Finding]:
     """Encoder steps faster than the servos can move, and deflections beyond the deflection limit.
 
     A servo of natural frequency ``omega_n`` (bandwidth from the rig description, ``servo_bandwidth_rotor_freq``
@@ -328,17 +424,30 @@ def check_encoder(encoder_counts, counts_per_rev: int, sample_rate: float, *, pa
         n_bad = int((steps > max_step).sum())
         i, k = np.unravel_index(int(np.argmax(steps)), steps.shape)
         step = int(c[i + 1, k] - c[i, k])
-        out.append(Finding("error", str(path), f"dataset 'acquisition/encoder/data' vane {k + 1} ({vane_angles_deg[k]:g} deg)",
-                           f"steps of at most {max_step} counts ({max_step_deg:.2f} deg) per sample (servo: "
-                           f"omega_n = {s['omega_n']:.0f} rad/s, +-{s['limit_deg']:g} deg, {sample_rate:g} Hz)",
-                           f"a step of {step:+d} counts ({step * deg_per_count:+.4g} deg) between samples {i} and {i + 1}"
-                           + (f" ({n_bad} such steps)" if n_bad > 1 else ""), "an encoder glitch"))
+        out.append(
+            Finding(
+                "error",
+                str(path),
+                f"dataset 'acquisition/encoder/data' vane {k + 1} ({vane_angles_deg[k]:g} deg)",
+                f"steps of at most {max_step} counts ({max_step_deg:.2f} deg) per sample (servo: "
+                f"omega_n = {s['omega_n']:.0f} rad/s, +-{s['limit_deg']:g} deg, {sample_rate:g} Hz)",
+                f"a step of {step:+d} counts ({step * deg_per_count:+.4g} deg) between samples {i} and {i + 1}"
+                + (f" ({n_bad} such steps)" if n_bad > 1 else ""),
+                "an encoder glitch",
+            )
+        )
     defl = np.abs(c) * deg_per_count
     if defl.size and defl.max() > lim_deg:
         i, k = np.unravel_index(int(np.argmax(defl)), defl.shape)
-        out.append(Finding("error", str(path), f"dataset 'acquisition/encoder/data' vane {k + 1} ({vane_angles_deg[k]:g} deg)",
-                           f"|deflection| <= {lim_deg:g} deg (limit +-{s['limit_deg']:g} deg + {thresholds['deflection_margin_deg']:g})",
-                           f"{int(c[i, k])} counts = {c[i, k] * deg_per_count:.6g} deg at sample {i}"))
+        out.append(
+            Finding(
+                "error",
+                str(path),
+                f"dataset 'acquisition/encoder/data' vane {k + 1} ({vane_angles_deg[k]:g} deg)",
+                f"|deflection| <= {lim_deg:g} deg (limit +-{s['limit_deg']:g} deg + {thresholds['deflection_margin_deg']:g})",
+                f"{int(c[i, k])} counts = {c[i, k] * deg_per_count:.6g} deg at sample {i}",
+            )
+        )
     return out
 
 
@@ -393,56 +502,109 @@ def check_agv_clock(agv, hw, clock, *, rig, thresholds: dict, min_steps: int = 2
     k = (float(agv.trigger_time) - float(t[0])) / tick
     off_grid = abs(k - round(k))
     if off_grid > float(thresholds["agv_trigger_grid_tolerance_ticks"]):
-        out.append(Finding("error", path, trig, f"a controller tick (starting_time + k/{agv.sample_rate:g} Hz: the trigger is latched at the next tick)",
-                           f"{float(agv.trigger_time):.6f} s = tick {k:.3f}, {1e3 * off_grid * tick:.3f} ms off the grid", kind="cross"))
-    changed = np.flatnonzero(np.any(np.asarray(agv.commanded_deg)[1:] != np.asarray(agv.commanded_deg)[:-1], axis=1)) + 1
+        out.append(
+            Finding(
+                "error",
+                path,
+                trig,
+                f"a controller tick (starting_time + k/{agv.sample_rate:g} Hz: the trigger is latched at the next tick)",
+                f"{float(agv.trigger_time):.6f} s = tick {k:.3f}, {1e3 * off_grid * tick:.3f} ms off the grid",
+                kind="cross",
+            )
+        )
+    changed = (
+        np.flatnonzero(np.any(np.asarray(agv.commanded_deg)[1:] != np.asarray(agv.commanded_deg)[:-1], axis=1)) + 1
+    )
     if clock.method != "command steps" and changed.size >= min_steps:
         # the steps exist but do not advance by whole DAQ ticks: the controller clock jumped
         tc = t[changed]
         gaps = np.diff(tc) * daq_rate
         i = int(np.argmin(gaps))
-        out.append(Finding("error", path, "dataset 'acquisition/commanded/data'",
-                           f"command steps at least one DAQ tick ({1e3 / daq_rate:g} ms) apart on the controller clock",
-                           f"{1e3 * gaps[i] / daq_rate:.3f} ms between the steps at samples {int(changed[i])} and {int(changed[i + 1])} "
-                           f"({changed.size} steps)", "the controller clock jumped back: a controller reset mid-log?", kind="cross"))
+        out.append(
+            Finding(
+                "error",
+                path,
+                "dataset 'acquisition/commanded/data'",
+                f"command steps at least one DAQ tick ({1e3 / daq_rate:g} ms) apart on the controller clock",
+                f"{1e3 * gaps[i] / daq_rate:.3f} ms between the steps at samples {int(changed[i])} and {int(changed[i + 1])} "
+                f"({changed.size} steps)",
+                "the controller clock jumped back: a controller reset mid-log?",
+                kind="cross",
+            )
+        )
     if clock.method == "command steps":
-        idx, resid = command_step_residuals(t, agv.commanded_deg, clock, float(hw.time[0]), daq_rate, float(agv.sample_rate))
+        idx, resid = command_step_residuals(
+            t, agv.commanded_deg, clock, float(hw.time[0]), daq_rate, float(agv.sample_rate)
+        )
         tol = float(thresholds["clock_step_tolerance_ticks"]) * tick
         worst = float(np.max(np.abs(resid))) if resid.size else 0.0
         if worst > tol:
             r = resid - np.median(resid)
             r = (r * daq_rate - np.round(r * daq_rate)) / daq_rate
             j, jump = _best_split(r)
-            out.append(Finding("error", path, "dataset 'acquisition/commanded/data'",
-                               f"every command step within {1e3 * tol:.3g} ms of a DAQ tick on the aligned clock (one line "
-                               f"t_ctrl = offset + (1 + drift) t_daq through {idx.size} steps)",
-                               f"steps up to {1e3 * worst:.3f} ms off; the step pattern shifts by {1e3 * jump:+.3f} ms (mod "
-                               f"{1e3 / daq_rate:g} ms) at sample {int(idx[j])} (controller t = {t[idx[j]]:.4f} s)",
-                               "the controller clock jumped: a controller reset or lost samples mid-log?", kind="cross"))
+            out.append(
+                Finding(
+                    "error",
+                    path,
+                    "dataset 'acquisition/commanded/data'",
+                    f"every command step within {1e3 * tol:.3g} ms of a DAQ tick on the aligned clock (one line "
+                    f"t_ctrl = offset + (1 + drift) t_daq through {idx.size} steps)",
+                    f"steps up to {1e3 * worst:.3f} ms off; the step pattern shifts by {1e3 * jump:+.3f} ms (mod "
+                    f"{1e3 / daq_rate:g} ms) at sample {int(idx[j])} (controller t = {t[idx[j]]:.4f} s)",
+                    "the controller clock jumped: a controller reset or lost samples mid-log?",
+                    kind="cross",
+                )
+            )
         # trigger latch vs the mapping: latched at the next tick after the DAQ trigger
         pred = clock.offset + clock.rate * float(hw.trigger_time)
         lag = float(agv.trigger_time) - pred
-        allow = float(thresholds["agv_trigger_tolerance_ticks"]) * tick + 3.0 * float(clock.timing_std_s if np.isfinite(clock.timing_std_s) else 0.0)
+        allow = float(thresholds["agv_trigger_tolerance_ticks"]) * tick + 3.0 * float(
+            clock.timing_std_s if np.isfinite(clock.timing_std_s) else 0.0
+        )
         if not (-allow <= lag <= tick + allow):
-            out.append(Finding("error", path, trig,
-                               f"the latch 0-{1e3 * tick:g} ms after the DAQ trigger ({float(hw.trigger_time):.6f} s of {hw.path.name}) "
-                               f"on the clock from {clock.n_steps} command steps, i.e. at {pred:.6f}-{pred + tick:.6f} s "
-                               f"(+-{1e3 * allow:.3g} ms)", f"{float(agv.trigger_time):.6f} s, {1e3 * lag:+.3f} ms after", kind="cross"))
+            out.append(
+                Finding(
+                    "error",
+                    path,
+                    trig,
+                    f"the latch 0-{1e3 * tick:g} ms after the DAQ trigger ({float(hw.trigger_time):.6f} s of {hw.path.name}) "
+                    f"on the clock from {clock.n_steps} command steps, i.e. at {pred:.6f}-{pred + tick:.6f} s "
+                    f"(+-{1e3 * allow:.3g} ms)",
+                    f"{float(agv.trigger_time):.6f} s, {1e3 * lag:+.3f} ms after",
+                    kind="cross",
+                )
+            )
         if rig is not None:
             a = rig["agvs"]
             if "clock_drift_ppm" in a:
                 lo, hi = float(a["clock_drift_ppm"]["low"]), float(a["clock_drift_ppm"]["high"])
                 m = float(thresholds["clock_drift_margin_ppm"]) + 1e6 * tick / max(span, tick)
                 if not (lo - m <= clock.drift_ppm <= hi + m):
-                    out.append(Finding("flag", path, "AGV clock drift (command steps)",
-                                       f"the documented range [{lo:g}, {hi:g}] ppm (+-{m:.3g}; rig {getattr(rig, 'path', '')})",
-                                       f"{clock.drift_ppm:+.1f} ppm", "a controller reset or a wrong clock model?", kind="cross"))
+                    out.append(
+                        Finding(
+                            "flag",
+                            path,
+                            "AGV clock drift (command steps)",
+                            f"the documented range [{lo:g}, {hi:g}] ppm (+-{m:.3g}; rig {getattr(rig, 'path', '')})",
+                            f"{clock.drift_ppm:+.1f} ppm",
+                            "a controller reset or a wrong clock model?",
+                            kind="cross",
+                        )
+                    )
             if "clock_offset_s" in a:
                 lo, hi = float(a["clock_offset_s"]["low"]), float(a["clock_offset_s"]["high"])
                 m = float(thresholds["clock_offset_margin_s"])
                 if not (lo - m <= clock.offset <= hi + m):
-                    out.append(Finding("flag", path, "AGV clock offset (command steps)",
-                                       f"the documented range [{lo:g}, {hi:g}] s (+-{m:g})", f"{clock.offset:+.6f} s", kind="cross"))
+                    out.append(
+                        Finding(
+                            "flag",
+                            path,
+                            "AGV clock offset (command steps)",
+                            f"the documented range [{lo:g}, {hi:g}] s (+-{m:g})",
+                            f"{clock.offset:+.6f} s",
+                            kind="cross",
+                        )
+                    )
     # 2. log margins on the aligned clock
     margin = thresholds.get("agv_log_margin_s")
     if margin is not None:
@@ -456,12 +618,21 @@ def check_agv_clock(agv, hw, clock, *, rig, thresholds: dict, min_steps: int = 2
         trail = float(clock.to_daq(t[-1])) - (float(hw.time[-1]) + 1.0 / daq_rate)
         for name, val, tl in (("starts", lead, tol), ("ends", trail, tol + drift_tol + 1.0 / daq_rate)):
             if abs(val - float(margin)) > tl:
-                out.append(Finding("flag", path, f"AGV log {'start' if name == 'starts' else 'end'} on the aligned clock",
-                                   f"{1e3 * float(margin):g} ms {'before' if name == 'starts' else 'after'} the hot-wire record of "
-                                   f"{hw.path.name} (+-{1e3 * tl:.3g} ms)", f"{1e3 * val:.2f} ms",
-                                   f"{1e3 * (val - float(margin)):+.2f} ms from the documented value: the AGV trigger or the "
-                                   f"clock mapping is off by that much" if name == "starts"
-                                   else f"{1e3 * (val - float(margin)):+.2f} ms: a clock jump or lost samples?", kind="cross"))
+                out.append(
+                    Finding(
+                        "flag",
+                        path,
+                        f"AGV log {'start' if name == 'starts' else 'end'} on the aligned clock",
+                        f"{1e3 * float(margin):g} ms {'before' if name == 'starts' else 'after'} the hot-wire record of "
+                        f"{hw.path.name} (+-{1e3 * tl:.3g} ms)",
+                        f"{1e3 * val:.2f} ms",
+                        f"{1e3 * (val - float(margin)):+.2f} ms from the documented value: the AGV trigger or the "
+                        f"clock mapping is off by that much"
+                        if name == "starts"
+                        else f"{1e3 * (val - float(margin)):+.2f} ms: a clock jump or lost samples?",
+                        kind="cross",
+                    )
+                )
     return out
 
 
@@ -477,9 +648,25 @@ def check_duration(n_samples: int, sample_rate: float, run: dict, *, path, thres
     where = "dataset 'acquisition/hotwire/data' (record length)"
     exp = f"duration_s = {float(d):g} s of the run sheet"
     if abs(rel) > float(thresholds["duration_error_rtol"]):
-        return [Finding("error", str(path), where, exp + f" (+-{100 * thresholds['duration_error_rtol']:g} %)",
-                        f"{T:g} s ({int(n_samples)} samples, {100 * rel:+.1f} %)", kind="cross")]
+        return [
+            Finding(
+                "error",
+                str(path),
+                where,
+                exp + f" (+-{100 * thresholds['duration_error_rtol']:g} %)",
+                f"{T:g} s ({int(n_samples)} samples, {100 * rel:+.1f} %)",
+                kind="cross",
+            )
+        ]
     if abs(rel) > float(thresholds["duration_flag_rtol"]):
-        return [Finding("flag", str(path), where, exp + f" (+-{100 * thresholds['duration_flag_rtol']:g} %)",
-                        f"{T:g} s ({int(n_samples)} samples, {100 * rel:+.1f} %)", kind="cross")]
+        return [
+            Finding(
+                "flag",
+                str(path),
+                where,
+                exp + f" (+-{100 * thresholds['duration_flag_rtol']:g} %)",
+                f"{T:g} s ({int(n_samples)} samples, {100 * rel:+.1f} %)",
+                kind="cross",
+            )
+        ]
     return []

@@ -15,6 +15,13 @@ from analysis.sysid.realization import StateSpaceModel, realize
 from analysis.sysid.select import OrderSelection, select_order
 
 __all__ = [
-    "FitResult", "FitSettings", "FitWarning", "fit_frd", "RationalModel", "StateSpaceModel", "realize",
-    "OrderSelection", "select_order",
+    "FitResult",
+    "FitSettings",
+    "FitWarning",
+    "fit_frd",
+    "RationalModel",
+    "StateSpaceModel",
+    "realize",
+    "OrderSelection",
+    "select_order",
 ]

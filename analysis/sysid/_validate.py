@@ -42,9 +42,13 @@ def response_array(response, n_freq: int, name: str = "response") -> tuple[np.nd
     elif g.ndim == 2:
         g = g[:, None, :]
     if g.ndim != 3:
-        raise ValueError(f"{name}: expected shape (n_freq,), (n_out, n_freq) or (n_out, n_in, n_freq), got {np.shape(response)}")
+        raise ValueError(
+            f"{name}: expected shape (n_freq,), (n_out, n_freq) or (n_out, n_in, n_freq), got {np.shape(response)}"
+        )
     if g.shape[-1] != n_freq:
-        raise ValueError(f"{name}: expected last axis of length n_freq = {n_freq} (frequency), got shape {np.shape(response)}")
+        raise ValueError(
+            f"{name}: expected last axis of length n_freq = {n_freq} (frequency), got shape {np.shape(response)}"
+        )
     if not np.issubdtype(g.dtype, np.number):
         raise ValueError(f"{name}: expected numeric values, got dtype {g.dtype}")
     g = g.astype(complex)
@@ -84,5 +88,7 @@ def positive_int(value, name: str, minimum: int = 1) -> int:
 
 def choice(value, name: str, allowed) -> str:
     if value not in allowed:
-        raise ValueError(f"Invalid value for the '{name}' parameter. Allowed values are {sorted(allowed)}, but got {value!r} instead.")
+        raise ValueError(
+            f"Invalid value for the '{name}' parameter. Allowed values are {sorted(allowed)}, but got {value!r} instead."
+        )
     return value

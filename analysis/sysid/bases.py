@@ -125,7 +125,6 @@ def fixed_roots(c: np.ndarray, basis: str) -> np.ndarray:
     return 1j * npcheb.chebroots(c)
 
 
-
 def arnoldi_real(x: np.ndarray, d: np.ndarray, degree: int) -> tuple[np.ndarray, np.ndarray]:
     """Weighted Arnoldi for a conjugate-symmetric node set ``z = +-i x``, in real arithmetic on ``x >= 0``.
 
@@ -164,4 +163,3 @@ def arnoldi_real(x: np.ndarray, d: np.ndarray, degree: int) -> tuple[np.ndarray,
             Hi[j, j + 1] = nv
             np.multiply(v, 1.0 / nv, out=Qi[j + 1])
     return Q, Ht.transpose(0, 2, 1)
-

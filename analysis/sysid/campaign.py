@@ -31,8 +31,17 @@ def dominant_pole(lin, p: int = 1, q: int = 1) -> complex:
     return complex(w[np.argmax(np.abs(r) / np.abs(w.real))])
 
 
-def model_frd(lin, omega, harmonics=(0, 1, 2, 3), *, noise_rel: float = 0.01, noise_floor: float = 1e-4,
-              seed: int = 0, radius: float = 3.0, metadata: dict | None = None) -> FRD:
+def model_frd(
+    lin,
+    omega,
+    harmonics=(0, 1, 2, 3),
+    *,
+    noise_rel: float = 0.01,
+    noise_floor: float = 1e-4,
+    seed: int = 0,
+    radius: float = 3.0,
+    metadata: dict | None = None,
+) -> FRD:
     """Model-generated FRD with synthetic noise; model poles/zeros of every ``g_jj`` in the metadata.
 
     Parameters
@@ -54,14 +63,16 @@ def model_frd(lin, omega, harmonics=(0, 1, 2, 3), *, noise_rel: float = 0.01, no
     sd = noise_rel * np.abs(G) + noise_floor * np.abs(G).max()
     noise = sd * (rng.standard_normal(G.shape) + 1j * rng.standard_normal(G.shape)) / np.sqrt(2)
     meta = dict(metadata or {})
-    meta.update({
-        "source": "extended Hynes-Greitzer model (analysis.model) + synthetic complex Gaussian noise",
-        "noise": {"rel": noise_rel, "floor_rel_to_max": noise_floor, "seed": seed},
-        "harmonics": list(harmonics),
-        "std_definition": "complex total standard deviation sqrt(E|G_hat - G|^2)",
-        "frequency_unit": "rotor frequencies (signed; + = co-rotating)",
-        "input_unit": "rad (AGV deflection harmonics)",
-    })
+    meta.update(
+        {
+            "source": "extended Hynes-Greitzer model (analysis.model) + synthetic complex Gaussian noise",
+            "noise": {"rel": noise_rel, "floor_rel_to_max": noise_floor, "seed": seed},
+            "harmonics": list(harmonics),
+            "std_definition": "complex total standard deviation sqrt(E|G_hat - G|^2)",
+            "frequency_unit": "rotor frequencies (signed; + = co-rotating)",
+            "input_unit": "rad (AGV deflection harmonics)",
+        }
+    )
     truth = {}
     for k, j in enumerate(harmonics):
         poles = lin.eigenvalues()
@@ -149,8 +160,7 @@ def basis_conditioning(orders, bases=("monomial", "chebyshev", "orthonormal"), s
             w = log_frequencies(3e-2, 3 * 10 ** (decades - 1), 200)
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
-                f = fit_frd(w, m.frequency_response(w), n, basis=b, real=True, refine=False, start="levy",
-                            sk_tol=1e-12)
+                f = fit_frd(w, m.frequency_response(w), n, basis=b, real=True, refine=False, start="levy", sk_tol=1e-12)
             conds = [h["condition"] for h in f.sk_history]
             levy.append(conds[0])
             worst.append(max(conds))
@@ -189,8 +199,14 @@ def fit_common_denominator(frd: FRD, orders, *, input_index: int = 1, mask=None)
     base = mask & np.isfinite(G[:, input_index, :]).all(axis=0)
     if S is not None:
         base &= (np.isfinite(S[:, input_index, :]) & (S[:, input_index, :] > 0)).all(axis=0)
-    cols = [j for j in range(n_in)
-            if (np.isfinite(G[:, j, base]).all() and (S is None or (np.isfinite(S[:, j, base]).all() and (S[:, j, base] > 0).all())))]
+    cols = [
+        j
+        for j in range(n_in)
+        if (
+            np.isfinite(G[:, j, base]).all()
+            and (S is None or (np.isfinite(S[:, j, base]).all() and (S[:, j, base] > 0).all()))
+        )
+    ]
     if input_index not in cols or base.sum() < 4:
         return {"status": "insufficient data", "n_frequencies": int(base.sum()), "inputs": cols}
     g = G[:, cols][..., base]
@@ -202,10 +218,18 @@ def fit_common_denominator(frd: FRD, orders, *, input_index: int = 1, mask=None)
         except ValueError as exc:
             return {"status": f"not fitted: {exc}", "n_frequencies": int(base.sum()), "inputs": cols}
     f = sel.fit
-    return {"status": "ok", "inputs": cols, "n_frequencies": int(base.sum()), "order": sel.order, "rule": sel.rule,
-            "chi2_per_dof": f.chi2_per_dof, "poles": [[p.real, p.imag] for p in f.model.poles],
-            "pole_std": None if f.pole_std is None else [[p.real, p.imag] for p in f.pole_std],
-            "selection_table": sel.table, "warnings": [str(c.message) for c in caught]}
+    return {
+        "status": "ok",
+        "inputs": cols,
+        "n_frequencies": int(base.sum()),
+        "order": sel.order,
+        "rule": sel.rule,
+        "chi2_per_dof": f.chi2_per_dof,
+        "poles": [[p.real, p.imag] for p in f.model.poles],
+        "pole_std": None if f.pole_std is None else [[p.real, p.imag] for p in f.pole_std],
+        "selection_table": sel.table,
+        "warnings": [str(c.message) for c in caught],
+    }
 
 
 def frd_distortion(meta: dict, model_cfg: dict):
@@ -252,21 +276,37 @@ def fit_campaign_frd(path, orders, model_cfg: dict, compressor_path: str, tolera
     sub = FRD(frd.frequency[mask], frd.response[..., mask], None if frd.std is None else frd.std[..., mask], meta)
     fits = fit_diagonal(sub, orders) if mask.any() else {}
     mimo = fit_common_denominator(frd, orders, input_index=k1, mask=mask)
-    row = {"opset": meta.get("opset", str(path)), "distortion": meta.get("distortion"),
-           "mean_flow": meta.get("mean_flow"), "controller": meta.get("controller", "none"),
-           "rig_variant": meta.get("rig_variant", "nominal"), "plant_frequencies": int(mask.sum())}
+    row = {
+        "opset": meta.get("opset", str(path)),
+        "distortion": meta.get("distortion"),
+        "mean_flow": meta.get("mean_flow"),
+        "controller": meta.get("controller", "none"),
+        "rig_variant": meta.get("rig_variant", "nominal"),
+        "plant_frequencies": int(mask.sum()),
+    }
     g11 = fits.get(f"g_{harm[k1]}{harm[k1]}", {"status": "no open-loop plant points"})
-    row.update({"status": g11.get("status", "no g_11 channel"), "n_points": g11.get("n_points"),
-                "order": g11.get("order"), "chi2_per_dof": g11.get("chi2_per_dof"),
-                "cd_status": mimo["status"], "cd_inputs": ",".join(f"h{harm[j]}" for j in mimo.get("inputs", [])),
-                "cd_order": mimo.get("order"), "cd_chi2_per_dof": mimo.get("chi2_per_dof")})
+    row.update(
+        {
+            "status": g11.get("status", "no g_11 channel"),
+            "n_points": g11.get("n_points"),
+            "order": g11.get("order"),
+            "chi2_per_dof": g11.get("chi2_per_dof"),
+            "cd_status": mimo["status"],
+            "cd_inputs": ",".join(f"h{harm[j]}" for j in mimo.get("inputs", [])),
+            "cd_order": mimo.get("order"),
+            "cd_chi2_per_dof": mimo.get("chi2_per_dof"),
+        }
+    )
     if row["rig_variant"] != "nominal":
-        row["status"] = f"{row['status']}; rig variant {row['rig_variant']}: not compared with the design model (table E.1)"
+        row["status"] = (
+            f"{row['status']}; rig variant {row['rig_variant']}: not compared with the design model (table E.1)"
+        )
     elif (distortion := frd_distortion(meta, model_cfg)) is not None:
         from analysis.model import Compressor, ModelSettings
 
-        lin = ModelSettings.from_config(model_cfg).linear(Compressor.from_yaml(compressor_path), distortion,
-                                                          float(meta["mean_flow"]))
+        lin = ModelSettings.from_config(model_cfg).linear(
+            Compressor.from_yaml(compressor_path), distortion, float(meta["mean_flow"])
+        )
         m1 = dominant_pole(lin, 1, 1)
         row.update({"model_re": m1.real, "model_im": m1.imag})
         for tag, res in (("", g11), ("cd_", mimo)):
@@ -274,7 +314,13 @@ def fit_campaign_frd(path, orders, model_cfg: dict, compressor_path: str, tolera
                 continue
             p = np.array([complex(*x) for x in res["poles"]])
             j = int(np.argmin(np.abs(p - m1)))
-            row.update({f"{tag}identified_re": p[j].real, f"{tag}identified_im": p[j].imag, f"{tag}distance": float(abs(p[j] - m1))})
+            row.update(
+                {
+                    f"{tag}identified_re": p[j].real,
+                    f"{tag}identified_im": p[j].imag,
+                    f"{tag}distance": float(abs(p[j] - m1)),
+                }
+            )
             if res.get("pole_std"):
                 row[f"{tag}pole_std"] = float(abs(complex(*res["pole_std"][j])))
         tag = "cd_" if "cd_distance" in row else ""
@@ -284,8 +330,11 @@ def fit_campaign_frd(path, orders, model_cfg: dict, compressor_path: str, tolera
             # whether the data determine the pole to the tolerance at all (two of its own standard errors)
             sd = row.get(f"{tag}pole_std")
             row["resolved_to_tolerance"] = None if sd is None else bool(2 * sd <= tolerance)
-    return {"metadata": {k: v for k, v in meta.items() if k not in ("run_points", "reference_sets")},
-            "fits": fits, "common_denominator": mimo}, row
+    return {
+        "metadata": {k: v for k, v in meta.items() if k not in ("run_points", "reference_sets")},
+        "fits": fits,
+        "common_denominator": mimo,
+    }, row
 
 
 def paramid_from_frd(frd: FRD, compressor, harmonics=(0, 1, 2, 3), *, confidence: float = 0.95):
@@ -315,8 +364,10 @@ def paramid_from_frd(frd: FRD, compressor, harmonics=(0, 1, 2, 3), *, confidence
 
     meta = frd.metadata
     if float(meta.get("distortion_magnitude", np.nan)) != 0.0:
-        raise ValueError(f"frd: parameter identification uses uniform-flow transfer functions (App. E); this file has "
-                         f"distortion {meta.get('distortion')!r} of {meta.get('distortion_magnitude')} dynamic heads")
+        raise ValueError(
+            f"frd: parameter identification uses uniform-flow transfer functions (App. E); this file has "
+            f"distortion {meta.get('distortion')!r} of {meta.get('distortion_magnitude')} dynamic heads"
+        )
     if "mean_flow" not in meta:
         raise ValueError("frd: metadata 'mean_flow' (the operating point) is missing")
     harm = [int(h) for h in meta.get("harmonics", range(min(frd.shape)))]
@@ -343,14 +394,29 @@ def paramid_report(est, truth: dict | None, data: dict):
     ``z`` is ``(xi - truth) / std``; ``truth inside CI`` says whether the truth lies in the reported interval.
     """
     df = est.table(truth).astype(object)
-    out = {"xi0": dict(zip(est.names, est.xi0.tolist())), "xi": est.as_dict(), "std": est.as_dict("std"),
-           "ci": dict(zip(est.names, est.ci.tolist())), "confidence": est.confidence, "chi2": est.chi2, "dof": est.dof,
-           "chi2_per_dof": est.chi2 / max(est.dof, 1), "success": est.success, "message": est.message, "data": data}
+    out = {
+        "xi0": dict(zip(est.names, est.xi0.tolist())),
+        "xi": est.as_dict(),
+        "std": est.as_dict("std"),
+        "ci": dict(zip(est.names, est.ci.tolist())),
+        "confidence": est.confidence,
+        "chi2": est.chi2,
+        "dof": est.dof,
+        "chi2_per_dof": est.chi2 / max(est.dof, 1),
+        "success": est.success,
+        "message": est.message,
+        "data": data,
+    }
     if truth is not None:
         z = [(est.xi[i] - truth[k]) / est.std[i] for i, k in enumerate(est.names)]
         inside = [bool(lo <= truth[k] <= hi) for k, (lo, hi) in zip(est.names, est.ci)]
         df.loc[len(df)] = ["z = (xi - truth)/std"] + [f"{v:+.2f}" for v in z]
         df.loc[len(df)] = ["truth inside CI"] + [str(b) for b in inside]
-        out.update({"truth": {k: float(truth[k]) for k in est.names}, "z": dict(zip(est.names, z)),
-                    "truth_inside_ci": dict(zip(est.names, inside))})
+        out.update(
+            {
+                "truth": {k: float(truth[k]) for k in est.names},
+                "z": dict(zip(est.names, z)),
+                "truth_inside_ci": dict(zip(est.names, inside)),
+            }
+        )
     return df, out

@@ -20,10 +20,12 @@ import numpy as np
 from analysis.cli import add_json_option, emit
 
 #: the default candidate orders, said in the help text (analysis.sysid.select: FIRST_TOP, max_supported_order)
-DEFAULT_ORDERS_HELP = ("default: 1-12, the top doubled while the chosen order is the top of the range or the "
-                       "validation error still falls there, up to the largest order the data determine: at least "
-                       "two real data values per real parameter (poles, residues, feedthrough) on the training "
-                       "frequencies (3 of every 4) of the fitted channels")
+DEFAULT_ORDERS_HELP = (
+    "default: 1-12, the top doubled while the chosen order is the top of the range or the "
+    "validation error still falls there, up to the largest order the data determine: at least "
+    "two real data values per real parameter (poles, residues, feedthrough) on the training "
+    "frequencies (3 of every 4) of the fitted channels"
+)
 
 
 def _orders(text: str) -> list[int]:
@@ -34,13 +36,15 @@ def _orders(text: str) -> list[int]:
         try:
             lo, hi = int(a), int(b if sep else a)
         except ValueError:
-            raise argparse.ArgumentTypeError(f"expected orders as ascending ranges A-B or numbers, e.g. 1-12 or "
-                                             f"2,4,6-8, got {text!r}") from None
+            raise argparse.ArgumentTypeError(
+                f"expected orders as ascending ranges A-B or numbers, e.g. 1-12 or 2,4,6-8, got {text!r}"
+            ) from None
         if lo < 1:
             raise argparse.ArgumentTypeError(f"expected orders >= 1, got {lo} in {text!r}")
         if hi < lo:
-            raise argparse.ArgumentTypeError(f"expected an ascending range A-B (A <= B), got {part.strip()!r}; "
-                                             f"write {hi}-{lo}")
+            raise argparse.ArgumentTypeError(
+                f"expected an ascending range A-B (A <= B), got {part.strip()!r}; write {hi}-{lo}"
+            )
         out.extend(range(lo, hi + 1))
     return out
 
@@ -57,23 +61,44 @@ def add_parser(subparsers) -> None:
     p.add_argument("path", help="FRD .npz or .csv file")
     g = p.add_mutually_exclusive_group()
     g.add_argument("--order", type=int, help="model order (number of poles)")
-    g.add_argument("--orders", type=_orders, help="candidate orders for selection, ascending, e.g. 1-12 or 2,4,6-8 "
-                   f"({DEFAULT_ORDERS_HELP}); a choice at the top of the range is warned about")
-    p.add_argument("--channel", type=int, nargs=2, metavar=("P", "Q"), action="append",
-                   help="fit only g_PQ, from input harmonic Q to output harmonic P (the file's metadata.harmonics; "
-                        "the o, i of re_<o>_<i> columns; a SISO file's one channel answers to any P Q). Repeatable: "
-                        "channels fitted jointly with a common denominator. Default: every measured channel; "
-                        "frequencies where one of them is not measured (NaN) are dropped")
+    g.add_argument(
+        "--orders",
+        type=_orders,
+        help="candidate orders for selection, ascending, e.g. 1-12 or 2,4,6-8 "
+        f"({DEFAULT_ORDERS_HELP}); a choice at the top of the range is warned about",
+    )
+    p.add_argument(
+        "--channel",
+        type=int,
+        nargs=2,
+        metavar=("P", "Q"),
+        action="append",
+        help="fit only g_PQ, from input harmonic Q to output harmonic P (the file's metadata.harmonics; "
+        "the o, i of re_<o>_<i> columns; a SISO file's one channel answers to any P Q). Repeatable: "
+        "channels fitted jointly with a common denominator. Default: every measured channel; "
+        "frequencies where one of them is not measured (NaN) are dropped",
+    )
     p.add_argument("--real", action="store_true", help="ordinary real system (conjugate symmetric), omega >= 0")
     p.add_argument("--strictly-proper", action="store_true", help="no feedthrough D")
-    p.add_argument("--improper", action="store_true",
-                   help="add a direct term growing with frequency, G(s) = s E + D + sum R_j/(s - p_j): E is found "
-                        "with the known dynamics (1 + s/c), c = the largest |omega| (Eq. D.5, one auxiliary pole), "
-                        "then the poles are fitted to G - s E; the order counts the poles p_j")
-    p.add_argument("--criterion", choices=("linear", "log"), default="linear",
-                   help="criterion of the refinement: linear (Eq. D.1) or log (Eq. D.6) (default linear)")
-    p.add_argument("--basis", choices=("orthonormal", "chebyshev", "monomial"), default="orthonormal",
-                   help="polynomial basis of the Sanathanan-Koerner iteration (default orthonormal)")
+    p.add_argument(
+        "--improper",
+        action="store_true",
+        help="add a direct term growing with frequency, G(s) = s E + D + sum R_j/(s - p_j): E is found "
+        "with the known dynamics (1 + s/c), c = the largest |omega| (Eq. D.5, one auxiliary pole), "
+        "then the poles are fitted to G - s E; the order counts the poles p_j",
+    )
+    p.add_argument(
+        "--criterion",
+        choices=("linear", "log"),
+        default="linear",
+        help="criterion of the refinement: linear (Eq. D.1) or log (Eq. D.6) (default linear)",
+    )
+    p.add_argument(
+        "--basis",
+        choices=("orthonormal", "chebyshev", "monomial"),
+        default="orthonormal",
+        help="polynomial basis of the Sanathanan-Koerner iteration (default orthonormal)",
+    )
     p.add_argument("--no-refine", action="store_true", help="skip the nonlinear least-squares refinement")
     p.add_argument("--stable", action="store_true", help="enforce stability (reflect right-half-plane poles)")
     p.add_argument("--no-std", action="store_true", help="ignore the file's std (unit weights)")
@@ -112,14 +137,18 @@ def _select(frd, channels, path=""):
             index = []
             for o, i in channels:
                 if o not in rows or i not in cols:
-                    raise ValueError(f"{path}: --channel {o} {i}: expected P in {_range(rows)} and Q in {_range(cols)} "
-                                     f"(the file's harmonics), got ({o}, {i})")
+                    raise ValueError(
+                        f"{path}: --channel {o} {i}: expected P in {_range(rows)} and Q in {_range(cols)} "
+                        f"(the file's harmonics), got ({o}, {i})"
+                    )
                 index.append((rows.index(o), cols.index(i)))
             names = [tuple(c) for c in channels]
         unmeasured = [n for n, (a, b) in zip(names, index) if not measured[a, b]]
         if unmeasured:
-            raise ValueError(f"{path}: --channel: expected measured channels, got {unmeasured} with no finite point; "
-                             f"measured: {_measured_names(measured, rows, cols)}")
+            raise ValueError(
+                f"{path}: --channel: expected measured channels, got {unmeasured} with no finite point; "
+                f"measured: {_measured_names(measured, rows, cols)}"
+            )
     else:
         index = [(a, b) for a in range(n_out) for b in range(n_in) if measured[a, b]]
         names = [(rows[a], cols[b]) for a, b in index]
@@ -132,8 +161,10 @@ def _select(frd, channels, path=""):
         std = None if frd.std is None else np.stack([frd.std[a, b] for a, b in index])[:, None, :]
     ok = np.all(np.isfinite(resp), axis=(0, 1))
     if not np.any(ok):
-        raise ValueError(f"{path}: channels {names}: expected at least one frequency where every selected channel is "
-                         "measured, got none; select channels measured together with --channel P Q")
+        raise ValueError(
+            f"{path}: channels {names}: expected at least one frequency where every selected channel is "
+            "measured, got none; select channels measured together with --channel P Q"
+        )
     return frd.frequency[ok], resp[..., ok], None if std is None else std[..., ok], names
 
 
@@ -166,9 +197,17 @@ def run(args) -> int:
     if args.no_std:
         sd = None
     if args.improper and args.strictly_proper:
-        raise ValueError("--improper, --strictly-proper: expected at most one of them (an improper model has D), got both")
-    kw = dict(real=args.real, proper=not args.strictly_proper, criterion=args.criterion, basis=args.basis,
-              refine=not args.no_refine, enforce_stability=args.stable)
+        raise ValueError(
+            "--improper, --strictly-proper: expected at most one of them (an improper model has D), got both"
+        )
+    kw = dict(
+        real=args.real,
+        proper=not args.strictly_proper,
+        criterion=args.criterion,
+        basis=args.basis,
+        refine=not args.no_refine,
+        enforce_stability=args.stable,
+    )
     with warnings.catch_warnings(record=True) as caught:  # said once, as `stallscope: warning:` lines
         warnings.simplefilter("always", FitWarning)
         E = None
@@ -182,9 +221,15 @@ def run(args) -> int:
         else:
             sel = select_order(w, g_fit, args.orders, std=sd, **kw)
             res = sel.fit
-            selection = {"order": sel.order, "rule": sel.rule, "orders": sel.orders,
-                         "max_supported_order": sel.max_supported, "at_top": sel.at_top,
-                         "warnings": list(sel.messages), "table": sel.table}
+            selection = {
+                "order": sel.order,
+                "rule": sel.rule,
+                "orders": sel.orders,
+                "max_supported_order": sel.max_supported,
+                "at_top": sel.at_top,
+                "warnings": list(sel.messages),
+                "table": sel.table,
+            }
     out = res.summary()
     zeros = None
     if E is not None:
@@ -205,8 +250,7 @@ def run(args) -> int:
         if not issubclass(c.category, FitWarning):
             warnings.showwarning(c.message, c.category, c.filename, c.lineno)
     text = io.StringIO()
-    _print(res, names, selection, w.size, notes, file=text, improper=E, zeros=zeros,
-           rms=out["rms_relative"])
+    _print(res, names, selection, w.size, notes, file=text, improper=E, zeros=zeros, rms=out["rms_relative"])
     return emit(args, out, text.getvalue().rstrip("\n"))
 
 
@@ -233,8 +277,9 @@ def _improper_term(w, g, sd, args, kw):
     else:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # the selection of the proper part below says what matters
-            aux = select_order(w, g, None if args.orders is None else [n + 1 for n in args.orders], std=sd,
-                               known_dynamics=lead, **kw).fit
+            aux = select_order(
+                w, g, None if args.orders is None else [n + 1 for n in args.orders], std=sd, known_dynamics=lead, **kw
+            ).fit
     E = aux.model.feedthrough / c
     return E, g - (1j * w)[None, None, :] * E[:, :, None]
 
@@ -268,8 +313,10 @@ def _print(res, names, selection, n_points, notes=(), file=None, improper=None, 
     if selection:
         pr(f"order selection: {selection['rule']} (candidates {_range(selection['orders'])})")
     chi = "" if res.chi2_per_dof is None else f", chi2/dof = {res.chi2_per_dof:.3f} (dof {res.dof})"
-    pr(f"relative RMS error {res.rms_relative if rms is None else rms:.3e}{chi}; SK iterations {res.sk_iterations} "
-       f"({'converged' if res.sk_converged else 'NOT converged'}); refinement: {res.nls_message}")
+    pr(
+        f"relative RMS error {res.rms_relative if rms is None else rms:.3e}{chi}; SK iterations {res.sk_iterations} "
+        f"({'converged' if res.sk_converged else 'NOT converged'}); refinement: {res.nls_message}"
+    )
     pr("poles [rotor frequencies]:")
     for k, p in enumerate(m.poles):
         sd = "" if res.pole_std is None else f"  +- ({res.pole_std[k].real:.2e}, {res.pole_std[k].imag:.2e})"

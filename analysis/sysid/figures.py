@@ -119,10 +119,12 @@ def fig_pole_zero(panels, *, radius: float = 3.0, title: str = ""):
     rows = int(np.ceil(n / cols))
     fig, axes = new_figure(rows, cols, figsize=(5 * cols, 4.2 * rows), squeeze=False)
     for ax, p in zip(axes.ravel(), panels):
+
         def show(z, **kw):
             z = np.asarray(z)
             z = z[(np.abs(z.real) <= radius) & (np.abs(z.imag) <= radius)]
             ax.plot(z.real, z.imag, ls="none", **kw)
+
         show(p["model_poles"], marker="x", color="0.5", ms=8, label="model poles")
         show(p["model_zeros"], marker="o", mfc="none", color="0.5", ms=8, label="model zeros")
         show(p["fit_poles"], marker="x", color="C3", ms=6, mew=2, label="identified poles")
@@ -160,8 +162,15 @@ def fig_E_1(omega, harmonics, measured, std, nominal, identified, *, title: str 
     gn, gi = nominal(wd), identified(wd)
     for k, n in enumerate(harmonics):
         am, ap = axes[k]
-        am.errorbar(omega, np.abs(measured[k]), yerr=None if std is None else std[k], fmt="o", ms=3, color="C3",
-                    label="measured")
+        am.errorbar(
+            omega,
+            np.abs(measured[k]),
+            yerr=None if std is None else std[k],
+            fmt="o",
+            ms=3,
+            color="C3",
+            label="measured",
+        )
         am.plot(wd, np.abs(gn[k]), "k--", lw=1, label="nominal ξ0")
         am.plot(wd, np.abs(gi[k]), "C0-", lw=1.3, label="identified ξ")
         am.set_ylabel(f"|g_{n}{n}|")
@@ -176,4 +185,3 @@ def fig_E_1(omega, harmonics, measured, std, nominal, identified, *, title: str 
         fig.suptitle(title, fontsize=10)
     fig.tight_layout()
     return fig
-

@@ -165,7 +165,9 @@ def prepare_data(frequency, response, *, weights=None, std=None, real=False):
         raise ValueError("weights/std: expected at most one of them, got both")
     W = np.sqrt(2.0) / sd if sd is not None else (wt if wt is not None else np.ones(g.shape))
     if real and np.any(w < 0):
-        raise ValueError("frequency: expected non-negative frequencies with real=True (the negative half is mirrored), got negative values")
+        raise ValueError(
+            "frequency: expected non-negative frequencies with real=True (the negative half is mirrored), got negative values"
+        )
     return w, g, W, siso, sd is not None
 
 
@@ -176,9 +178,19 @@ def n_parameters(order: int, n_out: int, n_in: int, *, proper: bool = True, real
     return k if real else 2 * k
 
 
-def fit_frd(frequency, response, order: int, *, weights=None, std=None, known_dynamics: Callable | None = None,
-            weighting: Callable | None = None, initial_poles=None, settings: FitSettings | None = None,
-            **options) -> FitResult:
+def fit_frd(
+    frequency,
+    response,
+    order: int,
+    *,
+    weights=None,
+    std=None,
+    known_dynamics: Callable | None = None,
+    weighting: Callable | None = None,
+    initial_poles=None,
+    settings: FitSettings | None = None,
+    **options,
+) -> FitResult:
     """Fit ``G(s) = g_k(s) B(s)/a(s)`` (common denominator, Eq. D.9) to frequency-response data.
 
     Parameters
@@ -252,8 +264,7 @@ def fit_frd(frequency, response, order: int, *, weights=None, std=None, known_dy
     n_par, n_data = _check_order(order, g.shape, cfg)
     s = 1j * w
     g_fit, W_fit = apply_known_dynamics(s, g, W, known_dynamics, weighting)  # Eq. D.5
-    problem = build_problem(w, g_fit, W_fit, real=cfg.real, criterion=cfg.criterion, proper=cfg.proper,
-                            basis=cfg.basis)
+    problem = build_problem(w, g_fit, W_fit, real=cfg.real, criterion=cfg.criterion, proper=cfg.proper, basis=cfg.basis)
     sk = sk_iterate(problem, order, cfg, first_poles(problem, order, cfg, initial_poles))  # Eqs. D.2-D.4
     messages = _sk_messages(sk, order, cfg)
     par, theta0 = _refinement_start(problem, sk, cfg)
@@ -271,10 +282,21 @@ def fit_frd(frequency, response, order: int, *, weights=None, std=None, known_dy
     for msg in messages:
         warnings.warn(msg, FitWarning, stacklevel=2)
     return FitResult(
-        model=model, order=order, cost=float(cost), dof=int(n_data - n_par), **diag,
-        sk_iterations=max(sk.iterations, 0), sk_converged=sk.converged, sk_history=sk.history,
-        refined=ref.refined, nls_message=ref.message, pole_std=pole_std, stability_changes=changes,
-        messages=messages, basis=cfg.basis, criterion=cfg.criterion,
+        model=model,
+        order=order,
+        cost=float(cost),
+        dof=int(n_data - n_par),
+        **diag,
+        sk_iterations=max(sk.iterations, 0),
+        sk_converged=sk.converged,
+        sk_history=sk.history,
+        refined=ref.refined,
+        nls_message=ref.message,
+        pole_std=pole_std,
+        stability_changes=changes,
+        messages=messages,
+        basis=cfg.basis,
+        criterion=cfg.criterion,
     )
 
 
@@ -299,8 +321,10 @@ def _sk_messages(sk: SKResult, order: int, cfg: FitSettings) -> list[str]:
     out = []
     if not sk.converged:
         last = sk.history[-1]["pole_change"] if sk.history else np.nan
-        out.append(f"SK iteration did not converge in {cfg.max_iter} iterations (last relative pole change "
-                   f"{last:.2e}); continuing from the iterate with the lowest true cost")
+        out.append(
+            f"SK iteration did not converge in {cfg.max_iter} iterations (last relative pole change "
+            f"{last:.2e}); continuing from the iterate with the lowest true cost"
+        )
     worst = max((h["condition"] for h in sk.history), default=0.0)
     if worst > 1e13 and cfg.basis != "orthonormal":
         out.append(f"SK matrix ill-conditioned with the {cfg.basis} basis (condition {worst:.1e})")
@@ -354,28 +378,39 @@ def _refine(problem: FitProblem, par: PoleResidueParameters, theta0: np.ndarray,
     if cfg.refine and cost0 <= 1e-4 * roundoff:
         out.message = "skipped: the SK residual is already at round-off (relative RMS < 1e-15)"
     elif cfg.refine:
+
         def fj(t, want_jac=True):
             res = residual_and_jacobian(zn, Gn, Wn, par, t, crit, want_jac=want_jac)
             if want_jac:
                 last_jac[:] = [np.array(t, copy=True), res[1]]
             return res
+
         try:
             if cfg.nls_method == "lm":
-                x1, c1, ok, out.message = levenberg_marquardt(fj, theta0, cost_floor=1e-4 * roundoff,
-                                                              blocks=par.channel_blocks(zn.size),
-                                                              admissible=par.bounded)
+                x1, c1, ok, out.message = levenberg_marquardt(
+                    fj, theta0, cost_floor=1e-4 * roundoff, blocks=par.channel_blocks(zn.size), admissible=par.bounded
+                )
             else:
                 sol = scipy.optimize.least_squares(
-                    lambda t: fj(t, False)[0], theta0, jac=lambda t: fj(t)[1], method=cfg.nls_method, x_scale="jac",
-                    xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=100 * (par.nt + 1))
+                    lambda t: fj(t, False)[0],
+                    theta0,
+                    jac=lambda t: fj(t)[1],
+                    method=cfg.nls_method,
+                    x_scale="jac",
+                    xtol=1e-15,
+                    ftol=1e-15,
+                    gtol=1e-15,
+                    max_nfev=100 * (par.nt + 1),
+                )
                 x1, c1, ok, out.message = sol.x, float(sol.fun @ sol.fun), sol.status > 0, str(sol.message)
             if not ok:
                 out.messages.append(f"nonlinear refinement failed: {out.message}")
             if np.isfinite(c1) and c1 <= cost0:
                 out.theta, out.cost, out.refined = x1, c1, True
             else:
-                out.messages.append(f"nonlinear refinement did not lower the cost ({c1:.3e} vs SK {cost0:.3e}); "
-                                    "SK result kept")
+                out.messages.append(
+                    f"nonlinear refinement did not lower the cost ({c1:.3e} vs SK {cost0:.3e}); SK result kept"
+                )
         except (np.linalg.LinAlgError, ValueError) as exc:  # pragma: no cover - defensive
             out.messages.append(f"nonlinear refinement failed: {exc}")
     if cfg.refine and last_jac[0] is not None and np.array_equal(last_jac[0], out.theta):
@@ -390,8 +425,10 @@ def _log_phase_messages(problem: FitProblem, poles, R, D) -> list[str]:
     Hm = model_values(problem.z, poles, R, D)
     dphi = np.abs(np.angle(Hm / problem.Gc))
     if np.any(dphi > np.pi / 2):
-        return [f"log criterion: model phase differs from the data by more than pi/2 at {int(np.sum(dphi > np.pi / 2))} "
-                "points; the phase difference there is ambiguous (wrapped)"]
+        return [
+            f"log criterion: model phase differs from the data by more than pi/2 at {int(np.sum(dphi > np.pi / 2))} "
+            "points; the phase difference there is ambiguous (wrapped)"
+        ]
     return []
 
 
@@ -415,9 +452,11 @@ def _enforce_stability(problem: FitProblem, poles, R, D, cost, J, cfg: FitSettin
         parr = PoleResidueParameters(new, m, cfg.proper, True)
         R = parr.unpack(parr.theta_from(new, R, D))[1]
     cost_new = problem.cost(new, R, D)
-    msg = (f"stability enforcement reflected {len(changes)} right-half-plane pole(s) "
-           + ", ".join(f"{a:.6g} -> {b:.6g}" for a, b in changes)
-           + f"; residues refitted, cost rose from {cost:.4e} to {cost_new:.4e}")
+    msg = (
+        f"stability enforcement reflected {len(changes)} right-half-plane pole(s) "
+        + ", ".join(f"{a:.6g} -> {b:.6g}" for a, b in changes)
+        + f"; residues refitted, cost rose from {cost:.4e} to {cost_new:.4e}"
+    )
     return new, R, D, cost_new, changes, None, [msg]
 
 
@@ -425,8 +464,12 @@ def _unscaled_model(problem: FitProblem, poles, R, D, shape: tuple, known_dynami
     """Back to unscaled ``s``: ``G(s) = D + sum R/(s/scale - p) = D + sum (scale R)/(s - scale p)``."""
     n_out, n_in, _ = shape
     scale = problem.scale
-    return RationalModel(poles * scale, (R * scale).reshape(poles.size, n_out, n_in), D.reshape(n_out, n_in),
-                         known_dynamics=known_dynamics)
+    return RationalModel(
+        poles * scale,
+        (R * scale).reshape(poles.size, n_out, n_in),
+        D.reshape(n_out, n_in),
+        known_dynamics=known_dynamics,
+    )
 
 
 def _diagnostics(model: RationalModel, w, g, W_std, s, weighting, dof: int, order: int) -> dict:
@@ -442,8 +485,10 @@ def _diagnostics(model: RationalModel, w, g, W_std, s, weighting, dof: int, orde
         chi2_nu = chi2 / dof
         out.update(chi2=chi2, chi2_per_dof=chi2_nu)
         if chi2_nu > 1 + 5 * np.sqrt(2.0 / dof):
-            out["messages"].append(f"weighted residual inconsistent with the data's std: chi2/dof = {chi2_nu:.3g} "
-                                   f"(dof {dof}); the order {order} may be too low or the std too small")
+            out["messages"].append(
+                f"weighted residual inconsistent with the data's std: chi2/dof = {chi2_nu:.3g} "
+                f"(dof {dof}); the order {order} may be too low or the std too small"
+            )
     return out
 
 

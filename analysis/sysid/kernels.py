@@ -43,8 +43,15 @@ def lstsq(A, B):
     x = None
     if info == 0 and m >= n and getattr(lp, pre + "trcon")(qr[:n, :n], norm="1")[0] > _RCOND_QR:
         mult = lp.zunmqr if cplx else lp.dormqr
-        qtb, _, info = mult("L", "C" if cplx else "T", qr, tau, np.array(B, dtype=dt, order="F"),
-                            max(64 * B.shape[1], 1), overwrite_c=True)
+        qtb, _, info = mult(
+            "L",
+            "C" if cplx else "T",
+            qr,
+            tau,
+            np.array(B, dtype=dt, order="F"),
+            max(64 * B.shape[1], 1),
+            overwrite_c=True,
+        )
         if info == 0:
             x, info = getattr(lp, pre + "trtrs")(qr[:n, :n], qtb[:n], overwrite_b=True)
             if info != 0:
@@ -168,4 +175,3 @@ def qr_blocks(Js, r, blocks):
     u[o:] = qtr[:ns, 0]
     perm = np.concatenate([c for _, c in parts] + [shared])
     return Rf, u, perm
-

@@ -146,7 +146,9 @@ class RationalModel:
         n_out, n_in = self.shape
         if output is None and input is None:
             if n_out != n_in:
-                raise ValueError(f"output/input: expected a channel for a non-square model of shape {self.shape}, got none")
+                raise ValueError(
+                    f"output/input: expected a channel for a non-square model of shape {self.shape}, got none"
+                )
         else:
             if output is None or input is None:
                 raise ValueError("output/input: expected both indices or neither, got one")
@@ -169,7 +171,9 @@ class RationalModel:
 
     def to_dict(self) -> dict:
         """JSON-friendly dictionary (complex numbers as ``[re, im]``)."""
+
         def c(a):
             a = np.asarray(a)
             return np.stack([a.real, a.imag], axis=-1).tolist()
+
         return {"poles": c(self.poles), "residues": c(self.residues), "feedthrough": c(self.feedthrough)}

@@ -42,8 +42,15 @@ from analysis.sysid.fit import FitWarning
 
 PARAMETERS = ("mu_r", "mu_s", "mu_a", "x_m", "r", "tau_f", "dpsi_dphi", "dpsi_dgamma", "k_t")
 LABELS = {
-    "mu_r": "μ_r", "mu_s": "μ_s", "mu_a": "μ_a", "x_m": "x_m", "r": "r", "tau_f": "τ_f",
-    "dpsi_dphi": "∂ψ/∂φ", "dpsi_dgamma": "∂ψ/∂γ", "k_t": "k_t",
+    "mu_r": "μ_r",
+    "mu_s": "μ_s",
+    "mu_a": "μ_a",
+    "x_m": "x_m",
+    "r": "r",
+    "tau_f": "τ_f",
+    "dpsi_dphi": "∂ψ/∂φ",
+    "dpsi_dgamma": "∂ψ/∂γ",
+    "k_t": "k_t",
 }
 
 
@@ -82,12 +89,22 @@ def uniform_flow_transfer_function(omega, harmonics, xi: dict, fixed: UniformFlo
         if n == 0:
             l_t = f.l1 + f.l4 + xi["mu_a"] + mu_c
             kt = xi["k_t"]
-            den = (l_t * s - f.dpsi_i_dphi + r * lp / (1 + tau_r * s) + (1 - r) * lp / (1 + tau_s * s)
-                   + kt * phi / (1 + 4 * f.b_G**2 * l_t * kt * phi * s))
+            den = (
+                l_t * s
+                - f.dpsi_i_dphi
+                + r * lp / (1 + tau_r * s)
+                + (1 - r) * lp / (1 + tau_s * s)
+                + kt * phi / (1 + 4 * f.b_G**2 * l_t * kt * phi * s)
+            )
             out.append(xi["dpsi_dgamma"] / den)
         else:
-            den = ((mu + 2.0 / n) * s - f.dpsi_i_dphi - 1j * n * xi["mu_r"]
-                   + r * lp / (1 + tau_r * (s - 1j * n)) + (1 - r) * lp / (1 + tau_s * s))
+            den = (
+                (mu + 2.0 / n) * s
+                - f.dpsi_i_dphi
+                - 1j * n * xi["mu_r"]
+                + r * lp / (1 + tau_r * (s - 1j * n))
+                + (1 - r) * lp / (1 + tau_s * s)
+            )
             num = xi["dpsi_dgamma"] + 1j * xi["mu_a"] * phi * (1 + n * xi["mu_a"] / 2) * s
             out.append(np.exp(n * xi["x_m"]) * (num / den - 1j * n * xi["mu_a"] * phi))
     return np.array(out)
@@ -138,8 +155,9 @@ class ParameterEstimate:
         rows = {"xi_0": self.xi0, "xi": self.xi, "std": self.std, "ci_low": self.ci[:, 0], "ci_high": self.ci[:, 1]}
         if truth is not None:
             rows = {"truth": np.array([truth[k] for k in self.names]), **rows}
-        df = pd.DataFrame({"row": list(rows)} | {LABELS.get(k, k): [rows[r][i] for r in rows]
-                                                   for i, k in enumerate(self.names)})
+        df = pd.DataFrame(
+            {"row": list(rows)} | {LABELS.get(k, k): [rows[r][i] for r in rows] for i, k in enumerate(self.names)}
+        )
         return df
 
 
@@ -202,8 +220,9 @@ def identify_parameters(
         e = W * (uniform_flow_transfer_function(w, harmonics, unpack(x), fixed)[measured] - g_meas)
         return np.concatenate([e.real, e.imag])
 
-    sol = scipy.optimize.least_squares(resid, x0 / typical, method="trf", x_scale="jac",
-                                       xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=2000)
+    sol = scipy.optimize.least_squares(
+        resid, x0 / typical, method="trf", x_scale="jac", xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=2000
+    )
     x = sol.x * typical
     chi2 = float(sol.fun @ sol.fun)
     dof = int(sol.fun.size - x.size)
@@ -211,11 +230,27 @@ def identify_parameters(
     if not sol.success:
         warnings.warn(f"parameter identification did not converge: {sol.message}", FitWarning, stacklevel=2)
     if sd is not None and chi2 / max(dof, 1) > 1 + 5 * np.sqrt(2.0 / max(dof, 1)):
-        warnings.warn(f"parameter identification residual inconsistent with the std: chi2/dof = {chi2 / dof:.3g}; "
-                      "the intervals assume the model is right", FitWarning, stacklevel=2)
-    return ParameterEstimate(names=free, xi0=x0, xi=x, std=std_x, confidence=confidence, ci=ci, chi2=chi2, dof=dof,
-                             correlation=corr, success=bool(sol.success), message=str(sol.message), fixed=fixed,
-                             free=free)
+        warnings.warn(
+            f"parameter identification residual inconsistent with the std: chi2/dof = {chi2 / dof:.3g}; "
+            "the intervals assume the model is right",
+            FitWarning,
+            stacklevel=2,
+        )
+    return ParameterEstimate(
+        names=free,
+        xi0=x0,
+        xi=x,
+        std=std_x,
+        confidence=confidence,
+        ci=ci,
+        chi2=chi2,
+        dof=dof,
+        correlation=corr,
+        success=bool(sol.success),
+        message=str(sol.message),
+        fixed=fixed,
+        free=free,
+    )
 
 
 def _measured_response(response, harmonics: list, n_freq: int, missing: str):
@@ -256,8 +291,7 @@ def _residual_weights(std, measured: np.ndarray, shape: tuple, missing: str):
     return sd, W[measured]
 
 
-def _confidence_intervals(J: np.ndarray, x: np.ndarray, chi2: float, dof: int, scale_by_chi2: bool,
-                          confidence: float):
+def _confidence_intervals(J: np.ndarray, x: np.ndarray, chi2: float, dof: int, scale_by_chi2: bool, confidence: float):
     """Standard errors from ``(J^T J)^-1`` (scaled by chi^2/dof without a given STD), intervals ``x -/+ z std``
     at the normal quantile of ``confidence``, and the correlation matrix."""
     cov = np.linalg.pinv(J.T @ J)

@@ -20,8 +20,9 @@ from analysis.sysid.residues import model_values
 __all__ = ["FitProblem", "apply_known_dynamics", "build_problem"]
 
 
-def apply_known_dynamics(s: np.ndarray, g: np.ndarray, W: np.ndarray, known_dynamics: Callable | None,
-                         weighting: Callable | None) -> tuple[np.ndarray, np.ndarray]:
+def apply_known_dynamics(
+    s: np.ndarray, g: np.ndarray, W: np.ndarray, known_dynamics: Callable | None, weighting: Callable | None
+) -> tuple[np.ndarray, np.ndarray]:
     """Data and weights of the rational part (Eq. D.5).
 
     Parameters
@@ -49,7 +50,9 @@ def apply_known_dynamics(s: np.ndarray, g: np.ndarray, W: np.ndarray, known_dyna
     if known_dynamics is not None:
         gk = np.broadcast_to(np.asarray(known_dynamics(s), dtype=complex), g.shape)
         if not np.all(np.isfinite(gk)) or np.any(gk == 0):
-            raise ValueError("known_dynamics: expected finite non-zero values at every data frequency, got zeros or NaN")
+            raise ValueError(
+                "known_dynamics: expected finite non-zero values at every data frequency, got zeros or NaN"
+            )
         g_fit = g / gk
         W = W * np.abs(gk)
     if weighting is not None:
@@ -115,8 +118,9 @@ class FitProblem:
     def cost(self, poles, R, D) -> float:
         """True criterion ``sum |r|^2`` on all (mirrored) points; ``poles`` (n,), ``R`` (n, m), ``D`` (m,)."""
         par = PoleResidueParameters(poles, self.m, self.proper, False)
-        r, _ = residual_and_jacobian(self.z, self.Gc, self.W_crit, par, par.theta_from(poles, R, D), self.criterion,
-                                     want_jac=False)
+        r, _ = residual_and_jacobian(
+            self.z, self.Gc, self.W_crit, par, par.theta_from(poles, R, D), self.criterion, want_jac=False
+        )
         return float(r @ r)
 
     def half_cost(self, poles, R, D) -> float:
@@ -135,8 +139,9 @@ class FitProblem:
         return self.half_cost(poles, R, D) if self.half_sk else self.cost(poles, R, D)
 
 
-def build_problem(w: np.ndarray, g_fit: np.ndarray, W: np.ndarray, *, real: bool, criterion: str, proper: bool,
-                  basis: str) -> FitProblem:
+def build_problem(
+    w: np.ndarray, g_fit: np.ndarray, W: np.ndarray, *, real: bool, criterion: str, proper: bool, basis: str
+) -> FitProblem:
     """Channels as columns, mirrored (``real``) and scaled data of one fit.
 
     Parameters
@@ -181,5 +186,19 @@ def build_problem(w: np.ndarray, g_fit: np.ndarray, W: np.ndarray, *, real: bool
         zn, Gn, Wn, Wh = z[keep], Gc[keep], W_crit[keep] * restore, Wc[keep] * restore
     else:
         zn, Gn, Wn = z, Gc, W_crit
-    return FitProblem(wz, scale, z, Gc, Wc, W_crit, zn, Gn, Wn, Wh, bool(real and basis == "orthonormal"), criterion,
-                      bool(proper), bool(real))
+    return FitProblem(
+        wz,
+        scale,
+        z,
+        Gc,
+        Wc,
+        W_crit,
+        zn,
+        Gn,
+        Wn,
+        Wh,
+        bool(real and basis == "orthonormal"),
+        criterion,
+        bool(proper),
+        bool(real),
+    )

@@ -57,8 +57,10 @@ class StateSpaceModel:
 
     @property
     def is_real(self) -> bool:
-        return all(np.allclose(np.asarray(M).imag, 0, atol=1e-10 * max(1.0, np.abs(M).max(initial=0)))
-                   for M in (self.A, self.B, self.C, self.D))
+        return all(
+            np.allclose(np.asarray(M).imag, 0, atol=1e-10 * max(1.0, np.abs(M).max(initial=0)))
+            for M in (self.A, self.B, self.C, self.D)
+        )
 
     def poles(self) -> np.ndarray:
         """Eigenvalues of ``A`` (rotor frequencies)."""
@@ -78,8 +80,10 @@ class StateSpaceModel:
     def to_control(self):
         """``control.StateSpace`` of a real system; ``ValueError`` for complex matrices."""
         if not self.is_real:
-            raise ValueError("to_control: expected real state-space matrices (an ordinary real system), got complex "
-                             "ones (a complex-harmonic transfer function); python-control would drop the imaginary parts")
+            raise ValueError(
+                "to_control: expected real state-space matrices (an ordinary real system), got complex "
+                "ones (a complex-harmonic transfer function); python-control would drop the imaginary parts"
+            )
         import control
 
         return control.ss(np.real(self.A), np.real(self.B), np.real(self.C), np.real(self.D))
@@ -146,7 +150,9 @@ def _ho_kalman(model: RationalModel, w0: float, tol: float):
     return A, B, C, D, S
 
 
-def realize(model: RationalModel, method: str = "balanced", *, w0: float | None = None, tol: float = 1e-12) -> StateSpaceModel:
+def realize(
+    model: RationalModel, method: str = "balanced", *, w0: float | None = None, tol: float = 1e-12
+) -> StateSpaceModel:
     """State-space realization of a pole-residue model.
 
     Parameters
@@ -174,7 +180,9 @@ def realize(model: RationalModel, method: str = "balanced", *, w0: float | None 
         return StateSpaceModel(A, B, C, D, None, n_st)
     p = model.poles
     if np.any(p.real == 0):
-        raise ValueError("model: expected no poles on the imaginary axis for the balanced realization, got some; use method='modal'")
+        raise ValueError(
+            "model: expected no poles on the imaginary axis for the balanced realization, got some; use method='modal'"
+        )
     if w0 is None:
         w0 = float(np.exp(np.mean(np.log(np.abs(p))))) if p.size else 1.0
     st = p.real < 0

@@ -288,8 +288,9 @@ def residual_and_jacobian(z, G, W, par: PoleResidueParameters, theta, criterion,
     return r, J
 
 
-def levenberg_marquardt(fun_jac, theta0, *, max_iter: int = 200, rtol: float = 1e-14, cost_floor: float = 0.0,
-                        blocks=None, admissible=None):
+def levenberg_marquardt(
+    fun_jac, theta0, *, max_iter: int = 200, rtol: float = 1e-14, cost_floor: float = 0.0, blocks=None, admissible=None
+):
     """Levenberg-Marquardt minimisation of ``|r(theta)|^2`` with Jacobian scaling (Marquardt's D = column norms).
 
     Parameters

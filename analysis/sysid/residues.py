@@ -56,7 +56,8 @@ def conjugate_pairs_exact(poles):
         return None
     partner = ineg[np.argmin(np.abs(poles[ineg][None, :] - np.conj(poles[ip])[:, None]), axis=1)] if ip.size else ip
     if np.unique(partner).size != partner.size or (
-            partner.size and np.max(np.abs(poles[partner] - np.conj(poles[ip]))) > 1e-12 * np.max(np.abs(poles))):
+        partner.size and np.max(np.abs(poles[partner] - np.conj(poles[ip]))) > 1e-12 * np.max(np.abs(poles))
+    ):
         return None
     return ir, ip, partner
 
@@ -111,4 +112,3 @@ def residues_real(z, G, W, poles, proper, pairs):
 def model_values(z, poles, R, D):
     """Model values ``G(z) = sum_j R_j / (z - p_j) + D``, shape (N, m), at the nodes ``z`` (N,)."""
     return (1.0 / (z[:, None] - poles[None, :])) @ R + D[None, :]
-

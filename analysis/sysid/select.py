@@ -70,8 +70,7 @@ class OrderSelection:
     messages: list = field(default_factory=list)
 
 
-def max_supported_order(n_train: int, n_out: int = 1, n_in: int = 1, *, proper: bool = True,
-                        real: bool = False) -> int:
+def max_supported_order(n_train: int, n_out: int = 1, n_in: int = 1, *, proper: bool = True, real: bool = False) -> int:
     """Largest model order the training points can determine (0 if none).
 
     The largest ``n`` with at least two real data values per real parameter, ``2 n_parameters(n) <=
@@ -138,8 +137,9 @@ def select_order(
         No order consistent with the std (or none predicting the held-out points); the chosen order at the top
         of the candidates (``at_top``).
     """
-    w, g, W, siso, has_std = prepare_data(frequency, response, weights=weights, std=std,
-                                          real=fit_kwargs.get("real", False))
+    w, g, W, siso, has_std = prepare_data(
+        frequency, response, weights=weights, std=std, real=fit_kwargs.get("real", False)
+    )
     holdout = V.positive_int(holdout, "holdout", 2)
     n_out, n_in, N = g.shape
     val = np.zeros(N, bool)
@@ -147,15 +147,18 @@ def select_order(
     tr = ~val
     sd = None if std is None else np.broadcast_to(np.asarray(std, float), g.shape)
     wt = None if weights is None else np.broadcast_to(np.asarray(weights, float), g.shape)
-    n_max = max_supported_order(int(tr.sum()), n_out, n_in, proper=fit_kwargs.get("proper", True),
-                                real=fit_kwargs.get("real", False))
+    n_max = max_supported_order(
+        int(tr.sum()), n_out, n_in, proper=fit_kwargs.get("proper", True), real=fit_kwargs.get("real", False)
+    )
     grow = orders is None
     if grow:
         orders = list(range(1, min(FIRST_TOP, n_max) + 1))
     orders = sorted({V.positive_int(int(n), "orders") for n in orders})
     if not orders:
-        raise ValueError(f"orders: expected at least one candidate order the data support, got none ({int(tr.sum())} "
-                         f"training frequencies x {n_out * n_in} channel(s) determine no order)")
+        raise ValueError(
+            f"orders: expected at least one candidate order the data support, got none ({int(tr.sum())} "
+            f"training frequencies x {n_out * n_in} channel(s) determine no order)"
+        )
     scale = float(np.sqrt(np.mean(np.abs(g[..., val]) ** 2)))
     table = []
 
@@ -173,16 +176,31 @@ def select_order(
         orders = orders + more
     if at_top:
         last = orders[-1]
-        why = (f"the largest order the data support ({int(tr.sum())} training frequencies x {n_out * n_in} "
-               f"channel(s), two data values per parameter)" if grow else "widen the candidate orders")
-        what = (f"chose {chosen}, the largest candidate order" if chosen == last else
-                f"chose {chosen}, but the validation error still falls towards the largest candidate order {last}")
+        why = (
+            f"the largest order the data support ({int(tr.sum())} training frequencies x {n_out * n_in} "
+            f"channel(s), two data values per parameter)"
+            if grow
+            else "widen the candidate orders"
+        )
+        what = (
+            f"chose {chosen}, the largest candidate order"
+            if chosen == last
+            else f"chose {chosen}, but the validation error still falls towards the largest candidate order {last}"
+        )
         msgs.append(f"select_order: {what} of {_span(orders)}; the data may call for a higher order: {why}")
     for msg in msgs:
         warnings.warn(msg, FitWarning, stacklevel=2)
     fit = fit_frd(w, g, chosen, std=std, weights=weights, **fit_kwargs)
-    return OrderSelection(order=chosen, fit=fit, table=table, rule=rule, orders=list(orders), max_supported=n_max,
-                          at_top=at_top, messages=msgs)
+    return OrderSelection(
+        order=chosen,
+        fit=fit,
+        table=table,
+        rule=rule,
+        orders=list(orders),
+        max_supported=n_max,
+        at_top=at_top,
+        messages=msgs,
+    )
 
 
 def _span(orders) -> str:
@@ -195,9 +213,14 @@ def _candidate(n, w, g, tr, val, sd, wt, has_std, z, fit_kwargs) -> dict:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", FitWarning)
         try:
-            f = fit_frd(w[tr], g[..., tr], n,
-                        std=None if sd is None else sd[..., tr],
-                        weights=None if wt is None else wt[..., tr], **fit_kwargs)
+            f = fit_frd(
+                w[tr],
+                g[..., tr],
+                n,
+                std=None if sd is None else sd[..., tr],
+                weights=None if wt is None else wt[..., tr],
+                **fit_kwargs,
+            )
         except ValueError as exc:
             return {"order": n, "error": str(exc), "accepted": False}
     e = f.model.frequency_response(w[val]) - g[..., val]
@@ -229,14 +252,18 @@ def _choose(table, orders, has_std, z, rel_tol, scale):
             # by interpolation; fall back on the smallest order that fits the training points to their std
             chosen = next(r["order"] for r in ok_rows if r["train_consistent"])
             rule = "no order passes validation; smallest order with training chi^2 consistent with 1"
-            msgs.append(f"select_order: no candidate order in {orders} predicts the held-out points within their "
-                        f"std (too few or too sparse frequencies to validate); chose {chosen}, the smallest order "
-                        "whose training residual is consistent with the std")
+            msgs.append(
+                f"select_order: no candidate order in {orders} predicts the held-out points within their "
+                f"std (too few or too sparse frequencies to validate); chose {chosen}, the smallest order "
+                "whose training residual is consistent with the std"
+            )
         else:
             chosen = min(ok_rows, key=lambda r: r["val_chi2_per_point"])["order"]
             rule = "no order consistent with the std; order of minimum validation chi^2"
-            msgs.append(f"select_order: no candidate order in {orders} gives a residual consistent with the "
-                        f"data's std; chose {chosen} (minimum validation chi^2)")
+            msgs.append(
+                f"select_order: no candidate order in {orders} gives a residual consistent with the "
+                f"data's std; chose {chosen} (minimum validation chi^2)"
+            )
         settled = bool(acc) or any(r["train_consistent"] for r in ok_rows)
     else:
         best = min(r["val_rms"] for r in ok_rows)
@@ -248,6 +275,9 @@ def _choose(table, orders, has_std, z, rel_tol, scale):
     # still falling: the best validation error of the top quarter of the candidates (at least 2) is below the best
     # of the orders under it by more than rel_tol (not at a noise floor, where extra orders gain nothing)
     k = max(2, -(-len(ok_rows) // 4))
-    falling = (not settled and len(ok_rows) > k
-               and min(r[key] for r in ok_rows[-k:]) < (1 - rel_tol) * min(r[key] for r in ok_rows[:-k]))
+    falling = (
+        not settled
+        and len(ok_rows) > k
+        and min(r[key] for r in ok_rows[-k:]) < (1 - rel_tol) * min(r[key] for r in ok_rows[:-k])
+    )
     return chosen, rule, msgs, bool(chosen == orders[-1] or falling)

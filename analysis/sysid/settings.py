@@ -80,6 +80,8 @@ class FitSettings:
         names = {f.name for f in fields(cls)}
         unknown = sorted(set(options) - names)
         if unknown:
-            raise TypeError(f"fit_frd: unknown option(s) {', '.join(unknown)}; expected data arguments (weights, std, "
-                            f"known_dynamics, weighting, initial_poles, settings) or one of {', '.join(sorted(names))}")
+            raise TypeError(
+                f"fit_frd: unknown option(s) {', '.join(unknown)}; expected data arguments (weights, std, "
+                f"known_dynamics, weighting, initial_poles, settings) or one of {', '.join(sorted(names))}"
+            )
         return replace(base, **options)

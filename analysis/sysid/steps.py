@@ -19,16 +19,31 @@ import pandas as pd
 from analysis.model import Compressor, Distortion, ModelSettings
 from analysis.report.io import save_figure, write_json, write_table
 from analysis.rigdata.frd import read_frd, write_frd
-from analysis.sysid.campaign import (basis_conditioning, fit_campaign_frd, fit_diagonal, frd_distortion, model_frd,
-                                     paramid_from_frd, paramid_report)
+from analysis.sysid.campaign import (
+    basis_conditioning,
+    fit_campaign_frd,
+    fit_diagonal,
+    frd_distortion,
+    model_frd,
+    paramid_from_frd,
+    paramid_report,
+)
 from analysis.sysid.figures import fig_D_1, fig_D_2, fig_E_1, fig_pole_zero
 from analysis.sysid.paramid import identify_parameters, nominal_parameters, uniform_flow_transfer_function
 from analysis.sysid.validation import uniform_flow_truth
 
 log = logging.getLogger(__name__)
 
-__all__ = ["sysid_bases", "sysid_fit", "sysid_fit_campaign", "sysid_model_frd", "sysid_paramid", "sysid_paramid_model",
-           "sysid_pole_zero", "sysid_pole_zero_campaign"]
+__all__ = [
+    "sysid_bases",
+    "sysid_fit",
+    "sysid_fit_campaign",
+    "sysid_model_frd",
+    "sysid_paramid",
+    "sysid_paramid_model",
+    "sysid_pole_zero",
+    "sysid_pole_zero_campaign",
+]
 
 
 def sysid_bases(job) -> None:
@@ -82,17 +97,41 @@ def sysid_fit_campaign(job) -> None:
     lo, hi = P.fit["orders"]
     results, rows = {}, []
     for path in job.input.frds:
-        res, row = fit_campaign_frd(path, range(lo, hi + 1), P.model, job.input.compressor,
-                                    P.fit["pole_tolerance"])
+        res, row = fit_campaign_frd(path, range(lo, hi + 1), P.model, job.input.compressor, P.fit["pole_tolerance"])
         results[path] = res
         rows.append(row)
         log.info("%s", row)
-    df = pd.DataFrame(rows, columns=["opset", "distortion", "mean_flow", "controller", "rig_variant", "plant_frequencies",
-                                     "model_re", "model_im",
-                                     "status", "n_points", "order", "chi2_per_dof", "identified_re", "identified_im", "pole_std",
-                                     "distance",
-                                     "cd_status", "cd_inputs", "cd_order", "cd_chi2_per_dof", "cd_identified_re", "cd_identified_im",
-                                     "cd_pole_std", "cd_distance", "within_tolerance", "resolved_to_tolerance"])
+    df = pd.DataFrame(
+        rows,
+        columns=[
+            "opset",
+            "distortion",
+            "mean_flow",
+            "controller",
+            "rig_variant",
+            "plant_frequencies",
+            "model_re",
+            "model_im",
+            "status",
+            "n_points",
+            "order",
+            "chi2_per_dof",
+            "identified_re",
+            "identified_im",
+            "pole_std",
+            "distance",
+            "cd_status",
+            "cd_inputs",
+            "cd_order",
+            "cd_chi2_per_dof",
+            "cd_identified_re",
+            "cd_identified_im",
+            "cd_pole_std",
+            "cd_distance",
+            "within_tolerance",
+            "resolved_to_tolerance",
+        ],
+    )
     if df.empty:
         df.loc[0] = ["(no measured FRD files)"] + [np.nan] * (len(df.columns) - 1)
     write_table(df, job.output.csv)
@@ -111,15 +150,30 @@ def sysid_model_frd(job) -> None:
     point = job.wildcards.point
     pt = syn["points"][point]
     settings = ModelSettings.from_config(cfg)
-    lin = settings.linear(Compressor.from_yaml(job.input.compressor),
-                          Distortion.from_config(cfg["distortions"][pt["distortion"]]), pt["mean_flow"])
+    lin = settings.linear(
+        Compressor.from_yaml(job.input.compressor),
+        Distortion.from_config(cfg["distortions"][pt["distortion"]]),
+        pt["mean_flow"],
+    )
     lo, hi = syn["frequency_range"]
     w = np.geomspace(lo, hi, syn["n_frequencies"])
     omega = np.concatenate([-w[::-1], w])
     seed = int(syn["seed"]) + sorted(syn["points"]).index(point)
-    frd = model_frd(lin, omega, syn["harmonics"], noise_rel=syn["noise_rel"], noise_floor=syn["noise_floor"], seed=seed,
-                    metadata={"point": point, "distortion": pt["distortion"], "mean_flow": pt["mean_flow"],
-                              "n_steady": settings.n_steady, "n_perturbation": settings.n_perturbation})
+    frd = model_frd(
+        lin,
+        omega,
+        syn["harmonics"],
+        noise_rel=syn["noise_rel"],
+        noise_floor=syn["noise_floor"],
+        seed=seed,
+        metadata={
+            "point": point,
+            "distortion": pt["distortion"],
+            "mean_flow": pt["mean_flow"],
+            "n_steady": settings.n_steady,
+            "n_perturbation": settings.n_perturbation,
+        },
+    )
     log.info(f"{point}: dominant g_11 pole {frd.metadata['model_dominant_g11_pole']}")
     write_frd(job.output[0], frd)
 
@@ -144,19 +198,32 @@ def sysid_paramid(job) -> None:
     if truth is None:
         log.info("truth: no truth files, or the runs disagree or carry no uniform_flow_parameters; no truth column")
     meta = frd.metadata
-    df, summary = paramid_report(est, truth, {"source": f"campaign FRD {job.input.frd}", "opset": meta.get("opset"),
-                                              "rig_variant": meta.get("rig_variant"), "mean_flow": meta.get("mean_flow"),
-                                              "n_points": {f"g_{n}{n}": int((g[k] == g[k]).sum()) for k, n in enumerate(H)}})
+    df, summary = paramid_report(
+        est,
+        truth,
+        {
+            "source": f"campaign FRD {job.input.frd}",
+            "opset": meta.get("opset"),
+            "rig_variant": meta.get("rig_variant"),
+            "mean_flow": meta.get("mean_flow"),
+            "n_points": {f"g_{n}{n}": int((g[k] == g[k]).sum()) for k, n in enumerate(H)},
+        },
+    )
     log.info(df.to_string())
     log.info(f"chi2/dof = {summary['chi2_per_dof']:.3f}")
     write_table(df, job.output.csv)
     write_json(summary, job.output.data)
     phi = float(meta["mean_flow"])
-    fig = fig_E_1(omega, H, g, sd,
-                  lambda ww: uniform_flow_transfer_function(ww, H, xi0, est.fixed),
-                  lambda ww: uniform_flow_transfer_function(ww, H, est.as_dict(), est.fixed),
-                  title=f"Fig. E.1 — uniform flow, φ = {phi:.3f}: measured (campaign {meta.get('opset')}), "
-                        "nominal ξ0 (dashed), identified ξ (solid)")
+    fig = fig_E_1(
+        omega,
+        H,
+        g,
+        sd,
+        lambda ww: uniform_flow_transfer_function(ww, H, xi0, est.fixed),
+        lambda ww: uniform_flow_transfer_function(ww, H, est.as_dict(), est.fixed),
+        title=f"Fig. E.1 — uniform flow, φ = {phi:.3f}: measured (campaign {meta.get('opset')}), "
+        "nominal ξ0 (dashed), identified ξ (solid)",
+    )
     save_figure(fig, job.output.png)
 
 
@@ -190,16 +257,29 @@ def sysid_paramid_model(job, variant_compressor) -> None:
     xi0, fixed = nominal_parameters(comp0, phi)
     truth, _ = nominal_parameters(comp_true, phi)
     est = identify_parameters(omega, H, g, xi0, fixed, std=sd, confidence=pc.get("confidence", 0.95))
-    df, summary = paramid_report(est, truth, {"source": f"analysis.model XHG, uniform flow, rig variant {pc['rig_variant']}",
-                                              "noise_rel": pc["noise_rel"], "seed": pc["seed"], "mean_flow": phi})
+    df, summary = paramid_report(
+        est,
+        truth,
+        {
+            "source": f"analysis.model XHG, uniform flow, rig variant {pc['rig_variant']}",
+            "noise_rel": pc["noise_rel"],
+            "seed": pc["seed"],
+            "mean_flow": phi,
+        },
+    )
     log.info(df.to_string())
     write_table(df, job.output.csv)
     write_json(summary, job.output.data)
-    fig = fig_E_1(omega, H, g, sd,
-                  lambda ww: uniform_flow_transfer_function(ww, H, xi0, fixed),
-                  lambda ww: uniform_flow_transfer_function(ww, H, est.as_dict(), fixed),
-                  title=f"Fig. E.1 (model-generated data) — uniform flow, φ = {phi:.3f}: full XHG model of the 'true' compressor "
-                        f"{pc['rig_variant']} with {100 * pc['noise_rel']:g} % noise, nominal ξ0 (dashed), identified ξ (solid)")
+    fig = fig_E_1(
+        omega,
+        H,
+        g,
+        sd,
+        lambda ww: uniform_flow_transfer_function(ww, H, xi0, fixed),
+        lambda ww: uniform_flow_transfer_function(ww, H, est.as_dict(), fixed),
+        title=f"Fig. E.1 (model-generated data) — uniform flow, φ = {phi:.3f}: full XHG model of the 'true' compressor "
+        f"{pc['rig_variant']} with {100 * pc['noise_rel']:g} % noise, nominal ξ0 (dashed), identified ξ (solid)",
+    )
     save_figure(fig, job.output.png)
 
 
@@ -226,10 +306,23 @@ def sysid_pole_zero(job) -> None:
         p = c(g11["poles"])
         j = int(np.argmin(np.abs(p - m1)))
         sd = g11["pole_std"][j] if g11.get("pole_std") else [np.nan, np.nan]
-        rows.append({"point": point, "mean_flow": meta.get("mean_flow"), "status": "ok", "order": g11["order"],
-                     "chi2_per_dof": g11["chi2_per_dof"], "model_re": m1.real, "model_im": m1.imag,
-                     "identified_re": p[j].real, "identified_im": p[j].imag, "std_re": sd[0], "std_im": sd[1],
-                     "distance": abs(p[j] - m1), "within_tolerance": bool(abs(p[j] - m1) <= tol)})
+        rows.append(
+            {
+                "point": point,
+                "mean_flow": meta.get("mean_flow"),
+                "status": "ok",
+                "order": g11["order"],
+                "chi2_per_dof": g11["chi2_per_dof"],
+                "model_re": m1.real,
+                "model_im": m1.imag,
+                "identified_re": p[j].real,
+                "identified_im": p[j].imag,
+                "std_re": sd[0],
+                "std_im": sd[1],
+                "distance": abs(p[j] - m1),
+                "within_tolerance": bool(abs(p[j] - m1) <= tol),
+            }
+        )
     df = pd.DataFrame(rows)
     log.info(df.to_string())
     write_table(df, job.output.csv)
@@ -243,13 +336,21 @@ def sysid_pole_zero(job) -> None:
         truth = frd.metadata["model_truth"][str(j)]
         f = fits.get(f"g_{j}{j}", {})
         ok = f.get("status") == "ok"
-        panels.append({"title": f"g_{j}{j}: identified order {f.get('order', '-')}, χ²/dof "
-                                f"{f.get('chi2_per_dof', float('nan')):.2f}",
-                       "model_poles": c(truth["poles"]), "model_zeros": c(truth["zeros"]),
-                       "fit_poles": c(f["poles"]) if ok else [], "fit_zeros": c(f["zeros"]) if ok else []})
+        panels.append(
+            {
+                "title": f"g_{j}{j}: identified order {f.get('order', '-')}, χ²/dof "
+                f"{f.get('chi2_per_dof', float('nan')):.2f}",
+                "model_poles": c(truth["poles"]),
+                "model_zeros": c(truth["zeros"]),
+                "fit_poles": c(f["poles"]) if ok else [],
+                "fit_zeros": c(f["zeros"]) if ok else [],
+            }
+        )
     noise = frd.metadata["noise"]
-    title = (f"Fig. 4.22 (model-generated data) — pole-zero maps of g_jj, φ = {frd.metadata['mean_flow']:.3f}, {frd.metadata['distortion']}; "
-             f"grey: XHG model, red: identified from model-generated data with {100 * noise['rel']:g} % noise")
+    title = (
+        f"Fig. 4.22 (model-generated data) — pole-zero maps of g_jj, φ = {frd.metadata['mean_flow']:.3f}, {frd.metadata['distortion']}; "
+        f"grey: XHG model, red: identified from model-generated data with {100 * noise['rel']:g} % noise"
+    )
     save_figure(fig_pole_zero(panels, radius=P.figure.get("radius", 3.0), title=title), job.output.png)
 
 
@@ -270,29 +371,44 @@ def sysid_pole_zero_campaign(job) -> None:
     results = json.loads(Path(job.input.fits).read_text())
     match = [r for r in results.values() if r["metadata"].get("opset") == P.opset]
     if not match:
-        raise ValueError(f"{job.input.fits}: no fit of the operating-point set {P.opset!r}; "
-                         f"fitted sets: {sorted(r['metadata'].get('opset') for r in results.values())}")
+        raise ValueError(
+            f"{job.input.fits}: no fit of the operating-point set {P.opset!r}; "
+            f"fitted sets: {sorted(r['metadata'].get('opset') for r in results.values())}"
+        )
     res = match[0]
     meta = res["metadata"]
     distortion = frd_distortion(meta, P.model)
     if distortion is None:
-        raise ValueError(f"{job.input.fits}: operating-point set {P.opset!r} names no distortion the model config "
-                         f"knows (metadata distortion {meta.get('distortion')!r})")
-    lin = ModelSettings.from_config(P.model).linear(Compressor.from_yaml(job.input.compressor), distortion,
-                                                    float(meta["mean_flow"]))
+        raise ValueError(
+            f"{job.input.fits}: operating-point set {P.opset!r} names no distortion the model config "
+            f"knows (metadata distortion {meta.get('distortion')!r})"
+        )
+    lin = ModelSettings.from_config(P.model).linear(
+        Compressor.from_yaml(job.input.compressor), distortion, float(meta["mean_flow"])
+    )
     poles = lin.eigenvalues()
     panels = []
     for j in meta.get("harmonics", [0, 1, 2, 3]):
         f = res["fits"].get(f"g_{j}{j}", {})
         ok = f.get("status") == "ok"
-        label = (f"identified order {f['order']}, χ²/dof {f['chi2_per_dof']:.2f}, {f['n_points']} points" if ok
-                 else f"not identified: {f.get('status', 'no data')} ({f.get('n_points', 0)} points)")
+        label = (
+            f"identified order {f['order']}, χ²/dof {f['chi2_per_dof']:.2f}, {f['n_points']} points"
+            if ok
+            else f"not identified: {f.get('status', 'no data')} ({f.get('n_points', 0)} points)"
+        )
         zeros = lin.zeros(j, j)
-        panels.append({"title": f"g_{j}{j}: {label}", "model_poles": poles[np.abs(poles) <= radius],
-                       "model_zeros": zeros[np.abs(zeros) <= radius],
-                       "fit_poles": c(f["poles"]) if ok else [], "fit_zeros": c(f["zeros"]) if ok else []})
+        panels.append(
+            {
+                "title": f"g_{j}{j}: {label}",
+                "model_poles": poles[np.abs(poles) <= radius],
+                "model_zeros": zeros[np.abs(zeros) <= radius],
+                "fit_poles": c(f["poles"]) if ok else [],
+                "fit_zeros": c(f["zeros"]) if ok else [],
+            }
+        )
         log.info(panels[-1]["title"])
-    title = (f"Fig. 4.22 — pole-zero maps of g_jj, φ = {float(meta['mean_flow']):.3f}, {meta['distortion']} "
-             f"({meta.get('flow_label', '')}); grey: XHG model, red: identified from the campaign's measured g_jj")
+    title = (
+        f"Fig. 4.22 — pole-zero maps of g_jj, φ = {float(meta['mean_flow']):.3f}, {meta['distortion']} "
+        f"({meta.get('flow_label', '')}); grey: XHG model, red: identified from the campaign's measured g_jj"
+    )
     save_figure(fig_pole_zero(panels, radius=radius, title=title), job.output.png)
-

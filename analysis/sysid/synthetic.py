@@ -41,7 +41,9 @@ def random_system(
     if real:
         n_pairs = (order - n_real_poles) // 2
         if 2 * n_pairs + n_real_poles != order:
-            raise ValueError(f"order: expected order - n_real_poles even for a real system, got {order} and {n_real_poles}")
+            raise ValueError(
+                f"order: expected order - n_real_poles even for a real system, got {order} and {n_real_poles}"
+            )
         k = n_pairs + n_real_poles
     else:
         k = order
@@ -52,7 +54,7 @@ def random_system(
     poles, residues = [], []
 
     def resid():
-        return (rng.standard_normal(m_shape) + 1j * rng.standard_normal(m_shape))
+        return rng.standard_normal(m_shape) + 1j * rng.standard_normal(m_shape)
 
     if real:
         for i in range(n_pairs):
@@ -81,7 +83,11 @@ def random_system(
         else:
             for j in idx[len(idx) // 2 : len(idx) // 2 + unstable_pairs]:
                 poles[j] = -np.conj(poles[j])
-    D = (rng.standard_normal(m_shape) + (0 if real else 1j) * rng.standard_normal(m_shape)) if proper else np.zeros(m_shape)
+    D = (
+        (rng.standard_normal(m_shape) + (0 if real else 1j) * rng.standard_normal(m_shape))
+        if proper
+        else np.zeros(m_shape)
+    )
     return RationalModel(poles, residues, D)
 
 

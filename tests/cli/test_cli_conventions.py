@@ -70,8 +70,22 @@ def test_json_without_value_file_and_dash(tmp_path, capsys):
 
 def test_model_tf_prints_magnitude_and_phase(capsys):
     """The text columns are 20 log10|g_pp| and arg g_pp (deg) of the complex values the JSON carries."""
-    argv = ["model", "tf", "--phi", "0.5", "--distortion", "1.9", "--freq", "0.2,0.7", "--harmonics", "0,1",
-            "--n-steady", "8", "--n-perturbation", "4"]
+    argv = [
+        "model",
+        "tf",
+        "--phi",
+        "0.5",
+        "--distortion",
+        "1.9",
+        "--freq",
+        "0.2,0.7",
+        "--harmonics",
+        "0,1",
+        "--n-steady",
+        "8",
+        "--n-perturbation",
+        "4",
+    ]
     assert main(argv) == 0
     lines = capsys.readouterr().out.splitlines()
     assert lines[0].split() == ["freq", "|g00|", "dB", "arg", "g00", "|g11|", "dB", "arg", "g11"]
@@ -91,8 +105,11 @@ def test_config_base_is_the_config_folder_or_the_workflow_folder(tmp_path):
     assert config_base(REPO / "config" / "config.yaml") == REPO  # config/ beside the Snakefile: Snakemake's folder
     (tmp_path / "config").mkdir()
     assert config_base(tmp_path / "config" / "my.yaml") == tmp_path / "config"  # no Snakefile: the file's folder
-    cfg = {"model": {"compressor": "comp.yaml", "n_steady": 8}, "campaign": {"kind": "recorded", "path": "/abs/c"},
-           "sysid": {"measured": {"a": "frd/a.npz"}}}
+    cfg = {
+        "model": {"compressor": "comp.yaml", "n_steady": 8},
+        "campaign": {"kind": "recorded", "path": "/abs/c"},
+        "sysid": {"measured": {"a": "frd/a.npz"}},
+    }
     out = resolve_config_paths(cfg, tmp_path)
     assert out["model"] == {"compressor": str(tmp_path / "comp.yaml"), "n_steady": 8}
     assert out["campaign"]["path"] == "/abs/c" and out["sysid"]["measured"]["a"] == str(tmp_path / "frd/a.npz")
@@ -115,9 +132,27 @@ def test_config_paths_resolve_against_the_config_file(tmp_path):
     (elsewhere / "my.yaml").write_text(yaml.safe_dump(cfg))
     cwd = tmp_path / "cwd"
     cwd.mkdir()
-    r = subprocess.run([sys.executable, "-m", "analysis.cli", "simulate", "plan", "--config",
-                        str(elsewhere / "my.yaml"), "--campaign", "sample", "--out", "sample.tsv", "--json", "-"],
-                       capture_output=True, text=True, cwd=cwd, timeout=300)
+    r = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "analysis.cli",
+            "simulate",
+            "plan",
+            "--config",
+            str(elsewhere / "my.yaml"),
+            "--campaign",
+            "sample",
+            "--out",
+            "sample.tsv",
+            "--json",
+            "-",
+        ],
+        capture_output=True,
+        text=True,
+        cwd=cwd,
+        timeout=300,
+    )
     assert r.returncode == 0, r.stderr
     summary = json.loads(r.stdout)  # progress went to stderr: stdout is only the JSON
     assert Path(summary["run_sheet"]) == Path("sample.tsv") and (cwd / "sample.tsv").is_file()
@@ -147,10 +182,12 @@ def test_help_lists_every_command_without_importing_its_module():
     (subs,) = [a for a in top._actions if isinstance(a, argparse._SubParsersAction)]
     registered = {a.dest: a.help for a in subs._choices_actions}
     assert registered == {name: help_text for name, (_, help_text) in SUBCOMMANDS.items()}
-    code = ("import sys; from analysis.cli import main\n"
-            "try:\n    main(['--help'])\nexcept SystemExit:\n    pass\n"
-            "heavy = [m for m in ('scipy', 'control', 'pandas', 'matplotlib', 'analysis.model') if m in sys.modules]\n"
-            "print('HEAVY', heavy, file=sys.stderr)")
+    code = (
+        "import sys; from analysis.cli import main\n"
+        "try:\n    main(['--help'])\nexcept SystemExit:\n    pass\n"
+        "heavy = [m for m in ('scipy', 'control', 'pandas', 'matplotlib', 'analysis.model') if m in sys.modules]\n"
+        "print('HEAVY', heavy, file=sys.stderr)"
+    )
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=REPO, timeout=60)
     assert "HEAVY []" in r.stderr, r.stderr[-2000:]
     for name in SUBCOMMANDS:

@@ -20,8 +20,9 @@ CONFIG = REPO / "config" / "config.yaml"
 
 
 def run(*args, cwd):
-    return subprocess.run([sys.executable, "-m", "analysis.cli", *map(str, args)], capture_output=True, text=True,
-                          timeout=120, cwd=cwd)
+    return subprocess.run(
+        [sys.executable, "-m", "analysis.cli", *map(str, args)], capture_output=True, text=True, timeout=120, cwd=cwd
+    )
 
 
 def assert_user_error(r, *fragments):
@@ -45,12 +46,15 @@ def write_frd(path: Path, pole: complex = -0.05 + 0.33j) -> Path:
 
 
 # ---------------------------------------------------------------------------- stallscope model --compressor
-@pytest.mark.parametrize("content,expected", [
-    (b"frequency,re,im\n0.1,1.0,0.0\n", "expected a compressor file (YAML mapping"),   # text, but a YAML scalar
-    (b"\x89HDF\r\n\x1a\n\x00\xff\xfe binary", "non-UTF-8 file"),                      # a binary file
-    (b"geometry: {a: 1\n", "found invalid YAML"),                                      # broken YAML
-    (b"", "found an empty file"),
-])
+@pytest.mark.parametrize(
+    "content,expected",
+    [
+        (b"frequency,re,im\n0.1,1.0,0.0\n", "expected a compressor file (YAML mapping"),  # text, but a YAML scalar
+        (b"\x89HDF\r\n\x1a\n\x00\xff\xfe binary", "non-UTF-8 file"),  # a binary file
+        (b"geometry: {a: 1\n", "found invalid YAML"),  # broken YAML
+        (b"", "found an empty file"),
+    ],
+)
 def test_model_compressor_not_yaml(tmp_path, content, expected):
     bad = tmp_path / "not_a_compressor.csv"
     bad.write_bytes(content)
@@ -63,13 +67,19 @@ def test_model_compressor_duplicate_key_names_line_and_key(tmp_path):
     text.insert(k + 1, text[k])  # the same key twice in the `losses` mapping
     bad = tmp_path / "dup.yaml"
     bad.write_text("\n".join(text) + "\n")
-    assert_user_error(run("model", "stall-point", "--compressor", bad, cwd=tmp_path),
-                      bad, f"line {k + 2}: duplicate key 'tau_f' (first at line {k + 1})")
+    assert_user_error(
+        run("model", "stall-point", "--compressor", bad, cwd=tmp_path),
+        bad,
+        f"line {k + 2}: duplicate key 'tau_f' (first at line {k + 1})",
+    )
 
 
 def test_model_compressor_missing(tmp_path):
-    assert_user_error(run("model", "modes", "--phi", "0.5", "--compressor", tmp_path / "nope.yaml", cwd=tmp_path),
-                      tmp_path / "nope.yaml", "not found")
+    assert_user_error(
+        run("model", "modes", "--phi", "0.5", "--compressor", tmp_path / "nope.yaml", cwd=tmp_path),
+        tmp_path / "nope.yaml",
+        "not found",
+    )
 
 
 # ---------------------------------------------------------------------------- stallscope fit
@@ -89,8 +99,12 @@ def test_fit_missing_file(tmp_path):
 def test_fit_broken_pipe_is_quiet(tmp_path):
     """`stallscope fit ... --json - | head`: the reader closes early; no BrokenPipeError traceback."""
     frd = write_frd(tmp_path / "g.npz")
-    p = subprocess.Popen([sys.executable, "-m", "analysis.cli", "fit", str(frd), "--orders", "1-3", "--json", "-"],
-                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=tmp_path)
+    p = subprocess.Popen(
+        [sys.executable, "-m", "analysis.cli", "fit", str(frd), "--orders", "1-3", "--json", "-"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        cwd=tmp_path,
+    )
     p.stdout.close()  # the reader is gone before the command writes (it is still importing numpy)
     err = p.stderr.read().decode()
     code = p.wait(timeout=120)
@@ -105,8 +119,10 @@ def test_json_into_head_exits_141_quietly(tmp_path):
 
     if shutil.which("head") is None:
         pytest.skip("no head(1)")
-    cmd = (f"'{sys.executable}' -m analysis.cli model tf --phi 0.5 --freq 0.05:3:4000 --n-steady 8 "
-           "--n-perturbation 4 --json 2>err.txt | head -2; echo ${PIPESTATUS[0]} > status.txt")
+    cmd = (
+        f"'{sys.executable}' -m analysis.cli model tf --phi 0.5 --freq 0.05:3:4000 --n-steady 8 "
+        "--n-perturbation 4 --json 2>err.txt | head -2; echo ${PIPESTATUS[0]} > status.txt"
+    )
     r = subprocess.run(["bash", "-c", cmd], capture_output=True, text=True, timeout=300, cwd=tmp_path)
     assert r.stdout.splitlines() == ["{", '  "compressor": "MIT three-stage compressor",']
     assert (tmp_path / "status.txt").read_text().strip() == "141"
@@ -120,7 +136,7 @@ def test_fit_json_stdout_recovers_the_pole(tmp_path):
     pole = -0.05 + 0.33j
     r = run("fit", write_frd(tmp_path / "g.npz", pole), "--order", "1", "--json", "-", cwd=tmp_path)
     assert r.returncode == 0, r.stderr
-    (re, im), = json.loads(r.stdout)["poles"]
+    ((re, im),) = json.loads(r.stdout)["poles"]
     assert abs(complex(re, im) - pole) < 1e-8
 
 
@@ -150,8 +166,12 @@ def _edited_config(tmp_path, old, new):
 
 def test_simulate_misspelt_top_level_section(tmp_path):
     cfg = _edited_config(tmp_path, "\nsimulation:\n", "\nsimulaton:\n")
-    assert_user_error(run("simulate", "plan", "--config", cfg, "--out", tmp_path / "x.tsv", cwd=REPO),
-                      cfg, "unknown top-level section 'simulaton'", "did you mean 'simulation'")
+    assert_user_error(
+        run("simulate", "plan", "--config", cfg, "--out", tmp_path / "x.tsv", cwd=REPO),
+        cfg,
+        "unknown top-level section 'simulaton'",
+        "did you mean 'simulation'",
+    )
     assert not (tmp_path / "x.tsv").exists()
 
 
@@ -159,21 +179,33 @@ def test_simulate_duplicate_key_in_config(tmp_path):
     cfg = _edited_config(tmp_path, "\n  n_steady: 32", "\n  n_steady: 32\n  n_steady: 24")
     lines = cfg.read_text().splitlines()
     first = next(i for i, line in enumerate(lines) if line.startswith("  n_steady:")) + 1
-    assert_user_error(run("simulate", "plan", "--config", cfg, "--out", tmp_path / "x.tsv", cwd=REPO),
-                      cfg, f"line {first + 1}: duplicate key 'n_steady' (first at line {first})")
+    assert_user_error(
+        run("simulate", "plan", "--config", cfg, "--out", tmp_path / "x.tsv", cwd=REPO),
+        cfg,
+        f"line {first + 1}: duplicate key 'n_steady' (first at line {first})",
+    )
 
 
 def test_simulate_applies_the_section_schemas(tmp_path):
     """A value of the wrong type inside `simulation` (simulation.schema.yaml) is refused, naming the key."""
     cfg = _edited_config(tmp_path, "  sim_rate_hz: 1000.0", "  sim_rate_hz: fast")
-    assert_user_error(run("simulate", "plan", "--config", cfg, "--out", tmp_path / "x.tsv", cwd=REPO),
-                      cfg, "key 'simulation.sim_rate_hz'", "'fast'", "simulation.schema.yaml")
+    assert_user_error(
+        run("simulate", "plan", "--config", cfg, "--out", tmp_path / "x.tsv", cwd=REPO),
+        cfg,
+        "key 'simulation.sim_rate_hz'",
+        "'fast'",
+        "simulation.schema.yaml",
+    )
 
 
 def test_simulate_unknown_key_inside_a_section(tmp_path):
     cfg = _edited_config(tmp_path, "\n  n_perturbation:", "\n  n_perturbaton:")
-    assert_user_error(run("simulate", "plan", "--config", cfg, "--out", tmp_path / "x.tsv", cwd=REPO),
-                      cfg, "key 'model': unknown key 'n_perturbaton'", "did you mean 'n_perturbation'")
+    assert_user_error(
+        run("simulate", "plan", "--config", cfg, "--out", tmp_path / "x.tsv", cwd=REPO),
+        cfg,
+        "key 'model': unknown key 'n_perturbaton'",
+        "did you mean 'n_perturbation'",
+    )
 
 
 # ---------------------------------------------------------------------------- --version
@@ -220,5 +252,9 @@ def test_is_a_directory_is_one_line(tmp_path):
 
 def test_json_into_a_missing_folder_is_refused_before_the_work(tmp_path):
     target = tmp_path / "no" / "fit.json"
-    assert_user_error(run("fit", write_frd(tmp_path / "g.npz"), "--order", "1", "--json", target, cwd=tmp_path),
-                      "--json", target, "existing folder")
+    assert_user_error(
+        run("fit", write_frd(tmp_path / "g.npz"), "--order", "1", "--json", target, cwd=tmp_path),
+        "--json",
+        target,
+        "existing folder",
+    )

@@ -4,6 +4,7 @@
 The expectations are the defaults the code used before they moved into the schemas (issue 12, item 2), copied
 from the ``.get(key, default)`` calls of commit 658b743: ``git show 658b743:<file>`` for the files named.
 """
+
 import copy
 from pathlib import Path
 
@@ -27,7 +28,12 @@ OLD_DEFAULTS = [
     ("processing", ("transfer", "settle_s"), 0.0, "workflow/scripts/processing_transfer.py"),
     ("processing", ("transfer", "mode"), "trim", "workflow/scripts/processing_transfer.py"),
     ("processing", ("transfer", "freq_rtol"), 2e-3, "workflow/scripts/processing_transfer.py"),
-    ("processing", ("transfer", "anti_alias"), {"order": 4, "cutoff_hz": 200.0}, "workflow/scripts/processing_transfer.py"),
+    (
+        "processing",
+        ("transfer", "anti_alias"),
+        {"order": 4, "cutoff_hz": 200.0},
+        "workflow/scripts/processing_transfer.py",
+    ),
     ("processing", ("calibration", "temperature_correction"), True, "workflow/scripts/processing_calibration.py"),
     ("processing", ("calibration", "max_rel_error"), 0.05, "workflow/scripts/processing_calibration.py"),
     ("sysid", ("bases",), {}, "workflow/rules/sysid.smk"),
@@ -81,7 +87,9 @@ def _snakemake_validated(cfg: dict) -> dict:
     return cfg
 
 
-@pytest.mark.parametrize("section, path, old, where", OLD_DEFAULTS, ids=lambda v: ".".join(v) if isinstance(v, tuple) else None)
+@pytest.mark.parametrize(
+    "section, path, old, where", OLD_DEFAULTS, ids=lambda v: ".".join(v) if isinstance(v, tuple) else None
+)
 def test_schema_default_equals_the_codes_old_default(section, path, old, where):
     cli = validate_config(_without_defaulted_keys(_config()))
     smk = _snakemake_validated(_without_defaulted_keys(_config()))
@@ -92,7 +100,9 @@ def test_schema_default_equals_the_codes_old_default(section, path, old, where):
 def test_cli_and_workflow_fill_the_same_config():
     """The CLI's validate_config and Snakemake's validate complete a config missing the optional keys identically,
     and change nothing in the project's complete config (its values are the defaults or set on purpose)."""
-    assert validate_config(_without_defaulted_keys(_config())) == _snakemake_validated(_without_defaulted_keys(_config()))
+    assert validate_config(_without_defaulted_keys(_config())) == _snakemake_validated(
+        _without_defaulted_keys(_config())
+    )
     full = _config()
     assert validate_config(copy.deepcopy(full)) == _snakemake_validated(copy.deepcopy(full))
 
@@ -104,8 +114,12 @@ def test_missing_optional_key_validates_and_gets_its_default():
     cfg["control"]["root_locus"].pop("layout")
     out = validate_config(cfg)
     assert out is cfg
-    assert cfg["processing"]["transfer"] == {"settle_s": 0.0, "mode": "trim", "freq_rtol": 0.002,
-                                             "anti_alias": {"order": 4, "cutoff_hz": 200.0}}
+    assert cfg["processing"]["transfer"] == {
+        "settle_s": 0.0,
+        "mode": "trim",
+        "freq_rtol": 0.002,
+        "anti_alias": {"order": 4, "cutoff_hz": 200.0},
+    }
     assert cfg["workflow"] == {"batch_record_s": 600.0, "batch_max_runs": 64}
     assert cfg["control"]["root_locus"]["layout"] == "upstream_16"
 

@@ -43,7 +43,9 @@ def test_same_key_in_different_mappings_and_merge_keys_are_fine(tmp_path):
 def test_invalid_yaml_gives_line_and_column(tmp_path):
     p = tmp_path / "bad.yaml"
     p.write_text("a: 1\nb: [1, 2\nc: 3\n")
-    with pytest.raises(ValueError, match=rf"^{p}: line \d+, column \d+: expected a YAML file \(YAML\), found invalid YAML"):
+    with pytest.raises(
+        ValueError, match=rf"^{p}: line \d+, column \d+: expected a YAML file \(YAML\), found invalid YAML"
+    ):
         load_yaml(p)
 
 
@@ -57,10 +59,12 @@ def test_rig_and_compressor_readers_refuse_duplicate_keys(tmp_path):
     from analysis.model import Compressor
     from analysis.rigdata.description import RigConfig
 
-    for src, reader, key in ((REPO / "config/rigs/mit_three_stage.yaml", RigConfig.from_yaml, "hotwires"),
-                             (REPO / "config/compressors/mit_three_stage.yaml", Compressor.from_yaml, "geometry")):
+    for src, reader, key in (
+        (REPO / "config/rigs/mit_three_stage.yaml", RigConfig.from_yaml, "hotwires"),
+        (REPO / "config/compressors/mit_three_stage.yaml", Compressor.from_yaml, "geometry"),
+    ):
         text = src.read_text()
-        block = text[text.index(f"\n{key}:") + 1:]
+        block = text[text.index(f"\n{key}:") + 1 :]
         dup = tmp_path / src.name
         dup.write_text(text + "\n" + block.split("\n")[0] + "\n")  # the section header again, at the end
         with pytest.raises(ValueError, match=rf"^{dup}: line \d+: duplicate key '{key}'"):
@@ -86,8 +90,11 @@ def test_misspelt_top_level_section_is_named():
 def test_section_schema_violation_names_the_key_path():
     cfg = load_yaml(REPO / "config" / "config.yaml")
     cfg["model"]["distortions"]["d19"]["extent_deg"] = 400.0
-    with pytest.raises(ValueError, match=r"my.yaml: key 'model.distortions.d19.extent_deg': 400.0 is greater than "
-                                         r"the maximum of 360 \[schema model.schema.yaml\]"):
+    with pytest.raises(
+        ValueError,
+        match=r"my.yaml: key 'model.distortions.d19.extent_deg': 400.0 is greater than "
+        r"the maximum of 360 \[schema model.schema.yaml\]",
+    ):
         validate_config(cfg, source="my.yaml")
 
 
@@ -106,7 +113,9 @@ def test_every_section_schema_of_the_workflow_is_applied(section):
     """As the workflow's validate() calls: an unknown key in any section with a strict schema is refused."""
     cfg = load_yaml(REPO / "config" / "config.yaml")
     cfg[section]["no_such_key"] = 1
-    with pytest.raises(ValueError, match=rf"key '{section}': unknown key 'no_such_key'.*\[schema {section}.schema.yaml\]"):
+    with pytest.raises(
+        ValueError, match=rf"key '{section}': unknown key 'no_such_key'.*\[schema {section}.schema.yaml\]"
+    ):
         validate_config(cfg, source="my.yaml")
 
 

@@ -1,5 +1,6 @@
 """``stallscope control``: with zero gain the closed-loop stall point is the open-loop one that ``stallscope model``
 finds by its own search (two independent paths), and DF control moves it to lower flow (thesis Table 5.2)."""
+
 import json
 import subprocess
 import sys

@@ -58,8 +58,9 @@ def test_channel_outside_the_file_names_the_valid_range(tmp_path, capsys):
     frd = processing_like_frd(tmp_path / "opset.npz")
     assert main(["fit", str(frd), "--channel", "5", "1"]) == 1
     err = capsys.readouterr().err
-    assert err.strip() == (f"stallscope: error: {frd}: --channel 5 1: expected P in 0..3 and Q in 0..3 "
-                           "(the file's harmonics), got (5, 1)")
+    assert err.strip() == (
+        f"stallscope: error: {frd}: --channel 5 1: expected P in 0..3 and Q in 0..3 (the file's harmonics), got (5, 1)"
+    )
 
 
 def test_unmeasured_channel_lists_the_measured_ones(tmp_path, capsys):
@@ -85,7 +86,11 @@ def test_siso_csv(tmp_path, capsys, channel):
     w = np.linspace(0.05, 2.0, 30)
     g = RESIDUES[1] / (1j * w - POLE)
     path = tmp_path / "g11.csv"
-    path.write_text("frequency,re,im\n" + "\n".join(f"{float(a)!r},{float(b.real)!r},{float(b.imag)!r}" for a, b in zip(w, g)) + "\n")
+    path.write_text(
+        "frequency,re,im\n"
+        + "\n".join(f"{float(a)!r},{float(b.real)!r},{float(b.imag)!r}" for a, b in zip(w, g))
+        + "\n"
+    )
     assert main(["fit", str(path), "--order", "1", "--strictly-proper", *channel, "--json"]) == 0
     d = json.loads(capsys.readouterr().out)
     assert d["channels"] == [[1, 1]] if channel else [[0, 0]]
@@ -144,8 +149,10 @@ def test_top_of_the_candidate_range_is_warned(tmp_path, capsys):
     d = json.loads(cap.out)
     sel = d["order_selection"]
     assert d["order"] == 11 and sel["at_top"] is True
-    msg = ("select_order: chose 11, but the validation error still falls towards the largest candidate order 12 of "
-           "1-12; the data may call for a higher order: widen the candidate orders")
+    msg = (
+        "select_order: chose 11, but the validation error still falls towards the largest candidate order 12 of "
+        "1-12; the data may call for a higher order: widen the candidate orders"
+    )
     assert any(w.startswith(msg) for w in sel["warnings"])
     assert f"stallscope: warning: {msg}" in cap.err
 
@@ -176,16 +183,24 @@ def test_default_orders_stop_at_what_the_data_determine_and_warn(tmp_path, capsy
     d, sel, cap = _fit_eighteen_poles(tmp_path, capsys, 80)
     assert sel["max_supported_order"] == 14 and sel["orders"] == list(range(1, 15))
     assert d["order"] == 14 and sel["at_top"] is True
-    assert ("stallscope: warning: select_order: chose 14, the largest candidate order of 1-14; the data may call for "
-            "a higher order: the largest order the data support (60 training frequencies x 1 channel(s), two data "
-            "values per parameter)") in cap.err
+    assert (
+        "stallscope: warning: select_order: chose 14, the largest candidate order of 1-14; the data may call for "
+        "a higher order: the largest order the data support (60 training frequencies x 1 channel(s), two data "
+        "values per parameter)"
+    ) in cap.err
 
 
-@pytest.mark.parametrize("orders,expected", [
-    ("12-1", "argument --orders: expected an ascending range A-B (A <= B), got '12-1'; write 1-12"),
-    ("0-3", "argument --orders: expected orders >= 1, got 0 in '0-3'"),
-    ("1-x", "argument --orders: expected orders as ascending ranges A-B or numbers, e.g. 1-12 or 2,4,6-8, got '1-x'"),
-])
+@pytest.mark.parametrize(
+    "orders,expected",
+    [
+        ("12-1", "argument --orders: expected an ascending range A-B (A <= B), got '12-1'; write 1-12"),
+        ("0-3", "argument --orders: expected orders >= 1, got 0 in '0-3'"),
+        (
+            "1-x",
+            "argument --orders: expected orders as ascending ranges A-B or numbers, e.g. 1-12 or 2,4,6-8, got '1-x'",
+        ),
+    ],
+)
 def test_descending_orders_are_a_usage_error(tmp_path, capsys, orders, expected):
     """`--orders 12-1` used to become 1-12 silently."""
     frd = processing_like_frd(tmp_path / "opset.npz")
@@ -221,11 +236,14 @@ def test_improper_term(tmp_path, capsys):
     assert "expected at most one of them" in capsys.readouterr().err
 
 
-@pytest.mark.parametrize("content,expected", [
-    (b"frequency,re,im\n0.1,1,0\n", "the file is text (a CSV FRD needs the suffix .csv)"),
-    (b"\x93NUMPY\x01\x00v\x00{'descr': '<f8', 'fortran_order': False, 'shape': (1,), }", "a single .npy array"),
-    (b"\x00\x01\x02\xff binary", "the file is not a zip archive"),
-])
+@pytest.mark.parametrize(
+    "content,expected",
+    [
+        (b"frequency,re,im\n0.1,1,0\n", "the file is text (a CSV FRD needs the suffix .csv)"),
+        (b"\x93NUMPY\x01\x00v\x00{'descr': '<f8', 'fortran_order': False, 'shape': (1,), }", "a single .npy array"),
+        (b"\x00\x01\x02\xff binary", "the file is not a zip archive"),
+    ],
+)
 def test_a_file_that_is_not_npz_names_the_file_and_never_suggests_pickles(tmp_path, capsys, content, expected):
     path = tmp_path / "g.npz"
     path.write_bytes(content)
@@ -247,8 +265,10 @@ def test_object_arrays_are_refused_without_unpickling(tmp_path, capsys, monkeypa
     monkeypatch.setattr(frd_module.np, "load", lambda *a, **k: calls.append(k) or real_load(*a, **k))
     assert main(["fit", str(path)]) == 1
     err = capsys.readouterr().err
-    assert err.strip() == ("stallscope: error: obj.npz: frequency: expected a numeric array, got an object array "
-                           "(pickled data, never loaded)")
+    assert err.strip() == (
+        "stallscope: error: obj.npz: frequency: expected a numeric array, got an object array "
+        "(pickled data, never loaded)"
+    )
     assert calls and all(k.get("allow_pickle") is False for k in calls)
 
 
@@ -259,8 +279,10 @@ def test_json_into_a_missing_folder_tree_is_refused_and_not_created(tmp_path, ca
     target = tmp_path / "no" / "such" / "fit.json"
     assert main(["fit", str(frd), "--order", "1", "--json", str(target)]) == 1
     err = capsys.readouterr().err
-    assert err == (f"stallscope: error: --json {target}: expected a file in an existing folder, found no folder "
-                   f"{str(target.parent)!r}\n")
+    assert err == (
+        f"stallscope: error: --json {target}: expected a file in an existing folder, found no folder "
+        f"{str(target.parent)!r}\n"
+    )
     assert not (tmp_path / "no").exists()
 
 

@@ -61,9 +61,11 @@ def test_make_and_conda_install_from_the_lock():
 
 def test_no_test_imports_hypothesis():
     """hypothesis was a test dependency nothing imported: dropped from the test extra and the lock."""
-    users = [str(p.relative_to(REPO)) for p in REPO.joinpath("tests").rglob("*.py")
-             if re.search(r"^\s*(import|from)\s+hypothesis\b", p.read_text(), re.M)]
+    users = [
+        str(p.relative_to(REPO))
+        for p in REPO.joinpath("tests").rglob("*.py")
+        if re.search(r"^\s*(import|from)\s+hypothesis\b", p.read_text(), re.M)
+    ]
     assert users == []
     extra = tomllib.loads((REPO / "pyproject.toml").read_text())["project"]["optional-dependencies"]["test"]
     assert not any(r.startswith("hypothesis") for r in extra)
-

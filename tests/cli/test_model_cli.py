@@ -1,4 +1,5 @@
 """`stallscope model` end to end through the installed console entry (subprocess), JSON checked."""
+
 import json
 import subprocess
 import sys
@@ -31,11 +32,14 @@ def test_tf_json_layout_and_negative_frequencies():
     assert max(abs(v) for z in resp[0][1] for v in z) < 1e-12
 
 
-@pytest.mark.parametrize("args,msg", [
-    (("model", "modes", "--phi", "-0.2"), "mean_flow must be a positive"),
-    (("model", "stall-point", "--distortion", "1.9", "--extent", "400"), "extent_deg must lie in (0, 360]"),
-    (("model", "tf", "--phi", "0.5", "--freq", "a:b"), "--freq must be"),
-])
+@pytest.mark.parametrize(
+    "args,msg",
+    [
+        (("model", "modes", "--phi", "-0.2"), "mean_flow must be a positive"),
+        (("model", "stall-point", "--distortion", "1.9", "--extent", "400"), "extent_deg must lie in (0, 360]"),
+        (("model", "tf", "--phi", "0.5", "--freq", "a:b"), "--freq must be"),
+    ],
+)
 def test_bad_input_gives_one_line_error(args, msg):
     r = run(*args)
     assert r.returncode == 1  # a user error (2 = argparse usage errors)

@@ -24,8 +24,11 @@ CONFIG = REPO / "config" / "config.yaml"
 
 
 def _digest(folder: Path) -> dict:
-    return {str(p.relative_to(folder)): hashlib.sha256(p.read_bytes()).hexdigest()
-            for p in sorted(folder.rglob("*")) if p.is_file()}
+    return {
+        str(p.relative_to(folder)): hashlib.sha256(p.read_bytes()).hexdigest()
+        for p in sorted(folder.rglob("*"))
+        if p.is_file()
+    }
 
 
 @pytest.fixture(scope="module")
@@ -49,12 +52,22 @@ def calibration(tmp_path_factory, sample):
     interim = []
     for run in sample.index[sample["kind"] == "calibration"]:
         interim.append(tmp / f"{run}.h5")
-        run_ingest(SAMPLE / run, interim[-1], checks=proc.get("consistency"), rig=proc["rig"],
-                   plausibility=proc.get("plausibility"))
+        run_ingest(
+            SAMPLE / run,
+            interim[-1],
+            checks=proc.get("consistency"),
+            rig=proc["rig"],
+            plausibility=proc.get("plausibility"),
+        )
     assert len(interim) == 3
     rig = rig_settings(proc)
-    run_calibration(interim, tmp / "calibration.json", pitot_angles_deg=rig["pitot_angles_deg"], hw_cfg=rig["hotwire"],
-                    max_rel_error=proc["calibration"]["max_rel_error"])
+    run_calibration(
+        interim,
+        tmp / "calibration.json",
+        pitot_angles_deg=rig["pitot_angles_deg"],
+        hw_cfg=rig["hotwire"],
+        max_rel_error=proc["calibration"]["max_rel_error"],
+    )
     return tmp / "calibration.json"
 
 
@@ -100,14 +113,40 @@ def test_steady_run_with_an_explicit_run_sheet(tmp_path, capsys, sample, calibra
     sheet = tmp_path / "elsewhere.tsv"
     shutil.copy(SAMPLE / "runs.tsv", sheet)
     run = "steady_d19_0.500"
-    assert main(["process", str(SAMPLE / run), "--calibration", str(calibration), "--out", str(tmp_path / "s"),
-                 "--run-sheet", str(sheet)]) == 0
+    assert (
+        main(
+            [
+                "process",
+                str(SAMPLE / run),
+                "--calibration",
+                str(calibration),
+                "--out",
+                str(tmp_path / "s"),
+                "--run-sheet",
+                str(sheet),
+            ]
+        )
+        == 0
+    )
     assert sorted(p.name for p in (tmp_path / "s").iterdir()) == ["interim.h5", "report.html"]
     lines = sheet.read_text().splitlines()
     sheet.write_text("\n".join(line for line in lines if not line.startswith(run + "\t")) + "\n")
     capsys.readouterr()
-    assert main(["process", str(SAMPLE / run), "--calibration", str(calibration), "--out", str(tmp_path / "s2"),
-                 "--run-sheet", str(sheet)]) == 1
+    assert (
+        main(
+            [
+                "process",
+                str(SAMPLE / run),
+                "--calibration",
+                str(calibration),
+                "--out",
+                str(tmp_path / "s2"),
+                "--run-sheet",
+                str(sheet),
+            ]
+        )
+        == 1
+    )
     err = capsys.readouterr().err
     assert err.startswith("stallscope: error: ") and str(sheet) in err and repr(run) in err
     assert len(err.strip().splitlines()) == 1
@@ -115,7 +154,9 @@ def test_steady_run_with_an_explicit_run_sheet(tmp_path, capsys, sample, calibra
 
 def test_refuses_outputs_inside_the_campaign(capsys, sample, calibration):
     target = SAMPLE / "out"
-    assert main(["process", str(SAMPLE / "noise_d19_p7.0"), "--calibration", str(calibration), "--out", str(target)]) == 1
+    assert (
+        main(["process", str(SAMPLE / "noise_d19_p7.0"), "--calibration", str(calibration), "--out", str(target)]) == 1
+    )
     assert "expected a folder outside the campaign folder" in capsys.readouterr().err
     assert not target.exists()
 
@@ -127,4 +168,7 @@ def test_missing_inputs_are_one_line(tmp_path, capsys, calibration, what):
     assert main(["process", str(run_dir), "--calibration", str(cal), "--out", str(tmp_path / "o")]) == 1
     err = capsys.readouterr().err
     missing = cal if what == "calibration" else run_dir
-    assert err == f"stallscope: error: {missing}: no such {'calibration file' if what == 'calibration' else 'run folder'}\n"
+    assert (
+        err
+        == f"stallscope: error: {missing}: no such {'calibration file' if what == 'calibration' else 'run folder'}\n"
+    )

@@ -55,27 +55,44 @@ def _copy_sources(dst: Path) -> None:
 def installed(tmp_path_factory):
     st = tuple(int(v) for v in version("setuptools").split(".")[:2])
     if st < (77, 0):
-        pytest.fail(f"setuptools {version('setuptools')} in {sys.prefix}: the wheel build needs setuptools >= 77 "
-                    f"(license = \"MIT\"); install the test extra: pip install -e '.[test]'")
+        pytest.fail(
+            f"setuptools {version('setuptools')} in {sys.prefix}: the wheel build needs setuptools >= 77 "
+            f"(license = \"MIT\"); install the test extra: pip install -e '.[test]'"
+        )
     root = tmp_path_factory.mktemp("wheel")
     src, dist, venv, work = root / "src", root / "dist", root / "venv", root / "elsewhere"
     _copy_sources(src)
-    _sh([sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation", "-q", "-w", dist, src], cwd=root,
-        timeout=300)
-    wheel, = dist.glob("stallscope-*.whl")
+    _sh(
+        [sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation", "-q", "-w", dist, src],
+        cwd=root,
+        timeout=300,
+    )
+    (wheel,) = dist.glob("stallscope-*.whl")
     _sh([sys.executable, "-m", "venv", "--without-pip", venv], cwd=root)
     py = venv / "bin" / "python"
-    _sh([sys.executable, "-m", "pip", "--python", py, "install", "--no-deps", "--no-index", "-q", wheel], cwd=root,
-        timeout=300)
-    purelib = Path(_sh([py, "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"], cwd=root).stdout.strip())
+    _sh(
+        [sys.executable, "-m", "pip", "--python", py, "install", "--no-deps", "--no-index", "-q", wheel],
+        cwd=root,
+        timeout=300,
+    )
+    purelib = Path(
+        _sh([py, "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"], cwd=root).stdout.strip()
+    )
     deps = [p for p in site.getsitepackages() if Path(p).is_dir()]
     (purelib / "zz_stallscope_test_deps.pth").write_text("\n".join(deps) + "\n")
     work.mkdir()
     env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "PYTHONHOME", "VIRTUAL_ENV")}
     env["PATH"] = f"{venv / 'bin'}{os.pathsep}{env.get('PATH', '')}"
     env["MPLBACKEND"] = "Agg"
-    return {"wheel": wheel, "venv": venv, "py": py, "bin": venv / "bin" / "stallscope", "work": work, "env": env,
-            "purelib": purelib}
+    return {
+        "wheel": wheel,
+        "venv": venv,
+        "py": py,
+        "bin": venv / "bin" / "stallscope",
+        "work": work,
+        "env": env,
+        "purelib": purelib,
+    }
 
 
 def test_wheel_ships_the_run_time_files(installed):
@@ -91,8 +108,16 @@ def test_wheel_ships_the_run_time_files(installed):
 
 
 def test_installed_package_is_the_wheel_not_the_checkout(installed):
-    r = _sh([installed["py"], "-c", "import analysis, analysis.resources as r; print(analysis.__file__); "
-             "print(r.default_compressor()); print(r.schema('config'))"], cwd=installed["work"], env=installed["env"])
+    r = _sh(
+        [
+            installed["py"],
+            "-c",
+            "import analysis, analysis.resources as r; print(analysis.__file__); "
+            "print(r.default_compressor()); print(r.schema('config'))",
+        ],
+        cwd=installed["work"],
+        env=installed["env"],
+    )
     for line in r.stdout.split():
         path = Path(line).resolve()
         assert path.is_relative_to(installed["purelib"].resolve()), f"{path} is not inside the fresh environment"
@@ -121,8 +146,10 @@ def test_model_stall_point_from_elsewhere(installed):
     peak = float(np.real(crit[np.isreal(crit) & (np.real(crit) > 0.3) & (np.real(crit) < 0.7)][0]))
     assert 0.95 * peak < out["stall_flow_coefficient"] < peak
     assert abs(out["neutral_eigenvalue"][0]) < 1e-5  # neutrally stable
-    print(f"installed stall-point: phi_stall = {out['stall_flow_coefficient']:.5f} (peak of psi {peak:.5f}), "
-          f"lambda = {out['neutral_eigenvalue']}")
+    print(
+        f"installed stall-point: phi_stall = {out['stall_flow_coefficient']:.5f} (peak of psi {peak:.5f}), "
+        f"lambda = {out['neutral_eigenvalue']}"
+    )
 
 
 def test_fit_an_frd_file_from_elsewhere(installed):
@@ -133,11 +160,13 @@ def test_fit_an_frd_file_from_elsewhere(installed):
     g = (residues[:, None] / (1j * w[None, :] - poles[:, None])).sum(axis=0)
     frd = installed["work"] / "g11.npz"
     meta = {"harmonics": [1], "frequency_unit": "rotor frequencies", "input_unit": "rad"}
-    np.savez(frd, frequency=w, response=g[None, None, :], std=np.full((1, 1, w.size), 1e-3),
-             metadata=json.dumps(meta))
+    np.savez(frd, frequency=w, response=g[None, None, :], std=np.full((1, 1, w.size), 1e-3), metadata=json.dumps(meta))
     out_json = installed["work"] / "fit.json"
-    r = _sh([installed["bin"], "fit", frd.name, "--orders", "1-6", "--strictly-proper", "--json", out_json.name],
-            cwd=installed["work"], env=installed["env"])
+    r = _sh(
+        [installed["bin"], "fit", frd.name, "--orders", "1-6", "--strictly-proper", "--json", out_json.name],
+        cwd=installed["work"],
+        env=installed["env"],
+    )
     assert "poles" in r.stdout
     fit = json.loads(out_json.read_text())
     got = np.array([complex(*p) for p in fit["poles"]])

@@ -18,6 +18,7 @@ Compared: every file under ``data/`` and ``reports/`` of either run (``logs/``, 
 A file present in one run only is a difference. Exit 0 when everything matches, 1 otherwise; a summary per class
 is printed (and written as JSON with ``--json``).
 """
+
 from __future__ import annotations
 
 import argparse
@@ -36,8 +37,11 @@ DATETIME = re.compile(rb"\d{4}-\d{2}-\d{2}[T ]\d{2}:\d{2}(:\d{2}(\.\d+)?)?(Z|[+-
 def is_data_product(rel: str) -> bool:
     """Whether ``rel`` (a path relative to the run folder) must be byte-identical (see the module docstring)."""
     parts = rel.split("/")
-    return (parts[0] == "data" or rel.startswith("reports/data/")
-            or (rel.startswith("reports/tables/") and rel.endswith(".csv")))
+    return (
+        parts[0] == "data"
+        or rel.startswith("reports/data/")
+        or (rel.startswith("reports/tables/") and rel.endswith(".csv"))
+    )
 
 
 def products(run: Path) -> dict[str, Path]:
@@ -100,9 +104,16 @@ def compare(run_a: Path, run_b: Path) -> dict:
         normalisation (with the rule that made them equal), ``ok``: bool.
     """
     pa, pb = products(run_a), products(run_b)
-    res = {"run_a": str(run_a), "run_b": str(run_b), "only_in_a": sorted(set(pa) - set(pb)),
-           "only_in_b": sorted(set(pb) - set(pa)), "different": {}, "normalised": {},
-           "data": {"identical": 0, "equal_normalised": 0, "different": 0}, "other": {"identical": 0, "equal_normalised": 0, "different": 0}}
+    res = {
+        "run_a": str(run_a),
+        "run_b": str(run_b),
+        "only_in_a": sorted(set(pa) - set(pb)),
+        "only_in_b": sorted(set(pb) - set(pa)),
+        "different": {},
+        "normalised": {},
+        "data": {"identical": 0, "equal_normalised": 0, "different": 0},
+        "other": {"identical": 0, "equal_normalised": 0, "different": 0},
+    }
     for rel in sorted(set(pa) & set(pb)):
         a, b = pa[rel], pb[rel]
         same = a.stat().st_size == b.stat().st_size and sha256(a) == sha256(b)
@@ -148,10 +159,14 @@ def main(argv: list[str] | None = None) -> int:
         tmp.write_text(json.dumps(res, indent=1) + "\n")
         tmp.replace(args.json)
     d, o = res["data"], res["other"]
-    print(f"data products (byte-identical required): {d['identical']} identical, "
-          f"{d['equal_normalised']} equal without wall-time keys, {d['different']} different")
-    print(f"other report files: {o['identical']} identical, {o['equal_normalised']} equal after normalisation, "
-          f"{o['different']} different")
+    print(
+        f"data products (byte-identical required): {d['identical']} identical, "
+        f"{d['equal_normalised']} equal without wall-time keys, {d['different']} different"
+    )
+    print(
+        f"other report files: {o['identical']} identical, {o['equal_normalised']} equal after normalisation, "
+        f"{o['different']} different"
+    )
     for rel, why in res["normalised"].items():
         print(f"  normalised: {rel}: {why}")
     for rel in res["only_in_a"]:

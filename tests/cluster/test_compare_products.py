@@ -1,4 +1,5 @@
 """tests/cluster/compare_products.py: which differences between two runs it accepts and which it reports."""
+
 from __future__ import annotations
 
 import importlib.util
@@ -51,8 +52,11 @@ def test_accepts_stated_normalisations(tmp_path):
     assert res["ok"], res
     assert res["data"] == {"identical": 2, "equal_normalised": 1, "different": 0}
     assert res["other"] == {"identical": 1, "equal_normalised": 2, "different": 0}
-    assert set(res["normalised"]) == {"reports/index.html", "reports/figures/f.png",
-                                      "reports/data/model/stall_points.json"}
+    assert set(res["normalised"]) == {
+        "reports/index.html",
+        "reports/figures/f.png",
+        "reports/data/model/stall_points.json",
+    }
 
 
 def test_reports_data_difference_missing_file_and_pixel_change(tmp_path):
@@ -66,7 +70,10 @@ def test_reports_data_difference_missing_file_and_pixel_change(tmp_path):
     res = cp.compare(a, b)
     assert not res["ok"]
     assert res["only_in_a"] == ["data/interim/ci/run_001.h5"]
-    assert set(res["different"]) == {"reports/tables/table_4_1.csv", "reports/figures/f.png",
-                                     "reports/data/model/stall_points.json"}
+    assert set(res["different"]) == {
+        "reports/tables/table_4_1.csv",
+        "reports/figures/f.png",
+        "reports/data/model/stall_points.json",
+    }
     assert res["data"]["different"] == 2 and res["other"]["different"] == 1
     assert cp.main([str(a), str(b)]) == 1

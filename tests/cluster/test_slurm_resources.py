@@ -4,6 +4,7 @@ Numbers are checked against hand calculations of the rule stated in the script's
 floors), not against the script's own output; the committed profile is checked to be the rendering of the
 committed measurements, and its rule names against the rules the workflow defines.
 """
+
 from __future__ import annotations
 
 import importlib.util
@@ -33,8 +34,17 @@ def _bench(path: Path, rows: list[tuple[str, str, str]]) -> Path:
 
 
 def _m(rss, s, ratio=None, threads=1):
-    return sr.Measured(rule="r", members=("r",), jobs=1, threads=threads, max_rss_mb=rss, max_s=s, max_cpu_time_s=None,
-                       max_cpu_ratio=ratio, source="t")
+    return sr.Measured(
+        rule="r",
+        members=("r",),
+        jobs=1,
+        threads=threads,
+        max_rss_mb=rss,
+        max_s=s,
+        max_cpu_time_s=None,
+        max_cpu_ratio=ratio,
+        source="t",
+    )
 
 
 def test_rule_above_the_floors():
@@ -70,16 +80,25 @@ def test_bad_benchmark_cell_names_file_and_column(tmp_path):
 def test_most_specific_pattern_wins():
     from snakemake.io import regex_from_filepattern
 
-    pats = {rule: (p, re.compile(regex_from_filepattern(p))) for rule, p in {
-        "sysid_fit": "b/sysid/fit_{point}.tsv",
-        "sysid_fit_measured": "b/sysid/fit_measured_{name}.tsv",
-        "sysid_fit_campaign": "b/sysid/fit_campaign.tsv",
-    }.items()}
-    files = ["b/sysid/fit_d19_0.500.tsv", "b/sysid/fit_measured_lab.tsv", "b/sysid/fit_campaign.tsv",
-             "b/other/stale_rule.tsv"]
-    assert sr.assign_rules(files, pats) == {"sysid_fit": ["b/sysid/fit_d19_0.500.tsv"],
-                                            "sysid_fit_measured": ["b/sysid/fit_measured_lab.tsv"],
-                                            "sysid_fit_campaign": ["b/sysid/fit_campaign.tsv"]}
+    pats = {
+        rule: (p, re.compile(regex_from_filepattern(p)))
+        for rule, p in {
+            "sysid_fit": "b/sysid/fit_{point}.tsv",
+            "sysid_fit_measured": "b/sysid/fit_measured_{name}.tsv",
+            "sysid_fit_campaign": "b/sysid/fit_campaign.tsv",
+        }.items()
+    }
+    files = [
+        "b/sysid/fit_d19_0.500.tsv",
+        "b/sysid/fit_measured_lab.tsv",
+        "b/sysid/fit_campaign.tsv",
+        "b/other/stale_rule.tsv",
+    ]
+    assert sr.assign_rules(files, pats) == {
+        "sysid_fit": ["b/sysid/fit_d19_0.500.tsv"],
+        "sysid_fit_measured": ["b/sysid/fit_measured_lab.tsv"],
+        "sysid_fit_campaign": ["b/sysid/fit_campaign.tsv"],
+    }
 
 
 def test_family_of_per_batch_rules():
@@ -93,7 +112,8 @@ def test_family_of_per_batch_rules():
 def test_collect_from_a_run_dir(tmp_path):
     """A tiny workflow run dir: files matched to rules through the parsed Snakefile, per-batch rules measured as one
     family listed under every batch name of both campaigns, local rules left out."""
-    (tmp_path / "Snakefile").write_text(textwrap.dedent("""
+    (tmp_path / "Snakefile").write_text(
+        textwrap.dedent("""
         localrules: gather
         BATCHES = {"a__00": 1, "b+1__00": 2} if config["campaign"]["name"] == "ci" else {"c__00": 1}
         rule all:
@@ -117,7 +137,8 @@ def test_collect_from_a_run_dir(tmp_path):
             output: "out/all.txt"
             benchmark: "logs/gather.tsv"
             shell: "touch {output}"
-    """))
+    """)
+    )
     _bench(tmp_path / "benchmarks/results/fit_a.tsv", [("20.0", "500.0", "38.0")])
     _bench(tmp_path / "benchmarks/results/fit_b.tsv", [("30.0", "450.0", "30.0")])
     _bench(tmp_path / "benchmarks/results/fit_campaign.tsv", [("100.0", "800.0", "99.0")])
@@ -144,8 +165,9 @@ def test_collect_from_a_run_dir(tmp_path):
 
 
 def test_committed_profile_is_the_rendering_of_measured_tsv():
-    proc = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "slurm_resources.py"), "--check"],
-                          capture_output=True, text=True)
+    proc = subprocess.run(
+        [sys.executable, str(ROOT / "benchmarks" / "slurm_resources.py"), "--check"], capture_output=True, text=True
+    )
     assert proc.returncode == 0, proc.stderr
 
 

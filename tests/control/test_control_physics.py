@@ -20,8 +20,18 @@ import pytest
 import yaml
 
 from analysis import fourier
-from analysis.control import (Controller, DiscreteController, Layout, LoopStructure, controller_from_spec,
-                              controller_matrices, discrete_loop, k_prime, pade_loop, rotate_plant)
+from analysis.control import (
+    Controller,
+    DiscreteController,
+    Layout,
+    LoopStructure,
+    controller_from_spec,
+    controller_matrices,
+    discrete_loop,
+    k_prime,
+    pade_loop,
+    rotate_plant,
+)
 from analysis.control.products import ControlSetup, percent_increase
 from analysis.model import Distortion
 from analysis.model.stall import stall_point
@@ -46,7 +56,7 @@ def test_zero_gain_loop_contains_the_open_loop_eigenvalues(setup, lin_d19):
     cl = discrete_loop(lin_d19, st, setup.controllers["DF"], gain=0.0)
     T = st.settings.sample_period
     plant = lin_d19.eigenvalues()
-    plant = plant[np.abs(plant.imag) < np.pi / T]          # below the sampler's Nyquist frequency
+    plant = plant[np.abs(plant.imag) < np.pi / T]  # below the sampler's Nyquist frequency
     # every plant eigenvalue appears in the closed loop (the added servo/filter/delay states are stable)
     err = np.array([np.min(np.abs(cl.eigenvalues - lam)) for lam in plant])
     assert err.max() < 1e-7 * max(1.0, np.abs(plant).max())
@@ -55,8 +65,13 @@ def test_zero_gain_loop_contains_the_open_loop_eigenvalues(setup, lin_d19):
 
 def test_zero_gain_stall_point_is_the_open_loop_one(setup):
     d = setup.distortion("d08")
-    ol = stall_point(setup.compressor, d, model=setup.settings.model, n_steady=setup.settings.n_steady,
-                     n_perturbation=setup.settings.n_perturbation)
+    ol = stall_point(
+        setup.compressor,
+        d,
+        model=setup.settings.model,
+        n_steady=setup.settings.n_steady,
+        n_perturbation=setup.settings.n_perturbation,
+    )
     cl = setup.stall("d08", setup.controllers["DF"].scaled(0.0))
     assert cl.mean_flow == pytest.approx(ol.mean_flow, abs=2e-5)
     assert cl.eigenvalue.imag == pytest.approx(ol.eigenvalue.imag, abs=1e-3)
@@ -92,7 +107,7 @@ def _least_stable(cl, k=4):
 def test_turned_screen_equals_rotated_plant(setup, lin_d19):
     """Screen turned by -theta_o (model re-solved) = the rotated plant; HF/DF unchanged, HFC changed."""
     st = setup.structure("upstream_16")
-    th = 90.0                       # a multiple of the sensor (22.5 deg) and vane (30 deg) spacings
+    th = 90.0  # a multiple of the sensor (22.5 deg) and vane (30 deg) spacings
     base = setup.distortion("d19")
     turned = Distortion.square(base.magnitude, base.extent_deg, base.center_deg - th)
     lin_t = setup.settings.linear(setup.compressor, turned, 0.468)
@@ -105,7 +120,7 @@ def test_turned_screen_equals_rotated_plant(setup, lin_d19):
         e_0 = _least_stable(discrete_loop(lin_d19, st, c))
         np.testing.assert_allclose(e_t, e_r, atol=1e-6)
         if c.uses_coupling:
-            assert np.abs(e_r[0] - e_0[0]) > 1e-3            # HFC relies on the coupling: the offset matters
+            assert np.abs(e_r[0] - e_0[0]) > 1e-3  # HFC relies on the coupling: the offset matters
         else:
             np.testing.assert_allclose(e_r, e_0, atol=1e-8)  # HF, DF: invariant
 
@@ -128,9 +143,9 @@ def test_k_prime_reproduces_a_travelling_wave_vane_pattern(setup):
         Kp = k_prime(K, rig.hotwire_angles_deg, rig.vane_angles_deg)
         for n in range(4):
             a = 0.01 * (0.7 - 0.4j) if n else 0.01
-            phi_s = np.real(a * np.exp(-1j * n * th_s))          # f = Re f_n e^{-i n theta} (Eq. 3.75)
+            phi_s = np.real(a * np.exp(-1j * n * th_s))  # f = Re f_n e^{-i n theta} (Eq. 3.75)
             gam = np.zeros(4, complex)
-            gam += K[:, n] * a                                     # gamma_p = K[p, n] a
+            gam += K[:, n] * a  # gamma_p = K[p, n] a
             expected = gam[0].real + np.real(sum(gam[p] * np.exp(-1j * p * th_a) for p in range(1, 4)))
             np.testing.assert_allclose(Kp @ phi_s, expected, atol=1e-15)
 
@@ -143,7 +158,7 @@ def test_df_is_the_physical_law_eq_5_1(setup):
     Kp = k_prime(c.K, rig.hotwire_angles_deg, rig.vane_angles_deg)
     th_s, th_a = np.deg2rad(rig.hotwire_angles_deg), np.deg2rad(rig.vane_angles_deg)
     for n in (1, 2, 3):
-        wave = lambda th: np.cos(n * th - 0.3)                    # noqa: E731
+        wave = lambda th: np.cos(n * th - 0.3)  # noqa: E731
         np.testing.assert_allclose(Kp @ wave(th_s), k * wave(th_a - beta), atol=1e-14)
 
 
@@ -165,7 +180,7 @@ def test_discrete_and_pade_loops_agree(setup, lin_d19):
         assert p.growth_rate == pytest.approx(d.growth_rate, abs=2e-3)
         dom = d.eigenvalues[(np.abs(d.eigenvalues) < 1.5)][:4]
         err = [np.min(np.abs(p.eigenvalues - z)) for z in dom]
-        assert max(err) < 0.02      # the hold ~ e^{-sT/2}: residual O((omega T)^3), T = 0.5 r/u_w
+        assert max(err) < 0.02  # the hold ~ e^{-sT/2}: residual O((omega T)^3), T = 0.5 r/u_w
 
 
 # ---------------------------------------------------------------------------- control extends the range
@@ -197,7 +212,9 @@ def test_unknown_controller_is_named(setup):
 
 
 def test_gain_matrix_of_the_wrong_shape_is_named():
-    with pytest.raises(ValueError, match=r"control.extra_controllers.BAD.K: gain matrix must have shape \(4, 4\).*\(3, 3\)"):
+    with pytest.raises(
+        ValueError, match=r"control.extra_controllers.BAD.K: gain matrix must have shape \(4, 4\).*\(3, 3\)"
+    ):
         controller_from_spec("BAD", {"K": np.eye(3).tolist()}, source="control.extra_controllers")
     with pytest.raises(ValueError, match=r"BAD: unknown field 'gain'"):
         controller_from_spec("BAD", {"gain": 3.0}, source="control.extra_controllers")
@@ -207,7 +224,9 @@ def test_gain_matrix_of_the_wrong_shape_is_named():
 
 def test_too_few_sensors_is_named(setup):
     lay = Layout("six_wires", np.arange(6) * 60.0, setup.rig.vane_angles_deg)
-    with pytest.raises(ValueError, match=r"layout 'six_wires': 6 sensors cannot resolve harmonics 0..3; need at least 2\*3\+1 = 7"):
+    with pytest.raises(
+        ValueError, match=r"layout 'six_wires': 6 sensors cannot resolve harmonics 0..3; need at least 2\*3\+1 = 7"
+    ):
         LoopStructure(lay, setup.loop, 16, 3)
 
 

@@ -21,8 +21,9 @@ def design():
     cfg = yaml.safe_load((REPO / "config/config.yaml").read_text())
     setup = ControlSetup.from_config(cfg["control"], cfg["model"], root=REPO)
     lq = rig_lqg_settings(setup.rig)
-    des = design_lqg(setup.settings, setup.compressor, setup.distortion("d08"), setup.structure("upstream_16"), lq,
-                     lq.targets["d08"])
+    des = design_lqg(
+        setup.settings, setup.compressor, setup.distortion("d08"), setup.structure("upstream_16"), lq, lq.targets["d08"]
+    )
     return setup, lq, des
 
 
@@ -31,13 +32,13 @@ def test_lqg_design_model_properties(design):
     ref = yaml.safe_load((REPO / "config/thesis_reference_ch5.yaml").read_text())
     lo, hi = ref["kalman_bandwidth_omega_r"]
     assert lo <= des.bandwidth <= hi
-    assert des.design_closed_loop.real.max() < 0            # full LQG on the (unreduced) design model
+    assert des.design_closed_loop.real.max() < 0  # full LQG on the (unreduced) design model
     assert des.reduced_controller_closed_loop.real.max() < 0
     n_lo, n_hi = ref["lqg_controller_states"]
     assert n_lo <= des.controller.n_states <= n_hi
-    assert des.gpq_error < 1e-2                             # reduced vs full g_pq, |omega| <= 2 omega_r
+    assert des.gpq_error < 1e-2  # reduced vs full g_pq, |omega| <= 2 omega_r
     assert des.design_stall == pytest.approx(lq.targets["d08"], abs=5e-4)
-    assert 0 < des.slope_factor < 1                         # the slope left of the peak was reduced
+    assert 0 < des.slope_factor < 1  # the slope left of the peak was reduced
 
 
 def test_lqg_extends_the_xhg_range(design):

@@ -30,14 +30,14 @@ def test_quadratic_term_is_half_psi_second_derivative_times_dphi_squared(qm):
     lin = qm.lin
     nl = qm.rhs(0.0, x) - lin.A @ x
     nl2 = qm.rhs(0.0, 2 * x) - lin.A @ (2 * x)
-    np.testing.assert_allclose(nl2, 4 * nl, atol=1e-14)                # exactly quadratic
+    np.testing.assert_allclose(nl2, 4 * nl, atol=1e-14)  # exactly quadratic
     # independent: 1/2 psi'' dphi^2 on a fine grid, projected by FFT, through A_phidot^-1
     th = fourier.grid(512)
     dphi = fourier.synthesize(x[: qm.m], th)
     curv = np.polyval(np.polyder(lin.steady.compressor.psi_coeffs, 2), lin.steady.flow_at(th))
     q = fourier.analyze(0.5 * curv * dphi**2, lin.n_harmonics)
     np.testing.assert_allclose(nl[: qm.m], qm.Ainv @ q, atol=1e-12)
-    assert np.all(nl[qm.m:] == 0)
+    assert np.all(nl[qm.m :] == 0)
 
 
 def test_initial_state_has_the_requested_peak(qm):

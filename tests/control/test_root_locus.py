@@ -30,23 +30,29 @@ def test_batched_locus_equals_each_gains_loop(setup, name):
     lam = root_locus(lin, st, setup.controller(name), gains)
     for g, row in zip(gains, lam):
         ref = discrete_loop(lin, st, setup.controller(name), gain=g).eigenvalues
-        near = ref[np.abs(ref) < 5.0]                            # every eigenvalue a figure could show
+        near = ref[np.abs(ref) < 5.0]  # every eigenvalue a figure could show
         assert np.max(np.min(np.abs(near[:, None] - row[None, :]), axis=1)) < 1e-9
-        assert np.all(np.diff(row.real) <= 0)                    # sorted by decreasing real part
+        assert np.all(np.diff(row.real) <= 0)  # sorted by decreasing real part
     # zero gain: the open-loop modes of the plant are closed-loop eigenvalues
     for m in lin.modes(radius=1.5):
         assert np.min(np.abs(lam[0] - m.eigenvalue)) < 1e-8
 
 
 def test_rig_column_from_per_run_stall_points():
-    runs = pd.DataFrame({"run_id": ["stall_d08_DF", "stall_d08_DF_2", "stall_d08_HF", "stall_d19"],
-                         "distortion": ["d08", "d08", "d08", "d19"], "controller": ["DF", "DF", "HF", "none"],
-                         "phi_stall_experiment": [0.440, 0.444, np.nan, 0.47], "stalled": [True, True, False, True]})
+    runs = pd.DataFrame(
+        {
+            "run_id": ["stall_d08_DF", "stall_d08_DF_2", "stall_d08_HF", "stall_d19"],
+            "distortion": ["d08", "d08", "d08", "d19"],
+            "controller": ["DF", "DF", "HF", "none"],
+            "phi_stall_experiment": [0.440, 0.444, np.nan, 0.47],
+            "stalled": [True, True, False, True],
+        }
+    )
     assert rig_stall_points(runs, "d08", "DF") == (pytest.approx(0.442), 2, "")
     assert rig_stall_points(runs, "d08", "HF")[2] == "did not stall"
     assert rig_stall_points(runs, "d08", "LQG")[2] == "not run"
-    assert rig_stall_points(None, "d19", "none")[2] == "not run"          # a recorded campaign without stall runs
+    assert rig_stall_points(None, "d19", "none")[2] == "not run"  # a recorded campaign without stall runs
     assert rig_stall_points(runs, "d19", "none")[0] == pytest.approx(0.47)
-    assert rig_controller_of({"controller": "DF", "layout": "rotor1_8"}) is None   # no sensors behind rotor 1
+    assert rig_controller_of({"controller": "DF", "layout": "rotor1_8"}) is None  # no sensors behind rotor 1
     assert rig_controller_of({"controller": "DF", "layout": "upstream_8", "rig_controller": "DF-8"}) == "DF-8"
     assert rig_controller_of({"controller": "HF"}) == "HF"

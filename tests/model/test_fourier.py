@@ -1,4 +1,5 @@
 """Fourier-coefficient algebra against analytic results (thesis §3.2, App. A, App. C.1)."""
+
 import numpy as np
 import pytest
 
@@ -24,8 +25,9 @@ def test_convolution_matrix_matches_pointwise_product(n_g, n_f, n_out):
     theta = np.linspace(0, 2 * np.pi, 4001)
     p_full = fourier.convolution_matrix(g, n_in=n_f) @ f
     # full product reproduces the pointwise product everywhere
-    np.testing.assert_allclose(fourier.synthesize(p_full, theta),
-                               fourier.synthesize(g, theta) * fourier.synthesize(f, theta), atol=1e-11)
+    np.testing.assert_allclose(
+        fourier.synthesize(p_full, theta), fourier.synthesize(g, theta) * fourier.synthesize(f, theta), atol=1e-11
+    )
     # truncated rows are the least-squares projection = first harmonics of the full product
     p_trunc = fourier.convolution_matrix(g, n_out=n_out, n_in=n_f) @ f
     np.testing.assert_allclose(p_trunc, fourier.pad(p_full, n_out), atol=1e-12)

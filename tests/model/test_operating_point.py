@@ -6,6 +6,7 @@ the configured harmonic counts (the overlay follows a changed config instead of 
 rotational symmetry of the model (a run with the screen turned by s has the eigenvalues of the unturned run and its
 steady flow turned by s: the simulator's screen angle maps onto the centre rule 180 + s).
 """
+
 from pathlib import Path
 
 import numpy as np
@@ -25,8 +26,13 @@ COMP_YAML = ROOT / MODEL_CFG["compressor"]
 
 
 def _row(**kw):
-    row = {"run_id": "r1", "distortion_magnitude": 1.9, "distortion_extent_deg": 120.0, "screen_angle_deg": 0.0,
-           "mean_flow": 0.5}
+    row = {
+        "run_id": "r1",
+        "distortion_magnitude": 1.9,
+        "distortion_extent_deg": 120.0,
+        "screen_angle_deg": 0.0,
+        "mean_flow": 0.5,
+    }
     row.update(kw)
     return row
 
@@ -35,8 +41,9 @@ def test_overlay_model_is_the_chapter_3_model_at_the_same_point():
     settings = mo.model_overlay_settings(MODEL_CFG)
     steady, lin = mo.row_operating_point(COMP_YAML, _row(), settings=settings)
     # Chapter 3's figures build the same point from the config's distortion entry
-    ch3 = ModelSettings.from_config(MODEL_CFG).linear(Compressor.from_yaml(COMP_YAML),
-                                                      Distortion.from_config(MODEL_CFG["distortions"]["d19"]), 0.5)
+    ch3 = ModelSettings.from_config(MODEL_CFG).linear(
+        Compressor.from_yaml(COMP_YAML), Distortion.from_config(MODEL_CFG["distortions"]["d19"]), 0.5
+    )
     assert np.array_equal(np.sort_complex(lin.eigenvalues()), np.sort_complex(ch3.eigenvalues()))
     assert lin.A.shape == ch3.A.shape
     assert steady.mean_flow == pytest.approx(0.5, abs=1e-12)
@@ -110,8 +117,12 @@ def simulator():
 @pytest.fixture(scope="module")
 def ci_rows():
     sheet = read_run_sheet(ROOT / "config" / "campaigns" / "ci.tsv")
-    return {kind: sheet[(sheet["kind"] == kind) & (sheet["distortion_magnitude"] > 0)
-                        & (sheet["rig_variant"] == "nominal")].iloc[0].to_dict() for kind in ("noise", "forced")}
+    return {
+        kind: sheet[(sheet["kind"] == kind) & (sheet["distortion_magnitude"] > 0) & (sheet["rig_variant"] == "nominal")]
+        .iloc[0]
+        .to_dict()
+        for kind in ("noise", "forced")
+    }
 
 
 @pytest.mark.parametrize("kind", ["noise", "forced"])
@@ -120,9 +131,11 @@ def test_simulator_model_at_a_runs_point_is_the_chapter_3_model_and_the_overlays
     (run row) are one model: the same state dimension and the same eigenvalues to 1e-12."""
     row = ci_rows[kind]
     steady, lin = simulator.operating_point(row)
-    ch3 = ModelSettings.from_config(MODEL_CFG).linear(Compressor.from_yaml(COMP_YAML),
-                                                      Distortion.from_config(MODEL_CFG["distortions"][row["distortion"]]),
-                                                      float(row["mean_flow"]))
+    ch3 = ModelSettings.from_config(MODEL_CFG).linear(
+        Compressor.from_yaml(COMP_YAML),
+        Distortion.from_config(MODEL_CFG["distortions"][row["distortion"]]),
+        float(row["mean_flow"]),
+    )
     _, overlay = mo.row_operating_point(COMP_YAML, row, settings=mo.model_overlay_settings(MODEL_CFG))
     assert steady.mean_flow == pytest.approx(float(row["mean_flow"]), abs=1e-12)
     assert lin.A.shape == ch3.A.shape == overlay.A.shape == (1 + 3 * (2 * MODEL_CFG["n_perturbation"] + 1),) * 2
@@ -137,8 +150,12 @@ def test_simulator_turned_screen_is_the_chapter_3_point_turned(simulator, ci_row
     row = dict(ci_rows["noise"], screen_angle_deg=screen)
     steady, lin = simulator.operating_point(row)
     comp = Compressor.from_yaml(COMP_YAML)
-    ch3 = operating_point(comp, Distortion.from_config(MODEL_CFG["distortions"][row["distortion"]]),
-                          float(row["mean_flow"]), ModelSettings.from_config(MODEL_CFG))
+    ch3 = operating_point(
+        comp,
+        Distortion.from_config(MODEL_CFG["distortions"][row["distortion"]]),
+        float(row["mean_flow"]),
+        ModelSettings.from_config(MODEL_CFG),
+    )
     theta = np.linspace(0.0, 2 * np.pi, 73)
     assert np.allclose(steady.flow_at(theta + np.deg2rad(screen)), ch3.steady.flow_at(theta), atol=1e-10, rtol=0)
     assert _same_spectrum(lin.eigenvalues(), ch3.linear.eigenvalues(), 1e-10)

@@ -1,4 +1,5 @@
 """Steady state residuals, convergence with harmonics, throttle operation and the stall point."""
+
 from pathlib import Path
 
 import numpy as np
@@ -6,8 +7,7 @@ import pytest
 import yaml
 
 from analysis import fourier
-from analysis.model import (Compressor, Distortion, SteadyStateError, dc60, linearize, solve_steady_state,
-                            stall_point)
+from analysis.model import Compressor, Distortion, SteadyStateError, dc60, linearize, solve_steady_state, stall_point
 
 COMP = Compressor.mit_three_stage()
 D19 = Distortion.square(1.9, 120, 180)
@@ -133,7 +133,9 @@ def test_basic_model_stall_point_uniform_is_peak_and_distorted_converges():
     assert abs(sp_u.mean_flow - peak) < 1e-5
     # distorted: with modes restricted to dominant harmonic <= 3 the stall point converges with harmonics,
     # and lies above the extended model's (thesis §4.1.2: the basic model predicts a higher stalling flow)
-    v = [stall_point(COMP, D19, model="basic", n_steady=ns, n_perturbation=npt, flow_range=(0.36, 0.62)).mean_flow
-         for ns, npt in [(16, 8), (32, 16), (48, 24)]]
+    v = [
+        stall_point(COMP, D19, model="basic", n_steady=ns, n_perturbation=npt, flow_range=(0.36, 0.62)).mean_flow
+        for ns, npt in [(16, 8), (32, 16), (48, 24)]
+    ]
     assert abs(v[1] - v[2]) < 5e-4 and abs(v[0] - v[2]) < 2e-3
     assert v[2] > stall_point(COMP, D19).mean_flow + 0.02

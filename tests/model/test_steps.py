@@ -6,6 +6,7 @@ eigenvalues). The sweep products it reads are hand-made here with known answers 
 straight line in phi crosses at the line's root; a pole set with a known number inside 2 omega_r), so the rows
 built from them are checked against those answers, not against the step's own output.
 """
+
 import json
 from pathlib import Path
 
@@ -28,8 +29,11 @@ REF = yaml.safe_load(REF_PATH.read_text())
 @pytest.fixture(scope="module")
 def stall_points(tmp_path_factory):
     out = tmp_path_factory.mktemp("model_steps") / "stall_points.json"
-    steps.model_stall_points(StepJob(input={"compressor": str(ROOT / CFG["compressor"])}, output={"json": str(out)},
-                                     params={"model": NUMERICS}))
+    steps.model_stall_points(
+        StepJob(
+            input={"compressor": str(ROOT / CFG["compressor"])}, output={"json": str(out)}, params={"model": NUMERICS}
+        )
+    )
     return out
 
 
@@ -37,26 +41,40 @@ def _sweep_products(d):
     """Hand-made sweep products with known answers."""
     phi = np.linspace(0.45, 0.52, 15)
     roots = {"uniform": 0.4641, "d08": 0.4672, "d19": 0.4855}  # zero_real = 2 (root - phi): NMP below the root
-    zeros = pd.concat([pd.DataFrame({"mean_flow": phi, "zero_real": 2.0 * (r - phi), "distortion": n})
-                       for n, r in roots.items()])
+    zeros = pd.concat(
+        [pd.DataFrame({"mean_flow": phi, "zero_real": 2.0 * (r - phi), "distortion": n}) for n, r in roots.items()]
+    )
     zeros.to_csv(d / "zero.csv", index=False)
     (d / "ext.json").write_text(json.dumps({"pole_crossings_deg": [71.0, 229.0], "pole_max_deg": 136.0}))
     pd.DataFrame({"distortion": ["d08", "d19"], "loss_area_pct": [1.1, 4.0], "loss_mass_pct": [1.2, 4.3]}).to_csv(
-        d / "loss.csv", index=False)
+        d / "loss.csv", index=False
+    )
     # poles: 3 inside |lambda| < 2 with Im >= 0, one inside with Im < 0, two outside
-    pz = pd.DataFrame({"kind": ["pole"] * 6 + ["zero"], "real": [-0.3, 0.0, -0.2, -0.2, -1.9, -0.5, -0.1],
-                       "imag": [0.46, 0.38, 0.85, -0.85, 1.0, 2.5, 0.3]})
+    pz = pd.DataFrame(
+        {
+            "kind": ["pole"] * 6 + ["zero"],
+            "real": [-0.3, 0.0, -0.2, -0.2, -1.9, -0.5, -0.1],
+            "imag": [0.46, 0.38, 0.85, -0.85, 1.0, 2.5, 0.3],
+        }
+    )
     pz.to_csv(d / "pz.csv", index=False)
     return roots
 
 
 def test_thesis_comparison_rows(stall_points, tmp_path):
     roots = _sweep_products(tmp_path)
-    job = StepJob(input={"thesis_reference": str(REF_PATH), "stall_points": str(stall_points),
-                         "zero_sweep": str(tmp_path / "zero.csv"), "extent_sweep": str(tmp_path / "ext.json"),
-                         "peak_loss": str(tmp_path / "loss.csv"), "pole_zero": str(tmp_path / "pz.csv")},
-                  output={"csv": str(tmp_path / "cmp.csv"), "md": str(tmp_path / "cmp.md")},
-                  params={"neutral": "d19"})
+    job = StepJob(
+        input={
+            "thesis_reference": str(REF_PATH),
+            "stall_points": str(stall_points),
+            "zero_sweep": str(tmp_path / "zero.csv"),
+            "extent_sweep": str(tmp_path / "ext.json"),
+            "peak_loss": str(tmp_path / "loss.csv"),
+            "pole_zero": str(tmp_path / "pz.csv"),
+        },
+        output={"csv": str(tmp_path / "cmp.csv"), "md": str(tmp_path / "cmp.md")},
+        params={"neutral": "d19"},
+    )
     steps.model_thesis_comparison(job)
     df = pd.read_csv(tmp_path / "cmp.csv")
     assert (tmp_path / "cmp.md").is_file()
@@ -95,9 +113,11 @@ def test_stall_points_product(stall_points):
 
 
 def test_table_4_1_step_takes_the_experiment_column_from_the_reference(stall_points, tmp_path):
-    job = StepJob(input={"stall_points": str(stall_points), "thesis_reference": str(REF_PATH)},
-                  output={"csv": str(tmp_path / "t41.csv"), "md": str(tmp_path / "t41.md")},
-                  params={"reference": "uniform"})
+    job = StepJob(
+        input={"stall_points": str(stall_points), "thesis_reference": str(REF_PATH)},
+        output={"csv": str(tmp_path / "t41.csv"), "md": str(tmp_path / "t41.md")},
+        params={"reference": "uniform"},
+    )
     steps.model_table_4_1(job)
     text = (tmp_path / "t41.csv").read_text()
     for v in REF["table_4_1_experiment_stall"].values():

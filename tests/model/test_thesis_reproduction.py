@@ -3,6 +3,7 @@
 The thesis values are read from config/thesis_reference.yaml (reference data, never used by code paths).
 Errata (shared/docs/thesis-errata.md) say a correct implementation lands within about +-0.01.
 """
+
 from pathlib import Path
 
 import numpy as np
@@ -13,7 +14,11 @@ from analysis.model import Compressor, Distortion, stall_point
 
 REF = yaml.safe_load((Path(__file__).resolve().parents[2] / "config" / "thesis_reference.yaml").read_text())
 COMP = Compressor.mit_three_stage()
-DISTORTIONS = {"uniform": Distortion.uniform(), "d08": Distortion.square(0.8, 120, 180), "d19": Distortion.square(1.9, 120, 180)}
+DISTORTIONS = {
+    "uniform": Distortion.uniform(),
+    "d08": Distortion.square(0.8, 120, 180),
+    "d19": Distortion.square(1.9, 120, 180),
+}
 
 
 @pytest.fixture(scope="module")

@@ -1,4 +1,5 @@
 """Uniform-flow model against closed forms (domain-notes: Moore-Greitzer eigenvalues; per-harmonic loss lags)."""
+
 import numpy as np
 import pytest
 
@@ -73,8 +74,12 @@ def test_uniform_transfer_function_g_nn_closed_form(model):
         den = (mu + 2.0 / n) * s - slope - 1j * n * COMP.mu_r
         if model == "xhg":
             r = COMP.reaction
-            den = den + (phi0 * r * COMP.loss_slope(phi0) / (COMP.tau_f * COMP.b_r)) / (s + phi0 / (COMP.tau_f * COMP.b_r) - 1j * n)
-            den = den + (phi0 * (1 - r) * COMP.loss_slope(phi0) / (COMP.tau_f * COMP.b_s)) / (s + phi0 / (COMP.tau_f * COMP.b_s))
+            den = den + (phi0 * r * COMP.loss_slope(phi0) / (COMP.tau_f * COMP.b_r)) / (
+                s + phi0 / (COMP.tau_f * COMP.b_r) - 1j * n
+            )
+            den = den + (phi0 * (1 - r) * COMP.loss_slope(phi0) / (COMP.tau_f * COMP.b_s)) / (
+                s + phi0 / (COMP.tau_f * COMP.b_s)
+            )
         num = COMP.dpsi_dgamma(phi0) + 1j * ma * phi0 * (1 + n * ma / 2) * s
         expected = np.exp(n * COMP.x_m) * (num / den - 1j * n * ma * phi0)
         np.testing.assert_allclose(g[i, i], expected, rtol=1e-9)
@@ -126,7 +131,7 @@ def test_zeros_of_g11_are_where_the_transfer_function_vanishes():
     lin = linearize(op, 8)
     z = lin.zeros(1)
     A, b, c, d = lin.complex_siso(1, 1)
-    near = z[np.argsort(np.abs(z - 1j))][:3]   # zeros near 1 omega_r
+    near = z[np.argsort(np.abs(z - 1j))][:3]  # zeros near 1 omega_r
     for zk in near:
         g = c @ np.linalg.solve(zk * np.eye(A.shape[0]) - A, b) + d
         assert abs(g) < 1e-6 * (abs(d) + 1)

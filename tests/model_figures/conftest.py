@@ -1,4 +1,5 @@
 """Fixtures of the model-figure tests (sweeps, figure data, tables)."""
+
 import os
 
 # Small dense matrices: one BLAS thread (effective only if numpy is not imported yet; `make test` exports it).

@@ -10,6 +10,7 @@ Per harmonic (phi = delta phi_n, AGV gamma = delta gamma_n, uniform steady flow 
     s l_s = a_s L_s' phi - a_s l_s,            a_s = phi0 / (tau_f b_s),  L_s' = (1 - r)(psi_i - psi)'
     y = exp(n x_m) (phi - i n mu_a phi0 gamma),   e = i mu_a phi0 (1 + n mu_a / 2)
 """
+
 import numpy as np
 
 MU_R, MU_S, MU_I, MU_A = 0.6792, 0.3335, 0.0709, 0.2863

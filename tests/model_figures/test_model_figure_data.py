@@ -1,4 +1,5 @@
 """Figure data (Figs. 3.2-3.6, 4.10, 4.11, 5.1) and tables: physics checks and plot structure."""
+
 import json
 
 import numpy as np
@@ -18,8 +19,10 @@ from model_figures_closed_form import DPSI_DGAMMA, PSI, PSI_I, uniform_eigenvalu
 @pytest.fixture(scope="module")
 def neutral(compressor, settings):
     """Stall points (neutral stability) for uniform flow and 1.9 dynamic heads."""
-    return {"uniform": settings.stall_point(compressor, Distortion.uniform()),
-            "d19": settings.stall_point(compressor, Distortion.square(1.9, 120.0))}
+    return {
+        "uniform": settings.stall_point(compressor, Distortion.uniform()),
+        "d19": settings.stall_point(compressor, Distortion.square(1.9, 120.0)),
+    }
 
 
 def test_characteristics_data_is_table_3_2(compressor):
@@ -139,8 +142,9 @@ def test_tables(compressor):
     t32 = F.table_3_2(compressor).set_index("symbol")
     assert t32.loc["mu_r", "value"] == 0.6792 and t32.loc["tau_f", "value"] == 1.5
     assert t32.loc["psi", "value"] == "-10.07 phi^2 +9.4306 phi -1.1849"
-    t41 = F.table_4_1({"uniform": 0.46, "d19": 0.47}, {"uniform": "uniform", "d19": "1.9"},
-                      {"uniform": 0.460, "d19": 0.480})
+    t41 = F.table_4_1(
+        {"uniform": 0.46, "d19": 0.47}, {"uniform": "uniform", "d19": "1.9"}, {"uniform": 0.460, "d19": 0.480}
+    )
     assert t41["increase_pct_stallscope"].tolist() == pytest.approx([0.0, 100 * (0.47 / 0.46 - 1)])
     assert t41["increase_pct_experiment_thesis"].tolist() == pytest.approx([0.0, 100 * (0.48 / 0.46 - 1)])
     cmp = F.thesis_comparison([("a", 1.0, 1.5)])

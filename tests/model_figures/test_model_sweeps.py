@@ -1,10 +1,18 @@
 """Sweeps of the extended model (Figs. 3.7, 3.8, 4.7-4.8) checked against independent results."""
+
 import numpy as np
 import pytest
 
 from analysis.model import Distortion
 from analysis.model.sweeps import (
-    Sweep, dominant_zero, extent_sweep, flow_sweep, peak_pressure_loss, sign_changes, speed_line, track_zeros,
+    Sweep,
+    dominant_zero,
+    extent_sweep,
+    flow_sweep,
+    peak_pressure_loss,
+    sign_changes,
+    speed_line,
+    track_zeros,
 )
 
 from model_figures_closed_form import PSI, uniform_eigenvalues, uniform_g_nn_zeros
@@ -38,9 +46,11 @@ def test_uniform_dominant_zero_matches_closed_form_over_flow(compressor, setting
         assert z == pytest.approx(inband[0], abs=1e-8)
     # non-minimum phase below phi = 0.464 (thesis §3.7): root of Re z(phi) of the closed form
     from scipy.optimize import brentq
+
     def re(phi):
         zz = uniform_g_nn_zeros(phi, 1)
         return zz[np.argmax(zz.imag)].real
+
     crossing = brentq(re, 0.455, 0.52)
     sw_fine = flow_sweep(compressor, Distortion.uniform(), np.linspace(0.46, 0.47, 11), settings=settings)
     assert sw_fine.crossings("zero") == pytest.approx([crossing], abs=2e-5)
@@ -93,8 +103,8 @@ def test_tracked_zero_is_a_zero_and_continuous(compressor, coarse):
 
 def test_track_zeros_follows_branches_through_a_near_crossing():
     t = np.linspace(-1, 1, 21)
-    a = t + 1j * (1 + 0.02 * t)          # branch moving right
-    b = -t + 1j * (1 - 0.02 * t)         # branch moving left, passing 0.02 from a at t = 0
+    a = t + 1j * (1 + 0.02 * t)  # branch moving right
+    b = -t + 1j * (1 - 0.02 * t)  # branch moving left, passing 0.02 from a at t = 0
     cands = [np.array([bb, aa]) for aa, bb in zip(a, b)]
     tracked = track_zeros(cands, a[0], t)
     assert tracked == pytest.approx(a, abs=1e-12)
@@ -125,8 +135,10 @@ def test_uniform_speed_line_is_psi(compressor, settings):
 
 def test_peak_pressure_loss(compressor, coarse):
     flows = np.linspace(0.44, 0.56, 13)
-    lines = {"uniform": speed_line(compressor, Distortion.uniform(), flows, settings=coarse),
-             "d19": speed_line(compressor, Distortion.square(1.9, 120), flows, settings=coarse)}
+    lines = {
+        "uniform": speed_line(compressor, Distortion.uniform(), flows, settings=coarse),
+        "d19": speed_line(compressor, Distortion.square(1.9, 120), flows, settings=coarse),
+    }
     df = peak_pressure_loss(lines).set_index("distortion")
     assert df.loc["uniform", "loss_area_pct"] == 0.0
     # distortion lowers the peak and raises the stall flow (thesis §4.1.2: 4.4 % and 2.0 % for the XHG model)

@@ -1,4 +1,5 @@
 """The model part of the workflow: config keys, schema and the DAG of the model rules (dry run only)."""
+
 import shutil
 import subprocess
 import sys
@@ -49,11 +50,26 @@ def test_model_rules_dry_run():
     snakemake = shutil.which("snakemake", path=str(Path(sys.executable).parent)) or shutil.which("snakemake")
     if snakemake is None:
         pytest.skip("snakemake not installed")
-    targets = ["reports/tables/thesis_comparison.csv", "reports/figures/fig_3_4.png", "reports/figures/fig_3_6.png",
-               "reports/figures/fig_4_10.png", "reports/figures/fig_4_8.png", "reports/tables/table_3_2.md"]
-    res = subprocess.run([snakemake, "-n", "--forceall", *targets], cwd=ROOT, capture_output=True,
-                         text=True, timeout=120)
+    targets = [
+        "reports/tables/thesis_comparison.csv",
+        "reports/figures/fig_3_4.png",
+        "reports/figures/fig_3_6.png",
+        "reports/figures/fig_4_10.png",
+        "reports/figures/fig_4_8.png",
+        "reports/tables/table_3_2.md",
+    ]
+    res = subprocess.run(
+        [snakemake, "-n", "--forceall", *targets], cwd=ROOT, capture_output=True, text=True, timeout=120
+    )
     assert res.returncode == 0, res.stderr[-2000:]
-    for rule in ("model_stall_points", "model_mode_shapes", "model_extent_sweep", "model_zero_sweep",
-                 "model_speed_lines", "model_pole_zero", "model_thesis_comparison", "model_table_3_2"):
+    for rule in (
+        "model_stall_points",
+        "model_mode_shapes",
+        "model_extent_sweep",
+        "model_zero_sweep",
+        "model_speed_lines",
+        "model_pole_zero",
+        "model_thesis_comparison",
+        "model_table_3_2",
+    ):
         assert rule in res.stdout

@@ -4,6 +4,7 @@ Checked against the properties the workflow relies on (issue 11): every run in e
 the record-time budget; one operating-point set per forced batch (its transfer function is one job's input);
 appending a run changes only the last batch of its group; a failing run is named, not skipped.
 """
+
 from __future__ import annotations
 
 import json
@@ -73,14 +74,29 @@ def test_bad_budget_is_refused(thesis_sheet, kwargs):
 def test_a_failing_run_is_named_and_the_others_still_run(tmp_path):
     """Two runs, one with no raw folder: the job fails, the log names that run and the error, the other run is tried."""
     good_dir = ROOT / "data" / "raw" / "sample" / "steady_d19_0.500"
-    plan = [{"run_id": "steady_d19_0.500", "run_dir": str(good_dir), "interim": str(tmp_path / "good.h5")},
-            {"run_id": "missing_run", "run_dir": str(tmp_path / "missing_run"), "interim": str(tmp_path / "bad.h5")}]
+    plan = [
+        {"run_id": "steady_d19_0.500", "run_dir": str(good_dir), "interim": str(tmp_path / "good.h5")},
+        {"run_id": "missing_run", "run_dir": str(tmp_path / "missing_run"), "interim": str(tmp_path / "bad.h5")},
+    ]
     log = tmp_path / "job.log"
-    spec = {"name": "processing_ingest_test", "params": {"runs": plan, "ingest_settings": {
-        "rig": str(ROOT / "config" / "rigs" / "mit_three_stage.yaml"), "plausibility": None, "consistency": None}},
-        "log": str(log)}
-    proc = subprocess.run([sys.executable, "-m", "analysis.jobs", "analysis.processing.steps:ingest_batch", json.dumps(spec)],
-                          capture_output=True, text=True, cwd=ROOT)
+    spec = {
+        "name": "processing_ingest_test",
+        "params": {
+            "runs": plan,
+            "ingest_settings": {
+                "rig": str(ROOT / "config" / "rigs" / "mit_three_stage.yaml"),
+                "plausibility": None,
+                "consistency": None,
+            },
+        },
+        "log": str(log),
+    }
+    proc = subprocess.run(
+        [sys.executable, "-m", "analysis.jobs", "analysis.processing.steps:ingest_batch", json.dumps(spec)],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+    )
     assert proc.returncode == 1
     text = log.read_text()
     assert "1 of 2 run(s) failed to ingest" in text and "missing_run:" in text
@@ -91,7 +107,9 @@ def test_a_failing_run_is_named_and_the_others_still_run(tmp_path):
 
 
 def test_runner_refuses_targets_outside_the_package():
-    proc = subprocess.run([sys.executable, "-m", "analysis.jobs", "os:system", "{}"], capture_output=True, text=True, cwd=ROOT)
+    proc = subprocess.run(
+        [sys.executable, "-m", "analysis.jobs", "os:system", "{}"], capture_output=True, text=True, cwd=ROOT
+    )
     assert proc.returncode != 0 and "analysis.<module>:<function>" in proc.stderr
 
 
@@ -101,23 +119,38 @@ def test_batch_summary_digests_every_file_and_a_failed_batch_writes_none(tmp_pat
     import hashlib
 
     good_dir = ROOT / "data" / "raw" / "sample" / "steady_d19_0.500"
-    settings = {"rig": str(ROOT / "config" / "rigs" / "mit_three_stage.yaml"), "plausibility": None, "consistency": None}
+    settings = {
+        "rig": str(ROOT / "config" / "rigs" / "mit_three_stage.yaml"),
+        "plausibility": None,
+        "consistency": None,
+    }
 
     def job(plan, summary):
-        spec = {"name": "processing_ingest_test", "params": {"runs": plan, "ingest_settings": settings},
-                "output": {"summary": str(summary), "files": [e["interim"] for e in plan],
-                           "folders": [str(good_dir)]},
-                "log": str(tmp_path / "job.log")}
-        return subprocess.run([sys.executable, "-m", "analysis.jobs", "analysis.processing.steps:ingest_batch",
-                               json.dumps(spec)], capture_output=True, text=True, cwd=ROOT)
+        spec = {
+            "name": "processing_ingest_test",
+            "params": {"runs": plan, "ingest_settings": settings},
+            "output": {"summary": str(summary), "files": [e["interim"] for e in plan], "folders": [str(good_dir)]},
+            "log": str(tmp_path / "job.log"),
+        }
+        return subprocess.run(
+            [sys.executable, "-m", "analysis.jobs", "analysis.processing.steps:ingest_batch", json.dumps(spec)],
+            capture_output=True,
+            text=True,
+            cwd=ROOT,
+        )
 
     good = [{"run_id": "steady_d19_0.500", "run_dir": str(good_dir), "interim": str(tmp_path / "good.h5")}]
     proc = job(good, tmp_path / "batches" / "ok.json")
     assert proc.returncode == 0, proc.stderr[-2000:]
     summary = json.loads((tmp_path / "batches" / "ok.json").read_text())
-    expected = {str(p): hashlib.sha256(p.read_bytes()).hexdigest()
-                for p in [tmp_path / "good.h5", *sorted(good_dir.iterdir())] if p.is_file()}
+    expected = {
+        str(p): hashlib.sha256(p.read_bytes()).hexdigest()
+        for p in [tmp_path / "good.h5", *sorted(good_dir.iterdir())]
+        if p.is_file()
+    }
     assert summary["files"] == expected and len(expected) >= 4
-    bad = good + [{"run_id": "missing_run", "run_dir": str(tmp_path / "missing_run"), "interim": str(tmp_path / "bad.h5")}]
+    bad = good + [
+        {"run_id": "missing_run", "run_dir": str(tmp_path / "missing_run"), "interim": str(tmp_path / "bad.h5")}
+    ]
     assert job(bad, tmp_path / "batches" / "bad.json").returncode == 1
     assert not (tmp_path / "batches" / "bad.json").exists()

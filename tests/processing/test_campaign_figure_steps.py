@@ -1,4 +1,5 @@
 """The campaign figure steps (analysis.processing.steps) and the stall tables (analysis.processing.stall)."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -20,10 +21,17 @@ def test_spectra_figures_without_runs_are_placeholders(tmp_path):
 
 
 def test_table_4_1_means_per_distortion_and_controller():
-    runs = pd.DataFrame({"run_id": ["a", "b", "c"], "distortion": ["uniform", "uniform", "d19"],
-                         "controller": ["none", "none", "none"], "phi_stall_experiment": [0.46, 0.47, 0.50],
-                         "phi_stall_XHG": [0.455, 0.455, 0.49], "experiment_change_pct": [0.0, 2.0, 8.0],
-                         "XHG_change_pct": [0.0, 0.0, 7.7]})
+    runs = pd.DataFrame(
+        {
+            "run_id": ["a", "b", "c"],
+            "distortion": ["uniform", "uniform", "d19"],
+            "controller": ["none", "none", "none"],
+            "phi_stall_experiment": [0.46, 0.47, 0.50],
+            "phi_stall_XHG": [0.455, 0.455, 0.49],
+            "experiment_change_pct": [0.0, 2.0, 8.0],
+            "XHG_change_pct": [0.0, 0.0, 7.7],
+        }
+    )
     t = stall.table_4_1(runs).set_index("distortion")
     assert t.loc["uniform", "phi_stall_experiment"] == pytest.approx(0.465)
     assert t.loc["uniform", "experiment_runs"] == 2 and t.loc["d19", "experiment_runs"] == 1

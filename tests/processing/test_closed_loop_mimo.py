@@ -1,4 +1,5 @@
 """The closed-loop MIMO estimator G = G2 G1^-1 (thesis Eqs. C.14-C.27) on synthetic loops with a known plant."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -67,7 +68,9 @@ def _runs(G, K, R, sign_freq=0.4):
         u = z[:4]  # [u0, u1..u3] at +f; conj(u1..u3)(+f) = conj(u(-f))
         u_m = np.concatenate([[np.conj(z[0])], np.conj(z[4:])])
         r_p = R[:, j]
-        rc = RunCorrelation(f"r{j}", 40 * sign_freq, 40.0, u, u_m, Y[:, j], Y[:, j], np.zeros(n_out), np.zeros(n_out), win, 100.0)
+        rc = RunCorrelation(
+            f"r{j}", 40 * sign_freq, 40.0, u, u_m, Y[:, j], Y[:, j], np.zeros(n_out), np.zeros(n_out), win, 100.0
+        )
         rc.r_aug_plus, rc.r_aug_minus = r_p, r_p
         rc.csd_plus = rc.csd_minus = 1e-6 * np.eye(n_out + n_in)
         rc.csd_n_segments = 10

@@ -1,4 +1,5 @@
 """Estimators of the processing stage on signals with known answers."""
+
 import numpy as np
 import pytest
 from scipy import signal
@@ -211,7 +212,7 @@ def test_assemble_co_and_counter_rotating():
     np.testing.assert_allclose(frd.conjugate[1, 1], [h_conj, h_conj], atol=1e-9)
 
 
-def simulate_proportional_loop(n=2 ** 17, k=1.5, seed=3, noise=0.5):
+def simulate_proportional_loop(n=2**17, k=1.5, seed=3, noise=0.5):
     """Discrete plant y = a y[-1] + b u[-1] + v; u = r - k y (proportional feedback), white r and v."""
     from scipy.signal import lfilter
 

@@ -1,4 +1,5 @@
 """Ingest -> calibration -> harmonics -> sine correlation on a hand-made raw run with known gain."""
+
 import numpy as np
 import pytest
 
@@ -90,7 +91,9 @@ def test_agv_clock_alignment_from_command_steps(tmp_path, drift_ppm, offset):
 
     run_dir, _ = syn.write_forced_run(tmp_path / "raw", drift_ppm=drift_ppm, clock_offset=offset, duration_s=20)
     hw, agv = rf.read_hotwire_log(run_dir / "hotwire.h5"), rf.read_agv_log(run_dir / "agv.h5")
-    c = ingest.align_agv_clock(agv.time, agv.commanded_deg, agv.trigger_time, hw.trigger_time, hw.time[0], 500.0, 2000.0)
+    c = ingest.align_agv_clock(
+        agv.time, agv.commanded_deg, agv.trigger_time, hw.trigger_time, hw.time[0], 500.0, 2000.0
+    )
     assert c.method == "command steps"
     t = np.linspace(0, 20, 5)
     err = c.offset + c.rate * t - (t * (1 + drift_ppm * 1e-6) + offset)

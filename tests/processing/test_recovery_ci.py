@@ -1,4 +1,5 @@
 """Ground-truth recovery on the simulated ``ci`` campaign (the only processing tests that read the truth)."""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -27,18 +28,27 @@ def ci_processed(ci_campaign, tmp_path_factory):
     for rid in sheet["run_id"]:
         stages.run_ingest(ci_campaign.raw / rid, out / "interim" / f"{rid}.h5")
     cal = [out / "interim" / f"{r}.h5" for r in ci_campaign.runs("calibration")]
-    stages.run_calibration(cal, out / "calibration.json", pitot_angles_deg=rig["pitot_angles_deg"], hw_cfg=rig["hotwire"])
+    stages.run_calibration(
+        cal, out / "calibration.json", pitot_angles_deg=rig["pitot_angles_deg"], hw_cfg=rig["hotwire"]
+    )
     dyn = [r for r in sheet["run_id"] if sheet.set_index("run_id").loc[r, "kind"] in ("noise", "forced", "stall")]
     for rid in dyn:
-        stages.run_process(out / "interim" / f"{rid}.h5", out / "calibration.json", out / "runs" / f"{rid}.h5",
-                           mean_radius_m=rig["mean_radius_m"], hw_cfg=rig["hotwire"], vane_sector_deg=rig["vane_sector_deg"])
+        stages.run_process(
+            out / "interim" / f"{rid}.h5",
+            out / "calibration.json",
+            out / "runs" / f"{rid}.h5",
+            mean_radius_m=rig["mean_radius_m"],
+            hw_cfg=rig["hotwire"],
+            vane_sector_deg=rig["vane_sector_deg"],
+        )
     spectra = {}
     for rid in ci_campaign.runs("noise") + ci_campaign.runs("stall"):
         spectra[rid] = stages.run_spectra_stage(out / "runs" / f"{rid}.h5", out / "spectra" / f"{rid}.npz")
     frds = {}
     for name, runs in opsets(sheet).items():
-        frds[name] = stages.run_transfer_stage([out / "runs" / f"{r}.h5" for r in runs], sheet, name, out / "frd" / f"{name}.npz",
-                                               anti_alias=AA)
+        frds[name] = stages.run_transfer_stage(
+            [out / "runs" / f"{r}.h5" for r in runs], sheet, name, out / "frd" / f"{name}.npz", anti_alias=AA
+        )
     return SimpleNamespace(out=out, spectra=spectra, frds=frds, dyn=dyn, ci=ci_campaign)
 
 
@@ -80,7 +90,9 @@ def test_phase_speed_of_harmonic_1_before_stall(ci_processed):
 
 
 def _tf(ci_processed):
-    return rec.tf_recovery(sorted((ci_processed.out / "frd").glob("*.npz")), ci_processed.ci.truth, ci_processed.out / "interim")
+    return rec.tf_recovery(
+        sorted((ci_processed.out / "frd").glob("*.npz")), ci_processed.ci.truth, ci_processed.out / "interim"
+    )
 
 
 def test_transfer_function_points_within_their_std(ci_processed):
@@ -100,7 +112,9 @@ def test_transfer_function_points_within_std_plus_3pct(ci_processed):
 
 def test_closed_loop_direct_biased_indirect_at_reference(ci_processed):
     rid = ci_processed.ci.runs("forced", controller="DF")[0]
-    r = rec.closed_loop_direct_vs_indirect(ci_processed.out / "runs" / f"{rid}.h5", ci_processed.ci.truth, ci_processed.out / "interim")
+    r = rec.closed_loop_direct_vs_indirect(
+        ci_processed.out / "runs" / f"{rid}.h5", ci_processed.ci.truth, ci_processed.out / "interim"
+    )
     assert r["median_rel_error_direct"] > 0.5  # u -> y under feedback: biased (thesis App. C.2)
     # one reference only: the loop-driven conjugate/other channels (~13 %, ~6 %) remain in the estimate
     assert r["rel_error_indirect"] < 0.2
@@ -126,7 +140,9 @@ def test_closed_loop_mimo_indirect_unbiased_direct_biased(ci_processed):
     estimate G2 G1^-1 matches the truth within 2.5 reported STDs for every entry with |G| > -40 dB, while the
     direct H1 u -> y estimate of the same runs is off by far more (> 20 % and > 5 STD on g_11)."""
     name = next(n for n in ci_processed.frds if n.endswith("_DF"))
-    res = rec.closed_loop_mimo_recovery([ci_processed.out / "frd" / f"{name}.npz"], ci_processed.ci.truth, ci_processed.out / "interim")
+    res = rec.closed_loop_mimo_recovery(
+        [ci_processed.out / "frd" / f"{name}.npz"], ci_processed.ci.truth, ci_processed.out / "interim"
+    )
     assert {round(m["frequency"], 2) for m in res} == {-0.4, 0.4}
     for m in res:
         assert m["n_strong"] >= 10
@@ -162,11 +178,24 @@ def test_bad_input_reported_in_run_report(ci_processed, tmp_path):
     rig = stages.rig_settings(PROC)
     flags = stages.run_ingest(run_dir, tmp_path / "interim" / f"{rid}.h5")
     assert any("dead" in f for f in flags) and any("ADC rail" in f for f in flags)
-    p = stages.run_process(tmp_path / "interim" / f"{rid}.h5", ci_processed.out / "calibration.json", tmp_path / "runs" / f"{rid}.h5",
-                           mean_radius_m=rig["mean_radius_m"], hw_cfg=rig["hotwire"], vane_sector_deg=rig["vane_sector_deg"])
+    p = stages.run_process(
+        tmp_path / "interim" / f"{rid}.h5",
+        ci_processed.out / "calibration.json",
+        tmp_path / "runs" / f"{rid}.h5",
+        mean_radius_m=rig["mean_radius_m"],
+        hw_cfg=rig["hotwire"],
+        vane_sector_deg=rig["vane_sector_deg"],
+    )
     assert not p.valid[4]
-    html_path = write_run_report({"interim": tmp_path / "interim" / f"{rid}.h5", "calibration": ci_processed.out / "calibration.json",
-                                  "processed": tmp_path / "runs" / f"{rid}.h5"}, tmp_path / "report.html", {})
+    html_path = write_run_report(
+        {
+            "interim": tmp_path / "interim" / f"{rid}.h5",
+            "calibration": ci_processed.out / "calibration.json",
+            "processed": tmp_path / "runs" / f"{rid}.h5",
+        },
+        tmp_path / "report.html",
+        {},
+    )
     text = html_path.read_text()
     assert "found dead" in text and "ADC rail" in text and "uses 15 of 16 wires" in text
     assert "Transfer-function point" in text and "non-finite" in text

@@ -27,14 +27,28 @@ pytestmark = pytest.mark.slow
 REPO = Path(__file__).resolve().parents[2]
 PROC = {"compressor": "config/compressors/mit_three_stage.yaml", "rig": "config/rigs/mit_three_stage.yaml"}
 AA = {"order": 4, "cutoff_hz": 200.0}
-FLOWS = (0.4658, 0.470)                     # the model's uniform stall point (0.4612) + 1 %, and the thesis's 0.470
+FLOWS = (0.4658, 0.470)  # the model's uniform stall point (0.4612) + 1 %, and the thesis's 0.470
 
 
 def _programme(flows, scales):
-    return {"calibration": {"distortions": ["uniform"]},
-            "forced": {"settle_s": 2.0, "duration_s": 6.0, "frequencies": [0.2], "sets": [
-                {"distortions": ["uniform"], "mean_flows": list(flows), "harmonics": [0, 1], "directions": ["co"],
-                 "max_response": 0.0025, "amplitude_scales": list(scales)}]}}
+    return {
+        "calibration": {"distortions": ["uniform"]},
+        "forced": {
+            "settle_s": 2.0,
+            "duration_s": 6.0,
+            "frequencies": [0.2],
+            "sets": [
+                {
+                    "distortions": ["uniform"],
+                    "mean_flows": list(flows),
+                    "harmonics": [0, 1],
+                    "directions": ["co"],
+                    "max_response": 0.0025,
+                    "amplitude_scales": list(scales),
+                }
+            ],
+        },
+    }
 
 
 @pytest.fixture(scope="module")
@@ -64,19 +78,30 @@ def coupling(tmp_path_factory):
             cal = [out / "interim" / f"{r}.h5" for r in sheet[sheet["kind"] == "calibration"]["run_id"]]
             stages.run_calibration(cal, cal_json, pitot_angles_deg=rs["pitot_angles_deg"], hw_cfg=rs["hotwire"])
         for rid in sheet[sheet["kind"] == "forced"]["run_id"]:
-            stages.run_process(out / "interim" / f"{rid}.h5", cal_json, out / "runs" / f"{rid}.h5",
-                               mean_radius_m=rs["mean_radius_m"], hw_cfg=rs["hotwire"], vane_sector_deg=rs["vane_sector_deg"])
+            stages.run_process(
+                out / "interim" / f"{rid}.h5",
+                cal_json,
+                out / "runs" / f"{rid}.h5",
+                mean_radius_m=rs["mean_radius_m"],
+                hw_cfg=rs["hotwire"],
+                vane_sector_deg=rs["vane_sector_deg"],
+            )
         for opset, runs in opsets(sheet).items():
-            frds[(name, opset)] = stages.run_transfer_stage([out / "runs" / f"{r}.h5" for r in runs], sheet, opset,
-                                                            out / "frd" / f"{opset}.npz", anti_alias=AA)
+            frds[(name, opset)] = stages.run_transfer_stage(
+                [out / "runs" / f"{r}.h5" for r in runs], sheet, opset, out / "frd" / f"{opset}.npz", anti_alias=AA
+            )
     return frds, comp
 
 
 def test_five_sets(coupling):
     frds, _ = coupling
-    assert sorted(frds) == [("off", "uniform_phi0.466x2_none"), ("on", "uniform_phi0.466_none"),
-                            ("on", "uniform_phi0.466x2_none"), ("on", "uniform_phi0.470_none"),
-                            ("on", "uniform_phi0.470x2_none")]
+    assert sorted(frds) == [
+        ("off", "uniform_phi0.466x2_none"),
+        ("on", "uniform_phi0.466_none"),
+        ("on", "uniform_phi0.466x2_none"),
+        ("on", "uniform_phi0.470_none"),
+        ("on", "uniform_phi0.470x2_none"),
+    ]
 
 
 def test_off_diagonal_consistent_with_zero_at_every_amplitude(coupling):
@@ -102,8 +127,9 @@ def test_off_diagonal_consistent_with_zero_at_every_amplitude(coupling):
 def test_diagonal_matches_the_linear_model(coupling):
     frds, comp = coupling
     for key, frd in frds.items():
-        lin = linearize(solve_steady_state(comp, Distortion.uniform(), mean_flow=float(frd.metadata["mean_flow"]),
-                                           n_steady=32), 16)
+        lin = linearize(
+            solve_steady_state(comp, Distortion.uniform(), mean_flow=float(frd.metadata["mean_flow"]), n_steady=32), 16
+        )
         G = lin.transfer_function(frd.frequency)
         for q in (0, 1):
             ok = np.isfinite(frd.response[q, q])

@@ -6,6 +6,7 @@
 * y = h x: S_xy / S_xx = h at every frequency.
 The PSD, the cross-spectral matrix and H1 estimators are built on it, so they agree with each other and these.
 """
+
 import numpy as np
 import pytest
 

@@ -1,4 +1,5 @@
 """Static checks of the processing stage's workflow files (catalog, schema, rules) — no workflow run."""
+
 from pathlib import Path
 
 import yaml

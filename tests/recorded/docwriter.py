@@ -154,15 +154,29 @@ def write_hotwire(path, *, E, t0, f_rot_series, screen_deg, trigger_id, run_id, 
     with _h5(path) as f:
         _root(f, "stallscope-hotwire", run_id, campaign, T0, start)
         g = f.create_group("acquisition").create_group("hotwire")
-        _ds(g, "data", counts, "V", conversion=CONVERSION, offset=0.0, adc_bits=16,
-            filter="4th-order Bessel, 200 Hz (-3 dB)")
+        _ds(
+            g,
+            "data",
+            counts,
+            "V",
+            conversion=CONVERSION,
+            offset=0.0,
+            adc_bits=16,
+            filter="4th-order Bessel, 200 Hz (-3 dB)",
+        )
         _ds(g, "starting_time", float(t0), "s", rate=FS_HW, clock="daq")
         _ds(g, "sensor_angles", HW_ANGLES, "deg")
         _ds(g, "probe_ids", np.array([f"HW{k + 1:02d}".encode() for k in range(16)]), "none")
         _ds(g, "axial_station", -0.6, "mean radii")
         acq = f["acquisition"]
-        _ds(acq.create_group("rotor_pickup"), "data", (f_rot_series * 60 * 0.001).astype(np.float32), "V",
-            teeth=60, volts_per_hz=0.001)
+        _ds(
+            acq.create_group("rotor_pickup"),
+            "data",
+            (f_rot_series * 60 * 0.001).astype(np.float32),
+            "V",
+            teeth=60,
+            volts_per_hz=0.001,
+        )
         _ds(acq.create_group("throttle"), "data", np.full(E.shape[0], 0.5, np.float32), "fraction open")
         _ds(acq.create_group("trigger"), "time", float(t0), "s", trigger_id=int(trigger_id), clock="daq")
         _ds(f.create_group("general"), "screen_angle", float(screen_deg), "deg")
@@ -170,10 +184,18 @@ def write_hotwire(path, *, E, t0, f_rot_series, screen_deg, trigger_id, run_id, 
 
 def write_scan(path, *, run_id, start, screen_deg, p_amb, T, pressures_Pa: dict):
     """``scanivalve*.txt``: header + ``port, channel, pressure`` (inH2O), ports in the documented order."""
-    lines = ["# Scanivalve DSA scan", "# scanner: Scanivalve 48-channel, reference port vented to ambient",
-             f"# run_id: {run_id}", f"# date: {start}", "# unit: inH2O", f"# screen_angle: {screen_deg:.3f} deg",
-             f"# ambient_pressure: {p_amb:.1f} Pa", f"# ambient_temperature: {T:.3f} K", "# samples_averaged: 64",
-             "port\tchannel\tpressure"]
+    lines = [
+        "# Scanivalve DSA scan",
+        "# scanner: Scanivalve 48-channel, reference port vented to ambient",
+        f"# run_id: {run_id}",
+        f"# date: {start}",
+        "# unit: inH2O",
+        f"# screen_angle: {screen_deg:.3f} deg",
+        f"# ambient_pressure: {p_amb:.1f} Pa",
+        f"# ambient_temperature: {T:.3f} K",
+        "# samples_averaged: 64",
+        "port\tchannel\tpressure",
+    ]
     for port, (ch, p) in enumerate(pressures_Pa.items(), start=1):
         lines.append(f"{port}\t{ch}\t{p / INH2O:.7f}")
     Path(path).write_text("\n".join(lines) + "\n")
@@ -207,32 +229,104 @@ def write_agv(path, *, t_daq_ticks_fn, counts, commanded, t_c0, trigger_ctrl, tr
         _ds(g, "starting_time", float(t_c0), "s", rate=FS_AGV, clock="servo controller")
         _ds(acq.create_group("commanded"), "data", commanded.astype(np.float32), "deg")
         _ds(acq, "vane_angles", VANE_ANGLES, "deg")
-        _ds(acq.create_group("trigger"), "time", float(trigger_ctrl), "s", trigger_id=int(trigger_id), clock="servo controller")
+        _ds(
+            acq.create_group("trigger"),
+            "time",
+            float(trigger_ctrl),
+            "s",
+            trigger_id=int(trigger_id),
+            clock="servo controller",
+        )
 
 
 # ------------------------------------------------------------------------------------------ spec
-SHEET_COLUMNS = ["run_id", "kind", "distortion", "distortion_magnitude", "distortion_extent_deg", "screen_angle_deg",
-                 "mean_flow", "end_flow", "flow_label", "controller", "excitation_harmonic", "excitation_frequency",
-                 "excitation_amplitude_deg", "excitation_direction", "rotor_speed_rpm", "screen_step_deg", "duration_s",
-                 "settle_s"]
+SHEET_COLUMNS = [
+    "run_id",
+    "kind",
+    "distortion",
+    "distortion_magnitude",
+    "distortion_extent_deg",
+    "screen_angle_deg",
+    "mean_flow",
+    "end_flow",
+    "flow_label",
+    "controller",
+    "excitation_harmonic",
+    "excitation_frequency",
+    "excitation_amplitude_deg",
+    "excitation_direction",
+    "rotor_speed_rpm",
+    "screen_step_deg",
+    "duration_s",
+    "settle_s",
+]
 
 
-def standard_spec(seed: int, *, forced=((0.4, "counter"), (0.8, "counter"), (0.4, "co")), duration_s: float = 4.0,
-                  noise_phi: float = 0.004, coherent_noise: float = 0.002, amplitude_deg: float = 2.0,
-                  mean_flow: float = 0.50, noise_run: bool = True, steady_run: bool = True, cal_record_s: float = 1.0,
-                  scan_noise_Pa: float = 0.1, clock=None, campaign: str = "docwriter") -> dict:
+def standard_spec(
+    seed: int,
+    *,
+    forced=((0.4, "counter"), (0.8, "counter"), (0.4, "co")),
+    duration_s: float = 4.0,
+    noise_phi: float = 0.004,
+    coherent_noise: float = 0.002,
+    amplitude_deg: float = 2.0,
+    mean_flow: float = 0.50,
+    noise_run: bool = True,
+    steady_run: bool = True,
+    cal_record_s: float = 1.0,
+    scan_noise_Pa: float = 0.1,
+    clock=None,
+    campaign: str = "docwriter",
+) -> dict:
     """A campaign spec (plain dict; every key is read by :func:`write_campaign`)."""
-    runs = [{"run_id": f"cal_{rpm}", "kind": "calibration", "rpm": rpm, "mean_flow": phi, "duration_s": cal_record_s}
-            for rpm, phi in ((600, 0.50), (1500, 0.60), (2400, 0.78))]
+    runs = [
+        {"run_id": f"cal_{rpm}", "kind": "calibration", "rpm": rpm, "mean_flow": phi, "duration_s": cal_record_s}
+        for rpm, phi in ((600, 0.50), (1500, 0.60), (2400, 0.78))
+    ]
     if steady_run:
-        runs.append({"run_id": f"steady_{mean_flow:.3f}", "kind": "steady", "rpm": 2400, "mean_flow": mean_flow, "duration_s": 1.0})
+        runs.append(
+            {
+                "run_id": f"steady_{mean_flow:.3f}",
+                "kind": "steady",
+                "rpm": 2400,
+                "mean_flow": mean_flow,
+                "duration_s": 1.0,
+            }
+        )
     if noise_run:
-        runs.append({"run_id": f"noise_{mean_flow:.3f}", "kind": "noise", "rpm": 2400, "mean_flow": mean_flow, "duration_s": duration_s})
+        runs.append(
+            {
+                "run_id": f"noise_{mean_flow:.3f}",
+                "kind": "noise",
+                "rpm": 2400,
+                "mean_flow": mean_flow,
+                "duration_s": duration_s,
+            }
+        )
     for w, d in forced:
-        runs.append({"run_id": f"forced_h1_w{w:.4f}_{d}", "kind": "forced", "rpm": 2400, "mean_flow": mean_flow,
-                     "duration_s": duration_s, "frequency": float(w), "direction": d, "amplitude_deg": amplitude_deg})
-    return {"seed": int(seed), "campaign": campaign, "runs": runs, "noise_phi": noise_phi, "coherent_noise": coherent_noise,
-            "depth": 0.15, "scan_noise_Pa": scan_noise_Pa, "turbulence_cal": 0.015, "clock": clock or {}}
+        runs.append(
+            {
+                "run_id": f"forced_h1_w{w:.4f}_{d}",
+                "kind": "forced",
+                "rpm": 2400,
+                "mean_flow": mean_flow,
+                "duration_s": duration_s,
+                "frequency": float(w),
+                "direction": d,
+                "amplitude_deg": amplitude_deg,
+            }
+        )
+    return {
+        "seed": int(seed),
+        "campaign": campaign,
+        "runs": runs,
+        "noise_phi": noise_phi,
+        "coherent_noise": coherent_noise,
+        "depth": 0.15,
+        "scan_noise_Pa": scan_noise_Pa,
+        "turbulence_cal": 0.015,
+        "clock": clock or {},
+    }
 
 
 def write_campaign(root, spec: dict) -> dict:
@@ -250,8 +344,13 @@ def write_campaign(root, spec: dict) -> dict:
     root.mkdir(parents=True, exist_ok=True)
     rng = np.random.default_rng(spec["seed"])
     campaign = spec.get("campaign", "docwriter")
-    kings = {"A": rng.normal(1.40, 0.05, 16), "B": rng.normal(0.85, 0.04, 16), "n": rng.uniform(0.40, 0.45, 16),
-             "wire_temperature_K": TW, "reference_temperature_K": TREF}
+    kings = {
+        "A": rng.normal(1.40, 0.05, 16),
+        "B": rng.normal(0.85, 0.04, 16),
+        "n": rng.uniform(0.40, 0.45, 16),
+        "wire_temperature_K": TW,
+        "reference_temperature_K": TREF,
+    }
     truth = {"kings": kings, "runs": {}, "spec": spec}
     rows = []
     t_session = 0.0
@@ -269,47 +368,123 @@ def write_campaign(root, spec: dict) -> dict:
         phi = float(run["mean_flow"])
         start = f"1996-03-04T{10 + i_run // 60:02d}:{i_run % 60:02d}:00"
         t_session += 60.0
-        tr = {"kind": kind, "rotor_hz": f_rot, "mean_flow": phi, "temperature_K": T0, "temperature_drift_K_s": dTdt,
-              "wheel_speed": u_w, "ambient_pressure_Pa": p_amb}
+        tr = {
+            "kind": kind,
+            "rotor_hz": f_rot,
+            "mean_flow": phi,
+            "temperature_K": T0,
+            "temperature_drift_K_s": dTdt,
+            "wheel_speed": u_w,
+            "ambient_pressure_Pa": p_amb,
+        }
         row = {c: "NaN" for c in SHEET_COLUMNS}
-        row.update(run_id=rid, kind=kind, distortion="d19", distortion_magnitude=1.9, distortion_extent_deg=120.0,
-                   screen_angle_deg=0.0, mean_flow=phi, flow_label="docwriter", controller="none", excitation_harmonic=-1,
-                   excitation_direction="none", rotor_speed_rpm=float(run["rpm"]), duration_s=float(run["duration_s"]),
-                   settle_s=0.0)
+        row.update(
+            run_id=rid,
+            kind=kind,
+            distortion="d19",
+            distortion_magnitude=1.9,
+            distortion_extent_deg=120.0,
+            screen_angle_deg=0.0,
+            mean_flow=phi,
+            flow_label="docwriter",
+            controller="none",
+            excitation_harmonic=-1,
+            excitation_direction="none",
+            rotor_speed_rpm=float(run["rpm"]),
+            duration_s=float(run["duration_s"]),
+            settle_s=0.0,
+        )
         files = []
         depth = spec.get("depth", 0.15)
         if kind == "calibration":
             seq = []
             for p in range(4):
                 s = 90.0 * p
-                seq += [(f"{p + 1}a", f"scanivalve_{2 * p}.txt", s), (f"{p + 1}b", f"hotwire_{2 * p}.h5", s - 5.0),
-                        (f"{p + 1}c", f"scanivalve_{2 * p + 1}.txt", s - 22.5), (f"{p + 1}d", f"hotwire_{2 * p + 1}.h5", s - 27.5)]
+                seq += [
+                    (f"{p + 1}a", f"scanivalve_{2 * p}.txt", s),
+                    (f"{p + 1}b", f"hotwire_{2 * p}.h5", s - 5.0),
+                    (f"{p + 1}c", f"scanivalve_{2 * p + 1}.txt", s - 22.5),
+                    (f"{p + 1}d", f"hotwire_{2 * p + 1}.h5", s - 27.5),
+                ]
             n = int(round(run["duration_s"] * FS_HW))
             for k, (step, name, ang) in enumerate(seq):
                 T = T0 + dTdt * 30.0 * k  # slow drift between the steps
                 if name.startswith("scan"):
-                    pr = _scan_pressures(rrng, U0=u_w * phi, depth=depth, screen=ang, rho=p_amb / (R_GAS * T), u_w=u_w, phi=phi,
-                                         noise_Pa=spec.get("scan_noise_Pa", 0.1))
+                    pr = _scan_pressures(
+                        rrng,
+                        U0=u_w * phi,
+                        depth=depth,
+                        screen=ang,
+                        rho=p_amb / (R_GAS * T),
+                        u_w=u_w,
+                        phi=phi,
+                        noise_Pa=spec.get("scan_noise_Pa", 0.1),
+                    )
                     write_scan(rdir / name, run_id=rid, start=start, screen_deg=ang, p_amb=p_amb, T=T, pressures_Pa=pr)
-                    files.append({"file": name, "instrument": "scanivalve", "screen_angle_deg": float(ang), "step": step})
+                    files.append(
+                        {"file": name, "instrument": "scanivalve", "screen_angle_deg": float(ang), "step": step}
+                    )
                 else:
-                    U = u_w * phi * _profile(HW_ANGLES[None, :] - ang, depth) * (1 + spec.get("turbulence_cal", 0.015) * rrng.standard_normal((n, 16)))
+                    U = (
+                        u_w
+                        * phi
+                        * _profile(HW_ANGLES[None, :] - ang, depth)
+                        * (1 + spec.get("turbulence_cal", 0.015) * rrng.standard_normal((n, 16)))
+                    )
                     E = _filter_fft(_kings_E(U, kings["A"], kings["B"], kings["n"], T), FS_HW)
                     t0 = 1.0 + 30.0 * k
-                    write_hotwire(rdir / name, E=E, t0=t0, f_rot_series=f_rot * (1 + 5e-4 * rrng.standard_normal(n)), screen_deg=ang,
-                                  trigger_id=1000 * i_run + k, run_id=rid, campaign=campaign, T0=T, start=start)
+                    write_hotwire(
+                        rdir / name,
+                        E=E,
+                        t0=t0,
+                        f_rot_series=f_rot * (1 + 5e-4 * rrng.standard_normal(n)),
+                        screen_deg=ang,
+                        trigger_id=1000 * i_run + k,
+                        run_id=rid,
+                        campaign=campaign,
+                        T0=T,
+                        start=start,
+                    )
                     files.append({"file": name, "instrument": "hotwire", "screen_angle_deg": float(ang), "step": step})
             tr["pitot_velocity_profile"] = "U0 * profile(theta - screen)"
         elif kind == "steady":
-            pr = _scan_pressures(rrng, U0=u_w * phi, depth=depth, screen=0.0, rho=rho, u_w=u_w, phi=phi, noise_Pa=spec.get("scan_noise_Pa", 0.1))
-            write_scan(rdir / "scanivalve.txt", run_id=rid, start=start, screen_deg=0.0, p_amb=p_amb, T=T0, pressures_Pa=pr)
+            pr = _scan_pressures(
+                rrng,
+                U0=u_w * phi,
+                depth=depth,
+                screen=0.0,
+                rho=rho,
+                u_w=u_w,
+                phi=phi,
+                noise_Pa=spec.get("scan_noise_Pa", 0.1),
+            )
+            write_scan(
+                rdir / "scanivalve.txt", run_id=rid, start=start, screen_deg=0.0, p_amb=p_amb, T=T0, pressures_Pa=pr
+            )
             n = int(round(run["duration_s"] * FS_HW))
-            U = u_w * phi * _profile(HW_ANGLES[None, :], depth) * (1 + spec["noise_phi"] / phi * rrng.standard_normal((n, 16)))
+            U = (
+                u_w
+                * phi
+                * _profile(HW_ANGLES[None, :], depth)
+                * (1 + spec["noise_phi"] / phi * rrng.standard_normal((n, 16)))
+            )
             E = _filter_fft(_kings_E(U, kings["A"], kings["B"], kings["n"], T0), FS_HW)
-            write_hotwire(rdir / "hotwire.h5", E=E, t0=2.0, f_rot_series=f_rot * (1 + 5e-4 * rrng.standard_normal(n)), screen_deg=0.0,
-                          trigger_id=1000 * i_run, run_id=rid, campaign=campaign, T0=T0, start=start)
-            files = [{"file": "scanivalve.txt", "instrument": "scanivalve", "screen_angle_deg": 0.0},
-                     {"file": "hotwire.h5", "instrument": "hotwire", "screen_angle_deg": 0.0}]
+            write_hotwire(
+                rdir / "hotwire.h5",
+                E=E,
+                t0=2.0,
+                f_rot_series=f_rot * (1 + 5e-4 * rrng.standard_normal(n)),
+                screen_deg=0.0,
+                trigger_id=1000 * i_run,
+                run_id=rid,
+                campaign=campaign,
+                T0=T0,
+                start=start,
+            )
+            files = [
+                {"file": "scanivalve.txt", "instrument": "scanivalve", "screen_angle_deg": 0.0},
+                {"file": "hotwire.h5", "instrument": "hotwire", "screen_angle_deg": 0.0},
+            ]
         else:  # noise / forced: hotwire.h5 + agv.h5
             forced = kind == "forced"
             w = float(run.get("frequency", 0.0))
@@ -337,15 +512,29 @@ def write_campaign(root, spec: dict) -> dict:
             fr = np.fft.fftfreq(n, 1 / FS_HW) / f_rot
             shape = np.abs(g11_model(fr, spec)) / np.abs(g11_model(np.array([0.3]), spec))
             wn = (rrng.standard_normal(n) + 1j * rrng.standard_normal(n)) / np.sqrt(2)
-            y1n = np.fft.ifft(np.fft.fft(wn) * shape) * spec.get("coherent_noise", 0.002) / max(np.sqrt(np.mean(shape**2)), 1e-12)
+            y1n = (
+                np.fft.ifft(np.fft.fft(wn) * shape)
+                * spec.get("coherent_noise", 0.002)
+                / max(np.sqrt(np.mean(shape**2)), 1e-12)
+            )
             yy = y1 + y1n
             dphi = np.real(yy[:, None] * np.exp(-1j * np.deg2rad(HW_ANGLES))[None, :])
             phi_w = phi * _profile(HW_ANGLES[None, :], depth) + dphi + spec["noise_phi"] * rrng.standard_normal((n, 16))
             T = T0 + dTdt * (t - t0)
             E = _filter_fft(_kings_E(u_w * phi_w, kings["A"], kings["B"], kings["n"], T[:, None]), FS_HW)
             trig = 1000 * i_run + 7
-            write_hotwire(rdir / "hotwire.h5", E=E, t0=t0, f_rot_series=f_rot * (1 + 5e-4 * rrng.standard_normal(n)), screen_deg=0.0,
-                          trigger_id=trig, run_id=rid, campaign=campaign, T0=T0, start=start)
+            write_hotwire(
+                rdir / "hotwire.h5",
+                E=E,
+                t0=t0,
+                f_rot_series=f_rot * (1 + 5e-4 * rrng.standard_normal(n)),
+                screen_deg=0.0,
+                trigger_id=trig,
+                run_id=rid,
+                campaign=campaign,
+                T0=T0,
+                start=start,
+            )
             # ---- AGV log on the controllers' clock
             ck = spec.get("clock", {})
             offset = float(ck.get("offset", rrng.uniform(-0.5, 0.5)))
@@ -365,20 +554,56 @@ def write_campaign(root, spec: dict) -> dict:
             act_ph = np.exp(1j * sgn * 2 * np.pi * f0 * (t_daq - t0))
             actual = np.real(D[None, :] * act_ph[:, None]) + 0.003 * rrng.standard_normal((n_agv, 12))
             counts = np.round(actual / Q_DEG).astype(np.int32)
-            write_agv(rdir / "agv.h5", t_daq_ticks_fn=None, counts=counts, commanded=commanded, t_c0=t_c0, trigger_ctrl=trig_ctrl,
-                      trigger_id=trig, run_id=rid, campaign=campaign, T0=T0, start=start)
-            files = [{"file": "hotwire.h5", "instrument": "hotwire", "screen_angle_deg": 0.0}, {"file": "agv.h5", "instrument": "agv"}]
+            write_agv(
+                rdir / "agv.h5",
+                t_daq_ticks_fn=None,
+                counts=counts,
+                commanded=commanded,
+                t_c0=t_c0,
+                trigger_ctrl=trig_ctrl,
+                trigger_id=trig,
+                run_id=rid,
+                campaign=campaign,
+                T0=T0,
+                start=start,
+            )
+            files = [
+                {"file": "hotwire.h5", "instrument": "hotwire", "screen_angle_deg": 0.0},
+                {"file": "agv.h5", "instrument": "agv"},
+            ]
             tr.update(clock_offset_s=offset, clock_drift=drift, n_samples=n, start_time_s=t0)
             if forced:
-                tr.update(frequency=sgn * w, f0_hz=sgn * f0, g11=complex(g_p), u1=complex(U_plus), u1_conj_channel=complex(U_minus),
-                          vane_amplitudes_deg=np.abs(D), harmonic=1, direction=run.get("direction"))
-                row.update(excitation_harmonic=1, excitation_frequency=w, excitation_amplitude_deg=amp,
-                           excitation_direction=run["direction"])
-        manifest = {"format": "stallscope-run-manifest", "format_version": "1.0", "run_id": rid, "kind": kind,
-                    "campaign": campaign, "rig": "config/rigs/mit_three_stage.yaml",
-                    "run": {k: (float("nan") if v == "NaN" else v) for k, v in row.items()},
-                    "conditions": {"start_time": start, "ambient_pressure_Pa": round(p_amb, 1), "ambient_temperature_K": round(T0, 3)},
-                    "files": files}
+                tr.update(
+                    frequency=sgn * w,
+                    f0_hz=sgn * f0,
+                    g11=complex(g_p),
+                    u1=complex(U_plus),
+                    u1_conj_channel=complex(U_minus),
+                    vane_amplitudes_deg=np.abs(D),
+                    harmonic=1,
+                    direction=run.get("direction"),
+                )
+                row.update(
+                    excitation_harmonic=1,
+                    excitation_frequency=w,
+                    excitation_amplitude_deg=amp,
+                    excitation_direction=run["direction"],
+                )
+        manifest = {
+            "format": "stallscope-run-manifest",
+            "format_version": "1.0",
+            "run_id": rid,
+            "kind": kind,
+            "campaign": campaign,
+            "rig": "config/rigs/mit_three_stage.yaml",
+            "run": {k: (float("nan") if v == "NaN" else v) for k, v in row.items()},
+            "conditions": {
+                "start_time": start,
+                "ambient_pressure_Pa": round(p_amb, 1),
+                "ambient_temperature_K": round(T0, 3),
+            },
+            "files": files,
+        }
         (rdir / "manifest.yaml").write_text(yaml.safe_dump(_plain(manifest), sort_keys=False))
         rows.append(row)
         truth["runs"][rid] = tr

@@ -28,8 +28,9 @@ def campaign(tmp_path_factory):
 
 def test_docwriter_imports_no_simulator_or_project_writer():
     tree = ast.parse(Path(dw.__file__).read_text())
-    mods = [n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)] + \
-           [a.name for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names]
+    mods = [n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)] + [
+        a.name for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names
+    ]
     assert not [m for m in mods if m and m.startswith("analysis")], mods
 
 
@@ -50,8 +51,12 @@ def test_calibration_files_in_documented_order(campaign):
     root, _ = campaign
     m = rf.read_manifest(root / "cal_600")
     steps = [(e["step"], e["file"], e["screen_angle_deg"]) for e in m["files"]]
-    assert steps[:4] == [("1a", "scanivalve_0.txt", 0.0), ("1b", "hotwire_0.h5", -5.0),
-                         ("1c", "scanivalve_1.txt", -22.5), ("1d", "hotwire_1.h5", -27.5)]
+    assert steps[:4] == [
+        ("1a", "scanivalve_0.txt", 0.0),
+        ("1b", "hotwire_0.h5", -5.0),
+        ("1c", "scanivalve_1.txt", -22.5),
+        ("1d", "hotwire_1.h5", -27.5),
+    ]
     assert steps[-1] == ("4d", "hotwire_7.h5", 270.0 - 27.5)
 
 

@@ -24,8 +24,16 @@ import pytest
 import chain
 import docwriter as dw
 
-FORCED = ((0.25, "counter"), (0.4, "counter"), (0.55, "counter"), (0.8, "counter"),
-          (0.3, "co"), (0.45, "co"), (0.6, "co"), (0.9, "co"))
+FORCED = (
+    (0.25, "counter"),
+    (0.4, "counter"),
+    (0.55, "counter"),
+    (0.8, "counter"),
+    (0.3, "co"),
+    (0.45, "co"),
+    (0.6, "co"),
+    (0.9, "co"),
+)
 CLOCKS = ({}, {"drift": 78e-6}, {}, {"drift": -78e-6}, {}, {"drift": 78e-6})
 
 
@@ -36,8 +44,9 @@ def points(tmp_path_factory):
         rows = []
         for i, clock in enumerate(CLOCKS):
             root = tmp_path_factory.mktemp(f"std{i}")
-            spec = dw.standard_spec(500 + i, forced=FORCED, duration_s=3.0, noise_run=False, steady_run=False,
-                                    cal_record_s=0.5, clock=clock)
+            spec = dw.standard_spec(
+                500 + i, forced=FORCED, duration_s=3.0, noise_run=False, steady_run=False, cal_record_s=0.5, clock=clock
+            )
             truth = dw.write_campaign(root / "raw", spec)
             frds = chain.process_campaign(root / "raw", root / "work")
             assert len(frds) == 1
@@ -60,9 +69,11 @@ def points(tmp_path_factory):
 def test_std_calibrated_on_independently_written_data(points):
     z = np.array([p["z"] for p in points])
     for p in points:
-        print(f"c{p['campaign']} {p['frequency']:+.2f}  |g| err {100 * p['rel_err']:.3f} %  std/|g| "
-              f"{100 * p['std'] / abs(p['g_true']):.3f} %  z {p['z']:.2f}  timing {p['timing_std_us']:.0f} us  "
-              f"gain {100 * p['gain_std_rel']:.3f} %")
+        print(
+            f"c{p['campaign']} {p['frequency']:+.2f}  |g| err {100 * p['rel_err']:.3f} %  std/|g| "
+            f"{100 * p['std'] / abs(p['g_true']):.3f} %  z {p['z']:.2f}  timing {p['timing_std_us']:.0f} us  "
+            f"gain {100 * p['gain_std_rel']:.3f} %"
+        )
     print(f"N = {z.size}, mean z^2 = {np.mean(z**2):.3f}, max z = {z.max():.2f}")
     assert z.size >= 30
     assert abs(np.mean(z**2) - 1.0) <= 0.24, np.mean(z**2)

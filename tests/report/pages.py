@@ -61,18 +61,59 @@ def _catalog(folder: Path) -> None:
     import yaml
 
     entries = [
-        {"id": "fig_3_1", "title": "A model figure", "caption": "Sine curves; psi_i and phi*.", "files": ["figures/fig_3_1.png", "figures/fig_3_1.svg"]},
-        {"id": "fig_4_1", "title": "A 17-panel figure", "caption": "Many small panels.", "files": ["figures/fig_4_1.png"]},
-        {"id": "table_3_1", "title": "A short table", "caption": "Three rows.", "files": ["tables/table_3_1.csv", "tables/table_3_1.md"]},
-        {"id": "table_4_1", "title": "A long table", "caption": "Sixty rows, forty shown.", "files": ["tables/table_4_1.csv"]},
-        {"id": "wide_table", "chapter": "4", "title": "A wide table", "caption": "Fourteen columns with long names.",
-         "files": ["tables/wide_table.md"]},
-        {"id": "processing_recovery", "chapter": "campaign", "title": "Ground-truth recovery", "caption": "Simulated only.",
-         "files": ["processing/recovery.html"], "campaign_kinds": ["simulated"]},
-        {"id": "table_E_2", "title": "A product of recorded campaigns only", "caption": "Not made here.",
-         "files": ["tables/table_E_2.csv"], "campaign_kinds": ["recorded"]},
-        {"id": "data_quality", "chapter": "campaign", "title": "Data quality", "caption": "Every run.",
-         "files": ["tables/data_quality.csv"]},
+        {
+            "id": "fig_3_1",
+            "title": "A model figure",
+            "caption": "Sine curves; psi_i and phi*.",
+            "files": ["figures/fig_3_1.png", "figures/fig_3_1.svg"],
+        },
+        {
+            "id": "fig_4_1",
+            "title": "A 17-panel figure",
+            "caption": "Many small panels.",
+            "files": ["figures/fig_4_1.png"],
+        },
+        {
+            "id": "table_3_1",
+            "title": "A short table",
+            "caption": "Three rows.",
+            "files": ["tables/table_3_1.csv", "tables/table_3_1.md"],
+        },
+        {
+            "id": "table_4_1",
+            "title": "A long table",
+            "caption": "Sixty rows, forty shown.",
+            "files": ["tables/table_4_1.csv"],
+        },
+        {
+            "id": "wide_table",
+            "chapter": "4",
+            "title": "A wide table",
+            "caption": "Fourteen columns with long names.",
+            "files": ["tables/wide_table.md"],
+        },
+        {
+            "id": "processing_recovery",
+            "chapter": "campaign",
+            "title": "Ground-truth recovery",
+            "caption": "Simulated only.",
+            "files": ["processing/recovery.html"],
+            "campaign_kinds": ["simulated"],
+        },
+        {
+            "id": "table_E_2",
+            "title": "A product of recorded campaigns only",
+            "caption": "Not made here.",
+            "files": ["tables/table_E_2.csv"],
+            "campaign_kinds": ["recorded"],
+        },
+        {
+            "id": "data_quality",
+            "chapter": "campaign",
+            "title": "Data quality",
+            "caption": "Every run.",
+            "files": ["tables/data_quality.csv"],
+        },
     ]
     folder.mkdir(parents=True, exist_ok=True)
     (folder / "test.yaml").write_text(yaml.safe_dump(entries, sort_keys=False))
@@ -94,26 +135,78 @@ def _run_sheet(rows: list[dict], path: Path) -> pd.DataFrame:
 def recovery_result() -> dict:
     """A hand-written recovery result: one strong point, one exactly-zero truth (uniform flow, p != q)."""
     return {
-        "kings_law": {"wires": [{"wire": w, "ok": True, "rms_pct": 0.2 + 0.01 * w, "max_pct": 0.5, "n_fit": 0.42, "n_true": 0.42}
-                                for w in range(16)], "rms_pct_max": 0.35},
+        "kings_law": {
+            "wires": [
+                {"wire": w, "ok": True, "rms_pct": 0.2 + 0.01 * w, "max_pct": 0.5, "n_fit": 0.42, "n_true": 0.42}
+                for w in range(16)
+            ],
+            "rms_pct_max": 0.35,
+        },
         "first_mode": [{"run_id": "n002", "psd_first_mode": 0.3825, "model_first_mode": 0.3859, "error": -0.0034}],
         "transfer_functions": {
             "points": [
-                {"opset": "o1", "run_id": "f001", "p": 1, "q": 1, "frequency": 0.4, "measured": [0.30, -0.21], "std": 0.01,
-                 "truth": [0.30, -0.20], "truth_continuum": [0.3, -0.2], "truth_db": 20 * np.log10(abs(0.3 - 0.2j)), "z": 1.0,
-                 "closed_loop": False, "separable": True, "degraded": False},
-                {"opset": "o1", "run_id": "f001", "p": 2, "q": 1, "frequency": 0.4, "measured": [1e-4, 2e-4], "std": 0.01,
-                 "truth": [0.0, 0.0], "truth_continuum": [0.0, 0.0], "truth_db": float("-inf"), "z": 0.02,
-                 "closed_loop": False, "separable": True, "degraded": False},
-                {"opset": "o1", "run_id": "f001", "p": 3, "q": 1, "frequency": 0.4, "measured": [1e-4, 0.0], "std": 0.01,
-                 "truth": [1e-17, 0.0], "truth_continuum": [0.0, 0.0], "truth_db": -340.0, "z": 0.01,
-                 "closed_loop": False, "separable": True, "degraded": False},
+                {
+                    "opset": "o1",
+                    "run_id": "f001",
+                    "p": 1,
+                    "q": 1,
+                    "frequency": 0.4,
+                    "measured": [0.30, -0.21],
+                    "std": 0.01,
+                    "truth": [0.30, -0.20],
+                    "truth_continuum": [0.3, -0.2],
+                    "truth_db": 20 * np.log10(abs(0.3 - 0.2j)),
+                    "z": 1.0,
+                    "closed_loop": False,
+                    "separable": True,
+                    "degraded": False,
+                },
+                {
+                    "opset": "o1",
+                    "run_id": "f001",
+                    "p": 2,
+                    "q": 1,
+                    "frequency": 0.4,
+                    "measured": [1e-4, 2e-4],
+                    "std": 0.01,
+                    "truth": [0.0, 0.0],
+                    "truth_continuum": [0.0, 0.0],
+                    "truth_db": float("-inf"),
+                    "z": 0.02,
+                    "closed_loop": False,
+                    "separable": True,
+                    "degraded": False,
+                },
+                {
+                    "opset": "o1",
+                    "run_id": "f001",
+                    "p": 3,
+                    "q": 1,
+                    "frequency": 0.4,
+                    "measured": [1e-4, 0.0],
+                    "std": 0.01,
+                    "truth": [1e-17, 0.0],
+                    "truth_continuum": [0.0, 0.0],
+                    "truth_db": -340.0,
+                    "z": 0.01,
+                    "closed_loop": False,
+                    "separable": True,
+                    "degraded": False,
+                },
             ],
-            "n_strong": 1, "n_within": 1, "fraction_within": 1.0, "threshold_db": -40.0, "k_std": 2.5,
-            "n_flagged_not_separable": 0, "n_flagged_within": 0},
+            "n_strong": 1,
+            "n_within": 1,
+            "fraction_within": 1.0,
+            "threshold_db": -40.0,
+            "k_std": 2.5,
+            "n_flagged_not_separable": 0,
+            "n_flagged_within": 0,
+        },
         "closed_loop": [],
         "closed_loop_mimo": [],
-        "stall": [{"run_id": "s003", "truth_stall_time_s": 13.3, "truth_setpoint_at_stall": 0.47, "model_stall_point": 0.47}],
+        "stall": [
+            {"run_id": "s003", "truth_stall_time_s": 13.3, "truth_setpoint_at_stall": 0.47, "model_stall_point": 0.47}
+        ],
     }
 
 
@@ -129,12 +222,27 @@ def build_pages(root: Path) -> Pages:
     _figure(reports / "figures" / "fig_3_1.png", FIGURES["fig_3_1"])
     (reports / "figures" / "fig_3_1.svg").write_text("<svg xmlns='http://www.w3.org/2000/svg'/>")
     _figure(reports / "figures" / "fig_4_1.png", FIGURES["fig_4_1"], panels=17)
-    write_table(pd.DataFrame({"quantity": ["a", "b", "c"], "thesis": [0.46, 0.462, 0.469], "stallscope": [0.4612, 0.4623, 0.4702]}),
-                reports / "tables" / "table_3_1.csv")
-    write_table(pd.DataFrame({"k": range(60), "value": np.linspace(0, 1, 60)}), reports / "tables" / "table_4_1.csv", markdown=False)
+    write_table(
+        pd.DataFrame(
+            {"quantity": ["a", "b", "c"], "thesis": [0.46, 0.462, 0.469], "stallscope": [0.4612, 0.4623, 0.4702]}
+        ),
+        reports / "tables" / "table_3_1.csv",
+    )
+    write_table(
+        pd.DataFrame({"k": range(60), "value": np.linspace(0, 1, 60)}),
+        reports / "tables" / "table_4_1.csv",
+        markdown=False,
+    )
     cols = [f"a rather long column name number {k}" for k in range(14)]
     (reports / "tables" / "wide_table.md").write_text(
-        "| " + " | ".join(cols) + " |\n|" + "---|" * len(cols) + "\n| " + " | ".join(f"{k * 1.2345:.4g}" for k in range(14)) + " |\n")
+        "| "
+        + " | ".join(cols)
+        + " |\n|"
+        + "---|" * len(cols)
+        + "\n| "
+        + " | ".join(f"{k * 1.2345:.4g}" for k in range(14))
+        + " |\n"
+    )
     _catalog(root / "report" / "catalog")
     (root / "report" / "chapters.yaml").write_text((REPO / "workflow" / "report" / "chapters.yaml").read_text())
 
@@ -151,26 +259,75 @@ def build_pages(root: Path) -> Pages:
         p = pipeline.process_run(ingest.read_interim(interim / f"{rid}.h5"), fits, mean_radius_m=syn.R_MEAN)
         pipeline.write_processed(p, processed / f"{rid}.h5")
         rows.append(dict(data.run))
-        run_reports[rid] = write_run_report({"interim": interim / f"{rid}.h5", "calibration": cal, "processed": processed / f"{rid}.h5"},
-                                            reports / "runs" / rid / "report.html", {})
-    rows.append({"run_id": "s003", "kind": "stall", "distortion": "d19", "distortion_magnitude": 1.9, "distortion_extent_deg": 120.0,
-                 "screen_angle_deg": 0.0, "mean_flow": 0.48, "end_flow": 0.463, "flow_label": "ramp", "controller": "none",
-                 "excitation_harmonic": -1, "excitation_direction": "none", "duration_s": 20.0, "settle_s": 0.0})
+        run_reports[rid] = write_run_report(
+            {"interim": interim / f"{rid}.h5", "calibration": cal, "processed": processed / f"{rid}.h5"},
+            reports / "runs" / rid / "report.html",
+            {},
+        )
+    rows.append(
+        {
+            "run_id": "s003",
+            "kind": "stall",
+            "distortion": "d19",
+            "distortion_magnitude": 1.9,
+            "distortion_extent_deg": 120.0,
+            "screen_angle_deg": 0.0,
+            "mean_flow": 0.48,
+            "end_flow": 0.463,
+            "flow_label": "ramp",
+            "controller": "none",
+            "excitation_harmonic": -1,
+            "excitation_direction": "none",
+            "duration_s": 20.0,
+            "settle_s": 0.0,
+        }
+    )
     sheet = _run_sheet(rows, root / "runs.tsv")
-    pd.DataFrame([
-        {"run_id": "f001", "kind": "forced", "status": "ok", "n_flags": 0, "dead_wires": "", "unusable": "", "flags": ""},
-        {"run_id": "f002", "kind": "forced", "status": "flagged", "n_flags": 2, "dead_wires": "5", "unusable": "",
-         "flags": "f002: hot-wire 4 found dead | f002: 50 samples at an ADC rail"},
-        {"run_id": "s003", "kind": "stall", "status": "UNUSABLE", "n_flags": 0, "dead_wires": "", "unusable": "5 usable wires (< 7)",
-         "flags": ""},
-    ]).to_csv(reports / "tables" / "data_quality.csv", index=False)
+    pd.DataFrame(
+        [
+            {
+                "run_id": "f001",
+                "kind": "forced",
+                "status": "ok",
+                "n_flags": 0,
+                "dead_wires": "",
+                "unusable": "",
+                "flags": "",
+            },
+            {
+                "run_id": "f002",
+                "kind": "forced",
+                "status": "flagged",
+                "n_flags": 2,
+                "dead_wires": "5",
+                "unusable": "",
+                "flags": "f002: hot-wire 4 found dead | f002: 50 samples at an ADC rail",
+            },
+            {
+                "run_id": "s003",
+                "kind": "stall",
+                "status": "UNUSABLE",
+                "n_flags": 0,
+                "dead_wires": "",
+                "unusable": "5 usable wires (< 7)",
+                "flags": "",
+            },
+        ]
+    ).to_csv(reports / "tables" / "data_quality.csv", index=False)
     logs.mkdir(parents=True, exist_ok=True)
     (logs / "processing").mkdir(exist_ok=True)
     (logs / "processing" / "batch_1.log").write_text("\n".join(LOG_LINES) + "\n")
     (logs / "model.log").write_text("INFO nothing to report\n")
 
     recovery = render_recovery_page(recovery_result(), reports / "processing" / "recovery.html")
-    index = build_index(root / "report" / "catalog", reports, reports / "index.html",
-                        campaign={"name": "fixture", "kind": "simulated", "raw": str(raw)}, run_sheet=root / "runs.tsv",
-                        logs_dir=logs, config={"processing": {"spectra": {"nperseg": 2048}}}, repo=REPO)
+    index = build_index(
+        root / "report" / "catalog",
+        reports,
+        reports / "index.html",
+        campaign={"name": "fixture", "kind": "simulated", "raw": str(raw)},
+        run_sheet=root / "runs.tsv",
+        logs_dir=logs,
+        config={"processing": {"spectra": {"nperseg": 2048}}},
+        repo=REPO,
+    )
     return Pages(reports=reports, index=index, run_reports=run_reports, recovery=recovery, logs=logs, sheet=sheet)

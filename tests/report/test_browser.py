@@ -17,8 +17,11 @@ import pytest
 import chromium
 import pages
 
-pytestmark = pytest.mark.skipif(not chromium.available(), reason=f"{chromium.CHROMIUM} not found: the browser test needs Debian's "
-                                "chromium (apt-get install -y chromium; .ci/run installs it)")
+pytestmark = pytest.mark.skipif(
+    not chromium.available(),
+    reason=f"{chromium.CHROMIUM} not found: the browser test needs Debian's "
+    "chromium (apt-get install -y chromium; .ci/run installs it)",
+)
 
 WIDTHS = (1280, 760)  # a desktop window and a narrow one
 
@@ -69,8 +72,15 @@ def test_index_shows_the_campaign(site):
     # tables inline: the short table whole, the long one cut at 40 of its 60 rows with a link to the file
     assert "0.4702" in text and "First 40 of 60 rows" in text
     # provenance, chapters and products
-    for needle in ("configuration hash", "git commit", "numpy", "Chapter 3: Compression system model", "Fig. 3.1", "Table 3.1",
-                   "not applicable to a simulated campaign"):
+    for needle in (
+        "configuration hash",
+        "git commit",
+        "numpy",
+        "Chapter 3: Compression system model",
+        "Fig. 3.1",
+        "Table 3.1",
+        "not applicable to a simulated campaign",
+    ):
         assert needle in text, needle
 
 
@@ -102,10 +112,12 @@ def test_screenshots(site, shots):
     """Screenshots of the index (top, run list), a run report and the recovery page; none is blank."""
     from PIL import Image
 
-    made = {"index_top": chromium.screenshot(site.index, shots / "index_top.png"),
-            "index_runs": chromium.screenshot(site.index, shots / "index_runs.png", height=900, fragment="runs"),
-            "run_report": chromium.screenshot(site.run_reports["f002"], shots / "run_report.png", height=2200),
-            "recovery": chromium.screenshot(site.recovery, shots / "recovery.png", height=1800)}
+    made = {
+        "index_top": chromium.screenshot(site.index, shots / "index_top.png"),
+        "index_runs": chromium.screenshot(site.index, shots / "index_runs.png", height=900, fragment="runs"),
+        "run_report": chromium.screenshot(site.run_reports["f002"], shots / "run_report.png", height=2200),
+        "recovery": chromium.screenshot(site.recovery, shots / "recovery.png", height=1800),
+    }
     for name, png in made.items():
         img = np.asarray(Image.open(png).convert("L"), float)
         assert img.shape[1] == 1280, (name, img.shape)

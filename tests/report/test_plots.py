@@ -37,7 +37,7 @@ for ax in axes:
     plots.finish_axes(ax, "θ [deg]", "y", "t")
     plots.shade_sector(ax, 300, 120)
 fig.tight_layout()
-plots.save_figure(fig, r"{tmp_path / 'oo.png'}", also_svg=False)
+plots.save_figure(fig, r"{tmp_path / "oo.png"}", also_svg=False)
 assert "matplotlib.pyplot" not in sys.modules, "pyplot imported"
 import matplotlib.pyplot as plt
 fig, axes = plt.subplots(2, 1, figsize=(5, 4), sharex=True)
@@ -47,7 +47,7 @@ for ax in axes:
     ax.set_title("t", fontsize=10)
     ax.axvspan(300, 360, color="0.9", zorder=0); ax.axvspan(0, 60, color="0.9", zorder=0)
 fig.tight_layout()
-fig.savefig(r"{tmp_path / 'plt.png'}", dpi=120, bbox_inches="tight")
+fig.savefig(r"{tmp_path / "plt.png"}", dpi=120, bbox_inches="tight")
 """
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, timeout=300)
     assert r.returncode == 0, r.stderr[-2000:]
@@ -57,8 +57,8 @@ fig.savefig(r"{tmp_path / 'plt.png'}", dpi=120, bbox_inches="tight")
 def test_decibels_of_power_and_magnitude():
     assert plots.db_power([1.0, 10.0, 100.0]).tolist() == [0.0, 10.0, 20.0]
     np.testing.assert_allclose(plots.db_magnitude([10.0, -0.1, 1j]), [20.0, -20.0, 0.0], atol=1e-12)
-    assert plots.db_power([0.0])[0] == pytest.approx(-3000.0)      # floor 1e-300
-    assert plots.db_magnitude([0.0])[0] == pytest.approx(-240.0)   # floor 1e-12
+    assert plots.db_power([0.0])[0] == pytest.approx(-3000.0)  # floor 1e-300
+    assert plots.db_magnitude([0.0])[0] == pytest.approx(-240.0)  # floor 1e-12
 
 
 def test_shade_sector_wraps_around_360_degrees():

@@ -20,11 +20,20 @@ CATALOG, CHAPTERS = REPO / "workflow" / "report" / "catalog", REPO / "workflow" 
 def test_every_catalog_entry_has_a_chapter_of_chapters_yaml():
     keys = {c["key"] for c in cat.load_chapters(CHAPTERS)}
     entries = cat.load_catalog(CATALOG)
-    assert entries and all(e["chapter"] in keys for e in entries), [e["id"] for e in entries if e["chapter"] not in keys]
+    assert entries and all(e["chapter"] in keys for e in entries), [
+        e["id"] for e in entries if e["chapter"] not in keys
+    ]
 
 
-@pytest.mark.parametrize("ident, label, chapter", [("fig_3_2", "Fig. 3.2", "3"), ("table_E_1_model", "Table E.1 (model)", "E"),
-                                                   ("fig_C_4", "Fig. C.4", "C"), ("fig_4_10_experiment", "Fig. 4.10 (experiment)", "4")])
+@pytest.mark.parametrize(
+    "ident, label, chapter",
+    [
+        ("fig_3_2", "Fig. 3.2", "3"),
+        ("table_E_1_model", "Table E.1 (model)", "E"),
+        ("fig_C_4", "Fig. C.4", "C"),
+        ("fig_4_10_experiment", "Fig. 4.10 (experiment)", "4"),
+    ],
+)
 def test_labels_and_chapters_from_thesis_numbers(ident, label, chapter):
     assert cat.label_of(ident) == label
     assert cat.chapter_of({"id": ident}) == chapter
@@ -62,7 +71,9 @@ def test_snakemake_mark_of_a_wildcard_output_picks_the_entry_by_value(tmp_path):
     wc = {"fig": "fig_3_5"}
     assert mark.category(wc) == "Chapter 3: Compression system model"
     assert mark.subcategory(wc).startswith("Fig. 3.5")
-    text = jinja2.Template(Path(mark.caption).read_text()).render(snakemake=SimpleNamespace(wildcards=SimpleNamespace(**wc)))
+    text = jinja2.Template(Path(mark.caption).read_text()).render(
+        snakemake=SimpleNamespace(wildcards=SimpleNamespace(**wc))
+    )
     assert "0.8 dynamic head stall point" in text and "1.9 dynamic heads" not in text  # Fig. 3.5's caption, not 3.4's
     assert mark.labels(wc) == {"product": "fig_3_5", "file": "figure (PNG)"}
 
@@ -72,7 +83,9 @@ def test_tables_from_csv_and_markdown_agree(tmp_path):
 
     from analysis.report.io import write_table
 
-    df = pd.DataFrame({"quantity": ["phi_stall", "lambda"], "thesis": [0.469, -0.31], "stallscope": [0.470216, -0.321567]})
+    df = pd.DataFrame(
+        {"quantity": ["phi_stall", "lambda"], "thesis": [0.469, -0.31], "stallscope": [0.470216, -0.321567]}
+    )
     write_table(df, tmp_path / "t.csv")
     a, b = read_table(tmp_path / "t.csv"), read_table(tmp_path / "t.md")
     assert a["columns"] == b["columns"] == ["quantity", "thesis", "stallscope"]
@@ -124,15 +137,20 @@ def test_log_warnings_grouped_by_type(tmp_path):
     from analysis.report.quality import message_type, scan_logs
 
     (tmp_path / "logs" / "a").mkdir(parents=True)
-    (tmp_path / "logs" / "a" / "x.log").write_text("WARNING m: r1: hot-wire 3: 1.5 % out\nINFO m: fine\n"
-                                                   "WARNING m: r2: hot-wire 9: 0.25 % out\n")
+    (tmp_path / "logs" / "a" / "x.log").write_text(
+        "WARNING m: r1: hot-wire 3: 1.5 % out\nINFO m: fine\nWARNING m: r2: hot-wire 9: 0.25 % out\n"
+    )
     (tmp_path / "logs" / "y.log").write_text("/p/f.py:3: RuntimeWarning: divide by zero\nERROR m: broken\n")
     res = scan_logs(tmp_path / "logs", tmp_path / "reports" / "index.html", run_ids={"r1", "r2"})
     assert (res["n"], res["n_logs"], res["n_scanned"]) == (4, 2, 2)
     # errors first, then by count: the two hot-wire lines of runs r1 and r2 are one type
     assert [(g["level"], g["n"]) for g in res["groups"]] == [("ERROR", 1), ("WARNING", 2), ("RuntimeWarning", 1)]
     assert res["groups"][1]["text"] == "hot-wire #: # % out"
-    assert message_type("r1: hot-wire 3: 1.5 % out", "r1") == message_type("r1: hot-wire 9: 0.25 % out", "r1") == "hot-wire #: # % out"
+    assert (
+        message_type("r1: hot-wire 3: 1.5 % out", "r1")
+        == message_type("r1: hot-wire 9: 0.25 % out", "r1")
+        == "hot-wire #: # % out"
+    )
     assert res["groups"][-1]["logs"][0]["href"].startswith("../logs/")
 
 
@@ -148,13 +166,25 @@ def test_provenance_hash_and_git(tmp_path):
 def test_operating_point_line():
     from analysis.report.index import operating_point
 
-    row = {"distortion_magnitude": 1.9, "distortion_extent_deg": 120, "screen_angle_deg": 0, "mean_flow": 0.4683, "end_flow": float("nan"),
-           "controller": "DF", "excitation_harmonic": 1, "excitation_frequency": 0.4, "excitation_amplitude_deg": 2,
-           "excitation_direction": "counter"}
-    assert operating_point(row) == ("1.9 dyn. heads over 120°; φ = 0.468; controller DF; "
-                                    "excitation: harmonic 1 at 0.4 ω_r counter-rotating, 2°")
-    assert operating_point({"distortion_magnitude": 0, "mean_flow": 0.48, "end_flow": 0.463, "excitation_harmonic": -1}) == \
-        "uniform flow; φ 0.480 → 0.463"
+    row = {
+        "distortion_magnitude": 1.9,
+        "distortion_extent_deg": 120,
+        "screen_angle_deg": 0,
+        "mean_flow": 0.4683,
+        "end_flow": float("nan"),
+        "controller": "DF",
+        "excitation_harmonic": 1,
+        "excitation_frequency": 0.4,
+        "excitation_amplitude_deg": 2,
+        "excitation_direction": "counter",
+    }
+    assert operating_point(row) == (
+        "1.9 dyn. heads over 120°; φ = 0.468; controller DF; excitation: harmonic 1 at 0.4 ω_r counter-rotating, 2°"
+    )
+    assert (
+        operating_point({"distortion_magnitude": 0, "mean_flow": 0.48, "end_flow": 0.463, "excitation_harmonic": -1})
+        == "uniform flow; φ 0.480 → 0.463"
+    )
 
 
 def test_fmt_shows_numpy_scalars_inside_lists_plainly():

@@ -32,11 +32,28 @@ F_ROTOR = 40.0  # Hz, 2400 rpm
 
 
 def _row(phi, q, w, amp, direction, run_id, duration=4.0, settle=1.0):
-    return {"run_id": run_id, "kind": "forced", "distortion": "uniform", "distortion_magnitude": 0.0,
-            "distortion_extent_deg": 120.0, "screen_angle_deg": 0.0, "mean_flow": phi, "end_flow": np.nan,
-            "flow_label": f"phi{phi:.3f}", "controller": "none", "excitation_harmonic": q, "excitation_frequency": w,
-            "excitation_amplitude_deg": amp, "excitation_direction": direction, "rotor_speed_rpm": 2400.0,
-            "screen_step_deg": np.nan, "duration_s": duration, "settle_s": settle, "seed": 7, "rig_variant": "nominal"}
+    return {
+        "run_id": run_id,
+        "kind": "forced",
+        "distortion": "uniform",
+        "distortion_magnitude": 0.0,
+        "distortion_extent_deg": 120.0,
+        "screen_angle_deg": 0.0,
+        "mean_flow": phi,
+        "end_flow": np.nan,
+        "flow_label": f"phi{phi:.3f}",
+        "controller": "none",
+        "excitation_harmonic": q,
+        "excitation_frequency": w,
+        "excitation_amplitude_deg": amp,
+        "excitation_direction": direction,
+        "rotor_speed_rpm": 2400.0,
+        "screen_step_deg": np.nan,
+        "duration_s": duration,
+        "settle_s": settle,
+        "seed": 7,
+        "rig_variant": "nominal",
+    }
 
 
 def _simulator(second_order: bool, quiet: bool = True):
@@ -92,12 +109,12 @@ def _second_order_prediction(U_vanes, phi, w):
 
     m, n = lin.C.shape[0], lin.A.shape[0]
     Mv = vane_coefficient_matrix(rig.vane_angles_deg, 16, rig["agvs"]["spacing_deg"])
-    U = Mv @ U_vanes                                                    # AGV coefficient phasor (rad)
+    U = Mv @ U_vanes  # AGV coefficient phasor (rad)
     face = np.linalg.solve(1j * w * np.eye(n) - lin.A, lin.Bz @ U)[:m] + lin.E[:m] @ U
     th = fourier.grid(128)
-    D = fourier.synthesis_matrix(16, th) @ face                         # complex face-flow phasor on the annulus
+    D = fourier.synthesis_matrix(16, th) @ face  # complex face-flow phasor on the annulus
     curv = np.polyval(np.polyder(comp.psi_coeffs, 2), phi)
-    Q2 = fourier.analysis_matrix(16, 128) @ (0.25 * curv * D * D)       # dp_t1 phasor at 2 w
+    Q2 = fourier.analysis_matrix(16, 128) @ (0.25 * curv * D * D)  # dp_t1 phasor at 2 w
     Y2 = lin.C @ np.linalg.solve(2j * w * np.eye(n) - lin.A, lin.G[:, :m] @ Q2)
     return Y2[:7], lin
 
@@ -109,8 +126,8 @@ def test_second_harmonic_at_twice_the_frequency_is_the_second_order_prediction(u
     Y_off, _, _ = _measured(uniform_runs, "off", f2)
     _, U, _ = _measured(uniform_runs, "on", w * F_ROTOR)
     pred, _ = _second_order_prediction(U, 0.50, w)
-    pred = pred * bessel_response(f2)                                   # anti-alias filter at 2 w
-    c2 = slice(3, 5)                                                    # c2, s2
+    pred = pred * bessel_response(f2)  # anti-alias filter at 2 w
+    c2 = slice(3, 5)  # c2, s2
     assert np.abs(pred[c2]).max() > 1e-4, "the prediction must be measurable"
     err = np.abs(Y_on[c2] - pred[c2]).max() / np.abs(pred[c2]).max()
     assert err < 0.05, f"harmonic 2 at 2 omega: simulated {Y_on[c2]}, second-order theory {pred[c2]} ({err:.1%})"
@@ -139,9 +156,24 @@ def test_planner_caps_the_predicted_response_and_scales_variants():
     rig = RigConfig.from_yaml(REPO / cfg["simulation"]["rig"])
     sim = copy.deepcopy(cfg["simulation"])
     cap = 0.002
-    sim["programmes"] = {"t": {"forced": {"duration_s": 10.0, "frequencies": [0.2, 0.35, 1.5], "sets": [
-        {"distortions": ["uniform"], "mean_flows": [0.47], "harmonics": [0, 1], "directions": ["counter", "co"],
-         "max_response": cap, "amplitude_scales": [1.0, 2.0]}]}}}
+    sim["programmes"] = {
+        "t": {
+            "forced": {
+                "duration_s": 10.0,
+                "frequencies": [0.2, 0.35, 1.5],
+                "sets": [
+                    {
+                        "distortions": ["uniform"],
+                        "mean_flows": [0.47],
+                        "harmonics": [0, 1],
+                        "directions": ["counter", "co"],
+                        "max_response": cap,
+                        "amplitude_scales": [1.0, 2.0],
+                    }
+                ],
+            }
+        }
+    }
     sheet = plan_campaign("t", sim, cfg["model"], comp, rig, log=lambda *a: None)
     lin = linearize(solve_steady_state(comp, Distortion.uniform(), mean_flow=0.47, n_steady=32), 16)
     base = sheet[~sheet["flow_label"].str.endswith("x2")]
@@ -150,7 +182,7 @@ def test_planner_caps_the_predicted_response_and_scales_variants():
     for _, r in base.iterrows():
         q, w = int(r["excitation_harmonic"]), float(r["excitation_frequency"])
         signed = [-w, w] if q == 0 else [w if r["excitation_direction"] == "co" else -w]
-        face = np.exp(-np.arange(4) * comp.x_m)[:, None]          # sensors (x_m) -> compressor face, e^{-p x_m}
+        face = np.exp(-np.arange(4) * comp.x_m)[:, None]  # sensors (x_m) -> compressor face, e^{-p x_m}
         gain = (np.abs(lin.transfer_function(signed, outputs=(0, 1, 2, 3), inputs=(q,)))[:, 0] * face).max()
         response = gain * np.deg2rad(r["excitation_amplitude_deg"])
         assert response <= cap * 1.001, (r["run_id"], response)

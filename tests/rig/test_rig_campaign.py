@@ -29,7 +29,7 @@ def test_forced_frequencies_whole_periods_and_avoided():
 
 def test_thesis_programme(thesis):
     kinds = thesis["kind"].value_counts()
-    assert kinds["calibration"] == 9                      # 3 distortions x 3 flows (24 points per wire each)
+    assert kinds["calibration"] == 9  # 3 distortions x 3 flows (24 points per wire each)
     forced = thesis[thesis["kind"] == "forced"]
     refset = forced["run_id"].str.startswith("refset_")
     # direct closed-loop forced runs keep the thesis's counter-rotating practice (App. C.2); open-loop sets
@@ -46,8 +46,15 @@ def test_thesis_programme(thesis):
     rs = forced[refset]
     assert 0 < len(rs) <= 30 and (rs["controller"] != "none").all() and (rs["flow_label"] == "stall-0.4%").all()
     for _, grp in rs.groupby("excitation_frequency"):
-        assert sorted(zip(grp["excitation_harmonic"], grp["excitation_direction"])) == \
-            [(0, "counter"), (1, "co"), (1, "counter"), (2, "co"), (2, "counter"), (3, "co"), (3, "counter")]
+        assert sorted(zip(grp["excitation_harmonic"], grp["excitation_direction"])) == [
+            (0, "counter"),
+            (1, "co"),
+            (1, "counter"),
+            (2, "co"),
+            (2, "counter"),
+            (3, "co"),
+            (3, "counter"),
+        ]
     assert set(forced["excitation_harmonic"]) == {0, 1, 2, 3}
     assert forced["excitation_frequency"].between(0.1, 3.0).all()
     # 2 deg near the first two modes, 5 deg elsewhere (App. C.2); the Fig. 5.6 / App. E sets cap the predicted
@@ -64,14 +71,15 @@ def test_thesis_programme(thesis):
     assert set(thesis.loc[thesis["rig_variant"] != "appE", "rig_variant"]) == {"nominal"}
     assert (forced.loc[forced["flow_label"] == "stall-0.4%", "controller"] != "none").all()
     noise = thesis[(thesis["kind"] == "noise") & (thesis["controller"] == "none")]
-    assert (noise["duration_s"] * 40.0 >= 2400).all()      # ~2400 rotor revolutions (§4.2.2)
+    assert (noise["duration_s"] * 40.0 >= 2400).all()  # ~2400 rotor revolutions (§4.2.2)
     assert set(thesis["controller"]) == {"none", "HF", "HFC", "DF", "LQG", "HF-8", "DF-8"}
     stall = thesis[thesis["kind"] == "stall"]
     assert (stall["end_flow"] < stall["mean_flow"]).all()
     # closed-loop stall inception, the Table 5.2 rows the simulator runs (no sensors behind rotor 1)
     cl = stall[stall["controller"] != "none"]
     assert sorted(zip(cl["distortion"], cl["controller"])) == sorted(
-        [(d, c) for d in ("d19", "d08") for c in ("LQG", "HF", "DF")] + [("d08", c) for c in ("HFC", "HF-8", "DF-8")])
+        [(d, c) for d in ("d19", "d08") for c in ("LQG", "HF", "DF")] + [("d08", c) for c in ("HFC", "HF-8", "DF-8")]
+    )
     assert thesis["run_id"].is_unique
 
 
@@ -82,8 +90,14 @@ def test_committed_ci_sheet_is_current(ci_campaign):
     from analysis.rigdata.description import RigConfig
 
     cfg = ci_campaign.config
-    df = plan_campaign("ci", cfg["simulation"], cfg["model"], Compressor.from_yaml(REPO / cfg["model"]["compressor"]),
-                       RigConfig.from_yaml(REPO / cfg["simulation"]["rig"]), log=lambda *a: None)
+    df = plan_campaign(
+        "ci",
+        cfg["simulation"],
+        cfg["model"],
+        Compressor.from_yaml(REPO / cfg["model"]["compressor"]),
+        RigConfig.from_yaml(REPO / cfg["simulation"]["rig"]),
+        log=lambda *a: None,
+    )
     committed = read_run_sheet(REPO / "config" / "campaigns" / "ci.tsv")
     assert list(df["run_id"]) == list(committed["run_id"])
     assert np.allclose(df["mean_flow"], committed["mean_flow"], rtol=1e-5)
@@ -93,10 +107,37 @@ def test_cli_plan_and_validate(tmp_path, ci_campaign):
     from analysis.cli import main
 
     out = tmp_path / "ci.tsv"
-    assert main(["simulate", "plan", "--config", str(REPO / "config" / "config.yaml"), "--campaign", "ci", "--out", str(out)]) == 0
+    assert (
+        main(
+            [
+                "simulate",
+                "plan",
+                "--config",
+                str(REPO / "config" / "config.yaml"),
+                "--campaign",
+                "ci",
+                "--out",
+                str(out),
+            ]
+        )
+        == 0
+    )
     assert read_run_sheet(out)["run_id"].tolist() == ci_campaign.sheet["run_id"].tolist()
-    assert main(["simulate", "validate", "--config", str(REPO / "config" / "config.yaml"), "--campaign", "ci",
-                 "--raw-dir", str(ci_campaign.raw)]) == 0
+    assert (
+        main(
+            [
+                "simulate",
+                "validate",
+                "--config",
+                str(REPO / "config" / "config.yaml"),
+                "--campaign",
+                "ci",
+                "--raw-dir",
+                str(ci_campaign.raw),
+            ]
+        )
+        == 0
+    )
 
 
 def test_campaign_truth_has_model_stall_points(ci_campaign):
@@ -114,8 +155,14 @@ def test_rig_variant_compressor_changes_what_it_says():
     from analysis.rig.variants import variant_compressor
 
     c0 = Compressor.mit_three_stage()
-    spec = {"mu_r": 0.58, "x_m": -0.47, "psi_slope_change": -0.08, "pivot_flow": 0.47, "psi_offset": -0.3,
-            "dpsi_dgamma_scale": 0.63}
+    spec = {
+        "mu_r": 0.58,
+        "x_m": -0.47,
+        "psi_slope_change": -0.08,
+        "pivot_flow": 0.47,
+        "psi_offset": -0.3,
+        "dpsi_dgamma_scale": 0.63,
+    }
     c = variant_compressor(c0, spec, "t")
     assert c.mu_r == 0.58 and c.x_m == -0.47 and c.mu_s == c0.mu_s
     phi = np.array([0.40, 0.47, 0.55])
@@ -143,8 +190,10 @@ def test_run_sheet_rejects_bad_rig_variant(tmp_path):
     with pytest.raises(RawFormatError, match="rig_variant"):
         read_run_sheet(tmp_path / "s.tsv")
     header.pop(k)
-    (tmp_path / "t.tsv").write_text("\n".join(["\t".join(header)] + ["\t".join(r.split("\t")[:k] + r.split("\t")[k + 1:])
-                                                                      for r in sheet[1:3]]) + "\n")
+    (tmp_path / "t.tsv").write_text(
+        "\n".join(["\t".join(header)] + ["\t".join(r.split("\t")[:k] + r.split("\t")[k + 1 :]) for r in sheet[1:3]])
+        + "\n"
+    )
     # a recorded campaign's sheet may leave the simulator-only column out: its runs are on the design rig
     df = read_run_sheet(tmp_path / "t.tsv")
     assert list(df["rig_variant"]) == ["nominal", "nominal"]

@@ -45,9 +45,15 @@ def setup(cfg):
 
 
 def _row(sim, controller, distortion="d19", mean_flow=0.468):
-    return {"run_id": f"test_{controller}", "distortion": distortion,
-            "distortion_magnitude": {"d19": 1.9, "d08": 0.8}[distortion], "distortion_extent_deg": 120.0,
-            "screen_angle_deg": 0.0, "mean_flow": mean_flow, "controller": controller}
+    return {
+        "run_id": f"test_{controller}",
+        "distortion": distortion,
+        "distortion_magnitude": {"d19": 1.9, "d08": 0.8}[distortion],
+        "distortion_extent_deg": 120.0,
+        "screen_angle_deg": 0.0,
+        "mean_flow": mean_flow,
+        "controller": controller,
+    }
 
 
 @pytest.mark.parametrize("name, wires", [("DF", 16), ("DF-8", 8)])
@@ -59,7 +65,7 @@ def test_constant_gain_is_the_df_law_on_a_travelling_wave(sim, name, wires):
     th_s, th_a = sim.theta_s, sim.theta_a
     assert ctrl.n_states == 0 and ctrl.Dk.shape == (12, 16)
     if wires == 8:
-        assert np.all(ctrl.Dk[:, 1::2] == 0)             # every other wire unused
+        assert np.all(ctrl.Dk[:, 1::2] == 0)  # every other wire unused
     for n in (1, 2, 3):
         a = 0.7
         reading = np.cos(n * th_s - a)
@@ -73,7 +79,7 @@ def _sim_loop_eigs(sim, lin, ctrl):
     a = sim.rig["agvs"]
     bw = 2 * np.pi * sim.rig.rotor_frequency_hz * a["servo_bandwidth_rotor_freq"]
     z = a["servo_damping"]
-    wn = bw / np.sqrt(1 - 2 * z**2 + np.sqrt((1 - 2 * z**2) ** 2 + 1))      # -3 dB bandwidth -> omega_n
+    wn = bw / np.sqrt(1 - 2 * z**2 + np.sqrt((1 - 2 * z**2) ** 2 + 1))  # -3 dB bandwidth -> omega_n
     servo = Servo(omega_n=np.full(12, wn), damping=z, limit_deg=float(a["deflection_limit_deg"]), fs_hz=sim.fs)
     from analysis.rig.dynamics import lifted
 
@@ -98,14 +104,14 @@ def test_simulated_loop_equals_the_control_packages_loop(sim, setup, name):
     ctrl, _ = sim.controller(name, row)
     lin = sim.operating_point(row)[1]
     if name == "LQG":
-        harm = sim.lqg_designs[("d19", 1.9, 120.0)].controller        # the design on harmonics
+        harm = sim.lqg_designs[("d19", 1.9, 120.0)].controller  # the design on harmonics
     else:
         harm = setup.controller("DF")
     ref = discrete_loop(lin, setup.structure("upstream_16"), harm).eigenvalues
     lam = _sim_loop_eigs(sim, lin, ctrl)
     _match(ref, lam)
     _match(lam, ref)
-    assert ref.real.max() < 0                                  # 0.468 is below the open-loop stall point
+    assert ref.real.max() < 0  # 0.468 is below the open-loop stall point
     assert lin.least_stable().growth_rate > 0
 
 
@@ -124,7 +130,7 @@ def test_ci_closed_loop_stall_run_stalls_at_the_model_closed_loop_point(sim, set
 
     sheet = read_run_sheet(REPO / "config/campaigns/ci.tsv")
     rows = sheet[(sheet["kind"] == "stall") & (sheet["controller"] != "none")]
-    assert len(rows) == 1                                     # the ci campaign keeps exactly one
+    assert len(rows) == 1  # the ci campaign keeps exactly one
     row = rows.iloc[0].to_dict()
     sim.run(row, tmp_path / "raw", tmp_path / "truth")
     model = setup.stall("d19", "DF").mean_flow
@@ -135,4 +141,4 @@ def test_ci_closed_loop_stall_run_stalls_at_the_model_closed_loop_point(sim, set
     assert stalled == 1
     assert abs(linear / model - 1) < 2e-3, (linear, model)
     assert abs(at / model - 1) < 5e-3, (at, model)
-    assert at < float(row["mean_flow"]) / 1.01                 # below the open-loop stall point
+    assert at < float(row["mean_flow"]) / 1.01  # below the open-loop stall point

@@ -35,9 +35,11 @@ def test_hotwire_log_contents(ci_campaign):
     assert log.rotor_speed_hz.mean() == pytest.approx(40.0, rel=2e-3)  # 2400 rpm from the 60-tooth pick-up
     assert log.start_time.startswith("1996-")
     with h5py.File(log.path, "r") as f:  # a unit on every dataset
+
         def check(name, obj):
             if isinstance(obj, h5py.Dataset):
                 assert "unit" in obj.attrs, name
+
         f.visititems(check)
 
 
@@ -60,10 +62,18 @@ def test_scanivalve_units_are_converted(ci_campaign, tmp_path):
     assert scan.unit == "inH2O"
     assert np.allclose(scan.table["pressure_Pa"], scan.table["pressure"] * F.PRESSURE_UNITS_PA["inH2O"])
     # the same scan written in psi reads back to the same pascals
-    F.write_scanivalve(tmp_path / "s.txt", ports=scan.table["port"], channels=scan.table["channel"],
-                       pressures_Pa=scan.table["pressure_Pa"], unit="psi", screen_angle_deg=scan.screen_angle_deg,
-                       ambient_pressure_Pa=scan.ambient_pressure_Pa, ambient_temperature_K=scan.ambient_temperature_K,
-                       run_id="x", timestamp="t")
+    F.write_scanivalve(
+        tmp_path / "s.txt",
+        ports=scan.table["port"],
+        channels=scan.table["channel"],
+        pressures_Pa=scan.table["pressure_Pa"],
+        unit="psi",
+        screen_angle_deg=scan.screen_angle_deg,
+        ambient_pressure_Pa=scan.ambient_pressure_Pa,
+        ambient_temperature_K=scan.ambient_temperature_K,
+        run_id="x",
+        timestamp="t",
+    )
     again = F.read_scanivalve(tmp_path / "s.txt")
     assert np.allclose(again.table["pressure_Pa"], scan.table["pressure_Pa"], rtol=1e-5, atol=1e-3)
 
@@ -91,7 +101,9 @@ def test_truncated_hdf5(run_copy):
 
 def test_missing_dataset(run_copy):
     _edit(run_copy / "hotwire.h5", lambda f: f.__delitem__("acquisition/rotor_pickup/data"))
-    with pytest.raises(RawFormatError, match=r"hotwire\.h5: dataset 'acquisition/rotor_pickup/data': expected present, found missing"):
+    with pytest.raises(
+        RawFormatError, match=r"hotwire\.h5: dataset 'acquisition/rotor_pickup/data': expected present, found missing"
+    ):
         F.read_hotwire_log(run_copy / "hotwire.h5")
 
 
@@ -105,7 +117,10 @@ def _replace(f, name, data, keep_attrs=True):
 
 
 def test_fifteen_channels(run_copy):
-    _edit(run_copy / "hotwire.h5", lambda f: _replace(f, "acquisition/hotwire/data", f["acquisition/hotwire/data"][:, :15]))
+    _edit(
+        run_copy / "hotwire.h5",
+        lambda f: _replace(f, "acquisition/hotwire/data", f["acquisition/hotwire/data"][:, :15]),
+    )
     with pytest.raises(RawFormatError, match=r"expected 16 channels .* found 15 channels"):
         F.read_hotwire_log(run_copy / "hotwire.h5")
 
@@ -115,8 +130,11 @@ def test_nan_burst(run_copy):
         v = f["acquisition/hotwire/data"][()].astype(float)
         v[100:140, :] = np.nan
         _replace(f, "acquisition/hotwire/data", v)
+
     _edit(run_copy / "hotwire.h5", burst)
-    with pytest.raises(RawFormatError, match=r"expected finite values, found 640 NaN/inf values \(first at index \(100, 0\)\)"):
+    with pytest.raises(
+        RawFormatError, match=r"expected finite values, found 640 NaN/inf values \(first at index \(100, 0\)\)"
+    ):
         F.read_hotwire_log(run_copy / "hotwire.h5")
 
 
@@ -125,6 +143,7 @@ def test_nan_burst_in_throttle(run_copy):
         v = f["acquisition/throttle/data"][()]
         v[10:20] = np.nan
         _replace(f, "acquisition/throttle/data", v)
+
     _edit(run_copy / "hotwire.h5", burst)
     with pytest.raises(RawFormatError, match=r"acquisition/throttle/data'.*10 NaN"):
         F.read_hotwire_log(run_copy / "hotwire.h5")
@@ -139,20 +158,32 @@ def test_wrong_sample_rate(run_copy):
 def test_encoder_trigger_mismatch(run_copy):
     _edit(run_copy / "agv.h5", lambda f: f["acquisition/trigger/time"].attrs.__setitem__("trigger_id", 12345678))
     F.read_agv_log(run_copy / "agv.h5")  # the file alone is fine ...
-    with pytest.raises(RawFormatError, match=r"agv\.h5: .*'trigger_id': expected \d+ \(the trigger of hotwire\.h5\), found 12345678"):
+    with pytest.raises(
+        RawFormatError, match=r"agv\.h5: .*'trigger_id': expected \d+ \(the trigger of hotwire\.h5\), found 12345678"
+    ):
         F.validate_run(run_copy)  # ... but it belongs to another acquisition
 
 
 def test_encoder_trigger_outside_record(run_copy):
-    _edit(run_copy / "agv.h5", lambda f: _replace(f, "acquisition/trigger/time", f["acquisition/trigger/time"][()] + 1e3))
-    with pytest.raises(RawFormatError, match=r"agv\.h5: dataset 'acquisition/trigger/time': expected a time within the record"):
+    _edit(
+        run_copy / "agv.h5", lambda f: _replace(f, "acquisition/trigger/time", f["acquisition/trigger/time"][()] + 1e3)
+    )
+    with pytest.raises(
+        RawFormatError, match=r"agv\.h5: dataset 'acquisition/trigger/time': expected a time within the record"
+    ):
         F.read_agv_log(run_copy / "agv.h5")
 
 
-@pytest.mark.parametrize("edit, message", [
-    (lambda t: t.replace("# unit: inH2O", "# unit: bar"), r"header field 'unit': expected one of \[.*\], found 'bar'"),
-    (lambda t: t.replace("# unit: inH2O\n", ""), r"header field 'unit': expected present, found missing"),
-])
+@pytest.mark.parametrize(
+    "edit, message",
+    [
+        (
+            lambda t: t.replace("# unit: inH2O", "# unit: bar"),
+            r"header field 'unit': expected one of \[.*\], found 'bar'",
+        ),
+        (lambda t: t.replace("# unit: inH2O\n", ""), r"header field 'unit': expected present, found missing"),
+    ],
+)
 def test_scanivalve_undeclared_unit(ci_campaign, tmp_path, edit, message):
     p = tmp_path / "scanivalve.txt"
     p.write_text(edit((ci_campaign.raw / "steady_d19_0.500" / "scanivalve.txt").read_text()))
@@ -174,7 +205,9 @@ def test_duplicate_run_id(ci_campaign, tmp_path):
     df = F.read_run_sheet(ci_campaign.run_sheet)
     bad = pd.concat([df, df.iloc[[3]]], ignore_index=True)
     F.write_run_sheet(bad, tmp_path / "runs.tsv")
-    with pytest.raises(RawFormatError, match=rf"column 'run_id': expected unique run ids, found duplicate run id '{df['run_id'][3]}'"):
+    with pytest.raises(
+        RawFormatError, match=rf"column 'run_id': expected unique run ids, found duplicate run id '{df['run_id'][3]}'"
+    ):
         F.read_run_sheet(tmp_path / "runs.tsv")
 
 
@@ -199,7 +232,11 @@ def test_readers_open_read_only(ci_campaign):
 
 # ------------------------------------------------------------------------------------------ determinism
 def _hashes(root):
-    return {str(p.relative_to(root)): hashlib.sha256(p.read_bytes()).hexdigest() for p in sorted(root.rglob("*")) if p.is_file()}
+    return {
+        str(p.relative_to(root)): hashlib.sha256(p.read_bytes()).hexdigest()
+        for p in sorted(root.rglob("*"))
+        if p.is_file()
+    }
 
 
 def test_same_seed_gives_byte_identical_files(ci_campaign, tmp_path):

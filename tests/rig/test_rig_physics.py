@@ -103,7 +103,9 @@ def _forced_check(ci, run_id):
     return row, tr, Y, Y_model, sigma, U
 
 
-@pytest.mark.parametrize("run_id", ["forced_d19_p7.0_h1_w0.4000", "forced_d19_p7.0_h1_w1.2000", "forced_d19_m0.4_h1_w0.4000_DF"])
+@pytest.mark.parametrize(
+    "run_id", ["forced_d19_p7.0_h1_w0.4000", "forced_d19_p7.0_h1_w1.2000", "forced_d19_m0.4_h1_w0.4000_DF"]
+)
 def test_forced_response_matches_model(ci_campaign, run_id):
     row, tr, Y, Y_model, sigma, _ = _forced_check(ci_campaign, run_id)
     err = np.abs(Y - Y_model)
@@ -170,7 +172,10 @@ def test_kings_law_truth_reproduces_pitot_velocities(ci_campaign):
                 errors.append(u[w] / pitot[k[0]][1] - 1)
     errors = np.array(errors)
     assert errors.size == 3 * 8 * 16  # 3 flows x 8 records x 16 wires: 24 points per wire
-    assert np.sqrt(np.mean(errors**2)) < 0.01 and np.abs(errors).max() < 0.03, (np.abs(errors).max(), np.sqrt(np.mean(errors**2)))
+    assert np.sqrt(np.mean(errors**2)) < 0.01 and np.abs(errors).max() < 0.03, (
+        np.abs(errors).max(),
+        np.sqrt(np.mean(errors**2)),
+    )
 
 
 def test_stall_inception_within_one_percent_of_model_stall_point(ci_campaign):

@@ -17,8 +17,13 @@ from analysis.rigdata.truth import read_truth
 
 def kings_from_truth(truth) -> KingsLaw:
     k = truth["kings_law"]
-    return KingsLaw(A=k["A"], B=k["B"], n=k["n"], wire_temperature_K=float(k["wire_temperature"]),
-                    reference_temperature_K=float(k["reference_temperature"]))
+    return KingsLaw(
+        A=k["A"],
+        B=k["B"],
+        n=k["n"],
+        wire_temperature_K=float(k["wire_temperature"]),
+        reference_temperature_K=float(k["reference_temperature"]),
+    )
 
 
 def flow_from_hotwire(log, truth, wheel_speed=None):

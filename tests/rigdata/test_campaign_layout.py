@@ -22,24 +22,38 @@ def test_recorded_campaign_is_read_where_it_is(tmp_path):
     lay = resolve_campaign({"campaign": {"kind": "recorded", "path": str(camp)}})
     assert lay.recorded and lay.name == "spring_1996" and lay.raw == camp
     # the default simulated campaign's name, merged in by --config, does not rename a recorded campaign
-    assert resolve_campaign({"campaign": {"kind": "recorded", "name": "thesis", "path": str(camp)}}).name == "spring_1996"
+    assert (
+        resolve_campaign({"campaign": {"kind": "recorded", "name": "thesis", "path": str(camp)}}).name == "spring_1996"
+    )
     assert lay.run_sheet == camp / "runs.tsv" and lay.truth is None
 
 
 def test_simulated_campaign_lives_in_the_simulator_tree(tmp_path):
-    lay = resolve_campaign({"campaign": {"kind": "simulated", "name": "ci"}, "simulated_dir": "data/simulated",
-                            "simulation": {"campaigns_dir": "config/campaigns"}}, root=tmp_path)
+    lay = resolve_campaign(
+        {
+            "campaign": {"kind": "simulated", "name": "ci"},
+            "simulated_dir": "data/simulated",
+            "simulation": {"campaigns_dir": "config/campaigns"},
+        },
+        root=tmp_path,
+    )
     assert not lay.recorded
     assert lay.raw == tmp_path / "data/simulated/ci/raw" and lay.truth == tmp_path / "data/simulated/ci/truth"
     assert lay.run_sheet == tmp_path / "config/campaigns/ci.tsv"
 
 
-@pytest.mark.parametrize("spec,match", [
-    ({"kind": "recorded"}, "campaign.path"),
-    ({"kind": "recorded", "path": "/no/such/folder"}, "no folder /no/such/folder"),
-    ({"kind": "measured", "name": "x"}, r"campaign.kind': expected one of \['simulated', 'recorded'\], found 'measured'"),
-    ({"kind": "simulated"}, "campaign.name"),
-])
+@pytest.mark.parametrize(
+    "spec,match",
+    [
+        ({"kind": "recorded"}, "campaign.path"),
+        ({"kind": "recorded", "path": "/no/such/folder"}, "no folder /no/such/folder"),
+        (
+            {"kind": "measured", "name": "x"},
+            r"campaign.kind': expected one of \['simulated', 'recorded'\], found 'measured'",
+        ),
+        ({"kind": "simulated"}, "campaign.name"),
+    ],
+)
 def test_bad_campaign_specs_are_named(spec, match):
     with pytest.raises(CampaignError, match=match):
         resolve_campaign({"campaign": spec})
@@ -52,15 +66,18 @@ def test_recorded_campaign_without_run_sheet(tmp_path):
         resolve_campaign({"campaign": {"kind": "recorded", "path": str(camp)}})
 
 
-@pytest.mark.parametrize("out,refused", [
-    ("reports/index.html", False),
-    ("data/interim/spring_1996/{run}.h5", False),
-    ("lab/spring_1996/runs.tsv", True),                   # overwrites the lab's run sheet
-    ("lab/spring_1996/interim/{run}.h5", True),           # a folder inside the campaign
-    ("lab/{campaign}/{run}.h5", True),                    # a pattern that can expand into the campaign
-    ("lab/spring_1996_processed/x.h5", False),            # a sibling with a common name prefix is fine
-    ("lab/spring_1996/../spring_1996/x.h5", True),        # resolved, not compared as text
-])
+@pytest.mark.parametrize(
+    "out,refused",
+    [
+        ("reports/index.html", False),
+        ("data/interim/spring_1996/{run}.h5", False),
+        ("lab/spring_1996/runs.tsv", True),  # overwrites the lab's run sheet
+        ("lab/spring_1996/interim/{run}.h5", True),  # a folder inside the campaign
+        ("lab/{campaign}/{run}.h5", True),  # a pattern that can expand into the campaign
+        ("lab/spring_1996_processed/x.h5", False),  # a sibling with a common name prefix is fine
+        ("lab/spring_1996/../spring_1996/x.h5", True),  # resolved, not compared as text
+    ],
+)
 def test_outputs_inside_a_recorded_campaign_are_refused(tmp_path, monkeypatch, out, refused):
     _recorded(tmp_path)
     monkeypatch.chdir(tmp_path)

@@ -14,8 +14,15 @@ G = 1.0 / (1j * W + 0.3)
 
 
 def test_numpy_scalars_are_written_as_python_numbers(tmp_path):
-    meta = {"phi": np.float64(0.5), "n_runs": np.int64(4), "open_loop": np.bool_(True), "harmonics": np.arange(3),
-            "nested": {"gain": [np.float32(0.25)]}, np.int64(7): "numpy key", "pair": (np.float64(1.5), 2)}
+    meta = {
+        "phi": np.float64(0.5),
+        "n_runs": np.int64(4),
+        "open_loop": np.bool_(True),
+        "harmonics": np.arange(3),
+        "nested": {"gain": [np.float32(0.25)]},
+        np.int64(7): "numpy key",
+        "pair": (np.float64(1.5), 2),
+    }
     flags = [f"points {[np.float64(0.5), np.int64(4)]} dropped", np.float64(0.125), f"{np.float64(2.5)!r} omega_r"]
     path = write_frd(tmp_path / "g.npz", FRD(W, G, metadata=meta, flags=flags))
     raw = str(np.load(path)["metadata"])

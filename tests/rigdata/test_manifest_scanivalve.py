@@ -89,7 +89,9 @@ def test_sense_check_recovers_the_operating_point(ci_campaign):
             uw = 2 * math.pi * rig["nominal"]["mean_radius_m"] * row["rotor_speed_rpm"] / 60
             phi_p, phi_o, _ = C._phi_values(scan, uw, 1.0)
             assert phi_o == pytest.approx(row["mean_flow"], rel=0.02)  # Baratron noise 0.08 %, wheel speed nominal
-            assert phi_p == pytest.approx(row["mean_flow"], rel=0.1)  # mean of 8 probes in the 1.9-dynamic-head distortion
+            assert phi_p == pytest.approx(
+                row["mean_flow"], rel=0.1
+            )  # mean of 8 probes in the 1.9-dynamic-head distortion
 
 
 # ------------------------------------------------------------------------------------------ case 1: confinement
@@ -108,9 +110,11 @@ def test_manifest_file_outside_the_run_folder_is_refused_unopened(ci_campaign, t
     m = _manifest(run)
     m["files"].append({"file": name, "instrument": "scanivalve"})
     _write_manifest(run, m)
-    expected = {"dotdot": r"expected a path inside the run folder \(no '\.\.'\), found '(\.\./)+.*secret\.txt' \(not opened\)",
-                "absolute": r"expected a path relative to the run folder, found the absolute path '.*secret\.txt' \(not opened\)",
-                "symlink": r"expected a file inside the run folder, found 'link\.txt', a symbolic link to a file outside it"}[how]
+    expected = {
+        "dotdot": r"expected a path inside the run folder \(no '\.\.'\), found '(\.\./)+.*secret\.txt' \(not opened\)",
+        "absolute": r"expected a path relative to the run folder, found the absolute path '.*secret\.txt' \(not opened\)",
+        "symlink": r"expected a file inside the run folder, found 'link\.txt', a symbolic link to a file outside it",
+    }[how]
     msg = _raises(lambda: F.validate_run(run), r"manifest\.yaml: files\[2\] key 'file': " + expected)
     assert "TOPSECRET" not in msg
 
@@ -136,8 +140,10 @@ def test_unknown_instrument_stops_validation_and_ingest(ci_campaign, tmp_path):
     m = _manifest(run)
     m["files"][3]["instrument"] = "hot-wire"
     _write_manifest(run, m)
-    pat = (r"manifest\.yaml: files\[3\] \(hotwire_1\.h5\) key 'instrument': "
-           r"expected one of \['hotwire', 'agv', 'scanivalve'\], found 'hot-wire'")
+    pat = (
+        r"manifest\.yaml: files\[3\] \(hotwire_1\.h5\) key 'instrument': "
+        r"expected one of \['hotwire', 'agv', 'scanivalve'\], found 'hot-wire'"
+    )
     _raises(lambda: F.read_manifest(run), pat)
     _raises(lambda: ingest_run(run), pat)  # ingest depends on validate_run: the record is not silently skipped
 
@@ -163,28 +169,50 @@ def test_ingest_checks_the_manifest_against_the_campaign_sheet(ci_campaign, tmp_
     m = _manifest(run)
     m["run"]["excitation_frequency"] = 0.45
     _write_manifest(run, m)
-    _raises(lambda: ingest_run(run), r"key 'run\.excitation_frequency': expected 0\.4 \(the run sheet .*campaign/runs\.tsv, "
-                                     rf"row '{FORCED}'\), found 0\.45")
+    _raises(
+        lambda: ingest_run(run),
+        r"key 'run\.excitation_frequency': expected 0\.4 \(the run sheet .*campaign/runs\.tsv, "
+        rf"row '{FORCED}'\), found 0\.45",
+    )
 
 
 # ------------------------------------------------------------------------------------------ case 3: manifest form
-@pytest.mark.parametrize("edit, pattern", [
-    (lambda m: m.update(files=[]), r"key 'files': expected the run's files \(a forced run has hotwire and agv files\), "
-                                   r"found an empty list"),
-    (lambda m: m.update(files=None), r"key 'files': expected a list of \{file, instrument\} entries .*found null"),
-    (lambda m: m.update(run="forced at 0.4"), r"key 'run': expected a mapping \(the run-sheet row.*found str 'forced at 0\.4'"),
-    (lambda m: m["files"].append(dict(m["files"][0])),
-     r"files\[2\] \(hotwire\.h5\): expected each file listed once, found a second entry for the file of files\[0\]"),
-    (lambda m: m["files"].append({"file": "./hotwire.h5", "instrument": "hotwire"}),
-     r"files\[2\] \(\./hotwire\.h5\): expected each file listed once, found a second entry for the file of files\[0\]"),
-    (lambda m: m.update(files=m["files"][:1]),
-     r"key 'files': expected hotwire and agv files for a forced run \(docs/raw-formats\.md\), found no agv file"),
-    (lambda m: m.update(kind="surge"), r"key 'kind': expected one of \[.*\], found 'surge'"),
-    (lambda m: m["files"][0].update(screen_angle_deg=1e308),
-     r"files\[0\] \(hotwire\.h5\) key 'screen_angle_deg': expected a value in \[-720, 720\] deg \(physical range\), found 1e\+308 deg"),
-    (lambda m: m["conditions"].update(ambient_temperature_K=-5.0),
-     r"key 'conditions\.ambient_temperature_K': expected a value in \[200, 350\] K \(physical range\), found -5\.0 K"),
-])
+@pytest.mark.parametrize(
+    "edit, pattern",
+    [
+        (
+            lambda m: m.update(files=[]),
+            r"key 'files': expected the run's files \(a forced run has hotwire and agv files\), "
+            r"found an empty list",
+        ),
+        (lambda m: m.update(files=None), r"key 'files': expected a list of \{file, instrument\} entries .*found null"),
+        (
+            lambda m: m.update(run="forced at 0.4"),
+            r"key 'run': expected a mapping \(the run-sheet row.*found str 'forced at 0\.4'",
+        ),
+        (
+            lambda m: m["files"].append(dict(m["files"][0])),
+            r"files\[2\] \(hotwire\.h5\): expected each file listed once, found a second entry for the file of files\[0\]",
+        ),
+        (
+            lambda m: m["files"].append({"file": "./hotwire.h5", "instrument": "hotwire"}),
+            r"files\[2\] \(\./hotwire\.h5\): expected each file listed once, found a second entry for the file of files\[0\]",
+        ),
+        (
+            lambda m: m.update(files=m["files"][:1]),
+            r"key 'files': expected hotwire and agv files for a forced run \(docs/raw-formats\.md\), found no agv file",
+        ),
+        (lambda m: m.update(kind="surge"), r"key 'kind': expected one of \[.*\], found 'surge'"),
+        (
+            lambda m: m["files"][0].update(screen_angle_deg=1e308),
+            r"files\[0\] \(hotwire\.h5\) key 'screen_angle_deg': expected a value in \[-720, 720\] deg \(physical range\), found 1e\+308 deg",
+        ),
+        (
+            lambda m: m["conditions"].update(ambient_temperature_K=-5.0),
+            r"key 'conditions\.ambient_temperature_K': expected a value in \[200, 350\] K \(physical range\), found -5\.0 K",
+        ),
+    ],
+)
 def test_manifest_form_errors(ci_campaign, tmp_path, edit, pattern):
     run = _copy(ci_campaign, tmp_path, FORCED)
     m = _manifest(run)
@@ -199,7 +227,10 @@ def test_manifest_duplicate_key_and_bad_bytes(ci_campaign, tmp_path):
     (run / "manifest.yaml").write_text(text.replace("kind: forced\n", "kind: forced\nkind: noise\n", 1))
     _raises(lambda: F.read_manifest(run), r"manifest\.yaml: line 5: duplicate key 'kind' \(first at line 4\)")
     (run / "manifest.yaml").write_bytes(text.encode().replace(b"campaign: ci", b"campaign: \xe9t\xe9"))
-    _raises(lambda: F.read_manifest(run), r"manifest\.yaml: expected a run manifest \(YAML, UTF-8 text\), found a binary or non-UTF-8 file \(byte \d+")
+    _raises(
+        lambda: F.read_manifest(run),
+        r"manifest\.yaml: expected a run manifest \(YAML, UTF-8 text\), found a binary or non-UTF-8 file \(byte \d+",
+    )
 
 
 # ------------------------------------------------------------------------------------------ case 4: truncated scans
@@ -229,19 +260,33 @@ def test_every_truncation_of_a_scan_is_refused_or_harmless(ci_campaign, tmp_path
     assert n_err >= len(text) - start - 1 and n_ok <= 1  # only the cut of the final newline keeps every number
 
 
-@pytest.mark.parametrize("cut, pattern", [
-    (lambda t: t[:-2], r"line 47 column 'pressure': expected a complete last row \(about 6 significant digits, \d decimals as "
-                       r"the other rows\) and a final newline, found '37\\torifice_dp\\t\d\.\d+' with \d digit\(s\), \d decimal\(s\) "
-                       r"\(the file ends there without a newline: a truncated write\?\)"),
-    (lambda t: t[: t.rindex("\t") + 1], r"line 47: expected 3 tab-separated fields \(port, channel, pressure\), found "
-                                        r"'37\\torifice_dp\\t' \(the file ends there without a newline"),
-    (lambda t: t[: t.rindex("37\t")], r"column 'channel' \(port 37\): expected every channel of the rig's port map \(37 channels, "
-                                      r"ports 1-37\), found no row for channel 'orifice_dp' \(last row: port 36 'screen_static_02'"),
-])
+@pytest.mark.parametrize(
+    "cut, pattern",
+    [
+        (
+            lambda t: t[:-2],
+            r"line 47 column 'pressure': expected a complete last row \(about 6 significant digits, \d decimals as "
+            r"the other rows\) and a final newline, found '37\\torifice_dp\\t\d\.\d+' with \d digit\(s\), \d decimal\(s\) "
+            r"\(the file ends there without a newline: a truncated write\?\)",
+        ),
+        (
+            lambda t: t[: t.rindex("\t") + 1],
+            r"line 47: expected 3 tab-separated fields \(port, channel, pressure\), found "
+            r"'37\\torifice_dp\\t' \(the file ends there without a newline",
+        ),
+        (
+            lambda t: t[: t.rindex("37\t")],
+            r"column 'channel' \(port 37\): expected every channel of the rig's port map \(37 channels, "
+            r"ports 1-37\), found no row for channel 'orifice_dp' \(last row: port 36 'screen_static_02'",
+        ),
+    ],
+)
 def test_truncated_scan_messages(ci_campaign, tmp_path, cut, pattern):
     run = _copy(ci_campaign, tmp_path, STEADY)
     text = (run / "scanivalve.txt").read_text()
-    assert re.search(r"\n37\torifice_dp\t\d\.\d{5}\n$", text), text[-30:]  # last row: orifice dp (phi = 0.5: ~3.1 inH2O)
+    assert re.search(r"\n37\torifice_dp\t\d\.\d{5}\n$", text), text[
+        -30:
+    ]  # last row: orifice dp (phi = 0.5: ~3.1 inH2O)
     (run / "scanivalve.txt").write_text(cut(text[:-1]))
     _raises(lambda: F.validate_run(run), r"scanivalve\.txt: " + pattern)
 
@@ -250,24 +295,37 @@ def test_missing_channel_and_wrong_port(ci_campaign, tmp_path):
     run = _copy(ci_campaign, tmp_path, STEADY)
     lines = (run / "scanivalve.txt").read_text().splitlines()
     (run / "scanivalve.txt").write_text("\n".join(line for line in lines if "pitot_static_03" not in line) + "\n")
-    _raises(lambda: F.validate_run(run), r"scanivalve\.txt: column 'channel' \(port 22\): expected every channel of the rig's port map"
-                                         r".*found no row for channel 'pitot_static_03'")
+    _raises(
+        lambda: F.validate_run(run),
+        r"scanivalve\.txt: column 'channel' \(port 22\): expected every channel of the rig's port map"
+        r".*found no row for channel 'pitot_static_03'",
+    )
     swapped = [line.replace("21\tpitot_total_03", "49\tpitot_total_03") for line in lines]
     (run / "scanivalve.txt").write_text("\n".join(swapped) + "\n")
-    _raises(lambda: F.validate_run(run), r"scanivalve\.txt: column 'port' \(channel 'pitot_total_03'\): expected port 21 "
-                                         r"\(the rig's port map\), found port 49")
+    _raises(
+        lambda: F.validate_run(run),
+        r"scanivalve\.txt: column 'port' \(channel 'pitot_total_03'\): expected port 21 "
+        r"\(the rig's port map\), found port 49",
+    )
 
 
 def test_calibration_scan_needs_only_the_pitot_channels(ci_campaign, tmp_path):
     run = _copy(ci_campaign, tmp_path, CAL)
     p = run / "scanivalve_2.txt"
     lines = p.read_text().splitlines()
-    p.write_text("\n".join(line for line in lines if "orifice_dp" not in line and "upstream_static_04" not in line) + "\n")
+    p.write_text(
+        "\n".join(line for line in lines if "orifice_dp" not in line and "upstream_static_04" not in line) + "\n"
+    )
     flags = F.validate_run(run, _row(ci_campaign, CAL))["flags"]
-    assert flags == ["scanivalve_2.txt: 2 channel(s) of the port map not logged (not needed for this run): upstream_static_04, orifice_dp"]
+    assert flags == [
+        "scanivalve_2.txt: 2 channel(s) of the port map not logged (not needed for this run): upstream_static_04, orifice_dp"
+    ]
     p.write_text("\n".join(line for line in lines if "pitot_total_02" not in line) + "\n")
-    _raises(lambda: F.validate_run(run), r"scanivalve_2\.txt: column 'channel' \(port 19\): expected the pitot_total/pitot_static "
-                                         r"channels of the rig's port map, found no row for channel 'pitot_total_02'$")
+    _raises(
+        lambda: F.validate_run(run),
+        r"scanivalve_2\.txt: column 'channel' \(port 19\): expected the pitot_total/pitot_static "
+        r"channels of the rig's port map, found no row for channel 'pitot_total_02'$",
+    )
 
 
 # ------------------------------------------------------------------------------------------ case 5: unit vs physics
@@ -276,16 +334,26 @@ def test_scan_unit_is_checked_against_physics(ci_campaign, tmp_path, true_unit, 
     """Numbers in ``true_unit`` labelled ``label``: phi is off by sqrt(factor) -> error naming both units."""
     run = _copy(ci_campaign, tmp_path, STEADY)
     scan = F.read_scanivalve(run / "scanivalve.txt")
-    F.write_scanivalve(run / "scanivalve.txt", ports=scan.table["port"], channels=scan.table["channel"],
-                       pressures_Pa=scan.table["pressure_Pa"], unit=true_unit, screen_angle_deg=0.0,
-                       ambient_pressure_Pa=scan.ambient_pressure_Pa, ambient_temperature_K=scan.ambient_temperature_K,
-                       run_id=STEADY, timestamp="t")
+    F.write_scanivalve(
+        run / "scanivalve.txt",
+        ports=scan.table["port"],
+        channels=scan.table["channel"],
+        pressures_Pa=scan.table["pressure_Pa"],
+        unit=true_unit,
+        screen_angle_deg=0.0,
+        ambient_pressure_Pa=scan.ambient_pressure_Pa,
+        ambient_temperature_K=scan.ambient_temperature_K,
+        run_id=STEADY,
+        timestamp="t",
+    )
     text = (run / "scanivalve.txt").read_text().replace(f"# unit: {true_unit}\n", f"# unit: {label}\n")
     (run / "scanivalve.txt").write_text(text)
     row = _row(ci_campaign, STEADY)
-    msg = _raises(lambda: F.validate_run(run, row),
-                  rf"scanivalve\.txt: column 'pressure' \(header unit '{label}'\): expected a flow coefficient in 0\.2-1 .*"
-                  rf"found values that look like {true_unit}: implied phi = ([0-9.e+-]+) \(orifice\) at 2400 rpm")
+    msg = _raises(
+        lambda: F.validate_run(run, row),
+        rf"scanivalve\.txt: column 'pressure' \(header unit '{label}'\): expected a flow coefficient in 0\.2-1 .*"
+        rf"found values that look like {true_unit}: implied phi = ([0-9.e+-]+) \(orifice\) at 2400 rpm",
+    )
     phi = float(re.search(r"implied phi = ([0-9.e+-]+)", msg).group(1))
     expected = row["mean_flow"] * math.sqrt(F.PRESSURE_UNITS_PA[label] / F.PRESSURE_UNITS_PA[true_unit])
     assert phi == pytest.approx(expected, rel=0.02)  # inH2O as Pa: 0.5 / sqrt(249.09) = 0.0317
@@ -298,30 +366,52 @@ def test_pitot_and_orifice_must_agree_and_sheet_flow_is_flagged(ci_campaign, tmp
     text = (run / "scanivalve.txt").read_text()
     head, value = text.rstrip("\n").rsplit("\t", 1)
     (run / "scanivalve.txt").write_text(f"{head}\t{float(value) * 2.5:.6g}\n")  # orifice_dp x 2.5: orifice phi x 1.58
-    _raises(lambda: F.validate_run(run), r"scanivalve\.txt: channels 'pitot_total_\*'/'pitot_static_\*' vs 'orifice_dp': "
-                                         r"expected Pitot and orifice flow coefficients within 30 %, found Pitot phi = 0\.48\d, "
-                                         r"orifice phi = 0\.79\d \(-39 %\) at 2400 rpm")
+    _raises(
+        lambda: F.validate_run(run),
+        r"scanivalve\.txt: channels 'pitot_total_\*'/'pitot_static_\*' vs 'orifice_dp': "
+        r"expected Pitot and orifice flow coefficients within 30 %, found Pitot phi = 0\.48\d, "
+        r"orifice phi = 0\.79\d \(-39 %\) at 2400 rpm",
+    )
     (run / "scanivalve.txt").write_text(text)
     row = _row(ci_campaign, STEADY) | {"mean_flow": 0.6}
     m = _manifest(run)
     m["run"]["mean_flow"] = 0.6
     _write_manifest(run, m)
     flags = F.validate_run(run, row)["flags"]
-    assert len(flags) == 1 and re.search(r"scanivalve\.txt: orifice flow coefficient 0\.501 vs run sheet mean_flow 0\.6 \(-16\.\d %, "
-                                         r"more than 10 %\) with unit 'inH2O'", flags[0]), flags
+    assert len(flags) == 1 and re.search(
+        r"scanivalve\.txt: orifice flow coefficient 0\.501 vs run sheet mean_flow 0\.6 \(-16\.\d %, "
+        r"more than 10 %\) with unit 'inH2O'",
+        flags[0],
+    ), flags
 
 
 # ------------------------------------------------------------------------------------------ case 6: physical ranges
-@pytest.mark.parametrize("old, new, pattern", [
-    ("# ambient_pressure: {p} Pa", "# ambient_pressure: 0 Pa",
-     r"header field 'ambient_pressure': expected a value in \[50000, 110000\] Pa \(physical range\), found 0 Pa"),
-    ("# ambient_pressure: {p} Pa", "# ambient_pressure: 1e308 Pa", r"header field 'ambient_pressure': .*found 1e308 Pa"),
-    ("# ambient_pressure: {p} Pa", "# ambient_pressure: 101.3 kPa", None),  # another unit: converted, accepted
-    ("# ambient_temperature: {t} K", "# ambient_temperature: -5 K",
-     r"header field 'ambient_temperature': expected a value in \[200, 350\] K \(physical range\), found -5 K"),
-    ("# screen_angle: 0.000 deg", "# screen_angle: 1e308 deg",
-     r"header field 'screen_angle': expected a value in \[-720, 720\] deg \(physical range\), found 1e308 deg"),
-])
+@pytest.mark.parametrize(
+    "old, new, pattern",
+    [
+        (
+            "# ambient_pressure: {p} Pa",
+            "# ambient_pressure: 0 Pa",
+            r"header field 'ambient_pressure': expected a value in \[50000, 110000\] Pa \(physical range\), found 0 Pa",
+        ),
+        (
+            "# ambient_pressure: {p} Pa",
+            "# ambient_pressure: 1e308 Pa",
+            r"header field 'ambient_pressure': .*found 1e308 Pa",
+        ),
+        ("# ambient_pressure: {p} Pa", "# ambient_pressure: 101.3 kPa", None),  # another unit: converted, accepted
+        (
+            "# ambient_temperature: {t} K",
+            "# ambient_temperature: -5 K",
+            r"header field 'ambient_temperature': expected a value in \[200, 350\] K \(physical range\), found -5 K",
+        ),
+        (
+            "# screen_angle: 0.000 deg",
+            "# screen_angle: 1e308 deg",
+            r"header field 'screen_angle': expected a value in \[-720, 720\] deg \(physical range\), found 1e308 deg",
+        ),
+    ],
+)
 def test_scan_header_physical_ranges(ci_campaign, tmp_path, old, new, pattern):
     src = ci_campaign.raw / STEADY / "scanivalve.txt"
     scan = F.read_scanivalve(src)
@@ -342,14 +432,20 @@ def test_hotwire_screen_angle_range(ci_campaign, tmp_path):
     run = _copy(ci_campaign, tmp_path, FORCED)
     with h5py.File(run / "hotwire.h5", "r+") as f:
         f["general/screen_angle"][()] = 1e308
-    _raises(lambda: F.validate_run(run), r"hotwire\.h5: dataset 'general/screen_angle': expected a value in \[-720, 720\] deg "
-                                         r"\(physical range\), found 1e\+308 deg")
+    _raises(
+        lambda: F.validate_run(run),
+        r"hotwire\.h5: dataset 'general/screen_angle': expected a value in \[-720, 720\] deg "
+        r"\(physical range\), found 1e\+308 deg",
+    )
 
 
 def test_scan_not_utf8(ci_campaign, tmp_path):
     p = tmp_path / "scanivalve.txt"
     p.write_bytes(_scan_text(ci_campaign).encode().replace(b"scanner:", b"scanner \xb0:"))
-    _raises(lambda: F.read_scanivalve(p), r"scanivalve\.txt: file: expected UTF-8 text, found a byte that is not UTF-8 at offset \d+")
+    _raises(
+        lambda: F.read_scanivalve(p),
+        r"scanivalve\.txt: file: expected UTF-8 text, found a byte that is not UTF-8 at offset \d+",
+    )
 
 
 # ------------------------------------------------------------------------------------------ case 7: manifest vs sheet
@@ -362,15 +458,20 @@ def test_manifest_and_run_sheet_disagree(ci_campaign, tmp_path):
     m["run"]["mean_flow"] = row["mean_flow"] * (1 + 3e-6)  # within the 6-digit rounding of the sheet: agrees
     _write_manifest(run, m)
     sheet = ci_campaign.run_sheet
-    msg = _raises(lambda: F.validate_run(run, row, sheet_path=sheet),
-                  rf"manifest\.yaml: key 'run\.controller': expected 'none' \(the run sheet {re.escape(str(sheet))}, row '{FORCED}'\), "
-                  r"found 'DF' — the manifest and the run sheet disagree \(numbers compared to a relative tolerance of 1e-05\); "
-                  r"also key 'run\.excitation_frequency': expected 0\.4 .*found 0\.45")
+    msg = _raises(
+        lambda: F.validate_run(run, row, sheet_path=sheet),
+        rf"manifest\.yaml: key 'run\.controller': expected 'none' \(the run sheet {re.escape(str(sheet))}, row '{FORCED}'\), "
+        r"found 'DF' — the manifest and the run sheet disagree \(numbers compared to a relative tolerance of 1e-05\); "
+        r"also key 'run\.excitation_frequency': expected 0\.4 .*found 0\.45",
+    )
     assert "mean_flow" not in msg
     m["run"] = {**_manifest(ci_campaign.raw / FORCED)["run"], "excitaton_frequency": 0.4}
     _write_manifest(run, m)
-    _raises(lambda: F.validate_run(run, row), r"key 'run' field\(s\) 'excitaton_frequency' \(did you mean 'excitation_frequency'\?\): "
-                                              r"expected only run-sheet columns")
+    _raises(
+        lambda: F.validate_run(run, row),
+        r"key 'run' field\(s\) 'excitaton_frequency' \(did you mean 'excitation_frequency'\?\): "
+        r"expected only run-sheet columns",
+    )
 
 
 def test_nan_and_null_agree_and_recorded_sheet_defaults_are_skipped(ci_campaign):
@@ -411,8 +512,9 @@ with atomic_path({target!r}) as tmp:
 
 
 def _start_writer(target: Path):
-    proc = subprocess.Popen([sys.executable, "-c", _WRITER.format(repo=str(REPO), target=str(target))],
-                            stdout=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        [sys.executable, "-c", _WRITER.format(repo=str(REPO), target=str(target))], stdout=subprocess.PIPE, text=True
+    )
     tmp = Path(proc.stdout.readline().strip())
     assert tmp.exists() and tmp.parent == target.parent and tmp.name.startswith(f".{target.name}.")
     return proc, tmp

@@ -3,6 +3,7 @@
 Truths are independent of the fitters: the XHG model's own eigenvalues (analysis.model) and the
 parameters of a known "true" compressor (analysis.rig.variants).
 """
+
 from __future__ import annotations
 
 import warnings
@@ -13,15 +14,31 @@ import pytest
 from analysis.model import Compressor, Distortion
 from analysis.model.sweeps import ModelSettings
 from analysis.rig.variants import variant_compressor
-from analysis.sysid.campaign import (dominant_pole, fit_common_denominator, model_frd, paramid_from_frd,
-                                     paramid_report, plant_points)
+from analysis.sysid.campaign import (
+    dominant_pole,
+    fit_common_denominator,
+    model_frd,
+    paramid_from_frd,
+    paramid_report,
+    plant_points,
+)
 from analysis.rigdata.frd import FRD
 from analysis.sysid.paramid import PARAMETERS, nominal_parameters, uniform_flow_transfer_function
 
 COMP = Compressor.mit_three_stage()
 D19 = Distortion.square(1.9, 120.0, 180.0)
-APPE = {"mu_r": 0.58, "mu_s": 0.68, "mu_a": 0.15, "x_m": -0.47, "reaction": 0.76, "tau_f": 1.53,
-        "psi_slope_change": -0.08, "pivot_flow": 0.47, "dpsi_dgamma_scale": 0.63, "psi_offset": -0.3}
+APPE = {
+    "mu_r": 0.58,
+    "mu_s": 0.68,
+    "mu_a": 0.15,
+    "x_m": -0.47,
+    "reaction": 0.76,
+    "tau_f": 1.53,
+    "psi_slope_change": -0.08,
+    "pivot_flow": 0.47,
+    "dpsi_dgamma_scale": 0.63,
+    "psi_offset": -0.3,
+}
 
 
 def test_common_denominator_fit_finds_a_heavily_damped_first_mode():
@@ -30,11 +47,11 @@ def test_common_denominator_fit_finds_a_heavily_damped_first_mode():
     common-denominator fit places it within the issue's 0.02 omega_r of the model eigenvalue."""
     lin = ModelSettings().linear(COMP, D19, 0.55)
     m1 = dominant_pole(lin)
-    assert m1.real < -0.2                                   # a heavily damped first mode
+    assert m1.real < -0.2  # a heavily damped first mode
     w = np.geomspace(0.05, 3.0, 60)
     frd = model_frd(lin, np.concatenate([-w[::-1], w]), (0, 1, 2, 3), noise_rel=0.01, noise_floor=1e-4, seed=3)
     G = frd.response.copy()
-    G[:, [0, 2, 3], :] = np.nan                             # only harmonic-1 excitation measured
+    G[:, [0, 2, 3], :] = np.nan  # only harmonic-1 excitation measured
     res = fit_common_denominator(FRD(frd.frequency, G, frd.std, frd.metadata), range(4, 9), input_index=1)
     assert res["status"] == "ok" and res["inputs"] == [1]
     p = np.array([complex(*x) for x in res["poles"]])

@@ -77,8 +77,10 @@ def test_fit_campaign_frd_with_unmeasured_channels(tmp_path):
     cfg = yaml.safe_load(open("config/config.yaml"))["model"]
     cfg = dict(cfg, n_steady=8, n_perturbation=4)
     comp = model.Compressor.from_yaml(cfg["compressor"])
-    lin = model.linearize(model.solve_steady_state(comp, model.Distortion.uniform(), mean_flow=0.5, model="xhg",
-                                                   n_steady=8), n_perturbation=4)
+    lin = model.linearize(
+        model.solve_steady_state(comp, model.Distortion.uniform(), mean_flow=0.5, model="xhg", n_steady=8),
+        n_perturbation=4,
+    )
     w = np.geomspace(0.05, 3, 40)
     f = model_frd(lin, np.concatenate([-w[::-1], w]), (0, 1), noise_rel=0.01, seed=5)
     g, sd = f.response.copy(), f.std.copy()

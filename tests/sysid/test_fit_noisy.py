@@ -85,7 +85,7 @@ def test_order_selection_falls_back_on_the_training_chi2_when_validation_rejects
     sd = 0.01 * np.abs(g0)
     g = g0 + sd * (rng.standard_normal(w.size) + 1j * rng.standard_normal(w.size)) / np.sqrt(2)
     reported = sd.copy()
-    reported[2::4] /= 100.0                     # select_order's held-out points (holdout = 4)
+    reported[2::4] /= 100.0  # select_order's held-out points (holdout = 4)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", FitWarning)
         sel = select_order(w, g, range(1, 8), std=reported, real=True)

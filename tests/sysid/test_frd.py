@@ -56,8 +56,18 @@ def test_measurement_keys_roundtrip_and_one_class(tmp_path):
     g[1, 1] = [0.1 + 0.2j, 0.3 - 0.1j]
     sd = np.where(np.isfinite(g), 0.01, np.nan)
     sep = np.isfinite(g)
-    f = FRD(w, g, sd, {"harmonics": [0, 1, 2, 3]}, conjugate=g * 0.5, conjugate_std=sd, separable=sep,
-            flags=["point at -0.4 not separable"], direct=g * 1.1, direct_std=sd)
+    f = FRD(
+        w,
+        g,
+        sd,
+        {"harmonics": [0, 1, 2, 3]},
+        conjugate=g * 0.5,
+        conjugate_std=sd,
+        separable=sep,
+        flags=["point at -0.4 not separable"],
+        direct=g * 1.1,
+        direct_std=sd,
+    )
     back = read_frd(write_frd(tmp_path / "m.npz", f))
     for k in ("response", "std", "conjugate", "conjugate_std", "separable", "direct", "direct_std"):
         np.testing.assert_array_equal(getattr(back, k), getattr(f, k))

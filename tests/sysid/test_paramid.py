@@ -3,11 +3,17 @@
 import numpy as np
 import pytest
 
-from analysis.sysid.paramid import (PARAMETERS, UniformFlowPoint, identify_parameters, nominal_parameters,
-                                    uniform_flow_transfer_function)
+from analysis.sysid.paramid import (
+    PARAMETERS,
+    UniformFlowPoint,
+    identify_parameters,
+    nominal_parameters,
+    uniform_flow_transfer_function,
+)
 
-FIXED = UniformFlowPoint(phi=0.47, dpsi_i_dphi=0.3, mu_i=0.0709, b_r=0.1184, b_s=0.1079, l1=2.9923, l4=1.5294,
-                         b_G=0.1631)
+FIXED = UniformFlowPoint(
+    phi=0.47, dpsi_i_dphi=0.3, mu_i=0.0709, b_r=0.1184, b_s=0.1079, l1=2.9923, l4=1.5294, b_G=0.1631
+)
 XI0 = dict(zip(PARAMETERS, [0.6792, 0.3335, 0.2863, -0.6, 0.75, 1.5, -0.0352, -0.2548, 9.26]))
 TRUTH = dict(zip(PARAMETERS, [0.58, 0.68, 0.15, -0.47, 0.76, 1.53, -0.12, -0.16, 6.25]))  # thesis App. E "xi"
 

@@ -1,4 +1,5 @@
 """fit_frd's options as one FitSettings: a known system recovered either way; unknown options named."""
+
 import numpy as np
 import pytest
 
@@ -14,9 +15,11 @@ def _data():
 def test_settings_object_and_keyword_options_recover_the_poles():
     w, g = _data()
     true = np.array([-0.5, -0.2 + 1.3j, -0.2 - 1.3j])
-    for res in (fit_frd(w, g, 3, settings=FitSettings(real=True, basis="chebyshev")),
-                fit_frd(w, g, 3, real=True, basis="chebyshev"),
-                fit_frd(w, g, 3, settings=FitSettings(basis="chebyshev"), real=True)):
+    for res in (
+        fit_frd(w, g, 3, settings=FitSettings(real=True, basis="chebyshev")),
+        fit_frd(w, g, 3, real=True, basis="chebyshev"),
+        fit_frd(w, g, 3, settings=FitSettings(basis="chebyshev"), real=True),
+    ):
         p = np.sort_complex(res.model.poles)
         assert np.allclose(p, np.sort_complex(true), atol=1e-10)
         assert res.basis == "chebyshev"

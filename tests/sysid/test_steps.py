@@ -4,6 +4,7 @@ Independent expectations: the parameter values written into truth files (analysi
 and the model's own dominant g_11 pole, which the fit of its noisy FRD must recover within the configured
 pole tolerance (thesis §4.4: the identified first mode agrees with the model's).
 """
+
 import json
 from pathlib import Path
 
@@ -41,27 +42,44 @@ def test_uniform_flow_truth_reads_what_the_simulator_wrote(tmp_path):
 def test_model_frd_fit_and_pole_table_recover_the_model_pole(tmp_path):
     model = {k: v for k, v in CONFIG["model"].items() if k not in ("figures", "thesis_reference")}
     model.update(n_steady=16, n_perturbation=8)  # a smaller model: the same chain, faster
-    syn = dict(CONFIG["sysid"]["synthetic"], harmonics=[0, 1], n_frequencies=40,
-               points={"d19_0.500": {"distortion": "d19", "mean_flow": 0.5}})
+    syn = dict(
+        CONFIG["sysid"]["synthetic"],
+        harmonics=[0, 1],
+        n_frequencies=40,
+        points={"d19_0.500": {"distortion": "d19", "mean_flow": 0.5}},
+    )
     fit = CONFIG["sysid"]["fit"]
     frd, fits = tmp_path / "d19_0.500.npz", tmp_path / "d19_0.500.json"
     comp = str(ROOT / CONFIG["model"]["compressor"])
-    steps.sysid_model_frd(StepJob(input={"compressor": comp}, output={"frd": str(frd)},
-                                  params={"model": model, "synthetic": syn}, wildcards={"point": "d19_0.500"}))
+    steps.sysid_model_frd(
+        StepJob(
+            input={"compressor": comp},
+            output={"frd": str(frd)},
+            params={"model": model, "synthetic": syn},
+            wildcards={"point": "d19_0.500"},
+        )
+    )
     steps.sysid_fit(StepJob(input={"frd": str(frd)}, output={"json": str(fits)}, params={"fit": fit}))
     assert json.loads(fits.read_text())["fits"]["g_11"]["status"] == "ok"
-    out = {k: str(tmp_path / f"f.{k}") for k in ("png", "svg")} | {"csv": str(tmp_path / "t.csv"),
-                                                                  "md": str(tmp_path / "t.md")}
-    steps.sysid_pole_zero(StepJob(input={"frds": [str(frd)], "fits": [str(fits)]}, output=out,
-                                  params={"points": ["d19_0.500"], "figure": {"point": "d19_0.500", "radius": 3.0},
-                                          "fit": fit}))
+    out = {k: str(tmp_path / f"f.{k}") for k in ("png", "svg")} | {
+        "csv": str(tmp_path / "t.csv"),
+        "md": str(tmp_path / "t.md"),
+    }
+    steps.sysid_pole_zero(
+        StepJob(
+            input={"frds": [str(frd)], "fits": [str(fits)]},
+            output=out,
+            params={"points": ["d19_0.500"], "figure": {"point": "d19_0.500", "radius": 3.0}, "fit": fit},
+        )
+    )
     row = pd.read_csv(out["csv"]).iloc[0]
     # the model's dominant g_11 pole, from the model directly (not from the step)
     from analysis.model import Compressor, Distortion, ModelSettings
     from analysis.sysid.campaign import dominant_pole
 
-    lin = ModelSettings.from_config(model).linear(Compressor.from_yaml(comp),
-                                                  Distortion.from_config(model["distortions"]["d19"]), 0.5)
+    lin = ModelSettings.from_config(model).linear(
+        Compressor.from_yaml(comp), Distortion.from_config(model["distortions"]["d19"]), 0.5
+    )
     m1 = dominant_pole(lin, 1, 1)
     assert np.isclose(row["model_re"], m1.real) and np.isclose(row["model_im"], m1.imag)
     assert abs(complex(row["identified_re"], row["identified_im"]) - m1) <= fit["pole_tolerance"]

@@ -5,6 +5,7 @@ it, the recorded campaigns (test_recorded_campaign.py, whose fixture depends on 
 campaign, so the second workflow reuses them (Snakemake's own up-to-date checks decide) and only the
 campaign's stages run again.
 """
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -39,6 +40,9 @@ def ci_report_zip(ci_run):
 
     work, _ = ci_run
     proc = run_snakemake(work, "--report", "report.zip", "--config", "campaign={kind: simulated, name: ci}")
-    reports = {str(p.relative_to(work)): hashlib.sha256(p.read_bytes()).hexdigest()
-               for p in sorted((work / "reports").rglob("*")) if p.is_file()}
+    reports = {
+        str(p.relative_to(work)): hashlib.sha256(p.read_bytes()).hexdigest()
+        for p in sorted((work / "reports").rglob("*"))
+        if p.is_file()
+    }
     return work / "report.zip", proc, reports

@@ -1,4 +1,5 @@
 """Helpers of the workflow tests: a scratch copy of the checkout, running snakemake in it."""
+
 from __future__ import annotations
 
 import os
@@ -19,8 +20,12 @@ def copy_checkout(dest: Path) -> None:
     except (subprocess.CalledProcessError, FileNotFoundError):
         files = None
     if not files:
-        shutil.copytree(ROOT, dest, dirs_exist_ok=True,
-                        ignore=shutil.ignore_patterns(".venv", ".git", "data", "reports", "logs", ".snakemake"))
+        shutil.copytree(
+            ROOT,
+            dest,
+            dirs_exist_ok=True,
+            ignore=shutil.ignore_patterns(".venv", ".git", "data", "reports", "logs", ".snakemake"),
+        )
         return
     for f in files:
         src = ROOT / f

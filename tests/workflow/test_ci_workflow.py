@@ -4,6 +4,7 @@
 and writes the report. The test then checks the report against the simulator's ground truth (the bars of the
 issues) and that the index lists no missing product.
 """
+
 import json
 from pathlib import Path
 
@@ -11,7 +12,6 @@ import pytest
 from scratch import dry_run_jobs
 
 ROOT = Path(__file__).resolve().parents[2]
-
 
 
 def test_workflow_completes(ci_run):
@@ -26,8 +26,18 @@ def test_report_index_lists_every_product(ci_run):
     assert "(missing)" not in page
     # a simulated campaign with every run kind makes every catalogued product
     assert "not made for this campaign" not in page and "not applicable" not in page
-    for ident in ("fig_3_3", "fig_3_7", "fig_4_15", "fig_4_18", "fig_5_1", "table_4_1", "thesis_comparison", "table_E_1",
-                  "fig_E_1", "table_sysid_campaign_g11"):
+    for ident in (
+        "fig_3_3",
+        "fig_3_7",
+        "fig_4_15",
+        "fig_4_18",
+        "fig_5_1",
+        "table_4_1",
+        "thesis_comparison",
+        "table_E_1",
+        "fig_E_1",
+        "table_sysid_campaign_g11",
+    ):
         assert f">{ident}<" in page
 
 
@@ -115,7 +125,9 @@ def test_touching_one_forced_run_reruns_only_its_batch_and_what_depends_on_it(ci
     assert proc.returncode == 0
     redo = dry_run_jobs(work, "--config", "campaign={kind: simulated, name: ci}")
     # no simulation, per-run batch or model job is redone by a second invocation of a finished workflow
-    assert not [r for r in redo if r.startswith(("simulate_", "processing_batch_", "processing_ingest_", "model_"))], redo
+    assert not [r for r in redo if r.startswith(("simulate_", "processing_batch_", "processing_ingest_", "model_"))], (
+        redo
+    )
     sheet = read_run_sheet(work / "config" / "campaigns" / "ci.tsv")
     run = str(sheet[sheet["kind"] == "forced"].iloc[0]["run_id"])
     (batch,) = [b for b, runs in plan_batches(sheet).items() if run in runs]
@@ -134,4 +146,3 @@ def test_touching_one_forced_run_reruns_only_its_batch_and_what_depends_on_it(ci
     assert [r for r in jobs if r.startswith(("processing_batch_", "processing_ingest_"))] == [batch_rule], jobs
     # no simulation and no model job (simulate_validate re-reads the touched manifest: that is right)
     assert not [r for r in jobs if r.startswith(("simulate_batch_", "model_"))], jobs
-

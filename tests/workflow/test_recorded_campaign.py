@@ -9,6 +9,7 @@ In the session's scratch checkout (after the ``ci`` workflow, whose model-stage 
 * a campaign written with h5py directly from ``docs/raw-formats.md`` (``tests/recorded/docwriter.py``, not the
   simulator's writers) is processed end to end and its known transfer function is recovered.
 """
+
 from __future__ import annotations
 
 import hashlib
@@ -24,8 +25,11 @@ SAMPLE = "data/raw/sample"
 
 
 def _digest(folder: Path) -> dict[str, str]:
-    return {str(p.relative_to(folder)): hashlib.sha256(p.read_bytes()).hexdigest()
-            for p in sorted(folder.rglob("*")) if p.is_file()}
+    return {
+        str(p.relative_to(folder)): hashlib.sha256(p.read_bytes()).hexdigest()
+        for p in sorted(folder.rglob("*"))
+        if p.is_file()
+    }
 
 
 def _recorded(path: str) -> str:
@@ -54,10 +58,21 @@ def sample_runs(ci_run, ci_report_zip):
     # a setting changes too (a config file beside the default one, outside the campaign; --config would pass
     # nested numbers as strings)
     (work / "extra_config.yaml").write_text("sysid:\n  fit:\n    pole_tolerance: 0.03\n")
-    second = run_snakemake(work, "-j2", "--configfile", "config/config.yaml", "extra_config.yaml", "--config", _recorded(SAMPLE))
+    second = run_snakemake(
+        work, "-j2", "--configfile", "config/config.yaml", "extra_config.yaml", "--config", _recorded(SAMPLE)
+    )
     after_second = _digest(camp)
-    return dict(work=work, before=before, first=first, after_first=after_first, index_first=index_first,
-                edited=edited, second=second, after_second=after_second, withdrawn=withdrawn)
+    return dict(
+        work=work,
+        before=before,
+        first=first,
+        after_first=after_first,
+        index_first=index_first,
+        edited=edited,
+        second=second,
+        after_second=after_second,
+        withdrawn=withdrawn,
+    )
 
 
 def test_sample_processes_end_to_end(sample_runs):
@@ -120,10 +135,13 @@ def test_touching_one_raw_file_reruns_only_its_batch(sample_runs):
     assert not [j for j in jobs if j.startswith("model_")], jobs
 
 
-@pytest.mark.parametrize("override", [
-    "processing={interim_dir: data/raw/sample/interim}",
-    "reports_dir=data/raw/sample",
-])
+@pytest.mark.parametrize(
+    "override",
+    [
+        "processing={interim_dir: data/raw/sample/interim}",
+        "reports_dir=data/raw/sample",
+    ],
+)
 def test_outputs_inside_a_recorded_campaign_are_refused(scratch_checkout, override):
     work = scratch_checkout
     before = _digest(work / SAMPLE)

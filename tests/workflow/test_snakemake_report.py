@@ -9,6 +9,7 @@ the chapter titles (``workflow/report/chapters.yaml``), not from the marks that 
 a catalogued product file that the run wrote must be in the archive, byte for byte, filed under the title of its
 entry's chapter, in a subcategory naming its entry.
 """
+
 from __future__ import annotations
 
 import hashlib
@@ -40,9 +41,18 @@ def archive(ci_report_zip):
         stem = zip_path.stem
         page = z.read(f"{stem}/report.html").decode()
         categories, results = _script_json(page, "categories"), _script_json(page, "results")
-        data = {path: z.read(f"{stem}/{r['data_uri']}") for path, r in results.items() if f"{stem}/{r['data_uri']}" in names}
-    return {"work": zip_path.parent, "stem": stem, "names": names, "categories": categories, "results": results,
-            "data": data, "reports": reports}
+        data = {
+            path: z.read(f"{stem}/{r['data_uri']}") for path, r in results.items() if f"{stem}/{r['data_uri']}" in names
+        }
+    return {
+        "work": zip_path.parent,
+        "stem": stem,
+        "names": names,
+        "categories": categories,
+        "results": results,
+        "data": data,
+        "reports": reports,
+    }
 
 
 def _expected(archive: dict) -> dict[str, set[str]]:
@@ -76,8 +86,14 @@ def test_every_product_is_filed_under_its_chapter(archive):
     chapter_titles = {c["title"] for c in load_chapters(archive["work"] / "workflow" / "report" / "chapters.yaml")}
     unknown = sorted(set(archive["categories"]) - chapter_titles)
     assert not unknown, f"report categories that are not chapter titles of chapters.yaml: {unknown}"
-    filed = {path: (cat, sub) for cat, subs in archive["categories"].items() for sub, paths in subs.items() for path in paths}
-    wrong = {p: filed.get(p, (None, None))[0] for p, titles in expected.items() if filed.get(p, (None, None))[0] not in titles}
+    filed = {
+        path: (cat, sub) for cat, subs in archive["categories"].items() for sub, paths in subs.items() for path in paths
+    }
+    wrong = {
+        p: filed.get(p, (None, None))[0]
+        for p, titles in expected.items()
+        if filed.get(p, (None, None))[0] not in titles
+    }
     assert not wrong, f"products filed under the wrong chapter (expected {{path: category}}): {wrong}"
     # the subcategory names the product (thesis label or id) of an entry that lists the file
     entries = load_catalog(archive["work"] / "workflow" / "report" / "catalog")

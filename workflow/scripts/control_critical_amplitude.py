@@ -1,4 +1,5 @@
 """Snakemake script: section 5.4.1 (a), critical initial amplitude of the homogeneous model with Eq. 5.10."""
+
 import sys
 
 sys.stderr = open(snakemake.log[0], "w")  # noqa: F821
@@ -21,9 +22,19 @@ rows = []
 for ch in fc["characteristics"]:
     r = critical_amplitude(lin, characteristic=ch, rtol=float(fc["rtol"]), t_end=float(fc["t_end"]))
     print(r, file=sys.stderr)
-    rows.append({"distortion": point["label"], "mean_flow": r.mean_flow, "phi_stall": point["mean_flow"],
-                 "curvature_of": ch, "critical_peak_dphi": r.amplitude, "critical_first_harmonic": r.first_harmonic,
-                 "bracket_low": r.bracket[0], "bracket_high": r.bracket[1],
-                 "least_stable_eigenvalue": f"{r.eigenvalue.real:+.4f}{r.eigenvalue.imag:+.4f}i",
-                 "thesis": reference["critical_amplitude_5_4_1"], "method": r.method})
+    rows.append(
+        {
+            "distortion": point["label"],
+            "mean_flow": r.mean_flow,
+            "phi_stall": point["mean_flow"],
+            "curvature_of": ch,
+            "critical_peak_dphi": r.amplitude,
+            "critical_first_harmonic": r.first_harmonic,
+            "bracket_low": r.bracket[0],
+            "bracket_high": r.bracket[1],
+            "least_stable_eigenvalue": f"{r.eigenvalue.real:+.4f}{r.eigenvalue.imag:+.4f}i",
+            "thesis": reference["critical_amplitude_5_4_1"],
+            "method": r.method,
+        }
+    )
 write_table(pd.DataFrame(rows), snakemake.output.csv)  # noqa: F821

@@ -1,4 +1,5 @@
 """Snakemake script: Fig. 5.2, closed-loop stall point against the sensor/actuator offset (Eqs. 5.7-5.8)."""
+
 import sys
 
 sys.stderr = open(snakemake.log[0], "w")  # noqa: F821
@@ -25,7 +26,9 @@ for c in fc["controllers"]:
         print(f"controller {c}: not available, left out", file=sys.stderr)
 offsets = np.linspace(fc["offsets_deg"][0], fc["offsets_deg"][1], fc["n_points"])
 data = offset_sweep(setup, name, ctrls, offsets, fc["layout"], log=sys.stderr)
-title = (f"Fig. 5.2 — Closed-loop stall point vs sensor/actuator offset, {points[name]['label']} "
-         f"(model, rotated plant Eq. 5.7)\ncontrollers designed/tuned at $\\theta_o$ = 0; dashed: open-loop stall point")
+title = (
+    f"Fig. 5.2 — Closed-loop stall point vs sensor/actuator offset, {points[name]['label']} "
+    f"(model, rotated plant Eq. 5.7)\ncontrollers designed/tuned at $\\theta_o$ = 0; dashed: open-loop stall point"
+)
 save_figure(fig_5_2(data, open_loop[name], title), snakemake.output.png)  # noqa: F821
 write_table(data, snakemake.output.data, markdown=False)  # noqa: F821

@@ -1,4 +1,5 @@
 """Snakemake script: Table 5.1, gains and spatial phases of the constant-gain controllers (+ errata variants)."""
+
 import sys
 
 sys.stderr = open(snakemake.log[0], "w")  # noqa: F821

@@ -1,4 +1,5 @@
 """Snakemake script: Table 5.2, closed-loop stall points of the model beside the thesis's measured ones."""
+
 import sys
 
 sys.stderr = open(snakemake.log[0], "w")  # noqa: F821
@@ -18,5 +19,12 @@ extra, designs = lqg_controllers(setup, open_loop, log=sys.stderr)
 rig_runs = read_rig_runs(snakemake.input.rig_stall)  # noqa: F821  (per stall run, the processing stage)
 table = table_5_2(setup, open_loop, reference, extra_controllers=extra, log=sys.stderr, rig_runs=rig_runs)
 write_table(table, snakemake.output.csv)  # noqa: F821
-write_json({"open_loop": open_loop, "rows": table.to_dict(orient="records"), "lqg": designs,
-            "seconds": time.perf_counter() - t0}, snakemake.output.data)  # noqa: F821
+write_json(
+    {
+        "open_loop": open_loop,
+        "rows": table.to_dict(orient="records"),
+        "lqg": designs,
+        "seconds": time.perf_counter() - t0,
+    },
+    snakemake.output.data,
+)  # noqa: F821

@@ -1,4 +1,5 @@
 """Snakemake script: section 5.4.1 (b), closed-loop stall point with the vane deflections limited."""
+
 import sys
 
 sys.stderr = open(snakemake.log[0], "w")  # noqa: F821
@@ -24,10 +25,20 @@ for dname in fc["distortions"]:
         solver = setup.settings.solver(setup.compressor, setup.distortion(dname))
         for lim in fc["limits_deg"]:
             for amp in fc["initial_amplitudes"]:
-                phi = saturated_stall_point(solver, st, ctrl, np.deg2rad(lim), amp, linear, open_loop,
-                                            n_samples=int(fc["n_samples"]))
-                rows.append({"distortion": dname, "controller": cname, "limit_deg": lim, "initial_peak_dphi": amp,
-                             "saturated_stall": phi, "linear_closed_loop_stall": linear, "open_loop_stall": open_loop,
-                             "shift_from_linear": phi - linear})
+                phi = saturated_stall_point(
+                    solver, st, ctrl, np.deg2rad(lim), amp, linear, open_loop, n_samples=int(fc["n_samples"])
+                )
+                rows.append(
+                    {
+                        "distortion": dname,
+                        "controller": cname,
+                        "limit_deg": lim,
+                        "initial_peak_dphi": amp,
+                        "saturated_stall": phi,
+                        "linear_closed_loop_stall": linear,
+                        "open_loop_stall": open_loop,
+                        "shift_from_linear": phi - linear,
+                    }
+                )
                 print(rows[-1], file=sys.stderr)
 write_table(pd.DataFrame(rows), snakemake.output.csv)  # noqa: F821

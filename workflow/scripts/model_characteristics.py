@@ -1,4 +1,5 @@
 """Snakemake script: Fig. 3.2, the compressor characteristics psi, psi_i and d psi / d gamma (analysis.model.steps.model_characteristics)."""
+
 from analysis.model.steps import model_characteristics
 from analysis.stepscript import run
 

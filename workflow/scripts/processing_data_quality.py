@@ -1,4 +1,5 @@
 """Snakemake script: the campaign's data-quality table (every run, its flags and fate)."""
+
 import sys
 
 sys.stderr = open(snakemake.log[0], "w")  # noqa: F821

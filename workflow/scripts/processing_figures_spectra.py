@@ -1,4 +1,5 @@
 """Snakemake script: Figs 4.15-4.17, 5.3, 5.4 (PSDs of the complex harmonics, model PSD beside)."""
+
 import logging
 import sys
 
@@ -9,6 +10,11 @@ from analysis.processing.steps import make_spectra_figures  # noqa: E402
 from analysis.processing.stages import read_sheet  # noqa: E402
 
 inputs = {k: v for k, v in snakemake.input.items()}  # noqa: F821
-summary = make_spectra_figures(inputs, list(snakemake.output.figures), read_sheet(snakemake.params.sheet),  # noqa: F821
-                               snakemake.params.proc, snr_table=snakemake.output.snr)  # noqa: F821
+summary = make_spectra_figures(
+    inputs,
+    list(snakemake.output.figures),
+    read_sheet(snakemake.params.sheet),  # noqa: F821
+    snakemake.params.proc,
+    snr_table=snakemake.output.snr,
+)  # noqa: F821
 logging.getLogger("processing").info("summary: %s", summary)

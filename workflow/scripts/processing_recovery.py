@@ -1,4 +1,5 @@
 """Snakemake script: ground-truth recovery section (the only processing product that reads data/truth)."""
+
 import logging
 import sys
 
@@ -12,7 +13,12 @@ from analysis.processing.recovery import write_recovery_report  # noqa: E402
 
 smk = snakemake  # noqa: F821
 # the per-run files are params (the rule depends on the batch summaries that cover them)
-inputs = SimpleNamespace(calibration=smk.input.calibration, frds=list(smk.input.frds), spectra=list(smk.params.spectra),
-                         processed=list(smk.params.processed))
-write_recovery_report(inputs, Path(smk.params.truth_dir), Path(smk.params.interim_dir), smk.output.html, smk.output.json,
-                      smk.params.proc)
+inputs = SimpleNamespace(
+    calibration=smk.input.calibration,
+    frds=list(smk.input.frds),
+    spectra=list(smk.params.spectra),
+    processed=list(smk.params.processed),
+)
+write_recovery_report(
+    inputs, Path(smk.params.truth_dir), Path(smk.params.interim_dir), smk.output.html, smk.output.json, smk.params.proc
+)

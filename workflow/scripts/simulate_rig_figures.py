@@ -1,4 +1,5 @@
 """Snakemake script: Figs. 2.3, 2.4 and Tables 2.1, 2.2 from the rig description."""
+
 import sys
 
 sys.stderr = open(snakemake.log[0], "w")  # noqa: F821

@@ -1,4 +1,5 @@
 """Snakemake script: validate the committed run sheet and place it in the campaign folder (runs.tsv)."""
+
 import sys
 
 sys.stderr = open(snakemake.log[0], "w")  # noqa: F821

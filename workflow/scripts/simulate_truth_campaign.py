@@ -1,4 +1,5 @@
 """Snakemake script: campaign-level ground truth (model stall point of every distortion of the sheet)."""
+
 import sys
 
 sys.stderr = open(snakemake.log[0], "w")  # noqa: F821

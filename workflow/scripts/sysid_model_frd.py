@@ -1,4 +1,5 @@
 """Snakemake script: model-generated FRD with synthetic noise at one operating point (stand-in for measurements) (analysis.sysid.steps.sysid_model_frd)."""
+
 from analysis.sysid.steps import sysid_model_frd
 from analysis.stepscript import run
 

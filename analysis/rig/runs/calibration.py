@@ -24,14 +24,19 @@ def simulate(sim, ctx, run_dir):
     speed_rpm = float(row["rotor_speed_rpm"])
     u_w = speed_rpm / 60.0 * 2 * np.pi * sim.rig["nominal"]["mean_radius_m"]
     base = float(row["screen_angle_deg"])
-    op = sim.steady_state(row)                       # solved at the base angle, fields rotated from it
+    op = sim.steady_state(row)  # solved at the base angle, fields rotated from it
     n_rec = int(round(ccfg["record_s"] * sim.daq_rate))
     files, sequence = [], []
     scan_k = hw_k = 0
     clock = 30.0
     for pos in range(4):
         s = base + 90.0 * pos
-        for step, angle, instrument in (("a", s, "scanivalve"), ("b", s - 5.0, "hotwire"), ("c", s - 22.5, "scanivalve"), ("d", s - 27.5, "hotwire")):
+        for step, angle, instrument in (
+            ("a", s, "scanivalve"),
+            ("b", s - 5.0, "hotwire"),
+            ("c", s - 22.5, "scanivalve"),
+            ("d", s - 27.5, "hotwire"),
+        ):
             fields = steady_fields(sim, op, angle, base)
             if instrument == "scanivalve":
                 name = f"scanivalve_{scan_k}.txt"
@@ -44,8 +49,21 @@ def simulate(sim, ctx, run_dir):
                 phi = np.broadcast_to(fields["flow"](sim.theta_s), (n_sim, 16)).copy()
                 phi += ccfg["turbulence_rms"] * ctx.rng.standard_normal(phi.shape) * phi
                 speed = np.full(n_sim, u_w)
-                files.append(hotwire_record(sim, ctx, run_dir / name, phi, speed, 200, n_rec, throttle=throttle_position(op.throttle_constant),
-                                                  screen_angle_deg=angle, daq_t0=clock, trigger_id=hw_k + 1))
+                files.append(
+                    hotwire_record(
+                        sim,
+                        ctx,
+                        run_dir / name,
+                        phi,
+                        speed,
+                        200,
+                        n_rec,
+                        throttle=throttle_position(op.throttle_constant),
+                        screen_angle_deg=angle,
+                        daq_t0=clock,
+                        trigger_id=hw_k + 1,
+                    )
+                )
                 hw_k += 1
                 clock += n_sim / sim.fs + 20.0
             sequence.append({"step": f"{pos + 1}{step}", "file": name, "screen_angle_deg": angle})

@@ -31,10 +31,21 @@ DEFAULT_SETTINGS = {
     "once_per_rev": {"uniform": [0.0003, 0.0015, 0.0001, 0.0001], "per_dynamic_head": [0.001, 0.001, 0.002, 0.0008]},
     "modulation": {"epsilon": 0.5},
     "temperature": {"mean_K": 295.15, "spread_K": 2.0, "drift_K_per_hour": 0.5},
-    "calibration": {"speeds_rpm": [600.0, 1500.0, 2400.0], "flows": [0.50, 0.60, 0.78], "record_s": 2.0,
-                    "turbulence_rms": 0.004},
-    "stall_model": {"phi_branch": 0.30, "phi_valley": 0.10, "psi_valley": 0.35, "reverse_curvature": 5.0,
-                    "grid_step": 0.0005, "detect_drop": 0.08, "post_stall_s": 2.0},
+    "calibration": {
+        "speeds_rpm": [600.0, 1500.0, 2400.0],
+        "flows": [0.50, 0.60, 0.78],
+        "record_s": 2.0,
+        "turbulence_rms": 0.004,
+    },
+    "stall_model": {
+        "phi_branch": 0.30,
+        "phi_valley": 0.10,
+        "psi_valley": 0.35,
+        "reverse_curvature": 5.0,
+        "grid_step": 0.0005,
+        "detect_drop": 0.08,
+        "post_stall_s": 2.0,
+    },
     "rig_variants": {},
     # campaigns whose open-loop forced runs carry Eq. 5.10's second-order term of psi (dynamic.forced_open_loop)
     "forced_second_order": [],
@@ -143,14 +154,16 @@ class RigSetup:
         self.decim = int(round(self.fs / self.daq_rate))
         if abs(self.decim * self.daq_rate - self.fs) > 1e-9:
             raise ValueError(f"sim_rate_hz = {self.fs} must be an integer multiple of the DAQ rate {self.daq_rate} Hz")
-        self.ts = rig.time_scale_s                       # s per unit tau
-        self.h = 1.0 / self.fs / self.ts                 # tau per simulation step
+        self.ts = rig.time_scale_s  # s per unit tau
+        self.h = 1.0 / self.fs / self.ts  # tau per simulation step
         self.theta_s = np.deg2rad(rig.hotwire_angles_deg)
         self.theta_a = np.deg2rad(rig.vane_angles_deg)
-        self.model = rig_model_settings(self.s)          # the model's numerics (rig_model_settings)
+        self.model = rig_model_settings(self.s)  # the model's numerics (rig_model_settings)
         self.N = self.model.n_perturbation
         self.kings = KingsLaw.draw(np.random.default_rng([int(self.s["campaign_seed"]), 1]), rig)
-        self.sos = bessel_sos(self.fs, rig["hotwires"]["anti_alias"]["order"], rig["hotwires"]["anti_alias"]["cutoff_hz"])
+        self.sos = bessel_sos(
+            self.fs, rig["hotwires"]["anti_alias"]["order"], rig["hotwires"]["anti_alias"]["cutoff_hz"]
+        )
         self.lqg_designs: dict = {}
 
     # ------------------------------------------------------------------ the model at a run's point
@@ -169,7 +182,9 @@ class RigSetup:
         """The compressor a run is simulated on: the design one, or the run's rig variant (analysis.rig.variants)."""
         name = str(row.get("rig_variant", NOMINAL) or NOMINAL)
         if name != NOMINAL and row["kind"] not in ("forced", "noise"):
-            raise ValueError(f"run {row['run_id']}: rig variants are simulated for forced and noise runs only, not {row['kind']!r}")
+            raise ValueError(
+                f"run {row['run_id']}: rig variants are simulated for forced and noise runs only, not {row['kind']!r}"
+            )
         try:
             return rig_compressor(self.comp, self.s.get("rig_variants"), name)
         except ValueError as exc:
@@ -197,6 +212,7 @@ class RigSetup:
         """Eq. 5.10's residual pressure rise (:class:`analysis.rig.dynamics.PsiResidual`) of ``compressor`` with the
         stalled characteristic of ``simulation.stall_model``, on 64 angles; ``taylor`` as in ``PsiResidual``."""
         sc = self.s["stall_model"]
-        char = StalledCharacteristic(tuple(compressor.psi_coeffs), sc["phi_branch"], sc["phi_valley"], sc["psi_valley"],
-                                     sc["reverse_curvature"])
+        char = StalledCharacteristic(
+            tuple(compressor.psi_coeffs), sc["phi_branch"], sc["phi_valley"], sc["psi_valley"], sc["reverse_curvature"]
+        )
         return PsiResidual(compressor, char, self.N, taylor=taylor)

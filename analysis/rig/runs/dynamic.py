@@ -54,12 +54,12 @@ def simulate(sim, ctx, run_dir):
     if controller == "none":
         commands = servo.saturate(reference)
         cmd_sim = np.repeat(commands, sim.decim, axis=0)
-        vanes = servo.run(cmd_sim)                   # degrees, (n_sim, 12)
-        gamma = np.deg2rad(vanes) @ Mv.T             # (n_sim, m)
+        vanes = servo.run(cmd_sim)  # degrees, (n_sim, 12)
+        gamma = np.deg2rad(vanes) @ Mv.T  # (n_sim, m)
         if second_order(sim, row):
             Y, truth_nl = forced_open_loop(sim, row, op, lin, gamma, W, n_pre + n_settle)
         else:
-            Y = plant.simulate([gamma, W])           # flow coefficients at x_m, (n_sim, m)
+            Y = plant.simulate([gamma, W])  # flow coefficients at x_m, (n_sim, m)
     else:
         commands, Y, vanes, truth_ctrl = closed_loop(sim, lin, servo, Mv, S, W, reference, dist_1rev, rng, row)
     dphi = Y @ S.T
@@ -67,16 +67,40 @@ def simulate(sim, ctx, run_dir):
     phi_s = steady_fields(sim, op, float(row["screen_angle_deg"]), float(row["screen_angle_deg"]))["flow"](sim.theta_s)
     f_r = sim.rig.rotor_frequency_hz
     u_w0 = float(sim.rig["nominal"]["wheel_speed_m_s"])
-    jitter = sim.rig["rotor_pickup"]["speed_jitter_fraction"] * one_over_f_noise(rng, n_sim, 1, sim.fs, 0.01 * f_r)[:, 0]
+    jitter = (
+        sim.rig["rotor_pickup"]["speed_jitter_fraction"] * one_over_f_noise(rng, n_sim, 1, sim.fs, 0.01 * f_r)[:, 0]
+    )
     speed = u_w0 * (1 + jitter)
     daq_t0 = float(np.round(rng.uniform(10.0, 100.0) * sim.daq_rate) / sim.daq_rate)
     rec0 = n_pre + n_settle
     trigger_id = int(rng.integers(1, 10**6))
-    files = [hotwire_record(sim, ctx, run_dir / "hotwire.h5", phi_s[None, :] + dphi, speed, rec0, n_rec,
-                                  throttle=throttle_position(op.throttle_constant), screen_angle_deg=float(row["screen_angle_deg"]),
-                                  daq_t0=daq_t0, trigger_id=trigger_id)]
-    clock = agv_log(sim, ctx, run_dir / "agv.h5", vanes, commands, reference if controller != "none" else None,
-                          rec0, n_rec, daq_t0, trigger_id)
+    files = [
+        hotwire_record(
+            sim,
+            ctx,
+            run_dir / "hotwire.h5",
+            phi_s[None, :] + dphi,
+            speed,
+            rec0,
+            n_rec,
+            throttle=throttle_position(op.throttle_constant),
+            screen_angle_deg=float(row["screen_angle_deg"]),
+            daq_t0=daq_t0,
+            trigger_id=trigger_id,
+        )
+    ]
+    clock = agv_log(
+        sim,
+        ctx,
+        run_dir / "agv.h5",
+        vanes,
+        commands,
+        reference if controller != "none" else None,
+        rec0,
+        n_rec,
+        daq_t0,
+        trigger_id,
+    )
     files.append({"file": "agv.h5", "instrument": "agv"})
     # ---- truth
     modes = lin.modes()
@@ -84,21 +108,37 @@ def simulate(sim, ctx, run_dir):
     omega_grid = np.linspace(-3.0, 3.0, 601)
     G = complex_tf(plant, omega_grid, m)
     truth = {
-        "operating_point": {"mean_flow": (op.mean_flow, "1"), "throttle_constant": (op.throttle_constant, "1"),
-                            "phi_coefficients": (op.phi, "1"), "flow_at_hotwires": (phi_s, "1")},
-        "model": {"A": (lin.A, "1/tau"), "Bz": (lin.Bz, "1/(tau rad)"), "C": (lin.C, "1"), "Dz": (lin.Dz, "1/rad"),
-                  "G": (lin.G, "1"), "eigenvalues": (lin.eigenvalues(), "omega_r"),
-                  "first_mode_eigenvalue": (complex(first.eigenvalue), "omega_r"),
-                  "first_mode_frequency": (float(first.frequency), "omega_r"),
-                  "least_stable_eigenvalue": (complex(lin.least_stable().eigenvalue), "omega_r"),
-                  "tf_frequencies": (omega_grid, "omega_r"), "tf_g_pq": (G, "1/rad"),
-                  "mode_frequencies": (np.array([md.frequency for md in modes if 0 <= md.number <= 3]), "omega_r")},
-        "instruments": {"servo_omega_n": (servo.omega_n, "rad/s"), "servo_damping": (servo.damping, "1"),
-                        "bessel_analog_b": (bessel_analog()[0], "s-domain, rad/s"), "bessel_analog_a": (bessel_analog()[1], "s-domain, rad/s"),
-                        "vane_coefficient_matrix": (Mv, "1"), "agv_clock_offset": (clock["offset"], "s"),
-                        "agv_clock_drift": (clock["drift"], "1"),
-                        "modulation_epsilon": (float(sim.s["modulation"]["epsilon"]), "1"),
-                        "once_per_rev_amplitudes": (once_per_rev_amplitudes(sim, row), "1")},
+        "operating_point": {
+            "mean_flow": (op.mean_flow, "1"),
+            "throttle_constant": (op.throttle_constant, "1"),
+            "phi_coefficients": (op.phi, "1"),
+            "flow_at_hotwires": (phi_s, "1"),
+        },
+        "model": {
+            "A": (lin.A, "1/tau"),
+            "Bz": (lin.Bz, "1/(tau rad)"),
+            "C": (lin.C, "1"),
+            "Dz": (lin.Dz, "1/rad"),
+            "G": (lin.G, "1"),
+            "eigenvalues": (lin.eigenvalues(), "omega_r"),
+            "first_mode_eigenvalue": (complex(first.eigenvalue), "omega_r"),
+            "first_mode_frequency": (float(first.frequency), "omega_r"),
+            "least_stable_eigenvalue": (complex(lin.least_stable().eigenvalue), "omega_r"),
+            "tf_frequencies": (omega_grid, "omega_r"),
+            "tf_g_pq": (G, "1/rad"),
+            "mode_frequencies": (np.array([md.frequency for md in modes if 0 <= md.number <= 3]), "omega_r"),
+        },
+        "instruments": {
+            "servo_omega_n": (servo.omega_n, "rad/s"),
+            "servo_damping": (servo.damping, "1"),
+            "bessel_analog_b": (bessel_analog()[0], "s-domain, rad/s"),
+            "bessel_analog_a": (bessel_analog()[1], "s-domain, rad/s"),
+            "vane_coefficient_matrix": (Mv, "1"),
+            "agv_clock_offset": (clock["offset"], "s"),
+            "agv_clock_drift": (clock["drift"], "1"),
+            "modulation_epsilon": (float(sim.s["modulation"]["epsilon"]), "1"),
+            "once_per_rev_amplitudes": (once_per_rev_amplitudes(sim, row), "1"),
+        },
         "record": {"daq_start": (daq_t0 + rec0 / sim.daq_rate, "s"), "n_samples": (n_rec, "1")},
     }
     if truth_ctrl:
@@ -111,10 +151,20 @@ def simulate(sim, ctx, run_dir):
         truth["uniform_flow_parameters"] = {k: (float(v), "1") for k, v in xi.items()}
     if row["kind"] == "forced":
         w = float(row["excitation_frequency"]) * (1.0 if row["excitation_direction"] == "co" else -1.0)
-        truth["excitation"] = {"signed_frequency": (w, "omega_r"), "g_pq": (lin.transfer_function([w])[:, :, 0], "1/rad")}
-    extra = {"mean_flow": op.mean_flow, "first_mode_frequency": float(first.frequency),
-             "least_stable_eigenvalue": [float(lin.least_stable().eigenvalue.real), float(lin.least_stable().eigenvalue.imag)],
-             "controller": controller, "rig_variant": str(row.get("rig_variant", "nominal"))}
+        truth["excitation"] = {
+            "signed_frequency": (w, "omega_r"),
+            "g_pq": (lin.transfer_function([w])[:, :, 0], "1/rad"),
+        }
+    extra = {
+        "mean_flow": op.mean_flow,
+        "first_mode_frequency": float(first.frequency),
+        "least_stable_eigenvalue": [
+            float(lin.least_stable().eigenvalue.real),
+            float(lin.least_stable().eigenvalue.imag),
+        ],
+        "controller": controller,
+        "rig_variant": str(row.get("rig_variant", "nominal")),
+    }
     if "uniform_flow_parameters" in truth:
         extra["uniform_flow_parameters"] = {k: v[0] for k, v in truth["uniform_flow_parameters"].items()}
     return files, truth, extra
@@ -123,8 +173,11 @@ def simulate(sim, ctx, run_dir):
 def second_order(sim, row) -> bool:
     """True if the run's dynamics carry Eq. 5.10's second-order term of psi: an open-loop forced run of a
     campaign listed in ``simulation.forced_second_order``."""
-    return (row["kind"] == "forced" and row["controller"] == "none"
-            and sim.campaign in (sim.s.get("forced_second_order") or []))
+    return (
+        row["kind"] == "forced"
+        and row["controller"] == "none"
+        and sim.campaign in (sim.s.get("forced_second_order") or [])
+    )
 
 
 def forced_open_loop(sim, row, op, lin, gamma, W, rec0):
@@ -165,8 +218,13 @@ def forced_open_loop(sim, row, op, lin, gamma, W, rec0):
     n = lin.A.shape[0]
     face_C = np.eye(m, n)
     face_D = np.hstack([lin.E[:m], np.zeros((m, m + 1))])
-    plant = ModalPlant(lin.A, np.hstack([lin.Bz, lin.G]), np.vstack([lin.C, face_C]),
-                       np.vstack([np.hstack([lin.Dz, np.zeros((m, m + 1))]), face_D]), sim.h)
+    plant = ModalPlant(
+        lin.A,
+        np.hstack([lin.Bz, lin.G]),
+        np.vstack([lin.C, face_C]),
+        np.vstack([np.hstack([lin.Dz, np.zeros((m, m + 1))]), face_D]),
+        sim.h,
+    )
     out = plant.simulate([gamma, W])
     sc = sim.s["stall_model"]
     comp = op.compressor
@@ -176,21 +234,27 @@ def forced_open_loop(sim, row, op, lin, gamma, W, rec0):
     try:
         Z = residual_correction(lin.A, lin.G[:, :m], out[:, m:], residual, base, sim.h)
     except FloatingPointError as exc:
-        raise FloatingPointError(f"{hint}: {exc} (stalled); lower its excitation amplitude (forced set max_response)") from None
+        raise FloatingPointError(
+            f"{hint}: {exc} (stalled); lower its excitation amplitude (forced set max_response)"
+        ) from None
     Y = out[:, :m] + Z @ lin.C.T
     face = out[:, m:] + Z[:, :m]
-    flow = base[0][:, None] + residual.S @ face.T                  # face flow on the grid, (n_grid, n_sim)
+    flow = base[0][:, None] + residual.S @ face.T  # face flow on the grid, (n_grid, n_sim)
     if flow.min() < sc["phi_branch"]:
         j = int(np.argmax(flow.min(axis=0) < sc["phi_branch"]))
-        raise FloatingPointError(f"{hint}: the face flow fell to {flow.min():.3f} < phi_branch = {sc['phi_branch']} "
-                                 f"(stalled) {(j - rec0 * sim.decim) / sim.fs:+.2f} s from the record start; "
-                                 f"excitation {row['excitation_amplitude_deg']} deg: lower it (forced set max_response)")
+        raise FloatingPointError(
+            f"{hint}: the face flow fell to {flow.min():.3f} < phi_branch = {sc['phi_branch']} "
+            f"(stalled) {(j - rec0 * sim.decim) / sim.fs:+.2f} s from the record start; "
+            f"excitation {row['excitation_amplitude_deg']} deg: lower it (forced set max_response)"
+        )
     k0 = rec0 * sim.decim
     peak = float(np.abs(flow[:, k0:] - base[0][:, None]).max())
-    return Y, {"second_order_psi": (1, "1"),
-               "psi_curvature": (float(np.polyval(np.polyder(comp.psi_coeffs, 2), op.mean_flow)), "1"),
-               "face_peak_perturbation": (peak, "1"),
-               "mean_flow_shift": (float(Z[k0:, 0].mean()), "1")}
+    return Y, {
+        "second_order_psi": (1, "1"),
+        "psi_curvature": (float(np.polyval(np.polyder(comp.psi_coeffs, 2), op.mean_flow)), "1"),
+        "face_peak_perturbation": (peak, "1"),
+        "mean_flow_shift": (float(Z[k0:, 0].mean()), "1"),
+    }
 
 
 def complex_tf(plant, omega, m, harmonics=(0, 1, 2, 3)):

@@ -48,12 +48,17 @@ def controller(sim, name: str, row: dict | None = None):
         des = sim.lqg_designs[key]
         ctrl = des.controller.on_sensors(sim.rig.hotwire_angles_deg, sim.rig.vane_angles_deg)
         summary = des.summary()
-        truth = {"name": name, "Ak": (ctrl.Ak, "1"), "Bk": (ctrl.Bk, "rad per flow coefficient"),
-                 "Ck": (ctrl.Ck, "1"), "Dk": (ctrl.Dk, "rad per flow coefficient"),
-                 "controller_states": (ctrl.n_states, "1"),
-                 "design_slope_factor": (summary["slope_factor"], "1"),
-                 "design_flow": (summary["design_flow"], "1"),
-                 "kalman_bandwidth": (summary["kalman_bandwidth_omega_r"], "omega_r")}
+        truth = {
+            "name": name,
+            "Ak": (ctrl.Ak, "1"),
+            "Bk": (ctrl.Bk, "rad per flow coefficient"),
+            "Ck": (ctrl.Ck, "1"),
+            "Dk": (ctrl.Dk, "rad per flow coefficient"),
+            "controller_states": (ctrl.n_states, "1"),
+            "design_slope_factor": (summary["slope_factor"], "1"),
+            "design_flow": (summary["design_flow"], "1"),
+            "kalman_bandwidth": (summary["kalman_bandwidth_omega_r"], "omega_r"),
+        }
         return ctrl, truth
     base, wires = (name[:-2], 8) if name.endswith("-8") else (name, 16)
     K, Kp = controller_matrices(base, sim.rig)
@@ -61,12 +66,20 @@ def controller(sim, name: str, row: dict | None = None):
         # HF-8 / DF-8 (Table 5.2): every other hot-wire at x_m (0, 45, ... deg), the others unused
         used = np.arange(0, sim.theta_s.size, 2)
         Kp = np.zeros_like(Kp)
-        Kp[:, used] = k_prime(K, np.asarray(sim.rig.hotwire_angles_deg)[used], sim.rig.vane_angles_deg,
-                              name=f"{name} (every other hot-wire)")
+        Kp[:, used] = k_prime(
+            K,
+            np.asarray(sim.rig.hotwire_angles_deg)[used],
+            sim.rig.vane_angles_deg,
+            name=f"{name} (every other hot-wire)",
+        )
     ns, nv = Kp.shape[1], Kp.shape[0]
     ctrl = DiscreteController(np.zeros((0, 0)), np.zeros((0, ns)), np.zeros((nv, 0)), Kp, name)
-    return ctrl, {"name": name, "K": (K, "rad per flow coefficient"), "K_prime": (Kp, "rad per flow coefficient"),
-                  "hotwires_used": (wires, "1")}
+    return ctrl, {
+        "name": name,
+        "K": (K, "rad per flow coefficient"),
+        "K_prime": (Kp, "rad per flow coefficient"),
+        "hotwires_used": (wires, "1"),
+    }
 
 
 def loop_system(sim, lin, servo, Mv, S) -> dict:
@@ -98,15 +111,15 @@ def loop_system(sim, lin, servo, Mv, S) -> dict:
     Bs = np.zeros((2 * nv, nv))
     Cs = np.zeros((nv, 2 * nv))
     for k in range(nv):
-        w = servo.omega_n[k] * sim.ts               # rad per unit tau
+        w = servo.omega_n[k] * sim.ts  # rad per unit tau
         As[2 * k : 2 * k + 2, 2 * k : 2 * k + 2] = [[0, 1], [-w * w, -2 * servo.damping * w]]
         Bs[2 * k + 1, k] = w * w
-        Cs[k, 2 * k] = 1.0                           # vane deflection, degrees
+        Cs[k, 2 * k] = 1.0  # vane deflection, degrees
     b, a = bessel_analog()
     Af, Bf, Cf, _ = scipy.signal.tf2ss(b, a)
     Af, Bf = Af * sim.ts, Bf * sim.ts
     nf, ns, n, m = Af.shape[0], S.shape[0], lin.A.shape[0], lin.C.shape[0]
-    Ain = Mv @ Cs * (np.pi / 180.0)                 # servo states -> AGV coefficients (rad)
+    Ain = Mv @ Cs * (np.pi / 180.0)  # servo states -> AGV coefficients (rad)
     N_aug = 2 * nv + n + nf * ns
     i_s, i_p, i_f = slice(0, 2 * nv), slice(2 * nv, 2 * nv + n), slice(2 * nv + n, None)
     A = np.zeros((N_aug, N_aug))
@@ -194,7 +207,7 @@ def closed_loop(sim, lin, servo, Mv, S, W, reference, dist_1rev, rng, row):
     Ak, Bk, Ck_deg = ctrl.Ak, ctrl.Bk, np.rad2deg(ctrl.Ck)
     dynamic = ctrl.n_states > 0
     xk = np.zeros(ctrl.n_states)
-    GW = W @ Gw.T                                    # (n_sim, N_aug) process-noise forcing per step
+    GW = W @ Gw.T  # (n_sim, N_aug) process-noise forcing per step
     X = np.empty((n_sim, Phi.shape[0]))
     commands = np.zeros((n_ctrl, nv))
     lim = servo.limit_deg
@@ -207,7 +220,7 @@ def closed_loop(sim, lin, servo, Mv, S, W, reference, dist_1rev, rng, row):
             k = j // sim.decim
             c = nxt
             commands[k] = c
-            u = KpCy @ x + Kp_deg @ extra[k]         # computed from sample k, applied at k + 1
+            u = KpCy @ x + Kp_deg @ extra[k]  # computed from sample k, applied at k + 1
             if dynamic:
                 y = Cy @ x + extra[k]
                 u = u + Ck_deg @ xk
@@ -219,8 +232,13 @@ def closed_loop(sim, lin, servo, Mv, S, W, reference, dist_1rev, rng, row):
     Y = X @ L["Cout"].T
     vanes = X @ L["Cvane"].T
     zcl, lam = sampled_loop_eigenvalues(sim, Phi, Gc, ctrl, Cy)
-    truth.update({"computational_delay_samples": (1, "1"), "control_rate": (sim.daq_rate, "Hz"),
-                  "closed_loop_max_abs_z": (float(np.abs(zcl).max()), "1"),
-                  "closed_loop_eigenvalues": (lam[:20], "omega_r"),
-                  "saturated_fraction": (float(np.mean(np.abs(commands) >= lim - 1e-9)), "1")})
+    truth.update(
+        {
+            "computational_delay_samples": (1, "1"),
+            "control_rate": (sim.daq_rate, "Hz"),
+            "closed_loop_max_abs_z": (float(np.abs(zcl).max()), "1"),
+            "closed_loop_eigenvalues": (lam[:20], "omega_r"),
+            "saturated_fraction": (float(np.mean(np.abs(commands) >= lim - 1e-9)), "1"),
+        }
+    )
     return commands, Y, vanes, truth

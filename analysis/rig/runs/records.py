@@ -71,18 +71,31 @@ def scan(sim, ctx, fields, screen_angle_deg, wheel_speed, path) -> None:
             p = fields["ps_far"]
         else:  # orifice: dp = 1/2 rho (u_w phi_0 / C_o)^2, C_o = orifice discharge constant
             c_o = float(rig["orifice"]["discharge_constant"])
-            p = 0.5 * (fields["mean_flow"] / c_o) ** 2 * (1 + ctx.rng.normal(0, rig["orifice"]["baratron_noise_fraction"]))
+            p = (
+                0.5
+                * (fields["mean_flow"] / c_o) ** 2
+                * (1 + ctx.rng.normal(0, rig["orifice"]["baratron_noise_fraction"]))
+            )
         rows.append((port, name, float(p) * q + ctx.rng.normal(0, noise)))
-    formats.write_scanivalve(path, ports=[r[0] for r in rows], channels=[r[1] for r in rows], pressures_Pa=[r[2] for r in rows],
-                             unit=rig["scanivalve"]["unit"], screen_angle_deg=screen_angle_deg,
-                             ambient_pressure_Pa=ctx.ambient_pressure_Pa, ambient_temperature_K=ctx.ambient_temperature_K,
-                             run_id=ctx.row["run_id"], timestamp=ctx.start_time.isoformat(),
-                             samples_averaged=rig["scanivalve"]["samples_averaged"])
+    formats.write_scanivalve(
+        path,
+        ports=[r[0] for r in rows],
+        channels=[r[1] for r in rows],
+        pressures_Pa=[r[2] for r in rows],
+        unit=rig["scanivalve"]["unit"],
+        screen_angle_deg=screen_angle_deg,
+        ambient_pressure_Pa=ctx.ambient_pressure_Pa,
+        ambient_temperature_K=ctx.ambient_temperature_K,
+        run_id=ctx.row["run_id"],
+        timestamp=ctx.start_time.isoformat(),
+        samples_averaged=rig["scanivalve"]["samples_averaged"],
+    )
 
 
 # shape: eleven parameters - the signals of one record and its DAQ bookkeeping (see Notes).
-def hotwire_record(sim, ctx, path, phi_sensors, wheel_speed, record_start, n_record, *, throttle, screen_angle_deg,
-                   daq_t0, trigger_id) -> dict:
+def hotwire_record(
+    sim, ctx, path, phi_sensors, wheel_speed, record_start, n_record, *, throttle, screen_angle_deg, daq_t0, trigger_id
+) -> dict:
     """Sensor chain from flow coefficients at the sensors to a written hot-wire log.
 
     Measurement noise (white + ``1/f``), King's law at the ambient temperature and its drift, electronic noise,
@@ -120,30 +133,52 @@ def hotwire_record(sim, ctx, path, phi_sensors, wheel_speed, record_start, n_rec
     mcfg = sim.s["measurement_noise"]
     f_r = sim.rig.rotor_frequency_hz
     noise = mcfg["white_rms"] * rng.standard_normal(phi_sensors.shape)
-    noise += mcfg["one_over_f_rms"] * one_over_f_noise(rng, n_sim, phi_sensors.shape[1], sim.fs, mcfg["f_min_rotor"] * f_r)
+    noise += mcfg["one_over_f_rms"] * one_over_f_noise(
+        rng, n_sim, phi_sensors.shape[1], sim.fs, mcfg["f_min_rotor"] * f_r
+    )
     u = np.asarray(wheel_speed)[:, None] * (phi_sensors + noise)
     t = np.arange(n_sim) / sim.fs
     T = ctx.ambient_temperature_K + sim.s["temperature"]["drift_K_per_hour"] * t / 3600.0
     volts = sim.kings.voltage(u, T[:, None]) + mcfg["electronic_V"] * rng.standard_normal(u.shape)
-    zi = scipy.signal.sosfilt_zi(sim.sos)[:, :, None] * volts[0][None, None, :]   # (n_sections, 2, n_channels)
+    zi = scipy.signal.sosfilt_zi(sim.sos)[:, :, None] * volts[0][None, None, :]  # (n_sections, 2, n_channels)
     filtered, _ = scipy.signal.sosfilt(sim.sos, volts, axis=0, zi=zi)
     idx = (record_start + np.arange(n_record)) * sim.decim
     adc = sim.rig["hotwires"]["adc"]
     counts, conv, off = adc_counts(filtered[idx], adc["bits"], tuple(adc["range_V"]))
     pick = sim.rig["rotor_pickup"]
     teeth = int(pick["teeth"])
-    pickup = np.asarray(wheel_speed)[idx] / (2 * np.pi * sim.rig["nominal"]["mean_radius_m"]) * teeth * pick["volts_per_hz"]
+    pickup = (
+        np.asarray(wheel_speed)[idx] / (2 * np.pi * sim.rig["nominal"]["mean_radius_m"]) * teeth * pick["volts_per_hz"]
+    )
     starting_time = daq_t0 + record_start / sim.daq_rate
     trig = starting_time + 0.0
     formats.write_hotwire_log(
-        path, counts=counts, conversion=conv, offset=off, adc_bits=adc["bits"], starting_time=starting_time,
-        sensor_angles_deg=sim.rig.hotwire_angles_deg, probe_ids=[f"HW{k + 1:02d}" for k in range(16)],
-        axial_station=sim.rig.axial_station, session_start_time=ctx.start_time.isoformat(), trigger_time=trig,
-        trigger_id=trigger_id, rotor_pickup=pickup, rotor_pickup_volts_per_hz=pick["volts_per_hz"], rotor_pickup_teeth=teeth,
-        throttle=np.broadcast_to(np.asarray(throttle, float), (n_sim,))[idx] if np.ndim(throttle) else np.full(n_record, float(throttle)),
+        path,
+        counts=counts,
+        conversion=conv,
+        offset=off,
+        adc_bits=adc["bits"],
+        starting_time=starting_time,
+        sensor_angles_deg=sim.rig.hotwire_angles_deg,
+        probe_ids=[f"HW{k + 1:02d}" for k in range(16)],
+        axial_station=sim.rig.axial_station,
+        session_start_time=ctx.start_time.isoformat(),
+        trigger_time=trig,
+        trigger_id=trigger_id,
+        rotor_pickup=pickup,
+        rotor_pickup_volts_per_hz=pick["volts_per_hz"],
+        rotor_pickup_teeth=teeth,
+        throttle=np.broadcast_to(np.asarray(throttle, float), (n_sim,))[idx]
+        if np.ndim(throttle)
+        else np.full(n_record, float(throttle)),
         screen_angle_deg=screen_angle_deg,
-        attrs={"run_id": ctx.row["run_id"], "campaign": sim.campaign, "ambient_temperature_K": round(ctx.ambient_temperature_K, 2),
-               "instrument": "16 Dantec 55-P11 hot-wires, 56C17 bridges; 4th-order Bessel 200 Hz; DAS-16 16-bit"})
+        attrs={
+            "run_id": ctx.row["run_id"],
+            "campaign": sim.campaign,
+            "ambient_temperature_K": round(ctx.ambient_temperature_K, 2),
+            "instrument": "16 Dantec 55-P11 hot-wires, 56C17 bridges; 4th-order Bessel 200 Hz; DAS-16 16-bit",
+        },
+    )
     return {"file": path.name, "instrument": "hotwire", "screen_angle_deg": float(screen_angle_deg)}
 
 
@@ -184,17 +219,28 @@ def agv_log(sim, ctx, path, vanes, commands, reference, rec0, n_rec, daq_t0, tri
     n = int(np.floor((((t_end + 0.05) * (1 + drift) + offset) - c_start) * rate))
     t_c = c_start + np.arange(n) / rate
     t_daq = (t_c - offset) / (1 + drift)
-    t_sim = t_daq - daq_t0                           # seconds since simulation start
+    t_sim = t_daq - daq_t0  # seconds since simulation start
     ts = np.arange(vanes.shape[0]) / sim.fs
     defl = np.stack([np.interp(t_sim, ts, vanes[:, k]) for k in range(vanes.shape[1])], axis=1)
     counts = np.round(defl * a["encoder_counts_per_rev"] / 360.0).astype(np.int32)
     idx = np.clip(np.floor(t_sim * sim.daq_rate + 1e-9).astype(int), 0, commands.shape[0] - 1)
     cmd = commands[idx]
     ref = None if reference is None else reference[idx]
-    trig_c = np.ceil((t_rec * (1 + drift) + offset) * rate) / rate   # latched at the next controller tick
-    formats.write_agv_log(path, encoder_counts=counts, commanded_deg=cmd, vane_angles_deg=sim.rig.vane_angles_deg,
-                          starting_time=float(c_start), trigger_time=float(trig_c), trigger_id=trigger_id,
-                          session_start_time=ctx.start_time.isoformat(), reference_deg=ref,
-                          attrs={"run_id": ctx.row["run_id"], "campaign": sim.campaign,
-                                 "instrument": "12 DMC 430 servo controllers, 4096-count encoders"})
+    trig_c = np.ceil((t_rec * (1 + drift) + offset) * rate) / rate  # latched at the next controller tick
+    formats.write_agv_log(
+        path,
+        encoder_counts=counts,
+        commanded_deg=cmd,
+        vane_angles_deg=sim.rig.vane_angles_deg,
+        starting_time=float(c_start),
+        trigger_time=float(trig_c),
+        trigger_id=trigger_id,
+        session_start_time=ctx.start_time.isoformat(),
+        reference_deg=ref,
+        attrs={
+            "run_id": ctx.row["run_id"],
+            "campaign": sim.campaign,
+            "instrument": "12 DMC 430 servo controllers, 4096-count encoders",
+        },
+    )
     return {"offset": offset, "drift": drift}

@@ -23,8 +23,15 @@ from analysis.rig.runs.records import hotwire_record, throttle_position
 from analysis.rig.runs.signals import disturbance_terms, process_noise
 from analysis.rigdata.description import vane_coefficient_matrix
 
-__all__ = ["simulate", "Ramp", "ramp_setpoint", "ramp_open_loop", "ramp_closed_loop", "linear_loop_stall_point",
-           "write_record"]
+__all__ = [
+    "simulate",
+    "Ramp",
+    "ramp_setpoint",
+    "ramp_open_loop",
+    "ramp_closed_loop",
+    "linear_loop_stall_point",
+    "write_record",
+]
 
 
 def simulate(sim, ctx, run_dir):
@@ -46,7 +53,9 @@ def simulate(sim, ctx, run_dir):
     ramp_spec = (phi0, phi1, settle, ramp, n_pre, n_post)
     if row["controller"] != "none":
         W = process_noise(sim, rng, n_max, m)
-        steps, ops, (dist_1rev, modulation), truth_ctrl = ramp_closed_loop(sim, row, rng, solver, grid, W, residual, ramp_spec)
+        steps, ops, (dist_1rev, modulation), truth_ctrl = ramp_closed_loop(
+            sim, row, rng, solver, grid, W, residual, ramp_spec
+        )
     else:
         steps, ops, truth_ctrl = ramp_open_loop(sim, row, rng, solver, grid, residual, ramp_spec, n_max, m)
         dist_1rev = None
@@ -158,7 +167,9 @@ def ramp_open_loop(sim, row, rng, solver, grid, residual, ramp_spec, n_max, m):
         u[:m] += residual(x[:m], base)
         x = Phi @ x + Gam @ u
         if not np.all(np.isfinite(x)):
-            raise FloatingPointError(f"run {row['run_id']}: nonlinear stall model diverged at t = {steps.time(k):.3f} s")
+            raise FloatingPointError(
+                f"run {row['run_id']}: nonlinear stall model diverged at t = {steps.time(k):.3f} s"
+            )
         if steps.done(k, x[0]):
             break
     return steps, [mdl[4] for mdl in models], {}
@@ -205,8 +216,14 @@ def ramp_closed_loop(sim, row, rng, solver, grid, W, residual, ramp_spec):
             ops[j] = lin.steady
             L = loop_system(sim, lin, servo, Mv, S)
             Phi, Gam = lifted(L["A"], L["B"], sim.h)
-            models[j] = (Phi, Gam[:, :nv], Gam[:, nv:], np.vstack([L["Cout"], L["Cface"]]), L["Cy"],
-                         residual.about(lin.steady.flow_at))
+            models[j] = (
+                Phi,
+                Gam[:, :nv],
+                Gam[:, nv:],
+                np.vstack([L["Cout"], L["Cface"]]),
+                L["Cy"],
+                residual.about(lin.steady.flow_at),
+            )
         return models[j]
 
     nv = sim.rig["agvs"]["count"]
@@ -237,23 +254,29 @@ def ramp_closed_loop(sim, row, rng, solver, grid, W, residual, ramp_spec):
         w[:m] += residual(yo[m:], base)
         x = Phi @ x + Gc @ c + Gw @ w
         if not np.all(np.isfinite(x)):
-            raise FloatingPointError(f"run {row['run_id']}: nonlinear closed-loop stall model diverged at "
-                                     f"t = {steps.time(k):.3f} s")
+            raise FloatingPointError(
+                f"run {row['run_id']}: nonlinear closed-loop stall model diverged at t = {steps.time(k):.3f} s"
+            )
         if steps.done(k, yo[m]):
             break
-    n_visited = max(models) + 1                      # grid flows the ramp reached
+    n_visited = max(models) + 1  # grid flows the ramp reached
     phi_lin, growth = linear_loop_stall_point(sim, model, ctrl, grid, n_visited)
-    ops = [ops[j] for j in range(n_visited)]        # the ramp visits every grid flow down to the last it reached
+    ops = [ops[j] for j in range(n_visited)]  # the ramp visits every grid flow down to the last it reached
     n_used = -(-steps.n_end // sim.decim)
     sat = np.abs(commands[:n_used]) >= lim - 1e-9
-    k_pre = n_used if steps.stall_k is None else steps.stall_k // sim.decim     # the pre-stall part of the record
+    k_pre = n_used if steps.stall_k is None else steps.stall_k // sim.decim  # the pre-stall part of the record
     k_2s = max(0, k_pre - int(round(2.0 * sim.daq_rate)))
-    truth.update({"computational_delay_samples": (1, "1"), "control_rate": (sim.daq_rate, "Hz"),
-                  "grid_growth_rate": (np.array([[grid[j], growth[j]] for j in sorted(growth)]), "phi, omega_r"),
-                  "linear_loop_stall_point": (phi_lin, "1"),
-                  "saturated_fraction": (float(np.mean(sat)), "1"),
-                  "saturated_fraction_2s_before_stall": (float(np.mean(sat[k_2s:k_pre])) if k_pre > k_2s else 0.0, "1"),
-                  "max_abs_command_before_stall": (float(np.abs(commands[:k_pre]).max()) if k_pre else 0.0, "deg")})
+    truth.update(
+        {
+            "computational_delay_samples": (1, "1"),
+            "control_rate": (sim.daq_rate, "Hz"),
+            "grid_growth_rate": (np.array([[grid[j], growth[j]] for j in sorted(growth)]), "phi, omega_r"),
+            "linear_loop_stall_point": (phi_lin, "1"),
+            "saturated_fraction": (float(np.mean(sat)), "1"),
+            "saturated_fraction_2s_before_stall": (float(np.mean(sat[k_2s:k_pre])) if k_pre > k_2s else 0.0, "1"),
+            "max_abs_command_before_stall": (float(np.abs(commands[:k_pre]).max()) if k_pre else 0.0, "deg"),
+        }
+    )
     return steps, ops, (dist_1rev, modulation), truth
 
 
@@ -287,7 +310,7 @@ def linear_loop_stall_point(sim, model, ctrl, grid, n_visited):
         return growth[j]
 
     lo, hi = 0, n_visited - 1
-    while rate(hi) < 0 and hi < len(grid) - 1:        # stalled before the linear loop: look further down
+    while rate(hi) < 0 and hi < len(grid) - 1:  # stalled before the linear loop: look further down
         hi = min(len(grid) - 1, hi + 8)
     phi_lin = float("nan")
     if rate(lo) < 0 < rate(hi):
@@ -329,23 +352,52 @@ def write_record(sim, ctx, run_dir, sp, grid, steps, ops, phis_sensors, phi_sens
     rec0 = n_pre // sim.decim
     n_rec = n_sim // sim.decim - rec0
     throttle = throttle_position(np.array([op.throttle_constant for op in ops])[j_of])
-    files = [hotwire_record(sim, ctx, run_dir / "hotwire.h5", phi_sensors, speed, rec0, n_rec, throttle=throttle,
-                            screen_angle_deg=float(row["screen_angle_deg"]), daq_t0=30.0, trigger_id=1)]
+    files = [
+        hotwire_record(
+            sim,
+            ctx,
+            run_dir / "hotwire.h5",
+            phi_sensors,
+            speed,
+            rec0,
+            n_rec,
+            throttle=throttle,
+            screen_angle_deg=float(row["screen_angle_deg"]),
+            daq_t0=30.0,
+            trigger_id=1,
+        )
+    ]
     stalled = stall_k is not None
     t_stall = (stall_k - n_pre) / sim.fs if stalled else float("nan")
     phi_at_stall = float(target[stall_k]) if stalled else float("nan")
     # the onset: last time the first-harmonic amplitude was below 3x its pre-ramp level
-    truth = {"stall": {"model_stall_point": (sp.mean_flow, "1"), "model_stall_eigenvalue": (complex(sp.eigenvalue), "omega_r"),
-                       "stalled": (int(stalled), "1"), "stall_time": (t_stall, "s since record start"),
-                       "mean_flow_setpoint_at_stall": (phi_at_stall, "1"),
-                       "setpoint": (target[:: sim.decim][rec0:], "1"),
-                       "face_mean_flow": (target[:: sim.decim][rec0:] + Y[:: sim.decim, 0][rec0:], "1"),
-                       "ramp": ([phi0, phi1, settle, ramp], "phi, phi, s, s"),
-                       "grid_mean_flow": (grid[: len(ops)], "1"), "grid_flow_at_hotwires": (phis_sensors, "1")},
-             "characteristic": {"phi_branch": (sc["phi_branch"], "1"), "phi_valley": (sc["phi_valley"], "1"),
-                                "psi_valley": (sc["psi_valley"], "1"), "reverse_curvature": (sc["reverse_curvature"], "1")}}
-    extra = {"model_stall_point": sp.mean_flow, "stalled": stalled, "mean_flow_setpoint_at_stall": phi_at_stall,
-             "stall_time_s": t_stall, "controller": str(row["controller"])}
+    truth = {
+        "stall": {
+            "model_stall_point": (sp.mean_flow, "1"),
+            "model_stall_eigenvalue": (complex(sp.eigenvalue), "omega_r"),
+            "stalled": (int(stalled), "1"),
+            "stall_time": (t_stall, "s since record start"),
+            "mean_flow_setpoint_at_stall": (phi_at_stall, "1"),
+            "setpoint": (target[:: sim.decim][rec0:], "1"),
+            "face_mean_flow": (target[:: sim.decim][rec0:] + Y[:: sim.decim, 0][rec0:], "1"),
+            "ramp": ([phi0, phi1, settle, ramp], "phi, phi, s, s"),
+            "grid_mean_flow": (grid[: len(ops)], "1"),
+            "grid_flow_at_hotwires": (phis_sensors, "1"),
+        },
+        "characteristic": {
+            "phi_branch": (sc["phi_branch"], "1"),
+            "phi_valley": (sc["phi_valley"], "1"),
+            "psi_valley": (sc["psi_valley"], "1"),
+            "reverse_curvature": (sc["reverse_curvature"], "1"),
+        },
+    }
+    extra = {
+        "model_stall_point": sp.mean_flow,
+        "stalled": stalled,
+        "mean_flow_setpoint_at_stall": phi_at_stall,
+        "stall_time_s": t_stall,
+        "controller": str(row["controller"]),
+    }
     if truth_ctrl:
         truth["controller"] = truth_ctrl
         extra["linear_loop_stall_point"] = truth_ctrl["linear_loop_stall_point"][0]

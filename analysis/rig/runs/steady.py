@@ -33,12 +33,30 @@ def simulate(sim, ctx, run_dir):
         n_sim = (n_rec + 200) * sim.decim
         phi = np.broadcast_to(steady_fields(sim, op, base, base)["flow"](sim.theta_s), (n_sim, 16)).copy()
         phi += sim.s["calibration"]["turbulence_rms"] * ctx.rng.standard_normal(phi.shape) * phi
-        files.append(hotwire_record(sim, ctx, run_dir / "hotwire.h5", phi, np.full(n_sim, u_w), 200, n_rec,
-                                          throttle=throttle_position(op.throttle_constant), screen_angle_deg=base,
-                                          daq_t0=30.0, trigger_id=1))
-    truth = {"steady": {"mean_flow": (op.mean_flow, "1"), "phi_coefficients": (op.phi, "1"),
-                        "plenum_pressure": (op.plenum_pressure, "rho u_w^2"), "throttle_constant": (op.throttle_constant, "1"),
-                        "pressure_rise_area": (op.pressure_rise("area"), "rho u_w^2"),
-                        "pressure_rise_mass": (op.pressure_rise("mass"), "rho u_w^2"),
-                        "flow_at_hotwires": (steady_fields(sim, op, base, base)["flow"](sim.theta_s), "1")}}
+        files.append(
+            hotwire_record(
+                sim,
+                ctx,
+                run_dir / "hotwire.h5",
+                phi,
+                np.full(n_sim, u_w),
+                200,
+                n_rec,
+                throttle=throttle_position(op.throttle_constant),
+                screen_angle_deg=base,
+                daq_t0=30.0,
+                trigger_id=1,
+            )
+        )
+    truth = {
+        "steady": {
+            "mean_flow": (op.mean_flow, "1"),
+            "phi_coefficients": (op.phi, "1"),
+            "plenum_pressure": (op.plenum_pressure, "rho u_w^2"),
+            "throttle_constant": (op.throttle_constant, "1"),
+            "pressure_rise_area": (op.pressure_rise("area"), "rho u_w^2"),
+            "pressure_rise_mass": (op.pressure_rise("mass"), "rho u_w^2"),
+            "flow_at_hotwires": (steady_fields(sim, op, base, base)["flow"](sim.theta_s), "1"),
+        }
+    }
     return files, truth, {"mean_flow": op.mean_flow, "pressure_rise_area": op.pressure_rise("area")}
