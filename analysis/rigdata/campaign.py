@@ -21,7 +21,6 @@ from typing import Iterable
 __all__ = ["CampaignError", "CampaignLayout", "resolve_campaign", "check_outputs_outside", "KINDS"]
 
 KINDS = ("simulated", "recorded")
-DEFAULT_SIMULATED_DIR = "data/simulated"
 
 
 class CampaignError(ValueError):
@@ -72,7 +71,7 @@ def resolve_campaign(config: dict, root: str | os.PathLike = ".") -> CampaignLay
         raise CampaignError(
             f"config key 'campaign': expected a mapping {{kind: simulated|recorded, ...}}, found {spec!r}"
         )
-    kind = spec.get("kind", "simulated")
+    kind = spec.get("kind")  # required by config.schema.yaml: no default kind
     if kind not in KINDS:
         raise CampaignError(f"config key 'campaign.kind': expected one of {list(KINDS)}, found {kind!r}")
     if kind == "recorded":
@@ -104,7 +103,7 @@ def resolve_campaign(config: dict, root: str | os.PathLike = ".") -> CampaignLay
         )
     sim = config.get("simulation") or {}
     sheet = root / sim.get("campaigns_dir", "config/campaigns") / f"{name}.tsv"
-    base = root / config.get("simulated_dir", DEFAULT_SIMULATED_DIR) / str(name)
+    base = root / config["simulated_dir"] / str(name)
     return CampaignLayout(str(name), kind, base / "raw", sheet, base / "truth")
 
 

@@ -52,6 +52,7 @@ def test_simulated_campaign_lives_in_the_simulator_tree(tmp_path):
             r"campaign.kind': expected one of \['simulated', 'recorded'\], found 'measured'",
         ),
         ({"kind": "simulated"}, "campaign.name"),
+        ({"name": "ci"}, r"campaign.kind': expected one of \['simulated', 'recorded'\], found None"),  # no default kind
     ],
 )
 def test_bad_campaign_specs_are_named(spec, match):
@@ -90,5 +91,8 @@ def test_outputs_inside_a_recorded_campaign_are_refused(tmp_path, monkeypatch, o
 
 
 def test_simulated_campaigns_are_not_restricted(tmp_path):
-    lay = resolve_campaign({"campaign": {"kind": "simulated", "name": "ci"}}, root=tmp_path)
+    # simulated_dir as validate_config fills it in (its schema default) for a config without it
+    lay = resolve_campaign(
+        {"campaign": {"kind": "simulated", "name": "ci"}, "simulated_dir": "data/simulated"}, root=tmp_path
+    )
     check_outputs_outside(lay, [str(lay.raw / "{run}" / "manifest.yaml")])

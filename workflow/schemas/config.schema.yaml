@@ -13,7 +13,7 @@ properties:
       path: {type: string, description: "recorded: the campaign folder (runs.tsv + run folders), never written"}
     required: [kind]
     additionalProperties: false
-  simulated_dir: {type: string, description: "simulated campaigns: <simulated_dir>/<name>/{raw,truth}"}
+  simulated_dir: {type: string, default: data/simulated, description: "simulated campaigns: <simulated_dir>/<name>/{raw,truth}"}
   data_dir: {type: string, default: data, description: "the stages' intermediates (files a later rule reads): <data_dir>/<stage>/ (model, sysid); reports_dir is a sink, never read by a rule"}
   workflow:
     description: how runs are grouped into workflow jobs (analysis.processing.campaign.plan_batches)
