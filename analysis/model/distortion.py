@@ -90,10 +90,20 @@ class Distortion:
 
     @classmethod
     def from_config(cls, cfg: dict) -> "Distortion":
-        """From a ``model.distortions`` config entry (magnitude, extent_deg, center_deg, label)."""
-        return cls.square(
-            cfg["magnitude"], cfg.get("extent_deg", 120.0), cfg.get("center_deg", 180.0), cfg.get("label", "")
-        )
+        """From a ``model.distortions`` config entry (:meth:`square`).
+
+        Parameters
+        ----------
+        cfg : dict
+            One entry of the validated ``model.distortions`` section: ``magnitude`` (inlet dynamic heads,
+            Eq. 2.1), ``extent_deg`` and ``center_deg`` (deg; required by ``model.schema.yaml``) and ``label``
+            (str; the schema's default ``""`` gives :meth:`square`'s generated label).
+
+        Returns
+        -------
+        Distortion
+        """
+        return cls.square(cfg["magnitude"], cfg["extent_deg"], cfg["center_deg"], cfg["label"])
 
     @classmethod
     def from_run_row(

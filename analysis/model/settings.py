@@ -64,25 +64,45 @@ class ModelSettings:
 
     @classmethod
     def from_config(cls, cfg: dict) -> "ModelSettings":
-        """From the ``model:`` config section (keys ``n_steady``, ``n_perturbation``, ``steady_tolerance``,
-        ``dynamic_head_reference``, ``keep_tau_perturbation``, ``stall_mode_max_harmonic``,
-        ``dominant_zero_band``, ``steady_losses``; missing keys keep their defaults)."""
-        d = cls()
-        band = tuple(float(v) for v in cfg.get("dominant_zero_band", d.zero_band))
+        """The settings of the ``model:`` config section.
+
+        ``cfg`` is the section as the workflow and :func:`analysis.config.validate_config` leave it: the optional
+        keys carry their defaults from ``workflow/schemas/model.schema.yaml``, so every key below is read, none
+        defaulted here. The schema has no key for :attr:`model` and :attr:`steady_losses` (they are varied only by
+        :mod:`analysis.model.choices`, through :func:`stall_point`): they keep the class defaults.
+
+        Parameters
+        ----------
+        cfg : dict
+            The ``model:`` config section; keys read: ``n_steady``, ``n_perturbation`` (harmonic counts,
+            §3.3.3), ``steady_tolerance`` (max-norm residual, nondimensional pressure), ``dynamic_head_reference``
+            (``"operating"`` or a flow coefficient, Eq. 2.2), ``keep_tau_perturbation`` (bool, Eq. 3.63),
+            ``stall_mode_max_harmonic`` (int) and ``dominant_zero_band`` (``[low, high]``, rotor frequencies).
+
+        Returns
+        -------
+        ModelSettings
+
+        Raises
+        ------
+        ValueError
+            If ``dominant_zero_band`` is not ``[low, high]`` with ``0 <= low < high``.
+        KeyError
+            If ``cfg`` lacks one of the keys (a config that was not validated).
+        """
+        band = tuple(float(v) for v in cfg["dominant_zero_band"])
         if len(band) != 2 or not 0 <= band[0] < band[1]:
             raise ValueError(
                 f"dominant_zero_band must be [low, high] with 0 <= low < high rotor frequencies; got {band}"
             )
         return cls(
-            model=str(cfg.get("model", d.model)),
-            n_steady=int(cfg.get("n_steady", d.n_steady)),
-            n_perturbation=int(cfg.get("n_perturbation", d.n_perturbation)),
-            tol=float(cfg.get("steady_tolerance", d.tol)),
-            dynamic_head_reference=cfg.get("dynamic_head_reference", d.dynamic_head_reference),
-            keep_tau_perturbation=bool(cfg.get("keep_tau_perturbation", d.keep_tau_perturbation)),
-            max_harmonic=int(cfg.get("stall_mode_max_harmonic", d.max_harmonic)),
+            n_steady=int(cfg["n_steady"]),
+            n_perturbation=int(cfg["n_perturbation"]),
+            tol=float(cfg["steady_tolerance"]),
+            dynamic_head_reference=cfg["dynamic_head_reference"],
+            keep_tau_perturbation=bool(cfg["keep_tau_perturbation"]),
+            max_harmonic=int(cfg["stall_mode_max_harmonic"]),
             zero_band=band,
-            steady_losses=str(cfg.get("steady_losses", d.steady_losses)),
         )
 
     def with_harmonics(self, n_steady: int, n_perturbation: int) -> "ModelSettings":

@@ -151,7 +151,7 @@ def model_eigenvalue_map(job) -> None:
             f"($\\tilde\\phi_{{s0}}$ = {point['mean_flow']:.4f}; only $|\\lambda|$ < {fc['radius']:g} $\\omega_r$ shown)"
         )
         save_figure(
-            eigenvalue_map_plot(data, fc["radius"], title=title, max_number=fc.get("max_mode_number", 3)),
+            eigenvalue_map_plot(data, fc["radius"], title=title, max_number=fc["max_mode_number"]),
             getattr(job.output, fig_id),
         )
 

@@ -8,21 +8,23 @@ definitions:
       magnitude: {type: number, minimum: 0, description: "total-pressure drop in inlet dynamic heads (Eq. 2.1)"}
       extent_deg: {type: number, exclusiveMinimum: 0, maximum: 360}
       center_deg: {type: number}
-      label: {type: string}
+      label: {type: string, default: "", description: "legend label; empty = generated from magnitude and extent"}
     required: [magnitude, extent_deg, center_deg]
     additionalProperties: false
 properties:
   compressor: {type: string}
   n_steady: {type: integer, minimum: 2}
   n_perturbation: {type: integer, minimum: 1}
-  steady_tolerance: {type: number, exclusiveMinimum: 0}
+  steady_tolerance: {type: number, exclusiveMinimum: 0, default: 1.0e-11, description: "steady-state residual, max-norm, nondimensional pressure"}
   dynamic_head_reference:
+    default: operating
+    description: "flow coefficient turning inlet dynamic heads into rho u_w^2 units (Eq. 2.2); operating = the operating point's mean flow"
     oneOf:
       - {type: string, enum: [operating]}
       - {type: number, exclusiveMinimum: 0}
-  keep_tau_perturbation: {type: boolean}
-  stall_mode_max_harmonic: {type: integer, minimum: 0}
-  dominant_zero_band: {type: array, items: {type: number}, minItems: 2, maxItems: 2}
+  keep_tau_perturbation: {type: boolean, default: false, description: "keep the perturbation of tau_r(phi) that Eq. 3.63 drops"}
+  stall_mode_max_harmonic: {type: integer, minimum: 0, default: 3, description: "a mode counts for stability if its dominant harmonic is <= this"}
+  dominant_zero_band: {type: array, items: {type: number}, minItems: 2, maxItems: 2, default: [0.5, 1.5], description: "rotor frequencies; the dominant zero of g11 is sought in this band"}
   distortions:
     type: object
     additionalProperties: {$ref: "#/definitions/distortion"}
@@ -54,7 +56,7 @@ properties:
         properties:
           distortion: {type: string}
           radius: {type: number, exclusiveMinimum: 0}
-          max_mode_number: {type: integer, minimum: 0}
+          max_mode_number: {type: integer, minimum: 0, default: 3}
         required: [distortion, radius]
       mode_shapes:
         type: object
