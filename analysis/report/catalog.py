@@ -35,6 +35,18 @@ def load_catalog(catalog_dir: str | Path) -> list[dict]:
     Each entry gets ``caption`` (default empty), ``chapter`` (:func:`chapter_of`), ``label`` (:func:`label_of`)
     and ``_source`` (the file name).
 
+    Parameters
+    ----------
+    catalog_dir : str or Path
+        Folder of the catalog files (``workflow/report/catalog``); every ``*.yaml`` in it is read, in name order. A
+        folder without YAML files gives an empty catalog.
+
+    Returns
+    -------
+    list of dict
+        The entries (keys ``id``, ``title``, ``files``, ``caption``, ``chapter``, ``label``, ``_source`` and any
+        optional field such as ``campaign_kinds``), ordered by :func:`sort_key` of their ids.
+
     Raises
     ------
     ValueError
@@ -66,6 +78,23 @@ def chapter_of(entry: dict, source: str | Path = "catalog") -> str:
     """Chapter key of a catalog entry: its ``chapter`` field, else the chapter of its thesis number.
 
     ``fig_3_2`` → ``"3"``, ``table_E_1_model`` → ``"E"``. An entry with neither is an error naming it.
+
+    Parameters
+    ----------
+    entry : dict
+        A catalog entry (``id``, optionally ``chapter``).
+    source : str or Path
+        The catalog file the entry comes from, for the message.
+
+    Returns
+    -------
+    str
+        The chapter key (``"3"``, ``"4"``, ``"E"``, ... as in ``chapters.yaml``).
+
+    Raises
+    ------
+    ValueError
+        The entry has no ``chapter`` field and its id no thesis number.
     """
     if entry.get("chapter") is not None:
         return str(entry["chapter"])
@@ -78,7 +107,18 @@ def chapter_of(entry: dict, source: str | Path = "catalog") -> str:
 
 
 def label_of(ident: str) -> str:
-    """Thesis-style label of an id: ``fig_3_2`` → ``Fig. 3.2``, ``table_E_1_model`` → ``Table E.1 (model)``; other ids unchanged."""
+    """Thesis-style label of an id: ``fig_3_2`` → ``Fig. 3.2``, ``table_E_1_model`` → ``Table E.1 (model)``.
+
+    Parameters
+    ----------
+    ident : str
+        A catalog id.
+
+    Returns
+    -------
+    str
+        The label; an id without a thesis number (``fig_<chapter>_<n>``, ``table_<chapter>_<n>``) unchanged.
+    """
     m = _NUMBERED.match(ident)
     if not m:
         return ident
@@ -88,7 +128,19 @@ def label_of(ident: str) -> str:
 
 
 def sort_key(ident: str):
-    """Order of products within a chapter: figures by number, then tables by number, then the others by id."""
+    """Order of products within a chapter: figures by number, then tables by number, then the others by id.
+
+    Parameters
+    ----------
+    ident : str
+        A catalog id, numbered (``fig_4_22``, ``table_E_1_model``) or not (``speed_lines``).
+
+    Returns
+    -------
+    tuple
+        ``(kind, chapter key, number, rest of the id)``, kind 0 for figures, 1 for tables, 2 for unnumbered ids;
+        numbered chapters sort before lettered appendices.
+    """
     m = _NUMBERED.match(ident)
     if not m:
         return (2, (2, 0), 0, ident)
@@ -98,7 +150,23 @@ def sort_key(ident: str):
 
 
 def load_chapters(path: str | Path) -> list[dict]:
-    """Chapters in page order from ``chapters.yaml``: a list of ``{key, title}`` (keys unique)."""
+    """Chapters in page order from ``chapters.yaml``.
+
+    Parameters
+    ----------
+    path : str or Path
+        ``workflow/report/chapters.yaml``: a YAML list of ``{key, title}`` mappings.
+
+    Returns
+    -------
+    list of dict
+        ``{"key": str, "title": str}`` per chapter, in the file's order (keys made strings).
+
+    Raises
+    ------
+    ValueError
+        Not a list, a chapter without ``key`` or ``title``, or a key given twice.
+    """
     path = Path(path)
     data = yaml.safe_load(path.read_text()) or []
     if not isinstance(data, list):
@@ -120,7 +188,18 @@ def _rst_escape(text: str) -> str:
 
 
 def caption_rst(entry: dict) -> str:
-    """The Snakemake-report caption of an entry: bold label and title, then the caption (Jinja-raw: never templated)."""
+    """The Snakemake-report caption of an entry: bold label and title, then the caption (Jinja-raw: never templated).
+
+    Parameters
+    ----------
+    entry : dict
+        A catalog entry of :func:`load_catalog` (``id``, ``label``, ``title``, optionally ``caption``).
+
+    Returns
+    -------
+    str
+        reStructuredText (markup characters of the catalog text escaped) inside ``{% raw %}...{% endraw %}``.
+    """
     head = (
         f"**{_rst_escape(entry['label'])}** — {_rst_escape(entry['title'])}"
         if entry["label"] != entry["id"]
@@ -180,6 +259,18 @@ class SnakemakeCatalog:
 
         A path with wildcards (``figures/{fig}.png``) matches every catalogued file it can produce: the caption is
         a file that chooses the entry by the wildcard value, chapter and product are functions of the wildcards.
+
+        Parameters
+        ----------
+        rel_path : str
+            An output path relative to the reports folder (``figures/fig_3_2.png``), possibly with wildcards
+            (``{name}`` or ``{name,regex}``).
+
+        Returns
+        -------
+        ReportMark or None
+            Caption file, category (chapter title), subcategory (label and title) and labels (product id, file
+            kind); for a pattern these are functions of the wildcards. ``None`` if no catalogued file matches.
         """
         rel_path = str(rel_path)
         if "{" not in rel_path:

@@ -28,14 +28,41 @@ WIDE_FIGURE_PX = 1200
 
 
 def png_width(path: str | Path) -> int:
-    """Width in pixels of a PNG file (from its IHDR chunk); 0 if the file is not a PNG."""
+    """Width in pixels of a PNG file (from its IHDR chunk); 0 if the file is not a PNG.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file (its first 24 bytes are read).
+
+    Returns
+    -------
+    int
+        Image width (pixels), or 0.
+    """
     with open(path, "rb") as fh:
         head = fh.read(24)
     return int.from_bytes(head[16:20], "big") if head[:8] == b"\x89PNG\r\n\x1a\n" else 0
 
 
 def operating_point(row: dict) -> str:
-    """One line for a run's operating point from its run-sheet row (distortion, flow, controller, excitation)."""
+    """One line for a run's operating point from its run-sheet row (distortion, flow, controller, excitation).
+
+    Parameters
+    ----------
+    row : dict
+        A run-sheet row (:func:`analysis.rigdata.formats.read_run_sheet`); read if present:
+        ``distortion_magnitude`` (inlet dynamic heads), ``distortion_extent_deg``, ``screen_angle_deg`` (deg),
+        ``mean_flow``, ``end_flow`` (flow coefficient φ), ``controller``, ``excitation_harmonic`` (n),
+        ``excitation_frequency`` (rotor frequencies ω_r), ``excitation_direction``,
+        ``excitation_amplitude_deg`` (AGV deflection, deg). Missing or NaN values are left out of the line.
+
+    Returns
+    -------
+    str
+        E.g. ``"0.19 dyn. heads over 120°; φ = 0.480; excitation: harmonic 1 at 0.3 ω_r co-rotating, 2°"``
+        (parts joined by ``"; "``).
+    """
 
     def num(key):
         try:
@@ -168,6 +195,13 @@ def build_index(
         Folder of the workflow (git commit in the provenance block).
     chapters : path, optional
         ``chapters.yaml`` (default: beside ``catalog_dir``); without it products are grouped by chapter key.
+    runs_dir : str
+        Folder of the run reports inside ``reports_dir`` (``<runs_dir>/<run_id>/report.html``).
+
+    Returns
+    -------
+    Path
+        ``output``.
     """
     from analysis.report.provenance import provenance
     from analysis.report.quality import quality_summary, scan_logs

@@ -88,6 +88,17 @@ def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
     (matplotlib, pandas, h5py) behave as for the real file. The file exists (empty) when the block starts,
     with mode ``0o666 & ~umask``; leftovers of killed writers of the same target are removed first (module
     docstring).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The final file; its folder is created if missing.
+
+    Yields
+    ------
+    Path
+        The temporary file ``<folder>/.<name>.<host>.<pid>.<token><suffix>`` to write; renamed onto ``path`` when
+        the block exits normally, removed when it raises.
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -115,6 +126,22 @@ def save_figure(fig, path: str | os.PathLike, *, also_svg: bool = True, dpi: int
     ``fig`` is a :class:`matplotlib.figure.Figure` (:mod:`analysis.report.plots`); it renders through the Agg
     canvas whatever backend is configured, and pyplot is never imported here (a figure that a caller made with
     pyplot is released from pyplot's registry after saving).
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure.
+    path : str or os.PathLike
+        The file; its suffix chooses the format (``.png``, ``.svg``, ``.pdf``).
+    also_svg : bool
+        For a ``.png`` path, write ``<path>.svg`` beside it too.
+    dpi : int
+        Resolution of the raster output (dots per inch).
+
+    Returns
+    -------
+    list of Path
+        The files written: ``path``, then the SVG if one was written.
     """
     import matplotlib
 
@@ -136,7 +163,24 @@ def save_figure(fig, path: str | os.PathLike, *, also_svg: bool = True, dpi: int
 
 
 def write_table(df, path: str | os.PathLike, *, markdown: bool = True, floatfmt: str = ".4g") -> list[Path]:
-    """Write a pandas DataFrame atomically as CSV (and Markdown beside it)."""
+    """Write a pandas DataFrame atomically as CSV (and Markdown beside it).
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        The table; written without its index, floats in full precision in the CSV.
+    path : str or os.PathLike
+        The CSV file (``tables/<name>.csv``).
+    markdown : bool
+        Also write ``<path>.md`` (:func:`dataframe_to_markdown`).
+    floatfmt : str
+        Format specification of the floats in the Markdown table (``format(x, floatfmt)``).
+
+    Returns
+    -------
+    list of Path
+        The files written: the CSV, then the Markdown file if one was written.
+    """
     path = Path(path)
     with atomic_path(path) as tmp:
         df.to_csv(tmp, index=False)
@@ -150,7 +194,20 @@ def write_table(df, path: str | os.PathLike, *, markdown: bool = True, floatfmt:
 
 
 def dataframe_to_markdown(df, floatfmt: str = ".4g") -> str:
-    """Render a DataFrame as a GitHub-flavoured Markdown table (no optional dependency)."""
+    """Render a DataFrame as a GitHub-flavoured Markdown table (no optional dependency).
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        The table (its index is not shown).
+    floatfmt : str
+        Format specification of float cells (``format(x, floatfmt)``); NaN is an empty cell.
+
+    Returns
+    -------
+    str
+        The header row, the ``|---|`` rule and one row per line, without a final newline.
+    """
 
     def fmt(value):
         if isinstance(value, (float, np.floating)):
@@ -165,7 +222,26 @@ def dataframe_to_markdown(df, floatfmt: str = ".4g") -> str:
 
 
 def write_json(obj, path: str | os.PathLike) -> Path:
-    """Write JSON atomically (numpy scalars and arrays are converted)."""
+    """Write JSON atomically (numpy scalars and arrays are converted).
+
+    Parameters
+    ----------
+    obj : object
+        JSON-serialisable data; numpy arrays become lists, numpy scalars Python numbers and complex numbers
+        ``[real, imag]``.
+    path : str or os.PathLike
+        The file; written with an indent of 2 and a final newline.
+
+    Returns
+    -------
+    Path
+        ``path``.
+
+    Raises
+    ------
+    TypeError
+        A value that is none of these and not serialisable by :mod:`json`.
+    """
 
     def default(o):
         if isinstance(o, np.ndarray):

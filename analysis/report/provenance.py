@@ -32,13 +32,36 @@ PACKAGES = (
 
 
 def config_hash(config: dict) -> str:
-    """SHA-256 (first 16 hex digits) of the configuration as canonical JSON (sorted keys, no whitespace)."""
+    """SHA-256 (first 16 hex digits) of the configuration as canonical JSON (sorted keys, no whitespace).
+
+    Parameters
+    ----------
+    config : dict
+        The merged workflow configuration (values JSON cannot hold are hashed as their ``str``).
+
+    Returns
+    -------
+    str
+        16 lower-case hexadecimal digits.
+    """
     text = json.dumps(config, sort_keys=True, separators=(",", ":"), default=str)
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
 def git_commit(repo: str | Path) -> str:
-    """``<commit> (branch)`` of the checkout at ``repo``, ``+ uncommitted changes`` when dirty; why not, otherwise."""
+    """``<commit> (branch)`` of the checkout at ``repo``, ``+ uncommitted changes`` when dirty; why not, otherwise.
+
+    Parameters
+    ----------
+    repo : str or Path
+        A folder of the checkout (``git -C repo``).
+
+    Returns
+    -------
+    str
+        The commit's first 12 hex digits, `` (<branch>)`` unless the head is detached, `` + uncommitted changes``
+        when tracked files differ; ``unknown (...)`` saying why when git cannot run or ``repo`` is no checkout.
+    """
 
     def git(*args):
         return subprocess.run(["git", "-C", str(repo), *args], capture_output=True, text=True, timeout=20)
@@ -60,7 +83,18 @@ def git_commit(repo: str | Path) -> str:
 
 
 def package_versions(names=PACKAGES) -> list[tuple[str, str]]:
-    """``[(name, version)]`` of the installed distributions (``not installed`` when absent), Python first."""
+    """``[(name, version)]`` of the installed distributions (``not installed`` when absent), Python first.
+
+    Parameters
+    ----------
+    names : iterable of str
+        Distribution names (default :data:`PACKAGES`).
+
+    Returns
+    -------
+    list of (str, str)
+        ``("python", <version>)``, then ``(name, version)`` per name in the given order.
+    """
     out = [("python", platform.python_version())]
     for name in names:
         try:
@@ -76,7 +110,25 @@ def provenance(
     repo: str | Path | None = None,
     now: _dt.datetime | None = None,
 ) -> dict:
-    """The provenance block: ``{"items": [(key, value)], "packages": [(name, version)]}``."""
+    """The provenance block: ``{"items": [(key, value)], "packages": [(name, version)]}``.
+
+    Parameters
+    ----------
+    campaign : dict, optional
+        ``{"name", "kind", "raw"}`` of the campaign processed (the item lines ``campaign`` and ``raw logs``).
+    config : dict, optional
+        The merged configuration (:func:`config_hash`); ``not given`` without it.
+    repo : str or Path, optional
+        The workflow's checkout (:func:`git_commit`); ``not given`` without it.
+    now : datetime.datetime, optional
+        The build time shown (timezone-aware, UTC); default the current time.
+
+    Returns
+    -------
+    dict
+        ``items``: list of (label, text) pairs (campaign, raw logs, configuration hash, git commit, built);
+        ``packages``: :func:`package_versions`.
+    """
     now = now or _dt.datetime.now(_dt.timezone.utc)
     items = []
     if campaign:

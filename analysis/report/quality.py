@@ -26,7 +26,20 @@ _PYWARN = re.compile(r"^.*?:\d+: (\w*Warning): (.*)$")
 
 
 def message_type(text: str, run_id: str | Collection[str] | None = None) -> str:
-    """A message with its run-id prefix (``run_id``, or any of several) removed and every number replaced by ``#``."""
+    """A message with its run-id prefix (``run_id``, or any of several) removed and every number replaced by ``#``.
+
+    Parameters
+    ----------
+    text : str
+        A flag or log message (``"<run_id>: hot-wire 3: 1.2 % of samples ..."``).
+    run_id : str or collection of str, optional
+        The run id(s) whose ``"<run_id>: "`` prefix is removed.
+
+    Returns
+    -------
+    str
+        The message type (``"hot-wire #: # % of samples ..."``).
+    """
     t = text.strip()
     ids = {run_id} if isinstance(run_id, str) else set(run_id or ())
     head, sep, rest = t.partition(": ")
@@ -47,6 +60,14 @@ def quality_summary(csv_path: str | Path, run_href: dict, page: str | Path) -> d
         run_id -> link of its report (or ``None``).
     page : path
         The page the links are written into.
+
+    Returns
+    -------
+    dict or None
+        ``n_runs``; ``counts`` (runs per status ``ok``, ``flagged``, ``UNUSABLE``); ``runs`` (per row: run_id,
+        kind, status, flags as a list, unusable, href); ``unusable`` (the UNUSABLE runs); ``flag_types``
+        (``{text, example, n, runs: [{run_id, href}]}`` per :func:`message_type`, flagging most runs first);
+        ``href`` (link to the CSV). ``None`` if the file does not exist.
 
     Raises
     ------
@@ -99,11 +120,21 @@ def scan_logs(logs_dir: str | Path, page: str | Path, run_ids: Collection[str] =
     ``LEVEL logger: message``) or is a Python warning (``file:line: SomethingWarning: message``). A leading
     ``<run_id>: `` of one of ``run_ids`` is not part of the type (the same message of two runs is one type).
 
+    Parameters
+    ----------
+    logs_dir : str or Path
+        The jobs' log folder (``logs/``), searched recursively; a missing folder gives no groups.
+    page : str or Path
+        The page the links to the logs are written into.
+    run_ids : collection of str
+        Run ids whose ``"<run_id>: "`` prefix is removed from a message before it is typed.
+
     Returns
     -------
     dict
         ``n`` (lines), ``n_logs`` (logs with any), ``n_scanned``, ``groups``: ``[{level, text, example, n,
-        logs: [{name, href}], n_logs}]`` most frequent first.
+        logs: [{name, href}], n_logs}]`` errors first, then most frequent first (at most :data:`MAX_EXAMPLES`
+        logs listed per group), ``dir`` (``logs_dir``).
     """
     logs_dir = Path(logs_dir)
     groups: dict = {}

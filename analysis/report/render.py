@@ -32,7 +32,14 @@ NUMBERING = (
 
 @lru_cache(maxsize=1)
 def environment():
-    """The Jinja2 environment (autoescaping on; filters ``fmt`` and ``fmt_db``)."""
+    """The Jinja2 environment (autoescaping on; filters ``fmt`` and ``fmt_db``).
+
+    Returns
+    -------
+    jinja2.Environment
+        Loading ``templates/``, undefined names an error, filters ``fmt``, ``fmt_db``, ``fmt_signed`` and the
+        global ``numbering`` (:data:`NUMBERING`); built once (cached).
+    """
     import jinja2
 
     env = jinja2.Environment(
@@ -50,12 +57,33 @@ def environment():
 
 
 def stylesheet() -> str:
-    """The one stylesheet of every page (``templates/style.css``)."""
+    """The one stylesheet of every page (``templates/style.css``).
+
+    Returns
+    -------
+    str
+        The CSS text, inlined in each page.
+    """
     return (TEMPLATES / "style.css").read_text()
 
 
 def render_page(template: str, out_path: str | os.PathLike, **context) -> Path:
-    """Render ``template`` with ``context`` (plus ``css``) and write it atomically to ``out_path``."""
+    """Render ``template`` with ``context`` (plus ``css``) and write it atomically to ``out_path``.
+
+    Parameters
+    ----------
+    template : str
+        Template name in ``templates/`` (``"index.html"``, ``"run_report.html"``, ``"recovery.html"``).
+    out_path : str or os.PathLike
+        The page written.
+    **context
+        The template's variables (every name it uses must be given: undefined names are an error).
+
+    Returns
+    -------
+    Path
+        ``out_path``.
+    """
     from analysis.report.io import atomic_path
 
     page = environment().get_template(template).render(css=stylesheet(), **context)
@@ -66,13 +94,37 @@ def render_page(template: str, out_path: str | os.PathLike, **context) -> Path:
 
 
 def png_data_uri(source: str | os.PathLike | bytes) -> str:
-    """A PNG file (path) or PNG bytes as a ``data:image/png;base64,...`` URI."""
+    """A PNG file (path) or PNG bytes as a ``data:image/png;base64,...`` URI.
+
+    Parameters
+    ----------
+    source : str, os.PathLike or bytes
+        The PNG file, or its bytes.
+
+    Returns
+    -------
+    str
+        The data URI (base64, ASCII).
+    """
     data = source if isinstance(source, (bytes, bytearray)) else Path(source).read_bytes()
     return "data:image/png;base64," + base64.b64encode(data).decode("ascii")
 
 
 def figure_data_uri(fig, dpi: int = 96) -> str:
-    """A matplotlib figure (:mod:`analysis.report.plots`, no pyplot) as a PNG data URI."""
+    """A matplotlib figure (:mod:`analysis.report.plots`, no pyplot) as a PNG data URI.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure (saved with a tight bounding box).
+    dpi : int
+        Resolution of the PNG (dots per inch).
+
+    Returns
+    -------
+    str
+        ``data:image/png;base64,...`` (:func:`png_data_uri`).
+    """
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=dpi, bbox_inches="tight")
     return png_data_uri(buf.getvalue())
@@ -80,7 +132,23 @@ def figure_data_uri(fig, dpi: int = 96) -> str:
 
 def fmt(value, digits: int = 4, signed: bool = False) -> str:
     """A value for a table cell: floats to ``digits`` significant digits, NaN/None as an em dash, numpy scalars plain
-    (also inside a list, tuple or array, shown as ``[a, b, ...]``)."""
+    (also inside a list, tuple or array, shown as ``[a, b, ...]``).
+
+    Parameters
+    ----------
+    value : object
+        ``None``, a bool, an int, a float, a string, a list/tuple/array of these, or anything with a ``str``.
+    digits : int
+        Significant digits of a float.
+    signed : bool
+        Show the sign of numbers (``+0.5``).
+
+    Returns
+    -------
+    str
+        ``—`` for None, NaN and the string ``"nan"``; ``yes``/``no`` for booleans; ``∞``/``−∞``; an empty string
+        stays empty; other values as ``str``.
+    """
     if value is None:
         return "—"
     if isinstance(value, (bool, np.bool_)):
@@ -102,7 +170,22 @@ def fmt(value, digits: int = 4, signed: bool = False) -> str:
 
 
 def fmt_db(magnitude: float, reference: float | None = None, rel_zero: float = 1e-12) -> str:
-    """Magnitude in dB; exact zero (or below ``rel_zero`` × ``reference``, i.e. zero to rounding) as ``0 (exact)``."""
+    """Magnitude in dB; exact zero (or below ``rel_zero`` × ``reference``, i.e. zero to rounding) as ``0 (exact)``.
+
+    Parameters
+    ----------
+    magnitude : float or complex
+        An amplitude (its modulus is used); dB = ``20 log10 |magnitude|``.
+    reference : float, optional
+        The scale of the quantity (e.g. the largest entry of the table), for the zero-to-rounding test.
+    rel_zero : float
+        Relative threshold (dimensionless) under which ``|magnitude|`` counts as zero.
+
+    Returns
+    -------
+    str
+        ``"0 (exact)"`` or the dB value to one decimal.
+    """
     m = (
         abs(complex(magnitude))
         if not isinstance(magnitude, (float, int, np.floating, np.integer))
@@ -119,6 +202,20 @@ def read_table(path: str | os.PathLike, max_rows: int | None = None) -> dict:
 
     CSV is read with the standard library (cells that parse as numbers are formatted with :func:`fmt`); a
     Markdown table is read from its first ``|``-delimited block. ``max_rows`` keeps the first rows only.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        A ``.csv`` file (first row the header) or any other suffix read as Markdown.
+    max_rows : int, optional
+        Rows kept (the first ones); all without it.
+
+    Returns
+    -------
+    dict
+        ``columns`` (list of str), ``rows`` (list of lists of formatted cell strings; integers kept as written,
+        other numbers through :func:`fmt`, Markdown bold removed), ``n_rows`` (rows in the file), ``truncated``
+        (bool: rows were left out).
 
     Raises
     ------
@@ -160,5 +257,18 @@ def _cell(text: str) -> str:
 
 
 def relative_link(target: str | os.PathLike, page: str | os.PathLike) -> str:
-    """Link from the page ``page`` to the file ``target`` (both paths), POSIX separators."""
+    """Link from the page ``page`` to the file ``target`` (both paths), POSIX separators.
+
+    Parameters
+    ----------
+    target : str or os.PathLike
+        The file linked to.
+    page : str or os.PathLike
+        The page the link is written into.
+
+    Returns
+    -------
+    str
+        ``target`` relative to the folder of ``page`` (both resolved), e.g. ``runs/R001/report.html``.
+    """
     return Path(os.path.relpath(Path(target).resolve(), Path(page).resolve().parent)).as_posix()
