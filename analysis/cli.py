@@ -63,7 +63,13 @@ CONFIG_PATH_KEYS = (
 
 
 def version() -> str:
-    """The installed distribution's version (the package's ``__version__`` when run from a bare checkout)."""
+    """The installed distribution's version (the package's ``__version__`` when run from a bare checkout).
+
+    Returns
+    -------
+    str
+        PEP 440 version text, e.g. ``"0.1.0"``.
+    """
     from importlib.metadata import PackageNotFoundError, version as dist_version
 
     try:
@@ -82,6 +88,11 @@ def build_parser(commands=None) -> argparse.ArgumentParser:
     commands : iterable of str, optional
         The subcommands registered in full (their modules imported); the others are listed with their help only.
         Default: all of them (the whole command tree, for documentation and tests).
+
+    Returns
+    -------
+    argparse.ArgumentParser
+        The parser; each registered subcommand sets ``func`` (``Namespace -> exit code``).
     """
     parser = argparse.ArgumentParser(
         prog="stallscope",
@@ -103,7 +114,18 @@ def build_parser(commands=None) -> argparse.ArgumentParser:
 
 
 def requested_command(argv: list[str]) -> set[str]:
-    """The subcommand a command line names (``{"fit"}`` for ``stallscope fit g.csv``), or none (``--help``)."""
+    """The subcommand a command line names (``{"fit"}`` for ``stallscope fit g.csv``), or none (``--help``).
+
+    Parameters
+    ----------
+    argv : list of str
+        The arguments after the program name.
+
+    Returns
+    -------
+    set of str
+        The first non-option token if it is a key of :data:`SUBCOMMANDS`, else the empty set.
+    """
     for token in argv:
         if not token.startswith("-"):
             return {token} if token in SUBCOMMANDS else set()
@@ -112,7 +134,15 @@ def requested_command(argv: list[str]) -> set[str]:
 
 # ---------------------------------------------------------------------------- --json [FILE]
 def add_json_option(parser, what: str = "the results") -> None:
-    """Add ``--json [FILE]``: no value or ``-`` = JSON on stdout instead of the text; FILE = JSON written there."""
+    """Add ``--json [FILE]``: no value or ``-`` = JSON on stdout instead of the text; FILE = JSON written there.
+
+    Parameters
+    ----------
+    parser : argparse.ArgumentParser
+        A subcommand's parser; gets the option ``args.json`` (``None``, ``"-"`` or the file name).
+    what : str
+        What the JSON holds, for the help text.
+    """
     parser.add_argument(
         "--json",
         nargs="?",
@@ -125,7 +155,18 @@ def add_json_option(parser, what: str = "the results") -> None:
 
 
 def check_json_target(args) -> None:
-    """Refuse a ``--json FILE`` that cannot be written, before any work is done (a directory, a missing folder)."""
+    """Refuse a ``--json FILE`` that cannot be written, before any work is done (a directory, a missing folder).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line; its ``json`` attribute is read if present.
+
+    Raises
+    ------
+    ValueError
+        If ``FILE`` is a directory or its folder does not exist.
+    """
     target = getattr(args, "json", None)
     if target in (None, "-"):
         return
@@ -139,7 +180,23 @@ def check_json_target(args) -> None:
 
 
 def to_json(obj) -> str:
-    """``obj`` as indented JSON text; numpy scalars/arrays become numbers/lists, complex numbers ``[re, im]``."""
+    """``obj`` as indented JSON text; numpy scalars/arrays become numbers/lists, complex numbers ``[re, im]``.
+
+    Parameters
+    ----------
+    obj : JSON-like
+        Dicts, lists, numbers, strings; also numpy arrays and scalars, ``complex`` and ``Path`` values.
+
+    Returns
+    -------
+    str
+        JSON, indented by 2, without a final newline.
+
+    Raises
+    ------
+    TypeError
+        For any other type.
+    """
     import numpy as np
 
     def default(o):
@@ -161,6 +218,13 @@ def write_stdout(text: str, chunk: int = 1 << 16) -> None:
 
     A reader that goes away early (``| head``) then shows as a ``BrokenPipeError`` on the next piece: one huge write
     into a pipe can report success for the part the pipe took (seen on Linux sandboxes), so ``main`` would not know.
+
+    Parameters
+    ----------
+    text : str
+        What to print (written as is, no newline added).
+    chunk : int
+        Characters per write.
     """
     for start in range(0, len(text), chunk):
         sys.stdout.write(text[start : start + chunk])
@@ -168,7 +232,22 @@ def write_stdout(text: str, chunk: int = 1 << 16) -> None:
 
 
 def emit(args, obj, text: str) -> int:
-    """Print the result: JSON on stdout (``--json`` / ``--json -``), or the text (and the JSON into ``--json FILE``)."""
+    """Print the result: JSON on stdout (``--json`` / ``--json -``), or the text (and the JSON into ``--json FILE``).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line (its ``json`` attribute, :func:`add_json_option`).
+    obj : JSON-like
+        The result as :func:`to_json` writes it.
+    text : str
+        The result as text for people (a newline is added).
+
+    Returns
+    -------
+    int
+        0, the exit status of a command that succeeded.
+    """
     target = getattr(args, "json", None)
     if target == "-":
         write_stdout(to_json(obj) + "\n")
@@ -190,6 +269,16 @@ def config_base(config_path) -> Path:
     ``config/config.yaml`` of this repository), the workflow's folder, which is where Snakemake resolves the same
     paths -- so the committed config means the same files on the command line and in the workflow, from any
     working directory.
+
+    Parameters
+    ----------
+    config_path : str or Path
+        The config file.
+
+    Returns
+    -------
+    Path
+        The folder, absolute.
     """
     folder = Path(config_path).resolve().parent
     if (folder.parent / "Snakefile").is_file():
@@ -198,7 +287,21 @@ def config_base(config_path) -> Path:
 
 
 def resolve_config_paths(cfg: dict, base) -> dict:
-    """A copy of ``cfg`` with the relative paths of :data:`CONFIG_PATH_KEYS` made absolute against ``base``."""
+    """A copy of ``cfg`` with the relative paths of :data:`CONFIG_PATH_KEYS` made absolute against ``base``.
+
+    Parameters
+    ----------
+    cfg : dict
+        A config (sections as in ``config/config.yaml``); not changed. Keys of :data:`CONFIG_PATH_KEYS` that it
+        lacks are skipped; non-string and empty values are left as they are.
+    base : str or Path
+        The folder the relative paths resolve against (:func:`config_base`).
+
+    Returns
+    -------
+    dict
+        A deep copy with those paths as absolute strings.
+    """
     import copy
 
     out = copy.deepcopy(cfg)
@@ -220,7 +323,18 @@ def resolve_config_paths(cfg: dict, base) -> dict:
 
 
 def read_config(path) -> dict:
-    """Read and validate a config file (:func:`analysis.config.load_config`), paths resolved (:func:`config_base`)."""
+    """Read and validate a config file (:func:`analysis.config.load_config`), paths resolved (:func:`config_base`).
+
+    Parameters
+    ----------
+    path : str or Path
+        The config file.
+
+    Returns
+    -------
+    dict
+        The validated config (schema defaults filled in) with the paths of :data:`CONFIG_PATH_KEYS` absolute.
+    """
     from analysis.config import load_config
 
     return resolve_config_paths(load_config(path), config_base(path))
@@ -228,7 +342,18 @@ def read_config(path) -> dict:
 
 # ---------------------------------------------------------------------------- errors
 def error_message(exc: BaseException) -> str:
-    """One line for an expected error: ``OSError`` as ``<file>: <reason>``, others as their message."""
+    """One line for an expected error: ``OSError`` as ``<file>: <reason>``, others as their message.
+
+    Parameters
+    ----------
+    exc : BaseException
+        The error caught by :func:`main`.
+
+    Returns
+    -------
+    str
+        The message on one line (runs of whitespace, newlines included, as one space).
+    """
     if isinstance(exc, OSError) and exc.filename is not None:
         names = f"{exc.filename} -> {exc.filename2}" if exc.filename2 is not None else f"{exc.filename}"
         return f"{names}: {exc.strerror or exc}"
@@ -251,6 +376,21 @@ def main(argv: list[str] | None = None) -> int:
 
     User errors print ``stallscope: error: <message>`` (one line) on stderr and return :data:`EXIT_ERROR`;
     argparse's usage errors exit with :data:`EXIT_USAGE`; a closed stdout returns :data:`EXIT_BROKEN_PIPE` quietly.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments after the program name; default ``sys.argv[1:]``.
+
+    Returns
+    -------
+    int
+        The exit status: the command's own, :data:`EXIT_ERROR`, :data:`EXIT_BROKEN_PIPE` or 130 (interrupted).
+
+    Raises
+    ------
+    SystemExit
+        From argparse: ``--help``, ``--version`` (status 0) and usage errors (:data:`EXIT_USAGE`).
     """
     import yaml
 

@@ -76,6 +76,12 @@ def load_yaml(path, *, what: str = "YAML file", mapping: bool = True) -> Any:
     ValueError
         A directory, not UTF-8 text, not valid YAML, a duplicate key, or not a mapping; the message starts
         with the file name and gives the line (1-based) where YAML locates the problem.
+
+    Returns
+    -------
+    dict or any YAML value
+        The parsed document: a ``dict`` when ``mapping`` (the default), else whatever the file holds
+        (``None`` for an empty file).
     """
     name = _name(path)
     if not hasattr(path, "read_text"):
@@ -212,5 +218,22 @@ def validate_config(cfg: dict, source="config") -> dict:
 
 
 def load_config(path) -> dict:
-    """Read (:func:`load_yaml`) and validate (:func:`validate_config`) a stallscope config file."""
+    """Read (:func:`load_yaml`) and validate (:func:`validate_config`) a stallscope config file.
+
+    Parameters
+    ----------
+    path : str or Path
+        The config file (layout of ``config/config.yaml``).
+
+    Returns
+    -------
+    dict
+        The config with the schemas' defaults filled in; relative paths inside it are left as written
+        (:func:`analysis.cli.read_config` resolves them).
+
+    Raises
+    ------
+    FileNotFoundError, ValueError
+        As :func:`load_yaml` and :func:`validate_config`.
+    """
     return validate_config(load_yaml(path, what="config file"), source=path)

@@ -47,12 +47,39 @@ __all__ = [
 
 # ----------------------------------------------------------------------------- layout helpers
 def n_coefficients(n: int) -> int:
-    """Number of real coefficients ``2 n + 1`` of a series with ``n`` harmonics."""
+    """Number of real coefficients ``2 n + 1`` of a series with ``n`` harmonics.
+
+    Parameters
+    ----------
+    n : int
+        Highest harmonic of the series.
+
+    Returns
+    -------
+    int
+        ``2 n + 1``.
+    """
     return 2 * int(n) + 1
 
 
 def n_harmonics(coeffs) -> int:
-    """Number of harmonics ``n`` of a coefficient vector of length ``2 n + 1`` (last axis)."""
+    """Number of harmonics ``n`` of a coefficient vector of length ``2 n + 1`` (last axis).
+
+    Parameters
+    ----------
+    coeffs : array_like, shape (..., 2n+1)
+        Real coefficients ``[f0, c1, s1, ..., cn, sn]``.
+
+    Returns
+    -------
+    int
+        ``n``.
+
+    Raises
+    ------
+    ValueError
+        If the last axis has even length.
+    """
     m = np.shape(coeffs)[-1]
     if m % 2 != 1:
         raise ValueError(f"a Fourier coefficient vector has odd length 2n+1; got length {m}")
@@ -60,12 +87,34 @@ def n_harmonics(coeffs) -> int:
 
 
 def harmonic_index(n: int) -> np.ndarray:
-    """Harmonic number of each entry of the layout: ``[0, 1, 1, 2, 2, ..., n, n]``."""
+    """Harmonic number of each entry of the layout: ``[0, 1, 1, 2, 2, ..., n, n]``.
+
+    Parameters
+    ----------
+    n : int
+        Highest harmonic.
+
+    Returns
+    -------
+    ndarray of int, shape (2n+1,)
+    """
     return np.concatenate([[0], np.repeat(np.arange(1, n + 1), 2)])
 
 
 def truncate(coeffs, n: int) -> np.ndarray:
-    """Keep harmonics ``0..n`` of a coefficient vector (last axis)."""
+    """Keep harmonics ``0..n`` of a coefficient vector (last axis); zero-padded if it has fewer.
+
+    Parameters
+    ----------
+    coeffs : array_like, shape (..., 2m+1)
+        Real coefficients.
+    n : int
+        Harmonics kept.
+
+    Returns
+    -------
+    ndarray, shape (..., 2n+1)
+    """
     coeffs = np.asarray(coeffs)
     if n > n_harmonics(coeffs):
         return pad(coeffs, n)
@@ -73,7 +122,19 @@ def truncate(coeffs, n: int) -> np.ndarray:
 
 
 def pad(coeffs, n: int) -> np.ndarray:
-    """Zero-pad a coefficient vector (last axis) to ``n`` harmonics."""
+    """Zero-pad a coefficient vector (last axis) to ``n`` harmonics (truncated if it has more).
+
+    Parameters
+    ----------
+    coeffs : array_like, shape (..., 2m+1)
+        Real coefficients.
+    n : int
+        Harmonics of the result.
+
+    Returns
+    -------
+    ndarray, shape (..., 2n+1), dtype of ``coeffs``
+    """
     coeffs = np.asarray(coeffs)
     m = n_coefficients(n)
     if coeffs.shape[-1] >= m:
@@ -104,7 +165,18 @@ def to_complex_harmonics(coeffs) -> np.ndarray:
 
 
 def from_complex_harmonics(harmonics) -> np.ndarray:
-    """Inverse of :func:`to_complex_harmonics` (the zeroth harmonic's imaginary part is dropped)."""
+    """Inverse of :func:`to_complex_harmonics` (the zeroth harmonic's imaginary part is dropped).
+
+    Parameters
+    ----------
+    harmonics : array_like, complex, shape (..., n+1)
+        ``[f0, c1 + i s1, ..., cn + i sn]`` (Eq. 3.75).
+
+    Returns
+    -------
+    ndarray, float, shape (..., 2n+1)
+        ``[f0, c1, s1, ..., cn, sn]``.
+    """
     harmonics = np.asarray(harmonics)
     n = harmonics.shape[-1] - 1
     out = np.empty(harmonics.shape[:-1] + (2 * n + 1,), dtype=float)
@@ -165,7 +237,21 @@ def convolution_matrix(g, n_out: int | None = None, n_in: int | None = None) -> 
 
 
 def real_to_complex_transform(n: int) -> np.ndarray:
-    """Matrix ``R`` with ``F = R f``: real layout -> two-sided standard coefficients k = -n..n."""
+    """Matrix ``R`` with ``F = R f``: real layout -> two-sided standard coefficients k = -n..n.
+
+    The standard coefficients are those of ``f = sum_k F_k exp(+i k theta)`` (numpy's sign, the conjugate of
+    Eq. 3.75 for ``k > 0``): ``F_{+k} = (c_k - i s_k) / 2``, ``F_{-k} = (c_k + i s_k) / 2``.
+
+    Parameters
+    ----------
+    n : int
+        Highest harmonic.
+
+    Returns
+    -------
+    ndarray, complex, shape (2n+1, 2n+1)
+        Rows ``k = -n..n``, columns the real layout ``[f0, c1, s1, ...]``.
+    """
     m = n_coefficients(n)
     R = np.zeros((m, m), dtype=complex)
     R[n, 0] = 1.0
@@ -191,6 +277,14 @@ def _complex_to_real(n: int) -> np.ndarray:
 def d_theta(n: int) -> np.ndarray:
     """Derivative matrix ``D_theta`` (thesis Eq. 3.7): ``diag[0, [[0, 1], [-1, 0]], [[0, 2], [-2, 0]], ...]``.
 
+    ``D f`` holds the coefficients of ``df/dtheta`` in the real layout: ``c_k -> k s_k``, ``s_k -> -k c_k``, i.e.
+    multiplication by ``-i k`` of the complex harmonic ``c_k + i s_k`` (Eq. 3.75).
+
+    Parameters
+    ----------
+    n : int
+        Highest harmonic.
+
     Returns
     -------
     ndarray, shape (2n+1, 2n+1)
@@ -205,14 +299,35 @@ def d_theta(n: int) -> np.ndarray:
 
 # ----------------------------------------------------------------------------- grids and products
 def grid(n_points: int) -> np.ndarray:
-    """Equally spaced annulus angles ``2 pi j / n_points``, radians, shape (n_points,)."""
+    """Equally spaced annulus angles ``2 pi j / n_points``, ``j = 0..n_points-1``.
+
+    Parameters
+    ----------
+    n_points : int
+        Number of grid points ``M``.
+
+    Returns
+    -------
+    ndarray, shape (n_points,)
+        Angles, rad, from 0 (inclusive) to ``2 pi`` (exclusive).
+    """
     return 2.0 * np.pi * np.arange(n_points) / n_points
 
 
 def synthesize(coeffs, theta) -> np.ndarray:
-    """Evaluate ``f(theta)`` from coefficients (last axis) at arbitrary angles (radians).
+    """Evaluate ``f(theta)`` from coefficients (last axis) at arbitrary angles.
 
-    Returns shape ``coeffs.shape[:-1] + theta.shape``.
+    Parameters
+    ----------
+    coeffs : array_like, shape (..., 2n+1)
+        Real coefficients ``[f0, c1, s1, ...]``.
+    theta : array_like
+        Annulus angles, rad, positive with the rotor (any shape).
+
+    Returns
+    -------
+    ndarray, shape ``coeffs.shape[:-1] + theta.shape``
+        ``f(theta)``.
     """
     coeffs = np.asarray(coeffs, dtype=float)
     theta = np.asarray(theta, dtype=float)
@@ -221,7 +336,20 @@ def synthesize(coeffs, theta) -> np.ndarray:
 
 
 def synthesis_matrix(n: int, theta) -> np.ndarray:
-    """Matrix ``S`` with ``f(theta_j) = (S f)_j``; shape (n_theta, 2n+1)."""
+    """Matrix ``S`` with ``f(theta_j) = (S f)_j``.
+
+    Parameters
+    ----------
+    n : int
+        Highest harmonic.
+    theta : array_like
+        Angles, rad (flattened to ``n_theta`` values).
+
+    Returns
+    -------
+    ndarray, shape (n_theta, 2n+1)
+        Columns ``1, cos(theta), sin(theta), cos(2 theta), ...``.
+    """
     theta = np.asarray(theta, dtype=float).ravel()
     k = np.arange(1, n + 1)
     S = np.empty((theta.size, n_coefficients(n)))
@@ -234,7 +362,21 @@ def synthesis_matrix(n: int, theta) -> np.ndarray:
 def analysis_matrix(n: int, n_points: int) -> np.ndarray:
     """Matrix ``P`` with ``f = P f(theta_grid)`` on :func:`grid` (exact for band-limited data).
 
-    Requires ``n_points > 2 n``. Shape (2n+1, n_points).
+    Parameters
+    ----------
+    n : int
+        Highest harmonic returned.
+    n_points : int
+        Points of the grid; ``n_points > 2 n`` required.
+
+    Returns
+    -------
+    ndarray, shape (2n+1, n_points)
+
+    Raises
+    ------
+    ValueError
+        If ``n_points <= 2 n``.
     """
     if n_points <= 2 * n:
         raise ValueError(f"n_points must exceed 2*n = {2 * n} to resolve {n} harmonics; got {n_points}")
@@ -246,12 +388,17 @@ def analyze(values, n: int, axis: int = -1) -> np.ndarray:
 
     Parameters
     ----------
-    values : array_like, real, samples along ``axis`` at ``theta_j = 2 pi j / M``
-    n : int, harmonics to return (``M > 2 n`` required)
+    values : array_like, real
+        Samples along ``axis`` at ``theta_j = 2 pi j / M`` (``M`` samples).
+    n : int
+        Harmonics to return (``M > 2 n`` required).
+    axis : int
+        Axis of ``values`` that holds the ``M`` samples.
 
     Returns
     -------
-    ndarray, shape with ``axis`` replaced by a last axis of length 2n+1
+    ndarray, shape with ``axis`` removed and a last axis of length 2n+1
+        Real coefficients ``[f0, c1, s1, ..., cn, sn]``.
     """
     values = np.moveaxis(np.asarray(values, dtype=float), axis, -1)
     M = values.shape[-1]
@@ -273,8 +420,16 @@ def product(f, g, n_out: int | None = None, oversample: int = 2) -> np.ndarray:
     Parameters
     ----------
     f, g : array_like, shape (2 n_f + 1,), (2 n_g + 1,)
+        Real coefficients of the two factors.
     n_out : int, optional
         Harmonics kept (default ``n_f + n_g``, the exact full product).
+    oversample : int
+        Not used: the grid is always large enough for the full product (``> n_f + n_g + n_out`` points).
+
+    Returns
+    -------
+    ndarray, shape (2 n_out + 1,)
+        Real coefficients of ``f g``.
     """
     n_f, n_g = n_harmonics(f), n_harmonics(g)
     n_out = n_f + n_g if n_out is None else int(n_out)
@@ -298,10 +453,13 @@ def harmonics_from_sensors(values, sensor_angles_rad, n: int, axis: int = -1) ->
     Parameters
     ----------
     values : array_like, shape (..., n_sensors) (sensor axis given by ``axis``)
+        Sensor readings (any unit; the harmonics carry it).
     sensor_angles_rad : array_like, shape (n_sensors,)
         Sensor angles, radians, positive with the rotor; must be equally spaced (any offset).
     n : int
         Highest harmonic returned (``n < n_sensors / 2``).
+    axis : int
+        Axis of ``values`` along which the sensors lie.
 
     Returns
     -------

@@ -30,7 +30,23 @@ MIRRORS: dict[str, str] = {"compressors": "config/compressors", "rigs": "config/
 
 
 def resource(relpath: str) -> Traversable:
-    """The packaged file ``relpath`` (e.g. ``"rigs/mit_three_stage.yaml"``); FileNotFoundError if absent."""
+    """The packaged file ``relpath`` (e.g. ``"rigs/mit_three_stage.yaml"``).
+
+    Parameters
+    ----------
+    relpath : str
+        Path inside the package, ``/``-separated, starting with a folder of :data:`MIRRORS`.
+
+    Returns
+    -------
+    importlib.resources.abc.Traversable
+        The file (readable with ``read_text``; a real path in a checkout or an unpacked wheel).
+
+    Raises
+    ------
+    FileNotFoundError
+        If the package holds no such file (``filename`` is where it was looked for).
+    """
     node = files(__name__)
     for part in relpath.split("/"):
         node = node / part
@@ -40,15 +56,44 @@ def resource(relpath: str) -> Traversable:
 
 
 def default_compressor() -> Traversable:
-    """The MIT three-stage compressor description (thesis Table 3.2)."""
+    """The MIT three-stage compressor description (thesis Table 3.2).
+
+    Returns
+    -------
+    importlib.resources.abc.Traversable
+        ``compressors/mit_three_stage.yaml`` (read by :meth:`analysis.model.Compressor.from_yaml`).
+    """
     return resource("compressors/mit_three_stage.yaml")
 
 
 def default_rig() -> Traversable:
-    """The MIT three-stage rig description (thesis §2.3)."""
+    """The MIT three-stage rig description (thesis §2.3).
+
+    Returns
+    -------
+    importlib.resources.abc.Traversable
+        ``rigs/mit_three_stage.yaml``.
+    """
     return resource("rigs/mit_three_stage.yaml")
 
 
 def schema(section: str) -> Traversable:
-    """The JSON schema (YAML) of a config section: ``"config"`` (top level), ``"model"``, ``"simulation"``, ..."""
+    """The JSON schema (YAML) of a config section.
+
+    Parameters
+    ----------
+    section : str
+        ``"config"`` (the top level), ``"model"``, ``"simulation"``, ``"processing"``, ``"sysid"`` or
+        ``"control"``.
+
+    Returns
+    -------
+    importlib.resources.abc.Traversable
+        ``schemas/<section>.schema.yaml``.
+
+    Raises
+    ------
+    FileNotFoundError
+        If there is no schema of that name.
+    """
     return resource(f"schemas/{section}.schema.yaml")
