@@ -92,7 +92,7 @@ def harmonic_index(n: int) -> np.ndarray:
     Parameters
     ----------
     n : int
-        Highest harmonic.
+        Highest harmonic of the layout.
 
     Returns
     -------
@@ -245,7 +245,7 @@ def real_to_complex_transform(n: int) -> np.ndarray:
     Parameters
     ----------
     n : int
-        Highest harmonic.
+        Highest harmonic, of both ``f`` and ``F``.
 
     Returns
     -------
