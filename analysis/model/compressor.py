@@ -89,7 +89,28 @@ class Compressor:
     # ------------------------------------------------------------------ construction
     @classmethod
     def from_dict(cls, cfg: dict) -> "Compressor":
-        """Build from the YAML layout of ``config/compressors/*.yaml``."""
+        """Build from the YAML layout of ``config/compressors/*.yaml``.
+
+        Parameters
+        ----------
+        cfg : dict
+            The parsed compressor file: mappings ``geometry`` (``mu_r, mu_s, mu_i, mu_a, b_r, b_s, l1, l4, b_G,
+            x_m``, nondimensional), ``losses`` (``tau_f``, ``reaction``) and ``characteristics`` (``psi``,
+            ``psi_i``, ``dpsi_dgamma`` polynomial coefficients, highest power first; optional ``measured_range``),
+            optional scales ``wheel_speed_m_s`` (m/s), ``rotor_speed_rpm`` (rpm), ``mean_radius_m`` (m) and
+            ``name`` (``"compressor"`` if absent); other top-level keys are kept in :attr:`extra`.
+
+        Returns
+        -------
+        Compressor
+            Checked at construction: positive inertias, lengths, ``b_G`` and ``tau_f``; ``reaction`` in [0, 1];
+            ``x_m <= 0``.
+
+        Raises
+        ------
+        ValueError
+            If a required field is missing or a parameter is out of range.
+        """
         try:
             geom = cfg["geometry"]
             losses = cfg["losses"]
@@ -117,8 +138,21 @@ class Compressor:
     def from_yaml(cls, path: str | Path) -> "Compressor":
         """Read a compressor description file (see ``config/compressors/mit_three_stage.yaml``).
 
-        ``path`` is a file path or an :mod:`importlib.resources` file; read by :func:`analysis.config.load_yaml`
-        (duplicate keys, non-YAML files: a ``ValueError`` naming the file and line).
+        Parameters
+        ----------
+        path : str, Path or importlib.resources Traversable
+            The file; read by :func:`analysis.config.load_yaml` and laid out as :meth:`from_dict` reads it.
+
+        Returns
+        -------
+        Compressor
+            As :meth:`from_dict` builds it from the file's mapping.
+
+        Raises
+        ------
+        ValueError
+            A missing file, duplicate keys, a non-YAML file or a malformed layout; the message names the file
+            (and the line where YAML locates the problem).
         """
         from analysis.config import load_yaml
 
@@ -138,13 +172,28 @@ class Compressor:
 
     @classmethod
     def mit_three_stage(cls) -> "Compressor":
-        """The MIT three-stage compressor of Table 3.2 (package data, :func:`analysis.resources.default_compressor`)."""
+        """The MIT three-stage compressor of Table 3.2 (package data, :func:`analysis.resources.default_compressor`).
+
+        Returns
+        -------
+        Compressor
+        """
         from analysis.resources import default_compressor
 
         return cls.from_yaml(default_compressor())
 
     def replace(self, **changes) -> "Compressor":
-        """A copy with some parameters changed (e.g. ``comp.replace(tau_f=1.0)``)."""
+        """A copy with some parameters changed (e.g. ``comp.replace(tau_f=1.0)``).
+
+        Parameters
+        ----------
+        **changes
+            New values of fields of the class (same units as the attributes); validated as at construction.
+
+        Returns
+        -------
+        Compressor
+        """
         return dataclasses.replace(self, **changes)
 
     # ------------------------------------------------------------------ derived quantities
@@ -170,35 +219,119 @@ class Compressor:
 
     # ------------------------------------------------------------------ characteristics
     def psi(self, phi):
-        """Total-to-static pressure rise ``psi(phi)`` (Table 3.2)."""
+        """Total-to-static pressure rise ``psi(phi)`` (Table 3.2).
+
+        Parameters
+        ----------
+        phi : float or array_like
+            Flow coefficient(s) ``c_x / u_w``; the polynomial extrapolates outside :attr:`measured_range`.
+
+        Returns
+        -------
+        float or ndarray, shape of ``phi``
+            ``psi``, over ``rho u_w^2``.
+        """
         return np.polyval(self.psi_coeffs, phi)
 
     def psi_i(self, phi):
-        """Isentropic pressure rise ``psi_i(phi)`` (Table 3.2)."""
+        """Isentropic pressure rise ``psi_i(phi)`` (Table 3.2).
+
+        Parameters
+        ----------
+        phi : float or array_like
+            Flow coefficient(s).
+
+        Returns
+        -------
+        float or ndarray, shape of ``phi``
+            ``psi_i``, over ``rho u_w^2`` (no loss: the rise an ideal blade row gives).
+        """
         return np.polyval(self.psi_i_coeffs, phi)
 
     def dpsi_dphi(self, phi):
-        """Slope ``d psi / d phi``."""
+        """Slope ``d psi / d phi`` of the total-to-static characteristic.
+
+        Parameters
+        ----------
+        phi : float or array_like
+            Flow coefficient(s) where the slope is taken.
+
+        Returns
+        -------
+        float or ndarray, shape of ``phi``
+            Slope, dimensionless (zero at the peak of the characteristic).
+        """
         return np.polyval(np.polyder(self.psi_coeffs), phi)
 
     def dpsi_i_dphi(self, phi):
-        """Slope ``d psi_i / d phi``."""
+        """Slope ``d psi_i / d phi`` of the isentropic characteristic.
+
+        Parameters
+        ----------
+        phi : float or array_like
+            Flow coefficient(s) where the isentropic slope is taken.
+
+        Returns
+        -------
+        float or ndarray, shape of ``phi``
+            Slope, dimensionless.
+        """
         return np.polyval(np.polyder(self.psi_i_coeffs), phi)
 
     def dpsi_dgamma(self, phi):
-        """AGV sensitivity ``d psi / d gamma`` per radian of deflection (Table 3.2)."""
+        """AGV sensitivity ``d psi / d gamma`` per radian of deflection (Table 3.2).
+
+        Parameters
+        ----------
+        phi : float or array_like
+            Flow coefficient(s) of the operating point.
+
+        Returns
+        -------
+        float or ndarray, shape of ``phi``
+            ``d psi / d gamma``, over ``rho u_w^2`` per rad of AGV deflection ``gamma``.
+        """
         return np.polyval(self.dpsi_dgamma_coeffs, phi)
 
     def loss(self, phi):
-        """Total steady loss ``psi_i - psi`` (Eq. 3.54)."""
+        """Total steady loss ``psi_i - psi`` (Eq. 3.54).
+
+        Parameters
+        ----------
+        phi : float or array_like
+            Flow coefficient(s) at which the steady loss is read.
+
+        Returns
+        -------
+        float or ndarray, shape of ``phi``
+            Loss, over ``rho u_w^2``.
+        """
         return self.psi_i(phi) - self.psi(phi)
 
     def loss_slope(self, phi):
-        """``d (psi_i - psi) / d phi``."""
+        """Slope of the steady loss, ``d (psi_i - psi) / d phi``.
+
+        Parameters
+        ----------
+        phi : float or array_like
+            Flow coefficient(s) at which the loss is differentiated.
+
+        Returns
+        -------
+        float or ndarray, shape of ``phi``
+            ``d (psi_i - psi) / d phi``, dimensionless.
+        """
         return self.dpsi_i_dphi(phi) - self.dpsi_dphi(phi)
 
     def parameter_table(self) -> list[tuple[str, str, float]]:
-        """Rows ``(symbol, description, value)`` for Table 3.2."""
+        """Rows ``(symbol, description, value)`` for Table 3.2.
+
+        Returns
+        -------
+        list of (str, str, float)
+            One row per parameter, in the table's order; nondimensional except the mean radius (mm), wheel speed
+            (m/s) and rotor speed (rpm), whose descriptions name the unit.
+        """
         return [
             ("mu_r", "rotor fluid inertia", self.mu_r),
             ("mu_s", "stator fluid inertia", self.mu_s),

@@ -35,13 +35,31 @@ def harmonic_convergence(
 
     Parameters
     ----------
+    compressor : Compressor
+    distortion : Distortion
+    mean_flow : float
+        Mean flow coefficient ``Phi`` at which the eigenvalues are compared.
     ladder : sequence of (n_steady, n_perturbation)
         Harmonic counts, coarsest first; the last is the reference.
+    model : {"xhg", "basic"}
+        Extended or basic Hynes–Greitzer model.
+    n_modes : int
+        Modes compared, numbered 0..n_modes-1 by harmonic content (§3.6); each ``n_perturbation`` must be at
+        least ``n_modes - 1``.
+    with_stall_point : bool
+        Also compute the stall point (:func:`stall_point`) per harmonic count (the slow part).
 
     Returns
     -------
-    DataFrame with columns ``n_steady, n_perturbation, lambda<k>_re, lambda<k>_im, max_eig_error,
-    stall_flow, stall_error``; errors are absolute differences from the last row.
+    DataFrame
+        One row per ladder entry, columns ``n_steady, n_perturbation, lambda<k>_re, lambda<k>_im`` (rotor
+        frequencies; NaN if mode ``k`` lies outside ``|lambda| < 3``), ``max_eig_error`` and, with the stall point,
+        ``stall_flow, stall_error``; errors are absolute differences from the last row.
+
+    Raises
+    ------
+    ValueError
+        If an ``n_perturbation`` is below ``n_modes - 1``.
     """
     rows = []
     for ns, npert in ladder:

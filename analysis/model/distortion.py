@@ -46,7 +46,13 @@ class Distortion:
     # ------------------------------------------------------------------ constructors
     @classmethod
     def uniform(cls) -> "Distortion":
-        """Circumferentially uniform inlet flow."""
+        """Circumferentially uniform inlet flow.
+
+        Returns
+        -------
+        Distortion
+            Shape ``"uniform"``, magnitude 0, label ``"uniform flow"``.
+        """
         return cls(magnitude=0.0, shape="uniform", label="uniform flow")
 
     @classmethod
@@ -54,6 +60,22 @@ class Distortion:
         cls, magnitude: float, extent_deg: float = 120.0, center_deg: float = 180.0, label: str = ""
     ) -> "Distortion":
         """Square distortion of ``magnitude`` inlet dynamic heads over ``extent_deg`` (Fig. 2.3).
+
+        Parameters
+        ----------
+        magnitude : float
+            Total-pressure drop in the blocked sector, inlet dynamic heads ``d_cx`` (Eq. 2.1); 0 = uniform flow.
+        extent_deg : float
+            Blocked sector, deg, in (0, 360].
+        center_deg : float
+            Centre of the blocked sector, deg, positive with the rotor.
+        label : str
+            Legend label; empty = ``"<magnitude> dynamic head, <extent> deg"`` (``"uniform flow"`` if 0).
+
+        Returns
+        -------
+        Distortion
+            Shape ``"square"``, or ``"uniform"`` when ``magnitude`` is 0.
 
         Raises
         ------
@@ -85,7 +107,21 @@ class Distortion:
 
     @classmethod
     def from_profile(cls, profile: Callable, label: str = "profile") -> "Distortion":
-        """Arbitrary profile: ``profile(theta_rad) -> p_t^(1)`` in inlet dynamic heads (negative = loss)."""
+        """Arbitrary profile: ``profile(theta_rad) -> p_t^(1)`` in inlet dynamic heads (negative = loss).
+
+        Parameters
+        ----------
+        profile : callable
+            ``profile(theta)`` for an array of angles (rad) returns the total-pressure perturbation at each, in
+            inlet dynamic heads (same shape).
+        label : str
+            Legend label.
+
+        Returns
+        -------
+        Distortion
+            Shape ``"profile"`` (magnitude NaN).
+        """
         return cls(magnitude=float("nan"), shape="profile", profile=profile, label=label)
 
     @classmethod
@@ -195,7 +231,20 @@ class Distortion:
         return fourier.analyze(values, n)
 
     def total_pressure(self, theta, reference_flow: float) -> np.ndarray:
-        """Exact (untruncated) ``p_t^(1)(theta)`` over ``rho u_w^2`` at angles ``theta`` (radians)."""
+        """Exact (untruncated) ``p_t^(1)(theta)`` over ``rho u_w^2`` at angles ``theta``.
+
+        Parameters
+        ----------
+        theta : array_like
+            Annulus angles, rad, positive with the rotor.
+        reference_flow : float
+            Flow coefficient converting dynamic heads to ``rho u_w^2`` units (Eq. 2.2).
+
+        Returns
+        -------
+        ndarray, shape of ``theta``
+            The total-pressure perturbation (negative in the blocked sector), over ``rho u_w^2``.
+        """
         theta = np.asarray(theta, dtype=float)
         scale = 0.5 * reference_flow**2
         if self.shape == "uniform":

@@ -41,6 +41,21 @@ def nominal_parameters(compressor, phi: float) -> tuple[dict, UniformFlowPoint]:
 
     ``k_t`` follows from the steady uniform-flow throttle balance ``psi(phi) = k_t phi^2 / 2``
     (Eqs. 3.34, 3.65 with ``p_t1 = p_s6 = 0``).
+
+    Parameters
+    ----------
+    compressor : Compressor
+        Geometry, losses and characteristics (Table 3.2).
+    phi : float
+        Mean flow coefficient of the uniform-flow point.
+
+    Returns
+    -------
+    xi0 : dict
+        ``{name: value}`` for ``mu_r, mu_s, mu_a, x_m, r, tau_f, dpsi_dphi, dpsi_dgamma, k_t`` (Eq. E.1;
+        nondimensional, ``dpsi_dgamma`` per rad of AGV deflection).
+    fixed : UniformFlowPoint
+        The quantities held fixed in the identification.
     """
     xi0 = {
         "mu_r": compressor.mu_r,
