@@ -106,11 +106,32 @@ class ModelSettings:
         )
 
     def with_harmonics(self, n_steady: int, n_perturbation: int) -> "ModelSettings":
-        """A copy with other harmonic counts."""
+        """A copy with other harmonic counts.
+
+        Parameters
+        ----------
+        n_steady, n_perturbation : int
+            Harmonics of the steady flow and of the perturbation states (§3.3.3).
+
+        Returns
+        -------
+        ModelSettings
+        """
         return replace(self, n_steady=int(n_steady), n_perturbation=int(n_perturbation))
 
     def solver(self, compressor: Compressor, distortion: Distortion) -> OperatingPointSolver:
-        """A warm-starting :class:`OperatingPointSolver` with these settings."""
+        """A warm-starting :class:`OperatingPointSolver` with these settings.
+
+        Parameters
+        ----------
+        compressor : Compressor
+        distortion : Distortion
+
+        Returns
+        -------
+        OperatingPointSolver
+            For sweeps along the mean flow at fixed compressor and distortion.
+        """
         return OperatingPointSolver(
             compressor,
             distortion,
@@ -126,7 +147,22 @@ class ModelSettings:
     def steady(
         self, compressor: Compressor, distortion: Distortion, mean_flow: float, initial: SteadyState | None = None
     ) -> SteadyState:
-        """One steady operating point (:func:`solve_steady_state`) with these settings."""
+        """One steady operating point (:func:`solve_steady_state`) with these settings.
+
+        Parameters
+        ----------
+        compressor : Compressor
+        distortion : Distortion
+        mean_flow : float
+            Mean flow coefficient ``Phi`` (the distortion's dynamic heads are converted at it when
+            :attr:`dynamic_head_reference` is ``"operating"``, Eq. 2.2).
+        initial : SteadyState, optional
+            Warm start (a neighbouring point); cold start if None.
+
+        Returns
+        -------
+        SteadyState
+        """
         return solve_steady_state(
             compressor,
             distortion,
@@ -140,11 +176,36 @@ class ModelSettings:
         )
 
     def linearize(self, steady: SteadyState) -> LinearModel:
-        """The state space about ``steady`` (:func:`linearize`) with these settings."""
+        """The state space about ``steady`` (:func:`linearize`) with these settings.
+
+        Parameters
+        ----------
+        steady : SteadyState
+            A converged steady operating point (normally from :meth:`steady`).
+
+        Returns
+        -------
+        LinearModel
+            With :attr:`n_perturbation` harmonics, Eq. 3.63 as :attr:`keep_tau_perturbation` says.
+        """
         return linearize(steady, self.n_perturbation, keep_tau_perturbation=self.keep_tau_perturbation)
 
     def linear(self, compressor: Compressor, distortion: Distortion, mean_flow: float) -> LinearModel:
-        """State space at one mean flow (cold start); :meth:`operating_point` without the steady state."""
+        """State space at one mean flow (cold start); :meth:`operating_point` without the steady state.
+
+        Parameters
+        ----------
+        compressor : Compressor
+            Geometry, losses and characteristics (Table 3.2).
+        distortion : Distortion
+            Inlet total-pressure distortion (uniform, square or a profile).
+        mean_flow : float
+            Mean flow coefficient ``Phi`` at which the model is linearized.
+
+        Returns
+        -------
+        LinearModel
+        """
         return self.operating_point(compressor, distortion, mean_flow).linear
 
     def operating_point(self, compressor: Compressor, distortion: Distortion, mean_flow: float) -> OperatingPoint:
@@ -166,7 +227,20 @@ class ModelSettings:
         return OperatingPoint(steady, self.linearize(steady))
 
     def stall_point(self, compressor: Compressor, distortion: Distortion, **kwargs) -> StallPoint:
-        """The stall point (:func:`stall_point`) with these settings; ``kwargs`` go to ``stall_point``."""
+        """The stall point (:func:`stall_point`) with these settings; ``kwargs`` go to ``stall_point``.
+
+        Parameters
+        ----------
+        compressor : Compressor
+        distortion : Distortion
+            The distortion whose stall flow is sought.
+        **kwargs
+            The search controls of :func:`stall_point`: ``flow_range``, ``step``, ``xtol``.
+
+        Returns
+        -------
+        StallPoint
+        """
         return stall_point(
             compressor,
             distortion,

@@ -62,6 +62,23 @@ class OperatingPointSolver:
         self.evaluations = 0
 
     def steady(self, mean_flow: float) -> SteadyState:
+        """The steady state at ``mean_flow`` (:func:`solve_steady_state`), warm-started from the last one solved.
+
+        Parameters
+        ----------
+        mean_flow : float
+            Mean flow coefficient ``Phi``.
+
+        Returns
+        -------
+        SteadyState
+            Also kept as the warm start of the next call; :attr:`evaluations` counts the calls.
+
+        Raises
+        ------
+        SteadyStateError
+            If the steady equations do not converge at ``mean_flow``.
+        """
         op = solve_steady_state(
             self.compressor,
             self.distortion,
@@ -78,11 +95,36 @@ class OperatingPointSolver:
         return op
 
     def linear(self, mean_flow: float) -> LinearModel:
+        """The state space at ``mean_flow``: :meth:`steady`, then :func:`linearize` with ``n_perturbation`` harmonics.
+
+        Parameters
+        ----------
+        mean_flow : float
+            Mean flow coefficient ``Phi`` of the operating point.
+
+        Returns
+        -------
+        LinearModel
+            Perturbation state space about the warm-started steady state (Eqs. 3.41–3.51).
+        """
         return linearize(self.steady(mean_flow), self.n_perturbation, keep_tau_perturbation=self.keep_tau_perturbation)
 
 
 def growth_rate(lin: LinearModel, max_harmonic: int = 3) -> float:
-    """Growth rate of the least-stable non-trivial mode (see :meth:`LinearModel.least_stable`)."""
+    """Growth rate of the least-stable non-trivial mode (see :meth:`LinearModel.least_stable`).
+
+    Parameters
+    ----------
+    lin : LinearModel
+        The state space at an operating point.
+    max_harmonic : int
+        Modes whose dominant harmonic exceeds this are trivial (not counted).
+
+    Returns
+    -------
+    float
+        Real part of that mode's eigenvalue, in rotor frequencies ``omega_r``; > 0 = unstable.
+    """
     return lin.least_stable(max_harmonic).growth_rate
 
 
@@ -107,6 +149,35 @@ def stall_point(
 
     Steps down from the top of ``flow_range`` in ``step`` until the least-stable mode (dominant
     harmonic ``<= max_harmonic``) has a positive growth rate, then refines with Brent's method.
+
+    Parameters
+    ----------
+    compressor : Compressor
+    distortion : Distortion
+    model : {"xhg", "basic"}
+        Extended (Table 3.1) or basic Hynes–Greitzer model.
+    n_steady, n_perturbation : int
+        Harmonics of the steady flow and of the perturbation states (§3.3.3).
+    flow_range : (float, float)
+        Mean flow coefficients ``(low, high)`` searched, ``0 < low < high``; the system must be stable at ``high``.
+    step : float
+        Decrement of the mean flow coefficient while bracketing.
+    xtol : float
+        Absolute tolerance of Brent's method on the stall flow coefficient.
+    max_harmonic : int
+        A mode counts for stability if its dominant harmonic is ``<= max_harmonic``.
+    dynamic_head_reference : "operating" or float
+        Flow coefficient converting dynamic heads to ``rho u_w^2`` units (Eq. 2.2).
+    keep_tau_perturbation : bool
+        Keep the perturbation of ``tau_r(phi)`` that Eq. 3.63 drops.
+    steady_losses : {"lagged", "quasi-steady"}
+        How the steady rotor loss is solved (:func:`solve_steady_state`).
+
+    Returns
+    -------
+    StallPoint
+        The stall flow ``phi_stall``, the neutral mode and its eigenvalue (real part ~ 0, imaginary part the
+        travelling frequency in ``omega_r``), the steady state and state space there, the points solved.
 
     Raises
     ------

@@ -86,11 +86,39 @@ class SteadyState:
         Upstream of the compressor the flow is the far-upstream (rotational) part set by the inlet
         total pressure, ``phi_inf,n = p_t1,n / phi_0`` (linearized, uniform far-field static pressure),
         plus the irrotational part that decays as ``e^{n x}`` (§4.1.1).
+
+        Parameters
+        ----------
+        theta : array_like
+            Annulus angles, rad, positive with the rotor.
+        x : float
+            Axial station over the mean radius, ``<= 0`` (0 = compressor face).
+
+        Returns
+        -------
+        ndarray, shape of ``theta``
+            ``phi_s(theta, x)``.
         """
         return fourier.synthesize(self.flow_coefficients_at(x), theta)
 
     def flow_coefficients_at(self, x: float = 0.0) -> np.ndarray:
-        """Coefficients of the steady flow at station ``x`` (see :meth:`flow_at`)."""
+        """Coefficients of the steady flow at station ``x`` (see :meth:`flow_at`).
+
+        Parameters
+        ----------
+        x : float
+            Axial station over the mean radius, ``<= 0``.
+
+        Returns
+        -------
+        ndarray, shape (2 n_steady + 1,)
+            Real layout of Eq. 3.2 (a copy).
+
+        Raises
+        ------
+        ValueError
+            If ``x > 0``.
+        """
         x = float(x)
         if x > 0:
             raise ValueError(f"axial station x must be <= 0 (upstream of the compressor face); got {x}")
@@ -106,11 +134,35 @@ class SteadyState:
 
         Linearized about the mean flow: harmonics ``n >= 1`` are ``-phi_0 (phi_n(0) - phi_inf,n) e^{n x}``
         (they decay upstream, §4.1.1); the mean is ``p_t1,0 - phi_0^2 / 2``.
+
+        Parameters
+        ----------
+        theta : array_like
+            Annulus angles, rad.
+        x : float
+            Axial station over the mean radius, ``<= 0``.
+
+        Returns
+        -------
+        ndarray, shape of ``theta``
+            Static pressure over ``rho u_w^2``.
         """
         coeffs = self.static_pressure_coefficients_at(x)
         return fourier.synthesize(coeffs, theta)
 
     def static_pressure_coefficients_at(self, x: float = 0.0) -> np.ndarray:
+        """Coefficients of the steady static pressure at station ``x`` (see :meth:`static_pressure_at`).
+
+        Parameters
+        ----------
+        x : float
+            Axial station, ``<= 0``: the harmonics ``n >= 1`` decay as ``e^{n x}`` upstream of the face.
+
+        Returns
+        -------
+        ndarray, shape (2 n_steady + 1,)
+            Real layout of Eq. 3.2, over ``rho u_w^2``.
+        """
         phi_x = self.flow_coefficients_at(x)
         far = self.inlet_total_pressure / self.mean_flow
         far[0] = self.mean_flow
@@ -119,11 +171,33 @@ class SteadyState:
         return ps
 
     def inlet_total_pressure_at(self, theta) -> np.ndarray:
-        """Far-upstream total pressure ``p_t1(theta)`` (truncated series used by the model)."""
+        """Far-upstream total pressure ``p_t1(theta)`` (truncated series used by the model).
+
+        Parameters
+        ----------
+        theta : array_like
+            Annulus angles, rad.
+
+        Returns
+        -------
+        ndarray, shape of ``theta``
+            ``p_t1`` over ``rho u_w^2``, relative to atmosphere.
+        """
         return fourier.synthesize(self.inlet_total_pressure, theta)
 
     def slope_at(self, theta) -> np.ndarray:
-        """Local characteristic slope ``d psi / d phi`` at ``phi_s(theta)`` (Fig. 4.11)."""
+        """Local characteristic slope ``d psi / d phi`` at ``phi_s(theta)`` (Fig. 4.11).
+
+        Parameters
+        ----------
+        theta : array_like
+            Annulus angles, rad (flow at the compressor face).
+
+        Returns
+        -------
+        ndarray, shape of ``theta``
+            The slope, dimensionless.
+        """
         return self.compressor.dpsi_dphi(self.flow_at(theta))
 
     def pressure_rise(self, average: str = "area") -> float:
@@ -131,6 +205,21 @@ class SteadyState:
 
         ``average='area'`` uses the area-averaged inlet total pressure, ``'mass'`` the mass-averaged
         (weighted by ``phi_s``) one. The thesis does not say which it used (see errata notes).
+
+        Parameters
+        ----------
+        average : {"area", "mass"}
+            How ``p_t1`` is averaged around the annulus.
+
+        Returns
+        -------
+        float
+            The pressure rise over ``rho u_w^2``.
+
+        Raises
+        ------
+        ValueError
+            For another ``average``.
         """
         if average == "area":
             return float(self.plenum_pressure - self.inlet_total_pressure[0])
@@ -174,6 +263,8 @@ def solve_steady_state(
         Harmonics of the steady flow (§3.3.3; >= 1).
     tol : float
         Convergence tolerance on the max-norm of the projected residual.
+    max_iter : int
+        Newton iterations allowed.
     dynamic_head_reference : "operating" or float
         Flow coefficient converting dynamic heads (Eq. 2.2): the operating mean flow, or a fixed value.
     initial : SteadyState, optional
