@@ -2,9 +2,7 @@
 # Keep this cheap: no HDF5 reads or model solves at parse time.
 from pathlib import Path
 
-from snakemake.utils import validate
-
-from analysis.config import load_yaml
+from analysis.config import load_yaml, validate_config
 from analysis.jobs import job_spec, rule_name
 from analysis.processing.campaign import plan_batches
 from analysis.rigdata.campaign import check_outputs_outside, resolve_campaign
@@ -15,7 +13,11 @@ from analysis.rigdata.formats import read_run_sheet
 # loader, which refuses duplicate keys (naming the file, line and key).
 for _configfile in workflow.configfiles:
     load_yaml(_configfile, what="config file")
-validate(config, schema="../schemas/config.schema.yaml")
+# The whole config against the schemas (workflow/schemas/: the top level, then every section), the schemas'
+# defaults filled in, in place — the one validator the CLI uses too (analysis.config.validate_config; it fills the
+# defaults exactly as snakemake.utils.validate does, tests/cli/test_config_defaults.py) and reads the six schemas
+# with libyaml in one pass, where Snakemake's validate would read each through its template engine at every parse.
+validate_config(config, source=", ".join(map(str, workflow.configfiles)) or "config")
 
 # The campaign processed: recorded (a lab's folder, never written) or simulated (the simulator's own tree).
 CAMPAIGN = resolve_campaign(config)
@@ -24,7 +26,7 @@ CAMPAIGN = resolve_campaign(config)
 CAMPAIGN_SHEET = read_run_sheet(CAMPAIGN.run_sheet)
 # Runs simulated and processed together, one job per batch (analysis.processing.campaign.plan_batches): a job's
 # fixed cost (process start, imports) is paid per batch, not per run. Config: workflow.batch_record_s, batch_max_runs.
-# (validate above filled in the schemas' defaults: config["workflow"] and the folders are always there)
+# (validate_config above filled in the schemas' defaults: config["workflow"] and the folders are always there)
 WORKFLOW = config["workflow"]
 BATCHES = plan_batches(CAMPAIGN_SHEET, record_s=WORKFLOW["batch_record_s"],
                        max_runs=WORKFLOW["batch_max_runs"]) if len(CAMPAIGN_SHEET) else {}

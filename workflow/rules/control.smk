@@ -2,7 +2,6 @@
 # stall points only (not on the campaign). Products: Tables 5.1, 5.2, Figs. 5.2, 5.5; the data behind them in
 # reports/data/control/ (read by people only: the stage has no intermediate; reports/ is a sink, docs/ARCHITECTURE.md).
 
-validate(config["control"], schema="../schemas/control.schema.yaml")
 
 CONTROL = config["control"]
 

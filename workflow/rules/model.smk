@@ -6,7 +6,6 @@
 # that the report shows too is copied into reports/ by its own model_report_copy_* rule (MODEL_REPORT_COPIES, report.smk), so
 # that the reports folder stays self-contained and no rule reads it.
 
-validate(config["model"], schema="../schemas/model.schema.yaml")
 
 MODEL = config["model"]
 MODEL_FIGS = MODEL["figures"]

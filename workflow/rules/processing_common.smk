@@ -2,8 +2,6 @@
 from analysis.processing.campaign import figure_selection, opsets
 
 
-validate(config["processing"], "../schemas/processing.schema.yaml")
-
 PROC = config["processing"]
 # the campaign processed (common.smk): a recorded campaign's folder, or the simulator's tree of a simulated one
 PROC_CAMPAIGN = CAMPAIGN.name

@@ -1,8 +1,6 @@
 # Simulator stage: settings, paths and the batch job description (kept apart from the rules; lint).
 
 
-validate(config["simulation"], "../schemas/simulation.schema.yaml")
-
 SIM = config["simulation"]
 SIM_ACTIVE = not CAMPAIGN.recorded
 SIM_CAMPAIGN = CAMPAIGN.name

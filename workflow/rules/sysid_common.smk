@@ -1,6 +1,5 @@
 # System identification stage: config, paths and input functions (kept apart from the rules; lint).
 
-validate(config["sysid"], "../schemas/sysid.schema.yaml")
 
 SYSID = config["sysid"]
 # reports/ is a sink (docs/ARCHITECTURE.md): the files a later rule reads (synthetic FRDs, their fits, the campaign
