@@ -97,18 +97,44 @@ class LinearModel:
 
     # ------------------------------------------------------------------ eigenstructure
     def eig(self):
-        """Eigenvalues and right eigenvectors of ``A`` (cached)."""
+        """Eigenvalues and right eigenvectors of ``A`` (cached).
+
+        Returns
+        -------
+        w : ndarray, complex, shape (n_states,)
+            Eigenvalues, rotor frequencies (unsorted, as LAPACK returns them).
+        V : ndarray, complex, shape (n_states, n_states)
+            Right eigenvectors, column ``k`` for ``w[k]``.
+        """
         if self._eig is None:
             self._eig = scipy.linalg.eig(self.A, check_finite=False)
         return self._eig
 
     def eigenvalues(self) -> np.ndarray:
-        """All eigenvalues of ``A`` (rotor frequencies), sorted by distance from the origin."""
+        """All eigenvalues of ``A`` (rotor frequencies), sorted by distance from the origin.
+
+        Returns
+        -------
+        ndarray, complex, shape (n_states,)
+            Both members of each conjugate pair; real part = growth rate, imaginary part = frequency.
+        """
         w = self.eig()[0]
         return w[np.argsort(np.abs(w))]
 
     def harmonic_content(self, vectors) -> np.ndarray:
-        """``[|p5|, h0, h1, ..., hN]`` of state vectors (columns), ``h_n = sqrt(|v_cn|^2 + |v_sn|^2)``."""
+        """``[|p5|, h0, h1, ..., hN]`` of state vectors (columns), ``h_n = sqrt(|v_cn|^2 + |v_sn|^2)``.
+
+        Parameters
+        ----------
+        vectors : array_like, shape (n_states,) or (n_states, k)
+            State vectors (e.g. eigenvectors): the flow harmonics ``phi`` first (layout of Eq. 3.2), the plenum
+            pressure ``p5`` last.
+
+        Returns
+        -------
+        ndarray, shape (N + 2, k)
+            Row 0 the plenum-pressure magnitude, row ``n + 1`` the magnitude of flow harmonic ``n``.
+        """
         V = np.asarray(vectors)
         if V.ndim == 1:
             V = V[:, None]
@@ -237,6 +263,9 @@ class LinearModel:
         ----------
         omega : array_like, shape (n_freq,), rotor frequencies (any sign)
         inputs, outputs : index arrays into the coefficient vectors (default all)
+        chunk : int
+            Frequencies solved per batched linear solve (memory ``chunk n_states^2``; the result does not depend
+            on it).
         input_matrix, feedthrough : optional replacements of ``Bz`` and ``Dz`` (e.g. ``G`` and 0)
 
         Returns
@@ -299,7 +328,26 @@ class LinearModel:
         return fourier.complex_transfer_matrix(full, outputs, inputs)
 
     def complex_siso(self, p: int, q: int):
-        """Complex state-space ``(A, b, c, d)`` of ``g_pq`` (AGV harmonic q -> flow harmonic p)."""
+        """Complex state-space ``(A, b, c, d)`` of ``g_pq`` (AGV harmonic q -> flow harmonic p).
+
+        The input is the complex AGV harmonic ``gamma_q = gamma_cq + i gamma_sq`` and the output the complex flow
+        harmonic at ``x_m`` (Eq. 3.75), as in App. C.1 (Eqs. C.4–C.5); z-form matrices ``Bz``, ``Dz``.
+
+        Parameters
+        ----------
+        p : int
+            Output (flow) harmonic, ``0..n_harmonics``.
+        q : int
+            Input (AGV deflection) harmonic, ``0..n_harmonics``.
+
+        Returns
+        -------
+        A : ndarray, complex, shape (n_states, n_states)
+        b : ndarray, complex, shape (n_states,)
+        c : ndarray, complex, shape (n_states,)
+        d : complex
+            ``g_pq(s) = c (s - A)^-1 b + d``, ``s`` in rotor frequencies.
+        """
         Bz, C, Dz = self.Bz, self.C, self.Dz
         if q == 0:
             b = Bz[:, 0].astype(complex)
@@ -316,7 +364,22 @@ class LinearModel:
         return self.A.astype(complex), b, c, complex(d)
 
     def zeros(self, p: int, q: int | None = None) -> np.ndarray:
-        """Transmission zeros of the complex SISO transfer function ``g_pq`` (default ``g_pp``)."""
+        """Transmission zeros of the complex SISO transfer function ``g_pq`` (default ``g_pp``).
+
+        Parameters
+        ----------
+        p : int
+            Output (flow) harmonic.
+        q : int, optional
+            Input (AGV) harmonic; default ``p``.
+
+        Returns
+        -------
+        ndarray, complex
+            The zeros (rotor frequencies) of :meth:`complex_siso`, sorted by distance from the origin; with a
+            non-zero feedthrough the eigenvalues of ``A - b c / d``, else the finite generalized eigenvalues of
+            the system pencil. Not conjugate-symmetric: a complex SISO system.
+        """
         q = p if q is None else q
         A, b, c, d = self.complex_siso(p, q)
         n = A.shape[0]
@@ -333,7 +396,19 @@ class LinearModel:
         return z[np.argsort(np.abs(z))]
 
     def transmission_zeros(self, harmonics=(0, 1, 2, 3)) -> np.ndarray:
-        """Invariant zeros of the square real system from AGV harmonics to flow harmonics (Fig. 5.1)."""
+        """Invariant zeros of the square real system from AGV harmonics to flow harmonics (Fig. 5.1).
+
+        Parameters
+        ----------
+        harmonics : sequence of int
+            Harmonics used as inputs (AGV deflection) and outputs (flow at ``x_m``): harmonic 0 one real
+            coefficient, each other two (cosine and sine).
+
+        Returns
+        -------
+        ndarray, complex
+            Finite zeros with ``|z| < 1e8`` (rotor frequencies), sorted by distance from the origin.
+        """
         idx = _coefficient_indices(list(harmonics))
         A, B, C, D = self.A, self.Bz[:, idx], self.C[idx], self.Dz[np.ix_(idx, idx)]
         n, k = A.shape[0], len(idx)
@@ -345,7 +420,20 @@ class LinearModel:
         return z[np.argsort(np.abs(z))]
 
     def to_statespace(self, inputs=None, outputs=None):
-        """The z-form (Eqs. 3.50–3.51) as a ``control.StateSpace`` (nondimensional time)."""
+        """The z-form (Eqs. 3.50–3.51) as a ``control.StateSpace`` (nondimensional time).
+
+        Parameters
+        ----------
+        inputs : array_like of int, optional
+            Columns of ``Bz`` kept: indices into the AGV coefficient vector (layout of Eq. 3.2); default all.
+        outputs : array_like of int, optional
+            Rows of ``C`` kept: indices into the flow coefficient vector at ``x_m``; default all.
+
+        Returns
+        -------
+        control.StateSpace
+            ``(A, Bz[:, inputs], C[outputs], Dz[outputs, inputs])``, continuous time in ``tau = t u_w / r``.
+        """
         import control
 
         inputs = slice(None) if inputs is None else np.asarray(inputs)
@@ -354,7 +442,23 @@ class LinearModel:
 
     def least_stable(self, max_harmonic: int = 3) -> Mode:
         """The least-stable non-trivial mode: largest growth rate among modes whose dominant harmonic
-        (plenum pressure counting as 0) is ``<= max_harmonic``."""
+        (plenum pressure counting as 0) is ``<= max_harmonic``.
+
+        Parameters
+        ----------
+        max_harmonic : int
+            Highest dominant harmonic of a mode that counts.
+
+        Returns
+        -------
+        Mode
+            Its ``growth_rate`` (real part of the eigenvalue, ``omega_r``) decides stability.
+
+        Raises
+        ------
+        ValueError
+            If no mode has its dominant harmonic ``<= max_harmonic``.
+        """
         modes = [m for m in self.modes() if m.dominant_harmonic <= max_harmonic]
         if not modes:
             raise ValueError(f"no mode has its dominant harmonic <= {max_harmonic}")
