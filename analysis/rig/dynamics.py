@@ -83,11 +83,23 @@ class ModalPlant:
         self.n_inputs = B.shape[1]
 
     def simulate(self, U, z0=None, chunk: int = 32768) -> np.ndarray:
-        """Outputs for held inputs ``U`` (n_samples, m); returns ``Y`` (n_samples, p).
+        """Outputs for held inputs ``U``: ``Y[j] = C z[j] + D U[j]``, ``z[j+1] = Ad z[j] + Bd U[j]``.
 
-        ``Y[j] = C z[j] + D U[j]``, ``z[j+1] = Ad z[j] + Bd U[j]``, ``z[0] = z0`` (default 0).
-        ``U`` may also be a list of column blocks ``[U1, U2, ...]`` (concatenated along axis 1), which
-        avoids building the stacked array.
+        Parameters
+        ----------
+        U : ndarray, shape (n_samples, m), or list of ndarray
+            Inputs at the samples (held as the plant's ``hold`` says), in the units of ``B``'s columns; or a list
+            of column blocks ``[U1, U2, ...]`` (concatenated along axis 1, e.g. ``[gamma, W]``: AGV deflection
+            coefficients in rad and process noise), which avoids building the stacked array.
+        z0 : ndarray, shape (n,), optional
+            Initial state ``z[0]`` (default 0).
+        chunk : int
+            Samples per block of the modal recursion (memory, not results).
+
+        Returns
+        -------
+        ndarray, shape (n_samples, p)
+            The outputs ``Y``.
         """
         blocks = [np.asarray(b, float) for b in (U if isinstance(U, (list, tuple)) else [U])]
         widths = np.cumsum([0] + [b.shape[1] for b in blocks])
@@ -118,10 +130,21 @@ class ModalPlant:
         return Y
 
     def transfer_function(self, omega, outputs=None, inputs=None) -> np.ndarray:
-        """Real-coefficient frequency response ``C (i w - A)^-1 B + D`` from the modal form, (p, m, n_freq).
+        """Real-coefficient frequency response ``C (i w - A)^-1 B + D`` from the modal form.
 
-        Conjugate modes are restored explicitly, so any sign of ``omega`` is valid. ``outputs`` and
-        ``inputs`` select rows of C and columns of B (default all).
+        Conjugate modes are restored explicitly, so any sign of ``omega`` is valid.
+
+        Parameters
+        ----------
+        omega : float or array_like, shape (n_freq,)
+            Frequencies in the plant's time unit (rotor frequencies ω_r for the nondimensional model), any sign.
+        outputs, inputs : array_like of int, optional
+            Rows of C and columns of B to keep (default all).
+
+        Returns
+        -------
+        ndarray of complex, shape (n_outputs, n_inputs, n_freq)
+            The response, indexed ``[output, input, frequency]``.
         """
         omega = np.atleast_1d(np.asarray(omega, float))
         outputs = slice(None) if outputs is None else np.asarray(outputs)
@@ -139,8 +162,25 @@ class ModalPlant:
 
 
 def lifted(A, B, T: float):
-    """Exact sampled-data map over a hold of length ``T``: ``(Phi, Gamma)`` with
-    ``x[k+1] = Phi x[k] + Gamma u[k]`` for ``x' = A x + B u`` and ``u`` constant over the interval."""
+    """Exact sampled-data map over a hold of length ``T``: ``x[k+1] = Phi x[k] + Gamma u[k]`` for
+    ``x' = A x + B u`` and ``u`` constant over the interval (augmented matrix exponential).
+
+    Parameters
+    ----------
+    A : ndarray, shape (n, n)
+        State matrix (per unit of the time of ``T``, e.g. 1/tau).
+    B : ndarray, shape (n, m)
+        Input matrix.
+    T : float
+        Hold interval (e.g. the simulation step ``h`` in tau).
+
+    Returns
+    -------
+    Phi : ndarray, shape (n, n)
+        ``e^{A T}``.
+    Gamma : ndarray, shape (n, m)
+        ``int_0^T e^{A s} ds B``.
+    """
     n, m = B.shape
     M = np.zeros((n + m, n + m))
     M[:n, :n] = A
@@ -242,9 +282,21 @@ class PsiResidual:
         self.P = fourier.analysis_matrix(N, n_grid)  # (2N+1, n_grid)
 
     def about(self, flow_at):
-        """The steady flow ``phi_s`` (a callable of angle in rad, e.g. ``SteadyState.flow_at``) on the grid:
-        ``(phi_s, psi(phi_s), psi'(phi_s), taylor)``, each (n_grid,) but ``taylor`` (k, n_grid): the Taylor
-        coefficients ``psi^(j)(phi_s) / j!``, ``j = 2..deg``, of the polynomial (the residual above the branch)."""
+        """The steady flow and the compressor's polynomial on the grid: the base of :meth:`on_grid`.
+
+        Parameters
+        ----------
+        flow_at : callable
+            The steady flow coefficient ``phi_s(theta)`` at the compressor face, theta in rad (vectorised, e.g.
+            ``SteadyState.flow_at``).
+
+        Returns
+        -------
+        tuple
+            ``(phi_s, psi(phi_s), psi'(phi_s), taylor)``: flow coefficient, pressure rise and its slope, each
+            (n_grid,), and ``taylor`` (deg - 1, n_grid), the Taylor coefficients ``psi^(j)(phi_s) / j!``,
+            ``j = 2..deg``, of the polynomial (the residual above the branch); dimensionless.
+        """
         phis = np.asarray(flow_at(self.theta), float)
         coeffs = np.asarray(self.compressor.psi_coeffs, float)
         taylor, fact = [], 1.0
@@ -254,11 +306,24 @@ class PsiResidual:
         return phis, self.compressor.psi(phis), self.compressor.dpsi_dphi(phis), np.array(taylor).reshape(-1, phis.size)
 
     def on_grid(self, d, base) -> np.ndarray:
-        """Residual ``r(theta)`` (n_grid,) for the face-flow perturbation ``d`` on the grid (n_grid,).
+        """Residual pressure rise ``r(theta)`` on the grid for a face-flow perturbation on the grid.
 
         Where the flow stays above the characteristic's ``phi_branch`` (a :class:`StalledCharacteristic` of the
         compressor's own polynomial) the Taylor polynomial of ``base`` is used (exact there, and cheap); else
-        the characteristic itself."""
+        the characteristic itself.
+
+        Parameters
+        ----------
+        d : ndarray, shape (n_grid,)
+            Face-flow perturbation (flow coefficient) at the grid angles.
+        base : tuple
+            :meth:`about` of the steady flow.
+
+        Returns
+        -------
+        ndarray, shape (n_grid,)
+            ``r(theta)``, in pressure rise over ``rho u_w^2``.
+        """
         phis, psis, dpsis, taylor = base
         if self._branch is not None and (phis + d).min() >= self._branch:
             acc = np.zeros_like(d)

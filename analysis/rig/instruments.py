@@ -50,6 +50,21 @@ class KingsLaw:
 
     @classmethod
     def draw(cls, rng: np.random.Generator, rig: RigConfig) -> "KingsLaw":
+        """The coefficients of one campaign's hot-wires, drawn from the rig description's spreads.
+
+        Parameters
+        ----------
+        rng : numpy.random.Generator
+            The campaign's generator (seeded by ``simulation.campaign_seed``).
+        rig : RigConfig
+            Reads ``hotwires``: ``count``, ``kings_law`` (``A_V2`` and ``B`` mean and std, ``n`` low and high),
+            ``wire_temperature_K``, ``reference_temperature_K``.
+
+        Returns
+        -------
+        KingsLaw
+            ``A``, ``B`` (normal draws) and ``n`` (uniform draw), one per wire.
+        """
         h = rig["hotwires"]
         k = h["kings_law"]
         m = h["count"]
@@ -67,19 +82,64 @@ class KingsLaw:
         )
 
     def voltage(self, velocity, temperature_K):
-        """Bridge voltage, V, from velocity (m/s) shaped (..., n_wires) at fluid temperature (K, broadcastable)."""
+        """Bridge voltage from velocity at a fluid temperature.
+
+        Parameters
+        ----------
+        velocity : array_like, shape (..., n_wires)
+            Velocity, m/s (negative values count as 0).
+        temperature_K : float or array_like
+            Fluid temperature, K, broadcastable against ``velocity``.
+
+        Returns
+        -------
+        ndarray, shape (..., n_wires)
+            Bridge voltage ``E``, V.
+        """
         u = np.maximum(np.asarray(velocity, float), 0.0)
         e2 = (self.A + self.B * u**self.n) * self._temperature_factor(temperature_K)
         return np.sqrt(e2)
 
     def velocity(self, voltage, temperature_K):
-        """Inverse of :meth:`voltage`: velocity, m/s, shape of ``voltage`` (..., n_wires)."""
+        """Inverse of :meth:`voltage`: the velocity a bridge voltage means at a fluid temperature.
+
+        Parameters
+        ----------
+        voltage : array_like, shape (..., n_wires)
+            Bridge voltage, V.
+        temperature_K : float or array_like
+            Fluid temperature, K, broadcastable against ``voltage``.
+
+        Returns
+        -------
+        ndarray, shape (..., n_wires)
+            Velocity, m/s (0 where the voltage is below the wire's zero-flow voltage).
+        """
         e2 = np.asarray(voltage, float) ** 2 / self._temperature_factor(temperature_K)
         return np.maximum((e2 - self.A) / self.B, 0.0) ** (1.0 / self.n)
 
 
 def adc_counts(volts, bits: int = 16, v_range=(0.0, 5.0)):
-    """Quantize volts to unsigned ADC counts; returns (counts uint16, conversion V/count, offset V)."""
+    """Quantize volts to unsigned ADC counts (rounded, clipped to the converter's range).
+
+    Parameters
+    ----------
+    volts : array_like
+        Input voltage, V (any shape).
+    bits : int
+        Converter resolution, bits.
+    v_range : tuple of float
+        ``(low, high)`` input range, V.
+
+    Returns
+    -------
+    counts : ndarray of uint16
+        Counts, shape of ``volts``.
+    conversion : float
+        V per count.
+    offset : float
+        Voltage of count 0, V (``low``).
+    """
     lo, hi = v_range
     conversion = (hi - lo) / 2**bits
     counts = np.clip(np.round((np.asarray(volts) - lo) / conversion), 0, 2**bits - 1).astype(np.uint16)
@@ -102,6 +162,23 @@ class Servo:
 
     @classmethod
     def from_rig(cls, rig: RigConfig, rng: np.random.Generator, fs_hz: float) -> "Servo":
+        """The servos of one run: the rig's nominal bandwidth, each vane's natural frequency drawn within the
+        bandwidth mismatch.
+
+        Parameters
+        ----------
+        rig : RigConfig
+            Reads ``agvs``: ``servo_bandwidth_rotor_freq`` (-3 dB bandwidth in rotor frequencies ω_r),
+            ``servo_damping``, ``bandwidth_mismatch`` (fraction), ``count``, ``deflection_limit_deg``.
+        rng : numpy.random.Generator
+            The run's generator (one uniform draw per vane).
+        fs_hz : float
+            Rate the servos are discretized at (:meth:`discrete`), Hz.
+
+        Returns
+        -------
+        Servo
+        """
         a = rig["agvs"]
         bw = 2 * np.pi * rig.rotor_frequency_hz * a["servo_bandwidth_rotor_freq"]
         # 2nd-order bandwidth (-3 dB) -> natural frequency for the given damping
@@ -111,14 +188,39 @@ class Servo:
         return cls(omega_n=wn, damping=z, limit_deg=float(a["deflection_limit_deg"]), fs_hz=fs_hz)
 
     def discrete(self, k: int):
-        """(b, a) of vane ``k``'s servo at ``fs_hz`` (ZOH)."""
+        """Discrete transfer function of vane ``k``'s servo at ``fs_hz`` (zero-order hold).
+
+        Parameters
+        ----------
+        k : int
+            Vane index, 0..11.
+
+        Returns
+        -------
+        b, a : ndarray
+            Numerator and denominator (``scipy.signal.lfilter`` order), commanded to actual deflection.
+        """
         w = self.omega_n[k]
         num, den = [w**2], [1.0, 2 * self.damping * w, w**2]
         bd, ad, _ = scipy.signal.cont2discrete((num, den), 1.0 / self.fs_hz, method="zoh")
         return np.ravel(bd), np.ravel(ad)
 
     def state_space(self, k: int):
-        """Discrete (A, B, C) of vane ``k`` (2 states) for step-by-step closed-loop simulation."""
+        """Discrete state space of vane ``k``'s servo at ``fs_hz`` (zero-order hold), for step-by-step
+        closed-loop simulation.
+
+        Parameters
+        ----------
+        k : int
+            Vane, 0..11 (the order of the rig's vane angles).
+
+        Returns
+        -------
+        Ad : ndarray, shape (2, 2)
+        Bd : ndarray, shape (2, 1)
+        Cd : ndarray, shape (1, 2)
+            States: deflection and its rate; input the command, output the deflection (same angle unit).
+        """
         w = self.omega_n[k]
         A = np.array([[0.0, 1.0], [-(w**2), -2 * self.damping * w]])
         B = np.array([[0.0], [w**2]])
@@ -127,10 +229,33 @@ class Servo:
         return Ad, Bd, Cd
 
     def saturate(self, commanded_deg):
+        """Commands clipped to the ±``limit_deg`` deflection limit.
+
+        Parameters
+        ----------
+        commanded_deg : array_like
+            Vane commands, degrees (any shape, e.g. (n_ctrl, 12)).
+
+        Returns
+        -------
+        ndarray
+            The clipped commands, degrees, same shape.
+        """
         return np.clip(commanded_deg, -self.limit_deg, self.limit_deg)
 
     def run(self, commanded_deg: np.ndarray) -> np.ndarray:
-        """Vane deflections, degrees, shape (n, 12), from saturated commands (n, 12) starting at rest."""
+        """Vane deflections from saturated commands, every servo starting at rest.
+
+        Parameters
+        ----------
+        commanded_deg : ndarray, shape (n_samples, 12)
+            Commands at ``fs_hz``, degrees (held: :meth:`saturate` first).
+
+        Returns
+        -------
+        ndarray, shape (n_samples, 12)
+            Vane deflections, degrees.
+        """
         out = np.empty_like(commanded_deg, dtype=float)
         for k in range(commanded_deg.shape[1]):
             b, a = self.discrete(k)
@@ -138,7 +263,18 @@ class Servo:
         return out
 
     def response(self, frequency_hz) -> np.ndarray:
-        """Continuous servo frequency responses, shape (12, n_freq)."""
+        """Continuous servo frequency responses ``omega_n^2 / (s^2 + 2 zeta omega_n s + omega_n^2)``.
+
+        Parameters
+        ----------
+        frequency_hz : array_like, shape (n_freq,)
+            Frequencies, Hz.
+
+        Returns
+        -------
+        ndarray of complex, shape (12, n_freq)
+            Actual over commanded deflection, per vane.
+        """
         s = 2j * np.pi * np.asarray(frequency_hz, float)[None, :]
         w = self.omega_n[:, None]
         return w**2 / (s**2 + 2 * self.damping * w * s + w**2)
@@ -150,6 +286,20 @@ def bessel_sos(fs_hz: float, order: int = 4, cutoff_hz: float = 200.0) -> np.nda
     Exact discretization of the analog filter for inputs that are linear between samples (first-order
     hold), so the simulated filter has the analog filter's phase (the bilinear transform would lead it by
     ~7° at 120 Hz at a 1 kHz simulation rate). Used before the 500 Hz sampler.
+
+    Parameters
+    ----------
+    fs_hz : float
+        Simulation rate, Hz.
+    order : int
+        Filter order.
+    cutoff_hz : float
+        Cut-off frequency, Hz (:func:`analysis.rigdata.description.bessel_analog`).
+
+    Returns
+    -------
+    ndarray, shape (n_sections, 6)
+        Second-order sections (``scipy.signal.sosfilt``).
     """
     b, a = bessel_analog(order, cutoff_hz)
     bd, ad, _ = scipy.signal.cont2discrete((b, a), 1.0 / fs_hz, method="foh")
@@ -160,7 +310,23 @@ def bessel_sos(fs_hz: float, order: int = 4, cutoff_hz: float = 200.0) -> np.nda
 def one_over_f_noise(rng: np.random.Generator, n_samples: int, n_channels: int, fs: float, f_min: float) -> np.ndarray:
     """Noise with power spectral density proportional to ``1/f`` (above ``f_min``, flat below).
 
-    Unit variance overall; shape (n_samples, n_channels); deterministic for a given generator state.
+    Unit variance overall; deterministic for a given generator state.
+
+    Parameters
+    ----------
+    rng : numpy.random.Generator
+        Source of the white noise (``n_channels * n_samples`` standard normal draws).
+    n_samples, n_channels : int
+        Length and number of the independent channels.
+    fs : float
+        Sample rate, Hz.
+    f_min : float
+        Frequency below which the spectrum is flat, Hz.
+
+    Returns
+    -------
+    ndarray, shape (n_samples, n_channels)
+        The noise, unit standard deviation per channel (zero mean).
     """
     import scipy.fft
 

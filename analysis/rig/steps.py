@@ -14,8 +14,17 @@ __all__ = ["simulate_batch"]
 def simulate_batch(job) -> None:
     """Simulate ``job.params.runs`` of the sheet ``job.input.sheet`` into ``raw_dir`` / ``truth_dir``.
 
-    ``job.params``: ``campaign`` (name), ``runs`` (run ids), ``raw_dir``, ``truth_dir``, ``config``
-    (``{"simulation": ..., "model": {"compressor": path}}``, plus ``control`` for closed-loop runs).
+    Parameters
+    ----------
+    job : analysis.stepscript.StepJob or snakemake.script.Snakemake
+        ``job.input.sheet`` (the run sheet); ``job.params``: ``campaign`` (name), ``runs`` (run ids), ``raw_dir``,
+        ``truth_dir``, ``config`` (``{"simulation": ..., "model": {"compressor": path}}``, plus ``control`` for
+        closed-loop runs; validated: the schemas' defaults filled in); ``job.name`` for messages.
+
+    Raises
+    ------
+    ValueError
+        A run of the batch is not in the sheet.
     """
     from analysis.jobs import progress
     from analysis.rig.campaign import simulate_campaign

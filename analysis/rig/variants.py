@@ -98,6 +98,20 @@ def rig_compressor(compressor, variants: dict | None, name: str = NOMINAL):
 
     ``name == "nominal"`` returns the design ``compressor`` itself.
 
+    Parameters
+    ----------
+    compressor : analysis.model.Compressor
+        The design compressor.
+    variants : dict or None
+        ``simulation.rig_variants``: variant name -> parameter changes (:func:`variant_compressor`).
+    name : str
+        The run's ``rig_variant``.
+
+    Returns
+    -------
+    analysis.model.Compressor
+        The compressor the run is simulated on.
+
     Raises
     ------
     ValueError

@@ -17,7 +17,28 @@ def simulate(sim, ctx, run_dir):
     """One calibration flow: steps 1(a)-(d) at 4 screen positions 90° apart (thesis §2.4.1).
 
     Acquisitions in order: (a) Pitot scan at s, (b) hot-wires at s-5°, (c) Pitot at s-22.5°,
-    (d) hot-wires at s-27.5°, for s = 0, 90, 180, 270 (+ the run's screen angle).
+    (d) hot-wires at s-27.5°, for s = 0, 90, 180, 270 (+ the run's screen angle). The steady flow is solved
+    once at the run's screen angle and rotated to each acquisition's; the hot-wire records carry the
+    ``simulation.calibration`` turbulence (``turbulence_rms``, fraction of the flow) and last ``record_s``.
+
+    Parameters
+    ----------
+    sim : analysis.rig.runs.context.RigSetup
+        The simulator.
+    ctx : analysis.rig.runs.context.RunContext
+        The run: its row (``rotor_speed_rpm``, ``mean_flow`` φ, ``screen_angle_deg``) and generator.
+    run_dir : pathlib.Path
+        The run's raw folder: ``scanivalve_<k>.txt`` and ``hotwire_<k>.h5``, k = 0..7 (eight of each).
+
+    Returns
+    -------
+    files : list of dict
+        Manifest entries in acquisition order (``file``, ``instrument``, ``screen_angle_deg``, ``step``
+        ``1a`` .. ``4d``).
+    truth : dict
+        Group ``pitot_velocity``: the true velocity at each hot-wire during each hot-wire record, m/s, (16,).
+    extra : dict
+        ``rotor_speed_rpm`` (rpm), ``mean_flow`` (φ) and the acquisition ``sequence``.
     """
     row = ctx.row
     ccfg = sim.s["calibration"]

@@ -30,11 +30,23 @@ def controller(sim, name: str, row: dict | None = None):
     position (a turned screen is the offset of Fig. 5.2), discretized at the control rate, designed once per
     distortion and simulator (``sim.lqg_designs``).
 
+    Parameters
+    ----------
+    sim : RigSetup
+        The simulator (rig description, model numerics, compressor; its LQG designs are cached on it).
+    name : str
+        ``HF``, ``HFC``, ``DF`` (Table 5.1), ``HF-8``, ``DF-8`` (Table 5.2) or ``LQG``.
+    row : dict, optional
+        The run-sheet row (``distortion``, ``distortion_magnitude``, ``distortion_extent_deg``, ``run_id``); needed
+        for ``LQG`` only.
+
     Returns
     -------
-    ctrl : analysis.control.loop.DiscreteController on sensors: ``Ak`` (nk, nk), ``Bk`` (nk, 16),
-        ``Ck`` (12, nk), ``Dk`` (12, 16); radians per flow coefficient, one step = one control period
-    truth : dict, the controller's truth group (matrices, design summary)
+    ctrl : analysis.control.loop.DiscreteController
+        On the sensors: ``Ak`` (nk, nk), ``Bk`` (nk, 16), ``Ck`` (12, nk), ``Dk`` (12, 16); radians per flow
+        coefficient, one step = one control period (nk = 0 for the constant gains).
+    truth : dict
+        The controller's truth group (matrices, design summary).
     """
     if name == "LQG":
         if row is None:
@@ -149,6 +161,19 @@ def sampled_loop_eigenvalues(sim, Phi, Gc, ctrl, Cy):
     """Continuous-time equivalent eigenvalues (omega_r) of the sampled loop: hold over one control period
     (``decim`` simulation steps), one sample of computation delay, the controller's own states.
 
+    Parameters
+    ----------
+    sim : RigSetup
+        The simulator (``decim``, step ``h`` in tau).
+    Phi : ndarray, shape (N_aug, N_aug)
+        State transition of the augmented system (:func:`loop_system`) over one simulation step.
+    Gc : ndarray, shape (N_aug, 12)
+        Its input matrix of the vane commands (deg) over one simulation step.
+    ctrl : analysis.control.loop.DiscreteController
+        The controller on the sensors (:func:`controller`).
+    Cy : ndarray, shape (16, N_aug)
+        The filtered sensors of the augmented state.
+
     Returns
     -------
     z : ndarray
@@ -175,7 +200,24 @@ def sampled_loop_eigenvalues(sim, Phi, Gc, ctrl, Cy):
 
 def controller_view(sim, dist_1rev, rng, n_ctrl) -> np.ndarray:
     """Additive terms the control computer also sees (white measurement noise, once-per-rev), filtered by
-    the anti-alias filters and sampled at the control rate; (n_ctrl, 16)."""
+    the anti-alias filters and sampled at the control rate.
+
+    Parameters
+    ----------
+    sim : RigSetup
+        The simulator (``simulation.measurement_noise.white_rms``, the anti-alias sections ``sos``, ``decim``).
+    dist_1rev : ndarray, shape (n_sim, 16)
+        The once-per-revolution disturbance at the hot-wires (flow coefficient), simulation rate.
+    rng : numpy.random.Generator
+        The run's generator (one standard normal draw per element of ``dist_1rev``).
+    n_ctrl : int
+        Control samples wanted.
+
+    Returns
+    -------
+    ndarray, shape (n_ctrl, 16)
+        Flow coefficients added to the sensors the controller samples.
+    """
     extra = dist_1rev + sim.s["measurement_noise"]["white_rms"] * rng.standard_normal(dist_1rev.shape)
     return scipy.signal.sosfilt(sim.sos, extra, axis=0)[:: sim.decim][:n_ctrl]
 
@@ -190,9 +232,39 @@ def closed_loop(sim, lin, servo, Mv, S, W, reference, dist_1rev, rng, row):
     noise and the once-per-rev disturbance) at 500 Hz, steps its own states (LQG) and updates the vane
     commands one sample later.
 
+    Parameters
+    ----------
+    sim : RigSetup
+        The simulator.
+    lin : analysis.model.LinearModel
+        The model at the run's operating point.
+    servo : analysis.rig.instruments.Servo
+        The run's servos.
+    Mv : ndarray, shape (2N+1, 12)
+        Vane deflections (rad) -> AGV deflection coefficients γ.
+    S : ndarray, shape (16, 2N+1)
+        Synthesis at the hot-wire angles.
+    W : ndarray, shape (n_sim, 2N+2)
+        Process noise (``dp_t1`` coefficients, ``dp_s6``) at the simulation rate.
+    reference : ndarray, shape (n_ctrl, 12)
+        Reference added to the commands at the control rate, degrees (0 for closed-loop noise runs).
+    dist_1rev : ndarray, shape (n_sim, 16)
+        The once-per-revolution disturbance at the hot-wires (flow coefficient).
+    rng : numpy.random.Generator
+        The run's generator (the controller's measurement noise, :func:`controller_view`).
+    row : dict
+        The run-sheet row (``controller``; the distortion for ``LQG``).
+
     Returns
     -------
-    commands (n_ctrl, 12) deg, Y (n_sim, 2N+1) flow coefficients at x_m, vanes (n_sim, 12) deg, truth dict
+    commands : ndarray, shape (n_ctrl, 12)
+        Vane commands at the control rate, degrees.
+    Y : ndarray, shape (n_sim, 2N+1)
+        Flow coefficients at x_m.
+    vanes : ndarray, shape (n_sim, 12)
+        Vane deflections, degrees.
+    truth : dict
+        The controller's truth group (:func:`controller`) with the sampled loop's eigenvalues.
     """
     ctrl, truth = controller(sim, str(row["controller"]), row)
     n_ctrl = reference.shape[0]

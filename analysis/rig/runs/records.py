@@ -48,8 +48,26 @@ def steady_fields(sim, op, screen_angle_deg, base_screen_deg=0.0) -> dict:
 
 
 def scan(sim, ctx, fields, screen_angle_deg, wheel_speed, path) -> None:
-    """Write one Scanivalve scan of the steady fields (:func:`steady_fields`; gauge pressures, configured unit)
-    at wheel speed ``wheel_speed`` (m/s) to ``path``."""
+    """Write one Scanivalve scan of the steady fields: gauge pressures of every port, in the rig's configured unit.
+
+    Each port's pressure (over ``rho u_w^2``) times ``rho u_w^2`` at the run's ambient density, plus the
+    transducer noise (and, for the orifice, the Baratron's fractional noise), drawn from ``ctx.rng``.
+
+    Parameters
+    ----------
+    sim : RigSetup
+        The simulator (the rig's ``scanivalve``, ``orifice`` and ``nominal.gas_constant_J_kgK``).
+    ctx : RunContext
+        The run: ambient pressure (Pa) and temperature (K), start time, run id, generator.
+    fields : dict
+        :func:`steady_fields` at the scan's screen angle.
+    screen_angle_deg : float
+        Screen angle of the scan, degrees (written in the file).
+    wheel_speed : float
+        Wheel speed ``u_w``, m/s.
+    path : pathlib.Path
+        The scan file to write.
+    """
     rig = sim.rig
     rho = ctx.ambient_pressure_Pa / (rig["nominal"]["gas_constant_J_kgK"] * ctx.ambient_temperature_K)
     q = rho * wheel_speed**2
@@ -183,8 +201,19 @@ def hotwire_record(
 
 
 def throttle_position(k_t):
-    """Throttle position, fraction open: ``sqrt(2 / k_t)`` (k_t of Eq. 3.34), fully open if ``k_t <= 2``
-    (including k_t <= 0: plenum below atmosphere, exhaust fan assisting); float or ndarray like ``k_t``."""
+    """Throttle position, fraction open: ``sqrt(2 / k_t)``, fully open if ``k_t <= 2`` (including k_t <= 0: plenum
+    below atmosphere, exhaust fan assisting).
+
+    Parameters
+    ----------
+    k_t : float or array_like
+        Throttle constant of Eq. 3.34 (dimensionless).
+
+    Returns
+    -------
+    float or ndarray
+        Fraction open, 0..1, shaped like ``k_t``.
+    """
     k_t = np.asarray(k_t, float)
     out = np.where(k_t > 2.0, np.sqrt(2.0 / np.where(k_t > 2.0, k_t, 1.0)), 1.0)
     return float(out) if out.ndim == 0 else out
@@ -195,12 +224,24 @@ def agv_log(sim, ctx, path, vanes, commands, reference, rec0, n_rec, daq_t0, tri
 
     Parameters
     ----------
+    sim : RigSetup
+        The simulator (the rig's ``agvs``: clock offset and drift spreads, ``controller_rate_hz``, encoders).
+    ctx : RunContext
+        The run (its generator draws the clock offset and drift).
+    path : pathlib.Path
+        The AGV log to write.
     vanes : ndarray, shape (n_sim, 12)
         Vane deflections at the simulation rate, degrees.
     commands : ndarray, shape (n_ctrl, 12)
-        Commands at the control rate, degrees; ``reference`` likewise or None (open loop).
+        Commands at the control rate, degrees.
+    reference : ndarray, shape (n_ctrl, 12), or None
+        The closed-loop reference at the control rate, degrees; None for open loop (not logged).
     rec0, n_rec : int
-        Record start and length, DAQ samples; ``daq_t0`` the DAQ time of the first simulated sample, s.
+        Record start and length, DAQ samples.
+    daq_t0 : float
+        DAQ time of the first simulated sample, s.
+    trigger_id : int
+        The record's trigger id, shared with the hot-wire log.
 
     Returns
     -------

@@ -35,7 +35,26 @@ __all__ = [
 
 
 def simulate(sim, ctx, run_dir):
-    """Throttle closing slowly through the stall point; nonlinear harmonic model (see the module doc)."""
+    """Throttle closing slowly through the stall point; nonlinear harmonic model (see the module doc).
+
+    The ramp runs from the row's ``mean_flow`` to its ``end_flow`` (flow coefficients) over ``duration_s`` after
+    ``settle_s``, on a grid of ``simulation.stall_model.grid_step``; open loop, or closed loop with the row's
+    ``controller``.
+
+    Parameters
+    ----------
+    sim : analysis.rig.runs.context.RigSetup
+        The simulator (``simulation.stall_model``, ``preroll_s``; model numerics).
+    ctx : analysis.rig.runs.context.RunContext
+        The run (kind ``stall``) and its generator.
+    run_dir : pathlib.Path
+        The run's raw folder (``hotwire.h5``).
+
+    Returns
+    -------
+    files, truth, extra
+        As :func:`write_record`.
+    """
     row, rng = ctx.row, ctx.rng
     sc = sim.s["stall_model"]
     N, m = sim.N, fourier.n_coefficients(sim.N)
@@ -74,8 +93,27 @@ def simulate(sim, ctx, run_dir):
 
 
 def ramp_setpoint(sim, n_max, grid, ramp_spec):
-    """Throttle ramp per simulation step: the flow set point (n_max,) and its grid index (n_max,): held at
-    ``phi0`` over the preroll and ``settle``, then linear to ``phi1`` over ``ramp`` seconds."""
+    """Throttle ramp per simulation step: held at ``phi0`` over the preroll and ``settle``, then linear to ``phi1``
+    over ``ramp`` seconds.
+
+    Parameters
+    ----------
+    sim : RigSetup
+        The simulator (``fs``, ``simulation.stall_model.grid_step``).
+    n_max : int
+        Simulation steps.
+    grid : ndarray, shape (n_grid,)
+        Grid mean flows (decreasing, step ``grid_step``).
+    ramp_spec : tuple
+        ``(phi0, phi1, settle, ramp, n_pre, ...)``: flows, seconds, preroll steps.
+
+    Returns
+    -------
+    target : ndarray, shape (n_max,)
+        The mean-flow set point (flow coefficient).
+    j_of : ndarray of int, shape (n_max,)
+        Index of the nearest grid flow.
+    """
     phi0, phi1, settle, ramp, n_pre = ramp_spec[:5]
     t = (np.arange(n_max) - n_pre) / sim.fs
     frac = np.where(t < settle, 0.0, np.minimum((t - settle) / ramp, 1.0))
@@ -124,15 +162,49 @@ class Ramp:
         self.n_max = self.n_end = n_max
 
     def n_recorded(self, decim) -> int:
-        """Steps recorded: :attr:`n_end` rounded down to whole DAQ samples of ``decim`` steps."""
+        """Steps recorded: :attr:`n_end` rounded down to whole DAQ samples.
+
+        Parameters
+        ----------
+        decim : int
+            Simulation steps per DAQ sample.
+
+        Returns
+        -------
+        int
+        """
         return (self.n_end // decim) * decim
 
     def time(self, k) -> float:
-        """Seconds of step ``k`` since the end of the preroll."""
+        """Seconds of step ``k`` since the end of the preroll.
+
+        Parameters
+        ----------
+        k : int
+            Simulation step.
+
+        Returns
+        -------
+        float
+            s (negative during the preroll).
+        """
         return (k - self.n_pre) / self.fs
 
     def done(self, k, face_mean_flow) -> bool:
-        """After step ``k`` with the face mean-flow perturbation ``face_mean_flow``: True when the run ends."""
+        """Stall detection after step ``k``: records the stall step and the end of the run (``post_stall_s`` later).
+
+        Parameters
+        ----------
+        k : int
+            Simulation step just taken.
+        face_mean_flow : float
+            The compressor-face mean-flow perturbation after it (flow coefficient).
+
+        Returns
+        -------
+        bool
+            True when the run ends.
+        """
         if self.stall_k is None and k > self.n_pre and face_mean_flow < -self.detect_drop:
             self.stall_k = k
             self.n_end = min(self.n_max, k + self.n_post)
@@ -142,6 +214,27 @@ class Ramp:
 def ramp_open_loop(sim, row, rng, solver, grid, residual, ramp_spec, n_max, m):
     """The open-loop nonlinear harmonic model along the throttle ramp (no vane input); the residual pressure
     rise (:class:`analysis.rig.dynamics.PsiResidual`) of the face flow forces the inlet total pressure.
+
+    Parameters
+    ----------
+    sim : RigSetup
+        The simulator.
+    row : dict
+        The run-sheet row (for messages).
+    rng : numpy.random.Generator
+        The run's generator (the process noise).
+    solver : analysis.model.OperatingPointSolver
+        Warm-started linear models along the grid.
+    grid : ndarray, shape (n_grid,)
+        Grid mean flows (decreasing).
+    residual : analysis.rig.dynamics.PsiResidual
+        The stalled characteristic's residual (``taylor=False``).
+    ramp_spec : tuple
+        ``(phi0, phi1, settle, ramp, n_pre, n_post)`` (flows, seconds, simulation steps).
+    n_max : int
+        Simulation steps at the most.
+    m : int
+        Flow coefficients ``2N+1``.
 
     Returns
     -------
@@ -186,6 +279,25 @@ def ramp_closed_loop(sim, row, rng, solver, grid, W, residual, ramp_spec):
 
     Truth: the sampled linear loop's growth rate on the grid (with this run's servos) and the flow where
     it crosses zero (``linear_loop_stall_point``), the saturated fraction of the commands.
+
+    Parameters
+    ----------
+    sim : RigSetup
+        The simulator.
+    row : dict
+        The run-sheet row (``controller``, the distortion for ``LQG``; ``run_id`` for messages).
+    rng : numpy.random.Generator
+        The run's generator (servos, disturbances, the controller's measurement noise).
+    solver : analysis.model.OperatingPointSolver
+        Warm-started linear models along the grid.
+    grid : ndarray, shape (n_grid,)
+        Grid mean flows (decreasing).
+    W : ndarray, shape (n_max, 2N+2)
+        Process noise (``dp_t1`` coefficients, ``dp_s6``) at the simulation rate.
+    residual : analysis.rig.dynamics.PsiResidual
+        The stalled characteristic's residual (``taylor=False``).
+    ramp_spec : tuple
+        ``(phi0, phi1, settle, ramp, n_pre, n_post)`` (flows, seconds, simulation steps).
 
     Returns
     -------
@@ -285,6 +397,8 @@ def linear_loop_stall_point(sim, model, ctrl, grid, n_visited):
 
     Parameters
     ----------
+    sim : RigSetup
+        The simulator (``decim``, ``h``).
     model : callable
         ``model(j)`` the loop at grid flow ``j`` (``(Phi, Gc, Gw, Cof, Cy, base)``, :func:`ramp_closed_loop`).
     ctrl : analysis.control.loop.DiscreteController
@@ -327,9 +441,16 @@ def write_record(sim, ctx, run_dir, sp, grid, steps, ops, phis_sensors, phi_sens
 
     Parameters
     ----------
+    sim : RigSetup
+        The simulator (``simulation.stall_model`` for the truth's characteristic).
+    ctx : RunContext
+        The run.
+    run_dir : pathlib.Path
+        The run's raw folder (``hotwire.h5``).
     sp : analysis.model.StallPoint
         The model's stall point (truth).
     grid : ndarray, shape (n_grid,)
+        Grid mean flows (decreasing).
     steps : Ramp
         The ramp as the loop took it (:meth:`Ramp.n_recorded` steps of it recorded).
     ops : list of SteadyState
@@ -340,6 +461,17 @@ def write_record(sim, ctx, run_dir, sp, grid, steps, ops, phis_sensors, phi_sens
         Flow coefficient at the hot-wires.
     truth_ctrl : dict
         The controller's truth group (empty in open loop).
+
+    Returns
+    -------
+    files : list of dict
+        The hot-wire log's manifest entry.
+    truth : dict
+        Groups ``stall`` (model stall point, detection, set point and face mean flow per DAQ sample, the grid),
+        ``characteristic`` (the stalled branch) and, in closed loop, ``controller``.
+    extra : dict
+        The manifest's summary: model stall point, ``stalled``, set point at stall, stall time (s), controller
+        (and the linear loop's stall point in closed loop).
     """
     n_sim = steps.n_recorded(sim.decim)
     Y, target, j_of, stall_k = steps.Y[:n_sim], steps.target[:n_sim], steps.j_of[:n_sim], steps.stall_k

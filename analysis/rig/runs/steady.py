@@ -14,7 +14,32 @@ __all__ = ["simulate"]
 
 
 def simulate(sim, ctx, run_dir):
-    """Speed-line point (one scan + a short hot-wire record) or a profile map (scans at screen angles)."""
+    """Speed-line point (one scan + a short hot-wire record) or a profile map (scans at screen angles).
+
+    A row with a positive ``screen_step_deg`` is a profile map: one Scanivalve scan at each screen angle
+    ``screen_angle_deg + k step`` round the annulus (the steady flow solved once and rotated); otherwise one scan
+    and a hot-wire record of ``duration_s`` with the ``simulation.calibration.turbulence_rms`` turbulence.
+
+    Parameters
+    ----------
+    sim : analysis.rig.runs.context.RigSetup
+        The simulator.
+    ctx : analysis.rig.runs.context.RunContext
+        The run: its row (``mean_flow`` φ, ``screen_angle_deg``, ``screen_step_deg`` deg, ``duration_s`` s) and
+        generator.
+    run_dir : pathlib.Path
+        The run's raw folder: ``scanivalve.txt`` and ``hotwire.h5``, or ``scanivalve_<k>.txt`` (profile map).
+
+    Returns
+    -------
+    files : list of dict
+        Manifest entries (``file``, ``instrument``, ``screen_angle_deg``, ...).
+    truth : dict
+        Group ``steady``: mean flow, flow coefficients, plenum pressure and pressure rise (over ``rho u_w^2``),
+        throttle constant, the flow at the hot-wires (16,) at the run's screen angle.
+    extra : dict
+        ``mean_flow`` (φ) and ``pressure_rise_area`` (over ``rho u_w^2``).
+    """
     row = ctx.row
     base = float(row["screen_angle_deg"])
     op = sim.steady_state(row)
