@@ -52,7 +52,18 @@ __all__ = [
 
 
 def distortions_from_config(cfg: dict) -> dict[str, Distortion]:
-    """``{name: Distortion}`` from the ``model.distortions`` config section (order kept)."""
+    """``{name: Distortion}`` from the ``model.distortions`` config section (order kept).
+
+    Parameters
+    ----------
+    cfg : dict
+        The validated ``model.distortions`` section: name -> entry read by :meth:`Distortion.from_config`
+        (``magnitude``, ``extent_deg``, ``center_deg``, ``label``).
+
+    Returns
+    -------
+    dict of str to Distortion
+    """
     return {name: Distortion.from_config(entry) for name, entry in cfg.items()}
 
 
@@ -93,7 +104,21 @@ def dominant_zero(
 ) -> complex:
     """The dominant zero of ``g_nn``: the uncancelled zero in ``band`` closest to the imaginary axis.
 
-    Returns ``nan + nan j`` when the band holds no uncancelled zero.
+    Parameters
+    ----------
+    lin : LinearModel
+        The state space at the operating point.
+    band : (float, float)
+        Range of ``Im z``, rotor frequencies (signed: > 0 co-rotating), as :func:`candidate_zeros`.
+    harmonic : int
+        ``n`` of ``g_nn``.
+    cancel_tol : float
+        Relative distance below which a zero counts as cancelled by a pole (:func:`candidate_zeros`).
+
+    Returns
+    -------
+    complex
+        The zero (rotor frequencies); ``nan + nan j`` when the band holds no uncancelled zero.
     """
     z = candidate_zeros(lin, band, harmonic=harmonic, cancel_tol=cancel_tol)
     return complex(z[0]) if z.size else complex(np.nan, np.nan)
@@ -198,7 +223,14 @@ class Sweep:
     settings: ModelSettings = field(default_factory=ModelSettings, repr=False)
 
     def to_frame(self) -> pd.DataFrame:
-        """One row per point: parameter values, pole and zero real/imaginary parts (rotor frequencies)."""
+        """One row per point: parameter values, pole and zero real/imaginary parts (rotor frequencies).
+
+        Returns
+        -------
+        DataFrame
+            Columns ``mean_flow, extent_deg`` (deg), ``magnitude_dynamic_heads``, ``pole_real, pole_imag,
+            pole_harmonic, zero_real, zero_imag`` (``omega_r``), rows in the caller's order of the sweep.
+        """
         return pd.DataFrame(
             {
                 "mean_flow": self.mean_flow,
@@ -213,7 +245,19 @@ class Sweep:
         )
 
     def crossings(self, which: str = "pole") -> np.ndarray:
-        """Values of the swept parameter where the real part of the pole (or zero) changes sign."""
+        """Values of the swept parameter where the real part of the pole (or zero) changes sign.
+
+        Parameters
+        ----------
+        which : {"pole", "zero"}
+            The least-stable pole or the tracked dominant zero of ``g_11``.
+
+        Returns
+        -------
+        ndarray, shape (k,)
+            Crossings (deg for an extent sweep, flow coefficient for a mean-flow sweep), ascending
+            (:func:`sign_changes` on the points sorted by the parameter).
+        """
         if which not in ("pole", "zero"):
             raise ValueError(f"which must be 'pole' or 'zero'; got {which!r}")
         order = np.argsort(self.values)
@@ -225,6 +269,18 @@ class Sweep:
 
         Refined by the parabola through the largest sample and its two neighbours (exact for a
         locally quadratic curve; the sample itself at the ends of the sweep).
+
+        Parameters
+        ----------
+        which : {"pole", "zero"}
+            Whose real part is maximised.
+
+        Returns
+        -------
+        parameter : float
+            The swept parameter's value there (deg or flow coefficient).
+        real_part : float
+            The largest real part, rotor frequencies.
         """
         if which not in ("pole", "zero"):
             raise ValueError(f"which must be 'pole' or 'zero'; got {which!r}")
@@ -400,6 +456,14 @@ class SpeedLine:
         return self.mean_flow >= self.stall_flow
 
     def to_frame(self) -> pd.DataFrame:
+        """One row per mean flow of the speed line.
+
+        Returns
+        -------
+        DataFrame
+            Columns ``mean_flow``, ``pressure_rise_area``, ``pressure_rise_mass`` (over ``rho u_w^2``) and
+            ``stable`` (bool, :attr:`stable`).
+        """
         return pd.DataFrame(
             {
                 "mean_flow": self.mean_flow,
