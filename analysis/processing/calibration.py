@@ -167,6 +167,58 @@ def kings_velocity(E: np.ndarray, A: float, B: float, n: float) -> np.ndarray:
         return np.where(arg > 0, np.power(np.where(arg > 0, arg, 1.0), 1.0 / n), np.nan)
 
 
+def _rejected_fit(
+    wire: int,
+    n_points: int,
+    reason: str,
+    u_range: tuple[float, float] = (np.nan, np.nan),
+    linear: tuple[float, float] = (np.nan, np.nan),
+) -> KingFit:
+    """A :class:`KingFit` marked ``ok = False``: no (A, B, n), infinite errors, ``reason`` saying why."""
+    return KingFit(wire, np.nan, np.nan, np.nan, *u_range, np.inf, np.inf, n_points, *linear, False, reason)
+
+
+def _nonlinear_kings_fit(E: np.ndarray, U: np.ndarray, A0: float, B0: float, n_bounds: tuple[float, float]):
+    """Least squares of the relative velocity error over (A, B, n), started from the linear n = 1/2 fit.
+
+    Returns
+    -------
+    sol : scipy.optimize.OptimizeResult
+        ``sol.x`` = (A, B, n); ``sol.jac`` the Jacobian of the relative errors, shape (n_points, 3).
+    resid : callable
+        ``resid((A, B, n))`` = relative velocity errors ``(U(E) - U) / U``, shape (n_points,).
+    """
+
+    def resid(p):
+        A, B, n = p
+        return (kings_velocity(E, A, B, n) - U) / U
+
+    # start A slightly below min E^2 keeps the inversion defined
+    p0 = np.array([min(A0, 0.999 * np.min(E**2)), B0, 0.5])
+    sol = least_squares(
+        lambda p: np.nan_to_num(resid(p), nan=10.0),
+        p0,
+        bounds=([-np.inf, 1e-12, n_bounds[0]], [np.min(E**2) * (1 - 1e-9), np.inf, n_bounds[1]]),
+        x_scale="jac",
+    )
+    return sol, resid
+
+
+def _parameter_covariance(err: np.ndarray, jac: np.ndarray) -> list | None:
+    """``s^2 (J^T J)^-1`` of (A, B, n) with ``s^2`` the residual variance over ``n_points - 3`` degrees of freedom.
+
+    None without degrees of freedom, with a non-finite Jacobian or a singular ``J^T J``.
+    """
+    dof = err.size - 3
+    if dof > 0 and np.all(np.isfinite(jac)):
+        s2 = float(np.sum(err**2)) / dof
+        try:
+            return (s2 * np.linalg.inv(jac.T @ jac)).tolist()
+        except np.linalg.LinAlgError:
+            return None
+    return None
+
+
 def fit_kings_law(
     E: np.ndarray,
     U: np.ndarray,
@@ -182,128 +234,49 @@ def fit_kings_law(
     E : array, shape (n_points,)
         Mean bridge voltages, V.
     U : array, shape (n_points,)
-        Reference (Pitot) velocities, m/s.
+        Reference (Pitot) velocities, m/s. Points with a non-finite E or U, or U <= 0, are left out.
+    wire : int
+        Wire index stored in the fit (-1: not given).
     max_rel_error : float
-        A fit whose maximum relative velocity error exceeds this is marked ``ok = False``.
+        A fit whose maximum relative velocity error (fraction) exceeds this is marked ``ok = False``.
+    n_bounds : (float, float)
+        Lower and upper bound of the exponent n (dimensionless) in the nonlinear fit.
 
     Returns
     -------
     KingFit
+        A, B, n with the velocity range, relative errors and covariance; ``ok = False`` with ``reason`` for
+        fewer than 4 valid points, a dead wire (no voltage spread), a non-positive linear slope or a fit above
+        ``max_rel_error``.
     """
     E = np.asarray(E, float)
     U = np.asarray(U, float)
     good = np.isfinite(E) & np.isfinite(U) & (U > 0)
     E, U = E[good], U[good]
     if E.size < 4:
-        return KingFit(
-            wire,
-            np.nan,
-            np.nan,
-            np.nan,
-            np.nan,
-            np.nan,
-            np.inf,
-            np.inf,
-            int(E.size),
-            np.nan,
-            np.nan,
-            False,
-            f"{E.size} valid calibration points, need >= 4",
-        )
+        return _rejected_fit(wire, int(E.size), f"{E.size} valid calibration points, need >= 4")
+    u_range = (float(U.min()), float(U.max()))
     if np.ptp(E) < 1e-3 * max(np.abs(E).max(), 1e-12):
-        return KingFit(
-            wire,
-            np.nan,
-            np.nan,
-            np.nan,
-            float(U.min()),
-            float(U.max()),
-            np.inf,
-            np.inf,
-            int(E.size),
-            np.nan,
-            np.nan,
-            False,
-            f"voltage does not vary with velocity (spread {np.ptp(E):.3g} V): dead wire",
-        )
+        reason = f"voltage does not vary with velocity (spread {np.ptp(E):.3g} V): dead wire"
+        return _rejected_fit(wire, int(E.size), reason, u_range)
     M = np.column_stack([np.ones_like(U), np.sqrt(U)])
     (A0, B0), *_ = np.linalg.lstsq(M, E**2, rcond=None)
+    linear = (float(A0), float(B0))
     if not B0 > 0:
-        return KingFit(
-            wire,
-            np.nan,
-            np.nan,
-            np.nan,
-            float(U.min()),
-            float(U.max()),
-            np.inf,
-            np.inf,
-            int(E.size),
-            float(A0),
-            float(B0),
-            False,
-            f"linear King fit has non-positive slope B = {B0:.3g}: dead or reversed wire",
-        )
-
-    def resid(p):
-        A, B, n = p
-        return (kings_velocity(E, A, B, n) - U) / U
-
-    # start A slightly below min E^2 keeps the inversion defined
-    p0 = np.array([min(A0, 0.999 * np.min(E**2)), B0, 0.5])
+        reason = f"linear King fit has non-positive slope B = {B0:.3g}: dead or reversed wire"
+        return _rejected_fit(wire, int(E.size), reason, u_range, linear)
     try:
-        sol = least_squares(
-            lambda p: np.nan_to_num(resid(p), nan=10.0),
-            p0,
-            bounds=([-np.inf, 1e-12, n_bounds[0]], [np.min(E**2) * (1 - 1e-9), np.inf, n_bounds[1]]),
-            x_scale="jac",
-        )
+        sol, resid = _nonlinear_kings_fit(E, U, A0, B0, n_bounds)
         A, B, n = sol.x
     except ValueError as exc:  # pragma: no cover - defensive
-        return KingFit(
-            wire,
-            np.nan,
-            np.nan,
-            np.nan,
-            float(U.min()),
-            float(U.max()),
-            np.inf,
-            np.inf,
-            int(E.size),
-            float(A0),
-            float(B0),
-            False,
-            f"nonlinear King fit failed: {exc}",
-        )
+        return _rejected_fit(wire, int(E.size), f"nonlinear King fit failed: {exc}", u_range, linear)
     err = resid((A, B, n))
     max_e = float(np.nanmax(np.abs(err)))
     rms_e = float(np.sqrt(np.nanmean(err**2)))
     ok = bool(np.isfinite(max_e) and max_e <= max_rel_error)
     reason = "" if ok else f"max velocity error {100 * max_e:.2f} % exceeds {100 * max_rel_error:.1f} %"
-    cov = None
-    dof = E.size - 3
-    if dof > 0 and np.all(np.isfinite(sol.jac)):
-        s2 = float(np.sum(err**2)) / dof
-        try:
-            cov = (s2 * np.linalg.inv(sol.jac.T @ sol.jac)).tolist()
-        except np.linalg.LinAlgError:
-            cov = None
-    return KingFit(
-        wire,
-        float(A),
-        float(B),
-        float(n),
-        float(U.min()),
-        float(U.max()),
-        max_e,
-        rms_e,
-        int(E.size),
-        float(A0),
-        float(B0),
-        ok,
-        reason,
-        cov,
-    )
+    cov = _parameter_covariance(err, sol.jac)
+    return KingFit(wire, float(A), float(B), float(n), *u_range, max_e, rms_e, int(E.size), *linear, ok, reason, cov)
 
 
 def slope_relative_variance(fit: KingFit, E: float) -> float:

@@ -415,6 +415,56 @@ def refine_frequency(x: np.ndarray, fs: float, f_guess: float, *, rel_span: floa
     return best
 
 
+def _refined_excitation_frequency(seg: np.ndarray, fs: float, f0: float) -> float:
+    """The excitation frequency refined on the excited input harmonic, snapped to whole periods when as good.
+
+    Parameters
+    ----------
+    seg : array, shape (n_samples,)
+        The excited input harmonic (or the reference) over the correlated stretch, rad.
+    fs : float
+        Sample rate, Hz.
+    f0 : float
+        Starting frequency (run sheet times measured rotor frequency), Hz; signed (negative: counter-rotating).
+
+    Returns
+    -------
+    float
+        Refined frequency, Hz, same sign convention as ``f0``.
+    """
+    f0 = refine_frequency(seg, fs, f0)
+    # the excitation frequencies were chosen to fit whole periods in the record (App. C.2): prefer the
+    # whole-period frequency next to the refined one when it explains the signal as well (flat peak)
+    T = seg.size / fs
+    f_snap = np.round(f0 * T) / T
+    tt = np.arange(seg.size) / fs
+    mag = lambda f: abs(np.sum((seg - seg.mean()) * np.exp(-2j * np.pi * f * tt)))  # noqa: E731
+    if abs(f_snap - f0) < 0.5 / T and mag(f_snap) >= (1 - 1e-3) * mag(f0):
+        f0 = f_snap
+    return f0
+
+
+def _remove_anti_alias(rc, anti_alias: dict) -> None:
+    """Divide the known anti-alias filter out of a correlation's outputs, in place (Eq. C.19).
+
+    ``y_plus`` / ``y_minus`` by the filter response A at +/- the excitation frequency, their noise by |A|^2 and
+    the y rows and columns of the cross-spectral matrices (outputs first in ``[y, z_aug]``) by A.
+    """
+    from analysis.rigdata.description import bessel_response
+
+    for attr, s in (("y_plus", +1), ("y_minus", -1)):
+        A = bessel_response(s * abs(rc.f0_hz), anti_alias.get("order", 4), anti_alias.get("cutoff_hz", 200.0))
+        setattr(rc, attr, getattr(rc, attr) / A)
+        noise_attr = "noise_plus" if s > 0 else "noise_minus"
+        setattr(rc, noise_attr, getattr(rc, noise_attr) / np.abs(A) ** 2)
+        csd_attr = "csd_plus" if s > 0 else "csd_minus"
+        if getattr(rc, csd_attr) is not None:  # outputs first in [y, z_aug]: undo the filter on the y rows
+            S = getattr(rc, csd_attr)
+            d = np.ones(S.shape[0], complex)
+            d[: rc.y_plus.size] = 1 / A
+            setattr(rc, csd_attr, d[:, None] * S * np.conj(d)[None, :])
+
+
 def correlate_forced_run(
     p: ProcessedRun,
     *,
@@ -465,16 +515,7 @@ def correlate_forced_run(
         return None, flags
     f0 = sign * f_nom * p.f_rotor_hz
     if refine:
-        seg = src[q, a:b]
-        f0 = refine_frequency(seg, p.fs, f0)
-        # the excitation frequencies were chosen to fit whole periods in the record (App. C.2): prefer the
-        # whole-period frequency next to the refined one when it explains the signal as well (flat peak)
-        T = seg.size / p.fs
-        f_snap = np.round(f0 * T) / T
-        tt = np.arange(seg.size) / p.fs
-        mag = lambda f: abs(np.sum((seg - seg.mean()) * np.exp(-2j * np.pi * f * tt)))  # noqa: E731
-        if abs(f_snap - f0) < 0.5 / T and mag(f_snap) >= (1 - 1e-3) * mag(f0):
-            f0 = f_snap
+        f0 = _refined_excitation_frequency(src[q, a:b], p.fs, f0)
     try:
         rc = tf.correlate_run(
             p.run_id,
@@ -505,19 +546,7 @@ def correlate_forced_run(
         )
         return None, flags
     if anti_alias:
-        from analysis.rigdata.description import bessel_response
-
-        for attr, s in (("y_plus", +1), ("y_minus", -1)):
-            A = bessel_response(s * abs(rc.f0_hz), anti_alias.get("order", 4), anti_alias.get("cutoff_hz", 200.0))
-            setattr(rc, attr, getattr(rc, attr) / A)
-            noise_attr = "noise_plus" if s > 0 else "noise_minus"
-            setattr(rc, noise_attr, getattr(rc, noise_attr) / np.abs(A) ** 2)
-            csd_attr = "csd_plus" if s > 0 else "csd_minus"
-            if getattr(rc, csd_attr) is not None:  # outputs first in [y, z_aug]: undo the filter on the y rows
-                S = getattr(rc, csd_attr)
-                d = np.ones(S.shape[0], complex)
-                d[: rc.y_plus.size] = 1 / A
-                setattr(rc, csd_attr, d[:, None] * S * np.conj(d)[None, :])
+        _remove_anti_alias(rc, anti_alias)
     rc.timing_std_s = p.timing_std_s
     rc.gain_var_rel = p.gain_var_rel
     degraded = any("DEGRADED" in f for f in p.flags)
