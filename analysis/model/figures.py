@@ -134,7 +134,21 @@ def characteristics_data(
 
 def characteristics_plot(data: pd.DataFrame, measured_range: Sequence[float], title: str = "") -> Figure:
     """Draw ``psi``, ``psi_i`` (top) and ``d psi / d gamma`` (bottom) versus ``phi``; solid inside the measured
-    range, dashed where extrapolated; the measured range shaded."""
+    range, dashed where extrapolated; the measured range shaded.
+
+    Parameters
+    ----------
+    data : DataFrame
+        From :func:`characteristics_data` (columns ``phi``, ``psi``, ``psi_i``, ``dpsi_dgamma``, ``measured``).
+    measured_range : (float, float)
+        Flow coefficients of the measured characteristic (:attr:`Compressor.measured_range`), shaded.
+    title : str
+        Title; empty = the Fig. 3.2 caption.
+
+    Returns
+    -------
+    Figure
+    """
     fig, (top, bottom) = new_figure(2, 1, figsize=(6.4, 6.4), sharex=True, gridspec_kw={"height_ratios": [2, 1]})
     inside = data["measured"].to_numpy()
     for ax, cols in (
@@ -163,6 +177,13 @@ def characteristics_plot(data: pd.DataFrame, measured_range: Sequence[float], ti
 def eigenvalue_map_data(lin: LinearModel, radius: float = 1.5) -> pd.DataFrame:
     """Eigenvalues of ``A`` with ``|lambda| < radius`` and the mode numbers of §3.6 (Figs. 3.3, 4.9).
 
+    Parameters
+    ----------
+    lin : LinearModel
+        The state space (normally at the stall point).
+    radius : float
+        Only eigenvalues with ``|lambda| < radius`` (rotor frequencies).
+
     Returns
     -------
     DataFrame
@@ -184,6 +205,21 @@ def eigenvalue_map_plot(data: pd.DataFrame, radius: float = 1.5, title: str = ""
 
     The legend and the box of eigenvalues sit in a column to the right of the axes, so no eigenvalue inside
     ``|lambda| < radius`` is hidden (the thesis's Fig. 3.3 has the bare map with the numbers).
+
+    Parameters
+    ----------
+    data : DataFrame
+        From :func:`eigenvalue_map_data` (columns ``real``, ``imag``, ``mode``).
+    radius : float
+        Radius of the dotted left-half-plane circle and of the axes, rotor frequencies.
+    title : str
+        Title; empty = "Eigenvalues of the marginally stable system".
+    max_number : int
+        Highest mode number written beside its eigenvalue and listed in the box.
+
+    Returns
+    -------
+    Figure
     """
     fig, ax = new_figure(figsize=(6.4, 6.0))
     t = np.linspace(0.5 * np.pi, 1.5 * np.pi, 200)
@@ -238,6 +274,13 @@ def normalised_mode(lin: LinearModel, mode: Mode) -> np.ndarray:
     The largest of the plenum-pressure perturbation and the harmonic magnitudes
     ``h_n = sqrt(|v_cn|^2 + |v_sn|^2)`` is normalised to 1 and the phase is set so that the largest flow
     coefficient is real and positive (the mode shape "at time zero", §3.6).
+
+    Parameters
+    ----------
+    lin : LinearModel
+        The state space the mode belongs to.
+    mode : Mode
+        One of ``lin.modes()``; its eigenvector is taken for ``mode.eigenvalue`` (conjugated if need be).
 
     Returns
     -------
@@ -309,7 +352,21 @@ def mode_shapes_data(
 def mode_shapes_plot(
     shapes: pd.DataFrame, content: pd.DataFrame, distortion: Distortion | None = None, title: str = ""
 ) -> Figure:
-    """Mode shapes (left; solid real, dashed imaginary part) and harmonic contribution bars (right)."""
+    """Mode shapes (left; solid real, dashed imaginary part) and harmonic contribution bars (right).
+
+    Parameters
+    ----------
+    shapes, content : DataFrame
+        The two tables of :func:`mode_shapes_data`; one row of panels per mode, in their order.
+    distortion : Distortion, optional
+        Its blocked sector is shaded on the shapes (square distortions only).
+    title : str
+        Figure title (e.g. the Fig. 3.4 caption).
+
+    Returns
+    -------
+    Figure
+    """
     numbers = list(dict.fromkeys(shapes["mode"]))
     fig, axes = new_figure(
         len(numbers), 2, figsize=(8.8, 2.1 * len(numbers) + 0.8), gridspec_kw={"width_ratios": [2.2, 1]}, squeeze=False
@@ -344,7 +401,20 @@ def mode_shapes_plot(
 
 # ---------------------------------------------------------------------------- Figs. 3.7, 3.8
 def extent_sweep_plot(sweep: Sweep, title: str = "") -> Figure:
-    """Real parts of the most unstable pole and of the dominant zero of ``g_11`` versus extent (Fig. 3.7)."""
+    """Real parts of the most unstable pole and of the dominant zero of ``g_11`` versus extent (Fig. 3.7).
+
+    Parameters
+    ----------
+    sweep : Sweep
+        An extent sweep (:func:`analysis.model.sweeps.extent_sweep`; ``values`` in deg); the unstable range,
+        the pole's maximum and the zero's crossings are marked.
+    title : str
+        Axes title.
+
+    Returns
+    -------
+    Figure
+    """
     fig, ax = new_figure(figsize=(6.6, 4.4))
     order = np.argsort(sweep.values)
     x = sweep.values[order]
@@ -376,7 +446,22 @@ def extent_sweep_plot(sweep: Sweep, title: str = "") -> Figure:
 def zero_sweep_plot(
     sweeps: Mapping[str, Sweep], stall_flows: Mapping[str, float] | None = None, title: str = ""
 ) -> Figure:
-    """Real part of the dominant zero of ``g_11`` versus mean flow for several distortions (Fig. 3.8)."""
+    """Real part of the dominant zero of ``g_11`` versus mean flow for several distortions (Fig. 3.8).
+
+    Parameters
+    ----------
+    sweeps : mapping of str to Sweep
+        Mean-flow sweeps by distortion name (colours by name: ``uniform``, ``d08``, ``d19``); the legend says
+        below which flow each zero is non-minimum phase.
+    stall_flows : mapping of str to float, optional
+        Model stall flow coefficients by the same names, drawn as dotted verticals.
+    title : str
+        Axes title.
+
+    Returns
+    -------
+    Figure
+    """
     fig, ax = new_figure(figsize=(6.6, 4.4))
     ax.axhline(0, color="k", lw=0.8)
     for name, sw in sweeps.items():
@@ -459,7 +544,21 @@ def travelling_wave_data(
 
 
 def travelling_wave_plot(data: pd.DataFrame, distortion: Distortion | None = None, title: str = "") -> Figure:
-    """Draw the snapshots (thin lines) and the envelope (thick, ±) around the annulus (Fig. 4.10)."""
+    """Draw the snapshots (thin lines) and the envelope (thick, ±) around the annulus (Fig. 4.10).
+
+    Parameters
+    ----------
+    data : DataFrame
+        From :func:`travelling_wave_data` (its ``attrs`` give the eigenvalue, station and ``x`` of the note).
+    distortion : Distortion, optional
+        Its blocked sector is shaded.
+    title : str
+        Axes title.
+
+    Returns
+    -------
+    Figure
+    """
     fig, ax = new_figure(figsize=(6.8, 4.4))
     _shade_distortion(ax, distortion)
     snaps = [c for c in data.columns if c.startswith("snapshot_")]
@@ -484,6 +583,13 @@ def travelling_wave_plot(data: pd.DataFrame, distortion: Distortion | None = Non
 def slope_data(steady: SteadyState, n_theta: int = 361) -> pd.DataFrame:
     """Local characteristic slope ``d psi / d phi`` at ``phi_s(theta)`` around the annulus (Fig. 4.11).
 
+    Parameters
+    ----------
+    steady : SteadyState
+        The steady operating point.
+    n_theta : int
+        Angles from 0° to 360° inclusive.
+
     Returns
     -------
     DataFrame
@@ -497,7 +603,23 @@ def slope_data(steady: SteadyState, n_theta: int = 361) -> pd.DataFrame:
 def slope_plot(
     data: pd.DataFrame, distortion: Distortion | None = None, envelope: pd.DataFrame | None = None, title: str = ""
 ) -> Figure:
-    """Draw the slope around the annulus; optionally the Fig. 4.10 envelope on a second axis."""
+    """Draw the slope around the annulus; optionally the Fig. 4.10 envelope on a second axis.
+
+    Parameters
+    ----------
+    data : DataFrame
+        From :func:`slope_data` (columns ``theta_deg``, ``slope``).
+    distortion : Distortion, optional
+        Its blocked sector is shaded.
+    envelope : DataFrame, optional
+        From :func:`travelling_wave_data` (columns ``theta_deg``, ``envelope``), dashed on a right-hand axis.
+    title : str
+        Axes title.
+
+    Returns
+    -------
+    Figure
+    """
     fig, ax = new_figure(figsize=(6.8, 4.4))
     _shade_distortion(ax, distortion)
     ax.plot(data["theta_deg"], data["slope"], "k-", lw=1.8, label=r"$\partial\psi/\partial\phi$ at $\phi_s(\theta)$")
@@ -529,6 +651,15 @@ def slope_plot(
 def pole_zero_data(lin: LinearModel, harmonics: Sequence[int] = (0, 1, 2, 3), radius: float = 3.5) -> pd.DataFrame:
     """Poles and MIMO transmission zeros (AGV harmonics -> measured flow harmonics) within ``radius`` (Fig. 5.1).
 
+    Parameters
+    ----------
+    lin : LinearModel
+        The state space (Fig. 5.1: at ``phi_stall (1 + offset)``, config ``figures.pole_zero_offset``).
+    harmonics : sequence of int
+        Harmonics of the square system (:meth:`LinearModel.transmission_zeros`).
+    radius : float
+        Only poles and zeros with ``|z| <= radius`` (rotor frequencies).
+
     Returns
     -------
     DataFrame
@@ -547,7 +678,21 @@ def pole_zero_data(lin: LinearModel, harmonics: Sequence[int] = (0, 1, 2, 3), ra
 
 
 def pole_zero_plot(data: pd.DataFrame, radii: Sequence[float] = (2.0, 3.0), title: str = "") -> Figure:
-    """Draw poles (x) and zeros (o) with left-half-plane semicircles of the given radii."""
+    """Draw poles (x) and zeros (o) with left-half-plane semicircles of the given radii.
+
+    Parameters
+    ----------
+    data : DataFrame
+        From :func:`pole_zero_data` (columns ``kind``, ``real``, ``imag``).
+    radii : sequence of float
+        Radii of the dashed semicircles, rotor frequencies; the axes reach past the largest and every point.
+    title : str
+        Axes title.
+
+    Returns
+    -------
+    Figure
+    """
     fig, ax = new_figure(figsize=(6.0, 6.6))
     t = np.linspace(0.5 * np.pi, 1.5 * np.pi, 300)
     for r in radii:
@@ -583,6 +728,14 @@ def speed_line_plot(lines: Mapping[str, SpeedLine], measured: pd.DataFrame | Non
         E.g. ``{"uniform": ..., "d19": ...}``; colours by name.
     measured : DataFrame, optional
         Measured points with columns ``mean_flow`` and ``pressure_rise`` (and optional ``label``).
+    title : str
+        Axes title.
+
+    Returns
+    -------
+    Figure
+        Solid the area-averaged, dashed the mass-averaged inlet total pressure (not for uniform flow); circles
+        the peak pressure rise of the stable branch, triangles the stall points.
     """
     fig, ax = new_figure(figsize=(6.6, 4.6))
     for name, line in lines.items():
@@ -622,6 +775,11 @@ def speed_line_plot(lines: Mapping[str, SpeedLine], measured: pd.DataFrame | Non
 # ---------------------------------------------------------------------------- tables
 def table_3_2(compressor: Compressor) -> pd.DataFrame:
     """Table 3.2: the compressor's model parameters and characteristics (from the Compressor object).
+
+    Parameters
+    ----------
+    compressor : Compressor
+        Its :meth:`~Compressor.parameter_table` rows and characteristic polynomials.
 
     Returns
     -------
@@ -699,6 +857,11 @@ def table_4_1(
 def thesis_comparison(rows: Sequence[tuple[str, float, float]]) -> pd.DataFrame:
     """Thesis-versus-stallscope table: ``(quantity, thesis, stallscope)`` rows, with the difference.
 
+    Parameters
+    ----------
+    rows : sequence of (str, float, float)
+        Quantity (with its unit in the text), the value printed in the thesis, the value computed here.
+
     Returns
     -------
     DataFrame
@@ -715,9 +878,23 @@ def stall_point_record(
 ) -> dict:
     """JSON-ready summary of a stall point: mean flow, neutral eigenvalue and the numbered modes.
 
-    Keys: ``label``, ``magnitude_dynamic_heads``, ``extent_deg``, ``center_deg``, ``mean_flow``,
-    ``eigenvalue`` ``[re, im]`` (rotor frequencies), ``evaluations``, ``seconds`` and ``modes`` (list of
-    ``{number, eigenvalue: [re, im], dominant_harmonic}`` with ``|lambda| <= radius``).
+    Parameters
+    ----------
+    sp : StallPoint
+        From :func:`analysis.model.stall_point`.
+    distortion : Distortion
+        The distortion it was computed for (label, magnitude, extent, centre).
+    seconds : float
+        Wall-clock time of the search, s (NaN if not measured).
+    radius : float
+        Modes listed: ``|lambda| <= radius`` (rotor frequencies).
+
+    Returns
+    -------
+    dict
+        Keys ``label``, ``magnitude_dynamic_heads``, ``extent_deg`` (deg; 0 for uniform flow), ``center_deg``,
+        ``mean_flow``, ``eigenvalue`` ``[re, im]`` (rotor frequencies), ``evaluations``, ``seconds`` and
+        ``modes`` (list of ``{number, eigenvalue: [re, im], dominant_harmonic}``).
     """
     modes = [
         {
@@ -743,7 +920,16 @@ def stall_point_record(
 def read_stall_points(path) -> dict[str, dict]:
     """Read the stall-point file written by the ``model_stall_points`` rule: ``{name: record}``.
 
-    Each record's ``eigenvalue`` and the modes' eigenvalues come back as Python complex numbers.
+    Parameters
+    ----------
+    path : str or Path
+        The JSON file (``stall_points.json`` under the model data folder).
+
+    Returns
+    -------
+    dict of str to dict
+        Distortion name -> the record of :func:`stall_point_record`, whose ``eigenvalue`` and the modes'
+        eigenvalues come back as Python complex numbers.
     """
     import json
     from pathlib import Path
