@@ -12,6 +12,17 @@ __all__ = ["add_parser"]
 
 
 def add_parser(subparsers) -> None:
+    """Register ``stallscope model`` and its commands ``stall-point``, ``modes``, ``tf`` and ``steady``.
+
+    Each command takes the compressor and distortion options (``--compressor``, ``--distortion`` in inlet dynamic
+    heads, ``--extent`` and ``--center`` in deg, ``--model``, ``--n-steady``, ``--n-perturbation``) and
+    ``--json [FILE]``, and sets ``func`` to its handler.
+
+    Parameters
+    ----------
+    subparsers : argparse._SubParsersAction
+        What :func:`analysis.cli.build_parser` got from ``add_subparsers``; the ``model`` parser is added to it.
+    """
     p = subparsers.add_parser(
         "model",
         help="extended Hynes-Greitzer model: stall point, modes, transfer functions",
