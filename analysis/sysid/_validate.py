@@ -10,7 +10,25 @@ import numpy as np
 
 
 def frequency_vector(frequency, name: str = "frequency") -> np.ndarray:
-    """Return ``frequency`` as a finite, strictly increasing 1-D float array (rotor frequencies)."""
+    """Return ``frequency`` as a finite, strictly increasing 1-D float array (rotor frequencies).
+
+    Parameters
+    ----------
+    frequency : array_like, shape (n_freq,)
+        Frequencies ``omega`` in rotor frequencies (``s = i omega``); real, at least 2, may be negative.
+    name : str
+        Argument name for the messages.
+
+    Returns
+    -------
+    ndarray, shape (n_freq,), float
+        The frequencies, rotor frequencies.
+
+    Raises
+    ------
+    ValueError
+        Not 1-D, fewer than 2 values, complex, not finite, or not strictly increasing.
+    """
     w = np.asarray(frequency)
     if w.ndim != 1:
         raise ValueError(f"{name}: expected a 1-D array of frequencies, got shape {w.shape}")
@@ -34,7 +52,29 @@ def frequency_vector(frequency, name: str = "frequency") -> np.ndarray:
 
 
 def response_array(response, n_freq: int, name: str = "response") -> tuple[np.ndarray, bool]:
-    """Return ``response`` as complex ``(n_out, n_in, n_freq)`` and whether the input was 1-D (SISO)."""
+    """Return ``response`` as complex ``(n_out, n_in, n_freq)`` and whether the input was 1-D (SISO).
+
+    Parameters
+    ----------
+    response : array_like, shape (n_freq,), (n_out, n_freq) or (n_out, n_in, n_freq)
+        Frequency response ``g(i omega)`` (dimensionless transfer-function values); a 2-D array is one input.
+    n_freq : int
+        Number of frequencies (the length of the last axis).
+    name : str
+        Argument name for the messages.
+
+    Returns
+    -------
+    g : ndarray, shape (n_out, n_in, n_freq), complex
+        The response.
+    siso : bool
+        ``response`` was 1-D (one output, one input).
+
+    Raises
+    ------
+    ValueError
+        Another number of axes, a last axis not of length ``n_freq``, non-numeric or non-finite values.
+    """
     g = np.asarray(response)
     siso = g.ndim == 1
     if siso:
@@ -58,7 +98,28 @@ def response_array(response, n_freq: int, name: str = "response") -> tuple[np.nd
 
 
 def positive_like(values, shape: tuple[int, ...], name: str) -> np.ndarray | None:
-    """Broadcast positive finite per-point values (weights or STD) to ``shape``; ``None`` passes through."""
+    """Broadcast positive finite per-point values (weights or STD) to ``shape``; ``None`` passes through.
+
+    Parameters
+    ----------
+    values : array_like or None
+        Weights (dimensionless) or standard deviations (units of the response), broadcastable to ``shape``;
+        a 1-D array of length ``shape[-1]`` is one value per frequency.
+    shape : tuple of int
+        Target shape, ``(n_out, n_in, n_freq)``.
+    name : str
+        Argument name for the messages.
+
+    Returns
+    -------
+    ndarray of shape ``shape``, float, or None
+        A copy of the broadcast values; None if ``values`` is None.
+
+    Raises
+    ------
+    ValueError
+        Complex, not broadcastable, not finite or not strictly positive values.
+    """
     if values is None:
         return None
     v = np.asarray(values)
@@ -79,6 +140,27 @@ def positive_like(values, shape: tuple[int, ...], name: str) -> np.ndarray | Non
 
 
 def positive_int(value, name: str, minimum: int = 1) -> int:
+    """Check that ``value`` is an integer (not a bool) of at least ``minimum``.
+
+    Parameters
+    ----------
+    value : int or numpy integer
+        The value to check (an order, a count).
+    name : str
+        Argument name for the messages.
+    minimum : int
+        Smallest value allowed.
+
+    Returns
+    -------
+    int
+        ``value`` as a Python int.
+
+    Raises
+    ------
+    ValueError
+        Not an integer, or below ``minimum``.
+    """
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
         raise ValueError(f"{name}: expected an integer >= {minimum}, got {value!r}")
     if value < minimum:
@@ -87,6 +169,27 @@ def positive_int(value, name: str, minimum: int = 1) -> int:
 
 
 def choice(value, name: str, allowed) -> str:
+    """Check that ``value`` is one of ``allowed``.
+
+    Parameters
+    ----------
+    value : str
+        The option given.
+    name : str
+        Parameter name for the message.
+    allowed : collection of str
+        The values allowed.
+
+    Returns
+    -------
+    str
+        ``value`` unchanged.
+
+    Raises
+    ------
+    ValueError
+        ``value`` not in ``allowed`` (the message lists them).
+    """
     if value not in allowed:
         raise ValueError(
             f"Invalid value for the '{name}' parameter. Allowed values are {sorted(allowed)}, but got {value!r} instead."

@@ -33,6 +33,7 @@ def arnoldi(z: np.ndarray, d: np.ndarray, degree: int) -> tuple[np.ndarray, np.n
     d : ndarray, shape (N,), positive
         Weights.
     degree : int
+        Highest polynomial degree (the denominator or numerator order).
 
     Returns
     -------
@@ -66,7 +67,23 @@ def orthogonalize(Qj, Qh, v, h):
 
     Classical Gram-Schmidt with a conditional second pass (DGKS criterion): the pass is repeated only
     if it removed more than half of ``|v|^2``, i.e. when cancellation may have left ``v`` with a
-    component along ``Qj`` above round-off ("twice is enough"). Returns the norm of the result.
+    component along ``Qj`` above round-off ("twice is enough").
+
+    Parameters
+    ----------
+    Qj : ndarray, shape (j, L)
+        Orthonormal rows (weighted basis values; ``L = N`` complex, or ``2 N`` stacked real and imaginary parts).
+    Qh : ndarray, shape (j, L)
+        Their complex conjugates (``Qj`` itself for real rows).
+    v : ndarray, shape (L,)
+        Vector to orthogonalise; overwritten by the result.
+    h : ndarray, shape (j,)
+        Output: the Gram-Schmidt coefficients (a column of the Hessenberg recurrence ``H``).
+
+    Returns
+    -------
+    float
+        Euclidean norm of the orthogonalised ``v`` (the subdiagonal entry of ``H``).
     """
     np.matmul(Qh, v, out=h)
     v -= h @ Qj
@@ -85,6 +102,23 @@ def comrade_roots(H: np.ndarray, c: np.ndarray) -> np.ndarray:
 
     ``z [q_0..q_{n-1}] = [q_0..q_{n-1}] H_n + h_{n,n-1} q_n e_n^T`` and ``q_n = -(1/c_n) sum c_j q_j`` at a
     root, so the roots are the eigenvalues of ``H_n - (h_{n,n-1}/c_n) c_{0:n} e_n^T``.
+
+    Parameters
+    ----------
+    H : ndarray, shape (n + 1, n), complex or real
+        Hessenberg recurrence of the basis (:func:`arnoldi`, :func:`arnoldi_real`).
+    c : ndarray, shape (n + 1,)
+        Coefficients of ``p`` in the basis ``q_0..q_n`` (the SK denominator ``a``, Eq. D.9).
+
+    Returns
+    -------
+    ndarray, shape (n,), complex
+        Roots of ``p`` in the scaled Laplace variable ``z`` (the poles of the SK iterate).
+
+    Raises
+    ------
+    numpy.linalg.LinAlgError
+        The eigenvalue iteration did not converge.
     """
     n = H.shape[1]
     M = np.array(H[:n, :n], order="F")
@@ -98,7 +132,22 @@ def comrade_roots(H: np.ndarray, c: np.ndarray) -> np.ndarray:
 
 
 def basis_values(z: np.ndarray, degree: int, basis: str) -> np.ndarray:
-    """Unweighted values of the fixed bases, shape (N, degree + 1): ``z^j`` or ``T_j(z / i)``."""
+    """Unweighted values of the fixed bases, shape (N, degree + 1): ``z^j`` or ``T_j(z / i)``.
+
+    Parameters
+    ----------
+    z : ndarray, shape (N,), complex
+        Nodes (scaled Laplace variable ``i omega / omega_max`` on the data).
+    degree : int
+        Highest degree.
+    basis : {"monomial", "chebyshev"}
+        The standard powers of Fig. D.1 or the Chebyshev polynomials of Fig. D.2 in ``omega / omega_max``.
+
+    Returns
+    -------
+    ndarray, shape (N, degree + 1), complex
+        Column ``j`` is ``z^j`` or ``T_j(z / i)`` at the nodes.
+    """
     if basis == "monomial":
         return np.vander(z, degree + 1, increasing=True)
     x = z / 1j
@@ -113,6 +162,7 @@ def fixed_roots(c: np.ndarray, basis: str) -> np.ndarray:
     c : ndarray, shape (degree + 1,), complex
         Coefficients (trailing zeros are dropped).
     basis : {"monomial", "chebyshev"}
+        The basis ``c`` is expressed in.
 
     Returns
     -------
@@ -141,6 +191,7 @@ def arnoldi_real(x: np.ndarray, d: np.ndarray, degree: int) -> tuple[np.ndarray,
     d : ndarray, shape (k, N)
         ``k`` positive weight vectors.
     degree : int
+        Highest polynomial degree.
 
     Returns
     -------

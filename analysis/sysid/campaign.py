@@ -18,7 +18,24 @@ from analysis.sysid.select import select_order
 
 
 def g_poles_residues(lin, p: int, q: int):
-    """Poles and residues of the model's complex-harmonic ``g_pq`` (modal form of ``lin.complex_siso``)."""
+    """Poles and residues of the model's complex-harmonic ``g_pq`` (modal form of ``lin.complex_siso``).
+
+    Parameters
+    ----------
+    lin : analysis.model.LinearModel
+        The linearised extended Hynes-Greitzer model at one operating point.
+    p, q : int
+        Measured harmonic (output) and AGV harmonic (input) of ``g_pq``.
+
+    Returns
+    -------
+    poles : ndarray, shape (n,), complex
+        Eigenvalues of the model, rotor frequencies (positive imaginary part: co-rotating).
+    residues : ndarray, shape (n,), complex
+        Residue of ``g_pq`` at each pole.
+    d : complex
+        Feedthrough of ``g_pq``.
+    """
     A, b, c, d = lin.complex_siso(p, q)
     w, V = np.linalg.eig(A)
     r = (c @ V) * np.linalg.solve(V, b)
@@ -26,7 +43,20 @@ def g_poles_residues(lin, p: int, q: int):
 
 
 def dominant_pole(lin, p: int = 1, q: int = 1) -> complex:
-    """The pole of ``g_pq`` with the largest resonance peak ``|r| / |Re p|`` - the first mode seen in g_11."""
+    """The pole of ``g_pq`` with the largest resonance peak ``|r| / |Re p|`` - the first mode seen in g_11.
+
+    Parameters
+    ----------
+    lin : analysis.model.LinearModel
+        The linearised model at one operating point.
+    p, q : int
+        Measured and AGV harmonic of ``g_pq``.
+
+    Returns
+    -------
+    complex
+        The dominant pole, rotor frequencies.
+    """
     w, r, _ = g_poles_residues(lin, p, q)
     return complex(w[np.argmax(np.abs(r) / np.abs(w.real))])
 
@@ -47,8 +77,9 @@ def model_frd(
     Parameters
     ----------
     lin : analysis.model.LinearModel
+        The linearised model at the operating point (plays the rig).
     omega : ndarray, shape (n_freq,)
-        Rotor frequencies.
+        Frequencies, rotor frequencies (signed; positive = co-rotating).
     harmonics : sequence of int
         AGV and measured harmonics (a square transfer matrix).
     noise_rel, noise_floor : float
@@ -56,7 +87,16 @@ def model_frd(
     seed : int
         Seed of the noise.
     radius : float
-        Poles and zeros with ``|s| <= radius`` are stored.
+        Poles and zeros with ``|s| <= radius`` (rotor frequencies) are stored.
+    metadata : dict, optional
+        Entries copied into the FRD's metadata (the operating point), before the noise description.
+
+    Returns
+    -------
+    FRD
+        ``response`` and ``std`` of shape (n_h, n_h, n_freq) (``n_h = len(harmonics)``); the metadata add
+        ``noise``, ``harmonics``, units, ``model_truth`` (poles and zeros of every ``g_jj`` as ``[re, im]``) and
+        ``model_dominant_g11_pole`` (None without harmonic 1).
     """
     G = lin.transfer_function(omega, outputs=tuple(harmonics), inputs=tuple(harmonics))
     rng = np.random.default_rng(seed)
@@ -92,6 +132,24 @@ def fit_diagonal(frd: FRD, orders=range(1, 11), *, channels=None) -> dict:
 
     Each channel uses only its measured (finite) points. With fewer points than the smallest candidate
     order needs, the channel is reported as ``"insufficient data"`` instead of being fitted.
+
+    Parameters
+    ----------
+    frd : FRD
+        Transfer functions, ``response`` (n_out, n_in, n_freq), NaN where not measured; metadata
+        ``harmonics`` names the channels (default 0, 1, ...).
+    orders : iterable of int
+        Candidate orders of :func:`analysis.sysid.select.select_order`.
+    channels : sequence of int, optional
+        Diagonal positions to fit (default all ``min(n_out, n_in)``).
+
+    Returns
+    -------
+    dict
+        ``{"g_jj": summary}`` with ``status`` (``"ok"``, ``"insufficient data"`` or ``"not fitted: ..."``) and
+        ``n_points``; for ``"ok"`` also ``harmonic``, ``real``, ``order``, ``rule``, ``chi2_per_dof``,
+        ``rms_relative``, ``poles``, ``pole_std``, ``zeros`` (``[re, im]``, rotor frequencies),
+        ``selection_table`` and ``warnings``.
     """
     harm = frd.metadata.get("harmonics", list(range(frd.shape[0])))
     channels = channels if channels is not None else list(range(min(frd.shape)))
@@ -147,7 +205,26 @@ def basis_conditioning(orders, bases=("monomial", "chebyshev", "orthonormal"), s
     """Condition numbers of the Levy step and of the worst SK step per basis and order (Fig. D.2, right).
 
     The test system is a seeded random real system with poles over ``decades`` decades, sampled at 200
-    log-spaced frequencies; the SK iteration starts from Levy's ``a_0 = 1`` and is not refined.
+    log-spaced frequencies; the SK iteration (Eqs. D.3-D.4) starts from Levy's ``a_0 = 1`` (Eq. D.2) and is not
+    refined.
+
+    Parameters
+    ----------
+    orders : sequence of int
+        Model orders (number of poles).
+    bases : sequence of str
+        Bases of the SK polynomials (:data:`analysis.sysid.settings.BASES`).
+    seed : int
+        Seed of the test system of order ``n`` is ``seed + n``.
+    decades : float
+        Decades spanned by the test system's poles (and the frequencies).
+
+    Returns
+    -------
+    dict
+        ``{basis: (orders, levy, worst, iterations)}``: lists over the orders of the condition number of the
+        Levy step, the largest condition number of any SK step, and the SK iterations to convergence (-1 if
+        SK did not converge).
     """
     from analysis.sysid.synthetic import log_frequencies, random_system
 
@@ -174,6 +251,16 @@ def plant_points(frd: FRD) -> np.ndarray:
 
     Open-loop files: every frequency. Closed-loop files: only the frequencies of complete reference sets
     (:func:`analysis.processing.transfer.plant_frequency_mask`).
+
+    Parameters
+    ----------
+    frd : FRD
+        Processing output; its metadata ``controller`` (``"none"``: open loop) and ``reference_sets`` are read.
+
+    Returns
+    -------
+    ndarray of bool, shape (n_freq,)
+        True at the plant frequencies.
     """
     from analysis.processing.transfer import plant_frequency_mask
 
@@ -187,11 +274,23 @@ def fit_common_denominator(frd: FRD, orders, *, input_index: int = 1, mask=None)
     ``input_index`` is (within ``mask``); all their channels share the poles, so each mode is identified
     from every transfer function in which it appears, not from g_11 alone.
 
+    Parameters
+    ----------
+    frd : FRD
+        Transfer functions, ``response`` and ``std`` (n_out, n_in, n_freq), NaN where not measured.
+    orders : iterable of int
+        Candidate orders of :func:`analysis.sysid.select.select_order`.
+    input_index : int
+        Position of the input column that must be among those fitted (harmonic 1's column).
+    mask : ndarray of bool, shape (n_freq,), optional
+        Frequencies allowed (:func:`plant_points`); default all.
+
     Returns
     -------
     dict
         ``status``, ``inputs`` (column indices), ``n_frequencies``, ``order``, ``chi2_per_dof``, ``poles``,
         ``pole_std``, ``selection_table`` - or ``status`` with the reason nothing was fitted.
+        Poles in rotor frequencies, as ``[re, im]``.
     """
     G, S = frd.response, frd.std
     n_out, n_in, n_f = G.shape
@@ -235,7 +334,20 @@ def fit_common_denominator(frd: FRD, orders, *, input_index: int = 1, mask=None)
 def frd_distortion(meta: dict, model_cfg: dict):
     """The distortion of an FRD's operating point: from the metadata's measured distortion
     (:meth:`analysis.model.Distortion.from_run_row`, as processing writes it), else from the ``model.distortions``
-    entry it names (hand-made files); None if neither is there."""
+    entry it names (hand-made files); None if neither is there.
+
+    Parameters
+    ----------
+    meta : dict
+        The FRD's metadata (``distortion_magnitude`` and the run-sheet distortion columns, or ``distortion``).
+    model_cfg : dict
+        Section ``model`` of the validated config; its ``distortions`` are read.
+
+    Returns
+    -------
+    analysis.model.Distortion or None
+        The inlet distortion of the operating point.
+    """
     from analysis.model import Distortion
 
     if "distortion_magnitude" in meta:
@@ -256,13 +368,35 @@ def fit_campaign_frd(path, orders, model_cfg: dict, compressor_path: str, tolera
     whether the fit's own pole uncertainty (two standard errors) is within the tolerance, i.e. whether the
     data resolve the pole that finely at all (heavily damped modes close to another pole may not be).
     The model operating point is taken from the file's metadata (measured distortion, else the ``distortion``
-    name of the model config: :func:`frd_distortion`; ``mean_flow``); a set simulated on a rig variant is fitted and listed, not compared (its compressor is
-    not the design one).
+    name of the model config: :func:`frd_distortion`; ``mean_flow``); a set simulated on a rig variant is
+    fitted and listed, not compared (its compressor is not the design one).
+
+    Parameters
+    ----------
+    path : str or Path
+        FRD file (docs/frd-format.md) whose channels include harmonic 1.
+    orders : iterable of int
+        Candidate orders of the fits.
+    model_cfg : dict
+        Section ``model`` of the validated config (numerical settings and ``distortions``).
+    compressor_path : str or Path
+        Compressor file of the design model.
+    tolerance : float
+        Largest ``|identified - model|`` of the first-mode pole, rotor frequencies (the workflow passes
+        ``sysid.fit.pole_tolerance``).
 
     Returns
     -------
     (dict, dict)
-        The fit summaries and one table row.
+        The fit summaries (``metadata``, ``fits`` of :func:`fit_diagonal`, ``common_denominator`` of
+        :func:`fit_common_denominator`) and one row of table_sysid_campaign_g11 (operating point, both fits'
+        status, order, chi^2/dof, identified and model pole, distance, ``within_tolerance``,
+        ``resolved_to_tolerance``).
+
+    Raises
+    ------
+    ValueError
+        Harmonic 1 is not a channel of the file.
     """
     from analysis.rigdata.frd import read_frd
 
@@ -352,7 +486,9 @@ def paramid_from_frd(frd: FRD, compressor, harmonics=(0, 1, 2, 3), *, confidence
     compressor : analysis.model.Compressor
         Design compressor (nominal xi_0 and the fixed quantities of the operating point).
     harmonics : sequence of int
+        Harmonics ``n`` whose ``g_nn`` are fitted.
     confidence : float
+        Confidence level of the reported intervals (``sysid.paramid.confidence``).
 
     Returns
     -------
@@ -392,6 +528,24 @@ def paramid_report(est, truth: dict | None, data: dict):
     """Table (rows truth, xi_0, xi, std, CI, z, inside) and JSON summary of a parameter identification.
 
     ``z`` is ``(xi - truth) / std``; ``truth inside CI`` says whether the truth lies in the reported interval.
+
+    Parameters
+    ----------
+    est : analysis.sysid.paramid.ParameterEstimate
+        The identification.
+    truth : dict or None
+        ``{name: value}`` of the parameters of the compressor simulated; None: no truth rows.
+    data : dict
+        Description of the data used (source, operating point, points per harmonic), stored under ``data``.
+
+    Returns
+    -------
+    df : pandas.DataFrame
+        Table E.1 (:meth:`~analysis.sysid.paramid.ParameterEstimate.table`), with the rows ``z`` and
+        ``truth inside CI`` when ``truth`` is given.
+    summary : dict
+        ``xi0``, ``xi``, ``std``, ``ci``, ``confidence``, ``chi2``, ``dof``, ``chi2_per_dof``, ``success``,
+        ``message``, ``data``; with ``truth``, also ``truth``, ``z`` and ``truth_inside_ci``.
     """
     df = est.table(truth).astype(object)
     out = {

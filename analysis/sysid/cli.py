@@ -50,6 +50,13 @@ def _orders(text: str) -> list[int]:
 
 
 def add_parser(subparsers) -> None:
+    """Register the ``fit`` subcommand (its options, and :func:`run` as its handler).
+
+    Parameters
+    ----------
+    subparsers : argparse._SubParsersAction
+        The ``stallscope`` command's subparsers (``ArgumentParser.add_subparsers()``).
+    """
     p = subparsers.add_parser(
         "fit",
         help="fit a common-denominator rational model to frequency-response data (thesis App. D)",
@@ -177,6 +184,20 @@ def _measured_names(measured, rows, cols):
 
 
 def run(args) -> int:
+    """Fit the file's selected channels (one order, or order selection) and print or write the result.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed options of ``stallscope fit`` (``path``, ``order``/``orders``, ``channel``, ``real``,
+        ``strictly_proper``, ``improper``, ``criterion``, ``basis``, ``no_refine``, ``stable``, ``no_std``,
+        ``json``).
+
+    Returns
+    -------
+    int
+        Exit status 0 (problems are raised as ``ValueError`` with the file name).
+    """
     import io
 
     from analysis.rigdata.frd import read_frd

@@ -16,6 +16,20 @@ def basis_similarity(kind: str, degrees, n_grid: int = 400) -> np.ndarray:
     """Cosine of the angle between consecutive basis functions of degree j and j+1 on [0, 1] (uniform grid).
 
     Near 1 means the two functions are nearly parallel - the self-similarity of App. D.2.
+
+    Parameters
+    ----------
+    kind : {"monomial", "chebyshev"}
+        Standard powers ``x^j`` (Fig. D.1) or Chebyshev polynomials ``T_j(2x - 1)`` (Fig. D.2).
+    degrees : iterable of int
+        Degrees ``j`` of the first function of each pair.
+    n_grid : int
+        Number of grid points on [0, 1] (scaled frequency ``omega / omega_max``).
+
+    Returns
+    -------
+    ndarray, shape (len(degrees),)
+        The cosines, in [0, 1].
     """
     x = np.linspace(0, 1, n_grid)
     out = []
@@ -29,7 +43,22 @@ def basis_similarity(kind: str, degrees, n_grid: int = 400) -> np.ndarray:
 
 
 def basis_condition(kind: str, degrees, n_grid: int = 400) -> np.ndarray:
-    """2-norm condition number of the basis matrix ``[p_0(x_k) .. p_n(x_k)]`` on a uniform grid of [0, 1]."""
+    """2-norm condition number of the basis matrix ``[p_0(x_k) .. p_n(x_k)]`` on a uniform grid of [0, 1].
+
+    Parameters
+    ----------
+    kind : {"monomial", "chebyshev"}
+        Standard powers ``x^j`` or Chebyshev polynomials ``T_j(2x - 1)``.
+    degrees : iterable of int
+        Highest degrees ``n`` of the matrices.
+    n_grid : int
+        Number of grid points on [0, 1].
+
+    Returns
+    -------
+    ndarray, shape (len(degrees),)
+        Ratio of the largest to the smallest singular value of each matrix.
+    """
     x = np.linspace(0, 1, n_grid)
     out = []
     for n in degrees:
@@ -62,7 +91,19 @@ def _basis_figure(kind: str, max_degree: int):
 
 
 def fig_D_1(max_degree: int = 8):
-    """Self-similarity of the standard polynomials x^j on the scaled frequency range [0, 1] (Fig. D.1)."""
+    """Self-similarity of the standard polynomials x^j on the scaled frequency range [0, 1] (Fig. D.1).
+
+    Parameters
+    ----------
+    max_degree : int
+        Highest degree plotted in the left panel (``sysid.bases.max_degree``).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Left: ``x^j``, j = 1..max_degree; right: the cosine between consecutive monomials and Chebyshev
+        polynomials (:func:`basis_similarity`).
+    """
     fig, ax2 = _basis_figure("monomial", max_degree)
     deg = np.arange(1, 20)
     ax2.plot(deg, basis_similarity("monomial", deg), "o-", label="$x^j$ vs $x^{j+1}$")
@@ -81,9 +122,16 @@ def fig_D_2(max_degree: int = 8, conditioning: dict | None = None):
 
     Parameters
     ----------
+    max_degree : int
+        Highest degree plotted in the left panel (``sysid.bases.max_degree``).
     conditioning : dict, optional
         ``{basis: (orders, levy_condition, max_sk_condition)}`` measured by the workflow on a test system;
         plotted in a second panel beside the condition of the plain basis matrices on [0, 1].
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Left: ``T_j(2x - 1)``, j = 1..max_degree; right: condition numbers against the degree.
     """
     fig, ax2 = _basis_figure("chebyshev", max_degree)
     deg = np.arange(1, 21)
@@ -112,7 +160,14 @@ def fig_pole_zero(panels, *, radius: float = 3.0, title: str = ""):
         Each with ``title``, ``model_poles``, ``model_zeros``, ``fit_poles``, ``fit_zeros`` (complex arrays,
         rotor frequencies).
     radius : float
-        Half-width of the plotted region.
+        Half-width of the plotted region, rotor frequencies (the right edge is at ``radius / 3``).
+    title : str
+        Figure title (none if empty).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Up to two panels per row, model (grey) and identified (red) poles ``x`` and zeros ``o``.
     """
     n = len(panels)
     cols = min(n, 2)
@@ -152,9 +207,20 @@ def fig_E_1(omega, harmonics, measured, std, nominal, identified, *, title: str 
     ----------
     omega : ndarray, shape (n_freq,)
         Measurement frequencies (rotor frequencies).
+    harmonics : sequence of int
+        Harmonics ``n`` of the rows (``n_h`` of them).
     measured, std : ndarray, shape (n_h, n_freq)
+        Measured ``g_nn`` (complex, NaN where not measured) and its standard deviation (error bars; ``std``
+        may be None).
     nominal, identified : callable
         ``f(omega_dense) -> (n_h, n_dense)`` model transfer functions at xi_0 and xi.
+    title : str
+        Figure title (none if empty).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        One row per harmonic: magnitude (left) and phase in deg (right) against frequency in rotor frequencies.
     """
     n_h = len(harmonics)
     fig, axes = new_figure(n_h, 2, figsize=(10, 2.3 * n_h), squeeze=False, sharex=True)

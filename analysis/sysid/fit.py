@@ -119,7 +119,17 @@ class FitResult:
     criterion: str = "linear"
 
     def summary(self) -> dict:
-        """JSON-friendly summary: poles, residues, zeros per channel and fit diagnostics."""
+        """JSON-friendly summary: poles, residues, zeros per channel and fit diagnostics.
+
+        Returns
+        -------
+        dict
+            ``order``; ``poles``, ``pole_std``, ``residues``, ``feedthrough`` (complex numbers as ``[re, im]``,
+            rotor frequencies); ``zeros`` per channel ``"output,input"``; the diagnostics ``cost``, ``chi2``,
+            ``dof``, ``chi2_per_dof``, ``rms_relative``, ``sk_iterations``, ``sk_converged``, ``refined``,
+            ``nls_message``, ``basis``, ``criterion``, ``stability_changes`` (pairs ``[old, new]``) and
+            ``messages``.
+        """
         m = self.model
         n_out, n_in = m.shape
         zeros = {f"{o},{i}": _c(m.zeros(o, i)) for o in range(n_out) for i in range(n_in)}
@@ -156,6 +166,38 @@ def prepare_data(frequency, response, *, weights=None, std=None, real=False):
 
     ``W`` is the per-point residual weight of shape (n_out, n_in, n_freq): ``sqrt(2)/std`` when ``std`` is
     given (so that the weighted linear residual is chi^2-normalised), else ``weights`` (default 1).
+
+    Parameters
+    ----------
+    frequency : array_like, shape (n_freq,)
+        Frequencies ``omega``, rotor frequencies, strictly increasing (non-negative if ``real``).
+    response : array_like, shape (n_freq,), (n_out, n_freq) or (n_out, n_in, n_freq), complex
+        Measured ``g(i omega)``.
+    weights : array_like, optional, broadcastable to the response
+        Positive per-point residual weights; exclusive with ``std``.
+    std : array_like, optional, broadcastable to the response
+        Standard deviation of the complex estimate (units of the response).
+    real : bool
+        The data are of a real system (only non-negative frequencies allowed; the negative half is mirrored).
+
+    Returns
+    -------
+    omega : ndarray, shape (n_freq,)
+        The frequencies, rotor frequencies.
+    g : ndarray, shape (n_out, n_in, n_freq), complex
+        The response.
+    W : ndarray, shape (n_out, n_in, n_freq)
+        Residual weights.
+    siso : bool
+        ``response`` was 1-D.
+    has_std : bool
+        ``std`` was given (chi^2 diagnostics apply).
+
+    Raises
+    ------
+    ValueError
+        Invalid data (see :mod:`analysis.sysid._validate`), both ``weights`` and ``std``, or negative
+        frequencies with ``real``.
     """
     w = V.frequency_vector(frequency, "frequency")
     g, siso = V.response_array(response, w.size, "response")
@@ -172,7 +214,25 @@ def prepare_data(frequency, response, *, weights=None, std=None, real=False):
 
 
 def n_parameters(order: int, n_out: int, n_in: int, *, proper: bool = True, real: bool = False) -> int:
-    """Real parameters of a pole-residue model: poles, residues and (if ``proper``) feedthrough."""
+    """Real parameters of a pole-residue model: poles, residues and (if ``proper``) feedthrough.
+
+    Parameters
+    ----------
+    order : int
+        Number of poles.
+    n_out, n_in : int
+        Outputs and inputs (``m = n_out * n_in`` channels of residues and feedthrough).
+    proper : bool
+        With a feedthrough term.
+    real : bool
+        Real (conjugate-symmetric) model: a conjugate pair of poles and its residues carry the real and
+        imaginary parts of one of them, so ``k`` real parameters instead of ``2 k`` for complex coefficients.
+
+    Returns
+    -------
+    int
+        ``k = order (1 + m) + m`` (without the last ``m`` if not ``proper``); ``2 k`` unless ``real``.
+    """
     m = n_out * n_in
     k = order * (1 + m) + (m if proper else 0)
     return k if real else 2 * k

@@ -29,6 +29,18 @@ def lstsq(A, B):
     machine epsilon is used instead - the solver of ``scipy.linalg.lstsq(..., lapack_driver="gelsy")``.
     Both are called directly (these systems are small, so wrapper overhead matters). ``A`` and ``B`` may be
     overwritten.
+
+    Parameters
+    ----------
+    A : ndarray, shape (M, n), real or complex
+        Coefficient matrix, ``M >= n`` (a weighted partial-fraction or SK system).
+    B : ndarray, shape (M,) or (M, k)
+        Right-hand side(s).
+
+    Returns
+    -------
+    ndarray, shape (n,) or (n, k)
+        The least-squares solution ``X`` (the shape of ``B`` with ``n`` rows).
     """
     m, n = A.shape
     vec = B.ndim == 1
@@ -62,7 +74,20 @@ def lstsq(A, B):
 
 
 def lstsq_gelsy(A, B):
-    """``gelsy`` least squares with rank tolerance machine epsilon (``A``, ``B`` overwritten, 2-D)."""
+    """``gelsy`` least squares with rank tolerance machine epsilon (``A``, ``B`` overwritten, 2-D).
+
+    Parameters
+    ----------
+    A : ndarray, shape (M, n), Fortran order, float or complex
+        Coefficient matrix (may be rank-deficient).
+    B : ndarray, shape (M, k), Fortran order, same dtype
+        Right-hand sides.
+
+    Returns
+    -------
+    ndarray, shape (n, k)
+        The minimum-norm least-squares solution on the numerical rank.
+    """
     m, n = A.shape
     nrhs = B.shape[1]
     cplx = np.iscomplexobj(A)
@@ -84,7 +109,20 @@ _EPS = float(np.finfo(float).eps)
 
 
 def unpermute(x, perm):
-    """Inverse of the column permutation ``perm``: ``y[perm] = x`` (``x`` shape (n,))."""
+    """Inverse of the column permutation ``perm``: ``y[perm] = x`` (``x`` shape (n,)).
+
+    Parameters
+    ----------
+    x : ndarray, shape (n,)
+        Values in the permuted order (a solution of :func:`qr_blocks`' system).
+    perm : ndarray of int, shape (n,)
+        The permutation (original column index of each permuted position).
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        ``x`` in the original order.
+    """
     y = np.empty_like(x)
     y[perm] = x
     return y
@@ -96,6 +134,20 @@ def householder(A, C):
     ``Q`` is never formed: LAPACK ``geqrf`` factorises and ``ormqr`` applies the reflectors to ``C``
     (shape (m, k), also overwritten), whose rows beyond ``n = A.shape[1]`` are the part of ``C`` orthogonal
     to the range of ``A``, in an orthonormal basis.
+
+    Parameters
+    ----------
+    A : ndarray, shape (m, n), float, Fortran order
+        Matrix to factorise (overwritten).
+    C : ndarray, shape (m, k), float, Fortran order
+        Columns to transform (overwritten).
+
+    Returns
+    -------
+    R : ndarray, shape (min(m, n), n)
+        Upper-triangular factor.
+    QtC : ndarray, shape (m, k)
+        ``Q_full^T C``.
     """
     n = A.shape[1]
     qr, tau, _, info = scipy.linalg.lapack.dgeqrf(A, lwork=max(64 * n, 1), overwrite_a=True)
@@ -117,7 +169,18 @@ def _upper(n):
 
 
 def r_factor(A):
-    """Upper-triangular factor ``R`` (``min(m, n)`` rows) of the Householder QR of the real ``A`` (``geqrf``)."""
+    """Upper-triangular factor ``R`` (``min(m, n)`` rows) of the Householder QR of the real ``A`` (``geqrf``).
+
+    Parameters
+    ----------
+    A : ndarray, shape (m, n), float
+        Matrix to factorise (not overwritten).
+
+    Returns
+    -------
+    ndarray, shape (min(m, n), n)
+        The triangular factor ``R`` (``A = Q R``).
+    """
     n = A.shape[1]
     qr, _, _, info = scipy.linalg.lapack.dgeqrf(A, lwork=max(64 * n, 1))
     if info != 0:  # pragma: no cover - LAPACK argument errors only
@@ -127,7 +190,27 @@ def r_factor(A):
 
 
 def svd(A):
-    """Thin SVD ``U, S, Vh`` of a small real matrix by LAPACK ``gesdd`` (as numpy.linalg.svd, less overhead)."""
+    """Thin SVD ``U, S, Vh`` of a small real matrix by LAPACK ``gesdd`` (as numpy.linalg.svd, less overhead).
+
+    Parameters
+    ----------
+    A : ndarray, shape (m, n), float
+        Matrix to decompose (overwritten).
+
+    Returns
+    -------
+    U : ndarray, shape (m, k)
+        Left singular vectors, ``k = min(m, n)``.
+    S : ndarray, shape (k,)
+        Singular values, descending.
+    Vh : ndarray, shape (k, n)
+        Right singular vectors (rows).
+
+    Raises
+    ------
+    numpy.linalg.LinAlgError
+        The SVD did not converge.
+    """
     u, s, vt, info = scipy.linalg.lapack.dgesdd(A, compute_uv=1, full_matrices=0, overwrite_a=1)
     if info != 0:
         raise np.linalg.LinAlgError(f"SVD did not converge (gesdd info {info})")
@@ -145,6 +228,25 @@ def qr_blocks(Js, r, blocks):
     and the residual gives their coupling rows and, below them, the shared columns reduced to the
     orthogonal complement of the block (in an orthonormal basis). The stack of the reduced parts is
     factorised last: an exact QR of the permuted ``Js`` at a fraction of the work.
+
+    Parameters
+    ----------
+    Js : ndarray, shape (n_rows, nt), float
+        Scaled Jacobian of the refinement residual (overwritten).
+    r : ndarray, shape (n_rows,), float
+        The residual.
+    blocks : tuple or None
+        ``(shared, [(rows_c, cols_c), ...])`` as above (index arrays), or None for a plain QR of ``Js``.
+
+    Returns
+    -------
+    R : ndarray, shape (nt, nt)
+        Upper-triangular factor of the permuted ``Js``.
+    qtr : ndarray, shape (nt,)
+        The first ``nt`` entries of ``Q^T r``.
+    perm : ndarray of int, shape (nt,), or None
+        Column order of ``R`` (channel blocks, then the shared columns; :func:`unpermute` undoes it);
+        None without ``blocks`` (no permutation).
     """
     if blocks is None:  # (Js is overwritten)
         nt = Js.shape[1]

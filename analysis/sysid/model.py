@@ -67,7 +67,19 @@ class RationalModel:
         return tuple(self.residues.shape[1:])
 
     def is_conjugate_symmetric(self, rtol: float = 1e-8) -> bool:
-        """True if ``G(conj s) = conj G(s)`` (an ordinary real system): poles and residues in conjugate pairs."""
+        """True if ``G(conj s) = conj G(s)`` (an ordinary real system): poles and residues in conjugate pairs.
+
+        Parameters
+        ----------
+        rtol : float
+            Relative tolerance on the pairing of poles (of ``max |p|``), residues (of ``max |R|``) and on the
+            imaginary part of the feedthrough.
+
+        Returns
+        -------
+        bool
+            Real feedthrough and every pole paired with a conjugate whose residue is the conjugate one.
+        """
         p, R = self.poles, self.residues
         if not np.allclose(self.feedthrough.imag, 0, atol=rtol * max(1.0, np.abs(self.feedthrough).max(initial=0))):
             return False
@@ -107,7 +119,18 @@ class RationalModel:
         return G
 
     def frequency_response(self, omega) -> np.ndarray:
-        """``G(i*omega)``, shape (n_out, n_in, n_freq); ``omega`` in rotor frequencies (may be negative)."""
+        """``G(i*omega)``, shape (n_out, n_in, n_freq); ``omega`` in rotor frequencies (may be negative).
+
+        Parameters
+        ----------
+        omega : array_like, shape (n_freq,)
+            Frequencies, rotor frequencies; negative ones for counter-rotating waves of a complex harmonic.
+
+        Returns
+        -------
+        ndarray, shape (n_out, n_in, n_freq), complex
+            The model's frequency response (with the known dynamics).
+        """
         return self.evaluate(1j * np.asarray(omega, dtype=float))
 
     # ------------------------------------------------------------------ modal data
@@ -117,6 +140,20 @@ class RationalModel:
         Each residue matrix is factored ``R_j = C_j B_j`` by SVD, keeping singular values above
         ``rtol * max|R|``; the state dimension is the sum of the residue ranks (the McMillan degree
         when the poles are distinct). Known dynamics are not included.
+
+        Parameters
+        ----------
+        rtol : float
+            Relative singular-value threshold of the residue ranks.
+
+        Returns
+        -------
+        A : ndarray, shape (n_x, n_x), complex
+            Diagonal, the poles repeated by their residue rank (``n_x`` the sum of the ranks).
+        B : ndarray, shape (n_x, n_in), complex
+        C : ndarray, shape (n_out, n_x), complex
+        D : ndarray, shape (n_out, n_in), complex
+            A copy of the feedthrough.
         """
         blocks_B, blocks_C, eig = [], [], []
         scale = max(np.abs(self.residues).max(initial=0.0), 1e-300)
@@ -138,9 +175,21 @@ class RationalModel:
         Computed as the finite generalized eigenvalues of the system pencil of the modal realization,
         ``[[A - sI, B], [C, D]]`` (no polynomial is formed). For a SISO model the arguments may be omitted.
 
+        Parameters
+        ----------
+        output, input : int or None
+            Channel indices (0-based; harmonic positions of the FRD, not harmonic numbers); both None for the
+            transmission zeros of a square model.
+
         Returns
         -------
         ndarray, shape (n_zeros,), complex
+            Finite zeros (modulus below 1e8 times the largest pole modulus), rotor frequencies, sorted.
+
+        Raises
+        ------
+        ValueError
+            Only one index given, an index out of range, or no channel for a non-square model.
         """
         A, B, C, D = self.modal_realization()
         n_out, n_in = self.shape
@@ -166,11 +215,23 @@ class RationalModel:
         return np.sort_complex(w[np.abs(w) < big])
 
     def stable(self) -> bool:
-        """True if every pole has a negative real part."""
+        """True if every pole has a negative real part.
+
+        Returns
+        -------
+        bool
+            Every pole decays (``Re p < 0``).
+        """
         return bool(np.all(self.poles.real < 0))
 
     def to_dict(self) -> dict:
-        """JSON-friendly dictionary (complex numbers as ``[re, im]``)."""
+        """JSON-friendly dictionary (complex numbers as ``[re, im]``).
+
+        Returns
+        -------
+        dict
+            ``poles`` (n, 2), ``residues`` (n, n_out, n_in, 2) and ``feedthrough`` (n_out, n_in, 2) as nested lists.
+        """
 
         def c(a):
             a = np.asarray(a)

@@ -146,10 +146,34 @@ class ParameterEstimate:
     free: tuple = field(default_factory=tuple)
 
     def as_dict(self, which: str = "xi") -> dict:
+        """The parameters as ``{name: value}``.
+
+        Parameters
+        ----------
+        which : {"xi", "xi0", "std"}
+            The attribute to read: the identified parameters, the nominal ones or their standard errors.
+
+        Returns
+        -------
+        dict
+            ``{name: float}`` in the order of :attr:`names` (nondimensional, table E.1's parameters).
+        """
         return dict(zip(self.names, getattr(self, which)))
 
     def table(self, truth: dict | None = None):
-        """``pandas.DataFrame`` with rows xi_0, xi, std, CI low/high (and truth if given), one column per parameter."""
+        """``pandas.DataFrame`` with rows xi_0, xi, std, CI low/high (and truth if given), one column per parameter.
+
+        Parameters
+        ----------
+        truth : dict or None
+            ``{name: value}`` of the parameters of the compressor actually simulated; a first row ``truth``.
+
+        Returns
+        -------
+        pandas.DataFrame
+            Column ``row`` (``truth``, ``xi_0``, ``xi``, ``std``, ``ci_low``, ``ci_high``), then one column per
+            parameter, labelled as in table E.1 (:data:`LABELS`).
+        """
         import pandas as pd
 
         rows = {"xi_0": self.xi0, "xi": self.xi, "std": self.std, "ci_low": self.ci[:, 0], "ci_high": self.ci[:, 1]}

@@ -116,7 +116,18 @@ class FitProblem:
         return float(np.sum(np.abs(self.W_crit * (self.Gc if self.criterion == "linear" else 1.0)) ** 2)) * 1e-26
 
     def cost(self, poles, R, D) -> float:
-        """True criterion ``sum |r|^2`` on all (mirrored) points; ``poles`` (n,), ``R`` (n, m), ``D`` (m,)."""
+        """True criterion ``sum |r|^2`` on all (mirrored) points (Eq. D.5, or Eq. D.6 for the log criterion).
+
+        Parameters
+        ----------
+        poles, R, D : ndarray, complex
+            Poles ``(n,)`` (scaled), residues ``(n, m)`` and feedthrough ``(m,)`` of the model.
+
+        Returns
+        -------
+        float
+            The criterion (chi^2 when the weights come from ``std``).
+        """
         par = PoleResidueParameters(poles, self.m, self.proper, False)
         r, _ = residual_and_jacobian(
             self.z, self.Gc, self.W_crit, par, par.theta_from(poles, R, D), self.criterion, want_jac=False
@@ -124,7 +135,18 @@ class FitProblem:
         return float(r @ r)
 
     def half_cost(self, poles, R, D) -> float:
-        """True criterion on the non-negative half (real systems; equals :meth:`cost` for symmetric models)."""
+        """True criterion on the non-negative half (real systems; equals :meth:`cost` for symmetric models).
+
+        Parameters
+        ----------
+        poles, R, D : ndarray, complex
+            As in :meth:`cost`.
+
+        Returns
+        -------
+        float
+            ``sum |r|^2`` over :attr:`zn` with each point's full weight (a non-finite log residual counts 1e300).
+        """
         Hm = model_values(self.zn, poles, R, D)
         if self.criterion == "linear":
             e = self.Wn * (Hm - self.Gn)
@@ -135,7 +157,18 @@ class FitProblem:
         return float(np.sum(e.real**2 + e.imag**2))
 
     def sk_cost(self, poles, R, D) -> float:
-        """The criterion in the coordinates of the SK iteration (half data if :attr:`half_sk`)."""
+        """The criterion in the coordinates of the SK iteration (half data if :attr:`half_sk`).
+
+        Parameters
+        ----------
+        poles, R, D : ndarray, complex
+            As in :meth:`cost` (the residues of the half-data solve if :attr:`half_sk`).
+
+        Returns
+        -------
+        float
+            :meth:`half_cost` or :meth:`cost`.
+        """
         return self.half_cost(poles, R, D) if self.half_sk else self.cost(poles, R, D)
 
 

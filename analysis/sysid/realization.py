@@ -63,11 +63,28 @@ class StateSpaceModel:
         )
 
     def poles(self) -> np.ndarray:
-        """Eigenvalues of ``A`` (rotor frequencies)."""
+        """Eigenvalues of ``A`` (rotor frequencies).
+
+        Returns
+        -------
+        ndarray, shape (n,), complex
+            The poles of the realization.
+        """
         return np.linalg.eigvals(self.A)
 
     def frequency_response(self, omega) -> np.ndarray:
-        """``C (i omega I - A)^{-1} B + D``, shape (n_out, n_in, n_freq)."""
+        """``C (i omega I - A)^{-1} B + D``, shape (n_out, n_in, n_freq).
+
+        Parameters
+        ----------
+        omega : array_like, shape (n_freq,)
+            Frequencies, rotor frequencies (may be negative).
+
+        Returns
+        -------
+        ndarray, shape (n_out, n_in, n_freq), complex
+            The frequency response (through the eigendecomposition of ``A``).
+        """
         omega = np.atleast_1d(np.asarray(omega, float))
         w, V_ = np.linalg.eig(self.A)
         Bm = np.linalg.solve(V_, self.B)
@@ -78,7 +95,18 @@ class StateSpaceModel:
         return out
 
     def to_control(self):
-        """``control.StateSpace`` of a real system; ``ValueError`` for complex matrices."""
+        """``control.StateSpace`` of a real system; ``ValueError`` for complex matrices.
+
+        Returns
+        -------
+        control.StateSpace
+            The continuous-time system with the real parts of ``A, B, C, D``.
+
+        Raises
+        ------
+        ValueError
+            A complex matrix (a complex-harmonic transfer function).
+        """
         if not self.is_real:
             raise ValueError(
                 "to_control: expected real state-space matrices (an ordinary real system), got complex "
@@ -94,6 +122,15 @@ def markov_parameters_discrete(model: RationalModel, w0: float, k: int) -> tuple
 
     ``R/(s - p)`` becomes ``R/(w0 - p) + R (1 + z_p)/(w0 - p) / (z - z_p)`` with ``z_p = (w0 + p)/(w0 - p)``,
     so ``h_0 = D + sum R/(w0 - p)`` and ``h_k = sum R (1 + z_p)/(w0 - p) z_p^(k-1)``.
+
+    Parameters
+    ----------
+    model : RationalModel
+        The model (known dynamics ignored).
+    w0 : float
+        Bilinear-transform frequency, rotor frequencies.
+    k : int
+        Number of Markov parameters after ``h_0``.
 
     Returns
     -------

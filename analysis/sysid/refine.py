@@ -112,7 +112,16 @@ class PoleResidueParameters:
 
         Every column of ``M`` has at most two entries (+-1) in ``v``; a ``v`` entry is the real or the
         imaginary part of a pole, residue or feedthrough, whose complex derivative is the base column times
-        1 or i. Returns index/coefficient arrays for the pole, residue and feedthrough columns.
+        1 or i.
+
+        Returns
+        -------
+        poles, residues, feedthrough : tuple of ndarray
+            For the theta columns of each kind: ``(t, idx, chan, coef, idx2, coef2)`` - the column indices, the
+            pole/residue index and channel of the first ``v`` entry, its complex coefficient (+-1 or +-i), and
+            the index and coefficient of the second entry (coefficient 0 if there is none).
+        nt : int
+            Number of theta columns.
         """
         if getattr(self, "_js", None) is not None:
             return self._js
@@ -146,6 +155,17 @@ class PoleResidueParameters:
 
         Residual rows ``(k, c)`` (real parts, then imaginary parts) of channel ``c`` depend on the poles and
         on that channel's residues and feedthrough only.
+
+        Parameters
+        ----------
+        n_freq : int
+            Number of data points ``N`` of the residual.
+
+        Returns
+        -------
+        tuple or None
+            ``(shared, [(rows_c, cols_c), ...])`` for :func:`analysis.sysid.kernels.qr_blocks`: the pole columns,
+            and for each channel its residual rows and its residue and feedthrough columns; None for ``m = 1``.
         """
         m = self.m
         if m == 1:
@@ -159,9 +179,33 @@ class PoleResidueParameters:
         return tp, parts
 
     def v_from(self, poles, R, D):
+        """Full real vector ``v = [Re p, Im p, Re R, Im R, Re D, Im D]`` of a model.
+
+        Parameters
+        ----------
+        poles, R, D : ndarray, complex
+            The model in the fitter's coordinates: poles ``(n,)``, residues ``(n, m)``, feedthrough ``(m,)``.
+
+        Returns
+        -------
+        ndarray, shape (nv,), float
+            ``nv = 2 n + 2 n m + 2 m``.
+        """
         return np.concatenate([poles.real, poles.imag, R.real.ravel(), R.imag.ravel(), D.real, D.imag])
 
     def theta_from(self, poles, R, D):
+        """Parameter vector ``theta`` of a model: the least-squares solution of ``M theta = v``.
+
+        Parameters
+        ----------
+        poles, R, D : ndarray, complex
+            As in :meth:`v_from`.
+
+        Returns
+        -------
+        ndarray, shape (nt,), float
+            ``v`` itself for a complex proper model; for a real model the conjugate-pair average.
+        """
         v = self.v_from(poles, R, D)
         if self.M is None:
             return v
@@ -170,10 +214,33 @@ class PoleResidueParameters:
         return np.linalg.lstsq(self.M, v, rcond=None)[0]
 
     def bounded(self, theta) -> bool:
-        """True if every pole of ``theta`` is within :data:`POLE_BOUND` (the admissible set of the refinement)."""
+        """True if every pole of ``theta`` is within :data:`POLE_BOUND` (the admissible set of the refinement).
+
+        Parameters
+        ----------
+        theta : ndarray, shape (nt,)
+            Parameters of a candidate refinement step.
+
+        Returns
+        -------
+        bool
+            Every ``|p| <= POLE_BOUND`` (scaled Laplace variable).
+        """
         return bool(np.all(np.abs(self.unpack(theta)[0]) <= POLE_BOUND))
 
     def unpack(self, theta):
+        """Poles, residues and feedthrough of ``theta`` (``v = M theta``).
+
+        Parameters
+        ----------
+        theta : ndarray, shape (nt,)
+            Parameter vector.
+
+        Returns
+        -------
+        poles, R, D : ndarray, complex
+            Poles ``(n,)`` (scaled), residues ``(n, m)`` and feedthrough ``(m,)`` of the model.
+        """
         v = theta if self.M is None else self.M @ theta
         n, m = self.n, self.m
         p = v[:n] + 1j * v[n : 2 * n]
@@ -189,6 +256,18 @@ def pair_conjugates(poles, rtol=1e-3):
 
     Poles are visited in order of decreasing ``|Im p| / |p|``; each one is paired with the nearest
     unvisited pole to its conjugate (relative distance below ``rtol``, opposite sign of imaginary part).
+
+    Parameters
+    ----------
+    poles : ndarray, shape (n,), complex
+        Poles (any scaling).
+    rtol : float
+        Largest distance ``|p_k - conj(p_j)| / |p_j|`` of a pair.
+
+    Returns
+    -------
+    list of tuple of int
+        Index pairs ``(j, k)`` of conjugates and singletons ``(j,)`` (real or unpaired poles); each index once.
     """
     n = poles.size
     scale = np.maximum(np.abs(poles), 1e-300)
@@ -222,7 +301,20 @@ def pair_conjugates(poles, rtol=1e-3):
 
 def symmetrize(poles, groups):
     """Poles made exactly conjugate-symmetric: pairs ``(j, k)`` of :func:`pair_conjugates` replaced by
-    the mean of ``p_j`` and ``conj(p_k)`` and its conjugate, singletons by their real part (shape kept)."""
+    the mean of ``p_j`` and ``conj(p_k)`` and its conjugate, singletons by their real part (shape kept).
+
+    Parameters
+    ----------
+    poles : ndarray, shape (n,), complex
+        Poles, nearly conjugate-symmetric.
+    groups : list of tuple of int
+        Pairs and singletons of :func:`pair_conjugates`.
+
+    Returns
+    -------
+    ndarray, shape (n,), complex
+        A copy with exactly conjugate pairs and real singletons.
+    """
     p = poles.copy()
     for g in groups:
         if len(g) == 1:

@@ -19,7 +19,26 @@ __all__ = ["residues_complex", "residues_real", "conjugate_pairs_exact", "model_
 
 
 def residues_complex(z, G, W, poles, proper):
-    """Residues (n, m) and feedthrough (m,) for fixed poles, weighted linear LS per channel."""
+    """Residues (n, m) and feedthrough (m,) for fixed poles, weighted linear LS per channel.
+
+    Parameters
+    ----------
+    z : ndarray, shape (N,), complex
+        Scaled Laplace variable of the data points.
+    G, W : ndarray, shape (N, m)
+        Data (complex) and residual weights (positive) of the ``m`` channels.
+    poles : ndarray, shape (n,), complex
+        Fixed poles, scaled.
+    proper : bool
+        Fit a feedthrough ``D`` too (else ``D = 0``).
+
+    Returns
+    -------
+    R : ndarray, shape (n, m), complex
+        Residues.
+    D : ndarray, shape (m,), complex
+        Feedthrough (zeros if not ``proper``).
+    """
     N, m = G.shape
     C = 1.0 / (z[:, None] - poles[None, :])
     if proper:
@@ -39,6 +58,11 @@ def residues_complex(z, G, W, poles, proper):
 
 def conjugate_pairs_exact(poles):
     """Conjugate structure of an exactly conjugate-symmetric pole set (eigenvalues of a real matrix).
+
+    Parameters
+    ----------
+    poles : ndarray, shape (n,), complex
+        The poles (scaled Laplace variable).
 
     Returns
     -------
@@ -67,6 +91,27 @@ def residues_real(z, G, W, poles, proper, pairs):
 
     Weighted linear LS on the non-negative half of the data with real coefficients (stacked real and
     imaginary parts): the same solution as the complex LS on the mirrored data, at a quarter of the work.
+
+    Parameters
+    ----------
+    z : ndarray, shape (N,), complex
+        Scaled Laplace variable of the non-negative half of the data (``z = i x``, ``x >= 0``).
+    G, W : ndarray, shape (N, m)
+        Data (complex) and residual weights (positive) on that half.
+    poles : ndarray, shape (n,), complex
+        Conjugate-symmetric poles, scaled.
+    proper : bool
+        Fit a (real) feedthrough ``D`` too.
+    pairs : tuple of ndarray
+        ``(ir, ip, partner)`` of :func:`conjugate_pairs_exact`: indices of the real poles, of the poles with
+        positive imaginary part and of their partners.
+
+    Returns
+    -------
+    R : ndarray, shape (n, m), complex
+        Residues, conjugate for conjugate poles.
+    D : ndarray, shape (m,), complex
+        Feedthrough (real values; zeros if not ``proper``).
     """
     ir, ip, partner = pairs
     N, m = G.shape
@@ -110,5 +155,18 @@ def residues_real(z, G, W, poles, proper, pairs):
 
 
 def model_values(z, poles, R, D):
-    """Model values ``G(z) = sum_j R_j / (z - p_j) + D``, shape (N, m), at the nodes ``z`` (N,)."""
+    """Model values ``G(z) = sum_j R_j / (z - p_j) + D``, shape (N, m), at the nodes ``z`` (N,).
+
+    Parameters
+    ----------
+    z : ndarray, shape (N,), complex
+        Nodes (scaled Laplace variable).
+    poles, R, D : ndarray, complex
+        Poles ``(n,)`` (scaled), residues ``(n, m)`` and feedthrough ``(m,)`` of the model.
+
+    Returns
+    -------
+    ndarray, shape (N, m), complex
+        ``G`` of each channel at the nodes.
+    """
     return (1.0 / (z[:, None] - poles[None, :])) @ R + D[None, :]

@@ -85,6 +85,11 @@ def max_supported_order(n_train: int, n_out: int = 1, n_in: int = 1, *, proper: 
         Channels fitted with the common denominator.
     proper, real : bool
         As in :func:`analysis.sysid.fit.fit_frd`.
+
+    Returns
+    -------
+    int
+        The largest such order ``n >= 0``.
     """
     n, m = 0, n_out * n_in
     while n + 1 < n_train and n_parameters(n + 1, n_out, n_in, proper=proper, real=real) <= n_train * m:

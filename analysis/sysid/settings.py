@@ -69,6 +69,18 @@ class FitSettings:
     def from_options(cls, settings: "FitSettings | None" = None, **options) -> "FitSettings":
         """``settings`` (default: the defaults) with the keyword ``options`` replacing its fields.
 
+        Parameters
+        ----------
+        settings : FitSettings or None
+            The settings to start from; None for ``FitSettings()``.
+        **options
+            Field values replacing those of ``settings`` (``proper``, ``basis``, ``criterion``, ``real``, ...).
+
+        Returns
+        -------
+        FitSettings
+            ``settings`` itself without options, else a new instance (the choices validated again).
+
         Raises
         ------
         TypeError

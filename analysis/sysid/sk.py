@@ -95,7 +95,23 @@ def starting_poles(x: np.ndarray, order: int, real: bool) -> np.ndarray:
 
 def first_poles(problem: FitProblem, order: int, settings: FitSettings, initial_poles=None) -> np.ndarray | None:
     """Poles of the first SK weight, scaled: ``initial_poles / scale``, the :func:`starting_poles`, or
-    None for Levy's ``a_0 = 1`` (``start="levy"``).
+    None for Levy's ``a_0 = 1`` (``start="levy"``, Eq. D.2).
+
+    Parameters
+    ----------
+    problem : FitProblem
+        The scaled data (:func:`analysis.sysid.problem.build_problem`); its ``scale`` and ``wz`` are read.
+    order : int
+        Number of poles.
+    settings : FitSettings
+        Its ``start`` (``"poles"`` or ``"levy"``) and ``real`` are read.
+    initial_poles : array_like, shape (order,), complex, optional
+        Poles given by the caller, rotor frequencies (not scaled).
+
+    Returns
+    -------
+    ndarray, shape (order,), complex, or None
+        Scaled poles defining the first SK weight ``1/|a_0|`` (Eq. D.4), or None for ``a_0 = 1``.
 
     Raises
     ------

@@ -53,6 +53,8 @@ def sysid_bases(job) -> None:
     ----------
     job : Snakemake job or :class:`analysis.stepscript.StepJob`
         The inputs, outputs and params of rule ``sysid_bases`` (``workflow/rules/sysid.smk``).
+        ``params.bases`` is the validated ``sysid.bases`` (``orders``, ``seed``, ``decades``, ``max_degree``);
+        outputs ``d1``, ``d2`` (figures) and ``data`` (basis_conditioning.csv).
     """
     cfg = job.params.bases
     orders = cfg.get("orders", [2, 4, 6, 8, 10, 12, 14, 16])
@@ -75,6 +77,7 @@ def sysid_fit(job) -> None:
     ----------
     job : Snakemake job or :class:`analysis.stepscript.StepJob`
         The inputs, outputs and params of rule ``sysid_fit`` (``workflow/rules/sysid.smk``).
+        ``params.fit`` is ``sysid.fit`` (``orders``: the inclusive range of candidate orders).
     """
     lo, hi = job.params.fit["orders"]
     frd = read_frd(job.input[0])
@@ -92,6 +95,8 @@ def sysid_fit_campaign(job) -> None:
     ----------
     job : Snakemake job or :class:`analysis.stepscript.StepJob`
         The inputs, outputs and params of rule ``sysid_fit_campaign`` (``workflow/rules/sysid.smk``).
+        ``params.fit`` is ``sysid.fit`` (``orders``, ``pole_tolerance`` in rotor frequencies), ``params.model``
+        the model section's numerical settings and ``distortions``.
     """
     P = job.params
     lo, hi = P.fit["orders"]
@@ -145,6 +150,9 @@ def sysid_model_frd(job) -> None:
     ----------
     job : Snakemake job or :class:`analysis.stepscript.StepJob`
         The inputs, outputs and params of rule ``sysid_model_frd`` (``workflow/rules/sysid.smk``).
+        ``params.synthetic`` is ``sysid.synthetic`` (``points``, ``frequency_range``, ``n_frequencies``,
+        ``harmonics``, ``noise_rel``, ``noise_floor``, ``seed``), ``params.model`` the model section;
+        ``wildcards.point`` names the operating point.
     """
     cfg, syn = job.params.model, job.params.synthetic
     point = job.wildcards.point
@@ -188,6 +196,7 @@ def sysid_paramid(job) -> None:
     ----------
     job : Snakemake job or :class:`analysis.stepscript.StepJob`
         The inputs, outputs and params of rule ``sysid_paramid`` (``workflow/rules/sysid.smk``).
+        ``params.paramid`` is the validated ``sysid.paramid`` (``harmonics``, ``confidence``).
     """
     pc = job.params.paramid
     frd = read_frd(job.input.frd)
@@ -234,6 +243,9 @@ def sysid_paramid_model(job, variant_compressor) -> None:
     ----------
     job : Snakemake job or :class:`analysis.stepscript.StepJob`
         The inputs, outputs and params of rule ``sysid_paramid_model`` (``workflow/rules/sysid.smk``).
+        ``params.paramid`` is the validated ``sysid.paramid`` (``mean_flow``, ``harmonics``,
+        ``frequency_range``, ``n_frequencies``, ``noise_rel``, ``seed``, ``confidence``, ``rig_variant``),
+        ``params.variant`` the rig variant's entry of ``simulation.rig_variants``.
     variant_compressor : callable
         ``variant_compressor(compressor, variants, name)`` -> the "true" compressor of a rig variant
         (:func:`analysis.rig.variants.variant_compressor`; passed in: sysid does not import the simulator).
@@ -290,6 +302,8 @@ def sysid_pole_zero(job) -> None:
     ----------
     job : Snakemake job or :class:`analysis.stepscript.StepJob`
         The inputs, outputs and params of rule ``sysid_pole_zero`` (``workflow/rules/sysid.smk``).
+        ``params.figure`` is the validated ``sysid.figure_4_22`` (``point``, ``radius`` in rotor
+        frequencies), ``params.fit`` is ``sysid.fit`` (``pole_tolerance``).
     """
     P = job.params
     tol = P.fit["pole_tolerance"]
@@ -364,6 +378,8 @@ def sysid_pole_zero_campaign(job) -> None:
     ----------
     job : Snakemake job or :class:`analysis.stepscript.StepJob`
         The inputs, outputs and params of rule ``sysid_pole_zero_campaign`` (``workflow/rules/sysid.smk``).
+        ``params.figure`` is the validated ``sysid.figure_4_22`` (``radius``), ``params.opset`` the
+        operating-point set shown, ``params.model`` the model section.
     """
     P = job.params
     radius = P.figure.get("radius", 3.0)

@@ -32,6 +32,30 @@ def random_system(
     and ``n_real_poles`` real poles. ``unstable_pairs`` flips the sign of the real part of that many
     poles (pairs for real systems).
 
+    Parameters
+    ----------
+    rng : numpy.random.Generator
+        Source of the random draws (seeded by the caller).
+    order : int
+        Number of poles.
+    n_out, n_in : int
+        Outputs and inputs of the residue matrices.
+    decades : float
+        Decades spanned by the pole magnitudes.
+    f_min : float
+        Smallest pole magnitude, rotor frequencies.
+    damping : tuple of float
+        Range ``(low, high)`` of the damping ratios (dimensionless).
+    real : bool
+        A real system (conjugate pairs, real residues of the real poles, real feedthrough).
+    n_real_poles : int
+        Real poles of a real system (``order - n_real_poles`` must be even).
+    proper : bool
+        With a random feedthrough (else zero).
+    unstable_pairs : int
+        Poles (pairs for real systems) mirrored into the right half plane: for a complex system the poles
+        from the median magnitude upwards, for a real one the pairs of smallest magnitude.
+
     Returns
     -------
     RationalModel
@@ -92,6 +116,21 @@ def random_system(
 
 
 def log_frequencies(f_min: float, f_max: float, n: int, *, two_sided: bool = False) -> np.ndarray:
-    """Log-spaced frequencies; with ``two_sided`` also their negatives (strictly increasing)."""
+    """Log-spaced frequencies; with ``two_sided`` also their negatives (strictly increasing).
+
+    Parameters
+    ----------
+    f_min, f_max : float
+        Smallest and largest frequency, rotor frequencies (positive).
+    n : int
+        Number of frequencies per sign.
+    two_sided : bool
+        Prepend the negatives (counter-rotating side of a complex-harmonic transfer function).
+
+    Returns
+    -------
+    ndarray, shape (n,) or (2 n,)
+        The frequencies, rotor frequencies, strictly increasing.
+    """
     w = np.geomspace(f_min, f_max, n)
     return np.concatenate([-w[::-1], w]) if two_sided else w
