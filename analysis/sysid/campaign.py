@@ -352,7 +352,7 @@ def frd_distortion(meta: dict, model_cfg: dict):
 
     if "distortion_magnitude" in meta:
         return Distortion.from_run_row(meta)
-    if meta.get("distortion") in model_cfg.get("distortions", {}):
+    if meta.get("distortion") in model_cfg["distortions"]:
         return Distortion.from_config(model_cfg["distortions"][meta["distortion"]])
     return None
 

@@ -202,7 +202,7 @@ def sysid_paramid(job) -> None:
     frd = read_frd(job.input.frd)
     comp = Compressor.from_yaml(job.input.compressor)
     H = list(pc["harmonics"])
-    est, xi0, omega, g, sd = paramid_from_frd(frd, comp, H, confidence=pc.get("confidence", 0.95))
+    est, xi0, omega, g, sd = paramid_from_frd(frd, comp, H, confidence=pc["confidence"])
     truth = uniform_flow_truth(job.input.truth)
     if truth is None:
         log.info("truth: no truth files, or the runs disagree or carry no uniform_flow_parameters; no truth column")
@@ -268,7 +268,7 @@ def sysid_paramid_model(job, variant_compressor) -> None:
 
     xi0, fixed = nominal_parameters(comp0, phi)
     truth, _ = nominal_parameters(comp_true, phi)
-    est = identify_parameters(omega, H, g, xi0, fixed, std=sd, confidence=pc.get("confidence", 0.95))
+    est = identify_parameters(omega, H, g, xi0, fixed, std=sd, confidence=pc["confidence"])
     df, summary = paramid_report(
         est,
         truth,
@@ -365,7 +365,7 @@ def sysid_pole_zero(job) -> None:
         f"Fig. 4.22 (model-generated data) — pole-zero maps of g_jj, φ = {frd.metadata['mean_flow']:.3f}, {frd.metadata['distortion']}; "
         f"grey: XHG model, red: identified from model-generated data with {100 * noise['rel']:g} % noise"
     )
-    save_figure(fig_pole_zero(panels, radius=P.figure.get("radius", 3.0), title=title), job.output.png)
+    save_figure(fig_pole_zero(panels, radius=P.figure["radius"], title=title), job.output.png)
 
 
 def sysid_pole_zero_campaign(job) -> None:
@@ -382,7 +382,7 @@ def sysid_pole_zero_campaign(job) -> None:
         operating-point set shown, ``params.model`` the model section.
     """
     P = job.params
-    radius = P.figure.get("radius", 3.0)
+    radius = P.figure["radius"]
     c = lambda a: np.array([x[0] + 1j * x[1] for x in a], dtype=complex)  # noqa: E731
     results = json.loads(Path(job.input.fits).read_text())
     match = [r for r in results.values() if r["metadata"].get("opset") == P.opset]

@@ -35,7 +35,7 @@ properties:
     type: object
     properties:
       point: {type: string}
-      radius: {type: number, exclusiveMinimum: 0}
+      radius: {type: number, exclusiveMinimum: 0, default: 3.0, description: "half-width of the pole-zero maps, rotor frequencies"}
     required: [point]
     additionalProperties: false
   bases:
@@ -56,7 +56,7 @@ properties:
       n_frequencies: {type: integer, minimum: 2}
       noise_rel: {type: number, exclusiveMinimum: 0}
       seed: {type: integer}
-      confidence: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+      confidence: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.95, description: "confidence level of table E.1's intervals"}
       rig_variant:
         type: string
         description: "the 'true' compressor of the model-generated data: a key of simulation.rig_variants"

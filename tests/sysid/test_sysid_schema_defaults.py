@@ -1,0 +1,85 @@
+"""The sysid stage's config defaults live in workflow/schemas/sysid.schema.yaml (``default:``), filled in by
+``analysis.config.validate_config`` (the CLI) and by Snakemake's ``snakemake.utils.validate`` (the workflow).
+
+The expectations are the defaults the sysid steps used before they moved into the schema (issue 12, item 2),
+copied as literals from the ``.get(key, default)`` calls of commit 77b43a1:
+``git show 77b43a1:analysis/sysid/steps.py`` (``sysid_paramid``, ``sysid_paramid_model``, ``sysid_pole_zero``,
+``sysid_pole_zero_campaign``).
+"""
+
+import copy
+from pathlib import Path
+
+import pytest
+from snakemake.utils import validate as snakemake_validate
+
+from analysis.config import load_yaml, validate_config
+
+ROOT = Path(__file__).resolve().parents[2]
+SYSID_SCHEMA = ROOT / "workflow" / "schemas" / "sysid.schema.yaml"
+
+# (key path inside the sysid section, the default in the code before, the step that read it)
+OLD_DEFAULTS = [
+    (("paramid", "confidence"), 0.95, "sysid_paramid, sysid_paramid_model"),
+    (("figure_4_22", "radius"), 3.0, "sysid_pole_zero, sysid_pole_zero_campaign"),
+]
+
+
+def _config() -> dict:
+    return load_yaml(ROOT / "config" / "config.yaml", what="config file")
+
+
+def _without(cfg: dict, paths) -> dict:
+    """A copy of ``cfg`` with the innermost key of each sysid key path deleted."""
+    cfg = copy.deepcopy(cfg)
+    for path in paths:
+        node = cfg["sysid"]
+        for key in path[:-1]:
+            node = node[key]
+        node.pop(path[-1], None)
+    return cfg
+
+
+def _lookup(section: dict, path):
+    for key in path:
+        section = section[key]
+    return section
+
+
+def _cli(cfg: dict) -> dict:
+    return validate_config(cfg)["sysid"]
+
+
+def _workflow(cfg: dict) -> dict:
+    """The sysid section validated as sysid_common.smk does (``validate(config["sysid"], ...)``)."""
+    snakemake_validate(cfg["sysid"], schema=str(SYSID_SCHEMA))
+    return cfg["sysid"]
+
+
+@pytest.mark.parametrize("path, old, where", OLD_DEFAULTS, ids=lambda v: ".".join(v) if isinstance(v, tuple) else None)
+def test_schema_default_equals_the_steps_old_default(path, old, where):
+    missing = [p for p, _, _ in OLD_DEFAULTS]
+    cli = _cli(_without(_config(), missing))
+    smk = _workflow(_without(_config(), missing))
+    assert _lookup(cli, path) == old, f"sysid.{'.'.join(path)}: the code's default was {old!r} ({where})"
+    assert _lookup(smk, path) == old, "Snakemake's validate fills a different default"
+    assert type(_lookup(cli, path)) is type(old)  # 3.0 stays a float, 7 an int (the CSV/JSON products print them)
+
+
+def test_cli_and_workflow_fill_the_same_sysid_section():
+    missing = [p for p, _, _ in OLD_DEFAULTS]
+    assert _cli(_without(_config(), missing)) == _workflow(_without(_config(), missing))
+
+
+def test_a_set_value_is_kept():
+    cfg = _config()
+    cfg["sysid"]["figure_4_22"]["radius"] = 2.0
+    out = _cli(cfg)
+    assert out["figure_4_22"]["radius"] == 2.0
+
+
+def test_an_invalid_value_is_still_an_error():
+    cfg = _config()
+    cfg["sysid"]["paramid"]["confidence"] = 1.5
+    with pytest.raises(ValueError, match=r"key 'sysid\.paramid\.confidence'"):
+        validate_config(cfg, source="c.yaml")
