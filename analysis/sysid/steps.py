@@ -57,8 +57,7 @@ def sysid_bases(job) -> None:
         outputs ``d1``, ``d2`` (figures) and ``data`` (basis_conditioning.csv).
     """
     cfg = job.params.bases
-    orders = cfg.get("orders", [2, 4, 6, 8, 10, 12, 14, 16])
-    cond = basis_conditioning(orders, seed=cfg.get("seed", 7), decades=cfg.get("decades", 3.0))
+    cond = basis_conditioning(cfg["orders"], seed=cfg["seed"], decades=cfg["decades"])
     rows = []
     for b, (o, levy, worst, conv) in cond.items():
         for n, lv, wv, c in zip(o, levy, worst, conv):
@@ -66,8 +65,8 @@ def sysid_bases(job) -> None:
     df = pd.DataFrame(rows)
     log.info(df.to_string())
     write_table(df, job.output.data, markdown=False)
-    save_figure(fig_D_1(cfg.get("max_degree", 8)), job.output.d1)
-    save_figure(fig_D_2(cfg.get("max_degree", 8), {b: v[:3] for b, v in cond.items()}), job.output.d2)
+    save_figure(fig_D_1(cfg["max_degree"]), job.output.d1)
+    save_figure(fig_D_2(cfg["max_degree"], {b: v[:3] for b, v in cond.items()}), job.output.d2)
 
 
 def sysid_fit(job) -> None:

@@ -42,10 +42,15 @@ properties:
     type: object
     default: {}
     properties:
-      max_degree: {type: integer, minimum: 1}
-      orders: {type: array, items: {type: integer, minimum: 1}, minItems: 1}
-      decades: {type: number, exclusiveMinimum: 0}
-      seed: {type: integer}
+      max_degree: {type: integer, minimum: 1, default: 8, description: "highest degree drawn in Figs. D.1 and D.2"}
+      orders:
+        type: array
+        items: {type: integer, minimum: 1}
+        minItems: 1
+        default: [2, 4, 6, 8, 10, 12, 14, 16]
+        description: "orders of the test systems whose SK conditioning is measured (basis_conditioning.csv)"
+      decades: {type: number, exclusiveMinimum: 0, default: 3.0, description: "decades spanned by the test systems' poles"}
+      seed: {type: integer, default: 7, description: "seed of the test system of order n is seed + n"}
     additionalProperties: false
   paramid:
     type: object
