@@ -1,8 +1,11 @@
 """Sweeps of the extended model (Figs. 3.7, 3.8, 4.7-4.8) checked against independent results."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
+from analysis.config import load_config
 from analysis.model import Distortion
 from analysis.model.sweeps import (
     Sweep,
@@ -165,5 +168,7 @@ def test_bad_sweep_input(compressor, coarse):
         extent_sweep(compressor, 1.9, PHI, [0.0, 400.0], settings=coarse)
     with pytest.raises(ValueError, match="mean_flows"):
         flow_sweep(compressor, Distortion.uniform(), [0.5, -0.1], settings=coarse)
+    model_cfg = dict(load_config(Path(__file__).resolve().parents[2] / "config" / "config.yaml")["model"])
+    model_cfg["dominant_zero_band"] = [1.5, 0.5]  # valid for the schema (two numbers), refused by the settings
     with pytest.raises(ValueError, match="dominant_zero_band"):
-        type(coarse).from_config({"dominant_zero_band": [1.5, 0.5]})
+        type(coarse).from_config(model_cfg)
