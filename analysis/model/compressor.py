@@ -103,8 +103,8 @@ class Compressor:
         Returns
         -------
         Compressor
-            Checked at construction: positive inertias, lengths, ``b_G`` and ``tau_f``; ``reaction`` in [0, 1];
-            ``x_m <= 0``.
+            Checked at construction: ``mu_r, mu_s, mu_a, b_r, b_s, l1, l4, b_G, tau_f`` positive, ``mu_i >= 0``,
+            ``reaction`` in [0, 1], ``x_m <= 0``, each characteristic at least one coefficient.
 
         Raises
         ------

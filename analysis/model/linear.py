@@ -127,8 +127,8 @@ class LinearModel:
         Parameters
         ----------
         vectors : array_like, shape (n_states,) or (n_states, k)
-            State vectors (e.g. eigenvectors): the flow harmonics ``phi`` first (layout of Eq. 3.2), the plenum
-            pressure ``p5`` last.
+            State vectors (e.g. eigenvectors): the flow harmonics ``phi`` first (layout of Eq. 3.2; XHG: then the
+            loss harmonics ``l_r``, ``l_s``), the plenum pressure ``p5`` last.
 
         Returns
         -------
