@@ -59,6 +59,20 @@ class CampaignLayout:
 def resolve_campaign(config: dict, root: str | os.PathLike = ".") -> CampaignLayout:
     """The campaign the config asks for (top-level key ``campaign``), paths relative to ``root``.
 
+    Parameters
+    ----------
+    config : dict
+        The config, validated (:func:`analysis.config.validate_config` or Snakemake's ``validate`` of the top
+        level); reads ``campaign`` (``kind``; ``path`` for recorded, ``name`` for simulated), and for a simulated
+        campaign ``simulated_dir`` and ``simulation.campaigns_dir`` (default ``config/campaigns``).
+    root : str or os.PathLike
+        Folder that relative paths resolve against (the workflow's folder).
+
+    Returns
+    -------
+    CampaignLayout
+        Name, kind, raw folder, run sheet and truth folder (``None`` for a recorded campaign).
+
     Raises
     ------
     CampaignError
@@ -133,6 +147,8 @@ def check_outputs_outside(
     outputs : iterable of str or path
         Output paths or patterns (wildcards ``{...}`` allowed: the static part before the first wildcard is
         checked, so ``{x}`` patterns that could expand into the campaign are refused too).
+    root : str or os.PathLike
+        Folder that relative outputs resolve against (the workflow's folder).
 
     Raises
     ------

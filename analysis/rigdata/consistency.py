@@ -67,7 +67,26 @@ DEFAULT_CHECKS = {
 
 
 def resolve_checks(checks: dict | None) -> dict:
-    """The thresholds: :data:`DEFAULT_CHECKS` updated by ``checks`` (unknown keys are an error)."""
+    """The thresholds: :data:`DEFAULT_CHECKS` updated by ``checks`` (unknown keys are an error).
+
+    Parameters
+    ----------
+    checks : dict or None
+        Config block ``processing.consistency`` (any of the keys of :data:`DEFAULT_CHECKS`), or ``None``.
+
+    Returns
+    -------
+    dict
+        Every key of :data:`DEFAULT_CHECKS`: ``flow_coefficient_range`` (low, high; dimensionless φ),
+        ``pitot_orifice_max_rel_diff``, ``sheet_flow_max_rel_diff``, ``sheet_rtol`` (dimensionless),
+        ``ambient_pressure_Pa`` (Pa), ``ambient_temperature_K`` (K), ``max_abs_screen_angle_deg``,
+        ``screen_angle_tolerance_deg`` (deg).
+
+    Raises
+    ------
+    ValueError
+        A key of ``checks`` that is not one of :data:`DEFAULT_CHECKS`.
+    """
     checks = dict(checks or {})
     unknown = [k for k in checks if k not in DEFAULT_CHECKS]
     if unknown:
@@ -80,6 +99,21 @@ def sheet_row_of(run_dir, sheet_path=None) -> tuple[dict | None, Path | None]:
     """The run-sheet row of a run folder: ``(row, sheet_path)`` from ``<run_dir>/../runs.tsv``, or ``(None, None)``.
 
     ``sheet_path`` names another run sheet (``stallscope process --run-sheet``); it must exist.
+
+    Parameters
+    ----------
+    run_dir : str or Path
+        The run folder ``<campaign>/<run_id>`` (its name is the run id).
+    sheet_path : str or Path, optional
+        The run sheet to read instead of ``<run_dir>/../runs.tsv``.
+
+    Returns
+    -------
+    row : dict or None
+        The run's row (column -> value, as :func:`analysis.rigdata.formats.read_run_sheet` reads them), ``None``
+        when no ``sheet_path`` is given and the campaign folder has no ``runs.tsv``.
+    sheet_path : Path or None
+        The sheet read.
 
     Raises
     ------
@@ -133,6 +167,8 @@ def check_manifest_against_sheet(
         The run's row of :func:`analysis.rigdata.formats.read_run_sheet`.
     manifest_path, sheet_path : path
         For the message.
+    rtol : float
+        Relative tolerance (dimensionless) of the numbers (config ``processing.consistency.sheet_rtol``).
 
     Raises
     ------
@@ -174,6 +210,26 @@ def resolve_rig(rig, manifest: dict, run_dir):
 
     A relative ``rig`` path of the manifest is looked up in the campaign folder (the run folder's parent), the
     current directory and the repository; without the key, the repository's ``config/rigs/mit_three_stage.yaml``.
+
+    Parameters
+    ----------
+    rig : RigConfig, str, Path or None
+        A description given by the caller (config ``processing.rig`` or a CLI option); ``None`` to take the
+        manifest's.
+    manifest : dict
+        The run's manifest (:func:`analysis.rigdata.formats.read_manifest`); key ``rig`` read if ``rig`` is None.
+    run_dir : str or Path
+        The run folder (for the lookup and the messages).
+
+    Returns
+    -------
+    RigConfig
+        The rig description.
+
+    Raises
+    ------
+    RawFormatError
+        The manifest's ``rig`` is not a non-empty string or names no existing file.
     """
     from analysis.rigdata.description import RigConfig
 
@@ -219,6 +275,11 @@ def check_scan_ports(scan: ScanivalveScan, ports, required=None) -> list[str]:
     required : sequence of str, optional
         Quantities that must be present (``pitot_total``, ...); default every channel of the map. Missing
         channels of other quantities are a flag.
+
+    Returns
+    -------
+    list of str
+        Flags: port-map channels not logged but not required, logged channels not in the map (ignored).
 
     Raises
     ------
@@ -320,6 +381,9 @@ def check_scan_sense(
         Rig ``orifice.discharge_constant``, -.
     mean_flow : float, optional
         Run sheet ``mean_flow`` (the operating point), -; the reference for the unit guess and the flag.
+    checks : dict, optional
+        Config ``processing.consistency`` (:func:`resolve_checks`; reads ``flow_coefficient_range``,
+        ``pitot_orifice_max_rel_diff``, ``sheet_flow_max_rel_diff``).
 
     Returns
     -------

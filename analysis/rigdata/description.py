@@ -32,7 +32,24 @@ class RigConfig:
 
     @classmethod
     def from_yaml(cls, path) -> "RigConfig":
-        """Read a rig description (a path or an :mod:`importlib.resources` file; :func:`analysis.config.load_yaml`)."""
+        """Read a rig description (a path or an :mod:`importlib.resources` file; :func:`analysis.config.load_yaml`).
+
+        Parameters
+        ----------
+        path : str, Path or importlib.resources Traversable
+            ``config/rigs/<rig>.yaml``.
+
+        Returns
+        -------
+        RigConfig
+            The description, ``path`` kept for messages.
+
+        Raises
+        ------
+        ValueError
+            Not valid YAML (:func:`analysis.config.load_yaml`), or a section missing (``hotwires``, ``agvs``,
+            ``pitot_probes``, ``static_taps``, ``scanivalve``, ``nominal``, ``control``).
+        """
         from analysis.config import load_yaml
 
         path = path if hasattr(path, "read_text") else Path(path)
@@ -44,7 +61,13 @@ class RigConfig:
 
     @classmethod
     def mit_three_stage(cls) -> "RigConfig":
-        """The MIT three-stage rig (package data, :func:`analysis.resources.default_rig`)."""
+        """The MIT three-stage rig (package data, :func:`analysis.resources.default_rig`).
+
+        Returns
+        -------
+        RigConfig
+            ``config/rigs/mit_three_stage.yaml`` read by :meth:`from_yaml`.
+        """
         from analysis.resources import default_rig
 
         return cls.from_yaml(default_rig())
@@ -100,14 +123,43 @@ class RigConfig:
 
 
 def bessel_analog(order: int = 4, cutoff_hz: float = 200.0):
-    """Analog Bessel low-pass (``b``, ``a``) in s [rad/s], -3 dB at ``cutoff_hz`` (``norm='mag'``)."""
+    """Analog Bessel low-pass (``b``, ``a``) in s [rad/s], -3 dB at ``cutoff_hz`` (``norm='mag'``).
+
+    Parameters
+    ----------
+    order : int
+        Filter order.
+    cutoff_hz : float
+        The -3 dB frequency (Hz).
+
+    Returns
+    -------
+    b, a : ndarray
+        Numerator and denominator polynomial coefficients in s (s in rad/s), highest power first
+        (:func:`scipy.signal.bessel` with ``analog=True``).
+    """
     import scipy.signal
 
     return scipy.signal.bessel(order, 2 * np.pi * cutoff_hz, btype="low", analog=True, norm="mag")
 
 
 def bessel_response(frequency_hz, order: int = 4, cutoff_hz: float = 200.0) -> np.ndarray:
-    """Complex frequency response of the analog anti-alias filter at ``frequency_hz`` (any sign)."""
+    """Complex frequency response of the analog anti-alias filter at ``frequency_hz`` (any sign).
+
+    Parameters
+    ----------
+    frequency_hz : float or array_like
+        Frequencies (Hz), any shape; negative frequencies give the complex conjugate response.
+    order : int
+        Filter order (:func:`bessel_analog`).
+    cutoff_hz : float
+        The -3 dB frequency (Hz).
+
+    Returns
+    -------
+    ndarray of complex, shape of ``frequency_hz`` ((1,) for a scalar)
+        H(i 2π f), dimensionless.
+    """
     import scipy.signal
 
     b, a = bessel_analog(order, cutoff_hz)
@@ -121,9 +173,20 @@ def vane_coefficient_matrix(vane_angles_deg, n: int, spacing_deg: float | None =
     1_sector_k(theta)`` has coefficients ``M @ gamma_vanes``: ``f0 = mean``, ``c_n = (2/pi n) sum_k
     gamma_k sin(n h) cos(n theta_k)`` (``h`` half-sector), ``s_n`` with ``sin(n theta_k)``.
 
+    Parameters
+    ----------
+    vane_angles_deg : array_like, shape (n_vanes,)
+        Centre angles θ_k of the vanes (deg), as :attr:`RigConfig.vane_angles_deg`.
+    n : int
+        Highest harmonic of the coefficients.
+    spacing_deg : float, optional
+        Width of the sector one vane turns (deg); default ``360 / n_vanes``.
+
     Returns
     -------
     ndarray, shape (2n+1, n_vanes)
+        ``M``: the real Fourier coefficients ``[f0, c1, s1, ..., cn, sn]`` (thesis Eq. 3.2) of γ(θ) are
+        ``M @ gamma_vanes`` (vane deflections γ_k in any angle unit; the coefficients carry the same unit).
     """
     th = np.deg2rad(np.asarray(vane_angles_deg, float))
     K = th.size
@@ -143,6 +206,23 @@ def scanivalve_ports(rig: RigConfig) -> list[tuple[int, str, str, float]]:
 
     quantity is one of ``upstream_static``, ``downstream_static``, ``pitot_total``, ``pitot_static``,
     ``screen_total``, ``screen_static``, ``orifice_dp``.
+
+    Parameters
+    ----------
+    rig : RigConfig
+        The rig description (static taps, Pitot probes, ``screen_pitot_probes.angles_deg``, ``scanivalve.channels``).
+
+    Returns
+    -------
+    list of (int, str, str, float)
+        ``(port, channel, quantity, angle_deg)`` per port, ports numbered from 1 in the order upstream taps,
+        downstream taps, Pitot total/static pairs, screen Pitot total/static pairs, orifice (angle NaN); angles
+        in degrees.
+
+    Raises
+    ------
+    ValueError
+        More ports needed than the scanner's ``scanivalve.channels``.
     """
     ports = []
     p = 1

@@ -142,7 +142,28 @@ class FRD:
         return tuple(self.response.shape[:2])
 
     def channel(self, output: int, input: int):
-        """Measured points of channel ``(output, input)``: ``(frequency, response, std or None)``, 1-D arrays."""
+        """Measured points of channel ``(output, input)``: ``(frequency, response, std or None)``, 1-D arrays.
+
+        Parameters
+        ----------
+        output, input : int
+            Row and column of the channel ``g_pq`` (0-based indices into ``response[output, input, :]``; their
+            harmonics are in ``metadata["harmonics"]``).
+
+        Returns
+        -------
+        frequency : ndarray, shape (n_measured,)
+            Rotor frequencies of the measured (finite) points.
+        response : complex ndarray, shape (n_measured,)
+            ``g_pq`` at those frequencies.
+        std : ndarray, shape (n_measured,), or None
+            Its standard deviation, ``None`` if the FRD has no ``std``.
+
+        Raises
+        ------
+        ValueError
+            ``(output, input)`` outside ``shape``.
+        """
         n_out, n_in = self.shape
         if not (0 <= output < n_out and 0 <= input < n_in):
             raise ValueError(
@@ -160,7 +181,18 @@ _NUMPY_REPR = re.compile(r"\bnp\.(?:float|int|uint|complex|bool|str)\w*\(([^()]*
 def plain(value):
     """``value`` with numpy scalars and arrays as Python numbers and lists (recursively), tuples as lists, and
     numpy reprs inside strings (``np.float64(0.5)``, ``np.True_``) as their plain text (``0.5``, ``True``): what
-    the FRD metadata and flags hold when written or read back."""
+    the FRD metadata and flags hold when written or read back.
+
+    Parameters
+    ----------
+    value : object
+        A string, numpy scalar or array, dict, list or tuple (nested), or any other value (returned as is).
+
+    Returns
+    -------
+    object
+        The plain value: str, Python number or bool, list, dict with string keys, or ``value`` unchanged.
+    """
     if isinstance(value, str):
         return _NUMPY_REPR.sub(lambda m: m.group(1) if m.group(1) is not None else m.group(2), value)
     if isinstance(value, np.generic):
@@ -183,7 +215,24 @@ _OPTIONAL = ("std", "conjugate", "conjugate_std", "separable", "direct", "direct
 
 
 def read_frd(path: str | os.PathLike) -> FRD:
-    """Read an FRD file (``.npz`` or ``.csv``); validation errors name the file and the offending key/column."""
+    """Read an FRD file (``.npz`` or ``.csv``); validation errors name the file and the offending key/column.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        A ``.npz`` (keys in the module docstring) or ``.csv`` (SISO ``frequency, re, im[, std]`` or per channel
+        ``re_<o>_<i>, im_<o>_<i>[, std_<o>_<i>]``) file.
+
+    Returns
+    -------
+    FRD
+        The data set; a CSV's metadata is ``{"source": <file name>}``.
+
+    Raises
+    ------
+    ValueError
+        No such file, a directory, another suffix, or contents that do not validate.
+    """
     path = Path(path)
     if not path.exists():
         raise ValueError(f"path: expected an existing FRD file, got {str(path)!r}")
@@ -290,7 +339,21 @@ def _read_csv(path: Path) -> FRD:
 
 
 def write_frd(path: str | os.PathLike, frd: FRD) -> Path:
-    """Write an FRD as NPZ atomically (keys in the module docstring; ``flags`` go into the metadata)."""
+    """Write an FRD as NPZ atomically (keys in the module docstring; ``flags`` go into the metadata).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The ``.npz`` file (``data/processed/<campaign>/frd/<opset>.npz``).
+    frd : FRD
+        The data set; its optional arrays are written when not ``None``, its metadata as plain JSON
+        (:func:`plain`).
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
     from analysis.report.io import atomic_path
 
     path = Path(path)

@@ -1,4 +1,4 @@
-"""Ground-truth tree ``data/truth/<campaign>/<run_id>/truth.h5`` (+ ``truth.yaml`` summary).
+"""Ground-truth tree ``<simulated_dir>/<campaign>/truth/<run_id>/truth.h5`` (+ ``truth.yaml`` summary).
 
 Written by the simulator only; read only by tests and the ground-truth report — never by the analysis
 (the analysis must recover these numbers from the raw logs). Nested dicts become HDF5 groups, arrays
@@ -19,7 +19,24 @@ __all__ = ["write_truth", "read_truth"]
 
 
 def write_truth(path, tree: dict, summary: dict | None = None) -> Path:
-    """Write a nested dict as HDF5. Leaves: array/scalar/str, or ``(value, unit)`` tuples."""
+    """Write a nested dict as HDF5. Leaves: array/scalar/str, or ``(value, unit)`` tuples.
+
+    Parameters
+    ----------
+    path : str or Path
+        The HDF5 file (``.../truth/<run_id>/truth.h5``); its folder is created.
+    tree : dict
+        Nested dict: a dict becomes a group (insertion order kept), a leaf a dataset with attribute ``unit``
+        (the string of a ``(value, unit)`` tuple, else ``"none"``); strings and lists of strings are stored as
+        bytes.
+    summary : dict, optional
+        Written as ``truth.yaml`` beside ``path`` (numpy values made plain, keys in the given order).
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     with _h5_create(path) as f:
@@ -50,7 +67,19 @@ def _write_group(g, tree):
 
 
 def read_truth(path) -> dict:
-    """Read a truth file back into a nested dict of numpy arrays / python scalars / strings."""
+    """Read a truth file back into a nested dict of numpy arrays / python scalars / strings.
+
+    Parameters
+    ----------
+    path : str or Path
+        A ``truth.h5`` of :func:`write_truth`.
+
+    Returns
+    -------
+    dict
+        Groups as nested dicts, datasets as arrays or numpy scalars, byte strings decoded (a byte-string array
+        as a list of str); the ``unit`` attributes are not returned.
+    """
     import h5py
 
     def walk(g):

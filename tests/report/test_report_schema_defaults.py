@@ -22,51 +22,34 @@ from analysis.rigdata.campaign import CampaignError, resolve_campaign
 ROOT = Path(__file__).resolve().parents[2]
 SCHEMAS = ROOT / "workflow" / "schemas"
 
-# (key path from the top level, the default in the code before, where it was)
+# (top-level key, the default in the code before, where it was)
 OLD_DEFAULTS = [
-    (("simulated_dir",), "data/simulated", "analysis/rigdata/campaign.py (DEFAULT_SIMULATED_DIR)"),
+    ("simulated_dir", "data/simulated", "analysis/rigdata/campaign.py (DEFAULT_SIMULATED_DIR)"),
 ]
 
 
-def _config() -> dict:
-    return load_yaml(ROOT / "config" / "config.yaml", what="config file")
-
-
-def _without_defaulted_keys(cfg: dict) -> dict:
-    """The project's config with every key of OLD_DEFAULTS deleted."""
-    cfg = copy.deepcopy(cfg)
-    for path, _, _ in OLD_DEFAULTS:
-        node = cfg
-        for key in path[:-1]:
-            node = node[key]
-        node.pop(path[-1], None)
+def _config_without_defaulted_keys() -> dict:
+    """The project's config (config/config.yaml) with the top-level keys of OLD_DEFAULTS deleted."""
+    cfg = load_yaml(ROOT / "config" / "config.yaml", what="config file")
+    for key, _, _ in OLD_DEFAULTS:
+        del cfg[key]
     return cfg
 
 
-def _lookup(cfg: dict, path):
-    for key in path:
-        cfg = cfg[key]
-    return cfg
-
-
-def _snakemake_validated(cfg: dict) -> dict:
-    """``cfg`` validated as common.smk does before it resolves the campaign (the top-level schema)."""
-    snakemake_validate(cfg, schema=str(SCHEMAS / "config.schema.yaml"))
-    return cfg
-
-
-@pytest.mark.parametrize("path, old, where", OLD_DEFAULTS, ids=lambda v: ".".join(v) if isinstance(v, tuple) else None)
-def test_schema_default_equals_the_codes_old_default(path, old, where):
-    cli = validate_config(_without_defaulted_keys(_config()))
-    smk = _snakemake_validated(_without_defaulted_keys(_config()))
-    assert _lookup(cli, path) == old, f"{'.'.join(path)}: the code's default was {old!r} ({where})"
-    assert _lookup(smk, path) == old, "Snakemake's validate fills a different default"
+@pytest.mark.parametrize("key, old, where", OLD_DEFAULTS, ids=[k for k, _, _ in OLD_DEFAULTS])
+def test_schema_default_equals_the_codes_old_default(key, old, where):
+    cli = validate_config(_config_without_defaulted_keys())
+    # as common.smk validates the top level before it resolves the campaign
+    smk = _config_without_defaulted_keys()
+    snakemake_validate(smk, schema=str(SCHEMAS / "config.schema.yaml"))
+    assert cli[key] == old, f"{key}: the code's default was {old!r} ({where})"
+    assert smk[key] == old, "Snakemake's validate fills a different default"
 
 
 def test_a_simulated_campaign_without_simulated_dir_lives_where_it_did(tmp_path):
     """Before, ``resolve_campaign`` put a simulated campaign under ``<root>/data/simulated/<name>`` when the config
     had no ``simulated_dir``; a validated config without the key resolves to the same folders."""
-    cfg = validate_config(_without_defaulted_keys(_config()))
+    cfg = validate_config(_config_without_defaulted_keys())
     cfg["campaign"] = {"kind": "simulated", "name": "ci"}
     lay = resolve_campaign(cfg, root=tmp_path)
     assert lay.raw == tmp_path / "data" / "simulated" / "ci" / "raw"
@@ -74,7 +57,7 @@ def test_a_simulated_campaign_without_simulated_dir_lives_where_it_did(tmp_path)
 
 
 def test_a_set_simulated_dir_is_kept(tmp_path):
-    cfg = _config()
+    cfg = _config_without_defaulted_keys()
     cfg["simulated_dir"] = "elsewhere/sims"
     cfg["campaign"] = {"kind": "simulated", "name": "thesis"}
     lay = resolve_campaign(validate_config(cfg), root=tmp_path)
@@ -84,7 +67,7 @@ def test_a_set_simulated_dir_is_kept(tmp_path):
 def test_campaign_kind_has_no_default():
     """The code defaulted a missing ``campaign.kind`` to ``simulated`` (77b43a1), but the schema requires the key:
     the CLI and the workflow refuse such a config, so the code no longer assumes a kind either."""
-    cfg = _config()
+    cfg = _config_without_defaulted_keys()
     cfg["campaign"] = {"name": "ci"}
     with pytest.raises(ValueError, match=r"key 'campaign': 'kind' is a required property"):
         validate_config(copy.deepcopy(cfg), source="c.yaml")
