@@ -36,7 +36,14 @@ OLD_DEFAULTS = [
     ),
     ("processing", ("calibration", "temperature_correction"), True, "workflow/scripts/processing_calibration.py"),
     ("processing", ("calibration", "max_rel_error"), 0.05, "workflow/scripts/processing_calibration.py"),
-    ("sysid", ("bases",), {}, "workflow/rules/sysid.smk"),
+    # the block's own keys have defaults since b5c3eac (the values analysis/sysid/steps.py used): an absent block
+    # is filled with them
+    (
+        "sysid",
+        ("bases",),
+        {"max_degree": 8, "orders": [2, 4, 6, 8, 10, 12, 14, 16], "decades": 3.0, "seed": 7},
+        "workflow/rules/sysid.smk, analysis/sysid/steps.py",
+    ),
     ("sysid", ("fit_processing_frds",), True, "workflow/rules/sysid.smk"),
     ("sysid", ("measured",), {}, "workflow/rules/sysid_common.smk"),
     ("simulation", ("rig_variants",), {}, "workflow/rules/sysid_common.smk"),
