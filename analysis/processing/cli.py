@@ -69,20 +69,40 @@ def add_parser(subparsers) -> None:
 def processing_settings(config_path=None) -> dict:
     """The ``processing:`` section of a config (paths resolved against the config's folder), or the defaults.
 
-    Without a config, or for keys the section leaves out: the packaged rig and compressor descriptions
-    (:mod:`analysis.resources`); every other setting at the default of the stage functions.
+    Every setting the section leaves out has the default of ``workflow/schemas/processing.schema.yaml`` (filled in
+    by :func:`analysis.config.validate_config`, as the workflow's), except the rig and compressor descriptions: a
+    config that does not name them, or no config, gets the packaged ones (:mod:`analysis.resources`), so that the
+    command works from any folder.
+
+    Parameters
+    ----------
+    config_path : str or Path, optional
+        The config file (YAML with a ``processing:`` section); None for every setting at its default.
+
+    Returns
+    -------
+    dict
+        The complete processing section: every key the schema defaults, ``rig`` and ``compressor`` as paths.
+
+    Raises
+    ------
+    ValueError
+        The config is invalid or has no ``processing:`` section.
     """
     from analysis import resources
+    from analysis.processing.stages import processing_defaults
 
-    defaults = {"rig": str(resources.default_rig()), "compressor": str(resources.default_compressor())}
+    packaged = {"rig": str(resources.default_rig()), "compressor": str(resources.default_compressor())}
     if config_path is None:
-        return defaults
+        return processing_defaults(packaged)
     from analysis.cli import read_config
+    from analysis.config import load_yaml
 
     cfg = read_config(config_path)
     if "processing" not in cfg:
         raise ValueError(f"{config_path}: key 'processing': expected the processing section, found none")
-    return {**defaults, **cfg["processing"]}
+    given = load_yaml(config_path, what="config file")["processing"]  # the keys set, before the schema's defaults
+    return {**cfg["processing"], **{k: v for k, v in packaged.items() if k not in given}}
 
 
 def _check_out(out: Path, run_dir: Path) -> None:
@@ -140,7 +160,7 @@ def process_run_folder(run_dir, calibration, out_dir, proc: dict, *, run_sheet=N
         run_dir,
         outputs["interim"],
         checks=proc.get("consistency"),
-        rig=proc.get("rig"),
+        rig=proc["rig"],
         plausibility=proc.get("plausibility"),
         run_sheet=run_sheet,
     )

@@ -120,6 +120,7 @@ def write_run_report(inputs: dict, out_html, proc: dict) -> Path:
     """
     from analysis.processing.ingest import read_interim
     from analysis.processing.pipeline import correlate_forced_run, load_calibration, read_processed
+    from analysis.processing.stages import processing_defaults
     from analysis.report.index import operating_point
     from analysis.report.render import figure_data_uri, fmt, fmt_db, render_page
 
@@ -193,12 +194,9 @@ def write_run_report(inputs: dict, out_html, proc: dict) -> Path:
                 "n_dropped": s.n_dropped,
             }
     if p is not None and p.run.get("kind") == "forced":
-        cfg = proc.get("transfer", {})
+        cfg = processing_defaults(proc)["transfer"]
         rc, fl = correlate_forced_run(
-            p,
-            settle_s=cfg.get("settle_s", 0.0),
-            mode=cfg.get("mode", "trim"),
-            anti_alias=cfg.get("anti_alias", {"order": 4, "cutoff_hz": 200.0}) or None,
+            p, settle_s=cfg["settle_s"], mode=cfg["mode"], anti_alias=cfg["anti_alias"] or None
         )
         tf = {"rows": [], "note": "", "flags": list(fl), "failed": rc is None}
         if rc is not None:

@@ -31,6 +31,7 @@ __all__ = [
     "load_spectrum",
     "save_spectrum",
     "calibration_readings",
+    "processing_defaults",
 ]
 
 
@@ -353,6 +354,37 @@ def read_sheet(path) -> pd.DataFrame:
     return read_run_sheet(path)
 
 
+def processing_defaults(proc: dict) -> dict:
+    """Config ``processing`` (or some of its keys) validated against its schema, the schema's defaults filled in.
+
+    The defaults of the processing settings live in ``workflow/schemas/processing.schema.yaml`` only; the workflow
+    and the CLI pass sections completed by :func:`analysis.config.validate_config`. This completes a section built
+    by hand (a test, a notebook: ``{}`` is every setting at its default) the same way, without changing ``proc``.
+
+    Parameters
+    ----------
+    proc : dict
+        Keys of config ``processing`` (any subset; no other keys).
+
+    Returns
+    -------
+    dict
+        A copy of ``proc`` with every key the schema defaults present (nested blocks such as ``transfer`` too).
+
+    Raises
+    ------
+    ValueError
+        A key the schema does not know, or a value it refuses (the message names the key).
+    """
+    import copy
+
+    from analysis.config import _check, _load_schema
+
+    out = copy.deepcopy(proc)
+    _check(out, "processing", _load_schema("processing"), "processing settings")
+    return out
+
+
 def rig_settings(proc: dict) -> dict:
     """Instrument facts the analysis needs, from the rig and compressor configs (never the ground truth).
 
@@ -363,8 +395,8 @@ def rig_settings(proc: dict) -> dict:
 
     from analysis.rigdata.description import RigConfig
 
-    rig = RigConfig.from_yaml(proc.get("rig", "config/rigs/mit_three_stage.yaml"))
-    comp = yaml.safe_load(Path(proc.get("compressor", "config/compressors/mit_three_stage.yaml")).read_text())
+    rig = RigConfig.from_yaml(proc["rig"])
+    comp = yaml.safe_load(Path(proc["compressor"]).read_text())
     hw = rig["hotwires"]
     return {
         "pitot_angles_deg": np.asarray(rig.pitot_angles_deg, float),

@@ -47,8 +47,6 @@ __all__ = [
     "make_stall_figures",
 ]
 
-#: the compressor file when config ``processing.compressor`` is not given
-DEFAULT_COMPRESSOR = "config/compressors/mit_three_stage.yaml"
 #: model failures that leave a gap in a model curve or a placeholder (SteadyStateError is a ValueError)
 MODEL_ERRORS = (ValueError, np.linalg.LinAlgError)
 
@@ -131,8 +129,8 @@ def process_run(entry: dict, proc: dict, calibration, *, rig: dict | None = None
     from analysis.processing.stages import rig_settings, run_process, run_spectra_stage
 
     rig = rig or rig_settings(proc)
-    cal_cfg = proc.get("calibration", {})
-    spec_cfg = proc.get("spectra", {})
+    cal_cfg = proc["calibration"]
+    spec_cfg = proc["spectra"]
     inputs = {"interim": str(entry["interim"]), "calibration": str(calibration)}
     result = {"flags": None, "unusable": None}
     if entry.get("processed"):
@@ -141,11 +139,11 @@ def process_run(entry: dict, proc: dict, calibration, *, rig: dict | None = None
             calibration,
             entry["processed"],
             mean_radius_m=rig["mean_radius_m"],
-            n_max=proc.get("n_harmonics", 3),
-            hw_cfg=rig["hotwire"] if cal_cfg.get("temperature_correction", True) else None,
-            max_out_of_range=cal_cfg.get("max_out_of_range", 0.2),
-            vane_sector_deg=rig["vane_sector_deg"] if proc.get("agv_sectors", True) else None,
-            on_unusable=proc.get("on_unusable_run", "flag"),
+            n_max=proc["n_harmonics"],
+            hw_cfg=rig["hotwire"] if cal_cfg["temperature_correction"] else None,
+            max_out_of_range=cal_cfg["max_out_of_range"],
+            vane_sector_deg=rig["vane_sector_deg"] if proc["agv_sectors"] else None,
+            on_unusable=proc["on_unusable_run"],
         )
         inputs["processed"] = str(entry["processed"])
         result = {"flags": list(p.flags), "unusable": p.unusable or None}
@@ -153,9 +151,9 @@ def process_run(entry: dict, proc: dict, calibration, *, rig: dict | None = None
         run_spectra_stage(
             entry["processed"],
             entry["spectrum"],
-            nperseg=spec_cfg.get("nperseg", 1024),
-            stall_limit=spec_cfg.get("stall_limit", 0.15),
-            prestall_revs=spec_cfg.get("prestall_revs", 2400),
+            nperseg=spec_cfg["nperseg"],
+            stall_limit=spec_cfg["stall_limit"],
+            prestall_revs=spec_cfg["prestall_revs"],
         )
         inputs["spectrum"] = str(entry["spectrum"])
     write_run_report(inputs, entry["report"], proc)
@@ -210,7 +208,7 @@ def _model_settings(proc: dict):
 
 
 def _compressor(proc: dict) -> str:
-    return proc.get("compressor", DEFAULT_COMPRESSOR)
+    return proc["compressor"]
 
 
 def _row(sheet: pd.DataFrame, run_id: str) -> dict:
@@ -380,7 +378,7 @@ def make_transfer_figures(frd_dir, selection: dict, outputs: list, proc: dict) -
     ]
     out = dict(zip(names, outputs))
     load = _frd_loader(frd_dir)
-    omega = np.linspace(-3.0, 3.0, int(proc.get("figures", {}).get("model_points", 161)))
+    omega = np.linspace(-3.0, 3.0, int(proc["figures"]["model_points"]))
     main = load(selection.get("tf_main"))
     uni_overlay = load(selection.get("tf_uniform_overlay"))
     blocks = {
@@ -400,7 +398,7 @@ def make_transfer_figures(frd_dir, selection: dict, outputs: list, proc: dict) -
     frds = [f for f in (load(n) for n in selection.get("tf_operating_points", [])) if f is not None]
     labels = [f"{f.metadata['flow_label']} (φ={f.metadata['mean_flow']:.3f})" for f in frds]
     # the thesis's bottom row (phi_stall - 0.4 %): closed-loop sets of the main distortion, plant points only
-    main_dist = proc.get("main_distortion", "d19")
+    main_dist = proc["main_distortion"]
     for n in selection.get("tf_closed_loop", []):
         f = load(n)
         if f is None or f.metadata.get("distortion") != main_dist:
@@ -478,8 +476,8 @@ def make_steady_figures(interim_paths: list, sheet: pd.DataFrame, outputs: list,
     out = dict(zip(["fig_4_1", "fig_4_2", "fig_4_3", "fig_4_6", "fig_4_7", "fig_4_8"], outputs))
     rig = rig_settings(proc)
     datas = [read_interim(p) for p in interim_paths]
-    u_w_nom = float(proc.get("nominal_wheel_speed_m_s", 72.0))
-    main = proc.get("main_distortion", "d19")
+    u_w_nom = float(proc["nominal_wheel_speed_m_s"])
+    main = proc["main_distortion"]
     prof_runs = [d for d in datas if len(d.scans) > 1 and d.run.get("distortion") == main]
     summary = {}
     th = np.linspace(0, 360, 361)
@@ -588,8 +586,8 @@ def make_stall_figures(
     from analysis.processing.pipeline import read_processed
     from analysis.processing.stages import stall_index
 
-    cfg = proc.get("stall", {})
-    limit = float(cfg.get("limit", proc.get("spectra", {}).get("stall_limit", 0.15)))
+    cfg = proc["stall"]
+    limit = float(cfg["limit"])
     figs = dict(zip(["fig_4_10", "fig_4_12", "fig_4_13", "fig_4_14"], outputs["figures"]))
     runs = {Path(p).stem: p for p in processed_paths}
     summary = {"phase_speeds": {}}
@@ -606,7 +604,7 @@ def make_stall_figures(
     table = stl.stall_runs_table(
         list(runs.values()),
         limit=limit,
-        hold_revs=float(cfg.get("hold_revs", 20)),
+        hold_revs=float(cfg["hold_revs"]),
         flow_reference=flow_reference,
         model_stall_flow=model_stall_flow,
     )
@@ -627,7 +625,7 @@ def make_stall_figures(
             placeholder(figs[kk], f"stall run {main} did not stall (|δφ| never exceeded {limit})")
         return summary
     tau, dphi, h_face, speeds = stl.prestall_analysis(p, k, cfg)
-    w = cfg.get("phase_window_tau", [-15.0, -5.0])
+    w = cfg["phase_window_tau"]
     summary["phase_speeds"] = speeds
     summary["stall_main"] = main
     save_figure(

@@ -4,21 +4,21 @@ type: object
 properties:
   interim_dir: {type: string, default: data/interim, description: "<interim_dir>/<campaign>/<run>.h5"}
   processed_dir: {type: string, default: data/processed, description: "<processed_dir>/<campaign>/{calibration.json, runs/, spectra/, frd/}"}
-  compressor: {type: string}
-  rig: {type: string}
+  compressor: {type: string, default: config/compressors/mit_three_stage.yaml, description: "the compressor description (analysis.model.compressor) the model overlays use; relative to the workflow folder"}
+  rig: {type: string, default: config/rigs/mit_three_stage.yaml, description: "the rig description (analysis.rigdata.description): instrument angles, hot-wire overheat, AGV sectors; relative to the workflow folder"}
   main_distortion: {type: string, default: d19, description: "the distortion of the figures' main runs (analysis.processing.campaign.figure_selection)"}
-  n_harmonics: {type: integer, minimum: 1, maximum: 7}
-  agv_sectors: {type: boolean}
-  nominal_wheel_speed_m_s: {type: number, exclusiveMinimum: 0}
+  n_harmonics: {type: integer, minimum: 1, maximum: 7, default: 3, description: "highest spatial harmonic n of the decomposition of the flow coefficient and the AGV deflection"}
+  agv_sectors: {type: boolean, default: true, description: "AGV harmonics of the piecewise-constant vane sectors (rig agvs.spacing_deg), not of a continuum"}
+  nominal_wheel_speed_m_s: {type: number, exclusiveMinimum: 0, default: 72.0, description: "wheel speed u_w (m/s) that makes the steady profiles dimensionless (a scan without hot-wire records has no measured rotor speed)"}
   calibration:
     type: object
     default: {}
     properties:
       max_rel_error: {type: number, exclusiveMinimum: 0, default: 0.05, description: "largest relative error (dimensionless) of the King's-law fit"}
-      max_out_of_range: {type: number, minimum: 0, maximum: 1}
+      max_out_of_range: {type: number, minimum: 0, maximum: 1, default: 0.2, description: "largest fraction (dimensionless) of a wire's samples outside its calibrated velocity range before the wire is excluded"}
       temperature_correction: {type: boolean, default: true, description: "correct the hot-wire voltages for the ambient temperature (rig hotwire block)"}
     additionalProperties: false
-  on_unusable_run: {type: string, enum: [flag, fail]}
+  on_unusable_run: {type: string, enum: [flag, fail], default: flag, description: "a run whose product is unusable: flag (write it marked unusable, report it) or fail the job"}
   plausibility:
     description: >-
       Thresholds of the sense checks of the hot-wire and AGV logs (analysis.rigdata.plausibility; the rules with
@@ -167,10 +167,11 @@ properties:
     additionalProperties: false
   spectra:
     type: object
+    default: {}
     properties:
-      nperseg: {type: integer, minimum: 16}
-      stall_limit: {type: number, exclusiveMinimum: 0}
-      prestall_revs: {type: number, exclusiveMinimum: 0}
+      nperseg: {type: integer, minimum: 16, default: 1024, description: "samples per Welch segment of the PSDs"}
+      stall_limit: {type: number, exclusiveMinimum: 0, default: 0.15, description: "|δφ| (flow coefficient) that marks stall: a stall run's PSD uses the record before it"}
+      prestall_revs: {type: number, exclusiveMinimum: 0, default: 2400, description: "rotor revolutions before stall in a stall run's PSD"}
     additionalProperties: false
   transfer:
     type: object
@@ -186,20 +187,22 @@ properties:
           - {type: "null"}
           - type: object
             properties:
-              order: {type: integer, minimum: 1}
-              cutoff_hz: {type: number, exclusiveMinimum: 0}
+              order: {type: integer, minimum: 1, default: 4}
+              cutoff_hz: {type: number, exclusiveMinimum: 0, default: 200.0, description: "Hz"}
             additionalProperties: false
     additionalProperties: false
   stall:
     type: object
+    default: {}
     properties:
-      limit: {type: number, exclusiveMinimum: 0}
-      hold_revs: {type: number, exclusiveMinimum: 0}
-      phase_window_tau: {type: array, items: {type: number}, minItems: 2, maxItems: 2}
+      limit: {type: number, exclusiveMinimum: 0, default: 0.15, description: "|δφ| (flow coefficient) that marks the stall inception of a stall run"}
+      hold_revs: {type: number, exclusiveMinimum: 0, default: 20, description: "rotor revolutions |δφ| must stay above the limit to count as stall"}
+      phase_window_tau: {type: array, items: {type: number}, minItems: 2, maxItems: 2, default: [-15.0, -5.0], description: "[start, end] of the pre-stall phase-speed fit (nondimensional time tau from stall onset)"}
     additionalProperties: false
   figures:
     type: object
+    default: {}
     properties:
-      model_points: {type: integer, minimum: 11}
+      model_points: {type: integer, minimum: 11, default: 161, description: "frequencies (-3..3 rotor frequencies) of the model curves of the transfer-function figures"}
     additionalProperties: false
 additionalProperties: false
