@@ -57,6 +57,16 @@ def rule_name(*parts: str) -> str:
 
     Letters, digits and ``_`` only: ``+`` -> ``p`` and ``-`` -> ``m`` (so that ``stall+7.0pct`` and ``stall-7.0pct``
     stay apart), every other character -> ``_``.
+
+    Parameters
+    ----------
+    *parts : str
+        The rule's prefix and the batch name, joined by ``_``.
+
+    Returns
+    -------
+    str
+        A valid Snakemake rule name.
     """
     import re
 
@@ -64,7 +74,25 @@ def rule_name(*parts: str) -> str:
 
 
 def job_spec(name: str, input: dict, output: dict, params: dict | None = None, log: str | None = None) -> str:
-    """The JSON argument of one job (the Snakemake rule builds it from its named inputs and outputs)."""
+    """The JSON argument of one job (the Snakemake rule builds it from its named inputs and outputs).
+
+    Parameters
+    ----------
+    name : str
+        The rule name (:func:`rule_name`), in the log lines.
+    input, output : dict
+        Named paths (a path or a list of paths each); ``output`` may name ``summary``, ``files`` and ``folders``
+        (:func:`write_summary`).
+    params : dict, optional
+        The settings the step uses (JSON-serialisable; other values are written as their ``str``).
+    log : str, optional
+        The job's log file.
+
+    Returns
+    -------
+    str
+        JSON with sorted keys ``input``, ``log``, ``name``, ``output``, ``params``.
+    """
     return json.dumps(
         {"name": name, "input": input, "output": output, "params": params or {}, "log": log},
         sort_keys=True,
@@ -77,7 +105,15 @@ log = logging.getLogger("stallscope.job")
 
 
 def progress(i: int, n: int, what: str) -> None:
-    """Log ``[i/n] what (t s)`` — one line per run of a batch, in the log file and on the terminal."""
+    """Log ``[i/n] what (t s)`` — one line per run of a batch, in the log file and on the terminal.
+
+    Parameters
+    ----------
+    i, n : int
+        The item's number (from 1) and the number of items of the batch.
+    what : str
+        The item (a run id).
+    """
     log.info("[%d/%d] %s (%.1f s)", i, n, what, time.perf_counter() - _START)
 
 
@@ -101,6 +137,22 @@ def write_summary(job: Job) -> dict:
 
     The files are ``job.output.files`` (each must exist) and every file under each of ``job.output.folders``,
     sorted by path. Returns the summary.
+
+    Parameters
+    ----------
+    job : Job
+        The batch job; reads ``name``, ``output.summary`` (the JSON file), ``output.files`` and
+        ``output.folders`` (optional lists of paths).
+
+    Returns
+    -------
+    dict
+        ``{"job": job.name, "files": {path: hex SHA-256}}`` as written.
+
+    Raises
+    ------
+    FileNotFoundError
+        A file of ``output.files`` that the batch did not write.
     """
     import hashlib
 
@@ -126,7 +178,20 @@ def write_summary(job: Job) -> dict:
 
 def run(target: str, spec: dict) -> None:
     """Import ``module:function``, call it with the :class:`Job` of ``spec``, then write the batch summary if the
-    spec names one (``output.summary``, :func:`write_summary`)."""
+    spec names one (``output.summary``, :func:`write_summary`).
+
+    Parameters
+    ----------
+    target : str
+        ``analysis.<module>:<function>``, the step called as ``function(job)``.
+    spec : dict
+        The job description (the parsed JSON of :func:`job_spec`).
+
+    Raises
+    ------
+    ValueError
+        ``target`` not of the form ``analysis.<module>:<function>``.
+    """
     module, _, func = target.partition(":")
     if not module.startswith("analysis.") or not func:
         raise ValueError(f"job target must be 'analysis.<module>:<function>', got {target!r}")
@@ -141,6 +206,19 @@ def run(target: str, spec: dict) -> None:
 
 
 def main(argv=None) -> int:
+    """The command line ``python -m analysis.jobs analysis.<module>:<function> <spec>``.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The target and the job spec (JSON, or ``@<file>`` holding it); default ``sys.argv[1:]``.
+
+    Returns
+    -------
+    int
+        0 when the step ran; 2 (usage printed on stderr) for a wrong number of arguments. An exception of the
+        step is logged (``<name> failed`` with the traceback) and raised again.
+    """
     argv = sys.argv[1:] if argv is None else argv
     if len(argv) != 2:
         print("usage: python -m analysis.jobs analysis.<module>:<function> '<job spec JSON>'", file=sys.stderr)

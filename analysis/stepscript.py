@@ -47,6 +47,20 @@ class NamedList(list):
             raise AttributeError(f"job has no entry {name!r} (known: {sorted(self.__dict__['_names'])})") from None
 
     def get(self, name, default=None):
+        """The entry called ``name``, as ``dict.get`` (Snakemake's named lists have the same method).
+
+        Parameters
+        ----------
+        name : str
+            The entry's name.
+        default : object, optional
+            Returned when there is no such entry.
+
+        Returns
+        -------
+        object
+            The entry (a path, a list of paths or a parameter value), or ``default``.
+        """
         return self._names.get(name, default)
 
 
