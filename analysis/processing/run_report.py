@@ -119,10 +119,9 @@ def write_run_report(inputs: dict, out_html, proc: dict) -> Path:
         ``out_html``.
     """
     from analysis.processing.ingest import read_interim
-    from analysis.processing.pipeline import correlate_forced_run, load_calibration, read_processed
-    from analysis.processing.stages import processing_defaults
+    from analysis.processing.pipeline import load_calibration, read_processed
     from analysis.report.index import operating_point
-    from analysis.report.render import figure_data_uri, fmt, fmt_db, render_page
+    from analysis.report.render import fmt, render_page
 
     out_html = Path(out_html)
     data = read_interim(inputs["interim"])
@@ -143,7 +142,28 @@ def write_run_report(inputs: dict, out_html, proc: dict) -> Path:
         "psd": None,
         "tf": None,
     }
-    ctx["calibration"] = [
+    ctx["calibration"] = _calibration_rows(fits)
+    p = None
+    if "processed" in inputs:
+        p = read_processed(inputs["processed"])
+        ctx["flags"] = list(p.flags)
+        ctx["unusable"] = p.unusable
+    if data.records:
+        ctx["record"] = _record_rows(data)
+    if p is not None and not p.unusable and p.phi.size:
+        ctx["traces"] = _traces_section(p)
+    if "spectrum" in inputs:
+        ctx["psd"] = _psd_section(inputs["spectrum"], data.run_id)
+    if p is not None and p.run.get("kind") == "forced":
+        ctx["tf"] = _transfer_section(p, proc)
+    return render_page("run_report.html", out_html, **ctx)
+
+
+def _calibration_rows(fits) -> list[dict]:
+    """The table of the King's-law fits used (one row per hot-wire, numbered from 1)."""
+    from analysis.report.render import fmt
+
+    return [
         {
             "wire": f.wire + 1,
             "ok": "yes" if f.ok else "no",
@@ -157,73 +177,85 @@ def write_run_report(inputs: dict, out_html, proc: dict) -> Path:
         }
         for f in fits
     ]
-    p = None
-    if "processed" in inputs:
-        p = read_processed(inputs["processed"])
-        ctx["flags"] = list(p.flags)
-        ctx["unusable"] = p.unusable
-    if data.records:
-        r = data.records[0]
-        ctx["record"] = [
-            ("rotor speed (pick-up)", f"{np.nanmedian(r.rotor_hz):.4f} rev/s"),
-            ("records", str(len(data.records))),
-            ("scans", str(len(data.scans))),
-            ("sample rate", f"{data.sample_rate:g} Hz"),
-            ("dead or saturated hot-wires", ", ".join(str(w + 1) for w in data.dead_wires) or "none"),
-        ]
-    if p is not None and not p.unusable and p.phi.size:
-        fig, k, duration = _traces_figure(p)
-        ctx["traces"] = {
-            "uri": figure_data_uri(fig),
-            "duration_s": duration,
-            "bin": k,
-            "n": int(p.time.size),
-            "fs": p.fs,
-            "revolutions": duration * p.f_rotor_hz,
+
+
+def _record_rows(data) -> list[tuple[str, str]]:
+    """(label, value) of the run's records: rotor speed of the first record, counts, sample rate, dead wires."""
+    r = data.records[0]
+    return [
+        ("rotor speed (pick-up)", f"{np.nanmedian(r.rotor_hz):.4f} rev/s"),
+        ("records", str(len(data.records))),
+        ("scans", str(len(data.scans))),
+        ("sample rate", f"{data.sample_rate:g} Hz"),
+        ("dead or saturated hot-wires", ", ".join(str(w + 1) for w in data.dead_wires) or "none"),
+    ]
+
+
+def _traces_section(p) -> dict:
+    """The whole-record time traces of a processed run (figure as a data URI) and what the figure shows."""
+    from analysis.report.render import figure_data_uri
+
+    fig, k, duration = _traces_figure(p)
+    return {
+        "uri": figure_data_uri(fig),
+        "duration_s": duration,
+        "bin": k,
+        "n": int(p.time.size),
+        "fs": p.fs,
+        "revolutions": duration * p.f_rotor_hz,
+    }
+
+
+def _psd_section(spectrum_path, run_id: str) -> dict | None:
+    """The PSD figure (data URI), SNR per harmonic and segment counts of a run's spectrum; None for an empty one."""
+    from analysis.processing.figures import fig_psds
+    from analysis.processing.stages import load_spectrum
+    from analysis.report.render import figure_data_uri
+
+    s = load_spectrum(spectrum_path)
+    if not s.frequency.size:
+        return None
+    return {
+        "uri": figure_data_uri(fig_psds({run_id: s})),
+        "snr": ", ".join(f"n = {n}: {x:.3g}" for n, x in enumerate(s.meta.get("snr", []))),
+        "n_segments": s.n_segments,
+        "n_dropped": s.n_dropped,
+    }
+
+
+def _transfer_section(p, proc: dict) -> dict:
+    """The transfer-function point of a forced run: the sine correlation with config ``processing.transfer``
+    (``settle_s``, ``mode``, ``anti_alias``) and one row per flow harmonic of the forced AGV harmonic's column."""
+    from analysis.processing.pipeline import correlate_forced_run
+    from analysis.processing.stages import processing_defaults
+    from analysis.report.render import fmt, fmt_db
+
+    cfg = processing_defaults(proc)["transfer"]
+    rc, fl = correlate_forced_run(p, settle_s=cfg["settle_s"], mode=cfg["mode"], anti_alias=cfg["anti_alias"] or None)
+    tf = {"rows": [], "note": "", "flags": list(fl), "failed": rc is None}
+    if rc is None:
+        return tf
+    from analysis.processing.transfer import assemble_frequency_response
+
+    frd = assemble_frequency_response([rc])
+    tf["flags"] += list(frd.flags)
+    q = int(p.run["excitation_harmonic"])
+    k = int(np.argmin(np.abs(frd.frequency - (rc.frequency if rc.meta["direction"] == "co" else -rc.frequency))))
+    col = frd.response[:, q, k]
+    ref = float(np.nanmax(np.abs(col))) if np.any(np.isfinite(col)) else None
+    tf["rows"] = [
+        {
+            "output": f"flow harmonic {pp}",
+            "input": f"AGV harmonic {q}",
+            "ω [ω_r]": fmt(float(frd.frequency[k]), 5, signed=True),
+            "|g| [dB]": fmt_db(col[pp], ref),
+            "phase [deg]": fmt(float(np.rad2deg(np.angle(col[pp]))), 4),
+            "STD": fmt(float(frd.std[pp, q, k]), 3),
         }
-    if "spectrum" in inputs:
-        from analysis.processing.figures import fig_psds
-        from analysis.processing.stages import load_spectrum
-
-        s = load_spectrum(inputs["spectrum"])
-        if s.frequency.size:
-            ctx["psd"] = {
-                "uri": figure_data_uri(fig_psds({data.run_id: s})),
-                "snr": ", ".join(f"n = {n}: {x:.3g}" for n, x in enumerate(s.meta.get("snr", []))),
-                "n_segments": s.n_segments,
-                "n_dropped": s.n_dropped,
-            }
-    if p is not None and p.run.get("kind") == "forced":
-        cfg = processing_defaults(proc)["transfer"]
-        rc, fl = correlate_forced_run(
-            p, settle_s=cfg["settle_s"], mode=cfg["mode"], anti_alias=cfg["anti_alias"] or None
-        )
-        tf = {"rows": [], "note": "", "flags": list(fl), "failed": rc is None}
-        if rc is not None:
-            from analysis.processing.transfer import assemble_frequency_response
-
-            frd = assemble_frequency_response([rc])
-            tf["flags"] += list(frd.flags)
-            q = int(p.run["excitation_harmonic"])
-            k = int(
-                np.argmin(np.abs(frd.frequency - (rc.frequency if rc.meta["direction"] == "co" else -rc.frequency)))
-            )
-            col = frd.response[:, q, k]
-            ref = float(np.nanmax(np.abs(col))) if np.any(np.isfinite(col)) else None
-            tf["rows"] = [
-                {
-                    "output": f"flow harmonic {pp}",
-                    "input": f"AGV harmonic {q}",
-                    "ω [ω_r]": fmt(float(frd.frequency[k]), 5, signed=True),
-                    "|g| [dB]": fmt_db(col[pp], ref),
-                    "phase [deg]": fmt(float(np.rad2deg(np.angle(col[pp]))), 4),
-                    "STD": fmt(float(frd.std[pp, q, k]), 3),
-                }
-                for pp in range(frd.response.shape[0])
-            ]
-            tf["note"] = (
-                f"{rc.window.n_periods} whole periods ({rc.integration_s:.3f} s) at {rc.f0_hz:.5f} Hz; "
-                f"clock timing uncertainty {1e6 * rc.timing_std_s:.0f} µs (in the STD)."
-            )
-        ctx["tf"] = tf
-    return render_page("run_report.html", out_html, **ctx)
+        for pp in range(frd.response.shape[0])
+    ]
+    tf["note"] = (
+        f"{rc.window.n_periods} whole periods ({rc.integration_s:.3f} s) at {rc.f0_hz:.5f} Hz; "
+        f"clock timing uncertainty {1e6 * rc.timing_std_s:.0f} µs (in the STD)."
+    )
+    return tf

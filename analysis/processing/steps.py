@@ -580,9 +580,6 @@ def make_stall_figures(
     dict
         ``table_4_1`` (records), ``phase_speeds``, ``stall_main``, ``model_first_mode_at_stall``.
     """
-    from analysis.processing import figures as F
-    from analysis.processing import model_overlay as mo
-    from analysis.processing import harmonics as hm
     from analysis.processing.pipeline import read_processed
     from analysis.processing.stages import stall_index
 
@@ -591,28 +588,8 @@ def make_stall_figures(
     figs = dict(zip(["fig_4_10", "fig_4_12", "fig_4_13", "fig_4_14"], outputs["figures"]))
     runs = {Path(p).stem: p for p in processed_paths}
     summary = {"phase_speeds": {}}
-    comp_yaml = _compressor(proc)
     settings = _model_settings(proc)
-
-    def model_stall_flow(magnitude, extent_deg):
-        try:
-            return mo.model_stall_flow(comp_yaml, magnitude, extent_deg, settings=settings)
-        except MODEL_ERRORS as exc:  # no stall point in the search range: the model column stays empty
-            log.warning("model stall point for %s: %s", (magnitude, extent_deg), exc)
-            return np.nan
-
-    table = stl.stall_runs_table(
-        list(runs.values()),
-        limit=limit,
-        hold_revs=float(cfg["hold_revs"]),
-        flow_reference=flow_reference,
-        model_stall_flow=model_stall_flow,
-    )
-    agg = stl.table_4_1(table)
-    write_table(agg, outputs["table"])
-    summary["table_4_1"] = agg.to_dict(orient="records")
-    if outputs.get("runs_table"):
-        write_table(table.reindex(columns=stl.RUNS_TABLE_COLUMNS), outputs["runs_table"], markdown=False)
+    table = _stall_tables(runs, proc, settings, outputs, flow_reference, summary)
     main = selection.get("stall_main")
     if not main or main not in runs:
         for k in figs:
@@ -625,9 +602,52 @@ def make_stall_figures(
             placeholder(figs[kk], f"stall run {main} did not stall (|δφ| never exceeded {limit})")
         return summary
     tau, dphi, h_face, speeds = stl.prestall_analysis(p, k, cfg)
-    w = cfg["phase_window_tau"]
     summary["phase_speeds"] = speeds
     summary["stall_main"] = main
+    phi_model = float(table.loc[table["run_id"] == main, "phi_stall_XHG"].iloc[0])
+    _prestall_figures(
+        p, main, (tau, dphi, h_face, speeds), cfg["phase_window_tau"], phi_model, proc, settings, figs, summary
+    )
+    return summary
+
+
+def _stall_tables(runs: dict, proc: dict, settings, outputs: dict, flow_reference, summary: dict) -> pd.DataFrame:
+    """Table 4.1 (and the optional runs table) of every stall run, the model's stall flow beside; returns the runs
+    table (:data:`analysis.processing.stall.RUNS_TABLE_COLUMNS` and more) and adds ``table_4_1`` to ``summary``."""
+    from analysis.processing import model_overlay as mo
+
+    comp_yaml = _compressor(proc)
+
+    def model_stall_flow(magnitude, extent_deg):
+        try:
+            return mo.model_stall_flow(comp_yaml, magnitude, extent_deg, settings=settings)
+        except MODEL_ERRORS as exc:  # no stall point in the search range: the model column stays empty
+            log.warning("model stall point for %s: %s", (magnitude, extent_deg), exc)
+            return np.nan
+
+    table = stl.stall_runs_table(
+        list(runs.values()),
+        limit=float(proc["stall"]["limit"]),
+        hold_revs=float(proc["stall"]["hold_revs"]),
+        flow_reference=flow_reference,
+        model_stall_flow=model_stall_flow,
+    )
+    agg = stl.table_4_1(table)
+    write_table(agg, outputs["table"])
+    summary["table_4_1"] = agg.to_dict(orient="records")
+    if outputs.get("runs_table"):
+        write_table(table.reindex(columns=stl.RUNS_TABLE_COLUMNS), outputs["runs_table"], markdown=False)
+    return table
+
+
+def _prestall_figures(p, main: str, prestall: tuple, w, phi_model: float, proc, settings, figs: dict, summary) -> None:
+    """Figs 4.12 (inception traces), 4.10 (model envelope of the first mode), 4.13 (STD by sign) and 4.14 (harmonics
+    before stall) of the main stall run ``main``: ``prestall`` is :func:`analysis.processing.stall.prestall_analysis`'s
+    ``(tau, dphi, h_face, speeds)``, ``w`` the phase-fit window (tau), ``phi_model`` the model stall flow."""
+    from analysis.processing import figures as F
+    from analysis.processing import harmonics as hm
+
+    tau, dphi, h_face, speeds = prestall
     save_figure(
         F.fig_stall_inception(
             tau,
@@ -639,13 +659,26 @@ def make_stall_figures(
     )
     pre = (tau > -200) & (tau < w[1])
     std_pos, std_neg = hm.perturbation_std_by_sign(dphi[pre])
-    # model envelope of the first mode at the stall point's operating point
-    envelope = None
+    envelope = _fig_4_10(p, main, phi_model, std_pos, std_neg, proc, settings, figs["fig_4_10"], summary)
+    save_figure(F.fig_std_by_sign(p.sensor_angles_deg, std_pos, std_neg, envelope=envelope), figs["fig_4_13"])
+    sel = (tau > min(-40.0, w[0] - 5.0)) & (tau < 5)  # show the whole phase-fit window
+    save_figure(
+        F.fig_harmonics_prestall(tau[sel], h_face[sel][:, :4], window=tuple(w), speeds=speeds), figs["fig_4_14"]
+    )
+
+
+def _fig_4_10(p, main: str, phi_model: float, std_pos, std_neg, proc: dict, settings, path, summary: dict):
+    """Fig. 4.10: the model's first-mode envelope just above the model stall flow (``phi_model + 0.002``) with the
+    run's measured STD; returns ``(theta_deg, envelope)`` scaled to the measured STD for Fig. 4.13, or None (a
+    placeholder says why); adds ``model_first_mode_at_stall`` to ``summary``."""
+    from analysis.processing import figures as F
+    from analysis.processing import harmonics as hm
+    from analysis.processing import model_overlay as mo
+
     row = p.run
-    phi_model = float(table.loc[table["run_id"] == main, "phi_stall_XHG"].iloc[0])
     try:
         op, lin = mo.linear_model(
-            comp_yaml,
+            _compressor(proc),
             row["distortion_magnitude"],
             row["distortion_extent_deg"],
             phi_model + 0.002,
@@ -655,26 +688,20 @@ def make_stall_figures(
         mode = mo.first_mode(lin, settings.max_harmonic if settings is not None else 3)
     except MODEL_ERRORS as exc:  # no model stall point (NaN flow) or no first mode there
         log.warning("model envelope of %s at phi = %.4f: %s", main, phi_model + 0.002, exc)
-        placeholder(figs["fig_4_10"], f"model envelope unavailable: {exc}")
-    else:
-        v = mo.mode_shape_real_layout(lin, mode, n_max=7)
-        thg = np.linspace(0, 360, 181)
-        waves, env = hm.wave_envelope(v, thg, 5)
-        scale = np.nanmax(std_neg) / env.max()
-        save_figure(
-            F.fig_envelope(
-                thg,
-                waves / env.max(),
-                env / env.max(),
-                measured=(p.sensor_angles_deg, np.sqrt(0.5 * (std_pos**2 + std_neg**2)) / np.nanmax(std_neg)),
-            ),
-            figs["fig_4_10"],
-        )
-        envelope = (thg, env * scale)
-        summary["model_first_mode_at_stall"] = float(mode.frequency)
-    save_figure(F.fig_std_by_sign(p.sensor_angles_deg, std_pos, std_neg, envelope=envelope), figs["fig_4_13"])
-    sel = (tau > min(-40.0, w[0] - 5.0)) & (tau < 5)  # show the whole phase-fit window
+        placeholder(path, f"model envelope unavailable: {exc}")
+        return None
+    v = mo.mode_shape_real_layout(lin, mode, n_max=7)
+    thg = np.linspace(0, 360, 181)
+    waves, env = hm.wave_envelope(v, thg, 5)
+    scale = np.nanmax(std_neg) / env.max()
     save_figure(
-        F.fig_harmonics_prestall(tau[sel], h_face[sel][:, :4], window=tuple(w), speeds=speeds), figs["fig_4_14"]
+        F.fig_envelope(
+            thg,
+            waves / env.max(),
+            env / env.max(),
+            measured=(p.sensor_angles_deg, np.sqrt(0.5 * (std_pos**2 + std_neg**2)) / np.nanmax(std_neg)),
+        ),
+        path,
     )
-    return summary
+    summary["model_first_mode_at_stall"] = float(mode.frequency)
+    return thg, env * scale
