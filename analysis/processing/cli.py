@@ -29,6 +29,14 @@ SPECTRAL_KINDS = ("noise", "stall")
 
 
 def add_parser(subparsers) -> None:
+    """Register ``stallscope process RUN_DIR --calibration CAL.json`` (options ``--out``, ``--config``,
+    ``--run-sheet``, ``--verbose``, ``--json [FILE]``) and set ``func`` to its handler.
+
+    Parameters
+    ----------
+    subparsers : argparse._SubParsersAction
+        What :func:`analysis.cli.build_parser` got from ``add_subparsers``; the ``process`` parser is added to it.
+    """
     p = subparsers.add_parser(
         "process",
         help="process one run folder: ingest, calibrate, harmonics, spectra, run report",

@@ -53,8 +53,22 @@ def fig_psds(
 
     Parameters
     ----------
-    spectra : {label: Spectrum}, each psd shape (4, n_freq), frequency in rotor frequencies
-    overlay : {label: Spectrum}, optional, drawn dotted (e.g. open loop under closed loop)
+    spectra : dict of {str: Spectrum}
+        Label -> spectrum (``psd`` shape (4, n_freq) of harmonics n = 0..3, ``frequency`` signed, rotor
+        frequencies).
+    fmax : float
+        Right end of the |frequency| axis, rotor frequencies.
+    title : str
+        Title above the top panel.
+    overlay : dict of {str: Spectrum}, optional
+        Drawn dotted at positive frequencies (e.g. open loop under closed loop).
+    overlay_label : str
+        Unused (the overlay's labels are its keys); kept for callers.
+
+    Returns
+    -------
+    Figure
+        Four panels (harmonic n = 0..3), PSD in dB (saved by the caller, :func:`analysis.report.plots.save_figure`).
     """
     fig, axes = new_figure(4, 1, figsize=(7, 9), sharex=True)
     for n, ax in enumerate(axes):
@@ -77,7 +91,21 @@ def fig_psds(
 
 
 def fig_psd_difference(hf, df, *, fmax: float = 1.1):
-    """Delta|PSD_n| = |PSD_n^HF| - |PSD_n^DF| in dB at positive frequencies (Fig. 5.4, Eq. 5.9)."""
+    """Delta|PSD_n| = |PSD_n^HF| - |PSD_n^DF| in dB at positive frequencies (Fig. 5.4, Eq. 5.9).
+
+    Parameters
+    ----------
+    hf, df : Spectrum
+        Closed-loop spectra with the HF and the DF controller (``psd`` shape (4, n_freq)); ``df`` is interpolated
+        onto ``hf``'s frequencies (rotor frequencies).
+    fmax : float
+        Highest frequency drawn, rotor frequencies.
+
+    Returns
+    -------
+    Figure
+        Four panels (harmonic n = 0..3), difference in dB (saved by the caller, :func:`analysis.report.plots.save_figure`).
+    """
     fig, axes = new_figure(4, 1, figsize=(7, 8), sharex=True)
     f = hf.frequency
     pos = (f > 0) & (f <= fmax)
@@ -98,6 +126,24 @@ def fig_psd_model(spectrum, model_freq, model_psd, *, harmonic: int = 1, scale_t
 
     The analytical PSD (white process noise of unknown intensity) is scaled to the measurement by the median
     ratio over ``scale_to`` (rotor frequencies); a 20 dB/decade reference line is drawn.
+
+    Parameters
+    ----------
+    spectrum : Spectrum
+        The measured spectrum (``psd`` shape (4, n_freq), signed rotor frequencies); positive frequencies drawn.
+    model_freq : (n_model,) array
+        Frequencies of the model PSD, rotor frequencies.
+    model_psd : (n_model,) array
+        Analytical PSD of the harmonic (:func:`analysis.processing.model_overlay.model_process_noise_psd`).
+    harmonic : int
+        The flow harmonic n drawn.
+    scale_to : (float, float)
+        Band (rotor frequencies) over which the model is scaled to the measurement.
+
+    Returns
+    -------
+    Figure
+        One semilog panel, PSD in dB (saved by the caller, :func:`analysis.report.plots.save_figure`).
     """
     f = spectrum.frequency
     pos = f > 0
@@ -143,10 +189,24 @@ def fig_transfer_block(frd, pairs, *, model=None, uniform=None, title: str = "",
 
     Parameters
     ----------
-    frd : analysis.rigdata.frd.FRD (measured, dots with one-STD bars)
-    pairs : list of 4 (p, q)
-    model : (omega, G) with G shape (4, 4, n_omega), optional — solid line
-    uniform : analysis.rigdata.frd.FRD, optional — dashed, diagonal entries only
+    frd : analysis.rigdata.frd.FRD
+        The measured set (``response``, ``std`` shape (4, 4, n_freq), signed rotor frequencies): dots with one-STD
+        bars.
+    pairs : list of 4 (int, int)
+        The (output p, input q) harmonic pairs of the four panels, row by row.
+    model : (array, array), optional
+        ``(omega, G)``: the model on ``omega`` (rotor frequencies), ``G`` shape (4, 4, n_omega); solid line.
+    uniform : analysis.rigdata.frd.FRD, optional
+        A uniform-flow set, dashed, on the diagonal entries (p == q) only.
+    title : str
+        Figure title.
+    fmax : float
+        The frequency axes span -fmax..fmax, rotor frequencies.
+
+    Returns
+    -------
+    Figure
+        Magnitude (dB) above phase (deg) for each pair (saved by the caller, :func:`analysis.report.plots.save_figure`).
     """
     fig, axes = new_figure(4, 2, figsize=(10, 10), sharex=True)
     for k, (p, q) in enumerate(pairs):
@@ -186,7 +246,26 @@ def _style_transfer_axes(ax_m, ax_p, fmax: float) -> None:
 
 
 def fig_transfer_operating_points(frds: list, labels: list, p: int, q: int, *, models=None, fmax: float = 3.0):
-    """g_pq at several operating points: rows = operating points, columns = magnitude, phase (Figs 4.23-4.26)."""
+    """g_pq at several operating points: rows = operating points, columns = magnitude, phase (Figs 4.23-4.26).
+
+    Parameters
+    ----------
+    frds : list of analysis.rigdata.frd.FRD or None
+        One measured set per operating point (``response``, ``std`` shape (4, 4, n_freq)); None: model only.
+    labels : list of str
+        One row label per set.
+    p, q : int
+        Output (flow) and input (AGV) harmonic of the transfer function drawn.
+    models : list of (array, array) or None, optional
+        Per set ``(omega, G)`` of the model, ``G`` shape (4, 4, n_omega) on ``omega`` (rotor frequencies).
+    fmax : float
+        The frequency axes span -fmax..fmax, rotor frequencies.
+
+    Returns
+    -------
+    Figure
+        One row per operating point: |g_pq| (dB), phase (deg) (saved by the caller, :func:`analysis.report.plots.save_figure`).
+    """
     fig, axes = new_figure(len(frds), 2, figsize=(10, 2.8 * len(frds)), squeeze=False)
     for i, (frd, lab) in enumerate(zip(frds, labels)):
         ax_m, ax_p = axes[i]
@@ -229,8 +308,17 @@ def fig_transfer_magnitudes(
         written "model: 0" in the panel instead.
     notes : list of str, optional
         Lines written under the panels (e.g. the off-diagonal numbers of :func:`coupling_summary`).
+    title : str
+        Figure title (top left).
+    fmax : float
+        The frequency axes span -fmax..fmax, rotor frequencies.
     floor_db : float, optional
         Bottom of the magnitude axes (dB); default 10 dB below the smallest measured magnitude.
+
+    Returns
+    -------
+    Figure
+        A 4 x 4 grid of |g_pq| (dB), output p by row, input q by column (saved by the caller, :func:`analysis.report.plots.save_figure`).
     """
     n_out, n_in = frds[0].response.shape[:2]
     fig, axes = new_figure(
@@ -310,7 +398,22 @@ def fig_transfer_magnitudes(
 
 
 def fig_fir_filters(ks=(10, 40), span: float = 0.1, n: int = 2001):
-    """Correlator as FIR filters: 2|h_r|, 2|h_i| vs w/w0 for two k (Fig. C.4)."""
+    """Correlator as FIR filters: 2|h_r|, 2|h_i| vs w/w0 for two k (Fig. C.4).
+
+    Parameters
+    ----------
+    ks : sequence of int
+        Numbers of whole forcing periods k of the correlation, one curve each.
+    span : float
+        Half-width of the frequency axis around w/w0 = 1 (dimensionless).
+    n : int
+        Points of the frequency axis.
+
+    Returns
+    -------
+    Figure
+        Two panels (2|h_r|, 2|h_i|) with the 2 / (pi k |1 - x^2|) envelope dotted (saved by the caller, :func:`analysis.report.plots.save_figure`).
+    """
     from analysis.processing.transfer import fir_filter_response
 
     x = np.linspace(1 - span, 1 + span, n)
@@ -333,7 +436,28 @@ def fig_fir_filters(ks=(10, 40), span: float = 0.1, n: int = 2001):
 
 
 def fig_stall_inception(tau, dphi, angles_deg, *, window=(-40, 5), scale: float | None = None, speed_lines=None):
-    """Velocity perturbation of each hot-wire vs tau, offset by its angle (Fig. 4.12)."""
+    """Velocity perturbation of each hot-wire vs tau, offset by its angle (Fig. 4.12).
+
+    Parameters
+    ----------
+    tau : (n_samples,) array
+        Nondimensional time, origin at the stall onset.
+    dphi : (n_samples, n_sensors) array
+        Flow-coefficient perturbation δφ of each hot-wire (NaN where a wire is excluded).
+    angles_deg : (n_sensors,) array
+        The hot-wires' angles θ around the annulus, deg; each trace is drawn about its angle.
+    window : (float, float)
+        The tau range drawn.
+    scale : float, optional
+        δφ that spans 0.9 of the 22.5 deg between traces; default three STDs of the window's first half.
+    speed_lines : list of (float, float), optional
+        ``(tau0, phase speed in rotor frequencies)``: dashed lines θ = speed (tau - tau0) around the annulus.
+
+    Returns
+    -------
+    Figure
+        One panel of traces against tau (saved by the caller, :func:`analysis.report.plots.save_figure`).
+    """
     sel = (tau >= window[0]) & (tau <= window[1])
     x = np.asarray(dphi)[sel]
     s = scale or (3 * np.nanstd(x[: max(1, x.shape[0] // 2)]) + 1e-12)
@@ -354,7 +478,22 @@ def fig_stall_inception(tau, dphi, angles_deg, *, window=(-40, 5), scale: float 
 
 
 def fig_std_by_sign(angles_deg, std_pos, std_neg, *, envelope=None):
-    """STD of positive and negative perturbations per wire (Fig. 4.13), model envelope optional."""
+    """STD of positive and negative perturbations per wire (Fig. 4.13), model envelope optional.
+
+    Parameters
+    ----------
+    angles_deg : (n_sensors,) array
+        The hot-wires' angles θ, deg.
+    std_pos, std_neg : (n_sensors,) array
+        STD of the positive and of the negative δφ samples of each wire (flow coefficient).
+    envelope : (array, array), optional
+        ``(theta_deg, envelope)`` of the model's first mode, scaled to the measurement; dashed.
+
+    Returns
+    -------
+    Figure
+        One panel against θ, the distorted sector shaded (saved by the caller, :func:`analysis.report.plots.save_figure`).
+    """
     fig, ax = new_figure(figsize=(7, 4))
     ax.plot(angles_deg, std_pos, "o-", label="δφ > 0")
     ax.plot(angles_deg, std_neg, "s-", label="δφ < 0")
@@ -370,7 +509,24 @@ def fig_std_by_sign(angles_deg, std_pos, std_neg, *, envelope=None):
 
 
 def fig_envelope(angles_deg, waves, envelope, *, measured=None):
-    """Model wave forms over one period and envelope around the annulus (Fig. 4.10); measured STD beside."""
+    """Model wave forms over one period and envelope around the annulus (Fig. 4.10); measured STD beside.
+
+    Parameters
+    ----------
+    angles_deg : (n_theta,) array
+        Angles θ of the model curves, deg.
+    waves : (n_waves, n_theta) array
+        The first mode's wave at instants over one period (normalised), grey.
+    envelope : (n_theta,) array
+        Its envelope (normalised), drawn as ± envelope.
+    measured : (array, array), optional
+        ``(sensor angles deg (n_sensors,), RMS (n_sensors,))`` of the run, scaled like the envelope.
+
+    Returns
+    -------
+    Figure
+        One panel against θ, the distorted sector shaded (saved by the caller, :func:`analysis.report.plots.save_figure`).
+    """
     fig, ax = new_figure(figsize=(7, 4))
     for w in waves:
         ax.plot(angles_deg, w, lw=0.8, color="0.5")
@@ -388,7 +544,24 @@ def fig_envelope(angles_deg, waves, envelope, *, measured=None):
 
 
 def fig_harmonics_prestall(tau, harmonics, *, window=(-15, -5), speeds=None):
-    """Magnitudes (top) and unwrapped phases (bottom) of harmonics 0..3 before stall (Fig. 4.14)."""
+    """Magnitudes (top) and unwrapped phases (bottom) of harmonics 0..3 before stall (Fig. 4.14).
+
+    Parameters
+    ----------
+    tau : (n_samples,) array
+        Nondimensional time, origin at the stall onset.
+    harmonics : (n_samples, n_harmonics) complex array
+        Complex harmonics c_n + i s_n of δφ at the compressor face, n = 0, 1, ...
+    window : (float, float)
+        The phase-fit window (tau), shaded; each phase is drawn relative to its value at the window start.
+    speeds : dict of {int: float}, optional
+        Fitted phase speed (rotor frequencies) of each harmonic n, in the legend.
+
+    Returns
+    -------
+    Figure
+        Two panels against tau (saved by the caller, :func:`analysis.report.plots.save_figure`).
+    """
     fig, (a1, a2) = new_figure(2, 1, figsize=(7, 7), sharex=True)
     for n in range(harmonics.shape[1]):
         a1.plot(tau, np.abs(harmonics[:, n]), lw=0.8, label=f"|δφ̃{n}|")
@@ -412,6 +585,26 @@ def fig_calibration(pairs, fits, *, max_wires: int = 16, pitot=None, wire_angles
     Top: Pitot velocities of the first flow point against the annulus angle relative to the screen
     (circles: scans at the base screen positions, stars: after the 22.5 deg rotation), hot-wire angles as grid
     lines. Below: calibration points (aligned Pitot velocity vs temperature-normalised voltage) and fits.
+
+    Parameters
+    ----------
+    pairs : list of (HotwireReading, PitotReading)
+        The calibration points: a wire's temperature-normalised mean voltage (V) with the aligned Pitot velocity
+        (m/s) (:mod:`analysis.processing.calibration`).
+    fits : list of KingFit
+        King's-law fit of each wire, indexed by the wire (numbered from 0).
+    max_wires : int
+        Wires drawn, one panel each in a grid of four columns.
+    pitot : list of PitotReading, optional
+        Pitot readings (flow point, screen and probe angles deg, velocity m/s); those of the first flow point
+        are drawn in the top panel.
+    wire_angles_deg : sequence of float, optional
+        The hot-wires' angles, deg, drawn as grid lines in the top panel.
+
+    Returns
+    -------
+    Figure
+        The alignment panel above the grid of fits (saved by the caller, :func:`analysis.report.plots.save_figure`).
     """
     fig = figure((11, 12))
     gs = fig.add_gridspec(5, 4, height_ratios=[1.2, 1, 1, 1, 1])
@@ -464,6 +657,12 @@ def coupling_note(summary: dict, metadata: dict) -> str:
         :func:`analysis.processing.transfer.coupling_summary` of the set.
     metadata : dict
         The set's FRD metadata (``flow_label``, ``mean_flow``).
+
+    Returns
+    -------
+    str
+        Flow label and φ, largest diagonal and off-diagonal |g| (dB), the off-diagonal ones relative to g_qq, and
+        how many off-diagonal points exceed three STDs.
     """
     c, m = summary, metadata
     return (
@@ -488,6 +687,13 @@ def fig_static_pressure_profile(profiles, theta_deg, static_model, *, title: str
         Model static pressure at x_m (rho u_w^2).
     sector_deg : (float, float)
         Edges of the distorted sector, drawn dotted.
+    title : str
+        Axes title.
+
+    Returns
+    -------
+    Figure
+        One panel, each curve about its mean (saved by the caller, :func:`analysis.report.plots.save_figure`).
     """
     fig, ax = new_figure(figsize=(7, 4))
     ax.plot(profiles.theta_static, profiles.static - profiles.static.mean(), "o", ms=3, label="experiment")
@@ -507,6 +713,11 @@ def fig_flow_profile(profiles, theta_deg, flow_model):
         ``theta_pitot`` (deg) and ``flow`` (phi).
     theta_deg, flow_model : ndarray, shape (n,)
         Model curve: angles (deg) and phi at x_m.
+
+    Returns
+    -------
+    Figure
+        One panel (saved by the caller, :func:`analysis.report.plots.save_figure`).
     """
     fig, ax = new_figure(figsize=(7, 4))
     ax.plot(profiles.theta_pitot, profiles.flow, "o", ms=3, label="experiment (Pitot)")
@@ -524,6 +735,11 @@ def fig_pressure_profiles(profiles, theta_deg, total_model, static_model):
         ``theta_pitot``/``total``, ``theta_static``/``static``, ``theta_exit``/``exit_static`` (deg, rho u_w^2).
     theta_deg, total_model, static_model : ndarray, shape (n,)
         Model curves: angles (deg), inlet total pressure and static pressure at x_m (rho u_w^2).
+
+    Returns
+    -------
+    Figure
+        One panel (saved by the caller, :func:`analysis.report.plots.save_figure`).
     """
     fig, ax = new_figure(figsize=(7, 4))
     ax.plot(profiles.theta_pitot, profiles.total, "o", ms=3, label="total (Pitot)")
@@ -546,6 +762,11 @@ def fig_tangential_velocity(theta_exp, irrotational_exp, v_exp, theta_deg, irrot
         Measured ``phi(x_m) - phi_far`` and tangential velocity (u_w).
     theta_deg, irrotational_model, v_model : ndarray, shape (n,)
         The model's, by the same procedure.
+
+    Returns
+    -------
+    Figure
+        Two panels against θ (saved by the caller, :func:`analysis.report.plots.save_figure`).
     """
     fig, (a1, a2) = new_figure(2, 1, figsize=(7, 7), sharex=True)
     a1.plot(theta_exp, irrotational_exp, "o", ms=3, label="φ(x_m) − φ_far (experiment)")
@@ -572,6 +793,11 @@ def fig_speed_line(measured, distortion: str, uniform, phis, psi_model, psi_axis
         The XHG model's pressure rise with the area-averaged inlet total pressure (NaN where it did not solve).
     psi_axisymmetric : ndarray, shape (n,)
         The compressor's axisymmetric characteristic psi(phi).
+
+    Returns
+    -------
+    Figure
+        One panel ψ against φ (saved by the caller, :func:`analysis.report.plots.save_figure`).
     """
     fig, ax = new_figure(figsize=(7, 4.5))
     ax.plot(measured["mean_flow"], measured["psi"], "o", label=f"experiment, {distortion}")

@@ -111,7 +111,9 @@ def write_run_report(inputs: dict, out_html, proc: dict) -> Path:
     out_html : path
         The page; written atomically. In ``reports/runs/<run_id>/`` it links back to ``reports/index.html``.
     proc : dict
-        The ``processing`` config (``transfer`` settings for the sine correlation of a forced run).
+        Config ``processing`` (or some of its keys): ``transfer`` (``settle_s``, ``mode``, ``anti_alias``) for the
+        sine correlation of a forced run; what it leaves out has the schema's default
+        (:func:`analysis.processing.stages.processing_defaults`).
 
     Returns
     -------

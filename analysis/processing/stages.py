@@ -41,9 +41,26 @@ def run_ingest(
 ) -> list[str]:
     """Ingest one raw run folder into the interim HDF5; returns the flags.
 
-    ``checks``: config ``processing.consistency``; ``rig``: the rig description (config ``processing.rig``);
-    ``plausibility``: config ``processing.plausibility`` (:mod:`analysis.rigdata.plausibility`); ``run_sheet``:
-    the campaign's run sheet (default ``<run_dir>/../runs.tsv``).
+    Parameters
+    ----------
+    run_dir : path
+        The raw run folder (``manifest.yaml`` and the instrument logs, docs/raw-formats.md); only read.
+    out_path : path
+        The interim HDF5 (physical units, clocks aligned); written atomically.
+    checks : dict, optional
+        Config ``processing.consistency`` (:mod:`analysis.rigdata.consistency`); None: its default thresholds.
+    rig : path or RigConfig, optional
+        The rig description (config ``processing.rig``); None: the one the run's manifest names
+        (:func:`analysis.rigdata.consistency.resolve_rig`).
+    plausibility : dict, optional
+        Config ``processing.plausibility`` (:mod:`analysis.rigdata.plausibility`); None: its default thresholds.
+    run_sheet : path, optional
+        The campaign's run sheet (default ``<run_dir>/../runs.tsv``).
+
+    Returns
+    -------
+    list of str
+        The run's flags (dead wires, ADC-rail samples, clock alignment, ...), as written into the interim file.
     """
     data = ingest.ingest_run(run_dir, checks=checks, rig=rig, thresholds=plausibility, run_sheet=run_sheet)
     ingest.write_interim(data, out_path)
@@ -68,7 +85,20 @@ def _temperature_factor(T, hw_cfg) -> float:
 
 
 def record_temperature(data: ingest.RunData, i: int) -> float | None:
-    """Fluid temperature of record i (K): logged with the record, else from a scan of the run, else None."""
+    """Fluid temperature of record i (K): logged with the record, else from a scan of the run, else None.
+
+    Parameters
+    ----------
+    data : RunData
+        The ingested run.
+    i : int
+        Index of the hot-wire record (from 0); the scan of the same index is used, else the first scan.
+
+    Returns
+    -------
+    float or None
+        Temperature, K; None when neither the record nor a scan has one.
+    """
     if i < len(data.records) and data.records[i].temperature_K is not None:
         return float(data.records[i].temperature_K)
     if data.scans:
@@ -82,6 +112,19 @@ def pitot_velocities(scan: dict, pitot_angles_deg: np.ndarray) -> list[tuple[flo
 
     ``U = sqrt(2 (p_t - p_s) / rho)`` with the ambient density ``rho = p_amb / (R T_amb)``, R = 287.05 J/(kg K)
     (incompressible flow, as the model: the local static depression of ~1 kPa would change rho by ~1 %).
+
+    Parameters
+    ----------
+    scan : dict
+        One Scanivalve scan (``table`` with ``channel`` and ``pressure_Pa`` columns, ``ambient_pressure_Pa``,
+        ``ambient_temperature_K``), as :class:`analysis.processing.ingest.RunData` holds it.
+    pitot_angles_deg : (n_probes,) array
+        The probes' angles around the annulus, deg (probe k reads channels ``pitot_total_k``/``pitot_static_k``).
+
+    Returns
+    -------
+    list of (float, float)
+        ``(angle deg, velocity m/s)`` of each probe with both channels in the scan (the others are skipped).
     """
     t = scan["table"]
     out = []
@@ -98,7 +141,26 @@ def pitot_velocities(scan: dict, pitot_angles_deg: np.ndarray) -> list[tuple[flo
 
 
 def calibration_readings(datas: list[ingest.RunData], pitot_angles_deg, hw_cfg=None):
-    """Pitot and hot-wire readings of the calibration runs (one flow point per run, or per manifest entry)."""
+    """Pitot and hot-wire readings of the calibration runs (one flow point per run, or per manifest entry).
+
+    Parameters
+    ----------
+    datas : list of RunData
+        The ingested calibration runs; run i is flow point i.
+    pitot_angles_deg : (n_probes,) array
+        The Pitot probes' angles, deg (:func:`pitot_velocities`).
+    hw_cfg : dict, optional
+        ``wire_temperature_K`` and ``reference_temperature_K`` (K) of the hot-wires (:func:`rig_settings`
+        ``["hotwire"]``): the voltages are normalised to the reference temperature; None: no correction.
+
+    Returns
+    -------
+    pitot : list of PitotReading
+        Flow point, screen angle (deg), probe angle (deg), velocity (m/s) of every probe of every scan.
+    hot : list of HotwireReading
+        Flow point, screen angle (deg), wire (from 0), wire angle (deg), record-mean voltage (V, normalised) of
+        every usable wire of every record (dead wires and wires without finite samples left out).
+    """
     pitot, hot = [], []
     for fp, data in enumerate(datas):
         for s in data.scans:
@@ -119,7 +181,35 @@ def calibration_readings(datas: list[ingest.RunData], pitot_angles_deg, hw_cfg=N
 def run_calibration(
     interim_paths, out_json, *, pitot_angles_deg, hw_cfg=None, max_rel_error=0.05, figure_path=None, table_path=None
 ):
-    """§2.4.1 alignment and King's law per wire from the calibration runs; writes the calibration JSON."""
+    """§2.4.1 alignment and King's law per wire from the calibration runs; writes the calibration JSON.
+
+    Parameters
+    ----------
+    interim_paths : list of path
+        Interim HDF5 files of the calibration runs (one flow point each).
+    out_json : path
+        The calibration JSON (fits, points per wire, flags, runs, whether the temperature was corrected).
+    pitot_angles_deg : (n_probes,) array
+        The Pitot probes' angles, deg.
+    hw_cfg : dict, optional
+        The hot-wires' overheat (:func:`calibration_readings`); None: no temperature correction.
+    max_rel_error : float
+        Largest relative error (dimensionless) of a wire's King's-law fit before the wire is excluded.
+    figure_path : path, optional
+        Fig. 2.5 (:func:`analysis.processing.figures.fig_calibration`), PNG and SVG.
+    table_path : path, optional
+        The fits as a table (CSV and Markdown).
+
+    Returns
+    -------
+    list of KingFit
+        One fit per wire (numbered from 0), ``ok`` False with the ``reason`` for an excluded wire.
+
+    Raises
+    ------
+    ProcessingError
+        No calibration run.
+    """
     from analysis.report.io import save_figure, write_table
 
     datas = [ingest.read_interim(p) for p in interim_paths]
@@ -182,6 +272,39 @@ def run_process(
     If the harmonics would be wrong (too few usable wires, e.g. velocities far outside the calibrated
     range), ``on_unusable="fail"`` raises; ``"flag"`` (default) logs an error and writes a processed file
     marked unusable, which every downstream product reports instead of using it.
+
+    Parameters
+    ----------
+    interim_path : path
+        The run's interim HDF5.
+    calibration_json : path
+        The calibration JSON (:func:`run_calibration`).
+    out_path : path
+        The processed HDF5 (calibrated flow coefficients, harmonics); written atomically.
+    mean_radius_m : float
+        Mean radius of the annulus, m (wheel speed u_w = 2 pi r f_rotor).
+    n_max : int
+        Highest spatial harmonic n of the decomposition (config ``processing.n_harmonics``).
+    hw_cfg : dict, optional
+        The hot-wires' overheat (:func:`calibration_readings`); None: no temperature correction.
+    calibration_temperature : float, optional
+        Unused (the voltages are normalised to the reference temperature of ``hw_cfg``); kept for callers, K.
+    max_out_of_range : float
+        Largest fraction (dimensionless) of a wire's samples outside its calibrated velocity range.
+    vane_sector_deg : float, optional
+        Width of the AGV sectors, deg (harmonics of the piecewise-constant deflection γ); None: a continuum.
+    on_unusable : {"flag", "fail"}
+        What an unusable run does (config ``processing.on_unusable_run``).
+
+    Returns
+    -------
+    ProcessedRun
+        The processed run (``unusable`` says why, when it is).
+
+    Raises
+    ------
+    ProcessingError
+        The run is unusable and ``on_unusable="fail"``.
     """
     data = ingest.read_interim(interim_path)
     fits = pipeline.load_calibration(calibration_json)
@@ -211,6 +334,17 @@ def run_process(
 
 
 def save_spectrum(spec, path, meta: dict | None = None) -> None:
+    """Write a spectrum as NPZ (atomically): ``frequency``, ``psd``, segment counts and ``meta`` as JSON.
+
+    Parameters
+    ----------
+    spec : Spectrum
+        The PSDs (``psd`` shape (n_harmonics, n_freq), signed rotor frequencies).
+    path : path
+        The NPZ file.
+    meta : dict, optional
+        Run id, rotor frequency (Hz), kind, flags, window (s), SNR ...; anything JSON can write (else as str).
+    """
     from analysis.report.io import atomic_path
 
     with atomic_path(path) as tmp:
@@ -226,6 +360,18 @@ def save_spectrum(spec, path, meta: dict | None = None) -> None:
 
 
 def load_spectrum(path):
+    """Read a spectrum NPZ written by :func:`save_spectrum`.
+
+    Parameters
+    ----------
+    path : path
+        The NPZ file.
+
+    Returns
+    -------
+    Spectrum
+        With its ``meta`` dict (empty for a spectrum saved without one).
+    """
     from analysis.processing.spectra import Spectrum
 
     with np.load(path, allow_pickle=False) as d:
@@ -235,7 +381,23 @@ def load_spectrum(path):
 
 
 def stall_index(p: pipeline.ProcessedRun, limit: float) -> int | None:
-    """Sample where a wire's |dphi| first exceeds ``limit`` (time origin of Figs 4.12-4.14), or None."""
+    """Sample where a wire's |dphi| first exceeds ``limit`` (time origin of Figs 4.12-4.14), or None.
+
+    The perturbation is taken about each valid wire's median over the first half of the record (the mean of the
+    whole record includes the stalled part).
+
+    Parameters
+    ----------
+    p : ProcessedRun
+        The processed stall run (``phi`` shape (n_samples, n_sensors), ``valid`` per wire).
+    limit : float
+        |δφ| (flow coefficient) that marks stall (config ``processing.stall.limit``).
+
+    Returns
+    -------
+    int or None
+        Sample index of the onset; None if the limit is never exceeded (the run did not stall).
+    """
     from analysis.processing.harmonics import stall_onset_index
 
     dphi = p.phi - p.mean_phi
@@ -246,7 +408,26 @@ def stall_index(p: pipeline.ProcessedRun, limit: float) -> int | None:
 
 
 def run_spectra_stage(processed_path, out_path, *, nperseg=1024, stall_limit=0.15, prestall_revs=2400):
-    """PSDs of one run's harmonics (before stall for stall runs) and SNR per harmonic."""
+    """PSDs of one run's harmonics (before stall for stall runs) and SNR per harmonic.
+
+    Parameters
+    ----------
+    processed_path : path
+        The run's processed HDF5.
+    out_path : path
+        The spectrum NPZ (:func:`save_spectrum`); an unusable run gets an empty spectrum saying why.
+    nperseg : int
+        Samples per Welch segment.
+    stall_limit : float
+        |δφ| that marks stall in a stall run (:func:`stall_index`).
+    prestall_revs : float
+        Rotor revolutions before the stall onset that a stall run's PSD uses.
+
+    Returns
+    -------
+    Spectrum
+        Two-sided PSDs of the harmonics (``psd`` shape (n_harmonics, n_freq), rotor frequencies).
+    """
     from analysis.processing.spectra import snr
 
     p = pipeline.read_processed(processed_path)
@@ -293,7 +474,33 @@ def run_transfer_stage(
     anti_alias=None,
     freq_rtol=2e-3,
 ):
-    """Correlate every forced run of an opset and assemble the FRD (NPZ "FRD format")."""
+    """Correlate every forced run of an opset and assemble the FRD (NPZ "FRD format").
+
+    Parameters
+    ----------
+    processed_paths : list of path
+        Processed HDF5 files of the opset's forced runs.
+    sheet : DataFrame
+        The run sheet (the opset's operating point, :func:`analysis.processing.campaign.opset_info`).
+    opset : str
+        The operating-point set's name.
+    out_npz : path
+        The FRD NPZ (:func:`analysis.rigdata.frd.write_frd`); an empty FRD saying why if no run gave a point.
+    settle_s : float
+        Record seconds (s) dropped after the forcing starts (config ``processing.transfer.settle_s``).
+    mode : {"trim", "strict"}
+        How a record that is not a whole number of forcing periods is treated (``processing.transfer.mode``).
+    anti_alias : dict, optional
+        ``order`` and ``cutoff_hz`` (Hz) of the DAQ's Butterworth anti-alias filter, divided out; None: none.
+    freq_rtol : float
+        Relative tolerance (dimensionless) of a run's forcing frequency vs its opset's.
+
+    Returns
+    -------
+    FRD
+        The frequency response ``[output, input, frequency]`` (4, 4, n_freq) at signed rotor frequencies, with
+        STDs; open loop, or G2 G1^-1 of a closed loop with logged references.
+    """
     info = opset_info(sheet, opset)
     runs, flags = [], []
     for path in processed_paths:
@@ -348,7 +555,18 @@ def run_transfer_stage(
 
 # ------------------------------------------------------------------------------------------ config helpers
 def read_sheet(path) -> pd.DataFrame:
-    """The campaign run sheet, validated by :func:`analysis.rigdata.formats.read_run_sheet`."""
+    """The campaign run sheet, validated by :func:`analysis.rigdata.formats.read_run_sheet`.
+
+    Parameters
+    ----------
+    path : path
+        The run sheet (``runs.tsv``).
+
+    Returns
+    -------
+    DataFrame
+        One row per run (``run_id``, ``kind``, operating point, forcing ...).
+    """
     from analysis.rigdata.formats import read_run_sheet
 
     return read_run_sheet(path)
@@ -390,6 +608,20 @@ def rig_settings(proc: dict) -> dict:
 
     Pitot-probe angles, the hot-wires' overheat (wire and reference temperatures, for the temperature
     correction), mean radius, AGV sector width.
+
+    Parameters
+    ----------
+    proc : dict
+        Config ``processing``; reads ``rig`` (rig description) and ``compressor`` (compressor file), paths.
+
+    Returns
+    -------
+    dict
+        ``pitot_angles_deg`` (n_probes,) deg; ``hotwire`` (``wire_temperature_K``, ``reference_temperature_K``,
+        K); ``mean_radius_m`` (m, the compressor's, else the rig's nominal); ``vane_sector_deg`` (deg);
+        ``calibration_range_m_s`` ([low, high], m/s); ``upstream_tap_angles_deg``, ``downstream_tap_angles_deg``
+        (deg); ``x_m`` (the hot-wires' axial station x_m, in mean radii from the compressor face, negative
+        upstream).
     """
     import yaml
 

@@ -96,8 +96,17 @@ def _ingest(entry: dict, settings: dict) -> None:
 def ingest_batch(job) -> None:
     """Ingest every run of the batch (raw run folder -> interim HDF5).
 
-    ``job.params``: ``runs`` (list of ``{"run_id", "run_dir", "interim", ...}``), ``ingest_settings``
-    (``{"rig": path, "plausibility": ..., "consistency": ...}``, config ``processing``).
+    Parameters
+    ----------
+    job : analysis.jobs.Job
+        ``job.params``: ``runs`` (list of ``{"run_id", "run_dir", "interim", ...}``), ``ingest_settings``
+        (``{"rig": path, "plausibility": dict or None, "consistency": dict or None}``, from config
+        ``processing``; None blocks: the default thresholds of :mod:`analysis.rigdata`).
+
+    Raises
+    ------
+    BatchError
+        One or more runs failed to ingest (every run is tried first; the message names each).
     """
     settings = _ingest_settings(job.params.ingest_settings)
     _each_run(job, "ingest", lambda entry: _ingest(entry, settings))
@@ -112,8 +121,10 @@ def process_run(entry: dict, proc: dict, calibration, *, rig: dict | None = None
         ``interim`` (the run's interim HDF5), ``report`` (HTML to write) and, where the run's kind has them,
         ``processed`` (noise, stall, forced: calibrated harmonics) and ``spectrum`` (noise, stall).
     proc : dict
-        Config ``processing`` (``rig``, ``compressor``, ``n_harmonics``, ``calibration``, ``agv_sectors``,
-        ``on_unusable_run``, ``spectra``, ``transfer``).
+        Config ``processing`` completed with the schema's defaults (:func:`analysis.config.validate_config`); reads
+        ``rig``, ``compressor``, ``n_harmonics``, ``calibration`` (``temperature_correction``,
+        ``max_out_of_range``), ``agv_sectors``, ``on_unusable_run``, ``spectra`` (``nperseg``, ``stall_limit``,
+        ``prestall_revs``) and ``transfer`` (run report of a forced run).
     calibration : path
         The calibration JSON (:func:`analysis.processing.stages.run_calibration`).
     rig : dict, optional
@@ -163,9 +174,18 @@ def process_run(entry: dict, proc: dict, calibration, *, rig: dict | None = None
 def process_batch(job) -> None:
     """Ingest (if the batch has ``ingest_settings``), calibrate, decompose, spectra and report every run.
 
-    ``job.params``: ``runs`` — per run ``run_id``, ``kind``, ``interim``, ``report``, and where the kind has them
-    ``run_dir`` (to ingest), ``processed`` (noise, stall, forced), ``spectrum`` (noise, stall); ``calibration``
-    (the calibration JSON); ``settings`` (config ``processing``, as :func:`process_run`).
+    Parameters
+    ----------
+    job : analysis.jobs.Job
+        ``job.params``: ``runs`` — per run ``run_id``, ``kind``, ``interim``, ``report``, and where the kind has
+        them ``run_dir`` (to ingest), ``processed`` (noise, stall, forced), ``spectrum`` (noise, stall);
+        ``calibration`` (the calibration JSON); ``settings`` (config ``processing``, validated: the keys
+        :func:`process_run` reads); ``ingest_settings`` (as :func:`ingest_batch`) or None.
+
+    Raises
+    ------
+    BatchError
+        One or more runs failed (every run is tried first; the message names each).
     """
     from analysis.processing.stages import rig_settings
 
@@ -250,9 +270,16 @@ def make_spectra_figures(inputs: dict, outputs: list, sheet: pd.DataFrame, proc:
     sheet : DataFrame
         The run sheet (operating point of the distorted run for the Fig. 4.17 model PSD).
     proc : dict
-        Config ``processing`` (``compressor``, ``model``).
+        Config ``processing`` (``compressor``) and ``model`` (Chapter 3's numerics, config ``model``).
     snr_table : path, optional
         CSV for the §4.2.2 SNR per harmonic (1, 2, 3 omega_r excluded) and the PSD first mode of the selected runs.
+
+    Returns
+    -------
+    dict
+        ``snr_distorted``, ``first_mode_distorted`` (of the distorted noise run) and ``snr_uniform``,
+        ``first_mode_uniform`` (of the uniform one), where the campaign has them: SNR per harmonic n
+        (dimensionless) and the PSD's first-mode frequency (rotor frequencies).
     """
     from analysis.processing import figures as F
     from analysis.processing import model_overlay as mo
@@ -360,7 +387,8 @@ def make_transfer_figures(frd_dir, selection: dict, outputs: list, proc: dict) -
     outputs : list of path
         The ten figures' PNGs in the order above.
     proc : dict
-        Config ``processing`` (``compressor``, ``model``, ``main_distortion``, ``figures.model_points``).
+        Config ``processing`` (``compressor``, ``main_distortion``, ``figures.model_points``) and ``model``
+        (Chapter 3's numerics, config ``model``).
     """
     from analysis.processing import figures as F
 
@@ -460,7 +488,8 @@ def make_steady_figures(interim_paths: list, sheet: pd.DataFrame, outputs: list,
     outputs : list of path
         The six figures' PNGs in the order above (4.7/4.8: the ``*_experiment`` files).
     proc : dict
-        Config ``processing`` (``rig``, ``compressor``, ``model``, ``main_distortion``, ``nominal_wheel_speed_m_s``).
+        Config ``processing`` (``rig``, ``compressor``, ``main_distortion``, ``nominal_wheel_speed_m_s``) and
+        ``model`` (Chapter 3's numerics, config ``model``).
 
     Returns
     -------
@@ -569,7 +598,8 @@ def make_stall_figures(
         the detected stalling flow of every stall run (:data:`analysis.processing.stall.RUNS_TABLE_COLUMNS`), which
         Table 5.2's "simulated rig" column reads.
     proc : dict
-        Config ``processing`` (``stall``: ``limit``, ``hold_revs``, ``phase_window_tau``; ``compressor``, ``model``).
+        Config ``processing`` (``stall``: ``limit``, ``hold_revs``, ``phase_window_tau``; ``compressor``) and
+        ``model`` (Chapter 3's numerics, config ``model``).
     flow_reference : dict, optional
         ``{distortion: orifice/hot-wire mean-flow ratio}`` from
         :func:`analysis.processing.stall.hotwire_to_orifice_ratio`; distortions without steady runs keep the
