@@ -270,6 +270,8 @@ def check_scan_ports(scan: ScanivalveScan, ports, required=None) -> list[str]:
     Parameters
     ----------
     scan : ScanivalveScan
+        The run's Scanivalve file (:func:`analysis.rigdata.formats.read_scanivalve`; its ``table`` has columns
+        ``port``, ``channel``).
     ports : list of (port, channel, quantity, angle_deg)
         :func:`analysis.rigdata.description.scanivalve_ports`.
     required : sequence of str, optional
@@ -373,6 +375,8 @@ def check_scan_sense(
     Parameters
     ----------
     scan : ScanivalveScan
+        The run's Scanivalve file: ``table`` (``channel``, ``pressure_Pa`` gauge, Pa), ``unit`` (the header's pressure
+        unit), ``air_density`` (kg/m^3), ``path``.
     rotor_speed_rpm : float
         Run sheet ``rotor_speed_rpm``, rev/min.
     mean_radius_m : float
