@@ -18,6 +18,13 @@ __all__ = ["add_parser"]
 
 
 def add_parser(subparsers) -> None:
+    """Add ``stallscope control`` and its commands ``stall-point``, ``eigenvalues`` and ``root-locus``.
+
+    Parameters
+    ----------
+    subparsers : argparse._SubParsersAction
+        The ``stallscope`` parser's subcommands (:mod:`analysis.cli`).
+    """
     p = subparsers.add_parser(
         "control",
         help="model closed loop: stall point with a controller, eigenvalues, root locus",
@@ -73,7 +80,7 @@ def add_parser(subparsers) -> None:
 
 def _setup(args):
     from analysis.cli import config_base, resolve_config_paths
-    from analysis.config import load_yaml
+    from analysis.config import load_yaml, validate_config
     from analysis.control.products import ControlSetup
     from analysis.model import Distortion
 
@@ -82,6 +89,7 @@ def _setup(args):
     for key in ("model", "control"):
         if key not in cfg:
             raise ValueError(f"{path}: key '{key}': expected the {key} section, found none")
+    cfg = validate_config(cfg, source=path)  # the schemas' defaults filled in, as the workflow's validate does
     cfg = resolve_config_paths(cfg, config_base(path))  # paths of the config against its folder, not the cwd
     setup = ControlSetup.from_config(cfg["control"], cfg["model"])
     dist = Distortion.square(args.distortion, args.extent, args.center)
@@ -123,8 +131,8 @@ def _cmd_stall(args):
     from analysis.control.stall import closed_loop_stall_point
 
     setup, dist, ctrl = _setup(args)
-    s = setup.cfg.get("search", {})
-    rng = tuple(args.flow_range) if args.flow_range else tuple(s.get("flow_range", (0.40, 0.52)))
+    s = setup.cfg["search"]  # defaults: control.schema.yaml
+    rng = tuple(args.flow_range) if args.flow_range else tuple(s["flow_range"])
     sp = closed_loop_stall_point(
         setup.settings,
         setup.compressor,
@@ -133,8 +141,8 @@ def _cmd_stall(args):
         ctrl,
         theta_o_deg=args.offset,
         flow_range=rng,
-        step=float(s.get("step", 0.01)),
-        xtol=float(s.get("xtol", 1e-5)),
+        step=float(s["step"]),
+        xtol=float(s["xtol"]),
     )
     obj = {
         **_describe(args, setup),

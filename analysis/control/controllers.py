@@ -76,18 +76,46 @@ class Controller:
         return bool(np.any(np.abs(off) > 0))
 
     def scaled(self, factor: float) -> "Controller":
-        """The controller with every gain multiplied by ``factor`` (root loci: 0 -> 1)."""
+        """The controller with every gain multiplied by ``factor`` (root loci: 0 -> 1).
+
+        Parameters
+        ----------
+        factor : float
+            Gain factor (dimensionless; 0 = open loop, 1 = the controller's gains).
+
+        Returns
+        -------
+        Controller
+            Same name and description, ``K`` times ``factor``.
+        """
         return Controller(self.name, self.K * float(factor), self.description)
 
     def rotated(self, theta_o_deg: float) -> "Controller":
         """``P(-theta_o) K P(theta_o)`` in complex harmonics: the controller seen by the nominal plant when
-        sensors and actuators are turned by ``theta_o`` (Eq. 5.7 moved onto the controller)."""
+        sensors and actuators are turned by ``theta_o`` (Eq. 5.7 moved onto the controller).
+
+        Parameters
+        ----------
+        theta_o_deg : float
+            Offset theta_o of sensors and actuators (deg, positive in the direction of rotor rotation).
+
+        Returns
+        -------
+        Controller
+            Same name and description, ``K[p, q]`` times ``e^{i (p - q) theta_o}``.
+        """
         n = np.arange(self.K.shape[0])
         d = np.exp(-1j * n * np.deg2rad(theta_o_deg))
         return Controller(self.name, np.conj(d)[:, None] * self.K * d[None, :], self.description)
 
     def real(self) -> np.ndarray:
-        """Real gain on coefficient vectors ``[f0, c1, s1, ...]`` (shape (2H+1, 2H+1)), :func:`real_gain`."""
+        """Real gain on coefficient vectors ``[f0, c1, s1, ...]``, :func:`real_gain` of ``K``.
+
+        Returns
+        -------
+        ndarray, shape (2H+1, 2H+1)
+            AGV rad per flow coefficient, on the real harmonic coefficients.
+        """
         return real_gain(self.K)
 
 
@@ -108,6 +136,12 @@ def controller_from_spec(
         H.
     source : str
         Named in error messages (e.g. the config file and section).
+
+    Returns
+    -------
+    Controller
+        ``K`` of shape (H+1, H+1), ``K[p, q] = gain_scale |k_pq| e^{+i beta_pq}``; the spec's ``description``
+        (or "").
 
     Raises
     ------
@@ -164,6 +198,29 @@ def controllers_from_config(
 
     ``extra`` entries may name a ``base`` controller and override some of its fields (the errata variants:
     HFC with k21 = 2 e^{i135 deg}, DF with beta33 = 90 deg).
+
+    Parameters
+    ----------
+    rig_control : dict
+        The rig file's ``control`` mapping; reads ``controllers`` ({name: Table 5.1 spec, see
+        :func:`controller_from_spec`}) and ``gain_scale`` (multiplies every gain; 1 if absent).
+    extra : dict or None
+        The config's ``control.extra_controllers`` ({name: spec, optionally with ``base``: a rig controller
+        whose fields the spec overrides}); None = none.
+    max_harmonic : int
+        H: every controller is on harmonics 0..H.
+    rig_source, extra_source : str
+        Where the two mappings come from, for the error messages.
+
+    Returns
+    -------
+    dict of str to Controller
+        The rig file's controllers, then the extra ones (an extra one replaces a rig one of the same name).
+
+    Raises
+    ------
+    ValueError
+        An unknown ``base``, or see :func:`controller_from_spec`.
     """
     scale = float(rig_control.get("gain_scale", 1.0))
     specs = dict(rig_control["controllers"])
@@ -187,9 +244,15 @@ def real_gain(K) -> np.ndarray:
 
     ``gamma_p = K[p, q] phi_q`` with ``phi_q = c_q + i s_q`` (``phi_0`` real, ``gamma_0`` its real part).
 
+    Parameters
+    ----------
+    K : array_like, complex, shape (H+1, H+1)
+        Complex-harmonic gain (AGV rad per flow coefficient).
+
     Returns
     -------
     ndarray, shape (2H+1, 2H+1)
+        The same gain on real coefficient vectors: ``[gamma_0, c_1, s_1, ...] = R @ [phi_0, c_1, s_1, ...]``.
     """
     K = np.asarray(K, dtype=complex)
     H = K.shape[0] - 1
@@ -213,9 +276,19 @@ def real_gain(K) -> np.ndarray:
 def sensor_dft(sensor_angles_deg, max_harmonic: int, *, name: str = "sensors") -> np.ndarray:
     """Real sensor DFT ``F_ns`` (Eq. 5.4): coefficients ``[h0, c1, s1, ...]`` from the sensor readings.
 
+    Parameters
+    ----------
+    sensor_angles_deg : array_like, shape (n_s,)
+        Sensor angles around the annulus (deg); equally spaced.
+    max_harmonic : int
+        H: harmonics 0..H resolved.
+    name : str
+        The layout's name, for the error messages.
+
     Returns
     -------
     ndarray, shape (2H+1, n_s)
+        Real harmonic coefficients ``[h0, c1, s1, ..., cH, sH]`` of a vector of the n_s sensor readings.
 
     Raises
     ------
@@ -243,12 +316,42 @@ def sensor_dft(sensor_angles_deg, max_harmonic: int, *, name: str = "sensors") -
 
 
 def actuator_synthesis(actuator_angles_deg, max_harmonic: int) -> np.ndarray:
-    """``F_na^-1`` (Eq. 5.6): vane deflections from the commanded coefficients; shape (n_a, 2H+1)."""
+    """``F_na^-1`` (Eq. 5.6): vane deflections from the commanded coefficients.
+
+    Parameters
+    ----------
+    actuator_angles_deg : array_like, shape (n_a,)
+        Vane (AGV) angles around the annulus (deg).
+    max_harmonic : int
+        H: harmonics 0..H commanded.
+
+    Returns
+    -------
+    ndarray, shape (n_a, 2H+1)
+        Deflection of each vane (rad) from the real coefficients ``[gamma_0, c1, s1, ..., cH, sH]`` (rad).
+    """
     return fourier.synthesis_matrix(int(max_harmonic), np.deg2rad(np.asarray(actuator_angles_deg, float)))
 
 
 def k_prime(K, sensor_angles_deg, actuator_angles_deg, *, name: str = "sensors") -> np.ndarray:
-    """``K' = F_na^-1 K F_ns`` (Eq. 5.6): sensor readings -> vane deflections; shape (n_a, n_s)."""
+    """``K' = F_na^-1 K F_ns`` (Eq. 5.6): sensor readings -> vane deflections.
+
+    Parameters
+    ----------
+    K : array_like, complex, shape (H+1, H+1)
+        Complex-harmonic gain (AGV rad per flow coefficient); H is taken from its shape.
+    sensor_angles_deg : array_like, shape (n_s,)
+        Sensor angles (deg), equally spaced (:func:`sensor_dft`).
+    actuator_angles_deg : array_like, shape (n_a,)
+        Vane angles (deg).
+    name : str
+        The layout's name, for the error messages.
+
+    Returns
+    -------
+    ndarray, shape (n_a, n_s)
+        Vane deflection (rad) per unit flow-coefficient perturbation at each sensor.
+    """
     K = np.asarray(K)
     H = K.shape[0] - 1
     return actuator_synthesis(actuator_angles_deg, H) @ real_gain(K) @ sensor_dft(sensor_angles_deg, H, name=name)
@@ -287,6 +390,18 @@ def rotation_matrix(n: int, theta_o_deg: float) -> np.ndarray:
     In complex harmonics ``f_n -> f_n e^{-i n theta_o}``: the flow seen by sensors turned by ``+theta_o``,
     equivalently the flow of the screen turned by ``-theta_o`` (Eq. 5.7 in the Eq. 3.75 convention).
     Orthogonal: its inverse is its transpose.
+
+    Parameters
+    ----------
+    n : int
+        Highest harmonic.
+    theta_o_deg : float
+        Offset theta_o (deg).
+
+    Returns
+    -------
+    ndarray, shape (2n+1, 2n+1)
+        Acts on real coefficient vectors ``[f0, c1, s1, ..., cn, sn]``.
     """
     a = np.deg2rad(theta_o_deg) * np.arange(1, n + 1)
     P = np.zeros((2 * n + 1, 2 * n + 1))
@@ -329,7 +444,13 @@ class Layout:
             )
 
     def check(self, max_harmonic: int) -> None:
-        """Raise ValueError if the sensors or actuators cannot resolve harmonics 0..max_harmonic."""
+        """Raise ValueError if the sensors or actuators cannot resolve harmonics 0..max_harmonic.
+
+        Parameters
+        ----------
+        max_harmonic : int
+            H: needs at least 2H+1 equally spaced sensors and 2H+1 actuators.
+        """
         sensor_dft(self.sensor_angles_deg, max_harmonic, name=self.name)
         if len(self.actuator_angles_deg) < 2 * max_harmonic + 1:
             raise ValueError(
@@ -340,7 +461,7 @@ class Layout:
 
 def _ring(spec: dict, where: str) -> np.ndarray:
     try:
-        count, first, spacing = int(spec["count"]), float(spec.get("first_angle_deg", 0.0)), spec.get("spacing_deg")
+        count, first, spacing = int(spec["count"]), float(spec["first_angle_deg"]), spec.get("spacing_deg")
     except KeyError as exc:
         raise ValueError(f"{where}: missing field {exc}") from None
     spacing = 360.0 / count if spacing is None else float(spacing)
@@ -352,15 +473,28 @@ def layouts_from_config(cfg: dict, rig, *, source: str = "control.layouts") -> d
 
     Each entry: ``sensors: rig`` (the rig's 16 hot-wires) or ``{count, first_angle_deg, spacing_deg}``;
     ``actuators: rig`` (the 12 AGVs) or the same ring form; ``station: measurement | rotor1``.
+
+    Parameters
+    ----------
+    cfg : dict
+        The validated ``control.layouts`` section ({name: entry}); reads each entry's ``sensors``,
+        ``actuators`` (default ``rig``), ``station`` and ``label`` (default: the name), and of a ring
+        ``count``, ``first_angle_deg`` (deg, default 0) and ``spacing_deg`` (deg, default 360/count).
+    rig : RigConfig
+        The rig description: ``hotwire_angles_deg``, ``vane_angles_deg`` and ``agvs.spacing_deg`` (deg).
+    source : str
+        Where ``cfg`` comes from, for the error messages.
+
+    Returns
+    -------
+    dict of str to Layout
+        One layout per entry; a ring of vanes has sectors of 360/count deg, the rig's vanes the rig's spacing.
     """
     out = {}
     for name, spec in cfg.items():
-        s = spec.get("sensors", "rig")
-        a = spec.get("actuators", "rig")
+        s, a = spec["sensors"], spec["actuators"]  # defaults: control.schema.yaml
         sens = np.asarray(rig.hotwire_angles_deg) if s == "rig" else _ring(s, f"{source}.{name}.sensors")
         act = np.asarray(rig.vane_angles_deg) if a == "rig" else _ring(a, f"{source}.{name}.actuators")
         sector = float(rig["agvs"]["spacing_deg"]) if a == "rig" else 360.0 / act.size
-        out[name] = Layout(
-            name, sens, act, str(spec.get("station", "measurement")), sector, {"label": spec.get("label", name)}
-        )
+        out[name] = Layout(name, sens, act, str(spec["station"]), sector, {"label": spec.get("label", name)})
     return out

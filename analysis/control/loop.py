@@ -82,7 +82,24 @@ class LoopSettings:
 
     @classmethod
     def from_rig(cls, rig, **overrides) -> "LoopSettings":
-        """From a :class:`analysis.rigdata.description.RigConfig`; keyword overrides (e.g. ``delay_samples=0``)."""
+        """From a :class:`analysis.rigdata.description.RigConfig`; keyword overrides (e.g. ``delay_samples=0``).
+
+        Parameters
+        ----------
+        rig : RigConfig
+            Reads ``control.rate_hz`` (Hz) and ``control.computational_delay_samples``; ``agvs.servo_damping``,
+            ``agvs.servo_bandwidth_rotor_freq`` (the servo's -3 dB bandwidth in rotor frequencies) and
+            ``agvs.deflection_limit_deg`` (deg); ``hotwires.anti_alias.order`` and ``.cutoff_hz`` (Hz); times
+            are made nondimensional with ``rig.time_scale_s`` (s) and ``rig.rotor_frequency_hz`` (Hz).
+        **overrides
+            Fields of :class:`LoopSettings` replacing the rig's (the config's ``control.loop_overrides``:
+            ``delay_samples``, ``filter_order``).
+
+        Returns
+        -------
+        LoopSettings
+            Sample period and servo and filter frequencies in rotor time units (rad per unit tau).
+        """
         ts = rig.time_scale_s
         rate = float(rig["control"]["rate_hz"])
         a = rig["agvs"]
@@ -120,6 +137,20 @@ class DiscreteController:
 
     @classmethod
     def static(cls, controller: Controller, gain: float = 1.0) -> "DiscreteController":
+        """A constant-gain controller as a discrete controller without states (``v[k] = Dk y[k]``).
+
+        Parameters
+        ----------
+        controller : Controller
+            Complex-harmonic gain ``K`` on harmonics 0..H.
+        gain : float
+            Factor on every gain (dimensionless; root loci).
+
+        Returns
+        -------
+        DiscreteController
+            ``Dk = gain * controller.real()``, shape (2H+1, 2H+1) (AGV rad per flow coefficient); no states.
+        """
         D = gain * controller.real()
         m = D.shape[0]
         return cls(np.zeros((0, 0)), np.zeros((0, m)), np.zeros((m, 0)), D, controller.name)
@@ -134,6 +165,13 @@ class DiscreteController:
         ``y = F_ns s`` (sensor DFT of the ``n_s`` readings ``s``) and the vane deflections ``F_na^-1 v``, so
         ``Bk F_ns``, ``F_na^-1 Ck``, ``F_na^-1 Dk F_ns``; for a constant-gain controller ``F_na^-1 Dk F_ns = K'``
         (:func:`analysis.control.controllers.k_prime`).
+
+        Parameters
+        ----------
+        sensor_angles_deg, actuator_angles_deg : array_like, shapes (n_s,) and (n_a,)
+            Angles (deg) of the sensors (equally spaced) and of the vanes, as for
+            :func:`analysis.control.controllers.k_prime`; ``name`` names the layout in its error messages.
+        name : str
 
         Returns
         -------
@@ -187,7 +225,26 @@ class LoopStructure:
         self.nf = self.Af.shape[0]
 
     def plant_io(self, lin: LinearModel):
-        """``(Cy, Dy)``: flow coefficients at the layout's station from the z-form state and AGV input."""
+        """``(Cy, Dy)``: flow coefficients at the layout's station from the z-form state and AGV input.
+
+        Parameters
+        ----------
+        lin : LinearModel
+            The plant at one operating point, with the loop's N harmonics.
+
+        Returns
+        -------
+        Cy : ndarray, shape (m, n_states)
+            Flow-coefficient coefficients (m = 2N+1) per plant state: the output ``C`` at x_m (``measurement``)
+            or dphi^(3) behind rotor 1 (``rotor1``).
+        Dy : ndarray, shape (m, m)
+            Their feedthrough from the AGV coefficients (per rad): ``Dz``, or the first m rows of ``E``.
+
+        Raises
+        ------
+        ValueError
+            The plant keeps a different number of harmonics than the loop was built for.
+        """
         if lin.n_harmonics != self.N:
             raise ValueError(f"the plant keeps {lin.n_harmonics} harmonics; the loop was built for {self.N}")
         if self.layout.station == "measurement":
@@ -201,6 +258,20 @@ class LoopStructure:
         """Continuous part ``x' = Ac x + Bc c``, measured ``y = Cm x`` (filtered harmonics).
 
         State ``[plant z (n), servos (2 mc), filters (nf mc)]``; input the commanded coefficients ``c`` (mc).
+
+        Parameters
+        ----------
+        lin : LinearModel
+            The plant at one operating point (n states, the loop's N harmonics).
+
+        Returns
+        -------
+        Ac : ndarray, shape (n + 2 mc + nf mc, n + 2 mc + nf mc)
+            State matrix (per unit tau); mc = 2H+1 commanded harmonics, nf the filter order.
+        Bc : ndarray, shape (n + 2 mc + nf mc, mc)
+            Input matrix of the commanded AGV coefficients (rad).
+        Cm : ndarray, shape (mc, n + 2 mc + nf mc)
+            The filtered measured harmonic coefficients (flow coefficient).
         """
         n, mc, nf = lin.n_states, self.mc, self.nf
         Cy, Dy = self.plant_io(lin)
@@ -273,6 +344,8 @@ def discrete_loop(
     structure : LoopStructure
     controller : DiscreteController, Controller (constant gain) or None (open loop)
     gain : float, multiplies a constant-gain controller (root loci)
+    eigenvalues : bool
+        Compute the eigenvalues (False: only the matrix, ``eigenvalues`` empty).
 
     Returns
     -------
@@ -297,7 +370,24 @@ def discrete_loop(
 
 
 def sample(lin: LinearModel, structure: LoopStructure):
-    """Zero-order-hold discretization of the continuous part over one period: ``(Phi, Gamma, Cm)``."""
+    """Zero-order-hold discretization of the continuous part over one period: ``(Phi, Gamma, Cm)``.
+
+    Parameters
+    ----------
+    lin : LinearModel
+        The plant at one operating point.
+    structure : LoopStructure
+        The loop (its ``settings.sample_period`` T, nondimensional time).
+
+    Returns
+    -------
+    Phi : ndarray, shape (nc, nc)
+        ``e^{Ac T}``, nc the states of :meth:`LoopStructure.continuous`.
+    Gamma : ndarray, shape (nc, mc)
+        ``int_0^T e^{Ac s} ds Bc``: the effect of a command held over the period.
+    Cm : ndarray, shape (mc, nc)
+        The measured (filtered) harmonic coefficients.
+    """
     T = structure.settings.sample_period
     Ac, Bc, Cm = structure.continuous(lin)
     nc, mc = Ac.shape[0], structure.mc
@@ -312,7 +402,25 @@ def close_sampled(
     sampled, structure: LoopStructure, controller: DiscreteController, *, eigenvalues: bool = True
 ) -> ClosedLoop:
     """Close the sampled continuous part ``(Phi, Gamma, Cm)`` (:func:`sample`) with a discrete controller
-    and ``structure.settings.delay_samples`` samples of computation delay."""
+    and ``structure.settings.delay_samples`` samples of computation delay.
+
+    Parameters
+    ----------
+    sampled : tuple of ndarray
+        ``(Phi, Gamma, Cm)`` from :func:`sample`.
+    structure : LoopStructure
+        The loop (sample period, delay d in samples, mc = 2H+1).
+    controller : DiscreteController
+        Its feedthrough ``Dk`` must be (mc, mc).
+    eigenvalues : bool
+        Compute the eigenvalues (False: only the matrix).
+
+    Returns
+    -------
+    ClosedLoop
+        Kind "discrete": state ``[plant, servos, filters (nc); controller (nk); d delayed commands (d mc)]``,
+        eigenvalues as continuous-time equivalents ``log(z) / T`` (rotor frequencies).
+    """
     Phi, Gam, Cm = sampled
     mc = structure.mc
     if controller.Dk.shape != (mc, mc):
@@ -352,6 +460,24 @@ def pade_loop(
     The zero-order hold is ``(1 - e^{-sT})/(sT) ~ e^{-sT/2}``; with ``d`` samples of delay the loop delay is
     ``(d + 1/2) T``, approximated by ``control.pade`` of the given order on every harmonic channel. The
     sampler's aliasing is not represented (it is in :func:`discrete_loop`).
+
+    Parameters
+    ----------
+    lin : LinearModel
+        The plant at one operating point.
+    structure : LoopStructure
+        The loop (servos, filters, sample period T and delay d).
+    controller : Controller
+        Constant-gain controller on harmonics 0..H.
+    gain : float
+        Factor on every gain (dimensionless).
+    order : int
+        Order of the Padé approximation of the delay.
+
+    Returns
+    -------
+    ClosedLoop
+        Kind "pade": ``x' = matrix x``, eigenvalues (rotor frequencies) sorted by decreasing real part.
     """
     import control
 
@@ -383,6 +509,12 @@ def root_locus(lin: LinearModel, structure: LoopStructure, controller: Controlle
 
     Parameters
     ----------
+    lin : LinearModel
+        The plant at one operating point.
+    structure : LoopStructure
+        The loop (layout, servos, filters, sample period, delay).
+    controller : Controller
+        Constant-gain controller on harmonics 0..H.
     gains : array_like, shape (n_gain,), factors multiplying every entry of ``K``
 
     Returns
@@ -409,7 +541,24 @@ def root_locus(lin: LinearModel, structure: LoopStructure, controller: Controlle
 
 
 def loop_growth_rate(lin: LinearModel, structure: LoopStructure, controller, *, gain: float = 1.0) -> float:
-    """Largest growth rate of the exact discrete closed loop (rotor frequencies)."""
+    """Largest growth rate of the exact discrete closed loop (rotor frequencies).
+
+    Parameters
+    ----------
+    lin : LinearModel
+        The plant at one operating point.
+    structure : LoopStructure
+        The loop.
+    controller : DiscreteController, Controller or None
+        None = open loop.
+    gain : float
+        Factor on a constant-gain controller (dimensionless).
+
+    Returns
+    -------
+    float
+        Largest real part of the closed-loop eigenvalues (rotor frequencies; > 0 = unstable).
+    """
     return discrete_loop(lin, structure, controller, gain=gain).growth_rate
 
 
@@ -420,6 +569,18 @@ def rotate_plant(lin: LinearModel, theta_o_deg: float) -> LinearModel:
     :func:`analysis.control.controllers.rotation_matrix`; in the complex harmonics 0..3 this is
     ``G^theta_o = P G P^-1`` with ``P = diag(e^{-i n theta_o})`` (the thesis's Eq. 5.7 with its opposite sign
     convention). ``theta_o = 0`` and ``360`` give the identity.
+
+    Parameters
+    ----------
+    lin : LinearModel
+        The plant at one operating point.
+    theta_o_deg : float
+        Offset theta_o of sensors and actuators (deg).
+
+    Returns
+    -------
+    LinearModel
+        The rotated plant (same shapes; its eigenvalues are the unrotated plant's).
     """
     from dataclasses import replace
 

@@ -68,6 +68,22 @@ class ReducedSlopeCompressor(Compressor):
 
     @classmethod
     def of(cls, comp: Compressor, slope_factor: float, search=(0.3, 0.7)) -> "ReducedSlopeCompressor":
+        """``comp`` with its characteristic left of the peak flattened by ``slope_factor``.
+
+        Parameters
+        ----------
+        comp : Compressor
+            The compressor (its polynomial ``psi_coeffs``).
+        slope_factor : float
+            f: the slope of psi left of its peak times f (dimensionless; 1 = unchanged).
+        search : tuple of float
+            Flow-coefficient bracket (low, high) in which the peak of psi is found.
+
+        Returns
+        -------
+        ReducedSlopeCompressor
+            Every field of ``comp``, the factor and the flow coefficient phi_peak of the peak.
+        """
         res = scipy.optimize.minimize_scalar(
             lambda p: -np.polyval(comp.psi_coeffs, p), bounds=search, method="bounded", options={"xatol": 1e-10}
         )
@@ -75,11 +91,35 @@ class ReducedSlopeCompressor(Compressor):
         return cls(**base, slope_factor=float(slope_factor), phi_peak=float(res.x))
 
     def psi(self, phi):
+        """Total-to-static pressure rise psi (dimensionless), flattened left of the peak.
+
+        Parameters
+        ----------
+        phi : float or ndarray
+            Flow coefficient.
+
+        Returns
+        -------
+        ndarray
+            psi at ``phi`` (same shape).
+        """
         p = np.polyval(self.psi_coeffs, phi)
         pk = np.polyval(self.psi_coeffs, self.phi_peak)
         return np.where(np.asarray(phi) < self.phi_peak, pk + self.slope_factor * (p - pk), p)
 
     def dpsi_dphi(self, phi):
+        """Slope d psi / d phi (dimensionless) of the flattened characteristic at the flow coefficient ``phi``
+        (float or ndarray): ``slope_factor`` times the original slope left of the peak.
+
+        Parameters
+        ----------
+        phi : float or ndarray
+            As :meth:`psi`.
+
+        Returns
+        -------
+        ndarray, the shape of ``phi``
+        """
         d = np.polyval(np.polyder(self.psi_coeffs), phi)
         return np.where(np.asarray(phi) < self.phi_peak, self.slope_factor * d, d)
 
@@ -102,6 +142,24 @@ class LQGSettings:
 
     @classmethod
     def from_config(cls, cfg: dict) -> "LQGSettings":
+        """Settings from the rig file's ``control.lqg`` mapping.
+
+        Parameters
+        ----------
+        cfg : dict
+            ``targets`` (required: {distortion: stall point of the design model}) and any other field of
+            :class:`LQGSettings`; a field left out keeps the class's value.
+
+        Returns
+        -------
+        LQGSettings
+            ``slope_bounds`` as a tuple.
+
+        Raises
+        ------
+        ValueError
+            An unknown field, or no ``targets``.
+        """
         known = {f.name for f in dataclasses.fields(cls)}
         bad = sorted(set(cfg) - known)
         if bad:
@@ -132,6 +190,15 @@ class LQGDesign:
     reduced_controller_closed_loop: np.ndarray
 
     def summary(self) -> dict:
+        """The design's numbers for the report (JSON-ready).
+
+        Returns
+        -------
+        dict
+            ``slope_factor``, ``design_stall`` and ``design_flow`` (flow coefficients), the state counts, the
+            noise ratio c, the Kalman bandwidth (rotor frequencies), the g_pq match error and the largest growth
+            rates of the design loop with the full and the reduced controller (rotor frequencies).
+        """
         return {
             "slope_factor": self.slope_factor,
             "design_stall": self.design_stall,
@@ -155,9 +222,24 @@ def modal_reduce(A, B, C, D, keep, *, residualize: bool = True):
     Real Schur form with the kept eigenvalues first, decoupled by a Sylvester equation
     (``T11 X - X T22 = -T12``), so the kept part is exactly the modal subsystem.
 
+    Parameters
+    ----------
+    A, B, C, D : array_like
+        Continuous state space, shapes (n, n), (n, m), (p, n), (p, m).
+    keep : callable
+        ``keep(lambda) -> bool`` for a (complex) eigenvalue of ``A``.
+    residualize : bool
+        Add the DC gain of the dropped modes to the feedthrough (else ``D`` unchanged).
+
     Returns
     -------
     (Ar, Br, Cr, Dr), n_kept
+        The reduced system, shapes (k, k), (k, m), (p, k), (p, m), and k.
+
+    Raises
+    ------
+    ValueError
+        No eigenvalue kept.
     """
     A, B, C, D = (np.asarray(M, float) for M in (A, B, C, D))
 
@@ -185,7 +267,24 @@ def _freq(A, B, C, D, w):
 
 def gpq_match(full, reduced, H: int, w_max: float = 2.0, n: int = 80) -> float:
     """Largest error of the reduced complex ``g_pq`` (p, q = 0..H, both signs of omega, |omega| <= w_max)
-    relative to the largest |g_pq| of the full model. ``full``, ``reduced``: (A, B, C, D) on coefficients."""
+    relative to the largest |g_pq| of the full model.
+
+    Parameters
+    ----------
+    full, reduced : tuple of ndarray
+        ``(A, B, C, D)`` on real harmonic coefficients (inputs and outputs 2H+1).
+    H : int
+        Highest harmonic compared.
+    w_max : float
+        Highest frequency |omega| (rotor frequencies).
+    n : int
+        Frequencies per sign of omega.
+
+    Returns
+    -------
+    float
+        ``max |g_full - g_reduced| / max |g_full|`` (dimensionless).
+    """
     w = np.concatenate([-np.linspace(w_max, 0.01, n), np.linspace(0.01, w_max, n)])
     h = list(range(H + 1))
     Gf = fourier.complex_transfer_matrix(_freq(*full, w), h, h)
@@ -195,7 +294,24 @@ def gpq_match(full, reduced, H: int, w_max: float = 2.0, n: int = 80) -> float:
 
 def kalman_bandwidth(A, C, L, w=None) -> float:
     """Bandwidth of the Kalman filter: the highest frequency at which the largest singular value of its
-    measurement-to-estimate map ``C (i w I - A + L C)^-1 L`` is at least ``1/sqrt(2)`` (rotor frequencies)."""
+    measurement-to-estimate map ``C (i w I - A + L C)^-1 L`` is at least ``1/sqrt(2)`` (rotor frequencies).
+
+    Parameters
+    ----------
+    A : ndarray, shape (n, n)
+        State matrix of the design model.
+    C : ndarray, shape (p, n)
+        Its measurement matrix.
+    L : ndarray, shape (n, p)
+        Kalman gain.
+    w : array_like or None
+        Frequencies searched (rotor frequencies); None = 240 from 0.01 to 6.
+
+    Returns
+    -------
+    float
+        The bandwidth (rotor frequencies); 0 if the map is below ``1/sqrt(2)`` at every frequency.
+    """
     w = np.linspace(0.01, 6.0, 240) if w is None else np.asarray(w)
     Af = A - L @ C
     s = np.array(
@@ -211,9 +327,28 @@ def tune_slope(
 ) -> tuple[float, float]:
     """Slope factor left of the peak for which the basic model's stall point is ``target``.
 
+    Parameters
+    ----------
+    settings : ModelSettings
+        Harmonics and search of the model (its ``model`` is replaced by ``basic``).
+    compressor : Compressor
+        The compressor whose characteristic is flattened (:class:`ReducedSlopeCompressor`).
+    distortion : Distortion
+        The inlet distortion.
+    target : float
+        The design model's stall point (flow coefficient; ``control.lqg.targets``).
+    bounds : tuple of float
+        Bracket of slope factors (dimensionless).
+
     Returns
     -------
     (factor, stall point)
+        The slope factor (Brent, to 1e-4) and the basic model's stall point (flow coefficient) with it.
+
+    Raises
+    ------
+    ValueError
+        ``target`` is outside the stall points of the bracket's ends.
     """
     basic = dataclasses.replace(settings, model="basic")
 
@@ -233,8 +368,23 @@ def tune_slope(
 
 def design_plant(lin: LinearModel, structure: LoopStructure, pade_order: int = 1):
     """Continuous design plant: commanded harmonics -> servos -> vanes -> plant -> measured harmonics, with the
-    loop delay ``(d + 1/2) T`` as a Padé term on each input channel. Returns (A, B, C, D) and the number of
-    plant states (first in the state vector)."""
+    loop delay ``(d + 1/2) T`` as a Padé term on each input channel.
+
+    Parameters
+    ----------
+    lin : LinearModel
+        The design model at the design flow (n states).
+    structure : LoopStructure
+        Layout, servos, sample period T and delay d (mc = 2H+1 harmonic channels).
+    pade_order : int
+        Order of the Padé term (0 = no delay).
+
+    Returns
+    -------
+    (A, B, C, D), n
+        The design plant, states ``[plant (n), servos (2 mc), delay (pade_order mc)]``, input the commanded AGV
+        coefficients (rad, mc), output the measured coefficients (flow coefficient, mc); and n.
+    """
     import control
 
     mc, n = structure.mc, lin.n_states
@@ -276,7 +426,30 @@ def design_lqg(
     target: float,
     name: str = "LQG",
 ) -> LQGDesign:
-    """Design the thesis's LQG controller for one distortion (see the module docstring)."""
+    """Design the thesis's LQG controller for one distortion (see the module docstring).
+
+    Parameters
+    ----------
+    settings : ModelSettings
+        The model's harmonics and search (the design uses its basic model).
+    compressor : Compressor
+        The compressor (flattened left of the peak by the tuned slope factor).
+    distortion : Distortion
+        The inlet distortion of the design.
+    structure : LoopStructure
+        The loop the controller is designed for and closed around.
+    lqg : LQGSettings
+        Weights, radius, Kalman bandwidth, controller order, Padé order, slope bounds.
+    target : float
+        Stall point of the design model (flow coefficient).
+    name : str
+        Name of the discrete controller.
+
+    Returns
+    -------
+    LQGDesign
+        The reduced controller discretized at the sample period (Tustin), and the design's numbers.
+    """
     import control
 
     factor, design_stall = tune_slope(settings, compressor, distortion, target, lqg.slope_bounds)
@@ -362,6 +535,16 @@ def rig_lqg_settings(rig) -> LQGSettings:
     """The LQG design of the rig file's ``control.lqg`` (shared by the control stage and the rig simulator, like
     Table 5.1's ``control.controllers``).
 
+    Parameters
+    ----------
+    rig : RigConfig
+        The rig description (its ``control.lqg`` mapping, :meth:`LQGSettings.from_config`).
+
+    Returns
+    -------
+    LQGSettings
+        The design settings, with the targets per distortion.
+
     Raises
     ------
     ValueError
@@ -390,6 +573,11 @@ def design_rig_lqg(
     compressor, distortion : the compressor and the distortion at its nominal screen position
     label : str
     max_harmonic : int, harmonics 0..H sensed and commanded
+
+    Returns
+    -------
+    LQGDesign
+        The design (:func:`design_lqg`) for the target ``control.lqg.targets[label]``.
 
     Raises
     ------

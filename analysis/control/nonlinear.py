@@ -53,6 +53,20 @@ class QuadraticModel:
         self.A = lin.A
 
     def rhs(self, t, x):
+        """Right-hand side ``x' = A x + B_q q(dphi)`` (for :func:`scipy.integrate.solve_ivp`).
+
+        Parameters
+        ----------
+        t : float
+            Time (rotor time units; the model is autonomous, unused).
+        x : ndarray, shape (n_states,)
+            State of the linear model; its first m = 2N+1 entries are the face flow coefficients of dphi.
+
+        Returns
+        -------
+        ndarray, shape (n_states,)
+            The time derivative (per rotor time unit).
+        """
         dphi = self.S @ x[: self.m]
         q = self.P @ (self.half_curv * dphi * dphi)
         out = self.A @ x
@@ -60,7 +74,20 @@ class QuadraticModel:
         return out
 
     def initial_state(self, amplitude: float, mode=None) -> np.ndarray:
-        """The least-stable mode's shape, largest compressor-face flow perturbation = ``amplitude``."""
+        """The least-stable mode's shape, largest compressor-face flow perturbation = ``amplitude``.
+
+        Parameters
+        ----------
+        amplitude : float
+            Peak ``max_theta |dphi(theta, 0)|`` at the compressor face (flow coefficient).
+        mode : Mode or None
+            The mode whose eigenvector is the shape; None = the linear model's least-stable one.
+
+        Returns
+        -------
+        ndarray, shape (n_states,)
+            Real initial state: the eigenvector at the phase that makes the largest flow perturbation real.
+        """
         mode = self.lin.least_stable() if mode is None else mode
         v = mode.eigenvector
         f = self.S @ v[: self.m]
@@ -71,7 +98,22 @@ class QuadraticModel:
 
     def returns(self, amplitude: float, t_end: float = 300.0, blowup: float = 0.5) -> bool:
         """True if the state from ``amplitude`` decays (peak flow perturbation below 5 % of the start by
-        ``t_end``) without the flow perturbation ever exceeding ``blowup``."""
+        ``t_end``) without the flow perturbation ever exceeding ``blowup``.
+
+        Parameters
+        ----------
+        amplitude : float
+            Initial peak face flow perturbation (flow coefficient, :meth:`initial_state`).
+        t_end : float
+            Simulated time (rotor time units).
+        blowup : float
+            Peak flow perturbation (flow coefficient) at which the integration stops: no return.
+
+        Returns
+        -------
+        bool
+            The state returns.
+        """
         x0 = self.initial_state(amplitude)
 
         def big(t, x):
@@ -106,6 +148,26 @@ def critical_amplitude(
     characteristic: str = "psi",
 ) -> CriticalAmplitude:
     """Smallest initial amplitude (least-stable mode shape) from which the quadratic model does not return.
+
+    Parameters
+    ----------
+    lin : LinearModel
+        The plant at a linearly stable operating point (above the stall point).
+    lo, hi : float
+        Bisection bracket of the amplitude (peak face flow perturbation, flow coefficient): the state must
+        return from ``lo`` and not from ``hi``.
+    rtol : float
+        Relative width of the final bracket (dimensionless; geometric bisection).
+    t_end : float
+        Simulated time of each trial (rotor time units).
+    characteristic : {"psi", "psi_i"}
+        Whose curvature the quadratic term takes (Eq. 5.10: ``psi``).
+
+    Returns
+    -------
+    CriticalAmplitude
+        The geometric mean of the final bracket, its first harmonic, the bracket, the operating point's mean
+        flow and least-stable eigenvalue (rotor frequencies), and a description of the method.
 
     Raises
     ------

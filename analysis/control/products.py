@@ -64,6 +64,31 @@ class ControlSetup:
 
     @classmethod
     def from_config(cls, control_cfg: dict, model_cfg: dict, root: str | Path = ".") -> "ControlSetup":
+        """Build the setup from the validated ``control:`` and ``model:`` sections (defaults filled in by
+        :func:`analysis.config.validate_config` or Snakemake's ``validate``).
+
+        Parameters
+        ----------
+        control_cfg : dict
+            The ``control:`` section; reads ``rig`` (rig file), ``max_harmonic`` (H), ``extra_controllers``,
+            ``layouts`` and ``loop_overrides``, and keeps the section for ``search`` and the products' keys.
+        model_cfg : dict
+            The ``model:`` section (:meth:`ModelSettings.from_config`; ``compressor`` file, ``distortions``).
+        root : str or Path
+            Folder the config's relative file paths resolve against.
+
+        Returns
+        -------
+        ControlSetup
+            Table 5.1's and the extra controllers, the layouts (each checked to resolve harmonics 0..H) and the
+            rig's loop settings with the overrides.
+
+        Raises
+        ------
+        ValueError
+            A controller or layout of the config is invalid (see :func:`controllers_from_config`,
+            :func:`layouts_from_config`).
+        """
         from analysis.model.sweeps import distortions_from_config
         from analysis.rigdata.description import RigConfig
 
@@ -72,7 +97,7 @@ class ControlSetup:
         H = int(control_cfg["max_harmonic"])  # default: control.schema.yaml
         ctrls = controllers_from_config(
             rig["control"],
-            control_cfg.get("extra_controllers"),
+            control_cfg["extra_controllers"],  # defaults: control.schema.yaml
             max_harmonic=H,
             rig_source=f"{control_cfg['rig']}: control.controllers",
         )
@@ -86,7 +111,7 @@ class ControlSetup:
             rig,
             ctrls,
             layouts,
-            LoopSettings.from_rig(rig, **control_cfg.get("loop_overrides", {})),
+            LoopSettings.from_rig(rig, **control_cfg["loop_overrides"]),
             control_cfg,
         )
 
@@ -95,7 +120,23 @@ class ControlSetup:
         return int(self.cfg["max_harmonic"])
 
     def controller(self, name: str):
-        """A controller by name (``none`` = open loop)."""
+        """A controller by name (``none`` = open loop).
+
+        Parameters
+        ----------
+        name : str
+            A key of ``controllers`` (Table 5.1 or ``control.extra_controllers``), or ``none``.
+
+        Returns
+        -------
+        Controller or None
+            None for ``none``.
+
+        Raises
+        ------
+        ValueError
+            An unknown name (the message lists the known ones).
+        """
         if name == "none":
             return None
         if name not in self.controllers:
@@ -105,6 +146,23 @@ class ControlSetup:
         return self.controllers[name]
 
     def structure(self, layout: str) -> LoopStructure:
+        """The loop of a layout, built once and cached.
+
+        Parameters
+        ----------
+        layout : str
+            A key of ``control.layouts``.
+
+        Returns
+        -------
+        LoopStructure
+            With the setup's loop settings, the model's N harmonics and H = ``max_harmonic``.
+
+        Raises
+        ------
+        ValueError
+            An unknown layout.
+        """
         if layout not in self.layouts:
             raise ValueError(f"control: unknown layout '{layout}'; known: {sorted(self.layouts)}")
         if layout not in self._structures:
@@ -114,6 +172,18 @@ class ControlSetup:
         return self._structures[layout]
 
     def distortion(self, name: str) -> Distortion:
+        """A distortion of ``model.distortions`` by name; ValueError naming the known ones if there is none.
+
+        Parameters
+        ----------
+        name : str
+            A key of ``model.distortions`` (e.g. ``uniform``, ``d19``).
+
+        Returns
+        -------
+        Distortion
+            The inlet distortion (:class:`analysis.model.distortion.Distortion`).
+        """
         if name not in self.distortions:
             raise ValueError(
                 f"control: unknown distortion '{name}'; known (model.distortions): {sorted(self.distortions)}"
@@ -121,12 +191,32 @@ class ControlSetup:
         return self.distortions[name]
 
     def stall(self, distortion: str, controller, layout: str = "upstream_16", **kwargs):
-        s = self.cfg.get("search", {})
-        kw = dict(
-            flow_range=tuple(s.get("flow_range", (0.40, 0.52))),
-            step=float(s.get("step", 0.01)),
-            xtol=float(s.get("xtol", 1e-5)),
-        )
+        """Closed-loop stall point with the search of ``control.search`` (:func:`closed_loop_stall_point`).
+
+        Parameters
+        ----------
+        distortion : str
+            A key of ``model.distortions``.
+        controller : str, Controller, DiscreteController, callable or None
+            A name (:meth:`controller`) or the controller itself; None or ``none`` = open loop.
+        layout : str
+            A key of ``control.layouts``.
+        **kwargs
+            Keywords of :func:`closed_loop_stall_point` (``theta_o_deg``, ``gain``, or ``flow_range``, ``step``,
+            ``xtol`` replacing the config's).
+
+        Returns
+        -------
+        ClosedLoopStall
+            The stall point (flow coefficient) and its neutral eigenvalue (rotor frequencies).
+
+        Raises
+        ------
+        ValueError
+            Unknown names, or no stall point in the flow range.
+        """
+        s = self.cfg["search"]  # defaults: control.schema.yaml
+        kw = dict(flow_range=tuple(s["flow_range"]), step=float(s["step"]), xtol=float(s["xtol"]))
         kw.update(kwargs)
         ctrl = self.controller(controller) if isinstance(controller, str) else controller
         return closed_loop_stall_point(
@@ -136,7 +226,22 @@ class ControlSetup:
 
 # ---------------------------------------------------------------------------- Table 5.1
 def table_5_1(controllers: dict[str, Controller], names=None) -> pd.DataFrame:
-    """Gains |k_pq| and spatial phases beta_pq (deg) of the constant-gain controllers (Table 5.1 layout)."""
+    """Gains |k_pq| and spatial phases beta_pq (deg) of the constant-gain controllers (Table 5.1 layout).
+
+    Parameters
+    ----------
+    controllers : dict of str to Controller
+        The controllers (``ControlSetup.controllers``).
+    names : iterable of str or None
+        Which, in this order; None = all, in the mapping's order.
+
+    Returns
+    -------
+    DataFrame
+        One row per controller: ``controller``, ``kpq`` = |k_pq| (AGV rad per flow coefficient times the rig's
+        ``gain_scale``) and ``betapq_deg`` (deg, NaN for a zero gain) for pq = 00, 11, 21, 12, 22, 33, 01, 10
+        (01, 10, 12 only where non-zero), ``description``.
+    """
     names = list(controllers) if names is None else list(names)
     cols = [(0, 0), (1, 1), (2, 1), (1, 2), (2, 2), (3, 3), (0, 1), (1, 0)]
     rows = []
@@ -159,20 +264,58 @@ def table_5_1(controllers: dict[str, Controller], names=None) -> pd.DataFrame:
 def percent_increase(phi_open: float, phi: float, phi_uniform: float) -> float:
     """Increase in stable range as Table 5.2 computes it: ``100 (phi_open - phi) / phi_uniform`` (all rows
     relative to the uniform-flow open-loop stall point; the no-control row is called with
-    ``(phi_open_distorted, phi_uniform, phi_uniform)``: the range *lost* to the distortion, printed positive)."""
+    ``(phi_open_distorted, phi_uniform, phi_uniform)``: the range *lost* to the distortion, printed positive).
+
+    Parameters
+    ----------
+    phi_open : float
+        Open-loop stall point of the distortion (flow coefficient).
+    phi : float
+        Closed-loop stall point (flow coefficient).
+    phi_uniform : float
+        Open-loop stall point of the reference distortion (``control.table_5_2.reference``; flow coefficient).
+
+    Returns
+    -------
+    float
+        The increase in stable range (% of ``phi_uniform``).
+    """
     return 100.0 * (phi_open - phi) / phi_uniform
 
 
 def rig_controller_of(row: dict) -> str | None:
     """The run-sheet controller whose stall runs give a Table 5.2 row's "simulated rig" value: the row's
-    ``rig_controller`` if given, else its controller on the 16 upstream wires (``upstream_16``), else none."""
+    ``rig_controller`` if given, else its controller on the 16 upstream wires (``upstream_16``), else none.
+
+    Parameters
+    ----------
+    row : dict
+        A validated ``control.table_5_2.rows`` entry: ``controller``, ``layout`` (default ``upstream_16``,
+        control.schema.yaml), optional ``rig_controller``.
+
+    Returns
+    -------
+    str or None
+        The run-sheet controller, or None (the rig column is "not run").
+    """
     if "rig_controller" in row:
         return row["rig_controller"]
-    return row["controller"] if row.get("layout", "upstream_16") == "upstream_16" else None
+    return row["controller"] if row["layout"] == "upstream_16" else None
 
 
 def read_rig_runs(path) -> pd.DataFrame | None:
     """The processing stage's per-stall-run table (``stall_points_experiment.csv``); None if it has no rows.
+
+    Parameters
+    ----------
+    path : str or Path
+        The CSV file.
+
+    Returns
+    -------
+    DataFrame or None
+        One row per stall run, with at least ``distortion``, ``controller``, ``phi_stall_experiment`` (flow
+        coefficient) and ``stalled``; None for an empty file or a table without rows.
 
     Raises
     ------
@@ -193,9 +336,20 @@ def rig_stall_points(runs: pd.DataFrame | None, distortion: str, controller: str
     """Mean detected stalling flow of the stall runs of one distortion and controller (the processing stage's
     ``stall_points_experiment.csv``).
 
+    Parameters
+    ----------
+    runs : DataFrame or None
+        The per-run table (:func:`read_rig_runs`); None = no stall runs.
+    distortion : str
+        Distortion name of the runs.
+    controller : str or None
+        Run-sheet controller of the runs (:func:`rig_controller_of`); None = "not run".
+
     Returns
     -------
     (flow or NaN, number of runs, note: "" | "not run" | "did not stall")
+        The mean stalling flow coefficient of the runs that stalled and how many they are; with "did not
+        stall" the number of runs of the selection.
     """
     if runs is None or controller is None or not len(runs):
         return np.nan, 0, "not run"
@@ -224,6 +378,8 @@ def table_5_2(
     open_loop : {distortion name: open-loop stall point} (the model stage's stall points)
     reference : the thesis reference mapping (``table_5_2`` key) for the measured column, optional
     extra_controllers : {name: DiscreteController or callable} for rows not in ``setup.controllers`` (LQG)
+    log : file-like or None
+        Where one line per (row, distortion) is printed (the script's log); None = silent.
     rig_runs : the processing stage's detected stalling flow per stall run (``stall_points_experiment.csv``), for
         the "simulated rig" column (:func:`rig_stall_points`; "not run" where the campaign has no such run)
 
@@ -240,7 +396,7 @@ def table_5_2(
     out = []
     for row in cfg["rows"]:
         for dname in row.get("distortions", cfg["distortions"]):
-            cname, lay = row["controller"], row.get("layout", "upstream_16")
+            cname, lay = row["controller"], row["layout"]  # default: control.schema.yaml
             rec = {"controller": row["label"], "controller_key": cname, "layout": lay, "distortion": dname}
             phi_o = float(open_loop[dname])
             try:
@@ -306,6 +462,23 @@ def root_locus_data(
 ) -> pd.DataFrame:
     """Closed-loop eigenvalues of each controller for gains 0 -> 100 % (Fig. 5.5), inside ``window``.
 
+    Parameters
+    ----------
+    setup : ControlSetup
+        Plant, controllers and loops.
+    mean_flow : float
+        Operating point (flow coefficient).
+    distortion : str
+        A key of ``model.distortions``.
+    controllers : iterable of str
+        Constant-gain controller names.
+    layout : str
+        A key of ``control.layouts``.
+    n_gains : int
+        Gain factors from 0 to 1.
+    window : ((Re min, Re max), (Im min, Im max))
+        The plotted part of the complex plane (rotor frequencies).
+
     Returns
     -------
     DataFrame: controller, gain (0..1), real, imag, mode (open-loop mode number at gain 0, -1 otherwise).
@@ -339,7 +512,17 @@ def root_locus_data(
 def fig_5_5(data: pd.DataFrame, title: str = ""):
     """Root loci: dots for every gain step, x = HF, * = DF at 100 %, open-loop poles (gain 0) circled and numbered.
 
-    Returns a :class:`matplotlib.figure.Figure` (:mod:`analysis.report.plots`).
+    Parameters
+    ----------
+    data : DataFrame
+        :func:`root_locus_data`'s table.
+    title : str
+        Figure title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure (:mod:`analysis.report.plots`).
     """
     fig, ax = new_figure(figsize=(7.5, 6.0))
     styles = {"HF": ("tab:blue", "x"), "DF": ("tab:red", "*")}
@@ -373,8 +556,16 @@ def offset_sweep(
 
     Parameters
     ----------
+    setup : ControlSetup
+        Plant, loops and the search of ``control.search``.
+    distortion : str
+        A key of ``model.distortions``.
     controllers : {label: Controller | DiscreteController}
     offsets_deg : array_like, theta_o in degrees (sensors and actuators turned by theta_o = screen by -theta_o)
+    layout : str
+        A key of ``control.layouts``.
+    log : file-like or None
+        Where one line per point is printed; None = silent.
 
     Returns
     -------
@@ -394,7 +585,22 @@ def offset_sweep(
 
 
 def fig_5_2(data: pd.DataFrame, open_loop: float, title: str = ""):
-    """Stall point vs theta_o per controller, the open-loop stall point dashed (a :class:`matplotlib.figure.Figure`)."""
+    """Stall point vs theta_o per controller, the open-loop stall point dashed (Fig. 5.2).
+
+    Parameters
+    ----------
+    data : DataFrame
+        :func:`offset_sweep`'s table.
+    open_loop : float
+        Open-loop stall point of the distortion (flow coefficient).
+    title : str
+        Figure title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
+    """
     fig, ax = new_figure(figsize=(7.5, 4.8))
     marks = {"LQG": "o-", "HFC": "s-", "HF": "x--", "DF": "*--"}
     for name, d in data.groupby("controller", sort=False):
@@ -415,6 +621,17 @@ def fig_5_2(data: pd.DataFrame, open_loop: float, title: str = ""):
 def lqg_controllers(setup: ControlSetup, open_loop: dict | None = None, distortions=None, log=None):
     """Design the LQG controller (§5.2.1) for each distortion of the rig file's ``control.lqg.targets`` (the design
     the simulator's controller ``LQG`` also uses).
+
+    Parameters
+    ----------
+    setup : ControlSetup
+        Plant, the rig file (``control.lqg``) and the ``upstream_16`` loop the controller is designed for.
+    open_loop : dict or None
+        Not used by the design (the targets come from the rig file); kept for the scripts' call.
+    distortions : iterable of str or None
+        Only these targets; None = all.
+    log : file-like or None
+        Where each design's summary is printed; None = silent.
 
     Returns
     -------

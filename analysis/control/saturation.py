@@ -64,7 +64,28 @@ def saturated_returns(
     ``amplitude``: at the end its peak face flow perturbation is below half the start or below twice that of the
     same loop without the limit while that one decays (a slowly decaying linear loop near its own stall point
     counts as returning),
-    and it never exceeds 1."""
+    and it never exceeds 1.
+
+    Parameters
+    ----------
+    lin : LinearModel
+        The plant at one operating point.
+    st : LoopStructure
+        The loop (layout, servos, filters, sample period; one sample of computation delay is simulated).
+    controller : Controller
+        Constant-gain controller on harmonics 0..H.
+    limit_rad : float
+        Deflection limit of each vane (rad); the commands are clipped to ``[-limit_rad, limit_rad]``.
+    amplitude : float
+        Initial peak face flow perturbation (flow coefficient), in the least-stable mode's shape.
+    n_samples : int
+        Number of sample periods simulated.
+
+    Returns
+    -------
+    bool
+        The saturated loop returns.
+    """
     Phi, Gam, Cm, n = _vane_space(lin, st)
     K = actuator_synthesis(st.layout.actuator_angles_deg, st.H) @ controller.real() @ Cm  # vane commands
     m = fourier.n_coefficients(lin.n_harmonics)
@@ -107,6 +128,31 @@ def saturated_stall_point(
     ``solver``: a warm-starting :class:`analysis.model.stall.OperatingPointSolver`. ``low`` should be the linear
     closed-loop stall point (unstable below), ``high`` the open-loop one (stable above without control).
     Returns ``low`` if the loop returns everywhere in the range.
+
+    Parameters
+    ----------
+    solver : OperatingPointSolver
+        Gives the plant at a mean flow (``solver.linear(phi)``).
+    st : LoopStructure
+        The loop.
+    controller : Controller
+        Constant-gain controller.
+    limit_rad : float
+        Vane deflection limit (rad).
+    amplitude : float
+        Initial peak face flow perturbation (flow coefficient).
+    low, high : float
+        The mean-flow range searched (flow coefficient).
+    n_samples : int
+        Sample periods simulated per trial (:func:`saturated_returns`).
+    xtol : float
+        Width of the final bisection bracket (flow coefficient).
+
+    Returns
+    -------
+    float
+        The saturated stall point (flow coefficient): ``low`` if the loop returns just above ``low``, ``high``
+        if it does not return just below ``high``, else the midpoint of the final bracket.
     """
 
     def ok(phi):

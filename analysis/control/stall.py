@@ -74,11 +74,34 @@ class ClosedLoopSolver:
         self._cache: dict[float, tuple] = {}
 
     def plant(self, phi: float) -> LinearModel:
+        """The plant at mean flow ``phi`` (warm-started steady solve), rotated by theta_o if that is not 0.
+
+        Parameters
+        ----------
+        phi : float
+            Mean flow coefficient.
+
+        Returns
+        -------
+        LinearModel
+            The linearized plant; with sensors and actuators turned by ``theta_o_deg`` (:func:`rotate_plant`).
+        """
         lin = self.solver.linear(phi)
         return rotate_plant(lin, self.theta_o) if self.theta_o % 360.0 else lin
 
     def loop(self, phi: float) -> tuple[ClosedLoop, LinearModel]:
-        """Closed loop and plant at ``phi`` (cached: Brent's last point is not solved twice)."""
+        """Closed loop and plant at ``phi`` (cached: Brent's last point is not solved twice).
+
+        Parameters
+        ----------
+        phi : float
+            Mean flow coefficient (the cache's key).
+
+        Returns
+        -------
+        (ClosedLoop, LinearModel)
+            The exact sampled-data loop (:func:`discrete_loop`) and the plant it closes.
+        """
         key = float(phi)
         if key not in self._cache:
             lin = self.plant(key)
@@ -88,6 +111,18 @@ class ClosedLoopSolver:
         return self._cache[key]
 
     def growth_rate(self, phi: float) -> float:
+        """Largest real part of the closed-loop eigenvalues (rotor frequencies; > 0 = unstable) at the mean flow
+        coefficient ``phi`` (float): the function whose root the stall search finds.
+
+        Parameters
+        ----------
+        phi : float
+            See :meth:`loop`.
+
+        Returns
+        -------
+        float
+        """
         return self.loop(phi)[0].growth_rate
 
 
@@ -114,7 +149,15 @@ def closed_loop_stall_point(
     gain : float, multiplies a constant-gain controller
     theta_o_deg : float, sensor/actuator offset (Eq. 5.7)
     flow_range : (low, high), searched downwards from ``high`` in ``step``
+    step : float, first step of the downward search (flow coefficient); later steps follow the secant of the
+        growth rate, at most ``2 step``
     xtol : float, Brent tolerance on the mean flow
+
+    Returns
+    -------
+    ClosedLoopStall
+        The stall point (flow coefficient), its neutral eigenvalue (rotor frequencies), the loop and plant
+        there, and the number of closed loops evaluated.
 
     Raises
     ------

@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 import yaml
 
-from analysis import fourier
+from analysis.config import load_config
 from analysis.control import (
     Controller,
     DiscreteController,
@@ -41,7 +41,7 @@ REPO = Path(__file__).resolve().parents[2]
 
 @pytest.fixture(scope="module")
 def setup():
-    cfg = yaml.safe_load((REPO / "config/config.yaml").read_text())
+    cfg = load_config(REPO / "config/config.yaml")  # validated: the schemas' defaults filled in
     return ControlSetup.from_config(cfg["control"], cfg["model"], root=REPO)
 
 

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 import yaml
 
+from analysis.config import load_config
 from analysis.control.lqg import ReducedSlopeCompressor, design_lqg, modal_reduce, rig_lqg_settings
 from analysis.control.products import ControlSetup
 
@@ -18,7 +19,7 @@ REPO = Path(__file__).resolve().parents[2]
 
 @pytest.fixture(scope="module")
 def design():
-    cfg = yaml.safe_load((REPO / "config/config.yaml").read_text())
+    cfg = load_config(REPO / "config/config.yaml")  # validated: the schemas' defaults filled in
     setup = ControlSetup.from_config(cfg["control"], cfg["model"], root=REPO)
     lq = rig_lqg_settings(setup.rig)
     des = design_lqg(

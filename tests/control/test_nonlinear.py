@@ -7,8 +7,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import yaml
 
+from analysis.config import load_config
 from analysis import fourier
 from analysis.control.nonlinear import QuadraticModel
 from analysis.control.products import ControlSetup
@@ -18,7 +18,7 @@ REPO = Path(__file__).resolve().parents[2]
 
 @pytest.fixture(scope="module")
 def qm():
-    cfg = yaml.safe_load((REPO / "config/config.yaml").read_text())
+    cfg = load_config(REPO / "config/config.yaml")  # validated: the schemas' defaults filled in
     setup = ControlSetup.from_config(cfg["control"], cfg["model"], root=REPO)
     setup.settings = setup.settings.with_harmonics(16, 8)
     lin = setup.settings.linear(setup.compressor, setup.distortion("d08"), 0.467)
@@ -62,7 +62,7 @@ def test_saturated_loop_with_a_wide_limit_is_the_linear_loop():
     from analysis.control.loop import discrete_loop
     from analysis.control.saturation import saturated_returns
 
-    cfg = yaml.safe_load((REPO / "config/config.yaml").read_text())
+    cfg = load_config(REPO / "config/config.yaml")  # validated: the schemas' defaults filled in
     setup = ControlSetup.from_config(cfg["control"], cfg["model"], root=REPO)
     setup.settings = setup.settings.with_harmonics(16, 8)
     st = setup.structure("upstream_16")

@@ -8,8 +8,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
-import yaml
 
+from analysis.config import load_config, load_yaml, validate_config
 from analysis.control.loop import discrete_loop, root_locus
 from analysis.control.products import ControlSetup, rig_controller_of, rig_stall_points
 
@@ -18,7 +18,7 @@ REPO = Path(__file__).resolve().parents[2]
 
 @pytest.fixture(scope="module")
 def setup():
-    cfg = yaml.safe_load((REPO / "config/config.yaml").read_text())
+    cfg = load_config(REPO / "config/config.yaml")  # validated: the schemas' defaults filled in
     return ControlSetup.from_config(cfg["control"], cfg["model"], root=REPO)
 
 
@@ -53,6 +53,18 @@ def test_rig_column_from_per_run_stall_points():
     assert rig_stall_points(runs, "d08", "LQG")[2] == "not run"
     assert rig_stall_points(None, "d19", "none")[2] == "not run"  # a recorded campaign without stall runs
     assert rig_stall_points(runs, "d19", "none")[0] == pytest.approx(0.47)
-    assert rig_controller_of({"controller": "DF", "layout": "rotor1_8"}) is None  # no sensors behind rotor 1
-    assert rig_controller_of({"controller": "DF", "layout": "upstream_8", "rig_controller": "DF-8"}) == "DF-8"
-    assert rig_controller_of({"controller": "HF"}) == "HF"
+    rotor1, upstream_8, default = _validated_rows(
+        {"label": "a", "controller": "DF", "layout": "rotor1_8"},
+        {"label": "b", "controller": "DF", "layout": "upstream_8", "rig_controller": "DF-8"},
+        {"label": "c", "controller": "HF"},  # no layout: the schema's default, upstream_16
+    )
+    assert rig_controller_of(rotor1) is None  # no sensors behind rotor 1
+    assert rig_controller_of(upstream_8) == "DF-8"
+    assert rig_controller_of(default) == "HF"
+
+
+def _validated_rows(*rows):
+    """Table 5.2 rows as the workflow and the CLI see them: in the project's config, validated (defaults filled)."""
+    cfg = load_yaml(REPO / "config/config.yaml", what="config file")
+    cfg["control"]["table_5_2"]["rows"] = [dict(r) for r in rows]
+    return validate_config(cfg)["control"]["table_5_2"]["rows"]

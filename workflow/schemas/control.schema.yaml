@@ -6,7 +6,7 @@ definitions:
     type: object
     properties:
       count: {type: integer, minimum: 1}
-      first_angle_deg: {type: number}
+      first_angle_deg: {type: number, default: 0.0, description: "angle of the first sensor or actuator (deg)"}
       spacing_deg: {type: number, exclusiveMinimum: 0}
     required: [count]
     additionalProperties: false
@@ -27,7 +27,7 @@ definitions:
 properties:
   rig: {type: string, description: "rig file: Table 5.1 (control.controllers) and the loop's dynamics"}
   max_harmonic: {type: integer, minimum: 0, maximum: 7, default: 3, description: "harmonics 0..max_harmonic sensed and commanded"}
-  extra_controllers: {type: object, additionalProperties: {$ref: "#/definitions/gains"}}
+  extra_controllers: {type: object, default: {}, additionalProperties: {$ref: "#/definitions/gains"}}
   loop_overrides:
     description: "loop settings replacing the rig file's (analysis.control.loop.LoopSettings.from_rig)"
     type: object
@@ -42,8 +42,8 @@ properties:
     additionalProperties:
       type: object
       properties:
-        sensors: {$ref: "#/definitions/place"}
-        actuators: {$ref: "#/definitions/place"}
+        sensors: {$ref: "#/definitions/place", default: rig, description: "rig: the rig file's hot-wires"}
+        actuators: {$ref: "#/definitions/place", default: rig, description: "rig: the rig file's AGVs"}
         station: {type: string, enum: [measurement, rotor1]}
         label: {type: string}
       required: [station]
@@ -51,9 +51,9 @@ properties:
   search:
     type: object
     properties:
-      flow_range: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 2, maxItems: 2}
-      step: {type: number, exclusiveMinimum: 0}
-      xtol: {type: number, exclusiveMinimum: 0}
+      flow_range: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 2, maxItems: 2, default: [0.40, 0.52], description: "mean-flow bracket [low, high] of the stall-point search (flow coefficient)"}
+      step: {type: number, exclusiveMinimum: 0, default: 0.01, description: "flow-coefficient step of the scan before the bisection"}
+      xtol: {type: number, exclusiveMinimum: 0, default: 1.0e-5, description: "flow-coefficient tolerance of the bisection"}
     additionalProperties: false
   table_5_2:
     type: object
@@ -68,7 +68,7 @@ properties:
           properties:
             label: {type: string}
             controller: {type: string}
-            layout: {type: string}
+            layout: {type: string, default: upstream_16, description: "a key of layouts"}
             distortions: {$ref: "#/definitions/distortion_list"}
             thesis_key: {type: string}
             rig_controller:
