@@ -36,6 +36,22 @@ def forced_frequencies(nominal, rotor_hz: float, duration_s: float, avoid_width:
 
     Each nominal frequency is rounded to ``k / duration_s`` Hz; those within ``avoid_width`` of 0.5, 1
     or 2 omega_r are moved one period count away (App. C.2).
+
+    Parameters
+    ----------
+    nominal : iterable of float
+        Wanted excitation frequencies, rotor frequencies ω_r.
+    rotor_hz : float
+        Rotor frequency, Hz.
+    duration_s : float
+        Integration time of the run, s.
+    avoid_width : float
+        Half-width of the avoided bands, ω_r.
+
+    Returns
+    -------
+    list of float
+        The frequencies, ω_r, rounded to 6 decimals, sorted, duplicates merged.
     """
     out = []
     for w in nominal:
@@ -50,7 +66,22 @@ def forced_frequencies(nominal, rotor_hz: float, duration_s: float, avoid_width:
 
 
 def excitation_amplitude(frequency: float, mode_frequencies, near: float = 0.12) -> float:
-    """2° within ``near`` omega_r of the first two modes, 5° elsewhere (App. C.2)."""
+    """2° within ``near`` omega_r of the first two modes, 5° elsewhere (App. C.2).
+
+    Parameters
+    ----------
+    frequency : float
+        Excitation frequency, ω_r.
+    mode_frequencies : iterable of float
+        Frequencies of the first two modes of the linear model, ω_r.
+    near : float
+        How near a mode counts as near, ω_r.
+
+    Returns
+    -------
+    float
+        Vane excitation amplitude, degrees.
+    """
     return 2.0 if any(abs(frequency - m) < near for m in mode_frequencies) else 5.0
 
 
@@ -68,6 +99,11 @@ def capped_amplitude(amplitude_deg: float, gain: float, max_response: float | No
     max_response : float or None
         Largest predicted face-flow response (None: no cap). Near stall, with the second-order term of psi, a
         larger perturbation leaves the operating point's basin (the run stalls).
+
+    Returns
+    -------
+    float
+        The amplitude, degrees (rounded to 0.001° when capped).
     """
     if max_response is None or not gain > 0:
         return float(amplitude_deg)
@@ -94,33 +130,44 @@ def plan_campaign(name: str, simulation: dict, model_cfg: dict, compressor, rig,
     ----------
     name : str
         Key of ``simulation['programmes']``.
-    simulation, model_cfg : dict
-        The ``simulation:`` and ``model:`` config sections (distortions are the model's labels).
+    simulation : dict
+        The ``simulation:`` section, validated (:func:`analysis.config.validate_config`; the programme's optional
+        keys filled in from the schema): reads ``programmes``, ``calibration``, ``rig_variants`` and the harmonic
+        counts (:func:`analysis.rig.runs.context.rig_model_settings`).
+    model_cfg : dict
+        The ``model:`` section: ``distortions`` (the run sheet's labels, magnitude in inlet dynamic heads and
+        extent in degrees).
     compressor : analysis.model.Compressor
+        The design compressor (stall points and linear models of the sheet).
     rig : analysis.rigdata.description.RigConfig
+        The rig description (``nominal.rotor_speed_rpm``).
+    log : callable
+        ``log(message)`` for progress (the stall point of each distortion).
 
     Returns
     -------
-    pandas.DataFrame with the columns of :data:`analysis.rigdata.formats.RUN_SHEET_COLUMNS`.
+    pandas.DataFrame
+        One row per run, the columns of :data:`analysis.rigdata.formats.RUN_SHEET_COLUMNS`.
     """
-    progs = simulation.get("programmes", {})
+    progs = simulation["programmes"]
     if name not in progs:
         raise ValueError(
             f"campaign {name!r} is not defined; expected one of {sorted(progs)} under simulation.programmes"
         )
     plan = _CampaignPlan(name, simulation, model_cfg, compressor, rig, log)
     prog = progs[name]
-    plan.calibrations(prog.get("calibration", {}))
-    plan.steady_scans(prog.get("steady", {}))
-    plan.noise_runs(prog.get("noise", {}))
-    fo = prog.get("forced", {})
-    for fset in fo.get("sets", []):
-        plan.forced_set(fset, fo)
-    for rset in fo.get("reference_sets", []):
-        plan.reference_set(rset, fo)
-    plan.closed_loop_noise(prog.get("closed_loop", {}))
-    plan.stall_ramps(prog.get("stall", {}))
-    plan.closed_loop_stall_ramps(prog.get("closed_loop_stall", {}))
+    # a programme lists the sections it runs (a section not given plans no runs), planned in sheet order
+    for section, add_runs in (
+        ("calibration", plan.calibrations),
+        ("steady", plan.steady_scans),
+        ("noise", plan.noise_runs),
+        ("forced", plan.forced),
+        ("closed_loop", plan.closed_loop_noise),
+        ("stall", plan.stall_ramps),
+        ("closed_loop_stall", plan.closed_loop_stall_ramps),
+    ):
+        if section in prog:
+            add_runs(prog[section])
     df = pd.DataFrame(plan.rows, columns=list(RUN_SHEET_COLUMNS))
     if df["run_id"].duplicated().any():
         raise ValueError(f"campaign {name}: duplicate run ids {sorted(df['run_id'][df['run_id'].duplicated()])}")
@@ -213,11 +260,9 @@ class _CampaignPlan:
     # ------------------------------------------------------------------ the programme's sections
     def calibrations(self, section):
         """Hot-wire calibrations, three speeds and flows per distortion (§2.4.1)."""
-        cal = self.simulation.get("calibration", {})
-        for label in section.get("distortions", []):
-            for k, (speed, flow) in enumerate(
-                zip(cal.get("speeds_rpm", [600.0, 1500.0, 2400.0]), cal.get("flows", [0.5, 0.6, 0.78]))
-            ):
+        cal = self.simulation["calibration"]
+        for label in section["distortions"]:
+            for k, (speed, flow) in enumerate(zip(cal["speeds_rpm"], cal["flows"])):
                 self.add(
                     f"cal_{label}_{k + 1}",
                     "calibration",
@@ -225,23 +270,25 @@ class _CampaignPlan:
                     flow,
                     rotor_speed_rpm=float(speed),
                     flow_label=f"calibration flow {k + 1} of 3",
-                    duration_s=float(cal.get("record_s", 2.0)),
+                    duration_s=float(cal["record_s"]),
                 )
 
     def steady_scans(self, st):
         """Scanivalve scans along the speed lines, then the profile maps with the screen rotated (§4.1)."""
-        for label in st.get("distortions", []):
-            for phi in st.get("speed_line_flows", []):
+        for label in st["distortions"]:
+            for phi in st["speed_line_flows"]:
                 self.add(
                     f"steady_{label}_{phi:.3f}",
                     "steady",
                     label,
                     phi,
                     flow_label="speed line",
-                    duration_s=float(st.get("record_s", 2.0)),
+                    duration_s=float(st["record_s"]),
                 )
-        prof = st.get("profiles", {})
-        for label in prof.get("distortions", []):
+        if "profiles" not in st:  # profile maps only when given
+            return
+        prof = st["profiles"]
+        for label in prof["distortions"]:
             phi = prof["mean_flow"]
             self.add(
                 f"profile_{label}_{phi:.3f}",
@@ -255,8 +302,8 @@ class _CampaignPlan:
 
     def noise_runs(self, nz):
         """Unforced open-loop noise runs at offsets from the stall point (§4.2.2)."""
-        for label in nz.get("distortions", []):
-            for off in nz.get("offsets_pct", []):
+        for label in nz["distortions"]:
+            for off in nz["offsets_pct"]:
                 self.add(
                     f"noise_{label}_{_pct(off)}",
                     "noise",
@@ -266,19 +313,27 @@ class _CampaignPlan:
                     duration_s=float(nz["duration_s"]),
                 )
 
+    def forced(self, fo):
+        """The forced section (App. C.2): its open- and closed-loop sets, then its closed-loop reference sets."""
+        for fset in fo["sets"]:
+            self.forced_set(fset, fo)
+        for rset in fo["reference_sets"]:
+            self.reference_set(rset, fo)
+
     def forced_set(self, fset, fo):
         """One forced set (App. C.2): every operating point x amplitude scale x harmonic x direction x frequency."""
         name = self.name
-        T = float(fset.get("duration_s", fo.get("duration_s", 10.0)))
-        freqs = forced_frequencies(fset.get("frequencies", fo.get("frequencies", [])), self.rotor_hz, T)
-        ctrl = fset.get("controller", "none")
-        variant = str(fset.get("rig_variant", NOMINAL))
-        variants = self.simulation.get("rig_variants", {}) or {}
+        # a set's duration and frequencies, if not given, are the forced section's
+        T = float(fset.get("duration_s", fo["duration_s"]))
+        freqs = forced_frequencies(fset.get("frequencies", fo["frequencies"]), self.rotor_hz, T)
+        ctrl = fset["controller"]
+        variant = str(fset["rig_variant"])
+        variants = self.simulation["rig_variants"]
         try:
             comp = rig_compressor(self.compressor, variants, variant)
         except ValueError as exc:
             raise ValueError(f"campaign {name}: forced set: {exc}") from None
-        directions = list(fset.get("directions", ["counter"]))
+        directions = list(fset["directions"])
         if "offsets_pct" in fset and "mean_flows" in fset:
             raise ValueError(f"campaign {name}: a forced set gives either offsets_pct or mean_flows, not both")
         for label in fset["distortions"]:
@@ -288,8 +343,8 @@ class _CampaignPlan:
                 points = [
                     (self.stall(label) * (1 + off / 100), _pct(off), f"stall{off:+.1f}%") for off in fset["offsets_pct"]
                 ]
-            cap = fset.get("max_response")
-            scales = [float(x) for x in fset.get("amplitude_scales", [1.0])]
+            cap = fset.get("max_response")  # optional: no cap when not given
+            scales = [float(x) for x in fset["amplitude_scales"]]
             for (phi, tag0, label0), scale in [(pt, x) for pt in points for x in scales]:
                 # amplitude variants (scale != 1) are operating-point sets of their own: "<tag>_x<scale>"
                 tag, flow_label = (tag0, label0) if scale == 1.0 else (f"{tag0}_x{scale:g}", f"{label0} x{scale:g}")
@@ -316,14 +371,14 @@ class _CampaignPlan:
                                 excitation_amplitude_deg=amp,
                                 excitation_direction=direction,
                                 duration_s=T,
-                                settle_s=float(fo.get("settle_s", 5.0)),
+                                settle_s=float(fo["settle_s"]),
                                 rig_variant=variant,
                             )
 
     def reference_set(self, rset, fo):
         """Closed-loop reference set (App. C.2, Eqs. C.14-C.27): at each frequency one run per real input channel
         (harmonic 0, and harmonics 1..3 in each direction) so that G = G2 G1^-1 can be solved as a full matrix."""
-        T = float(rset.get("duration_s", fo.get("duration_s", 10.0)))
+        T = float(rset.get("duration_s", fo["duration_s"]))  # the forced section's unless given
         freqs = forced_frequencies(rset["frequencies"], self.rotor_hz, T)
         ctrl = rset["controller"]
         channels = [(0, "counter", "h0")] + [(q, d, f"h{q}{d}") for q in (1, 2, 3) for d in ("counter", "co")]
@@ -345,13 +400,13 @@ class _CampaignPlan:
                             excitation_amplitude_deg=excitation_amplitude(w, mf),
                             excitation_direction=direction,
                             duration_s=T,
-                            settle_s=float(fo.get("settle_s", 5.0)),
+                            settle_s=float(fo["settle_s"]),
                         )
 
     def closed_loop_noise(self, cl):
         """Closed-loop noise runs with the Table 5.1 controllers at one offset from the open-loop stall point."""
-        for label in cl.get("distortions", []):
-            for ctrl in cl.get("controllers", []):
+        for label in cl["distortions"]:
+            for ctrl in cl["controllers"]:
                 off = float(cl["offset_pct"])
                 self.add(
                     f"closedloop_{label}_{ctrl}_{_pct(off)}",
@@ -365,7 +420,7 @@ class _CampaignPlan:
 
     def stall_ramps(self, sl):
         """Open-loop stall inception: the throttle closed slowly through the stall point (§2.4.2)."""
-        for label in sl.get("distortions", []):
+        for label in sl["distortions"]:
             s = self.stall(label)
             self.add(
                 f"stall_{label}",
@@ -381,7 +436,7 @@ class _CampaignPlan:
     def closed_loop_stall_ramps(self, cs):
         """Closed-loop stall inception (Table 5.2, "simulated rig"): the throttle closed slowly with each controller
         from start_offset_pct to end_offset_pct of the open-loop model stall point (§2.4.2), one run per controller."""
-        for cset in cs.get("sets", []):
+        for cset in cs["sets"]:
             for label in cset["distortions"]:
                 s = self.stall(label)
                 for ctrl in cset["controllers"]:
@@ -423,9 +478,25 @@ def _forced_run_id(label, tag, q, w, direction, ctrl, variant) -> str:
 def load_config(path="config/config.yaml") -> dict:
     """The stallscope config, read and validated with the workflow's schemas (:func:`analysis.config.load_config`).
 
-    Only the ``model`` and ``simulation`` sections are used here. Raises ``FileNotFoundError`` (no such file) or
-    ``ValueError`` naming the file and the key (invalid YAML, duplicate key, unknown section, schema violation,
-    no ``simulation`` section).
+    Only the ``model`` and ``simulation`` sections are used here.
+
+    Parameters
+    ----------
+    path : str or Path
+        The stallscope config file (YAML).
+
+    Returns
+    -------
+    dict
+        The config, every schema default filled in.
+
+    Raises
+    ------
+    FileNotFoundError
+        No such file.
+    ValueError
+        Naming the file and the key: invalid YAML, duplicate key, unknown section, schema violation, no
+        ``simulation`` section.
     """
     from analysis.config import load_config as _load
 
@@ -436,7 +507,21 @@ def load_config(path="config/config.yaml") -> dict:
 
 
 def make_simulator(cfg: dict, campaign: str, root="."):
-    """A :class:`analysis.rig.simulator.Simulator` from the config (paths relative to ``root``)."""
+    """A :class:`analysis.rig.simulator.Simulator` from the config.
+
+    Parameters
+    ----------
+    cfg : dict
+        The validated config: reads ``simulation`` (its ``rig`` file) and ``model.compressor``.
+    campaign : str
+        The campaign name (``simulation.forced_second_order`` is matched against it; written in the manifests).
+    root : str or Path
+        The folder the config's relative paths are against.
+
+    Returns
+    -------
+    analysis.rig.simulator.Simulator
+    """
     from pathlib import Path
 
     from analysis.model import Compressor
@@ -480,7 +565,29 @@ def simulate_campaign(
 
     ``jobs > 1`` uses a process pool (one simulator per process). Also writes ``raw_root/runs.tsv`` and
     ``truth_root/campaign.json`` (:func:`campaign_truth`) unless ``write_sheet`` is false (single Snakemake
-    jobs: those have their own rules). ``progress(i, n, text)``, if given, is called after each run (``jobs == 1``).
+    jobs: those have their own rules). The stall runs first, then noise, forced, calibration and steady runs (each
+    kind the longest first), dealt round-robin to the workers; a run's files do not depend on the order.
+
+    Parameters
+    ----------
+    cfg : dict
+        The validated config (:func:`make_simulator`; ``control`` for closed-loop runs).
+    campaign : str
+        The campaign name.
+    sheet : pandas.DataFrame
+        The run sheet (:data:`analysis.rigdata.formats.RUN_SHEET_COLUMNS`).
+    raw_root, truth_root : str or Path
+        Folders of the raw run folders and of the ground truth.
+    jobs : int
+        Processes (``spawn``); 1 simulates in this process.
+    root : str or Path
+        The folder the config's relative paths are against.
+    run_ids : set of str, optional
+        Simulate only these runs (default all).
+    write_sheet : bool
+        Also write ``runs.tsv`` and ``campaign.json``.
+    progress : callable, optional
+        ``progress(i, n, text)``, called after each run (``jobs == 1`` only).
     """
     from pathlib import Path
 
@@ -516,7 +623,20 @@ def campaign_truth(sheet: pd.DataFrame, compressor_path, simulation: dict) -> di
     The stall point of each distortion label at its nominal screen position (the first row of the label, screen
     angle 0), with the simulator's model numerics (:func:`analysis.rig.runs.context.rig_model_settings`).
 
-    Returns a JSON-ready dict ``{"stall_points": {label: {"mean_flow", "eigenvalue": [re, im], ...}}}``.
+    Parameters
+    ----------
+    sheet : pandas.DataFrame
+        The run sheet (``distortion``, ``distortion_magnitude``, ``distortion_extent_deg`` per run).
+    compressor_path : str or Path
+        The compressor file (``config/compressors/*.yaml``).
+    simulation : dict
+        The validated ``simulation:`` section (the harmonic counts).
+
+    Returns
+    -------
+    dict
+        JSON-ready: ``note`` and ``stall_points``, label -> ``mean_flow`` (φ), ``eigenvalue`` ``[re, im]`` and
+        ``first_mode_frequency`` (ω_r), ``distortion_magnitude`` (inlet dynamic heads).
     """
     from analysis.model import Compressor, Distortion
     from analysis.rig.runs.context import rig_model_settings

@@ -17,6 +17,13 @@ from analysis.cli import add_json_option, emit
 
 
 def add_parser(subparsers) -> None:
+    """Register ``stallscope simulate`` and its subcommands ``plan``, ``run``, ``campaign``, ``validate``.
+
+    Parameters
+    ----------
+    subparsers : argparse._SubParsersAction
+        The ``stallscope`` command's subparsers (:mod:`analysis.cli`).
+    """
     p = subparsers.add_parser(
         "simulate",
         help="rig simulator: raw instrument logs for the thesis programme",
@@ -89,8 +96,8 @@ def _setup(args):
             args.config,
         )
     cfg = resolve_config_paths(load_config(args.config), config_base(args.config))
-    spec = cfg.get("campaign") or {}
-    campaign = args.campaign or (spec.get("name") if spec.get("kind", "simulated") == "simulated" else None)
+    spec = cfg["campaign"]  # required by the schema, as its kind; a name only for a simulated campaign
+    campaign = args.campaign or (spec.get("name") if spec["kind"] == "simulated" else None)
     if not campaign:
         raise ValueError(
             f"{args.config}: key 'campaign': expected a simulated campaign (or --campaign NAME), found {spec!r}"
@@ -99,7 +106,7 @@ def _setup(args):
 
 
 def _sheet_path(cfg, campaign):
-    return Path(cfg["simulation"].get("campaigns_dir", "config/campaigns")) / f"{campaign}.tsv"
+    return Path(cfg["simulation"]["campaigns_dir"]) / f"{campaign}.tsv"  # a required key of the schema
 
 
 def _plan(args) -> int:

@@ -18,7 +18,22 @@ __all__ = ["distortion_profiles", "fig_2_3", "fig_2_4", "table_2_1", "table_2_2"
 def distortion_profiles(distortions: dict, labels=("d08", "d19"), n: int = 721):
     """Inlet total-pressure deficit ``-dp_t / (1/2 rho c_x^2)`` around the annulus (Eq. 2.1) per screen.
 
-    Returns ``theta_deg`` (n,) and a dict label -> (n,) profile in inlet dynamic heads.
+    Parameters
+    ----------
+    distortions : dict
+        ``model.distortions`` of the config: label -> ``magnitude`` (inlet dynamic heads), ``extent_deg``,
+        ``center_deg`` (deg).
+    labels : sequence of str
+        The screens to draw (keys of ``distortions``).
+    n : int
+        Angles from 0 to 360° inclusive.
+
+    Returns
+    -------
+    theta_deg : ndarray, shape (n,)
+        Angle around the annulus, degrees, positive with the rotor.
+    profiles : dict
+        Label -> ndarray (n,), the deficit in inlet dynamic heads.
     """
     from analysis.model import Distortion
 
@@ -33,13 +48,26 @@ def distortion_profiles(distortions: dict, labels=("d08", "d19"), n: int = 721):
 
 
 def fig_2_3(distortions: dict, labels=("d08", "d19")):
-    """Fig. 2.3: distortion magnitude (inlet dynamic heads, Eq. 2.1) and extent of the square screens."""
+    """Fig. 2.3: distortion magnitude (inlet dynamic heads, Eq. 2.1) and extent of the square screens.
+
+    Parameters
+    ----------
+    distortions : dict
+        ``model.distortions`` of the validated config: label -> ``magnitude``, ``extent_deg``, ``center_deg``,
+        ``label`` (the legend text).
+    labels : sequence of str
+        The screens drawn, in legend order.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     th, prof = distortion_profiles(distortions, labels)
     fig, ax = new_figure(figsize=(6.4, 3.6))
     styles = ["-", "--", ":"]
     for k, lab in enumerate(labels):
         d = distortions[lab]
-        ax.plot(th, prof[lab], styles[k % 3], color="k", label=d.get("label", lab))
+        ax.plot(th, prof[lab], styles[k % 3], color="k", label=d["label"])
         c, e = d["center_deg"], d["extent_deg"]
         y = -0.08 - 0.17 * k
         ax.annotate("", xy=(c - e / 2, y), xytext=(c + e / 2, y), arrowprops=dict(arrowstyle="<->", lw=0.8))
@@ -62,7 +90,18 @@ def fig_2_3(distortions: dict, labels=("d08", "d19")):
 
 
 def sensor_layout(rig: RigConfig) -> dict:
-    """Angles (deg) of every instrument of Fig. 2.4 from the rig description."""
+    """Angles of every instrument of Fig. 2.4 from the rig description.
+
+    Parameters
+    ----------
+    rig : RigConfig
+        The rig description (``config/rigs/*.yaml``).
+
+    Returns
+    -------
+    dict
+        Instrument group (legend text with its count) -> ndarray of angles, degrees, positive with the rotor.
+    """
     return {
         "hot-wires (16)": rig.hotwire_angles_deg,
         "total-static Pitot probes (8)": rig.pitot_angles_deg,
@@ -74,7 +113,20 @@ def sensor_layout(rig: RigConfig) -> dict:
 
 
 def fig_2_4(rig: RigConfig, distortion: dict | None = None):
-    """Fig. 2.4: sensor locations around the annulus (left) and along the axis (right)."""
+    """Fig. 2.4: sensor locations around the annulus (left) and along the axis (right).
+
+    Parameters
+    ----------
+    rig : RigConfig
+        The rig description: instrument angles (:func:`sensor_layout`) and the measurement station ``x_m``.
+    distortion : dict, optional
+        A ``model.distortions`` entry (``magnitude``, ``center_deg``, ``extent_deg``, deg) whose screen is shaded
+        when its magnitude is positive; None: no screen.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     lay = sensor_layout(rig)
     fig = figure((10, 4.6))
     ax = fig.add_subplot(1, 2, 1, projection="polar")
@@ -101,7 +153,7 @@ def fig_2_4(rig: RigConfig, distortion: dict | None = None):
             ls="none",
             label=name,
         )
-    if distortion is not None and distortion.get("magnitude", 0) > 0:
+    if distortion is not None and distortion["magnitude"] > 0:
         c, e = distortion["center_deg"], distortion["extent_deg"]
         t = np.deg2rad(np.linspace(c - e / 2, c + e / 2, 60))
         ax.fill_between(t, 0.45, 0.55, color="0.6", alpha=0.6, label=f"screen ({e:.0f}° extent)")
@@ -136,12 +188,34 @@ def fig_2_4(rig: RigConfig, distortion: dict | None = None):
 
 
 def table_2_1(rig: RigConfig) -> pd.DataFrame:
-    """Table 2.1: design parameters (from the rig configuration)."""
+    """Table 2.1: design parameters (from the rig configuration).
+
+    Parameters
+    ----------
+    rig : RigConfig
+        Reads ``tables.table_2_1.rows``.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns ``Parameter``, ``Value``.
+    """
     rows = rig["tables"]["table_2_1"]["rows"]
     return pd.DataFrame(rows, columns=["Parameter", "Value"])
 
 
 def table_2_2(rig: RigConfig) -> pd.DataFrame:
-    """Table 2.2: blade-row parameters (from the rig configuration)."""
+    """Table 2.2: blade-row parameters (from the rig configuration).
+
+    Parameters
+    ----------
+    rig : RigConfig
+        Reads ``tables.table_2_2``: ``columns`` and ``rows``.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per blade row, the configured columns.
+    """
     t = rig["tables"]["table_2_2"]
     return pd.DataFrame(t["rows"], columns=t["columns"])

@@ -41,13 +41,13 @@ import numpy as np
 
 from analysis.control.controllers import controller_matrices
 from analysis.rig.runs import calibration, dynamic, loop, stall, steady
-from analysis.rig.runs.context import DEFAULT_SETTINGS, RigSetup, RunContext, rig_model_settings, run_seed
+from analysis.rig.runs.context import RigSetup, RunContext, rig_model_settings, run_seed
 from analysis.rigdata import formats
 from analysis.rigdata.truth import write_truth
 
 # controller_matrices (Table 5.1's K and K' = F_na^-1 K F_ns, Eq. 5.6, in analysis.control.controllers) is
 # re-exported for the simulator's callers
-__all__ = ["Simulator", "controller_matrices", "DEFAULT_SETTINGS", "RunContext", "rig_model_settings", "run_seed"]
+__all__ = ["Simulator", "controller_matrices", "RunContext", "rig_model_settings", "run_seed"]
 
 #: The simulation of each run kind: ``simulate(sim, ctx, run_dir) -> (files, truth, extra)``.
 RUN_KINDS = {
@@ -66,7 +66,8 @@ class Simulator(RigSetup):
     ----------
     rig : RigConfig
     settings : dict
-        The ``simulation:`` config section (missing keys take :data:`DEFAULT_SETTINGS`).
+        The validated ``simulation:`` config section (:func:`analysis.config.validate_config`: the schema's
+        defaults filled in).
     compressor : analysis.model.Compressor
     campaign : str
 
@@ -145,6 +146,21 @@ class Simulator(RigSetup):
         return manifest
 
     def controller(self, name: str, row: dict | None = None):
-        """The controller ``name`` between the 16 hot-wires and the 12 vanes: :func:`analysis.rig.runs.loop.controller`
-        (``(ctrl, truth)``; ``row`` needed for ``LQG``, designed for the run's distortion at screen angle 0)."""
+        """The controller ``name`` between the 16 hot-wires and the 12 vanes (:func:`analysis.rig.runs.loop.controller`).
+
+        Parameters
+        ----------
+        name : str
+            ``HF``, ``HFC``, ``DF`` (Table 5.1), ``HF-8``, ``DF-8`` or ``LQG`` (§5.2.1).
+        row : dict, optional
+            The run-sheet row; needed for ``LQG``, designed for the run's distortion at screen angle 0.
+
+        Returns
+        -------
+        ctrl : analysis.control.loop.DiscreteController
+            The controller at the control rate on the sensors (hot-wire flow coefficients in, vane deflections
+            in rad out).
+        truth : dict
+            Its truth group (matrices, design summary).
+        """
         return loop.controller(self, name, row)

@@ -21,6 +21,7 @@ import numpy as np
 import pytest
 
 from analysis import fourier
+from analysis.config import validate_config
 from analysis.model import Compressor, Distortion, linearize, solve_steady_state
 from analysis.rig.campaign import load_config, make_simulator, plan_campaign
 from analysis.rigdata.description import RigConfig, bessel_response
@@ -174,6 +175,7 @@ def test_planner_caps_the_predicted_response_and_scales_variants():
             }
         }
     }
+    validate_config({**cfg, "simulation": sim})  # the programme's optional keys, as the CLI and workflow fill them
     sheet = plan_campaign("t", sim, cfg["model"], comp, rig, log=lambda *a: None)
     lin = linearize(solve_steady_state(comp, Distortion.uniform(), mean_flow=0.47, n_steady=32), 16)
     base = sheet[~sheet["flow_label"].str.endswith("x2")]

@@ -7,64 +7,81 @@ definitions:
 properties:
   campaigns_dir: {type: string}
   rig: {type: string}
-  sim_rate_hz: {type: number, exclusiveMinimum: 0, description: "integer multiple of the 500 Hz DAQ rate"}
-  preroll_s: {type: number, minimum: 0}
-  campaign_seed: {type: integer}
-  campaign_start: {type: string}
-  n_steady: {type: integer, minimum: 2}
-  n_perturbation: {type: integer, minimum: 3}
+  # the defaults below are the simulator's (analysis.rig; filled in by analysis.config.validate_config and
+  # Snakemake's validate): code reads cfg[key] (tests/rig/test_simulation_schema_defaults.py)
+  sim_rate_hz: {type: number, exclusiveMinimum: 0, default: 1000.0, description: "integer multiple of the 500 Hz DAQ rate"}
+  preroll_s: {type: number, minimum: 0, default: 2.0}
+  campaign_seed: {type: integer, default: 1996}
+  campaign_start: {type: string, default: "1996-03-04T09:00:00"}
+  n_steady: {type: integer, minimum: 2, default: 32}
+  n_perturbation: {type: integer, minimum: 3, default: 16}
   process_noise:
     type: object
+    default: {}
     properties:
-      p_t1_rms: {type: number, minimum: 0}
-      harmonic_decay: {type: number, minimum: 0}
-      p_s6_rms: {type: number, minimum: 0}
-      f_min_rotor: {type: number, exclusiveMinimum: 0}
+      p_t1_rms: {type: number, minimum: 0, default: 0.004}
+      harmonic_decay: {type: number, minimum: 0, default: 0.5}
+      p_s6_rms: {type: number, minimum: 0, default: 0.004}
+      f_min_rotor: {type: number, exclusiveMinimum: 0, default: 0.01}
     additionalProperties: false
   measurement_noise:
     type: object
+    default: {}
     properties:
-      white_rms: {type: number, minimum: 0}
-      one_over_f_rms: {type: number, minimum: 0}
-      f_min_rotor: {type: number, exclusiveMinimum: 0}
-      electronic_V: {type: number, minimum: 0}
+      white_rms: {type: number, minimum: 0, default: 0.003}
+      one_over_f_rms: {type: number, minimum: 0, default: 0.003}
+      f_min_rotor: {type: number, exclusiveMinimum: 0, default: 0.01}
+      electronic_V: {type: number, minimum: 0, default: 0.0003}
     additionalProperties: false
   once_per_rev:
     type: object
+    default: {}
     properties:
-      uniform: {type: array, items: {type: number, minimum: 0}, minItems: 4, maxItems: 4}
-      per_dynamic_head: {type: array, items: {type: number, minimum: 0}, minItems: 4, maxItems: 4}
+      uniform: {type: array, items: {type: number, minimum: 0}, minItems: 4, maxItems: 4,
+                default: [0.0003, 0.0015, 0.0001, 0.0001]}
+      per_dynamic_head: {type: array, items: {type: number, minimum: 0}, minItems: 4, maxItems: 4,
+                         default: [0.001, 0.001, 0.002, 0.0008]}
     additionalProperties: false
-  modulation: {type: object, properties: {epsilon: {type: number, minimum: 0}}, additionalProperties: false}
+  modulation:
+    type: object
+    default: {}
+    properties: {epsilon: {type: number, minimum: 0, default: 0.5}}
+    additionalProperties: false
   temperature:
     type: object
+    default: {}
     properties:
-      mean_K: {type: number, exclusiveMinimum: 0}
-      spread_K: {type: number, minimum: 0}
-      drift_K_per_hour: {type: number}
+      mean_K: {type: number, exclusiveMinimum: 0, default: 295.15}
+      spread_K: {type: number, minimum: 0, default: 2.0}
+      drift_K_per_hour: {type: number, default: 0.5}
     additionalProperties: false
   calibration:
     type: object
+    default: {}
     properties:
-      speeds_rpm: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 3, maxItems: 3}
-      flows: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 3, maxItems: 3}
-      record_s: {type: number, exclusiveMinimum: 0}
-      turbulence_rms: {type: number, minimum: 0}
+      speeds_rpm: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 3, maxItems: 3,
+                   default: [600.0, 1500.0, 2400.0]}
+      flows: {type: array, items: {type: number, exclusiveMinimum: 0}, minItems: 3, maxItems: 3,
+              default: [0.50, 0.60, 0.78]}
+      record_s: {type: number, exclusiveMinimum: 0, default: 2.0}
+      turbulence_rms: {type: number, minimum: 0, default: 0.004}
     additionalProperties: false
   stall_model:
     type: object
+    default: {}
     properties:
-      phi_branch: {type: number}
-      phi_valley: {type: number}
-      psi_valley: {type: number}
-      reverse_curvature: {type: number, minimum: 0}
-      grid_step: {type: number, exclusiveMinimum: 0}
-      detect_drop: {type: number, exclusiveMinimum: 0}
-      post_stall_s: {type: number, minimum: 0}
+      phi_branch: {type: number, default: 0.30}
+      phi_valley: {type: number, default: 0.10}
+      psi_valley: {type: number, default: 0.35}
+      reverse_curvature: {type: number, minimum: 0, default: 5.0}
+      grid_step: {type: number, exclusiveMinimum: 0, default: 0.0005}
+      detect_drop: {type: number, exclusiveMinimum: 0, default: 0.08}
+      post_stall_s: {type: number, minimum: 0, default: 2.0}
     additionalProperties: false
   forced_second_order:
     description: "campaigns whose open-loop forced runs carry Eq. 5.10's second-order term of psi (analysis.rig.simulator)"
     type: array
+    default: []
     uniqueItems: true
     items: {type: string, pattern: "^[A-Za-z0-9_]+$"}
   rig_variants:
@@ -80,8 +97,20 @@ properties:
     additionalProperties:
       type: object
       properties:
-        calibration: {type: object, properties: {distortions: {$ref: "#/definitions/labels"}}}
-        steady: {type: object}
+        # a programme runs the sections it gives (analysis.rig.campaign.plan_campaign); their optional keys default
+        calibration: {type: object, properties: {distortions: {$ref: "#/definitions/labels", default: []}}}
+        steady:
+          type: object
+          properties:
+            distortions: {$ref: "#/definitions/labels", default: []}
+            speed_line_flows: {type: array, items: {type: number, exclusiveMinimum: 0}, default: []}
+            record_s: {type: number, exclusiveMinimum: 0, default: 2.0}
+            profiles:
+              type: object
+              properties:
+                distortions: {$ref: "#/definitions/labels", default: []}
+                mean_flow: {type: number, exclusiveMinimum: 0}
+                screen_step_deg: {type: number, exclusiveMinimum: 0}
         noise:
           type: object
           properties:
@@ -92,11 +121,13 @@ properties:
         forced:
           type: object
           properties:
-            settle_s: {type: number, minimum: 0}
-            duration_s: {type: number, exclusiveMinimum: 0}
-            frequencies: {type: array, items: {type: number, minimum: 0.1, maximum: 3.0}}
+            settle_s: {type: number, minimum: 0, default: 5.0}
+            duration_s: {type: number, exclusiveMinimum: 0, default: 10.0, description: "a set's, unless the set gives its own"}
+            frequencies: {type: array, items: {type: number, minimum: 0.1, maximum: 3.0}, default: [],
+                          description: "a set's, unless the set gives its own"}
             sets:
               type: array
+              default: []
               items:
                 type: object
                 properties:
@@ -107,7 +138,7 @@ properties:
                     type: array
                     minItems: 1
                     items: {type: number, exclusiveMinimum: 0, maximum: 1.5}
-                  controller: {type: string, enum: [none, HF, HFC, DF]}
+                  controller: {type: string, enum: [none, HF, HFC, DF], default: none}
                   harmonics: {type: array, items: {type: integer, minimum: 0, maximum: 3}}
                   frequencies: {type: array, items: {type: number, minimum: 0.1, maximum: 3.0}}
                   duration_s: {type: number, exclusiveMinimum: 0}
@@ -117,7 +148,9 @@ properties:
                     minItems: 1
                     uniqueItems: true
                     items: {type: string, enum: [counter, co]}
-                  rig_variant: {type: string, pattern: "^[A-Za-z][A-Za-z0-9_]*$", description: "a key of rig_variants (default nominal)"}
+                    default: [counter]
+                  rig_variant: {type: string, pattern: "^[A-Za-z][A-Za-z0-9_]*$", default: nominal,
+                                description: "a key of rig_variants, or nominal (the design compressor)"}
                   max_response:
                     description: "cap on the linear model's predicted response at the compressor face, max_p |g_pq| e^{-p x_m} x amplitude (flow coefficient)"
                     type: number
@@ -128,6 +161,7 @@ properties:
                     minItems: 1
                     uniqueItems: true
                     items: {type: number, exclusiveMinimum: 0, maximum: 5}
+                    default: [1.0]
                 required: [distortions, harmonics]
                 oneOf:
                   - {required: [offsets_pct]}
@@ -136,6 +170,7 @@ properties:
             reference_sets:
               description: "closed-loop reference sets: per frequency 7 runs (h0; h1..h3 counter and co) for G = G2 G1^-1"
               type: array
+              default: []
               items:
                 type: object
                 properties:
@@ -146,8 +181,21 @@ properties:
                   duration_s: {type: number, exclusiveMinimum: 0}
                 required: [distortions, offsets_pct, controller, frequencies]
                 additionalProperties: false
-        closed_loop: {type: object}
-        stall: {type: object}
+        closed_loop:
+          type: object
+          properties:
+            distortions: {$ref: "#/definitions/labels", default: []}
+            controllers: {type: array, items: {type: string}, default: []}
+            offset_pct: {type: number}
+            duration_s: {type: number, exclusiveMinimum: 0}
+        stall:
+          type: object
+          properties:
+            distortions: {$ref: "#/definitions/labels", default: []}
+            start_offset_pct: {type: number}
+            end_offset_pct: {type: number}
+            settle_s: {type: number, minimum: 0}
+            ramp_s: {type: number, exclusiveMinimum: 0}
         closed_loop_stall:
           description: "stall runs with a controller (Table 5.2, simulated rig): throttle ramp relative to the open-loop model stall point"
           type: object

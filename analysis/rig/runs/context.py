@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 import zlib
 from dataclasses import dataclass
 from datetime import datetime
@@ -16,48 +17,7 @@ from analysis.rig.instruments import KingsLaw, bessel_sos
 from analysis.rig.variants import NOMINAL, rig_compressor
 from analysis.rigdata.description import RigConfig
 
-__all__ = ["DEFAULT_SETTINGS", "RigSetup", "RunContext", "merge_settings", "rig_model_settings", "run_seed"]
-
-#: Defaults of the ``simulation:`` config section that shape the signals (see config/config.yaml).
-DEFAULT_SETTINGS = {
-    "sim_rate_hz": 1000.0,
-    "preroll_s": 2.0,
-    "campaign_seed": 1996,
-    "campaign_start": "1996-03-04T09:00:00",
-    "n_steady": 32,
-    "n_perturbation": 16,
-    "process_noise": {"p_t1_rms": 0.004, "harmonic_decay": 0.5, "p_s6_rms": 0.004, "f_min_rotor": 0.01},
-    "measurement_noise": {"white_rms": 0.003, "one_over_f_rms": 0.003, "f_min_rotor": 0.01, "electronic_V": 0.0003},
-    "once_per_rev": {"uniform": [0.0003, 0.0015, 0.0001, 0.0001], "per_dynamic_head": [0.001, 0.001, 0.002, 0.0008]},
-    "modulation": {"epsilon": 0.5},
-    "temperature": {"mean_K": 295.15, "spread_K": 2.0, "drift_K_per_hour": 0.5},
-    "calibration": {
-        "speeds_rpm": [600.0, 1500.0, 2400.0],
-        "flows": [0.50, 0.60, 0.78],
-        "record_s": 2.0,
-        "turbulence_rms": 0.004,
-    },
-    "stall_model": {
-        "phi_branch": 0.30,
-        "phi_valley": 0.10,
-        "psi_valley": 0.35,
-        "reverse_curvature": 5.0,
-        "grid_step": 0.0005,
-        "detect_drop": 0.08,
-        "post_stall_s": 2.0,
-    },
-    "rig_variants": {},
-    # campaigns whose open-loop forced runs carry Eq. 5.10's second-order term of psi (dynamic.forced_open_loop)
-    "forced_second_order": [],
-}
-
-
-def merge_settings(base: dict, over: dict | None) -> dict:
-    """``base`` updated by ``over``, nested dicts merged key by key (a new dict; neither argument changes)."""
-    out = dict(base)
-    for k, v in (over or {}).items():
-        out[k] = merge_settings(base[k], v) if isinstance(v, dict) and isinstance(base.get(k), dict) else v
-    return out
+__all__ = ["RigSetup", "RunContext", "rig_model_settings", "run_seed"]
 
 
 def rig_model_settings(simulation: dict) -> ModelSettings:
@@ -72,20 +32,31 @@ def rig_model_settings(simulation: dict) -> ModelSettings:
     Parameters
     ----------
     simulation : dict
-        The ``simulation:`` config section (``n_steady``, ``n_perturbation``; missing keys take
-        :data:`DEFAULT_SETTINGS`).
+        The validated ``simulation:`` config section (:func:`analysis.config.validate_config`; its schema
+        defaults filled in): reads ``n_steady`` and ``n_perturbation``, the harmonic counts.
 
     Returns
     -------
     ModelSettings
     """
-    n_steady = simulation.get("n_steady", DEFAULT_SETTINGS["n_steady"])
-    n_perturbation = simulation.get("n_perturbation", DEFAULT_SETTINGS["n_perturbation"])
-    return ModelSettings().with_harmonics(int(n_steady), int(n_perturbation))
+    return ModelSettings().with_harmonics(int(simulation["n_steady"]), int(simulation["n_perturbation"]))
 
 
 def run_seed(run_id: str, seed: int) -> np.random.Generator:
-    """Generator for one run: the run sheet's seed and a hash of the run id."""
+    """Generator for one run: the run sheet's seed and a hash of the run id.
+
+    Parameters
+    ----------
+    run_id : str
+        The run's id.
+    seed : int
+        The run sheet's ``seed`` of the run.
+
+    Returns
+    -------
+    numpy.random.Generator
+        Seeded with ``[seed, crc32(run_id)]``.
+    """
     return np.random.default_rng([int(seed), zlib.crc32(run_id.encode())])
 
 
@@ -119,7 +90,8 @@ class RigSetup:
     ----------
     rig : RigConfig
     settings : dict
-        The ``simulation:`` config section (missing keys take :data:`DEFAULT_SETTINGS`; unknown keys ignored).
+        The validated ``simulation:`` config section (:func:`analysis.config.validate_config`: the schema's
+        defaults filled in, ``workflow/schemas/simulation.schema.yaml``); copied.
     compressor : analysis.model.Compressor
         The design compressor (a run's rig variant is derived from it, :meth:`compressor_for`).
     campaign : str
@@ -146,7 +118,7 @@ class RigSetup:
 
     def __init__(self, rig: RigConfig, settings: dict, compressor, campaign: str):
         self.rig = rig
-        self.s = merge_settings(DEFAULT_SETTINGS, {k: v for k, v in (settings or {}).items() if k in DEFAULT_SETTINGS})
+        self.s = copy.deepcopy(settings)  # the simulator's own: later edits of the caller's config do not reach it
         self.comp = compressor
         self.campaign = campaign
         self.fs = float(self.s["sim_rate_hz"])
@@ -175,25 +147,60 @@ class RigSetup:
         the steady flow once at the row's (base) angle and rotate the solved fields to each acquisition's angle
         (:func:`analysis.rig.runs.records.steady_fields`; exact, the model is rotationally symmetric); the LQG
         controller is designed at screen angle 0 (a turned screen is the offset of Fig. 5.2).
+
+        Parameters
+        ----------
+        row : dict
+            The run-sheet row (``distortion_magnitude`` in inlet dynamic heads, ``distortion_extent_deg``,
+            ``screen_angle_deg``).
+        screen_angle_deg : float, optional
+            Screen angle, degrees, instead of the row's.
+
+        Returns
+        -------
+        Distortion
         """
         return Distortion.from_run_row(row, screen_angle_deg=screen_angle_deg)
 
     def compressor_for(self, row):
-        """The compressor a run is simulated on: the design one, or the run's rig variant (analysis.rig.variants)."""
+        """The compressor a run is simulated on: the design one, or the run's rig variant (analysis.rig.variants).
+
+        Parameters
+        ----------
+        row : dict
+            The run-sheet row (``rig_variant``, empty or absent = nominal; ``kind``, ``run_id``).
+
+        Returns
+        -------
+        analysis.model.Compressor
+            The design compressor, or the variant's.
+
+        Raises
+        ------
+        ValueError
+            A rig variant on a run that is not forced or noise, or not under ``simulation.rig_variants``.
+        """
         name = str(row.get("rig_variant", NOMINAL) or NOMINAL)
         if name != NOMINAL and row["kind"] not in ("forced", "noise"):
             raise ValueError(
                 f"run {row['run_id']}: rig variants are simulated for forced and noise runs only, not {row['kind']!r}"
             )
         try:
-            return rig_compressor(self.comp, self.s.get("rig_variants"), name)
+            return rig_compressor(self.comp, self.s["rig_variants"], name)
         except ValueError as exc:
             raise ValueError(f"run {row['run_id']}: {exc}") from None
 
     def operating_point(self, row, mean_flow: float | None = None) -> OperatingPoint:
         """The model at a run's operating point: :func:`analysis.model.settings.operating_point` with the run's
         compressor (:meth:`compressor_for`), distortion (:meth:`distortion`) and the rig's model numerics
-        (:func:`rig_model_settings`); ``mean_flow`` overrides the row's (flow coefficient).
+        (:func:`rig_model_settings`).
+
+        Parameters
+        ----------
+        row : dict
+            The run-sheet row (``mean_flow`` φ, distortion, screen angle, rig variant).
+        mean_flow : float, optional
+            Mean flow coefficient instead of the row's.
 
         Returns
         -------
@@ -205,12 +212,34 @@ class RigSetup:
 
     def steady_state(self, row) -> SteadyState:
         """The steady flow of a run at its own mean flow and screen angle (:meth:`operating_point` without the
-        state space)."""
+        state space).
+
+        Parameters
+        ----------
+        row : dict
+            The run-sheet row.
+
+        Returns
+        -------
+        SteadyState
+        """
         return self.model.steady(self.compressor_for(row), self.distortion(row), float(row["mean_flow"]))
 
     def psi_residual(self, compressor, *, taylor: bool = True) -> PsiResidual:
         """Eq. 5.10's residual pressure rise (:class:`analysis.rig.dynamics.PsiResidual`) of ``compressor`` with the
-        stalled characteristic of ``simulation.stall_model``, on 64 angles; ``taylor`` as in ``PsiResidual``."""
+        stalled characteristic of ``simulation.stall_model``, on 64 angles.
+
+        Parameters
+        ----------
+        compressor : analysis.model.Compressor
+            The run's compressor (:meth:`compressor_for`).
+        taylor : bool
+            As in :class:`analysis.rig.dynamics.PsiResidual` (True: the forced runs; False: the stall runs).
+
+        Returns
+        -------
+        PsiResidual
+        """
         sc = self.s["stall_model"]
         char = StalledCharacteristic(
             tuple(compressor.psi_coeffs), sc["phi_branch"], sc["phi_valley"], sc["psi_valley"], sc["reverse_curvature"]

@@ -255,11 +255,7 @@ def second_order(sim, row) -> bool:
     -------
     bool
     """
-    return (
-        row["kind"] == "forced"
-        and row["controller"] == "none"
-        and sim.campaign in (sim.s.get("forced_second_order") or [])
-    )
+    return row["kind"] == "forced" and row["controller"] == "none" and sim.campaign in sim.s["forced_second_order"]
 
 
 def forced_open_loop(sim, row, op, lin, gamma, W, rec0):
