@@ -393,6 +393,86 @@ def augmented_channel_name(j: int, sign: int, n_in: int = 4) -> str:
     return f"AGV harmonic {q} {'co' if co else 'counter'}-rotating"
 
 
+def _frequency_groups(runs: list[RunCorrelation], freq_rtol: float) -> list[list[RunCorrelation]]:
+    """Runs sorted by ``|f0|`` (rotor frequencies), grouped while within ``freq_rtol`` of the group's first."""
+    groups: list[list[RunCorrelation]] = []
+    for r in sorted(runs, key=lambda r: r.frequency):
+        if groups and abs(r.frequency - groups[-1][0].frequency) <= freq_rtol * groups[-1][0].frequency:
+            groups[-1].append(r)
+        else:
+            groups.append([r])
+    return groups
+
+
+def _output_variance(grp: list[RunCorrelation], sign: int) -> np.ndarray:
+    """Variance of each run's output correlations at one sign, shape (n_out, n_runs).
+
+    Eq. C.13 noise ``PSD_n / T``, plus the clock (timing) uncertainty — a phase error ``2 pi f0 sigma_t`` on the
+    whole output correlation — plus the gain errors common to the record (calibration slope, quantizer-correction
+    residual).
+    """
+    var = np.stack([(r.noise_plus if sign > 0 else r.noise_minus) / r.integration_s for r in grp], axis=1)
+    var = var + np.stack(
+        [np.abs(r.y_plus if sign > 0 else r.y_minus) ** 2 * (2 * np.pi * r.f0_hz * r.timing_std_s) ** 2 for r in grp],
+        axis=1,
+    )
+    return var + np.stack([np.abs(r.y_plus if sign > 0 else r.y_minus) ** 2 * r.gain_var_rel for r in grp], axis=1)
+
+
+def _solve_signed_point(
+    grp: list[RunCorrelation], sign: int, fmag: float, n_in: int, min_ratio: float, max_cond: float, flags: list
+) -> tuple[np.ndarray, np.ndarray, list]:
+    """Least-squares ``G_aug`` of one frequency group at one sign (see :func:`assemble_frequency_response`).
+
+    Returns
+    -------
+    g : complex array, shape (n_out, 2 n_in - 1)
+        Responses to the augmented input channels (NaN for a channel left out).
+    s : array, shape (n_out, 2 n_in - 1)
+        Their standard deviations.
+    unsolved : list of int
+        Excited channels beyond the group's number of independent runs (coupling not separable).
+    Appends a flag to ``flags`` for unsolved and for rank-deficient (dropped) channels.
+    """
+    n_aug = 2 * n_in - 1
+    Z = np.stack(
+        [augmented_inputs(*((r.u_plus, r.u_minus) if sign > 0 else (r.u_minus, r.u_plus)))[:n_aug] for r in grp],
+        axis=1,
+    )  # (n_aug, n_runs)
+    Y = np.stack([(r.y_plus if sign > 0 else r.y_minus) for r in grp], axis=1)  # (n_out, n_runs)
+    var = _output_variance(grp, sign)  # (n_out, n_runs)
+    strength = np.max(np.abs(Z), axis=1)
+    chans = list(np.flatnonzero(strength >= min_ratio * strength.max()))
+    chans.sort(key=lambda j: -strength[j])
+    unsolved = chans[len(grp) :]
+    chans = chans[: len(grp)]
+    if unsolved:
+        said = ", ".join(
+            f"{augmented_channel_name(j, sign, n_in)} ({100 * strength[j] / strength.max():.0f} %)" for j in unsolved
+        )
+        flags.append(
+            f"{sign * fmag:+.4g} omega_r: inputs not excited independently: {said} of the excited input; "
+            f"only {len(grp)} independent excitation(s): coupling not separable, points biased"
+        )
+    while chans:
+        sv = np.linalg.svd(Z[chans], compute_uv=False)
+        if sv[-1] > 0 and sv[0] / sv[-1] <= max_cond:
+            break
+        flags.append(
+            f"{sign * fmag:+.4g} omega_r: input {augmented_channel_name(chans[-1], sign, n_in)} dropped "
+            "(rank-deficient excitation)"
+        )
+        chans = chans[:-1]
+    n_out = Y.shape[0]
+    g = np.full((n_out, n_aug), np.nan + 0j)
+    s = np.full((n_out, n_aug), np.nan)
+    if chans:
+        W = np.linalg.pinv(Z[chans])  # (n_runs, n_ch)
+        g[:, chans] = Y @ W
+        s[:, chans] = np.sqrt(var @ (np.abs(W) ** 2))
+    return g, s, unsolved
+
+
 def assemble_frequency_response(
     runs: list[RunCorrelation],
     *,
@@ -420,71 +500,11 @@ def assemble_frequency_response(
     if not runs:
         raise ProcessingError("no excitation runs to assemble a frequency response from")
     n_out = runs[0].y_plus.size
-    n_aug = 2 * n_in - 1
-    order = sorted(runs, key=lambda r: r.frequency)
-    groups: list[list[RunCorrelation]] = []
-    for r in order:
-        if groups and abs(r.frequency - groups[-1][0].frequency) <= freq_rtol * groups[-1][0].frequency:
-            groups[-1].append(r)
-        else:
-            groups.append([r])
     freqs, resp, stds, conj, flags, seps, conj_stds = [], [], [], [], [], [], []
-    for grp in groups:
+    for grp in _frequency_groups(runs, freq_rtol):
         fmag = float(np.mean([r.frequency for r in grp]))
         for sign in (-1, +1):
-            Z = np.stack(
-                [
-                    augmented_inputs(*((r.u_plus, r.u_minus) if sign > 0 else (r.u_minus, r.u_plus)))[:n_aug]
-                    for r in grp
-                ],
-                axis=1,
-            )  # (n_aug, n_runs)
-            Y = np.stack([(r.y_plus if sign > 0 else r.y_minus) for r in grp], axis=1)  # (n_out, n_runs)
-            var = np.stack(
-                [(r.noise_plus if sign > 0 else r.noise_minus) / r.integration_s for r in grp], axis=1
-            )  # (n_out, n_runs)
-            # clock (timing) uncertainty: a phase error 2 pi f0 sigma_t on the whole output correlation
-            var = var + np.stack(
-                [
-                    np.abs(r.y_plus if sign > 0 else r.y_minus) ** 2 * (2 * np.pi * r.f0_hz * r.timing_std_s) ** 2
-                    for r in grp
-                ],
-                axis=1,
-            )
-            # gain errors common to the record (calibration slope, quantizer-correction residual)
-            var = var + np.stack(
-                [np.abs(r.y_plus if sign > 0 else r.y_minus) ** 2 * r.gain_var_rel for r in grp], axis=1
-            )
-            strength = np.max(np.abs(Z), axis=1)
-            chans = list(np.flatnonzero(strength >= min_ratio * strength.max()))
-            chans.sort(key=lambda j: -strength[j])
-            unsolved = chans[len(grp) :]
-            chans = chans[: len(grp)]
-            if unsolved:
-                said = ", ".join(
-                    f"{augmented_channel_name(j, sign, n_in)} ({100 * strength[j] / strength.max():.0f} %)"
-                    for j in unsolved
-                )
-                flags.append(
-                    f"{sign * fmag:+.4g} omega_r: inputs not excited independently: {said} of the excited input; "
-                    f"only {len(grp)} independent excitation(s): coupling not separable, points biased"
-                )
-            while chans:
-                Zs = Z[chans]
-                sv = np.linalg.svd(Zs, compute_uv=False)
-                if sv[-1] > 0 and sv[0] / sv[-1] <= max_cond:
-                    break
-                flags.append(
-                    f"{sign * fmag:+.4g} omega_r: input {augmented_channel_name(chans[-1], sign, n_in)} dropped "
-                    "(rank-deficient excitation)"
-                )
-                chans = chans[:-1]
-            g = np.full((n_out, n_aug), np.nan + 0j)
-            s = np.full((n_out, n_aug), np.nan)
-            if chans:
-                W = np.linalg.pinv(Z[chans])  # (n_runs, n_ch)
-                g[:, chans] = Y @ W
-                s[:, chans] = np.sqrt(var @ (np.abs(W) ** 2))
+            g, s, unsolved = _solve_signed_point(grp, sign, fmag, n_in, min_ratio, max_cond, flags)
             freqs.append(sign * fmag)
             seps.append(np.full((n_out, n_in), not unsolved) & np.isfinite(g[:, :n_in]))
             resp.append(g[:, :n_in])
@@ -744,12 +764,7 @@ def assemble_closed_loop(
     The FRD gains ``direct`` / ``direct_std`` (the biased direct H1 estimate, NaN where not computed) and
     ``metadata['reference_sets']``: per signed frequency the runs, ``cond(G1)`` and the estimator.
     """
-    groups: list[list[RunCorrelation]] = []
-    for r in sorted(runs, key=lambda r: r.frequency):
-        if groups and abs(r.frequency - groups[-1][0].frequency) <= freq_rtol * groups[-1][0].frequency:
-            groups[-1].append(r)
-        else:
-            groups.append([r])
+    groups = _frequency_groups(runs, freq_rtol)
     n_aug = 2 * n_in - 1
     full, partial, flags = [], [], []
     for grp in groups:

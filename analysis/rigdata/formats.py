@@ -398,6 +398,59 @@ def _check_attr_format(f, path, expected):
 
 
 # =============================================================================================== readers
+def _hotwire_counts(f, path: Path, g: str) -> tuple[np.ndarray, int, float, float]:
+    """The hot-wire ADC counts of an open log, validated: 16 channels, at least 2 samples, integer counts within
+    the ``adc_bits`` range (the attribute on the dataset); with the dataset's ``conversion`` (V/count) and
+    ``offset`` (V).
+
+    Returns
+    -------
+    counts : int array, shape (n_samples, 16)
+    bits : int
+    conversion, offset : float
+    """
+    counts, a = _dataset(f, path, f"{g}/data", ndim=2, unit="V")
+    if counts.shape[1] != N_HOTWIRES:
+        raise _fail(
+            path,
+            f"dataset '{g}/data'",
+            f"{N_HOTWIRES} channels (shape (n_samples, {N_HOTWIRES}))",
+            f"{counts.shape[1]} channels, shape {counts.shape}",
+        )
+    if counts.shape[0] < 2:
+        raise _fail(path, f"dataset '{g}/data'", "at least 2 samples", counts.shape[0])
+    if counts.dtype.kind == "f":
+        _check_finite(path, f"{g}/data", counts)
+        raise _fail(path, f"dataset '{g}/data' dtype", "16-bit integer ADC counts", counts.dtype)
+    if counts.dtype.kind not in "iu":
+        raise _fail(path, f"dataset '{g}/data' dtype", "16-bit integer ADC counts", counts.dtype)
+    if "adc_bits" not in a and "adc_bits" in f.attrs:
+        raise _fail(
+            path,
+            f"dataset '{g}/data' attribute 'adc_bits'",
+            "present on the dataset (the ADC resolution of these counts)",
+            "missing (found as a root attribute instead)",
+        )
+    bits = _num_attr(a, path, f"dataset '{g}/data'", "adc_bits", integer=True, positive=True)
+    if not 8 <= bits <= 16:
+        raise _fail(
+            path,
+            f"dataset '{g}/data' attribute 'adc_bits'",
+            "8 to 16 (bits of the A/D converter; uint16 counts)",
+            bits,
+        )
+    if counts.min() < 0 or counts.max() >= 2**bits:
+        raise _fail(
+            path,
+            f"dataset '{g}/data'",
+            f"counts in [0, {2**bits - 1}] ({bits}-bit)",
+            f"range [{int(counts.min())}, {int(counts.max())}]",
+        )
+    conversion = _num_attr(a, path, f"dataset '{g}/data'", "conversion", positive=True)
+    offset = _num_attr(a, path, f"dataset '{g}/data'", "offset")
+    return counts, bits, conversion, offset
+
+
 def read_hotwire_log(path) -> HotwireLog:
     """Read and validate a hot-wire log (HDF5).
 
@@ -420,45 +473,7 @@ def read_hotwire_log(path) -> HotwireLog:
     with _open_h5(path) as f:
         _check_attr_format(f, path, HOTWIRE_FORMAT)
         g = "acquisition/hotwire"
-        counts, a = _dataset(f, path, f"{g}/data", ndim=2, unit="V")
-        if counts.shape[1] != N_HOTWIRES:
-            raise _fail(
-                path,
-                f"dataset '{g}/data'",
-                f"{N_HOTWIRES} channels (shape (n_samples, {N_HOTWIRES}))",
-                f"{counts.shape[1]} channels, shape {counts.shape}",
-            )
-        if counts.shape[0] < 2:
-            raise _fail(path, f"dataset '{g}/data'", "at least 2 samples", counts.shape[0])
-        if counts.dtype.kind == "f":
-            _check_finite(path, f"{g}/data", counts)
-            raise _fail(path, f"dataset '{g}/data' dtype", "16-bit integer ADC counts", counts.dtype)
-        if counts.dtype.kind not in "iu":
-            raise _fail(path, f"dataset '{g}/data' dtype", "16-bit integer ADC counts", counts.dtype)
-        if "adc_bits" not in a and "adc_bits" in f.attrs:
-            raise _fail(
-                path,
-                f"dataset '{g}/data' attribute 'adc_bits'",
-                "present on the dataset (the ADC resolution of these counts)",
-                "missing (found as a root attribute instead)",
-            )
-        bits = _num_attr(a, path, f"dataset '{g}/data'", "adc_bits", integer=True, positive=True)
-        if not 8 <= bits <= 16:
-            raise _fail(
-                path,
-                f"dataset '{g}/data' attribute 'adc_bits'",
-                "8 to 16 (bits of the A/D converter; uint16 counts)",
-                bits,
-            )
-        if counts.min() < 0 or counts.max() >= 2**bits:
-            raise _fail(
-                path,
-                f"dataset '{g}/data'",
-                f"counts in [0, {2**bits - 1}] ({bits}-bit)",
-                f"range [{int(counts.min())}, {int(counts.max())}]",
-            )
-        conversion = _num_attr(a, path, f"dataset '{g}/data'", "conversion", positive=True)
-        offset = _num_attr(a, path, f"dataset '{g}/data'", "offset")
+        counts, bits, conversion, offset = _hotwire_counts(f, path, g)
         t0, ta = _dataset(f, path, f"{g}/starting_time", ndim=0, unit="s")
         rate = _num_attr(ta, path, f"dataset '{g}/starting_time'", "rate", positive=True)
         _check_rate(path, f"dataset '{g}/starting_time'", rate, HOTWIRE_RATE_HZ)
@@ -923,6 +938,103 @@ def _confined_file(run_dir: Path, path: Path, i: int, name) -> Path:
     return target
 
 
+def _check_manifest_keys(path: Path, run_dir: Path, data: dict) -> None:
+    """The manifest's top-level keys: present, ``format`` / ``format_version`` known, ``run_id`` = the folder name,
+    ``kind`` one of :data:`RUN_KINDS`, ``run`` a mapping whose ``run_id`` / ``kind`` (if given) agree."""
+    for key in ("format", "run_id", "kind", "files", "run"):
+        if key not in data:
+            raise _fail(path, f"key '{key}'", "present", "missing")
+    if data["format"] != MANIFEST_FORMAT:
+        raise _fail(path, "key 'format'", repr(MANIFEST_FORMAT), repr(data["format"]))
+    if "format_version" in data and str(data["format_version"]) != FORMAT_VERSION:
+        raise _fail(path, "key 'format_version'", repr(FORMAT_VERSION), repr(data["format_version"]))
+    if data["run_id"] != run_dir.name:
+        raise _fail(path, "key 'run_id'", repr(run_dir.name) + " (the folder name)", repr(data["run_id"]))
+    if data["kind"] not in RUN_KINDS:
+        raise _fail(path, "key 'kind'", f"one of {list(RUN_KINDS)}", repr(data["kind"]))
+    run = data["run"]
+    if not isinstance(run, dict):
+        raise _fail(
+            path,
+            "key 'run'",
+            "a mapping (the run-sheet row: run_id, kind, mean_flow, ...)",
+            f"{type(run).__name__} {str(run)[:40]!r}" if run is not None else "null",
+        )
+    for key in ("run_id", "kind"):
+        if key in run and run[key] != data[key]:
+            raise _fail(path, f"key 'run.{key}'", f"{data[key]!r} (as key '{key}')", repr(run[key]))
+
+
+def _check_manifest_files(path: Path, run_dir: Path, kind: str, files, lim: dict) -> None:
+    """The manifest's ``files``: a non-empty list of ``{file, instrument}`` mappings, each file inside the run folder,
+    listed once, existing, of a known instrument, with a ``screen_angle_deg`` within ``lim`` if given."""
+    if not isinstance(files, list):
+        raise _fail(
+            path,
+            "key 'files'",
+            "a list of {file, instrument} entries (acquisition order)",
+            f"{type(files).__name__} {str(files)[:40]!r}" if files is not None else "null",
+        )
+    if not files:
+        need = " and ".join(REQUIRED_INSTRUMENTS[kind])
+        raise _fail(path, "key 'files'", f"the run's files (a {kind} run has {need} files)", "an empty list")
+    seen: dict = {}
+    for i, entry in enumerate(files):
+        if not isinstance(entry, dict) or "file" not in entry or "instrument" not in entry:
+            found = sorted(entry) if isinstance(entry, dict) else f"{type(entry).__name__} {str(entry)[:40]!r}"
+            raise _fail(path, f"files[{i}]", "a mapping with keys 'file' and 'instrument'", found)
+        target = _confined_file(run_dir, path, i, entry["file"])
+        if target in seen:
+            raise _fail(
+                path,
+                f"files[{i}] ({entry['file']})",
+                "each file listed once",
+                f"a second entry for the file of files[{seen[target]}]",
+            )
+        seen[target] = i
+        if entry["instrument"] not in INSTRUMENTS:
+            raise _fail(
+                path,
+                f"files[{i}] ({entry['file']}) key 'instrument'",
+                f"one of {list(INSTRUMENTS)}",
+                repr(entry["instrument"]),
+            )
+        if not target.is_file():
+            raise _fail(
+                path,
+                f"files[{i}] ({entry['file']})",
+                "an existing file in the run folder",
+                "missing" if not target.exists() else "not a regular file",
+            )
+        if "screen_angle_deg" in entry:
+            _check_range(
+                path,
+                f"files[{i}] ({entry['file']}) key 'screen_angle_deg'",
+                entry["screen_angle_deg"],
+                -lim["max_abs_screen_angle_deg"],
+                lim["max_abs_screen_angle_deg"],
+                "deg",
+            )
+
+
+def _check_instruments(path: Path, kind: str, run: dict, files: list) -> None:
+    """The instruments a run of ``kind`` needs (:data:`REQUIRED_INSTRUMENTS`; a steady speed-line point without a
+    screen step also a hot-wire record) are listed."""
+    listed = {e["instrument"] for e in files}
+    need = list(REQUIRED_INSTRUMENTS[kind])
+    step = run.get("screen_step_deg")
+    if kind == "steady" and not (isinstance(step, (int, float)) and math.isfinite(step)):
+        need.append("hotwire")  # a speed-line point: scan + short hot-wire record
+    missing = [k for k in need if k not in listed]
+    if missing:
+        raise _fail(
+            path,
+            "key 'files'",
+            f"{' and '.join(need)} files for a {kind} run (docs/raw-formats.md)",
+            f"no {' or '.join(missing)} file (instruments listed: {sorted(listed)})",
+        )
+
+
 def read_manifest(run_dir, *, limits: dict | None = None) -> dict:
     """Read and validate ``manifest.yaml`` of a run folder.
 
@@ -962,93 +1074,14 @@ def read_manifest(run_dir, *, limits: dict | None = None) -> dict:
         )
     try:
         data = load_yaml(path, what="run manifest")
-    except (
-        ValueError
-    ) as exc:  # not UTF-8, invalid YAML, a duplicate key, not a mapping (the message names the file and line)
+    except ValueError as exc:
+        # not UTF-8, invalid YAML, a duplicate key, not a mapping (the message names the file and line)
         raise RawFormatError(str(exc)) from None
-    for key in ("format", "run_id", "kind", "files", "run"):
-        if key not in data:
-            raise _fail(path, f"key '{key}'", "present", "missing")
-    if data["format"] != MANIFEST_FORMAT:
-        raise _fail(path, "key 'format'", repr(MANIFEST_FORMAT), repr(data["format"]))
-    if "format_version" in data and str(data["format_version"]) != FORMAT_VERSION:
-        raise _fail(path, "key 'format_version'", repr(FORMAT_VERSION), repr(data["format_version"]))
-    if data["run_id"] != run_dir.name:
-        raise _fail(path, "key 'run_id'", repr(run_dir.name) + " (the folder name)", repr(data["run_id"]))
-    if data["kind"] not in RUN_KINDS:
-        raise _fail(path, "key 'kind'", f"one of {list(RUN_KINDS)}", repr(data["kind"]))
+    _check_manifest_keys(path, run_dir, data)
     run = data["run"]
-    if not isinstance(run, dict):
-        raise _fail(
-            path,
-            "key 'run'",
-            "a mapping (the run-sheet row: run_id, kind, mean_flow, ...)",
-            f"{type(run).__name__} {str(run)[:40]!r}" if run is not None else "null",
-        )
-    for key in ("run_id", "kind"):
-        if key in run and run[key] != data[key]:
-            raise _fail(path, f"key 'run.{key}'", f"{data[key]!r} (as key '{key}')", repr(run[key]))
     files = data["files"]
-    if not isinstance(files, list):
-        raise _fail(
-            path,
-            "key 'files'",
-            "a list of {file, instrument} entries (acquisition order)",
-            f"{type(files).__name__} {str(files)[:40]!r}" if files is not None else "null",
-        )
-    if not files:
-        need = " and ".join(REQUIRED_INSTRUMENTS[data["kind"]])
-        raise _fail(path, "key 'files'", f"the run's files (a {data['kind']} run has {need} files)", "an empty list")
-    seen: dict = {}
-    for i, entry in enumerate(files):
-        if not isinstance(entry, dict) or "file" not in entry or "instrument" not in entry:
-            found = sorted(entry) if isinstance(entry, dict) else f"{type(entry).__name__} {str(entry)[:40]!r}"
-            raise _fail(path, f"files[{i}]", "a mapping with keys 'file' and 'instrument'", found)
-        target = _confined_file(run_dir, path, i, entry["file"])
-        if target in seen:
-            raise _fail(
-                path,
-                f"files[{i}] ({entry['file']})",
-                "each file listed once",
-                f"a second entry for the file of files[{seen[target]}]",
-            )
-        seen[target] = i
-        if entry["instrument"] not in INSTRUMENTS:
-            raise _fail(
-                path,
-                f"files[{i}] ({entry['file']}) key 'instrument'",
-                f"one of {list(INSTRUMENTS)}",
-                repr(entry["instrument"]),
-            )
-        if not target.is_file():
-            raise _fail(
-                path,
-                f"files[{i}] ({entry['file']})",
-                "an existing file in the run folder",
-                "missing" if not target.exists() else "not a regular file",
-            )
-        if "screen_angle_deg" in entry:
-            _check_range(
-                path,
-                f"files[{i}] ({entry['file']}) key 'screen_angle_deg'",
-                entry["screen_angle_deg"],
-                -lim["max_abs_screen_angle_deg"],
-                lim["max_abs_screen_angle_deg"],
-                "deg",
-            )
-    listed = {e["instrument"] for e in files}
-    need = list(REQUIRED_INSTRUMENTS[data["kind"]])
-    step = run.get("screen_step_deg")
-    if data["kind"] == "steady" and not (isinstance(step, (int, float)) and math.isfinite(step)):
-        need.append("hotwire")  # a speed-line point: scan + short hot-wire record
-    missing = [k for k in need if k not in listed]
-    if missing:
-        raise _fail(
-            path,
-            "key 'files'",
-            f"{' and '.join(need)} files for a {data['kind']} run (docs/raw-formats.md)",
-            f"no {' or '.join(missing)} file (instruments listed: {sorted(listed)})",
-        )
+    _check_manifest_files(path, run_dir, data["kind"], files, lim)
+    _check_instruments(path, data["kind"], run, files)
     cond = data.get("conditions")
     if cond is not None:
         if not isinstance(cond, dict):

@@ -478,27 +478,11 @@ def _best_split(r):
     return j + 1, float(right[j] - left[j])
 
 
-def check_agv_clock(agv, hw, clock, *, rig, thresholds: dict, min_steps: int = 20) -> list[Finding]:
-    """The AGV clock mapping against the trigger, the log margins and the documented clock ranges.
-
-    Parameters
-    ----------
-    agv : AgvLog
-    hw : HotwireLog
-        The record the AGV log belongs to.
-    clock : ClockAlignment
-        From ``analysis.processing.ingest.align_agv_clock`` (the commands' steps and the trigger).
-    rig : RigConfig or None
-        ``agvs.clock_drift_ppm`` / ``clock_offset_s`` ranges (skipped without).
-    """
+def _trigger_on_grid(agv, t: np.ndarray, tick: float, thresholds: dict) -> list[Finding]:
+    """The latched trigger is a controller tick: ``starting_time + k / rate`` within the grid tolerance."""
     path = str(agv.path)
-    tick = 1.0 / float(agv.sample_rate)
-    daq_rate = float(hw.sample_rate)
-    t = np.asarray(agv.time, float)
-    span = float(t[-1] - t[0])
-    out = []
     trig = "dataset 'acquisition/trigger/time'"
-    # 1. the latched trigger is a controller tick (a sample time of the log)
+    out = []
     k = (float(agv.trigger_time) - float(t[0])) / tick
     off_grid = abs(k - round(k))
     if off_grid > float(thresholds["agv_trigger_grid_tolerance_ticks"]):
@@ -512,6 +496,13 @@ def check_agv_clock(agv, hw, clock, *, rig, thresholds: dict, min_steps: int = 2
                 kind="cross",
             )
         )
+    return out
+
+
+def _steps_off_the_daq_ticks(agv, clock, t: np.ndarray, daq_rate: float, min_steps: int) -> list[Finding]:
+    """Command steps that exist but could not give a clock (not whole DAQ ticks apart): the controller clock jumped."""
+    path = str(agv.path)
+    out = []
     changed = (
         np.flatnonzero(np.any(np.asarray(agv.commanded_deg)[1:] != np.asarray(agv.commanded_deg)[:-1], axis=1)) + 1
     )
@@ -532,80 +523,109 @@ def check_agv_clock(agv, hw, clock, *, rig, thresholds: dict, min_steps: int = 2
                 kind="cross",
             )
         )
-    if clock.method == "command steps":
-        idx, resid = command_step_residuals(
-            t, agv.commanded_deg, clock, float(hw.time[0]), daq_rate, float(agv.sample_rate)
-        )
-        tol = float(thresholds["clock_step_tolerance_ticks"]) * tick
-        worst = float(np.max(np.abs(resid))) if resid.size else 0.0
-        if worst > tol:
-            r = resid - np.median(resid)
-            r = (r * daq_rate - np.round(r * daq_rate)) / daq_rate
-            j, jump = _best_split(r)
-            out.append(
-                Finding(
-                    "error",
-                    path,
-                    "dataset 'acquisition/commanded/data'",
-                    f"every command step within {1e3 * tol:.3g} ms of a DAQ tick on the aligned clock (one line "
-                    f"t_ctrl = offset + (1 + drift) t_daq through {idx.size} steps)",
-                    f"steps up to {1e3 * worst:.3f} ms off; the step pattern shifts by {1e3 * jump:+.3f} ms (mod "
-                    f"{1e3 / daq_rate:g} ms) at sample {int(idx[j])} (controller t = {t[idx[j]]:.4f} s)",
-                    "the controller clock jumped: a controller reset or lost samples mid-log?",
-                    kind="cross",
-                )
+    return out
+
+
+def _step_residuals(agv, hw, clock, t: np.ndarray, tick: float, daq_rate: float, thresholds: dict) -> list[Finding]:
+    """Every command step on a DAQ tick of the aligned clock (one line through all steps), else where it shifts."""
+    path = str(agv.path)
+    out = []
+    idx, resid = command_step_residuals(
+        t, agv.commanded_deg, clock, float(hw.time[0]), daq_rate, float(agv.sample_rate)
+    )
+    tol = float(thresholds["clock_step_tolerance_ticks"]) * tick
+    worst = float(np.max(np.abs(resid))) if resid.size else 0.0
+    if worst > tol:
+        r = resid - np.median(resid)
+        r = (r * daq_rate - np.round(r * daq_rate)) / daq_rate
+        j, jump = _best_split(r)
+        out.append(
+            Finding(
+                "error",
+                path,
+                "dataset 'acquisition/commanded/data'",
+                f"every command step within {1e3 * tol:.3g} ms of a DAQ tick on the aligned clock (one line "
+                f"t_ctrl = offset + (1 + drift) t_daq through {idx.size} steps)",
+                f"steps up to {1e3 * worst:.3f} ms off; the step pattern shifts by {1e3 * jump:+.3f} ms (mod "
+                f"{1e3 / daq_rate:g} ms) at sample {int(idx[j])} (controller t = {t[idx[j]]:.4f} s)",
+                "the controller clock jumped: a controller reset or lost samples mid-log?",
+                kind="cross",
             )
-        # trigger latch vs the mapping: latched at the next tick after the DAQ trigger
-        pred = clock.offset + clock.rate * float(hw.trigger_time)
-        lag = float(agv.trigger_time) - pred
-        allow = float(thresholds["agv_trigger_tolerance_ticks"]) * tick + 3.0 * float(
-            clock.timing_std_s if np.isfinite(clock.timing_std_s) else 0.0
         )
-        if not (-allow <= lag <= tick + allow):
-            out.append(
-                Finding(
-                    "error",
-                    path,
-                    trig,
-                    f"the latch 0-{1e3 * tick:g} ms after the DAQ trigger ({float(hw.trigger_time):.6f} s of {hw.path.name}) "
-                    f"on the clock from {clock.n_steps} command steps, i.e. at {pred:.6f}-{pred + tick:.6f} s "
-                    f"(+-{1e3 * allow:.3g} ms)",
-                    f"{float(agv.trigger_time):.6f} s, {1e3 * lag:+.3f} ms after",
-                    kind="cross",
-                )
+    return out
+
+
+def _trigger_latch(agv, hw, clock, tick: float, thresholds: dict) -> list[Finding]:
+    """The AGV trigger latched 0 to 1 tick after the DAQ trigger mapped through the aligned clock."""
+    path = str(agv.path)
+    trig = "dataset 'acquisition/trigger/time'"
+    out = []
+    # trigger latch vs the mapping: latched at the next tick after the DAQ trigger
+    pred = clock.offset + clock.rate * float(hw.trigger_time)
+    lag = float(agv.trigger_time) - pred
+    allow = float(thresholds["agv_trigger_tolerance_ticks"]) * tick + 3.0 * float(
+        clock.timing_std_s if np.isfinite(clock.timing_std_s) else 0.0
+    )
+    if not (-allow <= lag <= tick + allow):
+        out.append(
+            Finding(
+                "error",
+                path,
+                trig,
+                f"the latch 0-{1e3 * tick:g} ms after the DAQ trigger ({float(hw.trigger_time):.6f} s of {hw.path.name}) "
+                f"on the clock from {clock.n_steps} command steps, i.e. at {pred:.6f}-{pred + tick:.6f} s "
+                f"(+-{1e3 * allow:.3g} ms)",
+                f"{float(agv.trigger_time):.6f} s, {1e3 * lag:+.3f} ms after",
+                kind="cross",
             )
-        if rig is not None:
-            a = rig["agvs"]
-            if "clock_drift_ppm" in a:
-                lo, hi = float(a["clock_drift_ppm"]["low"]), float(a["clock_drift_ppm"]["high"])
-                m = float(thresholds["clock_drift_margin_ppm"]) + 1e6 * tick / max(span, tick)
-                if not (lo - m <= clock.drift_ppm <= hi + m):
-                    out.append(
-                        Finding(
-                            "flag",
-                            path,
-                            "AGV clock drift (command steps)",
-                            f"the documented range [{lo:g}, {hi:g}] ppm (+-{m:.3g}; rig {getattr(rig, 'path', '')})",
-                            f"{clock.drift_ppm:+.1f} ppm",
-                            "a controller reset or a wrong clock model?",
-                            kind="cross",
-                        )
+        )
+    return out
+
+
+def _documented_clock_ranges(agv, clock, rig, tick: float, span: float, thresholds: dict) -> list[Finding]:
+    """Drift (ppm) and offset (s) of the aligned clock within the rig's documented ranges plus margins (none
+    without a rig description)."""
+    path = str(agv.path)
+    out = []
+    if rig is not None:
+        a = rig["agvs"]
+        if "clock_drift_ppm" in a:
+            lo, hi = float(a["clock_drift_ppm"]["low"]), float(a["clock_drift_ppm"]["high"])
+            m = float(thresholds["clock_drift_margin_ppm"]) + 1e6 * tick / max(span, tick)
+            if not (lo - m <= clock.drift_ppm <= hi + m):
+                out.append(
+                    Finding(
+                        "flag",
+                        path,
+                        "AGV clock drift (command steps)",
+                        f"the documented range [{lo:g}, {hi:g}] ppm (+-{m:.3g}; rig {getattr(rig, 'path', '')})",
+                        f"{clock.drift_ppm:+.1f} ppm",
+                        "a controller reset or a wrong clock model?",
+                        kind="cross",
                     )
-            if "clock_offset_s" in a:
-                lo, hi = float(a["clock_offset_s"]["low"]), float(a["clock_offset_s"]["high"])
-                m = float(thresholds["clock_offset_margin_s"])
-                if not (lo - m <= clock.offset <= hi + m):
-                    out.append(
-                        Finding(
-                            "flag",
-                            path,
-                            "AGV clock offset (command steps)",
-                            f"the documented range [{lo:g}, {hi:g}] s (+-{m:g})",
-                            f"{clock.offset:+.6f} s",
-                            kind="cross",
-                        )
+                )
+        if "clock_offset_s" in a:
+            lo, hi = float(a["clock_offset_s"]["low"]), float(a["clock_offset_s"]["high"])
+            m = float(thresholds["clock_offset_margin_s"])
+            if not (lo - m <= clock.offset <= hi + m):
+                out.append(
+                    Finding(
+                        "flag",
+                        path,
+                        "AGV clock offset (command steps)",
+                        f"the documented range [{lo:g}, {hi:g}] s (+-{m:g})",
+                        f"{clock.offset:+.6f} s",
+                        kind="cross",
                     )
-    # 2. log margins on the aligned clock
+                )
+    return out
+
+
+def _log_margins(agv, hw, clock, rig, t: np.ndarray, tick: float, span: float, thresholds: dict) -> list[Finding]:
+    """The AGV log's start and end around the hot-wire record on the aligned clock vs ``agv_log_margin_s``."""
+    path = str(agv.path)
+    daq_rate = float(hw.sample_rate)
+    out = []
     margin = thresholds.get("agv_log_margin_s")
     if margin is not None:
         tol = float(thresholds["agv_margin_tolerance_s"]) + tick
@@ -633,6 +653,35 @@ def check_agv_clock(agv, hw, clock, *, rig, thresholds: dict, min_steps: int = 2
                         kind="cross",
                     )
                 )
+    return out
+
+
+def check_agv_clock(agv, hw, clock, *, rig, thresholds: dict, min_steps: int = 20) -> list[Finding]:
+    """The AGV clock mapping against the trigger, the log margins and the documented clock ranges.
+
+    Parameters
+    ----------
+    agv : AgvLog
+    hw : HotwireLog
+        The record the AGV log belongs to.
+    clock : ClockAlignment
+        From ``analysis.processing.ingest.align_agv_clock`` (the commands' steps and the trigger).
+    rig : RigConfig or None
+        ``agvs.clock_drift_ppm`` / ``clock_offset_s`` ranges (skipped without).
+    """
+    tick = 1.0 / float(agv.sample_rate)
+    daq_rate = float(hw.sample_rate)
+    t = np.asarray(agv.time, float)
+    span = float(t[-1] - t[0])
+    # 1. the trigger and the command steps against the clock mapping
+    out = _trigger_on_grid(agv, t, tick, thresholds)
+    out += _steps_off_the_daq_ticks(agv, clock, t, daq_rate, min_steps)
+    if clock.method == "command steps":
+        out += _step_residuals(agv, hw, clock, t, tick, daq_rate, thresholds)
+        out += _trigger_latch(agv, hw, clock, tick, thresholds)
+        out += _documented_clock_ranges(agv, clock, rig, tick, span, thresholds)
+    # 2. log margins on the aligned clock
+    out += _log_margins(agv, hw, clock, rig, t, tick, span, thresholds)
     return out
 
 
