@@ -28,28 +28,123 @@ import sys
 import time
 from pathlib import Path
 
-__all__ = ["Section", "Job", "job_spec", "rule_name", "run", "progress", "write_summary"]
+__all__ = ["NamedList", "Job", "job_spec", "rule_name", "run", "progress", "write_summary"]
 
 
-class Section(dict):
-    """A dict with attribute access (``job.input.manifests`` == ``job.input["manifests"]``)."""
+class NamedList(list):
+    """The values of a job's ``input``/``output``/``params``/``wildcards``/``log``, also reachable by name — as
+    Snakemake's own named lists: ``x[0]``, ``x.name``, ``x["name"]``, ``x.get(name, default)``, iteration over the
+    values, ``len``.
+
+    Parameters
+    ----------
+    items : dict, optional
+        Name -> value (a path, a list of paths, a setting), in order.
+    """
+
+    def __init__(self, items: dict | None = None):
+        items = dict(items or {})
+        super().__init__(items.values())
+        self._names = items
 
     def __getattr__(self, name):
         try:
-            return self[name]
+            return self.__dict__["_names"][name]
         except KeyError:
-            raise AttributeError(f"job has no entry {name!r} (known: {sorted(self)})") from None
+            raise AttributeError(f"job has no entry {name!r} (known: {sorted(self.__dict__['_names'])})") from None
+
+    def __getitem__(self, key):
+        if isinstance(key, str):
+            try:
+                return self._names[key]
+            except KeyError:
+                raise KeyError(f"job has no entry {key!r} (known: {sorted(self._names)})") from None
+        return super().__getitem__(key)
+
+    def get(self, name, default=None):
+        """The entry called ``name``, as ``dict.get``.
+
+        Parameters
+        ----------
+        name : str
+            The entry's name.
+        default : object, optional
+            Returned when there is no such entry.
+
+        Returns
+        -------
+        object
+            The entry (a path, a list of paths or a setting), or ``default``.
+        """
+        return self._names.get(name, default)
+
+    def keys(self):
+        """The entries' names, in order.
+
+        Returns
+        -------
+        dict_keys
+        """
+        return self._names.keys()
+
+    def items(self):
+        """``(name, value)`` of every entry, in order.
+
+        Returns
+        -------
+        dict_items
+        """
+        return self._names.items()
 
 
 class Job:
-    """The description of one workflow job, as passed on the command line (see :func:`job_spec`)."""
+    """What a workflow step reads of its job: ``name``, ``input``, ``output``, ``params``, ``wildcards``, ``log``.
 
-    def __init__(self, spec: dict):
-        self.name = str(spec.get("name", "job"))
-        self.input = Section(spec.get("input", {}))
-        self.output = Section(spec.get("output", {}))
-        self.params = Section(spec.get("params", {}))
-        self.log = spec.get("log")
+    The one job object of every step, whether the step runs in a ``shell:`` rule through this module (built from
+    the command line's JSON, :meth:`from_spec`), from Python, or in a test (built from keywords). Each of
+    ``input``, ``output``, ``params``, ``wildcards`` is a :class:`NamedList`; ``log`` is a :class:`NamedList`
+    holding the log file as ``log[0]`` (empty without one), as in Snakemake.
+
+    Parameters
+    ----------
+    input, output, params, wildcards : dict, optional
+        Named entries (positional access follows the dict's order).
+    log : str, optional
+        The log file.
+    name : str
+        The rule name, in the log lines.
+    """
+
+    def __init__(self, input=None, output=None, params=None, wildcards=None, log=None, name: str = "job"):
+        self.name = str(name)
+        self.input = NamedList(input)
+        self.output = NamedList(output)
+        self.params = NamedList(params)
+        self.wildcards = NamedList(wildcards)
+        self.log = NamedList({"log": log} if log else {})
+
+    @classmethod
+    def from_spec(cls, spec: dict) -> Job:
+        """The job of a :func:`job_spec` description.
+
+        Parameters
+        ----------
+        spec : dict
+            Parsed JSON with the keys ``name``, ``input``, ``output``, ``params``, ``log`` and optionally
+            ``wildcards``.
+
+        Returns
+        -------
+        Job
+        """
+        return cls(
+            spec.get("input"),
+            spec.get("output"),
+            spec.get("params"),
+            spec.get("wildcards"),
+            spec.get("log"),
+            name=spec.get("name", "job"),
+        )
 
 
 def rule_name(*parts: str) -> str:
@@ -73,7 +168,16 @@ def rule_name(*parts: str) -> str:
     return re.sub(r"[^A-Za-z0-9_]", "_", "_".join(parts).replace("+", "p").replace("-", "m"))
 
 
-def job_spec(name: str, input: dict, output: dict, params: dict | None = None, log: str | None = None) -> str:
+def job_spec(
+    name: str,
+    input: dict,
+    output: dict,
+    params: dict | None = None,
+    log: str | None = None,
+    wildcards: dict | None = None,
+    inject: dict | None = None,
+    sort_keys: bool = True,
+) -> str:
     """The JSON argument of one job (the Snakemake rule builds it from its named inputs and outputs).
 
     Parameters
@@ -87,15 +191,26 @@ def job_spec(name: str, input: dict, output: dict, params: dict | None = None, l
         The settings the step uses (JSON-serialisable; other values are written as their ``str``).
     log : str, optional
         The job's log file.
+    wildcards : dict, optional
+        The job's wildcard values (a rule with wildcards); left out of the JSON when there are none.
+    inject : dict, optional
+        Extra keyword arguments of the step, each named by ``"analysis.<module>:<name>"`` and imported by the
+        runner: objects the step's own package may not import (the simulator's rig variants for a sysid step,
+        ``tests/test_import_rules.py``).
+    sort_keys : bool
+        Sort every mapping's keys (the batch jobs' descriptions); False keeps the order of the settings as the
+        config gives them — what a step that iterates over a mapping (the model's distortions) must see.
 
     Returns
     -------
     str
-        JSON with sorted keys ``input``, ``log``, ``name``, ``output``, ``params``.
+        JSON with sorted keys ``input``, ``log``, ``name``, ``output``, ``params`` (and ``wildcards``).
     """
     return json.dumps(
-        {"name": name, "input": input, "output": output, "params": params or {}, "log": log},
-        sort_keys=True,
+        {"name": name, "input": input, "output": output, "params": params or {}, "log": log}
+        | ({"wildcards": dict(wildcards)} if wildcards else {})
+        | ({"inject": dict(inject)} if inject else {}),
+        sort_keys=sort_keys,
         default=str,
     )
 
@@ -118,15 +233,18 @@ def progress(i: int, n: int, what: str) -> None:
 
 
 def _setup_logging(log_path: str | None) -> None:
-    fmt = logging.Formatter("%(levelname)s %(name)s: %(message)s")
+    """Send the job's stderr (warnings, prints) and logging records (INFO and up) to ``log_path``, as a Snakemake
+    ``script:`` job's log gets them; the progress lines of ``stallscope.job`` are also echoed to the terminal."""
+    terminal = sys.stderr
     root = logging.getLogger()
     root.setLevel(logging.INFO)
     if log_path:
         Path(log_path).parent.mkdir(parents=True, exist_ok=True)
-        fh = logging.FileHandler(log_path, mode="w")
-        fh.setFormatter(fmt)
+        sys.stderr = open(log_path, "w")  # noqa: SIM115 - stays open for the rest of the job
+        fh = logging.StreamHandler(sys.stderr)
+        fh.setFormatter(logging.Formatter("%(levelname)s %(name)s: %(message)s"))
         root.addHandler(fh)
-    echo = logging.StreamHandler(sys.stderr)
+    echo = logging.StreamHandler(terminal)
     echo.setFormatter(logging.Formatter("%(message)s"))
     echo.addFilter(lambda record: record.name == "stallscope.job")  # only the progress lines on the terminal
     root.addHandler(echo)
@@ -176,6 +294,14 @@ def write_summary(job: Job) -> dict:
     return summary
 
 
+def _import(target: str):
+    """The object ``module:name`` (an ``analysis.`` module only)."""
+    module, _, name = target.partition(":")
+    if not module.startswith("analysis.") or not name:
+        raise ValueError(f"job target must be 'analysis.<module>:<function>', got {target!r}")
+    return getattr(importlib.import_module(module), name)
+
+
 def run(target: str, spec: dict) -> None:
     """Import ``module:function``, call it with the :class:`Job` of ``spec``, then write the batch summary if the
     spec names one (``output.summary``, :func:`write_summary`).
@@ -192,42 +318,50 @@ def run(target: str, spec: dict) -> None:
     ValueError
         ``target`` not of the form ``analysis.<module>:<function>``.
     """
-    module, _, func = target.partition(":")
-    if not module.startswith("analysis.") or not func:
-        raise ValueError(f"job target must be 'analysis.<module>:<function>', got {target!r}")
-    job = Job(spec)
-    _setup_logging(job.log)
+    job = Job.from_spec(spec)
+    _setup_logging(job.log[0] if job.log else None)
     log.info("%s: start", job.name)
-    getattr(importlib.import_module(module), func)(job)
-    if "summary" in job.output:
+    kwargs = {k: _import(v) for k, v in spec.get("inject", {}).items()}
+    _import(target)(job, **kwargs)
+    if job.output.get("summary"):
         n = len(write_summary(job)["files"])
         log.info("%s: summary of %d files -> %s", job.name, n, job.output.summary)
     log.info("%s: done in %.1f s", job.name, time.perf_counter() - _START)
 
 
 def main(argv=None) -> int:
-    """The command line ``python -m analysis.jobs analysis.<module>:<function> <spec>``.
+    """The command line ``python -m analysis.jobs analysis.<module>:<function> <spec> [--log FILE]``.
 
     Parameters
     ----------
     argv : list of str, optional
-        The target and the job spec (JSON, or ``@<file>`` holding it); default ``sys.argv[1:]``.
+        The target, the job spec (JSON, or ``@<file>`` holding it) and optionally ``--log FILE`` (the rule's log,
+        in place of the spec's ``log``); default ``sys.argv[1:]``.
 
     Returns
     -------
     int
-        0 when the step ran; 2 (usage printed on stderr) for a wrong number of arguments. An exception of the
-        step is logged (``<name> failed`` with the traceback) and raised again.
+        0 when the step ran; 2 (usage printed on stderr) for wrong arguments. An exception of the step is logged
+        (``<name> failed`` with the traceback) and raised again.
     """
     argv = sys.argv[1:] if argv is None else argv
+    log_file = None
+    if len(argv) == 4 and argv[2] == "--log":
+        argv, log_file = argv[:2], argv[3]
     if len(argv) != 2:
-        print("usage: python -m analysis.jobs analysis.<module>:<function> '<job spec JSON>'", file=sys.stderr)
+        print(
+            "usage: python -m analysis.jobs analysis.<module>:<function> '<job spec JSON>' [--log FILE]",
+            file=sys.stderr,
+        )
         return 2
     spec = json.loads(Path(argv[1][1:]).read_text()) if argv[1].startswith("@") else json.loads(argv[1])
+    if log_file:
+        spec["log"] = log_file
+    spec["name"] = spec.get("name") or argv[0].partition(":")[2]
     try:
         run(argv[0], spec)
     except Exception:
-        logging.getLogger("stallscope.job").exception("%s failed", spec.get("name", "job"))
+        logging.getLogger("stallscope.job").exception("%s failed", spec["name"])
         raise
     return 0
 

@@ -19,13 +19,13 @@ import time  # noqa: E402
 from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
-import yaml  # noqa: E402
 
+from analysis.config import load_config  # noqa: E402
 from analysis.control import root_locus  # noqa: E402
 from analysis.control.products import ControlSetup  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
-_CFG = yaml.safe_load((REPO / "config/config.yaml").read_text())
+_CFG = load_config(REPO / "config/config.yaml")  # validated: the schemas' defaults filled in
 SETUP = ControlSetup.from_config(_CFG["control"], _CFG["model"], root=REPO)
 LIN = SETUP.settings.linear(SETUP.compressor, SETUP.distortion("d19"), 0.468)
 GAINS = np.linspace(0.0, 1.0, 51)

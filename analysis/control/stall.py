@@ -196,6 +196,11 @@ def closed_loop_stall_point(
             bracket = (phi, pts[-1][0])
             break
         pts.append((phi, val))
+    if bracket is None:
+        raise ValueError(
+            f"controller '{name}': the closed loop is stable down to phi = {lo:.4f} (growth rate {pts[-1][1]:.4g}): "
+            "no stall point in flow_range; lower flow_range[0]"
+        )
     root = brentq(cls.growth_rate, bracket[0], bracket[1], xtol=xtol)
     # the closed loop at the root itself (cached if Brent evaluated it last)
     loop, lin = cls.loop(root)

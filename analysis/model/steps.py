@@ -1,8 +1,9 @@
 """Workflow steps of the model stage (thesis Chapter 3): paths in, products out; one function per rule.
 
-Each ``model_<name>(job)`` is what the Snakemake script of rule ``model_<name>`` (``workflow/rules/model.smk``)
-calls: ``job`` carries the rule's ``input``, ``output`` and ``params`` (a Snakemake job, or
-:class:`analysis.stepscript.StepJob` from Python and the tests). The model at a point is built by
+Each ``model_<name>(job)`` is what rule ``model_<name>`` (``workflow/rules/model.smk``) runs through the light runner
+(``python -m analysis.jobs analysis.model.steps:model_<name> <spec>``, no Snakemake import in the job): ``job`` is an
+:class:`analysis.jobs.Job` with the rule's ``input``, ``output``, ``params``, ``wildcards`` and ``log`` (built
+the same way from Python and the tests). The model at a point is built by
 :class:`~analysis.model.settings.ModelSettings` from the ``model:`` config section; figures come from
 :mod:`analysis.model.figures`, writers from :mod:`analysis.report.io` (atomic). Progress and the numbers
 worth a look go to the log (logger ``analysis.model.steps``).
@@ -82,7 +83,7 @@ def model_characteristics(job) -> None:
 
     Parameters
     ----------
-    job : Snakemake job or :class:`analysis.stepscript.StepJob`
+    job : analysis.jobs.Job
         The inputs, outputs and params of rule ``model_characteristics`` (``workflow/rules/model.smk``).
     """
     fc = job.params.figure
@@ -96,7 +97,7 @@ def model_choices(job) -> None:
 
     Parameters
     ----------
-    job : Snakemake job or :class:`analysis.stepscript.StepJob`
+    job : analysis.jobs.Job
         The inputs, outputs and params of rule ``model_choices`` (``workflow/rules/model.smk``).
     """
     cfg = job.params.model
@@ -117,7 +118,7 @@ def model_convergence(job) -> None:
 
     Parameters
     ----------
-    job : Snakemake job or :class:`analysis.stepscript.StepJob`
+    job : analysis.jobs.Job
         The inputs, outputs and params of rule ``model_convergence`` (``workflow/rules/model.smk``).
     """
     cfg = job.params.model
@@ -134,7 +135,7 @@ def model_eigenvalue_map(job) -> None:
 
     Parameters
     ----------
-    job : Snakemake job or :class:`analysis.stepscript.StepJob`
+    job : analysis.jobs.Job
         The inputs, outputs and params of rule ``model_eigenvalue_map`` (``workflow/rules/model.smk``).
     """
     cfg, fc = job.params.model, job.params.figure
@@ -161,7 +162,7 @@ def model_extent_sweep(job) -> None:
 
     Parameters
     ----------
-    job : Snakemake job or :class:`analysis.stepscript.StepJob`
+    job : analysis.jobs.Job
         The inputs, outputs and params of rule ``model_extent_sweep`` (``workflow/rules/model.smk``).
     """
     cfg, fc = job.params.model, job.params.figure
@@ -204,7 +205,7 @@ def model_mode_shapes(job) -> None:
 
     Parameters
     ----------
-    job : Snakemake job or :class:`analysis.stepscript.StepJob`
+    job : analysis.jobs.Job
         The inputs, outputs and params of rule ``model_mode_shapes`` (``workflow/rules/model.smk``).
     """
     cfg = job.params.model
@@ -228,7 +229,7 @@ def model_pole_zero(job) -> None:
 
     Parameters
     ----------
-    job : Snakemake job or :class:`analysis.stepscript.StepJob`
+    job : analysis.jobs.Job
         The inputs, outputs and params of rule ``model_pole_zero`` (``workflow/rules/model.smk``).
     """
     cfg, fc, offset = job.params.model, job.params.figure, job.params.offset
@@ -259,7 +260,7 @@ def model_speed_lines(job) -> None:
 
     Parameters
     ----------
-    job : Snakemake job or :class:`analysis.stepscript.StepJob`
+    job : analysis.jobs.Job
         The inputs, outputs and params of rule ``model_speed_lines`` (``workflow/rules/model.smk``).
     """
     cfg, fc = job.params.model, job.params.figure
@@ -295,7 +296,7 @@ def model_stall_points(job) -> None:
 
     Parameters
     ----------
-    job : Snakemake job or :class:`analysis.stepscript.StepJob`
+    job : analysis.jobs.Job
         The inputs, outputs and params of rule ``model_stall_points`` (``workflow/rules/model.smk``).
     """
     cfg = job.params.model
@@ -321,7 +322,7 @@ def model_table_3_2(job) -> None:
 
     Parameters
     ----------
-    job : Snakemake job or :class:`analysis.stepscript.StepJob`
+    job : analysis.jobs.Job
         The inputs, outputs and params of rule ``model_table_3_2`` (``workflow/rules/model.smk``).
     """
     compressor = Compressor.from_yaml(job.input.compressor)
@@ -333,7 +334,7 @@ def model_table_4_1(job) -> None:
 
     Parameters
     ----------
-    job : Snakemake job or :class:`analysis.stepscript.StepJob`
+    job : analysis.jobs.Job
         The inputs, outputs and params of rule ``model_table_4_1`` (``workflow/rules/model.smk``).
     """
     points = read_stall_points(job.input.stall_points)
@@ -354,7 +355,7 @@ def model_thesis_comparison(job) -> None:
 
     Parameters
     ----------
-    job : Snakemake job or :class:`analysis.stepscript.StepJob`
+    job : analysis.jobs.Job
         The inputs, outputs and params of rule ``model_thesis_comparison`` (``workflow/rules/model.smk``).
     """
     ref = yaml.safe_load(Path(job.input.thesis_reference).read_text())
@@ -429,7 +430,7 @@ def model_travelling_wave(job) -> None:
 
     Parameters
     ----------
-    job : Snakemake job or :class:`analysis.stepscript.StepJob`
+    job : analysis.jobs.Job
         The inputs, outputs and params of rule ``model_travelling_wave`` (``workflow/rules/model.smk``).
     """
     cfg, fc = job.params.model, job.params.figure
@@ -457,7 +458,7 @@ def model_zero_sweep(job) -> None:
 
     Parameters
     ----------
-    job : Snakemake job or :class:`analysis.stepscript.StepJob`
+    job : analysis.jobs.Job
         The inputs, outputs and params of rule ``model_zero_sweep`` (``workflow/rules/model.smk``).
     """
     cfg, fc = job.params.model, job.params.figure

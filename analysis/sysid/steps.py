@@ -1,8 +1,9 @@
 """Workflow steps of the sysid stage (thesis App. D, E): paths in, products out; one function per rule.
 
-Each ``sysid_<name>(job)`` is what the Snakemake script of rule ``sysid_<name>`` (``workflow/rules/sysid.smk``)
-calls: ``job`` carries the rule's ``input``, ``output``, ``params`` and ``wildcards`` (a Snakemake job, or
-:class:`analysis.stepscript.StepJob` from Python and the tests). The science is in :mod:`analysis.sysid.campaign`
+Each ``sysid_<name>(job)`` is what rule ``sysid_<name>`` (``workflow/rules/sysid.smk``) runs through the light runner
+(``python -m analysis.jobs analysis.sysid.steps:sysid_<name> <spec>``, no Snakemake import in the job): ``job`` is an
+:class:`analysis.jobs.Job` with the rule's ``input``, ``output``, ``params``, ``wildcards`` and ``log`` (built
+the same way from Python and the tests). The science is in :mod:`analysis.sysid.campaign`
 (fits, model FRDs, parameter identification), the figures in :mod:`analysis.sysid.figures`; the simulator's
 ground truth is read only through :mod:`analysis.sysid.validation`. Numbers worth a look go to the log.
 """
@@ -51,7 +52,7 @@ def sysid_bases(job) -> None:
 
     Parameters
     ----------
-    job : Snakemake job or :class:`analysis.stepscript.StepJob`
+    job : analysis.jobs.Job
         The inputs, outputs and params of rule ``sysid_bases`` (``workflow/rules/sysid.smk``).
         ``params.bases`` is the validated ``sysid.bases`` (``orders``, ``seed``, ``decades``, ``max_degree``);
         outputs ``d1``, ``d2`` (figures) and ``data`` (basis_conditioning.csv).
@@ -74,7 +75,7 @@ def sysid_fit(job) -> None:
 
     Parameters
     ----------
-    job : Snakemake job or :class:`analysis.stepscript.StepJob`
+    job : analysis.jobs.Job
         The inputs, outputs and params of rule ``sysid_fit`` (``workflow/rules/sysid.smk``).
         ``params.fit`` is ``sysid.fit`` (``orders``: the inclusive range of candidate orders).
     """
@@ -92,7 +93,7 @@ def sysid_fit_campaign(job) -> None:
 
     Parameters
     ----------
-    job : Snakemake job or :class:`analysis.stepscript.StepJob`
+    job : analysis.jobs.Job
         The inputs, outputs and params of rule ``sysid_fit_campaign`` (``workflow/rules/sysid.smk``).
         ``params.fit`` is ``sysid.fit`` (``orders``, ``pole_tolerance`` in rotor frequencies), ``params.model``
         the model section's numerical settings and ``distortions``.
@@ -147,7 +148,7 @@ def sysid_model_frd(job) -> None:
 
     Parameters
     ----------
-    job : Snakemake job or :class:`analysis.stepscript.StepJob`
+    job : analysis.jobs.Job
         The inputs, outputs and params of rule ``sysid_model_frd`` (``workflow/rules/sysid.smk``).
         ``params.synthetic`` is ``sysid.synthetic`` (``points``, ``frequency_range``, ``n_frequencies``,
         ``harmonics``, ``noise_rel``, ``noise_floor``, ``seed``), ``params.model`` the model section;
@@ -193,7 +194,7 @@ def sysid_paramid(job) -> None:
 
     Parameters
     ----------
-    job : Snakemake job or :class:`analysis.stepscript.StepJob`
+    job : analysis.jobs.Job
         The inputs, outputs and params of rule ``sysid_paramid`` (``workflow/rules/sysid.smk``).
         ``params.paramid`` is the validated ``sysid.paramid`` (``harmonics``, ``confidence``).
     """
@@ -240,7 +241,7 @@ def sysid_paramid_model(job, variant_compressor) -> None:
 
     Parameters
     ----------
-    job : Snakemake job or :class:`analysis.stepscript.StepJob`
+    job : analysis.jobs.Job
         The inputs, outputs and params of rule ``sysid_paramid_model`` (``workflow/rules/sysid.smk``).
         ``params.paramid`` is the validated ``sysid.paramid`` (``mean_flow``, ``harmonics``,
         ``frequency_range``, ``n_frequencies``, ``noise_rel``, ``seed``, ``confidence``, ``rig_variant``),
@@ -299,7 +300,7 @@ def sysid_pole_zero(job) -> None:
 
     Parameters
     ----------
-    job : Snakemake job or :class:`analysis.stepscript.StepJob`
+    job : analysis.jobs.Job
         The inputs, outputs and params of rule ``sysid_pole_zero`` (``workflow/rules/sysid.smk``).
         ``params.figure`` is the validated ``sysid.figure_4_22`` (``point``, ``radius`` in rotor
         frequencies), ``params.fit`` is ``sysid.fit`` (``pole_tolerance``).
@@ -375,7 +376,7 @@ def sysid_pole_zero_campaign(job) -> None:
 
     Parameters
     ----------
-    job : Snakemake job or :class:`analysis.stepscript.StepJob`
+    job : analysis.jobs.Job
         The inputs, outputs and params of rule ``sysid_pole_zero_campaign`` (``workflow/rules/sysid.smk``).
         ``params.figure`` is the validated ``sysid.figure_4_22`` (``radius``), ``params.opset`` the
         operating-point set shown, ``params.model`` the model section.

@@ -77,6 +77,13 @@ def test_zero_gain_stall_point_is_the_open_loop_one(setup):
     assert cl.eigenvalue.imag == pytest.approx(ol.eigenvalue.imag, abs=1e-3)
 
 
+def test_a_flow_range_above_the_stall_point_is_a_named_error_not_a_crash(setup):
+    """The open-loop stall point of d08 is ~0.462 (Table 4.1's model column): searching 0.50-0.52 finds the loop
+    stable everywhere, which is a ValueError naming the range (the callers write it as a note), not a TypeError."""
+    with pytest.raises(ValueError, match="stable down to phi = 0.5000.*lower flow_range"):
+        setup.stall("d08", None, flow_range=(0.50, 0.52), step=0.01)
+
+
 # ---------------------------------------------------------------------------- Eq. 5.7 / 5.8
 def test_eq_5_7_identity_at_0_and_360_deg(lin_d19):
     for th in (0.0, 360.0):

@@ -17,7 +17,7 @@ import yaml
 
 from analysis.config import load_config
 from analysis.model import steps
-from analysis.stepscript import StepJob
+from analysis.jobs import Job
 
 ROOT = Path(__file__).resolve().parents[2]
 CFG = load_config(ROOT / "config" / "config.yaml")["model"]
@@ -30,9 +30,7 @@ REF = yaml.safe_load(REF_PATH.read_text())
 def stall_points(tmp_path_factory):
     out = tmp_path_factory.mktemp("model_steps") / "stall_points.json"
     steps.model_stall_points(
-        StepJob(
-            input={"compressor": str(ROOT / CFG["compressor"])}, output={"json": str(out)}, params={"model": NUMERICS}
-        )
+        Job(input={"compressor": str(ROOT / CFG["compressor"])}, output={"json": str(out)}, params={"model": NUMERICS})
     )
     return out
 
@@ -63,7 +61,7 @@ def _sweep_products(d):
 
 def test_thesis_comparison_rows(stall_points, tmp_path):
     roots = _sweep_products(tmp_path)
-    job = StepJob(
+    job = Job(
         input={
             "thesis_reference": str(REF_PATH),
             "stall_points": str(stall_points),
@@ -113,7 +111,7 @@ def test_stall_points_product(stall_points):
 
 
 def test_table_4_1_step_takes_the_experiment_column_from_the_reference(stall_points, tmp_path):
-    job = StepJob(
+    job = Job(
         input={"stall_points": str(stall_points), "thesis_reference": str(REF_PATH)},
         output={"csv": str(tmp_path / "t41.csv"), "md": str(tmp_path / "t41.md")},
         params={"reference": "uniform"},

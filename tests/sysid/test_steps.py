@@ -13,7 +13,7 @@ import pandas as pd
 
 from analysis.config import load_config
 from analysis.rigdata.truth import write_truth
-from analysis.stepscript import StepJob
+from analysis.jobs import Job
 from analysis.sysid import steps
 from analysis.sysid.validation import uniform_flow_truth
 
@@ -52,21 +52,21 @@ def test_model_frd_fit_and_pole_table_recover_the_model_pole(tmp_path):
     frd, fits = tmp_path / "d19_0.500.npz", tmp_path / "d19_0.500.json"
     comp = str(ROOT / CONFIG["model"]["compressor"])
     steps.sysid_model_frd(
-        StepJob(
+        Job(
             input={"compressor": comp},
             output={"frd": str(frd)},
             params={"model": model, "synthetic": syn},
             wildcards={"point": "d19_0.500"},
         )
     )
-    steps.sysid_fit(StepJob(input={"frd": str(frd)}, output={"json": str(fits)}, params={"fit": fit}))
+    steps.sysid_fit(Job(input={"frd": str(frd)}, output={"json": str(fits)}, params={"fit": fit}))
     assert json.loads(fits.read_text())["fits"]["g_11"]["status"] == "ok"
     out = {k: str(tmp_path / f"f.{k}") for k in ("png", "svg")} | {
         "csv": str(tmp_path / "t.csv"),
         "md": str(tmp_path / "t.md"),
     }
     steps.sysid_pole_zero(
-        StepJob(
+        Job(
             input={"frds": [str(frd)], "fits": [str(fits)]},
             output=out,
             params={"points": ["d19_0.500"], "figure": {"point": "d19_0.500", "radius": 3.0}, "fit": fit},

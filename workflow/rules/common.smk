@@ -74,6 +74,32 @@ def batch_job(target):
     return f"python -m analysis.jobs {target} {{params.spec:q}}"
 
 
+def step_job(target):
+    """The shell command of a one-step rule: the light runner analysis.jobs calls `target(job)` (a stage's
+    steps.py function) with the job described by `params.spec` (step_spec) and the rule's log: no Snakemake import
+    and no pickled `snakemake` object in the job, which a `script:` job pays ~1 s for before any science."""
+    return f"python -m analysis.jobs {target} {{params.spec:q}} --log {{log:q}}"
+
+
+def step_spec(inject=None, **settings):
+    """`params.spec` of a one-step rule: the JSON job description (analysis.jobs.job_spec) of the rule's named
+    inputs and outputs, its wildcards and `settings` (each a value, or a function of the wildcards as Snakemake's
+    params; in the config's order, as a script job saw them); `inject` names objects the runner imports for the
+    step ({keyword: "analysis.<module>:<name>"})."""
+    def spec(wildcards, input, output):
+        params = {k: v(wildcards) if callable(v) else v for k, v in settings.items()}
+        return job_spec("", _job_entries(input), _job_entries(output), params, wildcards=dict(wildcards.items()),
+                        inject=inject, sort_keys=False)
+    return spec
+
+
+def _job_entries(files):
+    """A rule's inputs or outputs as named entries in order (an unnamed one is called `_<position>`; a named list
+    stays one entry), what analysis.jobs.Job's NamedList gives back by name and by position."""
+    return {name if name is not None else f"_{k}": list(item) if isinstance(item, list) else str(item)
+            for k, (name, item) in enumerate(files._allitems())}
+
+
 def parent_of_output(wildcards, output):
     """Folder of a rule's first output (for params that name an output folder)."""
     return str(Path(output[0]).parent)

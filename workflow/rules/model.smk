@@ -26,15 +26,17 @@ rule model_stall_points:
     output:
         STALL_POINTS,
     params:
-        model=MODEL_NUMERICS,
+        spec=step_spec(
+            model=MODEL_NUMERICS,
+        ),
     log:
         log_path("model/stall_points.log"),
     benchmark:
         f"{MODEL_BENCH}/stall_points.tsv"
     conda:
         ENV
-    script:
-        "../scripts/model_stall_points.py"
+    shell:
+        step_job("analysis.model.steps:model_stall_points")
 
 
 rule model_characteristics:
@@ -44,13 +46,15 @@ rule model_characteristics:
         png=report_product(report_path("figures/fig_3_2.png")),
         svg=report_product(report_path("figures/fig_3_2.svg")),
     params:
-        figure=MODEL_FIGS["characteristics"],
+        spec=step_spec(
+            figure=MODEL_FIGS["characteristics"],
+        ),
     log:
         log_path("model/fig_3_2.log"),
     conda:
         ENV
-    script:
-        "../scripts/model_characteristics.py"
+    shell:
+        step_job("analysis.model.steps:model_characteristics")
 
 
 rule model_table_3_2:
@@ -59,12 +63,14 @@ rule model_table_3_2:
     output:
         csv=report_product(report_path("tables/table_3_2.csv")),
         md=report_product(report_path("tables/table_3_2.md")),
+    params:
+        spec=step_spec(),
     log:
         log_path("model/table_3_2.log"),
     conda:
         ENV
-    script:
-        "../scripts/model_table_3_2.py"
+    shell:
+        step_job("analysis.model.steps:model_table_3_2")
 
 
 rule model_table_4_1:
@@ -75,13 +81,15 @@ rule model_table_4_1:
         csv=report_product(report_path("tables/table_4_1.csv")),
         md=report_product(report_path("tables/table_4_1.md")),
     params:
-        reference=MODEL_FIGS["speed_lines"]["reference"],
+        spec=step_spec(
+            reference=MODEL_FIGS["speed_lines"]["reference"],
+        ),
     log:
         log_path("model/table_4_1.log"),
     conda:
         ENV
-    script:
-        "../scripts/model_table_4_1.py"
+    shell:
+        step_job("analysis.model.steps:model_table_4_1")
 
 
 rule model_eigenvalue_map:
@@ -94,14 +102,16 @@ rule model_eigenvalue_map:
         fig_4_9=report_product(report_path("figures/fig_4_9.png")),
         fig_4_9_svg=report_product(report_path("figures/fig_4_9.svg")),
     params:
-        model=MODEL_NUMERICS,
-        figure=MODEL_FIGS["eigenvalue_map"],
+        spec=step_spec(
+            model=MODEL_NUMERICS,
+            figure=MODEL_FIGS["eigenvalue_map"],
+        ),
     log:
         log_path("model/fig_3_3.log"),
     conda:
         ENV
-    script:
-        "../scripts/model_eigenvalue_map.py"
+    shell:
+        step_job("analysis.model.steps:model_eigenvalue_map")
 
 
 rule model_mode_shapes:
@@ -115,16 +125,18 @@ rule model_mode_shapes:
     wildcard_constraints:
         fig="|".join(MODEL_FIGS["mode_shapes"]),
     params:
-        model=MODEL_NUMERICS,
-        distortions=MODEL_FIGS["mode_shapes"],
-        modes=MODEL_FIGS["mode_shape_modes"],
-        harmonics=MODEL_FIGS["mode_shape_harmonics"],
+        spec=step_spec(
+            model=MODEL_NUMERICS,
+            distortions=MODEL_FIGS["mode_shapes"],
+            modes=MODEL_FIGS["mode_shape_modes"],
+            harmonics=MODEL_FIGS["mode_shape_harmonics"],
+        ),
     log:
         log_path("model/{fig}.log"),
     conda:
         ENV
-    script:
-        "../scripts/model_mode_shapes.py"
+    shell:
+        step_job("analysis.model.steps:model_mode_shapes")
 
 
 rule model_extent_sweep:
@@ -136,16 +148,18 @@ rule model_extent_sweep:
         data=report_product(f"{MODEL_REPORT_DATA}/fig_3_7_extent_sweep.csv"),
         summary=f"{MODEL_DATA}/fig_3_7_summary.json",
     params:
-        model=MODEL_NUMERICS,
-        figure=MODEL_FIGS["extent_sweep"],
+        spec=step_spec(
+            model=MODEL_NUMERICS,
+            figure=MODEL_FIGS["extent_sweep"],
+        ),
     log:
         log_path("model/fig_3_7.log"),
     benchmark:
         f"{MODEL_BENCH}/extent_sweep.tsv"
     conda:
         ENV
-    script:
-        "../scripts/model_extent_sweep.py"
+    shell:
+        step_job("analysis.model.steps:model_extent_sweep")
 
 
 rule model_zero_sweep:
@@ -157,17 +171,19 @@ rule model_zero_sweep:
         svg=report_product(report_path("figures/fig_3_8.svg")),
         data=f"{MODEL_DATA}/fig_3_8_zero_sweep.csv",
     params:
-        model=MODEL_NUMERICS,
-        figure=MODEL_FIGS["zero_sweep"],
-        distortions=MODEL_FIGS["zero_sweep_distortions"],
+        spec=step_spec(
+            model=MODEL_NUMERICS,
+            figure=MODEL_FIGS["zero_sweep"],
+            distortions=MODEL_FIGS["zero_sweep_distortions"],
+        ),
     log:
         log_path("model/fig_3_8.log"),
     benchmark:
         f"{MODEL_BENCH}/zero_sweep.tsv"
     conda:
         ENV
-    script:
-        "../scripts/model_zero_sweep.py"
+    shell:
+        step_job("analysis.model.steps:model_zero_sweep")
 
 
 rule model_travelling_wave:
@@ -180,14 +196,16 @@ rule model_travelling_wave:
         fig_4_11=report_product(report_path("figures/fig_4_11.png")),
         fig_4_11_svg=report_product(report_path("figures/fig_4_11.svg")),
     params:
-        model=MODEL_NUMERICS,
-        figure=MODEL_FIGS["travelling_wave"],
+        spec=step_spec(
+            model=MODEL_NUMERICS,
+            figure=MODEL_FIGS["travelling_wave"],
+        ),
     log:
         log_path("model/fig_4_10.log"),
     conda:
         ENV
-    script:
-        "../scripts/model_travelling_wave.py"
+    shell:
+        step_job("analysis.model.steps:model_travelling_wave")
 
 
 rule model_pole_zero:
@@ -199,15 +217,17 @@ rule model_pole_zero:
         svg=report_product(report_path("figures/fig_5_1.svg")),
         data=f"{MODEL_DATA}/fig_5_1_poles_zeros.csv",
     params:
-        model=MODEL_NUMERICS,
-        figure=MODEL_FIGS["pole_zero"],
-        offset=MODEL_FIGS["pole_zero_offset"],
+        spec=step_spec(
+            model=MODEL_NUMERICS,
+            figure=MODEL_FIGS["pole_zero"],
+            offset=MODEL_FIGS["pole_zero_offset"],
+        ),
     log:
         log_path("model/fig_5_1.log"),
     conda:
         ENV
-    script:
-        "../scripts/model_pole_zero.py"
+    shell:
+        step_job("analysis.model.steps:model_pole_zero")
 
 
 rule model_speed_lines:
@@ -220,16 +240,18 @@ rule model_speed_lines:
         loss_md=f"{MODEL_DATA}/peak_pressure_loss.md",
         data=report_product(f"{MODEL_REPORT_DATA}/speed_lines.csv"),
     params:
-        model=MODEL_NUMERICS,
-        figure=MODEL_FIGS["speed_lines"],
+        spec=step_spec(
+            model=MODEL_NUMERICS,
+            figure=MODEL_FIGS["speed_lines"],
+        ),
     log:
         log_path("model/speed_lines.log"),
     benchmark:
         f"{MODEL_BENCH}/speed_lines.tsv"
     conda:
         ENV
-    script:
-        "../scripts/model_speed_lines.py"
+    shell:
+        step_job("analysis.model.steps:model_speed_lines")
 
 
 rule model_thesis_comparison:
@@ -244,13 +266,15 @@ rule model_thesis_comparison:
         csv=report_product(report_path("tables/thesis_comparison.csv")),
         md=report_product(report_path("tables/thesis_comparison.md")),
     params:
-        neutral=MODEL_FIGS["eigenvalue_map"]["distortion"],
+        spec=step_spec(
+            neutral=MODEL_FIGS["eigenvalue_map"]["distortion"],
+        ),
     log:
         log_path("model/thesis_comparison.log"),
     conda:
         ENV
-    script:
-        "../scripts/model_thesis_comparison.py"
+    shell:
+        step_job("analysis.model.steps:model_thesis_comparison")
 
 
 rule model_interpretation_choices:
@@ -260,15 +284,17 @@ rule model_interpretation_choices:
         csv=report_product(report_path("tables/model_interpretation_choices.csv")),
         md=report_product(report_path("tables/model_interpretation_choices.md")),
     params:
-        model=MODEL_NUMERICS,
+        spec=step_spec(
+            model=MODEL_NUMERICS,
+        ),
     log:
         log_path("model/interpretation_choices.log"),
     benchmark:
         f"{MODEL_BENCH}/interpretation_choices.tsv"
     conda:
         ENV
-    script:
-        "../scripts/model_choices.py"
+    shell:
+        step_job("analysis.model.steps:model_choices")
 
 
 rule model_harmonic_convergence:
@@ -278,16 +304,18 @@ rule model_harmonic_convergence:
         csv=report_product(report_path("tables/model_harmonic_convergence.csv")),
         md=report_product(report_path("tables/model_harmonic_convergence.md")),
     params:
-        model=MODEL_NUMERICS,
-        convergence=MODEL_FIGS["convergence"],
+        spec=step_spec(
+            model=MODEL_NUMERICS,
+            convergence=MODEL_FIGS["convergence"],
+        ),
     log:
         log_path("model/harmonic_convergence.log"),
     benchmark:
         f"{MODEL_BENCH}/harmonic_convergence.tsv"
     conda:
         ENV
-    script:
-        "../scripts/model_convergence.py"
+    shell:
+        step_job("analysis.model.steps:model_convergence")
 
 
 # intermediates the report shows too: copied from data/model/ into reports/ (report path: intermediate)

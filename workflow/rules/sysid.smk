@@ -16,15 +16,17 @@ rule sysid_bases:
         d2svg=report_product(report_path("figures/fig_D_2.svg")),
         data=report_product(f"{SYSID_REPORT_DATA}/basis_conditioning.csv"),
     params:
-        bases=SYSID["bases"],
+        spec=step_spec(
+            bases=SYSID["bases"],
+        ),
     log:
         log_path("sysid/bases.log"),
     benchmark:
         f"{SYSID_BENCH}/bases.tsv"
     conda:
         ENV
-    script:
-        "../scripts/sysid_bases.py"
+    shell:
+        step_job("analysis.sysid.steps:sysid_bases")
 
 
 rule sysid_model_frd:
@@ -33,16 +35,18 @@ rule sysid_model_frd:
     output:
         f"{SYSID_DATA}/synthetic/{{point}}.npz",
     params:
-        model=SYSID_MODEL,
-        synthetic=SYSID["synthetic"],
+        spec=step_spec(
+            model=SYSID_MODEL,
+            synthetic=SYSID["synthetic"],
+        ),
     log:
         log_path("sysid/model_frd_{point}.log"),
     benchmark:
         f"{SYSID_BENCH}/model_frd_{{point}}.tsv"
     conda:
         ENV
-    script:
-        "../scripts/sysid_model_frd.py"
+    shell:
+        step_job("analysis.sysid.steps:sysid_model_frd")
 
 
 rule sysid_fit:
@@ -51,15 +55,17 @@ rule sysid_fit:
     output:
         sysid_fit_json("{point}"),
     params:
-        fit=SYSID["fit"],
+        spec=step_spec(
+            fit=SYSID["fit"],
+        ),
     log:
         log_path("sysid/fit_{point}.log"),
     benchmark:
         f"{SYSID_BENCH}/fit_{{point}}.tsv"
     conda:
         ENV
-    script:
-        "../scripts/sysid_fit.py"
+    shell:
+        step_job("analysis.sysid.steps:sysid_fit")
 
 
 rule sysid_fit_measured:
@@ -68,15 +74,17 @@ rule sysid_fit_measured:
     output:
         report_product(f"{SYSID_REPORT_DATA}/measured/{{name}}.json"),
     params:
-        fit=SYSID["fit"],
+        spec=step_spec(
+            fit=SYSID["fit"],
+        ),
     log:
         log_path("sysid/fit_measured_{name}.log"),
     benchmark:
         f"{SYSID_BENCH}/fit_measured_{{name}}.tsv"
     conda:
         ENV
-    script:
-        "../scripts/sysid_fit.py"
+    shell:
+        step_job("analysis.sysid.steps:sysid_fit")
 
 
 rule sysid_fit_campaign:
@@ -88,16 +96,18 @@ rule sysid_fit_campaign:
         csv=report_product(report_path("tables/table_sysid_campaign_g11.csv")),
         md=report_product(report_path("tables/table_sysid_campaign_g11.md")),
     params:
-        fit=SYSID["fit"],
-        model=SYSID_MODEL,
+        spec=step_spec(
+            fit=SYSID["fit"],
+            model=SYSID_MODEL,
+        ),
     log:
         log_path("sysid/fit_campaign.log"),
     benchmark:
         f"{SYSID_BENCH}/fit_campaign.tsv"
     conda:
         ENV
-    script:
-        "../scripts/sysid_fit_campaign.py"
+    shell:
+        step_job("analysis.sysid.steps:sysid_fit_campaign")
 
 
 rule sysid_pole_zero:
@@ -110,15 +120,17 @@ rule sysid_pole_zero:
         csv=report_product(report_path("tables/table_sysid_g11_poles.csv")),
         md=report_product(report_path("tables/table_sysid_g11_poles.md")),
     params:
-        points=SYSID_POINTS,
-        figure=SYSID["figure_4_22"],
-        fit=SYSID["fit"],
+        spec=step_spec(
+            points=SYSID_POINTS,
+            figure=SYSID["figure_4_22"],
+            fit=SYSID["fit"],
+        ),
     log:
         log_path("sysid/pole_zero.log"),
     conda:
         ENV
-    script:
-        "../scripts/sysid_pole_zero.py"
+    shell:
+        step_job("analysis.sysid.steps:sysid_pole_zero")
 
 
 if SYSID_FIG_4_22_OPSET:
@@ -131,15 +143,17 @@ if SYSID_FIG_4_22_OPSET:
             png=report_product(report_path("figures/fig_4_22.png")),
             svg=report_product(report_path("figures/fig_4_22.svg")),
         params:
-            opset=SYSID_FIG_4_22_OPSET,
-            figure=SYSID["figure_4_22"],
-            model=SYSID_MODEL,
+            spec=step_spec(
+                opset=SYSID_FIG_4_22_OPSET,
+                figure=SYSID["figure_4_22"],
+                model=SYSID_MODEL,
+            ),
         log:
             log_path("sysid/pole_zero_campaign.log"),
         conda:
             ENV
-        script:
-            "../scripts/sysid_pole_zero_campaign.py"
+        shell:
+            step_job("analysis.sysid.steps:sysid_pole_zero_campaign")
 
 
 rule sysid_paramid_model:
@@ -152,17 +166,20 @@ rule sysid_paramid_model:
         svg=report_product(report_path("figures/fig_E_1_model.svg")),
         data=report_product(f"{SYSID_REPORT_DATA}/paramid_model.json"),
     params:
-        model=SYSID_MODEL,
-        paramid=SYSID["paramid"],
-        variant=SYSID_VARIANTS[SYSID["paramid"]["rig_variant"]],
+        spec=step_spec(
+            inject={"variant_compressor": "analysis.rig.variants:variant_compressor"},
+            model=SYSID_MODEL,
+            paramid=SYSID["paramid"],
+            variant=SYSID_VARIANTS[SYSID["paramid"]["rig_variant"]],
+        ),
     log:
         log_path("sysid/paramid_model.log"),
     benchmark:
         f"{SYSID_BENCH}/paramid_model.tsv"
     conda:
         ENV
-    script:
-        "../scripts/sysid_paramid_model.py"
+    shell:
+        step_job("analysis.sysid.steps:sysid_paramid_model")
 
 
 if SYSID_PARAMID_OPSET:
@@ -179,15 +196,17 @@ if SYSID_PARAMID_OPSET:
             svg=report_product(report_path("figures/fig_E_1.svg")),
             data=report_product(f"{SYSID_REPORT_DATA}/paramid.json"),
         params:
-            paramid=SYSID["paramid"],
+            spec=step_spec(
+                paramid=SYSID["paramid"],
+            ),
         log:
             log_path("sysid/paramid.log"),
         benchmark:
             f"{SYSID_BENCH}/paramid.tsv"
         conda:
             ENV
-        script:
-            "../scripts/sysid_paramid.py"
+        shell:
+            step_job("analysis.sysid.steps:sysid_paramid")
 
 
 # intermediates the report shows too: copied from data/sysid/ into reports/ (report path: intermediate)

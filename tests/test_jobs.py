@@ -1,0 +1,69 @@
+"""The light step runner (``python -m analysis.jobs``) and its one job object, :class:`analysis.jobs.Job`.
+
+Every ``steps.py`` rule of the workflow runs through it (issue 11: no Snakemake import in the job), so the job must
+behave as the Snakemake object the steps were written for: entries by name, by position and with ``.get``; the
+log file as ``log[0]``; settings in the config's order; stderr and logging in the rule's log.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from analysis.jobs import Job, NamedList, job_spec
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_named_list_reads_as_snakemakes_named_lists():
+    x = NamedList({"png": "a.png", "svg": "a.svg", "fits": ["f1.json", "f2.json"]})
+    assert x[0] == "a.png" and x.svg == "a.svg" and x["fits"] == ["f1.json", "f2.json"] and x[-1] == x.fits
+    assert list(x) == ["a.png", "a.svg", ["f1.json", "f2.json"]] and len(x) == 3
+    assert x.get("csv") is None and x.get("csv", "b.csv") == "b.csv" and list(x.keys()) == ["png", "svg", "fits"]
+    with pytest.raises(AttributeError, match="no entry 'csv'.*known"):
+        x.csv
+    with pytest.raises(KeyError, match="no entry 'csv'"):
+        x["csv"]
+
+
+def test_job_from_spec_keeps_the_settings_order_and_the_wildcards():
+    settings = {"distortions": {"uniform": 0.0, "d08": 0.8, "d19": 1.9}}
+    spec = json.loads(
+        job_spec("r", {"_0": "in.json"}, {"png": "o.png"}, settings, "r.log", wildcards={"fig": "x"}, sort_keys=False)
+    )
+    job = Job.from_spec(spec)
+    assert list(job.params.distortions) == ["uniform", "d08", "d19"]  # a step iterating over it sees config order
+    assert job.input[0] == "in.json" and job.output.png == "o.png" and job.wildcards.fig == "x"
+    assert job.log[0] == "r.log" and job.name == "r"
+    assert list(json.loads(job_spec("r", {}, {}, settings))["params"]["distortions"]) == ["d08", "d19", "uniform"]
+    assert len(Job().log) == 0
+
+
+def test_the_runner_runs_a_model_step_with_the_rules_log(tmp_path):
+    """``model_table_3_2`` through the command line: its products where the spec says, its log where --log says."""
+    out = {"csv": str(tmp_path / "t.csv"), "md": str(tmp_path / "t.md")}
+    spec = job_spec("", {"compressor": str(ROOT / "config/compressors/mit_three_stage.yaml")}, out, sort_keys=False)
+    log = tmp_path / "logs" / "table_3_2.log"
+    r = subprocess.run(
+        [sys.executable, "-m", "analysis.jobs", "analysis.model.steps:model_table_3_2", spec, "--log", str(log)],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        timeout=300,
+    )
+    assert r.returncode == 0, r.stderr[-3000:]
+    assert Path(out["csv"]).stat().st_size > 0 and Path(out["md"]).read_text().count("|") > 10
+    text = log.read_text()
+    assert "model_table_3_2: start" in text and "model_table_3_2: done" in text  # the name from the target
+    bad = subprocess.run(
+        [sys.executable, "-m", "analysis.jobs", "analysis.model.steps:model_table_3_2", spec, "--log"],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        timeout=120,
+    )
+    assert bad.returncode == 2 and "usage" in bad.stderr
