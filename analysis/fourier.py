@@ -517,3 +517,38 @@ def _complex_entry(G, p: int, q: int):
         return G[cp, 0] + 1j * G[sp, 0]
     cq, sq = 2 * q - 1, 2 * q
     return 0.5 * ((G[cp, cq] + G[sp, sq]) - 1j * (G[cp, sq] - G[sp, cq]))
+
+
+# ----------------------------------------------------------------------------- travelling waves
+def wave_phasor(n: int, q: int, direction: int = +1) -> np.ndarray:
+    """Real-layout phasor of a unit travelling wave of harmonic ``q``: the ``e^{+i omega t}`` component.
+
+    The wave's complex harmonic is ``u_q = e^{+i direction omega t}`` (Eq. 3.75: ``direction = +1`` a wave
+    ``cos(q theta - omega t)``, co-rotating for ``omega > 0``; ``-1`` the opposite wave ``cos(q theta + omega t)``).
+    Its real coefficients ``c_q = Re u_q``, ``s_q = Im u_q`` are ``P e^{i omega t} + conj(P) e^{-i omega t}`` with
+    ``P`` the phasor returned here; :func:`synthesis_matrix` ``@ P`` gives the phasor at any angle,
+    ``0.5 e^{-i direction q theta}`` (``q = 0``: the real cosine ``0.5``, either direction).
+
+    Parameters
+    ----------
+    n : int
+        Highest harmonic of the layout (``n >= q``).
+    q : int
+        Harmonic of the wave, ``0 <= q <= n``.
+    direction : {+1, -1}
+        Sign of the frequency of ``u_q``.
+
+    Returns
+    -------
+    ndarray, complex, shape (2n+1,)
+        ``[f0, c1, s1, ...]`` phasors: ``0.5`` at ``c_q`` (or ``f0``) and ``-0.5 i direction`` at ``s_q``, else 0.
+    """
+    if not 0 <= q <= n:
+        raise ValueError(f"harmonic q = {q} outside 0..{n}")
+    P = np.zeros(n_coefficients(n), dtype=complex)
+    if q == 0:
+        P[0] = 0.5
+    else:
+        P[2 * q - 1] = 0.5
+        P[2 * q] = -0.5j * direction
+    return P

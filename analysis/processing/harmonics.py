@@ -17,12 +17,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from analysis import fourier
 from analysis.processing import ProcessingError
 
 __all__ = [
-    "harmonic_design_matrix",
     "sensor_harmonics",
-    "synthesize",
     "fit_condition",
     "scale_to_compressor_face",
     "unwrapped_phase",
@@ -31,30 +30,6 @@ __all__ = [
     "wave_envelope",
     "stall_onset_index",
 ]
-
-
-def harmonic_design_matrix(angles_rad: np.ndarray, n_max: int) -> np.ndarray:
-    """Real Fourier design matrix ``[1, cos t, sin t, cos 2t, sin 2t, ...]``.
-
-    Parameters
-    ----------
-    angles_rad : array, shape (n_sensors,)
-        Sensor angles in radians, positive with the rotor.
-    n_max : int
-        Highest harmonic.
-
-    Returns
-    -------
-    M : array, shape (n_sensors, 2 n_max + 1)
-        Columns in the thesis layout of Eq. 3.2 ``[f0, c1, s1, ..., c_nmax, s_nmax]``.
-    """
-    theta = np.asarray(angles_rad, dtype=float)
-    n = np.arange(1, n_max + 1)
-    cols = np.empty((theta.size, 2 * n_max + 1))
-    cols[:, 0] = 1.0
-    cols[:, 1::2] = np.cos(np.outer(theta, n))
-    cols[:, 2::2] = np.sin(np.outer(theta, n))
-    return cols
 
 
 def sensor_harmonics(
@@ -111,50 +86,25 @@ def sensor_harmonics(
     n_use = n_max
     if n_fit == "auto":
         for n_try in range(min(7, (n_valid - 1) // 2), n_max, -1):
-            sv = np.linalg.svd(harmonic_design_matrix(th, n_try), compute_uv=False)
+            sv = np.linalg.svd(fourier.synthesis_matrix(n_try, th), compute_uv=False)
             # a full ring has singular values sqrt(K) (mean) and sqrt(K/2): normalise by that ratio
             if sv[-1] > 0 and sv[0] / sv[-1] <= max_cond * np.sqrt(2.0):
                 n_use = n_try
                 break
     elif n_fit is not None:
         n_use = max(n_max, int(n_fit))
-    M = harmonic_design_matrix(th, n_use)
+    M = fourier.synthesis_matrix(n_use, th)
     pinv = np.linalg.pinv(M)[: 2 * n_max + 1]  # (2n+1, n_valid)
     coeffs = x[..., keep] @ pinv.T  # (..., 2n+1)
-    out = np.empty(coeffs.shape[:-1] + (n_max + 1,), dtype=complex)
-    out[..., 0] = coeffs[..., 0]
-    out[..., 1:] = coeffs[..., 1::2] + 1j * coeffs[..., 2::2]
-    return np.moveaxis(out, -1, axis)
+    return np.moveaxis(fourier.to_complex_harmonics(coeffs), -1, axis)
 
 
 def fit_condition(angles_deg: np.ndarray, n_max: int, valid: np.ndarray | None = None) -> float:
     """Condition number of the harmonic fit relative to a complete ring (1.0 for equally spaced sensors)."""
     a = np.asarray(angles_deg, float)
     keep = np.ones(a.size, bool) if valid is None else np.asarray(valid, bool)
-    sv = np.linalg.svd(harmonic_design_matrix(np.deg2rad(a[keep]), n_max), compute_uv=False)
+    sv = np.linalg.svd(fourier.synthesis_matrix(n_max, np.deg2rad(a[keep])), compute_uv=False)
     return float(sv[0] / sv[-1] / np.sqrt(2.0)) if sv[-1] > 0 else float("inf")
-
-
-def synthesize(harmonics: np.ndarray, angles_deg: np.ndarray, *, axis: int = -1) -> np.ndarray:
-    """Inverse of :func:`sensor_harmonics`: values at ``angles_deg`` from complex harmonics.
-
-    ``f(theta) = f_0 + sum_n Re[(c_n + i s_n) exp(-i n theta)]``.
-
-    Parameters
-    ----------
-    harmonics : complex array, shape (..., n_max + 1, ...), harmonic axis ``axis``.
-    angles_deg : array, shape (n_angles,)
-
-    Returns
-    -------
-    values : array, shape (..., n_angles, ...)
-    """
-    h = np.moveaxis(np.asarray(harmonics, dtype=complex), axis, -1)
-    n = np.arange(h.shape[-1])
-    basis = np.exp(-1j * np.outer(n, np.deg2rad(np.asarray(angles_deg, float))))  # (n_h, n_angles)
-    basis[0] = 1.0
-    vals = np.real(h @ basis)
-    return np.moveaxis(vals, -1, axis)
 
 
 def scale_to_compressor_face(harmonics: np.ndarray, x_m: float, *, axis: int = -1) -> np.ndarray:
@@ -259,7 +209,7 @@ def wave_envelope(
     v = np.asarray(mode_real_layout, complex)
     if v.ndim != 1 or v.size % 2 != 1:
         raise ProcessingError(f"mode must be 1-D of odd length 2 n_max + 1, got shape {v.shape}")
-    M = harmonic_design_matrix(np.deg2rad(np.asarray(angles_deg, float)), (v.size - 1) // 2)
+    M = fourier.synthesis_matrix((v.size - 1) // 2, np.deg2rad(np.asarray(angles_deg, float)))
     shape = M @ v  # complex (n_angles,)
     phases = np.linspace(0, 2 * np.pi, n_times, endpoint=False)
     waves = np.real(np.exp(1j * phases)[:, None] * shape[None, :])

@@ -54,9 +54,7 @@ def effective_truth_tf(
     Mv = np.asarray(tr["instruments"]["vane_coefficient_matrix"])
     th = np.deg2rad(np.asarray(vane_angles_deg, float))
     # vane wave cos(q theta - w t) (w signed; w < 0 counter-rotating): its e^{i w t} component per vane
-    v = 0.5 * np.exp(-1j * q * th)
-    if q == 0:
-        v = 0.5 * np.ones_like(th)
+    v = fourier.synthesis_matrix(q, th) @ fourier.wave_phasor(q, q)
     c = Mv @ v  # real-layout complex amplitudes of the input coefficients
     x = np.linalg.solve(1j * signed_omega * np.eye(A.shape[0]) - A, Bz @ c)
     y = C @ x + Dz @ c
@@ -78,10 +76,11 @@ def effective_truth_mimo(tr: dict, signed_omega: float, vane_angles_deg, n_out: 
     C, Dz = np.asarray(tr["model"]["C"]), np.asarray(tr["model"]["Dz"])
     Mv = np.asarray(tr["instruments"]["vane_coefficient_matrix"])
     th = np.deg2rad(np.asarray(vane_angles_deg, float))
+    S = fourier.synthesis_matrix(n_out - 1, th)  # (n_vanes, 2 n_out - 1)
     pats = (
-        [0.5 * np.ones_like(th)]
-        + [0.5 * np.exp(-1j * q * th) for q in range(1, n_out)]
-        + [0.5 * np.exp(+1j * q * th) for q in range(1, n_out)]
+        [S @ fourier.wave_phasor(n_out - 1, 0)]
+        + [S @ fourier.wave_phasor(n_out - 1, q) for q in range(1, n_out)]
+        + [S @ fourier.wave_phasor(n_out - 1, q, -1) for q in range(1, n_out)]
     )
     nc = fourier.n_coefficients(n_out - 1)
     Ys, Zs = [], []
@@ -405,7 +404,7 @@ def write_recovery_report(inputs, truth_dir, interim_dir, out_html, out_json, pr
         if p.run.get("kind") != "stall" or p.unusable:
             continue
         tr = _truth(truth_dir, p.run_id)
-        k = stall_index(p, float(proc.get("stall", {}).get("limit", 0.15)))
+        k = stall_index(p, float(proc["stall"]["limit"]))
         entry = {
             "run_id": p.run_id,
             "truth_stall_time_s": float(tr["stall"]["stall_time"]),
@@ -413,7 +412,7 @@ def write_recovery_report(inputs, truth_dir, interim_dir, out_html, out_json, pr
             "model_stall_point": float(tr["stall"]["model_stall_point"]),
         }
         if k is not None:
-            _, _, _, speeds = prestall_analysis(p, k, proc.get("stall", {}))
+            _, _, _, speeds = prestall_analysis(p, k, proc["stall"])
             e = (
                 np.asarray(tr["stall"]["model_stall_eigenvalue"]).item()
                 if np.ndim(tr["stall"]["model_stall_eigenvalue"]) == 0
@@ -438,14 +437,11 @@ def _c(pair) -> complex:
     return complex(*pair) if pair is not None else complex("nan")
 
 
-def _recovery_figures(res: dict) -> dict:
-    """Truth-vs-estimate figures of the recovery page (PNG data URIs): King's law, TF points, closed loop."""
-    import matplotlib.ticker
-
+def _kings_figure(res: dict) -> str | None:
+    """King's-law velocity error vs truth per wire (RMS bars, max marks); None without wires."""
     from analysis.report.plots import new_figure
     from analysis.report.render import figure_data_uri
 
-    figs = {}
     k = res.get("kings_law")
     if k and k.get("wires"):
         ok = [w for w in k["wires"] if w["ok"]]
@@ -458,7 +454,17 @@ def _recovery_figures(res: dict) -> dict:
         ax.set_xticks(range(1, len(k["wires"]) + 1))
         ax.legend(fontsize=7)
         ax.grid(alpha=0.3)
-        figs["kings"] = figure_data_uri(fig)
+        return figure_data_uri(fig)
+    return None
+
+
+def _tf_points_figure(res: dict) -> str | None:
+    """Transfer-function points above the truth threshold: |g| and phase vs truth, error / STD histogram."""
+    import matplotlib.ticker
+
+    from analysis.report.plots import new_figure
+    from analysis.report.render import figure_data_uri
+
     t = res.get("transfer_functions", {})
     pts = [pt for pt in t.get("points", []) if pt["truth_db"] > t.get("threshold_db", -40.0)]
     if pts:
@@ -501,7 +507,15 @@ def _recovery_figures(res: dict) -> dict:
             ax.legend(fontsize=7)
         fig.suptitle(f"transfer-function points with |g| truth > {t.get('threshold_db', -40):g} dB", fontsize=9)
         fig.tight_layout()
-        figs["tf"] = figure_data_uri(fig)
+        return figure_data_uri(fig)
+    return None
+
+
+def _closed_loop_figure(res: dict) -> str | None:
+    """Closed-loop runs: |g11| truth vs the direct estimate (and the indirect one at the reference)."""
+    from analysis.report.plots import new_figure
+    from analysis.report.render import figure_data_uri
+
     cl = [c for c in res.get("closed_loop", []) if "frequency" in c]
     if cl:
         fig, axes = new_figure(1, len(cl), figsize=(min(4.2 * len(cl), 12), 3.2), squeeze=False)
@@ -537,7 +551,15 @@ def _recovery_figures(res: dict) -> dict:
             ax.grid(alpha=0.3)
             ax.legend(fontsize=6)
         fig.tight_layout()
-        figs["closed_loop"] = figure_data_uri(fig)
+        return figure_data_uri(fig)
+    return None
+
+
+def _mimo_figure(res: dict) -> str | None:
+    """Closed-loop MIMO sets: |G| indirect (G2 G1^-1) and direct (H1) vs truth, one panel per set."""
+    from analysis.report.plots import new_figure
+    from analysis.report.render import figure_data_uri
+
     mimo = res.get("closed_loop_mimo", [])
     if mimo and any(m["entries"] for m in mimo):
         fig, axes = new_figure(1, len(mimo), figsize=(min(4.2 * len(mimo), 12), 3.4), squeeze=False)
@@ -566,7 +588,22 @@ def _recovery_figures(res: dict) -> dict:
             ax.grid(alpha=0.3)
             ax.legend(fontsize=6)
         fig.tight_layout()
-        figs["mimo"] = figure_data_uri(fig)
+        return figure_data_uri(fig)
+    return None
+
+
+def _recovery_figures(res: dict) -> dict:
+    """Truth-vs-estimate figures of the recovery page (PNG data URIs): King's law, TF points, closed loop."""
+    figs = {}
+    for key, draw in (
+        ("kings", _kings_figure),
+        ("tf", _tf_points_figure),
+        ("closed_loop", _closed_loop_figure),
+        ("mimo", _mimo_figure),
+    ):
+        uri = draw(res)
+        if uri is not None:
+            figs[key] = uri
     return figs
 
 

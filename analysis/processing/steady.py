@@ -108,13 +108,13 @@ def tangential_velocity(theta_deg: np.ndarray, flow_xm: np.ndarray, flow_far: np
     -------
     v : array, shape (n,), tangential flow coefficient
     """
-    from analysis.processing.harmonics import harmonic_design_matrix
+    from analysis import fourier
 
     th = np.deg2rad(np.asarray(theta_deg, float))
     u = np.asarray(flow_xm, float) - np.asarray(flow_far, float)
     n_distinct = np.unique(np.round(np.mod(np.asarray(theta_deg, float), 360.0), 6)).size
     n_max = int(min(n_max, (n_distinct - 1) // 2))  # harmonics resolvable by the distinct angles (no aliasing)
-    M = harmonic_design_matrix(th, n_max)
+    M = fourier.synthesis_matrix(n_max, th)
     coef, *_ = np.linalg.lstsq(M, u, rcond=None)
     c, s = coef[1::2], coef[2::2]
     n = np.arange(1, n_max + 1)

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 from scipy import signal
 
+from analysis import fourier
 from analysis.processing import ProcessingError
 from analysis.processing import calibration as cal
 from analysis.processing import harmonics as hm
@@ -41,7 +42,7 @@ def test_matches_dft_and_dead_wire_excluded():
     rng = np.random.default_rng(0)
     coef = rng.normal(size=7)
     th = np.deg2rad(ANGLES)
-    M = hm.harmonic_design_matrix(th, 3)
+    M = fourier.synthesis_matrix(3, th)
     v = M @ coef
     h = hm.sensor_harmonics(v, ANGLES, 3)
     dft = 2 / 16 * np.sum(v * np.exp(1j * np.outer(np.arange(4), th)), axis=1)
@@ -52,7 +53,7 @@ def test_matches_dft_and_dead_wire_excluded():
     v_dead = v.copy()
     v_dead[5] = 0.0  # dead wire reads nonsense; excluded -> exact
     np.testing.assert_allclose(hm.sensor_harmonics(v_dead, ANGLES, 3, valid=valid), h, atol=1e-12)
-    np.testing.assert_allclose(hm.synthesize(h, ANGLES), v, atol=1e-12)
+    np.testing.assert_allclose(fourier.synthesize(fourier.from_complex_harmonics(h), th), v, atol=1e-12)
 
 
 def test_too_few_sensors_raises():
@@ -289,7 +290,7 @@ def test_gap_in_ring_does_not_leak_higher_harmonics():
     """Five wires excluded: harmonics 4..5 present in the flow must not leak into 0..3."""
     rng = np.random.default_rng(5)
     coef = rng.normal(size=11)  # harmonics 0..5
-    v = hm.harmonic_design_matrix(np.deg2rad(ANGLES), 5) @ coef
+    v = fourier.synthesis_matrix(5, np.deg2rad(ANGLES)) @ coef
     valid = np.ones(16, bool)
     valid[6:11] = False
     full = hm.sensor_harmonics(v, ANGLES, 3)
@@ -309,3 +310,15 @@ def test_tangential_velocity_of_potential_harmonic():
     u = np.cos(2 * np.deg2rad(th)) + 0.3 * np.sin(np.deg2rad(th))
     v = tangential_velocity(th, u, np.zeros_like(u))
     np.testing.assert_allclose(v, -np.sin(2 * np.deg2rad(th)) + 0.3 * np.cos(np.deg2rad(th)), atol=1e-9)
+
+
+@pytest.mark.parametrize("q", [0, 1, 2, 3])
+@pytest.mark.parametrize("direction", [+1, -1])
+def test_wave_phasor_is_the_travelling_wave_at_the_vanes(q, direction):
+    """fourier.wave_phasor through the synthesis matrix: Re(P(theta) e^{i w t}) = cos(q theta - direction w t)."""
+    th = np.deg2rad(15.0 + 30.0 * np.arange(12))
+    P = fourier.synthesis_matrix(3, th) @ fourier.wave_phasor(3, q, direction)
+    wt = np.linspace(0.0, 2 * np.pi, 7)
+    expected = np.cos(q * th[None, :] - direction * wt[:, None])
+    got = 2 * np.real(P[None, :] * np.exp(1j * wt[:, None]))
+    np.testing.assert_allclose(got, expected, atol=1e-12)
