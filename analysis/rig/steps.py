@@ -16,7 +16,7 @@ def simulate_batch(job) -> None:
 
     Parameters
     ----------
-    job : analysis.stepscript.StepJob or snakemake.script.Snakemake
+    job : analysis.jobs.Job
         ``job.input.sheet`` (the run sheet); ``job.params``: ``campaign`` (name), ``runs`` (run ids), ``raw_dir``,
         ``truth_dir``, ``config`` (``{"simulation": ..., "model": {"compressor": path}}``, plus ``control`` for
         closed-loop runs; validated: the schemas' defaults filled in); ``job.name`` for messages.
