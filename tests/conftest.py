@@ -64,8 +64,9 @@ def ci_campaign(tmp_path_factory) -> CiCampaign:
 # Tests that share an expensive session fixture run on one pytest-xdist worker (``make test`` runs
 # ``pytest -n 2 --dist loadgroup``), which builds the fixture once: fixture -> xdist group.
 XDIST_GROUPS = {
-    "scratch_checkout": "workflow",  # tests/workflow: the ci workflow, its report, then the recorded campaigns
-    "ci_processed": "ci_processed",  # tests/processing/test_recovery_ci.py: the processing chain on the ci campaign
+    # tests/workflow: the ci workflow, its report, then the recorded campaigns; and the tests that read the ci
+    # workflow's products (tests/workflow/test_ci_recovery.py)
+    "scratch_checkout": "workflow",
 }
 
 

@@ -1,8 +1,8 @@
-"""Ground-truth recovery on the simulated ``ci`` campaign (the only processing tests that read the truth)."""
+"""Ground-truth recovery on the simulated ``ci`` campaign (the only processing tests that read the truth), from the
+products of the session's ``ci`` workflow run (one processing chain per session)."""
 
 from __future__ import annotations
 
-from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
@@ -19,37 +19,34 @@ PROC = {"compressor": "config/compressors/mit_three_stage.yaml", "rig": "config/
 AA = {"order": 4, "cutoff_hz": 200.0}
 
 
+def _runs(sheet, kind, **match) -> list[str]:
+    """Run ids of ``kind`` whose columns equal ``match``."""
+    rows = sheet[sheet["kind"] == kind]
+    for col, val in match.items():
+        rows = rows[rows[col] == val]
+    return list(rows["run_id"])
+
+
 @pytest.fixture(scope="session")
-def ci_processed(ci_campaign, tmp_path_factory):
-    """Run the processing chain (ingest -> calibration -> harmonics -> spectra -> FRDs) on the ci campaign."""
-    out = tmp_path_factory.mktemp("ci_processed")
-    sheet = ci_campaign.sheet
-    rig = stages.rig_settings(PROC)
-    for rid in sheet["run_id"]:
-        stages.run_ingest(ci_campaign.raw / rid, out / "interim" / f"{rid}.h5")
-    cal = [out / "interim" / f"{r}.h5" for r in ci_campaign.runs("calibration")]
-    stages.run_calibration(
-        cal, out / "calibration.json", pitot_angles_deg=rig["pitot_angles_deg"], hw_cfg=rig["hotwire"]
+def ci_processed(ci_run):
+    """The processing chain's products of the ``ci`` workflow (tests/workflow/conftest.py: ingest -> calibration ->
+    harmonics -> spectra -> FRDs, run by ``snakemake -j2`` in the session's scratch checkout) and the simulator's
+    truth beside them: the chain runs once per session, for the workflow tests and these."""
+    from analysis.rigdata.formats import read_run_sheet
+    from analysis.rigdata.frd import read_frd
+
+    work, proc = ci_run
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    out, sim = work / "data" / "processed" / "ci", work / "data" / "simulated" / "ci"
+    sheet = read_run_sheet(sim / "raw" / "runs.tsv")
+    ci = SimpleNamespace(raw=sim / "raw", truth=sim / "truth", runs=lambda kind, **match: _runs(sheet, kind, **match))
+    kinds = sheet.set_index("run_id")["kind"]
+    dyn = [r for r in sheet["run_id"] if kinds[r] in ("noise", "forced", "stall")]
+    spectra = {r: stages.load_spectrum(out / "spectra" / f"{r}.npz") for r in ci.runs("noise") + ci.runs("stall")}
+    frds = {name: read_frd(out / "frd" / f"{name}.npz") for name in opsets(sheet)}
+    return SimpleNamespace(
+        out=out, interim=work / "data" / "interim" / "ci", spectra=spectra, frds=frds, dyn=dyn, ci=ci
     )
-    dyn = [r for r in sheet["run_id"] if sheet.set_index("run_id").loc[r, "kind"] in ("noise", "forced", "stall")]
-    for rid in dyn:
-        stages.run_process(
-            out / "interim" / f"{rid}.h5",
-            out / "calibration.json",
-            out / "runs" / f"{rid}.h5",
-            mean_radius_m=rig["mean_radius_m"],
-            hw_cfg=rig["hotwire"],
-            vane_sector_deg=rig["vane_sector_deg"],
-        )
-    spectra = {}
-    for rid in ci_campaign.runs("noise") + ci_campaign.runs("stall"):
-        spectra[rid] = stages.run_spectra_stage(out / "runs" / f"{rid}.h5", out / "spectra" / f"{rid}.npz")
-    frds = {}
-    for name, runs in opsets(sheet).items():
-        frds[name] = stages.run_transfer_stage(
-            [out / "runs" / f"{r}.h5" for r in runs], sheet, name, out / "frd" / f"{name}.npz", anti_alias=AA
-        )
-    return SimpleNamespace(out=out, spectra=spectra, frds=frds, dyn=dyn, ci=ci_campaign)
 
 
 def test_kings_law_within_1pct_rms(ci_processed):
@@ -91,7 +88,7 @@ def test_phase_speed_of_harmonic_1_before_stall(ci_processed):
 
 def _tf(ci_processed):
     return rec.tf_recovery(
-        sorted((ci_processed.out / "frd").glob("*.npz")), ci_processed.ci.truth, ci_processed.out / "interim"
+        sorted((ci_processed.out / "frd").glob("*.npz")), ci_processed.ci.truth, ci_processed.interim
     )
 
 
@@ -113,7 +110,7 @@ def test_transfer_function_points_within_std_plus_3pct(ci_processed):
 def test_closed_loop_direct_biased_indirect_at_reference(ci_processed):
     rid = ci_processed.ci.runs("forced", controller="DF")[0]
     r = rec.closed_loop_direct_vs_indirect(
-        ci_processed.out / "runs" / f"{rid}.h5", ci_processed.ci.truth, ci_processed.out / "interim"
+        ci_processed.out / "runs" / f"{rid}.h5", ci_processed.ci.truth, ci_processed.interim
     )
     assert r["median_rel_error_direct"] > 0.5  # u -> y under feedback: biased (thesis App. C.2)
     # one reference only: the loop-driven conjugate/other channels (~13 %, ~6 %) remain in the estimate
@@ -141,7 +138,7 @@ def test_closed_loop_mimo_indirect_unbiased_direct_biased(ci_processed):
     direct H1 u -> y estimate of the same runs is off by far more (> 20 % and > 5 STD on g_11)."""
     name = next(n for n in ci_processed.frds if n.endswith("_DF"))
     res = rec.closed_loop_mimo_recovery(
-        [ci_processed.out / "frd" / f"{name}.npz"], ci_processed.ci.truth, ci_processed.out / "interim"
+        [ci_processed.out / "frd" / f"{name}.npz"], ci_processed.ci.truth, ci_processed.interim
     )
     assert {round(m["frequency"], 2) for m in res} == {-0.4, 0.4}
     for m in res:
