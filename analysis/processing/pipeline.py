@@ -453,7 +453,7 @@ def _remove_anti_alias(rc, anti_alias: dict) -> None:
     from analysis.rigdata.description import bessel_response
 
     for attr, s in (("y_plus", +1), ("y_minus", -1)):
-        A = bessel_response(s * abs(rc.f0_hz), anti_alias.get("order", 4), anti_alias.get("cutoff_hz", 200.0))
+        A = bessel_response(s * abs(rc.f0_hz), anti_alias["order"], anti_alias["cutoff_hz"])
         setattr(rc, attr, getattr(rc, attr) / A)
         noise_attr = "noise_plus" if s > 0 else "noise_minus"
         setattr(rc, noise_attr, getattr(rc, noise_attr) / np.abs(A) ** 2)
@@ -487,6 +487,34 @@ def correlate_forced_run(
     ``min_excitation_fraction`` of the run sheet's), NaN samples (the longest finite stretch is used if it
     holds at least one period, else the point is dropped), a frequency that does not fit whole periods
     (trimmed, or rejected with ``mode='strict'``).
+
+    Parameters
+    ----------
+    p : ProcessedRun
+        A processed forced run: run-sheet row (``excitation_harmonic`` q, ``excitation_frequency`` in rotor
+        frequencies, ``excitation_direction``, ``excitation_amplitude_deg``), AGV harmonics (rad, shape
+        (n_samples, n_in)), flow harmonics at x_m (shape (n_samples, n_out)), optional reference.
+    settle_s : float
+        Start of the record left out before correlating, s.
+    integration_s : float or None
+        Integration time, s (None: the rest of the record).
+    mode : {"trim", "strict"}
+        Whole-period handling of :func:`analysis.processing.transfer.correlate_run`.
+    refine : bool
+        Refine the excitation frequency on the excited input harmonic (snapped to whole periods when as good).
+    min_excitation_fraction : float
+        Input amplitude below this fraction of the run sheet's: empty excitation segment, point dropped.
+    anti_alias : dict or None
+        Config ``processing.transfer.anti_alias`` (keys ``order``, ``cutoff_hz`` in Hz, schema defaults): the
+        DAQ's Bessel filter divided out of the outputs; None: left in.
+
+    Returns
+    -------
+    rc : RunCorrelation or None
+        Correlations ``u_plus``/``u_minus``, ``y_plus``/``y_minus`` at ``±f0`` with noise and metadata (harmonic,
+        direction, refined and nominal f0 in Hz, timing and gain errors); None when the point is dropped.
+    flags : list of str
+        What was found wrong or degraded, one line each, naming the run.
     """
     from analysis.processing import transfer as tf
 
