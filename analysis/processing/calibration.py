@@ -71,6 +71,15 @@ def align_screen_rotation(
     A pair matches when the flow points agree and ``(theta_w - a_w) - (theta_p - a_p)`` is within ``tol_deg``
     (mod 360), i.e. both sensors sat at the same angle relative to the screen.
 
+    Parameters
+    ----------
+    pitot : list of PitotReading
+        Pitot velocities (m/s) with their flow point, screen and probe angles (deg).
+    hotwire : list of HotwireReading
+        Hot-wire mean voltages (V) with their flow point, screen and wire angles (deg).
+    tol_deg : float
+        Largest angle difference, deg, between the two sensors' positions relative to the screen.
+
     Returns
     -------
     pairs : list of (HotwireReading, PitotReading)
@@ -104,6 +113,20 @@ def thesis_calibration_schedule(
     kind is ``"pitot"`` or ``"hotwire"``. Rotations are in the direction that carries the pattern from a
     probe to the next wire behind it (screen angle decreasing by 5 deg, then 17.5 deg, then 5 deg), repeated at
     four screen positions 90 deg apart.
+
+    Parameters
+    ----------
+    first_wire_deg : float
+        Angle of the first hot-wire, deg (not used by the sequence: the steps are relative to the screen).
+    probe_offset_deg : float
+        Angle from the Pitot probe to the hot-wire behind it, deg (the first rotation of each pair).
+    start_screen_deg : float
+        Screen angle of the first Pitot scan, deg.
+
+    Returns
+    -------
+    list of (str, float)
+        16 steps: ``("pitot" | "hotwire", screen angle in deg)`` in acquisition order.
     """
     steps = []
     for k in range(4):
@@ -156,11 +179,34 @@ class KingFit:
     cov: list | None = None
 
     def to_dict(self) -> dict:
+        """The fit as a plain dict (the fields above; ``cov`` a nested list), as written to the calibration JSON.
+
+        Returns
+        -------
+        dict
+        """
         return asdict(self)
 
 
 def kings_velocity(E: np.ndarray, A: float, B: float, n: float) -> np.ndarray:
-    """Invert King's law: ``U = ((E^2 - A) / B)^(1/n)``; NaN where ``E^2 <= A`` (below the law's zero)."""
+    """Invert King's law: ``U = ((E^2 - A) / B)^(1/n)``; NaN where ``E^2 <= A`` (below the law's zero).
+
+    Parameters
+    ----------
+    E : array, any shape
+        Bridge voltages, V.
+    A : float
+        V^2.
+    B : float
+        V^2 (m/s)^-n.
+    n : float
+        Exponent (dimensionless).
+
+    Returns
+    -------
+    array, shape of ``E``
+        Velocities, m/s.
+    """
     e2 = np.square(np.asarray(E, float))
     arg = (e2 - A) / B
     with np.errstate(invalid="ignore", divide="ignore"):
@@ -292,6 +338,11 @@ def slope_relative_variance(fit: KingFit, E: float) -> float:
     fit : KingFit
     E : float
         Operating (temperature-normalised) bridge voltage, V.
+
+    Returns
+    -------
+    float
+        ``var(dU/dE) / (dU/dE)^2`` (dimensionless).
     """
     if fit.cov is None or not fit.ok:
         return 0.0
@@ -307,7 +358,22 @@ def slope_relative_variance(fit: KingFit, E: float) -> float:
 def calibrate_wires(
     pairs: list[tuple[HotwireReading, PitotReading]], n_wires: int, *, max_rel_error: float = 0.05
 ) -> list[KingFit]:
-    """King's-law fit per wire from aligned (hot-wire, Pitot) pairs; wires without points are marked bad."""
+    """King's-law fit per wire from aligned (hot-wire, Pitot) pairs; wires without points are marked bad.
+
+    Parameters
+    ----------
+    pairs : list of (HotwireReading, PitotReading)
+        From :func:`align_screen_rotation`.
+    n_wires : int
+        Number of hot-wires (indices 0..n_wires-1).
+    max_rel_error : float
+        Limit of the maximum relative velocity error of a usable fit (fraction).
+
+    Returns
+    -------
+    list of KingFit
+        One per wire, in wire order; an excluded wire is logged as a warning.
+    """
     fits = []
     for w in range(n_wires):
         E = np.array([h.voltage for h, p in pairs if h.wire == w])

@@ -64,6 +64,8 @@ def sensor_harmonics(
         spaced ring the result is the DFT whatever ``n_fit``. None (default): fit exactly 0..n_max — with a
         large gap higher harmonics leak in, but fitting more of them amplifies the noise by the condition
         number (see :func:`fit_condition`); the pipeline flags the run instead.
+    max_cond : float
+        With ``n_fit="auto"``: the largest condition number of the fit relative to a full ring (dimensionless).
 
     Returns
     -------
@@ -100,7 +102,22 @@ def sensor_harmonics(
 
 
 def fit_condition(angles_deg: np.ndarray, n_max: int, valid: np.ndarray | None = None) -> float:
-    """Condition number of the harmonic fit relative to a complete ring (1.0 for equally spaced sensors)."""
+    """Condition number of the harmonic fit relative to a complete ring (1.0 for equally spaced sensors).
+
+    Parameters
+    ----------
+    angles_deg : array, shape (n_sensors,)
+        Sensor angles, deg, positive with the rotor.
+    n_max : int
+        Highest harmonic fitted.
+    valid : bool array, shape (n_sensors,), optional
+        Sensors in the fit (default all).
+
+    Returns
+    -------
+    float
+        ``sigma_max / sigma_min / sqrt(2)`` of the design matrix (dimensionless); inf if it is singular.
+    """
     a = np.asarray(angles_deg, float)
     keep = np.ones(a.size, bool) if valid is None else np.asarray(valid, bool)
     sv = np.linalg.svd(fourier.synthesis_matrix(n_max, np.deg2rad(a[keep])), compute_uv=False)
@@ -118,6 +135,13 @@ def scale_to_compressor_face(harmonics: np.ndarray, x_m: float, *, axis: int = -
     harmonics : complex array, harmonic index along ``axis`` (0..n_max).
     x_m : float
         Nondimensional axial station of the sensors (mean radii; sign ignored).
+    axis : int
+        Harmonic axis of ``harmonics``.
+
+    Returns
+    -------
+    complex array, same shape as ``harmonics``
+        Harmonic n multiplied by ``exp(n |x_m|)``.
     """
     h = np.moveaxis(np.asarray(harmonics), axis, -1)
     gain = np.exp(np.arange(h.shape[-1]) * abs(float(x_m)))
@@ -125,7 +149,18 @@ def scale_to_compressor_face(harmonics: np.ndarray, x_m: float, *, axis: int = -
 
 
 def unwrapped_phase(harmonic: np.ndarray) -> np.ndarray:
-    """Unwrapped phase (rad) of a complex harmonic time series, shape (n_samples,)."""
+    """Unwrapped phase (rad) of a complex harmonic time series, shape (n_samples,).
+
+    Parameters
+    ----------
+    harmonic : complex array, shape (n_samples,)
+        ``c_n + i s_n`` of one harmonic over time.
+
+    Returns
+    -------
+    array, shape (n_samples,)
+        Phase, rad, without 2 pi jumps (increasing for a co-rotating wave).
+    """
     return np.unwrap(np.angle(np.asarray(harmonic)))
 
 
@@ -170,6 +205,8 @@ def perturbation_std_by_sign(dphi: np.ndarray, *, axis: int = 0) -> tuple[np.nda
     ----------
     dphi : array, shape (n_samples, n_sensors) for ``axis=0``
         Perturbations about each sensor's mean.
+    axis : int
+        Time axis of ``dphi``.
 
     Returns
     -------
@@ -224,6 +261,8 @@ def stall_onset_index(values: np.ndarray, limit: float, *, axis: int = 0) -> int
     values : array, shape (n_samples, n_sensors) for ``axis=0``
     limit : float
         The "arbitrary large limit" of §4.2.1 (same units as ``values``).
+    axis : int
+        Time axis of ``values``.
 
     Returns
     -------
