@@ -68,7 +68,19 @@ def data_quality_table(sheet, interim: dict, processed: dict):
 
 
 def data_quality_markdown(df) -> str:
-    """Markdown summary: counts per status, then every run that is not ``ok`` (unusable first)."""
+    """Markdown summary: counts per status, then every run that is not ``ok`` (unusable first).
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        The data-quality table (columns :data:`COLUMNS`: ``run_id``, ``kind``, ``status`` = ok / flagged /
+        UNUSABLE, ``dead_wires`` numbered from 1, ``unusable``, ``flags``).
+
+    Returns
+    -------
+    str
+        Markdown: a heading with the counts and a table of the runs that are not ok (newline-terminated).
+    """
     n = df["status"].value_counts().to_dict()
     lines = [
         f"# Data quality: {len(df)} runs — {n.get('ok', 0)} ok, {n.get('flagged', 0)} flagged, "

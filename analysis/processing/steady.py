@@ -57,7 +57,18 @@ def profiles_from_scans(scans: list[dict], rig: dict, wheel_speed: float, base_s
     ----------
     scans : list of dict (interim scans: table with channel, pressure_Pa; screen and ambient conditions)
     rig : dict from :func:`analysis.processing.stages.rig_settings`
+        Reads ``upstream_tap_angles_deg``, ``pitot_angles_deg``, ``downstream_tap_angles_deg`` (deg).
     wheel_speed : float, m/s
+    base_screen_deg : float
+        Screen angle, deg, at which the profiles are reported (each scan is rotated back by its screen angle
+        minus this).
+
+    Returns
+    -------
+    Profiles
+        Static pressures upstream and downstream, Pitot total and static pressures (over ``rho u_w^2``) and the
+        flow coefficient from them, each with its angles (deg, sorted), the far-upstream static pressure and the
+        screen totals.
     """
     if not scans:
         raise ProcessingError("no Scanivalve scans to build steady profiles from")
@@ -103,6 +114,9 @@ def tangential_velocity(theta_deg: np.ndarray, flow_xm: np.ndarray, flow_far: np
     Parameters
     ----------
     theta_deg, flow_xm, flow_far : arrays, shape (n,), profiles on the same angles
+        Angles in deg; flow coefficients at x_m and far upstream (dimensionless).
+    n_max : int
+        Highest harmonic fitted (lowered to what the distinct angles resolve).
 
     Returns
     -------
@@ -127,6 +141,21 @@ def speed_line_point(scan: dict, wheel_speed: float, discharge_constant: float =
     ``phi = C_o sqrt(2 dp_orifice / (rho u_w^2))``; total-to-static pressure rise ``psi = mean(p_s4) - mean(p_t)``
     with the area average of the 8 upstream Pitot totals (the averaging choice is an open question of the
     thesis; see docs/ARCHITECTURE.md).
+
+    Parameters
+    ----------
+    scan : dict
+        An interim Scanivalve scan: ``table`` (``channel``, ``pressure_Pa``; an ``orifice_dp`` channel, the
+        ``downstream_static_*`` and ``pitot_total_*`` channels) and the ambient conditions.
+    wheel_speed : float
+        u_w, m/s.
+    discharge_constant : float
+        Orifice discharge constant C_o (dimensionless).
+
+    Returns
+    -------
+    dict
+        ``mean_flow`` (phi) and ``psi`` (total-to-static pressure rise over ``rho u_w^2``).
     """
     q = _q(scan, wheel_speed)
     t = scan["table"]
@@ -152,6 +181,21 @@ def stall_flow_from_run(
     The annulus-mean flow coefficient is averaged over windows of ``hold_revs`` rotor revolutions; the last
     full window ending ``guard_revs`` before the stall onset is the lowest flow at which the compressor was
     held stable (the throttle closes monotonically).
+
+    Parameters
+    ----------
+    phi_mean : array, shape (n_samples,)
+        Annulus-mean flow coefficient.
+    fs : float
+        Sample rate, Hz.
+    f_rotor : float
+        Rotor frequency, Hz.
+    stall_index : int or None
+        Sample of the stall onset (None: the run did not stall).
+    hold_revs : float
+        Averaging window, rotor revolutions.
+    guard_revs : float
+        Revolutions left out before the onset.
 
     Returns
     -------
