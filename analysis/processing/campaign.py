@@ -21,7 +21,18 @@ __all__ = ["opset_name", "opsets", "runs_of_kind", "flow_tag", "rig_variant", "p
 
 
 def flow_tag(row) -> str:
-    """Operating-point tag of a run: the flow label (``stall+17%`` -> ``stall+17pct``) or ``phi0.500``."""
+    """Operating-point tag of a run: the flow label (``stall+17%`` -> ``stall+17pct``) or ``phi0.500``.
+
+    Parameters
+    ----------
+    row : mapping
+        A run-sheet row (dict or pandas Series): ``flow_label`` (optional), ``mean_flow``.
+
+    Returns
+    -------
+    str
+        File-name-safe tag.
+    """
     label = str(row.get("flow_label", "") or "")
     if label and label.lower() != "nan":
         return re.sub(r"[^A-Za-z0-9_.+\-]", "", label.replace("%", "pct"))
@@ -29,12 +40,32 @@ def flow_tag(row) -> str:
 
 
 def rig_variant(row) -> str:
-    """The rig variant a run was simulated on (``nominal`` = the design compressor; older sheets lack the column)."""
+    """The rig variant a run was simulated on (``nominal`` = the design compressor; older sheets lack the column).
+
+    Parameters
+    ----------
+    row : mapping
+        A run-sheet row (dict or pandas Series): ``rig_variant`` (optional).
+
+    Returns
+    -------
+    str
+    """
     return str(row.get("rig_variant", NOMINAL) or NOMINAL)
 
 
 def opset_name(row) -> str:
-    """File-name-safe name of a run's operating-point set: ``<distortion>_<flow tag>_<controller>[_<rig variant>]``."""
+    """File-name-safe name of a run's operating-point set: ``<distortion>_<flow tag>_<controller>[_<rig variant>]``.
+
+    Parameters
+    ----------
+    row : mapping
+        A run-sheet row (dict or pandas Series): ``distortion``, ``controller`` (optional), those of :func:`flow_tag` and :func:`rig_variant`.
+
+    Returns
+    -------
+    str
+    """
     ctrl = str(row.get("controller", "none") or "none")
     name = f"{row['distortion']}_{flow_tag(row)}_{ctrl}"
     variant = rig_variant(row)
@@ -42,12 +73,36 @@ def opset_name(row) -> str:
 
 
 def runs_of_kind(sheet: pd.DataFrame, *kinds: str) -> pd.DataFrame:
-    """Rows of the given kinds (``calibration``, ``steady``, ``noise``, ``forced``, ``stall``)."""
+    """Rows of the given kinds (``calibration``, ``steady``, ``noise``, ``forced``, ``stall``).
+
+    Parameters
+    ----------
+    sheet : pandas.DataFrame
+        The run sheet.
+    *kinds : str
+        Run kinds wanted.
+
+    Returns
+    -------
+    pandas.DataFrame
+        The rows whose ``kind`` is one of ``kinds``, in run-sheet order.
+    """
     return sheet[sheet["kind"].isin(kinds)]
 
 
 def opsets(sheet: pd.DataFrame) -> dict[str, list[str]]:
-    """{opset name: [run ids]} for the forced runs of a run sheet."""
+    """{opset name: [run ids]} for the forced runs of a run sheet.
+
+    Parameters
+    ----------
+    sheet : pandas.DataFrame
+        The run sheet.
+
+    Returns
+    -------
+    dict of str to list of str
+        :func:`opset_name` -> the run ids of its forced runs, in run-sheet order.
+    """
     forced = runs_of_kind(sheet, "forced")
     out: dict[str, list[str]] = {}
     for row in forced.to_dict("records"):
@@ -99,7 +154,27 @@ def plan_batches(sheet: pd.DataFrame, record_s: float = 600.0, max_runs: int = 6
 
 
 def opset_info(sheet: pd.DataFrame, name: str) -> dict:
-    """Distortion, mean flow, controller and run ids of one opset (for metadata and model overlays)."""
+    """Distortion, mean flow, controller and run ids of one opset (for metadata and model overlays).
+
+    Parameters
+    ----------
+    sheet : pandas.DataFrame
+        The run sheet.
+    name : str
+        An opset name (:func:`opset_name`).
+
+    Returns
+    -------
+    dict
+        ``opset``, ``distortion``, ``distortion_magnitude`` (inlet dynamic heads), ``distortion_extent_deg``,
+        ``screen_angle_deg`` (deg), ``mean_flow`` (mean phi of its runs), ``flow_label``, ``controller``,
+        ``rig_variant``, ``run_ids``.
+
+    Raises
+    ------
+    ValueError
+        No forced run forms that opset.
+    """
     forced = runs_of_kind(sheet, "forced")
     rows = forced[[opset_name(r) == name for _, r in forced.iterrows()]]
     if rows.empty:
@@ -149,6 +224,19 @@ def figure_selection(sheet: pd.DataFrame, main_distortion: str = "d19") -> dict:
       open-loop opsets (decreasing flow); ``tf_uniform``: the uniform-flow opset at the lowest flow; Fig 5.6:
       ``tf_fig_5_6`` / ``tf_fig_5_6_variants`` (:func:`_fig_5_6_sets`).
     * Figs 4.12-4.14, 4.10: the first stall run with the main distortion.
+
+    Parameters
+    ----------
+    sheet : pandas.DataFrame
+        The run sheet.
+    main_distortion : str
+        Config ``processing.main_distortion``: the distortion of the thesis figures.
+
+    Returns
+    -------
+    dict
+        Figure key (``psd_distorted``, ``tf_main``, ``tf_operating_points``, ``stall_main``, ``steady_runs``, ...)
+        -> a run id, an opset name, a list of them, or None where the campaign lacks the runs.
     """
     noise = sheet[sheet["kind"] == "noise"]
     ol = noise[noise["controller"] == "none"]
