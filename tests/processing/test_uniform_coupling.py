@@ -20,6 +20,7 @@ from analysis.model import Compressor, Distortion, linearize, solve_steady_state
 from analysis.processing import stages
 from analysis.processing.campaign import opsets
 from analysis.processing.transfer import coupling_summary
+from analysis.config import validate_config
 from analysis.rig.campaign import load_config, plan_campaign, simulate_campaign
 from analysis.rigdata.description import RigConfig
 
@@ -60,6 +61,7 @@ def coupling(tmp_path_factory):
     sim["preroll_s"] = 1.0
     sim["forced_second_order"] = ["on"]
     sim["programmes"] = {"on": _programme(FLOWS, [1.0, 2.0]), "off": _programme(FLOWS[:1], [2.0])}
+    validate_config(cfg)  # the schemas' defaults for the hand-written programmes (controller, rig variant, ...)
     comp = Compressor.from_yaml(REPO / cfg["model"]["compressor"])
     rig = RigConfig.from_yaml(REPO / sim["rig"])
     root = tmp_path_factory.mktemp("coupling")
