@@ -80,7 +80,22 @@ class Spectrum:
 
 
 def segment_count(n_samples: int, nperseg: int, noverlap: int | None = None) -> int:
-    """Number of Welch segments of ``nperseg`` samples (overlap ``noverlap``, default half) in ``n_samples``."""
+    """Number of Welch segments of ``nperseg`` samples (overlap ``noverlap``, default half) in ``n_samples``.
+
+    Parameters
+    ----------
+    n_samples : int
+        Length of the record.
+    nperseg : int
+        Samples per segment.
+    noverlap : int, optional
+        Samples shared by consecutive segments (default ``nperseg // 2``).
+
+    Returns
+    -------
+    int
+        Segments that fit (not positive if the record is shorter than one segment).
+    """
     step = nperseg - (nperseg // 2 if noverlap is None else noverlap)
     return 1 + (int(n_samples) - nperseg) // step
 
@@ -111,6 +126,21 @@ class SegmentSpectra:
         """``S_xy = mean_k conj(X_k) Y_k / norm`` elementwise over the signals, shape (..., n_freq), per Hz.
 
         ``other`` must come from the same segmentation (same signal length, ``nperseg``, overlap); None: ``S_xx``.
+
+        Parameters
+        ----------
+        other : SegmentSpectra or None
+            The ``y`` signals (leading axes broadcast against this one's); None: the auto-spectra.
+
+        Returns
+        -------
+        ndarray, shape (..., n_freq)
+            Cross-spectral density, (unit of x)(unit of y) per Hz; real for ``S_xx``.
+
+        Raises
+        ------
+        ProcessingError
+            The two were segmented differently.
         """
         if other is None:
             return (np.abs(self.X) ** 2).mean(axis=-2) / self.norm
@@ -255,7 +285,20 @@ def welch_two_sided(
 
 
 def value_at(spectrum: Spectrum, f: float | np.ndarray) -> np.ndarray:
-    """Linear interpolation of the density at frequency ``f`` (same unit as ``spectrum.frequency``)."""
+    """Linear interpolation of the density at frequency ``f`` (same unit as ``spectrum.frequency``).
+
+    Parameters
+    ----------
+    spectrum : Spectrum
+        PSD of shape (..., n_freq).
+    f : float or array, shape (n_f,)
+        Frequencies (Hz or rotor frequencies, as the spectrum).
+
+    Returns
+    -------
+    ndarray, shape (..., n_f)
+        Density at ``f`` (clamped to the end values outside the grid).
+    """
     f = np.atleast_1d(np.asarray(f, float))
     p = np.asarray(spectrum.psd)
     flat = p.reshape(-1, p.shape[-1])
@@ -268,6 +311,17 @@ def noise_floor(spectrum: Spectrum, width: float = 0.25) -> np.ndarray:
 
     Narrow peaks (the modes, the 1 omega_r disturbance) are removed by the median; the result follows
     broadband noise. Shape as ``spectrum.psd``.
+
+    Parameters
+    ----------
+    spectrum : Spectrum
+    width : float
+        Median window, in the spectrum's frequency unit (at least 3 bins, an odd number).
+
+    Returns
+    -------
+    ndarray, shape of ``spectrum.psd``
+        The floor, in the density's unit.
     """
     nbin = max(3, int(round(width / spectrum.df)) | 1)
     size = [1] * (spectrum.psd.ndim - 1) + [nbin]
@@ -292,6 +346,14 @@ def snr(
     ----------
     spectrum : Spectrum
         Two-sided, frequency in rotor frequencies.
+    band : (float, float)
+        Integration band, rotor frequencies.
+    exclude : tuple of float
+        Rotor-harmonic disturbance frequencies left out, rotor frequencies.
+    exclude_width : float
+        Half-width left out around each, rotor frequencies.
+    floor_width : float
+        Width of the running median of :func:`noise_floor`, rotor frequencies.
 
     Returns
     -------
@@ -327,7 +389,20 @@ def model_psd(transfer: np.ndarray, noise_intensity: float = 1.0) -> np.ndarray:
 
 
 def psd_difference_db(a: np.ndarray, b: np.ndarray, tiny: float = 1e-300) -> np.ndarray:
-    """``10 log10(a) - 10 log10(b)``, the Delta|PSD| of Eq. 5.9 in dB (a = HF, b = DF)."""
+    """``10 log10(a) - 10 log10(b)``, the Delta|PSD| of Eq. 5.9 in dB (a = HF, b = DF).
+
+    Parameters
+    ----------
+    a, b : array
+        PSDs (same unit, broadcastable shapes).
+    tiny : float
+        Floor of both before the logarithm (no -inf for empty bins).
+
+    Returns
+    -------
+    ndarray
+        Difference, dB.
+    """
     return 10 * np.log10(np.maximum(a, tiny)) - 10 * np.log10(np.maximum(b, tiny))
 
 
