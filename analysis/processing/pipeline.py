@@ -73,7 +73,22 @@ class ProcessedRun:
 
 
 def unusable_run(data: RunData, reason: str, flags: list | None = None) -> ProcessedRun:
-    """Placeholder for a run whose harmonics would be wrong (kept so that reports can say why)."""
+    """Placeholder for a run whose harmonics would be wrong (kept so that reports can say why).
+
+    Parameters
+    ----------
+    data : RunData
+        The ingested run (id, run-sheet row, sample rate, sensor angles, axial station).
+    reason : str
+        Why the run is unusable (appended to the flags and stored as ``unusable``).
+    flags : list of str, optional
+        Flags so far (default the run's ingest flags).
+
+    Returns
+    -------
+    ProcessedRun
+        With empty time series (zero samples), NaN rotor frequency and mean flows, no valid wire.
+    """
     e = np.zeros((0,))
     return ProcessedRun(
         data.run_id,
@@ -99,14 +114,35 @@ def unusable_run(data: RunData, reason: str, flags: list | None = None) -> Proce
 
 
 def save_calibration(fits: list[cal.KingFit], path, extra: dict | None = None) -> None:
-    """Write the calibration (one King's-law fit per wire) as JSON, atomically."""
+    """Write the calibration (one King's-law fit per wire) as JSON, atomically.
+
+    Parameters
+    ----------
+    fits : list of KingFit
+        One per wire, in wire order (``fits`` of the JSON).
+    path : str or Path
+        The JSON file.
+    extra : dict, optional
+        Further top-level keys (e.g. the calibration runs).
+    """
     from analysis.report.io import write_json
 
     write_json({"fits": [f.to_dict() for f in fits], **(extra or {})}, path)
 
 
 def load_calibration(path) -> list[cal.KingFit]:
-    """Read the calibration JSON written by :func:`save_calibration`."""
+    """Read the calibration JSON written by :func:`save_calibration`.
+
+    Parameters
+    ----------
+    path : str or Path
+        The calibration JSON.
+
+    Returns
+    -------
+    list of KingFit
+        One per wire; errors written as null (infinite) read back as inf.
+    """
     data = json.loads(Path(path).read_text())
     return [
         cal.KingFit(**{k: (np.inf if v is None and k.endswith("error") else v) for k, v in f.items()})
@@ -137,6 +173,9 @@ def process_run(
         Highest harmonic (the thesis uses 0..3).
     record : int
         Which hot-wire record (runs normally have one).
+    max_out_of_range : float
+        Fraction of a wire's samples outside its calibrated velocity range above which it is excluded
+        (:func:`analysis.processing.calibration.apply_calibration`).
     vane_sector_deg : float, optional
         Width of the sector each AGV turns (30 deg for 12 vanes). If given, the AGV harmonics are those of
         the piecewise-constant deflection: the point harmonics times ``sin(n h)/(n h)`` with ``h`` half the
@@ -146,6 +185,12 @@ def process_run(
     ------
     ProcessingError
         Fewer than ``2 n_max + 1`` usable wires (the harmonics would be wrong).
+
+    Returns
+    -------
+    ProcessedRun
+        Time (s), flow coefficient per wire (n_samples, 16), complex harmonics 0..n_max at x_m and scaled to the
+        compressor face, AGV harmonics (rad) of a forced run, rotor frequency (Hz), flags.
     """
     if not data.records:
         raise ProcessingError(f"{data.run_id}: no hot-wire record to process")
@@ -289,7 +334,19 @@ def _calibration_variance(voltage: np.ndarray, fits: list, valid: np.ndarray, n_
 
 
 def write_processed(p: ProcessedRun, path) -> Path:
-    """Write a processed run (HDF5, atomic)."""
+    """Write a processed run (HDF5, atomic).
+
+    Parameters
+    ----------
+    p : ProcessedRun
+    path : str or Path
+        The HDF5 file (format :data:`PROCESSED_FORMAT`).
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
     import h5py
 
     from analysis.report.io import atomic_path
@@ -328,7 +385,22 @@ def write_processed(p: ProcessedRun, path) -> Path:
 
 
 def read_processed(path) -> ProcessedRun:
-    """Read a processed run written by :func:`write_processed`."""
+    """Read a processed run written by :func:`write_processed`.
+
+    Parameters
+    ----------
+    path : str or Path
+        The HDF5 file.
+
+    Returns
+    -------
+    ProcessedRun
+
+    Raises
+    ------
+    ProcessingError
+        Not a processed-run file (format attribute).
+    """
     import h5py
 
     with h5py.File(path, "r") as f:
@@ -369,6 +441,9 @@ def run_spectra(p: ProcessedRun, *, nperseg: int = 1024, window: tuple[float, fl
 
     Parameters
     ----------
+    p : ProcessedRun
+    nperseg : int
+        Welch segment length, samples (at most the record).
     window : (t_start, t_end) s from the record start, optional
         Restrict to a time window (e.g. before stall).
 
@@ -399,7 +474,26 @@ def _longest_finite_stretch(mask: np.ndarray) -> tuple[int, int]:
 
 
 def refine_frequency(x: np.ndarray, fs: float, f_guess: float, *, rel_span: float = 3e-3, n_grid: int = 121) -> float:
-    """Frequency (Hz, signed) near ``f_guess`` maximizing |correlation| of complex ``x`` (n_samples,)."""
+    """Frequency (Hz, signed) near ``f_guess`` maximizing |correlation| of complex ``x`` (n_samples,).
+
+    Parameters
+    ----------
+    x : complex array, shape (n_samples,)
+        Signal (mean removed before correlating).
+    fs : float
+        Sample rate, Hz.
+    f_guess : float
+        Starting frequency, Hz, signed (positive: ``x ~ e^{+i 2 pi f t}``).
+    rel_span : float
+        Half-width of the search grid relative to ``f_guess``.
+    n_grid : int
+        Grid points.
+
+    Returns
+    -------
+    float
+        The grid frequency of the largest ``|sum x e^{-i 2 pi f t}|``, Hz.
+    """
     t = np.arange(x.size) / fs
     grid = f_guess * (1 + np.linspace(-rel_span, rel_span, n_grid))
     # chunked to bound memory: (n_grid, n_samples) complex
