@@ -92,7 +92,23 @@ class RunData:
 
 
 def rotor_frequency(pickup_hz: np.ndarray) -> float:
-    """Median rotor speed, rev/s, from the per-sample pick-up estimate (robust to spikes)."""
+    """Median rotor speed, rev/s, from the per-sample pick-up estimate (robust to spikes).
+
+    Parameters
+    ----------
+    pickup_hz : array, shape (n_samples,)
+        Rotor frequency from the pick-up per sample, Hz; non-finite and non-positive values are ignored.
+
+    Returns
+    -------
+    float
+        Rotor frequency, Hz (rev/s).
+
+    Raises
+    ------
+    ProcessingError
+        No positive finite sample.
+    """
     v = np.asarray(pickup_hz, float)
     v = v[np.isfinite(v) & (v > 0)]
     if v.size == 0:
@@ -101,7 +117,20 @@ def rotor_frequency(pickup_hz: np.ndarray) -> float:
 
 
 def detect_bad_samples(counts: np.ndarray, adc_bits: int = 16) -> np.ndarray:
-    """Mask of bad hot-wire samples: at an ADC rail (0 or 2^bits - 1). Shape as ``counts`` (n, 16)."""
+    """Mask of bad hot-wire samples: at an ADC rail (0 or 2^bits - 1). Shape as ``counts`` (n, 16).
+
+    Parameters
+    ----------
+    counts : int array, shape (n_samples, 16)
+        ADC counts.
+    adc_bits : int
+        Resolution of the converter, bits.
+
+    Returns
+    -------
+    bool array, shape (n_samples, 16)
+        True at a rail.
+    """
     c = np.asarray(counts)
     return (c <= 0) | (c >= 2**adc_bits - 1)
 
@@ -110,6 +139,22 @@ def resample_to(t_src: np.ndarray, x_src: np.ndarray, t_dst: np.ndarray, block: 
     """Block-average ``x_src`` (n_src, n_ch) by ``block`` samples, then interpolate onto ``t_dst``.
 
     Samples of ``t_dst`` outside the source record are NaN.
+
+    Parameters
+    ----------
+    t_src : array, shape (n_src,)
+        Source times, s.
+    x_src : array, shape (n_src, n_ch)
+        Source samples (e.g. AGV deflections of the 12 vanes, deg).
+    t_dst : array, shape (n_dst,)
+        Target times on the same clock, s.
+    block : int
+        Samples averaged per block before interpolating (1: none).
+
+    Returns
+    -------
+    array, shape (n_dst, n_ch)
+        Linear interpolation of the block means at ``t_dst``.
     """
     x = np.asarray(x_src, float)
     t = np.asarray(t_src, float)
@@ -387,6 +432,18 @@ class ClockAlignment:
         return (self.rate - 1.0) * 1e6
 
     def to_daq(self, t_ctrl: np.ndarray) -> np.ndarray:
+        """Controller-clock times mapped to the DAQ clock: ``(t_ctrl - offset) / rate``.
+
+        Parameters
+        ----------
+        t_ctrl : array
+            AGV-controller times, s.
+
+        Returns
+        -------
+        array, shape of ``t_ctrl``
+            DAQ times, s.
+        """
         return (np.asarray(t_ctrl, float) - self.offset) / self.rate
 
 
@@ -465,6 +522,8 @@ def align_agv_clock(
     agv_trigger, daq_trigger : float, s — the shared trigger pulse on each clock
     daq_t0 : float — DAQ time of the first hot-wire sample (the tick grid is ``daq_t0 + k / daq_rate``)
     daq_rate, ctrl_rate : float, Hz
+    min_steps : int
+        Command steps needed to fit the rate from the steps; fewer: the trigger offset alone.
 
     Returns
     -------
@@ -513,7 +572,20 @@ def _natural(name: str):
 
 
 def write_interim(data: RunData, path: str | Path) -> Path:
-    """Write the interim per-run HDF5 (physical units) atomically via :func:`analysis.report.io.atomic_path`."""
+    """Write the interim per-run HDF5 (physical units) atomically via :func:`analysis.report.io.atomic_path`.
+
+    Parameters
+    ----------
+    data : RunData
+        From :func:`ingest_run`.
+    path : str or Path
+        The interim file (format :data:`INTERIM_FORMAT`).
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
     import h5py
 
     from analysis.report.io import atomic_path
@@ -581,7 +653,22 @@ def write_interim(data: RunData, path: str | Path) -> Path:
 
 
 def read_interim(path: str | Path) -> RunData:
-    """Read an interim file written by :func:`write_interim`."""
+    """Read an interim file written by :func:`write_interim`.
+
+    Parameters
+    ----------
+    path : str or Path
+        The interim HDF5.
+
+    Returns
+    -------
+    RunData
+
+    Raises
+    ------
+    ProcessingError
+        Not an interim run file (format attribute).
+    """
     import h5py
     import pandas as pd
 
