@@ -101,6 +101,8 @@ def whole_period_window(
         Settling time skipped at the start (the thesis excites 5 s before collecting).
     integration_s : float, optional
         Requested integration time (the thesis uses 10 s); default: all that is available.
+    start_index : int
+        First sample of the excitation segment in the record.
     mode : {"trim", "strict"}
         ``"trim"`` drops the incomplete last period (reported in ``note``); ``"strict"`` raises if the
         integration time does not hold a whole number of periods within ``rtol`` of a period.
@@ -194,8 +196,14 @@ def correlate(x: np.ndarray, fs: float, f0: float, window: CorrelationWindow, *,
     Parameters
     ----------
     x : array, time along ``axis``
+    fs : float
+        Sample rate, Hz.
     f0 : float
         Signed frequency, Hz.
+    window : CorrelationWindow
+        Samples ``[start, stop)`` correlated (:func:`whole_period_window`).
+    axis : int
+        Time axis of ``x``.
 
     Returns
     -------
@@ -287,6 +295,8 @@ def correlate_run(
 
     Parameters
     ----------
+    run_id : str
+        Run named in the warnings and stored in the result.
     u : complex array, shape (n_in, n_samples)
         Input complex harmonics (AGV deflection harmonics 0..3, radians or degrees — consistent units).
     y : complex array, shape (n_out, n_samples)
@@ -295,12 +305,20 @@ def correlate_run(
         Sample rate of ``u`` and ``y`` (common clock), Hz.
     f0_hz : float
         Excitation frequency, Hz (positive).
+    f_rotor_hz : float
+        Measured rotor frequency, Hz (the result's ``frequency`` is ``f0_hz / f_rotor_hz``).
+    settle_s, integration_s, mode
+        The correlation window (:func:`whole_period_window`): settling time (s), integration time (s, None: all
+        available), ``"trim"`` or ``"strict"``.
     reference : array, shape (n_samples,), optional
         Logged reference signal r (closed loop); correlated for the record.
     reference_all : complex array, shape (n_in, n_samples), optional
         All complex harmonics of the logged reference (closed loop): stored as augmented correlations
         ``r_aug_plus/minus`` for the MIMO estimate (:func:`closed_loop_mimo`), together with the residual
         cross-spectral matrices ``csd_plus/minus`` of ``[y, z_aug]`` at ``+-f0``.
+    noise_nperseg : int, optional
+        Welch segment length of the residual's noise PSD, samples (default: about an eighth of the window, a
+        power of 2, at least 64).
 
     Returns
     -------
@@ -385,6 +403,20 @@ def augmented_channel_name(j: int, sign: int, n_in: int = 4) -> str:
 
     Channel 0 is AGV harmonic 0; channel ``q`` (1..n_in-1) is harmonic q at the signed frequency, a co-rotating
     wave for a positive frequency (Eq. 3.75); channel ``n_in - 1 + q`` is its conjugate, the opposite wave.
+
+    Parameters
+    ----------
+    j : int
+        Channel, 0..2 n_in - 2.
+    sign : int
+        Sign of the frequency (+1 or -1).
+    n_in : int
+        Input harmonics 0..n_in-1.
+
+    Returns
+    -------
+    str
+        E.g. ``"AGV harmonic 2 counter-rotating"``.
     """
     if j == 0:
         return "AGV harmonic 0"
@@ -492,6 +524,21 @@ def assemble_frequency_response(
     are dropped and the point is flagged. Standard deviations propagate each run's Eq. C.13 noise
     ``PSD_n / T`` through the pseudo-inverse.
 
+    Parameters
+    ----------
+    runs : list of RunCorrelation
+        The forced runs of one operating point (:func:`correlate_run`).
+    n_in : int
+        Input harmonics 0..n_in-1 (AGV deflection harmonics).
+    freq_rtol : float
+        Relative tolerance of ``|f0|`` (rotor frequencies) within which runs form one frequency group.
+    min_ratio : float
+        Channels below this fraction of the group's strongest input are treated as not excited.
+    max_cond : float
+        Largest condition number of the excitation matrix before the weakest channel is dropped.
+    metadata : dict, optional
+        FRD metadata; ``run_ids``, ``std_definition``, ``frequency_unit``, ``harmonics`` are added if absent.
+
     Returns
     -------
     analysis.rigdata.frd.FRD
@@ -564,7 +611,23 @@ def frf_indirect(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Indirect (closed-loop) estimate ``G = G2 / G1 = S_ry / S_ru`` with the external reference r (Eq. C.26).
 
-    Parameters and returns as :func:`frf_direct` (``r``: the logged reference, shape (n_samples,)).
+    Parameters
+    ----------
+    r : array, shape (n_samples,)
+        The logged reference (closed loop).
+    u, y : array, shape (n_samples,)
+        Input and output records (complex harmonics).
+    fs : float
+        Sample rate, Hz.
+    nperseg : int
+        Welch segment length (half overlap).
+
+    Returns
+    -------
+    frequency : ndarray, shape (nperseg,)
+        Hz, increasing.
+    G : ndarray, shape (nperseg,), complex
+        ``S_ry / S_ru``.
     """
     R, U, Y = _spectra(r, fs, nperseg), _spectra(u, fs, nperseg), _spectra(y, fs, nperseg)
     return R.frequency, R.cross(Y) / R.cross(U)
@@ -680,6 +743,20 @@ def closed_loop_mimo(runs: list[RunCorrelation], sign: int, *, max_cond: float =
     Direct estimate (biased under feedback, App. C.2): ``H1 = S_yz S_zz^-1`` with the residual cross-spectra
     averaged over the runs, std ``sqrt(S_ee,pp [S_zz^-1]_qq / n_seg)``.
 
+    Parameters
+    ----------
+    runs : list of RunCorrelation
+        A reference set: runs sharing ``|f0|``, each with ``r_aug_plus/minus`` and ``csd_plus/minus``.
+    sign : int
+        Sign of the frequency (+1 co-rotating, -1 counter-rotating).
+    max_cond : float
+        Largest condition number of ``G1`` accepted.
+
+    Returns
+    -------
+    ClosedLoopMimo
+        Indirect and direct estimates with their standard deviations at ``sign * |f0|``.
+
     Raises
     ------
     ValueError
@@ -739,6 +816,17 @@ def plant_frequency_mask(frequency, metadata: dict) -> np.ndarray:
     frequencies of complete reference sets (the indirect MIMO estimate G = G2 G1^-1 of Eqs. C.14-C.27,
     ``metadata['reference_sets']``); single-reference points of a closed-loop set contain the loop's other
     inputs (flagged not separable) and are excluded.
+
+    Parameters
+    ----------
+    frequency : array, shape (n_freq,)
+        The FRD's signed frequencies, rotor frequencies.
+    metadata : dict
+        The FRD's metadata (``controller``, ``reference_sets``).
+
+    Returns
+    -------
+    bool ndarray, shape (n_freq,)
     """
     frequency = np.asarray(frequency, float)
     if str(metadata.get("controller", "none") or "none") == "none":
@@ -763,6 +851,24 @@ def assemble_closed_loop(
 
     The FRD gains ``direct`` / ``direct_std`` (the biased direct H1 estimate, NaN where not computed) and
     ``metadata['reference_sets']``: per signed frequency the runs, ``cond(G1)`` and the estimator.
+
+    Parameters
+    ----------
+    runs : list of RunCorrelation
+        The closed-loop forced runs of one operating point, with their logged references.
+    n_in : int
+        Input harmonics 0..n_in-1.
+    freq_rtol : float
+        Relative tolerance of ``|f0|`` grouping runs into reference sets.
+    metadata : dict, optional
+        FRD metadata (completed as by :func:`assemble_frequency_response`).
+    max_cond : float
+        Largest condition number of ``G1`` for the MIMO estimate (:func:`closed_loop_mimo`).
+
+    Returns
+    -------
+    analysis.rigdata.frd.FRD
+        ``response`` / ``std`` / ``conjugate``, ``direct`` / ``direct_std``, flags.
     """
     groups = _frequency_groups(runs, freq_rtol)
     n_aug = 2 * n_in - 1
