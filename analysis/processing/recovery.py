@@ -46,6 +46,27 @@ def effective_truth_tf(
     """Truth g_pq (p = 0..n_out-1) for a travelling vane wave of harmonic q at one signed frequency.
 
     ``signed_omega`` in rotor frequencies (negative = counter-rotating).
+
+    Parameters
+    ----------
+    tr : dict
+        The run's truth tree (:func:`analysis.rigdata.truth.read_truth`): ``model`` (``A``, ``Bz``, ``C``, ``Dz`` of
+        the simulated plant) and ``instruments.vane_coefficient_matrix`` (12 vanes -> input coefficients).
+    signed_omega : float
+        Frequency, rotor frequencies (sign = direction of the wave, Eq. 3.75).
+    q : int
+        Input harmonic of the vane wave.
+    direction : str
+        ``"co"`` or ``"counter"`` (not used: the sign of ``signed_omega`` carries it).
+    vane_angles_deg : array, shape (12,)
+        Vane angles, deg.
+    n_out : int
+        Output harmonics 0..n_out-1.
+
+    Returns
+    -------
+    complex ndarray, shape (n_out,)
+        ``g_pq`` for p = 0..n_out-1: output harmonic p over the input harmonic q of the vane pattern.
     """
     from analysis import fourier
 
@@ -69,6 +90,23 @@ def effective_truth_mimo(tr: dict, signed_omega: float, vane_angles_deg, n_out: 
     As :func:`effective_truth_tf`, driven by the 12-vane pattern of every input channel: harmonic 0, each
     harmonic's wave with ``u_q ~ e^{i w t}`` (the ``g_pq`` column) and the opposite wave (``u_q ~ e^{-i w t}``,
     whose conjugate ``conj u_q`` is at ``+w``: the ``g_pq*`` column, Eq. C.5).
+
+    Parameters
+    ----------
+    tr : dict
+        The run's truth tree (:func:`analysis.rigdata.truth.read_truth`): ``model`` (``A``, ``Bz``, ``C``, ``Dz`` of
+        the simulated plant) and ``instruments.vane_coefficient_matrix`` (12 vanes -> input coefficients).
+    signed_omega : float
+        Frequency, rotor frequencies.
+    vane_angles_deg : array, shape (12,)
+        Vane angles, deg.
+    n_out : int
+        Harmonics 0..n_out-1 of inputs and outputs.
+
+    Returns
+    -------
+    complex ndarray, shape (n_out, 2 n_out - 1)
+        ``G_aug(i w)``, outputs by augmented inputs.
     """
     from analysis import fourier
 
@@ -103,6 +141,25 @@ def closed_loop_mimo_recovery(
     For every reference set (FRD metadata ``reference_sets``, one entry per signed frequency) and every entry
     of the augmented matrix with |truth| above ``threshold_db``: relative error and |error| / reported STD of
     both estimates; ``g_11`` separately.
+
+    Parameters
+    ----------
+    frd_paths : list of path
+        FRD files (NPZ) of closed-loop operating points.
+    truth_dir : path
+        The simulated campaign's truth folder (``<run>/truth.h5``).
+    interim_dir : path
+        Interim files (``<run>.h5``: the vane angles).
+    threshold_db : float
+        Entries with |truth| below this (dB) are left out.
+    k_std : float
+        Reported-STD multiple counted as "within".
+
+    Returns
+    -------
+    list of dict
+        One per reference set: opset, frequency (rotor frequencies), run ids, ``cond_G1``, fractions within
+        ``k_std``, median relative errors of both estimates, ``g11`` and every strong ``entries``.
     """
     from analysis.processing.ingest import read_interim
     from analysis.rigdata.frd import read_frd
@@ -180,6 +237,23 @@ def kings_recovery(calibration_json, truth_dir, run_id: str, n_points: int = 200
     Both laws are evaluated at the reference temperature (the fitted law acts on temperature-normalised
     voltages): for true velocities on a grid spanning ``[u_min, u_max]`` the true voltage is inverted with
     the fit. ``wire`` in the result is the wire's index (0..15); the page shows it numbered from 1, as the flags.
+
+    Parameters
+    ----------
+    calibration_json : path
+        The calibration (:func:`analysis.processing.pipeline.save_calibration`).
+    truth_dir : path
+        The truth folder.
+    run_id : str
+        A run whose truth holds the true ``kings_law`` (A, B, n per wire).
+    n_points : int
+        Velocities on the grid.
+
+    Returns
+    -------
+    dict
+        ``wires``: per wire ``wire``, ``ok`` and either ``reason`` or ``rms_pct`` / ``max_pct`` (velocity error,
+        %) and ``n_fit`` / ``n_true``; ``rms_pct_max`` the worst RMS error, %.
     """
     from analysis.processing.calibration import kings_velocity
     from analysis.processing.pipeline import load_calibration
@@ -208,7 +282,28 @@ def kings_recovery(calibration_json, truth_dir, run_id: str, n_points: int = 200
 
 
 def tf_recovery(frd_paths, truth_dir, interim_dir, *, threshold_db: float = -40.0, k_std: float = 2.5) -> dict:
-    """Compare every measured point of every FRD with its truth (the run's own truth tree)."""
+    """Compare every measured point of every FRD with its truth (the run's own truth tree).
+
+    Parameters
+    ----------
+    frd_paths : list of path
+        FRD files (NPZ) with ``run_points`` metadata.
+    truth_dir : path
+        The truth folder.
+    interim_dir : path
+        Interim files (the vane angles).
+    threshold_db : float
+        Points with |truth| below this (dB) are not counted.
+    k_std : float
+        Reported-STD multiple counted as "within".
+
+    Returns
+    -------
+    dict
+        ``points`` (measured, std, truth, truth_db, z = |error| / std, separable, degraded per point),
+        ``n_strong``, ``n_within``, ``fraction_within`` (separable, not degraded points above the threshold),
+        ``threshold_db``, ``k_std``, ``n_flagged_not_separable``, ``n_flagged_within``.
+    """
     from analysis.processing.ingest import read_interim
     from analysis.rigdata.frd import read_frd
 
@@ -273,6 +368,26 @@ def closed_loop_direct_vs_indirect(
     * indirect: correlation with the reference at its frequency, ``G2 / G1`` (Eqs. C.21-C.26); with a single
       reference only harmonic 1 is solved, so loop-driven power in the other input channels stays in the
       estimate (reported as the measured unsolved-input fractions).
+
+    Parameters
+    ----------
+    processed_path : path
+        The processed closed-loop run (HDF5).
+    truth_dir : path
+        The truth folder.
+    interim_dir : path
+        Interim files (the vane angles).
+    nperseg : int
+        Welch segment length of the direct estimate, samples.
+    exclude : float
+        Half-width around the reference frequency left out of the direct estimate, rotor frequencies.
+
+    Returns
+    -------
+    dict or None
+        Frequencies (rotor frequencies), direct estimate and truth of g11, their median relative error and,
+        at the reference frequency, the indirect and direct estimates with the unsolved-input fractions;
+        None for an unusable run or one without a reference or AGV log.
     """
     from analysis.processing.ingest import read_interim
     from analysis.processing.pipeline import _longest_finite_stretch, correlate_forced_run, read_processed
@@ -334,7 +449,28 @@ def closed_loop_direct_vs_indirect(
 
 
 def write_recovery_report(inputs, truth_dir, interim_dir, out_html, out_json, proc: dict) -> dict:
-    """Ground-truth section of the campaign report (HTML + JSON)."""
+    """Ground-truth section of the campaign report (HTML + JSON).
+
+    Parameters
+    ----------
+    inputs : namespace
+        ``calibration`` (JSON), ``frds`` (FRD files), ``spectra`` (spectrum NPZ files), ``processed`` (HDF5).
+    truth_dir : path
+        The simulated campaign's truth folder.
+    interim_dir : path
+        Interim files.
+    out_html, out_json : path
+        The page and ``recovery.json``.
+    proc : dict
+        Config ``processing`` (validated): reads ``stall`` (``limit``, and the settings of
+        :func:`analysis.processing.stall.prestall_analysis`).
+
+    Returns
+    -------
+    dict
+        The results written to ``out_json``: ``kings_law``, ``first_mode``, ``transfer_functions``,
+        ``closed_loop``, ``closed_loop_mimo``, ``stall``.
+    """
     from analysis.processing.pipeline import read_processed
     from analysis.processing.spectra import first_mode_from_psd
     from analysis.processing.stages import load_spectrum
@@ -612,6 +748,18 @@ def render_recovery_page(res: dict, out_html) -> Path:
 
     Exactly-zero truths (a transfer-function entry that is zero to rounding, |g| below 1e-12 of the largest entry
     of the same run and input) are shown as ``0 (exact)`` instead of a dB value.
+
+    Parameters
+    ----------
+    res : dict
+        The results of :func:`write_recovery_report`; missing sections are shown as empty.
+    out_html : path
+        The page (one self-contained HTML file).
+
+    Returns
+    -------
+    Path
+        ``out_html``.
     """
     from analysis.report.render import fmt, fmt_db, render_page
 
