@@ -278,7 +278,23 @@ class ScanivalveScan:
     header: dict = field(default_factory=dict)
 
     def pressure(self, channel: str) -> float:
-        """Gauge pressure of one channel, Pa."""
+        """Gauge pressure of one channel, Pa.
+
+        Parameters
+        ----------
+        channel : str
+            Channel name of the port map (e.g. ``orifice_dp``, ``pitot_total_3``).
+
+        Returns
+        -------
+        float
+            Pa.
+
+        Raises
+        ------
+        RawFormatError
+            The scan has no row for that channel.
+        """
         rows = self.table.loc[self.table["channel"] == channel, "pressure_Pa"]
         if rows.empty:
             raise _fail(self.path, "column 'channel'", f"a row for channel {channel!r}", "none")
@@ -542,6 +558,17 @@ def read_hotwire_log(path) -> HotwireLog:
 def read_agv_log(path) -> AgvLog:
     """Read and validate an AGV-encoder log (HDF5).
 
+    Parameters
+    ----------
+    path : str or Path
+        ``agv.h5`` (or ``agv_<k>.h5``) of a run.
+
+    Returns
+    -------
+    AgvLog
+        Encoder counts and deflections of the 12 vanes (deg), commanded deflections (deg), optional reference,
+        controller-clock time (s), trigger time and id, vane angles (deg).
+
     Raises
     ------
     RawFormatError
@@ -613,6 +640,12 @@ def read_agv_log(path) -> AgvLog:
 def check_trigger(hotwire: HotwireLog, agv: AgvLog) -> None:
     """Check that the hot-wire and AGV logs of a run share the same trigger pulse.
 
+    Parameters
+    ----------
+    hotwire : HotwireLog
+    agv : AgvLog
+        The AGV log of the same record.
+
     Raises
     ------
     RawFormatError
@@ -648,6 +681,18 @@ def read_scanivalve(path, *, limits: dict | None = None) -> ScanivalveScan:
     Ambient pressure, temperature and screen angle must lie in physical ranges (``limits``, default
     :data:`PLAUSIBLE_LIMITS`: 50-110 kPa, 200-350 K, |angle| <= 720 deg). Port map and physics:
     :func:`validate_run`.
+
+    Parameters
+    ----------
+    path : str or Path
+        The scan file.
+    limits : dict, optional
+        ``ambient_pressure_Pa`` and ``ambient_temperature_K`` (low, high) and ``max_abs_screen_angle_deg``.
+
+    Returns
+    -------
+    ScanivalveScan
+        Ports, channels and pressures (Pa), the header's unit, screen angle (deg) and ambient conditions.
 
     Raises
     ------
@@ -791,6 +836,16 @@ def read_run_sheet(path) -> pd.DataFrame:
 
     The simulator-only columns (:data:`OPTIONAL_RUN_SHEET_COLUMNS`: ``seed``, ``rig_variant``) may be left out of
     a recorded campaign's sheet. Errors name the file, the column and the run (its ``run_id``).
+
+    Parameters
+    ----------
+    path : str or Path
+        The run sheet (``runs.tsv``; ``#`` comment lines allowed).
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per run, the columns of :data:`RUN_SHEET_COLUMNS` (typed).
 
     Raises
     ------
@@ -1107,7 +1162,20 @@ _READERS = {"hotwire": read_hotwire_log, "agv": read_agv_log, "scanivalve": read
 
 
 def agv_log_of(hw_name: str, agv_files: list) -> str | None:
-    """AGV log of a hot-wire record: same suffix (``hotwire_3.h5`` <-> ``agv_3.h5``) or the single AGV log."""
+    """AGV log of a hot-wire record: same suffix (``hotwire_3.h5`` <-> ``agv_3.h5``) or the single AGV log.
+
+    Parameters
+    ----------
+    hw_name : str
+        File name of the hot-wire log.
+    agv_files : list of str
+        File names of the run's AGV logs.
+
+    Returns
+    -------
+    str or None
+        The matching AGV log's name; None if there is no unambiguous one.
+    """
     m = re.match(r"hotwire(_\d+)?\.h5$", Path(hw_name).name)
     cand = f"agv{m.group(1) or ''}.h5" if m else None
     if cand in agv_files:
@@ -1272,7 +1340,55 @@ def write_hotwire_log(
     sample_rate=HOTWIRE_RATE_HZ,
     filter_description="4th-order Bessel low-pass, 200 Hz cut-off",
 ) -> Path:
-    """Write a hot-wire log (simulator only). Arrays: counts (n_samples, 16) uint16; rotor_pickup, throttle (n_samples,)."""
+    """Write a hot-wire log (simulator only). Arrays: counts (n_samples, 16) uint16; rotor_pickup, throttle (n_samples,).
+
+    The layout of ``docs/raw-formats.md`` (Hot-wire log), deterministic (HDF5 v108, no timestamps).
+
+    Parameters
+    ----------
+    path : str or Path
+        The file (parent folders created).
+    counts : int array, shape (n_samples, 16)
+        ADC counts of the 16 bridge voltages.
+    conversion, offset : float
+        ``volts = counts * conversion + offset``: V/count and V.
+    adc_bits : int
+        Resolution of the A/D converter, bits.
+    starting_time : float
+        DAQ time of the first sample, s.
+    sensor_angles_deg : array, shape (16,)
+        Hot-wire angles, deg, positive with the rotor.
+    probe_ids : list of str, length 16
+    axial_station : float
+        x_m, mean radii (negative upstream of the compressor face).
+    session_start_time : str
+        ISO start time of the session.
+    trigger_time : float
+        DAQ time of the shared trigger pulse, s.
+    trigger_id : int
+        Sequence number of the trigger (the same in the AGV log of the record).
+    rotor_pickup : array, shape (n_samples,)
+        Pick-up frequency-to-voltage output, V.
+    rotor_pickup_volts_per_hz : float
+        V per Hz of tooth-passing frequency.
+    rotor_pickup_teeth : int
+        Teeth of the pick-up wheel.
+    throttle : array, shape (n_samples,)
+        Throttle position, fraction open.
+    screen_angle_deg : float
+        Distortion-screen rotation, deg.
+    attrs : dict, optional
+        Extra file attributes.
+    sample_rate : float
+        Hz.
+    filter_description : str
+        The anti-alias filter, stored with the data.
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     with _h5_create(path) as f:
@@ -1342,7 +1458,42 @@ def write_agv_log(
     sample_rate=AGV_RATE_HZ,
     counts_per_rev=ENCODER_COUNTS_PER_REV,
 ) -> Path:
-    """Write an AGV-encoder log (simulator only). Arrays (n_samples, 12)."""
+    """Write an AGV-encoder log (simulator only). Arrays (n_samples, 12).
+
+    The layout of ``docs/raw-formats.md`` (AGV-encoder log), deterministic (HDF5 v108, no timestamps).
+
+    Parameters
+    ----------
+    path : str or Path
+        The file (parent folders created).
+    encoder_counts : int array, shape (n_samples, 12)
+        Encoder counts from the undeflected position.
+    commanded_deg : array, shape (n_samples, 12)
+        Commanded deflection gamma after the limit, deg.
+    vane_angles_deg : array, shape (12,)
+        Vane angles, deg, positive with the rotor.
+    starting_time : float
+        Controller-clock time of the first sample, s.
+    trigger_time : float
+        Controller-clock time of the latched trigger, s.
+    trigger_id : int
+        Sequence number of the trigger (as in the hot-wire log).
+    session_start_time : str
+        ISO start time of the session.
+    reference_deg : array, shape (n_samples, 12), optional
+        External reference added to the controller output (closed loop), deg.
+    attrs : dict, optional
+        Extra file attributes.
+    sample_rate : float
+        Controller rate, Hz.
+    counts_per_rev : int
+        Encoder counts per revolution.
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     with _h5_create(path) as f:
@@ -1398,7 +1549,41 @@ def write_scanivalve(
     timestamp,
     samples_averaged=64,
 ) -> Path:
-    """Write a Scanivalve scan as the scanner software does (pressures in the configured unit)."""
+    """Write a Scanivalve scan as the scanner software does (pressures in the configured unit).
+
+    Parameters
+    ----------
+    path : str or Path
+        The text file (parent folders created).
+    ports : sequence of int
+    channels : sequence of str
+        Channel name of each port.
+    pressures_Pa : sequence of float
+        Gauge pressures, Pa (written in ``unit``, 6 significant digits).
+    unit : str
+        One of :data:`PRESSURE_UNITS_PA`.
+    screen_angle_deg : float
+        Distortion-screen rotation, deg.
+    ambient_pressure_Pa : float
+        Pa.
+    ambient_temperature_K : float
+        K.
+    run_id : str
+    timestamp : str
+        Date line of the header.
+    samples_averaged : int
+        Scanner samples averaged per port.
+
+    Returns
+    -------
+    Path
+        ``path``.
+
+    Raises
+    ------
+    ValueError
+        Unknown unit.
+    """
     if unit not in PRESSURE_UNITS_PA:
         raise ValueError(f"unit must be one of {sorted(PRESSURE_UNITS_PA)}; got {unit!r}")
     scale = PRESSURE_UNITS_PA[unit]
@@ -1423,7 +1608,20 @@ def write_scanivalve(
 
 
 def write_run_sheet(df: pd.DataFrame, path) -> Path:
-    """Write a run sheet (tab-separated, columns in :data:`RUN_SHEET_COLUMNS` order, NaN as 'NaN')."""
+    """Write a run sheet (tab-separated, columns in :data:`RUN_SHEET_COLUMNS` order, NaN as 'NaN').
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        One row per run, with every column of :data:`RUN_SHEET_COLUMNS`.
+    path : str or Path
+        The sheet (parent folders created).
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     out = df[list(RUN_SHEET_COLUMNS)].copy()
@@ -1432,7 +1630,21 @@ def write_run_sheet(df: pd.DataFrame, path) -> Path:
 
 
 def write_manifest(run_dir, manifest: dict) -> Path:
-    """Write ``manifest.yaml`` (keys in insertion order, deterministic)."""
+    """Write ``manifest.yaml`` (keys in insertion order, deterministic).
+
+    Parameters
+    ----------
+    run_dir : str or Path
+        The run folder (created).
+    manifest : dict
+        ``format``, ``run_id``, ``kind``, ``run`` (the run-sheet row), ``files`` and optional ``conditions``;
+        numpy values written as plain numbers (NaN as null, 10 significant digits).
+
+    Returns
+    -------
+    Path
+        The manifest's path.
+    """
     path = Path(run_dir) / "manifest.yaml"
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(yaml.safe_dump(_plain(manifest), sort_keys=False, default_flow_style=None, width=120))
