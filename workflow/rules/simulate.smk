@@ -16,12 +16,14 @@ if SIM_ACTIVE:
             sheet=SIM_SHEET,
         output:
             SIM_RAW / "runs.tsv",
+        params:
+            spec=step_spec(),
         log:
             log_path(f"simulate/{SIM_CAMPAIGN}/run_sheet.log"),
         conda:
             ENV
-        script:
-            "../scripts/simulate_run_sheet.py"
+        shell:
+            step_job("analysis.rig.steps:simulate_run_sheet")
 
 
     # one job per batch: the runs of a batch simulated in one process, each run's logs and truth its own files
@@ -58,14 +60,16 @@ if SIM_ACTIVE:
             batches=SIM_SUMMARIES,  # every run's files, through its batch's summary
         output:
             SIM_VALIDATED,
+        params:
+            spec=step_spec(),
         log:
             log_path(f"simulate/{SIM_CAMPAIGN}/validate.log"),
         benchmark:
             f"{SIM_BENCH}/{SIM_CAMPAIGN}/validate.tsv"
         conda:
             ENV
-        script:
-            "../scripts/simulate_validate.py"
+        shell:
+            step_job("analysis.rig.steps:simulate_validate")
 
 
     rule simulate_truth_campaign:
@@ -75,15 +79,17 @@ if SIM_ACTIVE:
         output:
             SIM_TRUTH / "campaign.json",
         params:
-            simulation=SIM,
+            spec=step_spec(
+                simulation=SIM,
+            ),
         log:
             log_path(f"simulate/{SIM_CAMPAIGN}/truth_campaign.log"),
         benchmark:
             f"{SIM_BENCH}/{SIM_CAMPAIGN}/truth_campaign.tsv"
         conda:
             ENV
-        script:
-            "../scripts/simulate_truth_campaign.py"
+        shell:
+            step_job("analysis.rig.steps:simulate_truth_campaign")
 
 
 rule simulate_rig_figures:
@@ -99,13 +105,15 @@ rule simulate_rig_figures:
         table_2_2=report_product(report_path("tables/table_2_2.csv")),
         table_2_2_md=report_product(report_path("tables/table_2_2.md")),
     params:
-        distortions=config["model"]["distortions"],
+        spec=step_spec(
+            distortions=config["model"]["distortions"],
+        ),
     log:
         log_path("simulate/rig_figures.log"),
     conda:
         ENV
-    script:
-        "../scripts/simulate_rig_figures.py"
+    shell:
+        step_job("analysis.rig.steps:simulate_rig_figures")
 
 
 if SIM_ACTIVE:
