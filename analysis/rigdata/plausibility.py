@@ -102,17 +102,50 @@ class Finding:
     kind: str = "file"
 
     def message(self, short: bool = False) -> str:
+        """The finding as one line: ``<file>: <field>: expected <expected>, found <found> (<note>)``.
+
+        Parameters
+        ----------
+        short : bool
+            Name the file without its folder.
+
+        Returns
+        -------
+        str
+        """
         name = Path(self.file).name if short else self.file
         return f"{name}: {self.field}: expected {self.expected}, found {self.found}" + (
             f" ({self.note})" if self.note else ""
         )
 
     def to_dict(self) -> dict:
+        """The finding's fields as a plain dict (for JSON).
+
+        Returns
+        -------
+        dict
+        """
         return asdict(self)
 
 
 def resolve_thresholds(thresholds: dict | None) -> dict:
-    """:data:`DEFAULTS` updated by ``thresholds`` (config ``processing.plausibility``); unknown keys are an error."""
+    """:data:`DEFAULTS` updated by ``thresholds`` (config ``processing.plausibility``); unknown keys are an error.
+
+    Parameters
+    ----------
+    thresholds : dict or None
+        Thresholds to override (None: the defaults).
+
+    Returns
+    -------
+    dict
+        Every key of :data:`DEFAULTS`.
+
+    Raises
+    ------
+    ValueError
+        A key not in :data:`DEFAULTS`.
+    """
     thresholds = dict(thresholds or {})
     unknown = sorted(k for k in thresholds if k not in DEFAULTS)
     if unknown:
@@ -121,11 +154,29 @@ def resolve_thresholds(thresholds: dict | None) -> dict:
 
 
 def errors_of(findings) -> list:
+    """The findings of severity ``"error"``.
+
+    Parameters
+    ----------
+    findings : iterable of Finding
+
+    Returns
+    -------
+    list of Finding
+        In the given order.
+    """
     return [f for f in findings if f.severity == "error"]
 
 
 def raise_errors(findings, cross_error=ValueError) -> None:
-    """Raise for the error findings (all messages, one per line): RawFormatError for file-level ones, else ``cross_error``."""
+    """Raise for the error findings (all messages, one per line): RawFormatError for file-level ones, else ``cross_error``.
+
+    Parameters
+    ----------
+    findings : iterable of Finding
+    cross_error : type of Exception
+        Raised when an error finding is between files (``kind == "cross"``), e.g. ``ProcessingError``.
+    """
     errs = errors_of(findings)
     if not errs:
         return
@@ -152,7 +203,21 @@ def check_angles(found_deg, expected_deg, *, path, dataset: str, labels, rig_pat
     Parameters
     ----------
     found_deg, expected_deg : array, shape (n,), deg
+    path : str or Path
+        The file the findings name.
+    dataset : str
+        The dataset holding ``found_deg``.
     labels : list of str, length n (probe ids or ``vane k``)
+    rig_path : str or Path
+        The rig description the expected angles come from (named in the finding).
+    thresholds : dict
+        Resolved plausibility thresholds (:func:`resolve_thresholds`, config ``processing.plausibility``); reads
+        ``angle_tolerance_deg``.
+
+    Returns
+    -------
+    list of Finding
+        An error if the counts differ, an angle is not finite or one is off by more than the tolerance.
     """
     tol = float(thresholds["angle_tolerance_deg"])
     f, e = np.asarray(found_deg, float), np.asarray(expected_deg, float)
@@ -186,7 +251,25 @@ def check_angles(found_deg, expected_deg, *, path, dataset: str, labels, rig_pat
 
 # ============================================================================================ hot-wire
 def check_hotwire_trigger(trigger_time: float, time, *, path, thresholds: dict) -> list[Finding]:
-    """The hot-wire trigger must be the first sample of the record (docs/raw-formats.md)."""
+    """The hot-wire trigger must be the first sample of the record (docs/raw-formats.md).
+
+    Parameters
+    ----------
+    trigger_time : float
+        DAQ time of the trigger, s.
+    time : array, shape (n_samples,)
+        DAQ times of the record, s.
+    path : str or Path
+        The file the findings name.
+    thresholds : dict
+        Resolved plausibility thresholds (:func:`resolve_thresholds`, config ``processing.plausibility``); reads
+        ``hotwire_trigger_tolerance_s``.
+
+    Returns
+    -------
+    list of Finding
+        An error if the trigger is off the first sample by more than the tolerance.
+    """
     tol = float(thresholds["hotwire_trigger_tolerance_s"])
     t = np.asarray(time, float)
     dt = float(trigger_time) - float(t[0])
@@ -210,6 +293,22 @@ def check_hotwire_conditions(attrs: dict, screen_angle_deg: float, *, path, limi
 
     ``limits``: ``ambient_temperature_K`` (low, high) K and ``max_abs_screen_angle_deg`` (config
     ``processing.consistency``, shared with the Scanivalve and manifest checks).
+
+    Parameters
+    ----------
+    attrs : dict
+        Root attributes of the hot-wire log.
+    screen_angle_deg : float
+        ``general/screen_angle``, deg.
+    path : str or Path
+        The file the findings name.
+    limits : dict
+        As above.
+
+    Returns
+    -------
+    list of Finding
+        A flag for a missing temperature; errors for values outside the ranges.
     """
     out = []
     lo, hi = (float(x) for x in limits["ambient_temperature_K"])
@@ -262,9 +361,25 @@ def check_rails(counts, adc_bits: int, *, path, labels, thresholds: dict) -> tup
     ``rail_unusable_fraction`` it is excluded (saturated: the record shows the rail, not the flow). A channel that
     sits on one rail in *every* sample is left to :func:`check_wire_signals` (stuck, dead).
 
+    Parameters
+    ----------
+    counts : int array, shape (n_samples, n_wires)
+        ADC counts.
+    adc_bits : int
+        Resolution of the converter, bits.
+    path : str or Path
+        The file the findings name.
+    labels : list of str, length n_wires
+        Probe ids.
+    thresholds : dict
+        Resolved plausibility thresholds (:func:`resolve_thresholds`, config ``processing.plausibility``); reads
+        ``rail_flag_fraction``, ``rail_unusable_fraction``.
+
     Returns
     -------
-    findings, excluded channel indices
+    findings : list of Finding
+    excluded : list of int
+        Channel indices (from 0) above ``rail_unusable_fraction``.
     """
     c = np.asarray(counts)
     top = 2 ** int(adc_bits) - 1
@@ -325,6 +440,17 @@ def check_wire_signals(
     ----------
     counts : array, shape (n_samples, n_wires), ADC counts
     voltage : array, shape (n_samples, n_wires), V, NaN at bad (rail) samples
+    conversion : float
+        V per count.
+    adc_bits : int
+        Resolution of the converter, bits.
+    path : str or Path
+        The file the findings name.
+    labels : list of str, length n_wires
+        Probe ids.
+    thresholds : dict
+        Resolved plausibility thresholds (:func:`resolve_thresholds`, config ``processing.plausibility``); reads
+        ``dead_max_distinct_counts``, ``dead_min_std_counts``, ``dead_min_mean_V``, ``dead_relative_std``.
     skip : wire indices already excluded (saturated)
 
     Returns
@@ -411,6 +537,30 @@ def check_encoder(
     rotor frequencies at the nominal speed, plus ``bandwidth_mismatch``) driven within ``+-limit`` moves at most
     about ``2 limit omega_n`` (deg/s; a full-range step peaks at 0.46 of that for damping 0.7) — per encoder sample
     ``encoder_slew_factor * 2 limit omega_n / rate`` plus one count.
+
+    Parameters
+    ----------
+    encoder_counts : int array, shape (n_samples, 12)
+        Encoder counts from the undeflected position.
+    counts_per_rev : int
+        Encoder counts per revolution.
+    sample_rate : float
+        Controller rate, Hz.
+    path : str or Path
+        The file the findings name.
+    vane_angles_deg : array, shape (12,)
+        Vane angles, deg (named in the findings).
+    rig : RigConfig or dict
+        Reads ``nominal.rotor_speed_rpm`` and ``agvs``: ``servo_bandwidth_rotor_freq``, ``bandwidth_mismatch``,
+        ``deflection_limit_deg``.
+    thresholds : dict
+        Resolved plausibility thresholds (:func:`resolve_thresholds`, config ``processing.plausibility``); reads
+        ``encoder_slew_factor``, ``deflection_margin_deg``.
+
+    Returns
+    -------
+    list of Finding
+        Errors for a step faster than the servos and for a deflection beyond the limit plus margin.
     """
     s = _servo(rig)
     c = np.asarray(encoder_counts, np.int64)
@@ -457,6 +607,26 @@ def command_step_residuals(agv_time, commanded, clock, daq_t0: float, daq_rate: 
     The commands change at the DAQ ticks ``daq_t0 + k / daq_rate`` and are seen at the next controller sample; the
     step's controller time minus half a controller period, mapped by ``clock`` (:class:`ClockAlignment`-like with
     ``to_daq``), lies within half a controller period of a DAQ tick on a consistent clock.
+
+    Parameters
+    ----------
+    agv_time : array, shape (n,)
+        Controller-clock times of the AGV log, s.
+    commanded : array, shape (n, 12)
+        Commanded deflections, deg.
+    clock : ClockAlignment
+        The controller-to-DAQ mapping.
+    daq_t0 : float
+        DAQ time of the first hot-wire sample, s.
+    daq_rate, ctrl_rate : float
+        DAQ and controller rates, Hz.
+
+    Returns
+    -------
+    index : int array, shape (n_steps,)
+        Sample of each command step.
+    residual : array, shape (n_steps,)
+        Offset of each step from the nearest DAQ tick, s.
     """
     t = np.asarray(agv_time, float)
     cmd = np.asarray(commanded, float)
@@ -668,6 +838,18 @@ def check_agv_clock(agv, hw, clock, *, rig, thresholds: dict, min_steps: int = 2
         From ``analysis.processing.ingest.align_agv_clock`` (the commands' steps and the trigger).
     rig : RigConfig or None
         ``agvs.clock_drift_ppm`` / ``clock_offset_s`` ranges (skipped without).
+    thresholds : dict
+        Resolved plausibility thresholds (:func:`resolve_thresholds`, config ``processing.plausibility``); reads
+        ``agv_trigger_grid_tolerance_ticks``, ``clock_step_tolerance_ticks``, ``agv_trigger_tolerance_ticks``,
+        ``clock_drift_margin_ppm``, ``clock_offset_margin_s``, ``agv_log_margin_s`` (optional), ``agv_margin_tolerance_s``.
+    min_steps : int
+        Command steps from which a clock that is not from the steps means a clock jump.
+
+    Returns
+    -------
+    list of Finding
+        In order: trigger off the tick grid, steps off the DAQ ticks, step residuals, trigger latch,
+        documented drift and offset ranges, log margins.
     """
     tick = 1.0 / float(agv.sample_rate)
     daq_rate = float(hw.sample_rate)
@@ -687,7 +869,27 @@ def check_agv_clock(agv, hw, clock, *, rig, thresholds: dict, min_steps: int = 2
 
 # ============================================================================================ run sheet
 def check_duration(n_samples: int, sample_rate: float, run: dict, *, path, thresholds: dict) -> list[Finding]:
-    """Record length against the run sheet's ``duration_s`` (forced and noise runs; stall records are longer)."""
+    """Record length against the run sheet's ``duration_s`` (forced and noise runs; stall records are longer).
+
+    Parameters
+    ----------
+    n_samples : int
+        Samples of the hot-wire record.
+    sample_rate : float
+        Hz.
+    run : dict
+        Run-sheet row (``kind``, ``duration_s`` in s).
+    path : str or Path
+        The file the findings name.
+    thresholds : dict
+        Resolved plausibility thresholds (:func:`resolve_thresholds`, config ``processing.plausibility``); reads
+        ``duration_flag_rtol``, ``duration_error_rtol``.
+
+    Returns
+    -------
+    list of Finding
+        An error above ``duration_error_rtol``, a flag above ``duration_flag_rtol``, else none.
+    """
     kind = run.get("kind")
     d = run.get("duration_s")
     if kind not in ("forced", "noise") or not isinstance(d, (int, float)) or not np.isfinite(d) or d <= 0:
