@@ -64,7 +64,7 @@ def resolve_campaign(config: dict, root: str | os.PathLike = ".") -> CampaignLay
     config : dict
         The config, validated (:func:`analysis.config.validate_config` or Snakemake's ``validate`` of the top
         level); reads ``campaign`` (``kind``; ``path`` for recorded, ``name`` for simulated), and for a simulated
-        campaign ``simulated_dir`` and ``simulation.campaigns_dir`` (default ``config/campaigns``).
+        campaign ``simulated_dir`` and ``simulation.campaigns_dir``.
     root : str or os.PathLike
         Folder that relative paths resolve against (the workflow's folder).
 
@@ -115,8 +115,12 @@ def resolve_campaign(config: dict, root: str | os.PathLike = ".") -> CampaignLay
             "config key 'campaign.name': expected the name of a simulated campaign "
             "(a programme of simulation.programmes), found none"
         )
-    sim = config.get("simulation") or {}
-    sheet = root / sim.get("campaigns_dir", "config/campaigns") / f"{name}.tsv"
+    if not config.get("simulation"):
+        raise CampaignError(
+            f"campaign {name!r} is simulated, but the config has no 'simulation' section (its campaigns_dir holds "
+            "the committed run sheets)"
+        )
+    sheet = root / config["simulation"]["campaigns_dir"] / f"{name}.tsv"  # a required key of the schema
     base = root / config["simulated_dir"] / str(name)
     return CampaignLayout(str(name), kind, base / "raw", sheet, base / "truth")
 

@@ -90,9 +90,15 @@ def test_outputs_inside_a_recorded_campaign_are_refused(tmp_path, monkeypatch, o
         check_outputs_outside(lay, [out])
 
 
+def test_a_simulated_campaign_without_a_simulation_section_is_a_named_error():
+    with pytest.raises(CampaignError, match="'ci' is simulated, but the config has no 'simulation' section"):
+        resolve_campaign({"campaign": {"kind": "simulated", "name": "ci"}, "simulated_dir": "data/simulated"})
+
+
 def test_simulated_campaigns_are_not_restricted(tmp_path):
     # simulated_dir as validate_config fills it in (its schema default) for a config without it
-    lay = resolve_campaign(
-        {"campaign": {"kind": "simulated", "name": "ci"}, "simulated_dir": "data/simulated"}, root=tmp_path
-    )
+    cfg = {"campaign": {"kind": "simulated", "name": "ci"}, "simulated_dir": "data/simulated"}
+    cfg["simulation"] = {"campaigns_dir": "config/campaigns"}  # a required key of the simulation schema
+    lay = resolve_campaign(cfg, root=tmp_path)
+    assert lay.run_sheet == tmp_path / "config" / "campaigns" / "ci.tsv"
     check_outputs_outside(lay, [str(lay.raw / "{run}" / "manifest.yaml")])
