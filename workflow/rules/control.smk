@@ -1,6 +1,7 @@
 # Control stage (thesis Chapter 5): the model's closed loop (analysis.control). Depends on the model stage's
 # stall points only (not on the campaign). Products: Tables 5.1, 5.2, Figs. 5.2, 5.5; the data behind them in
 # reports/data/control/ (read by people only: the stage has no intermediate; reports/ is a sink, docs/ARCHITECTURE.md).
+# Each rule runs its step analysis.control.steps:control_<name> through the light runner (step_job, common.smk).
 
 
 CONTROL = config["control"]
@@ -22,14 +23,16 @@ rule control_table_5_1:
         csv=report_product(report_path("tables/table_5_1.csv")),
         md=report_product(report_path("tables/table_5_1.md")),
     params:
-        control=CONTROL_SETTINGS[""],
-        model=MODEL_NUMERICS,
+        spec=step_spec(
+            control=CONTROL_SETTINGS[""],
+            model=MODEL_NUMERICS,
+        ),
     log:
         log_path("control/table_5_1.log"),
     conda:
         ENV
-    script:
-        "../scripts/control_table_5_1.py"
+    shell:
+        step_job("analysis.control.steps:control_table_5_1")
 
 
 rule control_table_5_2:
@@ -45,16 +48,18 @@ rule control_table_5_2:
         md=report_product(report_path("tables/table_5_2.md")),
         data=report_product(f"{CONTROL_REPORT_DATA}/table_5_2.json"),
     params:
-        control=CONTROL_SETTINGS["table_5_2"],
-        model=MODEL_NUMERICS,
+        spec=step_spec(
+            control=CONTROL_SETTINGS["table_5_2"],
+            model=MODEL_NUMERICS,
+        ),
     log:
         log_path("control/table_5_2.log"),
     benchmark:
         f"{CONTROL_BENCH}/table_5_2.tsv"
     conda:
         ENV
-    script:
-        "../scripts/control_table_5_2.py"
+    shell:
+        step_job("analysis.control.steps:control_table_5_2")
 
 
 rule control_root_locus:
@@ -66,14 +71,16 @@ rule control_root_locus:
         svg=report_product(report_path("figures/fig_5_5.svg")),
         data=report_product(f"{CONTROL_REPORT_DATA}/fig_5_5_root_locus.csv"),
     params:
-        control=CONTROL_SETTINGS["root_locus"],
-        model=MODEL_NUMERICS,
+        spec=step_spec(
+            control=CONTROL_SETTINGS["root_locus"],
+            model=MODEL_NUMERICS,
+        ),
     log:
         log_path("control/fig_5_5.log"),
     conda:
         ENV
-    script:
-        "../scripts/control_root_locus.py"
+    shell:
+        step_job("analysis.control.steps:control_root_locus")
 
 
 rule control_offset_sweep:
@@ -85,16 +92,18 @@ rule control_offset_sweep:
         svg=report_product(report_path("figures/fig_5_2.svg")),
         data=report_product(f"{CONTROL_REPORT_DATA}/fig_5_2_offsets.csv"),
     params:
-        control=CONTROL_SETTINGS["offset_sweep"],
-        model=MODEL_NUMERICS,
+        spec=step_spec(
+            control=CONTROL_SETTINGS["offset_sweep"],
+            model=MODEL_NUMERICS,
+        ),
     log:
         log_path("control/fig_5_2.log"),
     benchmark:
         f"{CONTROL_BENCH}/fig_5_2.tsv"
     conda:
         ENV
-    script:
-        "../scripts/control_offset_sweep.py"
+    shell:
+        step_job("analysis.control.steps:control_offset_sweep")
 
 
 rule control_critical_amplitude:
@@ -105,16 +114,18 @@ rule control_critical_amplitude:
         csv=report_product(report_path("tables/control_critical_amplitude.csv")),
         md=report_product(report_path("tables/control_critical_amplitude.md")),
     params:
-        control=CONTROL_SETTINGS["critical_amplitude"],
-        model=MODEL_NUMERICS,
+        spec=step_spec(
+            control=CONTROL_SETTINGS["critical_amplitude"],
+            model=MODEL_NUMERICS,
+        ),
     log:
         log_path("control/critical_amplitude.log"),
     benchmark:
         f"{CONTROL_BENCH}/critical_amplitude.tsv"
     conda:
         ENV
-    script:
-        "../scripts/control_critical_amplitude.py"
+    shell:
+        step_job("analysis.control.steps:control_critical_amplitude")
 
 
 rule control_vane_limit:
@@ -124,16 +135,18 @@ rule control_vane_limit:
         csv=report_product(report_path("tables/control_vane_limit.csv")),
         md=report_product(report_path("tables/control_vane_limit.md")),
     params:
-        control=CONTROL_SETTINGS["vane_limit"],
-        model=MODEL_NUMERICS,
+        spec=step_spec(
+            control=CONTROL_SETTINGS["vane_limit"],
+            model=MODEL_NUMERICS,
+        ),
     log:
         log_path("control/vane_limit.log"),
     benchmark:
         f"{CONTROL_BENCH}/vane_limit.tsv"
     conda:
         ENV
-    script:
-        "../scripts/control_vane_limit.py"
+    shell:
+        step_job("analysis.control.steps:control_vane_limit")
 
 
 CONTROL_FIGURE_IDS = ["fig_5_2", "fig_5_5"]
