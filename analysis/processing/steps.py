@@ -13,11 +13,15 @@ The campaign figure steps (``make_*_figures``) write a fixed list of figures (th
 beside the data (:mod:`analysis.processing.model_overlay`). When the campaign lacks the runs a figure needs, a
 placeholder saying so is written (the index then shows what is missing and why) rather than failing or silently
 omitting it; a model that does not solve at a point leaves a gap (NaN) or a placeholder naming the reason.
+
+The campaign-wide rules of ``workflow/rules/processing.smk`` (data quality, calibration, transfer functions, the
+figure rules, the recovery report) each run one step ``processing_<name>(job)`` through the light runner.
 """
 
 from __future__ import annotations
 
 import logging
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -45,6 +49,14 @@ __all__ = [
     "make_transfer_figures",
     "make_steady_figures",
     "make_stall_figures",
+    "processing_data_quality",
+    "processing_calibration",
+    "processing_transfer",
+    "processing_figures_spectra",
+    "processing_figures_transfer",
+    "processing_figures_stall",
+    "processing_figures_steady",
+    "processing_recovery",
 ]
 
 #: model failures that leave a gap in a model curve or a placeholder (SteadyStateError is a ValueError)
@@ -735,3 +747,202 @@ def _fig_4_10(p, main: str, phi_model: float, std_pos, std_neg, proc: dict, sett
     )
     summary["model_first_mode_at_stall"] = float(mode.frequency)
     return thg, env * scale
+
+
+# ------------------------------------------------------------------------------------ the campaign-wide rules' steps
+# Each ``processing_<name>(job)`` is what rule ``processing_<name>`` (``workflow/rules/processing.smk``) runs through
+# the light runner (``python -m analysis.jobs analysis.processing.steps:processing_<name> <spec>``, no Snakemake
+# import in the job). The per-run files a rule reads are ``job.params`` entries where the rule depends on the batch
+# summaries that cover them (:mod:`analysis.jobs`).
+def processing_data_quality(job) -> None:
+    """The campaign's data-quality table: every run of the run sheet, its flags and fate (CSV and Markdown).
+
+    Parameters
+    ----------
+    job : analysis.jobs.Job
+        Rule ``processing_data_quality``: ``params.sheet`` (the run sheet), ``params.interim`` (``{run_id: interim
+        HDF5}`` of every run), ``params.processed`` (``{run_id: processed HDF5}`` of the dynamic runs: noise, stall,
+        forced); writes ``output.csv`` and ``output.md``. The count of runs per status goes to the log.
+    """
+    from analysis.processing.quality import data_quality_markdown, data_quality_table
+    from analysis.report.io import atomic_path
+    from analysis.rigdata.formats import read_run_sheet
+
+    sheet = read_run_sheet(job.params.sheet)
+    df = data_quality_table(sheet, dict(job.params.interim), dict(job.params.processed))
+    write_table(df, job.output.csv, markdown=False)
+    with atomic_path(job.output.md) as tmp:
+        tmp.write_text(data_quality_markdown(df))
+    print(df["status"].value_counts().to_string(), file=sys.stderr)
+
+
+def processing_calibration(job) -> None:
+    """§2.4.1 screen-rotation alignment and King's law per hot-wire from the calibration runs (Fig. 2.5).
+
+    Parameters
+    ----------
+    job : analysis.jobs.Job
+        Rule ``processing_calibration``: ``input`` (the interim HDF5 of every calibration run, by position),
+        ``params.proc`` (config ``processing``: ``rig`` and ``compressor`` for
+        :func:`analysis.processing.stages.rig_settings`, ``calibration.temperature_correction`` and
+        ``calibration.max_rel_error``); writes ``output.calibration`` (JSON), ``output.figure`` (Fig. 2.5, PNG and
+        SVG) and ``output.table`` (the hot-wire fits, CSV).
+    """
+    from analysis.processing.stages import rig_settings, run_calibration
+
+    proc = job.params.proc
+    rig = rig_settings(proc)
+    run_calibration(
+        list(job.input),
+        job.output.calibration,
+        pitot_angles_deg=rig["pitot_angles_deg"],
+        hw_cfg=rig["hotwire"] if proc["calibration"]["temperature_correction"] else None,
+        max_rel_error=proc["calibration"]["max_rel_error"],
+        figure_path=job.output.figure,
+        table_path=job.output.table,
+    )
+
+
+def processing_transfer(job) -> None:
+    """Sine-correlation transfer functions G(iω) of one operating-point set, assembled into its FRD (NPZ).
+
+    Parameters
+    ----------
+    job : analysis.jobs.Job
+        Rule ``processing_transfer``: ``wildcards.opset`` (the set's name), ``params.processed`` (the processed HDF5
+        of every run of the set), ``params.sheet`` (the run sheet), ``params.transfer`` (config
+        ``processing.transfer``: ``settle_s``, s; ``mode``; ``anti_alias``, a filter or empty for none;
+        ``freq_rtol``, dimensionless); writes ``output[0]``, the FRD NPZ.
+    """
+    from analysis.processing.stages import read_sheet, run_transfer_stage
+
+    cfg = job.params.transfer
+    run_transfer_stage(
+        list(job.params.processed),
+        read_sheet(job.params.sheet),
+        job.wildcards.opset,
+        job.output[0],
+        settle_s=cfg["settle_s"],
+        mode=cfg["mode"],
+        anti_alias=cfg["anti_alias"] or None,
+        freq_rtol=cfg["freq_rtol"],
+    )
+
+
+def processing_figures_spectra(job) -> None:
+    """Figs 4.15-4.17, 5.3, 5.4 and the SNR table (:func:`make_spectra_figures`); the summary goes to the log.
+
+    Parameters
+    ----------
+    job : analysis.jobs.Job
+        Rule ``processing_figures_spectra``: ``input`` (``{selection key: spectrum NPZ}``, the keys the campaign
+        has), ``params.sheet`` (the run sheet), ``params.proc`` (config ``processing``: ``compressor``, and
+        ``model``); writes ``output.figures`` (5 PNGs, SVG beside) and ``output.snr`` (CSV, Markdown beside).
+    """
+    from analysis.processing.stages import read_sheet
+
+    summary = make_spectra_figures(
+        dict(job.input.items()),
+        list(job.output.figures),
+        read_sheet(job.params.sheet),
+        job.params.proc,
+        snr_table=job.output.snr,
+    )
+    log.info("summary: %s", summary)
+
+
+def processing_figures_transfer(job) -> None:
+    """Figs 4.18-4.21, 4.23-4.26, 5.6 and C.4: measured G(iω) with the XHG model (:func:`make_transfer_figures`).
+
+    Parameters
+    ----------
+    job : analysis.jobs.Job
+        Rule ``processing_figures_transfer``: ``params.frd_dir`` (folder of the FRD NPZ files; ``input`` lists the
+        ones used), ``params.selection`` (the figure selection, ``tf_*`` keys), ``params.proc`` (config
+        ``processing``: ``compressor``, ``main_distortion``, ``figures``, and ``model``); writes
+        ``output.figures`` (10 PNGs, SVG beside).
+    """
+    make_transfer_figures(job.params.frd_dir, job.params.selection, list(job.output.figures), job.params.proc)
+
+
+def processing_figures_stall(job) -> None:
+    """Figs 4.10, 4.12-4.14, Table 4.1 and the per-stall-run table from the stall runs (:func:`make_stall_figures`).
+
+    The mean flow of each run is referred to the orifice through the steady runs' hot-wire / orifice ratio
+    (:func:`analysis.processing.stall.hotwire_to_orifice_ratio`, logged); the summary goes to the log.
+
+    Parameters
+    ----------
+    job : analysis.jobs.Job
+        Rule ``processing_figures_stall``: ``input.stall`` (processed HDF5 of every stall run), ``input.steady``
+        (interim HDF5 of the steady runs), ``input.calibration`` (JSON), ``params.sheet`` (the run sheet),
+        ``params.selection`` (``stall_main``), ``params.proc`` (config ``processing``: ``rig``, ``compressor``,
+        ``stall``, ``spectra``, and ``model``); writes ``output.figures`` (4 PNGs, SVG beside), ``output.table``
+        (Table 4.1, CSV and Markdown) and ``output.runs_table`` (CSV).
+    """
+    from analysis.processing.stages import read_sheet
+
+    proc = job.params.proc
+    ratio = stl.hotwire_to_orifice_ratio(list(job.input.steady), job.input.calibration, proc)
+    log.info("orifice / hot-wire mean-flow ratio per distortion: %s", ratio)
+    summary = make_stall_figures(
+        list(job.input.stall),
+        read_sheet(job.params.sheet),
+        job.params.selection,
+        {"figures": list(job.output.figures), "table": job.output.table, "runs_table": job.output.runs_table},
+        proc,
+        flow_reference=ratio,
+    )
+    log.info("summary: %s", summary)
+
+
+def processing_figures_steady(job) -> None:
+    """Figs 4.1-4.3, 4.6 (profiles at x_m) and 4.7, 4.8 (speed lines) (:func:`make_steady_figures`); the summary
+    goes to the log.
+
+    Parameters
+    ----------
+    job : analysis.jobs.Job
+        Rule ``processing_figures_steady``: ``input`` (interim HDF5 of the steady runs, by position),
+        ``params.sheet`` (the run sheet), ``params.proc`` (config ``processing``: ``rig``, ``compressor``,
+        ``main_distortion``, ``nominal_wheel_speed_m_s``, and ``model``); writes ``output.figures`` (6 PNGs, SVG
+        beside).
+    """
+    from analysis.processing.stages import read_sheet
+
+    summary = make_steady_figures(
+        list(job.input), read_sheet(job.params.sheet), list(job.output.figures), job.params.proc
+    )
+    log.info("summary: %s", summary)
+
+
+def processing_recovery(job) -> None:
+    """The ground-truth recovery section (HTML and JSON): the only processing product that reads the truth files.
+
+    Parameters
+    ----------
+    job : analysis.jobs.Job
+        Rule ``processing_recovery``: ``input.calibration`` (JSON), ``input.frds`` (FRD NPZ of every operating-point
+        set), ``params.spectra`` (spectrum NPZ of the noise and stall runs), ``params.processed`` (processed HDF5 of
+        the dynamic runs), ``params.truth_dir`` and ``params.interim_dir`` (folders), ``params.proc`` (config
+        ``processing``: ``stall``); writes ``output.html`` and ``output.json``.
+    """
+    from types import SimpleNamespace
+
+    from analysis.processing.recovery import write_recovery_report
+
+    # the per-run files are params (the rule depends on the batch summaries that cover them)
+    inputs = SimpleNamespace(
+        calibration=job.input.calibration,
+        frds=list(job.input.frds),
+        spectra=list(job.params.spectra),
+        processed=list(job.params.processed),
+    )
+    write_recovery_report(
+        inputs,
+        Path(job.params.truth_dir),
+        Path(job.params.interim_dir),
+        job.output.html,
+        job.output.json,
+        job.params.proc,
+    )

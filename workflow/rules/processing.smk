@@ -1,7 +1,8 @@
 # Measurement processing (thesis Chapter 4, §5.3, App. C): raw rig logs -> interim HDF5 -> calibrated
 # harmonics -> spectra and transfer functions -> figures with the model beside them, and one report per run.
 # Rules run over the campaign's run sheet, read here at parse time (pandas, cheap). All science lives in
-# analysis.processing; the scripts are thin.
+# analysis.processing; each campaign-wide rule runs one step of analysis.processing.steps through the light runner
+# (step_job/step_spec, common.smk).
 
 
 include: "processing_common.smk"
@@ -93,15 +94,17 @@ rule processing_data_quality:
         csv=report_product(report_path("tables/data_quality.csv")),
         md=report_product(report_path("tables/data_quality.md")),
     params:
-        sheet=str(PROC_SHEET_PATH),
-        interim={r: proc_interim(r) for r in PROC_RUNS},
-        processed={r: proc_processed(r) for r in PROC_DYNAMIC},
+        spec=step_spec(
+            sheet=str(PROC_SHEET_PATH),
+            interim={r: proc_interim(r) for r in PROC_RUNS},
+            processed={r: proc_processed(r) for r in PROC_DYNAMIC},
+        ),
     log:
         log_path("processing/data_quality.log"),
     conda:
         ENV
-    script:
-        "../scripts/processing_data_quality.py"
+    shell:
+        step_job("analysis.processing.steps:processing_data_quality")
 
 
 rule processing_calibration:
@@ -113,15 +116,17 @@ rule processing_calibration:
         figure_svg=proc_svg([report_path("figures/fig_2_5.png")]),
         table=report_product(report_path("tables/hotwire_calibration.csv")),
     params:
-        proc=PROC_CALIBRATION_SETTINGS,
+        spec=step_spec(
+            proc=PROC_CALIBRATION_SETTINGS,
+        ),
     log:
         log_path("processing/calibration.log"),
     benchmark:
         log_path("processing/benchmarks/calibration.tsv")
     conda:
         ENV
-    script:
-        "../scripts/processing_calibration.py"
+    shell:
+        step_job("analysis.processing.steps:processing_calibration")
 
 
 rule processing_transfer:
@@ -130,17 +135,19 @@ rule processing_transfer:
     output:
         str(PROC_OUT / "frd" / "{opset}.npz"),
     params:
-        processed=proc_opset_runs,
-        transfer=PROC["transfer"],
-        sheet=str(PROC_SHEET_PATH),
+        spec=step_spec(
+            processed=proc_opset_runs,
+            transfer=PROC["transfer"],
+            sheet=str(PROC_SHEET_PATH),
+        ),
     log:
         log_path("processing/transfer_{opset}.log"),
     benchmark:
         log_path("processing/benchmarks/transfer_{opset}.tsv")
     conda:
         ENV
-    script:
-        "../scripts/processing_transfer.py"
+    shell:
+        step_job("analysis.processing.steps:processing_transfer")
 
 
 rule processing_figures_spectra:
@@ -152,15 +159,17 @@ rule processing_figures_spectra:
         snr=report_product(report_path("tables/snr_harmonics.csv")),
         snr_md=proc_md(report_path("tables/snr_harmonics.csv")),
     params:
-        proc=PROC_FIGURE_SETTINGS["spectra"],
-        selection=PROC_SEL,
-        sheet=str(PROC_SHEET_PATH),
+        spec=step_spec(
+            proc=PROC_FIGURE_SETTINGS["spectra"],
+            selection=PROC_SEL,
+            sheet=str(PROC_SHEET_PATH),
+        ),
     log:
         log_path("processing/figures_spectra.log"),
     conda:
         ENV
-    script:
-        "../scripts/processing_figures_spectra.py"
+    shell:
+        step_job("analysis.processing.steps:processing_figures_spectra")
 
 
 rule processing_figures_transfer:
@@ -170,17 +179,19 @@ rule processing_figures_transfer:
         figures=[report_product(f) for f in PROC_FIGS_TRANSFER],
         svg=proc_svg(PROC_FIGS_TRANSFER),
     params:
-        proc=PROC_FIGURE_SETTINGS["transfer"],
-        selection=PROC_SEL,
-        frd_dir=str(PROC_OUT / "frd"),
+        spec=step_spec(
+            proc=PROC_FIGURE_SETTINGS["transfer"],
+            selection=PROC_SEL,
+            frd_dir=str(PROC_OUT / "frd"),
+        ),
     log:
         log_path("processing/figures_transfer.log"),
     benchmark:
         log_path("processing/benchmarks/figures_transfer.tsv")
     conda:
         ENV
-    script:
-        "../scripts/processing_figures_transfer.py"
+    shell:
+        step_job("analysis.processing.steps:processing_figures_transfer")
 
 
 rule processing_figures_stall:
@@ -195,17 +206,19 @@ rule processing_figures_stall:
         table_md=proc_md(report_path("tables/table_4_1_experiment.csv")),
         runs_table=STALL_POINTS_EXPERIMENT,   # per stall run (Table 5.2 simulated rig; copied to reports/tables/)
     params:
-        proc=PROC_FIGURE_SETTINGS["stall"],
-        selection=PROC_SEL,
-        sheet=str(PROC_SHEET_PATH),
+        spec=step_spec(
+            proc=PROC_FIGURE_SETTINGS["stall"],
+            selection=PROC_SEL,
+            sheet=str(PROC_SHEET_PATH),
+        ),
     log:
         log_path("processing/figures_stall.log"),
     benchmark:
         log_path("processing/benchmarks/figures_stall.tsv")
     conda:
         ENV
-    script:
-        "../scripts/processing_figures_stall.py"
+    shell:
+        step_job("analysis.processing.steps:processing_figures_stall")
 
 
 rule processing_figures_steady:
@@ -215,14 +228,16 @@ rule processing_figures_steady:
         figures=[report_product(f) for f in PROC_FIGS_STEADY],
         svg=proc_svg(PROC_FIGS_STEADY),
     params:
-        proc=PROC_FIGURE_SETTINGS["steady"],
-        sheet=str(PROC_SHEET_PATH),
+        spec=step_spec(
+            proc=PROC_FIGURE_SETTINGS["steady"],
+            sheet=str(PROC_SHEET_PATH),
+        ),
     log:
         log_path("processing/figures_steady.log"),
     conda:
         ENV
-    script:
-        "../scripts/processing_figures_steady.py"
+    shell:
+        step_job("analysis.processing.steps:processing_figures_steady")
 
 
 # the per-stall-run table, shown by the report (Table 5.2's caption names it); the copy rule: report.smk
@@ -241,14 +256,16 @@ if PROC_TRUTH is not None:
             html=report_product(report_path("processing/recovery.html")),
             json=report_product(report_path("processing/recovery.json")),
         params:
-            spectra=[proc_spectrum(r) for r in PROC_SPECTRAL],
-            processed=[proc_processed(r) for r in PROC_DYNAMIC],
-            truth_dir=str(PROC_TRUTH),
-            interim_dir=str(PROC_INTERIM),
-            proc=PROC_RECOVERY_SETTINGS,
+            spec=step_spec(
+                spectra=[proc_spectrum(r) for r in PROC_SPECTRAL],
+                processed=[proc_processed(r) for r in PROC_DYNAMIC],
+                truth_dir=str(PROC_TRUTH),
+                interim_dir=str(PROC_INTERIM),
+                proc=PROC_RECOVERY_SETTINGS,
+            ),
         log:
             log_path("processing/recovery.log"),
         conda:
             ENV
-        script:
-            "../scripts/processing_recovery.py"
+        shell:
+            step_job("analysis.processing.steps:processing_recovery")
