@@ -43,7 +43,7 @@ def sample():
 
 @pytest.fixture(scope="module")
 def calibration(tmp_path_factory, sample):
-    """calibration.json from the sample's calibration runs, exactly as workflow/scripts/processing_calibration.py."""
+    """calibration.json from the sample's calibration runs, exactly as analysis.processing.steps.processing_calibration."""
     from analysis.processing.cli import processing_settings
     from analysis.processing.stages import rig_settings, run_calibration, run_ingest
 

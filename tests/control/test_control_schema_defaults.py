@@ -12,15 +12,11 @@ table_5_2.reference, are not repeated here).
 """
 
 import copy
-from pathlib import Path
 
 import pytest
-from snakemake.utils import validate as snakemake_validate
+from schema_defaults import project_config, snakemake_filled
 
-from analysis.config import load_yaml, validate_config
-
-ROOT = Path(__file__).resolve().parents[2]
-SCHEMAS = ROOT / "workflow" / "schemas"
+from analysis.config import validate_config
 
 # (key path inside control:, "*" = every entry of a mapping or list; the default in the code before; where)
 OLD_DEFAULTS = [
@@ -34,10 +30,6 @@ OLD_DEFAULTS = [
     (("layouts", "*", "actuators"), "rig", "analysis/control/controllers.py"),
     (("layouts", "upstream_8", "sensors", "first_angle_deg"), 0.0, "analysis/control/controllers.py"),
 ]
-
-
-def _config() -> dict:
-    return load_yaml(ROOT / "config" / "config.yaml", what="config file")
 
 
 def _children(node, key):
@@ -65,10 +57,7 @@ def _without_defaulted_keys(cfg: dict) -> dict:
 
 
 def _snakemake_validated(cfg: dict) -> dict:
-    """``cfg`` validated by Snakemake's validate: the top level, then the control section."""
-    snakemake_validate(cfg, schema=str(SCHEMAS / "config.schema.yaml"))
-    snakemake_validate(cfg["control"], schema=str(SCHEMAS / "control.schema.yaml"))
-    return cfg
+    return snakemake_filled(cfg, "control")
 
 
 def _as_code_reads(value):
@@ -78,8 +67,8 @@ def _as_code_reads(value):
 
 @pytest.mark.parametrize("path, old, where", OLD_DEFAULTS, ids=[".".join(d[0]) for d in OLD_DEFAULTS])
 def test_schema_default_equals_the_codes_old_default(path, old, where):
-    cli = validate_config(_without_defaulted_keys(_config()))
-    smk = _snakemake_validated(_without_defaulted_keys(_config()))
+    cli = validate_config(_without_defaulted_keys(project_config()))
+    smk = _snakemake_validated(_without_defaulted_keys(project_config()))
     for filled, who in ((cli, "validate_config"), (smk, "Snakemake's validate")):
         values = _nodes(filled["control"], path)
         assert values, f"{'.'.join(path)}: nothing there"
@@ -90,13 +79,13 @@ def test_schema_default_equals_the_codes_old_default(path, old, where):
 def test_cli_and_workflow_fill_the_same_control_section():
     """Both validators complete the control section identically: with the defaulted keys missing, and the
     project's config as it is (the keys it leaves out, such as most rows' ``layout``, filled in)."""
-    for cfg in (_without_defaulted_keys(_config()), _config()):
+    for cfg in (_without_defaulted_keys(project_config()), project_config()):
         cli = validate_config(copy.deepcopy(cfg))["control"]
         assert cli == _snakemake_validated(copy.deepcopy(cfg))["control"]
 
 
 def test_a_set_value_is_kept():
-    cfg = _config()
+    cfg = project_config()
     cfg["control"]["table_5_2"]["rows"][0]["layout"] = "upstream_8"
     cfg["control"]["search"] = {"step": 0.005}
     control = validate_config(cfg)["control"]
@@ -107,7 +96,7 @@ def test_a_set_value_is_kept():
 def test_station_has_no_default_but_is_required():
     """``layouts.<name>.station`` was read with ``.get(.., "measurement")``; the schema requires it, so a layout
     without it is an error naming the key, not a silent default."""
-    cfg = _config()
+    cfg = project_config()
     del cfg["control"]["layouts"]["upstream_16"]["station"]
     with pytest.raises(ValueError, match=r"control\.layouts\.upstream_16.*station"):
         validate_config(cfg, source="c.yaml")

@@ -7,18 +7,12 @@ The expectations are the defaults the code used before they moved into the schem
 ``ModelSettings.from_config`` took its defaults from the dataclass fields ``d = cls()`` of the same file).
 """
 
-import copy
-from pathlib import Path
-
 import pytest
-from snakemake.utils import validate as snakemake_validate
+from schema_defaults import lookup, project_config, snakemake_filled, without
 
-from analysis.config import load_yaml, validate_config
+from analysis.config import validate_config
 from analysis.model.distortion import Distortion
 from analysis.model.settings import ModelSettings
-
-ROOT = Path(__file__).resolve().parents[2]
-SCHEMAS = ROOT / "workflow" / "schemas"
 
 # (key path inside config["model"], the default in the code before, where it was)
 OLD_DEFAULTS = [
@@ -40,33 +34,15 @@ REQUIRED = [
 ]
 
 
-def _config() -> dict:
-    return load_yaml(ROOT / "config" / "config.yaml", what="config file")
-
-
-def _without(cfg: dict, paths) -> dict:
-    """A copy of ``cfg`` with the innermost key of each path (inside ``model``) deleted."""
-    cfg = copy.deepcopy(cfg)
-    for path in paths:
-        node = cfg["model"]
-        for key in path[:-1]:
-            node = node[key]
-        node.pop(path[-1])
+def _without_model(paths) -> dict:
+    """The project's config without the innermost key of each path inside ``model``."""
+    cfg = project_config()
+    cfg["model"] = without(cfg["model"], paths)
     return cfg
 
 
-def _lookup(cfg: dict, path):
-    node = cfg["model"]
-    for key in path:
-        node = node[key]
-    return node
-
-
-def _snakemake_validated(cfg: dict) -> dict:
-    """``cfg`` validated as the workflow does (common.smk: the top level, then model.smk its section)."""
-    snakemake_validate(cfg, schema=str(SCHEMAS / "config.schema.yaml"))
-    snakemake_validate(cfg["model"], schema=str(SCHEMAS / "model.schema.yaml"))
-    return cfg
+def snakemake_filled_model(cfg: dict) -> dict:
+    return snakemake_filled(cfg, "model")
 
 
 def _plain(value):
@@ -79,22 +55,26 @@ PATHS = [path for path, _, _ in OLD_DEFAULTS]
 
 @pytest.mark.parametrize("path, old, where", OLD_DEFAULTS, ids=[".".join(p) for p in PATHS])
 def test_schema_default_equals_the_codes_old_default(path, old, where):
-    cli = validate_config(_without(_config(), PATHS))
-    smk = _snakemake_validated(_without(_config(), PATHS))
-    assert _lookup(cli, path) == _plain(old), f"model.{'.'.join(path)}: the code's default was {old!r} ({where})"
-    assert type(_lookup(cli, path)) is type(_plain(old))
-    assert _lookup(smk, path) == _plain(old), "Snakemake's validate fills a different default"
+    cli = validate_config(_without_model(PATHS))
+    smk = snakemake_filled_model(_without_model(PATHS))
+    assert lookup(cli["model"], path) == _plain(old), (
+        f"model.{'.'.join(path)}: the code's default was {old!r} ({where})"
+    )
+    assert type(lookup(cli["model"], path)) is type(_plain(old))
+    assert lookup(smk["model"], path) == _plain(old), "Snakemake's validate fills a different default"
 
 
 def test_cli_and_workflow_fill_the_same_model_section():
-    cli = validate_config(_without(_config(), PATHS))["model"]
-    assert cli == _snakemake_validated(_without(_config(), PATHS))["model"]
-    assert validate_config(_config())["model"] == _config()["model"], "the project's model section sets every default"
+    cli = validate_config(_without_model(PATHS))["model"]
+    assert cli == snakemake_filled_model(_without_model(PATHS))["model"]
+    assert validate_config(project_config())["model"] == project_config()["model"], (
+        "the project's model section sets every default"
+    )
 
 
 def test_settings_from_a_filled_config_are_the_old_defaults():
     """A ``model:`` section holding only what the schema requires gives the settings the code defaulted to."""
-    cfg = _without(_config(), PATHS)
+    cfg = _without_model(PATHS)
     validate_config(cfg)
     settings = ModelSettings.from_config(cfg["model"])
     assert (settings.tol, settings.dynamic_head_reference, settings.keep_tau_perturbation) == (
@@ -111,4 +91,4 @@ def test_settings_from_a_filled_config_are_the_old_defaults():
 @pytest.mark.parametrize("path", REQUIRED, ids=lambda p: ".".join(p))
 def test_a_required_key_is_refused_not_defaulted(path):
     with pytest.raises(ValueError, match=rf"'{path[-1]}' is a required property"):
-        validate_config(_without(_config(), [path]), source="c.yaml")
+        validate_config(_without_model([path]), source="c.yaml")

@@ -7,18 +7,13 @@ copied from the ``.get(key, default)`` calls of commit 77b43a1: ``git show 77b43
 """
 
 import copy
-import functools
-import operator
-from pathlib import Path
 
 import pytest
+from schema_defaults import ROOT, SCHEMAS, cli_filled, lookup, project_config, without
 from snakemake.utils import validate as snakemake_validate
 
-from analysis.config import load_yaml, validate_config
-from analysis.processing.stages import processing_defaults
 
-ROOT = Path(__file__).resolve().parents[2]
-SCHEMA = ROOT / "workflow" / "schemas" / "processing.schema.yaml"
+from analysis.processing.stages import processing_defaults
 
 STEPS, STAGES = "analysis/processing/steps.py", "analysis/processing/stages.py"
 # (key path in config processing, the default in the code at 77b43a1, where it was)
@@ -51,29 +46,17 @@ OLD_BLOCK_DEFAULTS = [
 
 
 def _processing() -> dict:
-    return load_yaml(ROOT / "config" / "config.yaml", what="config file")["processing"]
-
-
-def _lookup(proc: dict, path):
-    return functools.reduce(operator.getitem, path, proc)
-
-
-def _without(proc: dict, paths) -> dict:
-    """A copy of ``proc`` without the innermost key of each path (its parent blocks kept)."""
-    proc = copy.deepcopy(proc)
-    for *parents, leaf in paths:
-        functools.reduce(lambda block, key: block.get(key, {}), parents, proc).pop(leaf, None)
-    return proc
+    return project_config()["processing"]
 
 
 def _cli(proc: dict) -> dict:
-    cfg = load_yaml(ROOT / "config" / "config.yaml", what="config file")
+    cfg = project_config()
     cfg["processing"] = proc
-    return validate_config(cfg)["processing"]
+    return cli_filled(cfg)["processing"]
 
 
 def _snakemake(proc: dict) -> dict:
-    snakemake_validate(proc, schema=str(SCHEMA))
+    snakemake_validate(proc, schema=str(SCHEMAS / "processing.schema.yaml"))
     return proc
 
 
@@ -84,8 +67,8 @@ def _snakemake(proc: dict) -> dict:
     "fill", [_cli, _snakemake, processing_defaults], ids=["validate_config", "snakemake", "helper"]
 )
 def test_schema_default_equals_the_codes_old_default(path, old, where, fill):
-    proc = fill(_without(_processing(), [path]))
-    assert _lookup(proc, path) == old, f"processing.{'.'.join(path)}: the code's default was {old!r} ({where})"
+    proc = fill(without(_processing(), [path]))
+    assert lookup(proc, path) == old, f"processing.{'.'.join(path)}: the code's default was {old!r} ({where})"
 
 
 def test_an_empty_section_gets_every_old_default_the_same_way():
@@ -94,7 +77,7 @@ def test_an_empty_section_gets_every_old_default_the_same_way():
     cli, smk, helper = _cli({}), _snakemake({}), processing_defaults({})
     assert cli == smk == helper
     for path, old, where in OLD_DEFAULTS + OLD_BLOCK_DEFAULTS:
-        assert _lookup(cli, path) == old, where
+        assert lookup(cli, path) == old, where
 
 
 def test_the_projects_config_keeps_its_values():
@@ -125,7 +108,7 @@ def test_cli_settings_default_to_the_packaged_rig_and_compressor(tmp_path):
 
     packaged = {"rig": str(resources.default_rig()), "compressor": str(resources.default_compressor())}
     assert processing_settings() == {**processing_defaults({}), **packaged}
-    cfg = load_yaml(ROOT / "config" / "config.yaml", what="config file")
+    cfg = project_config()
     cfg["model"]["compressor"] = str(ROOT / cfg["model"]["compressor"])
     del cfg["processing"]["rig"], cfg["processing"]["compressor"], cfg["processing"]["stall"]
     (tmp_path / "c.yaml").write_text(__import__("yaml").safe_dump(cfg))

@@ -11,16 +11,12 @@ builds (not the config), or keys without a default (``campaign.path``, ``campaig
 """
 
 import copy
-from pathlib import Path
 
 import pytest
-from snakemake.utils import validate as snakemake_validate
+from schema_defaults import project_config, snakemake_filled
 
-from analysis.config import load_yaml, validate_config
+from analysis.config import validate_config
 from analysis.rigdata.campaign import CampaignError, resolve_campaign
-
-ROOT = Path(__file__).resolve().parents[2]
-SCHEMAS = ROOT / "workflow" / "schemas"
 
 # (top-level key, the default in the code before, where it was)
 OLD_DEFAULTS = [
@@ -30,7 +26,7 @@ OLD_DEFAULTS = [
 
 def _config_without_defaulted_keys() -> dict:
     """The project's config (config/config.yaml) with the top-level keys of OLD_DEFAULTS deleted."""
-    cfg = load_yaml(ROOT / "config" / "config.yaml", what="config file")
+    cfg = project_config()
     for key, _, _ in OLD_DEFAULTS:
         del cfg[key]
     return cfg
@@ -41,7 +37,7 @@ def test_schema_default_equals_the_codes_old_default(key, old, where):
     cli = validate_config(_config_without_defaulted_keys())
     # as common.smk validates the top level before it resolves the campaign
     smk = _config_without_defaulted_keys()
-    snakemake_validate(smk, schema=str(SCHEMAS / "config.schema.yaml"))
+    snakemake_filled(smk)
     assert cli[key] == old, f"{key}: the code's default was {old!r} ({where})"
     assert smk[key] == old, "Snakemake's validate fills a different default"
 

@@ -11,15 +11,11 @@ block, a programme's sections and forced sets) and analysis/rig/runs/dynamic.py 
 """
 
 import copy
-from pathlib import Path
-
 import pytest
+from schema_defaults import ROOT, SCHEMAS, lookup, project_config, snakemake_filled, without
 from snakemake.utils import validate as snakemake_validate
 
-from analysis.config import load_yaml, validate_config
-
-ROOT = Path(__file__).resolve().parents[2]
-SCHEMA = ROOT / "workflow" / "schemas" / "simulation.schema.yaml"
+from analysis.config import validate_config
 
 CONTEXT = "analysis/rig/runs/context.py (DEFAULT_SETTINGS)"
 CAMPAIGN = "analysis/rig/campaign.py"
@@ -91,38 +87,27 @@ OLD_DEFAULTS = [
 ]
 
 
-def _config() -> dict:
-    return load_yaml(ROOT / "config" / "config.yaml", what="config file")
-
-
 def _without(cfg: dict, path) -> dict:
     """``cfg`` with the key ``simulation.<path>`` deleted if given (a copy)."""
     cfg = copy.deepcopy(cfg)
-    node = cfg["simulation"]
-    for key in path[:-1]:
-        node = node[key]
-    node.pop(path[-1], None)
+    cfg["simulation"] = without(cfg["simulation"], [path])
     return cfg
 
 
 def _lookup(cfg: dict, path):
-    node = cfg["simulation"]
-    for key in path:
-        node = node[key]
-    return node
+    return lookup(cfg["simulation"], path)
 
 
 def _snakemake_validated(cfg: dict) -> dict:
-    snakemake_validate(cfg["simulation"], schema=str(SCHEMA))
-    return cfg
+    return snakemake_filled(cfg, "simulation")
 
 
 @pytest.mark.parametrize(
     "path, old, where", OLD_DEFAULTS, ids=lambda v: ".".join(map(str, v)) if isinstance(v, tuple) else None
 )
 def test_schema_default_equals_the_codes_old_default(path, old, where):
-    cli = validate_config(_without(_config(), path))
-    smk = _snakemake_validated(_without(_config(), path))
+    cli = validate_config(_without(project_config(), path))
+    smk = _snakemake_validated(_without(project_config(), path))
     assert _lookup(cli, path) == old, f"simulation.{'.'.join(map(str, path))}: the code's default was {old!r} ({where})"
     assert _lookup(smk, path) == old, "Snakemake's validate fills a different default"
 
@@ -130,7 +115,7 @@ def test_schema_default_equals_the_codes_old_default(path, old, where):
 def test_cli_and_workflow_fill_the_same_simulation_section():
     """A simulation section of only its required keys and a programme of bare sections is completed identically
     by the CLI's validate_config and Snakemake's validate, and the project's config is valid as it is."""
-    sim = _config()["simulation"]
+    sim = project_config()["simulation"]
     bare = {
         "campaigns_dir": sim["campaigns_dir"],
         "rig": sim["rig"],
@@ -144,12 +129,12 @@ def test_cli_and_workflow_fill_the_same_simulation_section():
             }
         },
     }
-    cli = validate_config({**_config(), "simulation": copy.deepcopy(bare)})["simulation"]
+    cli = validate_config({**project_config(), "simulation": copy.deepcopy(bare)})["simulation"]
     smk = copy.deepcopy(bare)
-    snakemake_validate(smk, schema=str(SCHEMA))
+    snakemake_validate(smk, schema=str(SCHEMAS / "simulation.schema.yaml"))
     assert cli == smk
     assert cli["programmes"]["p"]["forced"]["sets"][0]["controller"] == "none"
-    full = _config()
+    full = project_config()
     assert validate_config(copy.deepcopy(full))["simulation"] == _snakemake_validated(copy.deepcopy(full))["simulation"]
 
 
@@ -159,7 +144,7 @@ def test_a_programme_plans_only_the_sections_it_gives():
     from analysis.rig.campaign import plan_campaign
     from analysis.rigdata.description import RigConfig
 
-    cfg = _config()
+    cfg = project_config()
     cfg["simulation"]["programmes"] = {"p": {"calibration": {"distortions": ["d19"]}, "steady": {}}}
     validate_config(cfg)
     comp = Compressor.from_yaml(ROOT / cfg["model"]["compressor"])

@@ -8,15 +8,11 @@ copied as literals from the ``.get(key, default)`` calls of commit 77b43a1:
 """
 
 import copy
-from pathlib import Path
 
 import pytest
-from snakemake.utils import validate as snakemake_validate
+from schema_defaults import cli_filled, lookup, project_config, snakemake_filled, without
 
-from analysis.config import load_yaml, validate_config
-
-ROOT = Path(__file__).resolve().parents[2]
-SYSID_SCHEMA = ROOT / "workflow" / "schemas" / "sysid.schema.yaml"
+from analysis.config import validate_config
 
 # (key path inside the sysid section, the default in the code before, the step that read it)
 OLD_DEFAULTS = [
@@ -29,66 +25,50 @@ OLD_DEFAULTS = [
 ]
 
 
-def _config() -> dict:
-    return load_yaml(ROOT / "config" / "config.yaml", what="config file")
-
-
 def _without(cfg: dict, paths) -> dict:
-    """A copy of ``cfg`` with the innermost key of each sysid key path deleted."""
+    """The config without the innermost key of each sysid key path."""
     cfg = copy.deepcopy(cfg)
-    for path in paths:
-        node = cfg["sysid"]
-        for key in path[:-1]:
-            node = node[key]
-        node.pop(path[-1], None)
+    cfg["sysid"] = without(cfg["sysid"], paths)
     return cfg
 
 
-def _lookup(section: dict, path):
-    for key in path:
-        section = section[key]
-    return section
-
-
 def _cli(cfg: dict) -> dict:
-    return validate_config(cfg)["sysid"]
+    return cli_filled(cfg)["sysid"]
 
 
 def _workflow(cfg: dict) -> dict:
-    """The sysid section validated as sysid_common.smk does (``validate(config["sysid"], ...)``)."""
-    snakemake_validate(cfg["sysid"], schema=str(SYSID_SCHEMA))
-    return cfg["sysid"]
+    return snakemake_filled(cfg, "sysid")["sysid"]
 
 
 @pytest.mark.parametrize("path, old, where", OLD_DEFAULTS, ids=lambda v: ".".join(v) if isinstance(v, tuple) else None)
 def test_schema_default_equals_the_steps_old_default(path, old, where):
     missing = [p for p, _, _ in OLD_DEFAULTS]
-    cli = _cli(_without(_config(), missing))
-    smk = _workflow(_without(_config(), missing))
-    assert _lookup(cli, path) == old, f"sysid.{'.'.join(path)}: the code's default was {old!r} ({where})"
-    assert _lookup(smk, path) == old, "Snakemake's validate fills a different default"
-    assert type(_lookup(cli, path)) is type(old)  # 3.0 stays a float, 7 an int (the CSV/JSON products print them)
+    cli = _cli(_without(project_config(), missing))
+    smk = _workflow(_without(project_config(), missing))
+    assert lookup(cli, path) == old, f"sysid.{'.'.join(path)}: the code's default was {old!r} ({where})"
+    assert lookup(smk, path) == old, "Snakemake's validate fills a different default"
+    assert type(lookup(cli, path)) is type(old)  # 3.0 stays a float, 7 an int (the CSV/JSON products print them)
 
 
 def test_a_missing_bases_block_gets_every_default():
     """Without ``sysid.bases`` (optional, default {}) its keys are filled in turn, as the step needs them all."""
     expected = {path[-1]: old for path, old, _ in OLD_DEFAULTS if path[0] == "bases"}
     for fill in (_cli, _workflow):
-        cfg = _config()
+        cfg = project_config()
         del cfg["sysid"]["bases"]
         assert fill(cfg)["bases"] == expected, fill.__name__
 
 
 def test_cli_and_workflow_fill_the_same_sysid_section():
     missing = [p for p, _, _ in OLD_DEFAULTS]
-    assert _cli(_without(_config(), missing)) == _workflow(_without(_config(), missing))
-    cfg = _config()
+    assert _cli(_without(project_config(), missing)) == _workflow(_without(project_config(), missing))
+    cfg = project_config()
     del cfg["sysid"]["bases"]
     assert _cli(copy.deepcopy(cfg)) == _workflow(copy.deepcopy(cfg))
 
 
 def test_a_set_value_is_kept():
-    cfg = _config()
+    cfg = project_config()
     cfg["sysid"]["bases"] = {"max_degree": 5}
     cfg["sysid"]["figure_4_22"]["radius"] = 2.0
     out = _cli(cfg)
@@ -97,7 +77,7 @@ def test_a_set_value_is_kept():
 
 
 def test_an_invalid_value_is_still_an_error():
-    cfg = _config()
+    cfg = project_config()
     cfg["sysid"]["paramid"]["confidence"] = 1.5
     with pytest.raises(ValueError, match=r"key 'sysid\.paramid\.confidence'"):
         validate_config(cfg, source="c.yaml")
