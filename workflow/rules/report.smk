@@ -32,16 +32,19 @@ rule report_index:
     output:
         report_path("index.html"),
     params:
-        reports_dir=parent_of_output,
-        catalog_dir=parent_of_catalog,
-        campaign={"name": CAMPAIGN.name, "kind": CAMPAIGN.kind, "raw": str(CAMPAIGN.raw)},
-        expected=[str(Path(p).relative_to(REPORTS)) for p in FINAL_OUTPUTS if Path(p).is_relative_to(REPORTS)],
-        logs_dir=str(LOGS),
-        config=config,
-        repo=lambda wildcards: workflow.basedir,  # the checkout, for the git commit of the provenance block
+        spec=step_spec(
+            # the folder of the output (index.html) and of the catalog files (input.catalog)
+            reports_dir=str(REPORTS),
+            catalog_dir=str(Path(workflow.basedir, "workflow", "report", "catalog")),
+            campaign={"name": CAMPAIGN.name, "kind": CAMPAIGN.kind, "raw": str(CAMPAIGN.raw)},
+            expected=[str(Path(p).relative_to(REPORTS)) for p in FINAL_OUTPUTS if Path(p).is_relative_to(REPORTS)],
+            logs_dir=str(LOGS),
+            config=config,
+            repo=lambda wildcards: workflow.basedir,  # the checkout, for the git commit of the provenance block
+        ),
     log:
         log_path("report_index.log"),
     conda:
         ENV
-    script:
-        "../scripts/report_index.py"
+    shell:
+        step_job("analysis.report.steps:report_index")
