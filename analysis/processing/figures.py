@@ -42,9 +42,6 @@ __all__ = [
     "fig_speed_line",
 ]
 
-#: edges of the 120-degree distorted sector of the main screen (centre 180 deg), drawn on the profile figures
-SECTOR_EDGES_DEG = (120.0, 240.0)
-
 
 def fig_psds(
     spectra: dict, *, fmax: float = 1.6, title: str = "", overlay: dict | None = None, overlay_label: str = ""
@@ -477,7 +474,7 @@ def fig_stall_inception(tau, dphi, angles_deg, *, window=(-40, 5), scale: float 
     return fig
 
 
-def fig_std_by_sign(angles_deg, std_pos, std_neg, *, envelope=None):
+def fig_std_by_sign(angles_deg, std_pos, std_neg, *, sector=None, envelope=None):
     """STD of positive and negative perturbations per wire (Fig. 4.13), model envelope optional.
 
     Parameters
@@ -486,6 +483,9 @@ def fig_std_by_sign(angles_deg, std_pos, std_neg, *, envelope=None):
         The hot-wires' angles θ, deg.
     std_pos, std_neg : (n_sensors,) array
         STD of the positive and of the negative δφ samples of each wire (flow coefficient).
+    sector : (float, float), optional
+        ``(start_deg, extent_deg)`` of the run's distorted sector (the screen's, in the sensors' frame), shaded;
+        None: no shading (uniform flow).
     envelope : (array, array), optional
         ``(theta_deg, envelope)`` of the model's first mode, scaled to the measurement; dashed.
 
@@ -500,7 +500,8 @@ def fig_std_by_sign(angles_deg, std_pos, std_neg, *, envelope=None):
     if envelope is not None:
         th, env = envelope
         ax.plot(th, env, "k--", label="XHG envelope (scaled)")
-    shade_sector(ax, SECTOR_EDGES_DEG[0], SECTOR_EDGES_DEG[1] - SECTOR_EDGES_DEG[0], color="0.9")
+    if sector is not None:
+        shade_sector(ax, *sector, color="0.9")
     ax.set_xlabel("θ [deg]")
     ax.set_ylabel("STD of δφ")
     ax.legend(fontsize=8)
@@ -508,7 +509,7 @@ def fig_std_by_sign(angles_deg, std_pos, std_neg, *, envelope=None):
     return fig
 
 
-def fig_envelope(angles_deg, waves, envelope, *, measured=None):
+def fig_envelope(angles_deg, waves, envelope, *, sector=None, measured=None):
     """Model wave forms over one period and envelope around the annulus (Fig. 4.10); measured STD beside.
 
     Parameters
@@ -519,6 +520,8 @@ def fig_envelope(angles_deg, waves, envelope, *, measured=None):
         The first mode's wave at instants over one period (normalised), grey.
     envelope : (n_theta,) array
         Its envelope (normalised), drawn as ± envelope.
+    sector : (float, float), optional
+        ``(start_deg, extent_deg)`` of the distorted sector, shaded; None: no shading.
     measured : (array, array), optional
         ``(sensor angles deg (n_sensors,), RMS (n_sensors,))`` of the run, scaled like the envelope.
 
@@ -536,7 +539,8 @@ def fig_envelope(angles_deg, waves, envelope, *, measured=None):
         th, m = measured
         ax.plot(th, m, "o", color="C3", label="measured RMS (scaled)")
         ax.plot(th, -m, "o", color="C3")
-    shade_sector(ax, SECTOR_EDGES_DEG[0], SECTOR_EDGES_DEG[1] - SECTOR_EDGES_DEG[0], color="0.92")
+    if sector is not None:
+        shade_sector(ax, *sector, color="0.92")
     ax.set_xlabel("θ [deg]")
     ax.set_ylabel("δφ (normalised)")
     ax.legend(fontsize=8)
@@ -674,7 +678,7 @@ def coupling_note(summary: dict, metadata: dict) -> str:
 
 
 # ---------------------------------------------------------------------------------------------- steady state
-def fig_static_pressure_profile(profiles, theta_deg, static_model, *, title: str = "", sector_deg=SECTOR_EDGES_DEG):
+def fig_static_pressure_profile(profiles, theta_deg, static_model, *, title: str = "", sector=None):
     """Static pressure at x_m around the annulus, experiment and model, each about its mean (Fig. 4.1).
 
     Parameters
@@ -685,8 +689,8 @@ def fig_static_pressure_profile(profiles, theta_deg, static_model, *, title: str
         Angles of the model curve (deg, in the screen's frame as the profiles).
     static_model : ndarray, shape (n,)
         Model static pressure at x_m (rho u_w^2).
-    sector_deg : (float, float)
-        Edges of the distorted sector, drawn dotted.
+    sector : (float, float), optional
+        ``(start_deg, extent_deg)`` of the distorted sector in the screen's frame; its edges drawn dotted.
     title : str
         Axes title.
 
@@ -698,8 +702,9 @@ def fig_static_pressure_profile(profiles, theta_deg, static_model, *, title: str
     fig, ax = new_figure(figsize=(7, 4))
     ax.plot(profiles.theta_static, profiles.static - profiles.static.mean(), "o", ms=3, label="experiment")
     ax.plot(theta_deg, static_model - static_model.mean(), "-", label="XHG")
-    ax.axvline(sector_deg[0], ls=":", color="k")
-    ax.axvline(sector_deg[1], ls=":", color="k")
+    if sector is not None:
+        ax.axvline(sector[0], ls=":", color="k")
+        ax.axvline(sector[0] + sector[1], ls=":", color="k")
     finish_axes(ax, "θ [deg]", "δp_s at x_m [ρu_w²]", title, legend_size=None, title_size=None)
     return fig
 

@@ -533,7 +533,11 @@ def make_steady_figures(interim_paths: list, sheet: pd.DataFrame, outputs: list,
         ps_model = op.static_pressure_at(thr, x_m)
         save_figure(
             F.fig_static_pressure_profile(
-                P, th, ps_model, title=f"Static pressure at x = x_m, φ = {row['mean_flow']:.3f}, {main}"
+                P,
+                th,
+                ps_model,
+                title=f"Static pressure at x = x_m, φ = {row['mean_flow']:.3f}, {main}",
+                sector=_distorted_sector(row, screen_angle_deg=0.0),  # the profiles are in the screen's frame
             ),
             out["fig_4_1"],
         )
@@ -702,11 +706,26 @@ def _prestall_figures(p, main: str, prestall: tuple, w, phi_model: float, proc, 
     pre = (tau > -200) & (tau < w[1])
     std_pos, std_neg = hm.perturbation_std_by_sign(dphi[pre])
     envelope = _fig_4_10(p, main, phi_model, std_pos, std_neg, proc, settings, figs["fig_4_10"], summary)
-    save_figure(F.fig_std_by_sign(p.sensor_angles_deg, std_pos, std_neg, envelope=envelope), figs["fig_4_13"])
+    sector = _distorted_sector(p.run)
+    save_figure(
+        F.fig_std_by_sign(p.sensor_angles_deg, std_pos, std_neg, sector=sector, envelope=envelope), figs["fig_4_13"]
+    )
     sel = (tau > min(-40.0, w[0] - 5.0)) & (tau < 5)  # show the whole phase-fit window
     save_figure(
         F.fig_harmonics_prestall(tau[sel], h_face[sel][:, :4], window=tuple(w), speeds=speeds), figs["fig_4_14"]
     )
+
+
+def _distorted_sector(row, screen_angle_deg: float | None = None):
+    """``(start_deg, extent_deg)`` of the sector a run's screen blocks (the one centre rule,
+    :meth:`analysis.model.distortion.Distortion.from_run_row`: 180° + the screen angle), in the sensors' frame, or in
+    the screen's with ``screen_angle_deg=0``; None for uniform flow."""
+    from analysis.model.distortion import Distortion
+
+    d = Distortion.from_run_row(row, screen_angle_deg=screen_angle_deg)
+    if not (d.magnitude > 0 and d.extent_deg > 0):
+        return None
+    return (d.center_deg - d.extent_deg / 2.0) % 360.0, d.extent_deg
 
 
 def _fig_4_10(p, main: str, phi_model: float, std_pos, std_neg, proc: dict, settings, path, summary: dict):
@@ -741,6 +760,7 @@ def _fig_4_10(p, main: str, phi_model: float, std_pos, std_neg, proc: dict, sett
             thg,
             waves / env.max(),
             env / env.max(),
+            sector=_distorted_sector(row),
             measured=(p.sensor_angles_deg, np.sqrt(0.5 * (std_pos**2 + std_neg**2)) / np.nanmax(std_neg)),
         ),
         path,
