@@ -100,16 +100,6 @@ def _job_entries(files):
             for k, (name, item) in enumerate(files._allitems())}
 
 
-def parent_of_output(wildcards, output):
-    """Folder of a rule's first output (for params that name an output folder)."""
-    return str(Path(output[0]).parent)
-
-
-def parent_of_catalog(wildcards, input):
-    """Folder of the report catalog files (the rule's `catalog` input)."""
-    return str(Path(input.catalog[0]).parent)
-
-
 def refuse_outputs_in_recorded_campaign(rules):
     """Fail at parse time, before any job runs, if any rule's output could land inside a recorded campaign."""
     outputs = [str(o) for r in rules for o in list(r.output) + list(r.log) + ([r.benchmark] if r.benchmark else [])]
