@@ -42,6 +42,7 @@ __all__ = [
     "harmonics_from_sensors",
     "complex_transfer_matrix",
     "real_to_complex_transform",
+    "wave_phasor",
 ]
 
 

@@ -358,7 +358,7 @@ def tf_recovery(frd_paths, truth_dir, interim_dir, *, threshold_db: float = -40.
 
 
 def closed_loop_direct_vs_indirect(
-    processed_path, truth_dir, interim_dir, *, nperseg: int = 512, exclude: float = 0.05
+    processed_path, truth_dir, interim_dir, *, anti_alias: dict, nperseg: int = 512, exclude: float = 0.05
 ) -> dict | None:
     """Direct and indirect estimates of g11 on one closed-loop run with a logged reference, against truth.
 
@@ -377,6 +377,9 @@ def closed_loop_direct_vs_indirect(
         The truth folder.
     interim_dir : path
         Interim files (the vane angles).
+    anti_alias : dict
+        The hot-wires' anti-alias filter (config ``processing.transfer.anti_alias``: ``order``, ``cutoff_hz``),
+        divided out of both estimates.
     nperseg : int
         Welch segment length of the direct estimate, samples.
     exclude : float
@@ -411,9 +414,9 @@ def closed_loop_direct_vs_indirect(
     )
     sel = (np.abs(w) > 0.1) & (np.abs(w) < 2.0) & (np.abs(w - w_ref) > exclude)
     truth = np.array([effective_truth_tf(tr, wi, 1, "counter" if wi < 0 else "co", vanes)[1] for wi in w[sel]])
-    Gd_c = Gd[sel] / bessel_response(f[sel])
+    Gd_c = Gd[sel] / bessel_response(f[sel], anti_alias["order"], anti_alias["cutoff_hz"])
     ed = np.abs(Gd_c - truth) / np.abs(truth)
-    rc, _ = correlate_forced_run(p, anti_alias={"order": 4, "cutoff_hz": 200.0})
+    rc, _ = correlate_forced_run(p, anti_alias=anti_alias)
     out = {
         "run_id": p.run_id,
         "reference_frequency": w_ref,
@@ -463,7 +466,7 @@ def write_recovery_report(inputs, truth_dir, interim_dir, out_html, out_json, pr
         The page and ``recovery.json``.
     proc : dict
         Config ``processing`` (validated): reads ``stall`` (``limit``, and the settings of
-        :func:`analysis.processing.stall.prestall_analysis`).
+        :func:`analysis.processing.stall.prestall_analysis`) and ``transfer.anti_alias``.
 
     Returns
     -------
@@ -523,7 +526,7 @@ def write_recovery_report(inputs, truth_dir, interim_dir, out_html, out_json, pr
             and p.run.get("kind") == "forced"
             and int(p.run.get("excitation_harmonic", -1)) == 1
         ):
-            r = closed_loop_direct_vs_indirect(pp, truth_dir, interim_dir)
+            r = closed_loop_direct_vs_indirect(pp, truth_dir, interim_dir, anti_alias=proc["transfer"]["anti_alias"])
             if r:
                 cl.append(r)
         elif p.run.get("controller", "none") != "none" and p.unusable:

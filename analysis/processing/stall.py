@@ -56,7 +56,7 @@ def prestall_analysis(p, k: int, cfg: dict):
     k : int
         Sample index of stall onset.
     cfg : dict
-        Config ``processing.stall`` (``phase_window_tau``: [tau_start, tau_end], default [-15, -5]).
+        Config ``processing.stall``, validated (``phase_window_tau``: [tau_start, tau_end], tau).
 
     Returns
     -------
@@ -75,7 +75,7 @@ def prestall_analysis(p, k: int, cfg: dict):
     dphi = p.phi - np.nanmedian(p.phi[:half], axis=0)
     nwin = max(3, int(5 / p.f_rotor_hz * p.fs))
     dphi = dphi - uniform_filter1d(np.nan_to_num(dphi), nwin, axis=0)
-    w = cfg.get("phase_window_tau", [-15.0, -5.0])
+    w = cfg["phase_window_tau"]  # default: processing.schema.yaml
     h_face = (
         p.harmonics
         - uniform_filter1d(np.nan_to_num(p.harmonics.real), nwin, axis=0)

@@ -3,11 +3,13 @@ products of the session's ``ci`` workflow run (one processing chain per session)
 
 from __future__ import annotations
 
+from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
 import pytest
 
+from analysis.config import load_config
 from analysis.processing import stages
 from analysis.processing.campaign import opsets
 from analysis.processing.spectra import first_mode_from_psd
@@ -16,7 +18,8 @@ from analysis.processing import recovery as rec
 
 pytestmark = pytest.mark.slow
 PROC = {"compressor": "config/compressors/mit_three_stage.yaml", "rig": "config/rigs/mit_three_stage.yaml"}
-AA = {"order": 4, "cutoff_hz": 200.0}
+#: the project's processing settings as the workflow validates them (the schemas' defaults filled in)
+PROC_CFG = load_config(Path(__file__).resolve().parents[2] / "config" / "config.yaml")["processing"]
 
 
 def _runs(sheet, kind, **match) -> list[str]:
@@ -81,7 +84,7 @@ def test_phase_speed_of_harmonic_1_before_stall(ci_processed):
         k = stages.stall_index(p, 0.15)
         tr = read_truth(ci_processed.ci.truth / rid / "truth.h5")
         assert abs(k / p.fs - float(tr["stall"]["stall_time"])) < 0.2
-        _, _, _, speeds = prestall_analysis(p, k, {})
+        _, _, _, speeds = prestall_analysis(p, k, PROC_CFG["stall"])
         model = float(np.imag(complex(tr["stall"]["model_stall_eigenvalue"])))
         assert abs(speeds[1] - model) < 0.03, (speeds, model)
 
@@ -110,7 +113,10 @@ def test_transfer_function_points_within_std_plus_3pct(ci_processed):
 def test_closed_loop_direct_biased_indirect_at_reference(ci_processed):
     rid = ci_processed.ci.runs("forced", controller="DF")[0]
     r = rec.closed_loop_direct_vs_indirect(
-        ci_processed.out / "runs" / f"{rid}.h5", ci_processed.ci.truth, ci_processed.interim
+        ci_processed.out / "runs" / f"{rid}.h5",
+        ci_processed.ci.truth,
+        ci_processed.interim,
+        anti_alias=PROC_CFG["transfer"]["anti_alias"],
     )
     assert r["median_rel_error_direct"] > 0.5  # u -> y under feedback: biased (thesis App. C.2)
     # one reference only: the loop-driven conjugate/other channels (~13 %, ~6 %) remain in the estimate

@@ -118,8 +118,8 @@ PROC_FIGURE_KEYS = {
 }
 PROC_FIGURE_SETTINGS = {rule: {**{k: PROC[k] for k in keys if k in PROC}, "model": MODEL_NUMERICS}
                         for rule, keys in PROC_FIGURE_KEYS.items()}
-# write_recovery_report reads the stall detection settings only
-PROC_RECOVERY_SETTINGS = {k: PROC[k] for k in ("stall",) if k in PROC}
+# write_recovery_report reads the stall detection settings and the anti-alias filter (divided out of the estimates)
+PROC_RECOVERY_SETTINGS = {"stall": PROC["stall"], "transfer": {"anti_alias": PROC["transfer"]["anti_alias"]}}
 PROC_CALIBRATION_SETTINGS = {k: PROC[k] for k in ("rig", "compressor", "calibration") if k in PROC}
 PROC_CALIBRATION_RUNS = set(PROC_SEL.get("calibration_runs", []))
 
