@@ -19,8 +19,9 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
-import yaml
 
+
+from analysis.config import load_yaml
 from analysis.model.choices import interpretation_choices
 from analysis.model.compressor import Compressor
 from analysis.model.convergence import harmonic_convergence
@@ -338,7 +339,7 @@ def model_table_4_1(job) -> None:
         The inputs, outputs and params of rule ``model_table_4_1`` (``workflow/rules/model.smk``).
     """
     points = read_stall_points(job.input.stall_points)
-    reference = yaml.safe_load(Path(job.input.thesis_reference).read_text())
+    reference = load_yaml(job.input.thesis_reference, what="thesis reference file")
     df = table_4_1(
         {k: p["mean_flow"] for k, p in points.items()},
         {k: p["label"] for k, p in points.items()},
@@ -358,7 +359,7 @@ def model_thesis_comparison(job) -> None:
     job : analysis.jobs.Job
         The inputs, outputs and params of rule ``model_thesis_comparison`` (``workflow/rules/model.smk``).
     """
-    ref = yaml.safe_load(Path(job.input.thesis_reference).read_text())
+    ref = load_yaml(job.input.thesis_reference, what="thesis reference file")
     points = read_stall_points(job.input.stall_points)
     neutral = job.params.neutral
     rows = []

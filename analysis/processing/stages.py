@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import json
 import logging
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -623,12 +622,11 @@ def rig_settings(proc: dict) -> dict:
         (deg); ``x_m`` (the hot-wires' axial station x_m, in mean radii from the compressor face, negative
         upstream).
     """
-    import yaml
-
+    from analysis.config import load_yaml
     from analysis.rigdata.description import RigConfig
 
     rig = RigConfig.from_yaml(proc["rig"])
-    comp = yaml.safe_load(Path(proc["compressor"]).read_text())
+    comp = load_yaml(proc["compressor"], what="compressor file")
     hw = rig["hotwires"]
     return {
         "pitot_angles_deg": np.asarray(rig.pitot_angles_deg, float),

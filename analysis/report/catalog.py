@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
 
-import yaml
+from analysis.config import load_yaml
 
 __all__ = ["load_catalog", "load_chapters", "chapter_of", "label_of", "sort_key", "SnakemakeCatalog", "ReportMark"]
 
@@ -55,7 +55,7 @@ def load_catalog(catalog_dir: str | Path) -> list[dict]:
     """
     entries = []
     for path in sorted(Path(catalog_dir).glob("*.yaml")):
-        data = yaml.safe_load(path.read_text()) or []
+        data = load_yaml(path, what="report catalog file", mapping=False) or []
         if not isinstance(data, list):
             raise ValueError(f"{path}: expected a list of catalog entries, found {type(data).__name__}")
         for i, entry in enumerate(data):
@@ -168,7 +168,7 @@ def load_chapters(path: str | Path) -> list[dict]:
         Not a list, a chapter without ``key`` or ``title``, or a key given twice.
     """
     path = Path(path)
-    data = yaml.safe_load(path.read_text()) or []
+    data = load_yaml(path, what="report chapters file", mapping=False) or []
     if not isinstance(data, list):
         raise ValueError(f"{path}: expected a list of chapters, found {type(data).__name__}")
     seen = set()
