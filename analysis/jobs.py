@@ -11,7 +11,8 @@ The step is called as ``function(job)``, where ``job`` has the attributes ``inpu
 Logging goes to the log file; progress lines (``INFO``) are also echoed to stderr, which Snakemake shows, so a
 batch job says which run it is on.
 
-**Batch summaries.** A job whose spec names ``output.summary`` ends by writing it (:func:`write_summary`): the SHA-256
+**Batch summaries.** A batch job (its spec names ``output.summary`` and the ``output.files`` / ``output.folders`` it
+summarises, :func:`is_batch`) ends by writing the summary (:func:`write_summary`): the SHA-256
 of every file it lists (``output.files``) and of every file under its folders (``output.folders``). The rules that
 read a whole campaign (data quality, recovery, validation, transfer functions, the target list) depend on the few
 batch summaries instead of thousands of per-run files — Snakemake's output lookup per input file dominated the
@@ -28,7 +29,7 @@ import sys
 import time
 from pathlib import Path
 
-__all__ = ["NamedList", "Job", "job_spec", "rule_name", "run", "progress", "write_summary"]
+__all__ = ["NamedList", "Job", "job_spec", "rule_name", "run", "progress", "is_batch", "write_summary"]
 
 
 class NamedList(list):
@@ -250,6 +251,23 @@ def _setup_logging(log_path: str | None) -> None:
     root.addHandler(echo)
 
 
+def is_batch(job: Job) -> bool:
+    """Whether ``job`` is a batch job that ends with its summary: its outputs name ``summary`` *and* what it
+    summarises (``files`` and/or ``folders``). A one-step rule may call an ordinary product ``summary`` (Fig. 3.7's
+    JSON): that is not overwritten.
+
+    Parameters
+    ----------
+    job : Job
+        The job.
+
+    Returns
+    -------
+    bool
+    """
+    return bool(job.output.get("summary")) and ("files" in job.output.keys() or "folders" in job.output.keys())
+
+
 def write_summary(job: Job) -> dict:
     """Write the batch summary ``job.output.summary`` (JSON, atomically): ``{"job": name, "files": {path: sha256}}``.
 
@@ -303,8 +321,8 @@ def _import(target: str):
 
 
 def run(target: str, spec: dict) -> None:
-    """Import ``module:function``, call it with the :class:`Job` of ``spec``, then write the batch summary if the
-    spec names one (``output.summary``, :func:`write_summary`).
+    """Import ``module:function``, call it with the :class:`Job` of ``spec``, then write the batch summary of a batch
+    job (:func:`is_batch`, :func:`write_summary`).
 
     Parameters
     ----------
@@ -323,7 +341,7 @@ def run(target: str, spec: dict) -> None:
     log.info("%s: start", job.name)
     kwargs = {k: _import(v) for k, v in spec.get("inject", {}).items()}
     _import(target)(job, **kwargs)
-    if job.output.get("summary"):
+    if is_batch(job):
         n = len(write_summary(job)["files"])
         log.info("%s: summary of %d files -> %s", job.name, n, job.output.summary)
     log.info("%s: done in %.1f s", job.name, time.perf_counter() - _START)

@@ -52,7 +52,10 @@ def copy_checkout(dest: Path) -> None:
     out = subprocess.run(["git", "ls-files", "-z"], cwd=ROOT, capture_output=True, check=True).stdout
     for name in (f.decode() for f in out.split(b"\0") if f):
         src = ROOT / name
-        if src.is_file():
+        if src.is_symlink():  # tracked links (analysis/resources/: the packaged schemas, rigs, compressors)
+            (dest / name).parent.mkdir(parents=True, exist_ok=True)
+            (dest / name).symlink_to(os.readlink(src))
+        elif src.is_file():
             (dest / name).parent.mkdir(parents=True, exist_ok=True)
             shutil.copy2(src, dest / name)
 

@@ -67,3 +67,29 @@ def test_the_runner_runs_a_model_step_with_the_rules_log(tmp_path):
         timeout=120,
     )
     assert bad.returncode == 2 and "usage" in bad.stderr
+
+
+def test_a_product_named_summary_is_not_taken_for_a_batch_summary(tmp_path, monkeypatch):
+    """Fig. 3.7's rule calls its JSON product ``summary``: the runner must leave what the step wrote (a batch
+    summary is written only for a batch job, whose outputs also name the files/folders it covers)."""
+    import types
+
+    from analysis import jobs
+
+    step = types.ModuleType("analysis._test_summary_step")
+    step.write = lambda job: Path(job.output.summary).write_text('{"pole_crossings_deg": [1.0]}')
+    monkeypatch.setitem(sys.modules, "analysis._test_summary_step", step)
+    import logging
+
+    monkeypatch.setattr(sys, "stderr", sys.stderr)  # the runner points stderr at the job's log: restored after
+    monkeypatch.setattr(logging.getLogger(), "handlers", [])  # and adds its handlers to the root logger
+    out = tmp_path / "fig_3_7_summary.json"
+    jobs.run("analysis._test_summary_step:write", {"output": {"summary": str(out)}, "log": str(tmp_path / "a.log")})
+    assert json.loads(out.read_text()) == {"pole_crossings_deg": [1.0]}
+    batch = tmp_path / "batch.json"
+    (tmp_path / "run.h5").write_bytes(b"x")
+    jobs.run(
+        "analysis._test_summary_step:write",
+        {"output": {"summary": str(batch), "files": [str(tmp_path / "run.h5")]}, "log": str(tmp_path / "b.log")},
+    )
+    assert list(json.loads(batch.read_text())["files"]) == [str(tmp_path / "run.h5")]  # the batch summary

@@ -29,7 +29,10 @@ def copy_checkout(dest: Path) -> None:
         return
     for f in files:
         src = ROOT / f
-        if src.is_file():
+        if src.is_symlink():  # tracked links (analysis/resources/: the packaged schemas, rigs, compressors)
+            (dest / f).parent.mkdir(parents=True, exist_ok=True)
+            (dest / f).symlink_to(os.readlink(src))
+        elif src.is_file():
             (dest / f).parent.mkdir(parents=True, exist_ok=True)
             shutil.copy2(src, dest / f)
 
