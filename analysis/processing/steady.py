@@ -130,9 +130,10 @@ def tangential_velocity(theta_deg: np.ndarray, flow_xm: np.ndarray, flow_far: np
     n_max = int(min(n_max, (n_distinct - 1) // 2))  # harmonics resolvable by the distinct angles (no aliasing)
     M = fourier.synthesis_matrix(n_max, th)
     coef, *_ = np.linalg.lstsq(M, u, rcond=None)
-    c, s = coef[1::2], coef[2::2]
-    n = np.arange(1, n_max + 1)
-    return np.cos(np.outer(th, n)) @ s - np.sin(np.outer(th, n)) @ c
+    # the potential's tangential velocity in the same layout: (c_n, s_n) -> (s_n, -c_n), no mean
+    tangential = np.zeros_like(coef)
+    tangential[1::2], tangential[2::2] = coef[2::2], -coef[1::2]
+    return M @ tangential
 
 
 def speed_line_point(scan: dict, wheel_speed: float, discharge_constant: float = 1.0) -> dict:
