@@ -19,7 +19,7 @@ from typing import Any
 
 import yaml
 
-__all__ = ["load_yaml", "validate_config", "load_config", "SECTION_SCHEMAS"]
+__all__ = ["load_yaml", "validate_config", "validate_section", "load_config", "SECTION_SCHEMAS"]
 
 #: config sections validated by their own schema (as the workflow does, workflow/rules/*.smk); a section of
 #: the config with a packaged ``<section>.schema.yaml`` not listed here is validated too
@@ -213,8 +213,34 @@ def validate_config(cfg: dict, source="config") -> dict:
     _check(cfg, None, _load_schema("config"), source)
     for section in list(cfg):  # after the top level, whose defaults may add a section
         if _has_schema(section):
-            _check(cfg[section], section, _load_schema(section), source)
+            validate_section(section, cfg[section], source)
     return cfg
+
+
+def validate_section(section: str, settings: dict, source="config") -> dict:
+    """Validate one section of a config (e.g. ``"processing"``) with its schema, filling in its defaults in place.
+
+    Parameters
+    ----------
+    section : str
+        The section's name (its schema is ``workflow/schemas/<section>.schema.yaml``).
+    settings : dict
+        The section's settings; completed in place.
+    source : str or Path
+        Where the settings came from, for the messages.
+
+    Returns
+    -------
+    dict
+        ``settings`` itself, with the defaults set.
+
+    Raises
+    ------
+    ValueError
+        A key the schema does not know, or a value it refuses (the message names the key).
+    """
+    _check(settings, section, _load_schema(section), source)
+    return settings
 
 
 def load_config(path) -> dict:

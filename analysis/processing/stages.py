@@ -595,11 +595,9 @@ def processing_defaults(proc: dict) -> dict:
     """
     import copy
 
-    from analysis.config import _check, _load_schema
+    from analysis.config import validate_section
 
-    out = copy.deepcopy(proc)
-    _check(out, "processing", _load_schema("processing"), "processing settings")
-    return out
+    return validate_section("processing", copy.deepcopy(proc), "processing settings")
 
 
 def rig_settings(proc: dict) -> dict:
