@@ -48,7 +48,6 @@ from dataclasses import dataclass, field
 from typing import Callable
 
 import numpy as np
-import scipy.optimize
 
 from analysis.sysid import _validate as V
 from analysis.sysid.bases import arnoldi, arnoldi_real, comrade_roots  # noqa: F401  (public re-exports)
@@ -451,6 +450,8 @@ def _refine(problem: FitProblem, par: PoleResidueParameters, theta0: np.ndarray,
                     fj, theta0, cost_floor=1e-4 * roundoff, blocks=par.channel_blocks(zn.size), admissible=par.bounded
                 )
             else:
+                import scipy.optimize  # only for these methods: a 1.5 s import the LM path does not need
+
                 sol = scipy.optimize.least_squares(
                     lambda t: fj(t, False)[0],
                     theta0,

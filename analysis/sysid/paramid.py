@@ -34,7 +34,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.optimize
-import scipy.stats
+import scipy.special
 
 from analysis.sysid import _validate as V
 from analysis.model.parameters import UniformFlowPoint, nominal_parameters  # noqa: F401  (re-exported: App. E's API)
@@ -322,7 +322,7 @@ def _confidence_intervals(J: np.ndarray, x: np.ndarray, chi2: float, dof: int, s
     if scale_by_chi2:
         cov = cov * chi2 / max(dof, 1)
     std_x = np.sqrt(np.abs(np.diag(cov)))
-    zq = float(scipy.stats.norm.ppf(0.5 + confidence / 2))
+    zq = float(scipy.special.ndtri(0.5 + confidence / 2))  # the normal quantile (scipy.stats.norm.ppf)
     ci = np.stack([x - zq * std_x, x + zq * std_x], axis=1)
     corr = cov / np.outer(std_x, std_x)
     return std_x, ci, corr

@@ -15,23 +15,12 @@ import logging
 from pathlib import Path
 
 import numpy as np
-import pandas as pd
 
-from analysis.model import Compressor, Distortion, ModelSettings
 from analysis.report.io import save_figure, write_json, write_table
 from analysis.rigdata.frd import read_frd, write_frd
-from analysis.sysid.campaign import (
-    basis_conditioning,
-    fit_campaign_frd,
-    fit_diagonal,
-    frd_distortion,
-    model_frd,
-    paramid_from_frd,
-    paramid_report,
-)
-from analysis.sysid.figures import fig_D_1, fig_D_2, fig_E_1, fig_pole_zero
-from analysis.sysid.paramid import identify_parameters, nominal_parameters, uniform_flow_transfer_function
-from analysis.sysid.validation import uniform_flow_truth
+
+# Each step imports the science it runs inside its body: a job pays only for its own imports (the fit jobs need
+# neither matplotlib, pandas, scipy.optimize nor the model; together about 4 s of CPU per job on the reference machine).
 
 log = logging.getLogger(__name__)
 
@@ -57,6 +46,11 @@ def sysid_bases(job) -> None:
         ``params.bases`` is the validated ``sysid.bases`` (``orders``, ``seed``, ``decades``, ``max_degree``);
         outputs ``d1``, ``d2`` (figures) and ``data`` (basis_conditioning.csv).
     """
+    import pandas as pd
+
+    from analysis.sysid.campaign import basis_conditioning
+    from analysis.sysid.figures import fig_D_1, fig_D_2
+
     cfg = job.params.bases
     cond = basis_conditioning(cfg["orders"], seed=cfg["seed"], decades=cfg["decades"])
     rows = []
@@ -79,6 +73,8 @@ def sysid_fit(job) -> None:
         The inputs, outputs and params of rule ``sysid_fit`` (``workflow/rules/sysid.smk``).
         ``params.fit`` is ``sysid.fit`` (``orders``: the inclusive range of candidate orders).
     """
+    from analysis.sysid.campaign import fit_diagonal
+
     lo, hi = job.params.fit["orders"]
     frd = read_frd(job.input[0])
     fits = fit_diagonal(frd, range(lo, hi + 1))
@@ -98,6 +94,10 @@ def sysid_fit_campaign(job) -> None:
         ``params.fit`` is ``sysid.fit`` (``orders``, ``pole_tolerance`` in rotor frequencies), ``params.model``
         the model section's numerical settings and ``distortions``.
     """
+    import pandas as pd
+
+    from analysis.sysid.campaign import fit_campaign_frd
+
     P = job.params
     lo, hi = P.fit["orders"]
     results, rows = {}, []
@@ -154,6 +154,9 @@ def sysid_model_frd(job) -> None:
         ``harmonics``, ``noise_rel``, ``noise_floor``, ``seed``), ``params.model`` the model section;
         ``wildcards.point`` names the operating point.
     """
+    from analysis.model import Compressor, Distortion, ModelSettings
+    from analysis.sysid.campaign import model_frd
+
     cfg, syn = job.params.model, job.params.synthetic
     point = job.wildcards.point
     pt = syn["points"][point]
@@ -198,6 +201,12 @@ def sysid_paramid(job) -> None:
         The inputs, outputs and params of rule ``sysid_paramid`` (``workflow/rules/sysid.smk``).
         ``params.paramid`` is the validated ``sysid.paramid`` (``harmonics``, ``confidence``).
     """
+    from analysis.model import Compressor
+    from analysis.sysid.campaign import paramid_from_frd, paramid_report
+    from analysis.sysid.figures import fig_E_1
+    from analysis.sysid.paramid import uniform_flow_transfer_function
+    from analysis.sysid.validation import uniform_flow_truth
+
     pc = job.params.paramid
     frd = read_frd(job.input.frd)
     comp = Compressor.from_yaml(job.input.compressor)
@@ -250,6 +259,11 @@ def sysid_paramid_model(job, variant_compressor) -> None:
         ``variant_compressor(compressor, variants, name)`` -> the "true" compressor of a rig variant
         (:func:`analysis.rig.variants.variant_compressor`; passed in: sysid does not import the simulator).
     """
+    from analysis.model import Compressor, Distortion, ModelSettings
+    from analysis.sysid.campaign import paramid_report
+    from analysis.sysid.figures import fig_E_1
+    from analysis.sysid.paramid import identify_parameters, nominal_parameters, uniform_flow_transfer_function
+
     cfg, pc = job.params.model, job.params.paramid
     comp0 = Compressor.from_yaml(job.input.compressor)
     phi = pc["mean_flow"]
@@ -305,6 +319,10 @@ def sysid_pole_zero(job) -> None:
         ``params.figure`` is the validated ``sysid.figure_4_22`` (``point``, ``radius`` in rotor
         frequencies), ``params.fit`` is ``sysid.fit`` (``pole_tolerance``).
     """
+    import pandas as pd
+
+    from analysis.sysid.figures import fig_pole_zero
+
     P = job.params
     tol = P.fit["pole_tolerance"]
     c = lambda a: np.array([x[0] + 1j * x[1] for x in a], dtype=complex)  # noqa: E731
@@ -381,6 +399,10 @@ def sysid_pole_zero_campaign(job) -> None:
         ``params.figure`` is the validated ``sysid.figure_4_22`` (``radius``), ``params.opset`` the
         operating-point set shown, ``params.model`` the model section.
     """
+    from analysis.model import Compressor, ModelSettings
+    from analysis.sysid.campaign import frd_distortion
+    from analysis.sysid.figures import fig_pole_zero
+
     P = job.params
     radius = P.figure["radius"]
     c = lambda a: np.array([x[0] + 1j * x[1] for x in a], dtype=complex)  # noqa: E731
