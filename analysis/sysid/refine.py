@@ -362,6 +362,8 @@ def residual_and_jacobian(z, G, W, par: PoleResidueParameters, theta, criterion,
     r = np.concatenate([e.real.ravel(), e.imag.ravel()])
     if not want_jac:
         return r, None
+    if par.M is None and criterion == "linear":  # complex proper model: theta = v, the columns in closed form
+        return r, _jacobian_complex_linear(Cz, R, W)
     # complex derivatives in theta coordinates, rows ordered (k, c); built column-group-wise (no dense M)
     (tp, pj1, _, pg1, pj2, pg2), (tr, rj1, rc, rg1, rj2, rg2), (td, _, dc, dg, _, _), nt = par.jac_structure()
     Jc = np.zeros((N, m, nt), complex)
@@ -378,6 +380,38 @@ def residual_and_jacobian(z, G, W, par: PoleResidueParameters, theta, criterion,
     J[: N * m] = Jc.real
     J[N * m :] = Jc.imag
     return r, J
+
+
+def _jacobian_complex_linear(Cz, R, W):
+    """Jacobian of the linear residual of a complex proper model (``theta = v``, no ``M``), shape (2 N m, nt).
+
+    The derivatives of ``e = W (H - G)`` are ``W R_jc / (z - p_j)^2`` (pole ``j``), ``W / (z - p_j)`` (residue
+    ``R_jc``) and ``W`` (feedthrough ``D_c``), times 1 for a real part of the parameter and ``i`` for an imaginary
+    part; the real and imaginary parts of these products are written straight into the real Jacobian (the same
+    numbers as the general construction of :func:`residual_and_jacobian`: a product with 1, i or 0 is exact).
+    """
+    N, n = Cz.shape
+    m = W.shape[1]
+    nt = 2 * n + 2 * n * m + 2 * m
+    J = np.zeros((2, N, m, nt))
+    Jp = ((Cz**2)[:, None, :] * R.T[None, :, :]) * W[:, :, None]  # (N, m, n): d e / d Re p_j
+    J[0, :, :, :n] = Jp.real
+    J[1, :, :, :n] = Jp.imag
+    np.negative(Jp.imag, out=J[0, :, :, n : 2 * n])  # d e / d Im p_j = i Jp
+    J[1, :, :, n : 2 * n] = Jp.real
+    c = np.arange(m)
+    cols = 2 * n + np.arange(n)[None, :] * m + c[:, None]  # (m, n): column of Re R_jc
+    Cr = W[:, :, None] * Cz.real[:, None, :]  # (N, m, n): d e / d Re R_jc (channel c's rows only)
+    Ci = W[:, :, None] * Cz.imag[:, None, :]
+    Jr, Ji = J[0], J[1]  # (N, m, nt) each: the rows of the real and of the imaginary parts
+    Jr[:, c[:, None], cols] = Cr
+    Ji[:, c[:, None], cols] = Ci
+    Jr[:, c[:, None], cols + n * m] = -Ci  # d e / d Im R_jc = i (Cr + i Ci)
+    Ji[:, c[:, None], cols + n * m] = Cr
+    o = 2 * n + 2 * n * m
+    Jr[:, c, o + c] = W  # d e / d Re D_c
+    Ji[:, c, o + m + c] = W  # d e / d Im D_c
+    return J.reshape(2 * N * m, nt)
 
 
 def levenberg_marquardt(
