@@ -218,14 +218,37 @@ class StalledCharacteristic:
 
     def __call__(self, phi):
         phi = np.asarray(phi, float)
-        out = np.polyval(self._p, phi)
+        out = horner(self._p, phi)
+        if not phi.min(initial=np.inf) < self.phi_branch:  # the measured branch only (NaN included, as before)
+            return out
         mid = (phi < self.phi_branch) & (phi >= self.phi_valley)
         if mid.any():
-            out = np.where(mid, np.polyval(self._herm, phi), out)
+            out = np.where(mid, horner(self._herm, phi), out)
         low = phi < self.phi_valley
         if low.any():
             out = np.where(low, self.psi_valley + self.reverse_curvature * (phi - self.phi_valley) ** 2, out)
         return out
+
+
+def horner(coeffs, x):
+    """``numpy.polyval(coeffs, x)`` with the same operations (Horner, highest power first), without its overhead.
+
+    Parameters
+    ----------
+    coeffs : sequence of float, shape (deg + 1,)
+        Polynomial coefficients, highest power first (``numpy.polyval`` order); at least one.
+    x : float or ndarray
+        Where to evaluate (any shape).
+
+    Returns
+    -------
+    float or ndarray
+        The polynomial at ``x``, bit for bit ``numpy.polyval``'s (its first step ``0 x + c_0`` is ``c_0``).
+    """
+    y = coeffs[0] + 0.0 * x
+    for c in coeffs[1:]:
+        y = y * x + c
+    return y
 
 
 def _hermite(x0, x1, y0, y1, m0, m1):

@@ -114,7 +114,13 @@ class RigSetup:
         The anti-alias Bessel filter at ``fs`` (second-order sections).
     lqg_designs : dict
         LQG designs per distortion (controller ``LQG``, :func:`analysis.rig.runs.loop.controller`).
+    memo_size : int
+        Operating points (and what the runs derive from them, :meth:`memo`) kept at once: the runs of a batch
+        share one operating-point set, so a run at the point of an earlier one reuses its model (the model is a
+        pure function of the point: the same numbers, not recomputed).
     """
+
+    memo_size = 16
 
     def __init__(self, rig: RigConfig, settings: dict, compressor, campaign: str):
         self.rig = rig
@@ -137,6 +143,47 @@ class RigSetup:
             self.fs, rig["hotwires"]["anti_alias"]["order"], rig["hotwires"]["anti_alias"]["cutoff_hz"]
         )
         self.lqg_designs: dict = {}
+        self._memo: dict = {}
+
+    def memo(self, key, build):
+        """``build()``, computed once per ``key`` while it is among the last :attr:`memo_size` keys.
+
+        Parameters
+        ----------
+        key : hashable
+            What the result depends on (e.g. :meth:`point_key` and a tag).
+        build : callable
+            ``build() -> value``, a pure function of ``key`` (callers must not modify the value).
+
+        Returns
+        -------
+        object
+            The value built for ``key``.
+        """
+        if key not in self._memo:
+            if len(self._memo) >= self.memo_size:
+                self._memo.pop(next(iter(self._memo)))  # the oldest
+            self._memo[key] = build()
+        return self._memo[key]
+
+    def point_key(self, row, mean_flow: float | None = None) -> tuple:
+        """What the model at a run's operating point depends on: rig variant, distortion (:meth:`distortion`, the
+        screen angle included) and mean flow.
+
+        Parameters
+        ----------
+        row : dict
+            The run-sheet row.
+        mean_flow : float, optional
+            Mean flow coefficient instead of the row's.
+
+        Returns
+        -------
+        tuple
+            ``(variant, distortion, mean_flow)``, hashable.
+        """
+        phi = float(row["mean_flow"] if mean_flow is None else mean_flow)
+        return (str(row.get("rig_variant", NOMINAL) or NOMINAL), self.distortion(row), phi)
 
     # ------------------------------------------------------------------ the model at a run's point
     def distortion(self, row, screen_angle_deg: float | None = None) -> Distortion:
@@ -193,7 +240,7 @@ class RigSetup:
     def operating_point(self, row, mean_flow: float | None = None) -> OperatingPoint:
         """The model at a run's operating point: :func:`analysis.model.settings.operating_point` with the run's
         compressor (:meth:`compressor_for`), distortion (:meth:`distortion`) and the rig's model numerics
-        (:func:`rig_model_settings`).
+        (:func:`rig_model_settings`); solved once per point (:meth:`memo`; callers do not modify it).
 
         Parameters
         ----------
@@ -207,8 +254,8 @@ class RigSetup:
         OperatingPoint
             ``(steady, linear)``.
         """
-        phi = float(row["mean_flow"] if mean_flow is None else mean_flow)
-        return operating_point(self.compressor_for(row), self.distortion(row), phi, self.model)
+        comp, key = self.compressor_for(row), self.point_key(row, mean_flow)
+        return self.memo(("operating_point", *key), lambda: operating_point(comp, key[1], key[2], self.model))
 
     def steady_state(self, row) -> SteadyState:
         """The steady flow of a run at its own mean flow and screen angle (:meth:`operating_point` without the

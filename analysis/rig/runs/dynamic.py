@@ -109,7 +109,10 @@ def _dynamics(sim, ctx, op, lin, counts) -> _Loop:
     Mv = vane_coefficient_matrix(sim.rig.vane_angles_deg, N, sim.rig["agvs"]["spacing_deg"])
     W = process_noise(sim, rng, n_sim, m)
     S = fourier.synthesis_matrix(N, sim.theta_s)
-    plant = ModalPlant(lin.A, np.hstack([lin.Bz, lin.G]), lin.C, np.hstack([lin.Dz, np.zeros((m, m + 1))]), sim.h)
+    plant = sim.memo(
+        ("modal_plant", *sim.point_key(row)),
+        lambda: ModalPlant(lin.A, np.hstack([lin.Bz, lin.G]), lin.C, np.hstack([lin.Dz, np.zeros((m, m + 1))]), sim.h),
+    )
     # excitation / reference at the control rate (held between control samples)
     t_exc = np.arange(n_ctrl) / sim.daq_rate - (n_pre / sim.daq_rate)
     reference = excitation(sim, row, t_exc) * (t_exc >= 0)[:, None]
@@ -167,12 +170,30 @@ def _write_records(sim, ctx, run_dir, op, loop: _Loop, counts) -> tuple[list, di
     return files, {"phi_s": phi_s, "clock": clock, "daq_t0": daq_t0, "rec0": rec0, "n_rec": n_rec}
 
 
+def _model_truth(sim, lin, plant) -> dict:
+    """The truth group ``model`` of a run's operating point (the same for every run there: :meth:`RigSetup.memo`)."""
+    modes = lin.modes()
+    least = lin.least_stable()
+    first = next((md for md in modes if md.number == 1), least)
+    omega_grid = np.linspace(-3.0, 3.0, 601)
+    return {
+        "A": (lin.A, "1/tau"),
+        "Bz": (lin.Bz, "1/(tau rad)"),
+        "C": (lin.C, "1"),
+        "Dz": (lin.Dz, "1/rad"),
+        "G": (lin.G, "1"),
+        "eigenvalues": (lin.eigenvalues(), "omega_r"),
+        "first_mode_eigenvalue": (complex(first.eigenvalue), "omega_r"),
+        "first_mode_frequency": (float(first.frequency), "omega_r"),
+        "least_stable_eigenvalue": (complex(least.eigenvalue), "omega_r"),
+        "tf_frequencies": (omega_grid, "omega_r"),
+        "tf_g_pq": (complex_tf(plant, omega_grid, fourier.n_coefficients(sim.N)), "1/rad"),
+        "mode_frequencies": (np.array([md.frequency for md in modes if 0 <= md.number <= 3]), "omega_r"),
+    }
+
+
 def _truth(sim, row, op, lin, loop: _Loop, record) -> dict:
     """The truth groups of a noise or forced run (see :func:`simulate`)."""
-    modes = lin.modes()
-    first = next((md for md in modes if md.number == 1), lin.least_stable())
-    omega_grid = np.linspace(-3.0, 3.0, 601)
-    G = complex_tf(loop.plant, omega_grid, fourier.n_coefficients(sim.N))
     rec0 = record["rec0"]
     truth = {
         "operating_point": {
@@ -181,25 +202,12 @@ def _truth(sim, row, op, lin, loop: _Loop, record) -> dict:
             "phi_coefficients": (op.phi, "1"),
             "flow_at_hotwires": (record["phi_s"], "1"),
         },
-        "model": {
-            "A": (lin.A, "1/tau"),
-            "Bz": (lin.Bz, "1/(tau rad)"),
-            "C": (lin.C, "1"),
-            "Dz": (lin.Dz, "1/rad"),
-            "G": (lin.G, "1"),
-            "eigenvalues": (lin.eigenvalues(), "omega_r"),
-            "first_mode_eigenvalue": (complex(first.eigenvalue), "omega_r"),
-            "first_mode_frequency": (float(first.frequency), "omega_r"),
-            "least_stable_eigenvalue": (complex(lin.least_stable().eigenvalue), "omega_r"),
-            "tf_frequencies": (omega_grid, "omega_r"),
-            "tf_g_pq": (G, "1/rad"),
-            "mode_frequencies": (np.array([md.frequency for md in modes if 0 <= md.number <= 3]), "omega_r"),
-        },
+        "model": sim.memo(("model_truth", *sim.point_key(row)), lambda: _model_truth(sim, lin, loop.plant)),
         "instruments": {
             "servo_omega_n": (loop.servo.omega_n, "rad/s"),
             "servo_damping": (loop.servo.damping, "1"),
-            "bessel_analog_b": (bessel_analog()[0], "s-domain, rad/s"),
-            "bessel_analog_a": (bessel_analog()[1], "s-domain, rad/s"),
+            "bessel_analog_b": (sim.memo(("bessel_analog",), bessel_analog)[0], "s-domain, rad/s"),
+            "bessel_analog_a": (sim.memo(("bessel_analog",), bessel_analog)[1], "s-domain, rad/s"),
             "vane_coefficient_matrix": (loop.Mv, "1"),
             "agv_clock_offset": (record["clock"]["offset"], "s"),
             "agv_clock_drift": (record["clock"]["drift"], "1"),
@@ -214,7 +222,9 @@ def _truth(sim, row, op, lin, loop: _Loop, record) -> dict:
         truth["nonlinearity"] = loop.truth_nl
     if float(row["distortion_magnitude"]) == 0:
         # the uniform-flow parameters of thesis Eq. E.1 of the compressor actually simulated (App. E truth)
-        xi, _ = nominal_parameters(op.compressor, op.mean_flow)
+        xi, _ = sim.memo(
+            ("uniform_flow_parameters", *sim.point_key(row)), lambda: nominal_parameters(op.compressor, op.mean_flow)
+        )
         truth["uniform_flow_parameters"] = {k: (float(v), "1") for k, v in xi.items()}
     if row["kind"] == "forced":
         w = float(row["excitation_frequency"]) * (1.0 if row["excitation_direction"] == "co" else -1.0)
@@ -227,7 +237,7 @@ def _truth(sim, row, op, lin, loop: _Loop, record) -> dict:
 
 def _summary(row, op, lin, truth) -> dict:
     """The manifest's summary of a noise or forced run (the ``extra`` of :func:`simulate`)."""
-    least = lin.least_stable().eigenvalue
+    least = truth["model"]["least_stable_eigenvalue"][0]
     extra = {
         "mean_flow": op.mean_flow,
         "first_mode_frequency": truth["model"]["first_mode_frequency"][0],

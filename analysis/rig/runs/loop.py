@@ -9,6 +9,8 @@ simulation step and stepped sample by sample (:func:`closed_loop`).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import scipy.signal
 
@@ -19,6 +21,9 @@ from analysis.rig.dynamics import lifted
 from analysis.rigdata.description import bessel_analog
 
 __all__ = ["controller", "loop_system", "sampled_loop_eigenvalues", "controller_view", "closed_loop"]
+
+#: ``np.clip``'s ufunc, without its Python wrappers (per control step of the loops; the same numbers).
+_clip = np._core.umath.clip
 
 
 def controller(sim, name: str, row: dict | None = None):
@@ -127,8 +132,7 @@ def loop_system(sim, lin, servo, Mv, S) -> dict:
         As[2 * k : 2 * k + 2, 2 * k : 2 * k + 2] = [[0, 1], [-w * w, -2 * servo.damping * w]]
         Bs[2 * k + 1, k] = w * w
         Cs[k, 2 * k] = 1.0  # vane deflection, degrees
-    b, a = bessel_analog()
-    Af, Bf, Cf, _ = scipy.signal.tf2ss(b, a)
+    Af, Bf, Cf, _ = sim.memo(("bessel_ss",), lambda: scipy.signal.tf2ss(*bessel_analog()))
     Af, Bf = Af * sim.ts, Bf * sim.ts
     nf, ns, n, m = Af.shape[0], S.shape[0], lin.A.shape[0], lin.C.shape[0]
     Ain = Mv @ Cs * (np.pi / 180.0)  # servo states -> AGV coefficients (rad)
@@ -284,22 +288,23 @@ def closed_loop(sim, lin, servo, Mv, S, W, reference, dist_1rev, rng, row):
     commands = np.zeros((n_ctrl, nv))
     lim = servo.limit_deg
     x = np.zeros(Phi.shape[0])
-    c = np.clip(reference[0], -lim, lim)
-    nxt = c
+    nxt = np.clip(reference[0], -lim, lim)
+    decim = sim.decim
     for j in range(n_sim):
         X[j] = x
-        if j % sim.decim == 0:
-            k = j // sim.decim
+        if j % decim == 0:
+            k = j // decim
             c = nxt
             commands[k] = c
+            gc = Gc @ c  # the held command's increment, the same over the control period
             u = KpCy @ x + Kp_deg @ extra[k]  # computed from sample k, applied at k + 1
             if dynamic:
                 y = Cy @ x + extra[k]
                 u = u + Ck_deg @ xk
                 xk = Ak @ xk + Bk @ y
-            nxt = np.clip(u + reference[min(k + 1, n_ctrl - 1)], -lim, lim)
-        x = Phi @ x + Gc @ c + GW[j]
-        if not np.isfinite(x[0]):
+            nxt = _clip(u + reference[min(k + 1, n_ctrl - 1)], -lim, lim)
+        x = Phi @ x + gc + GW[j]
+        if not math.isfinite(x[0]):
             raise FloatingPointError(f"closed loop diverged at step {j}")
     Y = X @ L["Cout"].T
     vanes = X @ L["Cvane"].T

@@ -23,6 +23,9 @@ from analysis.rig.runs.records import hotwire_record, throttle_position
 from analysis.rig.runs.signals import disturbance_terms, process_noise
 from analysis.rigdata.description import vane_coefficient_matrix
 
+#: ``np.clip`` and ``np.isfinite`` as ufuncs, without their Python wrappers (per step of the loops; the same numbers).
+_clip, _finite = np._core.umath.clip, np._core.umath.isfinite
+
 __all__ = [
     "simulate",
     "Ramp",
@@ -59,7 +62,7 @@ def simulate(sim, ctx, run_dir):
     sc = sim.s["stall_model"]
     N, m = sim.N, fourier.n_coefficients(sim.N)
     comp, dist = sim.compressor_for(row), sim.distortion(row)
-    sp = sim.model.stall_point(comp, dist)
+    sp = sim.memo(("stall_point", dist), lambda: sim.model.stall_point(comp, dist))  # stall runs: design compressor
     phi0, phi1 = float(row["mean_flow"]), float(row["end_flow"])
     settle = float(row["settle_s"]) if np.isfinite(row["settle_s"]) else 0.0
     ramp = float(row["duration_s"])
@@ -253,13 +256,14 @@ def ramp_open_loop(sim, row, rng, solver, grid, residual, ramp_spec, n_max, m):
     W = process_noise(sim, rng, n_max, m)
     x = np.zeros(lin.A.shape[0])
     steps = Ramp(sim, grid, ramp_spec, n_max, m)
+    j_of, Y = steps.j_of.tolist(), steps.Y
     for k in range(n_max):
-        Phi, Gam, C, base, _ = models[steps.j_of[k]]
-        steps.Y[k] = C @ x
+        Phi, Gam, C, base, _ = models[j_of[k]]
+        Y[k] = C @ x
         u = W[k].copy()
         u[:m] += residual(x[:m], base)
         x = Phi @ x + Gam @ u
-        if not np.all(np.isfinite(x)):
+        if not _finite(x).all():
             raise FloatingPointError(
                 f"run {row['run_id']}: nonlinear stall model diverged at t = {steps.time(k):.3f} s"
             )
@@ -348,10 +352,12 @@ def ramp_closed_loop(sim, row, rng, solver, grid, W, residual, ramp_spec):
     nxt = c
     commands = np.zeros((n_ctrl, nv))
     steps = Ramp(sim, grid, ramp_spec, n_max, m)
+    j_of, Y, decim, j_held = steps.j_of.tolist(), steps.Y, sim.decim, None
     for k in range(n_max):
-        Phi, Gc, Gw, Cof, Cy, base = model(steps.j_of[k])
-        if k % sim.decim == 0:
-            kc = k // sim.decim
+        j = j_of[k]
+        Phi, Gc, Gw, Cof, Cy, base = models[j] if j in models else model(j)
+        if k % decim == 0:
+            kc = k // decim
             c = nxt
             commands[kc] = c
             y = Cy @ x + extra[kc]
@@ -359,13 +365,16 @@ def ramp_closed_loop(sim, row, rng, solver, grid, W, residual, ramp_spec):
             if dynamic:
                 u = u + Ckd @ xk
                 xk = Ak @ xk + Bk @ y
-            nxt = np.clip(u, -lim, lim)
+            nxt = _clip(u, -lim, lim)
+            j_held = None
+        if j != j_held:  # the held command's increment: new command or new grid flow
+            gc, j_held = Gc @ c, j
         yo = Cof @ x
-        steps.Y[k] = yo[:m]
+        Y[k] = yo[:m]
         w = W[k].copy()
         w[:m] += residual(yo[m:], base)
-        x = Phi @ x + Gc @ c + Gw @ w
-        if not np.all(np.isfinite(x)):
+        x = Phi @ x + gc + Gw @ w
+        if not _finite(x).all():
             raise FloatingPointError(
                 f"run {row['run_id']}: nonlinear closed-loop stall model diverged at t = {steps.time(k):.3f} s"
             )
