@@ -314,9 +314,9 @@ def kalman_bandwidth(A, C, L, w=None) -> float:
     """
     w = np.linspace(0.01, 6.0, 240) if w is None else np.asarray(w)
     Af = A - L @ C
-    s = np.array(
-        [np.linalg.svd(C @ np.linalg.solve(1j * wi * np.eye(A.shape[0]) - Af, L), compute_uv=False)[0] for wi in w]
-    )
+    # all frequencies in one stacked solve and one stacked SVD (the same LAPACK calls per frequency)
+    resolvent = 1j * w[:, None, None] * np.eye(A.shape[0]) - Af
+    s = np.linalg.svd(C @ np.linalg.solve(resolvent, L), compute_uv=False)[:, 0]
     above = np.flatnonzero(s >= 1 / np.sqrt(2))
     return float(w[above[-1]]) if above.size else 0.0
 
@@ -351,9 +351,12 @@ def tune_slope(
         ``target`` is outside the stall points of the bracket's ends.
     """
     basic = dataclasses.replace(settings, model="basic")
+    searched: dict[float, float] = {}  # Brent's root is its last point: not searched twice
 
     def stall(f):
-        return basic.stall_point(ReducedSlopeCompressor.of(compressor, f), distortion).mean_flow
+        if f not in searched:
+            searched[f] = basic.stall_point(ReducedSlopeCompressor.of(compressor, f), distortion).mean_flow
+        return searched[f]
 
     lo, hi = bounds
     s_lo, s_hi = stall(lo), stall(hi)

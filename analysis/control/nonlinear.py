@@ -21,7 +21,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.integrate import solve_ivp
+from scipy.integrate import LSODA
 
 from analysis import fourier
 from analysis.model.linear import LinearModel
@@ -53,7 +53,7 @@ class QuadraticModel:
         self.A = lin.A
 
     def rhs(self, t, x):
-        """Right-hand side ``x' = A x + B_q q(dphi)`` (for :func:`scipy.integrate.solve_ivp`).
+        """Right-hand side ``x' = A x + B_q q(dphi)`` (for :class:`scipy.integrate.LSODA`).
 
         Parameters
         ----------
@@ -114,16 +114,29 @@ class QuadraticModel:
         bool
             The state returns.
         """
-        x0 = self.initial_state(amplitude)
+        # the steps of solve_ivp(method="LSODA") with a terminal event at the blow-up, without its event and
+        # output machinery: the same solver, the same steps, the peak checked after each one
+        solver = LSODA(self.rhs, 0.0, self.initial_state(amplitude), float(t_end), rtol=1e-6, atol=1e-9)
+        while solver.status == "running":
+            solver.step()
+            if solver.status == "failed" or self.peak(solver.y) >= blowup:
+                return False
+        return self.peak(solver.y) < 0.05 * amplitude
 
-        def big(t, x):
-            return blowup - np.abs(self.S @ x[: self.m]).max()
+    def peak(self, x: np.ndarray) -> float:
+        """Peak compressor-face flow perturbation ``max_theta |dphi(theta)|`` of a state.
 
-        big.terminal = True
-        sol = solve_ivp(self.rhs, (0.0, t_end), x0, method="LSODA", events=big, rtol=1e-6, atol=1e-9)
-        if sol.status == 1 or not sol.success:
-            return False
-        return np.abs(self.S @ sol.y[: self.m, -1]).max() < 0.05 * amplitude
+        Parameters
+        ----------
+        x : ndarray, shape (n_states,)
+            State of the linear model (its first m = 2N+1 entries: the face flow coefficients).
+
+        Returns
+        -------
+        float
+            The peak on the pseudo-spectral grid (flow coefficient).
+        """
+        return np.abs(self.S @ x[: self.m]).max()
 
 
 @dataclass

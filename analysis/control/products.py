@@ -202,8 +202,8 @@ class ControlSetup:
         layout : str
             A key of ``control.layouts``.
         **kwargs
-            Keywords of :func:`closed_loop_stall_point` (``theta_o_deg``, ``gain``, or ``flow_range``, ``step``,
-            ``xtol`` replacing the config's).
+            Keywords of :func:`closed_loop_stall_point` (``theta_o_deg``, ``gain``, ``guess``, ``solver``, or
+            ``flow_range``, ``step``, ``xtol`` replacing the config's).
 
         Returns
         -------
@@ -570,15 +570,26 @@ def offset_sweep(
     Returns
     -------
     DataFrame: controller, theta_o_deg, stall (NaN where the loop is unstable over the whole search range, note).
+
+    Notes
+    -----
+    Each offset's search is warm-started (:func:`closed_loop_stall_point` ``guess``) from the controller's previous
+    stall points: their linear extrapolation (the last one after a single point), continuing their steady solves;
+    the first offset, and every one after a NaN, is searched from the top of the flow range.
     """
     rows = []
     for label, ctrl in controllers.items():
+        found: list[float] = []  # this controller's stall points since the last NaN
+        plants = setup.settings.solver(setup.compressor, setup.distortion(distortion))
         for th in np.asarray(offsets_deg, float):
+            guess = (2 * found[-1] - found[-2]) if len(found) > 1 else (found[-1] if found else None)
             try:
-                sp = setup.stall(distortion, ctrl, layout, theta_o_deg=float(th))
+                sp = setup.stall(distortion, ctrl, layout, theta_o_deg=float(th), guess=guess, solver=plants)
                 rows.append({"controller": label, "theta_o_deg": float(th), "stall": sp.mean_flow, "note": ""})
+                found.append(sp.mean_flow)
             except ValueError as exc:
                 rows.append({"controller": label, "theta_o_deg": float(th), "stall": np.nan, "note": str(exc)})
+                found = []
             if log:
                 print(f"{label} theta_o = {th:+.0f} deg: {rows[-1]['stall']:.4f} {rows[-1]['note']}", file=log)
     return pd.DataFrame(rows)

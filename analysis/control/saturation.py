@@ -22,6 +22,8 @@ from analysis.rigdata.description import vane_coefficient_matrix
 
 __all__ = ["saturated_returns", "saturated_stall_point"]
 
+_CHUNK = 50  # samples simulated between the checks of the peak face flow perturbation
+
 
 def _vane_space(lin: LinearModel, st: LoopStructure):
     """Continuous part with one servo per vane: state [z, servo (2 n_a), filters], input the vane commands."""
@@ -93,21 +95,24 @@ def saturated_returns(
     v = lin.least_stable().eigenvector
     f = S @ v[:m]
     v = (v * np.conj(f[np.argmax(np.abs(f))])).real
-    x = np.zeros(Phi.shape[0])
-    x[:n] = amplitude * v / np.abs(S @ v[:m]).max()
-    c = np.zeros(Gam.shape[1])
-    xl, cl = x.copy(), c.copy()  # the same loop without the limit
-    for _ in range(int(n_samples)):
-        nxt = np.clip(K @ x, -limit_rad, limit_rad)  # computed from this sample, applied at the next
-        x = Phi @ x + Gam @ c
-        c = nxt
-        nxl = K @ xl
-        xl = Phi @ xl + Gam @ cl
-        cl = nxl
-        peak = np.abs(S @ x[:m]).max()
-        if not np.isfinite(peak) or peak > 1.0:
+    nx = Phi.shape[0]
+    # one sample of both loops: w = [x; c] (c = the command applied now) -> [Phi x + Gam c; K x], the saturated
+    # loop's new command clipped (column 0), the same loop without the limit beside it (column 1)
+    M = np.block([[Phi, Gam], [K, np.zeros((K.shape[0], Gam.shape[1]))]])
+    w = np.zeros((M.shape[0], 2))
+    w[:n] = (amplitude * v / np.abs(S @ v[:m]).max())[:, None]
+    face = np.empty((m, _CHUNK))  # the saturated loop's face flow coefficients over a chunk of samples
+    for start in range(0, int(n_samples), _CHUNK):
+        k = min(_CHUNK, int(n_samples) - start)
+        for j in range(k):
+            w = M @ w
+            cmd = w[nx:, 0]
+            np.minimum(np.maximum(cmd, -limit_rad, out=cmd), limit_rad, out=cmd)  # = np.clip, fewer calls
+            face[:, j] = w[:m, 0]
+        peak = np.abs(S @ face[:, :k]).max(axis=0)
+        if not np.all(np.isfinite(peak) & (peak <= 1.0)):
             return False
-    end, lin_end = np.abs(S @ x[:m]).max(), np.abs(S @ xl[:m]).max()
+    end, lin_end = np.abs(S @ w[:m]).max(axis=0)
     return bool(end < 0.5 * amplitude or (end < 2.0 * lin_end and lin_end < amplitude))
 
 

@@ -20,7 +20,7 @@ from analysis.model.linear import LinearModel
 from analysis.model.steady import SteadyStateError
 from analysis.model.sweeps import ModelSettings
 
-__all__ = ["ClosedLoopStall", "closed_loop_stall_point", "ClosedLoopSolver"]
+__all__ = ["ClosedLoopStall", "closed_loop_stall_point", "ClosedLoopSolver", "warm_bracket"]
 
 
 @dataclass
@@ -55,6 +55,9 @@ class ClosedLoopSolver:
         that depends on the operating point)
     gain : float
     theta_o_deg : float, sensors and actuators turned by this angle (Eq. 5.7), default 0
+    solver : OperatingPointSolver or None
+        The warm-starting steady solver to continue (e.g. the one of the previous search of a sweep); None = a new
+        one (the search then depends on nothing but its arguments)
     """
 
     def __init__(
@@ -67,8 +70,9 @@ class ClosedLoopSolver:
         *,
         gain: float = 1.0,
         theta_o_deg: float = 0.0,
+        solver=None,
     ):
-        self.solver = settings.solver(compressor, distortion)
+        self.solver = settings.solver(compressor, distortion) if solver is None else solver
         self.structure, self.controller, self.gain, self.theta_o = structure, controller, gain, float(theta_o_deg)
         self.evaluations = 0
         self._cache: dict[float, tuple] = {}
@@ -126,6 +130,9 @@ class ClosedLoopSolver:
         return self.loop(phi)[0].growth_rate
 
 
+# shape: twelve parameters - the plant and loop (settings, compressor, distortion, structure, controller), then the
+# keyword-only numerics of one search (gain, offset, flow range, step, tolerance) and a sweep's warm start (guess,
+# solver); ControlSetup.stall passes them from the config.
 def closed_loop_stall_point(
     settings: ModelSettings,
     compressor: Compressor,
@@ -138,8 +145,17 @@ def closed_loop_stall_point(
     flow_range: tuple[float, float] = (0.40, 0.52),
     step: float = 0.01,
     xtol: float = 1e-5,
+    guess: float | None = None,
+    solver=None,
 ) -> ClosedLoopStall:
     """Closed-loop stall point (same search as :func:`analysis.model.stall.stall_point`).
+
+    With a ``guess`` (a sweep's prediction from its neighbouring points) the search first brackets the crossing
+    near it (:func:`warm_bracket`, ``guess ± 10 xtol`` moved out up to 160 xtol) and finds the root in it (Brent,
+    ``xtol``), continuing the steady solves of ``solver``; where that bracket does not hold (or a steady solve
+    fails) it falls back to the search from the top of the flow range (a new solver: the same numbers as without
+    a guess). Both return the crossing to ``xtol``; the warm start assumes the crossing it brackets is the highest
+    (as the neighbouring point's was).
 
     Parameters
     ----------
@@ -152,6 +168,11 @@ def closed_loop_stall_point(
     step : float, first step of the downward search (flow coefficient); later steps follow the secant of the
         growth rate, at most ``2 step``
     xtol : float, Brent tolerance on the mean flow
+    guess : float or None
+        Predicted stall point (flow coefficient) for the warm start; None = the search from the top.
+    solver : OperatingPointSolver or None
+        The steady solver the warm start continues (None = a new one); the search from the top always uses a
+        new one.
 
     Returns
     -------
@@ -167,7 +188,13 @@ def closed_loop_stall_point(
     lo, hi = float(flow_range[0]), float(flow_range[1])
     if not 0 < lo < hi:
         raise ValueError(f"flow_range must satisfy 0 < low < high; got {flow_range}")
-    cls = ClosedLoopSolver(settings, compressor, distortion, structure, controller, gain=gain, theta_o_deg=theta_o_deg)
+    plant = dict(gain=gain, theta_o_deg=theta_o_deg)
+    if guess is not None:
+        cls = ClosedLoopSolver(settings, compressor, distortion, structure, controller, **plant, solver=solver)
+        bracket = warm_bracket(cls, float(guess), 10 * xtol, (lo, hi))
+        if bracket is not None:
+            return _neutral_point(cls, bracket, xtol)
+    cls = ClosedLoopSolver(settings, compressor, distortion, structure, controller, **plant)
     g_hi = cls.growth_rate(hi)
     name = getattr(controller, "name", "none")
     if g_hi > 0:
@@ -201,6 +228,53 @@ def closed_loop_stall_point(
             f"controller '{name}': the closed loop is stable down to phi = {lo:.4f} (growth rate {pts[-1][1]:.4g}): "
             "no stall point in flow_range; lower flow_range[0]"
         )
+    return _neutral_point(cls, bracket, xtol)
+
+
+def warm_bracket(cls: ClosedLoopSolver, guess: float, width: float, flow_range: tuple[float, float]):
+    """A bracket of the stall point near ``guess``: ``guess ± width``, moved up to ``guess + 4 width``, then
+    ``guess + 16 width`` while the loop is unstable at its top (down likewise while stable at its bottom), clipped
+    to ``flow_range``; None if that fails or a steady solve fails.
+
+    Parameters
+    ----------
+    cls : ClosedLoopSolver
+        The closed loop along the mean flow (its cache keeps the growth rates for Brent).
+    guess : float
+        Predicted stall point (flow coefficient).
+    width : float
+        Half-width of the first bracket (flow coefficient).
+    flow_range : (float, float)
+        The search's flow range (flow coefficient).
+
+    Returns
+    -------
+    (float, float) or None
+        ``(low, high)`` with growth rate > 0 at ``low`` and <= 0 at ``high``.
+    """
+    lo, hi = flow_range
+    low, high = max(guess - width, lo), min(guess + width, hi)
+    try:
+        for expand in (4, 16, None):
+            if low >= high:
+                return None
+            if cls.growth_rate(high) > 0:  # unstable at the top: the crossing is higher
+                if expand is None:
+                    return None
+                low, high = high, min(guess + expand * width, hi)
+            elif cls.growth_rate(low) <= 0:  # stable at the bottom: the crossing is lower
+                if expand is None:
+                    return None
+                low, high = max(guess - expand * width, lo), low
+            else:
+                return low, high
+    except SteadyStateError:
+        return None
+    return None
+
+
+def _neutral_point(cls: ClosedLoopSolver, bracket: tuple[float, float], xtol: float) -> ClosedLoopStall:
+    """Brent on the growth rate in ``bracket`` (flow coefficient) to ``xtol``, and the closed loop at the root."""
     root = brentq(cls.growth_rate, bracket[0], bracket[1], xtol=xtol)
     # the closed loop at the root itself (cached if Brent evaluated it last)
     loop, lin = cls.loop(root)
