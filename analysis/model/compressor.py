@@ -8,6 +8,7 @@ flow coefficient ``phi = c_x / u_w``) unless a unit is named.
 from __future__ import annotations
 
 import dataclasses
+import functools
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -218,6 +219,16 @@ class Compressor:
         return self.mean_radius_m / self.wheel_speed_m_s
 
     # ------------------------------------------------------------------ characteristics
+    @functools.cached_property
+    def _psi_slope_coeffs(self) -> np.ndarray:
+        """Coefficients of ``d psi / d phi`` (``np.polyder`` of :attr:`psi_coeffs`, formed once per compressor)."""
+        return np.polyder(self.psi_coeffs)
+
+    @functools.cached_property
+    def _psi_i_slope_coeffs(self) -> np.ndarray:
+        """Coefficients of ``d psi_i / d phi`` (``np.polyder`` of :attr:`psi_i_coeffs`)."""
+        return np.polyder(self.psi_i_coeffs)
+
     def psi(self, phi):
         """Total-to-static pressure rise ``psi(phi)`` (Table 3.2).
 
@@ -261,7 +272,7 @@ class Compressor:
         float or ndarray, shape of ``phi``
             Slope, dimensionless (zero at the peak of the characteristic).
         """
-        return np.polyval(np.polyder(self.psi_coeffs), phi)
+        return np.polyval(self._psi_slope_coeffs, phi)
 
     def dpsi_i_dphi(self, phi):
         """Slope ``d psi_i / d phi`` of the isentropic characteristic.
@@ -276,7 +287,7 @@ class Compressor:
         float or ndarray, shape of ``phi``
             Slope, dimensionless.
         """
-        return np.polyval(np.polyder(self.psi_i_coeffs), phi)
+        return np.polyval(self._psi_i_slope_coeffs, phi)
 
     def dpsi_dgamma(self, phi):
         """AGV sensitivity ``d psi / d gamma`` per radian of deflection (Table 3.2).

@@ -11,11 +11,10 @@ over ``rho u_w^2``), eigenvalues and zeros in rotor frequencies ``omega_r`` (non
 
 from __future__ import annotations
 
-from typing import Mapping, Sequence
+from typing import TYPE_CHECKING, Mapping, Sequence
 
 import numpy as np
 import pandas as pd
-from matplotlib.figure import Figure
 
 from analysis import fourier
 from analysis.model.compressor import Compressor
@@ -24,7 +23,10 @@ from analysis.model.linear import LinearModel, Mode
 from analysis.model.stall import StallPoint
 from analysis.model.steady import SteadyState
 from analysis.model.sweeps import SpeedLine, Sweep
-from analysis.report.plots import axes_note, degrees_axis, finish_axes, new_figure, shade_sector
+
+if TYPE_CHECKING:  # drawing imports matplotlib on first use: the table and record functions (and the jobs that
+    # only write tables, ~1.5 s of import each) do without it
+    from matplotlib.figure import Figure
 
 __all__ = [
     "characteristics_data",
@@ -55,11 +57,18 @@ _COLORS = {"uniform": "0.35", "d08": "tab:blue", "d19": "tab:red"}
 
 
 # ---------------------------------------------------------------------------- helpers
+def _plots():
+    """:mod:`analysis.report.plots`, imported when a figure is first drawn (it imports matplotlib)."""
+    from analysis.report import plots
+
+    return plots
+
+
 def _shade_distortion(ax, distortion: Distortion | None, label: str | None = "distorted sector") -> None:
     """Shade the blocked sector of a square distortion on an axis in degrees (wraps around 360°)."""
     if distortion is None or distortion.is_uniform or distortion.shape != "square":
         return
-    shade_sector(
+    _plots().shade_sector(
         ax, distortion.center_deg - distortion.extent_deg / 2.0, distortion.extent_deg, color="0.9", label=label
     )
 
@@ -89,7 +98,7 @@ def _complex_plane(ax, extent: float, right: float, title: str) -> None:
     ax.set_xlim(-extent, right * extent)
     ax.set_ylim(-extent, extent)
     ax.set_aspect("equal")
-    finish_axes(
+    _plots().finish_axes(
         ax, f"real part [{_OMEGA}]", f"imaginary part [{_OMEGA}]  (> 0: co-rotating)", title, legend="lower left"
     )
 
@@ -149,7 +158,9 @@ def characteristics_plot(data: pd.DataFrame, measured_range: Sequence[float], ti
     -------
     Figure
     """
-    fig, (top, bottom) = new_figure(2, 1, figsize=(6.4, 6.4), sharex=True, gridspec_kw={"height_ratios": [2, 1]})
+    fig, (top, bottom) = _plots().new_figure(
+        2, 1, figsize=(6.4, 6.4), sharex=True, gridspec_kw={"height_ratios": [2, 1]}
+    )
     inside = data["measured"].to_numpy()
     for ax, cols in (
         (top, (("psi", r"$\psi$ (total-to-static)", "k"), ("psi_i", r"$\psi_i$ (isentropic)", "tab:blue"))),
@@ -160,7 +171,7 @@ def characteristics_plot(data: pd.DataFrame, measured_range: Sequence[float], ti
             y = data[col].to_numpy()
             ax.plot(data["phi"], np.where(inside, y, np.nan), color=color, lw=1.8, label=label)
             ax.plot(data["phi"], np.where(inside, np.nan, y), color=color, lw=1.2, ls="--")
-        finish_axes(ax)
+        _plots().finish_axes(ax)
     top.set_ylabel(r"pressure rise $/\rho u_w^2$")
     bottom.set_ylabel(r"$\partial\psi/\partial\gamma$ [1/rad]")
     bottom.set_xlabel(r"flow coefficient $\phi = c_x/u_w$")
@@ -221,7 +232,7 @@ def eigenvalue_map_plot(data: pd.DataFrame, radius: float = 1.5, title: str = ""
     -------
     Figure
     """
-    fig, ax = new_figure(figsize=(6.4, 6.0))
+    fig, ax = _plots().new_figure(figsize=(6.4, 6.0))
     t = np.linspace(0.5 * np.pi, 1.5 * np.pi, 200)
     ax.plot(
         radius * np.cos(t),
@@ -368,7 +379,7 @@ def mode_shapes_plot(
     Figure
     """
     numbers = list(dict.fromkeys(shapes["mode"]))
-    fig, axes = new_figure(
+    fig, axes = _plots().new_figure(
         len(numbers), 2, figsize=(8.8, 2.1 * len(numbers) + 0.8), gridspec_kw={"width_ratios": [2.2, 1]}, squeeze=False
     )
     for row, n in zip(axes, numbers):
@@ -380,7 +391,7 @@ def mode_shapes_plot(
         left.plot(s["theta_deg"], s["real"], "k-", lw=1.5, label="real part")
         left.plot(s["theta_deg"], s["imag"], "k--", lw=1.2, label="imaginary part")
         left.axhline(0, color="0.6", lw=0.5)
-        degrees_axis(left, label=None)
+        _plots().degrees_axis(left, label=None)
         left.set_ylabel(r"$\delta\phi$ (normalised)")
         left.set_title(rf"mode {n}: $\lambda$ = {_fmt_complex(lam)} {_OMEGA}", fontsize=9)
         right.bar(c["component"], c["contribution"], color="0.4")
@@ -415,7 +426,7 @@ def extent_sweep_plot(sweep: Sweep, title: str = "") -> Figure:
     -------
     Figure
     """
-    fig, ax = new_figure(figsize=(6.6, 4.4))
+    fig, ax = _plots().new_figure(figsize=(6.6, 4.4))
     order = np.argsort(sweep.values)
     x = sweep.values[order]
     pole, zero = sweep.pole.real[order], sweep.zero.real[order]
@@ -439,7 +450,7 @@ def extent_sweep_plot(sweep: Sweep, title: str = "") -> Figure:
         )
     ax.set_xlim(0, 360)
     ax.set_xticks(np.arange(0, 361, 45))
-    finish_axes(ax, "distortion extent [deg]", f"real part [{_OMEGA}]", title)
+    _plots().finish_axes(ax, "distortion extent [deg]", f"real part [{_OMEGA}]", title)
     return fig
 
 
@@ -462,7 +473,7 @@ def zero_sweep_plot(
     -------
     Figure
     """
-    fig, ax = new_figure(figsize=(6.6, 4.4))
+    fig, ax = _plots().new_figure(figsize=(6.6, 4.4))
     ax.axhline(0, color="k", lw=0.8)
     for name, sw in sweeps.items():
         order = np.argsort(sw.values)
@@ -478,7 +489,7 @@ def zero_sweep_plot(
         ax.plot(sw.values[order], sw.zero.real[order], "-", color=color, lw=1.8, label=f"{sw.label}{extra}")
         if stall_flows and name in stall_flows:
             ax.axvline(stall_flows[name], color=color, lw=0.8, ls=":")
-    finish_axes(
+    _plots().finish_axes(
         ax,
         r"mean flow coefficient $\tilde\phi_{s0}$ (dotted: model stall points)",
         f"real part of dominant zero [{_OMEGA}]",
@@ -559,7 +570,7 @@ def travelling_wave_plot(data: pd.DataFrame, distortion: Distortion | None = Non
     -------
     Figure
     """
-    fig, ax = new_figure(figsize=(6.8, 4.4))
+    fig, ax = _plots().new_figure(figsize=(6.8, 4.4))
     _shade_distortion(ax, distortion)
     snaps = [c for c in data.columns if c.startswith("snapshot_")]
     omega = data.attrs.get("eigenvalue", complex(np.nan, np.nan)).imag
@@ -568,14 +579,16 @@ def travelling_wave_plot(data: pd.DataFrame, distortion: Distortion | None = Non
     for sgn in (1, -1):
         ax.plot(data["theta_deg"], sgn * data["envelope"], "k-", lw=2.0, label="envelope" if sgn == 1 else None)
     ax.axhline(0, color="0.6", lw=0.5)
-    degrees_axis(ax)
+    _plots().degrees_axis(ax)
     ax.set_ylabel(r"$\delta\phi$ (normalised)")
     ax.grid(alpha=0.3)
     ax.legend(loc="upper center", fontsize=7, ncol=4)
     ax.set_ylim(-1.15, 1.45)
     station = data.attrs.get("station", "measurement")
     where = f"at $x_m$ = {data.attrs.get('x', np.nan):g}" if station == "measurement" else "at the compressor face"
-    axes_note(ax, rf"flow {where}; $\omega_1$ = {omega:.3f} {_OMEGA}, period T = {2 * np.pi / omega:.1f} rotor radians")
+    _plots().axes_note(
+        ax, rf"flow {where}; $\omega_1$ = {omega:.3f} {_OMEGA}, period T = {2 * np.pi / omega:.1f} rotor radians"
+    )
     ax.set_title(title, fontsize=10)
     return fig
 
@@ -620,11 +633,11 @@ def slope_plot(
     -------
     Figure
     """
-    fig, ax = new_figure(figsize=(6.8, 4.4))
+    fig, ax = _plots().new_figure(figsize=(6.8, 4.4))
     _shade_distortion(ax, distortion)
     ax.plot(data["theta_deg"], data["slope"], "k-", lw=1.8, label=r"$\partial\psi/\partial\phi$ at $\phi_s(\theta)$")
     ax.axhline(0, color="k", lw=0.8)
-    degrees_axis(ax)
+    _plots().degrees_axis(ax)
     ax.set_ylabel(r"slope $\partial\psi/\partial\phi$")
     ax.grid(alpha=0.3)
     handles, labels = ax.get_legend_handles_labels()
@@ -693,7 +706,7 @@ def pole_zero_plot(data: pd.DataFrame, radii: Sequence[float] = (2.0, 3.0), titl
     -------
     Figure
     """
-    fig, ax = new_figure(figsize=(6.0, 6.6))
+    fig, ax = _plots().new_figure(figsize=(6.0, 6.6))
     t = np.linspace(0.5 * np.pi, 1.5 * np.pi, 300)
     for r in radii:
         ax.plot(r * np.cos(t), r * np.sin(t), color="0.5", lw=0.9, ls="--")
@@ -737,7 +750,7 @@ def speed_line_plot(lines: Mapping[str, SpeedLine], measured: pd.DataFrame | Non
         Solid the area-averaged, dashed the mass-averaged inlet total pressure (not for uniform flow); circles
         the peak pressure rise of the stable branch, triangles the stall points.
     """
-    fig, ax = new_figure(figsize=(6.6, 4.6))
+    fig, ax = _plots().new_figure(figsize=(6.6, 4.6))
     for name, line in lines.items():
         color = _COLORS.get(name, None)
         st = line.stable
@@ -761,7 +774,7 @@ def speed_line_plot(lines: Mapping[str, SpeedLine], measured: pd.DataFrame | Non
     ax.plot([], [], "k:", lw=1.0, label="below stall (unstable)")
     if measured is not None and len(measured):
         ax.plot(measured["mean_flow"], measured["pressure_rise"], "ks", ms=4, mfc="none", label="measured")
-    finish_axes(
+    _plots().finish_axes(
         ax,
         r"mean flow coefficient $\tilde\phi_{s0}$",
         r"pressure rise $(p_s^{(5)} - \langle p_t^{(1)}\rangle)/\rho u_w^2$",

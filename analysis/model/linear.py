@@ -14,6 +14,7 @@ convection on the rotor row only.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -496,7 +497,7 @@ def linearize(steady: SteadyState, n_perturbation: int = 16, *, keep_tau_perturb
     m, hidx, D, F = space.m, space.hidx, space.D, space.F
     F_phi = space.I  # gamma_s = 0
     F_gamma = F(comp.mu_a * space.phi_g) @ D  # Eq. 3.20
-    P_gammadot = -0.5 * comp.mu_a**2 * F(space.phi_g) @ D  # Eq. 3.22
+    P_gammadot = -0.5 * comp.mu_a**2 * space.F_flow @ D  # Eq. 3.22
     A21 = _duct_inertia(hidx, comp.l1)  # errata 1
     Ainv = _inverse_inertia(comp, A21, _duct_inertia(hidx, comp.l4), space.I)
     plenum, throttle_pole = _plenum_and_throttle(steady)
@@ -559,6 +560,11 @@ class _PerturbationSpace:
         """Convolution matrix (``N`` harmonics out and in) of ``values`` sampled on the grid ``th``."""
         return fourier.convolution_matrix(fourier.analyze(values, 2 * self.N), n_out=self.N, n_in=self.N)
 
+    @functools.cached_property
+    def F_flow(self) -> np.ndarray:
+        """``F(phi_s)``, the convolution matrix of the steady flow itself (used three times; formed once)."""
+        return self.F(self.phi_g)
+
 
 def _duct_inertia(hidx: np.ndarray, mean_length: float) -> np.ndarray:
     """Inertia of a duct's potential flow per harmonic: ``-mean_length`` for the mean, ``-1/n`` for harmonic ``n``
@@ -620,9 +626,9 @@ def _xhg_dynamics(steady: SteadyState, space: _PerturbationSpace, Ainv, plenum, 
         lr_g = fourier.synthesize(steady.loss_rotor, space.th)
         coupling_r = coupling_r - (lr_g - r * comp.loss(phi_g))
     A[r_, :m] = F(coupling_r) / tb_r  # errata 5
-    A[r_, r_] = -(F(phi_g) / tb_r + D)
+    A[r_, r_] = -(space.F_flow / tb_r + D)
     A[s_, :m] = F(phi_g * lss_slope) / tb_s
-    A[s_, s_] = -F(phi_g) / tb_s
+    A[s_, s_] = -space.F_flow / tb_s
     A[p_, 0] = plenum
     A[p_, p_] = -throttle_pole
     return A, _labels(space.N, ("phi", "l_r", "l_s")) + ["p5"]

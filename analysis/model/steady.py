@@ -20,6 +20,7 @@ They are solved by Newton's method with the analytic Jacobian; a failed solve ra
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -376,12 +377,7 @@ class _Problem:
         self.comp, self.model, self.n, self.mean_flow, self.pt1 = comp, model, n, mean_flow, pt1
         self.m = fourier.n_coefficients(n)
         degree = max(len(comp.psi_coeffs), len(comp.psi_i_coeffs)) - 1
-        # phi * l_rs(phi) has degree (degree + 1) in phi: alias-free projection needs M > (degree + 2) n
-        self.M = fourier._fft_size((degree + 2) * n + 2)
-        th = fourier.grid(self.M)
-        self.S = fourier.synthesis_matrix(n, th)
-        self.P = fourier.analysis_matrix(n, self.M)
-        self.D = fourier.d_theta(n)
+        self.M, self.S, self.P, self.D = _collocation(n, degree)
         r = comp.reaction
         if model == "xhg":
             self.rise = comp.psi_i
@@ -427,7 +423,8 @@ class _Problem:
             parts.append(lr)
         return np.concatenate(parts)
 
-    def residual_jacobian(self, u):
+    def residual(self, u):
+        """Projected residual at ``u`` and the grid values the Jacobian reuses (:meth:`jacobian`)."""
         comp, m, S, P, D = self.comp, self.m, self.S, self.P, self.D
         phi, p5, lr = self.unpack(u)
         pg = S @ phi
@@ -435,29 +432,37 @@ class _Problem:
         e0[0] = 1.0
         if self.model == "basic":
             R = P @ (-self.rise(pg)) + comp.mu_r * (D @ phi) + p5 * e0 - self.pt1
-            J_phi = P @ (-self.rise_slope(pg)[:, None] * S) + comp.mu_r * D
-            J = np.column_stack([J_phi[:, 1:], e0])
-            return R, J
+            return R, (pg, None, e0)
         lrg = S @ lr
         Rm = P @ (-self.rise(pg) + self.l_ss(pg)) + lr + comp.mu_r * (D @ phi) + p5 * e0 - self.pt1
         Rl = self.tb * (D @ lr) - P @ (pg * (self.l_rs(pg) - lrg))
+        return np.concatenate([Rm, Rl]), (pg, lrg, e0)
+
+    def jacobian(self, grid_values):
+        """Analytic Jacobian of :meth:`residual` from its grid values ``(phi_s, l_r, e0)``."""
+        comp, m, S, P, D = self.comp, self.m, self.S, self.P, self.D
+        pg, lrg, e0 = grid_values
+        if self.model == "basic":
+            J_phi = P @ (-self.rise_slope(pg)[:, None] * S) + comp.mu_r * D
+            return np.column_stack([J_phi[:, 1:], e0])
         Jm_phi = P @ ((-self.rise_slope(pg) + self.l_ss_slope(pg))[:, None] * S) + comp.mu_r * D
         Jl_phi = -P @ ((self.l_rs(pg) + pg * self.l_rs_slope(pg) - lrg)[:, None] * S)
         Jl_lr = self.tb * D + P @ (pg[:, None] * S)
-        J = np.block(
+        return np.block(
             [
                 [Jm_phi[:, 1:], e0[:, None], np.eye(m)],
                 [Jl_phi[:, 1:], np.zeros((m, 1)), Jl_lr],
             ]
         )
-        return np.concatenate([Rm, Rl]), J
 
     def newton(self, u, tol, max_iter):
-        R, J = self.residual_jacobian(u)
+        """Damped Newton iteration from ``u``; the Jacobian is formed only where a step is taken from."""
+        R, grid_values = self.residual(u)
         norm = np.max(np.abs(R))
         for it in range(1, max_iter + 1):
             if norm < tol:
                 return u, norm, it - 1
+            J = self.jacobian(grid_values)
             try:
                 step = scipy.linalg.solve(J, -R, check_finite=True)
             except (np.linalg.LinAlgError, ValueError) as exc:
@@ -467,20 +472,37 @@ class _Problem:
             lam = 1.0
             while True:
                 u_new = u + lam * step
-                R_new, J_new = self.residual_jacobian(u_new)
+                R_new, values_new = self.residual(u_new)
                 norm_new = np.max(np.abs(R_new))
                 if np.isfinite(norm_new) and norm_new < (1.0 - 0.25 * lam) * norm or lam < 1e-3:
                     break
                 lam *= 0.5
             if not np.isfinite(norm_new):
                 break
-            u, R, J, norm = u_new, R_new, J_new, norm_new
+            u, R, grid_values, norm = u_new, R_new, values_new, norm_new
         if norm < tol:
             return u, norm, max_iter
         raise SteadyStateError(
             f"steady state did not converge at mean flow {self.mean_flow:.4f} ({self.model}, "
             f"{self.n} harmonics): residual {norm:.3e} > tolerance {tol:.1e} after {max_iter} Newton steps"
         )
+
+
+@functools.lru_cache(maxsize=32)
+def _collocation(n: int, degree: int):
+    """Grid size ``M`` and the read-only ``S`` (M, 2n+1), ``P`` (2n+1, M), ``D_theta`` of the steady problem.
+
+    ``phi * l_rs(phi)`` has degree ``degree + 1`` in ``phi`` for characteristics of degree ``degree``: the
+    alias-free projection of ``n`` harmonics needs ``M > (degree + 2) n``. The matrices depend on ``(n, degree)``
+    only, so every solve of a sweep shares them (built once per process).
+    """
+    M = fourier._fft_size((degree + 2) * n + 2)
+    S = fourier.synthesis_matrix(n, fourier.grid(M))
+    P = fourier.analysis_matrix(n, M)
+    D = fourier.d_theta(n)
+    for a in (S, P, D):
+        a.flags.writeable = False
+    return M, S, P, D
 
 
 def _solve_at_throttle(comp, dist, k_t, *, model, n_steady, tol, max_iter, dynamic_head_reference):
