@@ -29,7 +29,6 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg
-import scipy.signal
 
 from analysis import fourier
 from analysis.control.controllers import Controller, Layout, actuator_synthesis, sensor_dft
@@ -215,6 +214,8 @@ class LoopStructure:
         self.Bs = np.kron(np.eye(mc), np.array([[0.0], [w * w]]))
         self.Cs = np.kron(np.eye(mc), np.array([[1.0, 0.0]]))  # servo position, rad
         if settings.filter_order > 0:
+            import scipy.signal  # here: the package is slow to import and only the filter needs it
+
             b, a = scipy.signal.bessel(
                 settings.filter_order, settings.filter_cutoff, btype="low", analog=True, norm="mag"
             )
@@ -485,6 +486,8 @@ def pade_loop(
     Kr = gain * controller.real()
     tau_d = (structure.settings.delay_samples + 0.5) * structure.settings.sample_period
     num, den = control.pade(tau_d, order)
+    import scipy.signal
+
     Ap, Bp, Cp, Dp = scipy.signal.tf2ss(num, den)
     Ac, Bc, Cm = structure.continuous(lin)
     nc, npd = Ac.shape[0], Ap.shape[0]

@@ -34,7 +34,6 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 import scipy.optimize
-import scipy.signal
 
 from analysis import fourier
 from analysis.control.loop import DiscreteController, LoopStructure
@@ -405,6 +404,8 @@ def design_plant(lin: LinearModel, structure: LoopStructure, pade_order: int = 1
     if pade_order > 0:
         tau = (structure.settings.delay_samples + 0.5) * structure.settings.sample_period
         num, den = control.pade(tau, pade_order)
+        import scipy.signal  # here: slow to import, needed by the design only
+
         Ap, Bp, Cp, Dp = scipy.signal.tf2ss(num, den)
         k = Ap.shape[0]
         Apd, Bpd, Cpd = (np.kron(np.eye(mc), M) for M in (Ap, Bp, Cp))
@@ -515,6 +516,8 @@ def design_lqg(
     (Akr, Bkr, Ckr, Dkr), kc = modal_reduce(Ac, Bc, Cc, Dc, lambda lam: abs(lam) <= radius_c)
     cl_red = _nontrivial(_close_continuous((A, B, C, D), (Akr, Bkr, Ckr, Dkr)), trivial)
     T = structure.settings.sample_period
+    import scipy.signal
+
     Ad, Bd, Cd, Dd, _ = scipy.signal.cont2discrete((Akr, Bkr, Ckr, Dkr), T, method="bilinear")
     ctrl = DiscreteController(Ad, Bd, Cd, Dd, name)
     return LQGDesign(

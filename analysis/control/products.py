@@ -18,7 +18,6 @@ from analysis.control.stall import closed_loop_stall_point
 from analysis.model.compressor import Compressor
 from analysis.model.distortion import Distortion
 from analysis.model.sweeps import ModelSettings
-from analysis.report.plots import finish_axes, new_figure
 
 __all__ = [
     "ControlSetup",
@@ -524,6 +523,8 @@ def fig_5_5(data: pd.DataFrame, title: str = ""):
     matplotlib.figure.Figure
         The figure (:mod:`analysis.report.plots`).
     """
+    from analysis.report.plots import finish_axes, new_figure  # matplotlib: only the figures' jobs import it
+
     fig, ax = new_figure(figsize=(7.5, 6.0))
     styles = {"HF": ("tab:blue", "x"), "DF": ("tab:red", "*")}
     for name, d in data.groupby("controller", sort=False):
@@ -612,6 +613,8 @@ def fig_5_2(data: pd.DataFrame, open_loop: float, title: str = ""):
     matplotlib.figure.Figure
         The figure.
     """
+    from analysis.report.plots import finish_axes, new_figure
+
     fig, ax = new_figure(figsize=(7.5, 4.8))
     marks = {"LQG": "o-", "HFC": "s-", "HF": "x--", "DF": "*--"}
     for name, d in data.groupby("controller", sort=False):
