@@ -29,6 +29,8 @@ from analysis import fourier
 
 __all__ = ["ModalPlant", "lifted", "StalledCharacteristic", "PsiResidual", "residual_correction"]
 
+_min = np._core.umath.minimum.reduce  # ``ndarray.min`` without its Python wrappers (per step of the stall loops)
+
 
 class ModalPlant:
     """Exact ZOH discretization of ``z' = A z + B u``, ``y = C z + D u`` in modal form.
@@ -219,7 +221,7 @@ class StalledCharacteristic:
     def __call__(self, phi):
         phi = np.asarray(phi, float)
         out = horner(self._p, phi)
-        if not phi.min(initial=np.inf) < self.phi_branch:  # the measured branch only (NaN included, as before)
+        if not (phi.size and _min(phi, axis=None) < self.phi_branch):  # the measured branch only (NaN too, as before)
             return out
         mid = (phi < self.phi_branch) & (phi >= self.phi_valley)
         if mid.any():
@@ -243,10 +245,13 @@ def horner(coeffs, x):
     Returns
     -------
     float or ndarray
-        The polynomial at ``x``, bit for bit ``numpy.polyval``'s (its first step ``0 x + c_0`` is ``c_0``).
+        The polynomial at ``x``: for finite ``x`` bit for bit ``numpy.polyval``'s (its first step ``0 x + c_0`` is
+        ``c_0`` exactly, so it starts at ``c_0 x + c_1``).
     """
-    y = coeffs[0] + 0.0 * x
-    for c in coeffs[1:]:
+    if len(coeffs) < 2:
+        return coeffs[0] + 0.0 * x
+    y = coeffs[0] * x + coeffs[1]
+    for c in coeffs[2:]:
         y = y * x + c
     return y
 
