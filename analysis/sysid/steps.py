@@ -28,6 +28,7 @@ __all__ = [
     "sysid_bases",
     "sysid_fit",
     "sysid_fit_campaign",
+    "sysid_fit_opset",
     "sysid_model_frd",
     "sysid_paramid",
     "sysid_paramid_model",
@@ -84,59 +85,80 @@ def sysid_fit(job) -> None:
     write_json({"source": str(job.input[0]), "metadata": meta, "fits": fits}, job.output[0])
 
 
-def sysid_fit_campaign(job) -> None:
-    """Fit every measured FRD of the campaign (processing outputs); g_11 poles vs the model.
+def sysid_fit_opset(job) -> None:
+    """Fit one measured FRD of the campaign (a processing output); its g_11 pole vs the model's.
+
+    One job per operating-point set, so the fits run in parallel and each starts as soon as its FRD exists;
+    :func:`sysid_fit_campaign` gathers them.
 
     Parameters
     ----------
     job : analysis.jobs.Job
-        The inputs, outputs and params of rule ``sysid_fit_campaign`` (``workflow/rules/sysid.smk``).
-        ``params.fit`` is ``sysid.fit`` (``orders``, ``pole_tolerance`` in rotor frequencies), ``params.model``
-        the model section's numerical settings and ``distortions``.
+        The inputs, outputs and params of rule ``sysid_fit_opset`` (``workflow/rules/sysid.smk``): input ``frd``
+        (the set's FRD file) and ``compressor``; ``params.fit`` is ``sysid.fit`` (``orders``, ``pole_tolerance`` in
+        rotor frequencies), ``params.model`` the model section's numerical settings and ``distortions``. The
+        output JSON holds ``frd`` (the input path), ``result`` (the fit summaries) and ``row`` (its row of
+        table_sysid_campaign_g11) of :func:`analysis.sysid.campaign.fit_campaign_frd`.
     """
-    import pandas as pd
-
     from analysis.sysid.campaign import fit_campaign_frd
 
     P = job.params
     lo, hi = P.fit["orders"]
+    path = job.input.frd
+    res, row = fit_campaign_frd(path, range(lo, hi + 1), P.model, job.input.compressor, P.fit["pole_tolerance"])
+    log.info("%s", row)
+    write_json({"frd": path, "result": res, "row": row}, job.output[0])
+
+
+#: columns of table_sysid_campaign_g11, in order
+_CAMPAIGN_G11_COLUMNS = [
+    "opset",
+    "distortion",
+    "mean_flow",
+    "controller",
+    "rig_variant",
+    "plant_frequencies",
+    "model_re",
+    "model_im",
+    "status",
+    "n_points",
+    "order",
+    "chi2_per_dof",
+    "identified_re",
+    "identified_im",
+    "pole_std",
+    "distance",
+    "cd_status",
+    "cd_inputs",
+    "cd_order",
+    "cd_chi2_per_dof",
+    "cd_identified_re",
+    "cd_identified_im",
+    "cd_pole_std",
+    "cd_distance",
+    "within_tolerance",
+    "resolved_to_tolerance",
+]
+
+
+def sysid_fit_campaign(job) -> None:
+    """Gather the fits of every measured FRD of the campaign (:func:`sysid_fit_opset`): table and JSON.
+
+    Parameters
+    ----------
+    job : analysis.jobs.Job
+        The inputs and outputs of rule ``sysid_fit_campaign`` (``workflow/rules/sysid.smk``): input ``fits``, the
+        per-set outputs of ``sysid_fit_opset`` in the order of their FRD paths; outputs ``csv`` (with ``.md``,
+        table_sysid_campaign_g11) and ``json`` (``{frd path: fit summaries}``).
+    """
+    import pandas as pd
+
     results, rows = {}, []
-    for path in job.input.frds:
-        res, row = fit_campaign_frd(path, range(lo, hi + 1), P.model, job.input.compressor, P.fit["pole_tolerance"])
-        results[path] = res
-        rows.append(row)
-        log.info("%s", row)
-    df = pd.DataFrame(
-        rows,
-        columns=[
-            "opset",
-            "distortion",
-            "mean_flow",
-            "controller",
-            "rig_variant",
-            "plant_frequencies",
-            "model_re",
-            "model_im",
-            "status",
-            "n_points",
-            "order",
-            "chi2_per_dof",
-            "identified_re",
-            "identified_im",
-            "pole_std",
-            "distance",
-            "cd_status",
-            "cd_inputs",
-            "cd_order",
-            "cd_chi2_per_dof",
-            "cd_identified_re",
-            "cd_identified_im",
-            "cd_pole_std",
-            "cd_distance",
-            "within_tolerance",
-            "resolved_to_tolerance",
-        ],
-    )
+    for path in job.input.fits:
+        doc = json.loads(Path(path).read_text())
+        results[doc["frd"]] = doc["result"]
+        rows.append(doc["row"])
+    df = pd.DataFrame(rows, columns=_CAMPAIGN_G11_COLUMNS)
     if df.empty:
         df.loc[0] = ["(no measured FRD files)"] + [np.nan] * (len(df.columns) - 1)
     write_table(df, job.output.csv)

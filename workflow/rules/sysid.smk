@@ -87,19 +87,36 @@ rule sysid_fit_measured:
         step_job("analysis.sysid.steps:sysid_fit")
 
 
-rule sysid_fit_campaign:
+rule sysid_fit_opset:
     input:
-        frds=sysid_processing_frds,
+        frd=proc_frd("{opset}"),
         compressor=config["model"]["compressor"],
     output:
-        json=SYSID_CAMPAIGN_FITS,
-        csv=report_product(report_path("tables/table_sysid_campaign_g11.csv")),
-        md=report_product(report_path("tables/table_sysid_campaign_g11.md")),
+        sysid_opset_fit_json("{opset}"),
     params:
         spec=step_spec(
             fit=SYSID["fit"],
             model=SYSID_MODEL,
         ),
+    log:
+        log_path("sysid/opsets/{opset}.log"),
+    benchmark:
+        f"{SYSID_BENCH}/opsets/{{opset}}.tsv"
+    conda:
+        ENV
+    shell:
+        step_job("analysis.sysid.steps:sysid_fit_opset")
+
+
+rule sysid_fit_campaign:
+    input:
+        fits=sysid_opset_fits,
+    output:
+        json=SYSID_CAMPAIGN_FITS,
+        csv=report_product(report_path("tables/table_sysid_campaign_g11.csv")),
+        md=report_product(report_path("tables/table_sysid_campaign_g11.md")),
+    params:
+        spec=step_spec(),
     log:
         log_path("sysid/fit_campaign.log"),
     benchmark:

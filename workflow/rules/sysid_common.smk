@@ -7,7 +7,7 @@ SYSID = config["sysid"]
 # reports/data/sysid/; an intermediate the report shows too is copied there (SYSID_REPORT_COPIES, sysid.smk)
 SYSID_DATA = data_path("sysid")
 SYSID_REPORT_DATA = report_path("data/sysid")
-SYSID_CAMPAIGN_FITS = f"{SYSID_DATA}/campaign_fits.json"   # read by sysid_pole_zero_campaign
+SYSID_CAMPAIGN_FITS = f"{SYSID_DATA}/campaign_fits.json"   # gathered from data/sysid/opsets/; read by sysid_pole_zero_campaign
 SYSID_BENCH = "benchmarks/results/sysid"
 SYSID_POINTS = sorted(SYSID["synthetic"]["points"])
 SYSID_MEASURED = SYSID["measured"]
@@ -31,9 +31,14 @@ def sysid_measured_frd(wildcards):
     return SYSID_MEASURED[wildcards.name]
 
 
-def sysid_processing_frds(wildcards):
-    """FRD files of the processing stage (processing.smk)."""
-    return sorted(proc_frd(o) for o in PROC_OPSETS)
+def sysid_opset_fit_json(opset):
+    """Fit of one FRD of the processing stage (rule sysid_fit_opset), gathered by sysid_fit_campaign."""
+    return f"{SYSID_DATA}/opsets/{opset}.json"
+
+
+def sysid_opset_fits(wildcards):
+    """The per-set fits of every FRD of the processing stage (processing.smk), in the order of the FRD paths."""
+    return [sysid_opset_fit_json(o) for o in sorted(PROC_OPSETS, key=proc_frd)]
 
 
 def sysid_paramid_truth(wildcards):
