@@ -311,13 +311,27 @@ def kalman_bandwidth(A, C, L, w=None) -> float:
     float
         The bandwidth (rotor frequencies); 0 if the map is below ``1/sqrt(2)`` at every frequency.
     """
-    w = np.linspace(0.01, 6.0, 240) if w is None else np.asarray(w)
-    Af = A - L @ C
-    # all frequencies in one stacked solve and one stacked SVD (the same LAPACK calls per frequency)
-    resolvent = 1j * w[:, None, None] * np.eye(A.shape[0]) - Af
-    s = np.linalg.svd(C @ np.linalg.solve(resolvent, L), compute_uv=False)[:, 0]
-    above = np.flatnonzero(s >= 1 / np.sqrt(2))
+    w = _BANDWIDTH_GRID if w is None else np.asarray(w)
+    above = np.flatnonzero(_filter_gain(A - L @ C, C, L, w) >= 1 / np.sqrt(2))
     return float(w[above[-1]]) if above.size else 0.0
+
+
+_BANDWIDTH_GRID = np.linspace(0.01, 6.0, 240)  # kalman_bandwidth's frequencies (rotor frequencies)
+
+
+def _filter_gain(Af, C, L, w) -> np.ndarray:
+    """Largest singular value of ``C (i w I - Af)^-1 L`` at each frequency of ``w`` (stacked: one solve and one SVD
+    call for all, the same LAPACK calls per frequency as one at a time)."""
+    resolvent = 1j * np.asarray(w)[:, None, None] * np.eye(Af.shape[0]) - Af
+    return np.linalg.svd(C @ np.linalg.solve(resolvent, L), compute_uv=False)[:, 0]
+
+
+def _bandwidth_exceeds(A, C, L, target: float, chunk: int = 24) -> bool:
+    """``kalman_bandwidth(A, C, L) > target`` (target >= 0) from the grid's frequencies above ``target`` only, in
+    chunks from the lowest, stopping at the first one where the gain is at least ``1/sqrt(2)``."""
+    Af = A - L @ C
+    w = _BANDWIDTH_GRID[_BANDWIDTH_GRID > target]
+    return any(np.any(_filter_gain(Af, C, L, w[i : i + chunk]) >= 1 / np.sqrt(2)) for i in range(0, w.size, chunk))
 
 
 # ---------------------------------------------------------------------------- design model
@@ -483,14 +497,16 @@ def design_lqg(
         L, _, _ = control.lqe(Ar, np.eye(k), Cr, np.eye(k), c * np.eye(structure.mc))
         return np.asarray(L)
 
-    def bw(logc):
-        return kalman_bandwidth(Ar, Cr, filt(10.0**logc))
-
     target_bw = lqg.kalman_bandwidth
+
+    def wider(logc):  # kalman_bandwidth(...) > target_bw
+        L = filt(10.0**logc)
+        return _bandwidth_exceeds(Ar, Cr, L, target_bw) if target_bw >= 0 else kalman_bandwidth(Ar, Cr, L) > target_bw
+
     lo, hi = -8.0, 8.0
     for _ in range(30):  # bandwidth falls as c grows
         mid = 0.5 * (lo + hi)
-        if bw(mid) > target_bw:
+        if wider(mid):
             lo = mid
         else:
             hi = mid
