@@ -28,6 +28,8 @@ from analysis.model.linear import LinearModel
 
 __all__ = ["QuadraticModel", "critical_amplitude", "CriticalAmplitude"]
 
+_CHUNK = 64  # solver steps between the checks of the peak flow perturbation
+
 
 class QuadraticModel:
     """``x' = A x + B_q q(dphi)`` for the XHG (or basic) linear model of ``lin`` plus the quadratic term."""
@@ -115,11 +117,19 @@ class QuadraticModel:
             The state returns.
         """
         # the steps of solve_ivp(method="LSODA") with a terminal event at the blow-up, without its event and
-        # output machinery: the same solver, the same steps, the peak checked after each one
+        # output machinery: the same solver, the same steps; the peak of every step's state is checked, per chunk
+        # of steps in one product
         solver = LSODA(self.rhs, 0.0, self.initial_state(amplitude), float(t_end), rtol=1e-6, atol=1e-9)
+        face = np.empty((self.m, _CHUNK))  # the face flow coefficients of the chunk's steps
         while solver.status == "running":
-            solver.step()
-            if solver.status == "failed" or self.peak(solver.y) >= blowup:
+            k = 0
+            while solver.status == "running" and k < _CHUNK:
+                solver.step()
+                if solver.status == "failed":
+                    return False
+                face[:, k] = solver.y[: self.m]
+                k += 1
+            if np.abs(self.S @ face[:, :k]).max() >= blowup:
                 return False
         return self.peak(solver.y) < 0.05 * amplitude
 
