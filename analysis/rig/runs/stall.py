@@ -16,6 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from analysis import fourier
+from analysis.model import linearize
 from analysis.rig.dynamics import lifted
 from analysis.rig.instruments import Servo
 from analysis.rig.runs.loop import controller, controller_view, loop_system, sampled_loop_eigenvalues
@@ -227,7 +228,7 @@ def ramp_open_loop(sim, row, rng, solver, grid, residual, ramp_spec, n_max, m):
     rng : numpy.random.Generator
         The run's generator (the process noise).
     solver : analysis.model.OperatingPointSolver
-        Warm-started linear models along the grid.
+        Warm-started steady states along the grid (each linearized, as ``solver.linear`` does, where the ramp goes).
     grid : ndarray, shape (n_grid,)
         Grid mean flows (decreasing).
     residual : analysis.rig.dynamics.PsiResidual
@@ -247,18 +248,24 @@ def ramp_open_loop(sim, row, rng, solver, grid, residual, ramp_spec, n_max, m):
     truth : dict
         Empty (no controller).
     """
-    models = []
-    for phi in grid:
-        lin = solver.linear(float(phi))
-        op = lin.steady
+    # the warm-started steady states along the whole grid (the truth's, and the chain each solve starts from); the
+    # models only where the ramp goes (it ends post_stall_s after the stall)
+    ops = [solver.steady(float(phi)) for phi in grid]
+    models = {}
+
+    def model(j):
+        lin = linearize(ops[j], solver.n_perturbation, keep_tau_perturbation=solver.keep_tau_perturbation)
         Phi, Gam = lifted(lin.A, lin.G, sim.h)
-        models.append((Phi, Gam, lin.C, residual.about(op.flow_at), op))
+        models[j] = (Phi, Gam, lin.C, residual.about(ops[j].flow_at))
+        return models[j]
+
     W = process_noise(sim, rng, n_max, m)
-    x = np.zeros(lin.A.shape[0])
     steps = Ramp(sim, grid, ramp_spec, n_max, m)
     j_of, Y = steps.j_of.tolist(), steps.Y
+    x = np.zeros(model(j_of[0])[0].shape[0])
     for k in range(n_max):
-        Phi, Gam, C, base, _ = models[j_of[k]]
+        j = j_of[k]
+        Phi, Gam, C, base = models[j] if j in models else model(j)
         Y[k] = C @ x
         u = W[k].copy()
         u[:m] += residual(x[:m], base)
@@ -269,7 +276,7 @@ def ramp_open_loop(sim, row, rng, solver, grid, residual, ramp_spec, n_max, m):
             )
         if steps.done(k, x[0]):
             break
-    return steps, [mdl[4] for mdl in models], {}
+    return steps, ops, {}
 
 
 def ramp_closed_loop(sim, row, rng, solver, grid, W, residual, ramp_spec):
