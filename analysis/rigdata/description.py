@@ -13,6 +13,7 @@ Units: SI unless stated; angles in degrees in files and configs, radians inside 
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -122,6 +123,40 @@ class RigConfig:
         return n["mean_radius_m"] / n["wheel_speed_m_s"]
 
 
+#: The coefficients ``(b, a)`` of :func:`bessel_analog` for the filters the workflow uses (the DAQ's 4th-order
+#: 200 Hz anti-alias filter, config ``processing.transfer.anti_alias``), bit for bit as :func:`scipy.signal.bessel`
+#: returns them (``float.hex``; ``tests/rigdata/test_I_bessel_response.py`` checks them against SciPy): a job
+#: that only divides the filter out of a transfer function then never imports :mod:`scipy.signal` (about 1 s of
+#: CPU). Any other filter is designed by SciPy.
+_BESSEL_COEFFICIENTS = {
+    (4, 200.0): (
+        ("0x1.7d9db529cc131p+43",),
+        (
+            "0x1.0000000000000p+0",
+            "0x1.73896a54679d4p+12",
+            "0x1.e54b9ec1a88a5p+23",
+            "0x1.48ae5fa6a2333p+34",
+            "0x1.7d9db529cc12ap+43",
+        ),
+    ),
+}
+
+
+@functools.lru_cache(maxsize=None)
+def _bessel_coefficients(order: int, cutoff_hz: float) -> tuple[np.ndarray, np.ndarray]:
+    """``(b, a)`` of the analog Bessel low-pass, read-only, designed once per process (:func:`bessel_analog`)."""
+    known = _BESSEL_COEFFICIENTS.get((order, cutoff_hz))
+    if known is not None:
+        b, a = (np.array([float.fromhex(v) for v in c]) for c in known)
+    else:
+        import scipy.signal
+
+        b, a = scipy.signal.bessel(order, 2 * np.pi * cutoff_hz, btype="low", analog=True, norm="mag")
+    b.flags.writeable = False
+    a.flags.writeable = False
+    return b, a
+
+
 def bessel_analog(order: int = 4, cutoff_hz: float = 200.0):
     """Analog Bessel low-pass (``b``, ``a``) in s [rad/s], -3 dB at ``cutoff_hz`` (``norm='mag'``).
 
@@ -136,15 +171,26 @@ def bessel_analog(order: int = 4, cutoff_hz: float = 200.0):
     -------
     b, a : ndarray
         Numerator and denominator polynomial coefficients in s (s in rad/s), highest power first
-        (:func:`scipy.signal.bessel` with ``analog=True``).
+        (:func:`scipy.signal.bessel` with ``analog=True``; the workflow's filter from :data:`_BESSEL_COEFFICIENTS`,
+        the same numbers). Fresh copies: the caller may change them.
     """
-    import scipy.signal
+    b, a = _bessel_coefficients(order, float(cutoff_hz))
+    return b.copy(), a.copy()
 
-    return scipy.signal.bessel(order, 2 * np.pi * cutoff_hz, btype="low", analog=True, norm="mag")
+
+def _polyval(p: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """Horner's rule, highest power first, in the order of :func:`scipy.signal.freqs` (the same bits)."""
+    y = np.zeros_like(s)
+    for coefficient in p:  # loop over the filter's coefficients (order + 1), not samples
+        y = y * s + coefficient
+    return y
 
 
 def bessel_response(frequency_hz, order: int = 4, cutoff_hz: float = 200.0) -> np.ndarray:
     """Complex frequency response of the analog anti-alias filter at ``frequency_hz`` (any sign).
+
+    The filter is designed once per process (:func:`bessel_analog`) and evaluated as :func:`scipy.signal.freqs`
+    does (``b(s) / a(s)`` at ``s = i 2 pi f``, Horner's rule), without importing :mod:`scipy.signal`.
 
     Parameters
     ----------
@@ -160,10 +206,9 @@ def bessel_response(frequency_hz, order: int = 4, cutoff_hz: float = 200.0) -> n
     ndarray of complex, shape of ``frequency_hz`` ((1,) for a scalar)
         H(i 2π f), dimensionless.
     """
-    import scipy.signal
-
-    b, a = bessel_analog(order, cutoff_hz)
-    return scipy.signal.freqs(b, a, worN=2 * np.pi * np.asarray(frequency_hz, float))[1]
+    b, a = _bessel_coefficients(order, float(cutoff_hz))
+    s = 1j * np.atleast_1d(2 * np.pi * np.asarray(frequency_hz, float))
+    return _polyval(b, s) / _polyval(a, s)
 
 
 def vane_coefficient_matrix(vane_angles_deg, n: int, spacing_deg: float | None = None) -> np.ndarray:
