@@ -450,7 +450,7 @@ class ClockAlignment:
 def _latching_fit(t_tick: np.ndarray, t_det: np.ndarray, period: float, max_drift: float = 80e-6):
     """Line ``t_ctrl = a + b t_daq`` consistent with every latch ``t_det - period < a + b t_tick <= t_det``.
 
-    The feasible (a, b) set is a convex polygon (its drift extent by linear programs, HiGHS); with the
+    The feasible (a, b) set is a convex polygon (its drift extent by two linear programs, HiGHS); with the
     offset uniform a priori and the drift uniform within ``+-max_drift`` (documented: 80 ppm) the posterior
     is uniform over it: return its mean and the posterior std of the clock error at the centre of the
     steps (what the correlator's phase sees). None if infeasible (then the regression stands).
@@ -472,8 +472,10 @@ def _latching_fit(t_tick: np.ndarray, t_det: np.ndarray, period: float, max_drif
     A = np.vstack([np.column_stack([np.ones_like(xs), xs]), -np.column_stack([np.ones_like(xs), xs])])
     ub = np.concatenate([y, -(y - period)])
     bounds = [(None, None), (None, None)]
+    # the drift extremes are all the estimate uses (the offset's extremes are implied: for a drift in the
+    # feasible interval the offset lies between the bands, so they add nothing and cost two of four LPs)
     ext = []
-    for c in ([0, 1], [0, -1], [1, 0], [-1, 0]):
+    for c in ([0, 1], [0, -1]):
         r = linprog(c, A_ub=A, b_ub=ub, bounds=bounds, method="highs")
         if not r.success:
             return None
@@ -488,8 +490,8 @@ def _latching_fit(t_tick: np.ndarray, t_det: np.ndarray, period: float, max_drif
     if d_hi < d_lo:  # the data demand a drift outside the documented range: keep the data's interval
         d_lo, d_hi = ext[0][1], ext[1][1]
     d = np.linspace(d_lo, d_hi, 401)
-    lo = np.max(y[None, :] - period - d[:, None] * xs[None, :], axis=1)
-    hi = np.min(y[None, :] - d[:, None] * xs[None, :], axis=1)
+    lo = _band_envelope(y - period, xs, d, upper=True)
+    hi = _band_envelope(y, xs, d, upper=False)
     L = np.clip(hi - lo, 0.0, None)
     if not L.sum() > 0:
         return None
@@ -501,6 +503,44 @@ def _latching_fit(t_tick: np.ndarray, t_det: np.ndarray, period: float, max_drif
     b = 1.0 + d_mid / scale
     timing_std = float(np.sqrt(max(var_a, 0.0)))
     return float(tm + a_mid - b * tm), float(b), timing_std
+
+
+def _band_envelope(levels: np.ndarray, xs: np.ndarray, d: np.ndarray, *, upper: bool) -> np.ndarray:
+    """``max_i (levels_i - d_k xs_i)`` (``upper``) or the min, at each drift ``d_k`` of a grid: shape (n_d,).
+
+    Evaluated on the lines that can be extreme somewhere on the grid, the same floats as over all of them: a line
+    ``i`` is left out when one reference line (the extreme one at the grid's ends or middle) beats it by more than
+    ``1e-9`` of the values' magnitude at both ends of ``[d_0, d_-1]`` — the gap is linear in d, so everywhere on
+    the grid, and the rounding of any value (a few ulp of that magnitude) cannot make ``i`` the extreme. NaN
+    values leave nothing out.
+
+    Parameters
+    ----------
+    levels : array, shape (n,)
+        The lines' values at zero drift (s).
+    xs : array, shape (n,)
+        Their slopes: the normalised DAQ times of the latches (dimensionless, within [-1, 1]).
+    d : array, shape (n_d,)
+        The drift grid, increasing (s).
+    upper : bool
+        The upper envelope (max) if True, else the lower (min).
+
+    Returns
+    -------
+    array, shape (n_d,)
+        The envelope at each ``d_k`` (s).
+    """
+    extreme = np.max if upper else np.min
+    sign = 1.0 if upper else -1.0
+    ends = d[[0, -1]]
+    refs = (np.argmax if upper else np.argmin)(levels[None, :] - d[[0, d.size // 2, -1], None] * xs[None, :], axis=1)
+    tol = 1e-9 * (np.max(np.abs(levels)) + np.max(np.abs(ends)) * np.max(np.abs(xs)))
+    beaten = np.zeros(levels.size, bool)
+    for j in refs:  # three reference lines
+        gap = sign * ((levels[j] - levels)[None, :] - ends[:, None] * (xs[j] - xs)[None, :])  # (2, n)
+        beaten |= np.all(gap > tol, axis=0)
+    keep = ~beaten
+    return extreme(levels[keep][None, :] - d[:, None] * xs[keep][None, :], axis=1)
 
 
 def align_agv_clock(
