@@ -476,6 +476,11 @@ def _longest_finite_stretch(mask: np.ndarray) -> tuple[int, int]:
 def refine_frequency(x: np.ndarray, fs: float, f_guess: float, *, rel_span: float = 3e-3, n_grid: int = 121) -> float:
     """Frequency (Hz, signed) near ``f_guess`` maximizing |correlation| of complex ``x`` (n_samples,).
 
+    The correlations on the grid are evaluated block-separably (:func:`_grid_correlations`: a few thousand
+    exponentials instead of one per grid point and sample). Their rounding (below 1e-12 of ``sum |x|``) can
+    change which grid point is largest only when another comes within :data:`_NEAR_TIE` of it; then the direct
+    sums decide (:func:`_direct_refinement`), so the grid point returned is the direct sums' own.
+
     Parameters
     ----------
     x : complex array, shape (n_samples,)
@@ -494,13 +499,42 @@ def refine_frequency(x: np.ndarray, fs: float, f_guess: float, *, rel_span: floa
     float
         The grid frequency of the largest ``|sum x e^{-i 2 pi f t}|``, Hz.
     """
-    t = np.arange(x.size) / fs
     grid = f_guess * (1 + np.linspace(-rel_span, rel_span, n_grid))
-    # chunked to bound memory: (n_grid, n_samples) complex
-    best, best_val = f_guess, -1.0
-    step = max(1, int(2e6 // max(x.size, 1)))
     xs = x - np.mean(x)
-    for i in range(0, n_grid, step):
+    vals = _grid_correlations(xs, fs, grid)
+    j = int(np.argmax(vals))
+    others = np.delete(vals, j)
+    if np.all(others < vals[j] - _NEAR_TIE * np.sum(np.abs(xs))):  # False for NaN: the direct sums decide
+        return float(grid[j])
+    return _direct_refinement(xs, fs, grid, f_guess)
+
+
+#: Relative gap (to ``sum |x|``) between the two largest grid correlations below which
+#: :func:`refine_frequency` recomputes them directly: the rounding of either evaluation is below
+#: ``(n_samples + 4 pi |f t|_max) eps sum |x|`` (about 1e-12 of it for a 10 s record), far under this.
+_NEAR_TIE = 1e-7
+
+
+def _grid_correlations(xs: np.ndarray, fs: float, grid: np.ndarray) -> np.ndarray:
+    """``|sum_k xs_k e^{-i 2 pi f t_k}|`` at each grid frequency, with ``e^{-i 2 pi f (L q + r)/fs}`` factored into
+    ``e^{-i 2 pi f L q/fs} e^{-i 2 pi f r/fs}`` (blocks of L ~ sqrt(n) samples): shape (n_grid,)."""
+    n = xs.size
+    block = max(1, int(np.ceil(np.sqrt(n))))
+    n_blocks = -(-n // block)
+    padded = np.zeros(n_blocks * block, complex)
+    padded[:n] = xs
+    within = np.exp(-2j * np.pi * np.outer(grid, np.arange(block) / fs))  # (n_grid, L)
+    between = np.exp(-2j * np.pi * np.outer(grid, block * np.arange(n_blocks) / fs))  # (n_grid, n_blocks)
+    return np.abs(np.sum(between * (within @ padded.reshape(n_blocks, block).T), axis=1))
+
+
+def _direct_refinement(xs: np.ndarray, fs: float, grid: np.ndarray, f_guess: float) -> float:
+    """The grid frequency of the largest direct sum ``|xs @ e^{-i 2 pi f t}|`` (first of equals; ``f_guess`` when
+    none is comparable, e.g. NaN samples), in chunks of grid points to bound the (chunk, n_samples) matrix."""
+    t = np.arange(xs.size) / fs
+    best, best_val = f_guess, -1.0
+    step = max(1, int(2e6 // max(xs.size, 1)))
+    for i in range(0, grid.size, step):  # loop over chunks of grid points, not samples
         g = grid[i : i + step]
         vals = np.abs(np.exp(-2j * np.pi * np.outer(g, t)) @ xs)
         j = int(np.argmax(vals))
