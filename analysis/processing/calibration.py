@@ -19,7 +19,6 @@ import logging
 from dataclasses import asdict, dataclass
 
 import numpy as np
-from scipy.optimize import least_squares
 
 from analysis.processing import ProcessingError
 
@@ -234,6 +233,8 @@ def _nonlinear_kings_fit(E: np.ndarray, U: np.ndarray, A0: float, B0: float, n_b
     resid : callable
         ``resid((A, B, n))`` = relative velocity errors ``(U(E) - U) / U``, shape (n_points,).
     """
+
+    from scipy.optimize import least_squares
 
     def resid(p):
         A, B, n = p

@@ -27,8 +27,6 @@ import logging
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.ndimage import median_filter
-from scipy.optimize import least_squares
 
 from analysis.processing import ProcessingError
 
@@ -325,6 +323,8 @@ def noise_floor(spectrum: Spectrum, width: float = 0.25) -> np.ndarray:
     """
     nbin = max(3, int(round(width / spectrum.df)) | 1)
     size = [1] * (spectrum.psd.ndim - 1) + [nbin]
+    from scipy.ndimage import median_filter
+
     return median_filter(spectrum.psd, size=size, mode="nearest")
 
 
@@ -451,6 +451,8 @@ def first_mode_from_psd(
     if p[k0] < min_peak_ratio * floor[k0]:
         log.info("harmonic %d: no first-mode peak above %.1f x the noise floor in %s", harmonic, min_peak_ratio, band)
         return float("nan")
+    from scipy.optimize import least_squares
+
     try:
         r = least_squares(
             lambda x: np.log(np.maximum(model(x), 1e-300)) - np.log(pw),

@@ -126,13 +126,15 @@ def pitot_velocities(scan: dict, pitot_angles_deg: np.ndarray) -> list[tuple[flo
         ``(angle deg, velocity m/s)`` of each probe with both channels in the scan (the others are skipped).
     """
     t = scan["table"]
+    # each channel's first reading (a scan lists a channel once): one pass over the table, not a search per probe
+    first = {}
+    for channel, pressure in zip(t["channel"].tolist(), t["pressure_Pa"].to_numpy(float).tolist()):
+        first.setdefault(channel, pressure)
     out = []
     for k, ang in enumerate(pitot_angles_deg, start=1):
-        pt = t.loc[t["channel"] == f"pitot_total_{k:02d}", "pressure_Pa"]
-        ps = t.loc[t["channel"] == f"pitot_static_{k:02d}", "pressure_Pa"]
-        if pt.empty or ps.empty:
+        pt, ps = first.get(f"pitot_total_{k:02d}"), first.get(f"pitot_static_{k:02d}")
+        if pt is None or ps is None:
             continue
-        pt, ps = float(pt.iloc[0]), float(ps.iloc[0])
         rho = scan["ambient_pressure_Pa"] / (287.05 * scan["ambient_temperature_K"])
         dq = max(pt - ps, 0.0)
         out.append((float(ang), float(np.sqrt(2 * dq / rho))))

@@ -95,6 +95,25 @@ def resolve_checks(checks: dict | None) -> dict:
 
 
 # ------------------------------------------------------------------------------------------ run sheet
+#: The last run sheet read by :func:`sheet_row_of`, by file identity (resolved path, inode, modification time in ns,
+#: size): a batch job ingests many runs of one campaign and the sheet (hundreds of rows, validated by pandas) was
+#: read again for each. Private: callers get a fresh row dict, never the table.
+_SHEET_CACHE: dict = {}
+
+
+def _read_sheet_once(path: Path):
+    """:func:`analysis.rigdata.formats.read_run_sheet` of ``path``, read again only when the file changes."""
+    from analysis.rigdata.formats import read_run_sheet
+
+    st = path.stat()
+    key = (str(path.resolve()), st.st_ino, st.st_mtime_ns, st.st_size)
+    if key not in _SHEET_CACHE:
+        sheet = read_run_sheet(path)
+        _SHEET_CACHE.clear()
+        _SHEET_CACHE[key] = sheet
+    return _SHEET_CACHE[key]
+
+
 def sheet_row_of(run_dir, sheet_path=None) -> tuple[dict | None, Path | None]:
     """The run-sheet row of a run folder: ``(row, sheet_path)`` from ``<run_dir>/../runs.tsv``, or ``(None, None)``.
 
@@ -120,15 +139,13 @@ def sheet_row_of(run_dir, sheet_path=None) -> tuple[dict | None, Path | None]:
     RawFormatError
         The campaign's sheet exists but has no row for the folder (or does not validate).
     """
-    from analysis.rigdata.formats import read_run_sheet
-
     run_dir = Path(run_dir)
     if sheet_path is None:
         sheet_path = run_dir.parent / "runs.tsv"
         if not sheet_path.is_file():
             return None, None
     sheet_path = Path(sheet_path)
-    sheet = read_run_sheet(sheet_path)
+    sheet = _read_sheet_once(sheet_path)
     rows = sheet[sheet["run_id"] == run_dir.name]
     if rows.empty:
         raise _fail(sheet_path, "column 'run_id'", f"a row for the run folder {run_dir.name!r}", "none")
