@@ -202,27 +202,37 @@ def model_extent_sweep(job) -> None:
 
 
 def model_mode_shapes(job) -> None:
-    """Figs. 3.4-3.6, mode shapes and harmonic contributions at neutral stability.
+    """Figs. 3.4-3.6, mode shapes and harmonic contributions at neutral stability, one figure per distortion.
+
+    The figures are drawn in one job (they share the imports and matplotlib's first-drawing set-up); each is the
+    model at its distortion's stall point (:func:`_mode_shape_figure`).
 
     Parameters
     ----------
     job : analysis.jobs.Job
-        The inputs, outputs and params of rule ``model_mode_shapes`` (``workflow/rules/model.smk``).
+        The inputs, outputs and params of rule ``model_mode_shapes`` (``workflow/rules/model.smk``): outputs
+        ``<fig>`` (PNG, SVG beside) and ``<fig>_content`` (CSV) for each ``<fig>`` of ``params.distortions``.
     """
     cfg = job.params.model
-    name = job.params.distortions[job.wildcards.fig]
-    number = job.wildcards.fig.removeprefix("fig_").replace("_", ".")
-    point = read_stall_points(job.input.stall_points)[name]
-    distortion = Distortion.from_config(cfg["distortions"][name])
+    points = read_stall_points(job.input.stall_points)
     compressor = Compressor.from_yaml(job.input.compressor)
-    lin = ModelSettings.from_config(cfg).linear(compressor, distortion, point["mean_flow"])
+    settings = ModelSettings.from_config(cfg)
+    for fig_id, name in job.params.distortions.items():
+        distortion = Distortion.from_config(cfg["distortions"][name])
+        lin = settings.linear(compressor, distortion, points[name]["mean_flow"])
+        _mode_shape_figure(job, fig_id, points[name], distortion, lin)
+
+
+def _mode_shape_figure(job, fig_id: str, point: dict, distortion: Distortion, lin) -> None:
+    """One of Figs. 3.4-3.6 (PNG, SVG) and its harmonic-content CSV, from the state space at the stall point."""
+    number = fig_id.removeprefix("fig_").replace("_", ".")
     shapes, content = mode_shapes_data(lin, job.params.modes, n_harmonics_shown=job.params.harmonics)
     title = (
         f"Fig. {number} — Mode shapes at the compressor face (left; solid real, dashed imaginary part) and "
         f"harmonic contribution (right)\n{point['label']}, neutral stability $\\tilde\\phi_{{s0}}$ = {point['mean_flow']:.4f}"
     )
-    save_figure(mode_shapes_plot(shapes, content, distortion, title=title), job.output.png)
-    write_table(content, job.output.content, markdown=False)
+    save_figure(mode_shapes_plot(shapes, content, distortion, title=title), getattr(job.output, fig_id))
+    write_table(content, getattr(job.output, f"{fig_id}_content"), markdown=False)
 
 
 def model_pole_zero(job) -> None:

@@ -114,16 +114,19 @@ rule model_eigenvalue_map:
         step_job("analysis.model.steps:model_eigenvalue_map")
 
 
+# Figs. 3.4-3.6 in one job: each figure alone paid the imports and matplotlib's first-drawing set-up (fonts,
+# mathtext) again, about as much CPU as its model solve and drawing (issue 11)
+MODE_SHAPE_FIGS = list(MODEL_FIGS["mode_shapes"])
+
+
 rule model_mode_shapes:
     input:
         compressor=MODEL["compressor"],
         stall_points=STALL_POINTS,
     output:
-        png=report_product(report_path("figures/{fig}.png")),
-        svg=report_product(report_path("figures/{fig}.svg")),
-        content=report_product(f"{MODEL_REPORT_DATA}/{{fig}}_harmonic_content.csv"),
-    wildcard_constraints:
-        fig="|".join(MODEL_FIGS["mode_shapes"]),
+        **{fig: report_product(report_path(f"figures/{fig}.png")) for fig in MODE_SHAPE_FIGS},
+        **{f"{fig}_svg": report_product(report_path(f"figures/{fig}.svg")) for fig in MODE_SHAPE_FIGS},
+        **{f"{fig}_content": report_product(f"{MODEL_REPORT_DATA}/{fig}_harmonic_content.csv") for fig in MODE_SHAPE_FIGS},
     params:
         spec=step_spec(
             model=MODEL_NUMERICS,
@@ -132,7 +135,7 @@ rule model_mode_shapes:
             harmonics=MODEL_FIGS["mode_shape_harmonics"],
         ),
     log:
-        log_path("model/{fig}.log"),
+        log_path("model/mode_shapes.log"),
     conda:
         ENV
     shell:
