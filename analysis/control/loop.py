@@ -214,13 +214,7 @@ class LoopStructure:
         self.Bs = np.kron(np.eye(mc), np.array([[0.0], [w * w]]))
         self.Cs = np.kron(np.eye(mc), np.array([[1.0, 0.0]]))  # servo position, rad
         if settings.filter_order > 0:
-            import scipy.signal  # here: the package is slow to import and only the filter needs it
-
-            b, a = scipy.signal.bessel(
-                settings.filter_order, settings.filter_cutoff, btype="low", analog=True, norm="mag"
-            )
-            Af, Bf, Cf, Df = scipy.signal.tf2ss(b, a)
-            self.Af, self.Bf, self.Cf = Af, Bf, Cf
+            self.Af, self.Bf, self.Cf = anti_alias_state_space(settings.filter_order, settings.filter_cutoff)
         else:
             self.Af, self.Bf, self.Cf = np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0))
         self.nf = self.Af.shape[0]
@@ -295,6 +289,59 @@ class LoopStructure:
             Cm[:, ip] = self.measure @ Cy
             Cm[:, is_] = self.measure @ Dy @ act
         return Ac, Bc, Cm
+
+
+#: The loop's anti-alias filters whose coefficients ``(b, a)`` are tabled, bit for bit as
+#: ``scipy.signal.bessel(order, cutoff, analog=True, norm="mag")`` returns them (``float.hex``; keys: order and
+#: ``LoopSettings.filter_cutoff.hex()``, rad per unit tau): the rig file's 4th-order 200 Hz Bessel filter.
+#: ``tests/control/test_C_loop_filter.py`` checks them against SciPy. A loop with this filter is built without
+#: importing :mod:`scipy.signal` (about 1 s of CPU); any other filter is designed by SciPy.
+_ANTI_ALIAS = {
+    (4, "0x1.3f770e9584ba5p+2"): (
+        ("0x1.980e8b660938ep+11",),
+        (
+            "0x1.0000000000000p+0",
+            "0x1.79cfc6770da8bp+4",
+            "0x1.f5d375a8af5c2p+7",
+            "0x1.599dfe56e3ef0p+10",
+            "0x1.980e8b6609387p+11",
+        ),
+    ),
+}
+
+
+def anti_alias_state_space(order: int, cutoff: float):
+    """State space of the analog Bessel anti-alias filter (one channel), as ``scipy.signal.tf2ss`` of
+    ``scipy.signal.bessel(order, cutoff, btype="low", analog=True, norm="mag")``.
+
+    Parameters
+    ----------
+    order : int
+        Filter order (> 0).
+    cutoff : float
+        The -3 dB frequency (rad per unit tau).
+
+    Returns
+    -------
+    Af : ndarray, shape (order, order)
+    Bf : ndarray, shape (order, 1)
+    Cf : ndarray, shape (1, order)
+        The controllable canonical form (no feedthrough); tabled filters (:data:`_ANTI_ALIAS`) without SciPy.
+    """
+    known = _ANTI_ALIAS.get((int(order), float(cutoff).hex()))
+    if known is None:
+        import scipy.signal  # here: the package is slow to import
+
+        b, a = scipy.signal.bessel(order, cutoff, btype="low", analog=True, norm="mag")
+        Af, Bf, Cf, _ = scipy.signal.tf2ss(b, a)
+        return Af, Bf, Cf
+    b, a = (np.array([float.fromhex(v) for v in c]) for c in known)
+    # tf2ss's form for a monic denominator and a constant numerator: companion first row -a[1:], C = [0 .. b0]
+    Af = np.vstack([-a[None, 1:], np.eye(order - 1, order)])
+    Bf = np.eye(order, 1)
+    Cf = np.zeros((1, order))
+    Cf[0, -1] = b[0]
+    return Af, Bf, Cf
 
 
 @dataclass
