@@ -1,5 +1,9 @@
 # Helpers shared by all stages (config validation, the list of final outputs, path helpers).
 # Keep this cheap: no HDF5 reads or model solves at parse time.
+# Scheduling (`priority:` in the rules): the campaign's chain — run sheet, simulate (50, 40), ingest and
+# calibration (40), batches (30), transfer functions and per-set fits (20), campaign figures and tables (10) —
+# goes first; the campaign-independent model, control and synthetic-sysid jobs (0) fill the other core. Without
+# it Snakemake starts the independent jobs first and the chain, the critical path, runs alone at the end.
 from pathlib import Path
 
 from analysis.config import load_yaml, validate_config

@@ -56,6 +56,7 @@ rule control_table_5_2:
         log_path("control/table_5_2.log"),
     benchmark:
         f"{CONTROL_BENCH}/table_5_2.tsv"
+    priority: 10
     conda:
         ENV
     shell:

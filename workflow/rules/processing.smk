@@ -54,6 +54,7 @@ for _batch, _runs in BATCHES.items():
                 log_path(f"processing/ingest_{_batch}.log"),
             benchmark:
                 log_path(f"processing/benchmarks/ingest_{_batch}.tsv")
+            priority: 40
             conda:
                 ENV
             shell:
@@ -81,6 +82,7 @@ for _batch, _runs in BATCHES.items():
             log_path(f"processing/batch_{_batch}.log"),
         benchmark:
             log_path(f"processing/benchmarks/batch_{_batch}.tsv")
+        priority: 30
         conda:
             ENV
         shell:
@@ -101,6 +103,7 @@ rule processing_data_quality:
         ),
     log:
         log_path("processing/data_quality.log"),
+    priority: 10
     conda:
         ENV
     shell:
@@ -123,6 +126,7 @@ rule processing_calibration:
         log_path("processing/calibration.log"),
     benchmark:
         log_path("processing/benchmarks/calibration.tsv")
+    priority: 40
     conda:
         ENV
     shell:
@@ -144,6 +148,7 @@ rule processing_transfer:
         log_path("processing/transfer_{opset}.log"),
     benchmark:
         log_path("processing/benchmarks/transfer_{opset}.tsv")
+    priority: 20
     conda:
         ENV
     shell:
@@ -166,6 +171,7 @@ rule processing_figures_spectra:
         ),
     log:
         log_path("processing/figures_spectra.log"),
+    priority: 10
     conda:
         ENV
     shell:
@@ -188,6 +194,7 @@ rule processing_figures_transfer:
         log_path("processing/figures_transfer.log"),
     benchmark:
         log_path("processing/benchmarks/figures_transfer.tsv")
+    priority: 10
     conda:
         ENV
     shell:
@@ -215,6 +222,7 @@ rule processing_figures_stall:
         log_path("processing/figures_stall.log"),
     benchmark:
         log_path("processing/benchmarks/figures_stall.tsv")
+    priority: 10
     conda:
         ENV
     shell:
@@ -234,6 +242,7 @@ rule processing_figures_steady:
         ),
     log:
         log_path("processing/figures_steady.log"),
+    priority: 10
     conda:
         ENV
     shell:
@@ -265,6 +274,7 @@ if PROC_TRUTH is not None:
             ),
         log:
             log_path("processing/recovery.log"),
+        priority: 10
         conda:
             ENV
         shell:

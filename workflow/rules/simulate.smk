@@ -20,6 +20,7 @@ if SIM_ACTIVE:
             spec=step_spec(),
         log:
             log_path(f"simulate/{SIM_CAMPAIGN}/run_sheet.log"),
+        priority: 50
         conda:
             ENV
         shell:
@@ -48,6 +49,7 @@ if SIM_ACTIVE:
                 log_path(f"simulate/{SIM_CAMPAIGN}/batch_{_batch}.log"),
             benchmark:
                 f"{SIM_BENCH}/{SIM_CAMPAIGN}/batch_{_batch}.tsv"
+            priority: 40
             conda:
                 ENV
             shell:
@@ -66,6 +68,7 @@ if SIM_ACTIVE:
             log_path(f"simulate/{SIM_CAMPAIGN}/validate.log"),
         benchmark:
             f"{SIM_BENCH}/{SIM_CAMPAIGN}/validate.tsv"
+        priority: 30
         conda:
             ENV
         shell:
@@ -86,6 +89,7 @@ if SIM_ACTIVE:
             log_path(f"simulate/{SIM_CAMPAIGN}/truth_campaign.log"),
         benchmark:
             f"{SIM_BENCH}/{SIM_CAMPAIGN}/truth_campaign.tsv"
+        priority: 10
         conda:
             ENV
         shell:

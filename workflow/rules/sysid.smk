@@ -102,6 +102,7 @@ rule sysid_fit_opset:
         log_path("sysid/opsets/{opset}.log"),
     benchmark:
         f"{SYSID_BENCH}/opsets/{{opset}}.tsv"
+    priority: 20
     conda:
         ENV
     shell:
@@ -121,6 +122,7 @@ rule sysid_fit_campaign:
         log_path("sysid/fit_campaign.log"),
     benchmark:
         f"{SYSID_BENCH}/fit_campaign.tsv"
+    priority: 10
     conda:
         ENV
     shell:
@@ -167,6 +169,7 @@ if SYSID_FIG_4_22_OPSET:
             ),
         log:
             log_path("sysid/pole_zero_campaign.log"),
+        priority: 10
         conda:
             ENV
         shell:
@@ -220,6 +223,7 @@ if SYSID_PARAMID_OPSET:
             log_path("sysid/paramid.log"),
         benchmark:
             f"{SYSID_BENCH}/paramid.tsv"
+        priority: 10
         conda:
             ENV
         shell:
