@@ -28,28 +28,28 @@ default-resources:
 # rule: mem_mb = max(max_rss x 1.5, 1024) rounded up to 256; runtime = max(s x 3 / 60, 10) min; cpus_per_task = threads (more if cpu_time/s - 0.25 > threads)
 # a family of per-batch rules: one anchor (&family) shared by its rule names in every campaign
 set-resources:
-  # control_critical_amplitude: 2 job(s), max_rss 181.81 MB, s 172.01, cpu_time 21.31 s (ci@cc71761)
+  # control_critical_amplitude: 2 job(s), max_rss 118.71 MB, s 13.89, cpu_time 12.02 s (ci@a83a412 + thesis@a83a412)
   control_critical_amplitude: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
-  # control_offset_sweep: 2 job(s), max_rss 223.82 MB, s 340.23, cpu_time 36.42 s (ci@cc71761)
-  control_offset_sweep: {mem_mb: 1024, runtime: 18, cpus_per_task: 1}
-  # control_table_5_2: 2 job(s), max_rss 196.43 MB, s 234.66, cpu_time 19.81 s (ci@cc71761)
-  control_table_5_2: {mem_mb: 1024, runtime: 12, cpus_per_task: 1}
-  # control_vane_limit: 2 job(s), max_rss 173.54 MB, s 71.95, cpu_time 8.48 s (ci@cc71761)
+  # control_offset_sweep: 2 job(s), max_rss 216.77 MB, s 25.59, cpu_time 14.31 s (ci@a83a412 + thesis@a83a412)
+  control_offset_sweep: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
+  # control_table_5_2: 2 job(s), max_rss 197.37 MB, s 16.11, cpu_time 14.59 s (ci@a83a412 + thesis@a83a412)
+  control_table_5_2: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
+  # control_vane_limit: 2 job(s), max_rss 121.70 MB, s 6.21, cpu_time 5.35 s (ci@a83a412 + thesis@a83a412)
   control_vane_limit: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
-  # model_extent_sweep: 2 job(s), max_rss 151.52 MB, s 51.00, cpu_time 8.10 s (ci@cc71761)
+  # model_extent_sweep: 2 job(s), max_rss 149.54 MB, s 9.66, cpu_time 8.95 s (ci@a83a412 + thesis@a83a412)
   model_extent_sweep: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
-  # model_harmonic_convergence: 2 job(s), max_rss 145.70 MB, s 50.65, cpu_time 6.12 s (ci@cc71761)
+  # model_harmonic_convergence: 2 job(s), max_rss 116.64 MB, s 4.81, cpu_time 4.05 s (ci@a83a412 + thesis@a83a412)
   model_harmonic_convergence: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
-  # model_interpretation_choices: 2 job(s), max_rss 146.46 MB, s 61.31, cpu_time 7.32 s (ci@cc71761)
+  # model_interpretation_choices: 2 job(s), max_rss 116.78 MB, s 9.33, cpu_time 7.95 s (ci@a83a412 + thesis@a83a412)
   model_interpretation_choices: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
-  # model_speed_lines: 2 job(s), max_rss 153.36 MB, s 105.37, cpu_time 8.44 s (ci@cc71761)
+  # model_speed_lines: 2 job(s), max_rss 150.94 MB, s 10.90, cpu_time 9.66 s (ci@a83a412 + thesis@a83a412)
   model_speed_lines: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
-  # model_stall_points: 2 job(s), max_rss 130.58 MB, s 35.45, cpu_time 3.18 s (ci@cc71761)
+  # model_stall_points: 2 job(s), max_rss 114.20 MB, s 3.14, cpu_time 2.96 s (ci@a83a412 + thesis@a83a412)
   model_stall_points: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
-  # model_zero_sweep: 2 job(s), max_rss 153.50 MB, s 81.90, cpu_time 9.09 s (ci@cc71761)
+  # model_zero_sweep: 2 job(s), max_rss 148.64 MB, s 10.33, cpu_time 9.33 s (ci@a83a412 + thesis@a83a412)
   model_zero_sweep: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
-  # processing_batch: 14 job(s), max_rss 261.02 MB, s 416.59, cpu_time 49.10 s (ci@cc71761)
-  processing_batch_calibration__00: &processing_batch {mem_mb: 1024, runtime: 21, cpus_per_task: 1}
+  # processing_batch: 34 job(s), max_rss 280.79 MB, s 83.74, cpu_time 49.89 s (ci@a83a412 + thesis@a83a412)
+  processing_batch_calibration__00: &processing_batch {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
   processing_batch_d08_stallp17_0pct_none__00: *processing_batch
   processing_batch_d19_stallm0_4pct_DF__00: *processing_batch
   processing_batch_d19_stallm0_4pct_DF__01: *processing_batch
@@ -63,20 +63,28 @@ set-resources:
   processing_batch_stall__01: *processing_batch
   processing_batch_stall__02: *processing_batch
   processing_batch_steady__00: *processing_batch
+  processing_batch_uniform_phi0_470_none__00: *processing_batch
+  processing_batch_uniform_phi0_470_none__01: *processing_batch
   processing_batch_uniform_phi0_470_none_appE__00: *processing_batch
   processing_batch_uniform_phi0_470_none_appE__01: *processing_batch
+  processing_batch_uniform_phi0_470x0_5_none__00: *processing_batch
+  processing_batch_uniform_phi0_470x2_none__00: *processing_batch
   processing_batch_uniform_stallp17_0pct_none__00: *processing_batch
-  # processing_calibration: 2 job(s), max_rss 189.76 MB, s 67.59, cpu_time 8.81 s (ci@cc71761)
+  processing_batch_uniform_stallp1_0pct_none__00: *processing_batch
+  processing_batch_uniform_stallp1_0pct_none__01: *processing_batch
+  processing_batch_uniform_stallp1_0pctx0_5_none__00: *processing_batch
+  processing_batch_uniform_stallp1_0pctx2_none__00: *processing_batch
+  # processing_calibration: 2 job(s), max_rss 192.86 MB, s 13.27, cpu_time 12.53 s (ci@a83a412 + thesis@a83a412)
   processing_calibration: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
-  # processing_figures_stall: 2 job(s), max_rss 180.30 MB, s 52.45, cpu_time 6.65 s (ci@cc71761)
+  # processing_figures_stall: 2 job(s), max_rss 181.01 MB, s 8.74, cpu_time 7.79 s (ci@a83a412 + thesis@a83a412)
   processing_figures_stall: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
-  # processing_figures_transfer: 2 job(s), max_rss 216.03 MB, s 209.17, cpu_time 25.69 s (ci@cc71761)
-  processing_figures_transfer: {mem_mb: 1024, runtime: 11, cpus_per_task: 1}
-  # processing_ingest: 2 job(s), max_rss 130.30 MB, s 18.61, cpu_time 3.57 s (ci@cc71761)
+  # processing_figures_transfer: 2 job(s), max_rss 174.37 MB, s 34.98, cpu_time 14.97 s (ci@a83a412 + thesis@a83a412)
+  processing_figures_transfer: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
+  # processing_ingest: 2 job(s), max_rss 107.70 MB, s 4.36, cpu_time 3.99 s (ci@a83a412 + thesis@a83a412)
   processing_ingest_calibration__00: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
-  # processing_transfer: 6 job(s), max_rss 181.97 MB, s 49.16, cpu_time 5.26 s (ci@cc71761)
+  # processing_transfer: 17 job(s), max_rss 109.62 MB, s 10.74, cpu_time 6.55 s (ci@a83a412 + thesis@a83a412)
   processing_transfer: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
-  # simulate_batch: 14 job(s), max_rss 251.21 MB, s 122.30, cpu_time 17.09 s (ci@cc71761)
+  # simulate_batch: 34 job(s), max_rss 428.52 MB, s 73.01, cpu_time 44.49 s (ci@a83a412 + thesis@a83a412)
   simulate_batch_calibration__00: &simulate_batch {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
   simulate_batch_d08_stallp17_0pct_none__00: *simulate_batch
   simulate_batch_d19_stallm0_4pct_DF__00: *simulate_batch
@@ -91,23 +99,33 @@ set-resources:
   simulate_batch_stall__01: *simulate_batch
   simulate_batch_stall__02: *simulate_batch
   simulate_batch_steady__00: *simulate_batch
+  simulate_batch_uniform_phi0_470_none__00: *simulate_batch
+  simulate_batch_uniform_phi0_470_none__01: *simulate_batch
   simulate_batch_uniform_phi0_470_none_appE__00: *simulate_batch
   simulate_batch_uniform_phi0_470_none_appE__01: *simulate_batch
+  simulate_batch_uniform_phi0_470x0_5_none__00: *simulate_batch
+  simulate_batch_uniform_phi0_470x2_none__00: *simulate_batch
   simulate_batch_uniform_stallp17_0pct_none__00: *simulate_batch
-  # simulate_truth_campaign: 2 job(s), max_rss 119.09 MB, s 23.81, cpu_time 3.06 s (ci@cc71761)
+  simulate_batch_uniform_stallp1_0pct_none__00: *simulate_batch
+  simulate_batch_uniform_stallp1_0pct_none__01: *simulate_batch
+  simulate_batch_uniform_stallp1_0pctx0_5_none__00: *simulate_batch
+  simulate_batch_uniform_stallp1_0pctx2_none__00: *simulate_batch
+  # simulate_truth_campaign: 2 job(s), max_rss 141.75 MB, s 5.04, cpu_time 4.49 s (ci@a83a412 + thesis@a83a412)
   simulate_truth_campaign: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
-  # simulate_validate: 2 job(s), max_rss 99.04 MB, s 23.99, cpu_time 4.15 s (ci@cc71761)
+  # simulate_validate: 2 job(s), max_rss 95.38 MB, s 42.92, cpu_time 10.81 s (ci@a83a412 + thesis@a83a412)
   simulate_validate: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
-  # sysid_bases: 2 job(s), max_rss 190.92 MB, s 154.27, cpu_time 13.00 s (ci@cc71761)
+  # sysid_bases: 2 job(s), max_rss 134.43 MB, s 11.85, cpu_time 10.33 s (ci@a83a412 + thesis@a83a412)
   sysid_bases: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
-  # sysid_fit: 8 job(s), max_rss 144.03 MB, s 138.86, cpu_time 14.56 s (ci@cc71761)
+  # sysid_fit: 8 job(s), max_rss 62.74 MB, s 11.48, cpu_time 11.17 s (ci@a83a412 + thesis@a83a412)
   sysid_fit: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
-  # sysid_fit_campaign: 2 job(s), max_rss 147.86 MB, s 33.36, cpu_time 4.84 s (ci@cc71761)
+  # sysid_fit_campaign: 2 job(s), max_rss 87.26 MB, s 1.74, cpu_time 1.31 s (ci@a83a412 + thesis@a83a412)
   sysid_fit_campaign: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
-  # sysid_model_frd: 8 job(s), max_rss 163.18 MB, s 53.81, cpu_time 3.96 s (ci@cc71761)
+  # sysid_fit_opset: 17 job(s), max_rss 87.61 MB, s 77.41, cpu_time 56.09 s (ci@a83a412 + thesis@a83a412)
+  sysid_fit_opset: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
+  # sysid_model_frd: 8 job(s), max_rss 104.43 MB, s 2.26, cpu_time 1.79 s (ci@a83a412 + thesis@a83a412)
   sysid_model_frd: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
-  # sysid_paramid: 2 job(s), max_rss 152.16 MB, s 43.49, cpu_time 5.09 s (ci@cc71761)
+  # sysid_paramid: 2 job(s), max_rss 169.98 MB, s 10.49, cpu_time 8.34 s (ci@a83a412 + thesis@a83a412)
   sysid_paramid: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
-  # sysid_paramid_model: 2 job(s), max_rss 189.05 MB, s 92.56, cpu_time 7.96 s (ci@cc71761)
+  # sysid_paramid_model: 2 job(s), max_rss 163.13 MB, s 8.88, cpu_time 7.43 s (ci@a83a412 + thesis@a83a412)
   sysid_paramid_model: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
 # END set-resources
