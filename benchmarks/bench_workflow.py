@@ -5,6 +5,8 @@ Runs a campaign's workflow in a scratch copy of the checkout (the tracked files 
 * the wall time of ``snakemake -j N`` and of ``snakemake -n`` (parse + DAG),
 * the number of jobs per rule (from Snakemake's own job table),
 * the sum of per-job CPU time (``cpu_time`` column) and wall time (``s``) from every ``benchmark:`` file, by stage,
+  and the true CPU of the whole run (``process_cpu_s``: every process Snakemake started, and Snakemake itself;
+  the benchmark files' ``cpu_time`` undercounts long jobs, see :func:`children_cpu_s`),
 * the fixed cost of one job: a Python process importing what a job imports before any science
   (``python -c 'import …'``, timed over repeats) — compared with the science per job,
 * optionally, the incremental case: change one forced run's raw file (its bytes; a touch alone re-runs nothing), dry-run list and wall time of the rerun.
@@ -25,6 +27,7 @@ import json
 import os
 import re
 import shutil
+import resource
 import subprocess
 import sys
 import tempfile
@@ -70,6 +73,17 @@ def snakemake(work: Path, *args: str) -> tuple[float, subprocess.CompletedProces
     t0 = time.perf_counter()
     proc = subprocess.run([str(SNAKEMAKE), *args], cwd=work, env=_env(), capture_output=True, text=True)
     return time.perf_counter() - t0, proc
+
+
+def children_cpu_s() -> float:
+    """User + system CPU of every finished descendant of this process, in s (``getrusage(RUSAGE_CHILDREN)``).
+
+    Unlike the ``cpu_time`` column of Snakemake's ``benchmark:`` files, this misses nothing: Snakemake samples
+    a job's processes every 0.5 s for its first 15 s and then every 30 s, so a long job loses up to 30 s of CPU
+    after its last sample, and a short child process can fall between two samples.
+    """
+    ru = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return ru.ru_utime + ru.ru_stime
 
 
 def job_counts(log_text: str) -> dict[str, int]:
@@ -159,7 +173,9 @@ def main(argv=None) -> int:
     result["jobs"] = job_counts(dry.stdout + dry.stderr)
     result["n_jobs"] = sum(result["jobs"].values())
 
+    cpu0 = children_cpu_s()
     t_run, run = snakemake(work, "-j", str(args.jobs), *cfg)
+    result["process_cpu_s"] = round(children_cpu_s() - cpu0, 1)
     if run.returncode:
         print(run.stderr[-5000:], file=sys.stderr)
         return 1
