@@ -40,6 +40,68 @@ def _truth(truth_dir, run_id):
     return read_truth(Path(truth_dir) / run_id / "truth.h5")
 
 
+# the datasets of a truth file the transfer-function truth reads (effective_truth_tf / _mimo, the continuum g_pq)
+TF_TRUTH = ("model/A", "model/Bz", "model/C", "model/Dz", "instruments/vane_coefficient_matrix", "excitation/g_pq")
+
+
+def _truth_datasets(truth_dir, run_id, names=TF_TRUTH) -> dict:
+    """Some numeric datasets of a run's truth file, nested as :func:`analysis.rigdata.truth.read_truth` returns them.
+
+    A few of a truth file's ~35 datasets, read as ``read_truth`` reads them (``dataset[()]``): what a per-run
+    comparison needs, at a fraction of reading the whole tree. Every top-level group is present (empty unless
+    named), so ``"controller" in tr`` answers as for the whole tree; a named dataset the file lacks is left out.
+    """
+    import h5py
+
+    with h5py.File(Path(truth_dir) / run_id / "truth.h5", "r") as f:
+        tr: dict = {k: {} for k in f}
+        for name in names:
+            if name in f:
+                group, key = name.split("/")
+                tr[group][key] = f[name][()]
+    return tr
+
+
+def _vane_angles(interim_dir, run_id):
+    """The run's vane angles (deg, shape (12,), or None): the ``vane_angles`` dataset of its interim file.
+
+    What :func:`analysis.processing.ingest.read_interim` returns as ``vane_angles_deg``, without reading the
+    records.
+    """
+    import h5py
+
+    from analysis.processing import ProcessingError
+    from analysis.processing.ingest import INTERIM_FORMAT
+
+    path = Path(interim_dir) / f"{run_id}.h5"
+    with h5py.File(path, "r") as f:
+        if f.attrs.get("format") != INTERIM_FORMAT:
+            raise ProcessingError(f"{path}: expected an interim run file (format {INTERIM_FORMAT!r})")
+        return np.asarray(f["vane_angles"][()]) if "vane_angles" in f else None
+
+
+def _processed_header(path) -> dict:
+    """A processed run's attributes only: ``run_id``, ``run`` (the run-sheet row), ``unusable``, ``has_reference``.
+
+    What :func:`analysis.processing.pipeline.read_processed` returns in these fields (``has_reference``:
+    ``reference is not None``), without reading the time series.
+    """
+    import h5py
+
+    from analysis.processing import ProcessingError
+    from analysis.processing.pipeline import PROCESSED_FORMAT
+
+    with h5py.File(path, "r") as f:
+        if f.attrs.get("format") != PROCESSED_FORMAT:
+            raise ProcessingError(f"{path}: expected format {PROCESSED_FORMAT!r}, found {f.attrs.get('format')!r}")
+        return {
+            "run_id": str(f.attrs["run_id"]),
+            "run": json.loads(f.attrs["run"]),
+            "unusable": str(f.attrs.get("unusable", "")),
+            "has_reference": "reference" in f,
+        }
+
+
 def effective_truth_tf(
     tr: dict, signed_omega: float, q: int, direction: str, vane_angles_deg, n_out: int = 4
 ) -> np.ndarray:
@@ -161,7 +223,6 @@ def closed_loop_mimo_recovery(
         One per reference set: opset, frequency (rotor frequencies), run ids, ``cond_G1``, fractions within
         ``k_std``, median relative errors of both estimates, ``g11`` and every strong ``entries``.
     """
-    from analysis.processing.ingest import read_interim
     from analysis.rigdata.frd import read_frd
 
     out = []
@@ -169,8 +230,8 @@ def closed_loop_mimo_recovery(
         frd = read_frd(path)
         for rs in frd.metadata.get("reference_sets", []):
             rid = rs["run_ids"][0]
-            tr = _truth(truth_dir, rid)
-            vanes = read_interim(Path(interim_dir) / f"{rid}.h5").vane_angles_deg
+            tr = _truth_datasets(truth_dir, rid)
+            vanes = _vane_angles(interim_dir, rid)
             w = float(rs["frequency"])
             T = effective_truth_mimo(tr, w, vanes)
             G = np.array([[complex(*z) for z in row] for row in rs["G_augmented"]])
@@ -304,7 +365,6 @@ def tf_recovery(frd_paths, truth_dir, interim_dir, *, threshold_db: float = -40.
         ``n_strong``, ``n_within``, ``fraction_within`` (separable, not degraded points above the threshold),
         ``threshold_db``, ``k_std``, ``n_flagged_not_separable``, ``n_flagged_within``.
     """
-    from analysis.processing.ingest import read_interim
     from analysis.rigdata.frd import read_frd
 
     points = []
@@ -314,8 +374,8 @@ def tf_recovery(frd_paths, truth_dir, interim_dir, *, threshold_db: float = -40.
             continue
         for rp in frd.metadata.get("run_points", []):
             rid = rp["run_id"]
-            tr = _truth(truth_dir, rid)
-            vanes = read_interim(Path(interim_dir) / f"{rid}.h5").vane_angles_deg
+            tr = _truth_datasets(truth_dir, rid)
+            vanes = _vane_angles(interim_dir, rid)
             q = int(rp["harmonic"])
             sign = -1.0 if rp["direction"] == "counter" else 1.0
             w = sign * rp["frequency"]
@@ -392,7 +452,6 @@ def closed_loop_direct_vs_indirect(
         at the reference frequency, the indirect and direct estimates with the unsolved-input fractions;
         None for an unusable run or one without a reference or AGV log.
     """
-    from analysis.processing.ingest import read_interim
     from analysis.processing.pipeline import _longest_finite_stretch, correlate_forced_run, read_processed
     from analysis.processing.transfer import augmented_channel_name, frf_direct
     from analysis.rigdata.description import bessel_response
@@ -400,8 +459,8 @@ def closed_loop_direct_vs_indirect(
     p = read_processed(processed_path)
     if p.unusable or p.reference is None or p.agv is None:
         return None
-    tr = _truth(truth_dir, p.run_id)
-    vanes = read_interim(Path(interim_dir) / f"{p.run_id}.h5").vane_angles_deg
+    tr = _truth_datasets(truth_dir, p.run_id)
+    vanes = _vane_angles(interim_dir, p.run_id)
     ok = np.all(np.isfinite(p.harmonics_xm), axis=1) & np.all(np.isfinite(p.agv), axis=1)
     a, b = _longest_finite_stretch(ok)
     u, y = p.agv[a:b, 1], p.harmonics_xm[a:b, 1]
@@ -474,9 +533,6 @@ def write_recovery_report(inputs, truth_dir, interim_dir, out_html, out_json, pr
         The results written to ``out_json``: ``kings_law``, ``first_mode``, ``transfer_functions``,
         ``closed_loop``, ``closed_loop_mimo``, ``stall``.
     """
-    from analysis.processing.pipeline import read_processed
-    from analysis.processing.spectra import first_mode_from_psd
-    from analysis.processing.stages import load_spectrum
     from analysis.report.io import write_json
 
     res: dict = {}
@@ -485,65 +541,98 @@ def write_recovery_report(inputs, truth_dir, interim_dir, out_html, out_json, pr
     ref_run = dyn[0] if dyn else (cal_runs[0] if cal_runs else None)
     if ref_run:
         res["kings_law"] = kings_recovery(inputs.calibration, truth_dir, ref_run)
+    res["first_mode"] = _first_mode_recovery(inputs.spectra, truth_dir)
+    res["transfer_functions"] = tf_recovery(inputs.frds, truth_dir, interim_dir)
+    headers = [(pp, _processed_header(pp)) for pp in inputs.processed]  # attributes: which runs to read whole
+    res["closed_loop"] = _closed_loop_runs(headers, truth_dir, interim_dir, proc["transfer"]["anti_alias"])
+    res["closed_loop_mimo"] = closed_loop_mimo_recovery(inputs.frds, truth_dir, interim_dir)
+    res["stall"] = _stall_recovery(headers, truth_dir, proc["stall"])
+    write_json(res, out_json)
+    render_recovery_page(res, out_html)
+    return res
+
+
+def _first_mode_recovery(spectra, truth_dir) -> list[dict]:
+    """First-mode frequency of each open-loop run's harmonic-1 PSD vs the model's (``recovery.json`` ``first_mode``)."""
+    from analysis.processing.spectra import first_mode_from_psd
+    from analysis.processing.stages import load_spectrum
+
     modes = []
-    for sp in inputs.spectra:
+    for sp in spectra:
         s = load_spectrum(sp)
         if s.meta.get("unusable") or s.frequency.size == 0:
             continue
-        tr = _truth(truth_dir, s.meta["run_id"])
+        tr = _truth_datasets(truth_dir, s.meta["run_id"], ("model/first_mode_frequency",))
         if "model" not in tr or "controller" in tr:  # closed loop moves the mode: the open-loop truth does not apply
             continue
         fm = first_mode_from_psd(s)
+        model_fm = float(tr["model"]["first_mode_frequency"])
         if not np.isfinite(fm):  # no resolvable peak (far from stall): reported, not compared
             modes.append(
                 {
                     "run_id": s.meta["run_id"],
                     "psd_first_mode": None,
-                    "model_first_mode": float(tr["model"]["first_mode_frequency"]),
+                    "model_first_mode": model_fm,
                     "error": None,
                     "note": "no first-mode peak above 1.5 x the noise floor",
                 }
             )
             continue
         modes.append(
-            {
-                "run_id": s.meta["run_id"],
-                "psd_first_mode": fm,
-                "model_first_mode": float(tr["model"]["first_mode_frequency"]),
-                "error": fm - float(tr["model"]["first_mode_frequency"]),
-            }
+            {"run_id": s.meta["run_id"], "psd_first_mode": fm, "model_first_mode": model_fm, "error": fm - model_fm}
         )
-    res["first_mode"] = modes
-    res["transfer_functions"] = tf_recovery(inputs.frds, truth_dir, interim_dir)
+    return modes
+
+
+def _closed_loop_runs(headers, truth_dir, interim_dir, anti_alias: dict) -> list[dict]:
+    """Single-run SISO check of g_11 on closed-loop runs referenced on harmonic 1 (``recovery.json`` ``closed_loop``).
+
+    ``headers``: ``(path, _processed_header(path))`` of every processed run; the reference sets' MIMO view is
+    :func:`closed_loop_mimo_recovery`. An unusable closed-loop run is listed with its reason.
+    """
     cl = []
-    for pp in inputs.processed:
-        p = read_processed(pp)
-        # single-run SISO check of g_11: runs referenced on harmonic 1 (the reference sets' MIMO view is below)
+    for pp, h in headers:
+        run = h["run"]
         if (
-            p.run.get("controller", "none") != "none"
-            and p.reference is not None
-            and not p.unusable
-            and p.run.get("kind") == "forced"
-            and int(p.run.get("excitation_harmonic", -1)) == 1
+            run.get("controller", "none") != "none"
+            and h["has_reference"]
+            and not h["unusable"]
+            and run.get("kind") == "forced"
+            and int(run.get("excitation_harmonic", -1)) == 1
         ):
-            r = closed_loop_direct_vs_indirect(pp, truth_dir, interim_dir, anti_alias=proc["transfer"]["anti_alias"])
+            r = closed_loop_direct_vs_indirect(pp, truth_dir, interim_dir, anti_alias=anti_alias)
             if r:
                 cl.append(r)
-        elif p.run.get("controller", "none") != "none" and p.unusable:
-            cl.append({"run_id": p.run_id, "unusable": p.unusable})
-    res["closed_loop"] = cl
-    res["closed_loop_mimo"] = closed_loop_mimo_recovery(inputs.frds, truth_dir, interim_dir)
-    # stall runs: phase speed of harmonic 1 before stall vs the model's first mode, stalling flow vs truth
-    from analysis.processing.stall import prestall_analysis
+        elif run.get("controller", "none") != "none" and h["unusable"]:
+            cl.append({"run_id": h["run_id"], "unusable": h["unusable"]})
+    return cl
+
+
+STALL_TRUTH = (
+    "stall/stall_time",
+    "stall/mean_flow_setpoint_at_stall",
+    "stall/model_stall_point",
+    "stall/model_stall_eigenvalue",
+)
+
+
+def _stall_recovery(headers, truth_dir, stall: dict) -> list[dict]:
+    """Stall runs: phase speed of harmonic 1 before stall vs the model's first mode, stalling flow vs truth.
+
+    ``headers`` as :func:`_closed_loop_runs`; ``stall``: config ``processing.stall`` (``limit`` and the settings
+    of :func:`analysis.processing.stall.prestall_analysis`).
+    """
+    from analysis.processing.pipeline import read_processed
     from analysis.processing.stages import stall_index
+    from analysis.processing.stall import prestall_analysis
 
     stalls = []
-    for pp in inputs.processed:
-        p = read_processed(pp)
-        if p.run.get("kind") != "stall" or p.unusable:
+    for pp, h in headers:
+        if h["run"].get("kind") != "stall" or h["unusable"]:
             continue
-        tr = _truth(truth_dir, p.run_id)
-        k = stall_index(p, float(proc["stall"]["limit"]))
+        p = read_processed(pp)
+        tr = _truth_datasets(truth_dir, p.run_id, STALL_TRUTH)
+        k = stall_index(p, float(stall["limit"]))
         entry = {
             "run_id": p.run_id,
             "truth_stall_time_s": float(tr["stall"]["stall_time"]),
@@ -551,7 +640,7 @@ def write_recovery_report(inputs, truth_dir, interim_dir, out_html, out_json, pr
             "model_stall_point": float(tr["stall"]["model_stall_point"]),
         }
         if k is not None:
-            _, _, _, speeds = prestall_analysis(p, k, proc["stall"])
+            _, _, _, speeds = prestall_analysis(p, k, stall)
             e = (
                 np.asarray(tr["stall"]["model_stall_eigenvalue"]).item()
                 if np.ndim(tr["stall"]["model_stall_eigenvalue"]) == 0
@@ -566,10 +655,7 @@ def write_recovery_report(inputs, truth_dir, interim_dir, out_html, out_json, pr
                 }
             )
         stalls.append(entry)
-    res["stall"] = stalls
-    write_json(res, out_json)
-    render_recovery_page(res, out_html)
-    return res
+    return stalls
 
 
 def _c(pair) -> complex:

@@ -1,0 +1,84 @@
+"""The recovery report's partial reads give what the whole-file readers give (read_truth, read_interim, read_processed).
+
+The recovery job reads one truth file, one interim file and one processed run per run of the campaign: it reads
+only the datasets / attributes it uses. Each partial read is checked against the full reader of the same file.
+"""
+
+import numpy as np
+import pytest
+
+from analysis.processing import ProcessingError, ingest, pipeline
+from analysis.processing import recovery as rec
+from analysis.rigdata.truth import read_truth, write_truth
+
+import synthetic_raw as syn
+
+
+@pytest.fixture(scope="module")
+def forced_files(tmp_path_factory):
+    """Interim and processed files of the synthetic forced run of tests/processing/synthetic_raw.py."""
+    root = tmp_path_factory.mktemp("p2_reads")
+    run_dir, _ = syn.write_forced_run(root / "raw", "f001", duration_s=4.0)
+    interim = ingest.write_interim(ingest.ingest_run(run_dir), root / "interim" / "f001.h5")
+    p = pipeline.process_run(ingest.read_interim(interim), syn.king_fits(), mean_radius_m=syn.R_MEAN)
+    processed = pipeline.write_processed(p, root / "runs" / "f001.h5")
+    return root, interim, processed
+
+
+def _truth_tree(rng, controller: bool) -> dict:
+    tree = {
+        "excitation": {"g_pq": rng.normal(size=(4, 4)) + 1j * rng.normal(size=(4, 4)), "signed_frequency": -0.35},
+        "instruments": {"vane_coefficient_matrix": rng.normal(size=(33, 12)), "servo_damping": 0.7},
+        "model": {
+            "A": rng.normal(size=(10, 10)),
+            "Bz": rng.normal(size=(10, 33)),
+            "C": rng.normal(size=(33, 10)),
+            "Dz": rng.normal(size=(33, 33)),
+            "first_mode_frequency": 0.31,
+            "first_mode_eigenvalue": -0.02 + 0.31j,
+        },
+        "stall": {"stall_time": 3.5, "model_stall_eigenvalue": 0.001 + 0.3j},
+    }
+    if controller:
+        tree["controller"] = {"name": "DF", "gain": np.arange(3.0)}
+    return tree
+
+
+@pytest.mark.parametrize("controller", [False, True])
+def test_truth_datasets_are_read_truths_values(tmp_path, controller):
+    rng = np.random.default_rng(7)
+    write_truth(tmp_path / "r1" / "truth.h5", _truth_tree(rng, controller))
+    full = read_truth(tmp_path / "r1" / "truth.h5")
+    names = rec.TF_TRUTH + ("model/first_mode_frequency", "stall/model_stall_eigenvalue", "model/not_there")
+    part = rec._truth_datasets(tmp_path, "r1", names)
+    assert set(part) == set(full)  # every top-level group, so that "controller" in tr answers the same
+    assert ("controller" in part) is controller
+    for name in names[:-1]:
+        group, key = name.split("/")
+        a, b = part[group][key], full[group][key]
+        assert type(a) is type(b) and np.asarray(a).dtype == np.asarray(b).dtype
+        np.testing.assert_array_equal(a, b)
+    assert "not_there" not in part["model"]
+    assert set(part["model"]) == {"A", "Bz", "C", "Dz", "first_mode_frequency"}
+
+
+def test_vane_angles_are_read_interims(forced_files):
+    root, interim, processed = forced_files
+    want = ingest.read_interim(interim).vane_angles_deg
+    got = rec._vane_angles(interim.parent, "f001")
+    if want is None:
+        assert got is None
+    else:
+        assert got.dtype == want.dtype
+        np.testing.assert_array_equal(got, want)
+    with pytest.raises(ProcessingError):
+        rec._vane_angles(processed.parent, "f001")  # a processed run is not an interim file
+
+
+def test_processed_header_is_read_processeds(forced_files):
+    root, interim, processed = forced_files
+    p = pipeline.read_processed(processed)
+    h = rec._processed_header(processed)
+    assert h == {"run_id": p.run_id, "run": p.run, "unusable": p.unusable, "has_reference": p.reference is not None}
+    with pytest.raises(ProcessingError):
+        rec._processed_header(interim)
