@@ -22,14 +22,27 @@ re-run exactly when they did before (Snakemake compares the checksums of small i
 
 from __future__ import annotations
 
+import hashlib
 import importlib
 import json
 import logging
+import os
 import sys
 import time
 from pathlib import Path
 
-__all__ = ["NamedList", "Job", "job_spec", "rule_name", "run", "progress", "is_batch", "write_summary"]
+__all__ = [
+    "NamedList",
+    "Job",
+    "job_spec",
+    "spec_argument",
+    "read_spec",
+    "rule_name",
+    "run",
+    "progress",
+    "is_batch",
+    "write_summary",
+]
 
 
 class NamedList(list):
@@ -216,6 +229,83 @@ def job_spec(
     )
 
 
+#: job descriptions longer than this many characters go to a file (:func:`spec_argument`)
+MAX_INLINE_SPEC = 2048
+
+
+def spec_argument(spec: str, folder, max_inline: int = MAX_INLINE_SPEC) -> str:
+    """The runner's spec argument: ``spec`` itself when short, else ``@<file>`` of a content-addressed copy.
+
+    Snakemake keeps a job's shell command and params in its metadata record of *every* output file, so a batch
+    job's description (every run's paths, sheet row and settings, ~70 kB) written inline cost ~170 kB of JSON per
+    output file — 300 MB for the default campaign, written after each job and read by every dry run. A long
+    description is written once to ``<folder>/<sha256[:16]>.json`` instead (atomically, only if absent), and the
+    command names that file: a change of the description changes the name, so Snakemake's params/command rerun
+    triggers see it as before. :func:`read_spec` checks the file against its name.
+
+    Parameters
+    ----------
+    spec : str
+        The job description, JSON (:func:`job_spec`).
+    folder : path
+        Where long descriptions are kept (the workflow's ``.snakemake/stallscope/specs``).
+    max_inline : int
+        Descriptions up to this many characters stay inline.
+
+    Returns
+    -------
+    str
+        ``spec``, or ``"@<folder>/<digest>.json"``.
+    """
+    if len(spec) <= max_inline:
+        return spec
+    digest = hashlib.sha256(spec.encode()).hexdigest()[:16]
+    path = Path(folder) / f"{digest}.json"
+    if not path.exists():
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_name(f".{digest}.{os.getpid()}.tmp")
+        tmp.write_text(spec, encoding="utf-8")
+        os.replace(tmp, path)
+    return f"@{path}"
+
+
+def read_spec(argument: str) -> dict:
+    """The job description of the runner's argument: inline JSON, or ``@<file>`` (:func:`spec_argument`).
+
+    Parameters
+    ----------
+    argument : str
+        JSON, or ``@`` and a file name; a content-addressed file (``<sha256[:16]>.json``) must hold what its
+        name says.
+
+    Returns
+    -------
+    dict
+        The parsed description.
+
+    Raises
+    ------
+    ValueError
+        A content-addressed file whose content does not match its name (edited or truncated), or invalid JSON.
+    """
+    if not argument.startswith("@"):
+        return json.loads(argument)
+    path = Path(argument[1:])
+    text = path.read_text(encoding="utf-8")
+    stem = path.stem
+    if len(stem) == 16 and all(c in "0123456789abcdef" for c in stem):
+        digest = hashlib.sha256(text.encode()).hexdigest()[:16]
+        if digest != stem:
+            raise ValueError(
+                f"{path}: job description does not match its name (content sha256 {digest}...); it was changed "
+                "after Snakemake wrote it — delete it and run snakemake again"
+            )
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise ValueError(f"{path}: not a JSON job description ({exc})") from None
+
+
 _START = time.perf_counter()
 log = logging.getLogger("stallscope.job")
 
@@ -372,7 +462,7 @@ def main(argv=None) -> int:
             file=sys.stderr,
         )
         return 2
-    spec = json.loads(Path(argv[1][1:]).read_text()) if argv[1].startswith("@") else json.loads(argv[1])
+    spec = read_spec(argv[1])
     if log_file:
         spec["log"] = log_file
     spec["name"] = spec.get("name") or argv[0].partition(":")[2]

@@ -93,3 +93,26 @@ def test_a_product_named_summary_is_not_taken_for_a_batch_summary(tmp_path, monk
         {"output": {"summary": str(batch), "files": [str(tmp_path / "run.h5")]}, "log": str(tmp_path / "b.log")},
     )
     assert list(json.loads(batch.read_text())["files"]) == [str(tmp_path / "run.h5")]  # the batch summary
+
+
+def test_a_long_job_description_goes_to_a_file_named_by_its_hash(tmp_path):
+    """Snakemake stores a job's command with every output's metadata: a batch's long description is written once,
+    to a file named by the SHA-256 of its text (hashlib on the same bytes, an independent digest), and read back as
+    the same description; a short one stays inline; an edited file is refused with its path."""
+    import hashlib
+
+    from analysis.jobs import read_spec, spec_argument
+
+    short = job_spec("r", {}, {"csv": "a.csv"})
+    assert spec_argument(short, tmp_path) == short and read_spec(short) == json.loads(short)
+    runs = [{"run_id": f"forced_{k:03d}", "interim": f"data/interim/forced_{k:03d}.h5"} for k in range(200)]
+    long = job_spec("processing_batch_x", {}, {"summary": "s.json"}, {"runs": runs})
+    arg = spec_argument(long, tmp_path / "specs")
+    path = Path(arg[1:])
+    assert arg.startswith("@") and path.name == hashlib.sha256(long.encode()).hexdigest()[:16] + ".json"
+    assert len(arg) < 200 < len(long) and read_spec(arg) == json.loads(long)
+    assert spec_argument(long, tmp_path / "specs") == arg  # the same description, the same file, not rewritten
+    assert [p.name for p in path.parent.iterdir()] == [path.name]  # no temporary file left
+    path.write_text(long.replace("forced_007", "forced_999"))
+    with pytest.raises(ValueError, match=f"{path.name}.*does not match its name"):
+        read_spec(arg)

@@ -7,7 +7,7 @@
 from pathlib import Path
 
 from analysis.config import load_yaml, validate_config
-from analysis.jobs import job_spec, rule_name
+from analysis.jobs import job_spec, rule_name, spec_argument
 from analysis.processing.campaign import plan_batches
 from analysis.rigdata.campaign import check_outputs_outside, resolve_campaign
 from analysis.rigdata.formats import read_run_sheet
@@ -85,6 +85,16 @@ def step_job(target):
     return f"python -m analysis.jobs {target} {{params.spec:q}} --log {{log:q}}"
 
 
+# A long job description (a batch's runs) goes to a content-addressed file, named on the command line
+# (analysis.jobs.spec_argument): Snakemake stores each job's command and params with every one of its output files.
+SPEC_DIR = Path(".snakemake", "stallscope", "specs")
+
+
+def job_argument(*args, **kwargs):
+    """The runner's spec argument (inline JSON, or @file when long) of analysis.jobs.job_spec(*args, **kwargs)."""
+    return spec_argument(job_spec(*args, **kwargs), SPEC_DIR)
+
+
 def step_spec(inject=None, **settings):
     """`params.spec` of a one-step rule: the JSON job description (analysis.jobs.job_spec) of the rule's named
     inputs and outputs, its wildcards and `settings` (each a value, or a function of the wildcards as Snakemake's
@@ -92,8 +102,8 @@ def step_spec(inject=None, **settings):
     step ({keyword: "analysis.<module>:<name>"})."""
     def spec(wildcards, input, output):
         params = {k: v(wildcards) if callable(v) else v for k, v in settings.items()}
-        return job_spec("", _job_entries(input), _job_entries(output), params, wildcards=dict(wildcards.items()),
-                        inject=inject, sort_keys=False)
+        return job_argument("", _job_entries(input), _job_entries(output), params,
+                            wildcards=dict(wildcards.items()), inject=inject, sort_keys=False)
     return spec
 
 

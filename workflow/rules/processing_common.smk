@@ -165,13 +165,13 @@ def proc_batch_spec(name, batch, plan, ingest, log):
     params = {"runs": plan, "calibration": str(PROC_OUT / "calibration.json"), "settings": PROC_RUN_SETTINGS,
               "ingest_settings": PROC_INGEST_SETTINGS if ingest else None,
               "rows": [PROC_SHEET_ROWS[e["run_id"]] for e in plan]}
-    return job_spec(name, {}, proc_summary_output(proc_batch_summary(batch), plan), params, log)
+    return job_argument(name, {}, proc_summary_output(proc_batch_summary(batch), plan), params, log)
 
 
 def proc_ingest_spec(name, batch, plan, log):
     params = {"runs": plan, "ingest_settings": PROC_INGEST_SETTINGS, "rows": [PROC_SHEET_ROWS[e["run_id"]] for e in plan]}
     files = [{"interim": e["interim"]} for e in plan]
-    return job_spec(name, {}, proc_summary_output(proc_batch_summary(batch, "ingest"), files), params, log)
+    return job_argument(name, {}, proc_summary_output(proc_batch_summary(batch, "ingest"), files), params, log)
 
 
 # Campaign-wide rules depend on the batch summaries, not on every run's files (see analysis.jobs): the batch of

@@ -34,5 +34,5 @@ def simulate_batch_spec(batch, runs):
                          **({"control": config["control"]} if closed_loop else {})}}
     output = {"summary": sim_batch_summary(batch),
               "folders": [str(d / r) for r in runs for d in (SIM_RAW, SIM_TRUTH)]}
-    return job_spec(rule_name("simulate_batch", batch), {"sheet": str(SIM_RAW / "runs.tsv")}, output, params,
+    return job_argument(rule_name("simulate_batch", batch), {"sheet": str(SIM_RAW / "runs.tsv")}, output, params,
                     log_path(f"simulate/{SIM_CAMPAIGN}/batch_{batch}.log"))
