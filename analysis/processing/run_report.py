@@ -9,36 +9,33 @@ transfer-function point(s) of a forced run with their standard deviations. Only 
 so the page is cheap to rebuild. The page uses the report's templates (``analysis/report/templates/run_report.html``) and links
 back to the campaign report when it sits in ``reports/runs/<run_id>/``.
 
-A batch job writes hundreds of pages, so the figures are cheap: fixed margins (one draw, no tight layout), the
-wires as one line collection, 256-colour PNGs, and one figure per layout drawn again for every run, everything
-that depends on the run set anew (``tests/processing/test_R_run_report.py`` checks that a reused figure draws a
-run exactly as a fresh one).
+A batch job writes hundreds of pages, so the figures cost milliseconds: they are inline SVG drawn without
+matplotlib (:mod:`analysis.report.quicklook`: axes, ticks, labels and legends as SVG; the envelopes rasterised
+with numpy into a palette PNG at one bin per pixel column; the PSD curves as SVG paths).
 """
 
 from __future__ import annotations
 
 import json
 import logging
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+
+from analysis.report.quicklook import PLOT_WIDTH
 
 log = logging.getLogger(__name__)
 
 __all__ = ["write_run_report", "envelope"]
 
-#: the time-trace figure: width and height per panel (in), resolution (dots per inch) and fixed margins (in) — no
-#: tight layout or tight bounding box, so the figure is drawn once per page
-TRACE_WIDTH_IN, TRACE_PANEL_IN, TRACE_DPI = 9.0, 2.3, 96
-TRACE_LEFT_IN, TRACE_RIGHT_IN, TRACE_TOP_IN, TRACE_BOTTOM_IN, TRACE_GAP_IN = 0.9, 0.15, 0.3, 0.5, 0.25
-#: pixel columns of a panel's plotting area
-TRACE_COLUMNS = int(np.ceil((TRACE_WIDTH_IN - TRACE_LEFT_IN - TRACE_RIGHT_IN) * TRACE_DPI))
+#: pixel columns of a panel's plotting area (:mod:`analysis.report.quicklook`) and rows of a time-trace panel and
+#: of a PSD panel
+TRACE_COLUMNS, TRACE_PANEL_PX, PSD_PANEL_PX = PLOT_WIDTH, 196, 150
 #: points per trace in the time-trace figure: the minimum and maximum of one bin per pixel column, so that the
 #: envelope keeps every excursion the pixels can show
 TRACE_POINTS = 2 * TRACE_COLUMNS
-#: colours of the PNG of a run report's figures (a few line colours and their anti-aliasing)
-PALETTE = 256
+#: right end of the PSD figure's |frequency| axis, rotor frequencies (as :func:`analysis.processing.figures.fig_psds`)
+PSD_FMAX = 1.6
 
 
 def envelope(t: np.ndarray, y: np.ndarray, max_points: int = TRACE_POINTS) -> tuple[np.ndarray, np.ndarray, int]:
@@ -82,119 +79,25 @@ def _links_back(out_html: Path) -> dict:
     return {"index": None, "run_list": None}
 
 
-@dataclass
-class TraceFigure:
-    """The time-trace figure of one layout, drawn again for every run of that layout (a batch's processes draw
-    hundreds): :func:`_fill_traces` sets everything that depends on the run — wire segments and colours, harmonic
-    curves, limits, title — so a page does not depend on the runs drawn before it.
+def _traces_figure(p) -> tuple[str, int, float]:
+    """The whole-record time traces of a processed run as an inline SVG: flow coefficient per wire used,
+    |δφ̃ₙ| at x_m and, with an AGV log, the AGV harmonics in degrees, each the min/max envelope (:func:`envelope`)
+    rasterised at one bin per pixel column; returns the SVG, the samples per bin and the record's duration, s."""
+    from analysis.report.quicklook import raster_panel, svg_figure
 
-    Attributes
-    ----------
-    fig : matplotlib.figure.Figure
-    axes : list of Axes
-        φ per wire, |δφ̃ₙ| at x_m and, with an AGV log, |γₙ|.
-    wires : matplotlib.collections.LineCollection
-        The envelopes of the wires used (one segment per wire).
-    curves : list of list of Line2D
-        Per harmonic panel, one curve per harmonic n = 0, 1, ...
-    """
-
-    fig: object
-    axes: list
-    wires: object
-    curves: list
-
-
-_TRACE_FIGURES: dict[tuple[int, ...], TraceFigure] = {}
-
-
-def _new_trace_figure(harmonics: tuple[int, ...]) -> TraceFigure:
-    """The empty time-trace figure: the wires' panel and one panel per entry of ``harmonics`` (its number of
-    harmonics: the flow's at x_m and, with an AGV log, the AGV's) at fixed margins, labels and legends in place
-    (the label positions fixed too: nothing is laid out again when a run is drawn)."""
-    from matplotlib.collections import LineCollection
-
-    from analysis.report.plots import GRID_ALPHA, new_figure
-
-    n_panels = 1 + len(harmonics)
-    h = TRACE_PANEL_IN * n_panels + 0.6
-    plot_h = h - TRACE_TOP_IN - TRACE_BOTTOM_IN
-    layout = {
-        "left": TRACE_LEFT_IN / TRACE_WIDTH_IN,
-        "right": 1 - TRACE_RIGHT_IN / TRACE_WIDTH_IN,
-        "top": 1 - TRACE_TOP_IN / h,
-        "bottom": TRACE_BOTTOM_IN / h,
-        "hspace": TRACE_GAP_IN * n_panels / (plot_h - TRACE_GAP_IN * (n_panels - 1)),
-    }
-    fig, axes = new_figure(n_panels, 1, figsize=(TRACE_WIDTH_IN, h), sharex=True, gridspec_kw=layout)
-    fig.dpi = TRACE_DPI
-    axes = list(axes)
-    wires = LineCollection([], linewidths=0.4)
-    axes[0].add_collection(wires, autolim=False)
-    curves = [[ax.plot([], [], lw=0.5, label=f"n = {n}")[0] for n in range(m)] for ax, m in zip(axes[1:], harmonics)]
-    labels = ["φ per wire", "|δφ̃ₙ| at x_m", "|γₙ| AGV [deg]"]
-    panel_w = TRACE_WIDTH_IN - TRACE_LEFT_IN - TRACE_RIGHT_IN
-    for ax, label in zip(axes, labels):
-        ax.set_ylabel(label)
-        ax.yaxis.set_label_coords(-(TRACE_LEFT_IN - 0.2) / panel_w, 0.5)
-        ax.grid(alpha=GRID_ALPHA)
-    for ax, m in zip(axes[1:], harmonics):
-        ax.legend(fontsize=7, ncol=m, loc="upper left")
-    axes[-1].set_xlabel("t from the record start [s]")
-    axes[-1].xaxis.set_label_coords(0.5, -(TRACE_BOTTOM_IN - 0.15) / TRACE_PANEL_IN)
-    axes[0].set_title(" ", fontsize=9, y=1.0)
-    return TraceFigure(fig=fig, axes=axes, wires=wires, curves=curves)
-
-
-def _limits(lo: float, hi: float) -> tuple[float, float]:
-    """Axis limits of data from ``lo`` to ``hi`` with matplotlib's default 5 % margins ((0, 1) without data; a
-    constant widened by 5 % of its size, or by 0.05 when it is 0, as matplotlib does)."""
-    if not (np.isfinite(lo) and np.isfinite(hi)):
-        return 0.0, 1.0
-    if hi == lo:
-        d = 0.05 * abs(lo) or 0.05
-        lo, hi = lo - d, hi + d
-    pad = 0.05 * (hi - lo)
-    return lo - pad, hi + pad
-
-
-def _fill_traces(tf: TraceFigure, t: np.ndarray, phi: np.ndarray, panels: list[np.ndarray]) -> int:
-    """Draw one run into its layout's figure: the min/max envelopes (:func:`envelope`, one bin per pixel column)
-    of ``phi`` (n, n_wires) and of each harmonic panel's (n, n_harmonics) magnitudes over ``t`` (n,), s; returns
-    the samples per bin."""
-    from matplotlib import rcParams
-
-    te, phi_e, k = envelope(t, phi)
-    tf.axes[0].set_xlim(*_limits(te[0], te[-1]))  # the panels share the time axis
-    cycle = rcParams["axes.prop_cycle"].by_key()["color"]
-    tf.wires.set_segments(np.stack(np.broadcast_arrays(te[:, None], phi_e), axis=-1).transpose(1, 0, 2))
-    tf.wires.set_color([cycle[i % len(cycle)] for i in range(phi_e.shape[1])])
-    with np.errstate(invalid="ignore"):
-        tf.axes[0].set_ylim(*_limits(np.nanmin(phi_e, initial=np.inf), np.nanmax(phi_e, initial=-np.inf)))
-        for ax, curves, y in zip(tf.axes[1:], tf.curves, panels):
-            _, y_e, _ = envelope(t, y)
-            for n, curve in enumerate(curves):
-                curve.set_data(te, y_e[:, n])
-            ax.set_ylim(*_limits(np.nanmin(y_e, initial=np.inf), np.nanmax(y_e, initial=-np.inf)))
-    return k
-
-
-def _traces_figure(p):
-    """The whole-record time traces of a processed run (one layout's :class:`TraceFigure`, redrawn): flow
-    coefficient per wire used, |δφ̃ₙ| at x_m and, with an AGV log, the AGV harmonics in degrees."""
     t = p.time - p.time[0]
-    have_agv = p.agv is not None and np.any(np.isfinite(p.agv)) and np.nanmax(np.abs(p.agv)) > 0
-    panels = [np.abs(p.harmonics_xm)] + ([np.rad2deg(np.abs(p.agv))] if have_agv else [])
-    key = tuple(y.shape[1] for y in panels)
-    if key not in _TRACE_FIGURES:
-        _TRACE_FIGURES[key] = _new_trace_figure(key)
-    tf = _TRACE_FIGURES[key]
-    k = _fill_traces(tf, t, p.phi[:, p.valid] if p.valid.any() else p.phi, panels)
     duration = t.size / p.fs
-    tf.axes[0].set_title(
-        f"whole record, {duration:.1f} s" + (f" (min/max of {k}-sample bins)" if k > 1 else ""), fontsize=9, y=1.0
-    )
-    return tf.fig, k, duration
+    have_agv = p.agv is not None and np.any(np.isfinite(p.agv)) and np.nanmax(np.abs(p.agv)) > 0
+    harmonics = [np.abs(p.harmonics_xm)] + ([np.rad2deg(np.abs(p.agv))] if have_agv else [])
+    te, phi_e, k = envelope(t, p.phi[:, p.valid] if p.valid.any() else p.phi)
+    xlim = (0.0, duration)
+    panels = [raster_panel(te, phi_e, xlim, TRACE_PANEL_PX, "φ per wire")]
+    for y, label in zip(harmonics, ["|δφ̃ₙ| at x_m", "|γₙ| AGV [deg]"]):
+        legend = [f"n = {n}" for n in range(y.shape[1])]
+        panels.append(raster_panel(te, envelope(t, y)[1], xlim, TRACE_PANEL_PX, label, legend=legend))
+    title = f"whole record, {duration:.1f} s" + (f" (min/max of {k}-sample bins)" if k > 1 else "")
+    svg = svg_figure(panels, xlim, "t from the record start [s]", title, TRACE_PANEL_PX, "traces", "time traces")
+    return svg, k, duration
 
 
 def write_run_report(inputs: dict, out_html, proc: dict) -> Path:
@@ -291,12 +194,10 @@ def _record_rows(data) -> list[tuple[str, str]]:
 
 
 def _traces_section(p) -> dict:
-    """The whole-record time traces of a processed run (figure as a data URI) and what the figure shows."""
-    from analysis.report.render import figure_data_uri
-
-    fig, k, duration = _traces_figure(p)
+    """The whole-record time traces of a processed run (inline SVG) and what the figure shows."""
+    svg, k, duration = _traces_figure(p)
     return {
-        "uri": figure_data_uri(fig, TRACE_DPI, tight=False, palette=PALETTE),
+        "svg": svg,
         "duration_s": duration,
         "bin": k,
         "n": int(p.time.size),
@@ -305,51 +206,35 @@ def _traces_section(p) -> dict:
     }
 
 
-_PSD_FIGURES: dict[int, object] = {}
-
-
-def _psd_figure(s, run_id: str):
-    """The PSD figure of one run (:func:`analysis.processing.figures.fig_psds` of ``{run_id: s}``, at fixed margins:
-    no tight bounding box, one draw). Built once per number of harmonics and drawn again for the next runs: the
-    curves (positive frequencies solid, negative dashed, in dB), the legend's run id and the autoscaled PSD axes
-    are set from ``s``, so a page does not depend on the runs drawn before it."""
-    from analysis.processing.figures import fig_psds
+def _psd_figure(s, run_id: str) -> str:
+    """The PSD of each harmonic of a run's spectrum as an inline SVG (as
+    :func:`analysis.processing.figures.fig_psds`): positive frequencies solid, negative dashed, in dB, over
+    |frequency| 0..:data:`PSD_FMAX`; each y axis spans the curves drawn there, with 5 % margins."""
     from analysis.report.plots import db_power
+    from analysis.report.quicklook import TAB10, Curve, Panel, axis_limits, svg_figure
 
-    fig = _PSD_FIGURES.get(s.psd.shape[0])
-    if fig is None:
-        fig = _PSD_FIGURES[s.psd.shape[0]] = fig_psds({run_id: s})
-        w, h = fig.get_size_inches()
-        fig.subplots_adjust(left=0.85 / w, right=1 - 0.15 / w, top=1 - 0.15 / h, bottom=0.5 / h)
-        fig.dpi = TRACE_DPI
-        for ax in fig.axes:  # fixed label positions: nothing laid out again when a run is drawn
-            ax.yaxis.set_label_coords(-0.65 / (w - 1.0), 0.5)
-        fig.axes[-1].xaxis.set_label_coords(0.5, -0.35 / (fig.axes[-1].get_position().height * h))
-        return fig
-    pos, neg = s.frequency > 0, s.frequency < 0
-    for n, ax in enumerate(fig.axes):
-        plus, minus = ax.get_lines()
-        plus.set_data(s.frequency[pos], db_power(s.psd[n, pos]))
-        minus.set_data(-s.frequency[neg], db_power(s.psd[n, neg]))
-        plus.set_label(f"{run_id} +f")
-        minus.set_label(f"{run_id} -f")
-        ax.relim()
-        ax.autoscale_view()
-    for text, line in zip(fig.axes[0].get_legend().get_texts(), fig.axes[0].get_lines()):
-        text.set_text(line.get_label())
-    return fig
+    f = s.frequency
+    pos, neg = f > 0, f < 0
+    shown = np.abs(f) <= PSD_FMAX
+    legend = [(f"{run_id} +f", TAB10[0], False), (f"{run_id} -f", TAB10[0], True)]
+    panels = []
+    for n, psd in enumerate(db_power(s.psd)):
+        with np.errstate(invalid="ignore"):
+            ylim = axis_limits(np.nanmin(psd[shown], initial=np.inf), np.nanmax(psd[shown], initial=-np.inf))
+        curves = [Curve(f[pos], psd[pos], TAB10[0]), Curve(-f[neg], psd[neg], TAB10[0], dashed=True)]
+        panels.append(Panel(ylim, f"PSD δφ̃{n} [dB]", curves=curves, legend=legend if n == 0 else [], legend_right=True))
+    return svg_figure(panels, (0.0, PSD_FMAX), "|frequency| [rotor frequencies]", "", PSD_PANEL_PX, "psd", "PSD")
 
 
 def _psd_section(spectrum_path, run_id: str) -> dict | None:
-    """The PSD figure (data URI), SNR per harmonic and segment counts of a run's spectrum; None for an empty one."""
+    """The PSD figure (inline SVG), SNR per harmonic and segment counts of a run's spectrum; None for an empty one."""
     from analysis.processing.stages import load_spectrum
-    from analysis.report.render import figure_data_uri
 
     s = load_spectrum(spectrum_path)
     if not s.frequency.size:
         return None
     return {
-        "uri": figure_data_uri(_psd_figure(s, run_id), TRACE_DPI, tight=False, palette=PALETTE),
+        "svg": _psd_figure(s, run_id),
         "snr": ", ".join(f"n = {n}: {x:.3g}" for n, x in enumerate(s.meta.get("snr", []))),
         "n_segments": s.n_segments,
         "n_dropped": s.n_dropped,

@@ -1,7 +1,8 @@
 """HTML pages of the report from the Jinja2 templates in ``analysis/report/templates/``.
 
 Every page (campaign index, run reports, recovery page) extends ``base.html`` and carries the one stylesheet
-``style.css`` inline, and its figures as ``data:`` URIs: a page opens on its own (e-mailed, copied) with every
+``style.css`` inline, and its figures as ``data:`` URIs (the run reports' quick looks as inline SVG,
+:mod:`analysis.report.quicklook`): a page opens on its own (e-mailed, copied) with every
 figure; only links to *other* files (run reports, CSV/SVG files, logs) need the reports folder beside it.
 """
 
@@ -110,22 +111,15 @@ def png_data_uri(source: str | os.PathLike | bytes) -> str:
     return "data:image/png;base64," + base64.b64encode(data).decode("ascii")
 
 
-def figure_data_uri(fig, dpi: int = 96, *, tight: bool = True, palette: int | None = None) -> str:
+def figure_data_uri(fig, dpi: int = 96) -> str:
     """A matplotlib figure (:mod:`analysis.report.plots`, no pyplot) as a PNG data URI.
 
     Parameters
     ----------
     fig : matplotlib.figure.Figure
-        The figure (saved with a tight bounding box unless ``tight`` is False).
+        The figure (saved with a tight bounding box).
     dpi : int
         Resolution of the PNG (dots per inch).
-    tight : bool
-        Crop to a tight bounding box (matplotlib draws the figure twice); False: the figure's own layout, one draw.
-    palette : int, optional
-        Draw once on the figure's Agg canvas (kept on the figure: a figure drawn again reuses its renderer) and
-        store the pixels as a PNG of at most this many colours (fast octree quantisation, zlib level 1): a fraction
-        of the bytes and of the encoding time of full RGBA, for figures of a few line colours (the run reports).
-        Needs ``tight=False``. None: matplotlib's own PNG (RGBA).
 
     Returns
     -------
@@ -133,23 +127,7 @@ def figure_data_uri(fig, dpi: int = 96, *, tight: bool = True, palette: int | No
         ``data:image/png;base64,...`` (:func:`png_data_uri`).
     """
     buf = io.BytesIO()
-    if palette is None:
-        fig.savefig(buf, format="png", dpi=dpi, bbox_inches="tight" if tight else None)
-        return png_data_uri(buf.getvalue())
-    if tight:
-        raise ValueError("figure_data_uri: a palette PNG is drawn at the figure's own layout (tight=False)")
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from PIL import Image
-
-    canvas = fig.canvas if isinstance(fig.canvas, FigureCanvasAgg) else FigureCanvasAgg(fig)
-    own_dpi = fig.dpi
-    fig.dpi = dpi
-    try:
-        canvas.draw()
-    finally:
-        fig.dpi = own_dpi
-    rgb = Image.fromarray(np.asarray(canvas.buffer_rgba())[..., :3])
-    rgb.quantize(int(palette), method=Image.Quantize.FASTOCTREE).save(buf, format="png", compress_level=1)
+    fig.savefig(buf, format="png", dpi=dpi, bbox_inches="tight")
     return png_data_uri(buf.getvalue())
 
 

@@ -1,30 +1,24 @@
 """The run report's figures (issue 11): the min/max envelope at the figure's pixel resolution keeps every excursion
-of a record (checked against numpy's extremes of each bin), and the figures reused between the runs of a batch
-draw a run exactly as a fresh figure does (the page does not depend on the runs drawn before it)."""
+of a record (checked against numpy's extremes of each bin); the inline-SVG time traces and PSD show each panel,
+put the data at the pixels the axes say (decoded with PIL, read back from the SVG path), and a page of a forced
+run and of a run with a spectrum carries every section."""
 
 from __future__ import annotations
 
 import base64
 import io
+import re
+import sys
+from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
 import pytest
 
+from analysis.processing import run_report as rr
+from analysis.report import quicklook as q
 
-@pytest.fixture
-def rr():
-    """The run-report module with empty figure caches (restored afterwards)."""
-    from analysis.processing import run_report
-
-    saved = dict(run_report._TRACE_FIGURES), dict(run_report._PSD_FIGURES)
-    run_report._TRACE_FIGURES.clear()
-    run_report._PSD_FIGURES.clear()
-    yield run_report
-    run_report._TRACE_FIGURES.clear()
-    run_report._PSD_FIGURES.clear()
-    run_report._TRACE_FIGURES.update(saved[0])
-    run_report._PSD_FIGURES.update(saved[1])
+sys.path.insert(0, str(Path(__file__).parent))
 
 
 def _run(seed: int, n: int = 5000, agv: bool = True, dead: tuple = (3,), spike: float | None = None):
@@ -44,13 +38,17 @@ def _run(seed: int, n: int = 5000, agv: bool = True, dead: tuple = (3,), spike: 
     return SimpleNamespace(time=t, phi=phi, valid=valid, harmonics_xm=h, agv=g, fs=fs, f_rotor_hz=40.0)
 
 
-def _png(uri: str):
+def _images(svg: str) -> list:
+    """The PNG images of an SVG figure, decoded by PIL (palette indices)."""
     from PIL import Image
 
-    return Image.open(io.BytesIO(base64.b64decode(uri.split(",", 1)[1])))
+    return [
+        np.asarray(Image.open(io.BytesIO(base64.b64decode(u))))
+        for u in re.findall(r'href="data:image/png;base64,([^"]+)"', svg)
+    ]
 
 
-def test_envelope_at_pixel_resolution_keeps_each_bins_extremes(rr):
+def test_envelope_at_pixel_resolution_keeps_each_bins_extremes():
     rng = np.random.default_rng(1)
     n = 20_000  # a 40 s noise run at 500 Hz
     t = np.arange(n) / 500.0
@@ -59,7 +57,7 @@ def test_envelope_at_pixel_resolution_keeps_each_bins_extremes(rr):
     y[777, 2] = -40.0
     te, ye, k = rr.envelope(t, y)
     assert te.size <= rr.TRACE_POINTS and k == int(np.ceil(n / (rr.TRACE_POINTS // 2)))
-    assert rr.TRACE_POINTS // 2 == rr.TRACE_COLUMNS  # one bin per pixel column of a panel
+    assert rr.TRACE_POINTS // 2 == rr.TRACE_COLUMNS == q.PLOT_WIDTH  # one bin per pixel column of a panel
     n_bins = -(-n // k)
     pad = np.full((n_bins * k, 3), np.nan)
     pad[:n] = y
@@ -70,57 +68,86 @@ def test_envelope_at_pixel_resolution_keeps_each_bins_extremes(rr):
     assert te[0] == 0.0 and te[-1] >= t[-1] - k / 500.0
 
 
-def test_trace_figure_keeps_the_spike_and_the_whole_record(rr):
+def test_trace_figure_shows_each_panel_and_keeps_the_spike():
+    """Three panels (wires, flow harmonics, AGV harmonics) with their labels and legends; the spike of wire 8
+    (the 7th wire used: colour 7 of the cycle) is the top of the first panel's axis, 5 % under its upper edge."""
     p = _run(2, spike=1.9)
-    fig, k, duration = rr._traces_figure(p)
+    svg, k, duration = rr._traces_figure(p)
+    assert k == 7 and duration == pytest.approx(10.0)
+    assert "whole record, 10.0 s (min/max of 7-sample bins)" in svg
+    for label in ("φ per wire", "|δφ̃ₙ| at x_m", "|γₙ| AGV [deg]", "t from the record start [s]"):
+        assert f">{label}</text>" in svg, label
+    assert all(svg.count(f">n = {n}</text>") == 2 for n in range(4))
+    wires, flow, agv = _images(svg)
+    assert wires.shape == flow.shape == agv.shape == (rr.TRACE_PANEL_PX, q.PLOT_WIDTH)
     phi = p.phi[:, p.valid]
     lo, hi = np.nanmin(phi), np.nanmax(phi)
-    assert hi == 1.9
-    assert fig.axes[0].get_ylim() == pytest.approx((lo - 0.05 * (hi - lo), hi + 0.05 * (hi - lo)))
-    assert fig.axes[0].get_xlim() == pytest.approx((-0.05 * duration, 1.05 * duration), abs=k / p.fs)
-    assert duration == pytest.approx(10.0) and len(fig.axes) == 3
-    assert [t.get_text() for t in fig.axes[1].get_legend().get_texts()] == [f"n = {n}" for n in range(4)]
-    img = _png(rr._traces_section(p)["uri"])
-    assert img.size == (864, round((2.3 * 3 + 0.6) * 96))  # 9 in at 96 dpi, no tight crop
+    row = int(np.floor(0.05 / 1.1 * rr.TRACE_PANEL_PX))  # 1.9 is 5 % of the range under the top
+    column = int(1234 / 5000 * q.PLOT_WIDTH)
+    assert hi == 1.9 and wires[row, column] == 7 and not wires[:row].any()
+    assert wires[int(np.floor((1 - 0.05 / 1.1) * rr.TRACE_PANEL_PX)) :].any()  # the lowest wire at the bottom
+    assert lo < 0.35 and set(np.unique(flow)) == {0, 1, 2, 3, 4} and (agv == 2).any()
+    assert "|γₙ| AGV" not in rr._traces_figure(_run(3, agv=False))[0]
 
 
-@pytest.mark.parametrize("first", [dict(seed=5, agv=True, dead=()), dict(seed=6, agv=False, dead=(0, 9, 15))])
-def test_a_reused_trace_figure_draws_a_run_as_a_fresh_one(rr, first):
-    second = _run(7, n=6000, dead=(2,))
-    fresh = rr._traces_section(second)["uri"]
-    rr._TRACE_FIGURES.clear()
-    rr._traces_section(_run(**first, n=9000))
-    rr._traces_section(_run(8, n=2000, agv=True, dead=(4, 5)))  # a short record: k = 1
-    assert rr._traces_section(second)["uri"] == fresh
+def test_psd_figure_puts_the_curves_where_its_axes_say():
+    """The +f path of harmonic 1, read back through the panel's axes (0..1.6 rotor frequencies, the visible dB
+    range with 5 % margins), is 10 log10 of the PSD at each frequency shown, to the 0.1 px rounding."""
+    f = np.linspace(-3.0, 3.0, 601)
+    rng = np.random.default_rng(2)
+    psd = 1e-3 * (1 + rng.random((4, f.size))) / (1 + 30 * (np.abs(f) - 1) ** 2)
+    svg = rr._psd_figure(SimpleNamespace(frequency=f, psd=psd), "run_b")
+    assert [f"PSD δφ̃{n} [dB]" in svg for n in range(4)] == [True] * 4 and ">|frequency| [rotor frequencies]<" in svg
+    assert ">run_b +f</text>" in svg and ">run_b -f</text>" in svg and svg.count('clip-path="url(#psd-') == 4
+    paths = re.findall(r'<path d="(M[^"]+)" fill="none" stroke="#1f77b4" stroke-width="1.2"( stroke-dasharray)?', svg)
+    assert len(paths) == 8 and [bool(d) for _, d in paths] == [False, True] * 4
+    xy = np.array([[float(v) for v in pt.split(",")] for pt in paths[2][0][1:].split()])
+    shown = (f > 0) & (f <= 1.6)
+    db = 10 * np.log10(psd[1])
+    y0, y1 = q.axis_limits(db[np.abs(f) <= 1.6].min(), db[np.abs(f) <= 1.6].max())
+    top = q.TOP + rr.PSD_PANEL_PX + q.GAP  # the second panel
+    freq = (xy[:, 0] - q.LEFT) / q.PLOT_WIDTH * 1.6
+    level = y1 - (xy[:, 1] - top) / rr.PSD_PANEL_PX * (y1 - y0)
+    assert len(xy) == shown.sum() + 1  # and one point beyond 1.6, so that the curve reaches the frame
+    np.testing.assert_allclose(freq, f[f > 0][: len(xy)], atol=0.06 * 1.6 / q.PLOT_WIDTH)
+    np.testing.assert_allclose(level, db[f > 0][: len(xy)], atol=0.06 * (y1 - y0) / rr.PSD_PANEL_PX)
 
 
-def test_a_reused_psd_figure_draws_a_run_as_a_fresh_one(rr):
-    from analysis.report.render import figure_data_uri
+@pytest.fixture(scope="module")
+def forced_pages(tmp_path_factory):
+    """The page of a forced run (tests/processing/synthetic_raw.py) and of the same run with a spectrum."""
+    import synthetic_raw as syn
 
-    def spectrum(seed, scale):
-        f = np.linspace(-2.0, 2.0, 401)
-        rng = np.random.default_rng(seed)
-        return SimpleNamespace(frequency=f, psd=scale * (1 + rng.random((4, f.size))) / (1 + 30 * (np.abs(f) - 1) ** 2))
+    from analysis.processing import ingest, pipeline
+    from analysis.processing.spectra import Spectrum
+    from analysis.processing.stages import save_spectrum
 
-    b = spectrum(2, 1e-3)
-    fresh = figure_data_uri(rr._psd_figure(b, "run_b"), 96, tight=False, palette=rr.PALETTE)
-    rr._PSD_FIGURES.clear()
-    figure_data_uri(rr._psd_figure(spectrum(1, 1e-6), "run_a"), 96, tight=False, palette=rr.PALETTE)
-    fig = rr._psd_figure(b, "run_b")
-    assert [t.get_text() for t in fig.axes[0].get_legend().get_texts()] == ["run_b +f", "run_b -f"]
-    assert figure_data_uri(fig, 96, tight=False, palette=rr.PALETTE) == fresh
+    root = tmp_path_factory.mktemp("run_reports")
+    run_dir, _ = syn.write_forced_run(root / "raw", "f001", duration_s=10.0)
+    ingest.write_interim(ingest.ingest_run(run_dir), root / "f001.h5")
+    cal = root / "calibration.json"
+    pipeline.save_calibration(syn.king_fits(), cal, {"runs": ["cal_1"]})
+    p = pipeline.process_run(ingest.read_interim(root / "f001.h5"), syn.king_fits(), mean_radius_m=syn.R_MEAN)
+    pipeline.write_processed(p, root / "runs" / "f001.h5")
+    f = np.linspace(-2.0, 2.0, 401)
+    save_spectrum(Spectrum(f, np.tile(1e-4 / (1 + 30 * (np.abs(f) - 1) ** 2), (4, 1)), 12, 0), root / "f001.npz")
+    inputs = {"interim": root / "f001.h5", "calibration": cal, "processed": root / "runs" / "f001.h5"}
+    forced = rr.write_run_report(inputs, root / "reports" / "runs" / "f001" / "report.html", {})
+    spectral = rr.write_run_report({**inputs, "spectrum": root / "f001.npz"}, root / "with_psd.html", {})
+    return forced.read_text(), spectral.read_text()
 
 
-def test_palette_png_keeps_the_pixels(rr):
-    """The palette PNG against matplotlib's RGBA PNG of the same figure: the same size, colours within a few
-    levels on 98 % of the pixels (anti-aliasing shades merged)."""
-    from analysis.report.render import figure_data_uri
-
-    fig, _, _ = rr._traces_figure(_run(3))
-    ref = np.asarray(_png(figure_data_uri(fig, 96, tight=False)).convert("RGB"), float)
-    pal = np.asarray(_png(figure_data_uri(fig, 96, tight=False, palette=256)).convert("RGB"), float)
-    assert ref.shape == pal.shape
-    err = np.abs(ref - pal).max(axis=-1)
-    assert np.mean(err > 24) < 0.02 and err.mean() < 4
-    with pytest.raises(ValueError, match="tight=False"):
-        figure_data_uri(fig, 96, palette=256)
+def test_pages_carry_every_section_and_panel(forced_pages):
+    forced, spectral = forced_pages
+    for page in forced_pages:
+        for section in ("metadata", "flags", "calibration", "traces", "transfer"):
+            assert f'<section id="{section}">' in page, section
+        traces = page.split('<section id="traces">')[1].split("</section>")[0]
+        assert traces.count("<svg ") == 1 and len(_images(traces)) == 3 and "aria-label=" in traces
+        assert "Whole record: <b>10 s</b> (5000 samples at 500 Hz" in traces
+        assert len(page.encode()) < 250 * 1024
+    assert '<section id="psd">' not in forced
+    psd = spectral.split('<section id="psd">')[1].split("</section>")[0]
+    assert psd.count("<svg ") == 1 and psd.count("stroke-dasharray") == 5  # 4 panels' -f and the legend's
+    assert "segments averaged 12, dropped (non-finite) 0" in psd
+    assert "data:image/png" not in forced.split("<svg ")[0]  # the figures are the inline SVGs only
