@@ -6,7 +6,8 @@ Runs a campaign's workflow in a scratch copy of the checkout (the tracked files 
 * the number of jobs per rule (from Snakemake's own job table),
 * the sum of per-job CPU time (``cpu_time`` column) and wall time (``s``) from every ``benchmark:`` file, by stage,
   and the true CPU of the whole run (``process_cpu_s``: every process Snakemake started, and Snakemake itself;
-  the benchmark files' ``cpu_time`` undercounts long jobs, see :func:`children_cpu_s`),
+  the benchmark files' ``cpu_time`` undercounts long jobs, see :func:`children_cpu_s`), and each rule family's
+  jobs and wall time from Snakemake's log (``job_wall``: with as many cores as jobs, the honest per-stage cost),
 * the fixed cost of one job: a Python process importing what a job imports before any science
   (``python -c 'import …'``, timed over repeats) — compared with the science per job,
 * optionally, the incremental case: change one forced run's raw file (its bytes; a touch alone re-runs nothing), dry-run list and wall time of the rerun.
@@ -120,6 +121,34 @@ def benchmark_table(work: Path) -> dict[str, dict]:
     return dict(stages)
 
 
+def job_wall_table(log_path: Path) -> dict[str, dict]:
+    """Jobs and their wall time (s, start to ``Finished``, 1 s resolution) per rule family from Snakemake's log.
+
+    The rule family is the rule name up to its batch/set suffix (``processing_batch``, ``simulate_batch``,
+    ``sysid_fit_opset``, ...). On a machine with as many cores as jobs, a job's wall is its CPU plus its start-up
+    and Snakemake's own handling, which the benchmark files do not see; their sum over both cores is the run's wall.
+    """
+    stamp = re.compile(r"^\[(\w{3} \w{3} +\d+ \d\d:\d\d:\d\d \d{4})\]")
+    start: dict[int, tuple[str, float]] = {}
+    end: dict[int, float] = {}
+    ts, rule = 0.0, None
+    for line in log_path.read_text().splitlines():
+        if m := stamp.match(line):
+            ts = time.mktime(time.strptime(" ".join(m.group(1).split()), "%a %b %d %H:%M:%S %Y"))
+        elif m := re.match(r"^(?:local)?rule (\S+):", line):
+            rule = m.group(1)
+        elif (m := re.match(r"^\s+jobid: (\d+)", line)) and rule:
+            start[int(m.group(1))], rule = (rule, ts), None
+        elif m := re.match(r"^Finished jobid: (\d+)", line):
+            end[int(m.group(1))] = ts
+    table: dict[str, dict] = defaultdict(lambda: {"jobs": 0, "wall_s": 0.0})
+    for job, (name, t0) in start.items():
+        family = "_".join(name.split("_")[:2]) if "__" in name else name  # processing_batch_<batch>__00
+        table[family]["jobs"] += 1
+        table[family]["wall_s"] += end.get(job, t0) - t0
+    return dict(sorted(table.items(), key=lambda kv: -kv[1]["wall_s"]))
+
+
 def import_cost(repeats: int = 5) -> dict[str, float]:
     """Median wall time (s) of a fresh Python process importing each probe."""
     costs = {}
@@ -181,6 +210,10 @@ def main(argv=None) -> int:
         return 1
     result["wall_s"] = round(t_run, 1)
     result["stages"] = benchmark_table(work)
+    logs = sorted((work / ".snakemake" / "log").glob("*.snakemake.log"), key=lambda f: f.stat().st_size)
+    if logs:
+        result["job_wall"] = job_wall_table(logs[-1])
+        result["job_wall_sum_s"] = round(sum(v["wall_s"] for v in result["job_wall"].values()), 1)
     result["benchmark_cpu_s"] = round(sum(s["cpu_s"] for s in result["stages"].values()), 1)
     result["import_cost_s"] = {k: round(v, 3) for k, v in import_cost().items()}
 
