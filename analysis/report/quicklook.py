@@ -330,8 +330,9 @@ def palette_png(image: np.ndarray, palette) -> bytes:
     )
 
 
-def raster_panel(x, y, xlim, height: int, ylabel: str, colours=None, legend=None) -> Panel:
-    """A panel of dense traces (e.g. min/max envelopes of a long record) rasterised at one span per column.
+def raster_panel(x, y, xlim, height: int, ylabel: str, legend=None) -> Panel:
+    """A panel of dense traces (e.g. min/max envelopes of a long record) rasterised at one span per column, trace
+    ``j`` in colour ``TAB10[j % 10]``.
 
     Parameters
     ----------
@@ -345,8 +346,6 @@ def raster_panel(x, y, xlim, height: int, ylabel: str, colours=None, legend=None
         Pixel rows of the panel.
     ylabel : str
         Label of the y axis.
-    colours : (m,) int array, optional
-        Index into :data:`TAB10` of each trace (default: trace ``j`` has ``j % 10``).
     legend : list of str, optional
         One label per trace, shown in the upper left corner.
 
@@ -356,7 +355,7 @@ def raster_panel(x, y, xlim, height: int, ylabel: str, colours=None, legend=None
         With its ``image`` and, with ``legend``, the legend entries.
     """
     y = np.asarray(y, float).reshape(len(x), -1)
-    colours = np.arange(y.shape[1]) % len(TAB10) if colours is None else np.asarray(colours)
+    colours = np.arange(y.shape[1]) % len(TAB10)  # trace j in colour j of the cycle, as matplotlib
     with np.errstate(invalid="ignore"):
         ylim = axis_limits(np.nanmin(y, initial=np.inf), np.nanmax(y, initial=-np.inf))
     top, bottom = span_rows(*column_spans(x, y, xlim, PLOT_WIDTH), ylim, height)

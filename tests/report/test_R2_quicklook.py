@@ -133,6 +133,8 @@ def test_the_palette_png_decodes_to_the_raster(width):
     img = _decode(q.palette_png(image, q.TAB10))
     assert img.mode == "P" and img.size == (width, height)
     np.testing.assert_array_equal(np.asarray(img), want)
+    wide = _decode(q.palette_png(image, q.TAB10 * 2))  # 20 colours: 8 bits a pixel
+    np.testing.assert_array_equal(np.asarray(wide), want)
     rgba = np.asarray(img.convert("RGBA"))
     assert (rgba[want == 0, 3] == 0).all() and (rgba[want > 0, 3] == 255).all()
     np.testing.assert_array_equal(rgba[want == 10][0, :3], [int(q.TAB10[9][i : i + 2], 16) for i in (1, 3, 5)])
