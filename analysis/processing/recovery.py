@@ -662,10 +662,27 @@ def _c(pair) -> complex:
     return complex(*pair) if pair is not None else complex("nan")
 
 
+def _page_png(fig, *, left: float, right: float, bottom: float, top: float, wspace: float = 0.3) -> str:
+    """The figure as a PNG data URI (96 dpi), drawn once at fixed margins (inches) for the recovery page.
+
+    One drawing instead of the three of a tight layout saved with a tight bounding box (each a text layout of every
+    tick label): ``left`` / ``right`` / ``bottom`` / ``top`` are the margins in inches, ``wspace`` the gap between
+    panels as a fraction of a panel's width.
+    """
+    import io
+
+    from analysis.report.render import png_data_uri
+
+    w, h = fig.get_size_inches()
+    fig.subplots_adjust(left=left / w, right=1 - right / w, bottom=bottom / h, top=1 - top / h, wspace=wspace)
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=96)
+    return png_data_uri(buf.getvalue())
+
+
 def _kings_figure(res: dict) -> str | None:
     """King's-law velocity error vs truth per wire (RMS bars, max marks); None without wires."""
     from analysis.report.plots import new_figure
-    from analysis.report.render import figure_data_uri
 
     k = res.get("kings_law")
     if k and k.get("wires"):
@@ -679,7 +696,7 @@ def _kings_figure(res: dict) -> str | None:
         ax.set_xticks(range(1, len(k["wires"]) + 1))
         ax.legend(fontsize=7)
         ax.grid(alpha=0.3)
-        return figure_data_uri(fig)
+        return _page_png(fig, left=0.65, right=0.1, bottom=0.5, top=0.1)
     return None
 
 
@@ -688,7 +705,6 @@ def _tf_points_figure(res: dict) -> str | None:
     import matplotlib.ticker
 
     from analysis.report.plots import new_figure
-    from analysis.report.render import figure_data_uri
 
     t = res.get("transfer_functions", {})
     pts = [pt for pt in t.get("points", []) if pt["truth_db"] > t.get("threshold_db", -40.0)]
@@ -731,15 +747,13 @@ def _tf_points_figure(res: dict) -> str | None:
             ax.grid(alpha=0.3)
             ax.legend(fontsize=7)
         fig.suptitle(f"transfer-function points with |g| truth > {t.get('threshold_db', -40):g} dB", fontsize=9)
-        fig.tight_layout()
-        return figure_data_uri(fig)
+        return _page_png(fig, left=0.7, right=0.1, bottom=0.5, top=0.35, wspace=0.32)
     return None
 
 
 def _closed_loop_figure(res: dict) -> str | None:
     """Closed-loop runs: |g11| truth vs the direct estimate (and the indirect one at the reference)."""
     from analysis.report.plots import new_figure
-    from analysis.report.render import figure_data_uri
 
     cl = [c for c in res.get("closed_loop", []) if "frequency" in c]
     if cl:
@@ -775,15 +789,13 @@ def _closed_loop_figure(res: dict) -> str | None:
             ax.set_ylabel("|g11| [dB]")
             ax.grid(alpha=0.3)
             ax.legend(fontsize=6)
-        fig.tight_layout()
-        return figure_data_uri(fig)
+        return _page_png(fig, left=0.9, right=0.6, bottom=0.5, top=0.3, wspace=0.2)
     return None
 
 
 def _mimo_figure(res: dict) -> str | None:
     """Closed-loop MIMO sets: |G| indirect (G2 G1^-1) and direct (H1) vs truth, one panel per set."""
     from analysis.report.plots import new_figure
-    from analysis.report.render import figure_data_uri
 
     mimo = res.get("closed_loop_mimo", [])
     if mimo and any(m["entries"] for m in mimo):
@@ -812,8 +824,7 @@ def _mimo_figure(res: dict) -> str | None:
             ax.set_title(f"{m['opset']} at {m['frequency']:+.3f} ω_r", fontsize=8)
             ax.grid(alpha=0.3)
             ax.legend(fontsize=6)
-        fig.tight_layout()
-        return figure_data_uri(fig)
+        return _page_png(fig, left=0.9, right=0.6, bottom=0.5, top=0.3, wspace=0.65)
     return None
 
 
