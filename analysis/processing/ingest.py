@@ -450,7 +450,7 @@ class ClockAlignment:
 def _latching_fit(t_tick: np.ndarray, t_det: np.ndarray, period: float, max_drift: float = 80e-6):
     """Line ``t_ctrl = a + b t_daq`` consistent with every latch ``t_det - period < a + b t_tick <= t_det``.
 
-    The feasible (a, b) set is a convex polygon (its drift extent by two linear programs, HiGHS); with the
+    The feasible (a, b) set is a convex polygon (its drift extent exactly, :func:`_drift_extremes`); with the
     offset uniform a priori and the drift uniform within ``+-max_drift`` (documented: 80 ppm) the posterior
     is uniform over it: return its mean and the posterior std of the clock error at the centre of the
     steps (what the correlator's phase sees). None if infeasible (then the regression stands).
@@ -459,8 +459,6 @@ def _latching_fit(t_tick: np.ndarray, t_det: np.ndarray, period: float, max_drif
     the data cannot place the clocks closer than that tick: this uncertainty (up to ~0.15 ms) is real and
     is propagated into the transfer-function STDs.
     """
-    from scipy.optimize import linprog
-
     tm = float(np.mean(t_tick))
     x = t_tick - tm
     scale = float(np.max(np.abs(x))) or 1.0
@@ -468,27 +466,21 @@ def _latching_fit(t_tick: np.ndarray, t_det: np.ndarray, period: float, max_drif
     # the unit rate is taken out (t_ctrl - t_daq = a + (b - 1) t_daq): the LP then works on offsets ~ the
     # tick and drifts ~ 1e-4 s, not on b' ~ the record length (HiGHS' tolerances swallowed a 28 ppm drift)
     y = t_det - tm - x
-    # variables (a', d'): a' + d' xs <= y ;  -(a' + d' xs) <= -(y - period); a' = t_ctrl - t_daq at tm
-    A = np.vstack([np.column_stack([np.ones_like(xs), xs]), -np.column_stack([np.ones_like(xs), xs])])
-    ub = np.concatenate([y, -(y - period)])
-    bounds = [(None, None), (None, None)]
-    # the drift extremes are all the estimate uses (the offset's extremes are implied: for a drift in the
-    # feasible interval the offset lies between the bands, so they add nothing and cost two of four LPs)
-    ext = []
-    for c in ([0, 1], [0, -1]):
-        r = linprog(c, A_ub=A, b_ub=ub, bounds=bounds, method="highs")
-        if not r.success:
-            return None
-        ext.append(r.x)
+    # variables (a', d'): y - period <= a' + d' xs <= y, a' = t_ctrl - t_daq at tm. The drift extremes are all the
+    # estimate uses (for a drift in the feasible interval the offset lies between the bands)
+    rounding = 8.0 * np.finfo(float).eps * float(np.max(np.abs(t_det)) + np.max(np.abs(t_tick)))
+    ext = _drift_extremes(y, xs, period, rounding)
+    if ext is None:
+        return None
     # posterior of (a', d') uniform over the feasible polygon (the offset is uniform a priori, the drift
     # uniform within the documented +-max_drift): its mean is the estimate and the std of a' — the clock
     # error at the record's centre, which is what the correlator's phase sees — the timing uncertainty.
     # Exact on a grid in d' (the a' interval at each d' from the bands). A midpoint estimate with a
     # uniform-interval std understated the error when the true drift sat at an edge (104 us vs 48 us).
     d_lim = max_drift * scale
-    d_lo, d_hi = max(ext[0][1], -d_lim), min(ext[1][1], d_lim)
+    d_lo, d_hi = max(ext[0], -d_lim), min(ext[1], d_lim)
     if d_hi < d_lo:  # the data demand a drift outside the documented range: keep the data's interval
-        d_lo, d_hi = ext[0][1], ext[1][1]
+        d_lo, d_hi = ext
     d = np.linspace(d_lo, d_hi, 401)
     lo = _band_envelope(y - period, xs, d, upper=True)
     hi = _band_envelope(y, xs, d, upper=False)
@@ -499,20 +491,77 @@ def _latching_fit(t_tick: np.ndarray, t_det: np.ndarray, period: float, max_drif
     am = 0.5 * (lo + hi)
     a_mid = float(np.sum(wts * am))
     d_mid = float(np.sum(wts * d))
-    var_a = float(np.sum(wts * (L**2 / 12.0 + am**2)) - a_mid**2)
+    var_a = float(np.sum(wts * (L**2 / 12.0 + (am - a_mid) ** 2)))  # about the mean: a' ~ 0.3 s, its std ~ 1e-8 s
     b = 1.0 + d_mid / scale
     timing_std = float(np.sqrt(max(var_a, 0.0)))
     return float(tm + a_mid - b * tm), float(b), timing_std
 
 
+def _drift_extremes(y: np.ndarray, xs: np.ndarray, period: float, rounding: float):
+    """Smallest and largest drift ``d'`` of a line ``a' + d' xs`` inside every band ``[y_i - period, y_i]``.
+
+    Exact: the gap ``min_i (y_i - d xs_i) - max_j (y_j - period - d xs_j)`` is concave and piecewise linear in
+    ``d``; Newton's method from a drift beyond the polygon (1 s over the half record) lands on the root of the
+    active piece, right of the extreme (the piece lies above the gap), so it steps monotonically to the vertex
+    ``(y_i - y_j + period) / (xs_i - xs_j)`` of the two bands that meet there, in a few steps of O(n). A vertex
+    whose bands meet within the rounding of the times (``y_i - y_j + period`` below ``rounding``) is at zero drift:
+    the two latches are a whole number of controller ticks apart on the same clock (a zero-width sliver of the
+    polygon is the times' rounding, not the data). The two linear programs this replaces (HiGHS) gave the same
+    extremes to ~1e-13 relative and exactly 0 at such slivers.
+
+    Parameters
+    ----------
+    y : array, shape (n,)
+        Upper band edges: the controller time of each latch minus its DAQ time, both about the record's centre (s).
+    xs : array, shape (n,)
+        The latches' normalised DAQ times (dimensionless, within [-1, 1]).
+    period : float
+        The controller tick, the bands' width (s).
+    rounding : float
+        The rounding of the times (s): band meetings closer than this to zero drift are at zero drift.
+
+    Returns
+    -------
+    (float, float) or None
+        ``(d_min, d_max)`` (s of drift over the half record), or None if no line fits every band.
+    """
+    hi = _max_drift(y, y - period, xs, rounding)
+    lo = _max_drift(y, y - period, -xs, rounding)
+    if hi is None or lo is None or -lo > hi:
+        return None
+    return -lo, hi
+
+
+def _max_drift(upper: np.ndarray, lower: np.ndarray, xs: np.ndarray, rounding: float, start: float = 1.0):
+    """Largest ``d`` with ``max_j (lower_j - d xs_j) <= min_i (upper_i - d xs_i)`` (Newton from ``start``, the
+    right; see :func:`_drift_extremes`), or None if there is none (or ``start`` is not right of it)."""
+    d, pair = start, None
+    for _ in range(200):  # a few steps in practice
+        i = int(np.argmin(upper - d * xs))
+        j = int(np.argmax(lower - d * xs))
+        if (upper[i] - d * xs[i]) - (lower[j] - d * xs[j]) >= 0.0 or (i, j) == pair:
+            return d if pair is not None else None  # on the vertex (or inside: the previous piece's root)
+        first, pair, den = pair is None, (i, j), xs[i] - xs[j]
+        if not den > 0.0:
+            return None  # a negative gap that does not grow to the left: no line fits
+        meet = upper[i] - lower[j]
+        d_new = 0.0 if abs(meet) <= rounding else meet / den
+        if not d_new < d:  # no step left: on the vertex to rounding
+            return None if first else d
+        d = d_new
+    return None
+
+
 def _band_envelope(levels: np.ndarray, xs: np.ndarray, d: np.ndarray, *, upper: bool) -> np.ndarray:
     """``max_i (levels_i - d_k xs_i)`` (``upper``) or the min, at each drift ``d_k`` of a grid: shape (n_d,).
 
-    Evaluated on the lines that can be extreme somewhere on the grid, the same floats as over all of them: a line
-    ``i`` is left out when one reference line (the extreme one at the grid's ends or middle) beats it by more than
-    ``1e-9`` of the values' magnitude at both ends of ``[d_0, d_-1]`` — the gap is linear in d, so everywhere on
-    the grid, and the rounding of any value (a few ulp of that magnitude) cannot make ``i`` the extreme. NaN
-    values leave nothing out.
+    Evaluated on the lines that can be extreme somewhere on the grid, the same floats as over all of them: the grid
+    is cut into 16 segments, and a line ``i`` is left out when in every segment the extreme line at the segment's
+    middle beats it by more than ``1e-9`` of the values' magnitude at both ends of the segment — the gap is linear
+    in d, so everywhere on the segment, and the rounding of any value (a few ulp of that magnitude) cannot make
+    ``i`` the extreme — or is at least as far out at zero drift and its slope keeps it so over the segment (then
+    the floats are ordered too: rounding is monotone; this drops the lines that tie with it at a grid end at zero
+    drift, thousands in a latching record whose quantised bands touch there). NaN values leave nothing out.
 
     Parameters
     ----------
@@ -532,14 +581,17 @@ def _band_envelope(levels: np.ndarray, xs: np.ndarray, d: np.ndarray, *, upper: 
     """
     extreme = np.max if upper else np.min
     sign = 1.0 if upper else -1.0
-    ends = d[[0, -1]]
-    refs = (np.argmax if upper else np.argmin)(levels[None, :] - d[[0, d.size // 2, -1], None] * xs[None, :], axis=1)
-    tol = 1e-9 * (np.max(np.abs(levels)) + np.max(np.abs(ends)) * np.max(np.abs(xs)))
-    beaten = np.zeros(levels.size, bool)
-    for j in refs:  # three reference lines
-        gap = sign * ((levels[j] - levels)[None, :] - ends[:, None] * (xs[j] - xs)[None, :])  # (2, n)
-        beaten |= np.all(gap > tol, axis=0)
-    keep = ~beaten
+    edges = np.linspace(0, d.size - 1, max(1, min(16, d.size - 1)) + 1).astype(int)  # segment ends, grid indices
+    mids = d[(edges[:-1] + edges[1:]) // 2]
+    refs = (np.argmax if upper else np.argmin)(levels[None, :] - mids[:, None] * xs[None, :], axis=1)  # (n_seg,)
+    ends = np.stack([d[edges[:-1]], d[edges[1:]]], axis=1)  # (n_seg, 2)
+    tol = 1e-9 * (np.max(np.abs(levels)) + np.max(np.abs(d[[0, -1]])) * np.max(np.abs(xs)))
+    lead = sign * (levels[refs][:, None] - levels)  # (n_seg, n): the reference's lead at zero drift
+    turn = sign * ends[:, :, None] * (xs - xs[refs][:, None, None])  # (n_seg, 2, n): what the drift adds to it
+    beaten = np.all(lead[:, None, :] + turn > tol, axis=1)
+    # or not ahead at zero drift and not catching up (the floats keep the order: rounding is monotone)
+    beaten |= (lead >= 0.0) & np.all(turn >= 0.0, axis=1) & (np.arange(levels.size) != refs[:, None])
+    keep = ~np.all(beaten, axis=0)  # (n,): not beaten in every segment
     return extreme(levels[keep][None, :] - d[:, None] * xs[keep][None, :], axis=1)
 
 
