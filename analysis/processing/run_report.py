@@ -9,7 +9,7 @@ transfer-function point(s) of a forced run with their standard deviations. Only 
 so the page is cheap to rebuild. The page uses the report's templates (``analysis/report/templates/run_report.html``) and links
 back to the campaign report when it sits in ``reports/runs/<run_id>/``.
 
-A batch job writes hundreds of pages, so the figures cost milliseconds: they are inline SVG drawn without
+A batch job writes hundreds of pages, so the figures cost milliseconds: they are SVG images drawn without
 matplotlib (:mod:`analysis.report.quicklook`: axes, ticks, labels and legends as SVG; the envelopes rasterised
 with numpy into a palette PNG at one bin per pixel column; the PSD curves as SVG paths).
 """
@@ -80,7 +80,7 @@ def _links_back(out_html: Path) -> dict:
 
 
 def _traces_figure(p) -> tuple[str, int, float]:
-    """The whole-record time traces of a processed run as an inline SVG: flow coefficient per wire used,
+    """The whole-record time traces of a processed run as an SVG document: flow coefficient per wire used,
     |δφ̃ₙ| at x_m and, with an AGV log, the AGV harmonics in degrees, each the min/max envelope (:func:`envelope`)
     rasterised at one bin per pixel column; returns the SVG, the samples per bin and the record's duration, s."""
     from analysis.report.quicklook import raster_panel, svg_figure
@@ -96,7 +96,7 @@ def _traces_figure(p) -> tuple[str, int, float]:
         legend = [f"n = {n}" for n in range(y.shape[1])]
         panels.append(raster_panel(te, envelope(t, y)[1], xlim, TRACE_PANEL_PX, label, legend=legend))
     title = f"whole record, {duration:.1f} s" + (f" (min/max of {k}-sample bins)" if k > 1 else "")
-    svg = svg_figure(panels, xlim, "t from the record start [s]", title, TRACE_PANEL_PX, "traces", "time traces")
+    svg = svg_figure(panels, xlim, "t from the record start [s]", title, TRACE_PANEL_PX)
     return svg, k, duration
 
 
@@ -194,10 +194,12 @@ def _record_rows(data) -> list[tuple[str, str]]:
 
 
 def _traces_section(p) -> dict:
-    """The whole-record time traces of a processed run (inline SVG) and what the figure shows."""
+    """The whole-record time traces of a processed run (an SVG data URI) and what the figure shows."""
+    from analysis.report.render import svg_data_uri
+
     svg, k, duration = _traces_figure(p)
     return {
-        "svg": svg,
+        "uri": svg_data_uri(svg),
         "duration_s": duration,
         "bin": k,
         "n": int(p.time.size),
@@ -207,7 +209,7 @@ def _traces_section(p) -> dict:
 
 
 def _psd_figure(s, run_id: str) -> str:
-    """The PSD of each harmonic of a run's spectrum as an inline SVG (as
+    """The PSD of each harmonic of a run's spectrum as an SVG document (as
     :func:`analysis.processing.figures.fig_psds`): positive frequencies solid, negative dashed, in dB, over
     |frequency| 0..:data:`PSD_FMAX`; each y axis spans the curves drawn there, with 5 % margins."""
     from analysis.report.plots import db_power
@@ -223,18 +225,20 @@ def _psd_figure(s, run_id: str) -> str:
             ylim = axis_limits(np.nanmin(psd[shown], initial=np.inf), np.nanmax(psd[shown], initial=-np.inf))
         curves = [Curve(f[pos], psd[pos], TAB10[0]), Curve(-f[neg], psd[neg], TAB10[0], dashed=True)]
         panels.append(Panel(ylim, f"PSD δφ̃{n} [dB]", curves=curves, legend=legend if n == 0 else [], legend_right=True))
-    return svg_figure(panels, (0.0, PSD_FMAX), "|frequency| [rotor frequencies]", "", PSD_PANEL_PX, "psd", "PSD")
+    return svg_figure(panels, (0.0, PSD_FMAX), "|frequency| [rotor frequencies]", "", PSD_PANEL_PX)
 
 
 def _psd_section(spectrum_path, run_id: str) -> dict | None:
-    """The PSD figure (inline SVG), SNR per harmonic and segment counts of a run's spectrum; None for an empty one."""
+    """The PSD figure (an SVG data URI), SNR per harmonic and segment counts of a run's spectrum; None for an empty
+    one."""
     from analysis.processing.stages import load_spectrum
+    from analysis.report.render import svg_data_uri
 
     s = load_spectrum(spectrum_path)
     if not s.frequency.size:
         return None
     return {
-        "svg": _psd_figure(s, run_id),
+        "uri": svg_data_uri(_psd_figure(s, run_id)),
         "snr": ", ".join(f"n = {n}: {x:.3g}" for n, x in enumerate(s.meta.get("snr", []))),
         "n_segments": s.n_segments,
         "n_dropped": s.n_dropped,

@@ -1,4 +1,4 @@
-"""Quick-look figures of the run reports as inline SVG, drawn without matplotlib (issue 11).
+"""Quick-look figures of the run reports as SVG, drawn without matplotlib (issue 11).
 
 A batch job writes one page per run (657 in the thesis campaign), so each page's figures must cost milliseconds,
 not the ~0.5 s of a matplotlib draw. A figure here is a column of panels sharing one x axis: the axes, grid,
@@ -408,8 +408,9 @@ def _legend(panel: Panel, box) -> str:
     return "".join(out)
 
 
-def _panel_svg(panel: Panel, box, xlim, xticks, show_xlabels: bool, name: str) -> str:
-    """One panel: grid, image, clipped curves, frame, ticks, tick labels, y label and legend."""
+def _panel_svg(panel: Panel, box, xlim, xticks, show_xlabels: bool, clip: str) -> str:
+    """One panel: grid, image, curves (clipped to the frame, clip path id ``clip``), frame, ticks, tick labels,
+    y label and legend."""
     bx, by, bw, bh = box
     yticks = nice_ticks(*panel.ylim, max(3, bh // 28))
     tx = bx + (xticks - xlim[0]) * (bw / (xlim[1] - xlim[0]))
@@ -420,8 +421,8 @@ def _panel_svg(panel: Panel, box, xlim, xticks, show_xlabels: bool, name: str) -
         uri = base64.b64encode(palette_png(panel.image, TAB10)).decode("ascii")
         out.append(f'<image x="{bx}" y="{by}" width="{bw}" height="{bh}" href="data:image/png;base64,{uri}"/>')
     if panel.curves:
-        out.append(f'<clipPath id="{name}"><rect x="{bx}" y="{by}" width="{bw}" height="{bh}"/></clipPath>')
-        out.append(f'<g clip-path="url(#{name})">')
+        out.append(f'<clipPath id="{clip}"><rect x="{bx}" y="{by}" width="{bw}" height="{bh}"/></clipPath>')
+        out.append(f'<g clip-path="url(#{clip})">')
         out += [_path(c, xlim, panel.ylim, box) for c in panel.curves]
         out.append("</g>")
     out.append(f'<rect x="{bx}" y="{by}" width="{bw}" height="{bh}" fill="none" stroke="#000" stroke-width=".8"/>')
@@ -436,10 +437,8 @@ def _panel_svg(panel: Panel, box, xlim, xticks, show_xlabels: bool, name: str) -
     return "".join(out)
 
 
-def svg_figure(
-    panels: list, xlim: tuple[float, float], xlabel: str, title: str, panel_height: int, name: str, alt: str
-) -> str:
-    """A column of panels sharing the x axis, as an inline ``<svg>`` element (white background, fixed margins).
+def svg_figure(panels: list, xlim: tuple[float, float], xlabel: str, title: str, panel_height: int) -> str:
+    """A column of panels sharing the x axis, as a standalone SVG document (white background, fixed margins).
 
     Parameters
     ----------
@@ -453,32 +452,24 @@ def svg_figure(
         Above the first panel ("" for none).
     panel_height : int
         Pixel rows of each panel's plotting area (the height of its ``image``).
-    name : str
-        Prefix of the element ids (clip paths), unique within the page.
-    alt : str
-        What the figure shows, for screen readers (``aria-label``).
 
     Returns
     -------
     str
-        ``<svg ...>...</svg>``, :data:`FIG_WIDTH` px wide, scaled down with the page (``max-width: 100%``).
+        ``<svg xmlns=...>...</svg>``, :data:`FIG_WIDTH` px wide (a page embeds it as an ``<img>``,
+        :func:`analysis.report.render.svg_data_uri`).
     """
     n = len(panels)
     height = TOP + n * panel_height + (n - 1) * GAP + BOTTOM
     xticks = nice_ticks(*xlim, max(3, PLOT_WIDTH // 80))
-    body = [
-        _panel_svg(
-            p, (LEFT, TOP + i * (panel_height + GAP), PLOT_WIDTH, panel_height), xlim, xticks, i == n - 1, f"{name}-{i}"
-        )
-        for i, p in enumerate(panels)
-    ]
+    body = [f'<rect width="{FIG_WIDTH}" height="{height}" fill="#fff"/>']
+    for i, p in enumerate(panels):
+        box = (LEFT, TOP + i * (panel_height + GAP), PLOT_WIDTH, panel_height)
+        body.append(_panel_svg(p, box, xlim, xticks, i == n - 1, f"clip{i}"))
     if title:
         body.append(_text(LEFT + PLOT_WIDTH / 2, TOP / 2, title, TITLE_FONT))
     body.append(_text(LEFT + PLOT_WIDTH / 2, height - 12, xlabel))
     return (
-        f'<svg class="plot" xmlns="http://www.w3.org/2000/svg" width="{FIG_WIDTH}" height="{height}" '
-        f'viewBox="0 0 {FIG_WIDTH} {height}" font-family="{_FONT_FAMILY}" role="img" aria-label="{html.escape(alt)}" '
-        f'style="display:block;max-width:100%;height:auto;background:#fff;border:1px solid #d8dde5;margin:.4rem 0">'
-        + "".join(body)
-        + "</svg>"
+        f'<svg xmlns="http://www.w3.org/2000/svg" width="{FIG_WIDTH}" height="{height}" '
+        f'viewBox="0 0 {FIG_WIDTH} {height}" font-family="{_FONT_FAMILY}">' + "".join(body) + "</svg>"
     )

@@ -1,7 +1,7 @@
 """HTML pages of the report from the Jinja2 templates in ``analysis/report/templates/``.
 
 Every page (campaign index, run reports, recovery page) extends ``base.html`` and carries the one stylesheet
-``style.css`` inline, and its figures as ``data:`` URIs (the run reports' quick looks as inline SVG,
+``style.css`` inline, and its figures as ``data:`` URIs (PNG, or SVG for the run reports' quick looks,
 :mod:`analysis.report.quicklook`): a page opens on its own (e-mailed, copied) with every
 figure; only links to *other* files (run reports, CSV/SVG files, logs) need the reports folder beside it.
 """
@@ -18,7 +18,16 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["environment", "render_page", "png_data_uri", "figure_data_uri", "read_table", "fmt", "relative_link"]
+__all__ = [
+    "environment",
+    "render_page",
+    "png_data_uri",
+    "svg_data_uri",
+    "figure_data_uri",
+    "read_table",
+    "fmt",
+    "relative_link",
+]
 
 TEMPLATES = Path(__file__).parent / "templates"
 
@@ -109,6 +118,23 @@ def png_data_uri(source: str | os.PathLike | bytes) -> str:
     """
     data = source if isinstance(source, (bytes, bytearray)) else Path(source).read_bytes()
     return "data:image/png;base64," + base64.b64encode(data).decode("ascii")
+
+
+def svg_data_uri(svg: str) -> str:
+    """An SVG document as a ``data:image/svg+xml;base64,...`` URI (an ``<img>`` of a page: drawn, scaled and
+    checked as the PNG figures are; the SVG's own ``data:`` images load inside it).
+
+    Parameters
+    ----------
+    svg : str
+        The document (``<svg xmlns="http://www.w3.org/2000/svg" ...>``).
+
+    Returns
+    -------
+    str
+        The data URI (base64 of the UTF-8 text, ASCII).
+    """
+    return "data:image/svg+xml;base64," + base64.b64encode(svg.encode()).decode("ascii")
 
 
 def figure_data_uri(fig, dpi: int = 96) -> str:

@@ -1,5 +1,5 @@
 """The run report's figures (issue 11): the min/max envelope at the figure's pixel resolution keeps every excursion
-of a record (checked against numpy's extremes of each bin); the inline-SVG time traces and PSD show each panel,
+of a record (checked against numpy's extremes of each bin); the SVG time traces and PSD show each panel,
 put the data at the pixels the axes say (decoded with PIL, read back from the SVG path), and a page of a forced
 run and of a run with a spectrum carries every section."""
 
@@ -98,7 +98,7 @@ def test_psd_figure_puts_the_curves_where_its_axes_say():
     psd = 1e-3 * (1 + rng.random((4, f.size))) / (1 + 30 * (np.abs(f) - 1) ** 2)
     svg = rr._psd_figure(SimpleNamespace(frequency=f, psd=psd), "run_b")
     assert [f"PSD δφ̃{n} [dB]" in svg for n in range(4)] == [True] * 4 and ">|frequency| [rotor frequencies]<" in svg
-    assert ">run_b +f</text>" in svg and ">run_b -f</text>" in svg and svg.count('clip-path="url(#psd-') == 4
+    assert ">run_b +f</text>" in svg and ">run_b -f</text>" in svg and svg.count('clip-path="url(#clip') == 4
     paths = re.findall(r'<path d="(M[^"]+)" fill="none" stroke="#1f77b4" stroke-width="1.2"( stroke-dasharray)?', svg)
     assert len(paths) == 8 and [bool(d) for _, d in paths] == [False, True] * 4
     xy = np.array([[float(v) for v in pt.split(",")] for pt in paths[2][0][1:].split()])
@@ -137,17 +137,24 @@ def forced_pages(tmp_path_factory):
     return forced.read_text(), spectral.read_text()
 
 
+def _figures(html: str) -> list[str]:
+    """The SVG documents of a page's ``<img class="plot">`` figures."""
+    uris = re.findall(r'<img class="plot" src="data:image/svg\+xml;base64,([^"]+)" alt="[^"]+">', html)
+    return [base64.b64decode(u).decode() for u in uris]
+
+
 def test_pages_carry_every_section_and_panel(forced_pages):
     forced, spectral = forced_pages
     for page in forced_pages:
         for section in ("metadata", "flags", "calibration", "traces", "transfer"):
             assert f'<section id="{section}">' in page, section
         traces = page.split('<section id="traces">')[1].split("</section>")[0]
-        assert traces.count("<svg ") == 1 and len(_images(traces)) == 3 and "aria-label=" in traces
+        (svg,) = _figures(traces)
+        assert svg.startswith('<svg xmlns="http://www.w3.org/2000/svg"') and len(_images(svg)) == 3
         assert "Whole record: <b>10 s</b> (5000 samples at 500 Hz" in traces
-        assert len(page.encode()) < 250 * 1024
+        assert len(page.encode()) < 250 * 1024 and "data:image/png" not in page  # the PNGs are inside the SVGs
     assert '<section id="psd">' not in forced
     psd = spectral.split('<section id="psd">')[1].split("</section>")[0]
-    assert psd.count("<svg ") == 1 and psd.count("stroke-dasharray") == 5  # 4 panels' -f and the legend's
+    (svg,) = _figures(psd)
+    assert svg.count("stroke-dasharray") == 5 and svg.count(">PSD δφ̃") == 4  # 4 panels' -f and the legend's
     assert "segments averaged 12, dropped (non-finite) 0" in psd
-    assert "data:image/png" not in forced.split("<svg ")[0]  # the figures are the inline SVGs only
