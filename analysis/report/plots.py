@@ -13,10 +13,14 @@ positive with the rotor.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
-from matplotlib.figure import Figure
 
 from analysis.report.io import save_figure
+
+if TYPE_CHECKING:  # matplotlib is imported when a figure is made: db_power / db_magnitude need numpy only
+    from matplotlib.figure import Figure
 
 __all__ = [
     "figure",
@@ -48,6 +52,8 @@ def figure(figsize: tuple[float, float]) -> Figure:
     -------
     matplotlib.figure.Figure
     """
+    from matplotlib.figure import Figure
+
     return Figure(figsize=figsize)
 
 
@@ -73,7 +79,7 @@ def new_figure(nrows: int = 1, ncols: int = 1, *, figsize: tuple[float, float], 
     """
     if int(nrows) < 1 or int(ncols) < 1:
         raise ValueError(f"a figure needs at least one row and one column of axes; got {nrows} x {ncols}")
-    fig = Figure(figsize=figsize)
+    fig = figure(figsize)
     return fig, fig.subplots(int(nrows), int(ncols), **subplots_kw)
 
 
