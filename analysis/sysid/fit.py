@@ -26,8 +26,8 @@ The fit proceeds as the thesis describes (App. D.1-D.3):
 3. The residues for the current poles follow from linear least squares in the partial-fraction basis.
 4. **Nonlinear least-squares refinement** of the true criterion (Eq. D.1/D.5, or the log criterion of
    Eq. D.6) over poles, residues and feedthrough, started from the best SK iterate
-   (:func:`levenberg_marquardt`, analytic Jacobian; its QR exploits the per-channel block structure of the
-   residues), because SK does not converge to the least-squares optimum (Whitfield 1987).
+   (:func:`levenberg_marquardt`, analytic Jacobian; its factorisation and damped steps exploit the per-channel
+   block structure of the residues), because SK does not converge to the least-squares optimum (Whitfield 1987).
 5. Optional stability enforcement (poles reflected into the left half plane, residues refitted); every
    change is reported.
 

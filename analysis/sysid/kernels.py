@@ -8,7 +8,9 @@ the factorisation itself at these sizes.
 * :func:`lstsq` - Householder QR least squares, falling back to the rank-revealing ``gelsy``;
 * :func:`householder`, :func:`r_factor` - QR without forming ``Q``;
 * :func:`svd` - thin SVD by ``gesdd``;
-* :func:`qr_blocks` - QR of a Jacobian with per-channel block structure (used by the refinement).
+* :func:`qr_blocks` - QR of a Jacobian with per-channel block structure (used by the refinement);
+* :func:`damped_blocks`, :func:`damped_solve` - the damped (Levenberg-Marquardt) least-squares step on that
+  block structure: one small QR per channel block and one for the pole columns instead of a dense QR.
 """
 
 from __future__ import annotations
@@ -18,7 +20,7 @@ import functools
 import numpy as np
 import scipy.linalg
 
-__all__ = ["lstsq", "householder", "r_factor", "svd", "qr_blocks", "unpermute"]
+__all__ = ["lstsq", "householder", "r_factor", "svd", "qr_blocks", "unpermute", "damped_blocks", "damped_solve"]
 
 
 def lstsq(A, B):
@@ -277,3 +279,83 @@ def qr_blocks(Js, r, blocks):
     u[o:] = qtr[:ns, 0]
     perm = np.concatenate([c for _, c in parts] + [shared])
     return Rf, u, perm
+
+
+def damped_blocks(R, qtr, sizes):
+    """What :func:`damped_solve` needs of the block-arrow triangular factor of :func:`qr_blocks` (once per factor).
+
+    Each channel block ``R_c`` is decomposed ``R_c = U_c S_c V_c^T`` (SVD), and its coupling to the shared
+    columns and its right-hand side rotated by ``U_c^T``, so that every damping value then costs only a small
+    least-squares problem in the shared columns.
+
+    Parameters
+    ----------
+    R : ndarray, shape (nt, nt)
+        Upper-triangular factor of :func:`qr_blocks` with ``blocks``: channel blocks of ``k`` columns each on the
+        diagonal, their coupling to the last ``ns = nt - len(sizes) k`` (shared, pole) columns, and the
+        triangular factor of the shared columns; zero elsewhere.
+    qtr : ndarray, shape (nt,)
+        The first ``nt`` entries of ``Q^T r``.
+    sizes : sequence of int
+        Columns of each channel block (all equal).
+
+    Returns
+    -------
+    tuple or None
+        ``(S, Vt, C, u, Rs, us)``: singular values (m, k) and right singular vectors (rows, (m, k, k)) of the
+        channel blocks, the rotated couplings ``U_c^T C_c`` (m, k, ns) and right-hand sides ``U_c^T u_c`` (m, k),
+        the shared factor (ns, ns) and its right-hand side (ns,); None if the block sizes differ or an SVD fails.
+    """
+    m = len(sizes)
+    if m == 0 or any(k != sizes[0] for k in sizes):
+        return None
+    k = int(sizes[0])
+    nt = R.shape[1]
+    o = m * k
+    ix = np.arange(m)[:, None] * k + np.arange(k)[None, :]  # (m, k): rows (= columns) of each block
+    try:
+        U, S, Vt = np.linalg.svd(R[ix[:, :, None], ix[:, None, :]])
+    except np.linalg.LinAlgError:  # pragma: no cover - the caller falls back to the dense solve
+        return None
+    Ut = np.swapaxes(U, 1, 2)
+    return S, Vt, Ut @ R[ix, o:], np.einsum("mij,mj->mi", Ut, qtr[ix]), R[o:nt, o:], qtr[o:]
+
+
+def damped_solve(parts, lam):
+    """Levenberg-Marquardt step ``x = argmin |R x + qtr|^2 + lam |x|^2`` on the block structure of :func:`qr_blocks`.
+
+    The same least-squares problem as the dense ``[R; sqrt(lam) I] x = [-qtr; 0]``. A channel block's own
+    unknowns ``y_c = V_c^T x_c`` minimise ``|S_c y_c + w_c|^2 + lam |y_c|^2`` with ``w_c = U_c^T (C_c x_s + u_c)``,
+    so ``y_c = -S_c w_c / (S_c^2 + lam)`` and the block leaves ``|f_c w_c|^2``, ``f_c = sqrt(lam / (S_c^2 + lam))``,
+    to the problem in the shared unknowns ``x_s``: one least-squares solve of ``[f_c U_c^T C_c; R_s;
+    sqrt(lam) I] x_s = -[f_c U_c^T u_c; u_s; 0]``, then the blocks back-substituted. Equal to the dense solution to
+    round-off, at a small fraction of the work for many channels.
+
+    Parameters
+    ----------
+    parts : tuple
+        ``(S, Vt, C, u, Rs, us)`` of :func:`damped_blocks`.
+    lam : float
+        Damping ``lam > 0`` (the Marquardt parameter of the scaled problem).
+
+    Returns
+    -------
+    ndarray, shape (nt,)
+        The step, in the column order of the triangular factor (channel blocks, then the shared columns).
+    """
+    S, Vt, C, u, Rs, us = parts
+    m, k = S.shape
+    ns = Rs.shape[0]
+    d = S * S + lam
+    f = np.sqrt(lam / d)
+    A = np.zeros((m * k + 2 * ns, ns), order="F")
+    A[: m * k] = (f[:, :, None] * C).reshape(m * k, ns)
+    A[m * k : m * k + ns] = Rs
+    A[m * k + ns + np.arange(ns), np.arange(ns)] = np.sqrt(lam)
+    b = np.zeros(m * k + 2 * ns)
+    b[: m * k] = -(f * u).ravel()
+    b[m * k : m * k + ns] = -us
+    xs = lstsq(A, b)
+    y = -S * (C @ xs + u) / d  # (m, k)
+    xb = np.einsum("mji,mj->mi", Vt, y)  # x_c = V_c y_c
+    return np.concatenate([xb.ravel(), xs])

@@ -15,7 +15,7 @@ import logging
 
 import numpy as np
 
-from analysis.sysid.kernels import lstsq, qr_blocks, unpermute
+from analysis.sysid.kernels import damped_blocks, damped_solve, lstsq, qr_blocks, unpermute
 
 __all__ = ["PoleResidueParameters", "pair_conjugates", "symmetrize", "residual_and_jacobian", "levenberg_marquardt"]
 
@@ -28,6 +28,12 @@ _LAM0 = 1e-12
 #: feedthrough), the scaled steps then grow geometrically and the parameters overflow; beyond this bound the
 #: pole's term is constant to 1e-8 over the band, so nothing is lost by stopping it there.
 POLE_BOUND = 1e8
+
+
+#: fewest parameters for which the damping trials of :func:`levenberg_marquardt` use the channel-block solve
+#: (:func:`analysis.sysid.kernels.damped_solve`, one SVD per factorisation) rather than a dense QR of the damped
+#: system per trial: below about this size the dense QR is the cheaper (measured, 1 thread, 2 trials per step)
+BLOCK_SOLVE_MIN = 96
 
 
 class PoleResidueParameters:
@@ -430,7 +436,9 @@ def levenberg_marquardt(
         Stop once the cost is at or below this value (round-off level of the data).
     blocks : tuple, optional
         ``(shared_columns, [(rows_c, columns_c), ...])``: block structure of ``J`` (columns ``columns_c``
-        nonzero only in rows ``rows_c``), exploited in the QR factorisation (same steps, less work).
+        nonzero only in rows ``rows_c``), exploited in the QR factorisation (same steps, less work) and, from
+        :data:`BLOCK_SOLVE_MIN` parameters on, in the damped solve of every trial
+        (:func:`analysis.sysid.kernels.damped_solve`: the same step to round-off, a small fraction of the work).
     admissible : callable, optional
         ``admissible(theta) -> bool``; a trial step outside is rejected like one that raises the cost (the
         damping grows), e.g. :meth:`PoleResidueParameters.bounded`: no pole runs off to infinity.
@@ -455,14 +463,12 @@ def levenberg_marquardt(
         np.divide(J, Dn, out=Js)
         # one QR of the scaled Jacobian per iteration; each damping value then costs a small solve
         Rj, qtr, perm = qr_blocks(Js, r, blocks)
+        parts = None
+        if blocks is not None and nt >= BLOCK_SOLVE_MIN:
+            parts = damped_blocks(Rj, qtr, [c.size for _, c in blocks[1]])
         accepted = False
         while lam < 1e12:
-            A = np.zeros((2 * nt, nt), order="F")
-            A[:nt] = Rj
-            A[nt + diag, diag] = np.sqrt(lam)
-            b = np.zeros(2 * nt)
-            np.negative(qtr, out=b[:nt])
-            step = lstsq(A, b)
+            step = _damped_step(Rj, qtr, lam, parts, diag)
             pred = float(qtr @ qtr - np.sum((qtr + Rj @ step) ** 2))  # decrease predicted by the linear model
             if improved_once and pred <= rtol * cost:
                 # no relative decrease above rtol is possible to first order: the cost is at its floor
@@ -492,3 +498,21 @@ def levenberg_marquardt(
             return theta, cost, True, msg
         J = fun_jac(theta)[1]
     return theta, cost, False, msg
+
+
+def _damped_step(Rj, qtr, lam, parts, diag):
+    """The step ``argmin |Rj x + qtr|^2 + lam |x|^2`` of one damping trial (permuted columns).
+
+    With the channel-block structure of :func:`analysis.sysid.kernels.qr_blocks` (``parts`` of
+    :func:`analysis.sysid.kernels.damped_blocks`) the small per-block solve :func:`~analysis.sysid.kernels.damped_solve`;
+    else the dense least-squares problem ``[Rj; sqrt(lam) I] x = [-qtr; 0]``.
+    """
+    if parts is not None:
+        return damped_solve(parts, lam)
+    nt = diag.size
+    A = np.zeros((2 * nt, nt), order="F")
+    A[:nt] = Rj
+    A[nt + diag, diag] = np.sqrt(lam)
+    b = np.zeros(2 * nt)
+    np.negative(qtr, out=b[:nt])
+    return lstsq(A, b)
