@@ -22,6 +22,7 @@ The interim file ``data/interim/<campaign>/<run>.h5`` holds everything in physic
 
 from __future__ import annotations
 
+import copy
 import json
 import logging
 import re
@@ -41,6 +42,7 @@ __all__ = [
     "ClockAlignment",
     "write_interim",
     "read_interim",
+    "read_once",
     "detect_bad_samples",
     "resample_to",
     "rotor_frequency",
@@ -724,12 +726,10 @@ def write_interim(data: RunData, path: str | Path) -> Path:
                     ("agv_reference", r.reference_deg, "deg"),
                 ):
                     if arr is not None:
+                        # the held commands interpolated onto the DAQ samples: deflate gains 25 % at ~14 ms a run
+                        packed = {} if key == "agv_commanded" else _PACKED
                         d = g.create_dataset(
-                            key,
-                            data=np.asarray(arr, np.float64 if key == "time" else np.float32),
-                            compression="gzip",
-                            compression_opts=1,
-                            shuffle=True,
+                            key, data=np.asarray(arr, np.float64 if key == "time" else np.float32), **packed
                         )
                         d.attrs["unit"] = unit
             for i, s in enumerate(data.scans):
@@ -744,8 +744,48 @@ def write_interim(data: RunData, path: str | Path) -> Path:
     return path
 
 
+#: HDF5 storage of the interim file's records
+_PACKED = {"compression": "gzip", "compression_opts": 1, "shuffle": True}
+
+#: what :func:`read_once` read, by reader and file version (at most four)
+_READ: dict = {}
+
+
+def read_once(path: str | Path, read):
+    """``read(path)``, from memory when this process read the same version of the file before: a deep copy.
+
+    A batch job reads each run's interim (and processed) file twice — the next stage, then the run report — so
+    the second read is served here. The version is the file's inode, modification time (ns) and size: the
+    atomic writers (:func:`analysis.report.io.atomic_path`) replace a file by a new one.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file.
+    read : callable
+        The reader, ``read(path) -> object`` (e.g. :func:`read_interim`'s own reading).
+
+    Returns
+    -------
+    object
+        What ``read`` returns for the file (a copy the caller may change).
+    """
+    path = Path(path)
+    try:
+        st = path.stat()
+    except OSError:
+        return read(path)  # the reader's own error
+    key = (getattr(read, "__qualname__", repr(read)), str(path.resolve()), st.st_ino, st.st_mtime_ns, st.st_size)
+    if key not in _READ:
+        value = read(path)
+        while len(_READ) >= 4:
+            del _READ[next(iter(_READ))]
+        _READ[key] = value
+    return copy.deepcopy(_READ[key])
+
+
 def read_interim(path: str | Path) -> RunData:
-    """Read an interim file written by :func:`write_interim`.
+    """Read an interim file written by :func:`write_interim` (once per file version: :func:`read_once`).
 
     Parameters
     ----------
@@ -761,10 +801,13 @@ def read_interim(path: str | Path) -> RunData:
     ProcessingError
         Not an interim run file (format attribute).
     """
+    return read_once(path, _read_interim)
+
+
+def _read_interim(path: Path) -> RunData:
     import h5py
     import pandas as pd
 
-    path = Path(path)
     with h5py.File(path, "r") as f:
         if f.attrs.get("format") != INTERIM_FORMAT:
             raise ProcessingError(

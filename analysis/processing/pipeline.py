@@ -379,13 +379,16 @@ def write_processed(p: ProcessedRun, path) -> Path:
                 v = getattr(p, k)
                 if v is not None:
                     arr = np.asarray(v)
-                    kw = dict(compression="gzip", compression_opts=1) if arr.ndim and arr.size > 1000 else {}
+                    # complex records stored plainly: deflate gains 13-15 % on them at ~14 ms each (a forced run)
+                    packed = arr.ndim and arr.size > 1000 and arr.dtype.kind != "c"
+                    kw = dict(compression="gzip", compression_opts=1) if packed else {}
                     f.create_dataset(k, data=arr, **kw).attrs["unit"] = unit
     return path
 
 
 def read_processed(path) -> ProcessedRun:
-    """Read a processed run written by :func:`write_processed`.
+    """Read a processed run written by :func:`write_processed` (once per file version:
+    :func:`analysis.processing.ingest.read_once`).
 
     Parameters
     ----------
@@ -401,6 +404,12 @@ def read_processed(path) -> ProcessedRun:
     ProcessingError
         Not a processed-run file (format attribute).
     """
+    from analysis.processing.ingest import read_once
+
+    return read_once(path, _read_processed)
+
+
+def _read_processed(path) -> ProcessedRun:
     import h5py
 
     with h5py.File(path, "r") as f:
