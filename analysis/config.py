@@ -12,6 +12,7 @@
 
 from __future__ import annotations
 
+import copy
 import difflib
 import errno
 from pathlib import Path
@@ -98,7 +99,7 @@ def load_yaml(path, *, what: str = "YAML file", mapping: bool = True) -> Any:
             f"(byte {exc.start}: {exc.reason})"
         ) from None
     try:
-        data = yaml.load(text, Loader=_UniqueKeyLoader)  # noqa: S506 (a SafeLoader subclass)
+        data = _parsed(text)
     except _DuplicateKey as exc:
         raise ValueError(
             f"{name}: line {exc.mark.line + 1}: duplicate key {exc.key!r} "
@@ -113,6 +114,22 @@ def load_yaml(path, *, what: str = "YAML file", mapping: bool = True) -> Any:
         found = "an empty file" if data is None else f"a {type(data).__name__} ({str(data)[:40]!r})"
         raise ValueError(f"{name}: expected a {what} (YAML mapping of key: value lines), found {found}")
     return data
+
+
+#: parsed YAML documents by their text (at most :data:`_PARSED_MAX`, the oldest dropped first): a batch job reads
+#: the same rig and compressor descriptions for every run; each caller gets its own deep copy
+_PARSED: dict[str, Any] = {}
+_PARSED_MAX = 64
+
+
+def _parsed(text: str) -> Any:
+    """The YAML document ``text`` parsed (raises as ``yaml.load``), from :data:`_PARSED` when read before: a copy."""
+    if text not in _PARSED:
+        data = yaml.load(text, Loader=_UniqueKeyLoader)  # noqa: S506 (a SafeLoader subclass)
+        if len(_PARSED) >= _PARSED_MAX:
+            del _PARSED[next(iter(_PARSED))]
+        _PARSED[text] = data
+    return copy.deepcopy(_PARSED[text])
 
 
 def _load_schema(section: str) -> dict:
