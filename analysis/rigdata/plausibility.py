@@ -471,7 +471,8 @@ def check_wire_signals(
             cw = c[ok[:, w], w]
             std_counts[w] = float(np.std(cw.astype(float)))
             mean_v[w] = float(np.mean(v[ok[:, w], w]))
-            distinct[w] = int(np.unique(cw).size)
+            # integer counts within the ADC range: one histogram pass instead of a sort
+            distinct[w] = np.count_nonzero(np.bincount(cw - cw.min())) if c.dtype.kind in "iu" else np.unique(cw).size
     live = [w for w in range(n_w) if w not in skip]
     out, dead = [], []
     for w in live:
