@@ -19,7 +19,6 @@ from typing import Callable
 
 import numpy as np
 import pandas as pd
-from scipy.ndimage import uniform_filter1d
 
 from analysis.processing import ProcessingError
 from analysis.processing import harmonics as hm
@@ -70,6 +69,8 @@ def prestall_analysis(p, k: int, cfg: dict):
         ``{n: phase speed [omega_r]}`` for the harmonics 1..3 whose window could be fitted (a harmonic whose
         window holds too few samples is logged and left out).
     """
+    from scipy.ndimage import uniform_filter1d  # here, not at import: ~0.7 s that most processing jobs never need
+
     tau = p.tau - p.tau[k]
     half = max(1, k // 2)
     dphi = p.phi - np.nanmedian(p.phi[:half], axis=0)
