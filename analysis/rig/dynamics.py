@@ -5,7 +5,8 @@
   :func:`scipy.signal.lfilter`, so a whole run is a handful of vectorised filter calls (no Euler steps,
   no Python loop over samples).
 * :func:`lifted` — exact sampled-data map of a continuous linear system over one hold interval
-  (augmented matrix exponential), for the step-by-step closed-loop and nonlinear recursions.
+  (augmented matrix exponential), for the step-by-step closed-loop and nonlinear recursions;
+  :func:`gemv_blocks` — its per-step products by the blocks that are not zero (the same numbers).
 * :class:`StalledCharacteristic` — the quasi-steady total-to-static characteristic extended below the
   measured range by a stalled branch (a valley and a reverse-flow rise), used by the nonlinear
   stall-inception model in :mod:`analysis.rig.simulator`.
@@ -27,9 +28,36 @@ import scipy.signal
 
 from analysis import fourier
 
-__all__ = ["ModalPlant", "lifted", "StalledCharacteristic", "PsiResidual", "residual_correction"]
+__all__ = ["ModalPlant", "lifted", "gemv_blocks", "StalledCharacteristic", "PsiResidual", "residual_correction"]
 
 _min = np._core.umath.minimum.reduce  # ``ndarray.min`` without its Python wrappers (per step of the stall loops)
+_add, _sub, _mul, _square, _copyto, _matmul = np.add, np.subtract, np.multiply, np.square, np.copyto, np.matmul
+_less, _greater_equal, _and = np.less, np.greater_equal, np.logical_and
+
+
+def _horner_into(coeffs, x, out):
+    """:func:`horner` of coefficient arrays (each like ``x``) written into ``out`` (the same operations).
+
+    Parameters
+    ----------
+    coeffs : list of ndarray
+        At least two, highest power first, each shaped like ``x``.
+    x : ndarray
+        Where to evaluate.
+    out : ndarray
+        The result's array (not ``x``).
+
+    Returns
+    -------
+    ndarray
+        ``out``.
+    """
+    _mul(coeffs[0], x, out)
+    _add(out, coeffs[1], out)
+    for c in coeffs[2:]:
+        _mul(out, x, out)
+        _add(out, c, out)
+    return out
 
 
 class ModalPlant:
@@ -189,6 +217,51 @@ def lifted(A, B, T: float):
     M[:n, n:] = B
     E = scipy.linalg.expm(M * T)
     return E[:n, :n], E[:n, n:]
+
+
+def gemv_blocks(M, bounds=None, *, zero_blocks=True):
+    """The blocks of ``M`` whose products give ``M @ x`` bit for bit with fewer operations.
+
+    OpenBLAS's ``dgemv`` (numpy's ``matrix @ vector``) sums each row of the product along 4-wide lanes, columns
+    ``c`` into lane ``c % 4``: the columns of exact zeros before the first and after the last nonzero group of 4
+    add nothing to any lane (an exact zero, never ``-0.0``), so the product of the 4-aligned columns that hold a row
+    block's nonzeros is the same number; and the rows are taken 4 at a time, so ``M``'s rows split into blocks
+    when every block (and ``M``) has a multiple of 4 rows. ``tests/rig/test_S2_loop_blocks.py`` checks both on
+    random matrices against the whole product.
+
+    Parameters
+    ----------
+    M : ndarray, shape (r, c)
+        The matrix.
+    bounds : list of (int, int), optional
+        Row blocks ``(r0, r1)`` covering ``0..r`` (default one block: only the columns are cut).
+    zero_blocks : bool
+        Keep the blocks of zeros (a product of 4 zero columns: the rows' exact zeros, for products that write the
+        rows); else leave them out (for products that are added).
+
+    Returns
+    -------
+    list of tuple
+        ``(r0, r1, c0, c1, B)`` with ``B = M[r0:r1, c0:c1]`` (C-contiguous): ``(M @ x)[r0:r1]`` is
+        ``B @ x[c0:c1]`` bit for bit; adjacent row blocks with the same columns merged.
+    """
+    r, c = M.shape
+    if bounds is None or r % 4 or any((r1 - r0) % 4 for r0, r1 in bounds):
+        bounds = [(0, r)]
+    spans = []
+    for r0, r1 in bounds:
+        nz = np.flatnonzero(np.any(M[r0:r1] != 0.0, axis=0))
+        if nz.size:
+            c0, c1 = int(nz[0]) // 4 * 4, min(c, -(-(int(nz[-1]) + 1) // 4) * 4)
+        elif zero_blocks:
+            c0, c1 = 0, min(c, 4)
+        else:
+            continue
+        if spans and spans[-1][1] == r0 and spans[-1][2:] == (c0, c1):
+            spans[-1] = (spans[-1][0], r1, c0, c1)
+        else:
+            spans.append((r0, r1, c0, c1))
+    return [(r0, r1, c0, c1, np.ascontiguousarray(M[r0:r1, c0:c1])) for r0, r1, c0, c1 in spans]
 
 
 @dataclass
@@ -363,6 +436,67 @@ class PsiResidual:
     def __call__(self, coeffs, base) -> np.ndarray:
         """Residual coefficients (2N+1,) for face-flow coefficients ``coeffs`` (2N+1,) about ``base`` (:meth:`about`)."""
         return self.P @ self.on_grid(self.S @ coeffs, base)
+
+    def stepper(self, base):
+        """``self(coeffs, base)`` as a function of ``coeffs`` alone, for the per-step calls of the stall loops.
+
+        The same floating-point operations on the same values (bit for bit ``self(coeffs, base)``), with the
+        work arrays allocated once: where the characteristic is a :class:`StalledCharacteristic` and the
+        Taylor shortcut is off, its Horner polynomial, its stalled branches (the Hermite join and the
+        reverse-flow rise, where the flow is below ``phi_branch``) and the residual's differences are written
+        into them, as :meth:`StalledCharacteristic.__call__` and :meth:`on_grid` compute them.
+
+        Parameters
+        ----------
+        base : tuple
+            :meth:`about` of the steady flow.
+
+        Returns
+        -------
+        callable
+            ``f(coeffs) -> ndarray, shape (2N+1,)``: face-flow coefficients (2N+1,) to residual coefficients (a new
+            array per call).
+        """
+        char = self.characteristic
+        if self._branch is not None or not isinstance(char, StalledCharacteristic) or char._p.size < 2:
+            return lambda coeffs: self(coeffs, base)
+        phis, psis, dpsis = base[:3]
+        S, P, branch, valley = self.S, self.P, char.phi_branch, char.phi_valley
+        # the coefficients on the grid (``c * x`` as ``c x``, the same numbers); work arrays: the flow and its
+        # perturbation as one (2, n_grid) array, whose products by (c_0, psi') are one call
+        poly, herm = [np.full_like(phis, c) for c in char._p], [np.full_like(phis, c) for c in char._herm]
+        psi_v, curv, phi_v = (np.full_like(phis, c) for c in (char.psi_valley, char.reverse_curvature, valley))
+        first = np.stack([poly[0], dpsis])
+        flow, prod, tmp = np.empty((2,) + phis.shape), np.empty((2,) + phis.shape), np.empty_like(phis)
+        (phi, d), (out, dpsi_d) = flow, prod
+        below, above = np.empty(phis.shape, bool), np.empty(phis.shape, bool)
+
+        def residual(coeffs):
+            _matmul(S, coeffs, d)
+            _add(phis, d, phi)
+            _mul(first, flow, prod)  # c_0 phi (Horner's first product), psi' d
+            _add(out, poly[1], out)
+            for c in poly[2:]:
+                _mul(out, phi, out)
+                _add(out, c, out)
+            lowest = _min(phi)
+            if lowest < branch:  # StalledCharacteristic.__call__: the Hermite join, the reverse-flow rise
+                _less(phi, branch, below)
+                _greater_equal(phi, valley, above)
+                _and(below, above, below)
+                _copyto(out, _horner_into(herm, phi, tmp), where=below)
+                if lowest < valley:
+                    _sub(phi, phi_v, tmp)
+                    _square(tmp, tmp)
+                    _mul(curv, tmp, tmp)
+                    _add(psi_v, tmp, tmp)
+                    _less(phi, valley, below)
+                    _copyto(out, tmp, where=below)
+            _sub(out, psis, out)
+            _sub(out, dpsi_d, out)
+            return P @ out
+
+        return residual
 
 
 def residual_correction(A, G, face, residual: PsiResidual, base, h: float, *, blowup: float = 0.5) -> np.ndarray:

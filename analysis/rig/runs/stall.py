@@ -13,11 +13,13 @@ perturbation falls below ``-stall_model.detect_drop``; the run goes on for ``pos
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from analysis import fourier
 from analysis.model import linearize
-from analysis.rig.dynamics import lifted
+from analysis.rig.dynamics import gemv_blocks, lifted
 from analysis.rig.instruments import Servo
 from analysis.rig.runs.loop import controller, controller_view, loop_system, sampled_loop_eigenvalues
 from analysis.rig.runs.records import hotwire_record, throttle_position
@@ -26,6 +28,7 @@ from analysis.rigdata.description import vane_coefficient_matrix
 
 #: ``np.clip`` and ``np.isfinite`` as ufuncs, without their Python wrappers (per step of the loops; the same numbers).
 _clip, _finite = np._core.umath.clip, np._core.umath.isfinite
+_add, _matmul, _copyto, _sum, _isfinite = np.add, np.matmul, np.copyto, np.add.reduce, math.isfinite
 
 __all__ = [
     "simulate",
@@ -261,21 +264,44 @@ def ramp_open_loop(sim, row, rng, solver, grid, residual, ramp_spec, n_max, m):
 
     W = process_noise(sim, rng, n_max, m)
     steps = Ramp(sim, grid, ramp_spec, n_max, m)
-    j_of, Y = steps.j_of.tolist(), steps.Y
-    x = np.zeros(model(j_of[0])[0].shape[0])
+    x = np.zeros(model(steps.j_of[0])[0].shape[0])
+    xn, u, face = np.empty_like(x), np.empty(W.shape[1]), x[:m]
+    um = u[:m]
+    plans = {}  # per grid flow: the products by blocks (gemv_blocks: the same numbers), the residual's stepper
+
+    def plan(j):
+        if j not in plans:
+            Phi, Gam, C, base = models[j] if j in models else model(j)
+            ((_, _, c0, c1, Cb),) = gemv_blocks(C)
+            ((_, _, p0, p1, Pb),) = gemv_blocks(Phi)
+            plans[j] = (Cb, x[c0:c1], Pb, x[p0:p1], gemv_blocks(Gam, zero_blocks=False), residual.stepper(base))
+        return plans[j]
+
+    Wm, Wt = W[:, :m], W[:, m].tolist()  # dp_t1 coefficients; dp_s6
+    j_of, Y, j_cur, neg_drop, k_last = steps.j_of.tolist(), steps.Y, None, -steps.detect_drop, n_max - 1
     for k in range(n_max):
         j = j_of[k]
-        Phi, Gam, C, base = models[j] if j in models else model(j)
-        Y[k] = C @ x
-        u = W[k].copy()
-        u[:m] += residual(x[:m], base)
-        x = Phi @ x + Gam @ u
-        if not _finite(x).all():
+        if j != j_cur:
+            j_cur = j
+            Cb, xc, Pb, xp, gains, res = plan(j)
+            scratch = [(B, u[c0:c1], np.empty(r1 - r0), x[r0:r1]) for r0, r1, c0, c1, B in gains]
+        _matmul(Cb, xc, Y[k])
+        _add(Wm[k], res(face), um)
+        u[m] = Wt[k]
+        _matmul(Pb, xp, xn)
+        _copyto(x, xn)
+        for B, ub, tmp, out in scratch:  # + Gam u
+            _matmul(B, ub, tmp)
+            _add(out, tmp, out)
+        if not _isfinite(_sum(x)) and not _finite(x).all():  # a finite sum: every element finite
             raise FloatingPointError(
                 f"run {row['run_id']}: nonlinear stall model diverged at t = {steps.time(k):.3f} s"
             )
-        if steps.done(k, x[0]):
-            break
+        f = x[0]
+        if f < neg_drop or k == k_last:  # else Ramp.done is False and changes nothing
+            if steps.done(k, f):
+                break
+            k_last = steps.n_end - 1
     return steps, ops, {}
 
 
@@ -339,59 +365,26 @@ def ramp_closed_loop(sim, row, rng, solver, grid, W, residual, ramp_spec):
             ops[j] = lin.steady
             L = loop_system(sim, lin, servo, Mv, S)
             Phi, Gam = lifted(L["A"], L["B"], sim.h)
+            Cof, base = np.vstack([L["Cout"], L["Cface"]]), residual.about(lin.steady.flow_at)
             models[j] = (
                 Phi,
                 Gam[:, :nv],
                 Gam[:, nv:],
-                np.vstack([L["Cout"], L["Cface"]]),
+                Cof,
                 L["Cy"],
-                residual.about(lin.steady.flow_at),
+                base,
+                (residual.stepper(base), 2 * nv),
             )
         return models[j]
 
     nv = sim.rig["agvs"]["count"]
-    Kd, Ckd, Ak, Bk = np.rad2deg(ctrl.Dk), np.rad2deg(ctrl.Ck), ctrl.Ak, ctrl.Bk
-    dynamic = ctrl.n_states > 0
-    lim = servo.limit_deg
-    x = np.zeros(model(0)[0].shape[0])
-    xk = np.zeros(ctrl.n_states)
-    c = np.zeros(nv)
-    nxt = c
-    commands = np.zeros((n_ctrl, nv))
     steps = Ramp(sim, grid, ramp_spec, n_max, m)
-    j_of, Y, decim, j_held = steps.j_of.tolist(), steps.Y, sim.decim, None
-    for k in range(n_max):
-        j = j_of[k]
-        Phi, Gc, Gw, Cof, Cy, base = models[j] if j in models else model(j)
-        if k % decim == 0:
-            kc = k // decim
-            c = nxt
-            commands[kc] = c
-            y = Cy @ x + extra[kc]
-            u = Kd @ y
-            if dynamic:
-                u = u + Ckd @ xk
-                xk = Ak @ xk + Bk @ y
-            nxt = _clip(u, -lim, lim)
-            j_held = None
-        if j != j_held:  # the held command's increment: new command or new grid flow
-            gc, j_held = Gc @ c, j
-        yo = Cof @ x
-        Y[k] = yo[:m]
-        w = W[k].copy()
-        w[:m] += residual(yo[m:], base)
-        x = Phi @ x + gc + Gw @ w
-        if not _finite(x).all():
-            raise FloatingPointError(
-                f"run {row['run_id']}: nonlinear closed-loop stall model diverged at t = {steps.time(k):.3f} s"
-            )
-        if steps.done(k, yo[m]):
-            break
+    commands = _closed_loop_steps(sim, row, steps, model, ctrl, extra, W, servo.limit_deg)
     n_visited = max(models) + 1  # grid flows the ramp reached
     phi_lin, growth = linear_loop_stall_point(sim, model, ctrl, grid, n_visited)
     ops = [ops[j] for j in range(n_visited)]  # the ramp visits every grid flow down to the last it reached
     n_used = -(-steps.n_end // sim.decim)
-    sat = np.abs(commands[:n_used]) >= lim - 1e-9
+    sat = np.abs(commands[:n_used]) >= servo.limit_deg - 1e-9
     k_pre = n_used if steps.stall_k is None else steps.stall_k // sim.decim  # the pre-stall part of the record
     k_2s = max(0, k_pre - int(round(2.0 * sim.daq_rate)))
     truth.update(
@@ -406,6 +399,143 @@ def ramp_closed_loop(sim, row, rng, solver, grid, W, residual, ramp_spec):
         }
     )
     return steps, ops, (dist_1rev, modulation), truth
+
+
+def _closed_loop_steps(sim, row, steps, model, ctrl, extra, W, lim):
+    """Step the closed loop of :func:`ramp_closed_loop` along the ramp ``steps`` (fills ``steps.Y``).
+
+    Per simulation step: the outputs ``[Cout; Cface] x`` (the flow at x_m recorded, the face flow's residual
+    pressure rise added to the process noise), every ``decim`` steps the control computer (its sample of the
+    filtered sensors, one step of its states, the command applied one sample later, limited to ``lim``), and
+    ``x <- Phi x + Gc c + Gw w``; the products by the matrices' blocks that are not zero (:class:`_LoopPlan`, the
+    same numbers as the whole products).
+
+    Parameters
+    ----------
+    sim : RigSetup
+        The simulator (``decim``).
+    row : dict
+        The run-sheet row (``run_id`` for messages).
+    steps : Ramp
+        The ramp (grid index per step, stall detection); its ``Y`` is filled.
+    model : callable
+        ``model(j)``: the loop at grid flow ``j`` (:func:`ramp_closed_loop`), built in the order the ramp needs them.
+    ctrl : analysis.control.loop.DiscreteController
+        The controller on the sensors (radians per flow coefficient).
+    extra : ndarray, shape (n_ctrl, 16)
+        What the control computer also samples (:func:`analysis.rig.runs.loop.controller_view`).
+    W : ndarray, shape (n_max, 2N+2)
+        Process noise at the simulation rate (``dp_t1`` coefficients, ``dp_s6``).
+    lim : float
+        Command limit, degrees.
+
+    Returns
+    -------
+    ndarray, shape (n_ctrl, n_v)
+        The vane commands at the control rate, degrees (zero after the run's end).
+
+    Raises
+    ------
+    FloatingPointError
+        The state is no longer finite.
+    """
+    n_max, m, decim = W.shape[0], steps.Y.shape[1], sim.decim
+    Kd, Ckd, Ak, Bk = np.rad2deg(ctrl.Dk), np.rad2deg(ctrl.Ck), ctrl.Ak, ctrl.Bk
+    dynamic = ctrl.n_states > 0
+    plan = _LoopPlan(model(0), W.shape[1])
+    x, xn, w, wm, xk = plan.x, plan.xn, plan.w, plan.w[:m], np.zeros(ctrl.n_states)
+    c = nxt = np.zeros(Ckd.shape[0])
+    commands = np.zeros((extra.shape[0], c.size))
+    Wm, Wt = W[:, :m], W[:, m].tolist()  # dp_t1 coefficients; dp_s6
+    j_of, Y, j_held, j_cur, neg_drop, k_last = steps.j_of.tolist(), steps.Y, None, None, -steps.detect_drop, n_max - 1
+    for k in range(n_max):
+        j = j_of[k]
+        if j != j_cur:
+            j_cur = j
+            Gc, residual, (Co, xo), (Cs, xs), transition, noise = plan.use(j, model(j))
+        if k % decim == 0:
+            kc = k // decim
+            c = nxt
+            commands[kc] = c
+            y = Cs @ xs + extra[kc]
+            u = Kd @ y
+            if dynamic:
+                u = u + Ckd @ xk
+                xk = Ak @ xk + Bk @ y
+            nxt = _clip(u, -lim, lim)
+            j_held = None
+        if j != j_held:  # the held command's increment: new command or new grid flow
+            gc, j_held = Gc @ c, j
+        yo = Co @ xo
+        Y[k] = yo[:m]
+        _add(Wm[k], residual(yo[m:]), wm)
+        w[m] = Wt[k]
+        _matmul(*transition)  # Phi x into xn
+        _add(xn, gc, x)
+        for B, wb, tmp, out in noise:  # + Gw w
+            _matmul(B, wb, tmp)
+            _add(out, tmp, out)
+        if not _isfinite(_sum(x)) and not _finite(x).all():  # a finite sum: every element finite
+            raise FloatingPointError(
+                f"run {row['run_id']}: nonlinear closed-loop stall model diverged at t = {steps.time(k):.3f} s"
+            )
+        f = yo[m]
+        if f < neg_drop or k == k_last:  # else Ramp.done is False and changes nothing
+            if steps.done(k, f):
+                break
+            k_last = steps.n_end - 1
+    return commands
+
+
+class _LoopPlan:
+    """The products of :func:`_closed_loop_steps` by blocks (:func:`gemv_blocks`: the outputs' and sensors' columns,
+    the noise's rows), on the state ``x``, the next state ``xn`` and the noise input ``w``, arrays allocated once
+    (views of them per grid flow). ``Phi x`` stays whole: cut into the servo, plant and filter rows it has fewer
+    products but costs more (three calls).
+
+    Parameters
+    ----------
+    first : tuple
+        The first loop model (:func:`ramp_closed_loop`'s ``model(0)``): the state's size.
+    n_w : int
+        Noise inputs ``2N+2``.
+    """
+
+    def __init__(self, first, n_w):
+        n = first[0].shape[0]
+        self.x, self.xn, self.w = np.zeros(n), np.empty(n), np.empty(n_w)
+        self._plans = {}
+
+    def use(self, j, loop):
+        """The products at grid flow ``j``.
+
+        Parameters
+        ----------
+        j : int
+            Grid index.
+        loop : tuple
+            ``model(j)``: ``(Phi, Gc, Gw, Cof, Cy, base, (residual, n_servo))``.
+
+        Returns
+        -------
+        tuple
+            ``(Gc, residual, (Cof', x'), (Cy', x'), transition, noise)``: ``Cof' @ x'`` and ``Cy' @ x'`` the outputs
+            and sensors; ``transition`` ``(Phi', x', xn)``: ``Phi' @ x'`` is ``Phi x`` (written into ``xn``);
+            ``noise`` ``[(B, w[c0:c1], scratch, x[r0:r1])]`` the blocks of ``Gw w`` (the servos' zero rows left out).
+        """
+        if j not in self._plans:
+            Phi, Gc, Gw, Cof, Cy, _, (residual, n_s) = loop
+            x, xn, w = self.x, self.xn, self.w
+            noise = [
+                (B, w[c0:c1], np.empty(r1 - r0), x[r0:r1])
+                for r0, r1, c0, c1, B in gemv_blocks(Gw, [(0, n_s), (n_s, x.size)], zero_blocks=False)
+            ]
+            (_, _, p0, p1, Pb), (_, _, o0, o1, Co), (_, _, s0, s1, Cs) = (
+                gemv_blocks(Phi) + gemv_blocks(Cof) + gemv_blocks(Cy)
+            )
+            transition = (Pb, x[p0:p1], xn)
+            self._plans[j] = (np.ascontiguousarray(Gc), residual, (Co, x[o0:o1]), (Cs, x[s0:s1]), transition, noise)
+        return self._plans[j]
 
 
 def linear_loop_stall_point(sim, model, ctrl, grid, n_visited):
