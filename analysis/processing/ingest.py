@@ -563,7 +563,8 @@ def _band_envelope(levels: np.ndarray, xs: np.ndarray, d: np.ndarray, *, upper: 
     in d, so everywhere on the segment, and the rounding of any value (a few ulp of that magnitude) cannot make
     ``i`` the extreme — or is at least as far out at zero drift and its slope keeps it so over the segment (then
     the floats are ordered too: rounding is monotone; this drops the lines that tie with it at a grid end at zero
-    drift, thousands in a latching record whose quantised bands touch there). NaN values leave nothing out.
+    drift, thousands in a latching record whose quantised bands touch there; a segment end at exactly zero drift,
+    where the envelope is the extreme level itself, is moved one grid point in). NaN values leave nothing out.
 
     Parameters
     ----------
@@ -586,7 +587,12 @@ def _band_envelope(levels: np.ndarray, xs: np.ndarray, d: np.ndarray, *, upper: 
     edges = np.linspace(0, d.size - 1, max(1, min(16, d.size - 1)) + 1).astype(int)  # segment ends, grid indices
     mids = d[(edges[:-1] + edges[1:]) // 2]
     refs = (np.argmax if upper else np.argmin)(levels[None, :] - mids[:, None] * xs[None, :], axis=1)  # (n_seg,)
-    ends = np.stack([d[edges[:-1]], d[edges[1:]]], axis=1)  # (n_seg, 2)
+    first, last = edges[:-1], edges[1:]
+    # a segment end at exactly zero drift is moved one grid point in: there the values are the levels themselves
+    # (set below), and the lines tied there to the last bit need not be kept
+    first = np.where((d[first] == 0.0) & (first < last), first + 1, first)
+    last = np.where((d[last] == 0.0) & (last > first), last - 1, last)
+    ends = np.stack([d[first], d[last]], axis=1)  # (n_seg, 2)
     tol = 1e-9 * (np.max(np.abs(levels)) + np.max(np.abs(d[[0, -1]])) * np.max(np.abs(xs)))
     lead = sign * (levels[refs][:, None] - levels)  # (n_seg, n): the reference's lead at zero drift
     turn = sign * ends[:, :, None] * (xs - xs[refs][:, None, None])  # (n_seg, 2, n): what the drift adds to it
@@ -594,7 +600,9 @@ def _band_envelope(levels: np.ndarray, xs: np.ndarray, d: np.ndarray, *, upper: 
     # or not ahead at zero drift and not catching up (the floats keep the order: rounding is monotone)
     beaten |= (lead >= 0.0) & np.all(turn >= 0.0, axis=1) & (np.arange(levels.size) != refs[:, None])
     keep = ~np.all(beaten, axis=0)  # (n,): not beaten in every segment
-    return extreme(levels[keep][None, :] - d[:, None] * xs[keep][None, :], axis=1)
+    out = extreme(levels[keep][None, :] - d[:, None] * xs[keep][None, :], axis=1)
+    out[d == 0.0] = extreme(levels)  # level - 0 * slope is the level, exactly
+    return out
 
 
 def align_agv_clock(
