@@ -331,7 +331,8 @@ def _dataset(f, path, name, *, ndim=None, unit=None):
         raise _fail(path, f"'{name}'", "a dataset", type(obj).__name__)
     if ndim is not None and obj.ndim != ndim:
         raise _fail(path, f"dataset '{name}'", f"{ndim} dimension(s)", f"shape {obj.shape}")
-    found_unit = obj.attrs.get("unit")
+    attrs = dict(obj.attrs)  # each attribute read once
+    found_unit = attrs.get("unit")
     if isinstance(found_unit, bytes):
         found_unit = found_unit.decode()
     if found_unit is None:
@@ -344,7 +345,7 @@ def _dataset(f, path, name, *, ndim=None, unit=None):
         raise RawFormatError(
             f"{path}: dataset '{name}': expected readable data, found a truncated or corrupt dataset ({exc})"
         ) from None
-    return data, dict(obj.attrs)
+    return data, attrs
 
 
 def _attr(attrs, path, where, key):
