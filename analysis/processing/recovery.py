@@ -102,19 +102,18 @@ def _processed_header(path) -> dict:
         }
 
 
-def effective_truth_tf(
-    tr: dict, signed_omega: float, q: int, direction: str, vane_angles_deg, n_out: int = 4
-) -> np.ndarray:
-    """Truth g_pq (p = 0..n_out-1) for a travelling vane wave of harmonic q at one signed frequency.
+def effective_truth_tf(tr: dict, signed_omega, q: int, direction: str, vane_angles_deg, n_out: int = 4) -> np.ndarray:
+    """Truth g_pq (p = 0..n_out-1) for a travelling vane wave of harmonic q at one or more signed frequencies.
 
-    ``signed_omega`` in rotor frequencies (negative = counter-rotating).
+    ``signed_omega`` in rotor frequencies (negative = counter-rotating). Several frequencies are solved as one
+    stack (the same LAPACK solve per frequency: the same numbers as one call per frequency).
 
     Parameters
     ----------
     tr : dict
         The run's truth tree (:func:`analysis.rigdata.truth.read_truth`): ``model`` (``A``, ``Bz``, ``C``, ``Dz`` of
         the simulated plant) and ``instruments.vane_coefficient_matrix`` (12 vanes -> input coefficients).
-    signed_omega : float
+    signed_omega : float or array, shape (n_freq,)
         Frequency, rotor frequencies (sign = direction of the wave, Eq. 3.75).
     q : int
         Input harmonic of the vane wave.
@@ -127,8 +126,9 @@ def effective_truth_tf(
 
     Returns
     -------
-    complex ndarray, shape (n_out,)
-        ``g_pq`` for p = 0..n_out-1: output harmonic p over the input harmonic q of the vane pattern.
+    complex ndarray, shape (n_out,) or (n_freq, n_out)
+        ``g_pq`` for p = 0..n_out-1: output harmonic p over the input harmonic q of the vane pattern (per
+        frequency for an array ``signed_omega``).
     """
     from analysis import fourier
 
@@ -139,9 +139,10 @@ def effective_truth_tf(
     # vane wave cos(q theta - w t) (w signed; w < 0 counter-rotating): its e^{i w t} component per vane
     v = fourier.synthesis_matrix(q, th) @ fourier.wave_phasor(q, q)
     c = Mv @ v  # real-layout complex amplitudes of the input coefficients
-    x = np.linalg.solve(1j * signed_omega * np.eye(A.shape[0]) - A, Bz @ c)
-    y = C @ x + Dz @ c
-    yh = fourier.to_complex_harmonics(y[: fourier.n_coefficients(n_out - 1)])
+    w = np.asarray(signed_omega, float)
+    x = np.linalg.solve((1j * w)[..., None, None] * np.eye(A.shape[0]) - A, Bz @ c)  # (n_freq,) n_states
+    y = (C @ x if w.ndim == 0 else (C @ x[..., None])[..., 0]) + Dz @ c
+    yh = fourier.to_complex_harmonics(y[..., : fourier.n_coefficients(n_out - 1)])
     uh = fourier.to_complex_harmonics(c[: fourier.n_coefficients(n_out - 1)])
     return yh / uh[q]
 
@@ -472,7 +473,7 @@ def closed_loop_direct_vs_indirect(
         else float(p.run["excitation_frequency"])
     )
     sel = (np.abs(w) > 0.1) & (np.abs(w) < 2.0) & (np.abs(w - w_ref) > exclude)
-    truth = np.array([effective_truth_tf(tr, wi, 1, "counter" if wi < 0 else "co", vanes)[1] for wi in w[sel]])
+    truth = effective_truth_tf(tr, w[sel], 1, "signed", vanes)[:, 1]  # every frequency in one stacked solve
     Gd_c = Gd[sel] / bessel_response(f[sel], anti_alias["order"], anti_alias["cutoff_hz"])
     ed = np.abs(Gd_c - truth) / np.abs(truth)
     rc, _ = correlate_forced_run(p, anti_alias=anti_alias)

@@ -82,3 +82,26 @@ def test_processed_header_is_read_processeds(forced_files):
     assert h == {"run_id": p.run_id, "run": p.run, "unusable": p.unusable, "has_reference": p.reference is not None}
     with pytest.raises(ProcessingError):
         rec._processed_header(interim)
+
+
+def test_effective_truth_of_many_frequencies_is_one_call_per_frequency():
+    """The stacked solve gives the same bits as one call per frequency, and both the state-space response."""
+    from analysis import fourier
+
+    rng = np.random.default_rng(11)
+    tr = _truth_tree(rng, False)
+    tr["model"]["A"] = rng.normal(size=(10, 10)) - 6 * np.eye(10)  # stable
+    vanes = np.arange(12) * 30.0 + 15.0
+    w = np.array([-1.7, -0.35, 0.0, 0.2, 0.45, 2.5])
+    many = rec.effective_truth_tf(tr, w, 2, "signed", vanes)
+    assert many.shape == (w.size, 4)
+    one = np.array([rec.effective_truth_tf(tr, wi, 2, "co", vanes) for wi in w])
+    np.testing.assert_array_equal(many, one)
+    m = tr["model"]
+    th = np.deg2rad(vanes)
+    c = tr["instruments"]["vane_coefficient_matrix"] @ (fourier.synthesis_matrix(2, th) @ fourier.wave_phasor(2, 2))
+    for k, wi in enumerate(w):  # G(i w) c = (C (i w I - A)^-1 Bz + Dz) c, by an explicit inverse
+        y = (m["C"] @ np.linalg.inv(1j * wi * np.eye(10) - m["A"]) @ m["Bz"] + m["Dz"]) @ c
+        yh, uh = fourier.to_complex_harmonics(y[:7]), fourier.to_complex_harmonics(c[:7])
+        np.testing.assert_allclose(many[k], yh / uh[2], rtol=1e-10)
+    assert rec.effective_truth_tf(tr, w[:0], 1, "signed", vanes).shape == (0, 4)
