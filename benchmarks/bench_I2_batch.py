@@ -29,9 +29,10 @@ from pathlib import Path  # noqa: E402
 
 
 def _spec(command_file: str) -> dict:
-    """The job description (JSON) of a batch's ``python -m analysis.jobs`` shell command."""
+    """The job description of a batch's ``python -m analysis.jobs`` shell command: inline JSON or ``@<file>``."""
     words = shlex.split(Path(command_file).read_text())
-    return json.loads(next(w for w in words if w.startswith("{")))
+    argument = next(w for w in words if w.startswith(("{", "@")))
+    return json.loads(argument) if argument.startswith("{") else json.loads(Path(argument[1:]).read_text())
 
 
 def main(argv=None) -> None:
