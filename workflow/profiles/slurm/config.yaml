@@ -28,27 +28,27 @@ default-resources:
 # rule: mem_mb = max(max_rss x 1.5, 1024) rounded up to 256; runtime = max(s x 3 / 60, 10) min; cpus_per_task = threads (more if cpu_time/s - 0.25 > threads)
 # a family of per-batch rules: one anchor (&family) shared by its rule names in every campaign
 set-resources:
-  # control_critical_amplitude: 2 job(s), max_rss 118.71 MB, s 13.89, cpu_time 12.02 s (ci@a83a412 + thesis@a83a412)
+  # control_critical_amplitude: 2 job(s), max_rss 118.84 MB, s 8.20, cpu_time 7.33 s (ci@446b86a + thesis@446b86a)
   control_critical_amplitude: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
-  # control_offset_sweep: 2 job(s), max_rss 216.77 MB, s 25.59, cpu_time 14.31 s (ci@a83a412 + thesis@a83a412)
+  # control_offset_sweep: 2 job(s), max_rss 211.16 MB, s 19.59, cpu_time 15.03 s (ci@446b86a + thesis@446b86a)
   control_offset_sweep: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
-  # control_table_5_2: 2 job(s), max_rss 197.37 MB, s 16.11, cpu_time 14.59 s (ci@a83a412 + thesis@a83a412)
+  # control_table_5_2: 2 job(s), max_rss 196.40 MB, s 13.59, cpu_time 12.26 s (ci@446b86a + thesis@446b86a)
   control_table_5_2: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
-  # control_vane_limit: 2 job(s), max_rss 121.70 MB, s 6.21, cpu_time 5.35 s (ci@a83a412 + thesis@a83a412)
+  # control_vane_limit: 2 job(s), max_rss 121.38 MB, s 7.73, cpu_time 6.30 s (ci@446b86a + thesis@446b86a)
   control_vane_limit: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
-  # model_extent_sweep: 2 job(s), max_rss 149.54 MB, s 9.66, cpu_time 8.95 s (ci@a83a412 + thesis@a83a412)
+  # model_extent_sweep: 2 job(s), max_rss 149.45 MB, s 7.56, cpu_time 6.81 s (ci@446b86a + thesis@446b86a)
   model_extent_sweep: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
-  # model_harmonic_convergence: 2 job(s), max_rss 116.64 MB, s 4.81, cpu_time 4.05 s (ci@a83a412 + thesis@a83a412)
+  # model_harmonic_convergence: 2 job(s), max_rss 116.57 MB, s 4.98, cpu_time 3.98 s (ci@446b86a + thesis@446b86a)
   model_harmonic_convergence: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
-  # model_interpretation_choices: 2 job(s), max_rss 116.78 MB, s 9.33, cpu_time 7.95 s (ci@a83a412 + thesis@a83a412)
+  # model_interpretation_choices: 2 job(s), max_rss 117.04 MB, s 7.13, cpu_time 6.39 s (ci@446b86a + thesis@446b86a)
   model_interpretation_choices: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
-  # model_speed_lines: 2 job(s), max_rss 150.94 MB, s 10.90, cpu_time 9.66 s (ci@a83a412 + thesis@a83a412)
+  # model_speed_lines: 2 job(s), max_rss 152.40 MB, s 8.82, cpu_time 7.52 s (ci@446b86a + thesis@446b86a)
   model_speed_lines: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
-  # model_stall_points: 2 job(s), max_rss 114.20 MB, s 3.14, cpu_time 2.96 s (ci@a83a412 + thesis@a83a412)
+  # model_stall_points: 2 job(s), max_rss 114.23 MB, s 3.10, cpu_time 2.42 s (ci@446b86a + thesis@446b86a)
   model_stall_points: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
-  # model_zero_sweep: 2 job(s), max_rss 148.64 MB, s 10.33, cpu_time 9.33 s (ci@a83a412 + thesis@a83a412)
+  # model_zero_sweep: 2 job(s), max_rss 148.81 MB, s 6.36, cpu_time 5.76 s (ci@446b86a + thesis@446b86a)
   model_zero_sweep: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
-  # processing_batch: 34 job(s), max_rss 280.79 MB, s 83.74, cpu_time 49.89 s (ci@a83a412 + thesis@a83a412)
+  # processing_batch: 34 job(s), max_rss 243.38 MB, s 34.20, cpu_time 12.54 s (ci@446b86a + thesis@446b86a)
   processing_batch_calibration__00: &processing_batch {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
   processing_batch_d08_stallp17_0pct_none__00: *processing_batch
   processing_batch_d19_stallm0_4pct_DF__00: *processing_batch
@@ -74,17 +74,17 @@ set-resources:
   processing_batch_uniform_stallp1_0pct_none__01: *processing_batch
   processing_batch_uniform_stallp1_0pctx0_5_none__00: *processing_batch
   processing_batch_uniform_stallp1_0pctx2_none__00: *processing_batch
-  # processing_calibration: 2 job(s), max_rss 192.86 MB, s 13.27, cpu_time 12.53 s (ci@a83a412 + thesis@a83a412)
+  # processing_calibration: 2 job(s), max_rss 196.07 MB, s 10.05, cpu_time 9.36 s (ci@446b86a + thesis@446b86a)
   processing_calibration: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
-  # processing_figures_stall: 2 job(s), max_rss 181.01 MB, s 8.74, cpu_time 7.79 s (ci@a83a412 + thesis@a83a412)
+  # processing_figures_stall: 2 job(s), max_rss 253.34 MB, s 11.04, cpu_time 9.34 s (ci@446b86a + thesis@446b86a)
   processing_figures_stall: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
-  # processing_figures_transfer: 2 job(s), max_rss 174.37 MB, s 34.98, cpu_time 14.97 s (ci@a83a412 + thesis@a83a412)
+  # processing_figures_transfer: 2 job(s), max_rss 170.14 MB, s 43.15, cpu_time 14.21 s (ci@446b86a + thesis@446b86a)
   processing_figures_transfer: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
-  # processing_ingest: 2 job(s), max_rss 107.70 MB, s 4.36, cpu_time 3.99 s (ci@a83a412 + thesis@a83a412)
+  # processing_ingest: 2 job(s), max_rss 91.33 MB, s 4.36, cpu_time 4.01 s (ci@446b86a + thesis@446b86a)
   processing_ingest_calibration__00: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
-  # processing_transfer: 17 job(s), max_rss 109.62 MB, s 10.74, cpu_time 6.55 s (ci@a83a412 + thesis@a83a412)
+  # processing_transfer: 17 job(s), max_rss 104.02 MB, s 9.13, cpu_time 5.55 s (ci@446b86a + thesis@446b86a)
   processing_transfer: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
-  # simulate_batch: 34 job(s), max_rss 428.52 MB, s 73.01, cpu_time 44.49 s (ci@a83a412 + thesis@a83a412)
+  # simulate_batch: 34 job(s), max_rss 428.52 MB, s 89.14, cpu_time 52.51 s (ci@446b86a + thesis@446b86a)
   simulate_batch_calibration__00: &simulate_batch {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
   simulate_batch_d08_stallp17_0pct_none__00: *simulate_batch
   simulate_batch_d19_stallm0_4pct_DF__00: *simulate_batch
@@ -110,22 +110,22 @@ set-resources:
   simulate_batch_uniform_stallp1_0pct_none__01: *simulate_batch
   simulate_batch_uniform_stallp1_0pctx0_5_none__00: *simulate_batch
   simulate_batch_uniform_stallp1_0pctx2_none__00: *simulate_batch
-  # simulate_truth_campaign: 2 job(s), max_rss 141.75 MB, s 5.04, cpu_time 4.49 s (ci@a83a412 + thesis@a83a412)
+  # simulate_truth_campaign: 2 job(s), max_rss 141.49 MB, s 7.91, cpu_time 3.87 s (ci@446b86a + thesis@446b86a)
   simulate_truth_campaign: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
-  # simulate_validate: 2 job(s), max_rss 95.38 MB, s 42.92, cpu_time 10.81 s (ci@a83a412 + thesis@a83a412)
+  # simulate_validate: 2 job(s), max_rss 122.94 MB, s 45.52, cpu_time 10.87 s (ci@446b86a + thesis@446b86a)
   simulate_validate: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
-  # sysid_bases: 2 job(s), max_rss 134.43 MB, s 11.85, cpu_time 10.33 s (ci@a83a412 + thesis@a83a412)
+  # sysid_bases: 2 job(s), max_rss 135.43 MB, s 10.72, cpu_time 9.69 s (ci@446b86a + thesis@446b86a)
   sysid_bases: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
-  # sysid_fit: 8 job(s), max_rss 62.74 MB, s 11.48, cpu_time 11.17 s (ci@a83a412 + thesis@a83a412)
+  # sysid_fit: 8 job(s), max_rss 62.89 MB, s 9.69, cpu_time 8.27 s (ci@446b86a + thesis@446b86a)
   sysid_fit: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
-  # sysid_fit_campaign: 2 job(s), max_rss 87.26 MB, s 1.74, cpu_time 1.31 s (ci@a83a412 + thesis@a83a412)
+  # sysid_fit_campaign: 2 job(s), max_rss 85.93 MB, s 2.94, cpu_time 1.34 s (ci@446b86a + thesis@446b86a)
   sysid_fit_campaign: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
-  # sysid_fit_opset: 17 job(s), max_rss 87.61 MB, s 77.41, cpu_time 56.09 s (ci@a83a412 + thesis@a83a412)
+  # sysid_fit_opset: 17 job(s), max_rss 86.31 MB, s 33.52, cpu_time 15.20 s (ci@446b86a + thesis@446b86a)
   sysid_fit_opset: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
-  # sysid_model_frd: 8 job(s), max_rss 104.43 MB, s 2.26, cpu_time 1.79 s (ci@a83a412 + thesis@a83a412)
+  # sysid_model_frd: 8 job(s), max_rss 104.69 MB, s 2.13, cpu_time 1.88 s (ci@446b86a + thesis@446b86a)
   sysid_model_frd: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
-  # sysid_paramid: 2 job(s), max_rss 169.98 MB, s 10.49, cpu_time 8.34 s (ci@a83a412 + thesis@a83a412)
+  # sysid_paramid: 2 job(s), max_rss 169.82 MB, s 9.85, cpu_time 7.49 s (ci@446b86a + thesis@446b86a)
   sysid_paramid: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
-  # sysid_paramid_model: 2 job(s), max_rss 163.13 MB, s 8.88, cpu_time 7.43 s (ci@a83a412 + thesis@a83a412)
+  # sysid_paramid_model: 2 job(s), max_rss 163.20 MB, s 5.75, cpu_time 5.22 s (ci@446b86a + thesis@446b86a)
   sysid_paramid_model: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
 # END set-resources
