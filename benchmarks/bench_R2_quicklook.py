@@ -44,7 +44,7 @@ def main(argv=None) -> None:
         The options of the module docstring (None: the command line).
     """
     options = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    options.add_argument("root", nargs="?", default="/tmp/s6/ci0")
+    options.add_argument("root", nargs="?", default=str(REPO))  # a checkout (or copy) where the ci workflow ran
     options.add_argument("--tree", default=str(REPO))
     options.add_argument("--runs", default=RUNS)
     options.add_argument("--repeat", type=int, default=10)

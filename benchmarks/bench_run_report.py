@@ -1,6 +1,6 @@
 """Benchmark of the per-run HTML report (issue 11): warm CPU seconds of ``write_run_report`` per run kind.
 
-Reads the products of a finished ``ci`` workflow folder (default ``/tmp/ref7e``; any folder with
+Reads the products of a finished ``ci`` workflow folder (default: this checkout; any folder with
 ``data/interim/ci``, ``data/processed/ci/{runs,spectra}`` and ``data/processed/ci/calibration.json``) and writes
 each chosen run's page into a scratch folder (``reports/runs/<run_id>/report.html`` below it), after one warm-up
 call per run (imports, font cache). Prints CPU seconds per page (``time.process_time``) and the page size.
@@ -63,7 +63,7 @@ def main(argv=None) -> None:
     for name, default in (("--runs", ""), ("--out", ""), ("--profile", "")):
         options.add_argument(name, default=default)
     options.add_argument("--repeat", type=int, default=3)
-    options.add_argument("root", nargs="?", default="/tmp/ref7e")
+    options.add_argument("root", nargs="?", default=str(REPO))
     args = options.parse_args(argv)
     root = Path(args.root)
     proc = validate_config(load_config(REPO / "config" / "config.yaml"))["processing"]
