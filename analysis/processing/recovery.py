@@ -663,19 +663,23 @@ def _c(pair) -> complex:
     return complex(*pair) if pair is not None else complex("nan")
 
 
-def _page_png(fig, *, left: float, right: float, bottom: float, top: float, wspace: float = 0.3) -> str:
+def _page_png(
+    fig, *, left: float, right: float, bottom: float, top: float, wspace: float = 0.3, hspace: float = 0.2
+) -> str:
     """The figure as a PNG data URI (96 dpi), drawn once at fixed margins (inches) for the recovery page.
 
     One drawing instead of the three of a tight layout saved with a tight bounding box (each a text layout of every
-    tick label): ``left`` / ``right`` / ``bottom`` / ``top`` are the margins in inches, ``wspace`` the gap between
-    panels as a fraction of a panel's width.
+    tick label): ``left`` / ``right`` / ``bottom`` / ``top`` are the margins in inches, ``wspace`` / ``hspace`` the
+    gaps between panels as fractions of a panel's width / height.
     """
     import io
 
     from analysis.report.render import png_data_uri
 
     w, h = fig.get_size_inches()
-    fig.subplots_adjust(left=left / w, right=1 - right / w, bottom=bottom / h, top=1 - top / h, wspace=wspace)
+    fig.subplots_adjust(
+        left=left / w, right=1 - right / w, bottom=bottom / h, top=1 - top / h, wspace=wspace, hspace=hspace
+    )
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=96)
     return png_data_uri(buf.getvalue())
@@ -752,14 +756,45 @@ def _tf_points_figure(res: dict) -> str | None:
     return None
 
 
-def _closed_loop_figure(res: dict) -> str | None:
-    """Closed-loop runs: |g11| truth vs the direct estimate (and the indirect one at the reference)."""
+#: panels per row of the recovery page's per-run and per-set figures (a campaign has up to ~20 closed-loop runs)
+PANEL_COLUMNS = 4
+
+
+def _panel_grid(n: int, panel_h: float):
+    """A 12-inch-wide figure of ``n`` panels, :data:`PANEL_COLUMNS` a row, ``panel_h`` inches of height a row
+    (plus the gaps); the unused cells of the last row hidden. Returns the figure and its first ``n`` axes."""
     from analysis.report.plots import new_figure
 
+    ncols = min(n, PANEL_COLUMNS)
+    nrows = -(-n // ncols)
+    fig, axes = new_figure(nrows, ncols, figsize=(12, panel_h * nrows + 0.5 * (nrows - 1) + 0.8), squeeze=False)
+    cells = list(axes.ravel())
+    for ax in cells[n:]:
+        ax.set_visible(False)
+    return fig, cells[:n]
+
+
+def _label_grid(axes: list, xlabel: str, ylabel: str) -> None:
+    """Axis labels on the grid's outer panels only (y on the first column, x on each column's lowest panel) and
+    one legend, on the first panel."""
+    n = len(axes)
+    ncols = min(n, PANEL_COLUMNS)
+    for k, ax in enumerate(axes):
+        if k % ncols == 0:
+            ax.set_ylabel(ylabel)
+        if k + ncols >= n:
+            ax.set_xlabel(xlabel)
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=6)
+
+
+def _closed_loop_figure(res: dict) -> str | None:
+    """Closed-loop runs: |g11| truth vs the direct estimate (and the indirect one at the reference), one panel a
+    run, four a row."""
     cl = [c for c in res.get("closed_loop", []) if "frequency" in c]
     if cl:
-        fig, axes = new_figure(1, len(cl), figsize=(min(4.2 * len(cl), 12), 3.2), squeeze=False)
-        for ax, c in zip(axes[0], cl):
+        fig, axes = _panel_grid(len(cl), 2.2)
+        for ax, c in zip(axes, cl):
             w = np.asarray(c["frequency"])
             order = np.argsort(w)
             ax.plot(
@@ -785,23 +820,18 @@ def _closed_loop_figure(res: dict) -> str | None:
                     color="tab:blue",
                     label="indirect (reference)",
                 )
-            ax.set_title(c["run_id"], fontsize=8)
-            ax.set_xlabel("ω [ω_r]")
-            ax.set_ylabel("|g11| [dB]")
-            ax.grid(alpha=0.3)
-            ax.legend(fontsize=6)
-        return _page_png(fig, left=0.9, right=0.6, bottom=0.5, top=0.3, wspace=0.2)
+            ax.set_title(c["run_id"], fontsize=7)
+        _label_grid(axes, "ω [ω_r]", "|g11| [dB]")
+        return _page_png(fig, left=0.7, right=0.2, bottom=0.5, top=0.3, wspace=0.25, hspace=0.45)
     return None
 
 
 def _mimo_figure(res: dict) -> str | None:
-    """Closed-loop MIMO sets: |G| indirect (G2 G1^-1) and direct (H1) vs truth, one panel per set."""
-    from analysis.report.plots import new_figure
-
+    """Closed-loop MIMO sets: |G| indirect (G2 G1^-1) and direct (H1) vs truth, one panel per set, four a row."""
     mimo = res.get("closed_loop_mimo", [])
     if mimo and any(m["entries"] for m in mimo):
-        fig, axes = new_figure(1, len(mimo), figsize=(min(4.2 * len(mimo), 12), 3.4), squeeze=False)
-        for ax, m in zip(axes[0], mimo):
+        fig, axes = _panel_grid(len(mimo), 2.6)
+        for ax, m in zip(axes, mimo):
             tr = np.abs([_c(e["truth"]) for e in m["entries"]])
             ax.errorbar(
                 tr,
@@ -820,12 +850,9 @@ def _mimo_figure(res: dict) -> str | None:
             ax.plot(lim, lim, "k-", lw=0.6)
             ax.set_xscale("log")
             ax.set_yscale("log")
-            ax.set_xlabel("|G| truth")
-            ax.set_ylabel("|G| estimate")
-            ax.set_title(f"{m['opset']} at {m['frequency']:+.3f} ω_r", fontsize=8)
-            ax.grid(alpha=0.3)
-            ax.legend(fontsize=6)
-        return _page_png(fig, left=0.9, right=0.6, bottom=0.5, top=0.3, wspace=0.65)
+            ax.set_title(f"{m['opset']} at {m['frequency']:+.3f} ω_r", fontsize=7)
+        _label_grid(axes, "|G| truth", "|G| estimate")
+        return _page_png(fig, left=0.7, right=0.2, bottom=0.5, top=0.3, wspace=0.3, hspace=0.45)
     return None
 
 

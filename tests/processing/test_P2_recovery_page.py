@@ -51,3 +51,32 @@ def test_every_figure_of_a_full_result_is_drawn():
     assert sorted(figs) == ["closed_loop", "kings", "mimo", "tf"]
     for uri in figs.values():
         Image.open(io.BytesIO(base64.b64decode(uri.split(",", 1)[1]))).verify()
+
+
+def test_twenty_closed_loop_runs_are_laid_out_four_a_row_without_overlap(monkeypatch):
+    """A campaign with 20 closed-loop runs (the thesis) gets five rows of four panels whose boxes — the axes with
+    their tick labels, axis labels and titles, as matplotlib's renderer measures them — do not overlap and lie
+    inside the figure (one row of 20 panels overlapped)."""
+    w = np.linspace(-2, 2, 33)
+    one = {"frequency": list(w), "truth": [[1.0, 0.2]] * 33, "direct": [[0.5, 0.1]] * 33}
+    runs = [{**one, "run_id": f"forced_d19_m0.4_h1_w{k:02d}_DF", "reference_frequency": 0.4} for k in range(20)]
+    figs = []
+    real = rec._page_png
+    monkeypatch.setattr(rec, "_page_png", lambda fig, **kw: figs.append(fig) or real(fig, **kw))
+    assert rec._closed_loop_figure({"closed_loop": runs}).startswith("data:image/png;base64,")
+    (fig,) = figs
+    axes = [ax for ax in fig.axes if ax.get_visible()]
+    assert len(axes) == 20
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    renderer = FigureCanvasAgg(fig).get_renderer()  # the canvas the PNG was drawn with (save_figure renders via Agg)
+    boxes = [ax.get_tightbbox(renderer) for ax in axes]
+    rows = sorted({round(ax.get_position().y0, 6) for ax in axes})
+    assert len(rows) == 5 and len({round(ax.get_position().x0, 6) for ax in axes}) == 4
+    W, H = fig.bbox.width, fig.bbox.height
+    for i, a in enumerate(boxes):
+        assert a.x0 >= 0 and a.y0 >= 0 and a.x1 <= W and a.y1 <= H, f"panel {i} outside the figure"
+        for j in range(i):
+            b = boxes[j]
+            overlap = min(a.x1, b.x1) > max(a.x0, b.x0) and min(a.y1, b.y1) > max(a.y0, b.y0)
+            assert not overlap, f"panels {j} and {i} overlap"
