@@ -119,6 +119,48 @@ def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
             tmp_path.unlink()
 
 
+@contextlib.contextmanager
+def _without_predraw(fig) -> Iterator[None]:
+    """Skip the draw that ``savefig(bbox_inches="tight")`` makes before measuring the tight bounding box.
+
+    matplotlib's ``FigureCanvasBase.print_figure`` draws the figure once (drawing disabled) so that a layout
+    engine can place the axes, then measures ``Figure.get_tightbbox`` and draws again for the file. Without a
+    layout engine that runs at draw time (none, or the placeholder that ``Figure.tight_layout()`` leaves) the
+    first draw changes nothing the measurement does not recompute itself (ticks, label and title positions,
+    aspect), so it is skipped: the file's bytes are unchanged and a figure costs 3 draws, not 4
+    (tests/report/test_B2_save_figure_bytes.py compares with plain ``savefig``). A figure with a working layout
+    engine (``"tight"``, ``"constrained"``) is saved as matplotlib does it.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure about to be saved by one ``savefig`` call.
+
+    Yields
+    ------
+    None
+        Inside the block the first ``fig.draw`` call (the pre-draw) returns at once.
+    """
+    from matplotlib.layout_engine import PlaceHolderLayoutEngine
+
+    engine = fig.get_layout_engine()
+    if not (engine is None or isinstance(engine, PlaceHolderLayoutEngine)):
+        yield
+        return
+    calls = []
+
+    def draw(renderer):
+        calls.append(renderer)
+        if len(calls) > 1:  # the draw that writes the file
+            type(fig).draw(fig, renderer)
+
+    fig.draw = draw
+    try:
+        yield
+    finally:
+        del fig.draw
+
+
 def save_figure(fig, path: str | os.PathLike, *, also_svg: bool = True, dpi: int = 120) -> list[Path]:
     """Save a matplotlib figure atomically as PNG (and SVG beside it). Returns the written paths.
 
@@ -153,7 +195,11 @@ def save_figure(fig, path: str | os.PathLike, *, also_svg: bool = True, dpi: int
     for target in targets:
         fmt = target.suffix.lstrip(".").lower()
         meta = {"svg": {"Date": None}, "pdf": {"CreationDate": None}}.get(fmt)  # no wall-clock date in the file
-        with atomic_path(target) as tmp, matplotlib.rc_context({"svg.hashsalt": SVG_HASHSALT}):
+        with (
+            atomic_path(target) as tmp,
+            matplotlib.rc_context({"svg.hashsalt": SVG_HASHSALT}),
+            _without_predraw(fig),
+        ):
             fig.savefig(tmp, dpi=dpi, bbox_inches="tight", format=fmt, metadata=meta)
         written.append(target)
     pyplot = sys.modules.get("matplotlib.pyplot")
