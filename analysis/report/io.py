@@ -127,7 +127,7 @@ def _without_predraw(fig) -> Iterator[None]:
     engine can place the axes, then measures ``Figure.get_tightbbox`` and draws again for the file. Without a
     layout engine that runs at draw time (none, or the placeholder that ``Figure.tight_layout()`` leaves) the
     first draw changes nothing the measurement does not recompute itself (ticks, label and title positions,
-    aspect), so it is skipped: the file's bytes are unchanged and a figure costs 3 draws, not 4
+    aspect), so it is skipped: the file's bytes are unchanged and a PNG + SVG figure costs 2 draws, not 4
     (tests/report/test_B2_save_figure_bytes.py compares with plain ``savefig``). A figure with a working layout
     engine (``"tight"``, ``"constrained"``) is saved as matplotlib does it.
 
