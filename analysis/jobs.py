@@ -26,7 +26,6 @@ import hashlib
 import importlib
 import json
 import logging
-import os
 import sys
 import time
 from pathlib import Path
@@ -262,10 +261,11 @@ def spec_argument(spec: str, folder, max_inline: int = MAX_INLINE_SPEC) -> str:
     digest = hashlib.sha256(spec.encode()).hexdigest()[:16]
     path = Path(folder) / f"{digest}.json"
     if not path.exists():
+        from analysis.report.io import atomic_path  # the house's atomic writer (parse time: numpy is loaded)
+
         path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_name(f".{digest}.{os.getpid()}.tmp")
-        tmp.write_text(spec, encoding="utf-8")
-        os.replace(tmp, path)
+        with atomic_path(path) as tmp:
+            tmp.write_text(spec, encoding="utf-8")
     return f"@{path}"
 
 
@@ -380,8 +380,6 @@ def write_summary(job: Job) -> dict:
     FileNotFoundError
         A file of ``output.files`` that the batch did not write.
     """
-    import hashlib
-
     from analysis.report.io import write_json
 
     paths = [Path(p) for p in job.output.get("files", [])]
