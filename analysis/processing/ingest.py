@@ -43,6 +43,7 @@ __all__ = [
     "write_interim",
     "read_interim",
     "read_once",
+    "read_vane_angles",
     "detect_bad_samples",
     "resample_to",
     "rotor_frequency",
@@ -812,15 +813,45 @@ def read_interim(path: str | Path) -> RunData:
     return read_once(path, _read_interim)
 
 
+def _check_interim(f, path) -> None:
+    """Refuse an open HDF5 file that is not an interim run file (its ``format`` attribute), naming the file."""
+    if f.attrs.get("format") != INTERIM_FORMAT:
+        raise ProcessingError(
+            f"{path}: expected an interim run file (format {INTERIM_FORMAT!r}), found {f.attrs.get('format')!r}"
+        )
+
+
+def read_vane_angles(path: str | Path) -> np.ndarray | None:
+    """The vane angles of an interim file, without reading its records.
+
+    Parameters
+    ----------
+    path : str or Path
+        A file written by :func:`write_interim`.
+
+    Returns
+    -------
+    (12,) array or None
+        The ``vane_angles`` dataset (deg) — what :func:`read_interim` returns as ``vane_angles_deg``.
+
+    Raises
+    ------
+    ProcessingError
+        Not an interim run file.
+    """
+    import h5py
+
+    with h5py.File(path, "r") as f:
+        _check_interim(f, path)
+        return np.asarray(f["vane_angles"][()]) if "vane_angles" in f else None
+
+
 def _read_interim(path: Path) -> RunData:
     import h5py
     import pandas as pd
 
     with h5py.File(path, "r") as f:
-        if f.attrs.get("format") != INTERIM_FORMAT:
-            raise ProcessingError(
-                f"{path}: expected an interim run file (format {INTERIM_FORMAT!r}), found {f.attrs.get('format')!r}"
-            )
+        _check_interim(f, path)
         records = []
         for key in sorted(f.get("records", {})):
             g = f["records"][key]

@@ -23,7 +23,15 @@ from analysis.processing.ingest import RunData
 
 log = logging.getLogger(__name__)
 
-__all__ = ["ProcessedRun", "process_run", "write_processed", "read_processed", "load_calibration", "save_calibration"]
+__all__ = [
+    "ProcessedRun",
+    "process_run",
+    "write_processed",
+    "read_processed",
+    "read_processed_header",
+    "load_calibration",
+    "save_calibration",
+]
 
 PROCESSED_FORMAT = "stallscope-processed-run"
 
@@ -409,12 +417,48 @@ def read_processed(path) -> ProcessedRun:
     return read_once(path, _read_processed)
 
 
+def _check_processed(f, path) -> None:
+    """Refuse an open HDF5 file that is not a processed run (its ``format`` attribute), naming the file."""
+    if f.attrs.get("format") != PROCESSED_FORMAT:
+        raise ProcessingError(f"{path}: expected format {PROCESSED_FORMAT!r}, found {f.attrs.get('format')!r}")
+
+
+def read_processed_header(path) -> dict:
+    """A processed run's attributes only, without its time series.
+
+    Parameters
+    ----------
+    path : path
+        A file written by :func:`write_processed`.
+
+    Returns
+    -------
+    dict
+        ``run_id``, ``run`` (the run-sheet row), ``unusable`` and ``has_reference`` — what :func:`read_processed`
+        returns in ``run_id``, ``run``, ``unusable`` and ``reference is not None``.
+
+    Raises
+    ------
+    ProcessingError
+        Not a processed run file.
+    """
+    import h5py
+
+    with h5py.File(path, "r") as f:
+        _check_processed(f, path)
+        return {
+            "run_id": str(f.attrs["run_id"]),
+            "run": json.loads(f.attrs["run"]),
+            "unusable": str(f.attrs.get("unusable", "")),
+            "has_reference": "reference" in f,
+        }
+
+
 def _read_processed(path) -> ProcessedRun:
     import h5py
 
     with h5py.File(path, "r") as f:
-        if f.attrs.get("format") != PROCESSED_FORMAT:
-            raise ProcessingError(f"{path}: expected format {PROCESSED_FORMAT!r}, found {f.attrs.get('format')!r}")
+        _check_processed(f, path)
         g = lambda k: f[k][()] if k in f else None  # noqa: E731
         return ProcessedRun(
             str(f.attrs["run_id"]),

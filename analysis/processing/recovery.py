@@ -62,46 +62,6 @@ def _truth_datasets(truth_dir, run_id, names=TF_TRUTH) -> dict:
     return tr
 
 
-def _vane_angles(interim_dir, run_id):
-    """The run's vane angles (deg, shape (12,), or None): the ``vane_angles`` dataset of its interim file.
-
-    What :func:`analysis.processing.ingest.read_interim` returns as ``vane_angles_deg``, without reading the
-    records.
-    """
-    import h5py
-
-    from analysis.processing import ProcessingError
-    from analysis.processing.ingest import INTERIM_FORMAT
-
-    path = Path(interim_dir) / f"{run_id}.h5"
-    with h5py.File(path, "r") as f:
-        if f.attrs.get("format") != INTERIM_FORMAT:
-            raise ProcessingError(f"{path}: expected an interim run file (format {INTERIM_FORMAT!r})")
-        return np.asarray(f["vane_angles"][()]) if "vane_angles" in f else None
-
-
-def _processed_header(path) -> dict:
-    """A processed run's attributes only: ``run_id``, ``run`` (the run-sheet row), ``unusable``, ``has_reference``.
-
-    What :func:`analysis.processing.pipeline.read_processed` returns in these fields (``has_reference``:
-    ``reference is not None``), without reading the time series.
-    """
-    import h5py
-
-    from analysis.processing import ProcessingError
-    from analysis.processing.pipeline import PROCESSED_FORMAT
-
-    with h5py.File(path, "r") as f:
-        if f.attrs.get("format") != PROCESSED_FORMAT:
-            raise ProcessingError(f"{path}: expected format {PROCESSED_FORMAT!r}, found {f.attrs.get('format')!r}")
-        return {
-            "run_id": str(f.attrs["run_id"]),
-            "run": json.loads(f.attrs["run"]),
-            "unusable": str(f.attrs.get("unusable", "")),
-            "has_reference": "reference" in f,
-        }
-
-
 def effective_truth_tf(tr: dict, signed_omega, q: int, direction: str, vane_angles_deg, n_out: int = 4) -> np.ndarray:
     """Truth g_pq (p = 0..n_out-1) for a travelling vane wave of harmonic q at one or more signed frequencies.
 
@@ -224,6 +184,7 @@ def closed_loop_mimo_recovery(
         One per reference set: opset, frequency (rotor frequencies), run ids, ``cond_G1``, fractions within
         ``k_std``, median relative errors of both estimates, ``g11`` and every strong ``entries``.
     """
+    from analysis.processing.ingest import read_vane_angles
     from analysis.rigdata.frd import read_frd
 
     out = []
@@ -232,7 +193,7 @@ def closed_loop_mimo_recovery(
         for rs in frd.metadata.get("reference_sets", []):
             rid = rs["run_ids"][0]
             tr = _truth_datasets(truth_dir, rid)
-            vanes = _vane_angles(interim_dir, rid)
+            vanes = read_vane_angles(Path(interim_dir) / f"{rid}.h5")
             w = float(rs["frequency"])
             T = effective_truth_mimo(tr, w, vanes)
             G = np.array([[complex(*z) for z in row] for row in rs["G_augmented"]])
@@ -366,6 +327,7 @@ def tf_recovery(frd_paths, truth_dir, interim_dir, *, threshold_db: float = -40.
         ``n_strong``, ``n_within``, ``fraction_within`` (separable, not degraded points above the threshold),
         ``threshold_db``, ``k_std``, ``n_flagged_not_separable``, ``n_flagged_within``.
     """
+    from analysis.processing.ingest import read_vane_angles
     from analysis.rigdata.frd import read_frd
 
     points = []
@@ -376,7 +338,7 @@ def tf_recovery(frd_paths, truth_dir, interim_dir, *, threshold_db: float = -40.
         for rp in frd.metadata.get("run_points", []):
             rid = rp["run_id"]
             tr = _truth_datasets(truth_dir, rid)
-            vanes = _vane_angles(interim_dir, rid)
+            vanes = read_vane_angles(Path(interim_dir) / f"{rid}.h5")
             q = int(rp["harmonic"])
             sign = -1.0 if rp["direction"] == "counter" else 1.0
             w = sign * rp["frequency"]
@@ -453,6 +415,7 @@ def closed_loop_direct_vs_indirect(
         at the reference frequency, the indirect and direct estimates with the unsolved-input fractions;
         None for an unusable run or one without a reference or AGV log.
     """
+    from analysis.processing.ingest import read_vane_angles
     from analysis.processing.pipeline import _longest_finite_stretch, correlate_forced_run, read_processed
     from analysis.processing.transfer import augmented_channel_name, frf_direct
     from analysis.rigdata.description import bessel_response
@@ -461,7 +424,7 @@ def closed_loop_direct_vs_indirect(
     if p.unusable or p.reference is None or p.agv is None:
         return None
     tr = _truth_datasets(truth_dir, p.run_id)
-    vanes = _vane_angles(interim_dir, p.run_id)
+    vanes = read_vane_angles(Path(interim_dir) / f"{p.run_id}.h5")
     ok = np.all(np.isfinite(p.harmonics_xm), axis=1) & np.all(np.isfinite(p.agv), axis=1)
     a, b = _longest_finite_stretch(ok)
     u, y = p.agv[a:b, 1], p.harmonics_xm[a:b, 1]
@@ -534,6 +497,7 @@ def write_recovery_report(inputs, truth_dir, interim_dir, out_html, out_json, pr
         The results written to ``out_json``: ``kings_law``, ``first_mode``, ``transfer_functions``,
         ``closed_loop``, ``closed_loop_mimo``, ``stall``.
     """
+    from analysis.processing.pipeline import read_processed_header
     from analysis.report.io import write_json
 
     res: dict = {}
@@ -544,7 +508,7 @@ def write_recovery_report(inputs, truth_dir, interim_dir, out_html, out_json, pr
         res["kings_law"] = kings_recovery(inputs.calibration, truth_dir, ref_run)
     res["first_mode"] = _first_mode_recovery(inputs.spectra, truth_dir)
     res["transfer_functions"] = tf_recovery(inputs.frds, truth_dir, interim_dir)
-    headers = [(pp, _processed_header(pp)) for pp in inputs.processed]  # attributes: which runs to read whole
+    headers = [(pp, read_processed_header(pp)) for pp in inputs.processed]  # attributes: which runs to read whole
     res["closed_loop"] = _closed_loop_runs(headers, truth_dir, interim_dir, proc["transfer"]["anti_alias"])
     res["closed_loop_mimo"] = closed_loop_mimo_recovery(inputs.frds, truth_dir, interim_dir)
     res["stall"] = _stall_recovery(headers, truth_dir, proc["stall"])
@@ -588,7 +552,7 @@ def _first_mode_recovery(spectra, truth_dir) -> list[dict]:
 def _closed_loop_runs(headers, truth_dir, interim_dir, anti_alias: dict) -> list[dict]:
     """Single-run SISO check of g_11 on closed-loop runs referenced on harmonic 1 (``recovery.json`` ``closed_loop``).
 
-    ``headers``: ``(path, _processed_header(path))`` of every processed run; the reference sets' MIMO view is
+    ``headers``: ``(path, read_processed_header(path))`` of every processed run; the reference sets' MIMO view is
     :func:`closed_loop_mimo_recovery`. An unusable closed-loop run is listed with its reason.
     """
     cl = []

@@ -65,23 +65,23 @@ def test_truth_datasets_are_read_truths_values(tmp_path, controller):
 def test_vane_angles_are_read_interims(forced_files):
     root, interim, processed = forced_files
     want = ingest.read_interim(interim).vane_angles_deg
-    got = rec._vane_angles(interim.parent, "f001")
+    got = ingest.read_vane_angles(interim)
     if want is None:
         assert got is None
     else:
         assert got.dtype == want.dtype
         np.testing.assert_array_equal(got, want)
     with pytest.raises(ProcessingError):
-        rec._vane_angles(processed.parent, "f001")  # a processed run is not an interim file
+        ingest.read_vane_angles(processed)  # a processed run is not an interim file
 
 
 def test_processed_header_is_read_processeds(forced_files):
     root, interim, processed = forced_files
     p = pipeline.read_processed(processed)
-    h = rec._processed_header(processed)
+    h = pipeline.read_processed_header(processed)
     assert h == {"run_id": p.run_id, "run": p.run, "unusable": p.unusable, "has_reference": p.reference is not None}
     with pytest.raises(ProcessingError):
-        rec._processed_header(interim)
+        pipeline.read_processed_header(interim)
 
 
 def test_effective_truth_of_many_frequencies_is_one_call_per_frequency():
