@@ -43,6 +43,7 @@ __all__ = [
     "write_interim",
     "read_interim",
     "read_once",
+    "remember_read",
     "read_vane_angles",
     "detect_bad_samples",
     "resample_to",
@@ -677,6 +678,9 @@ def _natural(name: str):
 def write_interim(data: RunData, path: str | Path) -> Path:
     """Write the interim per-run HDF5 (physical units) atomically via :func:`analysis.report.io.atomic_path`.
 
+    What :func:`read_interim` would read back from it is kept in memory (:func:`remember_read`), so the batch's
+    next stages do not read the file again.
+
     Parameters
     ----------
     data : RunData
@@ -715,57 +719,142 @@ def write_interim(data: RunData, path: str | Path) -> Path:
                 if r.temperature_K is not None:
                     g.attrs["temperature_K"] = r.temperature_K
                 if r.clock is not None:
-                    g.attrs["agv_clock"] = json.dumps(
-                        {
-                            "offset": r.clock.offset,
-                            "rate": r.clock.rate,
-                            "method": r.clock.method,
-                            "n_steps": r.clock.n_steps,
-                            "residual_s": r.clock.residual_s,
-                            "timing_std_s": r.clock.timing_std_s,
-                        }
-                    )
-                for key, arr, unit in (
-                    ("time", r.time, "s"),
-                    ("voltage", r.voltage, "V"),
-                    ("rotor_speed", r.rotor_hz, "rev/s"),
-                    ("throttle", r.throttle, "fraction open"),
-                    ("agv_deflection", r.agv_deg, "deg"),
-                    ("agv_commanded", r.commanded_deg, "deg"),
-                    ("agv_reference", r.reference_deg, "deg"),
-                ):
+                    g.attrs["agv_clock"] = _clock_json(r.clock)
+                for attr, key, unit, dtype in _RECORD_DATASETS:
+                    arr = getattr(r, attr)
                     if arr is not None:
                         # the held commands interpolated onto the DAQ samples: deflate gains 25 % at ~14 ms a run
                         packed = {} if key == "agv_commanded" else _PACKED
-                        d = g.create_dataset(
-                            key, data=np.asarray(arr, np.float64 if key == "time" else np.float32), **packed
-                        )
+                        d = g.create_dataset(key, data=np.asarray(arr, dtype), **packed)
                         d.attrs["unit"] = unit
             for i, s in enumerate(data.scans):
                 g = f.create_group(f"scans/{i:03d}")
                 g.attrs["source"] = s["name"]
-                for k in ("screen_angle_deg", "ambient_pressure_Pa", "ambient_temperature_K"):
+                for k in _SCAN_ATTRS:
                     g.attrs[k] = s[k]
                 t = s["table"]
                 g.create_dataset("port", data=t["port"].to_numpy(int))
-                g.create_dataset("channel", data=np.array([c.encode() for c in t["channel"].astype(str)]))
+                g.create_dataset("channel", data=_channel_bytes(t))
                 g.create_dataset("pressure", data=t["pressure_Pa"].to_numpy(float)).attrs["unit"] = "Pa"
+    remember_read(path, _read_interim, _as_read(data))
     return path
 
+
+#: the series of an interim record: (HotwireRecord attribute, dataset, unit, stored dtype), in the file's order
+_RECORD_DATASETS = (
+    ("time", "time", "s", np.float64),
+    ("voltage", "voltage", "V", np.float32),
+    ("rotor_hz", "rotor_speed", "rev/s", np.float32),
+    ("throttle", "throttle", "fraction open", np.float32),
+    ("agv_deg", "agv_deflection", "deg", np.float32),
+    ("commanded_deg", "agv_commanded", "deg", np.float32),
+    ("reference_deg", "agv_reference", "deg", np.float32),
+)
+
+#: the conditions of a Scanivalve scan kept as attributes of its interim group
+_SCAN_ATTRS = ("screen_angle_deg", "ambient_pressure_Pa", "ambient_temperature_K")
 
 #: HDF5 storage of the interim file's records
 _PACKED = {"compression": "gzip", "compression_opts": 1, "shuffle": True}
 
-#: what :func:`read_once` read, by reader and file version (at most four)
+
+def _clock_json(clock) -> str:
+    """A record's AGV clock alignment as the JSON text of its ``agv_clock`` attribute."""
+    return json.dumps(
+        {
+            "offset": clock.offset,
+            "rate": clock.rate,
+            "method": clock.method,
+            "n_steps": clock.n_steps,
+            "residual_s": clock.residual_s,
+            "timing_std_s": clock.timing_std_s,
+        }
+    )
+
+
+def _channel_bytes(table) -> np.ndarray:
+    """A scan's channel names as the fixed-length byte strings of its ``channel`` dataset."""
+    return np.array([c.encode() for c in table["channel"].astype(str)])
+
+
+def _stored(arr, dtype) -> np.ndarray | None:
+    """A record's series as :func:`_read_interim` reads it back: stored as ``dtype``, read as float64 (a new array in
+    C order, as h5py reads it)."""
+    return None if arr is None else np.array(np.asarray(arr, dtype), float, order="C")
+
+
+def _as_read(data: RunData) -> RunData:
+    """What :func:`_read_interim` returns from the file :func:`write_interim` makes of ``data``, built in memory: the
+    series at their stored precision (float32, the time float64) read as float64, the attributes through their
+    stored forms (JSON text, float), the scans' tables rebuilt from their datasets' values."""
+    import pandas as pd
+
+    series = lambda r: {a: _stored(getattr(r, a), dtype) for a, _, _, dtype in _RECORD_DATASETS}  # noqa: E731
+    records = [
+        HotwireRecord(
+            name=str(r.name),
+            screen_angle_deg=float(r.screen_angle_deg),
+            trigger_time=float(r.trigger_time),
+            clock=ClockAlignment(**json.loads(_clock_json(r.clock))) if r.clock is not None else None,
+            temperature_K=float(r.temperature_K) if r.temperature_K is not None else None,
+            **series(r),
+        )
+        for r in data.records
+    ]
+    scans = [
+        {
+            "name": str(s["name"]),
+            **{k: float(s[k]) for k in _SCAN_ATTRS},
+            "table": pd.DataFrame(
+                {
+                    "port": s["table"]["port"].to_numpy(int).copy(),
+                    "channel": [c.decode() for c in _channel_bytes(s["table"])],
+                    "pressure_Pa": s["table"]["pressure_Pa"].to_numpy(float).copy(),
+                }
+            ),
+        }
+        for s in data.scans
+    ]
+    return RunData(
+        str(data.run_id),
+        json.loads(json.dumps(data.run, default=str)),
+        float(data.sample_rate),
+        np.array(data.sensor_angles_deg, order="C"),
+        float(data.axial_station),
+        np.array(data.vane_angles_deg, order="C") if data.vane_angles_deg is not None else None,
+        records,
+        scans,
+        json.loads(json.dumps([int(w) for w in data.dead_wires])),
+        json.loads(json.dumps(data.flags)),
+        json.loads(json.dumps(data.plausibility)),
+    )
+
+
+#: what :func:`read_once` read (or :func:`remember_read` was given), by reader and file version (at most four)
 _READ: dict = {}
+
+
+def _version(path: Path, read) -> tuple:
+    """The key of a file version in :data:`_READ`: the reader, the resolved path, inode, mtime (ns) and size."""
+    st = path.stat()
+    return (getattr(read, "__qualname__", repr(read)), str(path.resolve()), st.st_ino, st.st_mtime_ns, st.st_size)
+
+
+def _keep(key: tuple, value) -> None:
+    """Keep ``value`` under ``key`` in :data:`_READ`, the oldest entries dropped beyond four."""
+    _READ.pop(key, None)
+    while len(_READ) >= 4:
+        del _READ[next(iter(_READ))]
+    _READ[key] = value
 
 
 def read_once(path: str | Path, read):
     """``read(path)``, from memory when this process read the same version of the file before: a deep copy.
 
     A batch job reads each run's interim (and processed) file twice — the next stage, then the run report — so
-    the second read is served here. The version is the file's inode, modification time (ns) and size: the
-    atomic writers (:func:`analysis.report.io.atomic_path`) replace a file by a new one.
+    the second read is served here (the first too when the writer kept what it wrote: :func:`remember_read`). The
+    version is the file's inode, modification time (ns) and size: the atomic writers
+    (:func:`analysis.report.io.atomic_path`) replace a file by a new one.
 
     Parameters
     ----------
@@ -781,16 +870,31 @@ def read_once(path: str | Path, read):
     """
     path = Path(path)
     try:
-        st = path.stat()
+        key = _version(path, read)
     except OSError:
         return read(path)  # the reader's own error
-    key = (getattr(read, "__qualname__", repr(read)), str(path.resolve()), st.st_ino, st.st_mtime_ns, st.st_size)
     if key not in _READ:
-        value = read(path)
-        while len(_READ) >= 4:
-            del _READ[next(iter(_READ))]
-        _READ[key] = value
+        _keep(key, read(path))
     return copy.deepcopy(_READ[key])
+
+
+def remember_read(path: str | Path, read, value) -> None:
+    """Keep ``value`` as what ``read(path)`` returns for the file's current version (:func:`read_once`).
+
+    A writer that knows what its reader would read back from the file it has just written (e.g. the stored
+    precision of each array) passes it here, so that a batch's next stage does not read the file again.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file just written.
+    read : callable
+        The reader :func:`read_once` will be called with for it.
+    value : object
+        Exactly what ``read(path)`` would return (kept as is: pass an object nothing else holds).
+    """
+    path = Path(path)
+    _keep(_version(path, read), value)
 
 
 def read_interim(path: str | Path) -> RunData:

@@ -29,6 +29,7 @@ __all__ = [
     "write_processed",
     "read_processed",
     "read_processed_header",
+    "read_forced_run",
     "load_calibration",
     "save_calibration",
 ]
@@ -344,9 +345,13 @@ def _calibration_variance(voltage: np.ndarray, fits: list, valid: np.ndarray, n_
 def write_processed(p: ProcessedRun, path) -> Path:
     """Write a processed run (HDF5, atomic).
 
+    What :func:`read_processed` would read back from it is kept in memory
+    (:func:`analysis.processing.ingest.remember_read`), so the batch's next stages do not read the file again.
+
     Parameters
     ----------
     p : ProcessedRun
+        The processed run.
     path : str or Path
         The HDF5 file (format :data:`PROCESSED_FORMAT`).
 
@@ -357,6 +362,7 @@ def write_processed(p: ProcessedRun, path) -> Path:
     """
     import h5py
 
+    from analysis.processing.ingest import remember_read
     from analysis.report.io import atomic_path
 
     path = Path(path)
@@ -367,23 +373,11 @@ def write_processed(p: ProcessedRun, path) -> Path:
             f.attrs["run"] = json.dumps(p.run, default=str)
             f.attrs["flags"] = json.dumps(p.flags)
             f.attrs["unusable"] = p.unusable
-            for k in ("fs", "f_rotor_hz", "wheel_speed", "axial_station", "timing_std_s", "gain_var_rel"):
+            for k in _FLOAT_ATTRS:
                 f.attrs[k] = getattr(p, k)
             if p.quantizer_gain is not None:
                 f.attrs["quantizer_gain"] = np.asarray(p.quantizer_gain, float)
-            for k, unit in (
-                ("time", "s"),
-                ("tau", "1"),
-                ("phi", "1"),
-                ("harmonics", "1"),
-                ("harmonics_xm", "1"),
-                ("agv", "rad"),
-                ("reference", "rad"),
-                ("valid", "bool"),
-                ("mean_phi", "1"),
-                ("sensor_angles_deg", "deg"),
-                ("out_of_range", "fraction"),
-            ):
+            for k, unit in _DATASETS:
                 v = getattr(p, k)
                 if v is not None:
                     arr = np.asarray(v)
@@ -391,7 +385,44 @@ def write_processed(p: ProcessedRun, path) -> Path:
                     packed = arr.ndim and arr.size > 1000 and arr.dtype.kind != "c"
                     kw = dict(compression="gzip", compression_opts=1) if packed else {}
                     f.create_dataset(k, data=arr, **kw).attrs["unit"] = unit
+    remember_read(path, _read_processed, _as_read(p))
     return path
+
+
+#: the float attributes of a processed file (ProcessedRun fields of the same names)
+_FLOAT_ATTRS = ("fs", "f_rotor_hz", "wheel_speed", "axial_station", "timing_std_s", "gain_var_rel")
+
+#: the datasets of a processed file (ProcessedRun fields of the same names) and their units, in the file's order
+_DATASETS = (
+    ("time", "s"),
+    ("tau", "1"),
+    ("phi", "1"),
+    ("harmonics", "1"),
+    ("harmonics_xm", "1"),
+    ("agv", "rad"),
+    ("reference", "rad"),
+    ("valid", "bool"),
+    ("mean_phi", "1"),
+    ("sensor_angles_deg", "deg"),
+    ("out_of_range", "fraction"),
+)
+
+
+def _as_read(p: ProcessedRun) -> ProcessedRun:
+    """What :func:`_read_processed` returns from the file :func:`write_processed` makes of ``p``, built in memory:
+    each array a C-ordered copy at its stored dtype (``valid`` as bool; h5py reads C order), the attributes through their stored forms (JSON text,
+    float)."""
+    arrays = {k: None if getattr(p, k) is None else np.array(getattr(p, k), order="C") for k, _ in _DATASETS}
+    arrays["valid"] = arrays["valid"].astype(bool)
+    return ProcessedRun(
+        run_id=str(p.run_id),
+        run=json.loads(json.dumps(p.run, default=str)),
+        flags=json.loads(json.dumps(p.flags)),
+        unusable=str(p.unusable),
+        quantizer_gain=None if p.quantizer_gain is None else np.array(p.quantizer_gain, float),
+        **{k: float(getattr(p, k)) for k in _FLOAT_ATTRS},
+        **arrays,
+    )
 
 
 def read_processed(path) -> ProcessedRun:
@@ -454,12 +485,44 @@ def read_processed_header(path) -> dict:
         }
 
 
-def _read_processed(path) -> ProcessedRun:
+def read_forced_run(path) -> ProcessedRun:
+    """A processed run with only the series the sine correlation reads (:func:`correlate_forced_run`).
+
+    The AGV harmonics, the flow harmonics at x_m and the reference (where stored) and every attribute, as
+    :func:`read_processed` reads them; the other series (time, tau, phi, harmonics at the compressor face, valid
+    wires, mean flows, sensor angles, out-of-range fractions) are not read and are None.
+
+    Parameters
+    ----------
+    path : str or Path
+        A file written by :func:`write_processed`.
+
+    Returns
+    -------
+    ProcessedRun
+        With ``agv``, ``harmonics_xm``, ``reference`` (None if not stored) and the attributes.
+
+    Raises
+    ------
+    ProcessingError
+        Not a processed-run file (format attribute).
+    """
+    return _read_processed(path, _CORRELATED_SERIES)
+
+
+#: the series of a processed file that :func:`correlate_forced_run` reads
+_CORRELATED_SERIES = ("agv", "harmonics_xm", "reference")
+
+
+def _read_processed(path, series=None) -> ProcessedRun:
+    """The processed run in ``path``; of its series only those named in ``series`` (None: all; the others None)."""
     import h5py
 
     with h5py.File(path, "r") as f:
         _check_processed(f, path)
-        g = lambda k: f[k][()] if k in f else None  # noqa: E731
+        stored = set(f) if series is None else set(f) & set(series)  # one listing, not a lookup per series
+        g = lambda k: f[k][()] if k in stored else None  # noqa: E731
+        valid = g("valid")
         return ProcessedRun(
             str(f.attrs["run_id"]),
             json.loads(f.attrs["run"]),
@@ -473,7 +536,7 @@ def _read_processed(path) -> ProcessedRun:
             g("reference"),
             float(f.attrs["f_rotor_hz"]),
             float(f.attrs["wheel_speed"]),
-            g("valid").astype(bool),
+            None if valid is None else valid.astype(bool),
             g("mean_phi"),
             g("sensor_angles_deg"),
             float(f.attrs["axial_station"]),

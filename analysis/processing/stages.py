@@ -505,7 +505,7 @@ def run_transfer_stage(
     info = opset_info(sheet, opset)
     runs, flags = [], []
     for path in processed_paths:
-        p = pipeline.read_processed(path)
+        p = pipeline.read_forced_run(path)  # the series the correlation reads, not phi, time, tau, ...
         rc, fl = pipeline.correlate_forced_run(p, settle_s=settle_s, mode=mode, anti_alias=anti_alias)
         flags += fl
         if rc is not None:
@@ -599,7 +599,28 @@ def processing_defaults(proc: dict) -> dict:
 
     from analysis.config import validate_section
 
-    return validate_section("processing", copy.deepcopy(proc), "processing settings")
+    key = _settings_key(proc)  # a batch's run reports complete the same settings once per run
+    if key is None:
+        return validate_section("processing", copy.deepcopy(proc), "processing settings")
+    if key not in _DEFAULTED:
+        if len(_DEFAULTED) >= 8:
+            _DEFAULTED.clear()
+        _DEFAULTED[key] = validate_section("processing", copy.deepcopy(proc), "processing settings")
+    return copy.deepcopy(_DEFAULTED[key])
+
+
+#: :func:`processing_defaults` of each settings text (:func:`_settings_key`) this process completed
+_DEFAULTED: dict = {}
+
+
+def _settings_key(proc: dict) -> str | None:
+    """The JSON text of ``proc`` (keys in their order) when it reads back as an equal dict — plain JSON values only,
+    so equal texts are equal settings — else None."""
+    try:
+        key = json.dumps(proc)
+    except (TypeError, ValueError):
+        return None
+    return key if json.loads(key) == proc else None
 
 
 def rig_settings(proc: dict) -> dict:
