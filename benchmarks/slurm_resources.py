@@ -11,7 +11,7 @@ Two steps, one command::
    ``sysid_fit_campaign``'s, not ``sysid_fit``'s ``fit_{point}.tsv``), and keep per rule the largest
    ``max_rss`` (MB), wall time ``s`` (s) and ``cpu_time`` (s) over its jobs, and the largest CPU-to-wall ratio.
    Rules the workflow makes one per batch of runs (named ``<family>_<batch id>``, the batch ids being the keys of
-   the workflow's ``BATCHES``) are measured as one *family* (``simulate_batch``, ``processing_batch``, ...):
+   the workflow's ``BATCHES`` and ``SIM_BATCHES``) are measured as one *family* (``simulate_batch``, ``processing_batch``, ...):
    batch names differ between campaigns, the jobs do not (a batch is capped in runs and record time). The
    family's concrete rule names are listed for every campaign of ``--campaigns`` (default ``ci thesis``; parsing
    only), so that the profile covers both. Several run dirs (e.g. a ``ci`` and a ``thesis`` run) are merged by
@@ -378,7 +378,8 @@ def workflow_rules(run_dir: Path, campaign: str) -> dict[str, tuple[str, re.Patt
 
     Loads the ``Snakefile`` there with ``campaign={kind: simulated, name: <campaign>}`` through Snakemake's API
     (parsing only; no job runs). Local rules (``localrules:``, never submitted) are left out. The batch ids are
-    the keys of the workflow's global ``BATCHES`` (none: every rule is its own family).
+    the keys of the workflow's globals ``BATCHES`` and ``SIM_BATCHES`` (the processing and the simulator's
+    batches; none: every rule is its own family).
     """
     from snakemake.api import SnakemakeApi
     from snakemake.settings.types import ConfigSettings, OutputSettings, Quietness, ResourceSettings
@@ -394,7 +395,8 @@ def workflow_rules(run_dir: Path, campaign: str) -> dict[str, tuple[str, re.Patt
             )
             wf = wapi._workflow  # the parsed workflow (Snakemake 8/9 API); rules and their directives
             local = set(getattr(wf, "_localrules", set()))
-            batch_ids = list(getattr(wf, "globals", {}).get("BATCHES", None) or [])
+            glob_ = getattr(wf, "globals", {})
+            batch_ids = [*(glob_.get("BATCHES", None) or []), *(glob_.get("SIM_BATCHES", None) or [])]
             out = {}
             for rule in wf.rules:
                 if rule.benchmark is None or rule.name in local:

@@ -11,9 +11,11 @@ logs_dir: logs
 campaign: {kind: simulated, name: thesis}
 # campaign: {kind: recorded, path: data/raw/sample}     # the worked example (README, "Process your own rig's logs")
 simulated_dir: data/simulated
-# runs simulated and processed together in one job (a job's fixed cost ~1 s is paid per batch, not per run);
-# a batch = consecutive runs of one operating-point set (forced) or one kind, up to this much record / runs
-workflow: {batch_record_s: 600.0, batch_max_runs: 64}
+# runs processed together in one job (a job's fixed cost ~1-3 s is paid per batch, not per run): a batch =
+# consecutive runs of one operating-point set (forced) or one kind, up to this much record / runs; the simulator's
+# batches group runs by kind only, with their own budget (its jobs start slower; touching a raw file re-runs only
+# its processing batch, so the processing batches stay small)
+workflow: {batch_record_s: 600.0, batch_max_runs: 64, simulate_batch_record_s: 1200.0, simulate_batch_max_runs: 128}
 
 # ---------------------------------------------------------------- model (thesis Chapter 3)
 model:

@@ -110,15 +110,19 @@ def opsets(sheet: pd.DataFrame) -> dict[str, list[str]]:
     return out
 
 
-def plan_batches(sheet: pd.DataFrame, record_s: float = 600.0, max_runs: int = 64) -> dict[str, list[str]]:
-    """Runs processed together in one workflow job: ``{batch id: [run ids]}``, in run-sheet order.
+def plan_batches(
+    sheet: pd.DataFrame, record_s: float = 600.0, max_runs: int = 64, group_by: str = "set"
+) -> dict[str, list[str]]:
+    """Runs processed (or simulated) together in one workflow job: ``{batch id: [run ids]}``, in run-sheet order.
 
-    A job's fixed cost (a Python process and its imports, ~1 s) is paid once per batch instead of once per run.
-    Runs are grouped by what they feed — the forced runs of one operating-point set (:func:`opset_name`), or one
-    kind for the other runs — and each group is cut into consecutive batches of at most ``record_s`` seconds of
-    record (``duration_s``) and ``max_runs`` runs, so that a batch job takes roughly the same time whatever the
-    kind. The plan depends only on the sheet's rows and their order: editing or touching one run re-runs its
-    batch, and a run appended to the sheet changes only the last batch of its group.
+    A job's fixed cost (a Python process and its imports, ~1-3 s) is paid once per batch instead of once per run.
+    Runs are grouped — by default by what they feed: the forced runs of one operating-point set
+    (:func:`opset_name`), or one kind for the other runs; with ``group_by="kind"`` by kind only (the simulator's
+    batches: a simulated run's files do not depend on its batch, and the processing stage's sets need not cut
+    the simulation into small jobs) — and each group is cut into consecutive batches of at most ``record_s``
+    seconds of record (``duration_s``) and ``max_runs`` runs, so that a batch job takes roughly the same time
+    whatever the kind. The plan depends only on the sheet's rows and their order: editing or touching one run
+    re-runs its batch, and a run appended to the sheet changes only the last batch of its group.
 
     Parameters
     ----------
@@ -128,6 +132,9 @@ def plan_batches(sheet: pd.DataFrame, record_s: float = 600.0, max_runs: int = 6
         Record seconds per batch (s, > 0). A run longer than that is a batch of its own.
     max_runs : int
         Runs per batch (>= 1).
+    group_by : {"set", "kind"}
+        ``"set"``: a forced run's group is its operating-point set (the processing stage); ``"kind"``: every run's
+        group is its kind (the simulator).
 
     Returns
     -------
@@ -136,9 +143,12 @@ def plan_batches(sheet: pd.DataFrame, record_s: float = 600.0, max_runs: int = 6
     """
     if not record_s > 0 or int(max_runs) < 1:
         raise ValueError(f"batches need record_s > 0 and max_runs >= 1, got record_s={record_s}, max_runs={max_runs}")
+    if group_by not in ("set", "kind"):
+        raise ValueError(f"batches are grouped by 'set' or 'kind', got group_by={group_by!r}")
     groups: dict[str, list[tuple[str, float]]] = {}
     for row in sheet.to_dict("records"):
-        group = opset_name(row) if row["kind"] == "forced" else str(row["kind"])
+        by_set = group_by == "set" and row["kind"] == "forced"
+        group = opset_name(row) if by_set else str(row["kind"])
         groups.setdefault(group, []).append((str(row["run_id"]), float(row["duration_s"])))
     batches: dict[str, list[str]] = {}
     for group, runs in groups.items():
@@ -176,7 +186,7 @@ def opset_info(sheet: pd.DataFrame, name: str) -> dict:
         No forced run forms that opset.
     """
     forced = runs_of_kind(sheet, "forced")
-    rows = forced[[opset_name(r) == name for _, r in forced.iterrows()]]
+    rows = forced[[opset_name(r) == name for r in forced.to_dict("records")]]
     if rows.empty:
         raise ValueError(f"no forced runs form the operating-point set {name!r}; known: {sorted(opsets(sheet))}")
     r0 = rows.iloc[0]
@@ -200,11 +210,11 @@ def _pick(rows: pd.DataFrame, by: str = "mean_flow", ascending: bool = True):
     return str(rows.sort_values(by, ascending=ascending).iloc[0]["run_id"])
 
 
-def _fig_5_6_sets(forced: pd.DataFrame, uni: list) -> dict:
+def _fig_5_6_sets(forced: list[dict], uni: list) -> dict:
     """Fig. 5.6: the uniform-flow open-loop sets (design rig) at the two lowest mean flows (the thesis: its stall
     point and phi = 0.470). At each flow the set with the most runs is the figure's (``tf_fig_5_6``, lowest flow
     first); the others at those flows — amplitude variants — are ``tf_fig_5_6_variants`` (for the numbers)."""
-    names = Counter(opset_name(r) for _, r in forced.iterrows())  # runs per set (one pass over the sheet)
+    names = Counter(opset_name(r) for r in forced)  # runs per set (one pass over the forced rows)
     count = {n: names[n] for n, _ in uni}
     by_flow: dict = {}
     for n, r in uni:
@@ -246,9 +256,10 @@ def figure_selection(sheet: pd.DataFrame, main_distortion: str = "d19") -> dict:
         "psd_df": _pick(noise[(noise["distortion"] == main_distortion) & (noise["controller"] == "DF")]),
         "psd_hf": _pick(noise[(noise["distortion"] == main_distortion) & (noise["controller"] == "HF")]),
     }
-    forced = sheet[sheet["kind"] == "forced"]
+    # the forced rows as dicts, once: a DataFrame row (iterrows) costs ~0.3 ms, which every parse of the workflow paid
+    forced = sheet[sheet["kind"] == "forced"].to_dict("records")
     sets = {}
-    for _, r in forced.iterrows():
+    for r in forced:
         # the thesis figures show the design rig; runs on a rig variant feed parameter identification only
         if rig_variant(r) == NOMINAL:
             sets.setdefault(opset_name(r), r)

@@ -127,7 +127,12 @@ def test_missing_optional_key_validates_and_gets_its_default():
         "freq_rtol": 0.002,
         "anti_alias": {"order": 4, "cutoff_hz": 200.0},
     }
-    assert cfg["workflow"] == {"batch_record_s": 600.0, "batch_max_runs": 64}
+    assert cfg["workflow"] == {
+        "batch_record_s": 600.0,
+        "batch_max_runs": 64,
+        "simulate_batch_record_s": 1200.0,
+        "simulate_batch_max_runs": 128,
+    }
     assert cfg["control"]["root_locus"]["layout"] == "upstream_16"
 
 

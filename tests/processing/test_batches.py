@@ -52,6 +52,28 @@ def test_budget_and_one_operating_point_set_per_forced_batch(thesis_sheet):
     assert len(batches) < len(thesis_sheet) / 5
 
 
+def test_simulator_batches_group_by_kind_within_the_budget(thesis_sheet):
+    """group_by="kind" (the simulator's plan): one kind per batch, forced sets mixed, the same budget, fewer jobs."""
+    record_s, max_runs = 1200.0, 128
+    batches = plan_batches(thesis_sheet, record_s=record_s, max_runs=max_runs, group_by="kind")
+    rows = {str(r["run_id"]): r for r in thesis_sheet.to_dict("records")}
+    assert sorted(r for runs in batches.values() for r in runs) == sorted(rows)
+    for batch, runs in batches.items():
+        (kind,) = {rows[r]["kind"] for r in runs}
+        assert batch.startswith(f"{kind}__"), batch
+        assert len(runs) <= max_runs
+        assert sum(float(rows[r]["duration_s"]) for r in runs) <= record_s or len(runs) == 1, batch
+    forced = [runs for b, runs in batches.items() if b.startswith("forced__")]
+    assert any(len({opset_name(rows[r]) for r in runs}) > 1 for runs in forced)  # sets share a simulate job
+    # the kinds' budgets filled in sheet order: the fewest batches that the limits allow for each kind
+    for kind in set(thesis_sheet["kind"]):
+        runs = thesis_sheet[thesis_sheet["kind"] == kind]
+        seconds = float(runs["duration_s"].astype(float).sum())
+        n = sum(b.startswith(f"{kind}__") for b in batches)
+        assert n >= max(len(runs) / max_runs, seconds / record_s)
+    assert len(batches) < len(plan_batches(thesis_sheet, record_s=record_s, max_runs=max_runs))
+
+
 def test_appending_a_run_changes_only_the_last_batch_of_its_group(thesis_sheet):
     before = plan_batches(thesis_sheet)
     last_forced = thesis_sheet[thesis_sheet["kind"] == "forced"].iloc[-1].copy()
@@ -69,6 +91,11 @@ def test_appending_a_run_changes_only_the_last_batch_of_its_group(thesis_sheet):
 def test_bad_budget_is_refused(thesis_sheet, kwargs):
     with pytest.raises(ValueError, match="record_s > 0 and max_runs >= 1"):
         plan_batches(thesis_sheet, **kwargs)
+
+
+def test_unknown_grouping_is_refused(thesis_sheet):
+    with pytest.raises(ValueError, match="grouped by 'set' or 'kind', got group_by='opset'"):
+        plan_batches(thesis_sheet, group_by="opset")
 
 
 def test_a_failing_run_is_named_and_the_others_still_run(tmp_path):

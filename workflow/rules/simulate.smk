@@ -1,7 +1,7 @@
 # Rig simulator (thesis Chapter 2; analysis.rig): a *simulated* campaign of raw instrument logs and its
 # ground truth in the simulator's own tree <simulated_dir>/<campaign>/{raw,truth}, one Snakemake job per batch of
-# runs of the committed run sheet config/campaigns/<campaign>.tsv (BATCHES, common.smk; known at parse time: no
-# checkpoints), a rule that validates every generated file with the readers, and the rig-description products
+# runs of the committed run sheet config/campaigns/<campaign>.tsv (SIM_BATCHES, simulate_common.smk; known at
+# parse time: no checkpoints), a rule that validates every generated file with the readers, and the rig-description products
 # (Figs. 2.3, 2.4, Tables 2.1, 2.2; for every campaign kind). A *recorded* campaign is never simulated: these rules
 # then only make the rig-description products.
 
@@ -28,7 +28,7 @@ if SIM_ACTIVE:
 
 
     # one job per batch: the runs of a batch simulated in one process, each run's logs and truth its own files
-    for _batch, _runs in (BATCHES if SIM_ACTIVE else {}).items():
+    for _batch, _runs in SIM_BATCHES.items():
 
         rule:
             name:

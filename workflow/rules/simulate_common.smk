@@ -22,7 +22,12 @@ def sim_batch_summary(batch):
     return str(SIM_RAW.parent / "batches" / f"{batch}.json")
 
 
-SIM_SUMMARIES = [sim_batch_summary(b) for b in BATCHES] if SIM_ACTIVE else []
+# The simulator's batches (analysis.processing.campaign.plan_batches, grouped by kind: a run's files do not depend
+# on its batch; config workflow.simulate_batch_record_s / simulate_batch_max_runs): fewer, fatter jobs than the
+# processing batches (BATCHES, common.smk), since a simulate job's start-up (imports, the model) is the dearer.
+SIM_BATCHES = plan_batches(CAMPAIGN_SHEET, record_s=WORKFLOW["simulate_batch_record_s"],
+                           max_runs=WORKFLOW["simulate_batch_max_runs"], group_by="kind") if SIM_ACTIVE else {}
+SIM_SUMMARIES = [sim_batch_summary(b) for b in SIM_BATCHES]
 
 
 def simulate_batch_spec(batch, runs):

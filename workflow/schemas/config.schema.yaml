@@ -22,6 +22,8 @@ properties:
     properties:
       batch_record_s: {type: number, exclusiveMinimum: 0, default: 600.0, description: "record seconds (duration_s) per batch job (s)"}
       batch_max_runs: {type: integer, minimum: 1, default: 64, description: "runs per batch job"}
+      simulate_batch_record_s: {type: number, exclusiveMinimum: 0, default: 1200.0, description: "record seconds per simulate batch job (s; the simulator's batches group runs by kind only)"}
+      simulate_batch_max_runs: {type: integer, minimum: 1, default: 128, description: "runs per simulate batch job"}
     additionalProperties: false
   model: {type: object}
   simulation: {type: object}
