@@ -219,10 +219,12 @@ def svd(A):
     return u, s, vt
 
 
-def qr_blocks(Js, r, blocks):
+def qr_blocks(Js, r, blocks, scale=None):
     """Triangular factor ``R`` and ``Q^T r`` of ``Js`` (columns permuted to ``perm``), using block structure.
 
-    ``Js`` may be overwritten.
+    ``Js`` may be overwritten. With ``scale`` the matrix factorised is ``Js / scale`` (each column divided by its
+    scale): with ``blocks`` only the blocks are divided, as they are gathered (the same numbers as dividing the
+    whole matrix first, without the dense copy).
 
     ``blocks = (shared, [(rows_c, cols_c), ...])``: the row sets ``rows_c`` partition the rows and
     ``Js[rows_c, cols_d] = 0`` for ``d != c`` (per-channel residues), ``shared`` are the remaining (pole)
@@ -239,6 +241,8 @@ def qr_blocks(Js, r, blocks):
         The residual.
     blocks : tuple or None
         ``(shared, [(rows_c, cols_c), ...])`` as above (index arrays), or None for a plain QR of ``Js``.
+    scale : ndarray, shape (nt,), optional
+        Positive column scales (Marquardt's column norms); default 1.
 
     Returns
     -------
@@ -252,6 +256,9 @@ def qr_blocks(Js, r, blocks):
     """
     if blocks is None:  # (Js is overwritten)
         nt = Js.shape[1]
+        if scale is not None:
+            A = np.empty(Js.shape, order="F")
+            Js = np.divide(Js, scale, out=A)
         Rj, qtr = householder(np.asfortranarray(Js), np.array(r[:, None], order="F"))
         return Rj, qtr[:nt, 0], None
     shared, parts = blocks
@@ -261,13 +268,9 @@ def qr_blocks(Js, r, blocks):
     u = np.zeros(nt)
     S_red = []
     o = 0
-    for rows, cols in parts:
-        Jr = Js[rows]
-        k = cols.size
-        C = np.empty((rows.size, ns + 1), order="F")
-        C[:, :ns] = Jr[:, shared]
-        C[:, ns] = r[rows]
-        Rc, QtC = householder(np.asfortranarray(Jr[:, cols]), C)
+    for A, C in _scaled_blocks(Js, r, shared, parts, scale):
+        k = A.shape[1]
+        Rc, QtC = householder(A, C)
         Rf[o : o + k, o : o + k] = Rc
         Rf[o : o + k, nt - ns :] = QtC[:k, :ns]
         u[o : o + k] = QtC[:k, ns]
@@ -279,6 +282,45 @@ def qr_blocks(Js, r, blocks):
     u[o:] = qtr[:ns, 0]
     perm = np.concatenate([c for _, c in parts] + [shared])
     return Rf, u, perm
+
+
+def _scaled_blocks(J, r, shared, parts, scale):
+    """Per channel block ``(A_c, C_c)``: ``A_c = J[rows_c][:, cols_c] / scale[cols_c]`` and ``C_c = [J[rows_c][:,
+    shared] / scale[shared], r[rows_c]]``, both Fortran-ordered (factorised in place); ``scale`` None: 1.
+
+    Blocks of equal shape (every common-denominator fit) are gathered and divided together, each one a Fortran view
+    of one array; the division is elementwise, so the numbers are those of dividing the whole matrix first.
+    """
+    rows_l, cols_l = [p[0] for p in parts], [p[1] for p in parts]
+    if len({x.size for x in rows_l}) == 1 and len({x.size for x in cols_l}) == 1:
+        rr, cc = np.stack(rows_l), np.stack(cols_l)  # (m, n_rows_c), (m, k)
+        m, nr, k, ns = rr.shape[0], rr.shape[1], cc.shape[1], shared.size
+        A = np.empty((m, k, nr))  # A[c].T: the (nr, k) block of channel c, Fortran-ordered
+        C = np.empty((m, ns + 1, nr))
+        _divide_into(J[rr[:, :, None], cc[:, None, :]], None if scale is None else scale[cc][:, None, :], A)
+        _divide_into(J[rr[:, :, None], shared[None, None, :]], None if scale is None else scale[shared], C[:, :ns])
+        C[:, ns] = r[rr]
+        return [(A[c].T, C[c].T) for c in range(m)]
+    out = []
+    for rows, cols in parts:
+        A = np.empty((rows.size, cols.size), order="F")
+        C = np.empty((rows.size, shared.size + 1), order="F")
+        _divide_into(J[rows[:, None], cols[None, :]], None if scale is None else scale[cols], A.T[None])
+        _divide_into(J[rows[:, None], shared[None, :]], None if scale is None else scale[shared], C[:, :-1].T[None])
+        C[:, -1] = r[rows]
+        out.append((A, C))
+    return out
+
+
+def _divide_into(block, scale, out):
+    """``out`` (m, ncols, nrows) ``= (block / scale)`` transposed per channel; ``block`` (m, nrows, ncols) or 2-D."""
+    target = np.swapaxes(out, -1, -2)
+    if block.ndim == 2:
+        block = block[None]
+    if scale is None:
+        target[...] = block
+    else:
+        np.divide(block, scale, out=target)
 
 
 def damped_blocks(R, qtr, sizes):

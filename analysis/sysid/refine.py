@@ -459,10 +459,9 @@ def levenberg_marquardt(
     for _ in range(max_iter):
         Dn = np.sqrt(np.einsum("ij,ij->j", J, J))
         Dn[Dn == 0] = 1.0
-        Js = np.empty(J.shape, order="F")  # Fortran order: LAPACK factorises it in place
-        np.divide(J, Dn, out=Js)
-        # one QR of the scaled Jacobian per iteration; each damping value then costs a small solve
-        Rj, qtr, perm = qr_blocks(Js, r, blocks)
+        # one QR of the scaled Jacobian J / Dn per iteration (formed block by block with ``blocks``, else as one
+        # Fortran-order copy LAPACK factorises in place); each damping value then costs a small solve
+        Rj, qtr, perm = qr_blocks(J, r, blocks, scale=Dn)
         parts = None
         if blocks is not None and nt >= BLOCK_SOLVE_MIN:
             parts = damped_blocks(Rj, qtr, [c.size for _, c in blocks[1]])
