@@ -9,9 +9,8 @@ simulation step and stepped sample by sample (:func:`closed_loop`).
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
+import scipy.linalg.blas
 import scipy.signal
 
 from analysis.control.controllers import controller_matrices, k_prime
@@ -24,6 +23,8 @@ __all__ = ["controller", "loop_system", "sampled_loop_eigenvalues", "controller_
 
 #: ``np.clip``'s ufunc, without its Python wrappers (per control step of the loops; the same numbers).
 _clip = np._core.umath.clip
+_dgemv = scipy.linalg.blas.dgemv  # y = alpha M x + beta y in place (overwrite_y)
+_matmul, _add = np.matmul, np.add
 
 
 def controller(sim, name: str, row: dict | None = None):
@@ -232,9 +233,9 @@ def closed_loop(sim, lin, servo, Mv, S, W, reference, dist_1rev, rng, row):
 
     The augmented continuous system (:func:`loop_system`) is discretized exactly at the simulation step
     and stepped sample by sample (the open-loop plant may be unstable, so the loop cannot be superposed on
-    a free response); the control computer samples the filtered sensors (plus the filtered measurement
-    noise and the once-per-rev disturbance) at 500 Hz, steps its own states (LQG) and updates the vane
-    commands one sample later.
+    a free response; :func:`_step_closed_loop`); the control computer samples the filtered sensors (plus the
+    filtered measurement noise and the once-per-rev disturbance) at 500 Hz, steps its own states (LQG) and updates
+    the vane commands one sample later.
 
     Parameters
     ----------
@@ -272,40 +273,21 @@ def closed_loop(sim, lin, servo, Mv, S, W, reference, dist_1rev, rng, row):
     """
     ctrl, truth = controller(sim, str(row["controller"]), row)
     n_ctrl = reference.shape[0]
-    n_sim = W.shape[0]
     L = loop_system(sim, lin, servo, Mv, S)
     nv, Cy = L["nv"], L["Cy"]
     Phi, Gam = lifted(L["A"], L["B"], sim.h)
     Gc, Gw = Gam[:, :nv], Gam[:, nv:]
     extra = controller_view(sim, dist_1rev, rng, n_ctrl)
-    Kp_deg = np.rad2deg(ctrl.Dk)
-    KpCy = Kp_deg @ Cy
-    Ak, Bk, Ck_deg = ctrl.Ak, ctrl.Bk, np.rad2deg(ctrl.Ck)
-    dynamic = ctrl.n_states > 0
-    xk = np.zeros(ctrl.n_states)
-    GW = W @ Gw.T  # (n_sim, N_aug) process-noise forcing per step
-    X = np.empty((n_sim, Phi.shape[0]))
-    commands = np.zeros((n_ctrl, nv))
     lim = servo.limit_deg
-    x = np.zeros(Phi.shape[0])
-    nxt = np.clip(reference[0], -lim, lim)
-    decim = sim.decim
-    for j in range(n_sim):
-        X[j] = x
-        if j % decim == 0:
-            k = j // decim
-            c = nxt
-            commands[k] = c
-            gc = Gc @ c  # the held command's increment, the same over the control period
-            u = KpCy @ x + Kp_deg @ extra[k]  # computed from sample k, applied at k + 1
-            if dynamic:
-                y = Cy @ x + extra[k]
-                u = u + Ck_deg @ xk
-                xk = Ak @ xk + Bk @ y
-            nxt = _clip(u + reference[min(k + 1, n_ctrl - 1)], -lim, lim)
-        x = Phi @ x + gc + GW[j]
-        if not math.isfinite(x[0]):
-            raise FloatingPointError(f"closed loop diverged at step {j}")
+    X = np.empty((W.shape[0] + 1, Phi.shape[0]))  # the state at every simulation step, and one past the last
+    commands = np.empty((n_ctrl, nv))
+    X[0] = 0.0
+    commands[0] = np.clip(reference[0], -lim, lim)
+    _step_closed_loop(sim, Phi, Gc, W @ Gw.T, Cy, ctrl, extra, reference, lim, X, commands)
+    finite = np.isfinite(X[1:, 0])
+    if not finite.all():
+        raise FloatingPointError(f"closed loop diverged at step {int(np.argmin(finite))}")
+    X = X[:-1]
     Y = X @ L["Cout"].T
     vanes = X @ L["Cvane"].T
     zcl, lam = sampled_loop_eigenvalues(sim, Phi, Gc, ctrl, Cy)
@@ -319,3 +301,68 @@ def closed_loop(sim, lin, servo, Mv, S, W, reference, dist_1rev, rng, row):
         }
     )
     return commands, Y, vanes, truth
+
+
+# shape: eleven parameters - the loop's one-step matrices and controller, its inputs, and the two arrays it fills.
+def _step_closed_loop(sim, Phi, Gc, GW, Cy, ctrl, extra, reference, lim, X, commands) -> None:
+    """Step the closed loop of :func:`closed_loop` sample by sample, filling ``X`` and ``commands`` in place.
+
+    Per control sample ``k`` (every ``decim`` simulation steps): the command held from it, ``c_k`` (computed from
+    sample ``k - 1``), and its increment ``Gc c_k``; the next command ``K' (Cy x + extra_k)`` (plus ``Ck xk`` and
+    one step of the controller states for a dynamic controller) plus the reference of sample ``k + 1``, limited to
+    ``±lim``. Per simulation step ``x <- (Phi x + Gc c) + GW_j`` (a BLAS ``dgemv``: ``y = Phi x + y`` with ``y``
+    the increment, then the noise). The numbers of the products and sums written out, bit for bit, without their
+    temporaries and per-step checks (``tests/rig/test_S3_closed_loop.py`` compares the two for this rig's sizes).
+
+    Parameters
+    ----------
+    sim : RigSetup
+        The simulator (``decim``).
+    Phi : ndarray, shape (N_aug, N_aug)
+        The augmented system's transition over one simulation step (:func:`loop_system`, :func:`lifted`).
+    Gc : ndarray, shape (N_aug, 12)
+        Its vane-command input (deg) over one simulation step.
+    GW : ndarray, shape (n_sim, N_aug)
+        The process noise's forcing of each simulation step.
+    Cy : ndarray, shape (16, N_aug)
+        The filtered sensors of the augmented state.
+    ctrl : analysis.control.loop.DiscreteController
+        The controller on the sensors (:func:`controller`).
+    extra : ndarray, shape (n_ctrl, 16)
+        What the control computer also samples (:func:`controller_view`).
+    reference : ndarray, shape (n_ctrl, 12)
+        Added to the commands, degrees.
+    lim : float
+        The command limit, degrees.
+    X : ndarray, shape (n_sim + 1, N_aug)
+        ``X[0]`` the initial state; ``X[j]`` written for ``j >= 1``.
+    commands : ndarray, shape (n_ctrl, 12)
+        ``commands[0]`` the first command; the rest written (degrees).
+    """
+    decim, n_ctrl = sim.decim, commands.shape[0]
+    Kp_deg = np.rad2deg(ctrl.Dk)
+    KpCy = Kp_deg @ Cy
+    Ak, Bk, Ck_deg = ctrl.Ak, ctrl.Bk, np.rad2deg(ctrl.Ck)
+    dynamic = ctrl.n_states > 0
+    xk = np.zeros(ctrl.n_states)
+    PhiT = np.ascontiguousarray(Phi).T  # Fortran order: dgemv with trans=1 multiplies by Phi, no copy a call
+    rows, grows, crows = list(X), list(GW), list(commands)
+    refs = list(reference[1:]) + [reference[-1]]  # the reference of sample k + 1 (the last one held)
+    for k in range(n_ctrl):
+        j0 = k * decim
+        x = rows[j0]
+        _matmul(Gc, crows[k], out=rows[j0 + 1])  # the held command's increment, the same over the period
+        if decim > 1:
+            X[j0 + 2 : j0 + decim + 1] = rows[j0 + 1]
+        u = KpCy @ x + Kp_deg @ extra[k]  # computed from sample k, applied at k + 1
+        if dynamic:
+            y = Cy @ x + extra[k]
+            u = u + Ck_deg @ xk
+            xk = Ak @ xk + Bk @ y
+        if k + 1 < n_ctrl:
+            _add(u, refs[k], out=u)
+            _clip(u, -lim, lim, out=crows[k + 1])
+        for j in range(j0, j0 + decim):
+            z = rows[j + 1]
+            _dgemv(1.0, PhiT, rows[j], 1.0, z, overwrite_y=1, trans=1)
+            _add(z, grows[j], out=z)
