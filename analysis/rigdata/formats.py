@@ -321,18 +321,22 @@ def _open_h5(path):
         ) from None
 
 
-def _dataset(f, path, name, *, ndim=None, unit=None):
+def _dataset(f, path, name, *, ndim=None, unit=None, attrs=()):
+    """The data of dataset ``name`` and its ``unit`` attribute (checked) and those of ``attrs`` it has: each read
+    once, the others not read (every HDF5 lookup costs ~0.2 ms)."""
     import h5py
 
-    if name not in f:
-        raise _fail(path, f"dataset '{name}'", "present", "missing")
-    obj = f[name]
+    try:
+        obj = f[name]
+    except KeyError:
+        raise _fail(path, f"dataset '{name}'", "present", "missing") from None
     if not isinstance(obj, h5py.Dataset):
         raise _fail(path, f"'{name}'", "a dataset", type(obj).__name__)
     if ndim is not None and obj.ndim != ndim:
         raise _fail(path, f"dataset '{name}'", f"{ndim} dimension(s)", f"shape {obj.shape}")
-    attrs = dict(obj.attrs)  # each attribute read once
-    found_unit = attrs.get("unit")
+    stored = obj.attrs
+    found = {k: stored[k] for k in ("unit", *attrs) if k in stored}
+    found_unit = found.get("unit")
     if isinstance(found_unit, bytes):
         found_unit = found_unit.decode()
     if found_unit is None:
@@ -345,7 +349,7 @@ def _dataset(f, path, name, *, ndim=None, unit=None):
         raise RawFormatError(
             f"{path}: dataset '{name}': expected readable data, found a truncated or corrupt dataset ({exc})"
         ) from None
-    return data, attrs
+    return data, found
 
 
 def _attr(attrs, path, where, key):
@@ -396,7 +400,9 @@ def _check_rate(path, where, found, expected):
 
 
 def _check_finite(path, where, data):
-    bad = ~np.isfinite(np.asarray(data, dtype=float))
+    data = np.asarray(data)
+    # real numbers tested as stored (float32 -> float64 keeps finiteness): no float64 copy of a large log
+    bad = ~np.isfinite(data if data.dtype.kind in "fiu" else np.asarray(data, dtype=float))
     if bad.any():
         idx = np.argwhere(bad)
         first = tuple(int(i) for i in idx[0])
@@ -405,11 +411,16 @@ def _check_finite(path, where, data):
         )
 
 
-def _check_attr_format(f, path, expected):
-    fmt = _str(f.attrs.get("format"))
+def _root_attrs(f) -> dict:
+    """The root attributes of an open log, each read once (bytes decoded, numpy scalars as Python numbers)."""
+    return {k: _str(v) for k, v in f.attrs.items()}
+
+
+def _check_attr_format(root: dict, path, expected):
+    fmt = _str(root.get("format"))
     if fmt != expected:
         raise _fail(path, "root attribute 'format'", repr(expected), repr(fmt))
-    version = _str(f.attrs.get("format_version"))
+    version = _str(root.get("format_version"))
     if version != FORMAT_VERSION:
         raise _fail(path, "root attribute 'format_version'", repr(FORMAT_VERSION), repr(version))
 
@@ -426,7 +437,7 @@ def _hotwire_counts(f, path: Path, g: str) -> tuple[np.ndarray, int, float, floa
     bits : int
     conversion, offset : float
     """
-    counts, a = _dataset(f, path, f"{g}/data", ndim=2, unit="V")
+    counts, a = _dataset(f, path, f"{g}/data", ndim=2, unit="V", attrs=("adc_bits", "conversion", "offset"))
     if counts.shape[1] != N_HOTWIRES:
         raise _fail(
             path,
@@ -488,10 +499,11 @@ def read_hotwire_log(path) -> HotwireLog:
     """
     path = Path(path)
     with _open_h5(path) as f:
-        _check_attr_format(f, path, HOTWIRE_FORMAT)
+        attrs = _root_attrs(f)
+        _check_attr_format(attrs, path, HOTWIRE_FORMAT)
         g = "acquisition/hotwire"
         counts, bits, conversion, offset = _hotwire_counts(f, path, g)
-        t0, ta = _dataset(f, path, f"{g}/starting_time", ndim=0, unit="s")
+        t0, ta = _dataset(f, path, f"{g}/starting_time", ndim=0, unit="s", attrs=("rate",))
         rate = _num_attr(ta, path, f"dataset '{g}/starting_time'", "rate", positive=True)
         _check_rate(path, f"dataset '{g}/starting_time'", rate, HOTWIRE_RATE_HZ)
         angles, _ = _dataset(f, path, f"{g}/sensor_angles", ndim=1, unit="deg")
@@ -502,17 +514,18 @@ def read_hotwire_log(path) -> HotwireLog:
             raise _fail(path, f"dataset '{g}/probe_ids'", f"shape ({N_HOTWIRES},)", probe_ids.shape)
         x_m, _ = _dataset(f, path, f"{g}/axial_station", ndim=0)
         n = counts.shape[0]
-        pickup, pa = _dataset(f, path, "acquisition/rotor_pickup/data", ndim=1, unit="V")
+        pickup, pa = _dataset(
+            f, path, "acquisition/rotor_pickup/data", ndim=1, unit="V", attrs=("volts_per_hz", "teeth")
+        )
         throttle, _ = _dataset(f, path, "acquisition/throttle/data", ndim=1)
         for name, arr in (("acquisition/rotor_pickup/data", pickup), ("acquisition/throttle/data", throttle)):
             if arr.shape[0] != n:
                 raise _fail(path, f"dataset '{name}'", f"{n} samples (as acquisition/hotwire/data)", arr.shape[0])
             _check_finite(path, name, arr)
-        trig, tra = _dataset(f, path, "acquisition/trigger/time", ndim=0, unit="s")
+        trig, tra = _dataset(f, path, "acquisition/trigger/time", ndim=0, unit="s", attrs=("trigger_id",))
         trigger_id = _num_attr(tra, path, "dataset 'acquisition/trigger/time'", "trigger_id", integer=True)
-        start_time = _str(_attr(dict(f.attrs), path, "root", "session_start_time"))
+        start_time = _str(_attr(attrs, path, "root", "session_start_time"))
         screen, _ = _dataset(f, path, "general/screen_angle", ndim=0, unit="deg")
-        attrs = {k: _str(v) for k, v in f.attrs.items()}
         volts_per_hz = _num_attr(pa, path, "dataset 'acquisition/rotor_pickup/data'", "volts_per_hz", positive=True)
         teeth = _num_attr(pa, path, "dataset 'acquisition/rotor_pickup/data'", "teeth", integer=True, positive=True)
         for name, val in (
@@ -578,9 +591,10 @@ def read_agv_log(path) -> AgvLog:
     """
     path = Path(path)
     with _open_h5(path) as f:
-        _check_attr_format(f, path, AGV_FORMAT)
+        attrs = _root_attrs(f)
+        _check_attr_format(attrs, path, AGV_FORMAT)
         g = "acquisition/encoder"
-        counts, ea = _dataset(f, path, f"{g}/data", ndim=2, unit="count")
+        counts, ea = _dataset(f, path, f"{g}/data", ndim=2, unit="count", attrs=("counts_per_rev",))
         if counts.shape[1] != N_VANES:
             raise _fail(
                 path, f"dataset '{g}/data'", f"{N_VANES} vanes (shape (n_samples, {N_VANES}))", f"shape {counts.shape}"
@@ -590,7 +604,7 @@ def read_agv_log(path) -> AgvLog:
         cpr = _num_attr(ea, path, f"dataset '{g}/data'", "counts_per_rev", integer=True, positive=True)
         if cpr != ENCODER_COUNTS_PER_REV:
             raise _fail(path, f"dataset '{g}/data' attribute 'counts_per_rev'", ENCODER_COUNTS_PER_REV, cpr)
-        t0, ta = _dataset(f, path, f"{g}/starting_time", ndim=0, unit="s")
+        t0, ta = _dataset(f, path, f"{g}/starting_time", ndim=0, unit="s", attrs=("rate",))
         rate = _num_attr(ta, path, f"dataset '{g}/starting_time'", "rate", positive=True)
         _check_rate(path, f"dataset '{g}/starting_time'", rate, AGV_RATE_HZ)
         n = counts.shape[0]
@@ -609,12 +623,11 @@ def read_agv_log(path) -> AgvLog:
         vanes, _ = _dataset(f, path, "acquisition/vane_angles", ndim=1, unit="deg")
         if vanes.shape != (N_VANES,):
             raise _fail(path, "dataset 'acquisition/vane_angles'", f"shape ({N_VANES},)", vanes.shape)
-        trig, tra = _dataset(f, path, "acquisition/trigger/time", ndim=0, unit="s")
+        trig, tra = _dataset(f, path, "acquisition/trigger/time", ndim=0, unit="s", attrs=("trigger_id",))
         trigger_id = _num_attr(tra, path, "dataset 'acquisition/trigger/time'", "trigger_id", integer=True)
         for name, val in ((f"{g}/starting_time", t0), ("acquisition/trigger/time", trig)):
             if np.ndim(val) or not np.issubdtype(np.asarray(val).dtype, np.number) or not np.isfinite(val):
                 raise _fail(path, f"dataset '{name}'", "a finite number", repr(val))
-        attrs = {k: _str(v) for k, v in f.attrs.items()}
     time = float(t0) + np.arange(n) / rate
     if not (time[0] - 1e-9 <= float(trig) <= time[-1] + 1e-9):
         raise _fail(

@@ -587,8 +587,10 @@ def check_encoder(
                 "an encoder glitch",
             )
         )
-    defl = np.abs(c) * deg_per_count
-    if defl.size and defl.max() > lim_deg:
+    # the largest |count| times the step is the largest deflection (rounding is monotone): no float copy of the log
+    peak = np.abs(c).max() if c.size else 0
+    if c.size and peak * deg_per_count > lim_deg:
+        defl = np.abs(c) * deg_per_count
         i, k = np.unravel_index(int(np.argmax(defl)), defl.shape)
         out.append(
             Finding(
