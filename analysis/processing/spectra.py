@@ -322,10 +322,23 @@ def noise_floor(spectrum: Spectrum, width: float = 0.25) -> np.ndarray:
         The floor, in the density's unit.
     """
     nbin = max(3, int(round(width / spectrum.df)) | 1)
-    size = [1] * (spectrum.psd.ndim - 1) + [nbin]
-    from scipy.ndimage import median_filter
+    psd = np.asarray(spectrum.psd)
+    if psd.shape[-1] == 0 or not np.all(np.isfinite(psd)):  # NaN has no rank: scipy's own filter decides
+        from scipy.ndimage import median_filter
 
-    return median_filter(spectrum.psd, size=size, mode="nearest")
+        return median_filter(psd, size=[1] * (psd.ndim - 1) + [nbin], mode="nearest")
+    return _running_median(psd, nbin)
+
+
+def _running_median(x: np.ndarray, nbin: int) -> np.ndarray:
+    """Median of each ``nbin`` (odd) consecutive values along the last axis, the ends padded with the edge values:
+    ``scipy.ndimage.median_filter(x, size=[1, ..., nbin], mode="nearest")`` of finite ``x``, the same elements
+    (the middle of a sorted odd window is a value of it, no arithmetic) without importing scipy.ndimage (~0.8 s
+    CPU for a noise or stall batch job)."""
+    half = nbin // 2
+    padded = np.pad(x, [(0, 0)] * (x.ndim - 1) + [(half, half)], mode="edge")
+    windows = np.lib.stride_tricks.sliding_window_view(padded, nbin, axis=-1)
+    return np.partition(windows, half, axis=-1)[..., half]
 
 
 def snr(
