@@ -47,18 +47,35 @@ TF_TRUTH = ("model/A", "model/Bz", "model/C", "model/Dz", "instruments/vane_coef
 def _truth_datasets(truth_dir, run_id, names=TF_TRUTH) -> dict:
     """Some numeric datasets of a run's truth file, nested as :func:`analysis.rigdata.truth.read_truth` returns them.
 
-    A few of a truth file's ~35 datasets, read as ``read_truth`` reads them (``dataset[()]``): what a per-run
-    comparison needs, at a fraction of reading the whole tree. Every top-level group is present (empty unless
-    named), so ``"controller" in tr`` answers as for the whole tree; a named dataset the file lacks is left out.
+    A few of a truth file's ~35 datasets, with the values ``read_truth`` gives (``dataset[()]``: an array, a numpy
+    scalar for a scalar dataset): what a per-run comparison needs, at a fraction of reading the whole tree. Read
+    through h5py's low-level interface (one dataset open and one read into an array of its type and shape), a third
+    of the high-level ``File`` / ``Group`` lookups' cost for the ~600 runs of a campaign; a non-numeric dataset is
+    read the high-level way. Every top-level group is present (empty unless named), so ``"controller" in tr``
+    answers as for the whole tree; a named dataset the file lacks is left out.
     """
     import h5py
 
-    with h5py.File(Path(truth_dir) / run_id / "truth.h5", "r") as f:
-        tr: dict = {k: {} for k in f}
+    fapl = h5py.h5p.create(h5py.h5p.FILE_ACCESS)
+    fapl.set_fclose_degree(h5py.h5f.CLOSE_STRONG)  # closing the file closes its datasets (as h5py.File does)
+    fid = h5py.h5f.open(str(Path(truth_dir) / run_id / "truth.h5").encode(), h5py.h5f.ACC_RDONLY, fapl=fapl)
+    try:
+        tr: dict = {k.decode(): {} for k in h5py.h5g.open(fid, b"/")}
         for name in names:
-            if name in f:
-                group, key = name.split("/")
-                tr[group][key] = f[name][()]
+            group, key = name.split("/")
+            try:
+                ds = h5py.h5d.open(fid, name.encode())
+            except KeyError:  # not in this file (e.g. no excitation of a noise run)
+                continue
+            if ds.dtype.kind not in "biufc":
+                tr[group][key] = h5py.Dataset(ds)[()]
+                continue
+            x = np.empty(ds.shape, ds.dtype)
+            if x.size:
+                ds.read(h5py.h5s.ALL, h5py.h5s.ALL, x)
+            tr[group][key] = x[()] if x.ndim == 0 else x
+    finally:
+        fid.close()
     return tr
 
 
@@ -638,12 +655,14 @@ def _page_png(
     """
     import io
 
+    from analysis.report.plots import freeze_ticks
     from analysis.report.render import png_data_uri
 
     w, h = fig.get_size_inches()
     fig.subplots_adjust(
         left=left / w, right=1 - right / w, bottom=bottom / h, top=1 - top / h, wspace=wspace, hspace=hspace
     )
+    freeze_ticks(fig)  # the draw places labels and titles from the tick labels: located once, not once a place
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=96)
     return png_data_uri(buf.getvalue())

@@ -33,6 +33,7 @@ __all__ = [
     "shade_sector",
     "axes_note",
     "placeholder_figure",
+    "freeze_ticks",
     "save_figure",
 ]
 
@@ -233,6 +234,66 @@ def axes_note(ax, text: str, x: float = 0.01, y: float = 0.02, *, fontsize: floa
     matplotlib.text.Text
     """
     return ax.text(x, y, text, transform=ax.transAxes, fontsize=fontsize, color=color, **text_kw)
+
+
+def _in_view(axis, locs) -> np.ndarray:
+    """Which tick positions ``locs`` (data units) an axis draws: those inside its view interval in the axis's scale,
+    to a relative 1e-10 of its width at either end (the test of matplotlib's ``Axis._update_ticks``)."""
+    lo, hi = np.sort(axis.get_transform().transform(np.asarray(axis.get_view_interval(), float)))
+    x = axis.get_transform().transform(np.asarray(locs, float))
+    tol = (hi - lo) * 1e-10
+    return (x >= lo - tol) & (x <= hi + tol)
+
+
+def freeze_ticks(fig: Figure) -> Figure:
+    """Locate and label each axis's ticks once, for the figure's final limits and layout; returns ``fig``.
+
+    Saving a figure as PNG and SVG measures its tight bounding box and draws it for each file, and every such pass
+    asks each axis's tick locator and formatter again (several times: the spines, the labels and the title are placed
+    from the tick labels) — the same positions and strings each time, since the limits and the axes' sizes no longer
+    change. Here each rectilinear axis's locators and formatters (major and minor) are replaced by a
+    :class:`~matplotlib.ticker.FixedLocator` of the positions they give now and a
+    :class:`~matplotlib.ticker.FixedFormatter` of their strings (with the offset text, e.g. ``1e-3``), so the
+    saved pixels are those of the live ticks and the passes skip the locating and formatting. Only the positions
+    inside the view are kept (a locator also returns some beyond it, which matplotlib makes a tick for and never
+    draws: a log axis's minor ticks are mostly such). Call it last, once the
+    limits and the layout (``tight_layout``, ``subplots_adjust``) are final: ticks frozen stay where they are if the
+    limits change later. Hidden axes, axes drawn without axis lines (``axis("off")``) and non-rectilinear
+    projections (polar) are left alone.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The finished figure.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        ``fig``, its ticks fixed.
+    """
+    from matplotlib.ticker import FixedFormatter, FixedLocator, NullLocator
+
+    for ax in fig.axes:
+        if not (ax.get_visible() and ax.axison and ax.name == "rectilinear"):
+            continue
+        for axis in (ax.xaxis, ax.yaxis):
+            # the minor positions as drawn: those on a major tick removed (labels are given by position)
+            for ticker, tick_locs in ((axis.major, axis.get_majorticklocs), (axis.minor, axis.get_minorticklocs)):
+                if isinstance(ticker.locator, NullLocator) or (
+                    isinstance(ticker.locator, FixedLocator) and isinstance(ticker.formatter, FixedFormatter)
+                ):
+                    continue  # nothing to locate, or frozen already (shared axes share a ticker)
+                locs = tick_locs()
+                labels = ticker.formatter.format_ticks(locs)  # from every position, as at draw time
+                offset = ticker.formatter.get_offset()
+                shown = _in_view(axis, locs)
+                locator = FixedLocator(np.asarray(locs)[shown])
+                formatter = FixedFormatter([label for label, k in zip(labels, shown) if k])
+                formatter.set_offset_string(offset)
+                locator.set_axis(axis)
+                formatter.set_axis(axis)
+                ticker.locator, ticker.formatter = locator, formatter
+    return fig
 
 
 def placeholder_figure(text: str, figsize: tuple[float, float] = (6, 2)) -> Figure:
