@@ -875,6 +875,8 @@ def read_once(path: str | Path, read):
         return read(path)  # the reader's own error
     if key not in _READ:
         _keep(key, read(path))
+    else:
+        _READ[key] = _READ.pop(key)  # the most recently used last: the oldest unused one goes first
     return copy.deepcopy(_READ[key])
 
 

@@ -31,6 +31,7 @@ __all__ = [
     "read_processed_header",
     "read_forced_run",
     "load_calibration",
+    "read_calibration_json",
     "save_calibration",
 ]
 
@@ -152,11 +153,34 @@ def load_calibration(path) -> list[cal.KingFit]:
     list of KingFit
         One per wire; errors written as null (infinite) read back as inf.
     """
-    data = json.loads(Path(path).read_text())
+    data = read_calibration_json(path)
     return [
         cal.KingFit(**{k: (np.inf if v is None and k.endswith("error") else v) for k, v in f.items()})
         for f in data["fits"]
     ]
+
+
+def read_calibration_json(path) -> dict:
+    """The calibration JSON as parsed (once per file version and process:
+    :func:`analysis.processing.ingest.read_once`; a batch's runs and their reports all read it).
+
+    Parameters
+    ----------
+    path : str or Path
+        The calibration JSON (:func:`save_calibration`).
+
+    Returns
+    -------
+    dict
+        ``fits`` (one dict per wire) and the further keys (runs, flags, ...), a copy the caller may change.
+    """
+    from analysis.processing.ingest import read_once
+
+    return read_once(path, _parse_json)
+
+
+def _parse_json(path) -> dict:
+    return json.loads(Path(path).read_text())
 
 
 def process_run(

@@ -16,7 +16,6 @@ with numpy into a palette PNG at one bin per pixel column; the PSD curves as SVG
 
 from __future__ import annotations
 
-import json
 import logging
 from pathlib import Path
 
@@ -121,14 +120,14 @@ def write_run_report(inputs: dict, out_html, proc: dict) -> Path:
         ``out_html``.
     """
     from analysis.processing.ingest import read_interim
-    from analysis.processing.pipeline import load_calibration, read_processed
+    from analysis.processing.pipeline import load_calibration, read_calibration_json, read_processed
     from analysis.report.index import operating_point
     from analysis.report.render import fmt, render_page
 
     out_html = Path(out_html)
     data = read_interim(inputs["interim"])
     fits = load_calibration(inputs["calibration"])
-    cal_meta = json.loads(Path(inputs["calibration"]).read_text())
+    cal_meta = read_calibration_json(inputs["calibration"])
     ctx = {
         "run_id": data.run_id,
         "kind": data.run.get("kind", ""),

@@ -179,3 +179,23 @@ def test_forced_run_reader_reads_what_the_correlation_uses(tmp_path):
     for name in ("u_plus", "u_minus", "y_plus", "y_minus", "noise_plus", "noise_minus"):
         assert_same(np.asarray(getattr(rc_part, name)), np.asarray(getattr(rc_full, name)), name)
     assert rc_part.meta == rc_full.meta
+
+
+def test_a_file_read_every_run_stays_in_memory(tmp_path, monkeypatch):
+    """The calibration JSON, read by every run of a batch and its report, is parsed once although each run keeps its
+    own interim and processed files in memory too (the least recently used entry goes first)."""
+    cal = tmp_path / "calibration.json"
+    pipeline.save_calibration(syn.king_fits(), cal, {"runs": ["cal_1"]})
+    parsed = []
+    real = pipeline._parse_json
+    monkeypatch.setattr(pipeline, "_parse_json", lambda path: parsed.append(path) or real(path))
+    monkeypatch.setattr(pipeline._parse_json, "__qualname__", "_parse_json", raising=False)
+    for i in range(6):  # a run: two new files, the calibration read before and after them
+        assert pipeline.read_calibration_json(cal)["runs"] == ["cal_1"]
+        for name in ("interim", "processed"):
+            path = tmp_path / f"{name}_{i}.txt"
+            path.write_text(str(i))
+            ingest.read_once(path, lambda p: p.read_text())
+        fits = pipeline.load_calibration(cal)
+        assert [f.A for f in fits] == [f.A for f in syn.king_fits()]
+    assert len(parsed) == 1
