@@ -280,7 +280,7 @@ def fit_frd(
         Fields of :class:`FitSettings` replacing those of ``settings``: ``proper``, ``basis``
         (``"orthonormal"``, ``"chebyshev"``, ``"monomial"``), ``criterion`` (``"linear"``, ``"log"``), ``real``,
         ``refine``, ``enforce_stability``, ``max_iter``, ``sk_tol``, ``start`` (``"poles"``, ``"levy"``),
-        ``nls_method`` (``"lm"``, ``"trf"``, ``"dogbox"``). Notes on them:
+        ``nls_method`` (``"lm"``, ``"trf"``, ``"dogbox"``), ``pole_std``. Notes on them:
 
         * ``criterion="log"``: the residual is ``log(g_hat/g)``, whose imaginary part is the phase
           difference taken on the principal branch of the *ratio*: it equals the unwrapped phase difference
@@ -337,7 +337,7 @@ def fit_frd(
     model = _unscaled_model(problem, poles, R, D, g.shape, known_dynamics)
     diag = _diagnostics(model, w, g, W if has_std else None, s, weighting, n_data - n_par, order)
     messages += diag.pop("messages")
-    pole_std = _pole_std(J, par, cost, n_data - n_par, has_std, order, problem.scale)
+    pole_std = _pole_std(J, par, cost, n_data - n_par, has_std, order, problem.scale) if cfg.pole_std else None
     for msg in messages:
         warnings.warn(msg, FitWarning, stacklevel=2)
     return FitResult(
@@ -474,7 +474,9 @@ def _refine(problem: FitProblem, par: PoleResidueParameters, theta0: np.ndarray,
                 )
         except (np.linalg.LinAlgError, ValueError) as exc:  # pragma: no cover - defensive
             out.messages.append(f"nonlinear refinement failed: {exc}")
-    if cfg.refine and last_jac[0] is not None and np.array_equal(last_jac[0], out.theta):
+    if not cfg.pole_std:
+        out.J = None  # only the pole uncertainties use it
+    elif cfg.refine and last_jac[0] is not None and np.array_equal(last_jac[0], out.theta):
         out.J = last_jac[1]
     else:
         out.J = residual_and_jacobian(zn, Gn, Wn, par, out.theta, crit)[1]

@@ -224,7 +224,7 @@ def _candidate(n, w, g, tr, val, sd, wt, has_std, z, fit_kwargs) -> dict:
                 n,
                 std=None if sd is None else sd[..., tr],
                 weights=None if wt is None else wt[..., tr],
-                **fit_kwargs,
+                **{**fit_kwargs, "pole_std": False},  # a candidate's pole uncertainties are never reported
             )
         except ValueError as exc:
             return {"order": n, "error": str(exc), "accepted": False}

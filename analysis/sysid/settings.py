@@ -41,6 +41,10 @@ class FitSettings:
         First SK denominator: ``prod (s - q_j)`` over log-spaced starting poles, or ``a_0 = 1`` (Eq. D.2).
     nls_method : {"lm", "trf", "dogbox"}
         Refinement by :func:`analysis.sysid.refine.levenberg_marquardt` or ``scipy.optimize.least_squares``.
+    pole_std : bool
+        Compute the one-sigma pole uncertainties (``FitResult.pole_std``) from the Jacobian at the optimum. False
+        (``pole_std`` None) skips the eigen-decomposition of the (n_par, n_par) matrix ``J^T J``: order-selection
+        candidates (:func:`analysis.sysid.select.select_order`), whose uncertainties are never reported, do.
 
     Raises
     ------
@@ -58,6 +62,7 @@ class FitSettings:
     sk_tol: float = 1e-8
     start: str = "poles"
     nls_method: str = "lm"
+    pole_std: bool = True
 
     def __post_init__(self):
         V.choice(self.basis, "basis", BASES)
