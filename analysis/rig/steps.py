@@ -1,6 +1,6 @@
 """Workflow steps of the simulator stage (job in, files out; called through :mod:`analysis.jobs`).
 
-``simulate_run_sheet``, ``simulate_truth_campaign``, ``simulate_validate`` and ``simulate_rig_figures`` are the
+``simulate_run_sheet``, ``simulate_truth_campaign`` and ``simulate_rig_figures`` are the
 one-step rules of ``workflow/rules/simulate.smk``. ``simulate_batch`` simulates the runs of one batch (:func:`analysis.processing.campaign.plan_batches`) in one
 process: one :class:`analysis.rig.simulator.Simulator`, each run's raw logs and ground truth written to its own
 files exactly as a one-run job would write them (the run's index in the sheet seeds its noise, so a run's files do
@@ -13,7 +13,6 @@ __all__ = [
     "simulate_batch",
     "simulate_run_sheet",
     "simulate_truth_campaign",
-    "simulate_validate",
     "simulate_rig_figures",
 ]
 
@@ -82,34 +81,6 @@ def simulate_truth_campaign(job) -> None:
 
     truth = campaign_truth(read_run_sheet(job.input.sheet), job.input.compressor, job.params.simulation)
     write_json(truth, job.output[0])
-
-
-def simulate_validate(job) -> None:
-    """Read every generated raw file with the readers of :mod:`analysis.rigdata.formats` (``validate_run`` of each
-    run folder next to the sheet) and write what was read: ``campaign_dir``, ``runs``, ``files``, ``per_run``
-    (run id -> the run's file names).
-
-    Parameters
-    ----------
-    job : analysis.jobs.Job
-        ``job.input.sheet`` (``data/simulated/<campaign>/raw/runs.tsv``; its folder holds the run folders),
-        ``job.output[0]`` (the JSON).
-
-    Raises
-    ------
-    analysis.rigdata.formats.RawFormatError
-        A file that the readers refuse (file, dataset, expected vs found).
-    """
-    from pathlib import Path
-
-    from analysis.report.io import write_json
-    from analysis.rigdata.formats import read_run_sheet, validate_run
-
-    raw = Path(job.input.sheet).parent
-    sheet = read_run_sheet(job.input.sheet)
-    files = {run: sorted(validate_run(raw / run)["files"]) for run in sheet["run_id"]}
-    summary = {"campaign_dir": str(raw), "runs": len(files), "files": sum(len(v) for v in files.values())}
-    write_json(summary | {"per_run": files}, job.output[0])
 
 
 def simulate_rig_figures(job) -> None:

@@ -144,5 +144,5 @@ def test_touching_one_forced_run_reruns_only_its_batch_and_what_depends_on_it(ci
     assert sum(jobs.values()) <= 10, jobs
     batch_rule = rule_name("processing_batch", batch)
     assert [r for r in jobs if r.startswith(("processing_batch_", "processing_ingest_"))] == [batch_rule], jobs
-    # no simulation and no model job (simulate_validate re-reads the touched manifest: that is right)
+    # no simulation and no model job
     assert not [r for r in jobs if r.startswith(("simulate_batch_", "model_"))], jobs

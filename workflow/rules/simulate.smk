@@ -1,8 +1,10 @@
 # Rig simulator (thesis Chapter 2; analysis.rig): a *simulated* campaign of raw instrument logs and its
 # ground truth in the simulator's own tree <simulated_dir>/<campaign>/{raw,truth}, one Snakemake job per batch of
 # runs of the committed run sheet config/campaigns/<campaign>.tsv (SIM_BATCHES, simulate_common.smk; known at
-# parse time: no checkpoints), a rule that validates every generated file with the readers, and the rig-description products
-# (Figs. 2.3, 2.4, Tables 2.1, 2.2; for every campaign kind). A *recorded* campaign is never simulated: these rules
+# parse time: no checkpoints), the campaign's model stall points (truth), and the rig-description products
+# (Figs. 2.3, 2.4, Tables 2.1, 2.2; for every campaign kind). Every generated file is read by the same validating
+# readers when the processing stage ingests its run (no separate validation job; `stallscope simulate validate`
+# reads a campaign's files without processing them). A *recorded* campaign is never simulated: these rules
 # then only make the rig-description products.
 
 
@@ -56,25 +58,6 @@ if SIM_ACTIVE:
                 batch_job("analysis.rig.steps:simulate_batch")
 
 
-    rule simulate_validate:
-        input:
-            sheet=SIM_RAW / "runs.tsv",
-            batches=SIM_SUMMARIES,  # every run's files, through its batch's summary
-        output:
-            SIM_VALIDATED,
-        params:
-            spec=step_spec(),
-        log:
-            log_path(f"simulate/{SIM_CAMPAIGN}/validate.log"),
-        benchmark:
-            f"{SIM_BENCH}/{SIM_CAMPAIGN}/validate.tsv"
-        priority: 30
-        conda:
-            ENV
-        shell:
-            step_job("analysis.rig.steps:simulate_validate")
-
-
     rule simulate_truth_campaign:
         input:
             sheet=SIM_SHEET,
@@ -121,7 +104,7 @@ rule simulate_rig_figures:
 
 
 if SIM_ACTIVE:
-    FINAL_OUTPUTS.extend([SIM_VALIDATED, str(SIM_TRUTH / "campaign.json")])
+    FINAL_OUTPUTS.append(str(SIM_TRUTH / "campaign.json"))
 FINAL_OUTPUTS.extend(
     [
         report_path("figures/fig_2_3.png"),

@@ -9,7 +9,6 @@ SIM_RAW = CAMPAIGN.raw
 SIM_TRUTH = CAMPAIGN.truth
 SIM_BENCH = "benchmarks/results/simulate"
 SIM_RUNS = [str(r) for r in CAMPAIGN_SHEET["run_id"]] if SIM_ACTIVE else []
-SIM_VALIDATED = str(SIM_RAW / "validated.json")
 # what a simulated run depends on besides its own row: the simulator's settings (not the programmes, which only
 # make run sheets) and the compressor; the controllers' settings for closed-loop runs
 SIM_SETTINGS = {k: v for k, v in SIM.items() if k not in ("programmes", "campaigns_dir")}

@@ -112,8 +112,6 @@ set-resources:
   simulate_batch_uniform_stallp1_0pctx2_none__00: *simulate_batch
   # simulate_truth_campaign: 2 job(s), max_rss 141.49 MB, s 7.91, cpu_time 3.87 s (ci@446b86a + thesis@446b86a)
   simulate_truth_campaign: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
-  # simulate_validate: 2 job(s), max_rss 122.94 MB, s 45.52, cpu_time 10.87 s (ci@446b86a + thesis@446b86a)
-  simulate_validate: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
   # sysid_bases: 2 job(s), max_rss 135.43 MB, s 10.72, cpu_time 9.69 s (ci@446b86a + thesis@446b86a)
   sysid_bases: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
   # sysid_fit: 8 job(s), max_rss 62.89 MB, s 9.69, cpu_time 8.27 s (ci@446b86a + thesis@446b86a)
