@@ -18,6 +18,7 @@ from analysis.report.plots import (
     finish_axes,
     freeze_ticks,
     new_figure,
+    panel_title,
     phase_axis,
     shade_sector,
 )
@@ -84,7 +85,7 @@ def fig_psds(
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=7, ncol=2)
     axes[-1].set_xlabel("|frequency| [rotor frequencies]")
-    axes[0].set_title(title)
+    panel_title(axes[0], title)
     return freeze_ticks(fig)
 
 
@@ -115,7 +116,7 @@ def fig_psd_difference(hf, df, *, fmax: float = 1.1):
         ax.set_ylabel(f"Δ|PSD{n}| [dB]")
         ax.grid(alpha=0.3)
     axes[-1].set_xlabel("frequency [rotor frequencies]")
-    axes[0].set_title("HF − DF (positive: DF attenuates more)")
+    panel_title(axes[0], "HF − DF (positive: DF attenuates more)")
     return freeze_ticks(fig)
 
 
@@ -224,7 +225,7 @@ def fig_transfer_block(frd, pairs, *, model=None, uniform=None, title: str = "",
                 label="uniform flow exp.",
                 color="0.4",
             )
-        ax_m.set_title(f"δγ̃{q} → δφ̃{p}", fontsize=9)
+        panel_title(ax_m, f"δγ̃{q} → δφ̃{p}", fontsize=9)
         ax_m.set_ylabel("|g| [dB]")
         _style_transfer_axes(ax_m, ax_p, fmax)
     axes[0, 0].legend(fontsize=7)
@@ -377,7 +378,7 @@ def fig_transfer_magnitudes(
                     )
             if zero_model:
                 axes_note(ax, "model: 0", 0.03, 0.05)
-            ax.set_title(f"δγ̃{q} → δφ̃{p}", fontsize=8)
+            panel_title(ax, f"δγ̃{q} → δφ̃{p}", fontsize=8)
             ax.grid(alpha=0.3)
             ax.set_xlim(-fmax, fmax)
             ax.set_ylim(floor, top)
@@ -629,8 +630,10 @@ def fig_calibration(pairs, fits, *, max_wires: int = 16, pitot=None, wire_angles
                 top.axvline(a, color="0.8", lw=0.6, zorder=0)
         top.set_xlabel("angle relative to the screen, θ − a [deg]  (grid: hot-wire angles)")
         top.set_ylabel("Pitot velocity [m/s]")
-        top.set_title(
-            "§2.4.1 alignment, first calibration flow: o = scans (a), * = scans (c) after 22.5° rotation", fontsize=9
+        panel_title(
+            top,
+            "§2.4.1 alignment, first calibration flow: o = scans (a), * = scans (c) after 22.5° rotation",
+            fontsize=9,
         )
     for w in range(max_wires):
         ax = fig.add_subplot(gs[1 + w // 4, w % 4])
@@ -641,9 +644,9 @@ def fig_calibration(pairs, fits, *, max_wires: int = 16, pitot=None, wire_angles
         if f.ok:
             uu = np.linspace(max(0.5, f.u_min * 0.8), f.u_max * 1.1, 100)
             ax.plot(uu, np.sqrt(f.A + f.B * uu**f.n), "-", lw=1)
-            ax.set_title(f"hot-wire {w + 1}: n={f.n:.3f}, max {100 * f.max_error:.2f} %", fontsize=7)
+            panel_title(ax, f"hot-wire {w + 1}: n={f.n:.3f}, max {100 * f.max_error:.2f} %", fontsize=7)
         else:
-            ax.set_title(f"hot-wire {w + 1}: EXCLUDED", fontsize=7, color="r")
+            panel_title(ax, f"hot-wire {w + 1}: EXCLUDED", fontsize=7, color="r")
         ax.grid(alpha=0.3)
         if w >= 12:
             ax.set_xlabel("U [m/s]")

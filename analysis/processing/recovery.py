@@ -774,6 +774,8 @@ def _label_grid(axes: list, xlabel: str, ylabel: str) -> None:
 def _closed_loop_figure(res: dict) -> str | None:
     """Closed-loop runs: |g11| truth vs the direct estimate (and the indirect one at the reference), one panel a
     run, four a row."""
+    from analysis.report.plots import panel_title
+
     cl = [c for c in res.get("closed_loop", []) if "frequency" in c]
     if cl:
         fig, axes = _panel_grid(len(cl), 2.2)
@@ -803,7 +805,7 @@ def _closed_loop_figure(res: dict) -> str | None:
                     color="tab:blue",
                     label="indirect (reference)",
                 )
-            ax.set_title(c["run_id"], fontsize=7)
+            panel_title(ax, c["run_id"], fontsize=7)
         _label_grid(axes, "ω [ω_r]", "|g11| [dB]")
         return _page_png(fig, left=0.7, right=0.2, bottom=0.5, top=0.3, wspace=0.25, hspace=0.45)
     return None
@@ -811,6 +813,8 @@ def _closed_loop_figure(res: dict) -> str | None:
 
 def _mimo_figure(res: dict) -> str | None:
     """Closed-loop MIMO sets: |G| indirect (G2 G1^-1) and direct (H1) vs truth, one panel per set, four a row."""
+    from analysis.report.plots import panel_title
+
     mimo = res.get("closed_loop_mimo", [])
     if mimo and any(m["entries"] for m in mimo):
         fig, axes = _panel_grid(len(mimo), 2.6)
@@ -833,7 +837,7 @@ def _mimo_figure(res: dict) -> str | None:
             ax.plot(lim, lim, "k-", lw=0.6)
             ax.set_xscale("log")
             ax.set_yscale("log")
-            ax.set_title(f"{m['opset']} at {m['frequency']:+.3f} ω_r", fontsize=7)
+            panel_title(ax, f"{m['opset']} at {m['frequency']:+.3f} ω_r", fontsize=7)
         _label_grid(axes, "|G| truth", "|G| estimate")
         return _page_png(fig, left=0.7, right=0.2, bottom=0.5, top=0.3, wspace=0.3, hspace=0.45)
     return None

@@ -32,6 +32,7 @@ __all__ = [
     "degrees_axis",
     "shade_sector",
     "axes_note",
+    "panel_title",
     "placeholder_figure",
     "freeze_ticks",
     "save_figure",
@@ -234,6 +235,30 @@ def axes_note(ax, text: str, x: float = 0.01, y: float = 0.02, *, fontsize: floa
     matplotlib.text.Text
     """
     return ax.text(x, y, text, transform=ax.transAxes, fontsize=fontsize, color=color, **text_kw)
+
+
+def panel_title(ax, text: str, **title_kw):
+    """A panel's title at the top of its axes (``y = 1`` in axes coordinates), placed once.
+
+    Without a ``y``, matplotlib places a title anew on every pass of saving: it measures the axes' tick labels to
+    lift the title clear of x ticks on top or of a y offset text (``1e-3``) under it. The panels of the processing
+    figures have neither (ticks below, magnitudes in dB, log axes), so that placement leaves the title at ``y = 1``:
+    given here, the measuring is skipped and the pixels are the same.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        A panel with its x ticks below and no y offset text.
+    text : str
+        The title.
+    **title_kw
+        Passed to :meth:`matplotlib.axes.Axes.set_title` (``fontsize``, ``color``, ...).
+
+    Returns
+    -------
+    matplotlib.text.Text
+    """
+    return ax.set_title(text, y=1.0, **title_kw)
 
 
 def _in_view(axis, locs) -> np.ndarray:

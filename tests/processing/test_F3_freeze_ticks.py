@@ -1,4 +1,5 @@
-"""freeze_ticks: a figure saved with its ticks frozen has the bytes of the same figure saved with live ticks.
+"""freeze_ticks and panel_title: a figure saved with its ticks frozen and its panel titles placed once has the bytes
+of the same figure saved with live ticks and matplotlib's automatic title placement.
 
 The reference is matplotlib itself: each figure is built twice by the same function, one copy saved as built and
 one after :func:`analysis.report.plots.freeze_ticks`; the PNG and SVG files must be identical. The cases cover what
@@ -11,7 +12,7 @@ import numpy as np
 import pytest
 
 from analysis.report.io import save_figure
-from analysis.report.plots import figure, freeze_ticks, new_figure
+from analysis.report.plots import figure, freeze_ticks, new_figure, panel_title
 
 
 def _linear_offset():
@@ -77,3 +78,21 @@ def test_frozen_ticks_are_the_live_ones_in_view():
     assert np.all((locs >= lo * (1 - 1e-9)) & (locs <= hi * (1 + 1e-9)))  # only the drawn ones are kept
     assert [(t.get_loc(), t.label1.get_text()) for t in ax.xaxis._update_ticks()] == live
     assert fig.axes[0].name == "rectilinear"
+
+
+def _titled_panels(title):
+    fig, axes = new_figure(2, 2, figsize=(7, 5), sharex=True, sharey=True)
+    w = np.linspace(-3, 3, 161)
+    for k, ax in enumerate(axes.ravel()):
+        ax.plot(w, 20 * np.log10(np.abs(1 / (1j * w + 0.1 * (k + 1)))), "o", ms=2)
+        title(ax, f"δγ̃{k} → δφ̃{k}", fontsize=(7, 8, 9, 10)[k])
+        ax.grid(alpha=0.3)
+    fig.tight_layout()
+    return fig
+
+
+def test_panel_title_is_where_matplotlib_places_it(tmp_path):
+    auto = save_figure(_titled_panels(lambda ax, text, **kw: ax.set_title(text, **kw)), tmp_path / "auto.png")
+    fixed = save_figure(freeze_ticks(_titled_panels(panel_title)), tmp_path / "fixed.png")
+    for a, b in zip(auto, fixed):
+        assert a.read_bytes() == b.read_bytes(), a.suffix
