@@ -466,8 +466,11 @@ def check_wire_signals(
     std_counts = np.full(n_w, np.nan)
     mean_v = np.full(n_w, np.nan)
     distinct = np.zeros(n_w, int)
+    whole = _whole_wire_statistics(c, v, (n_ok == c.shape[0]) & (n_ok > 0))
     for w in range(n_w):  # 16 channels, not samples
-        if n_ok[w]:
+        if w in whole:
+            std_counts[w], mean_v[w], distinct[w] = whole[w]
+        elif n_ok[w]:
             cw = c[ok[:, w], w]
             std_counts[w] = float(np.std(cw.astype(float)))
             mean_v[w] = float(np.mean(v[ok[:, w], w]))
@@ -513,6 +516,27 @@ def check_wire_signals(
                 )
             )
     return out, dead
+
+
+def _whole_wire_statistics(c: np.ndarray, v: np.ndarray, whole: np.ndarray) -> dict:
+    """``{wire: (std of its counts, mean voltage, distinct counts)}`` of the wires whose every sample is usable, each
+    row of the transposed copies one wire's samples in order: the same reductions over the same contiguous values as
+    one wire at a time (:func:`check_wire_signals`), in three array operations instead of three per wire."""
+    cols = np.flatnonzero(whole)
+    if not cols.size:
+        return {}
+    ct = np.ascontiguousarray(c[:, cols].T)  # (n_whole, n_samples)
+    std = np.std(ct.astype(float), axis=1)
+    mean = np.mean(np.ascontiguousarray(v[:, cols].T), axis=1)
+    if c.dtype.kind in "iu":  # integer counts: one histogram of every wire's values, offset per wire
+        lo = ct.min(axis=1)
+        span = ct.max(axis=1).astype(np.int64) - lo + 1
+        first = np.concatenate([[0], np.cumsum(span)[:-1]])
+        hist = np.bincount((ct - lo[:, None] + first[:, None]).ravel(), minlength=int(span.sum()))
+        distinct = np.add.reduceat((hist > 0).astype(np.int64), first)
+    else:
+        distinct = np.array([np.unique(row).size for row in ct])
+    return {int(w): (float(std[i]), float(mean[i]), int(distinct[i])) for i, w in enumerate(cols)}
 
 
 # ============================================================================================ AGV
