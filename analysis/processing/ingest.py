@@ -895,8 +895,11 @@ def remember_read(path: str | Path, read, value) -> None:
     value : object
         Exactly what ``read(path)`` would return (kept as is: pass an object nothing else holds).
     """
-    path = Path(path)
-    _keep(_version(path, read), value)
+    try:
+        key = _version(Path(path), read)
+    except OSError:  # the file is gone (or cannot be seen): nothing to remember, the next read reports it
+        return
+    _keep(key, value)
 
 
 def read_interim(path: str | Path) -> RunData:

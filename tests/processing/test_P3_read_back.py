@@ -199,3 +199,9 @@ def test_a_file_read_every_run_stays_in_memory(tmp_path, monkeypatch):
         fits = pipeline.load_calibration(cal)
         assert [f.A for f in fits] == [f.A for f in syn.king_fits()]
     assert len(parsed) == 1
+
+
+def test_remembering_a_missing_file_does_nothing(tmp_path):
+    ingest.remember_read(tmp_path / "gone.h5", ingest._read_interim, "value")  # no error
+    with pytest.raises(FileNotFoundError):
+        ingest.read_interim(tmp_path / "gone.h5")
