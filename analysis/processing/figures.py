@@ -21,6 +21,7 @@ from analysis.report.plots import (
     panel_title,
     phase_axis,
     shade_sector,
+    tight_layout,
 )
 
 __all__ = [
@@ -232,7 +233,7 @@ def fig_transfer_block(frd, pairs, *, model=None, uniform=None, title: str = "",
     for ax in axes[-1]:
         ax.set_xlabel("frequency [rotor frequencies]")
     fig.suptitle(title, fontsize=10)
-    fig.tight_layout()
+    tight_layout(fig)
     return freeze_ticks(fig)
 
 
@@ -278,7 +279,7 @@ def fig_transfer_operating_points(frds: list, labels: list, p: int, q: int, *, m
     axes[0, 0].legend(fontsize=7)
     axes[-1, 0].set_xlabel("frequency [rotor frequencies]")
     axes[-1, 1].set_xlabel("frequency [rotor frequencies]")
-    fig.tight_layout()
+    tight_layout(fig)
     return freeze_ticks(fig)
 
 
@@ -392,7 +393,7 @@ def fig_transfer_magnitudes(
     if notes:
         fig.text(0.01, 0.005, "\n".join(notes), fontsize=7, family="monospace", va="bottom")
         bottom = 0.03 + 0.014 * len(notes)
-    fig.tight_layout(rect=(0, bottom, 1, 0.95))
+    tight_layout(fig, rect=(0, bottom, 1, 0.95))
     return freeze_ticks(fig)
 
 
@@ -652,7 +653,7 @@ def fig_calibration(pairs, fits, *, max_wires: int = 16, pitot=None, wire_angles
             ax.set_xlabel("U [m/s]")
         if w % 4 == 0:
             ax.set_ylabel("E [V]")
-    fig.tight_layout()
+    tight_layout(fig)
     return freeze_ticks(fig)
 
 

@@ -35,6 +35,7 @@ __all__ = [
     "panel_title",
     "placeholder_figure",
     "freeze_ticks",
+    "tight_layout",
     "save_figure",
 ]
 
@@ -270,6 +271,36 @@ def _in_view(axis, locs) -> np.ndarray:
     return (x >= lo - tol) & (x <= hi + tol)
 
 
+def _freeze(fig) -> list:
+    """Freeze the ticks of ``fig`` (:func:`freeze_ticks`); returns ``(ticker, locator, formatter)`` of each ticker
+    frozen, its live locator and formatter, for :func:`tight_layout` to put back."""
+    from matplotlib.ticker import FixedFormatter, FixedLocator, NullLocator
+
+    live = []
+    for ax in fig.axes:
+        if not (ax.get_visible() and ax.axison and ax.name == "rectilinear"):
+            continue
+        for axis in (ax.xaxis, ax.yaxis):
+            # the minor positions as drawn: those on a major tick removed (labels are given by position)
+            for ticker, tick_locs in ((axis.major, axis.get_majorticklocs), (axis.minor, axis.get_minorticklocs)):
+                if isinstance(ticker.locator, NullLocator) or (
+                    isinstance(ticker.locator, FixedLocator) and isinstance(ticker.formatter, FixedFormatter)
+                ):
+                    continue  # nothing to locate, or frozen already (shared axes share a ticker)
+                locs = tick_locs()
+                labels = ticker.formatter.format_ticks(locs)  # from every position, as at draw time
+                offset = ticker.formatter.get_offset()
+                shown = _in_view(axis, locs)
+                locator = FixedLocator(np.asarray(locs)[shown])
+                formatter = FixedFormatter([label for label, k in zip(labels, shown) if k])
+                formatter.set_offset_string(offset)
+                locator.set_axis(axis)
+                formatter.set_axis(axis)
+                live.append((ticker, ticker.locator, ticker.formatter))
+                ticker.locator, ticker.formatter = locator, formatter
+    return live
+
+
 def freeze_ticks(fig: Figure) -> Figure:
     """Locate and label each axis's ticks once, for the figure's final limits and layout; returns ``fig``.
 
@@ -296,29 +327,36 @@ def freeze_ticks(fig: Figure) -> Figure:
     matplotlib.figure.Figure
         ``fig``, its ticks fixed.
     """
-    from matplotlib.ticker import FixedFormatter, FixedLocator, NullLocator
-
-    for ax in fig.axes:
-        if not (ax.get_visible() and ax.axison and ax.name == "rectilinear"):
-            continue
-        for axis in (ax.xaxis, ax.yaxis):
-            # the minor positions as drawn: those on a major tick removed (labels are given by position)
-            for ticker, tick_locs in ((axis.major, axis.get_majorticklocs), (axis.minor, axis.get_minorticklocs)):
-                if isinstance(ticker.locator, NullLocator) or (
-                    isinstance(ticker.locator, FixedLocator) and isinstance(ticker.formatter, FixedFormatter)
-                ):
-                    continue  # nothing to locate, or frozen already (shared axes share a ticker)
-                locs = tick_locs()
-                labels = ticker.formatter.format_ticks(locs)  # from every position, as at draw time
-                offset = ticker.formatter.get_offset()
-                shown = _in_view(axis, locs)
-                locator = FixedLocator(np.asarray(locs)[shown])
-                formatter = FixedFormatter([label for label, k in zip(labels, shown) if k])
-                formatter.set_offset_string(offset)
-                locator.set_axis(axis)
-                formatter.set_axis(axis)
-                ticker.locator, ticker.formatter = locator, formatter
+    _freeze(fig)
     return fig
+
+
+def tight_layout(fig: Figure, **layout_kw) -> Figure:
+    """``fig.tight_layout(**layout_kw)`` with each axis's ticks located once for it, then frozen for the new layout.
+
+    The tight layout measures the axes as they are (the ticks of their current sizes) on one pass like a save's;
+    the ticks are frozen for that pass (:func:`freeze_ticks`: the positions and strings the live locators and
+    formatters give at these sizes), then the live ones are put back and frozen again for the resized axes, whose
+    ticks may differ. The layout and the ticks are matplotlib's own; call it where ``fig.tight_layout()`` would be,
+    once the limits are final.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The finished figure.
+    **layout_kw
+        Passed to :meth:`matplotlib.figure.Figure.tight_layout` (``rect``, ``pad``, ...).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        ``fig``, laid out, its ticks frozen.
+    """
+    live = _freeze(fig)
+    fig.tight_layout(**layout_kw)
+    for ticker, locator, formatter in reversed(live):
+        ticker.locator, ticker.formatter = locator, formatter
+    return freeze_ticks(fig)
 
 
 def placeholder_figure(text: str, figsize: tuple[float, float] = (6, 2)) -> Figure:

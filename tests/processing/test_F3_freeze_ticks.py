@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from analysis.report.io import save_figure
-from analysis.report.plots import figure, freeze_ticks, new_figure, panel_title
+from analysis.report.plots import figure, freeze_ticks, new_figure, panel_title, tight_layout
 
 
 def _linear_offset():
@@ -95,4 +95,22 @@ def test_panel_title_is_where_matplotlib_places_it(tmp_path):
     auto = save_figure(_titled_panels(lambda ax, text, **kw: ax.set_title(text, **kw)), tmp_path / "auto.png")
     fixed = save_figure(freeze_ticks(_titled_panels(panel_title)), tmp_path / "fixed.png")
     for a, b in zip(auto, fixed):
+        assert a.read_bytes() == b.read_bytes(), a.suffix
+
+
+def test_tight_layout_is_matplotlibs(tmp_path):
+    def make(layout):
+        fig, axes = new_figure(3, 2, figsize=(8, 6), sharex=True)
+        w = np.linspace(-3, 3, 161)
+        for k, ax in enumerate(axes.ravel()):
+            ax.plot(w, (10.0 ** (k - 2)) * np.cos(w * (k + 1)), lw=1)  # tick labels of different widths per panel
+            ax.set_ylabel(f"panel {k}")
+        axes[0, 0].set_xlim(-3, 3)
+        fig.suptitle("title")
+        layout(fig)
+        return fig
+
+    live = save_figure(make(lambda fig: fig.tight_layout(rect=(0, 0.05, 1, 0.95))), tmp_path / "live.png")
+    fixed = save_figure(make(lambda fig: tight_layout(fig, rect=(0, 0.05, 1, 0.95))), tmp_path / "fixed.png")
+    for a, b in zip(live, fixed):
         assert a.read_bytes() == b.read_bytes(), a.suffix
