@@ -20,6 +20,7 @@ from analysis.model.distortion import Distortion
 from analysis.model.sweeps import ModelSettings
 
 __all__ = [
+    "SETUP_KEYS",
     "ControlSetup",
     "table_5_1",
     "table_5_2",
@@ -33,6 +34,11 @@ __all__ = [
     "lqg_controllers",
     "percent_increase",
 ]
+
+
+#: The ``control:`` keys :meth:`ControlSetup.from_config` and :meth:`ControlSetup.stall` read (the rest are the
+#: products' own sections); ``workflow/rules/control.smk`` passes these to every control rule (CONTROL_SETUP_KEYS).
+SETUP_KEYS = ("rig", "max_harmonic", "extra_controllers", "loop_overrides", "layouts", "search")
 
 
 @dataclass
@@ -523,7 +529,7 @@ def fig_5_5(data: pd.DataFrame, title: str = ""):
     matplotlib.figure.Figure
         The figure (:mod:`analysis.report.plots`).
     """
-    from analysis.report.plots import finish_axes, new_figure  # matplotlib: only the figures' jobs import it
+    from analysis.report.plots import finish_axes, freeze_ticks, new_figure  # matplotlib: the figures' jobs only
 
     fig, ax = new_figure(figsize=(7.5, 6.0))
     styles = {"HF": ("tab:blue", "x"), "DF": ("tab:red", "*")}
@@ -546,7 +552,7 @@ def fig_5_5(data: pd.DataFrame, title: str = ""):
         title_size=9,
     )
     fig.tight_layout()
-    return fig
+    return freeze_ticks(fig)
 
 
 # ---------------------------------------------------------------------------- Fig. 5.2
@@ -613,7 +619,7 @@ def fig_5_2(data: pd.DataFrame, open_loop: float, title: str = ""):
     matplotlib.figure.Figure
         The figure.
     """
-    from analysis.report.plots import finish_axes, new_figure
+    from analysis.report.plots import finish_axes, freeze_ticks, new_figure
 
     fig, ax = new_figure(figsize=(7.5, 4.8))
     marks = {"LQG": "o-", "HFC": "s-", "HF": "x--", "DF": "*--"}
@@ -628,7 +634,7 @@ def fig_5_2(data: pd.DataFrame, open_loop: float, title: str = ""):
         title_size=9,
     )
     fig.tight_layout()
-    return fig
+    return freeze_ticks(fig)
 
 
 # ---------------------------------------------------------------------------- LQG

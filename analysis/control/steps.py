@@ -13,6 +13,7 @@ functions print their lines to (``log=sys.stderr``), and the logger ``analysis.c
 
 from __future__ import annotations
 
+import json
 import logging
 import sys
 import time
@@ -23,6 +24,7 @@ import pandas as pd
 from analysis.config import load_yaml
 from analysis.control.nonlinear import critical_amplitude
 from analysis.control.products import (
+    SETUP_KEYS,
     ControlSetup,
     fig_5_2,
     fig_5_5,
@@ -35,11 +37,14 @@ from analysis.control.products import (
 )
 from analysis.control.saturation import saturated_stall_point
 from analysis.model.figures import read_stall_points
+from analysis.model.steps import run_parts
 from analysis.report.io import save_figure, write_json, write_table
 
 log = logging.getLogger(__name__)
 
 __all__ = [
+    "control_products",
+    "control_lqg_products",
     "control_critical_amplitude",
     "control_offset_sweep",
     "control_root_locus",
@@ -52,6 +57,60 @@ __all__ = [
 def _setup(job) -> ControlSetup:
     """The closed loop of the job's ``params.control`` and ``params.model`` sections."""
     return ControlSetup.from_config(job.params.control, job.params.model)
+
+
+# LQG designs of this process by plant and loop settings (_design_key), then distortion: Table 5.2 and Fig. 5.2 run
+# in one job (rule control_table_5_2) and use the same design for the same distortion, designed once (issue 11)
+_LQG_DESIGNS: dict = {}
+
+
+def _design_key(job) -> str:
+    """What an LQG design depends on: the ``control:`` keys of ``ControlSetup`` and the model's numerics (JSON)."""
+    control = {k: v for k, v in job.params.control.items() if k in SETUP_KEYS}
+    return json.dumps([control, job.params.model], sort_keys=True, default=str)
+
+
+def _lqg_designs(job, setup: ControlSetup, distortions=None) -> tuple[dict, dict]:
+    """:func:`lqg_controllers` of ``setup`` for ``distortions`` (None = all targets), each design made once per
+    process for the same settings (:data:`_LQG_DESIGNS`); the same return value as ``lqg_controllers``."""
+    if not setup.rig["control"].get("lqg"):
+        return {}, {}
+    from analysis.control.lqg import rig_lqg_settings
+
+    designs = _LQG_DESIGNS.setdefault(_design_key(job), {})
+    names = [d for d in rig_lqg_settings(setup.rig).targets if distortions is None or d in distortions]
+    missing = [d for d in names if d not in designs]
+    if missing:
+        extra, summaries = lqg_controllers(setup, distortions=missing, log=sys.stderr)
+        designs.update({d: (extra["LQG"][d], summaries[d]) for d in missing})
+    return {"LQG": {d: designs[d][0] for d in names}}, {d: designs[d][1] for d in names}
+
+
+def control_products(job) -> None:
+    """Table 5.1, Fig. 5.5 and the two studies of section 5.4.1 in one job
+    (:func:`analysis.model.steps.run_parts`).
+
+    Parameters
+    ----------
+    job : analysis.jobs.Job
+        Rule ``control_products`` (``workflow/rules/control.smk``): ``params.model`` and ``params.parts`` with parts
+        ``table_5_1``, ``root_locus``, ``critical_amplitude``, ``vane_limit`` (each run by
+        ``control_<part>``, its ``control`` section the part's).
+    """
+    run_parts(job, _PARTS)
+
+
+def control_lqg_products(job) -> None:
+    """Table 5.2 and Fig. 5.2 in one job (:func:`analysis.model.steps.run_parts`): the products that use the rig's
+    LQG designs, each design made once (:func:`_lqg_designs`).
+
+    Parameters
+    ----------
+    job : analysis.jobs.Job
+        Rule ``control_table_5_2`` (``workflow/rules/control.smk``): ``params.model`` and ``params.parts`` with parts
+        ``table_5_2`` and ``offset_sweep`` (run by :func:`control_table_5_2`, :func:`control_offset_sweep`).
+    """
+    run_parts(job, _LQG_PARTS)
 
 
 def control_table_5_1(job) -> None:
@@ -86,7 +145,7 @@ def control_table_5_2(job) -> None:
     setup = _setup(job)
     open_loop = {k: v["mean_flow"] for k, v in read_stall_points(job.input.stall_points).items()}
     reference = load_yaml(job.input.thesis_reference)
-    extra, designs = lqg_controllers(setup, open_loop, log=sys.stderr)
+    extra, designs = _lqg_designs(job, setup)
     rig_runs = read_rig_runs(job.input.rig_stall)  # per stall run, the processing stage
     table = table_5_2(setup, open_loop, reference, extra_controllers=extra, log=sys.stderr, rig_runs=rig_runs)
     write_table(table, job.output.csv)
@@ -159,7 +218,7 @@ def control_offset_sweep(job) -> None:
     points = read_stall_points(job.input.stall_points)
     open_loop = {k: v["mean_flow"] for k, v in points.items()}
     name = fc["distortion"]
-    extra, _ = lqg_controllers(setup, open_loop, distortions=[name], log=sys.stderr)
+    extra, _ = _lqg_designs(job, setup, distortions=[name])
     ctrls = _sweep_controllers(setup, fc["controllers"], extra, name)
     offsets = np.linspace(fc["offsets_deg"][0], fc["offsets_deg"][1], fc["n_points"])
     data = offset_sweep(setup, name, ctrls, offsets, fc["layout"], log=sys.stderr)
@@ -254,3 +313,12 @@ def control_vane_limit(job) -> None:
                     )
                     log.info("%s", rows[-1])
     write_table(pd.DataFrame(rows), job.output.csv)
+
+
+_PARTS = {
+    "table_5_1": control_table_5_1,
+    "root_locus": control_root_locus,
+    "critical_amplitude": control_critical_amplitude,
+    "vane_limit": control_vane_limit,
+}
+_LQG_PARTS = {"table_5_2": control_table_5_2, "offset_sweep": control_offset_sweep}

@@ -181,7 +181,7 @@ def characteristics_plot(data: pd.DataFrame, measured_range: Sequence[float], ti
         "(dashed: extrapolated outside the measured range)",
         fontsize=10,
     )
-    return fig
+    return _plots().freeze_ticks(fig)
 
 
 # ---------------------------------------------------------------------------- Figs. 3.3 / 4.9
@@ -275,7 +275,7 @@ def eigenvalue_map_plot(data: pd.DataFrame, radius: float = 1.5, title: str = ""
             fontsize=8,
             bbox={"boxstyle": "round", "fc": "white", "ec": "0.7"},
         )
-    return fig
+    return fig  # not frozen: the equal aspect places the axes at draw time
 
 
 # ---------------------------------------------------------------------------- Figs. 3.4–3.6
@@ -407,7 +407,7 @@ def mode_shapes_plot(
     axes[-1, 1].set_xlabel("harmonic (p = plenum pressure $\\delta p_s^{(5)}$)")
     fig.suptitle(title, fontsize=10)
     fig.tight_layout()
-    return fig
+    return _plots().freeze_ticks(fig)
 
 
 # ---------------------------------------------------------------------------- Figs. 3.7, 3.8
@@ -451,7 +451,7 @@ def extent_sweep_plot(sweep: Sweep, title: str = "") -> Figure:
     ax.set_xlim(0, 360)
     ax.set_xticks(np.arange(0, 361, 45))
     _plots().finish_axes(ax, "distortion extent [deg]", f"real part [{_OMEGA}]", title)
-    return fig
+    return _plots().freeze_ticks(fig)
 
 
 def zero_sweep_plot(
@@ -495,7 +495,7 @@ def zero_sweep_plot(
         f"real part of dominant zero [{_OMEGA}]",
         title,
     )
-    return fig
+    return _plots().freeze_ticks(fig)
 
 
 # ---------------------------------------------------------------------------- Figs. 4.10, 4.11
@@ -590,7 +590,7 @@ def travelling_wave_plot(data: pd.DataFrame, distortion: Distortion | None = Non
         ax, rf"flow {where}; $\omega_1$ = {omega:.3f} {_OMEGA}, period T = {2 * np.pi / omega:.1f} rotor radians"
     )
     ax.set_title(title, fontsize=10)
-    return fig
+    return _plots().freeze_ticks(fig)
 
 
 def slope_data(steady: SteadyState, n_theta: int = 361) -> pd.DataFrame:
@@ -657,7 +657,7 @@ def slope_plot(
         labels.append(line.get_label())
     ax.legend(handles, labels, loc="lower right", fontsize=8)
     ax.set_title(title, fontsize=10)
-    return fig
+    return _plots().freeze_ticks(fig)
 
 
 # ---------------------------------------------------------------------------- Fig. 5.1
@@ -728,7 +728,7 @@ def pole_zero_plot(data: pd.DataFrame, radii: Sequence[float] = (2.0, 3.0), titl
     )
     rmax = max(max(radii) * 1.1, float(np.hypot(data["real"], data["imag"]).max()) if len(data) else 0.0)
     _complex_plane(ax, rmax, 0.35, title)
-    return fig
+    return _plots().freeze_ticks(fig)
 
 
 # ---------------------------------------------------------------------------- Figs. 4.7, 4.8
@@ -782,7 +782,7 @@ def speed_line_plot(lines: Mapping[str, SpeedLine], measured: pd.DataFrame | Non
         legend="lower left",
         legend_size=7,
     )
-    return fig
+    return _plots().freeze_ticks(fig)
 
 
 # ---------------------------------------------------------------------------- tables

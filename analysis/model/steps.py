@@ -22,6 +22,7 @@ import pandas as pd
 
 
 from analysis.config import load_yaml
+from analysis.jobs import Job
 from analysis.model.choices import interpretation_choices
 from analysis.model.compressor import Compressor
 from analysis.model.convergence import harmonic_convergence
@@ -62,6 +63,9 @@ from analysis.report.io import save_figure, write_json, write_table
 log = logging.getLogger(__name__)
 
 __all__ = [
+    "run_parts",
+    "model_figures",
+    "model_tables",
     "model_characteristics",
     "model_choices",
     "model_convergence",
@@ -77,6 +81,67 @@ __all__ = [
     "model_travelling_wave",
     "model_zero_sweep",
 ]
+
+
+def run_parts(job, steps: dict) -> None:
+    """Run the parts of a fat job (rules ``model_figures``, ``model_tables``, ``control_products``) in turn, each
+    through its own step with its own :class:`~analysis.jobs.Job`.
+
+    One job of several products pays the imports and matplotlib's first-drawing set-up once (issue 11). Part
+    ``<part>``'s job has the fat job's inputs, the outputs named ``<part>__<name>`` (as ``<name>``) and the params
+    ``params.parts[<part>]`` beside the shared ones (every entry of ``params`` but ``parts``): what the part's own
+    rule gave its step before, so the products are the same. Parts run in the order of ``params.parts``.
+
+    Parameters
+    ----------
+    job : analysis.jobs.Job
+        The fat job: ``params.parts`` ({part: {setting: value}}) and the other params shared by the parts;
+        outputs named ``<part>__<name>``.
+    steps : dict
+        Part name -> step function (called as ``step(part_job)``).
+
+    Raises
+    ------
+    ValueError
+        A part of ``params.parts`` without a step in ``steps``.
+    """
+    shared = {k: v for k, v in job.params.items() if k != "parts"}
+    for part, settings in job.params.parts.items():
+        if part not in steps:
+            raise ValueError(f"{job.name}: unknown part {part!r} (known: {sorted(steps)})")
+        prefix = f"{part}__"
+        outputs = {k.removeprefix(prefix): v for k, v in job.output.items() if k.startswith(prefix)}
+        t0 = time.process_time()
+        steps[part](
+            Job(input=dict(job.input.items()), output=outputs, params={**shared, **settings}, name=f"{job.name}:{part}")
+        )
+        log.info(f"{part}: {len(outputs)} outputs, {time.process_time() - t0:.2f} s CPU")
+
+
+def model_figures(job) -> None:
+    """All figures of the model stage in one job (:func:`run_parts`): Figs. 3.2-3.8, 4.7-4.11 and 5.1.
+
+    Parameters
+    ----------
+    job : analysis.jobs.Job
+        Rule ``model_figures`` (``workflow/rules/model.smk``): ``params.model`` and ``params.parts`` with parts
+        ``characteristics``, ``eigenvalue_map``, ``mode_shapes``, ``extent_sweep``, ``zero_sweep``,
+        ``travelling_wave``, ``pole_zero``, ``speed_lines`` (each run by ``model_<part>``).
+    """
+    run_parts(job, _FIGURE_STEPS)
+
+
+def model_tables(job) -> None:
+    """The tables of the model stage in one job (:func:`run_parts`): Tables 3.2, 4.1, the interpretation choices and
+    the harmonic convergence.
+
+    Parameters
+    ----------
+    job : analysis.jobs.Job
+        Rule ``model_tables`` (``workflow/rules/model.smk``): ``params.model`` and ``params.parts`` with parts
+        ``table_3_2``, ``table_4_1``, ``choices``, ``convergence`` (each run by ``model_<part>``).
+    """
+    run_parts(job, _TABLE_STEPS)
 
 
 def model_characteristics(job) -> None:
@@ -493,3 +558,21 @@ def model_zero_sweep(job) -> None:
     )
     frame = pd.concat([sw.to_frame().assign(distortion=name) for name, sw in sweeps.items()], ignore_index=True)
     write_table(frame, job.output.data, markdown=False)
+
+
+_FIGURE_STEPS = {
+    "characteristics": model_characteristics,
+    "eigenvalue_map": model_eigenvalue_map,
+    "mode_shapes": model_mode_shapes,
+    "extent_sweep": model_extent_sweep,
+    "zero_sweep": model_zero_sweep,
+    "travelling_wave": model_travelling_wave,
+    "pole_zero": model_pole_zero,
+    "speed_lines": model_speed_lines,
+}
+_TABLE_STEPS = {
+    "table_3_2": model_table_3_2,
+    "table_4_1": model_table_4_1,
+    "choices": model_choices,
+    "convergence": model_convergence,
+}

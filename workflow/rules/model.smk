@@ -1,6 +1,7 @@
 # Model stage (thesis Chapter 3): figures and tables computed from the extended Hynes-Greitzer model alone.
-# Parse step: config only (no model solves). Each figure is its own job so that -j N runs them in parallel;
-# the stall points are computed once (model_stall_points) and read by the neutral-stability figures.
+# Parse step: config only (no model solves). Four jobs: the stall points, computed once (model_stall_points) and
+# read by the neutral-stability figures and Chapter 5; all figures (model_figures); the tables (model_tables); the
+# comparison with the thesis's numbers (model_thesis_comparison).
 # Paths: reports/ is a sink (docs/ARCHITECTURE.md). A file that a later rule reads is an intermediate under
 # data/model/ (data_path); figures, tables and the CSVs behind figures go to reports/ (report_path); an intermediate
 # that the report shows too is copied into reports/ by its own model_report_copy_* rule (MODEL_REPORT_COPIES, report.smk), so
@@ -9,8 +10,7 @@
 
 MODEL = config["model"]
 MODEL_FIGS = MODEL["figures"]
-# numerical settings only (the figure settings go to each rule separately, so that changing one figure's
-# settings does not re-run the others)
+# numerical settings only (the figure settings go to each part of model_figures / model_tables separately)
 MODEL_NUMERICS = {k: v for k, v in MODEL.items() if k not in ("figures", "thesis_reference")}
 MODEL_DATA = data_path("model")           # intermediates (read by later rules)
 MODEL_REPORT_DATA = report_path("data/model")   # the data behind figures, for people only
@@ -39,222 +39,141 @@ rule model_stall_points:
         step_job("analysis.model.steps:model_stall_points")
 
 
-rule model_characteristics:
+# The figures and the tables of the model stage run as two fat jobs, model_figures and model_tables (issue 11:
+# "fewer, fatter jobs"): one figure per job paid the imports (~2 s: scipy, pandas, the model), matplotlib's and
+# its first drawing's set-up (~1.5 s) again, more than most figures' model solves and drawing. Each job runs its
+# parts' steps in turn (analysis.model.steps.run_parts): a part's outputs are the rule's outputs named
+# <part>__<name>, its settings the spec's parts.<part> (beside the shared model numerics), each part's step the
+# one the part's own rule ran before. Changing one figure's settings re-runs the figures (seconds).
+# the outputs of a job of parts, {"<part>__<name>": path} over every part's outputs in order; the settings of each
+# part ({part: {setting: value}}: the spec's `parts`); the PNG of a figure and the SVG beside it (save_figure
+# writes both) as report products
+part_outputs = lambda parts: {f"{part}__{name}": path for part, spec in parts.items() for name, path in spec["output"].items()}
+part_params = lambda parts: {part: spec["params"] for part, spec in parts.items()}
+figure_files = lambda fig: {fig: report_product(report_path(f"figures/{fig}.png")),
+                            f"{fig}_svg": report_product(report_path(f"figures/{fig}.svg"))}
+
+
+MODE_SHAPE_FIGS = list(MODEL_FIGS["mode_shapes"])
+SPEED_LINE_FIGS = list(MODEL_FIGS["speed_lines"]["figures"])
+
+MODEL_FIGURE_PARTS = {
+    "characteristics": {  # Fig. 3.2
+        "output": {"png": report_product(report_path("figures/fig_3_2.png")),
+                   "svg": report_product(report_path("figures/fig_3_2.svg"))},
+        "params": {"figure": MODEL_FIGS["characteristics"]},
+    },
+    "eigenvalue_map": {  # Figs. 3.3, 4.9
+        "output": {**figure_files("fig_3_3"), **figure_files("fig_4_9")},
+        "params": {"figure": MODEL_FIGS["eigenvalue_map"]},
+    },
+    "mode_shapes": {  # Figs. 3.4-3.6
+        "output": {
+            **{k: v for fig in MODE_SHAPE_FIGS for k, v in figure_files(fig).items()},
+            **{f"{fig}_content": report_product(f"{MODEL_REPORT_DATA}/{fig}_harmonic_content.csv")
+               for fig in MODE_SHAPE_FIGS},
+        },
+        "params": {"distortions": MODEL_FIGS["mode_shapes"], "modes": MODEL_FIGS["mode_shape_modes"],
+                   "harmonics": MODEL_FIGS["mode_shape_harmonics"]},
+    },
+    "extent_sweep": {  # Fig. 3.7
+        "output": {"png": report_product(report_path("figures/fig_3_7.png")),
+                   "svg": report_product(report_path("figures/fig_3_7.svg")),
+                   "data": report_product(f"{MODEL_REPORT_DATA}/fig_3_7_extent_sweep.csv"),
+                   "summary": f"{MODEL_DATA}/fig_3_7_summary.json"},
+        "params": {"figure": MODEL_FIGS["extent_sweep"]},
+    },
+    "zero_sweep": {  # Fig. 3.8
+        "output": {"png": report_product(report_path("figures/fig_3_8.png")),
+                   "svg": report_product(report_path("figures/fig_3_8.svg")),
+                   "data": f"{MODEL_DATA}/fig_3_8_zero_sweep.csv"},
+        "params": {"figure": MODEL_FIGS["zero_sweep"], "distortions": MODEL_FIGS["zero_sweep_distortions"]},
+    },
+    "travelling_wave": {  # Figs. 4.10, 4.11
+        "output": {**figure_files("fig_4_10"), **figure_files("fig_4_11")},
+        "params": {"figure": MODEL_FIGS["travelling_wave"]},
+    },
+    "pole_zero": {  # Fig. 5.1
+        "output": {"png": report_product(report_path("figures/fig_5_1.png")),
+                   "svg": report_product(report_path("figures/fig_5_1.svg")),
+                   "data": f"{MODEL_DATA}/fig_5_1_poles_zeros.csv"},
+        "params": {"figure": MODEL_FIGS["pole_zero"], "offset": MODEL_FIGS["pole_zero_offset"]},
+    },
+    "speed_lines": {  # Figs. 4.7, 4.8 and the loss of peak pressure rise (section 4.1.2)
+        "output": {**{k: v for fig in SPEED_LINE_FIGS for k, v in figure_files(fig).items()},
+                   "loss": f"{MODEL_DATA}/peak_pressure_loss.csv",
+                   "loss_md": f"{MODEL_DATA}/peak_pressure_loss.md",
+                   "data": report_product(f"{MODEL_REPORT_DATA}/speed_lines.csv")},
+        "params": {"figure": MODEL_FIGS["speed_lines"]},
+    },
+}
+
+
+rule model_figures:
     input:
         compressor=MODEL["compressor"],
+        stall_points=STALL_POINTS,
     output:
-        png=report_product(report_path("figures/fig_3_2.png")),
-        svg=report_product(report_path("figures/fig_3_2.svg")),
+        **part_outputs(MODEL_FIGURE_PARTS),
     params:
         spec=step_spec(
-            figure=MODEL_FIGS["characteristics"],
+            model=MODEL_NUMERICS,
+            parts=part_params(MODEL_FIGURE_PARTS),
         ),
     log:
-        log_path("model/fig_3_2.log"),
+        log_path("model/figures.log"),
+    benchmark:
+        f"{MODEL_BENCH}/figures.tsv"
     conda:
         ENV
     shell:
-        step_job("analysis.model.steps:model_characteristics")
+        step_job("analysis.model.steps:model_figures")
 
 
-rule model_table_3_2:
+MODEL_TABLE_PARTS = {
+    "table_3_2": {  # Table 3.2
+        "output": {"csv": report_product(report_path("tables/table_3_2.csv")),
+                   "md": report_product(report_path("tables/table_3_2.md"))},
+        "params": {},
+    },
+    "table_4_1": {  # Table 4.1
+        "output": {"csv": report_product(report_path("tables/table_4_1.csv")),
+                   "md": report_product(report_path("tables/table_4_1.md"))},
+        "params": {"reference": MODEL_FIGS["speed_lines"]["reference"]},
+    },
+    "choices": {  # the thesis's open interpretation choices
+        "output": {"csv": report_product(report_path("tables/model_interpretation_choices.csv")),
+                   "md": report_product(report_path("tables/model_interpretation_choices.md"))},
+        "params": {},
+    },
+    "convergence": {  # section 3.3.3
+        "output": {"csv": report_product(report_path("tables/model_harmonic_convergence.csv")),
+                   "md": report_product(report_path("tables/model_harmonic_convergence.md"))},
+        "params": {"convergence": MODEL_FIGS["convergence"]},
+    },
+}
+
+
+rule model_tables:
     input:
         compressor=MODEL["compressor"],
-    output:
-        csv=report_product(report_path("tables/table_3_2.csv")),
-        md=report_product(report_path("tables/table_3_2.md")),
-    params:
-        spec=step_spec(),
-    log:
-        log_path("model/table_3_2.log"),
-    conda:
-        ENV
-    shell:
-        step_job("analysis.model.steps:model_table_3_2")
-
-
-rule model_table_4_1:
-    input:
         stall_points=STALL_POINTS,
         thesis_reference=MODEL["thesis_reference"],
     output:
-        csv=report_product(report_path("tables/table_4_1.csv")),
-        md=report_product(report_path("tables/table_4_1.md")),
-    params:
-        spec=step_spec(
-            reference=MODEL_FIGS["speed_lines"]["reference"],
-        ),
-    log:
-        log_path("model/table_4_1.log"),
-    conda:
-        ENV
-    shell:
-        step_job("analysis.model.steps:model_table_4_1")
-
-
-rule model_eigenvalue_map:
-    input:
-        compressor=MODEL["compressor"],
-        stall_points=STALL_POINTS,
-    output:
-        fig_3_3=report_product(report_path("figures/fig_3_3.png")),
-        fig_3_3_svg=report_product(report_path("figures/fig_3_3.svg")),
-        fig_4_9=report_product(report_path("figures/fig_4_9.png")),
-        fig_4_9_svg=report_product(report_path("figures/fig_4_9.svg")),
+        **part_outputs(MODEL_TABLE_PARTS),
     params:
         spec=step_spec(
             model=MODEL_NUMERICS,
-            figure=MODEL_FIGS["eigenvalue_map"],
+            parts=part_params(MODEL_TABLE_PARTS),
         ),
     log:
-        log_path("model/fig_3_3.log"),
-    conda:
-        ENV
-    shell:
-        step_job("analysis.model.steps:model_eigenvalue_map")
-
-
-# Figs. 3.4-3.6 in one job: each figure alone paid the imports and matplotlib's first-drawing set-up (fonts,
-# mathtext) again, about as much CPU as its model solve and drawing (issue 11)
-MODE_SHAPE_FIGS = list(MODEL_FIGS["mode_shapes"])
-
-
-rule model_mode_shapes:
-    input:
-        compressor=MODEL["compressor"],
-        stall_points=STALL_POINTS,
-    output:
-        **{fig: report_product(report_path(f"figures/{fig}.png")) for fig in MODE_SHAPE_FIGS},
-        **{f"{fig}_svg": report_product(report_path(f"figures/{fig}.svg")) for fig in MODE_SHAPE_FIGS},
-        **{f"{fig}_content": report_product(f"{MODEL_REPORT_DATA}/{fig}_harmonic_content.csv") for fig in MODE_SHAPE_FIGS},
-    params:
-        spec=step_spec(
-            model=MODEL_NUMERICS,
-            distortions=MODEL_FIGS["mode_shapes"],
-            modes=MODEL_FIGS["mode_shape_modes"],
-            harmonics=MODEL_FIGS["mode_shape_harmonics"],
-        ),
-    log:
-        log_path("model/mode_shapes.log"),
-    conda:
-        ENV
-    shell:
-        step_job("analysis.model.steps:model_mode_shapes")
-
-
-rule model_extent_sweep:
-    input:
-        compressor=MODEL["compressor"],
-    output:
-        png=report_product(report_path("figures/fig_3_7.png")),
-        svg=report_product(report_path("figures/fig_3_7.svg")),
-        data=report_product(f"{MODEL_REPORT_DATA}/fig_3_7_extent_sweep.csv"),
-        summary=f"{MODEL_DATA}/fig_3_7_summary.json",
-    params:
-        spec=step_spec(
-            model=MODEL_NUMERICS,
-            figure=MODEL_FIGS["extent_sweep"],
-        ),
-    log:
-        log_path("model/fig_3_7.log"),
+        log_path("model/tables.log"),
     benchmark:
-        f"{MODEL_BENCH}/extent_sweep.tsv"
+        f"{MODEL_BENCH}/tables.tsv"
     conda:
         ENV
     shell:
-        step_job("analysis.model.steps:model_extent_sweep")
-
-
-rule model_zero_sweep:
-    input:
-        compressor=MODEL["compressor"],
-        stall_points=STALL_POINTS,
-    output:
-        png=report_product(report_path("figures/fig_3_8.png")),
-        svg=report_product(report_path("figures/fig_3_8.svg")),
-        data=f"{MODEL_DATA}/fig_3_8_zero_sweep.csv",
-    params:
-        spec=step_spec(
-            model=MODEL_NUMERICS,
-            figure=MODEL_FIGS["zero_sweep"],
-            distortions=MODEL_FIGS["zero_sweep_distortions"],
-        ),
-    log:
-        log_path("model/fig_3_8.log"),
-    benchmark:
-        f"{MODEL_BENCH}/zero_sweep.tsv"
-    conda:
-        ENV
-    shell:
-        step_job("analysis.model.steps:model_zero_sweep")
-
-
-rule model_travelling_wave:
-    input:
-        compressor=MODEL["compressor"],
-        stall_points=STALL_POINTS,
-    output:
-        fig_4_10=report_product(report_path("figures/fig_4_10.png")),
-        fig_4_10_svg=report_product(report_path("figures/fig_4_10.svg")),
-        fig_4_11=report_product(report_path("figures/fig_4_11.png")),
-        fig_4_11_svg=report_product(report_path("figures/fig_4_11.svg")),
-    params:
-        spec=step_spec(
-            model=MODEL_NUMERICS,
-            figure=MODEL_FIGS["travelling_wave"],
-        ),
-    log:
-        log_path("model/fig_4_10.log"),
-    conda:
-        ENV
-    shell:
-        step_job("analysis.model.steps:model_travelling_wave")
-
-
-rule model_pole_zero:
-    input:
-        compressor=MODEL["compressor"],
-        stall_points=STALL_POINTS,
-    output:
-        png=report_product(report_path("figures/fig_5_1.png")),
-        svg=report_product(report_path("figures/fig_5_1.svg")),
-        data=f"{MODEL_DATA}/fig_5_1_poles_zeros.csv",
-    params:
-        spec=step_spec(
-            model=MODEL_NUMERICS,
-            figure=MODEL_FIGS["pole_zero"],
-            offset=MODEL_FIGS["pole_zero_offset"],
-        ),
-    log:
-        log_path("model/fig_5_1.log"),
-    conda:
-        ENV
-    shell:
-        step_job("analysis.model.steps:model_pole_zero")
-
-
-rule model_speed_lines:
-    input:
-        compressor=MODEL["compressor"],
-    output:
-        **{fig: report_product(report_path(f"figures/{fig}.png")) for fig in MODEL_FIGS["speed_lines"]["figures"]},
-        **{f"{fig}_svg": report_product(report_path(f"figures/{fig}.svg")) for fig in MODEL_FIGS["speed_lines"]["figures"]},
-        loss=f"{MODEL_DATA}/peak_pressure_loss.csv",
-        loss_md=f"{MODEL_DATA}/peak_pressure_loss.md",
-        data=report_product(f"{MODEL_REPORT_DATA}/speed_lines.csv"),
-    params:
-        spec=step_spec(
-            model=MODEL_NUMERICS,
-            figure=MODEL_FIGS["speed_lines"],
-        ),
-    log:
-        log_path("model/speed_lines.log"),
-    benchmark:
-        f"{MODEL_BENCH}/speed_lines.tsv"
-    conda:
-        ENV
-    shell:
-        step_job("analysis.model.steps:model_speed_lines")
+        step_job("analysis.model.steps:model_tables")
 
 
 rule model_thesis_comparison:
@@ -278,47 +197,6 @@ rule model_thesis_comparison:
         ENV
     shell:
         step_job("analysis.model.steps:model_thesis_comparison")
-
-
-rule model_interpretation_choices:
-    input:
-        compressor=MODEL["compressor"],
-    output:
-        csv=report_product(report_path("tables/model_interpretation_choices.csv")),
-        md=report_product(report_path("tables/model_interpretation_choices.md")),
-    params:
-        spec=step_spec(
-            model=MODEL_NUMERICS,
-        ),
-    log:
-        log_path("model/interpretation_choices.log"),
-    benchmark:
-        f"{MODEL_BENCH}/interpretation_choices.tsv"
-    conda:
-        ENV
-    shell:
-        step_job("analysis.model.steps:model_choices")
-
-
-rule model_harmonic_convergence:
-    input:
-        compressor=MODEL["compressor"],
-    output:
-        csv=report_product(report_path("tables/model_harmonic_convergence.csv")),
-        md=report_product(report_path("tables/model_harmonic_convergence.md")),
-    params:
-        spec=step_spec(
-            model=MODEL_NUMERICS,
-            convergence=MODEL_FIGS["convergence"],
-        ),
-    log:
-        log_path("model/harmonic_convergence.log"),
-    benchmark:
-        f"{MODEL_BENCH}/harmonic_convergence.tsv"
-    conda:
-        ENV
-    shell:
-        step_job("analysis.model.steps:model_convergence")
 
 
 # intermediates the report shows too: copied from data/model/ into reports/ (report path: intermediate)
