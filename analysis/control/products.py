@@ -529,7 +529,8 @@ def fig_5_5(data: pd.DataFrame, title: str = ""):
     matplotlib.figure.Figure
         The figure (:mod:`analysis.report.plots`).
     """
-    from analysis.report.plots import finish_axes, freeze_ticks, new_figure  # matplotlib: the figures' jobs only
+    from analysis.model.figures import finished
+    from analysis.report.plots import finish_axes, new_figure  # matplotlib: only the figures' jobs import it
 
     fig, ax = new_figure(figsize=(7.5, 6.0))
     styles = {"HF": ("tab:blue", "x"), "DF": ("tab:red", "*")}
@@ -552,7 +553,7 @@ def fig_5_5(data: pd.DataFrame, title: str = ""):
         title_size=9,
     )
     fig.tight_layout()
-    return freeze_ticks(fig)
+    return finished(fig)
 
 
 # ---------------------------------------------------------------------------- Fig. 5.2
@@ -619,7 +620,8 @@ def fig_5_2(data: pd.DataFrame, open_loop: float, title: str = ""):
     matplotlib.figure.Figure
         The figure.
     """
-    from analysis.report.plots import finish_axes, freeze_ticks, new_figure
+    from analysis.model.figures import finished
+    from analysis.report.plots import finish_axes, new_figure
 
     fig, ax = new_figure(figsize=(7.5, 4.8))
     marks = {"LQG": "o-", "HFC": "s-", "HF": "x--", "DF": "*--"}
@@ -634,7 +636,7 @@ def fig_5_2(data: pd.DataFrame, open_loop: float, title: str = ""):
         title_size=9,
     )
     fig.tight_layout()
-    return freeze_ticks(fig)
+    return finished(fig)
 
 
 # ---------------------------------------------------------------------------- LQG
