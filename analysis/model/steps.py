@@ -64,8 +64,7 @@ log = logging.getLogger(__name__)
 
 __all__ = [
     "run_parts",
-    "model_figures",
-    "model_tables",
+    "model_products",
     "model_characteristics",
     "model_choices",
     "model_convergence",
@@ -84,7 +83,7 @@ __all__ = [
 
 
 def run_parts(job, steps: dict) -> None:
-    """Run the parts of a fat job (rules ``model_figures``, ``model_tables``, ``control_products``) in turn, each
+    """Run the parts of a fat job (rules ``model_products``, ``control_products``, ``control_table_5_2``) in turn, each
     through its own step with its own :class:`~analysis.jobs.Job`.
 
     One job of several products pays the imports and matplotlib's first-drawing set-up once (issue 11). Part
@@ -118,30 +117,19 @@ def run_parts(job, steps: dict) -> None:
         log.info(f"{part}: {len(outputs)} outputs, {time.process_time() - t0:.2f} s CPU")
 
 
-def model_figures(job) -> None:
-    """All figures of the model stage in one job (:func:`run_parts`): Figs. 3.2-3.8, 4.7-4.11 and 5.1.
+def model_products(job) -> None:
+    """All figures and tables of the model stage in one job (:func:`run_parts`): Figs. 3.2-3.8, 4.7-4.11, 5.1,
+    Tables 3.2, 4.1, the interpretation choices and the harmonic convergence.
 
     Parameters
     ----------
     job : analysis.jobs.Job
-        Rule ``model_figures`` (``workflow/rules/model.smk``): ``params.model`` and ``params.parts`` with parts
+        Rule ``model_products`` (``workflow/rules/model.smk``): ``params.model`` and ``params.parts`` with parts
         ``characteristics``, ``eigenvalue_map``, ``mode_shapes``, ``extent_sweep``, ``zero_sweep``,
-        ``travelling_wave``, ``pole_zero``, ``speed_lines`` (each run by ``model_<part>``).
+        ``travelling_wave``, ``pole_zero``, ``speed_lines``, ``table_3_2``, ``table_4_1``, ``choices``,
+        ``convergence`` (each run by ``model_<part>``).
     """
-    run_parts(job, _FIGURE_STEPS)
-
-
-def model_tables(job) -> None:
-    """The tables of the model stage in one job (:func:`run_parts`): Tables 3.2, 4.1, the interpretation choices and
-    the harmonic convergence.
-
-    Parameters
-    ----------
-    job : analysis.jobs.Job
-        Rule ``model_tables`` (``workflow/rules/model.smk``): ``params.model`` and ``params.parts`` with parts
-        ``table_3_2``, ``table_4_1``, ``choices``, ``convergence`` (each run by ``model_<part>``).
-    """
-    run_parts(job, _TABLE_STEPS)
+    run_parts(job, {**_FIGURE_STEPS, **_TABLE_STEPS})
 
 
 def model_characteristics(job) -> None:

@@ -49,7 +49,7 @@ def test_unknown_part_is_refused():
 
 
 def test_table_parts_write_their_products(tmp_path):
-    """Tables 3.2 and 4.1 through model_tables: the compressor file's numbers and the stall points' flows."""
+    """Tables 3.2 and 4.1 through model_products: the compressor file's numbers and the stall points' flows."""
     cfg = load_config(ROOT / "config" / "config.yaml")["model"]
     comp = yaml.safe_load((ROOT / cfg["compressor"]).read_text())
     points = tmp_path / "sp.json"
@@ -74,7 +74,7 @@ def test_table_parts_write_their_products(tmp_path):
         output=out,
         params={"model": {}, "parts": {"table_3_2": {}, "table_4_1": {"reference": "uniform"}}},
     )
-    steps.model_tables(job)
+    steps.model_products(job)
     assert all(Path(p).is_file() for p in out.values())
     t32 = pd.read_csv(out["table_3_2__csv"]).set_index("symbol")["value"]
     for key in ("mu_r", "mu_s", "mu_a", "mu_i"):

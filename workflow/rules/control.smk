@@ -18,7 +18,7 @@ CONTROL_REPORT_DATA = report_path("data/control")
 CONTROL_BENCH = "benchmarks/results/control"
 
 
-# Table 5.2 and Fig. 5.2 in one job (analysis.control.steps.control_lqg_products; parts as model_figures): both use
+# Table 5.2 and Fig. 5.2 in one job (analysis.control.steps.control_lqg_products; parts as model_products): both use
 # the rig's LQG design for 1.9 dynamic heads, made once (issue 11). The job waits for the campaign's stall runs
 # (Table 5.2's simulated-rig column).
 LQG_PARTS = {
@@ -64,7 +64,7 @@ rule control_table_5_2:
 
 
 # Table 5.1, Fig. 5.5 and the two studies of section 5.4.1 run as one fat job, control_products (issue 11: "fewer,
-# fatter jobs"; analysis.model.steps.run_parts, as model_figures): each alone paid the imports (~2.5 s: scipy,
+# fatter jobs"; analysis.model.steps.run_parts, as model_products): each alone paid the imports (~2.5 s: scipy,
 # pandas, the model and the loop) again. They read only the model's stall points, so they need not wait for the
 # campaign as control_table_5_2 does.
 CONTROL_PARTS = {

@@ -1,7 +1,7 @@
 # Model stage (thesis Chapter 3): figures and tables computed from the extended Hynes-Greitzer model alone.
-# Parse step: config only (no model solves). Four jobs: the stall points, computed once (model_stall_points) and
-# read by the neutral-stability figures and Chapter 5; all figures (model_figures); the tables (model_tables); the
-# comparison with the thesis's numbers (model_thesis_comparison).
+# Parse step: config only (no model solves). Three jobs: the stall points, computed once (model_stall_points) and
+# read by the neutral-stability figures and Chapter 5; all figures and tables (model_products); the comparison with
+# the thesis's numbers (model_thesis_comparison).
 # Paths: reports/ is a sink (docs/ARCHITECTURE.md). A file that a later rule reads is an intermediate under
 # data/model/ (data_path); figures, tables and the CSVs behind figures go to reports/ (report_path); an intermediate
 # that the report shows too is copied into reports/ by its own model_report_copy_* rule (MODEL_REPORT_COPIES, report.smk), so
@@ -10,7 +10,7 @@
 
 MODEL = config["model"]
 MODEL_FIGS = MODEL["figures"]
-# numerical settings only (the figure settings go to each part of model_figures / model_tables separately)
+# numerical settings only (the figure settings go to each part of model_products separately)
 MODEL_NUMERICS = {k: v for k, v in MODEL.items() if k not in ("figures", "thesis_reference")}
 MODEL_DATA = data_path("model")           # intermediates (read by later rules)
 MODEL_REPORT_DATA = report_path("data/model")   # the data behind figures, for people only
@@ -39,12 +39,12 @@ rule model_stall_points:
         step_job("analysis.model.steps:model_stall_points")
 
 
-# The figures and the tables of the model stage run as two fat jobs, model_figures and model_tables (issue 11:
-# "fewer, fatter jobs"): one figure per job paid the imports (~2 s: scipy, pandas, the model), matplotlib's and
-# its first drawing's set-up (~1.5 s) again, more than most figures' model solves and drawing. Each job runs its
-# parts' steps in turn (analysis.model.steps.run_parts): a part's outputs are the rule's outputs named
-# <part>__<name>, its settings the spec's parts.<part> (beside the shared model numerics), each part's step the
-# one the part's own rule ran before. Changing one figure's settings re-runs the figures (seconds).
+# The figures and the tables of the model stage run as one fat job, model_products (issue 11: "fewer, fatter
+# jobs"): one product per job paid the imports (~2 s: scipy, pandas, the model), matplotlib's and its first
+# drawing's set-up (~1.5 s) again, more than most products' model solves and drawing. The job runs its parts' steps
+# in turn (analysis.model.steps.run_parts): a part's outputs are the rule's outputs named <part>__<name>, its
+# settings the spec's parts.<part> (beside the shared model numerics), each part's step the one the part's own
+# rule ran before. Changing one product's settings re-runs them all (~30 s).
 # the outputs of a job of parts, {"<part>__<name>": path} over every part's outputs in order; the settings of each
 # part ({part: {setting: value}}: the spec's `parts`); the PNG of a figure and the SVG beside it (save_figure
 # writes both) as report products
@@ -109,27 +109,6 @@ MODEL_FIGURE_PARTS = {
 }
 
 
-rule model_figures:
-    input:
-        compressor=MODEL["compressor"],
-        stall_points=STALL_POINTS,
-    output:
-        **part_outputs(MODEL_FIGURE_PARTS),
-    params:
-        spec=step_spec(
-            model=MODEL_NUMERICS,
-            parts=part_params(MODEL_FIGURE_PARTS),
-        ),
-    log:
-        log_path("model/figures.log"),
-    benchmark:
-        f"{MODEL_BENCH}/figures.tsv"
-    conda:
-        ENV
-    shell:
-        step_job("analysis.model.steps:model_figures")
-
-
 MODEL_TABLE_PARTS = {
     "table_3_2": {  # Table 3.2
         "output": {"csv": report_product(report_path("tables/table_3_2.csv")),
@@ -154,26 +133,27 @@ MODEL_TABLE_PARTS = {
 }
 
 
-rule model_tables:
+rule model_products:
     input:
         compressor=MODEL["compressor"],
         stall_points=STALL_POINTS,
         thesis_reference=MODEL["thesis_reference"],
     output:
+        **part_outputs(MODEL_FIGURE_PARTS),
         **part_outputs(MODEL_TABLE_PARTS),
     params:
         spec=step_spec(
             model=MODEL_NUMERICS,
-            parts=part_params(MODEL_TABLE_PARTS),
+            parts={**part_params(MODEL_FIGURE_PARTS), **part_params(MODEL_TABLE_PARTS)},
         ),
     log:
-        log_path("model/tables.log"),
+        log_path("model/products.log"),
     benchmark:
-        f"{MODEL_BENCH}/tables.tsv"
+        f"{MODEL_BENCH}/products.tsv"
     conda:
         ENV
     shell:
-        step_job("analysis.model.steps:model_tables")
+        step_job("analysis.model.steps:model_products")
 
 
 rule model_thesis_comparison:
