@@ -43,6 +43,7 @@ __all__ = [
     "discrete_loop",
     "pade_loop",
     "rotate_plant",
+    "pade_state_space",
     "loop_growth_rate",
     "root_locus",
     "sample",
@@ -500,6 +501,47 @@ def close_sampled(
     return ClosedLoop(Z, "discrete", T, lam)
 
 
+def pade_state_space(tau: float, order: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """State space of the Padé approximation of the delay ``e^{-s tau}`` (one channel): ``control.pade(tau,
+    order)`` put in controller canonical form as ``scipy.signal.tf2ss`` does, the same numbers without importing
+    either package (~2.5 s of CPU: python-control imports scipy.signal and scipy.stats).
+
+    Parameters
+    ----------
+    tau : float
+        The delay (rotor time units r/u_w), > 0.
+    order : int
+        Order of the approximation (numerator and denominator degree), >= 1.
+
+    Returns
+    -------
+    (A, B, C, D) : ndarray
+        Shapes (order, order), (order, 1), (1, order), (1, 1).
+    """
+    if not (tau > 0 and order >= 1):
+        raise ValueError(f"a Pade delay needs tau > 0 and order >= 1; got {tau}, {order}")
+    n = int(order)
+    # control.pade (Golub & van Loan, Alg. 11.3.1), numerator degree = n: the same operations in the same order
+    num, den = [0.0] * (n + 1), [0.0] * (n + 1)
+    num[-1] = den[-1] = 1.0
+    cn = cd = 1.0
+    for k in range(1, n + 1):
+        cn *= -tau * (n - k + 1) / (n + n - k + 1) / k
+        num[n - k] = cn
+    for k in range(1, n + 1):
+        cd *= tau * (n - k + 1) / (n + n - k + 1) / k
+        den[n - k] = cd
+    num = np.array([c / den[0] for c in num])[None, :]
+    den = np.array([c / den[0] for c in den])
+    # scipy.signal.tf2ss: den[0] is 1 here, so its normalisation divides by 1
+    num, den = num / den[0], den / den[0]
+    A = np.r_[-np.array([den[1:]]), np.eye(n - 1, n)]
+    B = np.eye(n, 1)
+    C = num[:, 1:] - np.outer(num[:, 0], den[1:])
+    D = np.atleast_2d(num[:, 0]).reshape((C.shape[0], B.shape[1]))
+    return A, B, C, D
+
+
 def pade_loop(
     lin: LinearModel, structure: LoopStructure, controller: Controller, *, gain: float = 1.0, order: int = 3
 ) -> ClosedLoop:
@@ -527,15 +569,10 @@ def pade_loop(
     ClosedLoop
         Kind "pade": ``x' = matrix x``, eigenvalues (rotor frequencies) sorted by decreasing real part.
     """
-    import control
-
     mc = structure.mc
     Kr = gain * controller.real()
     tau_d = (structure.settings.delay_samples + 0.5) * structure.settings.sample_period
-    num, den = control.pade(tau_d, order)
-    import scipy.signal
-
-    Ap, Bp, Cp, Dp = scipy.signal.tf2ss(num, den)
+    Ap, Bp, Cp, Dp = pade_state_space(tau_d, order)
     Ac, Bc, Cm = structure.continuous(lin)
     nc, npd = Ac.shape[0], Ap.shape[0]
     # delay states per channel: xd' = Ap xd + Bp v, c = Cp xd + Dp v, v = Kr Cm x

@@ -36,7 +36,7 @@ import scipy.linalg
 import scipy.optimize
 
 from analysis import fourier
-from analysis.control.loop import DiscreteController, LoopStructure
+from analysis.control.loop import DiscreteController, LoopStructure, pade_state_space
 from analysis.model.compressor import Compressor
 from analysis.model.distortion import Distortion
 from analysis.model.linear import LinearModel
@@ -52,6 +52,8 @@ __all__ = [
     "kalman_bandwidth",
     "tune_slope",
     "design_plant",
+    "care_gain",
+    "tustin",
     "rig_lqg_settings",
     "design_rig_lqg",
 ]
@@ -382,6 +384,58 @@ def tune_slope(
     return float(f), float(stall(f))
 
 
+def care_gain(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: np.ndarray) -> np.ndarray:
+    """The LQR gain ``K = R^-1 B^T X`` of the continuous algebraic Riccati equation's stabilizing solution ``X``
+    (:func:`scipy.linalg.solve_continuous_are`): ``control.lqr(A, B, Q, R)[0]`` as python-control computes it without
+    slycot, and ``control.lqe``'s gain transposed for ``(A^T, C^T)``; without importing python-control (~2.5 s).
+
+    Parameters
+    ----------
+    A : ndarray, shape (n, n)
+        System matrix.
+    B : ndarray, shape (n, m)
+        Input matrix.
+    Q : ndarray, shape (n, n)
+        State weight (symmetric, positive semi-definite).
+    R : ndarray, shape (m, m)
+        Input weight (symmetric, positive definite).
+
+    Returns
+    -------
+    ndarray, shape (m, n)
+        The gain (``u = -K x``).
+    """
+    A, B, Q, R = (np.array(M, ndmin=2, dtype=float) for M in (A, B, Q, R))
+    X = scipy.linalg.solve_continuous_are(A, B, Q, R)
+    return np.linalg.solve(R, B.T @ X)
+
+
+def tustin(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, T: float) -> tuple[np.ndarray, ...]:
+    """The bilinear (Tustin) discretization at sample period ``T``: ``scipy.signal.cont2discrete((A, B, C, D), T,
+    method="bilinear")[:4]``, the same operations (generalized bilinear transform, alpha = 1/2), without importing
+    scipy.signal.
+
+    Parameters
+    ----------
+    A, B, C, D : ndarray
+        Continuous state space, shapes (n, n), (n, m), (p, n), (p, m).
+    T : float
+        Sample period (rotor time units r/u_w).
+
+    Returns
+    -------
+    (Ad, Bd, Cd, Dd) : ndarray
+        The discrete state space, the same shapes.
+    """
+    alpha = 0.5
+    ima = np.eye(A.shape[0]) - alpha * T * A
+    Ad = scipy.linalg.solve(ima, np.eye(A.shape[0]) + (1.0 - alpha) * T * A)
+    Bd = scipy.linalg.solve(ima, T * B)
+    Cd = scipy.linalg.solve(ima.transpose(), C.transpose()).transpose()
+    Dd = D + alpha * np.dot(C, Bd)
+    return Ad, Bd, Cd, Dd
+
+
 def design_plant(lin: LinearModel, structure: LoopStructure, pade_order: int = 1):
     """Continuous design plant: commanded harmonics -> servos -> vanes -> plant -> measured harmonics, with the
     loop delay ``(d + 1/2) T`` as a Padé term on each input channel.
@@ -401,8 +455,6 @@ def design_plant(lin: LinearModel, structure: LoopStructure, pade_order: int = 1
         The design plant, states ``[plant (n), servos (2 mc), delay (pade_order mc)]``, input the commanded AGV
         coefficients (rad, mc), output the measured coefficients (flow coefficient, mc); and n.
     """
-    import control
-
     mc, n = structure.mc, lin.n_states
     Cy, Dy = structure.plant_io(lin)
     act = structure.actuate @ structure.Cs
@@ -417,10 +469,7 @@ def design_plant(lin: LinearModel, structure: LoopStructure, pade_order: int = 1
     D = np.zeros((mc, mc))
     if pade_order > 0:
         tau = (structure.settings.delay_samples + 0.5) * structure.settings.sample_period
-        num, den = control.pade(tau, pade_order)
-        import scipy.signal  # here: slow to import, needed by the design only
-
-        Ap, Bp, Cp, Dp = scipy.signal.tf2ss(num, den)
+        Ap, Bp, Cp, Dp = pade_state_space(tau, pade_order)
         k = Ap.shape[0]
         Apd, Bpd, Cpd = (np.kron(np.eye(mc), M) for M in (Ap, Bp, Cp))
         dp = float(np.ravel(Dp)[0])
@@ -468,8 +517,6 @@ def design_lqg(
     LQGDesign
         The reduced controller discretized at the sample period (Tustin), and the design's numbers.
     """
-    import control
-
     factor, design_stall = tune_slope(settings, compressor, distortion, target, lqg.slope_bounds)
     phi_d = target * (1.0 + lqg.design_offset_pct / 100.0)
     basic = dataclasses.replace(settings, model="basic")
@@ -490,12 +537,11 @@ def design_lqg(
     # LQR
     Q = lqg.output_weight * Cr.T @ Cr + lqg.state_weight * np.eye(k)
     R = lqg.input_weight * np.eye(structure.mc)
-    Klqr, _, _ = control.lqr(Ar, Br, Q, R)
-    Klqr = np.asarray(Klqr)
+    Klqr = care_gain(Ar, Br, Q, R)  # control.lqr
 
     def filt(c):
-        L, _, _ = control.lqe(Ar, np.eye(k), Cr, np.eye(k), c * np.eye(structure.mc))
-        return np.asarray(L)
+        G = np.eye(k)
+        return care_gain(Ar.T, Cr.T, G @ np.eye(k) @ G.T, c * np.eye(structure.mc)).T  # control.lqe
 
     target_bw = lqg.kalman_bandwidth
 
@@ -532,9 +578,7 @@ def design_lqg(
     (Akr, Bkr, Ckr, Dkr), kc = modal_reduce(Ac, Bc, Cc, Dc, lambda lam: abs(lam) <= radius_c)
     cl_red = _nontrivial(_close_continuous((A, B, C, D), (Akr, Bkr, Ckr, Dkr)), trivial)
     T = structure.settings.sample_period
-    import scipy.signal
-
-    Ad, Bd, Cd, Dd, _ = scipy.signal.cont2discrete((Akr, Bkr, Ckr, Dkr), T, method="bilinear")
+    Ad, Bd, Cd, Dd = tustin(Akr, Bkr, Ckr, Dkr, T)
     ctrl = DiscreteController(Ad, Bd, Cd, Dd, name)
     return LQGDesign(
         ctrl,
