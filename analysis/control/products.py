@@ -530,7 +530,7 @@ def fig_5_5(data: pd.DataFrame, title: str = ""):
         The figure (:mod:`analysis.report.plots`).
     """
     from analysis.model.figures import finished
-    from analysis.report.plots import finish_axes, new_figure  # matplotlib: only the figures' jobs import it
+    from analysis.report.plots import finish_axes, new_figure, tight_layout  # matplotlib: the figures' jobs only
 
     fig, ax = new_figure(figsize=(7.5, 6.0))
     styles = {"HF": ("tab:blue", "x"), "DF": ("tab:red", "*")}
@@ -552,8 +552,7 @@ def fig_5_5(data: pd.DataFrame, title: str = ""):
         legend="lower left",
         title_size=9,
     )
-    fig.tight_layout()
-    return finished(fig)
+    return finished(tight_layout(fig))  # fig.tight_layout with each axis's ticks located once
 
 
 # ---------------------------------------------------------------------------- Fig. 5.2
@@ -621,7 +620,7 @@ def fig_5_2(data: pd.DataFrame, open_loop: float, title: str = ""):
         The figure.
     """
     from analysis.model.figures import finished
-    from analysis.report.plots import finish_axes, new_figure
+    from analysis.report.plots import finish_axes, new_figure, tight_layout
 
     fig, ax = new_figure(figsize=(7.5, 4.8))
     marks = {"LQG": "o-", "HFC": "s-", "HF": "x--", "DF": "*--"}
@@ -635,8 +634,7 @@ def fig_5_2(data: pd.DataFrame, open_loop: float, title: str = ""):
         title,
         title_size=9,
     )
-    fig.tight_layout()
-    return finished(fig)
+    return finished(tight_layout(fig))  # fig.tight_layout with each axis's ticks located once
 
 
 # ---------------------------------------------------------------------------- LQG

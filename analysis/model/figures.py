@@ -443,7 +443,7 @@ def mode_shapes_plot(
     )
     axes[-1, 1].set_xlabel("harmonic (p = plenum pressure $\\delta p_s^{(5)}$)")
     fig.suptitle(title, fontsize=10)
-    fig.tight_layout()
+    _plots().tight_layout(fig)  # fig.tight_layout with each axis's ticks located once
     return finished(fig)
 
 
