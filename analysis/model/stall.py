@@ -4,8 +4,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from scipy.optimize import brentq
-
 from analysis.model.compressor import Compressor
 from analysis.model.distortion import Distortion
 from analysis.model.linear import LinearModel, Mode, linearize
@@ -223,7 +221,10 @@ def stall_point(
         phi_prev, g_prev = phi, val
     if bracket is None:
         raise ValueError(f"no stall point in flow_range {flow_range}: the least-stable mode stays stable")
-    # refine from the stable side for warm starts
+    # refine from the stable side for warm starts (scipy.optimize imported here: ~0.5 s that every job importing
+    # analysis.model paid, most of them for the linear model alone)
+    from scipy.optimize import brentq
+
     root = brentq(g, bracket[0], bracket[1], xtol=xtol)
     lin = solver.linear(root)
     mode = lin.least_stable(max_harmonic)

@@ -62,14 +62,6 @@ def test_model_rules_dry_run():
         [snakemake, "-n", "--forceall", *targets], cwd=ROOT, capture_output=True, text=True, timeout=120
     )
     assert res.returncode == 0, res.stderr[-2000:]
-    for rule in (
-        "model_stall_points",
-        "model_mode_shapes",
-        "model_extent_sweep",
-        "model_zero_sweep",
-        "model_speed_lines",
-        "model_pole_zero",
-        "model_thesis_comparison",
-        "model_table_3_2",
-    ):
+    # the model stage's figures and tables are one job (model_products: fewer, fatter jobs, issue 11)
+    for rule in ("model_stall_points", "model_products", "model_thesis_comparison"):
         assert rule in res.stdout
