@@ -28,27 +28,15 @@ default-resources:
 # rule: mem_mb = max(max_rss x 1.5, 1024) rounded up to 256; runtime = max(s x 3 / 60, 10) min; cpus_per_task = threads (more if cpu_time/s - 0.25 > threads)
 # a family of per-batch rules: one anchor (&family) shared by its rule names in every campaign
 set-resources:
-  # control_critical_amplitude: 2 job(s), max_rss 118.84 MB, s 8.20, cpu_time 7.33 s (ci@446b86a + thesis@446b86a)
-  control_critical_amplitude: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
-  # control_offset_sweep: 2 job(s), max_rss 211.16 MB, s 19.59, cpu_time 15.03 s (ci@446b86a + thesis@446b86a)
-  control_offset_sweep: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
-  # control_table_5_2: 2 job(s), max_rss 196.40 MB, s 13.59, cpu_time 12.26 s (ci@446b86a + thesis@446b86a)
+  # control_products: 2 job(s), max_rss 163.38 MB, s 18.88, cpu_time 14.54 s (ci@? + thesis@?)
+  control_products: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
+  # control_table_5_2: 2 job(s), max_rss 156.34 MB, s 28.40, cpu_time 14.63 s (ci@? + thesis@?)
   control_table_5_2: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
-  # control_vane_limit: 2 job(s), max_rss 121.38 MB, s 7.73, cpu_time 6.30 s (ci@446b86a + thesis@446b86a)
-  control_vane_limit: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
-  # model_extent_sweep: 2 job(s), max_rss 149.45 MB, s 7.56, cpu_time 6.81 s (ci@446b86a + thesis@446b86a)
-  model_extent_sweep: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
-  # model_harmonic_convergence: 2 job(s), max_rss 116.57 MB, s 4.98, cpu_time 3.98 s (ci@446b86a + thesis@446b86a)
-  model_harmonic_convergence: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
-  # model_interpretation_choices: 2 job(s), max_rss 117.04 MB, s 7.13, cpu_time 6.39 s (ci@446b86a + thesis@446b86a)
-  model_interpretation_choices: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
-  # model_speed_lines: 2 job(s), max_rss 152.40 MB, s 8.82, cpu_time 7.52 s (ci@446b86a + thesis@446b86a)
-  model_speed_lines: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
-  # model_stall_points: 2 job(s), max_rss 114.23 MB, s 3.10, cpu_time 2.42 s (ci@446b86a + thesis@446b86a)
+  # model_products: 2 job(s), max_rss 184.16 MB, s 47.02, cpu_time 43.17 s (ci@? + thesis@?)
+  model_products: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
+  # model_stall_points: 2 job(s), max_rss 113.23 MB, s 2.98, cpu_time 2.44 s (ci@? + thesis@?)
   model_stall_points: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
-  # model_zero_sweep: 2 job(s), max_rss 148.81 MB, s 6.36, cpu_time 5.76 s (ci@446b86a + thesis@446b86a)
-  model_zero_sweep: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
-  # processing_batch: 34 job(s), max_rss 243.38 MB, s 34.20, cpu_time 12.54 s (ci@446b86a + thesis@446b86a)
+  # processing_batch: 34 job(s), max_rss 212.64 MB, s 21.05, cpu_time 13.38 s (ci@? + thesis@?)
   processing_batch_calibration__00: &processing_batch {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
   processing_batch_d08_stallp17_0pct_none__00: *processing_batch
   processing_batch_d19_stallm0_4pct_DF__00: *processing_batch
@@ -74,56 +62,41 @@ set-resources:
   processing_batch_uniform_stallp1_0pct_none__01: *processing_batch
   processing_batch_uniform_stallp1_0pctx0_5_none__00: *processing_batch
   processing_batch_uniform_stallp1_0pctx2_none__00: *processing_batch
-  # processing_calibration: 2 job(s), max_rss 196.07 MB, s 10.05, cpu_time 9.36 s (ci@446b86a + thesis@446b86a)
+  # processing_calibration: 2 job(s), max_rss 194.09 MB, s 8.00, cpu_time 7.56 s (ci@? + thesis@?)
   processing_calibration: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
-  # processing_figures_stall: 2 job(s), max_rss 253.34 MB, s 11.04, cpu_time 9.34 s (ci@446b86a + thesis@446b86a)
+  # processing_figures_stall: 2 job(s), max_rss 250.03 MB, s 8.78, cpu_time 7.44 s (ci@? + thesis@?)
   processing_figures_stall: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
-  # processing_figures_transfer: 2 job(s), max_rss 170.14 MB, s 43.15, cpu_time 14.21 s (ci@446b86a + thesis@446b86a)
+  # processing_figures_transfer: 2 job(s), max_rss 158.36 MB, s 30.30, cpu_time 15.01 s (ci@? + thesis@?)
   processing_figures_transfer: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
-  # processing_ingest: 2 job(s), max_rss 91.33 MB, s 4.36, cpu_time 4.01 s (ci@446b86a + thesis@446b86a)
+  # processing_ingest: 2 job(s), max_rss 96.34 MB, s 3.83, cpu_time 3.51 s (ci@? + thesis@?)
   processing_ingest_calibration__00: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
-  # processing_transfer: 17 job(s), max_rss 104.02 MB, s 9.13, cpu_time 5.55 s (ci@446b86a + thesis@446b86a)
+  # processing_transfer: 17 job(s), max_rss 94.82 MB, s 5.71, cpu_time 3.50 s (ci@? + thesis@?)
   processing_transfer: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
-  # simulate_batch: 34 job(s), max_rss 428.52 MB, s 89.14, cpu_time 52.51 s (ci@446b86a + thesis@446b86a)
+  # simulate_batch: 15 job(s), max_rss 384.99 MB, s 99.17, cpu_time 64.12 s (ci@? + thesis@?)
   simulate_batch_calibration__00: &simulate_batch {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
-  simulate_batch_d08_stallp17_0pct_none__00: *simulate_batch
-  simulate_batch_d19_stallm0_4pct_DF__00: *simulate_batch
-  simulate_batch_d19_stallm0_4pct_DF__01: *simulate_batch
-  simulate_batch_d19_stallp17_0pct_none__00: *simulate_batch
-  simulate_batch_d19_stallp17_0pct_none__01: *simulate_batch
-  simulate_batch_d19_stallp7_0pct_none__00: *simulate_batch
-  simulate_batch_d19_stallp7_0pct_none__01: *simulate_batch
+  simulate_batch_forced__00: *simulate_batch
+  simulate_batch_forced__01: *simulate_batch
+  simulate_batch_forced__02: *simulate_batch
+  simulate_batch_forced__03: *simulate_batch
+  simulate_batch_forced__04: *simulate_batch
   simulate_batch_noise__00: *simulate_batch
-  simulate_batch_noise__01: *simulate_batch
   simulate_batch_stall__00: *simulate_batch
   simulate_batch_stall__01: *simulate_batch
-  simulate_batch_stall__02: *simulate_batch
   simulate_batch_steady__00: *simulate_batch
-  simulate_batch_uniform_phi0_470_none__00: *simulate_batch
-  simulate_batch_uniform_phi0_470_none__01: *simulate_batch
-  simulate_batch_uniform_phi0_470_none_appE__00: *simulate_batch
-  simulate_batch_uniform_phi0_470_none_appE__01: *simulate_batch
-  simulate_batch_uniform_phi0_470x0_5_none__00: *simulate_batch
-  simulate_batch_uniform_phi0_470x2_none__00: *simulate_batch
-  simulate_batch_uniform_stallp17_0pct_none__00: *simulate_batch
-  simulate_batch_uniform_stallp1_0pct_none__00: *simulate_batch
-  simulate_batch_uniform_stallp1_0pct_none__01: *simulate_batch
-  simulate_batch_uniform_stallp1_0pctx0_5_none__00: *simulate_batch
-  simulate_batch_uniform_stallp1_0pctx2_none__00: *simulate_batch
-  # simulate_truth_campaign: 2 job(s), max_rss 141.49 MB, s 7.91, cpu_time 3.87 s (ci@446b86a + thesis@446b86a)
+  # simulate_truth_campaign: 2 job(s), max_rss 141.32 MB, s 3.35, cpu_time 3.00 s (ci@? + thesis@?)
   simulate_truth_campaign: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
-  # sysid_bases: 2 job(s), max_rss 135.43 MB, s 10.72, cpu_time 9.69 s (ci@446b86a + thesis@446b86a)
+  # sysid_bases: 2 job(s), max_rss 135.79 MB, s 10.04, cpu_time 9.08 s (ci@? + thesis@?)
   sysid_bases: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
-  # sysid_fit: 8 job(s), max_rss 62.89 MB, s 9.69, cpu_time 8.27 s (ci@446b86a + thesis@446b86a)
+  # sysid_fit: 8 job(s), max_rss 62.82 MB, s 9.88, cpu_time 9.17 s (ci@? + thesis@?)
   sysid_fit: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
-  # sysid_fit_campaign: 2 job(s), max_rss 85.93 MB, s 2.94, cpu_time 1.34 s (ci@446b86a + thesis@446b86a)
+  # sysid_fit_campaign: 2 job(s), max_rss 87.17 MB, s 1.83, cpu_time 1.51 s (ci@? + thesis@?)
   sysid_fit_campaign: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
-  # sysid_fit_opset: 17 job(s), max_rss 86.31 MB, s 33.52, cpu_time 15.20 s (ci@446b86a + thesis@446b86a)
+  # sysid_fit_opset: 17 job(s), max_rss 71.17 MB, s 26.99, cpu_time 14.62 s (ci@? + thesis@?)
   sysid_fit_opset: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
-  # sysid_model_frd: 8 job(s), max_rss 104.69 MB, s 2.13, cpu_time 1.88 s (ci@446b86a + thesis@446b86a)
+  # sysid_model_frd: 8 job(s), max_rss 88.60 MB, s 2.08, cpu_time 2.00 s (ci@? + thesis@?)
   sysid_model_frd: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
-  # sysid_paramid: 2 job(s), max_rss 169.82 MB, s 9.85, cpu_time 7.49 s (ci@446b86a + thesis@446b86a)
+  # sysid_paramid: 2 job(s), max_rss 169.25 MB, s 12.82, cpu_time 7.82 s (ci@? + thesis@?)
   sysid_paramid: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
-  # sysid_paramid_model: 2 job(s), max_rss 163.20 MB, s 5.75, cpu_time 5.22 s (ci@446b86a + thesis@446b86a)
+  # sysid_paramid_model: 2 job(s), max_rss 163.16 MB, s 5.72, cpu_time 4.81 s (ci@? + thesis@?)
   sysid_paramid_model: {mem_mb: 1024, runtime: 10, cpus_per_task: 1}
 # END set-resources
