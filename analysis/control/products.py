@@ -529,8 +529,7 @@ def fig_5_5(data: pd.DataFrame, title: str = ""):
     matplotlib.figure.Figure
         The figure (:mod:`analysis.report.plots`).
     """
-    from analysis.model.figures import finished
-    from analysis.report.plots import finish_axes, new_figure, tight_layout  # matplotlib: the figures' jobs only
+    from analysis.report.plots import finish_axes, finished, new_figure, tight_layout  # matplotlib: figure jobs only
 
     fig, ax = new_figure(figsize=(7.5, 6.0))
     styles = {"HF": ("tab:blue", "x"), "DF": ("tab:red", "*")}
@@ -619,8 +618,7 @@ def fig_5_2(data: pd.DataFrame, open_loop: float, title: str = ""):
     matplotlib.figure.Figure
         The figure.
     """
-    from analysis.model.figures import finished
-    from analysis.report.plots import finish_axes, new_figure, tight_layout
+    from analysis.report.plots import finish_axes, finished, new_figure, tight_layout
 
     fig, ax = new_figure(figsize=(7.5, 4.8))
     marks = {"LQG": "o-", "HFC": "s-", "HF": "x--", "DF": "*--"}

@@ -50,7 +50,6 @@ __all__ = [
     "thesis_comparison",
     "stall_point_record",
     "read_stall_points",
-    "finished",
 ]
 
 _OMEGA = r"$\omega_r$"
@@ -63,42 +62,6 @@ def _plots():
     from analysis.report import plots
 
     return plots
-
-
-def finished(fig: Figure) -> Figure:
-    """A finished figure made cheaper to save, its pixels unchanged; returns ``fig``.
-
-    Saving a figure as PNG and SVG passes over it 4 times (the tight bounding box and the drawing, per file), and
-    each pass locates and labels every axis's ticks again and places every titled panel's title anew by measuring
-    its y tick labels. Here the ticks are frozen (:func:`analysis.report.plots.freeze_ticks`) and, on a panel
-    whose x ticks and label are below and whose y axis has no offset text (``1e-3``), without twin or child axes,
-    the titles are fixed at ``y = 1`` (axes coordinates), where matplotlib's placement leaves them for such a panel
-    (as :func:`analysis.report.plots.panel_title`). Call it last, once the limits and the layout are final.
-
-    Parameters
-    ----------
-    fig : matplotlib.figure.Figure
-        The finished figure (no layout engine that runs at draw time).
-
-    Returns
-    -------
-    matplotlib.figure.Figure
-        ``fig``, its ticks frozen and the titles of such panels placed.
-    """
-    _plots().freeze_ticks(fig)
-    for ax in fig.axes:
-        x = ax.xaxis
-        on_top = x.get_label_position() == "top" or any(
-            t.label2.get_visible() for t in (*x.majorTicks[:1], *x.minorTicks[:1])
-        )
-        if on_top or ax.yaxis.major.formatter.get_offset() or ax.child_axes:
-            continue
-        if len(ax._twinned_axes.get_siblings(ax)) > 1:
-            continue
-        for title in (ax.title, ax._left_title, ax._right_title):
-            title.set_y(1.0)
-        ax._autotitlepos = False
-    return fig
 
 
 def _shade_distortion(ax, distortion: Distortion | None, label: str | None = "distorted sector") -> None:
@@ -218,7 +181,7 @@ def characteristics_plot(data: pd.DataFrame, measured_range: Sequence[float], ti
         "(dashed: extrapolated outside the measured range)",
         fontsize=10,
     )
-    return finished(fig)
+    return _plots().finished(fig)
 
 
 # ---------------------------------------------------------------------------- Figs. 3.3 / 4.9
@@ -444,7 +407,7 @@ def mode_shapes_plot(
     axes[-1, 1].set_xlabel("harmonic (p = plenum pressure $\\delta p_s^{(5)}$)")
     fig.suptitle(title, fontsize=10)
     _plots().tight_layout(fig)  # fig.tight_layout with each axis's ticks located once
-    return finished(fig)
+    return _plots().finished(fig)
 
 
 # ---------------------------------------------------------------------------- Figs. 3.7, 3.8
@@ -488,7 +451,7 @@ def extent_sweep_plot(sweep: Sweep, title: str = "") -> Figure:
     ax.set_xlim(0, 360)
     ax.set_xticks(np.arange(0, 361, 45))
     _plots().finish_axes(ax, "distortion extent [deg]", f"real part [{_OMEGA}]", title)
-    return finished(fig)
+    return _plots().finished(fig)
 
 
 def zero_sweep_plot(
@@ -532,7 +495,7 @@ def zero_sweep_plot(
         f"real part of dominant zero [{_OMEGA}]",
         title,
     )
-    return finished(fig)
+    return _plots().finished(fig)
 
 
 # ---------------------------------------------------------------------------- Figs. 4.10, 4.11
@@ -627,7 +590,7 @@ def travelling_wave_plot(data: pd.DataFrame, distortion: Distortion | None = Non
         ax, rf"flow {where}; $\omega_1$ = {omega:.3f} {_OMEGA}, period T = {2 * np.pi / omega:.1f} rotor radians"
     )
     ax.set_title(title, fontsize=10)
-    return finished(fig)
+    return _plots().finished(fig)
 
 
 def slope_data(steady: SteadyState, n_theta: int = 361) -> pd.DataFrame:
@@ -694,7 +657,7 @@ def slope_plot(
         labels.append(line.get_label())
     ax.legend(handles, labels, loc="lower right", fontsize=8)
     ax.set_title(title, fontsize=10)
-    return finished(fig)
+    return _plots().finished(fig)
 
 
 # ---------------------------------------------------------------------------- Fig. 5.1
@@ -765,7 +728,7 @@ def pole_zero_plot(data: pd.DataFrame, radii: Sequence[float] = (2.0, 3.0), titl
     )
     rmax = max(max(radii) * 1.1, float(np.hypot(data["real"], data["imag"]).max()) if len(data) else 0.0)
     _complex_plane(ax, rmax, 0.35, title)
-    return finished(fig)
+    return _plots().finished(fig)
 
 
 # ---------------------------------------------------------------------------- Figs. 4.7, 4.8
@@ -819,7 +782,7 @@ def speed_line_plot(lines: Mapping[str, SpeedLine], measured: pd.DataFrame | Non
         legend="lower left",
         legend_size=7,
     )
-    return finished(fig)
+    return _plots().finished(fig)
 
 
 # ---------------------------------------------------------------------------- tables

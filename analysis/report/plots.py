@@ -35,6 +35,7 @@ __all__ = [
     "panel_title",
     "placeholder_figure",
     "freeze_ticks",
+    "finished",
     "tight_layout",
     "save_figure",
 ]
@@ -357,6 +358,43 @@ def tight_layout(fig: Figure, **layout_kw) -> Figure:
     for ticker, locator, formatter in reversed(live):
         ticker.locator, ticker.formatter = locator, formatter
     return freeze_ticks(fig)
+
+
+def finished(fig: Figure) -> Figure:
+    """A finished figure made cheaper to save, its pixels unchanged; returns ``fig``.
+
+    Saving a figure as PNG and SVG passes over it 4 times (the tight bounding box and the drawing, per file), and
+    each pass locates and labels every axis's ticks again and places every titled panel's title anew by measuring
+    its y tick labels. Here the ticks are frozen (:func:`freeze_ticks`) and, on a panel whose x ticks and label
+    are below and whose y axis has no offset text (``1e-3``), without twin or child axes, the titles are fixed at
+    ``y = 1`` (axes coordinates), where matplotlib's placement leaves them for such a panel (as :func:`panel_title`
+    does for a panel its caller knows to be such). Call it last, once the limits and the layout are final. The
+    model's and the control stage's figures end with it.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The finished figure (no layout engine that runs at draw time).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        ``fig``, its ticks frozen and the titles of such panels placed.
+    """
+    freeze_ticks(fig)
+    for ax in fig.axes:
+        x = ax.xaxis
+        on_top = x.get_label_position() == "top" or any(
+            t.label2.get_visible() for t in (*x.majorTicks[:1], *x.minorTicks[:1])
+        )
+        if on_top or ax.yaxis.major.formatter.get_offset() or ax.child_axes:
+            continue
+        if len(ax._twinned_axes.get_siblings(ax)) > 1:
+            continue
+        for title in (ax.title, ax._left_title, ax._right_title):
+            title.set_y(1.0)
+        ax._autotitlepos = False
+    return fig
 
 
 def placeholder_figure(text: str, figsize: tuple[float, float] = (6, 2)) -> Figure:

@@ -1,11 +1,10 @@
-"""analysis.model.figures.finished: the frozen ticks and the titles fixed at y = 1 leave the saved files' bytes as
+"""analysis.report.plots.finished: the frozen ticks and the titles fixed at y = 1 leave the saved files' bytes as
 matplotlib's own placement makes them (the reference: the same figure saved without it)."""
 
 import numpy as np
 
-from analysis.model.figures import finished
 from analysis.report.io import save_figure
-from analysis.report.plots import new_figure
+from analysis.report.plots import finished, new_figure
 
 
 def _figure(offset: bool):
