@@ -41,6 +41,7 @@ __all__ = [
     "progress",
     "is_batch",
     "write_summary",
+    "run_parts",
 ]
 
 
@@ -398,6 +399,41 @@ def write_summary(job: Job) -> dict:
     summary = {"job": job.name, "files": digests}
     write_json(summary, job.output.summary)
     return summary
+
+
+def run_parts(job, steps: dict) -> None:
+    """Run the parts of a fat job (rules ``model_products``, ``control_products``, ``control_table_5_2``) in turn, each
+    through its own step with its own :class:`Job`.
+
+    One job of several products pays the imports and matplotlib's first-drawing set-up once (issue 11). Part
+    ``<part>``'s job has the fat job's inputs, the outputs named ``<part>__<name>`` (as ``<name>``) and the params
+    ``params.parts[<part>]`` beside the shared ones (every entry of ``params`` but ``parts``): what the part's own
+    rule gave its step before, so the products are the same. Parts run in the order of ``params.parts``.
+
+    Parameters
+    ----------
+    job : Job
+        The fat job: ``params.parts`` ({part: {setting: value}}) and the other params shared by the parts;
+        outputs named ``<part>__<name>``.
+    steps : dict
+        Part name -> step function (called as ``step(part_job)``).
+
+    Raises
+    ------
+    ValueError
+        A part of ``params.parts`` without a step in ``steps``.
+    """
+    shared = {k: v for k, v in job.params.items() if k != "parts"}
+    for part, settings in job.params.parts.items():
+        if part not in steps:
+            raise ValueError(f"{job.name}: unknown part {part!r} (known: {sorted(steps)})")
+        prefix = f"{part}__"
+        outputs = {k.removeprefix(prefix): v for k, v in job.output.items() if k.startswith(prefix)}
+        t0 = time.process_time()
+        steps[part](
+            Job(input=dict(job.input.items()), output=outputs, params={**shared, **settings}, name=f"{job.name}:{part}")
+        )
+        log.info(f"{part}: {len(outputs)} outputs, {time.process_time() - t0:.2f} s CPU")
 
 
 def _import(target: str):

@@ -36,8 +36,8 @@ from analysis.control.products import (
     table_5_2,
 )
 from analysis.control.saturation import saturated_stall_point
+from analysis.jobs import run_parts
 from analysis.model.figures import read_stall_points
-from analysis.model.steps import run_parts
 from analysis.report.io import save_figure, write_json, write_table
 
 log = logging.getLogger(__name__)
@@ -88,7 +88,7 @@ def _lqg_designs(job, setup: ControlSetup, distortions=None) -> tuple[dict, dict
 
 def control_products(job) -> None:
     """Table 5.1, Fig. 5.5 and the two studies of section 5.4.1 in one job
-    (:func:`analysis.model.steps.run_parts`).
+    (:func:`analysis.jobs.run_parts`).
 
     Parameters
     ----------
@@ -101,7 +101,7 @@ def control_products(job) -> None:
 
 
 def control_lqg_products(job) -> None:
-    """Table 5.2 and Fig. 5.2 in one job (:func:`analysis.model.steps.run_parts`): the products that use the rig's
+    """Table 5.2 and Fig. 5.2 in one job (:func:`analysis.jobs.run_parts`): the products that use the rig's
     LQG designs, each design made once (:func:`_lqg_designs`).
 
     Parameters

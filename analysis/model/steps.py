@@ -22,7 +22,7 @@ import pandas as pd
 
 
 from analysis.config import load_yaml
-from analysis.jobs import Job
+from analysis.jobs import run_parts
 from analysis.model.choices import interpretation_choices
 from analysis.model.compressor import Compressor
 from analysis.model.convergence import harmonic_convergence
@@ -63,7 +63,6 @@ from analysis.report.io import save_figure, write_json, write_table
 log = logging.getLogger(__name__)
 
 __all__ = [
-    "run_parts",
     "model_products",
     "model_characteristics",
     "model_choices",
@@ -82,43 +81,8 @@ __all__ = [
 ]
 
 
-def run_parts(job, steps: dict) -> None:
-    """Run the parts of a fat job (rules ``model_products``, ``control_products``, ``control_table_5_2``) in turn, each
-    through its own step with its own :class:`~analysis.jobs.Job`.
-
-    One job of several products pays the imports and matplotlib's first-drawing set-up once (issue 11). Part
-    ``<part>``'s job has the fat job's inputs, the outputs named ``<part>__<name>`` (as ``<name>``) and the params
-    ``params.parts[<part>]`` beside the shared ones (every entry of ``params`` but ``parts``): what the part's own
-    rule gave its step before, so the products are the same. Parts run in the order of ``params.parts``.
-
-    Parameters
-    ----------
-    job : analysis.jobs.Job
-        The fat job: ``params.parts`` ({part: {setting: value}}) and the other params shared by the parts;
-        outputs named ``<part>__<name>``.
-    steps : dict
-        Part name -> step function (called as ``step(part_job)``).
-
-    Raises
-    ------
-    ValueError
-        A part of ``params.parts`` without a step in ``steps``.
-    """
-    shared = {k: v for k, v in job.params.items() if k != "parts"}
-    for part, settings in job.params.parts.items():
-        if part not in steps:
-            raise ValueError(f"{job.name}: unknown part {part!r} (known: {sorted(steps)})")
-        prefix = f"{part}__"
-        outputs = {k.removeprefix(prefix): v for k, v in job.output.items() if k.startswith(prefix)}
-        t0 = time.process_time()
-        steps[part](
-            Job(input=dict(job.input.items()), output=outputs, params={**shared, **settings}, name=f"{job.name}:{part}")
-        )
-        log.info(f"{part}: {len(outputs)} outputs, {time.process_time() - t0:.2f} s CPU")
-
-
 def model_products(job) -> None:
-    """All figures and tables of the model stage in one job (:func:`run_parts`): Figs. 3.2-3.8, 4.7-4.11, 5.1,
+    """All figures and tables of the model stage in one job (:func:`analysis.jobs.run_parts`): Figs. 3.2-3.8, 4.7-4.11, 5.1,
     Tables 3.2, 4.1, the interpretation choices and the harmonic convergence.
 
     Parameters

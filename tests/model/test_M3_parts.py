@@ -1,4 +1,4 @@
-"""The fat jobs of the model and control stages (analysis.model.steps.run_parts): each part's step sees the job its
+"""The fat jobs of the model and control stages (analysis.jobs.run_parts): each part's step sees the job its
 own rule gave it before — the fat job's inputs, its own outputs under their short names, the shared params with its
 own settings — and the rule files name every product exactly once."""
 
@@ -12,7 +12,7 @@ import yaml
 
 from analysis.config import load_config
 from analysis.control import steps as control_steps
-from analysis.jobs import Job
+from analysis.jobs import Job, run_parts
 from analysis.model import steps
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -33,7 +33,7 @@ def test_each_part_gets_its_outputs_and_settings():
         params={"model": {"n_steady": 32}, "parts": {"b": {"figure": {"x": 1}}, "a": {}}},
         name="fat",
     )
-    steps.run_parts(job, {"a": _recorder(seen, "a"), "b": _recorder(seen, "b")})
+    run_parts(job, {"a": _recorder(seen, "a"), "b": _recorder(seen, "b")})
     assert [s[0] for s in seen] == ["b", "a"]  # the order of params.parts
     b, a = seen
     assert b[1] == a[1] == {"compressor": "c.yaml", "stall_points": "sp.json"}
@@ -45,7 +45,7 @@ def test_each_part_gets_its_outputs_and_settings():
 def test_unknown_part_is_refused():
     job = Job(output={}, params={"parts": {"nope": {}}}, name="fat")
     with pytest.raises(ValueError, match="unknown part 'nope'"):
-        steps.run_parts(job, {"a": lambda j: None})
+        run_parts(job, {"a": lambda j: None})
 
 
 def test_table_parts_write_their_products(tmp_path):

@@ -64,7 +64,7 @@ rule control_table_5_2:
 
 
 # Table 5.1, Fig. 5.5 and the two studies of section 5.4.1 run as one fat job, control_products (issue 11: "fewer,
-# fatter jobs"; analysis.model.steps.run_parts, as model_products): each alone paid the imports (~2.5 s: scipy,
+# fatter jobs"; analysis.jobs.run_parts, as model_products): each alone paid the imports (~2.5 s: scipy,
 # pandas, the model and the loop) again. They read only the model's stall points, so they need not wait for the
 # campaign as control_table_5_2 does.
 CONTROL_PARTS = {

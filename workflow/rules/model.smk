@@ -42,7 +42,7 @@ rule model_stall_points:
 # The figures and the tables of the model stage run as one fat job, model_products (issue 11: "fewer, fatter
 # jobs"): one product per job paid the imports (~2 s: scipy, pandas, the model), matplotlib's and its first
 # drawing's set-up (~1.5 s) again, more than most products' model solves and drawing. The job runs its parts' steps
-# in turn (analysis.model.steps.run_parts): a part's outputs are the rule's outputs named <part>__<name>, its
+# in turn (analysis.jobs.run_parts): a part's outputs are the rule's outputs named <part>__<name>, its
 # settings the spec's parts.<part> (beside the shared model numerics), each part's step the one the part's own
 # rule ran before. Changing one product's settings re-runs them all (~30 s).
 # the outputs of a job of parts, {"<part>__<name>": path} over every part's outputs in order; the settings of each
