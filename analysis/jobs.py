@@ -508,5 +508,16 @@ def main(argv=None) -> int:
     return 0
 
 
+def _main_via_server() -> int:
+    """The job in the warm job server (:mod:`analysis.jobserver`) when there is one, else in this process."""
+    from analysis import jobserver
+
+    if jobserver.enabled():
+        status = jobserver.run_in_server(sys.argv[1:])
+        if status is not None:
+            return status
+    return main()
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(_main_via_server())

@@ -9,7 +9,10 @@ Runs a campaign's workflow in a scratch copy of the checkout (the tracked files 
   the benchmark files' ``cpu_time`` undercounts long jobs, see :func:`children_cpu_s`), and each rule family's
   jobs and wall time from Snakemake's log (``job_wall``: with as many cores as jobs, the honest per-stage cost),
 * the fixed cost of one job: a Python process importing what a job imports before any science
-  (``python -c 'import …'``, timed over repeats) — compared with the science per job,
+  (``python -c 'import …'``, timed over repeats) — compared with the science per job — and the start of a job
+  forked from the warm job server (:mod:`analysis.jobserver`; ``--jobserver off`` runs every job as a plain
+  process, as the SLURM profile's resources must be measured: a served job's ``benchmark:`` file sees only the
+  small client process),
 * optionally, the incremental case: change one forced run's raw file (its bytes; a touch alone re-runs nothing), dry-run list and wall time of the rerun.
 
 Usage (from the checkout, after ``make`` has installed the venv)::
@@ -64,8 +67,11 @@ def copy_checkout(dest: Path) -> None:
             shutil.copy2(src, dest / name)
 
 
+JOBSERVER = {"STALLSCOPE_JOBSERVER": "1", "STALLSCOPE_JOBSERVER_IDLE": "5"}
+
+
 def _env() -> dict:
-    env = dict(os.environ, OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1", MKL_NUM_THREADS="1")
+    env = dict(os.environ, OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1", MKL_NUM_THREADS="1", **JOBSERVER)
     env["PATH"] = f"{BIN}{os.pathsep}{env.get('PATH', '')}"
     return env
 
@@ -74,6 +80,29 @@ def snakemake(work: Path, *args: str) -> tuple[float, subprocess.CompletedProces
     t0 = time.perf_counter()
     proc = subprocess.run([str(SNAKEMAKE), *args], cwd=work, env=_env(), capture_output=True, text=True)
     return time.perf_counter() - t0, proc
+
+
+def adopt_orphans() -> None:
+    """Make this process the subreaper of its descendants (Linux ``prctl(PR_SET_CHILD_SUBREAPER)``): the job server
+    that the first job starts in the background becomes our child when that job ends, so its CPU (and its jobs')
+    is counted by :func:`children_cpu_s` once :func:`reap_orphans` has waited for it."""
+    import ctypes
+
+    try:
+        ctypes.CDLL(None, use_errno=True).prctl(36, 1, 0, 0, 0)  # PR_SET_CHILD_SUBREAPER
+    except (OSError, AttributeError):
+        pass
+
+
+def reap_orphans() -> float:
+    """Wait for every descendant left (the job server exits ``STALLSCOPE_JOBSERVER_IDLE`` s after its last job);
+    return the seconds waited."""
+    t0 = time.perf_counter()
+    while True:
+        try:
+            os.waitpid(-1, 0)
+        except ChildProcessError:
+            return time.perf_counter() - t0
 
 
 def children_cpu_s() -> float:
@@ -162,6 +191,37 @@ def import_cost(repeats: int = 5) -> dict[str, float]:
     return costs
 
 
+def served_job_start(work: Path, repeats: int = 5) -> float | None:
+    """Median wall time (s) of a job forked from a warm server: ``python -m analysis.jobs`` with wrong arguments
+    (the runner's usage message, status 2) — client start, connection, fork, exit; ``None`` with the server off."""
+    if JOBSERVER["STALLSCOPE_JOBSERVER"] == "0":
+        return None
+    import socket
+
+    from analysis import jobserver
+
+    cmd = [sys.executable, "-m", "analysis.jobs", "analysis.report.steps:report_index"]
+    for _ in range(2):  # no server yet: the second plain job starts one
+        subprocess.run(cmd, env=_env(), cwd=work, capture_output=True)
+    key = subprocess.run(
+        [sys.executable, "-m", "analysis.jobserver", "key"], env=_env(), cwd=work, capture_output=True, text=True
+    ).stdout.strip()
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline:
+        with socket.socket(socket.AF_UNIX, socket.SOCK_STREAM) as probe:
+            if probe.connect_ex(jobserver._address(key)) == 0:
+                break
+        time.sleep(0.5)
+    else:
+        return None
+    times: list[float] = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        subprocess.run(cmd, env=_env(), cwd=work, capture_output=True)
+        times.append(time.perf_counter() - t0)
+    return sorted(times)[len(times) // 2]
+
+
 def forced_raw_file(work: Path, campaign: str) -> Path:
     sheet = work / "data" / "simulated" / campaign / "raw" / "runs.tsv"
     with open(sheet, newline="") as fh:
@@ -178,7 +238,10 @@ def main(argv=None) -> int:
     ap.add_argument("--touch-forced", action="store_true", help="also measure the rerun after changing one raw file")
     ap.add_argument("--keep", type=Path, help="scratch folder to use and keep (default: a temporary one)")
     ap.add_argument("--out", type=Path, help="JSON result (default benchmarks/results/workflow/<campaign>.json)")
+    ap.add_argument("--jobserver", choices=("on", "off"), default="on", help="jobs forked from the warm job server")
     args = ap.parse_args(argv)
+    JOBSERVER["STALLSCOPE_JOBSERVER"] = "1" if args.jobserver == "on" else "0"
+    adopt_orphans()
 
     work = args.keep or Path(tempfile.mkdtemp(prefix="stallscope-bench-"))
     work.mkdir(parents=True, exist_ok=True)
@@ -189,6 +252,7 @@ def main(argv=None) -> int:
         "campaign": args.campaign,
         "jobs_option": args.jobs,
         "cores": os.cpu_count(),
+        "jobserver": args.jobserver,
         "commit": subprocess.run(
             ["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True
         ).stdout.strip(),
@@ -204,6 +268,7 @@ def main(argv=None) -> int:
 
     cpu0 = children_cpu_s()
     t_run, run = snakemake(work, "-j", str(args.jobs), *cfg)
+    reap_orphans()  # the job server, when it has idled out: its CPU and its jobs' count too
     result["process_cpu_s"] = round(children_cpu_s() - cpu0, 1)
     if run.returncode:
         print(run.stderr[-5000:], file=sys.stderr)
@@ -216,6 +281,9 @@ def main(argv=None) -> int:
         result["job_wall_sum_s"] = round(sum(v["wall_s"] for v in result["job_wall"].values()), 1)
     result["benchmark_cpu_s"] = round(sum(s["cpu_s"] for s in result["stages"].values()), 1)
     result["import_cost_s"] = {k: round(v, 3) for k, v in import_cost().items()}
+    served = served_job_start(work)
+    result["served_job_start_s"] = None if served is None else round(served, 3)
+    reap_orphans()  # the rerun below starts with no server, as a later session would
 
     if args.touch_forced:
         raw = forced_raw_file(work, args.campaign)
@@ -225,6 +293,7 @@ def main(argv=None) -> int:
         t_dry2, dry2 = snakemake(work, "-n", "-j", str(args.jobs), "--quiet", "rules", *cfg)
         touched = job_counts(dry2.stdout + dry2.stderr)
         t_re, re_run = snakemake(work, "-j", str(args.jobs), *cfg)
+        reap_orphans()
         result["touch"] = {
             "file": str(raw.relative_to(work)),
             "jobs": touched,
