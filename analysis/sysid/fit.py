@@ -53,7 +53,14 @@ from analysis.sysid import _validate as V
 from analysis.sysid.bases import arnoldi, arnoldi_real, comrade_roots  # noqa: F401  (public re-exports)
 from analysis.sysid.model import RationalModel
 from analysis.sysid.problem import FitProblem, apply_known_dynamics, build_problem
-from analysis.sysid.refine import PoleResidueParameters, levenberg_marquardt, residual_and_jacobian, symmetrize
+from analysis.sysid.refine import (
+    PoleResidueParameters,
+    jacobian,
+    levenberg_marquardt,
+    residual_and_jacobian,
+    residual_terms,
+    symmetrize,
+)
 from analysis.sysid.residues import conjugate_pairs_exact, model_values, residues_complex, residues_real
 from analysis.sysid.settings import BASES, CRITERIA, FitSettings  # noqa: F401  (public re-exports)
 from analysis.sysid.sk import SKResult, first_poles, sk_iterate
@@ -429,20 +436,28 @@ def _refine(problem: FitProblem, par: PoleResidueParameters, theta0: np.ndarray,
     """NLS refinement of the true criterion from ``theta0`` (kept only if it lowers the cost), and the
     Jacobian at the result (for the pole uncertainties)."""
     zn, Gn, Wn, crit = problem.zn, problem.Gn, problem.Wn, problem.criterion
-    r0, _ = residual_and_jacobian(zn, Gn, Wn, par, theta0, crit, want_jac=False)
+    r0, terms0 = residual_terms(zn, Gn, Wn, par, theta0, crit)
     cost0 = float(r0 @ r0)
     out = _Refinement(theta0, cost0, False, "not run", None, [])
     roundoff = problem.roundoff
     last_jac = [None, None]  # (theta, J) of the last Jacobian evaluation, reused if LM ends there
+    # (theta, terms) of the last residual evaluation: LM asks for the Jacobian where its last trial was accepted
+    last_res = [np.array(theta0, copy=True), r0, terms0]
     if cfg.refine and cost0 <= 1e-4 * roundoff:
         out.message = "skipped: the SK residual is already at round-off (relative RMS < 1e-15)"
     elif cfg.refine:
 
         def fj(t, want_jac=True):
-            res = residual_and_jacobian(zn, Gn, Wn, par, t, crit, want_jac=want_jac)
-            if want_jac:
-                last_jac[:] = [np.array(t, copy=True), res[1]]
-            return res
+            if want_jac and np.array_equal(last_res[0], t):  # the same numbers as evaluating anew
+                r, terms = last_res[1], last_res[2]
+            else:
+                r, terms = residual_terms(zn, Gn, Wn, par, t, crit)
+                last_res[:] = [np.array(t, copy=True), r, terms]
+            if not want_jac:
+                return r, None
+            J = jacobian(par, terms, crit)
+            last_jac[:] = [np.array(t, copy=True), J]
+            return r, J
 
         try:
             if cfg.nls_method == "lm":
@@ -478,6 +493,8 @@ def _refine(problem: FitProblem, par: PoleResidueParameters, theta0: np.ndarray,
         out.J = None  # only the pole uncertainties use it
     elif cfg.refine and last_jac[0] is not None and np.array_equal(last_jac[0], out.theta):
         out.J = last_jac[1]
+    elif np.array_equal(last_res[0], out.theta):
+        out.J = jacobian(par, last_res[2], crit)
     else:
         out.J = residual_and_jacobian(zn, Gn, Wn, par, out.theta, crit)[1]
     return out

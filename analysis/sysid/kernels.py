@@ -5,7 +5,8 @@ hundred columns), so the LAPACK routines are called directly through :mod:`scipy
 than through the ``numpy.linalg`` / ``scipy.linalg`` wrappers, whose argument checking costs more than
 the factorisation itself at these sizes.
 
-* :func:`lstsq` - Householder QR least squares, falling back to the rank-revealing ``gelsy``;
+* :func:`lstsq` - Householder QR least squares, falling back to the rank-revealing ``gelsy``; :func:`qr_solve`
+  its QR path alone, for systems known to be well conditioned;
 * :func:`householder`, :func:`r_factor` - QR without forming ``Q``;
 * :func:`svd` - thin SVD by ``gesdd``;
 * :func:`qr_blocks` - QR of a Jacobian with per-channel block structure (used by the refinement);
@@ -20,7 +21,17 @@ import functools
 import numpy as np
 import scipy.linalg
 
-__all__ = ["lstsq", "householder", "r_factor", "svd", "qr_blocks", "unpermute", "damped_blocks", "damped_solve"]
+__all__ = [
+    "lstsq",
+    "qr_solve",
+    "householder",
+    "r_factor",
+    "svd",
+    "qr_blocks",
+    "unpermute",
+    "damped_blocks",
+    "damped_solve",
+]
 
 
 def lstsq(A, B):
@@ -73,6 +84,38 @@ def lstsq(A, B):
     if x is None:  # (near) rank-deficient: column-pivoted QR with rank determination
         x = lstsq_gelsy(np.array(A, dtype=dt, order="F"), np.array(B, dtype=dt, order="F"))
     return x[:, 0] if vec else x
+
+
+def qr_solve(A, b):
+    """Least-squares solution of ``A x = b`` by Householder QR alone (``A`` real, tall, of full column rank).
+
+    The QR path of :func:`lstsq` (LAPACK ``geqrf``/``ormqr``/``trtrs``, the same calls and so the same numbers)
+    without its condition estimate and fallback: for systems whose conditioning is known to be far from the
+    threshold :data:`_RCOND_QR` (the damped Levenberg-Marquardt system of
+    :func:`analysis.sysid.refine.levenberg_marquardt`), and without copying ``A``.
+
+    Parameters
+    ----------
+    A : ndarray, shape (M, n), float, Fortran order
+        Coefficient matrix, ``M >= n`` (overwritten).
+    b : ndarray, shape (M,), float
+        Right-hand side (overwritten).
+
+    Returns
+    -------
+    ndarray, shape (n,) or None
+        The solution; None if LAPACK reports an error (the caller then uses :func:`lstsq`).
+    """
+    n = A.shape[1]
+    lp = scipy.linalg.lapack
+    qr, tau, _, info = lp.dgeqrf(A, lwork=max(64 * n, 1), overwrite_a=True)
+    if info != 0:
+        return None
+    qtb, _, info = lp.dormqr("L", "T", qr, tau, b[:, None], 64, overwrite_c=True)
+    if info != 0:
+        return None
+    x, info = lp.dtrtrs(qr[:n, :n], qtb[:n], overwrite_b=True)
+    return x[:, 0] if info == 0 else None
 
 
 def lstsq_gelsy(A, B):

@@ -15,9 +15,17 @@ import logging
 
 import numpy as np
 
-from analysis.sysid.kernels import damped_blocks, damped_solve, lstsq, qr_blocks, unpermute
+from analysis.sysid.kernels import _RCOND_QR, damped_blocks, damped_solve, lstsq, qr_blocks, qr_solve, unpermute
 
-__all__ = ["PoleResidueParameters", "pair_conjugates", "symmetrize", "residual_and_jacobian", "levenberg_marquardt"]
+__all__ = [
+    "PoleResidueParameters",
+    "pair_conjugates",
+    "symmetrize",
+    "residual_and_jacobian",
+    "residual_terms",
+    "jacobian",
+    "levenberg_marquardt",
+]
 
 log = logging.getLogger(__name__)
 
@@ -230,9 +238,12 @@ class PoleResidueParameters:
         Returns
         -------
         bool
-            Every ``|p| <= POLE_BOUND`` (scaled Laplace variable).
+            Every ``|p| <= POLE_BOUND`` (scaled Laplace variable), ``p`` the poles of :meth:`unpack`.
         """
-        return bool(np.all(np.abs(self.unpack(theta)[0]) <= POLE_BOUND))
+        n = self.n
+        # the poles of unpack(theta) alone; the pole rows of M hold one entry +-1 each, so their products are exact
+        v = theta[: 2 * n] if self.M is None else self.M[: 2 * n] @ theta
+        return bool((np.abs(v[:n] + 1j * v[n : 2 * n]) <= POLE_BOUND).all())
 
     def unpack(self, theta):
         """Poles, residues and feedthrough of ``theta`` (``v = M theta``).
@@ -353,8 +364,27 @@ def residual_and_jacobian(z, G, W, par: PoleResidueParameters, theta, criterion,
         ``[Re e, Im e]`` with rows ordered (point, channel).
     J : ndarray, shape (2 N m, par.nt) or None
     """
+    r, terms = residual_terms(z, G, W, par, theta, criterion)
+    return r, (jacobian(par, terms, criterion) if want_jac else None)
+
+
+def residual_terms(z, G, W, par: PoleResidueParameters, theta, criterion):
+    """The residual of :func:`residual_and_jacobian` and the terms its Jacobian is built from.
+
+    Parameters
+    ----------
+    z, G, W, par, theta, criterion
+        As in :func:`residual_and_jacobian`.
+
+    Returns
+    -------
+    r : ndarray, shape (2 N m,)
+        The residual ``[Re e, Im e]``.
+    terms : tuple
+        ``(R, Cz, scale)``: the residues (n, m), ``1 / (z - p_j)`` (N, n) and the derivative factor of the
+        criterion (N, m) (``W``, or ``W / H`` for the log criterion), for :func:`jacobian`.
+    """
     p, R, D = par.unpack(theta)
-    N, m = G.shape
     Cz = 1.0 / (z[:, None] - p[None, :])  # (N, n)
     H = Cz @ R + D[None, :]  # (N, m)
     if criterion == "linear":
@@ -366,10 +396,30 @@ def residual_and_jacobian(z, G, W, par: PoleResidueParameters, theta, criterion,
             scale = W / H
     e = np.where(np.isfinite(e), e, 1e150)
     r = np.concatenate([e.real.ravel(), e.imag.ravel()])
-    if not want_jac:
-        return r, None
+    return r, (R, Cz, scale)
+
+
+def jacobian(par: PoleResidueParameters, terms, criterion):
+    """The Jacobian of :func:`residual_and_jacobian` from the terms of :func:`residual_terms`.
+
+    Parameters
+    ----------
+    par : PoleResidueParameters
+        The parametrisation.
+    terms : tuple
+        ``(R, Cz, scale)`` of :func:`residual_terms` at the same ``theta``.
+    criterion : {"linear", "log"}
+        The criterion.
+
+    Returns
+    -------
+    ndarray, shape (2 N m, par.nt)
+        Rows ``[Re, Im]`` of the derivatives, ordered (point, channel) as the residual.
+    """
+    R, Cz, scale = terms
+    N, m = scale.shape
     if par.M is None and criterion == "linear":  # complex proper model: theta = v, the columns in closed form
-        return r, _jacobian_complex_linear(Cz, R, W)
+        return _jacobian_complex_linear(Cz, R, scale)
     # complex derivatives in theta coordinates, rows ordered (k, c); built column-group-wise (no dense M)
     (tp, pj1, _, pg1, pj2, pg2), (tr, rj1, rc, rg1, rj2, rg2), (td, _, dc, dg, _, _), nt = par.jac_structure()
     Jc = np.zeros((N, m, nt), complex)
@@ -385,7 +435,7 @@ def residual_and_jacobian(z, G, W, par: PoleResidueParameters, theta, criterion,
     J = np.empty((2 * N * m, nt))
     J[: N * m] = Jc.real
     J[N * m :] = Jc.imag
-    return r, J
+    return J
 
 
 def _jacobian_complex_linear(Cz, R, W):
@@ -398,25 +448,26 @@ def _jacobian_complex_linear(Cz, R, W):
     """
     N, n = Cz.shape
     m = W.shape[1]
-    nt = 2 * n + 2 * n * m + 2 * m
+    nm = n * m
+    nt = 2 * n + 2 * nm + 2 * m
     J = np.zeros((2, N, m, nt))
     Jp = ((Cz**2)[:, None, :] * R.T[None, :, :]) * W[:, :, None]  # (N, m, n): d e / d Re p_j
     J[0, :, :, :n] = Jp.real
     J[1, :, :, :n] = Jp.imag
     np.negative(Jp.imag, out=J[0, :, :, n : 2 * n])  # d e / d Im p_j = i Jp
     J[1, :, :, n : 2 * n] = Jp.real
-    c = np.arange(m)
-    cols = 2 * n + np.arange(n)[None, :] * m + c[:, None]  # (m, n): column of Re R_jc
     Cr = W[:, :, None] * Cz.real[:, None, :]  # (N, m, n): d e / d Re R_jc (channel c's rows only)
     Ci = W[:, :, None] * Cz.imag[:, None, :]
     Jr, Ji = J[0], J[1]  # (N, m, nt) each: the rows of the real and of the imaginary parts
-    Jr[:, c[:, None], cols] = Cr
-    Ji[:, c[:, None], cols] = Ci
-    Jr[:, c[:, None], cols + n * m] = -Ci  # d e / d Im R_jc = i (Cr + i Ci)
-    Ji[:, c[:, None], cols + n * m] = Cr
-    o = 2 * n + 2 * n * m
-    Jr[:, c, o + c] = W  # d e / d Re D_c
-    Ji[:, c, o + m + c] = W  # d e / d Im D_c
+    o = 2 * n
+    for c in range(m):  # channel c's residue columns: Re R_jc at o + j m + c, Im R_jc n m further (strided slices)
+        re, im = slice(o + c, o + nm, m), slice(o + nm + c, o + 2 * nm, m)
+        Jr[:, c, re] = Cr[:, c]
+        Ji[:, c, re] = Ci[:, c]
+        np.negative(Ci[:, c], out=Jr[:, c, im])  # d e / d Im R_jc = i (Cr + i Ci)
+        Ji[:, c, im] = Cr[:, c]
+        Jr[:, c, o + 2 * nm + c] = W[:, c]  # d e / d Re D_c
+        Ji[:, c, o + 2 * nm + m + c] = W[:, c]  # d e / d Im D_c
     return J.reshape(2 * N * m, nt)
 
 
@@ -465,9 +516,11 @@ def levenberg_marquardt(
         parts = None
         if blocks is not None and nt >= BLOCK_SOLVE_MIN:
             parts = damped_blocks(Rj, qtr, [c.size for _, c in blocks[1]])
+        # (a sum is non-finite if an entry is; the entries of Rj are at most ~1, so a finite one never overflows)
+        finite = parts is None and bool(np.isfinite(Rj.sum() + qtr.sum()))
         accepted = False
         while lam < 1e12:
-            step = _damped_step(Rj, qtr, lam, parts, diag)
+            step = _damped_step(Rj, qtr, lam, parts, diag, finite)
             pred = float(qtr @ qtr - np.sum((qtr + Rj @ step) ** 2))  # decrease predicted by the linear model
             if improved_once and pred <= rtol * cost:
                 # no relative decrease above rtol is possible to first order: the cost is at its floor
@@ -486,7 +539,8 @@ def levenberg_marquardt(
             msg = "converged: no step lowers the cost further" if improved_once else "no step lowers the cost"
             return theta, cost, improved_once or cost == 0, msg
         rel_dec = (cost - c_new) / max(cost, 1e-300)
-        small_step = np.linalg.norm(step * Dn) <= rtol * max(np.linalg.norm(theta * Dn), 1e-300)
+        sd, td = step * Dn, theta * Dn  # (norms as numpy.linalg.norm forms them: sqrt(x . x))
+        small_step = np.sqrt(sd.dot(sd)) <= rtol * max(np.sqrt(td.dot(td)), 1e-300)
         theta, r, cost = t_new, r_new, c_new
         improved_once = True
         lam = max(lam / 10.0, 1e-12)
@@ -499,12 +553,19 @@ def levenberg_marquardt(
     return theta, cost, False, msg
 
 
-def _damped_step(Rj, qtr, lam, parts, diag):
+def _damped_step(Rj, qtr, lam, parts, diag, finite=False):
     """The step ``argmin |Rj x + qtr|^2 + lam |x|^2`` of one damping trial (permuted columns).
 
     With the channel-block structure of :func:`analysis.sysid.kernels.qr_blocks` (``parts`` of
     :func:`analysis.sysid.kernels.damped_blocks`) the small per-block solve :func:`~analysis.sysid.kernels.damped_solve`;
     else the dense least-squares problem ``[Rj; sqrt(lam) I] x = [-qtr; 0]``.
+
+    The dense problem's triangular factor ``R`` has ``R^T R = Rj^T Rj + lam I``: its smallest singular value is at
+    least ``sqrt(lam)`` and, ``Rj`` being the factor of a Jacobian with unit column norms (Marquardt's scaling), its
+    largest at most ``sqrt(nt + lam)``, so its 1-norm reciprocal condition (which LAPACK's estimate can only
+    overrate) is at least ``sqrt(lam) / (nt sqrt(nt + lam))``. When that bound is 1000 times the threshold of
+    :func:`analysis.sysid.kernels.lstsq` and ``Rj`` is finite (``finite``), :func:`lstsq` is certain to take its QR
+    path, which :func:`~analysis.sysid.kernels.qr_solve` runs without the estimate (the same numbers).
     """
     if parts is not None:
         return damped_solve(parts, lam)
@@ -514,4 +575,13 @@ def _damped_step(Rj, qtr, lam, parts, diag):
     A[nt + diag, diag] = np.sqrt(lam)
     b = np.zeros(2 * nt)
     np.negative(qtr, out=b[:nt])
+    if finite and np.sqrt(lam) / (nt * np.sqrt(nt + lam)) > 1e3 * _RCOND_QR:
+        x = qr_solve(A, b)
+        if x is not None:
+            return x
+        A[:] = 0.0  # (LAPACK error: never seen) rebuild for the checked solve
+        A[:nt] = Rj
+        A[nt + diag, diag] = np.sqrt(lam)
+        b[:] = 0.0
+        np.negative(qtr, out=b[:nt])
     return lstsq(A, b)
