@@ -67,7 +67,7 @@ def copy_checkout(dest: Path) -> None:
             shutil.copy2(src, dest / name)
 
 
-JOBSERVER = {"STALLSCOPE_JOBSERVER": "1", "STALLSCOPE_JOBSERVER_IDLE": "5"}
+JOBSERVER = {"STALLSCOPE_JOBSERVER": "1", "STALLSCOPE_JOBSERVER_IDLE": "30"}
 
 
 def _env() -> dict:

@@ -24,6 +24,12 @@ Two steps, one command::
 
 ``--render-only`` does step 2 alone; ``--check`` renders in memory and exits 1 if the profile differs.
 
+The runs must be made with the warm job server off (``bench_workflow.py --jobserver off``, or
+``STALLSCOPE_JOBSERVER=0``): a job forked from the server (:mod:`analysis.jobserver`) leaves only its small
+client process for the ``benchmark:`` directive to measure — and on a SLURM node the server is off, so each job
+pays its own imports and memory, as measured then. :func:`collect` refuses a run whose largest job used less
+memory than a plain job's imports (``SERVED_RSS_MB``).
+
 The rule for each measured rule (constants below; a rule without benchmark files gets the profile's
 ``default-resources``):
 
@@ -49,6 +55,7 @@ PROFILE = ROOT / "workflow" / "profiles" / "slurm" / "config.yaml"
 MEASURED = ROOT / "workflow" / "profiles" / "slurm" / "measured.tsv"
 
 # --- the rule (stated once; README "Running on a cluster") ---
+SERVED_RSS_MB = 60.0  # a plain job's imports (numpy, h5py) alone take ~90 MB; a served job's client ~20 MB
 MEM_SAFETY = 1.5  # x the largest measured max_rss: a thesis-size campaign, another node's libraries
 MEM_FLOOR_MB = 1024  # a Python job importing numpy/scipy/h5py is ~150-250 MB; no request below 1 GB
 MEM_STEP_MB = 256  # requests rounded up to this
@@ -447,10 +454,18 @@ def collect(run_dir: Path, campaign: str | None = None, campaigns=("ci", "thesis
         fam = rules[r][3]
         by_family.setdefault(fam, []).extend(run_dir / f for f in fs)
         threads[fam] = max(threads.get(fam, 1), rules[r][2])
-    return [
+    measured = [
         summarize(fam, threads[fam], sorted(paths), source, tuple(members[fam]))
         for fam, paths in sorted(by_family.items())
     ]
+    largest = max((m.max_rss_mb for m in measured if m.max_rss_mb is not None), default=None)
+    if largest is not None and largest < SERVED_RSS_MB:
+        raise ValueError(
+            f"{run_dir}: the largest job used {largest:.0f} MB (a plain job's imports take more than "
+            f"{SERVED_RSS_MB:.0f} MB): this run's jobs were forked from the warm job server, whose benchmark files "
+            "measure only the client — run it again with STALLSCOPE_JOBSERVER=0 (bench_workflow.py --jobserver off)"
+        )
+    return measured
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -190,3 +190,19 @@ def test_profile_parses_and_names_existing_rules():
     for rule, res in (raw.get("set-resources") or {}).items():
         assert set(res) == {"mem_mb", "runtime", "cpus_per_task"}, rule
         assert res["mem_mb"] >= sr.MEM_FLOOR_MB and res["runtime"] >= sr.RUNTIME_FLOOR_MIN, rule
+
+
+def test_collect_refuses_a_run_of_served_jobs(tmp_path):
+    """Benchmark files of jobs forked from the warm job server measure only the client (~20 MB): the profile's
+    memory would be a fraction of what a SLURM job (no server there) needs, so such a run is refused, saying why."""
+    (tmp_path / "Snakefile").write_text(
+        textwrap.dedent("""
+        rule fit:
+            output: "out/fit_{p}.txt"
+            benchmark: "benchmarks/results/fit_{p}.tsv"
+            shell: "touch {output}"
+    """)
+    )
+    _bench(tmp_path / "benchmarks/results/fit_a.tsv", [("20.0", "21.5", "0.1")])
+    with pytest.raises(ValueError, match="STALLSCOPE_JOBSERVER=0"):
+        sr.collect(tmp_path, campaign="ci", campaigns=["ci"])
