@@ -8,6 +8,8 @@
   ``default:``, as Snakemake's ``snakemake.utils.validate`` sets it in the workflow (the defaults live in the
   schemas only: code reads ``cfg[key]``, never ``cfg.get(key, default)`` for a defaulted key).
 * :func:`load_config` — both.
+* :func:`cached_json` — a value computed once per content of what it depends on (the workflow's parse: the
+  validated config, the campaign's plan), kept as JSON under ``.snakemake/stallscope/parse/``.
 """
 
 from __future__ import annotations
@@ -15,12 +17,15 @@ from __future__ import annotations
 import copy
 import difflib
 import errno
+import hashlib
+import json
+import os
 from pathlib import Path
 from typing import Any
 
 import yaml
 
-__all__ = ["load_yaml", "validate_config", "validate_section", "load_config", "SECTION_SCHEMAS"]
+__all__ = ["load_yaml", "validate_config", "validate_section", "load_config", "cached_json", "SECTION_SCHEMAS"]
 
 #: config sections validated by their own schema (as the workflow does, workflow/rules/*.smk); a section of
 #: the config with a packaged ``<section>.schema.yaml`` not listed here is validated too
@@ -203,7 +208,93 @@ def _check(instance, section: str | None, schema: dict, source) -> None:
         raise ValueError(f"{source}: {_describe(errors[0], section)}{more} [schema {section or 'config'}.schema.yaml]")
 
 
-def validate_config(cfg: dict, source="config") -> dict:
+#: cached values kept per kind (the newest; older ones are removed when a new one is written)
+CACHE_KEEP = 16
+
+
+def _json_exact(value) -> bool:
+    """Whether ``value`` comes back from a JSON round trip as it is: the same types (str keys only), NaN included."""
+    if isinstance(value, dict):
+        return all(type(k) is str and _json_exact(v) for k, v in value.items())
+    if type(value) is list:
+        return all(_json_exact(v) for v in value)
+    return value is None or type(value) in (str, int, float, bool)
+
+
+def _stamp(package: str) -> str:
+    """An installed package's identity, cheaply (no import, no metadata scan): its ``__init__``'s path, size, mtime."""
+    import importlib.util
+
+    spec = importlib.util.find_spec(package)
+    origin = getattr(spec, "origin", None)
+    if not origin:
+        return f"{package}: not installed"
+    st = os.stat(origin)
+    return f"{origin} {st.st_size} {st.st_mtime_ns}"
+
+
+def cached_json(folder, kind: str, key, compute, *, code=(), packages=()):
+    """The JSON value of ``compute()``, computed once per content of what it depends on.
+
+    The value is kept in ``<folder>/<kind>-<digest>.json``, the digest the SHA-256 of ``key``, of the source of
+    the ``code`` files and of the installed ``packages`` (:func:`_stamp`): a change of any of them is a new
+    file. A value that would not come back from JSON exactly (:func:`_json_exact`) is returned, not kept; an
+    unreadable file is computed again. The workflow's parse uses it for what only its inputs' contents decide
+    (the validated config, the campaign plan), so that a dry run skips the schema validator's and pandas's
+    imports (~0.6 s of CPU).
+
+    Parameters
+    ----------
+    folder : str, Path or None
+        Where the values are kept; None: no cache (``compute()`` is returned).
+    kind : str
+        What the value is, the files' prefix (``"config"``, ``"plan"``).
+    key : iterable of str or bytes
+        Everything the value depends on besides the code (file contents, settings as JSON).
+    compute : callable
+        ``compute() -> value``.
+    code : iterable of path
+        Source files of the code computing the value.
+    packages : iterable of str
+        Installed packages the value depends on (``"pandas"``).
+
+    Returns
+    -------
+    object
+        The value (a fresh copy from JSON when it was kept before).
+    """
+    if folder is None:
+        return compute()
+    digest = hashlib.sha256()
+    parts = [*key, *(Path(f).read_bytes() for f in code), *(_stamp(p) for p in packages)]
+    for part in parts:
+        data = part if isinstance(part, bytes) else str(part).encode()
+        digest.update(len(data).to_bytes(8, "little") + data)
+    path = Path(folder) / f"{kind}-{digest.hexdigest()[:32]}.json"
+    try:
+        return json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        pass
+    value = compute()
+    if _json_exact(value):
+        from analysis.report.io import atomic_path
+
+        with atomic_path(path) as tmp:
+            tmp.write_text(json.dumps(value), encoding="utf-8")
+        for old in sorted(path.parent.glob(f"{kind}-*.json"), key=os.path.getmtime)[:-CACHE_KEEP]:
+            old.unlink(missing_ok=True)
+    return value
+
+
+def _schema_texts() -> list[bytes]:
+    """Every packaged schema file, name and content (what validation depends on besides the code)."""
+    from importlib.resources import files
+
+    folder = files("analysis.resources").joinpath("schemas")
+    return [p.name.encode() + b"\0" + p.read_bytes() for p in sorted(folder.iterdir(), key=lambda p: p.name)]
+
+
+def validate_config(cfg: dict, source="config", cache=None) -> dict:
     """Validate a stallscope config with the workflow's schemas, filling in the schemas' defaults; return it.
 
     The top level is checked against ``config.schema.yaml`` (unknown sections are an error), then each section
@@ -219,6 +310,9 @@ def validate_config(cfg: dict, source="config") -> dict:
         The config (sections as in config/config.yaml); completed in place.
     source : str or Path
         Where the config came from, for the messages.
+    cache : str or Path, optional
+        A folder of :func:`cached_json`: a config validated before (same content, schemas and code) is filled in
+        from there, without the validator (the workflow's parse).
 
     Returns
     -------
@@ -227,6 +321,18 @@ def validate_config(cfg: dict, source="config") -> dict:
     """
     if not isinstance(cfg, dict):
         raise ValueError(f"{source}: expected a mapping of config sections, found {type(cfg).__name__}")
+    if cache is None or not _json_exact(cfg):
+        return _validate(cfg, source)
+    key = [json.dumps(cfg), *_schema_texts()]
+    done = cached_json(cache, "config", key, lambda: _validate(cfg, source), code=[__file__], packages=["jsonschema"])
+    if done is not cfg:  # filled in from the cache: the same object, completed
+        cfg.clear()
+        cfg.update(done)
+    return cfg
+
+
+def _validate(cfg: dict, source) -> dict:
+    """:func:`validate_config` without the cache: the top level, then each section that has a schema."""
     _check(cfg, None, _load_schema("config"), source)
     for section in list(cfg):  # after the top level, whose defaults may add a section
         if _has_schema(section):

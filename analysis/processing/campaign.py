@@ -8,16 +8,16 @@ simulated on a "true" compressor, :mod:`analysis.rig.variants`). Its name is use
 
 from __future__ import annotations
 
-from collections import Counter
-
+import json
 import re
+from collections import Counter
+from pathlib import Path
+from typing import TYPE_CHECKING
 
-import numpy as np
-import pandas as pd
+if TYPE_CHECKING:  # pandas is imported by the functions that need it: the workflow's parse, served from the
+    import pandas as pd  # cache (campaign_plan), then never imports it
 
-from analysis.rigdata.formats import NOMINAL
-
-__all__ = ["opset_name", "opsets", "runs_of_kind", "flow_tag", "rig_variant", "plan_batches"]
+__all__ = ["opset_name", "opsets", "runs_of_kind", "flow_tag", "rig_variant", "plan_batches", "campaign_plan"]
 
 
 def flow_tag(row) -> str:
@@ -51,6 +51,8 @@ def rig_variant(row) -> str:
     -------
     str
     """
+    from analysis.rigdata.formats import NOMINAL
+
     return str(row.get("rig_variant", NOMINAL) or NOMINAL)
 
 
@@ -67,6 +69,8 @@ def opset_name(row) -> str:
     str
     """
     ctrl = str(row.get("controller", "none") or "none")
+    from analysis.rigdata.formats import NOMINAL
+
     name = f"{row['distortion']}_{flow_tag(row)}_{ctrl}"
     variant = rig_variant(row)
     return name if variant == NOMINAL else f"{name}_{variant}"
@@ -185,6 +189,8 @@ def opset_info(sheet: pd.DataFrame, name: str) -> dict:
     ValueError
         No forced run forms that opset.
     """
+    import numpy as np
+
     forced = runs_of_kind(sheet, "forced")
     rows = forced[[opset_name(r) == name for r in forced.to_dict("records")]]
     if rows.empty:
@@ -256,6 +262,8 @@ def figure_selection(sheet: pd.DataFrame, main_distortion: str = "d19") -> dict:
         "psd_df": _pick(noise[(noise["distortion"] == main_distortion) & (noise["controller"] == "DF")]),
         "psd_hf": _pick(noise[(noise["distortion"] == main_distortion) & (noise["controller"] == "HF")]),
     }
+    from analysis.rigdata.formats import NOMINAL
+
     # the forced rows as dicts, once: a DataFrame row (iterrows) costs ~0.3 ms, which every parse of the workflow paid
     forced = sheet[sheet["kind"] == "forced"].to_dict("records")
     sets = {}
@@ -285,3 +293,74 @@ def figure_selection(sheet: pd.DataFrame, main_distortion: str = "d19") -> dict:
     sel["steady_runs"] = [str(x) for x in steady["run_id"]]
     sel["calibration_runs"] = [str(x) for x in sheet[sheet["kind"] == "calibration"]["run_id"]]
     return sel
+
+
+def campaign_plan(
+    sheet_path,
+    *,
+    batches: dict,
+    simulate_batches: dict | None = None,
+    main_distortion: str = "d19",
+    cache=None,
+) -> dict:
+    """What the workflow's parse needs of a campaign's run sheet, read and validated once per content of the sheet.
+
+    The rows (:func:`analysis.rigdata.formats.read_run_sheet`, as ``to_dict("records")``), the processing batches
+    and the simulator's (:func:`plan_batches`), the operating-point sets (:func:`opsets`) and the figure selection
+    (:func:`figure_selection`). With ``cache`` (a folder), the plan is kept as JSON keyed by the sheet's bytes,
+    the settings, this module's and the reader's source and the installed pandas
+    (:func:`analysis.config.cached_json`): a parse whose sheet did not change reads it back without importing
+    pandas (~0.5 s of CPU of every ``snakemake -n``).
+
+    Parameters
+    ----------
+    sheet_path : str or Path
+        The run sheet.
+    batches : dict
+        Keywords of :func:`plan_batches` for the processing batches (``record_s``, ``max_runs``).
+    simulate_batches : dict, optional
+        The same for the simulator's batches (grouped by kind); None: no simulator batches (recorded campaign).
+    main_distortion : str
+        Config ``processing.main_distortion`` (:func:`figure_selection`).
+    cache : str or Path, optional
+        The folder of the kept plans (the workflow's ``.snakemake/stallscope/parse``); None: not kept.
+
+    Returns
+    -------
+    dict
+        ``rows`` (list of dict, in sheet order), ``batches``, ``simulate_batches`` (``{}`` when not asked for),
+        ``opsets``, ``selection`` (``{}`` each for an empty sheet).
+    """
+    from analysis.config import cached_json
+
+    settings = {"batches": batches, "simulate_batches": simulate_batches, "main_distortion": main_distortion}
+    try:
+        key = [Path(sheet_path).read_bytes(), json.dumps(settings, sort_keys=True)]
+    except OSError:  # no such sheet: the reader says so, naming the file
+        key, cache = [], None
+    reader = Path(__file__).parents[1] / "rigdata" / "formats.py"
+    return cached_json(
+        cache,
+        "plan",
+        key,
+        lambda: _campaign_plan(sheet_path, batches, simulate_batches, main_distortion),
+        code=[__file__, reader],
+        packages=["pandas"],
+    )
+
+
+def _campaign_plan(sheet_path, batches: dict, simulate_batches: dict | None, main_distortion: str) -> dict:
+    """:func:`campaign_plan` without the cache."""
+    from analysis.rigdata.formats import read_run_sheet
+
+    sheet = read_run_sheet(sheet_path)
+    rows = sheet.to_dict("records")
+    if not rows:
+        return {"rows": [], "batches": {}, "simulate_batches": {}, "opsets": {}, "selection": {}}
+    return {
+        "rows": rows,
+        "batches": plan_batches(sheet, **batches),
+        "simulate_batches": plan_batches(sheet, **simulate_batches, group_by="kind") if simulate_batches else {},
+        "opsets": opsets(sheet),
+        "selection": figure_selection(sheet, main_distortion),
+    }

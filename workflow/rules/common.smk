@@ -8,9 +8,13 @@ from pathlib import Path
 
 from analysis.config import load_yaml, validate_config
 from analysis.jobs import job_spec, rule_name, spec_argument
-from analysis.processing.campaign import plan_batches
+from analysis.processing.campaign import campaign_plan
 from analysis.rigdata.campaign import check_outputs_outside, resolve_campaign
-from analysis.rigdata.formats import read_run_sheet
+
+# What the parse computes from the config's and the run sheet's contents alone (the validated config, the campaign
+# plan) is kept here, keyed by those contents and the code (analysis.config.cached_json): a dry run whose inputs did
+# not change skips the schema validator and pandas.
+PARSE_CACHE = Path(".snakemake", "stallscope", "parse")
 
 
 # Snakemake's own YAML reader keeps the last of two equal keys: read every config file once with the project's
@@ -21,19 +25,29 @@ for _configfile in workflow.configfiles:
 # defaults filled in, in place — the one validator the CLI uses too (analysis.config.validate_config; it fills the
 # defaults exactly as snakemake.utils.validate does, tests/cli/test_config_defaults.py) and reads the six schemas
 # with libyaml in one pass, where Snakemake's validate would read each through its template engine at every parse.
-validate_config(config, source=", ".join(map(str, workflow.configfiles)) or "config")
+validate_config(config, source=", ".join(map(str, workflow.configfiles)) or "config", cache=PARSE_CACHE)
 
 # The campaign processed: recorded (a lab's folder, never written) or simulated (the simulator's own tree).
 CAMPAIGN = resolve_campaign(config)
-# its run sheet, read and validated once by the project's reader (errors name the file, column and run);
-# simulated: the committed sheet, recorded: <campaign>/runs.tsv
-CAMPAIGN_SHEET = read_run_sheet(CAMPAIGN.run_sheet)
-# Runs simulated and processed together, one job per batch (analysis.processing.campaign.plan_batches): a job's
-# fixed cost (process start, imports) is paid per batch, not per run. Config: workflow.batch_record_s, batch_max_runs.
+# Its run sheet, read and validated by the project's reader (errors name the file, column and run; simulated: the
+# committed sheet, recorded: <campaign>/runs.tsv), and what the stages plan from it (analysis.processing.campaign.
+# campaign_plan): the runs processed together, one job per batch (plan_batches: a job's fixed cost, process start
+# and imports, is paid per batch, not per run; config workflow.batch_record_s, batch_max_runs), the simulator's
+# batches (grouped by kind, with their own budget: fewer, fatter jobs, since a simulate job's start-up is the
+# dearer), the operating-point sets and the runs of each figure.
 # (validate_config above filled in the schemas' defaults: config["workflow"] and the folders are always there)
 WORKFLOW = config["workflow"]
-BATCHES = plan_batches(CAMPAIGN_SHEET, record_s=WORKFLOW["batch_record_s"],
-                       max_runs=WORKFLOW["batch_max_runs"]) if len(CAMPAIGN_SHEET) else {}
+CAMPAIGN_PLAN = campaign_plan(
+    CAMPAIGN.run_sheet,
+    batches={"record_s": WORKFLOW["batch_record_s"], "max_runs": WORKFLOW["batch_max_runs"]},
+    simulate_batches=None if CAMPAIGN.recorded else {"record_s": WORKFLOW["simulate_batch_record_s"],
+                                                     "max_runs": WORKFLOW["simulate_batch_max_runs"]},
+    main_distortion=config["processing"]["main_distortion"],
+    cache=PARSE_CACHE,
+)
+# the sheet's rows (dicts, in sheet order) and the processing batches ({batch: [run ids]})
+CAMPAIGN_ROWS = CAMPAIGN_PLAN["rows"]
+BATCHES = CAMPAIGN_PLAN["batches"]
 
 REPORTS = Path(config["reports_dir"])
 # the stages' intermediates (every file that a later job reads); REPORTS is a sink, read by report_index only
@@ -95,16 +109,24 @@ def job_argument(*args, **kwargs):
     return spec_argument(job_spec(*args, **kwargs), SPEC_DIR)
 
 
-def step_spec(inject=None, **settings):
+def step_spec(inject=None, reads=None, **settings):
     """`params.spec` of a one-step rule: the JSON job description (analysis.jobs.job_spec) of the rule's named
     inputs and outputs, its wildcards and `settings` (each a value, or a function of the wildcards as Snakemake's
     params; in the config's order, as a script job saw them); `inject` names objects the runner imports for the
-    step ({keyword: "analysis.<module>:<name>"})."""
+    step ({keyword: "analysis.<module>:<name>"}). `reads`: the job's inputs when they are not the rule's — per-run
+    files that the rule depends on through the batch summaries covering them (the rule's inputs), as named entries
+    ({name: path or list}; `unnamed(paths)` for positional ones), or a function of the wildcards giving them."""
     def spec(wildcards, input, output):
         params = {k: v(wildcards) if callable(v) else v for k, v in settings.items()}
-        return job_argument("", _job_entries(input), _job_entries(output), params,
+        files = _job_entries(input) if reads is None else reads(wildcards) if callable(reads) else reads
+        return job_argument("", files, _job_entries(output), params,
                             wildcards=dict(wildcards.items()), inject=inject, sort_keys=False)
     return spec
+
+
+def unnamed(paths):
+    """Positional job inputs (`reads` of step_spec): what a rule's unnamed input list gives the job."""
+    return {f"_{k}": str(p) for k, p in enumerate(paths)}
 
 
 def _job_entries(files):
@@ -114,10 +136,20 @@ def _job_entries(files):
             for k, (name, item) in enumerate(files._allitems())}
 
 
+# Files a batch job writes that Snakemake does not track one by one: the batch's summary covers them (its SHA-256 of
+# each), and the rules that read them depend on the summary (the files go in their job descriptions). Declaring
+# them as outputs cost every dry run a lookup, a stat and a metadata record per file (~3,000 in the default
+# campaign). Each stage appends its batches' files; the recorded-campaign refusal checks them as outputs.
+SUMMARISED_FILES = []
+
+
 def refuse_outputs_in_recorded_campaign(rules):
-    """Fail at parse time, before any job runs, if any rule's output could land inside a recorded campaign."""
+    """Fail at parse time, before any job runs, if any rule's output (or a file a batch summary covers) could land
+    inside a recorded campaign."""
+    if not CAMPAIGN.recorded:
+        return
     outputs = [str(o) for r in rules for o in list(r.output) + list(r.log) + ([r.benchmark] if r.benchmark else [])]
-    check_outputs_outside(CAMPAIGN, outputs)
+    check_outputs_outside(CAMPAIGN, outputs + SUMMARISED_FILES)
 
 
 # Snakemake's report (`snakemake --report report.zip`): every catalogued product marked with report(), caption and

@@ -46,6 +46,7 @@ for _batch, _runs in BATCHES.items():
                 rig=PROC["rig"],
             output:
                 summary=proc_batch_summary(_batch, "ingest"),
+                # the calibration runs' interim files, the calibration's inputs (a handful: declared)
                 interim=[proc_interim(r) for r in _runs],
             params:
                 spec=proc_ingest_spec(rule_name("processing_ingest", _batch), _batch, proc_batch_plan(_runs, True),
@@ -61,6 +62,7 @@ for _batch, _runs in BATCHES.items():
                 batch_job("analysis.processing.steps:ingest_batch")
 
     _plan = proc_batch_plan(_runs, not _separate)
+    SUMMARISED_FILES.extend(e[k] for e in _plan for k in ("interim", "processed", "spectrum") if k in e)
 
     rule:
         name:
@@ -72,9 +74,10 @@ for _batch, _runs in BATCHES.items():
             rig=PROC["rig"],
             compressor=PROC["compressor"],
         output:
-            # the summary first: the campaign-wide rules look it up, and Snakemake matches a rule's outputs in order
+            # the summary first: the campaign-wide rules look it up, and Snakemake matches a rule's outputs in order;
+            # it covers the runs' interim, processed and spectrum files (SUMMARISED_FILES, common.smk)
             summary=proc_batch_summary(_batch),
-            **proc_batch_outputs(_plan, not _separate),
+            **proc_batch_outputs(_plan),
         params:
             spec=proc_batch_spec(rule_name("processing_batch", _batch), _batch, _plan, not _separate,
                                  log_path(f"processing/batch_{_batch}.log")),
@@ -157,7 +160,7 @@ rule processing_transfer:
 
 rule processing_figures_spectra:
     input:
-        unpack(proc_spectra_inputs),
+        proc_spectra_batches,  # the selected runs' spectra, through their batch summaries
     output:
         figures=[report_product(f) for f in PROC_FIGS_SPECTRA],
         svg=proc_svg(PROC_FIGS_SPECTRA),
@@ -165,6 +168,7 @@ rule processing_figures_spectra:
         snr_md=proc_md(report_path("tables/snr_harmonics.csv")),
     params:
         spec=step_spec(
+            reads=proc_spectra_inputs,
             proc=PROC_FIGURE_SETTINGS["spectra"],
             selection=PROC_SEL,
             sheet=str(PROC_SHEET_PATH),
@@ -203,8 +207,8 @@ rule processing_figures_transfer:
 
 rule processing_figures_stall:
     input:
-        stall=proc_stall_inputs,
-        steady=proc_steady_inputs,
+        # the stall runs' processed files and the steady runs' interims, through their batch summaries
+        batches=proc_selected_batches("stall_runs", "steady_runs"),
         calibration=str(PROC_OUT / "calibration.json"),
     output:
         figures=[report_product(f) for f in PROC_FIGS_STALL],
@@ -214,6 +218,7 @@ rule processing_figures_stall:
         runs_table=STALL_POINTS_EXPERIMENT,   # per stall run (Table 5.2 simulated rig; copied to reports/tables/)
     params:
         spec=step_spec(
+            reads=proc_stall_inputs,
             proc=PROC_FIGURE_SETTINGS["stall"],
             selection=PROC_SEL,
             sheet=str(PROC_SHEET_PATH),
@@ -231,12 +236,13 @@ rule processing_figures_stall:
 
 rule processing_figures_steady:
     input:
-        proc_steady_inputs,
+        proc_selected_batches("steady_runs"),  # the steady runs' interim files, through their batch summaries
     output:
         figures=[report_product(f) for f in PROC_FIGS_STEADY],
         svg=proc_svg(PROC_FIGS_STEADY),
     params:
         spec=step_spec(
+            reads=proc_steady_inputs,
             proc=PROC_FIGURE_SETTINGS["steady"],
             sheet=str(PROC_SHEET_PATH),
         ),

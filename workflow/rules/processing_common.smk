@@ -1,5 +1,4 @@
 # Processing stage: run-sheet reading, paths and input functions (kept apart from the rules; lint).
-from analysis.processing.campaign import figure_selection, opsets
 
 
 PROC = config["processing"]
@@ -12,11 +11,11 @@ PROC_TRUTH = CAMPAIGN.truth  # None for a recorded campaign: no ground truth, no
 # the run sheet, read and validated by the project's reader (errors name the file, column and run);
 # simulated: the committed sheet (identical to <raw>/runs.tsv), recorded: <campaign>/runs.tsv
 PROC_SHEET_PATH = CAMPAIGN.run_sheet
-PROC_SHEET = CAMPAIGN_SHEET
-PROC_RUNS = [str(r) for r in PROC_SHEET["run_id"]]
-PROC_KIND = dict(zip(PROC_RUNS, PROC_SHEET["kind"]))
-PROC_OPSETS = opsets(PROC_SHEET) if len(PROC_SHEET) else {}
-PROC_SEL = figure_selection(PROC_SHEET, PROC["main_distortion"]) if len(PROC_SHEET) else {}
+PROC_RUNS = [str(r["run_id"]) for r in CAMPAIGN_ROWS]
+PROC_KIND = {str(r["run_id"]): r["kind"] for r in CAMPAIGN_ROWS}
+# the operating-point sets (analysis.processing.campaign.opsets) and the runs of each figure (figure_selection)
+PROC_OPSETS = CAMPAIGN_PLAN["opsets"]
+PROC_SEL = CAMPAIGN_PLAN["selection"]
 PROC_DYNAMIC = [r for r in PROC_RUNS if PROC_KIND[r] in ("noise", "stall", "forced")]
 PROC_SPECTRAL = [r for r in PROC_RUNS if PROC_KIND[r] in ("noise", "stall")]
 
@@ -49,9 +48,15 @@ def proc_opset_batches(wildcards):
     return proc_summaries(PROC_OPSETS[wildcards.opset])
 
 
+PROC_SPECTRA_KEYS = ("psd_distorted", "psd_uniform", "psd_df", "psd_hf")
+
+
 def proc_spectra_inputs(wildcards):
-    keys = ("psd_distorted", "psd_uniform", "psd_df", "psd_hf")
-    return {k: proc_spectrum(PROC_SEL[k]) for k in keys if PROC_SEL.get(k)}
+    return {k: proc_spectrum(PROC_SEL[k]) for k in PROC_SPECTRA_KEYS if PROC_SEL.get(k)}
+
+
+def proc_spectra_batches(wildcards):
+    return proc_summaries([PROC_SEL[k] for k in PROC_SPECTRA_KEYS if PROC_SEL.get(k)])
 
 
 def proc_transfer_inputs(wildcards):
@@ -64,11 +69,19 @@ def proc_transfer_inputs(wildcards):
 
 
 def proc_stall_inputs(wildcards):
-    return [proc_processed(r) for r in PROC_SEL.get("stall_runs", [])]
+    """What the stall figures read: the stall runs' processed files, the steady runs' interims, the calibration."""
+    return {"stall": [proc_processed(r) for r in PROC_SEL.get("stall_runs", [])],
+            "steady": [proc_interim(r) for r in PROC_SEL.get("steady_runs", [])],
+            "calibration": str(PROC_OUT / "calibration.json")}
 
 
 def proc_steady_inputs(wildcards):
-    return [proc_interim(r) for r in PROC_SEL.get("steady_runs", [])]
+    return unnamed(proc_interim(r) for r in PROC_SEL.get("steady_runs", []))
+
+
+def proc_selected_batches(*keys):
+    """The batch summaries covering the runs of the selection's lists ``keys`` (e.g. "stall_runs")."""
+    return proc_summaries([r for k in keys for r in PROC_SEL.get(k, [])])
 
 
 def proc_svg(figures):
@@ -140,13 +153,11 @@ def proc_batch_plan(runs, ingest):
     return plan
 
 
-def proc_batch_outputs(plan, ingest):
-    out = {"interim": [e["interim"] for e in plan]} if ingest else {}
-    for key in ("processed", "spectrum", "report"):
-        files = [e[key] for e in plan if key in e]
-        if files:
-            out[key] = files
-    return out
+def proc_batch_outputs(plan):
+    """The per-run outputs of a batch that Snakemake tracks: each run's report page (a target of its own,
+    ``snakemake reports/runs/<run_id>/report.html``); the interim, processed and spectrum files are covered by the
+    batch summary (SUMMARISED_FILES, common.smk)."""
+    return {"report": [e["report"] for e in plan]}
 
 
 def proc_batch_summary(batch, stage="batch"):
@@ -177,12 +188,15 @@ def proc_ingest_spec(name, batch, plan, log):
 # Campaign-wide rules depend on the batch summaries, not on every run's files (see analysis.jobs): the batch of
 # each run, and the summaries that cover a list of runs. The files themselves are passed as params.
 PROC_BATCH_OF = {run: batch for batch, runs in BATCHES.items() for run in runs}
+# each run's batch summary (a path built once per batch, not once per run of every list of runs)
+PROC_SUMMARY_OF = {run: summary for batch, runs in BATCHES.items() for summary in [proc_batch_summary(batch)]
+                   for run in runs}
 
 
 def proc_summaries(runs):
     """The processing batch summaries covering ``runs`` (each batch's ``batch`` summary covers its runs' interim
     files too: the calibration batch's job reads the interims its ingest job wrote)."""
-    return sorted({proc_batch_summary(PROC_BATCH_OF[r]) for r in runs})
+    return sorted({PROC_SUMMARY_OF[r] for r in runs})
 
 
-PROC_SHEET_ROWS = {str(r["run_id"]): r for r in PROC_SHEET.to_dict("records")}
+PROC_SHEET_ROWS = {str(r["run_id"]): r for r in CAMPAIGN_ROWS}

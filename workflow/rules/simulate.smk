@@ -42,9 +42,11 @@ if SIM_ACTIVE:
                 rig=SIM["rig"],
                 compressor=config["model"]["compressor"],
             output:
-                summary=sim_batch_summary(_batch),  # first: looked up by the campaign-wide rules (outputs match in order)
+                # first: looked up by the campaign-wide rules (outputs match in order); it covers every file of its
+                # runs' raw and truth folders, on which the recovery report and parameter identification depend
+                summary=sim_batch_summary(_batch),
+                # each run's manifest (the simulator writes it last), the input of the run's processing batch
                 manifests=[str(SIM_RAW / r / "manifest.yaml") for r in _runs],
-                truth=[str(SIM_TRUTH / r / "truth.h5") for r in _runs],
             params:
                 spec=simulate_batch_spec(_batch, _runs),
             log:

@@ -8,11 +8,11 @@ SIM_SHEET = str(CAMPAIGN.run_sheet)
 SIM_RAW = CAMPAIGN.raw
 SIM_TRUTH = CAMPAIGN.truth
 SIM_BENCH = "benchmarks/results/simulate"
-SIM_RUNS = [str(r) for r in CAMPAIGN_SHEET["run_id"]] if SIM_ACTIVE else []
+SIM_RUNS = [str(r["run_id"]) for r in CAMPAIGN_ROWS] if SIM_ACTIVE else []
 # what a simulated run depends on besides its own row: the simulator's settings (not the programmes, which only
 # make run sheets) and the compressor; the controllers' settings for closed-loop runs
 SIM_SETTINGS = {k: v for k, v in SIM.items() if k not in ("programmes", "campaigns_dir")}
-SIM_ROWS = {str(r["run_id"]): r for r in CAMPAIGN_SHEET.to_dict("records")} if SIM_ACTIVE else {}
+SIM_ROWS = {str(r["run_id"]): r for r in CAMPAIGN_ROWS} if SIM_ACTIVE else {}
 
 
 def sim_batch_summary(batch):
@@ -24,9 +24,14 @@ def sim_batch_summary(batch):
 # The simulator's batches (analysis.processing.campaign.plan_batches, grouped by kind: a run's files do not depend
 # on its batch; config workflow.simulate_batch_record_s / simulate_batch_max_runs): fewer, fatter jobs than the
 # processing batches (BATCHES, common.smk), since a simulate job's start-up (imports, the model) is the dearer.
-SIM_BATCHES = plan_batches(CAMPAIGN_SHEET, record_s=WORKFLOW["simulate_batch_record_s"],
-                           max_runs=WORKFLOW["simulate_batch_max_runs"], group_by="kind") if SIM_ACTIVE else {}
+SIM_BATCHES = CAMPAIGN_PLAN["simulate_batches"] if SIM_ACTIVE else {}
 SIM_SUMMARIES = [sim_batch_summary(b) for b in SIM_BATCHES]
+SIM_BATCH_OF = {run: batch for batch, runs in SIM_BATCHES.items() for run in runs}
+
+
+def sim_summaries(runs):
+    """The simulate batch summaries covering ``runs`` (their raw and truth folders)."""
+    return sorted({sim_batch_summary(SIM_BATCH_OF[r]) for r in runs})
 
 
 def simulate_batch_spec(batch, runs):

@@ -207,7 +207,7 @@ if SYSID_PARAMID_OPSET:
     rule sysid_paramid:
         input:
             frd=proc_frd(SYSID_PARAMID_OPSET),
-            truth=sysid_paramid_truth,
+            truth=sysid_paramid_truth_batches(),  # the runs' truth files, through the simulate batch summaries
             compressor=config["model"]["compressor"],
         output:
             csv=report_product(report_path("tables/table_E_1.csv")),
@@ -217,6 +217,8 @@ if SYSID_PARAMID_OPSET:
             data=report_product(f"{SYSID_REPORT_DATA}/paramid.json"),
         params:
             spec=step_spec(
+                reads={"frd": proc_frd(SYSID_PARAMID_OPSET), "truth": sysid_paramid_truth(),
+                       "compressor": config["model"]["compressor"]},
                 paramid=SYSID["paramid"],
             ),
         log:

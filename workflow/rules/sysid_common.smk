@@ -41,9 +41,14 @@ def sysid_opset_fits(wildcards):
     return [sysid_opset_fit_json(o) for o in sorted(PROC_OPSETS, key=proc_frd)]
 
 
-def sysid_paramid_truth(wildcards):
+def sysid_paramid_truth():
     """Ground-truth files of the App. E opset's runs (compared with in table_E_1, never fitted); none for a
     recorded campaign (table E.1 then has no truth column)."""
     if PROC_TRUTH is None:
         return []
     return [str(PROC_TRUTH / r / "truth.h5") for r in PROC_OPSETS[SYSID_PARAMID_OPSET]]
+
+
+def sysid_paramid_truth_batches():
+    """The simulate batch summaries covering those truth files (what Snakemake tracks)."""
+    return sim_summaries(PROC_OPSETS[SYSID_PARAMID_OPSET]) if PROC_TRUTH is not None else []
