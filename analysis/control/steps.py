@@ -38,6 +38,7 @@ from analysis.control.products import (
 from analysis.control.saturation import saturated_stall_point
 from analysis.jobs import run_parts
 from analysis.model.figures import read_stall_points
+from analysis.model.memo import memoised
 from analysis.report.io import save_figure, write_json, write_table
 
 log = logging.getLogger(__name__)
@@ -95,9 +96,11 @@ def control_products(job) -> None:
     job : analysis.jobs.Job
         Rule ``control_products`` (``workflow/rules/control.smk``): ``params.model`` and ``params.parts`` with parts
         ``table_5_1``, ``root_locus``, ``critical_amplitude``, ``vane_limit`` (each run by
-        ``control_<part>``, its ``control`` section the part's).
+        ``control_<part>``, its ``control`` section the part's); the model's exact repeats solved once
+        (:func:`analysis.model.memo.memoised`).
     """
-    run_parts(job, _PARTS)
+    with memoised():
+        run_parts(job, _PARTS)
 
 
 def control_lqg_products(job) -> None:
@@ -108,9 +111,11 @@ def control_lqg_products(job) -> None:
     ----------
     job : analysis.jobs.Job
         Rule ``control_table_5_2`` (``workflow/rules/control.smk``): ``params.model`` and ``params.parts`` with parts
-        ``table_5_2`` and ``offset_sweep`` (run by :func:`control_table_5_2`, :func:`control_offset_sweep`).
+        ``table_5_2`` and ``offset_sweep`` (run by :func:`control_table_5_2`, :func:`control_offset_sweep`); the
+        model's exact repeats solved once (:func:`analysis.model.memo.memoised`).
     """
-    run_parts(job, _LQG_PARTS)
+    with memoised():
+        run_parts(job, _LQG_PARTS)
 
 
 def control_table_5_1(job) -> None:

@@ -21,6 +21,7 @@ import numpy as np
 import scipy.linalg
 
 from analysis import fourier
+from analysis.model import memo
 from analysis.model.steady import SteadyState
 
 __all__ = ["LinearModel", "Mode", "linearize"]
@@ -108,8 +109,14 @@ class LinearModel:
             Right eigenvectors, column ``k`` for ``w[k]``.
         """
         if self._eig is None:
-            self._eig = scipy.linalg.eig(self.A, check_finite=False)
+            if memo.active():  # inside a fat job: the same matrix (an operating point solved again) decomposed once
+                self._eig = memo.cached("eig", memo.array_key(self.A), self._decompose)
+            else:
+                self._eig = self._decompose()
         return self._eig
+
+    def _decompose(self):
+        return scipy.linalg.eig(self.A, check_finite=False)
 
     def eigenvalues(self) -> np.ndarray:
         """All eigenvalues of ``A`` (rotor frequencies), sorted by distance from the origin.
@@ -474,6 +481,7 @@ def _coefficient_indices(harmonics) -> list[int]:
 
 
 # ---------------------------------------------------------------------------- construction
+@memo.memoise("linear")  # inside a fat job, the same steady state (object) is linearized once per option
 def linearize(steady: SteadyState, n_perturbation: int = 16, *, keep_tau_perturbation: bool = False) -> LinearModel:
     """Linearized state space about a steady operating point (Eqs. 3.41–3.51, Table 3.1).
 
@@ -554,7 +562,7 @@ class _PerturbationSpace:
         self.e0[0] = 1.0
         M = fourier._fft_size(8 * max(steady.n_steady, N) + 8)
         self.th = fourier.grid(M)
-        self.phi_g = steady.flow_at(self.th)
+        self.phi_g = steady.flow_on_grid(M)  # = steady.flow_at(self.th)
 
     def F(self, values) -> np.ndarray:
         """Convolution matrix (``N`` harmonics out and in) of ``values`` sampled on the grid ``th``."""

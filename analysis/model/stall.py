@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from analysis.model import memo
 from analysis.model.compressor import Compressor
 from analysis.model.distortion import Distortion
 from analysis.model.linear import LinearModel, Mode, linearize
@@ -128,6 +129,7 @@ def growth_rate(lin: LinearModel, max_harmonic: int = 3) -> float:
 
 # shape: twelve parameters - the compressor and distortion, then the keyword-only numerics of one search (the
 # fields of ModelSettings plus the flow range, step and tolerance); ModelSettings.stall_point passes them from the config.
+@memo.memoise("stall")  # inside a fat job, a search with the same arguments is made once
 def stall_point(
     compressor: Compressor,
     distortion: Distortion,

@@ -24,9 +24,10 @@ import functools
 from dataclasses import dataclass, field
 
 import numpy as np
-import scipy.linalg
+from scipy.linalg.lapack import dgesv as _gesv
 
 from analysis import fourier
+from analysis.model import memo
 from analysis.model.compressor import Compressor
 from analysis.model.distortion import Distortion
 
@@ -101,6 +102,24 @@ class SteadyState:
             ``phi_s(theta, x)``.
         """
         return fourier.synthesize(self.flow_coefficients_at(x), theta)
+
+    def flow_on_grid(self, n_points: int) -> np.ndarray:
+        """Steady flow coefficient at the compressor face on the equally spaced grid of ``n_points`` angles.
+
+        The values of ``flow_at(fourier.grid(n_points))``, bit for bit, with the grid's synthesis matrix built
+        once per process (every linearization and mass-averaged pressure rise samples the flow on a grid).
+
+        Parameters
+        ----------
+        n_points : int
+            Points ``M`` of :func:`analysis.fourier.grid` (angles ``2 pi j / M``, rad).
+
+        Returns
+        -------
+        ndarray, shape (n_points,)
+            ``phi_s(theta_j)`` at the face.
+        """
+        return _on_grid(self.phi, n_points)
 
     def flow_coefficients_at(self, x: float = 0.0) -> np.ndarray:
         """Coefficients of the steady flow at station ``x`` (see :meth:`flow_at`).
@@ -224,16 +243,16 @@ class SteadyState:
         """
         if average == "area":
             return float(self.plenum_pressure - self.inlet_total_pressure[0])
-        if average == "mass":
-            th = fourier.grid(1024)
-            w = self.flow_at(th)
-            return float(self.plenum_pressure - np.sum(w * self.inlet_total_pressure_at(th)) / np.sum(w))
+        if average == "mass":  # flow_at and inlet_total_pressure_at on grid(1024), the grid's matrix built once
+            w = self.flow_on_grid(1024)
+            return float(self.plenum_pressure - np.sum(w * _on_grid(self.inlet_total_pressure, 1024)) / np.sum(w))
         raise ValueError(f"average must be 'area' or 'mass'; got {average!r}")
 
 
 # ---------------------------------------------------------------------------- solver
 # shape: eleven parameters - the physical inputs (compressor, distortion, mean flow or throttle constant), then the
 # keyword-only numerics of ModelSettings and the Newton controls; ModelSettings.steady passes them from the config.
+@memo.memoise("steady")  # inside a fat job, an exact repeat (same inputs, same warm start) is solved once
 def solve_steady_state(
     compressor: Compressor,
     distortion: Distortion,
@@ -424,7 +443,11 @@ class _Problem:
         return np.concatenate(parts)
 
     def residual(self, u):
-        """Projected residual at ``u`` and the grid values the Jacobian reuses (:meth:`jacobian`)."""
+        """Projected residual at ``u`` and the grid values the Jacobian reuses (:meth:`jacobian`).
+
+        The loss ``psi_i - psi`` on the grid is evaluated once and shared by the stator and rotor loss terms (and
+        the Jacobian's rotor-loss row): the numbers of evaluating it for each term.
+        """
         comp, m, S, P, D = self.comp, self.m, self.S, self.P, self.D
         phi, p5, lr = self.unpack(u)
         pg = S @ phi
@@ -432,28 +455,51 @@ class _Problem:
         e0[0] = 1.0
         if self.model == "basic":
             R = P @ (-self.rise(pg)) + comp.mu_r * (D @ phi) + p5 * e0 - self.pt1
-            return R, (pg, None, e0)
+            return R, (pg, None, e0, None)
         lrg = S @ lr
-        Rm = P @ (-self.rise(pg) + self.l_ss(pg)) + lr + comp.mu_r * (D @ phi) + p5 * e0 - self.pt1
-        Rl = self.tb * (D @ lr) - P @ (pg * (self.l_rs(pg) - lrg))
-        return np.concatenate([Rm, Rl]), (pg, lrg, e0)
+        loss = comp.loss(pg)
+        r = comp.reaction
+        Rm = P @ (-self.rise(pg) + (1.0 - r) * loss) + lr + comp.mu_r * (D @ phi) + p5 * e0 - self.pt1  # l_ss
+        Rl = self.tb * (D @ lr) - P @ (pg * (r * loss - lrg))  # l_rs = r loss
+        return np.concatenate([Rm, Rl]), (pg, lrg, e0, loss)
 
     def jacobian(self, grid_values):
-        """Analytic Jacobian of :meth:`residual` from its grid values ``(phi_s, l_r, e0)``."""
+        """Analytic Jacobian of :meth:`residual` from its grid values ``(phi_s, l_r, e0, loss)``.
+
+        Assembled in place (the blocks of ``np.block``); the loss slope on the grid is evaluated once for the
+        stator and rotor rows.
+        """
         comp, m, S, P, D = self.comp, self.m, self.S, self.P, self.D
-        pg, lrg, e0 = grid_values
+        pg, lrg, e0, loss = grid_values
         if self.model == "basic":
             J_phi = P @ (-self.rise_slope(pg)[:, None] * S) + comp.mu_r * D
             return np.column_stack([J_phi[:, 1:], e0])
-        Jm_phi = P @ ((-self.rise_slope(pg) + self.l_ss_slope(pg))[:, None] * S) + comp.mu_r * D
-        Jl_phi = -P @ ((self.l_rs(pg) + pg * self.l_rs_slope(pg) - lrg)[:, None] * S)
+        r = comp.reaction
+        slope = comp.loss_slope(pg)
+        Jm_phi = P @ ((-self.rise_slope(pg) + (1.0 - r) * slope)[:, None] * S) + comp.mu_r * D  # l_ss slope
+        Jl_phi = -P @ ((r * loss + pg * (r * slope) - lrg)[:, None] * S)  # l_rs, l_rs slope
         Jl_lr = self.tb * D + P @ (pg[:, None] * S)
-        return np.block(
-            [
-                [Jm_phi[:, 1:], e0[:, None], np.eye(m)],
-                [Jl_phi[:, 1:], np.zeros((m, 1)), Jl_lr],
-            ]
-        )
+        J = np.zeros((2 * m, 2 * m))
+        J[:m, : m - 1] = Jm_phi[:, 1:]
+        J[:m, m - 1] = e0
+        J[:m, m:] = np.eye(m)
+        J[m:, : m - 1] = Jl_phi[:, 1:]
+        J[m:, m:] = Jl_lr
+        return J
+
+    def step(self, J, R):
+        """The Newton step ``J^-1 (-R)``: LAPACK ``gesv`` (LU with partial pivoting), the factorization and solve of
+        ``scipy.linalg.solve`` for a general matrix without its structure detection and condition estimate."""
+        if not (np.isfinite(J).all() and np.isfinite(R).all()):
+            raise SteadyStateError(
+                f"steady-state Jacobian is singular at mean flow {self.mean_flow:.4f}: array must not contain infs or NaNs"
+            )
+        _, _, step, info = _gesv(J, -R)
+        if info != 0:
+            raise SteadyStateError(
+                f"steady-state Jacobian is singular at mean flow {self.mean_flow:.4f}: Matrix is singular."
+            )
+        return step
 
     def newton(self, u, tol, max_iter):
         """Damped Newton iteration from ``u``; the Jacobian is formed only where a step is taken from."""
@@ -462,13 +508,7 @@ class _Problem:
         for it in range(1, max_iter + 1):
             if norm < tol:
                 return u, norm, it - 1
-            J = self.jacobian(grid_values)
-            try:
-                step = scipy.linalg.solve(J, -R, check_finite=True)
-            except (np.linalg.LinAlgError, ValueError) as exc:
-                raise SteadyStateError(
-                    f"steady-state Jacobian is singular at mean flow {self.mean_flow:.4f}: {exc}"
-                ) from None
+            step = self.step(self.jacobian(grid_values), R)
             lam = 1.0
             while True:
                 u_new = u + lam * step
@@ -497,12 +537,27 @@ def _collocation(n: int, degree: int):
     only, so every solve of a sweep shares them (built once per process).
     """
     M = fourier._fft_size((degree + 2) * n + 2)
-    S = fourier.synthesis_matrix(n, fourier.grid(M))
+    S = _grid_synthesis(n, M)
     P = fourier.analysis_matrix(n, M)
     D = fourier.d_theta(n)
-    for a in (S, P, D):
+    for a in (P, D):
         a.flags.writeable = False
     return M, S, P, D
+
+
+@functools.lru_cache(maxsize=32)
+def _grid_synthesis(n: int, n_points: int) -> np.ndarray:
+    """The read-only synthesis matrix (n_points, 2n+1) of ``n`` harmonics on :func:`analysis.fourier.grid`."""
+    S = fourier.synthesis_matrix(n, fourier.grid(n_points))
+    S.flags.writeable = False
+    return S
+
+
+def _on_grid(coeffs: np.ndarray, n_points: int) -> np.ndarray:
+    """``fourier.synthesize(coeffs, fourier.grid(n_points))`` of a coefficient vector: the same product with the
+    grid's matrix cached (:func:`_grid_synthesis`)."""
+    coeffs = np.asarray(coeffs, dtype=float)
+    return coeffs @ _grid_synthesis(fourier.n_harmonics(coeffs), n_points).T
 
 
 def _solve_at_throttle(comp, dist, k_t, *, model, n_steady, tol, max_iter, dynamic_head_reference):

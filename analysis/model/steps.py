@@ -27,6 +27,7 @@ from analysis.model.choices import interpretation_choices
 from analysis.model.compressor import Compressor
 from analysis.model.convergence import harmonic_convergence
 from analysis.model.distortion import Distortion
+from analysis.model.memo import memoised
 from analysis.model.figures import (
     characteristics_data,
     characteristics_plot,
@@ -91,9 +92,12 @@ def model_products(job) -> None:
         Rule ``model_products`` (``workflow/rules/model.smk``): ``params.model`` and ``params.parts`` with parts
         ``characteristics``, ``eigenvalue_map``, ``mode_shapes``, ``extent_sweep``, ``zero_sweep``,
         ``travelling_wave``, ``pole_zero``, ``speed_lines``, ``table_3_2``, ``table_4_1``, ``choices``,
-        ``convergence`` (each run by ``model_<part>``).
+        ``convergence`` (each run by ``model_<part>``). The parts solve the same operating points and stall points
+        more than once (the stall point of a distortion: speed lines, choices, convergence; the figures at a
+        stall point): each exact repeat is solved once (:func:`analysis.model.memo.memoised`).
     """
-    run_parts(job, {**_FIGURE_STEPS, **_TABLE_STEPS})
+    with memoised():
+        run_parts(job, {**_FIGURE_STEPS, **_TABLE_STEPS})
 
 
 def model_characteristics(job) -> None:
