@@ -46,7 +46,8 @@ def arnoldi(z: np.ndarray, d: np.ndarray, degree: int) -> tuple[np.ndarray, np.n
     Qr = np.empty((degree + 1, N), complex)  # rows = basis vectors (contiguous)
     Qc = np.empty((degree + 1, N), complex)  # their conjugates
     Ht = np.zeros((degree, degree + 1), complex)  # H transposed (contiguous coefficients of each step)
-    Qr[0] = d / np.linalg.norm(d)
+    x = d.ravel(order="K")  # numpy.linalg.norm of a real vector, as it forms it, without its checks
+    Qr[0] = d / (np.sqrt(x.dot(x)) if x.dtype.kind == "f" else np.linalg.norm(d))
     Qc[0] = Qr[0].conj()
     v = np.empty(N, complex)
     for j in range(degree):

@@ -260,12 +260,20 @@ class PoleResidueParameters:
         """
         v = theta if self.M is None else self.M @ theta
         n, m = self.n, self.m
-        p = v[:n] + 1j * v[n : 2 * n]
-        o = 2 * n
-        R = (v[o : o + n * m] + 1j * v[o + n * m : o + 2 * n * m]).reshape(n, m)
-        o += 2 * n * m
-        D = v[o : o + m] + 1j * v[o + m : o + 2 * m]
-        return p, R, D
+        re, im = self._complex_parts()
+        c = v[re] + 1j * v[im]  # the poles, residues and feedthrough at once (the same numbers, elementwise)
+        return c[:n], c[n : n + n * m].reshape(n, m), c[n + n * m :]
+
+    def _complex_parts(self):
+        """Indices in ``v`` of the real and of the imaginary parts of ``[p, R.ravel(), D]`` (built once)."""
+        parts = self.__dict__.get("_parts")
+        if parts is None:
+            n, m = self.n, self.m
+            o = 2 * n + 2 * n * m
+            re = np.concatenate([np.arange(n), 2 * n + np.arange(n * m), o + np.arange(m)])
+            im = np.concatenate([n + np.arange(n), 2 * n + n * m + np.arange(n * m), o + m + np.arange(m)])
+            parts = self._parts = (re, im)
+        return parts
 
 
 def pair_conjugates(poles, rtol=1e-3):
@@ -394,7 +402,9 @@ def residual_terms(z, G, W, par: PoleResidueParameters, theta, criterion):
         with np.errstate(divide="ignore", invalid="ignore"):
             e = W * np.log(H / G)
             scale = W / H
-    e = np.where(np.isfinite(e), e, 1e150)
+    finite = np.isfinite(e)
+    if not finite.all():
+        e = np.where(finite, e, 1e150)
     r = np.concatenate([e.real.ravel(), e.imag.ravel()])
     return r, (R, Cz, scale)
 
@@ -521,7 +531,7 @@ def levenberg_marquardt(
         accepted = False
         while lam < 1e12:
             step = _damped_step(Rj, qtr, lam, parts, diag, finite)
-            pred = float(qtr @ qtr - np.sum((qtr + Rj @ step) ** 2))  # decrease predicted by the linear model
+            pred = float(qtr @ qtr - ((qtr + Rj @ step) ** 2).sum())  # decrease predicted by the linear model
             if improved_once and pred <= rtol * cost:
                 # no relative decrease above rtol is possible to first order: the cost is at its floor
                 return theta, cost, True, "converged: predicted relative cost decrease below tolerance"

@@ -134,6 +134,7 @@ class _ComplexDenominator:
     def __init__(self, z, G, W, order, n_num, basis):
         self.z, self.G, self.W, self.order, self.n_num, self.basis = z, G, W, order, n_num, basis
         self.rho = _row_norms(W, G)
+        self.wgr = [W[:, c] * G[:, c] / self.rho for c in range(G.shape[1])]  # the data rows, the same every solve
 
     def solve(self, d):
         """``(poles, a_values, condition)`` for the SK weights ``d`` (N,)."""
@@ -150,7 +151,7 @@ class _ComplexDenominator:
                 Qb = arnoldi(z, wc, n_num)[0]
             else:
                 Qb = np.linalg.qr(wc[:, None] * basis_values(z, n_num, basis))[0]
-            Ac = (W[:, c] * G[:, c] / rho)[:, None] * Qa
+            Ac = self.wgr[c][:, None] * Qa
             blocks.append(Ac - Qb @ (Qb.conj().T @ Ac))  # numerator eliminated by projection
         M = np.vstack(blocks)
         _, S, Vh = np.linalg.svd(M, full_matrices=False)
