@@ -16,7 +16,7 @@ from analysis.report.plots import (
     db_power,
     figure,
     finish_axes,
-    freeze_ticks,
+    memoise_passes,
     new_figure,
     panel_title,
     phase_axis,
@@ -87,7 +87,7 @@ def fig_psds(
     axes[0].legend(fontsize=7, ncol=2)
     axes[-1].set_xlabel("|frequency| [rotor frequencies]")
     panel_title(axes[0], title)
-    return freeze_ticks(fig)
+    return memoise_passes(fig)
 
 
 def fig_psd_difference(hf, df, *, fmax: float = 1.1):
@@ -118,7 +118,7 @@ def fig_psd_difference(hf, df, *, fmax: float = 1.1):
         ax.grid(alpha=0.3)
     axes[-1].set_xlabel("frequency [rotor frequencies]")
     panel_title(axes[0], "HF − DF (positive: DF attenuates more)")
-    return freeze_ticks(fig)
+    return memoise_passes(fig)
 
 
 def fig_psd_model(spectrum, model_freq, model_psd, *, harmonic: int = 1, scale_to: tuple[float, float] = (0.05, 0.3)):
@@ -163,7 +163,7 @@ def fig_psd_model(spectrum, model_freq, model_psd, *, harmonic: int = 1, scale_t
     ax.set_ylabel(f"PSD δφ̃{harmonic} [dB]")
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize=8)
-    return freeze_ticks(fig)
+    return memoise_passes(fig)
 
 
 def _mag_phase(ax_m, ax_p, freq, g, std=None, *, style="o", label=None, color=None, ms=3):
@@ -233,8 +233,8 @@ def fig_transfer_block(frd, pairs, *, model=None, uniform=None, title: str = "",
     for ax in axes[-1]:
         ax.set_xlabel("frequency [rotor frequencies]")
     fig.suptitle(title, fontsize=10)
-    tight_layout(fig)
-    return freeze_ticks(fig)
+    tight_layout(fig, memoise=True)
+    return memoise_passes(fig)
 
 
 def _style_transfer_axes(ax_m, ax_p, fmax: float) -> None:
@@ -279,8 +279,8 @@ def fig_transfer_operating_points(frds: list, labels: list, p: int, q: int, *, m
     axes[0, 0].legend(fontsize=7)
     axes[-1, 0].set_xlabel("frequency [rotor frequencies]")
     axes[-1, 1].set_xlabel("frequency [rotor frequencies]")
-    tight_layout(fig)
-    return freeze_ticks(fig)
+    tight_layout(fig, memoise=True)
+    return memoise_passes(fig)
 
 
 def fig_transfer_magnitudes(
@@ -393,8 +393,8 @@ def fig_transfer_magnitudes(
     if notes:
         fig.text(0.01, 0.005, "\n".join(notes), fontsize=7, family="monospace", va="bottom")
         bottom = 0.03 + 0.014 * len(notes)
-    tight_layout(fig, rect=(0, bottom, 1, 0.95))
-    return freeze_ticks(fig)
+    tight_layout(fig, memoise=True, rect=(0, bottom, 1, 0.95))
+    return memoise_passes(fig)
 
 
 def fig_fir_filters(ks=(10, 40), span: float = 0.1, n: int = 2001):
@@ -432,7 +432,7 @@ def fig_fir_filters(ks=(10, 40), span: float = 0.1, n: int = 2001):
         ax.set_ylim(0, 1.1)
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
-    return freeze_ticks(fig)
+    return memoise_passes(fig)
 
 
 def fig_stall_inception(tau, dphi, angles_deg, *, window=(-40, 5), scale: float | None = None, speed_lines=None):
@@ -474,7 +474,7 @@ def fig_stall_inception(tau, dphi, angles_deg, *, window=(-40, 5), scale: float 
     ax.set_xlabel("τ (rotor revolutions × 2π), origin at stall")
     ax.set_ylabel("sensor angle θ [deg]")
     ax.set_yticks(angles_deg[::2])
-    return freeze_ticks(fig)
+    return memoise_passes(fig)
 
 
 def fig_std_by_sign(angles_deg, std_pos, std_neg, *, sector=None, envelope=None):
@@ -509,7 +509,7 @@ def fig_std_by_sign(angles_deg, std_pos, std_neg, *, sector=None, envelope=None)
     ax.set_ylabel("STD of δφ")
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
-    return freeze_ticks(fig)
+    return memoise_passes(fig)
 
 
 def fig_envelope(angles_deg, waves, envelope, *, sector=None, measured=None):
@@ -547,7 +547,7 @@ def fig_envelope(angles_deg, waves, envelope, *, sector=None, measured=None):
     ax.set_xlabel("θ [deg]")
     ax.set_ylabel("δφ (normalised)")
     ax.legend(fontsize=8)
-    return freeze_ticks(fig)
+    return memoise_passes(fig)
 
 
 def fig_harmonics_prestall(tau, harmonics, *, window=(-15, -5), speeds=None):
@@ -583,7 +583,7 @@ def fig_harmonics_prestall(tau, harmonics, *, window=(-15, -5), speeds=None):
     a1.set_ylabel("magnitude (compressor face)")
     a2.set_ylabel("unwrapped phase [rad]")
     a2.set_xlabel("τ")
-    return freeze_ticks(fig)
+    return memoise_passes(fig)
 
 
 def fig_calibration(pairs, fits, *, max_wires: int = 16, pitot=None, wire_angles_deg=None):
@@ -653,8 +653,8 @@ def fig_calibration(pairs, fits, *, max_wires: int = 16, pitot=None, wire_angles
             ax.set_xlabel("U [m/s]")
         if w % 4 == 0:
             ax.set_ylabel("E [V]")
-    tight_layout(fig)
-    return freeze_ticks(fig)
+    tight_layout(fig, memoise=True)
+    return memoise_passes(fig)
 
 
 def coupling_note(summary: dict, metadata: dict) -> str:
@@ -711,7 +711,7 @@ def fig_static_pressure_profile(profiles, theta_deg, static_model, *, title: str
         ax.axvline(sector[0], ls=":", color="k")
         ax.axvline(sector[0] + sector[1], ls=":", color="k")
     finish_axes(ax, "θ [deg]", "δp_s at x_m [ρu_w²]", title, legend_size=None, title_size=None)
-    return freeze_ticks(fig)
+    return memoise_passes(fig)
 
 
 def fig_flow_profile(profiles, theta_deg, flow_model):
@@ -733,7 +733,7 @@ def fig_flow_profile(profiles, theta_deg, flow_model):
     ax.plot(profiles.theta_pitot, profiles.flow, "o", ms=3, label="experiment (Pitot)")
     ax.plot(theta_deg, flow_model, "-", label="XHG")
     finish_axes(ax, "θ [deg]", "φ at x_m", legend_size=None)
-    return freeze_ticks(fig)
+    return memoise_passes(fig)
 
 
 def fig_pressure_profiles(profiles, theta_deg, total_model, static_model):
@@ -758,7 +758,7 @@ def fig_pressure_profiles(profiles, theta_deg, total_model, static_model):
     ax.plot(theta_deg, total_model, "-", label="XHG total")
     ax.plot(theta_deg, static_model, "--", label="XHG static")
     finish_axes(ax, "θ [deg]", "pressure [ρu_w²]")
-    return freeze_ticks(fig)
+    return memoise_passes(fig)
 
 
 def fig_tangential_velocity(theta_exp, irrotational_exp, v_exp, theta_deg, irrotational_model, v_model):
@@ -785,7 +785,7 @@ def fig_tangential_velocity(theta_exp, irrotational_exp, v_exp, theta_deg, irrot
     a2.plot(theta_deg, v_model, "-", label="XHG (same procedure)")
     finish_axes(a1, ylabel="irrotational axial part")
     finish_axes(a2, "θ [deg]", "tangential velocity [u_w]")
-    return freeze_ticks(fig)
+    return memoise_passes(fig)
 
 
 def fig_speed_line(measured, distortion: str, uniform, phis, psi_model, psi_axisymmetric):
@@ -816,4 +816,4 @@ def fig_speed_line(measured, distortion: str, uniform, phis, psi_model, psi_axis
     ax.plot(phis, psi_model, "-", label="XHG (area-averaged inlet p_t)")
     ax.plot(phis, psi_axisymmetric, "k--", lw=0.8, label="axisymmetric ψ(φ)")
     finish_axes(ax, "φ", "ψ (total-to-static)")
-    return freeze_ticks(fig)
+    return memoise_passes(fig)

@@ -655,14 +655,14 @@ def _page_png(
     """
     import io
 
-    from analysis.report.plots import freeze_ticks
+    from analysis.report.plots import memoise_passes
     from analysis.report.render import png_data_uri
 
     w, h = fig.get_size_inches()
     fig.subplots_adjust(
         left=left / w, right=1 - right / w, bottom=bottom / h, top=1 - top / h, wspace=wspace, hspace=hspace
     )
-    freeze_ticks(fig)  # the draw places labels and titles from the tick labels: located once, not once a place
+    memoise_passes(fig)  # the draw places labels and titles from the tick labels: located and laid out once
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=96)
     return png_data_uri(buf.getvalue())

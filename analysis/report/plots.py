@@ -35,6 +35,7 @@ __all__ = [
     "panel_title",
     "placeholder_figure",
     "freeze_ticks",
+    "memoise_passes",
     "finished",
     "tight_layout",
     "save_figure",
@@ -332,7 +333,7 @@ def freeze_ticks(fig: Figure) -> Figure:
     return fig
 
 
-def tight_layout(fig: Figure, **layout_kw) -> Figure:
+def tight_layout(fig: Figure, *, memoise: bool = False, **layout_kw) -> Figure:
     """``fig.tight_layout(**layout_kw)`` with each axis's ticks located once for it, then frozen for the new layout.
 
     The tight layout measures the axes as they are (the ticks of their current sizes) on one pass like a save's;
@@ -345,6 +346,9 @@ def tight_layout(fig: Figure, **layout_kw) -> Figure:
     ----------
     fig : matplotlib.figure.Figure
         The finished figure.
+    memoise : bool
+        Also memoise the ticks and the texts' layouts for the layout's pass and the saves that follow
+        (:func:`memoise_passes`; the figure functions that end with it).
     **layout_kw
         Passed to :meth:`matplotlib.figure.Figure.tight_layout` (``rect``, ``pad``, ...).
 
@@ -354,10 +358,160 @@ def tight_layout(fig: Figure, **layout_kw) -> Figure:
         ``fig``, laid out, its ticks frozen.
     """
     live = _freeze(fig)
+    if memoise:
+        _memoise(fig)
     fig.tight_layout(**layout_kw)
     for ticker, locator, formatter in reversed(live):
         ticker.locator, ticker.formatter = locator, formatter
     return freeze_ticks(fig)
+
+
+def _is_frozen(axis) -> bool:
+    """Whether both tickers of ``axis`` are fixed (:func:`freeze_ticks`) or empty: the ticks it draws then depend on
+    its view interval and scale alone, not on its size in pixels."""
+    from matplotlib.ticker import FixedFormatter, FixedLocator, NullLocator
+
+    return all(
+        isinstance(t.locator, NullLocator)
+        or (isinstance(t.locator, FixedLocator) and isinstance(t.formatter, FixedFormatter))
+        for t in (axis.major, axis.minor)
+    )
+
+
+def _tick_state(axis) -> tuple:
+    """What ``Axis._update_ticks`` reads of a frozen axis: its tickers, tick lists, scale, which tick groups are on
+    and its view interval (data units)."""
+    return (
+        axis.major.locator,
+        axis.major.formatter,
+        axis.minor.locator,
+        axis.minor.formatter,
+        axis.majorTicks,
+        axis.minorTicks,
+        axis._scale,
+        axis._tick_group_visible(axis._major_tick_kw),
+        axis._tick_group_visible(axis._minor_tick_kw),
+        *map(float, axis.get_view_interval()),
+    )
+
+
+def _memoise_ticks(axis) -> None:
+    """Give ``axis`` an ``_update_ticks`` that recomputes the ticks to draw only when :func:`_tick_state` changes.
+
+    matplotlib asks an axis for its ticks several times on every pass of a layout or a save (to draw them, to
+    measure its tick labels for the axis label and the offset text, for each spine's extent): each time the
+    ticks' positions and strings are set again and the ticks in view are found by transforming each position. For
+    a frozen axis (:func:`_is_frozen`) the answer depends only on the state of :func:`_tick_state`, unchanged
+    between passes; the ticks and their labels are then left as the last computation set them. A live axis is
+    computed each time, as matplotlib does.
+    """
+    compute = type(axis)._update_ticks
+    memo: list = []
+
+    def update_ticks():
+        if not _is_frozen(axis):
+            return compute(axis)
+        state = _tick_state(axis)
+        if not (memo and len(memo[0]) == len(state) and all(a is b or a == b for a, b in zip(memo[0], state))):
+            memo[:] = [state, compute(axis)]
+        return list(memo[1])
+
+    axis._update_ticks = update_ticks
+
+
+def _layout_key(text, renderer) -> tuple | None:
+    """What ``Text._get_layout`` reads of ``text`` and ``renderer`` (None for wrapped text, placed by position)."""
+    if text.get_wrap():
+        return None
+    from matplotlib import rcParams
+
+    base = getattr(renderer, "_renderer", renderer)  # the vector renderer inside a MixedModeRenderer (SVG)
+    return (
+        type(renderer),
+        type(base),
+        getattr(renderer, "dpi", None),
+        text.get_figure(root=True).dpi,
+        rcParams["text.hinting"],
+        rcParams["text.hinting_factor"],
+        rcParams["text.kerning_factor"],
+        text.get_text(),
+        tuple(text._fontproperties.__dict__.items()),
+        text.get_usetex(),
+        text._parse_math,
+        text._linespacing,
+        text._get_multialignment(),
+        text.get_rotation(),
+        text.get_rotation_mode(),
+        text.get_horizontalalignment(),
+        text.get_verticalalignment(),
+    )
+
+
+def _memoise_layout(text, memo: dict) -> None:
+    """Give ``text`` a ``_get_layout`` that looks its layout up in ``memo`` by :func:`_layout_key`.
+
+    A text's layout (its box and the lines' offsets from its anchor, in pixels) depends on its string, font,
+    alignment and rotation and on the renderer's kind and resolution, not on where it is: matplotlib computes it
+    anew (font look-up, font tables, line metrics) each time a pass measures or draws the text, several times a
+    pass for a tick label. The layouts computed for the figure's texts are kept in ``memo`` (one per figure) and
+    handed out again, copied.
+    """
+    compute = type(text)._get_layout
+
+    def get_layout(renderer):
+        key = _layout_key(text, renderer)
+        if key is None:
+            return compute(text, renderer)
+        hit = memo.get(key)
+        if hit is None:
+            hit = memo[key] = compute(text, renderer)
+        bbox, lines, corner = hit
+        return bbox.frozen(), list(lines), corner
+
+    text._get_layout = get_layout
+
+
+def memoise_passes(fig: Figure) -> Figure:
+    """Freeze the ticks of a finished figure and memoise what every pass of saving it recomputes unchanged; returns
+    ``fig``.
+
+    Saving a figure measures and draws it once per file (PNG and SVG): each pass asks every axis for its ticks and
+    lays every text out several times over (the tick labels place the axis labels, the offset texts and the spines'
+    extents). With the ticks frozen (:func:`freeze_ticks`) the ticks an axis draws and each text's layout at a
+    given renderer and resolution are the same every time, so each axis's ticks (:func:`_memoise_ticks`) and each
+    text's layout (:func:`_memoise_layout`) are computed once and handed out again: the same numbers, so the same
+    bytes, for less work. Call it last, once the limits and the layout are final (as :func:`freeze_ticks`); an
+    axis whose limits or tickers change afterwards is recomputed.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        A figure drawn in full, to be saved next.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        ``fig``, its ticks frozen, its axes' ticks and its texts' layouts memoised.
+    """
+    freeze_ticks(fig)
+    _memoise(fig)
+    return fig
+
+
+def _memoise(fig) -> None:
+    """Memoise the ticks of each axis and the layout of each text of ``fig`` (:func:`memoise_passes`), its ticks
+    frozen; texts made since an earlier call are memoised too."""
+    from matplotlib.text import Text
+
+    for ax in fig.axes:
+        for axis in ax._axis_map.values():
+            if "_update_ticks" not in vars(axis):
+                _memoise_ticks(axis)
+            axis._update_ticks()  # the ticks it draws exist: their labels are memoised below
+    memo = fig.__dict__.setdefault("_layout_memo", {})
+    for text in fig.findobj(Text):
+        if "_get_layout" not in vars(text):
+            _memoise_layout(text, memo)
 
 
 def finished(fig: Figure) -> Figure:
