@@ -237,7 +237,17 @@ def basis_conditioning(orders, bases=("monomial", "chebyshev", "orthonormal"), s
             w = log_frequencies(3e-2, 3 * 10 ** (decades - 1), 200)
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
-                f = fit_frd(w, m.frequency_response(w), n, basis=b, real=True, refine=False, start="levy", sk_tol=1e-12)
+                f = fit_frd(
+                    w,
+                    m.frequency_response(w),
+                    n,
+                    basis=b,
+                    real=True,
+                    refine=False,
+                    start="levy",
+                    sk_tol=1e-12,
+                    pole_std=False,  # the SK history is all this reads
+                )
             conds = [h["condition"] for h in f.sk_history]
             levy.append(conds[0])
             worst.append(max(conds))

@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.polynomial import chebyshev as npcheb
 
-from analysis.report.plots import finished, new_figure, phase_axis, tight_layout
+from analysis.report.plots import finished, memoise_passes, new_figure, phase_axis, tight_layout
 
 
 def basis_similarity(kind: str, degrees, n_grid: int = 400) -> np.ndarray:
@@ -113,8 +113,8 @@ def fig_D_1(max_degree: int = 8):
     ax2.set_ylim(-0.05, 1.05)
     ax2.set_title("self-similarity of consecutive basis functions")
     ax2.legend(fontsize=8)
-    tight_layout(fig)
-    return finished(fig)
+    tight_layout(fig, memoise=True)
+    return memoise_passes(finished(fig))
 
 
 def fig_D_2(max_degree: int = 8, conditioning: dict | None = None):
@@ -147,8 +147,8 @@ def fig_D_2(max_degree: int = 8, conditioning: dict | None = None):
     ax2.set_ylabel("condition number")
     ax2.set_title("conditioning")
     ax2.legend(fontsize=6.5)
-    tight_layout(fig)
-    return finished(fig)
+    tight_layout(fig, memoise=True)
+    return memoise_passes(finished(fig))
 
 
 def fig_pole_zero(panels, *, radius: float = 3.0, title: str = ""):
@@ -196,8 +196,8 @@ def fig_pole_zero(panels, *, radius: float = 3.0, title: str = ""):
     axes[0, 0].legend(fontsize=7, loc="lower left")
     if title:
         fig.suptitle(title, fontsize=10)
-    tight_layout(fig)
-    return finished(fig)
+    tight_layout(fig, memoise=True)
+    return memoise_passes(finished(fig))
 
 
 def fig_E_1(omega, harmonics, measured, std, nominal, identified, *, title: str = ""):
@@ -249,5 +249,5 @@ def fig_E_1(omega, harmonics, measured, std, nominal, identified, *, title: str 
         ax.set_xlabel("frequency [ω_r]")
     if title:
         fig.suptitle(title, fontsize=10)
-    tight_layout(fig)
-    return finished(fig)
+    tight_layout(fig, memoise=True)
+    return memoise_passes(finished(fig))

@@ -135,6 +135,9 @@ class _ComplexDenominator:
         self.z, self.G, self.W, self.order, self.n_num, self.basis = z, G, W, order, n_num, basis
         self.rho = _row_norms(W, G)
         self.wgr = [W[:, c] * G[:, c] / self.rho for c in range(G.shape[1])]  # the data rows, the same every solve
+        if basis != "orthonormal":  # a fixed basis: its values on the points are the same every solve
+            self.Pa = basis_values(z, order, basis)
+            self.Pb = self.Pa if n_num == order else basis_values(z, n_num, basis)
 
     def solve(self, d):
         """``(poles, a_values, condition)`` for the SK weights ``d`` (N,)."""
@@ -143,14 +146,14 @@ class _ComplexDenominator:
         if basis == "orthonormal":
             Qa, Ha = arnoldi(z, d * rho, order)
         else:
-            Pa = basis_values(z, order, basis)
+            Pa = self.Pa
             Qa = (d * rho)[:, None] * Pa
         for c in range(G.shape[1]):
             wc = d * W[:, c]
             if basis == "orthonormal":
                 Qb = arnoldi(z, wc, n_num)[0]
             else:
-                Qb = np.linalg.qr(wc[:, None] * basis_values(z, n_num, basis))[0]
+                Qb = np.linalg.qr(wc[:, None] * self.Pb)[0]
             Ac = self.wgr[c][:, None] * Qa
             blocks.append(Ac - Qb @ (Qb.conj().T @ Ac))  # numerator eliminated by projection
         M = np.vstack(blocks)

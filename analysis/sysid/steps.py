@@ -348,10 +348,11 @@ def sysid_pole_zero(job) -> None:
     P = job.params
     tol = P.fit["pole_tolerance"]
     c = lambda a: np.array([x[0] + 1j * x[1] for x in a], dtype=complex)  # noqa: E731
-    rows = []
+    rows, read = [], {}  # read: the FRD metadata and fits of each point (the figure's point is drawn from them)
     for point, frd_path, fit_path in zip(P.points, job.input.frds, job.input.fits):
         meta = read_frd(frd_path).metadata
         fits = json.loads(Path(fit_path).read_text())["fits"]
+        read[point] = (meta, fits)
         g11 = fits.get("g_11", {})
         if g11.get("status") != "ok" or meta.get("model_dominant_g11_pole") is None:
             rows.append({"point": point, "mean_flow": meta.get("mean_flow"), "status": g11.get("status", "missing")})
@@ -381,13 +382,10 @@ def sysid_pole_zero(job) -> None:
     log.info(df.to_string())
     write_table(df, job.output.csv)
 
-    fp = P.figure["point"]
-    k = list(P.points).index(fp)
-    frd = read_frd(job.input.frds[k])
-    fits = json.loads(Path(job.input.fits[k]).read_text())["fits"]
+    meta, fits = read[P.figure["point"]]
     panels = []
-    for j in frd.metadata["harmonics"]:
-        truth = frd.metadata["model_truth"][str(j)]
+    for j in meta["harmonics"]:
+        truth = meta["model_truth"][str(j)]
         f = fits.get(f"g_{j}{j}", {})
         ok = f.get("status") == "ok"
         panels.append(
@@ -400,9 +398,9 @@ def sysid_pole_zero(job) -> None:
                 "fit_zeros": c(f["zeros"]) if ok else [],
             }
         )
-    noise = frd.metadata["noise"]
+    noise = meta["noise"]
     title = (
-        f"Fig. 4.22 (model-generated data) — pole-zero maps of g_jj, φ = {frd.metadata['mean_flow']:.3f}, {frd.metadata['distortion']}; "
+        f"Fig. 4.22 (model-generated data) — pole-zero maps of g_jj, φ = {meta['mean_flow']:.3f}, {meta['distortion']}; "
         f"grey: XHG model, red: identified from model-generated data with {100 * noise['rel']:g} % noise"
     )
     save_figure(fig_pole_zero(panels, radius=P.figure["radius"], title=title), job.output.png)
