@@ -4,6 +4,7 @@
 # calibration (40), batches (30), transfer functions and per-set fits (20), campaign figures and tables (10) —
 # goes first; the campaign-independent model, control and synthetic-sysid jobs (0) fill the other core. Without
 # it Snakemake starts the independent jobs first and the chain, the critical path, runs alone at the end.
+from functools import cache
 from pathlib import Path
 
 from analysis.config import load_yaml, validate_config
@@ -68,11 +69,15 @@ def final_outputs():
     return FINAL_OUTPUTS + [str(REPORTS / "index.html")]
 
 
+# The path helpers are memoised (functools.cache): the per-run ones are called thousands of times at parse and by
+# the input and params functions of the campaign-wide jobs, and a pathlib join costs ~10 us.
+@cache
 def report_path(name):
     """Path of a report product, e.g. report_path('figures/fig_3_2.png')."""
     return str(REPORTS / name)
 
 
+@cache
 def data_path(name):
     """Path of an intermediate (a file a later rule reads), e.g. data_path('model/stall_points.json')."""
     return str(DATA / name)
@@ -83,6 +88,7 @@ def data_path(name):
 STALL_POINTS_EXPERIMENT = data_path("processing/stall_points_experiment.csv")
 
 
+@cache
 def log_path(name):
     return str(LOGS / name)
 

@@ -20,18 +20,22 @@ PROC_DYNAMIC = [r for r in PROC_RUNS if PROC_KIND[r] in ("noise", "stall", "forc
 PROC_SPECTRAL = [r for r in PROC_RUNS if PROC_KIND[r] in ("noise", "stall")]
 
 
+@cache  # memoised, as the path helpers of common.smk
 def proc_interim(run):
     return str(PROC_INTERIM / f"{run}.h5")
 
 
+@cache
 def proc_processed(run):
     return str(PROC_OUT / "runs" / f"{run}.h5")
 
 
+@cache
 def proc_spectrum(run):
     return str(PROC_OUT / "spectra" / f"{run}.npz")
 
 
+@cache
 def proc_frd(opset):
     return str(PROC_OUT / "frd" / f"{opset}.npz")
 
@@ -95,6 +99,7 @@ def proc_md(table):
     return report_product(str(Path(table).with_suffix(".md")))
 
 
+@cache
 def proc_report(run):
     return report_path(f"runs/{run}/report.html")
 
