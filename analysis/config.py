@@ -277,13 +277,28 @@ def cached_json(folder, kind: str, key, compute, *, code=(), packages=()):
         pass
     value = compute()
     if _json_exact(value):
-        from analysis.report.io import atomic_path
-
-        with atomic_path(path) as tmp:
-            tmp.write_text(json.dumps(value), encoding="utf-8")
-        for old in sorted(path.parent.glob(f"{kind}-*.json"), key=os.path.getmtime)[:-CACHE_KEEP]:
-            old.unlink(missing_ok=True)
+        _keep(path, kind, json.dumps(value))
     return value
+
+
+def _keep(path: Path, kind: str, text: str) -> None:
+    """Write a cached value (atomically) and drop the oldest of its kind beyond :data:`CACHE_KEEP`; a folder that
+    cannot be written, or a file another process removed first, only costs the cache."""
+    from analysis.report.io import atomic_path
+
+    try:
+        with atomic_path(path) as tmp:
+            tmp.write_text(text, encoding="utf-8")
+        kept = []
+        for p in path.parent.glob(f"{kind}-*.json"):
+            try:
+                kept.append((p.stat().st_mtime_ns, p))
+            except FileNotFoundError:
+                continue
+        for _, old in sorted(kept)[:-CACHE_KEEP]:
+            old.unlink(missing_ok=True)
+    except OSError:
+        pass
 
 
 def _schema_texts() -> list[bytes]:

@@ -345,7 +345,7 @@ def campaign_plan(
         key,
         lambda: _campaign_plan(sheet_path, batches, simulate_batches, main_distortion),
         code=[__file__, reader],
-        packages=["pandas"],
+        packages=["pandas", "numpy"],
     )
 
 

@@ -9,7 +9,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from analysis.config import cached_json, load_yaml, validate_config
+from analysis.config import CACHE_KEEP, cached_json, load_yaml, validate_config
 from analysis.processing.campaign import campaign_plan, figure_selection, opsets, plan_batches
 from analysis.rigdata.formats import read_run_sheet
 
@@ -91,6 +91,16 @@ def test_a_value_json_would_change_is_not_kept(tmp_path):
     assert json.loads(kept.read_text()) == {"a": [1, 2.5, None, True]}
     kept.write_text("{trunc")  # unreadable: computed again
     assert cached_json(tmp_path, "x", ["k"], lambda: 7) == 7
+    blocked = tmp_path / "a-file"
+    blocked.write_text("")
+    assert cached_json(blocked / "cache", "x", ["k"], lambda: [1]) == [1]  # a folder that cannot be made: no cache
+
+
+def test_only_the_newest_values_of_a_kind_are_kept(tmp_path):
+    for k in range(CACHE_KEEP + 3):
+        assert cached_json(tmp_path, "y", [str(k)], lambda k=k: k) == k
+    assert len(list(tmp_path.glob("y-*.json"))) == CACHE_KEEP
+    assert cached_json(tmp_path, "y", [str(CACHE_KEEP + 2)], lambda: "recomputed") == CACHE_KEEP + 2  # kept
 
 
 def test_a_parse_served_from_the_cache_imports_neither_jsonschema_nor_pandas(tmp_path):
