@@ -21,6 +21,8 @@ never with the brute-force double loop of App. A.
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 __all__ = [
@@ -226,15 +228,21 @@ def convolution_matrix(g, n_out: int | None = None, n_in: int | None = None) -> 
     n_in = n_g if n_in is None else int(n_in)
     n_out = n_g + n_in if n_out is None else int(n_out)
     # Two-sided coefficients of g for |k| <= n_out + n_in (zero beyond n_g).
-    n_need = n_out + n_in
-    G = _to_two_sided(pad(g, n_need))  # harmonics of g above n_out + n_in cannot couple
-    center = n_need
+    G = _to_two_sided(pad(g, n_out + n_in))  # harmonics of g above n_out + n_in cannot couple
+    T = G[_toeplitz_index(n_out, n_in)]  # Toeplitz: P_k = sum_j G_{k-j} F_j
+    M = _real_from_two_sided(n_out) @ T @ _two_sided_from_real(n_in)
+    return M.real.copy()
+
+
+@functools.lru_cache(maxsize=64)
+def _toeplitz_index(n_out: int, n_in: int) -> np.ndarray:
+    """Index ``n_out + n_in + k - j`` into the two-sided coefficients of ``g`` (rows k = -n_out..n_out, columns
+    j = -n_in..n_in): built once per shape (read-only)."""
     k_out = np.arange(-n_out, n_out + 1)
     k_in = np.arange(-n_in, n_in + 1)
-    diff = k_out[:, None] - k_in[None, :]
-    T = G[center + diff]  # Toeplitz: P_k = sum_j G_{k-j} F_j
-    M = _complex_to_real(n_out) @ T @ real_to_complex_transform(n_in)
-    return M.real.copy()
+    index = n_out + n_in + (k_out[:, None] - k_in[None, :])
+    index.flags.writeable = False
+    return index
 
 
 def real_to_complex_transform(n: int) -> np.ndarray:
@@ -253,6 +261,12 @@ def real_to_complex_transform(n: int) -> np.ndarray:
     ndarray, complex, shape (2n+1, 2n+1)
         Rows ``k = -n..n``, columns the real layout ``[f0, c1, s1, ...]``.
     """
+    return _two_sided_from_real(int(n)).copy()
+
+
+@functools.lru_cache(maxsize=64)
+def _two_sided_from_real(n: int) -> np.ndarray:
+    """:func:`real_to_complex_transform`, built once per ``n`` (read-only: the convolution matrices share it)."""
     m = n_coefficients(n)
     R = np.zeros((m, m), dtype=complex)
     R[n, 0] = 1.0
@@ -260,11 +274,14 @@ def real_to_complex_transform(n: int) -> np.ndarray:
         c, s = 2 * k - 1, 2 * k
         R[n + k, c], R[n + k, s] = 0.5, -0.5j
         R[n - k, c], R[n - k, s] = 0.5, 0.5j
+    R.flags.writeable = False
     return R
 
 
-def _complex_to_real(n: int) -> np.ndarray:
-    """Inverse of :func:`real_to_complex_transform` (real layout from two-sided coefficients)."""
+@functools.lru_cache(maxsize=64)
+def _real_from_two_sided(n: int) -> np.ndarray:
+    """Inverse of :func:`real_to_complex_transform` (real layout from two-sided coefficients), built once per ``n``
+    (read-only)."""
     m = n_coefficients(n)
     Q = np.zeros((m, m), dtype=complex)
     Q[0, n] = 1.0
@@ -272,6 +289,7 @@ def _complex_to_real(n: int) -> np.ndarray:
         c, s = 2 * k - 1, 2 * k
         Q[c, n + k], Q[c, n - k] = 1.0, 1.0  # c_k = F_k + F_-k
         Q[s, n + k], Q[s, n - k] = 1j, -1j  # s_k = i (F_k - F_-k)
+    Q.flags.writeable = False
     return Q
 
 

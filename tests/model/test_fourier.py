@@ -95,3 +95,20 @@ def test_complex_transfer_matrix_c4_and_conjugate_relations_c6_c8():
     u[1], u[2] = 0.5, -0.5j  # complex harmonic input U = u_c + i u_s = 1 (at this frequency), u-check = 0
     y = Gp @ u
     np.testing.assert_allclose(y[1] + 1j * y[2], Cp[1, 1])
+
+
+def test_transforms_are_shared_read_only_and_handed_out_as_copies():
+    """The real<->two-sided transforms are built once per harmonic count for the convolution matrices; the public
+    ``real_to_complex_transform`` hands out a copy, so changing it cannot change a later F(g)."""
+    g = np.array([1.0, 0.3, -0.2, 0.1, 0.05])
+    before = fourier.convolution_matrix(g, n_in=3)
+    R = fourier.real_to_complex_transform(3)
+    R[:] = 0.0  # the caller's own array
+    np.testing.assert_array_equal(fourier.convolution_matrix(g, n_in=3), before)
+    # and F(g) f is still the product g(theta) f(theta) on a grid (the analytic definition, Eq. 3.3)
+    f = np.array([0.5, -1.0, 0.25, 0.0, 0.3, 0.1, -0.2])
+    theta = np.linspace(0, 2 * np.pi, 64, endpoint=False)
+    p = fourier.convolution_matrix(g, n_in=3) @ f
+    np.testing.assert_allclose(
+        fourier.synthesize(p, theta), fourier.synthesize(g, theta) * fourier.synthesize(f, theta)
+    )
