@@ -256,18 +256,26 @@ def _op(proc: dict, magnitude, extent, mean_flow, screen: float = 0.0):
     )
 
 
-def _model_for(meta: dict, proc: dict, omega: np.ndarray):
-    """(omega, G (4, 4, n_omega)) of the model at the operating point of an FRD's metadata or a run row."""
+def _model_for(meta: dict, proc: dict, omega: np.ndarray, memo: dict | None = None):
+    """(omega, G (4, 4, n_omega)) of the model at the operating point of an FRD's metadata or a run row; with
+    ``memo`` (a dict kept by the caller for one ``omega``) each operating point's G is computed once and shared,
+    read-only, by the figures that draw it."""
     from analysis.processing import model_overlay as mo
 
-    _, lin = _op(
-        proc,
+    point = (
         meta["distortion_magnitude"],
         meta["distortion_extent_deg"],
         meta["mean_flow"],
         float(meta.get("screen_angle_deg", 0.0)),
     )
-    return omega, mo.model_transfer(lin, omega)
+    if memo is not None and point in memo:
+        return omega, memo[point]
+    _, lin = _op(proc, *point)
+    g = mo.model_transfer(lin, omega)
+    if memo is not None:
+        g.flags.writeable = False
+        memo[point] = g
+    return omega, g
 
 
 def make_spectra_figures(inputs: dict, outputs: list, sheet: pd.DataFrame, proc: dict, snr_table=None) -> dict:
@@ -371,17 +379,21 @@ def make_spectra_figures(inputs: dict, outputs: list, sheet: pd.DataFrame, proc:
 
 
 def _frd_loader(frd_dir):
-    """``load(name)``: the FRD ``<frd_dir>/<name>.npz``, or None for no name or an empty set (logged)."""
+    """``load(name)``: the FRD ``<frd_dir>/<name>.npz``, or None for no name or an empty set (logged); each file is
+    read once (the figures share the set: they only read it)."""
     frd_dir = Path(frd_dir)
+    sets: dict = {}
 
     def load(name):
         if not name:
             return None
-        f = read_frd(frd_dir / f"{name}.npz")
-        if f.frequency.size == 0:
-            log.error("FRD %s is empty: %s", name, f.metadata.get("empty"))
-            return None
-        return f
+        if name not in sets:
+            f = read_frd(frd_dir / f"{name}.npz")
+            if f.frequency.size == 0:
+                log.error("FRD %s is empty: %s", name, f.metadata.get("empty"))
+                f = None
+            sets[name] = f
+        return sets[name]
 
     return load
 
@@ -419,6 +431,7 @@ def make_transfer_figures(frd_dir, selection: dict, outputs: list, proc: dict) -
     out = dict(zip(names, outputs))
     load = _frd_loader(frd_dir)
     omega = np.linspace(-3.0, 3.0, int(proc["figures"]["model_points"]))
+    models_at: dict = {}  # G of the model by operating point, on omega (the same point in several figures)
     main = load(selection.get("tf_main"))
     uni_overlay = load(selection.get("tf_uniform_overlay"))
     blocks = {
@@ -428,7 +441,7 @@ def make_transfer_figures(frd_dir, selection: dict, outputs: list, proc: dict) -
         "fig_4_21": [(2, 2), (2, 3), (3, 2), (3, 3)],
     }
     if main is not None:
-        model = _model_for(main.metadata, proc, omega)
+        model = _model_for(main.metadata, proc, omega, models_at)
         t = f"φ = {main.metadata['mean_flow']:.3f}, {main.metadata['distortion']} ({main.metadata['flow_label']})"
         for k, pairs in blocks.items():
             save_figure(F.fig_transfer_block(main, pairs, model=model, uniform=uni_overlay, title=t), out[k])
@@ -450,17 +463,17 @@ def make_transfer_figures(frd_dir, selection: dict, outputs: list, proc: dict) -
                 f"{f.metadata['flow_label']} {f.metadata.get('controller')} (φ={f.metadata['mean_flow']:.3f})\n"
                 "open-loop G = G2 G1⁻¹"
             )
-    models = [_model_for(f.metadata, proc, omega) for f in frds]
+    models = [_model_for(f.metadata, proc, omega, models_at) for f in frds]
     for q, k in zip(range(4), ("fig_4_23", "fig_4_24", "fig_4_25", "fig_4_26")):
         if frds:
             save_figure(F.fig_transfer_operating_points(frds, labels, q, q, models=models), out[k])
         else:
             placeholder(out[k], "no open-loop forced runs with the main distortion in this campaign")
-    _fig_5_6(load, selection, proc, omega, out["fig_5_6"])
+    _fig_5_6(load, selection, proc, omega, out["fig_5_6"], models_at)
     save_figure(F.fig_fir_filters(), out["fig_C_4"])
 
 
-def _fig_5_6(load, selection: dict, proc: dict, omega, path) -> None:
+def _fig_5_6(load, selection: dict, proc: dict, omega, path, models_at: dict | None = None) -> None:
     """Fig. 5.6: the full uniform-flow G near the stall point and at the next flow, model and STDs, the off-diagonal
     numbers of every set at those flows (amplitude variants included) under the panels."""
     from analysis.processing import figures as F
@@ -471,7 +484,7 @@ def _fig_5_6(load, selection: dict, proc: dict, omega, path) -> None:
         return
     variants = [f for f in (load(n) for n in selection.get("tf_fig_5_6_variants", [])) if f is not None]
     labels = [f"{f.metadata.get('flow_label', '')} (φ = {f.metadata['mean_flow']:.3f})" for f in frds]
-    models = [_model_for(f.metadata, proc, omega) for f in frds]
+    models = [_model_for(f.metadata, proc, omega, models_at) for f in frds]
     notes = [F.coupling_note(tf.coupling_summary(f), f.metadata) for f in frds + variants]
     for line in notes:
         log.info("fig_5_6: %s", line)
