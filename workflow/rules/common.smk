@@ -4,6 +4,8 @@
 # calibration (40), batches (30), transfer functions and per-set fits (20), campaign figures and tables (10) —
 # goes first; the campaign-independent model, control and synthetic-sysid jobs (0) fill the other core. Without
 # it Snakemake starts the independent jobs first and the chain, the critical path, runs alone at the end.
+import json
+import os
 from functools import cache
 from pathlib import Path
 
@@ -147,6 +149,36 @@ def _job_entries(files):
 # them as outputs cost every dry run a lookup, a stat and a metadata record per file (~3,000 in the default
 # campaign). Each stage appends its batches' files; the recorded-campaign refusal checks them as outputs.
 SUMMARISED_FILES = []
+
+
+# A file a batch summary lists that was deleted since (by hand): {summary: [files]}, filled as the batch rules are
+# defined (missing_outputs). The batch declares them as outputs, and every job depending on its summary requests them
+# (with_missing), as the final target does: Snakemake re-runs the batch, which writes them again.
+MISSING_SUMMARISED = {}
+
+
+def missing_outputs(summary, declared=()):
+    """`{"missing": [...]}`: the files `summary` (an existing batch summary) lists that are gone, but those in
+    `declared` (the batch's own declared outputs), to declare as outputs of the batch too; {} when the summary does
+    not exist yet or every file is there (a stat per file: ~30 ms in the default campaign)."""
+    try:
+        with open(summary, encoding="utf-8") as fh:
+            listed = json.load(fh)["files"]
+    except (OSError, ValueError, KeyError, TypeError):
+        return {}  # no summary yet (the batch will run), or not one of ours: the batch job rewrites it
+    declared = set(map(str, declared))
+    missing = sorted(f for f in listed if f not in declared and not os.path.exists(f))
+    if not missing:
+        return {}
+    MISSING_SUMMARISED[str(summary)] = missing
+    FINAL_OUTPUTS.extend(missing)
+    return {"missing": missing}
+
+
+def with_missing(summaries):
+    """Batch summaries as a job's inputs, and the files they list that are gone (MISSING_SUMMARISED): requested by
+    the job, they make Snakemake re-run the batch first."""
+    return summaries + [f for s in summaries for f in MISSING_SUMMARISED.get(s, ())]
 
 
 def refuse_outputs_in_recorded_campaign(rules):

@@ -48,6 +48,8 @@ for _batch, _runs in BATCHES.items():
                 summary=proc_batch_summary(_batch, "ingest"),
                 # the calibration runs' interim files, the calibration's inputs (a handful: declared)
                 interim=[proc_interim(r) for r in _runs],
+                # files of its summary deleted since: the job re-runs (common.smk)
+                **missing_outputs(proc_batch_summary(_batch, "ingest"), [proc_interim(r) for r in _runs]),
             params:
                 spec=proc_ingest_spec(rule_name("processing_ingest", _batch), _batch, proc_batch_plan(_runs, True),
                                       log_path(f"processing/ingest_{_batch}.log")),
@@ -69,7 +71,7 @@ for _batch, _runs in BATCHES.items():
             rule_name("processing_batch", _batch)
         input:
             raw=[] if _separate else [f for r in _runs for f in proc_raw_files(r)],
-            ingest=proc_batch_summary(_batch, "ingest") if _separate else [],
+            ingest=with_missing([proc_batch_summary(_batch, "ingest")]) if _separate else [],
             calibration=str(PROC_OUT / "calibration.json"),
             rig=PROC["rig"],
             compressor=PROC["compressor"],
@@ -78,6 +80,8 @@ for _batch, _runs in BATCHES.items():
             # it covers the runs' interim, processed and spectrum files (SUMMARISED_FILES, common.smk)
             summary=proc_batch_summary(_batch),
             **proc_batch_outputs(_plan),
+            # files of its summary deleted since: the job re-runs (common.smk)
+            **missing_outputs(proc_batch_summary(_batch), proc_batch_outputs(_plan)["report"]),
         params:
             spec=proc_batch_spec(rule_name("processing_batch", _batch), _batch, _plan, not _separate,
                                  log_path(f"processing/batch_{_batch}.log")),
@@ -266,7 +270,7 @@ if PROC_TRUTH is not None:
             calibration=str(PROC_OUT / "calibration.json"),
             frds=[proc_frd(n) for n in sorted(PROC_OPSETS)],
             batches=proc_summaries(PROC_RUNS),  # spectra, processed and interim files of every run
-            truth=SIM_SUMMARIES,  # the runs' truth files, through the simulate batch summaries
+            truth=with_missing(SIM_SUMMARIES),  # the runs' truth files, through the simulate batch summaries
         output:
             html=report_product(report_path("processing/recovery.html")),
             json=report_product(report_path("processing/recovery.json")),

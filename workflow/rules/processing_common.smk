@@ -201,7 +201,7 @@ PROC_SUMMARY_OF = {run: summary for batch, runs in BATCHES.items() for summary i
 def proc_summaries(runs):
     """The processing batch summaries covering ``runs`` (each batch's ``batch`` summary covers its runs' interim
     files too: the calibration batch's job reads the interims its ingest job wrote)."""
-    return sorted({PROC_SUMMARY_OF[r] for r in runs})
+    return with_missing(sorted({PROC_SUMMARY_OF[r] for r in runs}))
 
 
 PROC_SHEET_ROWS = {str(r["run_id"]): r for r in CAMPAIGN_ROWS}

@@ -47,6 +47,8 @@ if SIM_ACTIVE:
                 summary=sim_batch_summary(_batch),
                 # each run's manifest (the simulator writes it last), the input of the run's processing batch
                 manifests=[str(SIM_RAW / r / "manifest.yaml") for r in _runs],
+                # files of its summary deleted since: the job re-runs (common.smk)
+                **missing_outputs(sim_batch_summary(_batch), [str(SIM_RAW / r / "manifest.yaml") for r in _runs]),
             params:
                 spec=simulate_batch_spec(_batch, _runs),
             log:

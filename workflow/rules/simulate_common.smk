@@ -31,7 +31,7 @@ SIM_BATCH_OF = {run: batch for batch, runs in SIM_BATCHES.items() for run in run
 
 def sim_summaries(runs):
     """The simulate batch summaries covering ``runs`` (their raw and truth folders)."""
-    return sorted({sim_batch_summary(SIM_BATCH_OF[r]) for r in runs})
+    return with_missing(sorted({sim_batch_summary(SIM_BATCH_OF[r]) for r in runs}))
 
 
 def simulate_batch_spec(batch, runs):
