@@ -8,8 +8,9 @@ most of a small job. This module removes that fixed cost without changing what a
   one in the background (``python -m analysis.jobserver serve``): a lone job would not repay the server's imports. The server imports the package's modules and their libraries once, then listens on a
   Linux abstract Unix socket named after the *key* of its environment (:func:`server_key`).
 * A later job (the *client*, which imports only the standard library) connects, sends its command line, working
-  directory, environment and umask, and passes its stdin/stdout/stderr file descriptors. The server forks a
-  supervisor, which forks the job: the job adopts the client's directory, environment, descriptors and
+  directory, environment and umask, and passes its stdin/stdout/stderr file descriptors; while the server is still
+  importing, the job waits for it (up to ``STALLSCOPE_JOBSERVER_WAIT`` s, default 60, then it runs itself: the job
+  and its descriptors go only to a server that has taken the connection, so it never runs twice). The server forks a supervisor, which forks the job: the job adopts the client's directory, environment, descriptors and
   arguments and calls :func:`analysis.jobs.main` — the same function a fresh process calls — in a process whose
   imports are done. The job's exit status (and its CPU time and peak memory) goes back to the client, which exits
   with it. Snakemake sees an ordinary process with the job's output, log and status.
@@ -24,7 +25,8 @@ most of a small job. This module removes that fixed cost without changing what a
   (not Linux).
 
 A forked job starts from the same state as a fresh process that imported the same modules: nothing runs in the
-server but imports, and each job gets its own copy of that state (fork). The random generators of numpy and
+server but imports, and each job gets its own copy of that state (fork). The imported objects are frozen out of the
+garbage collector (``gc.freeze``), so a job's collections do not scan them. The random generators of numpy and
 ``random`` are re-seeded from the OS in each job, as in a fresh process.
 """
 
@@ -61,7 +63,7 @@ _ENV_PREFIXES = (
     "XDG_",
     "STALLSCOPE_",
 )
-_VOLATILE = {"STALLSCOPE_JOBSERVER_IDLE"}
+_VOLATILE = {"STALLSCOPE_JOBSERVER_IDLE", "STALLSCOPE_JOBSERVER_WAIT"}
 
 
 def enabled(environ=None) -> bool:
@@ -130,9 +132,9 @@ def server_key(environ=None) -> str:
     return h.hexdigest()[:32]
 
 
-def _address(key: str, role: str = "jobs") -> bytes:
-    """The abstract socket name of the server of ``key`` (``role`` "jobs"), or of its start-up lock ("start")."""
-    return f"\0stallscope-{role}-{os.getuid()}-{key}".encode()
+def _address(key: str) -> bytes:
+    """The abstract socket name of the server of ``key``."""
+    return f"\0stallscope-jobs-{os.getuid()}-{key}".encode()
 
 
 def _recv_exactly(sock: socket.socket, n: int) -> bytes:
@@ -202,6 +204,16 @@ def run_in_server(argv: list[str], environ=None) -> int | None:
     request = json.dumps({"argv": list(argv), "cwd": os.getcwd(), "env": environ, "umask": umask, "path": sys.path})
     data = request.encode()
     with sock:
+        # a server still importing takes the job when its imports are done; one that does not take it in time (hung,
+        # overloaded) is left, and the job runs here: the job and our descriptors go only to a server that took it
+        sock.settimeout(float(environ.get("STALLSCOPE_JOBSERVER_WAIT", "60")))
+        try:
+            accepted = sock.recv(1) == b"A"
+        except OSError:
+            accepted = False
+        if not accepted:
+            return None
+        sock.settimeout(None)
         socket.send_fds(sock, [_HEADER.pack(len(data))], [0, 1, 2])
         sock.sendall(data)
         reply = b""
@@ -298,8 +310,12 @@ def _supervise(conn: socket.socket) -> None:
     try:
         signal.signal(signal.SIGCHLD, signal.SIG_DFL)
         conn.settimeout(None)
+        try:
+            conn.sendall(b"A")  # taken: the client sends the job
+        except OSError:
+            os._exit(0)  # a probe (is a server up?), or a client that gave up waiting
         header, fds, _flags, _addr = socket.recv_fds(conn, _HEADER.size, 3)
-        if len(header) < _HEADER.size or len(fds) != 3:  # a probe that only connected (is a server up?)
+        if len(header) < _HEADER.size or len(fds) != 3:  # a probe (is a server up?), or a client that gave up
             os._exit(0)
         (length,) = _HEADER.unpack(header)
         request = json.loads(_recv_exactly(conn, length))
@@ -359,7 +375,7 @@ def serve(key: str, idle_s: float | None = None) -> int:
     Parameters
     ----------
     key : str
-        The key (:func:`server_key`) it serves; a server already serving it, or starting, makes this one leave.
+        The key (:func:`server_key`) it serves; a server already serving it (or importing) makes this one leave.
     idle_s : float, optional
         Seconds without a job before the server exits (default ``STALLSCOPE_JOBSERVER_IDLE`` or 120).
 
@@ -370,20 +386,19 @@ def serve(key: str, idle_s: float | None = None) -> int:
     """
     if idle_s is None:
         idle_s = float(os.environ.get("STALLSCOPE_JOBSERVER_IDLE", "120"))
-    lock = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
-    try:
-        lock.bind(_address(key, "start"))  # one server starts per key; the others leave at once
-    except OSError:
-        return 0
-    t0 = time.perf_counter()
-    failed = _preload()
+    import gc
+
     listener = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
     try:
-        listener.bind(_address(key))
+        listener.bind(_address(key))  # one server per key; the others leave at once
     except OSError:
         return 0
-    listener.listen(64)
-    lock.close()
+    listener.listen(64)  # jobs arriving while the imports run wait for them (run_in_server)
+    t0 = time.perf_counter()
+    gc.disable()
+    failed = _preload()
+    gc.enable()
+    gc.freeze()  # the imported objects: never scanned again by a job's collections (nor their pages copied)
     print(
         f"stallscope job server {key[:12]}: pid {os.getpid()}, imports done in {time.perf_counter() - t0:.1f} s"
         + (f" (not imported: {', '.join(failed)})" if failed else ""),

@@ -214,6 +214,7 @@ def served_job_start(work: Path, repeats: int = 5) -> float | None:
         time.sleep(0.5)
     else:
         return None
+    subprocess.run(cmd, env=_env(), cwd=work, capture_output=True)  # waits while the server still imports
     times: list[float] = []
     for _ in range(repeats):
         t0 = time.perf_counter()

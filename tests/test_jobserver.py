@@ -132,3 +132,26 @@ def test_key_follows_what_imports_depend_on():
     assert jobserver.server_key(dict(base, OMP_NUM_THREADS="2")) != key  # BLAS threads are set at import
     assert jobserver.server_key(dict(base, PYTHONHASHSEED="0")) != key
     assert jobserver.server_key(dict(base, MPLBACKEND="svg")) != key
+
+
+def test_a_server_that_does_not_answer_is_left_and_the_job_runs_itself(tmp_path):
+    """A server that took the connection but never answers (hung, or importing for longer than the wait) is left
+    after ``STALLSCOPE_JOBSERVER_WAIT`` seconds: the job runs as a plain process and writes its output once."""
+    import socket
+
+    shutil.copy(SHEET, tmp_path / "sheet.tsv")
+    env = dict(os.environ, TMPDIR=str(tmp_path), STALLSCOPE_JOBSERVER_WAIT="2", STALLSCOPE_TEST_TAG=uuid.uuid4().hex)
+    env.pop("STALLSCOPE_JOBSERVER", None)
+    env.pop("SLURM_JOB_ID", None)
+    key = subprocess.run(
+        [sys.executable, "-m", "analysis.jobserver", "key"], cwd=tmp_path, env=env, capture_output=True, text=True
+    ).stdout.strip()
+    with socket.socket(socket.AF_UNIX, socket.SOCK_STREAM) as silent:
+        silent.bind(jobserver._address(key))
+        silent.listen(8)  # connections are queued, never accepted
+        t0 = time.monotonic()
+        job = _job(tmp_path, env, _spec("sheet.tsv", "out/runs.tsv"))
+        waited = time.monotonic() - t0
+    assert job.returncode == 0, job.stderr
+    assert waited >= 2.0  # it did wait for the server first
+    assert (tmp_path / "out" / "runs.tsv").read_bytes() == SHEET.read_bytes()
