@@ -2,8 +2,9 @@
 # Keep this cheap: no HDF5 reads or model solves at parse time.
 # Scheduling (`priority:` in the rules): the campaign's chain — run sheet, simulate (50, 40), ingest and
 # calibration (40), batches (30), transfer functions and per-set fits (20), campaign figures and tables (10) —
-# goes first; the campaign-independent model, control and synthetic-sysid jobs (0) fill the other core. Without
-# it Snakemake starts the independent jobs first and the chain, the critical path, runs alone at the end.
+# goes first; the campaign-independent model, control and synthetic-sysid jobs (6, 5, 0: the longest first) fill
+# the other core. Without it Snakemake starts the independent jobs first and the chain, the critical path, runs
+# alone at the end.
 import json
 import os
 from functools import cache

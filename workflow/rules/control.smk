@@ -108,6 +108,8 @@ rule control_products:
         log_path("control/products.log"),
     benchmark:
         f"{CONTROL_BENCH}/products.tsv"
+    # before the short synthetic-sysid fits (common.smk): the last gap of a run is then a short job's
+    priority: 5
     conda:
         ENV
     shell:

@@ -150,6 +150,8 @@ rule model_products:
         log_path("model/products.log"),
     benchmark:
         f"{MODEL_BENCH}/products.tsv"
+    # the longest of the campaign-independent jobs first (common.smk): a short one fills the last gap, not this one
+    priority: 6
     conda:
         ENV
     shell:
