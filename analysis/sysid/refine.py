@@ -458,26 +458,25 @@ def _jacobian_complex_linear(Cz, R, W):
     """
     N, n = Cz.shape
     m = W.shape[1]
-    nm = n * m
-    nt = 2 * n + 2 * nm + 2 * m
+    nt = 2 * n + 2 * n * m + 2 * m
     J = np.zeros((2, N, m, nt))
     Jp = ((Cz**2)[:, None, :] * R.T[None, :, :]) * W[:, :, None]  # (N, m, n): d e / d Re p_j
     J[0, :, :, :n] = Jp.real
     J[1, :, :, :n] = Jp.imag
     np.negative(Jp.imag, out=J[0, :, :, n : 2 * n])  # d e / d Im p_j = i Jp
     J[1, :, :, n : 2 * n] = Jp.real
+    c = np.arange(m)
+    cols = 2 * n + np.arange(n)[None, :] * m + c[:, None]  # (m, n): column of Re R_jc
     Cr = W[:, :, None] * Cz.real[:, None, :]  # (N, m, n): d e / d Re R_jc (channel c's rows only)
     Ci = W[:, :, None] * Cz.imag[:, None, :]
     Jr, Ji = J[0], J[1]  # (N, m, nt) each: the rows of the real and of the imaginary parts
-    o = 2 * n
-    for c in range(m):  # channel c's residue columns: Re R_jc at o + j m + c, Im R_jc n m further (strided slices)
-        re, im = slice(o + c, o + nm, m), slice(o + nm + c, o + 2 * nm, m)
-        Jr[:, c, re] = Cr[:, c]
-        Ji[:, c, re] = Ci[:, c]
-        np.negative(Ci[:, c], out=Jr[:, c, im])  # d e / d Im R_jc = i (Cr + i Ci)
-        Ji[:, c, im] = Cr[:, c]
-        Jr[:, c, o + 2 * nm + c] = W[:, c]  # d e / d Re D_c
-        Ji[:, c, o + 2 * nm + m + c] = W[:, c]  # d e / d Im D_c
+    Jr[:, c[:, None], cols] = Cr
+    Ji[:, c[:, None], cols] = Ci
+    Jr[:, c[:, None], cols + n * m] = -Ci  # d e / d Im R_jc = i (Cr + i Ci)
+    Ji[:, c[:, None], cols + n * m] = Cr
+    o = 2 * n + 2 * n * m
+    Jr[:, c, o + c] = W  # d e / d Re D_c
+    Ji[:, c, o + m + c] = W  # d e / d Im D_c
     return J.reshape(2 * N * m, nt)
 
 
