@@ -38,17 +38,24 @@ def _job(cwd: Path, env: dict, spec: str, log: str = "job.log", **kwargs) -> sub
     return subprocess.run(cmd, cwd=cwd, env=env, capture_output=True, text=True, timeout=300, **kwargs)
 
 
-@pytest.fixture(scope="module")
-def served(tmp_path_factory):
-    """(work folder, environment, server log) of a running server private to this module."""
-    work = tmp_path_factory.mktemp("jobserver")
+def _private(work: Path, **settings: str) -> tuple[dict, str]:
+    """(environment, server key) of a server private to one test: the run sheet copied into ``work``, a unique
+    ``STALLSCOPE_TEST_TAG`` (part of the key), ``TMPDIR`` (the server's log) in ``work``, ``settings`` added."""
     shutil.copy(SHEET, work / "sheet.tsv")
-    env = dict(os.environ, TMPDIR=str(work), STALLSCOPE_JOBSERVER_IDLE="30", STALLSCOPE_TEST_TAG=uuid.uuid4().hex)
+    env = dict(os.environ, TMPDIR=str(work), STALLSCOPE_TEST_TAG=uuid.uuid4().hex, **settings)
     env.pop("STALLSCOPE_JOBSERVER", None)
     env.pop("SLURM_JOB_ID", None)
     key = subprocess.run(
         [sys.executable, "-m", "analysis.jobserver", "key"], cwd=work, env=env, capture_output=True, text=True
     ).stdout.strip()
+    return env, key
+
+
+@pytest.fixture(scope="module")
+def served(tmp_path_factory):
+    """(work folder, environment, server log) of a running server private to this module."""
+    work = tmp_path_factory.mktemp("jobserver")
+    env, key = _private(work, STALLSCOPE_JOBSERVER_IDLE="30")
     for n in range(2):  # no server yet: each runs itself; the second starts one
         plain = _job(work, env, _spec("sheet.tsv", f"first{n}/runs.tsv"))
         assert plain.returncode == 0, plain.stderr
@@ -139,13 +146,7 @@ def test_a_server_that_does_not_answer_is_left_and_the_job_runs_itself(tmp_path)
     after ``STALLSCOPE_JOBSERVER_WAIT`` seconds: the job runs as a plain process and writes its output once."""
     import socket
 
-    shutil.copy(SHEET, tmp_path / "sheet.tsv")
-    env = dict(os.environ, TMPDIR=str(tmp_path), STALLSCOPE_JOBSERVER_WAIT="2", STALLSCOPE_TEST_TAG=uuid.uuid4().hex)
-    env.pop("STALLSCOPE_JOBSERVER", None)
-    env.pop("SLURM_JOB_ID", None)
-    key = subprocess.run(
-        [sys.executable, "-m", "analysis.jobserver", "key"], cwd=tmp_path, env=env, capture_output=True, text=True
-    ).stdout.strip()
+    env, key = _private(tmp_path, STALLSCOPE_JOBSERVER_WAIT="2")
     with socket.socket(socket.AF_UNIX, socket.SOCK_STREAM) as silent:
         silent.bind(jobserver._address(key))
         silent.listen(8)  # connections are queued, never accepted
