@@ -44,6 +44,18 @@ def _section_names(block: str, section: str) -> set:
     return set(re.findall(r"^\s+(\w+)=", m.group(2), flags=re.M)) if m else set()
 
 
+def _reads_names(block: str) -> set:
+    """The entry names a rule's ``step_spec(reads=<function>)`` gives its job in place of the rule's inputs (files
+    covered by batch summaries): the string keys of the dict the function in processing_common.smk returns."""
+    m = re.search(r"reads=(\w+)", block)
+    if not m:
+        return set()
+    common = (RULES.parent / "processing_common.smk").read_text()
+    body = re.search(rf"^def {m.group(1)}\(.*?(?=^\S)", common, flags=re.M | re.S)
+    assert body, f"step_spec(reads={m.group(1)}) names no function of processing_common.smk"
+    return set(re.findall(r'"(\w+)":', body.group(0)))
+
+
 def _job_reads(func) -> dict:
     """``{"params": names, "input": names, "output": names}`` that a step reads as ``job.<section>.<name>``."""
     import inspect
@@ -74,7 +86,7 @@ def test_every_campaign_rule_runs_a_step_that_gets_what_it_reads():
         assert target == name and target in steps.__all__, name
         reads = _job_reads(getattr(steps, target))
         assert reads["params"] <= _section_names(block, "step_spec"), (name, reads["params"])
-        assert reads["input"] <= _section_names(block, "input"), (name, reads["input"])
+        assert reads["input"] <= _section_names(block, "input") | _reads_names(block), (name, reads["input"])
         assert reads["output"] <= _section_names(block, "output"), (name, reads["output"])
     assert not list((ROOT / "workflow" / "scripts").glob("processing_*.py"))
 
