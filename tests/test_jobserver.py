@@ -120,7 +120,7 @@ def test_cancelled_client_ends_its_job(served):
     client.send_signal(signal.SIGTERM)  # as Snakemake cancels a job
     client.wait(timeout=30)
     deadline = time.monotonic() + 30
-    while "cancelled" not in _served_lines(log)[-1]:
+    while not any("cancelled" in line for line in _served_lines(log)):  # (the first job of its worker's server)
         assert time.monotonic() < deadline, "the server did not end the cancelled job"
         time.sleep(0.2)
 
