@@ -10,6 +10,9 @@ import os
 from functools import cache
 from pathlib import Path
 
+from snakemake.exceptions import WorkflowError
+from snakemake.utils import update_config
+
 from analysis.config import load_yaml, validate_config
 from analysis.jobs import job_spec, rule_name, spec_argument
 from analysis.processing.campaign import campaign_plan
@@ -21,10 +24,20 @@ from analysis.rigdata.campaign import check_outputs_outside, resolve_campaign
 PARSE_CACHE = Path(".snakemake", "stallscope", "parse")
 
 
-# Snakemake's own YAML reader keeps the last of two equal keys: read every config file once with the project's
-# loader, which refuses duplicate keys (naming the file, line and key).
-for _configfile in workflow.configfiles:
+# The config: the workflow's file, then the command line's --configfile files and --config values over it, merged as
+# Snakemake's `configfile:` directive merges them (snakemake.utils.update_config, in that order). Every file is read
+# with the project's loader (libyaml), which refuses duplicate keys (naming the file, line and key) where Snakemake's
+# reader keeps the last of two; the workflow's file is read once, not a second time by Snakemake's template engine.
+WORKFLOW_CONFIGFILE = "config/config.yaml"
+for _configfile in workflow.configfiles:  # the command line's (Snakemake has merged them into overwrite_config)
     load_yaml(_configfile, what="config file")
+if not workflow.config_settings.replace_workflow_config:
+    if os.path.exists(WORKFLOW_CONFIGFILE):
+        workflow.configfiles.append(WORKFLOW_CONFIGFILE)
+        update_config(config, load_yaml(WORKFLOW_CONFIGFILE, what="config file"))
+    elif not workflow.configfiles:
+        raise WorkflowError(f"the workflow's config file {WORKFLOW_CONFIGFILE} is missing (run from the checkout)")
+    update_config(config, workflow.config_settings.overwrite_config)
 # The whole config against the schemas (workflow/schemas/: the top level, then every section), the schemas'
 # defaults filled in, in place — the one validator the CLI uses too (analysis.config.validate_config; it fills the
 # defaults exactly as snakemake.utils.validate does, tests/cli/test_config_defaults.py) and reads the six schemas
