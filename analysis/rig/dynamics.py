@@ -133,7 +133,13 @@ class ModalPlant:
         """
         blocks = [np.asarray(b, float) for b in (U if isinstance(U, (list, tuple)) else [U])]
         widths = np.cumsum([0] + [b.shape[1] for b in blocks])
-        Bs = [(self.Bm.real[:, a:b], self.Bm.imag[:, a:b], self.D[:, a:b]) for a, b in zip(widths[:-1], widths[1:])]
+        # an input block's feedthrough only where it is not all zero: a product by zeros adds +-0 to the sum, which
+        # starts at 0 + (first product) (never -0.0), so leaving it out gives the same numbers for finite inputs
+        D = [self.D[:, a:b] for a, b in zip(widths[:-1], widths[1:])]
+        Bs = [
+            (self.Bm.real[:, a:b], self.Bm.imag[:, a:b], d if d.any() else None)
+            for (a, b), d in zip(zip(widths[:-1], widths[1:]), D)
+        ]
         nonzero = [bool(np.any(b)) for b in blocks]  # skip all-zero input blocks (e.g. no AGV input)
         blocks = [b for b, nz in zip(blocks, nonzero) if nz] or blocks[:1]
         Bs = [x for x, nz in zip(Bs, nonzero) if nz] or Bs[:1]
@@ -156,7 +162,9 @@ class ModalPlant:
                 # w[j] = p w[j-1] + g1 q[j] + (g0 - g1) q[j-1]:  b = [g1, g0 - g1], a = [1, -p]
                 Wc[k], zf = scipy.signal.lfilter([b0[k], b1[k]], [1.0, -self.pole[k]], Q[k], zi=[state[k]])
                 state[k] = zf[0]
-            Y[sl] = (Cr @ Wc.real - Ci @ Wc.imag).T + sum(b[sl] @ d.T for b, (_, _, d) in zip(blocks, Bs))
+            Y[sl] = (Cr @ Wc.real - Ci @ Wc.imag).T + sum(
+                b[sl] @ d.T for b, (_, _, d) in zip(blocks, Bs) if d is not None
+            )
         return Y
 
     def transfer_function(self, omega, outputs=None, inputs=None) -> np.ndarray:

@@ -18,6 +18,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.linalg
 import scipy.signal
 
 from analysis.rigdata.description import RigConfig, bessel_analog
@@ -257,9 +258,41 @@ class Servo:
             Vane deflections, degrees.
         """
         out = np.empty_like(commanded_deg, dtype=float)
-        for k in range(commanded_deg.shape[1]):
-            b, a = self.discrete(k)
+        for k, (b, a) in enumerate(self.discrete_all()):
             out[:, k] = scipy.signal.lfilter(b, a, commanded_deg[:, k])
+        return out
+
+    def discrete_all(self) -> list:
+        """:meth:`discrete` of every vane, the same numbers with the per-vane work of ``cont2discrete`` done once.
+
+        ``scipy.signal.cont2discrete`` of ``(num, den)`` by zero-order hold is ``tf2ss`` (controllable canonical
+        form, here ``A = [[-2 zeta w, -w^2], [1, 0]]``, ``B = [1, 0]^T``, ``C = [0, w^2]``: the same numbers, as
+        ``den[0] = 1`` and ``num`` has no leading part), the exponential of ``dt [[A, B], [0, 0]]`` and ``ss2tf``
+        (``den = poly(Ad)``, ``num = poly(Ad - Bd C) - den``); here the exponentials (``scipy.linalg.expm``) and
+        the eigenvalues of ``poly`` are taken of the 12 vanes' stacked matrices, slice by slice as for one.
+        ``tests/rig/test_S5_servo_discrete.py`` compares the two bit for bit.
+
+        Returns
+        -------
+        list of (ndarray, ndarray)
+            ``(b, a)`` of each vane, numerator and denominator (``scipy.signal.lfilter`` order, 3 each).
+        """
+        w = np.asarray(self.omega_n, float)
+        w2 = np.array([wk**2 for wk in self.omega_n], float)  # the scalar power of :meth:`discrete`
+        em = np.zeros((w.size, 3, 3))
+        em[:, 0, 0] = -(2 * self.damping * w)
+        em[:, 0, 1] = -w2
+        em[:, 1, 0] = 1.0
+        em[:, 0, 2] = 1.0
+        ms = scipy.linalg.expm((1.0 / self.fs_hz) * em)
+        Ad, Bd = ms[:, :2, :2], ms[:, :2, 2:]
+        C = np.zeros((w.size, 1, 2))
+        C[:, 0, 1] = w2
+        poles, zeros = np.linalg.eigvals(Ad), np.linalg.eigvals(Ad - Bd @ C)
+        out = []
+        for p, z in zip(poles, zeros):
+            den = np.poly(_as_eigvals(p))
+            out.append((np.poly(_as_eigvals(z)) + -1.0 * den, den))
         return out
 
     def response(self, frequency_hz) -> np.ndarray:
@@ -278,6 +311,12 @@ class Servo:
         s = 2j * np.pi * np.asarray(frequency_hz, float)[None, :]
         w = self.omega_n[:, None]
         return w**2 / (s**2 + 2 * self.damping * w * s + w**2)
+
+
+def _as_eigvals(roots: np.ndarray) -> np.ndarray:
+    """Eigenvalues of one matrix as ``numpy.linalg.eigvals`` returns them for it alone: real when all are real (a
+    stacked call returns every matrix's complex when one has a complex pair)."""
+    return roots.real if np.iscomplexobj(roots) and not roots.imag.any() else roots
 
 
 def bessel_sos(fs_hz: float, order: int = 4, cutoff_hz: float = 200.0) -> np.ndarray:

@@ -1661,8 +1661,46 @@ def write_manifest(run_dir, manifest: dict) -> Path:
     """
     path = Path(run_dir) / "manifest.yaml"
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(yaml.safe_dump(_plain(manifest), sort_keys=False, default_flow_style=None, width=120))
+    path.write_text(_yaml_text(_plain(manifest), default_flow_style=None))
     return path
+
+
+#: PyYAML's safe dumper with libyaml's emitter where PyYAML was built with it (:func:`_yaml_text`).
+_C_SAFE_DUMPER = getattr(yaml, "CSafeDumper", None)
+
+
+def _yaml_text(data, **options) -> str:
+    """``yaml.safe_dump(data, sort_keys=False, width=120, **options)``, emitted by libyaml where that is the same text.
+
+    libyaml's emitter writes PyYAML's text for documents whose strings are all printable ASCII (it folds long
+    double-quoted scalars, the ones with escapes, at other places), at a fraction of the cost: those documents go to
+    libyaml, any other to PyYAML's pure-Python emitter (``tests/rig/test_S5_yaml_writer.py`` compares the two).
+
+    Parameters
+    ----------
+    data : object
+        Plain Python data (:func:`_plain`): dicts, lists, strings, numbers, booleans, None.
+    **options
+        Further ``yaml.dump`` options (e.g. ``default_flow_style``).
+
+    Returns
+    -------
+    str
+        The YAML document.
+    """
+    dumper = _C_SAFE_DUMPER if _C_SAFE_DUMPER is not None and _printable_ascii(data) else yaml.SafeDumper
+    return yaml.dump(data, Dumper=dumper, sort_keys=False, width=120, **options)
+
+
+def _printable_ascii(obj) -> bool:
+    """True if every string in ``obj`` (dict keys included) is printable ASCII: no escapes in its YAML."""
+    if isinstance(obj, str):
+        return obj.isascii() and obj.isprintable()
+    if isinstance(obj, dict):
+        return all(_printable_ascii(k) and _printable_ascii(v) for k, v in obj.items())
+    if isinstance(obj, (list, tuple)):
+        return all(_printable_ascii(v) for v in obj)
+    return True
 
 
 def _plain(obj: Any):

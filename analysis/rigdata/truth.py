@@ -11,9 +11,8 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-import yaml
 
-from analysis.rigdata.formats import _h5_create, _plain
+from analysis.rigdata.formats import _h5_create, _plain, _yaml_text
 
 __all__ = ["write_truth", "read_truth"]
 
@@ -44,7 +43,7 @@ def write_truth(path, tree: dict, summary: dict | None = None) -> Path:
         f.attrs["note"] = "simulator ground truth; never read by the analysis"
         _write_group(f, tree)
     if summary is not None:
-        (path.parent / "truth.yaml").write_text(yaml.safe_dump(_plain(summary), sort_keys=False, width=120))
+        (path.parent / "truth.yaml").write_text(_yaml_text(_plain(summary)))
     return path
 
 
