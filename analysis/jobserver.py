@@ -4,9 +4,13 @@ Every workflow job is ``python -m analysis.jobs <target> <spec>`` (:mod:`analysi
 such a job spends 1-3 s importing numpy, scipy, h5py, pandas, matplotlib and the package before its science —
 most of a small job. This module removes that fixed cost without changing what a job runs:
 
-* A job that finds no server runs itself as before; from the second such job of the same key on, it also starts
-  one in the background (``python -m analysis.jobserver serve``): a lone job would not repay the server's imports. The server imports the package's modules and their libraries once, then listens on a
-  Linux abstract Unix socket named after the *key* of its environment (:func:`server_key`).
+* A local ``snakemake`` run starts the server when the workflow is parsed (:func:`prestart`, from
+  ``workflow/rules/common.smk`` when :func:`runs_local_jobs` says the command line runs jobs here), in the
+  environment Snakemake gives its jobs (:func:`snakemake_job_environ`): its imports overlap the building of the DAG.
+  Otherwise a job that finds no server runs itself as before, and from the second such job of the same key on it
+  also starts one (``python -m analysis.jobserver serve``): a lone job would not repay the server's imports. The
+  server imports the package's modules and their libraries once, then listens on a Linux abstract Unix socket named
+  after the *key* of its environment (:func:`server_key`).
 * A later job (the *client*, which imports only the standard library) connects, sends its command line, working
   directory, environment and umask, and passes its stdin/stdout/stderr file descriptors; while the server is still
   importing, the job waits for it (up to ``STALLSCOPE_JOBSERVER_WAIT`` s, default 60, then it runs itself: the job
@@ -40,7 +44,16 @@ import struct
 import sys
 import time
 
-__all__ = ["enabled", "server_key", "run_in_server", "serve", "main"]
+__all__ = [
+    "enabled",
+    "server_key",
+    "run_in_server",
+    "runs_local_jobs",
+    "snakemake_job_environ",
+    "prestart",
+    "serve",
+    "main",
+]
 
 _HEADER = struct.Struct("!I")
 _ENV_PREFIXES = (
@@ -149,13 +162,19 @@ def _recv_exactly(sock: socket.socket, n: int) -> bytes:
     return b"".join(chunks)
 
 
+def _log_path(key: str) -> str:
+    """The server log of ``key``, in the temporary folder (its existence also marks that a server was wanted)."""
+    import tempfile
+
+    return os.path.join(tempfile.gettempdir(), f"stallscope-jobserver-{os.getuid()}-{key[:12]}.log")
+
+
 def _start_server(key: str) -> None:
     """Start the server of ``key`` in the background, detached (its own session, no descriptor of this job) — from the
     second job of ``key`` on that finds none (its log file, in the temporary folder, marks that one was wanted)."""
     import subprocess
-    import tempfile
 
-    log = os.path.join(tempfile.gettempdir(), f"stallscope-jobserver-{os.getuid()}-{key[:12]}.log")
+    log = _log_path(key)
     try:
         if not os.path.exists(log):  # the first job of this key: a lone job would not repay the server's imports
             open(log, "ab").close()
@@ -172,6 +191,125 @@ def _start_server(key: str) -> None:
             )
     except OSError:
         pass  # no server then: this job and the next run as plain processes
+
+
+#: what Snakemake's local executor sets in the environment of a shell job (snakemake.shell): the thread counts of
+#: the numerical libraries (the rule's threads: 1 unless a rule says otherwise) and the temporary folder (the job's
+#: ``tmpdir`` resource: the system's temporary folder by default)
+_SNAKEMAKE_THREAD_VARS = (
+    "OMP_NUM_THREADS",
+    "GOTO_NUM_THREADS",
+    "OPENBLAS_NUM_THREADS",
+    "MKL_NUM_THREADS",
+    "VECLIB_MAXIMUM_THREADS",
+    "NUMEXPR_NUM_THREADS",
+)
+_SNAKEMAKE_TMP_VARS = ("TMPDIR", "TMP", "TEMPDIR", "TEMP")
+
+#: options of the ``snakemake`` command line with which it runs no job here: a dry run, lint, touch, listings,
+#: summaries, graphs, a report, unlocking or cleaning, help; or jobs elsewhere (an executor, a profile)
+_NO_LOCAL_JOBS = frozenset(
+    "--dry-run --dryrun --lint --touch --list --list-rules --list-target-rules --lt --summary --detailed-summary "
+    "--dag --d3dag --rulegraph --filegraph --report --unlock --cleanup-metadata --cm --list-changes --lc "
+    "--list-input-changes --li --list-params-changes --lp --list-code-changes --list-version-changes --lv "
+    "--list-untracked --lu --delete-all-output --delete-temp-output --containerize --print-compilation "
+    "--export-cwl --archive --generate-unit-tests --help --version --executor --profile --workflow-profile".split()
+)
+_NO_LOCAL_JOBS_SHORT = frozenset("nlSDthve")  # -n -l -S -D -t -h -v, and -e (executor)
+
+
+def snakemake_job_environ(environ=None, tmpdir: str | None = None) -> dict[str, str]:
+    """The environment Snakemake's local executor gives a one-thread shell job of a run started in ``environ``.
+
+    Parameters
+    ----------
+    environ : mapping, optional
+        The environment of the ``snakemake`` process (default ``os.environ``).
+    tmpdir : str, optional
+        Its temporary folder (default :func:`tempfile.gettempdir`, as Snakemake's default ``tmpdir`` resource).
+
+    Returns
+    -------
+    dict
+        ``environ`` with the thread counts set to 1 and ``TMPDIR`` (``TMP``, ``TEMPDIR``, ``TEMP``) to the system's
+        temporary folder, as ``snakemake.shell`` sets them for each job (``tests/test_jobserver.py`` compares with
+        a job of a real Snakemake run).
+    """
+    import tempfile
+
+    env = dict(os.environ if environ is None else environ)
+    env.update(dict.fromkeys(_SNAKEMAKE_THREAD_VARS, "1"))
+    env.update(dict.fromkeys(_SNAKEMAKE_TMP_VARS, tempfile.gettempdir() if tmpdir is None else tmpdir))
+    return env
+
+
+def runs_local_jobs(argv: list[str], environ=None) -> bool:
+    """Whether the ``snakemake`` command line ``argv`` runs jobs on this machine: a number of cores or jobs given, and
+    no option of a dry run, lint, listing, summary, report, touch or cleaning, nor an executor or a profile.
+
+    Parameters
+    ----------
+    argv : list of str
+        The command line (``sys.argv`` of the ``snakemake`` process).
+    environ : mapping, optional
+        Its environment (default ``os.environ``): a profile named in ``SNAKEMAKE_PROFILE`` may send jobs elsewhere.
+
+    Returns
+    -------
+    bool
+        ``False`` when in doubt: then the jobs start the server themselves (:func:`run_in_server`).
+    """
+    environ = os.environ if environ is None else environ
+    if not argv or os.path.basename(argv[0]) != "snakemake" or environ.get("SNAKEMAKE_PROFILE"):
+        return False
+    cores = False
+    for arg in argv[1:]:
+        name = arg.partition("=")[0]
+        if name in _NO_LOCAL_JOBS:
+            return False
+        if name in ("-j", "--jobs", "-c", "--cores") or arg[:2] in ("-j", "-c") and arg[2:].isdigit():
+            cores = True
+        elif arg[:1] == "-" and arg[1:2] != "-" and arg[1:].isalpha() and _NO_LOCAL_JOBS_SHORT & set(arg[1:]):
+            return False
+    return cores
+
+
+def prestart(environ=None) -> bool:
+    """Start the server that the jobs of a local Snakemake run will use, ahead of them (from the workflow's parse:
+    its imports then overlap Snakemake's building of the DAG, and the first jobs are served too).
+
+    The server is ``python -m analysis.jobserver serve`` (``python`` as the jobs find it on the ``PATH``) in the
+    environment of a job (:func:`snakemake_job_environ`), so it computes the key the jobs will compute; detached,
+    its output in its log (:func:`_log_path`). One already serving that key makes it leave at once.
+
+    Parameters
+    ----------
+    environ : mapping, optional
+        The environment of the ``snakemake`` process (default ``os.environ``).
+
+    Returns
+    -------
+    bool
+        Whether a server was started (``False``: the server is off here, or ``python`` could not be started).
+    """
+    import subprocess
+
+    env = snakemake_job_environ(environ)
+    if not enabled(env):
+        return False
+    try:
+        subprocess.Popen(
+            ["python", "-m", "analysis.jobserver", "serve"],
+            env=env,
+            stdin=subprocess.DEVNULL,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+            close_fds=True,
+            start_new_session=True,
+        )
+    except OSError:
+        return False
+    return True
 
 
 def run_in_server(argv: list[str], environ=None) -> int | None:
@@ -444,8 +582,9 @@ def _accept_loop(listener: socket.socket, idle_s: float) -> int:
 
 
 def main(argv=None) -> int:
-    """``python -m analysis.jobserver serve <key>`` (started by the first job that finds no server) or
-    ``python -m analysis.jobserver key`` (print this environment's key).
+    """``python -m analysis.jobserver serve <key>`` (started by the second job that finds no server),
+    ``python -m analysis.jobserver serve`` (started ahead of the jobs by :func:`prestart`: the key of its own
+    environment) or ``python -m analysis.jobserver key`` (print this environment's key).
 
     Parameters
     ----------
@@ -463,7 +602,13 @@ def main(argv=None) -> int:
         return 0
     if argv[:1] == ["serve"] and len(argv) == 2:
         return serve(argv[1])
-    print("usage: python -m analysis.jobserver serve <key> | key", file=sys.stderr)
+    if argv == ["serve"]:  # started ahead of the jobs (prestart): the key of this environment, the output to its log
+        key = server_key()
+        with open(_log_path(key), "ab") as fh:
+            os.dup2(fh.fileno(), 1)
+            os.dup2(fh.fileno(), 2)
+        return serve(key)
+    print("usage: python -m analysis.jobserver serve [<key>] | key", file=sys.stderr)
     return 2
 
 

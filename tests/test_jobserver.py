@@ -156,3 +156,80 @@ def test_a_server_that_does_not_answer_is_left_and_the_job_runs_itself(tmp_path)
     assert job.returncode == 0, job.stderr
     assert waited >= 2.0  # it did wait for the server first
     assert (tmp_path / "out" / "runs.tsv").read_bytes() == SHEET.read_bytes()
+
+
+@pytest.mark.parametrize(
+    ("argv", "local"),
+    [
+        (["/x/.venv/bin/snakemake", "-j2"], True),
+        (["snakemake", "--cores", "2", "--config", "campaign={kind: simulated, name: ci}"], True),
+        (["snakemake", "-c4", "reports/runs/r1/report.html"], True),
+        (["snakemake", "--jobs=2", "-p"], True),
+        (["snakemake", "-n", "-j2"], False),  # a dry run
+        (["snakemake", "-pn", "-j2"], False),  # combined short options
+        (["snakemake", "-j2", "--dry-run"], False),
+        (["snakemake", "--lint"], False),
+        (["snakemake", "-j2", "--touch"], False),
+        (["snakemake", "-j2", "--summary"], False),
+        (["snakemake", "-j2", "--executor", "slurm"], False),  # jobs on other nodes
+        (["snakemake", "-j2", "--profile", "workflow/profiles/slurm"], False),
+        (["snakemake"], False),  # no cores: Snakemake asks for them
+        (["python", "-m", "pytest", "-j2"], False),  # not the snakemake command (the API, a test)
+    ],
+)
+def test_which_command_lines_run_local_jobs(argv, local):
+    assert jobserver.runs_local_jobs(argv, {}) is local
+    assert not jobserver.runs_local_jobs(argv, {"SNAKEMAKE_PROFILE": "slurm"})
+
+
+def _tiny_workflow(work: Path, command: str) -> None:
+    """A one-rule workflow in ``work`` whose job runs ``command`` (writing ``out.txt``), prestarting the server at its
+    parse as ``workflow/rules/common.smk`` does."""
+    (work / "Snakefile").write_text(
+        "import sys\n"
+        "from analysis import jobserver\n"
+        "if jobserver.runs_local_jobs(sys.argv):\n"
+        "    jobserver.prestart()\n"
+        "rule all:\n"
+        "    output: 'out.txt'\n"
+        f"    shell: {command!r}\n"
+    )
+
+
+def _snakemake(work: Path, env: dict) -> subprocess.CompletedProcess:
+    cmd = [str(Path(sys.executable).parent / "snakemake"), "-j1", "--quiet", "all"]
+    return subprocess.run(cmd, cwd=work, env=env, capture_output=True, text=True, timeout=600)
+
+
+def test_prestart_gives_its_server_the_environment_of_a_snakemake_job(tmp_path):
+    """What the server imports under must be what Snakemake gives a job (the thread counts, the temporary folder):
+    compared with the environment a job of a real Snakemake run sees."""
+    dump = f"{sys.executable} -c 'import json, os; print(json.dumps(dict(os.environ)))' > {{output}}"
+    _tiny_workflow(tmp_path, dump)
+    env = dict(os.environ, TMPDIR=str(tmp_path), STALLSCOPE_JOBSERVER="0")  # the environment only: no server
+    run = _snakemake(tmp_path, env)
+    assert run.returncode == 0, run.stderr
+    seen = json.loads((tmp_path / "out.txt").read_text())
+    predicted = jobserver.snakemake_job_environ(env, tmpdir=str(tmp_path))
+
+    def read_at_import(e):
+        return {k: v for k, v in e.items() if k.startswith(jobserver._ENV_PREFIXES)}
+
+    assert read_at_import(seen) == read_at_import(predicted)
+
+
+def test_a_prestarted_server_serves_the_first_job_of_a_run(tmp_path):
+    """A local Snakemake run starts the server at its parse: the run's first job is already served by it."""
+    env, _ = _private(tmp_path, STALLSCOPE_JOBSERVER_IDLE="5")
+    env["PATH"] = f"{Path(sys.executable).parent}{os.pathsep}{env.get('PATH', '')}"  # `python`: this interpreter
+    spec = _spec("sheet.tsv", "runs.tsv").replace("{", "{{").replace("}", "}}")  # literal braces in a shell: line
+    # (the job starts a second after the parse, as after the DAG of a real campaign: the server has bound its socket)
+    _tiny_workflow(
+        tmp_path, f"sleep 1 && python -m analysis.jobs {TARGET} '{spec}' --log job.log && cp runs.tsv {{output}}"
+    )
+    run = _snakemake(tmp_path, env)
+    assert run.returncode == 0, run.stderr
+    assert (tmp_path / "out.txt").read_bytes() == SHEET.read_bytes()
+    logs = list(tmp_path.glob("stallscope-jobserver-*.log"))
+    assert len(logs) == 1  # the prestarted server, and no other
+    assert any("simulate_run_sheet: status 0" in line for line in _served_lines(logs[0]))

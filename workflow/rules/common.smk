@@ -7,16 +7,23 @@
 # alone at the end.
 import json
 import os
+import sys
 from functools import cache
 from pathlib import Path
 
 from snakemake.exceptions import WorkflowError
 from snakemake.utils import update_config
 
+from analysis import jobserver
 from analysis.config import load_yaml, validate_config
 from analysis.jobs import job_spec, rule_name, spec_argument
 from analysis.processing.campaign import campaign_plan
 from analysis.rigdata.campaign import check_outputs_outside, resolve_campaign
+
+# A run of local jobs (not a dry run, lint, listing or another executor: analysis.jobserver.runs_local_jobs) starts
+# the warm job server now: its imports overlap Snakemake's building of the DAG, and the first jobs are served too.
+if workflow.is_main_process and jobserver.runs_local_jobs(sys.argv):
+    jobserver.prestart()
 
 # What the parse computes from the config's and the run sheet's contents alone (the validated config, the campaign
 # plan) is kept here, keyed by those contents and the code (analysis.config.cached_json): a dry run whose inputs did
