@@ -35,6 +35,7 @@ import resource
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 from collections import defaultdict
 from pathlib import Path
@@ -77,9 +78,34 @@ def _env() -> dict:
 
 
 def snakemake(work: Path, *args: str) -> tuple[float, subprocess.CompletedProcess]:
+    """Run ``snakemake *args`` in ``work``: (wall s, the completed process). The process's ``own_cpu_s`` is the CPU of
+    the Snakemake process itself, not of its jobs (its scheduling, bookkeeping and ``benchmark:`` sampling): the user +
+    system time of ``/proc/<pid>/stat``, read every 0.2 s until it exits (the last 0.2 s may be missed)."""
     t0 = time.perf_counter()
-    proc = subprocess.run([str(SNAKEMAKE), *args], cwd=work, env=_env(), capture_output=True, text=True)
+    with subprocess.Popen(
+        [str(SNAKEMAKE), *args], cwd=work, env=_env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    ) as popen:
+        own = [0.0]
+        watch = threading.Thread(target=_watch_own_cpu, args=(popen, own), daemon=True)
+        watch.start()
+        stdout, stderr = popen.communicate()
+        watch.join()
+    proc = subprocess.CompletedProcess(popen.args, popen.returncode, stdout, stderr)
+    proc.own_cpu_s = own[0]
     return time.perf_counter() - t0, proc
+
+
+def _watch_own_cpu(popen: subprocess.Popen, own: list) -> None:
+    """Keep ``own[0]`` at the CPU seconds (user + system, its threads, not its children) of ``popen`` until it ends."""
+    tick = os.sysconf("SC_CLK_TCK")
+    stat = Path(f"/proc/{popen.pid}/stat")
+    while popen.poll() is None:
+        try:
+            fields = stat.read_text().rpartition(")")[2].split()
+            own[0] = (int(fields[11]) + int(fields[12])) / tick  # utime, stime (fields 14 and 15 of proc(5))
+        except (OSError, ValueError, IndexError):
+            pass
+        time.sleep(0.2)
 
 
 def adopt_orphans() -> None:
@@ -275,6 +301,7 @@ def main(argv=None) -> int:
         print(run.stderr[-5000:], file=sys.stderr)
         return 1
     result["wall_s"] = round(t_run, 1)
+    result["snakemake_cpu_s"] = round(run.own_cpu_s, 1)  # Snakemake's own share of process_cpu_s
     result["stages"] = benchmark_table(work)
     logs = sorted((work / ".snakemake" / "log").glob("*.snakemake.log"), key=lambda f: f.stat().st_size)
     if logs:
