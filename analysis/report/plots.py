@@ -4,7 +4,9 @@ A figure is a :class:`matplotlib.figure.Figure` created here (:func:`new_figure`
 stage's ``figures.py`` and saved once by :func:`save_figure` (:func:`analysis.report.io.save_figure`: atomic PNG +
 reproducible SVG). No module imports :mod:`matplotlib.pyplot` or switches the backend: a ``Figure`` has no GUI
 manager, and saving renders through the Agg canvas whatever backend is configured (``tests/test_import_rules.py``
-checks the rule). Pixels are those of ``pyplot.subplots`` with the same arguments.
+checks the rule). Pixels are those of ``pyplot.subplots`` with the same arguments. The first figure made installs
+one process-wide cache of parsed math text and of text metrics in place of matplotlib's per-renderer ones
+(:func:`share_text_caches`): a job's figures parse and measure each label once, not once per figure and file.
 
 Thesis conventions of the axes: magnitudes in dB (``20 log10 |g|`` of a transfer function, ``10 log10`` of a power
 density), phases in degrees on a fixed ``-190..190`` range, angles around the annulus in degrees from 0 to 360,
@@ -39,10 +41,207 @@ __all__ = [
     "finished",
     "tight_layout",
     "save_figure",
+    "share_text_caches",
+    "text_cache_stats",
+    "unshare_text_caches",
 ]
 
 #: grid of every line plot (alpha of the grid lines)
 GRID_ALPHA = 0.3
+
+
+# ------------------------------------------------------------------------------------------ the shared text caches
+#: entries kept by the shared math-text cache (parsed ``$...$`` strings; a raster entry holds its glyph image, a
+#: few kB at 120 dpi): the least recently used is dropped first
+MATHTEXT_CACHE_SIZE = 512
+#: entries kept by the shared text-metric cache (three floats each), as matplotlib's per-renderer cache (4096)
+METRICS_CACHE_SIZE = 8192
+#: the rcParams that parsing math text and measuring text read when they run, not through their arguments: the
+#: hinting of raster glyphs, the kerning, the font fallback, the generic families' font lists and the math fonts
+_TEXT_RC = (
+    "text.hinting",
+    "text.kerning_factor",
+    "font.enable_last_resort",
+    "font.serif",
+    "font.sans-serif",
+    "font.cursive",
+    "font.fantasy",
+    "font.monospace",
+    "mathtext.default",
+    "mathtext.fallback",
+    "mathtext.cal",
+    "mathtext.rm",
+    "mathtext.tt",
+    "mathtext.it",
+    "mathtext.bf",
+    "mathtext.sf",
+    "mathtext.bfit",
+)
+
+
+class _LRU:
+    """A dict of at most ``size`` entries, the least recently used dropped first, counting its hits and misses."""
+
+    def __init__(self, size: int):
+        self.size, self.data, self.hits, self.misses = int(size), {}, 0, 0
+
+    def get(self, key, compute):
+        """The value of ``key``, ``compute()`` when absent (then kept)."""
+        data = self.data
+        try:
+            value = data.pop(key)
+            self.hits += 1
+        except KeyError:
+            value = compute()
+            self.misses += 1
+            if len(data) >= self.size:
+                del data[next(iter(data))]
+        data[key] = value
+        return value
+
+
+#: what :func:`share_text_caches` installed: the caches, matplotlib's originals, the renderer types shared
+_SHARED: dict = {}
+#: the values of :data:`_TEXT_RC` seen (lists copied); a key holds the index of the current one
+_RC_SEEN: list = []
+
+
+def _text_rc_generation() -> int:
+    """The index in :data:`_RC_SEEN` of the current values of :data:`_TEXT_RC` (appended when new)."""
+    from matplotlib import rcParams
+
+    now = [rcParams._get(name) for name in _TEXT_RC]
+    if _RC_SEEN and _RC_SEEN[-1] == now:
+        return len(_RC_SEEN) - 1
+    for k, seen in enumerate(_RC_SEEN):
+        if seen == now:
+            return k
+    _RC_SEEN.append([list(v) if isinstance(v, list) else v for v in now])
+    return len(_RC_SEEN) - 1
+
+
+def _font_key(prop) -> tuple | None:
+    """A ``FontProperties`` as a key: its state (what its hash is made of), compared by value, not by hash."""
+    return None if prop is None else tuple(vars(prop).items())
+
+
+def _parse_key(output_type: str, s: str, dpi, prop, antialiased, load_glyph_flags) -> tuple:
+    """The key of a math-text parse (:func:`_shared_parse`): matplotlib's key without the parser, with the text
+    rcParams (:func:`_text_rc_generation`)."""
+    return (output_type, s, dpi, _font_key(prop), antialiased, load_glyph_flags, _text_rc_generation())
+
+
+def _shared_parse(parser, s, dpi, prop, antialiased, load_glyph_flags):
+    """``MathTextParser._parse_cached`` through the process-wide cache (:func:`share_text_caches`)."""
+    key = _parse_key(parser._output_type, s, dpi, prop, antialiased, load_glyph_flags)
+    return _SHARED["mathtext"].get(key, lambda: _SHARED["parse"](parser, s, dpi, prop, antialiased, load_glyph_flags))
+
+
+def _metrics_renderer(renderer) -> tuple | None:
+    """What text metrics measured by ``renderer`` depend on of it: its kind and resolution; None for one not shared.
+
+    An Agg renderer measures at its ``dpi`` (``font.set_size(size, dpi)``, math text parsed at ``dpi``); an SVG
+    renderer (inside the ``MixedModeRenderer`` of ``savefig``) measures through its ``TextToPath`` at 72 dpi
+    whatever the figure's, in points (``points_to_pixels`` is ``image_dpi / 72``, kept in the key all the same).
+    The ``MixedModeRenderer`` drawing a rasterised artist (its Agg renderer in place of the SVG one), and every other
+    kind of renderer, are left to matplotlib's own per-renderer cache.
+    """
+    kind = type(renderer)
+    if kind is _SHARED["agg"]:
+        return (kind, renderer.dpi)
+    if kind is _SHARED["mixed"]:
+        vector = renderer._renderer
+        if vector is renderer._vector_renderer and type(vector) is _SHARED["svg"]:
+            return (kind, type(vector), vector.image_dpi)
+    return None
+
+
+def _shared_text_metrics(renderer, text, fontprop, ismath, dpi):
+    """``matplotlib.text._get_text_metrics_with_cache`` through the process-wide cache (:func:`share_text_caches`)."""
+    kind = _metrics_renderer(renderer) if ismath != "TeX" else None
+    if kind is None:
+        return _SHARED["metrics_function"](renderer, text, fontprop, ismath, dpi)
+    key = (kind, text, _font_key(fontprop), ismath, dpi, _text_rc_generation())
+    return _SHARED["metrics"].get(key, lambda: renderer.get_text_width_height_descent(text, fontprop.copy(), ismath))
+
+
+def share_text_caches() -> None:
+    """Share matplotlib's math-text parse cache and text-metric cache between every renderer of the process.
+
+    matplotlib caches both per renderer: the parse of a ``$...$`` string by ``functools.lru_cache(50)`` on the
+    method ``MathTextParser._parse_cached`` (the parser instance is part of the key, and every Agg renderer — one per
+    figure and dpi — and every SVG ``TextToPath`` has its own parser), the width, height and descent of a string
+    by an ``lru_cache`` per renderer instance (``matplotlib.text._get_text_metrics_function``). Each figure of a
+    job thus parses each math label again (~13 ms with pyparsing) and measures each string again. Here both are
+    looked up in one process-wide cache (:class:`_LRU`, at most :data:`MATHTEXT_CACHE_SIZE` and
+    :data:`METRICS_CACHE_SIZE` entries), installed once, when the first figure is made (:func:`figure`).
+
+    Why the keys are complete:
+
+    * math text: matplotlib's own key without the parser — output type (``"vector"`` / ``"raster"``, the only state
+      of a parser the parse reads; the pyparsing grammar is a class attribute shared already), string, dpi, font
+      (a copy, compared by its state), antialiasing and the glyph-loading flags (the hinting of a raster parse);
+    * metrics: the renderer's kind and resolution (:func:`_metrics_renderer`: all that Agg's and SVG's
+      ``get_text_width_height_descent`` read of the renderer), string, font, math or not, the figure's dpi
+      (matplotlib's own key without the renderer instance); TeX strings are left to matplotlib;
+    * both: the rcParams read at call time, not through the arguments (:data:`_TEXT_RC`; matplotlib's own caches
+      ignore them, a renderer's entries outliving a change), as the index of their current values.
+
+    The cached values are immutable (tuples of floats) or, for a parse, the ``VectorParse`` / ``RasterParse`` that
+    matplotlib's own cache already hands to every caller of the same key, read and never changed. No key or value
+    refers to a renderer, so a renderer garbage-collected leaves no entry that a later one (even at the same
+    address) could get wrongly: an entry depends on what its key holds and nothing else. A rasterised artist in an
+    SVG, the one case measured by a ``MixedModeRenderer`` drawing through Agg, is left to matplotlib (the package
+    draws none). The figures are byte-identical with and without the shared caches
+    (``tests/report/test_T5_text_caches.py``).
+    """
+    if _SHARED:
+        return
+    import matplotlib.text as mtext
+    from matplotlib.backends.backend_agg import RendererAgg
+    from matplotlib.backends.backend_mixed import MixedModeRenderer
+    from matplotlib.backends.backend_svg import RendererSVG
+    from matplotlib.mathtext import MathTextParser
+
+    _SHARED.update(
+        mathtext=_LRU(MATHTEXT_CACHE_SIZE),
+        metrics=_LRU(METRICS_CACHE_SIZE),
+        parse_cached=MathTextParser._parse_cached,
+        parse=MathTextParser._parse_cached.__wrapped__,
+        metrics_function=mtext._get_text_metrics_with_cache,
+        agg=RendererAgg,
+        mixed=MixedModeRenderer,
+        svg=RendererSVG,
+    )
+    MathTextParser._parse_cached = _shared_parse
+    mtext._get_text_metrics_with_cache = _shared_text_metrics
+
+
+def unshare_text_caches() -> None:
+    """Put matplotlib's own per-renderer caches back (:func:`share_text_caches` undone; its caches dropped)."""
+    if not _SHARED:
+        return
+    import matplotlib.text as mtext
+    from matplotlib.mathtext import MathTextParser
+
+    MathTextParser._parse_cached = _SHARED["parse_cached"]
+    mtext._get_text_metrics_with_cache = _SHARED["metrics_function"]
+    _SHARED.clear()
+
+
+def text_cache_stats() -> dict:
+    """Hits, misses and entries of the shared text caches (:func:`share_text_caches`); empty when not installed.
+
+    Returns
+    -------
+    dict
+        ``{"mathtext": {"hits": int, "misses": int, "entries": int}, "metrics": {...}}``.
+    """
+    return {
+        name: {"hits": c.hits, "misses": c.misses, "entries": len(c.data)}
+        for name in ("mathtext", "metrics")
+        if (c := _SHARED.get(name)) is not None
+    }
 
 
 def figure(figsize: tuple[float, float]) -> Figure:
@@ -59,6 +258,7 @@ def figure(figsize: tuple[float, float]) -> Figure:
     """
     from matplotlib.figure import Figure
 
+    share_text_caches()
     return Figure(figsize=figsize)
 
 
@@ -333,7 +533,7 @@ def freeze_ticks(fig: Figure) -> Figure:
     return fig
 
 
-def tight_layout(fig: Figure, *, memoise: bool = False, **layout_kw) -> Figure:
+def tight_layout(fig: Figure, *, memoise: bool = True, **layout_kw) -> Figure:
     """``fig.tight_layout(**layout_kw)`` with each axis's ticks located once for it, then frozen for the new layout.
 
     The tight layout measures the axes as they are (the ticks of their current sizes) on one pass like a save's;
@@ -348,7 +548,7 @@ def tight_layout(fig: Figure, *, memoise: bool = False, **layout_kw) -> Figure:
         The finished figure.
     memoise : bool
         Also memoise the ticks and the texts' layouts for the layout's pass and the saves that follow
-        (:func:`memoise_passes`; the figure functions that end with it).
+        (:func:`memoise_passes`: the same numbers, so the same bytes); False lays out as matplotlib alone does.
     **layout_kw
         Passed to :meth:`matplotlib.figure.Figure.tight_layout` (``rect``, ``pad``, ...).
 
@@ -522,8 +722,9 @@ def finished(fig: Figure) -> Figure:
     its y tick labels. Here the ticks are frozen (:func:`freeze_ticks`) and, on a panel whose x ticks and label
     are below and whose y axis has no offset text (``1e-3``), without twin or child axes, the titles are fixed at
     ``y = 1`` (axes coordinates), where matplotlib's placement leaves them for such a panel (as :func:`panel_title`
-    does for a panel its caller knows to be such). Call it last, once the limits and the layout are final. The
-    model's and the control stage's figures end with it.
+    does for a panel its caller knows to be such); then each axis's ticks and each text's layout are memoised for
+    the passes of the saves (as :func:`memoise_passes`: the same numbers, so the same bytes). Call it last, once the
+    limits and the layout are final. The model's and the control stage's figures end with it.
 
     Parameters
     ----------
@@ -533,7 +734,7 @@ def finished(fig: Figure) -> Figure:
     Returns
     -------
     matplotlib.figure.Figure
-        ``fig``, its ticks frozen and the titles of such panels placed.
+        ``fig``, its ticks frozen, the titles of such panels placed, its ticks and texts' layouts memoised.
     """
     freeze_ticks(fig)
     for ax in fig.axes:
@@ -548,6 +749,7 @@ def finished(fig: Figure) -> Figure:
         for title in (ax.title, ax._left_title, ax._right_title):
             title.set_y(1.0)
         ax._autotitlepos = False
+    _memoise(fig)
     return fig
 
 

@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from analysis.report.plots import degrees_axis, figure, new_figure
+from analysis.report.plots import degrees_axis, figure, finished, new_figure
 from analysis.rigdata.description import RigConfig
 
 __all__ = ["distortion_profiles", "fig_2_3", "fig_2_4", "table_2_1", "table_2_2"]
@@ -86,7 +86,7 @@ def fig_2_3(distortions: dict, labels=("d08", "d19")):
     ax.set_title("Distortion magnitude and extent (square screens)")
     ax.legend(loc="lower left", fontsize=8, frameon=False)
     ax.grid(alpha=0.3)
-    return fig
+    return finished(fig)  # ticks frozen, title placed, passes memoised: the same pixels, saved for less
 
 
 def sensor_layout(rig: RigConfig) -> dict:
@@ -184,7 +184,7 @@ def fig_2_4(rig: RigConfig, distortion: dict | None = None):
     ax2.set_xlabel("axial position x (mean radii)", fontsize=8)
     ax2.tick_params(labelsize=7)
     fig.suptitle("Sensor locations (rig description config/rigs, thesis §2.3)", fontsize=10, y=1.03)
-    return fig
+    return finished(fig)
 
 
 def table_2_1(rig: RigConfig) -> pd.DataFrame:
