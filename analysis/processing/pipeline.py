@@ -161,7 +161,7 @@ def load_calibration(path) -> list[cal.KingFit]:
 
 
 def read_calibration_json(path) -> dict:
-    """The calibration JSON as parsed (once per file version and process:
+    """The calibration JSON as parsed (the file read once per version and process:
     :func:`analysis.processing.ingest.read_once`; a batch's runs and their reports all read it).
 
     Parameters
@@ -176,11 +176,21 @@ def read_calibration_json(path) -> dict:
     """
     from analysis.processing.ingest import read_once
 
-    return read_once(path, _parse_json)
+    doc = read_once(path, _parse_json)
+    return json.loads(doc) if isinstance(doc, _JsonText) else doc
 
 
-def _parse_json(path) -> dict:
-    return json.loads(Path(path).read_text())
+class _JsonText(str):
+    """A JSON document kept as its text: its deep copy (what :func:`analysis.processing.ingest.read_once` hands out)
+    is the document parsed anew — a fresh copy at a tenth of the cost of deep-copying the parsed one (a batch job
+    reads the calibration three times a run)."""
+
+    def __deepcopy__(self, memo):
+        return json.loads(self)
+
+
+def _parse_json(path) -> _JsonText:
+    return _JsonText(Path(path).read_text())
 
 
 def process_run(

@@ -21,6 +21,8 @@ from pathlib import Path
 
 import numpy as np
 
+from analysis.report.render import precompile
+
 log = logging.getLogger(__name__)
 
 __all__ = [
@@ -914,3 +916,8 @@ def render_recovery_page(res: dict, out_html) -> Path:
     return render_page(
         "recovery.html", out_html, res=res, tf=t, points=points, figures=_recovery_figures(res), index=index, fmt=fmt
     )
+
+
+# the page's template compiled at import: the warm job server imports this module once, so the recovery job forked
+# from it finds it compiled (~65 ms)
+precompile("recovery.html")

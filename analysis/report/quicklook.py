@@ -284,11 +284,13 @@ def raster(top: np.ndarray, bottom: np.ndarray, colours: np.ndarray, height: int
     width = top.shape[0]
     image = np.zeros((height, width), np.uint8)
     flat = image.reshape(-1)
+    columns = np.arange(width)
     for j, colour in enumerate(np.asarray(colours)):  # one pass per trace (painter's order)
         length = np.maximum(bottom[:, j] - top[:, j] + 1, 0)
         first = np.cumsum(length) - length  # where each column's rows start in the list of pixels
-        rows = np.arange(length.sum()) - np.repeat(first - top[:, j], length)
-        flat[rows * width + np.repeat(np.arange(width), length)] = colour
+        # pixel i of the list (column c, row top_c + i - first_c) is flat[(top_c - first_c) width + c + i width]
+        start = (top[:, j] - first) * width + columns
+        flat[np.repeat(start, length) + np.arange(0, int(length.sum()) * width, width)] = colour
     return image
 
 

@@ -20,6 +20,7 @@ import numpy as np
 
 __all__ = [
     "environment",
+    "precompile",
     "render_page",
     "png_data_uri",
     "svg_data_uri",
@@ -64,6 +65,22 @@ def environment():
     env.filters["fmt_signed"] = lambda v, digits=4: fmt(v, digits, signed=True)
     env.globals["numbering"] = NUMBERING
     return env
+
+
+def precompile(*templates: str) -> None:
+    """Compile templates now (and the templates they extend or import), into :func:`environment`'s cache.
+
+    A page's module calls it at import: the warm job server (:mod:`analysis.jobserver`) imports every module once,
+    so the jobs forked from it render at once instead of compiling the template first (40-110 ms a template).
+
+    Parameters
+    ----------
+    *templates : str
+        Template names in ``templates/`` (``"run_report.html"``, ...).
+    """
+    env = environment()
+    for name in templates:
+        env.get_template(name)
 
 
 def stylesheet() -> str:
