@@ -16,7 +16,7 @@ import scipy.signal
 from analysis.control.controllers import controller_matrices, k_prime
 from analysis.control.loop import DiscreteController
 from analysis.control.lqg import design_rig_lqg
-from analysis.rig.dynamics import lifted
+from analysis.rig.dynamics import gemv_blocks, lifted
 from analysis.rigdata.description import bessel_analog
 
 __all__ = ["controller", "loop_system", "sampled_loop_eigenvalues", "controller_view", "closed_loop"]
@@ -312,7 +312,9 @@ def _step_closed_loop(sim, Phi, Gc, GW, Cy, ctrl, extra, reference, lim, X, comm
     one step of the controller states for a dynamic controller) plus the reference of sample ``k + 1``, limited to
     ``±lim``. Per simulation step ``x <- (Phi x + Gc c) + GW_j`` (a BLAS ``dgemv``: ``y = Phi x + y`` with ``y``
     the increment, then the noise). The numbers of the products and sums written out, bit for bit, without their
-    temporaries and per-step checks (``tests/rig/test_S3_closed_loop.py`` compares the two for this rig's sizes).
+    temporaries and per-step checks (``tests/rig/test_S3_closed_loop.py`` compares the two for this rig's sizes); the
+    sensors' products by their nonzero columns (:func:`~analysis.rig.dynamics.gemv_blocks`) and ``K' extra_k`` of all
+    samples at once (``tests/rig/test_S5_loop_products.py``).
 
     Parameters
     ----------
@@ -341,7 +343,11 @@ def _step_closed_loop(sim, Phi, Gc, GW, Cy, ctrl, extra, reference, lim, X, comm
     """
     decim, n_ctrl = sim.decim, commands.shape[0]
     Kp_deg = np.rad2deg(ctrl.Dk)
-    KpCy = Kp_deg @ Cy
+    # the sensors' products by the columns of the filters' outputs only (gemv_blocks: the same numbers), and
+    # K' extra_k of every control sample up front (a stacked matrix-vector product: one gemv each, as per sample)
+    ((_, _, q0, q1, KpCy),) = gemv_blocks(Kp_deg @ Cy)
+    ((_, _, y0, y1, Cy_cols),) = gemv_blocks(Cy)
+    Kp_extra = list(_matmul(Kp_deg, extra[:, :, None])[:, :, 0])
     Ak, Bk, Ck_deg = ctrl.Ak, ctrl.Bk, np.rad2deg(ctrl.Ck)
     dynamic = ctrl.n_states > 0
     xk = np.zeros(ctrl.n_states)
@@ -354,9 +360,9 @@ def _step_closed_loop(sim, Phi, Gc, GW, Cy, ctrl, extra, reference, lim, X, comm
         _matmul(Gc, crows[k], out=rows[j0 + 1])  # the held command's increment, the same over the period
         if decim > 1:
             X[j0 + 2 : j0 + decim + 1] = rows[j0 + 1]
-        u = KpCy @ x + Kp_deg @ extra[k]  # computed from sample k, applied at k + 1
+        u = KpCy @ x[q0:q1] + Kp_extra[k]  # computed from sample k, applied at k + 1
         if dynamic:
-            y = Cy @ x + extra[k]
+            y = Cy_cols @ x[y0:y1] + extra[k]
             u = u + Ck_deg @ xk
             xk = Ak @ xk + Bk @ y
         if k + 1 < n_ctrl:
