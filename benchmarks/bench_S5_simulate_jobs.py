@@ -28,9 +28,11 @@ def serve(code: str, lines: list[str]) -> None:
     for line in lines:
         pid = os.fork()
         if pid == 0:
+            argv = shlex.split(line)
             t0 = time.process_time()
-            jobs.main(shlex.split(line))
-            print(f"{time.process_time() - t0:.3f}\t{line.split()[0]}\t{line.split()[1][:60]}", flush=True)
+            jobs.main(argv)
+            label = argv[1] if argv[1].startswith("@") else argv[0].partition(":")[2]  # spec file, or the step
+            print(f"{time.process_time() - t0:.3f}\t{argv[0]}\t{label}", flush=True)
             os._exit(0)
         os.waitpid(pid, 0)
 
