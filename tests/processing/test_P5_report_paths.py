@@ -81,7 +81,11 @@ def test_transfer_settings_of_no_block_are_the_defaults():
     assert run_report._transfer_settings({}) == stages.processing_defaults({})["transfer"]
 
 
-def test_the_run_report_template_is_compiled_at_import():
+@pytest.mark.parametrize("module, template", [("run_report", "run_report.html"), ("recovery", "recovery.html")])
+def test_the_page_templates_are_compiled_at_import(module, template):
+    import importlib
+
+    importlib.import_module(f"analysis.processing.{module}")
     env = environment()
-    assert any(key[1] == "run_report.html" for key in env.cache.keys())  # importing run_report compiled it
-    assert env.get_template("run_report.html") is env.get_template("run_report.html")
+    assert any(key[1] == template for key in env.cache.keys())  # importing the page's module compiled it
+    assert env.get_template(template) is env.get_template(template)
