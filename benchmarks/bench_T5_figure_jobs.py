@@ -10,8 +10,10 @@ line, ``cmds.txt``) and the steps to time::
 
 Each job runs ``repeat`` times, each time in a fresh fork of the warmed process (so no cache of one run helps the
 next); the user + sys CPU of the fork (``os.times`` of the child) is printed, with the minimum and median. The
-jobs write their products where their specs say: run it in a copy. Reference (ci, 2-core machine under load, one
-BLAS thread): model_products 32.6 s at 7a9ee2f.
+jobs write their products where their specs say: run it in a copy. With ``T5_CACHE_STATS=1`` each run also prints
+the hits, misses and entries of the shared text caches. Reference (ci, 2-core machine under load, one BLAS thread,
+the least of runs interleaved with the other commit's): model_products 32.4 s at 7a9ee2f, 22.6-27.9 s at 365c31c
+(shared caches, memoised passes); sysid_bases 3.55 -> 3.14 s; processing_figures_transfer 14.8 -> 14.2 s.
 """
 
 import os
