@@ -377,6 +377,7 @@ def _preload() -> list[str]:
     failed = []
     names = ["numpy", "scipy.signal", "scipy.optimize", "scipy.integrate", "scipy.interpolate", "h5py", "pandas"]
     names += ["matplotlib.figure", "matplotlib.backends.backend_agg", "matplotlib.backends.backend_svg", "jinja2"]
+    names += ["jsonschema"]  # the processing defaults of a run page, the config checks of a step
     names += sorted(m.name for m in pkgutil.walk_packages(analysis.__path__, "analysis.") if not m.ispkg)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
