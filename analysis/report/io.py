@@ -53,7 +53,17 @@ def _alive(pid: int) -> bool:
 
 
 def _remove_stale(path: Path) -> list[Path]:
-    """Remove leftovers of killed writers of ``path`` (``.<name>.<host>.<pid>.<token><suffix>``); returns them."""
+    """Remove leftovers of killed writers of ``path`` (``.<name>.<host>.<pid>.<token><suffix>``); returns them.
+
+    The folder's names are listed as strings and only those starting with ``.<name>.`` are matched: a folder of a
+    campaign's interim files holds hundreds, and each run writes several of them."""
+    prefix = f".{path.name}."
+    try:
+        names = [name for name in os.listdir(path.parent) if name.startswith(prefix)]
+    except OSError:
+        return []
+    if not names:
+        return []
     pat = re.compile(
         r"^\."
         + re.escape(path.name)
@@ -63,7 +73,7 @@ def _remove_stale(path: Path) -> list[Path]:
     )
     removed, host, now = [], _host(), time.time()
     with contextlib.suppress(OSError):
-        for cand in path.parent.iterdir():
+        for cand in (path.parent / name for name in names):
             m = pat.match(cand.name)
             if not m:
                 continue
