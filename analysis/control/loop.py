@@ -32,6 +32,7 @@ import scipy.linalg
 
 from analysis import fourier
 from analysis.control.controllers import Controller, Layout, actuator_synthesis, sensor_dft
+from analysis.model import memo
 from analysis.model.linear import LinearModel
 from analysis.rigdata.description import vane_coefficient_matrix
 
@@ -415,7 +416,7 @@ def discrete_loop(
                 f"senses 0..{structure.H}"
             )
         controller = DiscreteController.static(controller, gain)
-    return close_sampled(sample(lin, structure), structure, controller, eigenvalues=eigenvalues)
+    return close_sampled(_sampled(lin, structure), structure, controller, eigenvalues=eigenvalues)
 
 
 def sample(lin: LinearModel, structure: LoopStructure):
@@ -445,6 +446,14 @@ def sample(lin: LinearModel, structure: LoopStructure):
     M[:nc, nc:] = Bc * T
     E = scipy.linalg.expm(M)
     return E[:nc, :nc], E[:nc, nc:], Cm
+
+
+def _sampled(lin: LinearModel, structure: LoopStructure):
+    """:func:`sample` of ``lin`` in ``structure``; inside a memoised job once per plant object and loop (the
+    searches of several controllers close the same plants: the top of the flow range, a memoised steady solve)."""
+    if not memo.active():
+        return sample(lin, structure)
+    return memo.cached("sample", ("zoh", memo.key_of(lin), memo.key_of(structure)), lambda: sample(lin, structure))
 
 
 def close_sampled(

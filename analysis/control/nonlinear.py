@@ -26,7 +26,7 @@ from scipy.integrate import LSODA
 from analysis import fourier
 from analysis.model.linear import LinearModel
 
-__all__ = ["QuadraticModel", "critical_amplitude", "CriticalAmplitude"]
+__all__ = ["QuadraticModel", "critical_amplitude", "CriticalAmplitude", "lsoda_steps"]
 
 _CHUNK = 64  # solver steps between the checks of the peak flow perturbation
 
@@ -119,19 +119,20 @@ class QuadraticModel:
         # the steps of solve_ivp(method="LSODA") with a terminal event at the blow-up, without its event and
         # output machinery: the same solver, the same steps; the peak of every step's state is checked, per chunk
         # of steps in one product
-        solver = LSODA(self.rhs, 0.0, self.initial_state(amplitude), float(t_end), rtol=1e-6, atol=1e-9)
         face = np.empty((self.m, _CHUNK))  # the face flow coefficients of the chunk's steps
-        while solver.status == "running":
-            k = 0
-            while solver.status == "running" and k < _CHUNK:
-                solver.step()
-                if solver.status == "failed":
-                    return False
-                face[:, k] = solver.y[: self.m]
-                k += 1
-            if np.abs(self.S @ face[:, :k]).max() >= blowup:
+        k, y = 0, None
+        for y in lsoda_steps(self.rhs, self.initial_state(amplitude), float(t_end), rtol=1e-6, atol=1e-9):
+            if y is None:  # the step failed
                 return False
-        return self.peak(solver.y) < 0.05 * amplitude
+            face[:, k] = y[: self.m]
+            k += 1
+            if k == _CHUNK:
+                if np.abs(self.S @ face[:, :k]).max() >= blowup:
+                    return False
+                k = 0
+        if k and np.abs(self.S @ face[:, :k]).max() >= blowup:
+            return False
+        return self.peak(y) < 0.05 * amplitude
 
     def peak(self, x: np.ndarray) -> float:
         """Peak compressor-face flow perturbation ``max_theta |dphi(theta)|`` of a state.
@@ -147,6 +148,51 @@ class QuadraticModel:
             The peak on the pseudo-spectral grid (flow coefficient).
         """
         return np.abs(self.S @ x[: self.m]).max()
+
+
+def lsoda_steps(fun, y0: np.ndarray, t_end: float, *, rtol: float, atol: float):
+    """The state after each step of :class:`scipy.integrate.LSODA` from ``t = 0`` to ``t_end``: the steps of
+    ``LSODA(fun, 0, y0, t_end, rtol=rtol, atol=atol).step()``, the same solver calls without the per-step
+    bookkeeping of :class:`scipy.integrate.OdeSolver` (its status, the copy of the state and the wrapper of ``fun``
+    that counts its calls: ~20 % of a trial of :meth:`QuadraticModel.returns`).
+
+    The solver is set up by :class:`~scipy.integrate.LSODA` itself (tolerances, work arrays, ``t_end`` as the
+    critical time); each step is the call its ``_step_impl`` makes (ODEPACK's ``itask = 5``: one step, never past
+    ``t_end``), with ``fun`` itself as the right-hand side (the wrapper's ``np.asarray(fun(t, y), float)`` returns
+    ``fun``'s float array as it is).
+
+    Parameters
+    ----------
+    fun : callable
+        ``fun(t, y) -> ndarray`` (float64, shape (n,)): the right-hand side.
+    y0 : ndarray, shape (n,)
+        Initial state (float).
+    t_end : float
+        End of the integration (> 0, the time unit of ``fun``).
+    rtol, atol : float
+        Relative and absolute tolerances of the solver.
+
+    Yields
+    ------
+    ndarray or None
+        The state after each step, shape (n,) (the solver's array: read it before the next step); None once if a
+        step fails (the iteration then ends).
+    """
+    solver = LSODA(fun, 0.0, y0, t_end, rtol=rtol, atol=atol)
+    ode = solver._lsoda_solver
+    integrator = ode._integrator
+    integrator.call_args[2] = 5  # itask: one step, not past the critical time t_end (as LSODA._step_impl)
+    y, t = ode._y, ode.t
+    while t < t_end:
+        y, t = integrator.run(fun, _no_jacobian, y, t, t_end, (), ())
+        if not integrator.success:
+            yield None
+            return
+        yield y
+
+
+def _no_jacobian():
+    """The Jacobian callback LSODA is given without a Jacobian (``jt = 2``: finite differences; never called)."""
 
 
 @dataclass

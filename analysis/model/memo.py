@@ -14,7 +14,9 @@ such a repeat returns what the first computation returned:
 * :func:`analysis.model.linear.linearize` by the steady state it is given (the object: a repeated solve is the
   same object) and its options;
 * the eigenvalues and eigenvectors of a state matrix (:meth:`LinearModel.eig`) by the matrix's bytes;
-* :func:`analysis.model.stall.stall_point` by all its arguments.
+* :func:`analysis.model.stall.stall_point` by all its arguments;
+* the zero-order-hold sampling of a plant in a loop (:func:`analysis.control.loop.sample`) by the plant object and
+  the loop structure (a repeated solve returns the same plant object).
 
 Each is a deterministic function of what its key holds, so a repeat gives the bits the computation would give:
 the products do not change. Outside :func:`memoised` nothing is kept. Cached objects are shared: their users read
@@ -35,8 +37,8 @@ import numpy as np
 __all__ = ["memoised", "memoise", "active", "cached", "array_key", "key_of"]
 
 #: entries kept per table (least recently used dropped first): steady states are small; a linear model with its
-#: eigenvectors is ~0.4 MB at 16 perturbation harmonics
-_SIZES = {"steady": 4096, "linear": 128, "eig": 128, "stall": 256}
+#: eigenvectors is ~0.4 MB at 16 perturbation harmonics, a sampled loop plant (Phi, Gamma, Cm) ~0.2 MB
+_SIZES = {"steady": 4096, "linear": 128, "eig": 128, "stall": 256, "sample": 64}
 
 _tables: dict[str, OrderedDict] | None = None
 
@@ -76,7 +78,7 @@ def cached(table: str, key, compute: Callable[[], object]):
 
     Parameters
     ----------
-    table : {"steady", "linear", "eig", "stall"}
+    table : {"steady", "linear", "eig", "stall", "sample"}
         Which memo (each keeps its most recently used entries, :data:`_SIZES`).
     key : hashable
         Everything the result depends on.
