@@ -42,6 +42,7 @@ __all__ = [
     "is_batch",
     "write_summary",
     "run_parts",
+    "keep_freed_memory",
 ]
 
 
@@ -471,6 +472,28 @@ def run(target: str, spec: dict) -> None:
     log.info("%s: done in %.1f s", job.name, time.perf_counter() - _START)
 
 
+def keep_freed_memory() -> None:
+    """Let glibc's allocator keep the memory a job frees for its next arrays (a job process ends with its job).
+
+    A step allocates and frees arrays of megabytes again and again (a simulated run's chain, a run's spectra); by
+    default the allocator hands freed memory at the top of the heap back to the kernel and takes it again for the
+    next array, which the kernel must fault in and zero again (a tenth of a simulated forced batch's CPU, as system
+    time; ~0.3 s of a processing batch's 9 s). A trim threshold of 1 GiB and a top pad of 256 MiB (``mallopt``) keep
+    it; no number changes (``tests/rig/test_S5_keep_memory.py``). Nothing where the C library is not glibc.
+    """
+    import ctypes
+
+    if not sys.platform.startswith("linux"):
+        return
+    try:
+        mallopt = ctypes.CDLL(None).mallopt
+    except (OSError, AttributeError):
+        return
+    m_trim_threshold, m_top_pad = -1, -2  # glibc's malloc.h
+    mallopt(m_trim_threshold, 1 << 30)
+    mallopt(m_top_pad, 1 << 28)
+
+
 def main(argv=None) -> int:
     """The command line ``python -m analysis.jobs analysis.<module>:<function> <spec> [--log FILE]``.
 
@@ -500,6 +523,7 @@ def main(argv=None) -> int:
     if log_file:
         spec["log"] = log_file
     spec["name"] = spec.get("name") or argv[0].partition(":")[2]
+    keep_freed_memory()
     try:
         run(argv[0], spec)
     except Exception:

@@ -36,7 +36,6 @@ def simulate_batch(job) -> None:
     from analysis.rig.campaign import simulate_campaign
     from analysis.rigdata.formats import read_run_sheet
 
-    _keep_freed_memory()
     p = job.params
     sheet = read_run_sheet(job.input.sheet)
     missing = sorted(set(p.runs) - set(sheet["run_id"].astype(str)))
@@ -52,29 +51,6 @@ def simulate_batch(job) -> None:
         write_sheet=False,
         progress=progress,
     )
-
-
-def _keep_freed_memory() -> None:
-    """Let glibc's allocator keep the memory a batch frees for its next arrays (a job process: it ends with the batch).
-
-    A run allocates and frees arrays of megabytes at every step of its chain; by default the allocator hands freed
-    memory at the top of the heap back to the kernel and takes it again for the next array, which the kernel must
-    fault in and zero again (about a tenth of a forced batch's CPU was that, as system time). A trim threshold of
-    1 GiB and a top pad of 256 MiB (``mallopt``) keep it; the numbers computed do not change. Nothing where the C
-    library is not glibc.
-    """
-    import ctypes
-    import sys
-
-    if not sys.platform.startswith("linux"):
-        return
-    try:
-        mallopt = ctypes.CDLL(None).mallopt
-    except (OSError, AttributeError):
-        return
-    m_trim_threshold, m_top_pad = -1, -2  # glibc's malloc.h
-    mallopt(m_trim_threshold, 1 << 30)
-    mallopt(m_top_pad, 1 << 28)
 
 
 def simulate_run_sheet(job) -> None:

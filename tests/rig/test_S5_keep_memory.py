@@ -1,4 +1,4 @@
-"""The simulator's batch job keeps the memory it frees (slice S5 of issue 11, ``_keep_freed_memory``: glibc's
+"""A workflow job keeps the memory it frees (slice S5 of issue 11, ``analysis.jobs.keep_freed_memory``: glibc's
 ``mallopt``): the numbers of a chain like a run's (noise by FFT, modal filters, products, the anti-alias filters)
 computed in a fresh interpreter with it equal, bit for bit, those computed without it (the plain reference)."""
 
@@ -10,8 +10,8 @@ import sys
 CHAIN = """
 import sys, numpy as np, scipy.fft, scipy.signal
 if sys.argv[1] == "keep":
-    from analysis.rig.steps import _keep_freed_memory
-    _keep_freed_memory()
+    from analysis.jobs import keep_freed_memory
+    keep_freed_memory()
 out = []
 for seed in range(4):  # arrays of megabytes, allocated and freed in turn
     rng = np.random.default_rng(seed)
