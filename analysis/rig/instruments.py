@@ -188,24 +188,6 @@ class Servo:
         wn = bw / bw_ratio * (1 + rng.uniform(-a["bandwidth_mismatch"], a["bandwidth_mismatch"], a["count"]))
         return cls(omega_n=wn, damping=z, limit_deg=float(a["deflection_limit_deg"]), fs_hz=fs_hz)
 
-    def discrete(self, k: int):
-        """Discrete transfer function of vane ``k``'s servo at ``fs_hz`` (zero-order hold).
-
-        Parameters
-        ----------
-        k : int
-            Vane index, 0..11.
-
-        Returns
-        -------
-        b, a : ndarray
-            Numerator and denominator (``scipy.signal.lfilter`` order), commanded to actual deflection.
-        """
-        w = self.omega_n[k]
-        num, den = [w**2], [1.0, 2 * self.damping * w, w**2]
-        bd, ad, _ = scipy.signal.cont2discrete((num, den), 1.0 / self.fs_hz, method="zoh")
-        return np.ravel(bd), np.ravel(ad)
-
     def state_space(self, k: int):
         """Discrete state space of vane ``k``'s servo at ``fs_hz`` (zero-order hold), for step-by-step
         closed-loop simulation.
@@ -263,7 +245,9 @@ class Servo:
         return out
 
     def discrete_all(self) -> list:
-        """:meth:`discrete` of every vane, the same numbers with the per-vane work of ``cont2discrete`` done once.
+        """Discrete transfer function of every vane's servo at ``fs_hz`` (zero-order hold): the numbers of
+        ``scipy.signal.cont2discrete((w^2, [1, 2 zeta w, w^2]), 1 / fs_hz, method="zoh")`` vane by vane, with its
+        per-vane work done once.
 
         ``scipy.signal.cont2discrete`` of ``(num, den)`` by zero-order hold is ``tf2ss`` (controllable canonical
         form, here ``A = [[-2 zeta w, -w^2], [1, 0]]``, ``B = [1, 0]^T``, ``C = [0, w^2]``: the same numbers, as

@@ -1,5 +1,5 @@
 """The servos' discretization of every vane at once (slice S5 of issue 11): :meth:`Servo.discrete_all` gives, bit for
-bit, what ``scipy.signal.cont2discrete`` gives vane by vane (:meth:`Servo.discrete`, the plain reference), for the
+bit, what ``scipy.signal.cont2discrete`` gives vane by vane (:func:`_cont2discrete`, the plain reference), for the
 rig's servos and for random natural frequencies, dampings and rates (complex and real poles)."""
 
 from __future__ import annotations
@@ -16,11 +16,18 @@ from analysis.rigdata.description import RigConfig
 REPO = Path(__file__).resolve().parents[2]
 
 
+def _cont2discrete(servo, k):
+    """Vane ``k``'s servo discretized by scipy (zero-order hold): ``(b, a)`` in ``lfilter`` order."""
+    w = servo.omega_n[k]
+    bd, ad, _ = scipy.signal.cont2discrete(([w**2], [1.0, 2 * servo.damping * w, w**2]), 1.0 / servo.fs_hz, "zoh")
+    return np.ravel(bd), np.ravel(ad)
+
+
 def _assert_same(servo):
     got = servo.discrete_all()
     assert len(got) == servo.omega_n.size
     for k, (b, a) in enumerate(got):
-        want_b, want_a = servo.discrete(k)
+        want_b, want_a = _cont2discrete(servo, k)
         assert b.dtype == want_b.dtype and a.dtype == want_a.dtype
         assert np.array_equal(b, want_b) and np.array_equal(a, want_a)
         assert np.array_equal(np.signbit(b), np.signbit(want_b))
@@ -48,5 +55,5 @@ def test_servo_run_is_lfilter_of_each_vane():
     rng = np.random.default_rng(8)
     servo = Servo(omega_n=rng.uniform(200, 400, 12), damping=0.7, limit_deg=15.0, fs_hz=1000.0)
     commands = servo.saturate(20 * rng.standard_normal((3000, 12)))
-    want = np.stack([scipy.signal.lfilter(*servo.discrete(k), commands[:, k]) for k in range(12)], axis=1)
+    want = np.stack([scipy.signal.lfilter(*_cont2discrete(servo, k), commands[:, k]) for k in range(12)], axis=1)
     assert np.array_equal(servo.run(commands), want)
