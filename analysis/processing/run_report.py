@@ -249,9 +249,10 @@ def _transfer_section(p, proc: dict) -> dict:
     """The transfer-function point of a forced run: the sine correlation with config ``processing.transfer``
     (``settle_s``, ``mode``, ``anti_alias``) and one row per flow harmonic of the forced AGV harmonic's column."""
     from analysis.processing.pipeline import correlate_forced_run
+    from analysis.processing.stages import processing_defaults
     from analysis.report.render import fmt, fmt_db
 
-    cfg = _transfer_settings(proc)
+    cfg = processing_defaults(proc)["transfer"]
     rc, fl = correlate_forced_run(p, settle_s=cfg["settle_s"], mode=cfg["mode"], anti_alias=cfg["anti_alias"] or None)
     tf = {"rows": [], "note": "", "flags": list(fl), "failed": rc is None}
     if rc is None:
@@ -280,25 +281,6 @@ def _transfer_section(p, proc: dict) -> dict:
         f"clock timing uncertainty {1e6 * rc.timing_std_s:.0f} µs (in the STD)."
     )
     return tf
-
-
-#: the keys of config ``processing.transfer`` the sine correlation of the page reads, and of its ``anti_alias``
-_TRANSFER_KEYS, _ANTI_ALIAS_KEYS = ("settle_s", "mode", "anti_alias"), ("order", "cutoff_hz")
-
-
-def _transfer_settings(proc: dict) -> dict:
-    """Config ``processing.transfer`` of the page's sine correlation: ``proc``'s own block when it already sets every
-    key the correlation reads (a section completed by :func:`analysis.config.validate_config`, as a batch job's
-    settings are), else completed with the schema's defaults (:func:`analysis.processing.stages.processing_defaults`,
-    whose first call in a process imports and runs the schema validator, ~0.1 s of a batch job)."""
-    cfg = proc.get("transfer")
-    if isinstance(cfg, dict) and all(k in cfg for k in _TRANSFER_KEYS):
-        aa = cfg["anti_alias"]
-        if aa is None or (isinstance(aa, dict) and all(k in aa for k in _ANTI_ALIAS_KEYS)):
-            return cfg
-    from analysis.processing.stages import processing_defaults
-
-    return processing_defaults(proc)["transfer"]
 
 
 # the page's template compiled at import: the warm job server imports this module once, so the batch jobs forked

@@ -1,14 +1,12 @@
 """The cheaper paths of a batch job's run reports (slice P5 of issue 11) give what the plain ones gave, bit for bit:
-the quick-look raster, the calibration JSON read three times a run, the transfer settings of a forced run's page and
-the page template compiled at import."""
+the quick-look raster, the calibration JSON read three times a run and the page template compiled at import."""
 
 import json
 
 import numpy as np
 import pytest
 
-from analysis.processing import pipeline, run_report
-from analysis.processing import stages
+from analysis.processing import pipeline
 from analysis.report import quicklook as q
 from analysis.report.render import environment
 
@@ -56,29 +54,6 @@ def test_calibration_json_is_the_file_parsed_and_each_read_a_copy(tmp_path):
     again = pipeline.read_calibration_json(path)
     assert again == doc
     assert again is not first and again["fits"] is not first["fits"]
-
-
-@pytest.mark.parametrize(
-    "transfer",
-    [
-        {"settle_s": 0.5, "mode": "strict", "anti_alias": {"order": 2, "cutoff_hz": 150.0}, "freq_rtol": 0.002},
-        {"settle_s": 0.0, "mode": "trim", "anti_alias": None},
-        {"settle_s": 1.0},
-        {"mode": "strict", "anti_alias": {"order": 3}},
-        {},
-    ],
-)
-def test_transfer_settings_are_the_schema_completed_ones(transfer):
-    proc = {"transfer": json.loads(json.dumps(transfer))}
-    expected = stages.processing_defaults({"transfer": transfer})["transfer"]
-    got = run_report._transfer_settings(proc)
-    for key in ("settle_s", "mode", "anti_alias"):
-        assert got[key] == expected[key], key
-    assert proc == {"transfer": transfer}  # the caller's settings left alone
-
-
-def test_transfer_settings_of_no_block_are_the_defaults():
-    assert run_report._transfer_settings({}) == stages.processing_defaults({})["transfer"]
 
 
 @pytest.mark.parametrize("module, template", [("run_report", "run_report.html"), ("recovery", "recovery.html")])
