@@ -416,9 +416,10 @@ def discrete_loop(
                 f"senses 0..{structure.H}"
             )
         controller = DiscreteController.static(controller, gain)
-    return close_sampled(_sampled(lin, structure), structure, controller, eigenvalues=eigenvalues)
+    return close_sampled(sample(lin, structure), structure, controller, eigenvalues=eigenvalues)
 
 
+@memo.memoise("sample")  # inside a fat job once per plant object and loop: several controllers close the same plants
 def sample(lin: LinearModel, structure: LoopStructure):
     """Zero-order-hold discretization of the continuous part over one period: ``(Phi, Gamma, Cm)``.
 
@@ -446,14 +447,6 @@ def sample(lin: LinearModel, structure: LoopStructure):
     M[:nc, nc:] = Bc * T
     E = scipy.linalg.expm(M)
     return E[:nc, :nc], E[:nc, nc:], Cm
-
-
-def _sampled(lin: LinearModel, structure: LoopStructure):
-    """:func:`sample` of ``lin`` in ``structure``; inside a memoised job once per plant object and loop (the
-    searches of several controllers close the same plants: the top of the flow range, a memoised steady solve)."""
-    if not memo.active():
-        return sample(lin, structure)
-    return memo.cached("sample", ("zoh", memo.key_of(lin), memo.key_of(structure)), lambda: sample(lin, structure))
 
 
 def close_sampled(

@@ -26,15 +26,8 @@ __all__ = ["saturated_returns", "saturated_stall_point"]
 _CHUNK = 50  # samples simulated between the checks of the peak face flow perturbation
 
 
+@memo.memoise("sample")  # inside a fat job once per plant object and loop: a bisection's first points repeat plants
 def _vane_space(lin: LinearModel, st: LoopStructure):
-    """:func:`_sample_vane_space`; inside a memoised job once per plant object and loop (a bisection's first
-    points are the same memoised plants for every limit and amplitude)."""
-    if not memo.active():
-        return _sample_vane_space(lin, st)
-    return memo.cached("sample", ("vanes", memo.key_of(lin), memo.key_of(st)), lambda: _sample_vane_space(lin, st))
-
-
-def _sample_vane_space(lin: LinearModel, st: LoopStructure):
     """Continuous part with one servo per vane: state [z, servo (2 n_a), filters], input the vane commands."""
     na = len(st.layout.actuator_angles_deg)
     Mv = vane_coefficient_matrix(st.layout.actuator_angles_deg, st.N, st.layout.actuator_sector_deg)

@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import scipy.linalg
 
 import analysis.control.loop as loop
 import analysis.control.saturation as saturation
@@ -27,15 +28,16 @@ def setup():
     return dataclasses.replace(full, settings=full.settings.with_harmonics(16, 8))
 
 
-def _counting(monkeypatch, module, name):
+def _counting_exponentials(monkeypatch):
+    """The calls of ``scipy.linalg.expm`` from now on: one per sampling of a plant (the zero-order hold)."""
     calls = []
-    original = getattr(module, name)
+    original = scipy.linalg.expm
 
-    def counted(*args):
+    def counted(*args, **kwargs):
         calls.append(args)
-        return original(*args)
+        return original(*args, **kwargs)
 
-    monkeypatch.setattr(module, name, counted)
+    monkeypatch.setattr(scipy.linalg, "expm", counted)
     return calls
 
 
@@ -43,7 +45,7 @@ def test_two_controllers_share_one_sampling_and_match_the_plain_loops(setup, mon
     st = setup.structure("upstream_16")
     lin = setup.settings.linear(setup.compressor, setup.distortion("d08"), 0.47)
     plain = [loop.discrete_loop(lin, st, setup.controller(c)) for c in ("DF", "HF")]
-    calls = _counting(monkeypatch, loop, "sample")
+    calls = _counting_exponentials(monkeypatch)
     with memoised():
         memo_loops = [loop.discrete_loop(lin, st, setup.controller(c)) for c in ("DF", "HF")]
     assert len(calls) == 1
@@ -59,8 +61,8 @@ def test_saturated_loop_samples_its_vane_space_once(setup, monkeypatch):
     lin = setup.settings.linear(setup.compressor, setup.distortion("d08"), 0.47)
     ctrl = setup.controller("DF")
     plain = [saturation.saturated_returns(lin, st, ctrl, np.deg2rad(lim), 0.1, 120) for lim in (3.0, 15.0)]
-    reference = saturation._sample_vane_space(lin, st)
-    calls = _counting(monkeypatch, saturation, "_sample_vane_space")
+    reference = saturation._vane_space(lin, st)
+    calls = _counting_exponentials(monkeypatch)
     with memoised():
         memo_runs = [saturation.saturated_returns(lin, st, ctrl, np.deg2rad(lim), 0.1, 120) for lim in (3.0, 15.0)]
         shared = saturation._vane_space(lin, st)
