@@ -19,11 +19,19 @@ from analysis.config import load_yaml, validate_config
 from analysis.jobs import job_spec, rule_name, spec_argument
 from analysis.processing.campaign import campaign_plan
 from analysis.rigdata.campaign import check_outputs_outside, resolve_campaign
+from analysis.scheduling import drop_default_rate_limiter
 
 # A run of local jobs (not a dry run, lint, listing or another executor: analysis.jobserver.runs_local_jobs) starts
 # the warm job server now: its imports overlap Snakemake's building of the DAG, and the first jobs are served too.
 if workflow.is_main_process and jobserver.runs_local_jobs(sys.argv):
     jobserver.prestart()
+
+
+# A local run drops the command line's default job rate limit (analysis.scheduling): its re-evaluation timers
+# multiply with every finished job, each running a scheduling round while the cores are busy (Snakemake's own CPU in
+# the ci campaign: 55 s -> 12 s on a loaded machine). A limit given on the command line or in a profile is kept.
+onstart:
+    drop_default_rate_limiter(workflow.scheduler, sys.argv)
 
 # What the parse computes from the config's and the run sheet's contents alone (the validated config, the campaign
 # plan) is kept here, keyed by those contents and the code (analysis.config.cached_json): a dry run whose inputs did
