@@ -328,12 +328,34 @@ def _filter_gain(Af, C, L, w) -> np.ndarray:
     return np.linalg.svd(C @ np.linalg.solve(resolvent, L), compute_uv=False)[:, 0]
 
 
+def _modal_filter_gain(Af, C, L, w) -> np.ndarray:
+    """:func:`_filter_gain` from the eigendecomposition ``Af = V diag(lam) V^-1``, decomposed once:
+    ``C V diag(1 / (i w - lam)) V^-1 L`` (one small product per frequency instead of an LU solve; the same gains
+    to round-off times the condition of ``V``); NaN where ``Af`` has no complete set of eigenvectors."""
+    lam, V = np.linalg.eig(Af)
+    if not np.all(np.isfinite(lam)) or np.linalg.cond(V) > 1e8:
+        return np.full(np.size(w), np.nan)
+    CV, VL = C @ V, np.linalg.solve(V, L)
+    resolvent = 1.0 / (1j * np.asarray(w)[:, None] - lam[None, :])  # (n_w, n)
+    return np.linalg.svd((CV[None] * resolvent[:, None, :]) @ VL, compute_uv=False)[:, 0]
+
+
 def _bandwidth_exceeds(A, C, L, target: float, chunk: int = 24) -> bool:
-    """``kalman_bandwidth(A, C, L) > target`` (target >= 0) from the grid's frequencies above ``target`` only, in
-    chunks from the lowest, stopping at the first one where the gain is at least ``1/sqrt(2)``."""
+    """``kalman_bandwidth(A, C, L) > target`` (target >= 0) from the grid's frequencies above ``target`` only.
+
+    The gains come from :func:`_modal_filter_gain`; every frequency whose modal gain is within 1e-6 (relative) of
+    ``1/sqrt(2)`` (or not finite) is decided by :func:`_filter_gain`'s LU solves instead, so the answer is the
+    plain computation's (``_filter_gain`` on every frequency) wherever the modal gains are right to 1e-6:
+    the Kalman-bandwidth bisection makes the same decisions."""
     Af = A - L @ C
     w = _BANDWIDTH_GRID[_BANDWIDTH_GRID > target]
-    return any(np.any(_filter_gain(Af, C, L, w[i : i + chunk]) >= 1 / np.sqrt(2)) for i in range(0, w.size, chunk))
+    threshold = 1 / np.sqrt(2)
+    gain = _modal_filter_gain(Af, C, L, w)
+    unsure = ~(np.abs(gain - threshold) > 1e-6 * threshold)  # NaN: unsure
+    if np.any(gain[~unsure] >= threshold):
+        return True
+    idx = np.flatnonzero(unsure)
+    return any(np.any(_filter_gain(Af, C, L, w[idx[i : i + chunk]]) >= threshold) for i in range(0, idx.size, chunk))
 
 
 # ---------------------------------------------------------------------------- design model

@@ -53,9 +53,13 @@ class QuadraticModel:
         # enough; use G[:m, :m] = Ainv (process-noise input on dp_t1)
         self.Ainv = lin.G[: self.m, : self.m]
         self.A = lin.A
+        # the quadratic term's map from dphi^2 on the grid to x' (m, M): Ainv P diag(psi''/2), formed once so that
+        # a right-hand side is two products (the same map as Ainv @ (P @ (half_curv * dphi^2)), to round-off)
+        self.quadratic = np.ascontiguousarray(self.Ainv @ (self.P * self.half_curv))
 
     def rhs(self, t, x):
-        """Right-hand side ``x' = A x + B_q q(dphi)`` (for :class:`scipy.integrate.LSODA`).
+        """Right-hand side ``x' = A x + B_q q(dphi)`` (for :class:`scipy.integrate.LSODA`), the quadratic term as
+        one product ``Ainv P diag(psi''/2) dphi^2`` (:attr:`quadratic`, formed once).
 
         Parameters
         ----------
@@ -70,10 +74,31 @@ class QuadraticModel:
             The time derivative (per rotor time unit).
         """
         dphi = self.S @ x[: self.m]
-        q = self.P @ (self.half_curv * dphi * dphi)
         out = self.A @ x
-        out[: self.m] += self.Ainv @ q
+        out[: self.m] += self.quadratic @ (dphi * dphi)
         return out
+
+    def jacobian(self, t, x):
+        """Jacobian ``d x' / d x`` of :meth:`rhs`: ``A`` plus ``Ainv P diag(psi'' dphi) S`` on the face flow
+        coefficients (for LSODA: its stiff steps then need no finite-difference Jacobian, n_states + 1 right-hand
+        sides each).
+
+        Parameters
+        ----------
+        t : float
+            Time (rotor time units; unused, the model is autonomous).
+        x : ndarray, shape (n_states,)
+            State of the linear model.
+
+        Returns
+        -------
+        ndarray, shape (n_states, n_states)
+            ``J[i, j] = d x'_i / d x_j`` (per rotor time unit).
+        """
+        dphi = self.S @ x[: self.m]
+        J = self.A.copy()
+        J[: self.m, : self.m] += (self.quadratic * (2.0 * dphi)) @ self.S
+        return J
 
     def initial_state(self, amplitude: float, mode=None) -> np.ndarray:
         """The least-stable mode's shape, largest compressor-face flow perturbation = ``amplitude``.
@@ -116,12 +141,15 @@ class QuadraticModel:
         bool
             The state returns.
         """
-        # the steps of solve_ivp(method="LSODA") with a terminal event at the blow-up, without its event and
-        # output machinery: the same solver, the same steps; the peak of every step's state is checked, per chunk
-        # of steps in one product
+        # the steps of solve_ivp(method="LSODA", jac=self.jacobian) with a terminal event at the blow-up, without
+        # its event and output machinery: the same solver, the same steps; the peak of every step's state is
+        # checked, per chunk of steps in one product. With the analytic Jacobian the stiff steps cost one
+        # right-hand side less than n_states + 1 (finite differences): the steps move within the tolerances,
+        # the return decisions of the ci and thesis bisections are the same
         face = np.empty((self.m, _CHUNK))  # the face flow coefficients of the chunk's steps
         k, y = 0, None
-        for y in lsoda_steps(self.rhs, self.initial_state(amplitude), float(t_end), rtol=1e-6, atol=1e-9):
+        x0 = self.initial_state(amplitude)
+        for y in lsoda_steps(self.rhs, x0, float(t_end), rtol=1e-6, atol=1e-9, jac=self.jacobian):
             if y is None:  # the step failed
                 return False
             face[:, k] = y[: self.m]
@@ -150,7 +178,7 @@ class QuadraticModel:
         return np.abs(self.S @ x[: self.m]).max()
 
 
-def lsoda_steps(fun, y0: np.ndarray, t_end: float, *, rtol: float, atol: float):
+def lsoda_steps(fun, y0: np.ndarray, t_end: float, *, rtol: float, atol: float, jac=None):
     """The state after each step of :class:`scipy.integrate.LSODA` from ``t = 0`` to ``t_end``: the steps of
     ``LSODA(fun, 0, y0, t_end, rtol=rtol, atol=atol).step()``, the same solver calls without the per-step
     bookkeeping of :class:`scipy.integrate.OdeSolver` (its status, the copy of the state and the wrapper of ``fun``
@@ -171,6 +199,9 @@ def lsoda_steps(fun, y0: np.ndarray, t_end: float, *, rtol: float, atol: float):
         End of the integration (> 0, the time unit of ``fun``).
     rtol, atol : float
         Relative and absolute tolerances of the solver.
+    jac : callable or None
+        ``jac(t, y) -> ndarray`` (n, n), ``d fun_i / d y_j``: LSODA's full user Jacobian (``jt = 1``); None = its
+        finite differences (``jt = 2``).
 
     Yields
     ------
@@ -178,13 +209,14 @@ def lsoda_steps(fun, y0: np.ndarray, t_end: float, *, rtol: float, atol: float):
         The state after each step, shape (n,) (the solver's array: read it before the next step); None once if a
         step fails (the iteration then ends).
     """
-    solver = LSODA(fun, 0.0, y0, t_end, rtol=rtol, atol=atol)
+    solver = LSODA(fun, 0.0, y0, t_end, rtol=rtol, atol=atol, jac=jac)
     ode = solver._lsoda_solver
     integrator = ode._integrator
     integrator.call_args[2] = 5  # itask: one step, not past the critical time t_end (as LSODA._step_impl)
     y, t = ode._y, ode.t
+    jac = _no_jacobian if jac is None else jac
     while t < t_end:
-        y, t = integrator.run(fun, _no_jacobian, y, t, t_end, (), ())
+        y, t = integrator.run(fun, jac, y, t, t_end, (), ())
         if not integrator.success:
             yield None
             return
