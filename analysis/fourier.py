@@ -32,6 +32,7 @@ __all__ = [
     "truncate",
     "pad",
     "convolution_matrix",
+    "convolution_matrices",
     "d_theta",
     "synthesize",
     "analyze",
@@ -227,9 +228,34 @@ def convolution_matrix(g, n_out: int | None = None, n_in: int | None = None) -> 
     n_g = n_harmonics(g)
     n_in = n_g if n_in is None else int(n_in)
     n_out = n_g + n_in if n_out is None else int(n_out)
+    return convolution_matrices(g[None], n_out, n_in)[0]
+
+
+def convolution_matrices(g, n_out: int, n_in: int) -> np.ndarray:
+    """The convolution matrices :func:`convolution_matrix` of a stack of coefficient vectors, formed together.
+
+    Each matrix is the one :func:`convolution_matrix` gives for its row, bit for bit: the same Toeplitz gather and
+    the same two complex matrix products per row (numpy's ``matmul`` multiplies a stack one matrix at a time), with
+    the Python work paid once for the stack.
+
+    Parameters
+    ----------
+    g : array_like, shape (k, 2 n_g + 1)
+        Coefficients of ``k`` known factors (real layout of Eq. 3.2), one per row.
+    n_out : int
+        Harmonics kept in the products.
+    n_in : int
+        Harmonics of the unknown factor ``f``.
+
+    Returns
+    -------
+    ndarray, shape (k, 2 n_out + 1, 2 n_in + 1)
+        ``F(g_i)`` (thesis Eq. 3.3) for each row ``i``.
+    """
+    g = np.asarray(g, dtype=float)
     # Two-sided coefficients of g for |k| <= n_out + n_in (zero beyond n_g).
     G = _to_two_sided(pad(g, n_out + n_in))  # harmonics of g above n_out + n_in cannot couple
-    T = G[_toeplitz_index(n_out, n_in)]  # Toeplitz: P_k = sum_j G_{k-j} F_j
+    T = G[:, _toeplitz_index(n_out, n_in)]  # Toeplitz: P_k = sum_j G_{k-j} F_j
     M = _real_from_two_sided(n_out) @ T @ _two_sided_from_real(n_in)
     return M.real.copy()
 

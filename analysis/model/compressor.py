@@ -317,7 +317,41 @@ class Compressor:
         float or ndarray, shape of ``phi``
             Loss, over ``rho u_w^2``.
         """
-        return self.psi_i(phi) - self.psi(phi)
+        return self.rise_and_loss(phi)[1]
+
+    def rise_and_loss(self, phi):
+        """The isentropic rise ``psi_i`` and the loss ``psi_i - psi`` together, ``psi_i`` evaluated once for both
+        (the numbers of :meth:`psi_i` and :meth:`loss`).
+
+        Parameters
+        ----------
+        phi : float or array_like
+            Flow coefficient(s).
+
+        Returns
+        -------
+        rise, loss : float or ndarray, shape of ``phi``
+            ``psi_i(phi)`` and ``psi_i(phi) - psi(phi)``, over ``rho u_w^2``.
+        """
+        rise = self.psi_i(phi)
+        return rise, rise - self.psi(phi)
+
+    def rise_and_loss_slopes(self, phi):
+        """The slopes ``d psi_i / d phi`` and ``d (psi_i - psi) / d phi`` together, the first evaluated once for
+        both (the numbers of :meth:`dpsi_i_dphi` and :meth:`loss_slope`).
+
+        Parameters
+        ----------
+        phi : float or array_like
+            Flow coefficient(s).
+
+        Returns
+        -------
+        rise_slope, loss_slope : float or ndarray, shape of ``phi``
+            Dimensionless slopes.
+        """
+        rise_slope = self.dpsi_i_dphi(phi)
+        return rise_slope, rise_slope - self.dpsi_dphi(phi)
 
     def loss_slope(self, phi):
         """Slope of the steady loss, ``d (psi_i - psi) / d phi``.
@@ -332,7 +366,7 @@ class Compressor:
         float or ndarray, shape of ``phi``
             ``d (psi_i - psi) / d phi``, dimensionless.
         """
-        return self.dpsi_i_dphi(phi) - self.dpsi_dphi(phi)
+        return self.rise_and_loss_slopes(phi)[1]
 
     def parameter_table(self) -> list[tuple[str, str, float]]:
         """Rows ``(symbol, description, value)`` for Table 3.2.

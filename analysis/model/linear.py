@@ -502,22 +502,27 @@ def linearize(steady: SteadyState, n_perturbation: int = 16, *, keep_tau_perturb
     _check_perturbation_harmonics(N, steady.n_steady)
     comp = steady.compressor
     space = _PerturbationSpace(steady, N)
-    m, hidx, D, F = space.m, space.hidx, space.D, space.F
+    m, hidx, D = space.m, space.hidx, space.D
+    xhg = steady.model != "basic"
+    slopes = _xhg_slopes(steady, space, keep_tau_perturbation) if xhg else [comp.dpsi_dphi(space.phi_g)]
+    # every convolution matrix of the point formed together (one FFT, one stacked product)
+    F_agv, F_flow, F_dgamma, *F_slopes = space.F_stack(
+        [comp.mu_a * space.phi_g, space.phi_g, comp.dpsi_dgamma(space.phi_g), *slopes]
+    )
     F_phi = space.I  # gamma_s = 0
-    F_gamma = F(comp.mu_a * space.phi_g) @ D  # Eq. 3.20
-    P_gammadot = -0.5 * comp.mu_a**2 * space.F_flow @ D  # Eq. 3.22
-    A21 = _duct_inertia(hidx, comp.l1)  # errata 1
-    Ainv = _inverse_inertia(comp, A21, _duct_inertia(hidx, comp.l4), space.I)
+    F_gamma = F_agv @ D  # Eq. 3.20
+    P_gammadot = -0.5 * comp.mu_a**2 * F_flow @ D  # Eq. 3.22
+    A21, Ainv = _inertia(comp, N)
     plenum, throttle_pole = _plenum_and_throttle(steady)
 
-    B_phi = Ainv @ F(comp.dpsi_dgamma(space.phi_g))
+    B_phi = Ainv @ F_dgamma
     E_phi = Ainv @ (A21 @ F_gamma + P_gammadot)
     E_xm = np.diag(np.exp(hidx * comp.x_m))
 
-    if steady.model == "basic":
-        A, labels = _basic_dynamics(comp, space, Ainv, plenum, throttle_pole)
+    if xhg:
+        A, labels = _xhg_dynamics(comp, space, Ainv, plenum, throttle_pole, F_flow, F_slopes)
     else:
-        A, labels = _xhg_dynamics(steady, space, Ainv, plenum, throttle_pole, keep_tau_perturbation)
+        A, labels = _basic_dynamics(comp, space, Ainv, plenum, throttle_pole, F_slopes[0])
     n = A.shape[0]
 
     B = np.zeros((n, m))
@@ -555,13 +560,7 @@ class _PerturbationSpace:
     def __init__(self, steady: SteadyState, N: int):
         self.N = N
         self.m = fourier.n_coefficients(N)
-        self.hidx = fourier.harmonic_index(N)
-        self.D = fourier.d_theta(N)
-        self.I = np.eye(self.m)
-        self.e0 = np.zeros(self.m)
-        self.e0[0] = 1.0
-        M = fourier._fft_size(8 * max(steady.n_steady, N) + 8)
-        self.th = fourier.grid(M)
+        M, self.hidx, self.D, self.I, self.e0, self.th = _space_operators(N, steady.n_steady)
         self.phi_g = steady.flow_on_grid(M)  # = steady.flow_at(self.th)
 
     def F(self, values) -> np.ndarray:
@@ -570,8 +569,54 @@ class _PerturbationSpace:
 
     @functools.cached_property
     def F_flow(self) -> np.ndarray:
-        """``F(phi_s)``, the convolution matrix of the steady flow itself (used three times; formed once)."""
+        """``F(phi_s)``, the convolution matrix of the steady flow alone (:func:`linearize` forms it in its stack)."""
         return self.F(self.phi_g)
+
+    def F_stack(self, values) -> np.ndarray:
+        """The convolution matrices :meth:`F` of several functions sampled on the grid ``th``, formed together.
+
+        Parameters
+        ----------
+        values : sequence of ndarray, each shape (M,)
+            The functions of the steady flow on the grid ``th``.
+
+        Returns
+        -------
+        ndarray, shape (len(values), 2N+1, 2N+1)
+            ``F(values[i])`` for each ``i``, bit for bit (one FFT of the stack, one stacked product).
+        """
+        return fourier.convolution_matrices(fourier.analyze(np.stack(values), 2 * self.N), self.N, self.N)
+
+
+@functools.lru_cache(maxsize=32)
+def _space_operators(N: int, n_steady: int) -> tuple:
+    """The operators of a perturbation space that depend on the harmonic counts only, read-only, built once per process.
+
+    Returns ``(M, hidx, D_theta, I, e0, th)``: the grid size ``M`` (alias-free for products of ``2N`` harmonics of
+    the steady flow), the harmonic index of each coefficient, ``D_theta`` (Eq. 3.7), the identity, the unit vector of
+    the mean coefficient and the grid angles (rad).
+    """
+    m = fourier.n_coefficients(N)
+    M = fourier._fft_size(8 * max(n_steady, N) + 8)
+    e0 = np.zeros(m)
+    e0[0] = 1.0
+    ops = (fourier.harmonic_index(N), fourier.d_theta(N), np.eye(m), e0, fourier.grid(M))
+    for a in ops:
+        a.flags.writeable = False
+    return (M, *ops)
+
+
+@functools.lru_cache(maxsize=32)
+def _inertia(comp, N: int) -> tuple[np.ndarray, np.ndarray]:
+    """``A21`` (inlet-duct inertia, errata 1) and the inverse inertia of Eq. 3.43 / 3.69 of ``N`` harmonics: they
+    depend on the compressor and ``N`` only, so every operating point shares them (read-only, built once per
+    process)."""
+    _, hidx, _, I, _, _ = _space_operators(N, N)
+    A21 = _duct_inertia(hidx, comp.l1)
+    Ainv = _inverse_inertia(comp, A21, _duct_inertia(hidx, comp.l4), I)
+    for a in (A21, Ainv):
+        a.flags.writeable = False
+    return A21, Ainv
 
 
 def _duct_inertia(hidx: np.ndarray, mean_length: float) -> np.ndarray:
@@ -601,51 +646,74 @@ def _plenum_and_throttle(steady: SteadyState) -> tuple[float, float]:
     return plenum, plenum / (k_t * steady.mean_flow)
 
 
-def _basic_dynamics(comp, space: _PerturbationSpace, Ainv, plenum, throttle_pole):
-    """System matrix of the basic model (Eq. 3.52 linearized): flow harmonics and plenum pressure."""
-    m, D, F = space.m, space.D, space.F
+def _basic_dynamics(comp, space: _PerturbationSpace, Ainv, plenum, throttle_pole, F_slope):
+    """System matrix of the basic model (Eq. 3.52 linearized): flow harmonics and plenum pressure.
+
+    ``F_slope`` is the convolution matrix of ``d psi / d phi`` at the steady flow.
+    """
+    m, D = space.m, space.D
     n = m + 1
     A = np.zeros((n, n))
-    A[:m, :m] = Ainv @ (F(comp.dpsi_dphi(space.phi_g)) - comp.mu_r * D)
+    A[:m, :m] = Ainv @ (F_slope - comp.mu_r * D)
     A[:m, m] = -Ainv @ space.e0  # errata 2
     A[m, 0] = plenum
     A[m, m] = -throttle_pole
     return A, _labels(space.N, ("phi",)) + ["p5"]
 
 
-def _xhg_dynamics(steady: SteadyState, space: _PerturbationSpace, Ainv, plenum, throttle_pole, keep_tau_perturbation):
-    """System matrix of the extended model (Table 3.1): flow, rotor-loss and stator-loss harmonics, plenum pressure."""
+def _xhg_slopes(steady: SteadyState, space: _PerturbationSpace, keep_tau_perturbation) -> list:
+    """The functions of the steady flow on the grid whose convolution matrices the rows of Table 3.1 hold.
+
+    Returns ``[d psi_i / d phi, rotor-loss coupling, stator-loss coupling]`` (each shape (M,)): the momentum row's
+    slope (errata 4), ``phi l_rs'`` (less ``l_r - l_rs`` when the ``tau_r`` perturbation is kept) and ``phi l_ss'``.
+    """
     comp = steady.compressor
-    m, D, F, phi_g = space.m, space.D, space.F, space.phi_g
+    phi_g = space.phi_g
+    r = comp.reaction
+    rise_slope, loss_slope = comp.rise_and_loss_slopes(phi_g)
+    lrs_slope = r * loss_slope
+    lss_slope = (1.0 - r) * loss_slope
+    coupling_r = phi_g * lrs_slope
+    if keep_tau_perturbation:
+        lr_g = fourier.synthesize(steady.loss_rotor, space.th)
+        coupling_r = coupling_r - (lr_g - r * comp.loss(phi_g))
+    return [rise_slope, coupling_r, phi_g * lss_slope]
+
+
+def _xhg_dynamics(comp, space: _PerturbationSpace, Ainv, plenum, throttle_pole, F_flow, F_slopes):
+    """System matrix of the extended model (Table 3.1): flow, rotor-loss and stator-loss harmonics, plenum pressure.
+
+    ``F_flow`` is the convolution matrix of the steady flow, ``F_slopes`` those of :func:`_xhg_slopes`.
+    """
+    m, D = space.m, space.D
     n = 3 * m + 1
     A = np.zeros((n, n))
     r_, s_, p_ = slice(m, 2 * m), slice(2 * m, 3 * m), 3 * m
     tb_r = comp.tau_f * comp.b_r
     tb_s = comp.tau_f * comp.b_s
-    r = comp.reaction
-    lrs_slope = r * comp.loss_slope(phi_g)
-    lss_slope = (1.0 - r) * comp.loss_slope(phi_g)
-    A[:m, :m] = Ainv @ (F(comp.dpsi_i_dphi(phi_g)) - comp.mu_r * D)  # errata 4
+    F_rise, F_rotor, F_stator = F_slopes
+    A[:m, :m] = Ainv @ (F_rise - comp.mu_r * D)  # errata 4
     A[:m, r_] = -Ainv
     A[:m, s_] = -Ainv
     A[:m, p_] = -Ainv @ space.e0
-    coupling_r = phi_g * lrs_slope
-    if keep_tau_perturbation:
-        lr_g = fourier.synthesize(steady.loss_rotor, space.th)
-        coupling_r = coupling_r - (lr_g - r * comp.loss(phi_g))
-    A[r_, :m] = F(coupling_r) / tb_r  # errata 5
-    A[r_, r_] = -(space.F_flow / tb_r + D)
-    A[s_, :m] = F(phi_g * lss_slope) / tb_s
-    A[s_, s_] = -space.F_flow / tb_s
+    A[r_, :m] = F_rotor / tb_r  # errata 5
+    A[r_, r_] = -(F_flow / tb_r + D)
+    A[s_, :m] = F_stator / tb_s
+    A[s_, s_] = -F_flow / tb_s
     A[p_, 0] = plenum
     A[p_, p_] = -throttle_pole
     return A, _labels(space.N, ("phi", "l_r", "l_s")) + ["p5"]
 
 
 def _labels(N, groups):
+    return list(_label_names(N, groups))
+
+
+@functools.lru_cache(maxsize=32)
+def _label_names(N, groups) -> tuple:
     names = []
     for g in groups:
         names.append(f"{g}_0")
         for k in range(1, N + 1):
             names += [f"{g}_c{k}", f"{g}_s{k}"]
-    return names
+    return tuple(names)

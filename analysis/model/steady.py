@@ -457,9 +457,9 @@ class _Problem:
             R = P @ (-self.rise(pg)) + comp.mu_r * (D @ phi) + p5 * e0 - self.pt1
             return R, (pg, None, e0, None)
         lrg = S @ lr
-        loss = comp.loss(pg)
+        rise, loss = comp.rise_and_loss(pg)
         r = comp.reaction
-        Rm = P @ (-self.rise(pg) + (1.0 - r) * loss) + lr + comp.mu_r * (D @ phi) + p5 * e0 - self.pt1  # l_ss
+        Rm = P @ (-rise + (1.0 - r) * loss) + lr + comp.mu_r * (D @ phi) + p5 * e0 - self.pt1  # l_ss
         Rl = self.tb * (D @ lr) - P @ (pg * (r * loss - lrg))  # l_rs = r loss
         return np.concatenate([Rm, Rl]), (pg, lrg, e0, loss)
 
@@ -475,8 +475,8 @@ class _Problem:
             J_phi = P @ (-self.rise_slope(pg)[:, None] * S) + comp.mu_r * D
             return np.column_stack([J_phi[:, 1:], e0])
         r = comp.reaction
-        slope = comp.loss_slope(pg)
-        Jm_phi = P @ ((-self.rise_slope(pg) + (1.0 - r) * slope)[:, None] * S) + comp.mu_r * D  # l_ss slope
+        rise_slope, slope = comp.rise_and_loss_slopes(pg)
+        Jm_phi = P @ ((-rise_slope + (1.0 - r) * slope)[:, None] * S) + comp.mu_r * D  # l_ss slope
         Jl_phi = -P @ ((r * loss + pg * (r * slope) - lrg)[:, None] * S)  # l_rs, l_rs slope
         Jl_lr = self.tb * D + P @ (pg[:, None] * S)
         J = np.zeros((2 * m, 2 * m))
