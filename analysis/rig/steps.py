@@ -20,6 +20,9 @@ __all__ = [
 def simulate_batch(job) -> None:
     """Simulate ``job.params.runs`` of the sheet ``job.input.sheet`` into ``raw_dir`` / ``truth_dir``.
 
+    Inside :func:`analysis.model.memo.memoised`: a steady solve, linearization or eigenproblem a run repeats
+    exactly (the stall runs of one distortion and start flow share their grid) returns the first one's result.
+
     Parameters
     ----------
     job : analysis.jobs.Job
@@ -33,6 +36,7 @@ def simulate_batch(job) -> None:
         A run of the batch is not in the sheet.
     """
     from analysis.jobs import progress
+    from analysis.model.memo import memoised
     from analysis.rig.campaign import simulate_campaign
     from analysis.rigdata.formats import read_run_sheet
 
@@ -41,16 +45,19 @@ def simulate_batch(job) -> None:
     missing = sorted(set(p.runs) - set(sheet["run_id"].astype(str)))
     if missing:
         raise ValueError(f"{job.input.sheet}: run(s) {missing} of batch {job.name} are not in the run sheet")
-    simulate_campaign(
-        dict(p.config),
-        p.campaign,
-        sheet,
-        p.raw_dir,
-        p.truth_dir,
-        run_ids=set(p.runs),
-        write_sheet=False,
-        progress=progress,
-    )
+    # the model's exact repeats solved once (analysis.model.memo): the closed-loop stall runs of one distortion walk
+    # the same grid of warm-started steady states and linear models from the same flow
+    with memoised():
+        simulate_campaign(
+            dict(p.config),
+            p.campaign,
+            sheet,
+            p.raw_dir,
+            p.truth_dir,
+            run_ids=set(p.runs),
+            write_sheet=False,
+            progress=progress,
+        )
 
 
 def simulate_run_sheet(job) -> None:

@@ -8,6 +8,7 @@ from dataclasses import dataclass
 from datetime import datetime
 
 import numpy as np
+import scipy.signal
 
 from analysis.model.distortion import Distortion
 from analysis.model.settings import ModelSettings, OperatingPoint, operating_point
@@ -112,6 +113,9 @@ class RigSetup:
         The campaign's hot-wire coefficients (seeded by ``campaign_seed``).
     sos : ndarray
         The anti-alias Bessel filter at ``fs`` (second-order sections).
+    sos_zi : ndarray, shape (n_sections, 2)
+        Its steady-state initial conditions per unit input (``scipy.signal.sosfilt_zi``: each record's filters
+        start settled at its first sample).
     lqg_designs : dict
         LQG designs per distortion (controller ``LQG``, :func:`analysis.rig.runs.loop.controller`).
     memo_size : int
@@ -142,6 +146,7 @@ class RigSetup:
         self.sos = bessel_sos(
             self.fs, rig["hotwires"]["anti_alias"]["order"], rig["hotwires"]["anti_alias"]["cutoff_hz"]
         )
+        self.sos_zi = scipy.signal.sosfilt_zi(self.sos)
         self.lqg_designs: dict = {}
         self._memo: dict = {}
 

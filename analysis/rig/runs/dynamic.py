@@ -230,9 +230,19 @@ def _truth(sim, row, op, lin, loop: _Loop, record) -> dict:
         w = float(row["excitation_frequency"]) * (1.0 if row["excitation_direction"] == "co" else -1.0)
         truth["excitation"] = {
             "signed_frequency": (w, "omega_r"),
-            "g_pq": (lin.transfer_function([w])[:, :, 0], "1/rad"),
+            "g_pq": (_excitation_g_pq(sim, row, lin, w), "1/rad"),
         }
     return truth
+
+
+def _excitation_g_pq(sim, row, lin, w: float) -> np.ndarray:
+    """The model's real-coefficient response at the excitation's signed frequency ``w`` (omega_r), ``(m, m)``:
+    ``lin.transfer_function([w])[:, :, 0]``, computed once per operating point and ``w`` (the harmonics and
+    amplitudes of a forced set share them); one memo entry per point holds its frequencies."""
+    at_point = sim.memo(("excitation_g_pq", *sim.point_key(row)), dict)  # {w: response}, filled here only
+    if w not in at_point:
+        at_point[w] = lin.transfer_function([w])[:, :, 0]
+    return at_point[w]
 
 
 def _summary(row, op, lin, truth) -> dict:

@@ -158,7 +158,7 @@ def hotwire_record(
     t = np.arange(n_sim) / sim.fs
     T = ctx.ambient_temperature_K + sim.s["temperature"]["drift_K_per_hour"] * t / 3600.0
     volts = sim.kings.voltage(u, T[:, None]) + mcfg["electronic_V"] * rng.standard_normal(u.shape)
-    zi = scipy.signal.sosfilt_zi(sim.sos)[:, :, None] * volts[0][None, None, :]  # (n_sections, 2, n_channels)
+    zi = sim.sos_zi[:, :, None] * volts[0][None, None, :]  # (n_sections, 2, n_channels)
     filtered, _ = scipy.signal.sosfilt(sim.sos, volts, axis=0, zi=zi)
     idx = (record_start + np.arange(n_record)) * sim.decim
     adc = sim.rig["hotwires"]["adc"]
