@@ -15,7 +15,18 @@ import numpy as np
 import scipy.linalg
 from numpy.polynomial import chebyshev as npcheb
 
-__all__ = ["BASES", "arnoldi", "arnoldi_real", "orthogonalize", "comrade_roots", "basis_values", "fixed_roots"]
+from analysis.sysid.kernels import eigvals_complex
+
+__all__ = [
+    "BASES",
+    "arnoldi",
+    "arnoldi_rows",
+    "arnoldi_real",
+    "orthogonalize",
+    "comrade_roots",
+    "basis_values",
+    "fixed_roots",
+]
 
 BASES = ("orthonormal", "chebyshev", "monomial")
 
@@ -42,6 +53,27 @@ def arnoldi(z: np.ndarray, d: np.ndarray, degree: int) -> tuple[np.ndarray, np.n
     H : ndarray, shape (degree + 1, degree)
         Hessenberg recurrence ``z q_j = sum_i H[i, j] q_i``.
     """
+    Qr, _, Ht = arnoldi_rows(z, d, degree)
+    return Qr.T, Ht.T
+
+
+def arnoldi_rows(z: np.ndarray, d: np.ndarray, degree: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`arnoldi` with the basis as rows, and their conjugates (which the process forms anyway).
+
+    Parameters
+    ----------
+    z, d, degree
+        As in :func:`arnoldi`.
+
+    Returns
+    -------
+    Qr : ndarray, shape (degree + 1, N), complex
+        ``Q.T`` of :func:`arnoldi` (C order; ``Qr.T`` is :func:`arnoldi`'s ``Q``).
+    Qc : ndarray, shape (degree + 1, N), complex
+        ``Qr.conj()``: the rows that project onto the basis (``Qc @ x = Q^H x``).
+    Ht : ndarray, shape (degree, degree + 1), complex
+        ``H.T`` of :func:`arnoldi`.
+    """
     N = z.size
     Qr = np.empty((degree + 1, N), complex)  # rows = basis vectors (contiguous)
     Qc = np.empty((degree + 1, N), complex)  # their conjugates
@@ -56,7 +88,7 @@ def arnoldi(z: np.ndarray, d: np.ndarray, degree: int) -> tuple[np.ndarray, np.n
         Ht[j, j + 1] = nv
         np.multiply(v, 1.0 / nv, out=Qr[j + 1])
         np.conjugate(Qr[j + 1], out=Qc[j + 1])
-    return Qr.T, Ht.T
+    return Qr, Qc, Ht
 
 
 _DGKS = 0.5  # squared Daniel-Gragg-Kaufman-Stewart threshold (eta = 1/sqrt(2)) for a second Gram-Schmidt pass
@@ -125,7 +157,7 @@ def comrade_roots(H: np.ndarray, c: np.ndarray) -> np.ndarray:
     M = np.array(H[:n, :n], order="F")
     M[:, n - 1] -= (H[n, n - 1] / c[n]) * c[:n]
     if np.iscomplexobj(M):
-        return np.linalg.eigvals(M)
+        return eigvals_complex(M)  # numpy.linalg.eigvals' own gufunc
     wr, wi, _, _, info = scipy.linalg.lapack.dgeev(M, compute_vl=0, compute_vr=0, overwrite_a=1)
     if info != 0:
         raise np.linalg.LinAlgError(f"eigenvalues did not converge (geev info {info})")

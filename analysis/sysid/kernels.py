@@ -21,12 +21,19 @@ import functools
 import numpy as np
 import scipy.linalg
 
+try:  # the gufuncs behind numpy.linalg (a private module; where it is missing the public functions are used)
+    from numpy.linalg import _umath_linalg
+except ImportError:  # pragma: no cover - numpy without it
+    _umath_linalg = None
+
 __all__ = [
     "lstsq",
     "qr_solve",
     "householder",
     "r_factor",
     "svd",
+    "svd_thin_complex",
+    "eigvals_complex",
     "qr_blocks",
     "unpermute",
     "damped_blocks",
@@ -260,6 +267,76 @@ def svd(A):
     if info != 0:
         raise np.linalg.LinAlgError(f"SVD did not converge (gesdd info {info})")
     return u, s, vt
+
+
+def svd_thin_complex(A):
+    """Thin SVD ``U, S, Vh`` of a complex matrix: ``numpy.linalg.svd(A, full_matrices=False)`` without its wrapper.
+
+    The gufunc that ``numpy.linalg.svd`` calls for a complex matrix (numpy's own LAPACK ``zgesdd``, the same
+    signature), so the same numbers; what the wrapper adds (argument checks, type resolution, the error state that
+    turns a non-convergence into an exception) costs a tenth of the decomposition at the SK iteration's sizes.
+
+    Parameters
+    ----------
+    A : ndarray, shape (M, n), complex128
+        Matrix to decompose (not overwritten).
+
+    Returns
+    -------
+    U : ndarray, shape (M, k), complex
+        Left singular vectors, ``k = min(M, n)``.
+    S : ndarray, shape (k,), float
+        Singular values, descending.
+    Vh : ndarray, shape (k, n), complex
+        Right singular vectors (rows).
+
+    Raises
+    ------
+    numpy.linalg.LinAlgError
+        The SVD did not converge (numpy fills the result with NaN), as ``numpy.linalg.svd`` raises it.
+    """
+    if _umath_linalg is None:
+        return np.linalg.svd(A, full_matrices=False)
+    with np.errstate(invalid="ignore"):  # a failure is reported by the NaN fill below, not as a warning
+        u, s, vh = _umath_linalg.svd_s(A, signature="D->DdD")
+    if np.isnan(s).any():
+        raise np.linalg.LinAlgError("SVD did not converge")
+    return u, s, vh
+
+
+def eigvals_complex(M):
+    """Eigenvalues of a complex square matrix: ``numpy.linalg.eigvals(M)`` without its wrapper.
+
+    The gufunc that ``numpy.linalg.eigvals`` calls for a complex matrix (numpy's own LAPACK ``zgeev``, the same
+    signature), so the same numbers, and the same two checks: finite entries first, then convergence.
+
+    Parameters
+    ----------
+    M : ndarray, shape (n, n), complex128
+        The matrix (the comrade matrix of the SK denominator; not overwritten).
+
+    Returns
+    -------
+    ndarray, shape (n,), complex
+        The eigenvalues, in LAPACK's order.
+
+    Raises
+    ------
+    numpy.linalg.LinAlgError
+        ``M`` has an infinite or NaN entry, or the eigenvalue iteration did not converge.
+    """
+    if not np.isfinite(_add(M, axis=None)) and not np.isfinite(M).all():
+        raise np.linalg.LinAlgError("Array must not contain infs or NaNs")
+    if _umath_linalg is None:
+        return np.linalg.eigvals(M)
+    with np.errstate(invalid="ignore"):  # a failure is reported by the NaN fill below, not as a warning
+        w = _umath_linalg.eigvals(M, signature="D->D")
+    if np.isnan(w).any():
+        raise np.linalg.LinAlgError("Eigenvalues did not converge")
+    return w
+
+
+_add = np.add.reduce
 
 
 def qr_blocks(Js, r, blocks, scale=None):

@@ -11,9 +11,16 @@ feedthrough); for real systems it imposes the conjugate-pair structure found by 
 
 from __future__ import annotations
 
+import functools
 import logging
+import math
 
 import numpy as np
+
+try:  # numpy >= 2: numpy.einsum without optimisation is this C function (its wrapper only forwards the operands)
+    from numpy._core.multiarray import c_einsum as _c_einsum
+except ImportError:  # numpy 1.x (pyproject allows >= 1.26): the public function, the same numbers
+    _c_einsum = np.einsum
 
 from analysis.sysid.kernels import _RCOND_QR, damped_blocks, damped_solve, lstsq, qr_blocks, qr_solve, unpermute
 
@@ -265,15 +272,20 @@ class PoleResidueParameters:
         return c[:n], c[n : n + n * m].reshape(n, m), c[n + n * m :]
 
     def _complex_parts(self):
-        """Indices in ``v`` of the real and of the imaginary parts of ``[p, R.ravel(), D]`` (built once)."""
-        parts = self.__dict__.get("_parts")
-        if parts is None:
-            n, m = self.n, self.m
-            o = 2 * n + 2 * n * m
-            re = np.concatenate([np.arange(n), 2 * n + np.arange(n * m), o + np.arange(m)])
-            im = np.concatenate([n + np.arange(n), 2 * n + n * m + np.arange(n * m), o + m + np.arange(m)])
-            parts = self._parts = (re, im)
-        return parts
+        """Indices in ``v`` of the real and of the imaginary parts of ``[p, R.ravel(), D]`` (shared per shape)."""
+        return _complex_parts(self.n, self.m)
+
+
+@functools.lru_cache(maxsize=256)
+def _complex_parts(n, m):
+    """Read-only index arrays ``(re, im)`` of :meth:`PoleResidueParameters._complex_parts` for ``n`` poles and ``m``
+    channels (built once per shape: the SK cost builds a new parametrisation at every iteration)."""
+    o = 2 * n + 2 * n * m
+    re = np.concatenate([np.arange(n), 2 * n + np.arange(n * m), o + np.arange(m)])
+    im = np.concatenate([n + np.arange(n), 2 * n + n * m + np.arange(n * m), o + m + np.arange(m)])
+    re.flags.writeable = False
+    im.flags.writeable = False
+    return re, im
 
 
 def pair_conjugates(poles, rtol=1e-3):
@@ -480,6 +492,10 @@ def _jacobian_complex_linear(Cz, R, W):
     return J.reshape(2 * N * m, nt)
 
 
+#: the sum of a 1-D array (``axis=None``: of every entry) as ``ndarray.sum`` forms it, without its Python wrapper
+_add = np.add.reduce
+
+
 def levenberg_marquardt(
     fun_jac, theta0, *, max_iter: int = 200, rtol: float = 1e-14, cost_floor: float = 0.0, blocks=None, admissible=None
 ):
@@ -517,7 +533,7 @@ def levenberg_marquardt(
     nt = theta.size
     diag = np.arange(nt)
     for _ in range(max_iter):
-        Dn = np.sqrt(np.einsum("ij,ij->j", J, J))
+        Dn = np.sqrt(_c_einsum("ij,ij->j", J, J))
         Dn[Dn == 0] = 1.0
         # one QR of the scaled Jacobian J / Dn per iteration (formed block by block with ``blocks``, else as one
         # Fortran-order copy LAPACK factorises in place); each damping value then costs a small solve
@@ -526,11 +542,11 @@ def levenberg_marquardt(
         if blocks is not None and nt >= BLOCK_SOLVE_MIN:
             parts = damped_blocks(Rj, qtr, [c.size for _, c in blocks[1]])
         # (a sum is non-finite if an entry is; the entries of Rj are at most ~1, so a finite one never overflows)
-        finite = parts is None and bool(np.isfinite(Rj.sum() + qtr.sum()))
+        finite = parts is None and bool(np.isfinite(_add(Rj, axis=None) + _add(qtr)))
         accepted = False
         while lam < 1e12:
             step = _damped_step(Rj, qtr, lam, parts, diag, finite)
-            pred = float(qtr @ qtr - ((qtr + Rj @ step) ** 2).sum())  # decrease predicted by the linear model
+            pred = float(qtr @ qtr - _add((qtr + Rj @ step) ** 2))  # decrease predicted by the linear model
             if improved_once and pred <= rtol * cost:
                 # no relative decrease above rtol is possible to first order: the cost is at its floor
                 return theta, cost, True, "converged: predicted relative cost decrease below tolerance"
@@ -579,18 +595,24 @@ def _damped_step(Rj, qtr, lam, parts, diag, finite=False):
     if parts is not None:
         return damped_solve(parts, lam)
     nt = diag.size
-    A = np.zeros((2 * nt, nt), order="F")
-    A[:nt] = Rj
-    A[nt + diag, diag] = np.sqrt(lam)
-    b = np.zeros(2 * nt)
-    np.negative(qtr, out=b[:nt])
-    if finite and np.sqrt(lam) / (nt * np.sqrt(nt + lam)) > 1e3 * _RCOND_QR:
+    root = math.sqrt(lam)  # (correctly rounded, as numpy.sqrt)
+    A, b = _damped_system(Rj, qtr, root)
+    if finite and root / (nt * math.sqrt(nt + lam)) > 1e3 * _RCOND_QR:
         x = qr_solve(A, b)
         if x is not None:
             return x
-        A[:] = 0.0  # (LAPACK error: never seen) rebuild for the checked solve
-        A[:nt] = Rj
-        A[nt + diag, diag] = np.sqrt(lam)
-        b[:] = 0.0
-        np.negative(qtr, out=b[:nt])
+        A, b = _damped_system(Rj, qtr, root)  # (LAPACK error: never seen) rebuilt for the checked solve
     return lstsq(A, b)
+
+
+def _damped_system(Rj, qtr, root):
+    """The dense damped system ``[Rj; root I] x = [-qtr; 0]`` of :func:`_damped_step`: ``A`` (2 nt, nt), Fortran order,
+    and ``b`` (2 nt,); the diagonal ``root`` written through a strided view of ``A``'s memory (``A[nt + i, i]`` is the
+    element ``nt + i (2 nt + 1)`` of the column-major buffer)."""
+    nt = qtr.size
+    A = np.zeros((2 * nt, nt), order="F")
+    A[:nt] = Rj
+    A.T.reshape(-1)[nt :: 2 * nt + 1] = root
+    b = np.zeros(2 * nt)
+    np.negative(qtr, out=b[:nt])
+    return A, b

@@ -18,8 +18,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from analysis.sysid.bases import arnoldi, arnoldi_real, basis_values, comrade_roots, fixed_roots
-from analysis.sysid.kernels import r_factor, svd
+from analysis.sysid.bases import arnoldi, arnoldi_real, arnoldi_rows, basis_values, comrade_roots, fixed_roots
+from analysis.sysid.kernels import r_factor, svd, svd_thin_complex
 from analysis.sysid.problem import FitProblem
 from analysis.sysid.residues import conjugate_pairs_exact, residues_complex, residues_real
 from analysis.sysid.settings import FitSettings
@@ -151,13 +151,15 @@ class _ComplexDenominator:
         for c in range(G.shape[1]):
             wc = d * W[:, c]
             if basis == "orthonormal":
-                Qb = arnoldi(z, wc, n_num)[0]
+                Qr, Qbh, _ = arnoldi_rows(z, wc, n_num)
+                Qb = Qr.T  # arnoldi's Q; Qbh its conjugate transpose, as Qb.conj().T lays it out (C order)
             else:
                 Qb = np.linalg.qr(wc[:, None] * self.Pb)[0]
+                Qbh = Qb.conj().T
             Ac = self.wgr[c][:, None] * Qa
-            blocks.append(Ac - Qb @ (Qb.conj().T @ Ac))  # numerator eliminated by projection
-        M = np.vstack(blocks)
-        _, S, Vh = np.linalg.svd(M, full_matrices=False)
+            blocks.append(Ac - Qb @ (Qbh @ Ac))  # numerator eliminated by projection
+        M = np.vstack(blocks) if len(blocks) > 1 else blocks[0]
+        _, S, Vh = svd_thin_complex(M)  # numpy.linalg.svd(M, full_matrices=False)
         cvec = Vh[-1].conj()  # Eq. D.9: the common denominator, smallest right singular vector
         cond = float(S[0] / max(S[-2], 1e-300))  # excluding the (near-)null direction that is the solution
         if basis == "orthonormal":
@@ -260,7 +262,7 @@ def sk_iterate(problem: FitProblem, order: int, settings: FitSettings, initial_p
     for it in range(settings.max_iter + 1):  # it = 0 is Levy's step (a_0 = 1), Eq. D.2
         d = 1.0 / np.maximum(np.abs(a_vals), 1e-300)  # Eq. D.4: weight 1/|a_{k-1}|
         poles, a_vals, cond = den.solve(d)
-        a_vals = a_vals / np.sqrt(np.mean(np.abs(a_vals) ** 2))
+        a_vals = a_vals / np.sqrt(np.add.reduce(np.abs(a_vals) ** 2) / a_vals.size)  # (numpy.mean's arithmetic)
         res = den.residues(poles, proper) if poles.size == order and np.all(np.isfinite(poles)) else None
         if res is None:
             out.history.append({"cost": np.inf, "pole_change": np.nan, "condition": cond})
