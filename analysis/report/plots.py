@@ -6,7 +6,9 @@ reproducible SVG). No module imports :mod:`matplotlib.pyplot` or switches the ba
 manager, and saving renders through the Agg canvas whatever backend is configured (``tests/test_import_rules.py``
 checks the rule). Pixels are those of ``pyplot.subplots`` with the same arguments. The first figure made installs
 one process-wide cache of parsed math text and of text metrics in place of matplotlib's per-renderer ones
-(:func:`share_text_caches`): a job's figures parse and measure each label once, not once per figure and file.
+(:func:`share_text_caches`): a job's figures parse and measure each label once, not once per figure and file. It also
+installs one cache of the glyph layouts of strings (:func:`share_glyph_layouts`) and makes new ticks without
+deep-copying markers (:func:`share_tick_markers`); the bytes are matplotlib's own.
 
 Thesis conventions of the axes: magnitudes in dB (``20 log10 |g|`` of a transfer function, ``10 log10`` of a power
 density), phases in degrees on a fixed ``-190..190`` range, angles around the annulus in degrees from 0 to 360,
@@ -15,6 +17,7 @@ positive with the rotor.
 
 from __future__ import annotations
 
+import copy
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -44,6 +47,10 @@ __all__ = [
     "share_text_caches",
     "text_cache_stats",
     "unshare_text_caches",
+    "share_tick_markers",
+    "unshare_tick_markers",
+    "share_glyph_layouts",
+    "unshare_glyph_layouts",
 ]
 
 #: grid of every line plot (alpha of the grid lines)
@@ -244,6 +251,221 @@ def text_cache_stats() -> dict:
     }
 
 
+# ------------------------------------------------------------------------------------------ the new ticks' markers
+#: the line properties ``Line2D.update_from`` copies besides the artist's own (``Artist.update_from``), the marker
+#: and the draw style: matplotlib 3.11's list
+_LINE_PROPS = (
+    "_linestyle",
+    "_linewidth",
+    "_color",
+    "_gapcolor",
+    "_markersize",
+    "_markerfacecolor",
+    "_markerfacecoloralt",
+    "_markeredgecolor",
+    "_markeredgewidth",
+    "_unscaled_dash_pattern",
+    "_dash_pattern",
+    "_dashcapstyle",
+    "_dashjoinstyle",
+    "_solidcapstyle",
+    "_solidjoinstyle",
+)
+#: the matplotlib release whose code :func:`share_glyph_layouts` (``draw_text``, ``get_glyphs_with_font``) and
+#: :func:`share_tick_markers` (``Axis._copy_tick_props``) copy: with another release matplotlib's own methods stay (a
+#: copy of other code could draw differently)
+COPIED_MATPLOTLIB = (3, 11)
+
+
+def _is_matplotlib(release: tuple[int, int]) -> bool:
+    """Whether the installed matplotlib is ``release`` (major, minor)."""
+    import matplotlib
+
+    return tuple(int(p) for p in matplotlib.__version__.split(".")[:2]) == release
+
+
+#: what :func:`share_tick_markers` replaced: matplotlib's ``Axis._copy_tick_props``
+_TICK_COPY: dict = {}
+
+
+def _copy_line(dest, src) -> None:
+    """``dest.update_from(src)`` of two lines (``Line2D.update_from``), the marker copied shallowly.
+
+    matplotlib's ``Line2D.update_from`` gives ``dest`` a ``MarkerStyle(src's marker)``, which deep-copies the
+    marker's state: its paths, transforms and the bound method that built them (and through it the marker once
+    more). Here the new ``MarkerStyle`` holds the same state objects as ``src``'s, as attributes of its own: a
+    line's marker is never changed in place (``Line2D.set_marker`` makes a new one; the polar ticks assign a new
+    ``_transform`` to their marker, not change the one it holds; ``MarkerStyle.get_transform`` hands out frozen
+    copies), so the two lines draw the same and neither sees a later change of the other.
+    """
+    from matplotlib.artist import Artist
+
+    Artist.update_from(dest, src)
+    state = vars(dest)
+    for name in _LINE_PROPS:
+        state[name] = getattr(src, name)
+    dest._marker = copy.copy(src._marker)
+    dest._drawstyle = src._drawstyle
+
+
+def _copy_tick_props(axis, src, dest) -> None:
+    """matplotlib's ``Axis._copy_tick_props`` (a new tick made like the axis's first), its lines copied by
+    :func:`_copy_line`."""
+    if src is None or dest is None:
+        return
+    dest.label1.update_from(src.label1)
+    dest.label2.update_from(src.label2)
+    _copy_line(dest.tick1line, src.tick1line)
+    _copy_line(dest.tick2line, src.tick2line)
+    _copy_line(dest.gridline, src.gridline)
+    dest.update_from(src)
+    for name in ("_loc", "_size", "_width", "_base_pad", "_labelrotation", "_zorder", "_tickdir"):
+        setattr(dest, name, getattr(src, name))
+
+
+def share_tick_markers() -> None:
+    """Make each new tick of an axis without deep-copying the markers of the first tick's lines.
+
+    An axis makes a tick for each position it draws beyond those it has (``Axis.get_major_ticks``): a new
+    ``Tick`` whose labels, tick lines and grid line then copy the first tick's properties
+    (``Axis._copy_tick_props``). matplotlib's copy of a line deep-copies its marker (a third of the cost of a new
+    tick, ~1 ms); here each line's copy holds the same marker state (:func:`_copy_line`). Installed once, when the
+    first figure is made (:func:`figure`), in place of ``matplotlib.axis.Axis._copy_tick_props`` (with matplotlib
+    :data:`COPIED_MATPLOTLIB` only); the figures are
+    byte-identical with and without it (``tests/report/test_F6_tick_markers.py``).
+    """
+    if _TICK_COPY or not _is_matplotlib(COPIED_MATPLOTLIB):
+        return
+    from matplotlib.axis import Axis
+
+    _TICK_COPY["copy_tick_props"] = vars(Axis)["_copy_tick_props"]
+    Axis._copy_tick_props = _copy_tick_props
+
+
+def unshare_tick_markers() -> None:
+    """Put matplotlib's own ``Axis._copy_tick_props`` back (:func:`share_tick_markers` undone)."""
+    if not _TICK_COPY:
+        return
+    from matplotlib.axis import Axis
+
+    Axis._copy_tick_props = _TICK_COPY.pop("copy_tick_props")
+
+
+# ------------------------------------------------------------------------------------------ the shared glyph layouts
+#: entries kept by the shared glyph-layout cache (a string's glyphs and their offsets in one font at one size)
+GLYPH_LAYOUT_CACHE_SIZE = 4096
+#: what :func:`share_glyph_layouts` installed: the cache and matplotlib's originals
+_GLYPHS: dict = {}
+
+
+def _glyph_layout(font, size: float, dpi: float, s: str, flags, features, language) -> tuple:
+    """``font._layout(s, ...)`` of a font just sized ``set_size(size, dpi)``, as ``(ft_object, glyph_index, x,
+    y)`` per glyph, through the process-wide cache (:func:`share_glyph_layouts`)."""
+    key = (font, size, dpi, s, flags, features, language)
+    return _GLYPHS["cache"].get(
+        key,
+        lambda: tuple(
+            (item.ft_object, item.glyph_index, item.x, item.y)
+            for item in font._layout(s, flags=flags, features=features, language=language)
+        ),
+    )
+
+
+def _agg_draw_text(renderer, gc, x, y, s, prop, angle, ismath=False, mtext=None):
+    """``RendererAgg.draw_text`` with the glyphs' layout from :func:`_glyph_layout`."""
+    if ismath:
+        return renderer.draw_mathtext(gc, x, y, s, prop, angle)
+    from matplotlib.backends.backend_agg import get_hinting_flag
+
+    font = renderer._prepare_font(prop)  # cleared and sized (size, dpi): the state its layout depends on
+    size = prop.get_size_in_points()
+    items = _glyph_layout(
+        font,
+        size,
+        renderer.dpi,
+        s,
+        get_hinting_flag(),
+        mtext.get_fontfeatures() if mtext is not None else None,
+        mtext.get_language() if mtext is not None else None,
+    )
+    renderer._draw_text_glyphs_and_boxes(
+        gc, x, y, angle, ((ft_object, size, index, 0, 1, dx, dy) for ft_object, index, dx, dy in items), []
+    )
+
+
+def _text_path_glyphs(
+    text2path, font, s, glyph_map=None, return_new_glyphs_only=False, *, features=None, language=None
+):
+    """``TextToPath.get_glyphs_with_font`` with the glyphs' layout from :func:`_glyph_layout`; a glyph's outline is
+    loaded (unhinted, as ``matplotlib._text_helpers.layout`` loads it) when the glyph map lacks it."""
+    from collections import OrderedDict
+
+    from matplotlib.ft2font import LoadFlags
+
+    if glyph_map is None:
+        glyph_map = OrderedDict()
+    glyph_map_new = OrderedDict() if return_new_glyphs_only else glyph_map
+    items = _glyph_layout(font, text2path.FONT_SCALE, text2path.DPI, s, LoadFlags.NO_HINTING, features, language)
+    glyph_info = []
+    for ft_object, index, dx, dy in items:
+        glyph_repr = text2path._get_glyph_repr(ft_object, index)
+        glyph_info.append((glyph_repr, dx, dy, 1.0))
+        if glyph_repr not in glyph_map:
+            ft_object.load_glyph(index, flags=LoadFlags.NO_HINTING)
+            glyph_map_new[glyph_repr] = ft_object.get_path()
+    return glyph_info, glyph_map_new, []
+
+
+def share_glyph_layouts() -> None:
+    """Lay out each string's glyphs once per font and size for the process, not once per drawing of it.
+
+    Drawing a (non-math) text, Agg and the SVG backend's text-to-path first ask FreeType and libraqm for the
+    glyphs of the string and their offsets (``FT2Font._layout``, ~40 us a glyph), then render or outline each
+    glyph. A job's figures draw the same strings many times over (tick labels repeat on every panel and figure,
+    each figure is drawn for its PNG and for its SVG). Here the layout is looked up in one process-wide cache
+    (:class:`_LRU`, at most :data:`GLYPH_LAYOUT_CACHE_SIZE` entries) in place of the call, in
+    ``RendererAgg.draw_text`` and ``TextToPath.get_glyphs_with_font`` (replaced by :func:`_agg_draw_text` and
+    :func:`_text_path_glyphs`: matplotlib 3.11's code with the layout looked up). Installed once, when the first
+    figure is made (:func:`figure`), and only with that matplotlib release (:data:`COPIED_MATPLOTLIB`).
+
+    Why the key is complete: the layout is a function of the font object (``font_manager.get_font``'s, whose key
+    holds the font files, the hinting and kerning factors; the cached entry keeps it alive, so its identity is
+    never reused), the size it was set to (``set_size(size, dpi)``: Agg's ``_prepare_font`` sets the text's size at
+    the renderer's dpi; ``TextToPath._get_font`` sets ``FONT_SCALE`` at ``DPI`` before every
+    ``get_glyphs_with_font`` of matplotlib), the string, the load flags (the hinting) and the font features and
+    language. ``set_size`` also resets the transform that rendering a rotated glyph leaves on the font (and on its
+    fallback fonts), the one state of a font besides its size that changes a layout. The entries are tuples,
+    never changed. A glyph's outline for the SVG is loaded when the SVG's glyph map lacks it (with the same flags),
+    which is when ``get_path`` reads it. The figures are byte-identical with and without the shared layouts
+    (``tests/report/test_F6_glyph_layouts.py``).
+    """
+    if _GLYPHS or not _is_matplotlib(COPIED_MATPLOTLIB):
+        return
+    from matplotlib.backends.backend_agg import RendererAgg
+    from matplotlib.textpath import TextToPath
+
+    _GLYPHS.update(
+        cache=_LRU(GLYPH_LAYOUT_CACHE_SIZE),
+        draw_text=vars(RendererAgg)["draw_text"],
+        get_glyphs_with_font=vars(TextToPath)["get_glyphs_with_font"],
+    )
+    RendererAgg.draw_text = _agg_draw_text
+    TextToPath.get_glyphs_with_font = _text_path_glyphs
+
+
+def unshare_glyph_layouts() -> None:
+    """Put matplotlib's own ``RendererAgg.draw_text`` and ``TextToPath.get_glyphs_with_font`` back
+    (:func:`share_glyph_layouts` undone; its cache dropped)."""
+    if not _GLYPHS:
+        return
+    from matplotlib.backends.backend_agg import RendererAgg
+    from matplotlib.textpath import TextToPath
+
+    RendererAgg.draw_text = _GLYPHS["draw_text"]
+    TextToPath.get_glyphs_with_font = _GLYPHS["get_glyphs_with_font"]
+    _GLYPHS.clear()
+
+
 def figure(figsize: tuple[float, float]) -> Figure:
     """An empty figure (for layouts built by hand: grid specs, polar axes, ``add_axes``).
 
@@ -259,6 +481,8 @@ def figure(figsize: tuple[float, float]) -> Figure:
     from matplotlib.figure import Figure
 
     share_text_caches()
+    share_tick_markers()
+    share_glyph_layouts()
     return Figure(figsize=figsize)
 
 
