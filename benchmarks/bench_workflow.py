@@ -30,7 +30,6 @@ import csv
 import json
 import os
 import re
-import shutil
 import resource
 import subprocess
 import sys
@@ -41,6 +40,9 @@ from collections import defaultdict
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "tools"))
+from checkout_copy import copy_checkout  # noqa: E402  (the one copy of a checkout)
+
 BIN = Path(sys.executable).parent
 SNAKEMAKE = BIN / "snakemake"
 
@@ -53,19 +55,6 @@ IMPORT_PROBES = {
     "snakemake.script": "import snakemake.script",
     "matplotlib": "import matplotlib; matplotlib.use('Agg'); import matplotlib.pyplot",
 }
-
-
-def copy_checkout(dest: Path) -> None:
-    """Copy the tracked files of the checkout (a clean clone's content) into ``dest``."""
-    out = subprocess.run(["git", "ls-files", "-z"], cwd=ROOT, capture_output=True, check=True).stdout
-    for name in (f.decode() for f in out.split(b"\0") if f):
-        src = ROOT / name
-        if src.is_symlink():  # tracked links (analysis/resources/: the packaged schemas, rigs, compressors)
-            (dest / name).parent.mkdir(parents=True, exist_ok=True)
-            (dest / name).symlink_to(os.readlink(src))
-        elif src.is_file():
-            (dest / name).parent.mkdir(parents=True, exist_ok=True)
-            shutil.copy2(src, dest / name)
 
 
 JOBSERVER = {"STALLSCOPE_JOBSERVER": "1", "STALLSCOPE_JOBSERVER_IDLE": "30"}

@@ -136,15 +136,13 @@ EOF
 say "plugin: $("$PY" -m pip show snakemake-executor-plugin-slurm 2>/dev/null | sed -n 's/^Version: //p')"
 
 # --- 5. two scratch copies, the same workflow through SLURM and locally ---
-copy_checkout() {  # $1 = destination: the tracked files (a clean checkout), as tests/workflow/scratch.py does
+copy_checkout() {  # $1 = destination: the tracked files (a clean checkout), tools/checkout_copy.py
   mkdir -p "$1"
   if [ -n "${STALLSCOPE_SLURM_FROM:-}" ]; then
     git -C "$ROOT" archive "$STALLSCOPE_SLURM_FROM" | tar -x -C "$1"
     git -C "$ROOT" rev-parse --short "$STALLSCOPE_SLURM_FROM" >"$1/COMMIT"
   else
-    (cd "$ROOT" && git ls-files -z | while IFS= read -r -d '' f; do
-       if [ -f "$f" ] && [ ! -L "$f" ]; then mkdir -p "$1/$(dirname "$f")"; cp -p "$f" "$1/$f"; fi
-     done)
+    "$PY" "$ROOT/tools/checkout_copy.py" "$1"  # tracked links stay links (analysis/resources/)
     git -C "$ROOT" rev-parse --short HEAD >"$1/COMMIT"
   fi
 }

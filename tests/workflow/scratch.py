@@ -3,38 +3,17 @@
 from __future__ import annotations
 
 import os
-import shutil
 import subprocess
 import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "tools"))
+from checkout_copy import copy_checkout  # noqa: E402  (the one copy of a checkout, re-exported)
+
 SNAKEMAKE = Path(sys.executable).with_name("snakemake")
 
-
-def copy_checkout(dest: Path) -> None:
-    """Copy the tracked files (a clean checkout) into ``dest``."""
-    try:
-        files = subprocess.run(["git", "ls-files", "-z"], cwd=ROOT, capture_output=True, check=True).stdout.split(b"\0")
-        files = [f.decode() for f in files if f]
-    except (subprocess.CalledProcessError, FileNotFoundError):
-        files = None
-    if not files:
-        shutil.copytree(
-            ROOT,
-            dest,
-            dirs_exist_ok=True,
-            ignore=shutil.ignore_patterns(".venv", ".git", "data", "reports", "logs", ".snakemake"),
-        )
-        return
-    for f in files:
-        src = ROOT / f
-        if src.is_symlink():  # tracked links (analysis/resources/: the packaged schemas, rigs, compressors)
-            (dest / f).parent.mkdir(parents=True, exist_ok=True)
-            (dest / f).symlink_to(os.readlink(src))
-        elif src.is_file():
-            (dest / f).parent.mkdir(parents=True, exist_ok=True)
-            shutil.copy2(src, dest / f)
+__all__ = ["ROOT", "SNAKEMAKE", "copy_checkout", "run_snakemake", "dry_run_jobs"]
 
 
 def run_snakemake(work: Path, *args: str, timeout: float = 1500) -> subprocess.CompletedProcess:
