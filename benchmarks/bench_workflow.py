@@ -20,6 +20,10 @@ Usage (from the checkout, after ``make`` has installed the venv)::
     .venv/bin/python benchmarks/bench_workflow.py --campaign ci --jobs 2 [--touch-forced] [--keep DIR]
     .venv/bin/python benchmarks/bench_workflow.py --campaign thesis --jobs 2      # the default full rebuild
 
+A ``--keep DIR`` that already holds a ``Snakefile`` is run as it is, e.g. another commit's tree
+(``git archive REV | tar -x -C DIR; git rev-parse --short REV > DIR/COMMIT``); the result's ``commit`` is
+``DIR/COMMIT``, which the script writes when it makes the copy itself (HEAD, ``+changes`` for uncommitted edits).
+
 The result is printed and written as JSON to ``benchmarks/results/workflow/<campaign>.json``.
 """
 
@@ -263,15 +267,18 @@ def main(argv=None) -> int:
     work.mkdir(parents=True, exist_ok=True)
     if not (work / "Snakefile").exists():
         copy_checkout(work)
+        head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True)
+        dirty = subprocess.run(["git", "diff", "--quiet", "HEAD"], cwd=ROOT).returncode != 0
+        (work / "COMMIT").write_text(head.stdout.strip() + ("+changes" if dirty else "") + "\n")
     cfg = ["--config", f"campaign={{kind: simulated, name: {args.campaign}}}"]
     result: dict = {
         "campaign": args.campaign,
         "jobs_option": args.jobs,
         "cores": os.cpu_count(),
         "jobserver": args.jobserver,
-        "commit": subprocess.run(
-            ["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True
-        ).stdout.strip(),
+        # the code measured: the folder's COMMIT (written when this script made the copy, or by whoever made the
+        # folder, e.g. `git archive REV` + `git rev-parse --short REV > DIR/COMMIT`), not this checkout's HEAD
+        "commit": (work / "COMMIT").read_text().strip() if (work / "COMMIT").exists() else "unknown (a given folder)",
     }
 
     t_dry, dry = snakemake(work, "-n", "-j", str(args.jobs), "--quiet", "rules", *cfg)
