@@ -567,11 +567,6 @@ class _PerturbationSpace:
         """Convolution matrix (``N`` harmonics out and in) of ``values`` sampled on the grid ``th``."""
         return fourier.convolution_matrix(fourier.analyze(values, 2 * self.N), n_out=self.N, n_in=self.N)
 
-    @functools.cached_property
-    def F_flow(self) -> np.ndarray:
-        """``F(phi_s)``, the convolution matrix of the steady flow alone (:func:`linearize` forms it in its stack)."""
-        return self.F(self.phi_g)
-
     def F_stack(self, values) -> np.ndarray:
         """The convolution matrices :meth:`F` of several functions sampled on the grid ``th``, formed together.
 

@@ -5,8 +5,8 @@
   exact derivative of a trigonometric polynomial.
 * ``Compressor.dpsi_dphi`` / ``dpsi_i_dphi`` (slope coefficients formed once per compressor): the derivative of
   the characteristic, against a central difference and the power rule.
-* ``_PerturbationSpace.F_flow``: ``F(phi_s)`` multiplies coefficient vectors as ``phi_s(theta) f(theta)`` does on
-  the grid.
+* ``_PerturbationSpace.F_stack`` (as :func:`linearize` forms ``F(phi_s)`` with the slopes' matrices): ``F(phi_s)``
+  multiplies coefficient vectors as ``phi_s(theta) f(theta)`` does on the grid.
 """
 
 from __future__ import annotations
@@ -56,7 +56,7 @@ def test_convolution_of_the_steady_flow_multiplies_on_the_grid():
     space = _PerturbationSpace(op, 4)
     rng = np.random.default_rng(3)
     f = rng.normal(size=9)
-    product = space.F_flow @ f
+    F_flow = space.F_stack([np.ones_like(space.phi_g), space.phi_g])[1]
     expected = fourier.analyze(space.phi_g * fourier.synthesize(f, space.th), 4)
-    np.testing.assert_allclose(product, expected, atol=1e-12)
-    assert space.F_flow is space.F_flow
+    np.testing.assert_allclose(F_flow @ f, expected, atol=1e-12)
+    np.testing.assert_array_equal(F_flow, space.F(space.phi_g))  # the stack is F of each, bit for bit
