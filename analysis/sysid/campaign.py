@@ -555,7 +555,8 @@ def paramid_report(est, truth: dict | None, data: dict):
         ``truth inside CI`` when ``truth`` is given.
     summary : dict
         ``xi0``, ``xi``, ``std``, ``ci``, ``confidence``, ``chi2``, ``dof``, ``chi2_per_dof``, ``success``,
-        ``message``, ``data``; with ``truth``, also ``truth``, ``z`` and ``truth_inside_ci``.
+        ``message``, ``data``; with ``truth``, also ``truth``, ``z``, ``truth_inside_ci`` and ``truth_joint``
+        (:func:`truth_consistency`).
     """
     df = est.table(truth).astype(object)
     out = {
@@ -581,6 +582,37 @@ def paramid_report(est, truth: dict | None, data: dict):
                 "truth": {k: float(truth[k]) for k in est.names},
                 "z": dict(zip(est.names, z)),
                 "truth_inside_ci": dict(zip(est.names, inside)),
+                "truth_joint": truth_consistency(est, truth),
             }
         )
     return df, out
+
+
+def truth_consistency(est, truth: dict) -> dict:
+    """Joint test of the truth against the estimate: the Mahalanobis distance under the estimate's covariance.
+
+    The per-parameter intervals of Table E.1 ignore that the parameters are estimated together: with nine
+    correlated parameters, two truths just outside their 95 % intervals may or may not be a surprise. The joint
+    statistic ``d^2 = (xi - truth)^T C^-1 (xi - truth)``, ``C = diag(std) R diag(std)`` (``R`` the estimate's
+    correlation), is chi-square distributed with ``n_par`` degrees of freedom when the estimate is unbiased and its
+    covariance right (linearised least squares, the data's STD correct); ``p_value`` is its upper tail.
+
+    Parameters
+    ----------
+    est : analysis.sysid.paramid.ParameterEstimate
+        The identification (``xi``, ``std``, ``correlation``, ``names``).
+    truth : dict
+        ``{name: value}`` for every name of ``est``.
+
+    Returns
+    -------
+    dict
+        ``chi2`` (``d^2``, dimensionless), ``dof`` (``n_par``), ``p_value`` (probability of a larger ``d^2`` by
+        chance).
+    """
+    from scipy.special import gammaincc
+
+    d = (est.xi - np.array([truth[k] for k in est.names])) / est.std
+    d2 = float(d @ np.linalg.solve(est.correlation, d))
+    n = len(est.names)
+    return {"chi2": d2, "dof": n, "p_value": float(gammaincc(n / 2.0, d2 / 2.0))}

@@ -211,6 +211,13 @@ def sysid_model_frd(job) -> None:
     write_frd(job.output[0], frd)
 
 
+def _log_truth_joint(summary: dict) -> None:
+    """Log the joint test of the truth (:func:`analysis.sysid.campaign.truth_consistency`), when there is a truth."""
+    j = summary.get("truth_joint")
+    if j is not None:
+        log.info(f"truth, jointly: d^2 = {j['chi2']:.2f} on {j['dof']} dof, p = {j['p_value']:.3f}")
+
+
 def sysid_paramid(job) -> None:
     """Parameter identification (App. E) from the campaign's uniform-flow FRD - table E.1, Fig. E.1.
 
@@ -251,6 +258,7 @@ def sysid_paramid(job) -> None:
     )
     log.info(df.to_string())
     log.info(f"chi2/dof = {summary['chi2_per_dof']:.3f}")
+    _log_truth_joint(summary)
     write_table(df, job.output.csv)
     write_json(summary, job.output.data)
     phi = float(meta["mean_flow"])
@@ -316,6 +324,7 @@ def sysid_paramid_model(job, variant_compressor) -> None:
         },
     )
     log.info(df.to_string())
+    _log_truth_joint(summary)
     write_table(df, job.output.csv)
     write_json(summary, job.output.data)
     fig = fig_E_1(
