@@ -344,7 +344,8 @@ def tf_recovery(frd_paths, truth_dir, interim_dir, *, threshold_db: float = -40.
     dict
         ``points`` (measured, std, truth, truth_db, z = |error| / std, separable, degraded per point),
         ``n_strong``, ``n_within``, ``fraction_within`` (separable, not degraded points above the threshold),
-        ``threshold_db``, ``k_std``, ``n_flagged_not_separable``, ``n_flagged_within``.
+        ``threshold_db``, ``k_std``, ``n_flagged_not_separable``, ``n_flagged_within``; ``std_calibration`` of
+        those points and ``std_calibration_by_opset`` (:func:`std_calibration`).
     """
     from analysis.processing.ingest import read_vane_angles
     from analysis.rigdata.frd import read_frd
@@ -396,6 +397,41 @@ def tf_recovery(frd_paths, truth_dir, interim_dir, *, threshold_db: float = -40.
         "k_std": k_std,
         "n_flagged_not_separable": len(flagged),
         "n_flagged_within": sum(pt["z"] <= k_std for pt in flagged),
+        "std_calibration": std_calibration([pt["z"] for pt in strong], k_std),
+        "std_calibration_by_opset": {
+            o: std_calibration([pt["z"] for pt in strong if pt["opset"] == o], k_std)
+            for o in sorted({pt["opset"] for pt in strong})
+        },
+    }
+
+
+def std_calibration(z, k_std: float) -> dict:
+    """How well the reported STDs of the transfer-function points describe their errors against the truth.
+
+    The STD of a complex estimate is ``std^2 = E|g_meas - g|^2`` (Eq. C.13). For complex Gaussian errors with that
+    STD, ``z^2 = |g_meas - g|^2 / std^2`` is exponentially distributed with mean 1, and a fraction ``exp(-k^2)`` of
+    the points lies beyond ``k`` STDs. A mean above 1 says the STDs are optimistic; a tail above ``exp(-k^2)`` with a
+    mean near 1 says the errors are heavier-tailed than Gaussian (e.g. a bias at a few points).
+
+    Parameters
+    ----------
+    z : array_like, shape (n_points,)
+        ``|g_meas - g| / std`` of each point, dimensionless.
+    k_std : float
+        The STD multiple of the tail.
+
+    Returns
+    -------
+    dict
+        ``n``; ``mean_z2`` (1 for right STDs); ``fraction_beyond`` (the points with ``z > k_std``) and
+        ``fraction_beyond_gaussian`` (``exp(-k_std^2)``). NaN means with no point.
+    """
+    z = np.asarray(z, float)
+    return {
+        "n": int(z.size),
+        "mean_z2": float(np.mean(z**2)) if z.size else float("nan"),
+        "fraction_beyond": float(np.mean(z > k_std)) if z.size else float("nan"),
+        "fraction_beyond_gaussian": float(np.exp(-(k_std**2))),
     }
 
 

@@ -201,6 +201,15 @@ def recovery_result() -> dict:
             "k_std": 2.5,
             "n_flagged_not_separable": 0,
             "n_flagged_within": 0,
+            "std_calibration": {"n": 1, "mean_z2": 1e-4, "fraction_beyond": 0.0, "fraction_beyond_gaussian": 0.00193},
+            "std_calibration_by_opset": {
+                "o1": {
+                    "n": 1,
+                    "mean_z2": 1e-4,
+                    "fraction_beyond": 0.0,
+                    "fraction_beyond_gaussian": 0.00193,
+                }
+            },
         },
         "closed_loop": [],
         "closed_loop_mimo": [],
