@@ -196,6 +196,8 @@ def closed_loop_mimo_recovery(
         Entries with |truth| below this (dB) are left out.
     k_std : float
         Reported-STD multiple counted as "within".
+    frequency_bands : sequence of float
+        Edges of the bands of ``|frequency|`` (omega_r) of ``std_calibration_by_band``, increasing.
 
     Returns
     -------
@@ -323,7 +325,15 @@ def kings_recovery(calibration_json, truth_dir, run_id: str, n_points: int = 200
     return {"wires": out, "rms_pct_max": max((w["rms_pct"] for w in out if w["ok"]), default=float("nan"))}
 
 
-def tf_recovery(frd_paths, truth_dir, interim_dir, *, threshold_db: float = -40.0, k_std: float = 2.5) -> dict:
+def tf_recovery(
+    frd_paths,
+    truth_dir,
+    interim_dir,
+    *,
+    threshold_db: float = -40.0,
+    k_std: float = 2.5,
+    frequency_bands: tuple = (0.5, 1.0, 2.0),
+) -> dict:
     """Compare every measured point of every FRD with its truth (the run's own truth tree).
 
     Parameters
@@ -345,7 +355,8 @@ def tf_recovery(frd_paths, truth_dir, interim_dir, *, threshold_db: float = -40.
         ``points`` (measured, std, truth, truth_db, z = |error| / std, separable, degraded per point),
         ``n_strong``, ``n_within``, ``fraction_within`` (separable, not degraded points above the threshold),
         ``threshold_db``, ``k_std``, ``n_flagged_not_separable``, ``n_flagged_within``; ``std_calibration`` of
-        those points and ``std_calibration_by_opset`` (:func:`std_calibration`).
+        those points, ``std_calibration_by_opset`` and ``std_calibration_by_band`` (:func:`std_calibration`; a
+        band ``"lo-hi"`` in omega_r of ``|frequency|``, the last one open).
     """
     from analysis.processing.ingest import read_vane_angles
     from analysis.rigdata.frd import read_frd
@@ -402,6 +413,18 @@ def tf_recovery(frd_paths, truth_dir, interim_dir, *, threshold_db: float = -40.
             o: std_calibration([pt["z"] for pt in strong if pt["opset"] == o], k_std)
             for o in sorted({pt["opset"] for pt in strong})
         },
+        "std_calibration_by_band": _calibration_by_band(strong, k_std, frequency_bands),
+    }
+
+
+def _calibration_by_band(points: list, k_std: float, edges) -> dict:
+    """:func:`std_calibration` of the points in each band of ``|frequency|`` (omega_r) between ``edges``."""
+    lows, highs = [0.0, *edges], [*edges, np.inf]
+    return {
+        (f"{lo:g}-{hi:g}" if np.isfinite(hi) else f">{lo:g}"): std_calibration(
+            [pt["z"] for pt in points if lo <= abs(pt["frequency"]) < hi], k_std
+        )
+        for lo, hi in zip(lows, highs)
     }
 
 

@@ -39,3 +39,16 @@ def test_optimistic_stds_scale_the_mean():
 def test_no_points():
     c = std_calibration([], 2.5)
     assert c["n"] == 0 and np.isnan(c["mean_z2"]) and np.isnan(c["fraction_beyond"])
+
+
+def test_bands_of_absolute_frequency():
+    from analysis.processing.recovery import _calibration_by_band
+
+    pts = [{"frequency": f, "z": z} for f, z in [(0.2, 1.0), (-0.5, 2.0), (0.7, 2.0), (1.5, 3.0), (-2.5, 0.0)]]
+    bands = _calibration_by_band(pts, 2.5, (0.5, 1.0, 2.0))
+    assert list(bands) == ["0-0.5", "0.5-1", "1-2", ">2"]
+    assert [b["n"] for b in bands.values()] == [1, 2, 1, 1]  # |-0.5| = 0.5 opens the second band
+    assert [b["mean_z2"] for b in bands.values()] == [1.0, 4.0, 9.0, 0.0]
+    assert [b["fraction_beyond"] for b in bands.values()] == [0.0, 0.0, 1.0, 0.0]
+    empty = _calibration_by_band(pts, 2.5, (5.0,))
+    assert empty[">5"]["n"] == 0 and np.isnan(empty[">5"]["mean_z2"])

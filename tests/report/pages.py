@@ -202,6 +202,15 @@ def recovery_result() -> dict:
             "n_flagged_not_separable": 0,
             "n_flagged_within": 0,
             "std_calibration": {"n": 1, "mean_z2": 1e-4, "fraction_beyond": 0.0, "fraction_beyond_gaussian": 0.00193},
+            "std_calibration_by_band": {
+                "0-0.5": {"n": 1, "mean_z2": 1e-4, "fraction_beyond": 0.0, "fraction_beyond_gaussian": 0.00193},
+                ">0.5": {
+                    "n": 0,
+                    "mean_z2": float("nan"),
+                    "fraction_beyond": float("nan"),
+                    "fraction_beyond_gaussian": 0.00193,
+                },
+            },
             "std_calibration_by_opset": {
                 "o1": {
                     "n": 1,
