@@ -196,8 +196,6 @@ def closed_loop_mimo_recovery(
         Entries with |truth| below this (dB) are left out.
     k_std : float
         Reported-STD multiple counted as "within".
-    frequency_bands : sequence of float
-        Edges of the bands of ``|frequency|`` (omega_r) of ``std_calibration_by_band``, increasing.
 
     Returns
     -------
@@ -348,6 +346,8 @@ def tf_recovery(
         Points with |truth| below this (dB) are not counted.
     k_std : float
         Reported-STD multiple counted as "within".
+    frequency_bands : sequence of float
+        Edges of the bands of ``|frequency|`` (omega_r) of ``std_calibration_by_band``, increasing.
 
     Returns
     -------
