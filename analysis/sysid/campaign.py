@@ -607,12 +607,15 @@ def truth_consistency(est, truth: dict) -> dict:
     Returns
     -------
     dict
-        ``chi2`` (``d^2``, dimensionless), ``dof`` (``n_par``), ``p_value`` (probability of a larger ``d^2`` by
+        ``chi2`` (``d^2``, dimensionless), ``dof`` (``n_par``, or the rank of ``R`` when a direction is not
+        identified: the pseudo-inverse, as for ``C`` itself), ``p_value`` (probability of a larger ``d^2`` by
         chance).
     """
     from scipy.special import gammaincc
 
     d = (est.xi - np.array([truth[k] for k in est.names])) / est.std
-    d2 = float(d @ np.linalg.solve(est.correlation, d))
-    n = len(est.names)
+    R = np.asarray(est.correlation, float)
+    # the covariance is a pseudo-inverse (an unidentifiable direction has none): its rank is the test's dof
+    d2 = float(d @ np.linalg.pinv(R, hermitian=True) @ d)
+    n = int(np.linalg.matrix_rank(R, hermitian=True))
     return {"chi2": d2, "dof": n, "p_value": float(gammaincc(n / 2.0, d2 / 2.0))}

@@ -78,3 +78,14 @@ def test_report_carries_the_joint_test():
     assert summary["truth_joint"] == truth_consistency(est, xi_true)
     _, no_truth = paramid_report(est, None, {})
     assert "truth_joint" not in no_truth
+
+
+def test_an_unidentified_direction_leaves_the_test_on_the_rest():
+    # p0 and p1 perfectly correlated (only their sum-like direction is seen): rank 2 of 3, d^2 over that subspace
+    R = np.array([[1.0, 1.0, 0.0], [1.0, 1.0, 0.0], [0.0, 0.0, 1.0]])
+    est = _estimate([0.2, 0.2, 0.3], [0.1, 0.1, 0.1], R)
+    j = truth_consistency(est, {"p0": 0.0, "p1": 0.0, "p2": 0.0})
+    # z = (2, 2, 3); along (1, 1)/sqrt2 the variance is 2: (2 sqrt2)^2 / 2 = 4; plus 3^2
+    assert j["dof"] == 2
+    assert j["chi2"] == pytest.approx(4.0 + 9.0, rel=1e-10)
+    assert j["p_value"] == pytest.approx(np.exp(-13.0 / 2), rel=1e-10)
