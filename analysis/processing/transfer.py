@@ -5,7 +5,9 @@ A run is excited at one frequency ``f0``. After the settling time the complex ha
 with ``exp(-i 2 pi f0 t)`` over a WHOLE number of excitation periods (Eqs. C.9-C.10; the thesis chose the
 frequencies so that full periods fit the 10 s integration time). The ratio gives magnitude and phase
 (Eqs. C.11-C.12). Each point's standard deviation follows Eq. C.13 from the noise PSD at ``f0``:
-``std = sqrt(PSD_n(f0) / T) / |U(f0)|`` — the complex (total) standard deviation of the estimate. Added to
+``std = sqrt(PSD_n(f0) / T) / |U(f0)|`` — the complex (total) standard deviation of the estimate. ``PSD_n`` is the
+Welch PSD of the residual after the lines are fitted out, divided by the notch that fit leaves at ``+-f0``
+(:func:`line_removal_fraction`, ~7 % for segments of an eighth of the window). Added to
 the variance, each as ``|y|^2`` times a relative variance common to the record: the AGV-to-DAQ clock's phase
 ``(2 pi f0 sigma_t)^2`` (``sigma_t`` the posterior std of the clock offset at the record's centre, from
 the ingest), the King's-law slope error (``RunCorrelation.gain_var_rel``, propagated from the calibration's
@@ -338,8 +340,16 @@ def correlate_run(
     resid = seg - yp[:, None] * np.exp(2j * np.pi * f0_hz * t) - ym[:, None] * np.exp(-2j * np.pi * f0_hz * t)
     nps = noise_nperseg or int(min(win.n_samples, max(64, 2 ** int(np.log2(max(win.n_samples // 8, 64))))))
     spec = welch_two_sided(resid, fs, nperseg=nps)
-    noise_p = np.array([np.interp(+f0_hz, spec.frequency, row) for row in spec.psd])
-    noise_m = np.array([np.interp(-f0_hz, spec.frequency, row) for row in spec.psd])
+    # the residual lacks the noise's own share of the two lines: divide the notch out (line_removal_fraction)
+    kept = np.ones(spec.frequency.shape)
+    near = np.abs(np.abs(spec.frequency) - f0_hz) <= 1.5 * fs / nps  # the bins np.interp reads at +-f0
+    kept[near] -= line_removal_fraction(spec.frequency[near], f0_hz, fs, nps, win.n_samples)
+    noise_p = np.array([np.interp(+f0_hz, spec.frequency, row) for row in spec.psd]) / np.interp(
+        +f0_hz, spec.frequency, kept
+    )
+    noise_m = np.array([np.interp(-f0_hz, spec.frequency, row) for row in spec.psd]) / np.interp(
+        -f0_hz, spec.frequency, kept
+    )
     rp = rm = None
     if reference is not None:
         rp, rm = (complex(correlate(np.asarray(reference), fs, s * f0_hz, win)) for s in (1, -1))
@@ -352,11 +362,54 @@ def correlate_run(
         zp, zm = augmented_inputs(up, um), augmented_inputs(um, up)
         zres = z - zp[:, None] * np.exp(2j * np.pi * f0_hz * t) - zm[:, None] * np.exp(-2j * np.pi * f0_hz * t)
         s_all = np.concatenate([resid, zres])
+        notch = line_removal_fraction(np.array([f0_hz, -f0_hz]), f0_hz, fs, nps, win.n_samples)
         rc.csd_plus, rc.csd_minus, rc.csd_n_segments = (
-            *(cross_spectral_matrix(s_all, fs, sg * f0_hz, nps) for sg in (1, -1)),
+            *(cross_spectral_matrix(s_all, fs, sg * f0_hz, nps) / (1.0 - d) for sg, d in zip((1, -1), notch)),
             segment_count(s_all.shape[-1], nps),
         )
     return rc
+
+
+def line_removal_fraction(frequency, f0: float, fs: float, nperseg: int, n_window: int) -> np.ndarray:
+    """Expected fraction of a Welch noise PSD that removing the excitation lines takes out of the residual.
+
+    The residual ``r = y - Y_+ e^{+i w0 t} - Y_- e^{-i w0 t}`` of :func:`correlate_run` has the two lines fitted over
+    the whole window of ``N = n_window`` samples, and with them the noise's own component along each line (the very
+    error of ``Y_+-``). For noise that is white near ``+-f0`` (PSD ``S``, ``E|n_t|^2`` per sample), a Hann-windowed
+    segment ``w`` of the residual has the expected periodogram ``S (1 - rho(f))`` at ``f``, with
+
+    ``rho(f) = (|W(f0 - f)|^2 + |W(-f0 - f)|^2) / (N sum w^2)``,  ``W(d) = sum_k w_k exp(i 2 pi d k / fs)``:
+
+    a notch of about ``nperseg / (1.5 N)`` at ``+-f0`` (1.5: the Hann window's noise bandwidth in bins), e.g. 6.8 %
+    for segments of 512 of 5,000 samples. Dividing the estimate by ``1 - rho`` makes the Eq. C.13 variance
+    ``PSD / T`` unbiased for such noise; the cross-spectral matrices of the same residuals take the same factor.
+
+    Parameters
+    ----------
+    frequency : array_like, shape (n_freq,)
+        Signed frequencies at which the PSD is read, Hz.
+    f0 : float
+        Excitation frequency, Hz.
+    fs : float
+        Sample rate, Hz.
+    nperseg : int
+        Welch segment length, samples (periodic Hann window, as :func:`~analysis.processing.spectra.segment_spectra`).
+    n_window : int
+        Samples of the correlation window over which the lines were fitted.
+
+    Returns
+    -------
+    ndarray, shape (n_freq,)
+        ``rho`` at each frequency, dimensionless, in [0, 1).
+    """
+    w = np.hanning(nperseg + 1)[:-1]
+    k = np.arange(nperseg)
+    f = np.atleast_1d(np.asarray(frequency, float))
+    rho = np.zeros(f.shape)
+    for line in (f0, -f0):
+        W = np.exp(2j * np.pi * np.outer(line - f, k) / fs) @ w
+        rho += np.abs(W) ** 2
+    return rho / (n_window * np.sum(w**2))
 
 
 def cross_spectral_matrix(x: np.ndarray, fs: float, f0: float, nperseg: int) -> np.ndarray:
