@@ -104,7 +104,7 @@ def test_transfer_function_points_within_their_std(ci_processed):
 def test_reported_stds_describe_the_errors(ci_processed):
     """For right STDs (std^2 = E|error|^2, Eq. C.13) the mean of |error|^2/std^2 is 1, with a sampling spread of
     1/sqrt(n) for complex Gaussian errors. Bar: within 1 +/- (3/sqrt(n) + 0.3), i.e. STDs right to about 15 %
-    (the thesis campaign: 1.22 over 890 points, the near-stall sets highest; the ci campaign 1.10 over 80)."""
+    (the thesis campaign: 1.17 over 890 points, rising with frequency; the ci campaign 1.05 over 80)."""
     c = _tf(ci_processed)["std_calibration"]
     assert c["n"] >= 20
     assert abs(c["mean_z2"] - 1.0) < 3 / np.sqrt(c["n"]) + 0.3, c
