@@ -344,11 +344,9 @@ def correlate_run(
     kept = np.ones(spec.frequency.shape)
     near = np.abs(np.abs(spec.frequency) - f0_hz) <= 1.5 * fs / nps  # the bins np.interp reads at +-f0
     kept[near] -= line_removal_fraction(spec.frequency[near], f0_hz, fs, nps, win.n_samples)
-    noise_p = np.array([np.interp(+f0_hz, spec.frequency, row) for row in spec.psd]) / np.interp(
-        +f0_hz, spec.frequency, kept
-    )
-    noise_m = np.array([np.interp(-f0_hz, spec.frequency, row) for row in spec.psd]) / np.interp(
-        -f0_hz, spec.frequency, kept
+    noise_p, noise_m = (
+        np.array([np.interp(f, spec.frequency, row) for row in spec.psd]) / np.interp(f, spec.frequency, kept)
+        for f in (+f0_hz, -f0_hz)
     )
     rp = rm = None
     if reference is not None:
@@ -402,14 +400,11 @@ def line_removal_fraction(frequency, f0: float, fs: float, nperseg: int, n_windo
     ndarray, shape (n_freq,)
         ``rho`` at each frequency, dimensionless, in [0, 1).
     """
-    w = np.hanning(nperseg + 1)[:-1]
-    k = np.arange(nperseg)
     f = np.atleast_1d(np.asarray(frequency, float))
-    rho = np.zeros(f.shape)
-    for line in (f0, -f0):
-        W = np.exp(2j * np.pi * np.outer(line - f, k) / fs) @ w
-        rho += np.abs(W) ** 2
-    return rho / (n_window * np.sum(w**2))
+    # W(line - f) is the windowed DFT of a constant segment at f - line: the stage's one segmentation and window
+    ones = np.ones(nperseg)
+    W = [segment_spectra(ones, fs, nperseg, detrend=False, frequencies=f - line) for line in (f0, -f0)]
+    return sum(np.abs(w.X[0]) ** 2 for w in W) * fs / (n_window * W[0].norm)  # norm = fs sum w^2
 
 
 def cross_spectral_matrix(x: np.ndarray, fs: float, f0: float, nperseg: int) -> np.ndarray:
